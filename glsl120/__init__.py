@@ -1,0 +1,1 @@
+"""GLSL 1.20 shader sources of pystipple (package data)."""

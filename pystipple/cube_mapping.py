@@ -1,0 +1,102 @@
+"""Multi-cube mapping (paper section 4.1), the float64 NumPy twin of stipple.frag.
+
+Every step mirrors the fragment shader line by line so tests can compare a
+rendered image with this reference pixel by pixel.
+"""
+
+import numpy as np
+
+# Texture axes (u, v) read on the cube side chosen by each major axis.
+SIDE_AXES = np.array([[1, 2], [0, 2], [0, 1]])
+# Below this |n_k| the ray is parallel to the side: hit = p_c (no division by ~0).
+MIN_AXIS = 1e-6
+# Intensities are clamped to this floor so texels that never turn black
+# (grey 0) stay white even on fully dark surfaces.
+MIN_INTENSITY = 1.0 / 510.0
+
+
+def reference_position(p, cube_size, cube_offset=0.0):
+    """p_c = mod(p + offset, cube_size), GLSL's mod (result in [0, cube_size))."""
+    q = np.asarray(p, dtype=np.float64) + cube_offset
+    return q - cube_size * np.floor(q / cube_size)
+
+
+def major_axis(n):
+    """Index of the largest |component|; ties go to x, then y (deterministic)."""
+    a = np.abs(np.nan_to_num(np.asarray(n, dtype=np.float64), nan=0.0))
+    return np.where((a[..., 0] >= a[..., 1]) & (a[..., 0] >= a[..., 2]), 0,
+                    np.where(a[..., 1] >= a[..., 2], 1, 2))
+
+
+def side_coordinates(p_c, n, cube_size):
+    """Hit of the line from p_c along n with the side picked by n's major axis.
+
+    Returns (uv in [0, 1]^2, side index 0..2).  The side is chosen by the
+    major axis even where another side would be hit first (Figure 2b); the
+    hit is clamped into the reference cube.
+    """
+    n = np.nan_to_num(np.asarray(n, dtype=np.float64), nan=0.0)
+    k = major_axis(n)
+    nk = np.take_along_axis(n, k[..., None], axis=-1)[..., 0]
+    pk = np.take_along_axis(p_c, k[..., None], axis=-1)[..., 0]
+    plane = np.where(nk > 0.0, cube_size, 0.0)
+    safe = np.abs(nk) >= MIN_AXIS
+    t = np.where(safe, (plane - pk) / np.where(safe, nk, 1.0), 0.0)
+    hit = p_c + t[..., None] * n
+    axes = SIDE_AXES[k]
+    uv = np.take_along_axis(hit, axes, axis=-1)
+    uv = np.clip(uv, 0.0, cube_size) / cube_size
+    return uv, k
+
+
+def texel_index(uv, texture_size):
+    """Integer texel (column, row) of uv in [0, 1]; uv = 1 maps to the last texel."""
+    return np.minimum(np.floor(uv * texture_size), texture_size - 1).astype(np.int64)
+
+
+def texel_grey(p, n, cube_size, grey, cube_offset=0.0):
+    """Grey value in [0, 1] the fragment shader reads for position p and normal n."""
+    p_c = reference_position(p, cube_size, cube_offset)
+    uv, _ = side_coordinates(p_c, n, cube_size)
+    ij = texel_index(uv, grey.shape[0])
+    # Texture column = u, row = v (OpenGL's t axis runs along image rows).
+    return grey[ij[..., 1], ij[..., 0]].astype(np.float64) / 255.0
+
+
+def clamp_intensity(intensity):
+    return np.clip(np.asarray(intensity, dtype=np.float64), MIN_INTENSITY, 1.0)
+
+
+def stipple_darkness(p, n, intensity, cube_size, grey, cube_offset=0.0,
+                     blend_cube_size=None, blend_offset=0.0, blend_weight=0.0):
+    """1.0 where the fragment is a black dot, 0.0 where it is paper.
+
+    With a blend level, the result is the weighted mix of the two cube sizes
+    (values between 0 and 1), as the shader's LEVEL_BLEND path does.
+    """
+    i = clamp_intensity(intensity)
+    dark = (texel_grey(p, n, cube_size, grey, cube_offset) >= i).astype(np.float64)
+    if blend_cube_size is not None and blend_weight > 0.0:
+        other = (texel_grey(p, n, blend_cube_size, grey, blend_offset) >= i).astype(np.float64)
+        dark = (1.0 - blend_weight) * dark + blend_weight * other
+    return dark
+
+
+def boundary_distance(p, n, intensity, cube_size, grey, cube_offset=0.0):
+    """How close each fragment is to a decision boundary, in texel units.
+
+    The minimum of: distance of uv to the nearest texel edge, the margin of
+    the major-axis choice (|n_k| - second largest |n|), and the tone margin
+    |g - I|.  Small values mark pixels where float32 and float64 may disagree.
+    """
+    p_c = reference_position(p, cube_size, cube_offset)
+    uv, _ = side_coordinates(p_c, n, cube_size)
+    size = grey.shape[0]
+    f = uv * size
+    texel_edge = np.min(np.abs(f - np.round(f)), axis=-1)
+    # p_c near 0 or cube_size wraps to the neighbouring cube.
+    wrap = np.min(np.minimum(p_c, cube_size - p_c), axis=-1) / cube_size * size
+    a = np.sort(np.abs(np.nan_to_num(np.asarray(n, dtype=np.float64))), axis=-1)
+    side_margin = (a[..., 2] - a[..., 1]) * size
+    tone = np.abs(texel_grey(p, n, cube_size, grey, cube_offset) - clamp_intensity(intensity))
+    return np.minimum.reduce([texel_edge, wrap, side_margin, tone * 255.0])

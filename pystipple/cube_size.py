@@ -1,0 +1,111 @@
+"""Cube edge by inverse mapping, and cube splitting/collapsing (paper section 4.2).
+
+The edge ``T_o`` is the texture's screen size ``T_s`` (pixels) mapped back to
+object space at the bounding-box centre.  It is then kept while the view
+changes; only when the texture's screen extent passes ``split_ratio`` times
+``T_s`` is the edge halved (cubes split), and when it falls to
+``merge_ratio`` times ``T_s`` it is doubled (eight cubes merge).
+
+Blending: inside a band next to each threshold the next level fades in, and
+it is fully shown when the threshold is reached, so the switch itself
+changes nothing on screen.  Because the band stays clear of the ratio a
+level is entered at (0.75 after a split, 1.0 after a merge), the picture is
+a continuous function of the zoom in both directions.
+"""
+
+import math
+from dataclasses import dataclass
+
+from .errors import InputError
+
+MAX_LEVEL = 1000  # 2**1000 covers every finite float64 ratio
+
+
+@dataclass(frozen=True)
+class CubeState:
+    cube_size: float
+    level: int
+    ratio: float  # texture's screen extent / T_s at this level
+    blend_cube_size: float  # the level fading in (equal to cube_size when none)
+    blend_weight: float  # 0 = only cube_size, 1 = only blend_cube_size
+
+
+def smoothstep(x):
+    x = min(max(x, 0.0), 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+class CubeLevels:
+    """Per-actor level state that follows a sequence of frames."""
+
+    def __init__(self, texture_screen_size=16.0, split_ratio=1.5, merge_ratio=0.5,
+                 blend_band=1.4, fixed_cube_size=None, blend=True):
+        if not (math.isfinite(texture_screen_size) and texture_screen_size > 0):
+            raise InputError(f"must be a positive number of pixels, got {texture_screen_size}",
+                             "cube levels", "texture_screen_size")
+        if not (0.0 < 2.0 * merge_ratio < split_ratio):
+            raise InputError(f"need 0 < 2 * merge_ratio < split_ratio, got {merge_ratio}, {split_ratio}",
+                             "cube levels", "merge_ratio")
+        if not 1.0 <= blend_band < min(split_ratio, split_ratio / (2.0 * merge_ratio)):
+            raise InputError(f"blend_band {blend_band} must lie in [1, "
+                             f"{min(split_ratio, split_ratio / (2.0 * merge_ratio))})",
+                             "cube levels", "blend_band")
+        if fixed_cube_size is not None and not (math.isfinite(fixed_cube_size) and fixed_cube_size > 0):
+            raise InputError(f"must be a positive number, got {fixed_cube_size}", "cube levels", "cube_size")
+        self.texture_screen_size = float(texture_screen_size)
+        self.split_ratio = float(split_ratio)
+        self.merge_ratio = float(merge_ratio)
+        self.blend_band = float(blend_band) if blend else 1.0
+        self.fixed_cube_size = fixed_cube_size
+        self.base_size = None
+        self.level = 0
+
+    def reset(self):
+        self.base_size = None
+        self.level = 0
+
+    @property
+    def cube_size(self):
+        if self.fixed_cube_size is not None:
+            return float(self.fixed_cube_size)
+        return math.ldexp(self.base_size, -self.level)
+
+    def update(self, world_per_pixel):
+        """Advance the state for a frame where one pixel spans ``world_per_pixel``."""
+        wpp = float(world_per_pixel)
+        usable = math.isfinite(wpp) and wpp > 0.0
+        if self.fixed_cube_size is not None:
+            ratio = self.fixed_cube_size / wpp / self.texture_screen_size if usable else 1.0
+            return CubeState(self.cube_size, 0, ratio, self.cube_size, 0.0)
+        if self.base_size is None:
+            if not usable:
+                raise InputError(f"cannot size cubes: one pixel spans {wpp} units",
+                                 "cube levels", "world_per_pixel")
+            self.base_size = self.texture_screen_size * wpp
+        if not usable:  # keep the last state rather than let NaN/Inf reach a uniform
+            return CubeState(self.cube_size, self.level, 1.0, self.cube_size, 0.0)
+        ratio = self.cube_size / wpp / self.texture_screen_size
+        for _ in range(2 * MAX_LEVEL):
+            if ratio > self.split_ratio and self.level < MAX_LEVEL:
+                self.level += 1
+                ratio *= 0.5
+            elif ratio <= self.merge_ratio and self.level > -MAX_LEVEL:
+                self.level -= 1
+                ratio *= 2.0
+            else:
+                break
+        return self._blended(ratio)
+
+    def _blended(self, ratio):
+        size = self.cube_size
+        band = self.blend_band
+        if band > 1.0:
+            fine_start = self.split_ratio / band
+            coarse_start = self.merge_ratio * band
+            if ratio > fine_start:
+                w = smoothstep(math.log(ratio / fine_start) / math.log(band))
+                return CubeState(size, self.level, ratio, 0.5 * size, w)
+            if ratio < coarse_start:
+                w = smoothstep(math.log(coarse_start / ratio) / math.log(band))
+                return CubeState(size, self.level, ratio, 2.0 * size, w)
+        return CubeState(size, self.level, ratio, size, 0.0)
