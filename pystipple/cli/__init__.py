@@ -1,0 +1,38 @@
+"""The ``pystipple`` command: one module per sub-command, each with ``register``."""
+
+import argparse
+import sys
+
+from ..errors import PystippleError
+
+COMMANDS = ("render", "texture")
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="pystipple",
+        description="Stipple medical surfaces offscreen with multi-cube texture mapping "
+                    "(no GPU or display needed).")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    import importlib
+
+    for name in COMMANDS:
+        importlib.import_module(f"{__name__}.{name}").register(sub)
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args) or 0
+    except PystippleError as exc:
+        print(f"pystipple {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"pystipple {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
