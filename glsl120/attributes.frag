@@ -1,0 +1,13 @@
+#version 120
+// Measurement pass: writes the varyings the stipple stage reads into two
+// float targets, so the NumPy twin can recompute every pixel.
+
+varying float v_intensity;
+varying vec3 v_position;
+varying vec3 v_normal;
+
+void main()
+{
+    gl_FragData[0] = vec4(v_position, v_intensity);
+    gl_FragData[1] = vec4(v_normal, 1.0);
+}

@@ -1,0 +1,72 @@
+#version 120
+// Multi-cube mapping (Baer et al., section 4.1): the position is folded into
+// one reference cube, the normal's major axis picks the cube side, and the
+// line from the folded position along the normal meets that side at the
+// texel that decides black dot or paper.
+
+uniform sampler2D tone_texture;
+uniform float texture_size;     // texels per side
+uniform float cube_size;
+uniform vec3 cube_offset;       // mod(anchor, cube_size), computed in float64
+uniform float min_intensity;    // keeps grey-0 texels white on dark surfaces
+#ifdef LEVEL_BLEND
+uniform float blend_cube_size;
+uniform vec3 blend_cube_offset;
+uniform float blend_weight;
+#endif
+#ifdef COLOR
+uniform vec4 paper_color;       // object colour and opacity
+#else
+uniform float paper_opacity;    // white paper
+#endif
+uniform float dot_opacity;
+
+varying float v_intensity;
+varying vec3 v_position;
+varying vec3 v_normal;
+
+const float MIN_AXIS = 1e-6;
+
+float texel_grey(float size, vec3 offset)
+{
+    vec3 q = v_position + offset;
+    vec3 pc = q - size * floor(q / size);
+    vec3 n = v_normal;
+    vec3 a = abs(n);
+    float nk;
+    float pk;
+    vec2 po;
+    vec2 no;
+    if (a.x >= a.y && a.x >= a.z) {
+        nk = n.x; pk = pc.x; po = pc.yz; no = n.yz;
+    } else if (a.y >= a.z) {
+        nk = n.y; pk = pc.y; po = pc.xz; no = n.xz;
+    } else {
+        nk = n.z; pk = pc.z; po = pc.xy; no = n.xy;
+    }
+    float plane = nk > 0.0 ? size : 0.0;
+    float t = abs(nk) >= MIN_AXIS ? (plane - pk) / nk : 0.0;
+    vec2 uv = clamp(po + t * no, 0.0, size) / size;
+    vec2 texel = min(floor(uv * texture_size), texture_size - 1.0);
+    return texture2D(tone_texture, (texel + 0.5) / texture_size).r;
+}
+
+void main()
+{
+    float intensity = clamp(v_intensity, min_intensity, 1.0);
+    float dark = step(intensity, texel_grey(cube_size, cube_offset));
+#ifdef LEVEL_BLEND
+    float other = step(intensity, texel_grey(blend_cube_size, blend_cube_offset));
+    dark = mix(dark, other, blend_weight);
+#endif
+#ifdef COLOR
+    vec4 paper = paper_color;
+#else
+    vec4 paper = vec4(1.0, 1.0, 1.0, paper_opacity);
+#endif
+    vec4 ink = vec4(0.0, 0.0, 0.0, dot_opacity);
+    vec4 color = mix(paper, ink, dark);
+    if (color.a <= 0.0)
+        discard;
+    gl_FragColor = color;
+}

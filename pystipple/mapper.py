@@ -1,0 +1,81 @@
+"""StippleMapper: owns a mesh's GL buffers, uploaded once per context."""
+
+import ctypes
+
+import numpy as np
+
+from . import gl_context
+from .mesh import Mesh
+
+
+class StippleMapper:
+    """Vertex (position, normal) and index buffers of one mesh.
+
+    Positions are stored relative to ``anchor`` (the bounding-box centre,
+    float64) so that float32 keeps full precision however far the mesh lies
+    from the origin.  Closed meshes are wound outward, so that back-face
+    culling and the back/front passes of transparency are correct.
+    """
+
+    def __init__(self, mesh):
+        if not isinstance(mesh, Mesh):
+            raise TypeError("StippleMapper needs a pystipple.mesh.Mesh")
+        self.mesh = mesh
+        self.anchor = mesh.center
+        self.closed = mesh.is_closed()
+        faces = mesh.faces
+        if self.closed and mesh.volume() < 0.0:
+            faces = faces[:, ::-1]
+        local = (mesh.vertices - self.anchor).astype(np.float32)
+        self._vertex_data = np.ascontiguousarray(
+            np.hstack([local, mesh.normals.astype(np.float32)]), dtype=np.float32)
+        index_type = np.uint16 if len(mesh.vertices) < 65536 else np.uint32
+        self._index_data = np.ascontiguousarray(faces.reshape(-1), dtype=index_type)
+        self._buffers = {}  # context key -> (vbo, ibo)
+
+    @property
+    def face_count(self):
+        return self.mesh.face_count
+
+    def _upload(self, key):
+        from OpenGL import GL
+
+        vbo, ibo = (int(b) for b in GL.glGenBuffers(2))
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, vbo)
+        GL.glBufferData(GL.GL_ARRAY_BUFFER, self._vertex_data.nbytes, self._vertex_data, GL.GL_STATIC_DRAW)
+        GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, ibo)
+        GL.glBufferData(GL.GL_ELEMENT_ARRAY_BUFFER, self._index_data.nbytes, self._index_data,
+                        GL.GL_STATIC_DRAW)
+        self._buffers[key] = (vbo, ibo)
+        gl_context.on_close(key, lambda: self._release(key))
+        return vbo, ibo
+
+    def _release(self, key):
+        from OpenGL import GL
+
+        buffers = self._buffers.pop(key, None)
+        if buffers:
+            GL.glDeleteBuffers(2, buffers)
+
+    def release(self):
+        """Delete the buffers of the current context (they go anyway when it closes)."""
+        self._release(gl_context.current_context_key())
+
+    def draw(self):
+        """Draw the triangles with the bound program (legacy gl_Vertex / gl_Normal)."""
+        from OpenGL import GL
+
+        key = gl_context.current_context_key()
+        vbo, ibo = self._buffers.get(key) or self._upload(key)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, vbo)
+        GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
+        GL.glEnableClientState(GL.GL_NORMAL_ARRAY)
+        GL.glVertexPointer(3, GL.GL_FLOAT, 24, ctypes.c_void_p(0))
+        GL.glNormalPointer(GL.GL_FLOAT, 24, ctypes.c_void_p(12))
+        GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, ibo)
+        kind = GL.GL_UNSIGNED_SHORT if self._index_data.dtype == np.uint16 else GL.GL_UNSIGNED_INT
+        GL.glDrawElements(GL.GL_TRIANGLES, self._index_data.size, kind, ctypes.c_void_p(0))
+        GL.glDisableClientState(GL.GL_NORMAL_ARRAY)
+        GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
+        GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, 0)
