@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from .errors import InputError
 
-MAX_LEVEL = 1000  # 2**1000 covers every finite float64 ratio
+MAX_LEVEL = 1000  # cube edges stay within 2**-1000 .. 2**1000
 
 
 @dataclass(frozen=True)
@@ -84,16 +84,19 @@ class CubeLevels:
             self.base_size = self.texture_screen_size * wpp
         if not usable:  # keep the last state rather than let NaN/Inf reach a uniform
             return CubeState(self.cube_size, self.level, 1.0, self.cube_size, 0.0)
-        ratio = self.cube_size / wpp / self.texture_screen_size
-        for _ in range(2 * MAX_LEVEL):
-            if ratio > self.split_ratio and self.level < MAX_LEVEL:
-                self.level += 1
-                ratio *= 0.5
-            elif ratio <= self.merge_ratio and self.level > -MAX_LEVEL:
-                self.level -= 1
-                ratio *= 2.0
-            else:
-                break
+        # In log2 so that no extreme zoom under- or overflows the ratio.
+        log_ratio = math.log2(self.base_size) - self.level - math.log2(wpp) \
+            - math.log2(self.texture_screen_size)
+        split, merge = math.log2(self.split_ratio), math.log2(self.merge_ratio)
+        if log_ratio > split:  # fewest halvings that bring the ratio to split_ratio or below
+            self.level += math.ceil(log_ratio - split)
+        elif log_ratio <= merge:  # fewest doublings that lift it above merge_ratio
+            self.level -= math.floor(merge - log_ratio) + 1
+        # Keep the edge a normal float64 (|log2| < 1000) whatever the zoom.
+        log_base = math.log2(self.base_size)
+        self.level = int(min(max(self.level, log_base - MAX_LEVEL), log_base + MAX_LEVEL))
+        ratio = 2.0 ** (math.log2(self.base_size) - self.level - math.log2(wpp)
+                        - math.log2(self.texture_screen_size))
         return self._blended(ratio)
 
     def _blended(self, ratio):

@@ -5,7 +5,7 @@ import sys
 
 from ..errors import PystippleError
 
-COMMANDS = ("render", "texture")
+COMMANDS = ("render",)
 
 
 def build_parser():

@@ -1,0 +1,100 @@
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import trimesh
+from PIL import Image
+
+from conftest import subprocess_env
+from pystipple.cli import main
+
+
+@pytest.fixture(scope="module")
+def mesh_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("meshes") / "capsule.stl"
+    trimesh.creation.capsule(height=1.0, radius=0.5).export(path)
+    return path
+
+
+def render(args, capsys):
+    code = main(["render", *map(str, args)])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_help_explains_every_option():
+    out = subprocess.run([sys.executable, "-m", "pystipple", "render", "--help"],
+                         capture_output=True, text=True, env=subprocess_env())
+    assert out.returncode == 0
+    for option in ("--size", "--style", "--color", "--opacity", "--texture", "--texture-screen-size",
+                   "--cube-size", "--azimuth", "--elevation", "--zoom", "--ortho", "--json"):
+        assert option in out.stdout
+    top = subprocess.run([sys.executable, "-m", "pystipple", "--help"], capture_output=True,
+                         text=True, env=subprocess_env())
+    assert top.returncode == 0 and "render" in top.stdout
+
+
+def test_json_report_and_png(tmp_path, mesh_file, capsys):
+    out = tmp_path / "a.png"
+    code, stdout, _ = render([mesh_file, "-o", out, "--size", "120", "90", "--json"], capsys)
+    assert code == 0
+    report = json.loads(stdout)
+    assert report["output"] == str(out) and report["faces"] > 0 and report["level"] == 0
+    assert report["cube_size"] > 0 and report["render_ms"] > 0
+    image = np.asarray(Image.open(out))
+    assert image.shape == (90, 120, 3) and len(np.unique(image)) > 1
+
+
+def test_fixed_cube_size_and_zoom(tmp_path, mesh_file, capsys):
+    _, a, _ = render([mesh_file, "-o", tmp_path / "a.png", "--size", "64", "--cube-size", "0.25",
+                      "--json"], capsys)
+    assert json.loads(a)["cube_size"] == 0.25
+    _, b, _ = render([mesh_file, "-o", tmp_path / "b.png", "--size", "64", "--zoom", "3", "--json"],
+                     capsys)
+    _, c, _ = render([mesh_file, "-o", tmp_path / "c.png", "--size", "64", "--json"], capsys)
+    # the first frame of a render sizes cubes afresh: a zoomed view gets smaller cubes
+    assert json.loads(b)["cube_size"] == pytest.approx(json.loads(c)["cube_size"] / 3, rel=0.02)
+
+
+def test_styles_and_colour(tmp_path, mesh_file, capsys):
+    out = tmp_path / "c.png"
+    code, _, _ = render([mesh_file, "-o", out, "--size", "64", "--style", "color-stipple",
+                         "--color", "1,0,0", "--opacity", "1"], capsys)
+    assert code == 0
+    image = np.asarray(Image.open(out)).reshape(-1, 3).astype(int)
+    assert np.any((image[:, 0] > 200) & (image[:, 1] < 60))
+
+
+@pytest.mark.parametrize("args, message", [
+    (["missing.stl"], "missing.stl: no such file"),
+    (["{mesh}", "--zoom", "0"], "--zoom"),
+    (["{mesh}", "--color", "2,0,0"], "--color"),
+    (["{mesh}", "--opacity", "1.5"], "--opacity"),
+    (["{mesh}", "--size", "0"], "--size"),
+    (["{mesh}", "--style", "hatch"], "--style"),
+    (["{mesh}", "--texture", "{bad_texture}"], "square"),
+    (["{empty}"], "empty"),
+])
+def test_bad_input_exits_non_zero_and_writes_nothing(tmp_path, mesh_file, args, message):
+    empty = tmp_path / "empty.obj"
+    empty.write_text("")
+    bad_texture = tmp_path / "bad.png"
+    Image.fromarray(np.zeros((16, 32), np.uint8)).save(bad_texture)
+    out = tmp_path / "never.png"
+    args = [a.format(mesh=mesh_file, empty=empty, bad_texture=bad_texture) for a in args]
+    run = subprocess.run([sys.executable, "-m", "pystipple", "render", *args, "-o", str(out)],
+                         capture_output=True, text=True, cwd=tmp_path, env=subprocess_env())
+    assert run.returncode != 0
+    assert message in run.stderr
+    assert "Traceback" not in run.stderr
+    assert len(run.stderr.strip().splitlines()[-1]) < 300
+    assert not out.exists()
+    assert not [p for p in os.listdir(tmp_path) if p.endswith(".part")]
+
+
+def test_unwritable_output_folder(tmp_path, mesh_file, capsys):
+    code, _, err = render([mesh_file, "-o", tmp_path / "nowhere" / "x.png"], capsys)
+    assert code == 2 and "does not exist" in err

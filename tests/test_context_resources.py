@@ -1,0 +1,96 @@
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import subprocess_env
+from pystipple.errors import ContextError
+from pystipple.gl_context import create_context, gl_platform
+from pystipple.renderer import Renderer
+from pystipple.window import OffscreenWindow
+
+
+def resident_kib():
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) for line in f if line.startswith("VmRSS"))
+
+
+def test_many_windows_leak_nothing(sphere):
+    r = Renderer()
+    r.add_actor(sphere)
+    r.reset_camera()
+
+    def cycle(n):
+        for _ in range(n):
+            with OffscreenWindow(64) as w:
+                w.render(r)
+
+    cycle(10)  # warm-up: driver caches, first compiles
+    before = resident_kib()
+    cycle(60)
+    grown = resident_kib() - before
+    assert grown < 8 * 1024, f"resident memory grew by {grown} KiB over 60 windows"
+
+
+def test_many_frames_keep_gl_object_names_flat(sphere):
+    from OpenGL import GL
+
+    r = Renderer()
+    r.add_actor(sphere)
+    r.reset_camera()
+    def live_objects():
+        checks = (GL.glIsBuffer, GL.glIsTexture, GL.glIsProgram, GL.glIsShader,
+                  GL.glIsFramebuffer, GL.glIsRenderbuffer)
+        return [sum(bool(check(name)) for name in range(1, 300)) for check in checks]
+
+    with OffscreenWindow(64) as w:
+        w.render(r)
+        before = live_objects()
+        for k in range(300):
+            r.camera.azimuth(1.0)
+            w.render(r)
+        after = live_objects()
+    assert before == after
+    assert before[0] == 2 and before[2] >= 1  # one mesh's two buffers, the program
+
+
+def test_closed_context_refuses_use():
+    ctx = create_context()
+    ctx.close()
+    ctx.close()  # idempotent
+    with pytest.raises(ContextError, match="closed"):
+        ctx.make_current()
+
+
+def test_platform_is_fixed_for_the_process():
+    assert gl_platform() == "osmesa"
+    with pytest.raises(ContextError, match="already renders with osmesa"):
+        gl_platform("egl")
+
+
+def test_bad_platform_name_is_reported():
+    code = "from pystipple.gl_context import create_context; create_context()"
+    env = subprocess_env(PYSTIPPLE_GL="vulkan")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.returncode != 0 and "PYSTIPPLE_GL='vulkan'" in out.stderr
+
+
+def test_egl_renders_the_same_picture(tmp_path, torus):
+    torus_path = tmp_path / "torus.ply"
+    import trimesh
+
+    trimesh.Trimesh(torus.vertices, torus.faces).export(torus_path)
+    images = {}
+    for platform in ("osmesa", "egl"):
+        out = tmp_path / f"{platform}.png"
+        env = subprocess_env()
+        run = subprocess.run([sys.executable, "-m", "pystipple", "render", str(torus_path), "-o", str(out),
+                              "--size", "96", "--platform", platform], env=env,
+                             capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+        from PIL import Image
+
+        images[platform] = np.asarray(Image.open(out))
+    assert (images["osmesa"] == images["egl"]).mean() > 0.99

@@ -1,0 +1,74 @@
+"""Pystipple's program inside a GL program the caller wrote (immediate mode)."""
+
+import numpy as np
+import pytest
+
+from pystipple import cube_mapping as cm
+from pystipple.gl_context import create_context
+from pystipple.lighting import Light, Material
+from pystipple.stipple_program import StippleProgram
+from pystipple.tone_texture import bayer_texture
+
+
+def test_immediate_mode_quad_is_the_tiled_texture():
+    size = 64
+    with create_context():
+        from OpenGL import GL
+
+        fbo = GL.glGenFramebuffers(1)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
+        rb = GL.glGenRenderbuffers(1)
+        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
+        GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_RGBA8, size, size)
+        GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER, rb)
+        GL.glViewport(0, 0, size, size)
+        GL.glClearColor(0.5, 0.5, 0.5, 1)
+        GL.glClear(GL.GL_COLOR_BUFFER_BIT)
+        GL.glMatrixMode(GL.GL_PROJECTION)
+        GL.glLoadIdentity()
+        GL.glOrtho(0, 4, 0, 4, -1, 1)  # 4 units over 64 px: one cube of edge 1 = 16 px
+        GL.glMatrixMode(GL.GL_MODELVIEW)
+        GL.glLoadIdentity()
+        texture = bayer_texture()
+        program = StippleProgram("stipple", texture)
+        with program:
+            program.set_object_uniforms(cube_size=1.0, light=Light((0, 0, 1)),
+                                        material=Material(diffuse=0.6))
+            GL.glBegin(GL.GL_QUADS)
+            GL.glNormal3f(0, 0, 1)
+            for x, y in ((0, 0), (4, 0), (4, 4), (0, 4)):
+                GL.glVertex3f(x, y, 0)
+            GL.glEnd()
+        pixels = GL.glReadPixels(0, 0, size, size, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE)
+        image = np.frombuffer(pixels, np.uint8).reshape(size, size, 4)  # bottom row first
+    dark = image[..., 0] < 128
+    expected = np.tile(texture.grey / 255.0 >= 0.6, (4, 4))
+    assert np.array_equal(dark, expected)
+
+
+def test_programs_are_cached_per_context_and_freed_with_it():
+    from pystipple import stipple_program
+
+    with create_context() as first:
+        a = StippleProgram("stipple", bayer_texture())
+        b = StippleProgram("stipple", bayer_texture())
+        c = StippleProgram("color-stipple", bayer_texture())
+        assert a.program is b.program and a.program is not c.program
+        with create_context() as second:
+            d = StippleProgram("stipple", bayer_texture())
+            assert d.program is not a.program
+            assert {first.key, second.key} <= set(stipple_program._programs)
+        assert second.key not in stipple_program._programs
+    assert first.key not in stipple_program._programs
+
+
+def test_unknown_uniform_is_an_error():
+    from pystipple.errors import ShaderError
+
+    with create_context():
+        program = StippleProgram("stipple", bayer_texture())
+        program.bind()
+        with pytest.raises(ShaderError, match="cube_sise"):
+            program.program.set_uniforms(cube_sise=1.0)
+        # declared but compiled out (no LEVEL_BLEND): skipped, not an error
+        program.program.set_uniforms(blend_weight=0.5)

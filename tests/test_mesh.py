@@ -1,0 +1,86 @@
+import numpy as np
+import pytest
+
+from pystipple.errors import InputError
+from pystipple.mesh import Mesh, vertex_normals
+from pystipple.mesh_source import read_mesh
+
+TETRA_V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
+TETRA_F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+
+
+def test_tetrahedron_is_closed_with_positive_volume():
+    m = Mesh(TETRA_V, TETRA_F)
+    assert m.is_closed()
+    assert m.volume() == pytest.approx(1.0 / 6.0)
+    assert np.allclose(np.linalg.norm(m.normals, axis=1), 1.0)
+
+
+def test_open_mesh_is_not_closed():
+    assert not Mesh(TETRA_V, TETRA_F[:3]).is_closed()
+
+
+@pytest.mark.parametrize("vertices, faces, field", [
+    (TETRA_V, np.zeros((0, 3), int), "faces"),
+    (TETRA_V, TETRA_F + 1, "faces"),
+    (TETRA_V, -TETRA_F - 1, "faces"),
+    (np.where(TETRA_V == 1, np.nan, TETRA_V), TETRA_F, "vertices"),
+    (np.where(TETRA_V == 1, np.inf, TETRA_V), TETRA_F, "vertices"),
+    (TETRA_V[:, :2], TETRA_F, "vertices"),
+    (TETRA_V, TETRA_F[:, :2], "faces"),
+])
+def test_bad_meshes_name_the_field(vertices, faces, field):
+    with pytest.raises(InputError) as info:
+        Mesh(vertices, faces, name="bad")
+    assert info.value.field == field
+    assert str(info.value).startswith("bad: " + field)
+
+
+def test_degenerate_normals_get_a_defined_fallback():
+    v = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0]], dtype=float)  # zero-area face
+    n = vertex_normals(v, np.array([[0, 1, 2]]))
+    assert np.all(np.isfinite(n)) and np.allclose(n, [0, 0, 1])
+    m = Mesh(v, np.array([[0, 1, 2]]), normals=np.full((3, 3), np.nan))
+    assert np.allclose(m.normals, [0, 0, 1])
+
+
+@pytest.mark.parametrize("content, suffix, message", [
+    (None, ".stl", "no such file"),
+    (b"", ".stl", "empty"),
+    (b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0", ".stl", ""),
+    (b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n", ".ply", ""),
+    (b"v 0 0 0\n", ".obj", ""),
+    (b"hello", ".xyz", "unsupported mesh format"),
+])
+def test_unreadable_mesh_files(tmp_path, content, suffix, message):
+    path = tmp_path / f"broken{suffix}"
+    if content is not None:
+        path.write_bytes(content)
+    with pytest.raises(InputError) as info:
+        read_mesh(path)
+    assert str(path) in str(info.value)
+    assert message in str(info.value)
+
+
+def test_reads_each_supported_format(tmp_path):
+    import trimesh
+
+    tm = trimesh.creation.box()
+    for suffix in (".stl", ".ply", ".obj", ".off"):
+        path = tmp_path / f"box{suffix}"
+        tm.export(path)
+        mesh = read_mesh(path)
+        assert mesh.face_count == 12
+        assert mesh.volume() == pytest.approx(1.0, rel=1e-6)
+
+
+def test_package_import_loads_no_opengl():
+    import subprocess
+    import sys
+
+    from conftest import subprocess_env
+
+    code = ("import sys, pystipple; m = pystipple.Mesh; a = pystipple.Actor; "
+            "print(any(k.startswith('OpenGL') for k in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=subprocess_env())
+    assert out.stdout.strip() == "False", out.stderr

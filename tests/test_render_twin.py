@@ -1,0 +1,117 @@
+"""The rendered image against the float64 NumPy twin of the fragment mapping."""
+
+import numpy as np
+import pytest
+
+from conftest import plane_mesh
+from pystipple import cube_mapping as cm
+from pystipple.actor import Actor, Property
+from pystipple.lighting import Material
+from pystipple.renderer import Renderer
+from pystipple.stipple_program import cube_offset
+
+
+def compare_with_twin(window, renderer, actor):
+    image = window.render(renderer)
+    attributes = window.render_attributes(renderer)
+    state = actor.last_state
+    mask = attributes["mask"]
+    p, n, i = attributes["position"][mask], attributes["normal"][mask], attributes["intensity"][mask]
+    grey = renderer.texture.grey
+    offset = cube_offset(actor.mapper.anchor, state.cube_size)
+    twin = cm.stipple_darkness(p, n, i, state.cube_size, grey, offset,
+                               blend_cube_size=state.blend_cube_size,
+                               blend_offset=cube_offset(actor.mapper.anchor, state.blend_cube_size),
+                               blend_weight=state.blend_weight)
+    gpu = 1.0 - image[..., 0][mask] / 255.0
+    differ = np.abs(gpu - twin) > 0.02
+    distance = cm.boundary_distance(p, n, i, state.cube_size, grey, offset)
+    return mask, differ, distance, image
+
+
+@pytest.mark.parametrize("normal", [(0, 0, 1), (0.3, 0.2, 1.0), (1, 1, 1), (0.9, -0.2, 0.4), (0.05, 1, 0.1)])
+def test_planes_agree_with_twin(window, normal):
+    r = Renderer()
+    a = r.add_actor(plane_mesh(normal, half=2.0), style="stipple",
+                    material=Material(diffuse=0.8, ambient=0.05))
+    r.camera.position = np.array([0.4, 0.5, 6.0]) + 3 * np.asarray(normal)
+    r.camera.focal_point = np.zeros(3)
+    mask, differ, distance, _ = compare_with_twin(window, r, a)
+    assert mask.sum() > 2000
+    assert differ.mean() <= 0.01
+    # whatever disagrees sits on a texel, side or tone boundary
+    assert np.all(distance[differ] < 0.05)
+
+
+@pytest.mark.parametrize("mesh_name, azimuth", [("sphere", 0), ("sphere", 37), ("torus", 15)])
+def test_curved_surfaces_agree_with_twin(window, request, mesh_name, azimuth):
+    mesh = request.getfixturevalue(mesh_name)
+    r = Renderer()
+    a = r.add_actor(Actor(mesh, Property(style="stipple", material=Material(specular=0.4, shininess=10))))
+    r.reset_camera()
+    r.camera.elevation(35).azimuth(azimuth).zoom(1.4)
+    mask, differ, distance, image = compare_with_twin(window, r, a)
+    assert mask.sum() > 3000
+    assert differ.mean() <= 0.01
+    assert np.all(distance[differ] < 0.05)
+
+
+def test_blended_frame_agrees_with_twin(window, sphere):
+    r = Renderer()
+    a = r.add_actor(sphere, style="stipple")
+    r.reset_camera()
+    window.render(r)
+    r.camera.zoom(1.35)  # inside the blend band below the split
+    mask, differ, distance, image = compare_with_twin(window, r, a)
+    assert 0.0 < a.last_state.blend_weight < 1.0
+    assert differ.mean() <= 0.01
+    grey_levels = np.unique(image[..., 0][mask])
+    assert len(grey_levels) > 2  # mixed levels show as grey dots
+
+
+def test_axis_plane_with_fixed_cube_size_is_the_tiled_texture(window):
+    # Orthographic, one texel per pixel: pixel (row, col) sits at a texel centre.
+    texel = 1.0 / 16.0
+    r = Renderer()
+    a = r.add_actor(plane_mesh((0, 0, 1), half=20.0), style="stipple", cube_size=1.0,
+                    material=Material(diffuse=1.0))
+    r.light.direction = (0.0, 0.0, 1.0)
+    cam = r.camera
+    cam.orthographic = True
+    cam.position, cam.focal_point = np.array([0.0, 0.0, 5.0]), np.zeros(3)
+    cam.parallel_scale = window.height / 2 * texel
+    grey = r.texture.grey
+    for diffuse in (0.2, 0.5, 0.8):
+        a.property.material = Material(diffuse=diffuse)
+        image = window.render(r)
+        dark = image[..., 0] < 128
+        rows = (window.height // 2 - 1 - np.arange(window.height)) % 16
+        cols = (np.arange(window.width) - window.width // 2) % 16
+        expected = grey[np.ix_(rows, cols)] / 255.0 >= diffuse
+        assert np.array_equal(dark, expected)
+
+
+def test_reasonable_image(window, sphere):
+    r = Renderer()
+    r.add_actor(sphere, style="stipple", material=Material(diffuse=1.0))
+    r.light.direction = (0.0, 0.0, 1.0)
+    r.reset_camera()
+    image = window.render(r)[..., 0]
+    assert 0 < np.count_nonzero(image < 128) < image.size
+    h, w = image.shape
+    centre = image[h // 2 - 4:h // 2 + 4, w // 2 - 4:w // 2 + 4]
+    assert np.all(centre == 255)  # fully lit: no dots
+    attributes = window.render_attributes(r)
+    rim = attributes["mask"] & (attributes["intensity"] < 0.2)
+    assert np.count_nonzero(image[rim] < 128) / rim.sum() > 0.2  # dark: dots
+
+
+def test_shade_style_is_lit_colour(window, sphere):
+    r = Renderer(background=(0, 0, 0))
+    r.add_actor(sphere, style="shade", color=(1.0, 0.5, 0.0))
+    r.light.direction = (0.0, 0.0, 1.0)
+    r.reset_camera()
+    image = window.render(r).astype(int)
+    h, w = image.shape[:2]
+    assert image[h // 2, w // 2, 0] > 250 and abs(image[h // 2, w // 2, 1] - 128) < 4
+    assert image[h // 2, w // 2, 2] == 0
