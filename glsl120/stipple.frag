@@ -9,6 +9,7 @@ uniform float texture_size;     // texels per side
 uniform float cube_size;
 uniform vec3 cube_offset;       // mod(anchor, cube_size), computed in float64
 uniform float min_intensity;    // keeps grey-0 texels white on dark surfaces
+uniform float tone_tolerance;   // half a grey step: values at a tone step never sparkle
 #ifdef LEVEL_BLEND
 uniform float blend_cube_size;
 uniform vec3 blend_cube_offset;
@@ -26,6 +27,9 @@ varying vec3 v_position;
 varying vec3 v_normal;
 
 const float MIN_AXIS = 1e-6;
+// Ties between normal components go to x, then y, within this margin, so
+// float noise on a 45-degree surface cannot flip the side pixel by pixel.
+const float TIE_MARGIN = 1e-4;
 
 float texel_grey(float size, vec3 offset)
 {
@@ -37,9 +41,9 @@ float texel_grey(float size, vec3 offset)
     float pk;
     vec2 po;
     vec2 no;
-    if (a.x >= a.y && a.x >= a.z) {
+    if (a.x >= a.y - TIE_MARGIN && a.x >= a.z - TIE_MARGIN) {
         nk = n.x; pk = pc.x; po = pc.yz; no = n.yz;
-    } else if (a.y >= a.z) {
+    } else if (a.y >= a.z - TIE_MARGIN) {
         nk = n.y; pk = pc.y; po = pc.xz; no = n.xz;
     } else {
         nk = n.z; pk = pc.z; po = pc.xy; no = n.xy;
@@ -54,9 +58,10 @@ float texel_grey(float size, vec3 offset)
 void main()
 {
     float intensity = clamp(v_intensity, min_intensity, 1.0);
-    float dark = step(intensity, texel_grey(cube_size, cube_offset));
+    float reach = intensity - tone_tolerance;
+    float dark = step(reach, texel_grey(cube_size, cube_offset));
 #ifdef LEVEL_BLEND
-    float other = step(intensity, texel_grey(blend_cube_size, blend_cube_offset));
+    float other = step(reach, texel_grey(blend_cube_size, blend_cube_offset));
     dark = mix(dark, other, blend_weight);
 #endif
 #ifdef COLOR

@@ -27,6 +27,7 @@ class Property:
     texture_screen_size: float = None  # T_s in pixels; None: one texel per pixel
     cube_size: float = None  # fixed cube edge in object units; None: automatic
     blend: bool = True  # blend between cube levels near a split or merge
+    grid_origin: tuple = None  # where the cube grid starts; None: the mesh's anchor
 
     def __post_init__(self):
         if self.style not in STYLES:
@@ -87,6 +88,12 @@ class Actor:
         """Forget the cube size, so the next frame sizes cubes afresh (inverse mapping)."""
         if self._levels is not None:
             self._levels.reset()
+
+    @property
+    def grid_shift(self):
+        """Anchor minus grid origin: what the shader's cube offset is taken of."""
+        origin = self.property.grid_origin
+        return np.zeros(3) if origin is None else self.mapper.anchor - np.asarray(origin, float)
 
     def model_matrix(self):
         m = np.eye(4)

@@ -10,9 +10,15 @@ import numpy as np
 SIDE_AXES = np.array([[1, 2], [0, 2], [0, 1]])
 # Below this |n_k| the ray is parallel to the side: hit = p_c (no division by ~0).
 MIN_AXIS = 1e-6
+# Ties between |n| components go to x, then y, within this margin, so float
+# noise on a 45-degree surface cannot flip the side from pixel to pixel.
+TIE_MARGIN = 1e-4
+# A texel is black where its grey reaches the intensity less half a grey
+# step: intensities at a tone step decide the same way in float32 and float64.
+TONE_TOLERANCE = 0.5 / 255.0
 # Intensities are clamped to this floor so texels that never turn black
 # (grey 0) stay white even on fully dark surfaces.
-MIN_INTENSITY = 1.0 / 510.0
+MIN_INTENSITY = 1.0 / 255.0
 
 
 def reference_position(p, cube_size, cube_offset=0.0):
@@ -22,10 +28,11 @@ def reference_position(p, cube_size, cube_offset=0.0):
 
 
 def major_axis(n):
-    """Index of the largest |component|; ties go to x, then y (deterministic)."""
+    """Index of the largest |component|; ties (within TIE_MARGIN) go to x, then y."""
     a = np.abs(np.nan_to_num(np.asarray(n, dtype=np.float64), nan=0.0))
-    return np.where((a[..., 0] >= a[..., 1]) & (a[..., 0] >= a[..., 2]), 0,
-                    np.where(a[..., 1] >= a[..., 2], 1, 2))
+    m = TIE_MARGIN
+    return np.where((a[..., 0] >= a[..., 1] - m) & (a[..., 0] >= a[..., 2] - m), 0,
+                    np.where(a[..., 1] >= a[..., 2] - m, 1, 2))
 
 
 def side_coordinates(p_c, n, cube_size):
@@ -74,10 +81,10 @@ def stipple_darkness(p, n, intensity, cube_size, grey, cube_offset=0.0,
     With a blend level, the result is the weighted mix of the two cube sizes
     (values between 0 and 1), as the shader's LEVEL_BLEND path does.
     """
-    i = clamp_intensity(intensity)
-    dark = (texel_grey(p, n, cube_size, grey, cube_offset) >= i).astype(np.float64)
+    reach = clamp_intensity(intensity) - TONE_TOLERANCE
+    dark = (texel_grey(p, n, cube_size, grey, cube_offset) >= reach).astype(np.float64)
     if blend_cube_size is not None and blend_weight > 0.0:
-        other = (texel_grey(p, n, blend_cube_size, grey, blend_offset) >= i).astype(np.float64)
+        other = (texel_grey(p, n, blend_cube_size, grey, blend_offset) >= reach).astype(np.float64)
         dark = (1.0 - blend_weight) * dark + blend_weight * other
     return dark
 
@@ -97,6 +104,7 @@ def boundary_distance(p, n, intensity, cube_size, grey, cube_offset=0.0):
     # p_c near 0 or cube_size wraps to the neighbouring cube.
     wrap = np.min(np.minimum(p_c, cube_size - p_c), axis=-1) / cube_size * size
     a = np.sort(np.abs(np.nan_to_num(np.asarray(n, dtype=np.float64))), axis=-1)
-    side_margin = (a[..., 2] - a[..., 1]) * size
-    tone = np.abs(texel_grey(p, n, cube_size, grey, cube_offset) - clamp_intensity(intensity))
+    side_margin = np.abs(a[..., 2] - a[..., 1] - TIE_MARGIN) * size
+    tone = np.abs(texel_grey(p, n, cube_size, grey, cube_offset)
+                  - (clamp_intensity(intensity) - TONE_TOLERANCE))
     return np.minimum.reduce([texel_edge, wrap, side_margin, tone * 255.0])

@@ -4,8 +4,10 @@ OSMesa (Mesa's software rasteriser, package ``libosmesa6``) is the default;
 EGL is the option for machines with a GPU.  PyOpenGL binds its platform at
 its first import, so the choice is read once, here, before anything imports
 ``OpenGL``; the environment variable ``PYSTIPPLE_GL`` (``osmesa`` or
-``egl``) sets it.  Rendering draws into framebuffer objects, so a context
-only needs a 1x1 default surface.
+``egl``) sets it, and ``PYSTIPPLE_GL_DEBUG=1`` turns on PyOpenGL's check
+after every call (slower; errors then name the call that failed).
+Rendering draws into framebuffer objects, so a context only needs a 1x1
+default surface.
 """
 
 import ctypes
@@ -18,9 +20,11 @@ from .errors import ContextError
 
 PLATFORMS = ("osmesa", "egl")
 ENV_VAR = "PYSTIPPLE_GL"
+DEBUG_ENV_VAR = "PYSTIPPLE_GL_DEBUG"
 _LIBRARIES = {"osmesa": ("OSMesa", "libosmesa6"), "egl": ("EGL", "libegl1 libegl-mesa0")}
 
 _platform = None
+debug = False  # set once with the platform
 _ids = itertools.count(1)
 _close_callbacks = {}
 
@@ -32,11 +36,12 @@ def gl_platform(requested=None):
     first call; a later, different request raises ContextError because
     PyOpenGL cannot switch platforms inside one process.
     """
-    global _platform
+    global _platform, debug
     if _platform is None:
         choice = (requested or os.environ.get(ENV_VAR) or "osmesa").strip().lower()
         if choice not in PLATFORMS:
             raise ContextError(f"{ENV_VAR}={choice!r}: choose one of {', '.join(PLATFORMS)}")
+        debug = os.environ.get(DEBUG_ENV_VAR, "").strip() not in ("", "0")
         _bind_pyopengl(choice)
         _platform = choice
     elif requested and requested.lower() != _platform:
@@ -64,6 +69,12 @@ def _bind_pyopengl(choice):
         raise ContextError(f"PYOPENGL_PLATFORM={already!r} conflicts with {choice!r}; "
                            f"set {ENV_VAR} or PYOPENGL_PLATFORM, not both differently")
     os.environ["PYOPENGL_PLATFORM"] = choice
+    import OpenGL
+
+    # Checking glGetError after every call costs more than many draws; the
+    # window checks once per frame instead, unless debugging.  PyOpenGL's
+    # EGL bindings fail to load with checking off, so EGL keeps it.
+    OpenGL.ERROR_CHECKING = debug or choice == "egl"
 
 
 class Context:

@@ -5,6 +5,7 @@ import ctypes
 import numpy as np
 
 from . import gl_context
+from .errors import GLError
 from .mesh import Mesh
 
 
@@ -39,15 +40,23 @@ class StippleMapper:
 
     def _upload(self, key):
         from OpenGL import GL
+        from OpenGL.error import GLError as GLError_
 
         vbo, ibo = (int(b) for b in GL.glGenBuffers(2))
-        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, vbo)
-        GL.glBufferData(GL.GL_ARRAY_BUFFER, self._vertex_data.nbytes, self._vertex_data, GL.GL_STATIC_DRAW)
-        GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, ibo)
-        GL.glBufferData(GL.GL_ELEMENT_ARRAY_BUFFER, self._index_data.nbytes, self._index_data,
-                        GL.GL_STATIC_DRAW)
         self._buffers[key] = (vbo, ibo)
         gl_context.on_close(key, lambda: self._release(key))
+        for target, name, data in ((GL.GL_ARRAY_BUFFER, vbo, self._vertex_data),
+                                   (GL.GL_ELEMENT_ARRAY_BUFFER, ibo, self._index_data)):
+            GL.glBindBuffer(target, name)
+            try:
+                GL.glBufferData(target, data.nbytes, data, GL.GL_STATIC_DRAW)
+                failed = GL.glGetError() == GL.GL_OUT_OF_MEMORY
+            except (GLError_, MemoryError):
+                failed = True
+            if failed:
+                self._release(key)
+                raise GLError(f"{self.mesh.name}: cannot allocate a {data.nbytes / 2**20:.0f} MiB "
+                              f"GL buffer for {self.mesh.face_count} faces (out of memory)")
         return vbo, ibo
 
     def _release(self, key):

@@ -138,6 +138,7 @@ class Renderer:
         GL.glLoadMatrixd((view @ actor.model_matrix()).T)
         program.bind()
         program.set_object_uniforms(cube_size=state.cube_size, anchor=actor.mapper.anchor,
+                                    grid_origin=actor.property.grid_origin,
                                     color=prop.color, opacity=prop.opacity,
                                     dot_opacity=prop.dot_opacity, light=self.light,
                                     material=prop.material, blend_cube_size=state.blend_cube_size,

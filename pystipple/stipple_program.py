@@ -14,7 +14,7 @@ from .errors import InputError
 from .lighting import Light, Material
 from .shader_program import ShaderProgram
 from .tone_texture import ToneTexture, default_texture
-from .cube_mapping import MIN_INTENSITY
+from .cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
 
 STYLES = ("shade", "stipple", "color-stipple")
 _FRAGMENT = {"shade": "shade.frag", "stipple": "stipple.frag", "color-stipple": "stipple.frag",
@@ -24,9 +24,9 @@ _programs = {}  # context key -> {(style, defines): ShaderProgram}
 _textures = {}  # context key -> {texture bytes: GL texture name}
 
 
-def cube_offset(anchor, cube_size):
-    """mod(anchor, cube_size) in float64, so float32 shaders never see large coordinates."""
-    a = np.asarray(anchor, dtype=np.float64)
+def cube_offset(shift, cube_size):
+    """mod(shift, cube_size) in float64: where the anchor sits in its cube."""
+    a = np.asarray(shift, dtype=np.float64)
     return a - cube_size * np.floor(a / cube_size)
 
 
@@ -121,7 +121,8 @@ class StippleProgram:
             GL.glBindTexture(GL.GL_TEXTURE_2D, self._texture_name)
             self.program.set_uniforms(tone_texture=texture_unit,
                                       texture_size=float(self.texture.size),
-                                      min_intensity=MIN_INTENSITY)
+                                      min_intensity=MIN_INTENSITY,
+                                      tone_tolerance=TONE_TOLERANCE)
         return self
 
     def unbind(self):
@@ -135,14 +136,18 @@ class StippleProgram:
     def __exit__(self, *exc):
         self.unbind()
 
-    def set_object_uniforms(self, cube_size=1.0, anchor=(0.0, 0.0, 0.0), color=(1.0, 1.0, 1.0),
-                            opacity=1.0, dot_opacity=1.0, light=None, material=None,
-                            blend_cube_size=None, blend_weight=0.0):
+    def set_object_uniforms(self, cube_size=1.0, anchor=(0.0, 0.0, 0.0), grid_origin=None,
+                            color=(1.0, 1.0, 1.0), opacity=1.0, dot_opacity=1.0, light=None,
+                            material=None, blend_cube_size=None, blend_weight=0.0):
         """Everything one object needs, in one call (the program must be bound).
 
         ``anchor`` is the point the vertex positions are relative to (zero for
-        geometry given in its own coordinates); the cube grid stays global.
+        geometry drawn in its own coordinates).  The cube grid starts at
+        ``grid_origin`` (default: the anchor), so a mesh moved anywhere keeps
+        its pattern and float32 never sees large coordinates.
         """
+        origin = anchor if grid_origin is None else grid_origin
+        shift = np.asarray(anchor, dtype=np.float64) - np.asarray(origin, dtype=np.float64)
         light = light or Light()
         material = material or Material()
         values = dict(light_direction=tuple(light.unit_direction()),
@@ -155,7 +160,7 @@ class StippleProgram:
             if not (np.isfinite(cube_size) and cube_size > 0):
                 raise InputError(f"must be a positive finite number, got {cube_size}",
                                  "stipple program", "cube_size")
-            values.update(cube_size=cube_size, cube_offset=tuple(cube_offset(anchor, cube_size)),
+            values.update(cube_size=cube_size, cube_offset=tuple(cube_offset(shift, cube_size)),
                           dot_opacity=dot_opacity)
             if self.style == "color-stipple":
                 values["paper_color"] = (*color, opacity)
@@ -164,6 +169,6 @@ class StippleProgram:
             if "LEVEL_BLEND" in self.defines:
                 other = blend_cube_size if blend_cube_size else cube_size
                 values.update(blend_cube_size=other,
-                              blend_cube_offset=tuple(cube_offset(anchor, other)),
+                              blend_cube_offset=tuple(cube_offset(shift, other)),
                               blend_weight=float(blend_weight))
         self.program.set_uniforms(**values)

@@ -1,5 +1,7 @@
 """OffscreenWindow: an offscreen context and framebuffer; images come back as NumPy arrays."""
 
+from contextlib import contextmanager
+
 import numpy as np
 
 from . import gl_context
@@ -23,6 +25,18 @@ def check_gl_errors(where):
         names = {0x500: "GL_INVALID_ENUM", 0x501: "GL_INVALID_VALUE", 0x502: "GL_INVALID_OPERATION",
                  0x505: "GL_OUT_OF_MEMORY", 0x506: "GL_INVALID_FRAMEBUFFER_OPERATION"}
         raise GLError(f"{where}: " + ", ".join(names.get(c, hex(c)) for c in codes))
+
+
+@contextmanager
+def gl_call_errors():
+    """Turn PyOpenGL's per-call errors (debug mode) into GLError naming the call."""
+    from OpenGL.error import GLError as PyOpenGLError
+
+    try:
+        yield
+    except PyOpenGLError as exc:
+        call = getattr(exc.baseOperation, "__name__", str(exc.baseOperation))
+        raise GLError(f"{call} failed: {exc.description or hex(exc.err)}") from None
 
 
 class OffscreenWindow:
@@ -71,7 +85,8 @@ class OffscreenWindow:
 
         self.context.make_current()
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self._fbo)
-        renderer.draw(self.width, self.height)
+        with gl_call_errors():
+            renderer.draw(self.width, self.height)
         check_gl_errors("render")
         if not read:
             GL.glFinish()
@@ -109,7 +124,8 @@ class OffscreenWindow:
             self._attribute_fbo = self._framebuffer([("rgba32f", None), ("rgba32f", None)])
         fbo = self._attribute_fbo[0]
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
-        renderer.draw(self.width, self.height, style="attributes")
+        with gl_call_errors():
+            renderer.draw(self.width, self.height, style="attributes")
         check_gl_errors("attributes pass")
         out = []
         GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, fbo)

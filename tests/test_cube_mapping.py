@@ -56,7 +56,7 @@ def test_darkness_follows_grey_reaching_intensity():
     n = np.tile([0.0, 0.0, 1.0], (len(p), 1))
     for intensity in (0.1, 0.5, 0.9, 1.0):
         dark = cm.stipple_darkness(p, n, np.full(len(p), intensity), 1.0, tex.grey)
-        expected = (tex.grey.reshape(-1) / 255.0 >= intensity)
+        expected = (tex.grey.reshape(-1) / 255.0 >= intensity - cm.TONE_TOLERANCE)
         assert np.array_equal(dark.astype(bool), expected)
 
 

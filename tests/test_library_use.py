@@ -42,7 +42,7 @@ def test_immediate_mode_quad_is_the_tiled_texture():
         pixels = GL.glReadPixels(0, 0, size, size, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE)
         image = np.frombuffer(pixels, np.uint8).reshape(size, size, 4)  # bottom row first
     dark = image[..., 0] < 128
-    expected = np.tile(texture.grey / 255.0 >= 0.6, (4, 4))
+    expected = np.tile(texture.grey / 255.0 >= 0.6 - cm.TONE_TOLERANCE, (4, 4))
     assert np.array_equal(dark, expected)
 
 

@@ -18,10 +18,10 @@ def compare_with_twin(window, renderer, actor):
     mask = attributes["mask"]
     p, n, i = attributes["position"][mask], attributes["normal"][mask], attributes["intensity"][mask]
     grey = renderer.texture.grey
-    offset = cube_offset(actor.mapper.anchor, state.cube_size)
+    offset = cube_offset(actor.grid_shift, state.cube_size)
     twin = cm.stipple_darkness(p, n, i, state.cube_size, grey, offset,
                                blend_cube_size=state.blend_cube_size,
-                               blend_offset=cube_offset(actor.mapper.anchor, state.blend_cube_size),
+                               blend_offset=cube_offset(actor.grid_shift, state.blend_cube_size),
                                blend_weight=state.blend_weight)
     gpu = 1.0 - image[..., 0][mask] / 255.0
     differ = np.abs(gpu - twin) > 0.02
@@ -87,7 +87,7 @@ def test_axis_plane_with_fixed_cube_size_is_the_tiled_texture(window):
         dark = image[..., 0] < 128
         rows = (window.height // 2 - 1 - np.arange(window.height)) % 16
         cols = (np.arange(window.width) - window.width // 2) % 16
-        expected = grey[np.ix_(rows, cols)] / 255.0 >= diffuse
+        expected = grey[np.ix_(rows, cols)] / 255.0 >= diffuse - cm.TONE_TOLERANCE
         assert np.array_equal(dark, expected)
 
 
