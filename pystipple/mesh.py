@@ -6,6 +6,10 @@ import numpy as np
 
 from .errors import InputError
 
+# Far beyond any scanner's field, and small enough that extents, areas and
+# volumes stay finite in float64 and anchor-relative positions in float32.
+MAX_COORDINATE = 1e30
+
 
 def vertex_normals(vertices, faces):
     """Area-weighted vertex normals; vertices no face touches get +z."""
@@ -49,6 +53,8 @@ class Mesh:
                              where, "faces")
         if len(f) == 0:
             raise InputError("the mesh has no faces", where, "faces")
+        if len(v) == 0:
+            raise InputError("the mesh has no vertices", where, "vertices")
         if not np.issubdtype(f.dtype, np.integer):
             if not np.all(np.isfinite(f)) or np.any(f != np.round(f)):
                 raise InputError("face indices must be integers", where, "faces")
@@ -57,6 +63,9 @@ class Mesh:
         if not np.all(np.isfinite(v)):
             bad = int(np.count_nonzero(~np.isfinite(v).all(axis=1)))
             raise InputError(f"{bad} vertices are NaN or infinite", where, "vertices")
+        if np.abs(v).max() > MAX_COORDINATE:
+            raise InputError(f"coordinates beyond +-{MAX_COORDINATE:g} cannot be rendered "
+                             f"(largest {np.abs(v).max():.3g})", where, "vertices")
         if f.min() < 0 or f.max() >= len(v):
             raise InputError(f"face indices must lie in [0, {len(v) - 1}], "
                              f"found {f.min()}..{f.max()}", where, "faces")
@@ -104,5 +113,6 @@ class Mesh:
 
     def volume(self):
         """Signed enclosed volume (positive for outward-facing winding)."""
-        v, f = self.vertices, self.faces
+        # Relative to the centre: far from the origin the triple products cancel.
+        v, f = self.vertices - self.center, self.faces
         return float(np.einsum("ij,ij->i", v[f[:, 0]], np.cross(v[f[:, 1]], v[f[:, 2]])).sum() / 6.0)

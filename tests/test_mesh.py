@@ -84,3 +84,8 @@ def test_package_import_loads_no_opengl():
             "print(any(k.startswith('OpenGL') for k in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=subprocess_env())
     assert out.stdout.strip() == "False", out.stderr
+
+
+def test_volume_far_from_the_origin():
+    m = Mesh(TETRA_V + np.array([1e6, -7e5, 3e5]), TETRA_F)
+    assert m.volume() == pytest.approx(1.0 / 6.0, rel=1e-6)
