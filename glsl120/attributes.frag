@@ -2,6 +2,8 @@
 // Measurement pass: writes the varyings the stipple stage reads into two
 // float targets, so the NumPy twin can recompute every pixel.
 
+uniform float attribute_id;     // 1 + the actor's index; 0 stays "no surface"
+
 varying float v_intensity;
 varying vec3 v_position;
 varying vec3 v_normal;
@@ -9,5 +11,5 @@ varying vec3 v_normal;
 void main()
 {
     gl_FragData[0] = vec4(v_position, v_intensity);
-    gl_FragData[1] = vec4(v_normal, 1.0);
+    gl_FragData[1] = vec4(v_normal, attribute_id);
 }

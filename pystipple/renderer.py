@@ -142,7 +142,8 @@ class Renderer:
                                     color=prop.color, opacity=prop.opacity,
                                     dot_opacity=prop.dot_opacity, light=self.light,
                                     material=prop.material, blend_cube_size=state.blend_cube_size,
-                                    blend_weight=state.blend_weight)
+                                    blend_weight=state.blend_weight,
+                                    attribute_id=self.actors.index(actor) + 1)
         actor.mapper.draw()
         if record:
             self.last_frame.append({"actor": actor.name, "faces": actor.mapper.face_count,

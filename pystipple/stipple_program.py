@@ -138,7 +138,8 @@ class StippleProgram:
 
     def set_object_uniforms(self, cube_size=1.0, anchor=(0.0, 0.0, 0.0), grid_origin=None,
                             color=(1.0, 1.0, 1.0), opacity=1.0, dot_opacity=1.0, light=None,
-                            material=None, blend_cube_size=None, blend_weight=0.0):
+                            material=None, blend_cube_size=None, blend_weight=0.0,
+                            attribute_id=1):
         """Everything one object needs, in one call (the program must be bound).
 
         ``anchor`` is the point the vertex positions are relative to (zero for
@@ -156,6 +157,8 @@ class StippleProgram:
             values.update(specular=material.specular, shininess=material.shininess)
         if self.style == "shade":
             values["surface_color"] = (*color, opacity)
+        elif self.style == "attributes":
+            values["attribute_id"] = float(attribute_id)
         elif self.style != "attributes":
             if not (np.isfinite(cube_size) and cube_size > 0):
                 raise InputError(f"must be a positive finite number, got {cube_size}",

@@ -112,10 +112,11 @@ class OffscreenWindow:
         return depth[::-1].copy()
 
     def render_attributes(self, renderer):
-        """The stipple stage's inputs per pixel: position (anchor-relative), intensity, normal, mask.
+        """The stipple stage's inputs per pixel: position (anchor-relative), intensity, normal.
 
-        Returns a dict of float32 arrays, top row first; ``mask`` is True
-        where a surface covers the pixel.
+        Returns a dict of arrays, top row first: ``position``, ``intensity``,
+        ``normal`` (float32), ``actor`` (index into ``renderer.actors``, -1
+        where no surface covers the pixel) and ``mask`` (covered pixels).
         """
         from OpenGL import GL
 
@@ -135,8 +136,9 @@ class OffscreenWindow:
             GL.glReadPixels(0, 0, self.width, self.height, GL.GL_RGBA, GL.GL_FLOAT, buf)
             out.append(buf[::-1].copy())
         first, second = out
+        actor = np.rint(second[..., 3]).astype(np.int64) - 1
         return {"position": first[..., :3], "intensity": first[..., 3],
-                "normal": second[..., :3], "mask": second[..., 3] > 0.5}
+                "normal": second[..., :3], "actor": actor, "mask": actor >= 0}
 
     def write_png(self, path, image=None):
         """Write ``image`` (or the last frame) as an RGB PNG, atomically."""
