@@ -98,3 +98,10 @@ def test_bad_input_exits_non_zero_and_writes_nothing(tmp_path, mesh_file, args, 
 def test_unwritable_output_folder(tmp_path, mesh_file, capsys):
     code, _, err = render([mesh_file, "-o", tmp_path / "nowhere" / "x.png"], capsys)
     assert code == 2 and "does not exist" in err
+
+
+def test_output_whose_folder_is_a_file(tmp_path, mesh_file, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    code, _, err = render([mesh_file, "-o", blocker / "x.png"], capsys)
+    assert code == 2 and "is not a folder" in err

@@ -94,3 +94,12 @@ def test_egl_renders_the_same_picture(tmp_path, torus):
 
         images[platform] = np.asarray(Image.open(out))
     assert (images["osmesa"] == images["egl"]).mean() > 0.99
+
+
+def test_missing_osmesa_names_the_debian_package():
+    code = ("import ctypes.util; ctypes.util.find_library = lambda name: None\n"
+            "from pystipple.window import OffscreenWindow\n"
+            "from pystipple.errors import ContextError\n"
+            "try:\n    OffscreenWindow(8)\nexcept ContextError as exc:\n    print(exc)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=subprocess_env())
+    assert "libOSMesa.so was not found" in out.stdout and "apt-get install -y libosmesa6" in out.stdout
