@@ -203,3 +203,21 @@ def ground_truth(key, volume):
     def clipped(p):
         return np.maximum(sdf(p), inside_box(p))
     return clipped
+
+
+def main(argv=None):
+    """``python -m pystipple.neck_phantom OUT.nii.gz``: write the phantom as a NIfTI label map."""
+    import sys
+
+    from .volume_source import write_nifti
+
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) != 1:
+        print("usage: python -m pystipple.neck_phantom OUT.nii[.gz]", file=sys.stderr)
+        return 2
+    write_nifti(neck_phantom(), args[0])
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -9,6 +9,7 @@ import importlib.util
 import os
 import plistlib
 import tarfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -64,7 +65,11 @@ def read_mrc(path, spacing=None, direction=None, name=None, labels=None):
     import mrcfile  # heavy: only for MRC sources
 
     try:
-        with mrcfile.open(str(path), mode="r", permissive=True) as mrc:
+        with warnings.catch_warnings():
+            # permissive mode warns about what it tolerates; corrupt files are caught below.
+            warnings.simplefilter("ignore", RuntimeWarning)
+            mrc = mrcfile.open(str(path), mode="r", permissive=True)
+        with mrc:
             if mrc.data is None:
                 raise InputError("the header is not a valid MRC header", path, "header")
             data = np.array(mrc.data)
