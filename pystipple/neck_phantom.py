@@ -14,6 +14,7 @@ the binary labels show the stair artefacts of a real segmentation.
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -153,6 +154,15 @@ def voxel_centres(shape=SHAPE, spacing=SPACING_MM, origin=ORIGIN_MM):
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
 
 
+@lru_cache(maxsize=2)
+def _inside(shape, spacing, origin):
+    """Per structure, which voxel centres lie inside it (evaluated once per grid)."""
+    p = voxel_centres(shape, spacing, origin)
+    masks = np.stack([s.sdf(p) < 0.0 for s in STRUCTURES])
+    masks.setflags(write=False)
+    return masks
+
+
 def neck_phantom(spacing=SPACING_MM, origin=ORIGIN_MM, shape=SHAPE):
     """The label volume: each voxel takes the label whose structure contains its centre.
 
@@ -160,26 +170,24 @@ def neck_phantom(spacing=SPACING_MM, origin=ORIGIN_MM, shape=SHAPE):
     inside the soft tissue (label 1), which therefore keeps only what the
     others leave.
     """
-    p = voxel_centres(shape, spacing, origin)
-    data = np.zeros(shape, dtype=np.int16)
-    for s in STRUCTURES:  # later (inner) structures overwrite the soft tissue
-        data[s.sdf(p) < 0.0] = s.label
+    inside = _inside(tuple(shape), tuple(spacing), tuple(origin))
+    data = np.zeros(tuple(shape), dtype=np.int16)
+    for s, mask in zip(STRUCTURES, inside):  # later (inner) structures overwrite the soft tissue
+        data[mask] = s.label
     return Volume(data, spacing=spacing, origin=origin, name="neck phantom",
                   source="phantom:neck", labels=dict(LABELS))
 
 
 def overlap_voxels(shape=SHAPE, spacing=SPACING_MM, origin=ORIGIN_MM):
     """Voxel centres inside two structures other than the soft tissue (0 by design)."""
-    p = voxel_centres(shape, spacing, origin)
-    inside = np.sum([s.sdf(p) < 0.0 for s in STRUCTURES[1:]], axis=0)
-    return int(np.count_nonzero(inside > 1))
+    inside = _inside(tuple(shape), tuple(spacing), tuple(origin))
+    return int(np.count_nonzero(inside[1:].sum(axis=0) > 1))
 
 
 def outside_body_voxels(shape=SHAPE, spacing=SPACING_MM, origin=ORIGIN_MM):
     """Voxel centres of a structure lying outside the soft tissue (0 by design)."""
-    p = voxel_centres(shape, spacing, origin)
-    body = STRUCTURES[0].sdf(p) >= 0.0
-    return int(np.count_nonzero(body & (np.min([s.sdf(p) for s in STRUCTURES[1:]], axis=0) < 0)))
+    inside = _inside(tuple(shape), tuple(spacing), tuple(origin))
+    return int(np.count_nonzero(~inside[0] & inside[1:].any(axis=0)))
 
 
 def body_sdf(p):
