@@ -260,7 +260,7 @@ def _camera(table, where):
     d = np.asarray(direction) / np.linalg.norm(direction)
     u = np.asarray(up) - d * float(np.dot(up, d))
     if np.linalg.norm(u) < 1e-6 * np.linalg.norm(up):
-        raise InputError("view_up must not be parallel to the view direction", where,
+        raise InputError("must not be parallel to the view direction", where,
                          "camera.view_up")
     u /= np.linalg.norm(u)
     return CameraSettings(direction=tuple(d), view_up=tuple(u),

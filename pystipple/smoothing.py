@@ -12,7 +12,7 @@ from .errors import InputError
 from .mesh import Mesh
 
 METHODS = ("taubin", "hc")
-MAX_ITERATIONS = {"taubin": 200, "hc": 10}
+MAX_ITERATIONS = {"taubin": 200, "hc": 5}
 # Most a smoothed closed surface may change its enclosed volume (fraction).
 MAX_VOLUME_CHANGE = 0.15
 # Most Taubin's transfer function may amplify any frequency over all iterations.

@@ -107,7 +107,7 @@ def test_empty_and_missing_labels_are_clear_errors():
     ("taubin", 10, 0.9, -0.95, r"taubin_mu: must lie in empty"),
     ("taubin", 500, 0.5, -0.53, r"smooth_iterations: must be an integer in \[1, 200\]"),
     ("taubin", 200, 0.5, -0.6, r"smooth_iterations: .*amplify"),
-    ("hc", 20, 0, 0, r"smooth_iterations: must be an integer in \[1, 10\]"),
+    ("hc", 20, 0, 0, r"smooth_iterations: must be an integer in \[1, 5\]"),
     ("laplacian", 5, 0, 0, "unknown smoothing"),
 ])
 def test_unstable_smoothing_is_rejected_with_the_range(method, iterations, lam, mu, message):
@@ -129,7 +129,7 @@ def test_stable_smoothing_bounds_volume_change(sphere_mesh, lam, gap, iterations
 
 
 def test_hc_smoothing_bounded(sphere_mesh):
-    for iterations in (1, 10):
+    for iterations in (1, 5):
         out = smooth(sphere_mesh, "hc", iterations)
         assert abs(out.volume() / sphere_mesh.volume() - 1.0) < MAX_VOLUME_CHANGE
 
