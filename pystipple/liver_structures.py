@@ -21,7 +21,7 @@ DERIVED_LABELS = {1: "liver", 2: "tumour", 3: "vessels", 4: "bone", 5: "kidney"}
 KIDNEY_SEED = (51, 94, 44)
 
 
-def _components(mask, min_voxels):
+def _components(mask):
     from scipy import ndimage
 
     labelled, count = ndimage.label(mask)
@@ -37,7 +37,7 @@ def vessel_mask(ct, labels, margin_hu=45.0, min_voxels=40):
     parenchyma = float(np.median(smooth[liver]))
     region = ndimage.binary_dilation(labels > 0, iterations=3) & (labels != 2)
     mask = region & (smooth > parenchyma + margin_hu) & (smooth < 600.0)
-    labelled, _, sizes = _components(mask, min_voxels)
+    labelled, _, sizes = _components(mask)
     keep = sizes >= min_voxels
     keep[0] = False
     return keep[labelled]
@@ -47,7 +47,7 @@ def bone_mask(ct, low_hu=250.0, cortical_hu=700.0, min_voxels=100):
     from scipy import ndimage
 
     smooth = ndimage.gaussian_filter(ct.astype(np.float32), 0.7)
-    labelled, count, sizes = _components(smooth > low_hu, min_voxels)
+    labelled, count, sizes = _components(smooth > low_hu)
     if count == 0:
         return np.zeros(ct.shape, dtype=bool)
     peak = ndimage.maximum(smooth, labelled, index=np.arange(count + 1))
@@ -63,7 +63,7 @@ def kidney_mask(ct, labels, seed=KIDNEY_SEED, low_hu=140.0, high_hu=300.0):
     mask = (smooth > low_hu) & (smooth < high_hu) & ~ndimage.binary_dilation(labels > 0,
                                                                               iterations=2)
     mask = ndimage.binary_opening(mask, iterations=2)
-    labelled, count, _ = _components(mask, 0)
+    labelled, count, _ = _components(mask)
     target = labelled[tuple(seed)]
     if target == 0:
         raise InputError(f"the kidney seed {tuple(seed)} lies outside every enhancing region",
