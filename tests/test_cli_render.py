@@ -105,3 +105,11 @@ def test_output_whose_folder_is_a_file(tmp_path, mesh_file, capsys):
     blocker.write_text("x")
     code, _, err = render([mesh_file, "-o", blocker / "x.png"], capsys)
     assert code == 2 and "is not a folder" in err
+
+
+def test_output_gets_the_usual_file_mode(tmp_path, mesh_file, capsys):
+    out = tmp_path / "mode.png"
+    render([mesh_file, "-o", out, "--size", "16"], capsys)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask

@@ -67,13 +67,16 @@ def build_renderer(args):
     texture = ToneTexture.load(args.texture) if args.texture else None
     path = Path(args.input)
     if path.suffix.lower() == ".toml":
-        from ..scene import load_scene
+        from ..scene import build_scene, load_scene
         from ..scene_renderer import scene_to_renderer
 
         if args.color is not None or args.opacity is not None:
             raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
                              "structure", path)
-        renderer = scene_to_renderer(load_scene(path))
+        scene = build_scene(load_scene(path))
+        if args.style:
+            scene = scene.with_style(args.style)
+        renderer = scene_to_renderer(scene)
         if texture is not None:
             renderer.texture = texture
         for actor in renderer.actors:
@@ -97,8 +100,6 @@ def build_renderer(args):
 
 
 def _override(prop, args):
-    if args.style:
-        prop.style = args.style
     if args.texture_screen_size:
         prop.texture_screen_size = args.texture_screen_size
     if args.cube_size:
