@@ -8,6 +8,7 @@ needs them.
 import importlib.util
 import os
 import plistlib
+import sys
 import tarfile
 import warnings
 from pathlib import Path
@@ -23,6 +24,8 @@ CRANIUM_PATHS = (
     # Where Debian's invesalius-examples puts it (dpkg -L invesalius-examples).
     Path("/usr/share/doc/invesalius-examples/examples/Cranium.inv3"),
     Path("/usr/share/invesalius/samples/Cranium.inv3"),
+    # Unpacked by .ci/setup where the image excludes /usr/share/doc.
+    Path(sys.prefix) / "share/invesalius-examples/usr/share/doc/invesalius-examples/examples/Cranium.inv3",
 )
 
 # The liver crop stores no voxel size.  1.5 mm isotropic makes the crop
