@@ -32,13 +32,16 @@ _close_callbacks = {}
 def gl_platform(requested=None):
     """The platform of this process, fixed at the first call.
 
-    ``requested`` (or ``$PYSTIPPLE_GL`` when it is None) is honoured on the
-    first call; a later, different request raises ContextError because
-    PyOpenGL cannot switch platforms inside one process.
+    The first call decides, in this order: ``requested``, ``$PYSTIPPLE_GL``,
+    the platform PyOpenGL is already bound to (a program that made its own
+    context), ``$PYOPENGL_PLATFORM``, and OSMesa.  A later, different request
+    raises ContextError: PyOpenGL cannot switch platforms in one process.
     """
     global _platform, debug
     if _platform is None:
-        choice = (requested or os.environ.get(ENV_VAR) or "osmesa").strip().lower()
+        pyopengl_env = os.environ.get("PYOPENGL_PLATFORM", "").strip().lower()
+        choice = (requested or os.environ.get(ENV_VAR) or _bound_platform()
+                  or (pyopengl_env if pyopengl_env in PLATFORMS else "osmesa")).strip().lower()
         if choice not in PLATFORMS:
             raise ContextError(f"{ENV_VAR}={choice!r}: choose one of {', '.join(PLATFORMS)}")
         debug = os.environ.get(DEBUG_ENV_VAR, "").strip() not in ("", "0")
@@ -50,20 +53,28 @@ def gl_platform(requested=None):
     return _platform
 
 
+def _bound_platform():
+    """'osmesa' or 'egl' if PyOpenGL has already bound one, else None."""
+    if "OpenGL.platform" not in sys.modules:
+        return None
+    from OpenGL import platform as gl_platform_module
+
+    bound = type(gl_platform_module.PLATFORM).__name__.lower()
+    return next((name for name in PLATFORMS if name in bound), None)
+
+
 def _bind_pyopengl(choice):
     library, package = _LIBRARIES[choice]
     if ctypes.util.find_library(library) is None:
         raise ContextError(f"lib{library}.so was not found: install the Debian package "
                            f"{package} (apt-get install -y {package})")
     already = os.environ.get("PYOPENGL_PLATFORM")
-    if "OpenGL" in sys.modules or "OpenGL.GL" in sys.modules:
-        from OpenGL import platform as gl_platform_module
-
-        bound = type(gl_platform_module.PLATFORM).__name__.lower()
-        if choice not in bound:
-            raise ContextError(f"OpenGL was imported before pystipple chose its platform and is "
-                               f"bound to {bound}; set PYOPENGL_PLATFORM={choice} (or import "
-                               f"pystipple's renderer first)")
+    if "OpenGL.platform" in sys.modules:
+        bound = _bound_platform()
+        if bound != choice:
+            raise ContextError(f"OpenGL was imported before pystipple chose {choice} and is bound "
+                               f"to {bound or 'another platform'}; set PYOPENGL_PLATFORM={choice} "
+                               f"before importing OpenGL")
         return
     if already and already != choice:
         raise ContextError(f"PYOPENGL_PLATFORM={already!r} conflicts with {choice!r}; "

@@ -72,3 +72,46 @@ def test_unknown_uniform_is_an_error():
             program.program.set_uniforms(cube_sise=1.0)
         # declared but compiled out (no LEVEL_BLEND): skipped, not an error
         program.program.set_uniforms(blend_weight=0.5)
+
+
+def test_a_program_with_its_own_osmesa_context_uses_the_library():
+    """A caller that set up PyOpenGL and OSMesa itself, before importing pystipple."""
+    import subprocess
+    import sys
+
+    from conftest import subprocess_env
+
+    code = """
+import os
+os.environ["PYOPENGL_PLATFORM"] = "osmesa"
+from OpenGL import GL, arrays, osmesa
+ctx = osmesa.OSMesaCreateContextAttribs(arrays.GLintArray.asArray([
+    osmesa.OSMESA_FORMAT, osmesa.OSMESA_RGBA, osmesa.OSMESA_PROFILE, osmesa.OSMESA_COMPAT_PROFILE, 0]), None)
+buf = arrays.GLubyteArray.zeros((32, 32, 4))
+assert osmesa.OSMesaMakeCurrent(ctx, buf, GL.GL_UNSIGNED_BYTE, 32, 32)
+from pystipple.stipple_program import StippleProgram
+from pystipple.tone_texture import bayer_texture
+from pystipple.lighting import Light, Material
+GL.glMatrixMode(GL.GL_PROJECTION); GL.glLoadIdentity(); GL.glOrtho(0, 2, 0, 2, -1, 1)
+GL.glMatrixMode(GL.GL_MODELVIEW); GL.glLoadIdentity()
+GL.glClearColor(0.5, 0.5, 0.5, 1); GL.glClear(GL.GL_COLOR_BUFFER_BIT)
+program = StippleProgram("stipple", bayer_texture())
+with program:
+    program.set_object_uniforms(cube_size=1.0, light=Light((0, 0, 1)), material=Material(diffuse=0.6))
+    GL.glBegin(GL.GL_TRIANGLES)
+    GL.glNormal3f(0, 0, 1)
+    for x, y in ((0, 0), (2, 0), (2, 2), (0, 0), (2, 2), (0, 2)):
+        GL.glVertex3f(x, y, 0)
+    GL.glEnd()
+GL.glFinish()
+import numpy as np
+from pystipple.cube_mapping import TONE_TOLERANCE
+dark = np.asarray(buf)[..., 0] < 128  # bottom row first, like the texture's t axis
+expected = np.tile(bayer_texture().grey / 255.0 >= 0.6 - TONE_TOLERANCE, (2, 2))
+print(bool(np.array_equal(dark, expected)), int(dark.sum()))
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=subprocess_env())
+    assert out.returncode == 0, out.stderr
+    same, dots = out.stdout.split()
+    assert same == "True" and int(dots) > 0  # the tone texture, tiled at the cube size
