@@ -69,7 +69,7 @@ class Actor:
 
     @property
     def bounds(self):
-        return self.mesh.bounds
+        return self.mapper.bounds
 
     @property
     def center(self):

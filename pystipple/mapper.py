@@ -21,7 +21,11 @@ class StippleMapper:
         if not isinstance(mesh, Mesh):
             raise TypeError("StippleMapper needs a pystipple.mesh.Mesh")
         self.mesh = mesh
-        self.anchor = mesh.center
+        # The buffers freeze the geometry at upload, so its bounds are computed
+        # once here too (a min/max over every vertex each frame cost ~10 ms).
+        self.bounds = mesh.bounds
+        self.bounds.flags.writeable = False
+        self.anchor = 0.5 * (self.bounds[0] + self.bounds[1])
         self.closed = mesh.is_closed()
         faces = mesh.faces
         if self.closed and mesh.volume() < 0.0:
