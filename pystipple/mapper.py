@@ -6,6 +6,7 @@ import numpy as np
 
 from . import gl_context
 from .mesh import Mesh
+from .vertex_order import locality_order
 
 
 class StippleMapper:
@@ -14,7 +15,8 @@ class StippleMapper:
     Positions are stored relative to ``anchor`` (the bounding-box centre,
     float64) so that float32 keeps full precision however far the mesh lies
     from the origin.  Closed meshes are wound outward, so that back-face
-    culling and the back/front passes of transparency are correct.
+    culling and the back/front passes of transparency are correct.  The
+    buffers hold the triangles in a cache-friendly order (see vertex_order).
     """
 
     def __init__(self, mesh):
@@ -30,9 +32,11 @@ class StippleMapper:
         faces = mesh.faces
         if self.closed and mesh.volume() < 0.0:
             faces = faces[:, ::-1]
-        local = (mesh.vertices - self.anchor).astype(np.float32)
+        # Buffer order only: the Mesh keeps its own numbering.
+        vertex_order, faces = locality_order(mesh.vertices, faces)
+        local = (mesh.vertices[vertex_order] - self.anchor).astype(np.float32)
         self._vertex_data = np.ascontiguousarray(
-            np.hstack([local, mesh.normals.astype(np.float32)]), dtype=np.float32)
+            np.hstack([local, mesh.normals[vertex_order].astype(np.float32)]), dtype=np.float32)
         index_type = np.uint16 if len(mesh.vertices) < 65536 else np.uint32
         self._index_data = np.ascontiguousarray(faces.reshape(-1), dtype=index_type)
         self._buffers = {}  # context key -> (vbo, ibo)
