@@ -1,0 +1,1 @@
+"""Benchmarks of pystipple against the paper's Table 1 and against peers."""

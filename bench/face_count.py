@@ -1,0 +1,67 @@
+"""Bring a triangle mesh to a given number of faces (within a tolerance).
+
+Too many faces: quadric edge collapse (pymeshlab).  Too few: midpoint
+subdivision (each pass quadruples the count) and then quadric edge collapse
+down to the target.  Edge collapse sometimes stops a little short, so the
+collapse is repeated until the count lies within the tolerance.
+"""
+
+import numpy as np
+
+TOLERANCE = 0.005  # the issue asks for the paper's counts within 0.5 %
+
+
+class FaceCountError(RuntimeError):
+    pass
+
+
+def _meshset(vertices, faces):
+    import pymeshlab
+
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(np.asarray(vertices, dtype=np.float64),
+                               np.asarray(faces, dtype=np.int32)))
+    return ms
+
+
+def _collapse(ms, target):
+    ms.meshing_decimation_quadric_edge_collapse(targetfacenum=int(target), preservenormal=True,
+                                                preservetopology=True, optimalplacement=True,
+                                                qualitythr=0.3, autoclean=True)
+
+
+def within(count, target, tolerance=TOLERANCE):
+    return abs(count - target) <= tolerance * target
+
+
+def to_face_count(vertices, faces, target, tolerance=TOLERANCE, attempts=6):
+    """(vertices, faces) with ``target`` faces within ``tolerance`` (relative)."""
+    if target < 4:
+        raise FaceCountError(f"a target of {target} faces is too small")
+    ms = _meshset(vertices, faces)
+    count = ms.current_mesh().face_number()
+    if within(count, target, tolerance):
+        m = ms.current_mesh()
+        return m.vertex_matrix(), m.face_matrix()
+    while count < target:  # refine until decimation can reach the target from above
+        ms.meshing_surface_subdivision_midpoint(iterations=1, threshold=_tiny_edge(ms))
+        new = ms.current_mesh().face_number()
+        if new <= count:
+            raise FaceCountError(f"subdivision stalled at {count} faces (target {target})")
+        count = new
+    for _ in range(attempts):
+        _collapse(ms, target)
+        count = ms.current_mesh().face_number()
+        if within(count, target, tolerance):
+            m = ms.current_mesh()
+            return m.vertex_matrix(), m.face_matrix()
+        if count < target:
+            break
+    raise FaceCountError(f"reached {count} faces, wanted {target} within {tolerance:.1%}")
+
+
+def _tiny_edge(ms):
+    """An absolute edge threshold below every edge, so midpoint subdivision splits all."""
+    import pymeshlab
+
+    return pymeshlab.PureValue(0.0)
