@@ -24,14 +24,16 @@ def _meshset(vertices, faces):
     return ms
 
 
-def _collapse(ms, target):
+def _collapse(ms, target, preserve_topology=True):
     ms.meshing_decimation_quadric_edge_collapse(targetfacenum=int(target), preservenormal=True,
-                                                preservetopology=True, optimalplacement=True,
-                                                qualitythr=0.3, autoclean=True)
+                                                preservetopology=preserve_topology,
+                                                optimalplacement=True, qualitythr=0.3,
+                                                autoclean=True)
 
 
 def within(count, target, tolerance=TOLERANCE):
-    return abs(count - target) <= tolerance * target
+    """Within the relative tolerance, or one face off (tiny test meshes)."""
+    return abs(count - target) <= max(tolerance * target, 1.0)
 
 
 def to_face_count(vertices, faces, target, tolerance=TOLERANCE, attempts=6):
@@ -43,20 +45,19 @@ def to_face_count(vertices, faces, target, tolerance=TOLERANCE, attempts=6):
     if within(count, target, tolerance):
         m = ms.current_mesh()
         return m.vertex_matrix(), m.face_matrix()
-    while count < target:  # refine until decimation can reach the target from above
-        ms.meshing_surface_subdivision_midpoint(iterations=1, threshold=_tiny_edge(ms))
-        new = ms.current_mesh().face_number()
-        if new <= count:
-            raise FaceCountError(f"subdivision stalled at {count} faces (target {target})")
-        count = new
-    for _ in range(attempts):
-        _collapse(ms, target)
+    for attempt in range(attempts):
+        while count < target:  # refine until decimation can reach the target from above
+            ms.meshing_surface_subdivision_midpoint(iterations=1, threshold=_tiny_edge(ms))
+            new = ms.current_mesh().face_number()
+            if new <= count:
+                raise FaceCountError(f"subdivision stalled at {count} faces (target {target})")
+            count = new
+        # Keeping the topology can stall above tiny targets; the last tries let it go.
+        _collapse(ms, target, preserve_topology=attempt < attempts // 2)
         count = ms.current_mesh().face_number()
         if within(count, target, tolerance):
             m = ms.current_mesh()
             return m.vertex_matrix(), m.face_matrix()
-        if count < target:
-            break
     raise FaceCountError(f"reached {count} faces, wanted {target} within {tolerance:.1%}")
 
 
@@ -64,4 +65,4 @@ def _tiny_edge(ms):
     """An absolute edge threshold below every edge, so midpoint subdivision splits all."""
     import pymeshlab
 
-    return pymeshlab.PureValue(0.0)
+    return pymeshlab.PureValue(0.0)  # noqa: ARG001 (ms kept for a relative threshold later)

@@ -165,6 +165,17 @@ def _largest_components(vertices, faces, keep_fraction=0.01):
     return np.asarray(merged.vertices), np.asarray(merged.faces)
 
 
+def synthetic_loader(scene, structure):
+    """Quick stand-ins for every structure (smoke runs and tests): tori and spheres."""
+    import trimesh
+
+    if structure in ("skin", "liver"):
+        tm = trimesh.creation.icosphere(3, radius=40.0)
+    else:
+        tm = trimesh.creation.torus(30.0, 10.0, major_sections=48, minor_sections=24)
+    return np.asarray(tm.vertices), np.asarray(tm.faces), f"synthetic {structure} ({scene})"
+
+
 class SceneMeshes:
     """Meshes per row, cached as .npz files under ``cache`` (None: no cache)."""
 
@@ -187,7 +198,8 @@ class SceneMeshes:
         from pystipple.mesh import Mesh
 
         target = int(polygons or row.polygons)
-        key = hashlib.sha1(json.dumps([row.scene, row.structures, target, 3]).encode()).hexdigest()[:12]
+        tag = getattr(self.loader, "__name__", None)
+        key = hashlib.sha1(json.dumps([row.scene, row.structures, target, tag, 3]).encode()).hexdigest()[:12]
         path = self.cache / f"{row.model.lower().replace(' ', '_')}_{target}_{key}.npz" if self.cache else None
         if path is not None and path.is_file():
             data = np.load(path, allow_pickle=False)

@@ -1,0 +1,280 @@
+"""The paper's Table 1 reproduced on pystipple's offscreen renderer, beside peers.
+
+For every row: a mesh with the row's polygon count, rendered at 512 x 512
+with a camera that turns every frame, "only shading" and "with stippling"
+interleaved in one process with the peers (a bare PyOpenGL loop, pyrender
+where installed); ``glFinish`` ends every timed frame, warm-up frames are
+discarded.  Writes table1.json / .csv / .md and plots to the output folder,
+and then the dot-count sweep (see dot_count.py).
+
+    python -m bench.table1 --out bench/results
+"""
+
+import argparse
+import csv
+import json
+import shlex
+import sys
+import time
+from pathlib import Path
+
+OURS = ("shade", "stipple")
+PEERS = ("plain", "plain_culled", "pyrender", "pyrender_flat")
+LABELS = {"shade": "ours shading", "stipple": "ours stippling", "plain": "plain PyOpenGL",
+          "plain_culled": "plain PyOpenGL culled", "pyrender": "pyrender default",
+          "pyrender_flat": "pyrender FLAT"}
+
+
+def build_parser(parser=None):
+    p = parser or argparse.ArgumentParser(prog="bench.table1", description=__doc__.split("\n\n")[0])
+    p.add_argument("--out", default="bench/results", help="output folder (default bench/results)")
+    p.add_argument("--cache", help="folder for the row meshes (default OUT/meshes)")
+    p.add_argument("--size", type=int, default=512, help="viewport edge in pixels (default 512)")
+    p.add_argument("--frames", type=int, default=40, help="timed frames per mode (default 40, >= 30)")
+    p.add_argument("--warmup", type=int, default=5, help="discarded frames per mode (default 5)")
+    p.add_argument("--degrees", type=float, default=2.0, help="camera turn per frame (default 2)")
+    p.add_argument("--rows", nargs="*", help="models to run (default all)")
+    p.add_argument("--polygons-scale", type=float, default=1.0,
+                   help="multiply every row's polygon count (tests use tiny meshes)")
+    p.add_argument("--synthetic", action="store_true",
+                   help="synthetic stand-in meshes instead of the CT surfaces (quick smoke runs)")
+    p.add_argument("--no-peers", action="store_true", help="skip the plain loop and pyrender")
+    p.add_argument("--no-dot-count", action="store_true", help="skip the dot-count sweep")
+    p.add_argument("--dot-row", default="Head stippling", help="row whose mesh the dot sweep uses")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def _our_mode(mesh, window, style, degrees):
+    from OpenGL import GL
+
+    from pystipple.renderer import Renderer
+
+    renderer = Renderer()
+    renderer.add_actor(mesh, style=style)
+    renderer.reset_camera()
+
+    def draw(index):
+        renderer.camera.azimuth(degrees)
+        window.render(renderer)
+        GL.glFinish()
+    return draw
+
+
+def _peer_mode(peer, degrees):
+    return lambda index: peer.frame(index * degrees)
+
+
+def run(args):
+    from pystipple import gl_context
+
+    gl_context.gl_platform()  # bind PyOpenGL before pyrender imports it
+    from tqdm import tqdm
+
+    from pystipple.window import OffscreenWindow
+
+    from . import dot_count, peers
+    from .meshes import TABLE1, SceneMeshes, synthetic_loader
+    from .timing import gl_strings, interleaved, machine, summary
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    meshes = SceneMeshes(args.cache or out / "meshes", synthetic_loader if args.synthetic else None)
+    rows = [r for r in TABLE1 if not args.rows or r.model in args.rows]
+    if not rows:
+        raise SystemExit(f"no rows match {args.rows}; choose from {[r.model for r in TABLE1]}")
+    use_pyrender = not args.no_peers and peers.pyrender_available()
+    results = []
+    with OffscreenWindow(args.size) as window:
+        info = machine(gl_strings())
+        info["pyrender"] = peers.pyrender_version() if use_pyrender else None
+        modes_per_row = len(OURS) + (0 if args.no_peers else 2 + 2 * use_pyrender)
+        total = len(rows) * modes_per_row * (args.frames + args.warmup)
+        bar = tqdm(total=total, desc="table1", unit="frame", disable=args.quiet, file=sys.stderr)
+        for row in rows:
+            target = max(8, round(row.polygons * args.polygons_scale))
+            bar.set_postfix_str(f"{row.model}: mesh")
+            mesh, mesh_info = meshes.row_mesh(row, target)
+            bar.set_postfix_str(row.model)
+            modes = {style: _our_mode(mesh, window, style, args.degrees) for style in OURS}
+            opened = []
+            if not args.no_peers:
+                opened += [("plain", peers.PlainLoop(mesh, args.size)),
+                           ("plain_culled", peers.PlainLoop(mesh, args.size, cull=True))]
+                if use_pyrender:
+                    opened += [("pyrender", peers.PyrenderPeer(mesh, args.size)),
+                               ("pyrender_flat", peers.PyrenderPeer(mesh, args.size, flat=True))]
+            modes.update({name: _peer_mode(peer, args.degrees) for name, peer in opened})
+            started = time.time()
+            samples = interleaved(modes, args.frames, args.warmup, bar)
+            for _, peer in opened:
+                peer.close()
+            stats = {name: summary(s) for name, s in samples.items()}
+            results.append(_row_result(row, mesh, mesh_info, stats, started))
+        bar.close()
+        dots = None
+        if not args.no_dot_count:
+            dot_row = next((r for r in TABLE1 if r.model == args.dot_row), rows[0])
+            mesh, _ = meshes.row_mesh(dot_row, max(8, round(dot_row.polygons * args.polygons_scale)))
+            n = len(dot_count.DEFAULT_DIFFUSE) * (args.frames + args.warmup)
+            with tqdm(total=n, desc="dot count", unit="frame", disable=args.quiet, file=sys.stderr) as b2:
+                dots = dot_count.run(mesh, window, frames=args.frames, warmup=args.warmup,
+                                     degrees=args.degrees, progress=b2)
+            dots["model"] = dot_row.model
+    report = {"command": command_line(), "machine": info,
+              "settings": {"size": args.size, "frames": args.frames, "warmup": args.warmup,
+                           "degrees_per_frame": args.degrees, "polygons_scale": args.polygons_scale},
+              "rows": results, "dot_count": dots}
+    write_outputs(out, report)
+    print(format_table(report))
+    return report
+
+
+def _row_result(row, mesh, mesh_info, stats, started):
+    result = {"model": row.model, "polygons_paper": row.polygons, "polygons": mesh.face_count,
+              "mesh": mesh_info, "closed": mesh.is_closed(),
+              "paper": {"shade": row.paper_shading_fps, "stipple": row.paper_stippling_fps,
+                        "ratio": row.paper_stippling_fps / row.paper_shading_fps},
+              "measured_at": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(started)),
+              "modes": stats}
+    ours = stats["stipple"]["fps"]
+    result["ratio"] = ours / stats["shade"]["fps"]
+    result["stipple_over_paper"] = ours / row.paper_stippling_fps
+    for peer in ("plain", "pyrender", "pyrender_flat"):
+        if peer in stats:
+            result[f"stipple_over_{peer}"] = ours / stats[peer]["fps"]
+            result[f"shade_over_{peer}"] = stats["shade"]["fps"] / stats[peer]["fps"]
+    return result
+
+
+def command_line():
+    return "python -m bench.table1 " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+
+
+def _fmt(value, digits=1):
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def format_table(report):
+    head = ("| Model | Polygons | paper shading | paper stippling | paper ratio | ours shading "
+            "| ours stippling | ours ratio | plain PyOpenGL | pyrender default | pyrender FLAT "
+            "| ours shading / pyrender FLAT | ours stippling / pyrender FLAT |")
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for r in report["rows"]:
+        m = r["modes"]
+
+        def fps(name):
+            return m[name]["fps"] if name in m else None
+
+        lines.append("| " + " | ".join([
+            r["model"], f"{r['polygons']:,}", _fmt(r["paper"]["shade"]), _fmt(r["paper"]["stipple"]),
+            _fmt(r["paper"]["ratio"], 2), _fmt(fps("shade")), _fmt(fps("stipple")), _fmt(r["ratio"], 2),
+            _fmt(fps("plain")), _fmt(fps("pyrender")), _fmt(fps("pyrender_flat")),
+            _fmt(r.get("shade_over_pyrender_flat"), 2), _fmt(r.get("stipple_over_pyrender_flat"), 2),
+        ]) + " |")
+    mach = report["machine"]
+    lines.append("")
+    lines.append(f"{mach['cpu']}, {mach['cpu_count']} cores; {mach.get('gl_renderer')}; "
+                 f"llvmpipe threads {mach['llvmpipe_threads']}; fps = 1 / median frame time over "
+                 f"{report['settings']['frames']} frames")
+    dots = report.get("dot_count")
+    if dots:
+        lines.append("")
+        lines.append(f"Dot count ({dots['model']}, {dots['faces']:,} faces): "
+                     + ", ".join(f"{d['dark_pixels']} dots {d['fps']:.1f} fps" for d in dots["rows"])
+                     + f"; fps range {dots['fps_range_relative']:.1%} of the median, "
+                       f"median IQR {dots['median_iqr_relative']:.1%}")
+    return "\n".join(lines)
+
+
+def write_outputs(out, report):
+    (out / "table1.json").write_text(json.dumps(report, indent=2) + "\n")
+    (out / "table1.md").write_text(format_table(report) + "\n")
+    (out / "command.txt").write_text(report["command"] + "\n")
+    with open(out / "table1.csv", "w", newline="") as handle:
+        writer = csv.writer(handle)
+        names = OURS + PEERS
+        writer.writerow(["model", "polygons", "paper_shade_fps", "paper_stipple_fps"]
+                        + [f"{n}_{k}" for n in names for k in ("fps", "fps_q25", "fps_q75", "cpu_ms")]
+                        + ["ratio", "stipple_over_plain", "stipple_over_pyrender_flat",
+                           "shade_over_pyrender_flat"])
+        for r in report["rows"]:
+            cells = [r["model"], r["polygons"], r["paper"]["shade"], r["paper"]["stipple"]]
+            for n in names:
+                s = r["modes"].get(n)
+                cells += ([round(s["fps"], 2), round(s["fps_iqr"][0], 2), round(s["fps_iqr"][1], 2),
+                           round(s["cpu_ms"], 2)] if s else ["", "", "", ""])
+            cells += [round(r[k], 3) if k in r else "" for k in
+                      ("ratio", "stipple_over_plain", "stipple_over_pyrender_flat", "shade_over_pyrender_flat")]
+            writer.writerow(cells)
+    dots = report.get("dot_count")
+    if dots:
+        with open(out / "dot_count.csv", "w", newline="") as handle:
+            writer = csv.writer(handle)
+            writer.writerow(["diffuse", "dark_pixels", "covered_pixels", "fps", "fps_q25", "fps_q75", "cpu_ms"])
+            for d in dots["rows"]:
+                writer.writerow([d["diffuse"], d["dark_pixels"], d["covered_pixels"], round(d["fps"], 2),
+                                 round(d["fps_iqr"][0], 2), round(d["fps_iqr"][1], 2), round(d["cpu_ms"], 2)])
+    plot(out, report)
+
+
+def plot(out, report):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot as plt
+
+    rows = report["rows"]
+    polygons = [r["polygons"] for r in rows]
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    styles = {"shade": ("C0", "o", "-"), "stipple": ("C1", "s", "-"), "plain": ("C2", "^", ":"),
+              "plain_culled": ("C4", "v", ":"), "pyrender": ("C3", "D", "--"), "pyrender_flat": ("C5", "d", "--")}
+    for name, (color, marker, line) in styles.items():
+        if all(name in r["modes"] for r in rows):
+            fps = [r["modes"][name]["fps"] for r in rows]
+            low = [f - r["modes"][name]["fps_iqr"][0] for f, r in zip(fps, rows)]
+            high = [r["modes"][name]["fps_iqr"][1] - f for f, r in zip(fps, rows)]
+            ax.errorbar(polygons, fps, yerr=[low, high], color=color, marker=marker, ls=line,
+                        capsize=2, label=LABELS[name])
+    ax.plot(polygons, [r["paper"]["shade"] for r in rows], "k-o", mfc="white", label="paper shading (FX2000)")
+    ax.plot(polygons, [r["paper"]["stipple"] for r in rows], "k--s", mfc="white", label="paper stippling (FX2000)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("polygons")
+    ax.set_ylabel("frames per second (median, IQR bars)")
+    mach = report["machine"]
+    ax.set_title(f"Table 1 at {report['settings']['size']} px: {mach.get('gl_renderer', '')[:40]}, "
+                 f"{mach['llvmpipe_threads']} threads", fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "table1.png", dpi=110)
+    plt.close(fig)
+    dots = report.get("dot_count")
+    if dots:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        d = dots["rows"]
+        x = [r["dark_pixels"] for r in d]
+        y = [r["fps"] for r in d]
+        ax.errorbar(x, y, yerr=[[f - r["fps_iqr"][0] for f, r in zip(y, d)],
+                                [r["fps_iqr"][1] - f for f, r in zip(y, d)]], marker="o", capsize=3)
+        ax.set_ylim(0, max(r["fps_iqr"][1] for r in d) * 1.2)
+        ax.set_xlabel("black dot pixels on screen")
+        ax.set_ylabel("stippling fps (median, IQR bars)")
+        ax.set_title(f"Dot count independence: {dots['model']} ({dots['faces']:,} faces)", fontsize=9)
+        ax.grid(True, alpha=0.3)
+        fig.tight_layout()
+        fig.savefig(out / "dot_count.png", dpi=110)
+        plt.close(fig)
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    if args.frames < 1 or args.warmup < 0:
+        raise SystemExit("--frames must be >= 1 and --warmup >= 0")
+    run(args)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

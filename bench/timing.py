@@ -1,0 +1,74 @@
+"""Interleaved frame timing and the machine description every result records."""
+
+import os
+import platform
+import statistics
+import time
+
+
+def interleaved(modes, frames, warmup, progress=None):
+    """Time ``frames`` frames of every mode, one frame of each in turn.
+
+    ``modes`` maps a name to ``draw(frame_index)``, which must return only
+    after ``glFinish``.  The first ``warmup`` frames of each mode are
+    discarded.  Returns name -> {"wall": [s], "cpu": [s]} (CPU time of the
+    whole process, all threads: less sensitive to other jobs on the machine).
+    """
+    samples = {name: {"wall": [], "cpu": []} for name in modes}
+    for index in range(warmup + frames):
+        for name, draw in modes.items():
+            c0, t0 = time.process_time(), time.perf_counter()
+            draw(index)
+            t1, c1 = time.perf_counter(), time.process_time()
+            if index >= warmup:
+                samples[name]["wall"].append(t1 - t0)
+                samples[name]["cpu"].append(c1 - c0)
+        if progress is not None:
+            progress.update(len(modes))
+    return samples
+
+
+def summary(sample):
+    """Median fps and its spread (fps at the 25th/75th and 10th/90th percentile frame time)."""
+    wall = sorted(sample["wall"])
+    q = statistics.quantiles(wall, n=20) if len(wall) > 1 else wall * 19
+    median = statistics.median(wall)
+    return {"fps": 1.0 / median, "ms": 1000.0 * median,
+            "fps_iqr": [1.0 / q[14], 1.0 / q[4]], "fps_p10_p90": [1.0 / q[17], 1.0 / q[1]],
+            "cpu_ms": 1000.0 * statistics.median(sample["cpu"]), "frames": len(wall)}
+
+
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo") as info:
+            for line in info:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def machine(gl_strings=None):
+    """CPU, GL renderer and thread count, plus the versions that matter."""
+    import numpy
+    import OpenGL
+
+    threads = os.environ.get("LP_NUM_THREADS")
+    return {"cpu": cpu_model(), "cpu_count": os.cpu_count(),
+            "llvmpipe_threads": int(threads) if threads else os.cpu_count(),
+            "lp_num_threads_env": threads, "python": platform.python_version(),
+            "numpy": numpy.__version__, "pyopengl": OpenGL.__version__,
+            "platform": platform.platform(), **(gl_strings or {})}
+
+
+def gl_strings():
+    """Renderer, vendor and version of the current GL context."""
+    from OpenGL import GL
+
+    def text(name):
+        value = GL.glGetString(name)
+        return value.decode() if isinstance(value, bytes) else str(value)
+
+    return {"gl_renderer": text(GL.GL_RENDERER), "gl_vendor": text(GL.GL_VENDOR),
+            "gl_version": text(GL.GL_VERSION)}
