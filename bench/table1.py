@@ -232,8 +232,8 @@ def plot(out, report):
     for name, (color, marker, line) in styles.items():
         if all(name in r["modes"] for r in rows):
             fps = [r["modes"][name]["fps"] for r in rows]
-            low = [f - r["modes"][name]["fps_iqr"][0] for f, r in zip(fps, rows)]
-            high = [r["modes"][name]["fps_iqr"][1] - f for f, r in zip(fps, rows)]
+            low = [max(0.0, f - r["modes"][name]["fps_iqr"][0]) for f, r in zip(fps, rows)]
+            high = [max(0.0, r["modes"][name]["fps_iqr"][1] - f) for f, r in zip(fps, rows)]
             ax.errorbar(polygons, fps, yerr=[low, high], color=color, marker=marker, ls=line,
                         capsize=2, label=LABELS[name])
     ax.plot(polygons, [r["paper"]["shade"] for r in rows], "k-o", mfc="white", label="paper shading (FX2000)")
@@ -256,8 +256,9 @@ def plot(out, report):
         d = dots["rows"]
         x = [r["dark_pixels"] for r in d]
         y = [r["fps"] for r in d]
-        ax.errorbar(x, y, yerr=[[f - r["fps_iqr"][0] for f, r in zip(y, d)],
-                                [r["fps_iqr"][1] - f for f, r in zip(y, d)]], marker="o", capsize=3)
+        ax.errorbar(x, y, yerr=[[max(0.0, f - r["fps_iqr"][0]) for f, r in zip(y, d)],
+                                [max(0.0, r["fps_iqr"][1] - f) for f, r in zip(y, d)]],
+                    marker="o", capsize=3)
         ax.set_ylim(0, max(r["fps_iqr"][1] for r in d) * 1.2)
         ax.set_xlabel("black dot pixels on screen")
         ax.set_ylabel("stippling fps (median, IQR bars)")

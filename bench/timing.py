@@ -6,25 +6,41 @@ import statistics
 import time
 
 
-def interleaved(modes, frames, warmup, progress=None):
-    """Time ``frames`` frames of every mode, one frame of each in turn.
+def interleaved(modes, frames, warmup, progress=None, block=5):
+    """Time ``frames`` frames of every mode, the modes taking turns in blocks.
 
     ``modes`` maps a name to ``draw(frame_index)``, which must return only
-    after ``glFinish``.  The first ``warmup`` frames of each mode are
-    discarded.  Returns name -> {"wall": [s], "cpu": [s]} (CPU time of the
-    whole process, all threads: less sensitive to other jobs on the machine).
+    after ``glFinish``.  Each turn draws ``block`` timed frames of one mode
+    after one untimed frame: the untimed frame absorbs the cost of switching
+    GL contexts between peers (several ms on OSMesa), which would otherwise
+    land on whichever mode happens to follow another context.  The first
+    ``warmup`` frames of each mode are discarded too.  Returns name ->
+    {"wall": [s], "cpu": [s]} (CPU time of the whole process, all threads:
+    less sensitive to other jobs on the machine).
     """
     samples = {name: {"wall": [], "cpu": []} for name in modes}
-    for index in range(warmup + frames):
-        for name, draw in modes.items():
-            c0, t0 = time.process_time(), time.perf_counter()
-            draw(index)
-            t1, c1 = time.perf_counter(), time.process_time()
-            if index >= warmup:
-                samples[name]["wall"].append(t1 - t0)
-                samples[name]["cpu"].append(c1 - c0)
+    counters = dict.fromkeys(modes, 0)
+    for name, draw in modes.items():  # warm-up: shader variants, uploads, caches
+        for _ in range(warmup):
+            draw(counters[name])
+            counters[name] += 1
         if progress is not None:
-            progress.update(len(modes))
+            progress.update(warmup)
+    while any(len(s["wall"]) < frames for s in samples.values()):
+        for name, draw in modes.items():
+            wanted = min(block, frames - len(samples[name]["wall"]))
+            if wanted <= 0:
+                continue
+            for timed in [False] + [True] * wanted:
+                c0, t0 = time.process_time(), time.perf_counter()
+                draw(counters[name])
+                t1, c1 = time.perf_counter(), time.process_time()
+                counters[name] += 1
+                if timed:
+                    samples[name]["wall"].append(t1 - t0)
+                    samples[name]["cpu"].append(c1 - c0)
+            if progress is not None:
+                progress.update(wanted)
     return samples
 
 

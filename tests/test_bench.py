@@ -1,0 +1,84 @@
+"""The benchmark code on tiny meshes and few frames: it runs, its outputs parse.
+
+No test here asserts a speed.
+"""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from bench import error_vs_time, table1
+from bench.face_count import to_face_count, within
+
+
+@pytest.mark.parametrize("target", [200, 1000, 5298])
+def test_face_count_hits_its_target(target):
+    import trimesh
+
+    tm = trimesh.creation.icosphere(2)  # 320 faces: both decimation and refinement
+    vertices, faces = to_face_count(tm.vertices, tm.faces, target)
+    assert within(len(faces), target)
+    assert abs(len(faces) - target) <= max(0.005 * target, 1)
+    assert trimesh.Trimesh(vertices, faces).is_watertight
+
+
+def test_table1_runs_and_its_outputs_parse(tmp_path):
+    args = table1.build_parser().parse_args(
+        ["--out", str(tmp_path), "--synthetic", "--polygons-scale", "0.005", "--frames", "2",
+         "--warmup", "1", "--rows", "Kidney", "Thorax", "--size", "96", "--quiet"])
+    table1.run(args)
+    report = json.loads((tmp_path / "table1.json").read_text())
+    assert [r["model"] for r in report["rows"]] == ["Kidney", "Thorax"]
+    for row in report["rows"]:
+        assert within(row["polygons"], round(row["polygons_paper"] * 0.005))
+        assert {"shade", "stipple", "plain", "plain_culled"} <= set(row["modes"])
+        assert all(m["fps"] > 0 and m["frames"] == 2 for m in row["modes"].values())
+        assert row["ratio"] == pytest.approx(row["modes"]["stipple"]["fps"] / row["modes"]["shade"]["fps"])
+    machine = report["machine"]
+    assert machine["cpu"] and machine["gl_renderer"] and machine["llvmpipe_threads"] >= 1
+    assert report["command"].startswith("python -m bench.table1")
+    with open(tmp_path / "table1.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert [r["model"] for r in rows] == ["Kidney", "Thorax"] and float(rows[0]["stipple_fps"]) > 0
+    dots = report["dot_count"]
+    counts = [d["dark_pixels"] for d in dots["rows"]]
+    assert counts[0] > counts[-1]  # a dimmer light draws more dots
+    for name in ("table1.png", "dot_count.png", "table1.md", "dot_count.csv", "command.txt"):
+        assert (tmp_path / name).stat().st_size > 0
+    assert "| Kidney |" in (tmp_path / "table1.md").read_text()
+
+
+def test_cli_reaches_the_benchmarks(tmp_path):
+    from pystipple.cli import main
+
+    code = main(["bench", "table1", "--", "--out", str(tmp_path), "--synthetic", "--polygons-scale",
+                 "0.005", "--frames", "1", "--warmup", "0", "--rows", "Kidney", "--no-peers",
+                 "--no-dot-count", "--size", "64", "--quiet"])
+    assert code == 0
+    assert json.loads((tmp_path / "table1.json").read_text())["rows"][0]["model"] == "Kidney"
+
+
+def test_error_vs_time_runs_and_its_outputs_parse(tmp_path):
+    args = error_vs_time.build_parser().parse_args(
+        ["--out", str(tmp_path), "--synthetic", "--polygons-scale", "0.02", "--frames", "2",
+         "--warmup", "0", "--every", "1", "--size", "96", "--surface-targets", "3000", "--quiet"])
+    error_vs_time.run(args)
+    report = json.loads((tmp_path / "error_vs_time.json").read_text())
+    assert len(report["renderer"]) == 3 * 3 * 2 * 2
+    assert all(0.0 <= r["error"] <= 1.0 and r["frame_ms"] > 0 for r in report["renderer"])
+    surface = report["surface"]["rows"]
+    assert surface[0]["mean_distance_mm"] == pytest.approx(0.0, abs=1e-6)  # the reference itself
+    assert any(r["target_faces"] == 3000 for r in surface)
+    for name in ("error_vs_time.png", "error_vs_time_renderer.csv", "error_vs_time_surface.csv"):
+        assert (tmp_path / name).stat().st_size > 0
+
+
+def test_tone_error_and_pareto():
+    mask = np.ones((8, 8), dtype=bool)
+    flat = np.full((8, 8), 0.5)
+    assert error_vs_time.tone_error(flat, flat, mask, 3) == 0.0
+    checker = (np.indices((8, 8)).sum(axis=0) % 2).astype(float)  # 50 % dots
+    assert error_vs_time.tone_error(checker, flat, mask, 2) < 0.01
+    assert error_vs_time.pareto([(1, 5), (2, 3), (3, 4), (4, 1)]) == [0, 1, 3]
