@@ -70,7 +70,7 @@ class Actor:
 
     @property
     def bounds(self):
-        return self.mesh.bounds
+        return self.mapper.bounds
 
     @property
     def center(self):
