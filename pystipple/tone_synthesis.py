@@ -112,12 +112,13 @@ def bayer(size=16, tones=8, seed=0, ramp=None, progress=False):
 
 
 class _Stage:
-    """One tone's annealing: place that tone's new dots among the free texels.
+    """One tone's annealing: place that tone's new dots among the candidate texels.
 
-    Brighter tones are fixed; a move exchanges one new dot with one free
-    texel, so the dot count stays exact.  Energy: Gaussian repulsion and a
-    hard core over the tone's dots, a hinge on periodogram values above
-    ``peak_cap``, and ``lam`` per new dot without a black successor.
+    Brighter tones are fixed; a move exchanges one new dot with one
+    candidate texel, so the dot count stays exact.  Energy: Gaussian
+    repulsion over the tone's dots, ``core`` per pair closer than the hard
+    core, a hinge on periodogram values above ``peak_cap``, and ``lam`` per
+    new dot without a black successor.
     """
 
     def __init__(self, level, size, tone, free_level, params):
@@ -130,30 +131,30 @@ class _Stage:
         self.count = count
         dist = _offsets(size)
         spacing = math.sqrt(self.n2 / count)
-        table = np.exp(-dist ** 2 / (2.0 * (params["alpha"] * spacing) ** 2))
+        gauss = np.exp(-dist ** 2 / (2.0 * (params["alpha"] * spacing) ** 2))
+        core = np.zeros_like(gauss)
         if count >= 2:
-            core = params["rho_core"] * size * hex_distance(count)
-            table += params["core_weight"] * (dist < core - 1e-9)
-        self.table = table
-        self.table_flat = table.ravel().tolist()
+            core = (dist < params["rho_core"] * size * hex_distance(count) - 1e-9) * 1.0
+        self.tables = np.stack([gauss, core])
+        self.flat = [gauss.ravel().tolist(), core.ravel().tolist()]
         mask = (np.array(level) <= tone).reshape(size, size).astype(np.float64)
-        self.field = np.real(np.fft.ifft2(np.fft.fft2(mask) * np.fft.fft2(table))).ravel()
-        self.field_list = self.field.tolist()
+        spec = np.fft.fft2(mask)
+        self.fields = np.stack([np.real(np.fft.ifft2(spec * np.fft.fft2(t))).ravel()
+                                for t in self.tables])
+        self.field_lists = self.fields.tolist()
         # Spectrum of the tone's dots at every integer frequency of the window.
         f = np.fft.fftfreq(size, 1.0 / size)
         i, j = np.divmod(np.arange(self.n2), size)
         phase = np.outer(i, f)[:, :, None] + np.outer(j, f)[:, None, :]
-        self.waves = np.exp(-2j * np.pi * phase / size).reshape(self.n2, -1)
+        self.waves = np.exp(-2j * np.pi * phase / size).reshape(self.n2, -1)[:, 1:]
         self.spectrum = self.waves[mask.ravel() > 0].sum(axis=0)
-        self.nonzero = np.ones(self.n2, dtype=bool)
-        self.nonzero[0] = False
         self.peak_cap, self.peak_weight = params["peak_cap"], params["peak_weight"]
         self.peak_energy = self._peak_energy(self.spectrum)
 
     def _peak_energy(self, spectrum):
         if self.peak_weight == 0.0:
             return 0.0
-        over = np.abs(spectrum[self.nonzero]) ** 2 / self.count - self.peak_cap
+        over = (spectrum.real ** 2 + spectrum.imag ** 2) / self.count - self.peak_cap
         over = over[over > 0]
         return self.peak_weight * float((over * over).sum())
 
@@ -167,18 +168,22 @@ class _Stage:
     def violations(self):
         return sum(self.violation(x) for x in range(self.n2))
 
+    def core_pairs(self):
+        lv = np.array(self.level) <= self.tone
+        return int(round((self.fields[1][lv].sum() - lv.sum()) / 2))
+
     def local_violation(self, p, q):
         xs = set(self.pred[p]) | set(self.pred[q]) | {p, q}
         return sum(self.violation(x) for x in xs)
 
-    def move(self, p, q, lam, temp, u):
-        """Try moving dot ``p`` to free texel ``q``; True when accepted."""
+    def move(self, p, q, lam, core, temp, u):
+        """Try moving dot ``p`` to candidate ``q``; True when accepted."""
         n = self.n
         qi, qj = divmod(q, n)
         pi, pj = divmod(p, n)
         off = ((qi - pi) % n) * n + (qj - pj) % n
-        fl, tl = self.field_list, self.table_flat
-        delta = fl[q] - tl[off] - fl[p] + tl[0]
+        (fg, fc), (tg, tc) = self.field_lists, self.flat
+        delta = (fg[q] - tg[off] - fg[p] + tg[0]) + core * (fc[q] - tc[off] - fc[p] + tc[0])
         before = self.local_violation(p, q)
         lv = self.level
         lv[p], lv[q] = self.free, self.tone
@@ -189,9 +194,9 @@ class _Stage:
             peak = self._peak_energy(spectrum)
             delta += peak - self.peak_energy
         if delta <= 0 or u < math.exp(-delta / temp):
-            self.field += (np.roll(self.table, (qi, qj), axis=(0, 1))
-                           - np.roll(self.table, (pi, pj), axis=(0, 1))).ravel()
-            self.field_list = self.field.tolist()
+            self.fields += (np.roll(self.tables, (qi, qj), axis=(1, 2))
+                            - np.roll(self.tables, (pi, pj), axis=(1, 2))).reshape(2, -1)
+            self.field_lists = self.fields.tolist()
             if spectrum is not None:
                 self.spectrum, self.peak_energy = spectrum, peak
             return True
@@ -219,32 +224,39 @@ def _anneal_stage(stage, rng, iterations, params, bar):
     open_ = [x for x in range(stage.n2) if stage.level[x] == free]
     if not dots or not open_:
         return
-    pick_dot = rng.integers(0, len(dots), size=iterations)
-    pick_open = rng.integers(0, len(open_), size=iterations)
+    pick_dot = rng.integers(0, len(dots), size=iterations).tolist()
+    pick_open = rng.integers(0, len(open_), size=iterations).tolist()
     uniform = rng.random(iterations).tolist()
-    t0, t1, lam0, lam1 = params["t0"], params["t1"], params["lam0"], params["lam1"]
+    t0, t1 = params["t0"], params["t1"]
+    lam0, lam1 = params["lam0"], params["lam1"]
+    core0, core1 = params["core0"], params["core_weight"]
     update = max(iterations // 50, 1)
+    # Both penalties start soft, so dots can pass each other and
+    # successors can move, and end hard (geometric schedules).
     for k in range(iterations):
         frac = k / max(iterations - 1, 1)
         temp = t0 * (t1 / t0) ** frac
         lam = lam0 * (lam1 / lam0) ** frac
-        a, b = int(pick_dot[k]), int(pick_open[k])
-        if stage.move(dots[a], open_[b], lam, temp, uniform[k]):
+        core = core0 * (core1 / core0) ** frac
+        a, b = pick_dot[k], pick_open[k]
+        if stage.move(dots[a], open_[b], lam, core, temp, uniform[k]):
             dots[a], open_[b] = open_[b], dots[a]
         if bar is not None and (k + 1) % update == 0:
             bar.update(update)
-    # Zero temperature: no move that leaves a dot without successor survives.
-    stuck = 0
-    while stage.violations() and stuck < 20:
-        stuck += 1
+    # Zero temperature: sweep every move until none lowers the energy.
+    for _ in range(params["sweeps"]):
+        changed = False
         for a in range(len(dots)):
             for b in range(len(open_)):
-                if stage.move(dots[a], open_[b], lam1, 1e-12, 1.0):
+                if stage.move(dots[a], open_[b], lam1, core1, 1e-12, 1.0):
                     dots[a], open_[b] = open_[b], dots[a]
+                    changed = True
+        if not changed:
+            break
 
 
-DEFAULTS = {"alpha": 0.5, "rho_core": 0.6, "core_weight": 10.0, "peak_cap": 5.0,
-            "peak_weight": 0.5, "t0": 0.5, "t1": 0.005, "lam0": 0.5, "lam1": 30.0}
+DEFAULTS = {"alpha": 0.5, "rho_core": 0.6, "core0": 0.5, "core_weight": 10.0, "peak_cap": 5.0,
+            "peak_weight": 0.5, "t0": 0.5, "t1": 0.005, "lam0": 0.5, "lam1": 30.0, "sweeps": 3}
 
 
 def _stage_score(level, size, tone):
@@ -291,26 +303,32 @@ def stage_order(counts, size, rho_core):
     return order
 
 
-def self_similar(size=16, tones=8, seed=0, ramp=None, progress=True, iterations=None, retries=4,
-                 **params):
-    """Self-similar tonal texture: tone by tone, brightest first, by annealing.
+def self_similar(size=16, tones=8, seed=0, ramp=None, progress=True, iterations=None, retries=2,
+                 restarts=3, **params):
+    """Self-similar tonal texture: tone by tone, by annealing (see the module notes).
 
-    Each tone keeps the dots of the brighter ones and anneals its new dots
-    (see :class:`_Stage`).  Deterministic for a given ``seed``.
-    ``iterations`` (proposals per tone) defaults to 300 per texel.
+    Each tone keeps the dots of the brighter ones (:class:`_Stage`); the
+    order of the tones is :func:`stage_order`.  A run that misses a goal is
+    started again from a new seed drawn from ``seed`` (up to ``restarts``
+    more times) and the best run is kept, so the result is deterministic
+    for a given ``seed``.  ``iterations`` (proposals per stage) defaults to
+    200 per texel; ``retries`` reruns a stage that misses a goal at its tone.
     """
+    from .tone_metrics import goals, measure
+
     _check(size, tones)
     unknown = set(params) - set(DEFAULTS)
     if unknown:
         raise TypeError(f"unknown parameters {sorted(unknown)}")
     params = {**DEFAULTS, **params}
-    ramp = linear_ramp(tones) if ramp is None else np.asarray(ramp)
+    ramp = linear_ramp(tones) if ramp is None else np.asarray(ramp, dtype=np.float64)
     counts = np.round(ramp * size * size).astype(int)
-    if np.any(np.diff(counts) < 0) or counts[0] != 0:
-        raise InputError("the ramp must start at 0 and never fall", "texture", "ramp")
-    rng = np.random.default_rng(seed)
+    if len(ramp) != tones or counts[0] != 0 or np.any(np.diff(counts) < 0):
+        raise InputError("the ramp must have one entry per tone, start at 0 and never fall",
+                         "texture", "ramp")
     if iterations is None:
-        iterations = 300 * size * size
+        iterations = 200 * size * size
+    streams = np.random.SeedSequence(seed).spawn(restarts + 1)
     bar = None
     if progress:
         import sys
@@ -319,44 +337,65 @@ def self_similar(size=16, tones=8, seed=0, ramp=None, progress=True, iterations=
 
         bar = tqdm(total=iterations * (tones - 1), desc=f"self-similar {size}x{size}",
                    unit="move", file=sys.stderr, leave=False, mininterval=0.25)
-    level = [tones] * (size * size)
-    # Seeded random start of the first stage, so seeds differ from the first move.
-    order = stage_order(counts, size, params["rho_core"])
-    built = []
+    best = None
     try:
-        for tone in order:
-            lower = max([t for t in built if t < tone], default=0)
-            upper = min([t for t in built if t > tone], default=tones)
-            new = int(counts[tone] - counts[lower])
-            if not built:
-                for x in rng.choice(size * size, size=new, replace=False).tolist():
-                    level[x] = tone
-            else:
-                _fill_voids(level, size, tone, upper, new, params["alpha"])
-            built.append(tone)
-            if not new:
-                if bar is not None:
-                    bar.update(iterations)
-                continue
-            # A stage that misses a goal at its tone is run again from the
-            # same start with fresh random moves; the best attempt is kept.
-            start, best = list(level), None
-            for attempt in range(retries + 1):
-                trial = list(start)
-                stage = _Stage(trial, size, tone, upper, params)
-                _anneal_stage(stage, rng, iterations, params, bar if attempt == 0 else None)
-                score = _stage_score(trial, size, tone)
-                if best is None or score < best[0]:
-                    best = (score, trial)
-                if score == (0, 0.0, 0.0):
-                    break
-            level[:] = best[1]
+        for run, stream in enumerate(streams):
+            if bar is not None and run:
+                bar.reset()
+                bar.set_description(f"self-similar {size}x{size} (restart {run})")
+            level = _build(size, tones, counts, np.random.default_rng(stream), iterations,
+                           retries, params, bar)
+            levels = np.array(level, dtype=np.int32).reshape(size, size)
+            levels[levels >= tones] = NEVER
+            tex = ToneTexture.from_levels(levels, tones, name=f"self-similar-{size}-seed{seed}")
+            missed = [g for g in goals(measure(tex, ramp)) if not g["met"]]
+            score = (len(missed), sum(g["shortfall"] for g in missed))
+            if best is None or score < best[0]:
+                best = (score, tex, run)
+            if not missed:
+                break
     finally:
         if bar is not None:
             bar.close()
-    levels = np.array(level, dtype=np.int32).reshape(size, size)
-    levels[levels >= tones] = NEVER
-    return ToneTexture.from_levels(levels, tones, name=f"self-similar-{size}-seed{seed}")
+    tex = best[1]
+    tex.restarts = best[2]  # how many restarts the kept run needed
+    return tex
+
+
+def _build(size, tones, counts, rng, iterations, retries, params, bar):
+    """One run of the stages; returns the internal level list (``tones`` = never)."""
+    level = [tones] * (size * size)
+    order = stage_order(counts, size, params["rho_core"])
+    built = []
+    for tone in order:
+        lower = max([t for t in built if t < tone], default=0)
+        upper = min([t for t in built if t > tone], default=tones)
+        new = int(counts[tone] - counts[lower])
+        if not built:
+            # Seeded random start of the first stage.
+            for x in rng.choice(size * size, size=new, replace=False).tolist():
+                level[x] = tone
+        else:
+            _fill_voids(level, size, tone, upper, new, params["alpha"])
+        built.append(tone)
+        if not new:
+            if bar is not None:
+                bar.update(iterations)
+            continue
+        # A stage that misses a goal at its tone is run again from the
+        # same start with fresh random moves; the best attempt is kept.
+        start, best = list(level), None
+        for attempt in range(retries + 1):
+            trial = list(start)
+            stage = _Stage(trial, size, tone, upper, params)
+            _anneal_stage(stage, rng, iterations, params, bar if attempt == 0 else None)
+            score = _stage_score(trial, size, tone)
+            if best is None or score < best[0]:
+                best = (score, trial)
+            if score == (0, 0.0, 0.0):
+                break
+        level[:] = best[1]
+    return level
 
 
 METHODS = {

@@ -17,7 +17,14 @@ def build_parser():
     import importlib
 
     for name in COMMANDS:
-        importlib.import_module(f"{__name__}.{name}").register(sub)
+        try:
+            module = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as exc:
+            # A sub-command not written yet leaves the others usable.
+            if exc.name != f"{__name__}.{name}":
+                raise
+            continue
+        module.register(sub)
     return parser
 
 
