@@ -1,21 +1,23 @@
 """Generators of tone textures: Bayer, void-and-cluster, and a self-similar annealer.
 
-The self-similar generator ("self-similar", the default) anneals the level
-array itself.  Swapping the levels of two texels keeps every tone's dot
-count, so the tone ramp is met exactly and tone nesting comes free; the
-energy adds, per tone, a blue-noise term (Gaussian repulsion sized to that
-tone's dot spacing, plus a hard core that keeps ``rho`` above its goal) and
-a penalty for every dot that does not persist across a split.  The
-penalty's weight grows during the run, so it ends in a state where every
-dot has a successor.
+The self-similar generator ("self-similar", the default) builds the tones
+one at a time, each keeping the dots of the brighter ones, and anneals each
+tone's new dots: a move exchanges a new dot with a candidate texel, so the
+tone ramp is met exactly and tone nesting comes free.  A tone's energy is
+Gaussian repulsion sized to its dot spacing, a hard core that keeps ``rho``
+above its goal, a hinge on periodogram values (no lattice peaks), and a
+penalty for every new dot without a black successor.  The penalties start
+soft and end hard, and a last zero-temperature sweep tries every move.
 
 Why this can work at all: the successors of ``(i, j)`` are ``(2i + a, 2j + b)``
 mod ``n``, which on each axis drops the top bit of the index and appends a
 free bit.  So persistence asks each tone's dot set to be closed in a
 product of two de Bruijn graphs: each dot needs one of four successors,
-but which one is free, and the successors of nearby dots lie far apart.
-That leaves room for blue noise, unlike a greedy order, which must start
-from a dot that is its own successor and keeps growing lattices from it.
+which one is free, and the successors of nearby dots lie far apart.  That
+leaves room for blue noise, unlike a greedy dot-by-dot order, which must
+start from a dot that is its own successor and grows lattices from it.
+Annealing a whole tone at once escapes that; building tone by tone (in the
+order of :func:`stage_order`) keeps each search small.
 """
 
 import math
@@ -143,18 +145,21 @@ class _Stage:
                                 for t in self.tables])
         self.field_lists = self.fields.tolist()
         # Spectrum of the tone's dots at every integer frequency of the window.
+        # Separable waves: exp(-2 pi i (f.x)) = axis[i, fx] * axis[j, fy].
         f = np.fft.fftfreq(size, 1.0 / size)
-        i, j = np.divmod(np.arange(self.n2), size)
-        phase = np.outer(i, f)[:, :, None] + np.outer(j, f)[:, None, :]
-        self.waves = np.exp(-2j * np.pi * phase / size).reshape(self.n2, -1)[:, 1:]
-        self.spectrum = self.waves[mask.ravel() > 0].sum(axis=0)
+        self.axis = np.exp(-2j * np.pi * np.outer(np.arange(size), f) / size)
+        self.nonzero = np.ones((size, size), dtype=bool)
+        self.nonzero[0, 0] = False
+        dots = np.argwhere(mask > 0)
+        self.spectrum = self.axis[dots[:, 0]].T @ self.axis[dots[:, 1]]
         self.peak_cap, self.peak_weight = params["peak_cap"], params["peak_weight"]
         self.peak_energy = self._peak_energy(self.spectrum)
 
     def _peak_energy(self, spectrum):
         if self.peak_weight == 0.0:
             return 0.0
-        over = (spectrum.real ** 2 + spectrum.imag ** 2) / self.count - self.peak_cap
+        s = spectrum[self.nonzero]
+        over = (s.real ** 2 + s.imag ** 2) / self.count - self.peak_cap
         over = over[over > 0]
         return self.peak_weight * float((over * over).sum())
 
@@ -190,7 +195,8 @@ class _Stage:
         delta += lam * (self.local_violation(p, q) - before)
         spectrum = None
         if self.peak_weight:
-            spectrum = self.spectrum + (self.waves[q] - self.waves[p])
+            ax = self.axis
+            spectrum = self.spectrum + (np.outer(ax[qi], ax[qj]) - np.outer(ax[pi], ax[pj]))
             peak = self._peak_energy(spectrum)
             delta += peak - self.peak_energy
         if delta <= 0 or u < math.exp(-delta / temp):
@@ -243,17 +249,24 @@ def _anneal_stage(stage, rng, iterations, params, bar):
             dots[a], open_[b] = open_[b], dots[a]
         if bar is not None and (k + 1) % update == 0:
             bar.update(update)
-    # Zero temperature: sweep every move until none lowers the energy.
+    # Zero temperature: sweep every move (a sample of them on big
+    # textures) until none lowers the energy.
+    total = len(dots) * len(open_)
     for _ in range(params["sweeps"]):
         changed = False
-        for a in range(len(dots)):
-            for b in range(len(open_)):
-                if stage.move(dots[a], open_[b], lam1, core1, 1e-12, 1.0):
-                    dots[a], open_[b] = open_[b], dots[a]
-                    changed = True
+        moves = range(total)
+        if total > SWEEP_LIMIT:
+            moves = rng.choice(total, SWEEP_LIMIT, replace=False).tolist()
+        for k in moves:
+            a, b = divmod(k, len(open_))
+            if stage.move(dots[a], open_[b], lam1, core1, 1e-12, 1.0):
+                dots[a], open_[b] = open_[b], dots[a]
+                changed = True
         if not changed:
             break
 
+
+SWEEP_LIMIT = 20000
 
 DEFAULTS = {"alpha": 0.5, "rho_core": 0.6, "core0": 0.5, "core_weight": 10.0, "peak_cap": 5.0,
             "peak_weight": 0.5, "t0": 0.5, "t1": 0.005, "lam0": 0.5, "lam1": 30.0, "sweeps": 3}
@@ -304,14 +317,15 @@ def stage_order(counts, size, rho_core):
 
 
 def self_similar(size=16, tones=8, seed=0, ramp=None, progress=True, iterations=None, retries=2,
-                 restarts=3, **params):
+                 restarts=None, **params):
     """Self-similar tonal texture: tone by tone, by annealing (see the module notes).
 
     Each tone keeps the dots of the brighter ones (:class:`_Stage`); the
     order of the tones is :func:`stage_order`.  A run that misses a goal is
     started again from a new seed drawn from ``seed`` (up to ``restarts``
     more times) and the best run is kept, so the result is deterministic
-    for a given ``seed``.  ``iterations`` (proposals per stage) defaults to
+    for a given ``seed``; ``restarts`` defaults to 3 up to 16x16 (where the
+    goals are set) and 0 above.  ``iterations`` (proposals per stage) defaults to
     200 per texel; ``retries`` reruns a stage that misses a goal at its tone.
     """
     from .tone_metrics import goals, measure
@@ -328,6 +342,8 @@ def self_similar(size=16, tones=8, seed=0, ramp=None, progress=True, iterations=
                          "texture", "ramp")
     if iterations is None:
         iterations = 200 * size * size
+    if restarts is None:
+        restarts = 3 if size <= 16 else 0
     streams = np.random.SeedSequence(seed).spawn(restarts + 1)
     bar = None
     if progress:
@@ -404,6 +420,20 @@ METHODS = {
     "void-and-cluster": void_and_cluster,
 }
 DEFAULT_METHOD = "self-similar"
+
+
+def texture_by_name(name):
+    """The renderer's textures by name: the shipped default or a comparison.
+
+    ``"self-similar"`` (or ``"default"``) is the shipped PNG made by this
+    module; ``"bayer"`` and ``"void-and-cluster"`` (seed 0) are the
+    alternatives, at the same 16x16 size and 8 tones.
+    """
+    from .tone_texture import default_texture
+
+    if name in ("default", DEFAULT_METHOD):
+        return default_texture()
+    return generate(name, size=16, tones=8, seed=0, progress=False)
 
 
 def generate(method=DEFAULT_METHOD, size=16, tones=8, seed=0, ramp=None, progress=True, **options):

@@ -84,3 +84,10 @@ def test_round_trip_through_png(tmp_path, default_run):
     path = default_run.save(tmp_path / "t.png")
     back = ToneTexture.load(path)
     assert np.array_equal(back.levels, default_run.levels)
+
+
+def test_texture_by_name():
+    assert np.array_equal(ts.texture_by_name("default").grey, default_texture().grey)
+    assert ts.texture_by_name("bayer").name.startswith("bayer")
+    vac = ts.texture_by_name("void-and-cluster")
+    assert tm.measure(vac)["persistence"] < 1.0
