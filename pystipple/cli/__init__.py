@@ -5,7 +5,7 @@ import sys
 
 from ..errors import PystippleError
 
-COMMANDS = ("render", "bench")
+COMMANDS = ("render", "texture", "bench")
 
 
 def build_parser():
@@ -17,14 +17,7 @@ def build_parser():
     import importlib
 
     for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as exc:
-            # A sub-command not written yet leaves the others usable.
-            if exc.name != f"{__name__}.{name}":
-                raise
-            continue
-        module.register(sub)
+        importlib.import_module(f"{__name__}.{name}").register(sub)
     return parser
 
 
