@@ -1,8 +1,31 @@
 """Frame-coherence measurements: do dots stick to the surface, keep size and density?
 
 A frame is the stippled image plus the attribute pass (object-space
-position, intensity) and the camera that drew it.  Dots are 4-connected
-groups of pixels at least half dark.
+position, normal, intensity) and the camera that drew it.  Every variant
+(object space with or without cube splitting, and the screen-space
+baseline) is measured from its image alone, with the same definitions:
+
+* A **dot** is a 4-connected group of pixels at least half dark, so
+  diagonal neighbours stay apart and a blended (grey) pixel counts once it
+  is more ink than paper.
+* **Persistence**: a dot of frame ``a`` is found again in frame ``b`` when a
+  dot of ``b`` has its centroid within ``radius`` pixels of where the
+  surface point under the dot moved (the attribute pass gives that point,
+  ``b``'s camera projects it).  Distances are Chebyshev (per axis), because
+  each centroid is sampled at pixel centres and is off by up to half a
+  pixel per axis: a dot fixed on the surface can legitimately move by up
+  to one pixel per axis between frames, and one pixel per axis is the
+  tightest tolerance that never rejects such a dot.
+* Dots are split by whether the tone under them is unchanged between the
+  frames (those must persist; a changed tone may add or remove them) and
+  by whether the surface faces the viewer (|cos| between normal and view
+  ray at least ``min_facing``).  At grazing angles a texel shrinks below a
+  pixel, and a point-sampled texture then aliases (dots between pixel
+  centres blink) whatever the mapping; the facing share is the number that
+  says whether dots stick to the surface, the share over all dots is
+  reported next to it.
+* **Density** is dots per covered pixel, **dot size** the mean dot area in
+  pixels, both on a surface of constant tone.
 """
 
 from dataclasses import dataclass
@@ -18,19 +41,25 @@ class Frame:
     attributes: dict  # from OffscreenWindow.render_attributes
     camera: object  # the Camera that drew it
     anchors: np.ndarray  # (actors, 3) anchor of each actor's positions
+    states: list = None  # each actor's CubeState for this frame
 
     @classmethod
     def capture(cls, window, renderer):
         import copy
 
         image = window.render(renderer)
+        states = [a.last_state for a in renderer.actors]
         attributes = window.render_attributes(renderer)
         anchors = np.array([a.mapper.anchor for a in renderer.actors])
-        return cls(image, attributes, copy.deepcopy(renderer.camera), anchors)
+        return cls(image, attributes, copy.deepcopy(renderer.camera), anchors, states)
 
     @property
     def darkness(self):
         return darkness(self.image)
+
+    @property
+    def mask(self):
+        return self.attributes["mask"]
 
     def world(self):
         """(H, W, 3) float64 surface points; NaN where no surface covers a pixel."""
@@ -39,6 +68,21 @@ class Frame:
         m = att["mask"]
         out[m] = self.anchors[att["actor"][m]] + att["position"][m].astype(np.float64)
         return out
+
+    def facing(self):
+        """(H, W) |cos| between the surface normal and the view ray (0 where uncovered)."""
+        n = self.attributes["normal"].astype(np.float64)
+        n = n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-30)
+        if self.camera.orthographic:
+            ray = np.broadcast_to(self.camera.direction_of_projection, n.shape)
+        else:
+            ray = self.world() - self.camera.position
+            ray = ray / np.maximum(np.linalg.norm(ray, axis=-1, keepdims=True), 1e-30)
+        cos = np.abs(np.einsum("...i,...i->...", n, ray))
+        return np.where(self.mask, np.nan_to_num(cos), 0.0)
+
+    def with_image(self, image):
+        return Frame(image, self.attributes, self.camera, self.anchors, self.states)
 
 
 @dataclass
@@ -82,57 +126,68 @@ def project(camera, points, width, height):
 
 
 def tone_index(intensity, tones):
+    """Tone shown for an intensity, as the shader decides it (0 = white)."""
     i = clamp_intensity(intensity) - TONE_TOLERANCE
     return tones - 1 - np.clip(np.floor(i * tones), 0, tones - 1).astype(int)
 
 
-def dot_persistence(a, b, tones, radius=1.0):
-    """Share of frame ``a``'s dots found again in ``b`` within ``radius`` pixels.
+def warp(a, b, points):
+    """Where pixel positions ``points`` of frame ``a`` lie in ``b`` as the surface moves.
 
-    Each dot's surface point is moved with the surface (projected with b's
-    camera); dots whose point is hidden or off screen in b are left out.
-    Returns counts and shares for dots whose tone is unchanged between the
-    frames (these should persist) and for the rest.
+    Returns (positions in b, visible): a point is visible when it is on
+    screen in ``b`` and the surface ``b`` shows there is the same point
+    (within three pixels), not something in front of it.
+    """
+    h, w = a.image.shape[:2]
+    pix = np.clip(np.rint(points).astype(int), 0, [h - 1, w - 1])
+    world_a = a.world()[pix[:, 0], pix[:, 1]]
+    # The surface moves the dot's centre as it moves the pixel centre next to it.
+    q = points + project(b.camera, world_a, w, h) - pix
+    qi = np.rint(np.nan_to_num(q, nan=-1)).astype(int)
+    inside = (qi[:, 0] >= 0) & (qi[:, 0] < h) & (qi[:, 1] >= 0) & (qi[:, 1] < w)
+    inside &= a.mask[pix[:, 0], pix[:, 1]]
+    qi = np.clip(qi, 0, [h - 1, w - 1])
+    world_b = b.world()[qi[:, 0], qi[:, 1]]
+    tolerance = np.array([3.0 * b.camera.world_per_pixel(x, h) if np.all(np.isfinite(x)) else 0.0
+                          for x in world_a]) if len(world_a) else np.zeros(0)
+    with np.errstate(invalid="ignore"):
+        visible = inside & (np.linalg.norm(world_b - world_a, axis=1) < tolerance)
+    return q, visible
+
+
+def dot_persistence(a, b, tones, radius=1.0, min_facing=0.5):
+    """Share of frame ``a``'s dots found again in ``b`` where the surface took them.
+
+    Dots whose surface point is hidden or off screen in ``b`` are left out.
+    Returns counts and shares (None where nothing was counted) for dots
+    whose tone is unchanged (``unchanged``) or changed (``changed``), over
+    all dots and over dots on surface facing the viewer (``facing_*``).
     """
     from scipy.spatial import cKDTree
 
+    dots_a = find_dots(a.darkness, a.mask)
+    dots_b = find_dots(b.darkness, b.mask)
     h, w = a.image.shape[:2]
-    dots_a = find_dots(a.darkness, a.attributes["mask"])
-    dots_b = find_dots(b.darkness, b.attributes["mask"])
-    result = {"dots": len(dots_a.areas), "unchanged": 0, "unchanged_found": 0,
-              "changed": 0, "changed_found": 0}
-    if len(dots_a.areas) == 0:
-        return _shares(result)
-    pix = np.rint(dots_a.centroids).astype(int)
-    covered = a.attributes["mask"][pix[:, 0], pix[:, 1]]
-    pix, centroids = pix[covered], dots_a.centroids[covered]
-    world_a = a.world()[pix[:, 0], pix[:, 1]]
+    q, visible = warp(a, b, dots_a.centroids)
+    pix = np.clip(np.rint(dots_a.centroids).astype(int), 0, [h - 1, w - 1])
+    qi = np.clip(np.rint(np.nan_to_num(q, nan=-1)).astype(int), 0, [h - 1, w - 1])
     tone_a = tone_index(a.attributes["intensity"][pix[:, 0], pix[:, 1]], tones)
-    # The surface moves the dot's centre as it moves the pixel centre next to it.
-    q = centroids + project(b.camera, world_a, w, h) - pix
-    qi = np.rint(np.nan_to_num(q, nan=-1)).astype(int)
-    inside = (qi[:, 0] >= 0) & (qi[:, 0] < h) & (qi[:, 1] >= 0) & (qi[:, 1] < w)
-    qi = np.clip(qi, 0, [h - 1, w - 1])
-    world_b = b.world()[qi[:, 0], qi[:, 1]]
-    tolerance = np.array([3.0 * b.camera.world_per_pixel(x, h) for x in world_a])
-    visible = inside & (np.linalg.norm(world_b - world_a, axis=1) < tolerance)
     tone_b = tone_index(b.attributes["intensity"][qi[:, 0], qi[:, 1]], tones)
-    if len(dots_b.areas):
-        nearest, _ = cKDTree(dots_b.centroids).query(np.nan_to_num(q), distance_upper_bound=radius + 1e-9)
-        found = np.isfinite(nearest)
+    facing = a.facing()[pix[:, 0], pix[:, 1]] >= min_facing
+    if len(dots_b.areas) and len(q):
+        _, nearest = cKDTree(dots_b.centroids).query(np.nan_to_num(q, nan=-1e9), p=np.inf,
+                                                    distance_upper_bound=radius + 1e-9)
+        found = nearest < len(dots_b.areas)
     else:
         found = np.zeros(len(q), bool)
-    same = visible & (tone_a == tone_b)
-    other = visible & (tone_a != tone_b)
-    result.update(unchanged=int(same.sum()), unchanged_found=int((found & same).sum()),
-                  changed=int(other.sum()), changed_found=int((found & other).sum()))
-    return _shares(result)
-
-
-def _shares(r):
-    r["persistence_unchanged"] = r["unchanged_found"] / r["unchanged"] if r["unchanged"] else None
-    r["persistence_changed"] = r["changed_found"] / r["changed"] if r["changed"] else None
-    return r
+    result = {"dots": len(dots_a.areas), "visible": int(visible.sum())}
+    for prefix, sel in (("", visible), ("facing_", visible & facing)):
+        for name, part in (("unchanged", sel & (tone_a == tone_b)), ("changed", sel & (tone_a != tone_b))):
+            n = int(part.sum())
+            result[prefix + name] = n
+            result[prefix + name + "_found"] = int((found & part).sum())
+            result[f"{prefix}persistence_{name}"] = (found & part).sum() / n if n else None
+    return result
 
 
 def density_and_size(dark, mask):
@@ -141,7 +196,8 @@ def density_and_size(dark, mask):
     covered = int(mask.sum())
     return {"dots": len(dots.areas), "covered": covered,
             "density": len(dots.areas) / covered if covered else 0.0,
-            "dot_area": float(dots.areas.mean()) if len(dots.areas) else 0.0}
+            "dot_area": float(dots.areas.mean()) if len(dots.areas) else 0.0,
+            "ink": float(np.where(mask, dark, 0.0).sum() / covered) if covered else 0.0}
 
 
 def screen_space_darkness(attributes, grey, texture_screen_size):
@@ -161,4 +217,30 @@ def screen_space_frame(frame, grey, texture_screen_size):
     """A copy of ``frame`` whose image is the screen-space baseline."""
     dark = screen_space_darkness(frame.attributes, grey, texture_screen_size)
     image = np.repeat(((1.0 - dark) * 255).astype(np.uint8)[..., None], 3, axis=-1)
-    return Frame(image, frame.attributes, frame.camera, frame.anchors)
+    return frame.with_image(image)
+
+
+def spread(values):
+    """Largest relative deviation from the mean, and max / min, of positive values."""
+    v = np.asarray([x for x in values if x is not None], dtype=np.float64)
+    if len(v) == 0 or v.min() <= 0:
+        return {"mean": float(v.mean()) if len(v) else None, "deviation": None, "ratio": None}
+    mean = float(v.mean())
+    return {"mean": mean, "deviation": float(np.abs(v / mean - 1.0).max()),
+            "ratio": float(v.max() / v.min())}
+
+
+def capture_sequence(renderer, window, frames, rotate=0.0, zoom=(1.0, 1.0)):
+    """Frames of a rotation and/or zoom (see animation.render_sequence), with attributes."""
+    from .animation import render_sequence
+
+    anchors = np.array([a.mapper.anchor for a in renderer.actors])
+    return [Frame(image, rec["attributes"], rec["camera"], anchors, rec["states"])
+            for image, rec in render_sequence(renderer, window, frames, rotate, zoom,
+                                              attributes=True)]
+
+
+def level_switches(frames, actor=0):
+    """Indices t where the cube level of ``actor`` differs between frames t and t + 1."""
+    levels = [f.states[actor].level for f in frames]
+    return [t for t in range(len(levels) - 1) if levels[t] != levels[t + 1]]
