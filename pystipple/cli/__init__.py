@@ -5,7 +5,7 @@ import sys
 
 from ..errors import PystippleError
 
-COMMANDS = ("render",)
+COMMANDS = ("render", "animate")
 
 
 def build_parser():

@@ -1,0 +1,98 @@
+import math
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from pystipple import animation
+from pystipple.actor import Actor
+from pystipple.camera import Camera
+from pystipple.errors import InputError
+from pystipple.renderer import Renderer
+from pystipple.tone_texture import bayer_texture
+
+
+def test_camera_path_rotates_and_zooms_geometrically():
+    base = Camera(position=(0.0, 0.0, 5.0))
+    cams = list(animation.camera_path(base, 5, rotate=40.0, zoom=(1.0, 16.0)))
+    assert len(cams) == 5
+    assert np.allclose(cams[0].position, base.position)
+    assert cams[0].view_angle == pytest.approx(base.view_angle)
+    angles = [math.degrees(math.atan2(c.position[0], c.position[2])) for c in cams]
+    assert np.allclose(np.diff(angles), 10.0)
+    tans = [math.tan(math.radians(c.view_angle) / 2) for c in cams]
+    assert np.allclose(np.array(tans[:-1]) / tans[1:], 2.0)  # 16x in four equal steps
+    assert np.allclose(base.position, (0.0, 0.0, 5.0))  # the base camera is not touched
+    assert len(list(animation.camera_path(base, 1, rotate=90.0))) == 1
+
+
+@pytest.mark.parametrize("frames, zoom", [(0, (1, 2)), (3, (0.0, 2.0)), (3, (1.0, math.inf))])
+def test_camera_path_rejects_bad_values(frames, zoom):
+    with pytest.raises(InputError):
+        list(animation.camera_path(Camera(), frames, zoom=zoom))
+
+
+def test_zoom_sequence_splits_cubes_and_restores_the_camera(window, sphere):
+    r = Renderer(texture=bayer_texture(16, 8))
+    r.add_actor(Actor(sphere, texture_screen_size=32.0))
+    r.reset_camera()
+    base = r.camera
+    records = [rec for _, rec in animation.render_sequence(r, window, 9, zoom=(1.0, 16.0),
+                                                            attributes=True)]
+    levels = [rec["states"][0].level for rec in records]
+    assert levels[0] == 0 and levels[-1] == 4  # 16x = four halvings of the cube edge
+    assert all(b >= a for a, b in zip(levels, levels[1:]))
+    assert all(0.5 < rec["states"][0].ratio <= 1.5 for rec in records)
+    assert records[0]["attributes"]["mask"].any()
+    assert r.camera is base
+    # the level state carries on: zooming back out merges the cubes again
+    back = [rec["states"][0].level for _, rec in
+            animation.render_sequence(r, window, 9, zoom=(16.0, 1.0))]
+    assert back[0] == 4 and back[-1] == 0
+
+
+def frames(n=3, size=(24, 32)):
+    rng = np.random.default_rng(0)
+    return [rng.integers(0, 256, (*size, 4), dtype=np.uint8) for _ in range(n)]
+
+
+def test_gif_has_every_frame(tmp_path):
+    out = animation.write_animation(tmp_path / "a.gif", frames(4), fps=10)
+    with Image.open(out) as im:
+        assert im.n_frames == 4 and im.size == (32, 24)
+        assert im.info["loop"] == 0 and im.info["duration"] == 100
+    assert [p.name for p in tmp_path.iterdir()] == ["a.gif"]  # no temporary left behind
+
+
+def test_frames_folder(tmp_path):
+    imgs = frames(3)
+    out = animation.write_animation(tmp_path / "frames", imgs)
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["frame_0000.png", "frame_0001.png", "frame_0002.png"]
+    assert np.array_equal(np.asarray(Image.open(out / names[1])), imgs[1][..., :3])
+    (tmp_path / "empty").mkdir()
+    animation.write_animation(tmp_path / "empty", imgs)  # an empty folder may be reused
+    with pytest.raises(InputError, match="not an empty folder"):
+        animation.write_animation(tmp_path / "frames", imgs)
+
+
+def test_bad_outputs_write_nothing(tmp_path, monkeypatch):
+    with pytest.raises(InputError, match="unsupported animation format"):
+        animation.check_animation_output(tmp_path / "a.avi")
+    with pytest.raises(InputError, match="does not exist"):
+        animation.check_animation_output(tmp_path / "missing" / "a.gif")
+    with pytest.raises(InputError, match="no frames"):
+        animation.write_animation(tmp_path / "a.gif", [])
+    monkeypatch.setattr(animation.shutil, "which", lambda name: None)
+    with pytest.raises(InputError, match="ffmpeg"):
+        animation.write_animation(tmp_path / "a.mp4", frames(2))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_mp4_when_ffmpeg_is_installed(tmp_path):
+    import shutil
+
+    if shutil.which("ffmpeg") is None:
+        pytest.skip("ffmpeg is not installed")
+    out = animation.write_animation(tmp_path / "a.mp4", frames(5, (31, 33)))
+    assert out.stat().st_size > 0
