@@ -134,28 +134,31 @@ def tone_index(intensity, tones):
 def warp(a, b, points):
     """Where pixel positions ``points`` of frame ``a`` lie in ``b`` as the surface moves.
 
-    Returns (positions in b, visible): a point is visible when it is on
-    screen in ``b`` and the surface ``b`` shows there is the same point
-    (within three pixels), not something in front of it.
+    Returns (positions in b, visible, pixel): each point is moved as the
+    surface point under its nearest pixel centre moves; ``pixel`` is the
+    (row, column) in ``b`` that surface point falls on.  A point is visible
+    when that pixel is on screen and shows the same surface point (within
+    three pixels), not something in front of it.
     """
     h, w = a.image.shape[:2]
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     pix = np.clip(np.rint(points).astype(int), 0, [h - 1, w - 1])
     world_a = a.world()[pix[:, 0], pix[:, 1]]
-    # The surface moves the dot's centre as it moves the pixel centre next to it.
-    q = points + project(b.camera, world_a, w, h) - pix
-    qi = np.rint(np.nan_to_num(q, nan=-1)).astype(int)
-    inside = (qi[:, 0] >= 0) & (qi[:, 0] < h) & (qi[:, 1] >= 0) & (qi[:, 1] < w)
+    moved = project(b.camera, world_a, w, h)
+    q = points + moved - pix
+    at = np.rint(np.nan_to_num(moved, nan=-1)).astype(int)
+    inside = (at[:, 0] >= 0) & (at[:, 0] < h) & (at[:, 1] >= 0) & (at[:, 1] < w)
     inside &= a.mask[pix[:, 0], pix[:, 1]]
-    qi = np.clip(qi, 0, [h - 1, w - 1])
-    world_b = b.world()[qi[:, 0], qi[:, 1]]
+    at = np.clip(at, 0, [h - 1, w - 1])
+    world_b = b.world()[at[:, 0], at[:, 1]]
     tolerance = np.array([3.0 * b.camera.world_per_pixel(x, h) if np.all(np.isfinite(x)) else 0.0
                           for x in world_a]) if len(world_a) else np.zeros(0)
     with np.errstate(invalid="ignore"):
         visible = inside & (np.linalg.norm(world_b - world_a, axis=1) < tolerance)
-    return q, visible
+    return q, visible, at
 
 
-def dot_persistence(a, b, tones, radius=1.0, min_facing=0.5):
+def dot_persistence(a, b, tones, radius=1.0, min_facing=0.5, chance_offset=3.0):
     """Share of frame ``a``'s dots found again in ``b`` where the surface took them.
 
     Dots whose surface point is hidden or off screen in ``b`` are left out.
@@ -168,18 +171,26 @@ def dot_persistence(a, b, tones, radius=1.0, min_facing=0.5):
     dots_a = find_dots(a.darkness, a.mask)
     dots_b = find_dots(b.darkness, b.mask)
     h, w = a.image.shape[:2]
-    q, visible = warp(a, b, dots_a.centroids)
+    q, visible, qi = warp(a, b, dots_a.centroids)
     pix = np.clip(np.rint(dots_a.centroids).astype(int), 0, [h - 1, w - 1])
-    qi = np.clip(np.rint(np.nan_to_num(q, nan=-1)).astype(int), 0, [h - 1, w - 1])
     tone_a = tone_index(a.attributes["intensity"][pix[:, 0], pix[:, 1]], tones)
     tone_b = tone_index(b.attributes["intensity"][qi[:, 0], qi[:, 1]], tones)
     facing = a.facing()[pix[:, 0], pix[:, 1]] >= min_facing
-    if len(dots_b.areas) and len(q):
-        _, nearest = cKDTree(dots_b.centroids).query(np.nan_to_num(q, nan=-1e9), p=np.inf,
-                                                    distance_upper_bound=radius + 1e-9)
-        found = nearest < len(dots_b.areas)
-    else:
-        found = np.zeros(len(q), bool)
+    tree = cKDTree(dots_b.centroids) if len(dots_b.areas) else None
+
+    def matched(points):
+        if tree is None or not len(points):
+            return np.zeros(len(points), bool)
+        _, nearest = tree.query(np.nan_to_num(points, nan=-1e9), p=np.inf,
+                                distance_upper_bound=radius + 1e-9)
+        return nearest < len(dots_b.areas)
+
+    found = matched(q)
+    # Chance level: how often a dot would be "found" had it moved by chance_offset
+    # pixels more than the surface did (a dot that does not stick).  Dense dots
+    # are found by chance; read persistence against this.
+    angle = np.random.default_rng(0).uniform(0.0, 2.0 * np.pi, len(q))
+    lucky = matched(q + chance_offset * np.c_[np.sin(angle), np.cos(angle)])
     result = {"dots": len(dots_a.areas), "visible": int(visible.sum())}
     for prefix, sel in (("", visible), ("facing_", visible & facing)):
         for name, part in (("unchanged", sel & (tone_a == tone_b)), ("changed", sel & (tone_a != tone_b))):
@@ -187,7 +198,52 @@ def dot_persistence(a, b, tones, radius=1.0, min_facing=0.5):
             result[prefix + name] = n
             result[prefix + name + "_found"] = int((found & part).sum())
             result[f"{prefix}persistence_{name}"] = (found & part).sum() / n if n else None
+    # Per tone: dark tones pack dots closer, so neighbours merge and split more often.
+    keep = visible & facing & (tone_a == tone_b)
+    result["facing_unchanged_by_tone"] = {
+        int(t): [int((keep & (tone_a == t)).sum()), int((keep & found & (tone_a == t)).sum()),
+                 int((keep & lucky & (tone_a == t)).sum())]
+        for t in np.unique(tone_a[keep])}
+    result["facing_unchanged_chance"] = int((keep & lucky).sum())
+    result["chance_unchanged"] = (keep & lucky).sum() / keep.sum() if keep.any() else None
     return result
+
+
+def pool(results):
+    """Sum the counts of several ``dot_persistence`` results and recompute the shares."""
+    out = {}
+    for r in results:
+        for key, value in r.items():
+            if key.endswith("_by_tone"):
+                acc = out.setdefault(key, {})
+                for t, counts in value.items():
+                    a = acc.setdefault(int(t), [0] * len(counts))
+                    for k, c in enumerate(counts):
+                        a[k] += c
+            elif isinstance(value, int):
+                out[key] = out.get(key, 0) + value
+    for prefix in ("", "facing_"):
+        for name in ("unchanged", "changed"):
+            n = out.get(prefix + name, 0)
+            out[f"{prefix}persistence_{name}"] = out[prefix + name + "_found"] / n if n else None
+    n = out.get("facing_unchanged", 0)
+    out["chance_unchanged"] = out.get("facing_unchanged_chance", 0) / n if n else None
+    return out
+
+
+def tone_share(pooled, tones):
+    """(persistence, chance level, dots) of facing, tone-unchanged dots of the given tones."""
+    rows = [v for t, v in pooled["facing_unchanged_by_tone"].items() if int(t) in set(tones)]
+    n = sum(r[0] for r in rows)
+    if not n:
+        return None, None, 0
+    return sum(r[1] for r in rows) / n, sum(r[2] for r in rows) / n, n
+
+
+def light_tones(texture, max_coverage=0.25):
+    """Dark tones whose black coverage is at most ``max_coverage`` (dots mostly apart)."""
+    cover = texture.coverage()
+    return [t for t in range(1, texture.tones) if cover[t] <= max_coverage]
 
 
 def density_and_size(dark, mask):
