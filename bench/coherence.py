@@ -126,6 +126,7 @@ def zoom_study(window, texture, args):
         material = Material(ambient=ambient, diffuse=0.0)  # constant tone everywhere
         rows = {}
         for variant, kw in (("object", {}), ("object, no blend", {"blend": False}),
+                            ("object, octave blend", {"blend": "octave"}),
                             ("no-split", {"fixed": True})):
             r = scene(plane(), texture, ts, window.height, material=material, **kw)
             frames = C.capture_sequence(r, window, args.zoom_frames, zoom=(1.0, 16.0))
@@ -141,7 +142,8 @@ def zoom_study(window, texture, args):
                 print(f"zoom {tone_name:5s} {variant:17s} density x{row['density_spread']['ratio']:.1f} "
                       f"(+-{100 * row['density_spread']['deviation']:.0f}%)  dot area "
                       f"x{row['area_spread']['ratio']:.1f} (+-{100 * row['area_spread']['deviation']:.0f}%)"
-                      f"  ink +-{100 * row['ink_spread']['deviation']:.0f}%", flush=True)
+                      f"  ink +-{100 * row['ink_spread']['deviation']:.0f}%  weighted density "
+                      f"+-{100 * row['weighted_density_spread']['deviation']:.0f}%", flush=True)
             if row.get("switches"):
                 print(f"     {variant}: changed at switches {_pct(row['change_at_switch'])}, "
                       f"ordinary median {_pct(row['change_ordinary_median'])}, "
@@ -153,11 +155,12 @@ def _zoom_row(frames, texture, persistence=True, measures=True):
     row = {}
     if measures:
         stats = [C.density_and_size(f.darkness, f.mask) for f in frames]
-        for key in ("density", "dot_area", "ink", "dots"):
+        for key in ("density", "dot_area", "ink", "dots", "weighted_density"):
             row[key] = [s[key] for s in stats]
         row["density_spread"] = C.spread(row["density"])
         row["area_spread"] = C.spread(row["dot_area"])
         row["ink_spread"] = C.spread(row["ink"])
+        row["weighted_density_spread"] = C.spread(row["weighted_density"])
     if persistence and frames[0].states is not None:
         row["levels"] = [f.states[0].level for f in frames]
         row["blend_weight"] = [f.states[0].blend_weight for f in frames]
@@ -216,6 +219,9 @@ def plots(results, folder):
         row = rows[variant]
         axes[0].loglog(z, np.array(row["density"]) * 1000, label=variant)
         axes[1].semilogx(z, row["dot_area"], label=variant)
+    octave = rows["object, octave blend"]
+    axes[0].loglog(z, np.array(octave["weighted_density"]) * 1000, "k--", lw=1,
+                   label="octave blend, ink-weighted")
     axes[0].set_title("dots per 1000 covered pixels (constant tone)", fontsize=9)
     axes[1].set_title("mean dot area (pixels)", fontsize=9)
     axes[1].set_yscale("log")

@@ -26,7 +26,7 @@ class Property:
     texture: ToneTexture = None  # None: the renderer's texture
     texture_screen_size: float = None  # T_s in pixels; None: one texel per pixel
     cube_size: float = None  # fixed cube edge in object units; None: automatic
-    blend: bool = True  # blend between cube levels near a split or merge
+    blend: bool = True  # blend levels near a split or merge; "octave": see cube_size
     grid_origin: tuple = None  # where the cube grid starts; None: the mesh's anchor
 
     def __post_init__(self):

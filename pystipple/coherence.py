@@ -247,13 +247,24 @@ def light_tones(texture, max_coverage=0.25):
 
 
 def density_and_size(dark, mask):
-    """Dots per covered pixel and mean dot area in pixels."""
+    """Dots per covered pixel and mean dot area in pixels; ink share; weighted density.
+
+    ``weighted_density`` counts every group of inked pixels (any darkness)
+    with the weight of its darkest pixel, so a dot fading in at half
+    strength counts half: the number blending between cube levels acts on.
+    """
+    from scipy import ndimage
+
     dots = find_dots(dark, mask)
     covered = int(mask.sum())
+    inked = (dark > 0.02) & mask
+    labels, count = ndimage.label(inked)
+    peaks = ndimage.maximum(dark, labels, np.arange(1, count + 1)) if count else []
     return {"dots": len(dots.areas), "covered": covered,
             "density": len(dots.areas) / covered if covered else 0.0,
             "dot_area": float(dots.areas.mean()) if len(dots.areas) else 0.0,
-            "ink": float(np.where(mask, dark, 0.0).sum() / covered) if covered else 0.0}
+            "ink": float(np.where(mask, dark, 0.0).sum() / covered) if covered else 0.0,
+            "weighted_density": float(np.sum(peaks)) / covered if covered else 0.0}
 
 
 def screen_space_darkness(attributes, grey, texture_screen_size):

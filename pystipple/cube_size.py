@@ -11,6 +11,16 @@ it is fully shown when the threshold is reached, so the switch itself
 changes nothing on screen.  Because the band stays clear of the ratio a
 level is entered at (0.75 after a split, 1.0 after a merge), the picture is
 a continuous function of the zoom in both directions.
+
+Opt-in ``blend="octave"``: the finer level fades in over the whole octave
+below the split, with the weight chosen so that the ink-weighted number of
+dots per pixel stays constant.  With a self-similar texture every coarse
+dot contains one fine dot and the fine level has four times as many, so at
+coarse ratio ``r`` in ``[s/2, s]`` (``s`` = split ratio) the weighted dot
+count is ``(1 + 3 w) / r**2``; ``w = ((2 r / s)**2 - 1) / 3`` makes it
+``4 / s**2`` for every zoom.  The picture is then a function of the zoom
+alone (the hysteresis only decides which of the two levels is called
+current).  Dots fade in as grey, so a count of black dots still swings.
 """
 
 import math
@@ -55,6 +65,9 @@ class CubeLevels:
         self.texture_screen_size = float(texture_screen_size)
         self.split_ratio = float(split_ratio)
         self.merge_ratio = float(merge_ratio)
+        if blend not in (True, False, "octave"):
+            raise InputError(f"must be true, false or 'octave', got {blend!r}", "cube levels", "blend")
+        self.octave_blend = blend == "octave"
         self.blend_band = float(blend_band) if blend else 1.0
         self.fixed_cube_size = fixed_cube_size
         self.base_size = None
@@ -101,6 +114,8 @@ class CubeLevels:
 
     def _blended(self, ratio):
         size = self.cube_size
+        if self.octave_blend:
+            return self._octave_blended(ratio)
         band = self.blend_band
         if band > 1.0:
             fine_start = self.split_ratio / band
@@ -112,3 +127,15 @@ class CubeLevels:
                 w = smoothstep(math.log(coarse_start / ratio) / math.log(band))
                 return CubeState(size, self.level, ratio, 2.0 * size, w)
         return CubeState(size, self.level, ratio, size, 0.0)
+
+    def _octave_blended(self, ratio):
+        size = self.cube_size
+        low = 0.5 * self.split_ratio
+        if ratio >= low:  # this level is the coarse one; the finer fades in
+            w = ((ratio / low) ** 2 - 1.0) / 3.0
+            return CubeState(size, self.level, ratio, 0.5 * size, min(max(w, 0.0), 1.0))
+        # Reached by zooming out (ratio in (merge, split / 2)): the coarser level is
+        # the coarse one, at ratio 2 * ratio, and this level is its fading-in finer one.
+        w = ((2.0 * ratio / low) ** 2 - 1.0) / 3.0
+        return CubeState(size, self.level, ratio, 2.0 * size, min(max(1.0 - w, 0.0), 1.0))
+

@@ -139,3 +139,31 @@ def test_a_level_switch_changes_no_more_dots_than_an_ordinary_frame(zoom):
             assert max(lost) > 0.3 and np.argmax(lost) not in switches
         else:
             assert at_switch > 0.3  # without blending the switch is where the dots jump
+
+
+def test_octave_blend_keeps_the_weighted_dot_count_constant(window):
+    """Opt-in blend="octave": ink-weighted dots per pixel stay put over a 16x zoom."""
+    from pystipple.cube_size import CubeLevels
+
+    levels = CubeLevels(texture_screen_size=16, blend="octave")
+    levels.update(1.0)
+    for wpp in 2.0 ** -np.linspace(0.0, 4.0, 41):
+        s = levels.update(wpp)
+        coarse = s.ratio if s.blend_cube_size < s.cube_size else 2.0 * s.ratio
+        w = s.blend_weight if s.blend_cube_size < s.cube_size else 1.0 - s.blend_weight
+        assert (1.0 + 3.0 * w) / coarse ** 2 == pytest.approx(4.0 / 1.5 ** 2)
+    texture = default_texture()
+    spreads = {}
+    for blend in (True, "octave"):
+        r = Renderer(texture=texture)
+        r.add_actor(Actor(plane_mesh((0.2, 0.1, 1.0), half=1.0, divisions=8),
+                          texture_screen_size=2.0 * texture.size, blend=blend,
+                          material=Material(ambient=0.8, diffuse=0.0)))
+        r.reset_camera()
+        frames = C.capture_sequence(r, window, 17, zoom=(1.0, 16.0))
+        back = C.capture_sequence(r, window, 17, zoom=(16.0, 1.0))
+        spreads[blend] = C.spread([C.density_and_size(f.darkness, f.mask)["weighted_density"]
+                                   for f in frames])["deviation"]
+        if blend == "octave":  # the picture depends on the zoom alone, not on the way there
+            assert all(np.array_equal(a.image, b.image) for a, b in zip(frames, back[::-1]))
+    assert spreads["octave"] <= 0.25 < spreads[True]
