@@ -245,36 +245,47 @@ def plots(results, folder):
     return written
 
 
-def docs_figures(texture, args):
-    """Small GIFs of a rotation and a zoom, and a two-structure picture, under docs/."""
-    from pystipple.animation import render_sequence, write_animation
-
-    DOCS.mkdir(exist_ok=True)
-    torus = meshes()["torus"]
-    size = 256
-    with OffscreenWindow(size, size) as window:
-        r = scene(torus, texture, 2 * texture.size, size, zoom=1.3)
-        r.camera.elevation(35.0)
-        images = [im for im, _ in render_sequence(r, window, 60, rotate=360.0 * 59 / 60)]
-        write_animation(DOCS / "rotation.gif", images, fps=15)
-        r = scene(torus, texture, 2 * texture.size, size, zoom=1.0)
-        r.camera.elevation(35.0)
-        images = [im for im, _ in render_sequence(r, window, 48, zoom=(1.0, 16.0))]
-        write_animation(DOCS / "zoom.gif", images + images[::-1], fps=15)
+def bean():
+    """A kidney-like closed surface: a squashed sphere bent about its short axis."""
     import trimesh
 
-    from pystipple.lighting import Material as M
     from pystipple.mesh_source import from_trimesh
 
+    tm = trimesh.creation.icosphere(5)
+    v = tm.vertices * [1.5, 0.8, 0.7]
+    v[:, 1] += 0.35 * v[:, 0] ** 2 - 0.25 * np.exp(-4.0 * v[:, 0] ** 2) * (v[:, 1] < 0)
+    return from_trimesh(trimesh.Trimesh(v, tm.faces, process=False), name="bean")
+
+
+def docs_figures(texture, args):
+    """Small GIFs of a rotation and a zoom, and a two-structure picture, under docs/."""
+    import trimesh
+
+    from pystipple.animation import render_sequence, write_animation
+    from pystipple.mesh_source import from_trimesh
+
+    DOCS.mkdir(exist_ok=True)
+    size, ts = 256, 2.0 * texture.size
+    organ = bean()
+    with OffscreenWindow(size, size) as window:
+        r = scene(organ, texture, ts, size, zoom=1.2)
+        r.camera.elevation(20.0)
+        images = [im for im, _ in render_sequence(r, window, 60, rotate=360.0 * 59 / 60)]
+        write_animation(DOCS / "rotation.gif", images, fps=15)
+        r = scene(organ, texture, ts, size, zoom=1.0)
+        r.camera.elevation(20.0)
+        images = [im for im, _ in render_sequence(r, window, 40, zoom=(1.0, 8.0))]
+        write_animation(DOCS / "zoom.gif", images + images[::-1], fps=15)
+    vessel = trimesh.creation.torus(0.45, 0.1, major_sections=64, minor_sections=24)
+    vessel.apply_transform(trimesh.transformations.rotation_matrix(np.radians(70), [1, 0, 0]))
     with OffscreenWindow(384, 384) as window:
         r = Renderer(texture=texture)
-        outer = from_trimesh(trimesh.creation.capsule(height=1.2, radius=0.7), name="organ")
-        inner = from_trimesh(trimesh.creation.torus(0.35, 0.12), name="vessel")
-        r.add_actor(Actor(inner, style="stipple", texture_screen_size=2.0 * texture.size))
-        r.add_actor(Actor(outer, style="color-stipple", color=(0.85, 0.55, 0.45), opacity=0.35,
-                          texture_screen_size=2.0 * texture.size, material=M(specular=0.3)))
+        r.add_actor(Actor(from_trimesh(vessel, name="vessel"), texture_screen_size=ts))
+        r.add_actor(Actor(organ, style="color-stipple", color=(0.9, 0.6, 0.5), opacity=0.45,
+                          texture_screen_size=ts, material=Material(specular=0.3)))
         r.reset_camera()
         r.camera.elevation(20.0)
+        r.camera.zoom(1.2)
         window.write_png(DOCS / "scene.png", window.render(r))
     for name in ("rotation.gif", "zoom.gif", "scene.png"):
         print(f"wrote docs/{name} ({(DOCS / name).stat().st_size / 1024:.0f} KiB)")
@@ -287,6 +298,7 @@ def main(argv=None):
     p.add_argument("--texture", help="tone texture PNG (default: the shipped one)")
     p.add_argument("--quick", action="store_true", help="fewer frames, for a smoke run")
     p.add_argument("--docs", action="store_true", help="also write the README figures to docs/")
+    p.add_argument("--docs-only", action="store_true", help="only write the README figures")
     args = p.parse_args(argv)
     texture = ToneTexture.load(args.texture) if args.texture else default_texture()
     args.texels = (1, 2, 3)  # texel edge in pixels at the first frame
@@ -294,6 +306,8 @@ def main(argv=None):
     args.rotation_frames = 4 if args.quick else 11
     args.zoom_frames = 17 if args.quick else 41
     args.zoom_texel = 2
+    if args.docs_only:
+        return docs_figures(texture, args)
     RESULTS.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     with OffscreenWindow(args.size, args.size) as window:
