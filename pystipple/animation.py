@@ -76,7 +76,11 @@ def check_animation_output(path):
 
 
 def write_animation(path, images, fps=15):
-    """Write frames to a GIF, an MP4 (ffmpeg) or a folder of PNGs; all or nothing."""
+    """Write frames to a GIF, an MP4 (ffmpeg) or a folder of PNGs; all or nothing.
+
+    Pillow stores identical consecutive GIF frames once, with their durations
+    added, so the timing holds even where the frame count shrinks.
+    """
     path = check_animation_output(path)
     images = [np.ascontiguousarray(im[..., :3]) for im in images]
     if not images:

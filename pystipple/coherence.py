@@ -24,8 +24,17 @@ baseline) is measured from its image alone, with the same definitions:
   centres blink) whatever the mapping; the facing share is the number that
   says whether dots stick to the surface, the share over all dots is
   reported next to it.
+* A **chance level** goes with each persistence: the share found had the
+  dot slipped 3 pixels more than the surface moved.  Dense or regular dot
+  patterns are "found" by chance; a persistence means little near it.
 * **Density** is dots per covered pixel, **dot size** the mean dot area in
   pixels, both on a surface of constant tone.
+
+What the object-space rendering loses, measured (bench/coherence.py): dots
+of one-pixel texels blink (sub-pixel sampling); at darker tones neighbouring
+dots touch and merge or split from frame to frame, which moves the
+centroids; the bars where the mapping clamps the hit to the cube side and
+the stretched texels near a change of side jitter the most.
 """
 
 from dataclasses import dataclass
