@@ -5,7 +5,7 @@ import sys
 
 from ..errors import PystippleError
 
-COMMANDS = ("render", "texture", "bench")
+COMMANDS = ("render", "texture", "animate", "bench")
 
 
 def build_parser():
