@@ -89,10 +89,29 @@ def test_bad_outputs_write_nothing(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_mp4_when_ffmpeg_is_installed(tmp_path):
-    import shutil
+def test_mp4_pipes_every_frame_to_the_encoder(tmp_path, monkeypatch):
+    """A stand-in ffmpeg on PATH records what pystipple hands the real one."""
+    import json
+    import os
+    import sys
 
-    if shutil.which("ffmpeg") is None:
-        pytest.skip("ffmpeg is not installed")
-    out = animation.write_animation(tmp_path / "a.mp4", frames(5, (31, 33)))
-    assert out.stat().st_size > 0
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    log = tmp_path / "ffmpeg.json"
+    fake = bin_dir / "ffmpeg"
+    fake.write_text(f"""#!{sys.executable}
+import json, sys
+data = sys.stdin.buffer.read()
+open(sys.argv[-1], "wb").write(b"mp4")
+json.dump({{"argv": sys.argv[1:], "bytes": len(data)}}, open({str(log)!r}, "w"))
+""")
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+    out_dir = tmp_path / "out"
+    out_dir.mkdir()
+    out = animation.write_animation(out_dir / "a.mp4", frames(5, (31, 33)), fps=12)
+    record = json.loads(log.read_text())
+    assert out.read_bytes() == b"mp4" and os.listdir(out_dir) == ["a.mp4"]
+    assert record["bytes"] == 5 * 31 * 33 * 3  # RGB frames, alpha dropped
+    argv = record["argv"]
+    assert argv[argv.index("-s") + 1] == "33x31" and argv[argv.index("-r") + 1] == "12"
