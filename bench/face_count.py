@@ -36,11 +36,24 @@ def within(count, target, tolerance=TOLERANCE):
     return abs(count - target) <= max(tolerance * target, 1.0)
 
 
+def _make_manifold(ms):
+    """Drop the few non-manifold faces marching cubes leaves where voxels touch at an
+    edge, then close the small holes left: subdivision needs a manifold, culling a
+    closed surface."""
+    ms.meshing_repair_non_manifold_edges()
+    ms.meshing_repair_non_manifold_vertices()
+    ms.meshing_close_holes(maxholesize=30)
+    ms.set_selection_none()  # closing leaves the new faces selected; collapse must see all
+    ms.meshing_repair_non_manifold_edges()  # a closed hole can touch itself at a vertex
+    ms.meshing_repair_non_manifold_vertices()
+
+
 def to_face_count(vertices, faces, target, tolerance=TOLERANCE, attempts=6):
     """(vertices, faces) with ``target`` faces within ``tolerance`` (relative)."""
     if target < 4:
         raise FaceCountError(f"a target of {target} faces is too small")
     ms = _meshset(vertices, faces)
+    _make_manifold(ms)
     count = ms.current_mesh().face_number()
     if within(count, target, tolerance):
         m = ms.current_mesh()

@@ -74,12 +74,12 @@ def run(args):
     from pystipple.window import OffscreenWindow
 
     from . import dot_count, peers
-    from .meshes import TABLE1, SceneMeshes, synthetic_loader
+    from .meshes import TABLE1, SceneMeshes, scene_loader, synthetic_loader
     from .timing import gl_strings, interleaved, machine, summary
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    meshes = SceneMeshes(args.cache or out / "meshes", synthetic_loader if args.synthetic else None)
+    meshes = SceneMeshes(args.cache or out / "meshes", synthetic_loader if args.synthetic else scene_loader)
     rows = [r for r in TABLE1 if not args.rows or r.model in args.rows]
     if not rows:
         raise SystemExit(f"no rows match {args.rows}; choose from {[r.model for r in TABLE1]}")
