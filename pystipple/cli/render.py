@@ -1,5 +1,6 @@
 """``pystipple render``: one picture of a mesh or scene file."""
 
+import argparse
 import json
 import sys
 import time
@@ -16,7 +17,7 @@ inverse mapping at the object's bounding-box centre unless --cube-size fixes it.
 def register(sub):
     p = sub.add_parser("render", help="render a mesh or scene to a PNG",
                        description=DESCRIPTION,
-                       formatter_class=__import__("argparse").RawDescriptionHelpFormatter)
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("input", metavar="INPUT", help="mesh file (.stl .ply .obj .off) or scene (.toml)")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png", help="PNG file to write")
     p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[512], metavar="PX",
