@@ -1,5 +1,4 @@
 import numpy as np
-import pytest
 
 from pystipple import cube_mapping as cm
 from pystipple.tone_texture import bayer_texture

@@ -6,15 +6,11 @@ import sys
 
 import numpy as np
 import pytest
-import trimesh
 
 from conftest import plane_mesh, subprocess_env
 from pystipple import cube_mapping as cm
-from pystipple.actor import Actor, Property
-from pystipple.errors import GLError
 from pystipple.lighting import Material
 from pystipple.mesh import Mesh
-from pystipple.mesh_source import from_trimesh
 from pystipple.renderer import Renderer
 from pystipple.stipple_program import cube_offset
 
@@ -124,7 +120,7 @@ def test_intensity_exactly_at_a_tone_step_does_not_sparkle(window):
     r = Renderer()
     grey = r.texture.grey
     step = int(np.unique(grey[grey > 0])[len(np.unique(grey[grey > 0])) // 2])
-    a = r.add_actor(plane_mesh((0.2, 0.1, 1), half=3.0), style="stipple", cube_size=0.5,
+    r.add_actor(plane_mesh((0.2, 0.1, 1), half=3.0), style="stipple", cube_size=0.5,
                     material=Material(ambient=step / 255.0, diffuse=0.0))
     r.camera.position, r.camera.focal_point = np.array([0.3, 0.0, 4.0]), np.zeros(3)
     image = window.render(r)[..., 0]

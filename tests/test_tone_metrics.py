@@ -7,7 +7,7 @@ import pytest
 
 from pystipple import tone_metrics as tm
 from pystipple.errors import InputError
-from pystipple.tone_texture import (NEVER, ToneTexture, bayer_matrix, bayer_texture,
+from pystipple.tone_texture import (NEVER, ToneTexture, bayer_texture,
                                     levels_from_ranks, linear_ramp)
 
 

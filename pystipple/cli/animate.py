@@ -4,9 +4,9 @@ import argparse
 import json
 import sys
 import time
-from pathlib import Path
 
 from . import arguments
+from .input_options import add_input_options, build_renderer, image_size
 
 DESCRIPTION = """\
 Render a rotation (--rotate, degrees about the view-up axis) and/or a zoom (--zoom FROM TO,
@@ -19,7 +19,7 @@ so cubes split and merge during a zoom as in an interactive session. OUT is a .g
 def register(sub):
     p = sub.add_parser("animate", help="render a rotation or zoom sequence to a GIF, MP4 or frames",
                        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("input", metavar="INPUT", help="mesh file (.stl .ply .obj .off) or scene (.toml)")
+    add_input_options(p, default_size=256)
     p.add_argument("-o", "--output", required=True, metavar="OUT",
                    help="out.gif, out.mp4 or a folder name for numbered PNG frames")
     p.add_argument("--rotate", type=arguments.finite_float, metavar="DEG",
@@ -30,29 +30,7 @@ def register(sub):
                    help="number of frames (default 36)")
     p.add_argument("--fps", type=arguments.positive_float, default=15.0, metavar="F",
                    help="frames per second of the GIF or MP4 (default 15)")
-    p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[256], metavar="PX",
-                   help="frame size: one value for a square, or W H (default 256)")
-    p.add_argument("--style", choices=("shade", "stipple", "color-stipple"),
-                   help="style for every structure (default: stipple for a mesh, "
-                        "the scene's own styles for a scene)")
-    p.add_argument("--color", type=arguments.rgb, metavar="R,G,B",
-                   help="surface colour, three values in [0, 1] (mesh input)")
-    p.add_argument("--opacity", type=arguments.unit_interval, metavar="A",
-                   help="surface opacity in [0, 1] (mesh input; default 1)")
-    p.add_argument("--texture", metavar="PNG", help="tone texture PNG (default: the shipped one)")
-    p.add_argument("--texture-screen-size", type=arguments.positive_float, metavar="PX",
-                   help="screen size T_s of one texture tile in pixels at the first frame "
-                        "(default: the texture's size, one texel per pixel)")
-    p.add_argument("--cube-size", type=arguments.positive_float, metavar="S",
-                   help="fixed cube edge in object units (no splitting or merging)")
-    p.add_argument("--azimuth", type=arguments.finite_float, default=0.0, metavar="DEG",
-                   help="start azimuth of the camera")
-    p.add_argument("--elevation", type=arguments.finite_float, default=0.0, metavar="DEG",
-                   help="start elevation of the camera")
-    p.add_argument("--ortho", action="store_true", help="orthographic instead of perspective camera")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    p.add_argument("--platform", choices=("osmesa", "egl"),
-                   help="GL platform (default: $PYSTIPPLE_GL or osmesa)")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: output, frames, and each frame's cube level")
     p.set_defaults(run=run)
@@ -62,7 +40,6 @@ def register(sub):
 def run(args):
     from ..animation import check_animation_output, render_sequence, write_animation
     from ..window import OffscreenWindow
-    from .render import _orient, build_renderer, image_size
 
     width, height = image_size(args.size)
     out = check_animation_output(args.output)  # before any work: no partial output
@@ -71,12 +48,7 @@ def run(args):
     if args.rotate is None and not args.zoom:
         # A full turn repeats the first frame at the end; stop one step short for a seamless loop.
         rotate = 360.0 * (args.frames - 1) / args.frames
-    # build_renderer applies a single --zoom; the sequence's zoom is applied per frame.
-    setup = argparse.Namespace(**{**vars(args), "zoom": 1.0})
-    renderer = build_renderer(setup)
-    if Path(args.input).suffix.lower() == ".toml":
-        renderer.camera.orthographic = renderer.camera.orthographic or args.ortho
-        _orient(renderer.camera, setup)
+    renderer = build_renderer(args)  # the sequence applies its zoom per frame
     start = time.perf_counter()
     images, levels = [], []
     with OffscreenWindow(width, height, platform=args.platform) as window:

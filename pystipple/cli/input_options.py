@@ -1,0 +1,95 @@
+"""The options that choose and dress a command's input, and the renderer they make.
+
+Shared by ``render`` and ``animate``: INPUT is a mesh file or a scene file;
+style, colour, texture, cube size and the camera's start are the same for both.
+"""
+
+from pathlib import Path
+
+from . import arguments
+
+
+def add_input_options(p, default_size):
+    p.add_argument("input", metavar="INPUT", help="mesh file (.stl .ply .obj .off) or scene (.toml)")
+    p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[default_size],
+                   metavar="PX", help=f"image size: one value for a square, or W H "
+                                      f"(default {default_size})")
+    p.add_argument("--style", choices=("shade", "stipple", "color-stipple"),
+                   help="style for every structure (default: stipple for a mesh, "
+                        "the scene's own styles for a scene)")
+    p.add_argument("--color", type=arguments.rgb, metavar="R,G,B",
+                   help="surface colour, three values in [0, 1] (mesh input)")
+    p.add_argument("--opacity", type=arguments.unit_interval, metavar="A",
+                   help="surface opacity in [0, 1] (mesh input; default 1)")
+    p.add_argument("--texture", metavar="PNG", help="tone texture PNG (default: the shipped one)")
+    p.add_argument("--texture-screen-size", type=arguments.positive_float, metavar="PX",
+                   help="screen size T_s of one texture tile in pixels on the first frame "
+                        "(default: the texture's size, one texel per pixel)")
+    p.add_argument("--cube-size", type=arguments.positive_float, metavar="S",
+                   help="fixed cube edge in object units (turns the automatic choice, "
+                        "splitting and merging off)")
+    p.add_argument("--azimuth", type=arguments.finite_float, default=0.0, metavar="DEG",
+                   help="rotate the camera about the view-up axis")
+    p.add_argument("--elevation", type=arguments.finite_float, default=0.0, metavar="DEG",
+                   help="rotate the camera up or down")
+    p.add_argument("--ortho", action="store_true", help="orthographic instead of perspective camera")
+    p.add_argument("--platform", choices=("osmesa", "egl"),
+                   help="GL platform (default: $PYSTIPPLE_GL or osmesa)")
+
+
+def image_size(values):
+    from ..errors import InputError
+
+    if len(values) == 1:
+        return values[0], values[0]
+    if len(values) == 2:
+        return values[0], values[1]
+    raise InputError(f"give one value or two (W H), got {len(values)}", "--size")
+
+
+def build_renderer(args, zoom=1.0):
+    """A Renderer for INPUT with the options applied, the camera fitted and turned."""
+    from ..errors import InputError
+    from ..renderer import Renderer
+    from ..tone_texture import ToneTexture
+
+    texture = ToneTexture.load(args.texture) if args.texture else None
+    path = Path(args.input)
+    if path.suffix.lower() == ".toml":
+        from ..scene import build_scene, load_scene
+        from ..scene_renderer import scene_to_renderer
+
+        if args.color is not None or args.opacity is not None:
+            raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
+                             "structure", path)
+        scene = build_scene(load_scene(path))
+        if args.style:
+            scene = scene.with_style(args.style)
+        renderer = scene_to_renderer(scene)
+        if texture is not None:
+            renderer.texture = texture
+        for actor in renderer.actors:
+            if args.texture_screen_size:
+                actor.property.texture_screen_size = args.texture_screen_size
+            if args.cube_size:
+                actor.property.cube_size = args.cube_size
+        if args.ortho and not renderer.camera.orthographic:
+            renderer.camera.orthographic = True
+    else:
+        from ..actor import Actor, Property
+        from ..mesh_source import read_mesh
+
+        mesh = read_mesh(path)
+        prop = Property(style=args.style or "stipple",
+                        color=args.color or (1.0, 1.0, 1.0),
+                        opacity=1.0 if args.opacity is None else args.opacity,
+                        texture_screen_size=args.texture_screen_size,
+                        cube_size=args.cube_size)
+        renderer = Renderer(texture=texture)
+        renderer.add_actor(Actor(mesh, prop, name=path.stem))
+        renderer.camera.orthographic = args.ortho
+        renderer.reset_camera()
+    renderer.camera.azimuth(args.azimuth)
+    renderer.camera.elevation(args.elevation)
+    renderer.camera.zoom(zoom)
+    return renderer
