@@ -50,7 +50,13 @@ float texel_grey(float size, vec3 offset)
     }
     float plane = nk > 0.0 ? size : 0.0;
     float t = abs(nk) >= MIN_AXIS ? (plane - pk) / nk : 0.0;
+#ifdef HIT_WRAP
+    // The tone texture tiles seamlessly, so a hit beyond the side wraps into it.
+    vec2 hit = po + t * no;
+    vec2 uv = (hit - size * floor(hit / size)) / size;
+#else
     vec2 uv = clamp(po + t * no, 0.0, size) / size;
+#endif
     vec2 texel = min(floor(uv * texture_size), texture_size - 1.0);
     return texture2D(tone_texture, (texel + 0.5) / texture_size).r;
 }

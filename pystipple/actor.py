@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .cube_mapping import HITS
 from .cube_size import CubeLevels
 from .errors import InputError
 from .lighting import Material
@@ -28,6 +29,7 @@ class Property:
     cube_size: float = None  # fixed cube edge in object units; None: automatic
     blend: bool = True  # blend levels near a split or merge; "octave": see cube_size
     grid_origin: tuple = None  # where the cube grid starts; None: the mesh's anchor
+    hit: str = "clamp"  # a hit beyond the cube side: "clamp" (the paper) or "wrap" (no bars)
 
     def __post_init__(self):
         if self.style not in STYLES:
@@ -42,6 +44,9 @@ class Property:
             if not 0.0 <= value <= 1.0:
                 raise InputError(f"must lie in [0, 1], got {value}", "property", name)
             setattr(self, name, value)
+        if self.hit not in HITS:
+            raise InputError(f"unknown hit rule {self.hit!r}; use one of {', '.join(HITS)}",
+                             "property", "hit")
         for name in ("texture_screen_size", "cube_size"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):

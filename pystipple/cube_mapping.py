@@ -35,12 +35,18 @@ def major_axis(n):
                     np.where(a[..., 1] >= a[..., 2] - m, 1, 2))
 
 
-def side_coordinates(p_c, n, cube_size):
+HITS = ("clamp", "wrap")
+
+
+def side_coordinates(p_c, n, cube_size, hit="clamp"):
     """Hit of the line from p_c along n with the side picked by n's major axis.
 
     Returns (uv in [0, 1]^2, side index 0..2).  The side is chosen by the
-    major axis even where another side would be hit first (Figure 2b); the
-    hit is clamped into the reference cube.
+    major axis even where another side would be hit first (Figure 2b).  A
+    hit beyond the side is clamped into the reference cube (the paper's
+    rule) or, with ``hit="wrap"``, wrapped into it: the tone texture tiles
+    seamlessly, so wrapping avoids the bars a clamped run of hits draws on
+    surfaces tilted towards 45 degrees.
     """
     n = np.nan_to_num(np.asarray(n, dtype=np.float64), nan=0.0)
     k = major_axis(n)
@@ -49,11 +55,12 @@ def side_coordinates(p_c, n, cube_size):
     plane = np.where(nk > 0.0, cube_size, 0.0)
     safe = np.abs(nk) >= MIN_AXIS
     t = np.where(safe, (plane - pk) / np.where(safe, nk, 1.0), 0.0)
-    hit = p_c + t[..., None] * n
+    point = p_c + t[..., None] * n
     axes = SIDE_AXES[k]
-    uv = np.take_along_axis(hit, axes, axis=-1)
-    uv = np.clip(uv, 0.0, cube_size) / cube_size
-    return uv, k
+    uv = np.take_along_axis(point, axes, axis=-1)
+    if hit == "wrap":
+        return (uv - cube_size * np.floor(uv / cube_size)) / cube_size, k
+    return np.clip(uv, 0.0, cube_size) / cube_size, k
 
 
 def texel_index(uv, texture_size):
@@ -61,10 +68,10 @@ def texel_index(uv, texture_size):
     return np.minimum(np.floor(uv * texture_size), texture_size - 1).astype(np.int64)
 
 
-def texel_grey(p, n, cube_size, grey, cube_offset=0.0):
+def texel_grey(p, n, cube_size, grey, cube_offset=0.0, hit="clamp"):
     """Grey value in [0, 1] the fragment shader reads for position p and normal n."""
     p_c = reference_position(p, cube_size, cube_offset)
-    uv, _ = side_coordinates(p_c, n, cube_size)
+    uv, _ = side_coordinates(p_c, n, cube_size, hit)
     ij = texel_index(uv, grey.shape[0])
     # Texture column = u, row = v (OpenGL's t axis runs along image rows).
     return grey[ij[..., 1], ij[..., 0]].astype(np.float64) / 255.0
@@ -75,21 +82,22 @@ def clamp_intensity(intensity):
 
 
 def stipple_darkness(p, n, intensity, cube_size, grey, cube_offset=0.0,
-                     blend_cube_size=None, blend_offset=0.0, blend_weight=0.0):
+                     blend_cube_size=None, blend_offset=0.0, blend_weight=0.0, hit="clamp"):
     """1.0 where the fragment is a black dot, 0.0 where it is paper.
 
     With a blend level, the result is the weighted mix of the two cube sizes
     (values between 0 and 1), as the shader's LEVEL_BLEND path does.
     """
     reach = clamp_intensity(intensity) - TONE_TOLERANCE
-    dark = (texel_grey(p, n, cube_size, grey, cube_offset) >= reach).astype(np.float64)
+    dark = (texel_grey(p, n, cube_size, grey, cube_offset, hit) >= reach).astype(np.float64)
     if blend_cube_size is not None and blend_weight > 0.0:
-        other = (texel_grey(p, n, blend_cube_size, grey, blend_offset) >= reach).astype(np.float64)
+        other = (texel_grey(p, n, blend_cube_size, grey, blend_offset, hit) >= reach
+                 ).astype(np.float64)
         dark = (1.0 - blend_weight) * dark + blend_weight * other
     return dark
 
 
-def boundary_distance(p, n, intensity, cube_size, grey, cube_offset=0.0):
+def boundary_distance(p, n, intensity, cube_size, grey, cube_offset=0.0, hit="clamp"):
     """How close each fragment is to a decision boundary, in texel units.
 
     The minimum of: distance of uv to the nearest texel edge, the margin of
@@ -97,7 +105,7 @@ def boundary_distance(p, n, intensity, cube_size, grey, cube_offset=0.0):
     |g - I|.  Small values mark pixels where float32 and float64 may disagree.
     """
     p_c = reference_position(p, cube_size, cube_offset)
-    uv, _ = side_coordinates(p_c, n, cube_size)
+    uv, _ = side_coordinates(p_c, n, cube_size, hit)
     size = grey.shape[0]
     f = uv * size
     texel_edge = np.min(np.abs(f - np.round(f)), axis=-1)
@@ -105,6 +113,6 @@ def boundary_distance(p, n, intensity, cube_size, grey, cube_offset=0.0):
     wrap = np.min(np.minimum(p_c, cube_size - p_c), axis=-1) / cube_size * size
     a = np.sort(np.abs(np.nan_to_num(np.asarray(n, dtype=np.float64))), axis=-1)
     side_margin = np.abs(a[..., 2] - a[..., 1] - TIE_MARGIN) * size
-    tone = np.abs(texel_grey(p, n, cube_size, grey, cube_offset)
+    tone = np.abs(texel_grey(p, n, cube_size, grey, cube_offset, hit)
                   - (clamp_intensity(intensity) - TONE_TOLERANCE))
     return np.minimum.reduce([texel_edge, wrap, side_margin, tone * 255.0])

@@ -133,7 +133,7 @@ class Renderer:
         blend = state.blend_weight > 0.0
         program = StippleProgram(chosen, texture, specular=prop.material.specular > 0.0,
                                  two_sided=prop.material.two_sided, orthographic=cam.orthographic,
-                                 blend=blend)
+                                 blend=blend, hit=prop.hit)
         GL.glMatrixMode(GL.GL_MODELVIEW)
         GL.glLoadMatrixd((view @ actor.model_matrix()).T)
         program.bind()

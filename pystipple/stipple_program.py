@@ -14,7 +14,7 @@ from .errors import InputError
 from .lighting import Light, Material
 from .shader_program import ShaderProgram
 from .tone_texture import ToneTexture, default_texture
-from .cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
+from .cube_mapping import HITS, MIN_INTENSITY, TONE_TOLERANCE
 
 STYLES = ("shade", "stipple", "color-stipple")
 _FRAGMENT = {"shade": "shade.frag", "stipple": "stipple.frag", "color-stipple": "stipple.frag",
@@ -87,7 +87,7 @@ class StippleProgram:
     """
 
     def __init__(self, style="stipple", texture=None, specular=False, two_sided=True,
-                 orthographic=False, blend=False):
+                 orthographic=False, blend=False, hit="clamp"):
         if style not in STYLES + ("attributes",):
             raise InputError(f"unknown style {style!r}; use one of {', '.join(STYLES)}",
                              "property", "style")
@@ -108,6 +108,11 @@ class StippleProgram:
             defines.append("TWO_SIDED")
         if orthographic:
             defines.append("ORTHOGRAPHIC")
+        if hit not in HITS:
+            raise InputError(f"unknown hit rule {hit!r}; use one of {', '.join(HITS)}",
+                             "property", "hit")
+        if hit == "wrap" and style != "shade":
+            defines.append("HIT_WRAP")
         self.defines = tuple(defines)
         self.program = program(style, self.defines)
         self._texture_name = gl_texture(self.texture) if style in ("stipple", "color-stipple") else None

@@ -113,3 +113,17 @@ def test_output_gets_the_usual_file_mode(tmp_path, mesh_file, capsys):
     umask = os.umask(0)
     os.umask(umask)
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+def test_hit_rule_option(tmp_path, mesh_file, capsys):
+    images = {}
+    for hit in ("clamp", "wrap"):
+        out = tmp_path / f"{hit}.png"
+        code, _, _ = render([mesh_file, "-o", out, "--size", "96", "--hit", hit], capsys)
+        assert code == 0
+        images[hit] = np.asarray(Image.open(out))
+    assert not np.array_equal(images["clamp"], images["wrap"])
+    run = subprocess.run([sys.executable, "-m", "pystipple", "render", str(mesh_file), "-o",
+                          str(tmp_path / "x.png"), "--hit", "mirror"], capture_output=True,
+                         text=True, env=subprocess_env())
+    assert run.returncode == 2 and "--hit" in run.stderr

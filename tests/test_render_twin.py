@@ -22,10 +22,10 @@ def compare_with_twin(window, renderer, actor):
     twin = cm.stipple_darkness(p, n, i, state.cube_size, grey, offset,
                                blend_cube_size=state.blend_cube_size,
                                blend_offset=cube_offset(actor.grid_shift, state.blend_cube_size),
-                               blend_weight=state.blend_weight)
+                               blend_weight=state.blend_weight, hit=actor.property.hit)
     gpu = 1.0 - image[..., 0][mask] / 255.0
     differ = np.abs(gpu - twin) > 0.02
-    distance = cm.boundary_distance(p, n, i, state.cube_size, grey, offset)
+    distance = cm.boundary_distance(p, n, i, state.cube_size, grey, offset, hit=actor.property.hit)
     return mask, differ, distance, image
 
 
@@ -115,3 +115,26 @@ def test_shade_style_is_lit_colour(window, sphere):
     h, w = image.shape[:2]
     assert image[h // 2, w // 2, 0] > 250 and abs(image[h // 2, w // 2, 1] - 128) < 4
     assert image[h // 2, w // 2, 2] == 0
+
+
+@pytest.mark.parametrize("mesh_name", ["sphere", "torus"])
+def test_wrapped_hits_agree_with_twin_and_change_only_clamped_pixels(window, request, mesh_name):
+    mesh = request.getfixturevalue(mesh_name)
+    results = {}
+    for hit in ("clamp", "wrap"):
+        r = Renderer()
+        a = r.add_actor(Actor(mesh, Property(style="stipple", hit=hit)))
+        r.reset_camera()
+        r.camera.elevation(35).azimuth(20).zoom(1.4)
+        mask, differ, distance, image = compare_with_twin(window, r, a)
+        assert differ.mean() <= 0.01 and np.all(distance[differ] < 0.05)
+        results[hit] = (image[..., 0] < 128, window.render_attributes(r), a.last_state.cube_size)
+    (dark_c, att, size), (dark_w, _, _) = results["clamp"], results["wrap"]
+    m = att["mask"]
+    p_c = cm.reference_position(att["position"][m], size)
+    raw, _ = cm.side_coordinates(p_c, att["normal"][m], size, hit="wrap")
+    clamped, _ = cm.side_coordinates(p_c, att["normal"][m], size, hit="clamp")
+    engaged = np.any(np.abs(raw - clamped) > 1e-6, axis=-1)
+    changed = dark_c[m] != dark_w[m]
+    assert engaged.mean() > 0.05  # curved surfaces do leave the side
+    assert changed.any() and (changed & ~engaged).mean() < 0.005

@@ -28,6 +28,9 @@ def add_input_options(p, default_size):
     p.add_argument("--cube-size", type=arguments.positive_float, metavar="S",
                    help="fixed cube edge in object units (turns the automatic choice, "
                         "splitting and merging off)")
+    p.add_argument("--hit", choices=("clamp", "wrap"), default=None,
+                   help="a hit beyond the cube side: clamp it (the paper's rule, default) or "
+                        "wrap it into the side (no bars on surfaces tilted towards 45 degrees)")
     p.add_argument("--azimuth", type=arguments.finite_float, default=0.0, metavar="DEG",
                    help="rotate the camera about the view-up axis")
     p.add_argument("--elevation", type=arguments.finite_float, default=0.0, metavar="DEG",
@@ -69,6 +72,8 @@ def build_renderer(args, zoom=1.0):
         if texture is not None:
             renderer.texture = texture
         for actor in renderer.actors:
+            if args.hit:
+                actor.property.hit = args.hit
             if args.texture_screen_size:
                 actor.property.texture_screen_size = args.texture_screen_size
             if args.cube_size:
@@ -84,7 +89,7 @@ def build_renderer(args, zoom=1.0):
                         color=args.color or (1.0, 1.0, 1.0),
                         opacity=1.0 if args.opacity is None else args.opacity,
                         texture_screen_size=args.texture_screen_size,
-                        cube_size=args.cube_size)
+                        cube_size=args.cube_size, hit=args.hit or "clamp")
         renderer = Renderer(texture=texture)
         renderer.add_actor(Actor(mesh, prop, name=path.stem))
         renderer.camera.orthographic = args.ortho
