@@ -127,3 +127,13 @@ def test_hit_rule_option(tmp_path, mesh_file, capsys):
                           str(tmp_path / "x.png"), "--hit", "mirror"], capture_output=True,
                          text=True, env=subprocess_env())
     assert run.returncode == 2 and "--hit" in run.stderr
+
+
+def test_unwritable_folder_is_reported(tmp_path, mesh_file, capsys, monkeypatch):
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    real_access = os.access
+    monkeypatch.setattr(os, "access", lambda p, mode: False if str(p) == str(locked) else
+                        real_access(p, mode))  # root writes anywhere: pretend we may not
+    code, _, err = render([mesh_file, "-o", locked / "x.png"], capsys)
+    assert code == 2 and "is not writable" in err and not list(locked.iterdir())

@@ -89,3 +89,46 @@ def test_package_import_loads_no_opengl():
 def test_volume_far_from_the_origin():
     m = Mesh(TETRA_V + np.array([1e6, -7e5, 3e5]), TETRA_F)
     assert m.volume() == pytest.approx(1.0 / 6.0, rel=1e-6)
+
+
+def test_binary_stl_truncated(tmp_path):
+    import trimesh
+
+    path = tmp_path / "box.stl"
+    trimesh.creation.box().export(path)
+    path.write_bytes(path.read_bytes()[:200])  # header says 12 triangles, body holds 2
+    with pytest.raises(InputError) as info:
+        read_mesh(path)
+    assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize("text, field", [
+    ("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n", "vertices"),
+    ("v 0 0 0\nv 1 0 0\nv inf 1 0\nf 1 2 3\n", "vertices"),
+])
+def test_non_finite_vertices_in_a_file(tmp_path, text, field):
+    path = tmp_path / "bad.obj"
+    path.write_text(text)
+    with pytest.raises(InputError) as info:
+        read_mesh(path)
+    assert str(path) in str(info.value) and info.value.field == field
+
+
+def test_out_of_range_face_in_a_file(tmp_path):
+    path = tmp_path / "bad.off"
+    path.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")
+    with pytest.raises(InputError) as info:
+        read_mesh(path)
+    assert str(path) in str(info.value)
+
+
+def test_unreadable_file_is_reported(tmp_path, monkeypatch):
+    import os
+
+    path = tmp_path / "locked.stl"
+    path.write_bytes(b"solid x\nendsolid x\n")
+    real_access = os.access
+    monkeypatch.setattr(os, "access", lambda p, mode: False if str(p) == str(path) else
+                        real_access(p, mode))  # root reads anything: pretend we may not
+    with pytest.raises(InputError, match="not readable"):
+        read_mesh(path)
