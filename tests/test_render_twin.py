@@ -138,3 +138,41 @@ def test_wrapped_hits_agree_with_twin_and_change_only_clamped_pixels(window, req
     changed = dark_c[m] != dark_w[m]
     assert engaged.mean() > 0.05  # curved surfaces do leave the side
     assert changed.any() and (changed & ~engaged).mean() < 0.005
+
+
+@pytest.mark.parametrize("ortho", [False, True])
+def test_vertex_intensity_twin_matches_the_vertex_shader(window, ortho):
+    from pystipple.lighting import vertex_intensity
+
+    from pystipple.mesh import Mesh
+
+    flat = plane_mesh((0.2, 0.3, 1.0), half=1.5, divisions=1)  # two triangles
+    bent = flat.normals + np.array([[0.3, 0, 0], [0, 0.4, 0], [-0.2, -0.3, 0], [0.1, 0.2, 0.3]])
+    mesh = Mesh(flat.vertices, flat.faces, bent)  # normals vary: so does the intensity
+    material = Material(ambient=0.05, diffuse=0.7, specular=0.6, shininess=8.0, two_sided=False)
+    r = Renderer()
+    a = r.add_actor(mesh, style="stipple", material=material)
+    r.light.direction = (0.4, 0.2, 1.0)
+    cam = r.camera
+    cam.orthographic = ortho
+    cam.position, cam.focal_point = np.array([0.5, 0.4, 3.0]), np.zeros(3)
+    cam.parallel_scale = 1.5
+    window.render(r)
+    att = window.render_attributes(r)
+    m = att["mask"]
+    mv = cam.view_matrix() @ a.model_matrix()
+    local = a.mesh.vertices - a.mapper.anchor
+    per_vertex = vertex_intensity(local, a.mesh.normals, mv, r.light, material, orthographic=ortho)
+    # Varyings interpolate linearly on the surface: barycentric weights in object space.
+    p = att["position"][m].astype(np.float64)
+    expected = np.full(len(p), np.nan)
+    for face in a.mesh.faces:
+        tri = local[face]
+        basis = np.stack([tri[1] - tri[0], tri[2] - tri[0]], axis=1)
+        uv, *_ = np.linalg.lstsq(basis, (p - tri[0]).T, rcond=None)
+        w = np.vstack([1 - uv.sum(axis=0), uv]).T
+        inside = np.all(w >= -1e-4, axis=1)
+        expected[inside] = w[inside] @ per_vertex[face]
+    assert np.isfinite(expected).all() and len(p) > 1000
+    assert np.ptp(per_vertex) > 0.05  # specular varies across the plane
+    assert np.abs(expected - att["intensity"][m]).max() < 2e-3
