@@ -27,7 +27,8 @@ def _load(module):
 
 def register(sub):
     p = sub.add_parser("bench", help="benchmarks: the paper's Table 1, error against run time",
-                       description=__doc__.split("\n\n")[0])
+                       description="Run the benchmarks of the source tree's bench/ folder: the "
+                                   "paper's Table 1 beside the peers, or the error study.")
     which = p.add_subparsers(dest="benchmark", metavar="BENCHMARK", required=True)
     for name, module in BENCHMARKS.items():
         q = which.add_parser(name, help=f"see python -m {module} --help")
