@@ -7,6 +7,7 @@ import numpy as np
 from . import gl_context
 from .errors import GLError
 from .mesh import Mesh
+from .cluster_culling import CLUSTER_SIZE, Clusters
 from .vertex_order import locality_order
 
 
@@ -41,6 +42,10 @@ class StippleMapper:
         index_type = np.uint16 if len(mesh.vertices) < 65536 else np.uint32
         self._index_data = np.ascontiguousarray(faces.reshape(-1), dtype=index_type)
         self._buffers = {}  # context key -> (vbo, ibo)
+        # Only closed meshes are back-face culled, so only they can skip clusters.
+        self.clusters = None
+        if self.closed and len(faces) >= 4 * CLUSTER_SIZE:
+            self.clusters = Clusters.of(local, faces)
 
     @property
     def face_count(self):
@@ -78,8 +83,14 @@ class StippleMapper:
         """Delete the buffers of the current context (they go anyway when it closes)."""
         self._release(gl_context.current_context_key())
 
-    def draw(self):
-        """Draw the triangles with the bound program (legacy gl_Vertex / gl_Normal)."""
+    def draw(self, cull_eye=None, cull_direction=None):
+        """Draw the triangles with the bound program (legacy gl_Vertex / gl_Normal).
+
+        With ``cull_eye`` (the eye in the buffers' anchor-relative coordinates)
+        or ``cull_direction`` (an orthographic view direction), clusters of
+        triangles that all face away are not sent; the caller must have
+        back-face culling on, so the picture is the same.
+        """
         from OpenGL import GL
 
         key = gl_context.current_context_key()
@@ -91,7 +102,17 @@ class StippleMapper:
         GL.glNormalPointer(GL.GL_FLOAT, 24, ctypes.c_void_p(12))
         GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, ibo)
         kind = GL.GL_UNSIGNED_SHORT if self._index_data.dtype == np.uint16 else GL.GL_UNSIGNED_INT
-        GL.glDrawElements(GL.GL_TRIANGLES, self._index_data.size, kind, ctypes.c_void_p(0))
+        if self.clusters is not None and (cull_eye is not None or cull_direction is not None):
+            culled = self.clusters.back_facing(cull_eye, cull_direction)
+            first, count = self.clusters.visible_ranges(culled)
+            self.drawn_faces = int(count.sum())
+            if len(first):
+                offsets = first * 3 * self._index_data.itemsize
+                GL.glMultiDrawElements(GL.GL_TRIANGLES, (count * 3).astype(np.int32), kind,
+                                       (ctypes.c_void_p * len(first))(*offsets.tolist()), len(first))
+        else:
+            self.drawn_faces = self.mesh.face_count
+            GL.glDrawElements(GL.GL_TRIANGLES, self._index_data.size, kind, ctypes.c_void_p(0))
         GL.glDisableClientState(GL.GL_NORMAL_ARRAY)
         GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)

@@ -24,6 +24,7 @@ class Renderer:
         self.actors = []
         self._texture = texture
         self.auto_clipping = True
+        self.cluster_culling = True  # skip back-facing clusters of closed opaque meshes
         self.last_frame = []
 
     @property
@@ -93,7 +94,7 @@ class Renderer:
             if cull:
                 GL.glEnable(GL.GL_CULL_FACE)
                 GL.glCullFace(GL.GL_BACK)
-            self._draw_actor(actor, view, height, style)
+            self._draw_actor(actor, view, height, style, skip_back_clusters=cull)
             if cull:
                 GL.glDisable(GL.GL_CULL_FACE)
         if translucent:
@@ -117,7 +118,7 @@ class Renderer:
         GL.glUseProgram(0)
         return self.last_frame
 
-    def _draw_actor(self, actor, view, height, style, record=True):
+    def _draw_actor(self, actor, view, height, style, record=True, skip_back_clusters=False):
         from OpenGL import GL
 
         prop = actor.property
@@ -144,7 +145,13 @@ class Renderer:
                                     material=prop.material, blend_cube_size=state.blend_cube_size,
                                     blend_weight=state.blend_weight,
                                     attribute_id=self.actors.index(actor) + 1)
-        actor.mapper.draw()
+        if skip_back_clusters and self.cluster_culling:
+            if cam.orthographic:
+                actor.mapper.draw(cull_direction=cam.direction_of_projection)
+            else:
+                actor.mapper.draw(cull_eye=cam.position - actor.mapper.anchor)
+        else:
+            actor.mapper.draw()
         if record:
             self.last_frame.append({"actor": actor.name, "faces": actor.mapper.face_count,
                                     "style": chosen, "cube_size": state.cube_size,
