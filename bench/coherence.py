@@ -6,7 +6,7 @@ stippled scene, copies of the plots).
 
     python bench/coherence.py [--size 384] [--texture tone.png] [--docs] [--quick]
 
-Variants, all measured with the same definitions (pystipple.coherence):
+Variants, all measured with the same definitions (pystipple.analysis.coherence):
 object space with cube splitting (the paper), object space with one fixed
 cube size (no splitting), and the screen-space baseline (the same texture
 fixed in window coordinates, same tones per pixel).
@@ -24,13 +24,13 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from pystipple import coherence as C  # noqa: E402
-from pystipple.actor import Actor  # noqa: E402
-from pystipple.lighting import Material  # noqa: E402
-from pystipple.mesh import Mesh  # noqa: E402
-from pystipple.renderer import Renderer  # noqa: E402
-from pystipple.tone_texture import ToneTexture, default_texture  # noqa: E402
-from pystipple.window import OffscreenWindow  # noqa: E402
+from pystipple.analysis import coherence as C  # noqa: E402
+from pystipple.render.actor import Actor  # noqa: E402
+from pystipple.render.lighting import Material  # noqa: E402
+from pystipple.geometry.mesh import Mesh  # noqa: E402
+from pystipple.render.gl.renderer import Renderer  # noqa: E402
+from pystipple.texture.tone_texture import ToneTexture, default_texture  # noqa: E402
+from pystipple.render.gl.window import OffscreenWindow  # noqa: E402
 
 RESULTS = ROOT / "bench" / "results"
 DOCS = ROOT / "docs"
@@ -39,7 +39,7 @@ DOCS = ROOT / "docs"
 def meshes():
     import trimesh
 
-    from pystipple.mesh_source import from_trimesh
+    from pystipple.geometry.mesh_files import from_trimesh
 
     torus = trimesh.creation.torus(1.0, 0.4, major_sections=96, minor_sections=48)
     # Tilted, so that turning about the view-up axis moves the ring across the screen.
@@ -249,7 +249,7 @@ def bean():
     """A kidney-like closed surface: a squashed sphere bent about its short axis."""
     import trimesh
 
-    from pystipple.mesh_source import from_trimesh
+    from pystipple.geometry.mesh_files import from_trimesh
 
     tm = trimesh.creation.icosphere(5)
     v = tm.vertices * [1.5, 0.8, 0.7]
@@ -261,8 +261,8 @@ def docs_figures(texture, args):
     """Small GIFs of a rotation and a zoom, and a two-structure picture, under docs/."""
     import trimesh
 
-    from pystipple.animation import render_sequence, write_animation
-    from pystipple.mesh_source import from_trimesh
+    from pystipple.analysis.animation import render_sequence, write_animation
+    from pystipple.geometry.mesh_files import from_trimesh
 
     DOCS.mkdir(exist_ok=True)
     size, ts = 256, 2.0 * texture.size

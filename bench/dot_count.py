@@ -21,8 +21,8 @@ def dark_pixels(image, background=255):
 def run(mesh, window, diffuse=DEFAULT_DIFFUSE, frames=30, warmup=5, degrees=2.0, progress=None):
     from OpenGL import GL
 
-    from pystipple.lighting import Material
-    from pystipple.renderer import Renderer
+    from pystipple.render.lighting import Material
+    from pystipple.render.gl.renderer import Renderer
 
     renderers = {}
     for value in diffuse:

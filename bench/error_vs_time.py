@@ -70,8 +70,8 @@ def _camera_step(camera, index, degrees=2.0):
 def renderer_study(mesh, window, frames, warmup, every, progress=None):
     from OpenGL import GL
 
-    from pystipple.renderer import Renderer
-    from pystipple.tone_texture import bayer_texture
+    from pystipple.render.gl.renderer import Renderer
+    from pystipple.texture.tone_texture import bayer_texture
 
     from .timing import interleaved, summary
 
@@ -173,12 +173,12 @@ def pareto(points):
 
 
 def run(args):
-    from pystipple import gl_context
+    from pystipple.render.gl import context as gl_context
 
     gl_context.gl_platform()
     from tqdm import tqdm
 
-    from pystipple.window import OffscreenWindow
+    from pystipple.render.gl.window import OffscreenWindow
 
     from .meshes import TABLE1, SceneMeshes, synthetic_loader
     from .table1 import command_line

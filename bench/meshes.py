@@ -60,7 +60,7 @@ def scene_loader(scene, structure):
     from dataclasses import replace
 
     from pystipple.errors import InputError
-    from pystipple.scene import build_scene, load_scene
+    from pystipple.scene.loader import build_scene, load_scene
 
     loaded = load_scene(SCENES / f"{scene}.toml")
     spec = next(s for s in loaded.structures if s.name == structure)
@@ -219,7 +219,7 @@ class SceneMeshes:
 
     def row_mesh(self, row, polygons=None):
         """(pystipple Mesh with ``polygons`` faces (default: the row's), info dict)."""
-        from pystipple.mesh import Mesh
+        from pystipple.geometry.mesh import Mesh
 
         target = int(polygons or row.polygons)
         tag = getattr(self.loader, "__name__", None)

@@ -53,7 +53,7 @@ class PlainLoop:
     def __init__(self, mesh, size=512, cull=False):
         from OpenGL import GL
 
-        from pystipple import gl_context
+        from pystipple.render.gl import context as gl_context
 
         self.name = "plain PyOpenGL" + (" (culled)" if cull else "")
         self.GL, self.size, self.cull = GL, size, cull

@@ -17,13 +17,13 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from pystipple import neck_phantom as nph  # noqa: E402
+from pystipple.volumes import neck_phantom as nph  # noqa: E402
 from pystipple.atomic_file import atomic_output  # noqa: E402
-from pystipple.decimation import decimate  # noqa: E402
+from pystipple.surfaces.decimation import decimate  # noqa: E402
 from pystipple.errors import InputError  # noqa: E402
-from pystipple.smoothing import smooth  # noqa: E402
-from pystipple.surface_error import distance_to_mesh, distance_to_sdf  # noqa: E402
-from pystipple.surface_extraction import extract_surface  # noqa: E402
+from pystipple.surfaces.smoothing import smooth  # noqa: E402
+from pystipple.geometry.surface_error import distance_to_mesh, distance_to_sdf  # noqa: E402
+from pystipple.surfaces.extraction import extract_surface  # noqa: E402
 
 OUT = Path(__file__).resolve().parent / "results"
 SAMPLES = 6000  # points per structure
@@ -85,8 +85,8 @@ def main():
         (s.name, {"labels": list(nph.LABELS) if s.label == 1 else s.label},
          nph.ground_truth(s.label, neck)) for s in nph.STRUCTURES])
     try:
-        from pystipple.liver_structures import DERIVED_LABELS, derive_liver_labels
-        from pystipple.volume_source import cranium_path, read_inv3, read_liver_ct, read_liver_labels
+        from pystipple.volumes.liver_structures import DERIVED_LABELS, derive_liver_labels
+        from pystipple.volumes.readers import cranium_path, read_inv3, read_liver_ct, read_liver_labels
 
         liver = derive_liver_labels(read_liver_ct(), read_liver_labels())
         rows += run_case("liver CT vs full resolution", liver,

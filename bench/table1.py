@@ -48,7 +48,7 @@ def build_parser(parser=None):
 def _our_mode(mesh, window, style, degrees):
     from OpenGL import GL
 
-    from pystipple.renderer import Renderer
+    from pystipple.render.gl.renderer import Renderer
 
     renderer = Renderer()
     renderer.add_actor(mesh, style=style)
@@ -66,12 +66,12 @@ def _peer_mode(peer, degrees):
 
 
 def run(args):
-    from pystipple import gl_context
+    from pystipple.render.gl import context as gl_context
 
     gl_context.gl_platform()  # bind PyOpenGL before pyrender imports it
     from tqdm import tqdm
 
-    from pystipple.window import OffscreenWindow
+    from pystipple.render.gl.window import OffscreenWindow
 
     from . import dot_count, peers
     from .meshes import TABLE1, SceneMeshes, scene_loader, synthetic_loader

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pystipple import tone_metrics as tm
-from pystipple import tone_synthesis as ts
-from pystipple.tone_texture import ToneTexture, levels_from_ranks, linear_ramp
+from pystipple.texture import metrics as tm
+from pystipple.texture import synthesis as ts
+from pystipple.texture.tone_texture import ToneTexture, levels_from_ranks, linear_ramp
 
 VARIANTS = {
     # name: (method, options)

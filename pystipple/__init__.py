@@ -8,12 +8,13 @@ The pipeline: source (mesh file, arrays, label volume) -> filters -> mapper
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "Mesh": "mesh", "read_mesh": "mesh_source", "as_mesh": "mesh_source",
-    "ToneTexture": "tone_texture", "default_texture": "tone_texture",
-    "Camera": "camera", "Light": "lighting", "Material": "lighting",
-    "CubeLevels": "cube_size", "StippleMapper": "mapper", "Actor": "actor", "Property": "actor",
-    "Renderer": "renderer", "OffscreenWindow": "window", "StippleProgram": "stipple_program",
-    "create_context": "gl_context",
+    "Mesh": "geometry.mesh", "read_mesh": "geometry.mesh_files", "as_mesh": "geometry.mesh_files",
+    "ToneTexture": "texture.tone_texture", "default_texture": "texture.tone_texture",
+    "Camera": "render.camera", "Light": "render.lighting", "Material": "render.lighting",
+    "CubeLevels": "render.cube_size", "StippleMapper": "render.gl.mapper", "Actor": "render.actor",
+    "Property": "render.actor", "Renderer": "render.gl.renderer",
+    "OffscreenWindow": "render.gl.window", "StippleProgram": "render.gl.stipple_program",
+    "create_context": "render.gl.context",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from pystipple import animation
-from pystipple.actor import Actor
-from pystipple.camera import Camera
+from pystipple.analysis import animation
+from pystipple.render.actor import Actor
+from pystipple.render.camera import Camera
 from pystipple.errors import InputError
-from pystipple.renderer import Renderer
-from pystipple.tone_texture import bayer_texture
+from pystipple.render.gl.renderer import Renderer
+from pystipple.texture.tone_texture import bayer_texture
 
 
 def test_camera_path_rotates_and_zooms_geometrically():

@@ -3,8 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from pystipple.camera import Camera
-from pystipple.cube_size import CubeLevels
+from pystipple.render.camera import Camera
+from pystipple.render.cube_size import CubeLevels
 from pystipple.errors import InputError
 
 

@@ -7,7 +7,7 @@ import trimesh
 from PIL import Image
 
 from conftest import subprocess_env
-from pystipple import animation
+from pystipple.analysis import animation
 from pystipple.cli import main
 
 

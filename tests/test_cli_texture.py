@@ -10,7 +10,7 @@ from PIL import Image
 from pystipple.cli import main
 from pystipple.cli import texture as cli
 from pystipple.errors import InputError
-from pystipple.tone_texture import ToneTexture
+from pystipple.texture.tone_texture import ToneTexture
 
 
 def run(argv):

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from pystipple.cluster_culling import Clusters
-from pystipple.mesh_source import from_trimesh
-from pystipple.renderer import Renderer
-from pystipple.vertex_order import locality_order
+from pystipple.geometry.cluster_culling import Clusters
+from pystipple.geometry.mesh_files import from_trimesh
+from pystipple.render.gl.renderer import Renderer
+from pystipple.geometry.vertex_order import locality_order
 
 
 def noisy_blob(seed=0):

@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 
 from conftest import plane_mesh
-from pystipple import coherence as C
-from pystipple.actor import Actor
-from pystipple.lighting import Material
-from pystipple.renderer import Renderer
-from pystipple.tone_texture import bayer_texture, default_texture
-from pystipple.window import OffscreenWindow
+from pystipple.analysis import coherence as C
+from pystipple.render.actor import Actor
+from pystipple.render.lighting import Material
+from pystipple.render.gl.renderer import Renderer
+from pystipple.texture.tone_texture import bayer_texture, default_texture
+from pystipple.render.gl.window import OffscreenWindow
 
 
 @pytest.fixture(scope="module")
@@ -153,7 +153,7 @@ def test_a_level_switch_changes_no_more_dots_than_an_ordinary_frame(zoom):
 
 def test_octave_blend_keeps_the_weighted_dot_count_constant(window):
     """Opt-in blend="octave": ink-weighted dots per pixel stay put over a 16x zoom."""
-    from pystipple.cube_size import CubeLevels
+    from pystipple.render.cube_size import CubeLevels
 
     levels = CubeLevels(texture_screen_size=16, blend="octave")
     levels.update(1.0)

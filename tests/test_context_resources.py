@@ -6,9 +6,9 @@ import pytest
 
 from conftest import subprocess_env
 from pystipple.errors import ContextError
-from pystipple.gl_context import create_context, gl_platform
-from pystipple.renderer import Renderer
-from pystipple.window import OffscreenWindow
+from pystipple.render.gl.context import create_context, gl_platform
+from pystipple.render.gl.renderer import Renderer
+from pystipple.render.gl.window import OffscreenWindow
 
 
 def resident_kib():
@@ -70,7 +70,7 @@ def test_platform_is_fixed_for_the_process():
 
 
 def test_bad_platform_name_is_reported():
-    code = "from pystipple.gl_context import create_context; create_context()"
+    code = "from pystipple.render.gl.context import create_context; create_context()"
     env = subprocess_env(PYSTIPPLE_GL="vulkan")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert out.returncode != 0 and "PYSTIPPLE_GL='vulkan'" in out.stderr
@@ -97,7 +97,7 @@ def test_egl_renders_the_same_picture(tmp_path, torus):
 
 def test_missing_osmesa_names_the_debian_package():
     code = ("import ctypes.util; ctypes.util.find_library = lambda name: None\n"
-            "from pystipple.window import OffscreenWindow\n"
+            "from pystipple.render.gl.window import OffscreenWindow\n"
             "from pystipple.errors import ContextError\n"
             "try:\n    OffscreenWindow(8)\nexcept ContextError as exc:\n    print(exc)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=subprocess_env())

@@ -1,7 +1,7 @@
 import numpy as np
 
-from pystipple import cube_mapping as cm
-from pystipple.tone_texture import bayer_texture
+from pystipple.render import cube_mapping as cm
+from pystipple.texture.tone_texture import bayer_texture
 
 
 def test_reference_position_is_glsl_mod():

@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from pystipple import cube_mapping as cm
-from pystipple.gl_context import create_context
-from pystipple.lighting import Light, Material
-from pystipple.stipple_program import StippleProgram
-from pystipple.tone_texture import bayer_texture
+from pystipple.render import cube_mapping as cm
+from pystipple.render.gl.context import create_context
+from pystipple.render.lighting import Light, Material
+from pystipple.render.gl.stipple_program import StippleProgram
+from pystipple.texture.tone_texture import bayer_texture
 
 
 def test_immediate_mode_quad_is_the_tiled_texture():
@@ -47,7 +47,7 @@ def test_immediate_mode_quad_is_the_tiled_texture():
 
 
 def test_programs_are_cached_per_context_and_freed_with_it():
-    from pystipple import stipple_program
+    from pystipple.render.gl import stipple_program
 
     with create_context() as first:
         a = StippleProgram("stipple", bayer_texture())
@@ -89,9 +89,9 @@ ctx = osmesa.OSMesaCreateContextAttribs(arrays.GLintArray.asArray([
     osmesa.OSMESA_FORMAT, osmesa.OSMESA_RGBA, osmesa.OSMESA_PROFILE, osmesa.OSMESA_COMPAT_PROFILE, 0]), None)
 buf = arrays.GLubyteArray.zeros((32, 32, 4))
 assert osmesa.OSMesaMakeCurrent(ctx, buf, GL.GL_UNSIGNED_BYTE, 32, 32)
-from pystipple.stipple_program import StippleProgram
-from pystipple.tone_texture import bayer_texture
-from pystipple.lighting import Light, Material
+from pystipple.render.gl.stipple_program import StippleProgram
+from pystipple.texture.tone_texture import bayer_texture
+from pystipple.render.lighting import Light, Material
 GL.glMatrixMode(GL.GL_PROJECTION); GL.glLoadIdentity(); GL.glOrtho(0, 2, 0, 2, -1, 1)
 GL.glMatrixMode(GL.GL_MODELVIEW); GL.glLoadIdentity()
 GL.glClearColor(0.5, 0.5, 0.5, 1); GL.glClear(GL.GL_COLOR_BUFFER_BIT)
@@ -105,7 +105,7 @@ with program:
     GL.glEnd()
 GL.glFinish()
 import numpy as np
-from pystipple.cube_mapping import TONE_TOLERANCE
+from pystipple.render.cube_mapping import TONE_TOLERANCE
 dark = np.asarray(buf)[..., 0] < 128  # bottom row first, like the texture's t axis
 expected = np.tile(bayer_texture().grey / 255.0 >= 0.6 - TONE_TOLERANCE, (2, 2))
 print(bool(np.array_equal(dark, expected)), int(dark.sum()))

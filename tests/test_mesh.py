@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 
 from pystipple.errors import InputError
-from pystipple.mesh import Mesh, vertex_normals
-from pystipple.mesh_source import read_mesh
+from pystipple.geometry.mesh import Mesh, vertex_normals
+from pystipple.geometry.mesh_files import read_mesh
 
 TETRA_V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
 TETRA_F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])

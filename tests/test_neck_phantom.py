@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from pystipple import neck_phantom as nph
-from pystipple.smoothing import smooth
-from pystipple.surface_error import distance_to_sdf, summary
-from pystipple.surface_extraction import extract_surface
+from pystipple.volumes import neck_phantom as nph
+from pystipple.surfaces.smoothing import smooth
+from pystipple.geometry.surface_error import distance_to_sdf, summary
+from pystipple.surfaces.extraction import extract_surface
 
 # Stated bounds (mm) for marching cubes of the binary labels at 0.9 x 0.9 x 3 mm:
 # half a slice (1.5 mm) is the worst a stair can be; on average far less.
@@ -59,7 +59,7 @@ def test_surface_error_against_analytic_shape(phantom, label):
 
 
 def test_writes_nifti_label_map(tmp_path):
-    from pystipple.volume_source import read_nifti
+    from pystipple.volumes.readers import read_nifti
 
     assert nph.main([str(tmp_path / "neck.nii.gz")]) == 0
     back = read_nifti(tmp_path / "neck.nii.gz")

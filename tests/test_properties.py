@@ -4,10 +4,10 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 from hypothesis.extra.numpy import arrays
 
-from pystipple import cube_mapping as cm
+from pystipple.render import cube_mapping as cm
 from pystipple.errors import PystippleError
-from pystipple.mesh import Mesh
-from pystipple.tone_texture import bayer_texture
+from pystipple.geometry.mesh import Mesh
+from pystipple.texture.tone_texture import bayer_texture
 
 floats = st.floats(allow_nan=True, allow_infinity=True, width=64)
 
@@ -83,7 +83,7 @@ section_keys = {"camera": ["view", "azimuth", "elevation", "zoom", "view_angle",
        top=st.dictionaries(st.sampled_from(["title", "background", "extra"]), values, max_size=2))
 def test_random_scene_documents_raise_only_our_errors(tmp_path_factory, structures, camera, light,
                                                       volume, top):
-    from pystipple.scene import load_scene
+    from pystipple.scene.loader import load_scene
 
     lines = [f"{k} = {toml_value(v)}" for k, v in top.items()]
     for name, table in (("camera", camera), ("light", light), ("volumes.v", volume)):

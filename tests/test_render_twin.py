@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from conftest import plane_mesh
-from pystipple import cube_mapping as cm
-from pystipple.actor import Actor, Property
-from pystipple.lighting import Material
-from pystipple.renderer import Renderer
-from pystipple.stipple_program import cube_offset
+from pystipple.render import cube_mapping as cm
+from pystipple.render.actor import Actor, Property
+from pystipple.render.lighting import Material
+from pystipple.render.gl.renderer import Renderer
+from pystipple.render.gl.stipple_program import cube_offset
 
 
 def compare_with_twin(window, renderer, actor):
@@ -142,9 +142,9 @@ def test_wrapped_hits_agree_with_twin_and_change_only_clamped_pixels(window, req
 
 @pytest.mark.parametrize("ortho", [False, True])
 def test_vertex_intensity_twin_matches_the_vertex_shader(window, ortho):
-    from pystipple.lighting import vertex_intensity
+    from pystipple.render.lighting import vertex_intensity
 
-    from pystipple.mesh import Mesh
+    from pystipple.geometry.mesh import Mesh
 
     flat = plane_mesh((0.2, 0.3, 1.0), half=1.5, divisions=1)  # two triangles
     bent = flat.normals + np.array([[0.3, 0, 0], [0, 0.4, 0], [-0.2, -0.3, 0], [0.1, 0.2, 0.3]])

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from pystipple.errors import InputError
-from pystipple.scene import build_scene, load_scene
-from pystipple.surface_cache import SurfaceCache
+from pystipple.scene.loader import build_scene, load_scene
+from pystipple.surfaces.cache import SurfaceCache
 
 from conftest import REPO, SCENES, needs_cranium, needs_liver
 
@@ -95,8 +95,8 @@ def test_top_level_errors(tmp_path):
 
 
 def test_label_id_missing_from_nifti_named_at_build(tmp_path):
-    from pystipple.volume import Volume
-    from pystipple.volume_source import write_nifti
+    from pystipple.volumes.volume import Volume
+    from pystipple.volumes.readers import write_nifti
 
     data = np.zeros((6, 6, 6), np.int16)
     data[2:4, 2:4, 2:4] = 1
@@ -143,7 +143,7 @@ def test_mesh_only_scene_imports_no_volume_library(tmp_path):
         style = "shade"
         color = [1, 0, 0]
         """)
-    code = (f"import sys, json; from pystipple.scene import load_scene, build_scene; "
+    code = (f"import sys, json; from pystipple.scene.loader import load_scene, build_scene; "
             f"s = build_scene(load_scene({str(path)!r}), progress=False); "
             "print(json.dumps([s.face_count(), sorted(m for m in "
             "('skimage', 'pymeshlab', 'nibabel', 'mrcfile') if m in sys.modules)]))")
@@ -154,7 +154,7 @@ def test_mesh_only_scene_imports_no_volume_library(tmp_path):
 
 
 def test_nifti_template_with_label_table(tmp_path):
-    from pystipple.neck_phantom import main as write_phantom
+    from pystipple.volumes.neck_phantom import main as write_phantom
 
     for leaf in ("segmentation.toml", "segmentation-labels.toml"):
         (tmp_path / leaf).write_text((SCENES / "examples" / leaf).read_text())
@@ -173,7 +173,7 @@ def test_style_override_and_renderer_glue(tmp_path, monkeypatch):
     with pytest.raises(InputError, match="--style: unknown style"):
         scene.with_style("hatch")
     # The renderer lands separately: check the glue against stand-ins with its interface.
-    from pystipple.camera import Camera
+    from pystipple.render.camera import Camera
 
     class Renderer:
         def __init__(self, background):
@@ -184,9 +184,9 @@ def test_style_override_and_renderer_glue(tmp_path, monkeypatch):
 
     fake_actor = types.SimpleNamespace(Actor=lambda mesh, prop, name: (mesh, prop, name),
                                        Property=lambda **kw: kw)
-    monkeypatch.setitem(sys.modules, "pystipple.actor", fake_actor)
-    monkeypatch.setitem(sys.modules, "pystipple.renderer", types.SimpleNamespace(Renderer=Renderer))
-    from pystipple.scene_renderer import scene_to_renderer
+    monkeypatch.setitem(sys.modules, "pystipple.render.actor", fake_actor)
+    monkeypatch.setitem(sys.modules, "pystipple.render.gl.renderer", types.SimpleNamespace(Renderer=Renderer))
+    from pystipple.scene.to_renderer import scene_to_renderer
 
     r = scene_to_renderer(scene)
     assert len(r.actors) == sum(b.visible for b in scene.built)

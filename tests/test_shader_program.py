@@ -1,8 +1,8 @@
 import pytest
 
 from pystipple.errors import ShaderError
-from pystipple.gl_context import create_context
-from pystipple.shader_program import ShaderProgram, numbered_excerpt, shader_dir, with_defines
+from pystipple.render.gl.context import create_context
+from pystipple.render.gl.program import ShaderProgram, numbered_excerpt, shader_dir, with_defines
 
 
 def test_every_shader_is_glsl_120():
@@ -35,7 +35,7 @@ def test_compile_error_points_at_the_source_line(tmp_path, monkeypatch):
     (tmp_path / "bad.frag").write_text(bad)
     for name in ("surface.vert",):
         (tmp_path / name).write_text((shader_dir() / name).read_text())
-    import pystipple.shader_program as sp
+    import pystipple.render.gl.program as sp
 
     monkeypatch.setattr(sp, "shader_dir", lambda: tmp_path)
     sp.shader_source.cache_clear()

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from conftest import plane_mesh, subprocess_env
-from pystipple import cube_mapping as cm
-from pystipple.lighting import Material
-from pystipple.mesh import Mesh
-from pystipple.renderer import Renderer
-from pystipple.stipple_program import cube_offset
+from pystipple.render import cube_mapping as cm
+from pystipple.render.lighting import Material
+from pystipple.geometry.mesh import Mesh
+from pystipple.render.gl.renderer import Renderer
+from pystipple.render.gl.stipple_program import cube_offset
 
 
 def view_of(mesh, shift):
@@ -148,9 +148,9 @@ def test_tiny_and_single_triangles(window):
 def test_five_million_triangles_stay_bounded():
     code = """
 import resource, sys, trimesh
-from pystipple.mesh_source import from_trimesh
-from pystipple.renderer import Renderer
-from pystipple.window import OffscreenWindow
+from pystipple.geometry.mesh_files import from_trimesh
+from pystipple.render.gl.renderer import Renderer
+from pystipple.render.gl.window import OffscreenWindow
 tm = trimesh.creation.icosphere(9)
 mesh = from_trimesh(tm); del tm
 before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
@@ -171,12 +171,12 @@ print(mesh.face_count, (after - before) // 1024, int((image[..., 0] < 128).sum()
 
 def test_gl_errors_are_raised_with_the_failing_call():
     code = """
-from pystipple.gl_context import gl_platform
+from pystipple.render.gl.context import gl_platform
 gl_platform()  # binds PyOpenGL (and reads PYSTIPPLE_GL_DEBUG) before OpenGL is imported
 from OpenGL import GL
 from pystipple.errors import GLError
-from pystipple.renderer import Renderer
-from pystipple.window import OffscreenWindow
+from pystipple.render.gl.renderer import Renderer
+from pystipple.render.gl.window import OffscreenWindow
 r = Renderer()
 r.draw = lambda w, h, style=None: GL.glEnable(0x7FFF)
 with OffscreenWindow(8) as w:
@@ -192,7 +192,7 @@ with OffscreenWindow(8) as w:
 
 
 def test_thousand_frames_and_hundred_contexts_stay_flat(sphere):
-    from pystipple.window import OffscreenWindow
+    from pystipple.render.gl.window import OffscreenWindow
 
     def resident():
         with open("/proc/self/status") as f:

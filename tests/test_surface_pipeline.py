@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from pystipple.decimation import decimate
+from pystipple.surfaces.decimation import decimate
 from pystipple.errors import InputError
-from pystipple.mesh_components import largest_component
-from pystipple.smoothing import MAX_VOLUME_CHANGE, check_smoothing, smooth
-from pystipple.surface_cache import SurfaceCache, cache_key
-from pystipple.surface_error import distance_to_mesh, distance_to_sdf, summary
-from pystipple.surface_extraction import extract_surface
-from pystipple.volume import Volume
+from pystipple.geometry.components import largest_component
+from pystipple.surfaces.smoothing import MAX_VOLUME_CHANGE, check_smoothing, smooth
+from pystipple.surfaces.cache import SurfaceCache, cache_key
+from pystipple.geometry.surface_error import distance_to_mesh, distance_to_sdf, summary
+from pystipple.surfaces.extraction import extract_surface
+from pystipple.volumes.volume import Volume
 
 from conftest import ball
 

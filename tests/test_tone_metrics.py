@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from pystipple import tone_metrics as tm
+from pystipple.texture import metrics as tm
 from pystipple.errors import InputError
-from pystipple.tone_texture import (NEVER, ToneTexture, bayer_texture,
+from pystipple.texture.tone_texture import (NEVER, ToneTexture, bayer_texture,
                                     levels_from_ranks, linear_ramp)
 
 

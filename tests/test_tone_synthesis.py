@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from pystipple import tone_metrics as tm
-from pystipple import tone_synthesis as ts
+from pystipple.texture import metrics as tm
+from pystipple.texture import synthesis as ts
 from pystipple.errors import InputError
-from pystipple.tone_texture import ToneTexture, default_texture, linear_ramp
+from pystipple.texture.tone_texture import ToneTexture, default_texture, linear_ramp
 
 
 @pytest.fixture(scope="module")

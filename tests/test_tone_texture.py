@@ -3,7 +3,7 @@ import pytest
 from PIL import Image
 
 from pystipple.errors import InputError
-from pystipple.tone_texture import ToneTexture, bayer_texture, grey_to_level, level_to_grey
+from pystipple.texture.tone_texture import ToneTexture, bayer_texture, grey_to_level, level_to_grey
 
 
 def test_bayer_texture_follows_the_paper_layout():

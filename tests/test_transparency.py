@@ -1,10 +1,10 @@
 import numpy as np
 import trimesh
 
-from pystipple.actor import Actor, Property
-from pystipple.lighting import Material
-from pystipple.mesh_source import from_trimesh
-from pystipple.renderer import Renderer
+from pystipple.render.actor import Actor, Property
+from pystipple.render.lighting import Material
+from pystipple.geometry.mesh_files import from_trimesh
+from pystipple.render.gl.renderer import Renderer
 
 FLAT = Material(ambient=1.0, diffuse=0.0)  # constant intensity 1: no dots, exact colours
 

@@ -1,6 +1,6 @@
 import numpy as np
 
-from pystipple.vertex_order import locality_order
+from pystipple.geometry.vertex_order import locality_order
 
 
 def test_locality_order_keeps_every_triangle_and_its_winding(sphere):

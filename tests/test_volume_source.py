@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from pystipple.errors import InputError
-from pystipple.volume import Volume
-from pystipple.volume_source import (LIVER_SPACING_MM, read_inv3, read_liver_ct,
+from pystipple.volumes.volume import Volume
+from pystipple.volumes.readers import (LIVER_SPACING_MM, read_inv3, read_liver_ct,
                                      read_liver_labels, read_mrc, read_nifti, cranium_path,
                                      write_nifti)
 

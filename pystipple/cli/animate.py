@@ -38,8 +38,8 @@ def register(sub):
 
 
 def run(args):
-    from ..animation import check_animation_output, render_sequence, write_animation
-    from ..window import OffscreenWindow
+    from ..analysis.animation import check_animation_output, render_sequence, write_animation
+    from ..render.gl.window import OffscreenWindow
 
     width, height = image_size(args.size)
     out = check_animation_output(args.output)  # before any work: no partial output

@@ -53,14 +53,14 @@ def image_size(values):
 def build_renderer(args, zoom=1.0):
     """A Renderer for INPUT with the options applied, the camera fitted and turned."""
     from ..errors import InputError
-    from ..renderer import Renderer
-    from ..tone_texture import ToneTexture
+    from ..render.gl.renderer import Renderer
+    from ..texture.tone_texture import ToneTexture
 
     texture = ToneTexture.load(args.texture) if args.texture else None
     path = Path(args.input)
     if path.suffix.lower() == ".toml":
-        from ..scene import build_scene, load_scene
-        from ..scene_renderer import scene_to_renderer
+        from ..scene.loader import build_scene, load_scene
+        from ..scene.to_renderer import scene_to_renderer
 
         if args.color is not None or args.opacity is not None:
             raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
@@ -81,8 +81,8 @@ def build_renderer(args, zoom=1.0):
         if args.ortho and not renderer.camera.orthographic:
             renderer.camera.orthographic = True
     else:
-        from ..actor import Actor, Property
-        from ..mesh_source import read_mesh
+        from ..render.actor import Actor, Property
+        from ..geometry.mesh_files import read_mesh
 
         mesh = read_mesh(path)
         prop = Property(style=args.style or "stipple",

@@ -29,7 +29,7 @@ def register(sub):
 
 def run(args):
     from ..atomic_file import check_output_path
-    from ..window import OffscreenWindow
+    from ..render.gl.window import OffscreenWindow
 
     width, height = image_size(args.size)
     out = check_output_path(args.output)

@@ -28,7 +28,7 @@ examples:
 
 
 def register(subparsers):
-    from ..tone_synthesis import DEFAULT_METHOD, METHODS, SIZES
+    from ..texture.synthesis import DEFAULT_METHOD, METHODS, SIZES
 
     parser = subparsers.add_parser(
         "texture", help="generate or measure a self-similar tonal stipple texture",
@@ -58,10 +58,10 @@ def register(subparsers):
 
 
 def run(args):
-    from .. import tone_metrics
+    from ..texture import metrics as tone_metrics
     from ..atomic_file import check_output_path
-    from ..tone_synthesis import SIZES, generate
-    from ..tone_texture import ToneTexture, linear_ramp
+    from ..texture.synthesis import SIZES, generate
+    from ..texture.tone_texture import ToneTexture, linear_ramp
 
     if args.measure is not None:
         texture = ToneTexture.load(args.measure)
@@ -118,6 +118,6 @@ def summary(report):
 
 
 def tone_metrics_format(metrics):
-    from ..tone_metrics import format_goals
+    from ..texture.metrics import format_goals
 
     return format_goals(metrics)

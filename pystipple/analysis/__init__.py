@@ -1,0 +1,1 @@
+"""Measurements over frame sequences: coherence metrics and animations."""

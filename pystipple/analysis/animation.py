@@ -1,0 +1,120 @@
+"""Frame sequences: a rotation and/or zoom of a renderer's camera, and their files.
+
+The actors' cube-level state carries from frame to frame, so a zoom splits
+and merges cubes exactly as an interactive session would.
+"""
+
+import copy
+import math
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic_file import atomic_output, check_output_path
+from ..errors import InputError
+
+FORMATS = (".gif", ".mp4")
+
+
+def camera_path(camera, frames, rotate=0.0, zoom=(1.0, 1.0)):
+    """Yield one camera per frame: azimuth from 0 to ``rotate`` degrees, zoom geometric."""
+    if frames < 1:
+        raise InputError(f"must be at least 1, got {frames}", "animation", "frames")
+    z0, z1 = zoom
+    for name, value in (("zoom from", z0), ("zoom to", z1)):
+        if not (math.isfinite(value) and value > 0):
+            raise InputError(f"must be a positive number, got {value}", "animation", name)
+    for k in range(frames):
+        t = k / (frames - 1) if frames > 1 else 0.0
+        cam = copy.deepcopy(camera)
+        cam.azimuth(rotate * t)
+        cam.zoom(z0 * (z1 / z0) ** t)
+        yield cam
+
+
+def render_sequence(renderer, window, frames, rotate=0.0, zoom=(1.0, 1.0), progress=False,
+                    attributes=False):
+    """Yield (image, frame record) for each frame; with ``attributes`` also the attribute pass."""
+    base = renderer.camera
+    cameras = camera_path(base, frames, rotate, zoom)
+    if progress:
+        from tqdm import tqdm
+
+        cameras = tqdm(cameras, total=frames, desc="frames", unit="frame", leave=False)
+    try:
+        for cam in cameras:
+            renderer.camera = cam
+            image = window.render(renderer)
+            record = {"camera": cam, "states": [a.last_state for a in renderer.actors]}
+            if attributes:
+                record["attributes"] = window.render_attributes(renderer)
+            yield image, record
+    finally:
+        renderer.camera = base
+
+
+def check_animation_output(path):
+    """Validate an output: a .gif/.mp4 file, or a folder for numbered PNG frames."""
+    path = Path(path)
+    if path.suffix.lower() in FORMATS:
+        check_output_path(path)
+        if path.suffix.lower() == ".mp4" and shutil.which("ffmpeg") is None:
+            raise InputError("MP4 needs the ffmpeg encoder, which is not installed "
+                             "(apt-get install -y ffmpeg), or write a .gif or a frames/ folder",
+                             path)
+        return path
+    if path.suffix:
+        raise InputError(f"unsupported animation format {path.suffix!r}; use .gif, .mp4 or a "
+                         f"folder name", path)
+    check_output_path(path.parent / "probe")  # the parent folder must be writable
+    if path.exists() and (not path.is_dir() or any(path.iterdir())):
+        raise InputError("exists and is not an empty folder", path)
+    return path
+
+
+def write_animation(path, images, fps=15):
+    """Write frames to a GIF, an MP4 (ffmpeg) or a folder of PNGs; all or nothing.
+
+    Pillow stores identical consecutive GIF frames once, with their durations
+    added, so the timing holds even where the frame count shrinks.
+    """
+    path = check_animation_output(path)
+    images = [np.ascontiguousarray(im[..., :3]) for im in images]
+    if not images:
+        raise InputError("no frames to write", path)
+    suffix = path.suffix.lower()
+    if suffix == ".gif":
+        from PIL import Image
+
+        frames = [Image.fromarray(im).convert("P", palette=Image.Palette.ADAPTIVE, colors=256)
+                  for im in images]
+        with atomic_output(path) as tmp:
+            frames[0].save(tmp, format="GIF", save_all=True, append_images=frames[1:],
+                           duration=max(1, round(1000 / fps)), loop=0, optimize=False)
+    elif suffix == ".mp4":
+        h, w = images[0].shape[:2]
+        with atomic_output(path) as tmp:
+            cmd = ["ffmpeg", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24",
+                   "-s", f"{w}x{h}", "-r", str(fps), "-i", "-", "-pix_fmt", "yuv420p",
+                   "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-f", "mp4", str(tmp)]
+            run = subprocess.run(cmd, input=b"".join(im.tobytes() for im in images),
+                                 capture_output=True)
+            if run.returncode != 0:
+                raise InputError(f"ffmpeg failed: {run.stderr.decode(errors='replace').strip()}", path)
+    else:
+        from PIL import Image
+
+        staging = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+        try:
+            for k, im in enumerate(images):
+                Image.fromarray(im).save(staging / f"frame_{k:04d}.png")
+            if path.exists():
+                path.rmdir()
+            staging.rename(path)
+        except BaseException:
+            shutil.rmtree(staging, ignore_errors=True)
+            raise
+    return path

@@ -1,0 +1,118 @@
+"""Triangle meshes as plain NumPy arrays, validated once on creation."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+
+# Far beyond any scanner's field, and small enough that extents, areas and
+# volumes stay finite in float64 and anchor-relative positions in float32.
+MAX_COORDINATE = 1e30
+
+
+def vertex_normals(vertices, faces):
+    """Area-weighted vertex normals; vertices no face touches get +z."""
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    face_n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    normals = np.zeros_like(v)
+    for corner in range(3):
+        np.add.at(normals, f[:, corner], face_n)
+    return _normalized(normals)
+
+
+def _normalized(normals):
+    length = np.linalg.norm(normals, axis=1)
+    bad = ~np.isfinite(length) | (length < 1e-300)
+    out = np.empty_like(normals)
+    out[~bad] = normals[~bad] / length[~bad, None]
+    # A defined fallback keeps the cube-side choice deterministic.
+    out[bad] = (0.0, 0.0, 1.0)
+    return out
+
+
+@dataclass
+class Mesh:
+    """Vertices (N, 3) float64, faces (M, 3) int64, unit normals (N, 3)."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    normals: np.ndarray = None
+    name: str = "mesh"
+    source: str = field(default=None, repr=False)
+
+    def __post_init__(self):
+        where = self.source or self.name
+        v = np.asarray(self.vertices)
+        f = np.asarray(self.faces)
+        if v.ndim != 2 or v.shape[1] != 3:
+            raise InputError(f"expected an (N, 3) array, got shape {v.shape}", where, "vertices")
+        if f.ndim != 2 or f.shape[1] != 3:
+            raise InputError(f"expected an (M, 3) array of triangles, got shape {f.shape}",
+                             where, "faces")
+        if len(f) == 0:
+            raise InputError("the mesh has no faces", where, "faces")
+        if len(v) == 0:
+            raise InputError("the mesh has no vertices", where, "vertices")
+        if not np.issubdtype(f.dtype, np.integer):
+            if not np.all(np.isfinite(f)) or np.any(f != np.round(f)):
+                raise InputError("face indices must be integers", where, "faces")
+        v = v.astype(np.float64)
+        f = f.astype(np.int64)
+        if not np.all(np.isfinite(v)):
+            bad = int(np.count_nonzero(~np.isfinite(v).all(axis=1)))
+            raise InputError(f"{bad} vertices are NaN or infinite", where, "vertices")
+        if np.abs(v).max() > MAX_COORDINATE:
+            raise InputError(f"coordinates beyond +-{MAX_COORDINATE:g} cannot be rendered "
+                             f"(largest {np.abs(v).max():.3g})", where, "vertices")
+        if f.min() < 0 or f.max() >= len(v):
+            raise InputError(f"face indices must lie in [0, {len(v) - 1}], "
+                             f"found {f.min()}..{f.max()}", where, "faces")
+        self.vertices = v
+        self.faces = f
+        if self.normals is None:
+            self.normals = vertex_normals(v, f)
+        else:
+            n = np.asarray(self.normals, dtype=np.float64)
+            if n.shape != v.shape:
+                raise InputError(f"expected shape {v.shape}, got {n.shape}", where, "normals")
+            self.normals = _normalized(np.where(np.isfinite(n), n, 0.0))
+
+    @property
+    def bounds(self):
+        """(2, 3) array: minimum and maximum corner of the bounding box."""
+        return np.array([self.vertices.min(axis=0), self.vertices.max(axis=0)])
+
+    @property
+    def center(self):
+        b = self.bounds
+        return 0.5 * (b[0] + b[1])
+
+    @property
+    def face_count(self):
+        return len(self.faces)
+
+    def is_closed(self):
+        """True when every edge is shared by exactly two faces (watertight)."""
+        edges = np.sort(self.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+        _, counts = np.unique(edges, axis=0, return_counts=True)
+        return bool(np.all(counts == 2))
+
+    def transformed(self, matrix):
+        """A copy moved by a 4x4 affine matrix (normals follow)."""
+        m = np.asarray(matrix, dtype=np.float64)
+        v = self.vertices @ m[:3, :3].T + m[:3, 3]
+        n = self.normals @ np.linalg.inv(m[:3, :3])
+        return Mesh(v, self.faces.copy(), n, name=self.name, source=self.source)
+
+    def area(self):
+        v, f = self.vertices, self.faces
+        return 0.5 * float(np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]],
+                                                    v[f[:, 2]] - v[f[:, 0]]), axis=1).sum())
+
+    def volume(self):
+        """Signed enclosed volume (positive for outward-facing winding)."""
+        # Relative to the centre: far from the origin the triple products cancel.
+        v, f = self.vertices - self.center, self.faces
+        return float(np.einsum("ij,ij->i", v[f[:, 0]], np.cross(v[f[:, 1]], v[f[:, 2]])).sum() / 6.0)

@@ -1,0 +1,61 @@
+"""Sources of the pipeline: a mesh file, NumPy arrays or a ``trimesh.Trimesh``."""
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .mesh import Mesh
+
+MESH_SUFFIXES = (".stl", ".ply", ".obj", ".off")
+
+
+def read_mesh(path):
+    """Read a triangle mesh file (STL, PLY, OBJ or OFF) through trimesh."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in MESH_SUFFIXES:
+        raise InputError(f"unsupported mesh format {suffix or '(no extension)'!r}; "
+                         f"use one of {', '.join(MESH_SUFFIXES)}", path)
+    if not path.exists():
+        raise InputError("no such file", path)
+    if not path.is_file():
+        raise InputError("not a regular file", path)
+    if not os.access(path, os.R_OK):
+        raise InputError("file is not readable (permission denied)", path)
+    if path.stat().st_size == 0:
+        raise InputError("file is empty", path)
+    import trimesh  # heavy: only when a mesh file is read
+
+    try:
+        loaded = trimesh.load(str(path), file_type=suffix[1:], force="mesh", process=False)
+    except Exception as exc:  # trimesh raises many types for corrupt files
+        raise InputError(f"cannot parse the file as {suffix[1:].upper()}: {exc}".strip(),
+                         path) from None
+    if not hasattr(loaded, "faces") or len(loaded.faces) == 0:
+        raise InputError("the file holds no triangles", path, "faces")
+    return from_trimesh(loaded, name=path.stem, source=str(path))
+
+
+def from_trimesh(tm, name="mesh", source=None):
+    vertices = np.asarray(tm.vertices, dtype=np.float64)
+    faces = np.asarray(tm.faces, dtype=np.int64)
+    return Mesh(vertices, faces, name=name, source=source)
+
+
+def from_arrays(vertices, faces, normals=None, name="mesh"):
+    return Mesh(np.asarray(vertices), np.asarray(faces), normals, name=name)
+
+
+def as_mesh(obj, name="mesh"):
+    """Accept a Mesh, a trimesh.Trimesh, a (vertices, faces) pair or a file path."""
+    if isinstance(obj, Mesh):
+        return obj
+    if isinstance(obj, (str, os.PathLike)):
+        return read_mesh(obj)
+    if hasattr(obj, "vertices") and hasattr(obj, "faces"):
+        return from_trimesh(obj, name=name)
+    if isinstance(obj, tuple) and len(obj) in (2, 3):
+        return from_arrays(*obj, name=name)
+    raise InputError(f"cannot make a mesh from {type(obj).__name__}", name)

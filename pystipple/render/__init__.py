@@ -1,0 +1,1 @@
+"""The GL-free render model: styles, property, camera, lighting, cube sizes, the NumPy twins, actor and mapper."""

@@ -1,0 +1,149 @@
+"""A VTK-style camera whose matrices are computed in float64 on the CPU."""
+
+import math
+
+import numpy as np
+
+from ..errors import InputError
+
+
+def _unit(v):
+    v = np.asarray(v, dtype=np.float64)
+    return v / np.linalg.norm(v)
+
+
+def rotation(axis, degrees):
+    """3x3 rotation about ``axis`` (Rodrigues)."""
+    a = _unit(axis)
+    t = math.radians(degrees)
+    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + math.sin(t) * k + (1 - math.cos(t)) * (k @ k)
+
+
+class Camera:
+    """Position, focal point and view-up, perspective or orthographic."""
+
+    def __init__(self, position=(0.0, 0.0, 1.0), focal_point=(0.0, 0.0, 0.0),
+                 view_up=(0.0, 1.0, 0.0), view_angle=30.0, orthographic=False):
+        self.position = np.asarray(position, dtype=np.float64)
+        self.focal_point = np.asarray(focal_point, dtype=np.float64)
+        self.view_up = _unit(view_up)
+        if not 0.0 < view_angle < 180.0:
+            raise InputError(f"must lie in (0, 180) degrees, got {view_angle}", "camera", "view_angle")
+        self.view_angle = float(view_angle)
+        self.orthographic = bool(orthographic)
+        self.parallel_scale = 1.0
+        self.near, self.far = 0.01, 1000.0
+        self._orthogonalize_view_up()
+
+    # -- orientation -------------------------------------------------------
+    @property
+    def direction_of_projection(self):
+        return _unit(self.focal_point - self.position)
+
+    @property
+    def distance(self):
+        return float(np.linalg.norm(self.focal_point - self.position))
+
+    def _orthogonalize_view_up(self):
+        d = self.direction_of_projection
+        up = self.view_up - d * float(self.view_up @ d)
+        if np.linalg.norm(up) < 1e-9:  # looking along view-up: pick any perpendicular
+            up = np.cross(d, [1.0, 0.0, 0.0] if abs(d[0]) < 0.9 else [0.0, 1.0, 0.0])
+        self.view_up = _unit(up)
+
+    def azimuth(self, degrees):
+        """Rotate the position about the view-up vector through the focal point."""
+        r = rotation(self.view_up, degrees)
+        self.position = self.focal_point + r @ (self.position - self.focal_point)
+        return self
+
+    def elevation(self, degrees):
+        """Rotate the position about the camera's right axis through the focal point."""
+        right = np.cross(self.direction_of_projection, self.view_up)
+        r = rotation(right, -degrees)
+        self.position = self.focal_point + r @ (self.position - self.focal_point)
+        self.view_up = r @ self.view_up
+        self._orthogonalize_view_up()
+        return self
+
+    def zoom(self, factor):
+        """Magnify by ``factor`` (narrower view angle, or smaller parallel scale)."""
+        if not (math.isfinite(factor) and factor > 0.0):
+            raise InputError(f"must be a positive number, got {factor}", "camera", "zoom")
+        if self.orthographic:
+            self.parallel_scale /= factor
+        else:
+            half = math.radians(self.view_angle) / 2.0
+            self.view_angle = math.degrees(2.0 * math.atan(math.tan(half) / factor))
+        return self
+
+    def dolly(self, factor):
+        """Move towards the focal point by ``factor`` (> 1 moves closer)."""
+        if not (math.isfinite(factor) and factor > 0.0):
+            raise InputError(f"must be a positive number, got {factor}", "camera", "dolly")
+        self.position = self.focal_point - (self.focal_point - self.position) / factor
+        return self
+
+    def reset(self, bounds):
+        """Look at the centre of ``bounds`` from the current direction, fitting it in view."""
+        b = np.asarray(bounds, dtype=np.float64)
+        center = 0.5 * (b[0] + b[1])
+        radius = max(0.5 * float(np.linalg.norm(b[1] - b[0])), 1e-12)
+        d = self.direction_of_projection
+        dist = radius / math.sin(math.radians(self.view_angle) / 2.0)
+        self.focal_point = center
+        self.position = center - d * dist
+        self.parallel_scale = radius
+        self.reset_clipping_range(b)
+        return self
+
+    def reset_clipping_range(self, bounds):
+        """Near and far planes that enclose ``bounds`` (near kept positive)."""
+        b = np.asarray(bounds, dtype=np.float64)
+        corners = np.array([[x, y, z] for x in b[:, 0] for y in b[:, 1] for z in b[:, 2]])
+        depth = (corners - self.position) @ self.direction_of_projection
+        span = max(float(depth.max() - depth.min()), float(np.linalg.norm(b[1] - b[0])), 1e-12)
+        far = float(depth.max()) + 0.01 * span
+        near = float(depth.min()) - 0.01 * span
+        # Inside the box (or very close): near must stay positive; keep depth precision sane.
+        near = max(near, far * 1e-4, 1e-12)
+        self.near, self.far = near, max(far, near * 2.0)
+        return self
+
+    # -- matrices ----------------------------------------------------------
+    def view_matrix(self):
+        f = self.direction_of_projection
+        s = _unit(np.cross(f, self.view_up))
+        u = np.cross(s, f)
+        m = np.eye(4)
+        m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+        m[:3, 3] = -m[:3, :3] @ self.position
+        return m
+
+    def projection_matrix(self, aspect):
+        n, f = self.near, self.far
+        m = np.zeros((4, 4))
+        if self.orthographic:
+            top = self.parallel_scale
+            right = top * aspect
+            m[0, 0], m[1, 1] = 1.0 / right, 1.0 / top
+            m[2, 2], m[2, 3], m[3, 3] = -2.0 / (f - n), -(f + n) / (f - n), 1.0
+        else:
+            t = 1.0 / math.tan(math.radians(self.view_angle) / 2.0)
+            m[0, 0], m[1, 1] = t / aspect, t
+            m[2, 2], m[2, 3] = -(f + n) / (f - n), -2.0 * f * n / (f - n)
+            m[3, 2] = -1.0
+        return m
+
+    def world_per_pixel(self, point, viewport_height):
+        """Object-space length that one pixel spans at ``point`` (inverse mapping).
+
+        A point behind the camera or nearer than the near plane is taken at
+        the near plane, so the result stays finite and positive.
+        """
+        if self.orthographic:
+            return 2.0 * self.parallel_scale / viewport_height
+        depth = float((np.asarray(point, dtype=np.float64) - self.position) @ self.direction_of_projection)
+        depth = max(depth, self.near) if math.isfinite(depth) else self.near
+        return 2.0 * depth * math.tan(math.radians(self.view_angle) / 2.0) / viewport_height

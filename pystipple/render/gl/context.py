@@ -1,0 +1,283 @@
+"""The one place that knows how an offscreen OpenGL context is made.
+
+OSMesa (Mesa's software rasteriser, package ``libosmesa6``) is the default;
+EGL is the option for machines with a GPU.  PyOpenGL binds its platform at
+its first import, so the choice is read once, here, before anything imports
+``OpenGL``; the environment variable ``PYSTIPPLE_GL`` (``osmesa`` or
+``egl``) sets it, and ``PYSTIPPLE_GL_DEBUG=1`` turns on PyOpenGL's check
+after every call (slower; errors then name the call that failed).
+Rendering draws into framebuffer objects, so a context only needs a 1x1
+default surface.
+"""
+
+import ctypes
+import ctypes.util
+import itertools
+import os
+import sys
+
+from ...errors import ContextError
+
+PLATFORMS = ("osmesa", "egl")
+ENV_VAR = "PYSTIPPLE_GL"
+DEBUG_ENV_VAR = "PYSTIPPLE_GL_DEBUG"
+_LIBRARIES = {"osmesa": ("OSMesa", "libosmesa6"), "egl": ("EGL", "libegl1 libegl-mesa0")}
+
+_platform = None
+debug = False  # set once with the platform
+_ids = itertools.count(1)
+_close_callbacks = {}
+
+
+def gl_platform(requested=None):
+    """The platform of this process, fixed at the first call.
+
+    The first call decides, in this order: ``requested``, ``$PYSTIPPLE_GL``,
+    the platform PyOpenGL is already bound to (a program that made its own
+    context), ``$PYOPENGL_PLATFORM``, and OSMesa.  A later, different request
+    raises ContextError: PyOpenGL cannot switch platforms in one process.
+    """
+    global _platform, debug
+    if _platform is None:
+        pyopengl_env = os.environ.get("PYOPENGL_PLATFORM", "").strip().lower()
+        choice = (requested or os.environ.get(ENV_VAR) or _bound_platform()
+                  or (pyopengl_env if pyopengl_env in PLATFORMS else "osmesa")).strip().lower()
+        if choice not in PLATFORMS:
+            raise ContextError(f"{ENV_VAR}={choice!r}: choose one of {', '.join(PLATFORMS)}")
+        debug = os.environ.get(DEBUG_ENV_VAR, "").strip() not in ("", "0")
+        _bind_pyopengl(choice)
+        _platform = choice
+    elif requested and requested.lower() != _platform:
+        raise ContextError(f"this process already renders with {_platform}; "
+                           f"start a new process to use {requested}")
+    return _platform
+
+
+def _bound_platform():
+    """'osmesa' or 'egl' if PyOpenGL has already bound one, else None."""
+    if "OpenGL.platform" not in sys.modules:
+        return None
+    from OpenGL import platform as gl_platform_module
+
+    bound = type(gl_platform_module.PLATFORM).__name__.lower()
+    return next((name for name in PLATFORMS if name in bound), None)
+
+
+def _bind_pyopengl(choice):
+    library, package = _LIBRARIES[choice]
+    if ctypes.util.find_library(library) is None:
+        raise ContextError(f"lib{library}.so was not found: install the Debian package "
+                           f"{package} (apt-get install -y {package})")
+    already = os.environ.get("PYOPENGL_PLATFORM")
+    if "OpenGL.platform" in sys.modules:
+        bound = _bound_platform()
+        if bound != choice:
+            raise ContextError(f"OpenGL was imported before pystipple chose {choice} and is bound "
+                               f"to {bound or 'another platform'}; set PYOPENGL_PLATFORM={choice} "
+                               f"before importing OpenGL")
+        return
+    if already and already != choice:
+        raise ContextError(f"PYOPENGL_PLATFORM={already!r} conflicts with {choice!r}; "
+                           f"set {ENV_VAR} or PYOPENGL_PLATFORM, not both differently")
+    os.environ["PYOPENGL_PLATFORM"] = choice
+    import OpenGL
+
+    # Checking glGetError after every call costs more than many draws; the
+    # window checks once per frame instead, unless debugging.  PyOpenGL's
+    # EGL bindings fail to load with checking off, so EGL keeps it.
+    OpenGL.ERROR_CHECKING = debug or choice == "egl"
+
+
+class Context:
+    """An offscreen GL 2.1+ compatibility context; use it as a context manager."""
+
+    platform = None
+
+    def __init__(self):
+        self.id = next(_ids)
+        self._closed = False
+
+    def make_current(self):
+        raise NotImplementedError
+
+    def _destroy(self):
+        raise NotImplementedError
+
+    def close(self):
+        """Release the context and everything registered against it (idempotent)."""
+        if self._closed:
+            return
+        self.make_current()
+        for callback in _close_callbacks.pop(self.key, []):
+            callback()
+        self._destroy()
+        self._closed = True
+
+    @property
+    def key(self):
+        return self._key
+
+    @property
+    def closed(self):
+        return self._closed
+
+    def __enter__(self):
+        self.make_current()
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        try:
+            if not self._closed:
+                self.close()
+        except Exception:  # interpreter shutdown: GL may already be gone
+            pass
+
+
+class OSMesaContext(Context):
+    platform = "osmesa"
+
+    def __init__(self):
+        super().__init__()
+        from OpenGL import GL, arrays, osmesa
+
+        attrs = arrays.GLintArray.asArray([
+            osmesa.OSMESA_FORMAT, osmesa.OSMESA_RGBA,
+            osmesa.OSMESA_DEPTH_BITS, 24,
+            osmesa.OSMESA_PROFILE, osmesa.OSMESA_COMPAT_PROFILE,
+            osmesa.OSMESA_CONTEXT_MAJOR_VERSION, 2,
+            osmesa.OSMESA_CONTEXT_MINOR_VERSION, 1,
+            0])
+        self._osmesa = osmesa
+        self._handle = osmesa.OSMesaCreateContextAttribs(attrs, None)
+        if not self._handle:
+            raise ContextError("OSMesaCreateContextAttribs failed to make a GL 2.1 "
+                               "compatibility context")
+        self._surface = arrays.GLubyteArray.zeros((1, 1, 4))
+        self._gl_unsigned_byte = GL.GL_UNSIGNED_BYTE
+        self.make_current()
+        self._key = current_context_key()
+
+    def make_current(self):
+        if self._closed:
+            raise ContextError("the context was closed")
+        if not self._osmesa.OSMesaMakeCurrent(self._handle, self._surface,
+                                              self._gl_unsigned_byte, 1, 1):
+            raise ContextError("OSMesaMakeCurrent failed")
+
+    def _destroy(self):
+        self._osmesa.OSMesaDestroyContext(self._handle)
+        self._handle = None
+
+
+class EGLContext(Context):
+    platform = "egl"
+    _display = None
+
+    def __init__(self):
+        super().__init__()
+        from OpenGL import EGL
+
+        self._egl = EGL
+        display = EGLContext._shared_display(EGL)
+        config = EGL.EGLConfig()
+        count = EGL.EGLint()
+        attribs = (EGL.EGLint * 11)(EGL.EGL_SURFACE_TYPE, EGL.EGL_PBUFFER_BIT,
+                                    EGL.EGL_RENDERABLE_TYPE, EGL.EGL_OPENGL_BIT,
+                                    EGL.EGL_RED_SIZE, 8, EGL.EGL_DEPTH_SIZE, 24,
+                                    EGL.EGL_NONE, 0, 0)
+        if not EGL.eglChooseConfig(display, attribs, ctypes.pointer(config), 1, ctypes.pointer(count)) \
+                or count.value < 1:
+            raise ContextError("EGL found no config for an OpenGL pbuffer context")
+        if not EGL.eglBindAPI(EGL.EGL_OPENGL_API):
+            raise ContextError("EGL cannot bind the desktop OpenGL API")
+        pb = (EGL.EGLint * 5)(EGL.EGL_WIDTH, 1, EGL.EGL_HEIGHT, 1, EGL.EGL_NONE)
+        self._surface = EGL.eglCreatePbufferSurface(display, config, pb)
+        ctx_attribs = (EGL.EGLint * 3)(EGL.EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                       EGL.EGL_CONTEXT_OPENGL_COMPATIBILITY_PROFILE_BIT, EGL.EGL_NONE)
+        self._handle = EGL.eglCreateContext(display, config, EGL.EGL_NO_CONTEXT, ctx_attribs)
+        if not self._handle:
+            raise ContextError("eglCreateContext failed to make a compatibility-profile context")
+        self._egl_display = display
+        self.make_current()
+        self._key = current_context_key()
+
+    @staticmethod
+    def _shared_display(EGL):
+        if EGLContext._display is not None:
+            return EGLContext._display
+        display, device_problem = EGLContext._device_display(EGL)
+        if not display:
+            display = EGL.eglGetDisplay(EGL.EGL_DEFAULT_DISPLAY)
+        major, minor = EGL.EGLint(), EGL.EGLint()
+        if not display or not EGL.eglInitialize(display, ctypes.pointer(major), ctypes.pointer(minor)):
+            raise ContextError("EGL could not initialise a display (no GPU driver or Mesa EGL?)"
+                               + (f"; device platform: {device_problem}" if device_problem else ""))
+        EGLContext._display = display
+        return display
+
+    @staticmethod
+    def _device_display(EGL):
+        """The first EGL device (a GPU), or (None, why) where there is none."""
+        try:
+            from OpenGL.EGL.EXT.device_base import eglQueryDevicesEXT
+            from OpenGL.EGL.EXT.platform_base import eglGetPlatformDisplayEXT
+            from OpenGL.EGL.EXT.platform_device import EGL_PLATFORM_DEVICE_EXT
+        except ImportError as exc:
+            return None, str(exc)
+        devices = (EGL.EGLDeviceEXT * 8)()
+        n = EGL.EGLint()
+        try:
+            if not eglQueryDevicesEXT(8, devices, ctypes.pointer(n)) or n.value < 1:
+                return None, "no devices"
+            return eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[0], None), None
+        except Exception as exc:  # missing extension entry points raise various errors
+            return None, str(exc)
+
+    def make_current(self):
+        if self._closed:
+            raise ContextError("the context was closed")
+        if not self._egl.eglMakeCurrent(self._egl_display, self._surface, self._surface, self._handle):
+            raise ContextError("eglMakeCurrent failed")
+
+    def _destroy(self):
+        egl = self._egl
+        egl.eglMakeCurrent(self._egl_display, egl.EGL_NO_SURFACE, egl.EGL_NO_SURFACE, egl.EGL_NO_CONTEXT)
+        egl.eglDestroySurface(self._egl_display, self._surface)
+        egl.eglDestroyContext(self._egl_display, self._handle)
+        self._handle = None
+
+
+def create_context(platform=None):
+    """A new offscreen context, made current."""
+    choice = gl_platform(platform)
+    try:
+        return OSMesaContext() if choice == "osmesa" else EGLContext()
+    except ContextError:
+        raise
+    except Exception as exc:  # ctypes/PyOpenGL failures become one clear message
+        raise ContextError(f"cannot create an {choice} context: {exc}") from exc
+
+
+def current_context_key():
+    """A hashable key of whatever context is current, ours or the caller's."""
+    choice = gl_platform()
+    if choice == "osmesa":
+        from OpenGL import osmesa
+
+        handle = osmesa.OSMesaGetCurrentContext()
+    else:
+        from OpenGL import EGL
+
+        handle = EGL.eglGetCurrentContext()
+    address = ctypes.cast(handle, ctypes.c_void_p).value if handle else None
+    if not address:
+        raise ContextError("no OpenGL context is current")
+    return (choice, address)
+
+
+def on_close(key, callback):
+    """Run ``callback`` (with the context current) when the context ``key`` closes."""
+    _close_callbacks.setdefault(key, []).append(callback)

@@ -1,0 +1,165 @@
+"""Renderer: a camera, a light and actors, drawn into the current framebuffer."""
+
+import numpy as np
+
+from ..actor import Actor
+from ..camera import Camera
+from ..lighting import Light
+from .stipple_program import StippleProgram
+from ...texture.tone_texture import default_texture
+
+
+class Renderer:
+    """Draws opaque actors first, then translucent ones back faces before front faces.
+
+    Translucent actors are ordered so nested closed surfaces (a vessel inside
+    a liver) blend correctly: back faces outermost-first (farthest corner
+    first), then front faces innermost-first (farthest nearest point first).
+    """
+
+    def __init__(self, background=(1.0, 1.0, 1.0), texture=None):
+        self.background = tuple(float(c) for c in background)
+        self.camera = Camera()
+        self.light = Light()
+        self.actors = []
+        self._texture = texture
+        self.auto_clipping = True
+        self.cluster_culling = True  # skip back-facing clusters of closed opaque meshes
+        self.last_frame = []
+
+    @property
+    def texture(self):
+        if self._texture is None:
+            self._texture = default_texture()
+        return self._texture
+
+    @texture.setter
+    def texture(self, value):
+        self._texture = value
+
+    def add_actor(self, actor, **property_fields):
+        if not isinstance(actor, Actor):
+            actor = Actor(actor, **property_fields)
+        self.actors.append(actor)
+        return actor
+
+    def remove_actor(self, actor):
+        self.actors.remove(actor)
+
+    def bounds(self):
+        visible = [a.bounds for a in self.actors if a.visible]
+        if not visible:
+            return np.array([[-1.0] * 3, [1.0] * 3])
+        stacked = np.stack(visible)
+        return np.array([stacked[:, 0].min(axis=0), stacked[:, 1].max(axis=0)])
+
+    def reset_camera(self):
+        self.camera.reset(self.bounds())
+        for actor in self.actors:
+            actor.reset_levels()
+        return self.camera
+
+    # -- drawing -----------------------------------------------------------
+    def draw(self, width, height, style=None):
+        """Draw one frame into the bound framebuffer of size ``width`` x ``height``.
+
+        ``style`` overrides every actor's style (``attributes`` for the
+        measurement pass).
+        """
+        from OpenGL import GL
+
+        cam = self.camera
+        if self.auto_clipping:
+            cam.reset_clipping_range(self.bounds())
+        GL.glViewport(0, 0, width, height)
+        measuring = style == "attributes"
+        # The measurement pass clears to zero: alpha 0 marks uncovered pixels.
+        GL.glClearColor(*((0.0, 0.0, 0.0, 0.0) if measuring else (*self.background, 1.0)))
+        GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+        GL.glEnable(GL.GL_DEPTH_TEST)
+        GL.glDepthFunc(GL.GL_LESS)
+        GL.glDisable(GL.GL_BLEND)
+        GL.glDisable(GL.GL_CULL_FACE)
+        GL.glDepthMask(GL.GL_TRUE)
+        GL.glFrontFace(GL.GL_CCW)
+        GL.glMatrixMode(GL.GL_PROJECTION)
+        GL.glLoadMatrixd(cam.projection_matrix(width / height).T)
+        view = cam.view_matrix()
+        visible = [a for a in self.actors if a.visible]
+        opaque = [a for a in visible if measuring or not a.property.translucent]
+        translucent = [a for a in visible if not measuring and a.property.translucent]
+        self.last_frame = []
+        for actor in opaque:
+            cull = actor.mapper.closed and not measuring
+            if cull:
+                GL.glEnable(GL.GL_CULL_FACE)
+                GL.glCullFace(GL.GL_BACK)
+            self._draw_actor(actor, view, height, style, skip_back_clusters=cull)
+            if cull:
+                GL.glDisable(GL.GL_CULL_FACE)
+        if translucent:
+            GL.glEnable(GL.GL_BLEND)
+            GL.glBlendFuncSeparate(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA,
+                                   GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
+            GL.glDepthMask(GL.GL_FALSE)
+            GL.glEnable(GL.GL_CULL_FACE)
+            eye = cam.position
+            far_corner = {id(a): _corner_distance(a.bounds, eye, max) for a in translucent}
+            near_corner = {id(a): _corner_distance(a.bounds, eye, min) for a in translucent}
+            GL.glCullFace(GL.GL_FRONT)  # back faces, outermost (farthest) first
+            for actor in sorted(translucent, key=lambda a: -far_corner[id(a)]):
+                self._draw_actor(actor, view, height, style)
+            GL.glCullFace(GL.GL_BACK)  # front faces, innermost first
+            for actor in sorted(translucent, key=lambda a: -near_corner[id(a)]):
+                self._draw_actor(actor, view, height, style, record=False)
+            GL.glDisable(GL.GL_CULL_FACE)
+            GL.glDepthMask(GL.GL_TRUE)
+            GL.glDisable(GL.GL_BLEND)
+        GL.glUseProgram(0)
+        return self.last_frame
+
+    def _draw_actor(self, actor, view, height, style, record=True, skip_back_clusters=False):
+        from OpenGL import GL
+
+        prop = actor.property
+        cam = self.camera
+        texture = prop.texture or self.texture
+        levels = actor.levels(texture.size)
+        if record:
+            state = levels.update(cam.world_per_pixel(actor.center, height))
+            actor.last_state = state
+        else:
+            state = actor.last_state
+        chosen = style or prop.style
+        blend = state.blend_weight > 0.0
+        program = StippleProgram(chosen, texture, specular=prop.material.specular > 0.0,
+                                 two_sided=prop.material.two_sided, orthographic=cam.orthographic,
+                                 blend=blend, hit=prop.hit)
+        GL.glMatrixMode(GL.GL_MODELVIEW)
+        GL.glLoadMatrixd((view @ actor.model_matrix()).T)
+        program.bind()
+        program.set_object_uniforms(cube_size=state.cube_size, anchor=actor.mapper.anchor,
+                                    grid_origin=actor.property.grid_origin,
+                                    color=prop.color, opacity=prop.opacity,
+                                    dot_opacity=prop.dot_opacity, light=self.light,
+                                    material=prop.material, blend_cube_size=state.blend_cube_size,
+                                    blend_weight=state.blend_weight,
+                                    attribute_id=self.actors.index(actor) + 1)
+        if skip_back_clusters and self.cluster_culling:
+            if cam.orthographic:
+                actor.mapper.draw(cull_direction=cam.direction_of_projection)
+            else:
+                actor.mapper.draw(cull_eye=cam.position - actor.mapper.anchor)
+        else:
+            actor.mapper.draw()
+        if record:
+            self.last_frame.append({"actor": actor.name, "faces": actor.mapper.face_count,
+                                    "style": chosen, "cube_size": state.cube_size,
+                                    "level": state.level, "ratio": state.ratio,
+                                    "blend_weight": state.blend_weight})
+
+
+def _corner_distance(bounds, eye, pick):
+    b = np.asarray(bounds)
+    corners = np.array([[x, y, z] for x in b[:, 0] for y in b[:, 1] for z in b[:, 2]])
+    return float(pick(np.linalg.norm(corners - eye, axis=1)))

@@ -1,0 +1,528 @@
+"""Scene files (TOML): structures from volumes or meshes, their roles and styles, camera, light.
+
+``load_scene`` reads and validates a file without touching the data's heavy
+libraries; ``build_scene`` makes the surfaces (from the on-disk cache when it
+can), importing scikit-image, pymeshlab, nibabel or mrcfile only for the
+structures that need them.  Every error is one line naming the file, the
+structure and the field.  The format is described in ``scenes/README.md``.
+"""
+
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..volumes.data_sets import LabelInfo, resolve_source
+from ..errors import InputError
+from ..geometry.mesh_files import MESH_SUFFIXES
+
+STYLES = ("shade", "stipple", "color-stipple")
+ROLES = ("focus", "context")
+DEFAULT_STYLE = {"focus": "shade", "context": "stipple"}
+VIEWS = {  # direction of projection and view-up, world x = left, y = posterior, z = superior
+    "anterior": ((0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
+    "posterior": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
+    "right": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    "left": ((-1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    "superior": ((0.0, 0.0, -1.0), (0.0, -1.0, 0.0)),
+    "inferior": ((0.0, 0.0, 1.0), (0.0, -1.0, 0.0)),
+}
+TOP_KEYS = ("title", "background", "camera", "light", "volumes", "structure")
+CAMERA_KEYS = ("view", "direction", "view_up", "azimuth", "elevation", "zoom", "view_angle",
+               "orthographic")
+LIGHT_KEYS = ("direction",)
+VOLUME_KEYS = ("source", "spacing", "labels")
+STRUCTURE_KEYS = ("name", "volume", "mesh", "label", "threshold", "largest_component", "role",
+                  "style", "color", "opacity", "dot_opacity", "visible", "filters")
+FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
+LABEL_KEYS = ("name", "color", "role")
+DEFAULT_FILTERS = {"step": 1, "smooth": "none", "smooth_iterations": 10, "taubin_lambda": 0.5,
+                   "taubin_mu": -0.53, "decimate": 0}
+
+
+# -- what a scene holds ---------------------------------------------------------------
+@dataclass
+class CameraSettings:
+    direction: tuple = VIEWS["anterior"][0]   # direction of projection (world)
+    view_up: tuple = VIEWS["anterior"][1]
+    azimuth: float = 0.0
+    elevation: float = 0.0
+    zoom: float = 1.0
+    view_angle: float = 30.0
+    orthographic: bool = False
+
+
+@dataclass
+class LightSettings:
+    direction: tuple = (-0.3, 0.4, 1.0)  # eye space, from the surface towards the light
+
+
+@dataclass
+class StructureSpec:
+    name: str
+    role: str = "context"
+    style: str = "stipple"
+    color: tuple = (0.8, 0.8, 0.8)
+    opacity: float = 1.0
+    dot_opacity: float = 1.0
+    visible: bool = True
+    volume: str = None
+    mesh: Path = None
+    label: object = None          # list of label ids
+    threshold: float = None
+    largest_component: bool = False
+    filters: dict = field(default_factory=lambda: dict(DEFAULT_FILTERS))
+
+
+@dataclass
+class BuiltStructure:
+    spec: StructureSpec
+    mesh: object
+    build_seconds: float = 0.0
+    from_cache: bool = False
+
+    def __getattr__(self, name):  # name, role, style, color, ... read through to the spec
+        if name == "spec":
+            raise AttributeError(name)
+        return getattr(self.spec, name)
+
+
+@dataclass
+class Scene:
+    path: Path
+    title: str = ""
+    background: tuple = (1.0, 1.0, 1.0)
+    camera: CameraSettings = field(default_factory=CameraSettings)
+    light: LightSettings = field(default_factory=LightSettings)
+    volumes: dict = field(default_factory=dict)     # name -> VolumeSource
+    structures: list = field(default_factory=list)  # StructureSpec
+    built: list = field(default_factory=list)       # BuiltStructure, after build_scene
+
+    def with_style(self, style):
+        """A copy where every structure is drawn in ``style`` (e.g. all dots: Figure 5a/b)."""
+        if style not in STYLES:
+            raise InputError(f"unknown style {style!r}; use one of {', '.join(STYLES)}",
+                             "--style")
+        copy = replace(self, structures=[replace(s, style=style) for s in self.structures])
+        copy.built = [replace(b, spec=replace(b.spec, style=style)) for b in self.built]
+        return copy
+
+    def bounds(self):
+        boxes = [b.mesh.bounds for b in self.built if b.visible]
+        if not boxes:
+            raise InputError("the scene has no visible structures", self.path, "structure")
+        return np.array([np.min([b[0] for b in boxes], axis=0),
+                         np.max([b[1] for b in boxes], axis=0)])
+
+    def face_count(self):
+        return sum(b.mesh.face_count for b in self.built if b.visible)
+
+
+# -- validation helpers ---------------------------------------------------------------
+class _Checker:
+    """Typed access to one TOML table, raising one-line errors that name file and field."""
+
+    def __init__(self, table, where, known, prefix=""):
+        self.table, self.where, self.prefix = table, where, prefix
+        if not isinstance(table, dict):
+            raise InputError(f"expected a table, got {type(table).__name__}", where,
+                             prefix.rstrip(".") or None)
+        for key in table:
+            if key not in known:
+                raise InputError(f"unknown key (known keys: {', '.join(known)})", where,
+                                 prefix + key)
+
+    def field(self, key):
+        return self.prefix + key
+
+    def has(self, key):
+        return key in self.table
+
+    def _fail(self, key, message):
+        raise InputError(message, self.where, self.field(key))
+
+    def text(self, key, default=None, choices=None):
+        value = self.table.get(key, default)
+        if value is None:
+            return None
+        if not isinstance(value, str):
+            self._fail(key, f"expected a string, got {_shown(value)}")
+        if choices is not None and value not in choices:
+            self._fail(key, f"expected one of {', '.join(choices)}, got {value!r}")
+        return value
+
+    def required_text(self, key):
+        if key not in self.table:
+            self._fail(key, "required field is missing")
+        return self.text(key)
+
+    def boolean(self, key, default):
+        value = self.table.get(key, default)
+        if not isinstance(value, bool):
+            self._fail(key, f"expected true or false, got {_shown(value)}")
+        return value
+
+    def number(self, key, default=None, low=None, high=None, low_open=False):
+        value = self.table.get(key, default)
+        if value is None:
+            return None
+        if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value):
+            self._fail(key, f"expected a finite number, got {_shown(value)}")
+        if low is not None and (value < low or (low_open and value == low)):
+            self._fail(key, _range_text(low, high, low_open, value))
+        if high is not None and value > high:
+            self._fail(key, _range_text(low, high, low_open, value))
+        return float(value)
+
+    def integer(self, key, default=None, low=None, high=None):
+        value = self.table.get(key, default)
+        if isinstance(value, bool) or not isinstance(value, int):
+            self._fail(key, f"expected an integer, got {_shown(value)}")
+        if (low is not None and value < low) or (high is not None and value > high):
+            self._fail(key, f"must lie in [{low}, {high if high is not None else 'inf'}], "
+                            f"got {value}")
+        return value
+
+    def vector(self, key, default=None, unit_range=False, nonzero=False):
+        value = self.table.get(key, default)
+        if value is None:
+            return None
+        ok = isinstance(value, (list, tuple)) and len(value) == 3 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in value)
+        if not ok:
+            self._fail(key, f"expected three numbers, got {_shown(value)}")
+        if unit_range and not all(0.0 <= v <= 1.0 for v in value):
+            self._fail(key, f"each component must lie in [0, 1], got {list(value)}")
+        if nonzero and not any(v != 0 for v in value):
+            self._fail(key, "must not be the zero vector")
+        return tuple(float(v) for v in value)
+
+
+def _shown(value):
+    text = repr(value)
+    return f"{type(value).__name__} {text if len(text) < 40 else text[:37] + '...'}"
+
+
+def _range_text(low, high, low_open, value):
+    left = "(" if low_open else "["
+    return f"must lie in {left}{low}, {high if high is not None else 'inf'}], got {value}"
+
+
+# -- loading --------------------------------------------------------------------------
+def load_scene(path):
+    """Read and validate a scene file; nothing heavy is imported and no surface is built."""
+    path = Path(path)
+    if not path.exists():
+        raise InputError("no such scene file", path)
+    if not path.is_file():
+        raise InputError("not a regular file", path)
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise InputError("not a text file (UTF-8 expected)", path) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"not valid TOML: {exc}", path) from None
+    where = str(path)
+    top = _Checker(raw, where, TOP_KEYS)
+    scene = Scene(path=path, title=top.text("title", "") or "",
+                  background=top.vector("background", (1.0, 1.0, 1.0), unit_range=True))
+    scene.camera = _camera(raw.get("camera", {}), where)
+    light = _Checker(raw.get("light", {}), where, LIGHT_KEYS, "light.")
+    scene.light = LightSettings(light.vector("direction", LightSettings.direction, nonzero=True))
+    volumes = raw.get("volumes", {})
+    _Checker(volumes, where, tuple(volumes) if isinstance(volumes, dict) else (), "volumes.")
+    for name, table in volumes.items():
+        scene.volumes[name] = _volume(name, table, path)
+    structures = raw.get("structure", [])
+    if not isinstance(structures, list) or not structures:
+        raise InputError("the scene needs at least one [[structure]]", where, "structure")
+    seen = set()
+    for index, table in enumerate(structures):
+        spec = _structure(index, table, scene, path)
+        if spec.name in seen:
+            raise InputError("two structures have this name", f"{where}: structure {spec.name!r}",
+                             "name")
+        seen.add(spec.name)
+        scene.structures.append(spec)
+    return scene
+
+
+def _camera(table, where):
+    c = _Checker(table, where, CAMERA_KEYS, "camera.")
+    view = c.text("view", "anterior", choices=tuple(VIEWS))
+    direction, up = VIEWS[view]
+    direction = c.vector("direction", direction, nonzero=True)
+    up = c.vector("view_up", up, nonzero=True)
+    d = np.asarray(direction) / np.linalg.norm(direction)
+    u = np.asarray(up) - d * float(np.dot(up, d))
+    if np.linalg.norm(u) < 1e-6 * np.linalg.norm(up):
+        raise InputError("must not be parallel to the view direction", where,
+                         "camera.view_up")
+    u /= np.linalg.norm(u)
+    return CameraSettings(direction=tuple(d), view_up=tuple(u),
+                          azimuth=c.number("azimuth", 0.0, -360.0, 360.0),
+                          elevation=c.number("elevation", 0.0, -90.0, 90.0),
+                          zoom=c.number("zoom", 1.0, 0.0, 100.0, low_open=True),
+                          view_angle=c.number("view_angle", 30.0, 1.0, 120.0),
+                          orthographic=c.boolean("orthographic", False))
+
+
+def _volume(name, table, scene_path):
+    where = f"{scene_path}: volume {name!r}"
+    v = _Checker(table, where, VOLUME_KEYS)
+    source = resolve_source(v.required_text("source"), scene_path.parent, where)
+    spacing = v.vector("spacing")
+    if spacing is not None and not all(s != 0 for s in spacing):
+        raise InputError("spacing values must be non-zero", where, "spacing")
+    source.spacing = spacing
+    if v.has("labels"):
+        source.labels = _label_table(table["labels"], where, scene_path)
+    source.check(where)
+    return source
+
+
+def _label_table(value, where, scene_path):
+    """Inline table ``{ "1" = "liver" }`` / ``{ "1" = {name=..., color=..., role=...} }``, or a
+    path to a TOML file holding such a table."""
+    field_name = "labels"
+    if isinstance(value, str):
+        table_path = Path(value)
+        if not table_path.is_absolute():
+            table_path = scene_path.parent / table_path
+        if not table_path.is_file():
+            raise InputError(f"no such label table file: {table_path}", where, field_name)
+        try:
+            value = tomllib.loads(table_path.read_text(encoding="utf-8"))
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise InputError(f"label table {table_path} is not valid TOML: {exc}", where,
+                             field_name) from None
+        where = f"{where} (label table {table_path})"
+    if not isinstance(value, dict):
+        raise InputError(f"expected a table of label id -> name, got {_shown(value)}", where,
+                         field_name)
+    out = {}
+    for key, entry in value.items():
+        f = f"labels.{key}"
+        try:
+            label_id = int(key)
+        except ValueError:
+            raise InputError("label ids must be integers", where, f) from None
+        if label_id <= 0:
+            raise InputError("label ids must be positive (0 is background)", where, f)
+        if isinstance(entry, str):
+            out[label_id] = LabelInfo(entry)
+            continue
+        e = _Checker(entry, where, LABEL_KEYS, f + ".")
+        out[label_id] = LabelInfo(e.required_text("name"),
+                                  e.vector("color", unit_range=True),
+                                  e.text("role", choices=ROLES))
+    return out
+
+
+def _structure(index, table, scene, scene_path):
+    label_name = table.get("name") if isinstance(table, dict) else None
+    where = (f"{scene_path}: structure {label_name!r}" if isinstance(label_name, str)
+             else f"{scene_path}: structure #{index + 1}")
+    s = _Checker(table, where, STRUCTURE_KEYS)
+    name = s.required_text("name")
+    if s.has("volume") == s.has("mesh"):
+        raise InputError("give exactly one of 'volume' (with label or threshold) or 'mesh'",
+                         where, "volume")
+    spec = StructureSpec(name=name)
+    info = None
+    if s.has("volume"):
+        volume = s.text("volume")
+        if volume not in scene.volumes:
+            known = ", ".join(scene.volumes) or "none defined"
+            raise InputError(f"no volume {volume!r} in [volumes] (defined: {known})", where,
+                             "volume")
+        spec.volume = volume
+        if s.has("label") == s.has("threshold"):
+            raise InputError("give exactly one of 'label' or 'threshold'", where, "label")
+        if s.has("label"):
+            spec.label, info = _labels(table["label"], scene.volumes[volume], where)
+        else:
+            spec.threshold = s.number("threshold")
+    else:
+        for key in ("label", "threshold"):
+            if s.has(key):
+                raise InputError(f"'{key}' needs a 'volume', not a 'mesh'", where, key)
+        mesh = Path(s.text("mesh")).expanduser()
+        mesh = mesh if mesh.is_absolute() else scene_path.parent / mesh
+        if mesh.suffix.lower() not in MESH_SUFFIXES:
+            raise InputError(f"unsupported mesh format {mesh.suffix or '(none)'!r}; use one of "
+                             f"{', '.join(MESH_SUFFIXES)}", where, "mesh")
+        if not mesh.is_file():
+            raise InputError(f"no such file: {mesh}", where, "mesh")
+        spec.mesh = mesh
+    spec.largest_component = s.boolean("largest_component", False)
+    default_role = (info.role if info and info.role else "context")
+    spec.role = s.text("role", default_role, choices=ROLES)
+    spec.style = s.text("style", DEFAULT_STYLE[spec.role], choices=STYLES)
+    default_color = info.color if info and info.color else (0.8, 0.8, 0.8)
+    spec.color = s.vector("color", default_color, unit_range=True)
+    spec.opacity = s.number("opacity", 1.0, 0.0, 1.0)
+    spec.dot_opacity = s.number("dot_opacity", 1.0, 0.0, 1.0)
+    spec.visible = s.boolean("visible", True)
+    spec.filters = _filters(table.get("filters", {}), where)
+    return spec
+
+
+def _labels(value, source, where):
+    """Label ids from an id, a name or a list of them; the first label's table row."""
+    items = value if isinstance(value, list) else [value]
+    if not items:
+        raise InputError("expected a label id or name, got an empty list", where, "label")
+    table = source.label_table()
+    ids = []
+    for item in items:
+        if isinstance(item, bool) or not isinstance(item, (int, str)):
+            raise InputError(f"expected a label id or name, got {_shown(item)}", where, "label")
+        if isinstance(item, str):
+            matches = [i for i, info in table.items() if info.name == item]
+            if not matches:
+                names = ", ".join(f"{i} {info.name!r}" for i, info in sorted(table.items()))
+                raise InputError(f"no label named {item!r} in volume {source.spec!r} "
+                                 f"(labels: {names or 'none named'})", where, "label")
+            ids.append(matches[0])
+        else:
+            if item <= 0:
+                raise InputError(f"label ids must be positive (0 is background), got {item}",
+                                 where, "label")
+            if table and item not in table:
+                raise InputError(f"label {item} is not in the label table of {source.spec!r} "
+                                 f"(ids: {', '.join(str(i) for i in sorted(table))})", where,
+                                 "label")
+            ids.append(item)
+    return sorted(set(ids)), table.get(ids[0])
+
+
+def _filters(table, where):
+    from ..surfaces.smoothing import METHODS, check_smoothing
+
+    f = _Checker(table, where, FILTER_KEYS, "filters.")
+    out = dict(DEFAULT_FILTERS)
+    out["step"] = f.integer("step", 1, 1, 16)
+    out["smooth"] = f.text("smooth", "none", choices=("none",) + METHODS)
+    out["smooth_iterations"] = f.integer("smooth_iterations", 10, 1, 1000)
+    out["taubin_lambda"] = f.number("taubin_lambda", 0.5)
+    out["taubin_mu"] = f.number("taubin_mu", -0.53)
+    out["decimate"] = f.integer("decimate", 0, 0, None)
+    if out["decimate"] and out["decimate"] < 8:
+        raise InputError(f"must be 0 (off) or at least 8 faces, got {out['decimate']}", where,
+                         "filters.decimate")
+    if out["smooth"] != "none":
+        try:
+            check_smoothing(out["smooth"], out["smooth_iterations"], out["taubin_lambda"],
+                            out["taubin_mu"])
+        except InputError as exc:
+            raise InputError(exc.reason, where, f"filters.{exc.field}") from None
+    return out
+
+
+# -- building -------------------------------------------------------------------------
+def structure_cache_parts(spec, scene):
+    """Everything a structure's surface depends on (for the cache key)."""
+    from ..volumes.data_sets import _module_file
+    from ..surfaces.cache import file_fingerprint
+
+    code = [file_fingerprint(_module_file(m)) for m in
+            ("pystipple.surfaces.extraction", "pystipple.surfaces.smoothing", "pystipple.surfaces.decimation",
+             "pystipple.geometry.components")]
+    if spec.mesh is not None:
+        source = {"mesh": file_fingerprint(spec.mesh)}
+    else:
+        source = scene.volumes[spec.volume].fingerprint()
+    return {"source": source, "label": spec.label, "threshold": spec.threshold,
+            "largest_component": spec.largest_component, "filters": spec.filters, "code": code}
+
+
+def build_structure(spec, volume_loader, where):
+    """Extract and filter one structure's surface (no cache)."""
+    from ..geometry.components import largest_component
+
+    f = spec.filters
+    if spec.mesh is not None:
+        from ..geometry.mesh_files import read_mesh
+
+        mesh = read_mesh(spec.mesh)
+        mesh.name = spec.name
+    else:
+        from ..surfaces.extraction import extract_surface
+
+        volume = volume_loader(spec.volume)
+        try:
+            mesh = extract_surface(volume, labels=spec.label, threshold=spec.threshold,
+                                   step=f["step"], name=spec.name)
+        except InputError as exc:
+            field_name = exc.field if exc.field in ("label", "threshold", "step") else (
+                "label" if spec.label is not None else "threshold")
+            raise InputError(f"{exc.reason} (in {exc.source})", where, field_name) from None
+    if spec.largest_component:
+        mesh = largest_component(mesh)
+    if f["smooth"] != "none":
+        from ..surfaces.smoothing import smooth
+
+        try:
+            mesh = smooth(mesh, f["smooth"], f["smooth_iterations"], f["taubin_lambda"],
+                          f["taubin_mu"], where=where)
+        except InputError as exc:
+            raise InputError(exc.reason, where, f"filters.{exc.field}") from None
+    if f["decimate"]:
+        from ..surfaces.decimation import decimate
+
+        mesh = decimate(mesh, f["decimate"], where=where)
+    mesh.name = spec.name
+    return mesh
+
+
+def build_scene(scene, cache=None, progress=True, use_cache=True):
+    """Build the surfaces of every structure (cached on disk); returns ``scene`` with ``built``."""
+    import time
+
+    from ..surfaces.cache import SurfaceCache, cache_key
+
+    if use_cache and cache is None:
+        cache = SurfaceCache()
+    loaded = {}
+
+    def volume_loader(name):
+        if name not in loaded:
+            try:
+                loaded[name] = scene.volumes[name].load()
+            except InputError as exc:
+                raise InputError(str(exc), f"{scene.path}: volume {name!r}", "source") from None
+        return loaded[name]
+
+    specs = list(scene.structures)
+    bar = None
+    if progress and len(specs) > 1:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(specs), desc="building surfaces", unit="structure", leave=False)
+    built = []
+    try:
+        for spec in specs:
+            where = f"{scene.path}: structure {spec.name!r}"
+            if bar is not None:
+                bar.set_postfix_str(spec.name)
+            start = time.perf_counter()
+            key = cache_key(structure_cache_parts(spec, scene)) if use_cache else None
+            mesh = cache.load(key, name=spec.name, source=where) if use_cache else None
+            hit = mesh is not None
+            if not hit:
+                mesh = build_structure(spec, volume_loader, where)
+                if use_cache:
+                    cache.store(key, mesh)
+            built.append(BuiltStructure(spec, mesh, time.perf_counter() - start, hit))
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    scene.built = built
+    return scene

@@ -1,0 +1,32 @@
+"""Turn a built Scene into a Renderer: one actor per visible structure, camera and light."""
+
+import numpy as np
+
+
+def scene_to_renderer(scene):
+    """A ``Renderer`` for ``scene`` (after ``build_scene``); the GL modules load only here."""
+    from ..render.actor import Actor, Property
+    from ..render.lighting import Light
+    from ..render.gl.renderer import Renderer
+
+    renderer = Renderer(background=tuple(scene.background))
+    for s in scene.built:
+        if s.visible:
+            prop = Property(style=s.style, color=tuple(s.color), opacity=s.opacity,
+                            dot_opacity=s.dot_opacity)
+            renderer.add_actor(Actor(s.mesh, prop, s.name))
+    c, cam = scene.camera, renderer.camera
+    bounds = scene.bounds()
+    center = 0.5 * (bounds[0] + bounds[1])
+    cam.focal_point = center
+    cam.position = center - np.asarray(c.direction)  # the loader made direction and up orthonormal
+    cam.view_up = np.asarray(c.view_up)
+    cam.view_angle = c.view_angle
+    cam.orthographic = c.orthographic
+    cam.reset(bounds)
+    cam.azimuth(c.azimuth)
+    cam.elevation(c.elevation)
+    cam.zoom(c.zoom)
+    cam.reset_clipping_range(bounds)
+    renderer.light = Light(direction=tuple(scene.light.direction))
+    return renderer

@@ -1,0 +1,1 @@
+"""Volumes to surfaces: marching cubes, smoothing, decimation and the on-disk surface cache."""

@@ -1,0 +1,1 @@
+"""Tone textures: the texture itself, its generators and its quality metrics."""

@@ -1,0 +1,174 @@
+"""The tone texture: one grey-level image encoding every tone and every scale.
+
+Encoding (paper section 4.3.1): a fragment is black where the texel's grey
+value ``g`` reaches the reflected intensity ``I`` (``g >= I``).  Texel level
+``l`` (1 = brightest dark tone, ``tones - 1`` = darkest) is stored as
+``g = (tones - l) / tones``; texels that never turn black are 0.
+"""
+
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic_file import atomic_output
+from ..errors import InputError
+
+NEVER = np.iinfo(np.int32).max
+
+
+def level_to_grey(levels, tones):
+    """uint8 grey values of a level array (``NEVER`` -> 0)."""
+    levels = np.asarray(levels)
+    grey = np.zeros(levels.shape, dtype=np.uint8)
+    dark = levels < tones
+    grey[dark] = np.round(255.0 * (tones - levels[dark]) / tones).astype(np.uint8)
+    return grey
+
+
+def grey_to_level(grey, tones):
+    grey = np.asarray(grey)
+    levels = np.full(grey.shape, NEVER, dtype=np.int32)
+    dark = grey > 0
+    levels[dark] = tones - np.round(grey[dark].astype(np.float64) * tones / 255.0).astype(np.int32)
+    return np.clip(levels, 1, NEVER)
+
+
+@dataclass
+class ToneTexture:
+    """A square, power-of-two grey texture with ``tones`` tones (tone 0 is white)."""
+
+    grey: np.ndarray
+    tones: int = 8
+    name: str = "texture"
+
+    def __post_init__(self):
+        g = np.asarray(self.grey)
+        if g.ndim != 2 or g.shape[0] != g.shape[1]:
+            raise InputError(f"a tone texture must be square, got {g.shape[1]}x{g.shape[0]}",
+                             self.name, "size")
+        n = g.shape[0]
+        if n < 2 or n & (n - 1):
+            raise InputError(f"the size must be a power of two, got {n}", self.name, "size")
+        if not 2 <= int(self.tones) <= 255:
+            raise InputError(f"tones must lie in [2, 255], got {self.tones}", self.name, "tones")
+        self.grey = g.astype(np.uint8)
+        self.tones = int(self.tones)
+
+    @property
+    def size(self):
+        return self.grey.shape[0]
+
+    @property
+    def levels(self):
+        return grey_to_level(self.grey, self.tones)
+
+    @classmethod
+    def from_levels(cls, levels, tones, name="texture"):
+        return cls(level_to_grey(levels, tones), tones, name)
+
+    def coverage(self):
+        """Fraction of black texels at each tone 0..tones-1."""
+        lv = self.levels
+        return np.array([np.count_nonzero(lv <= t) for t in range(self.tones)]) / lv.size
+
+    def tone_of_intensity(self, intensity):
+        """Tone index shown for a reflected intensity (0 = white)."""
+        i = np.clip(np.asarray(intensity, dtype=np.float64), 0.0, 1.0)
+        return self.tones - 1 - np.minimum(np.floor(i * self.tones), self.tones - 1).astype(int)
+
+    def save(self, path):
+        from PIL import Image, PngImagePlugin
+
+        info = PngImagePlugin.PngInfo()
+        info.add_text("pystipple:tones", str(self.tones))
+        info.add_text("pystipple:name", self.name)
+        with atomic_output(path) as tmp:
+            Image.fromarray(self.grey, mode="L").save(tmp, format="PNG", pnginfo=info)
+        return Path(path)
+
+    @classmethod
+    def load(cls, path, tones=None):
+        from PIL import Image, UnidentifiedImageError
+
+        path = Path(path)
+        if not path.is_file():
+            raise InputError("no such file", path)
+        try:
+            with Image.open(path) as img:
+                img.load()
+                text = dict(getattr(img, "text", {}) or {})
+                grey = _grey_of(img, path)
+        except (UnidentifiedImageError, OSError, SyntaxError) as exc:
+            raise InputError(f"cannot read the image: {exc}", path) from None
+        if tones is None:
+            tones = _tones_of(text, grey, path)
+        try:
+            return cls(grey, tones, name=str(path))
+        except InputError as exc:
+            raise InputError(exc.reason, path, exc.field) from None
+
+
+def _grey_of(img, path):
+    if img.mode in ("L", "P", "I", "I;16"):
+        arr = np.asarray(img.convert("L"))
+    else:
+        rgb = np.asarray(img.convert("RGB"))
+        if not (np.array_equal(rgb[..., 0], rgb[..., 1]) and np.array_equal(rgb[..., 0], rgb[..., 2])):
+            raise InputError("a tone texture must be grey (R = G = B)", path, "mode")
+        arr = rgb[..., 0]
+    return np.ascontiguousarray(arr, dtype=np.uint8)
+
+
+def _tones_of(text, grey, path):
+    if "pystipple:tones" in text:
+        try:
+            return int(text["pystipple:tones"])
+        except ValueError:
+            raise InputError("the tones field is not an integer", path, "pystipple:tones") from None
+    # Without the field, each distinct non-zero grey is one dark tone.
+    return max(2, len(np.unique(grey[grey > 0])) + 1)
+
+
+def bayer_matrix(size):
+    """Ordered-dither ranks 0..size*size-1; recursive, so exactly self-similar."""
+    if size < 1 or size & (size - 1):
+        raise InputError(f"the size must be a power of two, got {size}", "bayer", "size")
+    m = np.zeros((1, 1), dtype=np.int64)
+    while m.shape[0] < size:
+        m = np.block([[4 * m, 4 * m + 2], [4 * m + 3, 4 * m + 1]])
+    return m
+
+
+def linear_ramp(tones, max_coverage=0.5):
+    """Target black coverage per tone: 0 for white, rising linearly to ``max_coverage``."""
+    return max_coverage * np.arange(tones) / (tones - 1)
+
+
+def levels_from_ranks(ranks, ramp):
+    """Give each texel the first tone whose coverage target includes its rank."""
+    n = ranks.size
+    levels = np.full(ranks.shape, NEVER, dtype=np.int32)
+    counts = np.round(np.asarray(ramp) * n).astype(int)
+    for tone in range(len(ramp) - 1, 0, -1):
+        levels[ranks < counts[tone]] = tone
+    return levels
+
+
+def bayer_texture(size=16, tones=8, max_coverage=0.5):
+    ramp = linear_ramp(tones, max_coverage)
+    return ToneTexture.from_levels(levels_from_ranks(bayer_matrix(size), ramp), tones,
+                                   name=f"bayer-{size}")
+
+
+DEFAULT_TEXTURE = "tone_16x16.png"
+
+
+def default_texture():
+    """The texture shipped with pystipple (falls back to Bayer if not generated yet)."""
+    ref = resources.files("pystipple.data").joinpath(DEFAULT_TEXTURE)
+    if ref.is_file():
+        with resources.as_file(ref) as path:
+            return ToneTexture.load(path)
+    return bayer_texture()

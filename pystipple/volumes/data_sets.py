@@ -1,0 +1,153 @@
+"""Where a scene's volumes come from: packaged data sets, the phantom, or files.
+
+A source is named in a scene file either by a built-in name (``liver-ct:image``,
+``liver-ct:labels``, ``liver-ct:derived``, ``invesalius:cranium``,
+``phantom:neck``) or by a file path (``.nii``, ``.nii.gz``, ``.mrc``, ``.inv3``).
+Each source can say whether its data are there, fingerprint itself for the
+surface cache and list its labels without loading anything heavy.
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import InputError
+from ..surfaces.cache import file_fingerprint
+
+VOLUME_SUFFIXES = (".nii", ".nii.gz", ".mrc", ".map", ".inv3")
+BUILTIN_SOURCES = ("liver-ct:image", "liver-ct:labels", "liver-ct:derived",
+                   "invesalius:cranium", "phantom:neck")
+
+
+@dataclass(frozen=True)
+class LabelInfo:
+    """One row of a label table: id -> name, and optionally colour and role."""
+
+    name: str
+    color: tuple = None
+    role: str = None
+
+
+def _module_file(module_name):
+    import importlib
+
+    return Path(importlib.import_module(module_name).__file__)
+
+
+def volume_suffix(path):
+    name = Path(path).name.lower()
+    for suffix in VOLUME_SUFFIXES:
+        if name.endswith(suffix):
+            return suffix
+    return None
+
+
+@dataclass
+class VolumeSource:
+    """A named volume of a scene: a built-in data set or a file, plus reading options."""
+
+    spec: str
+    path: Path = None
+    spacing: tuple = None
+    labels: dict = None  # id -> LabelInfo, given by the scene for files
+
+    @property
+    def builtin(self):
+        return self.path is None
+
+    def check(self, where, field="source"):
+        """Fail now, naming ``where``, if the data are missing."""
+        from . import readers as vs
+
+        if self.spec.startswith("liver-ct:"):
+            try:
+                vs.liver_data_dir()
+            except InputError as exc:
+                raise InputError(exc.reason, where, field) from None
+        elif self.spec == "invesalius:cranium":
+            try:
+                vs.cranium_path()
+            except InputError as exc:
+                raise InputError(exc.reason, where, field) from None
+        elif self.path is not None:
+            if not self.path.exists():
+                raise InputError(f"no such file: {self.path}", where, field)
+            if not self.path.is_file():
+                raise InputError(f"not a regular file: {self.path}", where, field)
+
+    def label_table(self):
+        from . import liver_structures
+        from . import neck_phantom
+        from . import readers as volume_source
+
+        if self.spec == "liver-ct:labels":
+            return {i: LabelInfo(n) for i, n in volume_source.LIVER_LABELS.items()}
+        if self.spec == "liver-ct:derived":
+            return {i: LabelInfo(n) for i, n in liver_structures.DERIVED_LABELS.items()}
+        if self.spec == "phantom:neck":
+            return {s.label: LabelInfo(s.name, s.color, s.role) for s in neck_phantom.STRUCTURES}
+        return dict(self.labels or {})
+
+    def fingerprint(self):
+        """What the volume's content depends on, for the surface cache key."""
+        from . import readers as vs
+
+        parts = {"spec": self.spec, "spacing": None if self.spacing is None else list(self.spacing)}
+        if self.spec.startswith("liver-ct:"):
+            folder = vs.liver_data_dir()
+            parts["files"] = [file_fingerprint(folder / "img_117.mrc"),
+                              file_fingerprint(folder / "lab_117.mrc")]
+            parts["code"] = [file_fingerprint(_module_file("pystipple.volumes.readers")),
+                             file_fingerprint(_module_file("pystipple.volumes.liver_structures"))]
+        elif self.spec == "invesalius:cranium":
+            parts["files"] = [file_fingerprint(vs.cranium_path())]
+            parts["code"] = [file_fingerprint(_module_file("pystipple.volumes.readers"))]
+        elif self.spec == "phantom:neck":
+            parts["code"] = [file_fingerprint(_module_file("pystipple.volumes.neck_phantom"))]
+        else:
+            parts["files"] = [file_fingerprint(self.path)]
+            parts["code"] = [file_fingerprint(_module_file("pystipple.volumes.readers"))]
+        return parts
+
+    def load(self):
+        from . import readers as vs
+
+        if self.spec == "liver-ct:image":
+            return vs.read_liver_ct()
+        if self.spec == "liver-ct:labels":
+            return vs.read_liver_labels()
+        if self.spec == "liver-ct:derived":
+            from .liver_structures import derive_liver_labels
+
+            return derive_liver_labels(vs.read_liver_ct(), vs.read_liver_labels())
+        if self.spec == "invesalius:cranium":
+            return vs.read_inv3(vs.cranium_path())
+        if self.spec == "phantom:neck":
+            from .neck_phantom import neck_phantom
+
+            return neck_phantom()
+        names = {i: info.name for i, info in (self.labels or {}).items()}
+        suffix = volume_suffix(self.path)
+        if suffix in (".nii", ".nii.gz"):
+            return vs.read_nifti(self.path, labels=names)
+        if suffix in (".mrc", ".map"):
+            return vs.read_mrc(self.path, spacing=self.spacing, labels=names)
+        return vs.read_inv3(self.path)
+
+
+def resolve_source(spec, base_dir, where, field="source"):
+    """A VolumeSource for a scene's ``source`` string (paths relative to the scene file)."""
+    if not isinstance(spec, str) or not spec:
+        raise InputError(f"expected a built-in name or a file path, got {spec!r}", where, field)
+    if ":" in spec and not Path(spec).suffix:
+        key = spec.lower()
+        if key not in BUILTIN_SOURCES:
+            raise InputError(f"unknown data set {spec!r}; use one of {', '.join(BUILTIN_SOURCES)} "
+                             "or a file path", where, field)
+        return VolumeSource(key)
+    path = Path(spec).expanduser()
+    if not path.is_absolute():
+        path = Path(base_dir) / path
+    if volume_suffix(path) is None:
+        raise InputError(f"unsupported volume format {spec!r}; use one of "
+                         f"{', '.join(VOLUME_SUFFIXES)}", where, field)
+    return VolumeSource(spec, path=path)
