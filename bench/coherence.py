@@ -72,7 +72,8 @@ def scene(mesh, texture, ts, height, zoom=1.0, fixed=False, blend=True, material
     r.reset_camera()
     r.camera.zoom(zoom)
     if fixed:  # the cube edge inverse mapping gives the first frame, kept for good
-        actor.property.cube_size = ts * r.camera.world_per_pixel(actor.center, height)
+        actor.property = actor.property.replace(
+            cube_size=ts * r.camera.world_per_pixel(actor.center, height))
     return r
 
 

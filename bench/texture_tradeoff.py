@@ -65,7 +65,7 @@ def main():
             tex = ts.generate(method, 16, 8, seed=seed, progress=False, **options)
             row = {"method": name, "seed": seed,
                    "seconds": round(time.perf_counter() - started, 2),
-                   "restarts": getattr(tex, "restarts", 0)}
+                   "restarts": tex.restarts}
             row.update(summarise(tex))
             rows.append(row)
             print(f"{name:36s} seed {seed}: persistence {row['persistence']:.3f} "

@@ -70,4 +70,4 @@ def test_images_are_identical_with_and_without_cluster_culling(window, torus, or
         assert np.array_equal(images[0], images[1])
     r.cluster_culling = True
     window.render(r)
-    assert a.mapper.drawn_faces < 0.9 * torus.face_count
+    assert r.last_frame[0]["drawn_faces"] < 0.9 * torus.face_count

@@ -104,7 +104,8 @@ def zoom(window):
                               **kw))
         r.reset_camera()
         if name == "no split":
-            a.property.cube_size = ts * r.camera.world_per_pixel(a.center, window.height)
+            a.property = a.property.replace(
+                cube_size=ts * r.camera.world_per_pixel(a.center, window.height))
         out[name] = C.capture_sequence(r, window, 25, zoom=(1.0, 16.0))
     out["screen"] = [C.screen_space_frame(f, texture.grey, ts) for f in out["split"]]
     return texture, out

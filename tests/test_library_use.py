@@ -46,20 +46,38 @@ def test_immediate_mode_quad_is_the_tiled_texture():
     assert np.array_equal(dark, expected)
 
 
-def test_programs_are_cached_per_context_and_freed_with_it():
-    from pystipple.render.gl import stipple_program
+def test_programs_are_compiled_once_per_context_and_freed_with_it():
+    from OpenGL import GL
 
     with create_context() as first:
-        a = StippleProgram("stipple", bayer_texture())
-        b = StippleProgram("stipple", bayer_texture())
-        c = StippleProgram("color-stipple", bayer_texture())
+        res = first.resources
+        texture = bayer_texture()
+        a = StippleProgram("stipple", texture, resources=res)
+        b = StippleProgram("stipple", texture, resources=res)
+        c = StippleProgram("color-stipple", texture, resources=res)
         assert a.program is b.program and a.program is not c.program
+        assert res.compiles == 2 and res.counts()["textures"] == 1
+        StippleProgram("stipple", bayer_texture(), resources=res)  # new content: one more upload
+        assert res.compiles == 2 and res.counts()["textures"] == 2
+        handle = a.program.handle
         with create_context() as second:
-            d = StippleProgram("stipple", bayer_texture())
-            assert d.program is not a.program
-            assert {first.key, second.key} <= set(stipple_program._programs)
-        assert second.key not in stipple_program._programs
-    assert first.key not in stipple_program._programs
+            d = StippleProgram("stipple", bayer_texture(), resources=second.resources)
+            assert d.program is not a.program and second.resources.compiles == 1
+        assert second.resources.released
+        first.make_current()
+        assert GL.glIsProgram(handle)
+    assert first.resources.released and res.counts() == dict.fromkeys(res.counts(), 0)
+
+
+def test_a_program_of_its_own_is_freed_by_release():
+    from OpenGL import GL
+
+    with create_context():
+        program = StippleProgram("stipple", bayer_texture())
+        handle, texture = program.program.handle, program._texture_name
+        assert GL.glIsProgram(handle) and GL.glIsTexture(texture)
+        program.release()
+        assert not GL.glIsProgram(handle) and not GL.glIsTexture(texture)
 
 
 def test_unknown_uniform_is_an_error():

@@ -83,7 +83,7 @@ section_keys = {"camera": ["view", "azimuth", "elevation", "zoom", "view_angle",
        top=st.dictionaries(st.sampled_from(["title", "background", "extra"]), values, max_size=2))
 def test_random_scene_documents_raise_only_our_errors(tmp_path_factory, structures, camera, light,
                                                       volume, top):
-    from pystipple.scene.loader import load_scene
+    from pystipple.scene import load_scene
 
     lines = [f"{k} = {toml_value(v)}" for k, v in top.items()]
     for name, table in (("camera", camera), ("light", light), ("volumes.v", volume)):
@@ -101,4 +101,4 @@ def test_random_scene_documents_raise_only_our_errors(tmp_path_factory, structur
     except PystippleError as exc:
         assert str(path) in str(exc)
         return
-    assert scene.structures and all(0 <= s.opacity <= 1 for s in scene.structures)
+    assert scene.structures and all(0 <= s.property.opacity <= 1 for s in scene.structures)

@@ -6,7 +6,7 @@ import pytest
 from conftest import plane_mesh
 from pystipple.render import cube_mapping as cm
 from pystipple.render.actor import Actor, Property
-from pystipple.render.lighting import Material
+from pystipple.render.lighting import Light, Material
 from pystipple.render.gl.renderer import Renderer
 from pystipple.render.gl.stipple_program import cube_offset
 
@@ -75,14 +75,14 @@ def test_axis_plane_with_fixed_cube_size_is_the_tiled_texture(window):
     r = Renderer()
     a = r.add_actor(plane_mesh((0, 0, 1), half=20.0), style="stipple", cube_size=1.0,
                     material=Material(diffuse=1.0))
-    r.light.direction = (0.0, 0.0, 1.0)
+    r.light = Light((0.0, 0.0, 1.0))
     cam = r.camera
     cam.orthographic = True
     cam.position, cam.focal_point = np.array([0.0, 0.0, 5.0]), np.zeros(3)
     cam.parallel_scale = window.height / 2 * texel
     grey = r.texture.grey
     for diffuse in (0.2, 0.5, 0.8):
-        a.property.material = Material(diffuse=diffuse)
+        a.property = a.property.replace(material=Material(diffuse=diffuse))
         image = window.render(r)
         dark = image[..., 0] < 128
         rows = (window.height // 2 - 1 - np.arange(window.height)) % 16
@@ -94,7 +94,7 @@ def test_axis_plane_with_fixed_cube_size_is_the_tiled_texture(window):
 def test_reasonable_image(window, sphere):
     r = Renderer()
     r.add_actor(sphere, style="stipple", material=Material(diffuse=1.0))
-    r.light.direction = (0.0, 0.0, 1.0)
+    r.light = Light((0.0, 0.0, 1.0))
     r.reset_camera()
     image = window.render(r)[..., 0]
     assert 0 < np.count_nonzero(image < 128) < image.size
@@ -109,7 +109,7 @@ def test_reasonable_image(window, sphere):
 def test_shade_style_is_lit_colour(window, sphere):
     r = Renderer(background=(0, 0, 0))
     r.add_actor(sphere, style="shade", color=(1.0, 0.5, 0.0))
-    r.light.direction = (0.0, 0.0, 1.0)
+    r.light = Light((0.0, 0.0, 1.0))
     r.reset_camera()
     image = window.render(r).astype(int)
     h, w = image.shape[:2]
@@ -152,7 +152,7 @@ def test_vertex_intensity_twin_matches_the_vertex_shader(window, ortho):
     material = Material(ambient=0.05, diffuse=0.7, specular=0.6, shininess=8.0, two_sided=False)
     r = Renderer()
     a = r.add_actor(mesh, style="stipple", material=material)
-    r.light.direction = (0.4, 0.2, 1.0)
+    r.light = Light((0.4, 0.2, 1.0))
     cam = r.camera
     cam.orthographic = ortho
     cam.position, cam.focal_point = np.array([0.5, 0.4, 3.0]), np.zeros(3)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pystipple.errors import InputError
-from pystipple.scene.loader import build_scene, load_scene
+from pystipple.scene import build_scene, load_scene
 from pystipple.surfaces.cache import SurfaceCache
 
 from conftest import REPO, SCENES, needs_cranium, needs_liver
@@ -143,7 +143,7 @@ def test_mesh_only_scene_imports_no_volume_library(tmp_path):
         style = "shade"
         color = [1, 0, 0]
         """)
-    code = (f"import sys, json; from pystipple.scene.loader import load_scene, build_scene; "
+    code = (f"import sys, json; from pystipple.scene import load_scene, build_scene; "
             f"s = build_scene(load_scene({str(path)!r}), progress=False); "
             "print(json.dumps([s.face_count(), sorted(m for m in "
             "('skimage', 'pymeshlab', 'nibabel', 'mrcfile') if m in sys.modules)]))")
@@ -161,36 +161,23 @@ def test_nifti_template_with_label_table(tmp_path):
     write_phantom([str(tmp_path / "segmentation.nii.gz")])
     scene = build_scene(load_scene(tmp_path / "segmentation.toml"), progress=False)
     tumour = scene.built[0]
-    assert tumour.role == "focus" and tumour.color == (0.9, 0.15, 0.6)  # from the label table
+    assert tumour.role == "focus" and tumour.property.color == (0.9, 0.15, 0.6)  # from the label table
     assert tumour.mesh.is_closed()
 
 
 def test_style_override_and_renderer_glue(tmp_path, monkeypatch):
     scene = build_scene(load_scene(SCENES / "neck.toml"), progress=False)
     dots = scene.with_style("stipple")
-    assert {b.style for b in dots.built} == {"stipple"}
-    assert {b.style for b in scene.built} == {"shade", "stipple", "color-stipple"}
+    assert {b.property.style for b in dots.built} == {"stipple"}
+    assert {b.property.style for b in scene.built} == {"shade", "stipple", "color-stipple"}
     with pytest.raises(InputError, match="--style: unknown style"):
         scene.with_style("hatch")
-    # The renderer lands separately: check the glue against stand-ins with its interface.
-    from pystipple.render.camera import Camera
-
-    class Renderer:
-        def __init__(self, background):
-            self.background, self.actors, self.camera, self.light = background, [], Camera(), None
-
-        def add_actor(self, actor):
-            self.actors.append(actor)
-
-    fake_actor = types.SimpleNamespace(Actor=lambda mesh, prop, name: (mesh, prop, name),
-                                       Property=lambda **kw: kw)
-    monkeypatch.setitem(sys.modules, "pystipple.render.actor", fake_actor)
-    monkeypatch.setitem(sys.modules, "pystipple.render.gl.renderer", types.SimpleNamespace(Renderer=Renderer))
-    from pystipple.scene.to_renderer import scene_to_renderer
+    from pystipple.scene import scene_to_renderer
 
     r = scene_to_renderer(scene)
     assert len(r.actors) == sum(b.visible for b in scene.built)
-    assert r.actors[0][1]["style"] == "shade" and r.actors[0][2] == "tumour"
+    assert r.actors[0].property.style == "shade" and r.actors[0].name == "tumour"
+    assert r.actors[0].property is scene.built[0].property  # one Property, not a copy
     view = r.camera.view_matrix()
     centre = np.append(scene.bounds().mean(axis=0), 1.0)
     assert (view @ centre)[2] < 0  # the scene lies in front of the camera
@@ -205,6 +192,6 @@ def test_shipped_scenes_build(name):
     for b in scene.built:
         assert b.mesh.face_count > 0 and np.all(np.isfinite(b.mesh.vertices))
     if name == "liver":
-        styles = {b.name: (b.role, b.style) for b in scene.built}
+        styles = {b.name: (b.role, b.property.style) for b in scene.built}
         assert styles["tumour"] == ("focus", "shade") and styles["liver"][1] == "color-stipple"
-        assert next(b for b in scene.built if b.name == "liver").opacity < 1.0
+        assert next(b for b in scene.built if b.name == "liver").property.opacity < 1.0

@@ -9,7 +9,7 @@ import pytest
 
 from conftest import plane_mesh, subprocess_env
 from pystipple.render import cube_mapping as cm
-from pystipple.render.lighting import Material
+from pystipple.render.lighting import Light, Material
 from pystipple.geometry.mesh import Mesh
 from pystipple.render.gl.renderer import Renderer
 from pystipple.render.gl.stipple_program import cube_offset
@@ -105,7 +105,7 @@ def test_degenerate_normals_render_without_nan(window):
 def test_intensity_at_the_ends_clamps(window, material, expected):
     r = Renderer()
     r.add_actor(plane_mesh((0, 0, 1), half=3.0), style="stipple", cube_size=0.5, material=material)
-    r.light.direction = (0, 0, 1)
+    r.light = Light((0, 0, 1))
     r.camera.position, r.camera.focal_point = np.array([0.0, 0.0, 4.0]), np.zeros(3)
     image = window.render(r)[..., 0]
     black = np.count_nonzero(image < 128) / image.size

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..render.cube_mapping import TONE_TOLERANCE, clamp_intensity
+from ..extras import require
 
 
 @dataclass
@@ -106,7 +107,7 @@ def darkness(image):
 
 
 def find_dots(dark, mask=None, threshold=0.5):
-    from scipy import ndimage
+    ndimage = require("scipy.ndimage", "coherence metrics")
 
     black = dark >= threshold
     if mask is not None:
@@ -175,7 +176,7 @@ def dot_persistence(a, b, tones, radius=1.0, min_facing=0.5, chance_offset=3.0):
     whose tone is unchanged (``unchanged``) or changed (``changed``), over
     all dots and over dots on surface facing the viewer (``facing_*``).
     """
-    from scipy.spatial import cKDTree
+    cKDTree = require("scipy.spatial", "coherence metrics").cKDTree
 
     dots_a = find_dots(a.darkness, a.mask)
     dots_b = find_dots(b.darkness, b.mask)
@@ -262,7 +263,7 @@ def density_and_size(dark, mask):
     with the weight of its darkest pixel, so a dot fading in at half
     strength counts half: the number blending between cube levels acts on.
     """
-    from scipy import ndimage
+    ndimage = require("scipy.ndimage", "coherence metrics")
 
     dots = find_dots(dark, mask)
     covered = int(mask.sum())

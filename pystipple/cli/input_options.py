@@ -6,6 +6,8 @@ style, colour, texture, cube size and the camera's start are the same for both.
 
 from pathlib import Path
 
+from ..render.gl.context import PLATFORMS
+from ..render.styles import HITS, STYLES
 from . import arguments
 
 
@@ -14,7 +16,7 @@ def add_input_options(p, default_size):
     p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[default_size],
                    metavar="PX", help=f"image size: one value for a square, or W H "
                                       f"(default {default_size})")
-    p.add_argument("--style", choices=("shade", "stipple", "color-stipple"),
+    p.add_argument("--style", choices=STYLES,
                    help="style for every structure (default: stipple for a mesh, "
                         "the scene's own styles for a scene)")
     p.add_argument("--color", type=arguments.rgb, metavar="R,G,B",
@@ -28,7 +30,7 @@ def add_input_options(p, default_size):
     p.add_argument("--cube-size", type=arguments.positive_float, metavar="S",
                    help="fixed cube edge in object units (turns the automatic choice, "
                         "splitting and merging off)")
-    p.add_argument("--hit", choices=("clamp", "wrap"), default=None,
+    p.add_argument("--hit", choices=HITS, default=None,
                    help="a hit beyond the cube side: clamp it (the paper's rule, default) or "
                         "wrap it into the side (no bars on surfaces tilted towards 45 degrees)")
     p.add_argument("--azimuth", type=arguments.finite_float, default=0.0, metavar="DEG",
@@ -36,7 +38,7 @@ def add_input_options(p, default_size):
     p.add_argument("--elevation", type=arguments.finite_float, default=0.0, metavar="DEG",
                    help="rotate the camera up or down")
     p.add_argument("--ortho", action="store_true", help="orthographic instead of perspective camera")
-    p.add_argument("--platform", choices=("osmesa", "egl"),
+    p.add_argument("--platform", choices=PLATFORMS,
                    help="GL platform (default: $PYSTIPPLE_GL or osmesa)")
 
 
@@ -59,8 +61,7 @@ def build_renderer(args, zoom=1.0):
     texture = ToneTexture.load(args.texture) if args.texture else None
     path = Path(args.input)
     if path.suffix.lower() == ".toml":
-        from ..scene.loader import build_scene, load_scene
-        from ..scene.to_renderer import scene_to_renderer
+        from ..scene import build_scene, load_scene, scene_to_renderer
 
         if args.color is not None or args.opacity is not None:
             raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
@@ -71,18 +72,17 @@ def build_renderer(args, zoom=1.0):
         renderer = scene_to_renderer(scene)
         if texture is not None:
             renderer.texture = texture
+        changes = {name: getattr(args, name) for name in ("hit", "texture_screen_size", "cube_size")
+                   if getattr(args, name)}
         for actor in renderer.actors:
-            if args.hit:
-                actor.property.hit = args.hit
-            if args.texture_screen_size:
-                actor.property.texture_screen_size = args.texture_screen_size
-            if args.cube_size:
-                actor.property.cube_size = args.cube_size
+            if changes:
+                actor.property = actor.property.replace(**changes)
         if args.ortho and not renderer.camera.orthographic:
             renderer.camera.orthographic = True
     else:
-        from ..render.actor import Actor, Property
         from ..geometry.mesh_files import read_mesh
+        from ..render.actor import Actor
+        from ..render.property import Property
 
         mesh = read_mesh(path)
         prop = Property(style=args.style or "stipple",

@@ -90,11 +90,11 @@ def run(args):
         report = {"command": command, "output": str(args.output), "method": args.method,
                   "seed": args.seed,
                   "seconds": round(seconds, 3),
-                  "restarts": getattr(texture, "restarts", 0)}
+                  "restarts": texture.restarts}
     metrics = tone_metrics.measure(texture, ramp)
     report["metrics"] = metrics
     report["goals"] = tone_metrics.goals(metrics)
-    report["goals_met"] = all(g["met"] for g in report["goals"])
+    report["goals_met"] = tone_metrics.goals_met(metrics)
     if args.json:
         json.dump(report, sys.stdout, indent=2)
         sys.stdout.write("\n")

@@ -42,7 +42,6 @@ class Clusters:
         length = np.linalg.norm(n, axis=1)
         degenerate = length < 1e-300
         n = n / np.where(degenerate, 1.0, length)[:, None]
-        pad = k * size - count
         # Pad with copies of each cluster's own last triangle: min/max stay exact.
         index = np.minimum(np.arange(k * size), count - 1).reshape(k, size)
         corners = v[f[index.ravel()]].reshape(k, size * 3, 3)
@@ -56,7 +55,6 @@ class Clusters:
         # A zero-area triangle has no facing: its cluster is never culled.
         half[degenerate[index].any(axis=1)] = np.pi
         offset = np.einsum("kti,kti->kt", v[f[index, 0]] - centre[:, None, :], normals).min(axis=1)
-        del pad
         return cls(centre, axis, half, offset, size, count)
 
     def back_facing(self, eye=None, direction=None):

@@ -99,13 +99,6 @@ class Mesh:
         _, counts = np.unique(edges, axis=0, return_counts=True)
         return bool(np.all(counts == 2))
 
-    def transformed(self, matrix):
-        """A copy moved by a 4x4 affine matrix (normals follow)."""
-        m = np.asarray(matrix, dtype=np.float64)
-        v = self.vertices @ m[:3, :3].T + m[:3, 3]
-        n = self.normals @ np.linalg.inv(m[:3, :3])
-        return Mesh(v, self.faces.copy(), n, name=self.name, source=self.source)
-
     def area(self):
         v, f = self.vertices, self.faces
         return 0.5 * float(np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]],

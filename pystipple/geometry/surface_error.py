@@ -1,6 +1,7 @@
 """Surface error: distances from points on a mesh to an analytic surface or a reference mesh."""
 
 import numpy as np
+from ..extras import require
 
 
 def sample_surface(mesh, count=20000, seed=0):
@@ -74,7 +75,7 @@ def distance_to_mesh(mesh, reference, count=20000, seed=0, candidates=24):
     nearest of ``candidates`` is exact unless the reference's triangles are far
     larger than the distances measured.
     """
-    from scipy.spatial import cKDTree
+    cKDTree = require("scipy.spatial", "surface error").cKDTree
 
     points = sample_surface(mesh, count, seed)
     v, f = reference.vertices, reference.faces

@@ -1,76 +1,34 @@
-"""Actor = mesh (through its mapper) + property (style, colour, opacity, texture)."""
-
-import math
-from dataclasses import dataclass, field
+"""Actor: a mapper (the prepared mesh) with a Property and its own cube levels across frames."""
 
 import numpy as np
 
-from .cube_mapping import HITS
-from .cube_size import CubeLevels
-from ..errors import InputError
-from .lighting import Material
-from .gl.mapper import StippleMapper
 from ..geometry.mesh_files import as_mesh
-from .gl.stipple_program import STYLES
-from ..texture.tone_texture import ToneTexture
-
-
-@dataclass
-class Property:
-    """How an actor looks.  Colours and opacities lie in [0, 1]."""
-
-    style: str = "stipple"
-    color: tuple = (1.0, 1.0, 1.0)
-    opacity: float = 1.0
-    dot_opacity: float = 1.0
-    material: Material = field(default_factory=Material)
-    texture: ToneTexture = None  # None: the renderer's texture
-    texture_screen_size: float = None  # T_s in pixels; None: one texel per pixel
-    cube_size: float = None  # fixed cube edge in object units; None: automatic
-    blend: bool = True  # blend levels near a split or merge; "octave": see cube_size
-    grid_origin: tuple = None  # where the cube grid starts; None: the mesh's anchor
-    hit: str = "clamp"  # a hit beyond the cube side: "clamp" (the paper) or "wrap" (no bars)
-
-    def __post_init__(self):
-        if self.style not in STYLES:
-            raise InputError(f"unknown style {self.style!r}; use one of {', '.join(STYLES)}",
-                             "property", "style")
-        color = tuple(float(c) for c in self.color)
-        if len(color) != 3 or not all(0.0 <= c <= 1.0 for c in color):
-            raise InputError(f"expected three values in [0, 1], got {self.color}", "property", "color")
-        self.color = color
-        for name in ("opacity", "dot_opacity"):
-            value = float(getattr(self, name))
-            if not 0.0 <= value <= 1.0:
-                raise InputError(f"must lie in [0, 1], got {value}", "property", name)
-            setattr(self, name, value)
-        if self.hit not in HITS:
-            raise InputError(f"unknown hit rule {self.hit!r}; use one of {', '.join(HITS)}",
-                             "property", "hit")
-        for name in ("texture_screen_size", "cube_size"):
-            value = getattr(self, name)
-            if value is not None and not (math.isfinite(value) and value > 0):
-                raise InputError(f"must be a positive number, got {value}", "property", name)
-
-    @property
-    def translucent(self):
-        if self.style == "shade":
-            return self.opacity < 1.0
-        return self.opacity < 1.0 or self.dot_opacity < 1.0
+from .cube_size import CubeLevels
+from .mapper import StippleMapper
+from .property import Property
 
 
 class Actor:
-    """A mesh with a property and its own cube-level state across frames."""
+    """One drawn object.  Pass a mesh (any ``as_mesh`` input) or a ``StippleMapper``
+    to share: actors made from one mapper share its upload.
+
+    The cube levels follow the frames this actor is drawn in; they start
+    afresh when a new property changes what they are made from.
+    """
 
     def __init__(self, mesh, property=None, name=None, **property_fields):
-        self.mesh = as_mesh(mesh)
+        if isinstance(mesh, StippleMapper):
+            self.mapper = mesh
+        else:
+            self.mapper = StippleMapper(as_mesh(mesh))
+        self.mesh = self.mapper.mesh
         self.name = name or self.mesh.name
         if property is not None and property_fields:
             raise TypeError("give either a Property or property fields, not both")
-        self.property = property if property is not None else Property(**property_fields)
-        self.mapper = StippleMapper(self.mesh)
-        self.visible = True
         self._levels = None
+        self._levels_made_from = None
+        self.property = property if property is not None else Property(**property_fields)
+        self.visible = True
         self.last_state = None  # the CubeState of the last frame drawn
 
     @property
@@ -82,11 +40,13 @@ class Actor:
         return self.mapper.anchor
 
     def levels(self, texture_size):
-        """The per-actor cube-level state, made on first use."""
-        prop = self.property
-        if self._levels is None:
-            self._levels = CubeLevels(texture_screen_size=prop.texture_screen_size or float(texture_size),
-                                      fixed_cube_size=prop.cube_size, blend=prop.blend)
+        """The per-actor cube-level state, made anew when its settings change."""
+        made_from = self._property.level_settings(texture_size)
+        if self._levels is None or made_from != self._levels_made_from:
+            screen_size, cube_size, blend = made_from
+            self._levels = CubeLevels(texture_screen_size=screen_size, fixed_cube_size=cube_size,
+                                      blend=blend)
+            self._levels_made_from = made_from
         return self._levels
 
     def reset_levels(self):
@@ -97,10 +57,21 @@ class Actor:
     @property
     def grid_shift(self):
         """Anchor minus grid origin: what the shader's cube offset is taken of."""
-        origin = self.property.grid_origin
+        origin = self._property.grid_origin
         return np.zeros(3) if origin is None else self.mapper.anchor - np.asarray(origin, float)
 
     def model_matrix(self):
         m = np.eye(4)
         m[:3, 3] = self.mapper.anchor
         return m
+
+    def _get_property(self):
+        return self._property
+
+    def _set_property(self, value):
+        if not isinstance(value, Property):
+            raise TypeError(f"an actor's property must be a Property, got {type(value).__name__}")
+        self._property = value
+
+    # Defined last: inside the class body the name would hide the builtin.
+    property = property(_get_property, _set_property, doc="The actor's Property (frozen).")

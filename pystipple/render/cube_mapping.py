@@ -6,6 +6,8 @@ rendered image with this reference pixel by pixel.
 
 import numpy as np
 
+from .styles import HITS  # noqa: F401  (the hit rules side_coordinates knows)
+
 # Texture axes (u, v) read on the cube side chosen by each major axis.
 SIDE_AXES = np.array([[1, 2], [0, 2], [0, 1]])
 # Below this |n_k| the ray is parallel to the side: hit = p_c (no division by ~0).
@@ -33,9 +35,6 @@ def major_axis(n):
     m = TIE_MARGIN
     return np.where((a[..., 0] >= a[..., 1] - m) & (a[..., 0] >= a[..., 2] - m), 0,
                     np.where(a[..., 1] >= a[..., 2] - m, 1, 2))
-
-
-HITS = ("clamp", "wrap")
 
 
 def side_coordinates(p_c, n, cube_size, hit="clamp"):

@@ -1,36 +1,75 @@
 """Light and material, and the float64 NumPy twin of the vertex shader's intensity."""
 
+import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 
-@dataclass
+
+def _finite_number(value, owner, name, low=None):
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
+            or not math.isfinite(value):
+        raise InputError(f"expected a finite number, got {value!r}", owner, name)
+    if low is not None and value < low:
+        raise InputError(f"must be at least {low}, got {value}", owner, name)
+    return float(value)
+
+
+@dataclass(frozen=True)
 class Light:
     """A directional light given in eye space (a headlight by default).
 
-    ``direction`` points from the surface towards the light.
+    ``direction`` points from the surface towards the light; it must be a
+    finite, non-zero 3-vector.
     """
 
     direction: tuple = (-0.3, 0.4, 1.0)
 
+    def __post_init__(self):
+        try:
+            d = tuple(float(c) for c in self.direction)
+        except (TypeError, ValueError):
+            raise InputError(f"expected three numbers, got {self.direction!r}", "light",
+                             "direction") from None
+        if len(d) != 3 or not all(math.isfinite(c) for c in d) or not any(d):
+            raise InputError(f"expected a finite, non-zero 3-vector, got {self.direction!r}",
+                             "light", "direction")
+        object.__setattr__(self, "direction", d)
+
     def unit_direction(self):
         d = np.asarray(self.direction, dtype=np.float64)
-        length = np.linalg.norm(d)
-        if not np.isfinite(length) or length == 0.0:
-            return np.array([0.0, 0.0, 1.0])
-        return d / length
+        return d / np.linalg.norm(d)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Material:
-    """Reflection coefficients of the per-vertex diffuse + specular intensity."""
+    """Reflection coefficients of the per-vertex diffuse + specular intensity.
+
+    ``two_sided``: faces turned away from the viewer are lit with their
+    normal flipped (OpenGL's two-sided model); otherwise only the front side
+    of each face is lit.
+    """
 
     ambient: float = 0.0
     diffuse: float = 1.0
     specular: float = 0.0
     shininess: float = 20.0
     two_sided: bool = True
+
+    def __post_init__(self):
+        for name in ("ambient", "diffuse", "specular", "shininess"):
+            object.__setattr__(self, name, _finite_number(getattr(self, name), "material", name,
+                                                          low=0.0))
+        if not isinstance(self.two_sided, (bool, np.bool_)):
+            raise InputError(f"expected true or false, got {self.two_sided!r}", "material",
+                             "two_sided")
+        object.__setattr__(self, "two_sided", bool(self.two_sided))
+
+    def replace(self, **changes):
+        return dataclasses.replace(self, **changes)
 
 
 def normal_matrix(model_view):

@@ -1,34 +1,24 @@
-"""Scene files (TOML): structures from volumes or meshes, their roles and styles, camera, light.
+"""Scene files (TOML): read and validate without touching the data's heavy libraries.
 
-``load_scene`` reads and validates a file without touching the data's heavy
-libraries; ``build_scene`` makes the surfaces (from the on-disk cache when it
-can), importing scikit-image, pymeshlab, nibabel or mrcfile only for the
-structures that need them.  Every error is one line naming the file, the
-structure and the field.  The format is described in ``scenes/README.md``.
+Every error is one line naming the file, the structure and the field.  The
+format is described in ``scenes/README.md``; ``scene.build`` makes the
+surfaces.
 """
 
 import math
 import tomllib
-from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from ..volumes.data_sets import LabelInfo, resolve_source
 from ..errors import InputError
 from ..geometry.mesh_files import MESH_SUFFIXES
+from ..render.property import Property
+from ..render.styles import STYLES
+from ..volumes.data_sets import LabelInfo, resolve_source
+from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, ROLES, VIEWS, CameraSettings,
+                    LightSettings, Scene, StructureSpec)
 
-STYLES = ("shade", "stipple", "color-stipple")
-ROLES = ("focus", "context")
-DEFAULT_STYLE = {"focus": "shade", "context": "stipple"}
-VIEWS = {  # direction of projection and view-up, world x = left, y = posterior, z = superior
-    "anterior": ((0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
-    "posterior": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
-    "right": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
-    "left": ((-1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
-    "superior": ((0.0, 0.0, -1.0), (0.0, -1.0, 0.0)),
-    "inferior": ((0.0, 0.0, 1.0), (0.0, -1.0, 0.0)),
-}
 TOP_KEYS = ("title", "background", "camera", "light", "volumes", "structure")
 CAMERA_KEYS = ("view", "direction", "view_up", "azimuth", "elevation", "zoom", "view_angle",
                "orthographic")
@@ -38,86 +28,6 @@ STRUCTURE_KEYS = ("name", "volume", "mesh", "label", "threshold", "largest_compo
                   "style", "color", "opacity", "dot_opacity", "visible", "filters")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
-DEFAULT_FILTERS = {"step": 1, "smooth": "none", "smooth_iterations": 10, "taubin_lambda": 0.5,
-                   "taubin_mu": -0.53, "decimate": 0}
-
-
-# -- what a scene holds ---------------------------------------------------------------
-@dataclass
-class CameraSettings:
-    direction: tuple = VIEWS["anterior"][0]   # direction of projection (world)
-    view_up: tuple = VIEWS["anterior"][1]
-    azimuth: float = 0.0
-    elevation: float = 0.0
-    zoom: float = 1.0
-    view_angle: float = 30.0
-    orthographic: bool = False
-
-
-@dataclass
-class LightSettings:
-    direction: tuple = (-0.3, 0.4, 1.0)  # eye space, from the surface towards the light
-
-
-@dataclass
-class StructureSpec:
-    name: str
-    role: str = "context"
-    style: str = "stipple"
-    color: tuple = (0.8, 0.8, 0.8)
-    opacity: float = 1.0
-    dot_opacity: float = 1.0
-    visible: bool = True
-    volume: str = None
-    mesh: Path = None
-    label: object = None          # list of label ids
-    threshold: float = None
-    largest_component: bool = False
-    filters: dict = field(default_factory=lambda: dict(DEFAULT_FILTERS))
-
-
-@dataclass
-class BuiltStructure:
-    spec: StructureSpec
-    mesh: object
-    build_seconds: float = 0.0
-    from_cache: bool = False
-
-    def __getattr__(self, name):  # name, role, style, color, ... read through to the spec
-        if name == "spec":
-            raise AttributeError(name)
-        return getattr(self.spec, name)
-
-
-@dataclass
-class Scene:
-    path: Path
-    title: str = ""
-    background: tuple = (1.0, 1.0, 1.0)
-    camera: CameraSettings = field(default_factory=CameraSettings)
-    light: LightSettings = field(default_factory=LightSettings)
-    volumes: dict = field(default_factory=dict)     # name -> VolumeSource
-    structures: list = field(default_factory=list)  # StructureSpec
-    built: list = field(default_factory=list)       # BuiltStructure, after build_scene
-
-    def with_style(self, style):
-        """A copy where every structure is drawn in ``style`` (e.g. all dots: Figure 5a/b)."""
-        if style not in STYLES:
-            raise InputError(f"unknown style {style!r}; use one of {', '.join(STYLES)}",
-                             "--style")
-        copy = replace(self, structures=[replace(s, style=style) for s in self.structures])
-        copy.built = [replace(b, spec=replace(b.spec, style=style)) for b in self.built]
-        return copy
-
-    def bounds(self):
-        boxes = [b.mesh.bounds for b in self.built if b.visible]
-        if not boxes:
-            raise InputError("the scene has no visible structures", self.path, "structure")
-        return np.array([np.min([b[0] for b in boxes], axis=0),
-                         np.max([b[1] for b in boxes], axis=0)])
-
-    def face_count(self):
-        return sum(b.mesh.face_count for b in self.built if b.visible)
 
 
 # -- validation helpers ---------------------------------------------------------------
@@ -362,11 +272,11 @@ def _structure(index, table, scene, scene_path):
     spec.largest_component = s.boolean("largest_component", False)
     default_role = (info.role if info and info.role else "context")
     spec.role = s.text("role", default_role, choices=ROLES)
-    spec.style = s.text("style", DEFAULT_STYLE[spec.role], choices=STYLES)
-    default_color = info.color if info and info.color else (0.8, 0.8, 0.8)
-    spec.color = s.vector("color", default_color, unit_range=True)
-    spec.opacity = s.number("opacity", 1.0, 0.0, 1.0)
-    spec.dot_opacity = s.number("dot_opacity", 1.0, 0.0, 1.0)
+    default_color = info.color if info and info.color else DEFAULT_COLOR
+    spec.property = Property(style=s.text("style", DEFAULT_STYLE[spec.role], choices=STYLES),
+                             color=s.vector("color", default_color, unit_range=True),
+                             opacity=s.number("opacity", 1.0, 0.0, 1.0),
+                             dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0))
     spec.visible = s.boolean("visible", True)
     spec.filters = _filters(table.get("filters", {}), where)
     return spec
@@ -422,107 +332,3 @@ def _filters(table, where):
         except InputError as exc:
             raise InputError(exc.reason, where, f"filters.{exc.field}") from None
     return out
-
-
-# -- building -------------------------------------------------------------------------
-def structure_cache_parts(spec, scene):
-    """Everything a structure's surface depends on (for the cache key)."""
-    from ..volumes.data_sets import _module_file
-    from ..surfaces.cache import file_fingerprint
-
-    code = [file_fingerprint(_module_file(m)) for m in
-            ("pystipple.surfaces.extraction", "pystipple.surfaces.smoothing", "pystipple.surfaces.decimation",
-             "pystipple.geometry.components")]
-    if spec.mesh is not None:
-        source = {"mesh": file_fingerprint(spec.mesh)}
-    else:
-        source = scene.volumes[spec.volume].fingerprint()
-    return {"source": source, "label": spec.label, "threshold": spec.threshold,
-            "largest_component": spec.largest_component, "filters": spec.filters, "code": code}
-
-
-def build_structure(spec, volume_loader, where):
-    """Extract and filter one structure's surface (no cache)."""
-    from ..geometry.components import largest_component
-
-    f = spec.filters
-    if spec.mesh is not None:
-        from ..geometry.mesh_files import read_mesh
-
-        mesh = read_mesh(spec.mesh)
-        mesh.name = spec.name
-    else:
-        from ..surfaces.extraction import extract_surface
-
-        volume = volume_loader(spec.volume)
-        try:
-            mesh = extract_surface(volume, labels=spec.label, threshold=spec.threshold,
-                                   step=f["step"], name=spec.name)
-        except InputError as exc:
-            field_name = exc.field if exc.field in ("label", "threshold", "step") else (
-                "label" if spec.label is not None else "threshold")
-            raise InputError(f"{exc.reason} (in {exc.source})", where, field_name) from None
-    if spec.largest_component:
-        mesh = largest_component(mesh)
-    if f["smooth"] != "none":
-        from ..surfaces.smoothing import smooth
-
-        try:
-            mesh = smooth(mesh, f["smooth"], f["smooth_iterations"], f["taubin_lambda"],
-                          f["taubin_mu"], where=where)
-        except InputError as exc:
-            raise InputError(exc.reason, where, f"filters.{exc.field}") from None
-    if f["decimate"]:
-        from ..surfaces.decimation import decimate
-
-        mesh = decimate(mesh, f["decimate"], where=where)
-    mesh.name = spec.name
-    return mesh
-
-
-def build_scene(scene, cache=None, progress=True, use_cache=True):
-    """Build the surfaces of every structure (cached on disk); returns ``scene`` with ``built``."""
-    import time
-
-    from ..surfaces.cache import SurfaceCache, cache_key
-
-    if use_cache and cache is None:
-        cache = SurfaceCache()
-    loaded = {}
-
-    def volume_loader(name):
-        if name not in loaded:
-            try:
-                loaded[name] = scene.volumes[name].load()
-            except InputError as exc:
-                raise InputError(str(exc), f"{scene.path}: volume {name!r}", "source") from None
-        return loaded[name]
-
-    specs = list(scene.structures)
-    bar = None
-    if progress and len(specs) > 1:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(specs), desc="building surfaces", unit="structure", leave=False)
-    built = []
-    try:
-        for spec in specs:
-            where = f"{scene.path}: structure {spec.name!r}"
-            if bar is not None:
-                bar.set_postfix_str(spec.name)
-            start = time.perf_counter()
-            key = cache_key(structure_cache_parts(spec, scene)) if use_cache else None
-            mesh = cache.load(key, name=spec.name, source=where) if use_cache else None
-            hit = mesh is not None
-            if not hit:
-                mesh = build_structure(spec, volume_loader, where)
-                if use_cache:
-                    cache.store(key, mesh)
-            built.append(BuiltStructure(spec, mesh, time.perf_counter() - start, hit))
-            if bar is not None:
-                bar.update(1)
-    finally:
-        if bar is not None:
-            bar.close()
-    scene.built = built
-    return scene

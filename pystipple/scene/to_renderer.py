@@ -5,16 +5,14 @@ import numpy as np
 
 def scene_to_renderer(scene):
     """A ``Renderer`` for ``scene`` (after ``build_scene``); the GL modules load only here."""
-    from ..render.actor import Actor, Property
+    from ..render.actor import Actor
     from ..render.lighting import Light
     from ..render.gl.renderer import Renderer
 
     renderer = Renderer(background=tuple(scene.background))
     for s in scene.built:
         if s.visible:
-            prop = Property(style=s.style, color=tuple(s.color), opacity=s.opacity,
-                            dot_opacity=s.dot_opacity)
-            renderer.add_actor(Actor(s.mesh, prop, s.name))
+            renderer.add_actor(Actor(s.mesh, s.property, s.name))
     c, cam = scene.camera, renderer.camera
     bounds = scene.bounds()
     center = 0.5 * (bounds[0] + bounds[1])

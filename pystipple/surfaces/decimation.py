@@ -4,6 +4,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry.mesh import Mesh
+from ..extras import require
 
 MIN_FACES = 8
 
@@ -17,7 +18,7 @@ def decimate(mesh, target_faces, where=None):
                          "decimate")
     if mesh.face_count <= target_faces:
         return mesh
-    import pymeshlab  # heavy: only when a surface is decimated
+    pymeshlab = require("pymeshlab", "decimating a surface")
 
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(mesh.vertices, mesh.faces.astype(np.int32)))

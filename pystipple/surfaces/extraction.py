@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry.mesh import Mesh
+from ..extras import require
 
 
 def label_mask(volume, labels, field="label"):
@@ -67,7 +68,7 @@ def extract_surface(volume, labels=None, threshold=None, step=1, name="surface",
         level = threshold
         background = min(float(field_values.min()), threshold) - 1.0
     padded = np.pad(field_values, 1, mode="constant", constant_values=background)
-    from skimage import measure  # heavy: only when a surface is extracted
+    measure = require("skimage.measure", "extracting a surface (marching cubes)")
 
     try:
         verts, faces, _, _ = measure.marching_cubes(padded, level=level, step_size=int(step),

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry.mesh import Mesh
+from ..extras import require
 
 METHODS = ("taubin", "hc")
 MAX_ITERATIONS = {"taubin": 200, "hc": 5}
@@ -64,7 +65,7 @@ def smooth(mesh, method="taubin", iterations=10, lam=0.5, mu=-0.53, where=None):
     """A smoothed copy of ``mesh``; raises InputError if the result blows up or shrinks away."""
     where = where or mesh.source or mesh.name
     check_smoothing(method, iterations, lam, mu, where)
-    import pymeshlab  # heavy: only when a surface is smoothed
+    pymeshlab = require("pymeshlab", "smoothing a surface")
 
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(mesh.vertices, mesh.faces.astype(np.int32)))

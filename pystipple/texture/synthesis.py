@@ -20,6 +20,7 @@ Annealing a whole tone at once escapes that; building tone by tone (in the
 order of :func:`stage_order`) keeps each search small.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -169,13 +170,6 @@ class _Stage:
             return 0
         lv, s = self.level, self.succ[x]
         return 1 if min(lv[s[0]], lv[s[1]], lv[s[2]], lv[s[3]]) > lx else 0
-
-    def violations(self):
-        return sum(self.violation(x) for x in range(self.n2))
-
-    def core_pairs(self):
-        lv = np.array(self.level) <= self.tone
-        return int(round((self.fields[1][lv].sum() - lv.sum()) / 2))
 
     def local_violation(self, p, q):
         xs = set(self.pred[p]) | set(self.pred[q]) | {p, q}
@@ -373,9 +367,7 @@ def self_similar(size=16, tones=8, seed=0, ramp=None, progress=True, iterations=
     finally:
         if bar is not None:
             bar.close()
-    tex = best[1]
-    tex.restarts = best[2]  # how many restarts the kept run needed
-    return tex
+    return dataclasses.replace(best[1], restarts=best[2])
 
 
 def _build(size, tones, counts, rng, iterations, retries, params, bar):

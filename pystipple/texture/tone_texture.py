@@ -6,6 +6,7 @@ value ``g`` reaches the reflected intensity ``I`` (``g >= I``).  Texel level
 ``g = (tones - l) / tones``; texels that never turn black are 0.
 """
 
+import itertools
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -16,6 +17,7 @@ from ..atomic_file import atomic_output
 from ..errors import InputError
 
 NEVER = np.iinfo(np.int32).max
+_serial = itertools.count(1)
 
 
 def level_to_grey(levels, tones):
@@ -35,13 +37,14 @@ def grey_to_level(grey, tones):
     return np.clip(levels, 1, NEVER)
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class ToneTexture:
     """A square, power-of-two grey texture with ``tones`` tones (tone 0 is white)."""
 
     grey: np.ndarray
     tones: int = 8
     name: str = "texture"
+    restarts: int = 0  # how many restarts its generator needed (generated textures)
 
     def __post_init__(self):
         g = np.asarray(self.grey)
@@ -53,8 +56,12 @@ class ToneTexture:
             raise InputError(f"the size must be a power of two, got {n}", self.name, "size")
         if not 2 <= int(self.tones) <= 255:
             raise InputError(f"tones must lie in [2, 255], got {self.tones}", self.name, "tones")
-        self.grey = g.astype(np.uint8)
-        self.tones = int(self.tones)
+        grey = np.array(g, dtype=np.uint8)  # a private copy, read-only from here on
+        grey.flags.writeable = False
+        object.__setattr__(self, "grey", grey)
+        object.__setattr__(self, "tones", int(self.tones))
+        # Names this content in a context's resources: uploaded once, never re-hashed.
+        object.__setattr__(self, "uid", next(_serial))
 
     @property
     def size(self):
@@ -72,11 +79,6 @@ class ToneTexture:
         """Fraction of black texels at each tone 0..tones-1."""
         lv = self.levels
         return np.array([np.count_nonzero(lv <= t) for t in range(self.tones)]) / lv.size
-
-    def tone_of_intensity(self, intensity):
-        """Tone index shown for a reflected intensity (0 = white)."""
-        i = np.clip(np.asarray(intensity, dtype=np.float64), 0.0, 1.0)
-        return self.tones - 1 - np.minimum(np.floor(i * self.tones), self.tones - 1).astype(int)
 
     def save(self, path):
         from PIL import Image, PngImagePlugin

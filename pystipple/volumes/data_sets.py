@@ -50,10 +50,6 @@ class VolumeSource:
     spacing: tuple = None
     labels: dict = None  # id -> LabelInfo, given by the scene for files
 
-    @property
-    def builtin(self):
-        return self.path is None
-
     def check(self, where, field="source"):
         """Fail now, naming ``where``, if the data are missing."""
         from . import readers as vs

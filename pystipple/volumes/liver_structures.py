@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import InputError
 from .volume import Volume
+from ..extras import require
 
 DERIVED_LABELS = {1: "liver", 2: "tumour", 3: "vessels", 4: "bone", 5: "kidney"}
 # Index of a voxel in the right kidney of img_117 (found by inspection).
@@ -22,7 +23,7 @@ KIDNEY_SEED = (51, 94, 44)
 
 
 def _components(mask):
-    from scipy import ndimage
+    ndimage = require("scipy.ndimage", "deriving the liver CT's structures")
 
     labelled, count = ndimage.label(mask)
     sizes = np.bincount(labelled.ravel())
@@ -30,7 +31,7 @@ def _components(mask):
 
 
 def vessel_mask(ct, labels, margin_hu=45.0, min_voxels=40):
-    from scipy import ndimage
+    ndimage = require("scipy.ndimage", "deriving the liver CT's structures")
 
     liver = labels == 1
     smooth = ndimage.gaussian_filter(ct.astype(np.float32), 0.7)
@@ -44,7 +45,7 @@ def vessel_mask(ct, labels, margin_hu=45.0, min_voxels=40):
 
 
 def bone_mask(ct, low_hu=250.0, cortical_hu=700.0, min_voxels=100):
-    from scipy import ndimage
+    ndimage = require("scipy.ndimage", "deriving the liver CT's structures")
 
     smooth = ndimage.gaussian_filter(ct.astype(np.float32), 0.7)
     labelled, count, sizes = _components(smooth > low_hu)
@@ -57,7 +58,7 @@ def bone_mask(ct, low_hu=250.0, cortical_hu=700.0, min_voxels=100):
 
 
 def kidney_mask(ct, labels, seed=KIDNEY_SEED, low_hu=140.0, high_hu=300.0):
-    from scipy import ndimage
+    ndimage = require("scipy.ndimage", "deriving the liver CT's structures")
 
     smooth = ndimage.gaussian_filter(ct.astype(np.float32), 0.7)
     mask = (smooth > low_hu) & (smooth < high_hu) & ~ndimage.binary_dilation(labels > 0,

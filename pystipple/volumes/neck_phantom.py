@@ -190,11 +190,6 @@ def outside_body_voxels(shape=SHAPE, spacing=SPACING_MM, origin=ORIGIN_MM):
     return int(np.count_nonzero(~inside[0] & inside[1:].any(axis=0)))
 
 
-def body_sdf(p):
-    """The skin: the outer surface of all labels together."""
-    return STRUCTURES[0].sdf(p)
-
-
 def ground_truth(key, volume):
     """The analytic surface of a structure as marching cubes of ``volume`` must see it.
 

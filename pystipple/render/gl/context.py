@@ -26,7 +26,6 @@ _LIBRARIES = {"osmesa": ("OSMesa", "libosmesa6"), "egl": ("EGL", "libegl1 libegl
 _platform = None
 debug = False  # set once with the platform
 _ids = itertools.count(1)
-_close_callbacks = {}
 
 
 def gl_platform(requested=None):
@@ -103,13 +102,20 @@ class Context:
     def _destroy(self):
         raise NotImplementedError
 
+    def _made(self):
+        """Finish construction once the context is current: its key and resources."""
+        from .resources import GLResources
+
+        self._key = current_context_key()
+        self.resources = GLResources(self)
+
     def close(self):
-        """Release the context and everything registered against it (idempotent)."""
+        """Free the context's GL resources, then the context itself (idempotent)."""
         if self._closed:
             return
         self.make_current()
-        for callback in _close_callbacks.pop(self.key, []):
-            callback()
+        if getattr(self, "resources", None) is not None:
+            self.resources.release()
         self._destroy()
         self._closed = True
 
@@ -158,7 +164,7 @@ class OSMesaContext(Context):
         self._surface = arrays.GLubyteArray.zeros((1, 1, 4))
         self._gl_unsigned_byte = GL.GL_UNSIGNED_BYTE
         self.make_current()
-        self._key = current_context_key()
+        self._made()
 
     def make_current(self):
         if self._closed:
@@ -202,7 +208,7 @@ class EGLContext(Context):
             raise ContextError("eglCreateContext failed to make a compatibility-profile context")
         self._egl_display = display
         self.make_current()
-        self._key = current_context_key()
+        self._made()
 
     @staticmethod
     def _shared_display(EGL):
@@ -276,8 +282,3 @@ def current_context_key():
     if not address:
         raise ContextError("no OpenGL context is current")
     return (choice, address)
-
-
-def on_close(key, callback):
-    """Run ``callback`` (with the context current) when the context ``key`` closes."""
-    _close_callbacks.setdefault(key, []).append(callback)

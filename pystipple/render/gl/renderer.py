@@ -5,7 +5,7 @@ import numpy as np
 from ..actor import Actor
 from ..camera import Camera
 from ..lighting import Light
-from .stipple_program import StippleProgram
+from ..styles import MEASUREMENT_STYLE, shader_defines
 from ...texture.tone_texture import default_texture
 
 
@@ -60,11 +60,12 @@ class Renderer:
         return self.camera
 
     # -- drawing -----------------------------------------------------------
-    def draw(self, width, height, style=None):
+    def draw(self, width, height, resources, style=None):
         """Draw one frame into the bound framebuffer of size ``width`` x ``height``.
 
-        ``style`` overrides every actor's style (``attributes`` for the
-        measurement pass).
+        ``resources`` is the GLResources of the current context (a window's
+        ``context.resources``).  ``style`` overrides every actor's style
+        (``attributes`` for the measurement pass).
         """
         from OpenGL import GL
 
@@ -72,7 +73,7 @@ class Renderer:
         if self.auto_clipping:
             cam.reset_clipping_range(self.bounds())
         GL.glViewport(0, 0, width, height)
-        measuring = style == "attributes"
+        measuring = style == MEASUREMENT_STYLE
         # The measurement pass clears to zero: alpha 0 marks uncovered pixels.
         GL.glClearColor(*((0.0, 0.0, 0.0, 0.0) if measuring else (*self.background, 1.0)))
         GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
@@ -94,7 +95,7 @@ class Renderer:
             if cull:
                 GL.glEnable(GL.GL_CULL_FACE)
                 GL.glCullFace(GL.GL_BACK)
-            self._draw_actor(actor, view, height, style, skip_back_clusters=cull)
+            self._draw_actor(resources, actor, view, height, style, skip_back_clusters=cull)
             if cull:
                 GL.glDisable(GL.GL_CULL_FACE)
         if translucent:
@@ -108,17 +109,18 @@ class Renderer:
             near_corner = {id(a): _corner_distance(a.bounds, eye, min) for a in translucent}
             GL.glCullFace(GL.GL_FRONT)  # back faces, outermost (farthest) first
             for actor in sorted(translucent, key=lambda a: -far_corner[id(a)]):
-                self._draw_actor(actor, view, height, style)
+                self._draw_actor(resources, actor, view, height, style)
             GL.glCullFace(GL.GL_BACK)  # front faces, innermost first
             for actor in sorted(translucent, key=lambda a: -near_corner[id(a)]):
-                self._draw_actor(actor, view, height, style, record=False)
+                self._draw_actor(resources, actor, view, height, style, record=False)
             GL.glDisable(GL.GL_CULL_FACE)
             GL.glDepthMask(GL.GL_TRUE)
             GL.glDisable(GL.GL_BLEND)
         GL.glUseProgram(0)
         return self.last_frame
 
-    def _draw_actor(self, actor, view, height, style, record=True, skip_back_clusters=False):
+    def _draw_actor(self, resources, actor, view, height, style, record=True,
+                    skip_back_clusters=False):
         from OpenGL import GL
 
         prop = actor.property
@@ -132,28 +134,30 @@ class Renderer:
             state = actor.last_state
         chosen = style or prop.style
         blend = state.blend_weight > 0.0
-        program = StippleProgram(chosen, texture, specular=prop.material.specular > 0.0,
+        defines = shader_defines(chosen, specular=prop.material.specular > 0.0,
                                  two_sided=prop.material.two_sided, orthographic=cam.orthographic,
                                  blend=blend, hit=prop.hit)
+        program = resources.stipple_program(chosen, texture, defines)
         GL.glMatrixMode(GL.GL_MODELVIEW)
         GL.glLoadMatrixd((view @ actor.model_matrix()).T)
         program.bind()
         program.set_object_uniforms(cube_size=state.cube_size, anchor=actor.mapper.anchor,
-                                    grid_origin=actor.property.grid_origin,
+                                    grid_origin=prop.grid_origin,
                                     color=prop.color, opacity=prop.opacity,
                                     dot_opacity=prop.dot_opacity, light=self.light,
                                     material=prop.material, blend_cube_size=state.blend_cube_size,
                                     blend_weight=state.blend_weight,
                                     attribute_id=self.actors.index(actor) + 1)
+        ranges = None
         if skip_back_clusters and self.cluster_culling:
             if cam.orthographic:
-                actor.mapper.draw(cull_direction=cam.direction_of_projection)
+                ranges = actor.mapper.draw_ranges(cull_direction=cam.direction_of_projection)
             else:
-                actor.mapper.draw(cull_eye=cam.position - actor.mapper.anchor)
-        else:
-            actor.mapper.draw()
+                ranges = actor.mapper.draw_ranges(cull_eye=cam.position - actor.mapper.anchor)
+        drawn = resources.mesh(actor.mapper).draw(ranges)
         if record:
             self.last_frame.append({"actor": actor.name, "faces": actor.mapper.face_count,
+                                    "drawn_faces": drawn,
                                     "style": chosen, "cube_size": state.cube_size,
                                     "level": state.level, "ratio": state.ratio,
                                     "blend_weight": state.blend_weight})

@@ -1,27 +1,20 @@
-"""Pystipple's shading programs and tone texture, bound in the current GL context.
+"""StippleProgram: one configured surface program and its tone texture, ready to bind.
 
 This is also the entry point for programs that draw with their own GL code
 (immediate mode, client arrays, VBOs or display lists): make a context,
 create a ``StippleProgram``, ``bind()`` it, call ``set_object_uniforms``
-for each object, draw, and ``unbind()``.  Programs and textures are cached
-per context, so creating many ``StippleProgram`` objects compiles once.
+for each object, draw, ``unbind()``, and ``release()`` it before the
+context goes.  Pass ``resources`` (a ``GLResources`` of that context) to
+share compiled programs between many StipplePrograms.
 """
 
 import numpy as np
 
-from . import context as gl_context
 from ...errors import InputError
-from ..lighting import Light, Material
-from .program import ShaderProgram
 from ...texture.tone_texture import ToneTexture, default_texture
-from ..cube_mapping import HITS, MIN_INTENSITY, TONE_TOLERANCE
-
-STYLES = ("shade", "stipple", "color-stipple")
-_FRAGMENT = {"shade": "shade.frag", "stipple": "stipple.frag", "color-stipple": "stipple.frag",
-             "attributes": "attributes.frag"}
-
-_programs = {}  # context key -> {(style, defines): ShaderProgram}
-_textures = {}  # context key -> {texture bytes: GL texture name}
+from ..cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
+from ..lighting import Light, Material
+from ..styles import check_style, shader_defines, uses_texture
 
 
 def cube_offset(shift, cube_size):
@@ -30,55 +23,8 @@ def cube_offset(shift, cube_size):
     return a - cube_size * np.floor(a / cube_size)
 
 
-def _forget(key):
-    from OpenGL import GL
-
-    for program in _programs.pop(key, {}).values():
-        program.delete()
-    names = list(_textures.pop(key, {}).values())
-    if names:
-        GL.glDeleteTextures(names)
-
-
-def _context_cache(store):
-    key = gl_context.current_context_key()
-    if key not in _programs and key not in _textures:
-        gl_context.on_close(key, lambda: _forget(key))
-    return store.setdefault(key, {})
-
-
-def program(style, defines):
-    """The compiled program for a style and feature set in the current context."""
-    cache = _context_cache(_programs)
-    cache_key = (style, tuple(sorted(defines)))
-    if cache_key not in cache:
-        cache[cache_key] = ShaderProgram("surface.vert", _FRAGMENT[style], dict.fromkeys(defines))
-    return cache[cache_key]
-
-
-def gl_texture(texture):
-    """The GL texture holding ``texture``'s grey levels in the current context."""
-    from OpenGL import GL
-
-    cache = _context_cache(_textures)
-    key = (texture.size, texture.grey.tobytes())
-    name = cache.get(key)
-    if name is None:
-        name = int(GL.glGenTextures(1))
-        GL.glBindTexture(GL.GL_TEXTURE_2D, name)
-        GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 1)
-        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, GL.GL_NEAREST)
-        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MAG_FILTER, GL.GL_NEAREST)
-        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE)
-        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE)
-        GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_LUMINANCE8, texture.size, texture.size, 0,
-                        GL.GL_LUMINANCE, GL.GL_UNSIGNED_BYTE, np.ascontiguousarray(texture.grey))
-        cache[key] = name
-    return name
-
-
 class StippleProgram:
-    """One configured surface program: a style plus the features it compiles in.
+    """A style plus the features it compiles in, in one context.
 
     ``style`` is ``stipple`` (black dots on white paper), ``color-stipple``
     (black dots on the object's colour and opacity) or ``shade`` (plain
@@ -87,35 +33,35 @@ class StippleProgram:
     """
 
     def __init__(self, style="stipple", texture=None, specular=False, two_sided=True,
-                 orthographic=False, blend=False, hit="clamp"):
-        if style not in STYLES + ("attributes",):
-            raise InputError(f"unknown style {style!r}; use one of {', '.join(STYLES)}",
-                             "property", "style")
-        self.style = style
-        self.texture = texture if texture is not None else default_texture()
-        if not isinstance(self.texture, ToneTexture):
+                 orthographic=False, blend=False, hit="clamp", resources=None):
+        check_style(style, measurement=True)
+        texture = texture if texture is not None else default_texture()
+        if not isinstance(texture, ToneTexture):
             raise InputError("expected a ToneTexture", "property", "texture")
-        defines = []
-        if style != "shade":
-            defines.append("CUBE_MAPPING")
-        if style == "color-stipple":
-            defines.append("COLOR")
-        if blend and style in ("stipple", "color-stipple"):
-            defines.append("LEVEL_BLEND")
-        if specular:
-            defines.append("SPECULAR")
-        if two_sided:
-            defines.append("TWO_SIDED")
-        if orthographic:
-            defines.append("ORTHOGRAPHIC")
-        if hit not in HITS:
-            raise InputError(f"unknown hit rule {hit!r}; use one of {', '.join(HITS)}",
-                             "property", "hit")
-        if hit == "wrap" and style != "shade":
-            defines.append("HIT_WRAP")
-        self.defines = tuple(defines)
-        self.program = program(style, self.defines)
-        self._texture_name = gl_texture(self.texture) if style in ("stipple", "color-stipple") else None
+        defines = shader_defines(style, specular=specular, two_sided=two_sided,
+                                 orthographic=orthographic, blend=blend, hit=hit)
+        self._owned = None
+        if resources is None:
+            from .resources import GLResources
+
+            resources = self._owned = GLResources()  # adopts the caller's current context
+        self._setup(resources, style, texture, defines)
+
+    @classmethod
+    def _made(cls, resources, style, texture, defines):
+        """Built by GLResources, which caches one per configuration."""
+        self = cls.__new__(cls)
+        self._owned = None
+        self._setup(resources, style, texture, defines)
+        return self
+
+    def _setup(self, resources, style, texture, defines):
+        self.resources = resources
+        self.style = style
+        self.texture = texture
+        self.defines = defines
+        self.program = resources.shader_for(style, defines)
+        self._texture_name = resources.texture(texture) if uses_texture(style) else None
 
     def bind(self, texture_unit=0):
         from OpenGL import GL
@@ -134,6 +80,11 @@ class StippleProgram:
         from OpenGL import GL
 
         GL.glUseProgram(0)
+
+    def release(self):
+        """Free what this program made for itself (nothing when it shares ``resources``)."""
+        if self._owned is not None:
+            self._owned.release()
 
     def __enter__(self):
         return self.bind()
@@ -164,7 +115,7 @@ class StippleProgram:
             values["surface_color"] = (*color, opacity)
         elif self.style == "attributes":
             values["attribute_id"] = float(attribute_id)
-        elif self.style != "attributes":
+        else:
             if not (np.isfinite(cube_size) and cube_size > 0):
                 raise InputError(f"must be a positive finite number, got {cube_size}",
                                  "stipple program", "cube_size")

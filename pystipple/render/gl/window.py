@@ -40,7 +40,11 @@ def gl_call_errors():
 
 
 class OffscreenWindow:
-    """Renders a Renderer into an RGBA8 + depth framebuffer of ``width`` x ``height``."""
+    """Renders a Renderer into an RGBA8 + depth framebuffer of ``width`` x ``height``.
+
+    The window makes its own context; everything GL it uses lives in that
+    context's ``resources`` and goes when the window closes.
+    """
 
     def __init__(self, width=512, height=None, platform=None):
         height = width if height is None else height
@@ -50,43 +54,21 @@ class OffscreenWindow:
         self.width, self.height = int(width), int(height)
         self.context = gl_context.create_context(platform)
         self._pixels = np.empty((self.height, self.width, 4), dtype=np.uint8)
-        self._fbo, self._renderbuffers = self._framebuffer([("rgba8", None)])
-        self._attribute_fbo = None
+        self._framebuffer = self.resources.framebuffer(self.width, self.height, ("rgba8",))
+        self._attribute_framebuffer = None
 
-    def _framebuffer(self, colors):
-        from OpenGL import GL
-
-        fbo = int(GL.glGenFramebuffers(1))
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
-        formats = {"rgba8": GL.GL_RGBA8, "rgba32f": GL.GL_RGBA32F}
-        names = []
-        for index, (kind, _) in enumerate(colors):
-            rb = int(GL.glGenRenderbuffers(1))
-            GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
-            GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, formats[kind], self.width, self.height)
-            GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0 + index,
-                                         GL.GL_RENDERBUFFER, rb)
-            names.append(rb)
-        depth = int(GL.glGenRenderbuffers(1))
-        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, depth)
-        GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_DEPTH_COMPONENT24, self.width, self.height)
-        GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_ATTACHMENT, GL.GL_RENDERBUFFER, depth)
-        names.append(depth)
-        status = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER)
-        if status != GL.GL_FRAMEBUFFER_COMPLETE:
-            raise GLError(f"framebuffer {self.width}x{self.height} incomplete (status {hex(int(status))}); "
-                          "out of memory?")
-        GL.glDrawBuffers(len(colors), [GL.GL_COLOR_ATTACHMENT0 + i for i in range(len(colors))])
-        return fbo, names
+    @property
+    def resources(self):
+        return self.context.resources
 
     def render(self, renderer, read=True):
         """Draw a frame; return it as an (H, W, 4) uint8 array, top row first."""
         from OpenGL import GL
 
         self.context.make_current()
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self._fbo)
+        self._framebuffer.bind()
         with gl_call_errors():
-            renderer.draw(self.width, self.height)
+            renderer.draw(self.width, self.height, self.resources)
         check_gl_errors("render")
         if not read:
             GL.glFinish()
@@ -94,22 +76,12 @@ class OffscreenWindow:
         return self.read_pixels()
 
     def read_pixels(self):
-        from OpenGL import GL
-
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self._fbo)
-        GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT0)
-        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
-        GL.glReadPixels(0, 0, self.width, self.height, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE, self._pixels)
+        self._framebuffer.read_color(0, out=self._pixels)
         return self._pixels[::-1].copy()
 
     def read_depth(self):
         """Window-space depth in [0, 1] of the last frame, (H, W) float32, top row first."""
-        from OpenGL import GL
-
-        depth = np.empty((self.height, self.width), dtype=np.float32)
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self._fbo)
-        GL.glReadPixels(0, 0, self.width, self.height, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT, depth)
-        return depth[::-1].copy()
+        return self._framebuffer.read_depth()[::-1].copy()
 
     def render_attributes(self, renderer):
         """The stipple stage's inputs per pixel: position (anchor-relative), intensity, normal.
@@ -118,24 +90,16 @@ class OffscreenWindow:
         ``normal`` (float32), ``actor`` (index into ``renderer.actors``, -1
         where no surface covers the pixel) and ``mask`` (covered pixels).
         """
-        from OpenGL import GL
-
         self.context.make_current()
-        if self._attribute_fbo is None:
-            self._attribute_fbo = self._framebuffer([("rgba32f", None), ("rgba32f", None)])
-        fbo = self._attribute_fbo[0]
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
+        if self._attribute_framebuffer is None:
+            self._attribute_framebuffer = self.resources.framebuffer(
+                self.width, self.height, ("rgba32f", "rgba32f"))
+        fbo = self._attribute_framebuffer
+        fbo.bind()
         with gl_call_errors():
-            renderer.draw(self.width, self.height, style="attributes")
+            renderer.draw(self.width, self.height, self.resources, style="attributes")
         check_gl_errors("attributes pass")
-        out = []
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, fbo)
-        for index in range(2):
-            buf = np.empty((self.height, self.width, 4), dtype=np.float32)
-            GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT0 + index)
-            GL.glReadPixels(0, 0, self.width, self.height, GL.GL_RGBA, GL.GL_FLOAT, buf)
-            out.append(buf[::-1].copy())
-        first, second = out
+        first, second = (fbo.read_color(index)[::-1].copy() for index in range(2))
         actor = np.rint(second[..., 3]).astype(np.int64) - 1
         return {"position": first[..., :3], "intensity": first[..., 3],
                 "normal": second[..., :3], "actor": actor, "mask": actor >= 0}
@@ -151,15 +115,6 @@ class OffscreenWindow:
         return path
 
     def close(self):
-        from OpenGL import GL
-
-        if self.context.closed:
-            return
-        self.context.make_current()
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
-        for fbo, names in filter(None, [(self._fbo, self._renderbuffers), self._attribute_fbo]):
-            GL.glDeleteFramebuffers(1, [fbo])
-            GL.glDeleteRenderbuffers(len(names), names)
         self.context.close()
 
     def __enter__(self):

@@ -1,0 +1,47 @@
+"""Optional dependencies: import one where a feature needs it, or say which extra brings it.
+
+The core install renders meshes; reading volumes, building surfaces and the
+benchmarks need an extra.  A missing one is one line naming the pip command,
+and a pymeshlab wheel that cannot load its system libraries names the
+Debian packages.
+"""
+
+import importlib
+
+from .errors import PystippleError
+
+# module -> (distribution on PyPI, extra that brings it)
+MODULES = {
+    "skimage": ("scikit-image", "volumes"),
+    "pymeshlab": ("pymeshlab", "volumes"),
+    "nibabel": ("nibabel", "volumes"),
+    "mrcfile": ("mrcfile", "volumes"),
+    "scipy": ("scipy", "volumes"),
+    "matplotlib": ("matplotlib", "bench"),
+    "pyrender": ("pyrender", "bench"),
+}
+# pymeshlab's wheel links these system libraries (Debian 12 package names).
+PYMESHLAB_DEBIAN = "libgl1 libopengl0 libfontconfig1"
+
+
+class MissingExtra(PystippleError, ImportError):
+    """A feature needs an optional dependency that is not installed or cannot load."""
+
+
+def require(module, feature):
+    """Import ``module`` (a top-level name or a dotted submodule) for ``feature``."""
+    top = module.split(".")[0]
+    distribution, extra = MODULES[top]
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        if exc.name and exc.name.split(".")[0] != top:
+            raise
+        raise MissingExtra(f"{feature} needs {distribution}: pip install 'pystipple[{extra}]'"
+                           ) from None
+    except (ImportError, OSError) as exc:
+        if top == "pymeshlab":
+            raise MissingExtra(f"{feature}: pymeshlab cannot load its system libraries ({exc}); "
+                               f"apt-get install -y {PYMESHLAB_DEBIAN}") from None
+        raise MissingExtra(f"{feature}: {distribution} is installed but fails to import ({exc})"
+                           ) from None

@@ -1,0 +1,116 @@
+"""GLResources: every GL object of one context, made once and freed with the context.
+
+A window's context makes its own; a caller that draws with its own context
+adopts one (``GLResources()`` while that context is current) and calls
+``release()`` before destroying it.  Programs are compiled once per set of
+``#define``s, a tone texture is uploaded once per content (its ``uid``), a
+mapper's arrays once per mapper; nothing GL lives in module globals.
+"""
+
+from ..styles import FRAGMENT_SHADER, VERTEX_SHADER
+from .context import current_context_key
+
+
+class GLResources:
+    def __init__(self, context=None):
+        self.context = context
+        self.key = context.key if context is not None else current_context_key()
+        self._programs = {}          # (vertex, fragment, defines) -> ShaderProgram
+        self._stipple_programs = {}  # (style, defines, texture uid) -> StippleProgram
+        self._textures = {}          # ToneTexture uid -> texture name
+        self._meshes = {}            # StippleMapper uid -> MeshBuffers
+        self._framebuffers = []
+        self.compiles = 0            # programs compiled so far (tests read it)
+        self.released = False
+
+    def _check(self):
+        if self.released:
+            from ...errors import ContextError
+
+            raise ContextError("these GL resources were released with their context")
+
+    def program(self, fragment, defines=(), vertex=VERTEX_SHADER):
+        """The linked program of ``vertex`` + ``fragment`` with ``defines``, compiled once."""
+        from .program import ShaderProgram
+
+        self._check()
+        key = (vertex, fragment, tuple(sorted(defines)))
+        found = self._programs.get(key)
+        if found is None:
+            found = ShaderProgram(vertex, fragment, dict.fromkeys(key[2]))
+            self._programs[key] = found
+            self.compiles += 1
+        return found
+
+    def stipple_program(self, style, texture, defines):
+        """A configured StippleProgram for ``style``, ``texture`` and shader ``defines``."""
+        from .stipple_program import StippleProgram
+
+        key = (style, tuple(defines), texture.uid)
+        found = self._stipple_programs.get(key)
+        if found is None:
+            found = StippleProgram._made(self, style, texture, tuple(defines))
+            self._stipple_programs[key] = found
+        return found
+
+    def shader_for(self, style, defines):
+        return self.program(FRAGMENT_SHADER[style], defines)
+
+    def texture(self, tone_texture):
+        """The texture name holding ``tone_texture``'s grey levels, uploaded once."""
+        from .texture import upload_tone_texture
+
+        self._check()
+        name = self._textures.get(tone_texture.uid)
+        if name is None:
+            name = upload_tone_texture(tone_texture)
+            self._textures[tone_texture.uid] = name
+        return name
+
+    def mesh(self, mapper):
+        """The MeshBuffers of ``mapper`` (a StippleMapper), uploaded once."""
+        from .mapper import MeshBuffers
+
+        self._check()
+        found = self._meshes.get(mapper.uid)
+        if found is None:
+            found = MeshBuffers(mapper)
+            self._meshes[mapper.uid] = found
+        return found
+
+    def forget_mesh(self, mapper):
+        """Free ``mapper``'s buffers now rather than with the context."""
+        found = self._meshes.pop(mapper.uid, None)
+        if found is not None:
+            found.delete()
+
+    def framebuffer(self, width, height, colors=("rgba8",)):
+        """A new framebuffer with depth, freed with the context (or by ``delete()``)."""
+        from .framebuffer import Framebuffer
+
+        self._check()
+        fbo = Framebuffer(width, height, colors)
+        self._framebuffers.append(fbo)
+        return fbo
+
+    def counts(self):
+        return {"programs": len(self._programs), "textures": len(self._textures),
+                "meshes": len(self._meshes), "framebuffers": len(self._framebuffers)}
+
+    def release(self):
+        """Delete every object (the context must be current); idempotent."""
+        if self.released:
+            return
+        from OpenGL import GL
+
+        for fbo in self._framebuffers:
+            fbo.delete()
+        for buffers in self._meshes.values():
+            buffers.delete()
+        if self._textures:
+            GL.glDeleteTextures(list(self._textures.values()))
+        for program in self._programs.values():
+            program.delete()
+        self._framebuffers, self._meshes, self._textures = [], {}, {}
+        self._programs, self._stipple_programs = {}, {}
+        self.released = True

@@ -1,0 +1,75 @@
+"""StippleMapper: a mesh made ready to draw, GL-free (winding, vertex order, clusters).
+
+VTK's split: this is the abstract mapper that any back end can draw; the
+OpenGL one (``render.gl.mapper``) only uploads these arrays and draws them.
+One mapper can serve many actors, so a mesh is prepared and uploaded once.
+"""
+
+import itertools
+
+import numpy as np
+
+from ..geometry.cluster_culling import CLUSTER_SIZE, Clusters
+from ..geometry.mesh import Mesh
+from ..geometry.vertex_order import locality_order
+
+_serial = itertools.count(1)
+
+
+class StippleMapper:
+    """Vertex (position, normal) and index arrays of one mesh, ready for upload.
+
+    Positions are stored relative to ``anchor`` (the bounding-box centre,
+    float64) so that float32 keeps full precision however far the mesh lies
+    from the origin.  Closed meshes are wound outward, so that back-face
+    culling and the back/front passes of transparency are correct.  The
+    triangles are in a cache-friendly order (see ``geometry.vertex_order``).
+    """
+
+    def __init__(self, mesh):
+        if not isinstance(mesh, Mesh):
+            raise TypeError("StippleMapper needs a pystipple.geometry.mesh.Mesh")
+        self.mesh = mesh
+        self.uid = next(_serial)  # names this geometry in a context's resources
+        # The arrays freeze the geometry, so its bounds are computed once too.
+        self.bounds = mesh.bounds
+        self.bounds.flags.writeable = False
+        self.anchor = 0.5 * (self.bounds[0] + self.bounds[1])
+        self.closed = mesh.is_closed()
+        faces = mesh.faces
+        if self.closed and mesh.volume() < 0.0:
+            faces = faces[:, ::-1]
+        # Draw order only: the Mesh keeps its own numbering.
+        vertex_order, faces = locality_order(mesh.vertices, faces)
+        local = (mesh.vertices[vertex_order] - self.anchor).astype(np.float32)
+        self.vertex_data = np.ascontiguousarray(
+            np.hstack([local, mesh.normals[vertex_order].astype(np.float32)]), dtype=np.float32)
+        index_type = np.uint16 if len(mesh.vertices) < 65536 else np.uint32
+        self.index_data = np.ascontiguousarray(faces.reshape(-1), dtype=index_type)
+        for array in (self.vertex_data, self.index_data):
+            array.flags.writeable = False
+        # Only closed meshes are back-face culled, so only they can skip clusters.
+        self.clusters = None
+        if self.closed and len(faces) >= 4 * CLUSTER_SIZE:
+            self.clusters = Clusters.of(local, faces)
+
+    @property
+    def face_count(self):
+        return self.mesh.face_count
+
+    @property
+    def name(self):
+        return self.mesh.name
+
+    def draw_ranges(self, cull_eye=None, cull_direction=None):
+        """(first, count) triangle ranges to draw, or None for all of them.
+
+        With ``cull_eye`` (the eye relative to the anchor) or
+        ``cull_direction`` (an orthographic view direction), clusters whose
+        triangles all face away are left out; the caller must cull back
+        faces, so the picture is the same.
+        """
+        if self.clusters is None or (cull_eye is None and cull_direction is None):
+            return None
+        culled = self.clusters.back_facing(cull_eye, cull_direction)
+        return self.clusters.visible_ranges(culled)

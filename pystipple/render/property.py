@@ -1,0 +1,87 @@
+"""Property: how an actor looks; frozen and validated when made (``replace()`` for variants)."""
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+from ..errors import InputError
+from ..texture.tone_texture import ToneTexture
+from .lighting import Material
+from .styles import check_hit, check_style
+
+BLENDS = (True, False, "octave")
+
+
+@dataclass(frozen=True)
+class Property:
+    """Style, colour and opacities (in [0, 1]), material, texture and cube-size settings."""
+
+    style: str = "stipple"
+    color: tuple = (1.0, 1.0, 1.0)
+    opacity: float = 1.0
+    dot_opacity: float = 1.0
+    material: Material = field(default_factory=Material)
+    texture: ToneTexture = None  # None: the renderer's texture
+    texture_screen_size: float = None  # T_s in pixels; None: one texel per pixel
+    cube_size: float = None  # fixed cube edge in object units; None: automatic
+    blend: object = True  # blend levels near a split or merge; "octave": see cube_size
+    grid_origin: tuple = None  # where the cube grid starts; None: the mesh's anchor
+    hit: str = "clamp"  # a hit beyond the cube side: "clamp" (the paper) or "wrap"
+
+    def __post_init__(self):
+        check_style(self.style)
+        check_hit(self.hit)
+        try:
+            color = tuple(float(c) for c in self.color)
+        except (TypeError, ValueError):
+            color = ()
+        if len(color) != 3 or not all(0.0 <= c <= 1.0 for c in color):
+            raise InputError(f"expected three values in [0, 1], got {self.color}", "property", "color")
+        object.__setattr__(self, "color", color)
+        for name in ("opacity", "dot_opacity"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not 0.0 <= float(value) <= 1.0:
+                raise InputError(f"must lie in [0, 1], got {value!r}", "property", name)
+            object.__setattr__(self, name, float(value))
+        if not isinstance(self.material, Material):
+            raise InputError(f"expected a Material, got {type(self.material).__name__}",
+                             "property", "material")
+        if self.texture is not None and not isinstance(self.texture, ToneTexture):
+            raise InputError(f"expected a ToneTexture, got {type(self.texture).__name__}",
+                             "property", "texture")
+        for name in ("texture_screen_size", "cube_size"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not (math.isfinite(value) and value > 0):
+                raise InputError(f"must be a positive number, got {value!r}", "property", name)
+            object.__setattr__(self, name, float(value))
+        if not any(self.blend is b or (self.blend == b and type(self.blend) is type(b))
+                   for b in BLENDS):
+            raise InputError(f"must be true, false or 'octave', got {self.blend!r}", "property",
+                             "blend")
+        if self.grid_origin is not None:
+            try:
+                origin = tuple(float(c) for c in self.grid_origin)
+            except (TypeError, ValueError):
+                origin = ()
+            if len(origin) != 3 or not all(math.isfinite(c) for c in origin):
+                raise InputError(f"expected three finite numbers, got {self.grid_origin!r}",
+                                 "property", "grid_origin")
+            object.__setattr__(self, "grid_origin", origin)
+
+    def replace(self, **changes):
+        """A copy with ``changes`` applied (validated like a new one)."""
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def translucent(self):
+        if self.style == "shade":
+            return self.opacity < 1.0
+        return self.opacity < 1.0 or self.dot_opacity < 1.0
+
+    def level_settings(self, texture_size):
+        """What the per-actor cube levels are made from: a change here starts them afresh."""
+        return (self.texture_screen_size or float(texture_size), self.cube_size, self.blend)

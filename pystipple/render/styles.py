@@ -1,0 +1,56 @@
+"""The drawing styles and hit rules, and the shader features each one compiles in.
+
+One definition for the whole package: the scene loader, the command line,
+``Property`` and the GL programs all read these names.
+"""
+
+from ..errors import InputError
+
+STYLES = ("shade", "stipple", "color-stipple")
+# A hit beyond the cube side: "clamp" (the paper's rule) or "wrap" into the side.
+HITS = ("clamp", "wrap")
+# The measurement pass writes the stipple stage's inputs (tests, analysis).
+MEASUREMENT_STYLE = "attributes"
+FRAGMENT_SHADER = {"shade": "shade.frag", "stipple": "stipple.frag",
+                   "color-stipple": "stipple.frag", "attributes": "attributes.frag"}
+VERTEX_SHADER = "surface.vert"
+
+
+def check_style(style, source="property", field="style", measurement=False):
+    allowed = STYLES + ((MEASUREMENT_STYLE,) if measurement else ())
+    if style not in allowed:
+        raise InputError(f"unknown style {style!r}; use one of {', '.join(STYLES)}", source, field)
+    return style
+
+
+def check_hit(hit, source="property", field="hit"):
+    if hit not in HITS:
+        raise InputError(f"unknown hit rule {hit!r}; use one of {', '.join(HITS)}", source, field)
+    return hit
+
+
+def uses_texture(style):
+    return style in ("stipple", "color-stipple")
+
+
+def shader_defines(style, specular=False, two_sided=True, orthographic=False, blend=False,
+                   hit="clamp"):
+    """The sorted ``#define`` names one program of ``style`` needs (GL-free, testable)."""
+    check_style(style, measurement=True)
+    check_hit(hit)
+    defines = set()
+    if style != "shade":
+        defines.add("CUBE_MAPPING")
+    if style == "color-stipple":
+        defines.add("COLOR")
+    if blend and uses_texture(style):
+        defines.add("LEVEL_BLEND")
+    if specular:
+        defines.add("SPECULAR")
+    if two_sided:
+        defines.add("TWO_SIDED")
+    if orthographic:
+        defines.add("ORTHOGRAPHIC")
+    if hit == "wrap" and style != "shade":
+        defines.add("HIT_WRAP")
+    return tuple(sorted(defines))
