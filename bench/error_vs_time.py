@@ -182,7 +182,7 @@ def run(args):
 
     from .meshes import TABLE1, SceneMeshes, synthetic_loader
     from .table1 import command_line
-    from .timing import gl_strings, machine
+    from .timing import gl_strings, llvmpipe_threads, machine
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -195,6 +195,7 @@ def run(args):
         with tqdm(total=n_configs * (args.frames + args.warmup), desc="error vs time", unit="frame",
                   disable=args.quiet, file=sys.stderr) as bar:
             render_rows = renderer_study(mesh, window, args.frames, args.warmup, args.every, bar)
+        info["llvmpipe_threads"] = llvmpipe_threads()  # started lazily, so counted after drawing
     surface = None
     if not args.no_surface:
         scene, structure = ("head-ct", "skin") if not args.synthetic else ("vessel-phantom", "vessels")

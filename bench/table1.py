@@ -75,7 +75,7 @@ def run(args):
 
     from . import dot_count, peers
     from .meshes import TABLE1, SceneMeshes, scene_loader, synthetic_loader
-    from .timing import gl_strings, interleaved, machine, summary
+    from .timing import gl_strings, interleaved, llvmpipe_threads, machine, summary
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -112,6 +112,8 @@ def run(args):
             stats = {name: summary(s) for name, s in samples.items()}
             results.append(_row_result(row, mesh, mesh_info, stats, started))
         bar.close()
+        # Counted after frames were drawn: llvmpipe starts its threads lazily.
+        info["llvmpipe_threads"] = llvmpipe_threads()
         dots = None
         if not args.no_dot_count:
             dot_row = next((r for r in TABLE1 if r.model == args.dot_row), rows[0])

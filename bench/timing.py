@@ -65,15 +65,35 @@ def cpu_model():
     return platform.processor() or platform.machine()
 
 
+def llvmpipe_threads():
+    """How many rasteriser threads llvmpipe runs in this process, or None if it cannot tell.
+
+    Mesa names them ``llvmpipe-N``; they exist once a context has drawn.
+    Counting them measures what the driver does, whatever LP_NUM_THREADS says.
+    """
+    try:
+        tasks = os.listdir("/proc/self/task")
+    except OSError:
+        return None
+    count = 0
+    for task in tasks:
+        try:
+            with open(f"/proc/self/task/{task}/comm") as comm:
+                count += comm.read().startswith("llvmpipe-")
+        except OSError:
+            continue
+    return count or None
+
+
 def machine(gl_strings=None):
     """CPU, GL renderer and thread count, plus the versions that matter."""
     import numpy
     import OpenGL
 
-    threads = os.environ.get("LP_NUM_THREADS")
     return {"cpu": cpu_model(), "cpu_count": os.cpu_count(),
-            "llvmpipe_threads": int(threads) if threads else os.cpu_count(),
-            "lp_num_threads_env": threads, "python": platform.python_version(),
+            "llvmpipe_threads": llvmpipe_threads(),
+            "lp_num_threads_env": os.environ.get("LP_NUM_THREADS"),
+            "python": platform.python_version(),
             "numpy": numpy.__version__, "pyopengl": OpenGL.__version__,
             "platform": platform.platform(), **(gl_strings or {})}
 

@@ -5,11 +5,15 @@ No test here asserts a speed.
 
 import csv
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 from bench import error_vs_time, table1
+from bench.timing import llvmpipe_threads
+from conftest import subprocess_env
 from bench.face_count import to_face_count, within
 
 
@@ -34,14 +38,18 @@ def test_table1_runs_and_its_outputs_parse(tmp_path):
     for row in report["rows"]:
         assert within(row["polygons"], round(row["polygons_paper"] * 0.005))
         assert {"shade", "stipple", "plain", "plain_culled"} <= set(row["modes"])
-        assert all(m["fps"] > 0 and m["frames"] == 2 for m in row["modes"].values())
+        for m in row["modes"].values():
+            assert m["frames"] == 2 and m["fps"] == pytest.approx(1000.0 / m["ms"], rel=1e-6)
         assert row["ratio"] == pytest.approx(row["modes"]["stipple"]["fps"] / row["modes"]["shade"]["fps"])
     machine = report["machine"]
-    assert machine["cpu"] and machine["gl_renderer"] and machine["llvmpipe_threads"] >= 1
+    assert machine["cpu"] and "llvmpipe" in machine["gl_renderer"]
+    assert machine["llvmpipe_threads"] == llvmpipe_threads()  # what this process runs
     assert report["command"].startswith("python -m bench.table1")
     with open(tmp_path / "table1.csv") as handle:
         rows = list(csv.DictReader(handle))
-    assert [r["model"] for r in rows] == ["Kidney", "Thorax"] and float(rows[0]["stipple_fps"]) > 0
+    assert [r["model"] for r in rows] == ["Kidney", "Thorax"]
+    assert float(rows[0]["stipple_fps"]) == pytest.approx(report["rows"][0]["modes"]["stipple"]["fps"],
+                                                          rel=1e-3)
     dots = report["dot_count"]
     counts = [d["dark_pixels"] for d in dots["rows"]]
     assert counts[0] > counts[-1]  # a dimmer light draws more dots
@@ -53,11 +61,33 @@ def test_table1_runs_and_its_outputs_parse(tmp_path):
 def test_cli_reaches_the_benchmarks(tmp_path):
     from pystipple.cli import main
 
-    code = main(["bench", "table1", "--", "--out", str(tmp_path), "--synthetic", "--polygons-scale",
+    code = main(["bench", "table1", "--out", str(tmp_path), "--synthetic", "--polygons-scale",
                  "0.005", "--frames", "1", "--warmup", "0", "--rows", "Kidney", "--no-peers",
                  "--no-dot-count", "--size", "64", "--quiet"])
     assert code == 0
     assert json.loads((tmp_path / "table1.json").read_text())["rows"][0]["model"] == "Kidney"
+
+
+def test_cli_help_lists_the_benchmark_options():
+    out = subprocess.run([sys.executable, "-m", "pystipple", "bench", "table1", "--help"],
+                         capture_output=True, text=True, env=subprocess_env())
+    assert out.returncode == 0, out.stderr
+    for option in ("--out", "--frames", "--warmup", "--rows", "--no-peers", "--size"):
+        assert option in out.stdout
+
+
+@pytest.mark.parametrize("threads", ["1", "3"])
+def test_llvmpipe_threads_are_counted_not_assumed(threads):
+    code = ("from bench.timing import llvmpipe_threads\n"
+            "from pystipple.render.gl.window import OffscreenWindow\n"
+            "from pystipple.render.gl.renderer import Renderer\n"
+            "import trimesh\n"
+            "r = Renderer(); r.add_actor(trimesh.creation.icosphere(1)); r.reset_camera()\n"
+            "with OffscreenWindow(32) as w:\n    w.render(r)\n    print(llvmpipe_threads())\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=subprocess_env(LP_NUM_THREADS=threads))
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split()[-1] == threads
 
 
 def test_error_vs_time_runs_and_its_outputs_parse(tmp_path):

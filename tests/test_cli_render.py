@@ -1,4 +1,5 @@
 import json
+import time
 import os
 import subprocess
 import sys
@@ -7,6 +8,8 @@ import numpy as np
 import pytest
 import trimesh
 from PIL import Image
+
+from pystipple.geometry.mesh_files import read_mesh
 
 from conftest import subprocess_env
 from pystipple.cli import main
@@ -39,11 +42,14 @@ def test_help_explains_every_option():
 
 def test_json_report_and_png(tmp_path, mesh_file, capsys):
     out = tmp_path / "a.png"
+    start = time.perf_counter()
     code, stdout, _ = render([mesh_file, "-o", out, "--size", "120", "90", "--json"], capsys)
+    elapsed_ms = 1000.0 * (time.perf_counter() - start)
     assert code == 0
     report = json.loads(stdout)
-    assert report["output"] == str(out) and report["faces"] > 0 and report["level"] == 0
-    assert report["cube_size"] > 0 and report["render_ms"] > 0
+    assert report["output"] == str(out) and report["level"] == 0
+    assert report["faces"] == read_mesh(mesh_file).face_count
+    assert 0.0 < report["render_ms"] < elapsed_ms
     image = np.asarray(Image.open(out))
     assert image.shape == (90, 120, 3) and len(np.unique(image)) > 1
 

@@ -6,7 +6,7 @@ import pytest
 
 from conftest import subprocess_env
 from pystipple.errors import ContextError
-from pystipple.render.gl.context import create_context, gl_platform
+from pystipple.render.gl.context import PLATFORMS, create_context, gl_platform
 from pystipple.render.gl.renderer import Renderer
 from pystipple.render.gl.window import OffscreenWindow
 
@@ -52,7 +52,26 @@ def test_many_frames_keep_gl_object_names_flat(sphere):
             w.render(r)
         after = live_objects()
     assert before == after
-    assert before[0] == 2 and before[2] >= 1  # one mesh's two buffers, the program
+    assert before[0] == 2 and before[2] == 1  # one mesh's two buffers, one program
+
+
+def test_programs_compile_once_across_frames_and_actors(sphere, torus):
+    r = Renderer()
+    a = r.add_actor(sphere, style="stipple")
+    r.add_actor(torus, style="stipple")
+    r.add_actor(a.mapper, style="stipple")  # the same mesh again: shares the upload
+    r.reset_camera()
+    with OffscreenWindow(48) as w:
+        for _ in range(5):
+            r.camera.azimuth(7.0)
+            w.render(r)
+        counts = w.resources.counts()
+        assert w.resources.compiles == 1
+        assert counts == {"programs": 1, "textures": 1, "meshes": 2, "framebuffers": 1}
+        r.actors[1].property = r.actors[1].property.replace(style="shade")
+        w.render(r)
+        assert w.resources.compiles == 2 and w.resources.counts()["textures"] == 1
+    assert w.resources.released
 
 
 def test_closed_context_refuses_use():
@@ -64,9 +83,10 @@ def test_closed_context_refuses_use():
 
 
 def test_platform_is_fixed_for_the_process():
-    assert gl_platform() == "osmesa"
-    with pytest.raises(ContextError, match="already renders with osmesa"):
-        gl_platform("egl")
+    current = gl_platform()
+    other = next(p for p in PLATFORMS if p != current)
+    with pytest.raises(ContextError, match=f"already renders with {current}"):
+        gl_platform(other)
 
 
 def test_bad_platform_name_is_reported():

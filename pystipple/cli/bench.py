@@ -1,28 +1,28 @@
 """``pystipple bench``: the benchmarks of the source tree's ``bench/`` folder.
 
-``pystipple bench table1 ...`` runs the paper's Table 1 beside the peers and
-``pystipple bench error-vs-time ...`` the error study; the options are those
-of ``python -m bench.table1`` / ``python -m bench.error_vs_time``.
+``pystipple bench table1 --out DIR --frames N`` runs the paper's Table 1
+beside the peers and ``pystipple bench error-vs-time ...`` the error study;
+each takes the options of ``python -m bench.table1`` / ``python -m
+bench.error_vs_time``, listed by ``--help``.  The benchmarks ship with the
+source tree, not with an installed package.
 """
 
 import importlib
 import sys
 from pathlib import Path
 
-BENCHMARKS = {"table1": "bench.table1", "error-vs-time": "bench.error_vs_time"}
+BENCHMARKS = {"table1": ("bench.table1", "the paper's Table 1 beside the peers (fps per row)"),
+              "error-vs-time": ("bench.error_vs_time", "tone and surface error against run time")}
 
 
 def _load(module):
-    from ..errors import InputError
-
+    """The benchmark module, or None outside a source checkout."""
     root = Path(__file__).resolve().parents[2]
-    if (root / "bench" / "__init__.py").is_file() and str(root) not in sys.path:
-        sys.path.insert(0, str(root))  # the benchmarks ship with the source tree only
-    try:
-        return importlib.import_module(module)
-    except ImportError as exc:
-        raise InputError(f"the benchmarks are not available ({exc}); run from a source checkout",
-                         "bench") from None
+    if not (root / "bench" / "__init__.py").is_file():
+        return None
+    if str(root) not in sys.path:
+        sys.path.insert(0, str(root))
+    return importlib.import_module(module)
 
 
 def register(sub):
@@ -30,15 +30,21 @@ def register(sub):
                        description="Run the benchmarks of the source tree's bench/ folder: the "
                                    "paper's Table 1 beside the peers, or the error study.")
     which = p.add_subparsers(dest="benchmark", metavar="BENCHMARK", required=True)
-    for name, module in BENCHMARKS.items():
-        q = which.add_parser(name, help=f"see python -m {module} --help")
-        q.set_defaults(run=run, bench_module=module)
-        # Parsers are built lazily in run(): importing bench here would slow every command.
-        q.add_argument("options", nargs="*", help="options of the benchmark (after --)")
+    for name, (module, summary) in BENCHMARKS.items():
+        loaded = _load(module)
+        q = which.add_parser(name, help=summary, description=summary + ".")
+        q.set_defaults(run=run, bench_module=module, bench_available=loaded is not None)
+        if loaded is not None:
+            loaded.build_parser(q)
     return p
 
 
 def run(args):
+    from ..errors import InputError
+
+    if not args.bench_available:
+        raise InputError("the benchmarks ship with the source tree: run from a checkout of "
+                         "pystipple", "bench")
     module = _load(args.bench_module)
-    module.run(module.build_parser().parse_args(args.options))
+    module.run(args)
     return 0

@@ -39,9 +39,7 @@ def run(args):
         image = window.render(renderer)
         render_ms = 1000.0 * (time.perf_counter() - start)
         window.write_png(out, image)
-        from OpenGL import GL
-
-        gl_renderer = GL.glGetString(GL.GL_RENDERER).decode()
+        gl_renderer = window.context.renderer_name()
     frame = renderer.last_frame
     if args.json:
         first = frame[0] if frame else {}

@@ -1,0 +1,1 @@
+"""Data shipped with the package: the default tone texture and its generation record."""

@@ -119,6 +119,14 @@ class Context:
         self._destroy()
         self._closed = True
 
+    def renderer_name(self):
+        """The driver's GL_RENDERER string (e.g. "llvmpipe (LLVM 15.0.6, 256 bits)")."""
+        from OpenGL import GL
+
+        self.make_current()
+        name = GL.glGetString(GL.GL_RENDERER)
+        return name.decode() if isinstance(name, bytes) else str(name)
+
     @property
     def key(self):
         return self._key
