@@ -84,6 +84,9 @@ def run(args):
     if not rows:
         raise SystemExit(f"no rows match {args.rows}; choose from {[r.model for r in TABLE1]}")
     use_pyrender = not args.no_peers and peers.pyrender_available()
+    if not args.no_peers and not use_pyrender:
+        print("table1: pyrender is not installed (pip install --no-deps pyrender==0.1.45); "
+              "its columns are left out", file=sys.stderr)
     results = []
     with OffscreenWindow(args.size) as window:
         info = machine(gl_strings())

@@ -7,6 +7,7 @@ bench.error_vs_time``, listed by ``--help``.  The benchmarks ship with the
 source tree, not with an installed package.
 """
 
+import argparse
 import importlib
 import sys
 from pathlib import Path
@@ -36,6 +37,8 @@ def register(sub):
         q.set_defaults(run=run, bench_module=module, bench_available=loaded is not None)
         if loaded is not None:
             loaded.build_parser(q)
+        else:  # accept anything, so run() can say where the benchmarks are
+            q.add_argument("options", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
     return p
 
 
