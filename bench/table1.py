@@ -40,25 +40,68 @@ def build_parser(parser=None):
                    help="synthetic stand-in meshes instead of the CT surfaces (quick smoke runs)")
     p.add_argument("--no-peers", action="store_true", help="skip the plain loop and pyrender")
     p.add_argument("--no-dot-count", action="store_true", help="skip the dot-count sweep")
+    p.add_argument("--no-breakdown", action="store_true",
+                   help="skip the per-row cost breakdown (frames at an 8 x 8 viewport, without "
+                        "the triangle draw, with read-back)")
     p.add_argument("--dot-row", default="Head stippling", help="row whose mesh the dot sweep uses")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
 
-def _our_mode(mesh, window, style, degrees):
+def _our_mode(mesh, window, style, degrees, read=False, draw_triangles=True):
+    """One timed frame of ours: draw (and read back, with ``read``) then glFinish.
+
+    ``draw_triangles=False`` leaves the triangle draw out: what remains is the
+    Python and GL-state work of a frame.
+    """
     from OpenGL import GL
 
+    from pystipple.render.gl import mapper as gl_mapper
     from pystipple.render.gl.renderer import Renderer
 
     renderer = Renderer()
     renderer.add_actor(mesh, style=style)
     renderer.reset_camera()
+    real_draw = gl_mapper.MeshBuffers.draw
 
     def draw(index):
         renderer.camera.azimuth(degrees)
-        window.render(renderer)
+        if not draw_triangles:
+            gl_mapper.MeshBuffers.draw = lambda self, ranges=None: 0
+        try:
+            window.render(renderer, read=read)
+        finally:
+            gl_mapper.MeshBuffers.draw = real_draw
         GL.glFinish()
     return draw
+
+
+BREAKDOWN = ("tiny", "no_draw", "read")
+TINY = 8  # pixels: the frame's fragment work all but vanishes, its vertex work stays
+
+
+def _breakdown_modes(mesh, window, tiny_window, degrees):
+    """Extra modes per style: the same frame at a tiny viewport, without the draw, with read-back."""
+    modes = {}
+    for style in OURS:
+        modes[f"{style}_tiny"] = _our_mode(mesh, tiny_window, style, degrees)
+        modes[f"{style}_no_draw"] = _our_mode(mesh, window, style, degrees, draw_triangles=False)
+        modes[f"{style}_read"] = _our_mode(mesh, window, style, degrees, read=True)
+    return modes
+
+
+def cost_breakdown(stats):
+    """Per style, ms of a frame: Python and GL state, vertex stage, fragment stage, read-back."""
+    out = {}
+    for style in OURS:
+        if f"{style}_tiny" not in stats:
+            continue
+        full, tiny = stats[style]["ms"], stats[f"{style}_tiny"]["ms"]
+        python = stats[f"{style}_no_draw"]["ms"]
+        out[style] = {"python_ms": python, "vertex_ms": tiny - python,
+                      "fragment_ms": full - tiny,
+                      "readback_ms": stats[f"{style}_read"]["ms"] - full, "frame_ms": full}
+    return out
 
 
 def _peer_mode(peer, degrees):
@@ -88,10 +131,13 @@ def run(args):
         print("table1: pyrender is not installed (pip install --no-deps pyrender==0.1.45); "
               "its columns are left out", file=sys.stderr)
     results = []
+    tiny_window = None if args.no_breakdown else OffscreenWindow(TINY)
     with OffscreenWindow(args.size) as window:
+        window.context.make_current()
         info = machine(gl_strings())
         info["pyrender"] = peers.pyrender_version() if use_pyrender else None
-        modes_per_row = len(OURS) + (0 if args.no_peers else 2 + 2 * use_pyrender)
+        modes_per_row = len(OURS) * (1 + (0 if args.no_breakdown else len(BREAKDOWN))) \
+            + (0 if args.no_peers else 2 + 2 * use_pyrender)
         total = len(rows) * modes_per_row * (args.frames + args.warmup)
         bar = tqdm(total=total, desc="table1", unit="frame", disable=args.quiet, file=sys.stderr)
         for row in rows:
@@ -100,6 +146,8 @@ def run(args):
             mesh, mesh_info = meshes.row_mesh(row, target)
             bar.set_postfix_str(row.model)
             modes = {style: _our_mode(mesh, window, style, args.degrees) for style in OURS}
+            if tiny_window is not None:
+                modes.update(_breakdown_modes(mesh, window, tiny_window, args.degrees))
             opened = []
             if not args.no_peers:
                 opened += [("plain", peers.PlainLoop(mesh, args.size)),
@@ -117,6 +165,9 @@ def run(args):
         bar.close()
         # Counted after frames were drawn: llvmpipe starts its threads lazily.
         info["llvmpipe_threads"] = llvmpipe_threads()
+        if tiny_window is not None:
+            tiny_window.close()
+            window.context.make_current()
         dots = None
         if not args.no_dot_count:
             dot_row = next((r for r in TABLE1 if r.model == args.dot_row), rows[0])
@@ -141,7 +192,7 @@ def _row_result(row, mesh, mesh_info, stats, started):
               "paper": {"shade": row.paper_shading_fps, "stipple": row.paper_stippling_fps,
                         "ratio": row.paper_stippling_fps / row.paper_shading_fps},
               "measured_at": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(started)),
-              "modes": stats}
+              "modes": stats, "breakdown": cost_breakdown(stats)}
     ours = stats["stipple"]["fps"]
     result["ratio"] = ours / stats["shade"]["fps"]
     result["stipple_over_paper"] = ours / row.paper_stippling_fps
@@ -177,6 +228,19 @@ def format_table(report):
             _fmt(fps("plain")), _fmt(fps("pyrender")), _fmt(fps("pyrender_flat")),
             _fmt(r.get("shade_over_pyrender_flat"), 2), _fmt(r.get("stipple_over_pyrender_flat"), 2),
         ]) + " |")
+    if any(r.get("breakdown") for r in report["rows"]):
+        lines += ["", "Cost per frame in ms (Python and GL state / vertex stage, an 8 x 8 frame less "
+                      "that / fragment stage, the full frame less the 8 x 8 one / read-back):", "",
+                  "| Model | shading: Python / vertex / fragment / read-back "
+                  "| stippling: Python / vertex / fragment / read-back |", "|---|---|---|"]
+        for r in report["rows"]:
+            cells = []
+            for style in OURS:
+                b = r["breakdown"].get(style)
+                cells.append(" / ".join(f"{b[k]:.2f}" for k in ("python_ms", "vertex_ms",
+                                                               "fragment_ms", "readback_ms"))
+                             if b else "-")
+            lines.append(f"| {r['model']} | " + " | ".join(cells) + " |")
     mach = report["machine"]
     lines.append("")
     lines.append(f"{mach['cpu']}, {mach['cpu_count']} cores; {mach.get('gl_renderer')}; "

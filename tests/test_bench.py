@@ -41,6 +41,11 @@ def test_table1_runs_and_its_outputs_parse(tmp_path):
         for m in row["modes"].values():
             assert m["frames"] == 2 and m["fps"] == pytest.approx(1000.0 / m["ms"], rel=1e-6)
         assert row["ratio"] == pytest.approx(row["modes"]["stipple"]["fps"] / row["modes"]["shade"]["fps"])
+        for style, b in row["breakdown"].items():  # the parts add up to the frame
+            parts = b["python_ms"] + b["vertex_ms"] + b["fragment_ms"]
+            assert parts == pytest.approx(row["modes"][style]["ms"], rel=1e-9)
+            assert b["readback_ms"] == pytest.approx(
+                row["modes"][f"{style}_read"]["ms"] - row["modes"][style]["ms"], rel=1e-9)
     machine = report["machine"]
     assert machine["cpu"] and "llvmpipe" in machine["gl_renderer"]
     assert machine["llvmpipe_threads"] == llvmpipe_threads()  # what this process runs
@@ -56,6 +61,7 @@ def test_table1_runs_and_its_outputs_parse(tmp_path):
     for name in ("table1.png", "dot_count.png", "table1.md", "dot_count.csv", "command.txt"):
         assert (tmp_path / name).stat().st_size > 0
     assert "| Kidney |" in (tmp_path / "table1.md").read_text()
+    assert "Cost per frame in ms" in (tmp_path / "table1.md").read_text()
 
 
 def test_cli_reaches_the_benchmarks(tmp_path):
