@@ -76,17 +76,33 @@ def _our_mode(mesh, window, style, degrees, read=False, draw_triangles=True):
     return draw
 
 
-BREAKDOWN = ("tiny", "no_draw", "read")
+BREAKDOWN = ("tiny", "no_draw", "read", "split")
 TINY = 8  # pixels: the frame's fragment work all but vanishes, its vertex work stays
 
 
-def _breakdown_modes(mesh, window, tiny_window, degrees):
-    """Extra modes per style: the same frame at a tiny viewport, without the draw, with read-back."""
+def _split_mode(mesh, split_window, style, degrees):
+    """A frame drawn in two slices by two contexts on two threads, merged by depth (read back)."""
+    from pystipple.render.gl.renderer import Renderer
+
+    renderer = Renderer()
+    renderer.add_actor(mesh, style=style)
+    renderer.reset_camera()
+
+    def draw(index):
+        renderer.camera.azimuth(degrees)
+        split_window.render(renderer)
+    return draw
+
+
+def _breakdown_modes(mesh, window, tiny_window, split_window, degrees):
+    """Extra modes per style: the same frame at a tiny viewport, without the draw, with
+    read-back, and split over two contexts (with read-back: compare with ``_read``)."""
     modes = {}
     for style in OURS:
         modes[f"{style}_tiny"] = _our_mode(mesh, tiny_window, style, degrees)
         modes[f"{style}_no_draw"] = _our_mode(mesh, window, style, degrees, draw_triangles=False)
         modes[f"{style}_read"] = _our_mode(mesh, window, style, degrees, read=True)
+        modes[f"{style}_split"] = _split_mode(mesh, split_window, style, degrees)
     return modes
 
 
@@ -100,7 +116,8 @@ def cost_breakdown(stats):
         python = stats[f"{style}_no_draw"]["ms"]
         out[style] = {"python_ms": python, "vertex_ms": tiny - python,
                       "fragment_ms": full - tiny,
-                      "readback_ms": stats[f"{style}_read"]["ms"] - full, "frame_ms": full}
+                      "readback_ms": stats[f"{style}_read"]["ms"] - full, "frame_ms": full,
+                      "split_speedup": stats[f"{style}_read"]["ms"] / stats[f"{style}_split"]["ms"]}
     return out
 
 
@@ -114,6 +131,7 @@ def run(args):
     gl_context.gl_platform()  # bind PyOpenGL before pyrender imports it
     from tqdm import tqdm
 
+    from pystipple.render.gl.split_window import SplitWindow
     from pystipple.render.gl.window import OffscreenWindow
 
     from . import dot_count, peers
@@ -132,6 +150,7 @@ def run(args):
               "its columns are left out", file=sys.stderr)
     results = []
     tiny_window = None if args.no_breakdown else OffscreenWindow(TINY)
+    split_window = None if args.no_breakdown else SplitWindow(args.size, parts=2)
     with OffscreenWindow(args.size) as window:
         window.context.make_current()
         info = machine(gl_strings())
@@ -147,7 +166,8 @@ def run(args):
             bar.set_postfix_str(row.model)
             modes = {style: _our_mode(mesh, window, style, args.degrees) for style in OURS}
             if tiny_window is not None:
-                modes.update(_breakdown_modes(mesh, window, tiny_window, args.degrees))
+                modes.update(_breakdown_modes(mesh, window, tiny_window, split_window,
+                                              args.degrees))
             opened = []
             if not args.no_peers:
                 opened += [("plain", peers.PlainLoop(mesh, args.size)),
@@ -167,6 +187,7 @@ def run(args):
         info["llvmpipe_threads"] = llvmpipe_threads()
         if tiny_window is not None:
             tiny_window.close()
+            split_window.close()
             window.context.make_current()
         dots = None
         if not args.no_dot_count:
@@ -232,7 +253,8 @@ def format_table(report):
         lines += ["", "Cost per frame in ms (Python and GL state / vertex stage, an 8 x 8 frame less "
                       "that / fragment stage, the full frame less the 8 x 8 one / read-back):", "",
                   "| Model | shading: Python / vertex / fragment / read-back "
-                  "| stippling: Python / vertex / fragment / read-back |", "|---|---|---|"]
+                  "| stippling: Python / vertex / fragment / read-back "
+                  "| split over two contexts: shading / stippling speed-up |", "|---|---|---|---|"]
         for r in report["rows"]:
             cells = []
             for style in OURS:
@@ -240,7 +262,9 @@ def format_table(report):
                 cells.append(" / ".join(f"{b[k]:.2f}" for k in ("python_ms", "vertex_ms",
                                                                "fragment_ms", "readback_ms"))
                              if b else "-")
-            lines.append(f"| {r['model']} | " + " | ".join(cells) + " |")
+            split = " / ".join(f"{r['breakdown'][s]['split_speedup']:.2f}x" for s in OURS
+                               if s in r["breakdown"])
+            lines.append(f"| {r['model']} | " + " | ".join(cells) + f" | {split} |")
     mach = report["machine"]
     lines.append("")
     lines.append(f"{mach['cpu']}, {mach['cpu_count']} cores; {mach.get('gl_renderer')}; "

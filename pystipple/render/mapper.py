@@ -73,3 +73,25 @@ class StippleMapper:
             return None
         culled = self.clusters.back_facing(cull_eye, cull_direction)
         return self.clusters.visible_ranges(culled)
+
+    def part_ranges(self, ranges, part, parts):
+        """``ranges`` (None: every triangle) limited to slice ``part`` of ``parts``.
+
+        Slices are contiguous runs of whole clusters, so each stays compact in
+        space (the triangle order is local) and the slices together hold every
+        triangle exactly once.
+        """
+        if not 0 <= part < parts:
+            raise ValueError(f"part {part} of {parts}")
+        size = self.clusters.size if self.clusters is not None else 1
+        blocks = -(-self.face_count // size)
+        lo = min(self.face_count, (blocks * part // parts) * size)
+        hi = min(self.face_count, (blocks * (part + 1) // parts) * size)
+        if ranges is None:
+            first, count = np.array([0]), np.array([self.face_count])
+        else:
+            first, count = ranges
+        start = np.clip(first, lo, hi)
+        stop = np.clip(first + count, lo, hi)
+        keep = stop > start
+        return start[keep], stop[keep] - start[keep]

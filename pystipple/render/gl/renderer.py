@@ -60,17 +60,36 @@ class Renderer:
         return self.camera
 
     # -- drawing -----------------------------------------------------------
-    def draw(self, width, height, resources, style=None):
+    def advance_levels(self, height):
+        """Fit the clipping range and advance every visible actor's cube levels by one frame.
+
+        ``draw`` does this itself; a renderer drawn in parts (``SplitWindow``)
+        does it once per frame and hands the states to each part.
+        """
+        if self.auto_clipping:
+            self.camera.reset_clipping_range(self.bounds())
+        states = {}
+        for actor in self.actors:
+            if actor.visible:
+                texture = actor.property.texture or self.texture
+                state = actor.levels(texture.size).update(
+                    self.camera.world_per_pixel(actor.center, height))
+                actor.last_state = states[id(actor)] = state
+        return states
+
+    def draw(self, width, height, resources, style=None, part=None, states=None):
         """Draw one frame into the bound framebuffer of size ``width`` x ``height``.
 
         ``resources`` is the GLResources of the current context (a window's
         ``context.resources``).  ``style`` overrides every actor's style
-        (``attributes`` for the measurement pass).
+        (``attributes`` for the measurement pass).  ``part = (k, n)`` draws
+        only the k-th of n slices of each opaque mesh, with the ``states``
+        of ``advance_levels`` (sort-last rendering; see split_window).
         """
         from OpenGL import GL
 
         cam = self.camera
-        if self.auto_clipping:
+        if states is None and self.auto_clipping:
             cam.reset_clipping_range(self.bounds())
         GL.glViewport(0, 0, width, height)
         measuring = style == MEASUREMENT_STYLE
@@ -89,13 +108,14 @@ class Renderer:
         visible = [a for a in self.actors if a.visible]
         opaque = [a for a in visible if measuring or not a.property.translucent]
         translucent = [a for a in visible if not measuring and a.property.translucent]
-        self.last_frame = []
+        frame = []
         for actor in opaque:
             cull = actor.mapper.closed and not measuring
             if cull:
                 GL.glEnable(GL.GL_CULL_FACE)
                 GL.glCullFace(GL.GL_BACK)
-            self._draw_actor(resources, actor, view, height, style, skip_back_clusters=cull)
+            self._draw_actor(resources, actor, view, height, style, frame, skip_back_clusters=cull,
+                             part=part, states=states)
             if cull:
                 GL.glDisable(GL.GL_CULL_FACE)
         if translucent:
@@ -109,26 +129,30 @@ class Renderer:
             near_corner = {id(a): _corner_distance(a.bounds, eye, min) for a in translucent}
             GL.glCullFace(GL.GL_FRONT)  # back faces, outermost (farthest) first
             for actor in sorted(translucent, key=lambda a: -far_corner[id(a)]):
-                self._draw_actor(resources, actor, view, height, style)
+                self._draw_actor(resources, actor, view, height, style, frame, states=states)
             GL.glCullFace(GL.GL_BACK)  # front faces, innermost first
             for actor in sorted(translucent, key=lambda a: -near_corner[id(a)]):
-                self._draw_actor(resources, actor, view, height, style, record=False)
+                self._draw_actor(resources, actor, view, height, style, None, states=states)
             GL.glDisable(GL.GL_CULL_FACE)
             GL.glDepthMask(GL.GL_TRUE)
             GL.glDisable(GL.GL_BLEND)
         GL.glUseProgram(0)
-        return self.last_frame
+        if part is None:
+            self.last_frame = frame
+        return frame
 
-    def _draw_actor(self, resources, actor, view, height, style, record=True,
-                    skip_back_clusters=False):
+    def _draw_actor(self, resources, actor, view, height, style, frame, skip_back_clusters=False,
+                    part=None, states=None):
+        """Draw one actor; ``frame`` (a list) gets its record, None for a second pass."""
         from OpenGL import GL
 
         prop = actor.property
         cam = self.camera
         texture = prop.texture or self.texture
-        levels = actor.levels(texture.size)
-        if record:
-            state = levels.update(cam.world_per_pixel(actor.center, height))
+        if states is not None:
+            state = states[id(actor)]
+        elif frame is not None:
+            state = actor.levels(texture.size).update(cam.world_per_pixel(actor.center, height))
             actor.last_state = state
         else:
             state = actor.last_state
@@ -154,9 +178,11 @@ class Renderer:
                 ranges = actor.mapper.draw_ranges(cull_direction=cam.direction_of_projection)
             else:
                 ranges = actor.mapper.draw_ranges(cull_eye=cam.position - actor.mapper.anchor)
+        if part is not None:
+            ranges = actor.mapper.part_ranges(ranges, *part)
         drawn = resources.mesh(actor.mapper).draw(ranges)
-        if record:
-            self.last_frame.append({"actor": actor.name, "faces": actor.mapper.face_count,
+        if frame is not None:
+            frame.append({"actor": actor.name, "faces": actor.mapper.face_count,
                                     "drawn_faces": drawn,
                                     "style": chosen, "cube_size": state.cube_size,
                                     "level": state.level, "ratio": state.ratio,

@@ -75,6 +75,19 @@ class OffscreenWindow:
             return None
         return self.read_pixels()
 
+    def render_part(self, renderer, states, part):
+        """Draw slice ``part = (k, n)`` with the frame's cube ``states``.
+
+        Returns (colour, depth, frame records), top row first, for compositing.
+        """
+        self.context.make_current()
+        self._framebuffer.bind()
+        with gl_call_errors():
+            frame = renderer.draw(self.width, self.height, self.resources, part=part,
+                                  states=states)
+        check_gl_errors("render part")
+        return self.read_pixels(), self.read_depth(), frame
+
     def read_pixels(self):
         self._framebuffer.read_color(0, out=self._pixels)
         return self._pixels[::-1].copy()

@@ -1,0 +1,58 @@
+"""SplitWindow: one frame drawn in parts by several contexts on their own threads.
+
+llvmpipe runs a context's vertex and set-up work on one thread, so a large
+opaque mesh keeps one core busy while the other waits.  Here each context
+draws a contiguous slice of every opaque mesh's clusters (the same
+projection and the same cube levels), and the parts are merged by depth
+(``render.compositing``).  Scenes with translucent actors, whose blending
+depends on drawing order, are drawn whole by the first context.
+"""
+
+from concurrent.futures import ThreadPoolExecutor
+
+from ..compositing import composite_by_depth
+from .window import OffscreenWindow
+
+
+class SplitWindow:
+    def __init__(self, width=512, height=None, parts=2, platform=None):
+        if parts < 1:
+            raise ValueError(f"parts must be at least 1, got {parts}")
+        height = width if height is None else height
+        self.width, self.height, self.parts = int(width), int(height), int(parts)
+        # One thread per context: a context stays current on the thread that made it.
+        self._threads = [ThreadPoolExecutor(max_workers=1) for _ in range(self.parts)]
+        self.windows = [t.submit(OffscreenWindow, width, height, platform).result()
+                        for t in self._threads]
+
+    def splits(self, renderer):
+        """Whether a frame of ``renderer`` is drawn in parts (no translucent actor)."""
+        visible = [a for a in renderer.actors if a.visible]
+        return self.parts > 1 and bool(visible) and not any(a.property.translucent
+                                                            for a in visible)
+
+    def render(self, renderer):
+        """Draw a frame; return it as an (H, W, 4) uint8 array, top row first."""
+        if not self.splits(renderer):
+            return self._threads[0].submit(self.windows[0].render, renderer).result()
+        states = renderer.advance_levels(self.height)
+        jobs = [thread.submit(window.render_part, renderer, states, (k, self.parts))
+                for k, (thread, window) in enumerate(zip(self._threads, self.windows))]
+        parts = [job.result() for job in jobs]
+        image, _ = composite_by_depth([p[0] for p in parts], [p[1] for p in parts])
+        frames = [p[2] for p in parts]
+        for record, *others in zip(*frames):
+            record["drawn_faces"] = record["drawn_faces"] + sum(o["drawn_faces"] for o in others)
+        renderer.last_frame = frames[0]
+        return image
+
+    def close(self):
+        for thread, window in zip(self._threads, self.windows):
+            thread.submit(window.close).result()
+            thread.shutdown()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
