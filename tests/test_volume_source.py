@@ -39,9 +39,17 @@ def test_mrc_round_trip_and_spacing(tmp_path):
     with pytest.raises(InputError) as err:
         read_mrc(path)
     assert "a.mrc: spacing:" in str(err.value)
-    v = read_mrc(path, spacing=(1.0, 2.0, 3.0))
+    v = read_mrc(path, spacing=(1.0, 2.0, 3.0))  # along X, Y, Z (columns, rows, sections)
     assert v.shape == (2, 3, 4) and np.array_equal(v.data, data)
-    assert np.allclose(v.spacing, (1, 2, 3))
+    assert np.allclose(v.spacing, (3, 2, 1))  # per array axis: sections, rows, columns
+    # data[sec, row, col] lies at (col * 1, row * 2, sec * 3): MRC's own x, y, z as LPS
+    assert np.allclose(v.index_to_world() @ [1, 2, 3, 1], [3.0, 4.0, 3.0, 1])
+    with mrcfile.new(str(tmp_path / "b.mrc")) as mrc:
+        mrc.set_data(data)
+        mrc.voxel_size = (0.5, 0.6, 0.7)
+        mrc.header.origin = (10.0, 20.0, 30.0)
+    v = read_mrc(tmp_path / "b.mrc")
+    assert np.allclose(v.index_to_world() @ [1, 1, 1, 1], [10.5, 20.6, 30.7, 1])
 
 
 @pytest.mark.parametrize("content", [b"", b"x" * 100, bytes(range(256)) * 8])
@@ -93,7 +101,12 @@ def test_inv3_reader_axes_and_spacing(tmp_path):
     v = read_inv3(tmp_path / "a.inv3")
     assert np.array_equal(v.data, data)
     assert np.allclose(v.spacing, (2.0, 0.5, 0.5))  # slices, rows, columns
-    assert np.allclose(v.index_to_world() @ [1, 0, 0, 1], [0, 0, 2.0, 1])  # slices along z
+    assert np.allclose(v.index_to_world() @ [1, 0, 0, 1], [0, 0, 2.0, 1])  # slices superior
+    assert np.allclose(v.index_to_world() @ [0, 1, 0, 1], [0, -0.5, 0, 1])  # rows anterior
+    assert np.allclose(v.index_to_world() @ [0, 0, 1, 1], [0.5, 0, 0, 1])  # columns left
+    _inv3(tmp_path / "coronal.inv3", header_extra={"orientation": "CORONAL"})
+    with pytest.raises(InputError, match="coronal.inv3: orientation: only axial"):
+        read_inv3(tmp_path / "coronal.inv3")
 
 
 def test_inv3_errors(tmp_path):

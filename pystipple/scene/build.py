@@ -15,9 +15,9 @@ def structure_cache_parts(spec, scene):
 
     code = [file_fingerprint(_module_file(m)) for m in
             ("pystipple.surfaces.extraction", "pystipple.surfaces.smoothing", "pystipple.surfaces.decimation",
-             "pystipple.geometry.components")]
+             "pystipple.geometry.components", "pystipple.volumes.orientation")]
     if spec.mesh is not None:
-        source = {"mesh": file_fingerprint(spec.mesh)}
+        source = {"mesh": file_fingerprint(spec.mesh), "frame": spec.frame}
     else:
         source = scene.volumes[spec.volume].fingerprint()
     return {"source": source, "label": spec.label, "threshold": spec.threshold,
@@ -33,6 +33,14 @@ def build_structure(spec, volume_loader, where):
         from ..geometry.mesh_files import read_mesh
 
         mesh = read_mesh(spec.mesh)
+        if spec.frame != "LPS":
+            from ..geometry.mesh import Mesh
+            from ..volumes.orientation import points_to_frame
+
+            # RAS -> LPS is a half turn about z: winding and outward normals stay valid.
+            mesh = Mesh(points_to_frame(mesh.vertices, spec.frame),
+                        mesh.faces, points_to_frame(mesh.normals, spec.frame),
+                        source=mesh.source)
         mesh.name = spec.name
     else:
         from ..surfaces.extraction import extract_surface

@@ -16,16 +16,16 @@ from ..geometry.mesh_files import MESH_SUFFIXES
 from ..render.property import Property
 from ..render.styles import STYLES
 from ..volumes.data_sets import LabelInfo, resolve_source
-from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, ROLES, VIEWS, CameraSettings,
-                    LightSettings, Scene, StructureSpec)
+from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, MESH_FRAMES, ROLES, VIEWS,
+                    CameraSettings, LightSettings, Scene, StructureSpec)
 
 TOP_KEYS = ("title", "background", "camera", "light", "volumes", "structure")
 CAMERA_KEYS = ("view", "direction", "view_up", "azimuth", "elevation", "zoom", "view_angle",
                "orthographic")
 LIGHT_KEYS = ("direction",)
 VOLUME_KEYS = ("source", "spacing", "labels")
-STRUCTURE_KEYS = ("name", "volume", "mesh", "label", "threshold", "largest_component", "role",
-                  "style", "color", "opacity", "dot_opacity", "visible", "filters")
+STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
+                  "role", "style", "color", "opacity", "dot_opacity", "visible", "filters")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
 
@@ -245,6 +245,9 @@ def _structure(index, table, scene, scene_path):
     spec = StructureSpec(name=name)
     info = None
     if s.has("volume"):
+        if s.has("frame"):
+            raise InputError("'frame' is for a 'mesh'; a volume's file states its own frame",
+                             where, "frame")
         volume = s.text("volume")
         if volume not in scene.volumes:
             known = ", ".join(scene.volumes) or "none defined"
@@ -261,6 +264,7 @@ def _structure(index, table, scene, scene_path):
         for key in ("label", "threshold"):
             if s.has(key):
                 raise InputError(f"'{key}' needs a 'volume', not a 'mesh'", where, key)
+        spec.frame = s.text("frame", "LPS", choices=MESH_FRAMES)
         mesh = Path(s.text("mesh")).expanduser()
         mesh = mesh if mesh.is_absolute() else scene_path.parent / mesh
         if mesh.suffix.lower() not in MESH_SUFFIXES:

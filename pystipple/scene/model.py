@@ -15,7 +15,13 @@ from ..render.styles import check_style
 ROLES = ("focus", "context")
 DEFAULT_STYLE = {"focus": "shade", "context": "stipple"}
 DEFAULT_COLOR = (0.8, 0.8, 0.8)
-VIEWS = {  # direction of projection and view-up, world x = left, y = posterior, z = superior
+MESH_FRAMES = ("LPS", "RAS")  # what a mesh file's x, y, z mean (the file does not say)
+# Direction of projection and view-up (world x = left, y = posterior, z = superior),
+# radiological: anterior has the patient's right on the image's left, left has anterior
+# on the image's left, inferior (the axial view from the feet) has anterior up and the
+# patient's right on the image's left, superior (from above) anterior up and the
+# patient's right on the image's right.
+VIEWS = {
     "anterior": ((0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
     "posterior": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
     "right": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
@@ -54,6 +60,7 @@ class StructureSpec:
     visible: bool = True
     volume: str = None
     mesh: Path = None
+    frame: str = "LPS"            # of the mesh file's coordinates
     label: object = None          # list of label ids
     threshold: float = None
     largest_component: bool = False

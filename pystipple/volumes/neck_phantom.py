@@ -209,7 +209,11 @@ def ground_truth(key, volume):
 
 
 def main(argv=None):
-    """``python -m pystipple.volumes.neck_phantom OUT.nii.gz``: write the phantom as a NIfTI label map."""
+    """``python -m pystipple.volumes.neck_phantom OUT.nii.gz``: write the phantom as a NIfTI label map.
+
+    The phantom is built in LPS; ``write_nifti`` stores its affine as RAS+,
+    so ITK-SNAP, 3D Slicer and nibabel show the same patient sides.
+    """
     import sys
 
     from .readers import write_nifti
