@@ -4,7 +4,9 @@ A source is named in a scene file either by a built-in name (``liver-ct:image``,
 ``liver-ct:labels``, ``liver-ct:derived``, ``invesalius:cranium``,
 ``phantom:neck``) or by a file path (``.nii``, ``.nii.gz``, ``.mrc``, ``.inv3``).
 Each source can say whether its data are there, fingerprint itself for the
-surface cache and list its labels without loading anything heavy.
+surface cache and list its labels without loading anything heavy.  Every
+source loads as a Volume in the world frame, patient LPS; the readers say
+how each format's frame is converted.
 """
 
 from dataclasses import dataclass

@@ -11,6 +11,8 @@ from ..errors import InputError
 class Volume:
     """``data[i, j, k]`` sampled at ``origin + direction @ (spacing * (i, j, k))`` mm.
 
+    World coordinates are patient LPS (x = left, y = posterior, z = superior).
+
     ``spacing`` may hold negative entries (an axis stored reversed); the
     direction matrix's columns are the world directions of the i, j and k axes.
     ``labels`` maps label id -> name for label volumes (empty for intensities).
