@@ -65,3 +65,17 @@ def test_writes_nifti_label_map(tmp_path):
     back = read_nifti(tmp_path / "neck.nii.gz")
     assert np.array_equal(back.data, nph.neck_phantom().data)
     assert np.allclose(back.spacing, nph.SPACING_MM)
+    assert np.allclose(back.index_to_world(), nph.neck_phantom().index_to_world())
+    # other tools (nibabel's RAS world) see the tumour on the patient's right, the trachea in front
+    import nibabel
+
+    image = nibabel.load(str(tmp_path / "neck.nii.gz"))
+    data = np.asarray(image.dataobj)
+
+    def ras(key):
+        ijk = np.argwhere(data == nph.structure(key).label).mean(axis=0)
+        return image.affine @ np.append(ijk, 1.0)
+
+    assert nibabel.aff2axcodes(image.affine) == ("L", "P", "S")
+    assert ras("tumour")[0] > ras("vertebrae")[0] + 20  # RAS x grows to the right
+    assert ras("trachea")[1] > ras("vertebrae")[1] + 20  # RAS y grows to the front

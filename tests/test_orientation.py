@@ -300,21 +300,24 @@ def test_nifti_codes_match_nibabel_and_round_trip(tmp_path):
     assert np.allclose(back.affine @ [0, 0, 0, 1], [100.0, -50.0, 7.0, 1])  # RAS mm
 
 
-def test_neck_phantom_nifti_is_right_sided_to_nibabel(tmp_path):
+def test_axis_codes_agree_with_nibabel_on_oblique_and_sheared_affines():
     import nibabel
 
-    from pystipple.volumes import neck_phantom as nph
+    from pystipple.volumes.orientation import ras_to_lps
 
-    nph.main([str(tmp_path / "neck.nii.gz")])
-    image = nibabel.load(str(tmp_path / "neck.nii.gz"))
-    data = np.asarray(image.dataobj)
-    tumour = np.argwhere(data == nph.structure("tumour").label).mean(axis=0)
-    spine = np.argwhere(data == nph.structure("vertebrae").label).mean(axis=0)
-    trachea = np.argwhere(data == nph.structure("trachea").label).mean(axis=0)
-    ras = lambda ijk: image.affine @ np.append(ijk, 1.0)
-    assert ras(tumour)[0] > ras(spine)[0] + 20  # the tumour is on the patient's right
-    assert ras(trachea)[1] > ras(spine)[1] + 20  # the trachea in front of the spine
-    assert nibabel.aff2axcodes(image.affine) == ("L", "P", "S")
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        a = np.eye(4)
+        a[:3, :3] = q * rng.uniform(0.2, 4.0, 3) @ (np.eye(3) + 0.2 * rng.normal(size=(3, 3)))
+        a[:3, 3] = rng.uniform(-1e4, 1e4, 3)
+        codes = nibabel.aff2axcodes(a)
+        assert axis_codes(a, "RAS") == codes
+        assert axis_codes(ras_to_lps(a), "LPS") == codes  # the letters name the patient, not the frame
+    assert axis_codes(np.diag([-1.0, -1.0, 1.0]), "RAS") == ("L", "P", "S")
+    assert axis_codes(np.eye(3), "LPS") == ("L", "P", "S")
+    with pytest.raises(InputError, match="expected one of LPS, RAS"):
+        axis_codes(np.eye(3), "XYZ")
 
 
 def test_frame_key_errors(tmp_path):

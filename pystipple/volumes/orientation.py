@@ -6,8 +6,6 @@ either way (``LPS_FROM_RAS == RAS_FROM_LPS``), and converting an affine
 keeps its handedness.
 """
 
-import itertools
-
 import numpy as np
 
 from ..errors import InputError
@@ -42,23 +40,26 @@ def points_to_frame(points, source, target="LPS"):
 def axis_codes(affine, frame="LPS"):
     """The patient direction each index axis runs towards, e.g. ``('R', 'A', 'S')``.
 
-    ``affine`` maps indices to ``frame`` coordinates (3x3 or 4x4).  Each index
-    axis gets the world axis it is closest to, chosen jointly so that no two
-    index axes share one (nibabel's ``aff2axcodes`` gives the same letters
-    for RAS affines), and the letter of the direction it points to.
+    ``affine`` maps indices to ``frame`` coordinates (3x3 or 4x4).  Its axes
+    are first made orthonormal (the nearest rotation), then the largest
+    remaining entry repeatedly pairs an index axis with a world axis; for
+    RAS affines this gives nibabel's ``aff2axcodes`` letters.
     """
     if frame not in FRAMES:
         raise InputError(f"expected one of {', '.join(FRAMES)}, got {frame!r}", "frame")
     m = np.asarray(affine, dtype=np.float64)[:3, :3]
-    cosines = np.abs(m / np.linalg.norm(m, axis=0, keepdims=True))
-    best = max(itertools.permutations(range(3)),
-               key=lambda world: sum(cosines[world[i], i] for i in range(3)))
+    u, _, vt = np.linalg.svd(m / np.linalg.norm(m, axis=0, keepdims=True))
+    nearest = u @ vt
+    free = np.abs(nearest)
+    world_of = [None] * 3
+    for _ in range(3):
+        w, i = np.unravel_index(np.argmax(free), free.shape)
+        world_of[i] = w
+        free[w, :] = -1.0
+        free[:, i] = -1.0
     letters = AXIS_LETTERS[frame]
-    codes = []
-    for index_axis, world_axis in enumerate(best):
-        letter = letters[world_axis]
-        codes.append(letter if m[world_axis, index_axis] > 0 else OPPOSITE[letter])
-    return tuple(codes)
+    return tuple(letters[w] if nearest[w, i] > 0 else OPPOSITE[letters[w]]
+                 for i, w in enumerate(world_of))
 
 
 def volume_axis_codes(volume):
