@@ -321,7 +321,6 @@ def test_axis_codes_agree_with_nibabel_on_oblique_and_sheared_affines():
 
 
 def test_frame_key_errors(tmp_path):
-    (tmp_path / "a.ply").write_text("")
     files = write_mesh_case(tmp_path, "LPS")
     base = f'[[structure]]\nname = "c"\nmesh = "{files["centre"].name}"\n'
     (tmp_path / "bad.toml").write_text(base + 'frame = "ras"\n')
