@@ -298,6 +298,11 @@ def test_nifti_codes_match_nibabel_and_round_trip(tmp_path):
     back = nibabel.load(str(write_nifti(v, tmp_path / "lps.nii.gz")))
     assert nibabel.aff2axcodes(back.affine) == ("L", "P", "S")
     assert np.allclose(back.affine @ [0, 0, 0, 1], [100.0, -50.0, 7.0, 1])  # RAS mm
+    # a sheared grid: the sform keeps it exactly, no qform (which cannot hold a shear)
+    sheared = Volume(np.zeros((3, 3, 3), np.int16), direction=[[1, 0.3, 0], [0, 1, 0], [0, 0, 1]])
+    path = write_nifti(sheared, tmp_path / "sheared.nii")
+    assert int(nibabel.load(str(path)).header["qform_code"]) == 0
+    assert np.allclose(read_nifti(path).index_to_world(), sheared.index_to_world())
 
 
 def test_axis_codes_agree_with_nibabel_on_oblique_and_sheared_affines():
