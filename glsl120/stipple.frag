@@ -23,6 +23,13 @@ uniform float paper_opacity;    // white paper
 uniform float dot_opacity;
 
 varying float v_intensity;
+#ifdef TWO_SIDED
+// the side the viewer sees: the back one is lit with its normal flipped
+varying float v_back_intensity;
+#define SURFACE_INTENSITY (gl_FrontFacing ? v_intensity : v_back_intensity)
+#else
+#define SURFACE_INTENSITY v_intensity
+#endif
 varying vec3 v_position;
 varying vec3 v_normal;
 
@@ -63,7 +70,7 @@ float texel_grey(float size, vec3 offset)
 
 void main()
 {
-    float intensity = clamp(v_intensity, min_intensity, 1.0);
+    float intensity = clamp(SURFACE_INTENSITY, min_intensity, 1.0);
     float reach = intensity - tone_tolerance;
     float dark = step(reach, texel_grey(cube_size, cube_offset));
 #ifdef LEVEL_BLEND

@@ -77,14 +77,22 @@ def normal_matrix(model_view):
     return np.linalg.inv(m).T
 
 
-def vertex_intensity(positions, normals, model_view, light, material, orthographic=False):
-    """Reflected intensity per vertex, exactly as stipple.vert computes it (unclamped)."""
+def vertex_intensity(positions, normals, model_view, light, material, orthographic=False,
+                     back=False):
+    """Reflected intensity per vertex, exactly as surface.vert computes it (unclamped).
+
+    ``back``: the intensity of the side seen from behind (a face turned away
+    from the viewer).  With ``material.two_sided`` that side is lit with its
+    normal flipped (OpenGL's two-sided model), so it is dark where the front
+    is lit; otherwise both sides are lit like the front.
+    """
     mv = np.asarray(model_view, dtype=np.float64)
     n = np.asarray(normals, dtype=np.float64) @ normal_matrix(mv).T
     n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-30)
+    if back and material.two_sided:
+        n = -n
     l = light.unit_direction()
-    ndl = n @ l
-    ndl = np.abs(ndl) if material.two_sided else np.maximum(ndl, 0.0)
+    ndl = np.maximum(n @ l, 0.0)
     intensity = material.ambient + material.diffuse * ndl
     if material.specular > 0.0:
         if orthographic:
@@ -94,7 +102,6 @@ def vertex_intensity(positions, normals, model_view, light, material, orthograph
             view = -eye / np.maximum(np.linalg.norm(eye, axis=-1, keepdims=True), 1e-30)
         h = l + view
         h /= np.maximum(np.linalg.norm(h, axis=-1, keepdims=True), 1e-30)
-        ndh = np.einsum("...i,...i->...", n, h)
-        ndh = np.abs(ndh) if material.two_sided else np.maximum(ndh, 0.0)
+        ndh = np.maximum(np.einsum("...i,...i->...", n, h), 0.0)
         intensity = intensity + material.specular * np.where(ndl > 0.0, ndh ** material.shininess, 0.0)
     return intensity

@@ -9,6 +9,7 @@ import itertools
 
 import numpy as np
 
+from ..errors import InputError
 from ..geometry.cluster_culling import CLUSTER_SIZE, Clusters
 from ..geometry.mesh import Mesh
 from ..geometry.vertex_order import locality_order
@@ -22,7 +23,10 @@ class StippleMapper:
     Positions are stored relative to ``anchor`` (the bounding-box centre,
     float64) so that float32 keeps full precision however far the mesh lies
     from the origin.  Closed meshes are wound outward, so that back-face
-    culling and the back/front passes of transparency are correct.  The
+    culling and the back/front passes of transparency are correct, and their
+    normals point the same way (outward); an open mesh is wound so that its
+    front side is the one its normals point to, which two-sided lighting
+    needs to tell the sides apart.  The
     triangles are in a cache-friendly order (see ``geometry.vertex_order``).
     """
 
@@ -39,11 +43,23 @@ class StippleMapper:
         faces = mesh.faces
         if self.closed and mesh.volume() < 0.0:
             faces = faces[:, ::-1]
+        normals = mesh.normals
+        face_normals = _face_normals(mesh.vertices - self.anchor, faces)
+        if not _has_area(mesh.vertices - self.anchor, faces, face_normals):
+            raise InputError(f"all {len(faces)} faces have zero area (collinear or coincident "
+                             "vertices): nothing to draw", mesh.source or mesh.name, "faces")
+        # Area-weighted agreement of the vertex normals with the winding.
+        agreement = np.einsum("ij,ij->", face_normals, normals[faces].sum(axis=1))
+        if agreement < 0.0:
+            if self.closed:
+                normals = -normals
+            else:
+                faces = faces[:, ::-1]
         # Draw order only: the Mesh keeps its own numbering.
         vertex_order, faces = locality_order(mesh.vertices, faces)
         local = (mesh.vertices[vertex_order] - self.anchor).astype(np.float32)
         self.vertex_data = np.ascontiguousarray(
-            np.hstack([local, mesh.normals[vertex_order].astype(np.float32)]), dtype=np.float32)
+            np.hstack([local, normals[vertex_order].astype(np.float32)]), dtype=np.float32)
         index_type = np.uint16 if len(mesh.vertices) < 65536 else np.uint32
         self.index_data = np.ascontiguousarray(faces.reshape(-1), dtype=index_type)
         for array in (self.vertex_data, self.index_data):
@@ -73,3 +89,18 @@ class StippleMapper:
             return None
         culled = self.clusters.back_facing(cull_eye, cull_direction)
         return self.clusters.visible_ranges(culled)
+
+
+def _face_normals(local, faces):
+    """Cross products of the triangles' edges: twice the area, along the winding's normal."""
+    t = local[faces]
+    return np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+
+
+def _has_area(local, faces, face_normals, tolerance=1e-12):
+    """True when some triangle is more than a sliver at float64 rounding level."""
+    t = local[faces]
+    longest = np.max(np.stack([np.einsum("ij,ij->i", e, e) for e in
+                               (t[:, 1] - t[:, 0], t[:, 2] - t[:, 1], t[:, 0] - t[:, 2])]), axis=0)
+    doubled_area = np.linalg.norm(face_normals, axis=1)
+    return bool(np.any(doubled_area > tolerance * longest))

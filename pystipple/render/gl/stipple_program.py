@@ -33,8 +33,12 @@ class StippleProgram:
     """
 
     def __init__(self, style="stipple", texture=None, specular=False, two_sided=True,
-                 orthographic=False, blend=False, hit="clamp", resources=None):
+                 orthographic=False, blend=False, hit="clamp", resources=None, material=None):
         check_style(style, measurement=True)
+        if material is not None:  # a material decides its own lighting features
+            if not isinstance(material, Material):
+                raise InputError("expected a Material", "stipple program", "material")
+            specular, two_sided = material.specular > 0.0, material.two_sided
         texture = texture if texture is not None else default_texture()
         if not isinstance(texture, ToneTexture):
             raise InputError("expected a ToneTexture", "property", "texture")
@@ -61,12 +65,19 @@ class StippleProgram:
         self.texture = texture
         self.defines = defines
         self.program = resources.shader_for(style, defines)
+        self._texture_unit = 0
         self._texture_name = resources.texture(texture) if uses_texture(style) else None
 
     def bind(self, texture_unit=0):
+        self._texture_unit = texture_unit
+        self.program.use()
+        self._set_texture_uniforms()
+        return self
+
+    def _set_texture_uniforms(self):
         from OpenGL import GL
 
-        self.program.use()
+        texture_unit = self._texture_unit
         if self._texture_name is not None:
             GL.glActiveTexture(GL.GL_TEXTURE0 + texture_unit)
             GL.glBindTexture(GL.GL_TEXTURE_2D, self._texture_name)
@@ -74,7 +85,20 @@ class StippleProgram:
                                       texture_size=float(self.texture.size),
                                       min_intensity=MIN_INTENSITY,
                                       tone_tolerance=TONE_TOLERANCE)
-        return self
+
+    def _match_material(self, material):
+        """Switch to the program variant ``material`` needs (specular, two-sided), bound."""
+        wanted = set(self.defines) - {"SPECULAR", "TWO_SIDED"}
+        if material.specular > 0.0:
+            wanted.add("SPECULAR")
+        if material.two_sided:
+            wanted.add("TWO_SIDED")
+        wanted = tuple(sorted(wanted))
+        if wanted != self.defines:
+            self.defines = wanted
+            self.program = self.resources.shader_for(self.style, wanted)
+            self.program.use()
+            self._set_texture_uniforms()
 
     def unbind(self):
         from OpenGL import GL
@@ -106,7 +130,12 @@ class StippleProgram:
         origin = anchor if grid_origin is None else grid_origin
         shift = np.asarray(anchor, dtype=np.float64) - np.asarray(origin, dtype=np.float64)
         light = light or Light()
-        material = material or Material()
+        if material is None:
+            material = Material()
+        else:  # honoured even when it differs from what the program was made with
+            if not isinstance(material, Material):
+                raise InputError("expected a Material", "stipple program", "material")
+            self._match_material(material)
         values = dict(light_direction=tuple(light.unit_direction()),
                       ambient=material.ambient, diffuse=material.diffuse)
         if "SPECULAR" in self.defines:
