@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry.mesh_files import MESH_SUFFIXES
+from ..render.lighting import Material
 from ..render.property import Property
 from ..render.styles import STYLES
 from ..volumes.data_sets import LabelInfo, resolve_source
@@ -25,7 +26,8 @@ CAMERA_KEYS = ("view", "direction", "view_up", "azimuth", "elevation", "zoom", "
 LIGHT_KEYS = ("direction",)
 VOLUME_KEYS = ("source", "spacing", "labels")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "label", "threshold", "largest_component", "role",
-                  "style", "color", "opacity", "dot_opacity", "visible", "filters")
+                  "style", "color", "opacity", "dot_opacity", "visible", "filters", "material")
+MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
 
@@ -276,7 +278,8 @@ def _structure(index, table, scene, scene_path):
     spec.property = Property(style=s.text("style", DEFAULT_STYLE[spec.role], choices=STYLES),
                              color=s.vector("color", default_color, unit_range=True),
                              opacity=s.number("opacity", 1.0, 0.0, 1.0),
-                             dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0))
+                             dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0),
+                             material=_material(table.get("material", {}), where))
     spec.visible = s.boolean("visible", True)
     spec.filters = _filters(table.get("filters", {}), where)
     return spec
@@ -309,6 +312,17 @@ def _labels(value, source, where):
                                  "label")
             ids.append(item)
     return sorted(set(ids)), table.get(ids[0])
+
+
+def _material(table, where):
+    """``material = { ambient, diffuse, specular, shininess, two_sided }``; defaults: Material()."""
+    m = _Checker(table, where, MATERIAL_KEYS, "material.")
+    d = Material()
+    return Material(ambient=m.number("ambient", d.ambient, 0.0, 1.0),
+                    diffuse=m.number("diffuse", d.diffuse, 0.0, 10.0),
+                    specular=m.number("specular", d.specular, 0.0, 10.0),
+                    shininess=m.number("shininess", d.shininess, 1.0, 1000.0),
+                    two_sided=m.boolean("two_sided", d.two_sided))
 
 
 def _filters(table, where):
