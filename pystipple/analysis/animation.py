@@ -15,8 +15,9 @@ import numpy as np
 
 from ..atomic_file import atomic_output, check_output_path
 from ..errors import InputError
+from ..image_files import ANIMATION_FORMATS, image_format, write_animated_image
 
-FORMATS = (".gif", ".mp4")
+FORMATS = tuple(ANIMATION_FORMATS) + (".mp4",)
 
 
 def camera_path(camera, frames, rotate=0.0, zoom=(1.0, 1.0)):
@@ -57,18 +58,20 @@ def render_sequence(renderer, window, frames, rotate=0.0, zoom=(1.0, 1.0), progr
 
 
 def check_animation_output(path):
-    """Validate an output: a .gif/.mp4 file, or a folder for numbered PNG frames."""
+    """Validate an output: a .gif/.webp/.png (APNG)/.mp4 file, or a folder for PNG frames."""
     path = Path(path)
     if path.suffix.lower() in FORMATS:
         check_output_path(path)
+        if path.suffix.lower() in ANIMATION_FORMATS:
+            image_format(path, ANIMATION_FORMATS, "animation")  # this Pillow can write it
         if path.suffix.lower() == ".mp4" and shutil.which("ffmpeg") is None:
             raise InputError("MP4 needs the ffmpeg encoder, which is not installed "
                              "(apt-get install -y ffmpeg), or write a .gif or a frames/ folder",
                              path)
         return path
     if path.suffix:
-        raise InputError(f"unsupported animation format {path.suffix!r}; use .gif, .mp4 or a "
-                         f"folder name", path)
+        raise InputError(f"unsupported animation format {path.suffix!r}; use "
+                         f"{', '.join(FORMATS)} or a folder name", path)
     check_output_path(path.parent / "probe")  # the parent folder must be writable
     if path.exists() and (not path.is_dir() or any(path.iterdir())):
         raise InputError("exists and is not an empty folder", path)
@@ -76,24 +79,14 @@ def check_animation_output(path):
 
 
 def write_animation(path, images, fps=15):
-    """Write frames to a GIF, an MP4 (ffmpeg) or a folder of PNGs; all or nothing.
-
-    Pillow stores identical consecutive GIF frames once, with their durations
-    added, so the timing holds even where the frame count shrinks.
-    """
+    """Write frames to a GIF, WebP, APNG, an MP4 (ffmpeg) or a folder of PNGs; all or nothing."""
     path = check_animation_output(path)
     images = [np.ascontiguousarray(im[..., :3]) for im in images]
     if not images:
         raise InputError("no frames to write", path)
     suffix = path.suffix.lower()
-    if suffix == ".gif":
-        from PIL import Image
-
-        frames = [Image.fromarray(im).convert("P", palette=Image.Palette.ADAPTIVE, colors=256)
-                  for im in images]
-        with atomic_output(path) as tmp:
-            frames[0].save(tmp, format="GIF", save_all=True, append_images=frames[1:],
-                           duration=max(1, round(1000 / fps)), loop=0, optimize=False)
+    if suffix in ANIMATION_FORMATS:
+        write_animated_image(path, images, fps=fps)
     elif suffix == ".mp4":
         h, w = images[0].shape[:2]
         with atomic_output(path) as tmp:

@@ -12,8 +12,9 @@ DESCRIPTION = """\
 Render a rotation (--rotate, degrees about the view-up axis) and/or a zoom (--zoom FROM TO,
 geometric steps) of INPUT (a mesh file: STL, PLY, OBJ, OFF; or a scene file: .toml) with
 texture-based stippling, offscreen. Each structure keeps its cube level from frame to frame,
-so cubes split and merge during a zoom as in an interactive session. OUT is a .gif
-(Pillow), an .mp4 (needs ffmpeg) or a folder that receives frame_0000.png, ..."""
+so cubes split and merge during a zoom as in an interactive session. OUT is a .gif, an
+animated .webp (lossless) or .png (APNG), an .mp4 (needs ffmpeg) or a folder that receives
+frame_0000.png, ..."""
 
 
 def register(sub):
@@ -21,7 +22,8 @@ def register(sub):
                        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_input_options(p, default_size=256)
     p.add_argument("-o", "--output", required=True, metavar="OUT",
-                   help="out.gif, out.mp4 or a folder name for numbered PNG frames")
+                   help="out.gif, out.webp, out.png (APNG), out.mp4 or a folder name for numbered "
+                        "PNG frames")
     p.add_argument("--rotate", type=arguments.finite_float, metavar="DEG",
                    help="total azimuth over the sequence (default 360 without --zoom, else 0)")
     p.add_argument("--zoom", nargs=2, type=arguments.positive_float, metavar=("FROM", "TO"),

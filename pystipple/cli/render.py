@@ -9,17 +9,20 @@ from . import arguments
 from .input_options import add_input_options, build_renderer, image_size
 
 DESCRIPTION = """\
-Render INPUT (a mesh file: STL, PLY, OBJ, OFF; or a scene file: .toml) to a PNG with
-texture-based stippling, offscreen. The cube edge follows from --texture-screen-size by
+Render INPUT (a mesh file: STL, PLY, OBJ, OFF; or a scene file: .toml) to an image with
+texture-based stippling, offscreen. The output's extension names its format: .png, .jpg,
+.tif, .webp (lossless) or .bmp. The cube edge follows from --texture-screen-size by
 inverse mapping at the object's bounding-box centre unless --cube-size fixes it."""
 
 
 def register(sub):
-    p = sub.add_parser("render", help="render a mesh or scene to a PNG",
+    p = sub.add_parser("render", help="render a mesh or scene to an image",
                        description=DESCRIPTION,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     add_input_options(p, default_size=512)
-    p.add_argument("-o", "--output", required=True, metavar="OUT.png", help="PNG file to write")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.png",
+                   help="image to write; its extension names the format (.png, .jpg, .jpeg, "
+                        ".tif, .tiff, .webp, .bmp)")
     p.add_argument("--zoom", type=arguments.positive_float, default=1.0, metavar="F",
                    help="magnify by F after fitting the object in view")
     p.add_argument("--json", action="store_true", help="print one JSON object describing the render")
@@ -28,17 +31,17 @@ def register(sub):
 
 
 def run(args):
-    from ..atomic_file import check_output_path
+    from ..image_files import check_image_output, write_image
     from ..render.gl.window import OffscreenWindow
 
     width, height = image_size(args.size)
-    out = check_output_path(args.output)
+    out = check_image_output(args.output)  # before any work: the format must be writable
     renderer = build_renderer(args, zoom=args.zoom)
     with OffscreenWindow(width, height, platform=args.platform) as window:
         start = time.perf_counter()
         image = window.render(renderer)
         render_ms = 1000.0 * (time.perf_counter() - start)
-        window.write_png(out, image)
+        write_image(out, image)
         from OpenGL import GL
 
         gl_renderer = GL.glGetString(GL.GL_RENDERER).decode()

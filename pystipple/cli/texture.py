@@ -61,7 +61,7 @@ def run(args):
     from ..texture import metrics as tone_metrics
     from ..atomic_file import check_output_path
     from ..texture.synthesis import SIZES, generate
-    from ..texture.tone_texture import ToneTexture, linear_ramp
+    from ..texture.tone_texture import ToneTexture, check_texture_output, linear_ramp
 
     if args.measure is not None:
         texture = ToneTexture.load(args.measure)
@@ -73,7 +73,7 @@ def run(args):
                              "--size")
         if not 2 <= args.tones <= 255:
             raise InputError(f"must lie in [2, 255], got {args.tones}", "--tones")
-        check_output_path(args.output)
+        check_output_path(check_texture_output(args.output))
         ramp = linear_ramp(args.tones, args.max_coverage)
         options = {}
         if args.method == "self-similar" and args.iterations is not None:

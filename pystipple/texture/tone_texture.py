@@ -81,8 +81,10 @@ class ToneTexture:
         return np.array([np.count_nonzero(lv <= t) for t in range(self.tones)]) / lv.size
 
     def save(self, path):
+        """Write a grey PNG with the tone count (lossless; any other name is refused)."""
         from PIL import Image, PngImagePlugin
 
+        check_texture_output(path)
         info = PngImagePlugin.PngInfo()
         info.add_text("pystipple:tones", str(self.tones))
         info.add_text("pystipple:name", self.name)
@@ -107,20 +109,79 @@ class ToneTexture:
         if tones is None:
             tones = _tones_of(text, grey, path)
         try:
-            return cls(grey, tones, name=str(path))
+            texture = cls(grey, tones, name=str(path))
         except InputError as exc:
             raise InputError(exc.reason, path, exc.field) from None
+        if not grey.any():
+            raise InputError("every grey value is 0, so no texel turns black at any tone: "
+                             "nothing would be stippled", path, "grey")
+        return texture
+
+
+def check_texture_output(path):
+    if Path(path).suffix.lower() != ".png":
+        raise InputError(f"a tone texture is written as PNG (lossless, with its tone count); "
+                         f"name it .png, not {Path(path).suffix or '(no extension)'!r}", path)
+    return path
+
+
+LOSSY_FORMATS = ("JPEG", "MPO", "JPEG2000")
 
 
 def _grey_of(img, path):
-    if img.mode in ("L", "P", "I", "I;16"):
-        arr = np.asarray(img.convert("L"))
-    else:
-        rgb = np.asarray(img.convert("RGB"))
-        if not (np.array_equal(rgb[..., 0], rgb[..., 1]) and np.array_equal(rgb[..., 0], rgb[..., 2])):
-            raise InputError("a tone texture must be grey (R = G = B)", path, "mode")
-        arr = rgb[..., 0]
-    return np.ascontiguousarray(arr, dtype=np.uint8)
+    """The 8-bit grey encoding of any image Pillow reads, or a one-line refusal.
+
+    16-bit grey is scaled to 8 bits (exact for 8-bit values stored as g * 257,
+    PNG's convention, and for g * 256); colour is accepted only when every
+    texel is grey (R = G = B), transparency only when every texel is opaque.
+    """
+    mode = img.mode
+    if img.format in LOSSY_FORMATS:
+        raise InputError(f"{img.format} is lossy, so the grey values are not the texture's; "
+                         "save the texture as PNG", path, "format")
+    if getattr(img, "n_frames", 1) > 1:
+        raise InputError(f"the image has {img.n_frames} frames; a tone texture is one image",
+                         path, "frames")
+    if mode in ("1", "L"):
+        return np.ascontiguousarray(np.asarray(img.convert("L")), dtype=np.uint8)
+    if mode.startswith("I"):  # I;16, I;16B, I;16L, I (32-bit integers)
+        return _from_wide(np.asarray(img).astype(np.int64), mode, path)
+    if mode == "F":
+        raise InputError("floating-point images have no agreed grey range; save the texture "
+                         "as an 8- or 16-bit grey PNG", path, "mode")
+    if mode == "P":
+        img = img.convert("RGBA" if "transparency" in img.info else "RGB")
+        mode = img.mode
+    if mode in ("LA", "La", "PA", "RGBA", "RGBa"):
+        alpha = np.asarray(img.getchannel("A"))
+        if np.any(alpha != 255):
+            raise InputError(f"{np.count_nonzero(alpha != 255)} texels are transparent; a tone "
+                             "texture has no alpha", path, "mode")
+        if mode in ("LA", "La"):
+            return np.ascontiguousarray(np.asarray(img.getchannel("L")), dtype=np.uint8)
+    rgb = np.asarray(img.convert("RGB"))
+    coloured = (rgb[..., 0] != rgb[..., 1]) | (rgb[..., 0] != rgb[..., 2])
+    if coloured.any():
+        raise InputError(f"a tone texture must be grey (R = G = B); {np.count_nonzero(coloured)} "
+                         f"of {coloured.size} texels are coloured", path, "mode")
+    return np.ascontiguousarray(rgb[..., 0], dtype=np.uint8)
+
+
+def _from_wide(values, mode, path):
+    if values.min() < 0 or values.max() > 65535:
+        raise InputError(f"grey values {values.min()}..{values.max()} lie outside 16 bits",
+                         path, "mode")
+    if values.max() <= 255:
+        if mode == "I":  # 8-bit data in a 32-bit image
+            return values.astype(np.uint8)
+        if values.max() > 0:
+            raise InputError(f"every 16-bit grey value lies below 256 (largest {values.max()}): "
+                             "8-bit values in a 16-bit file? save it as 8-bit grey", path, "mode")
+    if np.all(values % 257 == 0):
+        return (values // 257).astype(np.uint8)
+    if np.all(values % 256 == 0):
+        return (values // 256).astype(np.uint8)
+    return np.round(values * (255.0 / 65535.0)).astype(np.uint8)
 
 
 def _tones_of(text, grey, path):
