@@ -23,7 +23,9 @@ def add_input_options(p, default_size):
                    help="surface colour, three values in [0, 1] (mesh input)")
     p.add_argument("--opacity", type=arguments.unit_interval, metavar="A",
                    help="surface opacity in [0, 1] (mesh input; default 1)")
-    p.add_argument("--texture", metavar="PNG", help="tone texture PNG (default: the shipped one)")
+    p.add_argument("--texture", metavar="IMAGE",
+                   help="tone texture: a square grey image (8- or 16-bit; PNG, TIFF, ...), "
+                        "default: the shipped one")
     p.add_argument("--texture-screen-size", type=arguments.positive_float, metavar="PX",
                    help="screen size T_s of one texture tile in pixels on the first frame "
                         "(default: the texture's size, one texel per pixel)")
