@@ -45,7 +45,8 @@ class StippleMapper:
             faces = faces[:, ::-1]
         normals = mesh.normals
         face_normals = _face_normals(mesh.vertices - self.anchor, faces)
-        if not _has_area(mesh.vertices - self.anchor, faces, face_normals):
+        if not _has_area(mesh.vertices - self.anchor, faces, face_normals,
+                         float(np.abs(mesh.vertices).max())):
             raise InputError(f"all {len(faces)} faces have zero area (collinear or coincident "
                              "vertices): nothing to draw", mesh.source or mesh.name, "faces")
         # Area-weighted agreement of the vertex normals with the winding.
@@ -97,10 +98,17 @@ def _face_normals(local, faces):
     return np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
 
 
-def _has_area(local, faces, face_normals, tolerance=1e-12):
-    """True when some triangle is more than a sliver at float64 rounding level."""
+def _has_area(local, faces, face_normals, scale, relative=1e-12):
+    """True when some triangle has a height above rounding noise.
+
+    Noise is relative to the triangle's longest edge and to the precision of
+    the input coordinates (``scale``: their largest magnitude), so a line of
+    points far from the origin is still a line.
+    """
     t = local[faces]
-    longest = np.max(np.stack([np.einsum("ij,ij->i", e, e) for e in
-                               (t[:, 1] - t[:, 0], t[:, 2] - t[:, 1], t[:, 0] - t[:, 2])]), axis=0)
-    doubled_area = np.linalg.norm(face_normals, axis=1)
-    return bool(np.any(doubled_area > tolerance * longest))
+    longest = np.sqrt(np.max(np.stack([np.einsum("ij,ij->i", e, e) for e in
+                                       (t[:, 1] - t[:, 0], t[:, 2] - t[:, 1], t[:, 0] - t[:, 2])]),
+                             axis=0))
+    height = np.linalg.norm(face_normals, axis=1) / np.where(longest > 0, longest, 1.0)
+    noise = np.maximum(relative * longest, 16 * np.finfo(np.float64).eps * scale)
+    return bool(np.any((longest > 0) & (height > noise)))
