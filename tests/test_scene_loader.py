@@ -113,7 +113,9 @@ def test_label_id_missing_from_nifti_named_at_build(tmp_path):
     scene = load_scene(path)
     with pytest.raises(InputError) as err:
         build_scene(scene, progress=False)
-    assert str(err.value).startswith(f"{path}: structure 'lesion': label: label 2 does not occur")
+    assert str(err.value) == (f"{path}: structure 'lesion': label: label 2 'lesion' is in the "
+                              "label table but absent from volume 'seg' "
+                              "(1 label present: 1 'organ')")
 
 
 def test_second_build_hits_the_cache(tmp_path):

@@ -4,7 +4,10 @@ scikit-image, pymeshlab, nibabel or mrcfile are imported only for the
 structures that need them.
 """
 
+import numpy as np
+
 from ..errors import InputError
+from ..suggestions import listed
 from .model import BuiltStructure
 
 
@@ -63,6 +66,42 @@ def build_structure(spec, volume_loader, where):
     return mesh
 
 
+def present_labels(volume, where):
+    """The non-zero label ids that occur in ``volume`` (an integer label volume)."""
+    data = volume.data
+    if not (np.issubdtype(data.dtype, np.integer) or data.dtype == bool):
+        if not np.all(np.isfinite(data)) or np.any(data != np.round(data)):
+            raise InputError("labels need an integer label volume, this one holds fractional "
+                             "values (use a threshold instead)", where, "label")
+    return {int(v) for v in np.unique(data) if v != 0}
+
+
+def check_labels(scene, specs, volume_loader):
+    """Every label each structure asks for occurs in its volume; checked before any building."""
+    present = {}
+    for spec in specs:
+        if spec.label is None:
+            continue
+        where = f"{scene.path}: structure {spec.name!r}"
+        if spec.volume not in present:
+            present[spec.volume] = present_labels(volume_loader(spec.volume), where)
+        found = present[spec.volume]
+        missing = [i for i in spec.label if i not in found]
+        if not missing:
+            continue
+        table = scene.volumes[spec.volume].label_table()
+
+        def row(i):
+            return f"{i} {table[i].name!r}" if i in table else str(i)
+
+        noun, verb = ("label", "is") if len(missing) == 1 else ("labels", "are")
+        tabled = " in the label table but" if all(i in table for i in missing) else ""
+        present_rows = listed([row(i) for i in sorted(found)], "labels present",
+                              one="label present")
+        raise InputError(f"{noun} {', '.join(row(i) for i in missing)} {verb}{tabled} absent "
+                         f"from volume {spec.volume!r} ({present_rows})", where, "label")
+
+
 def build_scene(scene, cache=None, progress=True, use_cache=True):
     """Build the surfaces of every structure (cached on disk); returns ``scene`` with ``built``."""
     import time
@@ -82,6 +121,17 @@ def build_scene(scene, cache=None, progress=True, use_cache=True):
         return loaded[name]
 
     specs = list(scene.structures)
+    # Cached surfaces first, so a missing label is reported before any surface is built.
+    keys, cached = {}, {}
+    for spec in specs:
+        if use_cache:
+            start = time.perf_counter()
+            where = f"{scene.path}: structure {spec.name!r}"
+            keys[spec.name] = cache_key(structure_cache_parts(spec, scene))
+            mesh = cache.load(keys[spec.name], name=spec.name, source=where)
+            if mesh is not None:
+                cached[spec.name] = (mesh, time.perf_counter() - start)
+    check_labels(scene, [s for s in specs if s.name not in cached], volume_loader)
     bar = None
     if progress and len(specs) > 1:
         from tqdm import tqdm
@@ -94,14 +144,15 @@ def build_scene(scene, cache=None, progress=True, use_cache=True):
             if bar is not None:
                 bar.set_postfix_str(spec.name)
             start = time.perf_counter()
-            key = cache_key(structure_cache_parts(spec, scene)) if use_cache else None
-            mesh = cache.load(key, name=spec.name, source=where) if use_cache else None
-            hit = mesh is not None
-            if not hit:
+            hit = spec.name in cached
+            if hit:
+                mesh, seconds = cached[spec.name]
+            else:
                 mesh = build_structure(spec, volume_loader, where)
                 if use_cache:
-                    cache.store(key, mesh)
-            built.append(BuiltStructure(spec, mesh, time.perf_counter() - start, hit))
+                    cache.store(keys[spec.name], mesh)
+                seconds = time.perf_counter() - start
+            built.append(BuiltStructure(spec, mesh, seconds, hit))
             if bar is not None:
                 bar.update(1)
     finally:

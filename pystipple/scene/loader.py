@@ -16,6 +16,7 @@ from ..geometry.mesh_files import MESH_SUFFIXES
 from ..render.lighting import Material
 from ..render.property import Property
 from ..render.styles import STYLES
+from ..suggestions import did_you_mean, listed
 from ..volumes.data_sets import LabelInfo, resolve_source
 from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, ROLES, VIEWS, CameraSettings,
                     LightSettings, Scene, StructureSpec)
@@ -43,8 +44,8 @@ class _Checker:
                              prefix.rstrip(".") or None)
         for key in table:
             if key not in known:
-                raise InputError(f"unknown key (known keys: {', '.join(known)})", where,
-                                 prefix + key)
+                raise InputError(f"unknown key{did_you_mean(key, known)} (known keys: "
+                                 f"{', '.join(known)})", where, prefix + key)
 
     def field(self, key):
         return self.prefix + key
@@ -62,7 +63,8 @@ class _Checker:
         if not isinstance(value, str):
             self._fail(key, f"expected a string, got {_shown(value)}")
         if choices is not None and value not in choices:
-            self._fail(key, f"expected one of {', '.join(choices)}, got {value!r}")
+            self._fail(key, f"expected one of {', '.join(choices)}, got {value!r}"
+                            f"{did_you_mean(value, choices)}")
         return value
 
     def required_text(self, key):
@@ -250,8 +252,8 @@ def _structure(index, table, scene, scene_path):
         volume = s.text("volume")
         if volume not in scene.volumes:
             known = ", ".join(scene.volumes) or "none defined"
-            raise InputError(f"no volume {volume!r} in [volumes] (defined: {known})", where,
-                             "volume")
+            raise InputError(f"no volume {volume!r} in [volumes]{did_you_mean(volume, scene.volumes)}"
+                             f" (defined: {known})", where, "volume")
         spec.volume = volume
         if s.has("label") == s.has("threshold"):
             raise InputError("give exactly one of 'label' or 'threshold'", where, "label")
@@ -298,9 +300,11 @@ def _labels(value, source, where):
         if isinstance(item, str):
             matches = [i for i, info in table.items() if info.name == item]
             if not matches:
-                names = ", ".join(f"{i} {info.name!r}" for i, info in sorted(table.items()))
-                raise InputError(f"no label named {item!r} in volume {source.spec!r} "
-                                 f"(labels: {names or 'none named'})", where, "label")
+                names = [info.name for _, info in sorted(table.items())]
+                rows = [f"{i} {info.name!r}" for i, info in sorted(table.items())]
+                raise InputError(f"no label named {item!r} in volume {source.spec!r}"
+                                 f"{did_you_mean(item, names)} ({listed(rows, 'labels')})",
+                                 where, "label")
             ids.append(matches[0])
         else:
             if item <= 0:
@@ -308,8 +312,7 @@ def _labels(value, source, where):
                                  where, "label")
             if table and item not in table:
                 raise InputError(f"label {item} is not in the label table of {source.spec!r} "
-                                 f"(ids: {', '.join(str(i) for i in sorted(table))})", where,
-                                 "label")
+                                 f"({listed(sorted(table), 'ids')})", where, "label")
             ids.append(item)
     return sorted(set(ids)), table.get(ids[0])
 
