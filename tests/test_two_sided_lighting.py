@@ -177,3 +177,70 @@ def test_shading_matches_opengl_fixed_function_two_sided_lighting(window, sphere
     assert np.mean(covered != m) < 0.002  # edge pixels may round either way
     both = covered & m
     assert np.abs(ours[..., 0] - reference[..., 0])[both].max() <= 2
+
+
+def draw_back_facing_quad(window, program, material):
+    """A caller's own GL drawing: a quad whose normal faces the viewer, wound clockwise."""
+    from OpenGL import GL
+
+    window.context.make_current()
+    window._framebuffer.bind()
+    GL.glViewport(0, 0, window.width, window.height)
+    GL.glClearColor(1.0, 0.0, 0.0, 1.0)
+    GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+    GL.glDisable(GL.GL_CULL_FACE)
+    GL.glMatrixMode(GL.GL_PROJECTION)
+    GL.glLoadIdentity()
+    GL.glOrtho(-1, 1, -1, 1, -1, 1)
+    GL.glMatrixMode(GL.GL_MODELVIEW)
+    GL.glLoadIdentity()
+    with program:
+        program.set_object_uniforms(light=Light((0.0, 0.0, 1.0)), material=material)
+        GL.glBegin(GL.GL_QUADS)
+        GL.glNormal3f(0.0, 0.0, 1.0)
+        for x, y in ((-1, -1), (-1, 1), (1, 1), (1, -1)):  # clockwise on screen: a back face
+            GL.glVertex3f(x, y, 0.0)
+        GL.glEnd()
+    GL.glFinish()
+    return window.read_pixels()[..., :3].astype(int)
+
+
+@pytest.mark.parametrize("made_with", [True, False])
+def test_stipple_program_honours_the_material_for_a_callers_own_drawing(window, made_with):
+    from pystipple.render.gl.stipple_program import StippleProgram
+
+    program = StippleProgram("shade", two_sided=made_with, resources=window.resources)
+    for two_sided, grey in ((True, 0), (False, 178), (True, 0)):
+        # two-sided: the back is lit with the flipped normal, away from the light; one-sided:
+        # the back is lit like the front, 0.7 * 255
+        image = draw_back_facing_quad(window, program, Material(diffuse=0.7, two_sided=two_sided))
+        assert np.all(image == grey), (two_sided, np.unique(image))
+        assert ("TWO_SIDED" in program.defines) == two_sided
+    made = StippleProgram("shade", resources=window.resources,
+                          material=Material(diffuse=0.7, two_sided=False))
+    assert "TWO_SIDED" not in made.defines
+
+
+def test_normals_and_winding_are_made_to_agree(window, sphere):
+    from pystipple.geometry.mesh import Mesh
+
+    def shaded(mesh):
+        r = Renderer(background=(1.0, 0.0, 0.0))
+        r.add_actor(mesh, style="shade", material=Material(diffuse=1.0))
+        r.light = Light((0.6, 0.3, 0.7))
+        r.camera.position, r.camera.focal_point = np.array([4.0, 0.5, -1.5]), np.array([0, 0, 0.4])
+        r.camera.view_up = np.array([0.0, 0.0, 1.0])
+        return window.render(r)
+
+    # A closed mesh wound inward (its computed normals point inward) is lit as its outside.
+    outward = shaded(sphere)
+    inward = shaded(Mesh(sphere.vertices, sphere.faces[:, ::-1], name="inward"))
+    assert np.array_equal(inward, outward)
+    # An open mesh whose normals disagree with its winding: the normals say which side is front.
+    bowl = hemisphere(sphere)
+    flipped = -bowl.normals
+    disagreeing = shaded(Mesh(bowl.vertices, bowl.faces, flipped))
+    agreeing = shaded(Mesh(bowl.vertices, bowl.faces[:, ::-1], flipped))
+    assert np.array_equal(disagreeing, agreeing)
+    # Two-sided lighting does not care which side is called the front (up to rounding).
+    assert np.abs(agreeing.astype(int) - shaded(bowl)).max() <= 1
