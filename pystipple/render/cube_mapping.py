@@ -1,7 +1,9 @@
 """Multi-cube mapping (paper section 4.1), the float64 NumPy twin of stipple.frag.
 
 Every step mirrors the fragment shader line by line so tests can compare a
-rendered image with this reference pixel by pixel.
+rendered image with this reference pixel by pixel.  The normal is the
+surface's own on both sides (a back face is not flipped for the mapping, only
+for its lighting), so the dots stay attached to the surface.
 """
 
 import numpy as np

@@ -49,8 +49,9 @@ class Material:
     """Reflection coefficients of the per-vertex diffuse + specular intensity.
 
     ``two_sided``: faces turned away from the viewer are lit with their
-    normal flipped (OpenGL's two-sided model); otherwise only the front side
-    of each face is lit.
+    normal flipped (OpenGL's two-sided model), so a side facing away from
+    the light is dark; otherwise both sides are lit like the front
+    (one-sided).
     """
 
     ambient: float = 0.0

@@ -9,6 +9,7 @@ mirrored geometry so normals always point outwards.
 import numpy as np
 
 from ..errors import InputError
+from ..suggestions import listed
 from ..geometry.mesh import Mesh
 from ..extras import require
 
@@ -27,9 +28,9 @@ def label_mask(volume, labels, field="label"):
     present = np.unique(data)
     missing = [i for i in ids if i not in present]
     if missing:
-        shown = ", ".join(str(int(v)) for v in present[:20] if v != 0)
+        shown = listed([int(v) for v in present if v != 0], "labels present", one="label present")
         raise InputError(f"label {', '.join(str(m) for m in missing)} does not occur in the "
-                         f"volume (labels present: {shown or 'none'})", where, field)
+                         f"volume ({shown})", where, field)
     return np.isin(data, ids)
 
 
