@@ -106,7 +106,8 @@ def test_long_label_lists_are_cut_with_a_count(tmp_path, ct):
     path = scene(tmp_path, table, structure("x", '"Precentral_X"'))
     text = one_line_error(load_scene, path)
     assert "(did you mean 'Precentral_L' or 'Precentral_R'?)" in text
-    assert ("(117 labels: 1 'Precentral_L', 2 'Precentral_R', 3 'Frontal_Sup_L', 4 'Frontal_Sup_R', "
+    assert ("(117 labels: 1 'Precentral_L', 2 'Precentral_R', 3 'Frontal_Sup_L', "
+            "4 'Frontal_Sup_R', "
             "5 'Frontal_Sup_Orb_L', 6 'Frontal_Sup_Orb_R', 7 'Frontal_Mid_L', 8 'Frontal_Mid_R', "
             "9 'Frontal_Mid_Orb_L', 10 'Frontal_Mid_Orb_R', ... and 107 more)") in text
     assert len(text) < 500

@@ -98,7 +98,7 @@ def test_ambiguous_or_lossy_encodings_are_refused(tmp_path, grey):
     assert "lossy" in refusal(save_pillow(tmp_path / "t.jpg", grey))
     assert "floating-point" in refusal(
         save_pillow(tmp_path / "f.tif", grey.astype(np.float32) / 255, "F"))
-    small = save_pillow(tmp_path / "small16.png", grey.astype(np.uint16))  # 8-bit values, 16-bit file
+    small = save_pillow(tmp_path / "small16.png", grey.astype(np.uint16))  # 8-bit values in 16
     assert "every 16-bit grey value lies below 256 (largest 223)" in refusal(small)
 
 

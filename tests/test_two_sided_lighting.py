@@ -1,4 +1,4 @@
-"""Two-sided lighting is OpenGL's model: the side seen from behind is lit with its normal flipped."""
+"""Two-sided lighting is OpenGL's: the side seen from behind is lit with its normal flipped."""
 
 import numpy as np
 import pytest
@@ -18,7 +18,8 @@ def eye_normals(renderer, actor, normals):
 
 def side_lit_sphere(sphere, style):
     r = Renderer(background=(1.0, 1.0, 1.0))
-    a = r.add_actor(Actor(sphere, Property(style=style, material=Material(ambient=0.0, diffuse=1.0))))
+    material = Material(ambient=0.0, diffuse=1.0)
+    a = r.add_actor(Actor(sphere, Property(style=style, material=material)))
     r.light = Light((1.0, 0.0, 0.0))  # from the image's right
     r.reset_camera()
     r.camera.zoom(1.4)

@@ -252,8 +252,9 @@ def _structure(index, table, scene, scene_path):
         volume = s.text("volume")
         if volume not in scene.volumes:
             known = ", ".join(scene.volumes) or "none defined"
-            raise InputError(f"no volume {volume!r} in [volumes]{did_you_mean(volume, scene.volumes)}"
-                             f" (defined: {known})", where, "volume")
+            hint = did_you_mean(volume, scene.volumes)
+            raise InputError(f"no volume {volume!r} in [volumes]{hint} (defined: {known})", where,
+                             "volume")
         spec.volume = volume
         if s.has("label") == s.has("threshold"):
             raise InputError("give exactly one of 'label' or 'threshold'", where, "label")
