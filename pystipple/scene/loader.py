@@ -13,8 +13,10 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry.mesh_files import MESH_SUFFIXES
+from ..render.lighting import Material
 from ..render.property import Property
 from ..render.styles import STYLES
+from ..suggestions import did_you_mean, listed
 from ..volumes.data_sets import LabelInfo, resolve_source
 from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, MESH_FRAMES, ROLES, VIEWS,
                     CameraSettings, LightSettings, Scene, StructureSpec)
@@ -25,7 +27,9 @@ CAMERA_KEYS = ("view", "direction", "view_up", "azimuth", "elevation", "zoom", "
 LIGHT_KEYS = ("direction",)
 VOLUME_KEYS = ("source", "spacing", "labels")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
-                  "role", "style", "color", "opacity", "dot_opacity", "visible", "filters")
+                  "role", "style", "color", "opacity", "dot_opacity", "visible", "filters",
+                  "material")
+MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
 
@@ -41,8 +45,8 @@ class _Checker:
                              prefix.rstrip(".") or None)
         for key in table:
             if key not in known:
-                raise InputError(f"unknown key (known keys: {', '.join(known)})", where,
-                                 prefix + key)
+                raise InputError(f"unknown key{did_you_mean(key, known)} (known keys: "
+                                 f"{', '.join(known)})", where, prefix + key)
 
     def field(self, key):
         return self.prefix + key
@@ -60,7 +64,8 @@ class _Checker:
         if not isinstance(value, str):
             self._fail(key, f"expected a string, got {_shown(value)}")
         if choices is not None and value not in choices:
-            self._fail(key, f"expected one of {', '.join(choices)}, got {value!r}")
+            self._fail(key, f"expected one of {', '.join(choices)}, got {value!r}"
+                            f"{did_you_mean(value, choices)}")
         return value
 
     def required_text(self, key):
@@ -251,7 +256,8 @@ def _structure(index, table, scene, scene_path):
         volume = s.text("volume")
         if volume not in scene.volumes:
             known = ", ".join(scene.volumes) or "none defined"
-            raise InputError(f"no volume {volume!r} in [volumes] (defined: {known})", where,
+            hint = did_you_mean(volume, scene.volumes)
+            raise InputError(f"no volume {volume!r} in [volumes]{hint} (defined: {known})", where,
                              "volume")
         spec.volume = volume
         if s.has("label") == s.has("threshold"):
@@ -280,7 +286,8 @@ def _structure(index, table, scene, scene_path):
     spec.property = Property(style=s.text("style", DEFAULT_STYLE[spec.role], choices=STYLES),
                              color=s.vector("color", default_color, unit_range=True),
                              opacity=s.number("opacity", 1.0, 0.0, 1.0),
-                             dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0))
+                             dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0),
+                             material=_material(table.get("material", {}), where))
     spec.visible = s.boolean("visible", True)
     spec.filters = _filters(table.get("filters", {}), where)
     return spec
@@ -299,9 +306,11 @@ def _labels(value, source, where):
         if isinstance(item, str):
             matches = [i for i, info in table.items() if info.name == item]
             if not matches:
-                names = ", ".join(f"{i} {info.name!r}" for i, info in sorted(table.items()))
-                raise InputError(f"no label named {item!r} in volume {source.spec!r} "
-                                 f"(labels: {names or 'none named'})", where, "label")
+                names = [info.name for _, info in sorted(table.items())]
+                rows = [f"{i} {info.name!r}" for i, info in sorted(table.items())]
+                raise InputError(f"no label named {item!r} in volume {source.spec!r}"
+                                 f"{did_you_mean(item, names)} ({listed(rows, 'labels')})",
+                                 where, "label")
             ids.append(matches[0])
         else:
             if item <= 0:
@@ -309,10 +318,20 @@ def _labels(value, source, where):
                                  where, "label")
             if table and item not in table:
                 raise InputError(f"label {item} is not in the label table of {source.spec!r} "
-                                 f"(ids: {', '.join(str(i) for i in sorted(table))})", where,
-                                 "label")
+                                 f"({listed(sorted(table), 'ids')})", where, "label")
             ids.append(item)
     return sorted(set(ids)), table.get(ids[0])
+
+
+def _material(table, where):
+    """``material = { ambient, diffuse, specular, shininess, two_sided }``; defaults: Material()."""
+    m = _Checker(table, where, MATERIAL_KEYS, "material.")
+    d = Material()
+    return Material(ambient=m.number("ambient", d.ambient, 0.0, 1.0),
+                    diffuse=m.number("diffuse", d.diffuse, 0.0, 10.0),
+                    specular=m.number("specular", d.specular, 0.0, 10.0),
+                    shininess=m.number("shininess", d.shininess, 1.0, 1000.0),
+                    two_sided=m.boolean("two_sided", d.two_sided))
 
 
 def _filters(table, where):
