@@ -17,6 +17,8 @@ MODULES = {
     "nibabel": ("nibabel", "volumes"),
     "mrcfile": ("mrcfile", "volumes"),
     "scipy": ("scipy", "volumes"),
+    "nrrd": ("pynrrd", "volumes"),
+    "pydicom": ("pydicom", "volumes"),
     "matplotlib": ("matplotlib", "bench"),
     "pyrender": ("pyrender", "bench"),
 }

@@ -48,7 +48,8 @@ def build_structure(spec, volume_loader, where):
         volume = volume_loader(spec.volume)
         try:
             mesh = extract_surface(volume, labels=spec.label, threshold=spec.threshold,
-                                   step=f["step"], name=spec.name)
+                                   step=f["step"], name=spec.name,
+                                   allow_missing=spec.label_partial)
         except InputError as exc:
             field_name = exc.field if exc.field in ("label", "threshold", "step") else (
                 "label" if spec.label is not None else "threshold")

@@ -6,7 +6,9 @@ surfaces.
 """
 
 import math
+import re
 import tomllib
+from fnmatch import fnmatchcase
 from pathlib import Path
 
 import numpy as np
@@ -158,6 +160,7 @@ def load_scene(path):
                              "name")
         seen.add(spec.name)
         scene.structures.append(spec)
+    _resolve_rest(scene)
     return scene
 
 
@@ -197,7 +200,7 @@ def _volume(name, table, scene_path):
 
 def _label_table(value, where, scene_path):
     """Inline table ``{ "1" = "liver" }`` / ``{ "1" = {name=..., color=..., role=...} }``, or a
-    path to a TOML file holding such a table."""
+    path to a TOML file holding such a table or to a label table of another format."""
     field_name = "labels"
     if isinstance(value, str):
         table_path = Path(value)
@@ -205,6 +208,10 @@ def _label_table(value, where, scene_path):
             table_path = scene_path.parent / table_path
         if not table_path.is_file():
             raise InputError(f"no such label table file: {table_path}", where, field_name)
+        if table_path.suffix.lower() != ".toml":  # ITK-SNAP, FreeSurfer, Slicer, CSV, "id name"
+            from ..volumes.label_tables import read_label_table
+
+            return read_label_table(table_path, where, field_name)
         try:
             value = tomllib.loads(table_path.read_text(encoding="utf-8"))
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
@@ -257,7 +264,8 @@ def _structure(index, table, scene, scene_path):
         if s.has("label") == s.has("threshold"):
             raise InputError("give exactly one of 'label' or 'threshold'", where, "label")
         if s.has("label"):
-            spec.label, info = _labels(table["label"], scene.volumes[volume], where)
+            spec.label, info, spec.label_partial = _labels(table["label"],
+                                                           scene.volumes[volume], where)
         else:
             spec.threshold = s.number("threshold")
     else:
@@ -286,23 +294,47 @@ def _structure(index, table, scene, scene_path):
     return spec
 
 
+LABEL_RANGE = re.compile(r"^\s*(\d+)\s*-\s*(\d+)\s*$")
+REST = "<rest>"          # every label of the volume that no other structure selects
+MAX_RANGE_IDS = 100_000
+
+
 def _labels(value, source, where):
-    """Label ids from an id, a name or a list of them; the first label's table row."""
+    """Label ids from ids, names, ranges ``"1-90"``, name patterns ``"rib_*"`` or a list of them
+    (merged into one surface); the first label's table row; and whether ids absent from the
+    data may be dropped (ranges, patterns).  ``"<rest>"`` alone returns ``REST``."""
     items = value if isinstance(value, list) else [value]
     if not items:
         raise InputError("expected a label id or name, got an empty list", where, "label")
     table = source.label_table()
-    ids = []
+    ids, partial = [], False
     for item in items:
         if isinstance(item, bool) or not isinstance(item, (int, str)):
             raise InputError(f"expected a label id or name, got {_shown(item)}", where, "label")
         if isinstance(item, str):
             matches = [i for i, info in table.items() if info.name == item]
-            if not matches:
-                names = ", ".join(f"{i} {info.name!r}" for i, info in sorted(table.items()))
+            if matches:
+                ids.append(matches[0])
+            elif item == REST:
+                if len(items) > 1:
+                    raise InputError(f"{REST!r} stands alone, not in a list", where, "label")
+                if not table:
+                    raise InputError(f"{REST!r} needs the volume's label table (from the file "
+                                     "or 'labels'); this volume has none", where, "label")
+                return REST, None, True
+            elif LABEL_RANGE.match(item):
+                ids.extend(_label_range(item, table, source, where))
+                partial = True
+            elif any(c in item for c in "*?["):
+                found = sorted(i for i, info in table.items() if fnmatchcase(info.name, item))
+                if not found:
+                    raise InputError(f"no label name in volume {source.spec!r} matches "
+                                     f"{item!r} (labels: {_names(table)})", where, "label")
+                ids.extend(found)
+                partial = True
+            else:
                 raise InputError(f"no label named {item!r} in volume {source.spec!r} "
-                                 f"(labels: {names or 'none named'})", where, "label")
-            ids.append(matches[0])
+                                 f"(labels: {_names(table)})", where, "label")
         else:
             if item <= 0:
                 raise InputError(f"label ids must be positive (0 is background), got {item}",
@@ -312,7 +344,49 @@ def _labels(value, source, where):
                                  f"(ids: {', '.join(str(i) for i in sorted(table))})", where,
                                  "label")
             ids.append(item)
-    return sorted(set(ids)), table.get(ids[0])
+    return sorted(set(ids)), table.get(ids[0]), partial
+
+
+def _names(table):
+    return ", ".join(f"{i} {info.name!r}" for i, info in sorted(table.items())) or "none named"
+
+
+def _label_range(text, table, source, where):
+    """Ids ``low``-``high`` inclusive: those in the table, or every id when there is none."""
+    low, high = (int(v) for v in LABEL_RANGE.match(text).groups())
+    if low <= 0 or high < low:
+        raise InputError(f"a range runs from a positive id up to a larger one, got {text!r}",
+                         where, "label")
+    if high - low >= MAX_RANGE_IDS:
+        raise InputError(f"a range spans at most {MAX_RANGE_IDS} ids, got {text!r}", where,
+                         "label")
+    if not table:
+        return list(range(low, high + 1))
+    found = [i for i in sorted(table) if low <= i <= high]
+    if not found:
+        raise InputError(f"no label of {source.spec!r} lies in {text!r} (ids: "
+                         f"{', '.join(str(i) for i in sorted(table))})", where, "label")
+    return found
+
+
+def _resolve_rest(scene):
+    """Give each ``"<rest>"`` structure the labels no other structure of its volume selects."""
+    seen = {}
+    for spec in scene.structures:
+        if spec.label != REST:
+            continue
+        where = f"{scene.path}: structure {spec.name!r}"
+        if spec.volume in seen:
+            raise InputError(f"structure {seen[spec.volume]!r} already takes the rest of volume "
+                             f"{spec.volume!r}", where, "label")
+        seen[spec.volume] = spec.name
+        used = {i for other in scene.structures if other.volume == spec.volume
+                and other.label is not None and other.label != REST for i in other.label}
+        rest = sorted(set(scene.volumes[spec.volume].label_table()) - used)
+        if not rest:
+            raise InputError(f"other structures already take every label of volume "
+                             f"{spec.volume!r}", where, "label")
+        spec.label = rest
 
 
 def _filters(table, where):

@@ -62,6 +62,7 @@ class StructureSpec:
     mesh: Path = None
     frame: str = "LPS"            # of the mesh file's coordinates
     label: object = None          # list of label ids
+    label_partial: bool = False   # ids from a range, pattern or "<rest>": absent ones dropped
     threshold: float = None
     largest_component: bool = False
     filters: dict = field(default_factory=lambda: dict(DEFAULT_FILTERS))

@@ -13,24 +13,33 @@ from ..geometry.mesh import Mesh
 from ..extras import require
 
 
-def label_mask(volume, labels, field="label"):
-    """Boolean mask of the voxels whose value is one of ``labels`` (an int or a list)."""
+def label_mask(volume, labels, field="label", allow_missing=False):
+    """Boolean mask of the voxels whose value is one of ``labels`` (an int or a list).
+
+    With ``allow_missing`` (a range or pattern of a scene) ids absent from the
+    volume are dropped, and only a selection with none present is an error.
+    A volume of overlapping segments (``mask``/``present_ids``) answers itself.
+    """
     ids = [labels] if np.isscalar(labels) else list(labels)
     where = volume.source or volume.name
     if not ids:
         raise InputError("no label ids given", where, field)
     data = volume.data
-    if not (np.issubdtype(data.dtype, np.integer) or data.dtype == bool):
+    layered = hasattr(volume, "present_ids")
+    if not layered and not (np.issubdtype(data.dtype, np.integer) or data.dtype == bool):
         if not np.all(np.isfinite(data)) or np.any(data != np.round(data)):
             raise InputError("labels need an integer label volume, this one holds fractional "
                              "values (use a threshold instead)", where, field)
-    present = np.unique(data)
+    present = np.asarray(volume.present_ids() if layered else np.unique(data))
     missing = [i for i in ids if i not in present]
+    if allow_missing and len(missing) < len(ids):
+        ids = [i for i in ids if i in present]
+        missing = []
     if missing:
         shown = ", ".join(str(int(v)) for v in present[:20] if v != 0)
         raise InputError(f"label {', '.join(str(m) for m in missing)} does not occur in the "
                          f"volume (labels present: {shown or 'none'})", where, field)
-    return np.isin(data, ids)
+    return volume.mask(ids) if layered else np.isin(data, ids)
 
 
 def threshold_mask_level(volume, threshold, field="threshold"):
@@ -46,7 +55,8 @@ def threshold_mask_level(volume, threshold, field="threshold"):
                          f"{lo:g}..{hi:g})", where, field)
 
 
-def extract_surface(volume, labels=None, threshold=None, step=1, name="surface", field=None):
+def extract_surface(volume, labels=None, threshold=None, step=1, name="surface", field=None,
+                    allow_missing=False):
     """Marching cubes on ``volume``: of a binary label mask, or of the intensities at ``threshold``.
 
     ``step`` is scikit-image's step size in voxels (larger: coarser and faster).
@@ -57,7 +67,7 @@ def extract_surface(volume, labels=None, threshold=None, step=1, name="surface",
     if not (isinstance(step, (int, np.integer)) and 1 <= step <= 16):
         raise InputError(f"step must be an integer in [1, 16], got {step!r}", where, "step")
     if labels is not None:
-        mask = label_mask(volume, labels, field or "label")
+        mask = label_mask(volume, labels, field or "label", allow_missing)
         field_values = mask.astype(np.float32)
         level, background = 0.5, 0.0
     else:

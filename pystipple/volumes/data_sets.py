@@ -2,7 +2,9 @@
 
 A source is named in a scene file either by a built-in name (``liver-ct:image``,
 ``liver-ct:labels``, ``liver-ct:derived``, ``invesalius:cranium``,
-``phantom:neck``) or by a file path (``.nii``, ``.nii.gz``, ``.mrc``, ``.inv3``).
+``phantom:neck``), by a file path (``.nii``, ``.nii.gz``, ``.mrc``, ``.inv3``,
+``.nrrd``, ``.nhdr``, ``.seg.nrrd``) or by a folder (a TotalSegmentator mask
+folder or a DICOM series).
 Each source can say whether its data are there, fingerprint itself for the
 surface cache and list its labels without loading anything heavy.  Every
 source loads as a Volume in the world frame, patient LPS; the readers say
@@ -15,7 +17,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..surfaces.cache import file_fingerprint
 
-VOLUME_SUFFIXES = (".nii", ".nii.gz", ".mrc", ".map", ".inv3")
+VOLUME_SUFFIXES = (".nii", ".nii.gz", ".mrc", ".map", ".inv3", ".seg.nrrd", ".nrrd", ".nhdr")
 BUILTIN_SOURCES = ("liver-ct:image", "liver-ct:labels", "liver-ct:derived",
                    "invesalius:cranium", "phantom:neck")
 
@@ -69,7 +71,12 @@ class VolumeSource:
         elif self.path is not None:
             if not self.path.exists():
                 raise InputError(f"no such file: {self.path}", where, field)
-            if not self.path.is_file():
+            if self.path.is_dir():
+                try:
+                    folder_kind(self.path)
+                except InputError as exc:
+                    raise InputError(exc.reason, where, field) from None
+            elif not self.path.is_file():
                 raise InputError(f"not a regular file: {self.path}", where, field)
 
     def label_table(self):
@@ -83,7 +90,9 @@ class VolumeSource:
             return {i: LabelInfo(n) for i, n in liver_structures.DERIVED_LABELS.items()}
         if self.spec == "phantom:neck":
             return {s.label: LabelInfo(s.name, s.color, s.role) for s in neck_phantom.STRUCTURES}
-        return dict(self.labels or {})
+        if self.labels or self.path is None:
+            return dict(self.labels or {})
+        return file_labels(self.path)
 
     def fingerprint(self):
         """What the volume's content depends on, for the surface cache key."""
@@ -102,8 +111,10 @@ class VolumeSource:
         elif self.spec == "phantom:neck":
             parts["code"] = [file_fingerprint(_module_file("pystipple.volumes.neck_phantom"))]
         else:
-            parts["files"] = [file_fingerprint(self.path)]
-            parts["code"] = [file_fingerprint(_module_file("pystipple.volumes.readers"))]
+            files = (sorted(p for p in self.path.iterdir() if p.is_file())
+                     if self.path.is_dir() else [self.path])
+            parts["files"] = [file_fingerprint(p) for p in files]
+            parts["code"] = [file_fingerprint(_module_file(m)) for m in READER_MODULES]
         return parts
 
     def load(self):
@@ -123,8 +134,24 @@ class VolumeSource:
             from .neck_phantom import neck_phantom
 
             return neck_phantom()
-        names = {i: info.name for i, info in (self.labels or {}).items()}
+        names = {i: info.name for i, info in self.label_table().items()}
+        if self.path.is_dir():
+            if folder_kind(self.path) == "masks":
+                from .totalsegmentator import read_mask_folder
+
+                return read_mask_folder(self.path)
+            from .dicom_series import read_dicom_series
+
+            return read_dicom_series(self.path)
         suffix = volume_suffix(self.path)
+        if suffix == ".seg.nrrd":
+            from .nrrd_files import read_seg_nrrd
+
+            return read_seg_nrrd(self.path)
+        if suffix in (".nrrd", ".nhdr"):
+            from .nrrd_files import read_nrrd
+
+            return read_nrrd(self.path, labels=names)
         if suffix in (".nii", ".nii.gz"):
             return vs.read_nifti(self.path, labels=names)
         if suffix in (".mrc", ".map"):
@@ -145,7 +172,59 @@ def resolve_source(spec, base_dir, where, field="source"):
     path = Path(spec).expanduser()
     if not path.is_absolute():
         path = Path(base_dir) / path
+    if path.is_dir():
+        return VolumeSource(spec, path=path)
     if volume_suffix(path) is None:
         raise InputError(f"unsupported volume format {spec!r}; use one of "
-                         f"{', '.join(VOLUME_SUFFIXES)}", where, field)
+                         f"{', '.join(VOLUME_SUFFIXES)}, or a folder of masks or DICOM "
+                         "slices", where, field)
     return VolumeSource(spec, path=path)
+
+
+READER_MODULES = ("pystipple.volumes.readers", "pystipple.volumes.nrrd_files",
+                  "pystipple.volumes.totalsegmentator", "pystipple.volumes.dicom_series",
+                  "pystipple.volumes.layered_volume")
+
+
+def folder_kind(folder):
+    """``"masks"`` (NIfTI masks, TotalSegmentator) or ``"dicom"`` (a DICOM series)."""
+    from .dicom_series import dicom_files
+    from .totalsegmentator import mask_files
+
+    if mask_files(folder):
+        return "masks"
+    if dicom_files(folder):
+        return "dicom"
+    raise InputError("the folder holds neither NIfTI masks (.nii.gz, .nii) nor DICOM files",
+                     folder, "source")
+
+
+def file_labels(path):
+    """The label table a file or folder records itself (names, colours), or {}.
+
+    Read from headers and names only: a mask folder's file names, a
+    ``.seg.nrrd``'s segment fields, a NIfTI's TotalSegmentator extension or the
+    nnU-Net ``dataset.json`` beside it.
+    """
+    path = Path(path)
+    if path.is_dir():
+        if folder_kind(path) == "masks":
+            from .totalsegmentator import folder_labels
+
+            return folder_labels(path)
+        return {}
+    suffix = volume_suffix(path)
+    if suffix == ".seg.nrrd":
+        from .nrrd_files import seg_nrrd_labels
+
+        return seg_nrrd_labels(path)
+    if suffix in (".nii", ".nii.gz") and path.is_file():
+        from .nnunet import dataset_labels, find_dataset_json
+        from .totalsegmentator import multilabel_names
+
+        table = multilabel_names(path)
+        if table:
+            return table
+        found = find_dataset_json(path)
+        return dataset_labels(found) if found else {}
+    return {}

@@ -1,0 +1,71 @@
+"""Segments that may overlap: label layers stacked, each segment a (layer, value) pair.
+
+3D Slicer stores overlapping segments in several 3-D label layers; a
+TotalSegmentator folder's masks may overlap as well.  A ``LayeredVolume`` keeps
+the layers and answers a segment's mask, so one voxel can belong to several
+segments; ``data`` is the first layer (what the ``Volume`` checks see).
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from .volume import Volume
+
+
+@dataclass
+class LayeredVolume(Volume):
+    """``layers[l, i, j, k]`` holds label values; ``segments`` maps id -> (layer, value)."""
+
+    layers: np.ndarray = None
+    segments: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        layers = np.asarray(self.layers)
+        where = self.source or self.name
+        if layers.ndim != 4 or layers.shape[0] < 1:
+            raise InputError(f"expected layers of shape (L, I, J, K), got {layers.shape}", where,
+                             "data")
+        self.data = layers[0]
+        super().__post_init__()
+        self.layers = layers
+        for seg_id, (layer, _value) in self.segments.items():
+            if not 0 <= layer < layers.shape[0]:
+                raise InputError(f"segment {seg_id} is in layer {layer}, but the file has "
+                                 f"{layers.shape[0]}", where, "layer")
+
+    def mask(self, ids):
+        """Voxels that belong to any of the segments ``ids``."""
+        out = np.zeros(self.layers.shape[1:], dtype=bool)
+        for seg_id in ids:
+            layer, value = self.segments[seg_id]
+            out |= self.layers[layer] == value
+        return out
+
+    def present_ids(self):
+        """Segment ids with at least one voxel."""
+        return [s for s, (layer, value) in sorted(self.segments.items())
+                if np.any(self.layers[layer] == value)]
+
+
+def stack_masks(masks):
+    """Put binary masks (id -> bool array) in as few label layers as keep them apart.
+
+    Returns ``(layers, segments)``; a mask goes into the first layer it does
+    not overlap, with its id as the value.
+    """
+    layers, segments = [], {}
+    for seg_id, mask in masks.items():
+        for index, layer in enumerate(layers):
+            if not np.any(layer[mask]):
+                layer[mask] = seg_id
+                segments[seg_id] = (index, seg_id)
+                break
+        else:
+            dtype = np.uint8 if max(masks) < 256 else np.uint16
+            layer = np.zeros(mask.shape, dtype=dtype)
+            layer[mask] = seg_id
+            layers.append(layer)
+            segments[seg_id] = (len(layers) - 1, seg_id)
+    return np.stack(layers), segments

@@ -1,0 +1,135 @@
+"""TotalSegmentator output: a folder of one NIfTI mask per structure, or its multilabel file.
+
+In a folder, a structure's name is its file's name (``liver.nii.gz`` ->
+``liver``); ids number the masks in name order from 1.  Empty masks are
+skipped with a note.  A multilabel file (``--ml``) records its class names in
+a NIfTI header extension (code 0) holding a Caret XML ``LabelTable`` of
+``<Label Key="id" Red= Green= Blue=>name</Label>`` rows.
+"""
+
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..extras import require
+from .data_sets import LabelInfo
+
+NIFTI_SUFFIXES = (".nii.gz", ".nii")
+
+
+def _stem(path):
+    name = path.name
+    for suffix in NIFTI_SUFFIXES:
+        if name.lower().endswith(suffix):
+            return name[:-len(suffix)]
+    return None
+
+
+def mask_files(folder):
+    """``{name: path}`` of the NIfTI files in ``folder``, in name order."""
+    folder = Path(folder)
+    return {_stem(p): p for p in sorted(folder.iterdir())
+            if p.is_file() and _stem(p) is not None}
+
+
+def folder_labels(folder):
+    """``{id: LabelInfo}`` from the file names alone (nothing is read)."""
+    files = mask_files(folder)
+    if not files:
+        raise InputError("no NIfTI masks (.nii.gz, .nii) in the folder", folder, "source")
+    return {i: LabelInfo(name) for i, name in enumerate(files, 1)}
+
+
+def note(text):
+    print(f"pystipple: note: {text}", file=sys.stderr)
+
+
+def read_mask_folder(folder, name=None, progress=True):
+    """The masks of a folder as one segmentation (a LayeredVolume where masks overlap)."""
+    from .layered_volume import LayeredVolume, stack_masks
+    from .readers import read_nifti
+    from .volume import Volume
+
+    folder = Path(folder)
+    labels = folder_labels(folder)
+    files = mask_files(folder)
+    masks, kept, empty, reference = {}, {}, [], None
+    items = list(zip(labels, files.items()))
+    if progress and len(items) > 8:
+        from tqdm import tqdm
+
+        items = tqdm(items, desc="reading masks", unit="mask", leave=False)
+    for seg_id, (mask_name, path) in items:
+        volume = read_nifti(path)
+        values = np.unique(volume.data)
+        if not np.all(np.isin(values, (0, 1))):
+            shown = ", ".join(f"{v:g}" for v in values[:6])
+            raise InputError(f"not a binary mask (values {shown}{', ...' if len(values) > 6 else ''}"
+                             "); a label map is read on its own, not in a mask folder", path,
+                             "data")
+        if reference is None:
+            reference = volume
+        elif volume.shape != reference.shape or not np.allclose(
+                volume.index_to_world(), reference.index_to_world(), atol=1e-4):
+            raise InputError(f"the mask's grid differs from {reference.source}'s "
+                             f"({volume.shape} vs {reference.shape})", path, "affine")
+        if len(values) == 1 and values[0] == 0:
+            empty.append(mask_name)
+            continue
+        masks[seg_id] = volume.data == 1
+        kept[seg_id] = mask_name
+    if empty:
+        note(f"{folder}: skipped {len(empty)} empty mask{'s' if len(empty) > 1 else ''}: "
+             f"{', '.join(empty)}")
+    if not masks:
+        raise InputError("every mask in the folder is empty", folder, "source")
+    layers, segments = stack_masks(masks)
+    common = dict(spacing=reference.spacing, origin=reference.origin,
+                  direction=reference.direction, name=name or folder.name, source=str(folder),
+                  labels=kept)
+    if layers.shape[0] == 1:
+        return Volume(layers[0], **common)
+    return LayeredVolume(None, layers=layers, segments=segments, **common)
+
+
+def multilabel_names(path):
+    """``{id: LabelInfo}`` recorded in a NIfTI's Caret XML extension, or {} when there is none."""
+    nibabel = require("nibabel", "reading NIfTI volumes")
+    try:
+        header = nibabel.load(str(path)).header
+    except Exception as exc:
+        raise InputError(f"cannot read the file as NIfTI: {exc}", path, "header") from None
+    for ext in getattr(header, "extensions", []):
+        content = ext.get_content()
+        if isinstance(content, (bytes, bytearray)) and b"LabelTable" in content:
+            return _label_table_xml(bytes(content), path)
+    return {}
+
+
+def _label_table_xml(content, path):
+    try:
+        root = ET.fromstring(content.decode("utf-8", "replace").strip().rstrip("\x00"))
+    except ET.ParseError as exc:
+        raise InputError(f"the label table extension is not valid XML: {exc}", path,
+                         "extension") from None
+    table = {}
+    for label in root.iter("Label"):
+        try:
+            key = int(label.get("Key"))
+        except (TypeError, ValueError):
+            raise InputError(f"a Label has no integer Key ({label.get('Key')!r})", path,
+                             "extension") from None
+        name = (label.text or "").strip()
+        if key <= 0 or not name:
+            continue
+        try:
+            color = tuple(float(label.get(c)) for c in ("Red", "Green", "Blue"))
+        except (TypeError, ValueError):
+            color = None
+        if color is not None and not all(0.0 <= c <= 1.0 for c in color):
+            color = None
+        table[key] = LabelInfo(name, color)
+    return table
