@@ -75,7 +75,7 @@ class VolumeSource:
                 try:
                     folder_kind(self.path)
                 except InputError as exc:
-                    raise InputError(exc.reason, where, field) from None
+                    raise InputError(f"{exc.reason}: {self.path}", where, field) from None
             elif not self.path.is_file():
                 raise InputError(f"not a regular file: {self.path}", where, field)
 
