@@ -12,7 +12,10 @@ from . import arguments
 
 
 def add_input_options(p, default_size):
-    p.add_argument("input", metavar="INPUT", help="mesh file (.stl .ply .obj .off) or scene (.toml)")
+    p.add_argument("input", metavar="INPUT",
+                   help="mesh file (.stl .ply .obj .off), scene (.toml), or a segmentation "
+                        "(mask folder, .seg.nrrd, label .nii/.nii.gz/.nrrd) drawn with its "
+                        "starter scene")
     p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[default_size],
                    metavar="PX", help=f"image size: one value for a square, or W H "
                                       f"(default {default_size})")
@@ -60,13 +63,17 @@ def build_renderer(args, zoom=1.0):
 
     texture = ToneTexture.load(args.texture) if args.texture else None
     path = Path(args.input)
-    if path.suffix.lower() == ".toml":
+    from ..scene.starter import default_scene, is_segmentation
+
+    segmentation = is_segmentation(path)
+    if path.suffix.lower() == ".toml" or segmentation:
         from ..scene import build_scene, load_scene, scene_to_renderer
 
         if args.color is not None or args.opacity is not None:
             raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
                              "structure", path)
-        scene = build_scene(load_scene(path))
+        # a segmentation renders its starter scene (see 'pystipple scene init')
+        scene = build_scene(default_scene(path) if segmentation else load_scene(path))
         if args.style:
             scene = scene.with_style(args.style)
         renderer = scene_to_renderer(scene)

@@ -1,0 +1,51 @@
+"""``pystipple scene init``: write a starter scene for a segmentation."""
+
+import argparse
+import sys
+
+DESCRIPTION = """\
+Write a starter scene file for SEGMENTATION: a TotalSegmentator folder of masks, a 3D
+Slicer .seg.nrrd, a label map (.nii, .nii.gz, .nrrd) with the names its file records
+(TotalSegmentator's multilabel header, an nnU-Net dataset.json beside it) or those of
+--labels. One structure per label (labels whose names differ only by side or number are
+merged when there are more than 30), colours from the file or distinct hues, focus
+(shaded) for tumours, lesions, nodules and metastases, context (stippled) for the rest,
+camera anterior. The scene renders as written: pystipple render scene.toml -o out.png"""
+
+EPILOG = """\
+examples:
+  pystipple scene init segmentations/ --ct ct.nii.gz -o scene.toml
+  pystipple scene init Segmentation.seg.nrrd -o scene.toml
+  pystipple scene init atlas.nii.gz --labels atlas.txt -o atlas.toml
+"""
+
+
+def register(sub):
+    p = sub.add_parser("scene", help="write a starter scene for a segmentation",
+                       description="Scene file tools.")
+    actions = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    init = actions.add_parser("init", help="write a starter scene for a segmentation",
+                              description=DESCRIPTION, epilog=EPILOG,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    init.add_argument("segmentation", metavar="SEGMENTATION",
+                      help="mask folder, .seg.nrrd, or label map (.nii, .nii.gz, .nrrd)")
+    init.add_argument("--ct", metavar="IMAGE",
+                      help="intensity image (NIfTI, NRRD, DICOM folder) for a bone threshold "
+                           "surface")
+    init.add_argument("--labels", metavar="TABLE",
+                      help="label table: ITK-SNAP, FreeSurfer LUT, Slicer .ctbl, CSV, 'id name' "
+                           "text or TOML (default: the names the file records)")
+    init.add_argument("-o", "--output", required=True, metavar="SCENE.toml",
+                      help="scene file to write")
+    init.add_argument("--force", action="store_true", help="replace an existing scene file")
+    init.set_defaults(run=run)
+    return p
+
+
+def run(args):
+    from ..scene.starter import write_starter_scene
+
+    count = write_starter_scene(args.segmentation, args.output, ct=args.ct,
+                                labels=args.labels, force=args.force)
+    print(f"wrote {args.output} ({count} structures)", file=sys.stderr)
+    return 0
