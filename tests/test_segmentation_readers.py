@@ -253,7 +253,7 @@ def test_totalsegmentator_folder_errors(tmp_path):
     mixed.mkdir()
     write_nifti(mixed / "a.nii.gz", np.ones((4, 4, 4), np.uint8))
     write_nifti(mixed / "b.nii.gz", np.full((4, 4, 4), 5, np.uint8))
-    with pytest.raises(InputError, match=r"b.nii.gz: data: not a binary mask \(values 5\)"):
+    with pytest.raises(InputError, match=r"b.nii.gz: data: not a binary mask \(values 5, ...\)"):
         read_mask_folder(mixed)
     grids = tmp_path / "grids"
     grids.mkdir()

@@ -49,23 +49,26 @@ class LayeredVolume(Volume):
                 if np.any(self.layers[layer] == value)]
 
 
-def stack_masks(masks):
-    """Put binary masks (id -> bool array) in as few label layers as keep them apart.
+def stack_masks(masks, max_id):
+    """Put binary masks ((id, bool array) pairs, read one at a time) in as few label layers
+    as keep them apart.
 
     Returns ``(layers, segments)``; a mask goes into the first layer it does
-    not overlap, with its id as the value.
+    not overlap, with its id as the value, so only the layers stay in memory.
     """
+    dtype = np.uint8 if max_id < 256 else np.uint16
     layers, segments = [], {}
-    for seg_id, mask in masks.items():
+    for seg_id, mask in masks:
         for index, layer in enumerate(layers):
             if not np.any(layer[mask]):
                 layer[mask] = seg_id
                 segments[seg_id] = (index, seg_id)
                 break
         else:
-            dtype = np.uint8 if max(masks) < 256 else np.uint16
             layer = np.zeros(mask.shape, dtype=dtype)
             layer[mask] = seg_id
             layers.append(layer)
             segments[seg_id] = (len(layers) - 1, seg_id)
+    if not layers:
+        return None, {}
     return np.stack(layers), segments

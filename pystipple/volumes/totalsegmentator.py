@@ -56,37 +56,45 @@ def read_mask_folder(folder, name=None, progress=True):
     folder = Path(folder)
     labels = folder_labels(folder)
     files = mask_files(folder)
-    masks, kept, empty, reference = {}, {}, [], None
+    kept, empty = {}, []
     items = list(zip(labels, files.items()))
     if progress and len(items) > 8:
         from tqdm import tqdm
 
         items = tqdm(items, desc="reading masks", unit="mask", leave=False)
-    for seg_id, (mask_name, path) in items:
-        volume = read_nifti(path)
-        values = np.unique(volume.data)
-        if not np.all(np.isin(values, (0, 1))):
-            shown = ", ".join(f"{v:g}" for v in values[:6])
-            raise InputError(f"not a binary mask (values {shown}{', ...' if len(values) > 6 else ''}"
-                             "); a label map is read on its own, not in a mask folder", path,
-                             "data")
-        if reference is None:
-            reference = volume
-        elif volume.shape != reference.shape or not np.allclose(
-                volume.index_to_world(), reference.index_to_world(), atol=1e-4):
-            raise InputError(f"the mask's grid differs from {reference.source}'s "
-                             f"({volume.shape} vs {reference.shape})", path, "affine")
-        if len(values) == 1 and values[0] == 0:
-            empty.append(mask_name)
-            continue
-        masks[seg_id] = volume.data == 1
-        kept[seg_id] = mask_name
+    grid = {}
+
+    def masks():
+        for seg_id, (mask_name, path) in items:
+            volume = read_nifti(path)
+            data = volume.data
+            # min/max, not np.unique: a whole-body mask has 10^8 voxels
+            low, high = data.min(), data.max()
+            binary = low >= 0 and high <= 1 and (np.issubdtype(data.dtype, np.integer)
+                                                 or data.dtype == bool
+                                                 or bool(np.all((data == 0) | (data == 1))))
+            if not binary:
+                shown = ", ".join(f"{v:g}" for v in np.unique(data)[:6])
+                raise InputError(f"not a binary mask (values {shown}, ...); a label map is "
+                                 "read on its own, not in a mask folder", path, "data")
+            reference = grid.setdefault("reference", volume)
+            if volume.shape != reference.shape or not np.allclose(
+                    volume.index_to_world(), reference.index_to_world(), atol=1e-4):
+                raise InputError(f"the mask's grid differs from {reference.source}'s "
+                                 f"({volume.shape} vs {reference.shape})", path, "affine")
+            if high == 0:
+                empty.append(mask_name)
+                continue
+            kept[seg_id] = mask_name
+            yield seg_id, data == 1
+
+    layers, segments = stack_masks(masks(), max(labels))
     if empty:
         note(f"{folder}: skipped {len(empty)} empty mask{'s' if len(empty) > 1 else ''}: "
              f"{', '.join(empty)}")
-    if not masks:
+    if layers is None:
         raise InputError("every mask in the folder is empty", folder, "source")
-    layers, segments = stack_masks(masks)
+    reference = grid["reference"]
     common = dict(spacing=reference.spacing, origin=reference.origin,
                   direction=reference.direction, name=name or folder.name, source=str(folder),
                   labels=kept)

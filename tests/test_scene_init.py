@@ -1,0 +1,194 @@
+"""``pystipple scene init`` and ``render SEGMENTATION``: starter scenes that render as written."""
+
+import subprocess
+import sys
+import tomllib
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from conftest import subprocess_env
+from pystipple.cli import main
+from pystipple.scene import load_scene
+
+nibabel = pytest.importorskip("nibabel")
+nrrd = pytest.importorskip("nrrd")
+
+RED = (1.0, 0.0, 0.0)
+
+
+def grid(shape):
+    return np.stack(np.meshgrid(*[np.arange(n) for n in shape], indexing="ij"), axis=-1)
+
+
+def ball(shape, centre, radius):
+    return (np.linalg.norm(grid(shape) - np.asarray(centre), axis=-1) < radius).astype(np.uint8)
+
+
+def mask_folder(tmp_path):
+    folder = tmp_path / "segmentations"
+    folder.mkdir()
+    shape = (24, 24, 24)
+    for name, mask in (("liver", ball(shape, (10, 12, 12), 8)),
+                       ("liver_tumor", ball(shape, (9, 11, 12), 3)),
+                       ("kidney_left", ball(shape, (20, 12, 8), 3)),
+                       ("spleen", np.zeros(shape, np.uint8))):
+        nibabel.save(nibabel.Nifti1Image(mask, np.diag([1.5, 1.5, 1.5, 1.0])),
+                     str(folder / f"{name}.nii.gz"))
+    return folder
+
+
+def run(args, capsys):
+    code = main([*map(str, args)])
+    captured = capsys.readouterr()
+    return code, captured.err
+
+
+def test_help_explains_scene_init():
+    out = subprocess.run([sys.executable, "-m", "pystipple", "scene", "init", "--help"],
+                         capture_output=True, text=True, env=subprocess_env())
+    assert out.returncode == 0
+    for word in ("--ct", "--labels", "--output", "--force", "TotalSegmentator", ".seg.nrrd"):
+        assert word in out.stdout
+
+
+def test_mask_folder_scene_loads_and_renders(tmp_path, capsys):
+    folder = mask_folder(tmp_path)
+    ct = np.full((24, 24, 24), -1000.0, np.float32)
+    ct[ball((24, 24, 24), (12, 12, 12), 10) > 0] = 40.0
+    ct[:, :, 0:2] = 800.0                              # a bone slab
+    nibabel.save(nibabel.Nifti1Image(ct, np.diag([1.5, 1.5, 1.5, 1.0])), str(tmp_path / "ct.nii.gz"))
+    out = tmp_path / "scene.toml"
+    code, err = run(["scene", "init", folder, "--ct", tmp_path / "ct.nii.gz", "-o", out], capsys)
+    assert code == 0, err
+    assert "skipped 1 empty mask: spleen" in err
+    raw = tomllib.loads(out.read_text())
+    assert raw["volumes"]["seg"]["source"] == "segmentations"      # relative to the scene
+    assert raw["camera"]["view"] == "anterior"
+    scene = load_scene(out)
+    roles = {s.name: s.role for s in scene.structures}
+    assert roles == {"kidney_left": "context", "liver": "context", "liver_tumor": "focus",
+                     "bone (CT)": "context"}
+    styles = {s.name: s.property.style for s in scene.structures}
+    assert styles["liver_tumor"] == "shade" and styles["liver"] == "stipple"
+    assert next(s for s in scene.structures if s.name == "liver").property.opacity == 0.5
+    png = tmp_path / "scene.png"
+    code, err = run(["render", out, "-o", png, "--size", "96"], capsys)
+    assert code == 0, err
+    image = np.asarray(Image.open(png).convert("RGB"))
+    assert image.shape == (96, 96, 3) and (image < 128).any()
+
+
+def test_existing_output_needs_force_and_name_says_toml(tmp_path, capsys):
+    folder = mask_folder(tmp_path)
+    out = tmp_path / "scene.toml"
+    out.write_text("# mine\n")
+    code, err = run(["scene", "init", folder, "-o", out], capsys)
+    assert code == 2 and "exists; pass --force" in err and out.read_text() == "# mine\n"
+    code, err = run(["scene", "init", folder, "-o", out, "--force"], capsys)
+    assert code == 0 and "[[structure]]" in out.read_text()
+    code, err = run(["scene", "init", folder, "-o", tmp_path / "scene.txt"], capsys)
+    assert code == 2 and "ends in .toml" in err
+
+
+def many_labels(tmp_path):
+    """36 labels: 12 ribs a side, 7 vertebrae, a tumour and 4 others (TotalSegmentator names)."""
+    names = ([f"rib_left_{n}" for n in range(1, 13)] + [f"rib_right_{n}" for n in range(1, 13)]
+             + [f"vertebrae_C{n}" for n in range(1, 8)] + ["liver", "spleen", "aorta", "heart",
+                                                           "lung_nodule"])
+    data = np.zeros((len(names) * 3 + 2, 6, 6), np.uint8)
+    for label in range(1, len(names) + 1):
+        data[3 * label - 2:3 * label, 2:4, 2:4] = label
+    nibabel.save(nibabel.Nifti1Image(data, np.eye(4)), str(tmp_path / "atlas.nii.gz"))
+    (tmp_path / "atlas.txt").write_text("".join(f"{i} {n}\n" for i, n in enumerate(names, 1)))
+    return names
+
+
+def test_more_than_thirty_labels_are_grouped(tmp_path, capsys):
+    names = many_labels(tmp_path)
+    out = tmp_path / "atlas.toml"
+    code, err = run(["scene", "init", tmp_path / "atlas.nii.gz", "--labels", tmp_path / "atlas.txt",
+                     "-o", out], capsys)
+    assert code == 0, err
+    scene = load_scene(out)
+    labels = {s.name: s.label for s in scene.structures}
+    assert labels["rib"] == list(range(1, 25))
+    assert labels["vertebrae"] == list(range(25, 32))
+    assert labels["lung_nodule"] == [len(names)]
+    assert len(scene.structures) == 7
+    assert 'label = "rib_*"' in out.read_text()
+    assert {s.name: s.role for s in scene.structures}["lung_nodule"] == "focus"
+
+
+def test_label_map_without_names_gets_a_table_to_edit(tmp_path, capsys):
+    data = np.zeros((10, 10, 10), np.uint8)
+    data[1:4, 1:4, 1:4] = 2
+    data[5:9, 5:9, 5:9] = 7
+    nibabel.save(nibabel.Nifti1Image(data, np.eye(4)), str(tmp_path / "seg.nii.gz"))
+    out = tmp_path / "s.toml"
+    code, err = run(["scene", "init", tmp_path / "seg.nii.gz", "-o", out], capsys)
+    assert code == 0, err
+    scene = load_scene(out)
+    assert [(s.name, s.label) for s in scene.structures] == [("label 2", [2]), ("label 7", [7])]
+    colours = [s.property.color for s in scene.structures]
+    assert colours[0] != colours[1]                     # a distinct palette
+
+
+def slicer_marker(path, space="left-posterior-superior"):
+    """A body with a red marker block at high index i (patient left in LPS, right in RAS)."""
+    shape = (30, 20, 20)
+    layers = np.zeros((2,) + shape, np.uint8)
+    layers[0, 3:27, 4:16, 4:16] = 1
+    layers[1, 22:27, 6:14, 6:14] = 1                    # overlaps the body
+    header = {"space": space, "space origin": np.zeros(3),
+              "space directions": np.vstack([np.full(3, np.nan), np.eye(3)]),
+              "kinds": ["list", "domain", "domain", "domain"]}
+    for n, (name, color, layer) in enumerate((("body", "0.7 0.7 0.7", 0),
+                                              ("marker lesion", "1 0 0", 1))):
+        header.update({f"Segment{n}_Name": name, f"Segment{n}_Color": color,
+                       f"Segment{n}_Layer": str(layer), f"Segment{n}_LabelValue": "1"})
+    nrrd.write(str(path), layers, header)
+
+
+@pytest.mark.parametrize("space,side", [("left-posterior-superior", "right"),
+                                        ("right-anterior-superior", "left")])
+def test_render_seg_nrrd_directly_marker_side(tmp_path, capsys, space, side):
+    """Seen from the front (radiological), the patient's left is on the image's right."""
+    path = tmp_path / "marker.seg.nrrd"
+    slicer_marker(path, space)
+    png = tmp_path / "m.png"
+    code, err = run(["render", path, "-o", png, "--size", "128"], capsys)
+    assert code == 0, err
+    image = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    red = (image[..., 0] - image[..., 1] > 60) & (image[..., 0] - image[..., 2] > 60)
+    columns = np.nonzero(red)[1]
+    assert columns.size > 50
+    assert (columns.mean() > 64) == (side == "right")
+
+
+@pytest.mark.parametrize("setup,message", [
+    ("empty_folder", "the folder holds neither NIfTI masks"),
+    ("plain_seg_nrrd", "no Segment0_* fields"),
+    ("bad_table", "not a label table of a known format"),
+])
+def test_errors_a_new_user_meets(tmp_path, capsys, setup, message):
+    args = []
+    if setup == "empty_folder":
+        (tmp_path / "empty").mkdir()
+        args = [tmp_path / "empty"]
+    elif setup == "plain_seg_nrrd":
+        nrrd.write(str(tmp_path / "x.seg.nrrd"), np.ones((4, 4, 4), np.uint8),
+                   {"space": "left-posterior-superior", "space directions": np.eye(3)})
+        args = [tmp_path / "x.seg.nrrd"]
+    else:
+        mask_folder(tmp_path)
+        (tmp_path / "t.txt").write_text("liver: 1\nspleen: 2\n")
+        args = [tmp_path / "segmentations", "--labels", tmp_path / "t.txt"]
+    out = tmp_path / "s.toml"
+    code, err = run(["scene", "init", *args, "-o", out], capsys)
+    assert code == 2 and message in err and not out.exists()
+    assert len(err.strip().splitlines()) == 1
+    code, err = run(["render", args[0], "-o", tmp_path / "x.png", "--size", "32"], capsys) \
+        if setup != "bad_table" else (2, message)
+    assert code == 2 and message in err
