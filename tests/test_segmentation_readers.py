@@ -422,3 +422,55 @@ def test_missing_reader_names_the_extra(monkeypatch, tmp_path, module, call):
     with pytest.raises(MissingExtra, match=rf"needs {distribution}: pip install "
                                            r"'pystipple\[volumes\]'"):
         call(path)
+
+
+# -- the project's own phantom through each format ----------------------------------------
+@pytest.fixture(scope="module")
+def phantom():
+    from pystipple.volumes.neck_phantom import neck_phantom
+
+    # a coarse grid keeps the test quick; the anatomy is the same
+    return neck_phantom(spacing=(2.7, 2.7, 6.0), shape=(47, 44, 18))
+
+
+def test_neck_phantom_as_seg_nrrd_in_ras_space(tmp_path, phantom):
+    """Written as Slicer would in RAS (x, y negated), read back into the phantom's LPS grid."""
+    from pystipple.volumes.neck_phantom import STRUCTURES
+    from pystipple.volumes.nrrd_files import read_seg_nrrd
+
+    m = phantom.index_to_world()
+    flip = np.diag([-1.0, -1.0, 1.0])
+    header = {"space": "right-anterior-superior", "space directions": (flip @ m[:3, :3]).T,
+              "space origin": flip @ m[:3, 3]}
+    for n, s in enumerate(STRUCTURES):
+        header.update({f"Segment{n}_Name": s.name, f"Segment{n}_LabelValue": str(s.label),
+                       f"Segment{n}_Layer": "0",
+                       f"Segment{n}_Color": " ".join(str(c) for c in s.color)})
+    path = tmp_path / "neck.seg.nrrd"
+    nrrd.write(str(path), phantom.data.astype(np.uint8), header)
+    volume = read_seg_nrrd(path)
+    np.testing.assert_allclose(volume.index_to_world(), m, atol=1e-9)
+    assert np.array_equal(volume.data, phantom.data)
+    assert volume.labels == {s.label: s.name for s in STRUCTURES}
+    assert file_labels(path) == {s.label: LabelInfo(s.name, tuple(float(c) for c in s.color))
+                                 for s in STRUCTURES}
+
+
+def test_neck_phantom_as_a_mask_folder(tmp_path, phantom):
+    from pystipple.surfaces.extraction import label_mask
+    from pystipple.volumes.neck_phantom import STRUCTURES
+    from pystipple.volumes.totalsegmentator import read_mask_folder
+
+    folder = tmp_path / "masks"
+    folder.mkdir()
+    for s in STRUCTURES:
+        write_nifti(folder / f"{s.name.replace(' ', '_')}.nii.gz",
+                    (phantom.data == s.label).astype(np.uint8), phantom.index_to_world())
+    volume = read_mask_folder(folder)
+    by_name = {name: seg_id for seg_id, name in volume.labels.items()}
+    present = set(np.unique(phantom.data)) - {0}
+    assert len(by_name) == len(present)
+    for s in STRUCTURES:
+        if s.label in present:
+            seg_id = by_name[s.name.replace(" ", "_")]
+            assert np.array_equal(label_mask(volume, [seg_id]), phantom.data == s.label)
