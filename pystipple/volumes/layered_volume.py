@@ -59,16 +59,32 @@ def stack_masks(masks, max_id):
     dtype = np.uint8 if max_id < 256 else np.uint16
     layers, segments = [], {}
     for seg_id, mask in masks:
+        box = _bounding_box(mask)
+        if box is None:
+            continue
+        inside = mask[box]   # work in the mask's box: organs are small beside the body
         for index, layer in enumerate(layers):
-            if not np.any(layer[mask]):
-                layer[mask] = seg_id
+            part = layer[box]
+            if not np.any(part[inside]):
+                part[inside] = seg_id
                 segments[seg_id] = (index, seg_id)
                 break
         else:
             layer = np.zeros(mask.shape, dtype=dtype)
-            layer[mask] = seg_id
+            layer[box][inside] = seg_id
             layers.append(layer)
             segments[seg_id] = (len(layers) - 1, seg_id)
     if not layers:
         return None, {}
     return np.stack(layers), segments
+
+
+def _bounding_box(mask):
+    """Slices around a mask's true voxels, or None when it has none."""
+    box = []
+    for axis in range(3):
+        hit = np.flatnonzero(mask.any(axis=tuple(a for a in range(3) if a != axis)))
+        if hit.size == 0:
+            return None
+        box.append(slice(int(hit[0]), int(hit[-1]) + 1))
+    return tuple(box)
