@@ -474,3 +474,20 @@ def test_neck_phantom_as_a_mask_folder(tmp_path, phantom):
         if s.label in present:
             seg_id = by_name[s.name.replace(" ", "_")]
             assert np.array_equal(label_mask(volume, [seg_id]), phantom.data == s.label)
+
+
+def test_stack_masks_uses_as_few_layers_as_keep_masks_apart():
+    from pystipple.volumes.layered_volume import stack_masks
+
+    shape = (9, 9, 9)
+    a, b, c, d = (np.zeros(shape, bool) for _ in range(4))
+    a[0:5, 0:5, 0:5] = True
+    b[3:8, 3:8, 3:8] = True          # overlaps a
+    c[8, 8, 8] = True                # one voxel in the far corner, outside a and b
+    d[4, 4, 4] = True                # inside both a and b
+    layers, segments = stack_masks([(1, a), (2, b), (3, c), (4, d), (5, np.zeros(shape, bool))], 5)
+    assert segments == {1: (0, 1), 2: (1, 2), 3: (0, 3), 4: (2, 4)}
+    assert layers.shape == (3, 9, 9, 9) and layers.dtype == np.uint8
+    for seg_id, mask in ((1, a), (2, b), (3, c), (4, d)):
+        layer, value = segments[seg_id]
+        assert np.array_equal(layers[layer] == value, mask)
