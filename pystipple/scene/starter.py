@@ -207,7 +207,7 @@ def write_starter_scene(segmentation, output, ct=None, labels=None, force=False)
     return count
 
 
-SEGMENTATION_SUFFIXES = (".seg.nrrd", ".nrrd", ".nhdr", ".nii", ".nii.gz")
+SEGMENTATION_SUFFIXES = (".seg.nrrd", ".nrrd", ".nii", ".nii.gz")
 
 
 def is_segmentation(path):

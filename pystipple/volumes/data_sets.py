@@ -3,7 +3,7 @@
 A source is named in a scene file either by a built-in name (``liver-ct:image``,
 ``liver-ct:labels``, ``liver-ct:derived``, ``invesalius:cranium``,
 ``phantom:neck``), by a file path (``.nii``, ``.nii.gz``, ``.mrc``, ``.inv3``,
-``.nrrd``, ``.nhdr``, ``.seg.nrrd``) or by a folder (a TotalSegmentator mask
+``.nrrd``, ``.seg.nrrd``) or by a folder (a TotalSegmentator mask
 folder or a DICOM series).
 Each source can say whether its data are there, fingerprint itself for the
 surface cache and list its labels without loading anything heavy.  Every
@@ -17,7 +17,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..surfaces.cache import file_fingerprint
 
-VOLUME_SUFFIXES = (".nii", ".nii.gz", ".mrc", ".map", ".inv3", ".seg.nrrd", ".nrrd", ".nhdr")
+VOLUME_SUFFIXES = (".nii", ".nii.gz", ".mrc", ".map", ".inv3", ".seg.nrrd", ".nrrd")
 BUILTIN_SOURCES = ("liver-ct:image", "liver-ct:labels", "liver-ct:derived",
                    "invesalius:cranium", "phantom:neck")
 
@@ -148,7 +148,7 @@ class VolumeSource:
             from .nrrd_files import read_seg_nrrd
 
             return read_seg_nrrd(self.path)
-        if suffix in (".nrrd", ".nhdr"):
+        if suffix == ".nrrd":
             from .nrrd_files import read_nrrd
 
             return read_nrrd(self.path, labels=names)
