@@ -126,7 +126,8 @@ def _range_text(low, high, low_open, value):
 
 # -- loading --------------------------------------------------------------------------
 def load_scene(path):
-    """Read and validate a scene file; nothing heavy is imported and no surface is built."""
+    """Read and validate a scene file; no surface is built, and no data are read beyond the
+    headers that name a file's labels."""
     path = Path(path)
     if not path.exists():
         raise InputError("no such scene file", path)

@@ -100,15 +100,16 @@ def read_dicom_series(folder, name=None, series=None):
     else:
         slice_spacing = float(getattr(first, "SliceThickness", 1.0) or 1.0)
         slice_dir = normal
-    planes = []
+    planes, size = [], None
     for _, _, path, ds in placed:
         try:
             plane = ds.pixel_array.astype(np.float32)
         except Exception as exc:
             raise InputError(f"cannot decode the pixel data: {exc}", path, "PixelData") from None
-        if plane.ndim != 2 or plane.shape != placed[0][3].pixel_array.shape:
-            raise InputError(f"expected one 2-D frame of the series' size, got {plane.shape}",
-                             path, "PixelData")
+        size = plane.shape if size is None else size
+        if plane.ndim != 2 or plane.shape != size:
+            raise InputError(f"expected one 2-D frame of the series' size {size}, got "
+                             f"{plane.shape}", path, "PixelData")
         slope = float(getattr(ds, "RescaleSlope", 1.0) or 1.0)
         intercept = float(getattr(ds, "RescaleIntercept", 0.0) or 0.0)
         planes.append((plane * slope + intercept).T)  # (columns, rows)
