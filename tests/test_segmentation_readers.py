@@ -398,6 +398,11 @@ def test_dicom_series_errors(tmp_path):
     write_ct_series(uneven, ct_planes(1), (0, 0, 20.0), (1, 0, 0), (0, 1, 0))
     with pytest.raises(InputError, match="holds 2 series"):
         read_dicom_series(uneven)
+    gap = tmp_path / "gap"
+    write_ct_series(gap, ct_planes(5), (0, 0, 0), (1, 0, 0), (0, 1, 0), order=[0, 1, 3, 4])
+    with pytest.raises(InputError, match=r"gap: ImagePositionPatient: the slices are unevenly "
+                                         r"spaced \(2.5 to 5 mm\)"):
+        read_dicom_series(gap)
     nothing = tmp_path / "nothing"
     nothing.mkdir()
     (nothing / "a.dcm").write_bytes(b"\0" * 200)
