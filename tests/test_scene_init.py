@@ -192,3 +192,16 @@ def test_errors_a_new_user_meets(tmp_path, capsys, setup, message):
     code, err = run(["render", args[0], "-o", tmp_path / "x.png", "--size", "32"], capsys) \
         if setup != "bad_table" else (2, message)
     assert code == 2 and message in err
+
+
+def test_render_label_map_with_its_table_beside_it(tmp_path, capsys):
+    """``atlas.nii.gz`` with ``atlas.txt`` (an 'id name' list) renders straight away."""
+    from pystipple.scene.starter import starter_scene
+
+    many_labels(tmp_path)
+    text, count = starter_scene(tmp_path / "atlas.nii.gz", tmp_path / "x.toml")
+    assert count == 7 and 'label = "rib_*"' in text and "label 1" not in text
+    png = tmp_path / "atlas.png"
+    code, err = run(["render", tmp_path / "atlas.nii.gz", "-o", png, "--size", "64"], capsys)
+    assert code == 0, err
+    assert (np.asarray(Image.open(png).convert("L")) < 128).any()

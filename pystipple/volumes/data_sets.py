@@ -203,8 +203,9 @@ def file_labels(path):
     """The label table a file or folder records itself (names, colours), or {}.
 
     Read from headers and names only: a mask folder's file names, a
-    ``.seg.nrrd``'s segment fields, a NIfTI's TotalSegmentator extension or the
-    nnU-Net ``dataset.json`` beside it.
+    ``.seg.nrrd``'s segment fields, a NIfTI's TotalSegmentator extension, a label
+    table file of the same name beside a NIfTI or NRRD (``atlas.txt`` beside
+    ``atlas.nii.gz``), or the nnU-Net ``dataset.json`` beside or above it.
     """
     path = Path(path)
     if path.is_dir():
@@ -219,12 +220,36 @@ def file_labels(path):
 
         return seg_nrrd_labels(path)
     if suffix in (".nii", ".nii.gz") and path.is_file():
-        from .nnunet import dataset_labels, find_dataset_json
         from .totalsegmentator import multilabel_names
 
         table = multilabel_names(path)
         if table:
             return table
+    beside = side_table(path)
+    if beside is not None:
+        from .label_tables import read_label_table
+
+        return read_label_table(beside)
+    if suffix in (".nii", ".nii.gz"):
+        from .nnunet import dataset_labels, find_dataset_json
+
         found = find_dataset_json(path)
         return dataset_labels(found) if found else {}
     return {}
+
+
+SIDE_TABLE_SUFFIXES = (".txt", ".csv", ".ctbl", ".lut", ".label")
+
+
+def side_table(path):
+    """A label table with the volume's name beside it (``atlas.nii.gz`` -> ``atlas.txt``)."""
+    path = Path(path)
+    suffix = volume_suffix(path)
+    if suffix is None:
+        return None
+    stem = path.name[:-len(suffix)]
+    for ending in SIDE_TABLE_SUFFIXES:
+        candidate = path.with_name(stem + ending)
+        if candidate.is_file():
+            return candidate
+    return None
