@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import subprocess_env
+from conftest import needs_liver, subprocess_env
 from pystipple.cli import main
 from pystipple.scene import load_scene
 
@@ -205,3 +205,34 @@ def test_render_label_map_with_its_table_beside_it(tmp_path, capsys):
     code, err = run(["render", tmp_path / "atlas.nii.gz", "-o", png, "--size", "64"], capsys)
     assert code == 0, err
     assert (np.asarray(Image.open(png).convert("L")) < 128).any()
+
+
+@needs_liver
+def test_liver_labels_as_a_slicer_segmentation_render_with_the_tumour_in_focus(tmp_path, capsys):
+    """The project's liver CT labels saved as Slicer would (LPS .seg.nrrd): read back on the
+    same grid, and the starter scene shades the tumour inside a see-through liver."""
+    from pystipple.volumes.nrrd_files import read_seg_nrrd
+    from pystipple.volumes.readers import read_liver_labels
+
+    labels = read_liver_labels()
+    m = labels.index_to_world()
+    header = {"space": "left-posterior-superior", "space directions": m[:3, :3].T,
+              "space origin": m[:3, 3]}
+    for n, (name, color) in enumerate((("liver", "0.86 0.55 0.45"), ("tumour", "0.9 0.1 0.1"))):
+        header.update({f"Segment{n}_Name": name, f"Segment{n}_Color": color,
+                       f"Segment{n}_LabelValue": str(n + 1), f"Segment{n}_Layer": "0"})
+    path = tmp_path / "liver.seg.nrrd"
+    nrrd.write(str(path), labels.data.astype(np.uint8), header)
+    volume = read_seg_nrrd(path)
+    np.testing.assert_allclose(volume.index_to_world(), m, atol=1e-12)
+    assert np.array_equal(volume.data, labels.data)
+    out = tmp_path / "liver.toml"
+    assert run(["scene", "init", path, "-o", out], capsys)[0] == 0
+    scene = load_scene(out)
+    assert {s.name: (s.role, s.property.style, s.property.opacity) for s in scene.structures} == {
+        "liver": ("context", "stipple", 0.5), "tumour": ("focus", "shade", 1.0)}
+    png = tmp_path / "liver.png"
+    code, err = run(["render", out, "-o", png, "--size", "96"], capsys)
+    assert code == 0, err
+    image = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    assert ((image[..., 0] - image[..., 1] > 60) & (image[..., 0] - image[..., 2] > 60)).any()
