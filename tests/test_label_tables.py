@@ -25,7 +25,7 @@ FREESURFER = '''#$Id: FreeSurferColorLUT.txt
 
 1001    ctx-lh-bankssts                     25  100 40  0
 '''
-SLICER = '''# Color table file /tmp/GenericAnatomyColors.ctbl
+SLICER = '''# Color table file GenericAnatomyColors.ctbl
 # 3 values
 0 background 0 0 0 0
 1 tissue 128 174 128 255
