@@ -60,7 +60,12 @@ def test_nrrd_right_anterior_marker_is_on_the_right_in_lps(tmp_path):
     nrrd.write(str(path), marker_volume(), {"space": "right-anterior-superior",
                                             "space directions": np.eye(3),
                                             "space origin": np.zeros(3)})
-    assert marker_world(read_nrrd(path))[0] == pytest.approx(-8.0)
+    volume = read_nrrd(path)
+    assert marker_world(volume)[0] == pytest.approx(-8.0)
+    # the orientation module's independent reading of the same geometry
+    from pystipple.volumes.orientation import volume_axis_codes
+
+    assert volume_axis_codes(volume) == ("R", "A", "S")
 
 
 def test_nrrd_without_space_uses_spacings(tmp_path):
@@ -376,6 +381,9 @@ def test_dicom_series_hounsfield_and_marker_at_patient_left(tmp_path):
     centre = m[:3, :3] @ idx + m[:3, 3]
     np.testing.assert_allclose(centre, [-150.0 + 5.5 * 0.6, -120.0 + 2.5 * 0.8, 400.0 + 5.0])
     assert centre[0] > -150.0 + 3 * 0.6        # the bone lies on the patient's left side
+    from pystipple.volumes.orientation import volume_axis_codes
+
+    assert volume_axis_codes(volume) == ("L", "P", "S")
 
 
 def test_dicom_series_rows_towards_the_right(tmp_path):
