@@ -51,7 +51,8 @@ def build_structure(spec, volume_loader, where):
         volume = volume_loader(spec.volume)
         try:
             mesh = extract_surface(volume, labels=spec.label, threshold=spec.threshold,
-                                   step=f["step"], name=spec.name)
+                                   step=f["step"], name=spec.name,
+                                   allow_missing=spec.label_partial)
         except InputError as exc:
             field_name = exc.field if exc.field in ("label", "threshold", "step") else (
                 "label" if spec.label is not None else "threshold")
@@ -75,7 +76,9 @@ def build_structure(spec, volume_loader, where):
 
 
 def present_labels(volume, where):
-    """The non-zero label ids that occur in ``volume`` (an integer label volume)."""
+    """The non-zero label ids that occur in ``volume`` (an integer label volume or layers)."""
+    if hasattr(volume, "present_ids"):  # overlapping segments in layers
+        return {int(v) for v in volume.present_ids()}
     data = volume.data
     if not (np.issubdtype(data.dtype, np.integer) or data.dtype == bool):
         if not np.all(np.isfinite(data)) or np.any(data != np.round(data)):
@@ -95,6 +98,8 @@ def check_labels(scene, specs, volume_loader):
             present[spec.volume] = present_labels(volume_loader(spec.volume), where)
         found = present[spec.volume]
         missing = [i for i in spec.label if i not in found]
+        if spec.label_partial and len(missing) < len(spec.label):
+            continue  # a range or pattern: the ids that occur are enough
         if not missing:
             continue
         table = scene.volumes[spec.volume].label_table()
