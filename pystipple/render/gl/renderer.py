@@ -60,12 +60,27 @@ class Renderer:
         return self.camera
 
     # -- drawing -----------------------------------------------------------
-    def draw(self, width, height, resources, style=None):
+    def update_levels(self, height):
+        """Set each visible actor's cube state for an image ``height`` pixels high.
+
+        A tiled image calls this once for the whole image, then draws its
+        tiles with ``tile=``, so every tile uses the same cube size and level.
+        """
+        for actor in self.actors:
+            if actor.visible:
+                texture = actor.property.texture or self.texture
+                actor.last_state = actor.levels(texture.size).update(
+                    self.camera.world_per_pixel(actor.center, height))
+
+    def draw(self, width, height, resources, style=None, tile=None):
         """Draw one frame into the bound framebuffer of size ``width`` x ``height``.
 
         ``resources`` is the GLResources of the current context (a window's
         ``context.resources``).  ``style`` overrides every actor's style
-        (``attributes`` for the measurement pass).
+        (``attributes`` for the measurement pass).  ``tile`` (an
+        ``output.tiles.Tile`` of ``width`` x ``height``) draws that part of a
+        larger image through an off-axis cut of its projection, with the cube
+        states ``update_levels`` set for the whole image.
         """
         from OpenGL import GL
 
@@ -73,6 +88,9 @@ class Renderer:
         if self.auto_clipping:
             cam.reset_clipping_range(self.bounds())
         GL.glViewport(0, 0, width, height)
+        projection = cam.projection_matrix(width / height)
+        if tile is not None:
+            projection = tile.crop(cam.projection_matrix(tile.image_width / tile.image_height))
         measuring = style == MEASUREMENT_STYLE
         # The measurement pass clears to zero: alpha 0 marks uncovered pixels.
         GL.glClearColor(*((0.0, 0.0, 0.0, 0.0) if measuring else (*self.background, 1.0)))
@@ -84,7 +102,7 @@ class Renderer:
         GL.glDepthMask(GL.GL_TRUE)
         GL.glFrontFace(GL.GL_CCW)
         GL.glMatrixMode(GL.GL_PROJECTION)
-        GL.glLoadMatrixd(cam.projection_matrix(width / height).T)
+        GL.glLoadMatrixd(projection.T)
         view = cam.view_matrix()
         visible = [a for a in self.actors if a.visible]
         opaque = [a for a in visible if measuring or not a.property.translucent]
@@ -95,7 +113,8 @@ class Renderer:
             if cull:
                 GL.glEnable(GL.GL_CULL_FACE)
                 GL.glCullFace(GL.GL_BACK)
-            self._draw_actor(resources, actor, view, height, style, skip_back_clusters=cull)
+            self._draw_actor(resources, actor, view, height, style, skip_back_clusters=cull,
+                             update=tile is None)
             if cull:
                 GL.glDisable(GL.GL_CULL_FACE)
         if translucent:
@@ -109,7 +128,7 @@ class Renderer:
             near_corner = {id(a): _corner_distance(a.bounds, eye, min) for a in translucent}
             GL.glCullFace(GL.GL_FRONT)  # back faces, outermost (farthest) first
             for actor in sorted(translucent, key=lambda a: -far_corner[id(a)]):
-                self._draw_actor(resources, actor, view, height, style)
+                self._draw_actor(resources, actor, view, height, style, update=tile is None)
             GL.glCullFace(GL.GL_BACK)  # front faces, innermost first
             for actor in sorted(translucent, key=lambda a: -near_corner[id(a)]):
                 self._draw_actor(resources, actor, view, height, style, record=False)
@@ -120,14 +139,14 @@ class Renderer:
         return self.last_frame
 
     def _draw_actor(self, resources, actor, view, height, style, record=True,
-                    skip_back_clusters=False):
+                    skip_back_clusters=False, update=True):
         from OpenGL import GL
 
         prop = actor.property
         cam = self.camera
         texture = prop.texture or self.texture
         levels = actor.levels(texture.size)
-        if record:
+        if record and update:
             state = levels.update(cam.world_per_pixel(actor.center, height))
             actor.last_state = state
         else:

@@ -1,0 +1,72 @@
+"""Splitting one image into tiles, each drawn through an off-axis cut of the full projection.
+
+A tile is a pixel rectangle of the full image.  Its projection maps the
+tile's part of the full image's clip space onto the whole of the tile's
+own viewport: a scale and a shift applied after the full projection, so
+every surface point lands on the same pixel as in the single render.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+
+@dataclass(frozen=True)
+class Tile:
+    """Pixels ``[left, left + width)`` x ``[top, top + height)`` of an image, top row first."""
+
+    left: int
+    top: int
+    width: int
+    height: int
+    image_width: int
+    image_height: int
+
+    @property
+    def bottom_gl(self):
+        """The tile's lowest row counted from the image's bottom (OpenGL's window y)."""
+        return self.image_height - self.top - self.height
+
+    def crop(self, projection):
+        """The full image's 4x4 ``projection`` cut down to this tile (float64)."""
+        w, h = self.image_width, self.image_height
+        x0, y0 = self.left, self.bottom_gl
+        cut = np.eye(4)
+        # NDC [2 x0 / w - 1, 2 (x0 + width) / w - 1] -> [-1, 1], and the same for y.
+        cut[0, 0] = w / self.width
+        cut[0, 3] = (w - 2.0 * x0 - self.width) / self.width
+        cut[1, 1] = h / self.height
+        cut[1, 3] = (h - 2.0 * y0 - self.height) / self.height
+        return cut @ np.asarray(projection, dtype=np.float64)
+
+
+def split(image_width, image_height, tile_width, tile_height=None):
+    """The tiles of an image in rows, top row first; the last column and row may be narrower."""
+    tile_height = tile_width if tile_height is None else tile_height
+    for name, value in (("image width", image_width), ("image height", image_height),
+                        ("tile width", tile_width), ("tile height", tile_height)):
+        if not (isinstance(value, (int, np.integer)) and value >= 1):
+            raise InputError(f"must be a positive integer, got {value!r}", "tiles", name)
+    rows = []
+    for top in range(0, image_height, tile_height):
+        rows.append([Tile(left, top, min(tile_width, image_width - left),
+                          min(tile_height, image_height - top), image_width, image_height)
+                     for left in range(0, image_width, tile_width)])
+    return rows
+
+
+def tile_side_for_budget(image_width, image_height, bytes_per_pixel, budget_bytes, limit):
+    """The largest square tile side (at most ``limit``) whose framebuffer fits the budget."""
+    side = int(math.isqrt(max(int(budget_bytes // bytes_per_pixel), 1)))
+    return max(1, min(side, limit, max(image_width, image_height)))
+
+
+def window_pixels(projection, points, width, height):
+    """Float64 window coordinates (x right, y up, in pixels) of object points (the twin)."""
+    p = np.asarray(points, dtype=np.float64)
+    clip = np.c_[p, np.ones(len(p))] @ np.asarray(projection, dtype=np.float64).T
+    ndc = clip[:, :3] / clip[:, 3:4]
+    return np.c_[(ndc[:, 0] + 1.0) * 0.5 * width, (ndc[:, 1] + 1.0) * 0.5 * height, ndc[:, 2]]

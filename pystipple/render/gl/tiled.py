@@ -1,0 +1,76 @@
+"""Images larger than one framebuffer: drawn tile by tile through off-axis cuts of one projection.
+
+The cube states are set once for the whole image (``Renderer.update_levels``)
+before the first tile, so tiles differ only in the cut of the projection.
+"""
+
+import numpy as np
+
+from ...output.tiles import split
+from .window import check_gl_errors, gl_call_errors
+
+DEFAULT_TILE = 2048
+
+
+class TileTarget:
+    """A framebuffer of at most ``side`` x ``side`` pixels in ``window``'s context."""
+
+    def __init__(self, window, side, colors=("rgba8",)):
+        self.window, self.side, self.colors = window, int(side), tuple(colors)
+        window.context.make_current()
+        self.framebuffer = window.resources.framebuffer(self.side, self.side, self.colors)
+
+    def draw(self, renderer, tile, style=None):
+        self.window.context.make_current()
+        self.framebuffer.bind()
+        with gl_call_errors():
+            renderer.draw(tile.width, tile.height, self.window.resources, style=style, tile=tile)
+        check_gl_errors("tile")
+
+    def read(self, tile, index=0):
+        """The tile's pixels of colour attachment ``index``, top row first."""
+        from OpenGL import GL
+
+        floating = self.colors[index] == "rgba32f"
+        out = np.empty((tile.height, tile.width, 4), dtype=np.float32 if floating else np.uint8)
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.framebuffer.name)
+        GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT0 + index)
+        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+        GL.glReadPixels(0, 0, tile.width, tile.height, GL.GL_RGBA,
+                        GL.GL_FLOAT if floating else GL.GL_UNSIGNED_BYTE, out)
+        return out[::-1]
+
+
+def tiled_bands(window, renderer, width, height, tile=DEFAULT_TILE, progress=False):
+    """Yield the image's RGB rows in bands of one tile row, top first.
+
+    Memory: one framebuffer of ``tile`` x ``tile`` plus one band of
+    ``width`` x ``tile`` RGB pixels, whatever the image size.
+    """
+    side = min(int(tile), max(width, height))
+    rows = split(width, height, side)
+    target = TileTarget(window, side)
+    renderer.update_levels(height)  # once, for the whole image
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=sum(len(r) for r in rows), desc="tiles", unit="tile", leave=False)
+    try:
+        for row in rows:
+            band = np.empty((row[0].height, width, 3), dtype=np.uint8)
+            for t in row:
+                target.draw(renderer, t)
+                band[:, t.left:t.left + t.width] = target.read(t)[..., :3]
+                if bar is not None:
+                    bar.update()
+            yield band
+    finally:
+        if bar is not None:
+            bar.close()
+        target.framebuffer.delete()
+
+
+def render_tiled(window, renderer, width, height, tile=DEFAULT_TILE):
+    """The whole tiled image as one (H, W, 3) array (tests; small images)."""
+    return np.concatenate(list(tiled_bands(window, renderer, width, height, tile)), axis=0)
