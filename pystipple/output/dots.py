@@ -1,0 +1,144 @@
+"""Stipple dots from the attribute pass: every dark texel seen becomes one dot.
+
+The stipple shader decides per pixel whether the texel a pixel shows is
+black.  Here the same decision is made with the float64 twin
+(``render.cube_mapping``) and the pixels are grouped by *which* texel
+they show (cube cell, cube side, texel column and row, level): the pixels
+of one texel make one dot.  A dot is written as a circle of the pixels'
+total area at their centroid: printed stipples are round, a circle is one
+short element, and equal area keeps the ink, so the tone, of the raster.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..render import cube_mapping as cm
+
+# Dots of a level fading in (weight w) are drawn with opacity w; weights
+# are rounded so that dots share a few opacity groups.
+OPACITY_STEPS = 32
+
+
+@dataclass(frozen=True)
+class Level:
+    """One cube level of an actor: edge, shader offset and weight in the mix."""
+
+    cube_size: float
+    offset: tuple
+    weight: float
+
+
+@dataclass
+class StructureDots:
+    """The dots of one structure: centres (x right, y down, pixels), areas (pixels), opacities."""
+
+    name: str
+    x: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    y: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    area: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    opacity: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def __len__(self):
+        return len(self.x)
+
+    @property
+    def radius(self):
+        return np.sqrt(self.area / np.pi)
+
+
+@dataclass
+class Stipples:
+    """What a vector file holds: size, background, an optional raster underlay, and the dots."""
+
+    width: int
+    height: int
+    background: tuple
+    structures: list
+    underlay: np.ndarray = None  # (H, W, 3) uint8 paper, colour and shading; None: background
+    metadata: dict = field(default_factory=dict)
+    physical_size_mm: tuple = None  # (width, height) on paper; None: 96 pixels per inch
+
+    @property
+    def dot_count(self):
+        return sum(len(s) for s in self.structures)
+
+
+def unbounded_texel(p_c, n, cube_size, texture_size):
+    """Texel (column, row) of the side hit before any clamp or wrap (may lie outside)."""
+    n = np.nan_to_num(n, nan=0.0)
+    k = cm.major_axis(n)
+    nk = np.take_along_axis(n, k[:, None], axis=-1)[:, 0]
+    pk = np.take_along_axis(p_c, k[:, None], axis=-1)[:, 0]
+    plane = np.where(nk > 0.0, cube_size, 0.0)
+    safe = np.abs(nk) >= cm.MIN_AXIS
+    t = np.where(safe, (plane - pk) / np.where(safe, nk, 1.0), 0.0)
+    uv = np.take_along_axis(p_c + t[:, None] * n, cm.SIDE_AXES[k], axis=-1) / cube_size
+    return np.floor(np.clip(uv * texture_size, -2.0 ** 62, 2.0 ** 62)).astype(np.int64)
+
+
+class DotCollector:
+    """Gathers dark pixels tile by tile, keyed by the texel they show; ``dots()`` merges them."""
+
+    def __init__(self):
+        self._keys, self._xy = {}, {}
+
+    def add(self, group, part, grey, position, normal, intensity, levels, dot_opacity, hit,
+            left, top):
+        """Add one actor's pixels of one tile (arrays (H, W, ...) with NaN where uncovered).
+
+        ``group`` names where the dots go (the structure), ``grey`` is its
+        tone texture, ``levels`` its cube Levels; ``left``/``top``
+        place the tile in the image.  ``part`` (an integer: which actor, which
+        pass) keeps texels apart that share a cube cell but not a surface:
+        one texel seen through a translucent front face and on its back face
+        is two dots.
+        """
+        covered = np.isfinite(intensity)
+        if not covered.any() or dot_opacity <= 0.0:
+            return
+        rows, cols = np.nonzero(covered)
+        p = position[rows, cols].astype(np.float64)
+        n = normal[rows, cols].astype(np.float64)
+        reach = cm.clamp_intensity(intensity[rows, cols]) - cm.TONE_TOLERANCE
+        grey = np.asarray(grey)
+        size = grey.shape[0]
+        for index, level in enumerate(levels):
+            if level.weight <= 0.0:
+                continue
+            q = p + np.asarray(level.offset, dtype=np.float64)
+            cell = np.floor(q / level.cube_size)
+            p_c = q - level.cube_size * cell
+            uv, side = cm.side_coordinates(p_c, n, level.cube_size, hit)
+            ij = cm.texel_index(uv, size)
+            dark = grey[ij[:, 1], ij[:, 0]].astype(np.float64) / 255.0 >= reach
+            # Keyed by the texel the hit falls in before clamping or wrapping: a run of
+            # hits clamped to one edge texel (the paper's bars) is a row of dots, not one.
+            ij = unbounded_texel(p_c, n, level.cube_size, size)
+            if not dark.any():
+                continue
+            opacity = round(dot_opacity * level.weight * OPACITY_STEPS) / OPACITY_STEPS
+            key = np.column_stack([np.full(dark.sum(), part), np.full(dark.sum(), index),
+                                   cell[dark].astype(np.int64),
+                                   side[dark], ij[dark]])
+            slot = (group, opacity)
+            self._keys.setdefault(slot, []).append(key)
+            self._xy.setdefault(slot, []).append(
+                np.column_stack([cols[dark] + left + 0.5, rows[dark] + top + 0.5]))
+
+    def dots(self, names):
+        """One StructureDots per name in ``names`` (in that order)."""
+        out = {name: StructureDots(name) for name in names}
+        for (group, opacity), keys in self._keys.items():
+            key = np.concatenate(keys)
+            xy = np.concatenate(self._xy[(group, opacity)])
+            _, inverse, count = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+            inverse = inverse.reshape(-1)
+            sx = np.bincount(inverse, weights=xy[:, 0])
+            sy = np.bincount(inverse, weights=xy[:, 1])
+            d = out[group]
+            d.x = np.concatenate([d.x, sx / count])
+            d.y = np.concatenate([d.y, sy / count])
+            d.area = np.concatenate([d.area, count.astype(np.float64)])
+            d.opacity = np.concatenate([d.opacity, np.full(len(count), opacity)])
+        return [out[name] for name in names]

@@ -1,0 +1,126 @@
+"""PDF stipples, written directly: one page, dots as round-capped zero-length strokes.
+
+A zero-length stroke with round caps is a filled disc of the line width's
+diameter (PDF 1.7, 8.5.3.2), so a dot costs one short "x y m x y l S"
+instead of four Bezier curves.  Dots are sorted by diameter and opacity so
+the width and the graphics state change rarely.  The underlay is an RGB
+image XObject beneath the dots.  Streams are Flate-compressed.
+"""
+
+import zlib
+
+import numpy as np
+
+from .. import __version__
+from ..atomic_file import atomic_output
+
+PX_PER_INCH_DEFAULT = 96.0  # the CSS pixel, when no print size is set
+
+
+def pdf_string(text):
+    """A PDF text string: literal when ASCII, else UTF-16BE with a byte-order mark (hex)."""
+    text = str(text)
+    if all(32 <= ord(c) < 127 for c in text):
+        return "(" + text.replace("\\", "\\\\").replace("(", "\\(").replace(")", "\\)") + ")"
+    return "<FEFF" + text.encode("utf-16-be").hex().upper() + ">"
+
+
+def _numbers(values, decimals):
+    text = np.char.mod(f"%.{decimals}f", np.round(values, decimals))
+    return np.char.rstrip(np.char.rstrip(text, "0"), ".")
+
+
+def page_size_points(stipples):
+    if stipples.physical_size_mm:
+        return tuple(72.0 * v / 25.4 for v in stipples.physical_size_mm)
+    return tuple(72.0 * v / PX_PER_INCH_DEFAULT for v in (stipples.width, stipples.height))
+
+
+def content_stream(stipples, opacity_names):
+    """The page's drawing operators (pixel units, y down, via one flipping matrix)."""
+    w, h = stipples.width, stipples.height
+    pw, ph = page_size_points(stipples)
+    out = [f"{pw / w:.6f} 0 0 {-ph / h:.6f} 0 {ph:.4f} cm"]
+    if stipples.underlay is None:
+        r, g, b = stipples.background
+        out.append(f"{r:g} {g:g} {b:g} rg 0 0 {w} {h} re f")
+    else:  # the image fills the unit square, upright: flip it back in y
+        out.append(f"q {w} 0 0 {-h} 0 {h} cm /Underlay Do Q")
+    out.append("0 0 0 RG 1 J")
+    for dots in stipples.structures:
+        if not len(dots):
+            continue
+        out.append(f"% {dots.name}".replace("\n", " "))
+        diameter = np.round(2.0 * dots.radius, 2)
+        order = np.lexsort((diameter, -dots.opacity))
+        x, y = _numbers(dots.x[order], 1), _numbers(dots.y[order], 1)
+        d_text = _numbers(diameter[order], 2)
+        opacity = dots.opacity[order]
+        last_d, last_a = None, None
+        lines = []
+        for xi, yi, di, ai in zip(x, y, d_text, opacity):
+            if ai != last_a:
+                lines.append(f"/{opacity_names[float(ai)]} gs")
+                last_a = ai
+            if di != last_d:
+                lines.append(f"{di} w")
+                last_d = di
+            lines.append(f"{xi} {yi} m {xi} {yi} l S")
+        out.extend(lines)
+    return ("\n".join(out) + "\n").encode("latin-1")
+
+
+def pdf_bytes(stipples):
+    opacities = sorted({float(a) for s in stipples.structures for a in s.opacity} | {1.0})
+    opacity_names = {a: f"A{i}" for i, a in enumerate(opacities)}
+    pw, ph = page_size_points(stipples)
+    content = zlib.compress(content_stream(stipples, opacity_names), 6)
+    meta = stipples.metadata
+    objects = []  # (number, bytes) in order; numbers start at 1
+
+    def add(body):
+        objects.append(body if isinstance(body, bytes) else body.encode("latin-1"))
+        return len(objects)
+
+    catalog = add("")  # filled in below once the page number is known
+    pages = add("")
+    states = " ".join(f"/{n} << /Type /ExtGState /CA {a:g} /ca {a:g} >>"
+                      for a, n in opacity_names.items())
+    xobjects = ""
+    if stipples.underlay is not None:
+        image = np.ascontiguousarray(stipples.underlay[..., :3], dtype=np.uint8)
+        data = zlib.compress(image.tobytes(), 6)
+        im = add(f"<< /Type /XObject /Subtype /Image /Width {stipples.width} "
+                 f"/Height {stipples.height} /ColorSpace /DeviceRGB /BitsPerComponent 8 "
+                 f"/Interpolate false /Filter /FlateDecode /Length {len(data)} >>\nstream\n"
+                 .encode("latin-1") + data + b"\nendstream")
+        xobjects = f"/XObject << /Underlay {im} 0 R >>"
+    stream = add(f"<< /Length {len(content)} /Filter /FlateDecode >>\nstream\n".encode("latin-1")
+                 + content + b"\nendstream")
+    page = add(f"<< /Type /Page /Parent {pages} 0 R /MediaBox [0 0 {pw:.4f} {ph:.4f}] "
+               f"/Resources << /ExtGState << {states} >> {xobjects} >> /Contents {stream} 0 R >>")
+    info = add(f"<< /Title {pdf_string(meta.get('Title', ''))} "
+               f"/Subject {pdf_string(meta.get('Command', ''))} "
+               f"/Creator {pdf_string(meta.get('Command', ''))} "
+               f"/Producer {pdf_string(meta.get('Software', f'pystipple {__version__}'))} >>")
+    objects[catalog - 1] = f"<< /Type /Catalog /Pages {pages} 0 R >>".encode("latin-1")
+    objects[pages - 1] = f"<< /Type /Pages /Kids [{page} 0 R] /Count 1 >>".encode("latin-1")
+    out = bytearray(b"%PDF-1.4\n%\xe2\xe3\xcf\xd3\n")
+    offsets = []
+    for number, body in enumerate(objects, start=1):
+        offsets.append(len(out))
+        out += f"{number} 0 obj\n".encode("latin-1") + body + b"\nendobj\n"
+    xref = len(out)
+    out += f"xref\n0 {len(objects) + 1}\n0000000000 65535 f \n".encode("latin-1")
+    out += "".join(f"{o:010d} 00000 n \n" for o in offsets).encode("latin-1")
+    out += (f"trailer\n<< /Size {len(objects) + 1} /Root {catalog} 0 R /Info {info} 0 R >>\n"
+            f"startxref\n{xref}\n%%EOF\n").encode("latin-1")
+    return bytes(out)
+
+
+def write_pdf(path, stipples):
+    """Write ``stipples`` as a one-page PDF, atomically."""
+    data = pdf_bytes(stipples)
+    with atomic_output(path) as tmp:
+        tmp.write_bytes(data)
+    return path

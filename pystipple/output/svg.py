@@ -1,0 +1,107 @@
+"""SVG stipples: one <circle> per dot, one <g id=structure> per structure.
+
+Coordinates are image pixels (the viewBox); width and height carry the
+print size in millimetres when one is set.  The underlay, where there is
+one, is a PNG embedded as a data URI beneath the dots.
+"""
+
+import base64
+import io
+import re
+from xml.sax.saxutils import escape, quoteattr
+
+import numpy as np
+
+from ..atomic_file import atomic_output
+
+SVG_NS = "http://www.w3.org/2000/svg"
+XLINK_NS = "http://www.w3.org/1999/xlink"
+RDF_NS = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
+DC_NS = "http://purl.org/dc/elements/1.1/"
+
+
+def _number(values, decimals):
+    """Shortest fixed-point text: '12.5', '3', '.25'."""
+    text = np.char.mod(f"%.{decimals}f", np.round(values, decimals))
+    text = np.char.rstrip(np.char.rstrip(text, "0"), ".")
+    text = np.where(np.char.startswith(text, "0."), np.char.lstrip(text, "0"), text)
+    return np.where(text == "", "0", text)
+
+
+def element_ids(names):
+    """Valid, unique XML ids for structure names (spaces and symbols become '_')."""
+    out, seen = [], set()
+    for name in names:
+        ident = re.sub(r"[^A-Za-z0-9_.-]", "_", name) or "structure"
+        if not re.match(r"[A-Za-z_]", ident):
+            ident = "_" + ident
+        base, k = ident, 2
+        while ident in seen:
+            ident, k = f"{base}-{k}", k + 1
+        seen.add(ident)
+        out.append(ident)
+    return out
+
+
+def png_bytes(image):
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(image)).save(buffer, format="PNG", optimize=True)
+    return buffer.getvalue()
+
+
+def _hex(rgb):
+    return "#" + "".join(f"{int(round(255 * c)):02x}" for c in rgb)
+
+
+def svg_parts(stipples):
+    """Yield the SVG document in pieces (dots are formatted a structure at a time)."""
+    w, h = stipples.width, stipples.height
+    if stipples.physical_size_mm:
+        size = f'width="{stipples.physical_size_mm[0]:g}mm" height="{stipples.physical_size_mm[1]:g}mm"'
+    else:
+        size = f'width="{w}" height="{h}"'
+    meta = stipples.metadata
+    yield ('<?xml version="1.0" encoding="UTF-8"?>\n'
+           f'<svg xmlns="{SVG_NS}" xmlns:xlink="{XLINK_NS}" version="1.1" {size} '
+           f'viewBox="0 0 {w} {h}">\n')
+    yield f"<title>{escape(meta.get('Title', ''))}</title>\n"
+    yield (f'<metadata><rdf:RDF xmlns:rdf="{RDF_NS}" xmlns:dc="{DC_NS}"><rdf:Description'
+           f" dc:title={quoteattr(meta.get('Title', ''))}"
+           f" dc:source={quoteattr(meta.get('Command', ''))}"
+           f" dc:creator={quoteattr(meta.get('Software', ''))}"
+           "/></rdf:RDF></metadata>\n")
+    if stipples.underlay is None:
+        yield f'<rect id="background" width="{w}" height="{h}" fill="{_hex(stipples.background)}"/>\n'
+    else:
+        data = base64.b64encode(png_bytes(stipples.underlay)).decode("ascii")
+        yield (f'<image id="underlay" width="{w}" height="{h}" preserveAspectRatio="none" '
+               f'image-rendering="optimizeSpeed" style="image-rendering:pixelated" '
+               f'xlink:href="data:image/png;base64,{data}"/>\n')
+    names = [s.name for s in stipples.structures]
+    for ident, dots in zip(element_ids(names), stipples.structures):
+        yield f'<g id="{ident}" fill="#000">\n'
+        for opacity in np.unique(dots.opacity)[::-1]:
+            pick = dots.opacity == opacity
+            if opacity < 1.0:
+                yield f'<g fill-opacity="{opacity:g}">\n'
+            cx, cy = _number(dots.x[pick], 1), _number(dots.y[pick], 1)
+            r = _number(dots.radius[pick], 2)
+            yield "".join(f'<circle cx="{a}" cy="{b}" r="{c}"/>\n' for a, b, c in zip(cx, cy, r))
+            if opacity < 1.0:
+                yield "</g>\n"
+        yield "</g>\n"
+    yield "</svg>\n"
+
+
+def svg_text(stipples):
+    return "".join(svg_parts(stipples))
+
+
+def write_svg(path, stipples):
+    """Write ``stipples`` as an SVG file, atomically."""
+    with atomic_output(path) as tmp, open(tmp, "w", encoding="utf-8") as f:
+        for part in svg_parts(stipples):
+            f.write(part)
+    return path

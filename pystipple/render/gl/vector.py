@@ -1,0 +1,154 @@
+"""The GL side of vector output: which texels are seen, and the paper beneath them.
+
+Dots come from attribute passes drawn tile by tile (so any image size works
+in bounded memory).  Opaque structures share one pass, where the depth test
+leaves only the frontmost surface.  A translucent structure shows its back
+faces and its front faces through each other, so each is one more pass,
+with the opaque structures drawn too so that they still hide what lies
+behind them.  Shading and the colour of colour-stippled paper go into a
+raster underlay: the same render with a blank tone texture, i.e. the
+image without its dots.
+"""
+
+import numpy as np
+
+from ...output.dots import DotCollector, Level, Stipples
+from ...output.tiles import split
+from ...texture.tone_texture import ToneTexture
+from ..styles import MEASUREMENT_STYLE, uses_texture
+from .stipple_program import cube_offset
+from .tiled import DEFAULT_TILE, TileTarget, tiled_bands
+from .window import check_gl_errors, gl_call_errors
+
+
+def actor_levels(actor):
+    """The cube levels the shader mixes for ``actor``'s last state."""
+    s = actor.last_state
+    levels = [Level(s.cube_size, tuple(cube_offset(actor.grid_shift, s.cube_size)),
+                    1.0 - s.blend_weight)]
+    if s.blend_weight > 0.0:
+        levels.append(Level(s.blend_cube_size,
+                            tuple(cube_offset(actor.grid_shift, s.blend_cube_size)),
+                            s.blend_weight))
+    return levels
+
+
+def layers(renderer):
+    """(occluders, translucent actor or None, faces) for each attribute pass."""
+    visible = [a for a in renderer.actors if a.visible]
+    opaque = [a for a in visible if not a.property.translucent]
+    out = [(opaque, None, None)]
+    for actor in visible:
+        if actor.property.translucent and uses_texture(actor.property.style):
+            out += [(opaque, actor, "back"), (opaque, actor, "front")]
+    return out
+
+
+def _draw_layer(renderer, resources, tile, occluders, actor, faces):
+    from OpenGL import GL
+
+    cam = renderer.camera
+    if renderer.auto_clipping:
+        cam.reset_clipping_range(renderer.bounds())
+    GL.glViewport(0, 0, tile.width, tile.height)
+    GL.glClearColor(0.0, 0.0, 0.0, 0.0)
+    GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+    GL.glEnable(GL.GL_DEPTH_TEST)
+    GL.glDepthFunc(GL.GL_LESS)
+    GL.glDisable(GL.GL_BLEND)
+    GL.glDisable(GL.GL_CULL_FACE)
+    GL.glDepthMask(GL.GL_TRUE)
+    GL.glFrontFace(GL.GL_CCW)
+    GL.glMatrixMode(GL.GL_PROJECTION)
+    GL.glLoadMatrixd(tile.crop(cam.projection_matrix(tile.image_width / tile.image_height)).T)
+    view = cam.view_matrix()
+    for a in occluders:
+        renderer._draw_actor(resources, a, view, tile.image_height, MEASUREMENT_STYLE, record=False)
+    if actor is not None:
+        GL.glEnable(GL.GL_CULL_FACE)
+        GL.glCullFace(GL.GL_FRONT if faces == "back" else GL.GL_BACK)
+        renderer._draw_actor(resources, actor, view, tile.image_height, MEASUREMENT_STYLE,
+                             record=False)
+        GL.glDisable(GL.GL_CULL_FACE)
+    GL.glUseProgram(0)
+
+
+def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE):
+    """The image with every tone texture blank: paper, colour and shading, no dots.
+
+    None where that is the plain background (white stipple paper on white).
+    """
+    blanks = {}
+
+    def blank(texture):
+        if texture.uid not in blanks:
+            blanks[texture.uid] = ToneTexture(np.zeros_like(texture.grey), texture.tones,
+                                              f"{texture.name} (blank)")
+        return blanks[texture.uid]
+
+    saved_texture = renderer.texture
+    saved = [(a, a.property) for a in renderer.actors]
+    try:
+        renderer.texture = blank(saved_texture)
+        for a, prop in saved:
+            if prop.texture is not None:
+                a.property = prop.replace(texture=blank(prop.texture))
+        image = np.concatenate(list(tiled_bands(window, renderer, width, height, tile)), axis=0)
+    finally:
+        renderer.texture = saved_texture
+        for a, prop in saved:
+            a.property = prop
+    background = np.round(255.0 * np.asarray(renderer.background)).astype(np.uint8)
+    if np.all(image == background):
+        return None
+    return image
+
+
+def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress=False,
+                    metadata=None, physical_size_mm=None):
+    """Stipples (dots per structure, underlay) of the frame ``renderer`` draws at width x height."""
+    renderer.update_levels(height)  # once, for the whole image and every pass
+    underlay = render_underlay(window, renderer, width, height, tile)
+    side = min(int(tile), max(width, height))
+    target = TileTarget(window, side, ("rgba32f", "rgba32f"))
+    collector = DotCollector()
+    passes = layers(renderer)
+    tiles = [t for row in split(width, height, side) for t in row]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(passes) * len(tiles), desc="dot passes", unit="tile", leave=False)
+    try:
+        for number, (occluders, actor, faces) in enumerate(passes):
+            collect = [actor] if actor is not None else \
+                [a for a in occluders if uses_texture(a.property.style)]
+            if not collect:
+                continue
+            for t in tiles:
+                window.context.make_current()
+                target.framebuffer.bind()
+                with gl_call_errors():
+                    _draw_layer(renderer, window.resources, t, occluders, actor, faces)
+                check_gl_errors("dot pass")
+                first, second = target.read(t, 0), target.read(t, 1)
+                ids = np.rint(second[..., 3]).astype(np.int64) - 1
+                for a in collect:
+                    mine = ids == renderer.actors.index(a)
+                    if not mine.any():
+                        continue
+                    intensity = np.where(mine, first[..., 3], np.nan)
+                    prop = a.property
+                    part = number * len(renderer.actors) + renderer.actors.index(a)
+                    collector.add(a.name, part, (prop.texture or renderer.texture).grey,
+                                  first[..., :3], second[..., :3], intensity, actor_levels(a),
+                                  prop.dot_opacity, prop.hit, t.left, t.top)
+                if bar is not None:
+                    bar.update()
+    finally:
+        if bar is not None:
+            bar.close()
+        target.framebuffer.delete()
+    names = [a.name for a in renderer.actors if a.visible and uses_texture(a.property.style)]
+    return Stipples(width, height, renderer.background, collector.dots(list(dict.fromkeys(names))),
+                    underlay, dict(metadata or {}), physical_size_mm)
