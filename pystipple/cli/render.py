@@ -5,13 +5,17 @@ import json
 import sys
 import time
 
-from . import arguments
+from . import arguments, publication
 from .input_options import add_input_options, build_renderer, image_size
 
 DESCRIPTION = """\
 Render INPUT (a mesh file: STL, PLY, OBJ, OFF; or a scene file: .toml) to a PNG with
 texture-based stippling, offscreen. The cube edge follows from --texture-screen-size by
-inverse mapping at the object's bounding-box centre unless --cube-size fixes it."""
+inverse mapping at the object's bounding-box centre unless --cube-size fixes it.
+The output's name picks its format: .png (drawn in tiles and streamed, any size),
+.svg or .pdf (one vector dot per visible texel, grouped per structure; shading and
+coloured paper as an embedded raster underlay). --print-size, --dpi and --dot-size
+size the picture and its dots on paper."""
 
 
 def register(sub):
@@ -19,7 +23,9 @@ def register(sub):
                        description=DESCRIPTION,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     add_input_options(p, default_size=512)
-    p.add_argument("-o", "--output", required=True, metavar="OUT.png", help="PNG file to write")
+    publication.add_print_options(p, default_size=512)
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="file to write: .png, .svg or .pdf")
     p.add_argument("--zoom", type=arguments.positive_float, default=1.0, metavar="F",
                    help="magnify by F after fitting the object in view")
     p.add_argument("--json", action="store_true", help="print one JSON object describing the render")
@@ -28,6 +34,8 @@ def register(sub):
 
 
 def run(args):
+    if publication.handles(args):  # .png, .svg, .pdf: tiled, streamed, vector, print size
+        return publication.run(args)
     from ..atomic_file import check_output_path
     from ..render.gl.window import OffscreenWindow
 
