@@ -24,6 +24,7 @@ def build_parser():
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # for the outputs' metadata
     try:
         return args.run(args) or 0
     except PystippleError as exc:

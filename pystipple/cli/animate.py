@@ -30,6 +30,9 @@ def register(sub):
                    help="number of frames (default 36)")
     p.add_argument("--fps", type=arguments.positive_float, default=15.0, metavar="F",
                    help="frames per second of the GIF or MP4 (default 15)")
+    p.add_argument("--format", choices=("png", "svg", "pdf"), default="png",
+                   help="file format of the frames when OUT is a folder (default png); svg and "
+                        "pdf hold one vector dot per visible texel")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: output, frames, and each frame's cube level")
@@ -43,6 +46,12 @@ def run(args):
 
     width, height = image_size(args.size)
     out = check_animation_output(args.output)  # before any work: no partial output
+    vector = args.format != "png"
+    if vector and out.suffix:
+        from ..errors import InputError
+
+        raise InputError(f"--format {args.format} writes frames into a folder; give a folder "
+                         f"name, not a {out.suffix} file", out)
     zoom = tuple(args.zoom) if args.zoom else (1.0, 1.0)
     rotate = args.rotate if args.rotate is not None else (0.0 if args.zoom else 360.0)
     if args.rotate is None and not args.zoom:
@@ -54,10 +63,22 @@ def run(args):
     with OffscreenWindow(width, height, platform=args.platform) as window:
         for image, record in render_sequence(renderer, window, args.frames, rotate, zoom,
                                              progress=not args.no_progress):
+            if vector:
+                from ..output.metadata import describe
+                from ..render.gl.vector import render_stipples
+                from .publication import command_line, scene_title
+
+                image = render_stipples(window, renderer, width, height, metadata=describe(
+                    scene_title(args.input), command_line(args)))
             images.append(image)
             levels.append([None if s is None else s.level for s in record["states"]])
     seconds = time.perf_counter() - start
-    write_animation(out, images, fps=args.fps)
+    if vector:
+        from .publication import write_vector_frames
+
+        write_vector_frames(out, images, "." + args.format)
+    else:
+        write_animation(out, images, fps=args.fps)
     if args.json:
         print(json.dumps({"output": str(out), "frames": len(images), "width": width,
                           "height": height, "rotate": rotate, "zoom": list(zoom),

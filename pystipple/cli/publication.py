@@ -76,6 +76,12 @@ def scene_title(path):
     return path.stem
 
 
+def command_line(args):
+    import shlex
+
+    return shlex.join(["pystipple", *getattr(args, "argv", [])])
+
+
 def apply_dot_size(renderer, dot_px):
     """Each actor's texture screen size: its texture's texels, each ``dot_px`` pixels."""
     for actor in renderer.actors:
@@ -96,7 +102,7 @@ def run(args):
     width, height, physical, dot_px = print_layout(args)
     out = check_output_path(args.output)
     suffix = out.suffix.lower()
-    metadata = describe(scene_title(args.input))
+    metadata = describe(scene_title(args.input), command_line(args))
     renderer = build_renderer(args, zoom=args.zoom)
     if dot_px is not None:
         apply_dot_size(renderer, dot_px)
@@ -143,6 +149,7 @@ def run(args):
 
 def write_vector_frames(path, frames, suffix):
     """Write Stipples frames as frame_0000.svg (or .pdf) ... into a new folder; all or nothing."""
+    import os
     import shutil
     import tempfile
 
@@ -152,6 +159,9 @@ def write_vector_frames(path, frames, suffix):
     path = Path(path)
     write = write_svg if suffix == ".svg" else write_pdf
     staging = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private
     try:
         for k, stipples in enumerate(frames):
             write(staging / f"frame_{k:04d}{suffix}", stipples)

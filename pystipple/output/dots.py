@@ -84,7 +84,7 @@ class DotCollector:
         self._keys, self._xy = {}, {}
 
     def add(self, group, part, grey, position, normal, intensity, levels, dot_opacity, hit,
-            left, top):
+            left, top, transmittance=None):
         """Add one actor's pixels of one tile (arrays (H, W, ...) with NaN where uncovered).
 
         ``group`` names where the dots go (the structure), ``grey`` is its
@@ -92,7 +92,10 @@ class DotCollector:
         place the tile in the image.  ``part`` (an integer: which actor, which
         pass) keeps texels apart that share a cube cell but not a surface:
         one texel seen through a translucent front face and on its back face
-        is two dots.
+        is two dots.  ``transmittance`` (H, W) is how much of a dot shows
+        through translucent paper drawn over it in the raster (1 where none):
+        it scales the dot's opacity, since the vector file has one underlay
+        beneath every dot rather than paper between them.
         """
         covered = np.isfinite(intensity)
         if not covered.any() or dot_opacity <= 0.0:
@@ -101,6 +104,7 @@ class DotCollector:
         p = position[rows, cols].astype(np.float64)
         n = normal[rows, cols].astype(np.float64)
         reach = cm.clamp_intensity(intensity[rows, cols]) - cm.TONE_TOLERANCE
+        shown = np.ones(len(rows)) if transmittance is None else transmittance[rows, cols]
         grey = np.asarray(grey)
         size = grey.shape[0]
         for index, level in enumerate(levels):
@@ -117,11 +121,11 @@ class DotCollector:
             ij = unbounded_texel(p_c, n, level.cube_size, size)
             if not dark.any():
                 continue
-            opacity = round(dot_opacity * level.weight * OPACITY_STEPS) / OPACITY_STEPS
-            key = np.column_stack([np.full(dark.sum(), part), np.full(dark.sum(), index),
-                                   cell[dark].astype(np.int64),
+            steps = np.rint(dot_opacity * level.weight * shown[dark] * OPACITY_STEPS)
+            key = np.column_stack([steps.astype(np.int64), np.full(dark.sum(), part),
+                                   np.full(dark.sum(), index), cell[dark].astype(np.int64),
                                    side[dark], ij[dark]])
-            slot = (group, opacity)
+            slot = group
             self._keys.setdefault(slot, []).append(key)
             self._xy.setdefault(slot, []).append(
                 np.column_stack([cols[dark] + left + 0.5, rows[dark] + top + 0.5]))
@@ -129,16 +133,19 @@ class DotCollector:
     def dots(self, names):
         """One StructureDots per name in ``names`` (in that order)."""
         out = {name: StructureDots(name) for name in names}
-        for (group, opacity), keys in self._keys.items():
+        for group, keys in self._keys.items():
             key = np.concatenate(keys)
-            xy = np.concatenate(self._xy[(group, opacity)])
-            _, inverse, count = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+            xy = np.concatenate(self._xy[group])
+            unique, inverse, count = np.unique(key, axis=0, return_inverse=True,
+                                               return_counts=True)
+            keep = unique[:, 0] > 0  # dots too faint to keep a step of opacity go
+            opacity = unique[:, 0] / OPACITY_STEPS
             inverse = inverse.reshape(-1)
             sx = np.bincount(inverse, weights=xy[:, 0])
             sy = np.bincount(inverse, weights=xy[:, 1])
             d = out[group]
-            d.x = np.concatenate([d.x, sx / count])
-            d.y = np.concatenate([d.y, sy / count])
-            d.area = np.concatenate([d.area, count.astype(np.float64)])
-            d.opacity = np.concatenate([d.opacity, np.full(len(count), opacity)])
+            d.x = np.concatenate([d.x, (sx / count)[keep]])
+            d.y = np.concatenate([d.y, (sy / count)[keep]])
+            d.area = np.concatenate([d.area, count[keep].astype(np.float64)])
+            d.opacity = np.concatenate([d.opacity, opacity[keep]])
         return [out[name] for name in names]

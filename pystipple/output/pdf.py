@@ -14,7 +14,7 @@ import numpy as np
 from .. import __version__
 from ..atomic_file import atomic_output
 
-PX_PER_INCH_DEFAULT = 96.0  # the CSS pixel, when no print size is set
+PX_PER_INCH_DEFAULT = 72.0  # one pixel per point when no print size is set
 
 
 def pdf_string(text):

@@ -112,6 +112,7 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
     side = min(int(tile), max(width, height))
     target = TileTarget(window, side, ("rgba32f", "rgba32f"))
     collector = DotCollector()
+    pending = {}  # back-face dots wait for their front face's paper
     passes = layers(renderer)
     tiles = [t for row in split(width, height, side) for t in row]
     bar = None
@@ -120,12 +121,14 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
 
         bar = tqdm(total=len(passes) * len(tiles), desc="dot passes", unit="tile", leave=False)
     try:
-        for number, (occluders, actor, faces) in enumerate(passes):
-            collect = [actor] if actor is not None else \
-                [a for a in occluders if uses_texture(a.property.style)]
-            if not collect:
-                continue
-            for t in tiles:
+        for t in tiles:
+            # Translucent passes first: the paper they lay over what lies behind.
+            order = sorted(range(len(passes)), key=lambda k: passes[k][1] is None)
+            cover = {}  # (actor, faces) -> paper opacity per pixel of this tile
+            for number in order:
+                occluders, actor, faces = passes[number]
+                if actor is None and not any(uses_texture(a.property.style) for a in occluders):
+                    continue  # no opaque stippled structure: nothing to collect
                 window.context.make_current()
                 target.framebuffer.bind()
                 with gl_call_errors():
@@ -133,6 +136,17 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
                 check_gl_errors("dot pass")
                 first, second = target.read(t, 0), target.read(t, 1)
                 ids = np.rint(second[..., 3]).astype(np.int64) - 1
+                if actor is None:
+                    collect = [a for a in occluders if uses_texture(a.property.style)]
+                    # Every translucent surface in front of an opaque one covers it.
+                    shown = np.prod([1.0 - c for c in cover.values()], axis=0) if cover else None
+                else:
+                    collect = [actor]
+                    mine = ids == renderer.actors.index(actor)
+                    cover[(id(actor), faces)] = np.where(mine, actor.property.opacity, 0.0)
+                    # A back face shows through its own front face (computed just after
+                    # it: front and back passes come in pairs, back first).
+                    shown = None
                 for a in collect:
                     mine = ids == renderer.actors.index(a)
                     if not mine.any():
@@ -140,9 +154,16 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
                     intensity = np.where(mine, first[..., 3], np.nan)
                     prop = a.property
                     part = number * len(renderer.actors) + renderer.actors.index(a)
-                    collector.add(a.name, part, (prop.texture or renderer.texture).grey,
-                                  first[..., :3], second[..., :3], intensity, actor_levels(a),
-                                  prop.dot_opacity, prop.hit, t.left, t.top)
+                    collector_args = (a.name, part, (prop.texture or renderer.texture).grey,
+                                      first[..., :3], second[..., :3], intensity,
+                                      actor_levels(a), prop.dot_opacity, prop.hit, t.left, t.top)
+                    if faces == "back":
+                        pending[id(a)] = collector_args
+                    else:
+                        collector.add(*collector_args, transmittance=shown)
+                if faces == "front" and id(actor) in pending:
+                    collector.add(*pending.pop(id(actor)),
+                                  transmittance=1.0 - cover[(id(actor), "front")])
                 if bar is not None:
                     bar.update()
     finally:
