@@ -14,6 +14,7 @@ from ..errors import InputError
 
 SIGNATURE = b"\x89PNG\r\n\x1a\n"
 CHUNK_BYTES = 1 << 16  # IDAT payload per chunk
+ROW_BYTES = 1 << 22  # raw bytes handed to zlib per call
 
 
 def _chunk(kind, data):
@@ -56,11 +57,14 @@ class PNGStream:
         if self.rows_written + len(rows) > self.height:
             raise InputError(f"{self.rows_written + len(rows)} rows exceed the height "
                              f"{self.height}", "png", "rows")
-        raw = np.zeros((len(rows), 1 + 3 * self.width), dtype=np.uint8)  # filter byte 0
-        raw[:, 1:] = rows[..., :3].reshape(len(rows), -1)
-        self._pending += self._zlib.compress(raw.tobytes())
-        self.rows_written += len(rows)
-        self._flush(final=False)
+        step = max(1, ROW_BYTES // (3 * self.width))  # a few MB at a time: no band-sized copies
+        for start in range(0, len(rows), step):
+            part = rows[start:start + step]
+            raw = np.zeros((len(part), 1 + 3 * self.width), dtype=np.uint8)  # filter byte 0
+            raw[:, 1:] = part[..., :3].reshape(len(part), -1)
+            self._pending += self._zlib.compress(raw)
+            self.rows_written += len(part)
+            self._flush(final=False)
 
     def _flush(self, final):
         while len(self._pending) >= CHUNK_BYTES or (final and self._pending):
