@@ -77,6 +77,19 @@ def unbounded_texel(p_c, n, cube_size, texture_size):
     return np.floor(np.clip(uv * texture_size, -2.0 ** 62, 2.0 ** 62)).astype(np.int64)
 
 
+def group_rows(key):
+    """np.unique(key, axis=0, return_inverse=True, return_counts=True), by one lexsort."""
+    if len(key) == 0:
+        return key, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    order = np.lexsort(key.T[::-1])
+    ordered = key[order]
+    starts = np.r_[True, np.any(ordered[1:] != ordered[:-1], axis=1)]
+    group = np.cumsum(starts) - 1
+    inverse = np.empty(len(key), dtype=np.int64)
+    inverse[order] = group
+    return ordered[starts], inverse, np.bincount(group)
+
+
 class DotCollector:
     """Gathers dark pixels tile by tile, keyed by the texel they show; ``dots()`` merges them."""
 
@@ -136,8 +149,7 @@ class DotCollector:
         for group, keys in self._keys.items():
             key = np.concatenate(keys)
             xy = np.concatenate(self._xy[group])
-            unique, inverse, count = np.unique(key, axis=0, return_inverse=True,
-                                               return_counts=True)
+            unique, inverse, count = group_rows(key)
             keep = unique[:, 0] > 0  # dots too faint to keep a step of opacity go
             opacity = unique[:, 0] / OPACITY_STEPS
             inverse = inverse.reshape(-1)

@@ -25,11 +25,6 @@ def pdf_string(text):
     return "<FEFF" + text.encode("utf-16-be").hex().upper() + ">"
 
 
-def _numbers(values, decimals):
-    text = np.char.mod(f"%.{decimals}f", np.round(values, decimals))
-    return np.char.rstrip(np.char.rstrip(text, "0"), ".")
-
-
 def page_size_points(stipples):
     if stipples.physical_size_mm:
         return tuple(72.0 * v / 25.4 for v in stipples.physical_size_mm)
@@ -53,9 +48,10 @@ def content_stream(stipples, opacity_names):
         out.append(f"% {dots.name}".replace("\n", " "))
         diameter = np.round(2.0 * dots.radius, 2)
         order = np.lexsort((diameter, -dots.opacity))
-        x, y = _numbers(dots.x[order], 1), _numbers(dots.y[order], 1)
-        d_text = _numbers(diameter[order], 2)
-        opacity = dots.opacity[order]
+        x = [f"{v:.1f}" for v in dots.x[order].tolist()]
+        y = [f"{v:.1f}" for v in dots.y[order].tolist()]
+        d_text = [f"{v:.2f}" for v in diameter[order].tolist()]
+        opacity = dots.opacity[order].tolist()
         last_d, last_a = None, None
         lines = []
         for xi, yi, di, ai in zip(x, y, d_text, opacity):

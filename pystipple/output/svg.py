@@ -20,14 +20,6 @@ RDF_NS = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
 DC_NS = "http://purl.org/dc/elements/1.1/"
 
 
-def _number(values, decimals):
-    """Shortest fixed-point text: '12.5', '3', '.25'."""
-    text = np.char.mod(f"%.{decimals}f", np.round(values, decimals))
-    text = np.char.rstrip(np.char.rstrip(text, "0"), ".")
-    text = np.where(np.char.startswith(text, "0."), np.char.lstrip(text, "0"), text)
-    return np.where(text == "", "0", text)
-
-
 def element_ids(names):
     """Valid, unique XML ids for structure names (spaces and symbols become '_')."""
     out, seen = [], set()
@@ -47,7 +39,7 @@ def png_bytes(image):
     from PIL import Image
 
     buffer = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(image)).save(buffer, format="PNG", optimize=True)
+    Image.fromarray(np.ascontiguousarray(image)).save(buffer, format="PNG")
     return buffer.getvalue()
 
 
@@ -86,9 +78,9 @@ def svg_parts(stipples):
             pick = dots.opacity == opacity
             if opacity < 1.0:
                 yield f'<g fill-opacity="{opacity:g}">\n'
-            cx, cy = _number(dots.x[pick], 1), _number(dots.y[pick], 1)
-            r = _number(dots.radius[pick], 2)
-            yield "".join(f'<circle cx="{a}" cy="{b}" r="{c}"/>\n' for a, b, c in zip(cx, cy, r))
+            yield "".join(f'<circle cx="{a:.1f}" cy="{b:.1f}" r="{c:.2f}"/>\n'
+                          for a, b, c in zip(dots.x[pick].tolist(), dots.y[pick].tolist(),
+                                             dots.radius[pick].tolist())).replace('r="0.', 'r=".')
             if opacity < 1.0:
                 yield "</g>\n"
         yield "</g>\n"
