@@ -35,3 +35,16 @@ def agreement(a, b, tolerance=TOLERANCE):
     """Fraction of pixels where the two RGB images agree within ``tolerance``."""
     d = np.abs(np.asarray(a, dtype=np.int16) - np.asarray(b, dtype=np.int16)).max(axis=-1)
     return float(np.mean(d <= tolerance))
+
+
+def rasterise_svg_chromium(path, width, height, chromium="chromium"):
+    """Screenshot of the SVG in headless Chromium (apt-get install chromium), as a browser shows it."""
+    with tempfile.TemporaryDirectory() as folder:
+        page, shot = Path(folder) / "page.html", Path(folder) / "shot.png"
+        page.write_text(f'<html><body style="margin:0"><img src="{Path(path).resolve().as_uri()}" '
+                        f'width="{width}" height="{height}" style="display:block"></body></html>')
+        subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+                        "--force-device-scale-factor=1", f"--window-size={width},{height}",
+                        f"--screenshot={shot}", page.as_uri()], check=True, capture_output=True,
+                       timeout=120)
+        return np.asarray(Image.open(shot).convert("RGB"))

@@ -183,3 +183,16 @@ def test_animate_writes_svg_frames(tmp_path, mesh_file, capsys):
     assert [f.name for f in frames] == ["frame_0000.svg", "frame_0001.svg"]
     for f in frames:
         assert len(circles(ET.parse(f).getroot(), "ball")) > 10
+
+
+def test_group_rows_matches_numpy_unique():
+    from pystipple.output.dots import group_rows
+
+    rng = np.random.default_rng(3)
+    key = rng.integers(-3, 3, (5000, 6))
+    key[:, 2] += 2 ** 40  # cube cells far from the origin
+    unique, inverse, count = group_rows(key)
+    u, i, c = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    assert np.array_equal(unique, u) and np.array_equal(count, c)
+    assert np.array_equal(inverse, i.reshape(-1))
+    assert np.array_equal(unique[inverse], key)
