@@ -110,6 +110,11 @@ def test_svg_and_pdf_rasterise_like_the_png(window, sphere, torus, tmp_path):
     root = ET.parse(svg).getroot()
     assert [g.get("id") for g in root.findall(f"{SVG}g")] == ["ball", "ring"]
     assert root.find(f"{SVG}title").text == "Ball & ring"
+    rdf = "{http://www.w3.org/1999/02/22-rdf-syntax-ns#}"
+    dc = "{http://purl.org/dc/elements/1.1/}"
+    about = root.find(f"{SVG}metadata/{rdf}RDF/{rdf}Description")
+    assert about.get(f"{dc}source") == "pystipple render x.toml"
+    assert about.get(f"{dc}creator").startswith("pystipple ")
     assert agreement(png, rasterise_svg(svg, window.width, window.height)) >= 0.95
     if shutil.which("pdftoppm"):
         write_pdf(pdf, stipples)
