@@ -1,6 +1,6 @@
 """Images larger than one framebuffer: drawn tile by tile through off-axis cuts of one projection.
 
-The cube states are set once for the whole image (``Renderer.update_levels``)
+The cube states are set once for the whole image (``Renderer.advance_levels``)
 before the first tile, so tiles differ only in the cut of the projection.
 """
 
@@ -20,11 +20,12 @@ class TileTarget:
         window.context.make_current()
         self.framebuffer = window.resources.framebuffer(self.side, self.side, self.colors)
 
-    def draw(self, renderer, tile, style=None):
+    def draw(self, renderer, tile, states, style=None):
         self.window.context.make_current()
         self.framebuffer.bind()
         with gl_call_errors():
-            renderer.draw(tile.width, tile.height, self.window.resources, style=style, tile=tile)
+            renderer.draw(tile.width, tile.height, self.window.resources, style=style,
+                          states=states, tile=tile)
         check_gl_errors("tile")
 
     def read(self, tile, index=0):
@@ -41,8 +42,12 @@ class TileTarget:
         return out[::-1]
 
 
-def tiled_bands(window, renderer, width, height, tile=DEFAULT_TILE, progress=False):
+def tiled_bands(window, renderer, width, height, tile=DEFAULT_TILE, progress=False,
+                states=None):
     """Yield the image's RGB rows in bands of one tile row, top first.
+
+    ``states`` are the cube states of ``renderer.advance_levels(height)``;
+    without them the frame advances here, once for the whole image.
 
     Memory: one framebuffer of ``tile`` x ``tile`` plus one band of
     ``width`` x ``tile`` RGB pixels, whatever the image size.
@@ -50,7 +55,8 @@ def tiled_bands(window, renderer, width, height, tile=DEFAULT_TILE, progress=Fal
     side = min(int(tile), max(width, height))
     rows = split(width, height, side)
     target = TileTarget(window, side)
-    renderer.update_levels(height)  # once, for the whole image
+    if states is None:
+        states = renderer.advance_levels(height)  # once, for the whole image
     bar = None
     if progress:
         from tqdm import tqdm
@@ -60,7 +66,7 @@ def tiled_bands(window, renderer, width, height, tile=DEFAULT_TILE, progress=Fal
         for row in rows:
             band = np.empty((row[0].height, width, 3), dtype=np.uint8)
             for t in row:
-                target.draw(renderer, t)
+                target.draw(renderer, t, states)
                 band[:, t.left:t.left + t.width] = target.read(t)[..., :3]
                 if bar is not None:
                     bar.update()

@@ -44,12 +44,10 @@ def layers(renderer):
     return out
 
 
-def _draw_layer(renderer, resources, tile, occluders, actor, faces):
+def _draw_layer(renderer, resources, tile, occluders, actor, faces, states):
     from OpenGL import GL
 
-    cam = renderer.camera
-    if renderer.auto_clipping:
-        cam.reset_clipping_range(renderer.bounds())
+    cam = renderer.camera  # clipping range and cube states: advance_levels, for every pass
     GL.glViewport(0, 0, tile.width, tile.height)
     GL.glClearColor(0.0, 0.0, 0.0, 0.0)
     GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
@@ -63,17 +61,18 @@ def _draw_layer(renderer, resources, tile, occluders, actor, faces):
     GL.glLoadMatrixd(tile.crop(cam.projection_matrix(tile.image_width / tile.image_height)).T)
     view = cam.view_matrix()
     for a in occluders:
-        renderer._draw_actor(resources, a, view, tile.image_height, MEASUREMENT_STYLE, record=False)
+        renderer._draw_actor(resources, a, view, tile.image_height, MEASUREMENT_STYLE, None,
+                             states=states)
     if actor is not None:
         GL.glEnable(GL.GL_CULL_FACE)
         GL.glCullFace(GL.GL_FRONT if faces == "back" else GL.GL_BACK)
-        renderer._draw_actor(resources, actor, view, tile.image_height, MEASUREMENT_STYLE,
-                             record=False)
+        renderer._draw_actor(resources, actor, view, tile.image_height, MEASUREMENT_STYLE, None,
+                             states=states)
         GL.glDisable(GL.GL_CULL_FACE)
     GL.glUseProgram(0)
 
 
-def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE):
+def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE, states=None):
     """The image with every tone texture blank: paper, colour and shading, no dots.
 
     None where that is the plain background (white stipple paper on white).
@@ -93,7 +92,8 @@ def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE):
         for a, prop in saved:
             if prop.texture is not None:
                 a.property = prop.replace(texture=blank(prop.texture))
-        image = np.concatenate(list(tiled_bands(window, renderer, width, height, tile)), axis=0)
+        image = np.concatenate(list(tiled_bands(window, renderer, width, height, tile,
+                                                states=states)), axis=0)
     finally:
         renderer.texture = saved_texture
         for a, prop in saved:
@@ -107,8 +107,8 @@ def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE):
 def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress=False,
                     metadata=None, physical_size_mm=None):
     """Stipples (dots per structure, underlay) of the frame ``renderer`` draws at width x height."""
-    renderer.update_levels(height)  # once, for the whole image and every pass
-    underlay = render_underlay(window, renderer, width, height, tile)
+    states = renderer.advance_levels(height)  # once, for the whole image and every pass
+    underlay = render_underlay(window, renderer, width, height, tile, states)
     side = min(int(tile), max(width, height))
     target = TileTarget(window, side, ("rgba32f", "rgba32f"))
     collector = DotCollector()
@@ -132,7 +132,7 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
                 window.context.make_current()
                 target.framebuffer.bind()
                 with gl_call_errors():
-                    _draw_layer(renderer, window.resources, t, occluders, actor, faces)
+                    _draw_layer(renderer, window.resources, t, occluders, actor, faces, states)
                 check_gl_errors("dot pass")
                 first, second = target.read(t, 0), target.read(t, 1)
                 ids = np.rint(second[..., 3]).astype(np.int64) - 1
