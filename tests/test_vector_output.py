@@ -201,3 +201,12 @@ def test_group_rows_matches_numpy_unique():
     assert np.array_equal(unique, u) and np.array_equal(count, c)
     assert np.array_equal(inverse, i.reshape(-1))
     assert np.array_equal(unique[inverse], key)
+
+
+def test_cli_print_size_for_another_raster_format(tmp_path, mesh_file, capsys):
+    out = tmp_path / "p.tif"
+    assert main(["render", str(mesh_file), "-o", str(out), "--print-size", "20x10mm", "--dpi",
+                 "100", "--tile", "32", "--no-progress"]) == 0
+    with Image.open(out) as tif:
+        assert tif.format == "TIFF" and tif.size == (79, 39)  # 20 mm, 10 mm at 100 dpi
+        assert np.count_nonzero(np.asarray(tif.convert("L")) < 128) > 20

@@ -37,7 +37,9 @@ def add_print_options(p, default_size):
 
 
 def handles(args):
-    return Path(args.output).suffix.lower() in SUFFIXES
+    """PNG, SVG, PDF, and any raster format when a print option is given."""
+    return Path(args.output).suffix.lower() in SUFFIXES or \
+        any((args.print_size, args.dpi, args.dot_size))
 
 
 def print_layout(args):
@@ -102,6 +104,10 @@ def run(args):
     width, height, physical, dot_px = print_layout(args)
     out = check_output_path(args.output)
     suffix = out.suffix.lower()
+    if suffix not in SUFFIXES:
+        from ..image_files import check_image_output
+
+        check_image_output(out)  # before any work: the format must be writable
     metadata = describe(scene_title(args.input), command_line(args))
     renderer = build_renderer(args, zoom=args.zoom)
     if dot_px is not None:
@@ -110,7 +116,12 @@ def run(args):
     start = time.perf_counter()
     result = {}
     with OffscreenWindow(1, 1, platform=args.platform) as window:  # tiles bring framebuffers
-        if suffix == ".png":
+        if suffix not in SUFFIXES:  # other raster formats: Pillow, from one array
+            from ..image_files import write_image
+            from ..render.gl.tiled import render_tiled
+
+            write_image(out, render_tiled(window, renderer, width, height, args.tile))
+        elif suffix == ".png":
             text = dict(metadata)
             if physical:
                 text["Print size"] = f"{physical[0]:.2f}x{physical[1]:.2f}mm"
@@ -128,9 +139,7 @@ def run(args):
             result = {"dots": stipples.dot_count, "underlay": stipples.underlay is not None,
                       "bytes_per_dot": round(out.stat().st_size / max(stipples.dot_count, 1), 2)}
         seconds = time.perf_counter() - start
-        from OpenGL import GL
-
-        gl_renderer = GL.glGetString(GL.GL_RENDERER).decode()
+        gl_renderer = window.context.renderer_name()
     frame = renderer.last_frame
     if args.json:
         first = frame[0] if frame else {}
