@@ -61,6 +61,9 @@ def scene_row(scene, size, folder):
     args = build_parser().parse_args(["render", str(scene), "-o", "x.png"])
     renderer = build_renderer(args)
     with OffscreenWindow(1, 1) as window:
+        render_stipples(window, renderer, 64, 64)  # warm: programs compiled, meshes uploaded
+        for actor in renderer.actors:
+            actor.reset_levels()  # and cubes sized afresh for the measured size
         start = time.perf_counter()
         png = render_tiled(window, renderer, size, size)
         png_seconds = time.perf_counter() - start
@@ -86,7 +89,7 @@ def scene_row(scene, size, folder):
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
-    sizes = [256, 512, 1024]
+    sizes = [256, 512, 1024, 2048]
     rows = []
     with tempfile.TemporaryDirectory() as folder:
         for scene in map(Path, argv):
