@@ -77,7 +77,7 @@ class Renderer:
                 actor.last_state = states[id(actor)] = state
         return states
 
-    def draw(self, width, height, resources, style=None, part=None, states=None):
+    def draw(self, width, height, resources, style=None, part=None, states=None, tile=None):
         """Draw one frame into the bound framebuffer of size ``width`` x ``height``.
 
         ``resources`` is the GLResources of the current context (a window's
@@ -85,6 +85,10 @@ class Renderer:
         (``attributes`` for the measurement pass).  ``part = (k, n)`` draws
         only the k-th of n slices of each opaque mesh, with the ``states``
         of ``advance_levels`` (sort-last rendering; see split_window).
+        ``tile`` (an ``output.tiles.Tile`` of ``width`` x ``height``) draws
+        that part of a larger image through an off-axis cut of its
+        projection; give it the ``states`` of ``advance_levels`` for the
+        whole image, so every tile has the same cube size and level.
         """
         from OpenGL import GL
 
@@ -103,7 +107,10 @@ class Renderer:
         GL.glDepthMask(GL.GL_TRUE)
         GL.glFrontFace(GL.GL_CCW)
         GL.glMatrixMode(GL.GL_PROJECTION)
-        GL.glLoadMatrixd(cam.projection_matrix(width / height).T)
+        projection = cam.projection_matrix(width / height)
+        if tile is not None:
+            projection = tile.crop(cam.projection_matrix(tile.image_width / tile.image_height))
+        GL.glLoadMatrixd(projection.T)
         view = cam.view_matrix()
         visible = [a for a in self.actors if a.visible]
         opaque = [a for a in visible if measuring or not a.property.translucent]
