@@ -52,6 +52,17 @@ class StippleMapper:
         self.clusters = None
         if self.closed and len(faces) >= 4 * CLUSTER_SIZE:
             self.clusters = Clusters.of(local, faces)
+        self._features = None
+
+    def features(self):
+        """The mesh's FeatureGeometry (anchor-relative, float64), made on first use only."""
+        if self._features is None:
+            from ..geometry.feature_lines import FeatureGeometry
+
+            local = Mesh(self.mesh.vertices - self.anchor, self.mesh.faces, self.mesh.normals,
+                         name=self.mesh.name)
+            self._features = FeatureGeometry(local)
+        return self._features
 
     @property
     def face_count(self):

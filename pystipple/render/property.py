@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from ..errors import InputError
 from ..texture.tone_texture import ToneTexture
 from .lighting import Material
+from .lines import Lines
 from .styles import check_hit, check_style
 
 BLENDS = (True, False, "octave")
@@ -27,9 +28,11 @@ class Property:
     blend: object = True  # blend levels near a split or merge; "octave": see cube_size
     grid_origin: tuple = None  # where the cube grid starts; None: the mesh's anchor
     hit: str = "clamp"  # a hit beyond the cube side: "clamp" (the paper) or "wrap"
+    lines: Lines = None  # silhouettes and feature lines; None: no line pass
 
     def __post_init__(self):
         check_style(self.style)
+        object.__setattr__(self, "lines", Lines.of(self.lines))
         check_hit(self.hit)
         try:
             color = tuple(float(c) for c in self.color)

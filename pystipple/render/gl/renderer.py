@@ -136,6 +136,14 @@ class Renderer:
             GL.glDisable(GL.GL_CULL_FACE)
             GL.glDepthMask(GL.GL_TRUE)
             GL.glDisable(GL.GL_BLEND)
+        # -- line pass (silhouettes, feature lines): compiled and run only when asked for --
+        if not measuring and any(a.property.lines is not None for a in visible):
+            from .lines import draw_lines
+
+            counts = draw_lines(self, resources, view, height, opaque, translucent)
+            for entry in self.last_frame:
+                if entry["actor"] in counts:
+                    entry["lines"] = counts[entry["actor"]]
         GL.glUseProgram(0)
         if part is None:
             self.last_frame = frame

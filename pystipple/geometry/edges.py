@@ -1,0 +1,46 @@
+"""Edge topology of a triangle mesh: unique edges, the edges of each face, the faces of each edge."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Edges:
+    """``vertices`` (E, 2), lower index first; ``of_face`` (M, 3): edge k of a face joins
+    its corners k and k+1; ``faces`` (E, 2): the first two faces of each edge, -1 where
+    there is none; ``face_count`` (E,): how many faces share the edge (1: boundary,
+    more than 2: non-manifold)."""
+
+    vertices: np.ndarray
+    of_face: np.ndarray
+    faces: np.ndarray
+    face_count: np.ndarray
+
+    @classmethod
+    def of(cls, faces, vertex_count):
+        f = np.asarray(faces, dtype=np.int64)
+        m = len(f)
+        corner_pairs = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+        low = corner_pairs.min(axis=1)
+        high = corner_pairs.max(axis=1)
+        key = low * np.int64(vertex_count) + high
+        unique, inverse = np.unique(key, return_inverse=True)
+        vertices = np.stack([unique // vertex_count, unique % vertex_count], axis=1)
+        of_face = inverse.reshape(3, m).T.copy()
+        face_of_row = np.tile(np.arange(m), 3)
+        count = np.bincount(inverse, minlength=len(unique))
+        # The first two faces of each edge: stable sort by edge id, then pick positions.
+        order = np.argsort(inverse, kind="stable")
+        start = np.concatenate([[0], np.cumsum(count)[:-1]])
+        adjacent = np.full((len(unique), 2), -1, dtype=np.int64)
+        adjacent[:, 0] = face_of_row[order[start]]
+        two = count >= 2
+        adjacent[two, 1] = face_of_row[order[start[two] + 1]]
+        for array in (vertices, of_face, adjacent, count):
+            array.flags.writeable = False
+        return cls(vertices, of_face, adjacent, count)
+
+    @property
+    def boundary(self):
+        return self.face_count == 1

@@ -1,0 +1,252 @@
+"""Feature lines of a triangle mesh, computed on the CPU in float64.
+
+* creases: edges whose two faces meet at a dihedral angle above a threshold
+  (view-independent, found once per mesh);
+* contours: the zero set of g = n . (p - eye), linearly interpolated inside
+  each triangle from smooth vertex normals.  Unlike the edges between
+  front- and back-facing triangles, this set is a union of closed curves
+  on a closed manifold mesh and moves smoothly as the view turns, so the
+  stair steps of a marching-cubes surface cannot break it into dashes;
+* suggestive contours (DeCarlo et al. 2003): the zero set of the radial
+  curvature kappa_r (the normal curvature along the view direction
+  projected into the tangent plane) where it grows towards the viewer
+  (D_w kappa_r > 0) on front-facing surface.  They need second derivatives
+  only, so on smoothed curvature tensors they stay quiet on the voxel noise
+  of segmentation surfaces, where ridges and valleys (third derivatives)
+  fragment; and they continue contours into the folds that contours miss.
+
+A level set is returned as ``points`` on mesh edges (one per crossed edge,
+shared by both faces of that edge, so segments join exactly) and
+``segments`` (S, 2) of point indices.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .curvature import curvature_tensors, normal_curvature
+from .edges import Edges
+
+
+@dataclass
+class LevelSet:
+    points: np.ndarray      # (P, 3) float64
+    segments: np.ndarray    # (S, 2) indices into points
+    edge_of_point: np.ndarray  # (P,) the mesh edge each point lies on
+
+    def lines(self):
+        """(S, 2, 3) segment end points."""
+        return self.points[self.segments]
+
+    def __len__(self):
+        return len(self.segments)
+
+
+def face_normals(vertices, faces):
+    """Unit face normals (M, 3) and twice the areas (M,); zero normal where degenerate."""
+    v = np.asarray(vertices, dtype=np.float64)
+    cross = np.cross(v[faces[:, 1]] - v[faces[:, 0]], v[faces[:, 2]] - v[faces[:, 0]])
+    length = np.linalg.norm(cross, axis=1)
+    ok = length > 0
+    out = np.zeros_like(cross)
+    out[ok] = cross[ok] / length[ok, None]
+    return out, length
+
+
+def crease_edges(vertices, faces, edges, angle_degrees):
+    """Indices of the edges whose two faces turn by more than ``angle_degrees``.
+
+    Edges of degenerate (zero-area) faces, boundary and non-manifold edges
+    are never creases.
+    """
+    normals, double_area = face_normals(vertices, faces)
+    two = edges.face_count == 2
+    a, b = edges.faces[:, 0], np.where(two, edges.faces[:, 1], edges.faces[:, 0])
+    ok = two & (double_area[a] > 0) & (double_area[b] > 0)
+    cosine = np.einsum("ij,ij->i", normals[a], normals[b])
+    return np.flatnonzero(ok & (cosine < np.cos(np.radians(angle_degrees))))
+
+
+def zero_crossings(vertices, faces, edges, values, keep_faces=None):
+    """The zero set of the per-vertex ``values``, linear in each triangle.
+
+    A vertex value of exactly zero counts as positive, so the set never
+    passes through a vertex and every crossed face has exactly two crossed
+    edges.  ``keep_faces`` (bool, M) limits it to some faces.
+    """
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces)
+    g = np.asarray(values, dtype=np.float64)
+    positive = g >= 0.0
+    corner = positive[f]
+    crossed_edge = corner != np.roll(corner, -1, axis=1)   # edge k: corners k, k+1
+    mixed = crossed_edge.any(axis=1)
+    if keep_faces is not None:
+        mixed &= keep_faces
+    seg_edges = edges.of_face[mixed][crossed_edge[mixed]].reshape(-1, 2)
+    used, inverse = np.unique(seg_edges, return_inverse=True)
+    a, b = edges.vertices[used, 0], edges.vertices[used, 1]
+    t = g[a] / (g[a] - g[b])  # signs differ, so no division by zero
+    points = v[a] + t[:, None] * (v[b] - v[a])
+    return LevelSet(points, inverse.reshape(-1, 2), used)
+
+
+def contour_values(vertices, normals, eye=None, direction=None):
+    """g = n . (p - eye) (perspective) or n . direction (orthographic), per vertex."""
+    n = np.asarray(normals, dtype=np.float64)
+    if direction is not None:
+        return n @ np.asarray(direction, dtype=np.float64)
+    return np.einsum("ij,ij->i", n, np.asarray(vertices, dtype=np.float64) - np.asarray(eye))
+
+
+def _face_gradients(vertices, faces, values):
+    """Gradient (M, 3) of the linear interpolant of per-vertex ``values`` on each face."""
+    p = np.asarray(vertices, dtype=np.float64)[faces]
+    k = values[faces]
+    normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    norm2 = np.einsum("ij,ij->i", normal, normal)
+    grad = np.zeros_like(normal)
+    for corner in range(3):
+        opposite = p[:, (corner + 2) % 3] - p[:, (corner + 1) % 3]
+        grad += k[:, corner, None] * np.cross(normal, opposite)
+    ok = norm2 > 0
+    grad[ok] /= norm2[ok, None]
+    grad[~ok] = 0.0
+    return grad
+
+
+def suggestive_values(vertices, normals, tensors, eye=None, direction=None):
+    """(kappa_r, w): radial curvature per vertex and the view vector projected to the tangent."""
+    p = np.asarray(vertices, dtype=np.float64)
+    n = np.asarray(normals, dtype=np.float64)
+    view = (-np.broadcast_to(np.asarray(direction, float), p.shape) if direction is not None
+            else np.asarray(eye, float) - p)  # towards the viewer
+    w = view - np.einsum("ij,ij->i", view, n)[:, None] * n
+    return normal_curvature(tensors, w), w, view
+
+
+def suggestive_contours(vertices, faces, normals, edges, tensors, eye=None, direction=None,
+                        min_derivative=0.0, min_cosine=0.1, scale=1.0):
+    """The suggestive contours seen from ``eye`` (or along ``direction``).
+
+    Kept where the face is front-facing by at least ``min_cosine`` (n . view)
+    and the radial curvature grows towards the viewer by more than
+    ``min_derivative`` (made scale-free with ``scale``, a typical length).
+    """
+    f = np.asarray(faces)
+    kr, w, view = suggestive_values(vertices, normals, tensors, eye, direction)
+    grad = _face_gradients(vertices, f, kr)
+    w_face = w[f].mean(axis=1)
+    w_len = np.linalg.norm(w_face, axis=1)
+    view_face = view[f].mean(axis=1)
+    n_face = np.asarray(normals, float)[f].mean(axis=1)
+    cosine = np.einsum("ij,ij->i", n_face, view_face) / np.maximum(
+        np.linalg.norm(n_face, axis=1) * np.linalg.norm(view_face, axis=1), 1e-300)
+    derivative = np.einsum("ij,ij->i", grad, w_face) / np.maximum(w_len, 1e-300)
+    keep = (cosine > min_cosine) & (derivative * scale * scale > min_derivative) & (w_len > 0)
+    return zero_crossings(vertices, f, edges, kr, keep)
+
+
+def curves(level_set):
+    """Connected pieces of a level set: (number of pieces, how many are closed loops)."""
+    count = len(level_set.points)
+    if count == 0:
+        return 0, 0
+    parent = np.arange(count)
+
+    def find(x):
+        root = x
+        while parent[root] != root:
+            root = parent[root]
+        while parent[x] != root:
+            parent[x], x = root, parent[x]
+        return root
+
+    for a, b in level_set.segments:
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[ra] = rb
+    roots = np.array([find(x) for x in range(count)])
+    degree = np.bincount(level_set.segments.ravel(), minlength=count)
+    pieces = np.unique(roots)
+    closed = sum(bool(np.all(degree[roots == r] == 2)) for r in pieces)
+    return len(pieces), closed
+
+
+# Rounds of neighbour averaging of the normals the view-dependent lines use.
+# Marching-cubes normals are noisy at the scale of one edge: on a sphere of
+# radius 14 voxels the raw contour breaks into ~40 loops per view, after 6
+# rounds into exactly one (bench/lines.py measures it).
+NORMAL_SMOOTHING = 8
+
+
+def smooth_normals(normals, edges, rounds):
+    """Unit normals averaged with their edge neighbours ``rounds`` times."""
+    n = np.asarray(normals, dtype=np.float64)
+    i, j = edges.vertices[:, 0], edges.vertices[:, 1]
+    count = len(n)
+    for _ in range(rounds):
+        summed = n.copy()
+        for axis in range(3):
+            summed[:, axis] += (np.bincount(i, weights=n[j, axis], minlength=count)
+                                + np.bincount(j, weights=n[i, axis], minlength=count))
+        length = np.linalg.norm(summed, axis=1, keepdims=True)
+        n = np.where(length > 0, summed / np.where(length > 0, length, 1.0), n)
+    return n
+
+
+class FeatureGeometry:
+    """What the lines of one mesh need, computed once: edges, outward (smoothed) normals,
+    creases, curvature tensors (only when asked for)."""
+
+    def __init__(self, mesh, smoothing=2, normal_smoothing=NORMAL_SMOOTHING):
+        self.mesh = mesh
+        self.vertices = mesh.vertices
+        self.faces = mesh.faces
+        self.edges = Edges.of(mesh.faces, len(mesh.vertices))
+        self.normals = smooth_normals(_outward_normals(mesh, self.edges), self.edges,
+                                      normal_smoothing)
+        self.smoothing = smoothing
+        self._creases = {}
+        self._tensors = None
+        diagonal = float(np.linalg.norm(mesh.bounds[1] - mesh.bounds[0]))
+        self.scale = diagonal if diagonal > 0 else 1.0
+
+    def creases(self, angle_degrees):
+        """(C, 2, 3) crease segments for this angle (remembered per angle)."""
+        key = float(angle_degrees)
+        if key not in self._creases:
+            ids = crease_edges(self.vertices, self.faces, self.edges, key)
+            self._creases[key] = self.vertices[self.edges.vertices[ids]]
+        return self._creases[key]
+
+    @property
+    def tensors(self):
+        if self._tensors is None:
+            self._tensors = curvature_tensors(self.vertices, self.normals, self.edges,
+                                              self.smoothing)
+        return self._tensors
+
+    def contours(self, eye=None, direction=None):
+        g = contour_values(self.vertices, self.normals, eye, direction)
+        return zero_crossings(self.vertices, self.faces, self.edges, g)
+
+    def suggestive(self, eye=None, direction=None, min_derivative=0.0):
+        return suggestive_contours(self.vertices, self.faces, self.normals, self.edges,
+                                   self.tensors, eye, direction, min_derivative=min_derivative,
+                                   scale=self.scale)
+
+
+def _outward_normals(mesh, edges):
+    """The mesh's normals, flipped if they point against the (outward) winding of a closed mesh."""
+    normals = mesh.normals
+    fn, double_area = face_normals(mesh.vertices, mesh.faces)
+    weighted = fn * double_area[:, None]
+    geometric = np.zeros_like(mesh.vertices)
+    for corner in range(3):
+        np.add.at(geometric, mesh.faces[:, corner], weighted)
+    closed = bool(np.all(edges.face_count == 2))
+    wound_outward = (not closed) or mesh.volume() >= 0.0
+    agreement = float(np.einsum("ij,ij->", normals, geometric))
+    sign = 1.0 if (agreement >= 0.0) == wound_outward else -1.0
+    return normals * sign

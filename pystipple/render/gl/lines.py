@@ -1,0 +1,67 @@
+"""The line pass: silhouettes and feature lines of the actors that ask for them, depth-tested.
+
+Order (after the surfaces): lines of opaque actors, tested against opaque
+depth only, so a focus structure's outline shows through translucent
+context drawn over it; then the translucent actors' depth (no colour) and
+their own lines, so their hidden parts stay hidden.
+"""
+
+import numpy as np
+
+from ..lines import depth_bias, frame_segments
+
+VERTEX = "lines.vert"
+FRAGMENT = "lines.frag"
+
+
+def draw_lines(renderer, resources, view, height, opaque, translucent):
+    """Draw the lines of ``opaque`` then ``translucent`` actors; returns {actor name: counts}."""
+    from OpenGL import GL
+
+    cam = renderer.camera
+    defines = ("ORTHOGRAPHIC",) if cam.orthographic else ()
+    program = resources.program(FRAGMENT, defines, vertex=VERTEX)
+    counts = {}
+    GL.glDisable(GL.GL_CULL_FACE)
+    GL.glDisable(GL.GL_BLEND)
+    GL.glDepthMask(GL.GL_TRUE)
+    GL.glDepthFunc(GL.GL_LEQUAL)
+    program.use()
+    for actor in opaque:
+        if actor.property.lines is not None:
+            counts[actor.name] = _draw_actor_lines(GL, program, actor, cam, view, height)
+    lined = [a for a in translucent if a.property.lines is not None]
+    if lined:
+        GL.glColorMask(GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE)
+        program.set_uniforms(depth_bias=0.0)
+        for actor in translucent:
+            GL.glMatrixMode(GL.GL_MODELVIEW)
+            GL.glLoadMatrixd((view @ actor.model_matrix()).T)
+            resources.mesh(actor.mapper).draw()
+        GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
+        for actor in lined:
+            counts[actor.name] = _draw_actor_lines(GL, program, actor, cam, view, height)
+    GL.glDepthFunc(GL.GL_LESS)
+    GL.glLineWidth(1.0)
+    return counts
+
+
+def _draw_actor_lines(GL, program, actor, cam, view, height):
+    lines = actor.property.lines
+    segments = frame_segments(actor.mapper.features(), lines, cam, actor.mapper.anchor)
+    GL.glMatrixMode(GL.GL_MODELVIEW)
+    GL.glLoadMatrixd((view @ actor.model_matrix()).T)
+    program.set_uniforms(line_color=(*lines.color, 1.0),
+                         depth_bias=depth_bias(lines, cam, actor.mapper.anchor, height))
+    GL.glLineWidth(lines.width)
+    counts = {}
+    for kind, segs in segments.items():
+        counts[kind] = int(len(segs))
+        if len(segs) == 0:
+            continue
+        data = np.ascontiguousarray(segs.reshape(-1, 3), dtype=np.float32)
+        GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
+        GL.glVertexPointer(3, GL.GL_FLOAT, 0, data)
+        GL.glDrawArrays(GL.GL_LINES, 0, len(data))
+        GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
+    return counts

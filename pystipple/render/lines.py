@@ -1,0 +1,145 @@
+"""Lines: which feature lines a structure gets (frozen), and the segments of one frame, GL-free.
+
+Silhouettes are the interpolated contours of ``geometry.feature_lines``
+(closed curves that move smoothly with the view), creases the edges
+sharper than ``crease_angle``, suggestive contours the view-dependent
+continuation of contours into folds.  ``render.gl.lines`` draws them with
+depth testing, so only the visible parts show.
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+KINDS = ("silhouette", "crease", "suggestive")
+DEFAULT_CREASE_ANGLE = 60.0
+MAX_WIDTH = 32.0
+# Pull lines towards the eye by this many pixels (at the structure's centre)
+# plus their width, so they win over their own surface but not over others.
+DEPTH_BIAS_PIXELS = 3.0
+
+
+@dataclass(frozen=True)
+class Lines:
+    """``silhouette``, ``crease_angle`` (degrees, None: no creases), ``suggestive``,
+    ``width`` in pixels and ``color`` (RGB in [0, 1])."""
+
+    silhouette: bool = True
+    crease_angle: float = None
+    suggestive: bool = False
+    width: float = 1.5
+    color: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        for name in ("silhouette", "suggestive"):
+            if not isinstance(getattr(self, name), bool):
+                raise InputError(f"expected true or false, got {getattr(self, name)!r}",
+                                 "lines", name)
+        if self.crease_angle is not None:
+            a = self.crease_angle
+            if isinstance(a, bool) or not isinstance(a, (int, float)) or not 0.0 < a < 180.0:
+                raise InputError(f"must lie in (0, 180) degrees, got {a!r}", "lines",
+                                 "crease_angle")
+            object.__setattr__(self, "crease_angle", float(a))
+        w = self.width
+        if isinstance(w, bool) or not isinstance(w, (int, float)) or not (
+                math.isfinite(w) and 0.0 < w <= MAX_WIDTH):
+            raise InputError(f"must lie in (0, {MAX_WIDTH:g}] pixels, got {w!r}", "lines", "width")
+        object.__setattr__(self, "width", float(w))
+        try:
+            color = tuple(float(c) for c in self.color)
+        except (TypeError, ValueError):
+            color = ()
+        if len(color) != 3 or not all(0.0 <= c <= 1.0 for c in color):
+            raise InputError(f"expected three values in [0, 1], got {self.color!r}", "lines",
+                             "color")
+        object.__setattr__(self, "color", color)
+
+    @classmethod
+    def of(cls, value):
+        """A Lines from a Lines, a dict of its fields, True (silhouettes), or None/False."""
+        if value is None or value is False:
+            return None
+        if value is True:
+            return cls()
+        if isinstance(value, cls):
+            return value
+        if isinstance(value, dict):
+            unknown = set(value) - {f.name for f in dataclasses.fields(cls)}
+            if unknown:
+                raise InputError(f"unknown key {sorted(unknown)[0]!r} (known keys: "
+                                 f"{', '.join(f.name for f in dataclasses.fields(cls))})",
+                                 "property", "lines")
+            return cls(**value)
+        raise InputError(f"expected a Lines, a table or true/false, got {value!r}", "property",
+                         "lines")
+
+    @classmethod
+    def from_kinds(cls, kinds, crease_angle=None, **fields):
+        """From names such as ``("silhouette", "crease")`` (the command line's --lines)."""
+        kinds = tuple(kinds)
+        for kind in kinds:
+            if kind not in KINDS:
+                raise InputError(f"unknown line kind {kind!r}; use {', '.join(KINDS)} or none",
+                                 "--lines")
+        if not kinds:
+            return None
+        angle = (crease_angle or DEFAULT_CREASE_ANGLE) if "crease" in kinds else None
+        return cls(silhouette="silhouette" in kinds, crease_angle=angle,
+                   suggestive="suggestive" in kinds, **fields)
+
+    @property
+    def kinds(self):
+        return tuple(k for k, on in zip(KINDS, (self.silhouette, self.crease_angle is not None,
+                                                self.suggestive)) if on)
+
+    def replace(self, **changes):
+        return dataclasses.replace(self, **changes)
+
+    def describe(self):
+        return {"kinds": list(self.kinds), "crease_angle": self.crease_angle,
+                "width": self.width, "color": list(self.color)}
+
+
+def frame_segments(features, lines, camera, anchor):
+    """{kind: (S, 2, 3) float64 segments relative to ``anchor``} for one frame.
+
+    ``features`` is the mapper's ``FeatureGeometry`` (anchor-relative).
+    """
+    if camera.orthographic:
+        view = dict(direction=camera.direction_of_projection)
+    else:
+        view = dict(eye=np.asarray(camera.position, float) - np.asarray(anchor, float))
+    out = {}
+    if lines.silhouette:
+        out["silhouette"] = features.contours(**view).lines()
+    if lines.crease_angle is not None:
+        out["crease"] = features.creases(lines.crease_angle)
+    if lines.suggestive:
+        out["suggestive"] = features.suggestive(**view).lines()
+    return out
+
+
+def depth_bias(lines, camera, anchor, viewport_height):
+    """Eye-space distance lines are pulled towards the eye (see ``glsl120/lines.vert``)."""
+    return (DEPTH_BIAS_PIXELS + lines.width) * camera.world_per_pixel(anchor, viewport_height)
+
+
+def project(points, modelview, projection, bias, orthographic, width, height):
+    """Float64 twin of ``lines.vert`` and the viewport: (x, y) pixel centres (top row 0), depth."""
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    eye = (np.hstack([p, np.ones((len(p), 1))]) @ modelview.T)[:, :3]
+    if orthographic:
+        eye[:, 2] += bias
+    else:
+        distance = np.linalg.norm(eye, axis=1)
+        eye *= np.maximum(1.0 - bias / np.maximum(distance, 1e-30), 0.01)[:, None]
+    clip = np.hstack([eye, np.ones((len(eye), 1))]) @ projection.T
+    ndc = clip[:, :3] / clip[:, 3:4]
+    x = (ndc[:, 0] + 1.0) * 0.5 * width - 0.5
+    y = height - (ndc[:, 1] + 1.0) * 0.5 * height - 0.5
+    return np.stack([x, y], axis=1), 0.5 * (ndc[:, 2] + 1.0)
