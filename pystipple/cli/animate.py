@@ -61,7 +61,10 @@ def run(args):
     if args.json:
         print(json.dumps({"output": str(out), "frames": len(images), "width": width,
                           "height": height, "rotate": rotate, "zoom": list(zoom),
-                          "seconds": round(seconds, 3), "levels": levels}))
+                          "seconds": round(seconds, 3), "levels": levels,
+                          "line_settings": {a.name: a.property.lines.describe()
+                                            if a.property.lines else None
+                                            for a in renderer.actors}}))
     else:
         print(f"wrote {out} ({len(images)} frames, {width}x{height}, {seconds:.1f} s)",
               file=sys.stderr)

@@ -47,3 +47,17 @@ def rgb(text):
         raise argparse.ArgumentTypeError(f"expected R,G,B with three values in [0, 1], got {text!r}")
     values = tuple(unit_interval(p.strip()) for p in parts)
     return values
+
+
+def line_kinds(text):
+    """``silhouette,crease`` -> ("silhouette", "crease"); ``none`` -> ()."""
+    from ..render.lines import KINDS
+
+    names = tuple(p.strip() for p in text.split(",") if p.strip())
+    if names == ("none",):
+        return ()
+    bad = [n for n in names if n not in KINDS]
+    if bad or not names:
+        raise argparse.ArgumentTypeError(f"expected a comma-separated list of {', '.join(KINDS)} "
+                                         f"(or none), got {text!r}")
+    return names

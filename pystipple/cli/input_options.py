@@ -33,6 +33,16 @@ def add_input_options(p, default_size):
     p.add_argument("--hit", choices=HITS, default=None,
                    help="a hit beyond the cube side: clamp it (the paper's rule, default) or "
                         "wrap it into the side (no bars on surfaces tilted towards 45 degrees)")
+    p.add_argument("--lines", type=arguments.line_kinds, metavar="KINDS",
+                   help="feature lines for every structure, comma-separated: silhouette, crease, "
+                        "suggestive (suggestive contours), or none (default: none for a mesh, "
+                        "the scene's own lines for a scene)")
+    p.add_argument("--crease-angle", type=arguments.positive_float, metavar="DEG",
+                   help="dihedral angle above which an edge is a crease (default 60)")
+    p.add_argument("--line-width", type=arguments.positive_float, metavar="PX",
+                   help="line width in pixels (default 1.5)")
+    p.add_argument("--line-color", type=arguments.rgb, metavar="R,G,B",
+                   help="line colour, three values in [0, 1] (default black)")
     p.add_argument("--azimuth", type=arguments.finite_float, default=0.0, metavar="DEG",
                    help="rotate the camera about the view-up axis")
     p.add_argument("--elevation", type=arguments.finite_float, default=0.0, metavar="DEG",
@@ -50,6 +60,31 @@ def image_size(values):
     if len(values) == 2:
         return values[0], values[1]
     raise InputError(f"give one value or two (W H), got {len(values)}", "--size")
+
+
+def line_settings(args, current):
+    """The Lines a structure gets: --lines replaces ``current``, the other line options
+    adjust whatever lines it has."""
+    from ..errors import InputError
+    from ..render.lines import Lines
+
+    lines = current
+    if args.lines is not None:
+        lines = Lines.from_kinds(args.lines, crease_angle=args.crease_angle)
+    elif args.crease_angle is not None and lines is not None:
+        lines = lines.replace(crease_angle=args.crease_angle)
+    if lines is None:
+        if args.lines is None and (args.crease_angle or args.line_width or args.line_color):
+            raise InputError("needs --lines (or a scene with lines)",
+                             "--crease-angle" if args.crease_angle else
+                             "--line-width" if args.line_width else "--line-color")
+        return None
+    changes = {}
+    if args.line_width is not None:
+        changes["width"] = args.line_width
+    if args.line_color is not None:
+        changes["color"] = args.line_color
+    return lines.replace(**changes) if changes else lines
 
 
 def build_renderer(args, zoom=1.0):
@@ -77,6 +112,8 @@ def build_renderer(args, zoom=1.0):
         for actor in renderer.actors:
             if changes:
                 actor.property = actor.property.replace(**changes)
+            actor.property = actor.property.replace(
+                lines=line_settings(args, actor.property.lines))
         if args.ortho and not renderer.camera.orthographic:
             renderer.camera.orthographic = True
     else:
@@ -89,7 +126,8 @@ def build_renderer(args, zoom=1.0):
                         color=args.color or (1.0, 1.0, 1.0),
                         opacity=1.0 if args.opacity is None else args.opacity,
                         texture_screen_size=args.texture_screen_size,
-                        cube_size=args.cube_size, hit=args.hit or "clamp")
+                        cube_size=args.cube_size, hit=args.hit or "clamp",
+                        lines=line_settings(args, None))
         renderer = Renderer(texture=texture)
         renderer.add_actor(Actor(mesh, prop, name=path.stem))
         renderer.camera.orthographic = args.ortho

@@ -48,7 +48,9 @@ def run(args):
             "faces": sum(f["faces"] for f in frame),
             "cube_size": first.get("cube_size"), "level": first.get("level"),
             "render_ms": round(render_ms, 3), "gl_renderer": gl_renderer,
-            "actors": frame}))
+            "actors": frame,
+            "line_settings": {a.name: a.property.lines.describe() if a.property.lines else None
+                              for a in renderer.actors}}))
     else:
         print(f"wrote {out} ({width}x{height}, {sum(f['faces'] for f in frame)} faces, "
               f"{render_ms:.1f} ms)", file=sys.stderr)

@@ -25,9 +25,11 @@ CAMERA_KEYS = ("view", "direction", "view_up", "azimuth", "elevation", "zoom", "
 LIGHT_KEYS = ("direction",)
 VOLUME_KEYS = ("source", "spacing", "labels")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
-                  "role", "style", "color", "opacity", "dot_opacity", "visible", "filters")
+                  "role", "style", "color", "opacity", "dot_opacity", "visible", "filters",
+                  "lines")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
+LINE_KEYS = ("silhouette", "crease_angle", "suggestive", "width", "color")
 
 
 # -- validation helpers ---------------------------------------------------------------
@@ -280,7 +282,8 @@ def _structure(index, table, scene, scene_path):
     spec.property = Property(style=s.text("style", DEFAULT_STYLE[spec.role], choices=STYLES),
                              color=s.vector("color", default_color, unit_range=True),
                              opacity=s.number("opacity", 1.0, 0.0, 1.0),
-                             dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0))
+                             dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0),
+                             lines=_lines(table.get("lines", False), where))
     spec.visible = s.boolean("visible", True)
     spec.filters = _filters(table.get("filters", {}), where)
     return spec
@@ -313,6 +316,22 @@ def _labels(value, source, where):
                                  "label")
             ids.append(item)
     return sorted(set(ids)), table.get(ids[0])
+
+
+def _lines(value, where):
+    """``lines = true`` (silhouettes) or ``lines = { silhouette = true, crease_angle = 60, ... }``."""
+    from ..render.lines import MAX_WIDTH, Lines
+
+    if isinstance(value, bool):
+        return Lines() if value else None
+    c = _Checker(value, where, LINE_KEYS, "lines.")
+    angle = c.number("crease_angle", None, 0.0, 180.0, low_open=True)
+    if angle is not None and angle >= 180.0:
+        raise InputError(f"must lie in (0, 180) degrees, got {angle:g}", where, "lines.crease_angle")
+    return Lines(silhouette=c.boolean("silhouette", True), crease_angle=angle,
+                 suggestive=c.boolean("suggestive", False),
+                 width=c.number("width", 1.5, 0.0, MAX_WIDTH, low_open=True),
+                 color=c.vector("color", (0.0, 0.0, 0.0), unit_range=True))
 
 
 def _filters(table, where):
