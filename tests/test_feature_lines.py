@@ -1,0 +1,138 @@
+"""Feature lines on the CPU: contours, creases, suggestive contours, curvature (float64)."""
+
+import math
+
+import numpy as np
+import pytest
+import trimesh
+
+from pystipple.geometry.curvature import curvature_tensors, principal_curvatures
+from pystipple.geometry.edges import Edges
+from pystipple.geometry.feature_lines import FeatureGeometry, crease_edges, curves
+from pystipple.geometry.mesh import Mesh
+from pystipple.geometry.mesh_files import from_trimesh
+from pystipple.surfaces.extraction import extract_surface
+from pystipple.volumes.volume import Volume
+
+from conftest import ball, plane_mesh
+
+
+@pytest.fixture(scope="module")
+def mc_sphere():
+    """A raw marching-cubes sphere of radius 14 voxels (stair steps, no smoothing)."""
+    mesh = extract_surface(Volume(ball((40, 40, 40), (19.5, 19.5, 19.5), 14.0)), labels=[1])
+    return Mesh(mesh.vertices - 19.5, mesh.faces, mesh.normals)
+
+
+def view_eye(azimuth, elevation, distance):
+    a, e = math.radians(azimuth), math.radians(elevation)
+    return distance * np.array([math.sin(a) * math.cos(e), math.sin(e), math.cos(a) * math.cos(e)])
+
+
+def distance_to_segments(points, segments):
+    """Distance from each point to the nearest of the (S, 2, 3) segments."""
+    a, b = segments[:, 0], segments[:, 1]
+    ab = b - a
+    t = np.einsum("psk,sk->ps", points[:, None, :] - a[None], ab) / np.maximum(
+        np.einsum("sk,sk->s", ab, ab), 1e-300)
+    closest = a[None] + np.clip(t, 0.0, 1.0)[..., None] * ab[None]
+    return np.linalg.norm(points[:, None, :] - closest, axis=2).min(axis=1)
+
+
+def test_sphere_contour_is_one_closed_ring_at_the_tangent_circle(sphere):
+    fg = FeatureGeometry(sphere)
+    eye = np.array([0.0, 0.0, 5.0])
+    contour = fg.contours(eye=eye)
+    assert curves(contour) == (1, 1)
+    # The tangent cone from the eye touches the unit sphere at z = 1/d, radius sqrt(1 - 1/d^2).
+    radius = np.linalg.norm(contour.points[:, :2], axis=1)
+    # Points lie on chords of the triangulated sphere: within 0.5 % of it.
+    assert np.allclose(radius, math.sqrt(1 - 1 / 25), atol=5e-3)
+    # Along the view the zero crossing on an edge moves by up to a quarter edge (0.02).
+    assert np.allclose(contour.points[:, 2], 0.2, atol=0.02)
+
+
+def test_marching_cubes_sphere_contour_is_one_closed_curve_in_every_view(mc_sphere):
+    fg = FeatureGeometry(mc_sphere)
+    for step in range(12):
+        contour = fg.contours(eye=view_eye(7.0 * step, 20.0 + 3.0 * step, 60.0))
+        assert curves(contour) == (1, 1), f"view {step}"
+
+
+def test_marching_cubes_contour_moves_smoothly_under_one_degree(mc_sphere):
+    fg = FeatureGeometry(mc_sphere)
+    a = fg.contours(eye=view_eye(30.0, 10.0, 60.0)).points
+    b = fg.contours(eye=view_eye(31.0, 10.0, 60.0)).lines()
+    # Each point of one frame lies near the next frame's curve: 1 degree moves the
+    # tangent circle by about R * pi / 180 = 0.24 voxels; stair steps would jump ~1 voxel.
+    assert distance_to_segments(a, b).max() < 0.5
+
+
+def test_raw_normals_would_break_the_contour_into_many_loops(mc_sphere):
+    """Why the normals are smoothed: the same contour on the raw normals is many loops."""
+    fg = FeatureGeometry(mc_sphere, normal_smoothing=0)
+    pieces, _ = curves(fg.contours(eye=view_eye(30.0, 10.0, 60.0)))
+    assert pieces > 10
+
+
+def test_cube_has_its_twelve_creases_and_a_sphere_none(sphere):
+    cube = from_trimesh(trimesh.creation.box())
+    fg = FeatureGeometry(cube)
+    segments = fg.creases(60.0)
+    assert segments.shape == (12, 2, 3)
+    lengths = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1)
+    assert np.allclose(lengths, 1.0)
+    assert len(FeatureGeometry(sphere).creases(30.0)) == 0
+    # At exactly 90 degrees the cube's edges are not above the threshold.
+    assert len(fg.creases(90.0 + 1e-6)) == 0
+
+
+def test_degenerate_and_open_meshes():
+    # A zero-area sliver on a fold is never a crease; a boundary edge never is.
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [0.5, 0.5, 0.0]], float)
+    f = np.array([[0, 1, 2], [0, 3, 1], [1, 4, 2]])  # the last face has zero area... almost
+    v[4] = [0.5, 0.5, 0.0]
+    edges = Edges.of(f, len(v))
+    ids = crease_edges(v, f, edges, 45.0)
+    assert [tuple(edges.vertices[i]) for i in ids] == [(0, 1)]
+    plane = plane_mesh()
+    fg = FeatureGeometry(plane)
+    assert len(fg.creases(10.0)) == 0
+    # An oblique view of a flat plane has no contour; the zero set is empty, not an error.
+    assert len(fg.contours(eye=np.array([3.0, 4.0, 50.0]))) == 0
+
+
+def test_far_from_the_origin_gives_the_same_contour(sphere):
+    shift = np.array([1e5, -2e5, 3e5])
+    eye = np.array([0.3, 0.2, 6.0])
+    near = FeatureGeometry(sphere).contours(eye=eye).points
+    moved = Mesh(sphere.vertices + shift, sphere.faces, sphere.normals)
+    far = FeatureGeometry(moved).contours(eye=eye + shift).points - shift
+    assert near.shape == far.shape and np.allclose(near, far, atol=1e-6)
+
+
+def test_curvature_of_sphere_and_cylinder():
+    tm = trimesh.creation.icosphere(4, radius=2.0)
+    v = np.asarray(tm.vertices)
+    n = v / np.linalg.norm(v, axis=1, keepdims=True)
+    k1, k2 = principal_curvatures(curvature_tensors(v, n, Edges.of(tm.faces, len(v)), 2), n)
+    # Smoothing across neighbouring tangent planes shrinks a tensor by well under 1 %.
+    assert np.allclose(k1, 0.5, atol=5e-3) and np.allclose(k2, 0.5, atol=5e-3)
+    cyl = trimesh.creation.cylinder(radius=1.5, height=30.0, sections=96)
+    cyl = trimesh.Trimesh(*trimesh.remesh.subdivide_to_size(cyl.vertices, cyl.faces, 0.3))
+    v = np.asarray(cyl.vertices)
+    side = (np.abs(v[:, 2]) < 10.0)
+    n = np.zeros_like(v)
+    n[:, :2] = v[:, :2] / np.linalg.norm(v[:, :2], axis=1, keepdims=True)
+    k1, k2 = principal_curvatures(curvature_tensors(v, n, Edges.of(cyl.faces, len(v)), 0), n)
+    assert np.allclose(k1[side], 1 / 1.5, atol=0.02) and np.allclose(k2[side], 0.0, atol=0.02)
+
+
+def test_suggestive_contours_follow_a_torus_fold_and_avoid_a_sphere(sphere, torus):
+    assert len(FeatureGeometry(sphere).suggestive(eye=np.array([0.0, 1.0, 6.0]))) == 0
+    fg = FeatureGeometry(torus)
+    found = fg.suggestive(eye=np.array([0.0, -3.0, 4.0]))
+    assert len(found) > 20
+    # They lie on the inner (saddle) half of the tube, where kappa_r can vanish.
+    rho = np.linalg.norm(found.points[:, :2], axis=1)
+    assert np.all(rho < 1.0 + 1e-6)
