@@ -123,7 +123,7 @@ def test_curvature_of_sphere_and_cylinder():
     v = np.asarray(cyl.vertices)
     side = (np.abs(v[:, 2]) < 10.0)
     n = np.zeros_like(v)
-    n[:, :2] = v[:, :2] / np.linalg.norm(v[:, :2], axis=1, keepdims=True)
+    n[:, :2] = v[:, :2] / np.maximum(np.linalg.norm(v[:, :2], axis=1, keepdims=True), 1e-9)
     k1, k2 = principal_curvatures(curvature_tensors(v, n, Edges.of(cyl.faces, len(v)), 0), n)
     assert np.allclose(k1[side], 1 / 1.5, atol=0.02) and np.allclose(k2[side], 0.0, atol=0.02)
 

@@ -124,20 +124,32 @@ def frame_segments(features, lines, camera, anchor):
     return out
 
 
-def depth_bias(lines, camera, anchor, viewport_height):
-    """Eye-space distance lines are pulled towards the eye (see ``glsl120/lines.vert``)."""
-    return (DEPTH_BIAS_PIXELS + lines.width) * camera.world_per_pixel(anchor, viewport_height)
+def depth_bias(lines, camera, anchor, viewport_height, radius=0.0):
+    """Eye-space distance lines are pulled towards the eye (see ``glsl120/lines.vert``).
+
+    Near a silhouette the surface turns away from the eye, so the pixels a
+    line of width w covers on the inner side lie up to sqrt(2 r w) pixels
+    nearer than the line (r: the structure's radius in pixels, ``radius``
+    in object units); the pull covers that, or the line breaks into dashes.
+    """
+    per_pixel = camera.world_per_pixel(anchor, viewport_height)
+    radius_px = radius / per_pixel
+    return (DEPTH_BIAS_PIXELS + lines.width
+            + math.sqrt(2.0 * radius_px * (lines.width + 1.0))) * per_pixel
 
 
-def project(points, modelview, projection, bias, orthographic, width, height):
+def project(points, modelview, projection, bias, orthographic, width, height, near):
     """Float64 twin of ``lines.vert`` and the viewport: (x, y) pixel centres (top row 0), depth."""
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     eye = (np.hstack([p, np.ones((len(p), 1))]) @ modelview.T)[:, :3]
+    keep = near * 1.001
     if orthographic:
-        eye[:, 2] += bias
+        eye[:, 2] = np.minimum(eye[:, 2] + bias, np.maximum(eye[:, 2], -keep))
     else:
         distance = np.linalg.norm(eye, axis=1)
-        eye *= np.maximum(1.0 - bias / np.maximum(distance, 1e-30), 0.01)[:, None]
+        pulled = 1.0 - bias / np.maximum(distance, 1e-30)
+        factor = np.minimum(np.maximum(pulled, keep / np.maximum(-eye[:, 2], 1e-30)), 1.0)
+        eye *= factor[:, None]
     clip = np.hstack([eye, np.ones((len(eye), 1))]) @ projection.T
     ndc = clip[:, :3] / clip[:, 3:4]
     x = (ndc[:, 0] + 1.0) * 0.5 * width - 0.5

@@ -33,7 +33,7 @@ def draw_lines(renderer, resources, view, height, opaque, translucent):
     lined = [a for a in translucent if a.property.lines is not None]
     if lined:
         GL.glColorMask(GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE)
-        program.set_uniforms(depth_bias=0.0)
+        program.set_uniforms(depth_bias=0.0, near_plane=cam.near)
         for actor in translucent:
             GL.glMatrixMode(GL.GL_MODELVIEW)
             GL.glLoadMatrixd((view @ actor.model_matrix()).T)
@@ -51,17 +51,34 @@ def _draw_actor_lines(GL, program, actor, cam, view, height):
     segments = frame_segments(actor.mapper.features(), lines, cam, actor.mapper.anchor)
     GL.glMatrixMode(GL.GL_MODELVIEW)
     GL.glLoadMatrixd((view @ actor.model_matrix()).T)
-    program.set_uniforms(line_color=(*lines.color, 1.0),
-                         depth_bias=depth_bias(lines, cam, actor.mapper.anchor, height))
+    program.set_uniforms(line_color=(*lines.color, 1.0), near_plane=cam.near)
     GL.glLineWidth(lines.width)
+    GL.glPointSize(lines.width)
     counts = {}
     for kind, segs in segments.items():
         counts[kind] = int(len(segs))
         if len(segs) == 0:
             continue
+        program.set_uniforms(depth_bias=line_bias(actor, cam, height, kind))
         data = np.ascontiguousarray(segs.reshape(-1, 3), dtype=np.float32)
         GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
         GL.glVertexPointer(3, GL.GL_FLOAT, 0, data)
         GL.glDrawArrays(GL.GL_LINES, 0, len(data))
+        # Segments shorter than a pixel may light none; the joints fill those gaps.
+        GL.glDrawArrays(GL.GL_POINTS, 0, len(data))
         GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
     return counts
+
+
+def line_bias(actor, camera, height, kind="silhouette"):
+    """The depth pull of ``actor``'s lines of ``kind``.
+
+    Creases lie on the mesh's own edges, so a few pixels do; view-dependent
+    lines sit where the surface turns away and get the pull for the
+    structure's radius (half its bounding diagonal).
+    """
+    radius = 0.0
+    if kind != "crease":
+        b = actor.bounds
+        radius = 0.5 * float(np.linalg.norm(b[1] - b[0]))
+    return depth_bias(actor.property.lines, camera, actor.mapper.anchor, height, radius)

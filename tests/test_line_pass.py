@@ -1,0 +1,202 @@
+"""The GL line pass against its float64 twin and the analytic picture (small renders)."""
+
+import math
+
+import numpy as np
+import pytest
+import trimesh
+
+from pystipple.errors import InputError
+from pystipple.geometry.mesh_files import from_trimesh
+from pystipple.render.actor import Actor
+from pystipple.render.gl.renderer import Renderer
+from pystipple.render.lighting import Material
+from pystipple.render.gl.lines import line_bias
+from pystipple.render.lines import Lines, frame_segments, project
+from pystipple.render.property import Property
+
+FLAT = Material(ambient=1.0, diffuse=0.0)  # white surfaces on white paper: only lines are dark
+
+
+def white(lines=None, **fields):
+    return Property(style="shade", color=(1.0, 1.0, 1.0), material=FLAT, lines=lines, **fields)
+
+
+def dark(image):
+    return image[..., :3].astype(int).sum(axis=2) < 200
+
+
+def render(window, renderer):
+    return window.render(renderer)
+
+
+def sphere_scene(center=(0.0, 0.0, 0.0), lines=Lines(width=1.0)):
+    tm = trimesh.creation.icosphere(5)
+    tm.apply_translation(center)
+    r = Renderer()
+    r.add_actor(Actor(from_trimesh(tm), white(lines)))
+    r.reset_camera()
+    return r
+
+
+def ring_radius(image):
+    h, w = image.shape[:2]
+    y, x = np.nonzero(dark(image))
+    return np.hypot(x - (w - 1) / 2, y - (h - 1) / 2)
+
+
+def analytic_radius(renderer, height):
+    d = renderer.camera.distance
+    half = math.radians(renderer.camera.view_angle) / 2
+    return math.tan(math.asin(1.0 / d)) / math.tan(half) * height / 2
+
+
+def test_sphere_silhouette_is_a_ring_at_the_analytic_radius(window):
+    r = sphere_scene()
+    image = render(window, r)
+    radius = ring_radius(image)
+    expect = analytic_radius(r, window.height)
+    assert len(radius) > 2 * math.pi * expect * 0.9  # a closed ring, no gaps
+    assert np.all(np.abs(radius - expect) < 1.0 + 0.5)  # within 1 px (plus half the line)
+    # Every dark pixel is one the twin projects a contour point near, and back.
+    actor = r.actors[0]
+    segs = frame_segments(actor.mapper.features(), actor.property.lines, r.camera,
+                          actor.mapper.anchor)["silhouette"]
+    xy, _ = project(segs, r.camera.view_matrix() @ actor.model_matrix(),
+                    r.camera.projection_matrix(window.width / window.height),
+                    line_bias(actor, r.camera, window.height), False, window.width,
+                    window.height, r.camera.near)
+    y, x = np.nonzero(dark(image))
+    gaps = np.hypot(x[:, None] - xy[None, :, 0], y[:, None] - xy[None, :, 1]).min(axis=1)
+    assert gaps.max() < 1.5
+
+
+def test_far_from_the_origin_draws_the_same_ring(window):
+    near = ring_radius(render(window, sphere_scene()))
+    far = ring_radius(render(window, sphere_scene(center=(1e5, -1e5, 1e5))))
+    assert abs(np.median(near) - np.median(far)) < 0.5 and abs(len(near) - len(far)) < 0.05 * len(near)
+
+
+def test_line_width_and_colour(window):
+    thin = dark(render(window, sphere_scene(lines=Lines(width=1.0)))).sum()
+    wide_scene = sphere_scene(lines=Lines(width=3.0, color=(1.0, 0.0, 0.0)))
+    image = render(window, wide_scene)
+    red = (image[..., 0] > 200) & (image[..., 1] < 60) & (image[..., 2] < 60)
+    assert 2.2 * thin < red.sum() < 3.8 * thin
+
+
+def cube_view():
+    r = Renderer()
+    r.add_actor(Actor(from_trimesh(trimesh.creation.box()), white(Lines(silhouette=False,
+                                                                        crease_angle=60.0, width=1.0))))
+    r.camera.position = np.array([2.0, 1.5, 3.0])
+    r.reset_camera()
+    return r
+
+
+def test_cube_shows_its_visible_creases_and_not_the_hidden_ones(window):
+    r = cube_view()
+    mask = dark(render(window, r))
+    cam = r.camera
+    mv = cam.view_matrix() @ r.actors[0].model_matrix()
+    pr = cam.projection_matrix(window.width / window.height)
+    corners = np.array([[x, y, z] for x in (-.5, .5) for y in (-.5, .5) for z in (-.5, .5)])
+    # The one corner pointing away from the eye is hidden, and so are its three edges.
+    hidden = np.argmin(corners @ cam.position)
+    edges = [(i, j) for i in range(8) for j in range(i + 1, 8)
+             if np.count_nonzero(corners[i] != corners[j]) == 1]
+    t = np.linspace(0.1, 0.9, 17)[:, None]
+
+    def samples(i, j):
+        xy, _ = project(corners[i] + t * (corners[j] - corners[i]), mv, pr, 0.0, False,
+                        window.width, window.height, cam.near)
+        return xy
+
+    def inked(x, y):
+        x, y = int(round(x)), int(round(y))
+        return mask[max(y - 1, 0):y + 2, max(x - 1, 0):x + 2].any()
+
+    visible = [e for e in edges if hidden not in e]
+    hidden_edges = [e for e in edges if hidden in e]
+    assert len(visible) == 9 and len(hidden_edges) == 3
+    drawn = np.concatenate([samples(*e) for e in visible])
+    for e in visible:
+        assert all(inked(x, y) for x, y in samples(*e)), e
+    # Hidden edges: checked where they project at least 3 px from every visible one.
+    checked = 0
+    for e in hidden_edges:
+        for x, y in samples(*e):
+            if np.hypot(drawn[:, 0] - x, drawn[:, 1] - y).min() > 3.0:
+                checked += 1
+                assert not inked(x, y), e
+    assert checked >= 10
+
+
+def test_lines_behind_an_opaque_surface_are_hidden(window):
+    r = sphere_scene()
+    wall = trimesh.creation.box(extents=(6.0, 6.0, 0.1))
+    wall.apply_translation((0.0, 0.0, 1.5))  # between the sphere and the camera (+z)
+    r.camera.position = np.array([0.0, 0.0, 8.0])
+    r.camera.focal_point = np.zeros(3)
+    r.add_actor(Actor(from_trimesh(wall), white()))
+    assert dark(render(window, r)).sum() == 0
+    r.actors[1].visible = False
+    assert dark(render(window, r)).sum() > 100
+
+
+def test_focus_outline_shows_through_translucent_context(window):
+    inner = trimesh.creation.icosphere(4, radius=0.5)
+    outer = trimesh.creation.icosphere(4, radius=1.0)
+    r = Renderer()
+    r.add_actor(Actor(from_trimesh(inner), white(Lines(width=1.0)), name="tumour"))
+    context = Property(style="color-stipple", color=(0.8, 0.5, 0.4), opacity=0.5, material=FLAT)
+    r.add_actor(Actor(from_trimesh(outer), context, name="liver"))
+    r.reset_camera()
+    image = render(window, r)
+    radius = ring_radius(image)
+    expect = analytic_radius(r, window.height) * 0.5  # roughly: the inner sphere is half as big
+    assert len(radius) > 2 * math.pi * expect * 0.8
+    assert np.all(np.abs(radius - expect) < 2.0)
+    # The line is drawn over the context, not dimmed by it.
+    assert image[dark(image)][:, :3].max() < 40
+    frame = {f["actor"]: f for f in r.last_frame}
+    assert frame["tumour"]["lines"]["silhouette"] > 0 and "lines" not in frame["liver"]
+
+
+def test_translucent_structures_own_hidden_lines_stay_hidden(window):
+    r = Renderer()
+    shell = white(Lines(silhouette=False, crease_angle=60.0, width=1.0)).replace(opacity=0.5)
+    r.add_actor(Actor(from_trimesh(trimesh.creation.box()), shell))
+    r.camera.position = np.array([2.0, 1.5, 3.0])
+    r.reset_camera()
+    translucent = dark(render(window, r))
+    opaque = dark(render(window, cube_view()))
+    assert np.array_equal(translucent, opaque)
+
+
+def test_the_line_pass_is_built_only_when_asked_for(window):
+    r = sphere_scene(lines=None)
+    before = dict(window.resources._programs)
+    render(window, r)
+    files = {key[1] for key in window.resources._programs}
+    assert "lines.frag" not in files or any(k[1] == "lines.frag" for k in before)
+    assert r.actors[0].mapper._features is None  # no edges, normals or curvature computed
+    r.actors[0].property = r.actors[0].property.replace(lines=Lines())
+    render(window, r)
+    assert any(key[1] == "lines.frag" for key in window.resources._programs)
+    compiles = window.resources.compiles
+    render(window, r)
+    assert window.resources.compiles == compiles  # compiled once
+
+
+@pytest.mark.parametrize("fields, field", [
+    (dict(width=0.0), "width"), (dict(width=100.0), "width"), (dict(crease_angle=180.0), "crease_angle"),
+    (dict(color=(2.0, 0.0, 0.0)), "color"), (dict(silhouette="yes"), "silhouette")])
+def test_bad_line_settings_name_the_field(fields, field):
+    with pytest.raises(InputError) as err:
+        Lines(**fields)
+    assert err.value.field == field
+    with pytest.raises(InputError):
+        Property(lines={"thickness": 2})
+    assert Property(lines=True).lines == Lines()
+    assert Property(lines={"width": 2}).lines.width == 2.0
