@@ -61,7 +61,7 @@ def test_sphere_silhouette_is_a_ring_at_the_analytic_radius(window):
     # Every dark pixel is one the twin projects a contour point near, and back.
     actor = r.actors[0]
     segs = frame_segments(actor.mapper.features(), actor.property.lines, r.camera,
-                          actor.mapper.anchor)["silhouette"]
+                          actor.mapper.anchor, window.height)["silhouette"]
     xy, _ = project(segs, r.camera.view_matrix() @ actor.model_matrix(),
                     r.camera.projection_matrix(window.width / window.height),
                     line_bias(actor, r.camera, window.height), False, window.width,

@@ -147,12 +147,9 @@ def suggestive_contours(vertices, faces, normals, edges, tensors, eye=None, dire
     return zero_crossings(vertices, f, edges, kr, keep)
 
 
-def curves(level_set):
-    """Connected pieces of a level set: (number of pieces, how many are closed loops)."""
-    count = len(level_set.points)
-    if count == 0:
-        return 0, 0
-    parent = np.arange(count)
+def piece_labels(level_set):
+    """A label per point: points joined by segments share one (union-find)."""
+    parent = np.arange(len(level_set.points))
 
     def find(x):
         root = x
@@ -162,15 +159,36 @@ def curves(level_set):
             parent[x], x = root, parent[x]
         return root
 
-    for a, b in level_set.segments:
+    for a, b in level_set.segments.tolist():
         ra, rb = find(a), find(b)
         if ra != rb:
             parent[ra] = rb
-    roots = np.array([find(x) for x in range(count)])
-    degree = np.bincount(level_set.segments.ravel(), minlength=count)
+    return np.array([find(x) for x in range(len(parent))], dtype=np.int64)
+
+
+def curves(level_set):
+    """Connected pieces of a level set: (number of pieces, how many are closed loops)."""
+    if len(level_set.points) == 0:
+        return 0, 0
+    roots = piece_labels(level_set)
+    degree = np.bincount(level_set.segments.ravel(), minlength=len(roots))
     pieces = np.unique(roots)
-    closed = sum(bool(np.all(degree[roots == r] == 2)) for r in pieces)
-    return len(pieces), closed
+    open_piece = np.zeros(len(roots), dtype=bool)
+    open_piece[roots[degree != 2]] = True
+    return len(pieces), int(np.count_nonzero(~open_piece[pieces]))
+
+
+def without_short_pieces(level_set, min_length):
+    """The level set less its connected pieces shorter than ``min_length`` (noise loops)."""
+    if min_length <= 0 or len(level_set) == 0:
+        return level_set
+    roots = piece_labels(level_set)
+    seg = level_set.lines()
+    length = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1)
+    owner = roots[level_set.segments[:, 0]]
+    total = np.bincount(owner, weights=length, minlength=len(roots))
+    keep = total[owner] >= min_length
+    return LevelSet(level_set.points, level_set.segments[keep], level_set.edge_of_point)
 
 
 # Rounds of neighbour averaging of the normals the view-dependent lines use.
@@ -200,6 +218,7 @@ class FeatureGeometry:
     creases, curvature tensors (only when asked for)."""
 
     def __init__(self, mesh, smoothing=2, normal_smoothing=NORMAL_SMOOTHING):
+        mesh = welded(mesh)
         self.mesh = mesh
         self.vertices = mesh.vertices
         self.faces = mesh.faces
@@ -235,6 +254,23 @@ class FeatureGeometry:
         return suggestive_contours(self.vertices, self.faces, self.normals, self.edges,
                                    self.tensors, eye, direction, min_derivative=min_derivative,
                                    scale=self.scale)
+
+
+def welded(mesh):
+    """``mesh`` with exactly coincident vertices merged (STL stores each corner apart),
+    their normals averaged; the same mesh when there are none."""
+    from .mesh import Mesh
+
+    unique, first, inverse = np.unique(mesh.vertices, axis=0, return_index=True,
+                                       return_inverse=True)
+    if len(unique) == len(mesh.vertices):
+        return mesh
+    inverse = inverse.reshape(-1)
+    normals = np.zeros_like(unique)
+    for axis in range(3):
+        normals[:, axis] = np.bincount(inverse, weights=mesh.normals[:, axis],
+                                       minlength=len(unique))
+    return Mesh(unique, inverse[mesh.faces], normals, name=mesh.name)
 
 
 def _outward_normals(mesh, edges):

@@ -33,6 +33,7 @@ class Lines:
     suggestive: bool = False
     width: float = 1.5
     color: tuple = (0.0, 0.0, 0.0)
+    min_length: float = 12.0  # pixels: shorter view-dependent pieces are noise and dropped
 
     def __post_init__(self):
         for name in ("silhouette", "suggestive"):
@@ -50,6 +51,11 @@ class Lines:
                 math.isfinite(w) and 0.0 < w <= MAX_WIDTH):
             raise InputError(f"must lie in (0, {MAX_WIDTH:g}] pixels, got {w!r}", "lines", "width")
         object.__setattr__(self, "width", float(w))
+        m = self.min_length
+        if isinstance(m, bool) or not isinstance(m, (int, float)) or not (
+                math.isfinite(m) and m >= 0.0):
+            raise InputError(f"must be a number of pixels >= 0, got {m!r}", "lines", "min_length")
+        object.__setattr__(self, "min_length", float(m))
         try:
             color = tuple(float(c) for c in self.color)
         except (TypeError, ValueError):
@@ -102,25 +108,30 @@ class Lines:
 
     def describe(self):
         return {"kinds": list(self.kinds), "crease_angle": self.crease_angle,
-                "width": self.width, "color": list(self.color)}
+                "width": self.width, "color": list(self.color), "min_length": self.min_length}
 
 
-def frame_segments(features, lines, camera, anchor):
+def frame_segments(features, lines, camera, anchor, viewport_height):
     """{kind: (S, 2, 3) float64 segments relative to ``anchor``} for one frame.
 
     ``features`` is the mapper's ``FeatureGeometry`` (anchor-relative).
+    Silhouette and suggestive pieces shorter than ``lines.min_length``
+    pixels (at the structure's centre) are left out.
     """
+    from ..geometry.feature_lines import without_short_pieces
+
+    shortest = lines.min_length * camera.world_per_pixel(anchor, viewport_height)
     if camera.orthographic:
         view = dict(direction=camera.direction_of_projection)
     else:
         view = dict(eye=np.asarray(camera.position, float) - np.asarray(anchor, float))
     out = {}
     if lines.silhouette:
-        out["silhouette"] = features.contours(**view).lines()
+        out["silhouette"] = without_short_pieces(features.contours(**view), shortest).lines()
     if lines.crease_angle is not None:
         out["crease"] = features.creases(lines.crease_angle)
     if lines.suggestive:
-        out["suggestive"] = features.suggestive(**view).lines()
+        out["suggestive"] = without_short_pieces(features.suggestive(**view), shortest).lines()
     return out
 
 

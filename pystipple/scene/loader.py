@@ -29,7 +29,7 @@ STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "larg
                   "lines")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
-LINE_KEYS = ("silhouette", "crease_angle", "suggestive", "width", "color")
+LINE_KEYS = ("silhouette", "crease_angle", "suggestive", "width", "color", "min_length")
 
 
 # -- validation helpers ---------------------------------------------------------------
@@ -331,7 +331,8 @@ def _lines(value, where):
     return Lines(silhouette=c.boolean("silhouette", True), crease_angle=angle,
                  suggestive=c.boolean("suggestive", False),
                  width=c.number("width", 1.5, 0.0, MAX_WIDTH, low_open=True),
-                 color=c.vector("color", (0.0, 0.0, 0.0), unit_range=True))
+                 color=c.vector("color", (0.0, 0.0, 0.0), unit_range=True),
+                 min_length=c.number("min_length", Lines.min_length, 0.0))
 
 
 def _filters(table, where):

@@ -48,7 +48,7 @@ def draw_lines(renderer, resources, view, height, opaque, translucent):
 
 def _draw_actor_lines(GL, program, actor, cam, view, height):
     lines = actor.property.lines
-    segments = frame_segments(actor.mapper.features(), lines, cam, actor.mapper.anchor)
+    segments = frame_segments(actor.mapper.features(), lines, cam, actor.mapper.anchor, height)
     GL.glMatrixMode(GL.GL_MODELVIEW)
     GL.glLoadMatrixd((view @ actor.model_matrix()).T)
     program.set_uniforms(line_color=(*lines.color, 1.0), near_plane=cam.near)
