@@ -136,3 +136,21 @@ def test_suggestive_contours_follow_a_torus_fold_and_avoid_a_sphere(sphere, toru
     # They lie on the inner (saddle) half of the tube, where kappa_r can vanish.
     rho = np.linalg.norm(found.points[:, :2], axis=1)
     assert np.all(rho < 1.0 + 1e-6)
+
+
+@pytest.mark.parametrize("view", [dict(eye=np.array([0.3, 2.0, 4.0])),
+                                  dict(eye=np.array([0.0, 0.0, 1.2])),
+                                  dict(direction=np.array([0.6, 0.0, -0.8]))])
+def test_culled_contours_equal_the_full_evaluation(torus, mc_sphere, view):
+    from pystipple.geometry.feature_lines import contour_values, zero_crossings
+
+    for mesh in (torus, mc_sphere):
+        fg = FeatureGeometry(mesh)
+        scale = 1.0 if mesh is torus else 14.0
+        v = {k: (x * scale if k == "eye" else x) for k, x in view.items()}
+        culled = fg.contours(**v)
+        full = zero_crossings(fg.vertices, fg.faces, fg.edges,
+                              contour_values(fg.vertices, fg.normals, **v))
+        assert len(culled) == len(full) > 0
+        assert np.array_equal(np.sort(culled.edge_of_point), np.sort(full.edge_of_point))
+        assert len(fg.culling.candidate_faces(**v)) < len(mesh.faces)

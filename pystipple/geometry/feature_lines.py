@@ -67,28 +67,105 @@ def crease_edges(vertices, faces, edges, angle_degrees):
     return np.flatnonzero(ok & (cosine < np.cos(np.radians(angle_degrees))))
 
 
-def zero_crossings(vertices, faces, edges, values, keep_faces=None):
+def zero_crossings(vertices, faces, edges, values, keep_faces=None, face_ids=None):
     """The zero set of the per-vertex ``values``, linear in each triangle.
 
     A vertex value of exactly zero counts as positive, so the set never
     passes through a vertex and every crossed face has exactly two crossed
-    edges.  ``keep_faces`` (bool, M) limits it to some faces.
+    edges.  ``keep_faces`` (bool, M) or ``face_ids`` limit it to some faces.
     """
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces)
+    of_face = edges.of_face
+    if face_ids is not None:
+        f, of_face = f[face_ids], of_face[face_ids]
+        keep_faces = None if keep_faces is None else keep_faces[face_ids]
     g = np.asarray(values, dtype=np.float64)
     positive = g >= 0.0
     corner = positive[f]
-    crossed_edge = corner != np.roll(corner, -1, axis=1)   # edge k: corners k, k+1
+    crossed_edge = corner != corner[:, [1, 2, 0]]   # edge k: corners k, k+1
     mixed = crossed_edge.any(axis=1)
     if keep_faces is not None:
         mixed &= keep_faces
-    seg_edges = edges.of_face[mixed][crossed_edge[mixed]].reshape(-1, 2)
+    seg_edges = of_face[mixed][crossed_edge[mixed]].reshape(-1, 2)
     used, inverse = np.unique(seg_edges, return_inverse=True)
     a, b = edges.vertices[used, 0], edges.vertices[used, 1]
     t = g[a] / (g[a] - g[b])  # signs differ, so no division by zero
     points = v[a] + t[:, None] * (v[b] - v[a])
     return LevelSet(points, inverse.reshape(-1, 2), used)
+
+
+class ContourCulling:
+    """Groups of nearby faces with a cone of their vertex normals and a bounding sphere,
+    so a frame evaluates only the groups the contour can cross (conservative test)."""
+
+    GROUP = 64
+
+    def __init__(self, vertices, faces, normals):
+        v = np.asarray(vertices, dtype=np.float64)
+        centroid = v[faces].mean(axis=1)
+        order = np.argsort(_morton(centroid), kind="stable")
+        self.order = order
+        count = len(order)
+        self.starts = np.arange(0, count, self.GROUP)
+        groups = len(self.starts)
+        group_of_face = np.empty(count, dtype=np.int64)
+        group_of_face[order] = np.arange(count) // self.GROUP
+        # Per corner: its group, its vertex; cones and spheres from the corners.
+        g = np.repeat(group_of_face, 3)
+        corner = faces.reshape(-1)
+        n = np.asarray(normals, dtype=np.float64)[corner]
+        p = v[corner]
+        weight = np.bincount(g, minlength=groups)
+        axis = np.stack([np.bincount(g, n[:, k], groups) for k in range(3)], axis=1)
+        length = np.linalg.norm(axis, axis=1)
+        ok = length > 1e-9
+        axis[ok] /= length[ok, None]
+        cosine = np.einsum("ij,ij->i", n, axis[g])
+        min_cos = np.full(groups, 1.0)
+        np.minimum.at(min_cos, g, cosine)
+        self.cone = np.where(ok, np.arccos(np.clip(min_cos, -1.0, 1.0)), np.pi)
+        self.axis = axis
+        center = np.stack([np.bincount(g, p[:, k], groups) for k in range(3)], axis=1)
+        self.center = center / np.maximum(weight, 1)[:, None]
+        radius = np.zeros(groups)
+        np.maximum.at(radius, g, np.linalg.norm(p - self.center[g], axis=1))
+        self.radius = radius
+
+    def candidate_faces(self, eye=None, direction=None):
+        """Indices of the faces in groups where n . (p - eye) (or n . direction) may change sign."""
+        if direction is not None:
+            u = np.broadcast_to(np.asarray(direction, float), self.center.shape)
+            distance, slack = np.ones(len(u)), np.zeros(len(u))
+        else:
+            u = self.center - np.asarray(eye, float)
+            distance = np.linalg.norm(u, axis=1)
+            u = u / np.maximum(distance, 1e-300)[:, None]
+            slack = self.radius
+        beta = np.arccos(np.clip(np.einsum("ij,ij->i", self.axis, u), -1.0, 1.0))
+        high = distance * np.cos(np.maximum(beta - self.cone, 0.0)) + slack
+        low = distance * np.cos(np.minimum(beta + self.cone, np.pi)) - slack
+        # A little margin for rounding: a group at the edge of the test is kept.
+        margin = 1e-9 * (distance + slack)
+        maybe = (high >= -margin) & (low <= margin)
+        groups = np.flatnonzero(maybe)
+        if len(groups) == 0:
+            return np.zeros(0, dtype=np.int64)
+        first = self.starts[groups]
+        last = np.minimum(first + self.GROUP, len(self.order))
+        picked = np.concatenate([np.arange(a, b) for a, b in zip(first, last)])
+        return self.order[picked]
+
+
+def _morton(points, bits=10):
+    """Z-order codes of points in their bounding box (spatially compact groups)."""
+    low, high = points.min(axis=0), points.max(axis=0)
+    q = ((points - low) / np.maximum(high - low, 1e-300) * (2 ** bits - 1)).astype(np.int64)
+    code = np.zeros(len(points), dtype=np.int64)
+    for bit in range(bits):
+        for axis in range(3):
+            code |= ((q[:, axis] >> bit) & 1) << (3 * bit + axis)
+    return code
 
 
 def contour_values(vertices, normals, eye=None, direction=None):
@@ -228,6 +305,7 @@ class FeatureGeometry:
         self.smoothing = smoothing
         self._creases = {}
         self._tensors = None
+        self._culling = None
         diagonal = float(np.linalg.norm(mesh.bounds[1] - mesh.bounds[0]))
         self.scale = diagonal if diagonal > 0 else 1.0
 
@@ -246,9 +324,19 @@ class FeatureGeometry:
                                               self.smoothing)
         return self._tensors
 
+    @property
+    def culling(self):
+        if self._culling is None:
+            self._culling = ContourCulling(self.vertices, self.faces, self.normals)
+        return self._culling
+
     def contours(self, eye=None, direction=None):
-        g = contour_values(self.vertices, self.normals, eye, direction)
-        return zero_crossings(self.vertices, self.faces, self.edges, g)
+        faces = self.culling.candidate_faces(eye, direction)
+        # g is needed at the candidates' corners only (a few per cent of a big mesh).
+        corners = self.faces[faces].reshape(-1)
+        g = np.zeros(len(self.vertices))
+        g[corners] = contour_values(self.vertices[corners], self.normals[corners], eye, direction)
+        return zero_crossings(self.vertices, self.faces, self.edges, g, face_ids=faces)
 
     def suggestive(self, eye=None, direction=None, min_derivative=0.0):
         return suggestive_contours(self.vertices, self.faces, self.normals, self.edges,
