@@ -154,3 +154,25 @@ def test_culled_contours_equal_the_full_evaluation(torus, mc_sphere, view):
         assert len(culled) == len(full) > 0
         assert np.array_equal(np.sort(culled.edge_of_point), np.sort(full.edge_of_point))
         assert len(fg.culling.candidate_faces(**v)) < len(mesh.faces)
+
+
+def test_feature_cache_returns_what_was_computed(tmp_path, torus):
+    from pystipple.geometry.feature_cache import FeatureCache
+
+    cache = FeatureCache(tmp_path / "features")
+    eye = np.array([0.0, -3.0, 4.0])
+    first = FeatureGeometry(torus, cache=cache)
+    fresh = first.contours(eye=eye).points, first.suggestive(eye=eye).points
+    assert cache.misses == 2 and len(list((tmp_path / "features").glob("*.npz"))) == 2
+    again = FeatureGeometry(torus, cache=cache)
+    assert cache.hits == 1
+    assert np.array_equal(again.contours(eye=eye).points, fresh[0])
+    assert np.array_equal(again.suggestive(eye=eye).points, fresh[1]) and cache.hits == 2
+    # Another mesh (moved by a hair) is another key; a broken entry is rebuilt.
+    moved = Mesh(torus.vertices + 1e-9, torus.faces, torus.normals)
+    FeatureGeometry(moved, cache=cache)
+    assert cache.misses == 3
+    for path in (tmp_path / "features").glob("*.npz"):
+        path.write_bytes(b"broken")
+    rebuilt = FeatureGeometry(torus, cache=cache)
+    assert np.array_equal(rebuilt.contours(eye=eye).points, fresh[0])

@@ -19,7 +19,9 @@ def tangent_basis(normals):
     n = np.asarray(normals, dtype=np.float64)
     helper = np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
     t1 = np.cross(n, helper)
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    length = np.linalg.norm(t1, axis=1, keepdims=True)
+    # A zero normal (a vertex no face gives one) gets the x axis: any basis will do.
+    t1 = np.where(length > 0, t1 / np.where(length > 0, length, 1.0), [[1.0, 0.0, 0.0]])
     return t1, np.cross(n, t1)
 
 

@@ -132,6 +132,18 @@ class ContourCulling:
         np.maximum.at(radius, g, np.linalg.norm(p - self.center[g], axis=1))
         self.radius = radius
 
+    _FIELDS = ("order", "starts", "cone", "axis", "center", "radius")
+
+    def arrays(self):
+        return {f"culling_{name}": getattr(self, name) for name in self._FIELDS}
+
+    @classmethod
+    def from_arrays(cls, stored):
+        self = cls.__new__(cls)
+        for name in cls._FIELDS:
+            setattr(self, name, stored[f"culling_{name}"])
+        return self
+
     def candidate_faces(self, eye=None, direction=None):
         """Indices of the faces in groups where n . (p - eye) (or n . direction) may change sign."""
         if direction is not None:
@@ -209,19 +221,23 @@ def suggestive_contours(vertices, faces, normals, edges, tensors, eye=None, dire
     Kept where the face is front-facing by at least ``min_cosine`` (n . view)
     and the radial curvature grows towards the viewer by more than
     ``min_derivative`` (made scale-free with ``scale``, a typical length).
+    Only faces where kappa_r changes sign are tested.
     """
     f = np.asarray(faces)
     kr, w, view = suggestive_values(vertices, normals, tensors, eye, direction)
-    grad = _face_gradients(vertices, f, kr)
-    w_face = w[f].mean(axis=1)
+    sign = kr[f] >= 0.0
+    ids = np.flatnonzero(sign.any(axis=1) & ~sign.all(axis=1))
+    sub = f[ids]
+    grad = _face_gradients(vertices, sub, kr)
+    w_face = w[sub].mean(axis=1)
     w_len = np.linalg.norm(w_face, axis=1)
-    view_face = view[f].mean(axis=1)
-    n_face = np.asarray(normals, float)[f].mean(axis=1)
+    view_face = view[sub].mean(axis=1)
+    n_face = np.asarray(normals, float)[sub].mean(axis=1)
     cosine = np.einsum("ij,ij->i", n_face, view_face) / np.maximum(
         np.linalg.norm(n_face, axis=1) * np.linalg.norm(view_face, axis=1), 1e-300)
     derivative = np.einsum("ij,ij->i", grad, w_face) / np.maximum(w_len, 1e-300)
     keep = (cosine > min_cosine) & (derivative * scale * scale > min_derivative) & (w_len > 0)
-    return zero_crossings(vertices, f, edges, kr, keep)
+    return zero_crossings(vertices, f, edges, kr, face_ids=ids[keep])
 
 
 def piece_labels(level_set):
@@ -294,18 +310,32 @@ class FeatureGeometry:
     """What the lines of one mesh need, computed once: edges, outward (smoothed) normals,
     creases, curvature tensors (only when asked for)."""
 
-    def __init__(self, mesh, smoothing=2, normal_smoothing=NORMAL_SMOOTHING):
+    def __init__(self, mesh, smoothing=2, normal_smoothing=NORMAL_SMOOTHING, cache=None):
         mesh = welded(mesh)
         self.mesh = mesh
         self.vertices = mesh.vertices
         self.faces = mesh.faces
-        self.edges = Edges.of(mesh.faces, len(mesh.vertices))
-        self.normals = smooth_normals(_outward_normals(mesh, self.edges), self.edges,
-                                      normal_smoothing)
         self.smoothing = smoothing
         self._creases = {}
         self._tensors = None
         self._culling = None
+        self._cache = cache
+        self._key = cache.key(mesh, [smoothing, normal_smoothing]) if cache is not None else None
+        stored = cache.load(self._key, "base") if cache is not None else None
+        if stored is not None:
+            self.edges = Edges(stored["edge_vertices"], stored["of_face"], stored["edge_faces"],
+                               stored["face_count"])
+            self.normals = stored["normals"]
+            self._culling = ContourCulling.from_arrays(stored)
+        else:
+            self.edges = Edges.of(mesh.faces, len(mesh.vertices))
+            self.normals = smooth_normals(_outward_normals(mesh, self.edges), self.edges,
+                                          normal_smoothing)
+            if cache is not None:
+                e = self.edges
+                cache.store(self._key, "base", dict(
+                    edge_vertices=e.vertices, of_face=e.of_face, edge_faces=e.faces,
+                    face_count=e.face_count, normals=self.normals, **self.culling.arrays()))
         diagonal = float(np.linalg.norm(mesh.bounds[1] - mesh.bounds[0]))
         self.scale = diagonal if diagonal > 0 else 1.0
 
@@ -320,8 +350,14 @@ class FeatureGeometry:
     @property
     def tensors(self):
         if self._tensors is None:
-            self._tensors = curvature_tensors(self.vertices, self.normals, self.edges,
-                                              self.smoothing)
+            stored = self._cache.load(self._key, "tensors") if self._cache is not None else None
+            if stored is not None:
+                self._tensors = stored["tensors"]
+            else:
+                self._tensors = curvature_tensors(self.vertices, self.normals, self.edges,
+                                                  self.smoothing)
+                if self._cache is not None:
+                    self._cache.store(self._key, "tensors", {"tensors": self._tensors})
         return self._tensors
 
     @property

@@ -26,6 +26,8 @@ class StippleMapper:
     triangles are in a cache-friendly order (see ``geometry.vertex_order``).
     """
 
+    cache_features = True  # keep feature-line precomputation on disk (geometry.feature_cache)
+
     def __init__(self, mesh):
         if not isinstance(mesh, Mesh):
             raise TypeError("StippleMapper needs a pystipple.geometry.mesh.Mesh")
@@ -57,11 +59,13 @@ class StippleMapper:
     def features(self):
         """The mesh's FeatureGeometry (anchor-relative, float64), made on first use only."""
         if self._features is None:
+            from ..geometry.feature_cache import FeatureCache
             from ..geometry.feature_lines import FeatureGeometry
 
             local = Mesh(self.mesh.vertices - self.anchor, self.mesh.faces, self.mesh.normals,
                          name=self.mesh.name)
-            self._features = FeatureGeometry(local)
+            self._features = FeatureGeometry(local, cache=FeatureCache() if self.cache_features
+                                             else None)
         return self._features
 
     @property
