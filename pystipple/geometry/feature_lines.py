@@ -163,10 +163,8 @@ class ContourCulling:
         groups = np.flatnonzero(maybe)
         if len(groups) == 0:
             return np.zeros(0, dtype=np.int64)
-        first = self.starts[groups]
-        last = np.minimum(first + self.GROUP, len(self.order))
-        picked = np.concatenate([np.arange(a, b) for a, b in zip(first, last)])
-        return self.order[picked]
+        picked = (self.starts[groups][:, None] + np.arange(self.GROUP)[None, :]).reshape(-1)
+        return self.order[picked[picked < len(self.order)]]
 
 
 def _morton(points, bits=10):
@@ -241,22 +239,26 @@ def suggestive_contours(vertices, faces, normals, edges, tensors, eye=None, dire
 
 
 def piece_labels(level_set):
-    """A label per point: points joined by segments share one (union-find)."""
+    """A label per point: points joined by segments share one.
+
+    Vectorised hooking and pointer jumping (Shiloach-Vishkin style): each
+    round hooks the larger root of every segment onto the smaller, then
+    flattens the trees; a few rounds per doubling of the longest curve.
+    """
     parent = np.arange(len(level_set.points))
-
-    def find(x):
-        root = x
-        while parent[root] != root:
-            root = parent[root]
-        while parent[x] != root:
-            parent[x], x = root, parent[x]
-        return root
-
-    for a, b in level_set.segments.tolist():
-        ra, rb = find(a), find(b)
-        if ra != rb:
-            parent[ra] = rb
-    return np.array([find(x) for x in range(len(parent))], dtype=np.int64)
+    a, b = level_set.segments[:, 0], level_set.segments[:, 1]
+    while True:
+        ra, rb = parent[a], parent[b]
+        differ = ra != rb
+        if not differ.any():
+            return parent
+        low, high = np.minimum(ra[differ], rb[differ]), np.maximum(ra[differ], rb[differ])
+        np.minimum.at(parent, high, low)
+        while True:
+            jumped = parent[parent]
+            if np.array_equal(jumped, parent):
+                break
+            parent = jumped
 
 
 def curves(level_set):
@@ -370,8 +372,12 @@ class FeatureGeometry:
         faces = self.culling.candidate_faces(eye, direction)
         # g is needed at the candidates' corners only (a few per cent of a big mesh).
         corners = self.faces[faces].reshape(-1)
-        g = np.zeros(len(self.vertices))
-        g[corners] = contour_values(self.vertices[corners], self.normals[corners], eye, direction)
+        if len(corners) < len(self.vertices):
+            g = np.zeros(len(self.vertices))
+            g[corners] = contour_values(self.vertices[corners], self.normals[corners], eye,
+                                        direction)
+        else:  # noisy surfaces leave many candidates: every vertex once is cheaper
+            g = contour_values(self.vertices, self.normals, eye, direction)
         return zero_crossings(self.vertices, self.faces, self.edges, g, face_ids=faces)
 
     def suggestive(self, eye=None, direction=None, min_derivative=0.0):
