@@ -164,8 +164,6 @@ def coherence(size=256, frames=12):
 
 
 def frame_cost(mesh, size=512, frames=20, warmup=3):
-    from OpenGL import GL
-
     from pystipple.render.actor import Actor
     from pystipple.render.gl.renderer import Renderer
     from pystipple.render.gl.window import OffscreenWindow
@@ -176,6 +174,8 @@ def frame_cost(mesh, size=512, frames=20, warmup=3):
                 "silhouette + crease 60": Lines(crease_angle=60.0, width=1.5)}
     out = {}
     with OffscreenWindow(size, size) as window:
+        from OpenGL import GL  # after the window: pystipple binds the platform first
+
         renderers = {}
         for name, lines in settings.items():
             r = Renderer()

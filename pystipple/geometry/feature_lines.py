@@ -76,18 +76,17 @@ def zero_crossings(vertices, faces, edges, values, keep_faces=None, face_ids=Non
     """
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces)
-    of_face = edges.of_face
-    if face_ids is not None:
-        f, of_face = f[face_ids], of_face[face_ids]
-        keep_faces = None if keep_faces is None else keep_faces[face_ids]
-    g = np.asarray(values, dtype=np.float64)
-    positive = g >= 0.0
-    corner = positive[f]
-    crossed_edge = corner != corner[:, [1, 2, 0]]   # edge k: corners k, k+1
-    mixed = crossed_edge.any(axis=1)
+    ids = np.arange(len(f)) if face_ids is None else np.asarray(face_ids)
     if keep_faces is not None:
-        mixed &= keep_faces
-    seg_edges = of_face[mixed][crossed_edge[mixed]].reshape(-1, 2)
+        ids = ids[keep_faces[ids]]
+    g = np.asarray(values, dtype=np.float64)
+    positive = (g >= 0.0).view(np.int8)
+    corner = positive[f[ids]]
+    count = corner.sum(axis=1)
+    mixed = np.flatnonzero((count > 0) & (count < 3))
+    corner = corner[mixed]
+    crossed_edge = corner != corner[:, [1, 2, 0]]   # edge k: corners k, k+1
+    seg_edges = edges.of_face[ids[mixed]][crossed_edge].reshape(-1, 2)
     used, inverse = np.unique(seg_edges, return_inverse=True)
     a, b = edges.vertices[used, 0], edges.vertices[used, 1]
     t = g[a] / (g[a] - g[b])  # signs differ, so no division by zero
@@ -371,8 +370,8 @@ class FeatureGeometry:
     def contours(self, eye=None, direction=None):
         faces = self.culling.candidate_faces(eye, direction)
         # g is needed at the candidates' corners only (a few per cent of a big mesh).
-        corners = self.faces[faces].reshape(-1)
-        if len(corners) < len(self.vertices):
+        if 3 * len(faces) < len(self.vertices):
+            corners = self.faces[faces].reshape(-1)
             g = np.zeros(len(self.vertices))
             g[corners] = contour_values(self.vertices[corners], self.normals[corners], eye,
                                         direction)
