@@ -200,3 +200,13 @@ def test_bad_line_settings_name_the_field(fields, field):
         Property(lines={"thickness": 2})
     assert Property(lines=True).lines == Lines()
     assert Property(lines={"width": 2}).lines.width == 2.0
+
+
+def test_orthographic_silhouette_is_the_unit_circle(window):
+    r = sphere_scene()
+    r.camera.orthographic = True
+    r.reset_camera()
+    image = render(window, r)
+    radius = ring_radius(image)
+    expect = window.height / 2 / r.camera.parallel_scale  # the unit sphere's outline, in pixels
+    assert len(radius) > 4 * expect and np.all(np.abs(radius - expect) < 1.5)

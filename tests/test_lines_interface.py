@@ -92,3 +92,12 @@ def test_cli_line_option_errors(tmp_path, capsys):
     code = main(["render", str(mesh), "-o", str(tmp_path / "x.png"), "--line-width", "2"])
     assert code != 0 and "--line-width" in capsys.readouterr().err
     assert not (tmp_path / "x.png").exists()
+
+
+def test_help_and_animate_know_the_line_options(capsys):
+    for command in ("render", "animate"):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        text = capsys.readouterr().out
+        for option in ("--lines", "--crease-angle", "--line-width", "--line-color"):
+            assert option in text, (command, option)
