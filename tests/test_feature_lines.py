@@ -176,3 +176,21 @@ def test_feature_cache_returns_what_was_computed(tmp_path, torus):
         path.write_bytes(b"broken")
     rebuilt = FeatureGeometry(torus, cache=cache)
     assert np.array_equal(rebuilt.contours(eye=eye).points, fresh[0])
+
+
+def test_degenerate_tiny_and_non_manifold_faces_do_not_break_the_lines(sphere):
+    v = sphere.vertices
+    f = sphere.faces
+    # Zero-area faces (a repeated corner, three collinear points) and a fin on an edge
+    # (three faces on one edge) added to a sphere; and the whole thing shrunk to 1e-6.
+    extra_v = np.array([[2.0, 0.0, 0.0], [3.0, 0.0, 0.0], [4.0, 0.0, 0.0], [0.0, 0.0, 1.5]])
+    n0 = len(v)
+    extra_f = np.array([[n0, n0, n0 + 1], [n0, n0 + 1, n0 + 2], [f[0, 0], f[0, 1], n0 + 3]])
+    mesh = Mesh(np.vstack([v, extra_v]) * 1e-6, np.vstack([f, extra_f]))
+    fg = FeatureGeometry(mesh)
+    assert np.all(np.isfinite(fg.normals))
+    contour = fg.contours(eye=np.array([0.0, 0.0, 5e-6]))
+    assert np.all(np.isfinite(contour.points)) and len(contour) > 50
+    assert np.all(np.isfinite(fg.creases(30.0)))
+    assert np.all(np.isfinite(fg.tensors))
+    assert np.all(np.isfinite(fg.suggestive(eye=np.array([0.0, 0.0, 5e-6])).points))
