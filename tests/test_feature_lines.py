@@ -194,3 +194,20 @@ def test_degenerate_tiny_and_non_manifold_faces_do_not_break_the_lines(sphere):
     assert np.all(np.isfinite(fg.creases(30.0)))
     assert np.all(np.isfinite(fg.tensors))
     assert np.all(np.isfinite(fg.suggestive(eye=np.array([0.0, 0.0, 5e-6])).points))
+
+
+def test_open_hemisphere_contour_ends_on_its_rim(sphere):
+    keep = sphere.vertices[sphere.faces].mean(axis=1)[:, 2] > 0.0
+    faces = sphere.faces[keep]
+    used = np.unique(faces)
+    remap = np.full(len(sphere.vertices), -1)
+    remap[used] = np.arange(len(used))
+    cap = Mesh(sphere.vertices[used], remap[faces], sphere.normals[used])
+    fg = FeatureGeometry(cap, normal_smoothing=0)
+    contour = fg.contours(eye=np.array([0.0, 6.0, 0.5]))
+    pieces, closed = curves(contour)
+    assert pieces == 1 and closed == 0  # one arc, open at the rim
+    degree = np.bincount(contour.segments.ravel(), minlength=len(contour.points))
+    ends = contour.points[degree == 1]
+    assert len(ends) == 2 and np.all(ends[:, 2] < 0.1)  # both ends at the rim (z ~ 0)
+    assert len(fg.creases(30.0)) == 0  # rim edges are boundary, not creases

@@ -43,6 +43,7 @@ def draw_lines(renderer, resources, view, height, opaque, translucent):
             counts[actor.name] = _draw_actor_lines(GL, program, actor, cam, view, height)
     GL.glDepthFunc(GL.GL_LESS)
     GL.glLineWidth(1.0)
+    GL.glPointSize(1.0)
     return counts
 
 
