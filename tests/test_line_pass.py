@@ -210,3 +210,28 @@ def test_orthographic_silhouette_is_the_unit_circle(window):
     radius = ring_radius(image)
     expect = window.height / 2 / r.camera.parallel_scale  # the unit sphere's outline, in pixels
     assert len(radius) > 4 * expect and np.all(np.abs(radius - expect) < 1.5)
+
+
+def test_split_frames_with_lines_equal_the_single_context_frames(sphere, torus):
+    from pystipple.geometry.mesh import Mesh
+    from pystipple.render.gl.split_window import SplitWindow
+    from pystipple.render.gl.window import OffscreenWindow
+
+    def scene():
+        r = Renderer()
+        r.add_actor(torus, style="stipple", lines=Lines(crease_angle=30.0))
+        r.add_actor(Mesh(sphere.vertices * 0.5 + [0.3, 0.0, 0.2], sphere.faces), style="shade",
+                    color=(0.9, 0.2, 0.2), lines=Lines(color=(0.0, 0.0, 1.0)))
+        r.reset_camera()
+        return r
+
+    single, split = scene(), scene()
+    with OffscreenWindow(96, 80) as one, SplitWindow(96, 80, parts=2) as two:
+        for step in range(3):
+            for r in (single, split):
+                r.camera.azimuth(23.0)
+            expected, got = one.render(single), two.render(split)
+            assert dark(expected).sum() > 50
+            assert np.array_equal(expected, got), f"frame {step}"
+            assert [f.get("lines") for f in split.last_frame] == \
+                [f.get("lines") for f in single.last_frame]

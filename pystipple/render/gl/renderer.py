@@ -136,12 +136,15 @@ class Renderer:
             GL.glDisable(GL.GL_CULL_FACE)
             GL.glDepthMask(GL.GL_TRUE)
             GL.glDisable(GL.GL_BLEND)
-        # -- line pass (silhouettes, feature lines): compiled and run only when asked for --
-        if not measuring and any(a.property.lines is not None for a in visible):
+        # -- line pass (silhouettes, feature lines): compiled and run only when asked for.
+        # A split frame draws them in its first part; the depth merge hides what the
+        # other parts cover.
+        if not measuring and (part is None or part[0] == 0) \
+                and any(a.property.lines is not None for a in visible):
             from .lines import draw_lines
 
             counts = draw_lines(self, resources, view, height, opaque, translucent)
-            for entry in self.last_frame:
+            for entry in frame:
                 if entry["actor"] in counts:
                     entry["lines"] = counts[entry["actor"]]
         GL.glUseProgram(0)
