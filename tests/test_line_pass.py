@@ -148,7 +148,7 @@ def test_focus_outline_shows_through_translucent_context(window):
     inner = trimesh.creation.icosphere(4, radius=0.5)
     outer = trimesh.creation.icosphere(4, radius=1.0)
     r = Renderer()
-    r.add_actor(Actor(from_trimesh(inner), white(Lines(width=1.0)), name="tumour"))
+    r.add_actor(Actor(from_trimesh(inner), white(Lines(width=1.0, through=True)), name="tumour"))
     context = Property(style="color-stipple", color=(0.8, 0.5, 0.4), opacity=0.5, material=FLAT)
     r.add_actor(Actor(from_trimesh(outer), context, name="liver"))
     r.reset_camera()
@@ -161,6 +161,16 @@ def test_focus_outline_shows_through_translucent_context(window):
     assert image[dark(image)][:, :3].max() < 40
     frame = {f["actor"]: f for f in r.last_frame}
     assert frame["tumour"]["lines"]["silhouette"] > 0 and "lines" not in frame["liver"]
+    # Without ``through`` the outline lies under the context and takes its tint.
+    r.actors[0].property = r.actors[0].property.replace(lines=Lines(width=1.0))
+    under = render(window, r)
+    ring = np.abs(np.hypot(*np.meshgrid(np.arange(window.width) - (window.width - 1) / 2,
+                                        np.arange(window.height) - (window.height - 1) / 2))
+                  - expect) < 1.0
+    line_pixels = dark(image) & ring
+    tinted = under[line_pixels][:, :3].astype(int)
+    # half the context colour (0.8, 0.5, 0.4) over black, where stippled paper covers it
+    assert np.median(tinted[:, 0]) > 60 and np.median(tinted[:, 0]) > np.median(tinted[:, 2])
 
 
 def test_translucent_structures_own_hidden_lines_stay_hidden(window):

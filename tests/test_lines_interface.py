@@ -62,7 +62,8 @@ def test_shipped_scenes_outline_their_stippled_context():
         lined = [s.name for s in scene.structures if s.property.lines is not None]
         assert lined, name
     liver = {s.name: s.property for s in load_scene(SCENES / "liver.toml").structures}
-    assert liver["tumour"].lines is not None and liver["liver"].translucent
+    assert liver["tumour"].lines.through and liver["liver"].translucent
+    assert not liver["bone"].lines.through  # context lines stay under the liver
 
 
 def test_cli_lines_and_json(tmp_path, capsys):
@@ -76,7 +77,8 @@ def test_cli_lines_and_json(tmp_path, capsys):
     assert code == 0 and out.is_file()
     assert report["line_settings"]["cube"] == {"kinds": ["silhouette", "crease"],
                                                "crease_angle": 45.0, "width": 2.0,
-                                               "color": [0.0, 0.0, 1.0], "min_length": 12.0}
+                                               "color": [0.0, 0.0, 1.0], "min_length": 12.0,
+                                               "through": False}
     assert report["actors"][0]["lines"]["crease"] == 12
     code = main(["render", str(mesh), "-o", str(out), "--size", "64", "--json"])
     report = json.loads(capsys.readouterr().out)

@@ -70,7 +70,8 @@ def line_settings(args, current):
 
     lines = current
     if args.lines is not None:
-        lines = Lines.from_kinds(args.lines, crease_angle=args.crease_angle)
+        lines = Lines.from_kinds(args.lines, crease_angle=args.crease_angle,
+                                 through=current.through if current is not None else False)
     elif args.crease_angle is not None and lines is not None:
         lines = lines.replace(crease_angle=args.crease_angle)
     if lines is None:

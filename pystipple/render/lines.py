@@ -26,7 +26,8 @@ DEPTH_BIAS_PIXELS = 3.0
 @dataclass(frozen=True)
 class Lines:
     """``silhouette``, ``crease_angle`` (degrees, None: no creases), ``suggestive``,
-    ``width`` in pixels and ``color`` (RGB in [0, 1])."""
+    ``width`` in pixels, ``color`` (RGB in [0, 1]), ``min_length`` (pixels) and
+    ``through`` (show through translucent structures in front: focus outlines)."""
 
     silhouette: bool = True
     crease_angle: float = None
@@ -34,9 +35,10 @@ class Lines:
     width: float = 1.5
     color: tuple = (0.0, 0.0, 0.0)
     min_length: float = 12.0  # pixels: shorter view-dependent pieces are noise and dropped
+    through: bool = False  # an opaque structure's lines show through translucent ones in front
 
     def __post_init__(self):
-        for name in ("silhouette", "suggestive"):
+        for name in ("silhouette", "suggestive", "through"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"expected true or false, got {getattr(self, name)!r}",
                                  "lines", name)
@@ -108,7 +110,8 @@ class Lines:
 
     def describe(self):
         return {"kinds": list(self.kinds), "crease_angle": self.crease_angle,
-                "width": self.width, "color": list(self.color), "min_length": self.min_length}
+                "width": self.width, "color": list(self.color), "min_length": self.min_length,
+                "through": self.through}
 
 
 def frame_segments(features, lines, camera, anchor, viewport_height):

@@ -29,7 +29,8 @@ STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "larg
                   "lines")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
-LINE_KEYS = ("silhouette", "crease_angle", "suggestive", "width", "color", "min_length")
+LINE_KEYS = ("silhouette", "crease_angle", "suggestive", "width", "color", "min_length",
+             "through")
 
 
 # -- validation helpers ---------------------------------------------------------------
@@ -283,7 +284,8 @@ def _structure(index, table, scene, scene_path):
                              color=s.vector("color", default_color, unit_range=True),
                              opacity=s.number("opacity", 1.0, 0.0, 1.0),
                              dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0),
-                             lines=_lines(table.get("lines", False), where))
+                             lines=_lines(table.get("lines", False), where,
+                                          through=spec.role == "focus"))
     spec.visible = s.boolean("visible", True)
     spec.filters = _filters(table.get("filters", {}), where)
     return spec
@@ -318,12 +320,13 @@ def _labels(value, source, where):
     return sorted(set(ids)), table.get(ids[0])
 
 
-def _lines(value, where):
-    """``lines = true`` (silhouettes) or ``lines = { silhouette = true, crease_angle = 60, ... }``."""
+def _lines(value, where, through):
+    """``lines = true`` (silhouettes) or ``lines = { silhouette = true, crease_angle = 60, ... }``;
+    ``through`` is the default of ``lines.through`` (focus structures: true)."""
     from ..render.lines import MAX_WIDTH, Lines
 
     if isinstance(value, bool):
-        return Lines() if value else None
+        return Lines(through=through) if value else None
     c = _Checker(value, where, LINE_KEYS, "lines.")
     angle = c.number("crease_angle", None, 0.0, 180.0, low_open=True)
     if angle is not None and angle >= 180.0:
@@ -332,7 +335,8 @@ def _lines(value, where):
                  suggestive=c.boolean("suggestive", False),
                  width=c.number("width", 1.5, 0.0, MAX_WIDTH, low_open=True),
                  color=c.vector("color", (0.0, 0.0, 0.0), unit_range=True),
-                 min_length=c.number("min_length", Lines.min_length, 0.0))
+                 min_length=c.number("min_length", Lines.min_length, 0.0),
+                 through=c.boolean("through", through))
 
 
 def _filters(table, where):

@@ -1,9 +1,12 @@
 """The line pass: silhouettes and feature lines of the actors that ask for them, depth-tested.
 
-Order (after the surfaces): lines of opaque actors, tested against opaque
-depth only, so a focus structure's outline shows through translucent
-context drawn over it; then the translucent actors' depth (no colour) and
-their own lines, so their hidden parts stay hidden.
+The renderer calls it twice.  Before the translucent surfaces
+(``through=False``): lines of opaque actors, so translucent context in front
+tints them like their surfaces.  After them (``through=True``): lines of
+opaque actors whose ``Lines.through`` is set, tested against opaque depth
+only, so a focus structure's outline shows through translucent context;
+then the translucent actors' depth (no colour) and their own lines, so
+their hidden parts stay hidden.
 """
 
 import numpy as np
@@ -14,10 +17,15 @@ VERTEX = "lines.vert"
 FRAGMENT = "lines.frag"
 
 
-def draw_lines(renderer, resources, view, height, opaque, translucent):
-    """Draw the lines of ``opaque`` then ``translucent`` actors; returns {actor name: counts}."""
+def draw_lines(renderer, resources, view, height, opaque, translucent, through):
+    """Draw one half of the line pass (see above); returns {actor name: segment counts}."""
     from OpenGL import GL
 
+    lined = [a for a in opaque if a.property.lines is not None
+             and a.property.lines.through == through]
+    lined_translucent = [a for a in translucent if a.property.lines is not None] if through else []
+    if not lined and not lined_translucent:
+        return {}
     cam = renderer.camera
     defines = ("ORTHOGRAPHIC",) if cam.orthographic else ()
     program = resources.program(FRAGMENT, defines, vertex=VERTEX)
@@ -27,11 +35,9 @@ def draw_lines(renderer, resources, view, height, opaque, translucent):
     GL.glDepthMask(GL.GL_TRUE)
     GL.glDepthFunc(GL.GL_LEQUAL)
     program.use()
-    for actor in opaque:
-        if actor.property.lines is not None:
-            counts[actor.name] = _draw_actor_lines(GL, program, actor, cam, view, height)
-    lined = [a for a in translucent if a.property.lines is not None]
-    if lined:
+    for actor in lined:
+        counts[actor.name] = _draw_actor_lines(GL, program, actor, cam, view, height)
+    if lined_translucent:
         GL.glColorMask(GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE)
         program.set_uniforms(depth_bias=0.0, near_plane=cam.near)
         for actor in translucent:
@@ -39,11 +45,12 @@ def draw_lines(renderer, resources, view, height, opaque, translucent):
             GL.glLoadMatrixd((view @ actor.model_matrix()).T)
             resources.mesh(actor.mapper).draw()
         GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
-        for actor in lined:
+        for actor in lined_translucent:
             counts[actor.name] = _draw_actor_lines(GL, program, actor, cam, view, height)
     GL.glDepthFunc(GL.GL_LESS)
     GL.glLineWidth(1.0)
     GL.glPointSize(1.0)
+    GL.glUseProgram(0)
     return counts
 
 

@@ -118,6 +118,16 @@ class Renderer:
                              part=part, states=states)
             if cull:
                 GL.glDisable(GL.GL_CULL_FACE)
+        # -- line pass (silhouettes, feature lines), compiled and run only when asked for.
+        # A split frame draws it in its first part; the depth merge hides what the other
+        # parts cover.  Lines of opaque structures go under the translucent ones, except
+        # those that show through them (``Lines.through``, focus outlines).
+        lines_counts = None
+        if not measuring and (part is None or part[0] == 0) \
+                and any(a.property.lines is not None for a in visible):
+            from .lines import draw_lines
+
+            lines_counts = draw_lines(self, resources, view, height, opaque, [], through=False)
         if translucent:
             GL.glEnable(GL.GL_BLEND)
             GL.glBlendFuncSeparate(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA,
@@ -136,17 +146,12 @@ class Renderer:
             GL.glDisable(GL.GL_CULL_FACE)
             GL.glDepthMask(GL.GL_TRUE)
             GL.glDisable(GL.GL_BLEND)
-        # -- line pass (silhouettes, feature lines): compiled and run only when asked for.
-        # A split frame draws them in its first part; the depth merge hides what the
-        # other parts cover.
-        if not measuring and (part is None or part[0] == 0) \
-                and any(a.property.lines is not None for a in visible):
-            from .lines import draw_lines
-
-            counts = draw_lines(self, resources, view, height, opaque, translucent)
+        if lines_counts is not None:
+            lines_counts.update(draw_lines(self, resources, view, height, opaque, translucent,
+                                           through=True))
             for entry in frame:
-                if entry["actor"] in counts:
-                    entry["lines"] = counts[entry["actor"]]
+                if entry["actor"] in lines_counts:
+                    entry["lines"] = lines_counts[entry["actor"]]
         GL.glUseProgram(0)
         if part is None:
             self.last_frame = frame
