@@ -88,10 +88,10 @@ def test_cube_has_its_twelve_creases_and_a_sphere_none(sphere):
 
 
 def test_degenerate_and_open_meshes():
-    # A zero-area sliver on a fold is never a crease; a boundary edge never is.
+    # Two faces fold by 90 degrees along edge (0, 1); the third face has zero area (its
+    # corner 4 lies on edge (1, 2)), so edge (1, 2) is no crease; boundary edges never are.
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [0.5, 0.5, 0.0]], float)
-    f = np.array([[0, 1, 2], [0, 3, 1], [1, 4, 2]])  # the last face has zero area... almost
-    v[4] = [0.5, 0.5, 0.0]
+    f = np.array([[0, 1, 2], [0, 3, 1], [1, 4, 2]])
     edges = Edges.of(f, len(v))
     ids = crease_edges(v, f, edges, 45.0)
     assert [tuple(edges.vertices[i]) for i in ids] == [(0, 1)]

@@ -11,8 +11,6 @@ anything is read from them.
 
 import numpy as np
 
-from .edges import Edges
-
 
 def tangent_basis(normals):
     """Two unit tangents per normal, (N, 3) each, continuous except near a pole."""
@@ -28,7 +26,7 @@ def tangent_basis(normals):
 def curvature_tensors(vertices, normals, edges, smoothing=2):
     """Symmetric 3x3 tangent-plane shape operators per vertex, (N, 3, 3), float64.
 
-    ``edges`` is an ``Edges`` of the mesh.  Vertices with too few edges to
+    ``edges`` is a ``geometry.edges.Edges`` of the mesh.  Vertices with too few edges to
     fit (isolated, or only parallel edges) get zero curvature.
     """
     p = np.asarray(vertices, dtype=np.float64)
