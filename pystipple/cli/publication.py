@@ -140,16 +140,12 @@ def run(args):
                       "bytes_per_dot": round(out.stat().st_size / max(stipples.dot_count, 1), 2)}
         seconds = time.perf_counter() - start
         gl_renderer = window.context.renderer_name()
-    frame = renderer.last_frame
     if args.json:
-        first = frame[0] if frame else {}
-        print(json.dumps({"output": str(out), "width": width, "height": height,
-                          "faces": sum(f["faces"] for f in frame),
-                          "cube_size": first.get("cube_size"), "level": first.get("level"),
-                          "render_ms": round(1000.0 * seconds, 3), "gl_renderer": gl_renderer,
-                          "print_size_mm": list(physical) if physical else None,
-                          "dot_pixels": dot_px, **result, "metadata": metadata,
-                          "actors": frame}))
+        from .render import json_report
+
+        print(json.dumps(json_report(out, width, height, renderer, 1000.0 * seconds, gl_renderer,
+                                     print_size_mm=list(physical) if physical else None,
+                                     dot_pixels=dot_px, **result, metadata=metadata)))
     else:
         extra = f", {result['dots']} dots" if result else ""
         print(f"wrote {out} ({width}x{height}{extra}, {seconds:.1f} s)", file=sys.stderr)

@@ -53,14 +53,21 @@ def run(args):
         gl_renderer = window.context.renderer_name()
     frame = renderer.last_frame
     if args.json:
-        first = frame[0] if frame else {}
-        print(json.dumps({
-            "output": str(out), "width": width, "height": height,
-            "faces": sum(f["faces"] for f in frame),
-            "cube_size": first.get("cube_size"), "level": first.get("level"),
-            "render_ms": round(render_ms, 3), "gl_renderer": gl_renderer,
-            "actors": frame}))
+        print(json.dumps(json_report(out, width, height, renderer, render_ms, gl_renderer)))
     else:
         print(f"wrote {out} ({width}x{height}, {sum(f['faces'] for f in frame)} faces, "
               f"{render_ms:.1f} ms)", file=sys.stderr)
     return 0
+
+
+def json_report(out, width, height, renderer, render_ms, gl_renderer, **extra):
+    """What ``--json`` prints for one render, whatever the output format."""
+    frame = renderer.last_frame
+    first = frame[0] if frame else {}
+    return {"output": str(out), "width": width, "height": height,
+            "faces": sum(f["faces"] for f in frame),
+            "cube_size": first.get("cube_size"), "level": first.get("level"),
+            "render_ms": round(render_ms, 3), "gl_renderer": gl_renderer, **extra,
+            "actors": frame,
+            "line_settings": {a.name: a.property.lines.describe() if a.property.lines else None
+                              for a in renderer.actors}}

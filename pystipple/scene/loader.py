@@ -30,10 +30,12 @@ LIGHT_KEYS = ("direction",)
 VOLUME_KEYS = ("source", "spacing", "labels")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
                   "role", "style", "color", "opacity", "dot_opacity", "visible", "filters",
-                  "material")
+                  "material", "lines")
 MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
+LINE_KEYS = ("silhouette", "crease_angle", "suggestive", "width", "color", "min_length",
+             "through")
 
 
 # -- validation helpers ---------------------------------------------------------------
@@ -296,7 +298,9 @@ def _structure(index, table, scene, scene_path):
                              color=s.vector("color", default_color, unit_range=True),
                              opacity=s.number("opacity", 1.0, 0.0, 1.0),
                              dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0),
-                             material=_material(table.get("material", {}), where))
+                             material=_material(table.get("material", {}), where),
+                             lines=_lines(table.get("lines", False), where,
+                                          through=spec.role == "focus"))
     spec.visible = s.boolean("visible", True)
     spec.filters = _filters(table.get("filters", {}), where)
     return spec
@@ -408,6 +412,25 @@ def _material(table, where):
                     specular=m.number("specular", d.specular, 0.0, 10.0),
                     shininess=m.number("shininess", d.shininess, 1.0, 1000.0),
                     two_sided=m.boolean("two_sided", d.two_sided))
+
+
+def _lines(value, where, through):
+    """``lines = true`` (silhouettes) or ``lines = { silhouette = true, crease_angle = 60, ... }``;
+    ``through`` is the default of ``lines.through`` (focus structures: true)."""
+    from ..render.lines import MAX_WIDTH, Lines
+
+    if isinstance(value, bool):
+        return Lines(through=through) if value else None
+    c = _Checker(value, where, LINE_KEYS, "lines.")
+    angle = c.number("crease_angle", None, 0.0, 180.0, low_open=True)
+    if angle is not None and angle >= 180.0:
+        raise InputError(f"must lie in (0, 180) degrees, got {angle:g}", where, "lines.crease_angle")
+    return Lines(silhouette=c.boolean("silhouette", True), crease_angle=angle,
+                 suggestive=c.boolean("suggestive", False),
+                 width=c.number("width", 1.5, 0.0, MAX_WIDTH, low_open=True),
+                 color=c.vector("color", (0.0, 0.0, 0.0), unit_range=True),
+                 min_length=c.number("min_length", Lines.min_length, 0.0),
+                 through=c.boolean("through", through))
 
 
 def _filters(table, where):

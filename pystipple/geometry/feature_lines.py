@@ -1,0 +1,417 @@
+"""Feature lines of a triangle mesh, computed on the CPU in float64.
+
+* creases: edges whose two faces meet at a dihedral angle above a threshold
+  (view-independent, found once per mesh);
+* contours: the zero set of g = n . (p - eye), linearly interpolated inside
+  each triangle from smooth vertex normals.  Unlike the edges between
+  front- and back-facing triangles, this set is a union of closed curves
+  on a closed manifold mesh and moves smoothly as the view turns, so the
+  stair steps of a marching-cubes surface cannot break it into dashes;
+* suggestive contours (DeCarlo et al. 2003): the zero set of the radial
+  curvature kappa_r (the normal curvature along the view direction
+  projected into the tangent plane) where it grows towards the viewer
+  (D_w kappa_r > 0) on front-facing surface.  They need second derivatives
+  only, so on smoothed curvature tensors they stay quiet on the voxel noise
+  of segmentation surfaces, where ridges and valleys (third derivatives)
+  fragment; and they continue contours into the folds that contours miss.
+
+A level set is returned as ``points`` on mesh edges (one per crossed edge,
+shared by both faces of that edge, so segments join exactly) and
+``segments`` (S, 2) of point indices.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .curvature import curvature_tensors, normal_curvature
+from .edges import Edges
+
+
+@dataclass
+class LevelSet:
+    points: np.ndarray      # (P, 3) float64
+    segments: np.ndarray    # (S, 2) indices into points
+    edge_of_point: np.ndarray  # (P,) the mesh edge each point lies on
+
+    def lines(self):
+        """(S, 2, 3) segment end points."""
+        return self.points[self.segments]
+
+    def __len__(self):
+        return len(self.segments)
+
+
+def face_normals(vertices, faces):
+    """Unit face normals (M, 3) and twice the areas (M,); zero normal where degenerate."""
+    v = np.asarray(vertices, dtype=np.float64)
+    cross = np.cross(v[faces[:, 1]] - v[faces[:, 0]], v[faces[:, 2]] - v[faces[:, 0]])
+    length = np.linalg.norm(cross, axis=1)
+    ok = length > 0
+    out = np.zeros_like(cross)
+    out[ok] = cross[ok] / length[ok, None]
+    return out, length
+
+
+def crease_edges(vertices, faces, edges, angle_degrees):
+    """Indices of the edges whose two faces turn by more than ``angle_degrees``.
+
+    Edges of degenerate (zero-area) faces, boundary and non-manifold edges
+    are never creases.
+    """
+    normals, double_area = face_normals(vertices, faces)
+    two = edges.face_count == 2
+    a, b = edges.faces[:, 0], np.where(two, edges.faces[:, 1], edges.faces[:, 0])
+    ok = two & (double_area[a] > 0) & (double_area[b] > 0)
+    cosine = np.einsum("ij,ij->i", normals[a], normals[b])
+    return np.flatnonzero(ok & (cosine < np.cos(np.radians(angle_degrees))))
+
+
+def zero_crossings(vertices, faces, edges, values, keep_faces=None, face_ids=None):
+    """The zero set of the per-vertex ``values``, linear in each triangle.
+
+    A vertex value of exactly zero counts as positive, so the set never
+    passes through a vertex and every crossed face has exactly two crossed
+    edges.  ``keep_faces`` (bool, M) or ``face_ids`` limit it to some faces.
+    """
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces)
+    ids = np.arange(len(f)) if face_ids is None else np.asarray(face_ids)
+    if keep_faces is not None:
+        ids = ids[keep_faces[ids]]
+    g = np.asarray(values, dtype=np.float64)
+    positive = (g >= 0.0).view(np.int8)
+    corner = positive[f[ids]]
+    count = corner.sum(axis=1)
+    mixed = np.flatnonzero((count > 0) & (count < 3))
+    corner = corner[mixed]
+    crossed_edge = corner != corner[:, [1, 2, 0]]   # edge k: corners k, k+1
+    seg_edges = edges.of_face[ids[mixed]][crossed_edge].reshape(-1, 2)
+    used, inverse = np.unique(seg_edges, return_inverse=True)
+    a, b = edges.vertices[used, 0], edges.vertices[used, 1]
+    t = g[a] / (g[a] - g[b])  # signs differ, so no division by zero
+    points = v[a] + t[:, None] * (v[b] - v[a])
+    return LevelSet(points, inverse.reshape(-1, 2), used)
+
+
+class ContourCulling:
+    """Groups of nearby faces with a cone of their vertex normals and a bounding sphere,
+    so a frame evaluates only the groups the contour can cross (conservative test)."""
+
+    GROUP = 64
+
+    def __init__(self, vertices, faces, normals):
+        v = np.asarray(vertices, dtype=np.float64)
+        centroid = v[faces].mean(axis=1)
+        order = np.argsort(_morton(centroid), kind="stable")
+        self.order = order
+        count = len(order)
+        self.starts = np.arange(0, count, self.GROUP)
+        groups = len(self.starts)
+        group_of_face = np.empty(count, dtype=np.int64)
+        group_of_face[order] = np.arange(count) // self.GROUP
+        # Per corner: its group, its vertex; cones and spheres from the corners.
+        g = np.repeat(group_of_face, 3)
+        corner = faces.reshape(-1)
+        n = np.asarray(normals, dtype=np.float64)[corner]
+        p = v[corner]
+        weight = np.bincount(g, minlength=groups)
+        axis = np.stack([np.bincount(g, n[:, k], groups) for k in range(3)], axis=1)
+        length = np.linalg.norm(axis, axis=1)
+        ok = length > 1e-9
+        axis[ok] /= length[ok, None]
+        cosine = np.einsum("ij,ij->i", n, axis[g])
+        min_cos = np.full(groups, 1.0)
+        np.minimum.at(min_cos, g, cosine)
+        self.cone = np.where(ok, np.arccos(np.clip(min_cos, -1.0, 1.0)), np.pi)
+        self.axis = axis
+        center = np.stack([np.bincount(g, p[:, k], groups) for k in range(3)], axis=1)
+        self.center = center / np.maximum(weight, 1)[:, None]
+        radius = np.zeros(groups)
+        np.maximum.at(radius, g, np.linalg.norm(p - self.center[g], axis=1))
+        self.radius = radius
+
+    _FIELDS = ("order", "starts", "cone", "axis", "center", "radius")
+
+    def arrays(self):
+        return {f"culling_{name}": getattr(self, name) for name in self._FIELDS}
+
+    @classmethod
+    def from_arrays(cls, stored):
+        self = cls.__new__(cls)
+        for name in cls._FIELDS:
+            setattr(self, name, stored[f"culling_{name}"])
+        return self
+
+    def candidate_faces(self, eye=None, direction=None):
+        """Indices of the faces in groups where n . (p - eye) (or n . direction) may change sign."""
+        if direction is not None:
+            u = np.broadcast_to(np.asarray(direction, float), self.center.shape)
+            distance, slack = np.ones(len(u)), np.zeros(len(u))
+        else:
+            u = self.center - np.asarray(eye, float)
+            distance = np.linalg.norm(u, axis=1)
+            u = u / np.maximum(distance, 1e-300)[:, None]
+            slack = self.radius
+        beta = np.arccos(np.clip(np.einsum("ij,ij->i", self.axis, u), -1.0, 1.0))
+        high = distance * np.cos(np.maximum(beta - self.cone, 0.0)) + slack
+        low = distance * np.cos(np.minimum(beta + self.cone, np.pi)) - slack
+        # A little margin for rounding: a group at the edge of the test is kept.
+        margin = 1e-9 * (distance + slack)
+        maybe = (high >= -margin) & (low <= margin)
+        groups = np.flatnonzero(maybe)
+        if len(groups) == 0:
+            return np.zeros(0, dtype=np.int64)
+        picked = (self.starts[groups][:, None] + np.arange(self.GROUP)[None, :]).reshape(-1)
+        return self.order[picked[picked < len(self.order)]]
+
+
+def _morton(points, bits=10):
+    """Z-order codes of points in their bounding box (spatially compact groups)."""
+    low, high = points.min(axis=0), points.max(axis=0)
+    q = ((points - low) / np.maximum(high - low, 1e-300) * (2 ** bits - 1)).astype(np.int64)
+    code = np.zeros(len(points), dtype=np.int64)
+    for bit in range(bits):
+        for axis in range(3):
+            code |= ((q[:, axis] >> bit) & 1) << (3 * bit + axis)
+    return code
+
+
+def contour_values(vertices, normals, eye=None, direction=None):
+    """g = n . (p - eye) (perspective) or n . direction (orthographic), per vertex."""
+    n = np.asarray(normals, dtype=np.float64)
+    if direction is not None:
+        return n @ np.asarray(direction, dtype=np.float64)
+    return np.einsum("ij,ij->i", n, np.asarray(vertices, dtype=np.float64) - np.asarray(eye))
+
+
+def _face_gradients(vertices, faces, values):
+    """Gradient (M, 3) of the linear interpolant of per-vertex ``values`` on each face."""
+    p = np.asarray(vertices, dtype=np.float64)[faces]
+    k = values[faces]
+    normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    norm2 = np.einsum("ij,ij->i", normal, normal)
+    grad = np.zeros_like(normal)
+    for corner in range(3):
+        opposite = p[:, (corner + 2) % 3] - p[:, (corner + 1) % 3]
+        grad += k[:, corner, None] * np.cross(normal, opposite)
+    ok = norm2 > 0
+    grad[ok] /= norm2[ok, None]
+    grad[~ok] = 0.0
+    return grad
+
+
+def suggestive_values(vertices, normals, tensors, eye=None, direction=None):
+    """(kappa_r, w): radial curvature per vertex and the view vector projected to the tangent."""
+    p = np.asarray(vertices, dtype=np.float64)
+    n = np.asarray(normals, dtype=np.float64)
+    view = (-np.broadcast_to(np.asarray(direction, float), p.shape) if direction is not None
+            else np.asarray(eye, float) - p)  # towards the viewer
+    w = view - np.einsum("ij,ij->i", view, n)[:, None] * n
+    return normal_curvature(tensors, w), w, view
+
+
+def suggestive_contours(vertices, faces, normals, edges, tensors, eye=None, direction=None,
+                        min_derivative=0.0, min_cosine=0.1, scale=1.0):
+    """The suggestive contours seen from ``eye`` (or along ``direction``).
+
+    Kept where the face is front-facing by at least ``min_cosine`` (n . view)
+    and the radial curvature grows towards the viewer by more than
+    ``min_derivative`` (made scale-free with ``scale``, a typical length).
+    Only faces where kappa_r changes sign are tested.
+    """
+    f = np.asarray(faces)
+    kr, w, view = suggestive_values(vertices, normals, tensors, eye, direction)
+    sign = kr[f] >= 0.0
+    ids = np.flatnonzero(sign.any(axis=1) & ~sign.all(axis=1))
+    sub = f[ids]
+    grad = _face_gradients(vertices, sub, kr)
+    w_face = w[sub].mean(axis=1)
+    w_len = np.linalg.norm(w_face, axis=1)
+    view_face = view[sub].mean(axis=1)
+    n_face = np.asarray(normals, float)[sub].mean(axis=1)
+    cosine = np.einsum("ij,ij->i", n_face, view_face) / np.maximum(
+        np.linalg.norm(n_face, axis=1) * np.linalg.norm(view_face, axis=1), 1e-300)
+    derivative = np.einsum("ij,ij->i", grad, w_face) / np.maximum(w_len, 1e-300)
+    keep = (cosine > min_cosine) & (derivative * scale * scale > min_derivative) & (w_len > 0)
+    return zero_crossings(vertices, f, edges, kr, face_ids=ids[keep])
+
+
+def piece_labels(level_set):
+    """A label per point: points joined by segments share one.
+
+    Vectorised hooking and pointer jumping (Shiloach-Vishkin style): each
+    round hooks the larger root of every segment onto the smaller, then
+    flattens the trees; a few rounds per doubling of the longest curve.
+    """
+    parent = np.arange(len(level_set.points))
+    a, b = level_set.segments[:, 0], level_set.segments[:, 1]
+    while True:
+        ra, rb = parent[a], parent[b]
+        differ = ra != rb
+        if not differ.any():
+            return parent
+        low, high = np.minimum(ra[differ], rb[differ]), np.maximum(ra[differ], rb[differ])
+        np.minimum.at(parent, high, low)
+        while True:
+            jumped = parent[parent]
+            if np.array_equal(jumped, parent):
+                break
+            parent = jumped
+
+
+def curves(level_set):
+    """Connected pieces of a level set: (number of pieces, how many are closed loops)."""
+    if len(level_set.points) == 0:
+        return 0, 0
+    roots = piece_labels(level_set)
+    degree = np.bincount(level_set.segments.ravel(), minlength=len(roots))
+    pieces = np.unique(roots)
+    open_piece = np.zeros(len(roots), dtype=bool)
+    open_piece[roots[degree != 2]] = True
+    return len(pieces), int(np.count_nonzero(~open_piece[pieces]))
+
+
+def without_short_pieces(level_set, min_length):
+    """The level set less its connected pieces shorter than ``min_length`` (noise loops)."""
+    if min_length <= 0 or len(level_set) == 0:
+        return level_set
+    roots = piece_labels(level_set)
+    seg = level_set.lines()
+    length = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1)
+    owner = roots[level_set.segments[:, 0]]
+    total = np.bincount(owner, weights=length, minlength=len(roots))
+    keep = total[owner] >= min_length
+    return LevelSet(level_set.points, level_set.segments[keep], level_set.edge_of_point)
+
+
+# Rounds of neighbour averaging of the normals the view-dependent lines use.
+# Marching-cubes normals are noisy at the scale of one edge: on a sphere of
+# radius 14 voxels the raw contour breaks into ~40 loops per view, after 6
+# rounds into exactly one (bench/lines.py measures it).
+NORMAL_SMOOTHING = 8
+
+
+def smooth_normals(normals, edges, rounds):
+    """Unit normals averaged with their edge neighbours ``rounds`` times."""
+    n = np.asarray(normals, dtype=np.float64)
+    i, j = edges.vertices[:, 0], edges.vertices[:, 1]
+    count = len(n)
+    for _ in range(rounds):
+        summed = n.copy()
+        for axis in range(3):
+            summed[:, axis] += (np.bincount(i, weights=n[j, axis], minlength=count)
+                                + np.bincount(j, weights=n[i, axis], minlength=count))
+        length = np.linalg.norm(summed, axis=1, keepdims=True)
+        n = np.where(length > 0, summed / np.where(length > 0, length, 1.0), n)
+    return n
+
+
+class FeatureGeometry:
+    """What the lines of one mesh need, computed once: edges, outward (smoothed) normals,
+    creases, curvature tensors (only when asked for)."""
+
+    def __init__(self, mesh, smoothing=2, normal_smoothing=NORMAL_SMOOTHING, cache=None):
+        mesh = welded(mesh)
+        self.mesh = mesh
+        self.vertices = mesh.vertices
+        self.faces = mesh.faces
+        self.smoothing = smoothing
+        self._creases = {}
+        self._tensors = None
+        self._culling = None
+        self._cache = cache
+        self._key = cache.key(mesh, [smoothing, normal_smoothing]) if cache is not None else None
+        stored = cache.load(self._key, "base") if cache is not None else None
+        if stored is not None:
+            self.edges = Edges(stored["edge_vertices"], stored["of_face"], stored["edge_faces"],
+                               stored["face_count"])
+            self.normals = stored["normals"]
+            self._culling = ContourCulling.from_arrays(stored)
+        else:
+            self.edges = Edges.of(mesh.faces, len(mesh.vertices))
+            self.normals = smooth_normals(_outward_normals(mesh, self.edges), self.edges,
+                                          normal_smoothing)
+            if cache is not None:
+                e = self.edges
+                cache.store(self._key, "base", dict(
+                    edge_vertices=e.vertices, of_face=e.of_face, edge_faces=e.faces,
+                    face_count=e.face_count, normals=self.normals, **self.culling.arrays()))
+        diagonal = float(np.linalg.norm(mesh.bounds[1] - mesh.bounds[0]))
+        self.scale = diagonal if diagonal > 0 else 1.0
+
+    def creases(self, angle_degrees):
+        """(C, 2, 3) crease segments for this angle (remembered per angle)."""
+        key = float(angle_degrees)
+        if key not in self._creases:
+            ids = crease_edges(self.vertices, self.faces, self.edges, key)
+            self._creases[key] = self.vertices[self.edges.vertices[ids]]
+        return self._creases[key]
+
+    @property
+    def tensors(self):
+        if self._tensors is None:
+            stored = self._cache.load(self._key, "tensors") if self._cache is not None else None
+            if stored is not None:
+                self._tensors = stored["tensors"]
+            else:
+                self._tensors = curvature_tensors(self.vertices, self.normals, self.edges,
+                                                  self.smoothing)
+                if self._cache is not None:
+                    self._cache.store(self._key, "tensors", {"tensors": self._tensors})
+        return self._tensors
+
+    @property
+    def culling(self):
+        if self._culling is None:
+            self._culling = ContourCulling(self.vertices, self.faces, self.normals)
+        return self._culling
+
+    def contours(self, eye=None, direction=None):
+        faces = self.culling.candidate_faces(eye, direction)
+        # g is needed at the candidates' corners only (a few per cent of a big mesh).
+        if 3 * len(faces) < len(self.vertices):
+            corners = self.faces[faces].reshape(-1)
+            g = np.zeros(len(self.vertices))
+            g[corners] = contour_values(self.vertices[corners], self.normals[corners], eye,
+                                        direction)
+        else:  # noisy surfaces leave many candidates: every vertex once is cheaper
+            g = contour_values(self.vertices, self.normals, eye, direction)
+        return zero_crossings(self.vertices, self.faces, self.edges, g, face_ids=faces)
+
+    def suggestive(self, eye=None, direction=None, min_derivative=0.0):
+        return suggestive_contours(self.vertices, self.faces, self.normals, self.edges,
+                                   self.tensors, eye, direction, min_derivative=min_derivative,
+                                   scale=self.scale)
+
+
+def welded(mesh):
+    """``mesh`` with exactly coincident vertices merged (STL stores each corner apart),
+    their normals averaged; the same mesh when there are none."""
+    from .mesh import Mesh
+
+    unique, first, inverse = np.unique(mesh.vertices, axis=0, return_index=True,
+                                       return_inverse=True)
+    if len(unique) == len(mesh.vertices):
+        return mesh
+    inverse = inverse.reshape(-1)
+    normals = np.zeros_like(unique)
+    for axis in range(3):
+        normals[:, axis] = np.bincount(inverse, weights=mesh.normals[:, axis],
+                                       minlength=len(unique))
+    return Mesh(unique, inverse[mesh.faces], normals, name=mesh.name)
+
+
+def _outward_normals(mesh, edges):
+    """The mesh's normals, flipped if they point against the (outward) winding of a closed mesh."""
+    normals = mesh.normals
+    fn, double_area = face_normals(mesh.vertices, mesh.faces)
+    weighted = fn * double_area[:, None]
+    geometric = np.zeros_like(mesh.vertices)
+    for corner in range(3):
+        np.add.at(geometric, mesh.faces[:, corner], weighted)
+    closed = bool(np.all(edges.face_count == 2))
+    wound_outward = (not closed) or mesh.volume() >= 0.0
+    agreement = float(np.einsum("ij,ij->", normals, geometric))
+    sign = 1.0 if (agreement >= 0.0) == wound_outward else -1.0
+    return normals * sign

@@ -1,0 +1,92 @@
+"""The line pass: silhouettes and feature lines of the actors that ask for them, depth-tested.
+
+The renderer calls it twice.  Before the translucent surfaces
+(``through=False``): lines of opaque actors, so translucent context in front
+tints them like their surfaces.  After them (``through=True``): lines of
+opaque actors whose ``Lines.through`` is set, tested against opaque depth
+only, so a focus structure's outline shows through translucent context;
+then the translucent actors' depth (no colour) and their own lines, so
+their hidden parts stay hidden.
+"""
+
+import numpy as np
+
+from ..lines import depth_bias, frame_segments
+
+VERTEX = "lines.vert"
+FRAGMENT = "lines.frag"
+
+
+def draw_lines(renderer, resources, view, height, opaque, translucent, through):
+    """Draw one half of the line pass (see above); returns {actor name: segment counts}."""
+    from OpenGL import GL
+
+    lined = [a for a in opaque if a.property.lines is not None
+             and a.property.lines.through == through]
+    lined_translucent = [a for a in translucent if a.property.lines is not None] if through else []
+    if not lined and not lined_translucent:
+        return {}
+    cam = renderer.camera
+    defines = ("ORTHOGRAPHIC",) if cam.orthographic else ()
+    program = resources.program(FRAGMENT, defines, vertex=VERTEX)
+    counts = {}
+    GL.glDisable(GL.GL_CULL_FACE)
+    GL.glDisable(GL.GL_BLEND)
+    GL.glDepthMask(GL.GL_TRUE)
+    GL.glDepthFunc(GL.GL_LEQUAL)
+    program.use()
+    for actor in lined:
+        counts[actor.name] = _draw_actor_lines(GL, program, actor, cam, view, height)
+    if lined_translucent:
+        GL.glColorMask(GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE)
+        program.set_uniforms(depth_bias=0.0, near_plane=cam.near)
+        for actor in translucent:
+            GL.glMatrixMode(GL.GL_MODELVIEW)
+            GL.glLoadMatrixd((view @ actor.model_matrix()).T)
+            resources.mesh(actor.mapper).draw()
+        GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
+        for actor in lined_translucent:
+            counts[actor.name] = _draw_actor_lines(GL, program, actor, cam, view, height)
+    GL.glDepthFunc(GL.GL_LESS)
+    GL.glLineWidth(1.0)
+    GL.glPointSize(1.0)
+    GL.glUseProgram(0)
+    return counts
+
+
+def _draw_actor_lines(GL, program, actor, cam, view, height):
+    lines = actor.property.lines
+    segments = frame_segments(actor.mapper.features(), lines, cam, actor.mapper.anchor, height)
+    GL.glMatrixMode(GL.GL_MODELVIEW)
+    GL.glLoadMatrixd((view @ actor.model_matrix()).T)
+    program.set_uniforms(line_color=(*lines.color, 1.0), near_plane=cam.near)
+    GL.glLineWidth(lines.width)
+    GL.glPointSize(lines.width)
+    counts = {}
+    for kind, segs in segments.items():
+        counts[kind] = int(len(segs))
+        if len(segs) == 0:
+            continue
+        program.set_uniforms(depth_bias=line_bias(actor, cam, height, kind))
+        data = np.ascontiguousarray(segs.reshape(-1, 3), dtype=np.float32)
+        GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
+        GL.glVertexPointer(3, GL.GL_FLOAT, 0, data)
+        GL.glDrawArrays(GL.GL_LINES, 0, len(data))
+        # Segments shorter than a pixel may light none; the joints fill those gaps.
+        GL.glDrawArrays(GL.GL_POINTS, 0, len(data))
+        GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
+    return counts
+
+
+def line_bias(actor, camera, height, kind="silhouette"):
+    """The depth pull of ``actor``'s lines of ``kind``.
+
+    Creases lie on the mesh's own edges, so a few pixels do; view-dependent
+    lines sit where the surface turns away and get the pull for the
+    structure's radius (half its bounding diagonal).
+    """
+    radius = 0.0
+    if kind != "crease":
+        b = actor.bounds
+        radius = 0.5 * float(np.linalg.norm(b[1] - b[0]))
+    return depth_bias(actor.property.lines, camera, actor.mapper.anchor, height, radius)
