@@ -1,9 +1,9 @@
 """Optional dependencies: import one where a feature needs it, or say which extra brings it.
 
-The core install renders meshes; reading volumes, building surfaces and the
-benchmarks need an extra.  A missing one is one line naming the pip command,
-and a pymeshlab wheel that cannot load its system libraries names the
-Debian packages.
+The core install renders meshes; reading volumes, building surfaces, VTK and
+pyvista data and the benchmarks need an extra.  A missing one is one line
+naming the pip command, and a pymeshlab wheel that cannot load its system
+libraries names the Debian packages.
 """
 
 import importlib
@@ -19,6 +19,9 @@ MODULES = {
     "scipy": ("scipy", "volumes"),
     "matplotlib": ("matplotlib", "bench"),
     "pyrender": ("pyrender", "bench"),
+    "vtkmodules": ("vtk", "vtk"),  # the VTK wheel's packages
+    "vtk": ("vtk", "vtk"),
+    "pyvista": ("pyvista", "vtk"),
 }
 # pymeshlab's wheel links these system libraries (Debian 12 package names).
 PYMESHLAB_DEBIAN = "libgl1 libopengl0 libfontconfig1"

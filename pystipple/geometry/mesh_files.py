@@ -1,4 +1,4 @@
-"""Sources of the pipeline: a mesh file, NumPy arrays or a ``trimesh.Trimesh``."""
+"""Sources of the pipeline: a mesh file, NumPy arrays, a ``trimesh.Trimesh`` or a VTK data set."""
 
 import os
 from pathlib import Path
@@ -8,16 +8,17 @@ import numpy as np
 from ..errors import InputError
 from .mesh import Mesh
 
-MESH_SUFFIXES = (".stl", ".ply", ".obj", ".off")
+TRIMESH_SUFFIXES = (".stl", ".ply", ".obj", ".off")
+MESH_SUFFIXES = TRIMESH_SUFFIXES + (".vtk", ".vtp")  # the VTK ones need the 'vtk' extra
 
 
-def read_mesh(path):
-    """Read a triangle mesh file (STL, PLY, OBJ or OFF) through trimesh."""
+def check_readable(path, suffixes=MESH_SUFFIXES):
+    """``path`` as a Path if it names a readable, non-empty file with one of ``suffixes``."""
     path = Path(path)
     suffix = path.suffix.lower()
-    if suffix not in MESH_SUFFIXES:
+    if suffix not in suffixes:
         raise InputError(f"unsupported mesh format {suffix or '(no extension)'!r}; "
-                         f"use one of {', '.join(MESH_SUFFIXES)}", path)
+                         f"use one of {', '.join(suffixes)}", path)
     if not path.exists():
         raise InputError("no such file", path)
     if not path.is_file():
@@ -26,6 +27,17 @@ def read_mesh(path):
         raise InputError("file is not readable (permission denied)", path)
     if path.stat().st_size == 0:
         raise InputError("file is empty", path)
+    return path
+
+
+def read_mesh(path):
+    """Read a triangle mesh file: STL, PLY, OBJ or OFF through trimesh, VTK or VTP through VTK."""
+    path = check_readable(path)
+    suffix = path.suffix.lower()
+    if suffix not in TRIMESH_SUFFIXES:
+        from .vtk_files import read_vtk
+
+        return read_vtk(path)
     import trimesh  # heavy: only when a mesh file is read
 
     try:
@@ -49,11 +61,16 @@ def from_arrays(vertices, faces, normals=None, name="mesh"):
 
 
 def as_mesh(obj, name="mesh"):
-    """Accept a Mesh, a trimesh.Trimesh, a (vertices, faces) pair or a file path."""
+    """Accept a Mesh, a trimesh.Trimesh, a VTK or pyvista data set (or VTK algorithm),
+    a (vertices, faces) pair or a file path."""
+    from .vtk_mesh import from_vtk, is_vtk_object
+
     if isinstance(obj, Mesh):
         return obj
     if isinstance(obj, (str, os.PathLike)):
         return read_mesh(obj)
+    if is_vtk_object(obj):
+        return from_vtk(obj, name=name)
     if hasattr(obj, "vertices") and hasattr(obj, "faces"):
         return from_trimesh(obj, name=name)
     if isinstance(obj, tuple) and len(obj) in (2, 3):
