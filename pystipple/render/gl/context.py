@@ -15,6 +15,7 @@ import ctypes.util
 import itertools
 import os
 import sys
+from contextlib import contextmanager
 
 from ...errors import ContextError
 
@@ -282,3 +283,40 @@ def current_context_key():
     if not address:
         raise ContextError("no OpenGL context is current")
     return (choice, address)
+
+
+@contextmanager
+def preserve_current_context():
+    """Make whatever context is current on entry (another library's, say VTK's) current again on exit.
+
+    A stage of someone else's pipeline may run while their context is
+    current (VTK updating a texture's input mid-render); drawing leaves ours
+    current, and their next GL call would land in it.  Only contexts of
+    this process's platform can be seen: OSMesa's and EGL's current
+    contexts are separate, so one on the other platform is never disturbed.
+    """
+    choice = gl_platform()
+    if choice == "osmesa":
+        from OpenGL import osmesa
+
+        handle = osmesa.OSMesaGetCurrentContext()
+        saved = None
+        if handle:
+            width, height, _, buffer = osmesa.OSMesaGetColorBuffer(handle)
+            kind = osmesa.OSMesaGetIntegerv(osmesa.OSMESA_TYPE)
+            saved = (handle, buffer, int(kind), width, height)
+        try:
+            yield
+        finally:
+            if saved is not None:
+                osmesa.OSMesaMakeCurrent(*saved)
+    else:
+        from OpenGL import EGL
+
+        saved = (EGL.eglGetCurrentDisplay(), EGL.eglGetCurrentSurface(EGL.EGL_DRAW),
+                 EGL.eglGetCurrentSurface(EGL.EGL_READ), EGL.eglGetCurrentContext())
+        try:
+            yield
+        finally:
+            if saved[3] and saved[0]:
+                EGL.eglMakeCurrent(*saved)
