@@ -114,11 +114,14 @@ class Context:
         """Free the context's GL resources, then the context itself (idempotent)."""
         if self._closed:
             return
-        self.make_current()
-        if getattr(self, "resources", None) is not None:
-            self.resources.release()
-        self._destroy()
-        self._closed = True
+        # Closing can happen at any moment (garbage collection of a window in
+        # the middle of another's frame): leave the current context as it was.
+        with preserve_current_context(unless=getattr(self, "_key", None)):
+            self.make_current()
+            if getattr(self, "resources", None) is not None:
+                self.resources.release()
+            self._destroy()
+            self._closed = True
 
     @property
     def key(self):
@@ -286,7 +289,7 @@ def current_context_key():
 
 
 @contextmanager
-def preserve_current_context():
+def preserve_current_context(unless=None):
     """Make whatever context is current on entry (another library's, say VTK's) current again on exit.
 
     A stage of someone else's pipeline may run while their context is
@@ -294,6 +297,8 @@ def preserve_current_context():
     current, and their next GL call would land in it.  Only contexts of
     this process's platform can be seen: OSMesa's and EGL's current
     contexts are separate, so one on the other platform is never disturbed.
+    Nothing is restored when the context current on entry has the key
+    ``unless`` (one that is being destroyed).
     """
     choice = gl_platform()
     if choice == "osmesa":
@@ -301,7 +306,7 @@ def preserve_current_context():
 
         handle = osmesa.OSMesaGetCurrentContext()
         saved = None
-        if handle:
+        if handle and (choice, ctypes.cast(handle, ctypes.c_void_p).value) != unless:
             width, height, _, buffer = osmesa.OSMesaGetColorBuffer(handle)
             kind = osmesa.OSMesaGetIntegerv(osmesa.OSMESA_TYPE)
             saved = (handle, buffer, int(kind), width, height)
@@ -318,5 +323,6 @@ def preserve_current_context():
         try:
             yield
         finally:
-            if saved[3] and saved[0]:
+            address = ctypes.cast(saved[3], ctypes.c_void_p).value if saved[3] else None
+            if address and saved[0] and (choice, address) != unless:
                 EGL.eglMakeCurrent(*saved)
