@@ -294,13 +294,18 @@ def preserve_current_context(unless=None):
 
     A stage of someone else's pipeline may run while their context is
     current (VTK updating a texture's input mid-render); drawing leaves ours
-    current, and their next GL call would land in it.  Only contexts of
-    this process's platform can be seen: OSMesa's and EGL's current
-    contexts are separate, so one on the other platform is never disturbed.
-    Nothing is restored when the context current on entry has the key
-    ``unless`` (one that is being destroyed).
+    current, and their next GL call would land in it.  Mesa's OSMesa and EGL
+    share one record of the current context, so with OSMesa a current EGL
+    context (VTK's EGL window) is bound afresh too: EGL alone believes it
+    still current and would not rebind it.  Nothing is restored when the
+    context current on entry has the key ``unless`` (one being destroyed).
     """
     choice = gl_platform()
+    egl = _loaded_egl() if choice == "osmesa" else None
+    foreign_egl = None
+    if egl is not None and egl.eglGetCurrentContext():
+        foreign_egl = (egl.eglGetCurrentDisplay(), egl.eglGetCurrentSurface(_EGL_DRAW),
+                       egl.eglGetCurrentSurface(_EGL_READ), egl.eglGetCurrentContext())
     if choice == "osmesa":
         from OpenGL import osmesa
 
@@ -315,6 +320,9 @@ def preserve_current_context(unless=None):
         finally:
             if saved is not None:
                 osmesa.OSMesaMakeCurrent(*saved)
+            if foreign_egl is not None:
+                egl.eglMakeCurrent(foreign_egl[0], None, None, None)
+                egl.eglMakeCurrent(*foreign_egl)
     else:
         from OpenGL import EGL
 
@@ -326,3 +334,22 @@ def preserve_current_context(unless=None):
             address = ctypes.cast(saved[3], ctypes.c_void_p).value if saved[3] else None
             if address and saved[0] and (choice, address) != unless:
                 EGL.eglMakeCurrent(*saved)
+
+
+_EGL_DRAW, _EGL_READ = 0x3059, 0x305A
+
+
+def _loaded_egl():
+    """libEGL through ctypes if something in this process (VTK, say) has loaded it, else None."""
+    try:
+        lib = ctypes.CDLL("libEGL.so.1", mode=os.RTLD_NOLOAD)
+    except OSError:
+        return None
+    for name in ("eglGetCurrentContext", "eglGetCurrentDisplay"):
+        getattr(lib, name).restype = ctypes.c_void_p
+        getattr(lib, name).argtypes = []
+    lib.eglGetCurrentSurface.restype = ctypes.c_void_p
+    lib.eglGetCurrentSurface.argtypes = [ctypes.c_int]
+    lib.eglMakeCurrent.restype = ctypes.c_uint
+    lib.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+    return lib
