@@ -94,7 +94,7 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
         """``(port, polydata)`` or ``(polydata)`` for port 0; ports are added as needed."""
         if len(args) == 2:
             self._ensure_ports(int(args[0]) + 1)
-        return VTKPythonAlgorithmBase.SetInputData(self, *args)
+        return self.SetInputDataObject(*args)
 
     def SetNumberOfStructures(self, count):
         if not (isinstance(count, int) and count >= 1):
