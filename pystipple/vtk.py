@@ -193,6 +193,20 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
         _model.vtkDataObject.SetPointDataActiveScalarInfo(info, _core.VTK_UNSIGNED_CHAR, 4)
         return 1
 
+    def RequestUpdateExtent(self, request, in_info, out_info):
+        # Whole polydata in, whatever part of the image is asked for: the
+        # image's extent must not travel upstream (it would reach a label
+        # volume before flying edges as a wrong request).
+        sddp = _execution.vtkStreamingDemandDrivenPipeline
+        for port in range(self.GetNumberOfInputPorts()):
+            for index in range(in_info[port].GetNumberOfInformationObjects()):
+                info = in_info[port].GetInformationObject(index)
+                info.Remove(sddp.UPDATE_EXTENT())
+                info.Set(sddp.UPDATE_PIECE_NUMBER(), 0)
+                info.Set(sddp.UPDATE_NUMBER_OF_PIECES(), 1)
+                info.Set(sddp.UPDATE_NUMBER_OF_GHOST_LEVELS(), 0)
+        return 1
+
     def RequestData(self, request, in_info, out_info):
         from .render.gl.context import preserve_current_context
 
