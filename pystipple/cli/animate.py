@@ -10,7 +10,7 @@ from .input_options import add_input_options, build_renderer, image_size
 
 DESCRIPTION = """\
 Render a rotation (--rotate, degrees about the view-up axis) and/or a zoom (--zoom FROM TO,
-geometric steps) of INPUT (a mesh file: STL, PLY, OBJ, OFF; or a scene file: .toml) with
+geometric steps) of INPUT (a mesh file: STL, PLY, OBJ, OFF, VTK, VTP; or a scene file: .toml) with
 texture-based stippling, offscreen. Each structure keeps its cube level from frame to frame,
 so cubes split and merge during a zoom as in an interactive session. OUT is a .gif
 (Pillow), an .mp4 (needs ffmpeg) or a folder that receives frame_0000.png, ..."""

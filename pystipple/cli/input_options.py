@@ -12,7 +12,7 @@ from . import arguments
 
 
 def add_input_options(p, default_size):
-    p.add_argument("input", metavar="INPUT", help="mesh file (.stl .ply .obj .off) or scene (.toml)")
+    p.add_argument("input", metavar="INPUT", help="mesh file (.stl .ply .obj .off; .vtk .vtp with the vtk extra) or scene (.toml)")
     p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[default_size],
                    metavar="PX", help=f"image size: one value for a square, or W H "
                                       f"(default {default_size})")

@@ -9,7 +9,7 @@ from . import arguments
 from .input_options import add_input_options, build_renderer, image_size
 
 DESCRIPTION = """\
-Render INPUT (a mesh file: STL, PLY, OBJ, OFF; or a scene file: .toml) to a PNG with
+Render INPUT (a mesh file: STL, PLY, OBJ, OFF, VTK, VTP; or a scene file: .toml) to a PNG with
 texture-based stippling, offscreen. The cube edge follows from --texture-screen-size by
 inverse mapping at the object's bounding-box centre unless --cube-size fixes it."""
 
