@@ -165,13 +165,24 @@ def test_a_scene_structure_can_be_a_vtp_file(tmp_path):
     assert np.allclose(np.linalg.norm(ball.mesh.vertices, axis=1), 5.0)
 
 
-def test_without_the_extra_one_line_names_it(tmp_path):
+def test_actors_and_renderers_take_pyvista_meshes_directly():
+    sphere = pv.Sphere(radius=2.0)
+    actor = Actor(sphere, style="shade")
+    assert actor.mesh.face_count == sphere.n_cells
+    renderer = Renderer()
+    assert renderer.add_actor(pv.Cube()).mesh.face_count == 12
+
+
+@pytest.mark.parametrize("code, feature", [
+    ("from pystipple.geometry.mesh_files import read_mesh; read_mesh({vtp!r})", "reading VTK files"),
+    ("import pystipple.vtk", "pystipple.vtk"),
+    ("from pystipple.pyvista import render; render(None)", "pystipple.pyvista"),
+])
+def test_without_the_extra_one_line_names_it(tmp_path, code, feature):
     pv.Sphere().save(tmp_path / "ball.vtp")
-    code = ("import sys; sys.modules['vtkmodules'] = None\n"
-            "from pystipple.geometry.mesh_files import read_mesh\n"
-            f"read_mesh({str(tmp_path / 'ball.vtp')!r})")
+    code = "import sys; sys.modules['vtkmodules'] = None\n" + code.format(vtp=str(tmp_path / "ball.vtp"))
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True,
                          env=subprocess_env())
     assert out.returncode != 0
     last = out.stderr.strip().splitlines()[-1]
-    assert last.endswith("reading VTK files needs vtk: pip install 'pystipple[vtk]'"), last
+    assert last.endswith(f"{feature} needs vtk: pip install 'pystipple[vtk]'"), last
