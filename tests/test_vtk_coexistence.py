@@ -159,6 +159,27 @@ def test_a_vtk_texture_fed_by_the_filter_in_the_middle_of_vtks_frame(backend):
     scene.close()
 
 
+@pytest.mark.parametrize("backend", sorted(WINDOWS))
+def test_pystipples_own_window_left_open_between_vtk_frames(backend):
+    from pystipple.geometry.mesh_files import as_mesh
+    from pystipple.render.actor import Actor
+    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.gl.window import OffscreenWindow
+
+    scene = VtkScene(backend)
+    before = scene.image()
+    window = OffscreenWindow(W, H)  # stays open, its context last made current
+    renderer = Renderer()
+    renderer.add_actor(Actor(as_mesh(scene.source), style="stipple"))
+    renderer.reset_camera()
+    ours = window.render(renderer)
+    after = scene.image()
+    assert np.array_equal(before, after)
+    assert np.array_equal(window.render(renderer)[..., :3] < 128, ours[..., :3] < 128)
+    window.close()
+    scene.close()
+
+
 def test_closing_one_context_leaves_the_current_one_current():
     from pystipple.render.gl.context import create_context, current_context_key
 

@@ -173,6 +173,10 @@ class OSMesaContext(Context):
     def make_current(self):
         if self._closed:
             raise ContextError("the context was closed")
+        if _loaded_egl() is not None:
+            # EGL (VTK's window) may have rebound Mesa's shared current context
+            # behind OSMesa's back; OSMesa skips binding what it thinks is current.
+            self._osmesa.OSMesaMakeCurrent(None, None, self._gl_unsigned_byte, 0, 0)
         if not self._osmesa.OSMesaMakeCurrent(self._handle, self._surface,
                                               self._gl_unsigned_byte, 1, 1):
             raise ContextError("OSMesaMakeCurrent failed")
@@ -301,11 +305,6 @@ def preserve_current_context(unless=None):
     context current on entry has the key ``unless`` (one being destroyed).
     """
     choice = gl_platform()
-    egl = _loaded_egl() if choice == "osmesa" else None
-    foreign_egl = None
-    if egl is not None and egl.eglGetCurrentContext():
-        foreign_egl = (egl.eglGetCurrentDisplay(), egl.eglGetCurrentSurface(_EGL_DRAW),
-                       egl.eglGetCurrentSurface(_EGL_READ), egl.eglGetCurrentContext())
     if choice == "osmesa":
         from OpenGL import osmesa
 
@@ -315,14 +314,12 @@ def preserve_current_context(unless=None):
             width, height, _, buffer = osmesa.OSMesaGetColorBuffer(handle)
             kind = osmesa.OSMesaGetIntegerv(osmesa.OSMESA_TYPE)
             saved = (handle, buffer, int(kind), width, height)
-        try:
-            yield
-        finally:
-            if saved is not None:
-                osmesa.OSMesaMakeCurrent(*saved)
-            if foreign_egl is not None:
-                egl.eglMakeCurrent(foreign_egl[0], None, None, None)
-                egl.eglMakeCurrent(*foreign_egl)
+        with foreign_egl_kept():
+            try:
+                yield
+            finally:
+                if saved is not None:
+                    osmesa.OSMesaMakeCurrent(*saved)
     else:
         from OpenGL import EGL
 
@@ -336,20 +333,64 @@ def preserve_current_context(unless=None):
                 EGL.eglMakeCurrent(*saved)
 
 
+@contextmanager
+def foreign_egl_kept():
+    """With OSMesa: a foreign EGL context current on entry (VTK's) is bound afresh on exit.
+
+    The part of ``preserve_current_context`` that every frame can afford: it
+    costs next to nothing unless libEGL is loaded and has a current context.
+    """
+    global _egl_guards
+    saved = _current_foreign_egl() if _egl_guards == 0 else None
+    _egl_guards += 1
+    try:
+        yield
+    finally:
+        _egl_guards -= 1
+        # Only the outermost guard rebinds: inside, pystipple is still drawing
+        # (a window garbage-collected mid-frame closes inside a guard).
+        if _egl_guards == 0:
+            _rebind_egl(saved)
+
+
 _EGL_DRAW, _EGL_READ = 0x3059, 0x305A
+_egl_library = None
+_egl_guards = 0
+
+
+def _current_foreign_egl():
+    """The current EGL binding (library, display, draw, read, context) when ours is OSMesa."""
+    if _platform not in (None, "osmesa"):  # not chosen yet: a window may be choosing it
+        return None
+    egl = _loaded_egl()
+    if egl is None or not egl.eglGetCurrentContext():
+        return None
+    return (egl, egl.eglGetCurrentDisplay(), egl.eglGetCurrentSurface(_EGL_DRAW),
+            egl.eglGetCurrentSurface(_EGL_READ), egl.eglGetCurrentContext())
+
+
+def _rebind_egl(saved):
+    # Unbind first: EGL skips binding what it believes is already current.
+    if saved is not None and _platform == "osmesa":
+        egl, display, draw, read, context = saved
+        egl.eglMakeCurrent(display, None, None, None)
+        egl.eglMakeCurrent(display, draw, read, context)
 
 
 def _loaded_egl():
     """libEGL through ctypes if something in this process (VTK, say) has loaded it, else None."""
-    try:
-        lib = ctypes.CDLL("libEGL.so.1", mode=os.RTLD_NOLOAD)
-    except OSError:
-        return None
-    for name in ("eglGetCurrentContext", "eglGetCurrentDisplay"):
-        getattr(lib, name).restype = ctypes.c_void_p
-        getattr(lib, name).argtypes = []
-    lib.eglGetCurrentSurface.restype = ctypes.c_void_p
-    lib.eglGetCurrentSurface.argtypes = [ctypes.c_int]
-    lib.eglMakeCurrent.restype = ctypes.c_uint
-    lib.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
-    return lib
+    global _egl_library
+    if _egl_library is None:
+        try:
+            lib = ctypes.CDLL("libEGL.so.1", mode=os.RTLD_NOLOAD)
+        except OSError:
+            return None
+        for name in ("eglGetCurrentContext", "eglGetCurrentDisplay"):
+            getattr(lib, name).restype = ctypes.c_void_p
+            getattr(lib, name).argtypes = []
+        lib.eglGetCurrentSurface.restype = ctypes.c_void_p
+        lib.eglGetCurrentSurface.argtypes = [ctypes.c_int]
+        lib.eglMakeCurrent.restype = ctypes.c_uint
+        lib.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+        _egl_library = lib
+    return _egl_library

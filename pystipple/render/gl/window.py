@@ -52,9 +52,10 @@ class OffscreenWindow:
             if not (isinstance(value, (int, np.integer)) and 1 <= value <= MAX_SIZE):
                 raise InputError(f"must be an integer in [1, {MAX_SIZE}], got {value!r}", "window", name)
         self.width, self.height = int(width), int(height)
-        self.context = gl_context.create_context(platform)
-        self._pixels = np.empty((self.height, self.width, 4), dtype=np.uint8)
-        self._framebuffer = self.resources.framebuffer(self.width, self.height, ("rgba8",))
+        with gl_context.foreign_egl_kept():  # VTK's EGL window may share this process
+            self.context = gl_context.create_context(platform)
+            self._pixels = np.empty((self.height, self.width, 4), dtype=np.uint8)
+            self._framebuffer = self.resources.framebuffer(self.width, self.height, ("rgba8",))
         self._attribute_framebuffer = None
 
     @property
@@ -65,23 +66,30 @@ class OffscreenWindow:
         """Draw a frame; return it as an (H, W, 4) uint8 array, top row first."""
         from OpenGL import GL
 
-        self.context.make_current()
-        self._framebuffer.bind()
-        with gl_call_errors():
-            renderer.draw(self.width, self.height, self.resources)
-        check_gl_errors("render")
-        if not read:
-            GL.glFinish()
-            return None
-        return self.read_pixels()
+        with gl_context.foreign_egl_kept():  # VTK's EGL window may share this process
+            self.context.make_current()
+            self._framebuffer.bind()
+            with gl_call_errors():
+                renderer.draw(self.width, self.height, self.resources)
+            check_gl_errors("render")
+            if not read:
+                GL.glFinish()
+                return None
+            self._framebuffer.read_color(0, out=self._pixels)
+        return self._pixels[::-1].copy()
 
     def read_pixels(self):
-        self._framebuffer.read_color(0, out=self._pixels)
+        """The last frame again, (H, W, 4) uint8, top row first."""
+        with gl_context.foreign_egl_kept():
+            self.context.make_current()
+            self._framebuffer.read_color(0, out=self._pixels)
         return self._pixels[::-1].copy()
 
     def read_depth(self):
         """Window-space depth in [0, 1] of the last frame, (H, W) float32, top row first."""
-        return self._framebuffer.read_depth()[::-1].copy()
+        with gl_context.foreign_egl_kept():
+            self.context.make_current()
+            return self._framebuffer.read_depth()[::-1].copy()
 
     def render_attributes(self, renderer):
         """The stipple stage's inputs per pixel: position (anchor-relative), intensity, normal.
@@ -90,16 +98,17 @@ class OffscreenWindow:
         ``normal`` (float32), ``actor`` (index into ``renderer.actors``, -1
         where no surface covers the pixel) and ``mask`` (covered pixels).
         """
-        self.context.make_current()
-        if self._attribute_framebuffer is None:
-            self._attribute_framebuffer = self.resources.framebuffer(
-                self.width, self.height, ("rgba32f", "rgba32f"))
-        fbo = self._attribute_framebuffer
-        fbo.bind()
-        with gl_call_errors():
-            renderer.draw(self.width, self.height, self.resources, style="attributes")
-        check_gl_errors("attributes pass")
-        first, second = (fbo.read_color(index)[::-1].copy() for index in range(2))
+        with gl_context.foreign_egl_kept():
+            self.context.make_current()
+            if self._attribute_framebuffer is None:
+                self._attribute_framebuffer = self.resources.framebuffer(
+                    self.width, self.height, ("rgba32f", "rgba32f"))
+            fbo = self._attribute_framebuffer
+            fbo.bind()
+            with gl_call_errors():
+                renderer.draw(self.width, self.height, self.resources, style="attributes")
+            check_gl_errors("attributes pass")
+            first, second = (fbo.read_color(index)[::-1].copy() for index in range(2))
         actor = np.rint(second[..., 3]).astype(np.int64) - 1
         return {"position": first[..., :3], "intensity": first[..., 3],
                 "normal": second[..., :3], "actor": actor, "mask": actor >= 0}
