@@ -45,3 +45,16 @@ def test_the_pyvista_notebook_runs_as_a_script(tmp_path):
     size, seen = colours(tmp_path / "notebook.png")
     assert size == (480, 360)
     assert seen["red"] > 0.01 and seen["blue"] > 0.01 and seen["dark"] > 0.01, seen
+
+
+def test_the_adapter_benchmark_runs_and_its_outputs_parse(tmp_path):
+    import json
+
+    from bench.vtk_adapter import main
+
+    assert main(["--subdivisions", "2", "--size", "32", "--repetitions", "1", "--frames", "1",
+                 "--out", str(tmp_path)]) == 0
+    result = json.loads((tmp_path / "vtk_adapter.json").read_text())
+    assert result["faces"] == 320 and result["size"] == 32
+    assert set(result["overhead_percent"]) == {"mesh", "first_frame", "frame"}
+    assert "| next frame after a camera turn |" in (tmp_path / "vtk_adapter.md").read_text()
