@@ -97,6 +97,7 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
         return self.SetInputDataObject(*args)
 
     def SetNumberOfStructures(self, count):
+        """Keep the first ``count`` input ports (one structure each)."""
         if not (isinstance(count, int) and count >= 1):
             raise InputError(f"must be a positive integer, got {count!r}", "StippleImageFilter",
                              "structures")
@@ -165,11 +166,22 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
             self.Modified()
 
     def SetLight(self, light):
+        from .render.lighting import Light
+
+        if not isinstance(light, Light):
+            raise InputError(f"expected a pystipple Light, got {type(light).__name__}",
+                             "StippleImageFilter", "light")
         if light is not self._light:
             self._light = light
             self.Modified()
 
     def SetTexture(self, texture):
+        """A ToneTexture for every structure without its own, or None (the default texture)."""
+        from .texture.tone_texture import ToneTexture
+
+        if texture is not None and not isinstance(texture, ToneTexture):
+            raise InputError(f"expected a ToneTexture or None, got {type(texture).__name__}",
+                             "StippleImageFilter", "texture")
         if texture is not self._texture:
             self._texture = texture
             self.Modified()

@@ -174,7 +174,22 @@ def test_bad_settings_are_one_line_errors():
     for call, field in ((lambda: f.SetSize(0, 10), "width"), (lambda: f.SetSize(10, 1.5), "height"),
                         (lambda: f.SetProperty(0, "red"), "property"),
                         (lambda: f.SetCamera("front"), "camera"),
+                        (lambda: f.SetLight((0, 0, 1)), "light"),
+                        (lambda: f.SetTexture("bayer"), "texture"),
+                        (lambda: f.SetNumberOfStructures(0), "structures"),
                         (lambda: f.SetBackground(2, 0, 0), "background")):
         with pytest.raises(InputError) as info:
             call()
         assert f"StippleImageFilter: {field}: " in str(info.value)
+
+
+def test_fewer_structures_drop_the_last_ports(window):
+    sphere, cone = sources()
+    f = stipple_filter(sphere, cone, camera=Camera(position=(0.0, 0.0, 5.0)))
+    f.SetNumberOfStructures(1)
+    f.Update()
+    assert f.GetNumberOfInputPorts() == 1
+    renderer = Renderer()
+    renderer.add_actor(Actor(as_mesh(sphere), Property()))
+    renderer.camera = Camera(position=(0.0, 0.0, 5.0))
+    assert np.array_equal(as_array(f.GetOutput()), window.render(renderer))
