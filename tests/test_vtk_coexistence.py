@@ -189,3 +189,17 @@ def test_closing_one_context_leaves_the_current_one_current():
     other.close()  # as garbage collection may do in the middle of a frame
     assert current_context_key() == keep.key
     keep.close()
+
+
+def test_a_context_closed_inside_a_preserved_block_is_not_bound_again():
+    from pystipple.render.gl.context import (create_context, current_context_key,
+                                             preserve_current_context)
+
+    doomed = create_context()
+    other = create_context()
+    doomed.make_current()
+    with preserve_current_context():  # saves doomed as the one to restore
+        doomed.close()  # as garbage collection may do meanwhile
+        other.make_current()
+    assert current_context_key() == other.key  # doomed was not bound again (that would crash)
+    other.close()

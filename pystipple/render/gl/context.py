@@ -167,6 +167,7 @@ class OSMesaContext(Context):
                                "compatibility context")
         self._surface = arrays.GLubyteArray.zeros((1, 1, 4))
         self._gl_unsigned_byte = GL.GL_UNSIGNED_BYTE
+        _living_osmesa[ctypes.cast(self._handle, ctypes.c_void_p).value] = self.id
         self.make_current()
         self._made()
 
@@ -182,6 +183,7 @@ class OSMesaContext(Context):
             raise ContextError("OSMesaMakeCurrent failed")
 
     def _destroy(self):
+        _living_osmesa.pop(ctypes.cast(self._handle, ctypes.c_void_p).value, None)
         self._osmesa.OSMesaDestroyContext(self._handle)
         self._handle = None
 
@@ -309,16 +311,20 @@ def preserve_current_context(unless=None):
         from OpenGL import osmesa
 
         handle = osmesa.OSMesaGetCurrentContext()
+        address = ctypes.cast(handle, ctypes.c_void_p).value if handle else None
         saved = None
-        if handle and (choice, ctypes.cast(handle, ctypes.c_void_p).value) != unless:
+        if address and (choice, address) != unless:
             width, height, _, buffer = osmesa.OSMesaGetColorBuffer(handle)
             kind = osmesa.OSMesaGetIntegerv(osmesa.OSMESA_TYPE)
             saved = (handle, buffer, int(kind), width, height)
+        ours = _living_osmesa.get(address)  # None: another library's context
         with foreign_egl_kept():
             try:
                 yield
             finally:
-                if saved is not None:
+                # One of ours may have been closed meanwhile (garbage collection):
+                # binding a destroyed context would crash.
+                if saved is not None and (ours is None or _living_osmesa.get(address) == ours):
                     osmesa.OSMesaMakeCurrent(*saved)
     else:
         from OpenGL import EGL
@@ -353,6 +359,7 @@ def foreign_egl_kept():
             _rebind_egl(saved)
 
 
+_living_osmesa = {}  # handle address -> context id, for pystipple's OSMesa contexts not yet destroyed
 _EGL_DRAW, _EGL_READ = 0x3059, 0x305A
 _egl_library = None
 _egl_guards = 0
