@@ -9,8 +9,8 @@ from . import arguments, publication
 from .input_options import add_input_options, build_renderer, image_size
 
 DESCRIPTION = """\
-Render INPUT (a mesh file: STL, PLY, OBJ, OFF; a scene file: .toml; or a segmentation,
-drawn with the scene 'pystipple scene init' would write) to an image with
+Render INPUT (a mesh file: STL, PLY, OBJ, OFF, VTK, VTP; a scene file: .toml; or a
+segmentation, drawn with the scene 'pystipple scene init' would write) to an image with
 texture-based stippling, offscreen. The output's extension names its format: .png (drawn
 in tiles and streamed: any size in bounded memory), .svg or .pdf (one vector dot per
 visible texel, grouped per structure; shading and coloured paper as an embedded raster

@@ -15,6 +15,7 @@ import ctypes.util
 import itertools
 import os
 import sys
+from contextlib import contextmanager
 
 from ...errors import ContextError
 
@@ -113,11 +114,14 @@ class Context:
         """Free the context's GL resources, then the context itself (idempotent)."""
         if self._closed:
             return
-        self.make_current()
-        if getattr(self, "resources", None) is not None:
-            self.resources.release()
-        self._destroy()
-        self._closed = True
+        # Closing can happen at any moment (garbage collection of a window in
+        # the middle of another's frame): leave the current context as it was.
+        with preserve_current_context(unless=getattr(self, "_key", None)):
+            self.make_current()
+            if getattr(self, "resources", None) is not None:
+                self.resources.release()
+            self._destroy()
+            self._closed = True
 
     def renderer_name(self):
         """The driver's GL_RENDERER string (e.g. "llvmpipe (LLVM 15.0.6, 256 bits)")."""
@@ -171,17 +175,23 @@ class OSMesaContext(Context):
                                "compatibility context")
         self._surface = arrays.GLubyteArray.zeros((1, 1, 4))
         self._gl_unsigned_byte = GL.GL_UNSIGNED_BYTE
+        _living_osmesa[ctypes.cast(self._handle, ctypes.c_void_p).value] = self.id
         self.make_current()
         self._made()
 
     def make_current(self):
         if self._closed:
             raise ContextError("the context was closed")
+        if _loaded_egl() is not None:
+            # EGL (VTK's window) may have rebound Mesa's shared current context
+            # behind OSMesa's back; OSMesa skips binding what it thinks is current.
+            self._osmesa.OSMesaMakeCurrent(None, None, self._gl_unsigned_byte, 0, 0)
         if not self._osmesa.OSMesaMakeCurrent(self._handle, self._surface,
                                               self._gl_unsigned_byte, 1, 1):
             raise ContextError("OSMesaMakeCurrent failed")
 
     def _destroy(self):
+        _living_osmesa.pop(ctypes.cast(self._handle, ctypes.c_void_p).value, None)
         self._osmesa.OSMesaDestroyContext(self._handle)
         self._handle = None
 
@@ -290,3 +300,112 @@ def current_context_key():
     if not address:
         raise ContextError("no OpenGL context is current")
     return (choice, address)
+
+
+@contextmanager
+def preserve_current_context(unless=None):
+    """Make whatever context is current on entry (another library's, say VTK's) current again on exit.
+
+    A stage of someone else's pipeline may run while their context is
+    current (VTK updating a texture's input mid-render); drawing leaves ours
+    current, and their next GL call would land in it.  Mesa's OSMesa and EGL
+    share one record of the current context, so with OSMesa a current EGL
+    context (VTK's EGL window) is bound afresh too: EGL alone believes it
+    still current and would not rebind it.  Nothing is restored when the
+    context current on entry has the key ``unless`` (one being destroyed).
+    """
+    choice = gl_platform()
+    if choice == "osmesa":
+        from OpenGL import osmesa
+
+        handle = osmesa.OSMesaGetCurrentContext()
+        address = ctypes.cast(handle, ctypes.c_void_p).value if handle else None
+        saved = None
+        if address and (choice, address) != unless:
+            width, height, _, buffer = osmesa.OSMesaGetColorBuffer(handle)
+            kind = osmesa.OSMesaGetIntegerv(osmesa.OSMESA_TYPE)
+            saved = (handle, buffer, int(kind), width, height)
+        ours = _living_osmesa.get(address)  # None: another library's context
+        with foreign_egl_kept():
+            try:
+                yield
+            finally:
+                # One of ours may have been closed meanwhile (garbage collection):
+                # binding a destroyed context would crash.
+                if saved is not None and (ours is None or _living_osmesa.get(address) == ours):
+                    osmesa.OSMesaMakeCurrent(*saved)
+    else:
+        from OpenGL import EGL
+
+        saved = (EGL.eglGetCurrentDisplay(), EGL.eglGetCurrentSurface(EGL.EGL_DRAW),
+                 EGL.eglGetCurrentSurface(EGL.EGL_READ), EGL.eglGetCurrentContext())
+        try:
+            yield
+        finally:
+            address = ctypes.cast(saved[3], ctypes.c_void_p).value if saved[3] else None
+            if address and saved[0] and (choice, address) != unless:
+                EGL.eglMakeCurrent(*saved)
+
+
+@contextmanager
+def foreign_egl_kept():
+    """With OSMesa: a foreign EGL context current on entry (VTK's) is bound afresh on exit.
+
+    The part of ``preserve_current_context`` that every frame can afford: it
+    costs next to nothing unless libEGL is loaded and has a current context.
+    """
+    global _egl_guards
+    saved = _current_foreign_egl() if _egl_guards == 0 else None
+    _egl_guards += 1
+    try:
+        yield
+    finally:
+        _egl_guards -= 1
+        # Only the outermost guard rebinds: inside, pystipple is still drawing
+        # (a window garbage-collected mid-frame closes inside a guard).
+        if _egl_guards == 0:
+            _rebind_egl(saved)
+
+
+_living_osmesa = {}  # handle address -> context id, for pystipple's OSMesa contexts not yet destroyed
+_EGL_DRAW, _EGL_READ = 0x3059, 0x305A
+_egl_library = None
+_egl_guards = 0
+
+
+def _current_foreign_egl():
+    """The current EGL binding (library, display, draw, read, context) when ours is OSMesa."""
+    if _platform not in (None, "osmesa"):  # not chosen yet: a window may be choosing it
+        return None
+    egl = _loaded_egl()
+    if egl is None or not egl.eglGetCurrentContext():
+        return None
+    return (egl, egl.eglGetCurrentDisplay(), egl.eglGetCurrentSurface(_EGL_DRAW),
+            egl.eglGetCurrentSurface(_EGL_READ), egl.eglGetCurrentContext())
+
+
+def _rebind_egl(saved):
+    # Unbind first: EGL skips binding what it believes is already current.
+    if saved is not None and _platform == "osmesa":
+        egl, display, draw, read, context = saved
+        egl.eglMakeCurrent(display, None, None, None)
+        egl.eglMakeCurrent(display, draw, read, context)
+
+
+def _loaded_egl():
+    """libEGL through ctypes if something in this process (VTK, say) has loaded it, else None."""
+    global _egl_library
+    if _egl_library is None:
+        try:
+            lib = ctypes.CDLL("libEGL.so.1", mode=os.RTLD_NOLOAD)
+        except OSError:
+            return None
+        for name in ("eglGetCurrentContext", "eglGetCurrentDisplay"):
+            getattr(lib, name).restype = ctypes.c_void_p
+            getattr(lib, name).argtypes = []
+        lib.eglGetCurrentSurface.restype = ctypes.c_void_p
+        lib.eglGetCurrentSurface.argtypes = [ctypes.c_int]
+        lib.eglMakeCurrent.restype = ctypes.c_uint
+        lib.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+        _egl_library = lib
+    return _egl_library
