@@ -19,6 +19,7 @@ MODULES = {
     "scipy": ("scipy", "volumes"),
     "matplotlib": ("matplotlib", "bench"),
     "pyrender": ("pyrender", "bench"),
+    "distributed": ("distributed", "cluster"),
 }
 # pymeshlab's wheel links these system libraries (Debian 12 package names).
 PYMESHLAB_DEBIAN = "libgl1 libopengl0 libfontconfig1"

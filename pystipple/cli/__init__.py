@@ -5,7 +5,7 @@ import sys
 
 from ..errors import PystippleError
 
-COMMANDS = ("render", "texture", "animate", "bench")
+COMMANDS = ("render", "texture", "animate", "batch", "bench")
 
 
 def build_parser():

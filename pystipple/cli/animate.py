@@ -30,6 +30,9 @@ def register(sub):
                    help="number of frames (default 36)")
     p.add_argument("--fps", type=arguments.positive_float, default=15.0, metavar="F",
                    help="frames per second of the GIF or MP4 (default 15)")
+    p.add_argument("--workers", type=arguments.positive_int, default=1, metavar="N",
+                   help="split the frames over N local processes; the cube levels are "
+                        "replayed first, so the frames equal a serial render (default 1)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: output, frames, and each frame's cube level")
@@ -51,11 +54,14 @@ def run(args):
     renderer = build_renderer(args)  # the sequence applies its zoom per frame
     start = time.perf_counter()
     images, levels = [], []
-    with OffscreenWindow(width, height, platform=args.platform) as window:
-        for image, record in render_sequence(renderer, window, args.frames, rotate, zoom,
-                                             progress=not args.no_progress):
-            images.append(image)
-            levels.append([None if s is None else s.level for s in record["states"]])
+    if args.workers > 1:
+        images, levels = _render_on_workers(args, rotate, zoom)
+    else:
+        with OffscreenWindow(width, height, platform=args.platform) as window:
+            for image, record in render_sequence(renderer, window, args.frames, rotate, zoom,
+                                                 progress=not args.no_progress):
+                images.append(image)
+                levels.append([None if s is None else s.level for s in record["states"]])
     seconds = time.perf_counter() - start
     write_animation(out, images, fps=args.fps)
     if args.json:
@@ -66,3 +72,17 @@ def run(args):
         print(f"wrote {out} ({len(images)} frames, {width}x{height}, {seconds:.1f} s)",
               file=sys.stderr)
     return 0
+
+
+def _render_on_workers(args, rotate, zoom):
+    from pathlib import Path
+
+    from ..batch.cases import DEFAULTS
+    from ..batch.frames import render_animation
+    from ..batch.local_pool import LocalPool
+
+    options = {name: getattr(args, name) for name in DEFAULTS if name != "zoom"}
+    options["zoom"] = 1.0  # the path zooms each frame
+    with LocalPool(min(args.workers, args.frames)) as pool:
+        return render_animation(str(Path(args.input).resolve()), options, args.frames, rotate,
+                                zoom, pool, progress=not args.no_progress)

@@ -11,8 +11,10 @@ from ..render.styles import HITS, STYLES
 from . import arguments
 
 
-def add_input_options(p, default_size):
-    p.add_argument("input", metavar="INPUT", help="mesh file (.stl .ply .obj .off) or scene (.toml)")
+def add_input_options(p, default_size, positional=True):
+    if positional:  # ``batch`` takes many inputs and names its own positional
+        p.add_argument("input", metavar="INPUT",
+                       help="mesh file (.stl .ply .obj .off) or scene (.toml)")
     p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[default_size],
                    metavar="PX", help=f"image size: one value for a square, or W H "
                                       f"(default {default_size})")

@@ -94,13 +94,13 @@ def build_scene(scene, cache=None, progress=True, use_cache=True):
             if bar is not None:
                 bar.set_postfix_str(spec.name)
             start = time.perf_counter()
-            key = cache_key(structure_cache_parts(spec, scene)) if use_cache else None
-            mesh = cache.load(key, name=spec.name, source=where) if use_cache else None
-            hit = mesh is not None
-            if not hit:
-                mesh = build_structure(spec, volume_loader, where)
-                if use_cache:
-                    cache.store(key, mesh)
+            if use_cache:
+                key = cache_key(structure_cache_parts(spec, scene))
+                mesh, hit = cache.get_or_build(
+                    key, lambda: build_structure(spec, volume_loader, where),
+                    name=spec.name, source=where)
+            else:
+                mesh, hit = build_structure(spec, volume_loader, where), False
             built.append(BuiltStructure(spec, mesh, time.perf_counter() - start, hit))
             if bar is not None:
                 bar.update(1)

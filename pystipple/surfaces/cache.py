@@ -4,11 +4,17 @@ A key covers everything a surface depends on (the source file's content,
 the label or threshold, every filter parameter and the cache format), so a
 stale entry is never returned; entries are written atomically, and an entry
 that cannot be read is treated as missing and rebuilt.
+
+Several processes may share one folder (batch workers): ``get_or_build``
+holds an advisory lock file per key while it builds, so two workers never
+build the same surface at once; the lock goes with its holder, even one
+killed mid-write, and the rename means a reader sees a whole entry or none.
 """
 
 import hashlib
 import json
 import os
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -78,3 +84,42 @@ class SurfaceCache:
             with open(tmp, "wb") as fh:
                 np.savez(fh, vertices=mesh.vertices, faces=mesh.faces, normals=mesh.normals)
         return self.path(key)
+
+    @contextmanager
+    def locked(self, key):
+        """Hold ``KEY.lock`` exclusively (fcntl.flock; released by the OS if the holder dies)."""
+        import fcntl
+
+        self.folder.mkdir(parents=True, exist_ok=True)
+        with open(self.folder / f"{key}.lock", "a+b") as fh:
+            fcntl.flock(fh, fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(fh, fcntl.LOCK_UN)
+
+    def get_or_build(self, key, build, name="mesh", source=None):
+        """``(mesh, hit)``: the stored entry, else ``build()`` stored under the key's lock.
+
+        A process that waited for another's build finds its entry on the
+        second look and counts a hit.
+        """
+        mesh = self._load_quietly(key, name, source)
+        if mesh is not None:
+            self.hits += 1
+            return mesh, True
+        with self.locked(key):
+            mesh = self._load_quietly(key, name, source)
+            if mesh is not None:
+                self.hits += 1
+                return mesh, True
+            self.misses += 1
+            mesh = build()
+            self.store(key, mesh)
+        return mesh, False
+
+    def _load_quietly(self, key, name, source):
+        hits, misses = self.hits, self.misses
+        mesh = self.load(key, name=name, source=source)
+        self.hits, self.misses = hits, misses
+        return mesh

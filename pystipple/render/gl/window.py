@@ -57,6 +57,22 @@ class OffscreenWindow:
         self._framebuffer = self.resources.framebuffer(self.width, self.height, ("rgba8",))
         self._attribute_framebuffer = None
 
+    def resize(self, width, height):
+        """Draw at ``width`` x ``height`` from now on, in the same context (a batch reuses it)."""
+        if (width, height) == (self.width, self.height):
+            return
+        for name, value in (("width", width), ("height", height)):
+            if not (isinstance(value, (int, np.integer)) and 1 <= value <= MAX_SIZE):
+                raise InputError(f"must be an integer in [1, {MAX_SIZE}], got {value!r}", "window", name)
+        self.context.make_current()
+        self._framebuffer.delete()
+        if self._attribute_framebuffer is not None:
+            self._attribute_framebuffer.delete()
+            self._attribute_framebuffer = None
+        self.width, self.height = int(width), int(height)
+        self._pixels = np.empty((self.height, self.width, 4), dtype=np.uint8)
+        self._framebuffer = self.resources.framebuffer(self.width, self.height, ("rgba8",))
+
     @property
     def resources(self):
         return self.context.resources
