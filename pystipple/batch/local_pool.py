@@ -1,22 +1,24 @@
 """A pool of spawned worker processes on this machine, one task per worker at a time.
 
-Handing each worker its own task (rather than a shared queue) means the
-pool knows which case a worker held when it died: that case is retried
-once on a fresh worker, then reported failed.  Workers ignore Ctrl-C; the
-client stops them (SIGTERM, then SIGKILL) and joins every one, so none is
-left behind.  Nothing here opens a network socket.
+Each worker has its own pipe to the client: no lock is shared between
+workers, so one killed mid-message cannot stall the others, and the pool
+knows which case a dead worker held.  That case is retried once on a fresh
+worker, then reported failed.  Workers ignore Ctrl-C; the client stops them
+(SIGTERM, then SIGKILL) and joins every one, and a worker whose client is
+gone sees its pipe close and exits, so none is left behind.  Nothing here
+opens a network socket.
 """
 
 import multiprocessing
-import queue
 import signal
 from collections import deque
+from multiprocessing.connection import wait
 
 RETRIES = 1  # a case whose worker died is tried this many more times
 STOP_GRACE_S = 5.0
 
 
-def _worker_main(inbox, outbox):
+def _worker_main(conn):
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the client decides when to stop
 
     def stop(signum, frame):
@@ -27,11 +29,23 @@ def _worker_main(inbox, outbox):
 
     quiet_worker()
     while True:
-        item = inbox.get()
+        try:
+            item = conn.recv()
+        except (EOFError, OSError):  # the client is gone
+            return
         if item is None:
             return
         task_id, function, args = item
-        outbox.put((task_id, function(*args)))
+        conn.send((task_id, function(*args)))
+
+
+class _Worker:
+    def __init__(self, ctx):
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(target=_worker_main, args=(child,), daemon=True)
+        self.process.start()
+        child.close()  # only the worker holds that end: its death closes the pipe
+        self.task = None  # (task_id, args, attempts) while it works
 
 
 class LocalPool:
@@ -40,87 +54,77 @@ class LocalPool:
     def __init__(self, workers):
         self.workers = int(workers)
         self._ctx = multiprocessing.get_context("spawn")
-        self._outbox = self._ctx.Queue()
-        self._procs = []  # [process, inbox, task or None]
+        self._procs = []
 
     def describe(self):
         return f"{self.workers} local worker process{'es' if self.workers != 1 else ''}"
 
-    def _start_worker(self):
-        inbox = self._ctx.Queue()
-        proc = self._ctx.Process(target=_worker_main, args=(inbox, self._outbox), daemon=True)
-        proc.start()
-        slot = [proc, inbox, None]
-        self._procs.append(slot)
-        return slot
-
     def run(self, function, arg_tuples):
         pending = deque((k, args, 0) for k, args in enumerate(arg_tuples))
-        total, finished, done = len(pending), 0, set()
+        total, finished = len(pending), 0
         try:
             while finished < total:
                 while len(self._procs) < min(self.workers, total - finished):
-                    self._start_worker()
-                for slot in self._procs:
-                    if slot[2] is None and pending:
-                        slot[2] = pending.popleft()
-                        task_id, args, _ = slot[2]
-                        slot[1].put((task_id, function, args))
-                try:
-                    task_id, result = self._outbox.get(timeout=0.2)
-                except queue.Empty:
-                    for dead in [s for s in self._procs if not s[0].is_alive()]:
-                        lost = self._lost(dead, pending)
+                    self._procs.append(_Worker(self._ctx))
+                for worker in self._procs:
+                    if worker.task is None and pending:
+                        worker.task = pending.popleft()
+                        task_id, args, _ = worker.task
+                        worker.conn.send((task_id, function, args))
+                ready = set(wait([w.conn for w in self._procs] +
+                                 [w.process.sentinel for w in self._procs], timeout=1.0))
+                for worker in list(self._procs):
+                    answer = None
+                    if worker.conn in ready:
+                        try:
+                            answer = worker.conn.recv()
+                        except (EOFError, OSError):  # died, perhaps mid-message
+                            answer = None
+                    if answer is not None:
+                        worker.task = None
+                        finished += 1
+                        yield answer
+                    elif worker.conn in ready or worker.process.sentinel in ready:
+                        lost = self._lost(worker, pending)
                         if lost is not None:
                             finished += 1
-                            done.add(lost[0])
                             yield lost
-                    continue
-                for slot in self._procs:
-                    if slot[2] is not None and slot[2][0] == task_id:
-                        slot[2] = None
-                if task_id in done:  # a late answer from a worker already given up on
-                    continue
-                finished += 1
-                done.add(task_id)
-                yield task_id, result
         except BaseException:
             self.close(force=True)
             raise
 
-    def _lost(self, slot, pending):
+    def _lost(self, worker, pending):
         """A worker died: put its task back once; the second time, report it failed."""
-        proc, _, task = slot
-        self._procs.remove(slot)
-        proc.join()
-        if task is None:
+        self._procs.remove(worker)
+        worker.process.join()
+        worker.conn.close()
+        if worker.task is None:
             return None
-        task_id, args, attempts = task
+        task_id, args, attempts = worker.task
         if attempts < RETRIES:
             pending.appendleft((task_id, args, attempts + 1))
             return None
-        return task_id, {"status": "failed", "seconds": 0.0, "worker": f"pid {proc.pid}",
-                         "message": f"worker process died ({_exit_text(proc.exitcode)}) "
+        return task_id, {"status": "failed", "seconds": 0.0, "worker": f"pid {worker.process.pid}",
+                         "message": f"worker process died ({_exit_text(worker.process.exitcode)}) "
                                     f"{attempts + 1} times on this case"}
 
     def close(self, force=False):
         """Stop every worker and wait for it; ``force`` does not wait for current tasks."""
         procs, self._procs = self._procs, []
-        for proc, inbox, _ in procs:
+        for worker in procs:
             if force:
-                proc.terminate()
+                worker.process.terminate()
             else:
                 try:
-                    inbox.put(None)
-                except (OSError, ValueError):
-                    proc.terminate()
-        for proc, inbox, _ in procs:
-            proc.join(STOP_GRACE_S if force else None)
-            if proc.is_alive():
-                proc.kill()
-                proc.join()
-            inbox.close()
-            inbox.join_thread()
+                    worker.conn.send(None)
+                except OSError:
+                    worker.process.terminate()
+        for worker in procs:
+            worker.process.join(STOP_GRACE_S if force else None)
+            if worker.process.is_alive():
+                worker.process.kill()
+                worker.process.join()
+            worker.conn.close()
 
     def __enter__(self):
         return self

@@ -27,8 +27,12 @@ def check_out_dir(out_dir):
     return out
 
 
-def run_batch(cases, out_dir, pool, force=False, progress=True):
-    """Render ``cases`` into ``out_dir`` on ``pool``; returns the summary rows (one per case)."""
+def run_batch(cases, out_dir, pool, force=False, progress=True, task=render_case):
+    """Render ``cases`` into ``out_dir`` on ``pool``; returns the summary rows (one per case).
+
+    ``task(input, options)`` runs in a worker and returns a result dict
+    (``tasks.render_case``; tests pass one that misbehaves).
+    """
     out = check_out_dir(out_dir)
     rows = [{"input": c.input, "output": str(out / c.output), "status": "not run",
              "message": "", "seconds": 0.0, "worker": ""} for c in cases]
@@ -46,7 +50,7 @@ def run_batch(cases, out_dir, pool, force=False, progress=True):
     failed = 0
     try:
         tasks = [(cases[k].input, cases[k].render_options()) for k in todo]
-        for index, result in pool.run(render_case, tasks):
+        for index, result in pool.run(task, tasks):
             row = rows[todo[index]]
             if result["status"] == "done":
                 _write_bytes(row["output"], result["png"])

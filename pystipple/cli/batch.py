@@ -64,6 +64,12 @@ def run(args):
     if args.manifest:
         cases += read_manifest(args.manifest, options)
     check_unique_outputs(cases)
+    import signal
+
+    def terminate(signum, frame):  # stop as on Ctrl-C: workers joined, no partial files
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, terminate)
     with make_pool(args.workers, args.scheduler) as pool:
         if not args.no_progress:
             print(f"{len(cases)} cases on {pool.describe()}", file=sys.stderr)
