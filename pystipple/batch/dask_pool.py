@@ -27,12 +27,12 @@ def local_cluster(workers=2):
 class DaskPool:
     """``run(function, arg_tuples)`` yields (index, result) as tasks finish on the cluster."""
 
-    def __init__(self, address):
+    def __init__(self, address, timeout="20s"):
         distributed = require("distributed", "--scheduler")
         from ..errors import InputError
 
         try:
-            self.client = distributed.Client(address, timeout="20s")
+            self.client = distributed.Client(address, timeout=timeout)
         except (OSError, TimeoutError, ValueError) as exc:
             raise InputError(f"cannot reach the Dask scheduler ({exc})", address,
                              "--scheduler") from None
