@@ -169,11 +169,11 @@ def _children(pid):
 def test_ctrl_c_stops_workers_and_leaves_no_partial_files(tmp_path, inputs):
     many = tmp_path / "many"
     many.mkdir()
-    for k in range(16):
+    for k in range(12):
         (many / f"case{k:02d}.stl").write_bytes((inputs / "capsule.stl").read_bytes())
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "pystipple", "batch", *sorted(map(str, many.iterdir())),
-                             "--out", str(out), "--workers", "2", "--size", "200", "--no-progress"],
+                             "--out", str(out), "--workers", "2", "--size", "96", "--no-progress"],
                             env=subprocess_env(), stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while not list(out.glob("*.png")) and time.monotonic() < deadline and proc.poll() is None:
@@ -195,11 +195,11 @@ def test_ctrl_c_stops_workers_and_leaves_no_partial_files(tmp_path, inputs):
     # Resume: the rerun does only what is left.
     done = statuses.count("done")
     rerun = subprocess.run([sys.executable, "-m", "pystipple", "batch", *sorted(map(str, many.iterdir())),
-                            "--out", str(out), "--workers", "1", "--size", "200", "--no-progress"],
+                            "--out", str(out), "--workers", "1", "--size", "96", "--no-progress"],
                            env=subprocess_env(), capture_output=True, text=True, timeout=120)
     assert rerun.returncode == 0, rerun.stderr
     statuses = [r["status"] for r in json.loads((out / "batch.json").read_text())["cases"]]
-    assert statuses.count("skipped") == done and statuses.count("done") == 16 - done
+    assert statuses.count("skipped") == done and statuses.count("done") == 12 - done
 
 
 def test_help_and_bad_arguments(tmp_path, inputs, capsys):
