@@ -38,6 +38,34 @@ def test_cluster_listens_on_loopback_only(cluster):
     assert all(w["nthreads"] == 1 for w in workers.values())
 
 
+def _listening(pids):
+    """Local addresses (hex, as /proc/net/tcp writes them) of sockets that ``pids`` listen on."""
+    inodes = set()
+    for pid in pids:
+        for fd in Path(f"/proc/{pid}/fd").glob("*"):
+            try:
+                target = os.readlink(fd)
+            except OSError:
+                continue
+            if target.startswith("socket:["):
+                inodes.add(target[8:-1])
+    found = []
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        for line in Path(table).read_text().splitlines()[1:]:
+            fields = line.split()
+            if fields[3] == "0A" and fields[9] in inodes:  # LISTEN
+                found.append(fields[1].split(":")[0])
+    return found
+
+
+def test_nothing_listens_beyond_loopback(cluster):
+    children = [int(p) for p in Path(f"/proc/{os.getpid()}/task/{os.getpid()}/children")
+                .read_text().split()]
+    addresses = _listening([os.getpid(), *children])
+    assert len(addresses) >= 3  # scheduler and two workers
+    assert set(addresses) == {"0100007F"}  # 127.0.0.1
+
+
 def test_batch_on_the_cluster_equals_local_renders(cluster, inputs, tmp_path, capsys):
     out = tmp_path / "out"
     code = main(["batch", *(str(p) for p in sorted(inputs.iterdir())), "--out", str(out),

@@ -44,6 +44,7 @@ class DaskPool:
 
     def run(self, function, arg_tuples):
         distributed = require("distributed", "--scheduler")
+        from .tasks import one_line
 
         futures = {}
         for k, args in enumerate(arg_tuples):
@@ -55,7 +56,7 @@ class DaskPool:
                     result = future.result()
                 except Exception as exc:  # lost more often than the scheduler allows
                     result = {"status": "failed", "seconds": 0.0, "worker": "dask",
-                              "message": f"{type(exc).__name__}: {exc}".splitlines()[0]}
+                              "message": one_line(f"{type(exc).__name__}: {exc}")}
                 future.release()
                 yield k, result
         except BaseException:

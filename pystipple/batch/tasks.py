@@ -55,6 +55,12 @@ def png_bytes(image):
     return buffer.getvalue()
 
 
+def one_line(text, limit=400):
+    """``text`` on one line (a summary row), cut at ``limit`` characters."""
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
 def _failure(exc, start):
     from ..errors import PystippleError
 
@@ -64,7 +70,7 @@ def _failure(exc, start):
         last = traceback.extract_tb(exc.__traceback__)[-1:]
         place = f" at {os.path.basename(last[0].filename)}:{last[0].lineno}" if last else ""
         message = f"{type(exc).__name__}: {exc}{place}"
-    return {"status": "failed", "message": message.splitlines()[0] if message else type(exc).__name__,
+    return {"status": "failed", "message": one_line(message) or type(exc).__name__,
             "seconds": time.perf_counter() - start, "worker": worker_name()}
 
 
