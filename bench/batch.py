@@ -61,15 +61,23 @@ def run_mode(name, make_pool, cases, out_root, round_index):
             "workers": sorted({r["worker"] for r in rows})}, digests
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def build_parser():
+    parser = argparse.ArgumentParser(prog="python -m bench.batch",
+                                     description=__doc__.splitlines()[0])
     parser.add_argument("--cases", type=int, default=8)
     parser.add_argument("--faces", type=int, default=100_000)
     parser.add_argument("--size", type=int, default=256)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-dask", action="store_true", help="skip the LocalCluster mode")
     parser.add_argument("--out", required=True, help="folder for batch.json")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv=None):
+    return run(build_parser().parse_args(argv))
+
+
+def run(args):
 
     from bench.timing import cpu_model
     from pystipple.batch.cases import cases_from_inputs

@@ -215,3 +215,15 @@ def test_help_and_bad_arguments(tmp_path, inputs, capsys):
     assert "two cases write 'capsule.png'" in capsys.readouterr().err
     assert main(["batch", str(tmp_path / "nope.stl"), "--out", str(tmp_path / "o")]) == 2
     assert "nope.stl: no such file" in capsys.readouterr().err
+
+
+def test_bench_smoke_run(tmp_path):
+    from bench.batch import main as bench_main
+
+    assert bench_main(["--cases", "2", "--faces", "400", "--size", "32", "--repeats", "1",
+                       "--no-dask", "--out", str(tmp_path)]) == 0
+    report = json.loads((tmp_path / "batch.json").read_text())
+    assert report["outputs_identical_across_modes"] is True
+    assert set(report["median_seconds"]) == {"local_1", "local_2"}
+    assert abs(report["faces_per_case"] - 400) <= 40 and report["machine"]["cpu_count"] >= 1
+    assert len(report["runs"]["local_2"][0]["workers"]) in (1, 2)

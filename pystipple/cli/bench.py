@@ -9,7 +9,7 @@ import importlib
 import sys
 from pathlib import Path
 
-BENCHMARKS = {"table1": "bench.table1", "error-vs-time": "bench.error_vs_time"}
+BENCHMARKS = {"table1": "bench.table1", "error-vs-time": "bench.error_vs_time", "batch": "bench.batch"}
 
 
 def _load(module):
