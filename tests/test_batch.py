@@ -1,6 +1,7 @@
 """Batch rendering on local worker processes: cases, summary, failures, retries, resume, Ctrl-C."""
 
 import csv
+import io
 import json
 import os
 import signal
@@ -227,3 +228,19 @@ def test_bench_smoke_run(tmp_path):
     assert set(report["median_seconds"]) == {"local_1", "local_2"}
     assert abs(report["faces_per_case"] - 400) <= 40 and report["machine"]["cpu_count"] >= 1
     assert len(report["runs"]["local_2"][0]["workers"]) in (1, 2)
+
+
+def test_a_worker_keeps_one_context_across_cases(inputs):
+    from pystipple.batch.cases import DEFAULTS
+    from pystipple.batch.tasks import render_case
+
+    tasks = [(str(inputs / "capsule.stl"), {**DEFAULTS, "size": size})
+             for size in ([32], [48, 24], [32])]
+    tasks.append((str(inputs / "ball.ply"), {**DEFAULTS, "size": [32]}))
+    with LocalPool(1) as pool:
+        results = [r for _, r in sorted(pool.run(render_case, tasks))]
+    assert [r["status"] for r in results] == ["done"] * 4
+    assert len({(r["worker"], r["context"]) for r in results}) == 1
+    assert results[0]["compiles"] >= 1 and results[-1]["compiles"] == results[0]["compiles"]
+    sizes = [Image.open(io.BytesIO(r["png"])).size for r in results]
+    assert sizes == [(32, 32), (48, 24), (32, 32), (32, 32)]

@@ -84,11 +84,13 @@ def render_case(input_path, options):
         width, height = image_size(options["size"])
         renderer = build_renderer(_namespace(input_path, options), zoom=options["zoom"])
         with _gl_lock:
-            image = window_for(width, height, options.get("platform")).render(renderer)
+            window = window_for(width, height, options.get("platform"))
+            image = window.render(renderer)
+            context = {"context": window.context.key, "compiles": window.resources.compiles}
         faces = sum(f["faces"] for f in renderer.last_frame)
         return {"status": "done", "message": f"{width}x{height}, {faces} faces",
                 "png": png_bytes(image), "seconds": time.perf_counter() - start,
-                "worker": worker_name()}
+                "worker": worker_name(), **context}
     except Exception as exc:
         return _failure(exc, start)
 
