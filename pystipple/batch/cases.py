@@ -17,10 +17,21 @@ from ..render.styles import HITS, STYLES
 MESH_SUFFIXES = (".stl", ".ply", ".obj", ".off")
 INPUT_SUFFIXES = MESH_SUFFIXES + (".toml",)
 
+
+
+def _render_defaults():
+    """The ``render`` command's options and defaults, read from its own parser (so a new
+    render option reaches batch cases without a second list)."""
+    from ..cli.input_options import add_input_options
+
+    parser = argparse.ArgumentParser(add_help=False)
+    add_input_options(parser, default_size=512, positional=False)
+    parser.add_argument("--zoom", type=float, default=1.0)
+    return vars(parser.parse_args([]))
+
+
 # Render options of one case; names and defaults as the ``render`` command's arguments.
-DEFAULTS = {"size": [512], "style": None, "color": None, "opacity": None, "texture": None,
-            "texture_screen_size": None, "cube_size": None, "hit": None, "azimuth": 0.0,
-            "elevation": 0.0, "ortho": False, "platform": None, "zoom": 1.0}
+DEFAULTS = _render_defaults()
 
 # How a manifest's text is read, per column: the same checks as the command line.
 _PARSERS = {
