@@ -24,6 +24,7 @@ MODULES = {
     "vtkmodules": ("vtk", "vtk"),  # the VTK wheel's packages
     "vtk": ("vtk", "vtk"),
     "pyvista": ("pyvista", "vtk"),
+    "distributed": ("distributed", "cluster"),
 }
 # pymeshlab's wheel links these system libraries (Debian 12 package names).
 PYMESHLAB_DEBIAN = "libgl1 libopengl0 libfontconfig1"

@@ -5,7 +5,7 @@ import sys
 
 from ..errors import PystippleError
 
-COMMANDS = ("render", "texture", "animate", "bench", "scene")
+COMMANDS = ("render", "texture", "animate", "batch", "scene", "bench")
 
 
 def build_parser():

@@ -35,6 +35,9 @@ def register(sub):
     p.add_argument("--format", choices=("png", "svg", "pdf"), default="png",
                    help="file format of the frames when OUT is a folder (default png); svg and "
                         "pdf hold one vector dot per visible texel")
+    p.add_argument("--workers", type=arguments.positive_int, default=1, metavar="N",
+                   help="split the frames over N local processes; the cube levels are "
+                        "replayed first, so the frames equal a serial render (default 1)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: output, frames, and each frame's cube level")
@@ -62,18 +65,24 @@ def run(args):
     renderer = build_renderer(args)  # the sequence applies its zoom per frame
     start = time.perf_counter()
     images, levels = [], []
-    with OffscreenWindow(width, height, platform=args.platform) as window:
-        for image, record in render_sequence(renderer, window, args.frames, rotate, zoom,
-                                             progress=not args.no_progress):
-            if vector:
-                from ..output.metadata import describe
-                from ..render.gl.vector import render_stipples
-                from .publication import command_line, scene_title
+    if args.workers > 1 and not vector:
+        images, levels = _render_on_workers(args, rotate, zoom)
+    else:
+        if args.workers > 1:
+            print("pystipple animate: vector frames are drawn in this process (--workers "
+                  "splits raster frames only)", file=sys.stderr)
+        with OffscreenWindow(width, height, platform=args.platform) as window:
+            for image, record in render_sequence(renderer, window, args.frames, rotate, zoom,
+                                                 progress=not args.no_progress):
+                if vector:
+                    from ..output.metadata import describe
+                    from ..render.gl.vector import render_stipples
+                    from .publication import command_line, scene_title
 
-                image = render_stipples(window, renderer, width, height, metadata=describe(
-                    scene_title(args.input), command_line(args)))
-            images.append(image)
-            levels.append([None if s is None else s.level for s in record["states"]])
+                    image = render_stipples(window, renderer, width, height, metadata=describe(
+                        scene_title(args.input), command_line(args)))
+                images.append(image)
+                levels.append([None if s is None else s.level for s in record["states"]])
     seconds = time.perf_counter() - start
     if vector:
         from .publication import write_vector_frames
@@ -92,3 +101,17 @@ def run(args):
         print(f"wrote {out} ({len(images)} frames, {width}x{height}, {seconds:.1f} s)",
               file=sys.stderr)
     return 0
+
+
+def _render_on_workers(args, rotate, zoom):
+    from pathlib import Path
+
+    from ..batch.cases import DEFAULTS
+    from ..batch.frames import render_animation
+    from ..batch.local_pool import LocalPool
+
+    options = {name: getattr(args, name) for name in DEFAULTS if name != "zoom"}
+    options["zoom"] = 1.0  # the path zooms each frame
+    with LocalPool(min(args.workers, args.frames)) as pool:
+        return render_animation(str(Path(args.input).resolve()), options, args.frames, rotate,
+                                zoom, pool, progress=not args.no_progress)

@@ -13,7 +13,8 @@ import sys
 from pathlib import Path
 
 BENCHMARKS = {"table1": ("bench.table1", "the paper's Table 1 beside the peers (fps per row)"),
-              "error-vs-time": ("bench.error_vs_time", "tone and surface error against run time")}
+              "error-vs-time": ("bench.error_vs_time", "tone and surface error against run time"),
+              "batch": ("bench.batch", "batch throughput: 1 and 2 local workers, and Dask")}
 
 
 def _load(module):

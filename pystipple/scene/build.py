@@ -141,7 +141,7 @@ def build_scene(scene, cache=None, progress=True, use_cache=True):
             start = time.perf_counter()
             where = f"{scene.path}: structure {spec.name!r}"
             keys[spec.name] = cache_key(structure_cache_parts(spec, scene))
-            mesh = cache.load(keys[spec.name], name=spec.name, source=where)
+            mesh = cache.peek(keys[spec.name], name=spec.name, source=where)
             if mesh is not None:
                 cached[spec.name] = (mesh, time.perf_counter() - start)
     check_labels(scene, [s for s in specs if s.name not in cached], volume_loader)
@@ -157,13 +157,15 @@ def build_scene(scene, cache=None, progress=True, use_cache=True):
             if bar is not None:
                 bar.set_postfix_str(spec.name)
             start = time.perf_counter()
-            hit = spec.name in cached
-            if hit:
-                mesh, seconds = cached[spec.name]
+            if spec.name in cached:
+                (mesh, seconds), hit = cached[spec.name], True
+            elif use_cache:  # one builder per entry, whichever process gets there first
+                mesh, hit = cache.get_or_build(
+                    keys[spec.name], lambda: build_structure(spec, volume_loader, where),
+                    name=spec.name, source=where)
+                seconds = time.perf_counter() - start
             else:
-                mesh = build_structure(spec, volume_loader, where)
-                if use_cache:
-                    cache.store(keys[spec.name], mesh)
+                mesh, hit = build_structure(spec, volume_loader, where), False
                 seconds = time.perf_counter() - start
             built.append(BuiltStructure(spec, mesh, seconds, hit))
             if bar is not None:

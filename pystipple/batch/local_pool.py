@@ -1,0 +1,142 @@
+"""A pool of spawned worker processes on this machine, one task per worker at a time.
+
+Each worker has its own pipe to the client: no lock is shared between
+workers, so one killed mid-message cannot stall the others, and the pool
+knows which case a dead worker held.  That case is retried once on a fresh
+worker, then reported failed.  Workers ignore Ctrl-C; the client stops them
+(SIGTERM, then SIGKILL) and joins every one, and a worker whose client is
+gone sees its pipe close and exits, so none is left behind.  Nothing here
+opens a network socket.
+"""
+
+import multiprocessing
+import signal
+from collections import deque
+from multiprocessing.connection import wait
+
+RETRIES = 1  # a case whose worker died is tried this many more times
+STOP_GRACE_S = 5.0
+
+
+def _worker_main(conn):
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the client decides when to stop
+
+    def stop(signum, frame):
+        raise SystemExit(128 + signum)  # unwinds atomic writes (cache entries) cleanly
+
+    signal.signal(signal.SIGTERM, stop)
+    from .tasks import quiet_worker
+
+    quiet_worker()
+    while True:
+        try:
+            item = conn.recv()
+        except (EOFError, OSError):  # the client is gone
+            return
+        if item is None:
+            return
+        task_id, function, args = item
+        conn.send((task_id, function(*args)))
+
+
+class _Worker:
+    def __init__(self, ctx):
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(target=_worker_main, args=(child,), daemon=True)
+        self.process.start()
+        child.close()  # only the worker holds that end: its death closes the pipe
+        self.task = None  # (task_id, args, attempts) while it works
+
+
+class LocalPool:
+    """``workers`` spawned processes; ``run(function, arg_tuples)`` yields (index, result)."""
+
+    def __init__(self, workers):
+        self.workers = int(workers)
+        self._ctx = multiprocessing.get_context("spawn")
+        self._procs = []
+
+    def describe(self):
+        return f"{self.workers} local worker process{'es' if self.workers != 1 else ''}"
+
+    def run(self, function, arg_tuples):
+        pending = deque((k, args, 0) for k, args in enumerate(arg_tuples))
+        total, finished = len(pending), 0
+        try:
+            while finished < total:
+                while len(self._procs) < min(self.workers, total - finished):
+                    self._procs.append(_Worker(self._ctx))
+                for worker in self._procs:
+                    if worker.task is None and pending:
+                        worker.task = pending.popleft()
+                        task_id, args, _ = worker.task
+                        worker.conn.send((task_id, function, args))
+                ready = set(wait([w.conn for w in self._procs] +
+                                 [w.process.sentinel for w in self._procs], timeout=1.0))
+                for worker in list(self._procs):
+                    answer = None
+                    if worker.conn in ready:
+                        try:
+                            answer = worker.conn.recv()
+                        except (EOFError, OSError):  # died, perhaps mid-message
+                            answer = None
+                    if answer is not None:
+                        worker.task = None
+                        finished += 1
+                        yield answer
+                    elif worker.conn in ready or worker.process.sentinel in ready:
+                        lost = self._lost(worker, pending)
+                        if lost is not None:
+                            finished += 1
+                            yield lost
+        except BaseException:
+            self.close(force=True)
+            raise
+
+    def _lost(self, worker, pending):
+        """A worker died: put its task back once; the second time, report it failed."""
+        self._procs.remove(worker)
+        worker.process.join()
+        worker.conn.close()
+        if worker.task is None:
+            return None
+        task_id, args, attempts = worker.task
+        if attempts < RETRIES:
+            pending.appendleft((task_id, args, attempts + 1))
+            return None
+        return task_id, {"status": "failed", "seconds": 0.0, "worker": f"pid {worker.process.pid}",
+                         "message": f"worker process died ({_exit_text(worker.process.exitcode)}) "
+                                    f"{attempts + 1} times on this case"}
+
+    def close(self, force=False):
+        """Stop every worker and wait for it; ``force`` does not wait for current tasks."""
+        procs, self._procs = self._procs, []
+        for worker in procs:
+            if force:
+                worker.process.terminate()
+            else:
+                try:
+                    worker.conn.send(None)
+                except OSError:
+                    worker.process.terminate()
+        for worker in procs:
+            worker.process.join(STOP_GRACE_S if force else None)
+            if worker.process.is_alive():
+                worker.process.kill()
+                worker.process.join()
+            worker.conn.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, exc, tb):
+        self.close(force=kind is not None)
+
+
+def _exit_text(code):
+    if code is not None and code < 0:
+        try:
+            return f"signal {signal.Signals(-code).name}"
+        except ValueError:
+            return f"signal {-code}"
+    return f"exit status {code}"
