@@ -50,9 +50,14 @@ float texel_grey(float size, vec3 offset)
     }
     float plane = nk > 0.0 ? size : 0.0;
     float t = abs(nk) >= MIN_AXIS ? (plane - pk) / nk : 0.0;
-#ifdef HIT_WRAP
+#if defined(HIT_WRAP) || defined(HIT_BISECTOR)
     // The tone texture tiles seamlessly, so a hit beyond the side wraps into it.
+#ifdef HIT_BISECTOR
+    // Along the bisector of n and the side's axis: a tilted plane lands unstretched.
+    vec2 hit = po + (abs(nk) / (1.0 + abs(nk))) * t * no;
+#else
     vec2 hit = po + t * no;
+#endif
     vec2 uv = (hit - size * floor(hit / size)) / size;
 #else
     vec2 uv = clamp(po + t * no, 0.0, size) / size;

@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from pystipple.render import cube_mapping as cm
 from pystipple.texture.tone_texture import bayer_texture
@@ -23,7 +24,7 @@ def test_major_axis_side_even_if_another_side_is_hit_first():
     # through x = size first; the y side is used all the same.
     p_c = np.array([[0.95, 0.1, 0.5]])
     n = np.array([[0.6, 0.8, 0.0]])
-    uv, side = cm.side_coordinates(p_c, n, 1.0)
+    uv, side = cm.side_coordinates(p_c, n, 1.0, hit="clamp")
     assert side[0] == 1
     t = (1.0 - 0.1) / 0.8
     # the hit's x leaves the cube and is clamped to its wall
@@ -33,7 +34,7 @@ def test_major_axis_side_even_if_another_side_is_hit_first():
 
 def test_negative_normal_meets_the_zero_side():
     p_c = np.array([[0.5, 0.5, 0.5]])
-    uv, side = cm.side_coordinates(p_c, np.array([[0.3, 0.0, -0.9]]), 1.0)
+    uv, side = cm.side_coordinates(p_c, np.array([[0.3, 0.0, -0.9]]), 1.0, hit="clamp")
     t = (0.0 - 0.5) / -0.9
     assert side[0] == 2 and np.allclose(uv, [[0.5 + t * 0.3, 0.5]])
 
@@ -78,3 +79,58 @@ def test_blend_mixes_two_levels():
     b = cm.stipple_darkness(p, n, i, 0.5, tex.grey)
     mixed = cm.stipple_darkness(p, n, i, 1.0, tex.grey, blend_cube_size=0.5, blend_weight=0.25)
     assert np.allclose(mixed, 0.75 * a + 0.25 * b)
+
+
+def test_bisector_goes_a_fraction_of_the_normal_ray_and_wraps():
+    # n = (0.6, 0, 0.8): the bisector of n and +z meets the z = 1 side at
+    # lambda = 0.8 / 1.8 of the normal ray's offset; beyond the side it wraps.
+    n = np.array([[0.6, 0.0, 0.8], [-0.6, 0.0, -0.8]])
+    p_c = np.array([[0.9, 0.5, 0.1], [0.1, 0.5, 0.1]])
+    uv, side = cm.side_coordinates(p_c, n, 1.0, hit="bisector")
+    t = np.array([(1.0 - 0.1) / 0.8, (0.0 - 0.1) / -0.8])
+    x = p_c[:, 0] + (0.8 / 1.8) * t * n[:, 0]
+    assert side.tolist() == [2, 2]
+    assert x[0] > 1.0 and np.allclose(uv[:, 0], x % 1.0) and np.allclose(uv[:, 1], 0.5)
+    # The normal ray would have gone further and been clamped to the wall.
+    clamped, _ = cm.side_coordinates(p_c, n, 1.0, hit="clamp")
+    assert clamped[0, 0] == 1.0
+
+
+@pytest.mark.parametrize("tilt", [0.0, 20.0, 44.0, 54.0])
+def test_bisector_lays_a_tilted_plane_on_the_side_without_stretch(tilt):
+    # Points of a plane tilted towards the cube diagonal keep their distances
+    # in uv (cube size 2: uv distance = surface distance / 2); the paper's ray
+    # shortens them by up to cos(tilt) along the tilt.
+    th = np.radians(tilt)
+    n = np.array([np.sin(th) / np.sqrt(2), np.sin(th) / np.sqrt(2), np.cos(th)])
+    e1 = np.cross(n, [-1.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(n, e1)
+    rng = np.random.default_rng(3)
+    ab = rng.uniform(-0.05, 0.05, (200, 2))
+    p = np.array([1.0, 1.0, 1.7]) + ab[:, :1] * e1 + ab[:, 1:] * e2
+    normals = np.tile(n, (len(p), 1))
+    uv, side = cm.side_coordinates(p, normals, 2.0, hit="bisector")
+    assert np.all(side == 2)
+    surface = np.linalg.norm(p[:, None] - p[None], axis=-1)
+    assert np.allclose(np.linalg.norm(uv[:, None] - uv[None], axis=-1) * 2.0, surface, atol=1e-9)
+    ray, _ = cm.side_coordinates(p, normals, 2.0, hit="wrap")
+    along_tilt = np.linalg.norm(ray[0] - ray[1]) * 2.0 / surface[0, 1]
+    assert tilt < 30.0 or along_tilt > 1.05  # the normal ray does stretch
+
+
+def test_bisector_is_the_default_and_stays_in_the_side_far_from_the_origin():
+    from pystipple.render.property import Property
+
+    assert cm.DEFAULT_HIT == "bisector" and Property().hit == "bisector"
+    rng = np.random.default_rng(5)
+    n = rng.normal(size=(1000, 3))
+    p = rng.uniform(-1, 1, (1000, 3)) + 1e6
+    grey = bayer_texture().grey
+    dark = cm.stipple_darkness(p, n, np.full(1000, 0.5), 0.37, grey)
+    p_c = cm.reference_position(p, 0.37)
+    uv, _ = cm.side_coordinates(p_c, n, 0.37)
+    assert np.all((uv >= 0) & (uv < 1))
+    # Random points and normals sample the texture evenly: its coverage at this tone.
+    coverage = np.mean(grey / 255.0 >= 0.5 - cm.TONE_TOLERANCE)
+    assert abs(dark.mean() - coverage) < 0.05

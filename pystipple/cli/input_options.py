@@ -7,7 +7,7 @@ style, colour, texture, cube size and the camera's start are the same for both.
 from pathlib import Path
 
 from ..render.gl.context import PLATFORMS
-from ..render.styles import HITS, STYLES
+from ..render.styles import DEFAULT_HIT, HITS, STYLES
 from . import arguments
 
 
@@ -31,8 +31,11 @@ def add_input_options(p, default_size):
                    help="fixed cube edge in object units (turns the automatic choice, "
                         "splitting and merging off)")
     p.add_argument("--hit", choices=HITS, default=None,
-                   help="a hit beyond the cube side: clamp it (the paper's rule, default) or "
-                        "wrap it into the side (no bars on surfaces tilted towards 45 degrees)")
+                   help=f"how the texel is found on the cube side: bisector (default "
+                        f"{DEFAULT_HIT!r}; no bars or blotches, texels keep their size on "
+                        f"tilted surfaces), clamp (the paper's rule, to reproduce its "
+                        f"figures: bars and black squares where a surface tilts towards 45 "
+                        f"degrees) or wrap (the paper's ray, wrapped into the side)")
     p.add_argument("--azimuth", type=arguments.finite_float, default=0.0, metavar="DEG",
                    help="rotate the camera about the view-up axis")
     p.add_argument("--elevation", type=arguments.finite_float, default=0.0, metavar="DEG",
@@ -89,7 +92,7 @@ def build_renderer(args, zoom=1.0):
                         color=args.color or (1.0, 1.0, 1.0),
                         opacity=1.0 if args.opacity is None else args.opacity,
                         texture_screen_size=args.texture_screen_size,
-                        cube_size=args.cube_size, hit=args.hit or "clamp")
+                        cube_size=args.cube_size, hit=args.hit or DEFAULT_HIT)
         renderer = Renderer(texture=texture)
         renderer.add_actor(Actor(mesh, prop, name=path.stem))
         renderer.camera.orthographic = args.ortho

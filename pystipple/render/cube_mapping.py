@@ -6,7 +6,7 @@ rendered image with this reference pixel by pixel.
 
 import numpy as np
 
-from .styles import HITS  # noqa: F401  (the hit rules side_coordinates knows)
+from .styles import DEFAULT_HIT, HITS  # noqa: F401  (the hit rules side_coordinates knows)
 
 # Texture axes (u, v) read on the cube side chosen by each major axis.
 SIDE_AXES = np.array([[1, 2], [0, 2], [0, 1]])
@@ -37,7 +37,7 @@ def major_axis(n):
                     np.where(a[..., 1] >= a[..., 2] - m, 1, 2))
 
 
-def side_coordinates(p_c, n, cube_size, hit="clamp"):
+def side_coordinates(p_c, n, cube_size, hit=DEFAULT_HIT):
     """Hit of the line from p_c along n with the side picked by n's major axis.
 
     Returns (uv in [0, 1]^2, side index 0..2).  The side is chosen by the
@@ -45,7 +45,11 @@ def side_coordinates(p_c, n, cube_size, hit="clamp"):
     hit beyond the side is clamped into the reference cube (the paper's
     rule) or, with ``hit="wrap"``, wrapped into it: the tone texture tiles
     seamlessly, so wrapping avoids the bars a clamped run of hits draws on
-    surfaces tilted towards 45 degrees.
+    surfaces tilted towards 45 degrees.  ``hit="bisector"`` follows the
+    bisector of n and the side's axis instead of n (the same plane, a
+    fraction |n_k| / (1 + |n_k|) of the way) and wraps: that maps a tilted
+    plane onto the side without stretch (texels keep their size at any tilt)
+    and halves how far a bend of the normal moves the hit.
     """
     n = np.nan_to_num(np.asarray(n, dtype=np.float64), nan=0.0)
     k = major_axis(n)
@@ -54,10 +58,13 @@ def side_coordinates(p_c, n, cube_size, hit="clamp"):
     plane = np.where(nk > 0.0, cube_size, 0.0)
     safe = np.abs(nk) >= MIN_AXIS
     t = np.where(safe, (plane - pk) / np.where(safe, nk, 1.0), 0.0)
+    if hit == "bisector":  # along n + e_k: the fold that lays a tilted plane flat
+        ank = np.abs(nk)
+        t = t * ank / (1.0 + ank)
     point = p_c + t[..., None] * n
     axes = SIDE_AXES[k]
     uv = np.take_along_axis(point, axes, axis=-1)
-    if hit == "wrap":
+    if hit in ("wrap", "bisector"):
         return (uv - cube_size * np.floor(uv / cube_size)) / cube_size, k
     return np.clip(uv, 0.0, cube_size) / cube_size, k
 
@@ -67,7 +74,7 @@ def texel_index(uv, texture_size):
     return np.minimum(np.floor(uv * texture_size), texture_size - 1).astype(np.int64)
 
 
-def texel_grey(p, n, cube_size, grey, cube_offset=0.0, hit="clamp"):
+def texel_grey(p, n, cube_size, grey, cube_offset=0.0, hit=DEFAULT_HIT):
     """Grey value in [0, 1] the fragment shader reads for position p and normal n."""
     p_c = reference_position(p, cube_size, cube_offset)
     uv, _ = side_coordinates(p_c, n, cube_size, hit)
@@ -81,7 +88,7 @@ def clamp_intensity(intensity):
 
 
 def stipple_darkness(p, n, intensity, cube_size, grey, cube_offset=0.0,
-                     blend_cube_size=None, blend_offset=0.0, blend_weight=0.0, hit="clamp"):
+                     blend_cube_size=None, blend_offset=0.0, blend_weight=0.0, hit=DEFAULT_HIT):
     """1.0 where the fragment is a black dot, 0.0 where it is paper.
 
     With a blend level, the result is the weighted mix of the two cube sizes
@@ -96,7 +103,7 @@ def stipple_darkness(p, n, intensity, cube_size, grey, cube_offset=0.0,
     return dark
 
 
-def boundary_distance(p, n, intensity, cube_size, grey, cube_offset=0.0, hit="clamp"):
+def boundary_distance(p, n, intensity, cube_size, grey, cube_offset=0.0, hit=DEFAULT_HIT):
     """How close each fragment is to a decision boundary, in texel units.
 
     The minimum of: distance of uv to the nearest texel edge, the margin of

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from ..errors import InputError
 from ..texture.tone_texture import ToneTexture
 from .lighting import Material
-from .styles import check_hit, check_style
+from .styles import DEFAULT_HIT, check_hit, check_style
 
 BLENDS = (True, False, "octave")
 
@@ -26,7 +26,7 @@ class Property:
     cube_size: float = None  # fixed cube edge in object units; None: automatic
     blend: object = True  # blend levels near a split or merge; "octave": see cube_size
     grid_origin: tuple = None  # where the cube grid starts; None: the mesh's anchor
-    hit: str = "clamp"  # a hit beyond the cube side: "clamp" (the paper) or "wrap"
+    hit: str = DEFAULT_HIT  # where the line meets the cube side: see styles.HITS
 
     def __post_init__(self):
         check_style(self.style)

@@ -7,8 +7,13 @@ One definition for the whole package: the scene loader, the command line,
 from ..errors import InputError
 
 STYLES = ("shade", "stipple", "color-stipple")
-# A hit beyond the cube side: "clamp" (the paper's rule) or "wrap" into the side.
-HITS = ("clamp", "wrap")
+# Where the line from the folded position meets the cube side, and what a hit
+# beyond the side reads: "bisector" (the default: along the bisector of the
+# normal and the side's axis, wrapped; a tilted plane keeps its texel size),
+# "clamp" (the paper's rule: along the normal, clamped) or "wrap" (along the
+# normal, wrapped).  bench/hit_rules.py measures them.
+HITS = ("bisector", "clamp", "wrap")
+DEFAULT_HIT = "bisector"
 # The measurement pass writes the stipple stage's inputs (tests, analysis).
 MEASUREMENT_STYLE = "attributes"
 FRAGMENT_SHADER = {"shade": "shade.frag", "stipple": "stipple.frag",
@@ -34,7 +39,7 @@ def uses_texture(style):
 
 
 def shader_defines(style, specular=False, two_sided=True, orthographic=False, blend=False,
-                   hit="clamp"):
+                   hit=DEFAULT_HIT):
     """The sorted ``#define`` names one program of ``style`` needs (GL-free, testable)."""
     check_style(style, measurement=True)
     check_hit(hit)
@@ -51,6 +56,6 @@ def shader_defines(style, specular=False, two_sided=True, orthographic=False, bl
         defines.add("TWO_SIDED")
     if orthographic:
         defines.add("ORTHOGRAPHIC")
-    if hit == "wrap" and style != "shade":
-        defines.add("HIT_WRAP")
+    if hit != "clamp" and style != "shade":
+        defines.add("HIT_" + hit.upper())
     return tuple(sorted(defines))

@@ -14,7 +14,7 @@ from ...errors import InputError
 from ...texture.tone_texture import ToneTexture, default_texture
 from ..cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
 from ..lighting import Light, Material
-from ..styles import check_style, shader_defines, uses_texture
+from ..styles import DEFAULT_HIT, check_style, shader_defines, uses_texture
 
 
 def cube_offset(shift, cube_size):
@@ -33,7 +33,7 @@ class StippleProgram:
     """
 
     def __init__(self, style="stipple", texture=None, specular=False, two_sided=True,
-                 orthographic=False, blend=False, hit="clamp", resources=None):
+                 orthographic=False, blend=False, hit=DEFAULT_HIT, resources=None):
         check_style(style, measurement=True)
         texture = texture if texture is not None else default_texture()
         if not isinstance(texture, ToneTexture):
