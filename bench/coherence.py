@@ -25,6 +25,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from pystipple.analysis import coherence as C  # noqa: E402
+from pystipple.analysis.animation import SEQUENCE_TEXEL_PX, ZOOM_BLEND  # noqa: E402
+from pystipple.render.styles import DEFAULT_HIT  # noqa: E402
 from pystipple.render.actor import Actor  # noqa: E402
 from pystipple.render.lighting import Material  # noqa: E402
 from pystipple.geometry.mesh import Mesh  # noqa: E402
@@ -65,7 +67,7 @@ def plane(half=1.0, divisions=16):
     return Mesh(vertices, np.array(faces), np.tile(n, (len(vertices), 1)), name="plane")
 
 
-def scene(mesh, texture, ts, height, zoom=1.0, fixed=False, blend=True, material=None):
+def scene(mesh, texture, ts, height, zoom=1.0, fixed=False, blend=None, material=None):
     r = Renderer(texture=texture)
     actor = r.add_actor(Actor(mesh, texture_screen_size=ts, blend=blend,
                               material=material or Material()))
@@ -126,8 +128,9 @@ def zoom_study(window, texture, args):
     for tone_name, ambient in (("light", 0.8), ("mid", 0.55)):
         material = Material(ambient=ambient, diffuse=0.0)  # constant tone everywhere
         rows = {}
-        for variant, kw in (("object", {}), ("object, no blend", {"blend": False}),
-                            ("object, octave blend", {"blend": "octave"}),
+        # "object" is what a zoom gets by default (animation.sequence_property).
+        for variant, kw in (("object", {}), ("object, split blend", {"blend": True}),
+                            ("object, no blend", {"blend": False}),
                             ("no-split", {"fixed": True})):
             r = scene(plane(), texture, ts, window.height, material=material, **kw)
             frames = C.capture_sequence(r, window, args.zoom_frames, zoom=(1.0, 16.0))
@@ -216,22 +219,25 @@ def plots(results, folder):
     z = np.array(zoom["zoom"])
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
     rows = zoom["tones"]["light"]["variants"]
-    for variant in ("object", "object, no blend", "no-split", "screen"):
+    for variant in ("object", "object, split blend", "object, no blend", "no-split", "screen"):
         row = rows[variant]
-        axes[0].loglog(z, np.array(row["density"]) * 1000, label=variant)
-        axes[1].semilogx(z, row["dot_area"], label=variant)
-    octave = rows["object, octave blend"]
-    axes[0].loglog(z, np.array(octave["weighted_density"]) * 1000, "k--", lw=1,
-                   label="octave blend, ink-weighted")
+        label = "object (default: octave blend)" if variant == "object" else variant
+        axes[0].loglog(z, np.array(row["density"]) * 1000, label=label)
+        axes[1].semilogx(z, row["dot_area"], label=label)
+    axes[0].loglog(z, np.array(rows["object"]["weighted_density"]) * 1000, "k--", lw=1,
+                   label="default, ink-weighted")
     axes[0].set_title("dots per 1000 covered pixels (constant tone)", fontsize=9)
     axes[1].set_title("mean dot area (pixels)", fontsize=9)
     axes[1].set_yscale("log")
     for ax in axes[:2]:
         ax.set_xlabel("zoom")
     axes[0].legend(fontsize=8)
-    row = rows["object"]
+    row = rows["object, split blend"]
     axes[2].plot(np.arange(len(row["change"])), np.array(row["change"]) * 100, ".-",
                  label="split + blend")
+    octave = rows["object"]
+    axes[2].plot(np.arange(len(octave["change"])), np.array(octave["change"]) * 100, ".-",
+                 label="octave blend (default)")
     nb = rows["object, no blend"]
     axes[2].plot(np.arange(len(nb["change"])), np.array(nb["change"]) * 100, ".-", label="split, no blend")
     for t in row["switches"]:
@@ -302,18 +308,21 @@ def main(argv=None):
     p.add_argument("--docs-only", action="store_true", help="only write the README figures")
     args = p.parse_args(argv)
     texture = ToneTexture.load(args.texture) if args.texture else default_texture()
-    args.texels = (1, 2, 3)  # texel edge in pixels at the first frame
+    args.texels = (1, 1.5, 2, 3)  # texel edge in pixels at the first frame
     args.fill = 1.6  # zoom that makes the meshes fill most of the window
     args.rotation_frames = 4 if args.quick else 11
     args.zoom_frames = 17 if args.quick else 41
-    args.zoom_texel = 2
+    args.zoom_texel = SEQUENCE_TEXEL_PX
     if args.docs_only:
         return docs_figures(texture, args)
     RESULTS.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     with OffscreenWindow(args.size, args.size) as window:
-        results = {"texture": texture.name, "texture_size": texture.size, "tones": texture.tones,
-                   "window": args.size, "rotation": rotation_study(window, texture, args),
+        results = {"texture": Path(texture.name).name, "texture_size": texture.size, "tones": texture.tones,
+                   "window": args.size, "hit": DEFAULT_HIT,
+                   "defaults": {"sequence_texel_px": SEQUENCE_TEXEL_PX, "zoom_blend": ZOOM_BLEND,
+                                "rotation_blend": "split (True)"},
+                   "frames": {"rotation": args.rotation_frames, "zoom": args.zoom_frames}, "rotation": rotation_study(window, texture, args),
                    "zoom": zoom_study(window, texture, args)}
     results["seconds"] = round(time.perf_counter() - start, 1)
     (RESULTS / "coherence.json").write_text(json.dumps(results, indent=1))

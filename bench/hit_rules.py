@@ -14,10 +14,10 @@ otherwise.  Measures, from the stippled image and the attribute pass:
   (eigenvectors of its pixel coordinates' covariance) give its length and
   width: the spread of its pixel centres along each axis plus one pixel.
   fill = area / (length * width).
-* blob ink: pixels of components with area >= 16 T_s^2 and fill > 0.7.
-* bar ink: pixels of the other components with length >= 6 T_s and width <= 2 T_s.
-  (The default texture's darkest tone covers 50 % with no two dots 4-adjacent,
-  so a texel mapped faithfully never forms either.)
+* bar ink: pixels of components with length >= 6 T_s and width <= 2 T_s.
+* blob ink: pixels of the other components with area >= 16 T_s^2 and fill > 0.7.
+  (The shipped texture's own groups of dots, tiled, are at most 4 texels and
+  3.2 texels long at its darkest tone, so texels mapped faithfully never form either.)
 * tone error: pixels binned by the tone their intensity selects; per bin, the
   ink fraction (mean darkness) against the share of texels the texture turns
   black at that intensity (its target coverage); the pixel-weighted mean of
@@ -142,8 +142,8 @@ def measure(image, attributes, texture, ts_texel):
     dark = (dk >= 0.5) & mask
     labels, area, length, width = components(dark)
     fill = area / np.maximum(length * width, 1.0)
-    blob = (area >= BLOB_AREA * ts_texel ** 2) & (fill > BLOB_FILL)
-    bar = ~blob & (length >= BAR_LENGTH * ts_texel) & (width <= BAR_WIDTH * ts_texel)
+    bar = (length >= BAR_LENGTH * ts_texel) & (width <= BAR_WIDTH * ts_texel)
+    blob = ~bar & (area >= BLOB_AREA * ts_texel ** 2) & (fill > BLOB_FILL)
     ink = float(dark.sum())
     intensity = np.where(mask, attributes["intensity"], 1.0).astype(np.float64)
     target = np.where(mask, target_coverage(intensity, texture.grey), 0.0)
@@ -202,15 +202,62 @@ def tilt_distortion(rule, tilts=(0, 10, 20, 30, 40, 45, 54.7)):
     return out
 
 
-def render(window, mesh, rule, ts_texel, view, texture, zoom=1.3):
+def seams(attributes, rule, cube_size, offset, texture_size):
+    """Neighbouring surface pixels whose texels jump: seams, per 1000 covered pixels.
+
+    From the attribute pass and the float64 twin: a pair of 4-neighbours on
+    the surface (less than 3 mean pixel footprints apart in object space) is
+    a seam where the texture coordinate jumps by more than 4 times the
+    image's median step between neighbours (steps measured on the tiling
+    torus, in texels), or the cube side changes.  ``clamped`` is the share
+    of covered pixels whose hit the clamp rule moves (0 for the wrapping rules).
+    """
+    from pystipple.render.cube_mapping import reference_position, side_coordinates
+
+    m = attributes["mask"]
+    p = attributes["position"].astype(np.float64)
+    n = attributes["normal"].astype(np.float64)
+    uv = np.full(m.shape + (2,), np.nan)
+    side = np.full(m.shape, -1)
+    p_c = reference_position(p[m], cube_size, offset)
+    uv[m], side[m] = side_coordinates(p_c, n[m], cube_size, rule)
+    raw, _ = side_coordinates(p_c, n[m], cube_size, "wrap")
+    clamped = float(np.mean(np.any(np.abs(raw - uv[m]) > 1e-9, axis=-1))) if rule == "clamp" else 0.0
+    steps, jumps, near = [], [], []
+    for axis in (0, 1):
+        a = [slice(None)] * 2
+        b = [slice(None)] * 2
+        a[axis], b[axis] = slice(0, -1), slice(1, None)
+        a, b = tuple(a), tuple(b)
+        both = m[a] & m[b]
+        d = (uv[b] - uv[a])[both] * texture_size
+        d = np.abs(d - texture_size * np.round(d / texture_size))
+        steps.append(np.max(d, axis=-1))
+        jumps.append(side[a][both] != side[b][both])
+        near.append(np.linalg.norm(p[b][both] - p[a][both], axis=-1))
+    step, jump, dist = np.concatenate(steps), np.concatenate(jumps), np.concatenate(near)
+    same_surface = dist < 3.0 * np.median(dist)
+    seam = same_surface & ((step > 4.0 * np.median(step)) | jump)
+    return {"seams_per_1000": 1000.0 * float(seam.sum()) / max(int(m.sum()), 1),
+            "median_step_texels": float(np.median(step)), "clamped": clamped}
+
+
+def render(window, mesh, rule, ts_texel, view, texture, zoom=1.3, with_seams=False):
     r = Renderer(texture=texture)
-    r.add_actor(Actor(mesh, Property(hit=rule, texture_screen_size=ts_texel * texture.size)))
+    actor = r.add_actor(Actor(mesh, Property(hit=rule, texture_screen_size=ts_texel * texture.size)))
     r.reset_camera()
     r.camera.azimuth(view[0])
     r.camera.elevation(view[1])
     r.camera.zoom(zoom)
     image = window.render(r)
-    return image, window.render_attributes(r)
+    attributes = window.render_attributes(r)
+    if not with_seams:
+        return image, attributes
+    from pystipple.render.gl.stipple_program import cube_offset
+
+    size = actor.last_state.cube_size
+    return image, attributes, seams(attributes, rule, size, cube_offset(actor.grid_shift, size),
+                                    texture.size)
 
 
 def run(args):
@@ -223,12 +270,14 @@ def run(args):
             for view in (VIEWS[:1] if args.quick else VIEWS)]
     with OffscreenWindow(args.size, args.size) as window:
         for name, rule, ts, view in tqdm(jobs, desc="renders", unit="render"):
-            image, att = render(window, shapes[name][0], rule, ts, view, texture)
+            image, att, seam = render(window, shapes[name][0], rule, ts, view, texture,
+                                      with_seams=True)
             row = measure(image, att, texture, ts)
+            row.update(seam)
             row.update(mesh=name, rule=rule, texel_px=ts, azimuth=view[0], elevation=view[1])
             rows.append(row)
     summary = summarise(rows, args.rules)
-    return {"texture": texture.name, "texture_size": texture.size, "window": args.size,
+    return {"texture": Path(texture.name).name, "texture_size": texture.size, "window": args.size,
             "default_rule": DEFAULT_HIT, "cpu": _cpu(), "views": VIEWS, "texel_px": TEXELS,
             "meshes": {k: v[1] for k, v in shapes.items()},
             "definitions": __doc__.split("otherwise.  Measures, ")[1].strip(),
@@ -263,6 +312,8 @@ def summarise(rows, rules):
                      "worst_bar_share": max(c["bar_share"] for c in per_cell.values()),
                      "tone_error": float(np.mean([r["tone_error"] for r in mine])),
                      "local_tone_error": float(np.mean(local)) if local else None,
+                     "seams_per_1000": float(np.mean([r["seams_per_1000"] for r in mine])),
+                     "clamped": float(np.mean([r["clamped"] for r in mine])),
                      "cells": per_cell}
     return out
 
@@ -355,7 +406,8 @@ def main(argv=None):
     for rule, s in results["summary"].items():
         print(f"{rule:9s} blobs {100 * s['blob_share']:.2f}% (worst {100 * s['worst_blob_share']:.2f}%)"
               f"  bars {100 * s['bar_share']:.2f}% (worst {100 * s['worst_bar_share']:.2f}%)"
-              f"  tone error {100 * s['tone_error']:.2f}%  local {100 * (s['local_tone_error'] or 0):.2f}%")
+              f"  tone error {100 * s['tone_error']:.2f}%  local {100 * (s['local_tone_error'] or 0):.2f}%"
+              f"  seams {s['seams_per_1000']:.1f}/1000 px  clamped {100 * s['clamped']:.1f}%")
     for rule, rows in results["tilt_distortion"].items():
         finite = [r["stretch"] for r in rows if r["stretch"] is not None]
         print(f"{rule:9s} tilted plane: stretch up to {max(finite):.2f}"

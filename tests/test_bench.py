@@ -82,3 +82,32 @@ def test_tone_error_and_pareto():
     checker = (np.indices((8, 8)).sum(axis=0) % 2).astype(float)  # 50 % dots
     assert error_vs_time.tone_error(checker, flat, mask, 2) < 0.01
     assert error_vs_time.pareto([(1, 5), (2, 3), (3, 4), (4, 1)]) == [0, 1, 3]
+
+
+def test_hit_rule_measures_find_blobs_and_bars_and_spare_the_texture():
+    from bench import hit_rules
+    from pystipple.texture.tone_texture import default_texture
+
+    texture = default_texture()
+    h = w = 96
+    image = np.full((h, w, 3), 255, np.uint8)
+    mask = np.ones((h, w), bool)
+    image[10:16, 10:16] = 0  # 6x6 solid square at T_s = 1: a blob (area 36 >= 16, fill 1)
+    for k in range(12):  # a diagonal bar 2 px wide, 12 px long
+        image[40 + k, 30 + k:32 + k] = 0
+    image[70, 5:10] = 0  # 5 px: too short for a bar
+    att = {"mask": mask, "intensity": np.full((h, w), 0.5, np.float32)}
+    m = hit_rules.measure(image, att, texture, 1)
+    assert m["blob_ink"] == 36 and m["blobs"] == 1
+    assert m["bars"] == 1 and m["bar_ink"] == 2 * 12
+    assert m["ink"] == 36 + 24 + 5
+    # The texture tiled at one px per texel, at every tone: no blob, no bar, tone exact.
+    for intensity in np.linspace(0.02, 0.98, 7):
+        reach = intensity - 0.5 / 255
+        dark = np.tile(texture.grey / 255.0 >= reach, (6, 6))
+        img = np.repeat(np.where(dark, 0, 255).astype(np.uint8)[..., None], 3, axis=-1)
+        att = {"mask": np.ones(dark.shape, bool),
+               "intensity": np.full(dark.shape, intensity, np.float32)}
+        m = hit_rules.measure(img, att, texture, 1)
+        assert m["blob_ink"] == 0 and m["bar_ink"] == 0
+        assert m["tone_error"] < 1e-12 and m["local_tone_error"] < 1e-12

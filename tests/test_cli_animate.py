@@ -71,3 +71,16 @@ def test_errors_are_one_line_and_leave_no_file(tmp_path, mesh_file, capsys, monk
     code, _, err = animate([mesh_file, "-o", tmp_path / "a.webm"], capsys)
     assert code == 2 and "unsupported" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_default_texel_size_is_one_and_a_half_pixels_and_kept_when_given(tmp_path, mesh_file, capsys):
+    def frames(*extra):
+        out = tmp_path / f"f{len(list(tmp_path.iterdir()))}"
+        code, _, _ = animate([mesh_file, "-o", out, "--frames", "2", "--rotate", "1",
+                              "--size", "64", "--no-progress", *extra], capsys)
+        assert code == 0
+        return [Image.open(p).tobytes() for p in sorted(out.iterdir())]
+
+    default = frames()
+    assert default == frames("--texture-screen-size", str(1.5 * 16))  # shipped texture: 16 texels
+    assert default != frames("--texture-screen-size", "16")

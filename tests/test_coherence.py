@@ -97,7 +97,8 @@ def zoom(window):
     texture = default_texture()
     ts = 2.0 * texture.size
     out = {}
-    for name, kw in (("split", {}), ("no blend", {"blend": False}), ("no split", {})):
+    for name, kw in (("split", {"blend": True}), ("no blend", {"blend": False}),
+                     ("no split", {})):
         r = Renderer(texture=texture)
         a = r.add_actor(Actor(plane_mesh((0.2, 0.1, 1.0), half=1.0, divisions=8),
                               texture_screen_size=ts, material=Material(ambient=0.8, diffuse=0.0),

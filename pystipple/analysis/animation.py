@@ -17,6 +17,28 @@ from ..atomic_file import atomic_output, check_output_path
 from ..errors import InputError
 
 FORMATS = (".gif", ".mp4")
+# What a frame sequence uses where an actor leaves the choice to the renderer,
+# so that the paper's coherence claims hold (measured in bench/coherence.py):
+# at 1.5 px per texel dots on light tones persist 97 % per degree of turn (89-91 % at one
+# px per texel), and the octave blend keeps dot density steady over a zoom.
+SEQUENCE_TEXEL_PX = 1.5
+ZOOM_BLEND = "octave"
+
+
+def sequence_property(prop, texture_size, zooms):
+    """``prop`` with the frame-sequence defaults for what it leaves unset.
+
+    The texture's screen size (None: ``SEQUENCE_TEXEL_PX`` px per texel) and,
+    when the sequence ``zooms``, the blend (None: ``ZOOM_BLEND``).  Settings
+    the caller made, and a fixed cube size, are kept.
+    """
+    changes = {}
+    if prop.texture_screen_size is None and prop.cube_size is None:
+        size = prop.texture.size if prop.texture is not None else texture_size
+        changes["texture_screen_size"] = SEQUENCE_TEXEL_PX * size
+    if zooms and prop.blend is None and prop.cube_size is None:
+        changes["blend"] = ZOOM_BLEND
+    return prop.replace(**changes) if changes else prop
 
 
 def camera_path(camera, frames, rotate=0.0, zoom=(1.0, 1.0)):
@@ -36,10 +58,20 @@ def camera_path(camera, frames, rotate=0.0, zoom=(1.0, 1.0)):
 
 
 def render_sequence(renderer, window, frames, rotate=0.0, zoom=(1.0, 1.0), progress=False,
-                    attributes=False):
-    """Yield (image, frame record) for each frame; with ``attributes`` also the attribute pass."""
+                    attributes=False, defaults=True):
+    """Yield (image, frame record) for each frame; with ``attributes`` also the attribute pass.
+
+    With ``defaults``, actors draw with the frame-sequence defaults
+    (``sequence_property``) for the sequence's length; their properties are
+    restored afterwards.
+    """
     base = renderer.camera
     cameras = camera_path(base, frames, rotate, zoom)
+    saved = [a.property for a in renderer.actors]
+    if defaults:
+        zooms = zoom[0] != zoom[1]
+        for actor in renderer.actors:
+            actor.property = sequence_property(actor.property, renderer.texture.size, zooms)
     if progress:
         from tqdm import tqdm
 
@@ -54,6 +86,8 @@ def render_sequence(renderer, window, frames, rotate=0.0, zoom=(1.0, 1.0), progr
             yield image, record
     finally:
         renderer.camera = base
+        for actor, prop in zip(renderer.actors, saved):
+            actor.property = prop
 
 
 def check_animation_output(path):

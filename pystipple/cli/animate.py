@@ -12,14 +12,16 @@ DESCRIPTION = """\
 Render a rotation (--rotate, degrees about the view-up axis) and/or a zoom (--zoom FROM TO,
 geometric steps) of INPUT (a mesh file: STL, PLY, OBJ, OFF; or a scene file: .toml) with
 texture-based stippling, offscreen. Each structure keeps its cube level from frame to frame,
-so cubes split and merge during a zoom as in an interactive session. OUT is a .gif
+so cubes split and merge during a zoom as in an interactive session. Defaults keep the dots
+coherent: 1.5 screen pixels per texel (over 95 % of dots persist per degree of turn) and, in a
+zoom, levels blended over the whole octave (steady dot density). OUT is a .gif
 (Pillow), an .mp4 (needs ffmpeg) or a folder that receives frame_0000.png, ..."""
 
 
 def register(sub):
     p = sub.add_parser("animate", help="render a rotation or zoom sequence to a GIF, MP4 or frames",
                        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_input_options(p, default_size=256)
+    add_input_options(p, default_size=256, sequence=True)
     p.add_argument("-o", "--output", required=True, metavar="OUT",
                    help="out.gif, out.mp4 or a folder name for numbered PNG frames")
     p.add_argument("--rotate", type=arguments.finite_float, metavar="DEG",

@@ -11,7 +11,7 @@ from ..render.styles import DEFAULT_HIT, HITS, STYLES
 from . import arguments
 
 
-def add_input_options(p, default_size):
+def add_input_options(p, default_size, sequence=False):
     p.add_argument("input", metavar="INPUT", help="mesh file (.stl .ply .obj .off) or scene (.toml)")
     p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[default_size],
                    metavar="PX", help=f"image size: one value for a square, or W H "
@@ -24,9 +24,13 @@ def add_input_options(p, default_size):
     p.add_argument("--opacity", type=arguments.unit_interval, metavar="A",
                    help="surface opacity in [0, 1] (mesh input; default 1)")
     p.add_argument("--texture", metavar="PNG", help="tone texture PNG (default: the shipped one)")
+    from ..analysis.animation import SEQUENCE_TEXEL_PX
+
+    default_ts = (f"{SEQUENCE_TEXEL_PX:g} px per texel, so that dots stay put from frame to "
+                  f"frame" if sequence else "the texture's size, one texel per pixel")
     p.add_argument("--texture-screen-size", type=arguments.positive_float, metavar="PX",
-                   help="screen size T_s of one texture tile in pixels on the first frame "
-                        "(default: the texture's size, one texel per pixel)")
+                   help=f"screen size T_s of one texture tile in pixels on the first frame "
+                        f"(default: {default_ts})")
     p.add_argument("--cube-size", type=arguments.positive_float, metavar="S",
                    help="fixed cube edge in object units (turns the automatic choice, "
                         "splitting and merging off)")

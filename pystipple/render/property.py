@@ -9,7 +9,7 @@ from ..texture.tone_texture import ToneTexture
 from .lighting import Material
 from .styles import DEFAULT_HIT, check_hit, check_style
 
-BLENDS = (True, False, "octave")
+BLENDS = (None, True, False, "octave")
 
 
 @dataclass(frozen=True)
@@ -24,7 +24,10 @@ class Property:
     texture: ToneTexture = None  # None: the renderer's texture
     texture_screen_size: float = None  # T_s in pixels; None: one texel per pixel
     cube_size: float = None  # fixed cube edge in object units; None: automatic
-    blend: object = True  # blend levels near a split or merge; "octave": see cube_size
+    # Blend levels near a split or merge (True), over the whole octave ("octave",
+    # see cube_size), or not (False); None: True, and "octave" in a zooming
+    # frame sequence (analysis.animation.sequence_property).
+    blend: object = None
     grid_origin: tuple = None  # where the cube grid starts; None: the mesh's anchor
     hit: str = DEFAULT_HIT  # where the line meets the cube side: see styles.HITS
 
@@ -60,7 +63,7 @@ class Property:
             object.__setattr__(self, name, float(value))
         if not any(self.blend is b or (self.blend == b and type(self.blend) is type(b))
                    for b in BLENDS):
-            raise InputError(f"must be true, false or 'octave', got {self.blend!r}", "property",
+            raise InputError(f"must be true, false, 'octave' or None, got {self.blend!r}", "property",
                              "blend")
         if self.grid_origin is not None:
             try:
@@ -84,4 +87,5 @@ class Property:
 
     def level_settings(self, texture_size):
         """What the per-actor cube levels are made from: a change here starts them afresh."""
-        return (self.texture_screen_size or float(texture_size), self.cube_size, self.blend)
+        blend = True if self.blend is None else self.blend
+        return (self.texture_screen_size or float(texture_size), self.cube_size, blend)
