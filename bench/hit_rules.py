@@ -260,7 +260,7 @@ def render(window, mesh, rule, ts_texel, view, texture, zoom=1.3, with_seams=Fal
                                     texture.size)
 
 
-def run(args):
+def measure_all(args):
     from tqdm import tqdm
 
     texture = default_texture()
@@ -389,16 +389,19 @@ def docs_figure(path, size=320):
     Image.fromarray(np.concatenate([top, bottom], axis=0)).save(path, optimize=True)
 
 
-def main(argv=None):
+def build_parser():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--size", type=int, default=384, help="window size in pixels (default 384)")
     p.add_argument("--rules", nargs="+", choices=HITS, default=list(HITS))
     p.add_argument("--quick", action="store_true", help="synthetic meshes, one view")
     p.add_argument("--out", type=Path, default=RESULTS)
     p.add_argument("--docs", action="store_true", help="also write docs/hit_rules.png")
-    args = p.parse_args(argv)
+    return p
+
+
+def run(args):
     start = time.perf_counter()
-    results = run(args)
+    results = measure_all(args)
     results["seconds"] = round(time.perf_counter() - start, 1)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "hit_rules.json").write_text(json.dumps(results, indent=1))
@@ -411,10 +414,15 @@ def main(argv=None):
     for rule, rows in results["tilt_distortion"].items():
         finite = [r["stretch"] for r in rows if r["stretch"] is not None]
         print(f"{rule:9s} tilted plane: stretch up to {max(finite):.2f}"
-              f"{', and collapsed at some tilt' if len(finite) < len(rows) else ''}, texel density x{min(r['scale'] for r in rows):.2f}"
-              f"..x{max(r['scale'] for r in rows):.2f}")
+              f"{', and collapsed at some tilt' if len(finite) < len(rows) else ''}, texel density"
+              f" x{min(r['scale'] for r in rows):.2f}..x{max(r['scale'] for r in rows):.2f}")
     if args.docs:
         docs_figure(DOCS / "hit_rules.png")
+    return results
+
+
+def main(argv=None):
+    return run(build_parser().parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -111,3 +111,19 @@ def test_hit_rule_measures_find_blobs_and_bars_and_spare_the_texture():
         m = hit_rules.measure(img, att, texture, 1)
         assert m["blob_ink"] == 0 and m["bar_ink"] == 0
         assert m["tone_error"] < 1e-12 and m["local_tone_error"] < 1e-12
+
+
+def test_hit_rules_bench_runs_from_the_cli_and_clamp_draws_the_artefacts(tmp_path):
+    from pystipple.cli import main
+
+    code = main(["bench", "hit-rules", "--", "--quick", "--size", "128", "--out", str(tmp_path),
+                 "--rules", "clamp", "bisector"])
+    assert code == 0
+    results = json.loads((tmp_path / "hit_rules.json").read_text())
+    s = results["summary"]
+    assert results["default_rule"] == "bisector" and set(s) == {"clamp", "bisector"}
+    assert len(results["renders"]) == 3 * 3 * 2  # meshes x T_s x rules, one view
+    assert s["bisector"]["blob_share"] <= 0.005 and s["bisector"]["bar_share"] <= 0.01
+    assert s["clamp"]["blob_share"] + s["clamp"]["bar_share"] > 0.01
+    assert s["clamp"]["tone_error"] > s["bisector"]["tone_error"]
+    assert (tmp_path / "hit_rules.png").stat().st_size > 0

@@ -1,15 +1,17 @@
 """``pystipple bench``: the benchmarks of the source tree's ``bench/`` folder.
 
 ``pystipple bench table1 ...`` runs the paper's Table 1 beside the peers and
-``pystipple bench error-vs-time ...`` the error study; the options are those
-of ``python -m bench.table1`` / ``python -m bench.error_vs_time``.
+``pystipple bench error-vs-time ...`` the error study, ``pystipple bench
+hit-rules ...`` the hit rules' artefacts; the options are those of
+``python -m bench.table1`` / ``bench.error_vs_time`` / ``bench.hit_rules``.
 """
 
 import importlib
 import sys
 from pathlib import Path
 
-BENCHMARKS = {"table1": "bench.table1", "error-vs-time": "bench.error_vs_time"}
+BENCHMARKS = {"table1": "bench.table1", "error-vs-time": "bench.error_vs_time",
+              "hit-rules": "bench.hit_rules"}
 
 
 def _load(module):
@@ -26,9 +28,11 @@ def _load(module):
 
 
 def register(sub):
-    p = sub.add_parser("bench", help="benchmarks: the paper's Table 1, error against run time",
+    p = sub.add_parser("bench", help="benchmarks: the paper's Table 1, error against run time, "
+                                     "hit rules",
                        description="Run the benchmarks of the source tree's bench/ folder: the "
-                                   "paper's Table 1 beside the peers, or the error study.")
+                                   "paper's Table 1 beside the peers, the error study, or the "
+                                   "hit rules' bars, blobs and tone error.")
     which = p.add_subparsers(dest="benchmark", metavar="BENCHMARK", required=True)
     for name, module in BENCHMARKS.items():
         q = which.add_parser(name, help=f"see python -m {module} --help")
