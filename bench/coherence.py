@@ -206,7 +206,7 @@ def plots(results, folder):
                 ax.plot(x + (k - 1) * 0.27, np.array(chance) * 100, "k_", ms=10,
                         label="chance level" if k == 2 else None)
         ax.axhline(95, color="k", lw=0.8, ls="--")
-        ax.set_xticks(x, [f"{m}\n{t} px/texel" for m, t in names], fontsize=7)
+        ax.set_xticks(x, [f"{m}\n{t:g} px/\ntexel" for m, t in names], fontsize=7)
         ax.set_title(f"dots found again, 1 deg/frame, tone unchanged: {title}", fontsize=9)
     axes[0].set_ylabel("dots found again (%)")
     axes[0].legend(fontsize=8)
