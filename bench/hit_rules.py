@@ -36,16 +36,10 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
 
-from pystipple.analysis.coherence import darkness, tone_index  # noqa: E402
-from pystipple.render.actor import Actor  # noqa: E402
-from pystipple.render.cube_mapping import TONE_TOLERANCE, clamp_intensity  # noqa: E402
-from pystipple.render.gl.renderer import Renderer  # noqa: E402
-from pystipple.render.gl.window import OffscreenWindow  # noqa: E402
-from pystipple.render.property import Property  # noqa: E402
-from pystipple.render.styles import DEFAULT_HIT, HITS  # noqa: E402
-from pystipple.texture.tone_texture import default_texture  # noqa: E402
+from pystipple.render.styles import DEFAULT_HIT, HITS  # noqa: E402  (GL-free)
 
 RESULTS = ROOT / "bench" / "results"
 DOCS = ROOT / "docs"
@@ -129,6 +123,8 @@ def _ptp(lab, x, count):
 
 def target_coverage(intensity, grey):
     """Share of texels the shader turns black at each intensity."""
+    from pystipple.render.cube_mapping import TONE_TOLERANCE, clamp_intensity
+
     g = np.sort(grey.reshape(-1).astype(np.float64) / 255.0)
     reach = clamp_intensity(intensity) - TONE_TOLERANCE
     return 1.0 - np.searchsorted(g, reach, side="left") / g.size
@@ -136,6 +132,8 @@ def target_coverage(intensity, grey):
 
 def measure(image, attributes, texture, ts_texel):
     from scipy import ndimage
+
+    from pystipple.analysis.coherence import darkness, tone_index
 
     mask = attributes["mask"]
     dk = darkness(image)
@@ -243,6 +241,10 @@ def seams(attributes, rule, cube_size, offset, texture_size):
 
 
 def render(window, mesh, rule, ts_texel, view, texture, zoom=1.3, with_seams=False):
+    from pystipple.render.actor import Actor
+    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.property import Property
+
     r = Renderer(texture=texture)
     actor = r.add_actor(Actor(mesh, Property(hit=rule, texture_screen_size=ts_texel * texture.size)))
     r.reset_camera()
@@ -262,6 +264,9 @@ def render(window, mesh, rule, ts_texel, view, texture, zoom=1.3, with_seams=Fal
 
 def measure_all(args):
     from tqdm import tqdm
+
+    from pystipple.render.gl.window import OffscreenWindow
+    from pystipple.texture.tone_texture import default_texture
 
     texture = default_texture()
     shapes = meshes(args.quick)
@@ -370,6 +375,9 @@ def docs_figure(path, size=320):
     """Clamp beside the default rule on the capsule and the kidney, T_s = 1 and 3 px."""
     from PIL import Image, ImageDraw
 
+    from pystipple.render.gl.window import OffscreenWindow
+    from pystipple.texture.tone_texture import default_texture
+
     texture = default_texture()
     shapes = meshes()
     tiles = []
@@ -389,8 +397,9 @@ def docs_figure(path, size=320):
     Image.fromarray(np.concatenate([top, bottom], axis=0)).save(path, optimize=True)
 
 
-def build_parser():
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def build_parser(parser=None):
+    p = parser or argparse.ArgumentParser(prog="bench.hit_rules",
+                                          description=__doc__.split("\n")[0])
     p.add_argument("--size", type=int, default=384, help="window size in pixels (default 384)")
     p.add_argument("--rules", nargs="+", choices=HITS, default=list(HITS))
     p.add_argument("--quick", action="store_true", help="synthetic meshes, one view")

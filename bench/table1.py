@@ -40,14 +40,48 @@ def build_parser(parser=None):
                    help="synthetic stand-in meshes instead of the CT surfaces (quick smoke runs)")
     p.add_argument("--no-peers", action="store_true", help="skip the plain loop and pyrender")
     p.add_argument("--no-dot-count", action="store_true", help="skip the dot-count sweep")
+    p.add_argument("--no-breakdown", action="store_true",
+                   help="skip the per-row cost breakdown (frames at an 8 x 8 viewport, without "
+                        "the triangle draw, with read-back)")
     p.add_argument("--dot-row", default="Head stippling", help="row whose mesh the dot sweep uses")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
 
-def _our_mode(mesh, window, style, degrees):
+def _our_mode(mesh, window, style, degrees, read=False, draw_triangles=True):
+    """One timed frame of ours: draw (and read back, with ``read``) then glFinish.
+
+    ``draw_triangles=False`` leaves the triangle draw out: what remains is the
+    Python and GL-state work of a frame.
+    """
     from OpenGL import GL
 
+    from pystipple.render.gl import mapper as gl_mapper
+    from pystipple.render.gl.renderer import Renderer
+
+    renderer = Renderer()
+    renderer.add_actor(mesh, style=style)
+    renderer.reset_camera()
+    real_draw = gl_mapper.MeshBuffers.draw
+
+    def draw(index):
+        renderer.camera.azimuth(degrees)
+        if not draw_triangles:
+            gl_mapper.MeshBuffers.draw = lambda self, ranges=None: 0
+        try:
+            window.render(renderer, read=read)
+        finally:
+            gl_mapper.MeshBuffers.draw = real_draw
+        GL.glFinish()
+    return draw
+
+
+BREAKDOWN = ("tiny", "no_draw", "read", "split")
+TINY = 8  # pixels: the frame's fragment work all but vanishes, its vertex work stays
+
+
+def _split_mode(mesh, split_window, style, degrees):
+    """A frame drawn in two slices by two contexts on two threads, merged by depth (read back)."""
     from pystipple.render.gl.renderer import Renderer
 
     renderer = Renderer()
@@ -56,9 +90,35 @@ def _our_mode(mesh, window, style, degrees):
 
     def draw(index):
         renderer.camera.azimuth(degrees)
-        window.render(renderer)
-        GL.glFinish()
+        split_window.render(renderer)
     return draw
+
+
+def _breakdown_modes(mesh, window, tiny_window, split_window, degrees):
+    """Extra modes per style: the same frame at a tiny viewport, without the draw, with
+    read-back, and split over two contexts (with read-back: compare with ``_read``)."""
+    modes = {}
+    for style in OURS:
+        modes[f"{style}_tiny"] = _our_mode(mesh, tiny_window, style, degrees)
+        modes[f"{style}_no_draw"] = _our_mode(mesh, window, style, degrees, draw_triangles=False)
+        modes[f"{style}_read"] = _our_mode(mesh, window, style, degrees, read=True)
+        modes[f"{style}_split"] = _split_mode(mesh, split_window, style, degrees)
+    return modes
+
+
+def cost_breakdown(stats):
+    """Per style, ms of a frame: Python and GL state, vertex stage, fragment stage, read-back."""
+    out = {}
+    for style in OURS:
+        if f"{style}_tiny" not in stats:
+            continue
+        full, tiny = stats[style]["ms"], stats[f"{style}_tiny"]["ms"]
+        python = stats[f"{style}_no_draw"]["ms"]
+        out[style] = {"python_ms": python, "vertex_ms": tiny - python,
+                      "fragment_ms": full - tiny,
+                      "readback_ms": stats[f"{style}_read"]["ms"] - full, "frame_ms": full,
+                      "split_speedup": stats[f"{style}_read"]["ms"] / stats[f"{style}_split"]["ms"]}
+    return out
 
 
 def _peer_mode(peer, degrees):
@@ -71,11 +131,12 @@ def run(args):
     gl_context.gl_platform()  # bind PyOpenGL before pyrender imports it
     from tqdm import tqdm
 
+    from pystipple.render.gl.split_window import SplitWindow
     from pystipple.render.gl.window import OffscreenWindow
 
     from . import dot_count, peers
     from .meshes import TABLE1, SceneMeshes, scene_loader, synthetic_loader
-    from .timing import gl_strings, interleaved, machine, summary
+    from .timing import gl_strings, interleaved, llvmpipe_threads, machine, summary
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -84,11 +145,18 @@ def run(args):
     if not rows:
         raise SystemExit(f"no rows match {args.rows}; choose from {[r.model for r in TABLE1]}")
     use_pyrender = not args.no_peers and peers.pyrender_available()
+    if not args.no_peers and not use_pyrender:
+        print("table1: pyrender is not installed (pip install --no-deps pyrender==0.1.45); "
+              "its columns are left out", file=sys.stderr)
     results = []
+    tiny_window = None if args.no_breakdown else OffscreenWindow(TINY)
+    split_window = None if args.no_breakdown else SplitWindow(args.size, parts=2)
     with OffscreenWindow(args.size) as window:
+        window.context.make_current()
         info = machine(gl_strings())
         info["pyrender"] = peers.pyrender_version() if use_pyrender else None
-        modes_per_row = len(OURS) + (0 if args.no_peers else 2 + 2 * use_pyrender)
+        modes_per_row = len(OURS) * (1 + (0 if args.no_breakdown else len(BREAKDOWN))) \
+            + (0 if args.no_peers else 2 + 2 * use_pyrender)
         total = len(rows) * modes_per_row * (args.frames + args.warmup)
         bar = tqdm(total=total, desc="table1", unit="frame", disable=args.quiet, file=sys.stderr)
         for row in rows:
@@ -97,6 +165,9 @@ def run(args):
             mesh, mesh_info = meshes.row_mesh(row, target)
             bar.set_postfix_str(row.model)
             modes = {style: _our_mode(mesh, window, style, args.degrees) for style in OURS}
+            if tiny_window is not None:
+                modes.update(_breakdown_modes(mesh, window, tiny_window, split_window,
+                                              args.degrees))
             opened = []
             if not args.no_peers:
                 opened += [("plain", peers.PlainLoop(mesh, args.size)),
@@ -112,6 +183,12 @@ def run(args):
             stats = {name: summary(s) for name, s in samples.items()}
             results.append(_row_result(row, mesh, mesh_info, stats, started))
         bar.close()
+        # Counted after frames were drawn: llvmpipe starts its threads lazily.
+        info["llvmpipe_threads"] = llvmpipe_threads()
+        if tiny_window is not None:
+            tiny_window.close()
+            split_window.close()
+            window.context.make_current()
         dots = None
         if not args.no_dot_count:
             dot_row = next((r for r in TABLE1 if r.model == args.dot_row), rows[0])
@@ -136,7 +213,7 @@ def _row_result(row, mesh, mesh_info, stats, started):
               "paper": {"shade": row.paper_shading_fps, "stipple": row.paper_stippling_fps,
                         "ratio": row.paper_stippling_fps / row.paper_shading_fps},
               "measured_at": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(started)),
-              "modes": stats}
+              "modes": stats, "breakdown": cost_breakdown(stats)}
     ours = stats["stipple"]["fps"]
     result["ratio"] = ours / stats["shade"]["fps"]
     result["stipple_over_paper"] = ours / row.paper_stippling_fps
@@ -172,6 +249,22 @@ def format_table(report):
             _fmt(fps("plain")), _fmt(fps("pyrender")), _fmt(fps("pyrender_flat")),
             _fmt(r.get("shade_over_pyrender_flat"), 2), _fmt(r.get("stipple_over_pyrender_flat"), 2),
         ]) + " |")
+    if any(r.get("breakdown") for r in report["rows"]):
+        lines += ["", "Cost per frame in ms (Python and GL state / vertex stage, an 8 x 8 frame less "
+                      "that / fragment stage, the full frame less the 8 x 8 one / read-back):", "",
+                  "| Model | shading: Python / vertex / fragment / read-back "
+                  "| stippling: Python / vertex / fragment / read-back "
+                  "| split over two contexts: shading / stippling speed-up |", "|---|---|---|---|"]
+        for r in report["rows"]:
+            cells = []
+            for style in OURS:
+                b = r["breakdown"].get(style)
+                cells.append(" / ".join(f"{b[k]:.2f}" for k in ("python_ms", "vertex_ms",
+                                                               "fragment_ms", "readback_ms"))
+                             if b else "-")
+            split = " / ".join(f"{r['breakdown'][s]['split_speedup']:.2f}x" for s in OURS
+                               if s in r["breakdown"])
+            lines.append(f"| {r['model']} | " + " | ".join(cells) + f" | {split} |")
     mach = report["machine"]
     lines.append("")
     lines.append(f"{mach['cpu']}, {mach['cpu_count']} cores; {mach.get('gl_renderer')}; "

@@ -23,7 +23,9 @@ def add_input_options(p, default_size, sequence=False):
                    help="surface colour, three values in [0, 1] (mesh input)")
     p.add_argument("--opacity", type=arguments.unit_interval, metavar="A",
                    help="surface opacity in [0, 1] (mesh input; default 1)")
-    p.add_argument("--texture", metavar="PNG", help="tone texture PNG (default: the shipped one)")
+    p.add_argument("--texture", metavar="IMAGE",
+                   help="tone texture: a square grey image (8- or 16-bit; PNG, TIFF, ...), "
+                        "default: the shipped one")
     from ..analysis.animation import SEQUENCE_TEXEL_PX
 
     default_ts = (f"{SEQUENCE_TEXEL_PX:g} px per texel, so that dots stay put from frame to "
