@@ -153,13 +153,13 @@ def test_hit_rules_bench_runs_from_the_cli_and_clamp_draws_the_artefacts(tmp_pat
     from pystipple.cli import main
 
     code = main(["bench", "hit-rules", "--quick", "--size", "128", "--out", str(tmp_path),
-                 "--rules", "clamp", "bisector"])
+                 "--rules", "clamp", "wrap"])
     assert code == 0
     results = json.loads((tmp_path / "hit_rules.json").read_text())
     s = results["summary"]
-    assert results["default_rule"] == "bisector" and set(s) == {"clamp", "bisector"}
+    assert results["default_rule"] == "wrap" and set(s) == {"clamp", "wrap"}
     assert len(results["renders"]) == 3 * 3 * 2  # meshes x T_s x rules, one view
-    assert s["bisector"]["blob_share"] <= 0.005 and s["bisector"]["bar_share"] <= 0.01
+    assert s["wrap"]["blob_share"] <= 0.005 and s["wrap"]["bar_share"] <= 0.01
     assert s["clamp"]["blob_share"] + s["clamp"]["bar_share"] > 0.01
-    assert s["clamp"]["tone_error"] > s["bisector"]["tone_error"]
+    assert s["clamp"]["tone_error"] > s["wrap"]["tone_error"]
     assert (tmp_path / "hit_rules.png").stat().st_size > 0

@@ -119,18 +119,18 @@ def test_bisector_lays_a_tilted_plane_on_the_side_without_stretch(tilt):
     assert tilt < 30.0 or along_tilt > 1.05  # the normal ray does stretch
 
 
-def test_bisector_is_the_default_and_stays_in_the_side_far_from_the_origin():
+def test_wrap_is_the_default_and_stays_in_the_side_far_from_the_origin():
     from pystipple.render.property import Property
 
-    assert cm.DEFAULT_HIT == "bisector" and Property().hit == "bisector"
+    assert cm.DEFAULT_HIT == "wrap" and Property().hit == "wrap"
     rng = np.random.default_rng(5)
-    n = rng.normal(size=(1000, 3))
-    p = rng.uniform(-1, 1, (1000, 3)) + 1e6
+    n = rng.normal(size=(20000, 3))
+    p = rng.uniform(-1, 1, (20000, 3)) + 1e6
     grey = bayer_texture().grey
-    dark = cm.stipple_darkness(p, n, np.full(1000, 0.5), 0.37, grey)
+    dark = cm.stipple_darkness(p, n, np.full(20000, 0.5), 0.37, grey)
     p_c = cm.reference_position(p, 0.37)
     uv, _ = cm.side_coordinates(p_c, n, 0.37)
     assert np.all((uv >= 0) & (uv < 1))
     # Random points and normals sample the texture evenly: its coverage at this tone.
     coverage = np.mean(grey / 255.0 >= 0.5 - cm.TONE_TOLERANCE)
-    assert abs(dark.mean() - coverage) < 0.05
+    assert abs(dark.mean() - coverage) < 0.02  # 6 standard errors

@@ -43,8 +43,9 @@ def test_planes_agree_with_twin(window, normal):
     assert np.all(distance[differ] < 0.05)
 
 
-@pytest.mark.parametrize("mesh_name, azimuth, hit", [("sphere", 0, "bisector"),
+@pytest.mark.parametrize("mesh_name, azimuth, hit", [("sphere", 0, "wrap"),
                                                      ("sphere", 37, "bisector"),
+                                                     ("torus", 15, "wrap"),
                                                      ("torus", 15, "bisector"),
                                                      ("torus", 15, "clamp")])
 def test_curved_surfaces_agree_with_twin(window, request, mesh_name, azimuth, hit):
@@ -52,20 +53,20 @@ def test_curved_surfaces_agree_with_twin(window, request, mesh_name, azimuth, hi
     r = Renderer()
     a = r.add_actor(Actor(mesh, Property(style="stipple", hit=hit,
                                          material=Material(specular=0.4, shininess=10))))
-    assert Property().hit == "bisector"  # the default the other twin tests exercise
+    assert Property().hit == "wrap"  # the default the other twin tests exercise
     r.reset_camera()
     r.camera.elevation(35).azimuth(azimuth).zoom(1.4)
     mask, differ, distance, image = compare_with_twin(window, r, a)
     assert mask.sum() > 3000
     assert differ.mean() <= 0.01
     assert np.all(distance[differ] < 0.05)
-    if hit == "bisector":  # the twin itself tells the rules apart on this view
+    if hit != "clamp":  # the twin itself tells the rules apart on this view
         att = window.render_attributes(r)
         m = att["mask"]
         size = a.last_state.cube_size
         offset = cube_offset(a.grid_shift, size)
         rules = [cm.stipple_darkness(att["position"][m], att["normal"][m], att["intensity"][m],
-                                     size, r.texture.grey, offset, hit=h) for h in ("bisector", "clamp")]
+                                     size, r.texture.grey, offset, hit=h) for h in (hit, "clamp")]
         assert np.mean(rules[0] != rules[1]) > 0.02
 
 

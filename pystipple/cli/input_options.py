@@ -37,11 +37,12 @@ def add_input_options(p, default_size, sequence=False):
                    help="fixed cube edge in object units (turns the automatic choice, "
                         "splitting and merging off)")
     p.add_argument("--hit", choices=HITS, default=None,
-                   help=f"how the texel is found on the cube side: bisector (default "
-                        f"{DEFAULT_HIT!r}; no bars or blotches, texels keep their size on "
-                        f"tilted surfaces), clamp (the paper's rule, to reproduce its "
-                        f"figures: bars and black squares where a surface tilts towards 45 "
-                        f"degrees) or wrap (the paper's ray, wrapped into the side)")
+                   help=f"how the texel is found on the cube side: wrap (default "
+                        f"{DEFAULT_HIT!r}; the paper's ray, wrapped into the side: no bars or "
+                        f"blotches), clamp (the paper's rule, to reproduce its figures: bars "
+                        f"and black squares where a surface tilts towards 45 degrees) or "
+                        f"bisector (wrapped, along the bisector of the normal and the side's "
+                        f"axis: texels keep their size on tilted surfaces)")
     p.add_argument("--azimuth", type=arguments.finite_float, default=0.0, metavar="DEG",
                    help="rotate the camera about the view-up axis")
     p.add_argument("--elevation", type=arguments.finite_float, default=0.0, metavar="DEG",

@@ -8,12 +8,13 @@ from ..errors import InputError
 
 STYLES = ("shade", "stipple", "color-stipple")
 # Where the line from the folded position meets the cube side, and what a hit
-# beyond the side reads: "bisector" (the default: along the bisector of the
-# normal and the side's axis, wrapped; a tilted plane keeps its texel size),
-# "clamp" (the paper's rule: along the normal, clamped) or "wrap" (along the
-# normal, wrapped).  bench/hit_rules.py measures them.
-HITS = ("bisector", "clamp", "wrap")
-DEFAULT_HIT = "bisector"
+# beyond the side reads: "wrap" (the default: along the normal, wrapped into
+# the side), "clamp" (the paper's rule: along the normal, clamped; bars and
+# black squares on surfaces tilted towards 45 degrees) or "bisector" (along
+# the bisector of the normal and the side's axis, wrapped: texels keep their
+# size at any tilt).  bench/hit_rules.py measures them.
+HITS = ("wrap", "clamp", "bisector")
+DEFAULT_HIT = "wrap"
 # The measurement pass writes the stipple stage's inputs (tests, analysis).
 MEASUREMENT_STYLE = "attributes"
 FRAGMENT_SHADER = {"shade": "shade.frag", "stipple": "stipple.frag",
