@@ -122,12 +122,12 @@ def test_sequence_defaults_fill_only_what_the_caller_left_unset():
 
     texture = bayer_texture(8, 4)
     default = animation.sequence_property(Property(), 16, zooms=True)
-    assert animation.SEQUENCE_TEXEL_PX == 1.5
-    assert default.texture_screen_size == 24.0 and default.blend == "octave"
+    assert animation.SEQUENCE_TEXEL_PX == 2.0
+    assert default.texture_screen_size == 32.0 and default.blend == "octave"
     turn = animation.sequence_property(Property(), 16, zooms=False)
-    assert turn.texture_screen_size == 24.0 and turn.blend is None  # a turn keeps the split blend
+    assert turn.texture_screen_size == 32.0 and turn.blend is None  # a turn keeps the split blend
     own = animation.sequence_property(Property(texture=texture), 16, zooms=True)
-    assert own.texture_screen_size == 12.0  # 1.5 px per texel of the actor's own texture
+    assert own.texture_screen_size == 16.0  # 2 px per texel of the actor's own texture
     given = Property(texture_screen_size=20.0, blend=True)
     assert animation.sequence_property(given, 16, zooms=True) == given
     fixed = Property(cube_size=0.5)
@@ -142,14 +142,14 @@ def test_sequence_draws_with_its_defaults_and_restores_the_property(window, sphe
     records = [rec for _, rec in animation.render_sequence(r, window, 5, zoom=(1.0, 2.0))]
     assert a.property is before
     # Octave blend: a finer level is always fading in, by the weight that keeps the
-    # ink-weighted dot count at 4 / 1.5**2 (cube_size); T_s = 24 px on the first frame.
+    # ink-weighted dot count at 4 / 1.5**2 (cube_size); T_s = 32 px on the first frame.
     for rec in records:
         s = rec["states"][0]
         coarse = s.ratio if s.blend_cube_size < s.cube_size else 2.0 * s.ratio
         w = s.blend_weight if s.blend_cube_size < s.cube_size else 1.0 - s.blend_weight
         assert (1.0 + 3.0 * w) / coarse ** 2 == pytest.approx(4.0 / 1.5 ** 2)
     wpp = r.camera.world_per_pixel(a.center, window.height)
-    assert records[0]["states"][0].cube_size == pytest.approx(24.0 * wpp)
+    assert records[0]["states"][0].cube_size == pytest.approx(32.0 * wpp)
     plain = [rec for _, rec in animation.render_sequence(r, window, 2, zoom=(1.0, 2.0),
                                                           defaults=False)]
     assert plain[0]["states"][0].cube_size == pytest.approx(16.0 * wpp)

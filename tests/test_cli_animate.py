@@ -73,7 +73,7 @@ def test_errors_are_one_line_and_leave_no_file(tmp_path, mesh_file, capsys, monk
     assert list(tmp_path.iterdir()) == []
 
 
-def test_default_texel_size_is_one_and_a_half_pixels_and_kept_when_given(tmp_path, mesh_file, capsys):
+def test_default_texel_size_is_two_pixels_and_kept_when_given(tmp_path, mesh_file, capsys):
     def frames(*extra):
         out = tmp_path / f"f{len(list(tmp_path.iterdir()))}"
         code, _, _ = animate([mesh_file, "-o", out, "--frames", "2", "--rotate", "1",
@@ -82,5 +82,5 @@ def test_default_texel_size_is_one_and_a_half_pixels_and_kept_when_given(tmp_pat
         return [Image.open(p).tobytes() for p in sorted(out.iterdir())]
 
     default = frames()
-    assert default == frames("--texture-screen-size", str(1.5 * 16))  # shipped texture: 16 texels
+    assert default == frames("--texture-screen-size", str(2 * 16))  # shipped texture: 16 texels
     assert default != frames("--texture-screen-size", "16")

@@ -20,9 +20,10 @@ from ..image_files import ANIMATION_FORMATS, image_format, write_animated_image
 FORMATS = tuple(ANIMATION_FORMATS) + (".mp4",)
 # What a frame sequence uses where an actor leaves the choice to the renderer,
 # so that the paper's coherence claims hold (measured in bench/coherence.py):
-# at 1.5 px per texel dots on light tones persist 97 % per degree of turn (89-91 % at one
-# px per texel), and the octave blend keeps dot density steady over a zoom.
-SEQUENCE_TEXEL_PX = 1.5
+# at 2 px per texel 96 % of the dots on light tones persist per degree of turn
+# (93-94 % at 1.5 px, 82-85 % at one px per texel), and the octave blend keeps
+# the ink-weighted dot density steady over a zoom.
+SEQUENCE_TEXEL_PX = 2.0
 ZOOM_BLEND = "octave"
 
 

@@ -13,7 +13,7 @@ Render a rotation (--rotate, degrees about the view-up axis) and/or a zoom (--zo
 geometric steps) of INPUT (a mesh file: STL, PLY, OBJ, OFF; or a scene file: .toml) with
 texture-based stippling, offscreen. Each structure keeps its cube level from frame to frame,
 so cubes split and merge during a zoom as in an interactive session. Defaults keep the dots
-coherent: 1.5 screen pixels per texel (over 95 % of dots persist per degree of turn) and, in a
+coherent: two screen pixels per texel (over 95 % of dots persist per degree of turn) and, in a
 zoom, levels blended over the whole octave (steady dot density). OUT is a .gif, an
 animated .webp (lossless) or .png (APNG), an .mp4 (needs ffmpeg) or a folder that receives
 frame_0000.png, ..."""

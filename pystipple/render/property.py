@@ -22,7 +22,7 @@ class Property:
     dot_opacity: float = 1.0
     material: Material = field(default_factory=Material)
     texture: ToneTexture = None  # None: the renderer's texture
-    texture_screen_size: float = None  # T_s in px; None: 1 px per texel (sequences: 1.5)
+    texture_screen_size: float = None  # T_s in px; None: 1 px per texel (sequences: 2)
     cube_size: float = None  # fixed cube edge in object units; None: automatic
     # Blend levels near a split or merge (True), over the whole octave ("octave",
     # see cube_size), or not (False); None: True, and "octave" in a zooming
