@@ -12,7 +12,10 @@ from . import arguments
 
 
 def add_input_options(p, default_size, sequence=False):
-    p.add_argument("input", metavar="INPUT", help="mesh file (.stl .ply .obj .off) or scene (.toml)")
+    p.add_argument("input", metavar="INPUT",
+                   help="mesh file (.stl .ply .obj .off; .vtk .vtp with the vtk extra), scene "
+                        "(.toml), or a segmentation (mask folder, .seg.nrrd, label "
+                        ".nii/.nii.gz/.nrrd) drawn with its starter scene")
     p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[default_size],
                    metavar="PX", help=f"image size: one value for a square, or W H "
                                       f"(default {default_size})")
@@ -43,6 +46,16 @@ def add_input_options(p, default_size, sequence=False):
                         f"and black squares where a surface tilts towards 45 degrees) or "
                         f"bisector (wrapped, along the bisector of the normal and the side's "
                         f"axis: texels keep their size on tilted surfaces)")
+    p.add_argument("--lines", type=arguments.line_kinds, metavar="KINDS",
+                   help="feature lines for every structure, comma-separated: silhouette, crease, "
+                        "suggestive (suggestive contours), or none (default: none for a mesh, "
+                        "the scene's own lines for a scene)")
+    p.add_argument("--crease-angle", type=arguments.positive_float, metavar="DEG",
+                   help="dihedral angle above which an edge is a crease (default 60)")
+    p.add_argument("--line-width", type=arguments.positive_float, metavar="PX",
+                   help="line width in pixels (default 1.5)")
+    p.add_argument("--line-color", type=arguments.rgb, metavar="R,G,B",
+                   help="line colour, three values in [0, 1] (default black)")
     p.add_argument("--azimuth", type=arguments.finite_float, default=0.0, metavar="DEG",
                    help="rotate the camera about the view-up axis")
     p.add_argument("--elevation", type=arguments.finite_float, default=0.0, metavar="DEG",
@@ -62,6 +75,32 @@ def image_size(values):
     raise InputError(f"give one value or two (W H), got {len(values)}", "--size")
 
 
+def line_settings(args, current):
+    """The Lines a structure gets: --lines replaces ``current``, the other line options
+    adjust whatever lines it has."""
+    from ..errors import InputError
+    from ..render.lines import Lines
+
+    lines = current
+    if args.lines is not None:
+        lines = Lines.from_kinds(args.lines, crease_angle=args.crease_angle,
+                                 through=current.through if current is not None else False)
+    elif args.crease_angle is not None and lines is not None:
+        lines = lines.replace(crease_angle=args.crease_angle)
+    if lines is None:
+        if args.lines is None and (args.crease_angle or args.line_width or args.line_color):
+            raise InputError("needs --lines (or a scene with lines)",
+                             "--crease-angle" if args.crease_angle else
+                             "--line-width" if args.line_width else "--line-color")
+        return None
+    changes = {}
+    if args.line_width is not None:
+        changes["width"] = args.line_width
+    if args.line_color is not None:
+        changes["color"] = args.line_color
+    return lines.replace(**changes) if changes else lines
+
+
 def build_renderer(args, zoom=1.0):
     """A Renderer for INPUT with the options applied, the camera fitted and turned."""
     from ..errors import InputError
@@ -70,13 +109,17 @@ def build_renderer(args, zoom=1.0):
 
     texture = ToneTexture.load(args.texture) if args.texture else None
     path = Path(args.input)
-    if path.suffix.lower() == ".toml":
+    from ..scene.starter import default_scene, is_segmentation
+
+    segmentation = is_segmentation(path)
+    if path.suffix.lower() == ".toml" or segmentation:
         from ..scene import build_scene, load_scene, scene_to_renderer
 
         if args.color is not None or args.opacity is not None:
             raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
                              "structure", path)
-        scene = build_scene(load_scene(path))
+        # a segmentation renders its starter scene (see 'pystipple scene init')
+        scene = build_scene(default_scene(path) if segmentation else load_scene(path))
         if args.style:
             scene = scene.with_style(args.style)
         renderer = scene_to_renderer(scene)
@@ -87,6 +130,8 @@ def build_renderer(args, zoom=1.0):
         for actor in renderer.actors:
             if changes:
                 actor.property = actor.property.replace(**changes)
+            actor.property = actor.property.replace(
+                lines=line_settings(args, actor.property.lines))
         if args.ortho and not renderer.camera.orthographic:
             renderer.camera.orthographic = True
     else:
@@ -99,7 +144,8 @@ def build_renderer(args, zoom=1.0):
                         color=args.color or (1.0, 1.0, 1.0),
                         opacity=1.0 if args.opacity is None else args.opacity,
                         texture_screen_size=args.texture_screen_size,
-                        cube_size=args.cube_size, hit=args.hit or DEFAULT_HIT)
+                        cube_size=args.cube_size, hit=args.hit or DEFAULT_HIT,
+                        lines=line_settings(args, None))
         renderer = Renderer(texture=texture)
         renderer.add_actor(Actor(mesh, prop, name=path.stem))
         renderer.camera.orthographic = args.ortho

@@ -5,14 +5,19 @@ import json
 import sys
 import time
 
-from . import arguments
+from . import arguments, publication
 from .input_options import add_input_options, build_renderer, image_size
 
 DESCRIPTION = """\
-Render INPUT (a mesh file: STL, PLY, OBJ, OFF; or a scene file: .toml) to an image with
-texture-based stippling, offscreen. The output's extension names its format: .png, .jpg,
-.tif, .webp (lossless) or .bmp. The cube edge follows from --texture-screen-size by
-inverse mapping at the object's bounding-box centre unless --cube-size fixes it."""
+Render INPUT (a mesh file: STL, PLY, OBJ, OFF, VTK, VTP; a scene file: .toml; or a
+segmentation, drawn with the scene 'pystipple scene init' would write) to an image with
+texture-based stippling, offscreen. The output's extension names its format: .png (drawn
+in tiles and streamed: any size in bounded memory), .svg or .pdf (one vector dot per
+visible texel, grouped per structure; shading and coloured paper as an embedded raster
+underlay), .jpg, .tif, .webp (lossless) or .bmp. The cube edge follows from
+--texture-screen-size by inverse mapping at the object's bounding-box centre unless
+--cube-size fixes it. --print-size, --dpi and --dot-size size the picture and its dots
+on paper."""
 
 
 def register(sub):
@@ -20,9 +25,10 @@ def register(sub):
                        description=DESCRIPTION,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     add_input_options(p, default_size=512)
-    p.add_argument("-o", "--output", required=True, metavar="OUT.png",
-                   help="image to write; its extension names the format (.png, .jpg, .jpeg, "
-                        ".tif, .tiff, .webp, .bmp)")
+    publication.add_print_options(p, default_size=512)
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="file to write; its extension names the format (.png, .svg, .pdf, "
+                        ".jpg, .jpeg, .tif, .tiff, .webp, .bmp)")
     p.add_argument("--zoom", type=arguments.positive_float, default=1.0, metavar="F",
                    help="magnify by F after fitting the object in view")
     p.add_argument("--json", action="store_true", help="print one JSON object describing the render")
@@ -31,6 +37,8 @@ def register(sub):
 
 
 def run(args):
+    if publication.handles(args):  # .png .svg .pdf, or print size: tiled, streamed, vector
+        return publication.run(args)
     from ..image_files import check_image_output, write_image
     from ..render.gl.window import OffscreenWindow
 
@@ -45,14 +53,21 @@ def run(args):
         gl_renderer = window.context.renderer_name()
     frame = renderer.last_frame
     if args.json:
-        first = frame[0] if frame else {}
-        print(json.dumps({
-            "output": str(out), "width": width, "height": height,
-            "faces": sum(f["faces"] for f in frame),
-            "cube_size": first.get("cube_size"), "level": first.get("level"),
-            "render_ms": round(render_ms, 3), "gl_renderer": gl_renderer,
-            "actors": frame}))
+        print(json.dumps(json_report(out, width, height, renderer, render_ms, gl_renderer)))
     else:
         print(f"wrote {out} ({width}x{height}, {sum(f['faces'] for f in frame)} faces, "
               f"{render_ms:.1f} ms)", file=sys.stderr)
     return 0
+
+
+def json_report(out, width, height, renderer, render_ms, gl_renderer, **extra):
+    """What ``--json`` prints for one render, whatever the output format."""
+    frame = renderer.last_frame
+    first = frame[0] if frame else {}
+    return {"output": str(out), "width": width, "height": height,
+            "faces": sum(f["faces"] for f in frame),
+            "cube_size": first.get("cube_size"), "level": first.get("level"),
+            "render_ms": round(render_ms, 3), "gl_renderer": gl_renderer, **extra,
+            "actors": frame,
+            "line_settings": {a.name: a.property.lines.describe() if a.property.lines else None
+                              for a in renderer.actors}}

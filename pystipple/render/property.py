@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from ..errors import InputError
 from ..texture.tone_texture import ToneTexture
 from .lighting import Material
+from .lines import Lines
 from .styles import DEFAULT_HIT, check_hit, check_style
 
 BLENDS = (None, True, False, "octave")
@@ -30,9 +31,11 @@ class Property:
     blend: object = None
     grid_origin: tuple = None  # where the cube grid starts; None: the mesh's anchor
     hit: str = DEFAULT_HIT  # where the line meets the cube side: see styles.HITS
+    lines: Lines = None  # silhouettes and feature lines; None: no line pass
 
     def __post_init__(self):
         check_style(self.style)
+        object.__setattr__(self, "lines", Lines.of(self.lines))
         check_hit(self.hit)
         try:
             color = tuple(float(c) for c in self.color)

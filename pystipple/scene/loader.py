@@ -6,7 +6,9 @@ surfaces.
 """
 
 import math
+import re
 import tomllib
+from fnmatch import fnmatchcase
 from pathlib import Path
 
 import numpy as np
@@ -28,10 +30,12 @@ LIGHT_KEYS = ("direction",)
 VOLUME_KEYS = ("source", "spacing", "labels")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
                   "role", "style", "color", "opacity", "dot_opacity", "visible", "filters",
-                  "material")
+                  "material", "lines")
 MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
+LINE_KEYS = ("silhouette", "crease_angle", "suggestive", "width", "color", "min_length",
+             "through")
 
 
 # -- validation helpers ---------------------------------------------------------------
@@ -129,7 +133,8 @@ def _range_text(low, high, low_open, value):
 
 # -- loading --------------------------------------------------------------------------
 def load_scene(path):
-    """Read and validate a scene file; nothing heavy is imported and no surface is built."""
+    """Read and validate a scene file; no surface is built, and no data are read beyond the
+    headers that name a file's labels."""
     path = Path(path)
     if not path.exists():
         raise InputError("no such scene file", path)
@@ -163,6 +168,7 @@ def load_scene(path):
                              "name")
         seen.add(spec.name)
         scene.structures.append(spec)
+    _resolve_rest(scene)
     return scene
 
 
@@ -202,7 +208,7 @@ def _volume(name, table, scene_path):
 
 def _label_table(value, where, scene_path):
     """Inline table ``{ "1" = "liver" }`` / ``{ "1" = {name=..., color=..., role=...} }``, or a
-    path to a TOML file holding such a table."""
+    path to a TOML file holding such a table or to a label table of another format."""
     field_name = "labels"
     if isinstance(value, str):
         table_path = Path(value)
@@ -210,6 +216,10 @@ def _label_table(value, where, scene_path):
             table_path = scene_path.parent / table_path
         if not table_path.is_file():
             raise InputError(f"no such label table file: {table_path}", where, field_name)
+        if table_path.suffix.lower() != ".toml":  # ITK-SNAP, FreeSurfer, Slicer, CSV, "id name"
+            from ..volumes.label_tables import read_label_table
+
+            return read_label_table(table_path, where, field_name)
         try:
             value = tomllib.loads(table_path.read_text(encoding="utf-8"))
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
@@ -263,7 +273,8 @@ def _structure(index, table, scene, scene_path):
         if s.has("label") == s.has("threshold"):
             raise InputError("give exactly one of 'label' or 'threshold'", where, "label")
         if s.has("label"):
-            spec.label, info = _labels(table["label"], scene.volumes[volume], where)
+            spec.label, info, spec.label_partial = _labels(table["label"],
+                                                           scene.volumes[volume], where)
         else:
             spec.threshold = s.number("threshold")
     else:
@@ -287,31 +298,57 @@ def _structure(index, table, scene, scene_path):
                              color=s.vector("color", default_color, unit_range=True),
                              opacity=s.number("opacity", 1.0, 0.0, 1.0),
                              dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0),
-                             material=_material(table.get("material", {}), where))
+                             material=_material(table.get("material", {}), where),
+                             lines=_lines(table.get("lines", False), where,
+                                          through=spec.role == "focus"))
     spec.visible = s.boolean("visible", True)
     spec.filters = _filters(table.get("filters", {}), where)
     return spec
 
 
+LABEL_RANGE = re.compile(r"^\s*(\d+)\s*-\s*(\d+)\s*$")
+REST = "<rest>"          # every label of the volume that no other structure selects
+MAX_RANGE_IDS = 100_000
+
+
 def _labels(value, source, where):
-    """Label ids from an id, a name or a list of them; the first label's table row."""
+    """Label ids from ids, names, ranges ``"1-90"``, name patterns ``"rib_*"`` or a list of them
+    (merged into one surface); the first label's table row; and whether ids absent from the
+    data may be dropped (ranges, patterns).  ``"<rest>"`` alone returns ``REST``."""
     items = value if isinstance(value, list) else [value]
     if not items:
         raise InputError("expected a label id or name, got an empty list", where, "label")
     table = source.label_table()
-    ids = []
+    ids, partial = [], False
     for item in items:
         if isinstance(item, bool) or not isinstance(item, (int, str)):
             raise InputError(f"expected a label id or name, got {_shown(item)}", where, "label")
         if isinstance(item, str):
             matches = [i for i, info in table.items() if info.name == item]
-            if not matches:
+            if matches:
+                ids.append(matches[0])
+            elif item == REST:
+                if len(items) > 1:
+                    raise InputError(f"{REST!r} stands alone, not in a list", where, "label")
+                if not table:
+                    raise InputError(f"{REST!r} needs the volume's label table (from the file "
+                                     "or 'labels'); this volume has none", where, "label")
+                return REST, None, True
+            elif LABEL_RANGE.match(item):
+                ids.extend(_label_range(item, table, source, where))
+                partial = True
+            elif any(c in item for c in "*?["):
+                found = sorted(i for i, info in table.items() if fnmatchcase(info.name, item))
+                if not found:
+                    raise InputError(f"no label name in volume {source.spec!r} matches "
+                                     f"{item!r} ({_names(table)})", where, "label")
+                ids.extend(found)
+                partial = True
+            else:
                 names = [info.name for _, info in sorted(table.items())]
-                rows = [f"{i} {info.name!r}" for i, info in sorted(table.items())]
                 raise InputError(f"no label named {item!r} in volume {source.spec!r}"
-                                 f"{did_you_mean(item, names)} ({listed(rows, 'labels')})",
+                                 f"{did_you_mean(item, names)} ({_names(table)})",
                                  where, "label")
-            ids.append(matches[0])
         else:
             if item <= 0:
                 raise InputError(f"label ids must be positive (0 is background), got {item}",
@@ -320,7 +357,50 @@ def _labels(value, source, where):
                 raise InputError(f"label {item} is not in the label table of {source.spec!r} "
                                  f"({listed(sorted(table), 'ids')})", where, "label")
             ids.append(item)
-    return sorted(set(ids)), table.get(ids[0])
+    return sorted(set(ids)), table.get(ids[0]), partial
+
+
+def _names(table):
+    rows = [f"{i} {info.name!r}" for i, info in sorted(table.items())]
+    return listed(rows, "labels") if rows else "none named"
+
+
+def _label_range(text, table, source, where):
+    """Ids ``low``-``high`` inclusive: those in the table, or every id when there is none."""
+    low, high = (int(v) for v in LABEL_RANGE.match(text).groups())
+    if low <= 0 or high < low:
+        raise InputError(f"a range runs from a positive id up to a larger one, got {text!r}",
+                         where, "label")
+    if high - low >= MAX_RANGE_IDS:
+        raise InputError(f"a range spans at most {MAX_RANGE_IDS} ids, got {text!r}", where,
+                         "label")
+    if not table:
+        return list(range(low, high + 1))
+    found = [i for i in sorted(table) if low <= i <= high]
+    if not found:
+        raise InputError(f"no label of {source.spec!r} lies in {text!r} (ids: "
+                         f"{', '.join(str(i) for i in sorted(table))})", where, "label")
+    return found
+
+
+def _resolve_rest(scene):
+    """Give each ``"<rest>"`` structure the labels no other structure of its volume selects."""
+    seen = {}
+    for spec in scene.structures:
+        if spec.label != REST:
+            continue
+        where = f"{scene.path}: structure {spec.name!r}"
+        if spec.volume in seen:
+            raise InputError(f"structure {seen[spec.volume]!r} already takes the rest of volume "
+                             f"{spec.volume!r}", where, "label")
+        seen[spec.volume] = spec.name
+        used = {i for other in scene.structures if other.volume == spec.volume
+                and other.label is not None and other.label != REST for i in other.label}
+        rest = sorted(set(scene.volumes[spec.volume].label_table()) - used)
+        if not rest:
+            raise InputError(f"other structures already take every label of volume "
+                             f"{spec.volume!r}", where, "label")
+        spec.label = rest
 
 
 def _material(table, where):
@@ -332,6 +412,25 @@ def _material(table, where):
                     specular=m.number("specular", d.specular, 0.0, 10.0),
                     shininess=m.number("shininess", d.shininess, 1.0, 1000.0),
                     two_sided=m.boolean("two_sided", d.two_sided))
+
+
+def _lines(value, where, through):
+    """``lines = true`` (silhouettes) or ``lines = { silhouette = true, crease_angle = 60, ... }``;
+    ``through`` is the default of ``lines.through`` (focus structures: true)."""
+    from ..render.lines import MAX_WIDTH, Lines
+
+    if isinstance(value, bool):
+        return Lines(through=through) if value else None
+    c = _Checker(value, where, LINE_KEYS, "lines.")
+    angle = c.number("crease_angle", None, 0.0, 180.0, low_open=True)
+    if angle is not None and angle >= 180.0:
+        raise InputError(f"must lie in (0, 180) degrees, got {angle:g}", where, "lines.crease_angle")
+    return Lines(silhouette=c.boolean("silhouette", True), crease_angle=angle,
+                 suggestive=c.boolean("suggestive", False),
+                 width=c.number("width", 1.5, 0.0, MAX_WIDTH, low_open=True),
+                 color=c.vector("color", (0.0, 0.0, 0.0), unit_range=True),
+                 min_length=c.number("min_length", Lines.min_length, 0.0),
+                 through=c.boolean("through", through))
 
 
 def _filters(table, where):

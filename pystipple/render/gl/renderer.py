@@ -77,7 +77,7 @@ class Renderer:
                 actor.last_state = states[id(actor)] = state
         return states
 
-    def draw(self, width, height, resources, style=None, part=None, states=None):
+    def draw(self, width, height, resources, style=None, part=None, states=None, tile=None):
         """Draw one frame into the bound framebuffer of size ``width`` x ``height``.
 
         ``resources`` is the GLResources of the current context (a window's
@@ -85,6 +85,10 @@ class Renderer:
         (``attributes`` for the measurement pass).  ``part = (k, n)`` draws
         only the k-th of n slices of each opaque mesh, with the ``states``
         of ``advance_levels`` (sort-last rendering; see split_window).
+        ``tile`` (an ``output.tiles.Tile`` of ``width`` x ``height``) draws
+        that part of a larger image through an off-axis cut of its
+        projection; give it the ``states`` of ``advance_levels`` for the
+        whole image, so every tile has the same cube size and level.
         """
         from OpenGL import GL
 
@@ -103,7 +107,10 @@ class Renderer:
         GL.glDepthMask(GL.GL_TRUE)
         GL.glFrontFace(GL.GL_CCW)
         GL.glMatrixMode(GL.GL_PROJECTION)
-        GL.glLoadMatrixd(cam.projection_matrix(width / height).T)
+        projection = cam.projection_matrix(width / height)
+        if tile is not None:
+            projection = tile.crop(cam.projection_matrix(tile.image_width / tile.image_height))
+        GL.glLoadMatrixd(projection.T)
         view = cam.view_matrix()
         visible = [a for a in self.actors if a.visible]
         opaque = [a for a in visible if measuring or not a.property.translucent]
@@ -118,6 +125,16 @@ class Renderer:
                              part=part, states=states)
             if cull:
                 GL.glDisable(GL.GL_CULL_FACE)
+        # -- line pass (silhouettes, feature lines), compiled and run only when asked for.
+        # A split frame draws it in its first part; the depth merge hides what the other
+        # parts cover.  Lines of opaque structures go under the translucent ones, except
+        # those that show through them (``Lines.through``, focus outlines).
+        lines_counts = None
+        if not measuring and (part is None or part[0] == 0) \
+                and any(a.property.lines is not None for a in visible):
+            from .lines import draw_lines
+
+            lines_counts = draw_lines(self, resources, view, height, opaque, [], through=False)
         if translucent:
             GL.glEnable(GL.GL_BLEND)
             GL.glBlendFuncSeparate(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA,
@@ -136,6 +153,12 @@ class Renderer:
             GL.glDisable(GL.GL_CULL_FACE)
             GL.glDepthMask(GL.GL_TRUE)
             GL.glDisable(GL.GL_BLEND)
+        if lines_counts is not None:
+            lines_counts.update(draw_lines(self, resources, view, height, opaque, translucent,
+                                           through=True))
+            for entry in frame:
+                if entry["actor"] in lines_counts:
+                    entry["lines"] = lines_counts[entry["actor"]]
         GL.glUseProgram(0)
         if part is None:
             self.last_frame = frame
