@@ -8,7 +8,7 @@ each frame.  A worker restores that state and draws the frame, so frames
 drawn anywhere, in any order, equal a serial render pixel for pixel.
 """
 
-from ..analysis.animation import camera_path
+from ..analysis.animation import apply_sequence_defaults, camera_path
 
 
 def sequence_cameras(renderer, count, rotate=0.0, zoom=(1.0, 1.0)):
@@ -72,6 +72,7 @@ def render_animation(input_path, options, count, rotate, zoom, pool, progress=Fa
 
     height = image_size(options["size"])[1]
     renderer = build_renderer(argparse.Namespace(input=input_path, **options))
+    apply_sequence_defaults(renderer, tuple(zoom))  # as render_sequence draws the frames
     schedule = level_schedule(renderer, height, count, rotate, zoom)
     after = []  # each frame's level per actor (None for a hidden one), as animate --json says
     for saved in schedule[1:]:

@@ -108,7 +108,7 @@ def render_frames(input_path, options, path, frames, states):
     start = time.perf_counter()
     try:
         width, height = image_size(options["size"])
-        renderer = _animation_renderer(input_path, options)
+        renderer = _animation_renderer(input_path, options, path[2])
         cameras = sequence_cameras(renderer, *path)
         images = []
         base = renderer.camera
@@ -128,11 +128,14 @@ def render_frames(input_path, options, path, frames, states):
         return _failure(exc, start)
 
 
-def _animation_renderer(input_path, options):
+def _animation_renderer(input_path, options, zoom):
+    from ..analysis.animation import apply_sequence_defaults
     from ..cli.input_options import build_renderer
 
-    key = (input_path, repr(sorted(options.items())))
+    key = (input_path, repr(sorted(options.items())), tuple(zoom))
     if key not in _renderer_memo:
         _renderer_memo.clear()
-        _renderer_memo[key] = build_renderer(_namespace(input_path, options))
+        renderer = build_renderer(_namespace(input_path, options))
+        apply_sequence_defaults(renderer, tuple(zoom))  # as render_sequence draws the frames
+        _renderer_memo[key] = renderer
     return _renderer_memo[key]

@@ -1,10 +1,11 @@
 """``pystipple bench``: the benchmarks of the source tree's ``bench/`` folder.
 
 ``pystipple bench table1 --out DIR --frames N`` runs the paper's Table 1
-beside the peers and ``pystipple bench error-vs-time ...`` the error study;
+beside the peers, ``pystipple bench error-vs-time ...`` the error study and
+``pystipple bench hit-rules ...`` the hit rules' bars, blobs and tone error;
 each takes the options of ``python -m bench.table1`` / ``python -m
-bench.error_vs_time``, listed by ``--help``.  The benchmarks ship with the
-source tree, not with an installed package.
+bench.error_vs_time`` / ``python -m bench.hit_rules``, listed by ``--help``.
+The benchmarks ship with the source tree, not with an installed package.
 """
 
 import argparse
@@ -14,7 +15,8 @@ from pathlib import Path
 
 BENCHMARKS = {"table1": ("bench.table1", "the paper's Table 1 beside the peers (fps per row)"),
               "error-vs-time": ("bench.error_vs_time", "tone and surface error against run time"),
-              "batch": ("bench.batch", "batch throughput: 1 and 2 local workers, and Dask")}
+              "batch": ("bench.batch", "batch throughput: 1 and 2 local workers, and Dask"),
+              "hit-rules": ("bench.hit_rules", "bars, blobs and tone error of each hit rule")}
 
 
 def _load(module):
@@ -28,9 +30,11 @@ def _load(module):
 
 
 def register(sub):
-    p = sub.add_parser("bench", help="benchmarks: the paper's Table 1, error against run time",
+    p = sub.add_parser("bench", help="benchmarks: the paper's Table 1, error against run time, "
+                                     "hit rules",
                        description="Run the benchmarks of the source tree's bench/ folder: the "
-                                   "paper's Table 1 beside the peers, or the error study.")
+                                   "paper's Table 1 beside the peers, the error study, or the "
+                                   "hit rules' bars, blobs and tone error.")
     which = p.add_subparsers(dest="benchmark", metavar="BENCHMARK", required=True)
     for name, (module, summary) in BENCHMARKS.items():
         loaded = _load(module)

@@ -7,11 +7,11 @@ style, colour, texture, cube size and the camera's start are the same for both.
 from pathlib import Path
 
 from ..render.gl.context import PLATFORMS
-from ..render.styles import HITS, STYLES
+from ..render.styles import DEFAULT_HIT, HITS, STYLES
 from . import arguments
 
 
-def add_input_options(p, default_size, positional=True):
+def add_input_options(p, default_size, positional=True, sequence=False):
     if positional:  # ``batch`` takes many inputs and names its own positional
         p.add_argument("input", metavar="INPUT",
                        help="mesh file (.stl .ply .obj .off; .vtk .vtp with the vtk extra), "
@@ -30,15 +30,23 @@ def add_input_options(p, default_size, positional=True):
     p.add_argument("--texture", metavar="IMAGE",
                    help="tone texture: a square grey image (8- or 16-bit; PNG, TIFF, ...), "
                         "default: the shipped one")
+    from ..analysis.animation import SEQUENCE_TEXEL_PX
+
+    default_ts = (f"{SEQUENCE_TEXEL_PX:g} px per texel, so that dots stay put from frame to "
+                  f"frame" if sequence else "the texture's size, one texel per pixel")
     p.add_argument("--texture-screen-size", type=arguments.positive_float, metavar="PX",
-                   help="screen size T_s of one texture tile in pixels on the first frame "
-                        "(default: the texture's size, one texel per pixel)")
+                   help=f"screen size T_s of one texture tile in pixels on the first frame "
+                        f"(default: {default_ts})")
     p.add_argument("--cube-size", type=arguments.positive_float, metavar="S",
                    help="fixed cube edge in object units (turns the automatic choice, "
                         "splitting and merging off)")
     p.add_argument("--hit", choices=HITS, default=None,
-                   help="a hit beyond the cube side: clamp it (the paper's rule, default) or "
-                        "wrap it into the side (no bars on surfaces tilted towards 45 degrees)")
+                   help=f"how the texel is found on the cube side: wrap (default "
+                        f"{DEFAULT_HIT!r}; the paper's ray, wrapped into the side: no bars or "
+                        f"blotches), clamp (the paper's rule, to reproduce its figures: bars "
+                        f"and black squares where a surface tilts towards 45 degrees) or "
+                        f"bisector (wrapped, along the bisector of the normal and the side's "
+                        f"axis: texels keep their size on tilted surfaces)")
     p.add_argument("--lines", type=arguments.line_kinds, metavar="KINDS",
                    help="feature lines for every structure, comma-separated: silhouette, crease, "
                         "suggestive (suggestive contours), or none (default: none for a mesh, "
@@ -137,7 +145,7 @@ def build_renderer(args, zoom=1.0):
                         color=args.color or (1.0, 1.0, 1.0),
                         opacity=1.0 if args.opacity is None else args.opacity,
                         texture_screen_size=args.texture_screen_size,
-                        cube_size=args.cube_size, hit=args.hit or "clamp",
+                        cube_size=args.cube_size, hit=args.hit or DEFAULT_HIT,
                         lines=line_settings(args, None))
         renderer = Renderer(texture=texture)
         renderer.add_actor(Actor(mesh, prop, name=path.stem))
