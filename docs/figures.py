@@ -33,8 +33,6 @@ def main_figures():
     tiles.append(render("neck", DOCS / ".neck-dots.png", 384, "--style", "stipple"))
     grid = np.concatenate([np.concatenate(tiles[k:k + 3], axis=1) for k in (0, 3)], axis=0)
     Image.fromarray(grid).save(DOCS / "scenes.png", optimize=True)
-    hits = [render("kidney", DOCS / f".kidney-{hit}.png", 384, "--hit", hit) for hit in ("clamp", "wrap")]
-    Image.fromarray(np.concatenate(hits, axis=1)).save(DOCS / "hit.png", optimize=True)
     for path in DOCS.glob(".*.png"):
         path.unlink()
 
