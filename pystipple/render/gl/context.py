@@ -370,7 +370,6 @@ def foreign_egl_kept():
 _living_osmesa = {}  # handle address -> context id, for pystipple's OSMesa contexts not yet destroyed
 _EGL_DRAW, _EGL_READ = 0x3059, 0x305A
 _egl_library = None
-_egl_absent_at = None  # len(sys.modules) when libEGL was last found absent
 _egl_guards = 0
 
 
@@ -395,16 +394,15 @@ def _rebind_egl(saved):
 
 def _loaded_egl():
     """libEGL through ctypes if something in this process (VTK, say) has loaded it, else None."""
-    global _egl_library, _egl_absent_at
+    global _egl_library
     if _egl_library is None:
-        # Asking the loader costs a dlopen per frame; a library only arrives with
-        # an import, so an unchanged module count means it is still absent.
-        if _egl_absent_at == len(sys.modules):
+        # Asking the loader costs a dlopen per call: only ask once VTK, the
+        # foreign EGL user we know, is in the process (it loads libEGL lazily).
+        if "vtkmodules" not in sys.modules:
             return None
         try:
             lib = ctypes.CDLL("libEGL.so.1", mode=os.RTLD_NOLOAD)
         except OSError:
-            _egl_absent_at = len(sys.modules)
             return None
         for name in ("eglGetCurrentContext", "eglGetCurrentDisplay"):
             getattr(lib, name).restype = ctypes.c_void_p
