@@ -250,3 +250,16 @@ def test_a_worker_keeps_one_context_across_cases(inputs):
     assert results[0]["compiles"] >= 1 and results[-1]["compiles"] == results[0]["compiles"]
     sizes = [Image.open(io.BytesIO(r["png"])).size for r in results]
     assert sizes == [(32, 32), (48, 24), (32, 32), (32, 32)]
+
+
+def test_workers_share_the_cores_between_their_rasterisers(monkeypatch):
+    from pystipple.batch import local_pool
+
+    monkeypatch.delenv("LP_NUM_THREADS", raising=False)
+    monkeypatch.setattr(local_pool.os, "cpu_count", lambda: 8)
+    assert local_pool.rasteriser_threads(1) is None  # one worker keeps llvmpipe's own choice
+    assert local_pool.rasteriser_threads(2) == 4
+    assert local_pool.rasteriser_threads(3) == 2
+    assert local_pool.rasteriser_threads(16) == 1
+    monkeypatch.setenv("LP_NUM_THREADS", "3")
+    assert local_pool.rasteriser_threads(2) is None  # the user's setting wins

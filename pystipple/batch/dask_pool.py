@@ -19,9 +19,13 @@ from ..extras import require
 
 def local_cluster(workers=2):
     """A LocalCluster of ``workers`` one-thread processes, listening on loopback only."""
+    from .local_pool import rasteriser_threads
+
     distributed = require("distributed", "a local Dask cluster")
+    threads = rasteriser_threads(workers)  # the cores shared out, as the local pool does
+    env = {} if threads is None else {"LP_NUM_THREADS": str(threads)}
     return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                    host="127.0.0.1", dashboard_address=None)
+                                    host="127.0.0.1", dashboard_address=None, env=env)
 
 
 class DaskPool:

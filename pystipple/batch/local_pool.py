@@ -10,6 +10,7 @@ opens a network socket.
 """
 
 import multiprocessing
+import os
 import signal
 from collections import deque
 from multiprocessing.connection import wait
@@ -18,8 +19,10 @@ RETRIES = 1  # a case whose worker died is tried this many more times
 STOP_GRACE_S = 5.0
 
 
-def _worker_main(conn):
+def _worker_main(conn, rasteriser_threads=None):
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the client decides when to stop
+    if rasteriser_threads is not None:  # before any context: llvmpipe reads it once
+        os.environ["LP_NUM_THREADS"] = str(rasteriser_threads)
 
     def stop(signum, frame):
         raise SystemExit(128 + signum)  # unwinds atomic writes (cache entries) cleanly
@@ -39,10 +42,21 @@ def _worker_main(conn):
         conn.send((task_id, function(*args)))
 
 
+def rasteriser_threads(workers):
+    """llvmpipe threads per worker: the cores shared out, unless LP_NUM_THREADS says.
+
+    Each llvmpipe context starts one rasteriser thread per core; with several
+    workers on one machine those threads only contend for the same cores.
+    """
+    if workers <= 1 or os.environ.get("LP_NUM_THREADS"):
+        return None
+    return max(1, (os.cpu_count() or 1) // workers)
+
+
 class _Worker:
-    def __init__(self, ctx):
+    def __init__(self, ctx, threads=None):
         self.conn, child = ctx.Pipe()
-        self.process = ctx.Process(target=_worker_main, args=(child,), daemon=True)
+        self.process = ctx.Process(target=_worker_main, args=(child, threads), daemon=True)
         self.process.start()
         child.close()  # only the worker holds that end: its death closes the pipe
         self.task = None  # (task_id, args, attempts) while it works
@@ -65,7 +79,7 @@ class LocalPool:
         try:
             while finished < total:
                 while len(self._procs) < min(self.workers, total - finished):
-                    self._procs.append(_Worker(self._ctx))
+                    self._procs.append(_Worker(self._ctx, rasteriser_threads(self.workers)))
                 for worker in self._procs:
                     if worker.task is None and pending:
                         worker.task = pending.popleft()
