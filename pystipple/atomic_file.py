@@ -1,6 +1,7 @@
 """Write output files all-or-nothing: to a temporary name, then rename."""
 
 import os
+import shutil
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -30,9 +31,7 @@ def atomic_output(path):
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
     os.close(fd)
     # mkstemp makes the file private (0600); give it the usual mode under the umask.
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
+    os.chmod(tmp, 0o666 & ~_umask())
     try:
         yield Path(tmp)
         os.replace(tmp, path)
@@ -41,4 +40,29 @@ def atomic_output(path):
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+        raise
+
+
+def _umask():
+    umask = os.umask(0)
+    os.umask(umask)
+    return umask
+
+
+@contextmanager
+def atomic_folder(path):
+    """Yield a new temporary folder beside ``path``; it becomes ``path`` only on success.
+
+    An existing ``path`` must be an empty folder (it is replaced).
+    """
+    path = Path(path)
+    staging = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes it private
+    try:
+        yield staging
+        if path.exists():
+            path.rmdir()
+        staging.rename(path)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
         raise

@@ -8,12 +8,11 @@ import copy
 import math
 import shutil
 import subprocess
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from ..atomic_file import atomic_output, check_output_path
+from ..atomic_file import atomic_folder, atomic_output, check_output_path
 from ..errors import InputError
 from ..image_files import ANIMATION_FORMATS, image_format, write_animated_image
 
@@ -141,14 +140,7 @@ def write_animation(path, images, fps=15):
     else:
         from PIL import Image
 
-        staging = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
-        try:
+        with atomic_folder(path) as staging:
             for k, im in enumerate(images):
                 Image.fromarray(im).save(staging / f"frame_{k:04d}.png")
-            if path.exists():
-                path.rmdir()
-            staging.rename(path)
-        except BaseException:
-            shutil.rmtree(staging, ignore_errors=True)
-            raise
     return path

@@ -154,28 +154,15 @@ def run(args):
 
 def write_vector_frames(path, frames, suffix):
     """Write Stipples frames as frame_0000.svg (or .pdf) ... into a new folder; all or nothing."""
-    import os
-    import shutil
-    import tempfile
-
+    from ..atomic_file import atomic_folder
     from ..output.pdf import write_pdf
     from ..output.svg import write_svg
 
     path = Path(path)
     write = write_svg if suffix == ".svg" else write_pdf
-    staging = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private
-    try:
+    with atomic_folder(path) as staging:
         for k, stipples in enumerate(frames):
             write(staging / f"frame_{k:04d}{suffix}", stipples)
-        if path.exists():
-            path.rmdir()
-        staging.rename(path)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     return path
 
 
