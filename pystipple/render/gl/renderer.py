@@ -95,18 +95,9 @@ class Renderer:
         cam = self.camera
         if states is None and self.auto_clipping:
             cam.reset_clipping_range(self.bounds())
-        GL.glViewport(0, 0, width, height)
         measuring = style == MEASUREMENT_STYLE
         # The measurement pass clears to zero: alpha 0 marks uncovered pixels.
-        GL.glClearColor(*((0.0, 0.0, 0.0, 0.0) if measuring else (*self.background, 1.0)))
-        GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
-        GL.glEnable(GL.GL_DEPTH_TEST)
-        GL.glDepthFunc(GL.GL_LESS)
-        GL.glDisable(GL.GL_BLEND)
-        GL.glDisable(GL.GL_CULL_FACE)
-        GL.glDepthMask(GL.GL_TRUE)
-        GL.glFrontFace(GL.GL_CCW)
-        GL.glMatrixMode(GL.GL_PROJECTION)
+        begin_pass(width, height, (0.0, 0.0, 0.0, 0.0) if measuring else (*self.background, 1.0))
         projection = cam.projection_matrix(width / height)
         if tile is not None:
             projection = tile.crop(cam.projection_matrix(tile.image_width / tile.image_height))
@@ -210,6 +201,23 @@ class Renderer:
                                     "style": chosen, "cube_size": state.cube_size,
                                     "level": state.level, "ratio": state.ratio,
                                     "blend_weight": state.blend_weight})
+
+
+def begin_pass(width, height, clear_color):
+    """Viewport, cleared colour and depth, and the fixed state every pass starts from;
+    the projection matrix is left current for the caller to load."""
+    from OpenGL import GL
+
+    GL.glViewport(0, 0, width, height)
+    GL.glClearColor(*clear_color)
+    GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+    GL.glEnable(GL.GL_DEPTH_TEST)
+    GL.glDepthFunc(GL.GL_LESS)
+    GL.glDisable(GL.GL_BLEND)
+    GL.glDisable(GL.GL_CULL_FACE)
+    GL.glDepthMask(GL.GL_TRUE)
+    GL.glFrontFace(GL.GL_CCW)
+    GL.glMatrixMode(GL.GL_PROJECTION)
 
 
 def _corner_distance(bounds, eye, pick):

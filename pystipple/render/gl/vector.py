@@ -17,6 +17,7 @@ from ...output.tiles import split
 from ...texture.tone_texture import ToneTexture
 from ..styles import MEASUREMENT_STYLE, uses_texture
 from .stipple_program import cube_offset
+from .renderer import begin_pass
 from .tiled import DEFAULT_TILE, TileTarget, tiled_bands
 from .window import check_gl_errors, gl_call_errors
 
@@ -48,16 +49,7 @@ def _draw_layer(renderer, resources, tile, occluders, actor, faces, states):
     from OpenGL import GL
 
     cam = renderer.camera  # clipping range and cube states: advance_levels, for every pass
-    GL.glViewport(0, 0, tile.width, tile.height)
-    GL.glClearColor(0.0, 0.0, 0.0, 0.0)
-    GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
-    GL.glEnable(GL.GL_DEPTH_TEST)
-    GL.glDepthFunc(GL.GL_LESS)
-    GL.glDisable(GL.GL_BLEND)
-    GL.glDisable(GL.GL_CULL_FACE)
-    GL.glDepthMask(GL.GL_TRUE)
-    GL.glFrontFace(GL.GL_CCW)
-    GL.glMatrixMode(GL.GL_PROJECTION)
+    begin_pass(tile.width, tile.height, (0.0, 0.0, 0.0, 0.0))
     GL.glLoadMatrixd(tile.crop(cam.projection_matrix(tile.image_width / tile.image_height)).T)
     view = cam.view_matrix()
     for a in occluders:
