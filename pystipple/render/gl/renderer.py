@@ -63,8 +63,9 @@ class Renderer:
     def advance_levels(self, height):
         """Fit the clipping range and advance every visible actor's cube levels by one frame.
 
-        ``draw`` does this itself; a renderer drawn in parts (``SplitWindow``)
-        does it once per frame and hands the states to each part.
+        ``draw`` does this itself unless given ``states``; a renderer drawn in
+        parts (``SplitWindow``) or tiles does it once per frame and hands the
+        states to each part.
         """
         if self.auto_clipping:
             self.camera.reset_clipping_range(self.bounds())
@@ -93,8 +94,8 @@ class Renderer:
         from OpenGL import GL
 
         cam = self.camera
-        if states is None and self.auto_clipping:
-            cam.reset_clipping_range(self.bounds())
+        if states is None:
+            states = self.advance_levels(height)
         measuring = style == MEASUREMENT_STYLE
         # The measurement pass clears to zero: alpha 0 marks uncovered pixels.
         begin_pass(width, height, (0.0, 0.0, 0.0, 0.0) if measuring else (*self.background, 1.0))
@@ -112,7 +113,7 @@ class Renderer:
             if cull:
                 GL.glEnable(GL.GL_CULL_FACE)
                 GL.glCullFace(GL.GL_BACK)
-            self._draw_actor(resources, actor, view, height, style, frame, skip_back_clusters=cull,
+            self._draw_actor(resources, actor, view, style, frame, skip_back_clusters=cull,
                              part=part, states=states)
             if cull:
                 GL.glDisable(GL.GL_CULL_FACE)
@@ -137,10 +138,10 @@ class Renderer:
             near_corner = {id(a): _corner_distance(a.bounds, eye, min) for a in translucent}
             GL.glCullFace(GL.GL_FRONT)  # back faces, outermost (farthest) first
             for actor in sorted(translucent, key=lambda a: -far_corner[id(a)]):
-                self._draw_actor(resources, actor, view, height, style, frame, states=states)
+                self._draw_actor(resources, actor, view, style, frame, states=states)
             GL.glCullFace(GL.GL_BACK)  # front faces, innermost first
             for actor in sorted(translucent, key=lambda a: -near_corner[id(a)]):
-                self._draw_actor(resources, actor, view, height, style, None, states=states)
+                self._draw_actor(resources, actor, view, style, None, states=states)
             GL.glDisable(GL.GL_CULL_FACE)
             GL.glDepthMask(GL.GL_TRUE)
             GL.glDisable(GL.GL_BLEND)
@@ -155,21 +156,16 @@ class Renderer:
             self.last_frame = frame
         return frame
 
-    def _draw_actor(self, resources, actor, view, height, style, frame, skip_back_clusters=False,
+    def _draw_actor(self, resources, actor, view, style, frame, skip_back_clusters=False,
                     part=None, states=None):
-        """Draw one actor; ``frame`` (a list) gets its record, None for a second pass."""
+        """Draw one actor with its cube state from ``states`` (``advance_levels``);
+        ``frame`` (a list) gets its record, None for a second pass."""
         from OpenGL import GL
 
         prop = actor.property
         cam = self.camera
         texture = prop.texture or self.texture
-        if states is not None:
-            state = states[id(actor)]
-        elif frame is not None:
-            state = actor.levels(texture.size).update(cam.world_per_pixel(actor.center, height))
-            actor.last_state = state
-        else:
-            state = actor.last_state
+        state = states[id(actor)]
         chosen = style or prop.style
         blend = state.blend_weight > 0.0
         defines = shader_defines(chosen, specular=prop.material.specular > 0.0,

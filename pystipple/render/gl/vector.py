@@ -53,12 +53,12 @@ def _draw_layer(renderer, resources, tile, occluders, actor, faces, states):
     GL.glLoadMatrixd(tile.crop(cam.projection_matrix(tile.image_width / tile.image_height)).T)
     view = cam.view_matrix()
     for a in occluders:
-        renderer._draw_actor(resources, a, view, tile.image_height, MEASUREMENT_STYLE, None,
+        renderer._draw_actor(resources, a, view, MEASUREMENT_STYLE, None,
                              states=states)
     if actor is not None:
         GL.glEnable(GL.GL_CULL_FACE)
         GL.glCullFace(GL.GL_FRONT if faces == "back" else GL.GL_BACK)
-        renderer._draw_actor(resources, actor, view, tile.image_height, MEASUREMENT_STYLE, None,
+        renderer._draw_actor(resources, actor, view, MEASUREMENT_STYLE, None,
                              states=states)
         GL.glDisable(GL.GL_CULL_FACE)
     GL.glUseProgram(0)
