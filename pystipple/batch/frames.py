@@ -2,8 +2,8 @@
 
 Cube splitting has hysteresis, so a frame's levels depend on every frame
 before it.  The levels only need the camera and the actors' centres, not
-GL: ``level_schedule`` runs the renderer's level updates over the whole
-path (as ``Renderer.draw`` would) and records each actor's state before
+GL: ``level_schedule`` runs ``Renderer.advance_levels`` over the whole
+path, as ``Renderer.draw`` does, and records each actor's state before
 each frame.  A worker restores that state and draws the frame, so frames
 drawn anywhere, in any order, equal a serial render pixel for pixel.
 """
@@ -35,18 +35,16 @@ def level_schedule(renderer, height, count, rotate=0.0, zoom=(1.0, 1.0)):
     """Each visible actor's ``(base_size, level)`` before each frame of the path, and after
     the last (``count + 1`` entries).  Leaves the renderer's levels as they were.
     """
-    start = save_levels(renderer)
+    start, base = save_levels(renderer), renderer.camera
     schedule = []
     try:
         for cam in sequence_cameras(renderer, count, rotate, zoom):
             schedule.append(save_levels(renderer))
-            if renderer.auto_clipping:  # the near plane enters world_per_pixel
-                cam.reset_clipping_range(renderer.bounds())
-            for actor, levels in zip([a for a in renderer.actors if a.visible],
-                                     _visible_levels(renderer)):
-                levels.update(cam.world_per_pixel(actor.center, height))
+            renderer.camera = cam
+            renderer.advance_levels(height)  # exactly what draw does before each frame
         schedule.append(save_levels(renderer))
     finally:
+        renderer.camera = base
         restore_levels(renderer, start)
     return schedule
 
