@@ -6,27 +6,12 @@ Each figure is a scene without lines (left, ``--lines none``) and with the
 lines its scene file asks for (right).
 """
 
-import sys
-from pathlib import Path
-
 import numpy as np
 from PIL import Image
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from figures import DOCS, render  # the scene figures' renderer (this folder is on the path)
 
-from pystipple.cli import main  # noqa: E402
-
-DOCS = ROOT / "docs"
 SCENES = ("neck", "liver", "kidney", "head")
-
-
-def render(scene, out, size, *extra):
-    code = main(["render", str(ROOT / "scenes" / f"{scene}.toml"), "-o", str(out),
-                 "--size", str(size), *extra])
-    if code:
-        raise SystemExit(f"rendering {scene} failed")
-    return np.asarray(Image.open(out))
 
 
 def line_figures(size=448):
