@@ -36,17 +36,19 @@ def _suffix_list(formats):
     return ", ".join(formats)
 
 
-def image_format(path, formats=None, what="image"):
-    """The Pillow format ``path``'s extension names; a one-line error if none can be written."""
+def image_format(path, formats=None, what="image", also=()):
+    """The Pillow format ``path``'s extension names; a one-line error if none can be written.
+
+    ``also``: extensions the caller writes itself (vector output), named in the error too.
+    """
     formats = STILL_FORMATS if formats is None else formats
     path = Path(path)
     suffix = path.suffix.lower()
+    known = _suffix_list(list(formats) + list(also))
     if not suffix:
-        raise InputError(f"no file extension to tell the {what} format; use one of "
-                         f"{_suffix_list(formats)}", path)
+        raise InputError(f"no file extension to tell the {what} format; use one of {known}", path)
     if suffix not in formats:
-        raise InputError(f"unsupported {what} format {path.suffix!r}; use one of "
-                         f"{_suffix_list(formats)}", path)
+        raise InputError(f"unsupported {what} format {path.suffix!r}; use one of {known}", path)
     name = formats[suffix][0]
     from PIL import Image, features
 
@@ -57,10 +59,10 @@ def image_format(path, formats=None, what="image"):
     return name
 
 
-def check_image_output(path):
+def check_image_output(path, also=()):
     """Validate an image output before rendering: writable place, known format."""
     path = check_output_path(path)
-    image_format(path)
+    image_format(path, also=also)
     return path
 
 

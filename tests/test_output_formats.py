@@ -55,6 +55,7 @@ def test_tiff_output_reads_back_in_another_reader(tmp_path, mesh_file, reference
 
 @pytest.mark.parametrize("name, message", [
     ("out.xyz", "unsupported image format '.xyz'; use one of .png, .jpg"),
+    ("out.xyz", ".bmp, .svg, .pdf"),  # every format render writes is offered
     ("out.gif", "unsupported image format '.gif'"),
     ("out", "no file extension to tell the image format"),
 ])

@@ -107,7 +107,7 @@ def run(args):
     if suffix not in SUFFIXES:
         from ..image_files import check_image_output
 
-        check_image_output(out)  # before any work: the format must be writable
+        check_image_output(out, also=VECTOR_SUFFIXES)  # before any work: must be writable
     metadata = describe(scene_title(args.input), command_line(args))
     renderer = build_renderer(args, zoom=args.zoom)
     if dot_px is not None:

@@ -43,7 +43,8 @@ def run(args):
     from ..render.gl.window import OffscreenWindow
 
     width, height = image_size(args.size)
-    out = check_image_output(args.output)  # before any work: the format must be writable
+    # Before any work: the format must be writable (.svg and .pdf went to publication).
+    out = check_image_output(args.output, also=publication.VECTOR_SUFFIXES)
     renderer = build_renderer(args, zoom=args.zoom)
     with OffscreenWindow(width, height, platform=args.platform) as window:
         start = time.perf_counter()
