@@ -58,8 +58,11 @@ class StippleMapper:
                 normals = -normals
             else:
                 faces = faces[:, ::-1]
+        self._lit_normals = normals  # the lit side, in the Mesh's numbering (tone terms)
         # Draw order only: the Mesh keeps its own numbering.
         vertex_order, faces = locality_order(mesh.vertices, faces)
+        self.vertex_order = vertex_order
+        self.vertex_order.flags.writeable = False
         local = (mesh.vertices[vertex_order] - self.anchor).astype(np.float32)
         self.vertex_data = np.ascontiguousarray(
             np.hstack([local, normals[vertex_order].astype(np.float32)]), dtype=np.float32)
@@ -72,6 +75,15 @@ class StippleMapper:
         if self.closed and len(faces) >= 4 * CLUSTER_SIZE:
             self.clusters = Clusters.of(local, faces)
         self._features = None
+        self._local = None
+        self._shape_terms = None
+        self._tone_shapes = {}
+
+    def _local_mesh(self):
+        if self._local is None:
+            self._local = Mesh(self.mesh.vertices - self.anchor, self.mesh.faces,
+                               self.mesh.normals, name=self.mesh.name)
+        return self._local
 
     def features(self):
         """The mesh's FeatureGeometry (anchor-relative, float64), made on first use only."""
@@ -79,11 +91,37 @@ class StippleMapper:
             from ..geometry.feature_cache import FeatureCache
             from ..geometry.feature_lines import FeatureGeometry
 
-            local = Mesh(self.mesh.vertices - self.anchor, self.mesh.faces, self.mesh.normals,
-                         name=self.mesh.name)
-            self._features = FeatureGeometry(local, cache=FeatureCache() if self.cache_features
-                                             else None)
+            self._features = FeatureGeometry(self._local_mesh(), cache=FeatureCache()
+                                             if self.cache_features else None)
         return self._features
+
+    def shape_terms(self):
+        """The mesh's ShapeTerms (occlusion, curvature per vertex), each made on first use."""
+        if self._shape_terms is None:
+            from ..geometry.feature_cache import FeatureCache
+            from ..geometry.shape_tone import ShapeTerms
+
+            self._shape_terms = ShapeTerms(self._local_mesh(), self._lit_normals, self.closed,
+                                           self.features, cache=FeatureCache()
+                                           if self.cache_features else None)
+        return self._shape_terms
+
+    def tone_shape(self, tone):
+        """The ``tone_shape`` attribute (``render.tone.shape_factor``) per vertex in draw
+        order, float32, read-only; made once per pair of ao and curvature weights."""
+        from .tone import shape_factor
+
+        key = (tone.ao, tone.curvature)
+        if key not in self._tone_shapes:
+            terms = self.shape_terms()
+            n = len(self.mesh.vertices)
+            o = terms.occlusion if tone.ao > 0.0 else np.zeros(n)
+            c = terms.curvature if tone.curvature > 0.0 else np.zeros(n)
+            values = np.ascontiguousarray(shape_factor(o, c, tone)[self.vertex_order],
+                                          dtype=np.float32)
+            values.flags.writeable = False
+            self._tone_shapes[key] = values
+        return self._tone_shapes[key]
 
     @property
     def face_count(self):

@@ -9,6 +9,7 @@ from ..texture.tone_texture import ToneTexture
 from .lighting import Material
 from .lines import Lines
 from .styles import DEFAULT_HIT, check_hit, check_style
+from .tone import Tone
 
 BLENDS = (None, True, False, "octave")
 
@@ -32,10 +33,12 @@ class Property:
     grid_origin: tuple = None  # where the cube grid starts; None: the mesh's anchor
     hit: str = DEFAULT_HIT  # where the line meets the cube side: see styles.HITS
     lines: Lines = None  # silhouettes and feature lines; None: no line pass
+    tone: Tone = None  # tone from shape (occlusion, curvature, depth); None: reflection only
 
     def __post_init__(self):
         check_style(self.style)
         object.__setattr__(self, "lines", Lines.of(self.lines))
+        object.__setattr__(self, "tone", Tone.of(self.tone))
         check_hit(self.hit)
         try:
             color = tuple(float(c) for c in self.color)

@@ -40,11 +40,14 @@ def uses_texture(style):
 
 
 def shader_defines(style, specular=False, two_sided=True, orthographic=False, blend=False,
-                   hit=DEFAULT_HIT):
-    """The sorted ``#define`` names one program of ``style`` needs (GL-free, testable)."""
+                   hit=DEFAULT_HIT, tone=None):
+    """The sorted ``#define`` names one program of ``style`` needs (GL-free, testable);
+    ``tone`` (a ``render.tone.Tone`` or None) adds its own (``tone.shader_defines``)."""
+    from .tone import shader_defines as tone_defines
+
     check_style(style, measurement=True)
     check_hit(hit)
-    defines = set()
+    defines = set(tone_defines(tone))
     if style != "shade":
         defines.add("CUBE_MAPPING")
     if style == "color-stipple":

@@ -36,13 +36,41 @@ class MeshBuffers:
                               f"buffer for {mapper.face_count} faces (out of memory)")
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
         GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, 0)
+        self._tone_buffers = {}  # tone weights -> buffer of the tone_shape attribute
 
-    def draw(self, ranges=None):
+    def tone_buffer(self, key, values):
+        """A buffer of one float per vertex (``StippleMapper.tone_shape``), uploaded once."""
+        from OpenGL import GL
+
+        if key not in self._tone_buffers:
+            name = int(GL.glGenBuffers(1))
+            GL.glBindBuffer(GL.GL_ARRAY_BUFFER, name)
+            GL.glBufferData(GL.GL_ARRAY_BUFFER, values.nbytes, values, GL.GL_STATIC_DRAW)
+            GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
+            self._tone_buffers[key] = name
+        return self._tone_buffers[key]
+
+    def draw(self, ranges=None, attribute=None):
         """Draw with the bound program (legacy gl_Vertex / gl_Normal); return the faces sent.
 
         ``ranges``: (first, count) triangle runs from ``StippleMapper.draw_ranges``,
-        or None for every triangle.
+        or None for every triangle.  ``attribute``: (location, buffer) of one
+        float per vertex (``tone_buffer``) fed to the program alongside.
         """
+        from OpenGL import GL
+
+        if attribute is not None:
+            location, buffer = attribute
+            GL.glBindBuffer(GL.GL_ARRAY_BUFFER, buffer)
+            GL.glEnableVertexAttribArray(location)
+            GL.glVertexAttribPointer(location, 1, GL.GL_FLOAT, GL.GL_FALSE, 4, ctypes.c_void_p(0))
+        try:
+            return self._draw(ranges)
+        finally:
+            if attribute is not None:
+                GL.glDisableVertexAttribArray(attribute[0])
+
+    def _draw(self, ranges):
         from OpenGL import GL
 
         vbo, ibo = self.names
@@ -76,3 +104,6 @@ class MeshBuffers:
         if self.names:
             GL.glDeleteBuffers(2, list(self.names))
             self.names = ()
+        if getattr(self, "_tone_buffers", None):
+            GL.glDeleteBuffers(len(self._tone_buffers), list(self._tone_buffers.values()))
+            self._tone_buffers = {}

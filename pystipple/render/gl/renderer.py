@@ -6,6 +6,7 @@ from ..actor import Actor
 from ..camera import Camera
 from ..lighting import Light
 from ..styles import MEASUREMENT_STYLE, shader_defines
+from ..tone import depth_range
 from ...texture.tone_texture import default_texture
 
 
@@ -170,7 +171,7 @@ class Renderer:
         blend = state.blend_weight > 0.0
         defines = shader_defines(chosen, specular=prop.material.specular > 0.0,
                                  two_sided=prop.material.two_sided, orthographic=cam.orthographic,
-                                 blend=blend, hit=prop.hit)
+                                 blend=blend, hit=prop.hit, tone=prop.tone)
         program = resources.stipple_program(chosen, texture, defines)
         GL.glMatrixMode(GL.GL_MODELVIEW)
         GL.glLoadMatrixd((view @ actor.model_matrix()).T)
@@ -181,7 +182,9 @@ class Renderer:
                                     dot_opacity=prop.dot_opacity, light=self.light,
                                     material=prop.material, blend_cube_size=state.blend_cube_size,
                                     blend_weight=state.blend_weight,
-                                    attribute_id=self.actors.index(actor) + 1)
+                                    attribute_id=self.actors.index(actor) + 1, tone=prop.tone,
+                                    depth_range=(depth_range(self.bounds(), view)
+                                                 if prop.tone is not None else None))
         ranges = None
         if skip_back_clusters and self.cluster_culling:
             if cam.orthographic:
@@ -190,7 +193,13 @@ class Renderer:
                 ranges = actor.mapper.draw_ranges(cull_eye=cam.position - actor.mapper.anchor)
         if part is not None:
             ranges = actor.mapper.part_ranges(ranges, *part)
-        drawn = resources.mesh(actor.mapper).draw(ranges)
+        buffers = resources.mesh(actor.mapper)
+        attribute = None
+        location = program.tone_location() if prop.tone is not None else -1
+        if location >= 0:  # tone from shape: its terms made and uploaded once
+            key = (prop.tone.ao, prop.tone.curvature)
+            attribute = (location, buffers.tone_buffer(key, actor.mapper.tone_shape(prop.tone)))
+        drawn = buffers.draw(ranges, attribute)
         if frame is not None:
             frame.append({"actor": actor.name, "faces": actor.mapper.face_count,
                                     "drawn_faces": drawn,

@@ -6,6 +6,15 @@ create a ``StippleProgram``, ``bind()`` it, call ``set_object_uniforms``
 for each object, draw, ``unbind()``, and ``release()`` it before the
 context goes.  Pass ``resources`` (a ``GLResources`` of that context) to
 share compiled programs between many StipplePrograms.
+
+Tone from shape (``tone=Tone(...)``, see ``render.tone``): with an ``ao``
+or ``curvature`` weight the program reads the per-vertex float attribute
+``tone_shape`` (``render.tone.ATTRIBUTE``; its location is
+``tone_location()``), the factor ``render.tone.shape_factor`` gives, e.g.
+``mapper.tone_shape(tone)`` for a StippleMapper's vertices.  Feed it with
+``glVertexAttribPointer`` / ``glEnableVertexAttribArray``; unfed, it
+reads 1 (no change).  A ``depth`` weight needs ``depth_range`` in
+``set_object_uniforms``.
 """
 
 import numpy as np
@@ -15,6 +24,8 @@ from ...texture.tone_texture import ToneTexture, default_texture
 from ..cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
 from ..lighting import Light, Material
 from ..styles import DEFAULT_HIT, check_style, shader_defines, uses_texture
+from ..tone import ATTRIBUTE as TONE_ATTRIBUTE
+from ..tone import Tone, depth_scale
 
 
 def cube_offset(shift, cube_size):
@@ -33,7 +44,8 @@ class StippleProgram:
     """
 
     def __init__(self, style="stipple", texture=None, specular=False, two_sided=True,
-                 orthographic=False, blend=False, hit=DEFAULT_HIT, resources=None, material=None):
+                 orthographic=False, blend=False, hit=DEFAULT_HIT, resources=None, material=None,
+                 tone=None):
         check_style(style, measurement=True)
         if material is not None:  # a material decides its own lighting features
             if not isinstance(material, Material):
@@ -43,7 +55,8 @@ class StippleProgram:
         if not isinstance(texture, ToneTexture):
             raise InputError("expected a ToneTexture", "property", "texture")
         defines = shader_defines(style, specular=specular, two_sided=two_sided,
-                                 orthographic=orthographic, blend=blend, hit=hit)
+                                 orthographic=orthographic, blend=blend, hit=hit,
+                                 tone=Tone.of(tone))
         self._owned = None
         if resources is None:
             from .resources import GLResources
@@ -72,7 +85,24 @@ class StippleProgram:
         self._texture_unit = texture_unit
         self.program.use()
         self._set_texture_uniforms()
+        self._neutral_tone()
         return self
+
+    def tone_location(self):
+        """Location of the ``tone_shape`` attribute, or -1 when tone from shape is compiled out."""
+        if "TONE_SHAPE" not in self.defines:
+            return -1
+        from OpenGL import GL
+
+        return int(GL.glGetAttribLocation(self.program.handle, TONE_ATTRIBUTE))
+
+    def _neutral_tone(self):
+        """An unfed ``tone_shape`` reads 1, not GL's default 0 (which would be black)."""
+        location = self.tone_location()
+        if location >= 0:
+            from OpenGL import GL
+
+            GL.glVertexAttrib1f(location, 1.0)
 
     def _set_texture_uniforms(self):
         from OpenGL import GL
@@ -99,6 +129,7 @@ class StippleProgram:
             self.program = self.resources.shader_for(self.style, wanted)
             self.program.use()
             self._set_texture_uniforms()
+            self._neutral_tone()
 
     def unbind(self):
         from OpenGL import GL
@@ -119,13 +150,16 @@ class StippleProgram:
     def set_object_uniforms(self, cube_size=1.0, anchor=(0.0, 0.0, 0.0), grid_origin=None,
                             color=(1.0, 1.0, 1.0), opacity=1.0, dot_opacity=1.0, light=None,
                             material=None, blend_cube_size=None, blend_weight=0.0,
-                            attribute_id=1):
+                            attribute_id=1, tone=None, depth_range=None):
         """Everything one object needs, in one call (the program must be bound).
 
         ``anchor`` is the point the vertex positions are relative to (zero for
         geometry drawn in its own coordinates).  The cube grid starts at
         ``grid_origin`` (default: the anchor), so a mesh moved anywhere keeps
         its pattern and float32 never sees large coordinates.
+        ``tone`` with a ``depth`` weight fades towards the paper across
+        ``depth_range`` (nearest, farthest eye-space distance:
+        ``render.tone.depth_range`` of the scene's bounds).
         """
         origin = anchor if grid_origin is None else grid_origin
         shift = np.asarray(anchor, dtype=np.float64) - np.asarray(origin, dtype=np.float64)
@@ -140,6 +174,13 @@ class StippleProgram:
                       ambient=material.ambient, diffuse=material.diffuse)
         if "SPECULAR" in self.defines:
             values.update(specular=material.specular, shininess=material.shininess)
+        if "DEPTH_CUE" in self.defines:
+            tone = Tone.of(tone)
+            if tone is None or depth_range is None:
+                raise InputError("a program with depth cueing needs tone and depth_range",
+                                 "stipple program", "depth_range")
+            values.update(depth_near=float(depth_range[0]), depth_scale=depth_scale(depth_range),
+                          depth_weight=tone.depth)
         if self.style == "shade":
             values["surface_color"] = (*color, opacity)
         elif self.style == "attributes":

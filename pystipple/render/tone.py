@@ -1,0 +1,166 @@
+"""Tone from shape: which shape terms darken or lighten a structure (frozen), and the float64
+twin of how ``glsl120/surface.vert`` folds them into the reflected intensity.
+
+With reflected intensity I, per-vertex ambient occlusion o in [0, 1]
+(``geometry.occlusion``), signed curvature c in [-1, 1] (concave < 0,
+convex > 0; ``geometry.shape_tone``) and depth d in [0, 1] across the
+scene's depth range (0: its nearest corner, 1: its farthest):
+
+    s  = (1 - ao * o) * (1 + curvature * c)      per vertex, precomputed
+    I' = I * s + depth * d * (1 - I * s)         per vertex, each frame
+
+so occluded and concave parts get more dots, convex caps fewer, and far
+context fades towards the paper.  Weights are in [0, 1]; zero leaves the
+term out (its data is not even computed).
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+TERMS = ("ao", "curvature", "depth")
+# What --tone ao,curvature,depth gives each term named without a weight.
+DEFAULT_WEIGHTS = {"ao": 0.6, "curvature": 0.4, "depth": 0.5}
+# The vertex attribute a caller's own GL program feeds (see render.gl.stipple_program).
+ATTRIBUTE = "tone_shape"
+
+
+@dataclass(frozen=True)
+class Tone:
+    """Weights in [0, 1] of ambient occlusion ``ao``, ``curvature`` and depth cueing ``depth``."""
+
+    ao: float = 0.0
+    curvature: float = 0.0
+    depth: float = 0.0
+
+    def __post_init__(self):
+        for name in TERMS:
+            w = getattr(self, name)
+            if isinstance(w, bool) or not isinstance(w, (int, float, np.integer, np.floating)) \
+                    or not (math.isfinite(w) and 0.0 <= w <= 1.0):
+                raise InputError(f"must be a weight in [0, 1], got {w!r}", "tone", name)
+            object.__setattr__(self, name, float(w))
+
+    @classmethod
+    def of(cls, value):
+        """A Tone from a Tone, a dict of weights, True (every term at its default weight),
+        or None/False; None when no weight is above zero."""
+        if value is None or value is False:
+            return None
+        if value is True:
+            value = cls(**DEFAULT_WEIGHTS)
+        elif isinstance(value, dict):
+            unknown = set(value) - set(TERMS)
+            if unknown:
+                raise InputError(f"unknown key {sorted(unknown)[0]!r} (known keys: "
+                                 f"{', '.join(TERMS)})", "property", "tone")
+            value = cls(**value)
+        elif not isinstance(value, cls):
+            raise InputError(f"expected a Tone, a table of weights or true/false, got {value!r}",
+                             "property", "tone")
+        return value if value.active else None
+
+    @classmethod
+    def parse(cls, text, source="--tone"):
+        """``ao``, ``ao,curvature,depth``, ``ao=0.5,curvature=0.3`` or ``none`` (the CLI's)."""
+        text = text.strip()
+        if text.lower() == "none":
+            return None
+        weights = {}
+        for item in text.split(","):
+            name, _, weight = item.strip().partition("=")
+            name = name.strip()
+            if name not in TERMS:
+                raise InputError(f"unknown tone term {name!r}; use {', '.join(TERMS)} or none, "
+                                 f"optionally with weights (ao=0.5,depth=0.3)", source)
+            if name in weights:
+                raise InputError(f"{name!r} is given twice", source)
+            if weight.strip():
+                try:
+                    value = float(weight)
+                except ValueError:
+                    raise InputError(f"weight of {name!r} must be a number in [0, 1], got "
+                                     f"{weight.strip()!r}", source) from None
+                if not (math.isfinite(value) and 0.0 <= value <= 1.0):
+                    raise InputError(f"weight of {name!r} must lie in [0, 1], got {value:g}",
+                                     source)
+            else:
+                value = DEFAULT_WEIGHTS[name]
+            weights[name] = value
+        return cls.of(weights)
+
+    @property
+    def active(self):
+        return any(getattr(self, name) > 0.0 for name in TERMS)
+
+    @property
+    def uses_shape(self):
+        """Needs the per-vertex attribute (ambient occlusion or curvature)."""
+        return self.ao > 0.0 or self.curvature > 0.0
+
+    @property
+    def terms(self):
+        return tuple(name for name in TERMS if getattr(self, name) > 0.0)
+
+    def replace(self, **changes):
+        return dataclasses.replace(self, **changes)
+
+    def describe(self):
+        return {"terms": list(self.terms), "ao": self.ao, "curvature": self.curvature,
+                "depth": self.depth}
+
+
+def shader_defines(tone):
+    """The ``#define`` names ``tone`` adds to the surface program (none for None)."""
+    if tone is None:
+        return ()
+    return tuple(name for name, on in (("DEPTH_CUE", tone.depth > 0.0),
+                                       ("TONE_SHAPE", tone.uses_shape)) if on)
+
+
+def shape_factor(occlusion, curvature, tone):
+    """s = (1 - ao * o) * (1 + curvature * c), float64 per vertex (the attribute's value)."""
+    o = np.asarray(occlusion, dtype=np.float64)
+    c = np.asarray(curvature, dtype=np.float64)
+    return (1.0 - tone.ao * o) * (1.0 + tone.curvature * c)
+
+
+def depth_range(bounds, view):
+    """(nearest, farthest) eye-space distance along the view axis of ``bounds``' corners."""
+    b = np.asarray(bounds, dtype=np.float64)
+    corners = np.array([[x, y, z, 1.0] for x in b[:, 0] for y in b[:, 1] for z in b[:, 2]])
+    depth = -(corners @ np.asarray(view, dtype=np.float64).T)[:, 2]
+    return float(depth.min()), float(depth.max())
+
+
+def depth_fraction(positions, model_view, near_far):
+    """d in [0, 1] per vertex: where its eye-space depth lies in ``near_far``."""
+    p = np.asarray(positions, dtype=np.float64)
+    mv = np.asarray(model_view, dtype=np.float64)
+    depth = -(p @ mv[2, :3] + mv[2, 3])
+    near, far = near_far
+    return np.clip((depth - near) * depth_scale(near_far), 0.0, 1.0)
+
+
+def depth_scale(near_far):
+    """1 / (far - near), kept finite for a flat scene."""
+    near, far = near_far
+    return 1.0 / max(far - near, 1e-12 * max(abs(near), abs(far), 1e-30))
+
+
+def toned_intensity(intensity, tone, shape=None, depth=None):
+    """I' from the reflected intensity I (``lighting.vertex_intensity``), exactly as
+    surface.vert computes it: ``shape`` from ``shape_factor``, ``depth`` from
+    ``depth_fraction`` (either None when its weights are zero)."""
+    i = np.asarray(intensity, dtype=np.float64)
+    if tone is None:
+        return i
+    if tone.uses_shape:
+        i = i * np.asarray(shape, dtype=np.float64)
+    if tone.depth > 0.0:
+        i = i + tone.depth * np.asarray(depth, dtype=np.float64) * (1.0 - i)
+    return i
