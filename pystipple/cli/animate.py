@@ -98,6 +98,9 @@ def run(args):
                           "seconds": round(seconds, 3), "levels": levels,
                           "line_settings": {a.name: a.property.lines.describe()
                                             if a.property.lines else None
+                                            for a in renderer.actors},
+                          "tone_settings": {a.name: a.property.tone.describe()
+                                            if a.property.tone else None
                                             for a in renderer.actors}}))
     else:
         print(f"wrote {out} ({len(images)} frames, {width}x{height}, {seconds:.1f} s)",

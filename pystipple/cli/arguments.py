@@ -61,3 +61,15 @@ def line_kinds(text):
         raise argparse.ArgumentTypeError(f"expected a comma-separated list of {', '.join(KINDS)} "
                                          f"(or none), got {text!r}")
     return names
+
+
+def tone_terms(text):
+    """``ao,curvature=0.3`` -> a Tone; ``none`` -> False (no tone, even where a scene has it)."""
+    from ..errors import InputError
+    from ..render.tone import Tone
+
+    try:
+        tone = Tone.parse(text)
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(exc.reason) from None
+    return tone if tone is not None else False

@@ -57,6 +57,16 @@ def add_input_options(p, default_size, positional=True, sequence=False):
                    help="line width in pixels (default 1.5)")
     p.add_argument("--line-color", type=arguments.rgb, metavar="R,G,B",
                    help="line colour, three values in [0, 1] (default black)")
+    from ..render.tone import DEFAULT_WEIGHTS
+
+    defaults = ", ".join(f"{k} {v:g}" for k, v in DEFAULT_WEIGHTS.items())
+    p.add_argument("--tone", type=arguments.tone_terms, metavar="TERMS",
+                   help=f"tone from shape for every structure, comma-separated: ao (ambient "
+                        f"occlusion darkens what nearby surface hides), curvature (concave "
+                        f"darker, convex lighter), depth (farther parts lighter), each with an "
+                        f"optional weight in [0, 1] (ao=0.5,depth=0.3; default {defaults}); "
+                        f"none turns it off (default: none for a mesh, the scene's own tone "
+                        f"for a scene)")
     p.add_argument("--azimuth", type=arguments.finite_float, default=0.0, metavar="DEG",
                    help="rotate the camera about the view-up axis")
     p.add_argument("--elevation", type=arguments.finite_float, default=0.0, metavar="DEG",
@@ -102,6 +112,14 @@ def line_settings(args, current):
     return lines.replace(**changes) if changes else lines
 
 
+def tone_settings(args, current):
+    """The Tone a structure gets: --tone replaces ``current``, --tone none removes it."""
+    tone = getattr(args, "tone", None)
+    if tone is None:
+        return current
+    return tone or None
+
+
 def build_renderer(args, zoom=1.0):
     """A Renderer for INPUT with the options applied, the camera fitted and turned."""
     from ..errors import InputError
@@ -132,7 +150,8 @@ def build_renderer(args, zoom=1.0):
             if changes:
                 actor.property = actor.property.replace(**changes)
             actor.property = actor.property.replace(
-                lines=line_settings(args, actor.property.lines))
+                lines=line_settings(args, actor.property.lines),
+                tone=tone_settings(args, actor.property.tone))
         if args.ortho and not renderer.camera.orthographic:
             renderer.camera.orthographic = True
     else:
@@ -146,7 +165,7 @@ def build_renderer(args, zoom=1.0):
                         opacity=1.0 if args.opacity is None else args.opacity,
                         texture_screen_size=args.texture_screen_size,
                         cube_size=args.cube_size, hit=args.hit or DEFAULT_HIT,
-                        lines=line_settings(args, None))
+                        lines=line_settings(args, None), tone=tone_settings(args, None))
         renderer = Renderer(texture=texture)
         renderer.add_actor(Actor(mesh, prop, name=path.stem))
         renderer.camera.orthographic = args.ortho

@@ -71,4 +71,6 @@ def json_report(out, width, height, renderer, render_ms, gl_renderer, **extra):
             "render_ms": round(render_ms, 3), "gl_renderer": gl_renderer, **extra,
             "actors": frame,
             "line_settings": {a.name: a.property.lines.describe() if a.property.lines else None
+                              for a in renderer.actors},
+            "tone_settings": {a.name: a.property.tone.describe() if a.property.tone else None
                               for a in renderer.actors}}

@@ -30,10 +30,11 @@ LIGHT_KEYS = ("direction",)
 VOLUME_KEYS = ("source", "spacing", "labels")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
                   "role", "style", "color", "opacity", "dot_opacity", "visible", "filters",
-                  "material", "lines")
+                  "material", "lines", "tone")
 MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
+TONE_KEYS = ("ao", "curvature", "depth")
 LINE_KEYS = ("silhouette", "crease_angle", "suggestive", "width", "color", "min_length",
              "through")
 
@@ -300,7 +301,8 @@ def _structure(index, table, scene, scene_path):
                              dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0),
                              material=_material(table.get("material", {}), where),
                              lines=_lines(table.get("lines", False), where,
-                                          through=spec.role == "focus"))
+                                          through=spec.role == "focus"),
+                             tone=_tone(table.get("tone", False), where))
     spec.visible = s.boolean("visible", True)
     spec.filters = _filters(table.get("filters", {}), where)
     return spec
@@ -431,6 +433,17 @@ def _lines(value, where, through):
                  color=c.vector("color", (0.0, 0.0, 0.0), unit_range=True),
                  min_length=c.number("min_length", Lines.min_length, 0.0),
                  through=c.boolean("through", through))
+
+
+def _tone(value, where):
+    """``tone = { ao = 0.5, curvature = 0.3, depth = 0.4 }`` (weights in [0, 1], absent: 0),
+    ``tone = true`` (every term at its default weight) or ``false``."""
+    from ..render.tone import Tone
+
+    if isinstance(value, bool):
+        return Tone.of(value)
+    c = _Checker(value, where, TONE_KEYS, "tone.")
+    return Tone.of({key: c.number(key, 0.0, 0.0, 1.0) for key in TONE_KEYS})
 
 
 def _filters(table, where):
