@@ -107,3 +107,24 @@ def normal_curvature(tensors, directions):
     length2 = np.einsum("ij,ij->i", d, d)
     quad = np.einsum("ni,nij,nj->n", d, tensors, d)
     return np.where(length2 > 0, quad / np.where(length2 > 0, length2, 1.0), 0.0)
+
+
+def mean_curvature(vertices, normals, pairs):
+    """Mean curvature H per vertex, the cheap way: the average over a vertex's edges of the
+    normal curvature along each, (n_j - n_i) . e / |e|^2 (for edge directions spread round
+    the vertex this is trace(S) / 2 of the tensors above, with their sign: a sphere of
+    radius R reads 1 / R).  ``pairs`` (E, 2) are the edges' vertex ids, each edge once."""
+    p = np.asarray(vertices, dtype=np.float64)
+    n = np.asarray(normals, dtype=np.float64)
+    i, j = np.asarray(pairs[:, 0]), np.asarray(pairs[:, 1])
+    e = p[j] - p[i]
+    length2 = np.einsum("ij,ij->i", e, e)
+    kappa = np.einsum("ij,ij->i", n[j] - n[i], e) / np.where(length2 > 0, length2, 1.0)
+    kappa = np.where(length2 > 0, kappa, 0.0)
+    count = len(p)
+    used = (length2 > 0).astype(np.float64)
+    total = np.bincount(i, weights=kappa, minlength=count) + np.bincount(j, weights=kappa,
+                                                                        minlength=count)
+    edges = np.bincount(i, weights=used, minlength=count) + np.bincount(j, weights=used,
+                                                                       minlength=count)
+    return np.where(edges > 0, total / np.where(edges > 0, edges, 1.0), 0.0)

@@ -15,6 +15,7 @@ import numpy as np
 
 DIRECTIONS = 48        # rays per vertex on the grid (half of them face away and weigh 0)
 GRID = 112             # voxels along the mesh's longest side (plus the radius around it)
+TOP_LEVEL = 2          # the coarsest grid a ray reads: voxels 4 fine voxels wide
 RADIUS = 0.2           # occluders count within this share of the bounding-box diagonal
 
 
@@ -95,22 +96,25 @@ def max_pooled(grid):
     return out
 
 
-def march_plan(steps):
+def march_plan(steps, top=None):
     """(level, distances in that level's voxels) of one ray out to ``steps`` fine voxels.
 
     Near the start every fine voxel is sampled; further out the ray reads
-    ever coarser max-pooled grids (level L: voxels 2**L wide) two and three
-    of their voxels out, so the ray widens into a cone of about the spacing
-    of the directions and no thin wall slips between two samples.
+    coarser max-pooled grids (level L: voxels 2**L wide) two and three of
+    their voxels out, so no thin wall slips between two samples; from the
+    ``top`` level on (voxels 4 wide) it steps one voxel at a time, since
+    wider voxels would shade a gently curved surface by its own bulge.
     """
+    top = TOP_LEVEL if top is None else top
     plan = [(0, [t for t in (1, 2, 3) if t <= steps] or [1])]
     level = 1
-    while 2 ** (level + 1) <= steps:
-        far = [t for t in (2, 3) if t * 2 ** level <= steps]
-        if not far or far[-1] * 2 ** level < steps < 4 * 2 ** level:
-            far.append(steps / 2 ** level)  # the radius itself
-        plan.append((level, far))
+    while level < top and 4 * 2 ** level <= steps:
+        plan.append((level, [2, 3]))
         level += 1
+    size = 2 ** level
+    if steps >= 2 * size:
+        far = list(np.arange(2, steps / size, 1.0)) + [steps / size]
+        plan.append((level, far))
     return plan
 
 

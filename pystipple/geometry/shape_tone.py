@@ -1,9 +1,11 @@
 """The view-independent tone terms of one mesh, per vertex: ambient occlusion and signed
 curvature, each computed on first use only and kept on disk (``feature_cache``).
 
-Curvature is the mean curvature H of the line features' tensors (shared
-with them and their cache), averaged over the neighbours a few more rounds
-(tone follows the shape, not the voxel steps), then mapped to
+Curvature is the mean curvature H (``geometry.curvature.mean_curvature``:
+the trace of the lines' shape operator, read from the edges directly, so a
+300,000-triangle mesh takes a fraction of a second), averaged over the
+neighbours a few rounds (tone follows the shape, not the voxel steps),
+then mapped to
 c = tanh(H * L) in [-1, 1] with L a tenth of the bounding diagonal: a
 sphere reads c = 0.33, a fold a tenth of its size saturates.  Outward
 normals make convex positive.
@@ -17,18 +19,29 @@ from ..surfaces.cache import file_fingerprint
 from . import occlusion as ao
 
 CURVATURE_LENGTH = 0.1    # share of the bounding diagonal H is measured against
-CURVATURE_SMOOTHING = 6   # extra neighbour-averaging rounds of H
+CURVATURE_SMOOTHING = 8   # neighbour-averaging rounds of H
 
 
 def _code():
     folder = Path(__file__).resolve().parent
-    return [file_fingerprint(folder / name) for name in ("shape_tone.py", "occlusion.py")]
+    return [file_fingerprint(folder / name) for name in ("shape_tone.py", "occlusion.py",
+                                                         "curvature.py")]
 
 
-def smooth_values(values, edges, rounds):
+def edge_pairs(faces, vertex_count):
+    """(E, 2) vertex ids of the mesh's edges, each once."""
+    f = np.asarray(faces, dtype=np.int64)
+    pairs = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    low, high = pairs.min(axis=1), pairs.max(axis=1)
+    key = np.sort(low[low != high] * np.int64(vertex_count) + high[low != high])
+    key = key[np.concatenate([[True], key[1:] != key[:-1]])] if len(key) else key
+    return np.stack([key // vertex_count, key % vertex_count], axis=1)
+
+
+def smooth_values(values, pairs, rounds):
     """Per-vertex values averaged with their edge neighbours ``rounds`` times."""
     v = np.asarray(values, dtype=np.float64)
-    i, j = edges.vertices[:, 0], edges.vertices[:, 1]
+    i, j = pairs[:, 0], pairs[:, 1]
     count = len(v)
     degree = 1.0 + np.bincount(np.concatenate([i, j]), minlength=count)
     for _ in range(rounds):
@@ -41,15 +54,13 @@ class ShapeTerms:
     """Occlusion and curvature of ``mesh`` (the mapper's numbering), made when first read.
 
     ``normals`` point to the side that is lit (outward for a closed mesh);
-    ``closed`` fills the solid for the occlusion grid; ``features`` makes
-    the mapper's FeatureGeometry (for the curvature tensors) on demand.
+    ``closed`` fills the solid for the occlusion grid.
     """
 
-    def __init__(self, mesh, normals, closed, features, cache=None):
+    def __init__(self, mesh, normals, closed, cache=None):
         self.mesh = mesh
         self.normals = np.asarray(normals, dtype=np.float64)
         self.closed = bool(closed)
-        self._features = features
         self._cache = cache
         self._occlusion = None
         self._curvature = None
@@ -85,12 +96,35 @@ class ShapeTerms:
         return self._curvature
 
     def _signed_curvature(self):
-        features = self._features()
-        mean = 0.5 * np.trace(features.tensors, axis1=1, axis2=2)
-        mean = smooth_values(mean, features.edges, CURVATURE_SMOOTHING)
-        diagonal = float(np.linalg.norm(np.ptp(features.vertices, axis=0)))
+        from .curvature import mean_curvature
+
+        vertices, faces, normals, corner = welded(self.mesh.vertices, self.mesh.faces,
+                                                  self.normals)
+        if len(faces) == 0:
+            return np.zeros(len(self.mesh.vertices))
+        pairs = edge_pairs(faces, len(vertices))
+        mean = smooth_values(mean_curvature(vertices, normals, pairs), pairs,
+                             CURVATURE_SMOOTHING)
+        diagonal = float(np.linalg.norm(np.ptp(vertices, axis=0)))
         c = np.tanh(mean * CURVATURE_LENGTH * (diagonal if diagonal > 0 else 1.0))
-        if len(features.vertices) != len(self.mesh.vertices):  # welded: back to each corner
-            _, inverse = np.unique(self.mesh.vertices, axis=0, return_inverse=True)
-            c = c[inverse.reshape(-1)]
-        return c
+        return c if corner is None else c[corner]
+
+
+def welded(vertices, faces, normals):
+    """Exactly coincident vertices merged (STL keeps each corner apart), their unit normals
+    averaged: (vertices, faces, normals, index of each old vertex or None when none merge)."""
+    v = np.asarray(vertices, dtype=np.float64)
+    n = np.asarray(normals, dtype=np.float64)
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    n = np.where(length > 0, n / np.where(length > 0, length, 1.0), 0.0)
+    rows = np.ascontiguousarray(v).view(np.dtype((np.void, 24))).reshape(-1)
+    unique, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+    if len(unique) == len(v):
+        return v, np.asarray(faces), n, None
+    inverse = inverse.reshape(-1)
+    merged = np.zeros((len(unique), 3))
+    for axis in range(3):
+        merged[:, axis] = np.bincount(inverse, weights=n[:, axis], minlength=len(unique))
+    length = np.linalg.norm(merged, axis=1, keepdims=True)
+    merged = np.where(length > 0, merged / np.where(length > 0, length, 1.0), 0.0)
+    return v[first], inverse[np.asarray(faces)], merged, inverse

@@ -102,8 +102,7 @@ class StippleMapper:
             from ..geometry.shape_tone import ShapeTerms
 
             self._shape_terms = ShapeTerms(self._local_mesh(), self._lit_normals, self.closed,
-                                           self.features, cache=FeatureCache()
-                                           if self.cache_features else None)
+                                           cache=FeatureCache() if self.cache_features else None)
         return self._shape_terms
 
     def tone_shape(self, tone):
