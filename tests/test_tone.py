@@ -142,6 +142,19 @@ def test_concavities_are_darker_than_convex_caps_under_the_same_light():
     assert s[flat] == pytest.approx(1.0, abs=0.02)
 
 
+def test_curvature_of_a_sphere_and_of_split_corners():
+    sphere = trimesh.creation.icosphere(4, radius=2.0)
+    mesh = Mesh(sphere.vertices, sphere.faces, sphere.vertex_normals)
+    c = StippleMapper(mesh).shape_terms().curvature
+    # H = 1/R = 0.5, L = a tenth of the diagonal 4 * sqrt(3): c = tanh(0.5 * 0.693)
+    assert np.allclose(c, np.tanh(0.5 * 0.4 * np.sqrt(3.0)), atol=0.01)
+    corners = sphere.vertices[sphere.faces].reshape(-1, 3)  # as STL stores them
+    split = Mesh(corners, np.arange(len(corners)).reshape(-1, 3),
+                 sphere.vertex_normals[sphere.faces].reshape(-1, 3))
+    c_split = StippleMapper(split).shape_terms().curvature
+    assert len(c_split) == len(corners) and np.allclose(c_split, c[sphere.faces].reshape(-1))
+
+
 def _scene(mesh, tone, style="shade"):
     r = Renderer()
     a = r.add_actor(Actor(mesh, Property(style=style, tone=tone,
@@ -389,8 +402,10 @@ def test_cli_tone_overrides_a_scene_and_animate_reports_it(cube_scene, tmp_path,
         assert "--tone" in capsys.readouterr().out
 
 
-def test_shipped_scenes_tone_settings_load():
-    for name in ("neck", "liver"):
-        scene = load_scene(SCENES / f"{name}.toml")
-        for spec in scene.structures:
-            assert spec.property.tone is None or isinstance(spec.property.tone, Tone)
+def test_shipped_scenes_shade_by_shape_where_it_helps():
+    neck = {s.name: s.property.tone for s in load_scene(SCENES / "neck.toml").structures}
+    assert neck["vertebrae"].uses_shape and neck["trachea"] == Tone(depth=0.5)
+    assert neck["tumour"] is None  # focus structures keep their plain colour
+    liver = {s.name: s.property.tone for s in load_scene(SCENES / "liver.toml").structures}
+    assert liver["tumour"].ao > 0 and liver["tumour"].curvature > 0
+    assert liver["bone"].depth > 0

@@ -117,10 +117,15 @@ def welded(vertices, faces, normals):
     n = np.asarray(normals, dtype=np.float64)
     length = np.linalg.norm(n, axis=1, keepdims=True)
     n = np.where(length > 0, n / np.where(length > 0, length, 1.0), 0.0)
-    rows = np.ascontiguousarray(v).view(np.dtype((np.void, 24))).reshape(-1)
-    unique, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
-    if len(unique) == len(v):
+    order = np.lexsort(v.T[::-1])
+    step = np.any(v[order[1:]] != v[order[:-1]], axis=1)
+    if step.all():
         return v, np.asarray(faces), n, None
+    group = np.concatenate([[0], np.cumsum(step)])
+    inverse = np.empty(len(v), dtype=np.int64)
+    inverse[order] = group
+    first = order[np.concatenate([[True], step])]
+    unique = first
     inverse = inverse.reshape(-1)
     merged = np.zeros((len(unique), 3))
     for axis in range(3):
