@@ -94,6 +94,23 @@ def test_a_convex_solid_is_unoccluded_and_a_closed_box_inside_a_box_is_shaded():
     assert o[near].mean() > 0.15 and o[far].mean() < 0.05
 
 
+def test_numpy_fill_matches_scipy_on_a_torus_and_a_hollow_ball():
+    from scipy import ndimage
+
+    from pystipple.geometry.occlusion import filled_numpy, occupancy
+
+    torus = trimesh.creation.torus(1.0, 0.4, 48, 24)
+    grid = occupancy(torus.vertices, torus.faces, np.full(3, -1.6), 0.05, (66, 66, 20))
+    assert np.array_equal(filled_numpy(grid), ndimage.binary_fill_holes(grid))
+    # two nested spheres: both insides fill, and the fill reaches the inner cavity too
+    shells = trimesh.util.concatenate([trimesh.creation.icosphere(3, radius=1.0),
+                                       trimesh.creation.icosphere(3, radius=0.5)])
+    grid = occupancy(shells.vertices, shells.faces, np.full(3, -1.2), 0.05, (49, 49, 49))
+    filled = filled_numpy(grid)
+    assert np.array_equal(filled, ndimage.binary_fill_holes(grid)) and filled[24, 24, 24]
+    assert not filled[0, 0, 0]
+
+
 def test_occlusion_is_the_same_far_from_the_origin_and_at_any_scale():
     bowl = height_field(k=21)
     base = grid_occlusion(bowl.vertices, bowl.faces, bowl.normals, radius=1.5)

@@ -66,10 +66,47 @@ def occupancy(vertices, faces, origin, voxel, shape):
 
 
 def _filled(grid):
-    """Closed surfaces: the inside is solid too, so no ray slips through a thin diagonal wall."""
-    from scipy import ndimage
-
+    """Closed surfaces: the inside is solid too, so no ray slips through a thin diagonal wall.
+    SciPy's hole filling when installed (faster), else ``filled_numpy`` (the same voxels)."""
+    try:
+        from scipy import ndimage
+    except ImportError:
+        return filled_numpy(grid)
     return ndimage.binary_fill_holes(grid)
+
+
+def filled_numpy(grid, sweeps=64):
+    """``grid`` with its enclosed free voxels set: the outside is what the grid's border
+    reaches without crossing the surface, spread along x, y and z in turn (a whole run
+    between two walls at once) until it stops growing."""
+    outside = np.zeros_like(grid)
+    for axis in range(3):
+        border = [slice(None)] * 3
+        for end in (0, -1):
+            border[axis] = end
+            outside[tuple(border)] = True
+    outside &= ~grid
+    count = -1
+    for _ in range(sweeps):
+        for axis in range(3):
+            outside = _spread(outside, grid, axis)
+        now = int(outside.sum())
+        if now == count:
+            break
+        count = now
+    return ~outside
+
+
+def _spread(reached, walls, axis):
+    """Every run of free voxels along ``axis`` that holds a reached voxel, reached."""
+    r = np.moveaxis(reached, axis, -1)
+    w = np.moveaxis(walls, axis, -1)
+    run = np.cumsum(w, axis=-1, dtype=np.int64)  # a wall starts a new run
+    line = np.arange(r.shape[0] * r.shape[1], dtype=np.int64).reshape(r.shape[:2], order="C")
+    ids = (line[..., None] * (r.shape[2] + 1) + run).reshape(-1)
+    any_reached = np.bincount(ids, weights=r.reshape(-1), minlength=int(ids.max()) + 1) > 0
+    out = any_reached[ids].reshape(r.shape) & ~w
+    return np.moveaxis(out, -1, axis)
 
 
 def _shifted_or(target, source, shift):
