@@ -283,6 +283,16 @@ def test_nothing_is_computed_or_compiled_without_tone(window, monkeypatch):
     assert shape_tone.ShapeTerms  # the module the terms come from
 
 
+def test_precompute_makes_only_the_terms_asked_for():
+    from pystipple.render.tone import precompute
+
+    actors = [Actor(dish_and_dome(k=9), Property(tone=tone), name=name) for name, tone in
+              (("ao", Tone(ao=0.5)), ("depth", Tone(depth=0.5)), ("none", None))]
+    assert precompute(actors, progress=False) == ["ao"]
+    assert actors[0].mapper.shape_terms().computed == ["occlusion"]
+    assert actors[1].mapper._shape_terms is None and actors[2].mapper._shape_terms is None
+
+
 def test_terms_are_cached_on_disk_per_mesh():
     field = dish_and_dome(k=17)
     first = StippleMapper(field)

@@ -170,6 +170,9 @@ def build_renderer(args, zoom=1.0):
         renderer.add_actor(Actor(mesh, prop, name=path.stem))
         renderer.camera.orthographic = args.ortho
         renderer.reset_camera()
+    from ..render.tone import precompute
+
+    precompute(renderer.actors, progress=None)  # None: a bar on a terminal only
     renderer.camera.azimuth(args.azimuth)
     renderer.camera.elevation(args.elevation)
     renderer.camera.zoom(zoom)

@@ -164,3 +164,20 @@ def toned_intensity(intensity, tone, shape=None, depth=None):
     if tone.depth > 0.0:
         i = i + tone.depth * np.asarray(depth, dtype=np.float64) * (1.0 - i)
     return i
+
+
+def precompute(actors, progress=False):
+    """Make the shape terms of every actor whose tone needs them, now rather than inside the
+    first frame, with a progress bar when ``progress`` (None: on a terminal only); returns
+    the names of the actors done."""
+    pending = [a for a in actors if a.property.tone is not None and a.property.tone.uses_shape]
+    if not pending:
+        return []
+    from tqdm import tqdm
+
+    bar = tqdm(pending, desc="tone from shape", unit="structure", leave=False,
+               disable=None if progress is None else not progress)
+    for actor in bar:
+        bar.set_postfix_str(actor.name)
+        actor.mapper.tone_shape(actor.property.tone)
+    return [a.name for a in pending]
