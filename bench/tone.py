@@ -2,9 +2,9 @@
 error of ``--tone ao`` against an occlusion-shaded reference, and the per-frame cost.
 
 * precompute: ambient occlusion (voxel grid, ``geometry.occlusion``) and
-  curvature (``geometry.shape_tone``, including the line features' edges and
-  tensors it reads) on icospheres and a doubled torus from 5,000 to 1.3M
-  triangles, no cache;
+  curvature (``geometry.shape_tone``, welding and edges included) on
+  icospheres from 5,120 to 1.3M triangles, no cache (the best of three runs
+  up to 327,680 triangles; the 1-minute load average is recorded per row);
 * accuracy: the grid against an exact ray count (256 rays) on a dish in a
   plane and on a torus;
 * tone error: the hit-rule benchmark's measure (``bench.hit_rules.measure``)
@@ -43,6 +43,12 @@ def sizes(quick):
     return out
 
 
+def _load():
+    import os
+
+    return os.getloadavg()[0]
+
+
 def precompute_rows(quick):
     from pystipple.geometry.mesh import Mesh
     from pystipple.geometry.occlusion import grid_occlusion
@@ -50,16 +56,23 @@ def precompute_rows(quick):
 
     rows = []
     for name, v, f, n in sizes(quick):
-        start = time.perf_counter()
-        grid_occlusion(v, f, n, closed=True)
-        ao_s = time.perf_counter() - start
-        mapper = StippleMapper(Mesh(v, f, n, name=name))
-        mapper.cache_features = False
-        start = time.perf_counter()
-        mapper.shape_terms().curvature
-        curvature_s = time.perf_counter() - start
+        repeats = 3 if len(f) <= 400_000 else 1  # the best of three: the CPU is shared
+        ao_times, curvature_times = [], []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            grid_occlusion(v, f, n, closed=True)
+            ao_times.append(time.perf_counter() - start)
+            mapper = StippleMapper(Mesh(v, f, n, name=name))
+            mapper.cache_features = False
+            start = time.perf_counter()
+            mapper.shape_terms().curvature
+            curvature_times.append(time.perf_counter() - start)
+        ao_s, curvature_s = min(ao_times), min(curvature_times)
         rows.append({"mesh": name, "faces": int(len(f)), "vertices": int(len(v)),
-                     "occlusion_s": round(ao_s, 3), "curvature_s": round(curvature_s, 3)})
+                     "occlusion_s": round(ao_s, 3), "curvature_s": round(curvature_s, 3),
+                     "occlusion_runs_s": [round(t, 3) for t in ao_times],
+                     "curvature_runs_s": [round(t, 3) for t in curvature_times],
+                     "load_average": round(_load(), 2)})
         print(f"{name:>14} {len(f):>8} faces  occlusion {ao_s:6.2f} s  curvature "
               f"{curvature_s:6.2f} s", flush=True)
     return rows
