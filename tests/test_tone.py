@@ -324,6 +324,55 @@ def test_own_program_reads_the_tone_attribute(window):
     GL.glUseProgram(0)
 
 
+def test_a_callers_immediate_mode_quad_feeds_tone_shape():
+    from pystipple.render.gl.context import create_context
+    from pystipple.render.gl.stipple_program import StippleProgram
+    from pystipple.render.tone import ATTRIBUTE
+
+    size = 64
+    with create_context():
+        from OpenGL import GL
+
+        fbo = GL.glGenFramebuffers(1)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
+        rb = GL.glGenRenderbuffers(1)
+        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
+        GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_RGBA8, size, size)
+        GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0,
+                                     GL.GL_RENDERBUFFER, rb)
+        GL.glViewport(0, 0, size, size)
+        GL.glClearColor(0, 0, 0, 1)
+        GL.glClear(GL.GL_COLOR_BUFFER_BIT)
+        GL.glMatrixMode(GL.GL_PROJECTION)
+        GL.glLoadIdentity()
+        GL.glOrtho(0, 2, 0, 1, -1, 1)
+        GL.glMatrixMode(GL.GL_MODELVIEW)
+        GL.glLoadIdentity()
+        program = StippleProgram("shade", tone=Tone(ao=1.0))
+        assert ATTRIBUTE == "tone_shape"
+        with program:
+            location = program.tone_location()
+            program.set_object_uniforms(light=Light((0, 0, 1)), material=Material(diffuse=0.8))
+            GL.glBegin(GL.GL_QUADS)  # left half: the attribute runs 0.25 -> 0.75 across
+            GL.glNormal3f(0, 0, 1)
+            for x, y, s in ((0, 0, 0.25), (1, 0, 0.75), (1, 1, 0.75), (0, 1, 0.25)):
+                GL.glVertexAttrib1f(location, s)
+                GL.glVertex3f(x, y, 0)
+            GL.glEnd()
+            program.bind()  # right half: unfed, the attribute reads 1
+            GL.glBegin(GL.GL_QUADS)
+            GL.glNormal3f(0, 0, 1)
+            for x, y in ((1, 0), (2, 0), (2, 1), (1, 1)):
+                GL.glVertex3f(x, y, 0)
+            GL.glEnd()
+        pixels = GL.glReadPixels(0, 0, size, size, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE)
+        image = np.frombuffer(pixels, np.uint8).reshape(size, size, 4)[..., 0] / 255.0
+        program.release()
+    x = (np.arange(32) + 0.5) / 32  # pixel centres across the left quad
+    assert np.abs(image[32, :32] - 0.8 * (0.25 + 0.5 * x)).max() < 1.5 / 255
+    assert np.abs(image[32, 32:] - 0.8).max() < 1.5 / 255
+
+
 # -- interfaces -------------------------------------------------------------------------
 @pytest.mark.parametrize("text, expected", [
     ("ao", Tone(ao=0.6)), ("ao,curvature,depth", Tone(0.6, 0.4, 0.5)),
