@@ -172,7 +172,8 @@ def build_renderer(args, zoom=1.0):
         renderer.reset_camera()
     from ..render.tone import precompute
 
-    precompute(renderer.actors, progress=None)  # None: a bar on a terminal only
+    # a bar on a terminal only, and never with --no-progress
+    precompute(renderer.actors, progress=False if getattr(args, "no_progress", False) else None)
     renderer.camera.azimuth(args.azimuth)
     renderer.camera.elevation(args.elevation)
     renderer.camera.zoom(zoom)
