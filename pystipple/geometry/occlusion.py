@@ -4,10 +4,11 @@ some nearby part of the surface blocks within a radius.
 The fast method marches a voxel occupancy grid in NumPy: per direction of a
 fixed set, one boolean grid says which voxels see surface within the radius
 that way (shifted copies of the occupancy OR-ed together, whole-grid
-operations), and each vertex reads it one step off its surface.  Cost grows
-with the grid, not the triangle count, so 300,000 triangles cost about what
-3,000 do, and it needs no GL context (it runs where the mesh is prepared,
-before any window exists).  ``ray_occlusion`` counts exact ray-triangle hits
+operations; further out on max-pooled coarser grids, a widening cone), and
+each vertex reads it one and a half voxels off its surface.  Cost follows
+the grid more than the triangle count (300,000 triangles cost about three
+times what 5,000 do), and it needs no GL context (it runs where the mesh is
+prepared, before any window exists).  ``ray_occlusion`` counts exact ray-triangle hits
 instead: the slow reference the tests hold the grid to.
 """
 
