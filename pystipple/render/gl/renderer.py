@@ -199,7 +199,7 @@ class Renderer:
         if location >= 0:  # tone from shape: its terms made and uploaded once
             key = (prop.tone.ao, prop.tone.curvature)
             attribute = (location, buffers.tone_buffer(key, actor.mapper.tone_shape(prop.tone)))
-        drawn = buffers.draw(ranges, attribute)
+        drawn = buffers.draw(ranges) if attribute is None else buffers.draw(ranges, attribute)
         if frame is not None:
             frame.append({"actor": actor.name, "faces": actor.mapper.face_count,
                                     "drawn_faces": drawn,
