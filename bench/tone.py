@@ -81,8 +81,7 @@ def precompute_rows(quick):
 def accuracy_rows():
     import trimesh
 
-    sys.path.insert(0, str(ROOT / "tests"))
-    from test_tone import height_field
+    from bench.shapes import height_field
 
     from pystipple.geometry.occlusion import grid_occlusion, ray_occlusion
 

@@ -16,7 +16,8 @@ from pathlib import Path
 BENCHMARKS = {"table1": ("bench.table1", "the paper's Table 1 beside the peers (fps per row)"),
               "error-vs-time": ("bench.error_vs_time", "tone and surface error against run time"),
               "batch": ("bench.batch", "batch throughput: 1 and 2 local workers, and Dask"),
-              "hit-rules": ("bench.hit_rules", "bars, blobs and tone error of each hit rule")}
+              "hit-rules": ("bench.hit_rules", "bars, blobs and tone error of each hit rule"),
+              "tone": ("bench.tone", "tone from shape: precompute time, accuracy, tone error")}
 
 
 def _load(module):
