@@ -37,8 +37,19 @@ const float MIN_AXIS = 1e-6;
 // Ties between normal components go to x, then y, within this margin, so
 // float noise on a 45-degree surface cannot flip the side pixel by pixel.
 const float TIE_MARGIN = 1e-4;
+#ifdef ROUND_DOTS
+// Disc radius squared, in texels: area one texel, the ink of a square dot
+// (cube_mapping.DOT_RADIUS_SQUARED, exact in float32).
+const float DOT_RADIUS_SQUARED = 1306.0 / 4096.0;
+#endif
 
-float texel_grey(float size, vec3 offset)
+float grey_at(vec2 texel)
+{
+    return texture2D(tone_texture, (texel + 0.5) / texture_size).r;
+}
+
+// 1.0 where the texel (square dots) or a dot's disc (round dots) covers the fragment.
+float texel_dark(float size, vec3 offset, float reach)
 {
     vec3 q = v_position + offset;
     vec3 pc = q - size * floor(q / size);
@@ -69,17 +80,37 @@ float texel_grey(float size, vec3 offset)
 #else
     vec2 uv = clamp(po + t * no, 0.0, size) / size;
 #endif
-    vec2 texel = min(floor(uv * texture_size), texture_size - 1.0);
-    return texture2D(tone_texture, (texel + 0.5) / texture_size).r;
+    vec2 cell = uv * texture_size;
+    vec2 texel = min(floor(cell), texture_size - 1.0);
+#ifdef ROUND_DOTS
+    // A disc of one texel's area about each dark texel's centre: it reaches
+    // into this texel only from the neighbours across the nearer edges.
+    vec2 d = cell - texel - 0.5;
+    vec2 step_to = vec2(d.x >= 0.0 ? 1.0 : -1.0, d.y >= 0.0 ? 1.0 : -1.0);
+    vec2 du = d - vec2(step_to.x, 0.0);
+    vec2 dv = d - vec2(0.0, step_to.y);
+    // the texture tiles seamlessly: a neighbour past its edge wraps
+    vec2 next = mod(texel + step_to, texture_size);
+    float dark = 0.0;
+    if (dot(d, d) <= DOT_RADIUS_SQUARED)
+        dark = step(reach, grey_at(texel));
+    if (dot(du, du) <= DOT_RADIUS_SQUARED)
+        dark = max(dark, step(reach, grey_at(vec2(next.x, texel.y))));
+    if (dot(dv, dv) <= DOT_RADIUS_SQUARED)
+        dark = max(dark, step(reach, grey_at(vec2(texel.x, next.y))));
+    return dark;
+#else
+    return step(reach, grey_at(texel));
+#endif
 }
 
 void main()
 {
     float intensity = clamp(SURFACE_INTENSITY, min_intensity, 1.0);
     float reach = intensity - tone_tolerance;
-    float dark = step(reach, texel_grey(cube_size, cube_offset));
+    float dark = texel_dark(cube_size, cube_offset, reach);
 #ifdef LEVEL_BLEND
-    float other = step(reach, texel_grey(blend_cube_size, blend_cube_offset));
+    float other = texel_dark(blend_cube_size, blend_cube_offset, reach);
     dark = mix(dark, other, blend_weight);
 #endif
 #ifdef COLOR

@@ -23,6 +23,12 @@ TONE_TOLERANCE = 0.5 / 255.0
 # Intensities are clamped to this floor so texels that never turn black
 # (grey 0) stay white even on fully dark surfaces.
 MIN_INTENSITY = 1.0 / 255.0
+# Round dots: a dark texel prints as a disc about its centre with the area of
+# one texel (radius ~0.564 texel, so the ink of a square dot is kept).  It
+# reaches past the texel's edges, into a neighbour only across the nearer
+# edge in u and in v.  r**2 = 1306 / 4096 (1/pi within 0.2 %) is exact in
+# float32, so a pixel at an offset of (9, 35) / 64 texel is a true tie.
+DOT_RADIUS_SQUARED = 1306.0 / 4096.0
 
 
 def reference_position(p, cube_size, cube_offset=0.0):
@@ -85,32 +91,71 @@ def texel_grey(p, n, cube_size, grey, cube_offset=0.0, hit=DEFAULT_HIT):
     return grey[ij[..., 1], ij[..., 0]].astype(np.float64) / 255.0
 
 
+def texel_cell(uv, texture_size):
+    """(texel (column, row) as integers, position inside it in [0, 1]^2) of uv."""
+    cell = uv * texture_size
+    texel = np.minimum(np.floor(cell), texture_size - 1)
+    return texel.astype(np.int64), cell - texel
+
+
+def texel_dark(p, n, cube_size, grey, reach, cube_offset=0.0, hit=DEFAULT_HIT, round_dots=False):
+    """Whether the texel (square dots) or a dot's disc (round dots) covers each fragment."""
+    p_c = reference_position(p, cube_size, cube_offset)
+    uv, _ = side_coordinates(p_c, n, cube_size, hit)
+    size = grey.shape[0]
+    ij, f = texel_cell(uv, size)
+
+    def dark_at(col, row):  # the texture tiles: a neighbour past its edge wraps
+        return grey[row % size, col % size].astype(np.float64) / 255.0 >= reach
+
+    own = dark_at(ij[..., 0], ij[..., 1])
+    if not round_dots:
+        return own
+    d = f - 0.5
+    step = np.where(d >= 0.0, 1, -1)
+    r2 = DOT_RADIUS_SQUARED
+    dark = own & (np.sum(d * d, axis=-1) <= r2)
+    # The disc of the neighbour across the nearer edge in u, then in v.
+    near_u = (d[..., 0] - step[..., 0]) ** 2 + d[..., 1] ** 2 <= r2
+    near_v = d[..., 0] ** 2 + (d[..., 1] - step[..., 1]) ** 2 <= r2
+    dark |= near_u & dark_at(ij[..., 0] + step[..., 0], ij[..., 1])
+    dark |= near_v & dark_at(ij[..., 0], ij[..., 1] + step[..., 1])
+    return dark
+
+
 def clamp_intensity(intensity):
     return np.clip(np.asarray(intensity, dtype=np.float64), MIN_INTENSITY, 1.0)
 
 
 def stipple_darkness(p, n, intensity, cube_size, grey, cube_offset=0.0,
-                     blend_cube_size=None, blend_offset=0.0, blend_weight=0.0, hit=DEFAULT_HIT):
+                     blend_cube_size=None, blend_offset=0.0, blend_weight=0.0, hit=DEFAULT_HIT,
+                     round_dots=False):
     """1.0 where the fragment is a black dot, 0.0 where it is paper.
 
     With a blend level, the result is the weighted mix of the two cube sizes
     (values between 0 and 1), as the shader's LEVEL_BLEND path does.
+    ``round_dots`` draws each dark texel as a disc (the shader's ROUND_DOTS).
     """
     reach = clamp_intensity(intensity) - TONE_TOLERANCE
-    dark = (texel_grey(p, n, cube_size, grey, cube_offset, hit) >= reach).astype(np.float64)
+    grey = np.asarray(grey)
+    dark = texel_dark(p, n, cube_size, grey, reach, cube_offset, hit, round_dots
+                      ).astype(np.float64)
     if blend_cube_size is not None and blend_weight > 0.0:
-        other = (texel_grey(p, n, blend_cube_size, grey, blend_offset, hit) >= reach
-                 ).astype(np.float64)
+        other = texel_dark(p, n, blend_cube_size, grey, reach, blend_offset, hit, round_dots
+                           ).astype(np.float64)
         dark = (1.0 - blend_weight) * dark + blend_weight * other
     return dark
 
 
-def boundary_distance(p, n, intensity, cube_size, grey, cube_offset=0.0, hit=DEFAULT_HIT):
+def boundary_distance(p, n, intensity, cube_size, grey, cube_offset=0.0, hit=DEFAULT_HIT,
+                      round_dots=False):
     """How close each fragment is to a decision boundary, in texel units.
 
     The minimum of: distance of uv to the nearest texel edge, the margin of
     the major-axis choice (|n_k| - second largest |n|), and the tone margin
-    |g - I|.  Small values mark pixels where float32 and float64 may disagree.
+    |g - I|; with ``round_dots`` also the distance to the nearest disc edge
+    and the tone margins of the two neighbours whose discs reach in.  Small
+    values mark pixels where float32 and float64 may disagree.
     """
     p_c = reference_position(p, cube_size, cube_offset)
     uv, _ = side_coordinates(p_c, n, cube_size, hit)
@@ -121,6 +166,20 @@ def boundary_distance(p, n, intensity, cube_size, grey, cube_offset=0.0, hit=DEF
     wrap = np.min(np.minimum(p_c, cube_size - p_c), axis=-1) / cube_size * size
     a = np.sort(np.abs(np.nan_to_num(np.asarray(n, dtype=np.float64))), axis=-1)
     side_margin = np.abs(a[..., 2] - a[..., 1] - TIE_MARGIN) * size
-    tone = np.abs(texel_grey(p, n, cube_size, grey, cube_offset, hit)
-                  - (clamp_intensity(intensity) - TONE_TOLERANCE))
-    return np.minimum.reduce([texel_edge, wrap, side_margin, tone * 255.0])
+    reach = clamp_intensity(intensity) - TONE_TOLERANCE
+    tone = np.abs(texel_grey(p, n, cube_size, grey, cube_offset, hit) - reach)
+    parts = [texel_edge, wrap, side_margin, tone * 255.0]
+    if round_dots:
+        ij, f = texel_cell(uv, size)
+        d = f - 0.5
+        step = np.where(d >= 0.0, 1, -1)
+        radius = np.sqrt(DOT_RADIUS_SQUARED)
+        for du, dv in ((0, 0), (1, 0), (0, 1)):
+            centre = d - np.stack([du * step[..., 0], dv * step[..., 1]], axis=-1)
+            reach_out = np.linalg.norm(centre, axis=-1)
+            parts.append(np.abs(reach_out - radius))
+            if du or dv:  # a neighbour's tone counts only inside its disc
+                g = grey[(ij[..., 1] + dv * step[..., 1]) % size,
+                         (ij[..., 0] + du * step[..., 0]) % size] / 255.0
+                parts.append(np.where(reach_out <= radius, np.abs(g - reach) * 255.0, np.inf))
+    return np.minimum.reduce(parts)

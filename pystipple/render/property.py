@@ -8,7 +8,8 @@ from ..errors import InputError
 from ..texture.tone_texture import ToneTexture
 from .lighting import Material
 from .lines import Lines
-from .styles import DEFAULT_HIT, check_hit, check_style
+from .styles import (DEFAULT_DOT_SHAPE, DEFAULT_HIT, ROUND_DOT_MIN_PX, check_dot_shape,
+                     check_hit, check_style, uses_texture)
 from .tone import Tone
 
 BLENDS = (None, True, False, "octave")
@@ -34,12 +35,14 @@ class Property:
     hit: str = DEFAULT_HIT  # where the line meets the cube side: see styles.HITS
     lines: Lines = None  # silhouettes and feature lines; None: no line pass
     tone: Tone = None  # tone from shape (occlusion, curvature, depth); None: reflection only
+    dot_shape: str = DEFAULT_DOT_SHAPE  # "round" or "square" at 2 px per texel and more
 
     def __post_init__(self):
         check_style(self.style)
         object.__setattr__(self, "lines", Lines.of(self.lines))
         object.__setattr__(self, "tone", Tone.of(self.tone))
         check_hit(self.hit)
+        check_dot_shape(self.dot_shape)
         try:
             color = tuple(float(c) for c in self.color)
         except (TypeError, ValueError):
@@ -95,3 +98,14 @@ class Property:
         """What the per-actor cube levels are made from: a change here starts them afresh."""
         blend = True if self.blend is None else self.blend
         return (self.texture_screen_size or float(texture_size), self.cube_size, blend)
+
+    def round_dots(self, texture_size, state):
+        """Whether this frame's dots are discs: asked for, and a texel spans at least
+        ROUND_DOT_MIN_PX pixels (nominally, so that a zoom never flips the shape;
+        a fixed cube edge is measured on ``state``, the frame's CubeState)."""
+        if self.dot_shape != "round" or not uses_texture(self.style):
+            return False
+        screen = self.level_settings(texture_size)[0]
+        if self.cube_size is not None:  # ratio = cube edge on screen / T_s
+            screen *= state.ratio
+        return screen / texture_size >= ROUND_DOT_MIN_PX

@@ -15,6 +15,13 @@ STYLES = ("shade", "stipple", "color-stipple")
 # size at any tilt).  bench/hit_rules.py measures them.
 HITS = ("wrap", "clamp", "bisector")
 DEFAULT_HIT = "wrap"
+# How a dark texel prints once a texel spans ROUND_DOT_MIN_PX pixels or more:
+# "round" (the default: a disc of the texel's area about its centre, see
+# cube_mapping.DOT_RADIUS_SQUARED) or "square" (the texel itself).  Below
+# that every dot is a texel: a disc would only alias.
+DOT_SHAPES = ("round", "square")
+DEFAULT_DOT_SHAPE = "round"
+ROUND_DOT_MIN_PX = 2.0
 # The measurement pass writes the stipple stage's inputs (tests, analysis).
 MEASUREMENT_STYLE = "attributes"
 FRAGMENT_SHADER = {"shade": "shade.frag", "stipple": "stipple.frag",
@@ -35,12 +42,19 @@ def check_hit(hit, source="property", field="hit"):
     return hit
 
 
+def check_dot_shape(shape, source="property", field="dot_shape"):
+    if shape not in DOT_SHAPES:
+        raise InputError(f"unknown dot shape {shape!r}; use one of {', '.join(DOT_SHAPES)}",
+                         source, field)
+    return shape
+
+
 def uses_texture(style):
     return style in ("stipple", "color-stipple")
 
 
 def shader_defines(style, specular=False, two_sided=True, orthographic=False, blend=False,
-                   hit=DEFAULT_HIT, tone=None):
+                   hit=DEFAULT_HIT, tone=None, round_dots=False):
     """The sorted ``#define`` names one program of ``style`` needs (GL-free, testable);
     ``tone`` (a ``render.tone.Tone`` or None) adds its own (``tone.shader_defines``)."""
     from .tone import shader_defines as tone_defines
@@ -62,4 +76,6 @@ def shader_defines(style, specular=False, two_sided=True, orthographic=False, bl
         defines.add("ORTHOGRAPHIC")
     if hit != "clamp" and style != "shade":
         defines.add("HIT_" + hit.upper())
+    if round_dots and uses_texture(style):
+        defines.add("ROUND_DOTS")
     return tuple(sorted(defines))

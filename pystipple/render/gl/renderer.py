@@ -171,7 +171,8 @@ class Renderer:
         blend = state.blend_weight > 0.0
         defines = shader_defines(chosen, specular=prop.material.specular > 0.0,
                                  two_sided=prop.material.two_sided, orthographic=cam.orthographic,
-                                 blend=blend, hit=prop.hit, tone=prop.tone)
+                                 blend=blend, hit=prop.hit, tone=prop.tone,
+                                 round_dots=prop.round_dots(texture.size, state))
         program = resources.stipple_program(chosen, texture, defines)
         GL.glMatrixMode(GL.GL_MODELVIEW)
         GL.glLoadMatrixd((view @ actor.model_matrix()).T)

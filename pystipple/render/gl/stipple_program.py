@@ -40,12 +40,13 @@ class StippleProgram:
     ``style`` is ``stipple`` (black dots on white paper), ``color-stipple``
     (black dots on the object's colour and opacity) or ``shade`` (plain
     lit colour); ``attributes`` writes the mapping's inputs for measurement.
-    Features not asked for are compiled out.
+    Features not asked for are compiled out.  ``round_dots`` prints each dark
+    texel as a disc (meant for 2 px per texel and more; see styles.DOT_SHAPES).
     """
 
     def __init__(self, style="stipple", texture=None, specular=False, two_sided=True,
                  orthographic=False, blend=False, hit=DEFAULT_HIT, resources=None, material=None,
-                 tone=None):
+                 tone=None, round_dots=False):
         check_style(style, measurement=True)
         if material is not None:  # a material decides its own lighting features
             if not isinstance(material, Material):
@@ -56,7 +57,7 @@ class StippleProgram:
             raise InputError("expected a ToneTexture", "property", "texture")
         defines = shader_defines(style, specular=specular, two_sided=two_sided,
                                  orthographic=orthographic, blend=blend, hit=hit,
-                                 tone=Tone.of(tone))
+                                 tone=Tone.of(tone), round_dots=round_dots)
         self._owned = None
         if resources is None:
             from .resources import GLResources
