@@ -12,7 +12,7 @@ from pathlib import Path
 
 from ..cli import arguments
 from ..errors import InputError
-from ..render.styles import HITS, STYLES
+from ..render.styles import DOT_SHAPES, HITS, STYLES
 
 MESH_SUFFIXES = (".stl", ".ply", ".obj", ".off")
 INPUT_SUFFIXES = MESH_SUFFIXES + (".toml",)
@@ -36,6 +36,7 @@ DEFAULTS = _render_defaults()
 # How a manifest's text is read, per column: the same checks as the command line.
 _PARSERS = {
     "style": lambda t: _choice(t, STYLES), "hit": lambda t: _choice(t, HITS),
+    "dots": lambda t: _choice(t, DOT_SHAPES),
     "color": arguments.rgb, "opacity": arguments.unit_interval,
     "texture_screen_size": arguments.positive_float, "cube_size": arguments.positive_float,
     "azimuth": arguments.finite_float, "elevation": arguments.finite_float,

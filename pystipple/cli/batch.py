@@ -11,8 +11,8 @@ DESCRIPTION = """\
 Render every INPUT (mesh files: STL, PLY, OBJ, OFF; scene files: .toml) to DIR/NAME.png, or
 every row of a --manifest (CSV with a header row, or TOML with [[case]] tables; columns:
 input, output, size (PX or WxH), view (AZ,EL degrees), style, azimuth, elevation, zoom,
-texture_screen_size, cube_size, hit, color, opacity, ortho, texture; relative inputs are
-relative to the manifest). The render options below are the defaults of every case.
+texture_screen_size, cube_size, hit, dots, color, opacity, ortho, texture; relative inputs
+are relative to the manifest). The render options below are the defaults of every case.
 
 Cases run on --workers local processes (default: one per CPU), each keeping one offscreen
 context for all its cases, or on the Dask cluster at --scheduler (inputs must be on a file

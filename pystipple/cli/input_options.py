@@ -7,7 +7,7 @@ style, colour, texture, cube size and the camera's start are the same for both.
 from pathlib import Path
 
 from ..render.gl.context import PLATFORMS
-from ..render.styles import DEFAULT_HIT, HITS, STYLES
+from ..render.styles import DEFAULT_DOT_SHAPE, DEFAULT_HIT, DOT_SHAPES, HITS, STYLES
 from . import arguments
 
 
@@ -47,6 +47,11 @@ def add_input_options(p, default_size, positional=True, sequence=False):
                         f"and black squares where a surface tilts towards 45 degrees) or "
                         f"bisector (wrapped, along the bisector of the normal and the side's "
                         f"axis: texels keep their size on tilted surfaces)")
+    p.add_argument("--dots", choices=DOT_SHAPES, default=None,
+                   help=f"dot shape once a texel spans 2 px or more (--texture-screen-size of "
+                        f"2 x the texture's size and up): round (default {DEFAULT_DOT_SHAPE!r}; "
+                        f"a disc with the texel's area, so the tone keeps its ink) or square "
+                        f"(the texel itself). Below 2 px every dot is one texel")
     p.add_argument("--lines", type=arguments.line_kinds, metavar="KINDS",
                    help="feature lines for every structure, comma-separated: silhouette, crease, "
                         "suggestive (suggestive contours), or none (default: none for a mesh, "
@@ -146,6 +151,8 @@ def build_renderer(args, zoom=1.0):
             renderer.texture = texture
         changes = {name: getattr(args, name) for name in ("hit", "texture_screen_size", "cube_size")
                    if getattr(args, name)}
+        if args.dots:
+            changes["dot_shape"] = args.dots
         for actor in renderer.actors:
             if changes:
                 actor.property = actor.property.replace(**changes)
@@ -165,6 +172,7 @@ def build_renderer(args, zoom=1.0):
                         opacity=1.0 if args.opacity is None else args.opacity,
                         texture_screen_size=args.texture_screen_size,
                         cube_size=args.cube_size, hit=args.hit or DEFAULT_HIT,
+                        dot_shape=args.dots or DEFAULT_DOT_SHAPE,
                         lines=line_settings(args, None), tone=tone_settings(args, None))
         renderer = Renderer(texture=texture)
         renderer.add_actor(Actor(mesh, prop, name=path.stem))

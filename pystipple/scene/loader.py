@@ -17,7 +17,7 @@ from ..errors import InputError
 from ..geometry.mesh_files import MESH_SUFFIXES
 from ..render.lighting import Material
 from ..render.property import Property
-from ..render.styles import STYLES
+from ..render.styles import DEFAULT_DOT_SHAPE, DOT_SHAPES, STYLES
 from ..suggestions import did_you_mean, listed
 from ..volumes.data_sets import LabelInfo, resolve_source
 from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, MESH_FRAMES, ROLES, VIEWS,
@@ -30,7 +30,7 @@ LIGHT_KEYS = ("direction",)
 VOLUME_KEYS = ("source", "spacing", "labels")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
                   "role", "style", "color", "opacity", "dot_opacity", "visible", "filters",
-                  "material", "lines", "tone")
+                  "material", "lines", "tone", "dots")
 MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
@@ -299,6 +299,7 @@ def _structure(index, table, scene, scene_path):
                              color=s.vector("color", default_color, unit_range=True),
                              opacity=s.number("opacity", 1.0, 0.0, 1.0),
                              dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0),
+                             dot_shape=s.text("dots", DEFAULT_DOT_SHAPE, choices=DOT_SHAPES),
                              material=_material(table.get("material", {}), where),
                              lines=_lines(table.get("lines", False), where,
                                           through=spec.role == "focus"),

@@ -169,10 +169,11 @@ class Renderer:
         state = states[id(actor)]
         chosen = style or prop.style
         blend = state.blend_weight > 0.0
+        round_dots = prop.round_dots(texture.size, state)
         defines = shader_defines(chosen, specular=prop.material.specular > 0.0,
                                  two_sided=prop.material.two_sided, orthographic=cam.orthographic,
                                  blend=blend, hit=prop.hit, tone=prop.tone,
-                                 round_dots=prop.round_dots(texture.size, state))
+                                 round_dots=round_dots)
         program = resources.stipple_program(chosen, texture, defines)
         GL.glMatrixMode(GL.GL_MODELVIEW)
         GL.glLoadMatrixd((view @ actor.model_matrix()).T)
@@ -206,7 +207,8 @@ class Renderer:
                                     "drawn_faces": drawn,
                                     "style": chosen, "cube_size": state.cube_size,
                                     "level": state.level, "ratio": state.ratio,
-                                    "blend_weight": state.blend_weight})
+                                    "blend_weight": state.blend_weight,
+                                    "dots": "round" if round_dots else "square"})
 
 
 def begin_pass(width, height, clear_color):
