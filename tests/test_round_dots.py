@@ -230,3 +230,40 @@ def test_vector_circles_are_the_round_raster_dots(window):
         overlap[shape] = (raster & vector).sum() / (raster | vector).sum()
     assert overlap["round"] > 0.98
     assert overlap["square"] < overlap["round"] - 0.03
+
+
+def test_command_line_and_scene_choose_the_dot_shape(tmp_path, capsys):
+    import json
+    import textwrap
+
+    import trimesh
+    from PIL import Image
+
+    from pystipple.cli import main
+    from pystipple.scene import load_scene
+
+    mesh = tmp_path / "capsule.stl"
+    trimesh.creation.capsule(height=1.0, radius=0.5).export(mesh)
+    images = {}
+    for shape in ("round", "square"):
+        out = tmp_path / f"{shape}.png"
+        assert main(["render", str(mesh), "-o", str(out), "--size", "96", "--json",
+                     "--texture-screen-size", "96", "--dots", shape]) == 0
+        assert json.loads(capsys.readouterr().out)["actors"][0]["dots"] == shape
+        images[shape] = np.asarray(Image.open(out))
+    assert np.mean(images["round"] != images["square"]) > 0.003
+    with pytest.raises(SystemExit) as exit_:
+        main(["render", str(mesh), "-o", str(tmp_path / "x.png"), "--dots", "oval"])
+    assert exit_.value.code == 2 and "--dots" in capsys.readouterr().err
+    assert not (tmp_path / "x.png").exists()
+
+    scene = tmp_path / "s.toml"
+    body = f'[[structure]]\nname = "capsule"\nmesh = "{mesh.name}"\n'
+    scene.write_text(body + 'dots = "square"\n')
+    assert load_scene(scene).structures[0].property.dot_shape == "square"
+    scene.write_text(body + 'dots = "oval"\n')
+    with pytest.raises(InputError) as err:
+        load_scene(scene)
+    text = str(err.value)
+    assert text.startswith(f"{scene}: structure 'capsule': dots: expected one of round, square")
+    assert "\n" not in text
