@@ -99,6 +99,8 @@ def test_dot_shape_is_validated_and_decided_by_pixels_per_texel():
     fixed = Property(cube_size=1.0)
     assert fixed.round_dots(16, CubeState(1.0, 0, 2.0, 1.0, 0.0))
     assert not fixed.round_dots(16, CubeState(1.0, 0, 1.5, 1.0, 0.0))
+    # with T_s given, T_s decides, so a zooming sequence keeps its shape
+    assert fixed.replace(texture_screen_size=32.0).round_dots(16, CubeState(1.0, 0, 0.3, 1.0, 0.0))
     assert "ROUND_DOTS" in shader_defines("stipple", round_dots=True)
     assert "ROUND_DOTS" not in shader_defines("shade", round_dots=True)
     assert "ROUND_DOTS" not in shader_defines("attributes", round_dots=True)

@@ -101,11 +101,12 @@ class Property:
 
     def round_dots(self, texture_size, state):
         """Whether this frame's dots are discs: asked for, and a texel spans at least
-        ROUND_DOT_MIN_PX pixels (nominally, so that a zoom never flips the shape;
-        a fixed cube edge is measured on ``state``, the frame's CubeState)."""
+        ROUND_DOT_MIN_PX pixels by T_s, so that a zoom never flips the shape (a fixed
+        cube edge without T_s is measured on ``state``, the frame's CubeState)."""
         if self.dot_shape != "round" or not uses_texture(self.style):
             return False
-        screen = self.level_settings(texture_size)[0]
-        if self.cube_size is not None:  # ratio = cube edge on screen / T_s
-            screen *= state.ratio
+        screen = self.texture_screen_size
+        if screen is None:  # one texel per pixel, or what the fixed edge shows now
+            ratio = state.ratio if self.cube_size is not None else 1.0
+            screen = texture_size * ratio
         return screen / texture_size >= ROUND_DOT_MIN_PX
