@@ -7,6 +7,8 @@ they show (cube cell, cube side, texel column and row, level): the pixels
 of one texel make one dot.  A dot is written as a circle of the pixels'
 total area at their centroid: printed stipples are round, a circle is one
 short element, and equal area keeps the ink, so the tone, of the raster.
+Round raster dots (``Property.dot_shape``, at 2 px per texel and more) are
+this same circle: a disc of one texel's area about the texel's centre.
 """
 
 from dataclasses import dataclass, field
