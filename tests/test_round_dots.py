@@ -269,3 +269,19 @@ def test_command_line_and_scene_choose_the_dot_shape(tmp_path, capsys):
     text = str(err.value)
     assert text.startswith(f"{scene}: structure 'capsule': dots: expected one of round, square")
     assert "\n" not in text
+
+
+def test_batch_manifest_column_dots(tmp_path):
+    from pystipple.batch.cases import read_manifest
+
+    mesh = tmp_path / "m.stl"
+    mesh.write_bytes(b"")  # read_manifest checks that the input exists, not what it holds
+    manifest = tmp_path / "m.csv"
+    manifest.write_text(f"input,output,dots\n{mesh},a.png,square\n{mesh},b.png,\n")
+    cases = read_manifest(manifest, {})
+    assert cases[0].options == {"dots": "square"} and cases[1].options == {}
+    assert cases[1].render_options()["dots"] is None  # None: the Property default, round
+    manifest.write_text(f"input,output,dots\n{mesh},a.png,oval\n")
+    with pytest.raises(InputError) as err:
+        read_manifest(manifest, {})
+    assert str(err.value).startswith(f"{manifest}: row 2: dots: expected one of round, square")
