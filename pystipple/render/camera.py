@@ -12,6 +12,21 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
+def _cross(a, b):
+    """np.cross of two 3-vectors, the same products and differences without its per-call set-up."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+# The eight corners of a bounds array: b[_CORNER_ROWS, _AXES] (x slowest, z fastest).
+_CORNER_ROWS = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)])
+_AXES = np.arange(3)
+
+
+def box_corners(bounds):
+    """(8, 3) corners of ``bounds`` ((2, 3): low and high corner)."""
+    return np.asarray(bounds, dtype=np.float64)[_CORNER_ROWS, _AXES]
+
+
 def rotation(axis, degrees):
     """3x3 rotation about ``axis`` (Rodrigues)."""
     a = _unit(axis)
@@ -101,7 +116,7 @@ class Camera:
     def reset_clipping_range(self, bounds):
         """Near and far planes that enclose ``bounds`` (near kept positive)."""
         b = np.asarray(bounds, dtype=np.float64)
-        corners = np.array([[x, y, z] for x in b[:, 0] for y in b[:, 1] for z in b[:, 2]])
+        corners = box_corners(b)
         depth = (corners - self.position) @ self.direction_of_projection
         span = max(float(depth.max() - depth.min()), float(np.linalg.norm(b[1] - b[0])), 1e-12)
         far = float(depth.max()) + 0.01 * span
@@ -114,8 +129,8 @@ class Camera:
     # -- matrices ----------------------------------------------------------
     def view_matrix(self):
         f = self.direction_of_projection
-        s = _unit(np.cross(f, self.view_up))
-        u = np.cross(s, f)
+        s = _unit(_cross(f, self.view_up))
+        u = _cross(s, f)
         m = np.eye(4)
         m[0, :3], m[1, :3], m[2, :3] = s, u, -f
         m[:3, 3] = -m[:3, :3] @ self.position

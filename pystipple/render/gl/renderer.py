@@ -3,7 +3,7 @@
 import numpy as np
 
 from ..actor import Actor
-from ..camera import Camera
+from ..camera import Camera, box_corners
 from ..lighting import Light
 from ..styles import MEASUREMENT_STYLE, shader_defines
 from ..tone import depth_range
@@ -229,6 +229,4 @@ def begin_pass(width, height, clear_color):
 
 
 def _corner_distance(bounds, eye, pick):
-    b = np.asarray(bounds)
-    corners = np.array([[x, y, z] for x in b[:, 0] for y in b[:, 1] for z in b[:, 2]])
-    return float(pick(np.linalg.norm(corners - eye, axis=1)))
+    return float(pick(np.linalg.norm(box_corners(bounds) - eye, axis=1)))
