@@ -1,6 +1,7 @@
 """The per-frame fast paths give the same numbers, and images, as the plain ones."""
 
 import numpy as np
+import pytest
 
 from pystipple.render import camera
 
@@ -15,3 +16,92 @@ def test_cross_and_corners_match_numpy_bit_for_bit():
     b = np.array([[1e7, -3e6, 5.0], [1e7 + 0.25, -3e6 + 1.0, 5.0]])
     expected = np.array([[x, y, z] for x in b[:, 0] for y in b[:, 1] for z in b[:, 2]])
     assert np.array_equal(camera.box_corners(b), expected)
+
+
+
+def _knot(offset=(0.0, 0.0, 0.0), sections=160, sides=12, radius=0.45):
+    """A closed trefoil tube: it hides parts of itself from every side (depth complexity > 1)."""
+    from pystipple.geometry.mesh import Mesh
+
+    t = np.linspace(0.0, 2.0 * np.pi, sections, endpoint=False)
+    path = np.stack([np.sin(t) + 2 * np.sin(2 * t), np.cos(t) - 2 * np.cos(2 * t), -np.sin(3 * t)],
+                    axis=1)
+    tangent = np.roll(path, -1, axis=0) - np.roll(path, 1, axis=0)
+    tangent /= np.linalg.norm(tangent, axis=1)[:, None]
+    side = np.cross(tangent, [0.3, 0.5, 0.8])
+    side /= np.linalg.norm(side, axis=1)[:, None]
+    up = np.cross(tangent, side)
+    a = np.linspace(0.0, 2.0 * np.pi, sides, endpoint=False)
+    ring = np.cos(a)[None, :, None] * side[:, None] + np.sin(a)[None, :, None] * up[:, None]
+    vertices = (path[:, None] + radius * ring).reshape(-1, 3) + np.asarray(offset)
+    i, j = np.meshgrid(np.arange(sections), np.arange(sides), indexing="ij")
+    v00, v01 = i * sides + j, i * sides + (j + 1) % sides
+    v10, v11 = ((i + 1) % sections) * sides + j, ((i + 1) % sections) * sides + (j + 1) % sides
+    faces = np.concatenate([np.stack([v00, v10, v11], -1).reshape(-1, 3),
+                            np.stack([v00, v11, v01], -1).reshape(-1, 3)])
+    return Mesh(vertices, faces, name="knot")
+
+
+def test_nearest_first_ranges_cover_the_kept_clusters_nearest_first():
+    from pystipple.render.mapper import StippleMapper
+
+    mapper = StippleMapper(_knot())
+    clusters = mapper.clusters
+    assert clusters is not None and len(clusters.centre) > 8
+    eye = np.array([9.0, -4.0, 3.0])
+    culled = clusters.back_facing(eye)
+    plain = clusters.visible_ranges(culled)
+    first, count = clusters.nearest_first_ranges(culled, eye)
+    covered = np.zeros(clusters.faces, int)
+    for f, c in zip(first, count):
+        covered[f:f + c] += 1
+    expected = np.zeros(clusters.faces, int)
+    for f, c in zip(*plain):
+        expected[f:f + c] += 1
+    assert np.array_equal(covered, expected)
+    # the first range starts at the kept cluster whose centre is nearest the eye
+    kept = np.flatnonzero(~culled)
+    distance = np.linalg.norm(clusters.centre[kept] - eye, axis=1)
+    assert first[0] == kept[np.argmin(distance)] * clusters.size
+    # and the order is not the plain one on this view
+    assert len(first) > len(plain[0])
+    # nothing kept: no ranges, not an error
+    none = clusters.nearest_first_ranges(np.ones(len(clusters.centre), bool), eye)
+    assert len(none[0]) == 0 and len(none[1]) == 0
+
+
+@pytest.mark.parametrize("orthographic, offset, style", [
+    (False, (0.0, 0.0, 0.0), "stipple"),
+    (True, (0.0, 0.0, 0.0), "color-stipple"),
+    (False, (4.0e5, -2.5e5, 1.0e5), "shade"),   # far from the origin
+])
+def test_front_to_back_order_leaves_the_image_unchanged(window_96, orthographic, offset, style):
+    from pystipple.render.gl.renderer import Renderer
+
+    r = Renderer()
+    r.add_actor(_knot(offset), style=style, color=(0.8, 0.6, 0.3))
+    r.camera.orthographic = orthographic
+    r.reset_camera()
+    drawn = []
+    for step in range(5):
+        r.camera.azimuth(31.0).elevation(13.0)
+        states = r.advance_levels(window_96.height)
+        images = []
+        for near in (False, True):
+            r.front_to_back = near
+            window_96.context.make_current()
+            window_96._framebuffer.bind()
+            r.draw(window_96.width, window_96.height, window_96.resources, states=states)
+            images.append(window_96.read_pixels())
+            drawn.append(r.last_frame[0]["drawn_faces"])
+        assert np.array_equal(images[0], images[1]), f"view {step}"
+        assert (images[0][..., :3] < 128).all(axis=-1).sum() > 100  # dots or shading drawn
+    assert drawn[0::2] == drawn[1::2]  # the same triangles, only reordered
+
+
+@pytest.fixture(scope="module")
+def window_96():
+    from pystipple.render.gl.window import OffscreenWindow
+
+    with OffscreenWindow(96) as w:
+        yield w

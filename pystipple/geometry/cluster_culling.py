@@ -84,3 +84,28 @@ class Clusters:
         first = starts * self.size
         last = np.minimum(stops * self.size, self.faces)
         return first, last - first
+
+    def nearest_first_ranges(self, culled, eye=None, direction=None):
+        """(first, count) of the kept clusters, the nearest centre to ``eye`` first
+        (or the first along ``direction``), clusters adjacent in both orders merged.
+
+        Drawn in this order an opaque mesh lets the depth test reject hidden
+        fragments before they are shaded; the depth test leaves the same nearest
+        surface whatever the order, so the image is the same.
+        """
+        keep = np.flatnonzero(~np.asarray(culled, dtype=bool))
+        if not len(keep):
+            return np.array([], dtype=np.int64), np.array([], dtype=np.int64)
+        centre = self.centre[keep]
+        if direction is not None:
+            key = centre @ np.asarray(direction, dtype=np.float64)
+        else:
+            offset = centre - np.asarray(eye, dtype=np.float64)
+            key = np.einsum("ki,ki->k", offset, offset)
+        order = keep[np.argsort(key, kind="stable")]
+        breaks = np.flatnonzero(np.diff(order) != 1) + 1
+        starts = order[np.concatenate([[0], breaks])]
+        stops = order[np.concatenate([breaks - 1, [len(order) - 1]])] + 1
+        first = starts * self.size
+        return first, np.minimum(stops * self.size, self.faces) - first
+

@@ -130,17 +130,20 @@ class StippleMapper:
     def name(self):
         return self.mesh.name
 
-    def draw_ranges(self, cull_eye=None, cull_direction=None):
+    def draw_ranges(self, cull_eye=None, cull_direction=None, nearest_first=False):
         """(first, count) triangle ranges to draw, or None for all of them.
 
         With ``cull_eye`` (the eye relative to the anchor) or
         ``cull_direction`` (an orthographic view direction), clusters whose
         triangles all face away are left out; the caller must cull back
-        faces, so the picture is the same.
+        faces, so the picture is the same.  ``nearest_first`` puts the kept
+        clusters in front-to-back order (for opaque drawing with a depth test).
         """
         if self.clusters is None or (cull_eye is None and cull_direction is None):
             return None
         culled = self.clusters.back_facing(cull_eye, cull_direction)
+        if nearest_first:
+            return self.clusters.nearest_first_ranges(culled, cull_eye, cull_direction)
         return self.clusters.visible_ranges(culled)
 
     def part_ranges(self, ranges, part, parts):

@@ -26,6 +26,8 @@ class Renderer:
         self._texture = texture
         self.auto_clipping = True
         self.cluster_culling = True  # skip back-facing clusters of closed opaque meshes
+        # ... and draw the rest nearest first, so hidden fragments fail the depth test early
+        self.front_to_back = True
         self.last_frame = []
 
     @property
@@ -189,10 +191,13 @@ class Renderer:
                                                  if prop.tone is not None else None))
         ranges = None
         if skip_back_clusters and self.cluster_culling:
+            near = self.front_to_back
             if cam.orthographic:
-                ranges = actor.mapper.draw_ranges(cull_direction=cam.direction_of_projection)
+                ranges = actor.mapper.draw_ranges(cull_direction=cam.direction_of_projection,
+                                                  nearest_first=near)
             else:
-                ranges = actor.mapper.draw_ranges(cull_eye=cam.position - actor.mapper.anchor)
+                ranges = actor.mapper.draw_ranges(cull_eye=cam.position - actor.mapper.anchor,
+                                                  nearest_first=near)
         if part is not None:
             ranges = actor.mapper.part_ranges(ranges, *part)
         buffers = resources.mesh(actor.mapper)
