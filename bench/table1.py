@@ -48,11 +48,12 @@ def build_parser(parser=None):
     return p
 
 
-def _our_mode(mesh, window, style, degrees, read=False, draw_triangles=True):
+def _our_mode(mesh, window, style, degrees, read=False, draw_triangles=True, front_to_back=True):
     """One timed frame of ours: draw (and read back, with ``read``) then glFinish.
 
     ``draw_triangles=False`` leaves the triangle draw out: what remains is the
-    Python and GL-state work of a frame.
+    Python and GL-state work of a frame.  ``front_to_back=False`` draws the
+    clusters in their stored order instead of nearest first.
     """
     from OpenGL import GL
 
@@ -62,6 +63,7 @@ def _our_mode(mesh, window, style, degrees, read=False, draw_triangles=True):
     renderer = Renderer()
     renderer.add_actor(mesh, style=style)
     renderer.reset_camera()
+    renderer.front_to_back = front_to_back
     real_draw = gl_mapper.MeshBuffers.draw
 
     def draw(index):
@@ -76,7 +78,7 @@ def _our_mode(mesh, window, style, degrees, read=False, draw_triangles=True):
     return draw
 
 
-BREAKDOWN = ("tiny", "no_draw", "read", "split")
+BREAKDOWN = ("tiny", "no_draw", "read", "split", "unordered")
 TINY = 8  # pixels: the frame's fragment work all but vanishes, its vertex work stays
 
 
@@ -96,13 +98,15 @@ def _split_mode(mesh, split_window, style, degrees):
 
 def _breakdown_modes(mesh, window, tiny_window, split_window, degrees):
     """Extra modes per style: the same frame at a tiny viewport, without the draw, with
-    read-back, and split over two contexts (with read-back: compare with ``_read``)."""
+    read-back, split over two contexts (with read-back: compare with ``_read``), and with
+    the clusters in stored order rather than nearest first."""
     modes = {}
     for style in OURS:
         modes[f"{style}_tiny"] = _our_mode(mesh, tiny_window, style, degrees)
         modes[f"{style}_no_draw"] = _our_mode(mesh, window, style, degrees, draw_triangles=False)
         modes[f"{style}_read"] = _our_mode(mesh, window, style, degrees, read=True)
         modes[f"{style}_split"] = _split_mode(mesh, split_window, style, degrees)
+        modes[f"{style}_unordered"] = _our_mode(mesh, window, style, degrees, front_to_back=False)
     return modes
 
 
@@ -117,7 +121,11 @@ def cost_breakdown(stats):
         out[style] = {"python_ms": python, "vertex_ms": tiny - python,
                       "fragment_ms": full - tiny,
                       "readback_ms": stats[f"{style}_read"]["ms"] - full, "frame_ms": full,
-                      "split_speedup": stats[f"{style}_read"]["ms"] / stats[f"{style}_split"]["ms"]}
+                      "split_speedup": stats[f"{style}_read"]["ms"] / stats[f"{style}_split"]["ms"],
+                      # nearest-first cluster order against stored order, wall and process CPU
+                      "front_to_back_speedup": stats[f"{style}_unordered"]["ms"] / full,
+                      "front_to_back_cpu_speedup": stats[f"{style}_unordered"]["cpu_ms"]
+                      / stats[style]["cpu_ms"]}
     return out
 
 
@@ -254,7 +262,9 @@ def format_table(report):
                       "that / fragment stage, the full frame less the 8 x 8 one / read-back):", "",
                   "| Model | shading: Python / vertex / fragment / read-back "
                   "| stippling: Python / vertex / fragment / read-back "
-                  "| split over two contexts: shading / stippling speed-up |", "|---|---|---|---|"]
+                  "| split over two contexts: shading / stippling speed-up "
+                  "| nearest-first clusters: shading / stippling speed-up (wall; CPU) |",
+                  "|---|---|---|---|---|"]
         for r in report["rows"]:
             cells = []
             for style in OURS:
@@ -264,7 +274,11 @@ def format_table(report):
                              if b else "-")
             split = " / ".join(f"{r['breakdown'][s]['split_speedup']:.2f}x" for s in OURS
                                if s in r["breakdown"])
-            lines.append(f"| {r['model']} | " + " | ".join(cells) + f" | {split} |")
+            order = " / ".join(f"{r['breakdown'][s]['front_to_back_speedup']:.2f}x" for s in OURS
+                               if s in r["breakdown"]) + "; " + " / ".join(
+                f"{r['breakdown'][s]['front_to_back_cpu_speedup']:.2f}x" for s in OURS
+                if s in r["breakdown"])
+            lines.append(f"| {r['model']} | " + " | ".join(cells) + f" | {split} | {order} |")
     mach = report["machine"]
     lines.append("")
     lines.append(f"{mach['cpu']}, {mach['cpu_count']} cores; {mach.get('gl_renderer')}; "

@@ -46,6 +46,8 @@ def test_table1_runs_and_its_outputs_parse(tmp_path):
             assert parts == pytest.approx(row["modes"][style]["ms"], rel=1e-9)
             assert b["readback_ms"] == pytest.approx(
                 row["modes"][f"{style}_read"]["ms"] - row["modes"][style]["ms"], rel=1e-9)
+            assert b["front_to_back_speedup"] == pytest.approx(
+                row["modes"][f"{style}_unordered"]["ms"] / row["modes"][style]["ms"], rel=1e-9)
     machine = report["machine"]
     assert machine["cpu"] and "llvmpipe" in machine["gl_renderer"]
     assert machine["llvmpipe_threads"] == llvmpipe_threads()  # what this process runs
