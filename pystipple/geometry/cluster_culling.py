@@ -15,7 +15,7 @@ for every normal within the cone's half-angle alpha.  The patch faces away
 when min_offset + |c - e| cos(theta + alpha) > 0.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -30,6 +30,7 @@ class Clusters:
     min_offset: np.ndarray  # (k,) min over triangles of (v_t - c).n_t
     size: int
     faces: int
+    _centre_squared: np.ndarray = field(default=None, repr=False, compare=False)
 
     @classmethod
     def of(cls, vertices, faces, size=CLUSTER_SIZE):
@@ -93,19 +94,19 @@ class Clusters:
         fragments before they are shaded; the depth test leaves the same nearest
         surface whatever the order, so the image is the same.
         """
-        keep = np.flatnonzero(~np.asarray(culled, dtype=bool))
-        if not len(keep):
-            return np.array([], dtype=np.int64), np.array([], dtype=np.int64)
-        centre = self.centre[keep]
         if direction is not None:
-            key = centre @ np.asarray(direction, dtype=np.float64)
-        else:
-            offset = centre - np.asarray(eye, dtype=np.float64)
-            key = np.einsum("ki,ki->k", offset, offset)
-        order = keep[np.argsort(key, kind="stable")]
-        breaks = np.flatnonzero(np.diff(order) != 1) + 1
-        starts = order[np.concatenate([[0], breaks])]
-        stops = order[np.concatenate([breaks - 1, [len(order) - 1]])] + 1
+            key = self.centre @ np.asarray(direction, dtype=np.float64)
+        else:  # squared distance less |eye|^2, the same for every cluster
+            if self._centre_squared is None:
+                self._centre_squared = np.einsum("ki,ki->k", self.centre, self.centre)
+            key = self._centre_squared - 2.0 * (self.centre @ np.asarray(eye, dtype=np.float64))
+        order = np.argsort(key, kind="stable")
+        order = order[~np.asarray(culled, dtype=bool)[order]]
+        if not len(order):
+            return order, order
+        # (np.diff and np.r_ cost more per call than the whole sort on a small mesh)
+        breaks = np.flatnonzero(order[1:] - order[:-1] != 1)
+        starts = order[np.concatenate(([0], breaks + 1))]
+        stops = order[np.concatenate((breaks, [len(order) - 1]))] + 1
         first = starts * self.size
         return first, np.minimum(stops * self.size, self.faces) - first
-
