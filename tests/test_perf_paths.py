@@ -105,3 +105,52 @@ def window_96():
 
     with OffscreenWindow(96) as w:
         yield w
+
+
+def test_split_pays_only_for_big_opaque_scenes_with_a_second_core():
+    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.gl.split_window import split_pays
+
+    knot = _knot()
+    r = Renderer()
+    assert not split_pays(r, cores=2, min_faces=1)  # nothing to draw
+    r.add_actor(knot)
+    faces = knot.face_count
+    assert split_pays(r, cores=2, min_faces=faces)  # at the threshold
+    assert not split_pays(r, cores=2, min_faces=faces + 1)
+    assert not split_pays(r, cores=1, min_faces=1)
+    second = r.add_actor(_knot((9.0, 0.0, 0.0)))
+    assert split_pays(r, cores=2, min_faces=2 * faces)  # faces of every visible actor count
+    second.visible = False
+    assert not split_pays(r, cores=2, min_faces=2 * faces)
+    second.visible = True
+    second.property = second.property.replace(opacity=0.5)  # blending needs one context
+    assert not split_pays(r, cores=2, min_faces=1)
+
+
+def test_animate_split_on_writes_the_frames_split_off_writes(tmp_path, capsys, monkeypatch):
+    from PIL import Image
+
+    from pystipple.cli import main
+    from pystipple.render.gl.split_window import SplitWindow
+
+    split_frames = []
+    real = SplitWindow.render
+    monkeypatch.setattr(SplitWindow, "render",
+                        lambda self, r: split_frames.append(self.splits(r)) or real(self, r))
+
+    path = tmp_path / "knot.stl"
+    import trimesh
+
+    knot = _knot()
+    trimesh.Trimesh(knot.vertices, knot.faces, process=False).export(path)
+    frames = {}
+    for split in ("off", "on"):
+        out = tmp_path / split
+        assert main(["animate", str(path), "-o", str(out), "--frames", "3", "--size", "64",
+                     "--no-progress", "--split", split]) == 0
+        frames[split] = [np.asarray(Image.open(p)) for p in sorted(out.iterdir())]
+    capsys.readouterr()
+    assert len(frames["on"]) == 3 and split_frames == [True] * 3  # drawn in two parts
+    assert all(np.array_equal(a, b) for a, b in zip(frames["off"], frames["on"]))
+    assert not np.array_equal(frames["on"][0], frames["on"][1])  # a turn, not one frame thrice

@@ -40,6 +40,10 @@ def register(sub):
     p.add_argument("--workers", type=arguments.positive_int, default=1, metavar="N",
                    help="split the frames over N local processes; the cube levels are "
                         "replayed first, so the frames equal a serial render (default 1)")
+    p.add_argument("--split", choices=("auto", "on", "off"), default="auto",
+                   help="draw each raster frame in two halves on two threads and merge them by "
+                        "depth (the same image): auto does it for opaque scenes of 250,000 faces "
+                        "or more when the process may use two cores (default auto)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: output, frames, and each frame's cube level")
@@ -49,7 +53,6 @@ def register(sub):
 
 def run(args):
     from ..analysis.animation import check_animation_output, render_sequence, write_animation
-    from ..render.gl.window import OffscreenWindow
 
     width, height = image_size(args.size)
     out = check_animation_output(args.output)  # before any work: no partial output
@@ -73,7 +76,7 @@ def run(args):
         if args.workers > 1:
             print("pystipple animate: vector frames are drawn in this process (--workers "
                   "splits raster frames only)", file=sys.stderr)
-        with OffscreenWindow(width, height, platform=args.platform) as window:
+        with _window(args, renderer, width, height, vector) as window:
             for image, record in render_sequence(renderer, window, args.frames, rotate, zoom,
                                                  progress=not args.no_progress):
                 if vector:
@@ -106,6 +109,16 @@ def run(args):
         print(f"wrote {out} ({len(images)} frames, {width}x{height}, {seconds:.1f} s)",
               file=sys.stderr)
     return 0
+
+
+def _window(args, renderer, width, height, vector):
+    """A SplitWindow where ``--split`` asks for one (raster frames only), else an OffscreenWindow."""
+    from ..render.gl.split_window import SplitWindow, split_pays
+    from ..render.gl.window import OffscreenWindow
+
+    if not vector and (args.split == "on" or (args.split == "auto" and split_pays(renderer))):
+        return SplitWindow(width, height, parts=2, platform=args.platform)
+    return OffscreenWindow(width, height, platform=args.platform)
 
 
 def _render_on_workers(args, rotate, zoom):

@@ -8,10 +8,37 @@ projection and the same cube levels), and the parts are merged by depth
 depends on drawing order, are drawn whole by the first context.
 """
 
+import os
 from concurrent.futures import ThreadPoolExecutor
 
 from ..compositing import composite_by_depth
 from .window import OffscreenWindow
+
+# Faces a frame must hold before two contexts beat one: measured on Table 1's meshes (Intel
+# Xeon, 2 cores, llvmpipe, 512 x 512) the split lost below about 170k faces and won 1.10-1.14x
+# at Thorax's 325k; set with a margin, because a busy machine moves the break-even up.
+SPLIT_MIN_FACES = 250_000
+
+
+def usable_cores():
+    """Cores this process may run on (its CPU affinity where the OS tells it)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def split_pays(renderer, cores=None, min_faces=SPLIT_MIN_FACES):
+    """Whether a SplitWindow of two parts should draw ``renderer``'s frames (GL-free).
+
+    Only opaque scenes split; their visible faces must reach ``min_faces``,
+    and a second core must be there to draw the second part.
+    """
+    visible = [a for a in renderer.actors if a.visible]
+    if not visible or any(a.property.translucent for a in visible):
+        return False
+    cores = usable_cores() if cores is None else cores
+    return cores >= 2 and sum(a.mapper.face_count for a in visible) >= min_faces
 
 
 class SplitWindow:
