@@ -154,3 +154,20 @@ def test_animate_split_on_writes_the_frames_split_off_writes(tmp_path, capsys, m
     assert len(frames["on"]) == 3 and split_frames == [True] * 3  # drawn in two parts
     assert all(np.array_equal(a, b) for a, b in zip(frames["off"], frames["on"]))
     assert not np.array_equal(frames["on"][0], frames["on"][1])  # a turn, not one frame thrice
+
+
+def test_overdraw_bench_counts_fragments_on_a_tiny_mesh(tmp_path):
+    import json
+
+    from bench import overdraw
+
+    args = overdraw.build_parser().parse_args(
+        ["--out", str(tmp_path), "--synthetic", "--polygons-scale", "0.01", "--rows", "Thorax",
+         "--size", "64", "--views", "3"])
+    overdraw.run(args)
+    row = json.loads((tmp_path / "overdraw.json").read_text())["rows"][0]
+    stored = row["stored_order"]["fragments_per_covered_pixel"]
+    near = row["nearest_first"]["fragments_per_covered_pixel"]
+    # every covered pixel is shaded at least once; the order changes only the hidden ones
+    assert 1.0 <= near <= stored
+    assert row["stored_order"]["covered_fraction"] == row["nearest_first"]["covered_fraction"] > 0.05
