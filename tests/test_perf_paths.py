@@ -42,31 +42,36 @@ def _knot(offset=(0.0, 0.0, 0.0), sections=160, sides=12, radius=0.45):
     return Mesh(vertices, faces, name="knot")
 
 
-def test_nearest_first_ranges_cover_the_kept_clusters_nearest_first():
+def _coverage(ranges, faces):
+    covered = np.zeros(faces, int)
+    for f, c in zip(*ranges):
+        covered[f:f + c] += 1
+    return covered
+
+
+@pytest.mark.parametrize("group", [1, 4, 7])
+def test_nearest_first_ranges_cover_the_kept_clusters_nearest_first(group):
     from pystipple.render.mapper import StippleMapper
 
     mapper = StippleMapper(_knot())
     clusters = mapper.clusters
-    assert clusters is not None and len(clusters.centre) > 8
-    eye = np.array([9.0, -4.0, 3.0])
-    culled = clusters.back_facing(eye)
-    plain = clusters.visible_ranges(culled)
-    first, count = clusters.nearest_first_ranges(culled, eye)
-    covered = np.zeros(clusters.faces, int)
-    for f, c in zip(first, count):
-        covered[f:f + c] += 1
-    expected = np.zeros(clusters.faces, int)
-    for f, c in zip(*plain):
-        expected[f:f + c] += 1
-    assert np.array_equal(covered, expected)
-    # the first range starts at the kept cluster whose centre is nearest the eye
-    kept = np.flatnonzero(~culled)
-    distance = np.linalg.norm(clusters.centre[kept] - eye, axis=1)
-    assert first[0] == kept[np.argmin(distance)] * clusters.size
-    # and the order is not the plain one on this view
-    assert len(first) > len(plain[0])
-    # nothing kept: no ranges, not an error
-    none = clusters.nearest_first_ranges(np.ones(len(clusters.centre), bool), eye)
+    k = len(clusters.centre)
+    assert k > 8 and k % 4 and k % 7  # runs that do not divide the clusters evenly
+    for eye, direction in ((np.array([9.0, -4.0, 3.0]), None), (None, np.array([0.6, 0.0, -0.8]))):
+        culled = clusters.back_facing(eye, direction)
+        plain = clusters.visible_ranges(culled)
+        ranges = clusters.nearest_first_ranges(culled, eye, direction, group=group)
+        # every kept triangle once, nothing else
+        assert np.array_equal(_coverage(ranges, clusters.faces), _coverage(plain, clusters.faces))
+        # the first range starts in the run whose mean centre is nearest
+        runs = [np.arange(g, min(g + group, k)) for g in range(0, k, group)]
+        centre = np.array([clusters.centre[np.minimum(np.arange(g, g + group), k - 1)].mean(axis=0)
+                           for g in range(0, k, group)])
+        key = np.linalg.norm(centre - eye, axis=1) if direction is None else centre @ direction
+        nearest = next(runs[i] for i in np.argsort(key) if (~culled[runs[i]]).any())
+        assert ranges[0][0] // clusters.size in nearest[~culled[nearest]]
+        assert len(ranges[0]) > len(plain[0])  # not the stored order on these views
+    none = clusters.nearest_first_ranges(np.ones(k, bool), np.zeros(3), group=group)
     assert len(none[0]) == 0 and len(none[1]) == 0
 
 
@@ -169,5 +174,15 @@ def test_overdraw_bench_counts_fragments_on_a_tiny_mesh(tmp_path):
     stored = row["stored_order"]["fragments_per_covered_pixel"]
     near = row["nearest_first"]["fragments_per_covered_pixel"]
     # every covered pixel is shaded at least once; the order changes only the hidden ones
-    assert 1.0 <= near <= stored
+    assert 1.0 <= near < 3.0 and 1.0 <= stored < 3.0
     assert row["stored_order"]["covered_fraction"] == row["nearest_first"]["covered_fraction"] > 0.05
+
+
+def test_nearest_first_shades_fewer_hidden_fragments(window_96):
+    from bench.overdraw import depth_complexity
+
+    knot = _knot()
+    stored = depth_complexity(knot, window_96, views=4, front_to_back=False)
+    near = depth_complexity(knot, window_96, views=4, front_to_back=True)
+    assert stored["covered_fraction"] == near["covered_fraction"]
+    assert 1.0 <= near["fragments_per_covered_pixel"] < stored["fragments_per_covered_pixel"] - 0.02

@@ -20,6 +20,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 CLUSTER_SIZE = 256  # triangles: small enough to be flat, large enough to be cheap to test
+# Clusters ordered together front to back: runs of 4 beat single clusters on Table 1's rows
+# (fewer draw ranges for llvmpipe to set up, nearly the same early depth rejection).
+ORDER_GROUP = 4
 
 
 @dataclass
@@ -30,7 +33,7 @@ class Clusters:
     min_offset: np.ndarray  # (k,) min over triangles of (v_t - c).n_t
     size: int
     faces: int
-    _centre_squared: np.ndarray = field(default=None, repr=False, compare=False)
+    _group_centre: tuple = field(default=None, repr=False, compare=False)
 
     @classmethod
     def of(cls, vertices, faces, size=CLUSTER_SIZE):
@@ -86,21 +89,27 @@ class Clusters:
         last = np.minimum(stops * self.size, self.faces)
         return first, last - first
 
-    def nearest_first_ranges(self, culled, eye=None, direction=None):
-        """(first, count) of the kept clusters, the nearest centre to ``eye`` first
-        (or the first along ``direction``), clusters adjacent in both orders merged.
+    def nearest_first_ranges(self, culled, eye=None, direction=None, group=ORDER_GROUP):
+        """(first, count) of the kept clusters, nearest to ``eye`` first (or first along
+        ``direction``), clusters adjacent in both orders merged.
 
-        Drawn in this order an opaque mesh lets the depth test reject hidden
-        fragments before they are shaded; the depth test leaves the same nearest
-        surface whatever the order, so the image is the same.
+        Clusters are ordered in runs of ``group`` (by the run's mean centre) and keep
+        their stored order inside a run: nearly the same early depth rejection with a
+        quarter of the draw ranges.  The depth test leaves the same nearest surface
+        whatever the order, so the image is the same.
         """
+        k = len(self.centre)
+        if self._group_centre is None or self._group_centre[0] != group:
+            runs = np.minimum(np.arange(-(-k // group) * group), k - 1).reshape(-1, group)
+            centre = self.centre[runs].mean(axis=1)
+            self._group_centre = (group, centre, np.einsum("ki,ki->k", centre, centre))
+        _, centre, squared = self._group_centre
         if direction is not None:
-            key = self.centre @ np.asarray(direction, dtype=np.float64)
-        else:  # squared distance less |eye|^2, the same for every cluster
-            if self._centre_squared is None:
-                self._centre_squared = np.einsum("ki,ki->k", self.centre, self.centre)
-            key = self._centre_squared - 2.0 * (self.centre @ np.asarray(eye, dtype=np.float64))
-        order = np.argsort(key, kind="stable")
+            key = centre @ np.asarray(direction, dtype=np.float64)
+        else:  # squared distance less |eye|^2, the same for every run
+            key = squared - 2.0 * (centre @ np.asarray(eye, dtype=np.float64))
+        order = (np.argsort(key, kind="stable")[:, None] * group + np.arange(group)).ravel()
+        order = order[order < k]
         order = order[~np.asarray(culled, dtype=bool)[order]]
         if not len(order):
             return order, order
