@@ -112,25 +112,27 @@ def window_96():
         yield w
 
 
-def test_split_pays_only_for_big_opaque_scenes_with_a_second_core():
+def test_split_pays_only_for_big_opaque_scenes_with_a_free_core():
     from pystipple.render.gl.renderer import Renderer
     from pystipple.render.gl.split_window import split_pays
 
     knot = _knot()
     r = Renderer()
-    assert not split_pays(r, cores=2, min_faces=1)  # nothing to draw
+    assert not split_pays(r, cores=2, load=0.5, min_faces=1)  # nothing to draw
     r.add_actor(knot)
     faces = knot.face_count
-    assert split_pays(r, cores=2, min_faces=faces)  # at the threshold
-    assert not split_pays(r, cores=2, min_faces=faces + 1)
-    assert not split_pays(r, cores=1, min_faces=1)
+    assert split_pays(r, cores=2, load=0.5, min_faces=faces)  # at the threshold
+    assert not split_pays(r, cores=2, load=0.5, min_faces=faces + 1)
+    assert not split_pays(r, cores=1, load=0.0, min_faces=1)
+    assert not split_pays(r, cores=2, load=1.2, min_faces=faces)  # no core free
+    assert split_pays(r, cores=4, load=2.5, min_faces=faces)
     second = r.add_actor(_knot((9.0, 0.0, 0.0)))
-    assert split_pays(r, cores=2, min_faces=2 * faces)  # faces of every visible actor count
+    assert split_pays(r, cores=2, load=0.5, min_faces=2 * faces)  # faces of every visible actor count
     second.visible = False
-    assert not split_pays(r, cores=2, min_faces=2 * faces)
+    assert not split_pays(r, cores=2, load=0.5, min_faces=2 * faces)
     second.visible = True
     second.property = second.property.replace(opacity=0.5)  # blending needs one context
-    assert not split_pays(r, cores=2, min_faces=1)
+    assert not split_pays(r, cores=2, load=0.5, min_faces=1)
 
 
 def test_animate_split_on_writes_the_frames_split_off_writes(tmp_path, capsys, monkeypatch):

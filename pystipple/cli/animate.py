@@ -43,7 +43,7 @@ def register(sub):
     p.add_argument("--split", choices=("auto", "on", "off"), default="auto",
                    help="draw each raster frame in two halves on two threads and merge them by "
                         "depth (the same image): auto does it for opaque scenes of 250,000 faces "
-                        "or more when the process may use two cores (default auto)")
+                        "or more when a second core is free (default auto)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: output, frames, and each frame's cube level")

@@ -28,17 +28,29 @@ def usable_cores():
         return os.cpu_count() or 1
 
 
-def split_pays(renderer, cores=None, min_faces=SPLIT_MIN_FACES):
+def load_average():
+    """The system's one-minute load average (0 where the OS does not tell)."""
+    try:
+        return os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return 0.0
+
+
+def split_pays(renderer, cores=None, load=None, min_faces=SPLIT_MIN_FACES):
     """Whether a SplitWindow of two parts should draw ``renderer``'s frames (GL-free).
 
     Only opaque scenes split; their visible faces must reach ``min_faces``,
-    and a second core must be there to draw the second part.
+    and a second core must be free to draw the second part: ``cores`` (usable
+    by this process) less the ``load`` average at least 1.  On a busy machine
+    the split measured 0.77-0.96x: its parts then only take turns.
     """
     visible = [a for a in renderer.actors if a.visible]
     if not visible or any(a.property.translucent for a in visible):
         return False
     cores = usable_cores() if cores is None else cores
-    return cores >= 2 and sum(a.mapper.face_count for a in visible) >= min_faces
+    load = load_average() if load is None else load
+    return cores >= 2 and cores - load >= 1.0 \
+        and sum(a.mapper.face_count for a in visible) >= min_faces
 
 
 class SplitWindow:
