@@ -48,9 +48,9 @@ class _CountingDraw:
         GL, real = self.GL, self.real
         self.query = int(np.ravel(GL.glGenQueries(1))[0])
 
-        def draw(buffers, ranges=None):
+        def draw(buffers, *args, **kwargs):
             GL.glBeginQuery(GL.GL_SAMPLES_PASSED, self.query)
-            drawn = real(buffers, ranges)
+            drawn = real(buffers, *args, **kwargs)
             GL.glEndQuery(GL.GL_SAMPLES_PASSED)
             self.passed += int(GL.glGetQueryObjectuiv(self.query, GL.GL_QUERY_RESULT))
             return drawn
