@@ -210,6 +210,7 @@ def run(args):
               "settings": {"size": args.size, "frames": args.frames, "warmup": args.warmup,
                            "degrees_per_frame": args.degrees, "polygons_scale": args.polygons_scale},
               "rows": results, "dot_count": dots}
+    report["goals"] = goals(results)
     write_outputs(out, report)
     print(format_table(report))
     return report
@@ -230,6 +231,22 @@ def _row_result(row, mesh, mesh_info, stats, started):
             result[f"stipple_over_{peer}"] = ours / stats[peer]["fps"]
             result[f"shade_over_{peer}"] = stats["shade"]["fps"] / stats[peer]["fps"]
     return result
+
+
+def goals(rows):
+    """Issue 15's goals against this run: the lowest stippling/shading ratio (goal 0.95) and,
+    for the Thorax row where it ran, its stippled fps (goal 40) and its ratio to the plain loop
+    (goal 1.8)."""
+    out = {"min_ratio": min(r["ratio"] for r in rows) if rows else None}
+    out["ratio_met"] = out["min_ratio"] is not None and out["min_ratio"] >= 0.95
+    thorax = next((r for r in rows if r["model"] == "Thorax"), None)
+    if thorax is not None:
+        out["thorax_stipple_fps"] = thorax["modes"]["stipple"]["fps"]
+        out["thorax_fps_met"] = out["thorax_stipple_fps"] >= 40.0
+        over = thorax.get("stipple_over_plain")
+        out["thorax_over_plain"] = over
+        out["thorax_over_plain_met"] = over is not None and over >= 1.8
+    return out
 
 
 def command_line():
@@ -279,6 +296,17 @@ def format_table(report):
                 f"{r['breakdown'][s]['front_to_back_cpu_speedup']:.2f}x" for s in OURS
                 if s in r["breakdown"])
             lines.append(f"| {r['model']} | " + " | ".join(cells) + f" | {split} | {order} |")
+    g = report.get("goals")
+    if g and g.get("min_ratio") is not None:
+        text = (f"Goals: stippling/shading >= 0.95 on every row: lowest {g['min_ratio']:.2f} "
+                f"({'met' if g['ratio_met'] else 'missed'})")
+        if "thorax_stipple_fps" in g:
+            text += (f"; Thorax stippled >= 40 fps: {g['thorax_stipple_fps']:.1f} "
+                     f"({'met' if g['thorax_fps_met'] else 'missed'})")
+        if g.get("thorax_over_plain") is not None:
+            text += (f"; Thorax >= 1.8x the plain loop: {g['thorax_over_plain']:.2f}x "
+                     f"({'met' if g['thorax_over_plain_met'] else 'missed'})")
+        lines += ["", text]
     mach = report["machine"]
     lines.append("")
     lines.append(f"{mach['cpu']}, {mach['cpu_count']} cores; {mach.get('gl_renderer')}; "

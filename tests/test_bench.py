@@ -64,6 +64,13 @@ def test_table1_runs_and_its_outputs_parse(tmp_path):
         assert (tmp_path / name).stat().st_size > 0
     assert "| Kidney |" in (tmp_path / "table1.md").read_text()
     assert "Cost per frame in ms" in (tmp_path / "table1.md").read_text()
+    goals = report["goals"]
+    assert goals["min_ratio"] == min(r["ratio"] for r in report["rows"])
+    assert goals["ratio_met"] == (goals["min_ratio"] >= 0.95)
+    thorax = report["rows"][1]
+    assert goals["thorax_stipple_fps"] == thorax["modes"]["stipple"]["fps"]
+    assert goals["thorax_over_plain"] == thorax["stipple_over_plain"]
+    assert "Goals: stippling/shading >= 0.95" in (tmp_path / "table1.md").read_text()
 
 
 def test_cli_reaches_the_benchmarks(tmp_path):
