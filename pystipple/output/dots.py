@@ -51,7 +51,8 @@ class StructureDots:
 
 @dataclass
 class Stipples:
-    """What a vector file holds: size, background, an optional raster underlay, and the dots."""
+    """What a vector file holds: size, background, an optional raster underlay, the dots, and
+    the visible silhouettes and feature lines."""
 
     width: int
     height: int
@@ -60,6 +61,7 @@ class Stipples:
     underlay: np.ndarray = None  # (H, W, 3) uint8 paper, colour and shading; None: background
     metadata: dict = field(default_factory=dict)
     physical_size_mm: tuple = None  # (width, height) on paper; None: 96 pixels per inch
+    lines: list = field(default_factory=list)  # output.line_paths.StructureLines, drawn last
 
     @property
     def dot_count(self):

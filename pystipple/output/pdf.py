@@ -1,4 +1,5 @@
-"""PDF stipples, written directly: one page, dots as round-capped zero-length strokes.
+"""PDF stipples, written directly: one page, dots as round-capped zero-length strokes, lines
+as stroked paths above them.
 
 A zero-length stroke with round caps is a filled disc of the line width's
 diameter (PDF 1.7, 8.5.3.2), so a dot costs one short "x y m x y l S"
@@ -63,11 +64,24 @@ def content_stream(stipples, opacity_names):
                 last_d = di
             lines.append(f"{xi} {yi} m {xi} {yi} l S")
         out.extend(lines)
+    for lines in stipples.lines:  # over every dot, as the line pass draws them
+        r, g, b = lines.color
+        out.append(f"% {lines.name} lines".replace("\n", " "))
+        out.append(f"q {r:g} {g:g} {b:g} RG {lines.width:g} w 1 J 1 j")
+        last_a = None
+        for points, closed, opacity in zip(lines.paths, lines.closed, lines.opacity):
+            if opacity != last_a:
+                out.append(f"/{opacity_names[float(opacity)]} gs")
+                last_a = opacity
+            xy = [f"{x:.2f} {y:.2f}" for x, y in np.asarray(points, dtype=np.float64).tolist()]
+            out.append(f"{xy[0]} m " + " l ".join(xy[1:]) + (" l s" if closed else " l S"))
+        out.append("Q")
     return ("\n".join(out) + "\n").encode("latin-1")
 
 
 def pdf_bytes(stipples):
-    opacities = sorted({float(a) for s in stipples.structures for a in s.opacity} | {1.0})
+    opacities = sorted({float(a) for s in stipples.structures for a in s.opacity}
+                       | {float(a) for s in stipples.lines for a in s.opacity} | {1.0})
     opacity_names = {a: f"A{i}" for i, a in enumerate(opacities)}
     pw, ph = page_size_points(stipples)
     content = zlib.compress(content_stream(stipples, opacity_names), 6)

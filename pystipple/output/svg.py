@@ -1,4 +1,5 @@
-"""SVG stipples: one <circle> per dot, one <g id=structure> per structure.
+"""SVG stipples: one <circle> per dot, one <g id=structure> per structure, and after them
+one <g id=structure-lines> of <path>s per structure with silhouettes or feature lines.
 
 Coordinates are image pixels (the viewBox); width and height carry the
 print size in millimetres when one is set.  The underlay, where there is
@@ -72,7 +73,8 @@ def svg_parts(stipples):
                f'image-rendering="optimizeSpeed" style="image-rendering:pixelated" '
                f'xlink:href="data:image/png;base64,{data}"/>\n')
     names = [s.name for s in stipples.structures]
-    for ident, dots in zip(element_ids(names), stipples.structures):
+    idents = element_ids(names + [f"{s.name}-lines" for s in stipples.lines])
+    for ident, dots in zip(idents, stipples.structures):
         yield f'<g id="{ident}" fill="#000">\n'
         for opacity in np.unique(dots.opacity)[::-1]:
             pick = dots.opacity == opacity
@@ -84,7 +86,27 @@ def svg_parts(stipples):
             if opacity < 1.0:
                 yield "</g>\n"
         yield "</g>\n"
+    # Lines after every dot group, as the line pass draws them over the surfaces.
+    for ident, lines in zip(idents[len(names):], stipples.lines):
+        yield (f'<g id="{ident}" fill="none" stroke="{_hex(lines.color)}" '
+               f'stroke-width="{lines.width:g}" stroke-linecap="round" '
+               'stroke-linejoin="round">\n')
+        opacity = np.asarray(lines.opacity)
+        for level in np.unique(opacity)[::-1]:
+            if level < 1.0:
+                yield f'<g stroke-opacity="{level:g}">\n'
+            yield "".join(f'<path d="{path_data(p, c)}"/>\n' for p, c, o in
+                          zip(lines.paths, lines.closed, opacity) if o == level)
+            if level < 1.0:
+                yield "</g>\n"
+        yield "</g>\n"
     yield "</svg>\n"
+
+
+def path_data(points, closed):
+    """SVG path data of a polyline: "Mx yLx y x y ..." (and "Z" when it closes)."""
+    xy = [f"{x:.2f} {y:.2f}" for x, y in np.asarray(points, dtype=np.float64).tolist()]
+    return f"M{xy[0]}L{' '.join(xy[1:])}{'Z' if closed else ''}"
 
 
 def svg_text(stipples):

@@ -41,6 +41,16 @@ class TileTarget:
                         GL.GL_FLOAT if floating else GL.GL_UNSIGNED_BYTE, out)
         return out[::-1]
 
+    def read_depth(self, tile):
+        """The tile's window depth in [0, 1], (H, W) float32, top row first."""
+        from OpenGL import GL
+
+        out = np.empty((tile.height, tile.width), dtype=np.float32)
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.framebuffer.name)
+        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+        GL.glReadPixels(0, 0, tile.width, tile.height, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT, out)
+        return out[::-1]
+
 
 def tiled_bands(window, renderer, width, height, tile=DEFAULT_TILE, progress=False,
                 states=None):

@@ -6,16 +6,22 @@ leaves only the frontmost surface.  A translucent structure shows its back
 faces and its front faces through each other, so each is one more pass,
 with the opaque structures drawn too so that they still hide what lies
 behind them.  Shading and the colour of colour-stippled paper go into a
-raster underlay: the same render with a blank tone texture, i.e. the
-image without its dots.
+raster underlay: the same render with a blank tone texture and no lines,
+i.e. the image without its dots and lines.  Silhouettes and feature lines
+are tested against the depth of the passes the line pass tests against
+(``render.gl.lines``): opaque structures' lines against the opaque pass,
+translucent structures' lines against one more pass of every surface.
 """
 
 import numpy as np
 
 from ...output.dots import DotCollector, Level, Stipples
+from ...output.line_paths import LineSamples, collect
 from ...output.tiles import split
 from ...texture.tone_texture import ToneTexture
 from ..styles import MEASUREMENT_STYLE, uses_texture
+from ..lines import frame_segments
+from .lines import line_bias
 from .stipple_program import cube_offset
 from .renderer import begin_pass
 from .tiled import DEFAULT_TILE, TileTarget, tiled_bands
@@ -65,7 +71,7 @@ def _draw_layer(renderer, resources, tile, occluders, actor, faces, states):
 
 
 def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE, states=None):
-    """The image with every tone texture blank: paper, colour and shading, no dots.
+    """The image with every tone texture blank and no lines: paper, colour and shading.
 
     None where that is the plain background (white stipple paper on white).
     """
@@ -81,9 +87,10 @@ def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE, states=N
     saved = [(a, a.property) for a in renderer.actors]
     try:
         renderer.texture = blank(saved_texture)
-        for a, prop in saved:
-            if prop.texture is not None:
-                a.property = prop.replace(texture=blank(prop.texture))
+        for a, prop in saved:  # the lines are paths in the vector file
+            if prop.texture is not None or prop.lines is not None:
+                a.property = prop.replace(lines=None, texture=None if prop.texture is None
+                                          else blank(prop.texture))
         image = np.concatenate(list(tiled_bands(window, renderer, width, height, tile,
                                                 states=states)), axis=0)
     finally:
@@ -96,16 +103,50 @@ def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE, states=N
     return image
 
 
+def line_samples(renderer, width, height):
+    """[(actor, depth, tinted, [LineSamples per kind])] of the actors with lines.
+
+    ``depth`` names the pass their visibility is tested against: "opaque"
+    (opaque actors) or "all" (translucent actors: every surface hides
+    them); ``tinted``: lines that translucent paper in front tints (those of
+    opaque actors without ``Lines.through``).
+    """
+    cam = renderer.camera
+    projection = cam.projection_matrix(width / height)
+    view = cam.view_matrix()
+    out = []
+    for a in renderer.actors:
+        lines = a.property.lines
+        if not a.visible or lines is None:
+            continue
+        segments = frame_segments(a.mapper.features(), lines, cam, a.mapper.anchor, height)
+        modelview = view @ a.model_matrix()
+        samples = [LineSamples(segs, modelview, projection, line_bias(a, cam, height, kind),
+                               cam.orthographic, width, height, cam.near)
+                   for kind, segs in segments.items() if len(segs)]
+        translucent = a.property.translucent
+        out.append((a, "all" if translucent else "opaque",
+                    not translucent and not lines.through, samples))
+    return out
+
+
 def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress=False,
                     metadata=None, physical_size_mm=None):
-    """Stipples (dots per structure, underlay) of the frame ``renderer`` draws at width x height."""
+    """Stipples (dots and lines per structure, underlay) of the frame ``renderer`` draws at
+    width x height."""
     states = renderer.advance_levels(height)  # once, for the whole image and every pass
     underlay = render_underlay(window, renderer, width, height, tile, states)
+    lined = line_samples(renderer, width, height)
     side = min(int(tile), max(width, height))
     target = TileTarget(window, side, ("rgba32f", "rgba32f"))
     collector = DotCollector()
     pending = {}  # back-face dots wait for their front face's paper
     passes = layers(renderer)
+    if any(depth == "all" for _, depth, _, _ in lined):
+        visible = [a for a in renderer.actors if a.visible]
+        passes.append((visible, None, "all"))  # depth of every surface, for translucent lines
+    opaque_lines = any(depth == "opaque" for _, depth, _, _ in lined)
+    tinted_lines = any(tinted for _, _, tinted, _ in lined)
     tiles = [t for row in split(width, height, side) for t in row]
     bar = None
     if progress:
@@ -115,12 +156,20 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
     try:
         for t in tiles:
             # Translucent passes first: the paper they lay over what lies behind.
-            order = sorted(range(len(passes)), key=lambda k: passes[k][1] is None)
+            order = sorted(range(len(passes)), key=lambda k: (passes[k][1] is None,
+                                                              passes[k][2] == "all"))
             cover = {}  # (actor, faces) -> paper opacity per pixel of this tile
+            paper = []  # (opacity, depth) of each translucent layer, for tinted lines
             for number in order:
                 occluders, actor, faces = passes[number]
-                if actor is None and not any(uses_texture(a.property.style) for a in occluders):
-                    continue  # no opaque stippled structure: nothing to collect
+                stippled = [a for a in occluders if uses_texture(a.property.style)]
+                if faces == "all" or (actor is None and not stippled):
+                    if faces == "all" or opaque_lines:
+                        _depth_pass(window, renderer, target, t, occluders, states, lined,
+                                    "all" if faces == "all" else "opaque", paper)
+                    if bar is not None:
+                        bar.update()
+                    continue  # no opaque stippled structure: no dots to collect
                 window.context.make_current()
                 target.framebuffer.bind()
                 with gl_call_errors():
@@ -129,17 +178,21 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
                 first, second = target.read(t, 0), target.read(t, 1)
                 ids = np.rint(second[..., 3]).astype(np.int64) - 1
                 if actor is None:
-                    collect = [a for a in occluders if uses_texture(a.property.style)]
+                    collect_from = stippled
                     # Every translucent surface in front of an opaque one covers it.
                     shown = np.prod([1.0 - c for c in cover.values()], axis=0) if cover else None
+                    if opaque_lines:
+                        _test_lines(lined, "opaque", target.read_depth(t), t, paper)
                 else:
-                    collect = [actor]
+                    collect_from = [actor]
                     mine = ids == renderer.actors.index(actor)
                     cover[(id(actor), faces)] = np.where(mine, actor.property.opacity, 0.0)
+                    if tinted_lines:
+                        paper.append((cover[(id(actor), faces)], target.read_depth(t)))
                     # A back face shows through its own front face (computed just after
                     # it: front and back passes come in pairs, back first).
                     shown = None
-                for a in collect:
+                for a in collect_from:
                     mine = ids == renderer.actors.index(a)
                     if not mine.any():
                         continue
@@ -163,5 +216,24 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
             bar.close()
         target.framebuffer.delete()
     names = [a.name for a in renderer.actors if a.visible and uses_texture(a.property.style)]
+    lines = [collect(a.name, a.property.lines, samples) for a, _, _, samples in lined]
     return Stipples(width, height, renderer.background, collector.dots(list(dict.fromkeys(names))),
-                    underlay, dict(metadata or {}), physical_size_mm)
+                    underlay, dict(metadata or {}), physical_size_mm,
+                    [entry for entry in lines if len(entry)])
+
+
+def _depth_pass(window, renderer, target, tile, occluders, states, lined, depth, paper):
+    """Draw ``occluders`` for their depth only and test the lines that use it."""
+    window.context.make_current()
+    target.framebuffer.bind()
+    with gl_call_errors():
+        _draw_layer(renderer, window.resources, tile, occluders, None, None, states)
+    check_gl_errors("depth pass")
+    _test_lines(lined, depth, target.read_depth(tile), tile, paper)
+
+
+def _test_lines(lined, depth, tile_depth, tile, paper):
+    for _, kind, tinted, samples in lined:
+        if kind == depth:
+            for s in samples:
+                s.test(tile_depth, tile.left, tile.top, paper if tinted else ())

@@ -1,0 +1,138 @@
+"""Silhouettes and feature lines as vector paths: only the runs the raster shows.
+
+A structure's segments are joined into chains (``geometry.polylines``),
+projected with the line pass's float64 twin (``render.lines.project``, the
+same depth pull) and sampled every ``STEP`` pixels along the screen.  Each
+sample is tested against the frame's depth, tile by tile, as the line
+pass's depth test does (window depth interpolates linearly along a
+projected line, so the samples' depth is exact).  Visible runs become
+paths; a chain seen whole stays closed.  Lines beneath translucent paper
+get the paper's transmittance as stroke opacity, since in the vector file
+they lie above the one underlay (as the dots do).
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..geometry.polylines import chain
+from ..render.lines import project
+
+STEP = 0.5  # pixels between visibility samples
+# Depth slack of the test: a few steps of a 24-bit depth buffer.
+DEPTH_TOLERANCE = 4.0 / (1 << 24)
+OPACITY_LEVELS = 16
+
+
+@dataclass
+class StructureLines:
+    """One structure's visible lines: paths in image pixels (x right, y down, pixel edges at
+    integers), whether each closes, its stroke opacity; colour (RGB) and width (pixels)."""
+
+    name: str
+    color: tuple
+    width: float
+    paths: list = field(default_factory=list)
+    closed: list = field(default_factory=list)
+    opacity: list = field(default_factory=list)
+
+    def __len__(self):
+        return len(self.paths)
+
+
+class LineSamples:
+    """Samples along one structure's chains of one kind; ``test`` marks them per depth tile."""
+
+    def __init__(self, segments, modelview, projection, bias, orthographic, width, height, near):
+        self.width, self.height = int(width), int(height)
+        xs, zs, chain_of, vertex, closed = [], [], [], [], []
+        for number, (points, loop) in enumerate(chain(segments)):
+            if loop:
+                points = np.vstack([points, points[:1]])
+            xy, z = project(points, modelview, projection, bias, orthographic, width, height,
+                            near)
+            step = np.linalg.norm(np.diff(xy, axis=0), axis=1)
+            n = np.maximum(np.ceil(step / STEP), 1).astype(np.int64)
+            edge = np.repeat(np.arange(len(n)), n)
+            t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
+            edge, t = np.r_[edge, len(n) - 1], np.r_[t, 1.0]  # and the chain's last point
+            xs.append(xy[edge] + t[:, None] * (xy[edge + 1] - xy[edge]))
+            zs.append(z[edge] + t * (z[edge + 1] - z[edge]))
+            vertex.append((t == 0.0) | (t == 1.0))
+            chain_of.append(np.full(len(t), number))
+            closed.append(loop)
+        empty = np.zeros(0)
+        self.xy = np.concatenate(xs) if xs else np.zeros((0, 2))
+        self.z = np.concatenate(zs) if zs else empty
+        self.vertex = np.concatenate(vertex) if vertex else empty.astype(bool)
+        self.chain_of = np.concatenate(chain_of) if chain_of else empty.astype(np.int64)
+        self.closed = closed
+        self.col = np.floor(self.xy[:, 0] + 0.5).astype(np.int64)
+        self.row = np.floor(self.xy[:, 1] + 0.5).astype(np.int64)
+        self.level = np.zeros(len(self.z), dtype=np.int64)  # 0: hidden, else opacity steps
+
+    def test(self, depth, left=0, top=0, paper=()):
+        """Mark the samples that fall in this tile and pass ``z <= depth`` (LEQUAL) visible.
+
+        ``depth`` is the tile's window depth (H, W), top row first.
+        ``paper`` lists translucent layers as (opacity, depth) pairs of
+        (H, W) arrays: a layer nearer than a sample tints it, as blending
+        over the drawn line does in the raster (one behind fails the depth
+        test there).
+        """
+        h, w = depth.shape
+        r, c = self.row - top, self.col - left
+        inside = (r >= 0) & (r < h) & (c >= 0) & (c < w) & (self.z >= 0.0) & (self.z <= 1.0)
+        k = np.flatnonzero(inside)
+        r, c = r[k], c[k]
+        seen = self.z[k] <= depth[r, c].astype(np.float64) + DEPTH_TOLERANCE
+        k, r, c = k[seen], r[seen], c[seen]
+        shown = np.ones(len(k))
+        for opacity, front in paper:
+            shown *= 1.0 - np.where(front[r, c] < self.z[k], opacity[r, c], 0.0)
+        self.level[k] = np.rint(shown * OPACITY_LEVELS)
+
+    def runs(self):
+        """[(points (N, 2) in image pixels, closed, opacity)] of the visible runs."""
+        level = self.level.copy()
+        same_chain = self.chain_of[:-2] == self.chain_of[2:]
+        # a one-sample gap (half a pixel) is depth noise the raster's width covers
+        gap = np.flatnonzero((level[1:-1] == 0) & (level[:-2] == level[2:]) & (level[:-2] > 0)
+                             & same_chain) + 1
+        level[gap] = level[gap - 1]
+        out = []
+        bounds = np.r_[0, np.flatnonzero(np.diff(self.chain_of)) + 1, len(level)]
+        for number, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])):
+            lv = level[a:b]
+            if not lv.any():
+                continue
+            xy, vertex = self.xy[a:b] + 0.5, self.vertex[a:b]
+            if self.closed[number] and lv.min() == lv.max():
+                out.append((xy[:-1][vertex[:-1]], True, lv[0] / OPACITY_LEVELS))
+                continue
+            cuts = np.flatnonzero(np.diff(lv)) + 1
+            if self.closed[number] and lv[0] == lv[-1] and len(cuts):
+                # the run through the loop's start continues across it: start at a change
+                shift = cuts[0]
+                lv = np.r_[lv[shift:-1], lv[:shift + 1]]
+                xy = np.vstack([xy[shift:-1], xy[:shift + 1]])
+                vertex = np.r_[vertex[shift:-1], vertex[:shift + 1]]
+                cuts = np.flatnonzero(np.diff(lv)) + 1
+            for s, e in zip(np.r_[0, cuts], np.r_[cuts, len(lv)]):
+                if lv[s] == 0 or e - s < 2:
+                    continue
+                keep = vertex[s:e].copy()
+                keep[0] = keep[-1] = True
+                out.append((xy[s:e][keep], False, lv[s] / OPACITY_LEVELS))
+        return out
+
+
+def collect(name, lines, samples):
+    """StructureLines of ``name`` (its ``Lines``) from its LineSamples (one per kind)."""
+    out = StructureLines(name, tuple(lines.color), float(lines.width))
+    for sampled in samples:
+        for points, closed, opacity in sampled.runs():
+            out.paths.append(points)
+            out.closed.append(closed)
+            out.opacity.append(float(opacity))
+    return out
