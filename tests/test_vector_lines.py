@@ -256,3 +256,26 @@ def test_line_width_follows_the_print_scale(window, tmp_path):
     assert len(runs) == 2 and all(abs(w - 6) <= 1 for w in runs)
     expect = 2 * analytic_radius(r, window.height)
     assert math.isclose(np.flatnonzero(row)[-1] - window.width + 0.5, expect + 3, abs_tol=1.5)
+
+
+def test_group_rows_beyond_one_packed_integer_matches_numpy_unique():
+    from pystipple.output.dots import group_rows
+
+    rng = np.random.default_rng(4)
+    key = rng.integers(-2, 2, (3000, 5))
+    key[:, 1] *= 2 ** 61  # spans too wide for one int64: the lexsort path
+    unique, inverse, count = group_rows(key)
+    u, i, c = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    assert np.array_equal(unique, u) and np.array_equal(count, c)
+    assert np.array_equal(inverse, i.reshape(-1))
+
+
+def test_translucent_shaded_structures_lines_hide_behind_its_own_faces(window):
+    """No stippled translucent passes here: one pass of every surface gives the depth."""
+    opaque = render_stipples(window, cube_view(), window.width, window.height).lines[0]
+    r = cube_view()
+    r.actors[0].property = r.actors[0].property.replace(opacity=0.5)
+    shell = render_stipples(window, r, window.width, window.height).lines[0]
+    assert len(shell) == len(opaque)
+    for a, b in zip(shell.paths, opaque.paths):
+        assert np.allclose(a, b, atol=0.6)

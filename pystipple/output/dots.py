@@ -82,16 +82,31 @@ def unbounded_texel(p_c, n, cube_size, texture_size):
 
 
 def group_rows(key):
-    """np.unique(key, axis=0, return_inverse=True, return_counts=True), by one lexsort."""
+    """np.unique(key, axis=0, return_inverse=True, return_counts=True), by one sort.
+
+    Where the columns' ranges allow, each row is packed into one int64 (mixed
+    radix, first column most significant, so the order is np.unique's) and
+    sorted as such; else one lexsort of the columns.
+    """
     if len(key) == 0:
         return key, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
-    order = np.lexsort(key.T[::-1])
-    ordered = key[order]
-    starts = np.r_[True, np.any(ordered[1:] != ordered[:-1], axis=1)]
+    low = key.min(axis=0)
+    span = key.max(axis=0).astype(np.float64) - low + 1.0
+    if np.prod(span) < 2.0 ** 62:
+        packed = np.zeros(len(key), dtype=np.int64)
+        for column, base in enumerate(span.astype(np.int64)):
+            packed = packed * base + (key[:, column] - low[column])
+        order = np.argsort(packed, kind="stable")
+        ordered = packed[order]
+        starts = np.r_[True, ordered[1:] != ordered[:-1]]
+    else:
+        order = np.lexsort(key.T[::-1])
+        ordered = key[order]
+        starts = np.r_[True, np.any(ordered[1:] != ordered[:-1], axis=1)]
     group = np.cumsum(starts) - 1
     inverse = np.empty(len(key), dtype=np.int64)
     inverse[order] = group
-    return ordered[starts], inverse, np.bincount(group)
+    return key[order[starts]], inverse, np.bincount(group)
 
 
 class DotCollector:
@@ -117,11 +132,12 @@ class DotCollector:
         covered = np.isfinite(intensity)
         if not covered.any() or dot_opacity <= 0.0:
             return
-        rows, cols = np.nonzero(covered)
-        p = position[rows, cols].astype(np.float64)
-        n = normal[rows, cols].astype(np.float64)
-        reach = cm.clamp_intensity(intensity[rows, cols]) - cm.TONE_TOLERANCE
-        shown = np.ones(len(rows)) if transmittance is None else transmittance[rows, cols]
+        flat = np.flatnonzero(covered)
+        rows, cols = np.divmod(flat, covered.shape[1])
+        p = position.reshape(-1, 3)[flat].astype(np.float64)
+        n = normal.reshape(-1, 3)[flat].astype(np.float64)
+        reach = cm.clamp_intensity(intensity.reshape(-1)[flat]) - cm.TONE_TOLERANCE
+        shown = np.ones(len(flat)) if transmittance is None else transmittance.reshape(-1)[flat]
         grey = np.asarray(grey)
         size = grey.shape[0]
         for index, level in enumerate(levels):
@@ -135,13 +151,13 @@ class DotCollector:
             dark = grey[ij[:, 1], ij[:, 0]].astype(np.float64) / 255.0 >= reach
             # Keyed by the texel the hit falls in before clamping or wrapping: a run of
             # hits clamped to one edge texel (the paper's bars) is a row of dots, not one.
-            ij = unbounded_texel(p_c, n, level.cube_size, size)
             if not dark.any():
                 continue
+            ij = unbounded_texel(p_c[dark], n[dark], level.cube_size, size)
             steps = np.rint(dot_opacity * level.weight * shown[dark] * OPACITY_STEPS)
             key = np.column_stack([steps.astype(np.int64), np.full(dark.sum(), part),
                                    np.full(dark.sum(), index), cell[dark].astype(np.int64),
-                                   side[dark], ij[dark]])
+                                   side[dark], ij])
             slot = group
             self._keys.setdefault(slot, []).append(key)
             self._xy.setdefault(slot, []).append(

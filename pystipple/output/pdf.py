@@ -16,6 +16,8 @@ from .. import __version__
 from ..atomic_file import atomic_output
 
 PX_PER_INCH_DEFAULT = 72.0  # one pixel per point when no print size is set
+# zlib level of the underlay image: level 6 took a quarter of the export at 2048 px
+IMAGE_COMPRESSION = 1
 
 
 def pdf_string(text):
@@ -49,21 +51,21 @@ def content_stream(stipples, opacity_names):
         out.append(f"% {dots.name}".replace("\n", " "))
         diameter = np.round(2.0 * dots.radius, 2)
         order = np.lexsort((diameter, -dots.opacity))
-        x = [f"{v:.1f}" for v in dots.x[order].tolist()]
-        y = [f"{v:.1f}" for v in dots.y[order].tolist()]
-        d_text = [f"{v:.2f}" for v in diameter[order].tolist()]
-        opacity = dots.opacity[order].tolist()
-        last_d, last_a = None, None
-        lines = []
-        for xi, yi, di, ai in zip(x, y, d_text, opacity):
-            if ai != last_a:
-                lines.append(f"/{opacity_names[float(ai)]} gs")
-                last_a = ai
-            if di != last_d:
-                lines.append(f"{di} w")
-                last_d = di
-            lines.append(f"{xi} {yi} m {xi} {yi} l S")
-        out.extend(lines)
+        x, y = dots.x[order], dots.y[order]
+        d, a = diameter[order], dots.opacity[order]
+        # runs of one opacity and one width: set them once, then every dot of the run
+        change = np.flatnonzero(np.r_[True, (d[1:] != d[:-1]) | (a[1:] != a[:-1])])
+        ends = np.r_[change[1:], len(d)]
+        last_a = None
+        for s, e in zip(change.tolist(), ends.tolist()):
+            if a[s] != last_a:
+                out.append(f"/{opacity_names[float(a[s])]} gs")
+                last_a = a[s]
+            out.append(f"{d[s]:.2f} w")
+            xy = np.empty((e - s, 4), dtype=np.float64)
+            xy[:, 0] = xy[:, 2] = x[s:e]
+            xy[:, 1] = xy[:, 3] = y[s:e]
+            out.append(("%.1f %.1f m %.1f %.1f l S\n" * (e - s) % tuple(xy.ravel().tolist()))[:-1])
     for lines in stipples.lines:  # over every dot, as the line pass draws them
         r, g, b = lines.color
         out.append(f"% {lines.name} lines".replace("\n", " "))
@@ -80,8 +82,9 @@ def content_stream(stipples, opacity_names):
 
 
 def pdf_bytes(stipples):
-    opacities = sorted({float(a) for s in stipples.structures for a in s.opacity}
-                       | {float(a) for s in stipples.lines for a in s.opacity} | {1.0})
+    opacities = sorted(set(np.unique(np.concatenate(
+        [np.asarray(s.opacity, dtype=np.float64) for s in stipples.structures + stipples.lines]
+        + [np.ones(1)])).tolist()))
     opacity_names = {a: f"A{i}" for i, a in enumerate(opacities)}
     pw, ph = page_size_points(stipples)
     content = zlib.compress(content_stream(stipples, opacity_names), 6)
@@ -99,7 +102,7 @@ def pdf_bytes(stipples):
     xobjects = ""
     if stipples.underlay is not None:
         image = np.ascontiguousarray(stipples.underlay[..., :3], dtype=np.uint8)
-        data = zlib.compress(image.tobytes(), 6)
+        data = zlib.compress(image.tobytes(), IMAGE_COMPRESSION)
         im = add(f"<< /Type /XObject /Subtype /Image /Width {stipples.width} "
                  f"/Height {stipples.height} /ColorSpace /DeviceRGB /BitsPerComponent 8 "
                  f"/Interpolate false /Filter /FlateDecode /Length {len(data)} >>\nstream\n"

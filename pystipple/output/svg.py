@@ -19,6 +19,9 @@ SVG_NS = "http://www.w3.org/2000/svg"
 XLINK_NS = "http://www.w3.org/1999/xlink"
 RDF_NS = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
 DC_NS = "http://purl.org/dc/elements/1.1/"
+# zlib level of the embedded underlay: shading compresses well at any level, and
+# level 6 (Pillow's default) took a third of the export time at 2048 px.
+PNG_COMPRESSION = 1
 
 
 def element_ids(names):
@@ -36,16 +39,30 @@ def element_ids(names):
     return out
 
 
-def png_bytes(image):
+def png_bytes(image, compress_level=PNG_COMPRESSION):
     from PIL import Image
 
     buffer = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(image)).save(buffer, format="PNG")
+    Image.fromarray(np.ascontiguousarray(image)).save(buffer, format="PNG",
+                                                      compress_level=compress_level)
     return buffer.getvalue()
 
 
 def _hex(rgb):
     return "#" + "".join(f"{int(round(255 * c)):02x}" for c in rgb)
+
+
+def circles(x, y, radius):
+    """``<circle>`` elements, one a line, by one %-format of the whole run (no loop per dot)."""
+    if len(x) == 0:
+        return ""
+    # radii take few values (pixel counts): format each once, "0.56" as ".56"
+    values, which = np.unique(np.round(radius, 2), return_inverse=True)
+    text = np.array([f"{v:.2f}"[1:] if v < 1.0 else f"{v:.2f}" for v in values.tolist()],
+                    dtype=object)
+    fields = np.empty((len(x), 3), dtype=object)
+    fields[:, 0], fields[:, 1], fields[:, 2] = x.tolist(), y.tolist(), text[which.reshape(-1)]
+    return ('<circle cx="%.1f" cy="%.1f" r="%s"/>\n' * len(x)) % tuple(fields.ravel().tolist())
 
 
 def svg_parts(stipples):
@@ -80,9 +97,7 @@ def svg_parts(stipples):
             pick = dots.opacity == opacity
             if opacity < 1.0:
                 yield f'<g fill-opacity="{opacity:g}">\n'
-            yield "".join(f'<circle cx="{a:.1f}" cy="{b:.1f}" r="{c:.2f}"/>\n'
-                          for a, b, c in zip(dots.x[pick].tolist(), dots.y[pick].tolist(),
-                                             dots.radius[pick].tolist())).replace('r="0.', 'r=".')
+            yield circles(dots.x[pick], dots.y[pick], dots.radius[pick])
             if opacity < 1.0:
                 yield "</g>\n"
         yield "</g>\n"

@@ -142,11 +142,17 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
     collector = DotCollector()
     pending = {}  # back-face dots wait for their front face's paper
     passes = layers(renderer)
-    if any(depth == "all" for _, depth, _, _ in lined):
-        visible = [a for a in renderer.actors if a.visible]
-        passes.append((visible, None, "all"))  # depth of every surface, for translucent lines
+    visible = [a for a in renderer.actors if a.visible]
     opaque_lines = any(depth == "opaque" for _, depth, _, _ in lined)
     tinted_lines = any(tinted for _, _, tinted, _ in lined)
+    all_lines = any(depth == "all" for _, depth, _, _ in lined)
+    # Every surface's depth is the nearest of the translucent passes' (each draws the
+    # opaque structures and one face of one translucent structure), unless a translucent
+    # structure has no passes (it is not stippled): then one more pass draws them all.
+    from_layers = all(uses_texture(a.property.style) for a in visible if a.property.translucent)
+    if all_lines and not from_layers:
+        passes.append((visible, None, "all"))
+    layer_depth = tinted_lines or (all_lines and from_layers)
     tiles = [t for row in split(width, height, side) for t in row]
     bar = None
     if progress:
@@ -160,8 +166,12 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
                                                               passes[k][2] == "all"))
             cover = {}  # (actor, faces) -> paper opacity per pixel of this tile
             paper = []  # (opacity, depth) of each translucent layer, for tinted lines
+            depths = []  # each translucent layer's depth
             for number in order:
                 occluders, actor, faces = passes[number]
+                if actor is None and faces is None and all_lines and from_layers:
+                    # the translucent passes are done: the nearest of them is every surface
+                    _test_lines(lined, "all", np.minimum.reduce(depths), t, ())
                 stippled = [a for a in occluders if uses_texture(a.property.style)]
                 if faces == "all" or (actor is None and not stippled):
                     if faces == "all" or opaque_lines:
@@ -187,8 +197,9 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
                     collect_from = [actor]
                     mine = ids == renderer.actors.index(actor)
                     cover[(id(actor), faces)] = np.where(mine, actor.property.opacity, 0.0)
-                    if tinted_lines:
-                        paper.append((cover[(id(actor), faces)], target.read_depth(t)))
+                    if layer_depth:
+                        depths.append(target.read_depth(t))
+                        paper.append((cover[(id(actor), faces)], depths[-1]))
                     # A back face shows through its own front face (computed just after
                     # it: front and back passes come in pairs, back first).
                     shown = None
