@@ -22,6 +22,9 @@ STEP = 0.5  # pixels between visibility samples
 # Depth slack of the test: a few steps of a 24-bit depth buffer.
 DEPTH_TOLERANCE = 4.0 / (1 << 24)
 OPACITY_LEVELS = 16
+# Path points closer than this along the curve (pixels) are thinned to one: contour
+# points lie on every mesh edge the curve crosses, often several per pixel.
+SPACING = 1.0
 
 
 @dataclass
@@ -45,28 +48,32 @@ class LineSamples:
 
     def __init__(self, segments, modelview, projection, bias, orthographic, width, height, near):
         self.width, self.height = int(width), int(height)
-        xs, zs, chain_of, vertex, closed = [], [], [], [], []
-        for number, (points, loop) in enumerate(chain(segments)):
-            if loop:
-                points = np.vstack([points, points[:1]])
-            xy, z = project(points, modelview, projection, bias, orthographic, width, height,
-                            near)
-            step = np.linalg.norm(np.diff(xy, axis=0), axis=1)
-            n = np.maximum(np.ceil(step / STEP), 1).astype(np.int64)
-            edge = np.repeat(np.arange(len(n)), n)
-            t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
-            edge, t = np.r_[edge, len(n) - 1], np.r_[t, 1.0]  # and the chain's last point
-            xs.append(xy[edge] + t[:, None] * (xy[edge + 1] - xy[edge]))
-            zs.append(z[edge] + t * (z[edge + 1] - z[edge]))
-            vertex.append((t == 0.0) | (t == 1.0))
-            chain_of.append(np.full(len(t), number))
-            closed.append(loop)
-        empty = np.zeros(0)
-        self.xy = np.concatenate(xs) if xs else np.zeros((0, 2))
-        self.z = np.concatenate(zs) if zs else empty
-        self.vertex = np.concatenate(vertex) if vertex else empty.astype(bool)
-        self.chain_of = np.concatenate(chain_of) if chain_of else empty.astype(np.int64)
-        self.closed = closed
+        chains = chain(segments)
+        self.closed = [loop for _, loop in chains]
+        # every chain's points end to end (a loop repeats its first), projected at once
+        points = [np.vstack([p, p[:1]]) if loop else p for p, loop in chains]
+        count = np.array([len(p) for p in points], dtype=np.int64)
+        if len(points):
+            xy, z = project(np.concatenate(points), modelview, projection, bias, orthographic,
+                            width, height, near)
+        else:
+            xy, z = np.zeros((0, 2)), np.zeros(0)
+        owner = np.repeat(np.arange(len(count)), count)
+        first = np.flatnonzero(owner[1:] == owner[:-1])  # edge k joins points k and k + 1
+        step = np.linalg.norm(xy[first + 1] - xy[first], axis=1)
+        n = np.maximum(np.ceil(step / STEP), 1).astype(np.int64)
+        edge = np.repeat(first, n)
+        t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
+        # each chain's last point closes its samples
+        last = np.cumsum(count) - 1
+        edge = np.concatenate([edge, last - 1])
+        t = np.concatenate([t, np.ones(len(last))])
+        order = np.argsort(edge + t * 0.5, kind="stable")
+        edge, t = edge[order], t[order]
+        self.xy = xy[edge] + t[:, None] * (xy[edge + 1] - xy[edge])
+        self.z = z[edge] + t * (z[edge + 1] - z[edge])
+        self.vertex = (t == 0.0) | (t == 1.0)
+        self.chain_of = owner[edge]
         self.col = np.floor(self.xy[:, 0] + 0.5).astype(np.int64)
         self.row = np.floor(self.xy[:, 1] + 0.5).astype(np.int64)
         self.level = np.zeros(len(self.z), dtype=np.int64)  # 0: hidden, else opacity steps
@@ -108,7 +115,7 @@ class LineSamples:
                 continue
             xy, vertex = self.xy[a:b] + 0.5, self.vertex[a:b]
             if self.closed[number] and lv.min() == lv.max():
-                out.append((xy[:-1][vertex[:-1]], True, lv[0] / OPACITY_LEVELS))
+                out.append((thinned(xy[vertex])[:-1], True, lv[0] / OPACITY_LEVELS))
                 continue
             cuts = np.flatnonzero(np.diff(lv)) + 1
             if self.closed[number] and lv[0] == lv[-1] and len(cuts):
@@ -123,8 +130,20 @@ class LineSamples:
                     continue
                 keep = vertex[s:e].copy()
                 keep[0] = keep[-1] = True
-                out.append((xy[s:e][keep], False, lv[s] / OPACITY_LEVELS))
+                out.append((thinned(xy[s:e][keep]), False, lv[s] / OPACITY_LEVELS))
         return out
+
+
+def thinned(points):
+    """``points`` less those within SPACING (along the curve) of the last one kept; the two
+    ends stay.  On a smooth curve of radius R pixels a chord of L pixels strays L^2 / 8R."""
+    if len(points) <= 2:
+        return points
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    bin_of = np.floor(along / SPACING).astype(np.int64)
+    keep = np.r_[True, bin_of[1:] != bin_of[:-1]]
+    keep[-1] = True
+    return points[keep]
 
 
 def collect(name, lines, samples):
