@@ -279,3 +279,23 @@ def test_translucent_shaded_structures_lines_hide_behind_its_own_faces(window):
     assert len(shell) == len(opaque)
     for a, b in zip(shell.paths, opaque.paths):
         assert np.allclose(a, b, atol=0.6)
+
+
+def test_cli_writes_lines_into_svg_and_pdf(tmp_path, capsys):
+    import json
+
+    from pystipple.cli import main
+
+    mesh = tmp_path / "box.stl"
+    trimesh.creation.box().export(mesh)
+    for name in ("box.svg", "box.pdf"):
+        out = tmp_path / name
+        assert main(["render", str(mesh), "-o", str(out), "--size", "96", "80", "--lines",
+                     "crease", "--azimuth", "30", "--elevation", "25", "--json",
+                     "--no-progress"]) == 0
+        record = json.loads(capsys.readouterr().out)
+        assert 9 <= record["line_paths"] <= 12  # the creases seen, one path an edge at most
+    root = ET.parse(tmp_path / "box.svg").getroot()
+    groups = [g.get("id") for g in root.findall(f"{SVG}g")]
+    assert groups == ["box", "box-lines"]
+    assert (tmp_path / "box.pdf").read_bytes().startswith(b"%PDF")

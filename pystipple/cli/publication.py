@@ -137,6 +137,7 @@ def run(args):
                                        metadata, physical)
             (write_svg if suffix == ".svg" else write_pdf)(out, stipples)
             result = {"dots": stipples.dot_count, "underlay": stipples.underlay is not None,
+                      "line_paths": sum(len(s) for s in stipples.lines),
                       "bytes_per_dot": round(out.stat().st_size / max(stipples.dot_count, 1), 2)}
         seconds = time.perf_counter() - start
         gl_renderer = window.context.renderer_name()

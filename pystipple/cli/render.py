@@ -13,8 +13,8 @@ Render INPUT (a mesh file: STL, PLY, OBJ, OFF, VTK, VTP; a scene file: .toml; or
 segmentation, drawn with the scene 'pystipple scene init' would write) to an image with
 texture-based stippling, offscreen. The output's extension names its format: .png (drawn
 in tiles and streamed: any size in bounded memory), .svg or .pdf (one vector dot per
-visible texel, grouped per structure; shading and coloured paper as an embedded raster
-underlay), .jpg, .tif, .webp (lossless) or .bmp. The cube edge follows from
+visible texel, grouped per structure; visible silhouettes and feature lines as paths;
+shading and coloured paper as an embedded raster underlay), .jpg, .tif, .webp (lossless) or .bmp. The cube edge follows from
 --texture-screen-size by inverse mapping at the object's bounding-box centre unless
 --cube-size fixes it. --print-size, --dpi and --dot-size size the picture and its dots
 on paper."""
