@@ -130,14 +130,23 @@ class DotCollector:
         beneath every dot rather than paper between them.
         """
         covered = np.isfinite(intensity)
-        if not covered.any() or dot_opacity <= 0.0:
-            return
         flat = np.flatnonzero(covered)
         rows, cols = np.divmod(flat, covered.shape[1])
-        p = position.reshape(-1, 3)[flat].astype(np.float64)
-        n = normal.reshape(-1, 3)[flat].astype(np.float64)
-        reach = cm.clamp_intensity(intensity.reshape(-1)[flat]) - cm.TONE_TOLERANCE
-        shown = np.ones(len(flat)) if transmittance is None else transmittance.reshape(-1)[flat]
+        self.add_pixels(group, part, grey, rows + top, cols + left,
+                        position.reshape(-1, 3)[flat], normal.reshape(-1, 3)[flat],
+                        intensity.reshape(-1)[flat], levels, dot_opacity, hit,
+                        None if transmittance is None else transmittance.reshape(-1)[flat])
+
+    def add_pixels(self, group, part, grey, rows, cols, position, normal, intensity, levels,
+                   dot_opacity, hit, shown=None):
+        """``add`` for covered pixels given as lists: image rows and columns (N,), position
+        and normal (N, 3), intensity (N,), ``shown`` (N,) or None."""
+        if len(rows) == 0 or dot_opacity <= 0.0:
+            return
+        p = np.asarray(position, dtype=np.float64)
+        n = np.asarray(normal, dtype=np.float64)
+        reach = cm.clamp_intensity(intensity) - cm.TONE_TOLERANCE
+        shown = np.ones(len(rows)) if shown is None else np.asarray(shown, dtype=np.float64)
         grey = np.asarray(grey)
         size = grey.shape[0]
         for index, level in enumerate(levels):
@@ -161,7 +170,7 @@ class DotCollector:
             slot = group
             self._keys.setdefault(slot, []).append(key)
             self._xy.setdefault(slot, []).append(
-                np.column_stack([cols[dark] + left + 0.5, rows[dark] + top + 0.5]))
+                np.column_stack([cols[dark] + 0.5, rows[dark] + 0.5]))
 
     def dots(self, names):
         """One StructureDots per name in ``names`` (in that order)."""

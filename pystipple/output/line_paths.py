@@ -82,10 +82,10 @@ class LineSamples:
         """Mark the samples that fall in this tile and pass ``z <= depth`` (LEQUAL) visible.
 
         ``depth`` is the tile's window depth (H, W), top row first.
-        ``paper`` lists translucent layers as (opacity, depth) pairs of
-        (H, W) arrays: a layer nearer than a sample tints it, as blending
-        over the drawn line does in the raster (one behind fails the depth
-        test there).
+        ``paper`` lists translucent layers as (pixels, opacity, depth): where
+        its pixels (H, W, bool) lie nearer than a sample (depth (H, W)) the
+        layer tints it, as blending over the drawn line does in the raster
+        (one behind fails the depth test there).
         """
         h, w = depth.shape
         r, c = self.row - top, self.col - left
@@ -95,8 +95,8 @@ class LineSamples:
         seen = self.z[k] <= depth[r, c].astype(np.float64) + DEPTH_TOLERANCE
         k, r, c = k[seen], r[seen], c[seen]
         shown = np.ones(len(k))
-        for opacity, front in paper:
-            shown *= 1.0 - np.where(front[r, c] < self.z[k], opacity[r, c], 0.0)
+        for pixels, opacity, front in paper:
+            shown *= 1.0 - np.where(pixels[r, c] & (front[r, c] < self.z[k]), opacity, 0.0)
         self.level[k] = np.rint(shown * OPACITY_LEVELS)
 
     def runs(self):

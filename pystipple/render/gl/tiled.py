@@ -28,8 +28,9 @@ class TileTarget:
                           states=states, tile=tile)
         check_gl_errors("tile")
 
-    def read(self, tile, index=0):
-        """The tile's pixels of colour attachment ``index``, top row first."""
+    def read(self, tile, index=0, flip=True):
+        """The tile's pixels of colour attachment ``index``, top row first (``flip=False``:
+        GL's order, bottom row first, contiguous)."""
         from OpenGL import GL
 
         floating = self.colors[index] == "rgba32f"
@@ -39,7 +40,7 @@ class TileTarget:
         GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
         GL.glReadPixels(0, 0, tile.width, tile.height, GL.GL_RGBA,
                         GL.GL_FLOAT if floating else GL.GL_UNSIGNED_BYTE, out)
-        return out[::-1]
+        return out[::-1] if flip else out
 
     def read_depth(self, tile):
         """The tile's window depth in [0, 1], (H, W) float32, top row first."""

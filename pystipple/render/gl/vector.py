@@ -164,8 +164,9 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
             # Translucent passes first: the paper they lay over what lies behind.
             order = sorted(range(len(passes)), key=lambda k: (passes[k][1] is None,
                                                               passes[k][2] == "all"))
-            cover = {}  # (actor, faces) -> paper opacity per pixel of this tile
-            paper = []  # (opacity, depth) of each translucent layer, for tinted lines
+            # (actor, faces) -> (its pixels in the layer, flat GL order; its opacity)
+            cover = {}
+            paper = []  # (pixels, opacity, depth) of each translucent layer, for tinted lines
             depths = []  # each translucent layer's depth
             for number in order:
                 occluders, actor, faces = passes[number]
@@ -185,41 +186,45 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
                 with gl_call_errors():
                     _draw_layer(renderer, window.resources, t, occluders, actor, faces, states)
                 check_gl_errors("dot pass")
-                first, second = target.read(t, 0), target.read(t, 1)
-                ids = np.rint(second[..., 3]).astype(np.int64) - 1
+                # GL order (bottom row first), flat: pixels are gathered, never flipped whole
+                first = target.read(t, 0, flip=False).reshape(-1, 4)
+                second = target.read(t, 1, flip=False).reshape(-1, 4)
+                ids = np.rint(second[:, 3]).astype(np.int64) - 1
                 if actor is None:
                     collect_from = stippled
-                    # Every translucent surface in front of an opaque one covers it.
-                    shown = np.prod([1.0 - c for c in cover.values()], axis=0) if cover else None
                     if opaque_lines:
                         _test_lines(lined, "opaque", target.read_depth(t), t, paper)
                 else:
                     collect_from = [actor]
                     mine = ids == renderer.actors.index(actor)
-                    cover[(id(actor), faces)] = np.where(mine, actor.property.opacity, 0.0)
+                    cover[(id(actor), faces)] = (mine, actor.property.opacity)
                     if layer_depth:
                         depths.append(target.read_depth(t))
-                        paper.append((cover[(id(actor), faces)], depths[-1]))
-                    # A back face shows through its own front face (computed just after
-                    # it: front and back passes come in pairs, back first).
-                    shown = None
+                        paper.append((mine.reshape(t.height, t.width)[::-1],
+                                      actor.property.opacity, depths[-1]))
                 for a in collect_from:
-                    mine = ids == renderer.actors.index(a)
-                    if not mine.any():
+                    flat = np.flatnonzero(ids == renderer.actors.index(a))
+                    if not len(flat):
                         continue
-                    intensity = np.where(mine, first[..., 3], np.nan)
+                    gl_row, col = np.divmod(flat, t.width)
                     prop = a.property
                     part = number * len(renderer.actors) + renderer.actors.index(a)
-                    collector_args = (a.name, part, (prop.texture or renderer.texture).grey,
-                                      first[..., :3], second[..., :3], intensity,
-                                      actor_levels(a), prop.dot_opacity, prop.hit, t.left, t.top)
+                    pixels = (a.name, part, (prop.texture or renderer.texture).grey,
+                              t.top + t.height - 1 - gl_row, t.left + col, first[flat, :3],
+                              second[flat, :3], first[flat, 3], actor_levels(a),
+                              prop.dot_opacity, prop.hit)
                     if faces == "back":
-                        pending[id(a)] = collector_args
+                        # a back face shows through its own front face (the next pass)
+                        pending[id(a)] = (pixels, flat)
+                    elif cover:  # every translucent surface in front of an opaque one covers it
+                        collector.add_pixels(*pixels, np.prod(
+                            [1.0 - opacity * m[flat] for m, opacity in cover.values()], axis=0))
                     else:
-                        collector.add(*collector_args, transmittance=shown)
+                        collector.add_pixels(*pixels)
                 if faces == "front" and id(actor) in pending:
-                    collector.add(*pending.pop(id(actor)),
-                                  transmittance=1.0 - cover[(id(actor), "front")])
+                    pixels, flat = pending.pop(id(actor))
+                    m, opacity = cover[(id(actor), "front")]
+                    collector.add_pixels(*pixels, 1.0 - opacity * m[flat])
                 if bar is not None:
                     bar.update()
     finally:
