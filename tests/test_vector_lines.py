@@ -299,3 +299,14 @@ def test_cli_writes_lines_into_svg_and_pdf(tmp_path, capsys):
     groups = [g.get("id") for g in root.findall(f"{SVG}g")]
     assert groups == ["box", "box-lines"]
     assert (tmp_path / "box.pdf").read_bytes().startswith(b"%PDF")
+
+
+def test_translucent_front_dots_keep_their_opacity_and_back_dots_take_the_papers(window):
+    r = Renderer()
+    r.add_actor(Actor(from_trimesh(trimesh.creation.icosphere(3)),
+                      Property(style="color-stipple", color=(0.8, 0.5, 0.4), opacity=0.5),
+                      name="shell"))
+    r.reset_camera()
+    (shell,) = render_stipples(window, r, window.width, window.height).structures
+    values, counts = np.unique(shell.opacity, return_counts=True)
+    assert values.tolist() == [0.5, 1.0] and counts.min() > 20  # back faces, front faces

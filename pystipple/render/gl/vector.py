@@ -216,7 +216,8 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
                     if faces == "back":
                         # a back face shows through its own front face (the next pass)
                         pending[id(a)] = (pixels, flat)
-                    elif cover:  # every translucent surface in front of an opaque one covers it
+                    elif actor is None and cover:
+                        # every translucent surface in front of an opaque one covers it
                         collector.add_pixels(*pixels, np.prod(
                             [1.0 - opacity * m[flat] for m, opacity in cover.values()], axis=0))
                     else:
