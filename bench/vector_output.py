@@ -97,7 +97,7 @@ def stage_seconds(window, renderer, size):
         return run
 
     saved = [(vector, "render_underlay"), (vector, "line_samples"), (vector, "_draw_layer"),
-             (vector.DotCollector, "add"), (tiled.TileTarget, "read"),
+             (vector.DotCollector, "add_pixels"), (tiled.TileTarget, "read"),
              (tiled.TileTarget, "read_depth")]
     originals = [getattr(owner, name) for owner, name in saved]
     names = ["underlay (render, read)", "lines: segments, chains, samples", "passes: draw",
