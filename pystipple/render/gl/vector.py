@@ -51,22 +51,32 @@ def layers(renderer):
     return out
 
 
-def _draw_layer(renderer, resources, tile, occluders, actor, faces, states):
+def _draw_layer(renderer, resources, tile, occluders, actor, faces, states, colour=True):
+    """One attribute pass.  With a translucent ``actor`` only its pixels are read, so the
+    occluders go into depth alone (llvmpipe then skips their fragment work); ``colour=False``
+    draws everything into depth alone."""
     from OpenGL import GL
 
     cam = renderer.camera  # clipping range and cube states: advance_levels, for every pass
     begin_pass(tile.width, tile.height, (0.0, 0.0, 0.0, 0.0))
     GL.glLoadMatrixd(tile.crop(cam.projection_matrix(tile.image_width / tile.image_height)).T)
     view = cam.view_matrix()
-    for a in occluders:
-        renderer._draw_actor(resources, a, view, MEASUREMENT_STYLE, None,
-                             states=states)
-    if actor is not None:
-        GL.glEnable(GL.GL_CULL_FACE)
-        GL.glCullFace(GL.GL_FRONT if faces == "back" else GL.GL_BACK)
-        renderer._draw_actor(resources, actor, view, MEASUREMENT_STYLE, None,
-                             states=states)
-        GL.glDisable(GL.GL_CULL_FACE)
+    if actor is not None or not colour:
+        GL.glColorMask(GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE)
+    try:
+        for a in occluders:
+            renderer._draw_actor(resources, a, view, MEASUREMENT_STYLE, None,
+                                 states=states)
+        if colour:
+            GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
+        if actor is not None:
+            GL.glEnable(GL.GL_CULL_FACE)
+            GL.glCullFace(GL.GL_FRONT if faces == "back" else GL.GL_BACK)
+            renderer._draw_actor(resources, actor, view, MEASUREMENT_STYLE, None,
+                                 states=states)
+            GL.glDisable(GL.GL_CULL_FACE)
+    finally:
+        GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
     GL.glUseProgram(0)
 
 
@@ -244,7 +254,8 @@ def _depth_pass(window, renderer, target, tile, occluders, states, lined, depth,
     window.context.make_current()
     target.framebuffer.bind()
     with gl_call_errors():
-        _draw_layer(renderer, window.resources, tile, occluders, None, None, states)
+        _draw_layer(renderer, window.resources, tile, occluders, None, None, states,
+                    colour=False)
     check_gl_errors("depth pass")
     _test_lines(lined, depth, target.read_depth(tile), tile, paper)
 
