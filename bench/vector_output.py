@@ -183,6 +183,25 @@ def scene_row(scene, size, folder, repeats=2):
             "stages_seconds": stages}
 
 
+def table(rows):
+    """The Markdown table of ``rows`` (and the stages of the 2048-pixel exports)."""
+    lines = ["| scene | px | dots | paths | SVG MB | SVG B/dot | PDF B/dot | SVG agree | "
+             "PDF agree | PNG s | vector s | vector CPU s | naive trace s | naive CPU s | "
+             "speed-up (CPU) | from scene |", "|" + "---|" * 16]
+    lines += [f"| {r['scene']} | {r['size']} | {r['dots']} | {r['line_paths']} | "
+              f"{r['svg_bytes'] / 1e6:.2f} | {r['svg_bytes_per_dot']} | "
+              f"{r['pdf_bytes_per_dot']} | {r['svg_agreement']:.3f} | {r['pdf_agreement']:.3f} | "
+              f"{r['png_seconds']} | {r['vector_seconds']} | {r['vector_cpu_seconds']} | "
+              f"{r['naive_trace_seconds']} | {r['naive_trace_cpu_seconds']} | "
+              f"{r['naive_trace_cpu_seconds'] / r['vector_cpu_seconds']:.2f} | "
+              f"{r['speedup_vs_naive_from_scene']} |" for r in rows]
+    for r in rows:
+        if r["stages_seconds"]:
+            lines += ["", f"Stages of one {r['scene']} export at {r['size']} px (seconds):", ""]
+            lines += [f"- {k}: {v}" for k, v in r["stages_seconds"].items()]
+    return "\n".join(lines) + "\n"
+
+
 SIZES = (256, 512, 1024, 2048)
 
 
@@ -204,20 +223,8 @@ def main(argv=None):
     (RESULTS / "vector_output.json").write_text(json.dumps(
         {"cpu": cpu_model(), "note": "2 shared cores, other jobs running: times are noisy",
          "rows": rows}, indent=1) + "\n")
-    lines = ["| scene | px | dots | paths | SVG MB | SVG B/dot | PDF B/dot | SVG agree | "
-             "PDF agree | PNG s | vector s | naive trace s | speed-up | from scene |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    lines += [f"| {r['scene']} | {r['size']} | {r['dots']} | {r['line_paths']} | "
-              f"{r['svg_bytes'] / 1e6:.2f} | {r['svg_bytes_per_dot']} | "
-              f"{r['pdf_bytes_per_dot']} | {r['svg_agreement']:.3f} | {r['pdf_agreement']:.3f} | "
-              f"{r['png_seconds']} | {r['vector_seconds']} | {r['naive_trace_seconds']} | "
-              f"{r['speedup_vs_naive']} | {r['speedup_vs_naive_from_scene']} |" for r in rows]
-    for r in rows:
-        if r["stages_seconds"]:
-            lines += ["", f"Stages of one {r['scene']} export at {r['size']} px (seconds):", ""]
-            lines += [f"- {k}: {v}" for k, v in r["stages_seconds"].items()]
-    (RESULTS / "vector_output.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    (RESULTS / "vector_output.md").write_text(table(rows))
+    print(table(rows))
 
 
 if __name__ == "__main__":
