@@ -10,7 +10,8 @@ raster underlay: the same render with a blank tone texture and no lines,
 i.e. the image without its dots and lines.  Silhouettes and feature lines
 are tested against the depth of the passes the line pass tests against
 (``render.gl.lines``): opaque structures' lines against the opaque pass,
-translucent structures' lines against one more pass of every surface.
+translucent structures' lines against the nearest of every surface (the
+translucent passes' depths, or one more pass where those lack a structure).
 """
 
 import numpy as np
@@ -53,8 +54,8 @@ def layers(renderer):
 
 def _draw_layer(renderer, resources, tile, occluders, actor, faces, states, colour=True):
     """One attribute pass.  With a translucent ``actor`` only its pixels are read, so the
-    occluders go into depth alone (llvmpipe then skips their fragment work); ``colour=False``
-    draws everything into depth alone."""
+    occluders go into depth alone (colour writes off); ``colour=False`` draws everything
+    into depth alone."""
     from OpenGL import GL
 
     cam = renderer.camera  # clipping range and cube states: advance_levels, for every pass
