@@ -16,7 +16,8 @@ from .. import __version__
 from ..atomic_file import atomic_output
 
 PX_PER_INCH_DEFAULT = 72.0  # one pixel per point when no print size is set
-# zlib level of the underlay image: level 6 took a quarter of the export at 2048 px
+# zlib level of the underlay image: at 2048 px (liver) level 6 took 0.19 s for 0.87 MB,
+# level 1 0.09 s for 1.11 MB
 IMAGE_COMPRESSION = 1
 
 

@@ -19,8 +19,8 @@ SVG_NS = "http://www.w3.org/2000/svg"
 XLINK_NS = "http://www.w3.org/1999/xlink"
 RDF_NS = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
 DC_NS = "http://purl.org/dc/elements/1.1/"
-# zlib level of the embedded underlay: shading compresses well at any level, and
-# level 6 (Pillow's default) took a third of the export time at 2048 px.
+# zlib level of the embedded underlay: at 2048 px (liver) level 6, Pillow's default,
+# took 0.49 s for 0.80 MB, level 1 0.24 s for 1.03 MB.
 PNG_COMPRESSION = 1
 
 
