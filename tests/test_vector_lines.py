@@ -310,3 +310,15 @@ def test_translucent_front_dots_keep_their_opacity_and_back_dots_take_the_papers
     (shell,) = render_stipples(window, r, window.width, window.height).structures
     values, counts = np.unique(shell.opacity, return_counts=True)
     assert values.tolist() == [0.5, 1.0] and counts.min() > 20  # back faces, front faces
+
+
+def test_a_line_far_longer_than_the_image_stays_bounded():
+    eye = np.eye(4)
+    projection = np.diag([1.0, 1.0, -1.0, 1.0])
+    projection[2, 3] = 0.0
+    seg = np.array([[[-1e6, 0.0, 0.0], [1e6, 0.0, 0.0]]])  # 1e8 pixels long
+    s = LineSamples(seg, eye, projection, 0.0, True, 100, 40, 0.0)
+    assert len(s.z) <= (100 + 2) / 0.5 + 4  # sampled across the image only
+    s.test(np.ones((40, 100), np.float32))
+    ((points, closed, opacity),) = s.runs()
+    assert points[0, 0] < 1.0 and points[-1, 0] > 99.0  # still crosses the whole image

@@ -60,15 +60,22 @@ class LineSamples:
             xy, z = np.zeros((0, 2)), np.zeros(0)
         owner = np.repeat(np.arange(len(count)), count)
         first = np.flatnonzero(owner[1:] == owner[:-1])  # edge k joins points k and k + 1
+        # Sample each edge where it crosses the image (a pixel of margin) only: an edge can
+        # reach far off the image (zoomed in, near the eye).  Its start is a sample too, so a
+        # curve leaving the image breaks its run there.
+        ta, tb = clip_to_box(xy[first], xy[first + 1], (-1.0, -1.0),
+                             (float(width), float(height)))
         step = np.linalg.norm(xy[first + 1] - xy[first], axis=1)
-        n = np.maximum(np.ceil(step / STEP), 1).astype(np.int64)
-        edge = np.repeat(first, n)
-        t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
-        # each chain's last point closes its samples
-        last = np.cumsum(count) - 1
-        edge = np.concatenate([edge, last - 1])
-        t = np.concatenate([t, np.ones(len(last))])
-        order = np.argsort(edge + t * 0.5, kind="stable")
+        inside = np.nan_to_num(step * np.maximum(tb - ta, 0.0), nan=0.0, posinf=0.0)
+        n = np.where(tb >= ta, np.ceil(inside / STEP) + 1, 0).astype(np.int64)
+        k = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+        span = np.repeat(np.maximum(n - 1, 1), n)
+        between = np.repeat(ta, n) + np.repeat(tb - ta, n) * k / span
+        strict = (between > 0.0) & (between < 1.0)  # the ends are the vertices' samples
+        edge = np.concatenate([first, np.repeat(first, n)[strict], np.cumsum(count) - 2])
+        t = np.concatenate([np.zeros(len(first)), between[strict],
+                            np.ones(len(count))])  # and each chain's last point
+        order = np.lexsort((t, edge))
         edge, t = edge[order], t[order]
         self.xy = xy[edge] + t[:, None] * (xy[edge + 1] - xy[edge])
         self.z = z[edge] + t * (z[edge + 1] - z[edge])
@@ -132,6 +139,25 @@ class LineSamples:
                 keep[0] = keep[-1] = True
                 out.append((thinned(xy[s:e][keep]), False, lv[s] / OPACITY_LEVELS))
         return out
+
+
+def clip_to_box(a, b, low, high):
+    """Parameters [t0, t1] of the part of each segment a + t (b - a), t in [0, 1], inside
+    the box low..high (Liang-Barsky); t0 > t1 where none is."""
+    t0, t1 = np.zeros(len(a)), np.ones(len(a))
+    d = b - a
+    for axis in range(2):
+        p, q = a[:, axis], d[:, axis]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            enter = (low[axis] - p) / q
+            leave = (high[axis] - p) / q
+        parallel = q == 0.0
+        inside = (p >= low[axis]) & (p <= high[axis])
+        t0 = np.maximum(t0, np.where(parallel, np.where(inside, -np.inf, np.inf),
+                                     np.minimum(enter, leave)))
+        t1 = np.minimum(t1, np.where(parallel, np.where(inside, np.inf, -np.inf),
+                                     np.maximum(enter, leave)))
+    return t0, t1
 
 
 def thinned(points):
