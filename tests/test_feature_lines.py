@@ -211,3 +211,55 @@ def test_open_hemisphere_contour_ends_on_its_rim(sphere):
     ends = contour.points[degree == 1]
     assert len(ends) == 2 and np.all(ends[:, 2] < 0.1)  # both ends at the rim (z ~ 0)
     assert len(fg.creases(30.0)) == 0  # rim edges are boundary, not creases
+
+
+def _brute_zero_set(vertices, faces, values):
+    """Face by face: the segment between the two edges whose ends differ in sign (g >= 0 positive)."""
+    found = []
+    for face in faces:
+        ends = []
+        for k in range(3):
+            i, j = sorted((int(face[k]), int(face[(k + 1) % 3])))
+            if (values[i] >= 0.0) != (values[j] >= 0.0):
+                t = values[i] / (values[i] - values[j])
+                ends.append(tuple(vertices[i] + t * (vertices[j] - vertices[i])))
+        assert len(ends) in (0, 2)
+        if ends:
+            found.append(tuple(sorted(ends)))
+    return sorted(found)
+
+
+def test_zero_crossings_equal_a_face_by_face_count_with_ties(mc_sphere):
+    from pystipple.geometry.feature_lines import zero_crossings
+
+    fg = FeatureGeometry(mc_sphere, normal_smoothing=0)
+    rng = np.random.default_rng(3)
+    # Rounded values: many vertices exactly zero, which count as positive.
+    values = np.round(rng.normal(size=len(fg.vertices)), 1)
+    assert np.count_nonzero(values == 0.0) > 100
+    subset = rng.permutation(len(fg.faces))[: len(fg.faces) // 3]
+    for ids in (None, subset):
+        got = zero_crossings(fg.vertices, fg.faces, fg.edges, values, face_ids=ids)
+        faces = fg.faces if ids is None else fg.faces[ids]
+        want = _brute_zero_set(fg.vertices, faces, values)
+        # A point at t = 0 sits on a vertex, so segments may coincide: compare as lists.
+        segs = sorted(tuple(sorted(map(tuple, s))) for s in got.lines())
+        assert len(got) == len(want) and segs == want
+        # Ascending face order, and each point on its own edge.
+        assert np.all(np.diff(got.edge_of_point) > 0)
+
+
+def test_contours_stay_exact_while_culling_rests(mc_sphere):
+    """On a noisy mesh the culling keeps most faces and rests; the set must not change."""
+    from pystipple.geometry.feature_lines import contour_values, zero_crossings
+
+    fg = FeatureGeometry(mc_sphere, normal_smoothing=0)  # raw normals: culling keeps many
+    for step in range(FeatureGeometry.CULLING_REST + 3):
+        eye = view_eye(5.0 * step, 15.0, 60.0)
+        got = fg.contours(eye=eye)
+        full = zero_crossings(fg.vertices, fg.faces, fg.edges,
+                              contour_values(fg.vertices, fg.normals, eye=eye))
+        assert np.array_equal(got.points, full.points)
+        assert np.array_equal(got.segments, full.segments)
+        if step == 0:
+            assert fg._culling_rest == FeatureGeometry.CULLING_REST

@@ -67,26 +67,36 @@ def crease_edges(vertices, faces, edges, angle_degrees):
     return np.flatnonzero(ok & (cosine < np.cos(np.radians(angle_degrees))))
 
 
+# Corner-sign code of a face (bit k set: g >= 0 at corner k) -> its two crossed
+# edges, lower slot first (edge k joins corners k and k+1); 0 and 7 cross nothing.
+_CROSSED_EDGES = np.array([[0, 0], [0, 2], [0, 1], [1, 2], [1, 2], [0, 1], [0, 2], [0, 0]])
+
+
 def zero_crossings(vertices, faces, edges, values, keep_faces=None, face_ids=None):
     """The zero set of the per-vertex ``values``, linear in each triangle.
 
     A vertex value of exactly zero counts as positive, so the set never
     passes through a vertex and every crossed face has exactly two crossed
     edges.  ``keep_faces`` (bool, M) or ``face_ids`` limit it to some faces.
+    Segments come in ascending face order, whichever faces were given.
     """
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces)
-    ids = np.arange(len(f)) if face_ids is None else np.asarray(face_ids)
-    if keep_faces is not None:
-        ids = ids[keep_faces[ids]]
     g = np.asarray(values, dtype=np.float64)
-    positive = (g >= 0.0).view(np.int8)
-    corner = positive[f[ids]]
-    count = corner.sum(axis=1)
-    mixed = np.flatnonzero((count > 0) & (count < 3))
-    corner = corner[mixed]
-    crossed_edge = corner != corner[:, [1, 2, 0]]   # edge k: corners k, k+1
-    seg_edges = edges.of_face[ids[mixed]][crossed_edge].reshape(-1, 2)
+    positive = (g >= 0.0).view(np.uint8)
+    ids = None if face_ids is None else np.asarray(face_ids)
+    if keep_faces is not None:
+        ids = np.flatnonzero(keep_faces) if ids is None else ids[keep_faces[ids]]
+    corner = positive[f] if ids is None else positive[f[ids]]
+    code = corner[:, 0] | (corner[:, 1] << 1) | (corner[:, 2] << 2)
+    mixed = np.flatnonzero((code != 0) & (code != 7))
+    code = code[mixed]
+    if ids is not None:
+        mixed = ids[mixed]
+        if len(mixed) > 1 and not np.all(mixed[1:] > mixed[:-1]):
+            order = np.argsort(mixed)
+            mixed, code = mixed[order], code[order]
+    seg_edges = np.take_along_axis(edges.of_face[mixed], _CROSSED_EDGES[code], axis=1)
     used, inverse = np.unique(seg_edges, return_inverse=True)
     a, b = edges.vertices[used, 0], edges.vertices[used, 1]
     t = g[a] / (g[a] - g[b])  # signs differ, so no division by zero
@@ -320,6 +330,7 @@ class FeatureGeometry:
         self._creases = {}
         self._tensors = None
         self._culling = None
+        self._culling_rest = 0  # frames left without culling
         self._cache = cache
         self._key = cache.key(mesh, [smoothing, normal_smoothing]) if cache is not None else None
         stored = cache.load(self._key, "base") if cache is not None else None
@@ -367,15 +378,25 @@ class FeatureGeometry:
             self._culling = ContourCulling(self.vertices, self.faces, self.normals)
         return self._culling
 
+    # Culling pays where it leaves few faces (smooth meshes).  On a noisy mesh it keeps
+    # most of them and costs more than it saves, so after such a frame it rests a while.
+    CULLING_REST = 16
+
     def contours(self, eye=None, direction=None):
-        faces = self.culling.candidate_faces(eye, direction)
+        faces = None
+        if self._culling_rest > 0:
+            self._culling_rest -= 1
+        else:
+            faces = self.culling.candidate_faces(eye, direction)
+            if 4 * len(faces) > len(self.faces):
+                self._culling_rest, faces = self.CULLING_REST, None
         # g is needed at the candidates' corners only (a few per cent of a big mesh).
-        if 3 * len(faces) < len(self.vertices):
+        if faces is not None and 3 * len(faces) < len(self.vertices):
             corners = self.faces[faces].reshape(-1)
             g = np.zeros(len(self.vertices))
             g[corners] = contour_values(self.vertices[corners], self.normals[corners], eye,
                                         direction)
-        else:  # noisy surfaces leave many candidates: every vertex once is cheaper
+        else:
             g = contour_values(self.vertices, self.normals, eye, direction)
         return zero_crossings(self.vertices, self.faces, self.edges, g, face_ids=faces)
 
