@@ -67,9 +67,13 @@ def crease_edges(vertices, faces, edges, angle_degrees):
     return np.flatnonzero(ok & (cosine < np.cos(np.radians(angle_degrees))))
 
 
-# Corner-sign code of a face (bit k set: g >= 0 at corner k) -> its two crossed
-# edges, lower slot first (edge k joins corners k and k+1); 0 and 7 cross nothing.
-_CROSSED_EDGES = np.array([[0, 0], [0, 2], [0, 1], [1, 2], [1, 2], [0, 1], [0, 2], [0, 0]])
+# Corner-sign code of a face (bit k set: g >= 0 at corner k) -> its two crossed edges
+# (edge k joins corners k and k+1); 0 and 7 cross nothing.  The segment runs from the
+# edge where the face's corner order steps from g >= 0 to g < 0 to the edge where it
+# steps back.  Neighbours traverse their shared edge the other way round, so on a
+# consistently wound mesh each point starts one segment and ends the other: the
+# curves come out head to tail (``chains`` relies on it).
+_CROSSED_EDGES = np.array([[0, 0], [0, 2], [1, 0], [1, 2], [2, 1], [0, 1], [2, 0], [0, 0]])
 
 
 def zero_crossings(vertices, faces, edges, values, keep_faces=None, face_ids=None):
@@ -293,6 +297,77 @@ def without_short_pieces(level_set, min_length):
     total = np.bincount(owner, weights=length, minlength=len(roots))
     keep = total[owner] >= min_length
     return LevelSet(level_set.points, level_set.segments[keep], level_set.edge_of_point)
+
+
+def chains(level_set, min_length=0.0, step=0.0):
+    """The curves of ``level_set`` less the pieces shorter than ``min_length``, each
+    redrawn as chords between its own points about ``step`` apart (0: every point).
+
+    A smooth contour crosses a face every fraction of a pixel; one chord per
+    ``step`` draws the same curve with far fewer line primitives.  It needs
+    the curves head to tail (``zero_crossings`` on a consistently wound
+    mesh); otherwise only the short pieces are removed.  Found by pointer
+    doubling: the lowest point index names each cycle, which is cut open
+    there; then each point's arc length from its piece's start.
+    """
+    count = len(level_set.points)
+    if len(level_set) == 0:
+        return level_set
+    a, b = level_set.segments[:, 0], level_set.segments[:, 1]
+    if np.bincount(a, minlength=count).max() > 1 or np.bincount(b, minlength=count).max() > 1:
+        return without_short_pieces(level_set, min_length)
+    idx = np.arange(count)
+    nxt, prv = idx.copy(), idx.copy()
+    nxt[a], prv[b] = b, a
+    # The lowest index within 2^k - 1 steps either way: once a round changes nothing,
+    # it is the lowest of the whole piece.
+    label, n, p = idx.copy(), nxt, prv
+    while True:
+        lower = np.minimum(label, np.minimum(label[n], label[p]))
+        if np.array_equal(lower, label):
+            break
+        label, n, p = lower, n[n], p[p]
+    # Pieces without a start are cycles: cut each open before its lowest point.
+    is_start = prv == idx
+    open_piece = np.zeros(count, dtype=bool)
+    open_piece[label[is_start]] = True
+    cycle_root = np.flatnonzero((label == idx) & ~open_piece)
+    last_of_cycle = prv[cycle_root]
+    prv_cut, nxt_cut = prv.copy(), nxt.copy()
+    prv_cut[cycle_root], nxt_cut[last_of_cycle] = cycle_root, last_of_cycle
+    pts = level_set.points
+    arc = np.linalg.norm(pts - pts[prv_cut], axis=1)
+    root = prv_cut
+    while True:  # Wyllie's list ranking: arc length from the piece's start
+        arc = arc + arc[root]
+        root = root[root]
+        if np.array_equal(root[root], root):  # every point's root is its start
+            break
+    ends = np.flatnonzero(nxt_cut == idx)
+    closing = np.zeros(count)
+    closing[last_of_cycle] = np.linalg.norm(pts[cycle_root] - pts[last_of_cycle], axis=1)
+    total = np.zeros(count)
+    total[root[ends]] = arc[ends] + closing[ends]
+    piece_length = total[root]
+    keep = piece_length >= min_length if min_length > 0 else np.ones(count, dtype=bool)
+    if step > 0:
+        tick = np.floor(arc / step)
+        pick = (prv_cut == idx) | (nxt_cut == idx) | (tick != tick[prv_cut])
+        pick |= piece_length < 4.0 * step  # a tiny loop keeps its shape
+    else:
+        pick = np.ones(count, dtype=bool)
+    chosen = np.flatnonzero(keep & pick)
+    order = chosen[np.lexsort((arc[chosen], root[chosen]))]
+    sorted_root = root[order]
+    follows = np.flatnonzero(sorted_root[1:] == sorted_root[:-1])
+    position = np.empty(count, dtype=np.int64)
+    position[order] = np.arange(len(order))
+    # Each kept cycle closes from its last chosen point back to its root.
+    kept_cycles = cycle_root[keep[cycle_root]]
+    last = np.searchsorted(sorted_root, kept_cycles, side="right") - 1
+    segments = np.concatenate([np.stack([follows, follows + 1], axis=1),
+                               np.stack([last, position[kept_cycles]], axis=1)])
+    return LevelSet(pts[order], segments, level_set.edge_of_point[order])
 
 
 # Rounds of neighbour averaging of the normals the view-dependent lines use.

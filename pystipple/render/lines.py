@@ -21,6 +21,10 @@ MAX_WIDTH = 32.0
 # Pull lines towards the eye by this many pixels (at the structure's centre)
 # plus their width, so they win over their own surface but not over others.
 DEPTH_BIAS_PIXELS = 3.0
+# View-dependent lines are drawn as chords about this many pixels long between points
+# of the exact curve (it crosses a face every fraction of a pixel on a fine mesh): the
+# chord leaves the curve by step^2 / (8 r) for a curve of radius r pixels.
+CHORD_PIXELS = 2.0
 
 
 @dataclass(frozen=True)
@@ -119,22 +123,37 @@ def frame_segments(features, lines, camera, anchor, viewport_height):
 
     ``features`` is the mapper's ``FeatureGeometry`` (anchor-relative).
     Silhouette and suggestive pieces shorter than ``lines.min_length``
-    pixels (at the structure's centre) are left out.
+    pixels (at the structure's centre) are left out, and the rest come as
+    chains of chords about ``CHORD_PIXELS`` long, each chord starting where
+    the one before it ends.
     """
-    from ..geometry.feature_lines import without_short_pieces
+    return view_segments(features, lines, *frame_view(lines, camera, anchor, viewport_height))
 
-    shortest = lines.min_length * camera.world_per_pixel(anchor, viewport_height)
+
+def frame_view(lines, camera, anchor, viewport_height):
+    """What the segments need of the camera, taken apart from it (so another thread can
+    work on them): the eye relative to ``anchor`` or the direction of projection, and
+    the object length of a pixel at ``anchor``."""
+    per_pixel = camera.world_per_pixel(anchor, viewport_height)
     if camera.orthographic:
-        view = dict(direction=camera.direction_of_projection)
+        view = dict(direction=np.array(camera.direction_of_projection, dtype=np.float64))
     else:
         view = dict(eye=np.asarray(camera.position, float) - np.asarray(anchor, float))
+    return view, per_pixel
+
+
+def view_segments(features, lines, view, per_pixel):
+    """``frame_segments`` for a ``frame_view``."""
+    from ..geometry.feature_lines import chains
+
+    shortest, step = lines.min_length * per_pixel, CHORD_PIXELS * per_pixel
     out = {}
     if lines.silhouette:
-        out["silhouette"] = without_short_pieces(features.contours(**view), shortest).lines()
+        out["silhouette"] = chains(features.contours(**view), shortest, step).lines()
     if lines.crease_angle is not None:
         out["crease"] = features.creases(lines.crease_angle)
     if lines.suggestive:
-        out["suggestive"] = without_short_pieces(features.suggestive(**view), shortest).lines()
+        out["suggestive"] = chains(features.suggestive(**view), shortest, step).lines()
     return out
 
 

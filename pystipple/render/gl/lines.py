@@ -9,16 +9,48 @@ then the translucent actors' depth (no colour) and their own lines, so
 their hidden parts stay hidden.
 """
 
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 
-from ..lines import depth_bias, frame_segments
+from ..lines import depth_bias, frame_segments, frame_view, view_segments
 
 VERTEX = "lines.vert"
 FRAGMENT = "lines.frag"
 
+# The segments are worked out on the CPU in a worker thread while the surfaces are
+# drawn: llvmpipe's vertex stage keeps one core busy, NumPy and the GL calls release
+# the GIL, so the other core is free for them.  False: in the drawing thread.
+OVERLAP = True
+_worker = None
+_worker_lock = threading.Lock()
 
-def draw_lines(renderer, resources, view, height, opaque, translucent, through):
-    """Draw one half of the line pass (see above); returns {actor name: segment counts}."""
+
+def start_segments(renderer, height, actors):
+    """Start working out the frame's segments of every lined actor in ``actors``;
+    returns {id(actor): Future} for ``draw_lines`` (None with OVERLAP off)."""
+    global _worker
+    if not OVERLAP:
+        return None
+    with _worker_lock:
+        if _worker is None:
+            _worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pystipple-lines")
+    pending = {}
+    for actor in actors:
+        lines = actor.property.lines
+        if lines is not None:
+            # Camera and mesh precomputation here, so the worker reads nothing that changes.
+            features = actor.mapper.features()
+            view, per_pixel = frame_view(lines, renderer.camera, actor.mapper.anchor, height)
+            pending[id(actor)] = _worker.submit(view_segments, features, lines, view, per_pixel)
+    return pending
+
+
+def draw_lines(renderer, resources, view, height, opaque, translucent, through, pending=None):
+    """Draw one half of the line pass (see above); returns {actor name: segment counts}.
+
+    ``pending`` is what ``start_segments`` returned for this frame."""
     from OpenGL import GL
 
     lined = [a for a in opaque if a.property.lines is not None
@@ -36,7 +68,7 @@ def draw_lines(renderer, resources, view, height, opaque, translucent, through):
     GL.glDepthFunc(GL.GL_LEQUAL)
     program.use()
     for actor in lined:
-        counts[actor.name] = _draw_actor_lines(GL, program, actor, cam, view, height)
+        counts[actor.name] = _draw_actor_lines(GL, program, actor, cam, view, height, pending)
     if lined_translucent:
         GL.glColorMask(GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE)
         program.set_uniforms(depth_bias=0.0, near_plane=cam.near)
@@ -46,7 +78,7 @@ def draw_lines(renderer, resources, view, height, opaque, translucent, through):
             resources.mesh(actor.mapper).draw()
         GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
         for actor in lined_translucent:
-            counts[actor.name] = _draw_actor_lines(GL, program, actor, cam, view, height)
+            counts[actor.name] = _draw_actor_lines(GL, program, actor, cam, view, height, pending)
     GL.glDepthFunc(GL.GL_LESS)
     GL.glLineWidth(1.0)
     GL.glPointSize(1.0)
@@ -54,7 +86,7 @@ def draw_lines(renderer, resources, view, height, opaque, translucent, through):
     return counts
 
 
-def _draw_actor_lines(GL, program, actor, cam, view, height):
+def _draw_actor_lines(GL, program, actor, cam, view, height, pending):
     lines = actor.property.lines
     segments = frame_segments(actor.mapper.features(), lines, cam, actor.mapper.anchor, height)
     GL.glMatrixMode(GL.GL_MODELVIEW)
@@ -72,8 +104,14 @@ def _draw_actor_lines(GL, program, actor, cam, view, height):
         GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
         GL.glVertexPointer(3, GL.GL_FLOAT, 0, data)
         GL.glDrawArrays(GL.GL_LINES, 0, len(data))
-        # Segments shorter than a pixel may light none; the joints fill those gaps.
-        GL.glDrawArrays(GL.GL_POINTS, 0, len(data))
+        # Dots on the joints fill the gaps where a chain turns and where segments
+        # shorter than a pixel light none.  A chain's chords start where the one
+        # before ends, so their starts are its joints.
+        if kind == "crease":
+            GL.glDrawArrays(GL.GL_POINTS, 0, len(data))
+        else:
+            GL.glVertexPointer(3, GL.GL_FLOAT, 24, data)
+            GL.glDrawArrays(GL.GL_POINTS, 0, len(segs))
         GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
     return counts
 

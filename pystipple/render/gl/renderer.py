@@ -111,6 +111,17 @@ class Renderer:
         opaque = [a for a in visible if measuring or not a.property.translucent]
         translucent = [a for a in visible if not measuring and a.property.translucent]
         frame = []
+        # -- line pass (silhouettes, feature lines), compiled and run only when asked for.
+        # Its segments are worked out while the surfaces draw (see lines.start_segments).
+        # A split frame draws it in its first part; the depth merge hides what the other
+        # parts cover.  Lines of opaque structures go under the translucent ones, except
+        # those that show through them (``Lines.through``, focus outlines).
+        lined = not measuring and (part is None or part[0] == 0) \
+            and any(a.property.lines is not None for a in visible)
+        if lined:
+            from .lines import draw_lines, start_segments
+
+            pending = start_segments(self, height, visible)
         for actor in opaque:
             cull = actor.mapper.closed and not measuring
             if cull:
@@ -120,16 +131,10 @@ class Renderer:
                              part=part, states=states)
             if cull:
                 GL.glDisable(GL.GL_CULL_FACE)
-        # -- line pass (silhouettes, feature lines), compiled and run only when asked for.
-        # A split frame draws it in its first part; the depth merge hides what the other
-        # parts cover.  Lines of opaque structures go under the translucent ones, except
-        # those that show through them (``Lines.through``, focus outlines).
         lines_counts = None
-        if not measuring and (part is None or part[0] == 0) \
-                and any(a.property.lines is not None for a in visible):
-            from .lines import draw_lines
-
-            lines_counts = draw_lines(self, resources, view, height, opaque, [], through=False)
+        if lined:
+            lines_counts = draw_lines(self, resources, view, height, opaque, [], through=False,
+                                      pending=pending)
         if translucent:
             GL.glEnable(GL.GL_BLEND)
             GL.glBlendFuncSeparate(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA,
@@ -150,7 +155,7 @@ class Renderer:
             GL.glDisable(GL.GL_BLEND)
         if lines_counts is not None:
             lines_counts.update(draw_lines(self, resources, view, height, opaque, translucent,
-                                           through=True))
+                                           through=True, pending=pending))
             for entry in frame:
                 if entry["actor"] in lines_counts:
                     entry["lines"] = lines_counts[entry["actor"]]
