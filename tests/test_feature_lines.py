@@ -263,3 +263,94 @@ def test_contours_stay_exact_while_culling_rests(mc_sphere):
         assert np.array_equal(got.segments, full.segments)
         if step == 0:
             assert fg._culling_rest == FeatureGeometry.CULLING_REST
+
+
+def _walk_pieces(level_set):
+    """Each piece as its list of point indices in curve order (a Python walk), and
+    whether it is closed; the twin of ``chains``' pointer doubling."""
+    nxt = {int(a): int(b) for a, b in level_set.segments}
+    has_prev = {int(b) for _, b in level_set.segments}
+    seen, pieces = set(), []
+    starts = [p for p in nxt if p not in has_prev] + sorted(nxt)
+    for start in starts:
+        if start in seen:
+            continue
+        walk, p = [start], start
+        seen.add(start)
+        while p in nxt and nxt[p] not in seen:
+            p = nxt[p]
+            walk.append(p)
+            seen.add(p)
+        pieces.append((walk, nxt.get(p) == start))
+    return pieces
+
+
+def _chain_length(points, walk, closed):
+    path = points[walk + walk[:1]] if closed else points[walk]
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+
+
+@pytest.mark.parametrize("open_mesh", [False, True])
+def test_chains_keep_each_curve_as_chords_between_its_own_points(mc_sphere, open_mesh):
+    from pystipple.geometry.feature_lines import chains
+
+    mesh = mc_sphere
+    if open_mesh:  # the upper half: contours end on the rim (open chains)
+        keep = mesh.vertices[mesh.faces].mean(axis=1)[:, 2] > 2.0
+        used = np.unique(mesh.faces[keep])
+        remap = np.full(len(mesh.vertices), -1)
+        remap[used] = np.arange(len(used))
+        mesh = Mesh(mesh.vertices[used], remap[mesh.faces[keep]], mesh.normals[used])
+    fg = FeatureGeometry(mesh, normal_smoothing=0)  # raw normals: many small loops
+    contour = fg.contours(eye=view_eye(20.0, 10.0, 60.0))
+    pieces = _walk_pieces(contour)
+    assert any(not closed for _, closed in pieces) == open_mesh
+    lengths = [_chain_length(contour.points, w, c) for w, c in pieces]
+    shortest, step = np.median(lengths), 3.0
+    got = chains(contour, shortest, step)
+    got_pieces = _walk_pieces(got)
+    wanted = [(w, c) for (w, c), length in zip(pieces, lengths) if length >= shortest]
+    assert 0 < len(wanted) < len(pieces) and len(got_pieces) == len(wanted)
+    # Every chain visits a subset of its curve's points in the curve's order, keeps both
+    # ends of an open curve, and its chords are about one step long.
+    where = {int(e): i for i, e in enumerate(contour.edge_of_point)}
+    by_start = {}
+    for walk, closed in wanted:
+        for k, p in enumerate(walk):
+            by_start[p] = (walk, closed, k)
+    original_step = np.linalg.norm(np.diff(contour.lines(), axis=1), axis=2).max()
+    for walk, closed in got_pieces:
+        source = [where[int(got.edge_of_point[p])] for p in walk]
+        curve, curve_closed, _ = by_start[source[0]]
+        assert closed == curve_closed
+        ranks = [by_start[s][2] for s in source]
+        if closed:  # rotate to start at the lowest rank
+            k = int(np.argmin(ranks))
+            ranks = ranks[k:] + ranks[:k]
+        else:
+            assert source[0] == curve[0] and source[-1] == curve[-1]
+        assert ranks == sorted(ranks) and len(set(ranks)) == len(ranks)
+        assert np.allclose(got.points[walk], contour.points[source])
+        chords = np.linalg.norm(np.diff(got.points[walk + (walk[:1] if closed else [])],
+                                        axis=0), axis=1)
+        assert chords.max() <= step + 2 * original_step
+        if _chain_length(got.points, walk, closed) > 4 * step:
+            assert np.median(chords) > 0.5 * step
+    # With no step, exactly the segments of the pieces kept.
+    full = chains(contour, shortest, 0.0)
+    kept = sorted(tuple(sorted(map(tuple, s))) for s in full.lines())
+    from pystipple.geometry.feature_lines import without_short_pieces
+
+    ref = without_short_pieces(contour, shortest)
+    assert kept == sorted(tuple(sorted(map(tuple, s))) for s in ref.lines())
+
+
+def test_chains_of_unoriented_segments_only_drop_short_pieces():
+    from pystipple.geometry.feature_lines import LevelSet, chains, without_short_pieces
+
+    # Three segments meeting in one point (a fork): no chain order exists.
+    points = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [5, 5, 5], [5.1, 5, 5]])
+    fork = LevelSet(points, np.array([[0, 1], [0, 2], [0, 3], [4, 5]]), np.arange(6))
+    got = chains(fork, min_length=0.5, step=10.0)
+    assert np.array_equal(got.segments, without_short_pieces(fork, 0.5).segments)
+    assert len(got) == 3

@@ -245,3 +245,38 @@ def test_split_frames_with_lines_equal_the_single_context_frames(sphere, torus):
             assert np.array_equal(expected, got), f"frame {step}"
             assert [f.get("lines") for f in split.last_frame] == \
                 [f.get("lines") for f in single.last_frame]
+
+
+def test_segments_worked_out_beside_the_surfaces_give_the_same_frame(window, monkeypatch):
+    """The worker thread (OVERLAP) changes when the segments are made, not what is drawn:
+    an opaque sphere with lines seen through a translucent outlined one, and a torus."""
+    from pystipple.render.gl import lines as gl_lines
+
+    def scene():
+        r = Renderer()
+        inner = trimesh.creation.icosphere(4, radius=0.5)
+        outer = trimesh.creation.icosphere(4, radius=1.0)
+        torus = trimesh.creation.torus(0.6, 0.2)
+        torus.apply_translation((1.6, 0.0, 0.0))
+        r.add_actor(Actor(from_trimesh(inner), Property(
+            style="stipple", lines=Lines(through=True, width=2.0))))
+        r.add_actor(Actor(from_trimesh(outer), Property(
+            style="stipple", opacity=0.4, lines=Lines(crease_angle=30.0))))
+        r.add_actor(Actor(from_trimesh(torus), Property(
+            style="stipple", lines=Lines(crease_angle=20.0, suggestive=True))))
+        r.reset_camera()
+        r.camera.azimuth(25.0)
+        r.camera.elevation(15.0)
+        return r
+
+    frames, counts = {}, {}
+    for overlap in (False, True):
+        monkeypatch.setattr(gl_lines, "OVERLAP", overlap)
+        r = scene()
+        frames[overlap] = [render(window, r)]
+        r.camera.azimuth(3.0)
+        frames[overlap].append(render(window, r))
+        counts[overlap] = [e.get("lines") for e in r.last_frame]
+    assert all(c and sum(c.values()) > 0 for c in counts[True]) and counts[True] == counts[False]
+    for a, b in zip(frames[False], frames[True]):
+        assert np.array_equal(a, b) and 500 < np.count_nonzero(dark(a)) < a.shape[0] * a.shape[1]
