@@ -22,7 +22,7 @@ OURS = ("shade", "stipple")
 PEERS = ("plain", "plain_culled", "pyrender", "pyrender_flat")
 LABELS = {"shade": "ours shading", "stipple": "ours stippling", "plain": "plain PyOpenGL",
           "plain_culled": "plain PyOpenGL culled", "pyrender": "pyrender default",
-          "pyrender_flat": "pyrender FLAT"}
+          "pyrender_flat": "pyrender FLAT", "stipple_lines": "ours stippling + lines"}
 
 
 def build_parser(parser=None):
@@ -43,6 +43,9 @@ def build_parser(parser=None):
     p.add_argument("--no-breakdown", action="store_true",
                    help="skip the per-row cost breakdown (frames at an 8 x 8 viewport, without "
                         "the triangle draw, with read-back)")
+    p.add_argument("--no-lines", action="store_true",
+                   help="skip the lines on/off column (stippling with silhouettes and creases "
+                        f"at {LINES_CREASE_ANGLE:g} degrees)")
     p.add_argument("--dot-row", default="Head stippling", help="row whose mesh the dot sweep uses")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
@@ -110,6 +113,41 @@ def _breakdown_modes(mesh, window, tiny_window, split_window, degrees):
     return modes
 
 
+LINES = "stipple_lines"
+LINES_CREASE_ANGLE = 60.0
+
+
+def _lines_mode(mesh, window, degrees):
+    """Stippling with silhouettes and creases (issue 12's lines on; their per-mesh
+    precomputation is done here, before the timed frames, as a render does once)."""
+    from OpenGL import GL
+
+    from pystipple.render.actor import Actor
+    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.lines import Lines
+    from pystipple.render.property import Property
+
+    renderer = Renderer()
+    actor = renderer.add_actor(Actor(mesh, Property(
+        style="stipple", lines=Lines(crease_angle=LINES_CREASE_ANGLE))))
+    renderer.reset_camera()
+    actor.mapper.features().creases(LINES_CREASE_ANGLE)
+
+    def draw(index):
+        renderer.camera.azimuth(degrees)
+        window.render(renderer, read=False)
+        GL.glFinish()
+    draw.renderer = renderer
+    return draw
+
+
+def lines_cost(stats):
+    """Frame time added by the lines, as a fraction of the stippled frame's; None if not run."""
+    if LINES not in stats:
+        return None
+    return stats[LINES]["ms"] / stats["stipple"]["ms"] - 1.0
+
+
 def cost_breakdown(stats):
     """Per style, ms of a frame: Python and GL state, vertex stage, fragment stage, read-back."""
     out = {}
@@ -164,7 +202,7 @@ def run(args):
         info = machine(gl_strings())
         info["pyrender"] = peers.pyrender_version() if use_pyrender else None
         modes_per_row = len(OURS) * (1 + (0 if args.no_breakdown else len(BREAKDOWN))) \
-            + (0 if args.no_peers else 2 + 2 * use_pyrender)
+            + (0 if args.no_peers else 2 + 2 * use_pyrender) + (0 if args.no_lines else 1)
         total = len(rows) * modes_per_row * (args.frames + args.warmup)
         bar = tqdm(total=total, desc="table1", unit="frame", disable=args.quiet, file=sys.stderr)
         for row in rows:
@@ -176,6 +214,10 @@ def run(args):
             if tiny_window is not None:
                 modes.update(_breakdown_modes(mesh, window, tiny_window, split_window,
                                               args.degrees))
+            if not args.no_lines:
+                bar.set_postfix_str(f"{row.model}: line features")
+                modes[LINES] = _lines_mode(mesh, window, args.degrees)
+                bar.set_postfix_str(row.model)
             opened = []
             if not args.no_peers:
                 opened += [("plain", peers.PlainLoop(mesh, args.size)),
@@ -222,7 +264,7 @@ def _row_result(row, mesh, mesh_info, stats, started):
               "paper": {"shade": row.paper_shading_fps, "stipple": row.paper_stippling_fps,
                         "ratio": row.paper_stippling_fps / row.paper_shading_fps},
               "measured_at": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(started)),
-              "modes": stats, "breakdown": cost_breakdown(stats)}
+              "modes": stats, "breakdown": cost_breakdown(stats), "lines_cost": lines_cost(stats)}
     ours = stats["stipple"]["fps"]
     result["ratio"] = ours / stats["shade"]["fps"]
     result["stipple_over_paper"] = ours / row.paper_stippling_fps
@@ -307,6 +349,15 @@ def format_table(report):
             text += (f"; Thorax >= 1.8x the plain loop: {g['thorax_over_plain']:.2f}x "
                      f"({'met' if g['thorax_over_plain_met'] else 'missed'})")
         lines += ["", text]
+    if any(r.get("lines_cost") is not None for r in report["rows"]):
+        lines += ["", f"Lines on/off: stippling with silhouettes and creases at "
+                      f"{LINES_CREASE_ANGLE:g} degrees (width 1.5 px), in the same interleaved run:",
+                  "", "| Model | ours stippling | + lines | frame time added by the lines |",
+                  "|---|---|---|---|"]
+        for r in report["rows"]:
+            if r.get("lines_cost") is not None:
+                lines.append(f"| {r['model']} | {_fmt(r['modes']['stipple']['fps'])} "
+                             f"| {_fmt(r['modes'][LINES]['fps'])} | {r['lines_cost']:+.1%} |")
     mach = report["machine"]
     lines.append("")
     lines.append(f"{mach['cpu']}, {mach['cpu_count']} cores; {mach.get('gl_renderer')}; "
@@ -328,11 +379,11 @@ def write_outputs(out, report):
     (out / "command.txt").write_text(report["command"] + "\n")
     with open(out / "table1.csv", "w", newline="") as handle:
         writer = csv.writer(handle)
-        names = OURS + PEERS
+        names = OURS + PEERS + (LINES,)
         writer.writerow(["model", "polygons", "paper_shade_fps", "paper_stipple_fps"]
                         + [f"{n}_{k}" for n in names for k in ("fps", "fps_q25", "fps_q75", "cpu_ms")]
                         + ["ratio", "stipple_over_plain", "stipple_over_pyrender_flat",
-                           "shade_over_pyrender_flat"])
+                           "shade_over_pyrender_flat", "lines_cost"])
         for r in report["rows"]:
             cells = [r["model"], r["polygons"], r["paper"]["shade"], r["paper"]["stipple"]]
             for n in names:
@@ -341,6 +392,7 @@ def write_outputs(out, report):
                            round(s["cpu_ms"], 2)] if s else ["", "", "", ""])
             cells += [round(r[k], 3) if k in r else "" for k in
                       ("ratio", "stipple_over_plain", "stipple_over_pyrender_flat", "shade_over_pyrender_flat")]
+            cells.append("" if r.get("lines_cost") is None else round(r["lines_cost"], 4))
             writer.writerow(cells)
     dots = report.get("dot_count")
     if dots:
@@ -363,7 +415,8 @@ def plot(out, report):
     polygons = [r["polygons"] for r in rows]
     fig, ax = plt.subplots(figsize=(7.5, 5))
     styles = {"shade": ("C0", "o", "-"), "stipple": ("C1", "s", "-"), "plain": ("C2", "^", ":"),
-              "plain_culled": ("C4", "v", ":"), "pyrender": ("C3", "D", "--"), "pyrender_flat": ("C5", "d", "--")}
+              "plain_culled": ("C4", "v", ":"), "pyrender": ("C3", "D", "--"), "pyrender_flat": ("C5", "d", "--"),
+              LINES: ("C6", "x", "-")}
     for name, (color, marker, line) in styles.items():
         if all(name in r["modes"] for r in rows):
             fps = [r["modes"][name]["fps"] for r in rows]

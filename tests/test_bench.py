@@ -71,6 +71,28 @@ def test_table1_runs_and_its_outputs_parse(tmp_path):
     assert goals["thorax_stipple_fps"] == thorax["modes"]["stipple"]["fps"]
     assert goals["thorax_over_plain"] == thorax["stipple_over_plain"]
     assert "Goals: stippling/shading >= 0.95" in (tmp_path / "table1.md").read_text()
+    for row, csv_row in zip(report["rows"], rows):  # lines on/off, in the same run
+        assert row["lines_cost"] == pytest.approx(
+            row["modes"]["stipple_lines"]["ms"] / row["modes"]["stipple"]["ms"] - 1.0)
+        assert float(csv_row["lines_cost"]) == pytest.approx(row["lines_cost"], abs=1e-4)
+        assert f"| {row['model']} | {row['modes']['stipple']['fps']:.1f} |" in (
+            tmp_path / "table1.md").read_text()
+
+
+def test_table1_lines_mode_draws_silhouettes_and_creases():
+    import trimesh
+
+    from pystipple.geometry.mesh_files import from_trimesh
+    from pystipple.render.gl.window import OffscreenWindow
+
+    box = from_trimesh(trimesh.creation.box((1.0, 0.8, 0.6)).subdivide().subdivide())
+    with OffscreenWindow(64) as window:
+        draw = table1._lines_mode(box, window, 2.0)
+        draw(0)
+        image = window.read_pixels()
+    counts = draw.renderer.last_frame[0]["lines"]
+    assert counts["crease"] == 12 * 4 and counts["silhouette"] > 0  # 12 edges, 4 pieces each
+    assert np.count_nonzero(image[..., :3].sum(axis=2) < 100) > 50
 
 
 def test_cli_reaches_the_benchmarks(tmp_path):
