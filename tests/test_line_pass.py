@@ -269,9 +269,14 @@ def test_segments_worked_out_beside_the_surfaces_give_the_same_frame(window, mon
         r.camera.elevation(15.0)
         return r
 
+    def not_here(*args):
+        raise AssertionError("worked out in the drawing thread")
+
     frames, counts = {}, {}
     for overlap in (False, True):
         monkeypatch.setattr(gl_lines, "OVERLAP", overlap)
+        if overlap:  # the worker's segments are the ones drawn
+            monkeypatch.setattr(gl_lines, "frame_segments", not_here)
         r = scene()
         frames[overlap] = [render(window, r)]
         r.camera.azimuth(3.0)

@@ -88,7 +88,11 @@ def draw_lines(renderer, resources, view, height, opaque, translucent, through, 
 
 def _draw_actor_lines(GL, program, actor, cam, view, height, pending):
     lines = actor.property.lines
-    segments = frame_segments(actor.mapper.features(), lines, cam, actor.mapper.anchor, height)
+    if pending and id(actor) in pending:
+        segments = pending.pop(id(actor)).result()
+    else:
+        segments = frame_segments(actor.mapper.features(), lines, cam, actor.mapper.anchor,
+                                  height)
     GL.glMatrixMode(GL.GL_MODELVIEW)
     GL.glLoadMatrixd((view @ actor.model_matrix()).T)
     program.set_uniforms(line_color=(*lines.color, 1.0), near_plane=cam.near)
