@@ -285,3 +285,27 @@ def test_segments_worked_out_beside_the_surfaces_give_the_same_frame(window, mon
     assert all(c and sum(c.values()) > 0 for c in counts[True]) and counts[True] == counts[False]
     for a, b in zip(frames[False], frames[True]):
         assert np.array_equal(a, b) and 500 < np.count_nonzero(dark(a)) < a.shape[0] * a.shape[1]
+
+
+def test_joint_dots_only_where_a_chain_turns_or_a_chord_is_short():
+    from pystipple.render.lines import joint_dots
+
+    def closed(points):
+        return np.stack([points, np.roll(points, -1, axis=0)], axis=1)
+
+    # A circle of 2 px chords turns 3.6 degrees per joint: no dots.
+    angle = np.linspace(0.0, 2 * np.pi, 100, endpoint=False)
+    circle = np.stack([32 * np.cos(angle), 32 * np.sin(angle), np.zeros(100)], axis=1) + 1e5
+    assert len(joint_dots(closed(circle), per_pixel=1.0)) == 0
+    assert len(joint_dots(closed(circle), per_pixel=1.0, every_joint=True)) == 100
+    # A square (subdivided): a dot at each corner, none along the sides.
+    side = np.linspace(0.0, 8.0, 4, endpoint=False)
+    square = np.concatenate([np.stack([side, 0 * side], 1), np.stack([8 + 0 * side, side], 1),
+                             np.stack([8 - side, 8 + 0 * side], 1), np.stack([0 * side, 8 - side], 1)])
+    dots = joint_dots(closed(np.hstack([square, np.zeros((16, 1))])), per_pixel=1.0)
+    assert sorted(map(tuple, dots[:, :2])) == [(0, 0), (0, 8), (8, 0), (8, 8)]
+    # An open chain: both ends, and the joints at a chord under a pixel.
+    chain = np.array([[0.0, 0, 0], [2, 0, 0], [2.5, 0, 0], [4.5, 0, 0], [6.5, 0, 0]])
+    dots = joint_dots(np.stack([chain[:-1], chain[1:]], axis=1), per_pixel=1.0)
+    assert sorted(dots[:, 0].tolist()) == [0.0, 2.0, 2.5, 6.5]
+    assert joint_dots(np.zeros((0, 2, 3)), 1.0).shape == (0, 3)

@@ -157,6 +157,34 @@ def view_segments(features, lines, view, per_pixel):
     return out
 
 
+# A chain joint turning by more than this gets a dot, or a wide line shows a notch there.
+DOT_TURN_DEGREES = 20.0
+
+
+def joint_dots(segments, per_pixel, every_joint=False):
+    """Where the line pass draws a dot (one line width across) on chained segments.
+
+    Chords that follow one another (``frame_segments``' chains) leave a gap
+    only where the chain turns, or where a chord shorter than a pixel lights
+    no pixel; elsewhere the chords themselves cover the joint.  Returns the
+    (K, 3) joints that turn by more than ``DOT_TURN_DEGREES`` or touch a chord
+    under a pixel long (``every_joint``: all of them), and every chain end.
+    """
+    s = np.asarray(segments, dtype=np.float64).reshape(-1, 2, 3)
+    if len(s) == 0:
+        return np.zeros((0, 3))
+    start, end = s[:, 0], s[:, 1]
+    along = end - start
+    length = np.linalg.norm(along, axis=1)
+    before, before_length = np.roll(along, 1, axis=0), np.roll(length, 1)
+    joined = np.all(start == np.roll(end, 1, axis=0), axis=1)  # chord i follows chord i-1
+    turn = np.einsum("ij,ij->i", along, before) < (
+        math.cos(math.radians(DOT_TURN_DEGREES)) * length * before_length)
+    short = (length < per_pixel) | (before_length < per_pixel)
+    followed = np.roll(joined, -1)  # chord i+1 starts where chord i ends
+    return np.concatenate([start[~joined | turn | short | every_joint], end[~followed]])
+
+
 def depth_bias(lines, camera, anchor, viewport_height, radius=0.0):
     """Eye-space distance lines are pulled towards the eye (see ``glsl120/lines.vert``).
 

@@ -14,7 +14,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from ..lines import depth_bias, frame_segments, frame_view, view_segments
+from ..lines import depth_bias, frame_segments, frame_view, joint_dots, view_segments
 
 VERTEX = "lines.vert"
 FRAGMENT = "lines.frag"
@@ -98,6 +98,7 @@ def _draw_actor_lines(GL, program, actor, cam, view, height, pending):
     program.set_uniforms(line_color=(*lines.color, 1.0), near_plane=cam.near)
     GL.glLineWidth(lines.width)
     GL.glPointSize(lines.width)
+    per_pixel = cam.world_per_pixel(actor.mapper.anchor, height)
     counts = {}
     for kind, segs in segments.items():
         counts[kind] = int(len(segs))
@@ -108,14 +109,16 @@ def _draw_actor_lines(GL, program, actor, cam, view, height, pending):
         GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
         GL.glVertexPointer(3, GL.GL_FLOAT, 0, data)
         GL.glDrawArrays(GL.GL_LINES, 0, len(data))
-        # Dots on the joints fill the gaps where a chain turns and where segments
-        # shorter than a pixel light none.  A chain's chords start where the one
-        # before ends, so their starts are its joints.
+        # Dots fill the gaps where segments shorter than a pixel light none (crease
+        # edges) and where a chain of chords turns (joint_dots).  A line one pixel
+        # wide steps diagonally; a dot on every joint keeps it 4-connected.
         if kind == "crease":
             GL.glDrawArrays(GL.GL_POINTS, 0, len(data))
         else:
-            GL.glVertexPointer(3, GL.GL_FLOAT, 24, data)
-            GL.glDrawArrays(GL.GL_POINTS, 0, len(segs))
+            dots = np.ascontiguousarray(joint_dots(segs, per_pixel, lines.width <= 1.0),
+                                        dtype=np.float32)
+            GL.glVertexPointer(3, GL.GL_FLOAT, 0, dots)
+            GL.glDrawArrays(GL.GL_POINTS, 0, len(dots))
         GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
     return counts
 
