@@ -170,8 +170,11 @@ def frame_cost(mesh, size=512, frames=20, warmup=3):
     from pystipple.render.lines import Lines, frame_segments
     from pystipple.render.property import Property
 
-    settings = {"no lines": None,
-                "silhouette + crease 60": Lines(crease_angle=60.0, width=1.5)}
+    from pystipple.render.gl import lines as gl_lines
+
+    both = Lines(crease_angle=60.0, width=1.5)
+    settings = {"no lines": None, "silhouette + crease 60": both,
+                "silhouette + crease 60, no overlap": both}
     out = {}
     with OffscreenWindow(size, size) as window:
         from OpenGL import GL  # after the window: pystipple binds the platform first
@@ -191,6 +194,8 @@ def frame_cost(mesh, size=512, frames=20, warmup=3):
         for index in range(warmup + frames):  # interleaved, so load changes hit both alike
             for name, r in renderers.items():
                 r.camera.azimuth(2.0)
+                # no overlap: the segments are worked out in the drawing thread
+                gl_lines.OVERLAP = not name.endswith("no overlap")
                 t0 = time.perf_counter()
                 window.render(r, read=False)
                 GL.glFinish()
@@ -205,7 +210,10 @@ def frame_cost(mesh, size=512, frames=20, warmup=3):
         for name, values in times.items():
             out[name + " ms"] = 1000 * float(np.median(values))
         out["extraction ms"] = 1000 * float(np.median(cpu))
+        gl_lines.OVERLAP = True
         out["added"] = out["silhouette + crease 60 ms"] / out["no lines ms"] - 1.0
+        out["added, no overlap"] = (out["silhouette + crease 60, no overlap ms"]
+                                    / out["no lines ms"] - 1.0)
     return out
 
 

@@ -354,3 +354,13 @@ def test_chains_of_unoriented_segments_only_drop_short_pieces():
     got = chains(fork, min_length=0.5, step=10.0)
     assert np.array_equal(got.segments, without_short_pieces(fork, 0.5).segments)
     assert len(got) == 3
+
+
+def test_crease_joints_are_each_crease_vertex_once():
+    box = from_trimesh(trimesh.creation.box((1.0, 0.8, 0.6)).subdivide().subdivide())
+    fg = FeatureGeometry(box)
+    segments = fg.creases(60.0)
+    joints = fg.crease_joints(60.0)
+    assert len(segments) == 12 * 4 and len(joints) == 8 + 12 * 3  # corners + inner edge points
+    assert set(map(tuple, joints)) == set(map(tuple, segments.reshape(-1, 3)))
+    assert len(fg.crease_joints(100.0)) == 0

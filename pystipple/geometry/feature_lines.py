@@ -434,6 +434,14 @@ class FeatureGeometry:
             self._creases[key] = self.vertices[self.edges.vertices[ids]]
         return self._creases[key]
 
+    def crease_joints(self, angle_degrees):
+        """(J, 3) every vertex on a crease for this angle, once (the line pass's dots)."""
+        key = ("joints", float(angle_degrees))
+        if key not in self._creases:
+            ids = crease_edges(self.vertices, self.faces, self.edges, float(angle_degrees))
+            self._creases[key] = self.vertices[np.unique(self.edges.vertices[ids])]
+        return self._creases[key]
+
     @property
     def tensors(self):
         if self._tensors is None:

@@ -112,13 +112,13 @@ def _draw_actor_lines(GL, program, actor, cam, view, height, pending):
         # Dots fill the gaps where segments shorter than a pixel light none (crease
         # edges) and where a chain of chords turns (joint_dots).  A line one pixel
         # wide steps diagonally; a dot on every joint keeps it 4-connected.
-        if kind == "crease":
-            GL.glDrawArrays(GL.GL_POINTS, 0, len(data))
+        if kind == "crease":  # each crease vertex once
+            dots = actor.mapper.features().crease_joints(lines.crease_angle)
         else:
-            dots = np.ascontiguousarray(joint_dots(segs, per_pixel, lines.width <= 1.0),
-                                        dtype=np.float32)
-            GL.glVertexPointer(3, GL.GL_FLOAT, 0, dots)
-            GL.glDrawArrays(GL.GL_POINTS, 0, len(dots))
+            dots = joint_dots(segs, per_pixel, lines.width <= 1.0)
+        dots = np.ascontiguousarray(dots, dtype=np.float32)
+        GL.glVertexPointer(3, GL.GL_FLOAT, 0, dots)
+        GL.glDrawArrays(GL.GL_POINTS, 0, len(dots))
         GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
     return counts
 
