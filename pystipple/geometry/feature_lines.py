@@ -319,16 +319,22 @@ def chains(level_set, min_length=0.0, step=0.0):
     idx = np.arange(count)
     nxt, prv = idx.copy(), idx.copy()
     nxt[a], prv[b] = b, a
-    # The lowest index within 2^k - 1 steps either way: once a round changes nothing,
-    # it is the lowest of the whole piece.
+    # The lowest index within 2^k - 1 steps either way (back only where every piece is
+    # a cycle, as on a closed mesh): once a round changes nothing, it is the lowest of
+    # the whole piece.
+    is_start = prv == idx
     label, n, p = idx.copy(), nxt, prv
+    both_ways = bool(is_start.any())
     while True:
-        lower = np.minimum(label, np.minimum(label[n], label[p]))
+        lower = np.minimum(label, label[p])
+        if both_ways:
+            lower = np.minimum(lower, label[n])
         if np.array_equal(lower, label):
             break
-        label, n, p = lower, n[n], p[p]
+        label, p = lower, p[p]
+        if both_ways:
+            n = n[n]
     # Pieces without a start are cycles: cut each open before its lowest point.
-    is_start = prv == idx
     open_piece = np.zeros(count, dtype=bool)
     open_piece[label[is_start]] = True
     cycle_root = np.flatnonzero((label == idx) & ~open_piece)
