@@ -253,12 +253,17 @@ def test_contours_stay_exact_while_culling_rests(mc_sphere):
     """On a noisy mesh the culling keeps most faces and rests; the set must not change."""
     from pystipple.geometry.feature_lines import contour_values, zero_crossings
 
+    # The offset form of g agrees with n . (p - eye) to rounding.
+    eye = view_eye(0.0, 15.0, 60.0)
+    smooth = FeatureGeometry(mc_sphere)
+    direct = contour_values(smooth.vertices, smooth.normals, eye=eye)
+    assert np.allclose(smooth.contour_values(eye=eye), direct, rtol=0.0, atol=1e-12 * 60.0)
+
     fg = FeatureGeometry(mc_sphere, normal_smoothing=0)  # raw normals: culling keeps many
     for step in range(FeatureGeometry.CULLING_REST + 3):
         eye = view_eye(5.0 * step, 15.0, 60.0)
         got = fg.contours(eye=eye)
-        full = zero_crossings(fg.vertices, fg.faces, fg.edges,
-                              contour_values(fg.vertices, fg.normals, eye=eye))
+        full = zero_crossings(fg.vertices, fg.faces, fg.edges, fg.contour_values(eye=eye))
         assert np.array_equal(got.points, full.points)
         assert np.array_equal(got.segments, full.segments)
         if step == 0:

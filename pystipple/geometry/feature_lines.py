@@ -191,11 +191,17 @@ def _morton(points, bits=10):
     return code
 
 
-def contour_values(vertices, normals, eye=None, direction=None):
-    """g = n . (p - eye) (perspective) or n . direction (orthographic), per vertex."""
+def contour_values(vertices, normals, eye=None, direction=None, offsets=None):
+    """g = n . (p - eye) (perspective) or n . direction (orthographic), per vertex.
+
+    ``offsets``, n . p per vertex (``FeatureGeometry`` keeps them), turn the
+    perspective case into one matrix-vector product, g = n . p - n . eye.
+    """
     n = np.asarray(normals, dtype=np.float64)
     if direction is not None:
         return n @ np.asarray(direction, dtype=np.float64)
+    if offsets is not None:
+        return offsets - n @ np.asarray(eye, dtype=np.float64)
     return np.einsum("ij,ij->i", n, np.asarray(vertices, dtype=np.float64) - np.asarray(eye))
 
 
@@ -412,6 +418,7 @@ class FeatureGeometry:
         self._tensors = None
         self._culling = None
         self._culling_rest = 0  # frames left without culling
+        self._offsets = None
         self._cache = cache
         self._key = cache.key(mesh, [smoothing, normal_smoothing]) if cache is not None else None
         stored = cache.load(self._key, "base") if cache is not None else None
@@ -484,10 +491,21 @@ class FeatureGeometry:
             corners = self.faces[faces].reshape(-1)
             g = np.zeros(len(self.vertices))
             g[corners] = contour_values(self.vertices[corners], self.normals[corners], eye,
-                                        direction)
+                                        direction, self.offsets[corners])
         else:
-            g = contour_values(self.vertices, self.normals, eye, direction)
+            g = self.contour_values(eye, direction)
         return zero_crossings(self.vertices, self.faces, self.edges, g, face_ids=faces)
+
+    @property
+    def offsets(self):
+        """n . p per vertex (see ``contour_values``)."""
+        if self._offsets is None:
+            self._offsets = np.einsum("ij,ij->i", self.normals, self.vertices)
+        return self._offsets
+
+    def contour_values(self, eye=None, direction=None):
+        """g of every vertex, as ``contours`` works it out."""
+        return contour_values(self.vertices, self.normals, eye, direction, self.offsets)
 
     def suggestive(self, eye=None, direction=None, min_derivative=0.0):
         return suggestive_contours(self.vertices, self.faces, self.normals, self.edges,

@@ -20,8 +20,9 @@ VERTEX = "lines.vert"
 FRAGMENT = "lines.frag"
 
 # The segments are worked out on the CPU in a worker thread while the surfaces are
-# drawn: llvmpipe's vertex stage keeps one core busy, NumPy and the GL calls release
-# the GIL, so the other core is free for them.  False: in the drawing thread.
+# drawn: llvmpipe's vertex stage keeps one core busy, and NumPy and the GL calls
+# release the GIL, so a second core, where one is free, takes them (docs/lines.md,
+# "Cost").  False: in the drawing thread.
 OVERLAP = True
 _worker = None
 _worker_lock = threading.Lock()
