@@ -100,8 +100,15 @@ def zero_crossings(vertices, faces, edges, values, keep_faces=None, face_ids=Non
         if len(mixed) > 1 and not np.all(mixed[1:] > mixed[:-1]):
             order = np.argsort(mixed)
             mixed, code = mixed[order], code[order]
-    seg_edges = np.take_along_axis(edges.of_face[mixed], _CROSSED_EDGES[code], axis=1)
-    used, inverse = np.unique(seg_edges, return_inverse=True)
+    slots = 3 * mixed[:, None] + _CROSSED_EDGES[code]
+    seg_edges = edges.of_face.reshape(-1)[slots]
+    # np.unique(seg_edges, return_inverse=True), through a mark per mesh edge (no sort)
+    marked = np.zeros(len(edges.vertices), dtype=bool)
+    marked[seg_edges] = True
+    used = np.flatnonzero(marked)
+    number = np.empty(len(edges.vertices), dtype=np.int64)
+    number[used] = np.arange(len(used))
+    inverse = number[seg_edges]
     a, b = edges.vertices[used, 0], edges.vertices[used, 1]
     t = g[a] / (g[a] - g[b])  # signs differ, so no division by zero
     points = v[a] + t[:, None] * (v[b] - v[a])
