@@ -206,10 +206,17 @@ def contour_values(vertices, normals, eye=None, direction=None, offsets=None):
     """
     n = np.asarray(normals, dtype=np.float64)
     if direction is not None:
-        return n @ np.asarray(direction, dtype=np.float64)
+        return _dot3(n, direction)
     if offsets is not None:
-        return offsets - n @ np.asarray(eye, dtype=np.float64)
+        return offsets - _dot3(n, eye)
     return np.einsum("ij,ij->i", n, np.asarray(vertices, dtype=np.float64) - np.asarray(eye))
+
+
+def _dot3(n, u):
+    """n @ u for (N, 3) n, written out: a BLAS call here can spin against llvmpipe's
+    threads for the same cores (26 ms instead of 0.5 ms on Thorax, in a frame)."""
+    u = np.asarray(u, dtype=np.float64)
+    return n[:, 0] * u[0] + n[:, 1] * u[1] + n[:, 2] * u[2]
 
 
 def _face_gradients(vertices, faces, values):
