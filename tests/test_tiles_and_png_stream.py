@@ -92,3 +92,24 @@ def test_stream_png_refuses_missing_and_extra_rows(tmp_path):
     with pytest.raises(InputError):
         write_png_bands(out, 4, 3, [np.zeros((1, 4, 3), np.uint8)])
     assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_tiled_lines_use_the_whole_image_height(sphere, torus):
+    # Line lengths (min_length) and depth pulls are in pixels of the image: a tile must not
+    # work them out from its own height, or lines change from tile to tile.
+    from pystipple.render.lines import Lines
+
+    r = Renderer()
+    r.add_actor(sphere, style="stipple", lines=Lines(crease_angle=30.0, min_length=20.0))
+    r.add_actor(torus, style="stipple", lines=Lines(min_length=20.0))
+    r.reset_camera()
+    r.camera.elevation(30).azimuth(20).zoom(1.3)
+    with OffscreenWindow(96, 80) as w:
+        single = w.render(r)[..., :3]
+        tiled = render_tiled(w, r, 96, 80, 17)
+    dark = single.max(axis=2) < 60
+    differ = np.any(tiled != single, axis=2)
+    assert dark.sum() > 300
+    # Left: the joint dots (wide GL points) whose centre lies in the next tile, which GL
+    # clips whole; with tile heights the lines themselves differ (264 of 952 pixels here).
+    assert differ.sum() <= 0.02 * dark.sum(), differ.sum()

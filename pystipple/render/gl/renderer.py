@@ -121,7 +121,9 @@ class Renderer:
         if lined:
             from .lines import draw_lines, start_segments
 
-            pending = start_segments(self, height, visible)
+            # Line lengths and depth pulls are in pixels of the whole image, not the tile.
+            line_height = tile.image_height if tile is not None else height
+            pending = start_segments(self, line_height, visible)
         for actor in opaque:
             cull = actor.mapper.closed and not measuring
             if cull:
@@ -133,7 +135,7 @@ class Renderer:
                 GL.glDisable(GL.GL_CULL_FACE)
         lines_counts = None
         if lined:
-            lines_counts = draw_lines(self, resources, view, height, opaque, [], through=False,
+            lines_counts = draw_lines(self, resources, view, line_height, opaque, [], through=False,
                                       pending=pending)
         if translucent:
             GL.glEnable(GL.GL_BLEND)
@@ -154,7 +156,7 @@ class Renderer:
             GL.glDepthMask(GL.GL_TRUE)
             GL.glDisable(GL.GL_BLEND)
         if lines_counts is not None:
-            lines_counts.update(draw_lines(self, resources, view, height, opaque, translucent,
+            lines_counts.update(draw_lines(self, resources, view, line_height, opaque, translucent,
                                            through=True, pending=pending))
             for entry in frame:
                 if entry["actor"] in lines_counts:
