@@ -13,10 +13,15 @@ and then the dot-count sweep (see dot_count.py).
 import argparse
 import csv
 import json
+import os
 import shlex
 import sys
 import time
 from pathlib import Path
+
+# As the command line does (pystipple/cli): one OpenBLAS thread, so its spinning threads
+# leave the cores to llvmpipe; for every renderer of the run alike.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 OURS = ("shade", "stipple")
 PEERS = ("plain", "plain_culled", "pyrender", "pyrender_flat")

@@ -176,3 +176,21 @@ def test_mapper_prepares_geometry_without_a_context(torus):
     assert count.sum() < inward.face_count and np.all(np.diff(first) > 0)
     with pytest.raises(ValueError):
         mapper.vertex_data[0, 0] = 1.0  # frozen with the mapper: a shared upload stays valid
+
+
+def test_command_line_leaves_the_cores_to_llvmpipe():
+    # One OpenBLAS thread for the command line (its threads spin against llvmpipe's),
+    # set before NumPy loads; a caller's own setting is kept.
+    import os
+    import subprocess
+    import sys
+
+    code = ("import pystipple.cli, numpy, os; "
+            "print(os.environ['OPENBLAS_NUM_THREADS'])")
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "1"
+    out = subprocess.run([sys.executable, "-c", code], env={**env, "OPENBLAS_NUM_THREADS": "3"},
+                         capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "3"

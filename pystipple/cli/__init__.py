@@ -1,9 +1,15 @@
 """The ``pystipple`` command: one module per sub-command, each with ``register``."""
 
 import argparse
+import os
 import sys
 
-from ..errors import PystippleError
+# llvmpipe's threads need the cores: OpenBLAS's own threads, started by NumPy products
+# on big arrays, spin against them and slow whole frames (Kidney's row of Table 1 ran
+# 13 % faster with one).  Set before NumPy loads; a caller's own setting wins.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from ..errors import PystippleError  # noqa: E402
 
 COMMANDS = ("render", "texture", "animate", "batch", "scene", "bench")
 
