@@ -89,3 +89,50 @@ def subprocess_env(**extra):
     root = str(Path(pystipple.__file__).resolve().parent.parent)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [root, env.get("PYTHONPATH")]))
     return env
+
+
+MESH_STRUCTURE = """
+[[structure]]
+name = "cube"
+mesh = "cube.stl"
+style = "stipple"
+{extra}
+"""
+
+
+@pytest.fixture()
+def cube_scene(tmp_path):
+    """A writer of one-structure scene files (a cube mesh) with ``extra`` TOML lines."""
+    import textwrap
+
+    import trimesh
+
+    trimesh.creation.box().export(tmp_path / "cube.stl")
+
+    def write(extra):
+        path = tmp_path / "s.toml"
+        path.write_text(textwrap.dedent(MESH_STRUCTURE.format(extra=extra)))
+        return path
+    return write
+
+
+def caller_framebuffer(GL, size):
+    """What a caller's own program sets up: an RGBA8 framebuffer of ``size`` squared, bound."""
+    fbo = GL.glGenFramebuffers(1)
+    GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
+    rb = GL.glGenRenderbuffers(1)
+    GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
+    GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_RGBA8, size, size)
+    GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER, rb)
+    GL.glViewport(0, 0, size, size)
+    return fbo, rb
+
+
+def unit_cube_edges(eye):
+    """The corners of the unit cube about the origin, the one hidden from ``eye`` (the corner
+    pointing away from it; its three edges are hidden too), and the 12 edges as corner pairs."""
+    corners = np.array([[x, y, z] for x in (-.5, .5) for y in (-.5, .5) for z in (-.5, .5)])
+    hidden = int(np.argmin(corners @ np.asarray(eye, dtype=float)))
+    edges = [(i, j) for i in range(8) for j in range(i + 1, 8)
+             if np.count_nonzero(corners[i] != corners[j]) == 1]
+    return corners, hidden, edges

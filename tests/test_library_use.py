@@ -9,19 +9,15 @@ from pystipple.render.lighting import Light, Material
 from pystipple.render.gl.stipple_program import StippleProgram
 from pystipple.texture.tone_texture import bayer_texture
 
+from conftest import caller_framebuffer
+
 
 def test_immediate_mode_quad_is_the_tiled_texture():
     size = 64
     with create_context():
         from OpenGL import GL
 
-        fbo = GL.glGenFramebuffers(1)
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
-        rb = GL.glGenRenderbuffers(1)
-        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
-        GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_RGBA8, size, size)
-        GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER, rb)
-        GL.glViewport(0, 0, size, size)
+        caller_framebuffer(GL, size)
         GL.glClearColor(0.5, 0.5, 0.5, 1)
         GL.glClear(GL.GL_COLOR_BUFFER_BIT)
         GL.glMatrixMode(GL.GL_PROJECTION)

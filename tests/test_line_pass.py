@@ -15,6 +15,8 @@ from pystipple.render.gl.lines import line_bias
 from pystipple.render.lines import Lines, frame_segments, project
 from pystipple.render.property import Property
 
+from conftest import unit_cube_edges
+
 FLAT = Material(ambient=1.0, diffuse=0.0)  # white surfaces on white paper: only lines are dark
 
 
@@ -100,11 +102,7 @@ def test_cube_shows_its_visible_creases_and_not_the_hidden_ones(window):
     cam = r.camera
     mv = cam.view_matrix() @ r.actors[0].model_matrix()
     pr = cam.projection_matrix(window.width / window.height)
-    corners = np.array([[x, y, z] for x in (-.5, .5) for y in (-.5, .5) for z in (-.5, .5)])
-    # The one corner pointing away from the eye is hidden, and so are its three edges.
-    hidden = np.argmin(corners @ cam.position)
-    edges = [(i, j) for i in range(8) for j in range(i + 1, 8)
-             if np.count_nonzero(corners[i] != corners[j]) == 1]
+    corners, hidden, edges = unit_cube_edges(cam.position)
     t = np.linspace(0.1, 0.9, 17)[:, None]
 
     def samples(i, j):

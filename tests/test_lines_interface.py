@@ -1,7 +1,6 @@
 """Lines through the scene file, the command line and --json."""
 
 import json
-import textwrap
 
 import pytest
 import trimesh
@@ -12,26 +11,6 @@ from pystipple.render.lines import Lines
 from pystipple.scene import load_scene
 
 from conftest import SCENES
-
-MESH_STRUCTURE = """
-[[structure]]
-name = "cube"
-mesh = "cube.stl"
-style = "stipple"
-{extra}
-"""
-
-
-@pytest.fixture()
-def cube_scene(tmp_path):
-    trimesh.creation.box().export(tmp_path / "cube.stl")
-
-    def write(extra):
-        path = tmp_path / "s.toml"
-        path.write_text(textwrap.dedent(MESH_STRUCTURE.format(extra=extra)))
-        return path
-    return write
-
 
 def test_scene_lines_table(cube_scene):
     spec = load_scene(cube_scene('lines = { crease_angle = 40, width = 2, color = [1, 0, 0], '

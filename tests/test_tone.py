@@ -2,7 +2,6 @@
 float64 twin, the cache, what is built only when asked for, and the interfaces."""
 
 import json
-import textwrap
 
 import numpy as np
 import pytest
@@ -23,7 +22,7 @@ from pystipple.render.tone import (Tone, depth_fraction, depth_range, shape_fact
 from pystipple.scene import load_scene
 
 from bench.shapes import height_field
-from conftest import SCENES
+from conftest import SCENES, caller_framebuffer
 
 
 def dish_and_dome(k=49, center=(0.0, 0.0, 0.0)):
@@ -311,14 +310,7 @@ def test_a_callers_immediate_mode_quad_feeds_tone_shape():
     with create_context():
         from OpenGL import GL
 
-        fbo = GL.glGenFramebuffers(1)
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
-        rb = GL.glGenRenderbuffers(1)
-        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
-        GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_RGBA8, size, size)
-        GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0,
-                                     GL.GL_RENDERBUFFER, rb)
-        GL.glViewport(0, 0, size, size)
+        caller_framebuffer(GL, size)
         GL.glClearColor(0, 0, 0, 1)
         GL.glClear(GL.GL_COLOR_BUFFER_BIT)
         GL.glMatrixMode(GL.GL_PROJECTION)
@@ -380,26 +372,6 @@ def test_bad_tone_values_name_the_field(fields, field):
         Property(tone=fields)
     with pytest.raises(InputError, match="unknown key"):
         Property(tone={"occlusion": 0.5})
-
-
-MESH_STRUCTURE = """
-[[structure]]
-name = "cube"
-mesh = "cube.stl"
-style = "stipple"
-{extra}
-"""
-
-
-@pytest.fixture()
-def cube_scene(tmp_path):
-    trimesh.creation.box().export(tmp_path / "cube.stl")
-
-    def write(extra):
-        path = tmp_path / "s.toml"
-        path.write_text(textwrap.dedent(MESH_STRUCTURE.format(extra=extra)))
-        return path
-    return write
 
 
 def test_scene_tone_table(cube_scene):

@@ -20,6 +20,8 @@ from pystipple.render.gl.renderer import Renderer
 from pystipple.render.gl.vector import render_stipples
 from pystipple.render.lines import Lines, project
 from pystipple.render.property import Property
+
+from conftest import unit_cube_edges
 from test_line_pass import FLAT, analytic_radius, cube_view, dark, sphere_scene, white
 
 SVG = "{http://www.w3.org/2000/svg}"
@@ -88,10 +90,7 @@ def test_cube_visible_creases_are_paths_and_hidden_ones_are_not(window):
     cam = r.camera
     mv = cam.view_matrix() @ r.actors[0].model_matrix()
     pr = cam.projection_matrix(window.width / window.height)
-    corners = np.array([[x, y, z] for x in (-.5, .5) for y in (-.5, .5) for z in (-.5, .5)])
-    hidden = np.argmin(corners @ cam.position)
-    edges = [(i, j) for i in range(8) for j in range(i + 1, 8)
-             if np.count_nonzero(corners[i] != corners[j]) == 1]
+    corners, hidden, edges = unit_cube_edges(cam.position)
     t = np.linspace(0.05, 0.95, 19)[:, None]
 
     def samples(i, j):  # image pixels, pixel edges at integers (as the SVG)
