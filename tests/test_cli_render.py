@@ -143,3 +143,17 @@ def test_unwritable_folder_is_reported(tmp_path, mesh_file, capsys, monkeypatch)
                         real_access(p, mode))  # root writes anywhere: pretend we may not
     code, _, err = render([mesh_file, "-o", locked / "x.png"], capsys)
     assert code == 2 and "is not writable" in err and not list(locked.iterdir())
+
+
+@pytest.mark.parametrize("quiet", [False, True])
+def test_no_progress_silences_the_surface_bar_of_a_scene(tmp_path, capsys, quiet):
+    trimesh.creation.box().export(tmp_path / "a.stl")
+    trimesh.creation.icosphere(2).export(tmp_path / "b.stl")
+    scene = tmp_path / "s.toml"
+    scene.write_text('[[structure]]\nname = "a"\nmesh = "a.stl"\n\n'
+                     '[[structure]]\nname = "b"\nmesh = "b.stl"\n')
+    argv = ["render", str(scene), "-o", str(tmp_path / "s.png"), "--size", "64"]
+    assert main(argv + (["--no-progress"] if quiet else [])) == 0
+    err = capsys.readouterr().err
+    assert ("building surfaces" in err) is not quiet
+    assert "wrote" in err

@@ -143,7 +143,8 @@ def build_renderer(args, zoom=1.0):
             raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
                              "structure", path)
         # a segmentation renders its starter scene (see 'pystipple scene init')
-        scene = build_scene(default_scene(path) if segmentation else load_scene(path))
+        scene = build_scene(default_scene(path) if segmentation else load_scene(path),
+                            progress=not getattr(args, "no_progress", False))
         if args.style:
             scene = scene.with_style(args.style)
         renderer = scene_to_renderer(scene)
