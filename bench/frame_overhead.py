@@ -60,7 +60,7 @@ def run(args):
         _timed(window, renderer, 20)  # warm-up: compiles, uploads
         for _ in range(args.blocks):
             results["full"].append(_timed(window, renderer, args.frames))
-            gl_mapper.MeshBuffers.draw = lambda self, ranges=None: 0
+            gl_mapper.MeshBuffers.draw = lambda self, ranges=None, attribute=None: 0
             try:
                 results["no_draw"].append(_timed(window, renderer, args.frames))
             finally:

@@ -77,7 +77,7 @@ def _our_mode(mesh, window, style, degrees, read=False, draw_triangles=True, fro
     def draw(index):
         renderer.camera.azimuth(degrees)
         if not draw_triangles:
-            gl_mapper.MeshBuffers.draw = lambda self, ranges=None: 0
+            gl_mapper.MeshBuffers.draw = lambda self, ranges=None, attribute=None: 0
         try:
             window.render(renderer, read=read)
         finally:

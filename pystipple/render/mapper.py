@@ -110,7 +110,7 @@ class StippleMapper:
         order, float32, read-only; made once per pair of ao and curvature weights."""
         from .tone import shape_factor
 
-        key = (tone.ao, tone.curvature)
+        key = tone.shape_key
         if key not in self._tone_shapes:
             terms = self.shape_terms()
             n = len(self.mesh.vertices)

@@ -103,6 +103,11 @@ class Tone:
         return self.ao > 0.0 or self.curvature > 0.0
 
     @property
+    def shape_key(self):
+        """The weights the per-vertex attribute depends on (what its caches are keyed by)."""
+        return (self.ao, self.curvature)
+
+    @property
     def terms(self):
         return tuple(name for name in TERMS if getattr(self, name) > 0.0)
 
@@ -131,9 +136,10 @@ def shape_factor(occlusion, curvature, tone):
 
 def depth_range(bounds, view):
     """(nearest, farthest) eye-space distance along the view axis of ``bounds``' corners."""
-    b = np.asarray(bounds, dtype=np.float64)
-    corners = np.array([[x, y, z, 1.0] for x in b[:, 0] for y in b[:, 1] for z in b[:, 2]])
-    depth = -(corners @ np.asarray(view, dtype=np.float64).T)[:, 2]
+    from .camera import box_corners
+
+    v = np.asarray(view, dtype=np.float64)
+    depth = -(box_corners(bounds) @ v[2, :3] + v[2, 3])
     return float(depth.min()), float(depth.max())
 
 

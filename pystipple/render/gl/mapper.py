@@ -19,6 +19,7 @@ class MeshBuffers:
         from OpenGL.error import GLError as PyOpenGLError
 
         self.mapper = mapper
+        self._tone_buffers = {}  # Tone.shape_key -> buffer of the tone_shape attribute
         self.names = tuple(int(b) for b in GL.glGenBuffers(2))
         self._index_type = (GL.GL_UNSIGNED_SHORT if mapper.index_data.dtype == np.uint16
                             else GL.GL_UNSIGNED_INT)
@@ -36,7 +37,6 @@ class MeshBuffers:
                               f"buffer for {mapper.face_count} faces (out of memory)")
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
         GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, 0)
-        self._tone_buffers = {}  # tone weights -> buffer of the tone_shape attribute
 
     def tone_buffer(self, key, values):
         """A buffer of one float per vertex (``StippleMapper.tone_shape``), uploaded once."""
@@ -104,6 +104,6 @@ class MeshBuffers:
         if self.names:
             GL.glDeleteBuffers(2, list(self.names))
             self.names = ()
-        if getattr(self, "_tone_buffers", None):
+        if self._tone_buffers:
             GL.glDeleteBuffers(len(self._tone_buffers), list(self._tone_buffers.values()))
             self._tone_buffers = {}

@@ -211,9 +211,9 @@ class Renderer:
         attribute = None
         location = program.tone_location() if prop.tone is not None else -1
         if location >= 0:  # tone from shape: its terms made and uploaded once
-            key = (prop.tone.ao, prop.tone.curvature)
-            attribute = (location, buffers.tone_buffer(key, actor.mapper.tone_shape(prop.tone)))
-        drawn = buffers.draw(ranges) if attribute is None else buffers.draw(ranges, attribute)
+            attribute = (location, buffers.tone_buffer(prop.tone.shape_key,
+                                                       actor.mapper.tone_shape(prop.tone)))
+        drawn = buffers.draw(ranges, attribute)
         if frame is not None:
             frame.append({"actor": actor.name, "faces": actor.mapper.face_count,
                                     "drawn_faces": drawn,
