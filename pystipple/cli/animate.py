@@ -6,7 +6,7 @@ import sys
 import time
 
 from . import arguments
-from .input_options import add_input_options, build_renderer, image_size
+from .input_options import add_input_options, build_renderer, image_size, structure_settings
 
 DESCRIPTION = """\
 Render a rotation (--rotate, degrees about the view-up axis) and/or a zoom (--zoom FROM TO,
@@ -99,12 +99,7 @@ def run(args):
         print(json.dumps({"output": str(out), "frames": len(images), "width": width,
                           "height": height, "rotate": rotate, "zoom": list(zoom),
                           "seconds": round(seconds, 3), "levels": levels,
-                          "line_settings": {a.name: a.property.lines.describe()
-                                            if a.property.lines else None
-                                            for a in renderer.actors},
-                          "tone_settings": {a.name: a.property.tone.describe()
-                                            if a.property.tone else None
-                                            for a in renderer.actors}}))
+                          **structure_settings(renderer)}))
     else:
         print(f"wrote {out} ({len(images)} frames, {width}x{height}, {seconds:.1f} s)",
               file=sys.stderr)

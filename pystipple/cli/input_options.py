@@ -125,6 +125,14 @@ def tone_settings(args, current):
     return tone or None
 
 
+def structure_settings(renderer):
+    """The line and tone settings each structure was drawn with, for ``--json``."""
+    return {"line_settings": {a.name: a.property.lines.describe() if a.property.lines else None
+                              for a in renderer.actors},
+            "tone_settings": {a.name: a.property.tone.describe() if a.property.tone else None
+                              for a in renderer.actors}}
+
+
 def build_renderer(args, zoom=1.0):
     """A Renderer for INPUT with the options applied, the camera fitted and turned."""
     from ..errors import InputError

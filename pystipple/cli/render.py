@@ -6,7 +6,7 @@ import sys
 import time
 
 from . import arguments, publication
-from .input_options import add_input_options, build_renderer, image_size
+from .input_options import add_input_options, build_renderer, image_size, structure_settings
 
 DESCRIPTION = """\
 Render INPUT (a mesh file: STL, PLY, OBJ, OFF, VTK, VTP; a scene file: .toml; or a
@@ -69,8 +69,4 @@ def json_report(out, width, height, renderer, render_ms, gl_renderer, **extra):
             "faces": sum(f["faces"] for f in frame),
             "cube_size": first.get("cube_size"), "level": first.get("level"),
             "render_ms": round(render_ms, 3), "gl_renderer": gl_renderer, **extra,
-            "actors": frame,
-            "line_settings": {a.name: a.property.lines.describe() if a.property.lines else None
-                              for a in renderer.actors},
-            "tone_settings": {a.name: a.property.tone.describe() if a.property.tone else None
-                              for a in renderer.actors}}
+            "actors": frame, **structure_settings(renderer)}

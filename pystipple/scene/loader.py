@@ -34,7 +34,6 @@ STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "larg
 MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
-TONE_KEYS = ("ao", "curvature", "depth")
 LINE_KEYS = ("silhouette", "crease_angle", "suggestive", "width", "color", "min_length",
              "through")
 
@@ -439,12 +438,12 @@ def _lines(value, where, through):
 def _tone(value, where):
     """``tone = { ao = 0.5, curvature = 0.3, depth = 0.4 }`` (weights in [0, 1], absent: 0),
     ``tone = true`` (every term at its default weight) or ``false``."""
-    from ..render.tone import Tone
+    from ..render.tone import TERMS, Tone
 
     if isinstance(value, bool):
         return Tone.of(value)
-    c = _Checker(value, where, TONE_KEYS, "tone.")
-    return Tone.of({key: c.number(key, 0.0, 0.0, 1.0) for key in TONE_KEYS})
+    c = _Checker(value, where, TERMS, "tone.")
+    return Tone.of({key: c.number(key, 0.0, 0.0, 1.0) for key in TERMS})
 
 
 def _filters(table, where):
