@@ -115,32 +115,20 @@ class DotCollector:
     def __init__(self):
         self._keys, self._xy = {}, {}
 
-    def add(self, group, part, grey, position, normal, intensity, levels, dot_opacity, hit,
-            left, top, transmittance=None):
-        """Add one actor's pixels of one tile (arrays (H, W, ...) with NaN where uncovered).
-
-        ``group`` names where the dots go (the structure), ``grey`` is its
-        tone texture, ``levels`` its cube Levels; ``left``/``top``
-        place the tile in the image.  ``part`` (an integer: which actor, which
-        pass) keeps texels apart that share a cube cell but not a surface:
-        one texel seen through a translucent front face and on its back face
-        is two dots.  ``transmittance`` (H, W) is how much of a dot shows
-        through translucent paper drawn over it in the raster (1 where none):
-        it scales the dot's opacity, since the vector file has one underlay
-        beneath every dot rather than paper between them.
-        """
-        covered = np.isfinite(intensity)
-        flat = np.flatnonzero(covered)
-        rows, cols = np.divmod(flat, covered.shape[1])
-        self.add_pixels(group, part, grey, rows + top, cols + left,
-                        position.reshape(-1, 3)[flat], normal.reshape(-1, 3)[flat],
-                        intensity.reshape(-1)[flat], levels, dot_opacity, hit,
-                        None if transmittance is None else transmittance.reshape(-1)[flat])
-
     def add_pixels(self, group, part, grey, rows, cols, position, normal, intensity, levels,
                    dot_opacity, hit, shown=None):
-        """``add`` for covered pixels given as lists: image rows and columns (N,), position
-        and normal (N, 3), intensity (N,), ``shown`` (N,) or None."""
+        """Add one actor's covered pixels of one tile: image ``rows`` and ``cols`` (N,),
+        ``position`` and ``normal`` (N, 3), ``intensity`` (N,).
+
+        ``group`` names where the dots go (the structure), ``grey`` is its
+        tone texture, ``levels`` its cube Levels.  ``part`` (an integer: which
+        actor, which pass) keeps texels apart that share a cube cell but not a
+        surface: one texel seen through a translucent front face and on its
+        back face is two dots.  ``shown`` (N,) is how much of a dot shows
+        through translucent paper drawn over it in the raster (None: all of
+        it): it scales the dot's opacity, since the vector file has one
+        underlay beneath every dot rather than paper between them.
+        """
         if len(rows) == 0 or dot_opacity <= 0.0:
             return
         p = np.asarray(position, dtype=np.float64)
