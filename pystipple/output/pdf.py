@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import __version__
 from ..atomic_file import atomic_output
+from .number_text import decimal_fields, joined
 
 PX_PER_INCH_DEFAULT = 72.0  # one pixel per point when no print size is set
 # zlib level of the underlay image: at 2048 px (liver) level 6 took 0.19 s for 0.87 MB,
@@ -63,10 +64,9 @@ def content_stream(stipples, opacity_names):
                 out.append(f"/{opacity_names[float(a[s])]} gs")
                 last_a = a[s]
             out.append(f"{d[s]:.2f} w")
-            xy = np.empty((e - s, 4), dtype=np.float64)
-            xy[:, 0] = xy[:, 2] = x[s:e]
-            xy[:, 1] = xy[:, 3] = y[s:e]
-            out.append(("%.1f %.1f m %.1f %.1f l S\n" * (e - s) % tuple(xy.ravel().tolist()))[:-1])
+            px, py = decimal_fields(x[s:e], 1), decimal_fields(y[s:e], 1)
+            out.append(joined([px, b" ", py, b" m ", px, b" ", py, b" l S\n"], e - s)
+                       .decode("ascii")[:-1])
     for lines in stipples.lines:  # over every dot, as the line pass draws them
         r, g, b = lines.color
         out.append(f"% {lines.name} lines".replace("\n", " "))

@@ -14,6 +14,7 @@ from xml.sax.saxutils import escape, quoteattr
 import numpy as np
 
 from ..atomic_file import atomic_output
+from .number_text import decimal_fields, joined
 
 SVG_NS = "http://www.w3.org/2000/svg"
 XLINK_NS = "http://www.w3.org/1999/xlink"
@@ -53,16 +54,15 @@ def _hex(rgb):
 
 
 def circles(x, y, radius):
-    """``<circle>`` elements, one a line, by one %-format of the whole run (no loop per dot)."""
+    """``<circle>`` elements, one a line, formatted a whole run at a time (no loop per dot)."""
     if len(x) == 0:
         return ""
     # radii take few values (pixel counts): format each once, "0.56" as ".56"
     values, which = np.unique(np.round(radius, 2), return_inverse=True)
-    text = np.array([f"{v:.2f}"[1:] if v < 1.0 else f"{v:.2f}" for v in values.tolist()],
-                    dtype=object)
-    fields = np.empty((len(x), 3), dtype=object)
-    fields[:, 0], fields[:, 1], fields[:, 2] = x.tolist(), y.tolist(), text[which.reshape(-1)]
-    return ('<circle cx="%.1f" cy="%.1f" r="%s"/>\n' * len(x)) % tuple(fields.ravel().tolist())
+    text, used = decimal_fields(values, 2, leading_zero=False)
+    which = which.reshape(-1)
+    return joined(['<circle cx="', decimal_fields(x, 1), '" cy="', decimal_fields(y, 1),
+                   '" r="', (text[which], used[which]), '"/>\n'], len(x)).decode("ascii")
 
 
 def svg_parts(stipples):
