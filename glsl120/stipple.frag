@@ -21,6 +21,9 @@ uniform vec4 paper_color;       // object colour and opacity
 uniform float paper_opacity;    // white paper
 #endif
 uniform float dot_opacity;
+#ifdef DOT_DECISION
+uniform float attribute_id;     // 1 + the actor's index, as in attributes.frag
+#endif
 
 varying float v_intensity;
 #ifdef TWO_SIDED
@@ -109,6 +112,17 @@ void main()
     float intensity = clamp(SURFACE_INTENSITY, min_intensity, 1.0);
     float reach = intensity - tone_tolerance;
     float dark = texel_dark(cube_size, cube_offset, reach);
+#ifdef DOT_DECISION
+    // The vector export's pass: attributes.frag's targets, and whether each
+    // level's texel is dark in the id's fraction (1/4 this level, 1/2 the
+    // blended one), each level on its own: a level's dots fade, not mix.
+    float flags = 0.25 * dark;
+#ifdef LEVEL_BLEND
+    flags += 0.5 * texel_dark(blend_cube_size, blend_cube_offset, reach);
+#endif
+    gl_FragData[0] = vec4(v_position, SURFACE_INTENSITY);
+    gl_FragData[1] = vec4(v_normal, attribute_id + flags);
+#else
 #ifdef LEVEL_BLEND
     float other = texel_dark(blend_cube_size, blend_cube_offset, reach);
     dark = mix(dark, other, blend_weight);
@@ -123,4 +137,5 @@ void main()
     if (color.a <= 0.0)
         discard;
     gl_FragColor = color;
+#endif
 }

@@ -210,3 +210,37 @@ def test_cli_print_size_for_another_raster_format(tmp_path, mesh_file, capsys):
     with Image.open(out) as tif:
         assert tif.format == "TIFF" and tif.size == (79, 39)  # 20 mm, 10 mm at 100 dpi
         assert np.count_nonzero(np.asarray(tif.convert("L")) < 128) > 20
+
+
+def _dot_set(dots):
+    return {(round(x, 3), round(y, 3), round(a, 3), round(o, 3))
+            for x, y, a, o in zip(dots.x, dots.y, dots.area, dots.opacity)}
+
+
+@pytest.mark.parametrize("zoom", [1.0, 1.35])  # 1.35: two cube levels blended
+def test_gl_dot_decision_gives_the_twins_dots(window, sphere, zoom):
+    # An opaque stippled sphere inside a translucent colour-stippled one, far from the
+    # origin: the pass's float32 decision against the float64 twin on its attributes.
+    r = Renderer()
+    far = np.array([3.0e3, -2.0e3, 1.0e3])
+    inner = type(sphere)(sphere.vertices * 0.5 + far, sphere.faces, sphere.normals, "inner")
+    outer = type(sphere)(sphere.vertices + far, sphere.faces, sphere.normals, "outer")
+    r.add_actor(inner, style="stipple", name="inner")
+    r.add_actor(outer, style="color-stipple", color=(0.8, 0.4, 0.3), opacity=0.5, name="outer")
+    r.reset_camera()
+    window.render(r)
+    r.camera.zoom(zoom)
+    window.render(r)
+    blended = [a.last_state.blend_weight for a in r.actors]
+    assert (zoom > 1.0) == any(0.0 < w < 1.0 for w in blended)
+    out = {}
+    for decide in ("gl", "twin"):  # the same cube states: the camera stays
+        out[decide] = render_stipples(window, r, window.width, window.height, decide=decide)
+        assert [a.last_state.blend_weight for a in r.actors] == blended
+    for gl, twin in zip(out["gl"].structures, out["twin"].structures):
+        assert gl.name == twin.name and len(twin) > 100
+        same = _dot_set(gl) & _dot_set(twin)
+        # the two decide alike but on float32 ties at texel edges
+        assert len(same) >= 0.99 * len(twin) and abs(len(gl) - len(twin)) <= 0.01 * len(twin)
+    with pytest.raises(ValueError, match="decide"):
+        render_stipples(window, r, 8, 8, decide="cpu")

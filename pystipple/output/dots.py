@@ -1,9 +1,9 @@
 """Stipple dots from the attribute pass: every dark texel seen becomes one dot.
 
 The stipple shader decides per pixel whether the texel a pixel shows is
-black.  Here the same decision is made with the float64 twin
-(``render.cube_mapping``) and the pixels are grouped by *which* texel
-they show (cube cell, cube side, texel column and row, level): the pixels
+black; the vector pass makes the same decision (``DOT_DECISION`` in
+stipple.frag, its float64 twin ``render.cube_mapping`` the reference).
+Here the dark pixels are grouped by *which* texel they show (cube cell, cube side, texel column and row, level): the pixels
 of one texel make one dot.  A dot is written as a circle of the pixels'
 total area at their centroid: printed stipples are round, a circle is one
 short element, and equal area keeps the ink, so the tone, of the raster.
@@ -116,7 +116,7 @@ class DotCollector:
         self._keys, self._xy = {}, {}
 
     def add_pixels(self, group, part, grey, rows, cols, position, normal, intensity, levels,
-                   dot_opacity, hit, shown=None):
+                   dot_opacity, hit, shown=None, dark=None):
         """Add one actor's covered pixels of one tile: image ``rows`` and ``cols`` (N,),
         ``position`` and ``normal`` (N, 3), ``intensity`` (N,).
 
@@ -127,38 +127,52 @@ class DotCollector:
         back face is two dots.  ``shown`` (N,) is how much of a dot shows
         through translucent paper drawn over it in the raster (None: all of
         it): it scales the dot's opacity, since the vector file has one
-        underlay beneath every dot rather than paper between them.
+        underlay beneath every dot rather than paper between them.  ``dark``
+        (N,) integers, bit k set where level k's texel is dark, is the GL
+        pass's decision (``styles.DOT_DECISION_STYLE``); None decides here
+        with the float64 twin, the reference the GL decision is tested on.
         """
         if len(rows) == 0 or dot_opacity <= 0.0:
             return
         p = np.asarray(position, dtype=np.float64)
         n = np.asarray(normal, dtype=np.float64)
-        reach = cm.clamp_intensity(intensity) - cm.TONE_TOLERANCE
         shown = np.ones(len(rows)) if shown is None else np.asarray(shown, dtype=np.float64)
         grey = np.asarray(grey)
         size = grey.shape[0]
         for index, level in enumerate(levels):
             if level.weight <= 0.0:
                 continue
-            q = p + np.asarray(level.offset, dtype=np.float64)
+            if dark is None:
+                seen = self._twin_dark(p, n, intensity, level, grey, hit)
+            else:
+                seen = (np.asarray(dark) >> index) & 1 == 1
+            if not seen.any():
+                continue
+            q = p[seen] + np.asarray(level.offset, dtype=np.float64)
             cell = np.floor(q / level.cube_size)
             p_c = q - level.cube_size * cell
-            uv, side = cm.side_coordinates(p_c, n, level.cube_size, hit)
-            ij = cm.texel_index(uv, size)
-            dark = grey[ij[:, 1], ij[:, 0]].astype(np.float64) / 255.0 >= reach
+            n_seen = n[seen]
             # Keyed by the texel the hit falls in before clamping or wrapping: a run of
             # hits clamped to one edge texel (the paper's bars) is a row of dots, not one.
-            if not dark.any():
-                continue
-            ij = unbounded_texel(p_c[dark], n[dark], level.cube_size, size)
-            steps = np.rint(dot_opacity * level.weight * shown[dark] * OPACITY_STEPS)
-            key = np.column_stack([steps.astype(np.int64), np.full(dark.sum(), part),
-                                   np.full(dark.sum(), index), cell[dark].astype(np.int64),
-                                   side[dark], ij])
-            slot = group
-            self._keys.setdefault(slot, []).append(key)
-            self._xy.setdefault(slot, []).append(
-                np.column_stack([cols[dark] + 0.5, rows[dark] + 0.5]))
+            ij = unbounded_texel(p_c, n_seen, level.cube_size, size)
+            count = len(ij)
+            steps = np.rint(dot_opacity * level.weight * shown[seen] * OPACITY_STEPS)
+            key = np.column_stack([steps.astype(np.int64), np.full(count, part),
+                                   np.full(count, index), cell.astype(np.int64),
+                                   cm.major_axis(n_seen), ij])
+            self._keys.setdefault(group, []).append(key)
+            self._xy.setdefault(group, []).append(
+                np.column_stack([cols[seen] + 0.5, rows[seen] + 0.5]))
+
+    @staticmethod
+    def _twin_dark(p, n, intensity, level, grey, hit):
+        """The stipple shader's square-texel decision for one level, in float64."""
+        reach = cm.clamp_intensity(intensity) - cm.TONE_TOLERANCE
+        q = p + np.asarray(level.offset, dtype=np.float64)
+        p_c = q - level.cube_size * np.floor(q / level.cube_size)
+        uv, _ = cm.side_coordinates(p_c, n, level.cube_size, hit)
+        ij = cm.texel_index(uv, grey.shape[0])
+        return grey[ij[:, 1], ij[:, 0]].astype(np.float64) / 255.0 >= reach
 
     def dots(self, names):
         """One StructureDots per name in ``names`` (in that order)."""

@@ -24,13 +24,18 @@ DEFAULT_DOT_SHAPE = "round"
 ROUND_DOT_MIN_PX = 2.0
 # The measurement pass writes the stipple stage's inputs (tests, analysis).
 MEASUREMENT_STYLE = "attributes"
+# The vector export's pass: the same targets, with the square-texel dot
+# decision of each cube level added to the id (see stipple.frag, DOT_DECISION),
+# so the export keys only the dark pixels instead of deciding every pixel again.
+DOT_DECISION_STYLE = "dot-decision"
 FRAGMENT_SHADER = {"shade": "shade.frag", "stipple": "stipple.frag",
-                   "color-stipple": "stipple.frag", "attributes": "attributes.frag"}
+                   "color-stipple": "stipple.frag", "attributes": "attributes.frag",
+                   "dot-decision": "stipple.frag"}
 VERTEX_SHADER = "surface.vert"
 
 
 def check_style(style, source="property", field="style", measurement=False):
-    allowed = STYLES + ((MEASUREMENT_STYLE,) if measurement else ())
+    allowed = STYLES + ((MEASUREMENT_STYLE, DOT_DECISION_STYLE) if measurement else ())
     if style not in allowed:
         raise InputError(f"unknown style {style!r}; use one of {', '.join(STYLES)}", source, field)
     return style
@@ -53,6 +58,12 @@ def uses_texture(style):
     return style in ("stipple", "color-stipple")
 
 
+def samples_texture(style):
+    """Whether a program of ``style`` reads the tone texture (the stipple styles and the
+    vector export's dot decision)."""
+    return uses_texture(style) or style == DOT_DECISION_STYLE
+
+
 def shader_defines(style, specular=False, two_sided=True, orthographic=False, blend=False,
                    hit=DEFAULT_HIT, tone=None, round_dots=False):
     """The sorted ``#define`` names one program of ``style`` needs (GL-free, testable);
@@ -66,8 +77,10 @@ def shader_defines(style, specular=False, two_sided=True, orthographic=False, bl
         defines.add("CUBE_MAPPING")
     if style == "color-stipple":
         defines.add("COLOR")
-    if blend and uses_texture(style):
+    if blend and samples_texture(style):
         defines.add("LEVEL_BLEND")
+    if style == DOT_DECISION_STYLE:
+        defines.add("DOT_DECISION")
     if specular:
         defines.add("SPECULAR")
     if two_sided:

@@ -23,7 +23,7 @@ from ...errors import InputError
 from ...texture.tone_texture import ToneTexture, default_texture
 from ..cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
 from ..lighting import Light, Material
-from ..styles import DEFAULT_HIT, check_style, shader_defines, uses_texture
+from ..styles import DEFAULT_HIT, DOT_DECISION_STYLE, check_style, samples_texture, shader_defines
 from ..tone import ATTRIBUTE as TONE_ATTRIBUTE
 from ..tone import Tone, depth_scale
 
@@ -39,7 +39,8 @@ class StippleProgram:
 
     ``style`` is ``stipple`` (black dots on white paper), ``color-stipple``
     (black dots on the object's colour and opacity) or ``shade`` (plain
-    lit colour); ``attributes`` writes the mapping's inputs for measurement.
+    lit colour); ``attributes`` writes the mapping's inputs for measurement,
+    ``dot-decision`` the same with each cube level's dot decision (vector output).
     Features not asked for are compiled out.  ``round_dots`` prints each dark
     texel as a disc (meant for 2 px per texel and more; see styles.DOT_SHAPES).
     """
@@ -80,7 +81,7 @@ class StippleProgram:
         self.defines = defines
         self.program = resources.shader_for(style, defines)
         self._texture_unit = 0
-        self._texture_name = resources.texture(texture) if uses_texture(style) else None
+        self._texture_name = resources.texture(texture) if samples_texture(style) else None
 
     def bind(self, texture_unit=0):
         self._texture_unit = texture_unit
@@ -194,6 +195,8 @@ class StippleProgram:
                           dot_opacity=dot_opacity)
             if self.style == "color-stipple":
                 values["paper_color"] = (*color, opacity)
+            elif self.style == DOT_DECISION_STYLE:
+                values["attribute_id"] = float(attribute_id)
             else:
                 values["paper_opacity"] = opacity
             if "LEVEL_BLEND" in self.defines:

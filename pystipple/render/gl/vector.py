@@ -20,7 +20,7 @@ from ...output.dots import DotCollector, Level, Stipples
 from ...output.line_paths import LineSamples, collect
 from ...output.tiles import split
 from ...texture.tone_texture import ToneTexture
-from ..styles import MEASUREMENT_STYLE, uses_texture
+from ..styles import DOT_DECISION_STYLE, MEASUREMENT_STYLE, uses_texture
 from ..lines import frame_segments
 from .lines import line_bias
 from .stipple_program import cube_offset
@@ -55,25 +55,30 @@ def layers(renderer):
 def _draw_layer(renderer, resources, tile, occluders, actor, faces, states, colour=True):
     """One attribute pass.  With a translucent ``actor`` only its pixels are read, so the
     occluders go into depth alone (colour writes off); ``colour=False`` draws everything
-    into depth alone."""
+    into depth alone.  Stippled structures whose pixels are read carry the dot decision."""
     from OpenGL import GL
+
+    def style(a, read):
+        return DOT_DECISION_STYLE if read and uses_texture(a.property.style) \
+            else MEASUREMENT_STYLE
 
     cam = renderer.camera  # clipping range and cube states: advance_levels, for every pass
     begin_pass(tile.width, tile.height, (0.0, 0.0, 0.0, 0.0))
     GL.glLoadMatrixd(tile.crop(cam.projection_matrix(tile.image_width / tile.image_height)).T)
     view = cam.view_matrix()
-    if actor is not None or not colour:
+    occluders_read = colour and actor is None
+    if not occluders_read:
         GL.glColorMask(GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE)
     try:
         for a in occluders:
-            renderer._draw_actor(resources, a, view, MEASUREMENT_STYLE, None,
+            renderer._draw_actor(resources, a, view, style(a, occluders_read), None,
                                  states=states)
         if colour:
             GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
         if actor is not None:
             GL.glEnable(GL.GL_CULL_FACE)
             GL.glCullFace(GL.GL_FRONT if faces == "back" else GL.GL_BACK)
-            renderer._draw_actor(resources, actor, view, MEASUREMENT_STYLE, None,
+            renderer._draw_actor(resources, actor, view, style(actor, colour), None,
                                  states=states)
             GL.glDisable(GL.GL_CULL_FACE)
     finally:
@@ -142,9 +147,16 @@ def line_samples(renderer, width, height):
 
 
 def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress=False,
-                    metadata=None, physical_size_mm=None):
+                    metadata=None, physical_size_mm=None, decide="gl"):
     """Stipples (dots and lines per structure, underlay) of the frame ``renderer`` draws at
-    width x height."""
+    width x height.
+
+    ``decide`` names who decides which pixels show a dark texel: "gl" (the
+    pass's shader, as the raster does) or "twin" (the float64 twin from the
+    pass's attributes: the reference, for tests).
+    """
+    if decide not in ("gl", "twin"):
+        raise ValueError(f"decide must be 'gl' or 'twin', not {decide!r}")
     states = renderer.advance_levels(height)  # once, for the whole image and every pass
     underlay = render_underlay(window, renderer, width, height, tile, states)
     lined = line_samples(renderer, width, height)
@@ -200,21 +212,33 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
                 # GL order (bottom row first), flat: pixels are gathered, never flipped whole
                 first = target.read(t, 0, flip=False).reshape(-1, 4)
                 second = target.read(t, 1, flip=False).reshape(-1, 4)
-                ids = np.rint(second[:, 3]).astype(np.int64) - 1
+                # the id, and in its fraction which levels' texels are dark (stipple.frag)
+                covered = np.flatnonzero(second[:, 3] > 0.0)
+                code = second[covered, 3]
+                whole = np.floor(code)
+                ids = whole.astype(np.int64) - 1
                 if actor is None:
                     collect_from = stippled
                     if opaque_lines:
                         _test_lines(lined, "opaque", target.read_depth(t), t, paper)
                 else:
                     collect_from = [actor]
-                    mine = ids == renderer.actors.index(actor)
+                    mine = np.zeros(len(second), dtype=bool)
+                    mine[covered[ids == renderer.actors.index(actor)]] = True
                     cover[(id(actor), faces)] = (mine, actor.property.opacity)
                     if layer_depth:
                         depths.append(target.read_depth(t))
                         paper.append((mine.reshape(t.height, t.width)[::-1],
                                       actor.property.opacity, depths[-1]))
                 for a in collect_from:
-                    flat = np.flatnonzero(ids == renderer.actors.index(a))
+                    pick = ids == renderer.actors.index(a)
+                    dark = None
+                    if decide == "gl":  # only pixels some level finds dark go on
+                        dark = np.rint(4.0 * (code[pick] - whole[pick])).astype(np.int64)
+                        flat = covered[pick][dark > 0]
+                        dark = dark[dark > 0]
+                    else:
+                        flat = covered[pick]
                     if not len(flat):
                         continue
                     gl_row, col = np.divmod(flat, t.width)
@@ -224,19 +248,21 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
                               t.top + t.height - 1 - gl_row, t.left + col, first[flat, :3],
                               second[flat, :3], first[flat, 3], actor_levels(a),
                               prop.dot_opacity, prop.hit)
+                    extra = {"dark": dark}
                     if faces == "back":
                         # a back face shows through its own front face (the next pass)
-                        pending[id(a)] = (pixels, flat)
+                        pending[id(a)] = (pixels, flat, extra)
                     elif actor is None and cover:
                         # every translucent surface in front of an opaque one covers it
                         collector.add_pixels(*pixels, np.prod(
-                            [1.0 - opacity * m[flat] for m, opacity in cover.values()], axis=0))
+                            [1.0 - opacity * m[flat] for m, opacity in cover.values()], axis=0),
+                            **extra)
                     else:
-                        collector.add_pixels(*pixels)
+                        collector.add_pixels(*pixels, **extra)
                 if faces == "front" and id(actor) in pending:
-                    pixels, flat = pending.pop(id(actor))
+                    pixels, flat, extra = pending.pop(id(actor))
                     m, opacity = cover[(id(actor), "front")]
-                    collector.add_pixels(*pixels, 1.0 - opacity * m[flat])
+                    collector.add_pixels(*pixels, 1.0 - opacity * m[flat], **extra)
                 if bar is not None:
                     bar.update()
     finally:
