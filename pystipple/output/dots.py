@@ -58,10 +58,13 @@ class Stipples:
     height: int
     background: tuple
     structures: list
-    underlay: np.ndarray = None  # (H, W, 3) uint8 paper, colour and shading; None: background
+    # (h, w, 3) uint8 paper, colour and shading of the rectangle outside which the image
+    # is the plain background, its top left pixel at underlay_origin; None: background only
+    underlay: np.ndarray = None
     metadata: dict = field(default_factory=dict)
     physical_size_mm: tuple = None  # (width, height) on paper; None: 96 pixels per inch
     lines: list = field(default_factory=list)  # output.line_paths.StructureLines, drawn last
+    underlay_origin: tuple = (0, 0)  # (left, top) pixel of the underlay in the image
 
     @property
     def dot_count(self):
@@ -192,3 +195,4 @@ class DotCollector:
             d.area = np.concatenate([d.area, count[keep].astype(np.float64)])
             d.opacity = np.concatenate([d.opacity, opacity[keep]])
         return [out[name] for name in names]
+

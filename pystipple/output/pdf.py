@@ -5,7 +5,8 @@ A zero-length stroke with round caps is a filled disc of the line width's
 diameter (PDF 1.7, 8.5.3.2), so a dot costs one short "x y m x y l S"
 instead of four Bezier curves.  Dots are sorted by diameter and opacity so
 the width and the graphics state change rarely.  The underlay is an RGB
-image XObject beneath the dots.  Streams are Flate-compressed.
+image XObject beneath the dots, of the rectangle where it differs from the
+background (filled beneath it).  Streams are Flate-compressed.
 """
 
 import zlib
@@ -41,11 +42,11 @@ def content_stream(stipples, opacity_names):
     w, h = stipples.width, stipples.height
     pw, ph = page_size_points(stipples)
     out = [f"{pw / w:.6f} 0 0 {-ph / h:.6f} 0 {ph:.4f} cm"]
-    if stipples.underlay is None:
-        r, g, b = stipples.background
-        out.append(f"{r:g} {g:g} {b:g} rg 0 0 {w} {h} re f")
-    else:  # the image fills the unit square, upright: flip it back in y
-        out.append(f"q {w} 0 0 {-h} 0 {h} cm /Underlay Do Q")
+    r, g, b = stipples.background
+    out.append(f"{r:g} {g:g} {b:g} rg 0 0 {w} {h} re f")
+    if stipples.underlay is not None:  # the image fills the unit square: flip it in y
+        (left, top), (ih, iw) = stipples.underlay_origin, stipples.underlay.shape[:2]
+        out.append(f"q {iw} 0 0 {-ih} {left} {top + ih} cm /Underlay Do Q")
     out.append("0 0 0 RG 1 J")
     for dots in stipples.structures:
         if not len(dots):
@@ -104,8 +105,8 @@ def pdf_bytes(stipples):
     if stipples.underlay is not None:
         image = np.ascontiguousarray(stipples.underlay[..., :3], dtype=np.uint8)
         data = zlib.compress(image.tobytes(), IMAGE_COMPRESSION)
-        im = add(f"<< /Type /XObject /Subtype /Image /Width {stipples.width} "
-                 f"/Height {stipples.height} /ColorSpace /DeviceRGB /BitsPerComponent 8 "
+        im = add(f"<< /Type /XObject /Subtype /Image /Width {image.shape[1]} "
+                 f"/Height {image.shape[0]} /ColorSpace /DeviceRGB /BitsPerComponent 8 "
                  f"/Interpolate false /Filter /FlateDecode /Length {len(data)} >>\nstream\n"
                  .encode("latin-1") + data + b"\nendstream")
         xobjects = f"/XObject << /Underlay {im} 0 R >>"

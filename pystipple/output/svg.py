@@ -3,7 +3,8 @@ one <g id=structure-lines> of <path>s per structure with silhouettes or feature 
 
 Coordinates are image pixels (the viewBox); width and height carry the
 print size in millimetres when one is set.  The underlay, where there is
-one, is a PNG embedded as a data URI beneath the dots.
+one, is a PNG embedded as a data URI beneath the dots: only the rectangle
+where it differs from the background, over a background rectangle.
 """
 
 import base64
@@ -21,7 +22,7 @@ XLINK_NS = "http://www.w3.org/1999/xlink"
 RDF_NS = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
 DC_NS = "http://purl.org/dc/elements/1.1/"
 # zlib level of the embedded underlay: at 2048 px (liver) level 6, Pillow's default,
-# took 0.49 s for 0.80 MB, level 1 0.24 s for 1.03 MB.
+# took 0.49 s for 0.80 MB, level 1 0.24 s for 1.03 MB (Pillow's filters; see png_bytes).
 PNG_COMPRESSION = 1
 
 
@@ -41,11 +42,14 @@ def element_ids(names):
 
 
 def png_bytes(image, compress_level=PNG_COMPRESSION):
-    from PIL import Image
+    """An RGB PNG of ``image``: filter "none" and zlib level 1, twice as fast as Pillow's
+    adaptive filters at level 1 for 10 % more bytes (a 2048 px underlay: 0.06 s)."""
+    from .png_stream import PNGStream
 
     buffer = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(image)).save(buffer, format="PNG",
-                                                      compress_level=compress_level)
+    png = PNGStream(buffer, image.shape[1], image.shape[0], level=compress_level)
+    png.write_rows(np.ascontiguousarray(image))
+    png.close()
     return buffer.getvalue()
 
 
@@ -82,11 +86,12 @@ def svg_parts(stipples):
            f" dc:source={quoteattr(meta.get('Command', ''))}"
            f" dc:creator={quoteattr(meta.get('Software', ''))}"
            "/></rdf:RDF></metadata>\n")
-    if stipples.underlay is None:
-        yield f'<rect id="background" width="{w}" height="{h}" fill="{_hex(stipples.background)}"/>\n'
-    else:
-        data = base64.b64encode(png_bytes(stipples.underlay)).decode("ascii")
-        yield (f'<image id="underlay" width="{w}" height="{h}" preserveAspectRatio="none" '
+    yield f'<rect id="background" width="{w}" height="{h}" fill="{_hex(stipples.background)}"/>\n'
+    if stipples.underlay is not None:  # only where it differs from the background
+        (left, top), image = stipples.underlay_origin, stipples.underlay
+        data = base64.b64encode(png_bytes(image)).decode("ascii")
+        yield (f'<image id="underlay" x="{left}" y="{top}" width="{image.shape[1]}" '
+               f'height="{image.shape[0]}" preserveAspectRatio="none" '
                f'image-rendering="optimizeSpeed" style="image-rendering:pixelated" '
                f'xlink:href="data:image/png;base64,{data}"/>\n')
     names = [s.name for s in stipples.structures]

@@ -43,18 +43,27 @@ class Tile:
         return cut @ np.asarray(projection, dtype=np.float64)
 
 
-def split(image_width, image_height, tile_width, tile_height=None):
-    """The tiles of an image in rows, top row first; the last column and row may be narrower."""
+def split(image_width, image_height, tile_width, tile_height=None, box=None):
+    """The tiles of an image in rows, top row first; the last column and row may be narrower.
+
+    ``box`` (left, top, right, bottom; right and bottom exclusive) tiles only
+    that part of the image (an empty box: no tiles).
+    """
     tile_height = tile_width if tile_height is None else tile_height
     for name, value in (("image width", image_width), ("image height", image_height),
                         ("tile width", tile_width), ("tile height", tile_height)):
         if not (isinstance(value, (int, np.integer)) and value >= 1):
             raise InputError(f"must be a positive integer, got {value!r}", "tiles", name)
+    left0, top0, right, bottom = (0, 0, image_width, image_height) if box is None else box
+    if not (0 <= left0 <= right <= image_width and 0 <= top0 <= bottom <= image_height):
+        raise InputError(f"box {box} does not lie in the {image_width} x {image_height} image",
+                         "tiles", "box")
     rows = []
-    for top in range(0, image_height, tile_height):
-        rows.append([Tile(left, top, min(tile_width, image_width - left),
-                          min(tile_height, image_height - top), image_width, image_height)
-                     for left in range(0, image_width, tile_width)])
+    for top in range(top0, bottom, tile_height):
+        row = [Tile(left, top, min(tile_width, right - left), min(tile_height, bottom - top),
+                    image_width, image_height) for left in range(left0, right, tile_width)]
+        if row:
+            rows.append(row)
     return rows
 
 

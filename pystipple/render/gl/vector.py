@@ -19,13 +19,14 @@ import numpy as np
 from ...output.dots import DotCollector, Level, Stipples
 from ...output.line_paths import LineSamples, collect
 from ...output.tiles import split
+from ..screen_box import covered_box
 from ...texture.tone_texture import ToneTexture
 from ..styles import DOT_DECISION_STYLE, MEASUREMENT_STYLE, uses_texture
 from ..lines import frame_segments
 from .lines import line_bias
 from .stipple_program import cube_offset
 from .renderer import begin_pass
-from .tiled import DEFAULT_TILE, TileTarget, tiled_bands
+from .tiled import DEFAULT_TILE, TileTarget
 from .window import check_gl_errors, gl_call_errors
 
 
@@ -71,25 +72,41 @@ def _draw_layer(renderer, resources, tile, occluders, actor, faces, states, colo
         GL.glColorMask(GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE)
     try:
         for a in occluders:
+            # as the raster draws them: closed meshes without their back faces, nearest first
+            cull = a.mapper.closed
+            if cull:
+                GL.glEnable(GL.GL_CULL_FACE)
+                GL.glCullFace(GL.GL_BACK)
             renderer._draw_actor(resources, a, view, style(a, occluders_read), None,
-                                 states=states)
+                                 skip_back_clusters=cull, states=states)
+            if cull:
+                GL.glDisable(GL.GL_CULL_FACE)
         if colour:
             GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
         if actor is not None:
             GL.glEnable(GL.GL_CULL_FACE)
             GL.glCullFace(GL.GL_FRONT if faces == "back" else GL.GL_BACK)
             renderer._draw_actor(resources, actor, view, style(actor, colour), None,
-                                 states=states)
+                                 skip_back_clusters=faces == "front", states=states)
             GL.glDisable(GL.GL_CULL_FACE)
     finally:
         GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
     GL.glUseProgram(0)
 
 
-def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE, states=None):
+def _box_tiles(box, width, height, tile):
+    """(side, tiles) of the passes over ``box`` (``screen_box.covered_box``)."""
+    side = max(1, min(int(tile), max(box[2] - box[0], box[3] - box[1])))
+    return side, [t for row in split(width, height, side, box=box) for t in row]
+
+
+def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE, states=None, box=None):
     """The image with every tone texture blank and no lines: paper, colour and shading.
 
-    None where that is the plain background (white stipple paper on white).
+    Returns ((left, top), pixels (h, w, 3) uint8) of the smallest rectangle
+    outside which that image is the plain background, or None where it is
+    all background (white stipple paper on white).  Only ``box`` (default:
+    ``covered_box``) is drawn: no surface lies outside it.
     """
     blanks = {}
 
@@ -99,24 +116,46 @@ def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE, states=N
                                               f"{texture.name} (blank)")
         return blanks[texture.uid]
 
+    if states is None:
+        states = renderer.advance_levels(height)
+    if box is None:
+        box = covered_box(renderer, width, height)
+    side, tiles = _box_tiles(box, width, height, tile)
+    if not tiles:
+        return None
+    left, top = box[0], box[1]
+    image = np.empty((box[3] - top, box[2] - left, 3), dtype=np.uint8)
+    differs = np.zeros(image.shape[:2], dtype=bool)
+    # RGBA bytes read as one little-endian uint32 per pixel, alpha masked off
+    rgb = np.array([*np.round(255.0 * np.asarray(renderer.background)), 0], dtype=np.uint8)
+    background = rgb.view("<u4")[0]
     saved_texture = renderer.texture
     saved = [(a, a.property) for a in renderer.actors]
+    target = TileTarget(window, side)
     try:
         renderer.texture = blank(saved_texture)
         for a, prop in saved:  # the lines are paths in the vector file
             if prop.texture is not None or prop.lines is not None:
                 a.property = prop.replace(lines=None, texture=None if prop.texture is None
                                           else blank(prop.texture))
-        image = np.concatenate(list(tiled_bands(window, renderer, width, height, tile,
-                                                states=states)), axis=0)
+        for t in tiles:
+            target.draw(renderer, t, states)
+            rgba = target.read(t)
+            rows = slice(t.top - top, t.top - top + t.height)
+            cols = slice(t.left - left, t.left - left + t.width)
+            image[rows, cols] = rgba[..., :3]
+            differs[rows, cols] = (np.ascontiguousarray(rgba).view("<u4")[..., 0]
+                                   & np.uint32(0x00FFFFFF)) != background
     finally:
+        target.framebuffer.delete()
         renderer.texture = saved_texture
         for a, prop in saved:
             a.property = prop
-    background = np.round(255.0 * np.asarray(renderer.background)).astype(np.uint8)
-    if np.all(image == background):
+    rows, cols = np.flatnonzero(differs.any(axis=1)), np.flatnonzero(differs.any(axis=0))
+    if not len(rows):
         return None
-    return image
+    return ((left + int(cols[0]), top + int(rows[0])),
+            image[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1])
 
 
 def line_samples(renderer, width, height):
@@ -158,9 +197,11 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
     if decide not in ("gl", "twin"):
         raise ValueError(f"decide must be 'gl' or 'twin', not {decide!r}")
     states = renderer.advance_levels(height)  # once, for the whole image and every pass
-    underlay = render_underlay(window, renderer, width, height, tile, states)
+    box = covered_box(renderer, width, height)  # outside it no surface: no pass draws there
+    underlay = render_underlay(window, renderer, width, height, tile, states, box)
+    origin, underlay = underlay if underlay is not None else ((0, 0), None)
     lined = line_samples(renderer, width, height)
-    side = min(int(tile), max(width, height))
+    side, tiles = _box_tiles(box, width, height, tile)
     target = TileTarget(window, side, ("rgba32f", "rgba32f"))
     collector = DotCollector()
     pending = {}  # back-face dots wait for their front face's paper
@@ -176,7 +217,6 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
     if all_lines and not from_layers:
         passes.append((visible, None, "all"))
     layer_depth = tinted_lines or (all_lines and from_layers)
-    tiles = [t for row in split(width, height, side) for t in row]
     bar = None
     if progress:
         from tqdm import tqdm
@@ -273,7 +313,7 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
     lines = [collect(a.name, a.property.lines, samples) for a, _, _, samples in lined]
     return Stipples(width, height, renderer.background, collector.dots(list(dict.fromkeys(names))),
                     underlay, dict(metadata or {}), physical_size_mm,
-                    [entry for entry in lines if len(entry)])
+                    [entry for entry in lines if len(entry)], origin)
 
 
 def _depth_pass(window, renderer, target, tile, occluders, states, lined, depth, paper):

@@ -1,0 +1,53 @@
+"""The pixel rectangle a frame's visible surfaces can cover, so that passes skip the rest.
+
+A vector export reads every pixel of its passes back and scans them; where
+the surfaces fill half the image, half of that work finds nothing.  The
+rectangle is the projected vertices' bounds (a triangle lies within its
+vertices' hull) with a margin for float32 vertex rounding in GL.
+"""
+
+import math
+
+import numpy as np
+
+MARGIN_PX = 2
+
+
+def covered_box(renderer, width, height):
+    """(left, top, right, bottom) in pixels, top row first, right and bottom exclusive:
+    every pixel a visible actor can cover at ``width`` x ``height`` lies inside.
+
+    The whole image where a vertex lies at or behind the eye (perspective:
+    its projection is unbounded); an empty box where nothing is visible.
+    """
+    cam = renderer.camera
+    clip_from_world = cam.projection_matrix(width / height) @ cam.view_matrix()
+    low, high = np.full(2, np.inf), np.full(2, -np.inf)
+    for actor in renderer.actors:
+        if not actor.visible or not len(actor.mapper.vertex_data):
+            continue
+        m = clip_from_world @ actor.model_matrix()
+        local = actor.mapper.vertex_data[:, :3].astype(np.float64)
+        clip = local @ m[:, :3].T + m[:, 3]
+        w = clip[:, 3]
+        if not np.all(np.isfinite(clip)) or w.min() <= 1e-9 * max(1.0, abs(w).max()):
+            return 0, 0, width, height
+        ndc = clip[:, :2] / w[:, None]
+        low = np.minimum(low, ndc.min(axis=0))
+        high = np.maximum(high, ndc.max(axis=0))
+    if not np.all(np.isfinite(low)):
+        return 0, 0, 0, 0
+    # NDC to pixels: x right from the left edge, y down from the top edge
+    left = (low[0] + 1.0) * 0.5 * width
+    right = (high[0] + 1.0) * 0.5 * width
+    top = (1.0 - high[1]) * 0.5 * height
+    bottom = (1.0 - low[1]) * 0.5 * height
+
+    def clamp(value, limit):
+        return int(min(max(value, 0), limit))
+
+    box = (clamp(math.floor(left) - MARGIN_PX, width), clamp(math.floor(top) - MARGIN_PX, height),
+           clamp(math.ceil(right) + MARGIN_PX, width), clamp(math.ceil(bottom) + MARGIN_PX, height))
+    if box[0] >= box[2] or box[1] >= box[3]:
+        return 0, 0, 0, 0
+    return box
