@@ -56,7 +56,8 @@ def layers(renderer):
 def _draw_layer(renderer, resources, tile, occluders, actor, faces, states, colour=True):
     """One attribute pass.  With a translucent ``actor`` only its pixels are read, so the
     occluders go into depth alone (colour writes off); ``colour=False`` draws everything
-    into depth alone.  Stippled structures whose pixels are read carry the dot decision."""
+    into depth alone.  Without one, the occluders without dots go into depth alone too,
+    before the stippled ones, whose pixels are read and carry the dot decision."""
     from OpenGL import GL
 
     def style(a, read):
@@ -68,10 +69,13 @@ def _draw_layer(renderer, resources, tile, occluders, actor, faces, states, colo
     GL.glLoadMatrixd(tile.crop(cam.projection_matrix(tile.image_width / tile.image_height)).T)
     view = cam.view_matrix()
     occluders_read = colour and actor is None
-    if not occluders_read:
-        GL.glColorMask(GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE)
+    if actor is None:  # pixels of structures without dots are never read: depth alone, first
+        occluders = sorted(occluders, key=lambda a: uses_texture(a.property.style))
+    GL.glColorMask(GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE)
     try:
         for a in occluders:
+            if occluders_read and uses_texture(a.property.style):
+                GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
             # as the raster draws them: closed meshes without their back faces, nearest first
             cull = a.mapper.closed
             if cull:
