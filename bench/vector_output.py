@@ -102,6 +102,7 @@ def stage_seconds(window, renderer, size):
     originals = [getattr(owner, name) for owner, name in saved]
     names = ["underlay (render, read)", "lines: segments, chains, samples", "passes: draw",
              "dots: twin and keys", "passes: read colour", "passes: read depth"]
+    vector.OVERLAP_LINES = False  # stage by stage, in turn
     try:
         for (owner, name), original, label in zip(saved, originals, names):
             setattr(owner, name, timed(label, original))
@@ -115,6 +116,7 @@ def stage_seconds(window, renderer, size):
             write_svg(Path(folder) / "x.svg", stipples)
             spent["write SVG"] = time.perf_counter() - start
     finally:
+        vector.OVERLAP_LINES = True
         for (owner, name), original in zip(saved, originals):
             setattr(owner, name, original)
     spent["rest of render_stipples (grouping, masks)"] = total - sum(

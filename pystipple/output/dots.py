@@ -99,7 +99,7 @@ def group_rows(key):
         packed = np.zeros(len(key), dtype=np.int64)
         for column, base in enumerate(span.astype(np.int64)):
             packed = packed * base + (key[:, column] - low[column])
-        order = np.argsort(packed, kind="stable")
+        order = np.argsort(packed)  # any order within a group: its rows are equal
         ordered = packed[order]
         starts = np.r_[True, ordered[1:] != ordered[:-1]]
     else:

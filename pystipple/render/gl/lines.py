@@ -28,15 +28,21 @@ _worker = None
 _worker_lock = threading.Lock()
 
 
-def start_segments(renderer, height, actors):
-    """Start working out the frame's segments of every lined actor in ``actors``;
-    returns {id(actor): Future} for ``draw_lines`` (None with OVERLAP off)."""
+def line_worker():
+    """The one worker thread the line pass (and the vector export's lines) run on."""
     global _worker
-    if not OVERLAP:
-        return None
     with _worker_lock:
         if _worker is None:
             _worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pystipple-lines")
+    return _worker
+
+
+def start_segments(renderer, height, actors):
+    """Start working out the frame's segments of every lined actor in ``actors``;
+    returns {id(actor): Future} for ``draw_lines`` (None with OVERLAP off)."""
+    if not OVERLAP:
+        return None
+    worker = line_worker()
     pending = {}
     for actor in actors:
         lines = actor.property.lines
@@ -44,7 +50,7 @@ def start_segments(renderer, height, actors):
             # Camera and mesh precomputation here, so the worker reads nothing that changes.
             features = actor.mapper.features()
             view, per_pixel = frame_view(lines, renderer.camera, actor.mapper.anchor, height)
-            pending[id(actor)] = _worker.submit(view_segments, features, lines, view, per_pixel)
+            pending[id(actor)] = worker.submit(view_segments, features, lines, view, per_pixel)
     return pending
 
 
@@ -124,8 +130,9 @@ def _draw_actor_lines(GL, program, actor, cam, view, height, pending):
     return counts
 
 
-def line_bias(actor, camera, height, kind="silhouette"):
-    """The depth pull of ``actor``'s lines of ``kind``.
+def line_bias(actor, camera, height, kind="silhouette", lines=None):
+    """The depth pull of ``actor``'s lines of ``kind`` (``lines``: its Lines, by default
+    those of its property).
 
     Creases lie on the mesh's own edges, so a few pixels do; view-dependent
     lines sit where the surface turns away and get the pull for the
@@ -135,4 +142,5 @@ def line_bias(actor, camera, height, kind="silhouette"):
     if kind != "crease":
         b = actor.bounds
         radius = 0.5 * float(np.linalg.norm(b[1] - b[0]))
-    return depth_bias(actor.property.lines, camera, actor.mapper.anchor, height, radius)
+    lines = actor.property.lines if lines is None else lines
+    return depth_bias(lines, camera, actor.mapper.anchor, height, radius)

@@ -23,11 +23,16 @@ from ..screen_box import covered_box
 from ...texture.tone_texture import ToneTexture
 from ..styles import DOT_DECISION_STYLE, MEASUREMENT_STYLE, uses_texture
 from ..lines import frame_segments
-from .lines import line_bias
+from .lines import line_bias, line_worker
 from .stipple_program import cube_offset
 from .renderer import begin_pass
 from .tiled import DEFAULT_TILE, TileTarget
 from .window import check_gl_errors, gl_call_errors
+
+
+# Line samples worked out on the line worker while the underlay draws (off: in turn,
+# for the benches' stage times).
+OVERLAP_LINES = True
 
 
 def actor_levels(actor):
@@ -162,31 +167,50 @@ def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE, states=N
             image[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1])
 
 
-def line_samples(renderer, width, height):
+def line_samples(renderer, width, height, lined=None):
     """[(actor, depth, tinted, [LineSamples per kind])] of the actors with lines.
 
     ``depth`` names the pass their visibility is tested against: "opaque"
     (opaque actors) or "all" (translucent actors: every surface hides
     them); ``tinted``: lines that translucent paper in front tints (those of
-    opaque actors without ``Lines.through``).
+    opaque actors without ``Lines.through``).  ``lined`` is [(actor, its
+    Lines, translucent)] (default: from the actors' properties now).
     """
     cam = renderer.camera
     projection = cam.projection_matrix(width / height)
     view = cam.view_matrix()
     out = []
-    for a in renderer.actors:
-        lines = a.property.lines
-        if not a.visible or lines is None:
-            continue
+    for a, lines, translucent in (lined_actors(renderer) if lined is None else lined):
         segments = frame_segments(a.mapper.features(), lines, cam, a.mapper.anchor, height)
         modelview = view @ a.model_matrix()
-        samples = [LineSamples(segs, modelview, projection, line_bias(a, cam, height, kind),
+        samples = [LineSamples(segs, modelview, projection,
+                               line_bias(a, cam, height, kind, lines),
                                cam.orthographic, width, height, cam.near)
                    for kind, segs in segments.items() if len(segs)]
-        translucent = a.property.translucent
         out.append((a, "all" if translucent else "opaque",
                     not translucent and not lines.through, samples))
     return out
+
+
+def lined_actors(renderer):
+    """[(actor, Lines, translucent)] of the visible actors with lines."""
+    return [(a, a.property.lines, a.property.translucent) for a in renderer.actors
+            if a.visible and a.property.lines is not None]
+
+
+def start_line_samples(renderer, width, height):
+    """``line_samples`` on the line worker while GL draws; returns the call that waits.
+
+    The actors' lines are read here: the underlay pass swaps the properties
+    while the worker runs.  Their features are made here too (once per mesh).
+    """
+    lined = lined_actors(renderer)
+    for a, _, _ in lined:
+        a.mapper.features()
+    if not OVERLAP_LINES:
+        done = line_samples(renderer, width, height, lined)
+        return lambda: done
+    return line_worker().submit(line_samples, renderer, width, height, lined).result
 
 
 def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress=False,
@@ -202,9 +226,11 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
         raise ValueError(f"decide must be 'gl' or 'twin', not {decide!r}")
     states = renderer.advance_levels(height)  # once, for the whole image and every pass
     box = covered_box(renderer, width, height)  # outside it no surface: no pass draws there
+    # CPU work while GL draws: GL calls and NumPy let go of the GIL
+    lined = start_line_samples(renderer, width, height)
     underlay = render_underlay(window, renderer, width, height, tile, states, box)
     origin, underlay = underlay if underlay is not None else ((0, 0), None)
-    lined = line_samples(renderer, width, height)
+    lined = lined()
     side, tiles = _box_tiles(box, width, height, tile)
     target = TileTarget(window, side, ("rgba32f", "rgba32f"))
     collector = DotCollector()
