@@ -30,8 +30,9 @@ from .tiled import DEFAULT_TILE, TileTarget
 from .window import check_gl_errors, gl_call_errors
 
 
-# Line samples worked out on the line worker while the underlay draws (off: in turn,
-# for the benches' stage times).
+# Line samples worked out on the line worker while the underlay draws, and their
+# visible runs joined there while the dots are grouped (off: in turn, for the benches'
+# stage times).
 OVERLAP_LINES = True
 
 
@@ -340,10 +341,15 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
             bar.close()
         target.framebuffer.delete()
     names = [a.name for a in renderer.actors if a.visible and uses_texture(a.property.style)]
-    lines = [collect(a.name, a.property.lines, samples) for a, _, _, samples in lined]
-    return Stipples(width, height, renderer.background, collector.dots(list(dict.fromkeys(names))),
-                    underlay, dict(metadata or {}), physical_size_mm,
-                    [entry for entry in lines if len(entry)], origin)
+    jobs = [(a.name, a.property.lines, samples) for a, _, _, samples in lined]
+
+    def paths():
+        return [entry for entry in (collect(*job) for job in jobs) if len(entry)]
+
+    lines = line_worker().submit(paths).result if OVERLAP_LINES else paths
+    dots = collector.dots(list(dict.fromkeys(names)))  # while the worker joins the lines
+    return Stipples(width, height, renderer.background, dots, underlay, dict(metadata or {}),
+                    physical_size_mm, lines(), origin)
 
 
 def _depth_pass(window, renderer, target, tile, occluders, states, lined, depth, paper):
