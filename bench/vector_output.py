@@ -223,8 +223,8 @@ def main(argv=None):
                 rows.append(row)
     RESULTS.mkdir(exist_ok=True)
     (RESULTS / "vector_output.json").write_text(json.dumps(
-        {"cpu": cpu_model(), "note": "2 shared cores, other jobs running: times are noisy",
-         "rows": rows}, indent=1) + "\n")
+        {"cpu": cpu_model(), "note": "2 cores, llvmpipe; the machine's speed drifts by up to "
+         "1.5x within an hour: compare rows of one run", "rows": rows}, indent=1) + "\n")
     (RESULTS / "vector_output.md").write_text(table(rows))
     print(table(rows))
 

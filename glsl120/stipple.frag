@@ -109,17 +109,6 @@ float texel_dark(float size, vec3 offset, float reach)
 
 void main()
 {
-#ifdef COLOR
-    vec4 paper = paper_color;
-#else
-    vec4 paper = vec4(1.0, 1.0, 1.0, paper_opacity);
-#endif
-#ifdef PAPER_ONLY
-    // A blank tone texture (the vector export's underlay): no texel is dark.
-    if (paper.a <= 0.0)
-        discard;
-    gl_FragColor = paper;
-#else
     float intensity = clamp(SURFACE_INTENSITY, min_intensity, 1.0);
     float reach = intensity - tone_tolerance;
     float dark = texel_dark(cube_size, cube_offset, reach);
@@ -138,11 +127,15 @@ void main()
     float other = texel_dark(blend_cube_size, blend_cube_offset, reach);
     dark = mix(dark, other, blend_weight);
 #endif
+#ifdef COLOR
+    vec4 paper = paper_color;
+#else
+    vec4 paper = vec4(1.0, 1.0, 1.0, paper_opacity);
+#endif
     vec4 ink = vec4(0.0, 0.0, 0.0, dot_opacity);
     vec4 color = mix(paper, ink, dark);
     if (color.a <= 0.0)
         discard;
     gl_FragColor = color;
-#endif
 #endif
 }

@@ -93,23 +93,3 @@ def test_underlay_is_the_blank_render_cropped_to_where_it_is_not_background(wind
     # stippled paper alone: no dot of the tone texture shows in the underlay
     assert len(np.unique(crop.reshape(-1, 3), axis=0)) < 400
 
-
-def test_a_blank_texture_draws_paper_alone_with_the_mapping_compiled_out(window, sphere):
-    from pystipple.render.styles import shader_defines
-    from pystipple.texture.tone_texture import ToneTexture, default_texture
-
-    texture = default_texture()
-    blank = ToneTexture(np.zeros_like(texture.grey), texture.tones, "blank")
-    assert blank.blank and not texture.blank
-    assert "PAPER_ONLY" in shader_defines("color-stipple", paper_only=True)
-    assert "PAPER_ONLY" not in shader_defines("shade", paper_only=True)
-    assert "PAPER_ONLY" not in shader_defines("dot-decision", paper_only=True)
-    # the paper-only program draws what the full one draws with a blank texture: paper
-    r = Renderer()
-    r.add_actor(sphere, style="color-stipple", color=(0.3, 0.6, 0.9), texture=blank)
-    r.reset_camera()
-    image = window.render(r)
-    covered = window.render_attributes(r)["mask"]
-    colours = np.unique(image[covered][:, :3], axis=0)
-    assert len(colours) == 1 and np.abs(colours[0] - np.array([0.3, 0.6, 0.9]) * 255).max() <= 1
-    assert np.all(image[~covered][:, :3] == 255)

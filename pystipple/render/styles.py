@@ -65,10 +65,9 @@ def samples_texture(style):
 
 
 def shader_defines(style, specular=False, two_sided=True, orthographic=False, blend=False,
-                   hit=DEFAULT_HIT, tone=None, round_dots=False, paper_only=False):
+                   hit=DEFAULT_HIT, tone=None, round_dots=False):
     """The sorted ``#define`` names one program of ``style`` needs (GL-free, testable);
-    ``tone`` (a ``render.tone.Tone`` or None) adds its own (``tone.shader_defines``);
-    ``paper_only`` (a blank tone texture) draws the stipple styles' paper alone."""
+    ``tone`` (a ``render.tone.Tone`` or None) adds its own (``tone.shader_defines``)."""
     from .tone import shader_defines as tone_defines
 
     check_style(style, measurement=True)
@@ -92,6 +91,4 @@ def shader_defines(style, specular=False, two_sided=True, orthographic=False, bl
         defines.add("HIT_" + hit.upper())
     if round_dots and uses_texture(style):
         defines.add("ROUND_DOTS")
-    if paper_only and uses_texture(style):
-        defines.add("PAPER_ONLY")
     return tuple(sorted(defines))

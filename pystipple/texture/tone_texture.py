@@ -60,8 +60,6 @@ class ToneTexture:
         grey.flags.writeable = False
         object.__setattr__(self, "grey", grey)
         object.__setattr__(self, "tones", int(self.tones))
-        # no texel dark at any tone: paper alone (programs compile the mapping out)
-        object.__setattr__(self, "blank", not grey.any())
         # Names this content in a context's resources: uploaded once, never re-hashed.
         object.__setattr__(self, "uid", next(_serial))
 

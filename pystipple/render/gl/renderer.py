@@ -182,7 +182,7 @@ class Renderer:
         defines = shader_defines(chosen, specular=prop.material.specular > 0.0,
                                  two_sided=prop.material.two_sided, orthographic=cam.orthographic,
                                  blend=blend, hit=prop.hit, tone=prop.tone,
-                                 round_dots=round_dots, paper_only=texture.blank)
+                                 round_dots=round_dots)
         program = resources.stipple_program(chosen, texture, defines)
         GL.glMatrixMode(GL.GL_MODELVIEW)
         GL.glLoadMatrixd((view @ actor.model_matrix()).T)
