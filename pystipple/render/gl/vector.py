@@ -1,8 +1,10 @@
 """The GL side of vector output: which texels are seen, and the paper beneath them.
 
 Dots come from attribute passes drawn tile by tile (so any image size works
-in bounded memory).  Opaque structures share one pass, where the depth test
-leaves only the frontmost surface.  A translucent structure shows its back
+in bounded memory), over the rectangle the surfaces can cover only, with the
+stipple shader's dot decision in them (``styles.DOT_DECISION_STYLE``), so
+only dark pixels reach the CPU.  Opaque structures share one pass, where
+the depth test leaves only the frontmost surface.  A translucent structure shows its back
 faces and its front faces through each other, so each is one more pass,
 with the opaque structures drawn too so that they still hide what lies
 behind them.  Shading and the colour of colour-stippled paper go into a
