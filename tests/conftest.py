@@ -128,6 +128,19 @@ def caller_framebuffer(GL, size):
     return fbo, rb
 
 
+def caller_view(GL, size, clear, right, top):
+    """``caller_framebuffer`` cleared to ``clear`` (RGBA), showing x in [0, right] and
+    y in [0, top] by an orthographic projection, the modelview the identity."""
+    caller_framebuffer(GL, size)
+    GL.glClearColor(*clear)
+    GL.glClear(GL.GL_COLOR_BUFFER_BIT)
+    GL.glMatrixMode(GL.GL_PROJECTION)
+    GL.glLoadIdentity()
+    GL.glOrtho(0, right, 0, top, -1, 1)
+    GL.glMatrixMode(GL.GL_MODELVIEW)
+    GL.glLoadIdentity()
+
+
 def unit_cube_edges(eye):
     """The corners of the unit cube about the origin, the one hidden from ``eye`` (the corner
     pointing away from it; its three edges are hidden too), and the 12 edges as corner pairs."""

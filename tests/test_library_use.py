@@ -9,7 +9,7 @@ from pystipple.render.lighting import Light, Material
 from pystipple.render.gl.stipple_program import StippleProgram
 from pystipple.texture.tone_texture import bayer_texture
 
-from conftest import caller_framebuffer
+from conftest import caller_view
 
 
 def test_immediate_mode_quad_is_the_tiled_texture():
@@ -17,14 +17,7 @@ def test_immediate_mode_quad_is_the_tiled_texture():
     with create_context():
         from OpenGL import GL
 
-        caller_framebuffer(GL, size)
-        GL.glClearColor(0.5, 0.5, 0.5, 1)
-        GL.glClear(GL.GL_COLOR_BUFFER_BIT)
-        GL.glMatrixMode(GL.GL_PROJECTION)
-        GL.glLoadIdentity()
-        GL.glOrtho(0, 4, 0, 4, -1, 1)  # 4 units over 64 px: one cube of edge 1 = 16 px
-        GL.glMatrixMode(GL.GL_MODELVIEW)
-        GL.glLoadIdentity()
+        caller_view(GL, size, (0.5, 0.5, 0.5, 1), 4, 4)  # 4 units over 64 px: cube edge 1 = 16 px
         texture = bayer_texture()
         program = StippleProgram("stipple", texture)
         with program:

@@ -22,7 +22,7 @@ from pystipple.render.tone import (Tone, depth_fraction, depth_range, shape_fact
 from pystipple.scene import load_scene
 
 from bench.shapes import height_field
-from conftest import SCENES, caller_framebuffer
+from conftest import SCENES, caller_view
 
 
 def dish_and_dome(k=49, center=(0.0, 0.0, 0.0)):
@@ -310,14 +310,7 @@ def test_a_callers_immediate_mode_quad_feeds_tone_shape():
     with create_context():
         from OpenGL import GL
 
-        caller_framebuffer(GL, size)
-        GL.glClearColor(0, 0, 0, 1)
-        GL.glClear(GL.GL_COLOR_BUFFER_BIT)
-        GL.glMatrixMode(GL.GL_PROJECTION)
-        GL.glLoadIdentity()
-        GL.glOrtho(0, 2, 0, 1, -1, 1)
-        GL.glMatrixMode(GL.GL_MODELVIEW)
-        GL.glLoadIdentity()
+        caller_view(GL, size, (0, 0, 0, 1), 2, 1)
         program = StippleProgram("shade", tone=Tone(ao=1.0))
         assert ATTRIBUTE == "tone_shape"
         with program:
