@@ -3,10 +3,11 @@
 The stipple shader decides per pixel whether the texel a pixel shows is
 black; the vector pass makes the same decision (``DOT_DECISION`` in
 stipple.frag, its float64 twin ``render.cube_mapping`` the reference).
-Here the dark pixels are grouped by *which* texel they show (cube cell, cube side, texel column and row, level): the pixels
-of one texel make one dot.  A dot is written as a circle of the pixels'
-total area at their centroid: printed stipples are round, a circle is one
-short element, and equal area keeps the ink, so the tone, of the raster.
+Here the dark pixels are grouped by *which* texel they show (cube cell,
+cube side, texel column and row, level): the pixels of one texel make one
+dot.  A dot is written as a circle of the pixels' total area at their
+centroid: printed stipples are round, a circle is one short element, and
+equal area keeps the ink, so the tone, of the raster.
 Round raster dots (``Property.dot_shape``, at 2 px per texel and more) are
 this same circle: a disc of one texel's area about the texel's centre.
 """
@@ -195,4 +196,3 @@ class DotCollector:
             d.area = np.concatenate([d.area, count[keep].astype(np.float64)])
             d.opacity = np.concatenate([d.opacity, opacity[keep]])
         return [out[name] for name in names]
-

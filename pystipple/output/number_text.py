@@ -12,6 +12,7 @@ last digit's rounding otherwise.
 
 import numpy as np
 
+
 def decimal_fields(values, decimals=1, leading_zero=True):
     """(bytes (N, W) uint8, used (N, W) bool) of non-negative ``values`` with ``decimals``
     decimals; ``leading_zero=False`` writes 0.56 as .56."""

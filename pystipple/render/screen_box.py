@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from ..output.tiles import window_pixels
+
 MARGIN_PX = 2
 
 
@@ -28,20 +30,18 @@ def covered_box(renderer, width, height):
             continue
         m = clip_from_world @ actor.model_matrix()
         local = actor.mapper.vertex_data[:, :3].astype(np.float64)
-        clip = local @ m[:, :3].T + m[:, 3]
-        w = clip[:, 3]
-        if not np.all(np.isfinite(clip)) or w.min() <= 1e-9 * max(1.0, abs(w).max()):
+        w = local @ m[3, :3] + m[3, 3]
+        if not np.all(np.isfinite(w)) or w.min() <= 1e-9 * max(1.0, abs(w).max()):
             return 0, 0, width, height
-        ndc = clip[:, :2] / w[:, None]
-        low = np.minimum(low, ndc.min(axis=0))
-        high = np.maximum(high, ndc.max(axis=0))
+        xy = window_pixels(m, local, width, height)[:, :2]  # y up from the bottom edge
+        if not np.all(np.isfinite(xy)):
+            return 0, 0, width, height
+        low = np.minimum(low, xy.min(axis=0))
+        high = np.maximum(high, xy.max(axis=0))
     if not np.all(np.isfinite(low)):
         return 0, 0, 0, 0
-    # NDC to pixels: x right from the left edge, y down from the top edge
-    left = (low[0] + 1.0) * 0.5 * width
-    right = (high[0] + 1.0) * 0.5 * width
-    top = (1.0 - high[1]) * 0.5 * height
-    bottom = (1.0 - low[1]) * 0.5 * height
+    left, right = low[0], high[0]
+    top, bottom = height - high[1], height - low[1]
 
     def clamp(value, limit):
         return int(min(max(value, 0), limit))

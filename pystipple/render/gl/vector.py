@@ -230,10 +230,10 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
     states = renderer.advance_levels(height)  # once, for the whole image and every pass
     box = covered_box(renderer, width, height)  # outside it no surface: no pass draws there
     # CPU work while GL draws: GL calls and NumPy let go of the GIL
-    lined = start_line_samples(renderer, width, height)
+    wait_for_lines = start_line_samples(renderer, width, height)
     underlay = render_underlay(window, renderer, width, height, tile, states, box)
     origin, underlay = underlay if underlay is not None else ((0, 0), None)
-    lined = lined()
+    lined = wait_for_lines()
     side, tiles = _box_tiles(box, width, height, tile)
     target = TileTarget(window, side, ("rgba32f", "rgba32f"))
     collector = DotCollector()
