@@ -33,6 +33,7 @@ from pystipple.geometry.mesh import Mesh  # noqa: E402
 from pystipple.render.gl.renderer import Renderer  # noqa: E402
 from pystipple.texture.tone_texture import ToneTexture, default_texture  # noqa: E402
 from pystipple.render.gl.window import OffscreenWindow  # noqa: E402
+from pystipple.output.images import write_image  # noqa: E402
 
 RESULTS = ROOT / "bench" / "results"
 DOCS = ROOT / "docs"
@@ -293,7 +294,7 @@ def docs_figures(texture, args):
         r.reset_camera()
         r.camera.elevation(20.0)
         r.camera.zoom(1.2)
-        window.write_png(DOCS / "scene.png", window.render(r))
+        write_image(DOCS / "scene.png", window.render(r))
     for name in ("rotation.gif", "zoom.gif", "scene.png"):
         print(f"wrote docs/{name} ({(DOCS / name).stat().st_size / 1024:.0f} KiB)")
 

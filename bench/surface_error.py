@@ -18,7 +18,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from pystipple.volumes import neck_phantom as nph  # noqa: E402
-from pystipple.atomic_file import atomic_output  # noqa: E402
+from pystipple.files.atomic import atomic_output  # noqa: E402
 from pystipple.surfaces.decimation import decimate  # noqa: E402
 from pystipple.errors import InputError  # noqa: E402
 from pystipple.surfaces.smoothing import smooth  # noqa: E402

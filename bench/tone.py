@@ -189,7 +189,7 @@ def run(args):
     if args.out:
         folder = Path(args.out)
         folder.mkdir(parents=True, exist_ok=True)
-        from pystipple.atomic_file import atomic_output
+        from pystipple.files.atomic import atomic_output
 
         path = folder / "tone.json"
         with atomic_output(path) as tmp:

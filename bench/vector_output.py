@@ -59,7 +59,7 @@ def naive_trace(image, threshold=128):
 
 def write_traced_svg(path, dots, width, height):
     """The traced dots as an SVG of circles (no underlay: the trace knows no shading)."""
-    from pystipple.atomic_file import atomic_output
+    from pystipple.files.atomic import atomic_output
     from pystipple.output.svg import circles
 
     xya = np.array(dots, dtype=np.float64).reshape(-1, 3)

@@ -131,7 +131,7 @@ def markdown(result, machine):
 
 
 def main(argv=None):
-    from pystipple.atomic_file import atomic_output
+    from pystipple.files.atomic import atomic_output
 
     from .timing import machine
 

@@ -14,7 +14,7 @@ _EXPORTS = {
     "CubeLevels": "render.cube_size", "StippleMapper": "render.gl.mapper", "Actor": "render.actor",
     "Property": "render.actor", "Renderer": "render.gl.renderer",
     "OffscreenWindow": "render.gl.window", "StippleProgram": "render.gl.stipple_program",
-    "create_context": "render.gl.context",
+    "create_context": "render.gl.context", "write_image": "output.images",
 }
 
 __all__ = sorted(_EXPORTS)

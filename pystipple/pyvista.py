@@ -49,7 +49,7 @@ class StippleImage(np.ndarray):
         """Write the image as PNG (the name must end in .png), atomically."""
         from pathlib import Path
 
-        from .atomic_file import atomic_output
+        from .files.atomic import atomic_output
 
         if Path(path).suffix.lower() != ".png":
             raise InputError("only PNG is written; use a name ending in .png", path)

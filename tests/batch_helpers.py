@@ -57,7 +57,8 @@ def hang_mid_write(folder, key, ready):
     import trimesh
 
     from pystipple.geometry.mesh_files import from_trimesh
-    from pystipple.surfaces import cache as cache_module
+    from pystipple.files import cache as cache_module
+    from pystipple.surfaces.cache import SurfaceCache
 
     def half_savez(fh, **arrays):
         fh.write(b"PK\x03\x04" + arrays["vertices"].tobytes()[:64])
@@ -66,5 +67,5 @@ def hang_mid_write(folder, key, ready):
         time.sleep(60)
 
     cache_module.np = type("patched", (), {"savez": staticmethod(half_savez), "load": np.load})
-    cache_module.SurfaceCache(folder).get_or_build(
+    SurfaceCache(folder).get_or_build(
         key, lambda: from_trimesh(trimesh.creation.icosphere(1), name="ball"))

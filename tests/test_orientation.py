@@ -340,7 +340,7 @@ def test_frame_key_errors(tmp_path):
 
 def test_mesh_frame_is_part_of_the_cache_key(tmp_path):
     from pystipple.scene.build import structure_cache_parts
-    from pystipple.surfaces.cache import cache_key
+    from pystipple.files.cache import cache_key
 
     files = write_mesh_case(tmp_path, "RAS")
     keys = []

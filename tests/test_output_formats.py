@@ -97,14 +97,10 @@ def test_animate_refuses_a_still_format(tmp_path, mesh_file):
     assert not out.exists()
 
 
-def test_write_png_refuses_another_name(tmp_path):
-    from pystipple.errors import InputError
-    from pystipple.render.gl.window import OffscreenWindow
+def test_write_image_writes_the_format_its_name_says(tmp_path):
+    from pystipple import write_image
 
     image = np.zeros((4, 4, 4), np.uint8)
-    with OffscreenWindow(4) as window:
-        with pytest.raises(InputError, match="write_png writes PNG"):
-            window.write_png(tmp_path / "a.jpg", image)
-        window.write_image(tmp_path / "a.jpg", image)
+    write_image(tmp_path / "a.jpg", image)
     assert Image.open(tmp_path / "a.jpg").format == "JPEG"
     assert [p.name for p in tmp_path.iterdir()] == ["a.jpg"]

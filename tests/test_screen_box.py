@@ -5,7 +5,7 @@ import pytest
 
 from pystipple.errors import InputError
 from pystipple.geometry.mesh import Mesh
-from pystipple.output.tiles import split
+from pystipple.render.tiles import split
 from pystipple.render.gl.renderer import Renderer
 from pystipple.render.gl.vector import render_stipples, render_underlay
 from pystipple.render.screen_box import MARGIN_PX, covered_box

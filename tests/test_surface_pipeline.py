@@ -8,7 +8,8 @@ from pystipple.surfaces.decimation import decimate
 from pystipple.errors import InputError
 from pystipple.geometry.components import largest_component
 from pystipple.surfaces.smoothing import MAX_VOLUME_CHANGE, check_smoothing, smooth
-from pystipple.surfaces.cache import SurfaceCache, cache_key
+from pystipple.files.cache import cache_key
+from pystipple.surfaces.cache import SurfaceCache
 from pystipple.geometry.surface_error import distance_to_mesh, distance_to_sdf, summary
 from pystipple.surfaces.extraction import extract_surface
 from pystipple.volumes.volume import Volume

@@ -8,7 +8,7 @@ from PIL import Image
 
 from pystipple.errors import InputError
 from pystipple.output.png_stream import PNGStream, write_png_bands
-from pystipple.output.tiles import split, window_pixels
+from pystipple.render.tiles import split, window_pixels
 from pystipple.render.camera import Camera
 from pystipple.render.gl.renderer import Renderer
 from pystipple.render.gl.tiled import render_tiled

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic_file import atomic_folder, atomic_output, check_output_path
+from ..files.atomic import atomic_folder, atomic_output, check_output_path
 from ..errors import InputError
-from ..image_files import ANIMATION_FORMATS, image_format, write_animated_image
+from ..output.images import ANIMATION_FORMATS, image_format, write_animated_image
 
 FORMATS = tuple(ANIMATION_FORMATS) + (".mp4",)
 # What a frame sequence uses where an actor leaves the choice to the renderer,

@@ -10,7 +10,7 @@ import json
 import time
 from pathlib import Path
 
-from ..atomic_file import atomic_output
+from ..files.atomic import atomic_output
 from ..errors import InputError
 from .tasks import render_case
 

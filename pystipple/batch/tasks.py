@@ -46,7 +46,7 @@ def _namespace(input_path, options):
 
 
 def png_bytes(image):
-    """The PNG that ``OffscreenWindow.write_png`` writes for ``image``, as bytes."""
+    """The PNG that ``output.images.write_image`` writes for ``image``, as bytes."""
     import numpy as np
     from PIL import Image
 

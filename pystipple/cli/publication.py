@@ -94,7 +94,7 @@ def apply_dot_size(renderer, dot_px):
 def run(args):
     import json
 
-    from ..atomic_file import check_output_path
+    from ..files.atomic import check_output_path
     from ..output.metadata import describe
     from ..output.png_stream import write_png_bands
     from ..render.gl.tiled import tiled_bands
@@ -105,7 +105,7 @@ def run(args):
     out = check_output_path(args.output)
     suffix = out.suffix.lower()
     if suffix not in SUFFIXES:
-        from ..image_files import check_image_output
+        from ..output.images import check_image_output
 
         check_image_output(out, also=VECTOR_SUFFIXES)  # before any work: must be writable
     metadata = describe(scene_title(args.input), command_line(args))
@@ -117,7 +117,7 @@ def run(args):
     result = {}
     with OffscreenWindow(1, 1, platform=args.platform) as window:  # tiles bring framebuffers
         if suffix not in SUFFIXES:  # other raster formats: Pillow, from one array
-            from ..image_files import write_image
+            from ..output.images import write_image
             from ..render.gl.tiled import render_tiled
 
             write_image(out, render_tiled(window, renderer, width, height, args.tile))
@@ -155,7 +155,7 @@ def run(args):
 
 def write_vector_frames(path, frames, suffix):
     """Write Stipples frames as frame_0000.svg (or .pdf) ... into a new folder; all or nothing."""
-    from ..atomic_file import atomic_folder
+    from ..files.atomic import atomic_folder
     from ..output.pdf import write_pdf
     from ..output.svg import write_svg
 

@@ -39,7 +39,7 @@ def register(sub):
 def run(args):
     if publication.handles(args):  # .png .svg .pdf, or print size: tiled, streamed, vector
         return publication.run(args)
-    from ..image_files import check_image_output, write_image
+    from ..output.images import check_image_output, write_image
     from ..render.gl.window import OffscreenWindow
 
     width, height = image_size(args.size)

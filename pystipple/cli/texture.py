@@ -59,7 +59,7 @@ def register(subparsers):
 
 def run(args):
     from ..texture import metrics as tone_metrics
-    from ..atomic_file import check_output_path
+    from ..files.atomic import check_output_path
     from ..texture.synthesis import SIZES, generate
     from ..texture.tone_texture import ToneTexture, check_texture_output, linear_ramp
 

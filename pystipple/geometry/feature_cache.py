@@ -1,7 +1,7 @@
 """On-disk cache of what feature lines precompute per mesh (edges, smoothed normals, contour
 culling groups, curvature tensors), keyed by a hash of the mesh and the code.
 
-Like ``surfaces.cache``: entries are written atomically, a key covers every
+Entries live in ``files.cache``: written atomically, a key covers every
 input (the mesh's arrays, the smoothing parameters, the source of the
 modules that compute them), and an unreadable entry is rebuilt.
 """
@@ -11,8 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic_file import atomic_output
-from ..surfaces.cache import cache_key, default_cache_dir, file_fingerprint
+from ..files.cache import ArrayStore, cache_key, default_cache_dir, file_fingerprint
 
 _MODULES = ("edges.py", "curvature.py", "feature_lines.py")
 
@@ -32,31 +31,27 @@ def code_fingerprint():
 
 
 class FeatureCache:
-    """``KEY-PART.npz`` files under ``folder`` (default: the surface cache's ``features/``)."""
+    """``KEY-PART.npz`` entries under ``folder`` (default: the cache folder's ``features/``)."""
 
     def __init__(self, folder=None):
-        self.folder = Path(folder) if folder is not None else default_cache_dir() / "features"
-        self.hits = 0
-        self.misses = 0
+        self.arrays = ArrayStore(folder if folder is not None
+                                 else default_cache_dir() / "features")
+        self.folder = self.arrays.folder
+
+    @property
+    def hits(self):
+        return self.arrays.hits
+
+    @property
+    def misses(self):
+        return self.arrays.misses
 
     def key(self, mesh, parameters):
         return cache_key({"mesh": mesh_fingerprint(mesh), "parameters": parameters,
                           "code": code_fingerprint()})
 
     def load(self, key, part):
-        try:
-            with np.load(self.folder / f"{key}-{part}.npz", allow_pickle=False) as stored:
-                arrays = {name: stored[name] for name in stored.files}
-        except Exception:  # missing, truncated or foreign: rebuild it
-            self.misses += 1
-            return None
-        self.hits += 1
-        return arrays
+        return self.arrays.load(f"{key}-{part}")
 
     def store(self, key, part, arrays):
-        self.folder.mkdir(parents=True, exist_ok=True)
-        path = self.folder / f"{key}-{part}.npz"
-        with atomic_output(path) as tmp:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, **arrays)
-        return path
+        return self.arrays.store(f"{key}-{part}", arrays)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..surfaces.cache import file_fingerprint
+from ..files.cache import file_fingerprint
 from . import occlusion as ao
 
 CURVATURE_LENGTH = 0.1    # share of the bounding diagonal H is measured against

@@ -14,7 +14,7 @@ import zlib
 import numpy as np
 
 from .. import __version__
-from ..atomic_file import atomic_output
+from ..files.atomic import atomic_output
 from .number_text import decimal_fields, joined
 
 PX_PER_INCH_DEFAULT = 72.0  # one pixel per point when no print size is set

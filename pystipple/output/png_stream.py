@@ -9,7 +9,7 @@ import zlib
 
 import numpy as np
 
-from ..atomic_file import atomic_output
+from ..files.atomic import atomic_output
 from ..errors import InputError
 
 SIGNATURE = b"\x89PNG\r\n\x1a\n"

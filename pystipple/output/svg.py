@@ -14,7 +14,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
-from ..atomic_file import atomic_output
+from ..files.atomic import atomic_output
 from .number_text import decimal_fields, joined
 
 SVG_NS = "http://www.w3.org/2000/svg"

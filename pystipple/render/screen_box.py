@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ..output.tiles import window_pixels
+from .tiles import window_pixels
 
 MARGIN_PX = 2
 

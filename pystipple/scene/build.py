@@ -14,7 +14,7 @@ from .model import BuiltStructure
 def structure_cache_parts(spec, scene):
     """Everything a structure's surface depends on (for the cache key)."""
     from ..volumes.data_sets import _module_file
-    from ..surfaces.cache import file_fingerprint
+    from ..files.cache import file_fingerprint
 
     code = [file_fingerprint(_module_file(m)) for m in
             ("pystipple.surfaces.extraction", "pystipple.surfaces.smoothing", "pystipple.surfaces.decimation",
@@ -119,7 +119,8 @@ def build_scene(scene, cache=None, progress=True, use_cache=True):
     """Build the surfaces of every structure (cached on disk); returns ``scene`` with ``built``."""
     import time
 
-    from ..surfaces.cache import SurfaceCache, cache_key
+    from ..files.cache import cache_key
+    from ..surfaces.cache import SurfaceCache
 
     if use_cache and cache is None:
         cache = SurfaceCache()

@@ -191,7 +191,7 @@ def starter_scene(segmentation, scene_path, ct=None, labels=None):
 def write_starter_scene(segmentation, output, ct=None, labels=None, force=False):
     """Write the starter scene to ``output`` (a .toml file) atomically; it is checked by
     loading it first.  Returns the number of structures."""
-    from ..atomic_file import atomic_output, check_output_path
+    from ..files.atomic import atomic_output, check_output_path
     from .loader import load_scene
 
     output = check_output_path(Path(output))

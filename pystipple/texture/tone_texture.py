@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic_file import atomic_output
+from ..files.atomic import atomic_output
 from ..errors import InputError
 
 NEVER = np.iinfo(np.int32).max

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError
-from ..surfaces.cache import file_fingerprint
+from ..files.cache import file_fingerprint
 
 VOLUME_SUFFIXES = (".nii", ".nii.gz", ".mrc", ".map", ".inv3", ".seg.nrrd", ".nrrd")
 BUILTIN_SOURCES = ("liver-ct:image", "liver-ct:labels", "liver-ct:derived",

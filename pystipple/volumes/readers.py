@@ -241,7 +241,7 @@ def write_nifti(volume, path):
     """
     nibabel = require("nibabel", "writing NIfTI volumes")
 
-    from ..atomic_file import atomic_output
+    from ..files.atomic import atomic_output
 
     path = Path(path)
     suffix = ".nii.gz" if path.name.endswith(".nii.gz") else ".nii"

@@ -89,7 +89,7 @@ class Renderer:
         (``attributes`` for the measurement pass).  ``part = (k, n)`` draws
         only the k-th of n slices of each opaque mesh, with the ``states``
         of ``advance_levels`` (sort-last rendering; see split_window).
-        ``tile`` (an ``output.tiles.Tile`` of ``width`` x ``height``) draws
+        ``tile`` (an ``render.tiles.Tile`` of ``width`` x ``height``) draws
         that part of a larger image through an off-axis cut of its
         projection; give it the ``states`` of ``advance_levels`` for the
         whole image, so every tile has the same cube size and level.

@@ -6,7 +6,7 @@ before the first tile, so tiles differ only in the cut of the projection.
 
 import numpy as np
 
-from ...output.tiles import split
+from ..tiles import split
 from .window import check_gl_errors, gl_call_errors
 
 DEFAULT_TILE = 2048

@@ -20,7 +20,7 @@ import numpy as np
 
 from ...output.dots import DotCollector, Level, Stipples
 from ...output.line_paths import LineSamples, collect
-from ...output.tiles import split
+from ..tiles import split
 from ..screen_box import covered_box
 from ...texture.tone_texture import ToneTexture
 from ..styles import DOT_DECISION_STYLE, MEASUREMENT_STYLE, uses_texture

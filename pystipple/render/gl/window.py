@@ -141,20 +141,6 @@ class OffscreenWindow:
         return {"position": first[..., :3], "intensity": first[..., 3],
                 "normal": second[..., :3], "actor": actor, "mask": actor >= 0}
 
-    def write_image(self, path, image=None):
-        """Write ``image`` (or the last frame) as RGB in the format ``path`` names, atomically."""
-        from ...image_files import write_image
-
-        return write_image(path, self._pixels[::-1] if image is None else image)
-
-    def write_png(self, path, image=None):
-        """``write_image`` for a ``.png`` name (any other name is refused, not mislabelled)."""
-        from pathlib import Path
-
-        if Path(path).suffix.lower() != ".png":
-            raise InputError("write_png writes PNG: name the file .png or use write_image", path)
-        return self.write_image(path, image)
-
     def close(self):
         self.context.close()
 

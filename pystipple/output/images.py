@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic_file import atomic_output, check_output_path
-from .errors import InputError
+from ..files.atomic import atomic_output, check_output_path
+from ..errors import InputError
 
 # extension -> (Pillow format name, save options).  Lossless where the format allows:
 # single-pixel dots must survive; JPEG is lossy by definition, so at high quality.
