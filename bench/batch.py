@@ -83,6 +83,7 @@ def run(args):
     from bench.timing import cpu_model
     from pystipple.batch.cases import cases_from_inputs
     from pystipple.batch.local_pool import LocalPool
+    from pystipple.scene.options import RenderOptions
 
     modes = {"local_1": lambda: LocalPool(1), "local_2": lambda: LocalPool(2)}
     cluster = None
@@ -97,7 +98,7 @@ def run(args):
     try:
         with tempfile.TemporaryDirectory(prefix="bench_batch_") as tmp:
             paths, faces = make_cases(tmp, args.cases, args.faces)
-            cases = cases_from_inputs(paths, {"size": [args.size]})
+            cases = cases_from_inputs(paths, RenderOptions(size=(args.size, args.size)))
             for r in range(args.repeats):
                 for name, make_pool in modes.items():
                     timing, digest = run_mode(name, make_pool, cases, tmp, r)

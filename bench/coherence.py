@@ -30,7 +30,7 @@ from pystipple.render.styles import DEFAULT_HIT  # noqa: E402
 from pystipple.render.actor import Actor  # noqa: E402
 from pystipple.render.lighting import Material  # noqa: E402
 from pystipple.geometry.mesh import Mesh  # noqa: E402
-from pystipple.render.gl.renderer import Renderer  # noqa: E402
+from pystipple.render.renderer import Renderer  # noqa: E402
 from pystipple.texture.tone_texture import ToneTexture, default_texture  # noqa: E402
 from pystipple.render.gl.window import OffscreenWindow  # noqa: E402
 from pystipple.output.images import write_image  # noqa: E402

@@ -22,7 +22,7 @@ def run(mesh, window, diffuse=DEFAULT_DIFFUSE, frames=30, warmup=5, degrees=2.0,
     from OpenGL import GL
 
     from pystipple.render.lighting import Material
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
 
     renderers = {}
     for value in diffuse:

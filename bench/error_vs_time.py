@@ -70,7 +70,7 @@ def _camera_step(camera, index, degrees=2.0):
 def renderer_study(mesh, window, frames, warmup, every, progress=None):
     from OpenGL import GL
 
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
     from pystipple.texture.tone_texture import bayer_texture
 
     from .timing import interleaved, summary

@@ -40,7 +40,7 @@ def _timed(window, renderer, frames):
 
 def run(args):
     from pystipple.render.gl import mapper as gl_mapper
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
     from pystipple.render.gl.window import OffscreenWindow
 
     from .meshes import TABLE1, SceneMeshes, scene_loader, synthetic_loader

@@ -242,7 +242,7 @@ def seams(attributes, rule, cube_size, offset, texture_size):
 
 def render(window, mesh, rule, ts_texel, view, texture, zoom=1.3, with_seams=False):
     from pystipple.render.actor import Actor
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
     from pystipple.render.property import Property
 
     r = Renderer(texture=texture)
@@ -255,7 +255,7 @@ def render(window, mesh, rule, ts_texel, view, texture, zoom=1.3, with_seams=Fal
     attributes = window.render_attributes(r)
     if not with_seams:
         return image, attributes
-    from pystipple.render.gl.stipple_program import cube_offset
+    from pystipple.render.cube_mapping import cube_offset
 
     size = actor.last_state.cube_size
     return image, attributes, seams(attributes, rule, size, cube_offset(actor.grid_shift, size),

@@ -105,8 +105,9 @@ def coherence(size=256, frames=12):
 
     from pystipple.geometry.mesh_files import from_trimesh
     from pystipple.render.actor import Actor
-    from pystipple.render.gl.lines import line_bias
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.mapper import StippleMapper
+    from pystipple.render.lines import line_bias
+    from pystipple.render.renderer import Renderer
     from pystipple.render.gl.window import OffscreenWindow
     from pystipple.render.lighting import Material
     from pystipple.render.lines import Lines, frame_segments, project
@@ -123,7 +124,8 @@ def coherence(size=256, frames=12):
     with OffscreenWindow(size, size) as window:
         for name, (mesh, lines, kind, custom) in cases.items():
             r = Renderer()
-            actor = r.add_actor(Actor(mesh, Property(style="shade", material=flat, lines=lines)))
+            actor = r.add_actor(Actor(StippleMapper(mesh, cache_features=False),
+                                      Property(style="shade", material=flat, lines=lines)))
             features = actor.mapper.features()
             if custom is not None:  # draw the face-based silhouette through the same pass
                 features.contours = lambda eye=None, direction=None, f=features: custom(f, eye)
@@ -165,12 +167,11 @@ def coherence(size=256, frames=12):
 
 def frame_cost(mesh, size=512, frames=20, warmup=3):
     from pystipple.render.actor import Actor
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.mapper import StippleMapper
+    from pystipple.render.renderer import Renderer
     from pystipple.render.gl.window import OffscreenWindow
     from pystipple.render.lines import Lines, frame_segments
     from pystipple.render.property import Property
-
-    from pystipple.render.gl import lines as gl_lines
 
     both = Lines(crease_angle=60.0, width=1.5)
     settings = {"no lines": None, "silhouette + crease 60": both,
@@ -182,7 +183,8 @@ def frame_cost(mesh, size=512, frames=20, warmup=3):
         renderers = {}
         for name, lines in settings.items():
             r = Renderer()
-            r.add_actor(Actor(mesh, Property(style="stipple", lines=lines)))
+            r.add_actor(Actor(StippleMapper(mesh, cache_features=False),
+                              Property(style="stipple", lines=lines)))
             r.reset_camera()
             renderers[name] = r
         start = time.perf_counter()
@@ -195,7 +197,7 @@ def frame_cost(mesh, size=512, frames=20, warmup=3):
             for name, r in renderers.items():
                 r.camera.azimuth(2.0)
                 # no overlap: the segments are worked out in the drawing thread
-                gl_lines.OVERLAP = not name.endswith("no overlap")
+                r.overlap_lines = not name.endswith("no overlap")
                 t0 = time.perf_counter()
                 window.render(r, read=False)
                 GL.glFinish()
@@ -210,7 +212,6 @@ def frame_cost(mesh, size=512, frames=20, warmup=3):
         for name, values in times.items():
             out[name + " ms"] = 1000 * float(np.median(values))
         out["extraction ms"] = 1000 * float(np.median(cpu))
-        gl_lines.OVERLAP = True
         out["added"] = out["silhouette + crease 60 ms"] / out["no lines ms"] - 1.0
         out["added, no overlap"] = (out["silhouette + crease 60, no overlap ms"]
                                     / out["no lines ms"] - 1.0)
@@ -257,9 +258,6 @@ def main(argv=None):
     args = p.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    from pystipple.render.mapper import StippleMapper
-
-    StippleMapper.cache_features = False  # time the computation, not the disk cache
     result = {"cpu": cpu_model()}
     if "quality" not in args.skip:
         result["quality"] = quality()

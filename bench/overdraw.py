@@ -66,7 +66,7 @@ def depth_complexity(mesh, window, style="shade", views=18, front_to_back=True):
     """Fragments passing the depth test per covered pixel, and the covered fraction, over a turn."""
     import numpy as np
 
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
 
     renderer = Renderer()
     renderer.add_actor(mesh, style=style)

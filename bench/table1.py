@@ -66,7 +66,7 @@ def _our_mode(mesh, window, style, degrees, read=False, draw_triangles=True, fro
     from OpenGL import GL
 
     from pystipple.render.gl import mapper as gl_mapper
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
 
     renderer = Renderer()
     renderer.add_actor(mesh, style=style)
@@ -92,7 +92,7 @@ TINY = 8  # pixels: the frame's fragment work all but vanishes, its vertex work 
 
 def _split_mode(mesh, split_window, style, degrees):
     """A frame drawn in two slices by two contexts on two threads, merged by depth (read back)."""
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
 
     renderer = Renderer()
     renderer.add_actor(mesh, style=style)
@@ -128,7 +128,7 @@ def _lines_mode(mesh, window, degrees):
     from OpenGL import GL
 
     from pystipple.render.actor import Actor
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
     from pystipple.render.lines import Lines
     from pystipple.render.property import Property
 

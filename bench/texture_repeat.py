@@ -23,7 +23,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from pystipple.render.gl.renderer import Renderer  # noqa: E402
+from pystipple.render.renderer import Renderer  # noqa: E402
 from pystipple.render.gl.window import OffscreenWindow  # noqa: E402
 from pystipple.render.lighting import Light, Material  # noqa: E402
 from pystipple.texture import metrics as tone_metrics  # noqa: E402

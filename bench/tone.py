@@ -62,8 +62,8 @@ def precompute_rows(quick):
             start = time.perf_counter()
             grid_occlusion(v, f, n, closed=True)
             ao_times.append(time.perf_counter() - start)
-            mapper = StippleMapper(Mesh(v, f, n, name=name))
-            mapper.cache_features = False
+            # time the computation, not the disk cache
+            mapper = StippleMapper(Mesh(v, f, n, name=name), cache_features=False)
             start = time.perf_counter()
             mapper.shape_terms().curvature
             curvature_times.append(time.perf_counter() - start)
@@ -109,7 +109,7 @@ def accuracy_rows():
 def tone_error_rows(window, quick):
     from bench.hit_rules import meshes
     from pystipple.render.actor import Actor
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
     from pystipple.render.property import Property
     from pystipple.render.tone import Tone
     from pystipple.texture.tone_texture import default_texture
@@ -149,7 +149,7 @@ def frame_rows(window, frames):
 
     from pystipple.geometry.mesh_files import from_trimesh
     from pystipple.render.actor import Actor
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
     from pystipple.render.property import Property
     from pystipple.render.tone import Tone
 

@@ -75,8 +75,8 @@ def stage_seconds(window, renderer, size):
     """Seconds per stage of one export (GL finished inside each stage), by wrapping them."""
     from OpenGL import GL
 
+    import pystipple.output.vector as vector
     import pystipple.render.gl.tiled as tiled
-    import pystipple.render.gl.vector as vector
     from pystipple.output.svg import write_svg
 
     spent, inside = {}, []
@@ -96,27 +96,26 @@ def stage_seconds(window, renderer, size):
             return out
         return run
 
-    saved = [(vector, "render_underlay"), (vector, "line_samples"), (vector, "_draw_layer"),
+    saved = [(vector, "render_underlay"), (vector, "line_samples"), (tiled.TileTarget, "draw_frame"),
              (vector.DotCollector, "add_pixels"), (tiled.TileTarget, "read"),
              (tiled.TileTarget, "read_depth")]
     originals = [getattr(owner, name) for owner, name in saved]
     names = ["underlay (render, read)", "lines: segments, chains, samples", "passes: draw",
              "dots: twin and keys", "passes: read colour", "passes: read depth"]
-    vector.OVERLAP_LINES = False  # stage by stage, in turn
     try:
         for (owner, name), original, label in zip(saved, originals, names):
             setattr(owner, name, timed(label, original))
         for actor in renderer.actors:
             actor.reset_levels()
         start = time.perf_counter()
-        stipples = vector.render_stipples(window, renderer, size, size)
+        # stage by stage, in turn: the lines on the drawing thread
+        stipples = vector.render_stipples(window, renderer, size, size, overlap_lines=False)
         total = time.perf_counter() - start
         with tempfile.TemporaryDirectory() as folder:
             start = time.perf_counter()
             write_svg(Path(folder) / "x.svg", stipples)
             spent["write SVG"] = time.perf_counter() - start
     finally:
-        vector.OVERLAP_LINES = True
         for (owner, name), original in zip(saved, originals):
             setattr(owner, name, original)
     spent["rest of render_stipples (grouping, masks)"] = total - sum(
@@ -125,17 +124,16 @@ def stage_seconds(window, renderer, size):
 
 
 def scene_row(scene, size, folder, repeats=2):
-    from pystipple.cli.input_options import build_renderer
+    from pystipple.scene.options import RenderOptions
+    from pystipple.scene.pipeline import build_renderer
     from pystipple.output.metadata import describe
     from pystipple.output.pdf import write_pdf
     from pystipple.output.svg import write_svg
     from pystipple.render.gl.tiled import render_tiled
-    from pystipple.render.gl.vector import render_stipples
+    from pystipple.output.vector import render_stipples
     from pystipple.render.gl.window import OffscreenWindow
-    from pystipple.cli import build_parser
 
-    args = build_parser().parse_args(["render", str(scene), "-o", "x.png"])
-    renderer = build_renderer(args)
+    renderer = build_renderer(scene, RenderOptions(progress=False))
     with OffscreenWindow(1, 1) as window:
         render_stipples(window, renderer, 64, 64)  # warm: programs compiled, meshes uploaded
         png_runs = []

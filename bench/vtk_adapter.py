@@ -53,7 +53,7 @@ def run(subdivisions=7, size=512, repetitions=5, frames=10):
     from pystipple.geometry.vtk_mesh import from_vtk
     from pystipple.render.actor import Actor
     from pystipple.render.camera import Camera
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
     from pystipple.render.gl.window import OffscreenWindow
     from pystipple.vtk import StippleImageFilter
 

@@ -2,7 +2,7 @@
 // Measurement pass: writes the varyings the stipple stage reads into two
 // float targets, so the NumPy twin can recompute every pixel.
 
-uniform float attribute_id;     // 1 + the actor's index; 0 stays "no surface"
+uniform float attribute_id;     // render.frame.actor_id of the actor; 0 stays "no surface"
 
 varying float v_intensity;
 #ifdef TWO_SIDED

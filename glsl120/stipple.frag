@@ -22,7 +22,7 @@ uniform float paper_opacity;    // white paper
 #endif
 uniform float dot_opacity;
 #ifdef DOT_DECISION
-uniform float attribute_id;     // 1 + the actor's index, as in attributes.frag
+uniform float attribute_id;     // render.frame.actor_id of the actor, as in attributes.frag
 #endif
 
 varying float v_intensity;

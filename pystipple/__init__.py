@@ -11,10 +11,11 @@ _EXPORTS = {
     "Mesh": "geometry.mesh", "read_mesh": "geometry.mesh_files", "as_mesh": "geometry.mesh_files",
     "ToneTexture": "texture.tone_texture", "default_texture": "texture.tone_texture",
     "Camera": "render.camera", "Light": "render.lighting", "Material": "render.lighting",
-    "CubeLevels": "render.cube_size", "StippleMapper": "render.gl.mapper", "Actor": "render.actor",
-    "Property": "render.actor", "Renderer": "render.gl.renderer",
+    "CubeLevels": "render.cube_size", "StippleMapper": "render.mapper", "Actor": "render.actor",
+    "Property": "render.actor", "Renderer": "render.renderer",
     "OffscreenWindow": "render.gl.window", "StippleProgram": "render.gl.stipple_program",
     "create_context": "render.gl.context", "write_image": "output.images",
+    "RenderOptions": "scene.options", "build_renderer": "scene.pipeline",
 }
 
 __all__ = sorted(_EXPORTS)

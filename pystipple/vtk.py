@@ -241,7 +241,7 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
     def render(self, inputs):
         """Draw ``inputs`` (vtkPolyData, one per port) now; (H, W, 4) uint8, top row first."""
         from .render.camera import Camera
-        from .render.gl.renderer import Renderer
+        from .render.renderer import Renderer
         from .render.gl.window import OffscreenWindow
 
         width, height = self._size
@@ -252,7 +252,9 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
         renderer.texture = self._texture
         if self._light is not None:
             renderer.light = self._light
-        renderer.actors = [self._actor(port, data) for port, data in enumerate(inputs)]
+        renderer.actors.clear()
+        for port, data in enumerate(inputs):
+            renderer.add_actor(self._actor(port, data))
         if self._camera is None:
             renderer.camera = Camera()
             renderer.reset_camera()

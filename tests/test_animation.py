@@ -8,7 +8,7 @@ from pystipple.analysis import animation
 from pystipple.render.actor import Actor
 from pystipple.render.camera import Camera
 from pystipple.errors import InputError
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.texture.tone_texture import bayer_texture
 
 

@@ -18,22 +18,130 @@ from pystipple.render.property import Property
 PACKAGE = Path(__file__).resolve().parents[1] / "pystipple"
 GL_PACKAGE = PACKAGE / "render" / "gl"
 
+# The layers, bottom to top: a module imports only from its own layer or lower ones.
+# ``render`` is the GL-free render model, ``render.gl`` the drawer; ``scene`` turns
+# inputs into renderers; ``cli`` only parses and prints, and nothing imports it.
+LAYERS = (
+    ("errors", "extras", "suggestions", "data", "glsl120"),
+    ("files",),
+    ("geometry",),
+    ("volumes",),
+    ("surfaces",),
+    ("texture",),
+    ("render",),
+    ("scene",),
+    ("render.gl",),
+    ("output",),
+    ("analysis",),
+    ("batch",),
+    ("view",),
+    ("vtk", "pyvista", "notebook"),
+    ("cli", "__main__"),
+)
+
+
+def module_name(path):
+    rel = path.relative_to(PACKAGE.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
 
 def imported_modules(path):
-    """Every module an ``import`` or ``from ... import`` in ``path`` names (absolute)."""
+    """Every pystipple module (or package) an import in ``path`` names, absolute, relative
+    and function-level ones included; ``from package import name`` names the submodule
+    when ``name`` is one.  Other modules are given as written."""
     tree = ast.parse(path.read_text(), filename=str(path))
+    own = module_name(path)
+    package = own.split(".") if path.name == "__init__.py" else own.split(".")[:-1]
     names = []
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             names += [alias.name for alias in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-            names.append(node.module)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package[:len(package) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            for alias in node.names:
+                candidate = f"{target}.{alias.name}"
+                as_path = PACKAGE.parent / candidate.replace(".", "/")
+                is_module = as_path.with_suffix(".py").is_file() or (as_path / "__init__.py").is_file()
+                names.append(candidate if target.startswith("pystipple") and is_module
+                             else target)
     return names
+
+
+def layer_of(module):
+    """Index in LAYERS of a pystipple module (``pystipple.render.gl.window`` -> render.gl)."""
+    parts = module.split(".")[1:]
+    for length in (2, 1):
+        key = ".".join(parts[:length])
+        for index, layer in enumerate(LAYERS):
+            if key in layer:
+                return index
+    raise AssertionError(f"{module} is in no layer: add its folder to LAYERS")
+
+
+def python_files():
+    return sorted(p for p in PACKAGE.rglob("*.py"))
+
+
+def test_every_import_goes_down_the_layers():
+    offenders = []
+    for path in python_files():
+        own = module_name(path)
+        if own == "pystipple":  # the package's front: names load lazily, by string
+            continue
+        mine = layer_of(own)
+        for name in imported_modules(path):
+            # the package root imports nothing when loaded: its __version__ is for all
+            if not name.startswith("pystipple."):
+                continue
+            if layer_of(name) > mine:
+                offenders.append(f"{own} ({LAYERS[mine][0]}) imports {name} "
+                                 f"({LAYERS[layer_of(name)][0]})")
+    assert offenders == []
+
+
+def test_the_layer_check_sees_relative_and_function_level_imports(tmp_path):
+    # the walk itself: a relative import inside a function is found and resolved
+    probe = PACKAGE / "geometry" / "mesh_files.py"
+    names = imported_modules(probe)
+    assert "pystipple.geometry.mesh" in names  # "from .mesh import Mesh" at the top
+    assert "pystipple.files.formats" in names  # inside read_mesh
+    assert layer_of("pystipple.render.gl.window") == LAYERS.index(("render.gl",))
+    assert layer_of("pystipple.render.camera") == LAYERS.index(("render",))
+
+
+def test_nothing_imports_cli_and_cli_holds_no_rendering():
+    for path in python_files():
+        own = module_name(path)
+        if own.startswith("pystipple.cli") or own == "pystipple.__main__":
+            continue
+        assert not [n for n in imported_modules(path) if n.startswith("pystipple.cli")], own
+    # cli only parses and prints: it draws nothing and writes no file itself
+    for path in (PACKAGE / "cli").glob("*.py"):
+        names = imported_modules(path)
+        assert not [n for n in names if n.startswith(("pystipple.render.gl", "OpenGL", "PIL"))], \
+            path.name
+
+
+def test_every_registered_format_function_resolves():
+    from pystipple.files.formats import INPUT_FORMATS, OUTPUT_FORMATS
+
+    for fmt in INPUT_FORMATS + OUTPUT_FORMATS:
+        assert callable(fmt.load()), fmt.name
+        if fmt.folder:
+            assert callable(__import__("importlib").import_module(
+                fmt.detect.split(":")[0]).__dict__[fmt.detect.split(":")[1]])
 
 
 def test_only_render_gl_imports_opengl():
     offenders = []
-    for path in sorted(PACKAGE.rglob("*.py")):
+    for path in python_files():
         inside_gl = GL_PACKAGE in path.parents
         for name in imported_modules(path):
             if name.split(".")[0] == "OpenGL" and not inside_gl:
@@ -194,3 +302,65 @@ def test_command_line_leaves_the_cores_to_llvmpipe():
     out = subprocess.run([sys.executable, "-c", code], env={**env, "OPENBLAS_NUM_THREADS": "3"},
                          capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "3"
+
+
+def test_every_public_name_resolves():
+    import importlib
+
+    import pystipple
+
+    for name in pystipple.__all__:
+        value = getattr(pystipple, name)
+        assert value is not None, name
+        module = importlib.import_module(f"pystipple.{pystipple._EXPORTS[name]}")
+        assert getattr(module, name) is value, name
+    from pystipple.render.mapper import StippleMapper
+
+    assert pystipple.StippleMapper is StippleMapper
+    for package in ("pystipple.scene", "pystipple.render"):
+        module = importlib.import_module(package)
+        for name in getattr(module, "__all__", ()):
+            assert getattr(module, name) is not None, f"{package}.{name}"
+    with pytest.raises(AttributeError):
+        pystipple.NoSuchName
+
+
+def test_the_readme_layer_table_is_the_layer_order():
+    import re
+
+    text = (PACKAGE.parent / "README.md").read_text()
+    section = text[text.index("| layer | stage | job |"):]
+    section_rows = []
+    for line in section.splitlines()[2:]:  # after the header and its rule
+        if not line.startswith("|"):
+            break
+        section_rows.append(line)
+    written = [tuple(n.rstrip("/").replace("/", ".") for n in re.findall(r"`([^`]+)`",
+                                                                          row.split("|")[1]))
+               for row in section_rows]
+    expected = [tuple(n for n in layer if n not in ("data", "glsl120", "__main__"))
+                for layer in LAYERS]
+    assert written == expected
+
+
+def test_the_readme_format_tables_are_the_registries():
+    from pystipple.files.formats import INPUT_FORMATS, OUTPUT_FORMATS
+
+    text = (PACKAGE.parent / "README.md").read_text()
+
+    def table(header):
+        lines = text[text.index(header):].splitlines()[2:]
+        return [[c.strip() for c in line.strip("|").split("|")]
+                for line in lines[:next(k for k, s in enumerate(lines) if not s.startswith("|"))]]
+
+    def names(fmt):
+        return ", ".join(f"`{s}`" for s in fmt.suffixes) or "a folder (by content)"
+
+    def extra(fmt):
+        return f"`{fmt.extra}`" if fmt.extra else "core"
+
+    assert table("| format | names | kind | extra |\n") == [
+        [f.name, names(f), f.kind, extra(f)] for f in INPUT_FORMATS]
+    assert table("| format | names | kind | extra | largest side |") == [
+        [f.name, names(f), f.kind, extra(f), f"{f.max_side:,} px" if f.max_side else "any (tiled)"]
+        for f in OUTPUT_FORMATS]

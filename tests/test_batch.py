@@ -21,6 +21,7 @@ from pystipple.batch.local_pool import LocalPool
 from pystipple.batch.run import run_batch
 from pystipple.cli import main
 from pystipple.errors import InputError
+from pystipple.scene.options import RenderOptions
 
 import batch_helpers
 
@@ -60,17 +61,17 @@ def test_manifest_rows_csv_and_toml(tmp_path, inputs):
         "input,output,size,view,style\n"
         f"{inputs / 'capsule.stl'},front.png,64x48,,\n"
         f"{inputs / 'capsule.stl'},side.png,,\"90,20\",shade\n")
-    cases = read_manifest(tmp_path / "m.csv", {"size": [32], "zoom": 2.0})
+    defaults = RenderOptions(size=(32, 32), zoom=2.0)
+    cases = read_manifest(tmp_path / "m.csv", defaults)
     assert [c.output for c in cases] == ["front.png", "side.png"]
-    assert cases[0].options == {"size": [64, 48], "zoom": 2.0}
-    assert cases[1].options == {"size": [32], "zoom": 2.0, "azimuth": 90.0, "elevation": 20.0,
-                                "style": "shade"}
+    assert cases[0].options == defaults.replace(size=(64, 48))
+    assert cases[1].options == defaults.replace(azimuth=90.0, elevation=20.0, style="shade")
     # TOML: typed values; inputs relative to the manifest's folder.
     (inputs / "study.toml").write_text(
         '[[case]]\ninput = "ball.ply"\nsize = [40, 30]\northo = true\ncolor = [1, 0, 0]\n')
-    [case] = read_manifest(inputs / "study.toml", {})
+    [case] = read_manifest(inputs / "study.toml", RenderOptions())
     assert case.input == str(inputs / "ball.ply") and case.output == "ball.png"
-    assert case.options == {"size": [40, 30], "ortho": True, "color": (1.0, 0.0, 0.0)}
+    assert case.options == RenderOptions(size=(40, 30), ortho=True, color=(1.0, 0.0, 0.0))
 
 
 @pytest.mark.parametrize("text, message", [
@@ -85,7 +86,7 @@ def test_bad_manifest_is_one_line_naming_row_and_field(tmp_path, inputs, text, m
     path = tmp_path / "bad.csv"
     path.write_text(text.replace("{capsule}", str(inputs / "capsule.stl")))
     with pytest.raises(InputError) as caught:
-        read_manifest(path, {})
+        read_manifest(path, RenderOptions())
     assert str(caught.value).startswith(str(path)) and message in str(caught.value)
     assert "\n" not in str(caught.value)
 
@@ -150,7 +151,8 @@ def test_killed_case_leaves_no_partial_output(tmp_path, inputs, monkeypatch):
     monkeypatch.setenv("BATCH_TEST_MARKERS", str(tmp_path))
     from pystipple.batch.cases import cases_from_inputs
 
-    cases = cases_from_inputs([inputs / "capsule.stl", inputs / "ball.ply"], {"size": [32]})
+    cases = cases_from_inputs([inputs / "capsule.stl", inputs / "ball.ply"],
+                              RenderOptions(size=(32, 32)))
     with LocalPool(1) as pool:
         rows = run_batch(cases, tmp_path / "out", pool, progress=False,
                          task=batch_helpers.render_or_die)
@@ -237,12 +239,12 @@ def test_bench_smoke_run(tmp_path):
 
 
 def test_a_worker_keeps_one_context_across_cases(inputs):
-    from pystipple.batch.cases import DEFAULTS
     from pystipple.batch.tasks import render_case
+    from pystipple.scene.options import RenderOptions
 
-    tasks = [(str(inputs / "capsule.stl"), {**DEFAULTS, "size": size})
-             for size in ([32], [48, 24], [32])]
-    tasks.append((str(inputs / "ball.ply"), {**DEFAULTS, "size": [32]}))
+    tasks = [(str(inputs / "capsule.stl"), RenderOptions(size=size))
+             for size in ((32, 32), (48, 24), (32, 32))]
+    tasks.append((str(inputs / "ball.ply"), RenderOptions(size=(32, 32))))
     with LocalPool(1) as pool:
         results = [r for _, r in sorted(pool.run(render_case, tasks))]
     assert [r["status"] for r in results] == ["done"] * 4

@@ -1,6 +1,5 @@
 """Animations split over workers equal the serial render pixel for pixel."""
 
-import argparse
 import json
 
 import numpy as np
@@ -8,11 +7,11 @@ import pytest
 import trimesh
 
 from pystipple.analysis.animation import render_sequence
-from pystipple.batch.cases import DEFAULTS
 from pystipple.batch.frames import chunks, level_schedule, render_animation, sequence_cameras
 from pystipple.batch.local_pool import LocalPool
 from pystipple.cli import main
-from pystipple.cli.input_options import build_renderer
+from pystipple.scene.options import RenderOptions
+from pystipple.scene.pipeline import build_renderer
 from pystipple.render.gl.window import OffscreenWindow
 
 
@@ -24,11 +23,12 @@ def capsule(tmp_path_factory):
 
 
 def options(**changes):
-    return {**DEFAULTS, "size": [64, 48], "texture_screen_size": 32.0, **changes}
+    return RenderOptions(**{"size": (64, 48), "texture_screen_size": 32.0, "progress": False,
+                            **changes})
 
 
 def serial(path, opts, count, rotate, zoom):
-    renderer = build_renderer(argparse.Namespace(input=str(path), **opts))
+    renderer = build_renderer(path, opts)
     with OffscreenWindow(64, 48) as window:
         return [(image, [s.level for s in record["states"]])
                 for image, record in render_sequence(renderer, window, count, rotate, zoom)]
@@ -51,7 +51,7 @@ def test_parallel_zoom_equals_serial_and_a_naive_split_would_not(capsule):
     for (expected, _), got in zip(reference, images):
         assert np.array_equal(expected, got)
     # Without the replay, a worker starting at frame 5 would size cubes afresh there.
-    renderer = build_renderer(argparse.Namespace(input=str(capsule), **opts))
+    renderer = build_renderer(capsule, opts)
     assert level_schedule(renderer, 48, count, 30.0, zoom)[5] != [(None, 0)]
     renderer.camera = sequence_cameras(renderer, count, 30.0, zoom)[5]
     with OffscreenWindow(64, 48) as window:

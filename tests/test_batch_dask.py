@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from pystipple.batch.cases import DEFAULTS
+from pystipple.scene.options import RenderOptions
 from pystipple.batch.dask_pool import DaskPool, local_cluster
 from pystipple.batch.frames import render_animation
 from pystipple.batch.local_pool import LocalPool
@@ -93,7 +93,7 @@ def test_batch_on_the_cluster_equals_local_renders(cluster, inputs, tmp_path, ca
 
 
 def test_animation_on_the_cluster_equals_the_local_pool(cluster, inputs):
-    opts = {**DEFAULTS, "size": [48], "texture_screen_size": 24.0}
+    opts = RenderOptions(size=(48, 48), texture_screen_size=24.0, progress=False)
     path = str(inputs / "capsule.stl")
     pool = DaskPool(cluster.scheduler_address)
     try:

@@ -117,7 +117,7 @@ def test_cli_help_lists_the_benchmark_options():
 def test_llvmpipe_threads_are_counted_not_assumed(threads):
     code = ("from bench.timing import llvmpipe_threads\n"
             "from pystipple.render.gl.window import OffscreenWindow\n"
-            "from pystipple.render.gl.renderer import Renderer\n"
+            "from pystipple.render.renderer import Renderer\n"
             "import trimesh\n"
             "r = Renderer(); r.add_actor(trimesh.creation.icosphere(1)); r.reset_camera()\n"
             "with OffscreenWindow(32) as w:\n    w.render(r)\n    print(llvmpipe_threads())\n")

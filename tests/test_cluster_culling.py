@@ -6,7 +6,7 @@ import trimesh
 
 from pystipple.geometry.cluster_culling import Clusters
 from pystipple.geometry.mesh_files import from_trimesh
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.geometry.vertex_order import locality_order
 
 

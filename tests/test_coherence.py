@@ -7,7 +7,7 @@ from conftest import plane_mesh
 from pystipple.analysis import coherence as C
 from pystipple.render.actor import Actor
 from pystipple.render.lighting import Material
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.texture.tone_texture import bayer_texture, default_texture
 from pystipple.render.gl.window import OffscreenWindow
 

@@ -7,7 +7,7 @@ import pytest
 from conftest import subprocess_env
 from pystipple.errors import ContextError
 from pystipple.render.gl.context import PLATFORMS, create_context, gl_platform
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.render.gl.window import OffscreenWindow
 
 

@@ -9,9 +9,9 @@ import trimesh
 from pystipple.errors import InputError
 from pystipple.geometry.mesh_files import from_trimesh
 from pystipple.render.actor import Actor
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.render.lighting import Material
-from pystipple.render.gl.lines import line_bias
+from pystipple.render.lines import line_bias
 from pystipple.render.lines import Lines, frame_segments, project
 from pystipple.render.property import Property
 
@@ -246,9 +246,13 @@ def test_split_frames_with_lines_equal_the_single_context_frames(sphere, torus):
 
 
 def test_segments_worked_out_beside_the_surfaces_give_the_same_frame(window, monkeypatch):
-    """The worker thread (OVERLAP) changes when the segments are made, not what is drawn:
-    an opaque sphere with lines seen through a translucent outlined one, and a torus."""
+    """The worker thread (Renderer.overlap_lines) changes when the segments are made, not
+    what is drawn: an opaque sphere with lines seen through a translucent outlined one, and
+    a torus."""
+    import threading
+
     from pystipple.render.gl import lines as gl_lines
+    from pystipple.render.lines import view_segments
 
     def scene():
         r = Renderer()
@@ -267,19 +271,25 @@ def test_segments_worked_out_beside_the_surfaces_give_the_same_frame(window, mon
         r.camera.elevation(15.0)
         return r
 
-    def not_here(*args):
-        raise AssertionError("worked out in the drawing thread")
+    threads = []
 
+    def recorded(*args):
+        threads.append(threading.current_thread().name)
+        return view_segments(*args)
+
+    monkeypatch.setattr(gl_lines, "view_segments", recorded)
     frames, counts = {}, {}
     for overlap in (False, True):
-        monkeypatch.setattr(gl_lines, "OVERLAP", overlap)
-        if overlap:  # the worker's segments are the ones drawn
-            monkeypatch.setattr(gl_lines, "frame_segments", not_here)
+        threads.clear()
         r = scene()
+        r.overlap_lines = overlap
         frames[overlap] = [render(window, r)]
         r.camera.azimuth(3.0)
         frames[overlap].append(render(window, r))
         counts[overlap] = [e.get("lines") for e in r.last_frame]
+        # three lined actors, two frames: each one's segments made once per frame, where asked
+        assert len(threads) == 6
+        assert all(name.startswith("pystipple-lines") == overlap for name in threads), threads
     assert all(c and sum(c.values()) > 0 for c in counts[True]) and counts[True] == counts[False]
     for a, b in zip(frames[False], frames[True]):
         assert np.array_equal(a, b) and 500 < np.count_nonzero(dark(a)) < a.shape[0] * a.shape[1]

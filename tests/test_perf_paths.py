@@ -81,7 +81,7 @@ def test_nearest_first_ranges_cover_the_kept_clusters_nearest_first(group):
     (False, (4.0e5, -2.5e5, 1.0e5), "shade"),   # far from the origin
 ])
 def test_front_to_back_order_leaves_the_image_unchanged(window_96, orthographic, offset, style):
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
 
     r = Renderer()
     r.add_actor(_knot(offset), style=style, color=(0.8, 0.6, 0.3))
@@ -96,7 +96,7 @@ def test_front_to_back_order_leaves_the_image_unchanged(window_96, orthographic,
             r.front_to_back = near
             window_96.context.make_current()
             window_96._framebuffer.bind()
-            r.draw(window_96.width, window_96.height, window_96.resources, states=states)
+            window_96.draw(r, states=states)
             images.append(window_96.read_pixels())
             drawn.append(r.last_frame[0]["drawn_faces"])
         assert np.array_equal(images[0], images[1]), f"view {step}"
@@ -113,7 +113,7 @@ def window_96():
 
 
 def test_split_pays_only_for_big_opaque_scenes_with_a_free_core():
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
     from pystipple.render.gl.split_window import split_pays
 
     knot = _knot()

@@ -7,8 +7,8 @@ from conftest import plane_mesh
 from pystipple.render import cube_mapping as cm
 from pystipple.render.actor import Actor, Property
 from pystipple.render.lighting import Light, Material
-from pystipple.render.gl.renderer import Renderer
-from pystipple.render.gl.stipple_program import cube_offset
+from pystipple.render.renderer import Renderer
+from pystipple.render.cube_mapping import cube_offset
 
 
 def compare_with_twin(window, renderer, actor):

@@ -7,9 +7,9 @@ from conftest import plane_mesh
 from pystipple.errors import InputError
 from pystipple.render import cube_mapping as cm
 from pystipple.render.cube_size import CubeState
-from pystipple.render.gl.renderer import Renderer
-from pystipple.render.gl.stipple_program import cube_offset
-from pystipple.render.gl.vector import render_stipples
+from pystipple.render.renderer import Renderer
+from pystipple.render.cube_mapping import cube_offset
+from pystipple.output.vector import render_stipples
 from pystipple.render.lighting import Light, Material
 from pystipple.render.property import Property
 from pystipple.render.styles import shader_defines
@@ -273,15 +273,16 @@ def test_command_line_and_scene_choose_the_dot_shape(tmp_path, capsys):
 
 def test_batch_manifest_column_dots(tmp_path):
     from pystipple.batch.cases import read_manifest
+    from pystipple.scene.options import RenderOptions
 
     mesh = tmp_path / "m.stl"
     mesh.write_bytes(b"")  # read_manifest checks that the input exists, not what it holds
     manifest = tmp_path / "m.csv"
     manifest.write_text(f"input,output,dots\n{mesh},a.png,square\n{mesh},b.png,\n")
-    cases = read_manifest(manifest, {})
-    assert cases[0].options == {"dots": "square"} and cases[1].options == {}
-    assert cases[1].render_options()["dots"] is None  # None: the Property default, round
+    cases = read_manifest(manifest, RenderOptions())
+    assert cases[0].options.dots == "square"
+    assert cases[1].options.dots is None  # None: the Property default, round
     manifest.write_text(f"input,output,dots\n{mesh},a.png,oval\n")
     with pytest.raises(InputError) as err:
-        read_manifest(manifest, {})
+        read_manifest(manifest, RenderOptions())
     assert str(err.value).startswith(f"{manifest}: row 2: dots: expected one of round, square")

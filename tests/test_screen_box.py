@@ -6,8 +6,9 @@ import pytest
 from pystipple.errors import InputError
 from pystipple.geometry.mesh import Mesh
 from pystipple.render.tiles import split
-from pystipple.render.gl.renderer import Renderer
-from pystipple.render.gl.vector import render_stipples, render_underlay
+from pystipple.render.renderer import Renderer
+from pystipple.output.vector import render_stipples
+from pystipple.render.gl.vector import render_underlay
 from pystipple.render.screen_box import MARGIN_PX, covered_box
 
 

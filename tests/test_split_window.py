@@ -5,7 +5,7 @@ import pytest
 
 from pystipple.geometry.mesh import Mesh
 from pystipple.render.compositing import composite_by_depth
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.render.gl.split_window import SplitWindow
 from pystipple.render.gl.window import OffscreenWindow
 from pystipple.render.mapper import StippleMapper

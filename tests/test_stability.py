@@ -11,8 +11,8 @@ from conftest import plane_mesh, subprocess_env
 from pystipple.render import cube_mapping as cm
 from pystipple.render.lighting import Light, Material
 from pystipple.geometry.mesh import Mesh
-from pystipple.render.gl.renderer import Renderer
-from pystipple.render.gl.stipple_program import cube_offset
+from pystipple.render.renderer import Renderer
+from pystipple.render.cube_mapping import cube_offset
 
 
 def view_of(mesh, shift):
@@ -149,7 +149,7 @@ def test_five_million_triangles_stay_bounded():
     code = """
 import resource, sys, trimesh
 from pystipple.geometry.mesh_files import from_trimesh
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.render.gl.window import OffscreenWindow
 tm = trimesh.creation.icosphere(9)
 mesh = from_trimesh(tm); del tm
@@ -175,10 +175,11 @@ from pystipple.render.gl.context import gl_platform
 gl_platform()  # binds PyOpenGL (and reads PYSTIPPLE_GL_DEBUG) before OpenGL is imported
 from OpenGL import GL
 from pystipple.errors import GLError
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
+from pystipple.render.gl import window as gl_window
 from pystipple.render.gl.window import OffscreenWindow
 r = Renderer()
-r.draw = lambda w, h, style=None: GL.glEnable(0x7FFF)
+gl_window.draw_frame = lambda frame, resources, overlap_lines: GL.glEnable(0x7FFF) or []
 with OffscreenWindow(8) as w:
     try:
         w.render(r)

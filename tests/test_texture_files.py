@@ -9,7 +9,7 @@ from PIL import Image
 
 from conftest import subprocess_env
 from pystipple.errors import InputError
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.render.lighting import Light
 from pystipple.texture.tone_texture import ToneTexture, default_texture
 

@@ -8,9 +8,10 @@ from PIL import Image
 
 from pystipple.errors import InputError
 from pystipple.output.png_stream import PNGStream, write_png_bands
-from pystipple.render.tiles import split, window_pixels
+from pystipple.render.projection import to_pixels
+from pystipple.render.tiles import split
 from pystipple.render.camera import Camera
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.render.gl.tiled import render_tiled
 from pystipple.render.gl.window import OffscreenWindow
 from pystipple.render.lighting import Material
@@ -39,13 +40,14 @@ def test_each_tile_projects_points_where_the_full_image_does(orthographic):
     width, height = 97, 61
     full = cam.projection_matrix(width / height) @ cam.view_matrix()
     points = np.random.default_rng(1).normal([1e5, -2e5, 0.0], 1.5, (500, 3))
-    expect = window_pixels(full, points, width, height)
+    expect = to_pixels(full, points, width, height)
+    assert np.isfinite(expect).all()
     for row in split(width, height, 20, 13):
         for t in row:
             cut = t.crop(cam.projection_matrix(width / height)) @ cam.view_matrix()
-            got = window_pixels(cut, points, t.width, t.height)
+            got = to_pixels(cut, points, t.width, t.height)
             np.testing.assert_allclose(got[:, 0] + t.left, expect[:, 0], atol=1e-7)
-            np.testing.assert_allclose(got[:, 1] + t.bottom_gl, expect[:, 1], atol=1e-7)
+            np.testing.assert_allclose(got[:, 1] + t.top, expect[:, 1], atol=1e-7)
             np.testing.assert_allclose(got[:, 2], expect[:, 2], atol=1e-9)
 
 

@@ -12,7 +12,7 @@ from pystipple.errors import InputError
 from pystipple.geometry.mesh import Mesh
 from pystipple.geometry.occlusion import grid_occlusion, ray_occlusion
 from pystipple.render.actor import Actor
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.render.lighting import Light, Material, vertex_intensity
 from pystipple.render.mapper import StippleMapper
 from pystipple.render.property import Property

@@ -4,7 +4,7 @@ import trimesh
 from pystipple.render.actor import Actor, Property
 from pystipple.render.lighting import Material
 from pystipple.geometry.mesh_files import from_trimesh
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 
 FLAT = Material(ambient=1.0, diffuse=0.0)  # constant intensity 1: no dots, exact colours
 

@@ -7,7 +7,7 @@ from conftest import plane_mesh
 from test_render_twin import compare_with_twin
 from pystipple.render import cube_mapping as cm
 from pystipple.render.actor import Actor, Property
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.render.lighting import Light, Material, vertex_intensity
 
 

@@ -16,8 +16,8 @@ from pystipple.output.line_paths import LineSamples
 from pystipple.output.pdf import pdf_bytes, write_pdf
 from pystipple.output.svg import svg_text, write_svg
 from pystipple.render.actor import Actor
-from pystipple.render.gl.renderer import Renderer
-from pystipple.render.gl.vector import render_stipples
+from pystipple.render.renderer import Renderer
+from pystipple.output.vector import render_stipples
 from pystipple.render.lines import Lines, project
 from pystipple.render.property import Property
 

@@ -16,8 +16,8 @@ from pystipple.output.metadata import describe
 from pystipple.output.pdf import write_pdf
 from pystipple.output.svg import svg_text, write_svg
 from pystipple.render import cube_mapping as cm
-from pystipple.render.gl.renderer import Renderer
-from pystipple.render.gl.vector import render_stipples
+from pystipple.render.renderer import Renderer
+from pystipple.output.vector import render_stipples
 from pystipple.render.lighting import Light, Material
 
 SVG = "{http://www.w3.org/2000/svg}"

@@ -163,7 +163,7 @@ def test_a_vtk_texture_fed_by_the_filter_in_the_middle_of_vtks_frame(backend):
 def test_pystipples_own_window_left_open_between_vtk_frames(backend):
     from pystipple.geometry.mesh_files import as_mesh
     from pystipple.render.actor import Actor
-    from pystipple.render.gl.renderer import Renderer
+    from pystipple.render.renderer import Renderer
     from pystipple.render.gl.window import OffscreenWindow
 
     scene = VtkScene(backend)

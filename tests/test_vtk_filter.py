@@ -7,7 +7,7 @@ from pystipple.errors import InputError
 from pystipple.geometry.mesh_files import as_mesh
 from pystipple.render.actor import Actor
 from pystipple.render.camera import Camera
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.render.property import Property
 
 vtk = pytest.importorskip("vtk", reason="the 'vtk' extra is not installed")

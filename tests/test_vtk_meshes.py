@@ -10,7 +10,7 @@ import pytest
 from pystipple.errors import InputError
 from pystipple.geometry.mesh_files import as_mesh, read_mesh
 from pystipple.render.actor import Actor
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 
 from conftest import REPO, subprocess_env
 

@@ -10,7 +10,7 @@ from conftest import subprocess_env
 from pystipple.errors import InputError
 from pystipple.geometry.mesh import Mesh
 from pystipple.render.actor import Actor
-from pystipple.render.gl.renderer import Renderer
+from pystipple.render.renderer import Renderer
 from pystipple.render.lighting import Light, Material
 
 FAR = np.array([3.0e5, -2.0e5, 1.0e5])

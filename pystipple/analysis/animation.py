@@ -12,11 +12,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files.atomic import atomic_folder, atomic_output, check_output_path
 from ..errors import InputError
-from ..output.images import ANIMATION_FORMATS, image_format, write_animated_image
+from ..files.atomic import atomic_folder, atomic_output, check_output_path
+from ..files.formats import OUTPUT_FORMATS, suffixes
+from ..output.images import pillow_format
 
-FORMATS = tuple(ANIMATION_FORMATS) + (".mp4",)
+FORMATS = suffixes(("animation",), OUTPUT_FORMATS)
 # What a frame sequence uses where an actor leaves the choice to the renderer,
 # so that the paper's coherence claims hold (measured in bench/coherence.py):
 # at 2 px per texel 96 % of the dots on light tones persist per degree of turn
@@ -102,9 +103,9 @@ def check_animation_output(path):
     path = Path(path)
     if path.suffix.lower() in FORMATS:
         check_output_path(path)
-        if path.suffix.lower() in ANIMATION_FORMATS:
-            image_format(path, ANIMATION_FORMATS, "animation")  # this Pillow can write it
-        if path.suffix.lower() == ".mp4" and shutil.which("ffmpeg") is None:
+        if path.suffix.lower() != ".mp4":
+            pillow_format(path, ("animation",))  # this Pillow can write it
+        elif shutil.which("ffmpeg") is None:
             raise InputError("MP4 needs the ffmpeg encoder, which is not installed "
                              "(apt-get install -y ffmpeg), or write a .gif or a frames/ folder",
                              path)
@@ -124,23 +125,30 @@ def write_animation(path, images, fps=15):
     images = [np.ascontiguousarray(im[..., :3]) for im in images]
     if not images:
         raise InputError("no frames to write", path)
-    suffix = path.suffix.lower()
-    if suffix in ANIMATION_FORMATS:
-        write_animated_image(path, images, fps=fps)
-    elif suffix == ".mp4":
-        h, w = images[0].shape[:2]
-        with atomic_output(path) as tmp:
-            cmd = ["ffmpeg", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24",
-                   "-s", f"{w}x{h}", "-r", str(fps), "-i", "-", "-pix_fmt", "yuv420p",
-                   "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-f", "mp4", str(tmp)]
-            run = subprocess.run(cmd, input=b"".join(im.tobytes() for im in images),
-                                 capture_output=True)
-            if run.returncode != 0:
-                raise InputError(f"ffmpeg failed: {run.stderr.decode(errors='replace').strip()}", path)
+    if path.suffix:
+        from ..files.formats import output_format
+
+        output_format(path, ("animation",)).load()(path, images, fps=fps)
     else:
         from PIL import Image
 
         with atomic_folder(path) as staging:
             for k, im in enumerate(images):
                 Image.fromarray(im).save(staging / f"frame_{k:04d}.png")
+    return path
+
+
+def write_mp4(path, images, fps=15):
+    """Write frames as an H.264 MP4 through ffmpeg, atomically."""
+    path = Path(path)
+    images = [np.ascontiguousarray(im[..., :3]) for im in images]
+    h, w = images[0].shape[:2]
+    with atomic_output(path) as tmp:
+        cmd = ["ffmpeg", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24",
+               "-s", f"{w}x{h}", "-r", str(fps), "-i", "-", "-pix_fmt", "yuv420p",
+               "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-f", "mp4", str(tmp)]
+        run = subprocess.run(cmd, input=b"".join(im.tobytes() for im in images),
+                             capture_output=True)
+        if run.returncode != 0:
+            raise InputError(f"ffmpeg failed: {run.stderr.decode(errors='replace').strip()}", path)
     return path

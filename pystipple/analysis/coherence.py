@@ -42,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..render.cube_mapping import TONE_TOLERANCE, clamp_intensity
+from ..render.projection import to_pixels
 from ..extras import require
 
 
@@ -122,17 +123,11 @@ def find_dots(dark, mask=None, threshold=0.5):
 
 
 def project(camera, points, width, height):
-    """Pixel (row, column) of world points, row 0 at the top; NaN behind the camera."""
-    p = np.c_[points, np.ones(len(points))]
-    clip = p @ (camera.projection_matrix(width / height) @ camera.view_matrix()).T
-    w = clip[:, 3]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ndc = clip[:, :3] / w[:, None]
-    col = (ndc[:, 0] + 1.0) * width / 2.0 - 0.5
-    row = (1.0 - ndc[:, 1]) * height / 2.0 - 0.5
-    out = np.c_[row, col]
-    out[w <= 0] = np.nan
-    return out
+    """Pixel (row, column) of world points, pixel centres at integers, row 0 at the top;
+    NaN behind the camera."""
+    window = to_pixels(camera.projection_matrix(width / height) @ camera.view_matrix(), points,
+                       width, height)
+    return window[:, 1::-1] - 0.5
 
 
 def tone_index(intensity, tones):

@@ -5,127 +5,68 @@ or from a manifest (CSV or TOML), one row per case with its own options.
 Relative inputs in a manifest are relative to the manifest's folder.
 """
 
-import argparse
 import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..cli import arguments
 from ..errors import InputError
-from ..render.styles import DOT_SHAPES, HITS, STYLES
+from ..scene.options import PARSERS, RenderOptions, parse_bool, parse_float
 
-MESH_SUFFIXES = (".stl", ".ply", ".obj", ".off")
-INPUT_SUFFIXES = MESH_SUFFIXES + (".toml",)
-
-
-
-def _render_defaults():
-    """The ``render`` command's options and defaults, read from its own parser (so a new
-    render option reaches batch cases without a second list)."""
-    from ..cli.input_options import add_input_options
-
-    parser = argparse.ArgumentParser(add_help=False)
-    add_input_options(parser, default_size=512, positional=False)
-    parser.add_argument("--zoom", type=float, default=1.0)
-    return vars(parser.parse_args([]))
-
-
-# Render options of one case; names and defaults as the ``render`` command's arguments.
-DEFAULTS = _render_defaults()
-
-# How a manifest's text is read, per column: the same checks as the command line.
-_PARSERS = {
-    "style": lambda t: _choice(t, STYLES), "hit": lambda t: _choice(t, HITS),
-    "dots": lambda t: _choice(t, DOT_SHAPES),
-    "color": arguments.rgb, "opacity": arguments.unit_interval,
-    "texture_screen_size": arguments.positive_float, "cube_size": arguments.positive_float,
-    "azimuth": arguments.finite_float, "elevation": arguments.finite_float,
-    "zoom": arguments.positive_float, "texture": str,
-}
-COLUMNS = ("input", "output", "size", "view", "ortho") + tuple(_PARSERS)
+COLUMNS = ("input", "output", "view") + tuple(PARSERS)
 
 
 @dataclass(frozen=True)
 class Case:
     input: str  # absolute path, as workers on a shared file system see it
     output: str  # file name inside the output folder
-    options: dict = field(default_factory=dict)
-
-    def render_options(self):
-        return {**DEFAULTS, **self.options}
-
-
-def _choice(text, choices):
-    if text not in choices:
-        raise argparse.ArgumentTypeError(f"expected one of {', '.join(choices)}, got {text!r}")
-    return text
-
-
-def _size(value):
-    if isinstance(value, int) and not isinstance(value, bool):
-        values = [value]
-    elif isinstance(value, (list, tuple)):
-        values = list(value)
-    else:
-        values = str(value).lower().replace("x", " ").split()
-    out = [arguments.positive_int(str(v)) for v in values]
-    if len(out) not in (1, 2):
-        raise argparse.ArgumentTypeError(f"expected PX or WxH, got {value!r}")
-    return out
-
-
-def _bool(value):
-    if isinstance(value, bool):
-        return value
-    text = str(value).strip().lower()
-    if text in ("1", "true", "yes", "y"):
-        return True
-    if text in ("", "0", "false", "no", "n"):
-        return False
-    raise argparse.ArgumentTypeError(f"expected true or false, got {value!r}")
+    options: RenderOptions = field(default_factory=RenderOptions)
 
 
 def _view(value):
     """``"AZ,EL"`` (degrees) or a two-number list: the camera's azimuth and elevation."""
     parts = value if isinstance(value, (list, tuple)) else str(value).split(",")
     if len(parts) != 2:
-        raise argparse.ArgumentTypeError(f"expected AZ,EL in degrees, got {value!r}")
-    return tuple(arguments.finite_float(str(p).strip()) for p in parts)
+        raise ValueError(f"expected AZ,EL in degrees, got {value!r}")
+    return tuple(parse_float(str(p).strip()) for p in parts)
 
 
 def parse_options(row, where):
-    """Checked render options of one manifest row (``row`` maps column to value)."""
+    """Checked render options of one manifest row (``row`` maps column to value), as the
+    fields of RenderOptions they set."""
     options = {}
     for name, value in row.items():
         if name in ("input", "output") or value is None or value == "":
             continue
         try:
-            if name == "size":
-                options["size"] = _size(value)
-            elif name == "ortho":
-                options["ortho"] = _bool(value)
-            elif name == "view":
+            if name == "view":
                 options["azimuth"], options["elevation"] = _view(value)
-            elif name in _PARSERS:
-                parser = _PARSERS[name]
-                if name == "color" and isinstance(value, (list, tuple)):
+            elif name == "size":
+                options["size"] = PARSERS["size"](value)
+            elif name == "ortho":
+                options["ortho"] = parse_bool(value)
+            elif name in PARSERS:
+                if name in ("color", "line_color") and isinstance(value, (list, tuple)):
                     value = ",".join(str(v) for v in value)
-                options[name] = parser(value if isinstance(value, str) else str(value))
+                options[name] = PARSERS[name](value if isinstance(value, str) else str(value))
             else:
-                raise argparse.ArgumentTypeError(
-                    f"unknown column; use {', '.join(COLUMNS)}")
-        except argparse.ArgumentTypeError as exc:
+                raise ValueError(f"unknown column; use {', '.join(COLUMNS)}")
+        except ValueError as exc:
             raise InputError(str(exc), where, name) from None
     return options
 
 
 def check_input(path, where=None):
+    """The absolute path of a case's input: a mesh, scene or segmentation that exists."""
+    from ..scene.pipeline import input_kind
+
     path = Path(path)
-    if path.suffix.lower() not in INPUT_SUFFIXES:
-        raise InputError(f"not a mesh ({' '.join(MESH_SUFFIXES)}) or scene (.toml) file",
-                         where or path, None if where is None else "input")
-    if not path.is_file():
-        raise InputError("no such file", where or path, None if where is None else "input")
+    field_name = None if where is None else "input"
+    if not path.exists():
+        raise InputError("no such file", where or path, field_name)
+    try:
+        input_kind(path)
+    except InputError as exc:
+        raise InputError(exc.reason, where or path, field_name) from None
     return str(path.resolve())
 
 
@@ -134,11 +75,13 @@ def output_name(input_path, suffix=".png"):
 
 
 def cases_from_inputs(inputs, options):
-    return [Case(check_input(p), output_name(p), dict(options)) for p in inputs]
+    """One case per input file, each with ``options`` (RenderOptions)."""
+    return [Case(check_input(p), output_name(p), options) for p in inputs]
 
 
 def read_manifest(path, options):
-    """Cases of a CSV or TOML manifest; ``options`` are defaults each row may override."""
+    """Cases of a CSV or TOML manifest; ``options`` (RenderOptions) are the defaults each
+    row may override."""
     path = Path(path)
     if not path.is_file():
         raise InputError("no such file", path)
@@ -163,8 +106,11 @@ def read_manifest(path, options):
         if Path(name).suffix.lower() != ".png":
             raise InputError(f"batch writes PNG images: name must end in .png, got {name!r}",
                              where, "output")
-        cases.append(Case(check_input(source, where), name,
-                          {**options, **parse_options(row, where)}))
+        try:
+            case_options = options.replace(**parse_options(row, where))
+        except InputError as exc:  # a value the parsers let through but the options refuse
+            raise InputError(exc.reason, where, exc.field) from None
+        cases.append(Case(check_input(source, where), name, case_options))
     if not cases:
         raise InputError("has no cases", path)
     return cases

@@ -56,22 +56,28 @@ def chunks(count, pieces):
     return [list(range(a, b)) for a, b in zip(bounds, bounds[1:]) if b > a]
 
 
-def render_animation(input_path, options, count, rotate, zoom, pool, progress=False):
+def render_animation(input_path, options, count, rotate, zoom, pool, progress=False,
+                     renderer=None):
     """The frames of one animation rendered on ``pool``, in order, and each frame's levels.
 
-    ``options`` are a case's render options (``cases.DEFAULTS``); the result
-    equals ``analysis.animation.render_sequence`` on one window, pixel for pixel.
+    ``options`` are the workers' RenderOptions; ``renderer`` (default: built
+    here from ``input_path`` and ``options``) replays the cube levels.  The
+    result equals ``analysis.animation.render_sequence`` on one window, pixel
+    for pixel.
     """
-    import argparse
-
-    from ..cli.input_options import build_renderer, image_size
     from ..errors import PystippleError
+    from ..scene.pipeline import build_renderer
     from .tasks import render_frames
 
-    height = image_size(options["size"])[1]
-    renderer = build_renderer(argparse.Namespace(input=input_path, **options))
-    apply_sequence_defaults(renderer, tuple(zoom))  # as render_sequence draws the frames
-    schedule = level_schedule(renderer, height, count, rotate, zoom)
+    height = options.height
+    if renderer is None:
+        renderer = build_renderer(input_path, options)
+    saved = apply_sequence_defaults(renderer, tuple(zoom))  # as render_sequence draws the frames
+    try:
+        schedule = level_schedule(renderer, height, count, rotate, zoom)
+    finally:
+        for actor, prop in zip(renderer.actors, saved):
+            actor.property = prop
     after = []  # each frame's level per actor (None for a hidden one), as animate --json says
     for saved in schedule[1:]:
         it = iter(saved)

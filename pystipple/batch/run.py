@@ -49,7 +49,7 @@ def run_batch(cases, out_dir, pool, force=False, progress=True, task=render_case
         bar = tqdm(total=len(cases), initial=len(cases) - len(todo), desc="cases", unit="case")
     failed = 0
     try:
-        tasks = [(cases[k].input, cases[k].render_options()) for k in todo]
+        tasks = [(cases[k].input, cases[k].options) for k in todo]
         for index, result in pool.run(task, tasks):
             row = rows[todo[index]]
             if result["status"] == "done":

@@ -7,7 +7,6 @@ dies leaves no file behind.  Each task catches its own errors and reports
 them, so a bad case is not mistaken for a lost worker and retried.
 """
 
-import argparse
 import io
 import os
 import socket
@@ -41,10 +40,6 @@ def window_for(width, height, platform=None):
     return _window
 
 
-def _namespace(input_path, options):
-    return argparse.Namespace(input=input_path, **options)
-
-
 def png_bytes(image):
     """The PNG that ``output.images.write_image`` writes for ``image``, as bytes."""
     import numpy as np
@@ -75,16 +70,17 @@ def _failure(exc, start):
 
 
 def render_case(input_path, options):
-    """Render one case as ``pystipple render`` would; the PNG comes back as bytes."""
-    from ..cli.input_options import build_renderer, image_size
+    """Render one case (``options``: its RenderOptions) as ``pystipple render`` would; the PNG
+    comes back as bytes."""
+    from ..scene.pipeline import build_renderer
 
     quiet_worker()
     start = time.perf_counter()
     try:
-        width, height = image_size(options["size"])
-        renderer = build_renderer(_namespace(input_path, options), zoom=options["zoom"])
+        width, height = options.size
+        renderer = build_renderer(input_path, options.replace(progress=False))
         with _gl_lock:
-            window = window_for(width, height, options.get("platform"))
+            window = window_for(width, height, options.platform)
             image = window.render(renderer)
             context = {"context": window.context.key, "compiles": window.resources.compiles}
         faces = sum(f["faces"] for f in renderer.last_frame)
@@ -101,19 +97,18 @@ def render_frames(input_path, options, path, frames, states):
     ``path`` is ``(count, rotate, zoom)`` of the camera path; ``states[k]``
     holds each actor's ``(base_size, level)`` before frame ``frames[k]``.
     """
-    from ..cli.input_options import image_size
     from .frames import restore_levels, sequence_cameras
 
     quiet_worker()
     start = time.perf_counter()
     try:
-        width, height = image_size(options["size"])
+        width, height = options.size
         renderer = _animation_renderer(input_path, options, path[2])
         cameras = sequence_cameras(renderer, *path)
         images = []
         base = renderer.camera
         with _gl_lock:
-            window = window_for(width, height, options.get("platform"))
+            window = window_for(width, height, options.platform)
             try:
                 for k, saved in zip(frames, states):
                     renderer.camera = cameras[k]
@@ -130,12 +125,12 @@ def render_frames(input_path, options, path, frames, states):
 
 def _animation_renderer(input_path, options, zoom):
     from ..analysis.animation import apply_sequence_defaults
-    from ..cli.input_options import build_renderer
+    from ..scene.pipeline import build_renderer
 
-    key = (input_path, repr(sorted(options.items())), tuple(zoom))
+    key = (input_path, options, tuple(zoom))
     if key not in _renderer_memo:
         _renderer_memo.clear()
-        renderer = build_renderer(_namespace(input_path, options))
+        renderer = build_renderer(input_path, options.replace(progress=False))
         apply_sequence_defaults(renderer, tuple(zoom))  # as render_sequence draws the frames
         _renderer_memo[key] = renderer
     return _renderer_memo[key]

@@ -3,10 +3,9 @@
 import argparse
 import json
 import sys
-import time
 
 from . import arguments
-from .input_options import add_input_options, build_renderer, image_size, structure_settings
+from .input_options import add_input_options, render_options
 
 DESCRIPTION = """\
 Render a rotation (--rotate, degrees about the view-up axis) and/or a zoom (--zoom FROM TO,
@@ -52,79 +51,26 @@ def register(sub):
 
 
 def run(args):
-    from ..analysis.animation import check_animation_output, render_sequence, write_animation
+    from ..batch.animate import animate
+    from ..output.metadata import describe
+    from ..scene.pipeline import build_renderer
+    from .render import command_line
 
-    width, height = image_size(args.size)
-    out = check_animation_output(args.output)  # before any work: no partial output
-    vector = args.format != "png"
-    if vector and out.suffix:
-        from ..errors import InputError
+    if args.workers > 1 and args.format != "png":
+        print("pystipple animate: vector frames are drawn in this process (--workers "
+              "splits raster frames only)", file=sys.stderr)
+    options = render_options(args, zoom=1.0)  # the sequence applies its zoom per frame
+    from ..analysis.animation import check_animation_output
 
-        raise InputError(f"--format {args.format} writes frames into a folder; give a folder "
-                         f"name, not a {out.suffix} file", out)
-    zoom = tuple(args.zoom) if args.zoom else (1.0, 1.0)
-    rotate = args.rotate if args.rotate is not None else (0.0 if args.zoom else 360.0)
-    if args.rotate is None and not args.zoom:
-        # A full turn repeats the first frame at the end; stop one step short for a seamless loop.
-        rotate = 360.0 * (args.frames - 1) / args.frames
-    renderer = build_renderer(args)  # the sequence applies its zoom per frame
-    start = time.perf_counter()
-    images, levels = [], []
-    if args.workers > 1 and not vector:
-        images, levels = _render_on_workers(args, rotate, zoom)
-    else:
-        if args.workers > 1:
-            print("pystipple animate: vector frames are drawn in this process (--workers "
-                  "splits raster frames only)", file=sys.stderr)
-        with _window(args, renderer, width, height, vector) as window:
-            for image, record in render_sequence(renderer, window, args.frames, rotate, zoom,
-                                                 progress=not args.no_progress):
-                if vector:
-                    from ..output.metadata import describe
-                    from ..render.gl.vector import render_stipples
-                    from .publication import command_line, scene_title
-
-                    image = render_stipples(window, renderer, width, height, metadata=describe(
-                        scene_title(args.input), command_line(args)))
-                images.append(image)
-                levels.append([None if s is None else s.level for s in record["states"]])
-    seconds = time.perf_counter() - start
-    if vector:
-        from .publication import write_vector_frames
-
-        write_vector_frames(out, images, "." + args.format)
-    else:
-        write_animation(out, images, fps=args.fps)
+    check_animation_output(args.output)  # before any work: no partial output
+    renderer = build_renderer(args.input, options)
+    report = animate(renderer, args.input, options, args.output, args.frames, args.rotate,
+                     tuple(args.zoom) if args.zoom else None, args.fps, args.format,
+                     args.workers, args.split, options.progress,
+                     describe(renderer.title, command_line(args)))
     if args.json:
-        print(json.dumps({"output": str(out), "frames": len(images), "width": width,
-                          "height": height, "rotate": rotate, "zoom": list(zoom),
-                          "seconds": round(seconds, 3), "levels": levels,
-                          **structure_settings(renderer)}))
+        print(json.dumps(report))
     else:
-        print(f"wrote {out} ({len(images)} frames, {width}x{height}, {seconds:.1f} s)",
-              file=sys.stderr)
+        print(f"wrote {report['output']} ({report['frames']} frames, {report['width']}x"
+              f"{report['height']}, {report['seconds']:.1f} s)", file=sys.stderr)
     return 0
-
-
-def _window(args, renderer, width, height, vector):
-    """A SplitWindow where ``--split`` asks for one (raster frames only), else an OffscreenWindow."""
-    from ..render.gl.split_window import SplitWindow, split_pays
-    from ..render.gl.window import OffscreenWindow
-
-    if not vector and (args.split == "on" or (args.split == "auto" and split_pays(renderer))):
-        return SplitWindow(width, height, parts=2, platform=args.platform)
-    return OffscreenWindow(width, height, platform=args.platform)
-
-
-def _render_on_workers(args, rotate, zoom):
-    from pathlib import Path
-
-    from ..batch.cases import DEFAULTS
-    from ..batch.frames import render_animation
-    from ..batch.local_pool import LocalPool
-
-    options = {name: getattr(args, name) for name in DEFAULTS if name != "zoom"}
-    options["zoom"] = 1.0  # the path zooms each frame
-    with LocalPool(min(args.workers, args.frames)) as pool:
-        return render_animation(str(Path(args.input).resolve()), options, args.frames, rotate,
-                                zoom, pool, progress=not args.no_progress)

@@ -4,15 +4,16 @@ import argparse
 import json
 import sys
 
+from ..batch.cases import COLUMNS
 from . import arguments
-from .input_options import add_input_options
+from .input_options import add_input_options, render_options
 
-DESCRIPTION = """\
-Render every INPUT (mesh files: STL, PLY, OBJ, OFF; scene files: .toml) to DIR/NAME.png, or
-every row of a --manifest (CSV with a header row, or TOML with [[case]] tables; columns:
-input, output, size (PX or WxH), view (AZ,EL degrees), style, azimuth, elevation, zoom,
-texture_screen_size, cube_size, hit, dots, color, opacity, ortho, texture; relative inputs
-are relative to the manifest). The render options below are the defaults of every case.
+DESCRIPTION = f"""\
+Render every INPUT (mesh files, scene files, segmentations: what 'pystipple render' takes)
+to DIR/NAME.png, or every row of a --manifest (CSV with a header row, or TOML with [[case]]
+tables; columns: {', '.join(COLUMNS)}; size is PX or WxH, view is AZ,EL degrees, lines and
+tone as the options below; relative inputs are relative to the manifest). The render
+options below are the defaults of every case.
 
 Cases run on --workers local processes (default: one per CPU), each keeping one offscreen
 context for all its cases, or on the Dask cluster at --scheduler (inputs must be on a file
@@ -50,7 +51,7 @@ def register(sub):
 
 
 def run(args):
-    from ..batch.cases import DEFAULTS, cases_from_inputs, check_unique_outputs, read_manifest
+    from ..batch.cases import cases_from_inputs, check_unique_outputs, read_manifest
     from ..batch.run import make_pool, run_batch
     from ..errors import InputError
 
@@ -59,7 +60,7 @@ def run(args):
                          "not both", "--workers")
     if not args.inputs and not args.manifest:
         raise InputError("give INPUT files or a --manifest", "batch")
-    options = {name: getattr(args, name) for name in DEFAULTS}
+    options = render_options(args)
     cases = cases_from_inputs(args.inputs, options)
     if args.manifest:
         cases += read_manifest(args.manifest, options)

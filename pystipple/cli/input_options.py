@@ -1,22 +1,33 @@
-"""The options that choose and dress a command's input, and the renderer they make.
+"""The options that choose and dress a command's input (``scene.options.RenderOptions``).
 
-Shared by ``render`` and ``animate``: INPUT is a mesh file or a scene file;
-style, colour, texture, cube size and the camera's start are the same for both.
+Shared by ``render``, ``animate`` and ``batch``: INPUT is a mesh, scene or
+segmentation; style, colour, texture, cube size and the camera's start are
+the same for all.
 """
 
-from pathlib import Path
-
-from ..render.gl.context import PLATFORMS
+from ..files.formats import INPUT_FORMATS
+from ..render.platforms import PLATFORMS
 from ..render.styles import DEFAULT_DOT_SHAPE, DEFAULT_HIT, DOT_SHAPES, HITS, STYLES
 from . import arguments
 
 
+def input_help():
+    """What INPUT may be, from the input-format registry."""
+    def names(kind):
+        rows = [f for f in INPUT_FORMATS if f.kind == kind]
+        return " ".join(s for f in rows for s in f.suffixes) + "".join(
+            f", {f.name.lower()}" for f in rows if f.folder)
+
+    extras = sorted({s for f in INPUT_FORMATS if f.kind == "mesh" and f.extra
+                     for s in f.suffixes})
+    return (f"mesh file ({names('mesh')}; {' '.join(extras)} with the vtk extra), scene "
+            f"({names('scene')}), or a segmentation ({names('segmentation')}) drawn with its "
+            "starter scene")
+
+
 def add_input_options(p, default_size, positional=True, sequence=False):
     if positional:  # ``batch`` takes many inputs and names its own positional
-        p.add_argument("input", metavar="INPUT",
-                       help="mesh file (.stl .ply .obj .off; .vtk .vtp with the vtk extra), "
-                            "scene (.toml), or a segmentation (mask folder, .seg.nrrd, label "
-                            ".nii/.nii.gz/.nrrd) drawn with its starter scene")
+        p.add_argument("input", metavar="INPUT", help=input_help())
     p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[default_size],
                    metavar="PX", help=f"image size: one value for a square, or W H "
                                       f"(default {default_size})")
@@ -84,114 +95,17 @@ def add_input_options(p, default_size, positional=True, sequence=False):
 def image_size(values):
     from ..errors import InputError
 
-    if len(values) == 1:
-        return values[0], values[0]
-    if len(values) == 2:
-        return values[0], values[1]
+    if len(values) in (1, 2):
+        return values[0], values[-1]
     raise InputError(f"give one value or two (W H), got {len(values)}", "--size")
 
 
-def line_settings(args, current):
-    """The Lines a structure gets: --lines replaces ``current``, the other line options
-    adjust whatever lines it has."""
-    from ..errors import InputError
-    from ..render.lines import Lines
+def render_options(args, **changes):
+    """The RenderOptions the parsed ``args`` say (``changes`` override them)."""
+    from ..scene.options import OPTION_NAMES, RenderOptions
 
-    lines = current
-    if args.lines is not None:
-        lines = Lines.from_kinds(args.lines, crease_angle=args.crease_angle,
-                                 through=current.through if current is not None else False)
-    elif args.crease_angle is not None and lines is not None:
-        lines = lines.replace(crease_angle=args.crease_angle)
-    if lines is None:
-        if args.lines is None and (args.crease_angle or args.line_width or args.line_color):
-            raise InputError("needs --lines (or a scene with lines)",
-                             "--crease-angle" if args.crease_angle else
-                             "--line-width" if args.line_width else "--line-color")
-        return None
-    changes = {}
-    if args.line_width is not None:
-        changes["width"] = args.line_width
-    if args.line_color is not None:
-        changes["color"] = args.line_color
-    return lines.replace(**changes) if changes else lines
-
-
-def tone_settings(args, current):
-    """The Tone a structure gets: --tone replaces ``current``, --tone none removes it."""
-    tone = getattr(args, "tone", None)
-    if tone is None:
-        return current
-    return tone or None
-
-
-def structure_settings(renderer):
-    """The line and tone settings each structure was drawn with, for ``--json``."""
-    return {"line_settings": {a.name: a.property.lines.describe() if a.property.lines else None
-                              for a in renderer.actors},
-            "tone_settings": {a.name: a.property.tone.describe() if a.property.tone else None
-                              for a in renderer.actors}}
-
-
-def build_renderer(args, zoom=1.0):
-    """A Renderer for INPUT with the options applied, the camera fitted and turned."""
-    from ..errors import InputError
-    from ..render.gl.renderer import Renderer
-    from ..texture.tone_texture import ToneTexture
-
-    texture = ToneTexture.load(args.texture) if args.texture else None
-    path = Path(args.input)
-    from ..scene.starter import default_scene, is_segmentation
-
-    segmentation = is_segmentation(path)
-    if path.suffix.lower() == ".toml" or segmentation:
-        from ..scene import build_scene, load_scene, scene_to_renderer
-
-        if args.color is not None or args.opacity is not None:
-            raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
-                             "structure", path)
-        # a segmentation renders its starter scene (see 'pystipple scene init')
-        scene = build_scene(default_scene(path) if segmentation else load_scene(path),
-                            progress=not getattr(args, "no_progress", False))
-        if args.style:
-            scene = scene.with_style(args.style)
-        renderer = scene_to_renderer(scene)
-        if texture is not None:
-            renderer.texture = texture
-        changes = {name: getattr(args, name) for name in ("hit", "texture_screen_size", "cube_size")
-                   if getattr(args, name)}
-        if args.dots:
-            changes["dot_shape"] = args.dots
-        for actor in renderer.actors:
-            if changes:
-                actor.property = actor.property.replace(**changes)
-            actor.property = actor.property.replace(
-                lines=line_settings(args, actor.property.lines),
-                tone=tone_settings(args, actor.property.tone))
-        if args.ortho and not renderer.camera.orthographic:
-            renderer.camera.orthographic = True
-    else:
-        from ..geometry.mesh_files import read_mesh
-        from ..render.actor import Actor
-        from ..render.property import Property
-
-        mesh = read_mesh(path)
-        prop = Property(style=args.style or "stipple",
-                        color=args.color or (1.0, 1.0, 1.0),
-                        opacity=1.0 if args.opacity is None else args.opacity,
-                        texture_screen_size=args.texture_screen_size,
-                        cube_size=args.cube_size, hit=args.hit or DEFAULT_HIT,
-                        dot_shape=args.dots or DEFAULT_DOT_SHAPE,
-                        lines=line_settings(args, None), tone=tone_settings(args, None))
-        renderer = Renderer(texture=texture)
-        renderer.add_actor(Actor(mesh, prop, name=path.stem))
-        renderer.camera.orthographic = args.ortho
-        renderer.reset_camera()
-    from ..render.tone import precompute
-
-    # a bar on a terminal only, and never with --no-progress
-    precompute(renderer.actors, progress=False if getattr(args, "no_progress", False) else None)
-    renderer.camera.azimuth(args.azimuth)
-    renderer.camera.elevation(args.elevation)
-    renderer.camera.zoom(zoom)
-    return renderer
+    values = {name: getattr(args, name) for name in OPTION_NAMES if hasattr(args, name)}
+    values["size"] = image_size(args.size)
+    values["progress"] = not getattr(args, "no_progress", False)
+    values.update(changes)
+    return RenderOptions(**values)

@@ -1,12 +1,16 @@
-"""``pystipple render``: one picture of a mesh or scene file."""
+"""``pystipple render``: one picture of a mesh, scene or segmentation."""
 
 import argparse
 import json
+import shlex
 import sys
-import time
 
-from . import arguments, publication
-from .input_options import add_input_options, build_renderer, image_size, structure_settings
+from ..files.formats import OUTPUT_FORMATS
+from . import arguments
+from .input_options import add_input_options, image_size, render_options
+
+STILL = [f for f in OUTPUT_FORMATS if f.kind != "animation"]
+SUFFIXES = ", ".join(s for f in STILL for s in f.suffixes)
 
 DESCRIPTION = """\
 Render INPUT (a mesh file: STL, PLY, OBJ, OFF, VTK, VTP; a scene file: .toml; or a
@@ -14,21 +18,24 @@ segmentation, drawn with the scene 'pystipple scene init' would write) to an ima
 texture-based stippling, offscreen. The output's extension names its format: .png (drawn
 in tiles and streamed: any size in bounded memory), .svg or .pdf (one vector dot per
 visible texel, grouped per structure; visible silhouettes and feature lines as paths;
-shading and coloured paper as an embedded raster underlay), .jpg, .tif, .webp (lossless) or .bmp. The cube edge follows from
---texture-screen-size by inverse mapping at the object's bounding-box centre unless
---cube-size fixes it. --print-size, --dpi and --dot-size size the picture and its dots
-on paper."""
+shading and coloured paper as an embedded raster underlay), .jpg, .tif, .webp (lossless) or
+.bmp. The cube edge follows from --texture-screen-size by inverse mapping at the object's
+bounding-box centre unless --cube-size fixes it. --print-size, --dpi and --dot-size size the
+picture and its dots on paper."""
+
+
+class DefaultSize(list):
+    """--size's default, told apart from a --size the user gave."""
 
 
 def register(sub):
-    p = sub.add_parser("render", help="render a mesh or scene to an image",
+    p = sub.add_parser("render", help="render a mesh, scene or segmentation to an image",
                        description=DESCRIPTION,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     add_input_options(p, default_size=512)
-    publication.add_print_options(p, default_size=512)
+    add_print_options(p, default_size=512)
     p.add_argument("-o", "--output", required=True, metavar="OUT",
-                   help="file to write; its extension names the format (.png, .svg, .pdf, "
-                        ".jpg, .jpeg, .tif, .tiff, .webp, .bmp)")
+                   help=f"file to write; its extension names the format ({SUFFIXES})")
     p.add_argument("--zoom", type=arguments.positive_float, default=1.0, metavar="F",
                    help="magnify by F after fitting the object in view")
     p.add_argument("--json", action="store_true", help="print one JSON object describing the render")
@@ -36,37 +43,52 @@ def register(sub):
     return p
 
 
+def add_print_options(p, default_size):
+    p.set_defaults(size=DefaultSize([default_size]))
+    g = p.add_argument_group("print size (PNG, SVG, PDF)")
+    g.add_argument("--print-size", metavar="WxH", help="size on paper, e.g. 180x120mm or 7x5in; "
+                   "the pixels follow from --dpi (replaces --size)")
+    g.add_argument("--dpi", type=arguments.positive_float, metavar="N",
+                   help="pixels per inch on paper (default 300 with --print-size or --dot-size)")
+    g.add_argument("--dot-size", metavar="LEN",
+                   help="printed size of one stipple dot (one texel), e.g. 0.3mm: the texture "
+                        "then covers texture size x dots-in-pixels on screen, and the cube edge "
+                        "follows from that (replaces --texture-screen-size)")
+    g.add_argument("--tile", type=arguments.positive_int, default=2048, metavar="PX",
+                   help="draw in tiles of PX x PX and stream rows to the file (default 2048; "
+                        "images of any size in bounded memory)")
+    g.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+
+
+def command_line(args):
+    """The command as typed, for the outputs' metadata."""
+    return shlex.join(["pystipple", *getattr(args, "argv", [])])
+
+
 def run(args):
-    if publication.handles(args):  # .png .svg .pdf, or print size: tiled, streamed, vector
-        return publication.run(args)
-    from ..output.images import check_image_output, write_image
-    from ..render.gl.window import OffscreenWindow
+    from ..output.metadata import describe
+    from ..output.print_size import print_layout
+    from ..output.write import check_render_output, render_report, render_to_file
+    from ..scene.pipeline import build_renderer
 
-    width, height = image_size(args.size)
-    # Before any work: the format must be writable (.svg and .pdf went to publication).
-    out = check_image_output(args.output, also=publication.VECTOR_SUFFIXES)
-    renderer = build_renderer(args, zoom=args.zoom)
-    with OffscreenWindow(width, height, platform=args.platform) as window:
-        start = time.perf_counter()
-        image = window.render(renderer)
-        render_ms = 1000.0 * (time.perf_counter() - start)
-        write_image(out, image)
-        gl_renderer = window.context.renderer_name()
-    frame = renderer.last_frame
+    check_render_output(args.output)  # before any work: a format that can be written
+    layout = print_layout(image_size(args.size), args.print_size, args.dpi, args.dot_size,
+                          size_given=not isinstance(args.size, DefaultSize),
+                          fixed_dots=bool(args.texture_screen_size or args.cube_size))
+    options = render_options(args, size=(layout.width, layout.height))
+    renderer = build_renderer(args.input, options)
+    metadata = describe(renderer.title, command_line(args))
+    done = render_to_file(renderer, args.output, layout, args.tile, options.progress, metadata,
+                          args.platform)
+    seconds = done.pop("seconds")
     if args.json:
-        print(json.dumps(json_report(out, width, height, renderer, render_ms, gl_renderer)))
+        print(json.dumps(render_report(args.output, layout.width, layout.height, renderer,
+                                       1000.0 * seconds, done.pop("gl_renderer"),
+                                       print_size_mm=list(layout.physical_mm)
+                                       if layout.physical_mm else None,
+                                       dot_pixels=layout.dot_px, **done, metadata=metadata)))
     else:
-        print(f"wrote {out} ({width}x{height}, {sum(f['faces'] for f in frame)} faces, "
-              f"{render_ms:.1f} ms)", file=sys.stderr)
+        extra = f", {done['dots']} dots" if "dots" in done else ""
+        print(f"wrote {args.output} ({layout.width}x{layout.height}{extra}, {seconds:.1f} s)",
+              file=sys.stderr)
     return 0
-
-
-def json_report(out, width, height, renderer, render_ms, gl_renderer, **extra):
-    """What ``--json`` prints for one render, whatever the output format."""
-    frame = renderer.last_frame
-    first = frame[0] if frame else {}
-    return {"output": str(out), "width": width, "height": height,
-            "faces": sum(f["faces"] for f in frame),
-            "cube_size": first.get("cube_size"), "level": first.get("level"),
-            "render_ms": round(render_ms, 3), "gl_renderer": gl_renderer, **extra,
-            "actors": frame, **structure_settings(renderer)}

@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .mesh import face_cross
+
 CLUSTER_SIZE = 256  # triangles: small enough to be flat, large enough to be cheap to test
 # Clusters ordered together front to back: runs of 4 beat single clusters on Table 1's rows
 # (fewer draw ranges for llvmpipe to set up, nearly the same early depth rejection).
@@ -42,7 +44,7 @@ class Clusters:
         f = np.asarray(faces)
         count = len(f)
         k = -(-count // size)
-        n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+        n = face_cross(v, f)
         length = np.linalg.norm(n, axis=1)
         degenerate = length < 1e-300
         n = n / np.where(degenerate, 1.0, length)[:, None]

@@ -26,6 +26,7 @@ import numpy as np
 
 from .curvature import curvature_tensors, normal_curvature
 from .edges import Edges
+from .mesh import face_cross, normal_agreement, outward_faces
 
 
 @dataclass
@@ -44,8 +45,7 @@ class LevelSet:
 
 def face_normals(vertices, faces):
     """Unit face normals (M, 3) and twice the areas (M,); zero normal where degenerate."""
-    v = np.asarray(vertices, dtype=np.float64)
-    cross = np.cross(v[faces[:, 1]] - v[faces[:, 0]], v[faces[:, 2]] - v[faces[:, 0]])
+    cross = face_cross(vertices, faces)
     length = np.linalg.norm(cross, axis=1)
     ok = length > 0
     out = np.zeros_like(cross)
@@ -223,7 +223,7 @@ def _face_gradients(vertices, faces, values):
     """Gradient (M, 3) of the linear interpolant of per-vertex ``values`` on each face."""
     p = np.asarray(vertices, dtype=np.float64)[faces]
     k = values[faces]
-    normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    normal = face_cross(vertices, faces)
     norm2 = np.einsum("ij,ij->i", normal, normal)
     grad = np.zeros_like(normal)
     for corner in range(3):
@@ -546,14 +546,7 @@ def welded(mesh):
 
 def _outward_normals(mesh, edges):
     """The mesh's normals, flipped if they point against the (outward) winding of a closed mesh."""
-    normals = mesh.normals
-    fn, double_area = face_normals(mesh.vertices, mesh.faces)
-    weighted = fn * double_area[:, None]
-    geometric = np.zeros_like(mesh.vertices)
-    for corner in range(3):
-        np.add.at(geometric, mesh.faces[:, corner], weighted)
     closed = bool(np.all(edges.face_count == 2))
-    wound_outward = (not closed) or mesh.volume() >= 0.0
-    agreement = float(np.einsum("ij,ij->", normals, geometric))
-    sign = 1.0 if (agreement >= 0.0) == wound_outward else -1.0
-    return normals * sign
+    faces = outward_faces(mesh, closed)
+    sign = 1.0 if normal_agreement(mesh.vertices, faces, mesh.normals) >= 0.0 else -1.0
+    return mesh.normals * sign

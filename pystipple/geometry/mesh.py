@@ -11,11 +11,32 @@ from ..errors import InputError
 MAX_COORDINATE = 1e30
 
 
+def face_cross(vertices, faces):
+    """(M, 3) cross products of each triangle's edges from its first corner: twice its
+    area, along the normal its winding gives (counter-clockwise seen from the front)."""
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces)
+    return np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+
+
+def outward_faces(mesh, closed):
+    """``mesh.faces``, wound so a closed mesh encloses a positive volume (the winding's
+    normals point out); an open mesh's faces as they are."""
+    return mesh.faces[:, ::-1] if closed and mesh.volume() < 0.0 else mesh.faces
+
+
+def normal_agreement(vertices, faces, normals, cross=None):
+    """Area-weighted agreement of vertex ``normals`` with the winding of ``faces``: positive
+    where they point to the side the winding calls front (``cross``: ``face_cross``)."""
+    cross = face_cross(vertices, faces) if cross is None else cross
+    return float(np.einsum("ij,ij->", cross, np.asarray(normals)[faces].sum(axis=1)))
+
+
 def vertex_normals(vertices, faces):
     """Area-weighted vertex normals; vertices no face touches get +z."""
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
-    face_n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    face_n = face_cross(v, f)
     normals = np.zeros_like(v)
     for corner in range(3):
         np.add.at(normals, f[:, corner], face_n)
@@ -100,9 +121,7 @@ class Mesh:
         return bool(np.all(counts == 2))
 
     def area(self):
-        v, f = self.vertices, self.faces
-        return 0.5 * float(np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]],
-                                                    v[f[:, 2]] - v[f[:, 0]]), axis=1).sum())
+        return 0.5 * float(np.linalg.norm(face_cross(self.vertices, self.faces), axis=1).sum())
 
     def volume(self):
         """Signed enclosed volume (positive for outward-facing winding)."""

@@ -8,17 +8,17 @@ import numpy as np
 from ..errors import InputError
 from .mesh import Mesh
 
-TRIMESH_SUFFIXES = (".stl", ".ply", ".obj", ".off")
-MESH_SUFFIXES = TRIMESH_SUFFIXES + (".vtk", ".vtp")  # the VTK ones need the 'vtk' extra
+def check_readable(path, formats=None):
+    """``path`` as a Path if it names a readable, non-empty mesh file (``formats``: the
+    ``files.formats`` rows allowed; default every mesh format)."""
+    from ..files.formats import INPUT_FORMATS, suffix_of
 
-
-def check_readable(path, suffixes=MESH_SUFFIXES):
-    """``path`` as a Path if it names a readable, non-empty file with one of ``suffixes``."""
     path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in suffixes:
-        raise InputError(f"unsupported mesh format {suffix or '(no extension)'!r}; "
-                         f"use one of {', '.join(suffixes)}", path)
+    formats = formats or [f for f in INPUT_FORMATS if f.kind == "mesh"]
+    if suffix_of(path, formats) is None:
+        known = ", ".join(s for f in formats for s in f.suffixes)
+        raise InputError(f"unsupported mesh format {path.suffix.lower() or '(no extension)'!r}; "
+                         f"use one of {known}", path)
     if not path.exists():
         raise InputError("no such file", path)
     if not path.is_file():
@@ -31,15 +31,20 @@ def check_readable(path, suffixes=MESH_SUFFIXES):
 
 
 def read_mesh(path):
-    """Read a triangle mesh file: STL, PLY, OBJ or OFF through trimesh, VTK or VTP through VTK."""
-    path = check_readable(path)
-    suffix = path.suffix.lower()
-    if suffix not in TRIMESH_SUFFIXES:
-        from .vtk_files import read_vtk
+    """Read a triangle mesh file with the reader ``files.formats`` names for its suffix:
+    STL, PLY, OBJ or OFF through trimesh, VTK or VTP through VTK (the vtk extra)."""
+    from ..files.formats import input_format
 
-        return read_vtk(path)
+    path = check_readable(path)
+    return input_format(path, ("mesh",)).load()(path)
+
+
+def read_trimesh_file(path):
+    """A mesh file trimesh reads (STL, PLY, OBJ, OFF), as a Mesh named after the file."""
     import trimesh  # heavy: only when a mesh file is read
 
+    path = Path(path)
+    suffix = path.suffix.lower()
     try:
         loaded = trimesh.load(str(path), file_type=suffix[1:], force="mesh", process=False)
     except Exception as exc:  # trimesh raises many types for corrupt files

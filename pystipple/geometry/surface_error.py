@@ -1,14 +1,16 @@
 """Surface error: distances from points on a mesh to an analytic surface or a reference mesh."""
 
 import numpy as np
+
 from ..extras import require
+from .mesh import face_cross
 
 
 def sample_surface(mesh, count=20000, seed=0):
     """``count`` points spread over the mesh by area (deterministic for a given seed)."""
     v, f = mesh.vertices, mesh.faces
     a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    area = 0.5 * np.linalg.norm(face_cross(v, f), axis=1)
     rng = np.random.default_rng(seed)
     chosen = rng.choice(len(f), size=count, p=area / area.sum())
     r1, r2 = rng.random(count), rng.random(count)

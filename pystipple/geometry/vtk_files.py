@@ -17,7 +17,6 @@ from ..errors import InputError
 from ..extras import require
 from .vtk_mesh import from_vtk
 
-VTK_SUFFIXES = (".vtk", ".vtp")
 SPACES = ("LPS", "RAS")
 FEATURE = "reading VTK files"
 
@@ -62,9 +61,10 @@ class _Errors:
 
 def read_vtk_dataset(path):
     """The data set of a ``.vtk`` or ``.vtp`` file and the coordinate system it states."""
+    from ..files.formats import INPUT_FORMATS
     from .mesh_files import check_readable
 
-    path = check_readable(path, VTK_SUFFIXES)
+    path = check_readable(path, [f for f in INPUT_FORMATS if f.function.endswith(":read_vtk")])
     where = str(path)
     if path.suffix.lower() == ".vtp":
         xml = require("vtkmodules.vtkIOXML", FEATURE)

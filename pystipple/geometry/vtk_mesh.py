@@ -63,27 +63,3 @@ def from_vtk(data, name="mesh", source=None):
         if normals.shape != vertices.shape:  # not three components per point: not normals
             normals = None
     return Mesh(vertices, faces, normals, name=name, source=source)
-
-
-def to_vtk(mesh):
-    """A ``vtkPolyData`` of ``mesh`` (points, triangles and point normals)."""
-    import numpy as np
-
-    numpy_support = require("vtkmodules.util.numpy_support", FEATURE)
-    model = require("vtkmodules.vtkCommonDataModel", FEATURE)
-    core = require("vtkmodules.vtkCommonCore", FEATURE)
-    points = core.vtkPoints()
-    points.SetData(numpy_support.numpy_to_vtk(mesh.vertices, deep=1))
-    offsets = numpy_support.numpy_to_vtkIdTypeArray(
-        np.arange(0, 3 * len(mesh.faces) + 1, 3, dtype=np.int64), deep=1)
-    connectivity = numpy_support.numpy_to_vtkIdTypeArray(
-        np.ascontiguousarray(mesh.faces.reshape(-1), dtype=np.int64), deep=1)
-    cells = model.vtkCellArray()
-    cells.SetData(offsets, connectivity)
-    polydata = model.vtkPolyData()
-    polydata.SetPoints(points)
-    polydata.SetPolys(cells)
-    normals = numpy_support.numpy_to_vtk(mesh.normals, deep=1)
-    normals.SetName("Normals")
-    polydata.GetPointData().SetNormals(normals)
-    return polydata

@@ -113,41 +113,60 @@ def group_rows(key):
     return key[order[starts]], inverse, np.bincount(group)
 
 
+@dataclass(frozen=True)
+class DotPixels:
+    """One actor's covered pixels of one pass over one tile: image ``rows`` and ``cols``
+    (N,), the surface ``position`` and ``normal`` seen there (N, 3) and its ``intensity``
+    (N,).
+
+    ``group`` names where the dots go (the structure), ``grey`` is its tone
+    texture, ``levels`` its cube Levels.  ``part`` (an integer: which actor,
+    which pass) keeps texels apart that share a cube cell but not a surface:
+    one texel seen through a translucent front face and on its back face is
+    two dots.  ``dark`` (N,) integers, bit k set where level k's texel is
+    dark, is the GL pass's decision (``styles.DOT_DECISION_STYLE``); None
+    decides with the float64 twin, the reference the GL decision is tested on.
+    """
+
+    group: str
+    part: int
+    grey: np.ndarray
+    rows: np.ndarray
+    cols: np.ndarray
+    position: np.ndarray
+    normal: np.ndarray
+    intensity: np.ndarray
+    levels: list
+    dot_opacity: float
+    hit: str
+    dark: np.ndarray = None
+
+
 class DotCollector:
     """Gathers dark pixels tile by tile, keyed by the texel they show; ``dots()`` merges them."""
 
     def __init__(self):
         self._keys, self._xy = {}, {}
 
-    def add_pixels(self, group, part, grey, rows, cols, position, normal, intensity, levels,
-                   dot_opacity, hit, shown=None, dark=None):
-        """Add one actor's covered pixels of one tile: image ``rows`` and ``cols`` (N,),
-        ``position`` and ``normal`` (N, 3), ``intensity`` (N,).
-
-        ``group`` names where the dots go (the structure), ``grey`` is its
-        tone texture, ``levels`` its cube Levels.  ``part`` (an integer: which
-        actor, which pass) keeps texels apart that share a cube cell but not a
-        surface: one texel seen through a translucent front face and on its
-        back face is two dots.  ``shown`` (N,) is how much of a dot shows
-        through translucent paper drawn over it in the raster (None: all of
-        it): it scales the dot's opacity, since the vector file has one
-        underlay beneath every dot rather than paper between them.  ``dark``
-        (N,) integers, bit k set where level k's texel is dark, is the GL
-        pass's decision (``styles.DOT_DECISION_STYLE``); None decides here
-        with the float64 twin, the reference the GL decision is tested on.
-        """
+    def add_pixels(self, pixels: DotPixels, shown=None):
+        """Add ``pixels``.  ``shown`` (N,) is how much of a dot shows through translucent
+        paper drawn over it in the raster (None: all of it): it scales the dot's opacity,
+        since the vector file has one underlay beneath every dot rather than paper between
+        them."""
+        rows, cols, dot_opacity, dark = pixels.rows, pixels.cols, pixels.dot_opacity, pixels.dark
         if len(rows) == 0 or dot_opacity <= 0.0:
             return
-        p = np.asarray(position, dtype=np.float64)
-        n = np.asarray(normal, dtype=np.float64)
+        p = np.asarray(pixels.position, dtype=np.float64)
+        n = np.asarray(pixels.normal, dtype=np.float64)
         shown = np.ones(len(rows)) if shown is None else np.asarray(shown, dtype=np.float64)
-        grey = np.asarray(grey)
+        grey = np.asarray(pixels.grey)
         size = grey.shape[0]
-        for index, level in enumerate(levels):
+        group, part = pixels.group, pixels.part
+        for index, level in enumerate(pixels.levels):
             if level.weight <= 0.0:
                 continue
             if dark is None:
-                seen = self._twin_dark(p, n, intensity, level, grey, hit)
+                seen = self._twin_dark(p, n, pixels.intensity, level, grey, pixels.hit)
             else:
                 seen = (np.asarray(dark) >> index) & 1 == 1
             if not seen.any():

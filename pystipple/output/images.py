@@ -1,68 +1,56 @@
-"""Image outputs: the file name's extension names the format (GL-free, Pillow only).
+"""Raster outputs through Pillow: the file name's extension names the format (GL-free).
 
-``image_format(path)`` refuses an extension it cannot write before any work
-is done; ``write_image`` writes an (H, W, 3 or 4) uint8 array in that
-format, all or nothing.  Raster formats are Pillow's; the list is the one
-place to add others (vector output would register its own writer here).
+Which extensions name which format is ``files.formats.OUTPUT_FORMATS``; this
+module only knows how Pillow writes each one.  ``check_image_output``
+refuses a name it cannot write before any work is done; ``write_image``
+writes an (H, W, 3 or 4) uint8 array in that format, all or nothing.
 """
 
 from pathlib import Path
 
 import numpy as np
 
-from ..files.atomic import atomic_output, check_output_path
 from ..errors import InputError
+from ..files.atomic import atomic_output, check_output_path
+from ..files.formats import output_format
 
-# extension -> (Pillow format name, save options).  Lossless where the format allows:
-# single-pixel dots must survive; JPEG is lossy by definition, so at high quality.
-STILL_FORMATS = {
-    ".png": ("PNG", {}),
-    ".jpg": ("JPEG", {"quality": 95, "subsampling": 0}),
-    ".jpeg": ("JPEG", {"quality": 95, "subsampling": 0}),
-    ".tif": ("TIFF", {"compression": "tiff_deflate"}),
-    ".tiff": ("TIFF", {"compression": "tiff_deflate"}),
-    ".webp": ("WEBP", {"lossless": True}),
-    ".bmp": ("BMP", {}),
+# Registry format name -> (Pillow format, save options).  Lossless where the format
+# allows: single-pixel dots must survive; JPEG is lossy by definition, so at high quality.
+PILLOW = {
+    "PNG": ("PNG", {}),
+    "JPEG": ("JPEG", {"quality": 95, "subsampling": 0}),
+    "TIFF": ("TIFF", {"compression": "tiff_deflate"}),
+    "WebP": ("WEBP", {"lossless": True}),
+    "BMP": ("BMP", {}),
+    "GIF animation": ("GIF", {"optimize": False}),
+    "WebP animation": ("WEBP", {"lossless": True}),
+    "APNG animation": ("PNG", {}),
 }
-# Animated raster formats (a frame folder and MP4 are handled by analysis.animation).
-ANIMATION_FORMATS = {
-    ".gif": ("GIF", {"optimize": False}),
-    ".webp": ("WEBP", {"lossless": True}),
-    ".png": ("PNG", {}),  # APNG
-}
+STILL_KINDS = ("streamed image", "image")
 
 
-def _suffix_list(formats):
-    return ", ".join(formats)
-
-
-def image_format(path, formats=None, what="image", also=()):
-    """The Pillow format ``path``'s extension names; a one-line error if none can be written.
-
-    ``also``: extensions the caller writes itself (vector output), named in the error too.
-    """
-    formats = STILL_FORMATS if formats is None else formats
-    path = Path(path)
-    suffix = path.suffix.lower()
-    known = _suffix_list(list(formats) + list(also))
-    if not suffix:
-        raise InputError(f"no file extension to tell the {what} format; use one of {known}", path)
-    if suffix not in formats:
-        raise InputError(f"unsupported {what} format {path.suffix!r}; use one of {known}", path)
-    name = formats[suffix][0]
+def pillow_format(path, kinds=STILL_KINDS):
+    """(Pillow format, save options) of the format ``path``'s extension names among
+    ``kinds``; a one-line error if none can be written, or this Pillow cannot."""
     from PIL import Image, features
 
+    fmt = output_format(path, kinds)
+    if fmt.name not in PILLOW:
+        raise InputError(f"{fmt.name} is not written from an image array", path)
+    name, options = PILLOW[fmt.name]
     Image.init()
     if name not in Image.SAVE or (name == "WEBP" and not features.check("webp")):
-        raise InputError(f"this Pillow build cannot write {name} ({path.suffix}); use .png",
-                         path)
-    return name
+        raise InputError(f"this Pillow build cannot write {name} ({Path(path).suffix}); "
+                         "use .png", path)
+    return name, options
 
 
-def check_image_output(path, also=()):
-    """Validate an image output before rendering: writable place, known format."""
+def check_image_output(path, kinds=STILL_KINDS):
+    """Validate an image output before rendering: a writable place, a known format."""
     path = check_output_path(path)
-    image_format(path, also=also)
+    fmt = output_format(path, kinds + ("vector",))
+    if fmt.kind != "vector":
+        pillow_format(path, kinds)
     return path
 
 
@@ -79,8 +67,7 @@ def write_image(path, image):
     from PIL import Image
 
     path = Path(path)
-    name = image_format(path)
-    options = STILL_FORMATS[path.suffix.lower()][1]
+    name, options = pillow_format(path)
     with atomic_output(path) as tmp:
         Image.fromarray(_rgb(image)).save(tmp, format=name, **options)
     return path
@@ -95,13 +82,12 @@ def write_animated_image(path, images, fps=15.0):
     from PIL import Image
 
     path = Path(path)
-    name = image_format(path, ANIMATION_FORMATS, "animation")
+    name, options = pillow_format(path, ("animation",))
     frames = [Image.fromarray(_rgb(im)) for im in images]
     if not frames:
         raise InputError("no frames to write", path)
     if name == "GIF":
         frames = [f.convert("P", palette=Image.Palette.ADAPTIVE, colors=256) for f in frames]
-    options = dict(ANIMATION_FORMATS[path.suffix.lower()][1])
     with atomic_output(path) as tmp:
         frames[0].save(tmp, format=name, save_all=True, append_images=frames[1:],
                        duration=max(1, round(1000 / fps)), loop=0, **options)

@@ -31,6 +31,13 @@ MIN_INTENSITY = 1.0 / 255.0
 DOT_RADIUS_SQUARED = 1306.0 / 4096.0
 
 
+def cube_offset(shift, cube_size):
+    """mod(shift, cube_size) in float64: where the anchor sits in its cube (the shader's
+    ``cube_offset`` uniform, for an anchor ``shift`` from the grid origin)."""
+    a = np.asarray(shift, dtype=np.float64)
+    return a - cube_size * np.floor(a / cube_size)
+
+
 def reference_position(p, cube_size, cube_offset=0.0):
     """p_c = mod(p + offset, cube_size), GLSL's mod (result in [0, cube_size))."""
     q = np.asarray(p, dtype=np.float64) + cube_offset

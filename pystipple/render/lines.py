@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from .color import check_color
+from .projection import to_pixels
 
 KINDS = ("silhouette", "crease", "suggestive")
 DEFAULT_CREASE_ANGLE = 60.0
@@ -62,14 +64,7 @@ class Lines:
                 math.isfinite(m) and m >= 0.0):
             raise InputError(f"must be a number of pixels >= 0, got {m!r}", "lines", "min_length")
         object.__setattr__(self, "min_length", float(m))
-        try:
-            color = tuple(float(c) for c in self.color)
-        except (TypeError, ValueError):
-            color = ()
-        if len(color) != 3 or not all(0.0 <= c <= 1.0 for c in color):
-            raise InputError(f"expected three values in [0, 1], got {self.color!r}", "lines",
-                             "color")
-        object.__setattr__(self, "color", color)
+        object.__setattr__(self, "color", check_color(self.color, "lines"))
 
     @classmethod
     def of(cls, value):
@@ -199,8 +194,25 @@ def depth_bias(lines, camera, anchor, viewport_height, radius=0.0):
             + math.sqrt(2.0 * radius_px * (lines.width + 1.0))) * per_pixel
 
 
+def line_bias(actor, camera, height, kind="silhouette", lines=None):
+    """The depth pull of ``actor``'s lines of ``kind`` (``lines``: its Lines, by default
+    those of its property).
+
+    Creases lie on the mesh's own edges, so a few pixels do; view-dependent
+    lines sit where the surface turns away and get the pull for the
+    structure's radius (half its bounding diagonal).
+    """
+    radius = 0.0
+    if kind != "crease":
+        b = actor.bounds
+        radius = 0.5 * float(np.linalg.norm(b[1] - b[0]))
+    lines = actor.property.lines if lines is None else lines
+    return depth_bias(lines, camera, actor.mapper.anchor, height, radius)
+
+
 def project(points, modelview, projection, bias, orthographic, width, height, near):
-    """Float64 twin of ``lines.vert`` and the viewport: (x, y) pixel centres (top row 0), depth."""
+    """Float64 twin of ``lines.vert`` and the viewport: (x, y) with pixel centres at integers
+    (top row 0; ``render.projection.to_pixels`` less half a pixel), and window depth."""
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     eye = (np.hstack([p, np.ones((len(p), 1))]) @ modelview.T)[:, :3]
     keep = near * 1.001
@@ -211,8 +223,5 @@ def project(points, modelview, projection, bias, orthographic, width, height, ne
         pulled = 1.0 - bias / np.maximum(distance, 1e-30)
         factor = np.minimum(np.maximum(pulled, keep / np.maximum(-eye[:, 2], 1e-30)), 1.0)
         eye *= factor[:, None]
-    clip = np.hstack([eye, np.ones((len(eye), 1))]) @ projection.T
-    ndc = clip[:, :3] / clip[:, 3:4]
-    x = (ndc[:, 0] + 1.0) * 0.5 * width - 0.5
-    y = height - (ndc[:, 1] + 1.0) * 0.5 * height - 0.5
-    return np.stack([x, y], axis=1), 0.5 * (ndc[:, 2] + 1.0)
+    window = to_pixels(projection, eye, width, height)
+    return window[:, :2] - 0.5, window[:, 2]

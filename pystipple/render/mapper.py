@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry.cluster_culling import CLUSTER_SIZE, Clusters
-from ..geometry.mesh import Mesh
+from ..geometry.mesh import Mesh, face_cross, normal_agreement, outward_faces
 from ..geometry.vertex_order import locality_order
 
 _serial = itertools.count(1)
@@ -30,30 +30,27 @@ class StippleMapper:
     triangles are in a cache-friendly order (see ``geometry.vertex_order``).
     """
 
-    cache_features = True  # keep feature-line precomputation on disk (geometry.feature_cache)
-
-    def __init__(self, mesh):
+    def __init__(self, mesh, cache_features=True):
+        """``cache_features``: keep feature-line and tone precomputation on disk
+        (``geometry.feature_cache``)."""
         if not isinstance(mesh, Mesh):
             raise TypeError("StippleMapper needs a pystipple.geometry.mesh.Mesh")
         self.mesh = mesh
+        self.cache_features = bool(cache_features)
         self.uid = next(_serial)  # names this geometry in a context's resources
         # The arrays freeze the geometry, so its bounds are computed once too.
         self.bounds = mesh.bounds
         self.bounds.flags.writeable = False
         self.anchor = 0.5 * (self.bounds[0] + self.bounds[1])
         self.closed = mesh.is_closed()
-        faces = mesh.faces
-        if self.closed and mesh.volume() < 0.0:
-            faces = faces[:, ::-1]
+        faces = outward_faces(mesh, self.closed)
         normals = mesh.normals
-        face_normals = _face_normals(mesh.vertices - self.anchor, faces)
-        if not _has_area(mesh.vertices - self.anchor, faces, face_normals,
-                         float(np.abs(mesh.vertices).max())):
+        local = mesh.vertices - self.anchor
+        cross = face_cross(local, faces)
+        if not _has_area(local, faces, cross, float(np.abs(mesh.vertices).max())):
             raise InputError(f"all {len(faces)} faces have zero area (collinear or coincident "
                              "vertices): nothing to draw", mesh.source or mesh.name, "faces")
-        # Area-weighted agreement of the vertex normals with the winding.
-        agreement = np.einsum("ij,ij->", face_normals, normals[faces].sum(axis=1))
-        if agreement < 0.0:
+        if normal_agreement(local, faces, normals, cross) < 0.0:
             if self.closed:
                 normals = -normals
             else:
@@ -167,12 +164,6 @@ class StippleMapper:
         stop = np.clip(first + count, lo, hi)
         keep = stop > start
         return start[keep], stop[keep] - start[keep]
-
-def _face_normals(local, faces):
-    """Cross products of the triangles' edges: twice the area, along the winding's normal."""
-    t = local[faces]
-    return np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-
 
 def _has_area(local, faces, face_normals, scale, relative=1e-12):
     """True when some triangle has a height above rounding noise.

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 from ..errors import InputError
 from ..texture.tone_texture import ToneTexture
+from .color import check_color
 from .lighting import Material
 from .lines import Lines
 from .styles import (DEFAULT_DOT_SHAPE, DEFAULT_HIT, ROUND_DOT_MIN_PX, check_dot_shape,
@@ -43,13 +44,7 @@ class Property:
         object.__setattr__(self, "tone", Tone.of(self.tone))
         check_hit(self.hit)
         check_dot_shape(self.dot_shape)
-        try:
-            color = tuple(float(c) for c in self.color)
-        except (TypeError, ValueError):
-            color = ()
-        if len(color) != 3 or not all(0.0 <= c <= 1.0 for c in color):
-            raise InputError(f"expected three values in [0, 1], got {self.color}", "property", "color")
-        object.__setattr__(self, "color", color)
+        object.__setattr__(self, "color", check_color(self.color))
         for name in ("opacity", "dot_opacity"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) \

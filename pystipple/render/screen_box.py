@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .tiles import window_pixels
+from .projection import to_pixels
 
 MARGIN_PX = 2
 
@@ -33,15 +33,14 @@ def covered_box(renderer, width, height):
         w = local @ m[3, :3] + m[3, 3]
         if not np.all(np.isfinite(w)) or w.min() <= 1e-9 * max(1.0, abs(w).max()):
             return 0, 0, width, height
-        xy = window_pixels(m, local, width, height)[:, :2]  # y up from the bottom edge
+        xy = to_pixels(m, local, width, height)[:, :2]
         if not np.all(np.isfinite(xy)):
             return 0, 0, width, height
         low = np.minimum(low, xy.min(axis=0))
         high = np.maximum(high, xy.max(axis=0))
     if not np.all(np.isfinite(low)):
         return 0, 0, 0, 0
-    left, right = low[0], high[0]
-    top, bottom = height - high[1], height - low[1]
+    (left, top), (right, bottom) = low, high
 
     def clamp(value, limit):
         return int(min(max(value, 0), limit))

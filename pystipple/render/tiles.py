@@ -6,7 +6,6 @@ own viewport: a scale and a shift applied after the full projection, so
 every surface point lands on the same pixel as in the single render.
 """
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,17 +64,3 @@ def split(image_width, image_height, tile_width, tile_height=None, box=None):
         if row:
             rows.append(row)
     return rows
-
-
-def tile_side_for_budget(image_width, image_height, bytes_per_pixel, budget_bytes, limit):
-    """The largest square tile side (at most ``limit``) whose framebuffer fits the budget."""
-    side = int(math.isqrt(max(int(budget_bytes // bytes_per_pixel), 1)))
-    return max(1, min(side, limit, max(image_width, image_height)))
-
-
-def window_pixels(projection, points, width, height):
-    """Float64 window coordinates (x right, y up, in pixels) of object points (the twin)."""
-    p = np.asarray(points, dtype=np.float64)
-    clip = np.c_[p, np.ones(len(p))] @ np.asarray(projection, dtype=np.float64).T
-    ndc = clip[:, :3] / clip[:, 3:4]
-    return np.c_[(ndc[:, 0] + 1.0) * 0.5 * width, (ndc[:, 1] + 1.0) * 0.5 * height, ndc[:, 2]]

@@ -5,6 +5,7 @@ format is described in ``scenes/README.md``; ``scene.build`` makes the
 surfaces.
 """
 
+import dataclasses
 import math
 import re
 import tomllib
@@ -14,10 +15,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..geometry.mesh_files import MESH_SUFFIXES
+from ..files.formats import suffixes
 from ..render.lighting import Material
+from ..render.lines import Lines
 from ..render.property import Property
-from ..render.styles import DEFAULT_DOT_SHAPE, DOT_SHAPES, STYLES
+from ..render.styles import DOT_SHAPES, STYLES
 from ..suggestions import did_you_mean, listed
 from ..volumes.data_sets import LabelInfo, resolve_source
 from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, MESH_FRAMES, ROLES, VIEWS,
@@ -34,8 +36,7 @@ STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "larg
 MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
-LINE_KEYS = ("silhouette", "crease_angle", "suggestive", "width", "color", "min_length",
-             "through")
+LINE_KEYS = tuple(f.name for f in dataclasses.fields(Lines))  # every field of Lines
 
 
 # -- validation helpers ---------------------------------------------------------------
@@ -184,12 +185,13 @@ def _camera(table, where):
         raise InputError("must not be parallel to the view direction", where,
                          "camera.view_up")
     u /= np.linalg.norm(u)
+    d0 = CameraSettings()
     return CameraSettings(direction=tuple(d), view_up=tuple(u),
-                          azimuth=c.number("azimuth", 0.0, -360.0, 360.0),
-                          elevation=c.number("elevation", 0.0, -90.0, 90.0),
-                          zoom=c.number("zoom", 1.0, 0.0, 100.0, low_open=True),
-                          view_angle=c.number("view_angle", 30.0, 1.0, 120.0),
-                          orthographic=c.boolean("orthographic", False))
+                          azimuth=c.number("azimuth", d0.azimuth, -360.0, 360.0),
+                          elevation=c.number("elevation", d0.elevation, -90.0, 90.0),
+                          zoom=c.number("zoom", d0.zoom, 0.0, 100.0, low_open=True),
+                          view_angle=c.number("view_angle", d0.view_angle, 1.0, 120.0),
+                          orthographic=c.boolean("orthographic", d0.orthographic))
 
 
 def _volume(name, table, scene_path):
@@ -284,9 +286,10 @@ def _structure(index, table, scene, scene_path):
         spec.frame = s.text("frame", "LPS", choices=MESH_FRAMES)
         mesh = Path(s.text("mesh")).expanduser()
         mesh = mesh if mesh.is_absolute() else scene_path.parent / mesh
-        if mesh.suffix.lower() not in MESH_SUFFIXES:
+        mesh_suffixes = suffixes(("mesh",))
+        if mesh.suffix.lower() not in mesh_suffixes:
             raise InputError(f"unsupported mesh format {mesh.suffix or '(none)'!r}; use one of "
-                             f"{', '.join(MESH_SUFFIXES)}", where, "mesh")
+                             f"{', '.join(mesh_suffixes)}", where, "mesh")
         if not mesh.is_file():
             raise InputError(f"no such file: {mesh}", where, "mesh")
         spec.mesh = mesh
@@ -294,11 +297,12 @@ def _structure(index, table, scene, scene_path):
     default_role = (info.role if info and info.role else "context")
     spec.role = s.text("role", default_role, choices=ROLES)
     default_color = info.color if info and info.color else DEFAULT_COLOR
+    d = Property()
     spec.property = Property(style=s.text("style", DEFAULT_STYLE[spec.role], choices=STYLES),
                              color=s.vector("color", default_color, unit_range=True),
-                             opacity=s.number("opacity", 1.0, 0.0, 1.0),
-                             dot_opacity=s.number("dot_opacity", 1.0, 0.0, 1.0),
-                             dot_shape=s.text("dots", DEFAULT_DOT_SHAPE, choices=DOT_SHAPES),
+                             opacity=s.number("opacity", d.opacity, 0.0, 1.0),
+                             dot_opacity=s.number("dot_opacity", d.dot_opacity, 0.0, 1.0),
+                             dot_shape=s.text("dots", d.dot_shape, choices=DOT_SHAPES),
                              material=_material(table.get("material", {}), where),
                              lines=_lines(table.get("lines", False), where,
                                           through=spec.role == "focus"),
@@ -419,7 +423,7 @@ def _material(table, where):
 def _lines(value, where, through):
     """``lines = true`` (silhouettes) or ``lines = { silhouette = true, crease_angle = 60, ... }``;
     ``through`` is the default of ``lines.through`` (focus structures: true)."""
-    from ..render.lines import MAX_WIDTH, Lines
+    from ..render.lines import MAX_WIDTH
 
     if isinstance(value, bool):
         return Lines(through=through) if value else None
@@ -427,11 +431,12 @@ def _lines(value, where, through):
     angle = c.number("crease_angle", None, 0.0, 180.0, low_open=True)
     if angle is not None and angle >= 180.0:
         raise InputError(f"must lie in (0, 180) degrees, got {angle:g}", where, "lines.crease_angle")
-    return Lines(silhouette=c.boolean("silhouette", True), crease_angle=angle,
-                 suggestive=c.boolean("suggestive", False),
-                 width=c.number("width", 1.5, 0.0, MAX_WIDTH, low_open=True),
-                 color=c.vector("color", (0.0, 0.0, 0.0), unit_range=True),
-                 min_length=c.number("min_length", Lines.min_length, 0.0),
+    d = Lines()
+    return Lines(silhouette=c.boolean("silhouette", d.silhouette), crease_angle=angle,
+                 suggestive=c.boolean("suggestive", d.suggestive),
+                 width=c.number("width", d.width, 0.0, MAX_WIDTH, low_open=True),
+                 color=c.vector("color", d.color, unit_range=True),
+                 min_length=c.number("min_length", d.min_length, 0.0),
                  through=c.boolean("through", through))
 
 
@@ -450,13 +455,13 @@ def _filters(table, where):
     from ..surfaces.smoothing import METHODS, check_smoothing
 
     f = _Checker(table, where, FILTER_KEYS, "filters.")
-    out = dict(DEFAULT_FILTERS)
-    out["step"] = f.integer("step", 1, 1, 16)
-    out["smooth"] = f.text("smooth", "none", choices=("none",) + METHODS)
-    out["smooth_iterations"] = f.integer("smooth_iterations", 10, 1, 1000)
-    out["taubin_lambda"] = f.number("taubin_lambda", 0.5)
-    out["taubin_mu"] = f.number("taubin_mu", -0.53)
-    out["decimate"] = f.integer("decimate", 0, 0, None)
+    d = DEFAULT_FILTERS
+    out = {"step": f.integer("step", d["step"], 1, 16),
+           "smooth": f.text("smooth", d["smooth"], choices=("none",) + METHODS),
+           "smooth_iterations": f.integer("smooth_iterations", d["smooth_iterations"], 1, 1000),
+           "taubin_lambda": f.number("taubin_lambda", d["taubin_lambda"]),
+           "taubin_mu": f.number("taubin_mu", d["taubin_mu"]),
+           "decimate": f.integer("decimate", d["decimate"], 0, None)}
     if out["decimate"] and out["decimate"] < 8:
         raise InputError(f"must be 0 (off) or at least 8 faces, got {out['decimate']}", where,
                          "filters.decimate")

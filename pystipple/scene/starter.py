@@ -207,15 +207,15 @@ def write_starter_scene(segmentation, output, ct=None, labels=None, force=False)
     return count
 
 
-SEGMENTATION_SUFFIXES = (".seg.nrrd", ".nrrd", ".nii", ".nii.gz")
-
-
 def is_segmentation(path):
-    """True for what ``render`` turns into a default scene: a folder or a label file."""
-    from ..volumes.data_sets import volume_suffix
+    """True for what ``render`` turns into a default scene: a label file or a folder
+    (``files.formats``: a segmentation format; a folder that holds none is reported
+    when it is read)."""
+    from ..files.formats import input_format
 
     path = Path(path)
-    return path.is_dir() or volume_suffix(path) in SEGMENTATION_SUFFIXES
+    found = input_format(path)
+    return path.is_dir() or (found is not None and found.kind == "segmentation")
 
 
 def default_scene(segmentation, ct=None, labels=None):

@@ -1,5 +1,7 @@
 """Turn a built Scene into a Renderer: one actor per visible structure, camera and light."""
 
+from pathlib import Path
+
 import numpy as np
 
 
@@ -7,9 +9,10 @@ def scene_to_renderer(scene):
     """A ``Renderer`` for ``scene`` (after ``build_scene``); the GL modules load only here."""
     from ..render.actor import Actor
     from ..render.lighting import Light
-    from ..render.gl.renderer import Renderer
+    from ..render.renderer import Renderer
 
     renderer = Renderer(background=tuple(scene.background))
+    renderer.title = scene.title or Path(scene.path).stem
     for s in scene.built:
         if s.visible:
             renderer.add_actor(Actor(s.mesh, s.property, s.name))

@@ -71,6 +71,15 @@ class ToneTexture:
     def levels(self):
         return grey_to_level(self.grey, self.tones)
 
+    def blank(self):
+        """This texture's size and tones with no dark texel: the paper alone (a vector
+        file's underlay).  Made once per texture, so it is uploaded once per context."""
+        made = self.__dict__.get("_blank")
+        if made is None:
+            made = ToneTexture(np.zeros_like(self.grey), self.tones, f"{self.name} (blank)")
+            object.__setattr__(self, "_blank", made)
+        return made
+
     @classmethod
     def from_levels(cls, levels, tones, name="texture"):
         return cls(level_to_grey(levels, tones), tones, name)

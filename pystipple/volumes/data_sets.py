@@ -16,8 +16,10 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..files.cache import file_fingerprint
+from ..files.formats import INPUT_FORMATS, input_format, suffix_of
 
-VOLUME_SUFFIXES = (".nii", ".nii.gz", ".mrc", ".map", ".inv3", ".seg.nrrd", ".nrrd")
+# The volume formats of the registry: segmentations and intensity images.
+VOLUME_FORMATS = tuple(f for f in INPUT_FORMATS if f.kind in ("segmentation", "volume"))
 BUILTIN_SOURCES = ("liver-ct:image", "liver-ct:labels", "liver-ct:derived",
                    "invesalius:cranium", "phantom:neck")
 
@@ -38,11 +40,8 @@ def _module_file(module_name):
 
 
 def volume_suffix(path):
-    name = Path(path).name.lower()
-    for suffix in VOLUME_SUFFIXES:
-        if name.endswith(suffix):
-            return suffix
-    return None
+    """The volume format suffix ``path``'s name ends with (``.seg.nrrd``, ``.nii.gz``, ...)."""
+    return suffix_of(path, VOLUME_FORMATS)
 
 
 @dataclass
@@ -73,7 +72,7 @@ class VolumeSource:
                 raise InputError(f"no such file: {self.path}", where, field)
             if self.path.is_dir():
                 try:
-                    folder_kind(self.path)
+                    folder_format(self.path)
                 except InputError as exc:
                     raise InputError(f"{exc.reason}: {self.path}", where, field) from None
             elif not self.path.is_file():
@@ -134,29 +133,11 @@ class VolumeSource:
             from .neck_phantom import neck_phantom
 
             return neck_phantom()
-        names = {i: info.name for i, info in self.label_table().items()}
-        if self.path.is_dir():
-            if folder_kind(self.path) == "masks":
-                from .totalsegmentator import read_mask_folder
-
-                return read_mask_folder(self.path)
-            from .dicom_series import read_dicom_series
-
-            return read_dicom_series(self.path)
-        suffix = volume_suffix(self.path)
-        if suffix == ".seg.nrrd":
-            from .nrrd_files import read_seg_nrrd
-
-            return read_seg_nrrd(self.path)
-        if suffix == ".nrrd":
-            from .nrrd_files import read_nrrd
-
-            return read_nrrd(self.path, labels=names)
-        if suffix in (".nii", ".nii.gz"):
-            return vs.read_nifti(self.path, labels=names)
-        if suffix in (".mrc", ".map"):
-            return vs.read_mrc(self.path, spacing=self.spacing, labels=names)
-        return vs.read_inv3(self.path)
+        fmt = folder_format(self.path) if self.path.is_dir() else input_format(
+            self.path, ("segmentation", "volume"))
+        options = {"labels": {i: info.name for i, info in self.label_table().items()},
+                   "spacing": self.spacing}
+        return fmt.load()(self.path, **{k: options[k] for k in fmt.options})
 
 
 def resolve_source(spec, base_dir, where, field="source"):
@@ -175,9 +156,9 @@ def resolve_source(spec, base_dir, where, field="source"):
     if path.is_dir():
         return VolumeSource(spec, path=path)
     if volume_suffix(path) is None:
-        raise InputError(f"unsupported volume format {spec!r}; use one of "
-                         f"{', '.join(VOLUME_SUFFIXES)}, or a folder of masks or DICOM "
-                         "slices", where, field)
+        known = ", ".join(s for f in VOLUME_FORMATS for s in f.suffixes)
+        raise InputError(f"unsupported volume format {spec!r}; use one of {known}, or a folder "
+                         "of masks or DICOM slices", where, field)
     return VolumeSource(spec, path=path)
 
 
@@ -186,17 +167,14 @@ READER_MODULES = ("pystipple.volumes.readers", "pystipple.volumes.nrrd_files",
                   "pystipple.volumes.layered_volume")
 
 
-def folder_kind(folder):
-    """``"masks"`` (NIfTI masks, TotalSegmentator) or ``"dicom"`` (a DICOM series)."""
-    from .dicom_series import dicom_files
-    from .totalsegmentator import mask_files
-
-    if mask_files(folder):
-        return "masks"
-    if dicom_files(folder):
-        return "dicom"
-    raise InputError("the folder holds neither NIfTI masks (.nii.gz, .nii) nor DICOM files",
-                     folder, "source")
+def folder_format(folder):
+    """The registry's folder format of ``folder``: a mask folder (TotalSegmentator) or a
+    DICOM series, recognised by content."""
+    found = input_format(folder, ("segmentation", "volume"))
+    if found is None:
+        raise InputError("the folder holds neither NIfTI masks (.nii.gz, .nii) nor DICOM "
+                         "files", folder, "source")
+    return found
 
 
 def file_labels(path):
@@ -209,7 +187,7 @@ def file_labels(path):
     """
     path = Path(path)
     if path.is_dir():
-        if folder_kind(path) == "masks":
+        if folder_format(path).kind == "segmentation":  # a mask folder: names from its files
             from .totalsegmentator import folder_labels
 
             return folder_labels(path)

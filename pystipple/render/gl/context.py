@@ -18,8 +18,8 @@ import sys
 from contextlib import contextmanager
 
 from ...errors import ContextError
+from ..platforms import PLATFORMS
 
-PLATFORMS = ("osmesa", "egl")
 ENV_VAR = "PYSTIPPLE_GL"
 DEBUG_ENV_VAR = "PYSTIPPLE_GL_DEBUG"
 _LIBRARIES = {"osmesa": ("OSMesa", "libosmesa6"), "egl": ("EGL", "libegl1 libegl-mesa0")}

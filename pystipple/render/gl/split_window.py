@@ -79,10 +79,10 @@ class SplitWindow:
                 for k, (thread, window) in enumerate(zip(self._threads, self.windows))]
         parts = [job.result() for job in jobs]
         image, _ = composite_by_depth([p[0] for p in parts], [p[1] for p in parts])
-        frames = [p[2] for p in parts]
-        for record, *others in zip(*frames):
-            record["drawn_faces"] = record["drawn_faces"] + sum(o["drawn_faces"] for o in others)
-        renderer.last_frame = frames[0]
+        records = parts[0][2]
+        for record, *others in zip(records, *(p[2] for p in parts[1:]), strict=True):
+            record.drawn_faces += sum(o.drawn_faces for o in others)
+        renderer.last_frame = [r.as_dict() for r in records]
         return image
 
     def close(self):

@@ -21,17 +21,11 @@ import numpy as np
 
 from ...errors import InputError
 from ...texture.tone_texture import ToneTexture, default_texture
-from ..cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
+from ..cube_mapping import MIN_INTENSITY, TONE_TOLERANCE, cube_offset
 from ..lighting import Light, Material
 from ..styles import DEFAULT_HIT, DOT_DECISION_STYLE, check_style, samples_texture, shader_defines
 from ..tone import ATTRIBUTE as TONE_ATTRIBUTE
 from ..tone import Tone, depth_scale
-
-
-def cube_offset(shift, cube_size):
-    """mod(shift, cube_size) in float64: where the anchor sits in its cube."""
-    a = np.asarray(shift, dtype=np.float64)
-    return a - cube_size * np.floor(a / cube_size)
 
 
 class StippleProgram:

@@ -7,6 +7,7 @@ before the first tile, so tiles differ only in the cut of the projection.
 import numpy as np
 
 from ..tiles import split
+from .drawer import draw_frame
 from .window import check_gl_errors, gl_call_errors
 
 DEFAULT_TILE = 2048
@@ -20,13 +21,22 @@ class TileTarget:
         window.context.make_current()
         self.framebuffer = window.resources.framebuffer(self.side, self.side, self.colors)
 
-    def draw(self, renderer, tile, states, style=None):
+    def draw(self, renderer, tile, states, style=None, blank=False):
+        """Draw ``tile`` of ``renderer``'s frame (``blank``: paper, colour and shading alone);
+        its records become ``renderer.last_frame``."""
+        records = self.draw_frame(renderer.plan(tile.width, tile.height, style=style,
+                                                states=states, tile=tile, blank=blank),
+                                  renderer.overlap_lines)
+        renderer.last_frame = [r.as_dict() for r in records]
+
+    def draw_frame(self, frame, overlap_lines=True):
+        """Draw a planned frame (of at most ``side`` x ``side`` pixels) into the target."""
         self.window.context.make_current()
         self.framebuffer.bind()
         with gl_call_errors():
-            renderer.draw(tile.width, tile.height, self.window.resources, style=style,
-                          states=states, tile=tile)
+            records = draw_frame(frame, self.window.resources, overlap_lines)
         check_gl_errors("tile")
+        return records
 
     def read(self, tile, index=0, flip=True):
         """The tile's pixels of colour attachment ``index``, top row first (``flip=False``:

@@ -4,8 +4,11 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from . import context as gl_context
 from ...errors import GLError, InputError
+from ..frame import actor_index
+from ..styles import MEASUREMENT_STYLE
+from . import context as gl_context
+from .drawer import draw_frame
 
 MAX_SIZE = 16384
 
@@ -85,13 +88,22 @@ class OffscreenWindow:
             self.context.make_current()
             self._framebuffer.bind()
             with gl_call_errors():
-                renderer.draw(self.width, self.height, self.resources)
+                self.draw(renderer)
             check_gl_errors("render")
             if not read:
                 GL.glFinish()
                 return None
             self._framebuffer.read_color(0, out=self._pixels)
         return self._pixels[::-1].copy()
+
+    def draw(self, renderer, style=None, part=None, states=None):
+        """Plan and draw one frame of ``renderer`` into the bound framebuffer; returns its
+        DrawRecords.  A whole frame (no ``part``) becomes ``renderer.last_frame``."""
+        frame = renderer.plan(self.width, self.height, style=style, part=part, states=states)
+        records = draw_frame(frame, self.resources, renderer.overlap_lines)
+        if part is None:
+            renderer.last_frame = [r.as_dict() for r in records]
+        return records
 
     def render_part(self, renderer, states, part):
         """Draw slice ``part = (k, n)`` with the frame's cube ``states``.
@@ -101,10 +113,9 @@ class OffscreenWindow:
         self.context.make_current()
         self._framebuffer.bind()
         with gl_call_errors():
-            frame = renderer.draw(self.width, self.height, self.resources, part=part,
-                                  states=states)
+            records = self.draw(renderer, part=part, states=states)
         check_gl_errors("render part")
-        return self.read_pixels(), self.read_depth(), frame
+        return self.read_pixels(), self.read_depth(), records
 
     def read_pixels(self):
         """The last frame again, (H, W, 4) uint8, top row first."""
@@ -134,10 +145,10 @@ class OffscreenWindow:
             fbo = self._attribute_framebuffer
             fbo.bind()
             with gl_call_errors():
-                renderer.draw(self.width, self.height, self.resources, style="attributes")
+                self.draw(renderer, style=MEASUREMENT_STYLE)
             check_gl_errors("attributes pass")
             first, second = (fbo.read_color(index)[::-1].copy() for index in range(2))
-        actor = np.rint(second[..., 3]).astype(np.int64) - 1
+        actor = actor_index(second[..., 3])
         return {"position": first[..., :3], "intensity": first[..., 3],
                 "normal": second[..., :3], "actor": actor, "mask": actor >= 0}
 

@@ -1,0 +1,97 @@
+"""An animation of one input: a turn and/or a zoom, written as GIF, WebP, APNG, MP4, or a folder
+of PNG, SVG or PDF frames.
+
+Frames are drawn in this process (in a split window where that pays), or
+spread over worker processes with their cube levels replayed first
+(``batch.frames``), so they equal a serial render pixel for pixel.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+from ..analysis.animation import check_animation_output, render_sequence, write_animation
+from ..errors import InputError
+from ..scene.options import RenderOptions
+from ..scene.pipeline import structure_settings
+
+FRAME_FORMATS = ("png", "svg", "pdf")
+SPLITS = ("auto", "on", "off")
+
+
+def default_rotation(frames: int, zoom: tuple | None) -> float:
+    """A full turn without a zoom, stopping one step short so the loop is seamless (a full
+    turn would repeat the first frame at the end); none with one."""
+    return 0.0 if zoom else 360.0 * (frames - 1) / frames
+
+
+def animate(renderer, source: str | os.PathLike, options: RenderOptions,
+            output: str | os.PathLike, frames: int = 36, rotate: float | None = None,
+            zoom: tuple | None = None, fps: float = 15.0, frame_format: str = "png",
+            workers: int = 1, split: str = "auto", progress: bool = True,
+            metadata: dict | None = None) -> dict:
+    """Render ``frames`` frames of ``renderer`` (built from ``source`` with ``options``;
+    workers rebuild it from them) turning by ``rotate`` degrees and zooming from
+    ``zoom[0]`` to ``zoom[1]``, and write ``output``.  Returns the ``--json`` report."""
+    width, height = options.size
+    out = check_animation_output(output)  # before any work: no partial output
+    if frame_format not in FRAME_FORMATS:
+        raise InputError(f"expected one of {', '.join(FRAME_FORMATS)}, got {frame_format!r}",
+                         "animation", "format")
+    if split not in SPLITS:
+        raise InputError(f"expected one of {', '.join(SPLITS)}, got {split!r}", "animation",
+                         "split")
+    vector = frame_format != "png"
+    if vector and out.suffix:
+        raise InputError(f"--format {frame_format} writes frames into a folder; give a folder "
+                         f"name, not a {out.suffix} file", out)
+    path_zoom = tuple(zoom) if zoom else (1.0, 1.0)
+    turn = default_rotation(frames, zoom) if rotate is None else rotate
+    start = time.perf_counter()
+    images, levels = [], []
+    if workers > 1 and not vector:
+        images, levels = _on_workers(renderer, source, options, frames, turn, path_zoom,
+                                     workers, progress)
+    else:
+        with _window(renderer, width, height, vector, split, options.platform) as window:
+            for image, record in render_sequence(renderer, window, frames, turn, path_zoom,
+                                                 progress=progress):
+                if vector:
+                    from ..output.vector import render_stipples
+
+                    image = render_stipples(window, renderer, width, height, metadata=metadata)
+                images.append(image)
+                levels.append([None if s is None else s.level for s in record["states"]])
+    seconds = time.perf_counter() - start
+    if vector:
+        from ..output.vector import write_vector_frames
+
+        write_vector_frames(out, images, "." + frame_format)
+    else:
+        write_animation(out, images, fps=fps)
+    return {"output": str(out), "frames": len(images), "width": width, "height": height,
+            "rotate": turn, "zoom": list(path_zoom), "seconds": round(seconds, 3),
+            "levels": levels, **structure_settings(renderer)}
+
+
+def _window(renderer, width, height, vector, split, platform):
+    """A SplitWindow where ``split`` asks for one (raster frames only), else an OffscreenWindow."""
+    from ..render.gl.split_window import SplitWindow, split_pays
+    from ..render.gl.window import OffscreenWindow
+
+    if not vector and (split == "on" or (split == "auto" and split_pays(renderer))):
+        return SplitWindow(width, height, parts=2, platform=platform)
+    return OffscreenWindow(width, height, platform=platform)
+
+
+def _on_workers(renderer, source, options, frames, rotate, zoom, workers, progress):
+    from .frames import render_animation
+    from .local_pool import LocalPool
+
+    # the path zooms each frame; workers draw without bars (the client draws the one bar)
+    worker_options = options.replace(zoom=1.0, progress=False)
+    with LocalPool(min(workers, frames)) as pool:
+        return render_animation(str(Path(source).resolve()), worker_options, frames, rotate,
+                                zoom, pool, progress=progress, renderer=renderer)

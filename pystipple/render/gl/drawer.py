@@ -1,0 +1,120 @@
+"""The drawer: carries out a planned ``Frame`` (``render.frame``) in the current context.
+
+VTK's split between vtkRenderer and its OpenGL delegate: what to draw is
+decided GL-free by ``Renderer.plan``; this module sets the GL state of each
+pass and draws.  The tiled, split and vector outputs and the line pass draw
+frames through these same functions (``tiled``, ``split_window``,
+``vector``, ``lines``).
+"""
+
+from __future__ import annotations
+
+from ..frame import DrawRecord, Frame, LinePass, SurfaceDraw, SurfacePass
+from .lines import draw_line_pass, start_segments
+
+
+def begin_pass(width: int, height: int, clear_color) -> None:
+    """Viewport, cleared colour and depth, and the fixed state every pass starts from;
+    the projection matrix is left current for the caller to load."""
+    from OpenGL import GL
+
+    GL.glViewport(0, 0, width, height)
+    GL.glClearColor(*clear_color)
+    GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+    GL.glEnable(GL.GL_DEPTH_TEST)
+    GL.glDepthFunc(GL.GL_LESS)
+    GL.glDisable(GL.GL_BLEND)
+    GL.glDisable(GL.GL_CULL_FACE)
+    GL.glDepthMask(GL.GL_TRUE)
+    GL.glFrontFace(GL.GL_CCW)
+    GL.glMatrixMode(GL.GL_PROJECTION)
+
+
+def draw_frame(frame: Frame, resources, overlap_lines: bool = True) -> list[DrawRecord]:
+    """Draw ``frame`` into the bound framebuffer; returns what it drew of each actor.
+
+    ``resources`` is the GLResources of the current context (a window's
+    ``context.resources``).  ``overlap_lines``: the line segments are worked
+    out on the context's worker thread while the surfaces draw.
+    """
+    from OpenGL import GL
+
+    begin_pass(frame.width, frame.height, frame.clear)
+    GL.glLoadMatrixd(frame.projection.T)
+    line_draws = frame.line_draws()
+    pending = start_segments(resources, line_draws) if overlap_lines and line_draws else None
+    records = []
+    counts = {}
+    for p in frame.passes:
+        if isinstance(p, LinePass):
+            counts.update(draw_line_pass(p, resources, pending))
+        else:
+            records += draw_surface_pass(p, resources, frame.light)
+    for record in records:
+        if record.index in counts:
+            record.lines = counts[record.index]
+    GL.glUseProgram(0)
+    return records
+
+
+def draw_surface_pass(surface_pass: SurfacePass, resources, light) -> list[DrawRecord]:
+    """Draw a pass's surfaces; returns the records of the draws that report."""
+    from OpenGL import GL
+
+    if surface_pass.blend:
+        GL.glEnable(GL.GL_BLEND)
+        GL.glBlendFuncSeparate(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA,
+                               GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
+        GL.glDepthMask(GL.GL_FALSE)
+    records = []
+    try:
+        for draw in surface_pass.draws:
+            culled = draw.faces != "all"
+            if culled:
+                GL.glEnable(GL.GL_CULL_FACE)
+                GL.glCullFace(GL.GL_BACK if draw.faces == "front" else GL.GL_FRONT)
+            if not draw.colour:
+                GL.glColorMask(GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE)
+            drawn = draw_surface(draw, resources, light)
+            if not draw.colour:
+                GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
+            if culled:
+                GL.glDisable(GL.GL_CULL_FACE)
+            if draw.record:
+                state = draw.state
+                records.append(DrawRecord(draw.index, draw.actor.name,
+                                          draw.actor.mapper.face_count, drawn, draw.style,
+                                          state.cube_size, state.level, state.ratio,
+                                          state.blend_weight,
+                                          "round" if draw.round_dots else "square"))
+    finally:
+        if surface_pass.blend:
+            GL.glDepthMask(GL.GL_TRUE)
+            GL.glDisable(GL.GL_BLEND)
+    return records
+
+
+def draw_surface(draw: SurfaceDraw, resources, light) -> int:
+    """One actor's triangles with its program and uniforms; returns the faces sent."""
+    from OpenGL import GL
+
+    prop = draw.property
+    state = draw.state
+    mapper = draw.actor.mapper
+    program = resources.stipple_program(draw.style, draw.texture, draw.defines)
+    GL.glMatrixMode(GL.GL_MODELVIEW)
+    GL.glLoadMatrixd(draw.modelview.T)
+    program.bind()
+    program.set_object_uniforms(cube_size=state.cube_size, anchor=mapper.anchor,
+                                grid_origin=prop.grid_origin, color=prop.color,
+                                opacity=prop.opacity, dot_opacity=prop.dot_opacity, light=light,
+                                material=prop.material, blend_cube_size=state.blend_cube_size,
+                                blend_weight=state.blend_weight, attribute_id=draw.actor_id,
+                                tone=prop.tone, depth_range=draw.depth_range)
+    buffers = resources.mesh(mapper)
+    attribute = None
+    location = program.tone_location() if prop.tone is not None else -1
+    if location >= 0:  # tone from shape: its terms made and uploaded once
+        attribute = (location, buffers.tone_buffer(prop.tone.shape_key,
+                                                   mapper.tone_shape(prop.tone)))
+    return buffers.draw(draw.ranges, attribute)

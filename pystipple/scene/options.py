@@ -1,0 +1,225 @@
+"""Render options: how one input is drawn, as one frozen value (the command line's, a batch
+case's, the viewer's), and the parsers that read each option from text.
+
+``None`` leaves a setting to the input: a scene's own styles, lines and tone,
+a mesh's defaults.  The parsers raise ``ValueError`` with the reason; the
+command line shows it as an argument error, a manifest as ``FILE: row N: COLUMN``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from ..errors import InputError
+from ..render.color import check_color
+from ..render.lines import KINDS as LINE_KINDS
+from ..render.platforms import PLATFORMS
+from ..render.styles import DOT_SHAPES, HITS, STYLES
+from ..render.tone import Tone
+
+SOURCE = "render options"
+
+
+@dataclass(frozen=True)
+class RenderOptions:
+    """Everything that says how an input is drawn (see ``pystipple render --help``).
+
+    ``lines`` are line kinds (``()``: none; None: the input's own), ``tone`` a
+    Tone (False: none; None: the input's own).  ``color`` and ``opacity``
+    apply to a bare mesh only.
+    """
+
+    size: tuple = (512, 512)
+    style: str | None = None
+    color: tuple | None = None
+    opacity: float | None = None
+    texture: str | None = None  # a tone texture image file
+    texture_screen_size: float | None = None
+    cube_size: float | None = None
+    hit: str | None = None
+    dots: str | None = None
+    lines: tuple | None = None
+    crease_angle: float | None = None
+    line_width: float | None = None
+    line_color: tuple | None = None
+    tone: Tone | bool | None = None
+    azimuth: float = 0.0
+    elevation: float = 0.0
+    zoom: float = 1.0
+    ortho: bool = False
+    platform: str | None = None
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        size = tuple(self.size) if isinstance(self.size, (list, tuple)) else (self.size,)
+        if len(size) == 1:
+            size = size * 2
+        if len(size) != 2 or not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1
+                                     for v in size):
+            raise InputError(f"expected one or two positive integers (W H), got {self.size!r}",
+                             SOURCE, "size")
+        object.__setattr__(self, "size", size)
+        for name, choices in (("style", STYLES), ("hit", HITS), ("dots", DOT_SHAPES),
+                              ("platform", PLATFORMS)):
+            value = getattr(self, name)
+            if value is not None and value not in choices:
+                raise InputError(f"expected one of {', '.join(choices)}, got {value!r}", SOURCE,
+                                 name)
+        for name in ("color", "line_color"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, check_color(getattr(self, name), SOURCE, name))
+        if self.opacity is not None:
+            object.__setattr__(self, "opacity", _number(self.opacity, "opacity", 0.0, 1.0))
+        for name in ("texture_screen_size", "cube_size", "crease_angle", "line_width"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _number(getattr(self, name), name, low_open=0.0))
+        for name in ("azimuth", "elevation"):
+            object.__setattr__(self, name, _number(getattr(self, name), name))
+        object.__setattr__(self, "zoom", _number(self.zoom, "zoom", low_open=0.0))
+        if self.lines is not None:
+            kinds = tuple(self.lines)
+            bad = [k for k in kinds if k not in LINE_KINDS]
+            if bad:
+                raise InputError(f"unknown line kind {bad[0]!r}; use {', '.join(LINE_KINDS)}",
+                                 SOURCE, "lines")
+            object.__setattr__(self, "lines", kinds)
+        if self.tone is not None and self.tone is not False and not isinstance(self.tone, Tone):
+            raise InputError(f"expected a Tone, False or None, got {self.tone!r}", SOURCE, "tone")
+        for name in ("ortho", "progress"):
+            if not isinstance(getattr(self, name), bool):
+                raise InputError(f"expected true or false, got {getattr(self, name)!r}", SOURCE,
+                                 name)
+
+    def replace(self, **changes) -> RenderOptions:
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def width(self) -> int:
+        return self.size[0]
+
+    @property
+    def height(self) -> int:
+        return self.size[1]
+
+
+OPTION_NAMES = tuple(f.name for f in dataclasses.fields(RenderOptions))
+
+
+def _number(value, name, low=None, high=None, low_open=None):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise InputError(f"expected a finite number, got {value!r}", SOURCE, name)
+    value = float(value)
+    if (low is not None and value < low) or (high is not None and value > high) or (
+            low_open is not None and value <= low_open):
+        bound = f"in [{low:g}, {high:g}]" if low is not None else f"above {low_open:g}"
+        raise InputError(f"must lie {bound}, got {value:g}", SOURCE, name)
+    return value
+
+
+# -- reading options from text (command line, manifests) -------------------------------
+def parse_float(text: str) -> float:
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise ValueError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise ValueError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def parse_positive(text: str) -> float:
+    value = parse_float(text)
+    if value <= 0:
+        raise ValueError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def parse_positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except (TypeError, ValueError):
+        raise ValueError(f"expected an integer, got {text!r}") from None
+    if value <= 0:
+        raise ValueError(f"expected a positive integer, got {text!r}")
+    return value
+
+
+def parse_unit(text: str) -> float:
+    value = parse_float(text)
+    if not 0.0 <= value <= 1.0:
+        raise ValueError(f"expected a value in [0, 1], got {text!r}")
+    return value
+
+
+def parse_rgb(text: str) -> tuple:
+    parts = str(text).split(",")
+    if len(parts) != 3:
+        raise ValueError(f"expected R,G,B with three values in [0, 1], got {text!r}")
+    return tuple(parse_unit(p.strip()) for p in parts)
+
+
+def parse_line_kinds(text: str) -> tuple:
+    """``silhouette,crease`` -> ("silhouette", "crease"); ``none`` -> ()."""
+    names = tuple(p.strip() for p in str(text).split(",") if p.strip())
+    if names == ("none",):
+        return ()
+    bad = [n for n in names if n not in LINE_KINDS]
+    if bad or not names:
+        raise ValueError(f"expected a comma-separated list of {', '.join(LINE_KINDS)} "
+                         f"(or none), got {text!r}")
+    return names
+
+
+def parse_tone(text: str):
+    """``ao,curvature=0.3`` -> a Tone; ``none`` -> False (no tone, even where a scene has it)."""
+    try:
+        tone = Tone.parse(str(text))
+    except InputError as exc:
+        raise ValueError(exc.reason) from None
+    return tone if tone is not None else False
+
+
+def parse_size(value) -> tuple:
+    """``PX``, ``WxH``, ``W H`` or a list of one or two integers -> (W, H)."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        values = [value]
+    elif isinstance(value, (list, tuple)):
+        values = list(value)
+    else:
+        values = str(value).lower().replace("x", " ").split()
+    out = [parse_positive_int(str(v)) for v in values]
+    if len(out) not in (1, 2):
+        raise ValueError(f"expected PX or WxH, got {value!r}")
+    return (out[0], out[-1])
+
+
+def parse_bool(value) -> bool:
+    if isinstance(value, bool):
+        return value
+    text = str(value).strip().lower()
+    if text in ("1", "true", "yes", "y"):
+        return True
+    if text in ("", "0", "false", "no", "n"):
+        return False
+    raise ValueError(f"expected true or false, got {value!r}")
+
+
+def parse_choice(choices):
+    def parse(text):
+        if text not in choices:
+            raise ValueError(f"expected one of {', '.join(choices)}, got {text!r}")
+        return text
+    return parse
+
+
+# How each option is read from text (a manifest's columns; the command line's types).
+PARSERS = {
+    "size": parse_size, "style": parse_choice(STYLES), "hit": parse_choice(HITS),
+    "dots": parse_choice(DOT_SHAPES), "color": parse_rgb, "opacity": parse_unit,
+    "texture": str, "texture_screen_size": parse_positive, "cube_size": parse_positive,
+    "lines": parse_line_kinds, "crease_angle": parse_positive, "line_width": parse_positive,
+    "line_color": parse_rgb, "tone": parse_tone, "azimuth": parse_float,
+    "elevation": parse_float, "zoom": parse_positive, "ortho": parse_bool,
+}

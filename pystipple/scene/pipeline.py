@@ -1,0 +1,158 @@
+"""The pipeline: an input (mesh, scene or segmentation) plus RenderOptions -> a Renderer.
+
+The one way from an input to a renderer, used by the command line, batch
+workers, the VTK plugin and the viewer.  A mesh becomes one actor; a
+scene file is loaded and its surfaces built (cached on disk); a
+segmentation is drawn with the starter scene ``pystipple scene init``
+writes.  The options then dress every structure (style, lines, tone,
+texture, cube size) and turn the camera.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from ..errors import InputError
+from ..files.formats import input_format
+from ..geometry.mesh import Mesh
+from ..render.lines import Lines
+from ..render.renderer import Renderer
+from .model import Scene
+from .options import RenderOptions
+
+RENDERED_KINDS = ("mesh", "scene", "segmentation")
+
+
+def input_kind(path: str | os.PathLike) -> str:
+    """``mesh``, ``scene`` or ``segmentation``: what ``path`` is, or a one-line error."""
+    from .starter import is_segmentation
+
+    path = Path(path)
+    fmt = input_format(path, RENDERED_KINDS)
+    if fmt is None:
+        if is_segmentation(path):
+            return "segmentation"  # a folder: its reader says what is wrong with it
+        from ..files.formats import INPUT_FORMATS
+
+        known = ", ".join(s for f in INPUT_FORMATS if f.kind in RENDERED_KINDS
+                          for s in f.suffixes)
+        raise InputError(f"not a mesh, scene or segmentation ({known}, or a folder of masks)",
+                         path)
+    return fmt.kind
+
+
+def load_scene_input(path: str | os.PathLike, progress: bool = True) -> Scene:
+    """The built scene of a scene file or of a segmentation (its starter scene)."""
+    from .build import build_scene
+    from .loader import load_scene
+    from .starter import default_scene
+
+    path = Path(path)
+    scene = default_scene(path) if input_kind(path) == "segmentation" else load_scene(path)
+    return build_scene(scene, progress=progress)
+
+
+def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
+    """A Renderer for ``source`` (a file path, a Mesh, or a built Scene) with ``options``
+    applied, the camera fitted, turned and zoomed, and tone precomputed."""
+    from ..render.actor import Actor
+    from ..render.property import Property
+    from ..render.styles import DEFAULT_DOT_SHAPE, DEFAULT_HIT
+    from ..texture.tone_texture import ToneTexture
+
+    options = options or RenderOptions()
+    texture = ToneTexture.load(options.texture) if options.texture else None
+    scene = None
+    if isinstance(source, Scene):
+        scene = source
+    elif not isinstance(source, Mesh):
+        path = Path(source)
+        if input_kind(path) != "mesh":
+            if options.color is not None or options.opacity is not None:
+                raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
+                                 "structure", path)
+            scene = load_scene_input(path, progress=options.progress)
+    if scene is not None:
+        from .to_renderer import scene_to_renderer
+
+        if options.style:
+            scene = scene.with_style(options.style)
+        renderer = scene_to_renderer(scene)
+        if texture is not None:
+            renderer.texture = texture
+        changes = {name: getattr(options, name)
+                   for name in ("hit", "texture_screen_size", "cube_size")
+                   if getattr(options, name)}
+        if options.dots:
+            changes["dot_shape"] = options.dots
+        for actor in renderer.actors:
+            prop = actor.property.replace(**changes) if changes else actor.property
+            actor.property = prop.replace(lines=line_settings(options, prop.lines),
+                                          tone=tone_settings(options, prop.tone))
+        if options.ortho and not renderer.camera.orthographic:
+            renderer.camera.orthographic = True
+    else:
+        from ..geometry.mesh_files import read_mesh
+
+        mesh = source if isinstance(source, Mesh) else read_mesh(source)
+        name = Path(source).stem if not isinstance(source, Mesh) else mesh.name
+        prop = Property(style=options.style or "stipple",
+                        color=options.color or (1.0, 1.0, 1.0),
+                        opacity=1.0 if options.opacity is None else options.opacity,
+                        texture_screen_size=options.texture_screen_size,
+                        cube_size=options.cube_size, hit=options.hit or DEFAULT_HIT,
+                        dot_shape=options.dots or DEFAULT_DOT_SHAPE,
+                        lines=line_settings(options, None), tone=tone_settings(options, None))
+        renderer = Renderer(texture=texture)
+        renderer.title = name
+        renderer.add_actor(Actor(mesh, prop, name=name))
+        renderer.camera.orthographic = options.ortho
+        renderer.reset_camera()
+    from ..render.tone import precompute
+
+    # a bar on a terminal only, and never when progress is off
+    precompute(renderer.actors, progress=None if options.progress else False)
+    renderer.camera.azimuth(options.azimuth)
+    renderer.camera.elevation(options.elevation)
+    renderer.camera.zoom(options.zoom)
+    return renderer
+
+
+def line_settings(options: RenderOptions, current: Lines | None) -> Lines | None:
+    """The Lines a structure gets: ``lines`` replaces ``current``, the other line options
+    adjust whatever lines it has."""
+    lines = current
+    if options.lines is not None:
+        lines = Lines.from_kinds(options.lines, crease_angle=options.crease_angle,
+                                 through=current.through if current is not None else False)
+    elif options.crease_angle is not None and lines is not None:
+        lines = lines.replace(crease_angle=options.crease_angle)
+    if lines is None:
+        if options.lines is None and (options.crease_angle or options.line_width
+                                      or options.line_color):
+            raise InputError("needs --lines (or a scene with lines)",
+                             "--crease-angle" if options.crease_angle else
+                             "--line-width" if options.line_width else "--line-color")
+        return None
+    changes = {}
+    if options.line_width is not None:
+        changes["width"] = options.line_width
+    if options.line_color is not None:
+        changes["color"] = options.line_color
+    return lines.replace(**changes) if changes else lines
+
+
+def tone_settings(options: RenderOptions, current):
+    """The Tone a structure gets: ``tone`` replaces ``current``; False removes it."""
+    if options.tone is None:
+        return current
+    return options.tone or None
+
+
+def structure_settings(renderer: Renderer) -> dict:
+    """The line and tone settings each structure was drawn with (``--json``)."""
+    return {"line_settings": {a.name: a.property.lines.describe() if a.property.lines else None
+                              for a in renderer.actors},
+            "tone_settings": {a.name: a.property.tone.describe() if a.property.tone else None
+                              for a in renderer.actors}}
