@@ -43,9 +43,9 @@ class Actor:
         """The per-actor cube-level state, made anew when its settings change."""
         made_from = self._property.level_settings(texture_size)
         if self._levels is None or made_from != self._levels_made_from:
-            screen_size, cube_size, blend = made_from
+            screen_size, cube_size, blend, start = made_from
             self._levels = CubeLevels(texture_screen_size=screen_size, fixed_cube_size=cube_size,
-                                      blend=blend)
+                                      blend=blend, start_cube_size=start)
             self._levels_made_from = made_from
         return self._levels
 

@@ -49,7 +49,7 @@ class CubeLevels:
     """Per-actor level state that follows a sequence of frames."""
 
     def __init__(self, texture_screen_size=16.0, split_ratio=1.5, merge_ratio=0.5,
-                 blend_band=1.4, fixed_cube_size=None, blend=True):
+                 blend_band=1.4, fixed_cube_size=None, blend=True, start_cube_size=None):
         if not (math.isfinite(texture_screen_size) and texture_screen_size > 0):
             raise InputError(f"must be a positive number of pixels, got {texture_screen_size}",
                              "cube levels", "texture_screen_size")
@@ -62,6 +62,10 @@ class CubeLevels:
                              "cube levels", "blend_band")
         if fixed_cube_size is not None and not (math.isfinite(fixed_cube_size) and fixed_cube_size > 0):
             raise InputError(f"must be a positive number, got {fixed_cube_size}", "cube levels", "cube_size")
+        if start_cube_size is not None and not (math.isfinite(start_cube_size)
+                                                and start_cube_size > 0):
+            raise InputError(f"must be a positive number, got {start_cube_size}", "cube levels",
+                             "start_cube_size")
         self.texture_screen_size = float(texture_screen_size)
         self.split_ratio = float(split_ratio)
         self.merge_ratio = float(merge_ratio)
@@ -70,11 +74,14 @@ class CubeLevels:
         self.octave_blend = blend == "octave"
         self.blend_band = float(blend_band) if blend else 1.0
         self.fixed_cube_size = fixed_cube_size
-        self.base_size = None
+        # A given start edge replaces the inverse mapping of the first frame, so that a
+        # saved view's cubes are the ones it showed (see view.engine).
+        self.start_cube_size = None if start_cube_size is None else float(start_cube_size)
+        self.base_size = self.start_cube_size
         self.level = 0
 
     def reset(self):
-        self.base_size = None
+        self.base_size = self.start_cube_size
         self.level = 0
 
     @property

@@ -28,6 +28,9 @@ class Property:
     texture: ToneTexture = None  # None: the renderer's texture
     texture_screen_size: float = None  # T_s in px; None: 1 px per texel (sequences: 2)
     cube_size: float = None  # fixed cube edge in object units; None: automatic
+    # The automatic edge's first value (object units) instead of T_s mapped back on the
+    # first frame; levels split and merge from it.  None: inverse mapping.
+    start_cube_size: float = None
     # Blend levels near a split or merge (True), over the whole octave ("octave",
     # see cube_size), or not (False); None: True, and "octave" in a zooming
     # frame sequence (analysis.animation.sequence_property).
@@ -57,7 +60,7 @@ class Property:
         if self.texture is not None and not isinstance(self.texture, ToneTexture):
             raise InputError(f"expected a ToneTexture, got {type(self.texture).__name__}",
                              "property", "texture")
-        for name in ("texture_screen_size", "cube_size"):
+        for name in ("texture_screen_size", "cube_size", "start_cube_size"):
             value = getattr(self, name)
             if value is None:
                 continue
@@ -92,7 +95,8 @@ class Property:
     def level_settings(self, texture_size):
         """What the per-actor cube levels are made from: a change here starts them afresh."""
         blend = True if self.blend is None else self.blend
-        return (self.texture_screen_size or float(texture_size), self.cube_size, blend)
+        return (self.texture_screen_size or float(texture_size), self.cube_size, blend,
+                self.start_cube_size)
 
     def round_dots(self, texture_size, state):
         """Whether this frame's dots are discs: asked for, and a texel spans at least

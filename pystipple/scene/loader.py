@@ -27,12 +27,13 @@ from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, MESH_FRAMES, 
 
 TOP_KEYS = ("title", "background", "camera", "light", "volumes", "structure")
 CAMERA_KEYS = ("view", "direction", "view_up", "azimuth", "elevation", "zoom", "view_angle",
-               "orthographic")
+               "orthographic", "pan", "fit")
 LIGHT_KEYS = ("direction",)
 VOLUME_KEYS = ("source", "spacing", "labels")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
                   "role", "style", "color", "opacity", "dot_opacity", "visible", "filters",
-                  "material", "lines", "tone", "dots")
+                  "material", "lines", "tone", "dots", "texture_screen_size", "blend",
+                  "start_cube_size")
 MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
@@ -191,7 +192,36 @@ def _camera(table, where):
                           elevation=c.number("elevation", d0.elevation, -90.0, 90.0),
                           zoom=c.number("zoom", d0.zoom, 0.0, 100.0, low_open=True),
                           view_angle=c.number("view_angle", d0.view_angle, 1.0, 120.0),
-                          orthographic=c.boolean("orthographic", d0.orthographic))
+                          orthographic=c.boolean("orthographic", d0.orthographic),
+                          pan=_pan(table, where), fit=_fit(table, where))
+
+
+def _pan(table, where):
+    value = table.get("pan", [0.0, 0.0])
+    if not (isinstance(value, list) and len(value) == 2 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in value)):
+        raise InputError(f"expected two numbers (right, up), got {_shown(value)}", where,
+                         "camera.pan")
+    return (float(value[0]), float(value[1]))
+
+
+def _fit(table, where):
+    """``fit = [[x0, y0, z0], [x1, y1, z1]]``: the box fitted in view."""
+    if "fit" not in table:
+        return None
+    value = table["fit"]
+    ok = isinstance(value, list) and len(value) == 2 and all(
+        isinstance(corner, list) and len(corner) == 3 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in corner) for corner in value)
+    if not ok:
+        raise InputError(f"expected two corners of three numbers, got {_shown(value)}", where,
+                         "camera.fit")
+    low, high = (tuple(float(v) for v in corner) for corner in value)
+    if not all(a <= b for a, b in zip(low, high)):
+        raise InputError("the first corner must be the low one", where, "camera.fit")
+    return (low, high)
 
 
 def _volume(name, table, scene_path):
@@ -306,7 +336,12 @@ def _structure(index, table, scene, scene_path):
                              material=_material(table.get("material", {}), where),
                              lines=_lines(table.get("lines", False), where,
                                           through=spec.role == "focus"),
-                             tone=_tone(table.get("tone", False), where))
+                             tone=_tone(table.get("tone", False), where),
+                             texture_screen_size=s.number("texture_screen_size", None, 0.0,
+                                                          low_open=True),
+                             blend=_blend(table.get("blend"), where),
+                             start_cube_size=s.number("start_cube_size", None, 0.0,
+                                                      low_open=True))
     spec.visible = s.boolean("visible", True)
     spec.filters = _filters(table.get("filters", {}), where)
     return spec
@@ -407,6 +442,13 @@ def _resolve_rest(scene):
             raise InputError(f"other structures already take every label of volume "
                              f"{spec.volume!r}", where, "label")
         spec.label = rest
+
+
+def _blend(value, where):
+    """``blend``: true (near splits and merges), false, or "octave" (over the whole octave)."""
+    if value is None or isinstance(value, bool) or value == "octave":
+        return value
+    raise InputError(f"expected true, false or \"octave\", got {_shown(value)}", where, "blend")
 
 
 def _material(table, where):

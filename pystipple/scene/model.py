@@ -43,6 +43,8 @@ class CameraSettings:
     zoom: float = 1.0
     view_angle: float = 30.0
     orthographic: bool = False
+    pan: tuple = (0.0, 0.0)       # shift along the image's right and up (world units)
+    fit: tuple = None             # box fitted in view ((low), (high)); None: the visible structures
 
 
 @dataclass

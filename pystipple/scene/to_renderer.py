@@ -16,8 +16,16 @@ def scene_to_renderer(scene):
     for s in scene.built:
         if s.visible:
             renderer.add_actor(Actor(s.mesh, s.property, s.name))
-    c, cam = scene.camera, renderer.camera
-    bounds = scene.bounds()
+    place_camera(renderer.camera, scene.camera, scene.bounds())
+    renderer.light = Light(direction=tuple(scene.light.direction))
+    return renderer
+
+
+def place_camera(cam, c, bounds):
+    """Set ``cam`` from the scene's CameraSettings ``c``: fitted to ``c.fit`` (or
+    ``bounds``, the visible structures' box), turned, zoomed, then panned."""
+    if c.fit is not None:
+        bounds = np.asarray(c.fit, dtype=np.float64)
     center = 0.5 * (bounds[0] + bounds[1])
     cam.focal_point = center
     cam.position = center - np.asarray(c.direction)  # the loader made direction and up orthonormal
@@ -28,6 +36,10 @@ def scene_to_renderer(scene):
     cam.azimuth(c.azimuth)
     cam.elevation(c.elevation)
     cam.zoom(c.zoom)
+    if any(c.pan):  # along the image's right and up, in world units
+        right = np.cross(cam.direction_of_projection, cam.view_up)
+        shift = c.pan[0] * right / np.linalg.norm(right) + c.pan[1] * cam.view_up
+        cam.position = cam.position + shift
+        cam.focal_point = cam.focal_point + shift
     cam.reset_clipping_range(bounds)
-    renderer.light = Light(direction=tuple(scene.light.direction))
-    return renderer
+    return cam
