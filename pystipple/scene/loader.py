@@ -174,6 +174,12 @@ def load_scene(path):
     return scene
 
 
+def camera_settings(table, where="camera"):
+    """CameraSettings from a ``[camera]`` table, as a scene file's is read (the viewer
+    builds its camera through this, so that a saved view loads to the same numbers)."""
+    return _camera(table, where)
+
+
 def _camera(table, where):
     c = _Checker(table, where, CAMERA_KEYS, "camera.")
     view = c.text("view", "anterior", choices=tuple(VIEWS))
