@@ -25,6 +25,8 @@ MODULES = {
     "vtk": ("vtk", "vtk"),
     "pyvista": ("pyvista", "vtk"),
     "distributed": ("distributed", "cluster"),
+    "tornado": ("tornado", "view"),
+    "jupyter_rfb": ("jupyter_rfb", "notebook"),
 }
 # pymeshlab's wheel links these system libraries (Debian 12 package names).
 PYMESHLAB_DEBIAN = "libgl1 libopengl0 libfontconfig1"

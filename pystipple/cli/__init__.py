@@ -11,7 +11,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from ..errors import PystippleError  # noqa: E402
 
-COMMANDS = ("render", "texture", "animate", "batch", "scene", "bench")
+COMMANDS = ("render", "texture", "animate", "batch", "scene", "view", "bench")
 
 
 def build_parser():

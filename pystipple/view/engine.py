@@ -179,6 +179,25 @@ class ViewEngine:
                 renderer.add_actor(Actor(actor.mapper, actor.property, actor.name))
         return renderer
 
+    def save(self, state: ViewState, path):
+        """Write ``state`` at rest as a new scene file; returns (name written, the still
+        frame drawn for it or None when it was on screen already)."""
+        from .saving import save_view
+
+        frame = None if self.rest == state else self.frame(state, still=True)
+        return save_view(self.source, path, state, self.renderer), frame
+
+    def export(self, state: ViewState, fmt: str, print_size=None, dpi=None, title=""):
+        """(file bytes, download name) of ``state`` at rest as PNG, SVG or PDF."""
+        from ..output.metadata import describe
+        from .export import export_view, print_layout
+
+        width, height, physical = print_layout(self.width, self.height, print_size, dpi)
+        renderer = self.rest_renderer(state)
+        metadata = describe(title, f"pystipple view {self.source.path.name}")
+        data = export_view(self.window, renderer, fmt, width, height, physical, metadata)
+        return data, f"{self.source.path.name.split('.')[0] or 'view'}.{fmt}"
+
     def close(self):
         if self.window is not None:
             self.window.close()
