@@ -15,7 +15,12 @@ BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
 
 def _key(key) -> str:
     key = str(key)
-    return key if BARE_KEY.match(key) else json.dumps(key, ensure_ascii=False)
+    return key if BARE_KEY.match(key) else _string(key)
+
+
+def _string(text) -> str:
+    """A TOML basic string: JSON's escapes, plus DEL, which TOML refuses raw."""
+    return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
 
 
 def _value(value) -> str:
@@ -30,7 +35,7 @@ def _value(value) -> str:
             return "inf" if value > 0 else "-inf"
         return repr(value)
     if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)  # a JSON string is a TOML basic string
+        return _string(value)
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(_value(v) for v in value) + "]"
     if isinstance(value, dict):

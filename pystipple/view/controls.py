@@ -114,7 +114,8 @@ class OrbitCamera:
 
     def wheeled(self, delta: float) -> OrbitCamera:
         """Zoom for a wheel ``delta`` (pixels, as the browser reports: negative zooms in)."""
-        return self.zoomed(2.0 ** (-float(delta) / WHEEL_PIXELS_PER_OCTAVE))
+        octaves = min(max(-float(delta) / WHEEL_PIXELS_PER_OCTAVE, -64.0), 64.0)
+        return self.zoomed(2.0 ** octaves)
 
     def panned(self, dx: float, dy: float, height: int) -> OrbitCamera:
         """Shift for a drag of (dx, dy) pixels in a view ``height`` pixels high: the
