@@ -15,7 +15,7 @@
 
   // What tests and the benchmark read.
   const stats = {
-    frames: 0, stills: 0, moving: 0, bytes: 0, latencies: [], stillDelays: [],
+    frames: 0, stills: 0, moving: 0, bytes: 0, latencies: [], stillDelays: [], renderMs: [],
     lastHeader: null, lastStill: null, connected: false, saved: [], errors: [],
     lastMoveTime: null, lastMoveSeq: 0,
   };
@@ -76,6 +76,7 @@
     stats.frames += 1;
     stats.bytes += bytes;
     stats.lastHeader = header;
+    if (stats.renderMs.length < 100000) stats.renderMs.push(header.render_ms);
     for (const [s, t] of inputTimes) {
       if (s <= header.input) { stats.latencies.push(now - t); inputTimes.delete(s); }
     }
