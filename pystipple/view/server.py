@@ -306,7 +306,13 @@ async def serve(engine, state, save_path, title, host="127.0.0.1", port=0, token
     app = tornado.web.Application(_handlers(session, token), websocket_max_message_size=
                                   protocol.MAX_MESSAGE_BYTES, websocket_ping_interval=10,
                                   xsrf_cookies=False, compress_response=False)
-    sockets = tornado.netutil.bind_sockets(port, address=host)
+    try:
+        sockets = tornado.netutil.bind_sockets(port, address=host)
+    except (OSError, ValueError) as exc:  # port taken, address not on this machine, ...
+        from ..errors import InputError
+
+        raise InputError(f"cannot listen on {host} port {port}: "
+                         f"{getattr(exc, 'strerror', None) or exc}", "--port") from None
     server = tornado.httpserver.HTTPServer(app, max_buffer_size=1 << 20)
     server.add_sockets(sockets)
     bound = sockets[0].getsockname()
