@@ -27,11 +27,12 @@ RESULTS = Path(__file__).parent / "results"
 CHROMIUM = "/usr/bin/chromium"
 
 
-def start_server(scene, size, folder):
+def start_server(scene, size, folder, extra=()):
     env = dict(os.environ, PYTHONPATH=str(REPO))
     proc = subprocess.Popen(
         [sys.executable, "-m", "pystipple", "view", str(scene), "--size", str(size), str(size),
-         "--port", "0", "--no-browser", "--no-progress", "--save", str(folder / "saved.toml")],
+         "--port", "0", "--no-browser", "--no-progress", "--save", str(folder / "saved.toml"),
+         *extra],
         stdout=subprocess.PIPE, stderr=open(folder / "server.log", "w"), text=True, cwd=REPO,
         env=env)
     return proc, proc.stdout.readline().strip()
@@ -65,12 +66,12 @@ def drag(page, seconds, radius=120, period_ms=16):
     return start, end
 
 
-def measure(scene, size, drag_seconds, drags, frames, out):
+def measure(scene, size, drag_seconds, drags, frames, out, extra=()):
     from playwright.sync_api import sync_playwright
 
     folder = Path(tempfile.mkdtemp(prefix="pystipple-bench-view-"))
-    proc, url = start_server(scene, size, folder)
-    result = {"scene": str(scene), "size": size, "cpu": cpu_model(), "cores": os.cpu_count(),
+    proc, url = start_server(scene, size, folder, extra)
+    result = {"scene": str(scene), "size": size, "options": list(extra), "cpu": cpu_model(), "cores": os.cpu_count(),
               "load_average_at_start": os.getloadavg()}
     try:
         with sync_playwright() as p:
@@ -123,8 +124,6 @@ def measure(scene, size, drag_seconds, drags, frames, out):
     result["goals"] = {"fps >= 15": result["frames_per_s_median"] >= 15,
                        "latency median <= 100 ms": result["latency_ms_median"] <= 100,
                        "still <= 300 ms": result["still_after_stop_ms_median"] <= 300}
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "view.json").write_text(json.dumps(result, indent=2) + "\n")
     return result
 
 
@@ -137,9 +136,20 @@ def main(argv=None):
     parser.add_argument("--frames", type=int, default=10_000,
                         help="frames drawn in the memory run (default 10000)")
     parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument("--variants", nargs="+", default=["default", "fast-drag"],
+                        choices=("default", "fast-drag"),
+                        help="server options to measure: as given, and --fast-drag (moving "
+                             "frames without lines); the memory run is done for the first")
     args = parser.parse_args(argv)
-    result = measure(args.scene, args.size, args.drag_seconds, args.drags, args.frames, args.out)
-    print(json.dumps({k: v for k, v in result.items() if k != "memory_samples"}, indent=2))
+    results = []
+    for k, variant in enumerate(args.variants):
+        extra = () if variant == "default" else ("--" + variant,)
+        results.append(measure(args.scene, args.size, args.drag_seconds, args.drags,
+                               args.frames if k == 0 else 0, args.out, extra))
+        print(json.dumps({k: v for k, v in results[-1].items() if k != "memory_samples"},
+                         indent=2))
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "view.json").write_text(json.dumps(results, indent=2) + "\n")
 
 
 if __name__ == "__main__":

@@ -169,3 +169,22 @@ def test_the_notebook_widget_draws_off_the_kernel_loop_and_keeps_a_snapshot():
         assert np.array_equal(sent[-1], widget.still_image)  # the last one is the still
     finally:
         widget.close()
+
+
+def test_fast_drag_skips_lines_only_while_moving(tmp_path):
+    source = open_source(two_part_scene(tmp_path))
+    engine = ViewEngine(source, W, H, lines_moving=False)
+    try:
+        engine.executor.submit(engine.open).result()
+        state = initial_state(source)
+        torus = engine.renderer.actors[0]
+        state = replace(state, camera=state.camera.orbited(30, 10))
+        on_gl(engine, engine.frame, state, False)
+        assert torus.property.lines is None and engine.renderer.last_frame[0].get("lines") is None
+        still = on_gl(engine, engine.frame, state, True)
+        assert torus.property.lines is not None
+        written, frame = on_gl(engine, engine.save, state, tmp_path / "fast.toml")
+        assert frame is None
+        assert np.array_equal(rendered(written, tmp_path), png_pixels(still.data))
+    finally:
+        engine.shutdown()

@@ -36,6 +36,9 @@ def register(sub):
     p.add_argument("--save", metavar="SCENE.toml",
                    help="file the page's save button writes (must not exist; default "
                         "NAME-view.toml beside the input, numbered when taken)")
+    p.add_argument("--fast-drag", action="store_true",
+                   help="draw moving frames without feature lines (a quarter less work on the "
+                        "liver scene); still frames, saves and exports keep them")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     from ..render.gl.context import PLATFORMS
 
@@ -58,4 +61,5 @@ def run(args):
     width, height = image_size(args.size)
     return run_viewer(args.input, width, height, host=args.host, port=args.port, save=args.save,
                       open_browser=not args.no_browser, announce=lambda url: print(url, flush=True),
-                      platform=args.platform, progress=not args.no_progress)
+                      platform=args.platform, progress=not args.no_progress,
+                      lines_moving=not args.fast_drag)

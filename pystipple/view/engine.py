@@ -84,8 +84,9 @@ def initial_state(source) -> ViewState:
 class ViewEngine:
     """Draws ``source.renderer`` at ``width`` x ``height`` on its own thread."""
 
-    def __init__(self, source, width: int, height: int, platform=None):
+    def __init__(self, source, width: int, height: int, platform=None, lines_moving=True):
         self.source = source
+        self.lines_moving = lines_moving  # False: moving frames skip the line pass
         self.renderer = source.renderer
         self.width, self.height = int(width), int(height)
         self.platform = platform
@@ -104,11 +105,13 @@ class ViewEngine:
         self.window = OffscreenWindow(self.width, self.height, platform=self.platform)
         return self.window.context.renderer_name()
 
-    def property_for(self, actor, row: StructureView, texture_screen_size: float):
+    def property_for(self, actor, row: StructureView, texture_screen_size: float,
+                     still=True):
         """The Property ``row`` asks for: the input's own, restyled from the panel, with the
-        frame-sequence cube settings and the edge its levels restart from."""
+        frame-sequence cube settings and the edge its levels restart from (and without
+        lines in a moving frame when ``lines_moving`` is off; the levels do not mind)."""
         base = self.base[actor.name]
-        if row.lines:
+        if row.lines and (still or self.lines_moving):
             lines = base.lines or Lines(through=self.source.roles.get(actor.name) == "focus")
         else:
             lines = None
@@ -118,7 +121,7 @@ class ViewEngine:
                             texture_screen_size=texture_screen_size, blend=blend,
                             start_cube_size=self.starts.get(actor.name))
 
-    def apply(self, state: ViewState):
+    def apply(self, state: ViewState, still=True):
         """Set camera, visibility and properties from ``state`` (no surface is rebuilt)."""
         if state.texture_screen_size != self._ts:
             self.starts.clear()  # new dot size: cubes are sized afresh by inverse mapping
@@ -127,7 +130,7 @@ class ViewEngine:
         for actor in self.renderer.actors:
             row = state.structure(actor.name)
             actor.visible = row.visible
-            prop = self.property_for(actor, row, state.texture_screen_size)
+            prop = self.property_for(actor, row, state.texture_screen_size, still)
             if prop != actor.property:
                 actor.property = prop
 
@@ -144,7 +147,7 @@ class ViewEngine:
         """(RGB image, milliseconds) of ``state``; a still frame rebases and draws as
         ``render`` draws a PNG."""
         start = time.perf_counter()
-        self.apply(state)
+        self.apply(state, still)
         if still:
             from ..render.gl.tiled import render_tiled
 
