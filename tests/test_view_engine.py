@@ -188,3 +188,28 @@ def test_fast_drag_skips_lines_only_while_moving(tmp_path):
         assert np.array_equal(rendered(written, tmp_path), png_pixels(still.data))
     finally:
         engine.shutdown()
+
+
+def test_a_segmentation_input_saves_a_new_scene_elsewhere_that_renders_back(tmp_path):
+    import nibabel
+
+    from conftest import ball
+
+    data = ball((24, 20, 22), (12, 10, 11), 8) + ball((24, 20, 22), (14, 9, 12), 3)
+    (tmp_path / "data").mkdir()
+    seg = tmp_path / "data" / "seg.nii.gz"
+    nibabel.save(nibabel.Nifti1Image(data.astype(np.int16), np.diag([1.5, 1.2, 1.0, 1.0])),
+                 str(seg))
+    source = open_source(seg)
+    assert source.kind == "segmentation" and len(source.renderer.actors) == 2
+    engine = ViewEngine(source, W, H)
+    try:
+        engine.executor.submit(engine.open).result()
+        state = initial_state(source)
+        state = replace(state, camera=state.camera.viewed("inferior").orbited(20, -15))
+        (tmp_path / "elsewhere").mkdir()
+        written, frame = on_gl(engine, engine.save, state, tmp_path / "elsewhere" / "seg.toml")
+        assert '"../data/seg.nii.gz"' in written.read_text()  # the path holds from there
+        assert np.array_equal(rendered(written, tmp_path), png_pixels(frame.data))
+    finally:
+        engine.shutdown()
