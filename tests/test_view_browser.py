@@ -12,6 +12,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import time
 import urllib.error
 import urllib.request
 from urllib.parse import urlsplit
@@ -219,6 +220,34 @@ def test_a_malformed_message_is_dropped(server, browser):
     assert text.count("dropped a message") >= 5
     assert not (server["folder"] / "elsewhere.toml").exists()
     page.close()
+
+
+def test_it_opens_the_browser_warns_off_loopback_and_stops_on_ctrl_c(tmp_path):
+    scene = two_part_scene(tmp_path)
+    opened = tmp_path / "opened.txt"
+    script = tmp_path / "browser.sh"
+    script.write_text(f'#!/bin/sh\necho "$1" > {opened}\n')
+    script.chmod(0o755)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pystipple", "view", str(scene), "--size", "32", "--host",
+         "0.0.0.0", "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        cwd=REPO, env=subprocess_env(BROWSER=f"{script} %s",
+                                     PYSTIPPLE_CACHE=str(tmp_path / "cache")))
+    try:
+        url = proc.stdout.readline().strip()
+        for _ in range(400):  # the browser is started on a thread after the first line
+            if opened.exists() and opened.read_text().strip() or proc.poll() is not None:
+                break
+            time.sleep(0.05)
+        assert opened.read_text().strip() == url
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=30) == 0
+        err = proc.stderr.read()
+        assert "listening on 0.0.0.0, not only this machine" in err and "Traceback" not in err
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
 
 
 def test_sigterm_exits_cleanly(server):
