@@ -23,39 +23,22 @@ VIEW_KEYS = {"a": "anterior", "p": "posterior", "l": "left", "r": "right", "s": 
 
 def _source(scene_or_mesh):
     """A ViewSource for a path (mesh, scene, segmentation), a Scene, or a mesh."""
+    from .geometry.mesh_files import as_mesh
     from .scene.model import Scene
-    from .view.source import ViewSource, open_source
+    from .view.source import ViewSource, build_renderer, open_source, scene_source
 
     if isinstance(scene_or_mesh, (str, Path)):
         return open_source(scene_or_mesh, progress=False)
     if isinstance(scene_or_mesh, Scene):
-        from .render.actor import Actor
-        from .render.tone import precompute
-        from .scene import build_scene, scene_to_renderer
+        from .scene import build_scene
 
         scene = scene_or_mesh if scene_or_mesh.built else build_scene(scene_or_mesh,
                                                                        progress=False)
-        renderer = scene_to_renderer(scene)
-        shown = {a.name: a for a in renderer.actors}
-        actors = []
-        for b in scene.built:
-            actor = shown.get(b.name) or Actor(b.mesh, b.property, b.name)
-            actor.visible = b.visible
-            actors.append(actor)
-        renderer.actors[:] = actors
-        precompute(actors, progress=False)
-        return ViewSource(Path(scene.path), "scene", renderer, scene,
-                          {s.name: s.role for s in scene.structures})
-    from .geometry.mesh_files import as_mesh
-    from .render.actor import Actor
-    from .render.gl.renderer import Renderer
-
+        return scene_source(scene.path, "scene", scene)
     mesh = as_mesh(scene_or_mesh)
-    renderer = Renderer()
-    renderer.add_actor(Actor(mesh, name=mesh.name or "mesh"))
-    renderer.reset_camera()
+    renderer = build_renderer(mesh)
     return ViewSource(Path(mesh.name or "mesh"), "mesh", renderer, None,
-                      {renderer.actors[0].name: "context"})
+                      {a.name: "context" for a in renderer.actors})
 
 
 def view(scene_or_mesh, size=(512, 512), platform=None):

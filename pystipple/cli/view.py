@@ -40,7 +40,7 @@ def register(sub):
                    help="draw moving frames without feature lines (a quarter less work on the "
                         "liver scene); still frames, saves and exports keep them")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    from ..render.gl.context import PLATFORMS
+    from ..render.platforms import PLATFORMS
 
     p.add_argument("--platform", choices=PLATFORMS,
                    help="GL platform (default: $PYSTIPPLE_GL or osmesa)")

@@ -170,7 +170,7 @@ class ViewEngine:
         """A Renderer of ``state`` at rest, with fresh cube levels, sharing the actors'
         meshes and uploads: what ``pystipple render SAVED`` builds (for exports)."""
         from ..render.actor import Actor
-        from ..render.gl.renderer import Renderer
+        from ..render.renderer import Renderer
 
         if self.rest != state:
             self.draw(state, still=True)
@@ -193,12 +193,12 @@ class ViewEngine:
     def export(self, state: ViewState, fmt: str, print_size=None, dpi=None, title=""):
         """(file bytes, download name) of ``state`` at rest as PNG, SVG or PDF."""
         from ..output.metadata import describe
-        from .export import export_view, print_layout
+        from .export import export_layout, export_view
 
-        width, height, physical = print_layout(self.width, self.height, print_size, dpi)
+        layout = export_layout(self.width, self.height, print_size, dpi)
         renderer = self.rest_renderer(state)
         metadata = describe(title, f"pystipple view {self.source.path.name}")
-        data = export_view(self.window, renderer, fmt, width, height, physical, metadata)
+        data = export_view(renderer, fmt, layout, metadata, self.platform)
         return data, f"{self.source.path.name.split('.')[0] or 'view'}.{fmt}"
 
     def close(self):

@@ -8,7 +8,6 @@ file's tables, which ``view.saving`` turns into the saved view.
 
 from __future__ import annotations
 
-import argparse
 import os
 import tomllib
 from dataclasses import dataclass
@@ -17,20 +16,13 @@ from pathlib import Path
 from ..errors import InputError
 
 
-def build_renderer(input_path, progress=False):
-    """The Renderer ``pystipple render INPUT`` draws, with no other option given.
+def build_renderer(source, progress=False):
+    """The Renderer ``pystipple render INPUT`` draws, with no other option given, for a path,
+    a Mesh or a built Scene (``scene.pipeline``)."""
+    from ..scene.options import RenderOptions
+    from ..scene.pipeline import build_renderer as build
 
-    The one call into the command line's builder; it becomes
-    ``pystipple.scene.pipeline.build_renderer`` when that lands.
-    """
-    from ..cli.input_options import build_renderer as build
-
-    options = argparse.Namespace(
-        input=str(input_path), texture=None, style=None, color=None, opacity=None, hit=None,
-        texture_screen_size=None, cube_size=None, dots=None, lines=None, crease_angle=None,
-        line_width=None, line_color=None, tone=None, azimuth=0.0, elevation=0.0, ortho=False,
-        no_progress=not progress)
-    return build(options)
+    return build(source, RenderOptions(progress=progress))
 
 
 @dataclass
@@ -71,45 +63,37 @@ class ViewSource:
 
 def open_source(input_path, progress=False) -> ViewSource:
     """Build the renderer for ``input_path`` (mesh, scene or segmentation)."""
-    from ..scene.starter import default_scene, is_segmentation
+    from ..scene.pipeline import input_kind, load_scene_input
 
     path = Path(input_path)
     if not path.exists():
         raise InputError("no such file or folder", path)
-    renderer = build_renderer(path, progress=progress)
-    if path.suffix.lower() == ".toml" or is_segmentation(path):
-        from ..scene import load_scene
-
-        kind = "segmentation" if is_segmentation(path) else "scene"
-        scene = default_scene(path) if kind == "segmentation" else load_scene(path)
-        _add_hidden(renderer, scene, progress)
-        roles = {s.name: s.role for s in scene.structures}
-    else:
-        kind, scene = "mesh", None
-        roles = {a.name: "context" for a in renderer.actors}
-    return ViewSource(path, kind, renderer, scene, roles)
+    kind = input_kind(path)
+    if kind == "mesh":
+        renderer = build_renderer(path, progress=progress)
+        return ViewSource(path, kind, renderer, None, {a.name: "context" for a in renderer.actors})
+    scene = load_scene_input(path, progress=progress)
+    return scene_source(path, kind, scene, progress)
 
 
-def _add_hidden(renderer, scene, progress):
-    """Actors for the structures the scene hides, in the scene's order (built from the cache)."""
-    if all(s.visible for s in scene.structures):
-        return
+def scene_source(path, kind, scene, progress=False) -> ViewSource:
+    """A ViewSource of a built scene: its renderer plus hidden actors for the structures it
+    hides, in the scene's order (their tone is precomputed too)."""
     from ..render.actor import Actor
     from ..render.tone import precompute
-    from ..scene import build_scene
 
-    built = {b.name: b for b in build_scene(scene, progress=progress).built}
+    renderer = build_renderer(scene, progress=progress)
     shown = {a.name: a for a in renderer.actors}
     actors = []
-    for spec in scene.structures:
-        if spec.name in shown:
-            actors.append(shown[spec.name])
-        else:
-            actor = Actor(built[spec.name].mesh, spec.property, spec.name)
+    for built in scene.built:
+        actor = shown.get(built.name)
+        if actor is None:
+            actor = Actor(built.mesh, built.property, built.name)
             actor.visible = False
-            actors.append(actor)
+        actors.append(actor)
     precompute([a for a in actors if a.name not in shown], progress=False)
     renderer.actors[:] = actors
+    return ViewSource(Path(path), kind, renderer, scene, {s.name: s.role for s in scene.structures})
 
 
 def _relative(path, folder) -> str:
