@@ -116,3 +116,82 @@ def test_fixed_cube_size_never_changes():
 def test_bad_level_parameters(kwargs):
     with pytest.raises(InputError):
         CubeLevels(**kwargs)
+
+
+# -- named views and fitting a box ------------------------------------------------------
+def ndc(camera, points, aspect):
+    p = np.c_[points, np.ones(len(points))]
+    clip = p @ (camera.projection_matrix(aspect) @ camera.view_matrix()).T
+    return clip[:, :3] / clip[:, 3:]
+
+
+@pytest.mark.parametrize("view", ["anterior", "posterior", "left", "right", "superior",
+                                  "inferior"])
+def test_look_from_points_the_camera_along_the_named_view(view):
+    from pystipple.render.camera import VIEWS
+
+    cam = Camera(position=(5.0, -3.0, 2.0), focal_point=(1.0, 1.0, 1.0))
+    distance = cam.distance
+    cam.look_from(view)
+    direction, up = VIEWS[view]
+    assert np.allclose(cam.direction_of_projection, direction, atol=1e-12)
+    assert np.allclose(cam.view_up, up, atol=1e-12)
+    assert np.allclose(cam.focal_point, (1.0, 1.0, 1.0)) and cam.distance == pytest.approx(distance)
+    cam.reset(np.array([[-1e5 - 1, 2.0, 3.0], [-1e5 + 1, 4.0, 9.0]]))   # far from the origin
+    assert np.allclose(cam.direction_of_projection, direction, atol=1e-9)
+
+
+def test_anterior_is_the_default_view_and_puts_the_patients_right_on_the_left():
+    """The documented default for scenes and bare meshes: seen from the front, the patient's
+    left (+x in LPS) is on the image's right and superior (+z) is up."""
+    from pystipple.render.camera import DEFAULT_VIEW
+
+    assert DEFAULT_VIEW == "anterior"
+    cam = Camera().look_from()
+    cam.reset(np.array([[-10.0, -10.0, -10.0], [10.0, 10.0, 10.0]]))
+    left, right, top = ndc(cam, np.array([[8.0, 0, 0], [-8.0, 0, 0], [0, 0, 8.0]]), 1.0)
+    assert left[0] > 0.2 and right[0] < -0.2 and top[1] > 0.2
+
+
+def test_look_from_an_unknown_view_is_a_one_line_error():
+    with pytest.raises(InputError, match="unknown view 'front'; use one of anterior"):
+        Camera().look_from("front")
+
+
+@pytest.mark.parametrize("ortho", [False, True])
+@pytest.mark.parametrize("aspect", [1.0, 0.6, 1.8])
+@pytest.mark.parametrize("box", [
+    [[-100.0, -60.0, 0.0], [100.0, 60.0, 480.0]],          # a torso: tall
+    [[-1e5 - 30.0, 5.0, 1e5], [-1e5 + 30.0, 7.0, 1e5 + 4.0]],   # flat and far from the origin
+    [[0.0, 0.0, 0.0], [1e-6, 1e-6, 1e-6]],               # tiny
+    [[-5.0, -5.0, -5.0], [5.0, 5.0, 5.0]],               # a cube: corners tie
+])
+def test_fit_zoom_makes_the_box_fill_the_frame_but_not_more(ortho, aspect, box):
+    box = np.array(box)
+    cam = Camera(orthographic=ortho).look_from("anterior")
+    cam.reset(box)
+    before = np.abs(ndc(cam, _corners(box), aspect)[:, :2]).max()
+    factor = cam.fit_zoom(box, aspect, margin=0.05)
+    cam.zoom(factor)
+    after = np.abs(ndc(cam, _corners(box), aspect)[:, :2]).max()
+    assert after == pytest.approx(0.95, rel=1e-6)         # the box fills it, 5 % left free
+    assert factor == pytest.approx(0.95 / before, rel=1e-6)  # zoom scales the picture
+
+
+def test_fit_zoom_of_a_flat_box_seen_edge_on_and_bad_arguments():
+    cam = Camera().look_from("anterior")
+    box = np.array([[-10.0, 0.0, 0.0], [10.0, 0.0, 0.0]])    # a segment along x: no height
+    cam.reset(box)
+    cam.zoom(cam.fit_zoom(box, 1.0, 0.0))
+    assert np.abs(ndc(cam, _corners(box), 1.0)[:, 0]).max() == pytest.approx(1.0, rel=1e-9)
+    for kwargs, field in (({"aspect": 0.0}, "aspect"), ({"aspect": float("nan")}, "aspect"),
+                          ({"margin": 1.0}, "margin"), ({"margin": -0.1}, "margin")):
+        with pytest.raises(InputError) as err:
+            cam.fit_zoom(box, **{"aspect": 1.0, **kwargs})
+        assert err.value.field == field
+
+
+def _corners(box):
+    from pystipple.render.camera import box_corners
+
+    return box_corners(box)

@@ -71,8 +71,13 @@ def test_mask_folder_scene_loads_and_renders(tmp_path, capsys):
     assert roles == {"kidney_left": "context", "liver": "context", "liver_tumor": "focus",
                      "bone (CT)": "context"}
     styles = {s.name: s.property.style for s in scene.structures}
-    assert styles["liver_tumor"] == "shade" and styles["liver"] == "stipple"
-    assert next(s for s in scene.structures if s.name == "liver").property.opacity == 0.5
+    assert styles == {"liver_tumor": "shade", "liver": "color-stipple",
+                      "kidney_left": "color-stipple", "bone (CT)": "stipple"}
+    opacity = {s.name: s.property.opacity for s in scene.structures}
+    assert opacity == {"liver_tumor": 1.0, "liver": 0.5, "kidney_left": 1.0, "bone (CT)": 1.0}
+    for s in scene.structures:      # every structure outlined, toned and smoothed
+        assert s.property.lines.silhouette and s.property.tone is not None, s.name
+        assert s.filters["smooth"] == "taubin", s.name
     png = tmp_path / "scene.png"
     code, err = run(["render", out, "-o", png, "--size", "96"], capsys)
     assert code == 0, err
@@ -113,12 +118,17 @@ def test_more_than_thirty_labels_are_grouped(tmp_path, capsys):
     assert code == 0, err
     scene = load_scene(out)
     labels = {s.name: s.label for s in scene.structures}
-    assert labels["rib"] == list(range(1, 25))
-    assert labels["vertebrae"] == list(range(25, 32))
-    assert labels["lung_nodule"] == [len(names)]
-    assert len(scene.structures) == 7
-    assert 'label = "rib_*"' in out.read_text()
+    assert labels == {"lung_nodule": [36], "liver": [32], "spleen": [33], "heart": [35],
+                      "arteries": [34], "rib cage": list(range(1, 25)),
+                      "vertebrae": list(range(25, 32))}
+    assert names[33] == "aorta"
+    text = out.read_text()
+    assert 'label = "rib_*"' in text and 'label = "vertebrae_*"' in text
     assert {s.name: s.role for s in scene.structures}["lung_nodule"] == "focus"
+    styles = {s.name: s.property.style for s in scene.structures}
+    assert styles == {"lung_nodule": "shade", "liver": "color-stipple", "spleen": "color-stipple",
+                      "heart": "color-stipple", "arteries": "color-stipple",
+                      "rib cage": "stipple", "vertebrae": "stipple"}
 
 
 def test_label_map_without_names_gets_a_table_to_edit(tmp_path, capsys):
@@ -230,9 +240,120 @@ def test_liver_labels_as_a_slicer_segmentation_render_with_the_tumour_in_focus(t
     assert run(["scene", "init", path, "-o", out], capsys)[0] == 0
     scene = load_scene(out)
     assert {s.name: (s.role, s.property.style, s.property.opacity) for s in scene.structures} == {
-        "liver": ("context", "stipple", 0.5), "tumour": ("focus", "shade", 1.0)}
+        "liver": ("context", "color-stipple", 0.5), "tumour": ("focus", "shade", 1.0)}
     png = tmp_path / "liver.png"
-    code, err = run(["render", out, "-o", png, "--size", "96"], capsys)
+    # the picture is checked for the focus only: tone and lines are checked elsewhere
+    code, err = run(["render", out, "-o", png, "--size", "96", "--tone", "none", "--lines",
+                     "none"], capsys)
     assert code == 0, err
     image = np.asarray(Image.open(png).convert("RGB")).astype(int)
     assert ((image[..., 0] - image[..., 1] > 60) & (image[..., 0] - image[..., 2] > 60)).any()
+
+
+# -- the first picture: outlines, tone, colour, the whole segmentation in frame --------
+TS_MASKS = {  # TotalSegmentator names; index boxes or balls in a 40^3 grid at 4 mm
+    "liver": ("ball", (14, 18, 24), 9), "liver_tumor": ("ball", (12, 14, 24), 3),
+    "spleen": ("ball", (30, 22, 24), 5), "kidney_left": ("ball", (28, 28, 16), 4),
+    "aorta": ("box", (19, 21), (22, 26), (6, 34)),
+    "vertebrae_L1": ("box", (16, 24), (28, 34), (14, 19)),
+    "rib_left_3": ("box", (22, 36), (8, 11), (30, 32)),
+    "iliopsoas_left": ("box", (23, 27), (26, 30), (2, 14)),
+}
+
+
+def totalsegmentator_folder(tmp_path):
+    folder = tmp_path / "segmentations"
+    folder.mkdir()
+    shape = (40, 40, 40)
+    for name, (kind, *args) in TS_MASKS.items():
+        if kind == "ball":
+            mask = ball(shape, *args)
+        else:
+            mask = np.zeros(shape, np.uint8)
+            mask[tuple(slice(a, b) for a, b in args)] = 1
+        # RAS affine with negative x and y steps: index i to the patient's left, j back
+        nibabel.save(nibabel.Nifti1Image(mask, np.diag([-4.0, -4.0, 4.0, 1.0])),
+                     str(folder / f"{name}.nii.gz"))
+    return folder
+
+
+def saturation(image):
+    """Per pixel (max - min) / max of R, G, B, and which pixels are drawn (not paper)."""
+    rgb = image[..., :3].astype(np.float64)
+    high, low = rgb.max(axis=-1), rgb.min(axis=-1)
+    return np.where(high > 0, (high - low) / np.maximum(high, 1), 0.0), low < 245
+
+
+def test_rendered_segmentation_json_has_lines_and_tone_for_every_structure_and_colour(
+        tmp_path, capsys):
+    import json
+
+    folder = totalsegmentator_folder(tmp_path)
+    png = tmp_path / "seg.png"
+    code = main(["render", str(folder), "-o", str(png), "--size", "192", "--json",
+                 "--no-progress"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    report = json.loads(captured.out)
+    names = [a["actor"] for a in report["actors"]]
+    assert sorted(names) == sorted(["liver", "liver_tumor", "spleen", "kidney_left", "aorta",
+                                    "vertebrae_L1", "rib_left_3", "iliopsoas_left"])
+    for name in names:
+        lines, tone = report["line_settings"][name], report["tone_settings"][name]
+        assert lines is not None and "silhouette" in lines["kinds"], name
+        assert tone is not None and tone["terms"], name
+    drawn_lines = {a["actor"]: a["lines"]["silhouette"] for a in report["actors"]}
+    assert all(count > 0 for count in drawn_lines.values()), drawn_lines
+    styles = {a["actor"]: a["style"] for a in report["actors"]}
+    assert styles == {"liver_tumor": "shade", "liver": "color-stipple", "spleen": "color-stipple",
+                      "kidney_left": "color-stipple", "aorta": "color-stipple",
+                      "vertebrae_L1": "stipple", "rib_left_3": "stipple",
+                      "iliopsoas_left": "color-stipple"}
+    assert report["tone_settings"]["liver_tumor"]["terms"] == ["ao", "curvature"]
+    image = np.asarray(Image.open(png).convert("RGB"))
+    sat, drawn = saturation(image)
+    colourful = drawn & (sat > 0.3)
+    assert colourful.sum() > 0.4 * drawn.sum(), (colourful.sum(), drawn.sum())
+    # the aorta in red: a red run in the middle columns, below the tumour's rows
+    r, g, b = (image[..., k].astype(int) for k in range(3))
+    red = (r > 150) & (r - g > 80) & (r - b > 80)
+    assert red[:, 80:112].sum() > 100
+
+
+def test_the_picture_keeps_the_whole_segmentation_in_frame_and_fills_it(tmp_path, capsys):
+    """Seen from the front; the drawing reaches within a few per cent of the frame on its
+    long side and touches no edge."""
+    folder = totalsegmentator_folder(tmp_path)
+    out = tmp_path / "scene.toml"
+    assert run(["scene", "init", folder, "-o", out], capsys)[0] == 0
+    raw = tomllib.loads(out.read_text())
+    assert raw["camera"]["view"] == "anterior" and raw["camera"]["zoom"] > 1.0
+    png = tmp_path / "scene.png"
+    code, err = run(["render", out, "-o", png, "--size", "160"], capsys)
+    assert code == 0, err
+    _, drawn = saturation(np.asarray(Image.open(png).convert("RGB")))
+    rows, cols = np.flatnonzero(drawn.any(axis=1)), np.flatnonzero(drawn.any(axis=0))
+    assert rows[0] > 0 and cols[0] > 0 and rows[-1] < 159 and cols[-1] < 159
+    assert max(rows[-1] - rows[0], cols[-1] - cols[0]) + 1 > 0.85 * 160
+
+
+def test_written_scene_says_what_to_change_for_every_structure(tmp_path, capsys):
+    folder = totalsegmentator_folder(tmp_path)
+    out = tmp_path / "scene.toml"
+    assert run(["scene", "init", folder, "-o", out], capsys)[0] == 0
+    text = out.read_text()
+    head, *blocks = text.split("[[structure]]")
+    for key in ("style (", "opacity (", "lines (", "tone (", "visible = false", "filters ("):
+        assert key in head                              # the legend names every key
+    assert "# the segmentation fills the frame" in head
+    for block in blocks:
+        assert "lines = { silhouette = true" in block and "tone = { " in block
+    assert "# -- focus" in text and "# -- organs" in text and "# -- bones" in text
+    assert "# shows the focus; 1 = opaque" in text    # the see-through liver
+    # edited as the comments say, it still loads
+    edited = text.replace('tone = { ao = 0.4, depth = 0.4 }', "tone = false", 1)
+    edited = edited.replace("lines = { silhouette = true, width = 1.5 }", "lines = false", 1)
+    out.write_text(edited)
+    scene = load_scene(out)
+    assert sum(s.property.tone is None for s in scene.structures) == 1
+    assert sum(s.property.lines is None for s in scene.structures) == 1

@@ -7,6 +7,22 @@ import numpy as np
 from ..errors import InputError
 
 
+# Named views: direction of projection and view-up in the patient frame LPS (x = left,
+# y = posterior, z = superior), radiological: anterior has the patient's right on the
+# image's left, left has anterior on the image's left, inferior (the axial view from the
+# feet) has anterior up and the patient's right on the image's left, superior (from
+# above) anterior up and the patient's right on the image's right.
+VIEWS = {
+    "anterior": ((0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
+    "posterior": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
+    "right": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    "left": ((-1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    "superior": ((0.0, 0.0, -1.0), (0.0, -1.0, 0.0)),
+    "inferior": ((0.0, 0.0, 1.0), (0.0, -1.0, 0.0)),
+}
+DEFAULT_VIEW = "anterior"  # scenes, starter scenes and (documented) bare meshes
+
+
 def _unit(v):
     v = np.asarray(v, dtype=np.float64)
     return v / np.linalg.norm(v)
@@ -81,6 +97,46 @@ class Camera:
         self.view_up = r @ self.view_up
         self._orthogonalize_view_up()
         return self
+
+    def look_from(self, view=DEFAULT_VIEW):
+        """Point the camera along a named view of ``VIEWS`` (the focal point and distance
+        kept); ``reset(bounds)`` afterwards fits a scene in view from there."""
+        if view not in VIEWS:
+            raise InputError(f"unknown view {view!r}; use one of {', '.join(VIEWS)}", "camera",
+                             "view")
+        direction, up = VIEWS[view]
+        distance = self.distance if self.distance > 0.0 else 1.0
+        self.position = self.focal_point - distance * np.asarray(direction, dtype=np.float64)
+        self.view_up = np.asarray(up, dtype=np.float64)
+        self._orthogonalize_view_up()
+        return self
+
+    def fit_zoom(self, bounds, aspect=1.0, margin=0.04):
+        """The ``zoom`` factor after which the corners of ``bounds`` fill the view from
+        where the camera is, ``margin`` (a share of the half-height) left free: the box,
+        not its bounding sphere (what ``reset`` fits), fills the frame.  ``aspect`` is
+        width / height."""
+        if not (math.isfinite(aspect) and aspect > 0.0):
+            raise InputError(f"must be a positive number, got {aspect}", "camera", "aspect")
+        if not 0.0 <= margin < 1.0:
+            raise InputError(f"must lie in [0, 1), got {margin}", "camera", "margin")
+        f = self.direction_of_projection
+        s = _unit(_cross(f, self.view_up))
+        u = _cross(s, f)
+        rel = box_corners(bounds) - (self.position if not self.orthographic else self.focal_point)
+        x, y = np.abs(rel @ s) / aspect, np.abs(rel @ u)
+        if self.orthographic:
+            needed = float(max(x.max(), y.max()))
+            current = self.parallel_scale
+        else:
+            depth = rel @ f
+            if np.any(depth <= 0.0):
+                return 1.0  # the camera is inside the box: no zoom fits it
+            needed = float(max((x / depth).max(), (y / depth).max()))
+            current = math.tan(math.radians(self.view_angle) / 2.0)
+        if needed <= 0.0:
+            return 1.0
+        return current * (1.0 - margin) / needed
 
     def zoom(self, factor):
         """Magnify by ``factor`` (narrower view angle, or smaller parallel scale)."""

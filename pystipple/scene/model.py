@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..render.camera import DEFAULT_VIEW, VIEWS  # noqa: F401  (VIEWS: the scene's named views)
 from ..render.property import Property
 from ..render.styles import check_style
 
@@ -16,19 +17,6 @@ ROLES = ("focus", "context")
 DEFAULT_STYLE = {"focus": "shade", "context": "stipple"}
 DEFAULT_COLOR = (0.8, 0.8, 0.8)
 MESH_FRAMES = ("LPS", "RAS")  # what a mesh file's x, y, z mean (the file does not say)
-# Direction of projection and view-up (world x = left, y = posterior, z = superior),
-# radiological: anterior has the patient's right on the image's left, left has anterior
-# on the image's left, inferior (the axial view from the feet) has anterior up and the
-# patient's right on the image's left, superior (from above) anterior up and the
-# patient's right on the image's right.
-VIEWS = {
-    "anterior": ((0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
-    "posterior": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
-    "right": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
-    "left": ((-1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
-    "superior": ((0.0, 0.0, -1.0), (0.0, -1.0, 0.0)),
-    "inferior": ((0.0, 0.0, 1.0), (0.0, -1.0, 0.0)),
-}
 DEFAULT_FILTERS = {"step": 1, "smooth": "none", "smooth_iterations": 10, "taubin_lambda": 0.5,
                    "taubin_mu": -0.53, "decimate": 0}
 
@@ -36,8 +24,8 @@ DEFAULT_FILTERS = {"step": 1, "smooth": "none", "smooth_iterations": 10, "taubin
 # -- what a scene holds ---------------------------------------------------------------
 @dataclass
 class CameraSettings:
-    direction: tuple = VIEWS["anterior"][0]   # direction of projection (world)
-    view_up: tuple = VIEWS["anterior"][1]
+    direction: tuple = VIEWS[DEFAULT_VIEW][0]   # direction of projection (world)
+    view_up: tuple = VIEWS[DEFAULT_VIEW][1]
     azimuth: float = 0.0
     elevation: float = 0.0
     zoom: float = 1.0

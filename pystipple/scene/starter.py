@@ -1,28 +1,95 @@
-"""A starter scene for a segmentation: one structure per label, or groups when there are many.
+"""A starter scene for a segmentation: what the project can draw, as a scene file to edit.
 
-Colours come from the label table or a palette of distinct hues; names that
-say tumour, lesion, nodule or metastasis are focus (shaded), the rest context
-(stippled); the camera looks from the front.  The text is a scene file that
-``load_scene`` reads as written, with comments saying what to edit.
+Every structure is outlined (silhouettes) and takes tone from its shape.  The focus
+(names that say tumour, lesion, nodule, cyst, ...; or the label table's role) is shaded
+in colour; the context is drawn in its body system's style (``anatomy``): organs as dots
+on their colour, vessels in red and blue, bones lightly stippled, muscles and the body
+faint.  Colours come from the label table, else the usual illustration colours, else a
+palette of distinct hues.  Past ``MAX_STRUCTURES`` labels, structures are groups:
+TotalSegmentator's own parts (vertebrae, rib cage, other bones, arteries, veins,
+muscles), and names that differ only by side or number (``kidney_left``,
+``kidney_right``).  The camera looks from the front with the whole segmentation filling
+the frame.  The text is a scene file that ``load_scene`` reads as written, with
+comments saying what to edit.
 """
+
+from __future__ import annotations
 
 import colorsys
 import json
+import math
 import os
 import re
+from dataclasses import dataclass, field
 from fnmatch import fnmatchcase
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
+from ..extras import require
+from ..render.camera import DEFAULT_VIEW, VIEWS, Camera
+from .anatomy import FOCUS, SYSTEMS, anatomy, usual_color
+from .model import CameraSettings
 
-FOCUS_WORDS = re.compile(r"tumou?r|lesion|nodule|metasta|cancer|carcinom", re.IGNORECASE)
+FOCUS_WORDS = FOCUS  # the names that make a structure the focus
 MAX_STRUCTURES = 30
 # Name parts that tell sides, levels or numbers apart, left out of a group's name.
 SIDE_OR_NUMBER = re.compile(r"^(l|r|left|right|lh|rh|lt|rt|\d+|[ctls]\d+|[ivx]+)$",
                             re.IGNORECASE)
 BONE_HU = 250.0
+FRAME_MARGIN = 0.05      # of the half-height left free around the segmentation
+SEE_THROUGH = 0.5        # a context organ's opacity when a focus structure lies inside
+FOCUS_COLORS = ((0.95, 0.8, 0.15), (0.9, 0.2, 0.6), (0.2, 0.75, 0.35), (0.95, 0.5, 0.1))
+SMOOTHING = {"smooth": "taubin", "smooth_iterations": 10}
+# Taubin smoothing shrinks structures one or two voxels thin past the volume check
+# (a 2-voxel cube loses more than half its volume): a structure is smoothed only where at
+# least this share of its voxels have all six neighbours in it.
+MIN_INTERIOR = 0.02
+SLAB = 32  # slices per step of the interior count (bounded memory)
+
+
+@dataclass(frozen=True)
+class Look:
+    """How a body system is drawn by default: the scene keys its structures get."""
+
+    style: str
+    opacity: float = 1.0
+    dot_opacity: float = 1.0
+    line_width: float = 1.5
+    line_color: tuple = (0.0, 0.0, 0.0)
+    tone: dict = field(default_factory=dict)
+    ambient: float = 0.0  # light every part gets: fewer dots, a lighter stipple
+
+
+LOOKS = {
+    "focus": Look("shade", line_width=2.0, tone={"ao": 0.6, "curvature": 0.4}),
+    "organ": Look("color-stipple", tone={"ao": 0.4, "depth": 0.4}),
+    "artery": Look("color-stipple", tone={"depth": 0.3}),
+    "vein": Look("color-stipple", tone={"depth": 0.3}),
+    "vessel": Look("color-stipple", tone={"depth": 0.3}),
+    "bone": Look("stipple", ambient=0.3, line_color=(0.2, 0.2, 0.2),
+                 tone={"ao": 0.5, "depth": 0.4}),
+    "muscle": Look("color-stipple", opacity=0.35, dot_opacity=0.5, line_width=1.0,
+                   line_color=(0.45, 0.3, 0.28), tone={"depth": 0.5}),
+    "body": Look("color-stipple", opacity=0.15, dot_opacity=0.3, line_width=1.0,
+                 line_color=(0.5, 0.5, 0.5), tone={"depth": 0.5}),
+}
+SECTIONS = {
+    "focus": "focus: shaded in colour, outlined even behind see-through context",
+    "organ": "organs: dots on their colour",
+    "artery": "arteries", "vein": "veins", "vessel": "vessels",
+    "bone": "bones: a light stipple (style = \"color-stipple\" puts the dots on ivory)",
+    "muscle": "muscles: faint, see-through",
+    "body": "body surface: a faint see-through hull",
+}
+LEGEND = """\
+# Each structure: role (focus or context); style ("shade"; "stipple": black dots on white;
+# "color-stipple": dots on the colour); color; opacity (1 = opaque); dot_opacity (the
+# dots' ink); lines (outlines: width in px, color; lines = false for none); tone (tone
+# from shape, weights 0-1: ao darkens folds, curvature concave parts, depth fades what
+# lies behind; tone = false for none); filters (smooth = "none" keeps the voxel steps and
+# builds faster); visible = false hides a structure."""
 
 
 def palette(count):
@@ -45,6 +112,10 @@ def _vec(color):
     return "[" + ", ".join(f"{c:.3g}" for c in color) + "]"
 
 
+def _number(value):
+    return f"{value:.3g}"
+
+
 def _relative(path, base):
     if base is None:
         return Path(path).resolve().as_posix()
@@ -54,37 +125,263 @@ def _relative(path, base):
         return Path(path).resolve().as_posix()
 
 
-def _present_ids(volume):
-    if hasattr(volume, "present_ids"):
-        return volume.present_ids()
+def _label_data(volume):
+    """The label array of a plain volume as integers find_objects takes (labels > 0)."""
     data = volume.data
-    if not (np.issubdtype(data.dtype, np.integer) or data.dtype == bool):
+    if data.dtype == bool:
+        return data.view(np.uint8)
+    if not np.issubdtype(data.dtype, np.integer):
         if not np.all(np.isfinite(data)) or np.any(data != np.round(data)):
             raise InputError("a segmentation holds whole label values; this file holds "
                              "fractional ones (an intensity image? give it with --ct)",
                              volume.source, "data")
-    return [int(v) for v in np.unique(data) if v > 0]
+        high = float(data.max())
+        return np.clip(data, 0, None).astype(np.uint16 if high < 1 << 16 else np.int64)
+    if data.dtype.kind == "i" and data.min() < 0:
+        return np.clip(data, 0, None)
+    return data
 
 
-def _groups(rows):
-    """Rows (id, name, colour) into groups of names that differ only by side or number."""
-    groups = {}
-    for row in rows:
-        groups.setdefault(group_key(row[1]), []).append(row)
-    return groups
+def _world_box(volume, box):
+    """World box (2, 3) of index slices ``box``, out to the voxels' outer faces."""
+    low = [s.start - 0.5 for s in box]
+    high = [s.stop - 0.5 for s in box]
+    corners = np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1])
+                        for z in (low[2], high[2])])
+    m = volume.index_to_world()
+    world = corners @ m[:3, :3].T + m[:3, 3]
+    return np.array([world.min(axis=0), world.max(axis=0)])
+
+
+MAX_FIND_LABEL = 1 << 24  # larger label values: boxes label by label (slow, rare)
+
+
+def label_boxes(volume):
+    """``{label id: world box (2, 3)}`` of every label with voxels (so also which labels
+    are present): one pass over the volume, or over each layer of a layered one."""
+    ndimage = require("scipy.ndimage", "finding the labels of a segmentation")
+    layers = getattr(volume, "layers", None)
+    if layers is not None:
+        found = [ndimage.find_objects(layer) for layer in layers]
+        slices = {seg: found[layer][value - 1] if 0 < value <= len(found[layer]) else None
+                  for seg, (layer, value) in volume.segments.items()}
+    else:
+        data = _label_data(volume)
+        high = int(data.max()) if data.size else 0
+        if high <= MAX_FIND_LABEL:
+            slices = dict(enumerate(ndimage.find_objects(data), 1)) if high > 0 else {}
+        else:
+            from ..volumes.layered_volume import _bounding_box
+
+            slices = {int(v): _bounding_box(data == v) for v in np.unique(data) if v > 0}
+    return {label: _world_box(volume, box) for label, box in sorted(slices.items())
+            if box is not None}
+
+
+def _interior_counts(data, high):
+    """Per label value: voxels, and voxels whose six neighbours hold the same value."""
+    total, inner = np.zeros(high + 1, np.int64), np.zeros(high + 1, np.int64)
+    n = data.shape[0]
+    for start in range(0, n, SLAB):
+        stop = min(n, start + SLAB)
+        total += np.bincount(data[start:stop].reshape(-1), minlength=high + 1)
+        lo, hi = max(start, 1), min(stop, n - 1)
+        if hi <= lo:
+            continue
+        c = data[lo:hi, 1:-1, 1:-1]
+        same = (c > 0) & (c == data[lo - 1:hi - 1, 1:-1, 1:-1]) & (c == data[lo + 1:hi + 1, 1:-1, 1:-1])
+        same &= (c == data[lo:hi, :-2, 1:-1]) & (c == data[lo:hi, 2:, 1:-1])
+        same &= (c == data[lo:hi, 1:-1, :-2]) & (c == data[lo:hi, 1:-1, 2:])
+        inner += np.bincount(c[same], minlength=high + 1)
+    return total, inner
+
+
+def interior_shares(volume):
+    """``{label id: (voxels, interior voxels)}``: how thick each label is, in one pass."""
+    layers = getattr(volume, "layers", None)
+    out = {}
+    if layers is not None:
+        high = int(layers.max())
+        counts = [_interior_counts(layer, high) for layer in layers]
+        for seg, (layer, value) in volume.segments.items():
+            out[seg] = (int(counts[layer][0][value]), int(counts[layer][1][value]))
+        return out
+    data = _label_data(volume)
+    high = int(data.max()) if data.size else 0
+    if high > MAX_FIND_LABEL:
+        return {}
+    total, inner = _interior_counts(data, high)
+    return {int(v): (int(total[v]), int(inner[v])) for v in np.flatnonzero(total) if v > 0}
+
+
+def _thick(members, shares):
+    voxels = sum(shares.get(m.label, (0, 0))[0] for m in members)
+    inner = sum(shares.get(m.label, (0, 0))[1] for m in members)
+    return inner > 0 and inner >= MIN_INTERIOR * voxels
+
+
+def _union(boxes):
+    boxes = list(boxes)
+    return np.array([np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)])
+
+
+def fitting_zoom(bounds, view=DEFAULT_VIEW, margin=FRAME_MARGIN):
+    """The scene's ``zoom`` that makes ``bounds`` fill a square frame seen from ``view``
+    (after the scene's camera fits their bounding sphere), rounded down to 0.01."""
+    camera = Camera(view_angle=CameraSettings.view_angle)
+    camera.look_from(view)
+    camera.reset(bounds)
+    return max(1.0, math.floor(100.0 * camera.fit_zoom(bounds, 1.0, margin)) / 100.0)
+
+
+@dataclass
+class _Row:
+    label: int
+    name: str
+    color: tuple
+    system: str
+    group: str = None
+
+
+def _rows(present, table):
+    rows, needs_hue = [], []
+    for label_id in present:
+        info = table.get(label_id)
+        name = info.name if info else f"label {label_id}"
+        kind = anatomy(name)
+        system = kind.system
+        if info is not None and info.role == "focus":
+            system = "focus"
+        elif info is not None and info.role == "context" and system == "focus":
+            system = "organ"
+        color = info.color if info and info.color else usual_color(name, system)
+        if color is None and system == "focus":
+            color = FOCUS_COLORS[sum(r.system == "focus" for r in rows) % len(FOCUS_COLORS)]
+        row = _Row(label_id, name, color, system, kind.group if system == kind.system else None)
+        if color is None:
+            needs_hue.append(row)
+        rows.append(row)
+    for row, color in zip(needs_hue, palette(len(needs_hue))):
+        row.color = color
+    return rows
+
+
+def _units(rows, grouped):
+    """(name, members) per structure, in the order of SYSTEMS."""
+    if not grouped:
+        units = [(r.name, [r]) for r in rows]
+    else:
+        groups = {}
+        for r in rows:
+            key = (r.system, r.group) if r.group else (r.system, group_key(r.name))
+            groups.setdefault(key, []).append(r)
+        units = []
+        for (system, key), members in groups.items():
+            if members[0].group:
+                name = members[0].group
+            elif len(members) == 1:
+                name = members[0].name
+            else:
+                prefix = os.path.commonprefix([m.name for m in members]).strip("_-. ")
+                name = prefix if len(prefix) >= len(key) else key
+            units.append((name, members))
+    return sorted(units, key=lambda u: SYSTEMS.index(u[1][0].system))
 
 
 def _selection(members, all_names):
-    """A label value for a group: a name pattern when one picks exactly these, else ids."""
-    names = [m[1] for m in members]
-    if len(members) == 1:
-        return _toml(names[0]) if all_names.count(names[0]) == 1 else str(members[0][0])
-    prefix = os.path.commonprefix(names)
-    if prefix and not any(c in prefix for c in "*?["):
-        pattern = prefix + "*"
-        if sorted(n for n in all_names if fnmatchcase(n, pattern)) == sorted(names):
-            return _toml(pattern)
-    return "[" + ", ".join(str(m[0]) for m in members) + "]"
+    """A label value for a group: names and name patterns where they pick exactly these
+    labels, else ids."""
+    items, clusters = [], {}
+    for m in members:
+        clusters.setdefault(group_key(m.name), []).append(m)
+    for cluster in clusters.values():
+        names = [m.name for m in cluster]
+        if len(cluster) == 1:
+            items.append(_toml(names[0]) if all_names.count(names[0]) == 1
+                         else str(cluster[0].label))
+            continue
+        prefix = os.path.commonprefix(names)
+        # "gluteus_*" rather than "gluteus_m*" where both pick the same labels
+        cut = max(prefix.rfind(c) for c in "_- .") + 1
+        for stem in dict.fromkeys((prefix[:cut], prefix)):
+            pattern = stem + "*"
+            if stem and not any(c in stem for c in "*?[") and \
+                    sorted(n for n in all_names if fnmatchcase(n, pattern)) == sorted(names):
+                items.append(_toml(pattern))
+                break
+        else:
+            items.extend(str(m.label) for m in cluster)
+    return items[0] if len(items) == 1 else "[" + ", ".join(items) + "]"
+
+
+def _structure_lines(name, system, color, selection, see_through, volume="seg",
+                     threshold=None, smooth=True):
+    """The ``[[structure]]`` table of one structure in its system's look."""
+    look = LOOKS[system]
+    lines = ["[[structure]]", f"name = {_toml(name)}", f"volume = {_toml(volume)}"]
+    lines.append(f"threshold = {threshold:g}" if threshold is not None
+                 else f"label = {selection}")
+    if threshold is not None:
+        lines.append("largest_component = true")
+    lines += [f"role = {_toml('focus' if system == 'focus' else 'context')}",
+              f"style = {_toml(look.style)}"]
+    if look.style != "stipple":
+        lines.append(f"color = {_vec(color)}")
+    if see_through and look.opacity > SEE_THROUGH:
+        lines.append(f"opacity = {_number(SEE_THROUGH)}           # shows the focus; 1 = opaque")
+    elif look.opacity < 1.0:
+        lines.append(f"opacity = {_number(look.opacity)}")
+    if look.dot_opacity < 1.0:
+        lines.append(f"dot_opacity = {_number(look.dot_opacity)}")
+    if look.ambient > 0.0:
+        lines.append(f"material = {{ ambient = {_number(look.ambient)} }}   # more: fewer dots")
+    line_color = "" if not any(look.line_color) else f", color = {_vec(look.line_color)}"
+    lines.append(f"lines = {{ silhouette = true, width = {_number(look.line_width)}"
+                 f"{line_color} }}")
+    lines.append("tone = { " + ", ".join(f"{k} = {_number(v)}" for k, v in look.tone.items())
+                 + " }")
+    if smooth:
+        lines.append("filters = { " + ", ".join(f"{k} = {_toml(v) if isinstance(v, str) else v}"
+                                                for k, v in SMOOTHING.items()) + " }")
+    else:
+        lines.append('filters = { smooth = "none" }   # too thin to smooth')
+    return lines + [""]
+
+
+def labels_in_front(volume, box, view=DEFAULT_VIEW):
+    """Label ids the voxels between the viewer and ``box`` (a world box) hold, seen from
+    ``view``: sampled along five sight lines, through the box's centre and halfway out
+    to its sides."""
+    m = volume.index_to_world()
+    to_index = np.linalg.inv(m)
+    step = to_index[:3, :3] @ -np.asarray(VIEWS[view][0], dtype=np.float64)  # towards the eye
+    step *= 0.5 / np.abs(step).max()                                         # half a voxel
+    centre, half = 0.5 * (box[0] + box[1]), 0.25 * (box[1] - box[0])
+    across = [a for a in range(3) if VIEWS[view][0][a] == 0.0]
+    starts = [centre.copy()]
+    for a in across:
+        for sign in (-1.0, 1.0):
+            p = centre.copy()
+            p[a] += sign * half[a]
+            starts.append(p)
+    shape = np.array(volume.shape)
+    layers = getattr(volume, "layers", None)
+    if layers is not None:
+        owner = {(layer, value): seg for seg, (layer, value) in volume.segments.items()}
+    found = set()
+    for start in starts:
+        first = to_index[:3, :3] @ start + to_index[:3, 3]
+        count = int(2 * shape.max()) + 2
+        ijk = np.rint(first + np.arange(count)[:, None] * step).astype(np.int64)
+        ijk = ijk[np.all((ijk >= 0) & (ijk < shape), axis=1)]
+        if layers is not None:
+            for layer in range(layers.shape[0]):
+                values = layers[layer][tuple(ijk.T)]
+                found.update(owner.get((layer, int(v))) for v in np.unique(values) if v > 0)
+        else:
+            found.update(int(v) for v in np.unique(volume.data[tuple(ijk.T)]) if v > 0)
+    found.discard(None)
+    return found
 
 
 def _reaches(ct, base, level):
@@ -111,28 +408,27 @@ def starter_scene(segmentation, scene_path, ct=None, labels=None):
         source.labels = _label_table(str(Path(labels).resolve()), str(labels), Path("."))
     table = source.label_table()
     volume = source.load()
-    present = _present_ids(volume)
+    boxes = label_boxes(volume)
+    shares = interior_shares(volume)
+    present = sorted(boxes)
     if not present:
         raise InputError("the segmentation holds no labelled voxels", seg, "data")
-    colours = palette(len(present))
-    rows = []
-    for n, label_id in enumerate(present):
-        info = table.get(label_id)
-        name = info.name if info else f"label {label_id}"
-        color = info.color if info and info.color else colours[n]
-        rows.append((label_id, name, color))
+    rows = _rows(present, table)
     unnamed = [i for i in present if i not in table]
-    all_names = [r[1] for r in rows]
+    all_names = [r.name for r in rows]
+    zoom = fitting_zoom(_union(boxes.values()))
     lines = [
         f"# Starter scene for {seg.name}, written by 'pystipple scene init'.",
-        "# Edit freely: names, colours, roles (focus is shaded, context stippled), styles,",
-        "# opacity; 'visible = false' hides a structure; see scenes/README.md for every key.",
+        "# Edit freely; see scenes/README.md for every key.",
         "# Label selections: an id, a name, a list (merged into one surface), a range \"1-90\",",
         "# a name pattern \"rib_*\", or \"<rest>\" (every label no other structure takes).",
+        LEGEND,
         f"title = {_toml(seg.name)}",
         "",
         "[camera]",
-        'view = "anterior"        # posterior, left, right, superior, inferior',
+        f"view = {_toml(DEFAULT_VIEW)}        # posterior, left, right, superior, inferior",
+        f"zoom = {zoom:.2f}              # the segmentation fills the frame from the front; "
+        "1 fits any view",
         "",
         "[volumes.seg]",
         f"source = {_toml(_relative(seg, base))}",
@@ -148,43 +444,43 @@ def starter_scene(segmentation, scene_path, ct=None, labels=None):
     if unnamed:
         # The file's table lacks labels: the whole table is written here instead.
         lines += ["", "[volumes.seg.labels]"]
-        lines += [f"{i} = {{ name = {_toml(name)}, color = {_vec(color)} }}"
-                  for i, name, color in rows]
+        lines += [f"{r.label} = {{ name = {_toml(r.name)}, color = {_vec(r.color)} }}"
+                  for r in rows]
     lines.append("")
     grouped = len(rows) > MAX_STRUCTURES
     if grouped:
-        lines.append(f"# {len(rows)} labels: structures merge the labels whose names differ "
-                     "only by side or number.")
-        units = list(_groups(rows).items())
-    else:
-        units = [(r[1], [r]) for r in rows]
-    any_focus = any(FOCUS_WORDS.search(r[1]) for r in rows)
-    used = set()
-    for key, members in units:
-        name = members[0][1] if len(members) == 1 else key
+        lines.append(f"# {len(rows)} labels in groups: vertebrae, rib cage, other bones, "
+                     "arteries, veins and muscles each")
+        lines.append("# as one structure, other names with those that differ only by side "
+                     "or number.")
+        lines.append("")
+    units = _units(rows, grouped)
+    # organs between the viewer and a focus structure are see-through
+    hiding = set()
+    for _, members in units:
+        if members[0].system == "focus":
+            hiding |= labels_in_front(volume, _union(boxes[m.label] for m in members))
+    used, section = set(), None
+    for name, members in units:
         unique, n = name, 2
         while unique in used:
             unique, n = f"{name} ({n})", n + 1
         used.add(unique)
-        focus = any(FOCUS_WORDS.search(m[1]) for m in members)
-        lines += ["[[structure]]", f"name = {_toml(unique)}", 'volume = "seg"',
-                  f"label = {_selection(members, all_names)}",
-                  f"role = {_toml('focus' if focus else 'context')}",
-                  f"color = {_vec(members[0][2])}"]
-        if not focus and any_focus:
-            lines.append("opacity = 0.5             # see the focus inside; 1 = opaque")
-        if not focus:
-            lines.append('# style = "color-stipple"  # dots in the colour; or "shade"')
-        lines.append("")
+        system = members[0].system
+        if system != section:
+            lines.append(f"# -- {SECTIONS[system]}")
+            section = system
+        see_through = system == "organ" and any(m.label in hiding for m in members)
+        lines += _structure_lines(unique, system, members[0].color,
+                                  _selection(members, all_names), see_through,
+                                  smooth=_thick(members, shares))
     if ct is not None and not _reaches(ct, base, BONE_HU):
         lines += ["# The CT has no voxel above the bone threshold: add a structure with a "
                   "threshold that fits it.", ""]
     elif ct is not None:
-        lines += ["# Bone from the CT: the threshold is in the CT's units (Hounsfield).",
-                  "[[structure]]", 'name = "bone (CT)"', 'volume = "ct"',
-                  f"threshold = {BONE_HU:g}", "largest_component = true", 'role = "context"',
-                  "visible = true", ""]
-    lines.append("# Smoother surfaces: add filters = { smooth = \"taubin\", smooth_iterations = 20 }")
+        lines += ["# -- bone from the CT: the threshold is in the CT's units (Hounsfield)"]
+        lines += _structure_lines("bone (CT)", "bone", (0.93, 0.9, 0.8), None, False,
+                                  volume="ct", threshold=BONE_HU)
     return "\n".join(lines) + "\n", len(units) + (ct is not None)
 
 
