@@ -7,10 +7,14 @@ DESCRIPTION = """\
 Write a starter scene file for SEGMENTATION: a TotalSegmentator folder of masks, a 3D
 Slicer .seg.nrrd, a label map (.nii, .nii.gz, .nrrd) with the names its file records
 (TotalSegmentator's multilabel header, an nnU-Net dataset.json beside it) or those of
---labels. One structure per label (labels whose names differ only by side or number are
-merged when there are more than 30), colours from the file or distinct hues, focus
-(shaded) for tumours, lesions, nodules and metastases, context (stippled) for the rest,
-camera anterior. The scene renders as written: pystipple render scene.toml -o out.png"""
+--labels. Every structure is outlined and toned from its shape; tumours, lesions,
+nodules, cysts and metastases are the focus (shaded in colour), the rest is drawn by body
+system: organs as dots on their colour, arteries red, veins blue, bones a light stipple,
+muscles faint. Past 30 labels, vertebrae, rib cage, other bones, arteries, veins and
+muscles are one structure each and other names differing only by side or number are
+merged. Colours from the file, else usual ones, else distinct hues; the camera looks from
+the front with the whole segmentation in frame. The scene renders as written:
+pystipple render scene.toml -o out.png"""
 
 EPILOG = """\
 examples:

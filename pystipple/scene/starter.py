@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..extras import require
+from ..volumes.label_census import label_bounds, label_census, labels_in_front
 from ..render.camera import DEFAULT_VIEW, VIEWS, Camera
 from .anatomy import FOCUS, SYSTEMS, anatomy, usual_color
 from .model import CameraSettings
@@ -46,7 +46,6 @@ SMOOTHING = {"smooth": "taubin", "smooth_iterations": 10}
 # (a 2-voxel cube loses more than half its volume): a structure is smoothed only where at
 # least this share of its voxels have all six neighbours in it.
 MIN_INTERIOR = 0.02
-SLAB = 32  # slices per step of the interior count (bounded memory)
 
 
 @dataclass(frozen=True)
@@ -123,106 +122,6 @@ def _relative(path, base):
         return Path(os.path.relpath(Path(path).resolve(), Path(base).resolve())).as_posix()
     except ValueError:  # another drive
         return Path(path).resolve().as_posix()
-
-
-def _label_data(volume):
-    """The label array of a plain volume as integers find_objects takes (labels > 0)."""
-    data = volume.data
-    if data.dtype == bool:
-        return data.view(np.uint8)
-    if not np.issubdtype(data.dtype, np.integer):
-        if not np.all(np.isfinite(data)) or np.any(data != np.round(data)):
-            raise InputError("a segmentation holds whole label values; this file holds "
-                             "fractional ones (an intensity image? give it with --ct)",
-                             volume.source, "data")
-        high = float(data.max())
-        return np.clip(data, 0, None).astype(np.uint16 if high < 1 << 16 else np.int64)
-    if data.dtype.kind == "i" and data.min() < 0:
-        return np.clip(data, 0, None)
-    return data
-
-
-def _world_box(volume, box):
-    """World box (2, 3) of index slices ``box``, out to the voxels' outer faces."""
-    low = [s.start - 0.5 for s in box]
-    high = [s.stop - 0.5 for s in box]
-    corners = np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1])
-                        for z in (low[2], high[2])])
-    m = volume.index_to_world()
-    world = corners @ m[:3, :3].T + m[:3, 3]
-    return np.array([world.min(axis=0), world.max(axis=0)])
-
-
-MAX_FIND_LABEL = 1 << 24  # larger label values: boxes label by label (slow, rare)
-
-
-def label_boxes(volume):
-    """``{label id: world box (2, 3)}`` of every label with voxels (so also which labels
-    are present): one pass over the volume, or over each layer of a layered one."""
-    ndimage = require("scipy.ndimage", "finding the labels of a segmentation")
-    layers = getattr(volume, "layers", None)
-    if layers is not None:
-        found = [ndimage.find_objects(layer) for layer in layers]
-        slices = {seg: found[layer][value - 1] if 0 < value <= len(found[layer]) else None
-                  for seg, (layer, value) in volume.segments.items()}
-    else:
-        data = _label_data(volume)
-        high = int(data.max()) if data.size else 0
-        if high <= MAX_FIND_LABEL:
-            slices = dict(enumerate(ndimage.find_objects(data), 1)) if high > 0 else {}
-        else:
-            from ..volumes.layered_volume import _bounding_box
-
-            slices = {int(v): _bounding_box(data == v) for v in np.unique(data) if v > 0}
-    return {label: _world_box(volume, box) for label, box in sorted(slices.items())
-            if box is not None}
-
-
-def _interior_counts(data, high):
-    """Per label value: voxels, and voxels whose six neighbours hold the same value."""
-    total, inner = np.zeros(high + 1, np.int64), np.zeros(high + 1, np.int64)
-    n = data.shape[0]
-    for start in range(0, n, SLAB):
-        stop = min(n, start + SLAB)
-        total += np.bincount(data[start:stop].reshape(-1), minlength=high + 1)
-        lo, hi = max(start, 1), min(stop, n - 1)
-        if hi <= lo:
-            continue
-        c = data[lo:hi, 1:-1, 1:-1]
-        same = (c > 0) & (c == data[lo - 1:hi - 1, 1:-1, 1:-1]) & (c == data[lo + 1:hi + 1, 1:-1, 1:-1])
-        same &= (c == data[lo:hi, :-2, 1:-1]) & (c == data[lo:hi, 2:, 1:-1])
-        same &= (c == data[lo:hi, 1:-1, :-2]) & (c == data[lo:hi, 1:-1, 2:])
-        inner += np.bincount(c[same], minlength=high + 1)
-    return total, inner
-
-
-def interior_shares(volume):
-    """``{label id: (voxels, interior voxels)}``: how thick each label is, in one pass."""
-    layers = getattr(volume, "layers", None)
-    out = {}
-    if layers is not None:
-        high = int(layers.max())
-        counts = [_interior_counts(layer, high) for layer in layers]
-        for seg, (layer, value) in volume.segments.items():
-            out[seg] = (int(counts[layer][0][value]), int(counts[layer][1][value]))
-        return out
-    data = _label_data(volume)
-    high = int(data.max()) if data.size else 0
-    if high > MAX_FIND_LABEL:
-        return {}
-    total, inner = _interior_counts(data, high)
-    return {int(v): (int(total[v]), int(inner[v])) for v in np.flatnonzero(total) if v > 0}
-
-
-def _thick(members, shares):
-    voxels = sum(shares.get(m.label, (0, 0))[0] for m in members)
-    inner = sum(shares.get(m.label, (0, 0))[1] for m in members)
-    return inner > 0 and inner >= MIN_INTERIOR * voxels
-
-
-def _union(boxes):
-    boxes = list(boxes)
-    return np.array([np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)])
 
 
 def fitting_zoom(bounds, view=DEFAULT_VIEW, margin=FRAME_MARGIN):
@@ -348,42 +247,6 @@ def _structure_lines(name, system, color, selection, see_through, volume="seg",
     return lines + [""]
 
 
-def labels_in_front(volume, box, view=DEFAULT_VIEW):
-    """Label ids the voxels between the viewer and ``box`` (a world box) hold, seen from
-    ``view``: sampled along five sight lines, through the box's centre and halfway out
-    to its sides."""
-    m = volume.index_to_world()
-    to_index = np.linalg.inv(m)
-    step = to_index[:3, :3] @ -np.asarray(VIEWS[view][0], dtype=np.float64)  # towards the eye
-    step *= 0.5 / np.abs(step).max()                                         # half a voxel
-    centre, half = 0.5 * (box[0] + box[1]), 0.25 * (box[1] - box[0])
-    across = [a for a in range(3) if VIEWS[view][0][a] == 0.0]
-    starts = [centre.copy()]
-    for a in across:
-        for sign in (-1.0, 1.0):
-            p = centre.copy()
-            p[a] += sign * half[a]
-            starts.append(p)
-    shape = np.array(volume.shape)
-    layers = getattr(volume, "layers", None)
-    if layers is not None:
-        owner = {(layer, value): seg for seg, (layer, value) in volume.segments.items()}
-    found = set()
-    for start in starts:
-        first = to_index[:3, :3] @ start + to_index[:3, 3]
-        count = int(2 * shape.max()) + 2
-        ijk = np.rint(first + np.arange(count)[:, None] * step).astype(np.int64)
-        ijk = ijk[np.all((ijk >= 0) & (ijk < shape), axis=1)]
-        if layers is not None:
-            for layer in range(layers.shape[0]):
-                values = layers[layer][tuple(ijk.T)]
-                found.update(owner.get((layer, int(v))) for v in np.unique(values) if v > 0)
-        else:
-            found.update(int(v) for v in np.unique(volume.data[tuple(ijk.T)]) if v > 0)
-    found.discard(None)
-    return found
-
-
 def _reaches(ct, base, level):
     from ..volumes.data_sets import resolve_source
 
@@ -408,15 +271,14 @@ def starter_scene(segmentation, scene_path, ct=None, labels=None):
         source.labels = _label_table(str(Path(labels).resolve()), str(labels), Path("."))
     table = source.label_table()
     volume = source.load()
-    boxes = label_boxes(volume)
-    shares = interior_shares(volume)
-    present = sorted(boxes)
+    census = label_census(volume)
+    present = census.present
     if not present:
         raise InputError("the segmentation holds no labelled voxels", seg, "data")
     rows = _rows(present, table)
     unnamed = [i for i in present if i not in table]
     all_names = [r.name for r in rows]
-    zoom = fitting_zoom(_union(boxes.values()))
+    zoom = fitting_zoom(census.bounds)
     lines = [
         f"# Starter scene for {seg.name}, written by 'pystipple scene init'.",
         "# Edit freely; see scenes/README.md for every key.",
@@ -456,10 +318,11 @@ def starter_scene(segmentation, scene_path, ct=None, labels=None):
         lines.append("")
     units = _units(rows, grouped)
     # organs between the viewer and a focus structure are see-through
-    hiding = set()
+    hiding, direction = set(), VIEWS[DEFAULT_VIEW][0]
     for _, members in units:
         if members[0].system == "focus":
-            hiding |= labels_in_front(volume, _union(boxes[m.label] for m in members))
+            box = label_bounds(volume, [m.label for m in members])
+            hiding |= labels_in_front(volume, box, direction)
     used, section = set(), None
     for name, members in units:
         unique, n = name, 2
@@ -473,7 +336,8 @@ def starter_scene(segmentation, scene_path, ct=None, labels=None):
         see_through = system == "organ" and any(m.label in hiding for m in members)
         lines += _structure_lines(unique, system, members[0].color,
                                   _selection(members, all_names), see_through,
-                                  smooth=_thick(members, shares))
+                                  smooth=census.thick([m.label for m in members],
+                                                      MIN_INTERIOR))
     if ct is not None and not _reaches(ct, base, BONE_HU):
         lines += ["# The CT has no voxel above the bone threshold: add a structure with a "
                   "threshold that fits it.", ""]

@@ -11,7 +11,7 @@ source loads as a Volume in the world frame, patient LPS; the readers say
 how each format's frame is converted.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import InputError
@@ -52,6 +52,8 @@ class VolumeSource:
     path: Path = None
     spacing: tuple = None
     labels: dict = None  # id -> LabelInfo, given by the scene for files
+    # the table the file records, read once: a scene asks for it once per structure
+    _file_table: dict = field(default=None, init=False, repr=False, compare=False)
 
     def check(self, where, field="source"):
         """Fail now, naming ``where``, if the data are missing."""
@@ -91,7 +93,9 @@ class VolumeSource:
             return {s.label: LabelInfo(s.name, s.color, s.role) for s in neck_phantom.STRUCTURES}
         if self.labels or self.path is None:
             return dict(self.labels or {})
-        return file_labels(self.path)
+        if self._file_table is None:
+            self._file_table = file_labels(self.path)
+        return dict(self._file_table)
 
     def fingerprint(self):
         """What the volume's content depends on, for the surface cache key."""
