@@ -224,8 +224,7 @@ def _structure_lines(name, system, color, selection, see_through, volume="seg",
         lines.append("largest_component = true")
     lines += [f"role = {_toml('focus' if system == 'focus' else 'context')}",
               f"style = {_toml(look.style)}"]
-    if look.style != "stipple":
-        lines.append(f"color = {_vec(color)}")
+    lines.append(f"color = {_vec(color)}")   # used by shade and color-stipple
     if see_through and look.opacity > SEE_THROUGH:
         lines.append(f"opacity = {_number(SEE_THROUGH)}           # shows the focus; 1 = opaque")
     elif look.opacity < 1.0:
