@@ -113,3 +113,16 @@ def test_labels_in_front_of_a_box_seen_from_the_front():
     box = label_bounds(volume, [1])
     assert labels_in_front(volume, box, (0.0, 1.0, 0.0)) == {1, 2}
     assert labels_in_front(volume, box, (0.0, -1.0, 0.0)) == {1, 3}   # from behind
+
+
+@pytest.mark.parametrize("order", ["C", "F"])
+@pytest.mark.parametrize("ids", [[3], [2, 5], list(range(1, 11))])
+def test_label_bounds_of_some_labels_equal_find_objects(order, ids):
+    rng = np.random.default_rng(7)
+    data = np.asarray(random_labels(rng, (31, 26, 40), 12), dtype=np.uint8, order=order)
+    volume = Volume(data, spacing=(1.0, -0.7, 3.0), origin=(-2e4, 0.0, 1e5))
+    mask = np.isin(data, ids)
+    box = ndimage.find_objects(mask.astype(np.uint8))[0]
+    expected = world_box(volume, [(s.start, s.stop) for s in box])
+    np.testing.assert_allclose(label_bounds(volume, ids), expected, rtol=0, atol=1e-9)
+    assert label_bounds(volume, [99]) is None

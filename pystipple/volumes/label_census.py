@@ -149,18 +149,26 @@ def _mask(volume, ids):
     layers = getattr(volume, "layers", None)
     if layers is not None:
         return volume.mask(ids)
-    return np.isin(label_array(volume), list(ids))
+    data = label_array(volume)
+    if len(ids) > 8:
+        return np.isin(data, list(ids))
+    mask = data == ids[0]
+    for label in ids[1:]:
+        mask |= data == label
+    return mask
 
 
 def label_bounds(volume, ids):
     """World box (2, 3) of the voxels of labels ``ids`` (one pass), or None."""
-    mask = _mask(volume, ids)
-    box = []
-    for axis in range(3):
-        hit = np.flatnonzero(mask.any(axis=tuple(a for a in range(3) if a != axis)))
-        if hit.size == 0:
-            return None
-        box.append((int(hit[0]), int(hit[-1]) + 1))
+    view, order = _memory_order(_mask(volume, list(ids)))
+    along, across = view.any(axis=(1, 2)), view.any(axis=0)
+    spans = [np.flatnonzero(along), np.flatnonzero(across.any(axis=1)),
+             np.flatnonzero(across.any(axis=0))]
+    if spans[0].size == 0:
+        return None
+    box = [None] * 3
+    for k, axis in enumerate(order):
+        box[axis] = (int(spans[k][0]), int(spans[k][-1]) + 1)
     return world_box(volume, box)
 
 
