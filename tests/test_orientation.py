@@ -386,3 +386,42 @@ def test_head_ct_has_its_face_in_front():
     air = world_points(head, np.argwhere(enclosed)).mean(axis=0)
     bone = world_points(head, np.argwhere(head.data > 250)).mean(axis=0)
     assert air[1] < bone[1] - 40 and air[2] < bone[2] - 10  # anterior and inferior
+
+
+@pytest.mark.parametrize("marker, where", [((3.0, 0.0, 0.0), "right"), ((0.0, 0.0, 3.0), "top"),
+                                           ((0.0, -3.0, 0.0), "middle")])
+def test_a_bare_mesh_is_seen_from_the_front(tmp_path, marker, where):
+    """A mesh file is LPS and drawn from the anterior view, radiological: a marker at the
+    patient's left (+x) lands on the image's right, one superior (+z) at the top, and one
+    anterior (-y) in front of the centre, where it hides nothing."""
+    import trimesh
+    from PIL import Image
+
+    from pystipple.cli import main
+
+    body = trimesh.creation.icosphere(3, radius=1.0)
+    dot = trimesh.creation.icosphere(2, radius=0.6)
+    dot.apply_translation(marker)
+    path = tmp_path / "marked.stl"
+    trimesh.util.concatenate([body, dot]).export(path)
+    out = tmp_path / "m.png"
+    assert main(["render", str(path), "-o", str(out), "--size", "96", "--style", "shade",
+                 "--no-progress"]) == 0
+    from scipy import ndimage
+
+    ink = np.asarray(Image.open(out).convert("L")) < 250
+    labels, count = ndimage.label(ink)
+    sizes = np.bincount(labels.ravel())[1:]
+    if where == "middle":  # in front of the body: one blob, centred
+        assert count == 1
+        rows, cols = np.nonzero(ink)
+        assert abs(rows.mean() - 47.5) < 2 and abs(cols.mean() - 47.5) < 2
+        return
+    assert count == 2
+    body, mark = (np.array(ndimage.center_of_mass(ink, labels, k + 1))
+                  for k in np.argsort(sizes)[::-1])
+    row, col = mark - body
+    if where == "right":
+        assert col > 20 and abs(row) < 2
+    else:
+        assert row < -20 and abs(col) < 2

@@ -108,6 +108,8 @@ def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
         renderer.title = name
         renderer.add_actor(Actor(mesh, prop, name=name))
         renderer.camera.orthographic = options.ortho
+        # a mesh is taken as LPS, as scenes are, and seen from the front like them
+        renderer.camera.look_from()
         renderer.reset_camera()
     from ..render.tone import precompute
 
