@@ -1,0 +1,234 @@
+"""How far two meshes lie apart: the Hausdorff distance, sampled densely or bounded.
+
+``sampled_hausdorff(a, b)`` is the larger of the two one-sided maxima over
+dense samples of each surface (vertices, centroids and a barycentric grid
+as fine as ``spacing``), with exact point-to-surface distances: Metro's
+measure, and what the levels of detail store.  Being a maximum over
+samples, it can fall short of the true supremum by at most the samples'
+covering radius; on meshes small enough to bound exactly the two agree
+within a few per cent (``bench/lod_simplifiers.py`` measures it).
+
+``max_distance_bound(a, b)`` bounds the largest distance from any point of
+``a``'s surface (not only its vertices) to ``b``'s surface:
+
+* The distance to ``b`` of a point is exact (pymeshlab's nearest-point
+  search; the tests hold it to a brute-force search over every triangle).
+* The distance to a set is 1-Lipschitz: inside a triangle of ``a`` it exceeds
+  the largest value at its corners by at most the triangle's covering radius
+  (no point of a triangle is farther than longest edge / sqrt(3) from a
+  corner).  Triangles whose bound could still exceed the largest distance
+  seen are split in four and measured again (branch and bound), until every
+  bound lies within ``tolerance`` of that largest distance.
+
+So the result's ``bound`` is never below the true one-sided distance, and the
+largest distance seen (``seen``) is a distance some point really has, with ``bound - seen <= tolerance`` unless the split
+budget ran out (``converged`` says which).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..extras import require
+from .mesh import Mesh
+
+MAX_SPLITS = 14  # rounds of splitting a triangle in four (4**14 pieces at most)
+MAX_POINTS = 6_000_000  # points measured while splitting, at most
+CHUNK = 500_000  # points measured at once (bounds peak memory)
+
+
+@dataclass(frozen=True)
+class OneSided:
+    """Distances from the surface of one mesh to another."""
+
+    bound: float  # no point of the surface is farther than this (see module text)
+    seen: float  # the largest distance measured at a point
+    mean: float  # mean over the first mesh's vertices
+    p99: float  # 99th percentile over its vertices
+    converged: bool  # bound - seen <= tolerance
+
+
+@dataclass(frozen=True)
+class Hausdorff:
+    """Both directions between a mesh and a reference; ``bound`` is the larger."""
+
+    forward: OneSided  # mesh -> reference
+    backward: OneSided  # reference -> mesh
+
+    @property
+    def bound(self) -> float:
+        return max(self.forward.bound, self.backward.bound)
+
+    @property
+    def seen(self) -> float:
+        return max(self.forward.seen, self.backward.seen)
+
+
+class _Target:
+    """Exact distance from points to a mesh's surface (pymeshlab's Hausdorff filter, which
+    finds each point's nearest surface point through a uniform grid), in coordinates
+    relative to ``origin`` so that float precision does not depend on where the mesh lies."""
+
+    def __init__(self, mesh: Mesh, origin: np.ndarray | None = None) -> None:
+        self.pymeshlab = require("pymeshlab", "measuring the distance between meshes")
+        self.origin = mesh.center if origin is None else np.asarray(origin, dtype=np.float64)
+        self.extent = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
+        self.mesh = self.pymeshlab.Mesh(mesh.vertices - self.origin, mesh.faces.astype(np.int32))
+
+    def distance(self, points: np.ndarray) -> np.ndarray:
+        pymeshlab = self.pymeshlab
+        points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        if not len(points):
+            return np.zeros(0)
+        out = np.empty(len(points))
+        for start in range(0, len(points), CHUNK):
+            p = points[start:start + CHUNK] - self.origin
+            ms = pymeshlab.MeshSet()
+            ms.add_mesh(pymeshlab.Mesh(p))
+            ms.add_mesh(self.mesh)
+            # The search reaches past the farthest point: none is left unmeasured.
+            reach = self.extent + float(np.linalg.norm(np.ptp(p, axis=0))) \
+                + 2.0 * float(np.abs(p).max())
+            ms.get_hausdorff_distance(sampledmesh=0, targetmesh=1, samplevert=True,
+                                      sampleedge=False, sampleface=False, samplenum=len(p),
+                                      maxdist=pymeshlab.PureValue(reach))
+            out[start:start + CHUNK] = ms.mesh(0).vertex_scalar_array()
+        return out
+
+
+def _covering_radius(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    longest = np.sqrt(np.max([np.einsum("ij,ij->i", e, e) for e in (b - a, c - b, a - c)], axis=0))
+    return longest / math.sqrt(3.0)
+
+
+def max_distance_bound(mesh: Mesh, target: Mesh | _Target, tolerance: float | None = None,
+                       relative: float = 0.2, floor: float = 0.0) -> OneSided:
+    """Bound the largest distance from ``mesh``'s surface to ``target``'s (see module text).
+
+    ``tolerance`` (object units) defaults to ``relative`` times the largest
+    distance at a vertex, and at least 1e-6 of the mesh's extent.  Splitting
+    stops after ``MAX_POINTS`` measured points (``converged`` is then False
+    and the bound is still a bound, only looser).  With ``floor``, pieces
+    whose bound is below it are not split further: the result then bounds
+    ``max(true distance, floor)``, which is all a caller taking the larger
+    of two directions needs.
+    """
+    to = target if isinstance(target, _Target) else _Target(target)
+    v, f = mesh.vertices, mesh.faces
+    at_vertex = to.distance(v)
+    extent = float(np.linalg.norm(np.ptp(v, axis=0)))
+    seen = float(at_vertex.max())
+    if tolerance is None:
+        tolerance = relative * seen
+    tolerance = max(float(tolerance), 1e-6 * extent, np.finfo(float).tiny)
+    budget = MAX_POINTS
+    # Each open piece: its corners and their distances.
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    da, db, dc = at_vertex[f[:, 0]], at_vertex[f[:, 1]], at_vertex[f[:, 2]]
+    closed = seen  # the largest bound of a piece no longer split
+    converged = False
+    for _ in range(MAX_SPLITS + 1):
+        upper = np.maximum(np.maximum(da, db), dc) + _covering_radius(a, b, c)
+        open_ = upper > max(seen, floor) + tolerance
+        if (~open_).any():
+            closed = max(closed, float(upper[~open_].max()))
+        if not open_.any():
+            converged = True
+            break
+        if 3 * int(open_.sum()) > budget:
+            break
+        budget -= 3 * int(open_.sum())
+        a, b, c, da, db, dc = (x[open_] for x in (a, b, c, da, db, dc))
+        ab, bc, ca = 0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a)
+        mids = to.distance(np.concatenate([ab, bc, ca]))
+        n = len(a)
+        dab, dbc, dca = mids[:n], mids[n:2 * n], mids[2 * n:]
+        seen = max(seen, float(mids.max()))
+        # Four children: three at the corners and the middle one.
+        a, b, c = (np.concatenate(x) for x in ((a, ab, ca, ab), (ab, b, bc, bc), (ca, bc, c, ca)))
+        da, db, dc = (np.concatenate(x) for x in ((da, dab, dca, dab), (dab, db, dbc, dbc),
+                                                  (dca, dbc, dc, dca)))
+    if not converged:  # the pieces still open bound themselves
+        upper = np.maximum(np.maximum(da, db), dc) + _covering_radius(a, b, c)
+        closed = max(closed, float(upper.max()))
+    bound = max(closed, seen)
+    return OneSided(bound=bound, seen=seen, mean=float(at_vertex.mean()),
+                    p99=float(np.percentile(at_vertex, 99)), converged=converged)
+
+
+def hausdorff_bound(mesh: Mesh, reference: Mesh, tolerance: float | None = None,
+                    reference_target: _Target | None = None) -> Hausdorff:
+    """Both one-sided bounds between ``mesh`` and ``reference``.
+
+    ``reference_target`` (``distance_target(reference)``) lets a caller
+    measuring many meshes against one reference build its search tree once.
+    """
+    # The reference is the finer mesh as a rule, so its direction converges
+    # fast; the other direction need only be resolved above it.
+    backward = max_distance_bound(reference, _Target(mesh, reference.center), tolerance)
+    forward = max_distance_bound(mesh, reference_target or _Target(reference), tolerance,
+                                 floor=backward.bound)
+    return Hausdorff(forward, backward)
+
+
+def surface_samples(mesh: Mesh, spacing: float) -> np.ndarray:
+    """Vertices, centroids, and each triangle's barycentric grid with cells no longer
+    than ``spacing`` (triangles shorter than that give their centroid alone)."""
+    v, f = mesh.vertices, mesh.faces
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    parts = [v, (a + b + c) / 3.0]
+    longest = np.sqrt(np.max([np.einsum("ij,ij->i", e, e) for e in (b - a, c - b, a - c)], axis=0))
+    steps = np.ceil(longest / max(float(spacing), 1e-300)).astype(np.int64)
+    for n in np.unique(steps[steps >= 2]):
+        sel = steps == n
+        i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
+        inner = (i + j <= n) & ~(((i == 0) | (i == n)) & ((j == 0) | (j == n)))
+        wi, wj = i[inner] / n, j[inner] / n
+        wk = 1.0 - wi - wj
+        # Grid points of every selected triangle (corners are among the vertices).
+        parts.append((wk[None, :, None] * a[sel][:, None] + wi[None, :, None] * b[sel][:, None]
+                      + wj[None, :, None] * c[sel][:, None]).reshape(-1, 3))
+    return np.concatenate(parts)
+
+
+@dataclass(frozen=True)
+class Sampled:
+    """One-sided maxima and summaries over dense samples, both directions."""
+
+    forward: float  # mesh -> reference, largest
+    backward: float  # reference -> mesh, largest
+    forward_p99: float
+    backward_p99: float
+    samples: int
+
+    @property
+    def distance(self) -> float:
+        return max(self.forward, self.backward)
+
+
+def sampled_hausdorff(mesh: Mesh, reference: Mesh, spacing: float | None = None,
+                      reference_target: _Target | None = None) -> Sampled:
+    """The Hausdorff distance between ``mesh`` and ``reference`` over dense samples.
+
+    ``spacing`` defaults to the reference's median edge, so the coarser mesh
+    is sampled as finely as the finer one.
+    """
+    if spacing is None:
+        rv, rf = reference.vertices, reference.faces
+        spacing = float(np.median(np.linalg.norm(rv[rf[:, 1]] - rv[rf[:, 0]], axis=1)))
+    to_ref = reference_target or _Target(reference)
+    forward = to_ref.distance(surface_samples(mesh, spacing))
+    back_points = surface_samples(reference, spacing)
+    backward = _Target(mesh, to_ref.origin).distance(back_points)
+    return Sampled(float(forward.max()), float(backward.max()),
+                   float(np.percentile(forward, 99)), float(np.percentile(backward, 99)),
+                   len(forward) + len(back_points))
+
+
+def distance_target(mesh: Mesh, origin: np.ndarray | None = None) -> _Target:
+    """A reusable target for distances to ``mesh`` (coordinates taken relative to
+    ``origin``, default its bounding-box centre)."""
+    return _Target(mesh, origin)
