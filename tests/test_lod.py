@@ -284,3 +284,22 @@ def test_level_cache_hits_and_rebuilds_a_damaged_entry(tmp_path):
     entry.write_bytes(b"not an npz")
     rebuilt, hit = cache.get_or_build(full)
     assert not hit and rebuilt.face_counts == chain.face_counts
+
+
+def test_a_level_keeps_the_full_meshs_anchor_and_cube_grid():
+    from pystipple.render.mapper import StippleMapper
+
+    full = _bumpy_sphere(5, offset=(1e5, 0.0, 0.0))
+    level = build_levels(full).levels[2].mesh
+    assert not np.allclose(level.center, full.center, atol=1e-9)  # its own box differs
+    own = StippleMapper(full)
+    same = StippleMapper(full, anchor=full.center)
+    np.testing.assert_array_equal(own.vertex_data, same.vertex_data)
+    drawn = StippleMapper(level, anchor=own.anchor)
+    np.testing.assert_array_equal(drawn.anchor, own.anchor)
+    # Positions relative to the shared anchor are the level's vertices, to float32.
+    back = drawn.vertex_data[:, :3].astype(np.float64) + drawn.anchor
+    np.testing.assert_allclose(np.sort(back, axis=0), np.sort(level.vertices, axis=0),
+                               atol=1e-5 * 10)
+    with pytest.raises(InputError, match="anchor"):
+        StippleMapper(level, anchor=(np.nan, 0, 0))

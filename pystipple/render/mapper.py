@@ -30,9 +30,11 @@ class StippleMapper:
     triangles are in a cache-friendly order (see ``geometry.vertex_order``).
     """
 
-    def __init__(self, mesh, cache_features=True):
+    def __init__(self, mesh, cache_features=True, anchor=None):
         """``cache_features``: keep feature-line and tone precomputation on disk
-        (``geometry.feature_cache``)."""
+        (``geometry.feature_cache``).  ``anchor``: the point positions are stored
+        relative to (None: the bounding-box centre); a level of detail passes its full
+        mesh's, so that it keeps the full mesh's cube grid (``surfaces.levels``)."""
         if not isinstance(mesh, Mesh):
             raise TypeError("StippleMapper needs a pystipple.geometry.mesh.Mesh")
         self.mesh = mesh
@@ -41,7 +43,13 @@ class StippleMapper:
         # The arrays freeze the geometry, so its bounds are computed once too.
         self.bounds = mesh.bounds
         self.bounds.flags.writeable = False
-        self.anchor = 0.5 * (self.bounds[0] + self.bounds[1])
+        if anchor is None:
+            self.anchor = 0.5 * (self.bounds[0] + self.bounds[1])
+        else:
+            self.anchor = np.asarray(anchor, dtype=np.float64).reshape(3).copy()
+            if not np.all(np.isfinite(self.anchor)):
+                raise InputError(f"must be three finite numbers, got {anchor!r}",
+                                 mesh.source or mesh.name, "anchor")
         self.closed = mesh.is_closed()
         faces = outward_faces(mesh, self.closed)
         normals = mesh.normals
