@@ -97,7 +97,7 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
     """
     if decide not in ("gl", "twin"):
         raise ValueError(f"decide must be 'gl' or 'twin', not {decide!r}")
-    states = renderer.advance_levels(height)  # once, for the whole image and every pass
+    states = renderer.advance_levels(height, width)  # once, for the whole image and every pass
     box = covered_box(renderer, width, height)  # outside it no surface: no pass draws there
     # CPU work while GL draws: GL calls and NumPy let go of the GIL
     wait_for_lines = start_line_samples(window, renderer, width, height, overlap_lines)

@@ -1,4 +1,7 @@
-"""Actor: a mapper (the prepared mesh) with a Property and its own cube levels across frames."""
+"""Actor: a mapper (the prepared mesh) with a Property and its own cube levels across frames,
+and the level of detail it draws."""
+
+import importlib.util
 
 import numpy as np
 
@@ -7,13 +10,21 @@ from .cube_size import CubeLevels
 from .mapper import StippleMapper
 from .property import Property
 
+AUTO_LOD = 0.5  # pixels, for meshes with AUTO_FACES_PER_PIXEL or more faces per covered pixel
+AUTO_FACES_PER_PIXEL = 2.0
+
 
 class Actor:
     """One drawn object.  Pass a mesh (any ``as_mesh`` input) or a ``StippleMapper``
     to share: actors made from one mapper share its upload.
 
     The cube levels follow the frames this actor is drawn in; they start
-    afresh when a new property changes what they are made from.
+    afresh when a new property changes what they are made from.  With a
+    level of detail (``Property.lod``) each frame draws the coarsest
+    simplified level whose error projects to at most that many pixels
+    (``render.lod``), through its own mapper with this actor's anchor, cube
+    levels and tone terms; levels are built once, on first use, and kept on
+    disk (``surfaces.levels``).
     """
 
     def __init__(self, mesh, property=None, name=None, **property_fields):
@@ -30,6 +41,63 @@ class Actor:
         self.property = property if property is not None else Property(**property_fields)
         self.visible = True
         self.last_state = None  # the CubeState of the last frame drawn
+        self.drawn_mapper = self.mapper  # the mapper of the level the last frame drew
+        self.last_lod = None  # {"level", "faces", "error_px"} of that frame; None: LOD off
+        self._chain = None
+        self._level_mappers = {}
+        self._choice = None
+
+    # -- levels of detail --------------------------------------------------
+    def lod_epsilon(self, camera, width, height):
+        """The pixel error allowed this frame, or None (LOD off)."""
+        lod = self._property.lod
+        if lod == "off":
+            return None
+        if lod is not None:
+            return lod
+        if self.mapper.face_count < AUTO_FACES_PER_PIXEL * 1024 or \
+                any(importlib.util.find_spec(m) is None for m in ("pymeshlab", "scipy")):
+            return None
+        from .lod import covered_pixels
+
+        covered = covered_pixels(camera, self.bounds, width, height)
+        return AUTO_LOD if self.mapper.face_count >= AUTO_FACES_PER_PIXEL * covered else None
+
+    def level_chain(self):
+        """The LevelChain of this actor's mesh (built, or read from disk, on first use)."""
+        if self._chain is None:
+            from ..surfaces.levels import LevelCache
+
+            self._chain, _ = LevelCache().get_or_build(self.mesh, progress=True)
+        return self._chain
+
+    def level_mapper(self, index):
+        """The mapper of level ``index`` (0: the actor's own)."""
+        if index == 0:
+            return self.mapper
+        if index not in self._level_mappers:
+            level = self.level_chain()[index]
+            self._level_mappers[index] = StippleMapper(
+                level.mesh, cache_features=self.mapper.cache_features, anchor=self.mapper.anchor,
+                carried_from=(self.mapper, level.source_vertex))
+        return self._level_mappers[index]
+
+    def choose_detail(self, camera, width, height):
+        """Pick this frame's level (``drawn_mapper``, ``last_lod``)."""
+        epsilon = self.lod_epsilon(camera, width, height)
+        if epsilon is None:
+            self.drawn_mapper, self.last_lod = self.mapper, None
+            return self.drawn_mapper
+        from .lod import LevelChoice
+
+        chain = self.level_chain()
+        if self._choice is None or self._choice.epsilon != epsilon:
+            self._choice = LevelChoice(chain.errors, epsilon)
+        pick = self._choice.update(camera, self.bounds, width, height)
+        self.drawn_mapper = self.level_mapper(pick.index)
+        self.last_lod = {"level": pick.index, "faces": chain[pick.index].faces,
+                         "error_px": pick.error_px, "epsilon_px": epsilon}
+        return self.drawn_mapper
 
     @property
     def bounds(self):

@@ -63,6 +63,12 @@ class SurfaceDraw:
     round_dots: bool = False
     colour: bool = True  # False: into depth alone
     record: bool = True  # this draw reports the actor in the frame's records
+    mapper: Any = None  # the level of detail drawn (None: the actor's own mapper)
+    lod: dict | None = None  # that level's faces and projected error (None: LOD off)
+
+    @property
+    def drawn_mapper(self):
+        return self.actor.mapper if self.mapper is None else self.mapper
 
     @property
     def actor_id(self) -> int:
@@ -140,6 +146,7 @@ class DrawRecord:
     blend_weight: float
     dots: str
     lines: dict = field(default=None)
+    lod: dict = field(default=None)  # the level of detail drawn: level, faces, error_px
 
     def as_dict(self) -> dict:
         out = {"actor": self.actor, "faces": self.faces, "drawn_faces": self.drawn_faces,
@@ -147,4 +154,6 @@ class DrawRecord:
                "ratio": self.ratio, "blend_weight": self.blend_weight, "dots": self.dots}
         if self.lines is not None:
             out["lines"] = self.lines
+        if self.lod is not None:
+            out["lod"] = dict(self.lod)
         return out

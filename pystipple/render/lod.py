@@ -73,6 +73,22 @@ def projected_error(camera, bounds: np.ndarray, error: float, width: int, height
     return k * (math.tan(phi + alpha) - math.tan(phi))
 
 
+def covered_pixels(camera, bounds: np.ndarray, width: int, height: int) -> float:
+    """Pixels of the viewport the box ``bounds`` can cover (its projected corners' box;
+    the whole viewport when a corner lies behind the eye)."""
+    from .camera import box_corners
+
+    corners = np.c_[box_corners(bounds), np.ones(8)]
+    clip = corners @ (camera.projection_matrix(width / height) @ camera.view_matrix()).T
+    if np.any(clip[:, 3] <= 0):
+        return float(width * height)
+    ndc = clip[:, :2] / clip[:, 3:4]
+    lo = np.clip(ndc.min(axis=0), -1.0, 1.0)
+    hi = np.clip(ndc.max(axis=0), -1.0, 1.0)
+    return float(max((hi[0] - lo[0]) * width / 2.0, 0.0) * max((hi[1] - lo[1]) * height / 2.0,
+                                                               0.0))
+
+
 def check_epsilon(epsilon, where: str = "lod", field: str = "lod") -> float:
     """A positive finite pixel count."""
     if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float)) \

@@ -30,11 +30,13 @@ class StippleMapper:
     triangles are in a cache-friendly order (see ``geometry.vertex_order``).
     """
 
-    def __init__(self, mesh, cache_features=True, anchor=None):
+    def __init__(self, mesh, cache_features=True, anchor=None, carried_from=None):
         """``cache_features``: keep feature-line and tone precomputation on disk
         (``geometry.feature_cache``).  ``anchor``: the point positions are stored
         relative to (None: the bounding-box centre); a level of detail passes its full
-        mesh's, so that it keeps the full mesh's cube grid (``surfaces.levels``)."""
+        mesh's, so that it keeps the full mesh's cube grid (``surfaces.levels``), and
+        ``carried_from = (full mapper, source vertex of each vertex)``: its tone-from-shape
+        terms are the full mesh's, carried to the nearest full-mesh vertex."""
         if not isinstance(mesh, Mesh):
             raise TypeError("StippleMapper needs a pystipple.geometry.mesh.Mesh")
         self.mesh = mesh
@@ -83,6 +85,7 @@ class StippleMapper:
         self._local = None
         self._shape_terms = None
         self._tone_shapes = {}
+        self._carried_from = carried_from
 
     def _local_mesh(self):
         if self._local is None:
@@ -102,6 +105,8 @@ class StippleMapper:
 
     def shape_terms(self):
         """The mesh's ShapeTerms (occlusion, curvature per vertex), each made on first use."""
+        if self._shape_terms is None and self._carried_from is not None:
+            self._shape_terms = _CarriedTerms(*self._carried_from)
         if self._shape_terms is None:
             from ..geometry.feature_cache import FeatureCache
             from ..geometry.shape_tone import ShapeTerms
@@ -172,6 +177,22 @@ class StippleMapper:
         stop = np.clip(first + count, lo, hi)
         keep = stop > start
         return start[keep], stop[keep] - start[keep]
+
+class _CarriedTerms:
+    """A level's tone terms: the full mesh's, read at each vertex's source vertex."""
+
+    def __init__(self, full, source_vertex):
+        self.full = full
+        self.source_vertex = np.asarray(source_vertex, dtype=np.int64)
+
+    @property
+    def occlusion(self):
+        return self.full.shape_terms().occlusion[self.source_vertex]
+
+    @property
+    def curvature(self):
+        return self.full.shape_terms().curvature[self.source_vertex]
+
 
 def _has_area(local, faces, face_normals, scale, relative=1e-12):
     """True when some triangle has a height above rounding noise.

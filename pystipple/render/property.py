@@ -16,6 +16,17 @@ from .tone import Tone
 BLENDS = (None, True, False, "octave")
 
 
+def check_lod(value, where="property", field="lod"):
+    """None (automatic), "off", or a positive number of pixels (a float)."""
+    if value is None or value == "auto":
+        return None
+    if value == "off" or value is False:
+        return "off"
+    from .lod import check_epsilon
+
+    return check_epsilon(value, where, field)
+
+
 @dataclass(frozen=True)
 class Property:
     """Style, colour and opacities (in [0, 1]), material, texture and cube-size settings."""
@@ -40,6 +51,9 @@ class Property:
     lines: Lines = None  # silhouettes and feature lines; None: no line pass
     tone: Tone = None  # tone from shape (occlusion, curvature, depth); None: reflection only
     dot_shape: str = DEFAULT_DOT_SHAPE  # "round" or "square" at 2 px per texel and more
+    # Levels of detail: the largest error in pixels a simplified level may show (see
+    # render.lod), "off", or None: AUTO_LOD for meshes with many faces per covered pixel.
+    lod: object = None
 
     def __post_init__(self):
         check_style(self.style)
@@ -47,6 +61,7 @@ class Property:
         object.__setattr__(self, "tone", Tone.of(self.tone))
         check_hit(self.hit)
         check_dot_shape(self.dot_shape)
+        object.__setattr__(self, "lod", check_lod(self.lod))
         object.__setattr__(self, "color", check_color(self.color))
         for name in ("opacity", "dot_opacity"):
             value = getattr(self, name)

@@ -100,8 +100,10 @@ class Renderer:
             actor.reset_levels()
         return self.camera
 
-    def advance_levels(self, height: int) -> dict:
-        """Fit the clipping range and advance every visible actor's cube levels by one frame.
+    def advance_levels(self, height: int, width: int | None = None) -> dict:
+        """Fit the clipping range, advance every visible actor's cube levels by one frame and
+        pick the level of detail it draws (``Actor.choose_detail``; ``width`` defaults to
+        ``height``).
 
         Returns {id(actor): CubeState}.  ``plan`` does this itself unless given
         ``states``; a frame drawn in parts or tiles does it once and hands the
@@ -116,6 +118,7 @@ class Renderer:
                 state = actor.levels(texture.size).update(
                     self.camera.world_per_pixel(actor.center, height))
                 actor.last_state = states[id(actor)] = state
+                actor.choose_detail(self.camera, width or height, height)
         return states
 
     # -- planning ----------------------------------------------------------
@@ -142,7 +145,7 @@ class Renderer:
         """
         cam = self.camera
         if states is None:
-            states = self.advance_levels(height)
+            states = self.advance_levels(height, width)
         measuring = style == MEASUREMENT_STYLE
         view = cam.view_matrix()
         bounds = self.bounds()
@@ -210,8 +213,8 @@ class Renderer:
                                  blend=state.blend_weight > 0.0, hit=prop.hit, tone=prop.tone,
                                  round_dots=round_dots)
         ranges = None
+        mapper = actor.drawn_mapper
         if skip_back_clusters and self.cluster_culling:
-            mapper = actor.mapper
             if cam.orthographic:
                 ranges = mapper.draw_ranges(cull_direction=cam.direction_of_projection,
                                             nearest_first=self.front_to_back)
@@ -219,11 +222,11 @@ class Renderer:
                 ranges = mapper.draw_ranges(cull_eye=cam.position - mapper.anchor,
                                             nearest_first=self.front_to_back)
         if part is not None:
-            ranges = actor.mapper.part_ranges(ranges, *part)
+            ranges = mapper.part_ranges(ranges, *part)
         return SurfaceDraw(actor, index, prop, chosen, defines, texture, state,
                            view @ actor.model_matrix(), faces, ranges,
                            depth_range(bounds, view) if prop.tone is not None else None,
-                           round_dots, colour, record)
+                           round_dots, colour, record, mapper, actor.last_lod)
 
     def _line_pass(self, opaque, translucent, through, view, height):
         """The lines of opaque actors whose ``Lines.through`` is ``through``; with

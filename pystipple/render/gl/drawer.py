@@ -86,7 +86,8 @@ def draw_surface_pass(surface_pass: SurfacePass, resources, light) -> list[DrawR
                                           draw.actor.mapper.face_count, drawn, draw.style,
                                           state.cube_size, state.level, state.ratio,
                                           state.blend_weight,
-                                          "round" if draw.round_dots else "square"))
+                                          "round" if draw.round_dots else "square",
+                                          lod=draw.lod))
     finally:
         if surface_pass.blend:
             GL.glDepthMask(GL.GL_TRUE)
@@ -100,7 +101,7 @@ def draw_surface(draw: SurfaceDraw, resources, light) -> int:
 
     prop = draw.property
     state = draw.state
-    mapper = draw.actor.mapper
+    mapper = draw.drawn_mapper
     program = resources.stipple_program(draw.style, draw.texture, draw.defines)
     GL.glMatrixMode(GL.GL_MODELVIEW)
     GL.glLoadMatrixd(draw.modelview.T)

@@ -74,7 +74,7 @@ class SplitWindow:
         """Draw a frame; return it as an (H, W, 4) uint8 array, top row first."""
         if not self.splits(renderer):
             return self._threads[0].submit(self.windows[0].render, renderer).result()
-        states = renderer.advance_levels(self.height)
+        states = renderer.advance_levels(self.height, self.width)
         jobs = [thread.submit(window.render_part, renderer, states, (k, self.parts))
                 for k, (thread, window) in enumerate(zip(self._threads, self.windows))]
         parts = [job.result() for job in jobs]

@@ -77,7 +77,7 @@ def tiled_bands(window, renderer, width, height, tile=DEFAULT_TILE, progress=Fal
     rows = split(width, height, side)
     target = TileTarget(window, side)
     if states is None:
-        states = renderer.advance_levels(height)  # once, for the whole image
+        states = renderer.advance_levels(height, width)  # once, for the whole image
     bar = None
     if progress:
         from tqdm import tqdm

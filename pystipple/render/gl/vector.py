@@ -65,7 +65,7 @@ def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE, states=N
     from ..screen_box import covered_box
 
     if states is None:
-        states = renderer.advance_levels(height)
+        states = renderer.advance_levels(height, width)
     if box is None:
         box = covered_box(renderer, width, height)
     side, tiles = box_tiles(box, width, height, tile)
