@@ -33,7 +33,7 @@ VOLUME_KEYS = ("source", "spacing", "labels")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
                   "role", "style", "color", "opacity", "dot_opacity", "visible", "filters",
                   "material", "lines", "tone", "dots", "texture_screen_size", "blend",
-                  "start_cube_size")
+                  "start_cube_size", "lod")
 MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
@@ -347,7 +347,8 @@ def _structure(index, table, scene, scene_path):
                                                           low_open=True),
                              blend=_blend(table.get("blend"), where),
                              start_cube_size=s.number("start_cube_size", None, 0.0,
-                                                      low_open=True))
+                                                      low_open=True),
+                             lod=_lod(table.get("lod"), where))
     spec.visible = s.boolean("visible", True)
     spec.filters = _filters(table.get("filters", {}), where)
     return spec
@@ -455,6 +456,16 @@ def _blend(value, where):
     if value is None or isinstance(value, bool) or value == "octave":
         return value
     raise InputError(f"expected true, false or \"octave\", got {_shown(value)}", where, "blend")
+
+
+def _lod(value, where):
+    """A structure's ``lod``: a positive number of pixels, "off" or "auto" (the default)."""
+    from ..render.property import check_lod
+
+    if isinstance(value, str) and value not in ("off", "auto"):
+        raise InputError(f"expected a positive number of pixels, 'off' or 'auto', got "
+                         f"{value!r}", where, "lod")
+    return check_lod(value, where, "lod")
 
 
 def _material(table, where):

@@ -45,6 +45,7 @@ class RenderOptions:
     line_width: float | None = None
     line_color: tuple | None = None
     tone: Tone | bool | None = None
+    lod: float | str | None = None  # error in px, "off", or None: each structure's own
     azimuth: float = 0.0
     elevation: float = 0.0
     zoom: float = 1.0
@@ -87,6 +88,10 @@ class RenderOptions:
             object.__setattr__(self, "lines", kinds)
         if self.tone is not None and self.tone is not False and not isinstance(self.tone, Tone):
             raise InputError(f"expected a Tone, False or None, got {self.tone!r}", SOURCE, "tone")
+        if self.lod is not None:
+            from ..render.property import check_lod
+
+            object.__setattr__(self, "lod", check_lod(self.lod, SOURCE, "lod") or "auto")
         for name in ("ortho", "progress"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"expected true or false, got {getattr(self, name)!r}", SOURCE,
@@ -214,6 +219,17 @@ def parse_choice(choices):
     return parse
 
 
+def parse_lod(text: str):
+    """``off``, ``auto`` or a positive number of pixels."""
+    if str(text).strip().lower() in ("off", "auto"):
+        return str(text).strip().lower()
+    try:
+        return parse_positive(text)
+    except ValueError:
+        raise ValueError(f"expected a positive number of pixels, 'off' or 'auto', got {text!r}"
+                         ) from None
+
+
 # How each option is read from text (a manifest's columns; the command line's types).
 PARSERS = {
     "size": parse_size, "style": parse_choice(STYLES), "hit": parse_choice(HITS),
@@ -221,5 +237,5 @@ PARSERS = {
     "texture": str, "texture_screen_size": parse_positive, "cube_size": parse_positive,
     "lines": parse_line_kinds, "crease_angle": parse_positive, "line_width": parse_positive,
     "line_color": parse_rgb, "tone": parse_tone, "azimuth": parse_float,
-    "elevation": parse_float, "zoom": parse_positive, "ortho": parse_bool,
+    "elevation": parse_float, "zoom": parse_positive, "ortho": parse_bool, "lod": parse_lod,
 }

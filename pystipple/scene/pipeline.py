@@ -86,6 +86,8 @@ def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
                    if getattr(options, name)}
         if options.dots:
             changes["dot_shape"] = options.dots
+        if options.lod is not None:
+            changes["lod"] = options.lod
         for actor in renderer.actors:
             prop = actor.property.replace(**changes) if changes else actor.property
             actor.property = prop.replace(lines=line_settings(options, prop.lines),
@@ -102,7 +104,7 @@ def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
                         opacity=1.0 if options.opacity is None else options.opacity,
                         texture_screen_size=options.texture_screen_size,
                         cube_size=options.cube_size, hit=options.hit or DEFAULT_HIT,
-                        dot_shape=options.dots or DEFAULT_DOT_SHAPE,
+                        dot_shape=options.dots or DEFAULT_DOT_SHAPE, lod=options.lod,
                         lines=line_settings(options, None), tone=tone_settings(options, None))
         renderer = Renderer(texture=texture)
         renderer.title = name
