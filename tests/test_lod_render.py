@@ -35,7 +35,7 @@ def _render(mesh, size=128, **prop):
 
 
 def test_property_lod_values():
-    assert ps.Property().lod is None and ps.Property(lod="auto").lod is None
+    assert ps.Property().lod is None and ps.Property(lod="auto").lod == "auto"
     assert ps.Property(lod="off").lod == "off" and ps.Property(lod=1).lod == 1.0
     for bad in (0, -1, float("nan"), "fine", True):
         with pytest.raises(InputError, match="lod"):
@@ -49,19 +49,21 @@ def test_off_and_a_tiny_epsilon_draw_the_full_mesh_exactly(dense):
     tiny, _, actor, renderer = _render(dense, lod=1e-9)
     assert actor.last_lod["level"] == 0 and actor.drawn_mapper is actor.mapper
     np.testing.assert_array_equal(tiny, off)
-    # A small mesh is below the automatic threshold: the default is off, the same image.
-    import trimesh
-
-    small = Mesh(trimesh.creation.icosphere(3).vertices, trimesh.creation.icosphere(3).faces)
-    a, _, actor, _ = _render(small)
-    b, _, _, _ = _render(small, lod="off")
+    # The library's default is off; "auto" leaves a mesh under AUTO_MIN_FACES alone.
+    default, _, actor, _ = _render(dense)
     assert actor.last_lod is None
-    np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(default, off)
+    auto, _, actor, _ = _render(dense, lod="auto")
+    assert actor.last_lod is None
+    np.testing.assert_array_equal(auto, off)
 
 
-def test_automatic_lod_draws_fewer_faces_within_its_error(dense):
+def test_automatic_lod_draws_fewer_faces_within_its_error(dense, monkeypatch):
+    from pystipple.render import actor as actor_module
+
+    monkeypatch.setattr(actor_module, "AUTO_MIN_FACES", 10_000)  # this mesh counts as large
     off, off_mask, _, _ = _render(dense, lod="off")
-    image, mask, actor, renderer = _render(dense)  # automatic: 0.5 px
+    image, mask, actor, renderer = _render(dense, lod="auto")  # 0.5 px
     lod = actor.last_lod
     assert lod["epsilon_px"] == 0.5 and lod["level"] >= 1 and lod["error_px"] <= 0.5
     assert lod["faces"] == actor.level_chain()[lod["level"]].faces <= dense.face_count // 2
@@ -133,3 +135,25 @@ def test_scene_key_lod(tmp_path):
     (tmp_path / "b.toml").write_text(text.replace("1.5", '"fine"'))
     with pytest.raises(InputError, match="lod"):
         load_scene(tmp_path / "b.toml")
+
+
+def test_the_pipeline_defaults_to_auto(tmp_path):
+    import trimesh
+
+    from pystipple.scene.options import RenderOptions
+    from pystipple.scene.pipeline import build_renderer
+
+    mesh = tmp_path / "ball.stl"
+    trimesh.creation.icosphere(2).export(mesh)
+    assert build_renderer(mesh, RenderOptions()).actors[0].property.lod == "auto"
+    assert build_renderer(mesh, RenderOptions(lod="off")).actors[0].property.lod == "off"
+    assert build_renderer(mesh, RenderOptions(lod=3)).actors[0].property.lod == 3.0
+    scene = tmp_path / "a.toml"
+    scene.write_text(f'[[structure]]\nname = "ball"\nmesh = "{mesh}"\nlod = 1.5\n'
+                     f'[[structure]]\nname = "other"\nmesh = "{mesh}"\n')
+    lods = [a.property.lod for a in build_renderer(scene, RenderOptions()).actors]
+    assert lods == [1.5, "auto"]
+    assert [a.property.lod for a in build_renderer(scene, RenderOptions(lod="off")).actors] \
+        == ["off", "off"]
+    with pytest.raises(InputError, match="lod"):
+        RenderOptions(lod="fine")

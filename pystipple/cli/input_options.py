@@ -63,12 +63,13 @@ def add_input_options(p, default_size, positional=True, sequence=False):
                         f"2 x the texture's size and up): round (default {DEFAULT_DOT_SHAPE!r}; "
                         f"a disc with the texel's area, so the tone keeps its ink) or square "
                         f"(the texel itself). Below 2 px every dot is one texel")
-    p.add_argument("--lod", type=arguments.lod, metavar="PX|off",
+    p.add_argument("--lod", type=arguments.lod, metavar="PX|off|auto",
                    help="levels of detail: draw, per structure and frame, the coarsest "
                         "simplified level whose measured error projects to at most PX pixels "
                         "(levels are built once, by pymeshlab, and cached); off draws every "
-                        "face (default auto: 0.5 for meshes with 2 or more faces per covered "
-                        "pixel when pymeshlab is installed, else off)")
+                        "face (default auto: 0.5 for meshes of 100,000 faces or more with 2 "
+                        "or more faces per covered pixel when pymeshlab is installed, else off; "
+                        "a scene's lod keys where it has them)")
     p.add_argument("--lines", type=arguments.line_kinds, metavar="KINDS",
                    help="feature lines for every structure, comma-separated: silhouette, crease, "
                         "suggestive (suggestive contours), or none (default: none for a mesh, "

@@ -10,8 +10,11 @@ from .cube_size import CubeLevels
 from .mapper import StippleMapper
 from .property import Property
 
-AUTO_LOD = 0.5  # pixels, for meshes with AUTO_FACES_PER_PIXEL or more faces per covered pixel
+# lod="auto": AUTO_LOD pixels for meshes of AUTO_MIN_FACES faces or more with
+# AUTO_FACES_PER_PIXEL or more faces per covered pixel, when pymeshlab is installed.
+AUTO_LOD = 0.5
 AUTO_FACES_PER_PIXEL = 2.0
+AUTO_MIN_FACES = 100_000
 
 
 class Actor:
@@ -51,11 +54,11 @@ class Actor:
     def lod_epsilon(self, camera, width, height):
         """The pixel error allowed this frame, or None (LOD off)."""
         lod = self._property.lod
-        if lod == "off":
+        if lod is None or lod == "off":
             return None
-        if lod is not None:
+        if lod != "auto":
             return lod
-        if self.mapper.face_count < AUTO_FACES_PER_PIXEL * 1024 or \
+        if self.mapper.face_count < AUTO_MIN_FACES or \
                 any(importlib.util.find_spec(m) is None for m in ("pymeshlab", "scipy")):
             return None
         from .lod import covered_pixels

@@ -17,9 +17,9 @@ BLENDS = (None, True, False, "octave")
 
 
 def check_lod(value, where="property", field="lod"):
-    """None (automatic), "off", or a positive number of pixels (a float)."""
+    """None (unset: off), "off", "auto", or a positive number of pixels (a float)."""
     if value is None or value == "auto":
-        return None
+        return value
     if value == "off" or value is False:
         return "off"
     from .lod import check_epsilon
@@ -52,7 +52,8 @@ class Property:
     tone: Tone = None  # tone from shape (occlusion, curvature, depth); None: reflection only
     dot_shape: str = DEFAULT_DOT_SHAPE  # "round" or "square" at 2 px per texel and more
     # Levels of detail: the largest error in pixels a simplified level may show (see
-    # render.lod), "off", or None: AUTO_LOD for meshes with many faces per covered pixel.
+    # render.lod), "auto" (actor.AUTO_LOD for meshes with many faces per covered pixel:
+    # the command line's and scenes' default), or None / "off": every face, as before.
     lod: object = None
 
     def __post_init__(self):

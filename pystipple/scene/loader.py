@@ -459,7 +459,8 @@ def _blend(value, where):
 
 
 def _lod(value, where):
-    """A structure's ``lod``: a positive number of pixels, "off" or "auto" (the default)."""
+    """A structure's ``lod``: a positive number of pixels, "off" or "auto" (absent: None,
+    which the pipeline draws as "auto")."""
     from ..render.property import check_lod
 
     if isinstance(value, str) and value not in ("off", "auto"):

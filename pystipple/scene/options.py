@@ -45,7 +45,8 @@ class RenderOptions:
     line_width: float | None = None
     line_color: tuple | None = None
     tone: Tone | bool | None = None
-    lod: float | str | None = None  # error in px, "off", or None: each structure's own
+    lod: float | str | None = None  # error in px, "off", "auto"; None: each structure's own
+    # (a scene structure's lod key), else "auto"
     azimuth: float = 0.0
     elevation: float = 0.0
     zoom: float = 1.0
@@ -91,7 +92,7 @@ class RenderOptions:
         if self.lod is not None:
             from ..render.property import check_lod
 
-            object.__setattr__(self, "lod", check_lod(self.lod, SOURCE, "lod") or "auto")
+            object.__setattr__(self, "lod", check_lod(self.lod, SOURCE, "lod"))
         for name in ("ortho", "progress"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"expected true or false, got {getattr(self, name)!r}", SOURCE,
