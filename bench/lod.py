@@ -10,8 +10,9 @@ head scene's view (anterior, azimuth 30, elevation 10), stippled and shaded:
 * silhouette: pixels whose coverage (the attribute pass's mask) differs,
   over the pixels the full mesh covers;
 * tone error: mean absolute difference of the shaded images on covered pixels;
-* seconds of a 36-frame turn (``render_sequence``, 10 degrees a frame), and
-  the median frame time of a stippled turn.
+* seconds of a 36-frame turn (``render_sequence``, 10 degrees a frame, as
+  ``pystipple animate`` draws it), every mode once per round, the fastest of
+  three rounds (the modes share the machine's load alike).
 * dot persistence across a level switch, measured like a 1-degree turn
   (``coherence.dot_persistence``, 2 px per texel): the same view drawn with
   the full mesh and with the chosen level.
@@ -105,14 +106,18 @@ def _persistence(window, mesh, lod):
     return out
 
 
-def run(mesh, epsilons=EPSILONS, size=512, frames=36):
+def run(mesh, epsilons=EPSILONS, size=512, frames=36, rounds=3):
     import pystipple as ps
 
     rows = []
     with ps.OffscreenWindow(size, size) as window:
         full = {style: _frame(window, _renderer(mesh, style, "off"))
                 for style in ("stipple", "shade")}
-        base_seconds = _turn_seconds(window, mesh, "stipple", "off", frames)
+        turns = {mode: [] for mode in ("off", *epsilons)}
+        for _ in range(rounds):
+            for mode in turns:
+                turns[mode].append(_turn_seconds(window, mesh, "stipple", mode, frames))
+        base_seconds = min(turns["off"])
         for eps in epsilons:
             stip = _frame(window, _renderer(mesh, "stipple", eps))
             shade = _frame(window, _renderer(mesh, "shade", eps))
@@ -121,7 +126,7 @@ def run(mesh, epsilons=EPSILONS, size=512, frames=36):
             silhouette = float(np.count_nonzero(covered ^ stip[1]) / max(covered.sum(), 1))
             grey = lambda im: im[..., :3].astype(np.float64).mean(axis=-1) / 255.0  # noqa: E731
             tone = float(np.abs(grey(full["shade"][0]) - grey(shade[0]))[covered].mean())
-            seconds = _turn_seconds(window, mesh, "stipple", eps, frames)
+            seconds = min(turns[eps])
             rows.append({"epsilon_px": eps, "faces": stip[2].get("faces", mesh.face_count),
                          "level": stip[2].get("level", 0), "error_px": stip[2].get("error_px"),
                          "dots_within_1px": share, "dots": dots,
@@ -130,9 +135,15 @@ def run(mesh, epsilons=EPSILONS, size=512, frames=36):
                          "speedup": round(base_seconds / seconds, 3)})
             print(json.dumps(rows[-1]), flush=True)
         persistence = _persistence(window, mesh, 0.5)
-    return {"faces": mesh.face_count, "size": size, "frames": frames,
-            "off_turn_seconds": round(base_seconds, 3), "rows": rows,
-            "persistence_at_0.5": persistence}
+    from pystipple.surfaces.levels import LevelCache
+
+    chain, _ = LevelCache().get_or_build(mesh)
+    return {"faces": mesh.face_count, "size": size, "frames": frames, "rounds": rounds,
+            "off_turn_seconds": round(base_seconds, 3),
+            "turn_seconds_all": {str(k): [round(x, 3) for x in v] for k, v in turns.items()},
+            "rows": rows, "persistence_at_0.5": persistence,
+            "chain": {"faces": chain.face_counts, "error_mm": [round(float(e), 4)
+                                                               for e in chain.errors]}}
 
 
 def plot(result, path):

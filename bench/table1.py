@@ -27,7 +27,10 @@ OURS = ("shade", "stipple")
 PEERS = ("plain", "plain_culled", "pyrender", "pyrender_flat")
 LABELS = {"shade": "ours shading", "stipple": "ours stippling", "plain": "plain PyOpenGL",
           "plain_culled": "plain PyOpenGL culled", "pyrender": "pyrender default",
-          "pyrender_flat": "pyrender FLAT", "stipple_lines": "ours stippling + lines"}
+          "pyrender_flat": "pyrender FLAT", "stipple_lines": "ours stippling + lines",
+          "stipple_lod": "ours stippling, --lod 0.5"}
+LOD = "stipple_lod"
+LOD_PX = 0.5
 
 
 def build_parser(parser=None):
@@ -48,6 +51,8 @@ def build_parser(parser=None):
     p.add_argument("--no-breakdown", action="store_true",
                    help="skip the per-row cost breakdown (frames at an 8 x 8 viewport, without "
                         "the triangle draw, with read-back)")
+    p.add_argument("--no-lod", action="store_true",
+                   help="skip the levels-of-detail column (stippling at --lod 0.5)")
     p.add_argument("--no-lines", action="store_true",
                    help="skip the lines on/off column (stippling with silhouettes and creases "
                         f"at {LINES_CREASE_ANGLE:g} degrees)")
@@ -56,8 +61,11 @@ def build_parser(parser=None):
     return p
 
 
-def _our_mode(mesh, window, style, degrees, read=False, draw_triangles=True, front_to_back=True):
+def _our_mode(mesh, window, style, degrees, read=False, draw_triangles=True, front_to_back=True,
+              lod=None):
     """One timed frame of ours: draw (and read back, with ``read``) then glFinish.
+
+    ``lod``: the Property's level of detail (None: off, the paper's reproduction).
 
     ``draw_triangles=False`` leaves the triangle draw out: what remains is the
     Python and GL-state work of a frame.  ``front_to_back=False`` draws the
@@ -69,9 +77,12 @@ def _our_mode(mesh, window, style, degrees, read=False, draw_triangles=True, fro
     from pystipple.render.renderer import Renderer
 
     renderer = Renderer()
-    renderer.add_actor(mesh, style=style)
+    renderer.add_actor(mesh, style=style, lod=lod)
     renderer.reset_camera()
     renderer.front_to_back = front_to_back
+    if lod is not None:
+        window.render(renderer)  # levels built (or read from disk) before the clock starts
+        renderer.reset_camera()
     real_draw = gl_mapper.MeshBuffers.draw
 
     def draw(index):
@@ -146,6 +157,28 @@ def _lines_mode(mesh, window, degrees):
     return draw
 
 
+def _lod_agreement(mesh, window):
+    """The first frame at --lod LOD_PX against --lod off: faces drawn, projected error,
+    dots within 1 px, silhouette pixels differing (bench/lod.py's measures)."""
+    from pystipple.render.renderer import Renderer
+
+    from .lod import _dots_within
+
+    out = {}
+    for lod in (None, LOD_PX):
+        renderer = Renderer()
+        actor = renderer.add_actor(mesh, style="stipple", lod=lod)
+        renderer.reset_camera()
+        out[lod] = (window.render(renderer), window.render_attributes(renderer)["mask"],
+                    actor.last_lod)
+    (full, full_mask, _), (image, mask, lod) = out[None], out[LOD_PX]
+    share, dots = _dots_within(full, image, full_mask, mask)
+    return {"epsilon_px": LOD_PX, "faces": lod["faces"] if lod else mesh.face_count,
+            "level": lod["level"] if lod else 0, "error_px": lod["error_px"] if lod else 0.0,
+            "dots_within_1px": share, "dots": dots,
+            "silhouette_differs": float((full_mask ^ mask).sum() / max(full_mask.sum(), 1))}
+
+
 def lines_cost(stats):
     """Frame time added by the lines, as a fraction of the stippled frame's; None if not run."""
     if LINES not in stats:
@@ -207,7 +240,8 @@ def run(args):
         info = machine(gl_strings())
         info["pyrender"] = peers.pyrender_version() if use_pyrender else None
         modes_per_row = len(OURS) * (1 + (0 if args.no_breakdown else len(BREAKDOWN))) \
-            + (0 if args.no_peers else 2 + 2 * use_pyrender) + (0 if args.no_lines else 1)
+            + (0 if args.no_peers else 2 + 2 * use_pyrender) + (0 if args.no_lines else 1) \
+            + (0 if args.no_lod else 1)
         total = len(rows) * modes_per_row * (args.frames + args.warmup)
         bar = tqdm(total=total, desc="table1", unit="frame", disable=args.quiet, file=sys.stderr)
         for row in rows:
@@ -219,6 +253,12 @@ def run(args):
             if tiny_window is not None:
                 modes.update(_breakdown_modes(mesh, window, tiny_window, split_window,
                                               args.degrees))
+            lod_agreement = None
+            if not args.no_lod:
+                bar.set_postfix_str(f"{row.model}: levels of detail")
+                modes[LOD] = _our_mode(mesh, window, "stipple", args.degrees, lod=LOD_PX)
+                lod_agreement = _lod_agreement(mesh, window)
+                bar.set_postfix_str(row.model)
             if not args.no_lines:
                 bar.set_postfix_str(f"{row.model}: line features")
                 modes[LINES] = _lines_mode(mesh, window, args.degrees)
@@ -237,6 +277,7 @@ def run(args):
                 peer.close()
             stats = {name: summary(s) for name, s in samples.items()}
             results.append(_row_result(row, mesh, mesh_info, stats, started))
+            results[-1]["lod"] = lod_agreement
         bar.close()
         # Counted after frames were drawn: llvmpipe starts its threads lazily.
         info["llvmpipe_threads"] = llvmpipe_threads()
@@ -354,6 +395,26 @@ def format_table(report):
             text += (f"; Thorax >= 1.8x the plain loop: {g['thorax_over_plain']:.2f}x "
                      f"({'met' if g['thorax_over_plain_met'] else 'missed'})")
         lines += ["", text]
+    if any(r.get("lod") for r in report["rows"]):
+        lines += ["", f"Levels of detail (--lod {LOD_PX:g}; the columns above are --lod off, the "
+                      f"paper's reproduction). Faces drawn on the first frame and the image "
+                      f"agreement with --lod off there; rows whose mesh was subdivided up to "
+                      f"the paper's count are stand-ins, not native resolution:", "",
+                  "| Model | Polygons | mesh | faces drawn | projected error (px) "
+                  "| ours stippling | with --lod | dots within 1 px | silhouette differs |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for r in report["rows"]:
+            lod = r.get("lod")
+            if not lod:
+                continue
+            src = r["mesh"].get("source_faces")
+            kind = ("subdivided" if src is not None and src < r["polygons"] else "native"
+                    if src == r["polygons"] else "decimated")
+            share = "-" if lod["dots_within_1px"] is None else f"{lod['dots_within_1px']:.1%}"
+            lines.append(f"| {r['model']} | {r['polygons']:,} | {kind} | {lod['faces']:,} | "
+                         f"{lod['error_px']:.2f} | {_fmt(r['modes']['stipple']['fps'])} | "
+                         f"{_fmt(r['modes'][LOD]['fps'])} | {share} | "
+                         f"{lod['silhouette_differs']:.2%} |")
     if any(r.get("lines_cost") is not None for r in report["rows"]):
         lines += ["", f"Lines on/off: stippling with silhouettes and creases at "
                       f"{LINES_CREASE_ANGLE:g} degrees (width 1.5 px), in the same interleaved run:",

@@ -37,7 +37,10 @@ def test_table1_runs_and_its_outputs_parse(tmp_path):
     assert [r["model"] for r in report["rows"]] == ["Kidney", "Thorax"]
     for row in report["rows"]:
         assert within(row["polygons"], round(row["polygons_paper"] * 0.005))
-        assert {"shade", "stipple", "plain", "plain_culled"} <= set(row["modes"])
+        assert {"shade", "stipple", "plain", "plain_culled", "stipple_lod"} <= set(row["modes"])
+        # Meshes this small get no levels: --lod draws every face, the same image.
+        assert row["lod"]["faces"] == row["polygons"] and row["lod"]["level"] == 0
+        assert row["lod"]["silhouette_differs"] == 0.0
         for m in row["modes"].values():
             assert m["frames"] == 2 and m["fps"] == pytest.approx(1000.0 / m["ms"], rel=1e-6)
         assert row["ratio"] == pytest.approx(row["modes"]["stipple"]["fps"] / row["modes"]["shade"]["fps"])
