@@ -46,6 +46,7 @@ class Actor:
         self.last_state = None  # the CubeState of the last frame drawn
         self.drawn_mapper = self.mapper  # the mapper of the level the last frame drew
         self.last_lod = None  # {"level", "faces", "error_px"} of that frame; None: LOD off
+        self.progress = None  # the level build's bar: None on a terminal only, False never
         self._chain = None
         self._level_mappers = {}
         self._choice = None
@@ -71,7 +72,10 @@ class Actor:
         if self._chain is None:
             from ..surfaces.levels import LevelCache
 
-            self._chain, _ = LevelCache().get_or_build(self.mesh, progress=True)
+            import sys
+
+            bar = sys.stderr.isatty() if self.progress is None else bool(self.progress)
+            self._chain, _ = LevelCache().get_or_build(self.mesh, progress=bar)
         return self._chain
 
     def level_mapper(self, index):

@@ -119,6 +119,8 @@ def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
 
     # a bar on a terminal only, and never when progress is off
     precompute(renderer.actors, progress=None if options.progress else False)
+    for actor in renderer.actors:  # the levels of detail's build, likewise
+        actor.progress = None if options.progress else False
     renderer.camera.azimuth(options.azimuth)
     renderer.camera.elevation(options.elevation)
     renderer.camera.zoom(options.zoom)
