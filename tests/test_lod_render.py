@@ -157,3 +157,15 @@ def test_the_pipeline_defaults_to_auto(tmp_path):
         == ["off", "off"]
     with pytest.raises(InputError, match="lod"):
         RenderOptions(lod="fine")
+
+
+def test_the_viewer_takes_lod(tmp_path):
+    import trimesh
+
+    from pystipple.view.source import open_source
+
+    mesh = tmp_path / "ball.stl"
+    trimesh.creation.icosphere(2).export(mesh)
+    assert open_source(mesh).renderer.actors[0].property.lod == "auto"
+    assert open_source(mesh, lod=2.0).renderer.actors[0].property.lod == 2.0
+    assert open_source(mesh, lod="off").renderer.actors[0].property.lod == "off"

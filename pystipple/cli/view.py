@@ -39,6 +39,8 @@ def register(sub):
     p.add_argument("--fast-drag", action="store_true",
                    help="draw moving frames without feature lines (a quarter less work on the "
                         "liver scene); still frames, saves and exports keep them")
+    p.add_argument("--lod", type=arguments.lod, metavar="PX|off|auto",
+                   help="levels of detail, as pystipple render --lod (default auto)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     from ..render.platforms import PLATFORMS
 
@@ -62,4 +64,4 @@ def run(args):
     return run_viewer(args.input, width, height, host=args.host, port=args.port, save=args.save,
                       open_browser=not args.no_browser, announce=lambda url: print(url, flush=True),
                       platform=args.platform, progress=not args.no_progress,
-                      lines_moving=not args.fast_drag)
+                      lines_moving=not args.fast_drag, lod=args.lod)

@@ -43,7 +43,7 @@ def _log_to_stderr():
 
 def run_viewer(input_path, width=512, height=512, host="127.0.0.1", port=0, save=None,
                open_browser=True, announce=print, platform=None, progress=True,
-               lines_moving=True) -> int:
+               lines_moving=True, lod=None) -> int:
     """Serve the view of ``input_path`` until SIGINT or SIGTERM; ``announce(url)`` is called
     first thing once the server listens.  Returns the exit status (0)."""
     require("tornado", "pystipple view (the web server)")
@@ -53,7 +53,7 @@ def run_viewer(input_path, width=512, height=512, host="127.0.0.1", port=0, save
 
     log = _log_to_stderr()
     save_path = resolve_save_path(input_path, save)
-    source = open_source(input_path, progress=progress)
+    source = open_source(input_path, progress=progress, lod=lod)
     engine = ViewEngine(source, width, height, platform=platform, lines_moving=lines_moving)
     engine.executor.submit(engine.open).result()
     state = initial_state(source)

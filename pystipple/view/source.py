@@ -16,13 +16,13 @@ from pathlib import Path
 from ..errors import InputError
 
 
-def build_renderer(source, progress=False):
-    """The Renderer ``pystipple render INPUT`` draws, with no other option given, for a path,
-    a Mesh or a built Scene (``scene.pipeline``)."""
+def build_renderer(source, progress=False, lod=None):
+    """The Renderer ``pystipple render INPUT`` draws, with no other option given but ``lod``
+    (``--lod``), for a path, a Mesh or a built Scene (``scene.pipeline``)."""
     from ..scene.options import RenderOptions
     from ..scene.pipeline import build_renderer as build
 
-    return build(source, RenderOptions(progress=progress))
+    return build(source, RenderOptions(progress=progress, lod=lod))
 
 
 @dataclass
@@ -61,7 +61,7 @@ class ViewSource:
                                "dot_opacity": prop.dot_opacity, "dots": prop.dot_shape}]}
 
 
-def open_source(input_path, progress=False) -> ViewSource:
+def open_source(input_path, progress=False, lod=None) -> ViewSource:
     """Build the renderer for ``input_path`` (mesh, scene or segmentation)."""
     from ..scene.pipeline import input_kind, load_scene_input
 
@@ -70,25 +70,28 @@ def open_source(input_path, progress=False) -> ViewSource:
         raise InputError("no such file or folder", path)
     kind = input_kind(path)
     if kind == "mesh":
-        renderer = build_renderer(path, progress=progress)
+        renderer = build_renderer(path, progress=progress, lod=lod)
         return ViewSource(path, kind, renderer, None, {a.name: "context" for a in renderer.actors})
     scene = load_scene_input(path, progress=progress)
-    return scene_source(path, kind, scene, progress)
+    return scene_source(path, kind, scene, progress, lod)
 
 
-def scene_source(path, kind, scene, progress=False) -> ViewSource:
+def scene_source(path, kind, scene, progress=False, lod=None) -> ViewSource:
     """A ViewSource of a built scene: its renderer plus hidden actors for the structures it
     hides, in the scene's order (their tone is precomputed too)."""
     from ..render.actor import Actor
     from ..render.tone import precompute
 
-    renderer = build_renderer(scene, progress=progress)
+    renderer = build_renderer(scene, progress=progress, lod=lod)
     shown = {a.name: a for a in renderer.actors}
     actors = []
     for built in scene.built:
         actor = shown.get(built.name)
         if actor is None:
-            actor = Actor(built.mesh, built.property, built.name)
+            prop = built.property
+            if lod is not None or prop.lod is None:  # as the pipeline sets the shown ones
+                prop = prop.replace(lod=lod or "auto")
+            actor = Actor(built.mesh, prop, built.name)
             actor.visible = False
         actors.append(actor)
     precompute([a for a in actors if a.name not in shown], progress=False)
