@@ -1,0 +1,90 @@
+"""Tone from shape on a level of detail: carried from the full mesh or recomputed per level?
+
+The head skin at marching-cubes step 1, shaded with tone from occlusion and
+curvature (``Tone(ao=1, curvature=1)``), 512 x 512, the head scene's view:
+the full mesh against its level at ``--lod 0.5``, once with the full mesh's
+terms carried to the level (what pystipple does: each level vertex reads
+its nearest full-mesh vertex) and once with the terms computed on the
+level itself.  The error is the mean absolute grey difference on the
+pixels both cover, and the time what the terms took.
+
+    python -m bench.lod_tone --out bench/results
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def run(mesh, size=512, lod=0.5):
+    import pystipple as ps
+    from pystipple.render import actor as actor_module
+    from pystipple.render.mapper import StippleMapper
+    from pystipple.render.tone import Tone
+
+    from .lod import _renderer
+
+    tone = Tone(ao=1.0, curvature=1.0)
+
+    def shaded(lod_value, recompute=False):
+        renderer = _renderer(mesh, "shade", lod_value)
+        actor = renderer.actors[0]
+        actor.property = actor.property.replace(tone=tone)
+        if recompute:  # the level's own terms: a mapper that carries nothing
+            original = actor_module.Actor.level_mapper
+
+            def own(self, index):
+                if index == 0:
+                    return self.mapper
+                if index not in self._level_mappers:
+                    self._level_mappers[index] = StippleMapper(
+                        self.level_chain()[index].mesh, anchor=self.mapper.anchor)
+                return self._level_mappers[index]
+            actor_module.Actor.level_mapper = own
+        try:
+            with ps.OffscreenWindow(size, size) as window:
+                start = time.perf_counter()
+                image = window.render(renderer)
+                seconds = time.perf_counter() - start
+                mask = window.render_attributes(renderer)["mask"]
+        finally:
+            if recompute:
+                actor_module.Actor.level_mapper = original
+        return image, mask, seconds, actor.last_lod
+
+    full, full_mask, full_s, _ = shaded("off")
+    out = {"faces": mesh.face_count, "size": size, "lod_px": lod, "full_seconds": round(full_s, 2)}
+    for name, recompute in (("carried", False), ("recomputed", True)):
+        image, mask, seconds, picked = shaded(lod, recompute)
+        both = full_mask & mask
+        grey = lambda im: im[..., :3].astype(np.float64).mean(axis=-1) / 255.0  # noqa: E731
+        out[name] = {"faces": picked["faces"] if picked else mesh.face_count,
+                     "tone_error": float(np.abs(grey(full) - grey(image))[both].mean()),
+                     "first_frame_seconds": round(seconds, 2)}
+        print(name, out[name], flush=True)
+    return out
+
+
+def main(argv=None):
+    from .lod_simplifiers import machine, native_head_skin
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--out", type=Path, default=Path("bench/results"))
+    args = parser.parse_args(argv)
+    mesh = native_head_skin()
+    if mesh is None:
+        raise SystemExit("the head CT is not installed: apt-get install invesalius-examples")
+    result = run(mesh)
+    result.update(machine())
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "lod_tone.json").write_text(json.dumps(result, indent=1) + "\n")
+    print(json.dumps(result, indent=1))
+
+
+if __name__ == "__main__":
+    main()
