@@ -137,7 +137,8 @@ def test_scene_key_lod(tmp_path):
         load_scene(tmp_path / "b.toml")
 
 
-def test_the_pipeline_defaults_to_auto(tmp_path):
+def test_the_pipeline_defaults_to_off(tmp_path):
+    # off unless asked for: building a large mesh's levels costs far more than one picture
     import trimesh
 
     from pystipple.scene.options import RenderOptions
@@ -145,14 +146,15 @@ def test_the_pipeline_defaults_to_auto(tmp_path):
 
     mesh = tmp_path / "ball.stl"
     trimesh.creation.icosphere(2).export(mesh)
-    assert build_renderer(mesh, RenderOptions()).actors[0].property.lod == "auto"
+    assert build_renderer(mesh, RenderOptions()).actors[0].property.lod is None
+    assert build_renderer(mesh, RenderOptions(lod="auto")).actors[0].property.lod == "auto"
     assert build_renderer(mesh, RenderOptions(lod="off")).actors[0].property.lod == "off"
     assert build_renderer(mesh, RenderOptions(lod=3)).actors[0].property.lod == 3.0
     scene = tmp_path / "a.toml"
     scene.write_text(f'[[structure]]\nname = "ball"\nmesh = "{mesh}"\nlod = 1.5\n'
                      f'[[structure]]\nname = "other"\nmesh = "{mesh}"\n')
     lods = [a.property.lod for a in build_renderer(scene, RenderOptions()).actors]
-    assert lods == [1.5, "auto"]
+    assert lods == [1.5, None]
     assert [a.property.lod for a in build_renderer(scene, RenderOptions(lod="off")).actors] \
         == ["off", "off"]
     with pytest.raises(InputError, match="lod"):
@@ -166,6 +168,6 @@ def test_the_viewer_takes_lod(tmp_path):
 
     mesh = tmp_path / "ball.stl"
     trimesh.creation.icosphere(2).export(mesh)
-    assert open_source(mesh).renderer.actors[0].property.lod == "auto"
+    assert open_source(mesh).renderer.actors[0].property.lod is None
     assert open_source(mesh, lod=2.0).renderer.actors[0].property.lod == 2.0
     assert open_source(mesh, lod="off").renderer.actors[0].property.lod == "off"

@@ -67,9 +67,9 @@ def add_input_options(p, default_size, positional=True, sequence=False):
                    help="levels of detail: draw, per structure and frame, the coarsest "
                         "simplified level whose measured error projects to at most PX pixels "
                         "(levels are built once, by pymeshlab, and cached); off draws every "
-                        "face (default auto: 0.5 for meshes of 100,000 faces or more with 2 "
-                        "or more faces per covered pixel when pymeshlab is installed, else off; "
-                        "a scene's lod keys where it has them)")
+                        "face; auto is 0.5 for meshes of 100,000 faces or more with 2 or more "
+                        "faces per covered pixel (default: off, or a scene's lod keys where it "
+                        "has them: building a big mesh's levels takes longer than a picture)")
     p.add_argument("--lines", type=arguments.line_kinds, metavar="KINDS",
                    help="feature lines for every structure, comma-separated: silhouette, crease, "
                         "suggestive (suggestive contours), or none (default: none for a mesh, "

@@ -40,7 +40,7 @@ def register(sub):
                    help="draw moving frames without feature lines (a quarter less work on the "
                         "liver scene); still frames, saves and exports keep them")
     p.add_argument("--lod", type=arguments.lod, metavar="PX|off|auto",
-                   help="levels of detail, as pystipple render --lod (default auto)")
+                   help="levels of detail, as pystipple render --lod (default off)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     from ..render.platforms import PLATFORMS
 

@@ -46,7 +46,7 @@ class RenderOptions:
     line_color: tuple | None = None
     tone: Tone | bool | None = None
     lod: float | str | None = None  # error in px, "off", "auto"; None: each structure's own
-    # (a scene structure's lod key), else "auto"
+    # (a scene structure's lod key), else off
     azimuth: float = 0.0
     elevation: float = 0.0
     zoom: float = 1.0

@@ -90,8 +90,6 @@ def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
             changes["lod"] = options.lod
         for actor in renderer.actors:
             prop = actor.property.replace(**changes) if changes else actor.property
-            if prop.lod is None:  # the command line's and scenes' default
-                prop = prop.replace(lod="auto")
             actor.property = prop.replace(lines=line_settings(options, prop.lines),
                                           tone=tone_settings(options, prop.tone))
         if options.ortho and not renderer.camera.orthographic:
@@ -106,7 +104,7 @@ def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
                         opacity=1.0 if options.opacity is None else options.opacity,
                         texture_screen_size=options.texture_screen_size,
                         cube_size=options.cube_size, hit=options.hit or DEFAULT_HIT,
-                        dot_shape=options.dots or DEFAULT_DOT_SHAPE, lod=options.lod or "auto",
+                        dot_shape=options.dots or DEFAULT_DOT_SHAPE, lod=options.lod,
                         lines=line_settings(options, None), tone=tone_settings(options, None))
         renderer = Renderer(texture=texture)
         renderer.title = name

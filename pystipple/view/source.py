@@ -89,8 +89,8 @@ def scene_source(path, kind, scene, progress=False, lod=None) -> ViewSource:
         actor = shown.get(built.name)
         if actor is None:
             prop = built.property
-            if lod is not None or prop.lod is None:  # as the pipeline sets the shown ones
-                prop = prop.replace(lod=lod or "auto")
+            if lod is not None:  # as the pipeline sets the shown ones
+                prop = prop.replace(lod=lod)
             actor = Actor(built.mesh, prop, built.name)
             actor.visible = False
         actors.append(actor)
