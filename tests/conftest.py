@@ -91,6 +91,15 @@ def subprocess_env(**extra):
     return env
 
 
+def default_signals():
+    """``preexec_fn`` for a child that must take Ctrl-C, SIGTERM and SIGHUP as a terminal's
+    child would, even when the test run itself ignores SIGINT (``nohup``, ``cmd &``)."""
+    import signal
+
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_DFL)
+
+
 MESH_STRUCTURE = """
 [[structure]]
 name = "cube"

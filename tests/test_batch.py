@@ -15,13 +15,14 @@ import pytest
 import trimesh
 from PIL import Image
 
-from conftest import subprocess_env
+from conftest import default_signals, subprocess_env
 from pystipple.batch.cases import read_manifest
 from pystipple.batch.local_pool import LocalPool
 from pystipple.batch.run import run_batch
 from pystipple.cli import main
 from pystipple.errors import InputError
 from pystipple.scene.options import RenderOptions
+from pystipple.files.signals import descendants
 
 import batch_helpers
 
@@ -163,18 +164,6 @@ def test_killed_case_leaves_no_partial_output(tmp_path, inputs, monkeypatch):
     assert no_partial_files(tmp_path / "out") == []
 
 
-def _children(pid):
-    found = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == pid:
-            found.append(int(stat.parent.name))
-    return found
-
-
 def test_ctrl_c_stops_workers_and_leaves_no_partial_files(tmp_path, inputs):
     many = tmp_path / "many"
     many.mkdir()
@@ -183,17 +172,18 @@ def test_ctrl_c_stops_workers_and_leaves_no_partial_files(tmp_path, inputs):
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "pystipple", "batch", *sorted(map(str, many.iterdir())),
                              "--out", str(out), "--workers", "2", "--size", "96", "--no-progress"],
-                            env=subprocess_env(), stderr=subprocess.PIPE, text=True)
+                            env=subprocess_env(), stderr=subprocess.PIPE, text=True,
+                            preexec_fn=default_signals)  # Ctrl-C reaches it even under nohup
     deadline = time.monotonic() + 60
     while not list(out.glob("*.png")) and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
-    workers = _children(proc.pid)
+    workers = descendants(proc.pid)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130, err
-    assert "interrupted" in err
-    assert len(workers) >= 2  # spawn: the resource tracker and the workers
-    # The workers were joined before exit; the resource tracker goes when its pipe closes.
+    assert err.strip().splitlines()[-1] == "pystipple batch: interrupted"
+    assert len(workers) >= 3  # the two workers and the resource tracker, at least
+    # The workers were joined before exit; the helpers go when their pipes close.
     deadline = time.monotonic() + 10
     while [pid for pid in workers if Path(f"/proc/{pid}").exists()] and time.monotonic() < deadline:
         time.sleep(0.1)

@@ -10,6 +10,7 @@ import sys
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from ..errors import PystippleError  # noqa: E402
+from ..files import signals  # noqa: E402
 
 COMMANDS = ("render", "texture", "animate", "batch", "scene", "view", "bench")
 
@@ -31,14 +32,17 @@ def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
     args.argv = list(sys.argv[1:] if argv is None else argv)  # for the outputs' metadata
+    prog = f"pystipple {args.command}"
     try:
-        return args.run(args) or 0
+        # SIGTERM and SIGHUP unwind as Ctrl-C does: no partial output, workers stopped
+        with signals.stop_on_signals(prog):
+            return args.run(args) or 0
     except PystippleError as exc:
-        print(f"pystipple {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"pystipple {args.command}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:  # Ctrl-C, or signals.Stopped
+        print(f"{prog}: {signals.stop_message(exc)}", file=sys.stderr)
+        return signals.exit_status(exc)
 
 
 if __name__ == "__main__":

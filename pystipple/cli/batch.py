@@ -24,7 +24,7 @@ A case that fails is reported and the others go on; DIR/batch.json and DIR/batch
 every case (input, output, status, message, seconds, worker). Outputs already in DIR are
 skipped, so a rerun resumes an interrupted batch; --force redoes them. A case whose worker
 process dies is retried once. Exit status: 0 when every case is done or skipped, 1 when any
-failed, 2 on bad arguments, 130 when interrupted."""
+failed, 2 on bad arguments, 130 when interrupted (143 on SIGTERM, 129 on SIGHUP)."""
 
 
 def register(sub):
@@ -65,12 +65,6 @@ def run(args):
     if args.manifest:
         cases += read_manifest(args.manifest, options)
     check_unique_outputs(cases)
-    import signal
-
-    def terminate(signum, frame):  # stop as on Ctrl-C: workers joined, no partial files
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGTERM, terminate)
     with make_pool(args.workers, args.scheduler) as pool:
         if not args.no_progress:
             print(f"{len(cases)} cases on {pool.describe()}", file=sys.stderr)

@@ -3,10 +3,46 @@
 import os
 import shutil
 import tempfile
+import threading
 from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import InputError
+
+# The temporary files and folders being written now.  Signals are process-wide, so this
+# record is too: a stop that cannot wait for the main thread to unwind (files.signals)
+# removes what is left in it.
+_unfinished = set()
+_unfinished_lock = threading.Lock()
+
+
+def _begin(tmp):
+    with _unfinished_lock:
+        _unfinished.add(str(tmp))
+
+
+def _end(tmp):
+    with _unfinished_lock:
+        _unfinished.discard(str(tmp))
+
+
+def unfinished_outputs():
+    """The temporary files and folders of the outputs being written now."""
+    with _unfinished_lock:
+        return sorted(_unfinished)
+
+
+def remove_unfinished_outputs():
+    """Remove every temporary output still being written (a hard stop's cleanup)."""
+    for tmp in unfinished_outputs():
+        if os.path.isdir(tmp) and not os.path.islink(tmp):
+            shutil.rmtree(tmp, ignore_errors=True)
+        else:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+        _end(tmp)
 
 
 def check_output_path(path):
@@ -29,10 +65,11 @@ def atomic_output(path):
     """Yield a temporary path beside ``path``; it becomes ``path`` only on success."""
     path = check_output_path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
-    os.close(fd)
-    # mkstemp makes the file private (0600); give it the usual mode under the umask.
-    os.chmod(tmp, 0o666 & ~_umask())
+    _begin(tmp)
     try:
+        os.close(fd)
+        # mkstemp makes the file private (0600); give it the usual mode under the umask.
+        os.chmod(tmp, 0o666 & ~_umask())
         yield Path(tmp)
         os.replace(tmp, path)
     except BaseException:
@@ -41,6 +78,8 @@ def atomic_output(path):
         except FileNotFoundError:
             pass
         raise
+    finally:
+        _end(tmp)
 
 
 def _umask():
@@ -57,8 +96,9 @@ def atomic_folder(path):
     """
     path = Path(path)
     staging = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
-    os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes it private
+    _begin(staging)
     try:
+        os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes it private
         yield staging
         if path.exists():
             path.rmdir()
@@ -66,3 +106,5 @@ def atomic_folder(path):
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
+    finally:
+        _end(staging)
