@@ -2,6 +2,13 @@
 
     python -m bench.batch --out bench/results            # 8 meshes of 100,000 triangles
     python -m bench.batch --cases 2 --faces 2000 --repeats 1 --out /some/tmp   # smoke run
+    python -m bench.batch --command --out bench/results  # whole commands, start-up included
+
+``--command`` times the whole ``pystipple batch`` command as a user runs it
+(interpreter, imports, worker start-up, 16 spheres of 81920 triangles at
+512 px by default), 1 and 2 workers, with workers forked from the preloaded
+fork server and, for comparison, spawned; the modes take turns, best of
+``--repeats``; writes batch_command.json.
 
 Each mode renders the same cases into its own folder (outputs compared by
 hash: they must be identical).  The pool is started before the clock runs
@@ -71,6 +78,9 @@ def build_parser(parser=None):
     parser.add_argument("--repeats", type=int, default=3, help="rounds per mode (default 3)")
     parser.add_argument("--no-dask", action="store_true", help="skip the LocalCluster mode")
     parser.add_argument("--out", required=True, help="folder for batch.json")
+    parser.add_argument("--command", action="store_true",
+                        help="time whole pystipple batch commands, start-up included (16 spheres "
+                             "of 81920 triangles at 512 px unless --cases/--size say)")
     return parser
 
 
@@ -79,7 +89,8 @@ def main(argv=None):
 
 
 def run(args):
-
+    if args.command:
+        return run_commands(args)
     from bench.timing import cpu_model
     from pystipple.batch.cases import cases_from_inputs
     from pystipple.batch.local_pool import LocalPool
@@ -126,6 +137,72 @@ def run(args):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "batch.json").write_text(json.dumps(report, indent=1) + "\n")
+    print(json.dumps({k: v for k, v in report.items() if k != "runs"}, indent=1))
+    return 0
+
+
+# A command line whose workers start as ``start`` says (the bench's switch, not the product's).
+_COMMAND = ("import sys; from pystipple.batch import local_pool; start = sys.argv.pop(1); "
+            "local_pool.default_start_method = lambda: start; "
+            "from pystipple.cli import main; sys.exit(main(sys.argv[1:]))")
+
+
+def run_commands(args):
+    import subprocess
+    import sys
+
+    import trimesh
+
+    from bench.timing import cpu_model
+
+    cases = args.cases if args.cases != 8 else 16
+    size = args.size if args.size != 256 else 512
+    modes = [(start, workers) for start in ("forkserver", "spawn") for workers in (1, 2)]
+    runs = {f"{start}_{workers}": [] for start, workers in modes}
+    digests = {}
+    load_before = os.getloadavg()
+    with tempfile.TemporaryDirectory(prefix="bench_batch_cmd_") as tmp:
+        sphere = trimesh.creation.icosphere(6)
+        inputs = []
+        for k in range(cases):
+            path = Path(tmp) / f"sphere{k:02d}.ply"
+            sphere.export(path)
+            inputs.append(str(path))
+        for r in range(args.repeats):
+            for start, workers in modes:
+                name = f"{start}_{workers}"
+                out = Path(tmp) / f"{name}_{r}"
+                cmd = [sys.executable, "-c", _COMMAND, start, "batch", *inputs, "--out", str(out),
+                       "--workers", str(workers), "--size", str(size), "--no-progress"]
+                t0 = time.perf_counter()
+                done = subprocess.run(cmd, capture_output=True, text=True)
+                seconds = time.perf_counter() - t0
+                if done.returncode != 0:
+                    raise SystemExit(f"{name}: {done.stderr[-2000:]}")
+                rows = json.loads((out / "batch.json").read_text())["cases"]
+                runs[name].append({"seconds": seconds,
+                                   "case_seconds": [c["seconds"] for c in rows],
+                                   "workers": sorted({c["worker"] for c in rows})})
+                digests.setdefault(name, {p.name: hashlib.sha256(p.read_bytes()).hexdigest()
+                                          for p in sorted(out.glob("*.png"))})
+                print(f"round {r} {name}: {seconds:.2f} s", flush=True)
+    best = {name: min(t["seconds"] for t in timings) for name, timings in runs.items()}
+    report = {
+        "machine": {"cpu": cpu_model(), "cpu_count": os.cpu_count(),
+                    "load_before": load_before, "load_after": os.getloadavg()},
+        "cases": cases, "faces_per_case": len(sphere.faces), "size": size,
+        "repeats": args.repeats, "best_seconds": best,
+        "per_case_seconds_1_worker": statistics.median(
+            s for t in runs["forkserver_1"] for s in t["case_seconds"]),
+        "speedup_2_vs_1": best["forkserver_1"] / best["forkserver_2"],
+        "speedup_2_vs_1_spawned": best["spawn_1"] / best["spawn_2"],
+        "outputs_identical_across_modes": len({json.dumps(d, sort_keys=True)
+                                               for d in digests.values()}) == 1,
+        "runs": runs,
+    }
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "batch_command.json").write_text(json.dumps(report, indent=1) + "\n")
     print(json.dumps({k: v for k, v in report.items() if k != "runs"}, indent=1))
     return 0
 

@@ -114,3 +114,65 @@ def test_unreachable_scheduler_is_one_line():
     message = str(caught.value)
     assert message.startswith("tcp://127.0.0.1:9: --scheduler: cannot reach the Dask scheduler")
     assert "\n" not in message
+
+
+@pytest.mark.parametrize("address,says", [
+    ("http://127.0.0.1:8786", "unknown protocol 'http://': give tcp://HOST:PORT or tls://HOST:PORT"),
+    ("foo://127.0.0.1:8786", "unknown protocol 'foo://'"),
+    ("tcp://127.0.0.1", "no port: give tcp://HOST:PORT"),
+    ("tls://127.0.0.1:8786", "tls:// needs Dask's TLS settings distributed.comm.tls.ca-file"),
+])
+def test_an_unusable_scheduler_address_is_one_line_naming_what_to_set(address, says, inputs,
+                                                                      tmp_path, capsys):
+    import dask
+
+    with dask.config.set({"distributed.comm.tls.ca-file": None,
+                          "distributed.comm.tls.client.cert": None}):
+        code = main(["batch", str(inputs / "capsule.stl"), "--out", str(tmp_path / "out"),
+                     "--scheduler", address, "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith(f"pystipple batch: error: {address}: --scheduler: {says}")
+    if address.startswith("tls"):  # names the settings and their environment variables
+        for name in ("distributed.comm.tls.client.cert", "distributed.comm.tls.client.key",
+                     "DASK_DISTRIBUTED__COMM__TLS__CA_FILE"):
+            assert name in err
+
+
+def _self_signed(folder):
+    """A certificate for 127.0.0.1 that is its own CA, and its key (openssl, a second)."""
+    import shutil
+    import subprocess
+
+    if shutil.which("openssl") is None:
+        pytest.skip("needs the openssl command (Debian package openssl) to make certificates")
+    cert, key = folder / "cert.pem", folder / "key.pem"
+    subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1",
+                    "-subj", "/CN=localhost", "-addext", "subjectAltName=IP:127.0.0.1",
+                    "-keyout", str(key), "-out", str(cert)], check=True, capture_output=True)
+    return cert, key
+
+
+def test_batch_over_tls_with_dask_settings_equals_local_renders(inputs, tmp_path, capsys):
+    import dask
+    import distributed
+
+    cert, key = (str(p) for p in _self_signed(tmp_path))
+    security = distributed.Security(
+        tls_ca_file=cert, tls_scheduler_cert=cert, tls_scheduler_key=key, tls_worker_cert=cert,
+        tls_worker_key=key, tls_client_cert=cert, tls_client_key=key, require_encryption=True)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  protocol="tls", host="127.0.0.1", dashboard_address=None,
+                                  security=security) as tls_cluster:
+        address = tls_cluster.scheduler_address
+        assert address.startswith("tls://127.0.0.1:")
+        with dask.config.set({"distributed.comm.tls.ca-file": cert,
+                              "distributed.comm.tls.client.cert": cert,
+                              "distributed.comm.tls.client.key": key}):
+            code = main(["batch", str(inputs / "capsule.stl"), "--out", str(tmp_path / "out"),
+                         "--scheduler", address, "--size", "48", "--no-progress"])
+    assert code == 0, capsys.readouterr().err
+    assert main(["render", str(inputs / "capsule.stl"), "-o", str(tmp_path / "alone.png"),
+                 "--size", "48"]) == 0
+    assert pixels(tmp_path / "out" / "capsule.png") == pixels(tmp_path / "alone.png")

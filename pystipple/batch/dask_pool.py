@@ -16,6 +16,55 @@ scheduler (``distributed.scheduler.allowed-failures``, default 3).
 
 from ..extras import require
 
+PROTOCOLS = ("tcp", "tls")
+# What a tls:// client needs from Dask's configuration (the key may sit in the cert file).
+TLS_SETTINGS = ("distributed.comm.tls.ca-file", "distributed.comm.tls.client.cert")
+TLS_KEY = "distributed.comm.tls.client.key"
+_TLS_HOW = ("in Dask's configuration (a YAML file in ~/.config/dask/) or as "
+            "DASK_DISTRIBUTED__COMM__TLS__CA_FILE, DASK_DISTRIBUTED__COMM__TLS__CLIENT__CERT "
+            "and DASK_DISTRIBUTED__COMM__TLS__CLIENT__KEY")
+
+
+def check_address(address, config=None):
+    """The scheduler address as Dask takes it, or a one-line InputError naming what to set.
+
+    ``tcp://HOST:PORT`` or ``tls://HOST:PORT`` (``HOST:PORT`` is tcp); ``tls``
+    needs Dask's TLS settings (``config``: ``dask.config``, read by default).
+    """
+    from ..errors import InputError
+
+    text = str(address).strip()
+    protocol, sep, location = text.partition("://")
+    if not sep:
+        protocol, location = "tcp", text
+    if protocol.lower() not in PROTOCOLS:
+        raise InputError(f"unknown protocol {protocol + '://'!r}: give tcp://HOST:PORT or "
+                         f"tls://HOST:PORT (TLS settings from Dask's configuration)", address,
+                         "--scheduler")
+    host, colon, port = location.rpartition(":")
+    if not colon or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise InputError(f"no port: give {protocol}://HOST:PORT (a Dask scheduler listens on "
+                         f"8786 unless told otherwise)", address, "--scheduler")
+    if protocol.lower() == "tls":
+        if config is None:
+            import dask
+
+            config = dask.config
+        missing = [k for k in TLS_SETTINGS if not config.get(k, None)]
+        if missing:
+            raise InputError(f"tls:// needs Dask's TLS settings {TLS_SETTINGS[0]} (the CA "
+                             f"certificate) and {TLS_SETTINGS[1]} (this client's certificate; "
+                             f"{TLS_KEY} for its key unless the certificate file holds it), "
+                             f"{_TLS_HOW}; not set: {', '.join(missing)}", address, "--scheduler")
+        from pathlib import Path
+
+        for key in TLS_SETTINGS + (TLS_KEY,):
+            value = config.get(key, None)
+            if value and not Path(value).is_file():
+                raise InputError(f"{key} names {value!r}, which is not a file", address,
+                                 "--scheduler")
+    return text
+
 
 def local_cluster(workers=2):
     """A LocalCluster of ``workers`` one-thread processes, listening on loopback only."""
@@ -35,6 +84,7 @@ class DaskPool:
         distributed = require("distributed", "--scheduler")
         from ..errors import InputError
 
+        address = check_address(address)
         try:
             self.client = distributed.Client(address, timeout=timeout)
         except (OSError, TimeoutError, ValueError) as exc:

@@ -1,4 +1,10 @@
-"""A pool of spawned worker processes on this machine, one task per worker at a time.
+"""A pool of worker processes on this machine, one task per worker at a time.
+
+Workers are forked from a fork server that has imported what they need
+(``preload``: NumPy, trimesh, pystipple, not OpenGL), started when the pool
+is made, so a worker is ready in milliseconds rather than a second: on small
+cases start-up is what separates 2 workers from twice 1.  Without a fork
+server (``start_method="spawn"``) each worker imports everything itself.
 
 Each worker has its own pipe to the client: no lock is shared between
 workers, so one killed mid-message cannot stall the others, and the pool
@@ -17,10 +23,21 @@ from multiprocessing.connection import wait
 
 RETRIES = 1  # a case whose worker died is tried this many more times
 STOP_GRACE_S = 5.0
+PRELOAD = "pystipple.batch.preload"
 
 
-def _worker_main(conn, rasteriser_threads=None):
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the client decides when to stop
+def default_start_method():
+    return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+
+
+def _worker_main(conn, rasteriser_threads=None, environ=None):
+    # The client decides when to stop: Ctrl-C and a closed terminal reach the whole
+    # process group, and the client then stops its workers itself.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    if environ is not None:  # the client's now, not the fork server's from its start
+        os.environ.clear()
+        os.environ.update(environ)
     if rasteriser_threads is not None:  # before any context: llvmpipe reads it once
         os.environ["LP_NUM_THREADS"] = str(rasteriser_threads)
 
@@ -56,19 +73,31 @@ def rasteriser_threads(workers):
 class _Worker:
     def __init__(self, ctx, threads=None):
         self.conn, child = ctx.Pipe()
-        self.process = ctx.Process(target=_worker_main, args=(child, threads), daemon=True)
+        self.process = ctx.Process(target=_worker_main, args=(child, threads, dict(os.environ)),
+                                   daemon=True)
         self.process.start()
         child.close()  # only the worker holds that end: its death closes the pipe
         self.task = None  # (task_id, args, attempts) while it works
 
 
 class LocalPool:
-    """``workers`` spawned processes; ``run(function, arg_tuples)`` yields (index, result)."""
+    """``workers`` processes; ``run(function, arg_tuples)`` yields (index, result).
 
-    def __init__(self, workers):
+    ``start_method``: "forkserver" (the default where there is one) or "spawn".
+    """
+
+    def __init__(self, workers, start_method=None):
         self.workers = int(workers)
-        self._ctx = multiprocessing.get_context("spawn")
+        self.start_method = start_method or default_start_method()
+        self._ctx = multiprocessing.get_context(self.start_method)
         self._procs = []
+        if self.start_method == "forkserver":
+            # Started now, it imports while this process goes on; a server already
+            # running in this process is reused as it is.
+            self._ctx.set_forkserver_preload([PRELOAD])
+            from multiprocessing import forkserver
+
+            forkserver.ensure_running()
 
     def describe(self):
         return f"{self.workers} local worker process{'es' if self.workers != 1 else ''}"

@@ -85,6 +85,17 @@ def write_summary(out, rows):
             writer.writerows(rows)
 
 
+def check_budget(cases, out_dir, yes=False):
+    """Refuse a case larger than one window, and (unless ``yes``) a batch whose largest case
+    is estimated at over a minute or whose images need more than the free space; returns
+    the line to print when ``yes`` lets such a batch start (output.budget)."""
+    from ..output import budget
+
+    for case in cases:
+        budget.check_case_size(case.output, *case.options.size)
+    return budget.guard_batch([case.options.size for case in cases], out_dir, yes=yes)
+
+
 def make_pool(workers=None, scheduler=None):
     """A DaskPool for ``scheduler`` (an address), else a LocalPool of ``workers`` processes."""
     if scheduler:

@@ -3,6 +3,7 @@
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from . import arguments
 from .input_options import add_input_options, render_options
@@ -46,6 +47,7 @@ def register(sub):
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: output, frames, and each frame's cube level")
+    arguments.add_yes(p)
     p.set_defaults(run=run)
     return p
 
@@ -63,7 +65,21 @@ def run(args):
     from ..analysis.animation import check_animation_output
 
     check_animation_output(args.output)  # before any work: no partial output
+    from ..output import budget
+
+    width, height = options.size
+    budget.check_size(args.output, width, height, ("animation",))
+    if args.format == "pdf":
+        budget.check_pdf_page(args.output, width, height)
+    vector = "." + args.format if args.format != "png" else None
+    suffix = Path(args.output).suffix
+    if not args.yes:  # refuse a sequence far too big before reading its input
+        budget.guard(budget.estimate_animation(width, height, args.frames, suffix,
+                                               vector=vector), args.output)
     renderer = build_renderer(args.input, options)
+    arguments.within_budget(args, budget.estimate_animation(
+        width, height, args.frames, suffix, vector=vector, **budget.renderer_terms(renderer)),
+        args.output)
     report = animate(renderer, args.input, options, args.output, args.frames, args.rotate,
                      tuple(args.zoom) if args.zoom else None, args.fps, args.format,
                      args.workers, args.split, options.progress,

@@ -23,3 +23,21 @@ unit_interval = _argument_type(parsers.parse_unit, "unit_interval")
 rgb = _argument_type(parsers.parse_rgb, "rgb")
 line_kinds = _argument_type(parsers.parse_line_kinds, "line_kinds")
 tone_terms = _argument_type(parsers.parse_tone, "tone_terms")
+
+
+def add_yes(p):
+    p.add_argument("--yes", action="store_true",
+                   help="start a render estimated at over a minute, or at more bytes than the "
+                        "output's folder has free (without it, such a render is refused with "
+                        "its estimate)")
+
+
+def within_budget(args, estimate, out):
+    """Refuse (InputError) or, with --yes, announce a render over budget (output.budget)."""
+    import sys
+
+    from ..output.budget import guard
+
+    note = guard(estimate, out, yes=args.yes)
+    if note:
+        print(f"pystipple {args.command}: {note}", file=sys.stderr)

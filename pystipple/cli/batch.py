@@ -46,13 +46,14 @@ def register(sub):
     add_input_options(p, default_size=512, positional=False)
     p.add_argument("--zoom", type=arguments.positive_float, default=1.0, metavar="F",
                    help="magnify by F after fitting the object in view")
+    arguments.add_yes(p)
     p.set_defaults(run=run)
     return p
 
 
 def run(args):
     from ..batch.cases import cases_from_inputs, check_unique_outputs, read_manifest
-    from ..batch.run import make_pool, run_batch
+    from ..batch.run import check_budget, make_pool, run_batch
     from ..errors import InputError
 
     if args.workers and args.scheduler:
@@ -65,6 +66,9 @@ def run(args):
     if args.manifest:
         cases += read_manifest(args.manifest, options)
     check_unique_outputs(cases)
+    note = check_budget(cases, args.out, yes=args.yes)
+    if note:
+        print(f"pystipple batch: {note}", file=sys.stderr)
     with make_pool(args.workers, args.scheduler) as pool:
         if not args.no_progress:
             print(f"{len(cases)} cases on {pool.describe()}", file=sys.stderr)

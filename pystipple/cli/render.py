@@ -4,6 +4,7 @@ import argparse
 import json
 import shlex
 import sys
+from pathlib import Path
 
 from ..files.formats import OUTPUT_FORMATS
 from . import arguments
@@ -39,6 +40,7 @@ def register(sub):
     p.add_argument("--zoom", type=arguments.positive_float, default=1.0, metavar="F",
                    help="magnify by F after fitting the object in view")
     p.add_argument("--json", action="store_true", help="print one JSON object describing the render")
+    arguments.add_yes(p)
     p.set_defaults(run=run)
     return p
 
@@ -66,17 +68,26 @@ def command_line(args):
 
 
 def run(args):
+    from ..output import budget
     from ..output.metadata import describe
     from ..output.print_size import print_layout
     from ..output.write import check_render_output, render_report, render_to_file
     from ..scene.pipeline import build_renderer
 
     check_render_output(args.output)  # before any work: a format that can be written
+    suffix = Path(args.output).suffix.lower()
     layout = print_layout(image_size(args.size), args.print_size, args.dpi, args.dot_size,
                           size_given=not isinstance(args.size, DefaultSize),
                           fixed_dots=bool(args.texture_screen_size or args.cube_size))
     options = render_options(args, size=(layout.width, layout.height))
+    budget.check_size(args.output, layout.width, layout.height, page_mm=layout.physical_mm)
+    if not args.yes:  # refuse a render far too big before reading its input
+        budget.guard(budget.estimate(layout.width, layout.height, suffix, tile=args.tile),
+                     args.output)
     renderer = build_renderer(args.input, options)
+    arguments.within_budget(args, budget.estimate(
+        layout.width, layout.height, suffix, tile=args.tile,
+        **budget.renderer_terms(renderer, layout.dot_px)), args.output)
     metadata = describe(renderer.title, command_line(args))
     done = render_to_file(renderer, args.output, layout, args.tile, options.progress, metadata,
                           args.platform)
