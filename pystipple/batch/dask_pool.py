@@ -51,7 +51,7 @@ def check_address(address, config=None):
 
             config = dask.config
         missing = [k for k in TLS_SETTINGS if not config.get(k, None)]
-        if missing:
+        if missing and not config.get("distributed.client.security-loader", None):
             raise InputError(f"tls:// needs Dask's TLS settings {TLS_SETTINGS[0]} (the CA "
                              f"certificate) and {TLS_SETTINGS[1]} (this client's certificate; "
                              f"{TLS_KEY} for its key unless the certificate file holds it), "
