@@ -154,13 +154,19 @@ def fit(rows):
         for suffix in (".svg", ".pdf"):
             these = [r for r in vector if r["suffix"] == suffix]
             result[f"bytes_per_dot{suffix}"] = max(r["bytes"] / r["dots"] for r in these)
-    window = {}
-    for r in rows:  # one window per image: batch cases (PNG) and the other raster formats
-        if r["kind"] == "batch" or (r["kind"] == "render" and r["style"] == "stipple" and
-                                    r["suffix"] not in (".png", ".svg", ".pdf")):
-            window.setdefault(r["suffix"], []).append(
-                max(0.0, r["seconds"] - face_s * r["faces"]) / (r["width"] * r["height"]))
-    result["window_s_per_pixel"] = {k: max(v) for k, v in window.items()}
+    image = {}
+    for r in rows:  # JPEG, TIFF, WebP, BMP: tiles into one array, then Pillow
+        if r["kind"] == "render" and r["style"] == "stipple" and \
+                r["suffix"] not in (".png", ".svg", ".pdf"):
+            drawn = face_s * r["faces"] * budget.tile_count(r["width"], r["height"])
+            image.setdefault(r["suffix"], []).append(
+                max(0.0, r["seconds"] - drawn) / (r["width"] * r["height"]))
+    result["image_s_per_pixel"] = {k: max(v) for k, v in image.items()}
+    window = [r for r in rows if r["kind"] == "batch"]
+    if window:  # one window, Pillow's PNG
+        result["window_png_s_per_pixel"] = max(
+            max(0.0, r["seconds"] - face_s * r["faces"]) / (r["width"] * r["height"])
+            for r in window)
     per_px = {}
     for r in rows:
         if r["kind"] == "render" and r["suffix"] not in (".svg", ".pdf"):
@@ -185,9 +191,8 @@ def with_estimates(rows):
 
     for r in rows:
         if r["kind"] == "render":
-            one = r["suffix"] not in (".png", ".svg", ".pdf")  # drawn in one window
             est = budget.estimate(r["width"], r["height"], r["suffix"], faces=r["faces"],
-                                  style=r["style"], one_window=one)
+                                  style=r["style"])
         elif r["kind"] == "batch":
             est = budget.estimate_batch_case(r["width"], r["height"], faces=r["faces"])
         else:

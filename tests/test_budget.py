@@ -46,8 +46,11 @@ def test_format_limits_are_the_writers_own():
     assert saves("WEBP", 16383, lossless=True) and not saves("WEBP", 16384, lossless=True)
     assert saves("JPEG", 65500, 8) and not saves("JPEG", 65501, 8)
     assert saves("GIF", 65535) and not saves("GIF", 65536)
-    assert budget.STILL_LIMITS[".webp"].side == budget.ANIMATION_LIMITS[".webp"].side == 16383
-    assert "65500" in budget.STILL_LIMITS[".jpg"].why
+    # No side limit of their own: files.formats says None, one image in memory says 16384.
+    assert saves("TIFF", 70000, compression="tiff_deflate") and saves("BMP", 70000)
+    assert budget.size_limit("a.webp").side == 16383
+    assert budget.size_limit("a.webp", ("animation",)).side == 16383
+    assert "JPEG itself stops at 65500" in budget.size_limit("a.jpg").why
 
 
 def test_one_image_limit_is_the_window_limit():
@@ -64,7 +67,7 @@ def test_a_raster_over_its_limit_names_format_limit_and_way_out(suffix, side):
     with pytest.raises(InputError) as caught:
         budget.check_size(f"out{suffix}", side + 1, 7)
     text = str(caught.value)
-    name = budget.STILL_LIMITS[suffix].format
+    name = budget.size_limit(f"out{suffix}").format
     assert text.startswith(f"out{suffix}: {name} ")
     assert f"at most {side} x {side} pixels" in text and f"not {side + 1} x 7" in text
     assert text.endswith("; use .png (drawn in tiles, any size)")
@@ -73,9 +76,9 @@ def test_a_raster_over_its_limit_names_format_limit_and_way_out(suffix, side):
 def test_the_tiff_refusal_reads_as_the_issue_asks():
     with pytest.raises(InputError) as caught:
         budget.check_size("out.tif", 20000, 20000)
-    assert str(caught.value) == ("out.tif: TIFF is written from one image of at most 16384 x "
-                                 "16384 pixels, not 20000 x 20000; use .png (drawn in tiles, "
-                                 "any size)")
+    assert str(caught.value) == ("out.tif: TIFF is written from one image in memory, at most "
+                                 "16384 x 16384 pixels, not 20000 x 20000; use .png (drawn in "
+                                 "tiles, any size)")
 
 
 def test_png_and_svg_take_any_size():
@@ -94,14 +97,15 @@ def test_a_pdf_page_is_at_most_14400_points():
 
 
 def test_animation_and_batch_limits():
-    budget.check_size("a.gif", 16384, 16384, budget.ANIMATION_LIMITS)
+    animation = ("animation",)
+    budget.check_size("a.gif", 16384, 16384, animation)
     with pytest.raises(InputError, match="a.gif: GIF frames are drawn in one window of at most "
                                          "16384 x 16384 pixels, not 16385 x 10; give a smaller"):
-        budget.check_size("a.gif", 16385, 10, budget.ANIMATION_LIMITS)
+        budget.check_size("a.gif", 16385, 10, animation)
     with pytest.raises(InputError, match="frames: Animation frames are drawn in one window"):
-        budget.check_size("frames", 20000, 10, budget.ANIMATION_LIMITS)
+        budget.check_size("frames", 20000, 10, animation)
     with pytest.raises(InputError, match="WebP images are at most 16383"):
-        budget.check_size("a.webp", 16384, 10, budget.ANIMATION_LIMITS)
+        budget.check_size("a.webp", 16384, 10, animation)
     budget.check_case_size("c.png", 16384, 16384)
     with pytest.raises(InputError, match=r"^c.png: size: a batch case is drawn in one window .* "
                                          r"render it alone with pystipple render"):

@@ -98,12 +98,12 @@ OUTPUT_FORMATS = (
     FileFormat("PNG", (".png",), "streamed image", "pystipple.output.png_stream:write_png_bands"),
     FileFormat("JPEG", (".jpg", ".jpeg"), "image", "pystipple.output.images:write_image",
                max_side=65500),
-    FileFormat("TIFF", (".tif", ".tiff"), "image", "pystipple.output.images:write_image",
-               max_side=65535),
+    # TIFF and BMP have no side limit of their own (Pillow writes 140000-pixel rows);
+    # a classic TIFF or a BMP file stops at 4 GiB.
+    FileFormat("TIFF", (".tif", ".tiff"), "image", "pystipple.output.images:write_image"),
     FileFormat("WebP", (".webp",), "image", "pystipple.output.images:write_image",
                max_side=16383),
-    FileFormat("BMP", (".bmp",), "image", "pystipple.output.images:write_image",
-               max_side=32767),
+    FileFormat("BMP", (".bmp",), "image", "pystipple.output.images:write_image"),
     FileFormat("SVG", (".svg",), "vector", "pystipple.output.svg:write_svg"),
     FileFormat("PDF", (".pdf",), "vector", "pystipple.output.pdf:write_pdf"),
     # Animations draw each frame in one window: at most 16384 pixels a side.
