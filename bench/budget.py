@@ -35,39 +35,47 @@ def meshes(folder):
     return paths
 
 
-def timed(argv):
+def timed(argv, repeats=1):
+    """The best wall time of ``repeats`` runs of the command (in this process) and its --json."""
     import contextlib
     import io
 
     from pystipple.cli import main
 
-    out = io.StringIO()
-    start = time.perf_counter()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()):
-        code = main([*map(str, argv), "--yes"])
-    seconds = time.perf_counter() - start
-    if code != 0:
-        raise SystemExit(f"failed ({code}): {' '.join(map(str, argv))}")
-    text = out.getvalue().strip()
-    return seconds, (json.loads(text.splitlines()[-1]) if text.startswith("{") else {})
+    best, report = None, {}
+    for _ in range(repeats):
+        out = io.StringIO()
+        start = time.perf_counter()
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()):
+            code = main([*map(str, argv), "--yes"])
+        seconds = time.perf_counter() - start
+        if code != 0:
+            raise SystemExit(f"failed ({code}): {' '.join(map(str, argv))}")
+        text = out.getvalue().strip()
+        report = json.loads(text.splitlines()[-1]) if text.startswith("{") else {}
+        best = seconds if best is None else min(best, seconds)
+    return best, report
 
 
-def render_runs(paths, folder, sizes, suffixes, styles=("stipple",)):
+def render_runs(paths, folder, sizes, suffixes, styles=("stipple",), texel_px=(1,), repeats=2):
     rows = []
     for faces, mesh in paths.items():
         for suffix in suffixes:
             for style in styles:
-                out = Path(folder) / f"out{suffix}"
-                base, _ = timed(["render", mesh, "-o", out, "--size", 64, "--style", style,
-                                 "--no-progress", "--json"])
-                for size in sizes:
-                    seconds, report = timed(["render", mesh, "-o", out, "--size", size,
-                                             "--style", style, "--no-progress", "--json"])
-                    rows.append({"kind": "render", "suffix": suffix, "style": style,
-                                 "faces": faces, "width": size, "height": size,
-                                 "seconds": round(seconds - base, 4), "baseline": round(base, 4),
-                                 "bytes": out.stat().st_size, "dots": report.get("dots")})
-                    print(rows[-1], flush=True)
+                for texel in texel_px:
+                    out = Path(folder) / f"out{suffix}"
+                    extra = ["--style", style, "--texture-screen-size", 16 * texel,
+                             "--no-progress", "--json"]
+                    base, _ = timed(["render", mesh, "-o", out, "--size", 64, *extra], repeats)
+                    for size in sizes:
+                        seconds, report = timed(["render", mesh, "-o", out, "--size", size,
+                                                 *extra], repeats)
+                        rows.append({"kind": "render", "suffix": suffix, "style": style,
+                                     "faces": faces, "width": size, "height": size,
+                                     "texel_px": texel, "seconds": round(seconds - base, 4),
+                                     "baseline": round(base, 4), "bytes": out.stat().st_size,
+                                     "dots": report.get("dots")})
+                        print(rows[-1], flush=True)
     return rows
 
 
@@ -132,10 +140,11 @@ def fit(rows):
     """Least-squares coefficients of the budget model from the runs."""
     from pystipple.output import budget
 
-    def lstsq(columns, target):
-        a = np.array(columns, dtype=float).T
-        coef, *_ = np.linalg.lstsq(a, np.array(target, dtype=float), rcond=None)
-        return [max(0.0, float(c)) for c in coef]
+    def lstsq(columns, target):  # non-negative least squares
+        from scipy.optimize import nnls
+
+        coef, _ = nnls(np.array(columns, dtype=float).T, np.array(target, dtype=float))
+        return [float(c) for c in coef]
 
     tiled = [r for r in rows if r["kind"] == "render" and r["suffix"] == ".png"
              and r["style"] == "stipple"]
@@ -143,17 +152,19 @@ def fit(rows):
                           [r["faces"] * budget.tile_count(r["width"], r["height"])
                            for r in tiled]], [r["seconds"] for r in tiled])
     result = {"tiled_s_per_pixel": px_s, "s_per_face_draw": face_s}
-    vector = [r for r in rows if r["kind"] == "render" and r["suffix"] in (".svg", ".pdf")]
-    if vector:
+    for suffix in (".svg", ".pdf"):
+        vector = [r for r in rows if r["kind"] == "render" and r["suffix"] == suffix]
+        if not vector:
+            continue
         rest = [r["seconds"] - face_s * budget.VECTOR_PASSES * r["faces"] *
                 budget.tile_count(r["width"], r["height"]) for r in vector]
         vpx, vdot = lstsq([[r["width"] * r["height"] for r in vector],
                            [r["dots"] for r in vector]], rest)
-        result.update(vector_s_per_pixel=vpx, s_per_dot=vdot,
-                      dots_per_pixel=max(r["dots"] / (r["width"] * r["height"]) for r in vector))
-        for suffix in (".svg", ".pdf"):
-            these = [r for r in vector if r["suffix"] == suffix]
-            result[f"bytes_per_dot{suffix}"] = max(r["bytes"] / r["dots"] for r in these)
+        result[f"vector_s_per_pixel{suffix}"], result[f"s_per_dot{suffix}"] = vpx, vdot
+        result[f"bytes_per_dot{suffix}"] = max(r["bytes"] / r["dots"] for r in vector)
+        result["dots_per_pixel"] = max([result.get("dots_per_pixel", 0.0)] + [
+            r["dots"] * r["texel_px"] ** budget.DOT_EXPONENT / (r["width"] * r["height"])
+            for r in vector])
     image = {}
     for r in rows:  # JPEG, TIFF, WebP, BMP: tiles into one array, then Pillow
         if r["kind"] == "render" and r["style"] == "stipple" and \
@@ -192,7 +203,7 @@ def with_estimates(rows):
     for r in rows:
         if r["kind"] == "render":
             est = budget.estimate(r["width"], r["height"], r["suffix"], faces=r["faces"],
-                                  style=r["style"])
+                                  style=r["style"], texel_px=r.get("texel_px", 1))
         elif r["kind"] == "batch":
             est = budget.estimate_batch_case(r["width"], r["height"], faces=r["faces"])
         else:
@@ -227,13 +238,15 @@ def run(args):
         if quick:
             paths = {f: p for f, p in paths.items() if f <= 20480}
         big = (256, 512) if quick else (1024, 4096, 8192)
-        rows = render_runs(paths, folder, big, (".png",))
-        rows += render_runs(paths, folder, big[:1] if quick else (2048,),
+        rows = render_runs(paths, folder, big, (".png",))  # every mesh: the cost per face
+        small = {f: p for f, p in paths.items() if f <= 20480}
+        rows += render_runs(small, folder, big[:1] if quick else (2048,),
                             (".png",), styles=("shade", "color-stipple"))
-        rows += render_runs(paths, folder, big[-1:] if quick else (4096,),
+        rows += render_runs(small, folder, big[-1:] if quick else (4096,),
                             (".jpg", ".tif", ".webp", ".bmp"))
-        rows += render_runs(paths, folder, big[:2] if quick else (2048, 4096), (".svg", ".pdf"))
-        rows += batch_runs(paths, (256,) if quick else (1024, 4096))
+        rows += render_runs(small, folder, big[:2] if quick else (2048, 4096), (".svg", ".pdf"),
+                            texel_px=(1, 2))
+        rows += batch_runs(small, (256,) if quick else (1024, 4096))
         rows += animation_runs(paths, folder, (64,) if quick else (256, 512),
                                ("out.gif", "frames"), frames=4 if quick else 12)
     report = {"machine": {"cpu": cpu_model(), "cpu_count": os.cpu_count(),

@@ -18,7 +18,7 @@ squares; numbers and machine in ``bench/results/budget.json``):
               + faces x tiles x (per face and tile)          [x passes for SVG/PDF]
               + dots x (per dot)                             [SVG/PDF]
     bytes   = pixels x (the most bytes per pixel measured for the format and style);
-              BMP exactly; SVG/PDF: dots x bytes per dot, dots = pixels x density / texel_px^2
+              BMP exactly; SVG/PDF: dots x bytes per dot, dots = pixels x density / texel_px^0.75
 
 It covers drawing and writing, not reading the input (done by then).  A
 render estimated at over a minute, or at more bytes than its folder has free,
@@ -129,23 +129,29 @@ def check_case_size(where, width: int, height: int) -> None:
         raise InputError(BATCH_CASE_LIMIT.message(width, height), where, "size")
 
 
-# The model's coefficients: python -m bench.budget (see the module text).
-TILED_S_PER_PIXEL = 4.5e-8  # tiled PNG: draw, read back, zlib level 6, streamed
-S_PER_FACE_DRAW = 6.0e-8  # one face drawn into one tile (or one window)
-IMAGE_S_PER_PIXEL = {  # tiles into one array, then Pillow's encoder
-    ".jpg": 1e-7, ".jpeg": 1e-7, ".tif": 1.5e-7, ".tiff": 1.5e-7, ".webp": 4e-7, ".bmp": 8e-8}
-WINDOW_PNG_S_PER_PIXEL = 4e-7  # a batch case: one window, Pillow's PNG, sent back
-VECTOR_S_PER_PIXEL = 1.2e-7  # underlay and attribute passes, masks, dot keys
+# The model's coefficients, fitted by python -m bench.budget on a 2-core AMD EPYC running
+# other jobs (load 7-9: about twice an idle machine's times, so the estimates lean long;
+# the liver scene, with lines, tone and translucent context, costs 1.5-2x a sphere per
+# pixel).  Bytes: the most seen per pixel or dot, rounded up.
+TILED_S_PER_PIXEL = 8e-8  # tiled, streamed PNG: draw, read back, zlib
+S_PER_FACE_DRAW = 1.5e-7  # one face drawn into one tile (or one window)
+IMAGE_S_PER_PIXEL = {  # JPEG, TIFF, WebP, BMP: tiles into one array, then Pillow's encoder
+    ".jpg": 1.1e-7, ".jpeg": 1.1e-7, ".tif": 1.2e-7, ".tiff": 1.2e-7, ".webp": 1.7e-7,
+    ".bmp": 8e-8}
+WINDOW_PNG_S_PER_PIXEL = 1.8e-7  # a batch case: one window, Pillow's PNG, sent back
+VECTOR_S_PER_PIXEL = {".svg": 1.6e-7, ".pdf": 2.2e-7}  # underlay, attribute passes, masks
 VECTOR_PASSES = 3  # faces drawn per tile: colour, attributes, depth
-S_PER_DOT = 1.0e-6  # grouping and writing one vector dot
-DOTS_PER_PIXEL = 0.07  # visible dark texels per pixel at one pixel per texel (liver: 0.063)
-BYTES_PER_DOT = {".svg": 60.0, ".pdf": 17.0}  # docs/publication.md: SVG 43-58, PDF 6.5-16.4
-BYTES_PER_PIXEL = {  # (stipple, shaded or coloured), the most seen in the calibration
-    ".png": (0.06, 0.5), ".jpg": (0.9, 0.9), ".jpeg": (0.9, 0.9), ".tif": (0.06, 0.5),
-    ".tiff": (0.06, 0.5), ".webp": (0.05, 0.4)}
-ANIMATE_S_PER_FRAME_PIXEL = 1.5e-7  # draw, read back, hold and encode one frame's pixel
-ANIMATE_S_PER_FRAME_FACE = 1.0e-7
-ANIMATE_BYTES_PER_PIXEL = {".gif": 0.3, ".webp": 0.1, ".png": 0.1, ".mp4": 0.05, "": 0.06}
+S_PER_DOT = {".svg": 1.9e-6, ".pdf": 2.0e-6}  # keys, grouping and writing one vector dot
+DOTS_PER_PIXEL = 0.07  # at one pixel per texel (sphere 0.039, liver 0.063)
+DOT_EXPONENT = 0.75  # dots ~ texel_px ** -0.75 (measured: 0.58x the dots at 2 px per texel)
+BYTES_PER_DOT = {".svg": 60.0, ".pdf": 17.0}  # seen 42 and 6 (docs/publication.md: 43-58,
+#                                                6.5-16.4 with lines)
+BYTES_PER_PIXEL = {  # (stipple, shaded or coloured)
+    ".png": (0.06, 0.15), ".jpg": (0.3, 0.3), ".jpeg": (0.3, 0.3), ".tif": (0.06, 0.15),
+    ".tiff": (0.06, 0.15), ".webp": (0.03, 0.1)}
+ANIMATE_S_PER_FRAME_PIXEL = 1.9e-7  # draw, read back, hold and encode one frame's pixel
+ANIMATE_S_PER_FRAME_FACE = 7.6e-7
+ANIMATE_BYTES_PER_PIXEL = {".gif": 0.05, ".webp": 0.03, ".png": 0.1, ".mp4": 0.05, "": 0.1}
 
 
 @dataclass(frozen=True)
@@ -184,9 +190,9 @@ def estimate(width: int, height: int, suffix: str, faces: int = 0, style: str = 
     pixels = int(width) * int(height)
     tiles = 1 if one_window else tile_count(width, height, tile)
     if suffix in (".svg", ".pdf"):
-        dots = pixels * DOTS_PER_PIXEL / max(texel_px, 1.0) ** 2
-        seconds = (pixels * VECTOR_S_PER_PIXEL + faces * tiles * VECTOR_PASSES * S_PER_FACE_DRAW
-                   + dots * S_PER_DOT)
+        dots = pixels * DOTS_PER_PIXEL / max(texel_px, 1.0) ** DOT_EXPONENT
+        seconds = (pixels * VECTOR_S_PER_PIXEL[suffix] + dots * S_PER_DOT[suffix]
+                   + faces * tiles * VECTOR_PASSES * S_PER_FACE_DRAW)
         size = dots * BYTES_PER_DOT[suffix]
         if style != "stipple":  # an embedded raster underlay
             size += pixels * BYTES_PER_PIXEL[".png"][1] * (4 / 3 if suffix == ".svg" else 1)
