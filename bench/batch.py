@@ -7,7 +7,8 @@
 ``--command`` times the whole ``pystipple batch`` command as a user runs it
 (interpreter, imports, worker start-up, 16 spheres of 81920 triangles at
 512 px by default), 1 and 2 workers, with workers forked from the preloaded
-fork server and, for comparison, spawned; the modes take turns, best of
+fork server and, for comparison, spawned, or forked from a server started
+before the command imports pystipple; the modes take turns, best of
 ``--repeats``; writes batch_command.json.
 
 Each mode renders the same cases into its own folder (outputs compared by
@@ -141,10 +142,20 @@ def run(args):
     return 0
 
 
-# A command line whose workers start as ``start`` says (the bench's switch, not the product's).
-_COMMAND = ("import sys; from pystipple.batch import local_pool; start = sys.argv.pop(1); "
-            "local_pool.default_start_method = lambda: start; "
+# A command line whose workers start as its first argument says (the bench's switch, not
+# the product's): "spawn", "forkserver" (the server started with the pool, as pystipple
+# does), or "early" (the server started before pystipple is even imported: the most its
+# start-up could overlap with the command's own).
+_COMMAND = ("import os, sys; start = sys.argv.pop(1)\n"
+            "if start == 'early':\n"
+            "    os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')\n"
+            "    import multiprocessing; from multiprocessing import forkserver\n"
+            "    multiprocessing.set_forkserver_preload(['pystipple.batch.preload'])\n"
+            "    forkserver.ensure_running(); start = 'forkserver'\n"
+            "from pystipple.batch import local_pool\n"
+            "local_pool.default_start_method = lambda: start\n"
             "from pystipple.cli import main; sys.exit(main(sys.argv[1:]))")
+START_METHODS = ("forkserver", "early", "spawn")
 
 
 def run_commands(args):
@@ -157,7 +168,7 @@ def run_commands(args):
 
     cases = args.cases if args.cases != 8 else 16
     size = args.size if args.size != 256 else 512
-    modes = [(start, workers) for start in ("forkserver", "spawn") for workers in (1, 2)]
+    modes = [(start, workers) for start in START_METHODS for workers in (1, 2)]
     runs = {f"{start}_{workers}": [] for start, workers in modes}
     digests = {}
     load_before = os.getloadavg()
@@ -195,7 +206,7 @@ def run_commands(args):
         "per_case_seconds_1_worker": statistics.median(
             s for t in runs["forkserver_1"] for s in t["case_seconds"]),
         "speedup_2_vs_1": best["forkserver_1"] / best["forkserver_2"],
-        "speedup_2_vs_1_spawned": best["spawn_1"] / best["spawn_2"],
+        "speedup_2_vs_1_by_start": {m: best[f"{m}_1"] / best[f"{m}_2"] for m in START_METHODS},
         "outputs_identical_across_modes": len({json.dumps(d, sort_keys=True)
                                                for d in digests.values()}) == 1,
         "runs": runs,

@@ -46,11 +46,14 @@ def test_format_limits_are_the_writers_own():
     assert saves("WEBP", 16383, lossless=True) and not saves("WEBP", 16384, lossless=True)
     assert saves("JPEG", 65500, 8) and not saves("JPEG", 65501, 8)
     assert saves("GIF", 65535) and not saves("GIF", 65536)
-    # No side limit of their own: files.formats says None, one image in memory says 16384.
+    # No side limit of their own: one image in memory is what stops them at 16384.
     assert saves("TIFF", 70000, compression="tiff_deflate") and saves("BMP", 70000)
     assert budget.size_limit("a.webp").side == 16383
     assert budget.size_limit("a.webp", ("animation",)).side == 16383
-    assert "JPEG itself stops at 65500" in budget.size_limit("a.jpg").why
+    assert "the format's own limit" in budget.size_limit("a.webp").why
+    for name in ("a.jpg", "a.tif", "a.bmp"):  # below their own limits: one image in memory
+        assert budget.size_limit(name).side == 16384
+        assert "one image in memory" in budget.size_limit(name).why
 
 
 def test_one_image_limit_is_the_window_limit():

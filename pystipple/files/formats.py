@@ -96,14 +96,17 @@ INPUT_FORMATS = (
 
 OUTPUT_FORMATS = (
     FileFormat("PNG", (".png",), "streamed image", "pystipple.output.png_stream:write_png_bands"),
+    # Pillow writes these from one image in memory: at most 16384 x 16384 pixels (0.8 GB, as
+    # one window), below the formats' own limits (JPEG 65500 a side; TIFF and BMP none a
+    # side, 4 GiB a file: Pillow writes 140000-pixel rows); WebP's own is 16383.
     FileFormat("JPEG", (".jpg", ".jpeg"), "image", "pystipple.output.images:write_image",
-               max_side=65500),
-    # TIFF and BMP have no side limit of their own (Pillow writes 140000-pixel rows);
-    # a classic TIFF or a BMP file stops at 4 GiB.
-    FileFormat("TIFF", (".tif", ".tiff"), "image", "pystipple.output.images:write_image"),
+               max_side=16384),
+    FileFormat("TIFF", (".tif", ".tiff"), "image", "pystipple.output.images:write_image",
+               max_side=16384),
     FileFormat("WebP", (".webp",), "image", "pystipple.output.images:write_image",
                max_side=16383),
-    FileFormat("BMP", (".bmp",), "image", "pystipple.output.images:write_image"),
+    FileFormat("BMP", (".bmp",), "image", "pystipple.output.images:write_image",
+               max_side=16384),
     FileFormat("SVG", (".svg",), "vector", "pystipple.output.svg:write_svg"),
     FileFormat("PDF", (".pdf",), "vector", "pystipple.output.pdf:write_pdf"),
     # Animations draw each frame in one window: at most 16384 pixels a side.

@@ -1,10 +1,9 @@
 """What an output will cost, known before it is drawn: its format's size limit, bytes, seconds.
 
-**Limits.** The output formats' own largest sides are in ``files.formats``
-(WebP 16383, JPEG 65500, ...); here they meet what pystipple does with them.
-PNG is drawn in tiles and streamed: any size.  The other raster formats are
-written by Pillow from one image in memory, so at most 16384 x 16384 pixels
-(0.8 GB; WebP stops at its own 16383).  Animation frames and batch cases are
+**Limits.** The largest side of each output format is in ``files.formats``:
+PNG is drawn in tiles and streamed, any size; the other raster formats are
+written by Pillow from one image in memory, at most 16384 x 16384 pixels
+(0.8 GB; WebP stops at its own 16383); animation frames and batch cases are
 drawn in one window of at most 16384 x 16384.  SVG has no limit; a PDF page
 is at most 14400 x 14400 points (PDF's implementation limit, 200 inches).
 A refusal names the format, the limit and the way out.
@@ -67,26 +66,22 @@ def _window(n):
 
 def size_limit(path, kinds=STILL_KINDS) -> SizeLimit:
     """The size limit of output ``path`` among the output format ``kinds`` (a name without
-    a suffix is a folder of animation frames)."""
+    a suffix is a folder of animation frames): ``files.formats``' largest side, and why."""
     path = Path(path)
     if "animation" in kinds and not path.suffix:
         return SizeLimit("Animation", ONE_IMAGE_MAX, _window(ONE_IMAGE_MAX),
                          "give a smaller --size")
     fmt = output_format(path, kinds)
-    name = fmt.name.split(" ")[0]
-    own = fmt.max_side
-    if fmt.kind == "streamed image" or fmt.kind == "vector":
-        return SizeLimit(name, own)
-    if fmt.kind == "animation":
-        if own is not None and own < ONE_IMAGE_MAX:
-            return SizeLimit(name, own, f"images are at most {own} x {own} pixels (the format's "
-                             f"own limit)", "give a smaller --size, or use .gif")
-        return SizeLimit(name, ONE_IMAGE_MAX, _window(ONE_IMAGE_MAX), "give a smaller --size")
-    if own is not None and own < ONE_IMAGE_MAX:
-        return SizeLimit(name, own, f"images are at most {own} x {own} pixels (the format's own "
-                         f"limit)", TILED)
-    why = _one_image(ONE_IMAGE_MAX) + (f" ({name} itself stops at {own})" if own else "")
-    return SizeLimit(name, ONE_IMAGE_MAX, why, TILED)
+    name, side = fmt.name.split(" ")[0], fmt.max_side
+    if side is None:
+        return SizeLimit(name, None)
+    if side < ONE_IMAGE_MAX:
+        why = f"images are at most {side} x {side} pixels (the format's own limit)"
+    else:
+        why = _window(side) if fmt.kind == "animation" else _one_image(side)
+    way_out = TILED if fmt.kind == "image" else "give a smaller --size" + (
+        ", or use .gif" if side < ONE_IMAGE_MAX else "")
+    return SizeLimit(name, side, why, way_out)
 
 
 BATCH_CASE_LIMIT = SizeLimit(
