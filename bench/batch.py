@@ -7,8 +7,8 @@
 ``--command`` times the whole ``pystipple batch`` command as a user runs it
 (interpreter, imports, worker start-up, 16 spheres of 81920 triangles at
 512 px by default), 1 and 2 workers, with workers forked from the preloaded
-fork server and, for comparison, spawned, or forked from a server started
-before the command imports pystipple; the modes take turns, best of
+fork server (started before the command builds its parser, as pystipple
+does) and, for comparison, spawned; the modes take turns, best of
 ``--repeats``; writes batch_command.json.
 
 Each mode renders the same cases into its own folder (outputs compared by
@@ -142,20 +142,13 @@ def run(args):
     return 0
 
 
-# A command line whose workers start as its first argument says (the bench's switch, not
-# the product's): "spawn", "forkserver" (the server started with the pool, as pystipple
-# does), or "early" (the server started before pystipple is even imported: the most its
-# start-up could overlap with the command's own).
-_COMMAND = ("import os, sys; start = sys.argv.pop(1)\n"
-            "if start == 'early':\n"
-            "    os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')\n"
-            "    import multiprocessing; from multiprocessing import forkserver\n"
-            "    multiprocessing.set_forkserver_preload(['pystipple.batch.preload'])\n"
-            "    forkserver.ensure_running(); start = 'forkserver'\n"
+# A command line whose workers start as its first argument says: "forkserver" (pystipple's
+# way) or "spawn" (each worker imports everything itself), the bench's switch.
+_COMMAND = ("import sys; start = sys.argv.pop(1)\n"
             "from pystipple.batch import local_pool\n"
             "local_pool.default_start_method = lambda: start\n"
             "from pystipple.cli import main; sys.exit(main(sys.argv[1:]))")
-START_METHODS = ("forkserver", "early", "spawn")
+START_METHODS = ("forkserver", "spawn")
 
 
 def run_commands(args):

@@ -1,10 +1,12 @@
 """A pool of worker processes on this machine, one task per worker at a time.
 
 Workers are forked from a fork server that has imported what they need
-(``preload``: NumPy, trimesh, pystipple, not OpenGL), started when the pool
-is made, so a worker is ready in milliseconds rather than a second: on small
-cases start-up is what separates 2 workers from twice 1.  Without a fork
-server (``start_method="spawn"``) each worker imports everything itself.
+(``preload``: NumPy, trimesh, pystipple, not OpenGL), so a worker is ready
+in milliseconds instead of importing for most of a second.  The server's own
+import is then the one start-up cost, and ``pystipple batch`` starts it before
+it even builds its parser, so that it overlaps the command's own start: on
+small cases start-up is what separates 2 workers from twice 1.  Without a
+fork server (``start_method="spawn"``) each worker imports everything itself.
 
 Each worker has its own pipe to the client: no lock is shared between
 workers, so one killed mid-message cannot stall the others, and the pool
@@ -28,6 +30,18 @@ PRELOAD = "pystipple.batch.preload"
 
 def default_start_method():
     return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+
+
+def start_fork_server():
+    """Start the fork server now, with its preload, so that it imports while the caller goes
+    on (``pystipple batch`` building its parser and reading its cases); a LocalPool made
+    later forks its workers from it.  A server already running is kept as it is."""
+    if default_start_method() != "forkserver":
+        return
+    multiprocessing.get_context("forkserver").set_forkserver_preload([PRELOAD])
+    from multiprocessing import forkserver
+
+    forkserver.ensure_running()
 
 
 def _worker_main(conn, rasteriser_threads=None, environ=None):
@@ -92,12 +106,7 @@ class LocalPool:
         self._ctx = multiprocessing.get_context(self.start_method)
         self._procs = []
         if self.start_method == "forkserver":
-            # Started now, it imports while this process goes on; a server already
-            # running in this process is reused as it is.
-            self._ctx.set_forkserver_preload([PRELOAD])
-            from multiprocessing import forkserver
-
-            forkserver.ensure_running()
+            start_fork_server()  # it imports while this process goes on
 
     def describe(self):
         return f"{self.workers} local worker process{'es' if self.workers != 1 else ''}"

@@ -29,9 +29,15 @@ def build_parser():
 
 
 def main(argv=None):
+    words = list(sys.argv[1:] if argv is None else argv)
+    if words[:1] == ["batch"] and not {w.split("=")[0] for w in words} & {
+            "--scheduler", "-h", "--help"}:
+        from ..batch.local_pool import start_fork_server
+
+        start_fork_server()  # local workers to come: their imports overlap this start-up
     parser = build_parser()
     args = parser.parse_args(argv)
-    args.argv = list(sys.argv[1:] if argv is None else argv)  # for the outputs' metadata
+    args.argv = words  # for the outputs' metadata
     prog = f"pystipple {args.command}"
     try:
         # SIGTERM and SIGHUP unwind as Ctrl-C does: no partial output, workers stopped
