@@ -24,7 +24,7 @@ A case that fails is reported and the others go on; DIR/batch.json and DIR/batch
 every case (input, output, status, message, seconds, worker). Outputs already in DIR are
 skipped, so a rerun resumes an interrupted batch; --force redoes them. A case whose worker
 process dies is retried once. Exit status: 0 when every case is done or skipped, 1 when any
-failed, 2 on bad arguments, 130 when interrupted."""
+failed, 2 on bad arguments, 130 when interrupted (143 on SIGTERM, 129 on SIGHUP)."""
 
 
 def register(sub):
@@ -46,13 +46,14 @@ def register(sub):
     add_input_options(p, default_size=512, positional=False)
     p.add_argument("--zoom", type=arguments.positive_float, default=1.0, metavar="F",
                    help="magnify by F after fitting the object in view")
+    arguments.add_yes(p)
     p.set_defaults(run=run)
     return p
 
 
 def run(args):
     from ..batch.cases import cases_from_inputs, check_unique_outputs, read_manifest
-    from ..batch.run import make_pool, run_batch
+    from ..batch.run import check_budget, make_pool, run_batch
     from ..errors import InputError
 
     if args.workers and args.scheduler:
@@ -65,12 +66,9 @@ def run(args):
     if args.manifest:
         cases += read_manifest(args.manifest, options)
     check_unique_outputs(cases)
-    import signal
-
-    def terminate(signum, frame):  # stop as on Ctrl-C: workers joined, no partial files
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGTERM, terminate)
+    note = check_budget(cases, args.out, yes=args.yes)
+    if note:
+        print(f"pystipple batch: {note}", file=sys.stderr)
     with make_pool(args.workers, args.scheduler) as pool:
         if not args.no_progress:
             print(f"{len(cases)} cases on {pool.describe()}", file=sys.stderr)
