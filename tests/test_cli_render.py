@@ -157,3 +157,20 @@ def test_no_progress_silences_the_surface_bar_of_a_scene(tmp_path, capsys, quiet
     err = capsys.readouterr().err
     assert ("building surfaces" in err) is not quiet
     assert "wrote" in err
+
+
+def test_json_into_a_closed_pipe_ends_without_a_traceback(tmp_path, mesh_file):
+    import subprocess
+    import sys
+
+    from conftest import subprocess_env
+
+    out = tmp_path / "p.png"
+    child = subprocess.Popen([sys.executable, "-m", "pystipple", "render", str(mesh_file), "-o",
+                              str(out), "--size", "32", "--json", "--no-progress"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=subprocess_env())
+    child.stdout.close()  # as `| head -c 0` does: the JSON has nowhere to go
+    err = child.stderr.read().decode()
+    assert child.wait() == 141
+    assert "Traceback" not in err and err == ""
+    assert out.stat().st_size > 100  # the picture was written before the report

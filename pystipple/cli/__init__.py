@@ -49,6 +49,9 @@ def main(argv=None):
     except KeyboardInterrupt as exc:  # Ctrl-C, or signals.Stopped
         print(f"{prog}: {signals.stop_message(exc)}", file=sys.stderr)
         return signals.exit_status(exc)
+    except BrokenPipeError:  # whoever read stdout has gone (``--json | head``): say no more
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE, as a command killed by it
 
 
 if __name__ == "__main__":
