@@ -233,11 +233,12 @@ def read_nifti(path, name=None, labels=None):
                   labels=dict(labels or {}))
 
 
-def write_nifti(volume, path):
+def write_nifti(volume, path, extensions=()):
     """Write a volume as NIfTI (atomically), its index-to-world affine converted to RAS+.
 
     The sform holds the affine (code 2, aligned); so does the qform (same
     code) when the axes are orthogonal, which a qform needs.  Units are mm.
+    ``extensions``: (code, bytes) header extensions, e.g. a label table.
     """
     nibabel = require("nibabel", "writing NIfTI volumes")
 
@@ -253,6 +254,8 @@ def write_nifti(volume, path):
     else:
         image.set_qform(None, code=0)
     image.header.set_xyzt_units("mm")
+    for code, content in extensions:
+        image.header.extensions.append(nibabel.nifti1.Nifti1Extension(code, content))
     with atomic_output(path) as tmp:
         # nibabel picks compression from the name, so write beside tmp with the right suffix.
         named = tmp.with_name(tmp.name + suffix)
