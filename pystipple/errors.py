@@ -19,6 +19,9 @@ class InputError(PystippleError, ValueError):
         parts = [p for p in (self.source, field, message) if p]
         super().__init__(": ".join(parts))
 
+    def __reduce__(self):  # through a worker's pipe with its source and field
+        return type(self), (self.reason, self.source, self.field)
+
 
 class ContextError(PystippleError, RuntimeError):
     """No offscreen OpenGL context could be made or used."""

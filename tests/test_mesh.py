@@ -132,3 +132,58 @@ def test_unreadable_file_is_reported(tmp_path, monkeypatch):
                         real_access(p, mode))  # root reads anything: pretend we may not
     with pytest.raises(InputError, match="not readable"):
         read_mesh(path)
+
+
+def _closed_by_unique(faces):
+    """The closedness test of before: np.unique over the sorted edge rows."""
+    edges = np.sort(np.asarray(faces)[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    return bool(np.all(counts == 2))
+
+
+def test_closedness_of_open_closed_non_manifold_and_degenerate_meshes():
+    import trimesh
+
+    from pystipple.geometry.mesh import edges_paired
+
+    sphere = trimesh.creation.icosphere(5)  # 20480 faces
+    shifted = np.vstack([TETRA_V, TETRA_V + (5.0, 0.0, 0.0)])
+    cases = {
+        "tetrahedron": (TETRA_V, TETRA_F, True),
+        "two apart": (shifted, np.vstack([TETRA_F, TETRA_F + 4]), True),
+        "one face": (TETRA_V, TETRA_F[:1], False),
+        "open": (TETRA_V, TETRA_F[:3], False),
+        "twice the same": (TETRA_V, np.vstack([TETRA_F, TETRA_F]), False),  # every edge 4 times
+        # two tetrahedra sharing one edge (0-1): that edge has four faces
+        "shared edge": (np.vstack([TETRA_V, [[0.5, -1, 0], [0.5, 0, -1]]]),
+                        np.vstack([TETRA_F, [[0, 1, 4], [0, 5, 1], [0, 4, 5], [1, 5, 4]]]), False),
+        # a fin: a third face on edge 0-1
+        "fin": (np.vstack([TETRA_V, [[0.5, -1, -1]]]), np.vstack([TETRA_F, [[0, 1, 4]]]), False),
+        # a face with a repeated corner: its edges (0, 0) and (0, 2) twice
+        "degenerate": (TETRA_V, np.array([[0, 0, 2], [0, 2, 0]]), False),
+        "degenerate closed": (TETRA_V, np.array([[0, 1, 2], [0, 2, 1]]), True),
+        "sphere": (sphere.vertices, sphere.faces, True),
+        "sphere with a hole": (sphere.vertices, sphere.faces[1:], False),
+    }
+    for name, (vertices, faces, closed) in cases.items():
+        assert _closed_by_unique(faces) == closed, name
+        assert Mesh(vertices, faces).is_closed() == closed, name
+    # vertex numbers near 3e9: the keys still fit 64 bits
+    far = TETRA_F.astype(np.int64) + 3_000_000_000
+    assert edges_paired(far, 3_000_000_004) and not edges_paired(far[:3], 3_000_000_004)
+
+
+def test_closedness_agrees_with_unique_on_random_meshes():
+    from pystipple.geometry.mesh import edges_paired
+
+    rng = np.random.default_rng(11)
+    agreed = {True: 0, False: 0}
+    for _ in range(1500):
+        n = int(rng.integers(3, 9))
+        faces = rng.integers(0, n, size=(int(rng.integers(1, 6)), 3))
+        if rng.random() < 0.5:  # a closed-looking one: every face with its reverse
+            faces = np.vstack([faces, faces[:, ::-1]])
+        expected = _closed_by_unique(faces)
+        assert edges_paired(faces, n) == expected
+        agreed[expected] += 1
+    assert min(agreed.values()) > 20  # both answers were exercised

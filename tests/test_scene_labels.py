@@ -48,12 +48,11 @@ TABLE = '{ 1 = "liver", 2 = "tumour", 3 = "vessels" }'
 
 def test_a_label_absent_from_the_volume_is_reported_before_any_surface_is_built(
         tmp_path, ct, monkeypatch):
-    from pystipple.surfaces import extraction
+    from pystipple.surfaces import jobs
 
     built = []
-    real = extraction.extract_surface
-    monkeypatch.setattr(extraction, "extract_surface",
-                        lambda *a, **k: built.append(k.get("name")) or real(*a, **k))
+    real = jobs.march  # marching cubes of one structure (name: its fourth argument)
+    monkeypatch.setattr(jobs, "march", lambda *a, **k: built.append(a[3]) or real(*a, **k))
     path = scene(tmp_path, TABLE, structure("liver", 1) + structure("vessels", '"vessels"'))
     text = one_line_error(build_scene, load_scene(path))
     assert text == (f"{path}: structure 'vessels': label: label 3 'vessels' is in the label "

@@ -192,6 +192,9 @@ def test_shipped_scenes_build(name):
     scene = build_scene(load_scene(SCENES / f"{name}.toml"), progress=False)
     assert 10_000 < scene.face_count() <= 200_000
     for b in scene.built:
+        if not b.visible:  # hidden structures are not built
+            assert b.mesh is None
+            continue
         assert b.mesh.face_count > 0 and np.all(np.isfinite(b.mesh.vertices))
     if name == "liver":
         styles = {b.name: (b.role, b.property.style) for b in scene.built}

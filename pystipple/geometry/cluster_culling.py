@@ -44,14 +44,16 @@ class Clusters:
         f = np.asarray(faces)
         count = len(f)
         k = -(-count // size)
-        n = face_cross(v, f)
+        a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+        n = np.cross(b - a, c - a)
         length = np.linalg.norm(n, axis=1)
         degenerate = length < 1e-300
         n = n / np.where(degenerate, 1.0, length)[:, None]
         # Pad with copies of each cluster's own last triangle: min/max stay exact.
         index = np.minimum(np.arange(k * size), count - 1).reshape(k, size)
-        corners = v[f[index.ravel()]].reshape(k, size * 3, 3)
-        low, high = corners.min(axis=1), corners.max(axis=1)
+        # each triangle's box first, then each cluster's (the same min and max)
+        low = np.minimum(np.minimum(a, b), c)[index].min(axis=1)
+        high = np.maximum(np.maximum(a, b), c)[index].max(axis=1)
         centre = 0.5 * (low + high)
         normals = n[index]
         mean = normals.sum(axis=1)
@@ -60,7 +62,7 @@ class Clusters:
         half = np.arccos(np.clip(cos.min(axis=1), -1.0, 1.0))
         # A zero-area triangle has no facing: its cluster is never culled.
         half[degenerate[index].any(axis=1)] = np.pi
-        offset = np.einsum("kti,kti->kt", v[f[index, 0]] - centre[:, None, :], normals).min(axis=1)
+        offset = np.einsum("kti,kti->kt", a[index] - centre[:, None, :], normals).min(axis=1)
         return cls(centre, axis, half, offset, size, count)
 
     def back_facing(self, eye=None, direction=None):

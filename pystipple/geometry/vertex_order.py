@@ -25,7 +25,9 @@ def _spread_bits(q):
 
 def morton_face_order(vertices, faces):
     """Indices that sort ``faces`` along a Z-order curve of their centroids (stable)."""
-    centroids = np.asarray(vertices, dtype=np.float64)[faces].mean(axis=1)
+    v = np.asarray(vertices, dtype=np.float64)
+    # the mean of the three corners, summed in mean's order, without an (M, 3, 3) copy
+    centroids = (v[faces[:, 0]] + v[faces[:, 1]] + v[faces[:, 2]]) / 3.0
     low, high = centroids.min(axis=0), centroids.max(axis=0)
     scale = (2 ** _BITS - 1) / np.maximum(high - low, 1e-300)
     cells = ((centroids - low) * scale).astype(np.int64)
@@ -45,10 +47,14 @@ def locality_order(vertices, faces):
     faces = np.asarray(faces, dtype=np.int64)
     ordered = faces[morton_face_order(vertices, faces)]
     n = len(vertices)
-    first_use = np.full(n, faces.size, dtype=np.int64)
-    used, first = np.unique(ordered.reshape(-1), return_index=True)
-    first_use[used] = first
-    vertex_order = np.argsort(first_use, kind="stable")
+    flat = ordered.reshape(-1)
+    first_use = np.full(n, flat.size, dtype=np.int64)
+    np.minimum.at(first_use, flat, np.arange(flat.size, dtype=np.int64))
+    # Vertices by first use (distinct positions: placed, not sorted), unused ones last.
+    used = first_use < flat.size
+    slot = np.full(flat.size, -1, dtype=np.int64)
+    slot[first_use[used]] = np.flatnonzero(used)
+    vertex_order = np.concatenate([slot[slot >= 0], np.flatnonzero(~used)])
     new_index = np.empty(n, dtype=np.int64)
     new_index[vertex_order] = np.arange(n)
     return vertex_order, new_index[ordered]

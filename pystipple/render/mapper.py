@@ -10,9 +10,8 @@ import itertools
 import numpy as np
 
 from ..errors import InputError
-from ..geometry.cluster_culling import CLUSTER_SIZE, Clusters
-from ..geometry.mesh import Mesh, face_cross, normal_agreement, outward_faces
-from ..geometry.vertex_order import locality_order
+from ..geometry.draw_preparation import draw_positions, prepare_for_drawing
+from ..geometry.mesh import Mesh
 
 _serial = itertools.count(1)
 
@@ -30,13 +29,17 @@ class StippleMapper:
     triangles are in a cache-friendly order (see ``geometry.vertex_order``).
     """
 
-    def __init__(self, mesh, cache_features=True, anchor=None, carried_from=None):
+    def __init__(self, mesh, cache_features=True, anchor=None, carried_from=None, *,
+                 prepared=None):
         """``cache_features``: keep feature-line and tone precomputation on disk
         (``geometry.feature_cache``).  ``anchor``: the point positions are stored
         relative to (None: the bounding-box centre); a level of detail passes its full
         mesh's, so that it keeps the full mesh's cube grid (``surfaces.levels``), and
         ``carried_from = (full mapper, source vertex of each vertex)``: its tone-from-shape
-        terms are the full mesh's, carried to the nearest full-mesh vertex."""
+        terms are the full mesh's, carried to the nearest full-mesh vertex.  ``prepared``:
+        the mesh's ``DrawPreparation`` when it was kept (the surface cache keeps it; made
+        about the bounding-box centre, so used only without ``anchor``), else it is made
+        here."""
         if not isinstance(mesh, Mesh):
             raise TypeError("StippleMapper needs a pystipple.geometry.mesh.Mesh")
         self.mesh = mesh
@@ -52,35 +55,23 @@ class StippleMapper:
             if not np.all(np.isfinite(self.anchor)):
                 raise InputError(f"must be three finite numbers, got {anchor!r}",
                                  mesh.source or mesh.name, "anchor")
-        self.closed = mesh.is_closed()
-        faces = outward_faces(mesh, self.closed)
-        normals = mesh.normals
-        local = mesh.vertices - self.anchor
-        cross = face_cross(local, faces)
-        if not _has_area(local, faces, cross, float(np.abs(mesh.vertices).max())):
-            raise InputError(f"all {len(faces)} faces have zero area (collinear or coincident "
-                             "vertices): nothing to draw", mesh.source or mesh.name, "faces")
-        if normal_agreement(local, faces, normals, cross) < 0.0:
-            if self.closed:
-                normals = -normals
-            else:
-                faces = faces[:, ::-1]
+        if prepared is None or anchor is not None:
+            prepared = prepare_for_drawing(mesh, self.anchor)
+        elif not prepared.fits(mesh):
+            raise ValueError("the DrawPreparation is of another mesh")
+        self.prepared = prepared
+        self.closed = prepared.closed
+        normals = -mesh.normals if prepared.flip_normals else mesh.normals
         self._lit_normals = normals  # the lit side, in the Mesh's numbering (tone terms)
-        # Draw order only: the Mesh keeps its own numbering.
-        vertex_order, faces = locality_order(mesh.vertices, faces)
-        self.vertex_order = vertex_order
+        self.vertex_order = prepared.vertex_order
         self.vertex_order.flags.writeable = False
-        local = (mesh.vertices[vertex_order] - self.anchor).astype(np.float32)
+        local = draw_positions(mesh, self.vertex_order, self.anchor)
         self.vertex_data = np.ascontiguousarray(
-            np.hstack([local, normals[vertex_order].astype(np.float32)]), dtype=np.float32)
-        index_type = np.uint16 if len(mesh.vertices) < 65536 else np.uint32
-        self.index_data = np.ascontiguousarray(faces.reshape(-1), dtype=index_type)
+            np.hstack([local, normals[self.vertex_order].astype(np.float32)]), dtype=np.float32)
+        self.index_data = prepared.index_data
         for array in (self.vertex_data, self.index_data):
             array.flags.writeable = False
-        # Only closed meshes are back-face culled, so only they can skip clusters.
-        self.clusters = None
-        if self.closed and len(faces) >= 4 * CLUSTER_SIZE:
-            self.clusters = Clusters.of(local, faces)
+        self.clusters = prepared.clusters
         self._features = None
         self._local = None
         self._shape_terms = None
@@ -192,19 +183,3 @@ class _CarriedTerms:
     @property
     def curvature(self):
         return self.full.shape_terms().curvature[self.source_vertex]
-
-
-def _has_area(local, faces, face_normals, scale, relative=1e-12):
-    """True when some triangle has a height above rounding noise.
-
-    Noise is relative to the triangle's longest edge and to the precision of
-    the input coordinates (``scale``: their largest magnitude), so a line of
-    points far from the origin is still a line.
-    """
-    t = local[faces]
-    longest = np.sqrt(np.max(np.stack([np.einsum("ij,ij->i", e, e) for e in
-                                       (t[:, 1] - t[:, 0], t[:, 2] - t[:, 1], t[:, 0] - t[:, 2])]),
-                             axis=0))
-    height = np.linalg.norm(face_normals, axis=1) / np.where(longest > 0, longest, 1.0)
-    noise = np.maximum(relative * longest, 16 * np.finfo(np.float64).eps * scale)
-    return bool(np.any((longest > 0) & (height > noise)))

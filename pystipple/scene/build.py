@@ -1,101 +1,129 @@
 """Building a loaded scene's surfaces, from the on-disk cache when it can.
 
-scikit-image, pymeshlab, nibabel or mrcfile are imported only for the
+Each volume is read once and its labels' boxes found in one pass; every
+structure's surface is then made inside its own box (``surfaces.jobs``), on
+worker processes when there is enough to do.  Hidden structures are not
+built.  scikit-image, pymeshlab, nibabel or mrcfile are imported only for the
 structures that need them.
 """
+
+import time
 
 import numpy as np
 
 from ..errors import InputError
 from ..suggestions import listed
-from .model import BuiltStructure
+from .model import BuildStages, BuiltStructure
+
+CODE_MODULES = ("pystipple.surfaces.extraction", "pystipple.surfaces.smoothing",
+                "pystipple.surfaces.decimation", "pystipple.geometry.components",
+                "pystipple.volumes.orientation")
+# Below this many voxels in all the regions to march, worker processes cost more than
+# they save (they start in well under a second, but a small scene builds in less).
+PARALLEL_MIN_VOXELS = 4_000_000
 
 
-def structure_cache_parts(spec, scene):
-    """Everything a structure's surface depends on (for the cache key)."""
+def structure_cache_parts(spec, scene, memo=None):
+    """Everything a structure's surface depends on (for the cache key).
+
+    ``memo`` (a dict kept over one build) holds each file's fingerprint, so a
+    volume shared by many structures is fingerprinted once.
+    """
     from ..volumes.data_sets import _module_file
     from ..files.cache import file_fingerprint
 
-    code = [file_fingerprint(_module_file(m)) for m in
-            ("pystipple.surfaces.extraction", "pystipple.surfaces.smoothing", "pystipple.surfaces.decimation",
-             "pystipple.geometry.components", "pystipple.volumes.orientation")]
+    memo = {} if memo is None else memo
+    if "code" not in memo:
+        memo["code"] = [file_fingerprint(_module_file(m)) for m in CODE_MODULES]
     if spec.mesh is not None:
         source = {"mesh": file_fingerprint(spec.mesh), "frame": spec.frame}
     else:
-        source = scene.volumes[spec.volume].fingerprint()
+        name = ("volume", spec.volume)
+        if name not in memo:
+            memo[name] = scene.volumes[spec.volume].fingerprint()
+        source = memo[name]
     return {"source": source, "label": spec.label, "threshold": spec.threshold,
-            "largest_component": spec.largest_component, "filters": spec.filters, "code": code}
+            "largest_component": spec.largest_component, "filters": spec.filters,
+            "code": memo["code"]}
 
 
-def build_structure(spec, volume_loader, where):
+def read_mesh_structure(spec):
+    """A mesh-file structure's mesh, in the patient frame LPS."""
+    from ..geometry.mesh_files import read_mesh
+
+    mesh = read_mesh(spec.mesh)
+    if spec.frame != "LPS":
+        from ..geometry.mesh import Mesh
+        from ..volumes.orientation import points_to_frame
+
+        # RAS -> LPS is a half turn about z: winding and outward normals stay valid.
+        mesh = Mesh(points_to_frame(mesh.vertices, spec.frame),
+                    mesh.faces, points_to_frame(mesh.normals, spec.frame),
+                    source=mesh.source)
+    mesh.name = spec.name
+    return mesh
+
+
+def structure_field(spec, volume, where, boxes=None):
+    """The region of ``volume`` a structure's marching cubes needs; errors name ``where``."""
+    from ..surfaces.extraction import surface_field
+
+    try:
+        return surface_field(volume, labels=spec.label, threshold=spec.threshold,
+                             step=spec.filters["step"], allow_missing=spec.label_partial,
+                             boxes=boxes)
+    except InputError as exc:
+        field_name = exc.field if exc.field in ("label", "threshold", "step") else (
+            "label" if spec.label is not None else "threshold")
+        raise InputError(f"{exc.reason} (in {exc.source})", where, field_name) from None
+
+
+def build_structure(spec, volume_loader, where, boxes=None, seconds=None):
     """Extract and filter one structure's surface (no cache)."""
-    from ..geometry.components import largest_component
+    from ..surfaces.jobs import filtered
 
-    f = spec.filters
+    seconds = {} if seconds is None else seconds
+    start = time.perf_counter()
     if spec.mesh is not None:
-        from ..geometry.mesh_files import read_mesh
-
-        mesh = read_mesh(spec.mesh)
-        if spec.frame != "LPS":
-            from ..geometry.mesh import Mesh
-            from ..volumes.orientation import points_to_frame
-
-            # RAS -> LPS is a half turn about z: winding and outward normals stay valid.
-            mesh = Mesh(points_to_frame(mesh.vertices, spec.frame),
-                        mesh.faces, points_to_frame(mesh.normals, spec.frame),
-                        source=mesh.source)
-        mesh.name = spec.name
+        mesh = read_mesh_structure(spec)
+        seconds["read"] = seconds.get("read", 0.0) + time.perf_counter() - start
     else:
-        from ..surfaces.extraction import extract_surface
+        from ..surfaces.extraction import march
 
         volume = volume_loader(spec.volume)
+        start = time.perf_counter()
+        surface = structure_field(spec, volume, where, boxes)
         try:
-            mesh = extract_surface(volume, labels=spec.label, threshold=spec.threshold,
-                                   step=f["step"], name=spec.name,
-                                   allow_missing=spec.label_partial)
+            mesh = march(surface, volume.index_to_world(), volume.is_mirrored(), spec.name,
+                         volume.source or volume.name)
         except InputError as exc:
-            field_name = exc.field if exc.field in ("label", "threshold", "step") else (
-                "label" if spec.label is not None else "threshold")
-            raise InputError(f"{exc.reason} (in {exc.source})", where, field_name) from None
-    if spec.largest_component:
-        mesh = largest_component(mesh)
-    if f["smooth"] != "none":
-        from ..surfaces.smoothing import smooth
-
-        try:
-            mesh = smooth(mesh, f["smooth"], f["smooth_iterations"], f["taubin_lambda"],
-                          f["taubin_mu"], where=where)
-        except InputError as exc:
-            raise InputError(exc.reason, where, f"filters.{exc.field}") from None
-    if f["decimate"]:
-        from ..surfaces.decimation import decimate
-
-        mesh = decimate(mesh, f["decimate"], where=where)
+            raise InputError(f"{exc.reason} (in {exc.source})", where, "label") from None
+        seconds["extract"] = seconds.get("extract", 0.0) + time.perf_counter() - start
+    mesh = filtered(mesh, spec.filters, spec.largest_component, where, seconds)
     mesh.name = spec.name
     return mesh
 
 
 def present_labels(volume, where):
     """The non-zero label ids that occur in ``volume`` (an integer label volume or layers)."""
-    if hasattr(volume, "present_ids"):  # overlapping segments in layers
-        return {int(v) for v in volume.present_ids()}
-    data = volume.data
-    if not (np.issubdtype(data.dtype, np.integer) or data.dtype == bool):
-        if not np.all(np.isfinite(data)) or np.any(data != np.round(data)):
-            raise InputError("labels need an integer label volume, this one holds fractional "
-                             "values (use a threshold instead)", where, "label")
-    return {int(v) for v in np.unique(data) if v != 0}
+    from ..volumes.label_boxes import label_boxes
+
+    return set(label_boxes(volume, where).present())
 
 
-def check_labels(scene, specs, volume_loader):
-    """Every label each structure asks for occurs in its volume; checked before any building."""
+def check_labels(scene, specs, volume_loader, boxes_of=None):
+    """Every label each structure asks for occurs in its volume; checked before any building.
+
+    ``boxes_of(name, where)``: the volume's LabelBoxes (found once per volume).
+    """
     present = {}
     for spec in specs:
         if spec.label is None:
             continue
         where = f"{scene.path}: structure {spec.name!r}"
         if spec.volume not in present:
-            present[spec.volume] = present_labels(volume_loader(spec.volume), where)
+            present[spec.volume] = (set(boxes_of(spec.volume, where).boxes) if boxes_of
+                                    else present_labels(volume_loader(spec.volume), where))
         found = present[spec.volume]
         missing = [i for i in spec.label if i not in found]
         if spec.label_partial and len(missing) < len(spec.label):
@@ -115,64 +143,176 @@ def check_labels(scene, specs, volume_loader):
                          f"from volume {spec.volume!r} ({present_rows})", where, "label")
 
 
-def build_scene(scene, cache=None, progress=True, use_cache=True):
-    """Build the surfaces of every structure (cached on disk); returns ``scene`` with ``built``."""
-    import time
+def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
+                build_hidden=False):
+    """Build the surfaces of every visible structure (cached on disk); returns ``scene`` with
+    ``built`` (hidden structures get ``mesh = None`` unless ``build_hidden``) and ``stages``.
 
+    ``workers``: processes to build on; None chooses: the usable cores when the
+    regions to march hold at least ``PARALLEL_MIN_VOXELS`` and this process can
+    be forked safely (it runs one thread), else 1.
+    """
     from ..files.cache import cache_key
     from ..surfaces.cache import SurfaceCache
+    from ..surfaces.jobs import JobPool, SurfaceJob, fork_is_safe, usable_cores
+
+    wall = time.perf_counter()
+    seconds = dict.fromkeys(("read", "extract", "smooth", "decimate", "prepare", "cache"), 0.0)
+
+    def count(part):
+        for name, value in part.items():
+            seconds[name] += value
 
     if use_cache and cache is None:
         cache = SurfaceCache()
-    loaded = {}
+    loaded, boxes = {}, {}
+    bar = None
+
+    def stage(text):
+        if bar is not None:
+            bar.set_postfix_str(text, refresh=True)
 
     def volume_loader(name):
         if name not in loaded:
+            stage(f"reading {name}")
+            start = time.perf_counter()
             try:
                 loaded[name] = scene.volumes[name].load()
             except InputError as exc:
                 raise InputError(str(exc), f"{scene.path}: volume {name!r}", "source") from None
+            seconds["read"] += time.perf_counter() - start
         return loaded[name]
 
-    specs = list(scene.structures)
-    # Cached surfaces first, so a missing label is reported before any surface is built.
-    keys, cached = {}, {}
-    for spec in specs:
-        if use_cache:
+    def boxes_of(name, where):
+        if name not in boxes:
+            volume = volume_loader(name)
+            stage(f"finding the labels of {name}")
             start = time.perf_counter()
-            where = f"{scene.path}: structure {spec.name!r}"
-            keys[spec.name] = cache_key(structure_cache_parts(spec, scene))
-            mesh = cache.peek(keys[spec.name], name=spec.name, source=where)
-            if mesh is not None:
-                cached[spec.name] = (mesh, time.perf_counter() - start)
-    check_labels(scene, [s for s in specs if s.name not in cached], volume_loader)
-    bar = None
-    if progress and len(specs) > 1:
-        from tqdm import tqdm
+            from ..volumes.label_boxes import label_boxes
 
-        bar = tqdm(total=len(specs), desc="building surfaces", unit="structure", leave=False)
-    built = []
+            try:
+                boxes[name] = label_boxes(volume, volume.source or volume.name)
+            except InputError as exc:
+                raise InputError(exc.reason, where, "label") from None
+            seconds["extract"] += time.perf_counter() - start
+        return boxes[name]
+
+    def where_of(spec):
+        return f"{scene.path}: structure {spec.name!r}"
+
+    specs = list(scene.structures)
+    wanted = [i for i, s in enumerate(specs) if s.visible or build_hidden]
+    built = [BuiltStructure(s, None) for s in specs]
+    if progress and len(wanted) > 1:
+        bar = _bar(len(wanted))
     try:
-        for spec in specs:
-            where = f"{scene.path}: structure {spec.name!r}"
-            if bar is not None:
-                bar.set_postfix_str(spec.name)
-            start = time.perf_counter()
-            if spec.name in cached:
-                (mesh, seconds), hit = cached[spec.name], True
-            elif use_cache:  # one builder per entry, whichever process gets there first
-                mesh, hit = cache.get_or_build(
-                    keys[spec.name], lambda: build_structure(spec, volume_loader, where),
-                    name=spec.name, source=where)
-                seconds = time.perf_counter() - start
-            else:
-                mesh, hit = build_structure(spec, volume_loader, where), False
-                seconds = time.perf_counter() - start
-            built.append(BuiltStructure(spec, mesh, seconds, hit))
+        # Cached surfaces first, so a missing label is reported before any is built.
+        keys, memo = {}, {}
+        if use_cache:
+            stage("looking up the cache")
+            for i in wanted:
+                start = time.perf_counter()
+                spec = specs[i]
+                keys[i] = cache_key(structure_cache_parts(spec, scene, memo))
+                entry = cache.peek_surface(keys[i], name=spec.name, source=where_of(spec))
+                took = time.perf_counter() - start
+                seconds["cache"] += took
+                if entry is not None:
+                    built[i] = BuiltStructure(spec, entry[0], took, True, entry[1])
+                    if bar is not None:
+                        bar.update(1)
+        todo = [i for i in wanted if built[i].mesh is None]
+        volume_todo = [i for i in todo if specs[i].mesh is None]
+        label_specs = [specs[i] for i in volume_todo if specs[i].label is not None]
+        check_labels(scene, label_specs, volume_loader, boxes_of)
+        for i in todo:  # mesh files: read here
+            if specs[i].mesh is None:
+                continue
+            stage(f"reading {specs[i].mesh.name}")
+            built[i] = _build_mesh_file(specs[i], where_of(specs[i]), keys.get(i),
+                                        cache if use_cache else None, count)
             if bar is not None:
                 bar.update(1)
+
+        def cost(i):  # largest first: the last job to finish is a small one
+            spec = specs[i]
+            if spec.label is None:
+                return int(np.prod(volume_loader(spec.volume).shape))
+            return boxes_of(spec.volume, where_of(spec)).voxels(spec.label)
+
+        order = sorted(volume_todo, key=cost, reverse=True)
+        if workers is None:
+            workers = 1
+            if len(order) > 1 and usable_cores() > 1 and fork_is_safe() \
+                    and sum(cost(i) for i in order) >= PARALLEL_MIN_VOXELS:
+                workers = usable_cores()
+        workers = max(1, min(int(workers), len(order)))
+
+        def jobs():
+            for i in order:
+                spec = specs[i]
+                volume = volume_loader(spec.volume)
+                start = time.perf_counter()
+                surface = structure_field(spec, volume, where_of(spec),
+                                          boxes_of(spec.volume, where_of(spec))
+                                          if spec.label is not None else None)
+                seconds["extract"] += time.perf_counter() - start
+                yield SurfaceJob(spec.name, where_of(spec), volume.source or volume.name,
+                                 surface, volume.index_to_world(), volume.is_mirrored(),
+                                 spec.filters, spec.largest_component, keys.get(i),
+                                 str(cache.folder) if use_cache else None)
+
+        if order:
+            stage(f"extracting on {workers} worker{'s' if workers > 1 else ''}")
+        with JobPool(workers) as pool:
+            for n, result in pool.run(jobs()):
+                i = order[n]
+                count(result.seconds)
+                if use_cache:
+                    cache.hits += result.from_cache
+                    cache.misses += not result.from_cache
+                built[i] = BuiltStructure(specs[i], result.mesh, sum(result.seconds.values()),
+                                          result.from_cache, result.prepared)
+                if bar is not None:
+                    bar.update(1)
+                    stage(f"built {specs[i].name}")
     finally:
         if bar is not None:
             bar.close()
     scene.built = built
+    scene.stages = BuildStages(**seconds, wall=time.perf_counter() - wall, workers=workers,
+                               built=sum(1 for i in wanted if not built[i].from_cache),
+                               from_cache=sum(1 for i in wanted if built[i].from_cache))
     return scene
+
+
+def _bar(total):
+    """The build's progress bar.  Its class starts no monitor thread, so the process stays
+    one thread and the workers can be forked safely."""
+    from tqdm import tqdm
+
+    class Bar(tqdm):
+        monitor_interval = 0
+
+    return Bar(total=total, desc="building surfaces", unit="structure", leave=False)
+
+
+def _build_mesh_file(spec, where, key, cache, count):
+    """A mesh-file structure, through the cache when there is one."""
+    from ..surfaces.jobs import prepared_for_drawing
+
+    seconds = {}
+
+    def build():
+        mesh = build_structure(spec, None, where, seconds=seconds)
+        return mesh, prepared_for_drawing(mesh, seconds)
+
+    start = time.perf_counter()
+    if cache is None:
+        (mesh, prepared), hit = build(), False
+    else:
+        mesh, prepared, hit = cache.get_or_build_surface(key, build, name=spec.name,
+                                                         source=where)
+        seconds["cache"] = time.perf_counter() - start - sum(seconds.values())
+    count(seconds)
+    return BuiltStructure(spec, mesh, time.perf_counter() - start, hit, prepared)

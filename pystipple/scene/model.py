@@ -60,15 +60,63 @@ class StructureSpec:
 
 @dataclass
 class BuiltStructure:
+    """A structure's surface (None when it is hidden and was not built) and the mapper's
+    preparation of it (None: made when it is drawn)."""
+
     spec: StructureSpec
     mesh: object
     build_seconds: float = 0.0
     from_cache: bool = False
+    prepared: object = None
 
     def __getattr__(self, name):  # name, role, property, ... read through to the spec
         if name == "spec":
             raise AttributeError(name)
         return getattr(self.spec, name)
+
+
+BUILD_STAGES = ("read", "extract", "smooth", "decimate", "prepare", "cache")
+
+
+@dataclass(frozen=True)
+class BuildStages:
+    """Seconds a scene's build spent per stage, and how it ran.
+
+    ``read``: volumes and mesh files; ``extract``: label boxes, regions,
+    marching cubes, the largest component; ``smooth``; ``decimate``;
+    ``prepare``: the mapper's preparation (closedness, draw order, clusters);
+    ``cache``: keys, and reading and writing entries.  Stages on worker
+    processes are summed over the workers, so with ``workers`` > 1 they can
+    add up to more than ``wall``, the build's own time.
+    """
+
+    read: float = 0.0
+    extract: float = 0.0
+    smooth: float = 0.0
+    decimate: float = 0.0
+    prepare: float = 0.0
+    cache: float = 0.0
+    wall: float = 0.0
+    workers: int = 1
+    built: int = 0
+    from_cache: int = 0
+
+    def __post_init__(self):
+        for name in BUILD_STAGES + ("wall",):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value >= 0.0):
+                raise InputError(f"must be a finite number of seconds >= 0, got {value!r}",
+                                 "build stages", name)
+        for name in ("workers", "built", "from_cache"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < (1 if name == "workers" else 0):
+                raise InputError(f"must be a whole number, got {value!r}", "build stages", name)
+
+    def as_dict(self):
+        """The stages as ``--json`` reports them: seconds to the millisecond."""
+        out = {name: round(getattr(self, name), 3) for name in BUILD_STAGES + ("wall",)}
+        out.update(workers=self.workers, built=self.built, from_cache=self.from_cache)
+        return out
 
 
 @dataclass
@@ -81,6 +129,7 @@ class Scene:
     volumes: dict = field(default_factory=dict)     # name -> VolumeSource
     structures: list = field(default_factory=list)  # StructureSpec
     built: list = field(default_factory=list)       # BuiltStructure, after build_scene
+    stages: BuildStages = None                      # after build_scene
 
     def with_style(self, style):
         """A copy where every structure is drawn in ``style`` (e.g. all dots: Figure 5a/b)."""

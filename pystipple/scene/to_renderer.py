@@ -9,13 +9,15 @@ def scene_to_renderer(scene):
     """A ``Renderer`` for ``scene`` (after ``build_scene``); the GL modules load only here."""
     from ..render.actor import Actor
     from ..render.lighting import Light
+    from ..render.mapper import StippleMapper
     from ..render.renderer import Renderer
 
     renderer = Renderer(background=tuple(scene.background))
     renderer.title = scene.title or Path(scene.path).stem
     for s in scene.built:
         if s.visible:
-            renderer.add_actor(Actor(s.mesh, s.property, s.name))
+            mapper = StippleMapper(s.mesh, prepared=s.prepared)  # the kept preparation, if any
+            renderer.add_actor(Actor(mapper, s.property, s.name))
     place_camera(renderer.camera, scene.camera, scene.bounds())
     renderer.light = Light(direction=tuple(scene.light.direction))
     return renderer

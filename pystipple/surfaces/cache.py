@@ -5,6 +5,8 @@ the label or threshold, every filter parameter and the cache format).
 Several processes may share one folder (batch workers): ``get_or_build``
 holds the key's lock while it builds, so two workers never build the same
 surface at once, and the rename means a reader sees a whole entry or none.
+An entry may also keep the surface's ``DrawPreparation`` (what the mapper
+makes of it), so a warm run does not make it again.
 """
 
 from __future__ import annotations
@@ -14,7 +16,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..files.cache import ArrayStore
+from ..geometry.draw_preparation import DrawPreparation
 from ..geometry.mesh import Mesh
+
+_DRAW = "draw_"  # prefix of the preparation's arrays in an entry
 
 
 class SurfaceCache:
@@ -39,9 +44,21 @@ class SurfaceCache:
             self.hits += 1
         return mesh
 
-    def store(self, key: str, mesh: Mesh) -> Path:
-        return self.arrays.store(key, {"vertices": mesh.vertices, "faces": mesh.faces,
-                                       "normals": mesh.normals})
+    def store(self, key: str, mesh: Mesh, prepared: DrawPreparation | None = None) -> Path:
+        arrays = {"vertices": mesh.vertices, "faces": mesh.faces, "normals": mesh.normals}
+        if prepared is not None:
+            arrays.update({_DRAW + k: v for k, v in prepared.arrays().items()})
+        return self.arrays.store(key, arrays)
+
+    def load_surface(self, key: str, name: str = "mesh", source: str | None = None
+                     ) -> tuple[Mesh, DrawPreparation | None] | None:
+        """``(mesh, preparation or None)`` stored under ``key``, or None; counted."""
+        entry = self._read_entry(key, name, source)
+        if entry is None:
+            self.misses += 1
+        else:
+            self.hits += 1
+        return entry
 
     def get_or_build(self, key: str, build: Callable[[], Mesh], name: str = "mesh",
                      source: str | None = None) -> tuple[Mesh, bool]:
@@ -50,32 +67,57 @@ class SurfaceCache:
         A process that waited for another's build finds its entry on the
         second look and counts a hit.
         """
-        mesh = self._read(key, name, source)
-        if mesh is None:
+        mesh, _, hit = self.get_or_build_surface(key, lambda: (build(), None), name, source)
+        return mesh, hit
+
+    def get_or_build_surface(self, key: str,
+                             build: Callable[[], tuple[Mesh, DrawPreparation | None]],
+                             name: str = "mesh", source: str | None = None
+                             ) -> tuple[Mesh, DrawPreparation | None, bool]:
+        """``(mesh, preparation, hit)``, as ``get_or_build``; ``build()`` returns the mesh
+        and its preparation (or None), both stored."""
+        entry = self._read_entry(key, name, source)
+        if entry is None:
             with self.arrays.locked(key):
-                mesh = self._read(key, name, source)
-                if mesh is None:
+                entry = self._read_entry(key, name, source)
+                if entry is None:
                     self.misses += 1
-                    mesh = build()
-                    self.store(key, mesh)
-                    return mesh, False
+                    mesh, prepared = build()
+                    self.store(key, mesh, prepared)
+                    return mesh, prepared, False
         self.hits += 1
-        return mesh, True
+        return entry[0], entry[1], True
 
     def peek(self, key: str, name: str = "mesh", source: str | None = None) -> Mesh | None:
         """The stored entry or None, counted as a hit only when found (a miss is
         counted by the ``get_or_build`` that follows)."""
-        mesh = self._read(key, name, source)
-        if mesh is not None:
+        entry = self.peek_surface(key, name, source)
+        return None if entry is None else entry[0]
+
+    def peek_surface(self, key: str, name: str = "mesh", source: str | None = None
+                     ) -> tuple[Mesh, DrawPreparation | None] | None:
+        """``(mesh, preparation or None)`` or None, counted as ``peek`` counts."""
+        entry = self._read_entry(key, name, source)
+        if entry is not None:
             self.hits += 1
-        return mesh
+        return entry
 
     def _read(self, key: str, name: str, source: str | None) -> Mesh | None:
+        entry = self._read_entry(key, name, source)
+        return None if entry is None else entry[0]
+
+    def _read_entry(self, key: str, name: str, source: str | None
+                    ) -> tuple[Mesh, DrawPreparation | None] | None:
         stored = self.arrays.load(key, count=False)
         if stored is None:
             return None
         try:
-            return Mesh(stored["vertices"], stored["faces"], stored["normals"], name=name,
+            mesh = Mesh(stored["vertices"], stored["faces"], stored["normals"], name=name,
                         source=source)
         except Exception:  # a damaged or foreign entry: rebuild it
             return None
+        draw = {k[len(_DRAW):]: v for k, v in stored.items() if k.startswith(_DRAW)}
+        prepared = DrawPreparation.from_arrays(draw) if draw else None
+        if prepared is not None and not prepared.fits(mesh):
+            prepared = None  # of another mesh: made again when drawn
+        return mesh, prepared

@@ -11,6 +11,8 @@ origin, and the winding is flipped for mirrored geometry so normals always
 point outwards.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..errors import InputError
@@ -106,17 +108,17 @@ def _crop(data, region, fill):
 
 
 def _box_mask(volume, ids, region):
-    """The labels ``ids`` inside ``region`` (padded coordinates) as float32 0/1."""
+    """The labels ``ids`` inside ``region`` (padded coordinates), a bool mask."""
     if hasattr(volume, "layers"):
         out = np.zeros(tuple(b - a for a, b in region), dtype=bool)
         for seg_id in ids:
             layer, value = volume.segments[seg_id]
             crop, _ = _crop(volume.layers[layer], region, 0)
             out |= crop == value
-        return out.astype(np.float32)
+        return out
     crop, _ = _crop(volume.data, region, 0)
     mask = crop == ids[0] if len(ids) == 1 else np.isin(crop, ids)
-    return mask.astype(np.float32)
+    return mask
 
 
 def _threshold_box(volume, threshold):
@@ -144,14 +146,32 @@ def _extent_or_none(mask, axis):
     return (int(hit[0]), int(hit[-1]) + 1)
 
 
-def extract_surface(volume, labels=None, threshold=None, step=1, name="surface", field=None,
-                    allow_missing=False, boxes=None):
-    """Marching cubes on ``volume``: of a binary label mask, or of the intensities at ``threshold``.
+@dataclass(frozen=True, eq=False)
+class SurfaceField:
+    """What marching cubes runs on: ``values`` (float32, or a bool mask of a label set) over
+    a region of the padded volume starting at ``start``, the iso ``level`` and ``step``."""
 
-    ``step`` is scikit-image's step size in voxels (larger: coarser and faster).
-    ``boxes`` (``volumes.label_boxes.LabelBoxes``), when the caller has them, saves the
-    pass over the volume that finds them.
-    """
+    values: np.ndarray
+    level: float
+    start: tuple
+    step: int = 1
+
+    def __post_init__(self):
+        if not (isinstance(self.values, np.ndarray) and self.values.ndim == 3
+                and self.values.dtype in (np.float32, np.bool_)):
+            raise InputError("expected a 3-D float32 or bool array", "surface field", "values")
+        if len(self.start) != 3:
+            raise InputError(f"expected three indices, got {self.start}", "surface field",
+                             "start")
+
+    @property
+    def voxels(self) -> int:
+        return int(self.values.size)
+
+
+def surface_field(volume, labels=None, threshold=None, step=1, field=None, allow_missing=False,
+                  boxes=None):
+    """The region of ``volume`` a structure's marching cubes needs (see ``extract_surface``)."""
     where = volume.source or volume.name
     if (labels is None) == (threshold is None):
         raise InputError("give exactly one of a label or a threshold", where, field or "label")
@@ -165,7 +185,7 @@ def extract_surface(volume, labels=None, threshold=None, step=1, name="surface",
             boxes = label_boxes(volume, where)
         ids = check_present(volume, ids, boxes, field or "label", allow_missing)
         region = padded_box(boxes.union(ids), volume.shape, int(step))
-        field_values = _box_mask(volume, ids, region)
+        values = _box_mask(volume, ids, region)
         level = 0.5
     else:
         threshold = float(threshold)
@@ -173,29 +193,52 @@ def extract_surface(volume, labels=None, threshold=None, step=1, name="surface",
         box, background = _threshold_box(volume, threshold)
         region = padded_box(box, volume.shape, int(step))
         crop, _ = _crop(volume.data, region, 0)
-        field_values = np.nan_to_num(np.asarray(crop, dtype=np.float32), nan=threshold - 1.0)
-        field_values, _ = _crop_fill(field_values, region, volume.shape, background)
+        values = np.nan_to_num(np.asarray(crop, dtype=np.float32), nan=threshold - 1.0)
+        values, _ = _crop_fill(values, region, volume.shape, background)
         level = threshold
-    measure = require("skimage.measure", "extracting a surface (marching cubes)")
+    return SurfaceField(np.ascontiguousarray(values), level, tuple(a for a, _ in region),
+                        int(step))
 
+
+def march(surface, index_to_world, mirrored, name="surface", where=None, field="label"):
+    """Marching cubes of a ``SurfaceField``, in world coordinates (``index_to_world``: the
+    volume's 4x4 map; ``mirrored``: whether it flips handedness), wound outward."""
+    measure = require("skimage.measure", "extracting a surface (marching cubes)")
+    values = surface.values.astype(np.float32) if surface.values.dtype == np.bool_ \
+        else surface.values
     try:
-        verts, faces, _, _ = measure.marching_cubes(field_values, level=level,
-                                                    step_size=int(step), allow_degenerate=False)
+        verts, faces, _, _ = measure.marching_cubes(values, level=surface.level,
+                                                    step_size=surface.step,
+                                                    allow_degenerate=False)
     except (ValueError, RuntimeError) as exc:
-        raise InputError(f"marching cubes found no surface: {exc}", where, field or "label") from None
+        raise InputError(f"marching cubes found no surface: {exc}", where, field) from None
     if len(faces) == 0:
-        raise InputError("marching cubes found no surface", where, field or "label")
+        raise InputError("marching cubes found no surface", where, field)
     # back to the volume's own indices: the region's start, less the padding
-    verts = verts.astype(np.float64) + (np.array([a for a, _ in region], dtype=np.float64) - 1.0)
-    m = volume.index_to_world()
+    verts = verts.astype(np.float64) + (np.asarray(surface.start, dtype=np.float64) - 1.0)
+    m = np.asarray(index_to_world, dtype=np.float64)
     world = verts @ m[:3, :3].T + m[:3, 3]
     faces = faces.astype(np.int64)
     # scikit-image winds triangles inward (clockwise seen from outside) for an
     # object brighter than its surroundings; a mirrored index-to-world map turns
     # that around once more.
-    if not volume.is_mirrored():
+    if not mirrored:
         faces = faces[:, ::-1]
     return Mesh(world, np.ascontiguousarray(faces), name=name, source=where)
+
+
+def extract_surface(volume, labels=None, threshold=None, step=1, name="surface", field=None,
+                    allow_missing=False, boxes=None):
+    """Marching cubes on ``volume``: of a binary label mask, or of the intensities at ``threshold``.
+
+    ``step`` is scikit-image's step size in voxels (larger: coarser and faster).
+    ``boxes`` (``volumes.label_boxes.LabelBoxes``), when the caller has them, saves the
+    pass over the volume that finds them.
+    """
+    where = volume.source or volume.name
+    surface = surface_field(volume, labels, threshold, step, field, allow_missing, boxes)
+    return march(surface, volume.index_to_world(), volume.is_mirrored(), name, where,
+                 field or "label")
 
 
 def _crop_fill(values, region, shape, background):

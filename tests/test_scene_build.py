@@ -1,0 +1,180 @@
+"""Building a scene: boxes, worker processes, kept preparations, hidden structures, stages."""
+
+import numpy as np
+import pytest
+
+from pystipple.errors import InputError
+from pystipple.render.mapper import StippleMapper
+from pystipple.scene import build_scene, load_scene
+from pystipple.surfaces.cache import SurfaceCache
+from pystipple.volumes import body_phantom as bp
+
+STRUCTURES = """
+[[structure]]
+name = "liver"
+volume = "seg"
+label = "liver"
+filters = { smooth = "taubin", smooth_iterations = 10 }
+
+[[structure]]
+name = "ribs"
+volume = "seg"
+label = "rib_*"
+filters = { decimate = 2000 }
+
+[[structure]]
+name = "kidneys"
+volume = "seg"
+label = ["kidney_left", "kidney_right"]
+largest_component = true
+
+[[structure]]
+name = "bone by threshold"
+volume = "seg"
+threshold = 100.5
+
+[[structure]]
+name = "everything else"
+volume = "seg"
+label = "<rest>"
+visible = false
+"""
+
+
+@pytest.fixture(scope="module")
+def phantom_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("seg") / "body.nii.gz"
+    bp.write_body_phantom(path, spacing=bp.SMALL_SPACING_MM)
+    return path
+
+
+def scene_file(folder, segmentation, extra=""):
+    path = folder / "scene.toml"
+    path.write_text(f'[volumes.seg]\nsource = "{segmentation}"\n' + STRUCTURES + extra)
+    return path
+
+
+def arrays(built):
+    mesh, prepared = built.mesh, built.prepared
+    return [mesh.vertices, mesh.faces, prepared.vertex_order, prepared.index_data]
+
+
+def test_workers_build_what_one_process_builds(tmp_path, phantom_file):
+    path = scene_file(tmp_path, phantom_file)
+    one = build_scene(load_scene(path), progress=False, use_cache=False, workers=1)
+    two = build_scene(load_scene(path), progress=False, use_cache=False, workers=2)
+    assert (one.stages.workers, two.stages.workers) == (1, 2)
+    for a, b in zip(one.built, two.built, strict=True):
+        assert a.name == b.name
+        if not a.visible:
+            assert a.mesh is None and b.mesh is None  # hidden: not built
+            continue
+        for x, y in zip(arrays(a), arrays(b)):
+            assert x.dtype == y.dtype and np.array_equal(x, y)
+    ribs = next(b for b in two.built if b.name == "ribs")
+    assert ribs.mesh.face_count <= 2100  # smoothed and decimated on the worker
+    for stages in (one.stages, two.stages):
+        assert stages.built == 4 and stages.from_cache == 0
+        assert stages.extract > 0 and stages.smooth > 0 and stages.decimate > 0
+        assert stages.prepare > 0 and stages.read > 0 and stages.cache == 0.0
+
+
+def test_warm_build_reads_surfaces_and_preparations(tmp_path, phantom_file):
+    path = scene_file(tmp_path, phantom_file)
+    cache = SurfaceCache(tmp_path / "cache")
+    cold = build_scene(load_scene(path), cache=cache, progress=False, workers=2)
+    assert cache.misses == 4 and cache.hits == 0
+    warm = build_scene(load_scene(path), cache=cache, progress=False)
+    assert cache.hits == 4
+    assert warm.stages.from_cache == 4 and warm.stages.built == 0
+    assert warm.stages.read == 0.0 and warm.stages.extract == 0.0 and warm.stages.prepare == 0.0
+    for a, b in zip(cold.built, warm.built):
+        if a.visible:
+            assert b.from_cache and b.prepared is not None
+            for x, y in zip(arrays(a), arrays(b)):
+                assert np.array_equal(x, y)
+            kept, fresh = StippleMapper(b.mesh, b.prepared), StippleMapper(b.mesh)
+            for name in ("vertex_order", "vertex_data", "index_data"):
+                assert getattr(kept, name).tobytes() == getattr(fresh, name).tobytes()
+
+
+def test_hidden_structures_are_built_only_when_asked(tmp_path, phantom_file):
+    path = scene_file(tmp_path, phantom_file)
+    scene = build_scene(load_scene(path), progress=False, use_cache=False, build_hidden=True)
+    rest = next(b for b in scene.built if b.name == "everything else")
+    assert rest.mesh is not None and rest.mesh.face_count > 1000
+    # not drawn, and not in the scene's bounds or face count
+    assert scene.face_count() == sum(b.mesh.face_count for b in scene.built if b.visible)
+
+
+def count_hashing(monkeypatch, target):
+    """How often ``files.cache.file_fingerprint`` reads ``target``'s bytes to hash them."""
+    import builtins
+
+    from pystipple.files import cache as files_cache
+
+    reads = []
+
+    def counting_open(path, *args, **kwargs):
+        if str(path) == str(target):
+            reads.append(path)
+        return builtins.open(path, *args, **kwargs)
+
+    monkeypatch.setattr(files_cache, "open", counting_open, raising=False)
+    return reads
+
+
+def test_a_volume_is_hashed_once_and_a_changed_file_misses(tmp_path, phantom_file, monkeypatch):
+    import shutil
+
+    seg = tmp_path / "body.nii.gz"
+    shutil.copy(phantom_file, seg)
+    path = scene_file(tmp_path, seg)
+    cache = SurfaceCache(tmp_path / "cache")
+    reads = count_hashing(monkeypatch, seg.resolve())
+    first = build_scene(load_scene(path), cache=cache, progress=False)
+    assert len(reads) == 1            # four structures, one read of the file to hash it
+    build_scene(load_scene(path), cache=cache, progress=False)
+    assert len(reads) == 1 and cache.hits == 4   # unchanged: its kept digest, no read
+    # the same size, a new voxel: the stat changes, the file is hashed again and misses
+    volume = bp.body_phantom(bp.SMALL_SPACING_MM)
+    volume.data[30:34, 30:34, 60:64] = bp.IDS["liver"]
+    from pystipple.volumes.readers import write_nifti
+
+    write_nifti(volume, seg, extensions=[(0, bp.label_table_xml())])
+    changed = build_scene(load_scene(path), cache=cache, progress=False)
+    assert len(reads) == 2 and cache.misses == 8
+    liver = [next(b for b in s.built if b.name == "liver") for s in (first, changed)]
+    assert liver[1].mesh.face_count != liver[0].mesh.face_count  # the new surface
+
+
+def test_errors_on_workers_name_the_structure(tmp_path, phantom_file):
+    path = scene_file(tmp_path, phantom_file, extra="""
+[[structure]]
+name = "adrenals, coarse"
+volume = "seg"
+label = "adrenal_gland_*"
+filters = { step = 16 }
+""")
+    with pytest.raises(InputError) as err:
+        build_scene(load_scene(path), progress=False, use_cache=False, workers=2)
+    assert str(err.value).startswith(f"{path}: structure 'adrenals, coarse': label: marching "
+                                     "cubes found no surface")
+
+
+def test_one_bar_counts_structures_and_says_the_stage(tmp_path, phantom_file, capsys):
+    path = scene_file(tmp_path, phantom_file)
+    build_scene(load_scene(path), use_cache=False, progress=True)
+    err = capsys.readouterr().err
+    assert "building surfaces" in err and "4/4" in err
+    assert "reading seg" in err and "built ribs" in err
+
+
+def test_stages_are_validated():
+    from pystipple.scene.model import BuildStages
+
+    assert BuildStages(read=0.25, wall=1.0).as_dict()["read"] == 0.25
+    with pytest.raises(InputError, match="extract"):
+        BuildStages(extract=-1.0)
+    with pytest.raises(InputError, match="workers"):
+        BuildStages(workers=0)
