@@ -100,6 +100,14 @@ def test_label_volumes_of_any_number_type(dtype):
     same(extract_surface(vol, labels=1), whole_volume_surface(vol, labels=1))
 
 
+def test_boxes_of_c_and_fortran_ordered_volumes_agree(phantom):
+    c = label_boxes(phantom)
+    f = label_boxes(Volume(np.asfortranarray(phantom.data)))   # as nibabel gives NIfTI data
+    assert f.boxes == c.boxes and len(c.boxes) == 117
+    liver = np.argwhere(phantom.data == IDS["liver"])
+    assert c.boxes[IDS["liver"]] == tuple(zip(liver.min(axis=0), liver.max(axis=0) + 1))
+
+
 def test_negative_and_huge_ids_are_found():
     data = np.zeros((10, 10, 10), np.int64)
     data[1:4, 1:4, 1:4] = -3

@@ -84,9 +84,14 @@ def _array_boxes(data, values=None) -> dict[int, Box]:
     low = int(data.min())
     if 0 < high <= MAX_DIRECT_ID:
         positive = data if low >= 0 else np.where(data > 0, data, 0)
-        for index, found in enumerate(ndimage.find_objects(positive, max_label=high), 1):
+        # find_objects walks memory in C order; NIfTI arrays come in Fortran order, which
+        # is C order of the transpose (ten times faster than striding through them)
+        flip = positive.flags.f_contiguous and not positive.flags.c_contiguous
+        for index, found in enumerate(ndimage.find_objects(positive.T if flip else positive,
+                                                           max_label=high), 1):
             if found is not None and (values is None or index in values):
-                boxes[index] = tuple((s.start, s.stop) for s in found)
+                box = tuple((s.start, s.stop) for s in found)
+                boxes[index] = box[::-1] if flip else box
     # Rare: negative ids, or ids too large for find_objects' table: one pass per id.
     rest = np.unique(data[(data < 0) | (data > MAX_DIRECT_ID)]) if (low < 0 or
                                                                     high > MAX_DIRECT_ID) else []
