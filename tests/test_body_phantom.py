@@ -81,3 +81,22 @@ def test_command_line_writes_the_file(tmp_path):
     from pystipple.volumes.readers import read_nifti
 
     assert np.array_equal(read_nifti(out).data, bp.body_phantom(20.0, seed=2).data)
+
+
+def test_the_header_label_table_is_read_once_per_file_version(tmp_path, monkeypatch):
+    from pystipple.volumes import totalsegmentator as ts
+
+    path = tmp_path / "b.nii.gz"
+    bp.write_body_phantom(path, spacing=25.0)
+    reads = []
+    real = ts._read_multilabel_names
+    monkeypatch.setattr(ts, "_read_multilabel_names", lambda p: reads.append(p) or real(p))
+    first = ts.multilabel_names(path)
+    assert ts.multilabel_names(path) == first and len(reads) == 1   # kept: nibabel not asked
+    assert first[bp.IDS["liver"]].name == "liver" and first[1].color == bp.COLORS[1]
+    names = dict(bp.LABELS)
+    names[5] = "hepar"   # the file changes: its table is read afresh
+    from pystipple.volumes.readers import write_nifti
+
+    write_nifti(bp.body_phantom(25.0), path, extensions=[(0, bp.label_table_xml(names))])
+    assert ts.multilabel_names(path)[5].name == "hepar" and len(reads) == 2

@@ -187,3 +187,20 @@ def test_closedness_agrees_with_unique_on_random_meshes():
         assert edges_paired(faces, n) == expected
         agreed[expected] += 1
     assert min(agreed.values()) > 20  # both answers were exercised
+
+
+def test_kept_mesh_takes_its_arrays_as_they_are_and_checks_them():
+    m = Mesh(TETRA_V * 1e5, TETRA_F)
+    kept = Mesh.kept(m.vertices, m.faces, m.normals, name="k")
+    assert kept.vertices is m.vertices and kept.normals is m.normals and kept.name == "k"
+    assert kept.is_closed() and kept.volume() == pytest.approx(m.volume())
+    bad = [(m.vertices.astype(np.float32), m.faces, m.normals, "vertices"),
+           (m.vertices, m.faces.astype(np.int32), m.normals, "faces"),
+           (m.vertices, m.faces + 1, m.normals, "faces"),
+           (m.vertices, m.faces, m.normals[:2], "normals"),
+           (np.where(m.vertices > 0, np.nan, m.vertices), m.faces, m.normals, "vertices"),
+           (m.vertices, m.faces[:0], m.normals, "faces")]
+    for v, f, n, field in bad:
+        with pytest.raises(InputError) as info:
+            Mesh.kept(v, f, n, name="bad")
+        assert info.value.field == field

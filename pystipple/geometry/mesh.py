@@ -118,6 +118,30 @@ class Mesh:
                 raise InputError(f"expected shape {v.shape}, got {n.shape}", where, "normals")
             self.normals = _normalized(np.where(np.isfinite(n), n, 0.0))
 
+    @classmethod
+    def kept(cls, vertices, faces, normals, name="mesh", source=None):
+        """A mesh from the arrays of one made before (the surface cache's): shapes, types,
+        finiteness and face indices checked, the arrays and unit normals used as they are
+        (no copies, no renormalising: a kept surface reads back the same)."""
+        where = source or name
+        v, f, n = vertices, faces, normals
+        if not (isinstance(v, np.ndarray) and v.dtype == np.float64 and v.ndim == 2
+                and v.shape[1] == 3 and len(v)):
+            raise InputError("expected an (N, 3) float64 array", where, "vertices")
+        if not (isinstance(f, np.ndarray) and f.dtype == np.int64 and f.ndim == 2
+                and f.shape[1] == 3 and len(f)):
+            raise InputError("expected an (M, 3) int64 array", where, "faces")
+        if not (isinstance(n, np.ndarray) and n.dtype == np.float64 and n.shape == v.shape):
+            raise InputError(f"expected a float64 array of shape {v.shape}", where, "normals")
+        if not (np.isfinite(v).all() and np.isfinite(n).all()):
+            raise InputError("NaN or infinite values", where, "vertices")
+        if np.abs(v).max() > MAX_COORDINATE or f.min() < 0 or f.max() >= len(v):
+            raise InputError("coordinates or face indices out of range", where, "faces")
+        mesh = cls.__new__(cls)
+        mesh.vertices, mesh.faces, mesh.normals = v, f, n
+        mesh.name, mesh.source = name, source
+        return mesh
+
     @property
     def bounds(self):
         """(2, 3) array: minimum and maximum corner of the bounding box."""

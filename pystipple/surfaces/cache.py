@@ -112,8 +112,8 @@ class SurfaceCache:
         if stored is None:
             return None
         try:
-            mesh = Mesh(stored["vertices"], stored["faces"], stored["normals"], name=name,
-                        source=source)
+            mesh = Mesh.kept(stored["vertices"], stored["faces"], stored["normals"], name=name,
+                             source=source)
         except Exception:  # a damaged or foreign entry: rebuild it
             return None
         draw = {k[len(_DRAW):]: v for k, v in stored.items() if k.startswith(_DRAW)}

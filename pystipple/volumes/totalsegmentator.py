@@ -103,8 +103,44 @@ def read_mask_folder(folder, name=None, progress=True):
     return LayeredVolume(None, layers=layers, segments=segments, **common)
 
 
-def multilabel_names(path):
-    """``{id: LabelInfo}`` recorded in a NIfTI's Caret XML extension, or {} when there is none."""
+def multilabel_names(path, cache=True):
+    """``{id: LabelInfo}`` recorded in a NIfTI's Caret XML extension, or {} when there is none.
+
+    The answer is kept in the cache folder under the file's fingerprint, so a
+    scene that names its labels does not load nibabel (and the packages it
+    imports, half a second) again until the file changes.
+    """
+    if not cache:
+        return _read_multilabel_names(path)
+    import json
+
+    from ..files.atomic import atomic_output
+    from ..files.cache import cache_key, default_cache_dir, file_fingerprint
+
+    try:
+        key = cache_key({"nifti labels": file_fingerprint(path),
+                         "code": file_fingerprint(__file__)})
+    except OSError:  # unreadable: the reader says why
+        return _read_multilabel_names(path)
+    kept = default_cache_dir() / "labels" / f"{key}.json"
+    try:
+        rows = json.loads(kept.read_text(encoding="utf-8"))
+        return {int(i): LabelInfo(name, tuple(color) if color else None)
+                for i, name, color in rows}
+    except (OSError, ValueError, TypeError):
+        pass
+    table = _read_multilabel_names(path)
+    try:
+        kept.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_output(kept) as tmp:
+            tmp.write_text(json.dumps([[i, info.name, info.color] for i, info in table.items()]),
+                           encoding="utf-8")
+    except (OSError, InputError):  # a read-only cache: read the header again next time
+        pass
+    return table
+
+
+def _read_multilabel_names(path):
     nibabel = require("nibabel", "reading NIfTI volumes")
     try:
         header = nibabel.load(str(path)).header
