@@ -197,3 +197,37 @@ def test_hit_rules_bench_runs_from_the_cli_and_clamp_draws_the_artefacts(tmp_pat
     assert s["clamp"]["blob_share"] + s["clamp"]["bar_share"] > 0.01
     assert s["clamp"]["tone_error"] > s["wrap"]["tone_error"]
     assert (tmp_path / "hit_rules.png").stat().st_size > 0
+
+
+def test_time_to_picture_peers_and_report_on_a_tiny_phantom(tmp_path):
+    pytest.importorskip("vtkmodules")
+    from bench import peer_surfaces, time_to_picture
+    from pystipple.volumes.body_phantom import write_body_phantom
+
+    seg = tmp_path / "b.nii.gz"
+    write_body_phantom(seg, spacing=20.0)
+    faces = {m: f(seg) for m, f in peer_surfaces.METHODS.items()}
+    assert faces["flying-edges"] == faces["ts-preview"] > 1000  # both marching cubes
+    assert faces["surface-nets"] > 1000
+    row = {"peak_pss_mb": 100.0, "peak_rss_mb": 90.0}
+    rows = [{"step": "scene init", "wall_s": 1.0, **row},
+            {"step": "render cold", "wall_s": 8.0, "faces": 10, **row,
+             "stages": {"read": 0.5, "extract": 3.0, "prepare": 2.0, "wall": 4.0, "draw": 1.0}},
+            {"step": "render warm", "wall_s": 2.0, "faces": 10, **row,
+             "stages": {"cache": 0.2, "wall": 0.2, "draw": 0.9}},
+            {"step": "surface-nets", "wall_s": 2.5, "faces": 9, "inside_s": 1.0, **row},
+            {"step": "frame time", "wall_s": 3.0, "first_frame_ms": 500.0, "frame_ms": 90.0,
+             **row}]
+    summary = time_to_picture.summarise("tiny", rows)
+    assert summary["cold_vs_surface_nets"] == 3.2 and summary["warm_vs_surface_nets"] == 0.8
+    assert summary["goals_met"] == {"cold_vs_surface_nets": True, "warm_vs_surface_nets": True,
+                                    "peak_mb": True}
+    result = {"command": "x", "note": "test", "cases": {"tiny": rows}, "summary": [summary],
+              "machine": {"cpu": "cpu", "cores": 2, "load_before": "0", "load_after": "0"}}
+    time_to_picture.write_results(tmp_path, result)
+    assert json.loads((tmp_path / "time_to_picture.json").read_text())["summary"] == [summary]
+    text = (tmp_path / "time_to_picture.md").read_text()
+    assert "| render cold | 8.00 |" in text and "cold_vs_surface_nets 3.2 (goal <= 4: met)" in text
+    from PIL import Image
+
+    assert Image.open(tmp_path / "time_to_picture.png").size[0] > 500
