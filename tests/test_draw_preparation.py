@@ -114,7 +114,7 @@ def meshes():
 @pytest.mark.parametrize("mesh", meshes(), ids=lambda m: m.name)
 def test_mapper_arrays_are_byte_identical_to_before(mesh):
     before = mapper_arrays_before(mesh)
-    for mapper in (StippleMapper(mesh), StippleMapper(mesh, prepare_for_drawing(mesh))):
+    for mapper in (StippleMapper(mesh), StippleMapper(mesh, prepared=prepare_for_drawing(mesh))):
         assert mapper.closed == before["closed"]
         assert np.array_equal(mapper.anchor, before["anchor"])
         for name in ("vertex_order", "vertex_data", "index_data"):
@@ -136,7 +136,7 @@ def test_stored_preparation_reads_back_the_same(mesh):
     arrays = prepared.arrays()
     assert arrays["vertex_order"].dtype == np.int32  # half the bytes on disk
     back = DrawPreparation.from_arrays(arrays)
-    a, b = StippleMapper(mesh, back), StippleMapper(mesh)
+    a, b = StippleMapper(mesh, prepared=back), StippleMapper(mesh)
     for name in ("vertex_order", "vertex_data", "index_data"):
         assert identical(getattr(a, name), getattr(b, name))
     assert (a.clusters is None) == (b.clusters is None)
@@ -154,7 +154,7 @@ def test_stale_or_foreign_preparations_are_refused():
     assert DrawPreparation.from_arrays({k: v for k, v in arrays.items()
                                         if k != "index_data"}) is None
     with pytest.raises(ValueError, match="another mesh"):
-        StippleMapper(plane, prepare_for_drawing(sphere))
+        StippleMapper(plane, prepared=prepare_for_drawing(sphere))
     order = np.arange(4, dtype=np.int64)
     with pytest.raises(InputError, match="beyond the 4 vertices"):
         DrawPreparation(False, False, order, np.array([0, 1, 4], np.uint16))

@@ -93,9 +93,14 @@ def test_warm_build_reads_surfaces_and_preparations(tmp_path, phantom_file):
             assert b.from_cache and b.prepared is not None
             for x, y in zip(arrays(a), arrays(b)):
                 assert np.array_equal(x, y)
-            kept, fresh = StippleMapper(b.mesh, b.prepared), StippleMapper(b.mesh)
+            kept, fresh = StippleMapper(b.mesh, prepared=b.prepared), StippleMapper(b.mesh)
             for name in ("vertex_order", "vertex_data", "index_data"):
                 assert getattr(kept, name).tobytes() == getattr(fresh, name).tobytes()
+    from pystipple.scene import scene_to_renderer
+
+    renderer = scene_to_renderer(warm)  # draws with the kept preparations, not new ones
+    shown = [b for b in warm.built if b.visible]
+    assert [a.mapper.prepared for a in renderer.actors] == [b.prepared for b in shown]
 
 
 def test_hidden_structures_are_built_only_when_asked(tmp_path, phantom_file):
@@ -178,3 +183,26 @@ def test_stages_are_validated():
         BuildStages(extract=-1.0)
     with pytest.raises(InputError, match="workers"):
         BuildStages(workers=0)
+
+
+def test_json_reports_the_stages(tmp_path, phantom_file):
+    import json
+    import subprocess
+    import sys
+
+    from conftest import subprocess_env
+
+    path = scene_file(tmp_path, phantom_file)
+    env = subprocess_env(PYSTIPPLE_CACHE=str(tmp_path / "cache"))
+    runs = []
+    for name in ("cold", "warm"):
+        out = subprocess.run([sys.executable, "-m", "pystipple", "render", str(path), "-o",
+                              str(tmp_path / f"{name}.png"), "--size", "64", "--json",
+                              "--no-progress"], env=env, capture_output=True, text=True,
+                             check=True)
+        runs.append(json.loads(out.stdout)["stages"])
+    cold, warm = runs
+    assert set(cold) >= {"read", "extract", "smooth", "decimate", "prepare", "cache", "wall",
+                         "lines_and_tone", "draw"}
+    assert cold["built"] == 4 and cold["extract"] > 0 and cold["prepare"] > 0
+    assert warm["from_cache"] == 4 and warm["extract"] == 0 and warm["draw"] > 0

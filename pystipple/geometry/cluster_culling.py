@@ -19,7 +19,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .mesh import face_cross
 
 CLUSTER_SIZE = 256  # triangles: small enough to be flat, large enough to be cheap to test
 # Clusters ordered together front to back: runs of 4 beat single clusters on Table 1's rows

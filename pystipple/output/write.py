@@ -75,5 +75,7 @@ def render_report(path, width: int, height: int, renderer, render_ms: float, gl_
             "faces": sum(f["faces"] for f in frame),
             "cube_size": first.get("cube_size"), "level": first.get("level"),
             "render_ms": round(render_ms, 3), "gl_renderer": gl_renderer, **extra,
+            # seconds per stage: the build's (a scene's), then drawing (with writing, for PNG)
+            "stages": {**getattr(renderer, "stages", {}), "draw": round(render_ms / 1000.0, 3)},
             "actors": frame, **structure_settings(renderer)}
 

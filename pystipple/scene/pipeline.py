@@ -79,6 +79,7 @@ def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
         if options.style:
             scene = scene.with_style(options.style)
         renderer = scene_to_renderer(scene)
+        renderer.stages = scene.stages.as_dict() if scene.stages else {}  # for --json
         if texture is not None:
             renderer.texture = texture
         changes = {name: getattr(options, name)
@@ -113,12 +114,17 @@ def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
         # a mesh is taken as LPS, as scenes are, and seen from the front like them
         renderer.camera.look_from()
         renderer.reset_camera()
+    import time
+
     from ..render.tone import precompute
 
+    start = time.perf_counter()
     # a bar on a terminal only, and never when progress is off
     precompute(renderer.actors, progress=None if options.progress else False)
     for actor in renderer.actors:  # the levels of detail's build, likewise
         actor.progress = None if options.progress else False
+    if hasattr(renderer, "stages"):
+        renderer.stages["lines_and_tone"] = round(time.perf_counter() - start, 3)
     renderer.camera.azimuth(options.azimuth)
     renderer.camera.elevation(options.elevation)
     renderer.camera.zoom(options.zoom)
