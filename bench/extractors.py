@@ -126,8 +126,9 @@ def zmesh_mesher(volume, labels):
     out = {}
     for label in labels:
         m = mesher.get(label, normals=False, reduction_factor=0)
-        out[label] = Mesh(np.asarray(m.vertices, np.float64) + volume.origin,
-                          np.asarray(m.faces, np.int64))
+        # close=True pads the grid by one voxel: its vertices sit one voxel further on
+        out[label] = Mesh(np.asarray(m.vertices, np.float64) + volume.origin
+                          - np.asarray(volume.spacing), np.asarray(m.faces, np.int64))
     return out
 
 
@@ -188,7 +189,9 @@ def main(argv=None):
              f"CPU: {result['cpu']}, {result['cores']} cores; {args.note} (load after: "
              f"{result['load_after']}).  Speed: all 117 labels of the body phantom at "
              f"{args.spacing:g} mm, one process, one core unless the library threads (VTK "
-             "does).  Error: neck phantom structures 2-12 against their analytic surfaces.", "",
+             "does); the VTK and zmesh rows include splitting their one-pass output into one "
+             "mesh per label in NumPy.  Error: neck phantom structures 2-12 against their "
+             "analytic surfaces.", "",
              "| extractor | wall s | CPU s | faces | mean error mm | p95 error mm |",
              "|---|---:|---:|---:|---:|---:|"]
     lines += [f"| {r['extractor']} | {r['wall_s']:.2f} | {r['cpu_s']:.2f} | {r['faces']} | "
