@@ -230,8 +230,16 @@ def plot(path, result):
         rows = [r for r in result["cases"][case] if r["step"] != "frame time"]
         names = [r["step"] for r in rows]
         y = list(range(len(rows)))[::-1]
-        ax.barh(y, [r["wall_s"] for r in rows], color="#dddddd", edgecolor="black",
+        # the axis ends a little past pystipple's and surface nets' times; longer bars are cut
+        # there and say their time
+        near = [r["wall_s"] for r in rows if r["step"].startswith(("render", "surface"))]
+        xmax = 1.6 * max(near)
+        ax.barh(y, [min(r["wall_s"], xmax) for r in rows], color="#dddddd", edgecolor="black",
                 label="whole process")
+        for yi, r in zip(y, rows):
+            ax.text(min(r["wall_s"], xmax), yi, f" {r['wall_s']:.1f} s", va="center",
+                    ha="right" if r["wall_s"] > xmax else "left", fontsize=7)
+        ax.set_xlim(0, xmax * 1.12)
         for yi, r in zip(y, rows):
             # the stages inside a pystipple render (the build's stages summed over workers
             # are scaled to the build's wall time so that they fit inside the bar)
@@ -254,7 +262,7 @@ def plot(path, result):
         ax.set_title(case, fontsize=10)
         handles, labels = ax.get_legend_handles_labels()
         unique = dict(zip(labels, handles))
-        ax.legend(unique.values(), unique.keys(), fontsize=7, loc="lower right")
+        ax.legend(unique.values(), unique.keys(), fontsize=7, loc="upper right")
     fig.suptitle(f"time to the first picture; {result['machine']['cpu']}, "
                  f"{result['machine']['cores']} cores ({result['note']})", fontsize=9)
     fig.tight_layout()
