@@ -206,3 +206,23 @@ def test_json_reports_the_stages(tmp_path, phantom_file):
                          "lines_and_tone", "draw"}
     assert cold["built"] == 4 and cold["extract"] > 0 and cold["prepare"] > 0
     assert warm["from_cache"] == 4 and warm["extract"] == 0 and warm["draw"] > 0
+
+
+def _build_in_daemon(path, queue):
+    scene = build_scene(load_scene(path), progress=False, use_cache=False, workers=2)
+    queue.put((scene.stages.workers, scene.face_count()))
+
+
+def test_a_batch_worker_builds_in_its_own_process(tmp_path, phantom_file):
+    # batch workers are daemonic, and a daemonic process may not start processes
+    import multiprocessing
+
+    path = scene_file(tmp_path, phantom_file)
+    ctx = multiprocessing.get_context("fork")
+    queue = ctx.Queue()
+    worker = ctx.Process(target=_build_in_daemon, args=(path, queue), daemon=True)
+    worker.start()
+    workers, faces = queue.get(timeout=300)
+    worker.join(60)
+    assert worker.exitcode == 0 and workers == 1
+    assert faces == build_scene(load_scene(path), progress=False, use_cache=False).face_count()

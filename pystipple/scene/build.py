@@ -247,6 +247,8 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
                     and sum(cost(i) for i in order) >= PARALLEL_MIN_VOXELS:
                 workers = usable_cores()
         workers = max(1, min(int(workers), len(order)))
+        pool = JobPool(workers)  # forks now, while this process runs one thread
+        workers = pool.workers
 
         def jobs():
             for i in order:
@@ -264,7 +266,7 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
 
         if order:
             stage(f"extracting on {workers} worker{'s' if workers > 1 else ''}")
-        with JobPool(workers) as pool:
+        with pool:
             for n, result in pool.run(jobs()):
                 i = order[n]
                 count(result.seconds)

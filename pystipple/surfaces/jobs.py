@@ -154,10 +154,12 @@ class JobPool:
     """
 
     def __init__(self, workers: int = 1):
-        self.workers = max(1, int(workers))
+        import multiprocessing
+
+        # a daemonic process (a batch worker) may not have children: it builds here
+        self.workers = 1 if multiprocessing.current_process().daemon else max(1, int(workers))
         self._pool = None
         if self.workers > 1:
-            import multiprocessing
             from concurrent.futures import ProcessPoolExecutor
 
             self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_worker_setup,
