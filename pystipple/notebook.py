@@ -32,8 +32,8 @@ def _source(scene_or_mesh):
     if isinstance(scene_or_mesh, Scene):
         from .scene import build_scene
 
-        scene = scene_or_mesh if scene_or_mesh.built else build_scene(scene_or_mesh,
-                                                                       progress=False)
+        scene = scene_or_mesh if scene_or_mesh.built else build_scene(
+            scene_or_mesh, progress=False, build_hidden=True)  # the viewer can show them
         return scene_source(scene.path, "scene", scene)
     mesh = as_mesh(scene_or_mesh)
     renderer = build_renderer(mesh)

@@ -42,15 +42,17 @@ def input_kind(path: str | os.PathLike) -> str:
     return fmt.kind
 
 
-def load_scene_input(path: str | os.PathLike, progress: bool = True) -> Scene:
-    """The built scene of a scene file or of a segmentation (its starter scene)."""
+def load_scene_input(path: str | os.PathLike, progress: bool = True,
+                     build_hidden: bool = False) -> Scene:
+    """The built scene of a scene file or of a segmentation (its starter scene); hidden
+    structures are built only with ``build_hidden`` (a viewer that can show them)."""
     from .build import build_scene
     from .loader import load_scene
     from .starter import default_scene
 
     path = Path(path)
     scene = default_scene(path) if input_kind(path) == "segmentation" else load_scene(path)
-    return build_scene(scene, progress=progress)
+    return build_scene(scene, progress=progress, build_hidden=build_hidden)
 
 
 def build_renderer(source, options: RenderOptions | None = None) -> Renderer:

@@ -72,7 +72,7 @@ def open_source(input_path, progress=False, lod=None) -> ViewSource:
     if kind == "mesh":
         renderer = build_renderer(path, progress=progress, lod=lod)
         return ViewSource(path, kind, renderer, None, {a.name: "context" for a in renderer.actors})
-    scene = load_scene_input(path, progress=progress)
+    scene = load_scene_input(path, progress=progress, build_hidden=True)
     return scene_source(path, kind, scene, progress, lod)
 
 
@@ -80,8 +80,13 @@ def scene_source(path, kind, scene, progress=False, lod=None) -> ViewSource:
     """A ViewSource of a built scene: its renderer plus hidden actors for the structures it
     hides, in the scene's order (their tone is precomputed too)."""
     from ..render.actor import Actor
+    from ..render.mapper import StippleMapper
     from ..render.tone import precompute
 
+    if any(b.mesh is None for b in scene.built):  # hidden ones, not built for a picture
+        from ..scene.build import build_scene
+
+        scene = build_scene(scene, progress=progress, build_hidden=True)
     renderer = build_renderer(scene, progress=progress, lod=lod)
     shown = {a.name: a for a in renderer.actors}
     actors = []
@@ -91,7 +96,7 @@ def scene_source(path, kind, scene, progress=False, lod=None) -> ViewSource:
             prop = built.property
             if lod is not None:  # as the pipeline sets the shown ones
                 prop = prop.replace(lod=lod)
-            actor = Actor(built.mesh, prop, built.name)
+            actor = Actor(StippleMapper(built.mesh, prepared=built.prepared), prop, built.name)
             actor.visible = False
         actors.append(actor)
     precompute([a for a in actors if a.name not in shown], progress=False)
