@@ -53,6 +53,24 @@ def _normalized(normals):
     return out
 
 
+def edges_paired(faces, vertex_count):
+    """True when every edge of ``faces`` belongs to exactly two of them.
+
+    Each edge is one integer key (lower corner x ``vertex_count`` + higher);
+    once sorted, the keys must come in equal pairs with each pair unlike the
+    next.  One 1-D integer sort (NumPy's vectorised one), not ``np.unique``
+    over rows, which sorts structured pairs and costs ten times as much.
+    """
+    f = np.asarray(faces, dtype=np.int64)
+    a, b = f.reshape(-1), f[:, [1, 2, 0]].reshape(-1)
+    keys = np.minimum(a, b) * np.int64(max(int(vertex_count), 1)) + np.maximum(a, b)
+    keys.sort()
+    if len(keys) % 2:
+        return False
+    return bool(np.array_equal(keys[0::2], keys[1::2])
+                and not np.any(keys[1:-1:2] == keys[2::2]))
+
+
 @dataclass
 class Mesh:
     """Vertices (N, 3) float64, faces (M, 3) int64, unit normals (N, 3)."""
@@ -100,6 +118,30 @@ class Mesh:
                 raise InputError(f"expected shape {v.shape}, got {n.shape}", where, "normals")
             self.normals = _normalized(np.where(np.isfinite(n), n, 0.0))
 
+    @classmethod
+    def kept(cls, vertices, faces, normals, name="mesh", source=None):
+        """A mesh from the arrays of one made before (the surface cache's): shapes, types,
+        finiteness and face indices checked, the arrays and unit normals used as they are
+        (no copies, no renormalising: a kept surface reads back the same)."""
+        where = source or name
+        v, f, n = vertices, faces, normals
+        if not (isinstance(v, np.ndarray) and v.dtype == np.float64 and v.ndim == 2
+                and v.shape[1] == 3 and len(v)):
+            raise InputError("expected an (N, 3) float64 array", where, "vertices")
+        if not (isinstance(f, np.ndarray) and f.dtype == np.int64 and f.ndim == 2
+                and f.shape[1] == 3 and len(f)):
+            raise InputError("expected an (M, 3) int64 array", where, "faces")
+        if not (isinstance(n, np.ndarray) and n.dtype == np.float64 and n.shape == v.shape):
+            raise InputError(f"expected a float64 array of shape {v.shape}", where, "normals")
+        if not (np.isfinite(v).all() and np.isfinite(n).all()):
+            raise InputError("NaN or infinite values", where, "vertices")
+        if np.abs(v).max() > MAX_COORDINATE or f.min() < 0 or f.max() >= len(v):
+            raise InputError("coordinates or face indices out of range", where, "faces")
+        mesh = cls.__new__(cls)
+        mesh.vertices, mesh.faces, mesh.normals = v, f, n
+        mesh.name, mesh.source = name, source
+        return mesh
+
     @property
     def bounds(self):
         """(2, 3) array: minimum and maximum corner of the bounding box."""
@@ -116,9 +158,7 @@ class Mesh:
 
     def is_closed(self):
         """True when every edge is shared by exactly two faces (watertight)."""
-        edges = np.sort(self.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-        _, counts = np.unique(edges, axis=0, return_counts=True)
-        return bool(np.all(counts == 2))
+        return edges_paired(self.faces, len(self.vertices))
 
     def area(self):
         return 0.5 * float(np.linalg.norm(face_cross(self.vertices, self.faces), axis=1).sum())

@@ -42,15 +42,17 @@ def input_kind(path: str | os.PathLike) -> str:
     return fmt.kind
 
 
-def load_scene_input(path: str | os.PathLike, progress: bool = True) -> Scene:
-    """The built scene of a scene file or of a segmentation (its starter scene)."""
+def load_scene_input(path: str | os.PathLike, progress: bool = True,
+                     build_hidden: bool = False) -> Scene:
+    """The built scene of a scene file or of a segmentation (its starter scene); hidden
+    structures are built only with ``build_hidden`` (a viewer that can show them)."""
     from .build import build_scene
     from .loader import load_scene
     from .starter import default_scene
 
     path = Path(path)
     scene = default_scene(path) if input_kind(path) == "segmentation" else load_scene(path)
-    return build_scene(scene, progress=progress)
+    return build_scene(scene, progress=progress, build_hidden=build_hidden)
 
 
 def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
@@ -79,6 +81,7 @@ def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
         if options.style:
             scene = scene.with_style(options.style)
         renderer = scene_to_renderer(scene)
+        renderer.stages = scene.stages.as_dict() if scene.stages else {}  # for --json
         if texture is not None:
             renderer.texture = texture
         changes = {name: getattr(options, name)
@@ -113,12 +116,17 @@ def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
         # a mesh is taken as LPS, as scenes are, and seen from the front like them
         renderer.camera.look_from()
         renderer.reset_camera()
+    import time
+
     from ..render.tone import precompute
 
+    start = time.perf_counter()
     # a bar on a terminal only, and never when progress is off
     precompute(renderer.actors, progress=None if options.progress else False)
     for actor in renderer.actors:  # the levels of detail's build, likewise
         actor.progress = None if options.progress else False
+    if hasattr(renderer, "stages"):
+        renderer.stages["lines_and_tone"] = round(time.perf_counter() - start, 3)
     renderer.camera.azimuth(options.azimuth)
     renderer.camera.elevation(options.elevation)
     renderer.camera.zoom(options.zoom)
