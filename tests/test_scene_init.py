@@ -357,3 +357,12 @@ def test_written_scene_says_what_to_change_for_every_structure(tmp_path, capsys)
     scene = load_scene(out)
     assert sum(s.property.tone is None for s in scene.structures) == 1
     assert sum(s.property.lines is None for s in scene.structures) == 1
+
+
+def test_starter_strings_with_control_characters_stay_valid_toml():
+    import tomllib
+
+    from pystipple.scene.starter import _toml
+
+    for text in ("x\x7fy", "tab\there", "new\nline", 'quote " and \\', "ümlaut"):
+        assert tomllib.loads(f"a = {_toml(text)}")["a"] == text

@@ -16,7 +16,6 @@ comments saying what to edit.
 from __future__ import annotations
 
 import colorsys
-import json
 import math
 import os
 import re
@@ -27,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .writer import toml_string
 from ..volumes.label_census import label_bounds, label_census, labels_in_front
 from ..render.camera import DEFAULT_VIEW, VIEWS, Camera
 from .anatomy import FOCUS, SYSTEMS, anatomy, usual_color
@@ -104,7 +104,7 @@ def group_key(name):
 
 
 def _toml(text):
-    return json.dumps(str(text), ensure_ascii=False)  # a JSON string is a TOML basic string
+    return toml_string(str(text))
 
 
 def _vec(color):

@@ -10,15 +10,15 @@ import json
 import math
 import re
 
-BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
+BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 
 
 def _key(key) -> str:
     key = str(key)
-    return key if BARE_KEY.match(key) else _string(key)
+    return key if BARE_KEY.fullmatch(key) else toml_string(key)  # "$" would let "a\n" pass
 
 
-def _string(text) -> str:
+def toml_string(text) -> str:
     """A TOML basic string: JSON's escapes, plus DEL, which TOML refuses raw."""
     return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
 
@@ -35,7 +35,7 @@ def _value(value) -> str:
             return "inf" if value > 0 else "-inf"
         return repr(value)
     if isinstance(value, str):
-        return _string(value)
+        return toml_string(value)
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(_value(v) for v in value) + "]"
     if isinstance(value, dict):
