@@ -226,3 +226,36 @@ def test_a_batch_worker_builds_in_its_own_process(tmp_path, phantom_file):
     worker.join(60)
     assert worker.exitcode == 0 and workers == 1
     assert faces == build_scene(load_scene(path), progress=False, use_cache=False).face_count()
+
+
+def test_the_command_lines_stop_watchdog_does_not_keep_the_build_on_one_core():
+    # the CLI runs every command inside stop_on_signals, whose watchdog thread waits in
+    # select(): the build may still fork its workers beside it, but not beside other threads
+    import subprocess
+    import sys
+
+    from tests.conftest import subprocess_env
+
+    code = """
+import threading
+from pystipple.files.signals import stop_on_signals
+from pystipple.surfaces.jobs import fork_is_safe
+print(fork_is_safe())
+with stop_on_signals("test"):
+    print(fork_is_safe())
+    other = threading.Event()
+    thread = threading.Thread(target=other.wait)
+    thread.start()
+    print(fork_is_safe())
+    other.set()
+    thread.join()
+    print(fork_is_safe())
+    # a worker's signals must not reach the parent's watchdog through its wake-up pipe
+    import signal
+    from pystipple.surfaces.jobs import JobPool
+    with JobPool(2) as pool:
+        print(pool._pool.submit(signal.set_wakeup_fd, -1).result())
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=subprocess_env(OPENBLAS_NUM_THREADS="1"), check=True)
+    assert out.stdout.split() == ["True", "True", "False", "True", "-1"]

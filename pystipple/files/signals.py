@@ -120,6 +120,9 @@ class _Watch:
     def start(self):
         self.thread = threading.Thread(target=self._run, name="pystipple-stop-watch",
                                        daemon=True)
+        # it waits in select() on its own pipe and holds no lock, so forking beside it
+        # copies nothing half-held (``surfaces.jobs.fork_is_safe`` reads this mark)
+        self.thread.fork_safe = True
         self.thread.start()
 
     def close(self):

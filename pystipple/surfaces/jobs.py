@@ -127,6 +127,11 @@ def _worker_setup():
     # each worker has one core: libraries with thread pools must not spread out
     for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ[name] = "1"
+    # a signal to a worker must not wake the parent's stop watchdog (files.signals): its
+    # wake-up pipe came with the fork
+    import signal
+
+    signal.set_wakeup_fd(-1)
 
 
 def usable_cores() -> int:
@@ -137,12 +142,18 @@ def usable_cores() -> int:
 
 
 def fork_is_safe() -> bool:
-    """True when this process runs one thread (Linux tells): forking it copies no lock that
-    another thread holds.  A GL context's rasteriser threads, for one, make it False."""
+    """True when this process runs one thread (Linux tells), not counting Python threads
+    marked ``fork_safe`` (the command line's stop watchdog, idle in ``select``): forking it
+    copies no lock that another thread holds.  A GL context's rasteriser threads, or
+    OpenBLAS's pool, make it False."""
+    import threading
+
     try:
-        return len(os.listdir("/proc/self/task")) == 1
-    except OSError:
+        tasks = {int(t) for t in os.listdir("/proc/self/task")}
+    except (OSError, ValueError):
         return False
+    quiet = {t.native_id for t in threading.enumerate() if getattr(t, "fork_safe", False)}
+    return len(tasks - quiet) == 1
 
 
 class JobPool:
