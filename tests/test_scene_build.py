@@ -249,6 +249,11 @@ with stop_on_signals("test"):
     print(fork_is_safe())
     other.set()
     thread.join()
+    import time
+    for _ in range(200):  # the OS thread ends a moment after join() returns
+        if fork_is_safe():
+            break
+        time.sleep(0.01)
     print(fork_is_safe())
     # a worker's signals must not reach the parent's watchdog through its wake-up pipe
     import signal
@@ -259,3 +264,61 @@ with stop_on_signals("test"):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=subprocess_env(OPENBLAS_NUM_THREADS="1"), check=True)
     assert out.stdout.split() == ["True", "True", "False", "True", "-1"]
+
+
+LOOKS = """
+[[structure]]
+name = "liver"
+volume = "seg"
+label = "liver"
+lines = { silhouette = true, width = 2 }
+tone = { ao = 0.5, depth = 0.3 }
+filters = { smooth = "taubin", smooth_iterations = 10 }
+
+[[structure]]
+name = "kidneys"
+volume = "seg"
+label = ["kidney_left", "kidney_right"]
+lines = { silhouette = true, suggestive = true }
+"""
+
+
+def test_lines_and_tone_terms_are_made_with_the_surface_and_kept(tmp_path, phantom_file,
+                                                                  window):
+    from pystipple.render.tone import precompute
+    from pystipple.scene import scene_to_renderer
+
+    path = tmp_path / "looks.toml"
+    path.write_text(f'[volumes.seg]\nsource = "{phantom_file}"\n' + LOOKS)
+    cache = SurfaceCache(tmp_path / "cache")
+    cold = build_scene(load_scene(path), cache=cache, progress=False, workers=2)
+    liver, kidneys = cold.built
+    assert cold.stages.terms > 0
+    assert liver.terms.lines is not None and liver.terms.occlusion is not None
+    assert liver.terms.curvature is None and "tensors" not in liver.terms.lines
+    assert "tensors" in kidneys.terms.lines and kidneys.terms.occlusion is None
+    warm = build_scene(load_scene(path), cache=cache, progress=False)
+    assert warm.stages.terms == 0.0 and warm.stages.from_cache == 2
+    for a, b in zip(cold.built, warm.built):
+        assert sorted(a.terms.lines) == sorted(b.terms.lines)
+        assert all(np.array_equal(a.terms.lines[k], b.terms.lines[k]) for k in a.terms.lines)
+
+    def picture(scene):
+        renderer = scene_to_renderer(scene)
+        precompute(renderer.actors)
+        renderer.camera.azimuth(30.0)
+        return window.render(renderer)
+
+    kept = picture(warm)
+    assert np.count_nonzero(kept[..., :3].max(axis=-1) < 60) > 50  # the outlines are drawn
+    for b in warm.built:
+        b.terms = None  # the mapper makes them itself, as before
+    assert np.array_equal(picture(warm), kept)
+    # a new look needs curvature: made for the kept surface, and kept from then on
+    path.write_text(path.read_text().replace("ao = 0.5,", "ao = 0.5, curvature = 0.4,"))
+    again = build_scene(load_scene(path), cache=cache, progress=False)
+    assert again.stages.terms > 0 and again.stages.built == 0
+    assert again.built[0].terms.curvature is not None
+    assert again.built[0].terms.occlusion.tobytes() == liver.terms.occlusion.tobytes()
+    last = build_scene(load_scene(path), cache=cache, progress=False)
+    assert last.stages.terms == 0.0 and last.built[0].terms.curvature is not None

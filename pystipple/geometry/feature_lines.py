@@ -423,18 +423,9 @@ class FeatureGeometry:
     creases, curvature tensors (only when asked for)."""
 
     def __init__(self, mesh, smoothing=2, normal_smoothing=NORMAL_SMOOTHING, cache=None):
-        mesh = welded(mesh)
-        self.mesh = mesh
-        self.vertices = mesh.vertices
-        self.faces = mesh.faces
-        self.smoothing = smoothing
-        self._creases = {}
-        self._tensors = None
-        self._culling = None
-        self._culling_rest = 0  # frames left without culling
-        self._offsets = None
-        self._cache = cache
-        self._key = cache.key(mesh, [smoothing, normal_smoothing]) if cache is not None else None
+        given, mesh = mesh, welded(mesh)
+        self._start(mesh, smoothing, normal_smoothing, cache)
+        self._welded_from = given if mesh is not given else None
         stored = cache.load(self._key, "base") if cache is not None else None
         if stored is not None:
             self.edges = Edges(stored["edge_vertices"], stored["of_face"], stored["edge_faces"],
@@ -446,12 +437,71 @@ class FeatureGeometry:
             self.normals = smooth_normals(_outward_normals(mesh, self.edges), self.edges,
                                           normal_smoothing)
             if cache is not None:
-                e = self.edges
-                cache.store(self._key, "base", dict(
-                    edge_vertices=e.vertices, of_face=e.of_face, edge_faces=e.faces,
-                    face_count=e.face_count, normals=self.normals, **self.culling.arrays()))
+                cache.store(self._key, "base", self._base_arrays())
+
+    def _start(self, mesh, smoothing, normal_smoothing, cache):
+        self.mesh = mesh
+        self.vertices = mesh.vertices
+        self.faces = mesh.faces
+        self.smoothing = smoothing
+        self._normal_smoothing = normal_smoothing
+        self._creases = {}
+        self._tensors = None
+        self._culling = None
+        self._culling_rest = 0  # frames left without culling
+        self._offsets = None
+        self._cache = cache
+        self._key_value = None
         diagonal = float(np.linalg.norm(mesh.bounds[1] - mesh.bounds[0]))
         self.scale = diagonal if diagonal > 0 else 1.0
+
+    def _base_arrays(self):
+        e = self.edges
+        return dict(edge_vertices=e.vertices, of_face=e.of_face, edge_faces=e.faces,
+                    face_count=e.face_count, normals=self.normals, **self.culling.arrays())
+
+    def arrays(self):
+        """Everything made so far as named arrays, culling groups included (``kept`` takes
+        them back); the welded mesh too when welding changed the mesh."""
+        out = self._base_arrays()
+        if self._tensors is not None:
+            out["tensors"] = self._tensors
+        out["parameters"] = np.array([self.smoothing, self._normal_smoothing])
+        if self._welded_from is not None:
+            out.update(welded_vertices=self.mesh.vertices, welded_faces=self.mesh.faces,
+                       welded_normals=self.mesh.normals)
+        return out
+
+    @classmethod
+    def kept(cls, mesh, arrays, cache=None):
+        """The geometry ``arrays()`` gave for ``mesh``, made by the default parameters,
+        without welding or hashing the mesh again; ``cache`` keeps what is made later
+        (curvature tensors, when they were not kept)."""
+        self = cls.__new__(cls)
+        given = mesh
+        if "welded_vertices" in arrays:
+            from .mesh import Mesh
+
+            mesh = Mesh.kept(arrays["welded_vertices"], arrays["welded_faces"],
+                             arrays["welded_normals"], name=mesh.name)
+        smoothing, normal_smoothing = (int(v) for v in arrays["parameters"])
+        self._start(mesh, smoothing, normal_smoothing, cache)
+        self._welded_from = given if mesh is not given else None
+        self.edges = Edges(arrays["edge_vertices"], arrays["of_face"], arrays["edge_faces"],
+                           arrays["face_count"])
+        self.normals = arrays["normals"]
+        self._culling = ContourCulling.from_arrays(arrays)
+        if "tensors" in arrays:
+            self._tensors = arrays["tensors"]
+        return self
+
+    @property
+    def _key(self):
+        """The feature-cache key, made on first use (kept geometry may never need it)."""
+        if self._key_value is None and self._cache is not None:
+            self._key_value = self._cache.key(self.mesh, [self.smoothing,
+                                                          self._normal_smoothing])
+        return self._key_value
 
     def creases(self, angle_degrees):
         """(C, 2, 3) crease segments for this angle (remembered per angle)."""

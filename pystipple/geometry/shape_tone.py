@@ -54,16 +54,17 @@ class ShapeTerms:
     """Occlusion and curvature of ``mesh`` (the mapper's numbering), made when first read.
 
     ``normals`` point to the side that is lit (outward for a closed mesh);
-    ``closed`` fills the solid for the occlusion grid.
+    ``closed`` fills the solid for the occlusion grid.  ``occlusion`` and
+    ``curvature``: the terms when they were kept (``geometry.surface_terms``).
     """
 
-    def __init__(self, mesh, normals, closed, cache=None):
+    def __init__(self, mesh, normals, closed, cache=None, occlusion=None, curvature=None):
         self.mesh = mesh
         self.normals = np.asarray(normals, dtype=np.float64)
         self.closed = bool(closed)
         self._cache = cache
-        self._occlusion = None
-        self._curvature = None
+        self._occlusion = occlusion
+        self._curvature = curvature
         self.computed = []  # what was computed here (not read from the cache): tests, bench
 
     def _cached(self, part, parameters, compute):

@@ -30,7 +30,7 @@ class StippleMapper:
     """
 
     def __init__(self, mesh, cache_features=True, anchor=None, carried_from=None, *,
-                 prepared=None):
+                 prepared=None, terms=None):
         """``cache_features``: keep feature-line and tone precomputation on disk
         (``geometry.feature_cache``).  ``anchor``: the point positions are stored
         relative to (None: the bounding-box centre); a level of detail passes its full
@@ -39,7 +39,8 @@ class StippleMapper:
         terms are the full mesh's, carried to the nearest full-mesh vertex.  ``prepared``:
         the mesh's ``DrawPreparation`` when it was kept (the surface cache keeps it; made
         about the bounding-box centre, so used only without ``anchor``), else it is made
-        here."""
+        here.  ``terms``: the lines' and tone's ``SurfaceTerms`` when they were kept
+        (likewise made about the centre), else each is made on first use."""
         if not isinstance(mesh, Mesh):
             raise TypeError("StippleMapper needs a pystipple.geometry.mesh.Mesh")
         self.mesh = mesh
@@ -77,21 +78,30 @@ class StippleMapper:
         self._shape_terms = None
         self._tone_shapes = {}
         self._carried_from = carried_from
+        if terms is not None and (anchor is not None or not terms.fits(mesh)):
+            terms = None
+        self._terms = terms
 
     def _local_mesh(self):
         if self._local is None:
-            self._local = Mesh(self.mesh.vertices - self.anchor, self.mesh.faces,
-                               self.mesh.normals, name=self.mesh.name)
+            from ..geometry.surface_terms import local_mesh
+
+            self._local = local_mesh(self.mesh, self.anchor)
         return self._local
 
     def features(self):
-        """The mesh's FeatureGeometry (anchor-relative, float64), made on first use only."""
+        """The mesh's FeatureGeometry (anchor-relative, float64): the kept one, else made on
+        first use."""
         if self._features is None:
             from ..geometry.feature_cache import FeatureCache
             from ..geometry.feature_lines import FeatureGeometry
 
-            self._features = FeatureGeometry(self._local_mesh(), cache=FeatureCache()
-                                             if self.cache_features else None)
+            cache = FeatureCache() if self.cache_features else None
+            if self._terms is not None and self._terms.lines is not None:
+                self._features = FeatureGeometry.kept(self._local_mesh(), self._terms.lines,
+                                                      cache)
+            else:
+                self._features = FeatureGeometry(self._local_mesh(), cache=cache)
         return self._features
 
     def shape_terms(self):
@@ -102,8 +112,11 @@ class StippleMapper:
             from ..geometry.feature_cache import FeatureCache
             from ..geometry.shape_tone import ShapeTerms
 
+            kept = self._terms
             self._shape_terms = ShapeTerms(self._local_mesh(), self._lit_normals, self.closed,
-                                           cache=FeatureCache() if self.cache_features else None)
+                                           cache=FeatureCache() if self.cache_features else None,
+                                           occlusion=kept.occlusion if kept else None,
+                                           curvature=kept.curvature if kept else None)
         return self._shape_terms
 
     def tone_shape(self, tone):

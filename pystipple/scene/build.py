@@ -21,6 +21,8 @@ CODE_MODULES = ("pystipple.surfaces.extraction", "pystipple.surfaces.smoothing",
 # Below this many voxels in all the regions to march, worker processes cost more than
 # they save (they start in well under a second, but a small scene builds in less).
 PARALLEL_MIN_VOXELS = 4_000_000
+# Likewise for the faces of kept surfaces that need their lines' and tone's terms made.
+PARALLEL_MIN_FACES = 500_000
 
 
 def structure_cache_parts(spec, scene, memo=None):
@@ -104,6 +106,17 @@ def build_structure(spec, volume_loader, where, boxes=None, seconds=None):
     return mesh
 
 
+def wanted_terms(spec):
+    """The terms a structure's lines and tone need, made with its surface on the workers."""
+    from ..geometry.surface_terms import WantedTerms
+
+    lines, tone = spec.property.lines, spec.property.tone
+    return WantedTerms(lines=lines is not None,
+                       tensors=lines is not None and bool(lines.suggestive),
+                       occlusion=tone is not None and tone.ao > 0.0,
+                       curvature=tone is not None and tone.curvature > 0.0)
+
+
 def present_labels(volume, where):
     """The non-zero label ids that occur in ``volume`` (an integer label volume or layers)."""
     from ..volumes.label_boxes import label_boxes
@@ -145,8 +158,10 @@ def check_labels(scene, specs, volume_loader, boxes_of=None):
 
 def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
                 build_hidden=False):
-    """Build the surfaces of every visible structure (cached on disk); returns ``scene`` with
-    ``built`` (hidden structures get ``mesh = None`` unless ``build_hidden``) and ``stages``.
+    """Build the surfaces of every visible structure (cached on disk), with their mapper's
+    preparation and the terms their lines and tone need; returns ``scene`` with ``built``
+    (hidden structures get ``mesh = None`` unless ``build_hidden``) and ``stages``.
+    A kept surface whose entry lacks terms its look now needs gets them made and kept.
 
     ``workers``: processes to build on; None chooses: the usable cores when the
     regions to march hold at least ``PARALLEL_MIN_VOXELS`` and this process can
@@ -154,10 +169,11 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
     """
     from ..files.cache import cache_key
     from ..surfaces.cache import SurfaceCache
-    from ..surfaces.jobs import JobPool, SurfaceJob, fork_is_safe, usable_cores
+    from ..surfaces.jobs import JobPool, SurfaceJob, TermsJob, fork_is_safe, usable_cores
+    from .model import BUILD_STAGES
 
     wall = time.perf_counter()
-    seconds = dict.fromkeys(("read", "extract", "smooth", "decimate", "prepare", "cache"), 0.0)
+    seconds = dict.fromkeys(BUILD_STAGES, 0.0)
 
     def count(part):
         for name, value in part.items():
@@ -208,6 +224,8 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
     try:
         # Cached surfaces first, so a missing label is reported before any is built.
         keys, memo = {}, {}
+        terms = {i: wanted_terms(specs[i]) for i in wanted}
+        terms_todo = []  # kept surfaces whose entries lack terms
         if use_cache:
             stage("looking up the cache")
             for i in wanted:
@@ -218,7 +236,9 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
                 took = time.perf_counter() - start
                 seconds["cache"] += took
                 if entry is not None:
-                    built[i] = BuiltStructure(spec, entry[0], took, True, entry[1])
+                    built[i] = BuiltStructure(spec, entry[0], took, True, entry[1], entry[2])
+                    if terms[i].missing_from(entry[2] if entry[1] is not None else None):
+                        terms_todo.append(i)
                     if bar is not None:
                         bar.update(1)
         todo = [i for i in wanted if built[i].mesh is None]
@@ -230,7 +250,7 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
                 continue
             stage(f"reading {specs[i].mesh.name}")
             built[i] = _build_mesh_file(specs[i], where_of(specs[i]), keys.get(i),
-                                        cache if use_cache else None, count)
+                                        cache if use_cache else None, count, terms[i])
             if bar is not None:
                 bar.update(1)
 
@@ -241,12 +261,15 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
             return boxes_of(spec.volume, where_of(spec)).voxels(spec.label)
 
         order = sorted(volume_todo, key=cost, reverse=True)
+        terms_todo.sort(key=lambda i: built[i].mesh.face_count, reverse=True)
         if workers is None:
             workers = 1
-            if len(order) > 1 and usable_cores() > 1 and fork_is_safe() \
-                    and sum(cost(i) for i in order) >= PARALLEL_MIN_VOXELS:
+            if len(order) + len(terms_todo) > 1 and usable_cores() > 1 and fork_is_safe() \
+                    and (sum(cost(i) for i in order) >= PARALLEL_MIN_VOXELS
+                         or sum(built[i].mesh.face_count for i in terms_todo)
+                         >= PARALLEL_MIN_FACES):
                 workers = usable_cores()
-        workers = max(1, min(int(workers), len(order)))
+        workers = max(1, min(int(workers), len(order) + len(terms_todo)))
         pool = JobPool(workers)  # forks now, while this process runs one thread
         workers = pool.workers
 
@@ -262,19 +285,31 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
                 yield SurfaceJob(spec.name, where_of(spec), volume.source or volume.name,
                                  surface, volume.index_to_world(), volume.is_mirrored(),
                                  spec.filters, spec.largest_component, keys.get(i),
-                                 str(cache.folder) if use_cache else None)
+                                 str(cache.folder) if use_cache else None, terms=terms[i])
+            for i in terms_todo:
+                b = built[i]
+                yield TermsJob(b.name, b.mesh, b.prepared, b.terms, terms[i], keys.get(i),
+                               str(cache.folder) if use_cache else None)
 
         if order:
             stage(f"extracting on {workers} worker{'s' if workers > 1 else ''}")
+        elif terms_todo:
+            stage("making the lines' and tone's terms")
         with pool:
             for n, result in pool.run(jobs()):
-                i = order[n]
                 count(result.seconds)
+                if n >= len(order):  # a kept surface's new terms
+                    i = terms_todo[n - len(order)]
+                    built[i].terms = result.terms
+                    if result.prepared is not None:
+                        built[i].prepared = result.prepared
+                    continue
+                i = order[n]
                 if use_cache:
                     cache.hits += result.from_cache
                     cache.misses += not result.from_cache
                 built[i] = BuiltStructure(specs[i], result.mesh, sum(result.seconds.values()),
-                                          result.from_cache, result.prepared)
+                                          result.from_cache, result.prepared, result.terms)
                 if bar is not None:
                     bar.update(1)
                     stage(f"built {specs[i].name}")
@@ -299,22 +334,23 @@ def _bar(total):
     return Bar(total=total, desc="building surfaces", unit="structure", leave=False)
 
 
-def _build_mesh_file(spec, where, key, cache, count):
+def _build_mesh_file(spec, where, key, cache, count, wanted):
     """A mesh-file structure, through the cache when there is one."""
-    from ..surfaces.jobs import prepared_for_drawing
+    from ..surfaces.jobs import prepared_for_drawing, terms_for_drawing
 
     seconds = {}
 
     def build():
         mesh = build_structure(spec, None, where, seconds=seconds)
-        return mesh, prepared_for_drawing(mesh, seconds)
+        prepared = prepared_for_drawing(mesh, seconds)
+        return mesh, prepared, terms_for_drawing(mesh, prepared, wanted, seconds)
 
     start = time.perf_counter()
     if cache is None:
-        (mesh, prepared), hit = build(), False
+        (mesh, prepared, terms), hit = build(), False
     else:
-        mesh, prepared, hit = cache.get_or_build_surface(key, build, name=spec.name,
-                                                         source=where)
+        mesh, prepared, terms, hit = cache.get_or_build_surface(key, build, name=spec.name,
+                                                                source=where)
         seconds["cache"] = time.perf_counter() - start - sum(seconds.values())
     count(seconds)
-    return BuiltStructure(spec, mesh, time.perf_counter() - start, hit, prepared)
+    return BuiltStructure(spec, mesh, time.perf_counter() - start, hit, prepared, terms)

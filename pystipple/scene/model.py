@@ -60,14 +60,15 @@ class StructureSpec:
 
 @dataclass
 class BuiltStructure:
-    """A structure's surface (None when it is hidden and was not built) and the mapper's
-    preparation of it (None: made when it is drawn)."""
+    """A structure's surface (None when it is hidden and was not built), the mapper's
+    preparation of it and its lines' and tone's terms (None: made when it is drawn)."""
 
     spec: StructureSpec
     mesh: object
     build_seconds: float = 0.0
     from_cache: bool = False
     prepared: object = None
+    terms: object = None
 
     def __getattr__(self, name):  # name, role, property, ... read through to the spec
         if name == "spec":
@@ -75,7 +76,7 @@ class BuiltStructure:
         return getattr(self.spec, name)
 
 
-BUILD_STAGES = ("read", "extract", "smooth", "decimate", "prepare", "cache")
+BUILD_STAGES = ("read", "extract", "smooth", "decimate", "prepare", "terms", "cache")
 
 
 @dataclass(frozen=True)
@@ -85,7 +86,9 @@ class BuildStages:
     ``read``: volumes and mesh files; ``extract``: label boxes, regions,
     marching cubes, the largest component; ``smooth``; ``decimate``;
     ``prepare``: the mapper's preparation (closedness, draw order, clusters);
-    ``cache``: keys, and reading and writing entries.  Stages on worker
+    ``terms``: what the lines and tone precompute (edges, smoothed normals,
+    contour culling, occlusion, curvature); ``cache``: keys, and reading and
+    writing entries.  Stages on worker
     processes are summed over the workers, so with ``workers`` > 1 they can
     add up to more than ``wall``, the build's own time.
     """
@@ -95,6 +98,7 @@ class BuildStages:
     smooth: float = 0.0
     decimate: float = 0.0
     prepare: float = 0.0
+    terms: float = 0.0
     cache: float = 0.0
     wall: float = 0.0
     workers: int = 1

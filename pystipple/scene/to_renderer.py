@@ -16,7 +16,7 @@ def scene_to_renderer(scene):
     renderer.title = scene.title or Path(scene.path).stem
     for s in scene.built:
         if s.visible:
-            mapper = StippleMapper(s.mesh, prepared=s.prepared)  # the kept preparation, if any
+            mapper = StippleMapper(s.mesh, prepared=s.prepared, terms=s.terms)  # kept ones, if any
             renderer.add_actor(Actor(mapper, s.property, s.name))
     place_camera(renderer.camera, scene.camera, scene.bounds())
     renderer.light = Light(direction=tuple(scene.light.direction))

@@ -2,8 +2,11 @@
 
 A job holds what a structure's surface is made from (its ``SurfaceField``,
 the region of the volume it needs) and does the rest: marching cubes, the
-largest component, smoothing, decimation and the mapper's preparation, then
-stores the result in the surface cache under the entry's lock.  Neither
+largest component, smoothing, decimation, the mapper's preparation and the
+view-independent terms its lines and tone need, then stores the result in the
+surface cache under the entry's lock.  A job may instead hold a kept surface
+whose entry lacks terms its look now needs: it makes those and stores the
+entry again.  Neither
 scikit-image's marching cubes nor pymeshlab's filters let two threads run at
 once (pymeshlab crashes), so the cores are used by processes.  Workers are
 forked: only the job's region travels to them, the volume stays in the parent,
@@ -21,16 +24,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from ..geometry.surface_terms import SurfaceTerms, WantedTerms
 from .extraction import SurfaceField, march
 
-STAGES = ("read", "extract", "smooth", "decimate", "prepare", "cache")
+STAGES = ("read", "extract", "smooth", "decimate", "prepare", "terms", "cache")
 
 
 @dataclass(frozen=True, eq=False)
 class SurfaceJob:
     """One structure's surface: ``surface`` over a volume mapped by ``index_to_world``;
     ``where`` names the structure in errors, ``source`` the volume; ``key``/``cache_folder``:
-    the surface-cache entry (None: not cached)."""
+    the surface-cache entry (None: not cached); ``terms``: what the structure's lines
+    and tone need made with it (``prepare`` must be on)."""
 
     name: str
     where: str
@@ -43,11 +48,29 @@ class SurfaceJob:
     key: str | None = None
     cache_folder: str | None = None
     prepare: bool = True
+    terms: WantedTerms = WantedTerms()
 
     def __post_init__(self):
         m = np.asarray(self.index_to_world)
         if m.shape != (4, 4) or not np.all(np.isfinite(m)):
             raise InputError("expected a finite 4x4 matrix", self.where, "index_to_world")
+        if self.terms and not self.prepare:
+            raise InputError("terms are made with the preparation", self.where, "terms")
+
+
+@dataclass(frozen=True, eq=False)
+class TermsJob:
+    """The missing ``terms`` of a kept surface (``mesh``, ``prepared``, ``have``), stored
+    in its entry ``key`` under ``cache_folder`` with them (None: not stored); a
+    ``prepared`` of None (kept by older code) is made again first."""
+
+    name: str
+    mesh: object
+    prepared: object
+    have: SurfaceTerms | None
+    terms: WantedTerms
+    key: str | None = None
+    cache_folder: str | None = None
 
 
 @dataclass
@@ -56,6 +79,7 @@ class JobResult:
     prepared: object
     seconds: dict = field(default_factory=dict)
     from_cache: bool = False
+    terms: SurfaceTerms | None = None
 
 
 def filtered(mesh, filters, largest, where, seconds):
@@ -95,8 +119,20 @@ def prepared_for_drawing(mesh, seconds):
     return prepared
 
 
-def run_job(job: SurfaceJob) -> JobResult:
+def terms_for_drawing(mesh, prepared, wanted, seconds, have=None):
+    """``wanted`` terms of ``mesh`` not in ``have``, merged with it; seconds counted."""
+    from ..geometry.surface_terms import make_terms
+
+    start = time.perf_counter()
+    terms = make_terms(mesh, prepared, wanted, have)
+    seconds["terms"] = seconds.get("terms", 0.0) + time.perf_counter() - start
+    return terms
+
+
+def run_job(job: SurfaceJob | TermsJob) -> JobResult:
     """Make the job's surface (or read it, if another process stored it meanwhile)."""
+    if isinstance(job, TermsJob):
+        return run_terms_job(job)
     seconds = {}
 
     def build():
@@ -108,19 +144,39 @@ def run_job(job: SurfaceJob) -> JobResult:
         seconds["extract"] = seconds.get("extract", 0.0) + time.perf_counter() - start
         mesh = filtered(mesh, job.filters, job.largest_component, job.where, seconds)
         mesh.name = job.name
-        return mesh, prepared_for_drawing(mesh, seconds) if job.prepare else None
+        if not job.prepare:
+            return mesh, None, None
+        prepared = prepared_for_drawing(mesh, seconds)
+        return mesh, prepared, terms_for_drawing(mesh, prepared, job.terms, seconds)
 
     if job.key is None:
-        mesh, prepared = build()
-        return JobResult(mesh, prepared, seconds, False)
+        mesh, prepared, terms = build()
+        return JobResult(mesh, prepared, seconds, False, terms)
     from .cache import SurfaceCache
 
     start = time.perf_counter()
-    mesh, prepared, hit = SurfaceCache(job.cache_folder).get_or_build_surface(
+    mesh, prepared, terms, hit = SurfaceCache(job.cache_folder).get_or_build_surface(
         job.key, build, name=job.name, source=job.where)
     building = sum(seconds.values())
     seconds["cache"] = seconds.get("cache", 0.0) + time.perf_counter() - start - building
-    return JobResult(mesh, prepared, seconds, hit)
+    return JobResult(mesh, prepared, seconds, hit, terms)
+
+
+def run_terms_job(job: TermsJob) -> JobResult:
+    seconds = {}
+    prepared = job.prepared
+    if prepared is None:  # the kept one was of older code
+        prepared = prepared_for_drawing(job.mesh, seconds)
+    terms = terms_for_drawing(job.mesh, prepared, job.terms, seconds, job.have)
+    if job.key is not None:
+        from .cache import SurfaceCache
+
+        start = time.perf_counter()
+        SurfaceCache(job.cache_folder).add_terms(job.key, job.mesh, prepared, terms)
+        seconds["cache"] = time.perf_counter() - start
+    # the caller has the mesh (and its preparation, unless it was made here)
+    return JobResult(None, None if job.prepared is not None else prepared, seconds, True,
+                     terms)
 
 
 def _worker_setup():
@@ -188,7 +244,7 @@ class JobPool:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
 
-    def run(self, jobs: Iterable[SurfaceJob]) -> Iterator[tuple[int, JobResult]]:
+    def run(self, jobs: Iterable[SurfaceJob | TermsJob]) -> Iterator[tuple[int, JobResult]]:
         """``(index, result)`` of each job as it finishes; ``jobs`` is taken lazily, at most
         two per worker in flight.  An error in a job stops the rest and is raised here."""
         numbered = enumerate(jobs)

@@ -96,7 +96,8 @@ def scene_source(path, kind, scene, progress=False, lod=None) -> ViewSource:
             prop = built.property
             if lod is not None:  # as the pipeline sets the shown ones
                 prop = prop.replace(lod=lod)
-            actor = Actor(StippleMapper(built.mesh, prepared=built.prepared), prop, built.name)
+            actor = Actor(StippleMapper(built.mesh, prepared=built.prepared, terms=built.terms),
+                          prop, built.name)
             actor.visible = False
         actors.append(actor)
     precompute([a for a in actors if a.name not in shown], progress=False)
