@@ -224,7 +224,8 @@ def plot(path, result):
     cases = list(result["cases"])
     fig, axes = plt.subplots(1, len(cases), figsize=(6.5 * len(cases), 4.2), squeeze=False)
     colours = {"read": "#8c564b", "extract": "#1f77b4", "smooth": "#17becf",
-               "decimate": "#9467bd", "prepare": "#ff7f0e", "terms": "#e377c2", "cache": "#7f7f7f",
+               "decimate": "#9467bd", "prepare": "#ff7f0e", "terms": "#e377c2",
+               "cache": "#7f7f7f",
                "lines_and_tone": "#bcbd22", "draw": "#2ca02c"}
     for ax, case in zip(axes[0], cases):
         rows = [r for r in result["cases"][case] if r["step"] != "frame time"]
