@@ -21,17 +21,24 @@ class Edges:
     def of(cls, faces, vertex_count):
         f = np.asarray(faces, dtype=np.int64)
         m = len(f)
-        corner_pairs = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
-        low = corner_pairs.min(axis=1)
-        high = corner_pairs.max(axis=1)
-        key = low * np.int64(vertex_count) + high
-        unique, inverse = np.unique(key, return_inverse=True)
+        a = np.concatenate([f[:, 0], f[:, 1], f[:, 2]])
+        b = np.concatenate([f[:, 1], f[:, 2], f[:, 0]])
+        key = np.minimum(a, b) * np.int64(vertex_count) + np.maximum(a, b)
+        # One stable sort gives what np.unique(key, return_inverse=True) and a stable sort
+        # of its inverse gave (the inverse orders rows as the keys do): the same arrays.
+        order = np.argsort(key, kind="stable")
+        ordered = key[order]
+        first = np.empty(len(key), dtype=bool)
+        first[:1] = True
+        np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
+        unique = ordered[first]
+        inverse = np.empty(len(key), dtype=np.intp)
+        inverse[order] = np.cumsum(first) - 1
         vertices = np.stack([unique // vertex_count, unique % vertex_count], axis=1)
         of_face = inverse.reshape(3, m).T.copy()
         face_of_row = np.tile(np.arange(m), 3)
         count = np.bincount(inverse, minlength=len(unique))
-        # The first two faces of each edge: stable sort by edge id, then pick positions.
-        order = np.argsort(inverse, kind="stable")
+        # The first two faces of each edge: rows by edge id (stable), then pick positions.
         start = np.concatenate([[0], np.cumsum(count)[:-1]])
         adjacent = np.full((len(unique), 2), -1, dtype=np.int64)
         adjacent[:, 0] = face_of_row[order[start]]

@@ -142,15 +142,17 @@ class ContourCulling:
         ok = length > 1e-9
         axis[ok] /= length[ok, None]
         cosine = np.einsum("ij,ij->i", n, axis[g])
-        min_cos = np.full(groups, 1.0)
-        np.minimum.at(min_cos, g, cosine)
+        # each group's corners are one run in face order: a minimum per run (exact, as
+        # np.minimum.at into 1.0 was, and many times faster); likewise the maximum below
+        in_order = (3 * order[:, None] + np.arange(3)).reshape(-1)
+        runs = 3 * self.starts
+        min_cos = np.minimum(1.0, np.minimum.reduceat(cosine[in_order], runs))
         self.cone = np.where(ok, np.arccos(np.clip(min_cos, -1.0, 1.0)), np.pi)
         self.axis = axis
         center = np.stack([np.bincount(g, p[:, k], groups) for k in range(3)], axis=1)
         self.center = center / np.maximum(weight, 1)[:, None]
-        radius = np.zeros(groups)
-        np.maximum.at(radius, g, np.linalg.norm(p - self.center[g], axis=1))
-        self.radius = radius
+        distance = np.linalg.norm(p - self.center[g], axis=1)
+        self.radius = np.maximum(0.0, np.maximum.reduceat(distance[in_order], runs))
 
     _FIELDS = ("order", "starts", "cone", "axis", "center", "radius")
 
@@ -187,15 +189,15 @@ class ContourCulling:
         return self.order[picked[picked < len(self.order)]]
 
 
-def _morton(points, bits=10):
-    """Z-order codes of points in their bounding box (spatially compact groups)."""
+def _morton(points):
+    """Z-order codes of points in their bounding box (spatially compact groups), 10 bits
+    an axis."""
+    from .vertex_order import _spread_bits
+
     low, high = points.min(axis=0), points.max(axis=0)
-    q = ((points - low) / np.maximum(high - low, 1e-300) * (2 ** bits - 1)).astype(np.int64)
-    code = np.zeros(len(points), dtype=np.int64)
-    for bit in range(bits):
-        for axis in range(3):
-            code |= ((q[:, axis] >> bit) & 1) << (3 * bit + axis)
-    return code
+    q = ((points - low) / np.maximum(high - low, 1e-300) * (2 ** 10 - 1)).astype(np.int64)
+    return (_spread_bits(q[:, 0]) | (_spread_bits(q[:, 1]) << np.uint64(1))
+            | (_spread_bits(q[:, 2]) << np.uint64(2))).astype(np.int64)
 
 
 def contour_values(vertices, normals, eye=None, direction=None, offsets=None):
@@ -582,6 +584,8 @@ def welded(mesh):
     their normals averaged; the same mesh when there are none."""
     from .mesh import Mesh
 
+    if not _may_repeat(mesh.vertices):
+        return mesh
     unique, first, inverse = np.unique(mesh.vertices, axis=0, return_index=True,
                                        return_inverse=True)
     if len(unique) == len(mesh.vertices):
@@ -592,6 +596,26 @@ def welded(mesh):
         normals[:, axis] = np.bincount(inverse, weights=mesh.normals[:, axis],
                                        minlength=len(unique))
     return Mesh(unique, inverse[mesh.faces], normals, name=mesh.name)
+
+
+def _may_repeat(vertices):
+    """False when no two rows of ``vertices`` are equal (as np.unique compares them: -0.0
+    equals 0.0): one sort of a hash of each row instead of sorting the rows; equal hashes
+    (a repeat, or a rare collision) say True."""
+    v = np.ascontiguousarray(vertices, dtype=np.float64) + 0.0  # -0.0 becomes 0.0
+    if len(v) < 2:
+        return False
+    bits = v.view(np.uint64)
+    h = np.zeros(len(v), dtype=np.uint64)
+    for axis in range(3):  # splitmix64's finaliser over the three words in turn
+        h ^= bits[:, axis]
+        h ^= h >> np.uint64(30)
+        h *= np.uint64(0xBF58476D1CE4E5B9)
+        h ^= h >> np.uint64(27)
+        h *= np.uint64(0x94D049BB133111EB)
+        h ^= h >> np.uint64(31)
+    h.sort()
+    return bool(np.any(h[1:] == h[:-1]))
 
 
 def _outward_normals(mesh, edges):

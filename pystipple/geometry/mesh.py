@@ -37,9 +37,13 @@ def vertex_normals(vertices, faces):
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
     face_n = face_cross(v, f)
-    normals = np.zeros_like(v)
-    for corner in range(3):
-        np.add.at(normals, f[:, corner], face_n)
+    # bincount adds in input order, as np.add.at over corner 0, 1, 2 did (the same sums,
+    # bit for bit), at a fraction of its cost
+    corners = f.T.reshape(-1)
+    normals = np.empty_like(v)
+    for axis in range(3):
+        normals[:, axis] = np.bincount(corners, weights=np.tile(face_n[:, axis], 3),
+                                       minlength=len(v))
     return _normalized(normals)
 
 

@@ -1,0 +1,104 @@
+"""The build's fast paths give the arrays the plain formulas give, bit for bit: pictures drawn
+from them stay byte-identical."""
+
+import numpy as np
+import pytest
+
+from pystipple.geometry.edges import Edges
+from pystipple.geometry.feature_lines import ContourCulling, welded, _may_repeat
+from pystipple.geometry.mesh import Mesh, _normalized, face_cross, vertex_normals
+
+
+def random_mesh(seed, vertices=400, faces=900, offset=0.0):
+    """Random triangles over shared vertices: repeated and non-manifold edges, some unused
+    vertices, degenerate faces (a corner twice)."""
+    rng = np.random.default_rng(seed)
+    v = rng.normal(size=(vertices, 3)) * 10.0 ** rng.integers(-6, 6) + offset
+    f = rng.integers(0, vertices - 5, size=(faces, 3))
+    f[:7, 1] = f[:7, 0]
+    return v, f
+
+
+def reference_normals(v, f):
+    normals = np.zeros_like(v)
+    cross = face_cross(v, f)
+    for corner in range(3):
+        np.add.at(normals, f[:, corner], cross)
+    return _normalized(normals)
+
+
+def reference_edges(faces, vertex_count):
+    m = len(faces)
+    pairs = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    key = pairs.min(axis=1) * np.int64(vertex_count) + pairs.max(axis=1)
+    unique, inverse = np.unique(key, return_inverse=True)
+    count = np.bincount(inverse, minlength=len(unique))
+    order = np.argsort(inverse, kind="stable")
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
+    row_face = np.tile(np.arange(m), 3)
+    adjacent = np.full((len(unique), 2), -1, dtype=np.int64)
+    adjacent[:, 0] = row_face[order[start]]
+    two = count >= 2
+    adjacent[two, 1] = row_face[order[start[two] + 1]]
+    return (np.stack([unique // vertex_count, unique % vertex_count], axis=1),
+            inverse.reshape(3, m).T, adjacent, count)
+
+
+def same(a, b):
+    return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_vertex_normals_and_edges_are_the_plain_formulas_bit_for_bit(seed):
+    v, f = random_mesh(seed, offset=1e5 if seed % 2 else 0.0)
+    assert same(vertex_normals(v, f), reference_normals(v, f))
+    edges = Edges.of(f, len(v))
+    for got, want in zip((edges.vertices, edges.of_face, edges.faces, edges.face_count),
+                         reference_edges(f, len(v)), strict=True):
+        assert same(got, np.asarray(want)) or (got.tolist() == want.tolist()
+                                               and got.dtype == np.int64)
+
+
+def test_normals_of_unused_vertices_and_a_huge_mesh(sphere):
+    v = np.vstack([sphere.vertices, [[5.0, 5.0, 5.0]]])  # a vertex no face uses: +z
+    n = vertex_normals(v, sphere.faces)
+    assert np.array_equal(n[-1], [0.0, 0.0, 1.0])
+    assert same(n, reference_normals(v, sphere.faces))
+    grid = 400  # a 320,000-face sheet, ties everywhere (every normal exactly +z)
+    x, y = np.meshgrid(np.arange(grid, dtype=float), np.arange(grid, dtype=float))
+    verts = np.stack([x.ravel(), y.ravel(), np.zeros(grid * grid)], axis=1)
+    i = np.arange(grid * grid).reshape(grid, grid)[:-1, :-1].ravel()
+    faces = np.concatenate([np.stack([i, i + 1, i + grid], 1),
+                            np.stack([i + 1, i + grid + 1, i + grid], 1)])
+    assert same(vertex_normals(verts, faces), reference_normals(verts, faces))
+
+
+@pytest.mark.parametrize("offset", [0.0, 1e5])
+def test_culling_groups_are_the_plain_minimum_and_maximum(torus, offset):
+    v = torus.vertices + offset
+    culling = ContourCulling(v, torus.faces, torus.normals)
+    # the plain formulas: np.minimum.at and np.maximum.at per corner of each group
+    order = culling.order
+    group = np.empty(len(order), dtype=np.int64)
+    group[order] = np.arange(len(order)) // ContourCulling.GROUP
+    g = np.repeat(group, 3)
+    corner = torus.faces.reshape(-1)
+    cosine = np.einsum("ij,ij->i", torus.normals[corner], culling.axis[g])
+    min_cos = np.full(len(culling.starts), 1.0)
+    np.minimum.at(min_cos, g, cosine)
+    cone = np.arccos(np.clip(min_cos, -1.0, 1.0))
+    radius = np.zeros(len(culling.starts))
+    np.maximum.at(radius, g, np.linalg.norm(v[corner] - culling.center[g], axis=1))
+    assert same(culling.cone, cone) and same(culling.radius, radius)
+
+
+def test_a_mesh_without_repeated_vertices_is_not_welded_and_one_with_them_is(sphere):
+    assert welded(sphere) is sphere and not _may_repeat(sphere.vertices)
+    # -0.0 and 0.0 are the same point, as np.unique has them
+    v = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -0.0]])
+    assert _may_repeat(v)
+    mesh = Mesh(v, np.array([[0, 1, 2], [3, 2, 1]]))
+    merged = welded(mesh)
+    assert merged is not mesh and len(merged.vertices) == 3
+    assert np.array_equal(merged.faces, [[0, 2, 1], [0, 1, 2]])
+    assert not _may_repeat(v[:1]) and not _may_repeat(np.zeros((0, 3)))
