@@ -53,19 +53,18 @@ def build_slowly(folder, key, log):
 
 def hang_mid_write(folder, key, ready):
     """Start storing an entry, write half of it, say so in ``ready``, then wait to be killed."""
-    import numpy as np
     import trimesh
 
     from pystipple.geometry.mesh_files import from_trimesh
     from pystipple.files import cache as cache_module
     from pystipple.surfaces.cache import SurfaceCache
 
-    def half_savez(fh, **arrays):
-        fh.write(b"PK\x03\x04" + arrays["vertices"].tobytes()[:64])
+    def half_write(fh, arrays):
+        fh.write(b"PYSTIPPLE-ARRAYS1\n" + arrays["vertices"].tobytes()[:64])
         fh.flush()
         Path(ready).write_text("writing")
         time.sleep(60)
 
-    cache_module.np = type("patched", (), {"savez": staticmethod(half_savez), "load": np.load})
+    cache_module.write_arrays = half_write
     SurfaceCache(folder).get_or_build(
         key, lambda: from_trimesh(trimesh.creation.icosphere(1), name="ball"))

@@ -163,7 +163,7 @@ def test_feature_cache_returns_what_was_computed(tmp_path, torus):
     eye = np.array([0.0, -3.0, 4.0])
     first = FeatureGeometry(torus, cache=cache)
     fresh = first.contours(eye=eye).points, first.suggestive(eye=eye).points
-    assert cache.misses == 2 and len(list((tmp_path / "features").glob("*.npz"))) == 2
+    assert cache.misses == 2 and len(list((tmp_path / "features").glob("*.arrays"))) == 2
     again = FeatureGeometry(torus, cache=cache)
     assert cache.hits == 1
     assert np.array_equal(again.contours(eye=eye).points, fresh[0])
@@ -172,7 +172,7 @@ def test_feature_cache_returns_what_was_computed(tmp_path, torus):
     moved = Mesh(torus.vertices + 1e-9, torus.faces, torus.normals)
     FeatureGeometry(moved, cache=cache)
     assert cache.misses == 3
-    for path in (tmp_path / "features").glob("*.npz"):
+    for path in (tmp_path / "features").glob("*.arrays"):
         path.write_bytes(b"broken")
     rebuilt = FeatureGeometry(torus, cache=cache)
     assert np.array_equal(rebuilt.contours(eye=eye).points, fresh[0])

@@ -281,7 +281,7 @@ def test_level_cache_hits_and_rebuilds_a_damaged_entry(tmp_path):
         np.testing.assert_array_equal(a.mesh.faces, b.mesh.faces)
         np.testing.assert_array_equal(a.source_vertex, b.source_vertex)
     entry = cache.arrays.path(cache.key(full, 0.5, 2000))
-    entry.write_bytes(b"not an npz")
+    entry.write_bytes(b"not an arrays file")
     rebuilt, hit = cache.get_or_build(full)
     assert not hit and rebuilt.face_counts == chain.face_counts
 

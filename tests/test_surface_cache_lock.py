@@ -37,7 +37,7 @@ def test_worker_killed_mid_write_leaves_no_entry_and_no_lock(tmp_path):
     os.kill(proc.pid, signal.SIGKILL)
     proc.join()
     assert proc.exitcode == -signal.SIGKILL
-    assert not (folder / "k2.npz").exists()
+    assert not (folder / "k2.arrays").exists()
     assert [p.name.endswith(".part") for p in folder.iterdir() if p.name.startswith(".k2")] == [True]
     with open(folder / "k2.lock", "a+b") as fh:  # the dead holder's lock went with it
         fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)

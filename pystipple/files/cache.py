@@ -76,8 +76,77 @@ def cache_key(parts: Any) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:32]
 
 
+_MAGIC = b"PYSTIPPLE-ARRAYS1\n"
+_ALIGN = 64  # each array starts on a cache line
+
+
+def write_arrays(fh, arrays: Mapping[str, np.ndarray]) -> None:
+    """Named arrays as one file: a magic line, the header's length, a JSON header (name ->
+    dtype, shape, offset from the data's start), then each array's bytes, aligned."""
+    entries, parts, offset = {}, [], 0
+    for name, array in arrays.items():
+        a = np.asarray(array)
+        if not a.flags.c_contiguous:
+            a = a.copy(order="C")  # (np.ascontiguousarray would make a 0-d array 1-d)
+        if a.dtype.hasobject:
+            raise TypeError(f"{name}: object arrays cannot be kept")
+        offset = -(-offset // _ALIGN) * _ALIGN
+        entries[str(name)] = [a.dtype.str, list(a.shape), offset]
+        parts.append((offset, a))
+        offset += a.nbytes
+    header = json.dumps(entries).encode("utf-8")
+    head = _MAGIC + len(header).to_bytes(8, "little") + header
+    start = -(-len(head) // _ALIGN) * _ALIGN
+    fh.write(head + bytes(start - len(head)))
+    at = 0
+    for offset, a in parts:
+        fh.write(bytes(offset - at))
+        if a.size:
+            fh.write(a.data)
+        at = offset + a.nbytes
+
+
+def read_arrays(path: str | os.PathLike) -> dict[str, np.ndarray]:
+    """The arrays ``write_arrays`` wrote, mapped from the file, not read: pages come in as
+    they are used, and what is never used costs nothing.  The mapping is private, so the
+    arrays may be written to without touching the file (entries are replaced by rename,
+    never rewritten in place, so the mapping stays whole).  Raises ValueError on a file
+    of another kind or cut short."""
+    import mmap
+
+    with open(path, "rb") as fh:
+        size = os.fstat(fh.fileno()).st_size
+        if size < len(_MAGIC) + 8:
+            raise ValueError("too short")
+        data = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_COPY)
+    if data[:len(_MAGIC)] != _MAGIC:
+        raise ValueError("not an arrays file")
+    length = int.from_bytes(data[len(_MAGIC):len(_MAGIC) + 8], "little")
+    head = len(_MAGIC) + 8 + length
+    if head > size:
+        raise ValueError("cut short")
+    entries = json.loads(bytes(data[len(_MAGIC) + 8:head]).decode("utf-8"))
+    start = -(-head // _ALIGN) * _ALIGN
+    out = {}
+    for name, (dtype, shape, offset) in entries.items():
+        dt = np.dtype(dtype)
+        if dt.hasobject:
+            raise ValueError("object array")
+        count = int(np.prod(shape, dtype=np.int64))
+        begin = start + int(offset)
+        if offset < 0 or min(shape, default=0) < 0 or begin + count * dt.itemsize > size:
+            raise ValueError("cut short")
+        shape = tuple(int(n) for n in shape)
+        out[name] = (np.frombuffer(data, dtype=dt, count=count, offset=begin).reshape(shape)
+                     if count else np.zeros(shape, dtype=dt))
+    return out
+
+
 class ArrayStore:
-    """Named groups of arrays, stored as ``FOLDER/NAME.npz``; counts hits and misses."""
+    """Named groups of arrays, stored as ``FOLDER/NAME.arrays`` (``write_arrays``: read
+    back mapped, not copied); counts hits and misses."""
+
+    SUFFIX = ".arrays"
 
     def __init__(self, folder: str | os.PathLike | None = None) -> None:
         self.folder = Path(folder) if folder is not None else default_cache_dir()
@@ -85,13 +154,12 @@ class ArrayStore:
         self.misses = 0
 
     def path(self, name: str) -> Path:
-        return self.folder / f"{name}.npz"
+        return self.folder / f"{name}{self.SUFFIX}"
 
     def load(self, name: str, count: bool = True) -> dict[str, np.ndarray] | None:
         """The stored arrays, or None (missing, truncated or foreign file)."""
         try:
-            with np.load(self.path(name), allow_pickle=False) as stored:
-                arrays = {key: stored[key] for key in stored.files}
+            arrays = read_arrays(self.path(name))
         except Exception:
             if count:
                 self.misses += 1
@@ -105,7 +173,7 @@ class ArrayStore:
         path = self.path(name)
         with atomic_output(path) as tmp:
             with open(tmp, "wb") as fh:
-                np.savez(fh, **arrays)
+                write_arrays(fh, arrays)
         return path
 
     @contextmanager

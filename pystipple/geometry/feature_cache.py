@@ -31,7 +31,7 @@ def code_fingerprint():
 
 
 class FeatureCache:
-    """``KEY-PART.npz`` entries under ``folder`` (default: the cache folder's ``features/``)."""
+    """``KEY-PART.arrays`` entries under ``folder`` (default: the cache folder's ``features/``)."""
 
     def __init__(self, folder=None):
         self.arrays = ArrayStore(folder if folder is not None

@@ -26,7 +26,7 @@ _TERMS = "terms_"  # and of the lines' and tone's terms
 
 
 class SurfaceCache:
-    """Meshes stored as ``KEY.npz`` files in ``folder`` (default: the cache folder);
+    """Meshes stored as ``KEY.arrays`` files in ``folder`` (default: the cache folder);
     counts hits and misses."""
 
     def __init__(self, folder: str | os.PathLike | None = None) -> None:

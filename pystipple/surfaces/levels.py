@@ -218,7 +218,7 @@ def _code_fingerprint() -> list[str]:
 
 
 class LevelCache:
-    """Level chains as ``KEY.npz`` under ``folder`` (default: the cache folder's ``levels/``)."""
+    """Level chains as ``KEY.arrays`` under ``folder`` (default: the cache folder's ``levels/``)."""
 
     def __init__(self, folder: str | os.PathLike | None = None) -> None:
         self.arrays = ArrayStore(folder if folder is not None else default_cache_dir() / "levels")
