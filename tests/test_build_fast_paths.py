@@ -102,3 +102,17 @@ def test_a_mesh_without_repeated_vertices_is_not_welded_and_one_with_them_is(sph
     assert merged is not mesh and len(merged.vertices) == 3
     assert np.array_equal(merged.faces, [[0, 2, 1], [0, 1, 2]])
     assert not _may_repeat(v[:1]) and not _may_repeat(np.zeros((0, 3)))
+
+
+def test_column_bounds_are_the_axis_reductions():
+    from pystipple.geometry.mesh import _largest_magnitude, column_bounds
+
+    rng = np.random.default_rng(9)
+    for offset in (0.0, 1e5, -3e7):
+        p = rng.normal(size=(50_001, 3)) * 1e-3 + offset
+        p[::7, 2] = p[0, 2]  # ties
+        assert same(column_bounds(p), np.array([p.min(axis=0), p.max(axis=0)]))
+        assert _largest_magnitude(p) == np.abs(p).max()
+    one = np.array([[1.0, -2.0, 3.0]])
+    assert same(column_bounds(one), np.vstack([one, one]))
+    assert _largest_magnitude(-np.ones((3, 3)) * 1e30) == 1e30

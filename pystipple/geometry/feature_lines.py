@@ -26,7 +26,7 @@ import numpy as np
 
 from .curvature import curvature_tensors, normal_curvature
 from .edges import Edges
-from .mesh import face_cross, normal_agreement, outward_faces
+from .mesh import column_bounds, face_cross, normal_agreement, outward_faces
 
 
 @dataclass
@@ -194,7 +194,7 @@ def _morton(points):
     an axis."""
     from .vertex_order import _spread_bits
 
-    low, high = points.min(axis=0), points.max(axis=0)
+    low, high = column_bounds(points)
     q = ((points - low) / np.maximum(high - low, 1e-300) * (2 ** 10 - 1)).astype(np.int64)
     return (_spread_bits(q[:, 0]) | (_spread_bits(q[:, 1]) << np.uint64(1))
             | (_spread_bits(q[:, 2]) << np.uint64(2))).astype(np.int64)

@@ -14,6 +14,8 @@ instead: the slow reference the tests hold the grid to.
 
 import numpy as np
 
+from .mesh import column_bounds
+
 DIRECTIONS = 48        # rays per vertex on the grid (half of them face away and weigh 0)
 GRID = 112             # voxels along the mesh's longest side (plus the radius around it)
 TOP_LEVEL = 2          # the coarsest grid a ray reads: voxels 4 fine voxels wide
@@ -169,7 +171,7 @@ def grid_occlusion(vertices, faces, normals, radius=None, directions=DIRECTIONS,
     if len(p) == 0 or len(faces) == 0:
         return np.zeros(len(p))
     radius = default_radius(p) if radius is None else float(radius)
-    lo, hi = p.min(axis=0), p.max(axis=0)
+    lo, hi = column_bounds(p)
     extent = float(np.max(hi - lo))
     voxel = max(extent, radius, 1e-300) / grid
     if not (np.isfinite(voxel) and voxel > 0 and radius > 0):

@@ -10,6 +10,8 @@ the cache and in memory.  Computed once, vectorised, at upload.
 
 import numpy as np
 
+from .mesh import column_bounds
+
 _BITS = 10  # per axis: 2**30 cells, far finer than any mesh's triangle spacing needs
 
 
@@ -28,7 +30,7 @@ def morton_face_order(vertices, faces):
     v = np.asarray(vertices, dtype=np.float64)
     # the mean of the three corners, summed in mean's order, without an (M, 3, 3) copy
     centroids = (v[faces[:, 0]] + v[faces[:, 1]] + v[faces[:, 2]]) / 3.0
-    low, high = centroids.min(axis=0), centroids.max(axis=0)
+    low, high = column_bounds(centroids)
     scale = (2 ** _BITS - 1) / np.maximum(high - low, 1e-300)
     cells = ((centroids - low) * scale).astype(np.int64)
     code = _spread_bits(cells[:, 0]) | (_spread_bits(cells[:, 1]) << np.uint64(1)) \
