@@ -322,3 +322,23 @@ def test_lines_and_tone_terms_are_made_with_the_surface_and_kept(tmp_path, phant
     assert again.built[0].terms.occlusion.tobytes() == liver.terms.occlusion.tobytes()
     last = build_scene(load_scene(path), cache=cache, progress=False)
     assert last.stages.terms == 0.0 and last.built[0].terms.curvature is not None
+
+
+def test_workers_leave_their_arrays_in_the_cache_and_a_vanished_entry_is_made_here(
+        tmp_path, phantom_file):
+    path = scene_file(tmp_path, phantom_file)
+    fresh = build_scene(load_scene(path), progress=False, use_cache=False, workers=1)
+
+    class Forgetful(SurfaceCache):
+        def read_surface(self, key, name="mesh", source=None):
+            self.asked = getattr(self, "asked", 0) + 1
+            return None  # as if the cache had been cleared since the worker stored it
+
+    for cache in (SurfaceCache(tmp_path / "a"), Forgetful(tmp_path / "b")):
+        scene = build_scene(load_scene(path), cache=cache, progress=False, workers=2)
+        # (the one made here finds the entry the worker stored, which read_surface denied)
+        assert scene.stages.workers == 2 and scene.stages.built + scene.stages.from_cache == 4
+        for a, b in zip(fresh.built, scene.built):
+            if a.visible:
+                assert all(np.array_equal(x, y) for x, y in zip(arrays(a), arrays(b)))
+    assert cache.asked == 4

@@ -169,7 +169,8 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
     """
     from ..files.cache import cache_key
     from ..surfaces.cache import SurfaceCache
-    from ..surfaces.jobs import JobPool, SurfaceJob, TermsJob, fork_is_safe, usable_cores
+    from ..surfaces.jobs import (JobPool, SurfaceJob, TermsJob, fork_is_safe, run_job,
+                                 usable_cores)
     from .model import BUILD_STAGES
 
     wall = time.perf_counter()
@@ -272,39 +273,61 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
         workers = max(1, min(int(workers), len(order) + len(terms_todo)))
         pool = JobPool(workers)  # forks now, while this process runs one thread
         workers = pool.workers
+        # a worker's arrays stay in the cache entry it stored; this process maps them
+        send_back = workers == 1 or not use_cache
 
-        def jobs():
-            for i in order:
-                spec = specs[i]
-                volume = volume_loader(spec.volume)
-                start = time.perf_counter()
-                surface = structure_field(spec, volume, where_of(spec),
-                                          boxes_of(spec.volume, where_of(spec))
-                                          if spec.label is not None else None)
-                seconds["extract"] += time.perf_counter() - start
-                yield SurfaceJob(spec.name, where_of(spec), volume.source or volume.name,
-                                 surface, volume.index_to_world(), volume.is_mirrored(),
-                                 spec.filters, spec.largest_component, keys.get(i),
-                                 str(cache.folder) if use_cache else None, terms=terms[i])
-            for i in terms_todo:
-                b = built[i]
-                yield TermsJob(b.name, b.mesh, b.prepared, b.terms, terms[i], keys.get(i),
-                               str(cache.folder) if use_cache else None)
+        def make_job(n, send_back=send_back):
+            if n >= len(order):
+                b = built[terms_todo[n - len(order)]]
+                return TermsJob(b.name, b.mesh, b.prepared, b.terms, terms[i_of(n)],
+                                keys.get(i_of(n)), str(cache.folder) if use_cache else None,
+                                send_back)
+            spec = specs[order[n]]
+            volume = volume_loader(spec.volume)
+            start = time.perf_counter()
+            surface = structure_field(spec, volume, where_of(spec),
+                                      boxes_of(spec.volume, where_of(spec))
+                                      if spec.label is not None else None)
+            seconds["extract"] += time.perf_counter() - start
+            return SurfaceJob(spec.name, where_of(spec), volume.source or volume.name,
+                              surface, volume.index_to_world(), volume.is_mirrored(),
+                              spec.filters, spec.largest_component, keys.get(order[n]),
+                              str(cache.folder) if use_cache else None, terms=terms[order[n]],
+                              send_back=send_back)
+
+        def i_of(n):
+            return terms_todo[n - len(order)] if n >= len(order) else order[n]
+
+        def received(n, result):
+            """``result`` with its arrays, mapped from the cache when they stayed there."""
+            if not result.in_cache:
+                return result
+            i = i_of(n)
+            start = time.perf_counter()
+            entry = cache.read_surface(keys[i], name=specs[i].name, source=where_of(specs[i]))
+            seconds["cache"] += time.perf_counter() - start
+            if entry is None:  # the entry went meanwhile (a cache cleared): made here again
+                again = run_job(make_job(n, send_back=True))
+                count(again.seconds)
+                return again
+            result.mesh, result.prepared, result.terms = entry
+            return result
 
         if order:
             stage(f"extracting on {workers} worker{'s' if workers > 1 else ''}")
         elif terms_todo:
             stage("making the lines' and tone's terms")
         with pool:
-            for n, result in pool.run(jobs()):
+            jobs = (make_job(n) for n in range(len(order) + len(terms_todo)))
+            for n, result in pool.run(jobs):
                 count(result.seconds)
+                i = i_of(n)
+                result = received(n, result)
                 if n >= len(order):  # a kept surface's new terms
-                    i = terms_todo[n - len(order)]
                     built[i].terms = result.terms
                     if result.prepared is not None:
                         built[i].prepared = result.prepared
                     continue
-                i = order[n]
                 if use_cache:
                     cache.hits += result.from_cache
                     cache.misses += not result.from_cache

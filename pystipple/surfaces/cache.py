@@ -120,6 +120,11 @@ class SurfaceCache:
             self.hits += 1
         return entry
 
+    def read_surface(self, key: str, name: str = "mesh", source: str | None = None
+                     ) -> tuple[Mesh, DrawPreparation | None, SurfaceTerms | None] | None:
+        """As ``peek_surface``, not counted (an entry a worker just stored)."""
+        return self._read_entry(key, name, source)
+
     def _read(self, key: str, name: str, source: str | None) -> Mesh | None:
         entry = self._read_entry(key, name, source)
         return None if entry is None else entry[0]

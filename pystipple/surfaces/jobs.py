@@ -49,6 +49,7 @@ class SurfaceJob:
     cache_folder: str | None = None
     prepare: bool = True
     terms: WantedTerms = WantedTerms()
+    send_back: bool = True
 
     def __post_init__(self):
         m = np.asarray(self.index_to_world)
@@ -71,15 +72,20 @@ class TermsJob:
     terms: WantedTerms
     key: str | None = None
     cache_folder: str | None = None
+    send_back: bool = True
 
 
 @dataclass
 class JobResult:
+    """What a job made; with ``in_cache`` the arrays stayed in the job's cache entry (a
+    worker's result travels by pickle: the caller maps the entry instead, at no cost)."""
+
     mesh: object
     prepared: object
     seconds: dict = field(default_factory=dict)
     from_cache: bool = False
     terms: SurfaceTerms | None = None
+    in_cache: bool = False
 
 
 def filtered(mesh, filters, largest, where, seconds):
@@ -159,6 +165,8 @@ def run_job(job: SurfaceJob | TermsJob) -> JobResult:
         job.key, build, name=job.name, source=job.where)
     building = sum(seconds.values())
     seconds["cache"] = seconds.get("cache", 0.0) + time.perf_counter() - start - building
+    if not job.send_back:
+        return JobResult(None, None, seconds, hit, None, in_cache=True)
     return JobResult(mesh, prepared, seconds, hit, terms)
 
 
@@ -174,6 +182,8 @@ def run_terms_job(job: TermsJob) -> JobResult:
         start = time.perf_counter()
         SurfaceCache(job.cache_folder).add_terms(job.key, job.mesh, prepared, terms)
         seconds["cache"] = time.perf_counter() - start
+    if job.key is not None and not job.send_back:
+        return JobResult(None, None, seconds, True, None, in_cache=True)
     # the caller has the mesh (and its preparation, unless it was made here)
     return JobResult(None, None if job.prepared is not None else prepared, seconds, True,
                      terms)
