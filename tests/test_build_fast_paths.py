@@ -116,3 +116,20 @@ def test_column_bounds_are_the_axis_reductions():
     one = np.array([[1.0, -2.0, 3.0]])
     assert same(column_bounds(one), np.vstack([one, one]))
     assert _largest_magnitude(-np.ones((3, 3)) * 1e30) == 1e30
+
+
+@pytest.mark.parametrize("open_mesh", [False, True])
+def test_what_smoothing_found_prepares_the_mesh_as_finding_it_again_would(sphere, open_mesh):
+    from pystipple.geometry.draw_preparation import prepare_for_drawing
+    from pystipple.surfaces.smoothing import smooth_known
+
+    mesh = sphere
+    if open_mesh:
+        mesh = Mesh(sphere.vertices, sphere.faces[sphere.vertices[sphere.faces][:, 0, 2] < 0.5])
+    out, known = smooth_known(mesh, "taubin", 10)
+    assert known["closed"] == (not open_mesh) and ("volume" in known) == (not open_mesh)
+    if not open_mesh:
+        assert known["volume"] == out.volume()
+    a, b = prepare_for_drawing(out, **known), prepare_for_drawing(out)
+    assert (a.closed, a.flip_normals) == (b.closed, b.flip_normals)
+    assert same(a.vertex_order, b.vertex_order) and same(a.index_data, b.index_data)

@@ -110,16 +110,17 @@ def anchor_of(mesh) -> np.ndarray:
     return 0.5 * (bounds[0] + bounds[1])
 
 
-def prepare_for_drawing(mesh, anchor=None) -> DrawPreparation:
+def prepare_for_drawing(mesh, anchor=None, closed=None, volume=None) -> DrawPreparation:
     """Closedness, outward winding, lit side, draw order and clusters of ``mesh``.
 
     Closed meshes are wound outward and their normals turned to agree; an open
     mesh is wound so that its front is the side its normals point to.  Raises
-    InputError when every face has zero area.
+    InputError when every face has zero area.  ``closed`` and ``volume``: what
+    ``mesh.is_closed()`` and ``mesh.volume()`` give, when the caller knows it.
     """
     anchor = anchor_of(mesh) if anchor is None else np.asarray(anchor, dtype=np.float64)
-    closed = mesh.is_closed()
-    faces = outward_faces(mesh, closed)
+    closed = mesh.is_closed() if closed is None else bool(closed)
+    faces = outward_faces(mesh, closed, volume)
     normals = mesh.normals
     local = mesh.vertices - anchor
     cross = face_cross(local, faces)

@@ -19,17 +19,26 @@ def face_cross(vertices, faces):
     return np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
 
 
-def outward_faces(mesh, closed):
+def outward_faces(mesh, closed, volume=None):
     """``mesh.faces``, wound so a closed mesh encloses a positive volume (the winding's
-    normals point out); an open mesh's faces as they are."""
-    return mesh.faces[:, ::-1] if closed and mesh.volume() < 0.0 else mesh.faces
+    normals point out); an open mesh's faces as they are.  ``volume``: ``mesh.volume()``,
+    when known."""
+    if not closed:
+        return mesh.faces
+    volume = mesh.volume() if volume is None else volume
+    return mesh.faces[:, ::-1] if volume < 0.0 else mesh.faces
 
 
 def normal_agreement(vertices, faces, normals, cross=None):
     """Area-weighted agreement of vertex ``normals`` with the winding of ``faces``: positive
     where they point to the side the winding calls front (``cross``: ``face_cross``)."""
     cross = face_cross(vertices, faces) if cross is None else cross
-    return float(np.einsum("ij,ij->", cross, np.asarray(normals)[faces].sum(axis=1)))
+    n, f = np.asarray(normals), np.asarray(faces)
+    # the corners' sum, in the order normals[faces].sum(axis=1) adds them, without the
+    # (M, 3, 3) gather
+    corners = n[f[:, 0]] + n[f[:, 1]]
+    corners += n[f[:, 2]]
+    return float(np.einsum("ij,ij->", cross, corners))
 
 
 def vertex_normals(vertices, faces):

@@ -91,6 +91,13 @@ class JobResult:
 def filtered(mesh, filters, largest, where, seconds):
     """``mesh`` through the largest component, smoothing and decimation of ``filters``,
     the seconds of each added to ``seconds``."""
+    return filtered_known(mesh, filters, largest, where, seconds)[0]
+
+
+def filtered_known(mesh, filters, largest, where, seconds):
+    """``(mesh, what is known of it)``, as ``filtered``; what smoothing found (closedness,
+    volume) is passed on so the preparation does not work it out again."""
+    known = {}
     if largest:
         from ..geometry.components import largest_component
 
@@ -98,12 +105,13 @@ def filtered(mesh, filters, largest, where, seconds):
         mesh = largest_component(mesh)
         seconds["extract"] = seconds.get("extract", 0.0) + time.perf_counter() - start
     if filters["smooth"] != "none":
-        from .smoothing import smooth
+        from .smoothing import smooth_known
 
         start = time.perf_counter()
         try:
-            mesh = smooth(mesh, filters["smooth"], filters["smooth_iterations"],
-                          filters["taubin_lambda"], filters["taubin_mu"], where=where)
+            mesh, known = smooth_known(mesh, filters["smooth"], filters["smooth_iterations"],
+                                       filters["taubin_lambda"], filters["taubin_mu"],
+                                       where=where)
         except InputError as exc:
             raise InputError(exc.reason, where, f"filters.{exc.field}") from None
         seconds["smooth"] = seconds.get("smooth", 0.0) + time.perf_counter() - start
@@ -112,15 +120,16 @@ def filtered(mesh, filters, largest, where, seconds):
 
         start = time.perf_counter()
         mesh = decimate(mesh, filters["decimate"], where=where)
+        known = {}
         seconds["decimate"] = seconds.get("decimate", 0.0) + time.perf_counter() - start
-    return mesh
+    return mesh, known
 
 
-def prepared_for_drawing(mesh, seconds):
+def prepared_for_drawing(mesh, seconds, known=None):
     from ..geometry.draw_preparation import prepare_for_drawing
 
     start = time.perf_counter()
-    prepared = prepare_for_drawing(mesh)
+    prepared = prepare_for_drawing(mesh, **(known or {}))
     seconds["prepare"] = seconds.get("prepare", 0.0) + time.perf_counter() - start
     return prepared
 
@@ -148,11 +157,12 @@ def run_job(job: SurfaceJob | TermsJob) -> JobResult:
         except InputError as exc:
             raise InputError(f"{exc.reason} (in {exc.source})", job.where, "label") from None
         seconds["extract"] = seconds.get("extract", 0.0) + time.perf_counter() - start
-        mesh = filtered(mesh, job.filters, job.largest_component, job.where, seconds)
+        mesh, known = filtered_known(mesh, job.filters, job.largest_component, job.where,
+                                     seconds)
         mesh.name = job.name
         if not job.prepare:
             return mesh, None, None
-        prepared = prepared_for_drawing(mesh, seconds)
+        prepared = prepared_for_drawing(mesh, seconds, known)
         return mesh, prepared, terms_for_drawing(mesh, prepared, job.terms, seconds)
 
     if job.key is None:

@@ -63,6 +63,14 @@ def check_smoothing(method, iterations, lam=0.5, mu=-0.53, where=None):
 
 def smooth(mesh, method="taubin", iterations=10, lam=0.5, mu=-0.53, where=None):
     """A smoothed copy of ``mesh``; raises InputError if the result blows up or shrinks away."""
+    return smooth_known(mesh, method, iterations, lam, mu, where)[0]
+
+
+def smooth_known(mesh, method="taubin", iterations=10, lam=0.5, mu=-0.53, where=None,
+                 closed=None):
+    """``(smoothed mesh, what is known of it)``, as ``smooth``: ``closed`` (known of
+    ``mesh``, else found here) and, for a closed mesh, its ``volume``, each the value
+    ``Mesh.is_closed`` and ``Mesh.volume`` give (the faces stay as they were)."""
     where = where or mesh.source or mesh.name
     check_smoothing(method, iterations, lam, mu, where)
     pymeshlab = require("pymeshlab", "smoothing a surface")
@@ -81,11 +89,17 @@ def smooth(mesh, method="taubin", iterations=10, lam=0.5, mu=-0.53, where=None):
     if not np.all(np.isfinite(vertices)):
         raise InputError(f"{method} smoothing produced non-finite vertices", where, "smooth")
     out = Mesh(vertices, faces, name=mesh.name, source=mesh.source)
-    if mesh.is_closed():
+    closed = mesh.is_closed() if closed is None else bool(closed)
+    known = {}
+    if len(vertices) == len(mesh.vertices) and np.array_equal(faces, mesh.faces):
+        known["closed"] = closed  # the same faces, so the same closedness
+    if closed:
         before, after = mesh.volume(), out.volume()
         change = abs(after / before - 1.0) if before != 0 else 0.0
         if change > MAX_VOLUME_CHANGE:
             raise InputError(f"{method} smoothing changed the enclosed volume by "
                              f"{100 * change:.0f}% (at most {100 * MAX_VOLUME_CHANGE:.0f}% "
                              "allowed); use fewer iterations", where, "smooth_iterations")
-    return out
+        if "closed" in known:
+            known["volume"] = after
+    return out, known
