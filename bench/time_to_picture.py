@@ -286,6 +286,10 @@ def main(argv=None):
         print(json.dumps(frame_times(args.frame_time, args.size)))
         return 0
     env = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    # the package's bytecode, as an installed package has it (with PYTHONDONTWRITEBYTECODE
+    # set, every process would compile pystipple's sources again: 0.2-0.3 s each)
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(REPO / "pystipple")],
+                   check=False, stdout=subprocess.DEVNULL)
     load_before = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     result = {"command": " ".join(["python -m bench.time_to_picture"] + (argv or sys.argv[1:])),
               "note": args.note, "cases": {}, "summary": []}
