@@ -15,6 +15,7 @@ whole Python process; and the frame time of the built scene.  Peak memory is
 the largest sum, over the process and its children, of the proportional set
 size (shared pages counted once), sampled every 20 ms, beside the largest
 resident size of one process.  Writes ``time_to_picture.{json,md,png}``.
+The package's bytecode is compiled first, as an installed package has it.
 Needs the ``vtk`` and ``bench`` extras; ``--quick`` runs a 6 mm phantom only.
 """
 
