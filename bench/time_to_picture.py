@@ -67,10 +67,10 @@ def sample_memory(pid, stop, peaks):
         stop.wait(0.02)
 
 
-def run(command, env, label):
+def run(command, env, label, cwd=REPO):
     """Run ``command`` as its own process: wall seconds, peak memory (MB), its stdout."""
     start = time.perf_counter()
-    proc = subprocess.Popen(command, env=env, cwd=REPO, stdout=subprocess.PIPE,
+    proc = subprocess.Popen(command, env=env, cwd=cwd, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     stop, peaks = threading.Event(), {}
     sampler = threading.Thread(target=sample_memory, args=(proc.pid, stop, peaks), daemon=True)
@@ -93,8 +93,9 @@ def pystipple(*args):
     return [sys.executable, "-m", "pystipple", *args]
 
 
-def render_case(name, segmentation, scene, work, env, peers_of, size, repeat):
-    """The cold and warm runs of one case, the peers over ``peers_of``, the frame time."""
+def render_case(name, segmentation, scene, work, env, peers_of, size, repeat, before=None):
+    """The cold and warm runs of one case (and of the package in the tree ``before``, for
+    a before/after table), the peers over ``peers_of``, the frame time."""
     print(f"{name}:", file=sys.stderr)
     cache = work / f"cache-{name}"
     shutil.rmtree(cache, ignore_errors=True)
@@ -104,14 +105,27 @@ def render_case(name, segmentation, scene, work, env, peers_of, size, repeat):
         row, _ = run(pystipple("scene", "init", str(segmentation), "-o", str(scene), "--force"),
                      env, "scene init")
         rows.append(row)
-    for kind in ["cold"] + ["warm"] * repeat:
-        out_png = work / f"{name}-{kind}.png"
-        row, out = run(pystipple("render", str(scene), "-o", str(out_png), "--size", str(size),
-                                 str(size), "--json", "--no-progress"), env, f"render {kind}")
-        report = json.loads(out)
-        row.update(faces=report["faces"], render_ms=report["render_ms"],
-                   stages=report.get("stages", {}), picture=str(out_png))
-        rows.append(row)
+    trees = [("", REPO, env)]
+    if before is not None:
+        old_cache = work / f"cache-{name}-before"
+        shutil.rmtree(old_cache, ignore_errors=True)
+        trees.append((" (before)", before, {**env, "PYSTIPPLE_CACHE": str(old_cache),
+                                            "PYTHONPATH": str(before)}))
+    for suffix, tree, tree_env in trees:
+        for kind in ["cold"] + ["warm"] * repeat:
+            out_png = work / f"{name}-{kind}{suffix.strip(' ()')}.png"
+            row, out = run(pystipple("render", str(scene), "-o", str(out_png), "--size",
+                                     str(size), str(size), "--json", "--no-progress"),
+                           tree_env, f"render {kind}{suffix}", cwd=tree)
+            report = json.loads(out)
+            row.update(faces=report["faces"], render_ms=report["render_ms"],
+                       stages=report.get("stages", {}), picture=str(out_png))
+            rows.append(row)
+    if before is not None:
+        by = {r["step"]: r for r in rows}
+        same = same_pixels(by["render cold"]["picture"], by["render cold (before)"]["picture"])
+        by["render cold (before)"]["same_picture"] = same
+        print(f"  the same picture before and after: {same}", file=sys.stderr)
     for method in PEERS:
         try:
             row, out = run([sys.executable, "-m", "bench.peer_surfaces", method, str(peers_of)],
@@ -126,6 +140,15 @@ def render_case(name, segmentation, scene, work, env, peers_of, size, repeat):
     row.update(json.loads(out))
     rows.append(row)
     return rows
+
+
+def same_pixels(a, b):
+    """True when two PNGs hold the same pixels (their metadata name their own paths)."""
+    import numpy as np
+    from PIL import Image
+
+    with Image.open(a) as x, Image.open(b) as y:
+        return bool(np.array_equal(np.asarray(x), np.asarray(y)))
 
 
 def frame_times(scene_path, size, frames=6):
@@ -176,8 +199,16 @@ def summarise(case, rows):
         if warm:
             out["warm_vs_surface_nets"] = round(warm["wall_s"] / nets["wall_s"], 2)
     out["peak_mb"] = max(r["peak_pss_mb"] for r in rows if r["step"].startswith(("render",
-                                                                                  "scene")))
+                                                                                  "scene"))
+                         and not r["step"].endswith("(before)"))
     out["goals_met"] = {k: out[k] <= v for k, v in GOALS.items() if k in out}
+    old_cold, old_warm = by.get("render cold (before)"), by.get("render warm (before)")
+    if old_cold:
+        out["before"] = {"cold_s": old_cold["wall_s"], "warm_s": old_warm and old_warm["wall_s"],
+                         "cold_speedup": round(old_cold["wall_s"] / cold["wall_s"], 2),
+                         "warm_speedup": old_warm and warm and round(
+                             old_warm["wall_s"] / warm["wall_s"], 2),
+                         "same_picture": old_cold.get("same_picture")}
     return out
 
 
@@ -205,12 +236,20 @@ def write_results(out_dir, result):
                 notes = f"first frame {r['first_frame_ms']} ms, then {r['frame_ms']} ms a frame"
             if "inside_s" in r:
                 notes = f"{r['inside_s']} s after imports"
+            if "same_picture" in r:
+                notes += f"; pixels {'identical to' if r['same_picture'] else 'DIFFER from'} " \
+                         "the cold render's above"
             lines.append(f"| {r['step']} | {r['wall_s']:.2f} | {r['peak_pss_mb']:.0f} | "
                          f"{r['peak_rss_mb']:.0f} | {r.get('faces', '')} | {notes} |")
         goals = ", ".join(f"{k} {summary[k]} (goal <= {GOALS[k]:g}: "
                           f"{'met' if summary['goals_met'][k] else 'missed'})"
                           for k in GOALS if k in summary)
         lines += ["", goals, ""]
+        if "before" in summary:
+            b = summary["before"]
+            lines += [f"Before (the tree given by --before): cold {b['cold_s']} s, warm "
+                      f"{b['warm_s']} s; now {b['cold_speedup']} x and {b['warm_speedup']} x "
+                      f"faster; the same pixels: {b['same_picture']}.", ""]
     with atomic_output(out_dir / "time_to_picture.md") as tmp:
         tmp.write_text("\n".join(lines) + "\n")
     plot(out_dir / "time_to_picture.png", result)
@@ -223,7 +262,7 @@ def plot(path, result):
     import matplotlib.pyplot as plt
 
     cases = list(result["cases"])
-    fig, axes = plt.subplots(1, len(cases), figsize=(6.5 * len(cases), 4.2), squeeze=False)
+    fig, axes = plt.subplots(1, len(cases), figsize=(8.0 * len(cases), 4.6), squeeze=False)
     colours = {"read": "#8c564b", "extract": "#1f77b4", "smooth": "#17becf",
                "decimate": "#9467bd", "prepare": "#ff7f0e", "terms": "#e377c2",
                "cache": "#7f7f7f",
@@ -234,7 +273,8 @@ def plot(path, result):
         y = list(range(len(rows)))[::-1]
         # the axis ends a little past pystipple's and surface nets' times; longer bars are cut
         # there and say their time
-        near = [r["wall_s"] for r in rows if r["step"].startswith(("render", "surface"))]
+        near = [r["wall_s"] for r in rows if r["step"].startswith(("render", "surface"))
+                and not r["step"].endswith("(before)")]
         xmax = 1.6 * max(near)
         ax.barh(y, [min(r["wall_s"], xmax) for r in rows], color="#dddddd", edgecolor="black",
                 label="whole process")
@@ -264,7 +304,8 @@ def plot(path, result):
         ax.set_title(case, fontsize=10)
         handles, labels = ax.get_legend_handles_labels()
         unique = dict(zip(labels, handles))
-        ax.legend(unique.values(), unique.keys(), fontsize=7, loc="upper right")
+        ax.legend(unique.values(), unique.keys(), fontsize=7, loc="upper left",
+                  bbox_to_anchor=(1.01, 1.0))
     fig.suptitle(f"time to the first picture; {result['machine']['cpu']}, "
                  f"{result['machine']['cores']} cores ({result['note']})", fontsize=9)
     fig.tight_layout()
@@ -281,16 +322,24 @@ def main(argv=None):
     p.add_argument("--repeat", type=int, default=2, help="warm runs per case")
     p.add_argument("--note", default="preliminary: measured on a loaded machine",
                    help="what to say about the machine's state next to the numbers")
+    p.add_argument("--before", type=Path,
+                   help="a tree with an older pystipple (git archive of a commit): its renders "
+                        "of the phantom too, for a before/after table")
     p.add_argument("--frame-time", type=Path, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
+    if args.before is not None:
+        args.before = args.before.resolve()
+        if not (args.before / "pystipple" / "__main__.py").is_file():
+            p.error(f"--before: {args.before} holds no pystipple package")
     if args.frame_time is not None:  # the child process that times frames
         print(json.dumps(frame_times(args.frame_time, args.size)))
         return 0
     env = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     # the package's bytecode, as an installed package has it (with PYTHONDONTWRITEBYTECODE
     # set, every process would compile pystipple's sources again: 0.2-0.3 s each)
-    subprocess.run([sys.executable, "-m", "compileall", "-q", str(REPO / "pystipple")],
-                   check=False, stdout=subprocess.DEVNULL)
+    for tree in [REPO] + ([args.before] if args.before else []):
+        subprocess.run([sys.executable, "-m", "compileall", "-q", str(tree / "pystipple")],
+                       check=False, stdout=subprocess.DEVNULL)
     load_before = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     result = {"command": " ".join(["python -m bench.time_to_picture"] + (argv or sys.argv[1:])),
               "note": args.note, "cases": {}, "summary": []}
@@ -306,7 +355,7 @@ def main(argv=None):
             made = time.perf_counter() - start
             name = f"body phantom, 117 labels at {spacing:g} mm"
             rows = render_case("phantom", seg, work / "body.toml", work, env, seg, args.size,
-                               args.repeat)
+                               args.repeat, before=args.before)
             rows.insert(0, {"step": "make the phantom (in this process)", "wall_s": round(made, 3),
                             "peak_pss_mb": 0.0, "peak_rss_mb": 0.0})
             result["cases"][name] = rows

@@ -215,11 +215,18 @@ def test_time_to_picture_peers_and_report_on_a_tiny_phantom(tmp_path):
              "stages": {"read": 0.5, "extract": 3.0, "prepare": 2.0, "wall": 4.0, "draw": 1.0}},
             {"step": "render warm", "wall_s": 2.0, "faces": 10, **row,
              "stages": {"cache": 0.2, "wall": 0.2, "draw": 0.9}},
+            {"step": "render cold (before)", "wall_s": 20.0, "faces": 10, "same_picture": True,
+             "stages": {"wall": 9.0, "draw": 8.0}, "peak_pss_mb": 2000.0, "peak_rss_mb": 1.0},
+            {"step": "render warm (before)", "wall_s": 5.0, "faces": 10, **row},
             {"step": "surface-nets", "wall_s": 2.5, "faces": 9, "inside_s": 1.0, **row},
             {"step": "frame time", "wall_s": 3.0, "first_frame_ms": 500.0, "frame_ms": 90.0,
              **row}]
     summary = time_to_picture.summarise("tiny", rows)
     assert summary["cold_vs_surface_nets"] == 3.2 and summary["warm_vs_surface_nets"] == 0.8
+    # the older tree's renders: compared, not counted in this tree's peak
+    assert summary["peak_mb"] == 100.0
+    assert summary["before"] == {"cold_s": 20.0, "warm_s": 5.0, "cold_speedup": 2.5,
+                                 "warm_speedup": 2.5, "same_picture": True}
     assert summary["goals_met"] == {"cold_vs_surface_nets": True, "warm_vs_surface_nets": True,
                                     "peak_mb": True}
     result = {"command": "x", "note": "test", "cases": {"tiny": rows}, "summary": [summary],
@@ -228,6 +235,7 @@ def test_time_to_picture_peers_and_report_on_a_tiny_phantom(tmp_path):
     assert json.loads((tmp_path / "time_to_picture.json").read_text())["summary"] == [summary]
     text = (tmp_path / "time_to_picture.md").read_text()
     assert "| render cold | 8.00 |" in text and "cold_vs_surface_nets 3.2 (goal <= 4: met)" in text
+    assert "pixels identical to the cold render's above" in text and "2.5 x" in text
     from PIL import Image
 
     assert Image.open(tmp_path / "time_to_picture.png").size[0] > 500
