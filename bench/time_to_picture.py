@@ -69,6 +69,9 @@ def sample_memory(pid, stop, peaks):
 
 def run(command, env, label, cwd=REPO):
     """Run ``command`` as its own process: wall seconds, peak memory (MB), its stdout."""
+    import resource
+
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     proc = subprocess.Popen(command, env=env, cwd=cwd, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
@@ -81,10 +84,15 @@ def run(command, env, label, cwd=REPO):
     sampler.join()
     if proc.returncode != 0:
         raise RuntimeError(f"{label} failed ({proc.returncode}): {err.strip()[-2000:]}")
-    row = {"step": label, "wall_s": round(wall, 3),
+    # CPU seconds of the process and every child it waited for (the build's workers): less
+    # moved by a shared machine's load than the wall time
+    now = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (now.ru_utime - used.ru_utime) + (now.ru_stime - used.ru_stime)
+    row = {"step": label, "wall_s": round(wall, 3), "cpu_s": round(cpu, 2),
            "peak_pss_mb": round(peaks.get("pss", 0) / 2 ** 20, 1),
            "peak_rss_mb": round(peaks.get("rss", 0) / 2 ** 20, 1)}
-    print(f"  {label}: {row['wall_s']:.2f} s, peak {row['peak_pss_mb']:.0f} MB",
+    print(f"  {label}: {row['wall_s']:.2f} s ({row['cpu_s']:.1f} s CPU), "
+          f"peak {row['peak_pss_mb']:.0f} MB",
           file=sys.stderr, flush=True)
     return row, out
 
@@ -225,8 +233,8 @@ def write_results(out_dir, result):
              f"Command: `{result['command']}`", ""]
     for case, rows in result["cases"].items():
         summary = next(s for s in result["summary"] if s["case"] == case)
-        lines += [f"## {case}", "", "| step | wall s | peak MB (PSS sum) | max RSS MB | faces | "
-                  "notes |", "|---|---:|---:|---:|---:|---|"]
+        lines += [f"## {case}", "", "| step | wall s | CPU s | peak MB (PSS sum) | max RSS MB "
+                  "| faces | notes |", "|---|---:|---:|---:|---:|---:|---|"]
         for r in rows:
             notes = ""
             if "stages" in r:
@@ -239,7 +247,8 @@ def write_results(out_dir, result):
             if "same_picture" in r:
                 notes += f"; pixels {'identical to' if r['same_picture'] else 'DIFFER from'} " \
                          "the cold render's above"
-            lines.append(f"| {r['step']} | {r['wall_s']:.2f} | {r['peak_pss_mb']:.0f} | "
+            cpu = f"{r['cpu_s']:.1f}" if "cpu_s" in r else ""
+            lines.append(f"| {r['step']} | {r['wall_s']:.2f} | {cpu} | {r['peak_pss_mb']:.0f} | "
                          f"{r['peak_rss_mb']:.0f} | {r.get('faces', '')} | {notes} |")
         goals = ", ".join(f"{k} {summary[k]} (goal <= {GOALS[k]:g}: "
                           f"{'met' if summary['goals_met'][k] else 'missed'})"

@@ -234,7 +234,7 @@ def test_time_to_picture_peers_and_report_on_a_tiny_phantom(tmp_path):
     time_to_picture.write_results(tmp_path, result)
     assert json.loads((tmp_path / "time_to_picture.json").read_text())["summary"] == [summary]
     text = (tmp_path / "time_to_picture.md").read_text()
-    assert "| render cold | 8.00 |" in text and "cold_vs_surface_nets 3.2 (goal <= 4: met)" in text
+    assert "| render cold | 8.00 |  |" in text and "cold_vs_surface_nets 3.2 (goal <= 4: met)" in text
     assert "pixels identical to the cold render's above" in text and "2.5 x" in text
     from PIL import Image
 
