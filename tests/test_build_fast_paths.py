@@ -133,3 +133,28 @@ def test_what_smoothing_found_prepares_the_mesh_as_finding_it_again_would(sphere
     a, b = prepare_for_drawing(out, **known), prepare_for_drawing(out)
     assert (a.closed, a.flip_normals) == (b.closed, b.flip_normals)
     assert same(a.vertex_order, b.vertex_order) and same(a.index_data, b.index_data)
+
+
+def test_row_norms_and_smoothed_normals_are_the_plain_formulas(torus):
+    from pystipple.geometry.feature_lines import smooth_normals
+    from pystipple.geometry.mesh import row_norms
+
+    rng = np.random.default_rng(2)
+    for scale in (1e-300, 1e-8, 1.0, 1e150):
+        a = rng.normal(size=(20_000, 3)) * scale
+        a[:5] = 0.0
+        assert same(row_norms(a), np.linalg.norm(a, axis=1))
+    edges = Edges.of(torus.faces, len(torus.vertices))
+    normals = torus.normals.copy()
+    normals[:3] = 0.0  # a zero normal stays zero where its neighbours cancel too
+    n = normals
+    i, j = edges.vertices[:, 0], edges.vertices[:, 1]
+    for _ in range(8):  # the plain formula, on the (N, 3) array
+        summed = n.copy()
+        for axis in range(3):
+            summed[:, axis] += (np.bincount(i, weights=n[j, axis], minlength=len(n))
+                                + np.bincount(j, weights=n[i, axis], minlength=len(n)))
+        length = np.linalg.norm(summed, axis=1, keepdims=True)
+        n = np.where(length > 0, summed / np.where(length > 0, length, 1.0), n)
+    assert same(smooth_normals(normals, edges, 8), n)
+    assert smooth_normals(normals, edges, 0) is normals

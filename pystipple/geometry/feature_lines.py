@@ -26,7 +26,7 @@ import numpy as np
 
 from .curvature import curvature_tensors, normal_curvature
 from .edges import Edges
-from .mesh import column_bounds, face_cross, normal_agreement, outward_faces
+from .mesh import column_bounds, face_cross, normal_agreement, outward_faces, row_norms
 
 
 @dataclass
@@ -151,7 +151,7 @@ class ContourCulling:
         self.axis = axis
         center = np.stack([np.bincount(g, p[:, k], groups) for k in range(3)], axis=1)
         self.center = center / np.maximum(weight, 1)[:, None]
-        distance = np.linalg.norm(p - self.center[g], axis=1)
+        distance = row_norms(p - self.center[g])
         self.radius = np.maximum(0.0, np.maximum.reduceat(distance[in_order], runs))
 
     _FIELDS = ("order", "starts", "cone", "axis", "center", "radius")
@@ -408,16 +408,22 @@ NORMAL_SMOOTHING = 8
 def smooth_normals(normals, edges, rounds):
     """Unit normals averaged with their edge neighbours ``rounds`` times."""
     n = np.asarray(normals, dtype=np.float64)
+    if rounds <= 0:
+        return n
     i, j = edges.vertices[:, 0], edges.vertices[:, 1]
     count = len(n)
+    # a contiguous array per axis (the gathers read less memory); the same sums and
+    # divisions as on the (N, 3) array, value for value
+    cols = [np.ascontiguousarray(n[:, axis]) for axis in range(3)]
     for _ in range(rounds):
-        summed = n.copy()
-        for axis in range(3):
-            summed[:, axis] += (np.bincount(i, weights=n[j, axis], minlength=count)
-                                + np.bincount(j, weights=n[i, axis], minlength=count))
-        length = np.linalg.norm(summed, axis=1, keepdims=True)
-        n = np.where(length > 0, summed / np.where(length > 0, length, 1.0), n)
-    return n
+        summed = [c + (np.bincount(i, weights=c[j], minlength=count)
+                       + np.bincount(j, weights=c[i], minlength=count)) for c in cols]
+        x, y, z = summed
+        length = np.sqrt(x * x + y * y + z * z)
+        ok = length > 0
+        safe = np.where(ok, length, 1.0)
+        cols = [np.where(ok, s / safe, c) for s, c in zip(summed, cols)]
+    return np.stack(cols, axis=1)
 
 
 class FeatureGeometry:
