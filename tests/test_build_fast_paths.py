@@ -158,3 +158,39 @@ def test_row_norms_and_smoothed_normals_are_the_plain_formulas(torus):
         n = np.where(length > 0, summed / np.where(length > 0, length, 1.0), n)
     assert same(smooth_normals(normals, edges, 8), n)
     assert smooth_normals(normals, edges, 0) is normals
+
+
+def reference_occupancy(vertices, faces, origin, voxel, shape):
+    """Every triangle sampled on its barycentric lattice, cells set by three indices."""
+    grid = np.zeros(shape, dtype=bool)
+    q = ((np.asarray(vertices, dtype=np.float64) - origin) / voxel).astype(np.float32)
+    t = q[faces]
+    longest = np.sqrt(np.max([np.einsum("ij,ij->i", e, e) for e in
+                              (t[:, 1] - t[:, 0], t[:, 2] - t[:, 1], t[:, 0] - t[:, 2])], axis=0))
+    steps = np.maximum(1, np.ceil(2.0 * longest)).astype(np.int64)
+    for m in np.unique(steps):
+        group = t[steps == m]
+        i, j = np.meshgrid(np.arange(m + 1), np.arange(m + 1), indexing="ij")
+        keep = i + j <= m
+        u, v = (i[keep] / m).astype(np.float32), (j[keep] / m).astype(np.float32)
+        w = 1.0 - u - v
+        points = (w[None, :, None] * group[:, None, 0] + u[None, :, None] * group[:, None, 1]
+                  + v[None, :, None] * group[:, None, 2]).reshape(-1, 3)
+        cell = np.clip(points.astype(np.int32), 0, np.array(shape) - 1)
+        grid[cell[:, 0], cell[:, 1], cell[:, 2]] = True
+    return grid
+
+
+@pytest.mark.parametrize("offset", [0.0, 1e5])
+def test_occupancy_sets_the_cells_the_lattices_set(sphere, offset):
+    from pystipple.geometry.occlusion import occupancy
+
+    # small triangles (corners only) and large ones (lattices), some beyond the grid
+    v = np.vstack([sphere.vertices * 3.0, [[0.0, 0.0, 0.0], [6.0, 0.5, 0.0], [0.5, 5.0, 4.0],
+                                          [40.0, 40.0, 40.0]]]) + offset
+    n = len(sphere.vertices)
+    f = np.vstack([sphere.faces, [[n, n + 1, n + 2], [n + 1, n + 2, n + 3]]])
+    origin = np.full(3, offset - 3.5)
+    for voxel, shape in ((1.0, (12, 12, 12)), (0.25, (30, 30, 30)), (0.05, (140, 150, 140))):
+        assert np.array_equal(occupancy(v, f, origin, voxel, shape),
+                              reference_occupancy(v, f, origin, voxel, shape))

@@ -46,14 +46,24 @@ def _unit(normals):
 def occupancy(vertices, faces, origin, voxel, shape):
     """Boolean grid of the voxels the triangles pass through (points at <= half a voxel apart)."""
     grid = np.zeros(shape, dtype=bool)
+    flat = grid.reshape(-1)
+    strides = np.array([shape[1] * shape[2], shape[2], 1], dtype=np.int64)
+    top = np.array(shape) - 1
     # In voxel units, float32: the grid is far coarser than its rounding.
     q = ((np.asarray(vertices, dtype=np.float64) - origin) / voxel).astype(np.float32)
     t = q[faces]
     longest = np.sqrt(np.max([np.einsum("ij,ij->i", e, e) for e in
                               (t[:, 1] - t[:, 0], t[:, 2] - t[:, 1], t[:, 0] - t[:, 2])], axis=0))
     steps = np.maximum(1, np.ceil(2.0 * longest)).astype(np.int64)
+    # A triangle under half a voxel samples its three corners only (the lattice of m = 1
+    # is w, u, v = 1, 0, 0 and its turns, whose sums are the corners exactly): the
+    # corners' cells, looked up per vertex.
+    one = steps == 1
+    if one.any():
+        cell_of_vertex = np.clip(q.astype(np.int32), 0, top) @ strides
+        flat[cell_of_vertex[np.asarray(faces)[one]].reshape(-1)] = True
     # Triangles by subdivision count, so each group samples one barycentric lattice.
-    for m in np.unique(steps):
+    for m in np.unique(steps[~one]):
         group = t[steps == m]
         i, j = np.meshgrid(np.arange(m + 1), np.arange(m + 1), indexing="ij")
         keep = i + j <= m
@@ -63,8 +73,8 @@ def occupancy(vertices, faces, origin, voxel, shape):
             g = group[chunk:chunk + max(1, 2_000_000 // len(u))]
             points = (w[None, :, None] * g[:, None, 0] + u[None, :, None] * g[:, None, 1]
                       + v[None, :, None] * g[:, None, 2]).reshape(-1, 3)
-            cell = np.clip(points.astype(np.int32), 0, np.array(shape) - 1)
-            grid[cell[:, 0], cell[:, 1], cell[:, 2]] = True
+            cell = np.clip(points.astype(np.int32), 0, top)
+            flat[cell @ strides] = True
     return grid
 
 
