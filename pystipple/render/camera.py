@@ -1,18 +1,23 @@
 """A VTK-style camera whose matrices are computed in float64 on the CPU."""
 
+from __future__ import annotations
+
 import math
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 
+
+Vec3 = tuple[float, float, float]
 
 # Named views: direction of projection and view-up in the patient frame LPS (x = left,
 # y = posterior, z = superior), radiological: anterior has the patient's right on the
 # image's left, left has anterior on the image's left, inferior (the axial view from the
 # feet) has anterior up and the patient's right on the image's left, superior (from
 # above) anterior up and the patient's right on the image's right.
-VIEWS = {
+VIEWS: dict[str, tuple[Vec3, Vec3]] = {
     "anterior": ((0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
     "posterior": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
     "right": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
@@ -23,12 +28,12 @@ VIEWS = {
 DEFAULT_VIEW = "anterior"  # scenes, starter scenes and (documented) bare meshes
 
 
-def _unit(v):
+def _unit(v: npt.ArrayLike) -> np.ndarray:
     v = np.asarray(v, dtype=np.float64)
     return v / np.linalg.norm(v)
 
 
-def _cross(a, b):
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """np.cross of two 3-vectors, the same products and differences without its per-call set-up."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
@@ -38,12 +43,12 @@ _CORNER_ROWS = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 
 _AXES = np.arange(3)
 
 
-def box_corners(bounds):
+def box_corners(bounds: npt.ArrayLike) -> np.ndarray:
     """(8, 3) corners of ``bounds`` ((2, 3): low and high corner)."""
     return np.asarray(bounds, dtype=np.float64)[_CORNER_ROWS, _AXES]
 
 
-def rotation(axis, degrees):
+def rotation(axis: npt.ArrayLike, degrees: float) -> np.ndarray:
     """3x3 rotation about ``axis`` (Rodrigues)."""
     a = _unit(axis)
     t = math.radians(degrees)
@@ -54,8 +59,10 @@ def rotation(axis, degrees):
 class Camera:
     """Position, focal point and view-up, perspective or orthographic."""
 
-    def __init__(self, position=(0.0, 0.0, 1.0), focal_point=(0.0, 0.0, 0.0),
-                 view_up=(0.0, 1.0, 0.0), view_angle=30.0, orthographic=False):
+    def __init__(self, position: npt.ArrayLike = (0.0, 0.0, 1.0),
+                 focal_point: npt.ArrayLike = (0.0, 0.0, 0.0),
+                 view_up: npt.ArrayLike = (0.0, 1.0, 0.0), view_angle: float = 30.0,
+                 orthographic: bool = False) -> None:
         self.position = np.asarray(position, dtype=np.float64)
         self.focal_point = np.asarray(focal_point, dtype=np.float64)
         self.view_up = _unit(view_up)
@@ -69,27 +76,27 @@ class Camera:
 
     # -- orientation -------------------------------------------------------
     @property
-    def direction_of_projection(self):
+    def direction_of_projection(self) -> np.ndarray:
         return _unit(self.focal_point - self.position)
 
     @property
-    def distance(self):
+    def distance(self) -> float:
         return float(np.linalg.norm(self.focal_point - self.position))
 
-    def _orthogonalize_view_up(self):
+    def _orthogonalize_view_up(self) -> None:
         d = self.direction_of_projection
         up = self.view_up - d * float(self.view_up @ d)
         if np.linalg.norm(up) < 1e-9:  # looking along view-up: pick any perpendicular
             up = np.cross(d, [1.0, 0.0, 0.0] if abs(d[0]) < 0.9 else [0.0, 1.0, 0.0])
         self.view_up = _unit(up)
 
-    def azimuth(self, degrees):
+    def azimuth(self, degrees: float) -> Camera:
         """Rotate the position about the view-up vector through the focal point."""
         r = rotation(self.view_up, degrees)
         self.position = self.focal_point + r @ (self.position - self.focal_point)
         return self
 
-    def elevation(self, degrees):
+    def elevation(self, degrees: float) -> Camera:
         """Rotate the position about the camera's right axis through the focal point."""
         right = np.cross(self.direction_of_projection, self.view_up)
         r = rotation(right, -degrees)
@@ -98,7 +105,7 @@ class Camera:
         self._orthogonalize_view_up()
         return self
 
-    def look_from(self, view=DEFAULT_VIEW):
+    def look_from(self, view: str = DEFAULT_VIEW) -> Camera:
         """Point the camera along a named view of ``VIEWS`` (the focal point and distance
         kept); ``reset(bounds)`` afterwards fits a scene in view from there."""
         if view not in VIEWS:
@@ -111,7 +118,8 @@ class Camera:
         self._orthogonalize_view_up()
         return self
 
-    def fit_zoom(self, bounds, aspect=1.0, margin=0.04):
+    def fit_zoom(self, bounds: npt.ArrayLike, aspect: float = 1.0,
+                 margin: float = 0.04) -> float:
         """The ``zoom`` factor after which the corners of ``bounds`` fill the view from
         where the camera is, ``margin`` (a share of the half-height) left free: the box,
         not its bounding sphere (what ``reset`` fits), fills the frame.  ``aspect`` is
@@ -138,7 +146,7 @@ class Camera:
             return 1.0
         return current * (1.0 - margin) / needed
 
-    def zoom(self, factor):
+    def zoom(self, factor: float) -> Camera:
         """Magnify by ``factor`` (narrower view angle, or smaller parallel scale)."""
         if not (math.isfinite(factor) and factor > 0.0):
             raise InputError(f"must be a positive number, got {factor}", "camera", "zoom")
@@ -149,14 +157,14 @@ class Camera:
             self.view_angle = math.degrees(2.0 * math.atan(math.tan(half) / factor))
         return self
 
-    def dolly(self, factor):
+    def dolly(self, factor: float) -> Camera:
         """Move towards the focal point by ``factor`` (> 1 moves closer)."""
         if not (math.isfinite(factor) and factor > 0.0):
             raise InputError(f"must be a positive number, got {factor}", "camera", "dolly")
         self.position = self.focal_point - (self.focal_point - self.position) / factor
         return self
 
-    def reset(self, bounds):
+    def reset(self, bounds: npt.ArrayLike) -> Camera:
         """Look at the centre of ``bounds`` from the current direction, fitting it in view."""
         b = np.asarray(bounds, dtype=np.float64)
         center = 0.5 * (b[0] + b[1])
@@ -169,7 +177,7 @@ class Camera:
         self.reset_clipping_range(b)
         return self
 
-    def reset_clipping_range(self, bounds):
+    def reset_clipping_range(self, bounds: npt.ArrayLike) -> Camera:
         """Near and far planes that enclose ``bounds`` (near kept positive)."""
         b = np.asarray(bounds, dtype=np.float64)
         corners = box_corners(b)
@@ -183,7 +191,7 @@ class Camera:
         return self
 
     # -- matrices ----------------------------------------------------------
-    def view_matrix(self):
+    def view_matrix(self) -> np.ndarray:
         f = self.direction_of_projection
         s = _unit(_cross(f, self.view_up))
         u = _cross(s, f)
@@ -192,7 +200,7 @@ class Camera:
         m[:3, 3] = -m[:3, :3] @ self.position
         return m
 
-    def projection_matrix(self, aspect):
+    def projection_matrix(self, aspect: float) -> np.ndarray:
         n, f = self.near, self.far
         m = np.zeros((4, 4))
         if self.orthographic:
@@ -207,7 +215,7 @@ class Camera:
             m[3, 2] = -1.0
         return m
 
-    def world_per_pixel(self, point, viewport_height):
+    def world_per_pixel(self, point: npt.ArrayLike, viewport_height: float) -> float:
         """Object-space length that one pixel spans at ``point`` (inverse mapping).
 
         A point behind the camera or nearer than the near plane is taken at

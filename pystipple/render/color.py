@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from ..errors import InputError
 
 
-def check_color(value, source: str = "property", field: str = "color") -> tuple:
+def check_color(value: Any, source: str = "property",
+                field: str = "color") -> tuple[float, float, float]:
     """``value`` as an (r, g, b) tuple of floats in [0, 1], or a one-line InputError."""
     try:
         color = tuple(float(c) for c in value)

@@ -4,10 +4,15 @@ The parts may come from contexts in threads, processes or other machines;
 all this needs is each part's colour and window-space depth.
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
+
 import numpy as np
 
 
-def composite_by_depth(colors, depths):
+def composite_by_depth(colors: Sequence[np.ndarray],
+                       depths: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """Per pixel, the colour of the part nearest the eye.
 
     ``colors``: sequence of (H, W, C) arrays; ``depths``: (H, W) window-space

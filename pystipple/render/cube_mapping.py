@@ -6,7 +6,10 @@ surface's own on both sides (a back face is not flipped for the mapping, only
 for its lighting), so the dots stay attached to the surface.
 """
 
+from __future__ import annotations
+
 import numpy as np
+import numpy.typing as npt
 
 from .styles import DEFAULT_HIT, HITS  # noqa: F401  (the hit rules side_coordinates knows)
 
@@ -31,20 +34,21 @@ MIN_INTENSITY = 1.0 / 255.0
 DOT_RADIUS_SQUARED = 1306.0 / 4096.0
 
 
-def cube_offset(shift, cube_size):
+def cube_offset(shift: npt.ArrayLike, cube_size: float) -> np.ndarray:
     """mod(shift, cube_size) in float64: where the anchor sits in its cube (the shader's
     ``cube_offset`` uniform, for an anchor ``shift`` from the grid origin)."""
     a = np.asarray(shift, dtype=np.float64)
     return a - cube_size * np.floor(a / cube_size)
 
 
-def reference_position(p, cube_size, cube_offset=0.0):
+def reference_position(p: npt.ArrayLike, cube_size: float,
+                       cube_offset: float | np.ndarray = 0.0) -> np.ndarray:
     """p_c = mod(p + offset, cube_size), GLSL's mod (result in [0, cube_size))."""
     q = np.asarray(p, dtype=np.float64) + cube_offset
     return q - cube_size * np.floor(q / cube_size)
 
 
-def major_axis(n):
+def major_axis(n: npt.ArrayLike) -> np.ndarray:
     """Index of the largest |component|; ties (within TIE_MARGIN) go to x, then y."""
     a = np.abs(np.nan_to_num(np.asarray(n, dtype=np.float64), nan=0.0))
     m = TIE_MARGIN
@@ -52,7 +56,8 @@ def major_axis(n):
                     np.where(a[..., 1] >= a[..., 2] - m, 1, 2))
 
 
-def side_coordinates(p_c, n, cube_size, hit=DEFAULT_HIT):
+def side_coordinates(p_c: np.ndarray, n: npt.ArrayLike, cube_size: float,
+                     hit: str = DEFAULT_HIT) -> tuple[np.ndarray, np.ndarray]:
     """Hit of the line from p_c along n with the side picked by n's major axis.
 
     Returns (uv in [0, 1]^2, side index 0..2).  The side is chosen by the
@@ -84,12 +89,13 @@ def side_coordinates(p_c, n, cube_size, hit=DEFAULT_HIT):
     return np.clip(uv, 0.0, cube_size) / cube_size, k
 
 
-def texel_index(uv, texture_size):
+def texel_index(uv: np.ndarray, texture_size: int) -> np.ndarray:
     """Integer texel (column, row) of uv in [0, 1]; uv = 1 maps to the last texel."""
     return np.minimum(np.floor(uv * texture_size), texture_size - 1).astype(np.int64)
 
 
-def texel_grey(p, n, cube_size, grey, cube_offset=0.0, hit=DEFAULT_HIT):
+def texel_grey(p: npt.ArrayLike, n: npt.ArrayLike, cube_size: float, grey: np.ndarray,
+               cube_offset: float | np.ndarray = 0.0, hit: str = DEFAULT_HIT) -> np.ndarray:
     """Grey value in [0, 1] the fragment shader reads for position p and normal n."""
     p_c = reference_position(p, cube_size, cube_offset)
     uv, _ = side_coordinates(p_c, n, cube_size, hit)
@@ -98,21 +104,23 @@ def texel_grey(p, n, cube_size, grey, cube_offset=0.0, hit=DEFAULT_HIT):
     return grey[ij[..., 1], ij[..., 0]].astype(np.float64) / 255.0
 
 
-def texel_cell(uv, texture_size):
+def texel_cell(uv: np.ndarray, texture_size: int) -> tuple[np.ndarray, np.ndarray]:
     """(texel (column, row) as integers, position inside it in [0, 1]^2) of uv."""
     cell = uv * texture_size
     texel = np.minimum(np.floor(cell), texture_size - 1)
     return texel.astype(np.int64), cell - texel
 
 
-def texel_dark(p, n, cube_size, grey, reach, cube_offset=0.0, hit=DEFAULT_HIT, round_dots=False):
+def texel_dark(p: npt.ArrayLike, n: npt.ArrayLike, cube_size: float, grey: np.ndarray,
+               reach: npt.ArrayLike, cube_offset: float | np.ndarray = 0.0, hit: str = DEFAULT_HIT,
+               round_dots: bool = False) -> np.ndarray:
     """Whether the texel (square dots) or a dot's disc (round dots) covers each fragment."""
     p_c = reference_position(p, cube_size, cube_offset)
     uv, _ = side_coordinates(p_c, n, cube_size, hit)
     size = grey.shape[0]
     ij, f = texel_cell(uv, size)
 
-    def dark_at(col, row):  # the texture tiles: a neighbour past its edge wraps
+    def dark_at(col: np.ndarray, row: np.ndarray) -> np.ndarray:  # the texture tiles: a neighbour past its edge wraps
         return grey[row % size, col % size].astype(np.float64) / 255.0 >= reach
 
     own = dark_at(ij[..., 0], ij[..., 1])
@@ -130,13 +138,15 @@ def texel_dark(p, n, cube_size, grey, reach, cube_offset=0.0, hit=DEFAULT_HIT, r
     return dark
 
 
-def clamp_intensity(intensity):
+def clamp_intensity(intensity: npt.ArrayLike) -> np.ndarray:
     return np.clip(np.asarray(intensity, dtype=np.float64), MIN_INTENSITY, 1.0)
 
 
-def stipple_darkness(p, n, intensity, cube_size, grey, cube_offset=0.0,
-                     blend_cube_size=None, blend_offset=0.0, blend_weight=0.0, hit=DEFAULT_HIT,
-                     round_dots=False):
+def stipple_darkness(p: npt.ArrayLike, n: npt.ArrayLike, intensity: npt.ArrayLike,
+                     cube_size: float, grey: npt.ArrayLike, cube_offset: float | np.ndarray = 0.0,
+                     blend_cube_size: float | None = None, blend_offset: float | np.ndarray = 0.0,
+                     blend_weight: float = 0.0, hit: str = DEFAULT_HIT,
+                     round_dots: bool = False) -> np.ndarray:
     """1.0 where the fragment is a black dot, 0.0 where it is paper.
 
     With a blend level, the result is the weighted mix of the two cube sizes
@@ -154,8 +164,9 @@ def stipple_darkness(p, n, intensity, cube_size, grey, cube_offset=0.0,
     return dark
 
 
-def boundary_distance(p, n, intensity, cube_size, grey, cube_offset=0.0, hit=DEFAULT_HIT,
-                      round_dots=False):
+def boundary_distance(p: npt.ArrayLike, n: npt.ArrayLike, intensity: npt.ArrayLike,
+                      cube_size: float, grey: np.ndarray, cube_offset: float | np.ndarray = 0.0,
+                      hit: str = DEFAULT_HIT, round_dots: bool = False) -> np.ndarray:
     """How close each fragment is to a decision boundary, in texel units.
 
     The minimum of: distance of uv to the nearest texel edge, the margin of

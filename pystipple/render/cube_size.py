@@ -23,6 +23,8 @@ alone (the hysteresis only decides which of the two levels is called
 current).  Dots fade in as grey, so a count of black dots still swings.
 """
 
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass
 
@@ -40,7 +42,7 @@ class CubeState:
     blend_weight: float  # 0 = only cube_size, 1 = only blend_cube_size
 
 
-def smoothstep(x):
+def smoothstep(x: float) -> float:
     x = min(max(x, 0.0), 1.0)
     return x * x * (3.0 - 2.0 * x)
 
@@ -48,8 +50,10 @@ def smoothstep(x):
 class CubeLevels:
     """Per-actor level state that follows a sequence of frames."""
 
-    def __init__(self, texture_screen_size=16.0, split_ratio=1.5, merge_ratio=0.5,
-                 blend_band=1.4, fixed_cube_size=None, blend=True, start_cube_size=None):
+    def __init__(self, texture_screen_size: float = 16.0, split_ratio: float = 1.5,
+                 merge_ratio: float = 0.5, blend_band: float = 1.4,
+                 fixed_cube_size: float | None = None, blend: bool | str = True,
+                 start_cube_size: float | None = None) -> None:
         if not (math.isfinite(texture_screen_size) and texture_screen_size > 0):
             raise InputError(f"must be a positive number of pixels, got {texture_screen_size}",
                              "cube levels", "texture_screen_size")
@@ -80,17 +84,19 @@ class CubeLevels:
         self.base_size = self.start_cube_size
         self.level = 0
 
-    def reset(self):
+    def reset(self) -> None:
         self.base_size = self.start_cube_size
         self.level = 0
 
     @property
-    def cube_size(self):
+    def cube_size(self) -> float:
         if self.fixed_cube_size is not None:
             return float(self.fixed_cube_size)
+        if self.base_size is None:  # sized by the first update's inverse mapping
+            raise RuntimeError("the cube edge is not known before the first update()")
         return math.ldexp(self.base_size, -self.level)
 
-    def update(self, world_per_pixel):
+    def update(self, world_per_pixel: float) -> CubeState:
         """Advance the state for a frame where one pixel spans ``world_per_pixel``."""
         wpp = float(world_per_pixel)
         usable = math.isfinite(wpp) and wpp > 0.0
@@ -119,7 +125,7 @@ class CubeLevels:
                         - math.log2(self.texture_screen_size))
         return self._blended(ratio)
 
-    def _blended(self, ratio):
+    def _blended(self, ratio: float) -> CubeState:
         size = self.cube_size
         if self.octave_blend:
             return self._octave_blended(ratio)
@@ -135,7 +141,7 @@ class CubeLevels:
                 return CubeState(size, self.level, ratio, 2.0 * size, w)
         return CubeState(size, self.level, ratio, size, 0.0)
 
-    def _octave_blended(self, ratio):
+    def _octave_blended(self, ratio: float) -> CubeState:
         size = self.cube_size
         low = 0.5 * self.split_ratio
         if ratio >= low:  # this level is the coarse one; the finer fades in

@@ -11,11 +11,18 @@ level's dot decision (``styles.DOT_DECISION_STYLE``, see ``stipple.frag``).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-from .frame import Frame, SurfacePass
+from .frame import Frame, SurfaceDraw, SurfacePass
 from .styles import DOT_DECISION_STYLE, MEASUREMENT_STYLE, uses_texture
 from .tiles import Tile
+
+if TYPE_CHECKING:
+    from .actor import Actor
+    from .cube_size import CubeState
+    from .renderer import Renderer
 
 
 @dataclass(frozen=True)
@@ -24,8 +31,8 @@ class DotPass:
     is None), one translucent ``actor`` and its ``faces`` ("back" or "front"), or
     ``faces="all"``: every occluder into depth alone (what hides translucent lines)."""
 
-    occluders: tuple
-    actor: object = None
+    occluders: tuple[Actor, ...]
+    actor: Actor | None = None
     faces: str | None = None
 
     @property
@@ -33,7 +40,7 @@ class DotPass:
         return self.actor is not None
 
 
-def dot_passes(renderer) -> list[DotPass]:
+def dot_passes(renderer: Renderer) -> list[DotPass]:
     """The opaque pass, then a back-face and a front-face pass per translucent stippled actor."""
     visible = [a for a in renderer.actors if a.visible]
     opaque = tuple(a for a in visible if not a.property.translucent)
@@ -44,7 +51,7 @@ def dot_passes(renderer) -> list[DotPass]:
     return out
 
 
-def plan_dot_pass(renderer, dot_pass: DotPass, tile: Tile, states: dict,
+def plan_dot_pass(renderer: Renderer, dot_pass: DotPass, tile: Tile, states: dict[int, CubeState],
                   colour: bool = True) -> Frame:
     """The frame of one pass over ``tile``.  With a translucent actor only its pixels are
     read, so the occluders go into depth alone; ``colour=False`` draws everything into
@@ -56,16 +63,16 @@ def plan_dot_pass(renderer, dot_pass: DotPass, tile: Tile, states: dict,
     bounds = renderer.bounds()
     index = {id(a): k for k, a in enumerate(renderer.actors)}
 
-    def style(a, read):
+    def style(a: Actor, read: bool) -> str:
         return DOT_DECISION_STYLE if read and uses_texture(a.property.style) \
             else MEASUREMENT_STYLE
 
-    occluders = dot_pass.occluders
+    occluders: Sequence[Actor] = dot_pass.occluders
     actor = dot_pass.actor
     occluders_read = colour and actor is None
     if actor is None:  # pixels of structures without dots are never read: depth alone, first
         occluders = sorted(occluders, key=lambda a: uses_texture(a.property.style))
-    draws = []
+    draws: list[SurfaceDraw] = []
     for a in occluders:
         read = occluders_read and uses_texture(a.property.style)
         cull = a.mapper.closed
@@ -74,9 +81,12 @@ def plan_dot_pass(renderer, dot_pass: DotPass, tile: Tile, states: dict,
                                            "front" if cull else "all", cull, colour=read,
                                            record=False))
     if actor is not None:
+        faces = dot_pass.faces
+        if faces not in ("back", "front"):
+            raise ValueError(f"a translucent actor's pass draws back or front faces, not {faces!r}")
         draws.append(renderer.surface_draw(index[id(actor)], actor, view, style(actor, colour),
-                                           states[id(actor)], bounds, dot_pass.faces,
-                                           dot_pass.faces == "front", colour=colour,
+                                           states[id(actor)], bounds, faces,
+                                           faces == "front", colour=colour,
                                            record=False))
     return Frame(tile.width, tile.height, renderer.projection(tile.width, tile.height, tile),
                  view, (0.0, 0.0, 0.0, 0.0), (SurfacePass(tuple(draws)),), renderer.light,

@@ -1,15 +1,19 @@
 """Light and material, and the float64 NumPy twin of the vertex shader's intensity."""
 
+from __future__ import annotations
+
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 
 
-def _finite_number(value, owner, name, low=None):
+def _finite_number(value: Any, owner: str, name: str, low: float | None = None) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
             or not math.isfinite(value):
         raise InputError(f"expected a finite number, got {value!r}", owner, name)
@@ -26,9 +30,9 @@ class Light:
     finite, non-zero 3-vector.
     """
 
-    direction: tuple = (-0.3, 0.4, 1.0)
+    direction: tuple[float, float, float] = (-0.3, 0.4, 1.0)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         try:
             d = tuple(float(c) for c in self.direction)
         except (TypeError, ValueError):
@@ -39,7 +43,7 @@ class Light:
                              "light", "direction")
         object.__setattr__(self, "direction", d)
 
-    def unit_direction(self):
+    def unit_direction(self) -> np.ndarray:
         d = np.asarray(self.direction, dtype=np.float64)
         return d / np.linalg.norm(d)
 
@@ -60,7 +64,7 @@ class Material:
     shininess: float = 20.0
     two_sided: bool = True
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("ambient", "diffuse", "specular", "shininess"):
             object.__setattr__(self, name, _finite_number(getattr(self, name), "material", name,
                                                           low=0.0))
@@ -69,17 +73,18 @@ class Material:
                              "two_sided")
         object.__setattr__(self, "two_sided", bool(self.two_sided))
 
-    def replace(self, **changes):
+    def replace(self, **changes: Any) -> Material:
         return dataclasses.replace(self, **changes)
 
 
-def normal_matrix(model_view):
+def normal_matrix(model_view: npt.ArrayLike) -> np.ndarray:
     m = np.asarray(model_view, dtype=np.float64)[:3, :3]
     return np.linalg.inv(m).T
 
 
-def vertex_intensity(positions, normals, model_view, light, material, orthographic=False,
-                     back=False):
+def vertex_intensity(positions: npt.ArrayLike, normals: npt.ArrayLike,
+                     model_view: npt.ArrayLike, light: Light, material: Material,
+                     orthographic: bool = False, back: bool = False) -> np.ndarray:
     """Reflected intensity per vertex, exactly as surface.vert computes it (unclamped).
 
     ``back``: the intensity of the side seen from behind (a face turned away

@@ -7,15 +7,25 @@ continuation of contours into folds.  ``render.gl.lines`` draws them with
 depth testing, so only the visible parts show.
 """
 
+from __future__ import annotations
+
 import dataclasses
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 from .color import check_color
 from .projection import to_pixels
+
+if TYPE_CHECKING:
+    from ..geometry.feature_lines import FeatureGeometry
+    from .actor import Actor
+    from .camera import Camera
 
 KINDS = ("silhouette", "crease", "suggestive")
 DEFAULT_CREASE_ANGLE = 60.0
@@ -36,14 +46,14 @@ class Lines:
     ``through`` (show through translucent structures in front: focus outlines)."""
 
     silhouette: bool = True
-    crease_angle: float = None
+    crease_angle: float | None = None
     suggestive: bool = False
     width: float = 1.5
-    color: tuple = (0.0, 0.0, 0.0)
+    color: tuple[float, float, float] = (0.0, 0.0, 0.0)
     min_length: float = 12.0  # pixels: shorter view-dependent pieces are noise and dropped
     through: bool = False  # an opaque structure's lines show through translucent ones in front
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("silhouette", "suggestive", "through"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"expected true or false, got {getattr(self, name)!r}",
@@ -67,7 +77,7 @@ class Lines:
         object.__setattr__(self, "color", check_color(self.color, "lines"))
 
     @classmethod
-    def of(cls, value):
+    def of(cls, value: Lines | dict[str, Any] | bool | None) -> Lines | None:
         """A Lines from a Lines, a dict of its fields, True (silhouettes), or None/False."""
         if value is None or value is False:
             return None
@@ -86,7 +96,8 @@ class Lines:
                          "lines")
 
     @classmethod
-    def from_kinds(cls, kinds, crease_angle=None, **fields):
+    def from_kinds(cls, kinds: Iterable[str], crease_angle: float | None = None,
+                   **fields: Any) -> Lines | None:
         """From names such as ``("silhouette", "crease")`` (the command line's --lines)."""
         kinds = tuple(kinds)
         for kind in kinds:
@@ -100,20 +111,21 @@ class Lines:
                    suggestive="suggestive" in kinds, **fields)
 
     @property
-    def kinds(self):
+    def kinds(self) -> tuple[str, ...]:
         return tuple(k for k, on in zip(KINDS, (self.silhouette, self.crease_angle is not None,
                                                 self.suggestive)) if on)
 
-    def replace(self, **changes):
+    def replace(self, **changes: Any) -> Lines:
         return dataclasses.replace(self, **changes)
 
-    def describe(self):
+    def describe(self) -> dict[str, Any]:
         return {"kinds": list(self.kinds), "crease_angle": self.crease_angle,
                 "width": self.width, "color": list(self.color), "min_length": self.min_length,
                 "through": self.through}
 
 
-def frame_segments(features, lines, camera, anchor, viewport_height):
+def frame_segments(features: FeatureGeometry, lines: Lines, camera: Camera,
+                   anchor: npt.ArrayLike, viewport_height: float) -> dict[str, np.ndarray]:
     """{kind: (S, 2, 3) float64 segments relative to ``anchor``} for one frame.
 
     ``features`` is the mapper's ``FeatureGeometry`` (anchor-relative).
@@ -125,7 +137,8 @@ def frame_segments(features, lines, camera, anchor, viewport_height):
     return view_segments(features, lines, *frame_view(lines, camera, anchor, viewport_height))
 
 
-def frame_view(lines, camera, anchor, viewport_height):
+def frame_view(lines: Lines, camera: Camera, anchor: npt.ArrayLike,
+               viewport_height: float) -> tuple[dict[str, np.ndarray], float]:
     """What the segments need of the camera, taken apart from it (so another thread can
     work on them): the eye relative to ``anchor`` or the direction of projection, and
     the object length of a pixel at ``anchor``."""
@@ -137,12 +150,13 @@ def frame_view(lines, camera, anchor, viewport_height):
     return view, per_pixel
 
 
-def view_segments(features, lines, view, per_pixel):
+def view_segments(features: FeatureGeometry, lines: Lines, view: dict[str, np.ndarray],
+                  per_pixel: float) -> dict[str, np.ndarray]:
     """``frame_segments`` for a ``frame_view``."""
     from ..geometry.feature_lines import chains
 
     shortest, step = lines.min_length * per_pixel, CHORD_PIXELS * per_pixel
-    out = {}
+    out: dict[str, np.ndarray] = {}
     if lines.silhouette:
         out["silhouette"] = chains(features.contours(**view), shortest, step).lines()
     if lines.crease_angle is not None:
@@ -156,7 +170,7 @@ def view_segments(features, lines, view, per_pixel):
 DOT_TURN_DEGREES = 20.0
 
 
-def joint_dots(segments, per_pixel, every_joint=False):
+def joint_dots(segments: npt.ArrayLike, per_pixel: float, every_joint: bool = False) -> np.ndarray:
     """Where the line pass draws a dot (one line width across) on chained segments.
 
     Chords that follow one another (``frame_segments``' chains) leave a gap
@@ -180,7 +194,8 @@ def joint_dots(segments, per_pixel, every_joint=False):
     return np.concatenate([start[~joined | turn | short | every_joint], end[~followed]])
 
 
-def depth_bias(lines, camera, anchor, viewport_height, radius=0.0):
+def depth_bias(lines: Lines, camera: Camera, anchor: npt.ArrayLike, viewport_height: float,
+               radius: float = 0.0) -> float:
     """Eye-space distance lines are pulled towards the eye (see ``glsl120/lines.vert``).
 
     Near a silhouette the surface turns away from the eye, so the pixels a
@@ -194,7 +209,8 @@ def depth_bias(lines, camera, anchor, viewport_height, radius=0.0):
             + math.sqrt(2.0 * radius_px * (lines.width + 1.0))) * per_pixel
 
 
-def line_bias(actor, camera, height, kind="silhouette", lines=None):
+def line_bias(actor: Actor, camera: Camera, height: float, kind: str = "silhouette",
+              lines: Lines | None = None) -> float:
     """The depth pull of ``actor``'s lines of ``kind`` (``lines``: its Lines, by default
     those of its property).
 
@@ -210,7 +226,9 @@ def line_bias(actor, camera, height, kind="silhouette", lines=None):
     return depth_bias(lines, camera, actor.mapper.anchor, height, radius)
 
 
-def project(points, modelview, projection, bias, orthographic, width, height, near):
+def project(points: npt.ArrayLike, modelview: np.ndarray, projection: np.ndarray, bias: float,
+            orthographic: bool, width: int, height: int,
+            near: float) -> tuple[np.ndarray, np.ndarray]:
     """Float64 twin of ``lines.vert`` and the viewport: (x, y) with pixel centres at integers
     (top row 0; ``render.projection.to_pixels`` less half a pixel), and window depth."""
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)

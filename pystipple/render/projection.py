@@ -10,9 +10,11 @@ covers [c, c + 1) x [r, r + 1), its centre at (c + 0.5, r + 0.5)).
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 
-def to_pixels(clip_from_object, points, width: int, height: int) -> np.ndarray:
+def to_pixels(clip_from_object: npt.ArrayLike, points: npt.ArrayLike, width: int,
+              height: int) -> np.ndarray:
     """(N, 3): x and y in pixels (see above) and the window depth in [0, 1] of ``points``
     under the 4x4 ``clip_from_object`` matrix, in a ``width`` x ``height`` viewport.
     Rows of points at or behind the eye (clip w <= 0) are NaN."""

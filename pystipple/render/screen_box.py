@@ -6,16 +6,22 @@ rectangle is the projected vertices' bounds (a triangle lies within its
 vertices' hull) with a margin for float32 vertex rounding in GL.
 """
 
+from __future__ import annotations
+
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .projection import to_pixels
 
+if TYPE_CHECKING:
+    from .renderer import Renderer
+
 MARGIN_PX = 2
 
 
-def covered_box(renderer, width, height):
+def covered_box(renderer: Renderer, width: int, height: int) -> tuple[int, int, int, int]:
     """(left, top, right, bottom) in pixels, top row first, right and bottom exclusive:
     every pixel a visible actor can cover at ``width`` x ``height`` lies inside.
 
@@ -42,7 +48,7 @@ def covered_box(renderer, width, height):
         return 0, 0, 0, 0
     (left, top), (right, bottom) = low, high
 
-    def clamp(value, limit):
+    def clamp(value: float, limit: int) -> int:
         return int(min(max(value, 0), limit))
 
     box = (clamp(math.floor(left) - MARGIN_PX, width), clamp(math.floor(top) - MARGIN_PX, height),

@@ -4,7 +4,14 @@ One definition for the whole package: the scene loader, the command line,
 ``Property`` and the GL programs all read these names.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 from ..errors import InputError
+
+if TYPE_CHECKING:
+    from .tone import Tone
 
 STYLES = ("shade", "stipple", "color-stipple")
 # Where the line from the folded position meets the cube side, and what a hit
@@ -34,38 +41,40 @@ FRAGMENT_SHADER = {"shade": "shade.frag", "stipple": "stipple.frag",
 VERTEX_SHADER = "surface.vert"
 
 
-def check_style(style, source="property", field="style", measurement=False):
+def check_style(style: str, source: str = "property", field: str = "style",
+                measurement: bool = False) -> str:
     allowed = STYLES + ((MEASUREMENT_STYLE, DOT_DECISION_STYLE) if measurement else ())
     if style not in allowed:
         raise InputError(f"unknown style {style!r}; use one of {', '.join(STYLES)}", source, field)
     return style
 
 
-def check_hit(hit, source="property", field="hit"):
+def check_hit(hit: str, source: str = "property", field: str = "hit") -> str:
     if hit not in HITS:
         raise InputError(f"unknown hit rule {hit!r}; use one of {', '.join(HITS)}", source, field)
     return hit
 
 
-def check_dot_shape(shape, source="property", field="dot_shape"):
+def check_dot_shape(shape: str, source: str = "property", field: str = "dot_shape") -> str:
     if shape not in DOT_SHAPES:
         raise InputError(f"unknown dot shape {shape!r}; use one of {', '.join(DOT_SHAPES)}",
                          source, field)
     return shape
 
 
-def uses_texture(style):
+def uses_texture(style: str) -> bool:
     return style in ("stipple", "color-stipple")
 
 
-def samples_texture(style):
+def samples_texture(style: str) -> bool:
     """Whether a program of ``style`` reads the tone texture (the stipple styles and the
     vector export's dot decision)."""
     return uses_texture(style) or style == DOT_DECISION_STYLE
 
 
-def shader_defines(style, specular=False, two_sided=True, orthographic=False, blend=False,
-                   hit=DEFAULT_HIT, tone=None, round_dots=False):
+def shader_defines(style: str, specular: bool = False, two_sided: bool = True,
+                   orthographic: bool = False, blend: bool | str = False, hit: str = DEFAULT_HIT,
+                   tone: Tone | None = None, round_dots: bool = False) -> tuple[str, ...]:
     """The sorted ``#define`` names one program of ``style`` needs (GL-free, testable);
     ``tone`` (a ``render.tone.Tone`` or None) adds its own (``tone.shader_defines``)."""
     from .tone import shader_defines as tone_defines

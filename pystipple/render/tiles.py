@@ -6,9 +6,12 @@ own viewport: a scale and a shift applied after the full projection, so
 every surface point lands on the same pixel as in the single render.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 
@@ -25,11 +28,11 @@ class Tile:
     image_height: int
 
     @property
-    def bottom_gl(self):
+    def bottom_gl(self) -> int:
         """The tile's lowest row counted from the image's bottom (OpenGL's window y)."""
         return self.image_height - self.top - self.height
 
-    def crop(self, projection):
+    def crop(self, projection: npt.ArrayLike) -> np.ndarray:
         """The full image's 4x4 ``projection`` cut down to this tile (float64)."""
         w, h = self.image_width, self.image_height
         x0, y0 = self.left, self.bottom_gl
@@ -42,7 +45,8 @@ class Tile:
         return cut @ np.asarray(projection, dtype=np.float64)
 
 
-def split(image_width, image_height, tile_width, tile_height=None, box=None):
+def split(image_width: int, image_height: int, tile_width: int, tile_height: int | None = None,
+          box: tuple[int, int, int, int] | None = None) -> list[list[Tile]]:
     """The tiles of an image in rows, top row first; the last column and row may be narrower.
 
     ``box`` (left, top, right, bottom; right and bottom exclusive) tiles only

@@ -14,13 +14,21 @@ context fades towards the paper.  Weights are in [0, 1]; zero leaves the
 term out (its data is not even computed).
 """
 
+from __future__ import annotations
+
 import dataclasses
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
+
+if TYPE_CHECKING:
+    from .actor import Actor
 
 TERMS = ("ao", "curvature", "depth")
 # What --tone ao,curvature,depth gives each term named without a weight.
@@ -37,7 +45,7 @@ class Tone:
     curvature: float = 0.0
     depth: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in TERMS:
             w = getattr(self, name)
             if isinstance(w, bool) or not isinstance(w, (int, float, np.integer, np.floating)) \
@@ -46,7 +54,7 @@ class Tone:
             object.__setattr__(self, name, float(w))
 
     @classmethod
-    def of(cls, value):
+    def of(cls, value: Tone | dict[str, float] | bool | None) -> Tone | None:
         """A Tone from a Tone, a dict of weights, True (every term at its default weight),
         or None/False; None when no weight is above zero."""
         if value is None or value is False:
@@ -65,12 +73,12 @@ class Tone:
         return value if value.active else None
 
     @classmethod
-    def parse(cls, text, source="--tone"):
+    def parse(cls, text: str, source: str = "--tone") -> Tone | None:
         """``ao``, ``ao,curvature,depth``, ``ao=0.5,curvature=0.3`` or ``none`` (the CLI's)."""
         text = text.strip()
         if text.lower() == "none":
             return None
-        weights = {}
+        weights: dict[str, float] = {}
         for item in text.split(","):
             name, _, weight = item.strip().partition("=")
             name = name.strip()
@@ -94,32 +102,32 @@ class Tone:
         return cls.of(weights)
 
     @property
-    def active(self):
+    def active(self) -> bool:
         return any(getattr(self, name) > 0.0 for name in TERMS)
 
     @property
-    def uses_shape(self):
+    def uses_shape(self) -> bool:
         """Needs the per-vertex attribute (ambient occlusion or curvature)."""
         return self.ao > 0.0 or self.curvature > 0.0
 
     @property
-    def shape_key(self):
+    def shape_key(self) -> tuple[float, float]:
         """The weights the per-vertex attribute depends on (what its caches are keyed by)."""
         return (self.ao, self.curvature)
 
     @property
-    def terms(self):
+    def terms(self) -> tuple[str, ...]:
         return tuple(name for name in TERMS if getattr(self, name) > 0.0)
 
-    def replace(self, **changes):
+    def replace(self, **changes: Any) -> Tone:
         return dataclasses.replace(self, **changes)
 
-    def describe(self):
+    def describe(self) -> dict[str, Any]:
         return {"terms": list(self.terms), "ao": self.ao, "curvature": self.curvature,
                 "depth": self.depth}
 
 
-def shader_defines(tone):
+def shader_defines(tone: Tone | None) -> tuple[str, ...]:
     """The ``#define`` names ``tone`` adds to the surface program (none for None)."""
     if tone is None:
         return ()
@@ -127,14 +135,14 @@ def shader_defines(tone):
                                        ("TONE_SHAPE", tone.uses_shape)) if on)
 
 
-def shape_factor(occlusion, curvature, tone):
+def shape_factor(occlusion: npt.ArrayLike, curvature: npt.ArrayLike, tone: Tone) -> np.ndarray:
     """s = (1 - ao * o) * (1 + curvature * c), float64 per vertex (the attribute's value)."""
     o = np.asarray(occlusion, dtype=np.float64)
     c = np.asarray(curvature, dtype=np.float64)
     return (1.0 - tone.ao * o) * (1.0 + tone.curvature * c)
 
 
-def depth_range(bounds, view):
+def depth_range(bounds: npt.ArrayLike, view: npt.ArrayLike) -> tuple[float, float]:
     """(nearest, farthest) eye-space distance along the view axis of ``bounds``' corners."""
     from .camera import box_corners
 
@@ -143,7 +151,8 @@ def depth_range(bounds, view):
     return float(depth.min()), float(depth.max())
 
 
-def depth_fraction(positions, model_view, near_far):
+def depth_fraction(positions: npt.ArrayLike, model_view: npt.ArrayLike,
+                   near_far: tuple[float, float]) -> np.ndarray:
     """d in [0, 1] per vertex: where its eye-space depth lies in ``near_far``."""
     p = np.asarray(positions, dtype=np.float64)
     mv = np.asarray(model_view, dtype=np.float64)
@@ -152,13 +161,15 @@ def depth_fraction(positions, model_view, near_far):
     return np.clip((depth - near) * depth_scale(near_far), 0.0, 1.0)
 
 
-def depth_scale(near_far):
+def depth_scale(near_far: tuple[float, float]) -> float:
     """1 / (far - near), kept finite for a flat scene."""
     near, far = near_far
     return 1.0 / max(far - near, 1e-12 * max(abs(near), abs(far), 1e-30))
 
 
-def toned_intensity(intensity, tone, shape=None, depth=None):
+def toned_intensity(intensity: npt.ArrayLike, tone: Tone | None,
+                    shape: npt.ArrayLike | None = None,
+                    depth: npt.ArrayLike | None = None) -> np.ndarray:
     """I' from the reflected intensity I (``lighting.vertex_intensity``), exactly as
     surface.vert computes it: ``shape`` from ``shape_factor``, ``depth`` from
     ``depth_fraction`` (either None when its weights are zero)."""
@@ -172,7 +183,7 @@ def toned_intensity(intensity, tone, shape=None, depth=None):
     return i
 
 
-def precompute(actors, progress=False):
+def precompute(actors: Iterable[Actor], progress: bool | None = False) -> list[str]:
     """Make the shape terms of every actor whose tone needs them, now rather than inside the
     first frame, with a progress bar when ``progress`` (None: on a terminal only); returns
     the names of the actors done."""

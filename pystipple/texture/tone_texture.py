@@ -6,21 +6,30 @@ value ``g`` reaches the reflected intensity ``I`` (``g >= I``).  Texel level
 ``g = (tones - l) / tones``; texels that never turn black are 0.
 """
 
+from __future__ import annotations
+
 import itertools
-from dataclasses import dataclass
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 
 from ..files.atomic import atomic_output
 from ..errors import InputError
+
+if TYPE_CHECKING:
+    from PIL.Image import Image
 
 NEVER = np.iinfo(np.int32).max
 _serial = itertools.count(1)
 
 
-def level_to_grey(levels, tones):
+def level_to_grey(levels: npt.ArrayLike, tones: int) -> np.ndarray:
     """uint8 grey values of a level array (``NEVER`` -> 0)."""
     levels = np.asarray(levels)
     grey = np.zeros(levels.shape, dtype=np.uint8)
@@ -29,7 +38,7 @@ def level_to_grey(levels, tones):
     return grey
 
 
-def grey_to_level(grey, tones):
+def grey_to_level(grey: npt.ArrayLike, tones: int) -> np.ndarray:
     grey = np.asarray(grey)
     levels = np.full(grey.shape, NEVER, dtype=np.int32)
     dark = grey > 0
@@ -45,8 +54,10 @@ class ToneTexture:
     tones: int = 8
     name: str = "texture"
     restarts: int = 0  # how many restarts its generator needed (generated textures)
+    # Names this content in a context's resources: uploaded once, never re-hashed.
+    uid: int = field(init=False, repr=False, compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         g = np.asarray(self.grey)
         if g.ndim != 2 or g.shape[0] != g.shape[1]:
             raise InputError(f"a tone texture must be square, got {g.shape[1]}x{g.shape[0]}",
@@ -60,18 +71,17 @@ class ToneTexture:
         grey.flags.writeable = False
         object.__setattr__(self, "grey", grey)
         object.__setattr__(self, "tones", int(self.tones))
-        # Names this content in a context's resources: uploaded once, never re-hashed.
         object.__setattr__(self, "uid", next(_serial))
 
     @property
-    def size(self):
+    def size(self) -> int:
         return self.grey.shape[0]
 
     @property
-    def levels(self):
+    def levels(self) -> np.ndarray:
         return grey_to_level(self.grey, self.tones)
 
-    def blank(self):
+    def blank(self) -> ToneTexture:
         """This texture's size and tones with no dark texel: the paper alone (a vector
         file's underlay).  Made once per texture, so it is uploaded once per context."""
         made = self.__dict__.get("_blank")
@@ -81,15 +91,15 @@ class ToneTexture:
         return made
 
     @classmethod
-    def from_levels(cls, levels, tones, name="texture"):
+    def from_levels(cls, levels: npt.ArrayLike, tones: int, name: str = "texture") -> ToneTexture:
         return cls(level_to_grey(levels, tones), tones, name)
 
-    def coverage(self):
+    def coverage(self) -> np.ndarray:
         """Fraction of black texels at each tone 0..tones-1."""
         lv = self.levels
         return np.array([np.count_nonzero(lv <= t) for t in range(self.tones)]) / lv.size
 
-    def save(self, path):
+    def save(self, path: str | os.PathLike[str]) -> Path:
         """Write a grey PNG with the tone count (lossless; any other name is refused)."""
         from PIL import Image, PngImagePlugin
 
@@ -102,7 +112,7 @@ class ToneTexture:
         return Path(path)
 
     @classmethod
-    def load(cls, path, tones=None):
+    def load(cls, path: str | os.PathLike[str], tones: int | None = None) -> ToneTexture:
         from PIL import Image, UnidentifiedImageError
 
         path = Path(path)
@@ -127,7 +137,7 @@ class ToneTexture:
         return texture
 
 
-def check_texture_output(path):
+def check_texture_output(path: str | os.PathLike[str]) -> str | os.PathLike[str]:
     if Path(path).suffix.lower() != ".png":
         raise InputError(f"a tone texture is written as PNG (lossless, with its tone count); "
                          f"name it .png, not {Path(path).suffix or '(no extension)'!r}", path)
@@ -137,7 +147,7 @@ def check_texture_output(path):
 LOSSY_FORMATS = ("JPEG", "MPO", "JPEG2000")
 
 
-def _grey_of(img, path):
+def _grey_of(img: Image, path: Path) -> np.ndarray:
     """The 8-bit grey encoding of any image Pillow reads, or a one-line refusal.
 
     16-bit grey is scaled to 8 bits (exact for 8-bit values stored as g * 257,
@@ -148,8 +158,9 @@ def _grey_of(img, path):
     if img.format in LOSSY_FORMATS:
         raise InputError(f"{img.format} is lossy, so the grey values are not the texture's; "
                          "save the texture as PNG", path, "format")
-    if getattr(img, "n_frames", 1) > 1:
-        raise InputError(f"the image has {img.n_frames} frames; a tone texture is one image",
+    frames = getattr(img, "n_frames", 1)
+    if frames > 1:
+        raise InputError(f"the image has {frames} frames; a tone texture is one image",
                          path, "frames")
     if mode in ("1", "L"):
         return np.ascontiguousarray(np.asarray(img.convert("L")), dtype=np.uint8)
@@ -176,7 +187,7 @@ def _grey_of(img, path):
     return np.ascontiguousarray(rgb[..., 0], dtype=np.uint8)
 
 
-def _from_wide(values, mode, path):
+def _from_wide(values: np.ndarray, mode: str, path: Path) -> np.ndarray:
     if values.min() < 0 or values.max() > 65535:
         raise InputError(f"grey values {values.min()}..{values.max()} lie outside 16 bits",
                          path, "mode")
@@ -193,7 +204,7 @@ def _from_wide(values, mode, path):
     return np.round(values * (255.0 / 65535.0)).astype(np.uint8)
 
 
-def _tones_of(text, grey, path):
+def _tones_of(text: dict[str, str], grey: np.ndarray, path: Path) -> int:
     if "pystipple:tones" in text:
         try:
             return int(text["pystipple:tones"])
@@ -203,7 +214,7 @@ def _tones_of(text, grey, path):
     return max(2, len(np.unique(grey[grey > 0])) + 1)
 
 
-def bayer_matrix(size):
+def bayer_matrix(size: int) -> np.ndarray:
     """Ordered-dither ranks 0..size*size-1; recursive, so exactly self-similar."""
     if size < 1 or size & (size - 1):
         raise InputError(f"the size must be a power of two, got {size}", "bayer", "size")
@@ -213,12 +224,12 @@ def bayer_matrix(size):
     return m
 
 
-def linear_ramp(tones, max_coverage=0.5):
+def linear_ramp(tones: int, max_coverage: float = 0.5) -> np.ndarray:
     """Target black coverage per tone: 0 for white, rising linearly to ``max_coverage``."""
     return max_coverage * np.arange(tones) / (tones - 1)
 
 
-def levels_from_ranks(ranks, ramp):
+def levels_from_ranks(ranks: np.ndarray, ramp: Sequence[float] | np.ndarray) -> np.ndarray:
     """Give each texel the first tone whose coverage target includes its rank."""
     n = ranks.size
     levels = np.full(ranks.shape, NEVER, dtype=np.int32)
@@ -228,7 +239,7 @@ def levels_from_ranks(ranks, ramp):
     return levels
 
 
-def bayer_texture(size=16, tones=8, max_coverage=0.5):
+def bayer_texture(size: int = 16, tones: int = 8, max_coverage: float = 0.5) -> ToneTexture:
     ramp = linear_ramp(tones, max_coverage)
     return ToneTexture.from_levels(levels_from_ranks(bayer_matrix(size), ramp), tones,
                                    name=f"bayer-{size}")
@@ -237,7 +248,7 @@ def bayer_texture(size=16, tones=8, max_coverage=0.5):
 DEFAULT_TEXTURE = "tone_16x16.png"
 
 
-def default_texture():
+def default_texture() -> ToneTexture:
     """The texture shipped with pystipple (falls back to Bayer if not generated yet)."""
     ref = resources.files("pystipple.data").joinpath(DEFAULT_TEXTURE)
     if ref.is_file():

@@ -10,26 +10,33 @@ Rendering draws into framebuffer objects, so a context only needs a 1x1
 default surface.
 """
 
+from __future__ import annotations
+
 import ctypes
 import ctypes.util
 import itertools
 import os
 import sys
+from collections.abc import Hashable, Iterator
 from contextlib import contextmanager
+from typing import TYPE_CHECKING, Any
 
 from ...errors import ContextError
 from ..platforms import PLATFORMS
+
+if TYPE_CHECKING:
+    from .resources import GLResources
 
 ENV_VAR = "PYSTIPPLE_GL"
 DEBUG_ENV_VAR = "PYSTIPPLE_GL_DEBUG"
 _LIBRARIES = {"osmesa": ("OSMesa", "libosmesa6"), "egl": ("EGL", "libegl1 libegl-mesa0")}
 
-_platform = None
+_platform: str | None = None
 debug = False  # set once with the platform
 _ids = itertools.count(1)
 
 
-def gl_platform(requested=None):
+def gl_platform(requested: str | None = None) -> str:
     """The platform of this process, fixed at the first call.
 
     The first call decides, in this order: ``requested``, ``$PYSTIPPLE_GL``,
@@ -53,7 +60,7 @@ def gl_platform(requested=None):
     return _platform
 
 
-def _bound_platform():
+def _bound_platform() -> str | None:
     """'osmesa' or 'egl' if PyOpenGL has already bound one, else None."""
     if "OpenGL.platform" not in sys.modules:
         return None
@@ -63,7 +70,7 @@ def _bound_platform():
     return next((name for name in PLATFORMS if name in bound), None)
 
 
-def _bind_pyopengl(choice):
+def _bind_pyopengl(choice: str) -> None:
     library, package = _LIBRARIES[choice]
     if ctypes.util.find_library(library) is None:
         raise ContextError(f"lib{library}.so was not found: install the Debian package "
@@ -91,26 +98,26 @@ def _bind_pyopengl(choice):
 class Context:
     """An offscreen GL 2.1+ compatibility context; use it as a context manager."""
 
-    platform = None
+    platform: str | None = None
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.id = next(_ids)
         self._closed = False
 
-    def make_current(self):
+    def make_current(self) -> None:
         raise NotImplementedError
 
-    def _destroy(self):
+    def _destroy(self) -> None:
         raise NotImplementedError
 
-    def _made(self):
+    def _made(self) -> None:
         """Finish construction once the context is current: its key and resources."""
         from .resources import GLResources
 
         self._key = current_context_key()
         self.resources = GLResources(self)
 
-    def close(self):
+    def close(self) -> None:
         """Free the context's GL resources, then the context itself (idempotent)."""
         if self._closed:
             return
@@ -123,7 +130,7 @@ class Context:
             self._destroy()
             self._closed = True
 
-    def renderer_name(self):
+    def renderer_name(self) -> str:
         """The driver's GL_RENDERER string (e.g. "llvmpipe (LLVM 15.0.6, 256 bits)")."""
         from OpenGL import GL
 
@@ -132,21 +139,21 @@ class Context:
         return name.decode() if isinstance(name, bytes) else str(name)
 
     @property
-    def key(self):
+    def key(self) -> tuple[str, int]:
         return self._key
 
     @property
-    def closed(self):
+    def closed(self) -> bool:
         return self._closed
 
-    def __enter__(self):
+    def __enter__(self) -> Context:
         self.make_current()
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def __del__(self):
+    def __del__(self) -> None:
         try:
             if not self._closed:
                 self.close()
@@ -157,7 +164,7 @@ class Context:
 class OSMesaContext(Context):
     platform = "osmesa"
 
-    def __init__(self):
+    def __init__(self) -> None:
         super().__init__()
         from OpenGL import GL, arrays, osmesa
 
@@ -179,7 +186,7 @@ class OSMesaContext(Context):
         self.make_current()
         self._made()
 
-    def make_current(self):
+    def make_current(self) -> None:
         if self._closed:
             raise ContextError("the context was closed")
         if _loaded_egl() is not None:
@@ -190,7 +197,7 @@ class OSMesaContext(Context):
                                               self._gl_unsigned_byte, 1, 1):
             raise ContextError("OSMesaMakeCurrent failed")
 
-    def _destroy(self):
+    def _destroy(self) -> None:
         _living_osmesa.pop(ctypes.cast(self._handle, ctypes.c_void_p).value, None)
         self._osmesa.OSMesaDestroyContext(self._handle)
         self._handle = None
@@ -198,9 +205,9 @@ class OSMesaContext(Context):
 
 class EGLContext(Context):
     platform = "egl"
-    _display = None
+    _display: Any = None
 
-    def __init__(self):
+    def __init__(self) -> None:
         super().__init__()
         from OpenGL import EGL
 
@@ -229,7 +236,7 @@ class EGLContext(Context):
         self._made()
 
     @staticmethod
-    def _shared_display(EGL):
+    def _shared_display(EGL: Any) -> Any:
         if EGLContext._display is not None:
             return EGLContext._display
         display, device_problem = EGLContext._device_display(EGL)
@@ -243,7 +250,7 @@ class EGLContext(Context):
         return display
 
     @staticmethod
-    def _device_display(EGL):
+    def _device_display(EGL: Any) -> tuple[Any, str | None]:
         """The first EGL device (a GPU), or (None, why) where there is none."""
         try:
             from OpenGL.EGL.EXT.device_base import eglQueryDevicesEXT
@@ -260,13 +267,13 @@ class EGLContext(Context):
         except Exception as exc:  # missing extension entry points raise various errors
             return None, str(exc)
 
-    def make_current(self):
+    def make_current(self) -> None:
         if self._closed:
             raise ContextError("the context was closed")
         if not self._egl.eglMakeCurrent(self._egl_display, self._surface, self._surface, self._handle):
             raise ContextError("eglMakeCurrent failed")
 
-    def _destroy(self):
+    def _destroy(self) -> None:
         egl = self._egl
         egl.eglMakeCurrent(self._egl_display, egl.EGL_NO_SURFACE, egl.EGL_NO_SURFACE, egl.EGL_NO_CONTEXT)
         egl.eglDestroySurface(self._egl_display, self._surface)
@@ -274,7 +281,7 @@ class EGLContext(Context):
         self._handle = None
 
 
-def create_context(platform=None):
+def create_context(platform: str | None = None) -> Context:
     """A new offscreen context, made current."""
     choice = gl_platform(platform)
     try:
@@ -285,7 +292,7 @@ def create_context(platform=None):
         raise ContextError(f"cannot create an {choice} context: {exc}") from exc
 
 
-def current_context_key():
+def current_context_key() -> tuple[str, int]:
     """A hashable key of whatever context is current, ours or the caller's."""
     choice = gl_platform()
     if choice == "osmesa":
@@ -303,7 +310,7 @@ def current_context_key():
 
 
 @contextmanager
-def preserve_current_context(unless=None):
+def preserve_current_context(unless: Hashable | None = None) -> Iterator[None]:
     """Make whatever context is current on entry (another library's, say VTK's) current again on exit.
 
     A stage of someone else's pipeline may run while their context is
@@ -337,18 +344,18 @@ def preserve_current_context(unless=None):
     else:
         from OpenGL import EGL
 
-        saved = (EGL.eglGetCurrentDisplay(), EGL.eglGetCurrentSurface(EGL.EGL_DRAW),
+        bound = (EGL.eglGetCurrentDisplay(), EGL.eglGetCurrentSurface(EGL.EGL_DRAW),
                  EGL.eglGetCurrentSurface(EGL.EGL_READ), EGL.eglGetCurrentContext())
         try:
             yield
         finally:
-            address = ctypes.cast(saved[3], ctypes.c_void_p).value if saved[3] else None
-            if address and saved[0] and (choice, address) != unless:
-                EGL.eglMakeCurrent(*saved)
+            address = ctypes.cast(bound[3], ctypes.c_void_p).value if bound[3] else None
+            if address and bound[0] and (choice, address) != unless:
+                EGL.eglMakeCurrent(*bound)
 
 
 @contextmanager
-def foreign_egl_kept():
+def foreign_egl_kept() -> Iterator[None]:
     """With OSMesa: a foreign EGL context current on entry (VTK's) is bound afresh on exit.
 
     The part of ``preserve_current_context`` that every frame can afford: it
@@ -367,13 +374,13 @@ def foreign_egl_kept():
             _rebind_egl(saved)
 
 
-_living_osmesa = {}  # handle address -> context id, for pystipple's OSMesa contexts not yet destroyed
+_living_osmesa: dict[int | None, int] = {}  # handle address -> context id, for pystipple's OSMesa contexts not yet destroyed
 _EGL_DRAW, _EGL_READ = 0x3059, 0x305A
-_egl_library = None
+_egl_library: ctypes.CDLL | None = None
 _egl_guards = 0
 
 
-def _current_foreign_egl():
+def _current_foreign_egl() -> tuple[ctypes.CDLL, int, int, int, int] | None:
     """The current EGL binding (library, display, draw, read, context) when ours is OSMesa."""
     if _platform not in (None, "osmesa"):  # not chosen yet: a window may be choosing it
         return None
@@ -384,7 +391,7 @@ def _current_foreign_egl():
             egl.eglGetCurrentSurface(_EGL_READ), egl.eglGetCurrentContext())
 
 
-def _rebind_egl(saved):
+def _rebind_egl(saved: tuple[ctypes.CDLL, int, int, int, int] | None) -> None:
     # Unbind first: EGL skips binding what it believes is already current.
     if saved is not None and _platform == "osmesa":
         egl, display, draw, read, context = saved
@@ -392,7 +399,7 @@ def _rebind_egl(saved):
         egl.eglMakeCurrent(display, draw, read, context)
 
 
-def _loaded_egl():
+def _loaded_egl() -> ctypes.CDLL | None:
     """libEGL through ctypes if something in this process (VTK, say) has loaded it, else None."""
     global _egl_library
     if _egl_library is None:

@@ -1,5 +1,9 @@
 """Framebuffer: colour renderbuffers (RGBA8 or RGBA32F) plus 24-bit depth, read back as arrays."""
 
+from __future__ import annotations
+
+from collections.abc import Iterable
+
 import numpy as np
 
 from ...errors import GLError
@@ -9,13 +13,13 @@ _FORMATS = {"rgba8": ("GL_RGBA8", np.uint8, "GL_UNSIGNED_BYTE"),
 
 
 class Framebuffer:
-    def __init__(self, width, height, colors=("rgba8",)):
+    def __init__(self, width: int, height: int, colors: Iterable[str] = ("rgba8",)) -> None:
         from OpenGL import GL
 
         self.width, self.height, self.colors = int(width), int(height), tuple(colors)
         self.name = int(GL.glGenFramebuffers(1))
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.name)
-        self._renderbuffers = []
+        self._renderbuffers: list[int] = []
         for index, kind in enumerate(self.colors):
             self._attach(getattr(GL, _FORMATS[kind][0]), GL.GL_COLOR_ATTACHMENT0 + index)
         self._attach(GL.GL_DEPTH_COMPONENT24, GL.GL_DEPTH_ATTACHMENT)
@@ -27,7 +31,7 @@ class Framebuffer:
         GL.glDrawBuffers(len(self.colors),
                          [GL.GL_COLOR_ATTACHMENT0 + i for i in range(len(self.colors))])
 
-    def _attach(self, internal_format, attachment):
+    def _attach(self, internal_format: int, attachment: int) -> None:
         from OpenGL import GL
 
         rb = int(GL.glGenRenderbuffers(1))
@@ -36,12 +40,12 @@ class Framebuffer:
         GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, attachment, GL.GL_RENDERBUFFER, rb)
         self._renderbuffers.append(rb)
 
-    def bind(self):
+    def bind(self) -> None:
         from OpenGL import GL
 
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.name)
 
-    def read_color(self, index=0, out=None):
+    def read_color(self, index: int = 0, out: np.ndarray | None = None) -> np.ndarray:
         """Colour attachment ``index`` as an (H, W, 4) array, bottom row first (GL order)."""
         from OpenGL import GL
 
@@ -54,7 +58,7 @@ class Framebuffer:
         GL.glReadPixels(0, 0, self.width, self.height, GL.GL_RGBA, getattr(GL, gl_type), out)
         return out
 
-    def read_depth(self):
+    def read_depth(self) -> np.ndarray:
         """Window-space depth in [0, 1], (H, W) float32, bottom row first."""
         from OpenGL import GL
 
@@ -63,7 +67,7 @@ class Framebuffer:
         GL.glReadPixels(0, 0, self.width, self.height, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT, depth)
         return depth
 
-    def delete(self):
+    def delete(self) -> None:
         from OpenGL import GL
 
         if self.name:

@@ -11,16 +11,27 @@ their hidden parts stay hidden.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from concurrent.futures import Future
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..frame import LineDraw, LinePass
 from ..lines import joint_dots, view_segments
 
+if TYPE_CHECKING:
+    from .program import ShaderProgram
+    from .resources import GLResources
+
+# {actor index: the segments being worked out, {kind: (S, 2, 3) array}}
+Pending = dict[int, Future[dict[str, np.ndarray]]]
+
 VERTEX = "lines.vert"
 FRAGMENT = "lines.frag"
 
 
-def start_segments(resources, line_draws) -> dict:
+def start_segments(resources: GLResources, line_draws: Iterable[LineDraw]) -> Pending:
     """Start working out the segments of ``line_draws`` on the context's line worker;
     returns {index: Future} for ``draw_line_pass``.
 
@@ -29,7 +40,7 @@ def start_segments(resources, line_draws) -> dict:
     free, takes the segments (docs/lines.md, "Cost").
     """
     worker = resources.line_worker()
-    pending = {}
+    pending: Pending = {}
     for d in line_draws:
         # The mesh's precomputation here, so the worker reads nothing that changes.
         features = d.actor.mapper.features()
@@ -37,7 +48,8 @@ def start_segments(resources, line_draws) -> dict:
     return pending
 
 
-def draw_line_pass(line_pass: LinePass, resources, pending: dict | None = None) -> dict:
+def draw_line_pass(line_pass: LinePass, resources: GLResources,
+                   pending: Pending | None = None) -> dict[int, dict[str, int]]:
     """Draw one line pass; returns {actor index: {kind: segment count}}.
 
     ``pending`` is what ``start_segments`` returned for this frame (None:
@@ -48,7 +60,7 @@ def draw_line_pass(line_pass: LinePass, resources, pending: dict | None = None) 
         return {}
     defines = ("ORTHOGRAPHIC",) if line_pass.orthographic else ()
     program = resources.program(FRAGMENT, defines, vertex=VERTEX)
-    counts = {}
+    counts: dict[int, dict[str, int]] = {}
     GL.glDisable(GL.GL_CULL_FACE)
     GL.glDisable(GL.GL_BLEND)
     GL.glDepthMask(GL.GL_TRUE)
@@ -73,7 +85,8 @@ def draw_line_pass(line_pass: LinePass, resources, pending: dict | None = None) 
     return counts
 
 
-def _draw_lines(GL, program, d: LineDraw, near: float, pending: dict | None) -> dict:
+def _draw_lines(GL: Any, program: ShaderProgram, d: LineDraw, near: float,
+                pending: Pending | None) -> dict[str, int]:
     lines = d.lines
     if pending and d.index in pending:
         segments = pending.pop(d.index).result()
@@ -84,7 +97,7 @@ def _draw_lines(GL, program, d: LineDraw, near: float, pending: dict | None) -> 
     program.set_uniforms(line_color=(*lines.color, 1.0), near_plane=near)
     GL.glLineWidth(lines.width)
     GL.glPointSize(lines.width)
-    counts = {}
+    counts: dict[str, int] = {}
     for kind, segs in segments.items():
         counts[kind] = int(len(segs))
         if len(segs) == 0:

@@ -4,23 +4,30 @@ Only upload and draw live here; the geometry is prepared GL-free by
 ``render.mapper.StippleMapper``.
 """
 
+from __future__ import annotations
+
 import ctypes
+from collections.abc import Hashable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ...errors import GLError
 
+if TYPE_CHECKING:
+    from ..mapper import StippleMapper
+
 
 class MeshBuffers:
     """Vertex and index buffers of one mapper in the current context."""
 
-    def __init__(self, mapper):
+    def __init__(self, mapper: StippleMapper) -> None:
         from OpenGL import GL
         from OpenGL.error import GLError as PyOpenGLError
 
         self.mapper = mapper
-        self._tone_buffers = {}  # Tone.shape_key -> buffer of the tone_shape attribute
-        self.names = tuple(int(b) for b in GL.glGenBuffers(2))
+        self._tone_buffers: dict[Hashable, int] = {}  # Tone.shape_key -> buffer of the tone_shape attribute
+        self.names: tuple[int, ...] = tuple(int(b) for b in GL.glGenBuffers(2))
         self._index_type = (GL.GL_UNSIGNED_SHORT if mapper.index_data.dtype == np.uint16
                             else GL.GL_UNSIGNED_INT)
         for target, name, data in ((GL.GL_ARRAY_BUFFER, self.names[0], mapper.vertex_data),
@@ -38,7 +45,7 @@ class MeshBuffers:
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
         GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, 0)
 
-    def tone_buffer(self, key, values):
+    def tone_buffer(self, key: Hashable, values: np.ndarray) -> int:
         """A buffer of one float per vertex (``StippleMapper.tone_shape``), uploaded once."""
         from OpenGL import GL
 
@@ -50,7 +57,8 @@ class MeshBuffers:
             self._tone_buffers[key] = name
         return self._tone_buffers[key]
 
-    def draw(self, ranges=None, attribute=None):
+    def draw(self, ranges: tuple[np.ndarray, np.ndarray] | None = None,
+             attribute: tuple[int, int] | None = None) -> int:
         """Draw with the bound program (legacy gl_Vertex / gl_Normal); return the faces sent.
 
         ``ranges``: (first, count) triangle runs from ``StippleMapper.draw_ranges``,
@@ -70,7 +78,7 @@ class MeshBuffers:
             if attribute is not None:
                 GL.glDisableVertexAttribArray(attribute[0])
 
-    def _draw(self, ranges):
+    def _draw(self, ranges: tuple[np.ndarray, np.ndarray] | None) -> int:
         from OpenGL import GL
 
         vbo, ibo = self.names
@@ -98,7 +106,7 @@ class MeshBuffers:
         GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, 0)
         return drawn
 
-    def delete(self):
+    def delete(self) -> None:
         from OpenGL import GL
 
         if self.names:

@@ -7,10 +7,14 @@ link raises ShaderError with the stage, file, defines, the driver's log
 and the source lines the log points at.
 """
 
+from __future__ import annotations
+
 import importlib.util
 import re
+from collections.abc import Mapping, Sequence
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 from ...errors import ShaderError
 
@@ -20,7 +24,7 @@ _DECLARED = re.compile(r"^\s*uniform\s+\w+\s+(\w+)", re.MULTILINE)
 
 
 @lru_cache(maxsize=1)
-def shader_dir():
+def shader_dir() -> Path:
     """The folder of the shader sources: beside the package in a source tree, else package data."""
     package = Path(__file__).resolve().parents[2]
     # A source tree (or a copy of one) uses its own shaders, whatever is installed.
@@ -35,14 +39,14 @@ def shader_dir():
 
 
 @lru_cache(maxsize=None)
-def shader_source(name):
+def shader_source(name: str) -> str:
     path = shader_dir() / name
     if not path.is_file():
         raise ShaderError(f"no shader file {name!r} in {shader_dir()}")
     return path.read_text()
 
 
-def with_defines(source, defines, name="shader"):
+def with_defines(source: str, defines: Mapping[str, Any], name: str = "shader") -> str:
     """Insert ``#define`` lines after ``#version`` and keep the file's line numbers."""
     lines = source.splitlines()
     for index, line in enumerate(lines):
@@ -63,9 +67,9 @@ def with_defines(source, defines, name="shader"):
     return "\n".join(lines[:index + 1] + inserted + resume + lines[index + 1:]) + "\n"
 
 
-def numbered_excerpt(source_lines, log, context=1):
+def numbered_excerpt(source_lines: Sequence[str], log: str, context: int = 1) -> str:
     """The file's lines the driver's log points at, numbered, with a little context."""
-    wanted = set()
+    wanted: set[int] = set()
     for entry in log.splitlines():
         match = _LOG_LINE.match(entry)
         if match:
@@ -78,7 +82,7 @@ def numbered_excerpt(source_lines, log, context=1):
     return "\n".join(out)
 
 
-def _compile(GL, stage, name, source, defines):
+def _compile(GL: Any, stage: str, name: str, source: str, defines: Mapping[str, Any]) -> int:
     kind = GL.GL_VERTEX_SHADER if stage == "vertex" else GL.GL_FRAGMENT_SHADER
     shader = GL.glCreateShader(kind)
     GL.glShaderSource(shader, with_defines(source, defines, name))
@@ -93,14 +97,15 @@ def _compile(GL, stage, name, source, defines):
     return shader
 
 
-def _fmt(defines):
+def _fmt(defines: Mapping[str, Any]) -> str:
     return ", ".join(sorted(defines)) or "none"
 
 
 class ShaderProgram:
     """A linked program with its active uniforms looked up once."""
 
-    def __init__(self, vertex, fragment, defines=None):
+    def __init__(self, vertex: str, fragment: str,
+                 defines: Mapping[str, Any] | None = None) -> None:
         from OpenGL import GL
 
         self._GL = GL
@@ -125,9 +130,9 @@ class ShaderProgram:
         self.handle = program
         self.declared = set(_DECLARED.findall(sources[0])) | set(_DECLARED.findall(sources[1]))
         self.uniforms = self._active_uniforms()
-        self._last = {}
+        self._last: dict[str, Any] = {}
 
-    def _active_uniforms(self):
+    def _active_uniforms(self) -> dict[str, tuple[int, int]]:
         GL = self._GL
         found = {}
         for index in range(GL.glGetProgramiv(self.handle, GL.GL_ACTIVE_UNIFORMS)):
@@ -137,10 +142,10 @@ class ShaderProgram:
             found[name] = (GL.glGetUniformLocation(self.handle, name), int(kind))
         return found
 
-    def use(self):
+    def use(self) -> None:
         self._GL.glUseProgram(self.handle)
 
-    def set_uniforms(self, **values):
+    def set_uniforms(self, **values: Any) -> None:
         """Set uniforms by name; the program must be in use.
 
         A name the sources never declare raises ShaderError.  A declared one
@@ -173,7 +178,7 @@ class ShaderProgram:
                 raise ShaderError(f"{self.files[1]}: uniform {name!r} has a type pystipple "
                                   f"does not set ({kind})")
 
-    def delete(self):
+    def delete(self) -> None:
         if self.handle:
             self._GL.glDeleteProgram(self.handle)
             self.handle = 0

@@ -9,24 +9,42 @@ context's line worker (a thread that works out line segments while GL
 draws) is made on first use and stopped with the rest.
 """
 
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
+
 from ..styles import FRAGMENT_SHADER, VERTEX_SHADER
 from .context import current_context_key
 
+if TYPE_CHECKING:
+    from concurrent.futures import ThreadPoolExecutor
+
+    from ...texture.tone_texture import ToneTexture
+    from ..mapper import StippleMapper
+    from .context import Context
+    from .framebuffer import Framebuffer
+    from .mapper import MeshBuffers
+    from .program import ShaderProgram
+    from .stipple_program import StippleProgram
+
 
 class GLResources:
-    def __init__(self, context=None):
+    def __init__(self, context: Context | None = None) -> None:
         self.context = context
         self.key = context.key if context is not None else current_context_key()
-        self._programs = {}          # (vertex, fragment, defines) -> ShaderProgram
-        self._stipple_programs = {}  # (style, defines, texture uid) -> StippleProgram
-        self._textures = {}          # ToneTexture uid -> texture name
-        self._meshes = {}            # StippleMapper uid -> MeshBuffers
-        self._framebuffers = []
+        # (vertex, fragment, defines) -> ShaderProgram
+        self._programs: dict[tuple[str, str, tuple[str, ...]], ShaderProgram] = {}
+        # (style, defines, texture uid) -> StippleProgram
+        self._stipple_programs: dict[tuple[str, tuple[str, ...], int], StippleProgram] = {}
+        self._textures: dict[int, int] = {}  # ToneTexture uid -> texture name
+        self._meshes: dict[int, MeshBuffers] = {}  # StippleMapper uid -> MeshBuffers
+        self._framebuffers: list[Framebuffer] = []
         self.compiles = 0            # programs compiled so far (tests read it)
         self.released = False
-        self._line_worker = None
+        self._line_worker: ThreadPoolExecutor | None = None
 
-    def line_worker(self):
+    def line_worker(self) -> ThreadPoolExecutor:
         """This context's one worker thread for CPU work that overlaps its drawing."""
         self._check()
         if self._line_worker is None:
@@ -36,13 +54,14 @@ class GLResources:
                                                    thread_name_prefix="pystipple-lines")
         return self._line_worker
 
-    def _check(self):
+    def _check(self) -> None:
         if self.released:
             from ...errors import ContextError
 
             raise ContextError("these GL resources were released with their context")
 
-    def program(self, fragment, defines=(), vertex=VERTEX_SHADER):
+    def program(self, fragment: str, defines: Iterable[str] = (),
+                vertex: str = VERTEX_SHADER) -> ShaderProgram:
         """The linked program of ``vertex`` + ``fragment`` with ``defines``, compiled once."""
         from .program import ShaderProgram
 
@@ -55,7 +74,8 @@ class GLResources:
             self.compiles += 1
         return found
 
-    def stipple_program(self, style, texture, defines):
+    def stipple_program(self, style: str, texture: ToneTexture,
+                        defines: Iterable[str]) -> StippleProgram:
         """A configured StippleProgram for ``style``, ``texture`` and shader ``defines``."""
         from .stipple_program import StippleProgram
 
@@ -66,10 +86,10 @@ class GLResources:
             self._stipple_programs[key] = found
         return found
 
-    def shader_for(self, style, defines):
+    def shader_for(self, style: str, defines: Iterable[str]) -> ShaderProgram:
         return self.program(FRAGMENT_SHADER[style], defines)
 
-    def texture(self, tone_texture):
+    def texture(self, tone_texture: ToneTexture) -> int:
         """The texture name holding ``tone_texture``'s grey levels, uploaded once."""
         from .texture import upload_tone_texture
 
@@ -80,7 +100,7 @@ class GLResources:
             self._textures[tone_texture.uid] = name
         return name
 
-    def mesh(self, mapper):
+    def mesh(self, mapper: StippleMapper) -> MeshBuffers:
         """The MeshBuffers of ``mapper`` (a StippleMapper), uploaded once."""
         from .mapper import MeshBuffers
 
@@ -91,13 +111,14 @@ class GLResources:
             self._meshes[mapper.uid] = found
         return found
 
-    def forget_mesh(self, mapper):
+    def forget_mesh(self, mapper: StippleMapper) -> None:
         """Free ``mapper``'s buffers now rather than with the context."""
         found = self._meshes.pop(mapper.uid, None)
         if found is not None:
             found.delete()
 
-    def framebuffer(self, width, height, colors=("rgba8",)):
+    def framebuffer(self, width: int, height: int,
+                    colors: Iterable[str] = ("rgba8",)) -> Framebuffer:
         """A new framebuffer with depth, freed with the context (or by ``delete()``)."""
         from .framebuffer import Framebuffer
 
@@ -106,11 +127,11 @@ class GLResources:
         self._framebuffers.append(fbo)
         return fbo
 
-    def counts(self):
+    def counts(self) -> dict[str, int]:
         return {"programs": len(self._programs), "textures": len(self._textures),
                 "meshes": len(self._meshes), "framebuffers": len(self._framebuffers)}
 
-    def release(self):
+    def release(self) -> None:
         """Delete every object (the context must be current); idempotent."""
         if self.released:
             return

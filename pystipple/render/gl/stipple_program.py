@@ -17,7 +17,13 @@ reads 1 (no change).  A ``depth`` weight needs ``depth_range`` in
 ``set_object_uniforms``.
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+import numpy.typing as npt
 
 from ...errors import InputError
 from ...texture.tone_texture import ToneTexture, default_texture
@@ -26,6 +32,10 @@ from ..lighting import Light, Material
 from ..styles import DEFAULT_HIT, DOT_DECISION_STYLE, check_style, samples_texture, shader_defines
 from ..tone import ATTRIBUTE as TONE_ATTRIBUTE
 from ..tone import Tone, depth_scale
+
+if TYPE_CHECKING:
+    from .program import ShaderProgram
+    from .resources import GLResources
 
 
 class StippleProgram:
@@ -39,9 +49,12 @@ class StippleProgram:
     texel as a disc (meant for 2 px per texel and more; see styles.DOT_SHAPES).
     """
 
-    def __init__(self, style="stipple", texture=None, specular=False, two_sided=True,
-                 orthographic=False, blend=False, hit=DEFAULT_HIT, resources=None, material=None,
-                 tone=None, round_dots=False):
+    def __init__(self, style: str = "stipple", texture: ToneTexture | None = None,
+                 specular: bool = False, two_sided: bool = True, orthographic: bool = False,
+                 blend: bool | str = False, hit: str = DEFAULT_HIT,
+                 resources: GLResources | None = None, material: Material | None = None,
+                 tone: Tone | dict[str, float] | bool | None = None,
+                 round_dots: bool = False) -> None:
         check_style(style, measurement=True)
         if material is not None:  # a material decides its own lighting features
             if not isinstance(material, Material):
@@ -53,7 +66,7 @@ class StippleProgram:
         defines = shader_defines(style, specular=specular, two_sided=two_sided,
                                  orthographic=orthographic, blend=blend, hit=hit,
                                  tone=Tone.of(tone), round_dots=round_dots)
-        self._owned = None
+        self._owned: GLResources | None = None
         if resources is None:
             from .resources import GLResources
 
@@ -61,30 +74,32 @@ class StippleProgram:
         self._setup(resources, style, texture, defines)
 
     @classmethod
-    def _made(cls, resources, style, texture, defines):
+    def _made(cls, resources: GLResources, style: str, texture: ToneTexture,
+              defines: tuple[str, ...]) -> StippleProgram:
         """Built by GLResources, which caches one per configuration."""
         self = cls.__new__(cls)
         self._owned = None
         self._setup(resources, style, texture, defines)
         return self
 
-    def _setup(self, resources, style, texture, defines):
+    def _setup(self, resources: GLResources, style: str, texture: ToneTexture,
+               defines: tuple[str, ...]) -> None:
         self.resources = resources
         self.style = style
         self.texture = texture
         self.defines = defines
-        self.program = resources.shader_for(style, defines)
+        self.program: ShaderProgram = resources.shader_for(style, defines)
         self._texture_unit = 0
         self._texture_name = resources.texture(texture) if samples_texture(style) else None
 
-    def bind(self, texture_unit=0):
+    def bind(self, texture_unit: int = 0) -> StippleProgram:
         self._texture_unit = texture_unit
         self.program.use()
         self._set_texture_uniforms()
         self._neutral_tone()
         return self
 
-    def tone_location(self):
+    def tone_location(self) -> int:
         """Location of the ``tone_shape`` attribute, or -1 when tone from shape is compiled out."""
         if "TONE_SHAPE" not in self.defines:
             return -1
@@ -92,7 +107,7 @@ class StippleProgram:
 
         return int(GL.glGetAttribLocation(self.program.handle, TONE_ATTRIBUTE))
 
-    def _neutral_tone(self):
+    def _neutral_tone(self) -> None:
         """An unfed ``tone_shape`` reads 1, not GL's default 0 (which would be black)."""
         location = self.tone_location()
         if location >= 0:
@@ -100,7 +115,7 @@ class StippleProgram:
 
             GL.glVertexAttrib1f(location, 1.0)
 
-    def _set_texture_uniforms(self):
+    def _set_texture_uniforms(self) -> None:
         from OpenGL import GL
 
         texture_unit = self._texture_unit
@@ -112,14 +127,14 @@ class StippleProgram:
                                       min_intensity=MIN_INTENSITY,
                                       tone_tolerance=TONE_TOLERANCE)
 
-    def _match_material(self, material):
+    def _match_material(self, material: Material) -> None:
         """Switch to the program variant ``material`` needs (specular, two-sided), bound."""
-        wanted = set(self.defines) - {"SPECULAR", "TWO_SIDED"}
+        features = set(self.defines) - {"SPECULAR", "TWO_SIDED"}
         if material.specular > 0.0:
-            wanted.add("SPECULAR")
+            features.add("SPECULAR")
         if material.two_sided:
-            wanted.add("TWO_SIDED")
-        wanted = tuple(sorted(wanted))
+            features.add("TWO_SIDED")
+        wanted = tuple(sorted(features))
         if wanted != self.defines:
             self.defines = wanted
             self.program = self.resources.shader_for(self.style, wanted)
@@ -127,26 +142,32 @@ class StippleProgram:
             self._set_texture_uniforms()
             self._neutral_tone()
 
-    def unbind(self):
+    def unbind(self) -> None:
         from OpenGL import GL
 
         GL.glUseProgram(0)
 
-    def release(self):
+    def release(self) -> None:
         """Free what this program made for itself (nothing when it shares ``resources``)."""
         if self._owned is not None:
             self._owned.release()
 
-    def __enter__(self):
+    def __enter__(self) -> StippleProgram:
         return self.bind()
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.unbind()
 
-    def set_object_uniforms(self, cube_size=1.0, anchor=(0.0, 0.0, 0.0), grid_origin=None,
-                            color=(1.0, 1.0, 1.0), opacity=1.0, dot_opacity=1.0, light=None,
-                            material=None, blend_cube_size=None, blend_weight=0.0,
-                            attribute_id=1, tone=None, depth_range=None):
+    def set_object_uniforms(self, cube_size: float = 1.0,
+                            anchor: npt.ArrayLike = (0.0, 0.0, 0.0),
+                            grid_origin: npt.ArrayLike | None = None,
+                            color: Sequence[float] = (1.0, 1.0, 1.0), opacity: float = 1.0,
+                            dot_opacity: float = 1.0, light: Light | None = None,
+                            material: Material | None = None,
+                            blend_cube_size: float | None = None, blend_weight: float = 0.0,
+                            attribute_id: int = 1,
+                            tone: Tone | dict[str, float] | bool | None = None,
+                            depth_range: tuple[float, float] | None = None) -> None:
         """Everything one object needs, in one call (the program must be bound).
 
         ``anchor`` is the point the vertex positions are relative to (zero for
@@ -166,17 +187,17 @@ class StippleProgram:
             if not isinstance(material, Material):
                 raise InputError("expected a Material", "stipple program", "material")
             self._match_material(material)
-        values = dict(light_direction=tuple(light.unit_direction()),
-                      ambient=material.ambient, diffuse=material.diffuse)
+        values: dict[str, Any] = dict(light_direction=tuple(light.unit_direction()),
+                                      ambient=material.ambient, diffuse=material.diffuse)
         if "SPECULAR" in self.defines:
             values.update(specular=material.specular, shininess=material.shininess)
         if "DEPTH_CUE" in self.defines:
-            tone = Tone.of(tone)
-            if tone is None or depth_range is None:
+            cue = Tone.of(tone)
+            if cue is None or depth_range is None:
                 raise InputError("a program with depth cueing needs tone and depth_range",
                                  "stipple program", "depth_range")
             values.update(depth_near=float(depth_range[0]), depth_scale=depth_scale(depth_range),
-                          depth_weight=tone.depth)
+                          depth_weight=cue.depth)
         if self.style == "shade":
             values["surface_color"] = (*color, opacity)
         elif self.style == "attributes":

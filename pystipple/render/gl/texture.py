@@ -1,9 +1,16 @@
 """Tone textures in GL: 8-bit luminance, nearest texel, clamped at the edges."""
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+if TYPE_CHECKING:
+    from ...texture.tone_texture import ToneTexture
 
-def upload_tone_texture(tone_texture):
+
+def upload_tone_texture(tone_texture: ToneTexture) -> int:
     """A new texture name holding ``tone_texture.grey`` (the caller owns it)."""
     from OpenGL import GL
 

@@ -1,6 +1,10 @@
 """OffscreenWindow: an offscreen context and framebuffer; images come back as NumPy arrays."""
 
+from __future__ import annotations
+
+from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
 
@@ -10,10 +14,17 @@ from ..styles import MEASUREMENT_STYLE
 from . import context as gl_context
 from .drawer import draw_frame
 
+if TYPE_CHECKING:
+    from ..cube_size import CubeState
+    from ..frame import DrawRecord
+    from ..renderer import Renderer
+    from .framebuffer import Framebuffer
+    from .resources import GLResources
+
 MAX_SIZE = 16384
 
 
-def check_gl_errors(where):
+def check_gl_errors(where: str) -> None:
     """Raise GLError if OpenGL recorded an error since the last check."""
     from OpenGL import GL
 
@@ -30,7 +41,7 @@ def check_gl_errors(where):
 
 
 @contextmanager
-def gl_call_errors():
+def gl_call_errors() -> Iterator[None]:
     """Turn PyOpenGL's per-call errors (debug mode) into GLError naming the call."""
     from OpenGL.error import GLError as PyOpenGLError
 
@@ -48,7 +59,8 @@ class OffscreenWindow:
     context's ``resources`` and goes when the window closes.
     """
 
-    def __init__(self, width=512, height=None, platform=None):
+    def __init__(self, width: int = 512, height: int | None = None,
+                 platform: str | None = None) -> None:
         height = width if height is None else height
         for name, value in (("width", width), ("height", height)):
             if not (isinstance(value, (int, np.integer)) and 1 <= value <= MAX_SIZE):
@@ -58,9 +70,9 @@ class OffscreenWindow:
             self.context = gl_context.create_context(platform)
             self._pixels = np.empty((self.height, self.width, 4), dtype=np.uint8)
             self._framebuffer = self.resources.framebuffer(self.width, self.height, ("rgba8",))
-        self._attribute_framebuffer = None
+        self._attribute_framebuffer: Framebuffer | None = None
 
-    def resize(self, width, height):
+    def resize(self, width: int, height: int) -> None:
         """Draw at ``width`` x ``height`` from now on, in the same context (a batch reuses it)."""
         if (width, height) == (self.width, self.height):
             return
@@ -77,10 +89,16 @@ class OffscreenWindow:
         self._framebuffer = self.resources.framebuffer(self.width, self.height, ("rgba8",))
 
     @property
-    def resources(self):
+    def resources(self) -> GLResources:
         return self.context.resources
 
-    def render(self, renderer, read=True):
+    @overload
+    def render(self, renderer: Renderer, read: Literal[True] = True) -> np.ndarray: ...
+
+    @overload
+    def render(self, renderer: Renderer, read: bool) -> np.ndarray | None: ...
+
+    def render(self, renderer: Renderer, read: bool = True) -> np.ndarray | None:
         """Draw a frame; return it as an (H, W, 4) uint8 array, top row first."""
         from OpenGL import GL
 
@@ -96,7 +114,9 @@ class OffscreenWindow:
             self._framebuffer.read_color(0, out=self._pixels)
         return self._pixels[::-1].copy()
 
-    def draw(self, renderer, style=None, part=None, states=None):
+    def draw(self, renderer: Renderer, style: str | None = None,
+             part: tuple[int, int] | None = None,
+             states: dict[int, CubeState] | None = None) -> list[DrawRecord]:
         """Plan and draw one frame of ``renderer`` into the bound framebuffer; returns its
         DrawRecords.  A whole frame (no ``part``) becomes ``renderer.last_frame``."""
         frame = renderer.plan(self.width, self.height, style=style, part=part, states=states)
@@ -105,7 +125,8 @@ class OffscreenWindow:
             renderer.last_frame = [r.as_dict() for r in records]
         return records
 
-    def render_part(self, renderer, states, part):
+    def render_part(self, renderer: Renderer, states: dict[int, CubeState],
+                    part: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, list[DrawRecord]]:
         """Draw slice ``part = (k, n)`` with the frame's cube ``states``.
 
         Returns (colour, depth, frame records), top row first, for compositing.
@@ -117,20 +138,20 @@ class OffscreenWindow:
         check_gl_errors("render part")
         return self.read_pixels(), self.read_depth(), records
 
-    def read_pixels(self):
+    def read_pixels(self) -> np.ndarray:
         """The last frame again, (H, W, 4) uint8, top row first."""
         with gl_context.foreign_egl_kept():
             self.context.make_current()
             self._framebuffer.read_color(0, out=self._pixels)
         return self._pixels[::-1].copy()
 
-    def read_depth(self):
+    def read_depth(self) -> np.ndarray:
         """Window-space depth in [0, 1] of the last frame, (H, W) float32, top row first."""
         with gl_context.foreign_egl_kept():
             self.context.make_current()
             return self._framebuffer.read_depth()[::-1].copy()
 
-    def render_attributes(self, renderer):
+    def render_attributes(self, renderer: Renderer) -> dict[str, np.ndarray]:
         """The stipple stage's inputs per pixel: position (anchor-relative), intensity, normal.
 
         Returns a dict of arrays, top row first: ``position``, ``intensity``,
@@ -152,11 +173,11 @@ class OffscreenWindow:
         return {"position": first[..., :3], "intensity": first[..., 3],
                 "normal": second[..., :3], "actor": actor, "mask": actor >= 0}
 
-    def close(self):
+    def close(self) -> None:
         self.context.close()
 
-    def __enter__(self):
+    def __enter__(self) -> OffscreenWindow:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
