@@ -5,6 +5,10 @@ The pipeline: source (mesh file, arrays, label volume) -> filters -> mapper
 ``import pystipple`` neither imports OpenGL nor picks a GL platform.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
 __version__ = "0.1.0"
 
 _EXPORTS = {
@@ -20,8 +24,25 @@ _EXPORTS = {
 
 __all__ = sorted(_EXPORTS)
 
+if TYPE_CHECKING:  # what type checkers and editors see; at run time names load on first use
+    from .geometry.mesh import Mesh
+    from .geometry.mesh_files import as_mesh, read_mesh
+    from .output.images import write_image
+    from .render.actor import Actor, Property
+    from .render.camera import Camera
+    from .render.cube_size import CubeLevels
+    from .render.gl.context import create_context
+    from .render.gl.stipple_program import StippleProgram
+    from .render.gl.window import OffscreenWindow
+    from .render.lighting import Light, Material
+    from .render.mapper import StippleMapper
+    from .render.renderer import Renderer
+    from .scene.options import RenderOptions
+    from .scene.pipeline import build_renderer
+    from .texture.tone_texture import ToneTexture, default_texture
 
-def __getattr__(name):
+
+def __getattr__(name: str) -> Any:
     if name in _EXPORTS:
         import importlib
 

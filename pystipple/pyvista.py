@@ -10,26 +10,40 @@ Jupyter displays as a PNG.  A ``MultiBlock`` gives one structure per
 here is pyvista itself (imports are absolute).
 """
 
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+import numpy.typing as npt
 
 from .errors import InputError
 from .extras import require
 
 FEATURE = "pystipple.pyvista"
 
+if TYPE_CHECKING:
+    from .render.camera import Camera
+    from .render.lighting import Light
+    from .render.property import Property
+    from .texture.tone_texture import ToneTexture
+
 
 class StippleImage(np.ndarray):
     """An (H, W, 4) uint8 image that shows itself in Jupyter and saves itself as PNG."""
 
-    def __new__(cls, pixels):
+    def __new__(cls, pixels: npt.ArrayLike) -> StippleImage:
         return np.asarray(pixels, dtype=np.uint8).view(cls)
 
-    def __array_wrap__(self, array, context=None, return_scalar=False):
+    def __array_wrap__(self, array: Any, context: Any = None,
+                       return_scalar: bool = False) -> Any:
         # Arithmetic and reductions give plain arrays (or scalars); slices stay images.
         result = np.asarray(array).view(np.ndarray)
         return result[()] if return_scalar else result
 
-    def png_bytes(self):
+    def png_bytes(self) -> bytes:
         import io
 
         from PIL import Image
@@ -39,13 +53,13 @@ class StippleImage(np.ndarray):
         Image.fromarray(pixels).save(buffer, format="PNG")
         return buffer.getvalue()
 
-    def _repr_png_(self):
+    def _repr_png_(self) -> bytes | None:
         # Slices and reductions stay StippleImage; only pictures show as one.
         if self.dtype != np.uint8 or not (self.ndim == 2 or (self.ndim == 3 and self.shape[2] in (3, 4))):
             return None
         return self.png_bytes()
 
-    def save(self, path):
+    def save(self, path: str | os.PathLike[str]) -> str | os.PathLike[str]:
         """Write the image as PNG (the name must end in .png), atomically."""
         from pathlib import Path
 
@@ -59,12 +73,12 @@ class StippleImage(np.ndarray):
         return path
 
 
-def blocks(data, name="mesh"):
+def blocks(data: Any, name: str = "mesh") -> list[tuple[str, Any]]:
     """(name, data set) for every leaf of a MultiBlock (nested ones too), or ``[(name, data)]``."""
     if isinstance(data, (list, tuple)):
         return [item for index, part in enumerate(data) for item in blocks(part, f"{name}{index}")]
     if callable(getattr(data, "IsA", None)) and data.IsA("vtkMultiBlockDataSet"):
-        found = []
+        found: list[tuple[str, Any]] = []
         for index in range(data.GetNumberOfBlocks()):
             block = data.GetBlock(index)
             if block is None:
@@ -76,7 +90,7 @@ def blocks(data, name="mesh"):
     return [(name, data)]
 
 
-def camera_from_position(position, view_angle=30.0):
+def camera_from_position(position: Sequence[Sequence[float]], view_angle: float = 30.0) -> Camera:
     """A pystipple Camera from pyvista's ``camera_position`` [position, focal point, view-up]."""
     from .render.camera import Camera
 
@@ -90,8 +104,11 @@ def camera_from_position(position, view_angle=30.0):
     return Camera(position=eye, focal_point=focus, view_up=up, view_angle=view_angle)
 
 
-def render(mesh, width=256, height=None, camera=None, background=(1.0, 1.0, 1.0),
-           property=None, properties=None, light=None, texture=None, **property_fields):
+def render(mesh: Any, width: int = 256, height: int | None = None, camera: Any = None,
+           background: Sequence[float] = (1.0, 1.0, 1.0), property: Property | None = None,
+           properties: Mapping[str, Property | dict[str, Any]] | None = None,
+           light: Light | None = None, texture: ToneTexture | None = None,
+           **property_fields: Any) -> StippleImage:
     """Render a pyvista/VTK data set, a MultiBlock or a list of them; returns a StippleImage.
 
     ``camera``: a pyvista/VTK camera (``plotter.camera``), pyvista's

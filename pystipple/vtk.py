@@ -17,7 +17,11 @@ cube levels stay coherent from frame to frame as the camera moves.
 only ever imported as ``pystipple.vtk``.
 """
 
+from __future__ import annotations
+
 import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 
@@ -31,10 +35,21 @@ _execution = require("vtkmodules.vtkCommonExecutionModel", FEATURE)
 _numpy_support = require("vtkmodules.util.numpy_support", FEATURE)
 _core = require("vtkmodules.vtkCommonCore", FEATURE)
 
-VTKPythonAlgorithmBase = _algorithm.VTKPythonAlgorithmBase
+if TYPE_CHECKING:
+    from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
+
+    from .render.actor import Actor
+    from .render.camera import Camera
+    from .render.gl.window import OffscreenWindow
+    from .render.lighting import Light
+    from .render.property import Property
+    from .render.renderer import Renderer
+    from .texture.tone_texture import ToneTexture
+else:
+    VTKPythonAlgorithmBase = _algorithm.VTKPythonAlgorithmBase
 
 
-def camera_from_vtk(vtk_camera, aspect=1.0):
+def camera_from_vtk(vtk_camera: Any, aspect: float = 1.0) -> Camera:
     """The pystipple Camera that sees what ``vtk_camera`` sees in a viewport of ``aspect``.
 
     Position, focal point, view-up, view angle (VTK's horizontal angle is
@@ -64,39 +79,40 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
     every VTK image.  ``executions`` counts the runs.
     """
 
-    def __init__(self, width=256, height=None):
+    def __init__(self, width: int = 256, height: int | None = None) -> None:
         VTKPythonAlgorithmBase.__init__(self, nInputPorts=1, inputType="vtkPolyData",
                                         nOutputPorts=1, outputType="vtkImageData")
         self._size = _checked_size(width, width if height is None else height)
-        self._properties = {}
-        self._camera = None
-        self._camera_observer = None
-        self._background = (1.0, 1.0, 1.0)
-        self._light = None
-        self._texture = None
-        self._actors = {}  # port -> (what the mesh was made from, Actor)
-        self._renderer = None
-        self._window = None
+        self._properties: dict[int, Property] = {}
+        self._camera: Any = None  # a vtkCamera, a pystipple Camera or None
+        self._camera_observer: int | None = None
+        self._background: tuple[float, ...] = (1.0, 1.0, 1.0)
+        self._light: Light | None = None
+        self._texture: ToneTexture | None = None
+        # port -> (what the mesh was made from, Actor)
+        self._actors: dict[int, tuple[tuple[str, int], Actor]] = {}
+        self._renderer: Renderer | None = None
+        self._window: OffscreenWindow | None = None
         self.executions = 0
 
     # -- inputs: one port per structure, made as they are connected ----------------
-    def _ensure_ports(self, count):
+    def _ensure_ports(self, count: int) -> None:
         if count > self.GetNumberOfInputPorts():
             self.SetNumberOfInputPorts(count)
 
-    def SetInputConnection(self, *args):
+    def SetInputConnection(self, *args: Any) -> None:
         """``(port, output_port)`` or ``(output_port)`` for port 0; ports are added as needed."""
         if len(args) == 2:
             self._ensure_ports(int(args[0]) + 1)
         return VTKPythonAlgorithmBase.SetInputConnection(self, *args)
 
-    def SetInputData(self, *args):
+    def SetInputData(self, *args: Any) -> None:
         """``(port, polydata)`` or ``(polydata)`` for port 0; ports are added as needed."""
         if len(args) == 2:
             self._ensure_ports(int(args[0]) + 1)
         return self.SetInputDataObject(*args)
 
-    def SetNumberOfStructures(self, count):
+    def SetNumberOfStructures(self, count: int) -> None:
         """Keep the first ``count`` input ports (one structure each)."""
         if not (isinstance(count, int) and count >= 1):
             raise InputError(f"must be a positive integer, got {count!r}", "StippleImageFilter",
@@ -106,16 +122,16 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
             self.Modified()
 
     # -- settings ---------------------------------------------------------------------
-    def SetSize(self, width, height):
+    def SetSize(self, width: int, height: int) -> None:
         size = _checked_size(width, height)
         if size != self._size:
             self._size = size
             self.Modified()
 
-    def GetSize(self):
+    def GetSize(self) -> tuple[int, int]:
         return self._size
 
-    def SetProperty(self, port, property):
+    def SetProperty(self, port: int, property: Property) -> None:
         from .render.property import Property
 
         if not isinstance(property, Property):
@@ -125,12 +141,12 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
             self._properties[port] = property
             self.Modified()
 
-    def GetProperty(self, port=0):
+    def GetProperty(self, port: int = 0) -> Property:
         from .render.property import Property
 
         return self._properties.setdefault(port, Property())
 
-    def SetCamera(self, camera):
+    def SetCamera(self, camera: Any) -> None:
         """A ``vtkCamera`` (watched: its changes re-run the filter), a pystipple Camera
         (call ``Modified()`` after changing it) or None (fit the scene)."""
         from .render.camera import Camera
@@ -150,14 +166,21 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
             self._camera_observer = camera.AddObserver("ModifiedEvent", self._camera_changed)
         self.Modified()
 
-    def _camera_changed(self, *args):
+    def _camera_changed(self, *args: Any) -> None:
         self.Modified()
 
-    def GetCamera(self):
+    def GetCamera(self) -> Any:
         return self._camera
 
-    def SetBackground(self, *rgb):
-        rgb = tuple(float(c) for c in (rgb[0] if len(rgb) == 1 else rgb))
+    @overload
+    def SetBackground(self, rgb: Sequence[float], /) -> None: ...
+
+    @overload
+    def SetBackground(self, red: float, green: float, blue: float, /) -> None: ...
+
+    def SetBackground(self, *values: Any) -> None:
+        """The colour around the structures: ``(r, g, b)`` or ``r, g, b``, each in [0, 1]."""
+        rgb = tuple(float(c) for c in (values[0] if len(values) == 1 else values))
         if len(rgb) != 3 or not all(0.0 <= c <= 1.0 for c in rgb):
             raise InputError(f"expected three values in [0, 1], got {rgb}", "StippleImageFilter",
                              "background")
@@ -165,7 +188,7 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
             self._background = rgb
             self.Modified()
 
-    def SetLight(self, light):
+    def SetLight(self, light: Light) -> None:
         from .render.lighting import Light
 
         if not isinstance(light, Light):
@@ -175,7 +198,7 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
             self._light = light
             self.Modified()
 
-    def SetTexture(self, texture):
+    def SetTexture(self, texture: ToneTexture | None) -> None:
         """A ToneTexture for every structure without its own, or None (the default texture)."""
         from .texture.tone_texture import ToneTexture
 
@@ -186,18 +209,18 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
             self._texture = texture
             self.Modified()
 
-    def GetOutput(self):
+    def GetOutput(self) -> Any:
         """The rendered ``vtkImageData`` (after ``Update()``)."""
         return self.GetOutputDataObject(0)
 
-    def ReleaseGraphicsResources(self):
+    def ReleaseGraphicsResources(self) -> None:
         """Close the offscreen context (the next run makes a new one)."""
         if self._window is not None:
             self._window.close()
             self._window = None
 
     # -- the pipeline -------------------------------------------------------------------
-    def RequestInformation(self, request, in_info, out_info):
+    def RequestInformation(self, request: Any, in_info: Any, out_info: Any) -> int:
         width, height = self._size
         info = out_info.GetInformationObject(0)
         info.Set(_execution.vtkStreamingDemandDrivenPipeline.WHOLE_EXTENT(),
@@ -205,7 +228,7 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
         _model.vtkDataObject.SetPointDataActiveScalarInfo(info, _core.VTK_UNSIGNED_CHAR, 4)
         return 1
 
-    def RequestUpdateExtent(self, request, in_info, out_info):
+    def RequestUpdateExtent(self, request: Any, in_info: Any, out_info: Any) -> int:
         # Whole polydata in, whatever part of the image is asked for: the
         # image's extent must not travel upstream (it would reach a label
         # volume before flying edges as a wrong request).
@@ -219,7 +242,7 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
                 info.Set(sddp.UPDATE_NUMBER_OF_GHOST_LEVELS(), 0)
         return 1
 
-    def RequestData(self, request, in_info, out_info):
+    def RequestData(self, request: Any, in_info: Any, out_info: Any) -> int:
         from .render.gl.context import preserve_current_context
 
         self.executions += 1
@@ -238,7 +261,7 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
         output.GetPointData().SetScalars(scalars)
         return 1
 
-    def render(self, inputs):
+    def render(self, inputs: Sequence[Any]) -> np.ndarray:
         """Draw ``inputs`` (vtkPolyData, one per port) now; (H, W, 4) uint8, top row first."""
         from .render.camera import Camera
         from .render.renderer import Renderer
@@ -267,7 +290,7 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
             self._window = OffscreenWindow(width, height)
         return self._window.render(renderer)
 
-    def _actor(self, port, data):
+    def _actor(self, port: int, data: Any) -> Actor:
         from .geometry.vtk_mesh import from_vtk
         from .render.actor import Actor
 
@@ -284,7 +307,7 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
         return actor
 
 
-def _checked_size(width, height):
+def _checked_size(width: int, height: int) -> tuple[int, int]:
     from .render.gl.window import MAX_SIZE
 
     for name, value in (("width", width), ("height", height)):

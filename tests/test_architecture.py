@@ -2,6 +2,7 @@
 objects are frozen, geometry is prepared without a context, extras fail in one line."""
 
 import ast
+import collections
 import dataclasses
 import subprocess
 import sys
@@ -48,15 +49,35 @@ def module_name(path):
     return ".".join(parts)
 
 
-def imported_modules(path):
-    """Every pystipple module (or package) an import in ``path`` names, absolute, relative
-    and function-level ones included; ``from package import name`` names the submodule
-    when ``name`` is one.  Other modules are given as written."""
-    tree = ast.parse(path.read_text(), filename=str(path))
+def _type_checking_only(test):
+    """``if TYPE_CHECKING:`` or ``if typing.TYPE_CHECKING:``."""
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+
+
+def _run_time_nodes(tree):
+    """The nodes of ``tree`` (breadth first, as ``ast.walk``) less the bodies of ``if
+    TYPE_CHECKING:`` blocks: imports there are for type checkers and never run."""
+    pending = collections.deque([tree])
+    while pending:
+        node = pending.popleft()
+        yield node
+        if isinstance(node, ast.If) and _type_checking_only(node.test):
+            pending.extend(node.orelse)
+        else:
+            pending.extend(ast.iter_child_nodes(node))
+
+
+def imported_modules(path, source=None):
+    """Every pystipple module (or package) an import in ``path`` (or in ``source``, read as
+    if it were ``path``) names, absolute, relative and function-level ones included, those
+    only type checkers see (``if TYPE_CHECKING:``) left out; ``from package import name``
+    names the submodule when ``name`` is one.  Other modules are given as written."""
+    tree = ast.parse(path.read_text() if source is None else source, filename=str(path))
     own = module_name(path)
     package = own.split(".") if path.name == "__init__.py" else own.split(".")[:-1]
     names = []
-    for node in ast.walk(tree):
+    for node in _run_time_nodes(tree):
         if isinstance(node, ast.Import):
             names += [alias.name for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
@@ -114,6 +135,28 @@ def test_the_layer_check_sees_relative_and_function_level_imports(tmp_path):
     assert "pystipple.files.formats" in names  # inside read_mesh
     assert layer_of("pystipple.render.gl.window") == LAYERS.index(("render.gl",))
     assert layer_of("pystipple.render.camera") == LAYERS.index(("render",))
+
+
+def test_the_layer_check_skips_imports_only_type_checkers_see():
+    # a type named in a hint may come from any layer: "if TYPE_CHECKING:" imports never run
+    probe = PACKAGE / "render" / "camera.py"
+    source = ("import typing\nfrom typing import TYPE_CHECKING\n"
+              "if TYPE_CHECKING:\n    from ..output.images import write_image\n"
+              "    from OpenGL import GL\nelse:\n    from ..output import svg\n"
+              "if typing.TYPE_CHECKING:\n    import pystipple.batch.cases\n"
+              "from ..scene import starter\n"
+              "def f():\n    if TYPE_CHECKING:\n        from ..view import app\n"
+              "    from ..analysis import coherence\n")
+    names = imported_modules(probe, source)
+    assert "pystipple.output.images" not in names and "OpenGL" not in names
+    assert "pystipple.batch.cases" not in names and "pystipple.view.app" not in names
+    # the else branch, module-level and function-level imports still count
+    assert {"pystipple.output.svg", "pystipple.scene.starter",
+            "pystipple.analysis.coherence"} <= set(names)
+    # the same imports unguarded are seen
+    plain = imported_modules(probe, "from ..output.images import write_image\n"
+                                    "import pystipple.batch.cases\n")
+    assert plain == ["pystipple.output.images", "pystipple.batch.cases"]
 
 
 def test_nothing_imports_cli_and_cli_holds_no_rendering():

@@ -1,14 +1,24 @@
 """Sources of the pipeline: a mesh file, NumPy arrays, a ``trimesh.Trimesh`` or a VTK data set."""
 
+from __future__ import annotations
+
 import os
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 from .mesh import Mesh
 
-def check_readable(path, formats=None):
+if TYPE_CHECKING:
+    from ..files.formats import FileFormat
+
+
+def check_readable(path: str | os.PathLike[str],
+                   formats: Sequence[FileFormat] | None = None) -> Path:
     """``path`` as a Path if it names a readable, non-empty mesh file (``formats``: the
     ``files.formats`` rows allowed; default every mesh format)."""
     from ..files.formats import INPUT_FORMATS, suffix_of
@@ -30,16 +40,18 @@ def check_readable(path, formats=None):
     return path
 
 
-def read_mesh(path):
+def read_mesh(path: str | os.PathLike[str]) -> Mesh:
     """Read a triangle mesh file with the reader ``files.formats`` names for its suffix:
     STL, PLY, OBJ or OFF through trimesh, VTK or VTP through VTK (the vtk extra)."""
     from ..files.formats import input_format
 
-    path = check_readable(path)
-    return input_format(path, ("mesh",)).load()(path)
+    readable = check_readable(path)
+    fmt = input_format(readable, ("mesh",))
+    assert fmt is not None  # check_readable refuses every other name
+    return fmt.load()(readable)
 
 
-def read_trimesh_file(path):
+def read_trimesh_file(path: str | os.PathLike[str]) -> Mesh:
     """A mesh file trimesh reads (STL, PLY, OBJ, OFF), as a Mesh named after the file."""
     import trimesh  # heavy: only when a mesh file is read
 
@@ -55,17 +67,21 @@ def read_trimesh_file(path):
     return from_trimesh(loaded, name=path.stem, source=str(path))
 
 
-def from_trimesh(tm, name="mesh", source=None):
+def from_trimesh(tm: Any, name: str = "mesh", source: str | None = None) -> Mesh:
     vertices = np.asarray(tm.vertices, dtype=np.float64)
     faces = np.asarray(tm.faces, dtype=np.int64)
-    return Mesh(vertices, faces, name=name, source=source)
+    # Mesh's own fields have no hints yet (source: str = None)
+    return Mesh(vertices, faces, name=name, source=source)  # type: ignore[arg-type]
 
 
-def from_arrays(vertices, faces, normals=None, name="mesh"):
-    return Mesh(np.asarray(vertices), np.asarray(faces), normals, name=name)
+def from_arrays(vertices: npt.ArrayLike, faces: npt.ArrayLike,
+                normals: npt.ArrayLike | None = None, name: str = "mesh") -> Mesh:
+    # Mesh's own fields have no hints yet (normals: np.ndarray = None)
+    return Mesh(np.asarray(vertices), np.asarray(faces), normals,  # type: ignore[arg-type]
+                name=name)
 
 
-def as_mesh(obj, name="mesh"):
+def as_mesh(obj: Any, name: str = "mesh") -> Mesh:
     """Accept a Mesh, a trimesh.Trimesh, a VTK or pyvista data set (or VTK algorithm),
     a (vertices, faces) pair or a file path."""
     from .vtk_mesh import from_vtk, is_vtk_object
@@ -79,5 +95,5 @@ def as_mesh(obj, name="mesh"):
     if hasattr(obj, "vertices") and hasattr(obj, "faces"):
         return from_trimesh(obj, name=name)
     if isinstance(obj, tuple) and len(obj) in (2, 3):
-        return from_arrays(*obj, name=name)
+        return from_arrays(obj[0], obj[1], obj[2] if len(obj) == 3 else None, name=name)
     raise InputError(f"cannot make a mesh from {type(obj).__name__}", name)

@@ -6,9 +6,15 @@ refuses a name it cannot write before any work is done; ``write_image``
 writes an (H, W, 3 or 4) uint8 array in that format, all or nothing.
 """
 
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 from ..files.atomic import atomic_output, check_output_path
@@ -16,7 +22,7 @@ from ..files.formats import output_format
 
 # Registry format name -> (Pillow format, save options).  Lossless where the format
 # allows: single-pixel dots must survive; JPEG is lossy by definition, so at high quality.
-PILLOW = {
+PILLOW: dict[str, tuple[str, dict[str, Any]]] = {
     "PNG": ("PNG", {}),
     "JPEG": ("JPEG", {"quality": 95, "subsampling": 0}),
     "TIFF": ("TIFF", {"compression": "tiff_deflate"}),
@@ -29,7 +35,8 @@ PILLOW = {
 STILL_KINDS = ("streamed image", "image")
 
 
-def pillow_format(path, kinds=STILL_KINDS):
+def pillow_format(path: str | os.PathLike[str],
+                  kinds: tuple[str, ...] = STILL_KINDS) -> tuple[str, dict[str, Any]]:
     """(Pillow format, save options) of the format ``path``'s extension names among
     ``kinds``; a one-line error if none can be written, or this Pillow cannot."""
     from PIL import Image, features
@@ -45,16 +52,16 @@ def pillow_format(path, kinds=STILL_KINDS):
     return name, options
 
 
-def check_image_output(path, kinds=STILL_KINDS):
+def check_image_output(path: str | os.PathLike[str], kinds: tuple[str, ...] = STILL_KINDS) -> Path:
     """Validate an image output before rendering: a writable place, a known format."""
-    path = check_output_path(path)
-    fmt = output_format(path, kinds + ("vector",))
+    checked: Path = check_output_path(path)
+    fmt = output_format(checked, kinds + ("vector",))
     if fmt.kind != "vector":
-        pillow_format(path, kinds)
-    return path
+        pillow_format(checked, kinds)
+    return checked
 
 
-def _rgb(image):
+def _rgb(image: npt.ArrayLike) -> np.ndarray:
     array = np.asarray(image)
     if array.dtype != np.uint8 or array.ndim != 3 or array.shape[2] not in (3, 4):
         raise ValueError(f"expected an (H, W, 3 or 4) uint8 image, got {array.dtype} "
@@ -62,7 +69,7 @@ def _rgb(image):
     return np.ascontiguousarray(array[..., :3])
 
 
-def write_image(path, image):
+def write_image(path: str | os.PathLike[str], image: npt.ArrayLike) -> Path:
     """Write an RGB(A) uint8 image as RGB in the format the name says, atomically."""
     from PIL import Image
 
@@ -73,7 +80,8 @@ def write_image(path, image):
     return path
 
 
-def write_animated_image(path, images, fps=15.0):
+def write_animated_image(path: str | os.PathLike[str], images: Iterable[npt.ArrayLike],
+                         fps: float = 15.0) -> Path:
     """Write frames as an animated GIF, WebP or PNG (APNG) as the name says, atomically.
 
     Pillow stores identical consecutive frames once, with their durations

@@ -52,7 +52,7 @@ class Anatomy:
     with names that differ from its own only by side or number)."""
 
     system: str
-    group: str = None
+    group: str | None = None
 
 
 def anatomy(name: str) -> Anatomy:
@@ -109,7 +109,7 @@ ORGAN_COLORS = (
 )
 
 
-def usual_color(name: str, system: str):
+def usual_color(name: str, system: str) -> tuple[float, float, float] | None:
     """The illustration colour for ``name`` of ``system``, or None (use the palette)."""
     if system == "organ":
         for pattern, color in ORGAN_COLORS:

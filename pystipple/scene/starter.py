@@ -19,11 +19,14 @@ import colorsys
 import math
 import os
 import re
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fnmatch import fnmatchcase
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 from .writer import toml_string
@@ -31,6 +34,13 @@ from ..volumes.label_census import label_bounds, label_census, labels_in_front
 from ..render.camera import DEFAULT_VIEW, VIEWS, Camera
 from .anatomy import FOCUS, SYSTEMS, anatomy, usual_color
 from .model import CameraSettings
+
+if TYPE_CHECKING:
+    from ..volumes.data_sets import LabelInfo
+    from .model import Scene
+
+Color = tuple[float, ...]
+PathArg = str | os.PathLike[str]
 
 FOCUS_WORDS = FOCUS  # the names that make a structure the focus
 MAX_STRUCTURES = 30
@@ -56,8 +66,8 @@ class Look:
     opacity: float = 1.0
     dot_opacity: float = 1.0
     line_width: float = 1.5
-    line_color: tuple = (0.0, 0.0, 0.0)
-    tone: dict = field(default_factory=dict)
+    line_color: Color = (0.0, 0.0, 0.0)
+    tone: dict[str, float] = field(default_factory=dict)
     ambient: float = 0.0  # light every part gets: fewer dots, a lighter stipple
 
 
@@ -91,31 +101,31 @@ LEGEND = """\
 # builds faster); visible = false hides a structure."""
 
 
-def palette(count):
+def palette(count: int) -> list[Color]:
     """``count`` distinct colours: hues a golden angle apart, mid saturation and value."""
     hues = (np.arange(count) * 0.618033988749895) % 1.0
     return [tuple(round(c, 3) for c in colorsys.hsv_to_rgb(h, 0.55, 0.9)) for h in hues]
 
 
-def group_key(name):
+def group_key(name: str) -> str:
     parts = [p for p in re.split(r"[_\-\s.]+", name) if p]
     kept = [p for p in parts if not SIDE_OR_NUMBER.match(p)]
     return (kept[0] if kept else parts[0] if parts else name).lower()
 
 
-def _toml(text):
+def _toml(text: object) -> str:
     return toml_string(str(text))
 
 
-def _vec(color):
+def _vec(color: Iterable[float]) -> str:
     return "[" + ", ".join(f"{c:.3g}" for c in color) + "]"
 
 
-def _number(value):
+def _number(value: float) -> str:
     return f"{value:.3g}"
 
 
-def _relative(path, base):
+def _relative(path: PathArg, base: PathArg | None) -> str:
     if base is None:
         return Path(path).resolve().as_posix()
     try:
@@ -124,7 +134,8 @@ def _relative(path, base):
         return Path(path).resolve().as_posix()
 
 
-def fitting_zoom(bounds, view=DEFAULT_VIEW, margin=FRAME_MARGIN):
+def fitting_zoom(bounds: npt.ArrayLike, view: str = DEFAULT_VIEW,
+                 margin: float = FRAME_MARGIN) -> float:
     """The scene's ``zoom`` that makes ``bounds`` fill a square frame seen from ``view``
     (after the scene's camera fits their bounding sphere), rounded down to 0.01."""
     camera = Camera(view_angle=CameraSettings.view_angle)
@@ -137,13 +148,13 @@ def fitting_zoom(bounds, view=DEFAULT_VIEW, margin=FRAME_MARGIN):
 class _Row:
     label: int
     name: str
-    color: tuple
+    color: Color
     system: str
-    group: str = None
+    group: str | None = None
 
 
-def _rows(present, table):
-    rows, needs_hue = [], []
+def _rows(present: Iterable[int], table: Mapping[int, LabelInfo]) -> list[_Row]:
+    found: list[tuple[int, str, Color | None, str, str | None]] = []  # colour None: a hue
     for label_id in present:
         info = table.get(label_id)
         name = info.name if info else f"label {label_id}"
@@ -155,25 +166,23 @@ def _rows(present, table):
             system = "organ"
         color = info.color if info and info.color else usual_color(name, system)
         if color is None and system == "focus":
-            color = FOCUS_COLORS[sum(r.system == "focus" for r in rows) % len(FOCUS_COLORS)]
-        row = _Row(label_id, name, color, system, kind.group if system == kind.system else None)
-        if color is None:
-            needs_hue.append(row)
-        rows.append(row)
-    for row, color in zip(needs_hue, palette(len(needs_hue))):
-        row.color = color
-    return rows
+            color = FOCUS_COLORS[sum(f[3] == "focus" for f in found) % len(FOCUS_COLORS)]
+        found.append((label_id, name, color, system,
+                      kind.group if system == kind.system else None))
+    hues = iter(palette(sum(f[2] is None for f in found)))
+    return [_Row(label_id, name, next(hues) if color is None else color, system, group)
+            for label_id, name, color, system, group in found]
 
 
-def _units(rows, grouped):
+def _units(rows: list[_Row], grouped: bool) -> list[tuple[str, list[_Row]]]:
     """(name, members) per structure, in the order of SYSTEMS."""
     if not grouped:
         units = [(r.name, [r]) for r in rows]
     else:
-        groups = {}
+        groups: dict[tuple[str, str], list[_Row]] = {}
         for r in rows:
-            key = (r.system, r.group) if r.group else (r.system, group_key(r.name))
-            groups.setdefault(key, []).append(r)
+            which = (r.system, r.group) if r.group else (r.system, group_key(r.name))
+            groups.setdefault(which, []).append(r)
         units = []
         for (system, key), members in groups.items():
             if members[0].group:
@@ -187,10 +196,11 @@ def _units(rows, grouped):
     return sorted(units, key=lambda u: SYSTEMS.index(u[1][0].system))
 
 
-def _selection(members, all_names):
+def _selection(members: list[_Row], all_names: Sequence[str]) -> str:
     """A label value for a group: names and name patterns where they pick exactly these
     labels, else ids."""
-    items, clusters = [], {}
+    items: list[str] = []
+    clusters: dict[str, list[_Row]] = {}
     for m in members:
         clusters.setdefault(group_key(m.name), []).append(m)
     for cluster in clusters.values():
@@ -213,8 +223,9 @@ def _selection(members, all_names):
     return items[0] if len(items) == 1 else "[" + ", ".join(items) + "]"
 
 
-def _structure_lines(name, system, color, selection, see_through, volume="seg",
-                     threshold=None, smooth=True):
+def _structure_lines(name: str, system: str, color: Iterable[float], selection: str | None,
+                     see_through: bool, volume: str = "seg", threshold: float | None = None,
+                     smooth: bool = True) -> list[str]:
     """The ``[[structure]]`` table of one structure in its system's look."""
     look = LOOKS[system]
     lines = ["[[structure]]", f"name = {_toml(name)}", f"volume = {_toml(volume)}"]
@@ -246,7 +257,7 @@ def _structure_lines(name, system, color, selection, see_through, volume="seg",
     return lines + [""]
 
 
-def _reaches(ct, base, level):
+def _reaches(ct: PathArg, base: Path | None, level: float) -> bool:
     from ..volumes.data_sets import resolve_source
 
     source = resolve_source(str(Path(ct).resolve()), ".", str(ct))
@@ -255,7 +266,8 @@ def _reaches(ct, base, level):
     return bool(np.nanmax(data) > level) and bool(np.nanmin(data) < level)
 
 
-def starter_scene(segmentation, scene_path, ct=None, labels=None):
+def starter_scene(segmentation: PathArg, scene_path: PathArg | None, ct: PathArg | None = None,
+                  labels: PathArg | None = None) -> tuple[str, int]:
     """The text of a starter scene for ``segmentation`` (a file or folder), to be written at
     ``scene_path``; ``labels``: a label table file to use instead of the file's own.
     Returns (text, number of structures)."""
@@ -347,37 +359,39 @@ def starter_scene(segmentation, scene_path, ct=None, labels=None):
     return "\n".join(lines) + "\n", len(units) + (ct is not None)
 
 
-def write_starter_scene(segmentation, output, ct=None, labels=None, force=False):
+def write_starter_scene(segmentation: PathArg, output: PathArg, ct: PathArg | None = None,
+                        labels: PathArg | None = None, force: bool = False) -> int:
     """Write the starter scene to ``output`` (a .toml file) atomically; it is checked by
     loading it first.  Returns the number of structures."""
     from ..files.atomic import atomic_output, check_output_path
     from .loader import load_scene
 
-    output = check_output_path(Path(output))
-    if output.suffix.lower() != ".toml":
-        raise InputError("a scene file's name ends in .toml", output)
-    if output.exists() and not force:
-        raise InputError("exists; pass --force to replace it", output)
-    text, count = starter_scene(segmentation, output, ct=ct, labels=labels)
-    with atomic_output(output) as tmp:
+    path: Path = check_output_path(Path(output))
+    if path.suffix.lower() != ".toml":
+        raise InputError("a scene file's name ends in .toml", path)
+    if path.exists() and not force:
+        raise InputError("exists; pass --force to replace it", path)
+    text, count = starter_scene(segmentation, path, ct=ct, labels=labels)
+    with atomic_output(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
         # the scene must load as written (from its own folder: relative paths)
         load_scene(tmp)
     return count
 
 
-def is_segmentation(path):
+def is_segmentation(path: PathArg) -> bool:
     """True for what ``render`` turns into a default scene: a label file or a folder
     (``files.formats``: a segmentation format; a folder that holds none is reported
     when it is read)."""
     from ..files.formats import input_format
 
-    path = Path(path)
-    found = input_format(path)
-    return path.is_dir() or (found is not None and found.kind == "segmentation")
+    folder_or_file = Path(path)
+    found = input_format(folder_or_file)
+    return folder_or_file.is_dir() or (found is not None and found.kind == "segmentation")
 
 
-def default_scene(segmentation, ct=None, labels=None):
+def default_scene(segmentation: PathArg, ct: PathArg | None = None,
+                  labels: PathArg | None = None) -> Scene:
     """The starter scene of ``segmentation``, loaded (absolute paths, nothing written
     beside the data); errors name the segmentation."""
     import tempfile

@@ -9,21 +9,22 @@ from __future__ import annotations
 import json
 import math
 import re
+from typing import Any
 
 BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 
 
-def _key(key) -> str:
-    key = str(key)
-    return key if BARE_KEY.fullmatch(key) else toml_string(key)  # "$" would let "a\n" pass
+def _key(key: object) -> str:
+    text = str(key)
+    return text if BARE_KEY.fullmatch(text) else toml_string(text)  # "$" would let "a\n" pass
 
 
-def toml_string(text) -> str:
+def toml_string(text: str) -> str:
     """A TOML basic string: JSON's escapes, plus DEL, which TOML refuses raw."""
     return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
 
 
-def _value(value) -> str:
+def _value(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, int):
@@ -44,17 +45,17 @@ def _value(value) -> str:
     raise TypeError(f"cannot write {type(value).__name__} to TOML")
 
 
-def _is_table_array(value) -> bool:
+def _is_table_array(value: Any) -> bool:
     return isinstance(value, list) and bool(value) and all(isinstance(v, dict) for v in value)
 
 
-def _sub_section(path, value) -> bool:
+def _sub_section(path: list[str], value: Any) -> bool:
     """Tables two levels down ([volumes.ct]) and tables of tables are sections; deeper
     tables are written inline."""
     return isinstance(value, dict) and (len(path) < 2 or _all_tables(value))
 
 
-def _section(lines, path, table):
+def _section(lines: list[str], path: list[str], table: dict[str, Any]) -> None:
     """Plain keys (and inline tables) first, then sub-tables, then arrays of tables."""
     plain = [(k, v) for k, v in table.items()
              if not _is_table_array(v) and not _sub_section(path, v)]
@@ -75,12 +76,12 @@ def _section(lines, path, table):
                 lines.append("")
 
 
-def _all_tables(value) -> bool:
+def _all_tables(value: Any) -> bool:
     """A table whose every value is a table is written as sub-sections ([volumes.ct])."""
     return bool(value) and all(isinstance(v, dict) for v in value.values())
 
 
-def scene_text(table: dict, header: str = "") -> str:
+def scene_text(table: dict[str, Any], header: str = "") -> str:
     """TOML text for a scene's tables (``tomllib.loads`` of it gives ``table`` back).
 
     Top-level tables become sections, tables of tables (``volumes``) their
