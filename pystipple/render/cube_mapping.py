@@ -120,7 +120,8 @@ def texel_dark(p: npt.ArrayLike, n: npt.ArrayLike, cube_size: float, grey: np.nd
     size = grey.shape[0]
     ij, f = texel_cell(uv, size)
 
-    def dark_at(col: np.ndarray, row: np.ndarray) -> np.ndarray:  # the texture tiles: a neighbour past its edge wraps
+    # the texture tiles: a neighbour past its edge wraps
+    def dark_at(col: np.ndarray, row: np.ndarray) -> np.ndarray:
         return grey[row % size, col % size].astype(np.float64) / 255.0 >= reach
 
     own = dark_at(ij[..., 0], ij[..., 1])

@@ -374,7 +374,8 @@ def foreign_egl_kept() -> Iterator[None]:
             _rebind_egl(saved)
 
 
-_living_osmesa: dict[int | None, int] = {}  # handle address -> context id, for pystipple's OSMesa contexts not yet destroyed
+# handle address -> context id, for pystipple's OSMesa contexts not yet destroyed
+_living_osmesa: dict[int | None, int] = {}
 _EGL_DRAW, _EGL_READ = 0x3059, 0x305A
 _egl_library: ctypes.CDLL | None = None
 _egl_guards = 0

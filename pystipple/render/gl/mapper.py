@@ -26,7 +26,8 @@ class MeshBuffers:
         from OpenGL.error import GLError as PyOpenGLError
 
         self.mapper = mapper
-        self._tone_buffers: dict[Hashable, int] = {}  # Tone.shape_key -> buffer of the tone_shape attribute
+        # Tone.shape_key -> buffer of the tone_shape attribute
+        self._tone_buffers: dict[Hashable, int] = {}
         self.names: tuple[int, ...] = tuple(int(b) for b in GL.glGenBuffers(2))
         self._index_type = (GL.GL_UNSIGNED_SHORT if mapper.index_data.dtype == np.uint16
                             else GL.GL_UNSIGNED_INT)
