@@ -16,7 +16,7 @@ _EXPORTS = {
     "ToneTexture": "texture.tone_texture", "default_texture": "texture.tone_texture",
     "Camera": "render.camera", "Light": "render.lighting", "Material": "render.lighting",
     "CubeLevels": "render.cube_size", "StippleMapper": "render.mapper", "Actor": "render.actor",
-    "Property": "render.actor", "Renderer": "render.renderer",
+    "Property": "render.property", "Renderer": "render.renderer",
     "OffscreenWindow": "render.gl.window", "StippleProgram": "render.gl.stipple_program",
     "create_context": "render.gl.context", "write_image": "output.images",
     "RenderOptions": "scene.options", "build_renderer": "scene.pipeline",
@@ -28,7 +28,7 @@ if TYPE_CHECKING:  # what type checkers and editors see; at run time names load 
     from .geometry.mesh import Mesh
     from .geometry.mesh_files import as_mesh, read_mesh
     from .output.images import write_image
-    from .render.actor import Actor, Property
+    from .render.actor import Actor
     from .render.camera import Camera
     from .render.cube_size import CubeLevels
     from .render.gl.context import create_context
@@ -36,6 +36,7 @@ if TYPE_CHECKING:  # what type checkers and editors see; at run time names load 
     from .render.gl.window import OffscreenWindow
     from .render.lighting import Light, Material
     from .render.mapper import StippleMapper
+    from .render.property import Property
     from .render.renderer import Renderer
     from .scene.options import RenderOptions
     from .scene.pipeline import build_renderer
