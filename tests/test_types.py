@@ -53,6 +53,7 @@ NOT_YET = (
     "render/__init__.py",
     "render/actor.py",
     "render/frame.py",
+    "render/lod.py",
     "render/mapper.py",
     "render/property.py",
     "render/renderer.py",
@@ -99,7 +100,8 @@ def test_mypy_finds_no_error_in_the_public_api(tmp_path):
     probe.write_text(UNTYPED_PROBE)
     status, lines = run_mypy(*(PACKAGE / m for m in PUBLIC_API), probe)
     errors = [line for line in lines if ": error:" in line]
-    in_package = [line for line in errors if not line.startswith(str(probe))]
+    # (by name: mypy's cache may give the folder of an earlier run's identical probe)
+    in_package = [line for line in errors if Path(line.split(":")[0]).name != probe.name]
     assert in_package == []
     assert status == 1
     # disallow_untyped_defs, then disallow_incomplete_defs; the typed function passes
