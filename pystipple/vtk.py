@@ -86,7 +86,7 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
         self._properties: dict[int, Property] = {}
         self._camera: Any = None  # a vtkCamera, a pystipple Camera or None
         self._camera_observer: int | None = None
-        self._background: tuple[float, ...] = (1.0, 1.0, 1.0)
+        self._background: tuple[float, float, float] = (1.0, 1.0, 1.0)
         self._light: Light | None = None
         self._texture: ToneTexture | None = None
         # port -> (what the mesh was made from, Actor)
@@ -180,10 +180,10 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
 
     def SetBackground(self, *values: Any) -> None:
         """The colour around the structures: ``(r, g, b)`` or ``r, g, b``, each in [0, 1]."""
-        rgb = tuple(float(c) for c in (values[0] if len(values) == 1 else values))
-        if len(rgb) != 3 or not all(0.0 <= c <= 1.0 for c in rgb):
-            raise InputError(f"expected three values in [0, 1], got {rgb}", "StippleImageFilter",
-                             "background")
+        from .render.color import check_color
+
+        rgb = check_color(values[0] if len(values) == 1 else values, "StippleImageFilter",
+                          "background")
         if rgb != self._background:
             self._background = rgb
             self.Modified()

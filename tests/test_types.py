@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[1]
 PACKAGE = REPO / "pystipple"
 
@@ -16,52 +18,52 @@ PUBLIC_API = (
     "vtk.py",
     "pyvista.py",
     "geometry/mesh_files.py",
-    "texture/tone_texture.py",
     "output/images.py",
+    "render/__init__.py",
+    "render/actor.py",
     "render/camera.py",
     "render/color.py",
     "render/compositing.py",
     "render/cube_mapping.py",
     "render/cube_size.py",
     "render/dot_passes.py",
-    "render/lighting.py",
-    "render/lines.py",
-    "render/platforms.py",
-    "render/projection.py",
-    "render/screen_box.py",
-    "render/styles.py",
-    "render/tiles.py",
-    "render/tone.py",
+    "render/frame.py",
+    "render/gl/__init__.py",
     "render/gl/context.py",
+    "render/gl/drawer.py",
     "render/gl/framebuffer.py",
     "render/gl/lines.py",
     "render/gl/mapper.py",
     "render/gl/program.py",
     "render/gl/resources.py",
+    "render/gl/split_window.py",
     "render/gl/stipple_program.py",
     "render/gl/texture.py",
+    "render/gl/tiled.py",
+    "render/gl/vector.py",
     "render/gl/window.py",
+    "render/lighting.py",
+    "render/lines.py",
+    "render/lod.py",
+    "render/platforms.py",
+    "render/projection.py",
+    "render/property.py",
+    "render/renderer.py",
+    "render/screen_box.py",
+    "render/styles.py",
+    "render/tiles.py",
+    "render/tone.py",
     "scene/anatomy.py",
     "scene/starter.py",
     "scene/writer.py",
+    "texture/tone_texture.py",
 )
 # Public modules whose hints are still to come (other work was changing them).
 NOT_YET = (
     "geometry/mesh.py",
     "output/vector.py",
     "output/write.py",
-    "render/__init__.py",
-    "render/actor.py",
-    "render/frame.py",
-    "render/lod.py",
     "render/mapper.py",
-    "render/property.py",
-    "render/renderer.py",
-    "render/gl/__init__.py",
-    "render/gl/drawer.py",
-    "render/gl/split_window.py",
-    "render/gl/tiled.py",
-    "render/gl/vector.py",
     "scene/__init__.py",
     "scene/build.py",
     "scene/loader.py",
@@ -136,3 +138,40 @@ def test_type_checkers_see_every_name_of_the_package_front():
     seen = {alias.name: node.module for node in guarded[0].body
             if isinstance(node, ast.ImportFrom) for alias in node.names}
     assert seen == pystipple._EXPORTS
+
+
+# -- what mypy found: Optional values and loose tuples that failed far from their cause ----
+def test_a_renderer_background_is_three_values_in_0_1():
+    # four values were taken and failed at the first draw (ctypes: "argument 5")
+    from pystipple.errors import InputError
+    from pystipple.render.renderer import Renderer
+
+    assert Renderer(background=[0, 0.5, 1]).background == (0.0, 0.5, 1.0)
+    for bad in ((1.0, 1.0, 1.0, 1.0), (1.0, 1.0), (2.0, 0.0, 0.0), "white"):
+        with pytest.raises(InputError) as caught:
+            Renderer(background=bad)
+        assert (caught.value.source, caught.value.field) == ("renderer", "background")
+
+
+def test_line_bias_of_an_actor_without_lines_says_so(sphere):
+    from pystipple.render.actor import Actor
+    from pystipple.render.camera import Camera
+    from pystipple.render.lines import Lines, line_bias
+
+    actor = Actor(sphere, name="ball")
+    with pytest.raises(ValueError, match="ball has no lines"):
+        line_bias(actor, Camera(), 100)  # was: 'NoneType' object has no attribute 'width'
+    camera = Camera(position=(0.0, 0.0, 10.0))
+    given = line_bias(actor, camera, 100, "crease", Lines(width=2.0))
+    assert given == pytest.approx((3.0 + 2.0) * camera.world_per_pixel(actor.center, 100))
+
+
+def test_cube_levels_have_no_edge_before_their_first_frame():
+    from pystipple.render.cube_size import CubeLevels
+
+    levels = CubeLevels(texture_screen_size=16.0)
+    with pytest.raises(RuntimeError, match="before the first update"):
+        levels.cube_size  # was: TypeError "must be real number, not NoneType"
+    levels.update(0.25)
+    assert levels.cube_size == 16.0 * 0.25
+    assert CubeLevels(start_cube_size=2.0).cube_size == 2.0

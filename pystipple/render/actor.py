@@ -1,7 +1,11 @@
 """Actor: a mapper (the prepared mesh) with a Property and its own cube levels across frames,
 and the level of detail it draws."""
 
+from __future__ import annotations
+
+import builtins
 import importlib.util
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -9,6 +13,12 @@ from ..geometry.mesh_files import as_mesh
 from .cube_size import CubeLevels
 from .mapper import StippleMapper
 from .property import Property
+
+if TYPE_CHECKING:
+    from ..surfaces.levels import LevelChain
+    from .camera import Camera
+    from .cube_size import CubeState
+    from .lod import LevelChoice
 
 # lod="auto": AUTO_LOD pixels for meshes of AUTO_MIN_FACES faces or more with
 # AUTO_FACES_PER_PIXEL or more faces per covered pixel, when pymeshlab is installed.
@@ -30,7 +40,8 @@ class Actor:
     disk (``surfaces.levels``).
     """
 
-    def __init__(self, mesh, property=None, name=None, **property_fields):
+    def __init__(self, mesh: Any, property: Property | None = None, name: str | None = None,
+                 **property_fields: Any) -> None:
         if isinstance(mesh, StippleMapper):
             self.mapper = mesh
         else:
@@ -39,20 +50,22 @@ class Actor:
         self.name = name or self.mesh.name
         if property is not None and property_fields:
             raise TypeError("give either a Property or property fields, not both")
-        self._levels = None
-        self._levels_made_from = None
+        self._levels: CubeLevels | None = None
+        self._levels_made_from: tuple[Any, ...] | None = None
         self.property = property if property is not None else Property(**property_fields)
         self.visible = True
-        self.last_state = None  # the CubeState of the last frame drawn
+        self.last_state: CubeState | None = None  # the CubeState of the last frame drawn
         self.drawn_mapper = self.mapper  # the mapper of the level the last frame drew
-        self.last_lod = None  # {"level", "faces", "error_px"} of that frame; None: LOD off
-        self.progress = None  # the level build's bar: None on a terminal only, False never
-        self._chain = None
-        self._level_mappers = {}
-        self._choice = None
+        # {"level", "faces", "error_px"} of that frame; None: LOD off
+        self.last_lod: dict[str, Any] | None = None
+        # the level build's bar: None on a terminal only, False never
+        self.progress: bool | None = None
+        self._chain: LevelChain | None = None
+        self._level_mappers: dict[int, StippleMapper] = {}
+        self._choice: LevelChoice | None = None
 
     # -- levels of detail --------------------------------------------------
-    def lod_epsilon(self, camera, width, height):
+    def lod_epsilon(self, camera: Camera, width: int, height: int) -> float | None:
         """The pixel error allowed this frame, or None (LOD off)."""
         lod = self._property.lod
         if lod is None or lod == "off":
@@ -67,7 +80,7 @@ class Actor:
         covered = covered_pixels(camera, self.bounds, width, height)
         return AUTO_LOD if self.mapper.face_count >= AUTO_FACES_PER_PIXEL * covered else None
 
-    def level_chain(self):
+    def level_chain(self) -> LevelChain:
         """The LevelChain of this actor's mesh (built, or read from disk, on first use)."""
         if self._chain is None:
             from ..surfaces.levels import LevelCache
@@ -78,7 +91,7 @@ class Actor:
             self._chain, _ = LevelCache().get_or_build(self.mesh, progress=bar)
         return self._chain
 
-    def level_mapper(self, index):
+    def level_mapper(self, index: int) -> StippleMapper:
         """The mapper of level ``index`` (0: the actor's own)."""
         if index == 0:
             return self.mapper
@@ -89,7 +102,7 @@ class Actor:
                 carried_from=(self.mapper, level.source_vertex))
         return self._level_mappers[index]
 
-    def choose_detail(self, camera, width, height):
+    def choose_detail(self, camera: Camera, width: int, height: int) -> StippleMapper:
         """Pick this frame's level (``drawn_mapper``, ``last_lod``)."""
         epsilon = self.lod_epsilon(camera, width, height)
         if epsilon is None:
@@ -107,14 +120,14 @@ class Actor:
         return self.drawn_mapper
 
     @property
-    def bounds(self):
+    def bounds(self) -> np.ndarray:
         return self.mapper.bounds
 
     @property
-    def center(self):
+    def center(self) -> np.ndarray:
         return self.mapper.anchor
 
-    def levels(self, texture_size):
+    def levels(self, texture_size: int) -> CubeLevels:
         """The per-actor cube-level state, made anew when its settings change."""
         made_from = self._property.level_settings(texture_size)
         if self._levels is None or made_from != self._levels_made_from:
@@ -124,29 +137,30 @@ class Actor:
             self._levels_made_from = made_from
         return self._levels
 
-    def reset_levels(self):
+    def reset_levels(self) -> None:
         """Forget the cube size, so the next frame sizes cubes afresh (inverse mapping)."""
         if self._levels is not None:
             self._levels.reset()
 
     @property
-    def grid_shift(self):
+    def grid_shift(self) -> np.ndarray:
         """Anchor minus grid origin: what the shader's cube offset is taken of."""
         origin = self._property.grid_origin
         return np.zeros(3) if origin is None else self.mapper.anchor - np.asarray(origin, float)
 
-    def model_matrix(self):
+    def model_matrix(self) -> np.ndarray:
         m = np.eye(4)
         m[:3, 3] = self.mapper.anchor
         return m
 
-    def _get_property(self):
+    # Defined last: inside the class body the name hides the builtin.
+    @builtins.property
+    def property(self) -> Property:
+        """The actor's Property (frozen)."""
         return self._property
 
-    def _set_property(self, value):
+    @property.setter
+    def property(self, value: Property) -> None:
         if not isinstance(value, Property):
             raise TypeError(f"an actor's property must be a Property, got {type(value).__name__}")
         self._property = value
-
-    # Defined last: inside the class body the name would hide the builtin.
-    property = property(_get_property, _set_property, doc="The actor's Property (frozen).")

@@ -15,6 +15,7 @@ in ``Renderer.actors`` (0 where no surface covers the pixel);
 
 from __future__ import annotations
 
+import builtins
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -26,6 +27,7 @@ if TYPE_CHECKING:  # annotations only
     from .cube_size import CubeState
     from .lighting import Light
     from .lines import Lines
+    from .mapper import StippleMapper
     from .property import Property
     from .tiles import Tile
 
@@ -53,24 +55,26 @@ class SurfaceDraw:
     index: int  # in Renderer.actors
     property: Property  # the actor's, when the frame was planned
     style: str  # the program's style (an actor's own, or the pass's: attributes, ...)
-    defines: tuple  # the program's #defines (styles.shader_defines)
+    defines: tuple[str, ...]  # the program's #defines (styles.shader_defines)
     texture: ToneTexture
     state: CubeState
     modelview: np.ndarray
     faces: str = "all"  # FACES: culled to front or back faces, or none culled
-    ranges: Any = None  # (first, count) triangle runs (mapper.draw_ranges), None: all
-    depth_range: tuple | None = None  # of depth cueing, when the tone has depth
+    # (first, count) triangle runs (mapper.draw_ranges), None: all
+    ranges: tuple[np.ndarray, np.ndarray] | None = None
+    depth_range: tuple[float, float] | None = None  # of depth cueing, when the tone has depth
     round_dots: bool = False
     colour: bool = True  # False: into depth alone
     record: bool = True  # this draw reports the actor in the frame's records
-    mapper: Any = None  # the level of detail drawn (None: the actor's own mapper)
-    lod: dict | None = None  # that level's faces and projected error (None: LOD off)
+    mapper: StippleMapper | None = None  # the level of detail drawn (None: the actor's own)
+    lod: dict[str, Any] | None = None  # that level's faces and projected error (None: LOD off)
 
-    @property
-    def drawn_mapper(self):
+    # builtins.property: the field "property" above hides the name for type checkers
+    @builtins.property
+    def drawn_mapper(self) -> StippleMapper:
         return self.actor.mapper if self.mapper is None else self.mapper
 
-    @property
+    @builtins.property
     def actor_id(self) -> int:
         return actor_id(self.index)
 
@@ -79,7 +83,7 @@ class SurfaceDraw:
 class SurfacePass:
     """Surface draws with one blend and depth-write setting."""
 
-    draws: tuple
+    draws: tuple[SurfaceDraw, ...]
     blend: bool = False  # translucent: alpha blending, depth writes off
     name: str = "opaque"
 
@@ -92,9 +96,9 @@ class LineDraw:
     index: int
     lines: Lines
     modelview: np.ndarray
-    view: dict  # what the segments need of the camera (render.lines.frame_view)
+    view: dict[str, np.ndarray]  # what the segments need of the camera (lines.frame_view)
     per_pixel: float  # object length of a pixel at the actor's anchor
-    bias: dict  # line kind -> depth pull (render.lines.depth_bias)
+    bias: dict[str, float]  # line kind -> depth pull (render.lines.depth_bias)
 
 
 @dataclass(frozen=True)
@@ -103,10 +107,10 @@ class LinePass:
     tested against opaque depth only; ``depth_first``: translucent actors whose depth
     goes in (no colour) before their own lines."""
 
-    lines: tuple  # LineDraw
+    lines: tuple[LineDraw, ...]
     through: bool = False
-    depth_first: tuple = ()  # (actor, modelview) pairs
-    lines_after: tuple = ()  # LineDraw of translucent actors, after their depth
+    depth_first: tuple[tuple[Actor, np.ndarray], ...] = ()  # (actor, modelview) pairs
+    lines_after: tuple[LineDraw, ...] = ()  # of translucent actors, after their depth
     near: float = 0.01
     orthographic: bool = False
 
@@ -119,13 +123,13 @@ class Frame:
     height: int
     projection: np.ndarray
     view: np.ndarray
-    clear: tuple
-    passes: tuple  # SurfacePass and LinePass, drawn in order
-    light: Light = None
+    clear: tuple[float, float, float, float]
+    passes: tuple[SurfacePass | LinePass, ...]  # drawn in order
+    light: Light | None = None
     tile: Tile | None = None
     line_height: int = 0  # pixels of the whole image, which line lengths are measured in
 
-    def line_draws(self) -> list:
+    def line_draws(self) -> list[LineDraw]:
         """Every LineDraw of the frame (their segments can be worked out before drawing)."""
         return [d for p in self.passes if isinstance(p, LinePass)
                 for d in p.lines + p.lines_after]
@@ -145,13 +149,14 @@ class DrawRecord:
     ratio: float
     blend_weight: float
     dots: str
-    lines: dict = field(default=None)
-    lod: dict = field(default=None)  # the level of detail drawn: level, faces, error_px
+    lines: dict[str, int] | None = field(default=None)  # segments per line kind
+    lod: dict[str, Any] | None = field(default=None)  # the level drawn: level, faces, error_px
 
-    def as_dict(self) -> dict:
-        out = {"actor": self.actor, "faces": self.faces, "drawn_faces": self.drawn_faces,
-               "style": self.style, "cube_size": self.cube_size, "level": self.level,
-               "ratio": self.ratio, "blend_weight": self.blend_weight, "dots": self.dots}
+    def as_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "actor": self.actor, "faces": self.faces, "drawn_faces": self.drawn_faces,
+            "style": self.style, "cube_size": self.cube_size, "level": self.level,
+            "ratio": self.ratio, "blend_weight": self.blend_weight, "dots": self.dots}
         if self.lines is not None:
             out["lines"] = self.lines
         if self.lod is not None:

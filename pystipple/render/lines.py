@@ -223,6 +223,8 @@ def line_bias(actor: Actor, camera: Camera, height: float, kind: str = "silhouet
         b = actor.bounds
         radius = 0.5 * float(np.linalg.norm(b[1] - b[0]))
     lines = actor.property.lines if lines is None else lines
+    if lines is None:
+        raise ValueError(f"{actor.name} has no lines: give the Lines to pull")
     return depth_bias(lines, camera, actor.mapper.anchor, height, radius)
 
 

@@ -30,12 +30,16 @@ not make the picture flicker between two levels.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Any
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import InputError
+
+if TYPE_CHECKING:
+    from .camera import Camera
 
 DEFAULT_HYSTERESIS = 1.25
 
@@ -47,13 +51,14 @@ def nearest_distance(eye: np.ndarray, bounds: np.ndarray) -> float:
     return float(np.linalg.norm(e - np.clip(e, b[0], b[1])))
 
 
-def corner_angle(camera, width: int, height: int) -> float:
+def corner_angle(camera: Camera, width: int, height: int) -> float:
     """Angle (radians) between the view axis and the frustum's corner ray."""
     t = math.tan(math.radians(camera.view_angle) / 2.0)
     return math.atan(t * math.hypot(1.0, width / height))
 
 
-def projected_error(camera, bounds: np.ndarray, error: float, width: int, height: int) -> float:
+def projected_error(camera: Camera, bounds: np.ndarray, error: float, width: int,
+                    height: int) -> float:
     """Pixels that an object-space ``error`` can span anywhere in ``bounds`` (module text)."""
     error = float(error)
     if error <= 0.0:
@@ -73,7 +78,7 @@ def projected_error(camera, bounds: np.ndarray, error: float, width: int, height
     return k * (math.tan(phi + alpha) - math.tan(phi))
 
 
-def covered_pixels(camera, bounds: np.ndarray, width: int, height: int) -> float:
+def covered_pixels(camera: Camera, bounds: np.ndarray, width: int, height: int) -> float:
     """Pixels of the viewport the box ``bounds`` can cover (its projected corners' box;
     the whole viewport when a corner lies behind the eye)."""
     from .camera import box_corners
@@ -89,7 +94,7 @@ def covered_pixels(camera, bounds: np.ndarray, width: int, height: int) -> float
                                                                0.0))
 
 
-def check_epsilon(epsilon, where: str = "lod", field: str = "lod") -> float:
+def check_epsilon(epsilon: Any, where: str = "lod", field: str = "lod") -> float:
     """A positive finite pixel count."""
     if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float)) \
             or not (math.isfinite(epsilon) and epsilon > 0.0):
@@ -98,7 +103,8 @@ def check_epsilon(epsilon, where: str = "lod", field: str = "lod") -> float:
     return float(epsilon)
 
 
-def coarsest_within(errors: Sequence[float], camera, bounds, width: int, height: int,
+def coarsest_within(errors: Sequence[float], camera: Camera, bounds: np.ndarray, width: int,
+                    height: int,
                     limit: float) -> int:
     """Index of the coarsest level (errors not decreasing) projecting at most ``limit`` px."""
     chosen = 0
@@ -119,20 +125,20 @@ class LevelPick:
 class LevelChoice:
     """Per-actor choice of level across frames, with hysteresis (module text)."""
 
-    def __init__(self, errors: Sequence[float], epsilon: float,
+    def __init__(self, errors: Iterable[float], epsilon: float,
                  hysteresis: float = DEFAULT_HYSTERESIS) -> None:
-        errors = [float(e) for e in errors]
-        if not errors or errors[0] != 0.0 or any(b < a for a, b in zip(errors, errors[1:])):
-            raise InputError(f"level errors must start at 0 and not decrease, got {errors}",
+        values = [float(e) for e in errors]
+        if not values or values[0] != 0.0 or any(b < a for a, b in zip(values, values[1:])):
+            raise InputError(f"level errors must start at 0 and not decrease, got {values}",
                              "lod", "errors")
         if not (math.isfinite(hysteresis) and hysteresis >= 1.0):
             raise InputError(f"must be a number >= 1, got {hysteresis!r}", "lod", "hysteresis")
-        self.errors = errors
+        self.errors = values
         self.epsilon = check_epsilon(epsilon)
         self.hysteresis = float(hysteresis)
-        self.current = None
+        self.current: int | None = None
 
-    def update(self, camera, bounds, width: int, height: int) -> LevelPick:
+    def update(self, camera: Camera, bounds: np.ndarray, width: int, height: int) -> LevelPick:
         """The level for this frame (and remember it)."""
         errors = self.errors
         current = self.current

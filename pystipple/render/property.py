@@ -1,8 +1,11 @@
 """Property: how an actor looks; frozen and validated when made (``replace()`` for variants)."""
 
+from __future__ import annotations
+
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Literal
 
 from ..errors import InputError
 from ..texture.tone_texture import ToneTexture
@@ -13,10 +16,18 @@ from .styles import (DEFAULT_DOT_SHAPE, DEFAULT_HIT, ROUND_DOT_MIN_PX, check_dot
                      check_hit, check_style, uses_texture)
 from .tone import Tone
 
+if TYPE_CHECKING:
+    from .cube_size import CubeState
+
+# True, False or "octave" (cube_size.CubeLevels); None: the default for the use
+Blend = bool | str | None
+# A pixel error (render.lod), "auto", "off" or None (off)
+Lod = float | Literal["auto", "off"] | None
+
 BLENDS = (None, True, False, "octave")
 
 
-def check_lod(value, where="property", field="lod"):
+def check_lod(value: Any, where: str = "property", field: str = "lod") -> Lod:
     """None (unset: off), "off", "auto", or a positive number of pixels (a float)."""
     if value is None or value == "auto":
         return value
@@ -32,31 +43,33 @@ class Property:
     """Style, colour and opacities (in [0, 1]), material, texture and cube-size settings."""
 
     style: str = "stipple"
-    color: tuple = (1.0, 1.0, 1.0)
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
     opacity: float = 1.0
     dot_opacity: float = 1.0
     material: Material = field(default_factory=Material)
-    texture: ToneTexture = None  # None: the renderer's texture
-    texture_screen_size: float = None  # T_s in px; None: 1 px per texel (sequences: 2)
-    cube_size: float = None  # fixed cube edge in object units; None: automatic
+    texture: ToneTexture | None = None  # None: the renderer's texture
+    texture_screen_size: float | None = None  # T_s in px; None: 1 px per texel (sequences: 2)
+    cube_size: float | None = None  # fixed cube edge in object units; None: automatic
     # The automatic edge's first value (object units) instead of T_s mapped back on the
     # first frame; levels split and merge from it.  None: inverse mapping.
-    start_cube_size: float = None
+    start_cube_size: float | None = None
     # Blend levels near a split or merge (True), over the whole octave ("octave",
     # see cube_size), or not (False); None: True, and "octave" in a zooming
     # frame sequence (analysis.animation.sequence_property).
-    blend: object = None
-    grid_origin: tuple = None  # where the cube grid starts; None: the mesh's anchor
+    blend: Blend = None
+    # where the cube grid starts; None: the mesh's anchor
+    grid_origin: tuple[float, float, float] | None = None
     hit: str = DEFAULT_HIT  # where the line meets the cube side: see styles.HITS
-    lines: Lines = None  # silhouettes and feature lines; None: no line pass
-    tone: Tone = None  # tone from shape (occlusion, curvature, depth); None: reflection only
+    lines: Lines | None = None  # silhouettes and feature lines; None: no line pass
+    # tone from shape (occlusion, curvature, depth); None: reflection only
+    tone: Tone | None = None
     dot_shape: str = DEFAULT_DOT_SHAPE  # "round" or "square" at 2 px per texel and more
     # Levels of detail: the largest error in pixels a simplified level may show (see
     # render.lod), "auto" (actor.AUTO_LOD for meshes with many faces per covered pixel:
     # the command line's and scenes' default), or None / "off": every face, as before.
-    lod: object = None
+    lod: Lod = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         check_style(self.style)
         object.__setattr__(self, "lines", Lines.of(self.lines))
         object.__setattr__(self, "tone", Tone.of(self.tone))
@@ -98,23 +111,24 @@ class Property:
                                  "property", "grid_origin")
             object.__setattr__(self, "grid_origin", origin)
 
-    def replace(self, **changes):
+    def replace(self, **changes: Any) -> Property:
         """A copy with ``changes`` applied (validated like a new one)."""
         return dataclasses.replace(self, **changes)
 
     @property
-    def translucent(self):
+    def translucent(self) -> bool:
         if self.style == "shade":
             return self.opacity < 1.0
         return self.opacity < 1.0 or self.dot_opacity < 1.0
 
-    def level_settings(self, texture_size):
+    def level_settings(self, texture_size: int
+                       ) -> tuple[float, float | None, bool | str, float | None]:
         """What the per-actor cube levels are made from: a change here starts them afresh."""
         blend = True if self.blend is None else self.blend
         return (self.texture_screen_size or float(texture_size), self.cube_size, blend,
                 self.start_cube_size)
 
-    def round_dots(self, texture_size, state):
+    def round_dots(self, texture_size: int, state: CubeState) -> bool:
         """Whether this frame's dots are discs: asked for, and a texel spans at least
         ROUND_DOT_MIN_PX pixels by T_s, so that a zoom never flips the shape (a fixed
         cube edge without T_s is measured on ``state``, the frame's CubeState)."""

@@ -11,12 +11,14 @@ outermost-first (farthest corner first), then front faces innermost-first
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .actor import Actor
 from .camera import Camera, box_corners
+from .color import check_color
 from .cube_size import CubeState
 from .frame import Frame, LineDraw, LinePass, SurfaceDraw, SurfacePass
 from .lighting import Light
@@ -24,6 +26,10 @@ from .lines import frame_view, line_bias
 from .styles import MEASUREMENT_STYLE, shader_defines
 from .tiles import Tile
 from .tone import depth_range
+
+if TYPE_CHECKING:
+    from ..texture.tone_texture import ToneTexture
+    from .mapper import StippleMapper
 
 
 class Renderer:
@@ -38,8 +44,9 @@ class Renderer:
     while the surfaces draw).
     """
 
-    def __init__(self, background: Sequence[float] = (1.0, 1.0, 1.0), texture=None) -> None:
-        self.background = tuple(float(c) for c in background)
+    def __init__(self, background: Sequence[float] = (1.0, 1.0, 1.0),
+                 texture: ToneTexture | None = None) -> None:
+        self.background = check_color(background, "renderer", "background")
         self.title = ""  # what the picture shows (an output's metadata)
         self.camera = Camera()
         self.light = Light()
@@ -49,11 +56,12 @@ class Renderer:
         self.cluster_culling = True
         self.front_to_back = True
         self.overlap_lines = True
-        self.last_frame: list[dict] = []  # what the last whole frame drew, per actor
-        self._bounds_of = None  # (visible mappers, bounds): bounds change with them only
+        self.last_frame: list[dict[str, Any]] = []  # what the last whole frame drew, per actor
+        # (visible mappers, bounds): bounds change with them only
+        self._bounds_of: tuple[tuple[StippleMapper, ...], np.ndarray] | None = None
 
     @property
-    def texture(self):
+    def texture(self) -> ToneTexture:
         if self._texture is None:
             from ..texture.tone_texture import default_texture
 
@@ -61,10 +69,10 @@ class Renderer:
         return self._texture
 
     @texture.setter
-    def texture(self, value) -> None:
+    def texture(self, value: ToneTexture | None) -> None:
         self._texture = value
 
-    def add_actor(self, actor, **property_fields) -> Actor:
+    def add_actor(self, actor: Any, **property_fields: Any) -> Actor:
         """Add ``actor`` (or a mesh, made into one with ``property_fields``).  Names are
         made unique (``name (2)``), so records, SVG groups and scene files can use them."""
         if not isinstance(actor, Actor):
@@ -100,7 +108,7 @@ class Renderer:
             actor.reset_levels()
         return self.camera
 
-    def advance_levels(self, height: int, width: int | None = None) -> dict:
+    def advance_levels(self, height: int, width: int | None = None) -> dict[int, CubeState]:
         """Fit the clipping range, advance every visible actor's cube levels by one frame and
         pick the level of detail it draws (``Actor.choose_detail``; ``width`` defaults to
         ``height``).
@@ -111,7 +119,7 @@ class Renderer:
         """
         if self.auto_clipping:
             self.camera.reset_clipping_range(self.bounds())
-        states = {}
+        states: dict[int, CubeState] = {}
         for actor in self.actors:
             if actor.visible:
                 texture = actor.property.texture or self.texture
@@ -129,8 +137,8 @@ class Renderer:
         return tile.crop(self.camera.projection_matrix(tile.image_width / tile.image_height))
 
     def plan(self, width: int, height: int, style: str | None = None,
-             part: tuple | None = None, states: dict | None = None, tile: Tile | None = None,
-             blank: bool = False) -> Frame:
+             part: tuple[int, int] | None = None, states: dict[int, CubeState] | None = None,
+             tile: Tile | None = None, blank: bool = False) -> Frame:
         """The frame the renderer draws at ``width`` x ``height``.
 
         ``style`` overrides every actor's style (``attributes`` for the
@@ -154,11 +162,12 @@ class Renderer:
         translucent = [(k, a) for k, a in visible
                        if not measuring and a.property.translucent]
 
-        def surface(k, actor, faces="all", skip_back=False, sliced=None, record=True):
+        def surface(k: int, actor: Actor, faces: str = "all", skip_back: bool = False,
+                    sliced: tuple[int, int] | None = None, record: bool = True) -> SurfaceDraw:
             return self.surface_draw(k, actor, view, style, states[id(actor)], bounds,
                                      faces, skip_back, sliced, blank=blank, record=record)
 
-        passes = []
+        passes: list[SurfacePass | LinePass] = []
         draws = []
         for k, actor in opaque:
             cull = actor.mapper.closed and not measuring
@@ -191,7 +200,7 @@ class Renderer:
 
     def surface_draw(self, index: int, actor: Actor, view: np.ndarray, style: str | None,
                      state: CubeState, bounds: np.ndarray, faces: str = "all",
-                     skip_back_clusters: bool = False, part: tuple | None = None,
+                     skip_back_clusters: bool = False, part: tuple[int, int] | None = None,
                      blank: bool = False, colour: bool = True,
                      record: bool = True) -> SurfaceDraw:
         """One actor's draw: its program's features, uniforms and triangle runs.
@@ -228,7 +237,9 @@ class Renderer:
                            depth_range(bounds, view) if prop.tone is not None else None,
                            round_dots, colour, record, mapper, actor.last_lod)
 
-    def _line_pass(self, opaque, translucent, through, view, height):
+    def _line_pass(self, opaque: Iterable[tuple[int, Actor]],
+                   translucent: Iterable[tuple[int, Actor]], through: bool, view: np.ndarray,
+                   height: int) -> LinePass:
         """The lines of opaque actors whose ``Lines.through`` is ``through``; with
         ``through``, the translucent actors' depth and then their own lines too."""
         cam = self.camera
@@ -236,8 +247,9 @@ class Renderer:
                  and a.property.lines.through == through]
         lined_translucent = [(k, a) for k, a in translucent if a.property.lines is not None]
 
-        def line_draw(k, actor):
+        def line_draw(k: int, actor: Actor) -> LineDraw:
             lines = actor.property.lines
+            assert lines is not None  # only actors with lines are lined
             seen, per_pixel = frame_view(lines, cam, actor.mapper.anchor, height)
             bias = {kind: line_bias(actor, cam, height, kind) for kind in lines.kinds}
             return LineDraw(actor, k, lines, view @ actor.model_matrix(), seen, per_pixel, bias)
@@ -249,5 +261,6 @@ class Renderer:
                         cam.near, cam.orthographic)
 
 
-def _corner_distance(bounds, eye, pick):
+def _corner_distance(bounds: np.ndarray, eye: np.ndarray,
+                     pick: Callable[[np.ndarray], Any]) -> float:
     return float(pick(np.linalg.norm(box_corners(bounds) - eye, axis=1)))

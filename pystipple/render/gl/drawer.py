@@ -9,11 +9,18 @@ frames through these same functions (``tiled``, ``split_window``,
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 from ..frame import DrawRecord, Frame, LinePass, SurfaceDraw, SurfacePass
 from .lines import draw_line_pass, start_segments
 
+if TYPE_CHECKING:
+    from ..lighting import Light
+    from .resources import GLResources
 
-def begin_pass(width: int, height: int, clear_color) -> None:
+
+def begin_pass(width: int, height: int, clear_color: Sequence[float]) -> None:
     """Viewport, cleared colour and depth, and the fixed state every pass starts from;
     the projection matrix is left current for the caller to load."""
     from OpenGL import GL
@@ -30,7 +37,8 @@ def begin_pass(width: int, height: int, clear_color) -> None:
     GL.glMatrixMode(GL.GL_PROJECTION)
 
 
-def draw_frame(frame: Frame, resources, overlap_lines: bool = True) -> list[DrawRecord]:
+def draw_frame(frame: Frame, resources: GLResources,
+               overlap_lines: bool = True) -> list[DrawRecord]:
     """Draw ``frame`` into the bound framebuffer; returns what it drew of each actor.
 
     ``resources`` is the GLResources of the current context (a window's
@@ -43,8 +51,8 @@ def draw_frame(frame: Frame, resources, overlap_lines: bool = True) -> list[Draw
     GL.glLoadMatrixd(frame.projection.T)
     line_draws = frame.line_draws()
     pending = start_segments(resources, line_draws) if overlap_lines and line_draws else None
-    records = []
-    counts = {}
+    records: list[DrawRecord] = []
+    counts: dict[int, dict[str, int]] = {}
     for p in frame.passes:
         if isinstance(p, LinePass):
             counts.update(draw_line_pass(p, resources, pending))
@@ -57,7 +65,8 @@ def draw_frame(frame: Frame, resources, overlap_lines: bool = True) -> list[Draw
     return records
 
 
-def draw_surface_pass(surface_pass: SurfacePass, resources, light) -> list[DrawRecord]:
+def draw_surface_pass(surface_pass: SurfacePass, resources: GLResources,
+                      light: Light | None) -> list[DrawRecord]:
     """Draw a pass's surfaces; returns the records of the draws that report."""
     from OpenGL import GL
 
@@ -66,7 +75,7 @@ def draw_surface_pass(surface_pass: SurfacePass, resources, light) -> list[DrawR
         GL.glBlendFuncSeparate(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA,
                                GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
         GL.glDepthMask(GL.GL_FALSE)
-    records = []
+    records: list[DrawRecord] = []
     try:
         for draw in surface_pass.draws:
             culled = draw.faces != "all"
@@ -95,7 +104,7 @@ def draw_surface_pass(surface_pass: SurfacePass, resources, light) -> list[DrawR
     return records
 
 
-def draw_surface(draw: SurfaceDraw, resources, light) -> int:
+def draw_surface(draw: SurfaceDraw, resources: GLResources, light: Light | None) -> int:
     """One actor's triangles with its program and uniforms; returns the faces sent."""
     from OpenGL import GL
 
@@ -114,8 +123,8 @@ def draw_surface(draw: SurfaceDraw, resources, light) -> int:
                                 tone=prop.tone, depth_range=draw.depth_range)
     buffers = resources.mesh(mapper)
     attribute = None
-    location = program.tone_location() if prop.tone is not None else -1
-    if location >= 0:  # tone from shape: its terms made and uploaded once
-        attribute = (location, buffers.tone_buffer(prop.tone.shape_key,
-                                                   mapper.tone_shape(prop.tone)))
+    tone = prop.tone
+    location = program.tone_location() if tone is not None else -1
+    if tone is not None and location >= 0:  # tone from shape: its terms made and uploaded once
+        attribute = (location, buffers.tone_buffer(tone.shape_key, mapper.tone_shape(tone)))
     return buffers.draw(draw.ranges, attribute)

@@ -8,11 +8,19 @@ projection and the same cube levels), and the parts are merged by depth
 depends on drawing order, are drawn whole by the first context.
 """
 
+from __future__ import annotations
+
 import os
 from concurrent.futures import ThreadPoolExecutor
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from ..compositing import composite_by_depth
 from .window import OffscreenWindow
+
+if TYPE_CHECKING:
+    from ..renderer import Renderer
 
 # Faces a frame must hold before two contexts beat one: measured on Table 1's meshes (Intel
 # Xeon, 2 cores, llvmpipe, 512 x 512) the split lost below about 170k faces and won 1.10-1.14x
@@ -20,7 +28,7 @@ from .window import OffscreenWindow
 SPLIT_MIN_FACES = 250_000
 
 
-def usable_cores():
+def usable_cores() -> int:
     """Cores this process may run on (its CPU affinity where the OS tells it)."""
     try:
         return len(os.sched_getaffinity(0))
@@ -28,7 +36,7 @@ def usable_cores():
         return os.cpu_count() or 1
 
 
-def load_average():
+def load_average() -> float:
     """The system's one-minute load average (0 where the OS does not tell)."""
     try:
         return os.getloadavg()[0]
@@ -36,7 +44,8 @@ def load_average():
         return 0.0
 
 
-def split_pays(renderer, cores=None, load=None, min_faces=SPLIT_MIN_FACES):
+def split_pays(renderer: Renderer, cores: int | None = None, load: float | None = None,
+               min_faces: int = SPLIT_MIN_FACES) -> bool:
     """Whether a SplitWindow of two parts should draw ``renderer``'s frames (GL-free).
 
     Only opaque scenes split; their visible faces must reach ``min_faces``,
@@ -54,7 +63,8 @@ def split_pays(renderer, cores=None, load=None, min_faces=SPLIT_MIN_FACES):
 
 
 class SplitWindow:
-    def __init__(self, width=512, height=None, parts=2, platform=None):
+    def __init__(self, width: int = 512, height: int | None = None, parts: int = 2,
+                 platform: str | None = None) -> None:
         if parts < 1:
             raise ValueError(f"parts must be at least 1, got {parts}")
         height = width if height is None else height
@@ -64,13 +74,13 @@ class SplitWindow:
         self.windows = [t.submit(OffscreenWindow, width, height, platform).result()
                         for t in self._threads]
 
-    def splits(self, renderer):
+    def splits(self, renderer: Renderer) -> bool:
         """Whether a frame of ``renderer`` is drawn in parts (no translucent actor)."""
         visible = [a for a in renderer.actors if a.visible]
         return self.parts > 1 and bool(visible) and not any(a.property.translucent
                                                             for a in visible)
 
-    def render(self, renderer):
+    def render(self, renderer: Renderer) -> np.ndarray:
         """Draw a frame; return it as an (H, W, 4) uint8 array, top row first."""
         if not self.splits(renderer):
             return self._threads[0].submit(self.windows[0].render, renderer).result()
@@ -85,13 +95,13 @@ class SplitWindow:
         renderer.last_frame = [r.as_dict() for r in records]
         return image
 
-    def close(self):
+    def close(self) -> None:
         for thread, window in zip(self._threads, self.windows):
             thread.submit(window.close).result()
             thread.shutdown()
 
-    def __enter__(self):
+    def __enter__(self) -> SplitWindow:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()

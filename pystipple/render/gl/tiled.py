@@ -4,11 +4,23 @@ The cube states are set once for the whole image (``Renderer.advance_levels``)
 before the first tile, so tiles differ only in the cut of the projection.
 """
 
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..tiles import split
 from .drawer import draw_frame
 from .window import check_gl_errors, gl_call_errors
+
+if TYPE_CHECKING:
+    from ..cube_size import CubeState
+    from ..frame import DrawRecord, Frame
+    from ..renderer import Renderer
+    from ..tiles import Tile
+    from .window import OffscreenWindow
 
 DEFAULT_TILE = 2048
 
@@ -16,12 +28,14 @@ DEFAULT_TILE = 2048
 class TileTarget:
     """A framebuffer of at most ``side`` x ``side`` pixels in ``window``'s context."""
 
-    def __init__(self, window, side, colors=("rgba8",)):
+    def __init__(self, window: OffscreenWindow, side: int,
+                 colors: Iterable[str] = ("rgba8",)) -> None:
         self.window, self.side, self.colors = window, int(side), tuple(colors)
         window.context.make_current()
         self.framebuffer = window.resources.framebuffer(self.side, self.side, self.colors)
 
-    def draw(self, renderer, tile, states, style=None, blank=False):
+    def draw(self, renderer: Renderer, tile: Tile, states: dict[int, CubeState],
+             style: str | None = None, blank: bool = False) -> None:
         """Draw ``tile`` of ``renderer``'s frame (``blank``: paper, colour and shading alone);
         its records become ``renderer.last_frame``."""
         records = self.draw_frame(renderer.plan(tile.width, tile.height, style=style,
@@ -29,7 +43,7 @@ class TileTarget:
                                   renderer.overlap_lines)
         renderer.last_frame = [r.as_dict() for r in records]
 
-    def draw_frame(self, frame, overlap_lines=True):
+    def draw_frame(self, frame: Frame, overlap_lines: bool = True) -> list[DrawRecord]:
         """Draw a planned frame (of at most ``side`` x ``side`` pixels) into the target."""
         self.window.context.make_current()
         self.framebuffer.bind()
@@ -38,7 +52,7 @@ class TileTarget:
         check_gl_errors("tile")
         return records
 
-    def read(self, tile, index=0, flip=True):
+    def read(self, tile: Tile, index: int = 0, flip: bool = True) -> np.ndarray:
         """The tile's pixels of colour attachment ``index``, top row first (``flip=False``:
         GL's order, bottom row first, contiguous)."""
         from OpenGL import GL
@@ -52,7 +66,7 @@ class TileTarget:
                         GL.GL_FLOAT if floating else GL.GL_UNSIGNED_BYTE, out)
         return out[::-1] if flip else out
 
-    def read_depth(self, tile):
+    def read_depth(self, tile: Tile) -> np.ndarray:
         """The tile's window depth in [0, 1], (H, W) float32, top row first."""
         from OpenGL import GL
 
@@ -63,8 +77,9 @@ class TileTarget:
         return out[::-1]
 
 
-def tiled_bands(window, renderer, width, height, tile=DEFAULT_TILE, progress=False,
-                states=None):
+def tiled_bands(window: OffscreenWindow, renderer: Renderer, width: int, height: int,
+                tile: int = DEFAULT_TILE, progress: bool = False,
+                states: dict[int, CubeState] | None = None) -> Iterator[np.ndarray]:
     """Yield the image's RGB rows in bands of one tile row, top first.
 
     ``states`` are the cube states of ``renderer.advance_levels(height)``;
@@ -98,6 +113,7 @@ def tiled_bands(window, renderer, width, height, tile=DEFAULT_TILE, progress=Fal
         target.framebuffer.delete()
 
 
-def render_tiled(window, renderer, width, height, tile=DEFAULT_TILE):
+def render_tiled(window: OffscreenWindow, renderer: Renderer, width: int, height: int,
+                 tile: int = DEFAULT_TILE) -> np.ndarray:
     """The whole tiled image as one (H, W, 3) array (tests; small images)."""
     return np.concatenate(list(tiled_bands(window, renderer, width, height, tile)), axis=0)

@@ -10,12 +10,20 @@ every tone texture blank and no lines: paper, colour and shading.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..dot_passes import DotPass, plan_dot_pass
 from ..tiles import Tile, split
 from .tiled import DEFAULT_TILE, TileTarget
+
+if TYPE_CHECKING:
+    from ..cube_size import CubeState
+    from ..renderer import Renderer
+    from .window import OffscreenWindow
+
+Box = tuple[int, int, int, int]  # left, top, right, bottom (screen_box.covered_box)
 
 
 @dataclass(frozen=True)
@@ -24,23 +32,25 @@ class PassPixels:
     intensity) and ``second`` (normal, id with the levels' dot decision) per pixel, and
     the window depth when it was asked for."""
 
-    first: np.ndarray
-    second: np.ndarray
+    first: np.ndarray | None
+    second: np.ndarray | None
     depth: np.ndarray | None
 
 
-def box_tiles(box, width, height, tile=DEFAULT_TILE):
+def box_tiles(box: Box, width: int, height: int,
+              tile: int = DEFAULT_TILE) -> tuple[int, list[Tile]]:
     """(side, tiles) of passes over ``box`` (``render.screen_box.covered_box``)."""
     side = max(1, min(int(tile), max(box[2] - box[0], box[3] - box[1])))
     return side, [t for row in split(width, height, side, box=box) for t in row]
 
 
-def attribute_target(window, side: int) -> TileTarget:
+def attribute_target(window: OffscreenWindow, side: int) -> TileTarget:
     """The float framebuffer the dot passes draw into (free it with ``framebuffer.delete``)."""
     return TileTarget(window, side, ("rgba32f", "rgba32f"))
 
 
-def draw_dot_pass(target: TileTarget, renderer, dot_pass: DotPass, tile: Tile, states: dict,
+def draw_dot_pass(target: TileTarget, renderer: Renderer, dot_pass: DotPass, tile: Tile,
+                  states: dict[int, CubeState],
                   pixels: bool = True, depth: bool = False) -> PassPixels:
     """Draw one dot pass over ``tile``; read its attributes (``pixels``) and depth.
     Without ``pixels`` the pass goes into depth alone."""
@@ -54,7 +64,9 @@ def draw_dot_pass(target: TileTarget, renderer, dot_pass: DotPass, tile: Tile, s
     return PassPixels(first, second, target.read_depth(tile) if depth else None)
 
 
-def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE, states=None, box=None):
+def render_underlay(window: OffscreenWindow, renderer: Renderer, width: int, height: int,
+                    tile: int = DEFAULT_TILE, states: dict[int, CubeState] | None = None,
+                    box: Box | None = None) -> tuple[tuple[int, int], np.ndarray] | None:
     """The image with every tone texture blank and no lines: paper, colour and shading.
 
     Returns ((left, top), pixels (h, w, 3) uint8) of the smallest rectangle
@@ -89,8 +101,7 @@ def render_underlay(window, renderer, width, height, tile=DEFAULT_TILE, states=N
                                    & np.uint32(0x00FFFFFF)) != background
     finally:
         target.framebuffer.delete()
-    rows, cols = np.flatnonzero(differs.any(axis=1)), np.flatnonzero(differs.any(axis=0))
-    if not len(rows):
+    ys, xs = np.flatnonzero(differs.any(axis=1)), np.flatnonzero(differs.any(axis=0))
+    if not len(ys):
         return None
-    return ((left + int(cols[0]), top + int(rows[0])),
-            image[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1])
+    return ((left + int(xs[0]), top + int(ys[0])), image[ys[0]:ys[-1] + 1, xs[0]:xs[-1] + 1])
