@@ -19,6 +19,7 @@ PUBLIC_API = (
     "pyvista.py",
     "geometry/mesh_files.py",
     "output/images.py",
+    "output/vector.py",
     "render/__init__.py",
     "render/actor.py",
     "render/camera.py",
@@ -61,7 +62,6 @@ PUBLIC_API = (
 # Public modules whose hints are still to come (other work was changing them).
 NOT_YET = (
     "geometry/mesh.py",
-    "output/vector.py",
     "output/write.py",
     "render/mapper.py",
     "scene/__init__.py",

@@ -61,9 +61,9 @@ class Stipples:
     structures: list
     # (h, w, 3) uint8 paper, colour and shading of the rectangle outside which the image
     # is the plain background, its top left pixel at underlay_origin; None: background only
-    underlay: np.ndarray = None
+    underlay: np.ndarray | None = None
     metadata: dict = field(default_factory=dict)
-    physical_size_mm: tuple = None  # (width, height) on paper; None: 96 pixels per inch
+    physical_size_mm: tuple | None = None  # (width, height) on paper; None: 96 pixels per inch
     lines: list = field(default_factory=list)  # output.line_paths.StructureLines, drawn last
     underlay_origin: tuple = (0, 0)  # (left, top) pixel of the underlay in the image
 
@@ -139,7 +139,7 @@ class DotPixels:
     levels: list
     dot_opacity: float
     hit: str
-    dark: np.ndarray = None
+    dark: np.ndarray | None = None
 
 
 class DotCollector:

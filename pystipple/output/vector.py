@@ -14,6 +14,11 @@ a structure).
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+from collections.abc import Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..render.cube_mapping import cube_offset
@@ -25,12 +30,34 @@ from ..render.styles import uses_texture
 from ..render.gl.tiled import DEFAULT_TILE
 from ..render.gl.vector import attribute_target, box_tiles, draw_dot_pass, render_underlay
 from .dots import DotCollector, DotPixels, Level, Stipples
-from .line_paths import LineSamples, collect
+from .line_paths import LineSamples, StructureLines, collect
+
+if TYPE_CHECKING:
+    from tqdm import tqdm
+
+    from ..render.actor import Actor
+    from ..render.cube_size import CubeState
+    from ..render.gl.tiled import TileTarget
+    from ..render.gl.window import OffscreenWindow
+    from ..render.lines import Lines
+    from ..render.renderer import Renderer
+    from ..render.tiles import Tile
+
+# (actor, its Lines, translucent): an actor whose lines a vector file shows
+LinedActor = tuple["Actor", "Lines", bool]
+# (actor, depth pass "opaque" or "all", tinted, its LineSamples per kind)
+LineSampling = tuple["Actor", str, bool, list[LineSamples]]
+# (its pixels in a translucent layer, flat GL order; its opacity) per (actor id, faces)
+Cover = dict[tuple[int, str | None], tuple[np.ndarray, float]]
+# (pixels, opacity, depth) of each translucent layer, for the lines it tints
+Paper = list[tuple[np.ndarray, float, np.ndarray]]
 
 
-def actor_levels(actor):
+def actor_levels(actor: Actor) -> list[Level]:
     """The cube levels the shader mixes for ``actor``'s last state."""
     s = actor.last_state
+    if s is None:
+        raise ValueError(f"{actor.name} has not been drawn: no cube levels yet")
     levels = [Level(s.cube_size, tuple(cube_offset(actor.grid_shift, s.cube_size)),
                     1.0 - s.blend_weight)]
     if s.blend_weight > 0.0:
@@ -40,7 +67,8 @@ def actor_levels(actor):
     return levels
 
 
-def line_samples(renderer, width, height, lined=None):
+def line_samples(renderer: Renderer, width: int, height: int,
+                 lined: Iterable[LinedActor] | None = None) -> list[LineSampling]:
     """[(actor, depth, tinted, [LineSamples per kind])] of the actors with lines.
 
     ``depth`` names the pass their visibility is tested against: "opaque"
@@ -52,7 +80,7 @@ def line_samples(renderer, width, height, lined=None):
     cam = renderer.camera
     projection = cam.projection_matrix(width / height)
     view = cam.view_matrix()
-    out = []
+    out: list[LineSampling] = []
     for a, lines, translucent in (lined_actors(renderer) if lined is None else lined):
         segments = frame_segments(a.mapper.features(), lines, cam, a.mapper.anchor, height)
         modelview = view @ a.model_matrix()
@@ -65,13 +93,14 @@ def line_samples(renderer, width, height, lined=None):
     return out
 
 
-def lined_actors(renderer):
+def lined_actors(renderer: Renderer) -> list[LinedActor]:
     """[(actor, Lines, translucent)] of the visible actors with lines."""
-    return [(a, a.property.lines, a.property.translucent) for a in renderer.actors
-            if a.visible and a.property.lines is not None]
+    return [(a, lines, a.property.translucent) for a in renderer.actors
+            if a.visible and (lines := a.property.lines) is not None]
 
 
-def start_line_samples(window, renderer, width, height, overlap=True):
+def start_line_samples(window: OffscreenWindow, renderer: Renderer, width: int, height: int,
+                       overlap: bool = True) -> Callable[[], list[LineSampling]]:
     """``line_samples`` on the context's line worker while GL draws (``overlap``); returns
     the call that waits.  The actors' features are made here (once per mesh)."""
     lined = lined_actors(renderer)
@@ -84,8 +113,11 @@ def start_line_samples(window, renderer, width, height, overlap=True):
                                                  lined).result
 
 
-def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress=False,
-                    metadata=None, physical_size_mm=None, decide="gl", overlap_lines=True):
+def render_stipples(window: OffscreenWindow, renderer: Renderer, width: int, height: int,
+                    tile: int = DEFAULT_TILE, progress: bool = False,
+                    metadata: dict[str, Any] | None = None,
+                    physical_size_mm: tuple[float, float] | None = None, decide: str = "gl",
+                    overlap_lines: bool = True) -> Stipples:
     """Stipples (dots and lines per structure, underlay) of the frame ``renderer`` draws at
     width x height, in ``window``'s context.
 
@@ -101,8 +133,8 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
     box = covered_box(renderer, width, height)  # outside it no surface: no pass draws there
     # CPU work while GL draws: GL calls and NumPy let go of the GIL
     wait_for_lines = start_line_samples(window, renderer, width, height, overlap_lines)
-    underlay = render_underlay(window, renderer, width, height, tile, states, box)
-    origin, underlay = underlay if underlay is not None else ((0, 0), None)
+    drawn = render_underlay(window, renderer, width, height, tile, states, box)
+    origin, underlay = drawn if drawn is not None else ((0, 0), None)
     lined = wait_for_lines()
     side, tiles = box_tiles(box, width, height, tile)
     passes = _VectorPasses(renderer, lined, decide)
@@ -123,7 +155,7 @@ def render_stipples(window, renderer, width, height, tile=DEFAULT_TILE, progress
     names = [a.name for a in renderer.actors if a.visible and uses_texture(a.property.style)]
     jobs = [(a.name, a.property.lines, samples) for a, _, _, samples in lined]
 
-    def paths():
+    def paths() -> list[StructureLines]:
         return [entry for entry in (collect(*job) for job in jobs) if len(entry)]
 
     lines = window.resources.line_worker().submit(paths).result if overlap_lines else paths
@@ -136,7 +168,7 @@ class _VectorPasses:
     """The dot passes of one export, tile by tile: what each shows becomes dots, and the
     depth of each tests the lines that depend on it."""
 
-    def __init__(self, renderer, lined, decide):
+    def __init__(self, renderer: Renderer, lined: list[LineSampling], decide: str) -> None:
         self.renderer, self.lined, self.decide = renderer, lined, decide
         self.collector = DotCollector()
         self.index = {id(a): k for k, a in enumerate(renderer.actors)}
@@ -159,11 +191,13 @@ class _VectorPasses:
                             key=lambda k: (not self.passes[k].translucent,
                                            self.passes[k].faces == "all"))
 
-    def tile(self, target, t, states, bar=None):
-        cover = {}  # (actor, faces) -> (its pixels in the layer, flat GL order; its opacity)
-        paper = []  # (pixels, opacity, depth) of each translucent layer, for tinted lines
-        depths = []  # each translucent layer's depth
-        pending = {}  # back-face dots wait for their front face's paper
+    def tile(self, target: TileTarget, t: Tile, states: dict[int, CubeState],
+             bar: tqdm | None = None) -> None:
+        cover: Cover = {}
+        paper: Paper = []
+        depths: list[np.ndarray] = []  # each translucent layer's depth
+        # back-face dots wait for their front face's paper
+        pending: dict[int, tuple[DotPixels, np.ndarray]] = {}
         for number in self.order:
             p = self.passes[number]
             actor, faces = p.actor, p.faces
@@ -183,12 +217,16 @@ class _VectorPasses:
             if bar is not None:
                 bar.update()
 
-    def _dots(self, target, t, states, number, p, stippled, cover, paper, depths, pending):
+    def _dots(self, target: TileTarget, t: Tile, states: dict[int, CubeState], number: int,
+              p: DotPass, stippled: list[Actor], cover: Cover, paper: Paper,
+              depths: list[np.ndarray], pending: dict[int, tuple[DotPixels, np.ndarray]]
+              ) -> None:
         actor, faces = p.actor, p.faces
         seen = draw_dot_pass(target, self.renderer, p, t, states,
                              depth=(actor is None and self.opaque_lines)
                              or (actor is not None and self.layer_depth))
         first, second = seen.first, seen.second
+        assert first is not None and second is not None  # drawn with pixels
         # the id, and in its fraction which levels' texels are dark (stipple.frag)
         covered = np.flatnonzero(second[:, 3] > 0.0)
         code = second[covered, 3]
@@ -204,6 +242,7 @@ class _VectorPasses:
             mine[covered[ids == self.index[id(actor)]]] = True
             cover[(id(actor), faces)] = (mine, actor.property.opacity)
             if self.layer_depth:
+                assert seen.depth is not None  # drawn with its depth
                 depths.append(seen.depth)
                 paper.append((mine.reshape(t.height, t.width)[::-1], actor.property.opacity,
                               depths[-1]))
@@ -240,23 +279,23 @@ class _VectorPasses:
             self.collector.add_pixels(pixels, 1.0 - opacity * m[flat])
 
 
-def _test_lines(lined, depth, tile_depth, tile, paper):
+def _test_lines(lined: Iterable[LineSampling], depth: str, tile_depth: np.ndarray | None,
+                tile: Tile, paper: Sequence[tuple[np.ndarray, float, np.ndarray]]) -> None:
     for _, kind, tinted, samples in lined:
         if kind == depth:
             for s in samples:
                 s.test(tile_depth, tile.left, tile.top, paper if tinted else ())
 
 
-def write_vector_frames(path, frames, suffix):
+def write_vector_frames(path: str | os.PathLike[str], frames: Iterable[Stipples],
+                        suffix: str) -> Path:
     """Write Stipples frames as frame_0000.svg (or .pdf) ... into a new folder; all or nothing."""
-    from pathlib import Path
-
     from ..files.atomic import atomic_folder
     from ..files.formats import output_format
 
-    path = Path(path)
+    folder = Path(path)
     write = output_format(f"frame{suffix}", ("vector",)).load()
-    with atomic_folder(path) as staging:
+    with atomic_folder(folder) as staging:
         for k, stipples in enumerate(frames):
             write(staging / f"frame_{k:04d}{suffix}", stipples)
-    return path
+    return folder

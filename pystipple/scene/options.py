@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from ..errors import InputError
 from ..render.color import check_color
@@ -31,19 +33,19 @@ class RenderOptions:
     apply to a bare mesh only.
     """
 
-    size: tuple = (512, 512)
+    size: tuple[int, int] = (512, 512)
     style: str | None = None
-    color: tuple | None = None
+    color: tuple[float, float, float] | None = None
     opacity: float | None = None
     texture: str | None = None  # a tone texture image file
     texture_screen_size: float | None = None
     cube_size: float | None = None
     hit: str | None = None
     dots: str | None = None
-    lines: tuple | None = None
+    lines: tuple[str, ...] | None = None
     crease_angle: float | None = None
     line_width: float | None = None
-    line_color: tuple | None = None
+    line_color: tuple[float, float, float] | None = None
     tone: Tone | bool | None = None
     lod: float | str | None = None  # error in px, "off", "auto"; None: each structure's own
     # (a scene structure's lod key), else off
@@ -98,7 +100,7 @@ class RenderOptions:
                 raise InputError(f"expected true or false, got {getattr(self, name)!r}", SOURCE,
                                  name)
 
-    def replace(self, **changes) -> RenderOptions:
+    def replace(self, **changes: Any) -> RenderOptions:
         return dataclasses.replace(self, **changes)
 
     @property
@@ -113,7 +115,8 @@ class RenderOptions:
 OPTION_NAMES = tuple(f.name for f in dataclasses.fields(RenderOptions))
 
 
-def _number(value, name, low=None, high=None, low_open=None):
+def _number(value: Any, name: str, low: float | None = None, high: float | None = None,
+            low_open: float | None = None) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise InputError(f"expected a finite number, got {value!r}", SOURCE, name)
     value = float(value)
@@ -159,14 +162,15 @@ def parse_unit(text: str) -> float:
     return value
 
 
-def parse_rgb(text: str) -> tuple:
+def parse_rgb(text: str) -> tuple[float, float, float]:
     parts = str(text).split(",")
     if len(parts) != 3:
         raise ValueError(f"expected R,G,B with three values in [0, 1], got {text!r}")
-    return tuple(parse_unit(p.strip()) for p in parts)
+    red, green, blue = (parse_unit(p.strip()) for p in parts)
+    return red, green, blue
 
 
-def parse_line_kinds(text: str) -> tuple:
+def parse_line_kinds(text: str) -> tuple[str, ...]:
     """``silhouette,crease`` -> ("silhouette", "crease"); ``none`` -> ()."""
     names = tuple(p.strip() for p in str(text).split(",") if p.strip())
     if names == ("none",):
@@ -178,7 +182,7 @@ def parse_line_kinds(text: str) -> tuple:
     return names
 
 
-def parse_tone(text: str):
+def parse_tone(text: str) -> Tone | bool:
     """``ao,curvature=0.3`` -> a Tone; ``none`` -> False (no tone, even where a scene has it)."""
     try:
         tone = Tone.parse(str(text))
@@ -187,8 +191,9 @@ def parse_tone(text: str):
     return tone if tone is not None else False
 
 
-def parse_size(value) -> tuple:
+def parse_size(value: Any) -> tuple[int, int]:
     """``PX``, ``WxH``, ``W H`` or a list of one or two integers -> (W, H)."""
+    values: list[Any]
     if isinstance(value, int) and not isinstance(value, bool):
         values = [value]
     elif isinstance(value, (list, tuple)):
@@ -201,7 +206,7 @@ def parse_size(value) -> tuple:
     return (out[0], out[-1])
 
 
-def parse_bool(value) -> bool:
+def parse_bool(value: Any) -> bool:
     if isinstance(value, bool):
         return value
     text = str(value).strip().lower()
@@ -212,15 +217,15 @@ def parse_bool(value) -> bool:
     raise ValueError(f"expected true or false, got {value!r}")
 
 
-def parse_choice(choices):
-    def parse(text):
+def parse_choice(choices: Sequence[str]) -> Callable[[str], str]:
+    def parse(text: str) -> str:
         if text not in choices:
             raise ValueError(f"expected one of {', '.join(choices)}, got {text!r}")
         return text
     return parse
 
 
-def parse_lod(text: str):
+def parse_lod(text: str) -> float | str:
     """``off``, ``auto`` or a positive number of pixels."""
     if str(text).strip().lower() in ("off", "auto"):
         return str(text).strip().lower()
@@ -232,7 +237,7 @@ def parse_lod(text: str):
 
 
 # How each option is read from text (a manifest's columns; the command line's types).
-PARSERS = {
+PARSERS: dict[str, Callable[[Any], Any]] = {
     "size": parse_size, "style": parse_choice(STYLES), "hit": parse_choice(HITS),
     "dots": parse_choice(DOT_SHAPES), "color": parse_rgb, "opacity": parse_unit,
     "texture": str, "texture_screen_size": parse_positive, "cube_size": parse_positive,
