@@ -1,5 +1,10 @@
 """The exceptions pystipple raises on purpose; anything else is a bug."""
 
+from __future__ import annotations
+
+import os
+from typing import Any
+
 
 class PystippleError(Exception):
     """Base class of every error pystipple reports to its users."""
@@ -12,14 +17,15 @@ class InputError(PystippleError, ValueError):
     once which file and which field to fix.
     """
 
-    def __init__(self, message, source=None, field=None):
+    def __init__(self, message: str, source: str | os.PathLike[str] | None = None,
+                 field: str | None = None) -> None:
         self.source = None if source is None else str(source)
         self.field = field
         self.reason = message
         parts = [p for p in (self.source, field, message) if p]
         super().__init__(": ".join(parts))
 
-    def __reduce__(self):  # through a worker's pipe with its source and field
+    def __reduce__(self) -> tuple[type[InputError], tuple[Any, ...]]:  # through a worker's pipe with its source and field
         return type(self), (self.reason, self.source, self.field)
 
 

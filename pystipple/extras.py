@@ -6,7 +6,10 @@ naming the pip command, and a pymeshlab wheel that cannot load its system
 libraries names the Debian packages.
 """
 
+from __future__ import annotations
+
 import importlib
+from types import ModuleType
 
 from .errors import PystippleError
 
@@ -36,7 +39,7 @@ class MissingExtra(PystippleError, ImportError):
     """A feature needs an optional dependency that is not installed or cannot load."""
 
 
-def require(module, feature):
+def require(module: str, feature: str) -> ModuleType:
     """Import ``module`` (a top-level name or a dotted submodule) for ``feature``."""
     top = module.split(".")[0]
     distribution, extra = MODULES[top]

@@ -12,14 +12,19 @@ REPO = Path(__file__).resolve().parents[1]
 PACKAGE = REPO / "pystipple"
 
 # The modules mypy checks: the package front (``pystipple.__all__``), ``pystipple.vtk``,
-# ``pystipple.pyvista``, ``render``, ``render.gl`` and ``scene``, and the output writers.
+# ``pystipple.pyvista``, ``render``, ``render.gl`` and ``scene``, the output writers, and
+# the errors and extras every one of them raises through.
 PUBLIC_API = (
     "__init__.py",
     "vtk.py",
     "pyvista.py",
+    "errors.py",
+    "extras.py",
+    "geometry/mesh.py",
     "geometry/mesh_files.py",
     "output/images.py",
     "output/vector.py",
+    "output/write.py",
     "render/__init__.py",
     "render/actor.py",
     "render/camera.py",
@@ -46,6 +51,7 @@ PUBLIC_API = (
     "render/lighting.py",
     "render/lines.py",
     "render/lod.py",
+    "render/mapper.py",
     "render/platforms.py",
     "render/projection.py",
     "render/property.py",
@@ -54,23 +60,17 @@ PUBLIC_API = (
     "render/styles.py",
     "render/tiles.py",
     "render/tone.py",
-    "scene/anatomy.py",
-    "scene/starter.py",
-    "scene/writer.py",
-    "texture/tone_texture.py",
-)
-# Public modules whose hints are still to come (other work was changing them).
-NOT_YET = (
-    "geometry/mesh.py",
-    "output/write.py",
-    "render/mapper.py",
     "scene/__init__.py",
+    "scene/anatomy.py",
     "scene/build.py",
     "scene/loader.py",
     "scene/model.py",
     "scene/options.py",
     "scene/pipeline.py",
+    "scene/starter.py",
     "scene/to_renderer.py",
+    "scene/writer.py",
+    "texture/tone_texture.py",
 )
 
 UNTYPED_PROBE = """\
@@ -119,11 +119,12 @@ def python_modules(folder):
 def test_every_public_module_is_listed():
     import pystipple
 
-    assert len(set(PUBLIC_API)) == len(PUBLIC_API) and not set(PUBLIC_API) & set(NOT_YET)
-    public = {"__init__.py", "vtk.py", "pyvista.py", "output/write.py", "output/vector.py"}
+    assert len(set(PUBLIC_API)) == len(PUBLIC_API)
+    public = {"__init__.py", "vtk.py", "pyvista.py", "errors.py", "extras.py", "output/write.py",
+              "output/vector.py"}
     public |= {m.replace(".", "/") + ".py" for m in pystipple._EXPORTS.values()}
     public |= python_modules("render") | python_modules("render/gl") | python_modules("scene")
-    assert public == set(PUBLIC_API) | set(NOT_YET)
+    assert public == set(PUBLIC_API)
 
 
 def test_type_checkers_see_every_name_of_the_package_front():

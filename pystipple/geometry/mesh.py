@@ -1,8 +1,11 @@
 """Triangle meshes as plain NumPy arrays, validated once on creation."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 
@@ -11,7 +14,7 @@ from ..errors import InputError
 MAX_COORDINATE = 1e30
 
 
-def face_cross(vertices, faces):
+def face_cross(vertices: npt.ArrayLike, faces: npt.ArrayLike) -> np.ndarray:
     """(M, 3) cross products of each triangle's edges from its first corner: twice its
     area, along the normal its winding gives (counter-clockwise seen from the front)."""
     v = np.asarray(vertices, dtype=np.float64)
@@ -19,20 +22,21 @@ def face_cross(vertices, faces):
     return np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
 
 
-def outward_faces(mesh, closed):
+def outward_faces(mesh: Mesh, closed: bool) -> np.ndarray:
     """``mesh.faces``, wound so a closed mesh encloses a positive volume (the winding's
     normals point out); an open mesh's faces as they are."""
     return mesh.faces[:, ::-1] if closed and mesh.volume() < 0.0 else mesh.faces
 
 
-def normal_agreement(vertices, faces, normals, cross=None):
+def normal_agreement(vertices: npt.ArrayLike, faces: np.ndarray, normals: npt.ArrayLike,
+                     cross: np.ndarray | None = None) -> float:
     """Area-weighted agreement of vertex ``normals`` with the winding of ``faces``: positive
     where they point to the side the winding calls front (``cross``: ``face_cross``)."""
     cross = face_cross(vertices, faces) if cross is None else cross
     return float(np.einsum("ij,ij->", cross, np.asarray(normals)[faces].sum(axis=1)))
 
 
-def vertex_normals(vertices, faces):
+def vertex_normals(vertices: npt.ArrayLike, faces: npt.ArrayLike) -> np.ndarray:
     """Area-weighted vertex normals; vertices no face touches get +z."""
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
@@ -43,7 +47,7 @@ def vertex_normals(vertices, faces):
     return _normalized(normals)
 
 
-def _normalized(normals):
+def _normalized(normals: np.ndarray) -> np.ndarray:
     length = np.linalg.norm(normals, axis=1)
     bad = ~np.isfinite(length) | (length < 1e-300)
     out = np.empty_like(normals)
@@ -53,7 +57,7 @@ def _normalized(normals):
     return out
 
 
-def edges_paired(faces, vertex_count):
+def edges_paired(faces: npt.ArrayLike, vertex_count: int) -> bool:
     """True when every edge of ``faces`` belongs to exactly two of them.
 
     Each edge is one integer key (lower corner x ``vertex_count`` + higher);
@@ -71,20 +75,24 @@ def edges_paired(faces, vertex_count):
                 and not np.any(keys[1:-1:2] == keys[2::2]))
 
 
-@dataclass
+@dataclass(init=False)  # the arguments are array-likes; the fields hold the checked arrays
 class Mesh:
-    """Vertices (N, 3) float64, faces (M, 3) int64, unit normals (N, 3)."""
+    """Vertices (N, 3) float64, faces (M, 3) int64, unit normals (N, 3) (made from the faces
+    where none are given)."""
 
     vertices: np.ndarray
     faces: np.ndarray
-    normals: np.ndarray = None
+    normals: np.ndarray
     name: str = "mesh"
-    source: str = field(default=None, repr=False)
+    source: str | None = field(default=None, repr=False)
 
-    def __post_init__(self):
-        where = self.source or self.name
-        v = np.asarray(self.vertices)
-        f = np.asarray(self.faces)
+    def __init__(self, vertices: npt.ArrayLike, faces: npt.ArrayLike,
+                 normals: npt.ArrayLike | None = None, name: str = "mesh",
+                 source: str | None = None) -> None:
+        self.name, self.source = name, source
+        where = source or name
+        v = np.asarray(vertices)
+        f = np.asarray(faces)
         if v.ndim != 2 or v.shape[1] != 3:
             raise InputError(f"expected an (N, 3) array, got shape {v.shape}", where, "vertices")
         if f.ndim != 2 or f.shape[1] != 3:
@@ -110,16 +118,17 @@ class Mesh:
                              f"found {f.min()}..{f.max()}", where, "faces")
         self.vertices = v
         self.faces = f
-        if self.normals is None:
+        if normals is None:
             self.normals = vertex_normals(v, f)
         else:
-            n = np.asarray(self.normals, dtype=np.float64)
+            n = np.asarray(normals, dtype=np.float64)
             if n.shape != v.shape:
                 raise InputError(f"expected shape {v.shape}, got {n.shape}", where, "normals")
             self.normals = _normalized(np.where(np.isfinite(n), n, 0.0))
 
     @classmethod
-    def kept(cls, vertices, faces, normals, name="mesh", source=None):
+    def kept(cls, vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray,
+             name: str = "mesh", source: str | None = None) -> Mesh:
         """A mesh from the arrays of one made before (the surface cache's): shapes, types,
         finiteness and face indices checked, the arrays and unit normals used as they are
         (no copies, no renormalising: a kept surface reads back the same)."""
@@ -143,27 +152,27 @@ class Mesh:
         return mesh
 
     @property
-    def bounds(self):
+    def bounds(self) -> np.ndarray:
         """(2, 3) array: minimum and maximum corner of the bounding box."""
         return np.array([self.vertices.min(axis=0), self.vertices.max(axis=0)])
 
     @property
-    def center(self):
+    def center(self) -> np.ndarray:
         b = self.bounds
         return 0.5 * (b[0] + b[1])
 
     @property
-    def face_count(self):
+    def face_count(self) -> int:
         return len(self.faces)
 
-    def is_closed(self):
+    def is_closed(self) -> bool:
         """True when every edge is shared by exactly two faces (watertight)."""
         return edges_paired(self.faces, len(self.vertices))
 
-    def area(self):
+    def area(self) -> float:
         return 0.5 * float(np.linalg.norm(face_cross(self.vertices, self.faces), axis=1).sum())
 
-    def volume(self):
+    def volume(self) -> float:
         """Signed enclosed volume (positive for outward-facing winding)."""
         # Relative to the centre: far from the origin the triple products cancel.
         v, f = self.vertices - self.center, self.faces

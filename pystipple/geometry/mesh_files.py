@@ -70,15 +70,12 @@ def read_trimesh_file(path: str | os.PathLike[str]) -> Mesh:
 def from_trimesh(tm: Any, name: str = "mesh", source: str | None = None) -> Mesh:
     vertices = np.asarray(tm.vertices, dtype=np.float64)
     faces = np.asarray(tm.faces, dtype=np.int64)
-    # Mesh's own fields have no hints yet (source: str = None)
-    return Mesh(vertices, faces, name=name, source=source)  # type: ignore[arg-type]
+    return Mesh(vertices, faces, name=name, source=source)
 
 
 def from_arrays(vertices: npt.ArrayLike, faces: npt.ArrayLike,
                 normals: npt.ArrayLike | None = None, name: str = "mesh") -> Mesh:
-    # Mesh's own fields have no hints yet (normals: np.ndarray = None)
-    return Mesh(np.asarray(vertices), np.asarray(faces), normals,  # type: ignore[arg-type]
-                name=name)
+    return Mesh(np.asarray(vertices), np.asarray(faces), normals, name=name)
 
 
 def as_mesh(obj: Any, name: str = "mesh") -> Mesh:

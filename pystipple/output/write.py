@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ..files.formats import FileFormat, output_format
 from ..render.gl.tiled import DEFAULT_TILE, render_tiled, tiled_bands
@@ -18,54 +19,58 @@ from ..render.gl.window import OffscreenWindow
 from .images import check_image_output, write_image
 from .print_size import PrintLayout, apply_dot_size
 
+if TYPE_CHECKING:
+    from ..render.renderer import Renderer
+
 STILL_KINDS = ("streamed image", "image", "vector")
 
 
-def check_render_output(path: str | os.PathLike) -> FileFormat:
+def check_render_output(path: str | os.PathLike[str]) -> FileFormat:
     """The output format of ``path``, checked before any work: a writable place and a
     still-image or vector format this installation can write."""
     check_image_output(path)
     return output_format(path, STILL_KINDS)
 
 
-def render_to_file(renderer, path: str | os.PathLike, layout: PrintLayout,
-                   tile: int = DEFAULT_TILE, progress: bool = False, metadata: dict | None = None,
-                   platform: str | None = None) -> dict:
+def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: PrintLayout,
+                   tile: int = DEFAULT_TILE, progress: bool = False,
+                   metadata: dict[str, str] | None = None,
+                   platform: str | None = None) -> dict[str, Any]:
     """Draw ``renderer`` at ``layout`` and write ``path``; returns what happened (seconds,
     the GL renderer's name, and for vector files the dots, underlay and line paths)."""
     fmt = check_render_output(path)
-    path = Path(path)
+    out = Path(path)
     if layout.dot_px is not None:
         apply_dot_size(renderer, layout.dot_px)
     width, height = layout.width, layout.height
-    result = {}
+    result: dict[str, Any] = {}
     start = time.perf_counter()
     with OffscreenWindow(1, 1, platform=platform) as window:  # tiles bring framebuffers
         if fmt.kind == "image":
-            write_image(path, render_tiled(window, renderer, width, height, tile))
+            write_image(out, render_tiled(window, renderer, width, height, tile))
         elif fmt.kind == "streamed image":
             text = dict(metadata or {})
             if layout.physical_mm:
                 text["Print size"] = f"{layout.physical_mm[0]:.2f}x{layout.physical_mm[1]:.2f}mm"
-            fmt.load()(path, width, height,
+            fmt.load()(out, width, height,
                        tiled_bands(window, renderer, width, height, tile, progress), text)
         else:
             from .vector import render_stipples
 
             stipples = render_stipples(window, renderer, width, height, tile, progress,
                                        metadata, layout.physical_mm)
-            fmt.load()(path, stipples)
+            fmt.load()(out, stipples)
             result = {"dots": stipples.dot_count, "underlay": stipples.underlay is not None,
                       "line_paths": sum(len(s) for s in stipples.lines),
-                      "bytes_per_dot": round(path.stat().st_size / max(stipples.dot_count, 1),
+                      "bytes_per_dot": round(out.stat().st_size / max(stipples.dot_count, 1),
                                              2)}
         seconds = time.perf_counter() - start
         gl_renderer = window.context.renderer_name()
     return {"seconds": seconds, "gl_renderer": gl_renderer, **result}
 
 
-def render_report(path, width: int, height: int, renderer, render_ms: float, gl_renderer: str,
-                  **extra) -> dict:
+def render_report(path: str | os.PathLike[str], width: int, height: int, renderer: Renderer,
+                  render_ms: float, gl_renderer: str, **extra: Any) -> dict[str, Any]:
     """What ``--json`` prints for one render, whatever the output format."""
     from ..scene.pipeline import structure_settings
 

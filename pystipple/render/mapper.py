@@ -5,13 +5,26 @@ OpenGL one (``render.gl.mapper``) only uploads these arrays and draws them.
 One mapper can serve many actors, so a mesh is prepared and uploaded once.
 """
 
+from __future__ import annotations
+
 import itertools
+from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 from ..geometry.draw_preparation import draw_positions, prepare_for_drawing
 from ..geometry.mesh import Mesh
+
+if TYPE_CHECKING:
+    from ..geometry.draw_preparation import DrawPreparation
+    from ..geometry.feature_lines import FeatureGeometry
+    from ..geometry.shape_tone import ShapeTerms
+    from .tone import Tone
+
+# (first, count) triangle runs: what draw_ranges gives and MeshBuffers.draw takes
+Ranges = tuple[np.ndarray, np.ndarray]
 
 _serial = itertools.count(1)
 
@@ -29,8 +42,10 @@ class StippleMapper:
     triangles are in a cache-friendly order (see ``geometry.vertex_order``).
     """
 
-    def __init__(self, mesh, cache_features=True, anchor=None, carried_from=None, *,
-                 prepared=None):
+    def __init__(self, mesh: Mesh, cache_features: bool = True,
+                 anchor: npt.ArrayLike | None = None,
+                 carried_from: tuple[StippleMapper, npt.ArrayLike] | None = None, *,
+                 prepared: DrawPreparation | None = None) -> None:
         """``cache_features``: keep feature-line and tone precomputation on disk
         (``geometry.feature_cache``).  ``anchor``: the point positions are stored
         relative to (None: the bounding-box centre); a level of detail passes its full
@@ -72,19 +87,19 @@ class StippleMapper:
         for array in (self.vertex_data, self.index_data):
             array.flags.writeable = False
         self.clusters = prepared.clusters
-        self._features = None
-        self._local = None
-        self._shape_terms = None
-        self._tone_shapes = {}
+        self._features: FeatureGeometry | None = None
+        self._local: Mesh | None = None
+        self._shape_terms: ShapeTerms | _CarriedTerms | None = None
+        self._tone_shapes: dict[tuple[float, float], np.ndarray] = {}
         self._carried_from = carried_from
 
-    def _local_mesh(self):
+    def _local_mesh(self) -> Mesh:
         if self._local is None:
             self._local = Mesh(self.mesh.vertices - self.anchor, self.mesh.faces,
                                self.mesh.normals, name=self.mesh.name)
         return self._local
 
-    def features(self):
+    def features(self) -> FeatureGeometry:
         """The mesh's FeatureGeometry (anchor-relative, float64), made on first use only."""
         if self._features is None:
             from ..geometry.feature_cache import FeatureCache
@@ -94,7 +109,7 @@ class StippleMapper:
                                              if self.cache_features else None)
         return self._features
 
-    def shape_terms(self):
+    def shape_terms(self) -> ShapeTerms | _CarriedTerms:
         """The mesh's ShapeTerms (occlusion, curvature per vertex), each made on first use."""
         if self._shape_terms is None and self._carried_from is not None:
             self._shape_terms = _CarriedTerms(*self._carried_from)
@@ -106,7 +121,7 @@ class StippleMapper:
                                            cache=FeatureCache() if self.cache_features else None)
         return self._shape_terms
 
-    def tone_shape(self, tone):
+    def tone_shape(self, tone: Tone) -> np.ndarray:
         """The ``tone_shape`` attribute (``render.tone.shape_factor``) per vertex in draw
         order, float32, read-only; made once per pair of ao and curvature weights."""
         from .tone import shape_factor
@@ -124,14 +139,16 @@ class StippleMapper:
         return self._tone_shapes[key]
 
     @property
-    def face_count(self):
+    def face_count(self) -> int:
         return self.mesh.face_count
 
     @property
-    def name(self):
+    def name(self) -> str:
         return self.mesh.name
 
-    def draw_ranges(self, cull_eye=None, cull_direction=None, nearest_first=False):
+    def draw_ranges(self, cull_eye: npt.ArrayLike | None = None,
+                    cull_direction: npt.ArrayLike | None = None,
+                    nearest_first: bool = False) -> Ranges | None:
         """(first, count) triangle ranges to draw, or None for all of them.
 
         With ``cull_eye`` (the eye relative to the anchor) or
@@ -147,7 +164,7 @@ class StippleMapper:
             return self.clusters.nearest_first_ranges(culled, cull_eye, cull_direction)
         return self.clusters.visible_ranges(culled)
 
-    def part_ranges(self, ranges, part, parts):
+    def part_ranges(self, ranges: Ranges | None, part: int, parts: int) -> Ranges:
         """``ranges`` (None: every triangle) limited to slice ``part`` of ``parts``.
 
         Slices are contiguous runs of whole clusters, so each stays compact in
@@ -169,17 +186,18 @@ class StippleMapper:
         keep = stop > start
         return start[keep], stop[keep] - start[keep]
 
+
 class _CarriedTerms:
     """A level's tone terms: the full mesh's, read at each vertex's source vertex."""
 
-    def __init__(self, full, source_vertex):
+    def __init__(self, full: StippleMapper, source_vertex: npt.ArrayLike) -> None:
         self.full = full
         self.source_vertex = np.asarray(source_vertex, dtype=np.int64)
 
     @property
-    def occlusion(self):
+    def occlusion(self) -> np.ndarray:
         return self.full.shape_terms().occlusion[self.source_vertex]
 
     @property
-    def curvature(self):
+    def curvature(self) -> np.ndarray:
         return self.full.shape_terms().curvature[self.source_vertex]

@@ -44,6 +44,9 @@ class Renderer:
     while the surfaces draw).
     """
 
+    # seconds per stage of a scene's build, for --json (scene.pipeline; absent for a mesh)
+    stages: dict[str, float]
+
     def __init__(self, background: Sequence[float] = (1.0, 1.0, 1.0),
                  texture: ToneTexture | None = None) -> None:
         self.background = check_color(background, "renderer", "background")

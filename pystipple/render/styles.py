@@ -41,7 +41,7 @@ FRAGMENT_SHADER = {"shade": "shade.frag", "stipple": "stipple.frag",
 VERTEX_SHADER = "surface.vert"
 
 
-def check_style(style: str, source: str = "property", field: str = "style",
+def check_style(style: str, source: str = "property", field: str | None = "style",
                 measurement: bool = False) -> str:
     allowed = STYLES + ((MEASUREMENT_STYLE, DOT_DECISION_STYLE) if measurement else ())
     if style not in allowed:
@@ -49,13 +49,14 @@ def check_style(style: str, source: str = "property", field: str = "style",
     return style
 
 
-def check_hit(hit: str, source: str = "property", field: str = "hit") -> str:
+def check_hit(hit: str, source: str = "property", field: str | None = "hit") -> str:
     if hit not in HITS:
         raise InputError(f"unknown hit rule {hit!r}; use one of {', '.join(HITS)}", source, field)
     return hit
 
 
-def check_dot_shape(shape: str, source: str = "property", field: str = "dot_shape") -> str:
+def check_dot_shape(shape: str, source: str = "property",
+                    field: str | None = "dot_shape") -> str:
     if shape not in DOT_SHAPES:
         raise InputError(f"unknown dot shape {shape!r}; use one of {', '.join(DOT_SHAPES)}",
                          source, field)

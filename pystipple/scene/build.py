@@ -7,13 +7,33 @@ built.  scikit-image, pymeshlab, nibabel or mrcfile are imported only for the
 structures that need them.
 """
 
+from __future__ import annotations
+
 import time
+from collections.abc import Callable, Iterable, Iterator
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InputError
 from ..suggestions import listed
 from .model import BuildStages, BuiltStructure
+
+if TYPE_CHECKING:
+    from tqdm import tqdm
+
+    from ..geometry.draw_preparation import DrawPreparation
+    from ..geometry.mesh import Mesh
+    from ..surfaces.cache import SurfaceCache
+    from ..surfaces.jobs import SurfaceJob
+    from ..volumes.label_boxes import LabelBoxes
+    from ..volumes.volume import Volume
+    from .model import Scene, StructureSpec
+
+# seconds per build stage ("read", "extract", ...), as the jobs report them
+Seconds = dict[str, float]
+VolumeLoader = Callable[[str], "Volume"]
+BoxesOf = Callable[[str, str], "LabelBoxes"]
 
 CODE_MODULES = ("pystipple.surfaces.extraction", "pystipple.surfaces.smoothing",
                 "pystipple.surfaces.decimation", "pystipple.geometry.components",
@@ -23,7 +43,8 @@ CODE_MODULES = ("pystipple.surfaces.extraction", "pystipple.surfaces.smoothing",
 PARALLEL_MIN_VOXELS = 4_000_000
 
 
-def structure_cache_parts(spec, scene, memo=None):
+def structure_cache_parts(spec: StructureSpec, scene: Scene,
+                          memo: dict[Any, Any] | None = None) -> dict[str, Any]:
     """Everything a structure's surface depends on (for the cache key).
 
     ``memo`` (a dict kept over one build) holds each file's fingerprint, so a
@@ -38,6 +59,7 @@ def structure_cache_parts(spec, scene, memo=None):
     if spec.mesh is not None:
         source = {"mesh": file_fingerprint(spec.mesh), "frame": spec.frame}
     else:
+        assert spec.volume is not None  # a structure has a mesh or a volume
         name = ("volume", spec.volume)
         if name not in memo:
             memo[name] = scene.volumes[spec.volume].fingerprint()
@@ -47,10 +69,11 @@ def structure_cache_parts(spec, scene, memo=None):
             "code": memo["code"]}
 
 
-def read_mesh_structure(spec):
+def read_mesh_structure(spec: StructureSpec) -> Mesh:
     """A mesh-file structure's mesh, in the patient frame LPS."""
     from ..geometry.mesh_files import read_mesh
 
+    assert spec.mesh is not None  # a mesh-file structure
     mesh = read_mesh(spec.mesh)
     if spec.frame != "LPS":
         from ..geometry.mesh import Mesh
@@ -64,7 +87,8 @@ def read_mesh_structure(spec):
     return mesh
 
 
-def structure_field(spec, volume, where, boxes=None):
+def structure_field(spec: StructureSpec, volume: Volume, where: str,
+                    boxes: LabelBoxes | None = None) -> Any:
     """The region of ``volume`` a structure's marching cubes needs; errors name ``where``."""
     from ..surfaces.extraction import surface_field
 
@@ -78,7 +102,8 @@ def structure_field(spec, volume, where, boxes=None):
         raise InputError(f"{exc.reason} (in {exc.source})", where, field_name) from None
 
 
-def build_structure(spec, volume_loader, where, boxes=None, seconds=None):
+def build_structure(spec: StructureSpec, volume_loader: VolumeLoader | None, where: str,
+                    boxes: LabelBoxes | None = None, seconds: Seconds | None = None) -> Mesh:
     """Extract and filter one structure's surface (no cache)."""
     from ..surfaces.jobs import filtered
 
@@ -90,6 +115,7 @@ def build_structure(spec, volume_loader, where, boxes=None, seconds=None):
     else:
         from ..surfaces.extraction import march
 
+        assert volume_loader is not None and spec.volume is not None  # a volume's structure
         volume = volume_loader(spec.volume)
         start = time.perf_counter()
         surface = structure_field(spec, volume, where, boxes)
@@ -104,22 +130,24 @@ def build_structure(spec, volume_loader, where, boxes=None, seconds=None):
     return mesh
 
 
-def present_labels(volume, where):
+def present_labels(volume: Volume, where: str) -> set[int]:
     """The non-zero label ids that occur in ``volume`` (an integer label volume or layers)."""
     from ..volumes.label_boxes import label_boxes
 
     return set(label_boxes(volume, where).present())
 
 
-def check_labels(scene, specs, volume_loader, boxes_of=None):
+def check_labels(scene: Scene, specs: Iterable[StructureSpec], volume_loader: VolumeLoader,
+                 boxes_of: BoxesOf | None = None) -> None:
     """Every label each structure asks for occurs in its volume; checked before any building.
 
     ``boxes_of(name, where)``: the volume's LabelBoxes (found once per volume).
     """
-    present = {}
+    present: dict[str, set[int]] = {}
     for spec in specs:
         if spec.label is None:
             continue
+        assert spec.volume is not None and not isinstance(spec.label, str)  # ids, of a volume
         where = f"{scene.path}: structure {spec.name!r}"
         if spec.volume not in present:
             present[spec.volume] = (set(boxes_of(spec.volume, where).boxes) if boxes_of
@@ -132,7 +160,7 @@ def check_labels(scene, specs, volume_loader, boxes_of=None):
             continue
         table = scene.volumes[spec.volume].label_table()
 
-        def row(i):
+        def row(i: int) -> str:
             return f"{i} {table[i].name!r}" if i in table else str(i)
 
         noun, verb = ("label", "is") if len(missing) == 1 else ("labels", "are")
@@ -143,8 +171,9 @@ def check_labels(scene, specs, volume_loader, boxes_of=None):
                          f"from volume {spec.volume!r} ({present_rows})", where, "label")
 
 
-def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
-                build_hidden=False):
+def build_scene(scene: Scene, cache: SurfaceCache | None = None, progress: bool = True,
+                use_cache: bool = True, workers: int | None = None,
+                build_hidden: bool = False) -> Scene:
     """Build the surfaces of every visible structure (cached on disk); returns ``scene`` with
     ``built`` (hidden structures get ``mesh = None`` unless ``build_hidden``) and ``stages``.
 
@@ -159,20 +188,20 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
     wall = time.perf_counter()
     seconds = dict.fromkeys(("read", "extract", "smooth", "decimate", "prepare", "cache"), 0.0)
 
-    def count(part):
+    def count(part: Seconds) -> None:
         for name, value in part.items():
             seconds[name] += value
 
-    if use_cache and cache is None:
-        cache = SurfaceCache()
-    loaded, boxes = {}, {}
-    bar = None
+    store = (cache if cache is not None else SurfaceCache()) if use_cache else None
+    loaded: dict[str, Volume] = {}
+    boxes: dict[str, LabelBoxes] = {}
+    bar: tqdm | None = None
 
-    def stage(text):
+    def stage(text: str) -> None:
         if bar is not None:
             bar.set_postfix_str(text, refresh=True)
 
-    def volume_loader(name):
+    def volume_loader(name: str) -> Volume:
         if name not in loaded:
             stage(f"reading {name}")
             start = time.perf_counter()
@@ -183,7 +212,7 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
             seconds["read"] += time.perf_counter() - start
         return loaded[name]
 
-    def boxes_of(name, where):
+    def boxes_of(name: str, where: str) -> LabelBoxes:
         if name not in boxes:
             volume = volume_loader(name)
             stage(f"finding the labels of {name}")
@@ -197,7 +226,7 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
             seconds["extract"] += time.perf_counter() - start
         return boxes[name]
 
-    def where_of(spec):
+    def where_of(spec: StructureSpec) -> str:
         return f"{scene.path}: structure {spec.name!r}"
 
     specs = list(scene.structures)
@@ -207,14 +236,15 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
         bar = _bar(len(wanted))
     try:
         # Cached surfaces first, so a missing label is reported before any is built.
-        keys, memo = {}, {}
-        if use_cache:
+        keys: dict[int, str] = {}
+        memo: dict[Any, Any] = {}
+        if store is not None:
             stage("looking up the cache")
             for i in wanted:
                 start = time.perf_counter()
                 spec = specs[i]
                 keys[i] = cache_key(structure_cache_parts(spec, scene, memo))
-                entry = cache.peek_surface(keys[i], name=spec.name, source=where_of(spec))
+                entry = store.peek_surface(keys[i], name=spec.name, source=where_of(spec))
                 took = time.perf_counter() - start
                 seconds["cache"] += took
                 if entry is not None:
@@ -226,19 +256,20 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
         label_specs = [specs[i] for i in volume_todo if specs[i].label is not None]
         check_labels(scene, label_specs, volume_loader, boxes_of)
         for i in todo:  # mesh files: read here
-            if specs[i].mesh is None:
+            mesh_file = specs[i].mesh
+            if mesh_file is None:
                 continue
-            stage(f"reading {specs[i].mesh.name}")
+            stage(f"reading {mesh_file.name}")
             built[i] = _build_mesh_file(specs[i], where_of(specs[i]), keys.get(i),
-                                        cache if use_cache else None, count)
+                                        store, count)
             if bar is not None:
                 bar.update(1)
 
-        def cost(i):  # largest first: the last job to finish is a small one
+        def cost(i: int) -> int:  # largest first: the last job to finish is a small one
             spec = specs[i]
             if spec.label is None:
-                return int(np.prod(volume_loader(spec.volume).shape))
-            return boxes_of(spec.volume, where_of(spec)).voxels(spec.label)
+                return int(np.prod(volume_loader(_volume_of(spec)).shape))
+            return boxes_of(_volume_of(spec), where_of(spec)).voxels(spec.label)
 
         order = sorted(volume_todo, key=cost, reverse=True)
         if workers is None:
@@ -250,19 +281,19 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
         pool = JobPool(workers)  # forks now, while this process runs one thread
         workers = pool.workers
 
-        def jobs():
+        def jobs() -> Iterator[SurfaceJob]:
             for i in order:
                 spec = specs[i]
-                volume = volume_loader(spec.volume)
+                volume = volume_loader(_volume_of(spec))
                 start = time.perf_counter()
                 surface = structure_field(spec, volume, where_of(spec),
-                                          boxes_of(spec.volume, where_of(spec))
+                                          boxes_of(_volume_of(spec), where_of(spec))
                                           if spec.label is not None else None)
                 seconds["extract"] += time.perf_counter() - start
                 yield SurfaceJob(spec.name, where_of(spec), volume.source or volume.name,
                                  surface, volume.index_to_world(), volume.is_mirrored(),
                                  spec.filters, spec.largest_component, keys.get(i),
-                                 str(cache.folder) if use_cache else None)
+                                 str(store.folder) if store is not None else None)
 
         if order:
             stage(f"extracting on {workers} worker{'s' if workers > 1 else ''}")
@@ -270,9 +301,9 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
             for n, result in pool.run(jobs()):
                 i = order[n]
                 count(result.seconds)
-                if use_cache:
-                    cache.hits += result.from_cache
-                    cache.misses += not result.from_cache
+                if store is not None:
+                    store.hits += result.from_cache
+                    store.misses += not result.from_cache
                 built[i] = BuiltStructure(specs[i], result.mesh, sum(result.seconds.values()),
                                           result.from_cache, result.prepared)
                 if bar is not None:
@@ -288,7 +319,13 @@ def build_scene(scene, cache=None, progress=True, use_cache=True, workers=None,
     return scene
 
 
-def _bar(total):
+def _volume_of(spec: StructureSpec) -> str:
+    """The volume of a structure that has no mesh file (the loader gives it one)."""
+    assert spec.volume is not None
+    return spec.volume
+
+
+def _bar(total: int) -> tqdm:
     """The build's progress bar.  Its class starts no monitor thread, so the process stays
     one thread and the workers can be forked safely."""
     from tqdm import tqdm
@@ -299,20 +336,24 @@ def _bar(total):
     return Bar(total=total, desc="building surfaces", unit="structure", leave=False)
 
 
-def _build_mesh_file(spec, where, key, cache, count):
+def _build_mesh_file(spec: StructureSpec, where: str, key: str | None,
+                     cache: SurfaceCache | None,
+                     count: Callable[[Seconds], None]) -> BuiltStructure:
     """A mesh-file structure, through the cache when there is one."""
     from ..surfaces.jobs import prepared_for_drawing
 
-    seconds = {}
+    seconds: Seconds = {}
 
-    def build():
+    def build() -> tuple[Mesh, DrawPreparation]:
         mesh = build_structure(spec, None, where, seconds=seconds)
         return mesh, prepared_for_drawing(mesh, seconds)
 
     start = time.perf_counter()
+    prepared: DrawPreparation | None
     if cache is None:
         (mesh, prepared), hit = build(), False
     else:
+        assert key is not None  # keyed when looked up in the cache
         mesh, prepared, hit = cache.get_or_build_surface(key, build, name=spec.name,
                                                          source=where)
         seconds["cache"] = time.perf_counter() - start - sum(seconds.values())

@@ -5,12 +5,17 @@ format is described in ``scenes/README.md``; ``scene.build`` makes the
 surfaces.
 """
 
+from __future__ import annotations
+
 import dataclasses
 import math
+import os
 import re
 import tomllib
+from collections.abc import Collection, Mapping, Sequence
 from fnmatch import fnmatchcase
 from pathlib import Path
+from typing import Any, Literal, NoReturn, overload
 
 import numpy as np
 
@@ -21,9 +26,10 @@ from ..render.lines import Lines
 from ..render.property import Property
 from ..render.styles import DOT_SHAPES, STYLES
 from ..suggestions import did_you_mean, listed
-from ..volumes.data_sets import LabelInfo, resolve_source
+from ..render.tone import Tone
+from ..volumes.data_sets import LabelInfo, VolumeSource, resolve_source
 from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, MESH_FRAMES, ROLES, VIEWS,
-                    CameraSettings, LightSettings, Scene, StructureSpec)
+                    CameraSettings, LightSettings, Scene, StructureSpec, Vec3)
 
 TOP_KEYS = ("title", "background", "camera", "light", "volumes", "structure")
 CAMERA_KEYS = ("view", "direction", "view_up", "azimuth", "elevation", "zoom", "view_angle",
@@ -44,7 +50,7 @@ LINE_KEYS = tuple(f.name for f in dataclasses.fields(Lines))  # every field of L
 class _Checker:
     """Typed access to one TOML table, raising one-line errors that name file and field."""
 
-    def __init__(self, table, where, known, prefix=""):
+    def __init__(self, table: Any, where: str, known: Sequence[str], prefix: str = "") -> None:
         self.table, self.where, self.prefix = table, where, prefix
         if not isinstance(table, dict):
             raise InputError(f"expected a table, got {type(table).__name__}", where,
@@ -54,16 +60,24 @@ class _Checker:
                 raise InputError(f"unknown key{did_you_mean(key, known)} (known keys: "
                                  f"{', '.join(known)})", where, prefix + key)
 
-    def field(self, key):
+    def field(self, key: str) -> str:
         return self.prefix + key
 
-    def has(self, key):
+    def has(self, key: str) -> bool:
         return key in self.table
 
-    def _fail(self, key, message):
+    def _fail(self, key: str, message: str) -> NoReturn:
         raise InputError(message, self.where, self.field(key))
 
-    def text(self, key, default=None, choices=None):
+    @overload
+    def text(self, key: str, default: str, choices: Collection[str] | None = None) -> str: ...
+
+    @overload
+    def text(self, key: str, default: None = None,
+             choices: Collection[str] | None = None) -> str | None: ...
+
+    def text(self, key: str, default: str | None = None,
+             choices: Collection[str] | None = None) -> str | None:
         value = self.table.get(key, default)
         if value is None:
             return None
@@ -74,18 +88,27 @@ class _Checker:
                             f"{did_you_mean(value, choices)}")
         return value
 
-    def required_text(self, key):
+    def required_text(self, key: str) -> str:
         if key not in self.table:
             self._fail(key, "required field is missing")
-        return self.text(key)
+        return self.text(key, "")  # present: the default is never used
 
-    def boolean(self, key, default):
+    def boolean(self, key: str, default: bool) -> bool:
         value = self.table.get(key, default)
         if not isinstance(value, bool):
             self._fail(key, f"expected true or false, got {_shown(value)}")
         return value
 
-    def number(self, key, default=None, low=None, high=None, low_open=False):
+    @overload
+    def number(self, key: str, default: float, low: float | None = None,
+               high: float | None = None, low_open: bool = False) -> float: ...
+
+    @overload
+    def number(self, key: str, default: None = None, low: float | None = None,
+               high: float | None = None, low_open: bool = False) -> float | None: ...
+
+    def number(self, key: str, default: float | None = None, low: float | None = None,
+               high: float | None = None, low_open: bool = False) -> float | None:
         value = self.table.get(key, default)
         if value is None:
             return None
@@ -98,7 +121,8 @@ class _Checker:
             self._fail(key, _range_text(low, high, low_open, value))
         return float(value)
 
-    def integer(self, key, default=None, low=None, high=None):
+    def integer(self, key: str, default: int | None = None, low: int | None = None,
+                high: int | None = None) -> int:
         value = self.table.get(key, default)
         if isinstance(value, bool) or not isinstance(value, int):
             self._fail(key, f"expected an integer, got {_shown(value)}")
@@ -107,7 +131,16 @@ class _Checker:
                             f"got {value}")
         return value
 
-    def vector(self, key, default=None, unit_range=False, nonzero=False):
+    @overload
+    def vector(self, key: str, default: Sequence[float], unit_range: bool = False,
+               nonzero: bool = False) -> Vec3: ...
+
+    @overload
+    def vector(self, key: str, default: None = None, unit_range: bool = False,
+               nonzero: bool = False) -> Vec3 | None: ...
+
+    def vector(self, key: str, default: Sequence[float] | None = None, unit_range: bool = False,
+               nonzero: bool = False) -> Vec3 | None:
         value = self.table.get(key, default)
         if value is None:
             return None
@@ -120,37 +153,38 @@ class _Checker:
             self._fail(key, f"each component must lie in [0, 1], got {list(value)}")
         if nonzero and not any(v != 0 for v in value):
             self._fail(key, "must not be the zero vector")
-        return tuple(float(v) for v in value)
+        x, y, z = (float(v) for v in value)
+        return x, y, z
 
 
-def _shown(value):
+def _shown(value: Any) -> str:
     text = repr(value)
     return f"{type(value).__name__} {text if len(text) < 40 else text[:37] + '...'}"
 
 
-def _range_text(low, high, low_open, value):
+def _range_text(low: float | None, high: float | None, low_open: bool, value: float) -> str:
     left = "(" if low_open else "["
     return f"must lie in {left}{low}, {high if high is not None else 'inf'}], got {value}"
 
 
 # -- loading --------------------------------------------------------------------------
-def load_scene(path):
+def load_scene(path: str | os.PathLike[str]) -> Scene:
     """Read and validate a scene file; no surface is built, and no data are read beyond the
     headers that name a file's labels."""
-    path = Path(path)
-    if not path.exists():
-        raise InputError("no such scene file", path)
-    if not path.is_file():
-        raise InputError("not a regular file", path)
+    scene_path = Path(path)
+    if not scene_path.exists():
+        raise InputError("no such scene file", scene_path)
+    if not scene_path.is_file():
+        raise InputError("not a regular file", scene_path)
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+        raw = tomllib.loads(scene_path.read_text(encoding="utf-8"))
     except UnicodeDecodeError:
-        raise InputError("not a text file (UTF-8 expected)", path) from None
+        raise InputError("not a text file (UTF-8 expected)", scene_path) from None
     except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"not valid TOML: {exc}", path) from None
-    where = str(path)
+        raise InputError(f"not valid TOML: {exc}", scene_path) from None
+    where = str(scene_path)
     top = _Checker(raw, where, TOP_KEYS)
-    scene = Scene(path=path, title=top.text("title", "") or "",
+    scene = Scene(path=scene_path, title=top.text("title", "") or "",
                   background=top.vector("background", (1.0, 1.0, 1.0), unit_range=True))
     scene.camera = _camera(raw.get("camera", {}), where)
     light = _Checker(raw.get("light", {}), where, LIGHT_KEYS, "light.")
@@ -158,13 +192,13 @@ def load_scene(path):
     volumes = raw.get("volumes", {})
     _Checker(volumes, where, tuple(volumes) if isinstance(volumes, dict) else (), "volumes.")
     for name, table in volumes.items():
-        scene.volumes[name] = _volume(name, table, path)
+        scene.volumes[name] = _volume(name, table, scene_path)
     structures = raw.get("structure", [])
     if not isinstance(structures, list) or not structures:
         raise InputError("the scene needs at least one [[structure]]", where, "structure")
     seen = set()
     for index, table in enumerate(structures):
-        spec = _structure(index, table, scene, path)
+        spec = _structure(index, table, scene, scene_path)
         if spec.name in seen:
             raise InputError("two structures have this name", f"{where}: structure {spec.name!r}",
                              "name")
@@ -174,13 +208,13 @@ def load_scene(path):
     return scene
 
 
-def camera_settings(table, where="camera"):
+def camera_settings(table: Mapping[str, Any], where: str = "camera") -> CameraSettings:
     """CameraSettings from a ``[camera]`` table, as a scene file's is read (the viewer
     builds its camera through this, so that a saved view loads to the same numbers)."""
     return _camera(table, where)
 
 
-def _camera(table, where):
+def _camera(table: Any, where: str) -> CameraSettings:
     c = _Checker(table, where, CAMERA_KEYS, "camera.")
     view = c.text("view", "anterior", choices=tuple(VIEWS))
     direction, up = VIEWS[view]
@@ -202,7 +236,7 @@ def _camera(table, where):
                           pan=_pan(table, where), fit=_fit(table, where))
 
 
-def _pan(table, where):
+def _pan(table: Mapping[str, Any], where: str) -> tuple[float, float]:
     value = table.get("pan", [0.0, 0.0])
     if not (isinstance(value, list) and len(value) == 2 and all(
             isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
@@ -212,7 +246,7 @@ def _pan(table, where):
     return (float(value[0]), float(value[1]))
 
 
-def _fit(table, where):
+def _fit(table: Mapping[str, Any], where: str) -> tuple[Vec3, Vec3] | None:
     """``fit = [[x0, y0, z0], [x1, y1, z1]]``: the box fitted in view."""
     if "fit" not in table:
         return None
@@ -224,13 +258,13 @@ def _fit(table, where):
     if not ok:
         raise InputError(f"expected two corners of three numbers, got {_shown(value)}", where,
                          "camera.fit")
-    low, high = (tuple(float(v) for v in corner) for corner in value)
+    low, high = ((float(corner[0]), float(corner[1]), float(corner[2])) for corner in value)
     if not all(a <= b for a, b in zip(low, high)):
         raise InputError("the first corner must be the low one", where, "camera.fit")
     return (low, high)
 
 
-def _volume(name, table, scene_path):
+def _volume(name: str, table: Any, scene_path: Path) -> VolumeSource:
     where = f"{scene_path}: volume {name!r}"
     v = _Checker(table, where, VOLUME_KEYS)
     source = resolve_source(v.required_text("source"), scene_path.parent, where)
@@ -244,7 +278,7 @@ def _volume(name, table, scene_path):
     return source
 
 
-def _label_table(value, where, scene_path):
+def _label_table(value: Any, where: str, scene_path: Path) -> dict[int, LabelInfo]:
     """Inline table ``{ "1" = "liver" }`` / ``{ "1" = {name=..., color=..., role=...} }``, or a
     path to a TOML file holding such a table or to a label table of another format."""
     field_name = "labels"
@@ -267,7 +301,7 @@ def _label_table(value, where, scene_path):
     if not isinstance(value, dict):
         raise InputError(f"expected a table of label id -> name, got {_shown(value)}", where,
                          field_name)
-    out = {}
+    out: dict[int, LabelInfo] = {}
     for key, entry in value.items():
         f = f"labels.{key}"
         try:
@@ -286,7 +320,7 @@ def _label_table(value, where, scene_path):
     return out
 
 
-def _structure(index, table, scene, scene_path):
+def _structure(index: int, table: Any, scene: Scene, scene_path: Path) -> StructureSpec:
     label_name = table.get("name") if isinstance(table, dict) else None
     where = (f"{scene_path}: structure {label_name!r}" if isinstance(label_name, str)
              else f"{scene_path}: structure #{index + 1}")
@@ -320,7 +354,7 @@ def _structure(index, table, scene, scene_path):
             if s.has(key):
                 raise InputError(f"'{key}' needs a 'volume', not a 'mesh'", where, key)
         spec.frame = s.text("frame", "LPS", choices=MESH_FRAMES)
-        mesh = Path(s.text("mesh")).expanduser()
+        mesh = Path(s.required_text("mesh")).expanduser()
         mesh = mesh if mesh.is_absolute() else scene_path.parent / mesh
         mesh_suffixes = suffixes(("mesh",))
         if mesh.suffix.lower() not in mesh_suffixes:
@@ -359,7 +393,8 @@ REST = "<rest>"          # every label of the volume that no other structure sel
 MAX_RANGE_IDS = 100_000
 
 
-def _labels(value, source, where):
+def _labels(value: Any, source: VolumeSource, where: str
+            ) -> tuple[list[int] | str, LabelInfo | None, bool]:
     """Label ids from ids, names, ranges ``"1-90"``, name patterns ``"rib_*"`` or a list of them
     (merged into one surface); the first label's table row; and whether ids absent from the
     data may be dropped (ranges, patterns).  ``"<rest>"`` alone returns ``REST``."""
@@ -367,7 +402,8 @@ def _labels(value, source, where):
     if not items:
         raise InputError("expected a label id or name, got an empty list", where, "label")
     table = source.label_table()
-    ids, partial = [], False
+    ids: list[int] = []
+    partial = False
     for item in items:
         if isinstance(item, bool) or not isinstance(item, (int, str)):
             raise InputError(f"expected a label id or name, got {_shown(item)}", where, "label")
@@ -408,14 +444,17 @@ def _labels(value, source, where):
     return sorted(set(ids)), table.get(ids[0]), partial
 
 
-def _names(table):
+def _names(table: Mapping[int, LabelInfo]) -> str:
     rows = [f"{i} {info.name!r}" for i, info in sorted(table.items())]
     return listed(rows, "labels") if rows else "none named"
 
 
-def _label_range(text, table, source, where):
+def _label_range(text: str, table: Mapping[int, LabelInfo], source: VolumeSource,
+                 where: str) -> list[int]:
     """Ids ``low``-``high`` inclusive: those in the table, or every id when there is none."""
-    low, high = (int(v) for v in LABEL_RANGE.match(text).groups())
+    match = LABEL_RANGE.match(text)
+    assert match is not None  # _labels sends only ranges
+    low, high = (int(v) for v in match.groups())
     if low <= 0 or high < low:
         raise InputError(f"a range runs from a positive id up to a larger one, got {text!r}",
                          where, "label")
@@ -431,13 +470,14 @@ def _label_range(text, table, source, where):
     return found
 
 
-def _resolve_rest(scene):
+def _resolve_rest(scene: Scene) -> None:
     """Give each ``"<rest>"`` structure the labels no other structure of its volume selects."""
-    seen = {}
+    seen: dict[str, str] = {}  # volume -> the structure that takes its rest
     for spec in scene.structures:
         if spec.label != REST:
             continue
         where = f"{scene.path}: structure {spec.name!r}"
+        assert spec.volume is not None  # a label is taken from a volume
         if spec.volume in seen:
             raise InputError(f"structure {seen[spec.volume]!r} already takes the rest of volume "
                              f"{spec.volume!r}", where, "label")
@@ -451,14 +491,14 @@ def _resolve_rest(scene):
         spec.label = rest
 
 
-def _blend(value, where):
+def _blend(value: Any, where: str) -> bool | str | None:
     """``blend``: true (near splits and merges), false, or "octave" (over the whole octave)."""
     if value is None or isinstance(value, bool) or value == "octave":
         return value
     raise InputError(f"expected true, false or \"octave\", got {_shown(value)}", where, "blend")
 
 
-def _lod(value, where):
+def _lod(value: Any, where: str) -> float | Literal["auto", "off"] | None:
     """A structure's ``lod``: a positive number of pixels, "off" or "auto" (absent: None,
     which the pipeline draws as "auto")."""
     from ..render.property import check_lod
@@ -469,7 +509,7 @@ def _lod(value, where):
     return check_lod(value, where, "lod")
 
 
-def _material(table, where):
+def _material(table: Any, where: str) -> Material:
     """``material = { ambient, diffuse, specular, shininess, two_sided }``; defaults: Material()."""
     m = _Checker(table, where, MATERIAL_KEYS, "material.")
     d = Material()
@@ -480,7 +520,7 @@ def _material(table, where):
                     two_sided=m.boolean("two_sided", d.two_sided))
 
 
-def _lines(value, where, through):
+def _lines(value: Any, where: str, through: bool) -> Lines | None:
     """``lines = true`` (silhouettes) or ``lines = { silhouette = true, crease_angle = 60, ... }``;
     ``through`` is the default of ``lines.through`` (focus structures: true)."""
     from ..render.lines import MAX_WIDTH
@@ -500,10 +540,10 @@ def _lines(value, where, through):
                  through=c.boolean("through", through))
 
 
-def _tone(value, where):
+def _tone(value: Any, where: str) -> Tone | None:
     """``tone = { ao = 0.5, curvature = 0.3, depth = 0.4 }`` (weights in [0, 1], absent: 0),
     ``tone = true`` (every term at its default weight) or ``false``."""
-    from ..render.tone import TERMS, Tone
+    from ..render.tone import TERMS
 
     if isinstance(value, bool):
         return Tone.of(value)
@@ -511,12 +551,12 @@ def _tone(value, where):
     return Tone.of({key: c.number(key, 0.0, 0.0, 1.0) for key in TERMS})
 
 
-def _filters(table, where):
+def _filters(table: Any, where: str) -> dict[str, Any]:
     from ..surfaces.smoothing import METHODS, check_smoothing
 
     f = _Checker(table, where, FILTER_KEYS, "filters.")
     d = DEFAULT_FILTERS
-    out = {"step": f.integer("step", d["step"], 1, 16),
+    out: dict[str, Any] = {"step": f.integer("step", d["step"], 1, 16),
            "smooth": f.text("smooth", d["smooth"], choices=("none",) + METHODS),
            "smooth_iterations": f.integer("smooth_iterations", d["smooth_iterations"], 1, 1000),
            "taubin_lambda": f.number("taubin_lambda", d["taubin_lambda"]),

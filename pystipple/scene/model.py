@@ -3,8 +3,11 @@
 World coordinates are the patient frame (see ``scenes/README.md``).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -13,31 +16,39 @@ from ..render.camera import DEFAULT_VIEW, VIEWS  # noqa: F401  (VIEWS: the scene
 from ..render.property import Property
 from ..render.styles import check_style
 
+if TYPE_CHECKING:
+    from ..geometry.draw_preparation import DrawPreparation
+    from ..geometry.mesh import Mesh
+    from ..volumes.data_sets import VolumeSource
+
+Vec3 = tuple[float, float, float]
+
 ROLES = ("focus", "context")
 DEFAULT_STYLE = {"focus": "shade", "context": "stipple"}
 DEFAULT_COLOR = (0.8, 0.8, 0.8)
 MESH_FRAMES = ("LPS", "RAS")  # what a mesh file's x, y, z mean (the file does not say)
-DEFAULT_FILTERS = {"step": 1, "smooth": "none", "smooth_iterations": 10, "taubin_lambda": 0.5,
-                   "taubin_mu": -0.53, "decimate": 0}
+DEFAULT_FILTERS: dict[str, Any] = {"step": 1, "smooth": "none", "smooth_iterations": 10,
+                                   "taubin_lambda": 0.5, "taubin_mu": -0.53, "decimate": 0}
 
 
 # -- what a scene holds ---------------------------------------------------------------
 @dataclass
 class CameraSettings:
-    direction: tuple = VIEWS[DEFAULT_VIEW][0]   # direction of projection (world)
-    view_up: tuple = VIEWS[DEFAULT_VIEW][1]
+    direction: Vec3 = VIEWS[DEFAULT_VIEW][0]   # direction of projection (world)
+    view_up: Vec3 = VIEWS[DEFAULT_VIEW][1]
     azimuth: float = 0.0
     elevation: float = 0.0
     zoom: float = 1.0
     view_angle: float = 30.0
     orthographic: bool = False
-    pan: tuple = (0.0, 0.0)       # shift along the image's right and up (world units)
-    fit: tuple = None             # box fitted in view ((low), (high)); None: the visible structures
+    pan: tuple[float, float] = (0.0, 0.0)  # shift along the image's right and up (world units)
+    # box fitted in view ((low), (high)); None: the visible structures
+    fit: tuple[Vec3, Vec3] | None = None
 
 
 @dataclass
 class LightSettings:
-    direction: tuple = (-0.3, 0.4, 1.0)  # eye space, from the surface towards the light
+    direction: Vec3 = (-0.3, 0.4, 1.0)  # eye space, from the surface towards the light
 
 
 @dataclass
@@ -48,14 +59,14 @@ class StructureSpec:
     role: str = "context"
     property: Property = field(default_factory=lambda: Property(color=DEFAULT_COLOR))
     visible: bool = True
-    volume: str = None
-    mesh: Path = None
+    volume: str | None = None
+    mesh: Path | None = None
     frame: str = "LPS"            # of the mesh file's coordinates
-    label: object = None          # list of label ids
+    label: list[int] | str | None = None  # label ids ("<rest>" until the loader resolves it)
     label_partial: bool = False   # ids from a range, pattern or "<rest>": absent ones dropped
-    threshold: float = None
+    threshold: float | None = None
     largest_component: bool = False
-    filters: dict = field(default_factory=lambda: dict(DEFAULT_FILTERS))
+    filters: dict[str, Any] = field(default_factory=lambda: dict(DEFAULT_FILTERS))
 
 
 @dataclass
@@ -64,12 +75,12 @@ class BuiltStructure:
     preparation of it (None: made when it is drawn)."""
 
     spec: StructureSpec
-    mesh: object
+    mesh: Mesh | None
     build_seconds: float = 0.0
     from_cache: bool = False
-    prepared: object = None
+    prepared: DrawPreparation | None = None
 
-    def __getattr__(self, name):  # name, role, property, ... read through to the spec
+    def __getattr__(self, name: str) -> Any:  # name, role, property, ... read through to the spec
         if name == "spec":
             raise AttributeError(name)
         return getattr(self.spec, name)
@@ -101,7 +112,7 @@ class BuildStages:
     built: int = 0
     from_cache: int = 0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in BUILD_STAGES + ("wall",):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value >= 0.0):
@@ -112,9 +123,10 @@ class BuildStages:
             if not isinstance(value, int) or value < (1 if name == "workers" else 0):
                 raise InputError(f"must be a whole number, got {value!r}", "build stages", name)
 
-    def as_dict(self):
+    def as_dict(self) -> dict[str, float | int]:
         """The stages as ``--json`` reports them: seconds to the millisecond."""
-        out = {name: round(getattr(self, name), 3) for name in BUILD_STAGES + ("wall",)}
+        out: dict[str, float | int] = {name: round(getattr(self, name), 3)
+                                       for name in BUILD_STAGES + ("wall",)}
         out.update(workers=self.workers, built=self.built, from_cache=self.from_cache)
         return out
 
@@ -123,31 +135,31 @@ class BuildStages:
 class Scene:
     path: Path
     title: str = ""
-    background: tuple = (1.0, 1.0, 1.0)
+    background: Vec3 = (1.0, 1.0, 1.0)
     camera: CameraSettings = field(default_factory=CameraSettings)
     light: LightSettings = field(default_factory=LightSettings)
-    volumes: dict = field(default_factory=dict)     # name -> VolumeSource
-    structures: list = field(default_factory=list)  # StructureSpec
-    built: list = field(default_factory=list)       # BuiltStructure, after build_scene
-    stages: BuildStages = None                      # after build_scene
+    volumes: dict[str, VolumeSource] = field(default_factory=dict)  # by name
+    structures: list[StructureSpec] = field(default_factory=list)
+    built: list[BuiltStructure] = field(default_factory=list)  # after build_scene
+    stages: BuildStages | None = None                          # after build_scene
 
-    def with_style(self, style):
+    def with_style(self, style: str) -> Scene:
         """A copy where every structure is drawn in ``style`` (e.g. all dots: Figure 5a/b)."""
         check_style(style, "--style", None)
 
-        def restyled(spec):
+        def restyled(spec: StructureSpec) -> StructureSpec:
             return replace(spec, property=spec.property.replace(style=style))
 
         copy = replace(self, structures=[restyled(s) for s in self.structures])
         copy.built = [replace(b, spec=restyled(b.spec)) for b in self.built]
         return copy
 
-    def bounds(self):
-        boxes = [b.mesh.bounds for b in self.built if b.visible]
+    def bounds(self) -> np.ndarray:
+        boxes = [b.mesh.bounds for b in self.built if b.visible and b.mesh is not None]
         if not boxes:
             raise InputError("the scene has no visible structures", self.path, "structure")
         return np.array([np.min([b[0] for b in boxes], axis=0),
                          np.max([b[1] for b in boxes], axis=0)])
 
-    def face_count(self):
-        return sum(b.mesh.face_count for b in self.built if b.visible)
+    def face_count(self) -> int:
+        return sum(b.mesh.face_count for b in self.built if b.visible and b.mesh is not None)

@@ -12,7 +12,7 @@ import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal
 
 from ..errors import InputError
 from ..render.color import check_color
@@ -20,6 +20,9 @@ from ..render.lines import KINDS as LINE_KINDS
 from ..render.platforms import PLATFORMS
 from ..render.styles import DOT_SHAPES, HITS, STYLES
 from ..render.tone import Tone
+
+if TYPE_CHECKING:
+    from ..render.property import Lod
 
 SOURCE = "render options"
 
@@ -46,8 +49,8 @@ class RenderOptions:
     crease_angle: float | None = None
     line_width: float | None = None
     line_color: tuple[float, float, float] | None = None
-    tone: Tone | bool | None = None
-    lod: float | str | None = None  # error in px, "off", "auto"; None: each structure's own
+    tone: Tone | Literal[False] | None = None
+    lod: Lod = None  # error in px, "off", "auto"; None: each structure's own
     # (a scene structure's lod key), else off
     azimuth: float = 0.0
     elevation: float = 0.0
@@ -182,7 +185,7 @@ def parse_line_kinds(text: str) -> tuple[str, ...]:
     return names
 
 
-def parse_tone(text: str) -> Tone | bool:
+def parse_tone(text: str) -> Tone | Literal[False]:
     """``ao,curvature=0.3`` -> a Tone; ``none`` -> False (no tone, even where a scene has it)."""
     try:
         tone = Tone.parse(str(text))
@@ -225,10 +228,13 @@ def parse_choice(choices: Sequence[str]) -> Callable[[str], str]:
     return parse
 
 
-def parse_lod(text: str) -> float | str:
+def parse_lod(text: str) -> float | Literal["off", "auto"]:
     """``off``, ``auto`` or a positive number of pixels."""
-    if str(text).strip().lower() in ("off", "auto"):
-        return str(text).strip().lower()
+    word = str(text).strip().lower()
+    if word == "off":
+        return "off"
+    if word == "auto":
+        return "auto"
     try:
         return parse_positive(text)
     except ValueError:

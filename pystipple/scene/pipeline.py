@@ -12,37 +12,39 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 from ..errors import InputError
 from ..files.formats import input_format
 from ..geometry.mesh import Mesh
 from ..render.lines import Lines
 from ..render.renderer import Renderer
+from ..render.tone import Tone
 from .model import Scene
 from .options import RenderOptions
 
 RENDERED_KINDS = ("mesh", "scene", "segmentation")
 
 
-def input_kind(path: str | os.PathLike) -> str:
+def input_kind(path: str | os.PathLike[str]) -> str:
     """``mesh``, ``scene`` or ``segmentation``: what ``path`` is, or a one-line error."""
     from .starter import is_segmentation
 
-    path = Path(path)
-    fmt = input_format(path, RENDERED_KINDS)
+    given = Path(path)
+    fmt = input_format(given, RENDERED_KINDS)
     if fmt is None:
-        if is_segmentation(path):
+        if is_segmentation(given):
             return "segmentation"  # a folder: its reader says what is wrong with it
         from ..files.formats import INPUT_FORMATS
 
         known = ", ".join(s for f in INPUT_FORMATS if f.kind in RENDERED_KINDS
                           for s in f.suffixes)
         raise InputError(f"not a mesh, scene or segmentation ({known}, or a folder of masks)",
-                         path)
+                         given)
     return fmt.kind
 
 
-def load_scene_input(path: str | os.PathLike, progress: bool = True,
+def load_scene_input(path: str | os.PathLike[str], progress: bool = True,
                      build_hidden: bool = False) -> Scene:
     """The built scene of a scene file or of a segmentation (its starter scene); hidden
     structures are built only with ``build_hidden`` (a viewer that can show them)."""
@@ -50,12 +52,13 @@ def load_scene_input(path: str | os.PathLike, progress: bool = True,
     from .loader import load_scene
     from .starter import default_scene
 
-    path = Path(path)
-    scene = default_scene(path) if input_kind(path) == "segmentation" else load_scene(path)
+    given = Path(path)
+    scene = default_scene(given) if input_kind(given) == "segmentation" else load_scene(given)
     return build_scene(scene, progress=progress, build_hidden=build_hidden)
 
 
-def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
+def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
+                   options: RenderOptions | None = None) -> Renderer:
     """A Renderer for ``source`` (a file path, a Mesh, or a built Scene) with ``options``
     applied, the camera fitted, turned and zoomed, and tone precomputed."""
     from ..render.actor import Actor
@@ -84,7 +87,7 @@ def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
         renderer.stages = scene.stages.as_dict() if scene.stages else {}  # for --json
         if texture is not None:
             renderer.texture = texture
-        changes = {name: getattr(options, name)
+        changes: dict[str, Any] = {name: getattr(options, name)
                    for name in ("hit", "texture_screen_size", "cube_size")
                    if getattr(options, name)}
         if options.dots:
@@ -100,8 +103,11 @@ def build_renderer(source, options: RenderOptions | None = None) -> Renderer:
     else:
         from ..geometry.mesh_files import read_mesh
 
-        mesh = source if isinstance(source, Mesh) else read_mesh(source)
-        name = Path(source).stem if not isinstance(source, Mesh) else mesh.name
+        if isinstance(source, Mesh):
+            mesh, name = source, source.name
+        else:
+            assert not isinstance(source, Scene)  # a scene is drawn above
+            mesh, name = read_mesh(source), Path(source).stem
         prop = Property(style=options.style or "stipple",
                         color=options.color or (1.0, 1.0, 1.0),
                         opacity=1.0 if options.opacity is None else options.opacity,
@@ -149,7 +155,7 @@ def line_settings(options: RenderOptions, current: Lines | None) -> Lines | None
                              "--crease-angle" if options.crease_angle else
                              "--line-width" if options.line_width else "--line-color")
         return None
-    changes = {}
+    changes: dict[str, Any] = {}
     if options.line_width is not None:
         changes["width"] = options.line_width
     if options.line_color is not None:
@@ -157,14 +163,14 @@ def line_settings(options: RenderOptions, current: Lines | None) -> Lines | None
     return lines.replace(**changes) if changes else lines
 
 
-def tone_settings(options: RenderOptions, current):
+def tone_settings(options: RenderOptions, current: Tone | None) -> Tone | None:
     """The Tone a structure gets: ``tone`` replaces ``current``; False removes it."""
     if options.tone is None:
         return current
     return options.tone or None
 
 
-def structure_settings(renderer: Renderer) -> dict:
+def structure_settings(renderer: Renderer) -> dict[str, dict[str, dict[str, Any] | None]]:
     """The line and tone settings each structure was drawn with (``--json``)."""
     return {"line_settings": {a.name: a.property.lines.describe() if a.property.lines else None
                               for a in renderer.actors},

@@ -1,11 +1,19 @@
 """Turn a built Scene into a Renderer: one actor per visible structure, camera and light."""
 
+from __future__ import annotations
+
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from ..render.camera import Camera
+    from ..render.renderer import Renderer
+    from .model import CameraSettings, Scene
 
-def scene_to_renderer(scene):
+
+def scene_to_renderer(scene: Scene) -> Renderer:
     """A ``Renderer`` for ``scene`` (after ``build_scene``); the GL modules load only here."""
     from ..render.actor import Actor
     from ..render.lighting import Light
@@ -16,14 +24,15 @@ def scene_to_renderer(scene):
     renderer.title = scene.title or Path(scene.path).stem
     for s in scene.built:
         if s.visible:
+            assert s.mesh is not None  # every visible structure is built
             mapper = StippleMapper(s.mesh, prepared=s.prepared)  # the kept preparation, if any
             renderer.add_actor(Actor(mapper, s.property, s.name))
     place_camera(renderer.camera, scene.camera, scene.bounds())
-    renderer.light = Light(direction=tuple(scene.light.direction))
+    renderer.light = Light(direction=scene.light.direction)  # Light makes it a tuple
     return renderer
 
 
-def place_camera(cam, c, bounds):
+def place_camera(cam: Camera, c: CameraSettings, bounds: np.ndarray) -> Camera:
     """Set ``cam`` from the scene's CameraSettings ``c``: fitted to ``c.fit`` (or
     ``bounds``, the visible structures' box), turned, zoomed, then panned."""
     if c.fit is not None:

@@ -17,11 +17,16 @@ import os
 import time
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InputError
 from .extraction import SurfaceField, march
+
+if TYPE_CHECKING:
+    from ..geometry.draw_preparation import DrawPreparation
+    from ..geometry.mesh import Mesh
 
 STAGES = ("read", "extract", "smooth", "decimate", "prepare", "cache")
 
@@ -52,8 +57,8 @@ class SurfaceJob:
 
 @dataclass
 class JobResult:
-    mesh: object
-    prepared: object
+    mesh: Mesh
+    prepared: DrawPreparation | None
     seconds: dict = field(default_factory=dict)
     from_cache: bool = False
 

@@ -29,8 +29,8 @@ class LabelInfo:
     """One row of a label table: id -> name, and optionally colour and role."""
 
     name: str
-    color: tuple = None
-    role: str = None
+    color: tuple | None = None
+    role: str | None = None
 
 
 def _module_file(module_name):
