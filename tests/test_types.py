@@ -107,9 +107,12 @@ def test_mypy_finds_no_error_in_the_public_api(tmp_path):
     assert in_package == []
     assert status == 1
     # disallow_untyped_defs, then disallow_incomplete_defs; the typed function passes
-    assert [re.sub(r"^.*?:(\d+): error: ", r"\1: ", line) for line in errors] == [
-        "1: Function is missing a type annotation  [no-untyped-def]",
-        "5: Function is missing a type annotation for one or more parameters  [no-untyped-def]"]
+    # (older mypy says "arguments" where newer says "parameters")
+    found = [re.sub(r"^.*?:(\d+): error: ", r"\1: ", line) for line in errors]
+    assert len(found) == 2 and all(line.endswith("[no-untyped-def]") for line in found)
+    assert found[0].startswith("1: Function is missing a type annotation  ")
+    assert re.match(r"5: Function is missing a type annotation for one or more "
+                    r"(parameters|arguments) ", found[1])
 
 
 def python_modules(folder):
