@@ -25,7 +25,8 @@ class InputError(PystippleError, ValueError):
         parts = [p for p in (self.source, field, message) if p]
         super().__init__(": ".join(parts))
 
-    def __reduce__(self) -> tuple[type[InputError], tuple[Any, ...]]:  # through a worker's pipe with its source and field
+    # through a worker's pipe with its source and field
+    def __reduce__(self) -> tuple[type[InputError], tuple[Any, ...]]:
         return type(self), (self.reason, self.source, self.field)
 
 
