@@ -23,7 +23,7 @@ GL_PACKAGE = PACKAGE / "render" / "gl"
 # ``render`` is the GL-free render model, ``render.gl`` the drawer; ``scene`` turns
 # inputs into renderers; ``cli`` only parses and prints, and nothing imports it.
 LAYERS = (
-    ("errors", "extras", "suggestions", "data", "glsl120"),
+    ("errors", "extras", "suggestions", "machine", "data", "glsl120"),
     ("files",),
     ("geometry",),
     ("volumes",),

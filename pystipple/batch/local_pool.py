@@ -23,6 +23,8 @@ import signal
 from collections import deque
 from multiprocessing.connection import wait
 
+from ..machine import usable_cores
+
 RETRIES = 1  # a case whose worker died is tried this many more times
 STOP_GRACE_S = 5.0
 PRELOAD = "pystipple.batch.preload"
@@ -81,7 +83,7 @@ def rasteriser_threads(workers):
     """
     if workers <= 1 or os.environ.get("LP_NUM_THREADS"):
         return None
-    return max(1, (os.cpu_count() or 1) // workers)
+    return max(1, usable_cores() // workers)
 
 
 class _Worker:

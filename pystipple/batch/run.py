@@ -104,6 +104,7 @@ def make_pool(workers=None, scheduler=None):
         return DaskPool(scheduler)
     import os
 
+    from ..machine import usable_cores
     from .local_pool import LocalPool
 
-    return LocalPool(workers or max(1, len(os.sched_getaffinity(0))))
+    return LocalPool(workers or usable_cores())

@@ -183,7 +183,8 @@ def build_scene(scene: Scene, cache: SurfaceCache | None = None, progress: bool 
     """
     from ..files.cache import cache_key
     from ..surfaces.cache import SurfaceCache
-    from ..surfaces.jobs import JobPool, SurfaceJob, fork_is_safe, usable_cores
+    from ..machine import usable_cores
+    from ..surfaces.jobs import JobPool, SurfaceJob, fork_is_safe
 
     wall = time.perf_counter()
     seconds = dict.fromkeys(("read", "extract", "smooth", "decimate", "prepare", "cache"), 0.0)

@@ -134,13 +134,6 @@ def _worker_setup():
         os.environ[name] = "1"
 
 
-def usable_cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
-
-
 def fork_is_safe() -> bool:
     """True when this process runs one thread (Linux tells): forking it copies no lock that
     another thread holds.  A GL context's rasteriser threads, for one, make it False."""

@@ -10,12 +10,12 @@ depends on drawing order, are drawn whole by the first context.
 
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ...machine import load_average, usable_cores
 from ..compositing import composite_by_depth
 from .window import OffscreenWindow
 
@@ -26,22 +26,6 @@ if TYPE_CHECKING:
 # Xeon, 2 cores, llvmpipe, 512 x 512) the split lost below about 170k faces and won 1.10-1.14x
 # at Thorax's 325k; set with a margin, because a busy machine moves the break-even up.
 SPLIT_MIN_FACES = 250_000
-
-
-def usable_cores() -> int:
-    """Cores this process may run on (its CPU affinity where the OS tells it)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
-
-
-def load_average() -> float:
-    """The system's one-minute load average (0 where the OS does not tell)."""
-    try:
-        return os.getloadavg()[0]
-    except (AttributeError, OSError):
-        return 0.0
 
 
 def split_pays(renderer: Renderer, cores: int | None = None, load: float | None = None,
