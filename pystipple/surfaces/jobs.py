@@ -20,12 +20,17 @@ import os
 import time
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InputError
 from ..geometry.surface_terms import SurfaceTerms, WantedTerms
 from .extraction import SurfaceField, march
+
+if TYPE_CHECKING:
+    from ..geometry.draw_preparation import DrawPreparation
+    from ..geometry.mesh import Mesh
 
 STAGES = ("read", "extract", "smooth", "decimate", "prepare", "terms", "cache")
 
@@ -80,8 +85,8 @@ class JobResult:
     """What a job made; with ``in_cache`` the arrays stayed in the job's cache entry (a
     worker's result travels by pickle: the caller maps the entry instead, at no cost)."""
 
-    mesh: object
-    prepared: object
+    mesh: Mesh | None
+    prepared: DrawPreparation | None
     seconds: dict = field(default_factory=dict)
     from_cache: bool = False
     terms: SurfaceTerms | None = None
@@ -208,13 +213,6 @@ def _worker_setup():
     import signal
 
     signal.set_wakeup_fd(-1)
-
-
-def usable_cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
 
 
 def fork_is_safe() -> bool:
