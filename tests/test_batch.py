@@ -248,7 +248,7 @@ def test_workers_share_the_cores_between_their_rasterisers(monkeypatch):
     from pystipple.batch import local_pool
 
     monkeypatch.delenv("LP_NUM_THREADS", raising=False)
-    monkeypatch.setattr(local_pool.os, "cpu_count", lambda: 8)
+    monkeypatch.setattr(local_pool, "usable_cores", lambda: 8)
     assert local_pool.rasteriser_threads(1) is None  # one worker keeps llvmpipe's own choice
     assert local_pool.rasteriser_threads(2) == 4
     assert local_pool.rasteriser_threads(3) == 2
