@@ -232,3 +232,178 @@ def distance_target(mesh: Mesh, origin: np.ndarray | None = None) -> _Target:
     """A reusable target for distances to ``mesh`` (coordinates taken relative to
     ``origin``, default its bounding-box centre)."""
     return _Target(mesh, origin)
+
+
+# -- the fast measure: the same samples, the same maximum, far fewer searches -------
+def _refined_max(points: np.ndarray, upper: np.ndarray, target, best: float) -> float:
+    """The largest distance to ``target`` (a ``NearestTriangles``) over ``points``, given
+    upper bounds ``upper`` of them (lowered in place where measured exactly): points are
+    measured exactly in decreasing order of their bound until no bound exceeds the
+    largest distance found."""
+    batch = 1024
+    while True:
+        above = np.flatnonzero(upper > best)
+        if not len(above):
+            return best
+        if len(above) > batch:
+            above = above[np.argpartition(-upper[above], batch)[:batch]]
+        # Cheaper searches first: most loose bounds fall below the maximum with them.
+        upper[above] = target.tighter(points[above], upper[above])
+        above = above[upper[above] > best]
+        if not len(above):
+            continue
+        measured = target.exact(points[above], upper[above])
+        upper[above] = measured
+        best = max(best, float(measured.max()))
+        batch *= 4
+
+
+def _triangle_grid(mesh: Mesh, spacing: float
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``surface_samples``' points less the vertices: centroids and grid points, each
+    point on an edge that two triangles with the same grid share once (their two copies
+    differ in rounding only).  Per point also a corner of its triangle (a walk to it
+    starts at that corner's triangle) and the one or two triangles it belongs to."""
+    v, f = mesh.vertices, mesh.faces
+    if not len(f):
+        empty = np.zeros(0, dtype=np.int64)
+        return np.zeros((0, 3)), empty, empty, empty
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    every = np.arange(len(f))
+    parts, starts, owners, others = [(a + b + c) / 3.0], [f[:, 0]], [every], [every]
+    longest = np.sqrt(np.max([np.einsum("ij,ij->i", e, e) for e in (b - a, c - b, a - c)], axis=0))
+    steps = np.ceil(longest / max(float(spacing), 1e-300)).astype(np.int64)
+    nv = np.int64(len(v))
+    for n in np.unique(steps[steps >= 2]):
+        sel = np.flatnonzero(steps == n)
+        if n >= 3:  # inner points of the grid, per triangle
+            i, j = np.meshgrid(np.arange(1, n), np.arange(1, n), indexing="ij")
+            inner = i + j <= n - 1
+            wi, wj = i[inner] / n, j[inner] / n
+            wk = 1.0 - wi - wj
+            parts.append((wk[None, :, None] * a[sel][:, None] + wi[None, :, None] * b[sel][:, None]
+                          + wj[None, :, None] * c[sel][:, None]).reshape(-1, 3))
+            corner = np.argmax(np.stack([wk, wi, wj]), axis=0)
+            starts.append(f[sel][:, corner].reshape(-1))
+            owners.append(np.repeat(sel, len(wi)))
+            others.append(owners[-1])
+        # Edge points once per edge of the selected triangles.
+        ends = np.concatenate([f[sel][:, [0, 1]], f[sel][:, [1, 2]], f[sel][:, [2, 0]]])
+        of = np.tile(sel, 3)
+        lo, hi = ends.min(axis=1), ends.max(axis=1)
+        _, first, inverse = np.unique(lo * nv + hi, return_index=True, return_inverse=True)
+        other = np.empty(len(first), dtype=np.int64)
+        other[inverse.reshape(-1)] = of  # the last triangle of each edge
+        lo, hi = lo[first], hi[first]
+        w = np.arange(1, n) / n
+        parts.append((v[lo][:, None] + w[None, :, None] * (v[hi] - v[lo])[:, None]).reshape(-1, 3))
+        starts.append(np.where(w[None, :] <= 0.5, lo[:, None], hi[:, None]).reshape(-1))
+        owners.append(np.repeat(of[first], n - 1))
+        others.append(np.repeat(other, n - 1))
+    return (np.concatenate(parts), np.concatenate(starts), np.concatenate(owners),
+            np.concatenate(others))
+
+
+def _median_edge(mesh: Mesh) -> float:
+    v, f = mesh.vertices, mesh.faces
+    return float(np.median(np.linalg.norm(v[f[:, 1]] - v[f[:, 0]], axis=1)))
+
+
+class FastReference:
+    """A reference mesh prepared once for ``fast_hausdorff`` against many meshes."""
+
+    def __init__(self, mesh: Mesh, spacing: float | None = None) -> None:
+        from .nearest_triangle import NearestTriangles
+
+        self.mesh = mesh
+        self.spacing = _median_edge(mesh) if spacing is None else float(spacing)
+        self.nearest = NearestTriangles(mesh).prepared()
+        self.vertex_face = _vertex_face(mesh)
+        self.grid = _triangle_grid(mesh, self.spacing)
+
+
+def _vertex_face(mesh: Mesh) -> np.ndarray:
+    """One face of each vertex (-1 for a vertex no face uses)."""
+    out = np.full(len(mesh.vertices), -1, dtype=np.int64)
+    out[mesh.faces.reshape(-1)] = np.repeat(np.arange(mesh.face_count), 3)
+    return out
+
+
+def _starts(target, vertices, hint, faces_of):
+    """Start triangles for walks to ``vertices``: the faces of their hinted target vertices,
+    or the k-d tree's where there is no hint."""
+    if hint is None:
+        return target.start(target.local(vertices))
+    tri = faces_of[np.asarray(hint, dtype=np.int64)]
+    missing = tri < 0
+    if missing.any():
+        tri[missing] = target.start(target.local(vertices[missing]))
+    return tri
+
+
+def fast_hausdorff(mesh: Mesh, reference: Mesh | FastReference, spacing: float | None = None,
+                   hints: tuple | None = None) -> Sampled:
+    """``sampled_hausdorff``'s measure with far fewer exact searches: the same samples and
+    the same largest distances (tested), where the rest of the samples get upper bounds.
+
+    * A sample's distance is first bounded from above by its distance to one triangle
+      (``NearestTriangles.upper``: a walk over the target from a nearby start); only
+      samples whose bound exceeds the largest exact distance found so far are measured
+      exactly, so the maximum is exact.
+    * Of the reference's samples only the vertices, and the samples of the triangles that
+      need them, are measured.  The distance to one triangle is convex, so on a
+      reference triangle whose three corners have the same triangle of ``mesh`` it is
+      nowhere larger than at a corner: such a triangle is sampled only where its corners'
+      distance to that triangle exceeds the maximum.
+
+    ``hints`` (optional): for each vertex of ``mesh`` a vertex of the reference near it,
+    and for each reference vertex one of ``mesh`` (a simplifier's collapse map gives
+    both), so walks start there instead of at the k-d tree's nearest point.
+    """
+    from .nearest_triangle import NearestTriangles
+
+    if not isinstance(reference, FastReference) or \
+            (spacing is not None and float(spacing) != reference.spacing):
+        reference = FastReference(reference.mesh if isinstance(reference, FastReference)
+                                  else reference, spacing)
+    ref = reference
+    spacing = ref.spacing
+    full = ref.mesh
+    to_ref_hint, to_mesh_hint = hints if hints is not None else (None, None)
+    # mesh -> reference: every sample.
+    target = ref.nearest
+    at_vertex, tri = target.upper(mesh.vertices,
+                                  _starts(target, mesh.vertices, to_ref_hint, ref.vertex_face))
+    grid, starts, _, _ = _triangle_grid(mesh, spacing)
+    at_grid, _ = target.upper(grid, tri[starts])
+    forward = np.concatenate([at_vertex, at_grid])
+    forward_max = _refined_max(np.concatenate([mesh.vertices, grid]), forward, target, -np.inf)
+    count = len(forward)
+    # reference -> mesh: the vertices, then the triangles that need samples.
+    near = NearestTriangles(mesh, target.origin)
+    at_vertex, tri = near.upper(full.vertices,
+                                _starts(near, full.vertices, to_mesh_hint, _vertex_face(mesh)))
+    f = full.faces
+    corner_bound = at_vertex[f].max(axis=1)
+    same = (tri[f[:, 0]] == tri[f[:, 1]]) & (tri[f[:, 1]] == tri[f[:, 2]])
+    backward_parts = [at_vertex.copy()]
+    backward_max = _refined_max(full.vertices, backward_parts[0], near, -np.inf)
+    count += len(full.vertices)
+    todo = ~same | (corner_bound > backward_max)
+    sampled = todo.copy()
+    grid, starts, owner, other = ref.grid
+    taken = np.zeros(len(grid), dtype=bool)
+    while todo.any():
+        pick = (todo[owner] | todo[other]) & ~taken
+        taken |= pick
+        points = grid[pick]
+        bound, _ = near.upper(points, tri[starts[pick]])
+        backward_max = _refined_max(points, bound, near, backward_max)
+        backward_parts.append(bound)
+        count += len(points)
+        # Triangles bounded by their corners need samples only if that bound is above.
+        todo = ~sampled & (corner_bound > backward_max)
+        sampled |= todo
+    backward = np.concatenate(backward_parts)
+    return Sampled(float(forward_max), float(backward_max),
+                   float(np.percentile(forward, 99)), float(np.percentile(backward, 99)), count)

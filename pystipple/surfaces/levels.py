@@ -1,24 +1,18 @@
 """Levels of detail of one mesh: a chain of simplified copies, each with its measured error.
 
 Level 0 is the mesh itself (error 0).  Level k has about ``ratio**k`` of its
-faces, made from level k - 1 by pymeshlab's quadric edge collapse with the
-settings of ``decimation.decimate`` (topology and normals kept, optimal
-placement), down to ``min_faces``.
+faces, down to ``min_faces``.  The levels are prefixes of one sequence of
+quadric edge collapses (fast-simplification, run once from the mesh to the
+coarsest level, then replayed up to each level's face count), so every
+level is simplified from the full mesh, as if on its own, at the cost of
+one run.
 
-Quadric collapse keeps the bulk of a surface close (on the head CT's skin,
-99 % of the vertices of the quarter level lie within 0.05 mm) but leaves a
-few spots far off (thin folds of the ears and nose: 0.9 mm there), and one
-number per level has to cover those.  So each level is repaired once: where
-it lies farther than ``REPAIR_SPREAD`` times its 99th-percentile distance
-from the mesh, in either direction, the faces around are kept out of the
-collapse and the level is made again.
-
-A level's ``error`` is ``geometry.mesh_distance.sampled_hausdorff`` against
+A level's ``error`` is ``geometry.mesh_distance.fast_hausdorff`` against
 level 0: the largest distance, either way, over samples of both surfaces as
-dense as the full mesh's edges, with exact point-to-surface distances (a
-level's errors are made not to decrease down the chain).  The simplifier's
-own error estimate is not used: meshoptimizer's reported 60 times less than
-the distance measured on the head skin (docs/lod.md).
+dense as the full mesh's edges; the same number ``sampled_hausdorff``
+measures, found with far fewer exact searches (the collapse map tells each
+search where to start).  A level's errors are made not to decrease down the
+chain.  The simplifier's own error estimate is not used (docs/lod.md).
 
 ``source_vertex`` maps each level vertex to the nearest full-mesh vertex, so
 per-vertex values of the full mesh (tone terms, normals) can be carried to
@@ -39,13 +33,11 @@ from ..errors import InputError
 from ..extras import require
 from ..files.cache import ArrayStore, cache_key, default_cache_dir, file_fingerprint
 from ..geometry.mesh import Mesh
-from ..geometry.mesh_distance import distance_target, sampled_hausdorff
+from ..geometry.mesh_distance import FastReference, fast_hausdorff
 
 DEFAULT_RATIO = 0.5  # faces of a level over the level before
 DEFAULT_MIN_FACES = 2000  # no level below this (the cost of a frame is no longer faces)
 MIN_LOD_FACES = 8000  # meshes with fewer faces get no levels (level 0 alone)
-REPAIR_SPREAD = 3.0  # a spot is repaired when farther than this times the level's p99
-REPAIR_RADIUS = 2.0  # faces kept out of the collapse: within this many mean edges of a spot
 
 
 @dataclass(frozen=True)
@@ -94,67 +86,43 @@ class LevelChain:
         return self.levels[index]
 
 
-def _simplify(mesh: Mesh, target_faces: int, origin: np.ndarray,
-              keep: np.ndarray | None = None) -> Mesh:
-    """Quadric edge collapse of ``mesh`` to about ``target_faces``, faces in ``keep`` untouched
-    (worked relative to ``origin``, so a mesh far from 0 simplifies as one at 0)."""
-    pymeshlab = require("pymeshlab", "levels of detail (simplification)")
-    ms = pymeshlab.MeshSet()
-    faces = mesh.faces.astype(np.int32)
-    local = mesh.vertices - origin
-    if keep is None:
-        ms.add_mesh(pymeshlab.Mesh(local, faces))
-    else:
-        ms.add_mesh(pymeshlab.Mesh(local, faces,
-                                   f_scalar_array=(~keep).astype(np.float64)))
-        ms.compute_selection_by_condition_per_face(condselect="fq > 0.5")
-    # The settings of decimation.decimate: topology and normals kept, optimal placement.
-    ms.meshing_decimation_quadric_edge_collapse(targetfacenum=int(target_faces),
-                                                preservenormal=True, preservetopology=True,
-                                                optimalplacement=True, planarquadric=True,
-                                                qualitythr=0.3, autoclean=True,
-                                                selected=keep is not None)
-    m = ms.current_mesh()
-    vertices = np.asarray(m.vertex_matrix(), dtype=np.float64) + origin
-    out = np.asarray(m.face_matrix(), dtype=np.int64)
-    used = np.unique(out)
-    remap = np.full(len(vertices), -1, dtype=np.int64)
-    remap[used] = np.arange(len(used))
-    return Mesh(vertices[used], remap[out], name=mesh.name, source=mesh.source)
-
-
-def _probes(mesh: Mesh) -> np.ndarray:
-    """Vertices, centroids and edge midpoints: where a level bulges off shows there."""
-    v, f = mesh.vertices, mesh.faces
-    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    return np.concatenate([v, (a + b + c) / 3.0, 0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a)])
-
-
-def _repaired(source: Mesh, target_faces: int, full: Mesh, full_target) -> Mesh:
-    """A level made from ``source``, made again with its far spots kept out of the collapse."""
-    cKDTree = require("scipy.spatial", "levels of detail").cKDTree
-    origin = full_target.origin
-    level = _simplify(source, target_faces, origin)
-    to_full = distance_target(level, origin).distance(full.vertices)
-    probes = _probes(level)
-    from_level = full_target.distance(probes)
-    limit = REPAIR_SPREAD * float(np.percentile(to_full, 99))
-    spots = np.concatenate([full.vertices[to_full > limit], probes[from_level > limit]])
-    if not len(spots):
-        return level
-    edge = float(np.sqrt(level.area() / level.face_count))
-    centres = source.vertices[source.faces].mean(axis=1)
-    keep = np.zeros(source.face_count, dtype=bool)
-    for near in cKDTree(centres).query_ball_point(spots, REPAIR_RADIUS * edge):
-        keep[near] = True
-    # The kept faces are not collapsed: ask the rest for the same share.
-    return _simplify(source, target_faces + int(keep.sum() * target_faces / source.face_count),
-                     origin, keep)
+def _collapses(mesh: Mesh, counts: list[int]):
+    """Each level of ``counts`` faces (decreasing) as a prefix of one collapse sequence:
+    (level, full vertex -> level vertex) per count, worked relative to the mesh's centre
+    (the simplifier computes in float32)."""
+    fs = require("fast_simplification", "levels of detail (simplification)")
+    origin = mesh.center
+    points = np.ascontiguousarray(mesh.vertices - origin)
+    faces = np.ascontiguousarray(mesh.faces, dtype=np.int32)
+    _, _, collapses = fs.simplify(points, faces, target_count=int(counts[-1]),
+                                  return_collapses=True)
+    for count in counts:
+        # A collapse removes two faces (one on a border).
+        n = min(len(collapses), max(0, (mesh.face_count - int(count)) // 2))
+        vertices, out, mapping = fs.replay_simplification(points, faces, collapses[:n])
+        out = np.asarray(out, dtype=np.int64)
+        used = np.unique(out)
+        remap = np.full(len(vertices), -1, dtype=np.int64)
+        remap[used] = np.arange(len(used))
+        mapping = np.asarray(mapping, dtype=np.int64)
+        mapping = np.where(mapping >= 0, remap[np.clip(mapping, 0, None)], -1)
+        level = Mesh(np.asarray(vertices, dtype=np.float64)[used] + origin, remap[out],
+                     name=mesh.name, source=mesh.source)
+        yield level, mapping
 
 
 def _nearest_vertex(points: np.ndarray, mesh: Mesh) -> np.ndarray:
     cKDTree = require("scipy.spatial", "levels of detail").cKDTree
-    return cKDTree(mesh.vertices).query(points)[1].astype(np.int64)
+    return cKDTree(mesh.vertices).query(points, workers=-1)[1].astype(np.int64)
+
+
+def _hints(mapping: np.ndarray, level: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """Walk starts from the collapse map: for each level vertex a full vertex merged into
+    it, for each full vertex the level vertex it went to (-1: none, the tree's start)."""
+    to_full = np.full(len(level.vertices), -1, dtype=np.int64)
+    ok = mapping >= 0
+    to_full[mapping[ok]] = np.flatnonzero(ok)
+    return to_full, mapping
 
 
 def build_levels(mesh: Mesh, ratio: float = DEFAULT_RATIO, min_faces: int = DEFAULT_MIN_FACES,
@@ -180,18 +148,18 @@ def build_levels(mesh: Mesh, ratio: float = DEFAULT_RATIO, min_faces: int = DEFA
 
         bar = tqdm(total=len(counts), desc=f"levels of detail ({mesh.name})", unit="level",
                    leave=False)
-    full_target = distance_target(mesh)
-    source = mesh
+    reference = FastReference(mesh)
     error = 0.0
+    previous = mesh.face_count
     try:
-        for count in counts:
-            level = _repaired(source, count, mesh, full_target)
-            if level.face_count >= 0.95 * source.face_count:
+        for level, mapping in _collapses(mesh, counts):
+            if level.face_count >= 0.95 * previous:
                 break  # the simplifier stalls (thin parts, topology it must keep)
-            bound = sampled_hausdorff(level, mesh, reference_target=full_target).distance
+            hints = _hints(mapping, level) if len(mapping) == len(mesh.vertices) else None
+            bound = fast_hausdorff(level, reference, hints=hints).distance
             error = max(error, bound)
             levels.append(Level(level, error, _nearest_vertex(level.vertices, mesh)))
-            source = level
+            previous = level.face_count
             if bar is not None:
                 bar.update()
     finally:
@@ -214,7 +182,7 @@ def _code_fingerprint() -> list[str]:
     here = Path(__file__).resolve()
     geometry = here.parents[1] / "geometry"
     return [file_fingerprint(p) for p in (here, geometry / "mesh_distance.py",
-                                          geometry / "surface_error.py")]
+                                          geometry / "nearest_triangle.py")]
 
 
 class LevelCache:
@@ -233,10 +201,12 @@ class LevelCache:
         return self.arrays.misses
 
     def key(self, mesh: Mesh, ratio: float, min_faces: int) -> str:
-        pymeshlab = require("pymeshlab", "levels of detail (simplification)")
+        from importlib.metadata import version
+
+        require("fast_simplification", "levels of detail (simplification)")
         return cache_key({"mesh": _mesh_fingerprint(mesh), "ratio": ratio, "min_faces": min_faces,
                           "code": _code_fingerprint(),
-                          "simplifier": ["pymeshlab", getattr(pymeshlab, "__version__", "?")]})
+                          "simplifier": ["fast-simplification", version("fast-simplification")]})
 
     def get_or_build(self, mesh: Mesh, ratio: float = DEFAULT_RATIO,
                      min_faces: int = DEFAULT_MIN_FACES,
