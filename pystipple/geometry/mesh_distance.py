@@ -341,6 +341,44 @@ def _starts(target, vertices, hint, faces_of):
     return tri
 
 
+PEAK_SHARE = 0.8  # triangles with a sample above this share of the maximum get finer samples,
+PEAK_DIVISION = 8  # at the sample spacing over this,
+PEAK_BUDGET = 200_000  # the highest first, this many samples at most (per direction)
+
+
+def _high_triangles(mesh: Mesh, at_vertex: np.ndarray, at_grid: np.ndarray, owner: np.ndarray,
+                    other: np.ndarray, best: float) -> np.ndarray:
+    """Each triangle's largest sample (a corner or a grid point), where it is within
+    ``PEAK_SHARE`` of ``best``, else -inf."""
+    score = at_vertex[mesh.faces].max(axis=1) if len(at_vertex) else \
+        np.full(mesh.face_count, -np.inf)
+    np.maximum.at(score, owner, at_grid)
+    np.maximum.at(score, other, at_grid)
+    score[score < PEAK_SHARE * best] = -np.inf
+    return score
+
+
+def _peaks(mesh: Mesh, score: np.ndarray, spacing: float, vertex_tri: np.ndarray, target,
+           best: float) -> tuple[float, int]:
+    """The maximum over ``PEAK_DIVISION`` times finer samples of the triangles that come
+    near the maximum (a sampled maximum's peak lies between samples), highest ``score``
+    first within ``PEAK_BUDGET`` samples, and how many were measured."""
+    high = np.flatnonzero(np.isfinite(score))
+    if not len(high):
+        return best, 0
+    v, f = mesh.vertices, mesh.faces[high]
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    longest = np.sqrt(np.max([np.einsum("ij,ij->i", e, e) for e in (b - a, c - b, a - c)], axis=0))
+    n = np.ceil(longest * PEAK_DIVISION / max(float(spacing), 1e-300))
+    order = np.argsort(-score[high], kind="stable")
+    cost = np.cumsum(((n + 1) * (n + 2) / 2)[order])
+    chosen = high[order[:max(1, int(np.searchsorted(cost, PEAK_BUDGET, side="right")))]]
+    patch = Mesh(v, mesh.faces[chosen])
+    points, starts, _, _ = _triangle_grid(patch, spacing / PEAK_DIVISION)
+    bound, _ = target.upper(points, vertex_tri[starts])
+    return _refined_max(points, bound, target, best), len(points)
+
+
 def fast_hausdorff(mesh: Mesh, reference: Mesh | FastReference, spacing: float | None = None,
                    hints: tuple | None = None) -> Sampled:
     """``sampled_hausdorff``'s measure with far fewer exact searches: the same samples and
@@ -374,11 +412,15 @@ def fast_hausdorff(mesh: Mesh, reference: Mesh | FastReference, spacing: float |
     target = ref.nearest
     at_vertex, tri = target.upper(mesh.vertices,
                                   _starts(target, mesh.vertices, to_ref_hint, ref.vertex_face))
-    grid, starts, _, _ = _triangle_grid(mesh, spacing)
+    grid, starts, owner, other = _triangle_grid(mesh, spacing)
     at_grid, _ = target.upper(grid, tri[starts])
     forward = np.concatenate([at_vertex, at_grid])
     forward_max = _refined_max(np.concatenate([mesh.vertices, grid]), forward, target, -np.inf)
     count = len(forward)
+    high = _high_triangles(mesh, forward[:len(at_vertex)], forward[len(at_vertex):], owner, other,
+                           forward_max)
+    forward_max, extra = _peaks(mesh, high, spacing, tri, target, forward_max)
+    count += extra
     # reference -> mesh: the vertices, then the triangles that need samples.
     near = NearestTriangles(mesh, target.origin)
     at_vertex, tri = near.upper(full.vertices,
@@ -404,6 +446,13 @@ def fast_hausdorff(mesh: Mesh, reference: Mesh | FastReference, spacing: float |
         # Triangles bounded by their corners need samples only if that bound is above.
         todo = ~sampled & (corner_bound > backward_max)
         sampled |= todo
+    # Finer samples where the sampled triangles come near the maximum.
+    at_grid = np.full(len(grid), -np.inf)
+    at_grid[taken] = np.concatenate(backward_parts[1:]) if len(backward_parts) > 1 else []
+    high = _high_triangles(full, backward_parts[0], at_grid, owner, other, backward_max)
+    high[~sampled] = -np.inf  # the others are bounded by their corners
+    backward_max, extra = _peaks(full, high, spacing, tri, near, backward_max)
+    count += extra
     backward = np.concatenate(backward_parts)
     return Sampled(float(forward_max), float(backward_max),
                    float(np.percentile(forward, 99)), float(np.percentile(backward, 99)), count)

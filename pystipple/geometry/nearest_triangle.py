@@ -211,7 +211,7 @@ class NearestTriangles:
         tri, dist = self.walk(local, tri)
         return dist, tri
 
-    def tighter(self, points: np.ndarray, upper: np.ndarray, k: int = 8) -> np.ndarray:
+    def tighter(self, points: np.ndarray, upper: np.ndarray, k: int = 4) -> np.ndarray:
         """Upper bounds lowered by the k-d tree's ``k`` nearest starts, each walked."""
         local = self.local(points)
         best = np.array(upper, dtype=np.float64)

@@ -7,6 +7,14 @@ coarsest level, then replayed up to each level's face count), so every
 level is simplified from the full mesh, as if on its own, at the cost of
 one run.
 
+Quadric collapse keeps the bulk of a surface close but leaves a few spots
+far off (thin folds of the ears and nose), and one number per level has to
+cover them.  So each level is also replayed without the collapses that
+touch the full-mesh vertices around every spot farther than
+``REPAIR_SPREAD`` times the level's 99th-percentile distance, and the
+repaired level is kept where its vertices lie closer (on the head skin this
+takes the quarter level from 0.24 to 0.14 mm).
+
 A level's ``error`` is ``geometry.mesh_distance.fast_hausdorff`` against
 level 0: the largest distance, either way, over samples of both surfaces as
 dense as the full mesh's edges; the same number ``sampled_hausdorff``
@@ -33,11 +41,15 @@ from ..errors import InputError
 from ..extras import require
 from ..files.cache import ArrayStore, cache_key, default_cache_dir, file_fingerprint
 from ..geometry.mesh import Mesh
-from ..geometry.mesh_distance import FastReference, fast_hausdorff
+from ..geometry.mesh_distance import FastReference, _starts, _vertex_face, fast_hausdorff
+from ..geometry.nearest_triangle import NearestTriangles
 
 DEFAULT_RATIO = 0.5  # faces of a level over the level before
 DEFAULT_MIN_FACES = 2000  # no level below this (the cost of a frame is no longer faces)
 MIN_LOD_FACES = 8000  # meshes with fewer faces get no levels (level 0 alone)
+REPAIR_SPREAD = 3.0  # a spot is repaired when farther than this times the level's p99
+REPAIR_RADIUS = 2.0  # vertices kept out of the collapses: within this many mean edges of a spot
+REPAIR_MAX_KEPT = 0.02  # no repair when it would keep more than this share of the vertices
 
 
 @dataclass(frozen=True)
@@ -86,34 +98,78 @@ class LevelChain:
         return self.levels[index]
 
 
-def _collapses(mesh: Mesh, counts: list[int]):
-    """Each level of ``counts`` faces (decreasing) as a prefix of one collapse sequence:
-    (level, full vertex -> level vertex) per count, worked relative to the mesh's centre
-    (the simplifier computes in float32)."""
+def _replay(fs, points, faces, collapses):
+    """(vertices, faces, full vertex -> level vertex or -1) after ``collapses``.
+
+    fast-simplification's own replay also merges vertices that lose all their faces
+    into a neighbour, in Python, at 2-3 times the cost; here they are dropped (no face
+    uses them) and map to -1.
+    """
+    core = getattr(fs, "_replay", None)
+    if core is None or not all(hasattr(core, n) for n in ("load_int32", "replay", "return_points",
+                                                          "compute_indice_mapping")):
+        vertices, out, mapping = fs.replay_simplification(points, faces, collapses)
+        return np.asarray(vertices, np.float64), np.asarray(out, np.int64), \
+            np.asarray(mapping, np.int64)
+    collapses = np.ascontiguousarray(collapses, dtype=np.int32)
+    core.load_int32(len(points), len(faces), len(collapses), points, faces, collapses)
+    core.replay()
+    vertices = np.asarray(core.return_points(), dtype=np.float64)
+    mapping = np.asarray(core.compute_indice_mapping(collapses, len(points)), dtype=np.int64)
+    out = mapping[faces]
+    keep = (out[:, 0] != out[:, 1]) & (out[:, 1] != out[:, 2]) & (out[:, 0] != out[:, 2])
+    return vertices, out[keep], mapping
+
+
+def _level(fs, mesh, points, faces, collapses):
+    """The level after ``collapses`` and its map full vertex -> level vertex (or -1)."""
+    vertices, out, mapping = _replay(fs, points, faces, collapses)
+    used = np.unique(out)
+    remap = np.full(len(vertices), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    mapping = np.where(mapping >= 0, remap[np.clip(mapping, 0, None)], -1)
+    return Mesh(vertices[used] + mesh.center, remap[out], name=mesh.name,
+                source=mesh.source), mapping
+
+
+def _vertex_distances(mesh: Mesh, level: Mesh, mapping: np.ndarray) -> np.ndarray:
+    """Upper bounds of each full vertex's distance to the level (walks from the map)."""
+    near = NearestTriangles(level, mesh.center)
+    return near.upper(mesh.vertices, _starts(near, mesh.vertices, mapping,
+                                             _vertex_face(level)))[0]
+
+
+def _collapses(mesh: Mesh, counts: list[int], vertex_tree):
+    """Each level of ``counts`` faces (decreasing) as a prefix of one collapse sequence,
+    repaired where that is closer (module text): (level, full vertex -> level vertex or
+    -1) per count, worked relative to the mesh's centre (the simplifier computes in
+    float32)."""
     fs = require("fast_simplification", "levels of detail (simplification)")
-    origin = mesh.center
-    points = np.ascontiguousarray(mesh.vertices - origin)
+    points = np.ascontiguousarray(mesh.vertices - mesh.center)
     faces = np.ascontiguousarray(mesh.faces, dtype=np.int32)
     _, _, collapses = fs.simplify(points, faces, target_count=int(counts[-1]),
                                   return_collapses=True)
+    collapses = np.asarray(collapses, dtype=np.int64)
     for count in counts:
         # A collapse removes two faces (one on a border).
         n = min(len(collapses), max(0, (mesh.face_count - int(count)) // 2))
-        vertices, out, mapping = fs.replay_simplification(points, faces, collapses[:n])
-        out = np.asarray(out, dtype=np.int64)
-        used = np.unique(out)
-        remap = np.full(len(vertices), -1, dtype=np.int64)
-        remap[used] = np.arange(len(used))
-        mapping = np.asarray(mapping, dtype=np.int64)
-        mapping = np.where(mapping >= 0, remap[np.clip(mapping, 0, None)], -1)
-        level = Mesh(np.asarray(vertices, dtype=np.float64)[used] + origin, remap[out],
-                     name=mesh.name, source=mesh.source)
+        level, mapping = _level(fs, mesh, points, faces, collapses[:n])
+        # The repair: spots farther than REPAIR_SPREAD times the level's 99th percentile,
+        # their neighbourhood kept out of the collapses.
+        far = _vertex_distances(mesh, level, mapping)
+        spots = mesh.vertices[far > REPAIR_SPREAD * float(np.percentile(far, 99))]
+        keep = np.zeros(len(mesh.vertices), dtype=bool)
+        if len(spots):
+            edge = float(np.sqrt(level.area() / max(level.face_count, 1)))
+            for near in vertex_tree.query_ball_point(spots, REPAIR_RADIUS * edge):
+                keep[near] = True
+        if keep.any() and keep.sum() <= REPAIR_MAX_KEPT * len(keep):
+            kept = collapses[~(keep[collapses[:, 0]] | keep[collapses[:, 1]])]
+            repaired, repaired_mapping = _level(fs, mesh, points, faces, kept[:n])
+            if repaired.face_count <= 1.05 * level.face_count and \
+                    _vertex_distances(mesh, repaired, repaired_mapping).max() < far.max():
+                level, mapping = repaired, repaired_mapping
         yield level, mapping
-
-
-def _nearest_vertex(points: np.ndarray, mesh: Mesh) -> np.ndarray:
-    cKDTree = require("scipy.spatial", "levels of detail").cKDTree
-    return cKDTree(mesh.vertices).query(points, workers=-1)[1].astype(np.int64)
 
 
 def _hints(mapping: np.ndarray, level: Mesh) -> tuple[np.ndarray, np.ndarray]:
@@ -149,19 +205,32 @@ def build_levels(mesh: Mesh, ratio: float = DEFAULT_RATIO, min_faces: int = DEFA
         bar = tqdm(total=len(counts), desc=f"levels of detail ({mesh.name})", unit="level",
                    leave=False)
     reference = FastReference(mesh)
-    error = 0.0
-    previous = mesh.face_count
+    vertex_tree = require("scipy.spatial", "levels of detail").cKDTree(mesh.vertices)
+
+    def measure(level, mapping):
+        hints = _hints(mapping, level) if len(mapping) == len(mesh.vertices) else None
+        return (fast_hausdorff(level, reference, hints=hints).distance,
+                vertex_tree.query(level.vertices, workers=-1)[1].astype(np.int64))
+
+    # Levels are measured two at a time (the searches release the interpreter's lock)
+    # while the next ones are replayed.
+    from concurrent.futures import ThreadPoolExecutor
+
+    made, previous = [], mesh.face_count
     try:
-        for level, mapping in _collapses(mesh, counts):
-            if level.face_count >= 0.95 * previous:
-                break  # the simplifier stalls (thin parts, topology it must keep)
-            hints = _hints(mapping, level) if len(mapping) == len(mesh.vertices) else None
-            bound = fast_hausdorff(level, reference, hints=hints).distance
-            error = max(error, bound)
-            levels.append(Level(level, error, _nearest_vertex(level.vertices, mesh)))
-            previous = level.face_count
-            if bar is not None:
-                bar.update()
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            for level, mapping in _collapses(mesh, counts, vertex_tree):
+                if level.face_count >= 0.95 * previous:
+                    break  # the simplifier stalls (thin parts, topology it must keep)
+                made.append((level, pool.submit(measure, level, mapping)))
+                previous = level.face_count
+            error = 0.0
+            for level, job in made:
+                bound, source = job.result()
+                error = max(error, bound)
+                levels.append(Level(level, error, source))
+                if bar is not None:
+                    bar.update()
     finally:
         if bar is not None:
             bar.close()
