@@ -181,8 +181,10 @@ def test_choice_comes_back_coarser_once_clearly_below():
 
 # -- distances and levels (pymeshlab) ------------------------------------------------
 pymeshlab = pytest.importorskip("pymeshlab")
-from pystipple.geometry.mesh_distance import (distance_target, hausdorff_bound,  # noqa: E402
+from pystipple.geometry.mesh_distance import (FastReference, _triangle_grid,  # noqa: E402
+                                              distance_target, fast_hausdorff, hausdorff_bound,
                                               sampled_hausdorff, surface_samples)
+from pystipple.geometry.nearest_triangle import NearestTriangles, point_triangle  # noqa: E402
 from pystipple.surfaces.levels import LevelCache, build_levels  # noqa: E402
 
 
@@ -194,11 +196,28 @@ def _bumpy_sphere(subdivisions=5, offset=(0.0, 0.0, 0.0)):
     return Mesh(v + np.asarray(offset), s.faces, name="bumpy")
 
 
+def _segment_distance(p, a, b):
+    d = b - a
+    dd = np.einsum("ij,ij->i", d, d)
+    t = np.clip(np.einsum("ij,ij->i", p - a, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    return np.linalg.norm(p - a - t[:, None] * d, axis=1)
+
+
 def _brute_distance(points, mesh):
+    """Every triangle tried: Ericson's regions, and a zero-area triangle as its edges
+    (Ericson's regions do not hold for one)."""
     v, f = mesh.vertices, mesh.faces
     a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    return np.array([point_triangle_distance(np.repeat(p[None], len(f), 0), a, b, c).min()
-                     for p in points])
+    flat = np.linalg.norm(np.cross(b - a, c - a), axis=1) <= 1e-12 * np.maximum(
+        np.einsum("ij,ij->i", b - a, b - a) + np.einsum("ij,ij->i", c - a, c - a), 1e-300)
+    out = []
+    for p in points:
+        q = np.repeat(p[None], len(f), 0)
+        d = point_triangle_distance(q, a, b, c)
+        d[flat] = np.min([_segment_distance(q[flat], x[flat], y[flat])
+                          for x, y in ((a, b), (b, c), (c, a))], axis=0)
+        out.append(d.min())
+    return np.array(out)
 
 
 def _random_points(mesh, n, rng):
@@ -237,20 +256,22 @@ def test_levels_errors_are_measured_distances():
     assert chain.errors[0] == 0.0 and np.all(np.diff(chain.errors) >= 0) and chain.errors[1] > 0
     rng = np.random.default_rng(4)
     for level in chain.levels[1:]:
-        # Random points of either surface lie no farther than the stored error (within 5 %:
+        # Random points of either surface lie no farther than the stored error (within 3 %:
         # it is a maximum over dense samples, not over every point).
         forward = _brute_distance(_random_points(level.mesh, 150, rng), full).max()
         backward = _brute_distance(_random_points(full, 150, rng), level.mesh).max()
-        assert max(forward, backward) <= 1.05 * level.error
+        assert max(forward, backward) <= 1.03 * level.error
         # The source vertex is the nearest full-mesh vertex.
         d = np.linalg.norm(full.vertices[level.source_vertex] - level.mesh.vertices, axis=1)
-        assert d.max() <= 1.5 * level.error + np.sqrt(full.area() / full.face_count)
-    # On the first level the branch-and-bound bound confirms the sampled maximum.
+        nearest = np.linalg.norm(full.vertices[:, None] - level.mesh.vertices[None, :50],
+                                 axis=2).min(axis=0)
+        np.testing.assert_allclose(d[:50], nearest, rtol=1e-12)
+    # On the first level the branch-and-bound bound holds the stored error between the
+    # largest distance it finds (a distance some point has) and its bound.
     first = chain.levels[1]
-    exact = hausdorff_bound(first.mesh, full, tolerance=0.1 * first.error)
-    sampled = sampled_hausdorff(first.mesh, full)
+    exact = hausdorff_bound(first.mesh, full, tolerance=0.02 * first.error)
     assert exact.forward.converged and exact.backward.converged
-    assert sampled.distance <= exact.bound * (1 + 1e-9) <= 1.25 * sampled.distance
+    assert 0.97 * exact.seen <= first.error <= exact.bound * (1 + 1e-9)
 
 
 def test_levels_far_from_the_origin_match_those_at_the_origin():
@@ -267,6 +288,123 @@ def test_small_meshes_get_no_levels_and_bad_settings_are_refused():
         build_levels(_bumpy_sphere(5), ratio=1.5)
     with pytest.raises(InputError, match="lod.min_faces"):
         build_levels(_bumpy_sphere(5), min_faces=True)
+
+
+def _thin_fold(offset=(0.0, 0.0, 0.0)):
+    """A slab 0.3 thick, bent into a wave: two sheets a collapse can fold together."""
+    import trimesh
+
+    slab = trimesh.creation.box(extents=(20.0, 12.0, 0.3))
+    v, f = trimesh.remesh.subdivide_to_size(slab.vertices, slab.faces, max_edge=0.45)
+    v = np.array(v)
+    v[:, 2] += 2.0 * np.sin(v[:, 0] / 2.0)
+    return Mesh(v + np.asarray(offset), f, name="fold")
+
+
+def _degenerate(mesh):
+    """``mesh`` plus zero-area faces (a repeated corner, three corners on a line) and tiny
+    triangles (1e-6 across) on its surface."""
+    v, f = mesh.vertices, mesh.faces
+    n = len(v)
+    a, b = v[f[:8, 0]], v[f[:8, 1]]
+    middle = 0.5 * (a + b)
+    tiny = v[f[8:16, 0]][:, None] + 1e-6 * np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]])[None]
+    extra = np.concatenate([middle, tiny.reshape(-1, 3)])
+    faces = [f, np.c_[f[:8, 0], f[:8, 0], f[:8, 1]],  # a repeated corner
+             np.c_[f[:8, 0], n + np.arange(8), f[:8, 1]],  # on a line
+             n + 8 + np.arange(24).reshape(8, 3)]  # tiny
+    return Mesh(np.concatenate([v, extra]), np.concatenate(faces), name="degenerate")
+
+
+def _simplified(mesh, share):
+    import fast_simplification
+
+    c = mesh.center
+    v, f = fast_simplification.simplify(mesh.vertices - c, mesh.faces.astype(np.int32),
+                                        target_reduction=1.0 - share)
+    return Mesh(np.asarray(v, float) + c, f, name=mesh.name)
+
+
+def test_point_triangle_matches_ericson_also_degenerate_tiny_and_far():
+    rng = np.random.default_rng(7)
+    n = 4000
+    p, a, b, c = rng.normal(size=(4, n, 3))
+    c[:500] = a[:500] + 0.3 * (b[:500] - a[:500])  # a segment
+    b[500:1000] = c[500:1000] = a[500:1000]  # a point
+    small = slice(1000, 1500)  # tiny triangles with points near them
+    b[small] = a[small] + 1e-7 * rng.normal(size=(500, 3))
+    c[small] = a[small] + 1e-7 * rng.normal(size=(500, 3))
+    p[small] = a[small] + 1e-7 * rng.normal(size=(500, 3))
+    far = slice(1500, 2000)
+    for x in (p, a, b, c):
+        x[far] += 1e5
+    got, want = point_triangle(p, a, b, c), point_triangle_distance(p, a, b, c)
+    # Zero-area triangles: the nearest of their edges (Ericson's regions do not hold).
+    flat = slice(0, 1000)
+    want[flat] = np.min([_segment_distance(p[flat], x[flat], y[flat])
+                         for x, y in ((a, b), (b, c), (c, a))], axis=0)
+    np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-12)
+
+
+@pytest.mark.parametrize("offset", [0.0, 1e5])
+def test_nearest_triangles_exact_is_brute_force(offset):
+    mesh = _degenerate(_bumpy_sphere(2, offset=(offset, 0.5 * offset, -offset)))
+    rng = np.random.default_rng(5)
+    points = np.concatenate([mesh.center + rng.normal(size=(200, 3)) * 8.0,
+                             _random_points(mesh, 100, rng) + 0.01 * rng.normal(size=(100, 3)),
+                             mesh.vertices[-24:] + 1e-7])
+    near = NearestTriangles(mesh)
+    upper, tri = near.upper(points)
+    want = _brute_distance(points, mesh)
+    assert np.all(upper >= want * (1 - 1e-9) - 1e-9)  # an upper bound everywhere
+    np.testing.assert_allclose(near.exact(points, upper), want, rtol=1e-6, atol=1e-9)
+
+
+def test_the_grid_is_surface_samples_without_the_duplicates():
+    mesh = _bumpy_sphere(2)
+    for spacing in (0.3, 1.0, 3.0):
+        grid = np.concatenate([mesh.vertices, _triangle_grid(mesh, spacing)[0]])
+        samples = surface_samples(mesh, spacing)
+        from scipy.spatial import cKDTree
+
+        assert cKDTree(grid).query(samples)[0].max() <= 1e-9
+        assert cKDTree(samples).query(grid)[0].max() <= 1e-9
+        assert len(grid) < len(samples)
+
+
+@pytest.mark.parametrize("case", ["bumpy", "fold", "far", "degenerate"])
+def test_fast_hausdorff_is_never_below_sampled_hausdorff(case):
+    full = {"bumpy": lambda: _bumpy_sphere(4), "fold": _thin_fold,
+            "far": lambda: _thin_fold(offset=(1e5, -1e5, 2e5)),
+            "degenerate": lambda: _degenerate(_bumpy_sphere(4))}[case]()
+    for share in (0.5, 0.12):
+        level = _simplified(full, share)
+        for a, b in ((level, full), (full, level)):
+            fast = fast_hausdorff(a, b)
+            sampled = sampled_hausdorff(a, b)
+            # The same samples and more (finer ones around the maximum), the maximum exact.
+            assert fast.forward >= sampled.forward * (1 - 1e-6) - 1e-9
+            assert fast.backward >= sampled.backward * (1 - 1e-6) - 1e-9
+            if case == "bumpy" and share == 0.5:
+                # Never above the truth: a distance some point has (branch and bound).
+                bound = hausdorff_bound(a, b, tolerance=0.02 * fast.distance)
+                assert fast.distance <= bound.bound * (1 + 1e-9)
+                assert fast.distance >= 0.97 * bound.seen
+
+
+def test_fast_reference_serves_many_meshes_and_hints_change_nothing():
+    full = _bumpy_sphere(4)
+    reference = FastReference(full)
+    level = _simplified(full, 0.25)
+    plain = fast_hausdorff(level, reference)
+    assert plain == fast_hausdorff(level, full)
+    from scipy.spatial import cKDTree
+
+    to_full = cKDTree(full.vertices).query(level.vertices)[1]
+    to_level = cKDTree(level.vertices).query(full.vertices)[1]
+    hinted = fast_hausdorff(level, reference, hints=(to_full, to_level))
+    assert hinted.forward == pytest.approx(plain.forward, rel=1e-9)
+    assert hinted.backward == pytest.approx(plain.backward, rel=1e-9)
 
 
 def test_level_cache_hits_and_rebuilds_a_damaged_entry(tmp_path):

@@ -168,6 +168,92 @@ def test_the_viewer_takes_lod(tmp_path):
 
     mesh = tmp_path / "ball.stl"
     trimesh.creation.icosphere(2).export(mesh)
-    assert open_source(mesh).renderer.actors[0].property.lod is None
-    assert open_source(mesh, lod=2.0).renderer.actors[0].property.lod == 2.0
+    # Without --lod the viewer's moving frames use auto (still frames the full mesh).
+    source = open_source(mesh)
+    assert source.renderer.actors[0].property.lod == "auto" and source.moving_lod_only
+    assert source.renderer.actors[0].levels_in_background
+    source = open_source(mesh, lod=2.0)
+    assert source.renderer.actors[0].property.lod == 2.0 and not source.moving_lod_only
     assert open_source(mesh, lod="off").renderer.actors[0].property.lod == "off"
+
+
+def test_the_viewers_frames_do_not_wait_for_the_levels(tmp_path, dense, monkeypatch):
+    """The viewer builds levels on a thread of its own: moving frames draw the full mesh
+    until they are ready, then a level; still frames draw the full mesh (as render)."""
+    import threading
+    import time
+
+    import trimesh
+
+    from pystipple.render import actor as actor_module
+    from pystipple.surfaces import levels as levels_module
+    from pystipple.view.engine import ViewEngine, initial_state
+    from pystipple.view.source import open_source
+
+    monkeypatch.setattr(actor_module, "AUTO_MIN_FACES", 10_000)  # this mesh counts as large
+    started, release = threading.Event(), threading.Event()
+    real = levels_module.LevelCache.get_or_build
+
+    def held(self, mesh, *args, **kwargs):
+        started.set()
+        assert release.wait(120)
+        return real(self, mesh, *args, **kwargs)
+
+    monkeypatch.setattr(levels_module.LevelCache, "get_or_build", held)
+    path = tmp_path / "bumpy.ply"
+    trimesh.Trimesh(dense.vertices, dense.faces).export(path)
+    source = open_source(path)
+    actor = source.renderer.actors[0]
+    assert actor.property.lod == "auto" and started.wait(30)  # the build started at once
+    engine = ViewEngine(source, 128, 128)
+    engine.executor.submit(engine.open).result()
+    try:
+        state = initial_state(source)
+        # A moving frame while the build is held: drawn, with the full mesh.
+        engine.executor.submit(engine.draw, state, False).result(timeout=120)
+        assert actor.levels_pending and actor.last_lod is None
+        assert actor.drawn_mapper is actor.mapper
+        release.set()
+        deadline = time.monotonic() + 120
+        while actor.levels_pending and time.monotonic() < deadline:
+            time.sleep(0.05)
+        engine.executor.submit(engine.draw, state, False).result(timeout=120)
+        assert actor.last_lod is not None and actor.last_lod["level"] >= 1
+        # A still frame draws the full mesh, as render does without --lod.
+        engine.executor.submit(engine.draw, state, True).result(timeout=120)
+        assert actor.last_lod is None and actor.drawn_mapper is actor.mapper
+    finally:
+        release.set()
+        engine.shutdown()
+
+
+def test_animate_uses_levels_only_where_the_frames_recover_the_build(tmp_path, dense, capsys,
+                                                                      monkeypatch):
+    import trimesh
+
+    from pystipple.render import actor as actor_module
+    from pystipple.render import lod as lod_module
+
+    monkeypatch.setattr(actor_module, "AUTO_MIN_FACES", 10_000)  # this mesh counts as large
+    path = tmp_path / "bumpy.ply"
+    trimesh.Trimesh(dense.vertices, dense.faces).export(path)
+
+    def animate(name, *extra):
+        out = tmp_path / name
+        assert main(["animate", str(path), "-o", str(out), "--frames", "3", "--size", "128",
+                     "--no-progress", "--json", *extra]) == 0
+        report = json.loads(capsys.readouterr().out)
+        return [p.read_bytes() for p in sorted(out.glob("*.png"))], report
+
+    # Three frames never recover a build: the default stays off, byte for byte.
+    default, report = animate("default")
+    off, _ = animate("off", "--lod", "off")
+    assert report["lod_default"] is None and len(default) == 3 and default == off
+    # Where the frames would recover it (a faster saving assumed), the default is auto.
+    monkeypatch.setattr(lod_module, "FRAME_SECONDS_SAVED_PER_FACE",
+                        lod_module.BUILD_SECONDS_PER_FACE)
+    chosen, report = animate("chosen")
+    assert report["lod_default"] == "auto" and chosen != off
+    # An explicit --lod is never overridden.
+    _, report = animate("explicit", "--lod", "off")
+    assert report["lod_default"] is None

@@ -49,6 +49,9 @@ def animate(renderer, source: str | os.PathLike, options: RenderOptions,
                          f"name, not a {out.suffix} file", out)
     path_zoom = tuple(zoom) if zoom else (1.0, 1.0)
     turn = default_rotation(frames, zoom) if rotate is None else rotate
+    lod_chosen = _lod_where_it_pays(renderer, options, frames)
+    if lod_chosen and workers > 1:
+        options = options.replace(lod="auto")  # workers rebuild the renderer from options
     start = time.perf_counter()
     images, levels = [], []
     if workers > 1 and not vector:
@@ -73,7 +76,25 @@ def animate(renderer, source: str | os.PathLike, options: RenderOptions,
         write_animation(out, images, fps=fps)
     return {"output": str(out), "frames": len(images), "width": width, "height": height,
             "rotate": turn, "zoom": list(path_zoom), "seconds": round(seconds, 3),
-            "levels": levels, **structure_settings(renderer)}
+            "levels": levels, "lod_default": "auto" if lod_chosen else None,
+            **structure_settings(renderer)}
+
+
+def _lod_where_it_pays(renderer, options: RenderOptions, frames: int) -> bool:
+    """Without --lod (and without scene lod keys), levels of detail are ``auto`` where the
+    frames likely recover the levels' build (``render.lod.levels_pay``), else off: a
+    short animation of a new mesh would spend more on the build than it saves."""
+    from ..render.actor import AUTO_MIN_FACES
+    from ..render.lod import levels_pay
+
+    if options.lod is not None or any(a.property.lod is not None for a in renderer.actors):
+        return False
+    big = [a for a in renderer.actors if a.mapper.face_count >= AUTO_MIN_FACES]
+    if not big or not any(levels_pay(a.mapper.face_count, frames) for a in big):
+        return False
+    for actor in renderer.actors:
+        actor.property = actor.property.replace(lod="auto")
+    return True
 
 
 def _window(renderer, width, height, vector, split, platform):

@@ -40,7 +40,10 @@ def register(sub):
                    help="draw moving frames without feature lines (a quarter less work on the "
                         "liver scene); still frames, saves and exports keep them")
     p.add_argument("--lod", type=arguments.lod, metavar="PX|off|auto",
-                   help="levels of detail, as pystipple render --lod (default off)")
+                   help="levels of detail, as pystipple render --lod (default: auto while "
+                        "the view moves, the full mesh when it rests, as render draws it; "
+                        "levels are built in the background and frames draw the full mesh "
+                        "until they are ready)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     from ..render.platforms import PLATFORMS
 

@@ -15,13 +15,16 @@ from .mapper import StippleMapper
 from .property import Property
 
 if TYPE_CHECKING:
+    from concurrent.futures import Future
+
     from ..surfaces.levels import LevelChain
     from .camera import Camera
     from .cube_size import CubeState
     from .lod import LevelChoice
 
 # lod="auto": AUTO_LOD pixels for meshes of AUTO_MIN_FACES faces or more with
-# AUTO_FACES_PER_PIXEL or more faces per covered pixel, when pymeshlab is installed.
+# AUTO_FACES_PER_PIXEL or more faces per covered pixel, when the levels' packages
+# (fast-simplification and scipy, the volumes extra) are installed.
 AUTO_LOD = 0.5
 AUTO_FACES_PER_PIXEL = 2.0
 AUTO_MIN_FACES = 100_000
@@ -37,7 +40,9 @@ class Actor:
     simplified level whose error projects to at most that many pixels
     (``render.lod``), through its own mapper with this actor's anchor, cube
     levels and tone terms; levels are built once, on first use, and kept on
-    disk (``surfaces.levels``).
+    disk (``surfaces.levels``).  With ``levels_in_background`` (the viewer's)
+    the first use starts the build on a thread of its own and frames draw the
+    full mesh until the levels are ready, so no frame waits for it.
     """
 
     def __init__(self, mesh: Any, property: Property | None = None, name: str | None = None,
@@ -60,7 +65,10 @@ class Actor:
         self.last_lod: dict[str, Any] | None = None
         # the level build's bar: None on a terminal only, False never
         self.progress: bool | None = None
+        # build levels on a thread, the full mesh meanwhile (the viewer's)
+        self.levels_in_background = False
         self._chain: LevelChain | None = None
+        self._building: Future[tuple[LevelChain, bool]] | None = None  # while it runs
         self._level_mappers: dict[int, StippleMapper] = {}
         self._choice: LevelChoice | None = None
 
@@ -73,7 +81,7 @@ class Actor:
         if lod != "auto":
             return lod
         if self.mapper.face_count < AUTO_MIN_FACES or \
-                any(importlib.util.find_spec(m) is None for m in ("pymeshlab", "scipy")):
+                any(importlib.util.find_spec(m) is None for m in ("fast_simplification", "scipy")):
             return None
         from .lod import covered_pixels
 
@@ -89,6 +97,42 @@ class Actor:
 
             bar = sys.stderr.isatty() if self.progress is None else bool(self.progress)
             self._chain, _ = LevelCache().get_or_build(self.mesh, progress=bar)
+        return self._chain
+
+    def start_levels(self) -> None:
+        """With ``levels_in_background``, start building the levels now where a frame may
+        use them (a pixel count, or ``auto`` on a mesh of ``AUTO_MIN_FACES`` faces or
+        more with the packages installed)."""
+        lod = self._property.lod
+        if not self.levels_in_background or lod is None or lod == "off" or \
+                self._chain is not None or self._building is not None:
+            return
+        if lod == "auto" and (self.mapper.face_count < AUTO_MIN_FACES or any(
+                importlib.util.find_spec(m) is None for m in ("fast_simplification", "scipy"))):
+            return
+        self._chain_or_none()
+
+    @property
+    def levels_pending(self) -> bool:
+        """True while a background build of this actor's levels runs."""
+        return self._building is not None and not self._building.done()
+
+    def _chain_or_none(self) -> LevelChain | None:
+        """The chain if it is at hand; with ``levels_in_background`` None while it is being
+        built (the build started on first call)."""
+        if self._chain is not None or not self.levels_in_background:
+            return self.level_chain()
+        if self._building is None:
+            from concurrent.futures import ThreadPoolExecutor
+
+            from ..surfaces.levels import LevelCache
+
+            pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pystipple-levels")
+            self._building = pool.submit(LevelCache().get_or_build, self.mesh, progress=False)
+            pool.shutdown(wait=False)
+        if not self._building.done():
+            return None
+        self._chain, _ = self._building.result()  # a failed build raises here, once done
         return self._chain
 
     def level_mapper(self, index: int) -> StippleMapper:
@@ -110,7 +154,10 @@ class Actor:
             return self.drawn_mapper
         from .lod import LevelChoice
 
-        chain = self.level_chain()
+        chain = self._chain_or_none()
+        if chain is None:  # being built in the background: the full mesh meanwhile
+            self.drawn_mapper, self.last_lod = self.mapper, None
+            return self.drawn_mapper
         if self._choice is None or self._choice.epsilon != epsilon:
             self._choice = LevelChoice(chain.errors, epsilon)
         pick = self._choice.update(camera, self.bounds, width, height)

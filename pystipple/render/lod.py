@@ -43,6 +43,18 @@ if TYPE_CHECKING:
 
 DEFAULT_HYSTERESIS = 1.25
 
+# What a level chain costs and saves, measured on the head skin (371,532 faces; docs/lod.md):
+# building its chain took 15 s on the 2-core EPYC under load, and a frame at --lod 0.5
+# drew FRAME_SECONDS_SAVED_PER_FACE x faces faster (``animate --json``'s seconds).
+BUILD_SECONDS_PER_FACE = 4.0e-5
+FRAME_SECONDS_SAVED_PER_FACE = 1.2e-7
+
+
+def levels_pay(faces: int, frames: int) -> bool:
+    """Whether ``frames`` frames of a mesh of ``faces`` faces likely save more time at
+    ``auto`` than building its levels takes (an estimate, from the constants above)."""
+    return frames * FRAME_SECONDS_SAVED_PER_FACE * faces > BUILD_SECONDS_PER_FACE * faces
+
 
 def nearest_distance(eye: np.ndarray, bounds: np.ndarray) -> float:
     """Distance from ``eye`` to the nearest point of the box ``bounds`` (0 inside it)."""

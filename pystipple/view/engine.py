@@ -117,9 +117,11 @@ class ViewEngine:
             lines = None
         tone = (base.tone or Tone.of(True)) if row.tone else None
         blend = base.blend if base.blend is not None or base.cube_size is not None else ZOOM_BLEND
+        # The viewer's own LOD is for moving frames: a still frame is what render draws.
+        lod = None if still and getattr(self.source, "moving_lod_only", False) else base.lod
         return base.replace(style=row.style, opacity=row.opacity, lines=lines, tone=tone,
                             texture_screen_size=texture_screen_size, blend=blend,
-                            start_cube_size=self.starts.get(actor.name))
+                            start_cube_size=self.starts.get(actor.name), lod=lod)
 
     def apply(self, state: ViewState, still=True):
         """Set camera, visibility and properties from ``state`` (no surface is rebuilt)."""

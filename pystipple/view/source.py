@@ -16,6 +16,9 @@ from pathlib import Path
 from ..errors import InputError
 
 
+VIEW_LOD = "auto"  # the viewer's levels of detail when --lod is not given (moving frames)
+
+
 def build_renderer(source, progress=False, lod=None):
     """The Renderer ``pystipple render INPUT`` draws, with no other option given but ``lod``
     (``--lod``), for a path, a Mesh or a built Scene (``scene.pipeline``)."""
@@ -23,6 +26,19 @@ def build_renderer(source, progress=False, lod=None):
     from ..scene.pipeline import build_renderer as build
 
     return build(source, RenderOptions(progress=progress, lod=lod))
+
+
+def _levels_in_background(source: "ViewSource", lod) -> "ViewSource":
+    """Levels are built on threads of their own, so no frame waits for them.  Without
+    ``--lod`` moving frames draw ``VIEW_LOD`` and still frames the full mesh (as
+    ``render`` draws by default), and the large meshes' builds start now."""
+    source.moving_lod_only = lod is None
+    for actor in source.renderer.actors:
+        actor.levels_in_background = True
+        if lod is None and actor.property.lod is None:
+            actor.property = actor.property.replace(lod=VIEW_LOD)
+        actor.start_levels()
+    return source
 
 
 @dataclass
@@ -35,6 +51,7 @@ class ViewSource:
     renderer: object
     scene: object
     roles: dict
+    moving_lod_only: bool = False  # still frames draw the full mesh (the viewer's default LOD)
 
     @property
     def title(self) -> str:
@@ -71,9 +88,11 @@ def open_source(input_path, progress=False, lod=None) -> ViewSource:
     kind = input_kind(path)
     if kind == "mesh":
         renderer = build_renderer(path, progress=progress, lod=lod)
-        return ViewSource(path, kind, renderer, None, {a.name: "context" for a in renderer.actors})
+        return _levels_in_background(
+            ViewSource(path, kind, renderer, None, {a.name: "context" for a in renderer.actors}),
+            lod)
     scene = load_scene_input(path, progress=progress, build_hidden=True)
-    return scene_source(path, kind, scene, progress, lod)
+    return _levels_in_background(scene_source(path, kind, scene, progress, lod), lod)
 
 
 def scene_source(path, kind, scene, progress=False, lod=None) -> ViewSource:
