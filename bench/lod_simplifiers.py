@@ -11,8 +11,9 @@ invesalius-examples) is simplified to 1/2, 1/4 and 1/8 of its faces by
 each measured the same way: ``geometry.mesh_distance.sampled_hausdorff``
 against the full mesh (largest and 99th-percentile distance both ways,
 exact point-to-surface distances).  Then the chain pystipple builds
-(``surfaces.levels.build_levels``: pymeshlab plus one repair round) is
-timed and measured.  The simplifiers that are not installed are skipped and
+(``surfaces.levels.build_levels``: fast-simplification's collapses replayed
+per level, repaired where closer, errors by ``fast_hausdorff``) is timed
+and measured.  The simplifiers that are not installed are skipped and
 listed as such.
 
     python -m bench.lod_simplifiers --out bench/results
@@ -50,9 +51,25 @@ def native_head_skin():
 
 
 def _pymeshlab(mesh, target):
-    from pystipple.surfaces.levels import _simplify
+    """pymeshlab's quadric edge collapse with the project's decimation settings (the
+    simplifier of the first level chains)."""
+    import pymeshlab
 
-    return _simplify(mesh, target, mesh.center), None
+    from pystipple.geometry.mesh import Mesh
+
+    c = mesh.center
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(mesh.vertices - c, mesh.faces.astype(np.int32)))
+    ms.meshing_decimation_quadric_edge_collapse(targetfacenum=int(target), preservenormal=True,
+                                                preservetopology=True, optimalplacement=True,
+                                                planarquadric=True, qualitythr=0.3,
+                                                autoclean=True)
+    m = ms.current_mesh()
+    faces = np.asarray(m.face_matrix(), dtype=np.int64)
+    used = np.unique(faces)
+    remap = np.full(len(m.vertex_matrix()), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    return Mesh(np.asarray(m.vertex_matrix(), float)[used] + c, remap[faces]), None
 
 
 def _fast_simplification(mesh, target):
@@ -143,7 +160,8 @@ def markdown(result):
                      f"{r['hausdorff_mm']} | {r['forward_p99_mm']} | {r['backward_p99_mm']} | "
                      f"{'' if r['reported_error_mm'] is None else r['reported_error_mm']} |")
     c = result["chain"]
-    lines += ["", f"pystipple's chain (pymeshlab + one repair round): {c['seconds']} s",
+    lines += ["", f"pystipple's chain (fast-simplification, replayed and repaired): "
+                  f"{c['seconds']} s",
               "", "| level | faces | error (mm) |", "|---|---|---|"]
     lines += [f"| {k} | {f:,} | {e} |" for k, (f, e) in enumerate(zip(c["faces"], c["error_mm"]))]
     if result["skipped"]:

@@ -150,10 +150,14 @@ def _collapses(mesh: Mesh, counts: list[int], vertex_tree):
     _, _, collapses = fs.simplify(points, faces, target_count=int(counts[-1]),
                                   return_collapses=True)
     collapses = np.asarray(collapses, dtype=np.int64)
+    repairing = True  # until a level has too many spots (coarser ones have more)
     for count in counts:
         # A collapse removes two faces (one on a border).
         n = min(len(collapses), max(0, (mesh.face_count - int(count)) // 2))
         level, mapping = _level(fs, mesh, points, faces, collapses[:n])
+        if not repairing:
+            yield level, mapping
+            continue
         # The repair: spots farther than REPAIR_SPREAD times the level's 99th percentile,
         # their neighbourhood kept out of the collapses.
         far = _vertex_distances(mesh, level, mapping)
@@ -163,7 +167,8 @@ def _collapses(mesh: Mesh, counts: list[int], vertex_tree):
             edge = float(np.sqrt(level.area() / max(level.face_count, 1)))
             for near in vertex_tree.query_ball_point(spots, REPAIR_RADIUS * edge):
                 keep[near] = True
-        if keep.any() and keep.sum() <= REPAIR_MAX_KEPT * len(keep):
+        repairing = keep.sum() <= REPAIR_MAX_KEPT * len(keep)
+        if keep.any() and repairing:
             kept = collapses[~(keep[collapses[:, 0]] | keep[collapses[:, 1]])]
             repaired, repaired_mapping = _level(fs, mesh, points, faces, kept[:n])
             if repaired.face_count <= 1.05 * level.face_count and \
