@@ -27,7 +27,9 @@ def animate(ply, out, lod, frames, env):
                "--frames", str(frames), "--size", "512", "--json", "--no-progress",
                "--lod", str(lod)]
     start = time.perf_counter()
-    done = subprocess.run(command, capture_output=True, text=True, env=env, check=True)
+    done = subprocess.run(command, capture_output=True, text=True, env=env)
+    if done.returncode:
+        raise SystemExit(f"{' '.join(command)}: {done.stderr.strip()}")
     return json.loads(done.stdout), time.perf_counter() - start
 
 
@@ -55,9 +57,10 @@ def main(argv=None):
         _, warm = animate(ply, folder / "again", 0.5, 1, env)
         seconds = {"off": [], "0.5": []}
         lod = None
-        for _ in range(args.rounds):
+        for round_ in range(args.rounds):
             for mode in ("off", "0.5"):
-                report, _ = animate(ply, folder / f"frames-{mode}", mode, args.frames, env)
+                out = folder / f"frames-{'off' if mode == 'off' else 'lod'}-{round_}"
+                report, _ = animate(ply, out, mode, args.frames, env)
                 seconds[mode].append(report["seconds"])
                 if mode == "0.5":
                     lod = report.get("structures", [{}])[0].get("lod")

@@ -407,6 +407,24 @@ def test_fast_reference_serves_many_meshes_and_hints_change_nothing():
     assert hinted.backward == pytest.approx(plain.backward, rel=1e-9)
 
 
+def test_back_to_back_faces_go_where_that_closes_the_mesh():
+    from pystipple.surfaces.levels import _without_fins
+
+    # A double pyramid over the triangle a b c (0 1 2), apex p (3) above, q (4) below,
+    # plus two coinciding faces a b c back to back: four faces share each equator edge.
+    v = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0.3, 0.3, 1], [0.3, 0.3, -1]])
+    pyramid = np.array([[0, 1, 3], [1, 2, 3], [2, 0, 3], [1, 0, 4], [2, 1, 4], [0, 2, 4]])
+    fin = np.array([[0, 1, 2], [0, 2, 1]])
+    finned = np.concatenate([pyramid, fin])
+    assert not Mesh(v, finned).is_closed()
+    kept = _without_fins(finned, len(v))
+    assert np.array_equal(kept, pyramid) and Mesh(v, kept).is_closed()
+    # Where taking them out does not close the mesh, they stay (a part folded flat).
+    open_ = np.concatenate([pyramid[1:], fin])
+    assert np.array_equal(_without_fins(open_, len(v)), open_)
+    assert np.array_equal(_without_fins(pyramid, len(v)), pyramid)
+
+
 def test_level_cache_hits_and_rebuilds_a_damaged_entry(tmp_path):
     full = _bumpy_sphere(5)
     cache = LevelCache(tmp_path / "levels")

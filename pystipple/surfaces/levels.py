@@ -124,6 +124,7 @@ def _replay(fs, points, faces, collapses):
 def _level(fs, mesh, points, faces, collapses):
     """The level after ``collapses`` and its map full vertex -> level vertex (or -1)."""
     vertices, out, mapping = _replay(fs, points, faces, collapses)
+    out = _without_fins(out, len(vertices))
     used = np.unique(out)
     remap = np.full(len(vertices), -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
@@ -137,6 +138,31 @@ def _vertex_distances(mesh: Mesh, level: Mesh, mapping: np.ndarray) -> np.ndarra
     near = NearestTriangles(level, mesh.center)
     return near.upper(mesh.vertices, _starts(near, mesh.vertices, mapping,
                                              _vertex_face(level)))[0]
+
+
+def _without_fins(faces: np.ndarray, vertex_count: int) -> np.ndarray:
+    """``faces`` less those whose three corners another face has too, where that leaves
+    every edge with two faces: a collapse can leave two coinciding faces back to back,
+    whose edges four faces then share (the mesh is no longer closed, and culling turns
+    off on the level)."""
+    if not len(faces):
+        return faces
+    key = np.sort(faces, axis=1).astype(np.int64)
+    n = np.int64(max(vertex_count, 1))
+    if n ** 3 < np.iinfo(np.int64).max:
+        flat = (key[:, 0] * n + key[:, 1]) * n + key[:, 2]
+        _, inverse, counts = np.unique(flat, return_inverse=True, return_counts=True)
+    else:
+        _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    single = counts[inverse.reshape(-1)] == 1
+    if single.all():
+        return faces
+    kept = faces[single]
+    # Only where that closes the mesh: a fin can also be a thin part folded flat, whose
+    # removal would leave the full mesh's fold far from the level.
+    edges = np.sort(kept[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1).astype(np.int64)
+    _, shared = np.unique(edges[:, 0] * n + edges[:, 1], return_counts=True)
+    return kept if np.all(shared == 2) else faces
 
 
 def _collapses(mesh: Mesh, counts: list[int], vertex_tree):
