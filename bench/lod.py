@@ -156,19 +156,21 @@ def plot(result, path):
     fps = [result["frames"] / r["turn_seconds"] for r in rows]
     off_fps = result["frames"] / result["off_turn_seconds"]
     fig, ax = plt.subplots(1, 3, figsize=(12, 3.6))
-    for a, key, label in ((ax[0], "dots_within_1px", "dots within 1 px of the full mesh"),
-                          (ax[1], "silhouette_differs", "silhouette pixels differing"),
-                          (ax[2], "tone_error", "tone error (shaded, mean |diff|)")):
-        a.plot([r[key] for r in rows], fps, "o-")
-        for r, f in zip(rows, fps):
-            a.annotate(f"{r['epsilon_px']:g}px", (r[key], f), fontsize=8,
-                       textcoords="offset points", xytext=(3, 3))
+    for a, key, scale, label in (
+            (ax[0], "dots_within_1px", 100.0, "dots within 1 px of the full mesh (%)"),
+            (ax[1], "silhouette_differs", 100.0, "silhouette pixels differing (%)"),
+            (ax[2], "tone_error", 1.0, "tone error (shaded, mean |diff|, 0-1)")):
+        a.plot([scale * r[key] for r in rows], fps, "o-")
+        for i, (r, f) in enumerate(zip(rows, fps)):
+            a.annotate(f"{r['epsilon_px']:g}px", (scale * r[key], f), fontsize=8,
+                       textcoords="offset points", xytext=(4, 4 if i % 2 else -11))
         a.axhline(off_fps, color="grey", ls="--", label="--lod off")
         a.set_xlabel(label)
         a.set_ylabel("frames per second (36-frame turn)")
     ax[0].legend()
-    fig.suptitle(f"Head skin, {result['faces']:,} faces, {result['size']} px: "
-                 f"fps against image error, epsilon 0.1-4 px ({result['cpu']})", fontsize=9)
+    fig.suptitle(f"Head skin, {result['faces']:,} faces, {result['size']} px: fps against "
+                 f"image error, epsilon 0.1-4 px ({result['cpu']}, {result['cores']} cores, "
+                 f"load average {result['load'][0]:.1f}-{result['load'][1]:.1f})", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -184,8 +186,11 @@ def main(argv=None):
     mesh = native_head_skin()
     if mesh is None:
         raise SystemExit("the head CT is not installed: apt-get install invesalius-examples")
+    load = os.getloadavg()[0]
     result = run(mesh, frames=args.frames)
-    result.update(cpu=machine()["cpu"], cores=machine()["cores"])
+    result.update(cpu=machine()["cpu"], cores=machine()["cores"],
+                  load=[round(min(load, os.getloadavg()[0]), 2),
+                        round(max(load, os.getloadavg()[0]), 2)])
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "lod.json").write_text(json.dumps(result, indent=1) + "\n")
     plot(result, args.out / "lod.png")

@@ -66,12 +66,12 @@ def add_input_options(p, default_size, positional=True, sequence=False):
     p.add_argument("--lod", type=arguments.lod, metavar="PX|off|auto",
                    help="levels of detail: draw, per structure and frame, the coarsest "
                         "simplified level whose measured error projects to at most PX pixels "
-                        "(a mesh's levels are built once, about 15 s for 370,000 faces, and "
+                        "(a mesh's levels are built once, about 13 s for 370,000 faces, and "
                         "cached); off draws every face; auto is 0.5 for meshes of 100,000 "
                         "faces or more with 2 or more faces per covered pixel. Default: a "
                         "scene's lod keys, else off for render and batch (one picture never "
                         "recovers the build); animate uses auto when its frames likely "
-                        "recover the build (about 330 frames), else off")
+                        "recover the build (about 400 frames), else off")
     p.add_argument("--lines", type=arguments.line_kinds, metavar="KINDS",
                    help="feature lines for every structure, comma-separated: silhouette, crease, "
                         "suggestive (suggestive contours), or none (default: none for a mesh, "
