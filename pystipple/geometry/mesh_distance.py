@@ -1,9 +1,14 @@
 """How far two meshes lie apart: the Hausdorff distance, sampled densely or bounded.
 
+``fast_hausdorff(a, b)`` is what the levels of detail store: the samples of
+``sampled_hausdorff`` plus finer ones around the maximum, with the maximum
+measured exactly but all other samples only bounded from above, by walks
+over the target (``nearest_triangle``); see its text.
+
 ``sampled_hausdorff(a, b)`` is the larger of the two one-sided maxima over
 dense samples of each surface (vertices, centroids and a barycentric grid
 as fine as ``spacing``), with exact point-to-surface distances: Metro's
-measure, and what the levels of detail store.  Being a maximum over
+measure, and what the first levels of detail stored.  Being a maximum over
 samples, it can fall short of the true supremum by at most the samples'
 covering radius; on meshes small enough to bound exactly the two agree
 within a few per cent (``bench/lod_simplifiers.py`` measures it).
@@ -318,18 +323,18 @@ class FastReference:
         self.mesh = mesh
         self.spacing = _median_edge(mesh) if spacing is None else float(spacing)
         self.nearest = NearestTriangles(mesh).prepared()
-        self.vertex_face = _vertex_face(mesh)
+        self.vertex_face = vertex_face(mesh)
         self.grid = _triangle_grid(mesh, self.spacing)
 
 
-def _vertex_face(mesh: Mesh) -> np.ndarray:
+def vertex_face(mesh: Mesh) -> np.ndarray:
     """One face of each vertex (-1 for a vertex no face uses)."""
     out = np.full(len(mesh.vertices), -1, dtype=np.int64)
     out[mesh.faces.reshape(-1)] = np.repeat(np.arange(mesh.face_count), 3)
     return out
 
 
-def _starts(target, vertices, hint, faces_of):
+def walk_starts(target, vertices, hint, faces_of):
     """Start triangles for walks to ``vertices``: the faces of their hinted target vertices,
     or the k-d tree's where there is no hint."""
     if hint is None:
@@ -411,7 +416,7 @@ def fast_hausdorff(mesh: Mesh, reference: Mesh | FastReference, spacing: float |
     # mesh -> reference: every sample.
     target = ref.nearest
     at_vertex, tri = target.upper(mesh.vertices,
-                                  _starts(target, mesh.vertices, to_ref_hint, ref.vertex_face))
+                                  walk_starts(target, mesh.vertices, to_ref_hint, ref.vertex_face))
     grid, starts, owner, other = _triangle_grid(mesh, spacing)
     at_grid, _ = target.upper(grid, tri[starts])
     forward = np.concatenate([at_vertex, at_grid])
@@ -424,7 +429,7 @@ def fast_hausdorff(mesh: Mesh, reference: Mesh | FastReference, spacing: float |
     # reference -> mesh: the vertices, then the triangles that need samples.
     near = NearestTriangles(mesh, target.origin)
     at_vertex, tri = near.upper(full.vertices,
-                                _starts(near, full.vertices, to_mesh_hint, _vertex_face(mesh)))
+                                walk_starts(near, full.vertices, to_mesh_hint, vertex_face(mesh)))
     f = full.faces
     corner_bound = at_vertex[f].max(axis=1)
     same = (tri[f[:, 0]] == tri[f[:, 1]]) & (tri[f[:, 1]] == tri[f[:, 2]])

@@ -55,8 +55,9 @@ def _point_triangle(p, a, b, c):
     ux, uy, uz = b[0] - ax, b[1] - ay, b[2] - az  # ab
     vx, vy, vz = c[0] - ax, c[1] - ay, c[2] - az  # ac
     wx, wy, wz = p[0] - ax, p[1] - ay, p[2] - az  # ap
-    uu, vv, uv = ux * ux + uy * uy + uz * uz, vx * vx + vy * vy + vz * vz, ux * vx + uy * vy + uz * vz
-    wu, wv, ww = wx * ux + wy * uy + wz * uz, wx * vx + wy * vy + wz * vz, wx * wx + wy * wy + wz * wz
+    uu, vv = ux * ux + uy * uy + uz * uz, vx * vx + vy * vy + vz * vz
+    uv, ww = ux * vx + uy * vy + uz * vz, wx * wx + wy * wy + wz * wz
+    wu, wv = wx * ux + wy * uy + wz * uz, wx * vx + wy * vy + wz * vz
     den = uu * vv - uv * uv
     with np.errstate(divide="ignore", invalid="ignore"):
         s = (vv * wu - uv * wv) / den

@@ -44,9 +44,9 @@ if TYPE_CHECKING:
 DEFAULT_HYSTERESIS = 1.25
 
 # What a level chain costs and saves, measured on the head skin (371,532 faces; docs/lod.md,
-# the 2-core EPYC under load): its chain built in 12.9 s at most, and a 512 x 512 frame at
+# the 2-core EPYC under load): its chain built in 11.6-14.5 s, and a 512 x 512 frame at
 # --lod 0.5 took 32 ms less (a 36-frame ``animate --json``'s seconds): about 400 frames.
-BUILD_SECONDS_PER_FACE = 3.5e-5
+BUILD_SECONDS_PER_FACE = 3.5e-5  # 13 s
 FRAME_SECONDS_SAVED_PER_FACE = 8.6e-8
 
 

@@ -41,7 +41,7 @@ from ..errors import InputError
 from ..extras import require
 from ..files.cache import ArrayStore, cache_key, default_cache_dir, file_fingerprint
 from ..geometry.mesh import Mesh
-from ..geometry.mesh_distance import FastReference, _starts, _vertex_face, fast_hausdorff
+from ..geometry.mesh_distance import FastReference, fast_hausdorff, vertex_face, walk_starts
 from ..geometry.nearest_triangle import NearestTriangles
 
 DEFAULT_RATIO = 0.5  # faces of a level over the level before
@@ -136,8 +136,8 @@ def _level(fs, mesh, points, faces, collapses):
 def _vertex_distances(mesh: Mesh, level: Mesh, mapping: np.ndarray) -> np.ndarray:
     """Upper bounds of each full vertex's distance to the level (walks from the map)."""
     near = NearestTriangles(level, mesh.center)
-    return near.upper(mesh.vertices, _starts(near, mesh.vertices, mapping,
-                                             _vertex_face(level)))[0]
+    return near.upper(mesh.vertices, walk_starts(near, mesh.vertices, mapping,
+                                             vertex_face(level)))[0]
 
 
 def _without_fins(faces: np.ndarray, vertex_count: int) -> np.ndarray:
