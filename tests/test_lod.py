@@ -281,6 +281,20 @@ def test_levels_far_from_the_origin_match_those_at_the_origin():
     np.testing.assert_allclose(far.errors, near.errors, rtol=0.05, atol=1e-6)
 
 
+def test_vertices_no_face_uses_change_no_level():
+    plain = _bumpy_sphere(5)
+    rng = np.random.default_rng(2)
+    loose = Mesh(np.concatenate([rng.normal(size=(40, 3)) * 50.0, plain.vertices]),
+                 plain.faces + 40, name="loose")
+    a, b = build_levels(plain), build_levels(loose)
+    assert a.face_counts == b.face_counts
+    # The loose points count not (the simplifier works in float32 about the box's centre).
+    np.testing.assert_allclose(b.errors, a.errors, rtol=1e-4)
+    for level in b.levels[1:]:
+        assert level.mesh.faces.max() < len(level.mesh.vertices)
+        assert level.source_vertex.min() >= 40  # the nearest full vertex on the surface
+
+
 def test_small_meshes_get_no_levels_and_bad_settings_are_refused():
     small = _bumpy_sphere(2)
     assert len(build_levels(small)) == 1

@@ -327,6 +327,13 @@ class FastReference:
         self.grid = _triangle_grid(mesh, self.spacing)
 
 
+def _unused(mesh: Mesh) -> np.ndarray:
+    """True for each vertex no face uses."""
+    unused = np.ones(len(mesh.vertices), dtype=bool)
+    unused[mesh.faces.reshape(-1)] = False
+    return unused
+
+
 def vertex_face(mesh: Mesh) -> np.ndarray:
     """One face of each vertex (-1 for a vertex no face uses)."""
     out = np.full(len(mesh.vertices), -1, dtype=np.int64)
@@ -417,6 +424,7 @@ def fast_hausdorff(mesh: Mesh, reference: Mesh | FastReference, spacing: float |
     target = ref.nearest
     at_vertex, tri = target.upper(mesh.vertices,
                                   walk_starts(target, mesh.vertices, to_ref_hint, ref.vertex_face))
+    at_vertex[_unused(mesh)] = -np.inf  # a vertex no face uses is not on the surface
     grid, starts, owner, other = _triangle_grid(mesh, spacing)
     at_grid, _ = target.upper(grid, tri[starts])
     forward = np.concatenate([at_vertex, at_grid])
@@ -430,6 +438,7 @@ def fast_hausdorff(mesh: Mesh, reference: Mesh | FastReference, spacing: float |
     near = NearestTriangles(mesh, target.origin)
     at_vertex, tri = near.upper(full.vertices,
                                 walk_starts(near, full.vertices, to_mesh_hint, vertex_face(mesh)))
+    at_vertex[_unused(full)] = -np.inf
     f = full.faces
     corner_bound = at_vertex[f].max(axis=1)
     same = (tri[f[:, 0]] == tri[f[:, 1]]) & (tri[f[:, 1]] == tri[f[:, 2]])
@@ -459,5 +468,6 @@ def fast_hausdorff(mesh: Mesh, reference: Mesh | FastReference, spacing: float |
     backward_max, extra = _peaks(full, high, spacing, tri, near, backward_max)
     count += extra
     backward = np.concatenate(backward_parts)
+    forward, backward = forward[np.isfinite(forward)], backward[np.isfinite(backward)]
     return Sampled(float(forward_max), float(backward_max),
                    float(np.percentile(forward, 99)), float(np.percentile(backward, 99)), count)

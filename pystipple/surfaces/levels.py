@@ -121,9 +121,11 @@ def _replay(fs, points, faces, collapses):
     return vertices, out[keep], mapping
 
 
-def _level(fs, mesh, points, faces, collapses):
-    """The level after ``collapses`` and its map full vertex -> level vertex (or -1)."""
+def _level(fs, mesh, points, faces, collapses, compact):
+    """The level after ``collapses`` and its map full vertex -> level vertex (or -1);
+    ``compact`` maps the full mesh's vertices to those of ``points`` (or -1)."""
     vertices, out, mapping = _replay(fs, points, faces, collapses)
+    mapping = np.where(compact >= 0, mapping[np.clip(compact, 0, None)], -1)
     out = _without_fins(out, len(vertices))
     used = np.unique(out)
     remap = np.full(len(vertices), -1, dtype=np.int64)
@@ -134,10 +136,13 @@ def _level(fs, mesh, points, faces, collapses):
 
 
 def _vertex_distances(mesh: Mesh, level: Mesh, mapping: np.ndarray) -> np.ndarray:
-    """Upper bounds of each full vertex's distance to the level (walks from the map)."""
+    """Upper bounds of each full vertex's distance to the level (walks from the map; 0
+    for a vertex no face uses)."""
     near = NearestTriangles(level, mesh.center)
-    return near.upper(mesh.vertices, walk_starts(near, mesh.vertices, mapping,
-                                             vertex_face(level)))[0]
+    far = near.upper(mesh.vertices, walk_starts(near, mesh.vertices, mapping,
+                                                vertex_face(level)))[0]
+    far[mapping < 0] = 0.0
+    return far
 
 
 def _without_fins(faces: np.ndarray, vertex_count: int) -> np.ndarray:
@@ -165,14 +170,18 @@ def _without_fins(faces: np.ndarray, vertex_count: int) -> np.ndarray:
     return kept if np.all(shared == 2) else faces
 
 
-def _collapses(mesh: Mesh, counts: list[int], vertex_tree):
+def _collapses(mesh: Mesh, counts: list[int], vertex_tree):  # tree: the used vertices
     """Each level of ``counts`` faces (decreasing) as a prefix of one collapse sequence,
     repaired where that is closer (module text): (level, full vertex -> level vertex or
     -1) per count, worked relative to the mesh's centre (the simplifier computes in
     float32)."""
     fs = require("fast_simplification", "levels of detail (simplification)")
-    points = np.ascontiguousarray(mesh.vertices - mesh.center)
-    faces = np.ascontiguousarray(mesh.faces, dtype=np.int32)
+    # Only the vertices a face uses go in (the replay's vertex map needs them dense).
+    used = np.unique(mesh.faces)
+    compact = np.full(len(mesh.vertices), -1, dtype=np.int64)
+    compact[used] = np.arange(len(used))
+    points = np.ascontiguousarray(mesh.vertices[used] - mesh.center)
+    faces = np.ascontiguousarray(compact[mesh.faces], dtype=np.int32)
     _, _, collapses = fs.simplify(points, faces, target_count=int(counts[-1]),
                                   return_collapses=True)
     collapses = np.asarray(collapses, dtype=np.int64)
@@ -180,7 +189,7 @@ def _collapses(mesh: Mesh, counts: list[int], vertex_tree):
     for count in counts:
         # A collapse removes two faces (one on a border).
         n = min(len(collapses), max(0, (mesh.face_count - int(count)) // 2))
-        level, mapping = _level(fs, mesh, points, faces, collapses[:n])
+        level, mapping = _level(fs, mesh, points, faces, collapses[:n], compact)
         if not repairing:
             yield level, mapping
             continue
@@ -188,7 +197,7 @@ def _collapses(mesh: Mesh, counts: list[int], vertex_tree):
         # their neighbourhood kept out of the collapses.
         far = _vertex_distances(mesh, level, mapping)
         spots = mesh.vertices[far > REPAIR_SPREAD * float(np.percentile(far, 99))]
-        keep = np.zeros(len(mesh.vertices), dtype=bool)
+        keep = np.zeros(len(used), dtype=bool)  # in the collapses' numbering (the tree's)
         if len(spots):
             edge = float(np.sqrt(level.area() / max(level.face_count, 1)))
             for near in vertex_tree.query_ball_point(spots, REPAIR_RADIUS * edge):
@@ -196,7 +205,7 @@ def _collapses(mesh: Mesh, counts: list[int], vertex_tree):
         repairing = keep.sum() <= REPAIR_MAX_KEPT * len(keep)
         if keep.any() and repairing:
             kept = collapses[~(keep[collapses[:, 0]] | keep[collapses[:, 1]])]
-            repaired, repaired_mapping = _level(fs, mesh, points, faces, kept[:n])
+            repaired, repaired_mapping = _level(fs, mesh, points, faces, kept[:n], compact)
             if repaired.face_count <= 1.05 * level.face_count and \
                     _vertex_distances(mesh, repaired, repaired_mapping).max() < far.max():
                 level, mapping = repaired, repaired_mapping
@@ -236,12 +245,13 @@ def build_levels(mesh: Mesh, ratio: float = DEFAULT_RATIO, min_faces: int = DEFA
         bar = tqdm(total=len(counts), desc=f"levels of detail ({mesh.name})", unit="level",
                    leave=False)
     reference = FastReference(mesh)
-    vertex_tree = require("scipy.spatial", "levels of detail").cKDTree(mesh.vertices)
+    used = np.unique(mesh.faces)  # the vertices on the surface
+    vertex_tree = require("scipy.spatial", "levels of detail").cKDTree(mesh.vertices[used])
 
     def measure(level, mapping):
         hints = _hints(mapping, level) if len(mapping) == len(mesh.vertices) else None
         return (fast_hausdorff(level, reference, hints=hints).distance,
-                vertex_tree.query(level.vertices, workers=-1)[1].astype(np.int64))
+                used[vertex_tree.query(level.vertices, workers=-1)[1]].astype(np.int64))
 
     # Levels are measured two at a time (the searches release the interpreter's lock)
     # while the next ones are replayed.
