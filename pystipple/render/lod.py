@@ -43,6 +43,18 @@ if TYPE_CHECKING:
 
 DEFAULT_HYSTERESIS = 1.25
 
+# What a level chain costs and saves, measured on the head skin (371,532 faces; docs/lod.md,
+# the 2-core EPYC under load): its chain built in 11.6-14.5 s, and a 512 x 512 frame at
+# --lod 0.5 took 32 ms less (a 36-frame ``animate --json``'s seconds): about 400 frames.
+BUILD_SECONDS_PER_FACE = 3.5e-5  # 13 s
+FRAME_SECONDS_SAVED_PER_FACE = 8.6e-8
+
+
+def levels_pay(faces: int, frames: int) -> bool:
+    """Whether ``frames`` frames of a mesh of ``faces`` faces likely save more time at
+    ``auto`` than building its levels takes (an estimate, from the constants above)."""
+    return frames * FRAME_SECONDS_SAVED_PER_FACE * faces > BUILD_SECONDS_PER_FACE * faces
+
 
 def nearest_distance(eye: np.ndarray, bounds: np.ndarray) -> float:
     """Distance from ``eye`` to the nearest point of the box ``bounds`` (0 inside it)."""

@@ -1,24 +1,26 @@
 """Levels of detail of one mesh: a chain of simplified copies, each with its measured error.
 
 Level 0 is the mesh itself (error 0).  Level k has about ``ratio**k`` of its
-faces, made from level k - 1 by pymeshlab's quadric edge collapse with the
-settings of ``decimation.decimate`` (topology and normals kept, optimal
-placement), down to ``min_faces``.
+faces, down to ``min_faces``.  The levels are prefixes of one sequence of
+quadric edge collapses (fast-simplification, run once from the mesh to the
+coarsest level, then replayed up to each level's face count), so every
+level is simplified from the full mesh, as if on its own, at the cost of
+one run.
 
-Quadric collapse keeps the bulk of a surface close (on the head CT's skin,
-99 % of the vertices of the quarter level lie within 0.05 mm) but leaves a
-few spots far off (thin folds of the ears and nose: 0.9 mm there), and one
-number per level has to cover those.  So each level is repaired once: where
-it lies farther than ``REPAIR_SPREAD`` times its 99th-percentile distance
-from the mesh, in either direction, the faces around are kept out of the
-collapse and the level is made again.
+Quadric collapse keeps the bulk of a surface close but leaves a few spots
+far off (thin folds of the ears and nose), and one number per level has to
+cover them.  So each level is also replayed without the collapses that
+touch the full-mesh vertices around every spot farther than
+``REPAIR_SPREAD`` times the level's 99th-percentile distance, and the
+repaired level is kept where its vertices lie closer (on the head skin this
+takes the quarter level from 0.24 to 0.14 mm).
 
-A level's ``error`` is ``geometry.mesh_distance.sampled_hausdorff`` against
+A level's ``error`` is ``geometry.mesh_distance.fast_hausdorff`` against
 level 0: the largest distance, either way, over samples of both surfaces as
-dense as the full mesh's edges, with exact point-to-surface distances (a
-level's errors are made not to decrease down the chain).  The simplifier's
-own error estimate is not used: meshoptimizer's reported 60 times less than
-the distance measured on the head skin (docs/lod.md).
+dense as the full mesh's edges; the same number ``sampled_hausdorff``
+measures, found with far fewer exact searches (the collapse map tells each
+search where to start).  A level's errors are made not to decrease down the
+chain.  The simplifier's own error estimate is not used (docs/lod.md).
 
 ``source_vertex`` maps each level vertex to the nearest full-mesh vertex, so
 per-vertex values of the full mesh (tone terms, normals) can be carried to
@@ -39,13 +41,15 @@ from ..errors import InputError
 from ..extras import require
 from ..files.cache import ArrayStore, cache_key, default_cache_dir, file_fingerprint
 from ..geometry.mesh import Mesh
-from ..geometry.mesh_distance import distance_target, sampled_hausdorff
+from ..geometry.mesh_distance import FastReference, fast_hausdorff, vertex_face, walk_starts
+from ..geometry.nearest_triangle import NearestTriangles
 
 DEFAULT_RATIO = 0.5  # faces of a level over the level before
 DEFAULT_MIN_FACES = 2000  # no level below this (the cost of a frame is no longer faces)
 MIN_LOD_FACES = 8000  # meshes with fewer faces get no levels (level 0 alone)
 REPAIR_SPREAD = 3.0  # a spot is repaired when farther than this times the level's p99
-REPAIR_RADIUS = 2.0  # faces kept out of the collapse: within this many mean edges of a spot
+REPAIR_RADIUS = 2.0  # vertices kept out of the collapses: within this many mean edges of a spot
+REPAIR_MAX_KEPT = 0.02  # no repair when it would keep more than this share of the vertices
 
 
 @dataclass(frozen=True)
@@ -94,67 +98,127 @@ class LevelChain:
         return self.levels[index]
 
 
-def _simplify(mesh: Mesh, target_faces: int, origin: np.ndarray,
-              keep: np.ndarray | None = None) -> Mesh:
-    """Quadric edge collapse of ``mesh`` to about ``target_faces``, faces in ``keep`` untouched
-    (worked relative to ``origin``, so a mesh far from 0 simplifies as one at 0)."""
-    pymeshlab = require("pymeshlab", "levels of detail (simplification)")
-    ms = pymeshlab.MeshSet()
-    faces = mesh.faces.astype(np.int32)
-    local = mesh.vertices - origin
-    if keep is None:
-        ms.add_mesh(pymeshlab.Mesh(local, faces))
-    else:
-        ms.add_mesh(pymeshlab.Mesh(local, faces,
-                                   f_scalar_array=(~keep).astype(np.float64)))
-        ms.compute_selection_by_condition_per_face(condselect="fq > 0.5")
-    # The settings of decimation.decimate: topology and normals kept, optimal placement.
-    ms.meshing_decimation_quadric_edge_collapse(targetfacenum=int(target_faces),
-                                                preservenormal=True, preservetopology=True,
-                                                optimalplacement=True, planarquadric=True,
-                                                qualitythr=0.3, autoclean=True,
-                                                selected=keep is not None)
-    m = ms.current_mesh()
-    vertices = np.asarray(m.vertex_matrix(), dtype=np.float64) + origin
-    out = np.asarray(m.face_matrix(), dtype=np.int64)
+def _replay(fs, points, faces, collapses):
+    """(vertices, faces, full vertex -> level vertex or -1) after ``collapses``.
+
+    fast-simplification's own replay also merges vertices that lose all their faces
+    into a neighbour, in Python, at 2-3 times the cost; here they are dropped (no face
+    uses them) and map to -1.
+    """
+    core = getattr(fs, "_replay", None)
+    if core is None or not all(hasattr(core, n) for n in ("load_int32", "replay", "return_points",
+                                                          "compute_indice_mapping")):
+        vertices, out, mapping = fs.replay_simplification(points, faces, collapses)
+        return np.asarray(vertices, np.float64), np.asarray(out, np.int64), \
+            np.asarray(mapping, np.int64)
+    collapses = np.ascontiguousarray(collapses, dtype=np.int32)
+    core.load_int32(len(points), len(faces), len(collapses), points, faces, collapses)
+    core.replay()
+    vertices = np.asarray(core.return_points(), dtype=np.float64)
+    mapping = np.asarray(core.compute_indice_mapping(collapses, len(points)), dtype=np.int64)
+    out = mapping[faces]
+    keep = (out[:, 0] != out[:, 1]) & (out[:, 1] != out[:, 2]) & (out[:, 0] != out[:, 2])
+    return vertices, out[keep], mapping
+
+
+def _level(fs, mesh, points, faces, collapses, compact):
+    """The level after ``collapses`` and its map full vertex -> level vertex (or -1);
+    ``compact`` maps the full mesh's vertices to those of ``points`` (or -1)."""
+    vertices, out, mapping = _replay(fs, points, faces, collapses)
+    mapping = np.where(compact >= 0, mapping[np.clip(compact, 0, None)], -1)
+    out = _without_fins(out, len(vertices))
     used = np.unique(out)
     remap = np.full(len(vertices), -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
-    return Mesh(vertices[used], remap[out], name=mesh.name, source=mesh.source)
+    mapping = np.where(mapping >= 0, remap[np.clip(mapping, 0, None)], -1)
+    return Mesh(vertices[used] + mesh.center, remap[out], name=mesh.name,
+                source=mesh.source), mapping
 
 
-def _probes(mesh: Mesh) -> np.ndarray:
-    """Vertices, centroids and edge midpoints: where a level bulges off shows there."""
-    v, f = mesh.vertices, mesh.faces
-    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    return np.concatenate([v, (a + b + c) / 3.0, 0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a)])
+def _vertex_distances(mesh: Mesh, level: Mesh, mapping: np.ndarray) -> np.ndarray:
+    """Upper bounds of each full vertex's distance to the level (walks from the map; 0
+    for a vertex no face uses)."""
+    near = NearestTriangles(level, mesh.center)
+    far = near.upper(mesh.vertices, walk_starts(near, mesh.vertices, mapping,
+                                                vertex_face(level)))[0]
+    far[mapping < 0] = 0.0
+    return far
 
 
-def _repaired(source: Mesh, target_faces: int, full: Mesh, full_target) -> Mesh:
-    """A level made from ``source``, made again with its far spots kept out of the collapse."""
-    cKDTree = require("scipy.spatial", "levels of detail").cKDTree
-    origin = full_target.origin
-    level = _simplify(source, target_faces, origin)
-    to_full = distance_target(level, origin).distance(full.vertices)
-    probes = _probes(level)
-    from_level = full_target.distance(probes)
-    limit = REPAIR_SPREAD * float(np.percentile(to_full, 99))
-    spots = np.concatenate([full.vertices[to_full > limit], probes[from_level > limit]])
-    if not len(spots):
-        return level
-    edge = float(np.sqrt(level.area() / level.face_count))
-    centres = source.vertices[source.faces].mean(axis=1)
-    keep = np.zeros(source.face_count, dtype=bool)
-    for near in cKDTree(centres).query_ball_point(spots, REPAIR_RADIUS * edge):
-        keep[near] = True
-    # The kept faces are not collapsed: ask the rest for the same share.
-    return _simplify(source, target_faces + int(keep.sum() * target_faces / source.face_count),
-                     origin, keep)
+def _without_fins(faces: np.ndarray, vertex_count: int) -> np.ndarray:
+    """``faces`` less those whose three corners another face has too, where that leaves
+    every edge with two faces: a collapse can leave two coinciding faces back to back,
+    whose edges four faces then share (the mesh is no longer closed, and culling turns
+    off on the level)."""
+    if not len(faces):
+        return faces
+    key = np.sort(faces, axis=1).astype(np.int64)
+    n = np.int64(max(vertex_count, 1))
+    if n ** 3 < np.iinfo(np.int64).max:
+        flat = (key[:, 0] * n + key[:, 1]) * n + key[:, 2]
+        _, inverse, counts = np.unique(flat, return_inverse=True, return_counts=True)
+    else:
+        _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    single = counts[inverse.reshape(-1)] == 1
+    if single.all():
+        return faces
+    kept = faces[single]
+    # Only where that closes the mesh: a fin can also be a thin part folded flat, whose
+    # removal would leave the full mesh's fold far from the level.
+    edges = np.sort(kept[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1).astype(np.int64)
+    _, shared = np.unique(edges[:, 0] * n + edges[:, 1], return_counts=True)
+    return kept if np.all(shared == 2) else faces
 
 
-def _nearest_vertex(points: np.ndarray, mesh: Mesh) -> np.ndarray:
-    cKDTree = require("scipy.spatial", "levels of detail").cKDTree
-    return cKDTree(mesh.vertices).query(points)[1].astype(np.int64)
+def _collapses(mesh: Mesh, counts: list[int], vertex_tree):  # tree: the used vertices
+    """Each level of ``counts`` faces (decreasing) as a prefix of one collapse sequence,
+    repaired where that is closer (module text): (level, full vertex -> level vertex or
+    -1) per count, worked relative to the mesh's centre (the simplifier computes in
+    float32)."""
+    fs = require("fast_simplification", "levels of detail (simplification)")
+    # Only the vertices a face uses go in (the replay's vertex map needs them dense).
+    used = np.unique(mesh.faces)
+    compact = np.full(len(mesh.vertices), -1, dtype=np.int64)
+    compact[used] = np.arange(len(used))
+    points = np.ascontiguousarray(mesh.vertices[used] - mesh.center)
+    faces = np.ascontiguousarray(compact[mesh.faces], dtype=np.int32)
+    _, _, collapses = fs.simplify(points, faces, target_count=int(counts[-1]),
+                                  return_collapses=True)
+    collapses = np.asarray(collapses, dtype=np.int64)
+    repairing = True  # until a level has too many spots (coarser ones have more)
+    for count in counts:
+        # A collapse removes two faces (one on a border).
+        n = min(len(collapses), max(0, (mesh.face_count - int(count)) // 2))
+        level, mapping = _level(fs, mesh, points, faces, collapses[:n], compact)
+        if not repairing:
+            yield level, mapping
+            continue
+        # The repair: spots farther than REPAIR_SPREAD times the level's 99th percentile,
+        # their neighbourhood kept out of the collapses.
+        far = _vertex_distances(mesh, level, mapping)
+        spots = mesh.vertices[far > REPAIR_SPREAD * float(np.percentile(far, 99))]
+        keep = np.zeros(len(used), dtype=bool)  # in the collapses' numbering (the tree's)
+        if len(spots):
+            edge = float(np.sqrt(level.area() / max(level.face_count, 1)))
+            for near in vertex_tree.query_ball_point(spots, REPAIR_RADIUS * edge):
+                keep[near] = True
+        repairing = keep.sum() <= REPAIR_MAX_KEPT * len(keep)
+        if keep.any() and repairing:
+            kept = collapses[~(keep[collapses[:, 0]] | keep[collapses[:, 1]])]
+            repaired, repaired_mapping = _level(fs, mesh, points, faces, kept[:n], compact)
+            if repaired.face_count <= 1.05 * level.face_count and \
+                    _vertex_distances(mesh, repaired, repaired_mapping).max() < far.max():
+                level, mapping = repaired, repaired_mapping
+        yield level, mapping
+
+
+def _hints(mapping: np.ndarray, level: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """Walk starts from the collapse map: for each level vertex a full vertex merged into
+    it, for each full vertex the level vertex it went to (-1: none, the tree's start)."""
+    to_full = np.full(len(level.vertices), -1, dtype=np.int64)
+    ok = mapping >= 0
+    to_full[mapping[ok]] = np.flatnonzero(ok)
+    return to_full, mapping
 
 
 def build_levels(mesh: Mesh, ratio: float = DEFAULT_RATIO, min_faces: int = DEFAULT_MIN_FACES,
@@ -180,20 +244,34 @@ def build_levels(mesh: Mesh, ratio: float = DEFAULT_RATIO, min_faces: int = DEFA
 
         bar = tqdm(total=len(counts), desc=f"levels of detail ({mesh.name})", unit="level",
                    leave=False)
-    full_target = distance_target(mesh)
-    source = mesh
-    error = 0.0
+    reference = FastReference(mesh)
+    used = np.unique(mesh.faces)  # the vertices on the surface
+    vertex_tree = require("scipy.spatial", "levels of detail").cKDTree(mesh.vertices[used])
+
+    def measure(level, mapping):
+        hints = _hints(mapping, level) if len(mapping) == len(mesh.vertices) else None
+        return (fast_hausdorff(level, reference, hints=hints).distance,
+                used[vertex_tree.query(level.vertices, workers=-1)[1]].astype(np.int64))
+
+    # Levels are measured two at a time (the searches release the interpreter's lock)
+    # while the next ones are replayed.
+    from concurrent.futures import ThreadPoolExecutor
+
+    made, previous = [], mesh.face_count
     try:
-        for count in counts:
-            level = _repaired(source, count, mesh, full_target)
-            if level.face_count >= 0.95 * source.face_count:
-                break  # the simplifier stalls (thin parts, topology it must keep)
-            bound = sampled_hausdorff(level, mesh, reference_target=full_target).distance
-            error = max(error, bound)
-            levels.append(Level(level, error, _nearest_vertex(level.vertices, mesh)))
-            source = level
-            if bar is not None:
-                bar.update()
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            for level, mapping in _collapses(mesh, counts, vertex_tree):
+                if level.face_count >= 0.95 * previous:
+                    break  # the simplifier stalls (thin parts, topology it must keep)
+                made.append((level, pool.submit(measure, level, mapping)))
+                previous = level.face_count
+            error = 0.0
+            for level, job in made:
+                bound, source = job.result()
+                error = max(error, bound)
+                levels.append(Level(level, error, source))
+                if bar is not None:
+                    bar.update()
     finally:
         if bar is not None:
             bar.close()
@@ -214,7 +292,7 @@ def _code_fingerprint() -> list[str]:
     here = Path(__file__).resolve()
     geometry = here.parents[1] / "geometry"
     return [file_fingerprint(p) for p in (here, geometry / "mesh_distance.py",
-                                          geometry / "surface_error.py")]
+                                          geometry / "nearest_triangle.py")]
 
 
 class LevelCache:
@@ -233,10 +311,12 @@ class LevelCache:
         return self.arrays.misses
 
     def key(self, mesh: Mesh, ratio: float, min_faces: int) -> str:
-        pymeshlab = require("pymeshlab", "levels of detail (simplification)")
+        from importlib.metadata import version
+
+        require("fast_simplification", "levels of detail (simplification)")
         return cache_key({"mesh": _mesh_fingerprint(mesh), "ratio": ratio, "min_faces": min_faces,
                           "code": _code_fingerprint(),
-                          "simplifier": ["pymeshlab", getattr(pymeshlab, "__version__", "?")]})
+                          "simplifier": ["fast-simplification", version("fast-simplification")]})
 
     def get_or_build(self, mesh: Mesh, ratio: float = DEFAULT_RATIO,
                      min_faces: int = DEFAULT_MIN_FACES,
