@@ -407,3 +407,33 @@ def test_the_readme_format_tables_are_the_registries():
     assert table("| format | names | kind | extra | largest side |") == [
         [f.name, names(f), f.kind, extra(f), f"{f.max_side:,} px" if f.max_side else "any (tiled)"]
         for f in OUTPUT_FORMATS]
+
+
+def test_the_readme_pip_table_lists_each_extras_packages():
+    import configparser
+    import re
+
+    config = configparser.ConfigParser()
+    config.read(PACKAGE.parent / "setup.cfg")
+
+    def names(text):
+        return {re.split(r"[<>=!~ ]", line.strip())[0].lower()
+                for line in text.strip().splitlines() if line.strip()}
+
+    extras = {name: names(value) for name, value in config["options.extras_require"].items()}
+    readme = (PACKAGE.parent / "README.md").read_text()
+    rows = {}
+    for line in readme[readme.index("| part | pip |"):].splitlines()[2:]:
+        if not line.startswith("|"):
+            break
+        part, pip = line.split("|")[1:3]
+        found = re.match(r"\s*`(\w+)`", part)
+        listed = re.search(r"\(([^)]*)\)", pip)
+        key = found.group(1) if found else part.split(":")[0].strip()
+        rows[key] = {n.strip().lower() for n in listed.group(1).split(",")} if listed else None
+    assert rows["core"] == names(config["options"]["install_requires"])
+    for extra, packages in extras.items():
+        if extra == "all":  # everything above but pyrender
+            assert packages == set().union(*(p for e, p in extras.items() if e != "all"))
+        else:
+            assert rows[extra] == packages, extra
