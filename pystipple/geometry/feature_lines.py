@@ -26,7 +26,7 @@ import numpy as np
 
 from .curvature import curvature_tensors, normal_curvature
 from .edges import Edges
-from .mesh import face_cross, normal_agreement, outward_faces
+from .mesh import column_bounds, face_cross, normal_agreement, outward_faces, row_norms
 
 
 @dataclass
@@ -142,15 +142,17 @@ class ContourCulling:
         ok = length > 1e-9
         axis[ok] /= length[ok, None]
         cosine = np.einsum("ij,ij->i", n, axis[g])
-        min_cos = np.full(groups, 1.0)
-        np.minimum.at(min_cos, g, cosine)
+        # each group's corners are one run in face order: a minimum per run (exact, as
+        # np.minimum.at into 1.0 was, and many times faster); likewise the maximum below
+        in_order = (3 * order[:, None] + np.arange(3)).reshape(-1)
+        runs = 3 * self.starts
+        min_cos = np.minimum(1.0, np.minimum.reduceat(cosine[in_order], runs))
         self.cone = np.where(ok, np.arccos(np.clip(min_cos, -1.0, 1.0)), np.pi)
         self.axis = axis
         center = np.stack([np.bincount(g, p[:, k], groups) for k in range(3)], axis=1)
         self.center = center / np.maximum(weight, 1)[:, None]
-        radius = np.zeros(groups)
-        np.maximum.at(radius, g, np.linalg.norm(p - self.center[g], axis=1))
-        self.radius = radius
+        distance = row_norms(p - self.center[g])
+        self.radius = np.maximum(0.0, np.maximum.reduceat(distance[in_order], runs))
 
     _FIELDS = ("order", "starts", "cone", "axis", "center", "radius")
 
@@ -187,15 +189,15 @@ class ContourCulling:
         return self.order[picked[picked < len(self.order)]]
 
 
-def _morton(points, bits=10):
-    """Z-order codes of points in their bounding box (spatially compact groups)."""
-    low, high = points.min(axis=0), points.max(axis=0)
-    q = ((points - low) / np.maximum(high - low, 1e-300) * (2 ** bits - 1)).astype(np.int64)
-    code = np.zeros(len(points), dtype=np.int64)
-    for bit in range(bits):
-        for axis in range(3):
-            code |= ((q[:, axis] >> bit) & 1) << (3 * bit + axis)
-    return code
+def _morton(points):
+    """Z-order codes of points in their bounding box (spatially compact groups), 10 bits
+    an axis."""
+    from .vertex_order import _spread_bits
+
+    low, high = column_bounds(points)
+    q = ((points - low) / np.maximum(high - low, 1e-300) * (2 ** 10 - 1)).astype(np.int64)
+    return (_spread_bits(q[:, 0]) | (_spread_bits(q[:, 1]) << np.uint64(1))
+            | (_spread_bits(q[:, 2]) << np.uint64(2))).astype(np.int64)
 
 
 def contour_values(vertices, normals, eye=None, direction=None, offsets=None):
@@ -406,16 +408,22 @@ NORMAL_SMOOTHING = 8
 def smooth_normals(normals, edges, rounds):
     """Unit normals averaged with their edge neighbours ``rounds`` times."""
     n = np.asarray(normals, dtype=np.float64)
+    if rounds <= 0:
+        return n
     i, j = edges.vertices[:, 0], edges.vertices[:, 1]
     count = len(n)
+    # a contiguous array per axis (the gathers read less memory); the same sums and
+    # divisions as on the (N, 3) array, value for value
+    cols = [np.ascontiguousarray(n[:, axis]) for axis in range(3)]
     for _ in range(rounds):
-        summed = n.copy()
-        for axis in range(3):
-            summed[:, axis] += (np.bincount(i, weights=n[j, axis], minlength=count)
-                                + np.bincount(j, weights=n[i, axis], minlength=count))
-        length = np.linalg.norm(summed, axis=1, keepdims=True)
-        n = np.where(length > 0, summed / np.where(length > 0, length, 1.0), n)
-    return n
+        summed = [c + (np.bincount(i, weights=c[j], minlength=count)
+                       + np.bincount(j, weights=c[i], minlength=count)) for c in cols]
+        x, y, z = summed
+        length = np.sqrt(x * x + y * y + z * z)
+        ok = length > 0
+        safe = np.where(ok, length, 1.0)
+        cols = [np.where(ok, s / safe, c) for s, c in zip(summed, cols)]
+    return np.stack(cols, axis=1)
 
 
 class FeatureGeometry:
@@ -423,18 +431,9 @@ class FeatureGeometry:
     creases, curvature tensors (only when asked for)."""
 
     def __init__(self, mesh, smoothing=2, normal_smoothing=NORMAL_SMOOTHING, cache=None):
-        mesh = welded(mesh)
-        self.mesh = mesh
-        self.vertices = mesh.vertices
-        self.faces = mesh.faces
-        self.smoothing = smoothing
-        self._creases = {}
-        self._tensors = None
-        self._culling = None
-        self._culling_rest = 0  # frames left without culling
-        self._offsets = None
-        self._cache = cache
-        self._key = cache.key(mesh, [smoothing, normal_smoothing]) if cache is not None else None
+        given, mesh = mesh, welded(mesh)
+        self._start(mesh, smoothing, normal_smoothing, cache)
+        self._welded_from = given if mesh is not given else None
         stored = cache.load(self._key, "base") if cache is not None else None
         if stored is not None:
             self.edges = Edges(stored["edge_vertices"], stored["of_face"], stored["edge_faces"],
@@ -446,12 +445,71 @@ class FeatureGeometry:
             self.normals = smooth_normals(_outward_normals(mesh, self.edges), self.edges,
                                           normal_smoothing)
             if cache is not None:
-                e = self.edges
-                cache.store(self._key, "base", dict(
-                    edge_vertices=e.vertices, of_face=e.of_face, edge_faces=e.faces,
-                    face_count=e.face_count, normals=self.normals, **self.culling.arrays()))
+                cache.store(self._key, "base", self._base_arrays())
+
+    def _start(self, mesh, smoothing, normal_smoothing, cache):
+        self.mesh = mesh
+        self.vertices = mesh.vertices
+        self.faces = mesh.faces
+        self.smoothing = smoothing
+        self._normal_smoothing = normal_smoothing
+        self._creases = {}
+        self._tensors = None
+        self._culling = None
+        self._culling_rest = 0  # frames left without culling
+        self._offsets = None
+        self._cache = cache
+        self._key_value = None
         diagonal = float(np.linalg.norm(mesh.bounds[1] - mesh.bounds[0]))
         self.scale = diagonal if diagonal > 0 else 1.0
+
+    def _base_arrays(self):
+        e = self.edges
+        return dict(edge_vertices=e.vertices, of_face=e.of_face, edge_faces=e.faces,
+                    face_count=e.face_count, normals=self.normals, **self.culling.arrays())
+
+    def arrays(self):
+        """Everything made so far as named arrays, culling groups included (``kept`` takes
+        them back); the welded mesh too when welding changed the mesh."""
+        out = self._base_arrays()
+        if self._tensors is not None:
+            out["tensors"] = self._tensors
+        out["parameters"] = np.array([self.smoothing, self._normal_smoothing])
+        if self._welded_from is not None:
+            out.update(welded_vertices=self.mesh.vertices, welded_faces=self.mesh.faces,
+                       welded_normals=self.mesh.normals)
+        return out
+
+    @classmethod
+    def kept(cls, mesh, arrays, cache=None):
+        """The geometry ``arrays()`` gave for ``mesh``, made by the default parameters,
+        without welding or hashing the mesh again; ``cache`` keeps what is made later
+        (curvature tensors, when they were not kept)."""
+        self = cls.__new__(cls)
+        given = mesh
+        if "welded_vertices" in arrays:
+            from .mesh import Mesh
+
+            mesh = Mesh.kept(arrays["welded_vertices"], arrays["welded_faces"],
+                             arrays["welded_normals"], name=mesh.name)
+        smoothing, normal_smoothing = (int(v) for v in arrays["parameters"])
+        self._start(mesh, smoothing, normal_smoothing, cache)
+        self._welded_from = given if mesh is not given else None
+        self.edges = Edges(arrays["edge_vertices"], arrays["of_face"], arrays["edge_faces"],
+                           arrays["face_count"])
+        self.normals = arrays["normals"]
+        self._culling = ContourCulling.from_arrays(arrays)
+        if "tensors" in arrays:
+            self._tensors = arrays["tensors"]
+        return self
+
+    @property
+    def _key(self):
+        """The feature-cache key, made on first use (kept geometry may never need it)."""
+        if self._key_value is None and self._cache is not None:
+            self._key_value = self._cache.key(self.mesh, [self.smoothing,
+                                                          self._normal_smoothing])
+        return self._key_value
 
     def creases(self, angle_degrees):
         """(C, 2, 3) crease segments for this angle (remembered per angle)."""
@@ -532,6 +590,8 @@ def welded(mesh):
     their normals averaged; the same mesh when there are none."""
     from .mesh import Mesh
 
+    if not _may_repeat(mesh.vertices):
+        return mesh
     unique, first, inverse = np.unique(mesh.vertices, axis=0, return_index=True,
                                        return_inverse=True)
     if len(unique) == len(mesh.vertices):
@@ -542,6 +602,26 @@ def welded(mesh):
         normals[:, axis] = np.bincount(inverse, weights=mesh.normals[:, axis],
                                        minlength=len(unique))
     return Mesh(unique, inverse[mesh.faces], normals, name=mesh.name)
+
+
+def _may_repeat(vertices):
+    """False when no two rows of ``vertices`` are equal (as np.unique compares them: -0.0
+    equals 0.0): one sort of a hash of each row instead of sorting the rows; equal hashes
+    (a repeat, or a rare collision) say True."""
+    v = np.ascontiguousarray(vertices, dtype=np.float64) + 0.0  # -0.0 becomes 0.0
+    if len(v) < 2:
+        return False
+    bits = v.view(np.uint64)
+    h = np.zeros(len(v), dtype=np.uint64)
+    for axis in range(3):  # splitmix64's finaliser over the three words in turn
+        h ^= bits[:, axis]
+        h ^= h >> np.uint64(30)
+        h *= np.uint64(0xBF58476D1CE4E5B9)
+        h ^= h >> np.uint64(27)
+        h *= np.uint64(0x94D049BB133111EB)
+        h ^= h >> np.uint64(31)
+    h.sort()
+    return bool(np.any(h[1:] == h[:-1]))
 
 
 def _outward_normals(mesh, edges):

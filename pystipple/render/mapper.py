@@ -21,6 +21,7 @@ if TYPE_CHECKING:
     from ..geometry.draw_preparation import DrawPreparation
     from ..geometry.feature_lines import FeatureGeometry
     from ..geometry.shape_tone import ShapeTerms
+    from ..geometry.surface_terms import SurfaceTerms
     from .tone import Tone
 
 # (first, count) triangle runs: what draw_ranges gives and MeshBuffers.draw takes
@@ -45,7 +46,8 @@ class StippleMapper:
     def __init__(self, mesh: Mesh, cache_features: bool = True,
                  anchor: npt.ArrayLike | None = None,
                  carried_from: tuple[StippleMapper, npt.ArrayLike] | None = None, *,
-                 prepared: DrawPreparation | None = None) -> None:
+                 prepared: DrawPreparation | None = None,
+                 terms: SurfaceTerms | None = None) -> None:
         """``cache_features``: keep feature-line and tone precomputation on disk
         (``geometry.feature_cache``).  ``anchor``: the point positions are stored
         relative to (None: the bounding-box centre); a level of detail passes its full
@@ -54,7 +56,8 @@ class StippleMapper:
         terms are the full mesh's, carried to the nearest full-mesh vertex.  ``prepared``:
         the mesh's ``DrawPreparation`` when it was kept (the surface cache keeps it; made
         about the bounding-box centre, so used only without ``anchor``), else it is made
-        here."""
+        here.  ``terms``: the lines' and tone's ``SurfaceTerms`` when they were kept
+        (likewise made about the centre), else each is made on first use."""
         if not isinstance(mesh, Mesh):
             raise TypeError("StippleMapper needs a pystipple.geometry.mesh.Mesh")
         self.mesh = mesh
@@ -92,21 +95,30 @@ class StippleMapper:
         self._shape_terms: ShapeTerms | _CarriedTerms | None = None
         self._tone_shapes: dict[tuple[float, float], np.ndarray] = {}
         self._carried_from = carried_from
+        if terms is not None and (anchor is not None or not terms.fits(mesh)):
+            terms = None
+        self._terms = terms
 
     def _local_mesh(self) -> Mesh:
         if self._local is None:
-            self._local = Mesh(self.mesh.vertices - self.anchor, self.mesh.faces,
-                               self.mesh.normals, name=self.mesh.name)
+            from ..geometry.surface_terms import local_mesh
+
+            self._local = local_mesh(self.mesh, self.anchor)
         return self._local
 
     def features(self) -> FeatureGeometry:
-        """The mesh's FeatureGeometry (anchor-relative, float64), made on first use only."""
+        """The mesh's FeatureGeometry (anchor-relative, float64): the kept one, else made on
+        first use."""
         if self._features is None:
             from ..geometry.feature_cache import FeatureCache
             from ..geometry.feature_lines import FeatureGeometry
 
-            self._features = FeatureGeometry(self._local_mesh(), cache=FeatureCache()
-                                             if self.cache_features else None)
+            cache = FeatureCache() if self.cache_features else None
+            if self._terms is not None and self._terms.lines is not None:
+                self._features = FeatureGeometry.kept(self._local_mesh(), self._terms.lines,
+                                                      cache)
+            else:
+                self._features = FeatureGeometry(self._local_mesh(), cache=cache)
         return self._features
 
     def shape_terms(self) -> ShapeTerms | _CarriedTerms:
@@ -117,8 +129,11 @@ class StippleMapper:
             from ..geometry.feature_cache import FeatureCache
             from ..geometry.shape_tone import ShapeTerms
 
+            kept = self._terms
             self._shape_terms = ShapeTerms(self._local_mesh(), self._lit_normals, self.closed,
-                                           cache=FeatureCache() if self.cache_features else None)
+                                           cache=FeatureCache() if self.cache_features else None,
+                                           occlusion=kept.occlusion if kept else None,
+                                           curvature=kept.curvature if kept else None)
         return self._shape_terms
 
     def tone_shape(self, tone: Tone) -> np.ndarray:

@@ -24,8 +24,9 @@ if TYPE_CHECKING:
 
     from ..geometry.draw_preparation import DrawPreparation
     from ..geometry.mesh import Mesh
+    from ..geometry.surface_terms import SurfaceTerms, WantedTerms
     from ..surfaces.cache import SurfaceCache
-    from ..surfaces.jobs import SurfaceJob
+    from ..surfaces.jobs import JobResult, SurfaceJob, TermsJob
     from ..volumes.label_boxes import LabelBoxes
     from ..volumes.volume import Volume
     from .model import Scene, StructureSpec
@@ -41,6 +42,8 @@ CODE_MODULES = ("pystipple.surfaces.extraction", "pystipple.surfaces.smoothing",
 # Below this many voxels in all the regions to march, worker processes cost more than
 # they save (they start in well under a second, but a small scene builds in less).
 PARALLEL_MIN_VOXELS = 4_000_000
+# Likewise for the faces of kept surfaces that need their lines' and tone's terms made.
+PARALLEL_MIN_FACES = 500_000
 
 
 def structure_cache_parts(spec: StructureSpec, scene: Scene,
@@ -130,6 +133,17 @@ def build_structure(spec: StructureSpec, volume_loader: VolumeLoader | None, whe
     return mesh
 
 
+def wanted_terms(spec: StructureSpec) -> WantedTerms:
+    """The terms a structure's lines and tone need, made with its surface on the workers."""
+    from ..geometry.surface_terms import WantedTerms
+
+    lines, tone = spec.property.lines, spec.property.tone
+    return WantedTerms(lines=lines is not None,
+                       tensors=lines is not None and bool(lines.suggestive),
+                       occlusion=tone is not None and tone.ao > 0.0,
+                       curvature=tone is not None and tone.curvature > 0.0)
+
+
 def present_labels(volume: Volume, where: str) -> set[int]:
     """The non-zero label ids that occur in ``volume`` (an integer label volume or layers)."""
     from ..volumes.label_boxes import label_boxes
@@ -174,8 +188,10 @@ def check_labels(scene: Scene, specs: Iterable[StructureSpec], volume_loader: Vo
 def build_scene(scene: Scene, cache: SurfaceCache | None = None, progress: bool = True,
                 use_cache: bool = True, workers: int | None = None,
                 build_hidden: bool = False) -> Scene:
-    """Build the surfaces of every visible structure (cached on disk); returns ``scene`` with
-    ``built`` (hidden structures get ``mesh = None`` unless ``build_hidden``) and ``stages``.
+    """Build the surfaces of every visible structure (cached on disk), with their mapper's
+    preparation and the terms their lines and tone need; returns ``scene`` with ``built``
+    (hidden structures get ``mesh = None`` unless ``build_hidden``) and ``stages``.
+    A kept surface whose entry lacks terms its look now needs gets them made and kept.
 
     ``workers``: processes to build on; None chooses: the usable cores when the
     regions to march hold at least ``PARALLEL_MIN_VOXELS`` and this process can
@@ -184,10 +200,11 @@ def build_scene(scene: Scene, cache: SurfaceCache | None = None, progress: bool 
     from ..files.cache import cache_key
     from ..surfaces.cache import SurfaceCache
     from ..machine import usable_cores
-    from ..surfaces.jobs import JobPool, SurfaceJob, fork_is_safe
+    from ..surfaces.jobs import JobPool, SurfaceJob, TermsJob, fork_is_safe, run_job
+    from .model import BUILD_STAGES
 
     wall = time.perf_counter()
-    seconds = dict.fromkeys(("read", "extract", "smooth", "decimate", "prepare", "cache"), 0.0)
+    seconds = dict.fromkeys(BUILD_STAGES, 0.0)
 
     def count(part: Seconds) -> None:
         for name, value in part.items():
@@ -239,6 +256,8 @@ def build_scene(scene: Scene, cache: SurfaceCache | None = None, progress: bool 
         # Cached surfaces first, so a missing label is reported before any is built.
         keys: dict[int, str] = {}
         memo: dict[Any, Any] = {}
+        terms = {i: wanted_terms(specs[i]) for i in wanted}
+        terms_todo: list[int] = []  # kept surfaces whose entries lack terms
         if store is not None:
             stage("looking up the cache")
             for i in wanted:
@@ -249,7 +268,9 @@ def build_scene(scene: Scene, cache: SurfaceCache | None = None, progress: bool 
                 took = time.perf_counter() - start
                 seconds["cache"] += took
                 if entry is not None:
-                    built[i] = BuiltStructure(spec, entry[0], took, True, entry[1])
+                    built[i] = BuiltStructure(spec, entry[0], took, True, entry[1], entry[2])
+                    if terms[i].missing_from(entry[2] if entry[1] is not None else None):
+                        terms_todo.append(i)
                     if bar is not None:
                         bar.update(1)
         todo = [i for i in wanted if built[i].mesh is None]
@@ -262,7 +283,7 @@ def build_scene(scene: Scene, cache: SurfaceCache | None = None, progress: bool 
                 continue
             stage(f"reading {mesh_file.name}")
             built[i] = _build_mesh_file(specs[i], where_of(specs[i]), keys.get(i),
-                                        store, count)
+                                        store, count, terms[i])
             if bar is not None:
                 bar.update(1)
 
@@ -273,40 +294,77 @@ def build_scene(scene: Scene, cache: SurfaceCache | None = None, progress: bool 
             return boxes_of(_volume_of(spec), where_of(spec)).voxels(spec.label)
 
         order = sorted(volume_todo, key=cost, reverse=True)
+        terms_todo.sort(key=lambda i: faces_of(built[i]), reverse=True)
         if workers is None:
             workers = 1
-            if len(order) > 1 and usable_cores() > 1 and fork_is_safe() \
-                    and sum(cost(i) for i in order) >= PARALLEL_MIN_VOXELS:
+            if len(order) + len(terms_todo) > 1 and usable_cores() > 1 and fork_is_safe() \
+                    and (sum(cost(i) for i in order) >= PARALLEL_MIN_VOXELS
+                         or sum(faces_of(built[i]) for i in terms_todo)
+                         >= PARALLEL_MIN_FACES):
                 workers = usable_cores()
-        workers = max(1, min(int(workers), len(order)))
+        workers = max(1, min(int(workers), len(order) + len(terms_todo)))
         pool = JobPool(workers)  # forks now, while this process runs one thread
         workers = pool.workers
+        # a worker's arrays stay in the cache entry it stored; this process maps them
+        send_back = workers == 1 or store is None
 
-        def jobs() -> Iterator[SurfaceJob]:
-            for i in order:
-                spec = specs[i]
-                volume = volume_loader(_volume_of(spec))
-                start = time.perf_counter()
-                surface = structure_field(spec, volume, where_of(spec),
-                                          boxes_of(_volume_of(spec), where_of(spec))
-                                          if spec.label is not None else None)
-                seconds["extract"] += time.perf_counter() - start
-                yield SurfaceJob(spec.name, where_of(spec), volume.source or volume.name,
-                                 surface, volume.index_to_world(), volume.is_mirrored(),
-                                 spec.filters, spec.largest_component, keys.get(i),
-                                 str(store.folder) if store is not None else None)
+        def i_of(n: int) -> int:
+            return terms_todo[n - len(order)] if n >= len(order) else order[n]
+
+        def make_job(n: int, send_back: bool = send_back) -> SurfaceJob | TermsJob:
+            folder = str(store.folder) if store is not None else None
+            if n >= len(order):
+                b = built[i_of(n)]
+                return TermsJob(b.name, b.mesh, b.prepared, b.terms, terms[i_of(n)],
+                                keys.get(i_of(n)), folder, send_back)
+            spec = specs[order[n]]
+            volume = volume_loader(_volume_of(spec))
+            start = time.perf_counter()
+            surface = structure_field(spec, volume, where_of(spec),
+                                      boxes_of(_volume_of(spec), where_of(spec))
+                                      if spec.label is not None else None)
+            seconds["extract"] += time.perf_counter() - start
+            return SurfaceJob(spec.name, where_of(spec), volume.source or volume.name,
+                              surface, volume.index_to_world(), volume.is_mirrored(),
+                              spec.filters, spec.largest_component, keys.get(order[n]),
+                              folder, terms=terms[order[n]], send_back=send_back)
+
+        def received(n: int, result: JobResult) -> JobResult:
+            """``result`` with its arrays, mapped from the cache when they stayed there."""
+            if not result.in_cache:
+                return result
+            assert store is not None  # only a cached job leaves its arrays there
+            i = i_of(n)
+            start = time.perf_counter()
+            entry = store.read_surface(keys[i], name=specs[i].name, source=where_of(specs[i]))
+            seconds["cache"] += time.perf_counter() - start
+            if entry is None:  # the entry went meanwhile (a cache cleared): made here again
+                again = run_job(make_job(n, send_back=True))
+                count(again.seconds)
+                return again
+            result.mesh, result.prepared, result.terms = entry
+            return result
 
         if order:
             stage(f"extracting on {workers} worker{'s' if workers > 1 else ''}")
+        elif terms_todo:
+            stage("making the lines' and tone's terms")
         with pool:
-            for n, result in pool.run(jobs()):
-                i = order[n]
+            jobs = (make_job(n) for n in range(len(order) + len(terms_todo)))
+            for n, result in pool.run(jobs):
                 count(result.seconds)
+                i = i_of(n)
+                result = received(n, result)
+                if n >= len(order):  # a kept surface's new terms
+                    built[i].terms = result.terms
+                    if result.prepared is not None:
+                        built[i].prepared = result.prepared
+                    continue
                 if store is not None:
                     store.hits += result.from_cache
                     store.misses += not result.from_cache
                 built[i] = BuiltStructure(specs[i], result.mesh, sum(result.seconds.values()),
-                                          result.from_cache, result.prepared)
+                                          result.from_cache, result.prepared, result.terms)
                 if bar is not None:
                     bar.update(1)
                     stage(f"built {specs[i].name}")
@@ -318,6 +376,12 @@ def build_scene(scene: Scene, cache: SurfaceCache | None = None, progress: bool 
                                built=sum(1 for i in wanted if not built[i].from_cache),
                                from_cache=sum(1 for i in wanted if built[i].from_cache))
     return scene
+
+
+def faces_of(built: BuiltStructure) -> int:
+    """The face count of a built structure's surface."""
+    assert built.mesh is not None
+    return built.mesh.face_count
 
 
 def _volume_of(spec: StructureSpec) -> str:
@@ -338,25 +402,27 @@ def _bar(total: int) -> tqdm:
 
 
 def _build_mesh_file(spec: StructureSpec, where: str, key: str | None,
-                     cache: SurfaceCache | None,
-                     count: Callable[[Seconds], None]) -> BuiltStructure:
+                     cache: SurfaceCache | None, count: Callable[[Seconds], None],
+                     wanted: WantedTerms) -> BuiltStructure:
     """A mesh-file structure, through the cache when there is one."""
-    from ..surfaces.jobs import prepared_for_drawing
+    from ..surfaces.jobs import prepared_for_drawing, terms_for_drawing
 
     seconds: Seconds = {}
 
-    def build() -> tuple[Mesh, DrawPreparation]:
+    def build() -> tuple[Mesh, DrawPreparation, SurfaceTerms | None]:
         mesh = build_structure(spec, None, where, seconds=seconds)
-        return mesh, prepared_for_drawing(mesh, seconds)
+        prepared = prepared_for_drawing(mesh, seconds)
+        return mesh, prepared, terms_for_drawing(mesh, prepared, wanted, seconds)
 
     start = time.perf_counter()
     prepared: DrawPreparation | None
+    terms: SurfaceTerms | None
     if cache is None:
-        (mesh, prepared), hit = build(), False
+        (mesh, prepared, terms), hit = build(), False
     else:
         assert key is not None  # keyed when looked up in the cache
-        mesh, prepared, hit = cache.get_or_build_surface(key, build, name=spec.name,
-                                                         source=where)
+        mesh, prepared, terms, hit = cache.get_or_build_surface(key, build, name=spec.name,
+                                                                source=where)
         seconds["cache"] = time.perf_counter() - start - sum(seconds.values())
     count(seconds)
-    return BuiltStructure(spec, mesh, time.perf_counter() - start, hit, prepared)
+    return BuiltStructure(spec, mesh, time.perf_counter() - start, hit, prepared, terms)

@@ -25,7 +25,7 @@ def scene_to_renderer(scene: Scene) -> Renderer:
     for s in scene.built:
         if s.visible:
             assert s.mesh is not None  # every visible structure is built
-            mapper = StippleMapper(s.mesh, prepared=s.prepared)  # the kept preparation, if any
+            mapper = StippleMapper(s.mesh, prepared=s.prepared, terms=s.terms)  # kept, if any
             renderer.add_actor(Actor(mapper, s.property, s.name))
     place_camera(renderer.camera, scene.camera, scene.bounds())
     renderer.light = Light(direction=scene.light.direction)  # Light makes it a tuple
