@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from pystipple.geometry.edges import Edges
-from pystipple.geometry.feature_lines import ContourCulling, welded, _may_repeat
+from pystipple.geometry.feature_lines import ContourCulling, welded
+from pystipple.geometry.mesh import may_repeat_rows as _may_repeat
 from pystipple.geometry.mesh import Mesh, _normalized, face_cross, vertex_normals
 
 
@@ -194,3 +195,38 @@ def test_occupancy_sets_the_cells_the_lattices_set(sphere, offset):
     for voxel, shape in ((1.0, (12, 12, 12)), (0.25, (30, 30, 30)), (0.05, (140, 150, 140))):
         assert np.array_equal(occupancy(v, f, origin, voxel, shape),
                               reference_occupancy(v, f, origin, voxel, shape))
+
+
+def test_coincident_vertices_are_np_uniques_groups():
+    from pystipple.geometry.mesh import coincident_vertices
+
+    rng = np.random.default_rng(4)
+    v = rng.integers(-2, 3, size=(400, 3)).astype(np.float64)  # many repeats
+    v[rng.random(400) < 0.2, 1] *= -1.0  # -0.0 where the value was 0.0
+    first, inverse = coincident_vertices(v)
+    unique, index, back = np.unique(v, axis=0, return_index=True, return_inverse=True)
+    assert np.array_equal(first, index) and np.array_equal(inverse, back.reshape(-1))
+    assert np.array_equal(v[first], unique)
+    assert coincident_vertices(np.arange(12.0).reshape(4, 3)) is None
+    assert coincident_vertices(np.zeros((1, 3))) is None
+
+
+def test_edge_pairs_are_the_edges_less_their_degenerate_rows():
+    from pystipple.geometry.edges import Edges, edge_pairs, neighbour_sum
+
+    rng = np.random.default_rng(5)
+    faces = rng.integers(0, 30, size=(200, 3))
+    faces[:10, 1] = faces[:10, 0]  # degenerate faces: one edge joins a vertex to itself
+    pairs = edge_pairs(faces, 30)
+    every = Edges.of(faces, 30).vertices
+    assert np.array_equal(pairs, every[every[:, 0] != every[:, 1]])
+    plain = {tuple(sorted(e)) for f in faces.tolist() for e in ((f[0], f[1]), (f[1], f[2]),
+                                                                 (f[2], f[0])) if e[0] != e[1]}
+    assert [tuple(p) for p in pairs.tolist()] == sorted(plain)
+    values = rng.random(30)
+    expected = np.zeros(30)
+    for a, b in pairs.tolist():
+        expected[a] += values[b]
+        expected[b] += values[a]
+    assert np.allclose(neighbour_sum(values, pairs[:, 0], pairs[:, 1], 30), expected,
+                       rtol=1e-14, atol=0)

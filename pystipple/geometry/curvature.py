@@ -11,6 +11,8 @@ anything is read from them.
 
 import numpy as np
 
+from .edges import neighbour_sum
+
 
 def tangent_basis(normals):
     """Two unit tangents per normal, (N, 3) each, continuous except near a pole."""
@@ -82,8 +84,7 @@ def smooth_tensors(tensors, normals, edges, rounds):
         summed = flat.copy()
         for column in range(9):
             values = flat[:, column]
-            summed[:, column] += (np.bincount(i, weights=values[j], minlength=count)
-                                  + np.bincount(j, weights=values[i], minlength=count))
+            summed[:, column] += neighbour_sum(values, i, j, count)
         flat = summed / (1.0 + degree)[:, None]
         t = flat.reshape(count, 3, 3)
         flat = (project @ t @ project).reshape(count, 9)

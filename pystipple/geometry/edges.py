@@ -1,8 +1,34 @@
-"""Edge topology of a triangle mesh: unique edges, the edges of each face, the faces of each edge."""
+"""Edge topology of a triangle mesh: unique edges, the edges of each face, the faces of each
+edge, and sums over each vertex's edge neighbours."""
 
 from dataclasses import dataclass
 
 import numpy as np
+
+
+def edge_keys(faces, vertex_count):
+    """One integer per face edge, lower corner x ``vertex_count`` + higher: edge 0 (corners
+    0-1) of every face, then edge 1 (1-2), then edge 2 (2-0)."""
+    f = np.asarray(faces, dtype=np.int64)
+    a = np.concatenate([f[:, 0], f[:, 1], f[:, 2]])
+    b = np.concatenate([f[:, 1], f[:, 2], f[:, 0]])
+    return np.minimum(a, b) * np.int64(max(int(vertex_count), 1)) + np.maximum(a, b)
+
+
+def edge_pairs(faces, vertex_count):
+    """(E, 2) vertex ids of the mesh's edges joining two different vertices, each once, lower
+    id first, in key order (``Edges.of(...).vertices`` less its degenerate rows)."""
+    key = edge_keys(faces, vertex_count)
+    count = np.int64(max(int(vertex_count), 1))
+    key = np.sort(key[key // count != key % count])
+    key = key[np.concatenate([[True], key[1:] != key[:-1]])] if len(key) else key
+    return np.stack([key // count, key % count], axis=1)
+
+
+def neighbour_sum(values, i, j, count):
+    """For each vertex, the sum of ``values`` over its edge neighbours (edges ``i``-``j``)."""
+    return (np.bincount(i, weights=values[j], minlength=count)
+            + np.bincount(j, weights=values[i], minlength=count))
 
 
 @dataclass(frozen=True)
@@ -19,11 +45,9 @@ class Edges:
 
     @classmethod
     def of(cls, faces, vertex_count):
-        f = np.asarray(faces, dtype=np.int64)
-        m = len(f)
-        a = np.concatenate([f[:, 0], f[:, 1], f[:, 2]])
-        b = np.concatenate([f[:, 1], f[:, 2], f[:, 0]])
-        key = np.minimum(a, b) * np.int64(vertex_count) + np.maximum(a, b)
+        m = len(faces)
+        key = edge_keys(faces, vertex_count)
+        vertex_count = max(int(vertex_count), 1)
         # One stable sort gives what np.unique(key, return_inverse=True) and a stable sort
         # of its inverse gave (the inverse orders rows as the keys do): the same arrays.
         order = np.argsort(key, kind="stable")

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..files.cache import ArrayStore, cache_key, default_cache_dir, file_fingerprint
 
-_MODULES = ("edges.py", "curvature.py", "feature_lines.py")
+_MODULES = ("edges.py", "curvature.py", "feature_lines.py", "mesh.py")
 
 
 def mesh_fingerprint(mesh):

@@ -25,8 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .curvature import curvature_tensors, normal_curvature
-from .edges import Edges
-from .mesh import column_bounds, face_cross, normal_agreement, outward_faces, row_norms
+from .edges import Edges, neighbour_sum
+from .mesh import (coincident_vertices, column_bounds, face_cross, normal_agreement,
+                   outward_faces, row_norms)
 
 
 @dataclass
@@ -416,8 +417,7 @@ def smooth_normals(normals, edges, rounds):
     # divisions as on the (N, 3) array, value for value
     cols = [np.ascontiguousarray(n[:, axis]) for axis in range(3)]
     for _ in range(rounds):
-        summed = [c + (np.bincount(i, weights=c[j], minlength=count)
-                       + np.bincount(j, weights=c[i], minlength=count)) for c in cols]
+        summed = [c + neighbour_sum(c, i, j, count) for c in cols]
         x, y, z = summed
         length = np.sqrt(x * x + y * y + z * z)
         ok = length > 0
@@ -587,41 +587,18 @@ class FeatureGeometry:
 
 def welded(mesh):
     """``mesh`` with exactly coincident vertices merged (STL stores each corner apart),
-    their normals averaged; the same mesh when there are none."""
+    their normals summed; the same mesh when there are none."""
     from .mesh import Mesh
 
-    if not _may_repeat(mesh.vertices):
+    groups = coincident_vertices(mesh.vertices)
+    if groups is None:
         return mesh
-    unique, first, inverse = np.unique(mesh.vertices, axis=0, return_index=True,
-                                       return_inverse=True)
-    if len(unique) == len(mesh.vertices):
-        return mesh
-    inverse = inverse.reshape(-1)
-    normals = np.zeros_like(unique)
+    first, inverse = groups
+    normals = np.zeros((len(first), 3))
     for axis in range(3):
         normals[:, axis] = np.bincount(inverse, weights=mesh.normals[:, axis],
-                                       minlength=len(unique))
-    return Mesh(unique, inverse[mesh.faces], normals, name=mesh.name)
-
-
-def _may_repeat(vertices):
-    """False when no two rows of ``vertices`` are equal (as np.unique compares them: -0.0
-    equals 0.0): one sort of a hash of each row instead of sorting the rows; equal hashes
-    (a repeat, or a rare collision) say True."""
-    v = np.ascontiguousarray(vertices, dtype=np.float64) + 0.0  # -0.0 becomes 0.0
-    if len(v) < 2:
-        return False
-    bits = v.view(np.uint64)
-    h = np.zeros(len(v), dtype=np.uint64)
-    for axis in range(3):  # splitmix64's finaliser over the three words in turn
-        h ^= bits[:, axis]
-        h ^= h >> np.uint64(30)
-        h *= np.uint64(0xBF58476D1CE4E5B9)
-        h ^= h >> np.uint64(27)
-        h *= np.uint64(0x94D049BB133111EB)
-        h ^= h >> np.uint64(31)
-    h.sort()
-    return bool(np.any(h[1:] == h[:-1]))
+                                       minlength=len(first))
+    return Mesh(mesh.vertices[first], inverse[mesh.faces], normals, name=mesh.name)
 
 
 def _outward_normals(mesh, edges):

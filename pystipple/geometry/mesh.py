@@ -90,6 +90,43 @@ def _largest_magnitude(values: np.ndarray) -> float:
     return max(-float(values.min()), float(values.max()))
 
 
+def may_repeat_rows(vertices: npt.ArrayLike) -> bool:
+    """False when no two rows of ``vertices`` are equal (as np.unique compares them: -0.0
+    equals 0.0): one sort of a hash of each row instead of sorting the rows; equal hashes
+    (a repeat, or a rare collision) say True."""
+    v = np.ascontiguousarray(vertices, dtype=np.float64) + 0.0  # -0.0 becomes 0.0
+    if len(v) < 2:
+        return False
+    bits = v.view(np.uint64)
+    h = np.zeros(len(v), dtype=np.uint64)
+    for axis in range(3):  # splitmix64's finaliser over the three words in turn
+        h ^= bits[:, axis]
+        h ^= h >> np.uint64(30)
+        h *= np.uint64(0xBF58476D1CE4E5B9)
+        h ^= h >> np.uint64(27)
+        h *= np.uint64(0x94D049BB133111EB)
+        h ^= h >> np.uint64(31)
+    h.sort()
+    return bool(np.any(h[1:] == h[:-1]))
+
+
+def coincident_vertices(vertices: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray] | None:
+    """Rows of ``vertices`` that are exactly equal (-0.0 equal to 0.0) as ``(first, inverse)``:
+    the first row of each group, groups in lexicographic row order (``np.unique(axis=0)``'s
+    unique rows are ``vertices[first]``), and each row's group; None when no two are equal."""
+    v = np.asarray(vertices)
+    if not may_repeat_rows(v):
+        return None
+    order = np.lexsort(v.T[::-1])  # stable: each group's first row has its lowest index
+    step = np.any(v[order[1:]] != v[order[:-1]], axis=1)
+    if step.all():
+        return None
+    group = np.concatenate([[0], np.cumsum(step)])
+    inverse = np.empty(len(v), dtype=np.int64)
+    inverse[order] = group
+    return order[np.concatenate([[True], step])], inverse
+
+
 def edges_paired(faces: npt.ArrayLike, vertex_count: int) -> bool:
     """True when every edge of ``faces`` belongs to exactly two of them.
 
@@ -98,9 +135,9 @@ def edges_paired(faces: npt.ArrayLike, vertex_count: int) -> bool:
     next.  One 1-D integer sort (NumPy's vectorised one), not ``np.unique``
     over rows, which sorts structured pairs and costs ten times as much.
     """
-    f = np.asarray(faces, dtype=np.int64)
-    a, b = f.reshape(-1), f[:, [1, 2, 0]].reshape(-1)
-    keys = np.minimum(a, b) * np.int64(max(int(vertex_count), 1)) + np.maximum(a, b)
+    from .edges import edge_keys
+
+    keys = edge_keys(faces, vertex_count)
     keys.sort()
     if len(keys) % 2:
         return False

@@ -17,6 +17,8 @@ import numpy as np
 
 from ..files.cache import file_fingerprint
 from . import occlusion as ao
+from .edges import edge_pairs, neighbour_sum
+from .mesh import coincident_vertices
 
 CURVATURE_LENGTH = 0.1    # share of the bounding diagonal H is measured against
 CURVATURE_SMOOTHING = 8   # neighbour-averaging rounds of H
@@ -25,17 +27,7 @@ CURVATURE_SMOOTHING = 8   # neighbour-averaging rounds of H
 def _code():
     folder = Path(__file__).resolve().parent
     return [file_fingerprint(folder / name) for name in ("shape_tone.py", "occlusion.py",
-                                                         "curvature.py")]
-
-
-def edge_pairs(faces, vertex_count):
-    """(E, 2) vertex ids of the mesh's edges, each once."""
-    f = np.asarray(faces, dtype=np.int64)
-    pairs = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
-    low, high = pairs.min(axis=1), pairs.max(axis=1)
-    key = np.sort(low[low != high] * np.int64(vertex_count) + high[low != high])
-    key = key[np.concatenate([[True], key[1:] != key[:-1]])] if len(key) else key
-    return np.stack([key // vertex_count, key % vertex_count], axis=1)
+                                                         "curvature.py", "edges.py", "mesh.py")]
 
 
 def smooth_values(values, pairs, rounds):
@@ -45,8 +37,7 @@ def smooth_values(values, pairs, rounds):
     count = len(v)
     degree = 1.0 + np.bincount(np.concatenate([i, j]), minlength=count)
     for _ in range(rounds):
-        v = (v + np.bincount(i, weights=v[j], minlength=count)
-             + np.bincount(j, weights=v[i], minlength=count)) / degree
+        v = (v + neighbour_sum(v, i, j, count)) / degree
     return v
 
 
@@ -118,19 +109,13 @@ def welded(vertices, faces, normals):
     n = np.asarray(normals, dtype=np.float64)
     length = np.linalg.norm(n, axis=1, keepdims=True)
     n = np.where(length > 0, n / np.where(length > 0, length, 1.0), 0.0)
-    order = np.lexsort(v.T[::-1])
-    step = np.any(v[order[1:]] != v[order[:-1]], axis=1)
-    if step.all():
+    groups = coincident_vertices(v)
+    if groups is None:
         return v, np.asarray(faces), n, None
-    group = np.concatenate([[0], np.cumsum(step)])
-    inverse = np.empty(len(v), dtype=np.int64)
-    inverse[order] = group
-    first = order[np.concatenate([[True], step])]
-    unique = first
-    inverse = inverse.reshape(-1)
-    merged = np.zeros((len(unique), 3))
+    first, inverse = groups
+    merged = np.zeros((len(first), 3))
     for axis in range(3):
-        merged[:, axis] = np.bincount(inverse, weights=n[:, axis], minlength=len(unique))
+        merged[:, axis] = np.bincount(inverse, weights=n[:, axis], minlength=len(first))
     length = np.linalg.norm(merged, axis=1, keepdims=True)
     merged = np.where(length > 0, merged / np.where(length > 0, length, 1.0), 0.0)
     return v[first], inverse[np.asarray(faces)], merged, inverse
