@@ -473,3 +473,37 @@ def test_a_level_keeps_the_full_meshs_anchor_and_cube_grid():
                                atol=1e-5 * 10)
     with pytest.raises(InputError, match="anchor"):
         StippleMapper(level, anchor=(np.nan, 0, 0))
+
+
+def test_a_vertex_placed_far_off_its_merged_vertices_is_brought_back():
+    from pystipple.surfaces.levels import _placed_near_merged
+
+    points = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0], [10, 0, 0]])
+    mapping = np.array([0, 0, 1, 1, 2])  # vertices 0 and 1 merged; 2 and 3; 4 alone
+    sound = np.array([[0.6, 0.1, 0], [2.5, 0, 0], [10, 0, 0]])
+    assert _placed_near_merged(sound, points, mapping) is sound
+    wrong = sound.copy()
+    wrong[1] = [2.5, 0, -4.4e4]
+    fixed = _placed_near_merged(wrong, points, mapping)
+    # the merged vertex nearest the centroid (a tie: the lower index), the rest unchanged
+    assert np.array_equal(fixed, [[0.6, 0.1, 0], [2, 0, 0], [10, 0, 0]])
+
+
+def test_levels_of_the_table1_vessel_stay_on_it():
+    """fast-simplification 0.2.0's collapses for float64 points replay to vertices
+    hundreds of thousands of units off on this mesh (then the error's samples ran the
+    machine out of memory); the levels must lie on the vessels."""
+    from bench.meshes import TABLE1, SceneMeshes
+    from pystipple.geometry.mesh_distance import _median_edge
+
+    row = next(r for r in TABLE1 if r.model == "Vessel")
+    mesh, _ = SceneMeshes().row_mesh(row)
+    chain = build_levels(mesh, min_faces=40_000)
+    assert [lv.mesh.face_count for lv in chain.levels][1:] == [83616, 41808]
+    low, high = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+    margin = 0.01 * float((high - low).max())
+    for level in chain.levels[1:]:
+        assert np.all(level.mesh.vertices >= low - margin)
+        assert np.all(level.mesh.vertices <= high + margin)
+    # half the faces of a smooth tube surface: far under an edge (1.16 edges when wrong)
+    assert chain.levels[1].error < 0.05 * _median_edge(mesh)

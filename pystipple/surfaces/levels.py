@@ -50,6 +50,8 @@ MIN_LOD_FACES = 8000  # meshes with fewer faces get no levels (level 0 alone)
 REPAIR_SPREAD = 3.0  # a spot is repaired when farther than this times the level's p99
 REPAIR_RADIUS = 2.0  # vertices kept out of the collapses: within this many mean edges of a spot
 REPAIR_MAX_KEPT = 0.02  # no repair when it would keep more than this share of the vertices
+OFF_PLACEMENT = 4.0  # a level vertex farther than this many merged radii off their centroid
+OFF_EXTENT = 0.05  # ... plus this share of the mesh's extent is moved (_placed_near_merged)
 
 
 @dataclass(frozen=True)
@@ -125,6 +127,7 @@ def _level(fs, mesh, points, faces, collapses, compact):
     """The level after ``collapses`` and its map full vertex -> level vertex (or -1);
     ``compact`` maps the full mesh's vertices to those of ``points`` (or -1)."""
     vertices, out, mapping = _replay(fs, points, faces, collapses)
+    vertices = _placed_near_merged(vertices, points, mapping)
     mapping = np.where(compact >= 0, mapping[np.clip(compact, 0, None)], -1)
     out = _without_fins(out, len(vertices))
     used = np.unique(out)
@@ -133,6 +136,41 @@ def _level(fs, mesh, points, faces, collapses, compact):
     mapping = np.where(mapping >= 0, remap[np.clip(mapping, 0, None)], -1)
     return Mesh(vertices[used] + mesh.center, remap[out], name=mesh.name,
                 source=mesh.source), mapping
+
+
+def _placed_near_merged(vertices: np.ndarray, points: np.ndarray,
+                        mapping: np.ndarray) -> np.ndarray:
+    """``vertices`` with each one placed far off the full-mesh vertices merged into it
+    (farther from their centroid than OFF_PLACEMENT times their radius plus OFF_EXTENT of
+    the mesh's extent) moved to the merged vertex nearest that centroid.  A safety net:
+    collapses that replay wrongly (fast-simplification 0.2.0's for float64 points, see
+    ``_collapses``) put vessel vertices millions of units away, where a level is useless
+    and its error samples do not fit in memory; sound collapses stay within a few edges."""
+    ok = (mapping >= 0) & (mapping < len(vertices))
+    target, src = mapping[ok], points[ok]
+    count = np.bincount(target, minlength=len(vertices))
+    merged = count > 0
+    if not merged.any():
+        return vertices
+    centroid = np.zeros_like(vertices)
+    for axis in range(3):
+        centroid[:, axis] = np.bincount(target, weights=src[:, axis], minlength=len(vertices))
+    centroid[merged] /= count[merged, None]
+    radius = np.zeros(len(vertices))
+    np.maximum.at(radius, target, np.linalg.norm(src - centroid[target], axis=1))
+    span = float(np.ptp(points, axis=0).max()) if len(points) else 0.0
+    off = merged & (np.linalg.norm(vertices - centroid, axis=1)
+                    > OFF_PLACEMENT * radius + OFF_EXTENT * span)
+    if not off.any():
+        return vertices
+    # The merged vertex nearest the centroid: on the surface (a tube's centroid is not).
+    near = np.linalg.norm(src - centroid[target], axis=1)
+    order = np.lexsort((near, target))
+    first = order[np.concatenate([[True], target[order][1:] != target[order][:-1]])]
+    vertices = vertices.copy()
+    chosen = first[off[target[first]]]
+    vertices[target[chosen]] = src[chosen]
+    return vertices
 
 
 def _vertex_distances(mesh: Mesh, level: Mesh, mapping: np.ndarray) -> np.ndarray:
@@ -180,7 +218,10 @@ def _collapses(mesh: Mesh, counts: list[int], vertex_tree):  # tree: the used ve
     used = np.unique(mesh.faces)
     compact = np.full(len(mesh.vertices), -1, dtype=np.int64)
     compact[used] = np.arange(len(used))
-    points = np.ascontiguousarray(mesh.vertices[used] - mesh.center)
+    # float32, as the simplifier computes: the collapses fast-simplification 0.2.0 returns
+    # for float64 points replay to vertices hundreds of thousands of units off (the Table 1
+    # vessel, after ten collapses); for the same points in float32 they replay in place.
+    points = np.ascontiguousarray(mesh.vertices[used] - mesh.center, dtype=np.float32)
     faces = np.ascontiguousarray(compact[mesh.faces], dtype=np.int32)
     _, _, collapses = fs.simplify(points, faces, target_count=int(counts[-1]),
                                   return_collapses=True)
