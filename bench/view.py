@@ -136,10 +136,11 @@ def main(argv=None):
     parser.add_argument("--frames", type=int, default=10_000,
                         help="frames drawn in the memory run (default 10000)")
     parser.add_argument("--out", type=Path, default=RESULTS)
-    parser.add_argument("--variants", nargs="+", default=["default", "fast-drag"],
-                        choices=("default", "fast-drag"),
-                        help="server options to measure: as given, and --fast-drag (moving "
-                             "frames without lines); the memory run is done for the first")
+    parser.add_argument("--variants", nargs="+", default=["default", "no-fast-drag"],
+                        choices=("default", "no-fast-drag"),
+                        help="server options to measure: as given (moving frames without lines), "
+                             "and --no-fast-drag (lines in every frame); the memory run is done "
+                             "for the first")
     args = parser.parse_args(argv)
     results = []
     for k, variant in enumerate(args.variants):

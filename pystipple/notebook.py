@@ -41,15 +41,16 @@ def _source(scene_or_mesh):
                       {a.name: "context" for a in renderer.actors})
 
 
-def view(scene_or_mesh, size=(512, 512), platform=None):
+def view(scene_or_mesh, size=(512, 512), platform=None, fast_drag=True):
     """A widget showing ``scene_or_mesh`` (a mesh, a Scene, or a mesh, scene or segmentation
-    file): drag turns, the wheel zooms, shift-drag pans, keys a p l r s i pick views."""
+    file): drag turns, the wheel zooms, shift-drag pans, keys a p l r s i pick views.
+    ``fast_drag``: moving frames without feature lines, as ``pystipple view`` draws them."""
     rfb = require("jupyter_rfb", "pystipple.notebook.view (the Jupyter widget)")
     from .view.engine import ViewEngine, initial_state
 
     width, height = (size, size) if isinstance(size, int) else size
     source = _source(scene_or_mesh)
-    engine = ViewEngine(source, width, height, platform=platform)
+    engine = ViewEngine(source, width, height, platform=platform, lines_moving=not fast_drag)
     engine.executor.submit(engine.open).result()
     state = initial_state(source)
     widget_class = _widget_class(rfb.RemoteFrameBuffer)

@@ -141,6 +141,7 @@ def test_the_notebook_widget_draws_off_the_kernel_loop_and_keeps_a_snapshot():
 
     widget = notebook.view(trimesh.creation.icosphere(3), size=(64, 48))
     try:
+        assert widget.engine.lines_moving is False  # drags without lines, as the command
         bundle = widget._repr_mimebundle_()
         data = bundle[0] if isinstance(bundle, tuple) else bundle
         assert "application/vnd.jupyter.widget-view+json" in data
@@ -213,3 +214,12 @@ def test_a_segmentation_input_saves_a_new_scene_elsewhere_that_renders_back(tmp_
         assert np.array_equal(rendered(written, tmp_path), png_pixels(frame.data))
     finally:
         engine.shutdown()
+
+
+def test_the_command_drags_without_lines_unless_told():
+    from pystipple.cli import build_parser
+
+    parser = build_parser()
+    assert parser.parse_args(["view", "mesh.stl"]).fast_drag is True
+    assert parser.parse_args(["view", "mesh.stl", "--no-fast-drag"]).fast_drag is False
+    assert parser.parse_args(["view", "mesh.stl", "--fast-drag"]).fast_drag is True

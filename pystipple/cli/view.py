@@ -36,9 +36,10 @@ def register(sub):
     p.add_argument("--save", metavar="SCENE.toml",
                    help="file the page's save button writes (must not exist; default "
                         "NAME-view.toml beside the input, numbered when taken)")
-    p.add_argument("--fast-drag", action="store_true",
-                   help="draw moving frames without feature lines (a quarter less work on the "
-                        "liver scene); still frames, saves and exports keep them")
+    p.add_argument("--fast-drag", action=argparse.BooleanOptionalAction, default=True,
+                   help="draw moving frames without feature lines (the default: twice the frame "
+                        "rate on the liver scene); still frames, saves and exports keep them; "
+                        "--no-fast-drag draws the lines in every frame")
     p.add_argument("--lod", type=arguments.lod, metavar="PX|off|auto",
                    help="levels of detail, as pystipple render --lod (default: auto while "
                         "the view moves, the full mesh when it rests, as render draws it; "
