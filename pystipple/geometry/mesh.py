@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import InputError
+from .edges import edge_keys
 
 # Far beyond any scanner's field, and small enough that extents, areas and
 # volumes stay finite in float64 and anchor-relative positions in float32.
@@ -135,8 +136,6 @@ def edges_paired(faces: npt.ArrayLike, vertex_count: int) -> bool:
     next.  One 1-D integer sort (NumPy's vectorised one), not ``np.unique``
     over rows, which sorts structured pairs and costs ten times as much.
     """
-    from .edges import edge_keys
-
     keys = edge_keys(faces, vertex_count)
     keys.sort()
     if len(keys) % 2:
