@@ -81,7 +81,11 @@ def build_parser(parser=None):
     parser.add_argument("--out", required=True, help="folder for batch.json")
     parser.add_argument("--command", action="store_true",
                         help="time whole pystipple batch commands, start-up included (16 spheres "
-                             "of 81920 triangles at 512 px unless --cases/--size say)")
+                             "of 81920 triangles at 512 px unless --cases/--size/--subdivisions "
+                             "say)")
+    parser.add_argument("--subdivisions", type=int, default=6,
+                        help="--command: the spheres' icosphere subdivisions (default 6: 81920 "
+                             "triangles; 7: 327680, cases of about a third of a second)")
     return parser
 
 
@@ -166,7 +170,7 @@ def run_commands(args):
     digests = {}
     load_before = os.getloadavg()
     with tempfile.TemporaryDirectory(prefix="bench_batch_cmd_") as tmp:
-        sphere = trimesh.creation.icosphere(6)
+        sphere = trimesh.creation.icosphere(args.subdivisions)
         inputs = []
         for k in range(cases):
             path = Path(tmp) / f"sphere{k:02d}.ply"
