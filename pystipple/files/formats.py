@@ -67,8 +67,8 @@ def _function(name: str):
 
 
 INPUT_FORMATS = (
-    FileFormat("STL mesh", (".stl",), "mesh", "pystipple.geometry.mesh_files:read_trimesh_file"),
-    FileFormat("PLY mesh", (".ply",), "mesh", "pystipple.geometry.mesh_files:read_trimesh_file"),
+    FileFormat("STL mesh", (".stl",), "mesh", "pystipple.geometry.mesh_files:read_stl_or_ply"),
+    FileFormat("PLY mesh", (".ply",), "mesh", "pystipple.geometry.mesh_files:read_stl_or_ply"),
     FileFormat("OBJ mesh", (".obj",), "mesh", "pystipple.geometry.mesh_files:read_trimesh_file"),
     FileFormat("OFF mesh", (".off",), "mesh", "pystipple.geometry.mesh_files:read_trimesh_file"),
     FileFormat("VTK legacy mesh", (".vtk",), "mesh", "pystipple.geometry.vtk_files:read_vtk",

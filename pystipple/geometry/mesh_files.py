@@ -42,13 +42,28 @@ def check_readable(path: str | os.PathLike[str],
 
 def read_mesh(path: str | os.PathLike[str]) -> Mesh:
     """Read a triangle mesh file with the reader ``files.formats`` names for its suffix:
-    STL, PLY, OBJ or OFF through trimesh, VTK or VTP through VTK (the vtk extra)."""
+    binary STL and PLY with NumPy, other STL, PLY, OBJ and OFF through trimesh, VTK or VTP
+    through VTK (the vtk extra)."""
     from ..files.formats import input_format
 
     readable = check_readable(path)
     fmt = input_format(readable, ("mesh",))
     assert fmt is not None  # check_readable refuses every other name
     return fmt.load()(readable)
+
+
+def read_stl_or_ply(path: str | os.PathLike[str]) -> Mesh:
+    """An STL or PLY file as a Mesh named after the file: binary ones with NumPy
+    (``binary_meshes``, the arrays trimesh gives, without its import), others by trimesh."""
+    from .binary_meshes import read_binary_mesh
+
+    arrays = read_binary_mesh(path)
+    if arrays is None:
+        return read_trimesh_file(path)
+    path = Path(path)
+    if len(arrays[1]) == 0:
+        raise InputError("the file holds no triangles", path, "faces")
+    return Mesh(arrays[0], arrays[1], name=path.stem, source=str(path))
 
 
 def read_trimesh_file(path: str | os.PathLike[str]) -> Mesh:
