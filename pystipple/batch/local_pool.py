@@ -1,8 +1,8 @@
 """A pool of worker processes on this machine, one task per worker at a time.
 
 Workers are forked from a fork server that has imported what they need
-(``preload``: NumPy, trimesh, pystipple, not OpenGL), so a worker is ready
-in milliseconds instead of importing for most of a second.  The server's own
+(``preload``: NumPy, Pillow, pystipple; not trimesh or OpenGL), so a worker
+is ready in milliseconds instead of importing for most of a second.  The server's own
 import is then the one start-up cost, and ``pystipple batch`` starts it before
 it even builds its parser, so that it overlaps the command's own start: on
 small cases start-up is what separates 2 workers from twice 1.  Without a
