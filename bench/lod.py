@@ -23,7 +23,6 @@ head scene's view (anterior, azimuth 30, elevation 10), stippled and shaded:
 from __future__ import annotations
 
 import argparse
-import copy
 import json
 import os
 import time
@@ -176,16 +175,14 @@ def plot(result, path):
 
 
 def main(argv=None):
-    from .lod_simplifiers import machine, native_head_skin
+    from .lod_simplifiers import head_skin_or_exit, machine
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, default=Path("bench/results"))
     parser.add_argument("--frames", type=int, default=36)
     args = parser.parse_args(argv)
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    mesh = native_head_skin()
-    if mesh is None:
-        raise SystemExit("the head CT is not installed: apt-get install invesalius-examples")
+    mesh = head_skin_or_exit()
     load = os.getloadavg()[0]
     result = run(mesh, frames=args.frames)
     result.update(cpu=machine()["cpu"], cores=machine()["cores"],

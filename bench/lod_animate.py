@@ -36,16 +36,14 @@ def animate(ply, out, lod, frames, env):
 def main(argv=None):
     import trimesh
 
-    from .lod_simplifiers import machine, native_head_skin
+    from .lod_simplifiers import head_skin_or_exit, machine
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, default=Path("bench/results"))
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--frames", type=int, default=36)
     args = parser.parse_args(argv)
-    mesh = native_head_skin()
-    if mesh is None:
-        raise SystemExit("the head CT is not installed: apt-get install invesalius-examples")
+    mesh = head_skin_or_exit()
     with tempfile.TemporaryDirectory() as folder:
         folder = Path(folder)
         ply = folder / "skin.ply"

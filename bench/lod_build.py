@@ -94,7 +94,7 @@ def markdown(result):
 
 
 def main(argv=None):
-    from .lod_simplifiers import machine, native_head_skin
+    from .lod_simplifiers import head_skin_or_exit, machine
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, default=Path("bench/results"))
@@ -102,9 +102,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     meshes = []
     if not args.no_skin:
-        skin = native_head_skin()
-        if skin is None:
-            raise SystemExit("the head CT is not installed: apt-get install invesalius-examples")
+        skin = head_skin_or_exit()
         meshes.append(measure(skin))
     meshes += [measure(m, bound=True) for m in generated()]
     result = {**machine(), "load": os.getloadavg()[0], "meshes": meshes}

@@ -138,6 +138,25 @@ def run(mesh, fractions=(2, 4, 8)):
                       "error_mm": [round(float(e), 4) for e in chain.errors]}}
 
 
+def head_skin_or_exit():
+    """``native_head_skin()``, or the command stops saying what to install."""
+    mesh = head_skin_or_exit()
+    return mesh
+
+
+def head_skin_main(argv, description, run, name):
+    """The command line of a bench that measures the head skin: ``run(mesh)``'s result with
+    the machine, written to ``--out``/``name``.json and printed."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--out", type=Path, default=Path("bench/results"))
+    args = parser.parse_args(argv)
+    result = run(head_skin_or_exit())
+    result.update(machine())
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / f"{name}.json").write_text(json.dumps(result, indent=1) + "\n")
+    print(json.dumps(result, indent=1))
+
+
 def machine():
     try:
         cpu = next(line.split(":", 1)[1].strip() for line in
@@ -173,9 +192,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, default=Path("bench/results"))
     args = parser.parse_args(argv)
-    mesh = native_head_skin()
-    if mesh is None:
-        raise SystemExit("the head CT is not installed: apt-get install invesalius-examples")
+    mesh = head_skin_or_exit()
     result = run(mesh)
     result.update(faces=mesh.face_count, machine=machine())
     args.out.mkdir(parents=True, exist_ok=True)

@@ -13,10 +13,7 @@ pixels both cover, and the time what the terms took.
 
 from __future__ import annotations
 
-import argparse
-import json
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -71,19 +68,9 @@ def run(mesh, size=512, lod=0.5):
 
 
 def main(argv=None):
-    from .lod_simplifiers import machine, native_head_skin
+    from .lod_simplifiers import head_skin_main
 
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--out", type=Path, default=Path("bench/results"))
-    args = parser.parse_args(argv)
-    mesh = native_head_skin()
-    if mesh is None:
-        raise SystemExit("the head CT is not installed: apt-get install invesalius-examples")
-    result = run(mesh)
-    result.update(machine())
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "lod_tone.json").write_text(json.dumps(result, indent=1) + "\n")
-    print(json.dumps(result, indent=1))
+    head_skin_main(argv, __doc__.split("\n")[0], run, "lod_tone")
 
 
 if __name__ == "__main__":
