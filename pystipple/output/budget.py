@@ -257,18 +257,10 @@ def guard(est: Estimate, output, yes: bool = False, folder=None,
     reasons = []
     if est.seconds > limit_s:
         reasons.append(f"over {format_seconds(limit_s)}")
-    try:
-        free = shutil.disk_usage(folder).free
-    except OSError:
-        free = None
+    free = _free_bytes(folder)
     if free is not None and est.bytes > free:
         reasons.append(f"more than the {format_bytes(free)} free in {str(folder)!r}")
-    if not reasons:
-        return None
-    text = f"{est.describe()} (estimated): {' and '.join(reasons)}"
-    if not yes:
-        raise InputError(f"{text}; give --yes to start it anyway", output)
-    return f"{output}: {text}; starting it (--yes)"
+    return _verdict(f"{est.describe()} (estimated)", reasons, output, yes)
 
 
 def guard_batch(sizes, out_dir, yes: bool = False, limit_s: float = LIMIT_S) -> str | None:
@@ -286,19 +278,29 @@ def guard_batch(sizes, out_dir, yes: bool = False, limit_s: float = LIMIT_S) -> 
     if largest.seconds > limit_s:
         reasons.append(f"its largest case, {largest.describe()}, is over "
                        f"{format_seconds(limit_s)}")
-    try:
-        free = shutil.disk_usage(folder).free
-    except OSError:
-        free = None
+    free = _free_bytes(folder)
     if free is not None and total > free:
         reasons.append(f"its {len(sizes)} images, about {format_bytes(total)}, are more than the "
                        f"{format_bytes(free)} free in {str(folder)!r}")
+    return _verdict("estimated", reasons, out_dir, yes)
+
+
+def _free_bytes(folder: Path) -> int | None:
+    try:
+        return shutil.disk_usage(folder).free
+    except OSError:  # a folder not made yet, or unreadable: no disk check
+        return None
+
+
+def _verdict(what: str, reasons: list[str], target, yes: bool) -> str | None:
+    """None when there are no ``reasons``; else the refusal (InputError naming ``target``)
+    or, with ``yes``, the line to print."""
     if not reasons:
         return None
-    text = f"estimated: {' and '.join(reasons)}"
+    text = f"{what}: {' and '.join(reasons)}"
     if not yes:
-        raise InputError(f"{text}; give --yes to start it anyway", out_dir)
-    return f"{out_dir}: {text}; starting it (--yes)"
+        raise InputError(f"{text}; give --yes to start it anyway", target)
+    return f"{target}: {text}; starting it (--yes)"
 
 
 def format_bytes(n: float) -> str:
