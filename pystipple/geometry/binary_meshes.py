@@ -23,7 +23,8 @@ _HEADER_LIMIT = 65536  # a PLY header longer than this is left to trimesh
 
 def read_binary_mesh(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray] | None:
     """(vertices (N, 3) float64, faces (M, 3) int64) of a binary STL or binary little-endian
-    triangle PLY, or None when the file is another kind (trimesh reads those)."""
+    triangle PLY with at least one triangle, or None for any other file (trimesh reads those,
+    and says what is wrong with a cut or empty one)."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".stl":

@@ -61,8 +61,6 @@ def read_stl_or_ply(path: str | os.PathLike[str]) -> Mesh:
     if arrays is None:
         return read_trimesh_file(path)
     path = Path(path)
-    if len(arrays[1]) == 0:
-        raise InputError("the file holds no triangles", path, "faces")
     return Mesh(arrays[0], arrays[1], name=path.stem, source=str(path))
 
 
