@@ -32,6 +32,7 @@ LAYERS = (
     ("render",),
     ("scene",),
     ("render.gl",),
+    ("web",),
     ("output",),
     ("analysis",),
     ("batch",),

@@ -22,8 +22,8 @@ from ..errors import InputError
 # volume (an intensity image) is a scene's source.
 INPUT_KINDS = ("mesh", "scene", "segmentation", "volume")
 # What an output holds: one image, drawn in tiles and streamed (PNG) or from one array;
-# dots and lines as vector elements; or frames.
-OUTPUT_KINDS = ("streamed image", "image", "vector", "animation")
+# dots and lines as vector elements; a page that draws in the reader's browser; or frames.
+OUTPUT_KINDS = ("streamed image", "image", "vector", "page", "animation")
 
 
 @dataclass(frozen=True)
@@ -109,6 +109,10 @@ OUTPUT_FORMATS = (
                max_side=16384),
     FileFormat("SVG", (".svg",), "vector", "pystipple.output.svg:write_svg"),
     FileFormat("PDF", (".pdf",), "vector", "pystipple.output.pdf:write_pdf"),
+    # One self-contained page: the stippling shaders run in the reader's browser (WebGL),
+    # in one drawing buffer: 8192 a side is what WebGL gives on most GPUs and SwiftShader.
+    FileFormat("HTML figure", (".html", ".htm"), "page", "pystipple.output.html:write_figure",
+               max_side=8192),
     # Animations draw each frame in one window: at most 16384 pixels a side.
     FileFormat("GIF animation", (".gif",), "animation",
                "pystipple.output.images:write_animated_image", max_side=16384),

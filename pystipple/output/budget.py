@@ -40,7 +40,7 @@ PDF_PX_PER_INCH = 72.0  # output.pdf: one point per pixel when no print size is 
 TILE = 2048  # --tile's default
 LIMIT_S = 60.0  # "more than about a minute"
 TILED = "use .png (drawn in tiles, any size)"
-STILL_KINDS = ("streamed image", "image", "vector")
+STILL_KINDS = ("streamed image", "image", "vector", "page")
 
 
 @dataclass(frozen=True)
@@ -75,6 +75,9 @@ def size_limit(path, kinds=STILL_KINDS) -> SizeLimit:
     name, side = fmt.name.split(" ")[0], fmt.max_side
     if side is None:
         return SizeLimit(name, None)
+    if fmt.kind == "page":
+        return SizeLimit(name, side, f"pages draw in one WebGL canvas of at most {side} x "
+                         f"{side} pixels", "give a smaller --size")
     if side < ONE_IMAGE_MAX:
         why = f"images are at most {side} x {side} pixels (the format's own limit)"
     else:

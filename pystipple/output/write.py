@@ -22,14 +22,20 @@ from .print_size import PrintLayout, apply_dot_size
 if TYPE_CHECKING:
     from ..render.renderer import Renderer
 
-STILL_KINDS = ("streamed image", "image", "vector")
+STILL_KINDS = ("streamed image", "image", "vector", "page")
 
 
 def check_render_output(path: str | os.PathLike[str]) -> FileFormat:
     """The output format of ``path``, checked before any work: a writable place and a
     still-image or vector format this installation can write."""
+    fmt = output_format(path, STILL_KINDS)
+    if fmt.kind == "page":
+        from ..files.atomic import check_output_path
+
+        check_output_path(path)
+        return fmt
     check_image_output(path)
-    return output_format(path, STILL_KINDS)
+    return fmt
 
 
 def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: PrintLayout,
@@ -45,6 +51,10 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
     width, height = layout.width, layout.height
     result: dict[str, Any] = {}
     start = time.perf_counter()
+    if fmt.kind == "page":  # the page draws its own frames; its rest picture is drawn here
+        facts = fmt.load()(out, renderer, width, height, platform=platform)
+        return {"seconds": time.perf_counter() - start, "gl_renderer": facts.pop("gl_renderer"),
+                **facts}
     with OffscreenWindow(1, 1, platform=platform) as window:  # tiles bring framebuffers
         if fmt.kind == "image":
             write_image(out, render_tiled(window, renderer, width, height, tile))

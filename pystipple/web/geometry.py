@@ -1,0 +1,230 @@
+"""Compact geometry for the page: quantized positions, coded indices, 8-bit tone.
+
+In the spirit of meshoptimizer's codecs (MIT licence; no code of it is used):
+- positions relative to the mapper's float64 anchor (the page's uniforms carry
+  the anchor and the cube offsets, worked out in float64 in JavaScript), on a
+  grid of ``POSITION_BITS`` bits per axis over the mesh's box, each vertex coded
+  as the difference from the previous one in draw order (the mapper's order is
+  local), zigzagged and split into byte planes;
+- normals are not sent: the page makes them from the drawn triangles exactly as
+  ``geometry.mesh.vertex_normals`` does (area-weighted, the native normals of
+  every mesh whose normals come from its faces; others are sent as octahedral
+  16-bit pairs);
+- indices: each is coded as how far it lies below the next vertex not used yet
+  (the mapper numbers vertices in order of first use, so a new one codes as 0
+  and the corners shared with recent triangles as small numbers), as LEB128
+  varints;
+- tone from shape: one byte per vertex over the actor's own range.
+All arrays go into one buffer, deflated (the page inflates it with the
+browser's ``DecompressionStream("deflate-raw")``), then base64.
+"""
+
+from __future__ import annotations
+
+import base64
+import zlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+POSITION_BITS = 16
+TONE_BITS = 8
+
+
+@dataclass
+class Packer:
+    """Arrays appended to one buffer; ``sections`` says where each lies."""
+
+    chunks: list[bytes] = field(default_factory=list)
+    offset: int = 0
+
+    def add(self, data: bytes) -> dict[str, int]:
+        at = {"offset": self.offset, "length": len(data)}
+        self.chunks.append(data)
+        self.offset += len(data)
+        return at
+
+    def deflated_base64(self) -> str:
+        packer = zlib.compressobj(9, zlib.DEFLATED, -15, 9)
+        raw = packer.compress(b"".join(self.chunks)) + packer.flush()
+        return base64.b64encode(raw).decode("ascii")
+
+
+def zigzag(values: np.ndarray) -> np.ndarray:
+    v = values.astype(np.int64)
+    return ((v << 1) ^ (v >> 63)).astype(np.uint64)
+
+
+def varints(values: np.ndarray) -> bytes:
+    """LEB128 of non-negative integers (< 2**35), vectorised."""
+    v = np.asarray(values, dtype=np.uint64)
+    out = []
+    more = np.ones(len(v), dtype=bool)
+    rest = v.copy()
+    groups = []
+    for _ in range(5):
+        byte = (rest & np.uint64(0x7F)).astype(np.uint8)
+        rest = rest >> np.uint64(7)
+        cont = rest > 0
+        groups.append((byte | (cont.astype(np.uint8) << 7), more.copy()))
+        more &= cont
+    # interleave: for each value its bytes in order, only those present
+    present = np.stack([g[1] for g in groups], axis=1)
+    data = np.stack([g[0] for g in groups], axis=1)
+    out = data[present]
+    return out.tobytes()
+
+
+def quantized_positions(local: np.ndarray, bits: int = POSITION_BITS):
+    """(codes (N, 3) uint, low corner, step per axis): ``local`` = low + code * step."""
+    p = np.asarray(local, dtype=np.float64)
+    low = p.min(axis=0) if len(p) else np.zeros(3)
+    high = p.max(axis=0) if len(p) else np.zeros(3)
+    span = np.maximum(high - low, 1e-300)
+    step = span / (2 ** bits - 1)
+    codes = np.rint((p - low) / step).astype(np.int64)
+    return codes, low, step
+
+
+def position_bytes(residuals: np.ndarray) -> bytes:
+    """Residuals (``predicted_residuals``), zigzagged, as byte planes (low bytes first)."""
+    z = zigzag(residuals).astype(np.uint32)  # < 2**19
+    planes = [((z[:, axis] >> (8 * b)) & 0xFF).astype(np.uint8)
+              for b in range(3) for axis in range(3)]
+    return b"".join(p.tobytes() for p in planes)
+
+
+EDGES = 16  # edge FIFO: a triangle coded by a recent edge; 15 = "no edge"
+VERTICES = 16  # vertex FIFO: a corner coded by a recent vertex (1..14), 15 = explicit
+NO_EDGE = 0xFF
+
+
+def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray]:
+    """Triangles as codes (meshoptimizer's idea of an edge and a vertex FIFO) and the
+    parallelogram prediction of each vertex's position.
+
+    A triangle sharing an edge with a recent one is one byte: the edge's place in
+    the edge FIFO (high nibble) and its third corner (low nibble: 0 the next new
+    vertex, 1..14 a recent vertex, 15 an explicit varint follows); its corners are
+    turned (winding kept) to start on that edge.  Any other triangle is ``NO_EDGE``
+    and three varints.  Returns (codes, (N, 3) int64 [a, b, opposite] per vertex:
+    a new vertex across edge a-b from ``opposite`` is predicted at a + b - opposite;
+    -1 rows: the previous vertex).  ``static/figure.js`` decodes the same way."""
+    tris = np.asarray(indices, dtype=np.int64).reshape(-1, 3).tolist()
+    n = (max(max(t) for t in tris) + 1) if tris else 0
+    predict = np.full((n, 3), -1, dtype=np.int64)
+    out = bytearray()
+    edge_at: dict[tuple[int, int], tuple[int, int]] = {}  # (x, y) -> (stamp, opposite)
+    vertex_at: dict[int, int] = {}
+    edges = vertices = 0
+    nxt = 0
+
+    def corner(v: int) -> int:
+        nonlocal nxt, vertices
+        if v == nxt:
+            nxt += 1
+            vertex_at[v] = vertices
+            vertices += 1
+            return 0
+        stamp = vertex_at.get(v)
+        if stamp is not None and vertices - 1 - stamp < VERTICES - 2:
+            return 1 + vertices - 1 - stamp
+        vertex_at[v] = vertices
+        vertices += 1
+        return 15
+
+    def explicit(v: int) -> None:
+        z = (nxt - v) << 1 if nxt >= v else ((v - nxt) << 1) - 1
+        while True:
+            byte = z & 0x7F
+            z >>= 7
+            out.append(byte | (0x80 if z else 0))
+            if not z:
+                return
+
+    for t in tris:
+        found = None
+        for r in range(3):
+            a, b = t[r], t[(r + 1) % 3]
+            hit = edge_at.get((b, a))
+            if hit is not None and edges - 1 - hit[0] < EDGES - 1:
+                found = (r, edges - 1 - hit[0], hit[1])
+                break
+        if found is not None:
+            r, e, opposite = found
+            a, b, c = t[r], t[(r + 1) % 3], t[(r + 2) % 3]
+            was_next = c == nxt
+            code = corner(c)
+            out.append((e << 4) | code)
+            if code == 15:
+                explicit(c)
+            if was_next:
+                predict[c] = (a, b, opposite)
+            new_edges = ((b, c, a), (c, a, b))
+        else:
+            out.append(NO_EDGE)
+            for v in t:
+                before = nxt
+                corner(v)
+                explicit(v) if False else None
+                # three explicit varints, against the counter before each corner
+                z = (before - v) << 1 if before >= v else ((v - before) << 1) - 1
+                while True:
+                    byte = z & 0x7F
+                    z >>= 7
+                    out.append(byte | (0x80 if z else 0))
+                    if not z:
+                        break
+            a, b, c = t
+            new_edges = ((a, b, c), (b, c, a), (c, a, b))
+        for x, y, o in new_edges:
+            edge_at[(x, y)] = (edges, o)
+            edges += 1
+    return bytes(out), predict
+
+
+def predicted_residuals(codes: np.ndarray, predict: np.ndarray) -> np.ndarray:
+    """Each vertex's grid position less its prediction (parallelogram where the coder
+    gave one from earlier vertices, else the previous vertex)."""
+    n = len(codes)
+    idx = np.arange(n)
+    usable = (predict[:, 0] >= 0) & (predict.max(axis=1) < idx)
+    guess = np.zeros_like(codes)
+    guess[1:] = codes[:-1]
+    a, b, o = predict[usable].T
+    guess[usable] = codes[a] + codes[b] - codes[o]
+    return codes - guess
+
+
+def octahedral(normals: np.ndarray) -> np.ndarray:
+    """Unit normals as two signed 16-bit numbers each (octahedral map)."""
+    n = np.asarray(normals, dtype=np.float64)
+    n = n / np.maximum(np.abs(n).sum(axis=1, keepdims=True), 1e-300)
+    x, y = n[:, 0].copy(), n[:, 1].copy()
+    neg = n[:, 2] < 0
+    x[neg], y[neg] = ((1 - np.abs(n[neg, 1])) * np.sign(n[neg, 0] + (n[neg, 0] == 0)),
+                      (1 - np.abs(n[neg, 0])) * np.sign(n[neg, 1] + (n[neg, 1] == 0)))
+    return np.rint(np.stack([x, y], axis=1) * 32767).astype("<i2")
+
+
+def pack_mapper(packer: Packer, local: np.ndarray, indices: np.ndarray,
+                normals: np.ndarray | None, tone: np.ndarray | None) -> dict:
+    """One mesh into ``packer``; returns what the page needs to decode it."""
+    codes, low, step = quantized_positions(local)
+    triangles, predict = code_triangles(indices)
+    if len(predict) < len(codes):  # vertices no triangle uses: the previous one predicts
+        predict = np.vstack([predict, np.full((len(codes) - len(predict), 3), -1)])
+    out: dict = {"vertices": int(len(local)), "faces": int(np.asarray(indices).size // 3),
+                 "position_low": low.tolist(), "position_step": step.tolist(),
+                 "positions": packer.add(position_bytes(predicted_residuals(codes, predict))),
+                 "triangles": packer.add(triangles)}
+    if normals is not None:
+        out["normals"] = packer.add(octahedral(normals).tobytes())
+    if tone is not None:
+        t = np.asarray(tone, dtype=np.float64)
+        lo, hi = float(t.min()), float(t.max())
+        scale = (hi - lo) / 255.0 if hi > lo else 1.0
+        q = np.rint((t - lo) / scale).astype(np.uint8)
+        delta = np.diff(q.astype(np.int16), prepend=np.int16(0)).astype(np.uint8)
+        out["tone"] = {"low": lo, "step": scale, **packer.add(delta.tobytes())}
+    return out

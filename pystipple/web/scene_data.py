@@ -1,0 +1,159 @@
+"""What the page draws, as JSON-ready data: a Renderer's actors, camera, light and texture,
+the generated shaders each actor needs and its packed geometry (GL-free).
+
+Everything a frame needs that the page cannot read off the renderer's rules is
+decided here once, by the native code: the shader variants (``shader_defines``),
+whether dots are discs, the cube-level settings and the constants of the
+mapping.  The page runs the per-frame part (camera, inverse mapping, split and
+merge, pass order, silhouettes) in float64 JavaScript.
+"""
+
+from __future__ import annotations
+
+import base64
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..render.camera import VIEWS
+from ..render.cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
+from ..render.cube_size import CubeLevels
+from ..render.lines import DEPTH_BIAS_PIXELS
+from ..render.styles import ROUND_DOT_MIN_PX, shader_defines, uses_texture
+from ..render.tone import ATTRIBUTE as TONE_ATTRIBUTE
+from . import shaders
+from .geometry import Packer, pack_mapper
+
+if TYPE_CHECKING:
+    from ..render.actor import Actor
+    from ..render.renderer import Renderer
+
+# Normals the page makes from the triangles must match the native ones this closely
+# (cosine); otherwise they are sent.
+NORMAL_AGREEMENT = 1.0 - 1e-6
+
+
+def _floats(values: Any) -> list[float]:
+    return [float(v) for v in np.asarray(values, dtype=np.float64).reshape(-1)]
+
+
+def camera_data(renderer: Renderer) -> dict[str, Any]:
+    cam = renderer.camera
+    return {"position": _floats(cam.position), "focal_point": _floats(cam.focal_point),
+            "view_up": _floats(cam.view_up), "view_angle": cam.view_angle,
+            "orthographic": cam.orthographic, "parallel_scale": cam.parallel_scale,
+            "near": cam.near, "far": cam.far, "auto_clipping": renderer.auto_clipping}
+
+
+def _page_normals(local: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """The normals ``figure.js`` makes: area-weighted over the drawn triangles."""
+    from ..geometry.mesh import vertex_normals
+
+    return vertex_normals(local, np.asarray(indices, dtype=np.int64).reshape(-1, 3))
+
+
+def _levels(actor: Actor, texture_size: int) -> dict[str, Any]:
+    screen, fixed, blend, start = actor.property.level_settings(texture_size)
+    levels = CubeLevels(texture_screen_size=screen, fixed_cube_size=fixed, blend=blend,
+                        start_cube_size=start)
+    return {"texture_screen_size": levels.texture_screen_size,
+            "split_ratio": levels.split_ratio, "merge_ratio": levels.merge_ratio,
+            "blend_band": levels.blend_band, "fixed_cube_size": levels.fixed_cube_size,
+            "octave": levels.octave_blend, "start_cube_size": levels.start_cube_size}
+
+
+def _programs(renderer: Renderer, actor: Actor, table: dict[str, dict[str, str]]
+              ) -> dict[str, str]:
+    """The program keys of the actor's four variants: blend off/on x square/round dots."""
+    prop = actor.property
+    out = {}
+    for blend in (False, True):
+        for round_dots in (False, True):
+            defines = shader_defines(prop.style, specular=prop.material.specular > 0.0,
+                                     two_sided=prop.material.two_sided,
+                                     orthographic=renderer.camera.orthographic, blend=blend,
+                                     hit=prop.hit, tone=prop.tone, round_dots=round_dots)
+            key = f"{prop.style}:{','.join(defines)}"
+            table.setdefault(key, shaders.program(prop.style, defines))
+            out[f"{int(blend)}{int(round_dots)}"] = key
+    # the plain shaded page of the same geometry (the benchmark's stipple/shade ratio)
+    defines = shader_defines("shade", specular=prop.material.specular > 0.0,
+                             two_sided=prop.material.two_sided,
+                             orthographic=renderer.camera.orthographic, tone=prop.tone)
+    out["plain"] = f"shade:{','.join(defines)}"
+    table.setdefault(out["plain"], shaders.program("shade", defines))
+    return out
+
+
+def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
+               programs: dict[str, dict[str, str]]) -> dict[str, Any]:
+    prop = actor.property
+    mapper = actor.mapper
+    texture = prop.texture or renderer.texture
+    local = mapper.mesh.vertices[mapper.vertex_order] - mapper.anchor
+    native = np.asarray(mapper.vertex_data[:, 3:], dtype=np.float64)
+    made = _page_normals(local, mapper.index_data)
+    agree = np.einsum("ij,ij->i", native, made)
+    send_normals = len(agree) > 0 and float(agree.min()) < NORMAL_AGREEMENT
+    tone = prop.tone
+    shape = mapper.tone_shape(tone) if tone is not None and tone.uses_shape else None
+    material = prop.material
+    lines = prop.lines
+    bounds = mapper.bounds
+    return {
+        "name": actor.name, "visible": actor.visible, "style": prop.style,
+        "color": _floats(prop.color), "opacity": prop.opacity,
+        "dot_opacity": prop.dot_opacity, "closed": bool(mapper.closed),
+        "anchor": _floats(mapper.anchor), "bounds": [_floats(b) for b in bounds],
+        "grid_origin": None if prop.grid_origin is None else _floats(prop.grid_origin),
+        "material": {"ambient": material.ambient, "diffuse": material.diffuse,
+                     "specular": material.specular, "shininess": material.shininess},
+        "round_dots": {"shape": prop.dot_shape if uses_texture(prop.style) else "square",
+                       "texture_screen_size": prop.texture_screen_size,
+                       "fixed": prop.cube_size is not None},
+        "texture_size": texture.size,
+        "levels": _levels(actor, texture.size),
+        "tone": None if tone is None else {"depth": tone.depth, "shape": shape is not None},
+        "lines": None if lines is None else {
+            "silhouette": lines.silhouette, "crease_angle": lines.crease_angle,
+            "width": lines.width, "color": _floats(lines.color), "through": lines.through,
+            "min_length": lines.min_length,
+            "radius": 0.5 * float(np.linalg.norm(bounds[1] - bounds[0]))},
+        "programs": _programs(renderer, actor, programs),
+        "geometry": pack_mapper(packer, local, mapper.index_data,
+                                native if send_normals else None, shape),
+    }
+
+
+def figure_data(renderer: Renderer, width: int, height: int,
+                labels: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+    """The page's data for ``renderer`` at ``width`` x ``height`` (its camera as it is now)."""
+    textures = {}
+    programs: dict[str, dict[str, str]] = {}
+    packer = Packer()
+    actors = [actor_data(renderer, a, packer, programs) for a in renderer.actors]
+    for a in renderer.actors:
+        t = a.property.texture or renderer.texture
+        textures[t.size] = t
+    if len(textures) > 1 or any(a.property.texture is not None for a in renderer.actors):
+        textures = {renderer.texture.size: renderer.texture}  # one texture: the renderer's
+    texture = next(iter(textures.values()))
+    return {
+        "format": 1, "title": renderer.title, "width": int(width), "height": int(height),
+        "background": _floats(renderer.background), "camera": camera_data(renderer),
+        "light": _floats(renderer.light.unit_direction()),
+        "views": {name: {"direction": list(d), "view_up": list(u)}
+                  for name, (d, u) in VIEWS.items()},
+        "texture": {"size": texture.size,
+                    "grey": base64.b64encode(np.ascontiguousarray(texture.grey).tobytes())
+                    .decode("ascii")},
+        "constants": {"min_intensity": MIN_INTENSITY, "tone_tolerance": TONE_TOLERANCE,
+                      "round_dot_min_px": ROUND_DOT_MIN_PX,
+                      "depth_bias_pixels": DEPTH_BIAS_PIXELS,
+                      "tone_attribute": TONE_ATTRIBUTE},
+        "programs": programs,
+        "line_program": shaders.line_program(renderer.camera.orthographic),
+        "actors": actors,
+        "geometry": packer.deflated_base64(),
+        "labels": list(labels or []),
+    }

@@ -1,0 +1,735 @@
+// pystipple figure: the multi-cube stippling of glsl120/, translated to GLSL ES 1.00 by
+// pystipple.web.shaders, drawn per frame in the reader's browser.  The per-frame rules
+// mirror the native renderer (pystipple.render): the camera (camera.py), inverse mapping
+// with split and merge (cube_size.py), the pass order and blending (renderer.py), the
+// uniforms (gl/stipple_program.py) and silhouettes (geometry/feature_lines.py).  All of
+// it in float64 here, so positions far from the origin never reach float32.
+// The data is read with JSON.parse and shown with textContent only: nothing in it runs.
+"use strict";
+(function () {
+  const data = JSON.parse(document.getElementById("figure-data").textContent);
+  const rest = JSON.parse(document.getElementById("figure-rest").textContent);
+  const W = data.width, H = data.height, C = data.constants;
+  const stats = {frames: 0, mode: "starting", reason: "", errors: [], firstFrameMs: null,
+                 states: [], plain: false, drawn: []};
+  window.pystippleFigure = stats;
+  window.addEventListener("error", (e) => stats.errors.push(String(e.message)));
+  let canvas = document.getElementById("view");
+  sizeCanvas(canvas);
+  document.getElementById("title").textContent = data.title || "";
+
+  function sizeCanvas(c) {
+    c.width = W; c.height = H;
+    c.style.width = W + "px"; c.style.height = H + "px";   // CSS pixels = image pixels
+  }
+
+  // -- float64 vectors and row-major 4x4 matrices -----------------------------------
+  const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+  const add = (a, b) => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+  const mul = (a, s) => [a[0] * s, a[1] * s, a[2] * s];
+  const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  const norm = (a) => Math.sqrt(dot(a, a));
+  const unit = (a) => mul(a, 1 / norm(a));
+  function rotate(axis, degrees, v) {   // Rodrigues, as camera.rotation
+    const k = unit(axis), t = degrees * Math.PI / 180;
+    return add(add(mul(v, Math.cos(t)), mul(cross(k, v), Math.sin(t))), mul(k, dot(k, v) * (1 - Math.cos(t))));
+  }
+  function matmul(a, b) {
+    const m = new Array(16).fill(0);
+    for (let r = 0; r < 4; r++) for (let c = 0; c < 4; c++) {
+      let s = 0;
+      for (let k = 0; k < 4; k++) s += a[r * 4 + k] * b[k * 4 + c];
+      m[r * 4 + c] = s;
+    }
+    return m;
+  }
+  function columnMajor(m) {   // row-major float64 -> WebGL's column-major float32
+    const out = new Float32Array(16);
+    for (let r = 0; r < 4; r++) for (let c = 0; c < 4; c++) out[c * 4 + r] = m[r * 4 + c];
+    return out;
+  }
+  function normalMatrix(m) {   // inverse transpose of the upper 3x3, column-major
+    const a = m[0], b = m[1], c = m[2], d = m[4], e = m[5], f = m[6], g = m[8], h = m[9], i = m[10];
+    const A = e * i - f * h, B = -(d * i - f * g), Cc = d * h - e * g;
+    const det = a * A + b * B + c * Cc;
+    const inv = [A, -(b * i - c * h), b * f - c * e, B, a * i - c * g, -(a * f - c * d), Cc, -(a * h - b * g), a * e - b * d]
+      .map((x) => x / det);   // inverse, row-major
+    // transpose of the inverse, then column-major: the inverse's rows as columns
+    return new Float32Array([inv[0], inv[1], inv[2], inv[3], inv[4], inv[5], inv[6], inv[7], inv[8]]);
+  }
+  function corners(b) {
+    const out = [];
+    for (const x of [0, 1]) for (const y of [0, 1]) for (const z of [0, 1]) out.push([b[x][0], b[y][1], b[z][2]]);
+    return out;
+  }
+
+  // -- the camera (render/camera.py) --------------------------------------------------
+  const cam = Object.assign({}, data.camera);
+  const home = JSON.parse(JSON.stringify(data.camera));
+  const dop = () => unit(sub(cam.focal_point, cam.position));
+  function orthogonalUp() {
+    const d = dop();
+    let up = sub(cam.view_up, mul(d, dot(cam.view_up, d)));
+    if (norm(up) < 1e-9) up = cross(d, Math.abs(d[0]) < 0.9 ? [1, 0, 0] : [0, 1, 0]);
+    cam.view_up = unit(up);
+  }
+  function azimuth(deg) {
+    cam.position = add(cam.focal_point, rotate(cam.view_up, deg, sub(cam.position, cam.focal_point)));
+  }
+  function elevation(deg) {
+    const right = cross(dop(), cam.view_up);
+    cam.position = add(cam.focal_point, rotate(right, -deg, sub(cam.position, cam.focal_point)));
+    cam.view_up = rotate(right, -deg, cam.view_up);
+    orthogonalUp();
+  }
+  function zoom(factor) {
+    if (cam.orthographic) cam.parallel_scale /= factor;
+    else {
+      const half = cam.view_angle * Math.PI / 360;
+      cam.view_angle = 2 * Math.atan(Math.tan(half) / factor) * 180 / Math.PI;
+    }
+  }
+  function viewMatrix() {
+    const f = dop(), s = unit(cross(f, cam.view_up)), u = cross(s, f), p = cam.position;
+    return [s[0], s[1], s[2], -dot(s, p), u[0], u[1], u[2], -dot(u, p),
+            -f[0], -f[1], -f[2], dot(f, p), 0, 0, 0, 1];
+  }
+  function projectionMatrix(aspect) {
+    const n = cam.near, f = cam.far, m = new Array(16).fill(0);
+    if (cam.orthographic) {
+      const top = cam.parallel_scale, right = top * aspect;
+      m[0] = 1 / right; m[5] = 1 / top; m[10] = -2 / (f - n); m[11] = -(f + n) / (f - n); m[15] = 1;
+    } else {
+      const t = 1 / Math.tan(cam.view_angle * Math.PI / 360);
+      m[0] = t / aspect; m[5] = t; m[10] = -(f + n) / (f - n); m[11] = -2 * f * n / (f - n); m[14] = -1;
+    }
+    return m;
+  }
+  function worldPerPixel(point, height) {
+    if (cam.orthographic) return 2 * cam.parallel_scale / height;
+    let depth = dot(sub(point, cam.position), dop());
+    depth = isFinite(depth) ? Math.max(depth, cam.near) : cam.near;
+    return 2 * depth * Math.tan(cam.view_angle * Math.PI / 360) / height;
+  }
+  function resetClipping(bounds) {
+    const d = dop(), depth = corners(bounds).map((c) => dot(sub(c, cam.position), d));
+    const hi = Math.max(...depth), lo = Math.min(...depth);
+    const span = Math.max(hi - lo, norm(sub(bounds[1], bounds[0])), 1e-12);
+    const far = hi + 0.01 * span;
+    const near = Math.max(lo - 0.01 * span, far * 1e-4, 1e-12);
+    cam.near = near; cam.far = Math.max(far, near * 2);
+  }
+
+  // -- cube levels (render/cube_size.py) ------------------------------------------------
+  const MAX_LEVEL = 1000;
+  const smoothstep = (x) => { x = Math.min(Math.max(x, 0), 1); return x * x * (3 - 2 * x); };
+  class CubeLevels {
+    constructor(s) {
+      Object.assign(this, s);
+      this.base = s.start_cube_size; this.level = 0;
+    }
+    get size() { return this.fixed_cube_size !== null ? this.fixed_cube_size : this.base * Math.pow(2, -this.level); }
+    update(wpp) {
+      const usable = isFinite(wpp) && wpp > 0, T = this.texture_screen_size;
+      if (this.fixed_cube_size !== null) {
+        const ratio = usable ? this.fixed_cube_size / wpp / T : 1;
+        return {cube_size: this.size, level: 0, ratio: ratio, blend_cube_size: this.size, blend_weight: 0};
+      }
+      if (this.base === null) this.base = T * wpp;
+      if (!usable) return {cube_size: this.size, level: this.level, ratio: 1, blend_cube_size: this.size, blend_weight: 0};
+      const logRatio = Math.log2(this.base) - this.level - Math.log2(wpp) - Math.log2(T);
+      const split = Math.log2(this.split_ratio), merge = Math.log2(this.merge_ratio);
+      if (logRatio > split) this.level += Math.ceil(logRatio - split);
+      else if (logRatio <= merge) this.level -= Math.floor(merge - logRatio) + 1;
+      const logBase = Math.log2(this.base);
+      this.level = Math.trunc(Math.min(Math.max(this.level, logBase - MAX_LEVEL), logBase + MAX_LEVEL));
+      const ratio = Math.pow(2, Math.log2(this.base) - this.level - Math.log2(wpp) - Math.log2(T));
+      return this.octave ? this.octaveBlended(ratio) : this.blended(ratio);
+    }
+    blended(ratio) {
+      const size = this.size, band = this.blend_band;
+      const state = (other, w) => ({cube_size: size, level: this.level, ratio: ratio, blend_cube_size: other, blend_weight: w});
+      if (band > 1) {
+        const fineStart = this.split_ratio / band, coarseStart = this.merge_ratio * band;
+        if (ratio > fineStart) return state(0.5 * size, smoothstep(Math.log(ratio / fineStart) / Math.log(band)));
+        if (ratio < coarseStart) return state(2 * size, smoothstep(Math.log(coarseStart / ratio) / Math.log(band)));
+      }
+      return state(size, 0);
+    }
+    octaveBlended(ratio) {
+      const size = this.size, low = 0.5 * this.split_ratio;
+      const state = (other, w) => ({cube_size: size, level: this.level, ratio: ratio, blend_cube_size: other, blend_weight: Math.min(Math.max(w, 0), 1)});
+      if (ratio >= low) return state(0.5 * size, ((ratio / low) ** 2 - 1) / 3);
+      return state(2 * size, 1 - ((2 * ratio / low) ** 2 - 1) / 3);
+    }
+  }
+  const cubeOffset = (shift, size) => shift.map((a) => a - size * Math.floor(a / size));
+
+  // -- geometry (pystipple/web/geometry.py) -----------------------------------------------
+  function bytesOf(b64) {
+    const text = atob(b64), out = new Uint8Array(text.length);
+    for (let k = 0; k < text.length; k++) out[k] = text.charCodeAt(k);
+    return out;
+  }
+  async function inflate(b64) {
+    const stream = new Blob([bytesOf(b64)]).stream().pipeThrough(new DecompressionStream("deflate-raw"));
+    return new Uint8Array(await new Response(stream).arrayBuffer());
+  }
+  const EDGES = 16, VERTICES = 16, NO_EDGE = 0xFF;
+  function decodeTriangles(bytes, faces, vertices) {
+    const index = new Uint32Array(faces * 3), predict = new Int32Array(vertices * 3).fill(-1);
+    const edgeRing = new Int32Array(EDGES * 3), vertexRing = new Int32Array(VERTICES);
+    let edges = 0, stamps = 0, next = 0, p = 0;
+    const varint = () => { let z = 0, shift = 0, b; do { b = bytes[p++]; z += (b & 0x7F) * Math.pow(2, shift); shift += 7; } while (b & 0x80); return z; };
+    const below = (z) => (z % 2 === 0 ? z / 2 : -(z + 1) / 2);
+    const push = (v) => { vertexRing[stamps % VERTICES] = v; stamps++; };
+    const recent = (v) => { for (let age = 0; age < Math.min(VERTICES - 2, stamps); age++) if (vertexRing[(stamps - 1 - age) % VERTICES] === v) return true; return false; };
+    const pushEdge = (x, y, o) => { const at = (edges % EDGES) * 3; edgeRing[at] = x; edgeRing[at + 1] = y; edgeRing[at + 2] = o; edges++; };
+    for (let t = 0; t < faces; t++) {
+      const code = bytes[p++];
+      let a, b, c;
+      if (code !== NO_EDGE) {
+        const at = ((edges - 1 - (code >> 4)) % EDGES) * 3, nibble = code & 15;
+        b = edgeRing[at]; a = edgeRing[at + 1];
+        const opposite = edgeRing[at + 2];
+        if (nibble === 0) {
+          c = next++; push(c);
+          predict[3 * c] = a; predict[3 * c + 1] = b; predict[3 * c + 2] = opposite;
+        } else if (nibble < 15) {
+          c = vertexRing[(stamps - 1 - (nibble - 1)) % VERTICES];
+        } else {
+          c = next - below(varint()); push(c);
+        }
+        pushEdge(b, c, a); pushEdge(c, a, b);
+      } else {
+        const v = [0, 0, 0];
+        for (let k = 0; k < 3; k++) {
+          const x = next - below(varint());
+          if (x === next) { next++; push(x); } else if (!recent(x)) push(x);
+          v[k] = x;
+        }
+        [a, b, c] = v;
+        pushEdge(a, b, c); pushEdge(b, c, a); pushEdge(c, a, b);
+      }
+      index[3 * t] = a; index[3 * t + 1] = b; index[3 * t + 2] = c;
+    }
+    return {index, predict};
+  }
+  function decodePositions(bytes, n, predict, low, step) {
+    const codes = new Float64Array(n * 3), out = new Float64Array(n * 3);
+    for (let v = 0; v < n; v++) {
+      const a = predict[3 * v], b = predict[3 * v + 1], o = predict[3 * v + 2];
+      const para = a >= 0 && Math.max(a, b, o) < v;
+      for (let k = 0; k < 3; k++) {
+        const z = bytes[k * n + v] | (bytes[(3 + k) * n + v] << 8) | (bytes[(6 + k) * n + v] << 16);
+        const r = (z >>> 1) ^ -(z & 1);
+        const guess = para ? codes[3 * a + k] + codes[3 * b + k] - codes[3 * o + k] : (v > 0 ? codes[3 * (v - 1) + k] : 0);
+        codes[3 * v + k] = r + guess;
+        out[3 * v + k] = low[k] + codes[3 * v + k] * step[k];
+      }
+    }
+    return out;
+  }
+  function faceNormals(pos, index, n) {   // geometry.mesh.vertex_normals: area-weighted
+    const acc = new Float64Array(n * 3);
+    for (let t = 0; t < index.length; t += 3) {
+      const i = index[t] * 3, j = index[t + 1] * 3, k = index[t + 2] * 3;
+      const ux = pos[j] - pos[i], uy = pos[j + 1] - pos[i + 1], uz = pos[j + 2] - pos[i + 2];
+      const vx = pos[k] - pos[i], vy = pos[k + 1] - pos[i + 1], vz = pos[k + 2] - pos[i + 2];
+      const cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+      for (const q of [i, j, k]) { acc[q] += cx; acc[q + 1] += cy; acc[q + 2] += cz; }
+    }
+    for (let v = 0; v < n; v++) {
+      const q = 3 * v, l = Math.hypot(acc[q], acc[q + 1], acc[q + 2]);
+      if (l > 0 && isFinite(l)) { acc[q] /= l; acc[q + 1] /= l; acc[q + 2] /= l; } else { acc[q] = 0; acc[q + 1] = 0; acc[q + 2] = 1; }
+    }
+    return acc;
+  }
+  function octahedralNormals(bytes, n) {
+    const s = new Int16Array(bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + 4 * n)), out = new Float64Array(n * 3);
+    for (let v = 0; v < n; v++) {
+      let x = s[2 * v] / 32767, y = s[2 * v + 1] / 32767;
+      const z = 1 - Math.abs(x) - Math.abs(y);
+      if (z < 0) { const ox = x; x = (1 - Math.abs(y)) * (ox >= 0 ? 1 : -1); y = (1 - Math.abs(ox)) * (y >= 0 ? 1 : -1); }
+      const l = Math.hypot(x, y, z);
+      out[3 * v] = x / l; out[3 * v + 1] = y / l; out[3 * v + 2] = z / l;
+    }
+    return out;
+  }
+  function decodeActor(all, g) {
+    const part = (s) => all.subarray(s.offset, s.offset + s.length);
+    const tri = decodeTriangles(part(g.triangles), g.faces, g.vertices);
+    const pos = decodePositions(part(g.positions), g.vertices, tri.predict, g.position_low, g.position_step);
+    const normals = g.normals ? octahedralNormals(part(g.normals), g.vertices) : faceNormals(pos, tri.index, g.vertices);
+    let tone = null;
+    if (g.tone) {
+      const d = part(g.tone);
+      tone = new Float32Array(g.vertices);
+      let q = 0;
+      for (let v = 0; v < g.vertices; v++) { q = (q + d[v]) & 255; tone[v] = g.tone.low + q * g.tone.step; }
+    }
+    return {index: tri.index, positions: pos, normals: normals, tone: tone, vertices: g.vertices};
+  }
+
+  // -- silhouettes and creases (geometry/feature_lines.py) --------------------------------
+  function silhouette(mesh, actor, perPixel) {
+    const pos = mesh.positions, nrm = mesh.normals, n = mesh.vertices, idx = mesh.index;
+    const g = new Float64Array(n);
+    if (cam.orthographic) {
+      const d = dop();
+      for (let v = 0; v < n; v++) g[v] = nrm[3 * v] * d[0] + nrm[3 * v + 1] * d[1] + nrm[3 * v + 2] * d[2];
+    } else {
+      const e = sub(cam.position, actor.anchor);
+      for (let v = 0; v < n; v++) g[v] = nrm[3 * v] * (pos[3 * v] - e[0]) + nrm[3 * v + 1] * (pos[3 * v + 1] - e[1]) + nrm[3 * v + 2] * (pos[3 * v + 2] - e[2]);
+    }
+    const pointOf = new Map(), points = [], segs = [];
+    const crossing = (a, b) => {   // the same point from both faces of an edge
+      if (a > b) { const t = a; a = b; b = t; }
+      const key = a * n + b;
+      let k = pointOf.get(key);
+      if (k === undefined) {
+        const t = g[a] / (g[a] - g[b]);
+        k = points.length / 3;
+        points.push(pos[3 * a] + t * (pos[3 * b] - pos[3 * a]), pos[3 * a + 1] + t * (pos[3 * b + 1] - pos[3 * a + 1]), pos[3 * a + 2] + t * (pos[3 * b + 2] - pos[3 * a + 2]));
+        pointOf.set(key, k);
+      }
+      return k;
+    };
+    for (let t = 0; t < idx.length; t += 3) {
+      const i = idx[t], j = idx[t + 1], k = idx[t + 2];
+      const pi = g[i] >= 0, pj = g[j] >= 0, pk = g[k] >= 0;
+      if (pi === pj && pj === pk) continue;
+      const ends = [];
+      if (pi !== pj) ends.push(crossing(i, j));
+      if (pj !== pk) ends.push(crossing(j, k));
+      if (pk !== pi) ends.push(crossing(k, i));
+      segs.push(ends[0], ends[1]);
+    }
+    // Pieces (connected chains) shorter than min_length pixels are dropped, as natively.
+    const parent = new Int32Array(points.length / 3).map((_, k) => k);
+    const find = (x) => { while (parent[x] !== x) { parent[x] = parent[parent[x]]; x = parent[x]; } return x; };
+    const segLength = (s) => { const a = 3 * segs[s], b = 3 * segs[s + 1]; return Math.hypot(points[a] - points[b], points[a + 1] - points[b + 1], points[a + 2] - points[b + 2]); };
+    for (let s = 0; s < segs.length; s += 2) { const a = find(segs[s]), b = find(segs[s + 1]); if (a !== b) parent[a] = b; }
+    const length = new Map();
+    for (let s = 0; s < segs.length; s += 2) { const r = find(segs[s]); length.set(r, (length.get(r) || 0) + segLength(s)); }
+    const shortest = actor.data.lines.min_length * perPixel;
+    const out = [];
+    for (let s = 0; s < segs.length; s += 2) {
+      if (length.get(find(segs[s])) < shortest) continue;
+      for (const e of [segs[s], segs[s + 1]]) out.push(points[3 * e], points[3 * e + 1], points[3 * e + 2]);
+    }
+    return new Float32Array(out);
+  }
+  function creases(mesh, angle) {
+    const pos = mesh.positions, idx = mesh.index, n = mesh.vertices, faces = idx.length / 3;
+    const fn = new Float64Array(faces * 3);
+    for (let f = 0; f < faces; f++) {
+      const i = 3 * idx[3 * f], j = 3 * idx[3 * f + 1], k = 3 * idx[3 * f + 2];
+      const c = cross(sub([pos[j], pos[j + 1], pos[j + 2]], [pos[i], pos[i + 1], pos[i + 2]]), sub([pos[k], pos[k + 1], pos[k + 2]], [pos[i], pos[i + 1], pos[i + 2]]));
+      const l = norm(c) || 1;
+      fn[3 * f] = c[0] / l; fn[3 * f + 1] = c[1] / l; fn[3 * f + 2] = c[2] / l;
+    }
+    const first = new Map(), out = [], limit = Math.cos(angle * Math.PI / 180);
+    for (let f = 0; f < faces; f++) for (let e = 0; e < 3; e++) {
+      let a = idx[3 * f + e], b = idx[3 * f + (e + 1) % 3];
+      if (a > b) { const t = a; a = b; b = t; }
+      const key = a * n + b, other = first.get(key);
+      if (other === undefined) { first.set(key, f); continue; }
+      const c = fn[3 * f] * fn[3 * other] + fn[3 * f + 1] * fn[3 * other + 1] + fn[3 * f + 2] * fn[3 * other + 2];
+      if (c < limit) out.push(pos[3 * a], pos[3 * a + 1], pos[3 * a + 2], pos[3 * b], pos[3 * b + 1], pos[3 * b + 2]);
+    }
+    return new Float32Array(out);
+  }
+
+  // -- WebGL ---------------------------------------------------------------------------
+  let gl = null;
+  const programs = new Map();
+  function compile(key, sources) {
+    if (programs.has(key)) return programs.get(key);
+    const shader = (kind, text) => {
+      const s = gl.createShader(kind);
+      gl.shaderSource(s, text);
+      gl.compileShader(s);
+      if (!gl.getShaderParameter(s, gl.COMPILE_STATUS) && !gl.isContextLost())
+        throw new Error(`${key}: ${gl.getShaderInfoLog(s)}`);
+      return s;
+    };
+    const p = gl.createProgram();
+    gl.attachShader(p, shader(gl.VERTEX_SHADER, sources.vertex));
+    gl.attachShader(p, shader(gl.FRAGMENT_SHADER, sources.fragment));
+    gl.linkProgram(p);
+    if (!gl.getProgramParameter(p, gl.LINK_STATUS) && !gl.isContextLost())
+      throw new Error(`${key}: ${gl.getProgramInfoLog(p)}`);
+    const uniforms = {};
+    for (let k = 0; k < gl.getProgramParameter(p, gl.ACTIVE_UNIFORMS); k++) {
+      const u = gl.getActiveUniform(p, k);
+      uniforms[u.name] = gl.getUniformLocation(p, u.name);
+    }
+    const program = {handle: p, uniforms: uniforms,
+                     position: gl.getAttribLocation(p, "a_position"), normal: gl.getAttribLocation(p, "a_normal"),
+                     tone: gl.getAttribLocation(p, C.tone_attribute)};
+    programs.set(key, program);
+    return program;
+  }
+  function set(program, values) {
+    for (const [name, v] of Object.entries(values)) {
+      const at = program.uniforms[name];
+      if (at === undefined) continue;   // compiled out, as the native set_uniforms skips it
+      if (typeof v === "number") gl.uniform1f(at, v);
+      else if (v.length === 2) gl.uniform2fv(at, v);
+      else if (v.length === 3) gl.uniform3fv(at, v);
+      else if (v.length === 4) gl.uniform4fv(at, v);
+      else if (v.length === 9) gl.uniformMatrix3fv(at, false, v);
+      else gl.uniformMatrix4fv(at, false, v);
+    }
+  }
+  function buffer(target, array) {
+    const b = gl.createBuffer();
+    gl.bindBuffer(target, b);
+    gl.bufferData(target, array, gl.STATIC_DRAW);
+    return b;
+  }
+
+  const actors = [];
+  let texture = null;
+  function upload(mesh, a) {
+    const big = mesh.vertices > 65535;
+    a.buffers = {
+      position: buffer(gl.ARRAY_BUFFER, Float32Array.from(mesh.positions)),
+      normal: buffer(gl.ARRAY_BUFFER, Float32Array.from(mesh.normals)),
+      tone: mesh.tone ? buffer(gl.ARRAY_BUFFER, mesh.tone) : null,
+      index: buffer(gl.ELEMENT_ARRAY_BUFFER, big ? mesh.index : Uint16Array.from(mesh.index)),
+      type: big ? gl.UNSIGNED_INT : gl.UNSIGNED_SHORT, count: mesh.index.length,
+    };
+  }
+  function bindMesh(program, a) {
+    const b = a.buffers;
+    gl.bindBuffer(gl.ARRAY_BUFFER, b.position);
+    gl.enableVertexAttribArray(program.position);
+    gl.vertexAttribPointer(program.position, 3, gl.FLOAT, false, 0, 0);
+    if (program.normal >= 0) {
+      gl.bindBuffer(gl.ARRAY_BUFFER, b.normal);
+      gl.enableVertexAttribArray(program.normal);
+      gl.vertexAttribPointer(program.normal, 3, gl.FLOAT, false, 0, 0);
+    }
+    if (program.tone >= 0) {
+      if (b.tone) {
+        gl.bindBuffer(gl.ARRAY_BUFFER, b.tone);
+        gl.enableVertexAttribArray(program.tone);
+        gl.vertexAttribPointer(program.tone, 1, gl.FLOAT, false, 0, 0);
+      } else { gl.disableVertexAttribArray(program.tone); gl.vertexAttrib1f(program.tone, 1.0); }
+    }
+    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, b.index);
+  }
+  function unbindMesh(program) {
+    for (const at of [program.position, program.normal, program.tone]) if (at >= 0) gl.disableVertexAttribArray(at);
+  }
+
+  // -- one frame (render/renderer.py plan + render/gl/drawer.py) ---------------------------
+  function roundDots(a, state) {   // Property.round_dots
+    const r = a.data.round_dots;
+    if (r.shape !== "round") return false;
+    let screen = r.texture_screen_size;
+    if (screen === null) screen = a.data.texture_size * (r.fixed ? state.ratio : 1);
+    return screen / a.data.texture_size >= C.round_dot_min_px;
+  }
+  const translucent = (a) => a.data.style === "shade" ? a.opacity < 1 : a.opacity < 1 || a.data.dot_opacity < 1;
+  function visibleBounds() {
+    const shown = actors.filter((a) => a.visible);
+    if (!shown.length) return [[-1, -1, -1], [1, 1, 1]];
+    const lo = [0, 1, 2].map((k) => Math.min(...shown.map((a) => a.data.bounds[0][k])));
+    const hi = [0, 1, 2].map((k) => Math.max(...shown.map((a) => a.data.bounds[1][k])));
+    return [lo, hi];
+  }
+  function modelview(view, a) {
+    const m = [1, 0, 0, a.anchor[0], 0, 1, 0, a.anchor[1], 0, 0, 1, a.anchor[2], 0, 0, 0, 1];
+    return matmul(view, m);
+  }
+  function drawSurface(a, frame, faces) {
+    const state = a.state;
+    const key = stats.plain ? a.data.programs.plain
+      : a.data.programs[`${state.blend_weight > 0 ? 1 : 0}${roundDots(a, state) ? 1 : 0}`];
+    const program = compile(key, data.programs[key]);
+    gl.useProgram(program.handle);
+    const mv = modelview(frame.view, a), m = a.data.material;
+    const values = {u_modelview: columnMajor(mv), u_projection: frame.projection, u_normal_matrix: normalMatrix(mv),
+                    light_direction: data.light, ambient: m.ambient, diffuse: m.diffuse,
+                    specular: m.specular, shininess: m.shininess};
+    if (a.data.tone && a.data.tone.depth > 0) {
+      const v = frame.view, depth = corners(frame.bounds).map((c) => -(v[8] * c[0] + v[9] * c[1] + v[10] * c[2] + v[11]));
+      const near = Math.min(...depth), far = Math.max(...depth);
+      Object.assign(values, {depth_near: near, depth_scale: 1 / Math.max(far - near, 1e-12 * Math.max(Math.abs(near), Math.abs(far), 1e-30)),
+                             depth_weight: a.data.tone.depth});
+    }
+    const style = stats.plain ? "shade" : a.data.style;
+    if (style === "shade") values.surface_color = [...a.data.color, a.opacity];
+    else {
+      const shift = a.data.grid_origin ? sub(a.anchor, a.data.grid_origin) : [0, 0, 0];
+      const other = state.blend_cube_size || state.cube_size;
+      Object.assign(values, {cube_size: state.cube_size, cube_offset: cubeOffset(shift, state.cube_size),
+                             dot_opacity: a.data.dot_opacity, blend_cube_size: other,
+                             blend_cube_offset: cubeOffset(shift, other), blend_weight: state.blend_weight,
+                             texture_size: data.texture.size, min_intensity: C.min_intensity, tone_tolerance: C.tone_tolerance});
+      if (style === "color-stipple") values.paper_color = [...a.data.color, a.opacity];
+      else values.paper_opacity = a.opacity;
+      if (program.uniforms.tone_texture) {
+        gl.activeTexture(gl.TEXTURE0);
+        gl.bindTexture(gl.TEXTURE_2D, texture);
+        gl.uniform1i(program.uniforms.tone_texture, 0);
+      }
+    }
+    set(program, values);
+    if (faces !== "all") { gl.enable(gl.CULL_FACE); gl.cullFace(faces === "front" ? gl.BACK : gl.FRONT); }
+    bindMesh(program, a);
+    gl.drawElements(gl.TRIANGLES, a.buffers.count, a.buffers.type, 0);
+    unbindMesh(program);
+    if (faces !== "all") gl.disable(gl.CULL_FACE);
+  }
+  function lineBias(a, kind, perPixel) {   // render/lines.py depth_bias
+    const l = a.data.lines, radius = kind === "crease" ? 0 : l.radius;
+    return (C.depth_bias_pixels + l.width + Math.sqrt(2 * (radius / perPixel) * (l.width + 1))) * perPixel;
+  }
+  function drawLines(a, frame, program) {
+    const l = a.data.lines, perPixel = worldPerPixel(a.anchor, H);
+    const kinds = [];
+    if (l.silhouette) kinds.push(["silhouette", silhouette(a.mesh, a, perPixel)]);
+    if (l.crease_angle !== null) {
+      if (!a.creases) a.creases = creases(a.mesh, l.crease_angle);
+      kinds.push(["crease", a.creases]);
+    }
+    const mv = modelview(frame.view, a);
+    set(program, {u_modelview: columnMajor(mv), u_projection: frame.projection, line_color: [...l.color, 1],
+                  near_plane: cam.near, u_point_size: l.width});
+    for (const [kind, segs] of kinds) {
+      if (!segs.length) continue;
+      set(program, {depth_bias: lineBias(a, kind, perPixel)});
+      gl.bindBuffer(gl.ARRAY_BUFFER, lineBuffer);
+      gl.bufferData(gl.ARRAY_BUFFER, segs, gl.STREAM_DRAW);
+      gl.enableVertexAttribArray(program.position);
+      gl.vertexAttribPointer(program.position, 3, gl.FLOAT, false, 0, 0);
+      gl.drawArrays(gl.LINES, 0, segs.length / 3);
+      gl.drawArrays(gl.POINTS, 0, segs.length / 3);   // WebGL lines are one pixel wide
+      gl.disableVertexAttribArray(program.position);
+    }
+  }
+  let lineBuffer = null;
+  function linePass(frame, opaque, trans, through) {
+    const lined = opaque.filter((a) => a.data.lines && a.data.lines.through === through);
+    const after = trans.filter((a) => a.data.lines);
+    if (!lined.length && !after.length) return;
+    const program = compile("lines", data.line_program);
+    gl.disable(gl.CULL_FACE); gl.disable(gl.BLEND); gl.depthMask(true); gl.depthFunc(gl.LEQUAL);
+    gl.useProgram(program.handle);
+    for (const a of lined) drawLines(a, frame, program);
+    if (after.length) {
+      gl.colorMask(false, false, false, false);
+      set(program, {depth_bias: 0, near_plane: cam.near, u_projection: frame.projection});
+      for (const a of trans) {
+        set(program, {u_modelview: columnMajor(modelview(frame.view, a))});
+        bindMesh(program, a);
+        gl.drawElements(gl.TRIANGLES, a.buffers.count, a.buffers.type, 0);
+        unbindMesh(program);
+      }
+      gl.colorMask(true, true, true, true);
+      for (const a of after) drawLines(a, frame, program);
+    }
+    gl.depthFunc(gl.LESS);
+  }
+  function drawFrame() {
+    const bounds = visibleBounds();
+    if (cam.auto_clipping) resetClipping(bounds);
+    const view = viewMatrix();
+    const frame = {view: view, projection: columnMajor(projectionMatrix(W / H)), bounds: bounds};
+    const visible = actors.filter((a) => a.visible);
+    for (const a of visible) a.state = a.levels.update(worldPerPixel(a.anchor, H));
+    stats.states = visible.map((a) => Object.assign({name: a.data.name}, a.state));
+    gl.viewport(0, 0, W, H);
+    gl.clearColor(data.background[0], data.background[1], data.background[2], 1);
+    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+    gl.enable(gl.DEPTH_TEST); gl.depthFunc(gl.LESS); gl.disable(gl.BLEND); gl.disable(gl.CULL_FACE);
+    gl.depthMask(true); gl.frontFace(gl.CCW);
+    const opaque = visible.filter((a) => !translucent(a)), trans = visible.filter(translucent);
+    for (const a of opaque) drawSurface(a, frame, a.data.closed ? "front" : "all");
+    const lined = !stats.plain && visible.some((a) => a.data.lines);
+    if (lined) linePass(frame, opaque, [], false);
+    if (trans.length) {
+      const distance = (a, pick) => pick(...corners(a.data.bounds).map((c) => norm(sub(c, cam.position))));
+      const back = trans.slice().sort((p, q) => distance(q, Math.max) - distance(p, Math.max));
+      const front = trans.slice().sort((p, q) => distance(q, Math.min) - distance(p, Math.min));
+      gl.enable(gl.BLEND);
+      gl.blendFuncSeparate(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA, gl.ONE, gl.ONE_MINUS_SRC_ALPHA);
+      gl.depthMask(false);
+      for (const a of back) drawSurface(a, frame, "back");
+      for (const a of front) drawSurface(a, frame, "front");
+      gl.depthMask(true); gl.disable(gl.BLEND);
+    }
+    if (lined) linePass(frame, opaque, trans, true);
+    stats.frames += 1;
+    if (stats.firstFrameMs === null) { gl.finish(); stats.firstFrameMs = performance.now(); }
+    drawLabels(view, frame.projection);
+  }
+  let pending = false;
+  function redraw() {
+    if (pending || stats.mode !== "webgl") return;
+    pending = true;
+    requestAnimationFrame(() => { pending = false; try { drawFrame(); } catch (e) { fail(e); } });
+  }
+  function fail(e) { stats.errors.push(String(e && e.message || e)); fallback(`WebGL drawing failed (${e && e.message || e}); showing the picture at rest`); }
+
+  // -- labels: an optional list in the data, drawn as text over the picture ---------------
+  let labels = Array.isArray(data.labels) ? data.labels : [];
+  function drawLabels(view, projection) {
+    const layer = document.getElementById("labels");
+    layer.textContent = "";
+    if (!labels.length) return;
+    const pm = projectionMatrix(W / H), m = matmul(pm, view);
+    for (const label of labels) {
+      const p = label.position;
+      if (!Array.isArray(p) || p.length !== 3) continue;
+      const clip = [0, 1, 2, 3].map((r) => m[r * 4] * p[0] + m[r * 4 + 1] * p[1] + m[r * 4 + 2] * p[2] + m[r * 4 + 3]);
+      if (clip[3] <= 0) continue;
+      const span = document.createElement("span");
+      span.textContent = String(label.text);
+      span.style.left = ((clip[0] / clip[3] + 1) * W / 2) + "px";
+      span.style.top = ((1 - clip[1] / clip[3]) * H / 2) + "px";
+      layer.appendChild(span);
+    }
+  }
+  stats.setLabels = (list) => { labels = Array.isArray(list) ? list : []; redraw(); };
+
+  // -- the rest picture, where WebGL is missing or lost ---------------------------------------
+  function fallback(reason) {
+    if (stats.mode === "fallback") return;
+    stats.mode = "fallback";
+    stats.reason = reason;
+    const note = document.getElementById("note");
+    note.textContent = reason;
+    note.hidden = false;
+    const fresh = document.createElement("canvas");
+    fresh.id = "view";
+    fresh.tabIndex = 0;
+    sizeCanvas(fresh);
+    canvas.replaceWith(fresh);
+    canvas = fresh;
+    const image = new Image();
+    image.onload = () => { canvas.getContext("2d").drawImage(image, 0, 0); stats.restShown = true; };
+    image.src = "data:image/png;base64," + rest.png;
+    status("the picture at rest (no WebGL drawing)");
+  }
+  function status(text) { document.getElementById("status").textContent = text; }
+
+  // -- the panel and the controls (as pystipple view's page) -----------------------------------
+  const VIEW_KEYS = {a: "anterior", p: "posterior", l: "left", r: "right", s: "superior", i: "inferior"};
+  function showView(name) {
+    const v = data.views[name];
+    const distance = norm(sub(cam.position, cam.focal_point)) || 1;
+    cam.focal_point = home.focal_point.slice();
+    cam.position = sub(cam.focal_point, mul(v.direction, distance));
+    cam.view_up = v.view_up.slice();
+    orthogonalUp();
+    redraw();
+  }
+  function buildPanel() {
+    const views = document.getElementById("views");
+    for (const [key, name] of Object.entries(VIEW_KEYS)) {
+      const b = document.createElement("button");
+      b.type = "button";
+      b.textContent = `${name} (${key})`;
+      b.onclick = () => showView(name);
+      views.appendChild(b);
+    }
+    const body = document.querySelector("#structures tbody");
+    actors.forEach((a, k) => {
+      const tr = document.createElement("tr");
+      tr.dataset.index = String(k);
+      const cell = (node) => { const td = document.createElement("td"); td.appendChild(node); tr.appendChild(td); return node; };
+      const name = cell(document.createElement("span"));
+      name.className = "name";
+      name.textContent = a.data.name;
+      const visible = cell(document.createElement("input"));
+      Object.assign(visible, {type: "checkbox", className: "visible", checked: a.visible});
+      visible.onchange = () => { a.visible = visible.checked; redraw(); };
+      const opacity = cell(document.createElement("input"));
+      Object.assign(opacity, {type: "range", min: 0, max: 1, step: 0.05, className: "opacity"});
+      opacity.value = String(a.opacity);
+      opacity.oninput = () => { a.opacity = parseFloat(opacity.value); redraw(); };
+      body.appendChild(tr);
+    });
+    const link = document.getElementById("download");
+    link.onclick = () => { link.href = canvas.toDataURL("image/png"); };
+  }
+  function controls() {
+    let drag = null;
+    canvas.addEventListener("pointerdown", (e) => {
+      drag = {mode: e.button === 2 || e.shiftKey ? "pan" : "orbit", x: e.clientX, y: e.clientY};
+      canvas.setPointerCapture(e.pointerId);
+      canvas.classList.add("dragging");
+      canvas.focus();
+      e.preventDefault();
+    });
+    canvas.addEventListener("pointermove", (e) => {
+      if (!drag) return;
+      const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
+      if (dx === 0 && dy === 0) return;
+      drag.x = e.clientX; drag.y = e.clientY;
+      if (drag.mode === "orbit") { azimuth(-0.4 * dx); elevation(0.4 * dy); }
+      else {
+        const step = worldPerPixel(cam.focal_point, H), f = dop(), s = unit(cross(f, cam.view_up)), u = cross(s, f);
+        const shift = add(mul(s, -step * dx), mul(u, step * dy));
+        cam.position = add(cam.position, shift); cam.focal_point = add(cam.focal_point, shift);
+      }
+      redraw();
+    });
+    const end = () => { drag = null; canvas.classList.remove("dragging"); };
+    canvas.addEventListener("pointerup", end);
+    canvas.addEventListener("pointercancel", end);
+    canvas.addEventListener("contextmenu", (e) => e.preventDefault());
+    canvas.addEventListener("wheel", (e) => {
+      e.preventDefault();
+      const scale = e.deltaMode === 1 ? 40 : e.deltaMode === 2 ? 800 : 1;
+      zoom(Math.pow(2, Math.min(Math.max(-e.deltaY * scale / 400, -64), 64)));
+      redraw();
+    }, {passive: false});
+    document.addEventListener("keydown", (e) => {
+      const tag = (e.target.tagName || "").toLowerCase();
+      if (tag === "input" || tag === "select" || tag === "textarea" || e.ctrlKey || e.metaKey || e.altKey) return;
+      const name = VIEW_KEYS[e.key.toLowerCase()];
+      if (name) showView(name);
+    });
+  }
+  // What tests and the benchmark use: turn by degrees, draw now, read the camera.
+  stats.turn = (deg) => { azimuth(deg); drawFrame(); gl.finish(); };
+  stats.draw = () => { drawFrame(); gl.finish(); };
+  stats.camera = () => JSON.parse(JSON.stringify(cam));
+
+  async function start() {
+    for (const a of data.actors) actors.push({data: a, visible: a.visible, opacity: a.opacity, anchor: a.anchor,
+                                              levels: new CubeLevels(a.levels)});
+    buildPanel();
+    if (typeof DecompressionStream === "undefined") return fallback("this browser cannot inflate the geometry (no DecompressionStream); showing the picture at rest");
+    gl = canvas.getContext("webgl", {antialias: false, preserveDrawingBuffer: true, alpha: false, premultipliedAlpha: false});
+    if (!gl) return fallback("WebGL is not available here; showing the picture at rest");
+    canvas.addEventListener("webglcontextlost", (e) => { e.preventDefault(); fallback("the WebGL context was lost; showing the picture at rest"); });
+    const big = data.actors.some((a) => a.geometry.vertices > 65535);
+    if (big && !gl.getExtension("OES_element_index_uint")) return fallback("WebGL here lacks 32-bit indices; showing the picture at rest");
+    try {
+      const all = await inflate(data.geometry);
+      actors.forEach((a) => { a.mesh = decodeActor(all, a.data.geometry); upload(a.mesh, a); });
+      texture = gl.createTexture();
+      gl.bindTexture(gl.TEXTURE_2D, texture);
+      gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+      gl.texImage2D(gl.TEXTURE_2D, 0, gl.LUMINANCE, data.texture.size, data.texture.size, 0, gl.LUMINANCE, gl.UNSIGNED_BYTE, bytesOf(data.texture.grey));
+      for (const p of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER]) gl.texParameteri(gl.TEXTURE_2D, p, gl.NEAREST);
+      for (const p of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T]) gl.texParameteri(gl.TEXTURE_2D, p, gl.CLAMP_TO_EDGE);
+      lineBuffer = gl.createBuffer();
+      stats.mode = "webgl";
+      controls();
+      drawFrame();
+      status("drawn in this browser with WebGL");
+    } catch (e) { fail(e); }
+  }
+  // The shader compile check of tests: every program of a list, compiled and linked.
+  stats.compileAll = (list) => list.map((p) => { try { programs.delete(p.name); compile(p.name, p); return null; } catch (e) { return String(e.message); } });
+  start();
+})();
