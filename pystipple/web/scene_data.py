@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..geometry.feature_lines import NORMAL_SMOOTHING
 from ..render.camera import VIEWS
 from ..render.cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
 from ..render.cube_size import CubeLevels
@@ -150,7 +151,7 @@ def figure_data(renderer: Renderer, width: int, height: int,
         "constants": {"min_intensity": MIN_INTENSITY, "tone_tolerance": TONE_TOLERANCE,
                       "round_dot_min_px": ROUND_DOT_MIN_PX,
                       "depth_bias_pixels": DEPTH_BIAS_PIXELS,
-                      "tone_attribute": TONE_ATTRIBUTE},
+                      "tone_attribute": TONE_ATTRIBUTE, "normal_smoothing": NORMAL_SMOOTHING},
         "programs": programs,
         "line_program": shaders.line_program(renderer.camera.orthographic),
         "actors": actors,

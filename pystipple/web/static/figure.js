@@ -11,7 +11,7 @@
   const rest = JSON.parse(document.getElementById("figure-rest").textContent);
   const W = data.width, H = data.height, C = data.constants;
   const stats = {frames: 0, mode: "starting", reason: "", errors: [], firstFrameMs: null,
-                 states: [], plain: false, drawn: []};
+                 states: [], plain: false, lines: []};
   window.pystippleFigure = stats;
   window.addEventListener("error", (e) => stats.errors.push(String(e.message)));
   let canvas = document.getElementById("view");
@@ -229,7 +229,7 @@
         out[3 * v + k] = low[k] + codes[3 * v + k] * step[k];
       }
     }
-    return out;
+    return {positions: out, codes: codes};
   }
   function faceNormals(pos, index, n) {   // geometry.mesh.vertex_normals: area-weighted
     const acc = new Float64Array(n * 3);
@@ -260,7 +260,8 @@
   function decodeActor(all, g) {
     const part = (s) => all.subarray(s.offset, s.offset + s.length);
     const tri = decodeTriangles(part(g.triangles), g.faces, g.vertices);
-    const pos = decodePositions(part(g.positions), g.vertices, tri.predict, g.position_low, g.position_step);
+    const grid = decodePositions(part(g.positions), g.vertices, tri.predict, g.position_low, g.position_step);
+    const pos = grid.positions;
     const normals = g.normals ? octahedralNormals(part(g.normals), g.vertices) : faceNormals(pos, tri.index, g.vertices);
     let tone = null;
     if (g.tone) {
@@ -269,10 +270,65 @@
       let q = 0;
       for (let v = 0; v < g.vertices; v++) { q = (q + d[v]) & 255; tone[v] = g.tone.low + q * g.tone.step; }
     }
-    return {index: tri.index, positions: pos, normals: normals, tone: tone, vertices: g.vertices};
+    return {index: tri.index, positions: pos, codes: grid.codes, normals: normals, tone: tone, vertices: g.vertices};
   }
 
   // -- silhouettes and creases (geometry/feature_lines.py) --------------------------------
+  // The lines' own mesh, as FeatureGeometry makes it: coincident vertices welded (their
+  // normals summed), the normals turned outward and smoothed NORMAL_SMOOTHING times over
+  // the edges.  Coincident vertices have the same grid codes, so welding is exact here.
+  function lineMesh(mesh) {
+    const n = mesh.vertices, codes = mesh.codes, first = new Map(), of = new Int32Array(n);
+    const pos = [], acc = [];
+    for (let v = 0; v < n; v++) {
+      const key = codes[3 * v] + "," + codes[3 * v + 1] + "," + codes[3 * v + 2];
+      let w = first.get(key);
+      if (w === undefined) {
+        w = pos.length / 3; first.set(key, w);
+        pos.push(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
+        acc.push(0, 0, 0);
+      }
+      of[v] = w;
+      for (let k = 0; k < 3; k++) acc[3 * w + k] += mesh.normals[3 * v + k];
+    }
+    const m = pos.length / 3, index = new Uint32Array(mesh.index.length);
+    for (let k = 0; k < index.length; k++) index[k] = of[mesh.index[k]];
+    // undirected edges, each once; boundary or not
+    const seen = new Set(), ei = [], ej = [];
+    let closed = true;
+    const count = new Map();
+    for (let t = 0; t < index.length; t += 3) for (let e = 0; e < 3; e++) {
+      let a = index[t + e], b = index[t + (e + 1) % 3];
+      if (a > b) { const x = a; a = b; b = x; }
+      const key = a * m + b;
+      count.set(key, (count.get(key) || 0) + 1);
+      if (!seen.has(key)) { seen.add(key); ei.push(a); ej.push(b); }
+    }
+    for (const c of count.values()) if (c !== 2) { closed = false; break; }
+    let nrm = Float64Array.from(acc);
+    if (closed) {   // _outward_normals: flip all if they disagree with the (outward) winding
+      let agree = 0;
+      for (let t = 0; t < index.length; t += 3) {
+        const i = 3 * index[t], j = 3 * index[t + 1], k = 3 * index[t + 2];
+        const c = cross([pos[j] - pos[i], pos[j + 1] - pos[i + 1], pos[j + 2] - pos[i + 2]],
+                        [pos[k] - pos[i], pos[k + 1] - pos[i + 1], pos[k + 2] - pos[i + 2]]);
+        for (const q of [i, j, k]) agree += c[0] * nrm[q] + c[1] * nrm[q + 1] + c[2] * nrm[q + 2];
+      }
+      if (agree < 0) nrm = nrm.map((x) => -x);
+    }
+    for (let round = 0; round < C.normal_smoothing; round++) {
+      const sum = Float64Array.from(nrm);
+      for (let e = 0; e < ei.length; e++) {
+        const a = 3 * ei[e], b = 3 * ej[e];
+        for (let k = 0; k < 3; k++) { sum[a + k] += nrm[b + k]; sum[b + k] += nrm[a + k]; }
+      }
+      for (let v = 0; v < m; v++) {
+        const q = 3 * v, l = Math.hypot(sum[q], sum[q + 1], sum[q + 2]);
+        if (l > 0) { nrm[q] = sum[q] / l; nrm[q + 1] = sum[q + 1] / l; nrm[q + 2] = sum[q + 2] / l; }
+      }
+    }
+    return {positions: Float64Array.from(pos), normals: nrm, index: index, vertices: m};
+  }
   function silhouette(mesh, actor, perPixel) {
     const pos = mesh.positions, nrm = mesh.normals, n = mesh.vertices, idx = mesh.index;
     const g = new Float64Array(n);
@@ -493,15 +549,17 @@
   function drawLines(a, frame, program) {
     const l = a.data.lines, perPixel = worldPerPixel(a.anchor, H);
     const kinds = [];
-    if (l.silhouette) kinds.push(["silhouette", silhouette(a.mesh, a, perPixel)]);
+    if (!a.lineMesh) a.lineMesh = lineMesh(a.mesh);
+    if (l.silhouette) kinds.push(["silhouette", silhouette(a.lineMesh, a, perPixel)]);
     if (l.crease_angle !== null) {
-      if (!a.creases) a.creases = creases(a.mesh, l.crease_angle);
+      if (!a.creases) a.creases = creases(a.lineMesh, l.crease_angle);
       kinds.push(["crease", a.creases]);
     }
     const mv = modelview(frame.view, a);
     set(program, {u_modelview: columnMajor(mv), u_projection: frame.projection, line_color: [...l.color, 1],
                   near_plane: cam.near, u_point_size: l.width});
     for (const [kind, segs] of kinds) {
+      stats.lines.push([a.data.name, kind, segs.length / 6]);
       if (!segs.length) continue;
       set(program, {depth_bias: lineBias(a, kind, perPixel)});
       gl.bindBuffer(gl.ARRAY_BUFFER, lineBuffer);
@@ -544,6 +602,7 @@
     const visible = actors.filter((a) => a.visible);
     for (const a of visible) a.state = a.levels.update(worldPerPixel(a.anchor, H));
     stats.states = visible.map((a) => Object.assign({name: a.data.name}, a.state));
+    stats.lines = [];
     gl.viewport(0, 0, W, H);
     gl.clearColor(data.background[0], data.background[1], data.background[2], 1);
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);

@@ -1,0 +1,280 @@
+"""``render -o figure.html`` opened as a reader would: Debian's chromium under Playwright,
+from file://, WebGL through SwiftShader, every network request blocked.
+
+Small meshes only (SwiftShader draws a few frames a second at 300k triangles).  One
+browser for the module; the WebGL-less one is launched by its own test.
+"""
+
+import base64
+import io
+import json
+import os
+import shutil
+
+import numpy as np
+import pytest
+import trimesh
+from PIL import Image
+
+from pystipple.cli import main
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+# SwiftShader's WebGL: Chromium 120+ wants the unsafe flag for it (checked on 156).
+WEBGL_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+W, H = 160, 128
+FAR = 1.0e5  # the scene sits this far from the origin on each axis
+MARKUP = '<img src=x onerror="window.pwned=1"><script>window.pwned=2</script> & more'
+AGREE = 0.97  # the rest picture: share of pixels within 8 grey levels of the native one
+
+
+def write_scene(folder):
+    """A colour-stippled translucent torus with silhouettes around an opaque ball, far
+    from the origin; the torus's name holds markup."""
+    torus = trimesh.creation.torus(1.0, 0.35, major_sections=40, minor_sections=20)
+    torus.apply_translation([FAR, FAR, -FAR])
+    torus.export(folder / "torus.stl")
+    ball = trimesh.creation.icosphere(3, radius=0.4)
+    ball.apply_translation([FAR + 0.2, FAR - 0.1, -FAR + 0.3])
+    ball.export(folder / "ball.stl")
+    name = MARKUP.replace("\\", "\\\\").replace('"', '\\"')
+    (folder / "parts.toml").write_text(
+        f'title = "{name}"\n[camera]\nview = "left"\nazimuth = 10\nelevation = 25\n\n'
+        f'[[structure]]\nname = "{name}"\nmesh = "torus.stl"\nstyle = "color-stipple"\n'
+        'color = [0.8, 0.5, 0.4]\nopacity = 0.6\nlines = true\n\n'
+        '[[structure]]\nname = "ball"\nmesh = "ball.stl"\nrole = "focus"\n')
+    return folder / "parts.toml"
+
+
+def render(source, out, *extra):
+    assert main(["render", str(source), "--size", str(W), str(H), "-o", str(out),
+                 "--no-progress", *extra]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("figure")
+    os.environ.setdefault("PYSTIPPLE_CACHE", str(folder / "cache"))
+    scene = write_scene(folder)
+    sphere = folder / "sphere.stl"
+    trimesh.creation.icosphere(3).export(sphere)
+    return {"folder": folder, "scene": scene, "sphere": sphere,
+            "scene_html": render(scene, folder / "parts.html"),
+            "scene_png": render(scene, folder / "parts.png"),
+            "sphere_html": render(sphere, folder / "sphere.html"),
+            "sphere_png": render(sphere, folder / "sphere.png")}
+
+
+@pytest.fixture(scope="module")
+def playwright():
+    from playwright.sync_api import sync_playwright
+
+    assert os.path.exists(CHROMIUM), "the browser tests need Debian's chromium (.ci/setup)"
+    with sync_playwright() as p:
+        yield p
+
+
+@pytest.fixture(scope="module")
+def browser(playwright):
+    browser = playwright.chromium.launch(executable_path=CHROMIUM, args=WEBGL_ARGS)
+    yield browser
+    browser.close()
+
+
+def open_figure(browser, path):
+    """The page at ``path`` with every request but the file itself refused; returns the
+    page and the lists of requests and console messages it made."""
+    context = browser.new_context()
+    requests, messages = [], []
+    url = path.resolve().as_uri()
+    context.route("**/*", lambda route: route.continue_() if route.request.url == url
+                  else route.abort())
+    page = context.new_page()
+    page.on("request", lambda r: requests.append(r.url))
+    page.on("console", lambda m: messages.append((m.type, m.text)))
+    page.on("pageerror", lambda e: messages.append(("pageerror", str(e))))
+    page.goto(url)
+    page.wait_for_function("window.pystippleFigure && (pystippleFigure.frames >= 1 || "
+                           "pystippleFigure.mode === 'fallback')", timeout=60000)
+    return page, requests, messages
+
+
+def shown(page):
+    """The canvas's pixels, read back losslessly, in grey."""
+    data = page.evaluate("document.getElementById('view').toDataURL('image/png')")
+    return grey(base64.b64decode(data.split(",")[1]))
+
+
+def grey(png):
+    return np.asarray(Image.open(io.BytesIO(png)).convert("L"), dtype=np.int16)
+
+
+def agreement(a, b):
+    assert a.shape == b.shape
+    return float((np.abs(a - b) <= 8).mean())
+
+
+def native_at(scene, camera_sets):
+    """Native pictures of ``scene`` (grey), one per camera of ``camera_sets`` (dicts as
+    the page's ``pystippleFigure.camera()``), drawn in order by one renderer (so its cube
+    levels follow the same path as the page's)."""
+    from pystipple.render.gl.window import OffscreenWindow
+    from pystipple.scene.options import RenderOptions
+    from pystipple.scene.pipeline import build_renderer
+
+    renderer = build_renderer(scene, RenderOptions(size=(W, H), progress=False))
+    out = []
+    with OffscreenWindow(W, H) as window:
+        for cam in camera_sets:
+            c = renderer.camera
+            c.position = np.array(cam["position"])
+            c.focal_point = np.array(cam["focal_point"])
+            c.view_up = np.array(cam["view_up"])
+            c.view_angle, c.parallel_scale = cam["view_angle"], cam["parallel_scale"]
+            image = window.render(renderer)
+            out.append(np.asarray(Image.fromarray(image[..., :3]).convert("L"), dtype=np.int16))
+    return out
+
+
+def test_every_generated_shader_variant_compiles_and_links_in_chromium(files, browser):
+    from pystipple.web.shaders import every_variant
+
+    variants = every_variant()
+    assert len(variants) > 10  # every style, each feature once at least, both line programs
+    page, _, _ = open_figure(browser, files["sphere_html"])
+    errors = page.evaluate("(list) => pystippleFigure.compileAll(list)", variants)
+    failed = {v["name"]: e for v, e in zip(variants, errors) if e}
+    assert failed == {}
+    # and a broken text is reported, so the check can fail
+    broken = [{"name": "broken", "vertex": variants[0]["vertex"],
+               "fragment": variants[0]["fragment"].replace("void main()", "void main(")}]
+    assert page.evaluate("(list) => pystippleFigure.compileAll(list)", broken)[0]
+
+
+@pytest.mark.parametrize("which", ["sphere", "scene"])
+def test_the_figure_loads_offline_with_nothing_requested_and_no_console_errors(
+        files, browser, which):
+    path = files[f"{which}_html"]
+    page, requests, messages = open_figure(browser, path)
+    assert page.evaluate("pystippleFigure.mode") == "webgl"
+    assert requests == [path.resolve().as_uri()]  # the file itself, nothing else
+    assert [m for m in messages if m[0] in ("error", "pageerror", "warning")] == []
+    assert page.evaluate("pystippleFigure.errors") == []
+    assert page.locator("#view").evaluate("e => e.tagName") == "CANVAS"
+
+
+@pytest.mark.parametrize("which", ["sphere", "scene"])
+def test_the_rest_picture_agrees_with_pystipple_render(files, browser, which):
+    page, _, _ = open_figure(browser, files[f"{which}_html"])
+    native = grey(files[f"{which}_png"].read_bytes())
+    drawn = shown(page)
+    assert (drawn < 128).mean() > 0.01  # something dark was drawn: dots, lines
+    assert agreement(drawn, native) >= AGREE
+
+
+def test_a_drag_turns_the_picture_and_the_dots_stay_on_the_surface(files, browser):
+    page, _, _ = open_figure(browser, files["scene_html"])
+    start_camera = page.evaluate("pystippleFigure.camera()")
+    before = shown(page)
+    box = page.locator("#view").bounding_box()
+    x, y = box["x"] + W / 2, box["y"] + H / 2
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for k in range(1, 6):
+        page.mouse.move(x + 3 * k, y + k)
+        page.wait_for_timeout(20)
+    page.mouse.up()
+    frames = page.evaluate("pystippleFigure.frames")
+    page.wait_for_function(f"pystippleFigure.frames >= {frames}")
+    page.evaluate("pystippleFigure.draw()")
+    after = shown(page)
+    moved_camera = page.evaluate("pystippleFigure.camera()")
+    assert moved_camera["position"] != start_camera["position"]
+    assert agreement(before, after) < 0.97  # the picture changed
+    # The dots moved with the surface: the native renderer at the dragged camera draws
+    # the same picture (a screen-space pattern would not follow the turn).
+    native_start, native_moved = native_at(files["scene"], [start_camera, moved_camera])
+    assert agreement(after, native_moved) >= AGREE
+    assert agreement(after, native_moved) > agreement(after, native_start) + 0.02
+
+
+def test_the_wheel_zooms_and_the_cubes_split_with_a_blend(files, browser):
+    page, _, _ = open_figure(browser, files["sphere_html"])
+    first = page.evaluate("pystippleFigure.states[0]")
+    page.locator("#view").hover()
+    for _ in range(4):
+        page.mouse.wheel(0, -200)
+        page.evaluate("pystippleFigure.draw()")
+    zoomed = page.evaluate("pystippleFigure.states[0]")
+    assert zoomed["cube_size"] < first["cube_size"]  # the cubes split as the view grew
+    assert 0.0 <= zoomed["blend_weight"] <= 1.0
+
+
+def test_keys_give_the_named_views(files, browser):
+    page, _, _ = open_figure(browser, files["scene_html"])
+    page.locator("#view").click()
+    page.keyboard.press("a")
+    page.evaluate("pystippleFigure.draw()")
+    cam = page.evaluate("pystippleFigure.camera()")
+    views = json.loads(page.evaluate("document.getElementById('figure-data').textContent"))["views"]
+    direction = np.subtract(cam["focal_point"], cam["position"])
+    direction /= np.linalg.norm(direction)
+    np.testing.assert_allclose(direction, views["anterior"]["direction"], atol=1e-9)
+
+
+def test_a_name_with_markup_is_shown_as_text_and_runs_nothing(files, browser):
+    page, _, messages = open_figure(browser, files["scene_html"])
+    names = page.locator("#structures .name").all_text_contents()
+    assert MARKUP in names
+    assert page.locator("#title").text_content() == MARKUP
+    assert page.title() == MARKUP
+    assert page.evaluate("document.querySelectorAll('img, #panel script, #stage script').length") == 0
+    assert page.evaluate("window.pwned") is None
+    raw = files["scene_html"].read_text()
+    assert "<img src=x" not in raw and "<script>window.pwned" not in raw
+
+
+def test_the_structure_panel_hides_a_structure(files, browser):
+    page, _, _ = open_figure(browser, files["scene_html"])
+    before = shown(page)
+    row = page.locator("#structures tbody tr", has_text="ball")
+    row.locator("input.visible").uncheck()
+    page.evaluate("pystippleFigure.draw()")
+    assert agreement(before, shown(page)) < 0.99
+
+
+def test_without_webgl_the_rest_picture_shows_with_one_line_saying_why(files, playwright):
+    browser = playwright.chromium.launch(
+        executable_path=CHROMIUM, args=["--no-sandbox", "--disable-webgl", "--disable-3d-apis"])
+    try:
+        page, requests, messages = open_figure(browser, files["scene_html"])
+        page.wait_for_function("pystippleFigure.restShown === true", timeout=20000)
+        assert page.evaluate("pystippleFigure.mode") == "fallback"
+        note = page.locator("#note")
+        assert note.is_visible()
+        assert "WebGL" in note.text_content() and "\n" not in note.text_content().strip()
+        rest = json.loads(page.evaluate(
+            "document.getElementById('figure-rest').textContent"))["png"]
+        np.testing.assert_array_equal(shown(page), grey(base64.b64decode(rest)))
+        native = grey(files["scene_png"].read_bytes())
+        assert agreement(shown(page), native) >= 0.999  # the rest picture is render's own
+        assert requests == [files["scene_html"].resolve().as_uri()]
+    finally:
+        browser.close()
+
+
+def test_far_from_the_origin_the_dots_do_not_shimmer(files, browser):
+    # The scene sits 1e5 from the origin: float32 positions there are 0.008 apart, a
+    # tenth of a texel of these cubes.  The page keeps anchor and cube offset in float64,
+    # so tiny turns move the picture as the native renderer's does, not in jumps.
+    page, _, _ = open_figure(browser, files["scene_html"])
+    cameras, pictures = [], []
+    for _ in range(3):
+        page.evaluate("pystippleFigure.turn(0.05)")
+        cameras.append(page.evaluate("pystippleFigure.camera()"))
+        pictures.append(shown(page))
+    natives = native_at(files["scene"], cameras)
+    for drawn, native in zip(pictures, natives):
+        assert agreement(drawn, native) >= AGREE
+    # consecutive frames a twentieth of a degree apart stay nearly the same
+    assert min(agreement(a, b) for a, b in zip(pictures, pictures[1:])) > 0.97
