@@ -49,7 +49,7 @@ def png_base64(image: np.ndarray) -> str:
     return base64.b64encode(out.getvalue()).decode("ascii")
 
 
-def figure_html(data: dict[str, Any], rest_png: str, live: bool = False) -> str:
+def figure_html(data: dict[str, Any], rest_png: str) -> str:
     """The page for ``figure_data`` ``data`` with ``rest_png`` (base64) as its fallback."""
     script = asset("figure.js")
     for name in ("</script", "<!--"):  # the script is ours, but keep the rule checked

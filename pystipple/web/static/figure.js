@@ -627,6 +627,7 @@
     stats.frames += 1;
     if (stats.firstFrameMs === null) { gl.finish(); stats.firstFrameMs = performance.now(); }
     drawLabels(view, frame.projection);
+    window.dispatchEvent(new CustomEvent("pystipple:frame", {detail: stats.state()}));
   }
   let pending = false;
   function redraw() {
@@ -761,6 +762,23 @@
   stats.turn = (deg) => { azimuth(deg); drawFrame(); gl.finish(); };
   stats.draw = () => { drawFrame(); gl.finish(); };
   stats.camera = () => JSON.parse(JSON.stringify(cam));
+  // The view's page reads and sets what a saved scene keeps: the camera and, per
+  // structure, visibility and opacity (pystipple.web's docstring has the contract).
+  stats.state = () => ({camera: stats.camera(),
+                        structures: actors.map((a) => ({name: a.data.name, visible: a.visible, opacity: a.opacity}))});
+  stats.setState = (s) => {
+    if (s && s.camera) for (const key of ["position", "focal_point", "view_up", "view_angle", "parallel_scale"])
+      if (key in s.camera) cam[key] = Array.isArray(s.camera[key]) ? s.camera[key].slice() : Number(s.camera[key]);
+    if (s && Array.isArray(s.structures)) s.structures.forEach((t, k) => {
+      const a = actors[k];
+      if (!a) return;
+      if (typeof t.visible === "boolean") a.visible = t.visible;
+      if (typeof t.opacity === "number") a.opacity = Math.min(Math.max(t.opacity, 0), 1);
+      const row = document.querySelector(`#structures tbody tr[data-index="${k}"]`);
+      if (row) { row.querySelector(".visible").checked = a.visible; row.querySelector(".opacity").value = String(a.opacity); }
+    });
+    redraw();
+  };
 
   async function start() {
     for (const a of data.actors) actors.push({data: a, visible: a.visible, opacity: a.opacity, anchor: a.anchor,
