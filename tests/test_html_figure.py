@@ -109,6 +109,29 @@ def grey(png):
     return np.asarray(Image.open(io.BytesIO(png)).convert("L"), dtype=np.int16)
 
 
+def page_parts(path):
+    """(data, the bytes of the page's byte text) of a figure file, read as a browser
+    would not need to: straight from the file's bytes."""
+    text = path.read_bytes().decode("latin-1")
+    data = json.loads(text.split('id="figure-data">', 1)[1].split("</script>", 1)[0])
+    raw = text.split('id="figure-bytes">', 1)[1].split("</script>", 1)[0].encode("latin-1")
+    out, k = bytearray(), 0
+    while k < len(raw):  # "=" and the byte plus 64 for the escaped ones
+        if raw[k] == 0x3D:
+            out.append((raw[k + 1] - 64) & 255)
+            k += 2
+        else:
+            out.append(raw[k])
+            k += 1
+    return data, bytes(out)
+
+
+def embedded(path, name):
+    data, raw = page_parts(path)
+    s = data["bytes"][name]
+    return raw[s["offset"]:s["offset"] + s["length"]]
+
+
 def agreement(a, b):
     assert a.shape == b.shape
     return float((np.abs(a - b) <= 8).mean())
@@ -230,7 +253,7 @@ def test_a_name_with_markup_is_shown_as_text_and_runs_nothing(files, browser):
     assert page.title() == MARKUP
     assert page.evaluate("document.querySelectorAll('img, #panel script, #stage script').length") == 0
     assert page.evaluate("window.pwned") is None
-    raw = files["scene_html"].read_text()
+    raw = files["scene_html"].read_bytes().decode("latin-1")
     assert "<img src=x" not in raw and "<script>window.pwned" not in raw
 
 
@@ -253,9 +276,7 @@ def test_without_webgl_the_rest_picture_shows_with_one_line_saying_why(files, pl
         note = page.locator("#note")
         assert note.is_visible()
         assert "WebGL" in note.text_content() and "\n" not in note.text_content().strip()
-        rest = json.loads(page.evaluate(
-            "document.getElementById('figure-rest').textContent"))["png"]
-        np.testing.assert_array_equal(shown(page), grey(base64.b64decode(rest)))
+        np.testing.assert_array_equal(shown(page), grey(embedded(files["scene_html"], "rest")))
         native = grey(files["scene_png"].read_bytes())
         assert agreement(shown(page), native) >= 0.999  # the rest picture is render's own
         assert requests == [files["scene_html"].resolve().as_uri()]
@@ -278,3 +299,36 @@ def test_far_from_the_origin_the_dots_do_not_shimmer(files, browser):
         assert agreement(drawn, native) >= AGREE
     # consecutive frames a twentieth of a degree apart stay nearly the same
     assert min(agreement(a, b) for a, b in zip(pictures, pictures[1:])) > 0.97
+
+
+def test_byte_text_keeps_every_byte_and_nothing_the_parser_would_change():
+    from pystipple.web.page import byte_text
+
+    data = bytes(range(256)) * 3 + b"</script><!--\r\n=="
+    text = byte_text(data)
+    raw = text.encode("latin-1")
+    assert not set(raw) & {0x00, 0x0D, 0x3C}  # NUL, CR, "<" never reach the page
+    assert len(raw) == len(data) + 3 * 4 + 4  # one escape per NUL, CR, "<", "=" only
+    out, k = bytearray(), 0
+    while k < len(raw):
+        if raw[k] == 0x3D:
+            out.append((raw[k + 1] - 64) & 255)
+            k += 2
+        else:
+            out.append(raw[k])
+            k += 1
+    assert bytes(out) == data
+
+
+def test_the_position_grid_follows_the_texel_at_rest():
+    from pystipple.web.geometry import (MIN_POSITION_BITS, POSITION_BITS, STEP_TEXELS,
+                                        position_bits, quantized_positions)
+
+    box = np.array([[0.0, 0.0, 0.0], [100.0, 50.0, 1.0]])
+    bits = position_bits(box, texel=0.3)
+    assert MIN_POSITION_BITS < bits < POSITION_BITS
+    _, _, step = quantized_positions(box, bits)
+    assert step.max() <= STEP_TEXELS * 0.3  # the grid is finer than asked
+    assert position_bits(box, texel=None) == POSITION_BITS
+    assert position_bits(box, texel=1e-9) == POSITION_BITS  # never more than the codec holds
+    assert position_bits(box, texel=1e6) == MIN_POSITION_BITS

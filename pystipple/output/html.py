@@ -43,5 +43,5 @@ def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, h
         gl_renderer = window.context.renderer_name()
     page, facts = figure_page(renderer, width, height, rest)
     with atomic_output(Path(path)) as tmp:
-        Path(tmp).write_text(page, encoding="utf-8")
+        Path(tmp).write_bytes(page.encode("latin-1"))  # one byte a character (web.page)
     return {**facts, "gl_renderer": gl_renderer}

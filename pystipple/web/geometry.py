@@ -16,18 +16,33 @@ In the spirit of meshoptimizer's codecs (MIT licence; no code of it is used):
   varints;
 - tone from shape: one byte per vertex over the actor's own range.
 All arrays go into one buffer, deflated (the page inflates it with the
-browser's ``DecompressionStream("deflate-raw")``), then base64.
+browser's ``DecompressionStream("deflate-raw")``); ``page`` embeds it as
+byte text.
 """
 
 from __future__ import annotations
 
-import base64
 import zlib
 from dataclasses import dataclass, field
 
 import numpy as np
 
-POSITION_BITS = 16
+POSITION_BITS = 16  # the most: residuals stay below 2**19 after zigzag (3 byte planes)
+MIN_POSITION_BITS = 10
+# The grid step, in texels of the cube at rest: a shift this small moves few dot edges
+# across a pixel (the rest picture's agreement with render's; docs/guide/html-figure.md).
+STEP_TEXELS = 1.0 / 16.0
+
+
+def position_bits(local: np.ndarray, texel: float | None) -> int:
+    """Bits per axis for a grid step of at most ``STEP_TEXELS`` texels over the box of
+    ``local`` (``POSITION_BITS`` when the texel is unknown)."""
+    p = np.asarray(local, dtype=np.float64)
+    if texel is None or not texel > 0 or len(p) == 0:
+        return POSITION_BITS
+    span = float((p.max(axis=0) - p.min(axis=0)).max())
+    wanted = int(np.ceil(np.log2(span / (STEP_TEXELS * texel) + 1.0))) if span > 0 else 0
+    return int(min(max(wanted, MIN_POSITION_BITS), POSITION_BITS))
 TONE_BITS = 8
 
 
@@ -44,10 +59,10 @@ class Packer:
         self.offset += len(data)
         return at
 
-    def deflated_base64(self) -> str:
+    def deflated(self) -> bytes:
+        """Everything added, raw deflate (``DecompressionStream("deflate-raw")``)."""
         packer = zlib.compressobj(9, zlib.DEFLATED, -15, 9)
-        raw = packer.compress(b"".join(self.chunks)) + packer.flush()
-        return base64.b64encode(raw).decode("ascii")
+        return packer.compress(b"".join(self.chunks)) + packer.flush()
 
 
 def zigzag(values: np.ndarray) -> np.ndarray:
@@ -208,9 +223,11 @@ def octahedral(normals: np.ndarray) -> np.ndarray:
 
 
 def pack_mapper(packer: Packer, local: np.ndarray, indices: np.ndarray,
-                normals: np.ndarray | None, tone: np.ndarray | None) -> dict:
-    """One mesh into ``packer``; returns what the page needs to decode it."""
-    codes, low, step = quantized_positions(local)
+                normals: np.ndarray | None, tone: np.ndarray | None,
+                texel: float | None = None) -> dict:
+    """One mesh into ``packer`` (positions on a grid fine for ``texel``, object units);
+    returns what the page needs to decode it."""
+    codes, low, step = quantized_positions(local, position_bits(local, texel))
     triangles, predict = code_triangles(indices)
     if len(predict) < len(codes):  # vertices no triangle uses: the previous one predicts
         predict = np.vstack([predict, np.full((len(codes) - len(predict), 3), -1)])

@@ -5,11 +5,17 @@ Names reach the page only inside ``<script type="application/json">`` (with
 ``<``, ``>`` and ``&`` as JSON escapes, so no ``</script>`` or ``<!--`` can
 close it) and are shown with ``textContent``; the title in ``<title>`` is
 HTML-escaped.  The page evaluates none of its data.
+
+Binary data (the deflated payload, the rest PNG) is byte text: the page is
+windows-1252, one byte a character, so a byte costs one byte of file, not the
+4/3 of base64.  The bytes the HTML parser would change or that could end the
+script (NUL, CR, ``<``) and the escape itself are written as the escape and the
+byte plus 64 (yEnc's idea): about 1.6 % more on deflated data.  Everything else
+on the page is ASCII.
 """
 
 from __future__ import annotations
 
-import base64
 import html
 import io
 import json
@@ -24,8 +30,12 @@ if TYPE_CHECKING:
 
 STATIC = "static"
 # Inline decoders the page carries, with their licences: none (the browser's own
-# DecompressionStream inflates the geometry; figure.js decodes the rest).
+# DecompressionStream inflates the payload; figure.js decodes the rest, our code).
 DECODERS: tuple[tuple[str, str], ...] = ()
+ENCODING = "windows-1252"  # the page's declared charset; written as latin-1 (same bytes)
+ESCAPE = 0x3D  # "="
+ESCAPED = (0x00, 0x0D, 0x3C, ESCAPE)  # NUL and CR (the parser changes them), "<", "="
+SHIFT = 64
 
 
 @lru_cache(maxsize=None)
@@ -35,35 +45,61 @@ def asset(name: str) -> str:
 
 
 def json_for_script(data: Any) -> str:
-    """JSON safe inside ``<script type="application/json">``: no ``<``, ``>`` or ``&``."""
-    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
-    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026") \
-        .replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
+    """JSON safe inside ``<script type="application/json">``: ASCII, no ``<``, ``>`` or
+    ``&``."""
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False, ensure_ascii=True)
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
 
 
-def png_base64(image: np.ndarray) -> str:
+def byte_text(data: bytes) -> str:
+    """``data`` as page text, one character (code point < 256) a byte, with ``ESCAPED``
+    bytes written as ``=`` and the byte plus 64 (``figure.js``'s ``unescapeBytes``)."""
+    raw = np.frombuffer(data, dtype=np.uint8)
+    special = np.isin(raw, ESCAPED)
+    out = np.empty(len(raw) + int(special.sum()), dtype=np.uint8)
+    at = np.arange(len(raw)) + np.concatenate([[0], np.cumsum(special)[:-1]])
+    out[at] = np.where(special, ESCAPE, raw)
+    out[at[special] + 1] = (raw[special].astype(np.int16) + SHIFT).astype(np.uint8)
+    return out.tobytes().decode("latin-1")
+
+
+def png_bytes(image: np.ndarray) -> bytes:
+    """The rest picture as PNG: with 256 colours at most (median cut, no dither; a
+    stippled picture has few, and the palette halves the file), else as it is."""
     from PIL import Image
 
+    picture = Image.fromarray(np.ascontiguousarray(image[..., :3]))
+    if picture.getcolors(256) is None:
+        picture = picture.quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
     out = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(image)).save(out, format="PNG", optimize=True)
-    return base64.b64encode(out.getvalue()).decode("ascii")
+    picture.save(out, format="PNG", optimize=True)
+    return out.getvalue()
 
 
-def figure_html(data: dict[str, Any], rest_png: str) -> str:
-    """The page for ``figure_data`` ``data`` with ``rest_png`` (base64) as its fallback."""
+def figure_html(data: dict[str, Any], payload: bytes, rest_png: bytes) -> str:
+    """The page for ``figure_data``'s ``(data, payload)`` with ``rest_png`` as its fallback.
+
+    The text has only code points below 256: write or send it as latin-1 (the page
+    declares windows-1252, whose bytes these are; ``ENCODING``).
+    """
     script = asset("figure.js")
     for name in ("</script", "<!--"):  # the script is ours, but keep the rule checked
         if name in script.lower():
             raise ValueError(f"figure.js holds {name!r}, which would end its <script>")
+    data = dict(data, bytes={"payload": {"offset": 0, "length": len(payload)},
+                             "rest": {"offset": len(payload), "length": len(rest_png)}})
     page = asset("figure.html")
+    title = html.escape(str(data.get("title") or "pystipple figure"))
     parts = {
-        "{{TITLE}}": html.escape(str(data.get("title") or "pystipple figure")),
+        "{{TITLE}}": title.encode("ascii", "xmlcharrefreplace").decode("ascii"),
         "{{STYLE}}": asset("figure.css"),
         "{{DATA}}": json_for_script(data),
-        "{{REST}}": json_for_script({"png": rest_png}),
         "{{SCRIPT}}": script,
+        "{{BYTES}}": byte_text(payload + rest_png),
     }
     for key, value in parts.items():
+        if key != "{{BYTES}}" and not value.isascii():
+            raise ValueError(f"the page's {key} is not ASCII")
         head, sep, tail = page.partition(key)
         if not sep:
             raise ValueError(f"figure.html has no {key}")
@@ -76,7 +112,7 @@ def figure_page(renderer: Renderer, width: int, height: int, rest: np.ndarray,
     """(page, facts) for ``renderer`` at its camera as it is, with ``rest`` (the native
     picture of that camera, ``(height, width, 3 or 4)`` uint8) as the fallback.
 
-    ``facts``: ``faces`` (drawn), ``geometry_bytes`` (base64 of the packed buffer),
+    ``facts``: ``faces`` (drawn), ``payload_bytes`` (the deflated geometry and shaders),
     ``bytes`` and ``bytes_per_triangle`` (the whole page).
 
     Examples
@@ -92,9 +128,9 @@ def figure_page(renderer: Renderer, width: int, height: int, rest: np.ndarray,
     """
     from .scene_data import figure_data
 
-    data = figure_data(renderer, width, height, labels)
-    page = figure_html(data, png_base64(rest))
+    data, payload = figure_data(renderer, width, height, labels)
+    page = figure_html(data, payload, png_bytes(rest))
     faces = sum(a["geometry"]["faces"] for a in data["actors"])
-    size = len(page.encode("utf-8"))
-    return page, {"faces": faces, "geometry_bytes": len(data["geometry"]), "bytes": size,
+    size = len(page)  # one byte a character
+    return page, {"faces": faces, "payload_bytes": len(payload), "bytes": size,
                   "bytes_per_triangle": round(size / max(faces, 1), 3)}

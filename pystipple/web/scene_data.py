@@ -11,6 +11,7 @@ merge, pass order, silhouettes) in float64 JavaScript.
 from __future__ import annotations
 
 import base64
+import json
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -86,6 +87,15 @@ def _programs(renderer: Renderer, actor: Actor, table: dict[str, dict[str, str]]
     return out
 
 
+def _rest_texel(actor: Actor, texture_size: int) -> float | None:
+    """A texel of the actor's finest cube at rest (object units), None if not drawn yet."""
+    state = actor.last_state
+    if state is None:
+        return None
+    size = min(state.cube_size, state.blend_cube_size or state.cube_size)
+    return size / texture_size
+
+
 def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
                programs: dict[str, dict[str, str]]) -> dict[str, Any]:
     prop = actor.property
@@ -122,13 +132,27 @@ def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
             "radius": 0.5 * float(np.linalg.norm(bounds[1] - bounds[0]))},
         "programs": _programs(renderer, actor, programs),
         "geometry": pack_mapper(packer, local, mapper.index_data,
-                                native if send_normals else None, shape),
+                                native if send_normals else None, shape,
+                                _rest_texel(actor, texture.size)),
     }
 
 
 def figure_data(renderer: Renderer, width: int, height: int,
-                labels: list[dict[str, Any]] | None = None) -> dict[str, Any]:
-    """The page's data for ``renderer`` at ``width`` x ``height`` (its camera as it is now)."""
+                labels: list[dict[str, Any]] | None = None) -> tuple[dict[str, Any], bytes]:
+    """(data, payload): the page's data for ``renderer`` at ``width`` x ``height`` (its
+    camera as it is now), JSON-ready, and the raw-deflated payload it points into
+    (``data["payload"]`` names the sections: each actor's geometry and the programs).
+
+    Examples
+    --------
+    >>> import pystipple as ps, trimesh
+    >>> from pystipple.geometry.mesh_files import from_trimesh
+    >>> r = ps.Renderer(); r.add_actor(ps.Actor(from_trimesh(trimesh.creation.box())))
+    >>> r.reset_camera()
+    >>> data, payload = figure_data(r, 64, 64)
+    >>> data["actors"][0]["geometry"]["faces"], len(payload) > 0
+    (12, True)
+    """
     textures = {}
     programs: dict[str, dict[str, str]] = {}
     packer = Packer()
@@ -139,8 +163,12 @@ def figure_data(renderer: Renderer, width: int, height: int,
     if len(textures) > 1 or any(a.property.texture is not None for a in renderer.actors):
         textures = {renderer.texture.size: renderer.texture}  # one texture: the renderer's
     texture = next(iter(textures.values()))
-    return {
-        "format": 1, "title": renderer.title, "width": int(width), "height": int(height),
+    # The shader texts repeat each other (variants of two files): deflated with the geometry.
+    shader_text = json.dumps({"programs": programs,
+                              "line_program": shaders.line_program(renderer.camera.orthographic)},
+                             separators=(",", ":"))
+    data = {
+        "format": 2, "title": renderer.title, "width": int(width), "height": int(height),
         "background": _floats(renderer.background), "camera": camera_data(renderer),
         "light": _floats(renderer.light.unit_direction()),
         "views": {name: {"direction": list(d), "view_up": list(u)}
@@ -152,9 +180,8 @@ def figure_data(renderer: Renderer, width: int, height: int,
                       "round_dot_min_px": ROUND_DOT_MIN_PX,
                       "depth_bias_pixels": DEPTH_BIAS_PIXELS,
                       "tone_attribute": TONE_ATTRIBUTE, "normal_smoothing": NORMAL_SMOOTHING},
-        "programs": programs,
-        "line_program": shaders.line_program(renderer.camera.orthographic),
+        "shaders": packer.add(shader_text.encode("ascii")),
         "actors": actors,
-        "geometry": packer.deflated_base64(),
         "labels": list(labels or []),
     }
+    return data, packer.deflated()

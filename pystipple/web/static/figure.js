@@ -8,7 +8,8 @@
 "use strict";
 (function () {
   const data = JSON.parse(document.getElementById("figure-data").textContent);
-  const rest = JSON.parse(document.getElementById("figure-rest").textContent);
+  const bytes = unescapeBytes(document.getElementById("figure-bytes").textContent);
+  const section = (s) => bytes.subarray(s.offset, s.offset + s.length);
   const W = data.width, H = data.height, C = data.constants;
   const stats = {frames: 0, mode: "starting", reason: "", errors: [], firstFrameMs: null,
                  states: [], plain: false, lines: []};
@@ -172,8 +173,32 @@
     for (let k = 0; k < text.length; k++) out[k] = text.charCodeAt(k);
     return out;
   }
-  async function inflate(b64) {
-    const stream = new Blob([bytesOf(b64)]).stream().pipeThrough(new DecompressionStream("deflate-raw"));
+  // Byte text (pystipple/web/page.py): one character a byte, read as windows-1252 (whose
+  // bytes 0x80-0x9F decode to these characters), "=" escaping NUL, CR, "<" and itself.
+  function unescapeBytes(text) {
+    const HIGH = "\u20ac\x81\u201a\u0192\u201e\u2026\u2020\u2021\u02c6\u2030\u0160\u2039\u0152\x8d\u017d\x8f" +
+                 "\x90\u2018\u2019\u201c\u201d\u2022\u2013\u2014\u02dc\u2122\u0161\u203a\u0153\x9d\u017e\u0178";
+    const code = new Map();
+    for (let k = 0; k < 32; k++) code.set(HIGH.charCodeAt(k), 0x80 + k);
+    const out = new Uint8Array(text.length);
+    let n = 0;
+    for (let k = 0; k < text.length; k++) {
+      let c = text.charCodeAt(k);
+      if (c > 255) {
+        c = code.get(c);
+        if (c === undefined) throw new Error("the figure's bytes are damaged (a character outside windows-1252)");
+      }
+      if (c === 0x3D) {
+        let d = text.charCodeAt(++k);
+        if (d > 255) d = code.get(d);
+        c = (d - 64) & 255;
+      }
+      out[n++] = c;
+    }
+    return out.subarray(0, n);
+  }
+  async function inflate(raw) {
+    const stream = new Blob([raw]).stream().pipeThrough(new DecompressionStream("deflate-raw"));
     return new Uint8Array(await new Response(stream).arrayBuffer());
   }
   const EDGES = 16, VERTICES = 16, NO_EDGE = 0xFF;
@@ -674,7 +699,7 @@
     canvas = fresh;
     const image = new Image();
     image.onload = () => { canvas.getContext("2d").drawImage(image, 0, 0); stats.restShown = true; };
-    image.src = "data:image/png;base64," + rest.png;
+    image.src = URL.createObjectURL(new Blob([section(data.bytes.rest)], {type: "image/png"}));
     status("the picture at rest (no WebGL drawing)");
   }
   function status(text) { document.getElementById("status").textContent = text; }
@@ -791,7 +816,9 @@
     const big = data.actors.some((a) => a.geometry.vertices > 65535);
     if (big && !gl.getExtension("OES_element_index_uint")) return fallback("WebGL here lacks 32-bit indices; showing the picture at rest");
     try {
-      const all = await inflate(data.geometry);
+      const all = await inflate(section(data.bytes.payload));
+      const texts = JSON.parse(new TextDecoder().decode(all.subarray(data.shaders.offset, data.shaders.offset + data.shaders.length)));
+      data.programs = texts.programs; data.line_program = texts.line_program;
       actors.forEach((a) => { a.mesh = decodeActor(all, a.data.geometry); upload(a.mesh, a); });
       texture = gl.createTexture();
       gl.bindTexture(gl.TEXTURE_2D, texture);
