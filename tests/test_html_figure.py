@@ -308,7 +308,7 @@ def test_byte_text_keeps_every_byte_and_nothing_the_parser_would_change():
     text = byte_text(data)
     raw = text.encode("latin-1")
     assert not set(raw) & {0x00, 0x0D, 0x3C}  # NUL, CR, "<" never reach the page
-    assert len(raw) == len(data) + 3 * 4 + 4  # one escape per NUL, CR, "<", "=" only
+    assert len(raw) == len(data) + sum(data.count(b) for b in (b"\0", b"\r", b"<", b"="))
     out, k = bytearray(), 0
     while k < len(raw):
         if raw[k] == 0x3D:
