@@ -222,16 +222,101 @@ def octahedral(normals: np.ndarray) -> np.ndarray:
     return np.rint(np.stack([x, y], axis=1) * 32767).astype("<i2")
 
 
+def face_neighbours(faces: np.ndarray, vertex_count: int) -> np.ndarray:
+    """(M, 3): the face across edge k (corners k, k+1) of each face; -1 at a boundary or
+    where more than two faces share the edge."""
+    from ..geometry.edges import Edges
+
+    edges = Edges.of(faces, vertex_count)
+    pair = edges.faces[edges.of_face]  # (M, 3, 2): the edge's first two faces
+    mine = np.arange(len(faces))[:, None]
+    other = np.where(pair[..., 0] == mine, pair[..., 1], pair[..., 0])
+    return np.where(edges.face_count[edges.of_face] == 2, other, -1)
+
+
+def fan_order(faces: np.ndarray, vertex_count: int) -> np.ndarray:
+    """An order of ``faces`` the triangle code favours: fans about one vertex after
+    another (as vertex-cache orderings such as Tipsify do), each fan walked across its
+    edges, the next vertex one of the last faces' corners with faces left.  Triangles
+    then share an edge with a recent one and reuse recent vertices."""
+    f = np.asarray(faces, dtype=np.int64)
+    m = len(f)
+    if m == 0:
+        return np.zeros(0, dtype=np.int64)
+    across = face_neighbours(f, vertex_count).tolist()
+    corners = f.tolist()
+    by_vertex = np.argsort(f.reshape(-1), kind="stable")
+    start = np.searchsorted(f.reshape(-1)[by_vertex], np.arange(vertex_count + 1)).tolist()
+    fans = (by_vertex // 3).tolist()
+    live = np.diff(start).tolist()  # faces not yet emitted, per vertex
+    done = [False] * m
+    out: list[int] = []
+    waiting: list[int] = []
+    cursor = 0
+
+    def emit(t: int) -> None:
+        done[t] = True
+        out.append(t)
+        for v in corners[t]:
+            live[v] -= 1
+            waiting.append(v)
+
+    v = int(f[0, 0])
+    while True:
+        fan = {t for t in fans[start[v]:start[v + 1]] if not done[t]}
+        if fan:
+            last = out[-1] if out else -1
+            t = next((u for u in across[last] if u in fan), -1) if last >= 0 else -1
+            if t < 0:
+                t = min(fan)
+            while t >= 0:
+                emit(t)
+                fan.discard(t)
+                k = corners[t].index(v)
+                t = next((u for u in (across[t][k], across[t][(k + 2) % 3]) if u in fan),
+                         min(fan) if fan else -1)
+        v = next((u for t in reversed(out[-3:]) for u in corners[t] if live[u] > 0), -1)
+        while v < 0 and waiting:
+            u = waiting.pop()
+            if live[u] > 0:
+                v = u
+        while v < 0 and cursor < vertex_count:
+            if live[cursor] > 0:
+                v = cursor
+            cursor += 1
+        if v < 0:
+            return np.asarray(out, dtype=np.int64)
+
+
+def first_use(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:
+    """(faces renumbered, old index of each new vertex): vertices numbered in order of
+    first use (the triangle code's "next vertex"), unused ones last."""
+    flat = np.asarray(faces, dtype=np.int64).reshape(-1)
+    used, at = np.unique(flat, return_index=True)
+    order = used[np.argsort(at, kind="stable")]
+    unused = np.setdiff1d(np.arange(vertex_count), used)
+    old = np.concatenate([order, unused]).astype(np.int64)
+    new = np.empty(vertex_count, dtype=np.int64)
+    new[old] = np.arange(vertex_count)
+    return new[flat].reshape(-1, 3), old
+
+
 def pack_mapper(packer: Packer, local: np.ndarray, indices: np.ndarray,
                 normals: np.ndarray | None, tone: np.ndarray | None,
                 texel: float | None = None) -> dict:
     """One mesh into ``packer`` (positions on a grid fine for ``texel``, object units);
     returns what the page needs to decode it."""
+    # The page draws every face itself, in any order: the one that codes best.
+    faces = np.asarray(indices, dtype=np.int64).reshape(-1, 3)
+    faces, old = first_use(faces[fan_order(faces, len(local))], len(local))
+    local = np.asarray(local)[old]
+    normals = None if normals is None else np.asarray(normals)[old]
+    tone = None if tone is None else np.asarray(tone)[old]
     codes, low, step = quantized_positions(local, position_bits(local, texel))
-    triangles, predict = code_triangles(indices)
+    triangles, predict = code_triangles(faces)
     if len(predict) < len(codes):  # vertices no triangle uses: the previous one predicts
         predict = np.vstack([predict, np.full((len(codes) - len(predict), 3), -1)])
-    out: dict = {"vertices": int(len(local)), "faces": int(np.asarray(indices).size // 3),
+    out: dict = {"vertices": int(len(local)), "faces": int(len(faces)),
                  "position_low": low.tolist(), "position_step": step.tolist(),
                  "positions": packer.add(position_bytes(predicted_residuals(codes, predict))),
                  "triangles": packer.add(triangles)}
