@@ -332,3 +332,81 @@ def test_the_position_grid_follows_the_texel_at_rest():
     assert position_bits(box, texel=None) == POSITION_BITS
     assert position_bits(box, texel=1e-9) == POSITION_BITS  # never more than the codec holds
     assert position_bits(box, texel=1e6) == MIN_POSITION_BITS
+
+
+def stiff_mesh():
+    """A grid far from the origin with the cases a codec trips on: a zero-area triangle,
+    an edge of three faces, a corner used twice in one face's neighbourhood, a vertex
+    no face uses, and tiny triangles."""
+    from pystipple.geometry.mesh import Mesh
+
+    n = 12
+    s = np.linspace(0.0, 1.0, n)
+    grid = np.array([[x, y, 0.1 * np.sin(3 * x + 2 * y)] for y in s for x in s])
+    faces = []
+    for j in range(n - 1):
+        for i in range(n - 1):
+            a = j * n + i
+            faces += [[a, a + 1, a + n + 1], [a, a + n + 1, a + n]]
+    extra = len(grid)
+    points = np.vstack([grid, [[0.5, 0.5, 0.5], [0.25, 0.25, 0.25], [9.0, 9.0, 9.0],
+                               [0.0, 1e-7, 0.0]]])
+    faces += [[0, 1, extra],            # a third face on edge 0-1: non-manifold
+              [2, 2 + 1, 2],            # zero area: a corner repeated
+              [0, extra + 3, 1]]        # a sliver 1e-7 wide
+    return Mesh(points + 2.0e5, np.array(faces), name="stiff")
+
+
+def test_the_decoded_geometry_is_the_native_mesh(tmp_path, browser):
+    from pystipple.render.actor import Actor
+    from pystipple.render.renderer import Renderer
+    from pystipple.web.page import figure_page
+
+    renderer = Renderer()
+    actor = Actor(stiff_mesh())
+    renderer.add_actor(actor)
+    renderer.reset_camera()
+    page_text, facts = figure_page(renderer, W, H, np.full((H, W, 3), 255, np.uint8))
+    path = tmp_path / "stiff.html"
+    path.write_bytes(page_text.encode("latin-1"))
+    page, _, messages = open_figure(browser, path)
+    assert page.evaluate("pystippleFigure.errors") == []
+    got = page.evaluate("pystippleFigure.geometry(0)")
+    mapper = actor.mapper
+    local = mapper.mesh.vertices[mapper.vertex_order] - mapper.anchor
+    native_faces = np.asarray(mapper.index_data).reshape(-1, 3)
+    pos = np.asarray(got["positions"]).reshape(-1, 3)
+    tris = np.asarray(got["index"]).reshape(-1, 3)
+    assert len(tris) == facts["faces"] == len(native_faces)
+    # every native triangle is drawn once, its corners within the position grid's step
+    unit = 1e-3 * np.ptp(local, axis=0).max()
+
+    def canonical(p, f):  # each face's corners in units, sorted (rotation is free), rows sorted
+        c = np.round(p[f] / unit).astype(np.int64)  # (M, 3, 3)
+        c = np.take_along_axis(c, np.lexsort(c.transpose(2, 0, 1)[::-1])[..., None], axis=1)
+        rows = c.reshape(len(f), 9)
+        return rows[np.lexsort(rows.T[::-1])]
+    assert np.abs(canonical(local, native_faces) - canonical(pos, tris)).max() <= 1
+    # the winding is kept: each face's normal points the native way
+
+    def normals(p, f):
+        c = np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])
+        return c[np.linalg.norm(c, axis=1) > 1e-6]
+    assert np.allclose(np.sort(normals(pos, tris), axis=0),
+                       np.sort(normals(local, native_faces), axis=0), atol=1e-3)
+
+
+def test_the_fan_order_is_a_permutation_and_first_use_keeps_the_faces():
+    from pystipple.web.geometry import fan_order, first_use
+
+    mesh = stiff_mesh()
+    order = fan_order(mesh.faces, len(mesh.vertices))
+    assert sorted(order.tolist()) == list(range(len(mesh.faces)))
+    faces, old = first_use(mesh.faces[order], len(mesh.vertices))
+    assert sorted(old.tolist()) == list(range(len(mesh.vertices)))
+    np.testing.assert_array_equal(old[faces], mesh.faces[order])
+    seen = []  # each new vertex appears first as the next number
+    for v in faces.reshape(-1):
+        if v not in seen:
+            assert v == len(seen)
+            seen.append(v)

@@ -787,6 +787,9 @@
   stats.turn = (deg) => { azimuth(deg); drawFrame(); gl.finish(); };
   stats.draw = () => { drawFrame(); gl.finish(); };
   stats.camera = () => JSON.parse(JSON.stringify(cam));
+  // The decoded geometry of structure k (tests hold it to the native mesh).
+  stats.geometry = (k) => ({index: Array.from(actors[k].mesh.index), positions: Array.from(actors[k].mesh.positions),
+                            normals: Array.from(actors[k].mesh.normals), tone: actors[k].mesh.tone ? Array.from(actors[k].mesh.tone) : null});
   // The view's page reads and sets what a saved scene keeps: the camera and, per
   // structure, visibility and opacity (pystipple.web's docstring has the contract).
   stats.state = () => ({camera: stats.camera(),
