@@ -410,3 +410,23 @@ def test_the_fan_order_is_a_permutation_and_first_use_keeps_the_faces():
         if v not in seen:
             assert v == len(seen)
             seen.append(v)
+
+
+def test_the_level_of_detail_is_picked_per_frame_by_projected_error(tmp_path, browser, capsys):
+    sphere = tmp_path / "ball.ply"  # a welded mesh: its levels simplify it
+    trimesh.creation.icosphere(5).export(sphere)
+    options = ["--lod", "1", "--zoom", "0.4"]
+    out = render(sphere, tmp_path / "ball.html", *options, "--json")
+    report = json.loads(capsys.readouterr().out)
+    native_level = report["actors"][0]["lod"]["level"]
+    assert native_level > 0  # far away: a coarser level than the full mesh
+    png = render(sphere, tmp_path / "ball.png", *options)
+    page, _, _ = open_figure(browser, out)
+    lod = page.evaluate("pystippleFigure.states[0].lod")
+    assert lod["level"] == native_level and lod["epsilon_px"] == 1
+    assert agreement(shown(page), grey(png.read_bytes())) >= AGREE
+    page.locator("#view").hover()
+    for _ in range(6):  # nearer: finer levels, down to the full mesh
+        page.mouse.wheel(0, -300)
+        page.evaluate("pystippleFigure.draw()")
+    assert page.evaluate("pystippleFigure.states[0].lod.level") < native_level

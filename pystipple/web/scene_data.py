@@ -16,10 +16,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..extras import MissingExtra
 from ..geometry.feature_lines import NORMAL_SMOOTHING
 from ..render.camera import VIEWS
 from ..render.cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
+from ..render.actor import AUTO_FACES_PER_PIXEL, AUTO_LOD, AUTO_MIN_FACES
 from ..render.cube_size import CubeLevels
+from ..render.lod import DEFAULT_HYSTERESIS
 from ..render.lines import DEPTH_BIAS_PIXELS
 from ..render.styles import ROUND_DOT_MIN_PX, shader_defines, uses_texture
 from ..render.tone import ATTRIBUTE as TONE_ATTRIBUTE
@@ -28,6 +31,8 @@ from .geometry import Packer, pack_mapper
 
 if TYPE_CHECKING:
     from ..render.actor import Actor
+    from ..render.mapper import StippleMapper
+    from ..render.tone import Tone
     from ..render.renderer import Renderer
 
 # Normals the page makes from the triangles must match the native ones this closely
@@ -96,21 +101,56 @@ def _rest_texel(actor: Actor, texture_size: int) -> float | None:
     return size / texture_size
 
 
-def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
-               programs: dict[str, dict[str, str]]) -> dict[str, Any]:
-    prop = actor.property
-    mapper = actor.mapper
-    texture = prop.texture or renderer.texture
+def _mapper_geometry(mapper: StippleMapper, packer: Packer, tone: Tone | None,
+                     texel: float | None) -> dict[str, Any]:
+    """One mapper's packed geometry: positions relative to its anchor, its faces, its
+    normals where the page would not make the same from the faces, its tone from shape."""
     local = mapper.mesh.vertices[mapper.vertex_order] - mapper.anchor
     native = np.asarray(mapper.vertex_data[:, 3:], dtype=np.float64)
     made = _page_normals(local, mapper.index_data)
     agree = np.einsum("ij,ij->i", native, made)
     send_normals = len(agree) > 0 and float(agree.min()) < NORMAL_AGREEMENT
-    tone = prop.tone
     shape = mapper.tone_shape(tone) if tone is not None and tone.uses_shape else None
+    out = pack_mapper(packer, local, mapper.index_data, native if send_normals else None,
+                      shape, texel)
+    out["closed"] = bool(mapper.closed)
+    return out
+
+
+def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: Packer,
+            texel: float | None) -> dict[str, Any] | None:
+    """The levels of detail the page picks from per frame (``render.lod``), or None where
+    the native renderer would draw the full mesh only."""
+    lod = actor.property.lod
+    if lod is None or lod == "off":
+        return None
+    if lod == "auto" and actor.mapper.face_count < AUTO_MIN_FACES:
+        return None  # auto never picks a level for it
+    try:
+        chain = actor.level_chain()
+    except MissingExtra:
+        if lod == "auto":  # as natively: auto without the packages draws the full mesh
+            return None
+        raise
+    tone = actor.property.tone
+    return {"epsilon": lod, "auto_lod": AUTO_LOD, "auto_faces_per_pixel": AUTO_FACES_PER_PIXEL,
+            "hysteresis": DEFAULT_HYSTERESIS, "errors": _floats(chain.errors),
+            "faces": [int(f) for f in chain.face_counts],
+            "geometry": [None] + [_mapper_geometry(actor.level_mapper(k), packer, tone, texel)
+                                  for k in range(1, len(chain))]}
+
+
+def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
+               programs: dict[str, dict[str, str]], width: int, height: int) -> dict[str, Any]:
+    prop = actor.property
+    mapper = actor.mapper
+    texture = prop.texture or renderer.texture
+    tone = prop.tone
     material = prop.material
     lines = prop.lines
     bounds = mapper.bounds
+    texel = _rest_texel(actor, texture.size)
+    geometry = _mapper_geometry(mapper, packer, tone, texel)
     return {
         "name": actor.name, "visible": actor.visible, "style": prop.style,
         "color": _floats(prop.color), "opacity": prop.opacity,
@@ -124,16 +164,15 @@ def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
                        "fixed": prop.cube_size is not None},
         "texture_size": texture.size,
         "levels": _levels(actor, texture.size),
-        "tone": None if tone is None else {"depth": tone.depth, "shape": shape is not None},
+        "tone": None if tone is None else {"depth": tone.depth, "shape": tone.uses_shape},
         "lines": None if lines is None else {
             "silhouette": lines.silhouette, "crease_angle": lines.crease_angle,
             "width": lines.width, "color": _floats(lines.color), "through": lines.through,
             "min_length": lines.min_length,
             "radius": 0.5 * float(np.linalg.norm(bounds[1] - bounds[0]))},
         "programs": _programs(renderer, actor, programs),
-        "geometry": pack_mapper(packer, local, mapper.index_data,
-                                native if send_normals else None, shape,
-                                _rest_texel(actor, texture.size)),
+        "geometry": geometry,
+        "detail": _detail(renderer, actor, width, height, packer, texel),
     }
 
 
@@ -156,7 +195,7 @@ def figure_data(renderer: Renderer, width: int, height: int,
     textures = {}
     programs: dict[str, dict[str, str]] = {}
     packer = Packer()
-    actors = [actor_data(renderer, a, packer, programs) for a in renderer.actors]
+    actors = [actor_data(renderer, a, packer, programs, width, height) for a in renderer.actors]
     for a in renderer.actors:
         t = a.property.texture or renderer.texture
         textures[t.size] = t

@@ -167,6 +167,65 @@
   }
   const cubeOffset = (shift, size) => shift.map((a) => a - size * Math.floor(a / size));
 
+  // -- levels of detail per frame (render/lod.py) ---------------------------------------
+  function nearestDistance(eye, b) {
+    let s = 0;
+    for (let k = 0; k < 3; k++) { const d = eye[k] - Math.min(Math.max(eye[k], b[0][k]), b[1][k]); s += d * d; }
+    return Math.sqrt(s);
+  }
+  function projectedError(bounds, error) {
+    if (error <= 0) return 0;
+    if (!isFinite(error)) return Infinity;
+    if (cam.orthographic) return error * H / (2 * cam.parallel_scale);
+    const r = nearestDistance(cam.position, bounds);
+    if (!(r > error)) return Infinity;
+    const t = Math.tan(cam.view_angle * Math.PI / 360);
+    const phi = Math.atan(t * Math.hypot(1, W / H)), alpha = Math.asin(error / r);
+    if (phi + alpha >= 0.5 * Math.PI * (1 - 1e-12)) return Infinity;
+    return H / (2 * t) * (Math.tan(phi + alpha) - Math.tan(phi));
+  }
+  function coarsestWithin(errors, bounds, limit) {
+    let chosen = 0;
+    for (let k = 0; k < errors.length; k++) { if (projectedError(bounds, errors[k]) <= limit) chosen = k; else break; }
+    return chosen;
+  }
+  class LevelChoice {
+    constructor(errors, hysteresis) { this.errors = errors; this.hysteresis = hysteresis; this.current = null; this.epsilon = null; }
+    update(bounds, epsilon) {
+      if (epsilon !== this.epsilon) { this.epsilon = epsilon; this.current = null; }
+      const e = this.errors, c = this.current;
+      let index;
+      if (c !== null && projectedError(bounds, e[c]) <= epsilon)
+        index = Math.max(c, coarsestWithin(e, bounds, epsilon / this.hysteresis));
+      else index = coarsestWithin(e, bounds, epsilon);
+      this.current = index;
+      return {level: index, error_px: projectedError(bounds, e[index])};
+    }
+  }
+  function coveredPixels(bounds) {   // lod.covered_pixels
+    const m = matmul(projectionMatrix(W / H), viewMatrix());
+    let lo = [Infinity, Infinity], hi = [-Infinity, -Infinity];
+    for (const p of corners(bounds)) {
+      const c = [0, 1, 3].map((r) => m[r * 4] * p[0] + m[r * 4 + 1] * p[1] + m[r * 4 + 2] * p[2] + m[r * 4 + 3]);
+      if (c[2] <= 0) return W * H;
+      for (let k = 0; k < 2; k++) { lo[k] = Math.min(lo[k], c[k] / c[2]); hi[k] = Math.max(hi[k], c[k] / c[2]); }
+    }
+    lo = lo.map((x) => Math.min(Math.max(x, -1), 1)); hi = hi.map((x) => Math.min(Math.max(x, -1), 1));
+    return Math.max((hi[0] - lo[0]) * W / 2, 0) * Math.max((hi[1] - lo[1]) * H / 2, 0);
+  }
+  function chooseDetail(a) {   // Actor.choose_detail
+    const d = a.data.detail;
+    a.buffers = a.full; a.lod = null;
+    if (!d || !a.detail) return;
+    let epsilon = d.epsilon;
+    if (epsilon === "auto")
+      epsilon = d.faces[0] >= d.auto_faces_per_pixel * coveredPixels(a.data.bounds) ? d.auto_lod : null;
+    if (epsilon === null) return;
+    const pick = a.choice.update(a.data.bounds, epsilon);
+    a.buffers = a.detail[pick.level];
+    a.lod = {level: pick.level, faces: d.faces[pick.level], error_px: pick.error_px, epsilon_px: epsilon};
+  }
+
   // -- geometry (pystipple/web/geometry.py) -----------------------------------------------
   function bytesOf(b64) {
     const text = atob(b64), out = new Uint8Array(text.length);
@@ -474,9 +533,9 @@
 
   const actors = [];
   let texture = null;
-  function upload(mesh, a) {
+  function upload(mesh, closed) {
     const big = mesh.vertices > 65535;
-    a.buffers = {
+    return {closed: closed,
       position: buffer(gl.ARRAY_BUFFER, Float32Array.from(mesh.positions)),
       normal: buffer(gl.ARRAY_BUFFER, Float32Array.from(mesh.normals)),
       tone: mesh.tone ? buffer(gl.ARRAY_BUFFER, mesh.tone) : null,
@@ -484,8 +543,7 @@
       type: big ? gl.UNSIGNED_INT : gl.UNSIGNED_SHORT, count: mesh.index.length,
     };
   }
-  function bindMesh(program, a) {
-    const b = a.buffers;
+  function bindMesh(program, b) {
     gl.bindBuffer(gl.ARRAY_BUFFER, b.position);
     gl.enableVertexAttribArray(program.position);
     gl.vertexAttribPointer(program.position, 3, gl.FLOAT, false, 0, 0);
@@ -562,7 +620,7 @@
     }
     set(program, values);
     if (faces !== "all") { gl.enable(gl.CULL_FACE); gl.cullFace(faces === "front" ? gl.BACK : gl.FRONT); }
-    bindMesh(program, a);
+    bindMesh(program, a.buffers);
     gl.drawElements(gl.TRIANGLES, a.buffers.count, a.buffers.type, 0);
     unbindMesh(program);
     if (faces !== "all") gl.disable(gl.CULL_FACE);
@@ -610,8 +668,8 @@
       set(program, {depth_bias: 0, near_plane: cam.near, u_projection: frame.projection});
       for (const a of trans) {
         set(program, {u_modelview: columnMajor(modelview(frame.view, a))});
-        bindMesh(program, a);
-        gl.drawElements(gl.TRIANGLES, a.buffers.count, a.buffers.type, 0);
+        bindMesh(program, a.full);   // the full mesh's depth, as the native line pass
+        gl.drawElements(gl.TRIANGLES, a.full.count, a.full.type, 0);
         unbindMesh(program);
       }
       gl.colorMask(true, true, true, true);
@@ -625,8 +683,11 @@
     const view = viewMatrix();
     const frame = {view: view, projection: columnMajor(projectionMatrix(W / H)), bounds: bounds};
     const visible = actors.filter((a) => a.visible);
-    for (const a of visible) a.state = a.levels.update(worldPerPixel(a.anchor, H));
-    stats.states = visible.map((a) => Object.assign({name: a.data.name}, a.state));
+    for (const a of visible) {
+      a.state = a.levels.update(worldPerPixel(a.anchor, H));
+      chooseDetail(a);
+    }
+    stats.states = visible.map((a) => Object.assign({name: a.data.name, lod: a.lod}, a.state));
     stats.lines = [];
     gl.viewport(0, 0, W, H);
     gl.clearColor(data.background[0], data.background[1], data.background[2], 1);
@@ -634,7 +695,7 @@
     gl.enable(gl.DEPTH_TEST); gl.depthFunc(gl.LESS); gl.disable(gl.BLEND); gl.disable(gl.CULL_FACE);
     gl.depthMask(true); gl.frontFace(gl.CCW);
     const opaque = visible.filter((a) => !translucent(a)), trans = visible.filter(translucent);
-    for (const a of opaque) drawSurface(a, frame, a.data.closed ? "front" : "all");
+    for (const a of opaque) drawSurface(a, frame, a.buffers.closed ? "front" : "all");
     const lined = !stats.plain && visible.some((a) => a.data.lines);
     if (lined) linePass(frame, opaque, [], false);
     if (trans.length) {
@@ -822,7 +883,15 @@
       const all = await inflate(section(data.bytes.payload));
       const texts = JSON.parse(new TextDecoder().decode(all.subarray(data.shaders.offset, data.shaders.offset + data.shaders.length)));
       data.programs = texts.programs; data.line_program = texts.line_program;
-      actors.forEach((a) => { a.mesh = decodeActor(all, a.data.geometry); upload(a.mesh, a); });
+      actors.forEach((a) => {
+        a.mesh = decodeActor(all, a.data.geometry);   // the full mesh: its lines, as natively
+        a.full = a.buffers = upload(a.mesh, a.data.geometry.closed);
+        const d = a.data.detail;
+        if (d) {
+          a.detail = [a.full].concat(d.geometry.slice(1).map((g) => upload(decodeActor(all, g), g.closed)));
+          a.choice = new LevelChoice(d.errors, d.hysteresis);
+        }
+      });
       texture = gl.createTexture();
       gl.bindTexture(gl.TEXTURE_2D, texture);
       gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
