@@ -430,3 +430,31 @@ def test_the_level_of_detail_is_picked_per_frame_by_projected_error(tmp_path, br
         page.mouse.wheel(0, -300)
         page.evaluate("pystippleFigure.draw()")
     assert page.evaluate("pystippleFigure.states[0].lod.level") < native_level
+
+
+def red_pixels(rgb):
+    x = np.asarray(rgb, dtype=np.int16)
+    return (x[..., 0] > 150) & (x[..., 1] < 80) & (x[..., 2] < 80)
+
+
+def test_silhouettes_creases_and_suggestive_contours_lie_where_render_draws_them(
+        tmp_path, browser):
+    from scipy.ndimage import binary_dilation
+
+    ring = tmp_path / "ring.ply"
+    trimesh.creation.torus(1.0, 0.45, major_sections=24, minor_sections=10).export(ring)
+    options = ["--style", "shade", "--lines", "silhouette,crease,suggestive",
+               "--crease-angle", "30", "--line-color", "1,0,0", "--elevation", "35"]
+    html_path = render(ring, tmp_path / "ring.html", *options)
+    png = render(ring, tmp_path / "ring.png", *options)
+    page, _, _ = open_figure(browser, html_path)
+    kinds = {kind: n for _, kind, n in page.evaluate("pystippleFigure.lines")}
+    assert set(kinds) == {"silhouette", "crease", "suggestive"} and min(kinds.values()) > 0
+    data = page.evaluate("document.getElementById('view').toDataURL('image/png')")
+    drawn = red_pixels(Image.open(io.BytesIO(base64.b64decode(data.split(",")[1]))).convert("RGB"))
+    native = red_pixels(Image.open(png).convert("RGB"))
+    assert native.sum() > 200 and drawn.sum() > 0.5 * native.sum()
+    # each picture's line pixels lie within a pixel of the other's (WebGL's lines are
+    # one pixel wide, with discs of the line's width at their ends: a little thinner)
+    assert (drawn & binary_dilation(native)).sum() >= 0.95 * drawn.sum()
+    assert (native & binary_dilation(drawn)).sum() >= 0.90 * native.sum()

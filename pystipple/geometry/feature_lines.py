@@ -248,8 +248,11 @@ def suggestive_values(vertices, normals, tensors, eye=None, direction=None):
     return normal_curvature(tensors, w), w, view
 
 
+SUGGESTIVE_MIN_COSINE = 0.1  # faces turned further from the viewer get no suggestive lines
+
+
 def suggestive_contours(vertices, faces, normals, edges, tensors, eye=None, direction=None,
-                        min_derivative=0.0, min_cosine=0.1, scale=1.0):
+                        min_derivative=0.0, min_cosine=SUGGESTIVE_MIN_COSINE, scale=1.0):
     """The suggestive contours seen from ``eye`` (or along ``direction``).
 
     Kept where the face is front-facing by at least ``min_cosine`` (n . view)
@@ -404,6 +407,7 @@ def chains(level_set, min_length=0.0, step=0.0):
 # radius 14 voxels the raw contour breaks into ~40 loops per view, after 6
 # rounds into exactly one (bench/lines.py measures it).
 NORMAL_SMOOTHING = 8
+CURVATURE_SMOOTHING = 2  # rounds of averaging the curvature tensors
 
 
 def smooth_normals(normals, edges, rounds):
@@ -430,7 +434,8 @@ class FeatureGeometry:
     """What the lines of one mesh need, computed once: edges, outward (smoothed) normals,
     creases, curvature tensors (only when asked for)."""
 
-    def __init__(self, mesh, smoothing=2, normal_smoothing=NORMAL_SMOOTHING, cache=None):
+    def __init__(self, mesh, smoothing=CURVATURE_SMOOTHING, normal_smoothing=NORMAL_SMOOTHING,
+                 cache=None):
         given, mesh = mesh, welded(mesh)
         self._start(mesh, smoothing, normal_smoothing, cache)
         self._welded_from = given if mesh is not given else None

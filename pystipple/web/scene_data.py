@@ -17,7 +17,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..extras import MissingExtra
-from ..geometry.feature_lines import NORMAL_SMOOTHING
+from ..geometry.feature_lines import (CURVATURE_SMOOTHING, NORMAL_SMOOTHING,
+                                       SUGGESTIVE_MIN_COSINE)
 from ..render.camera import VIEWS
 from ..render.cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
 from ..render.actor import AUTO_FACES_PER_PIXEL, AUTO_LOD, AUTO_MIN_FACES
@@ -167,6 +168,7 @@ def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
         "tone": None if tone is None else {"depth": tone.depth, "shape": tone.uses_shape},
         "lines": None if lines is None else {
             "silhouette": lines.silhouette, "crease_angle": lines.crease_angle,
+            "suggestive": lines.suggestive,
             "width": lines.width, "color": _floats(lines.color), "through": lines.through,
             "min_length": lines.min_length,
             "radius": 0.5 * float(np.linalg.norm(bounds[1] - bounds[0]))},
@@ -218,7 +220,9 @@ def figure_data(renderer: Renderer, width: int, height: int,
         "constants": {"min_intensity": MIN_INTENSITY, "tone_tolerance": TONE_TOLERANCE,
                       "round_dot_min_px": ROUND_DOT_MIN_PX,
                       "depth_bias_pixels": DEPTH_BIAS_PIXELS,
-                      "tone_attribute": TONE_ATTRIBUTE, "normal_smoothing": NORMAL_SMOOTHING},
+                      "tone_attribute": TONE_ATTRIBUTE, "normal_smoothing": NORMAL_SMOOTHING,
+                      "curvature_smoothing": CURVATURE_SMOOTHING,
+                      "suggestive_min_cosine": SUGGESTIVE_MIN_COSINE},
         "shaders": packer.add(shader_text.encode("ascii")),
         "actors": actors,
         "labels": list(labels or []),

@@ -411,10 +411,14 @@
         if (l > 0) { nrm[q] = sum[q] / l; nrm[q + 1] = sum[q + 1] / l; nrm[q + 2] = sum[q + 2] / l; }
       }
     }
-    return {positions: Float64Array.from(pos), normals: nrm, index: index, vertices: m};
+    let lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    for (let v = 0; v < m; v++) for (let k = 0; k < 3; k++) { lo[k] = Math.min(lo[k], pos[3 * v + k]); hi[k] = Math.max(hi[k], pos[3 * v + k]); }
+    const diagonal = m ? norm(sub(hi, lo)) : 0;
+    return {positions: Float64Array.from(pos), normals: nrm, index: index, vertices: m, ei: ei, ej: ej,
+            scale: diagonal > 0 ? diagonal : 1};
   }
-  function silhouette(mesh, actor, perPixel) {
-    const pos = mesh.positions, nrm = mesh.normals, n = mesh.vertices, idx = mesh.index;
+  function silhouette(mesh, actor, perPixel) {   // g = n . (p - eye), or n . direction
+    const pos = mesh.positions, nrm = mesh.normals, n = mesh.vertices;
     const g = new Float64Array(n);
     if (cam.orthographic) {
       const d = dop();
@@ -423,6 +427,12 @@
       const e = sub(cam.position, actor.anchor);
       for (let v = 0; v < n; v++) g[v] = nrm[3 * v] * (pos[3 * v] - e[0]) + nrm[3 * v + 1] * (pos[3 * v + 1] - e[1]) + nrm[3 * v + 2] * (pos[3 * v + 2] - e[2]);
     }
+    return zeroSet(mesh, g, null, actor.data.lines.min_length * perPixel);
+  }
+  // The zero set of per-vertex g, linear in each face (0 counts as positive), on the
+  // faces keep allows (null: all), less the pieces shorter than shortest.
+  function zeroSet(mesh, g, keep, shortest) {
+    const pos = mesh.positions, n = mesh.vertices, idx = mesh.index;
     const pointOf = new Map(), points = [], segs = [];
     const crossing = (a, b) => {   // the same point from both faces of an edge
       if (a > b) { const t = a; a = b; b = t; }
@@ -437,6 +447,7 @@
       return k;
     };
     for (let t = 0; t < idx.length; t += 3) {
+      if (keep && !keep[t / 3]) continue;
       const i = idx[t], j = idx[t + 1], k = idx[t + 2];
       const pi = g[i] >= 0, pj = g[j] >= 0, pk = g[k] >= 0;
       if (pi === pj && pj === pk) continue;
@@ -453,13 +464,117 @@
     for (let s = 0; s < segs.length; s += 2) { const a = find(segs[s]), b = find(segs[s + 1]); if (a !== b) parent[a] = b; }
     const length = new Map();
     for (let s = 0; s < segs.length; s += 2) { const r = find(segs[s]); length.set(r, (length.get(r) || 0) + segLength(s)); }
-    const shortest = actor.data.lines.min_length * perPixel;
     const out = [];
     for (let s = 0; s < segs.length; s += 2) {
       if (length.get(find(segs[s])) < shortest) continue;
       for (const e of [segs[s], segs[s + 1]]) out.push(points[3 * e], points[3 * e + 1], points[3 * e + 2]);
     }
     return new Float32Array(out);
+  }
+  // Curvature tensors (geometry/curvature.py): per vertex the least-squares shape operator
+  // of how the normal turns along its edges, in a tangent basis, then smoothed.
+  function tangentBasis(n) {
+    const helper = Math.abs(n[0]) < 0.9 ? [1, 0, 0] : [0, 1, 0];
+    let t1 = cross(n, helper);
+    const l = norm(t1);
+    t1 = l > 0 ? mul(t1, 1 / l) : [1, 0, 0];
+    return [t1, cross(n, t1)];
+  }
+  function curvatureTensors(lm, rounds) {
+    const m = lm.vertices, p = lm.positions, nr = lm.normals;
+    const at = (a, v) => [a[3 * v], a[3 * v + 1], a[3 * v + 2]];
+    const basis = [];
+    for (let v = 0; v < m; v++) basis.push(tangentBasis(at(nr, v)));
+    const ata = new Float64Array(6 * m), atb = new Float64Array(3 * m);   // ata: 00 01 11 12 22 (02 = 0), trace
+    for (let e = 0; e < lm.ei.length; e++) for (const [s0, s1] of [[lm.ei[e], lm.ej[e]], [lm.ej[e], lm.ei[e]]]) {
+      const d = sub(at(p, s1), at(p, s0)), dn = sub(at(nr, s1), at(nr, s0)), l2 = dot(d, d);
+      if (!(l2 > 0)) continue;
+      const w = 1 / l2, [t1, t2] = basis[s0];
+      const e1 = dot(d, t1), e2 = dot(d, t2), d1 = dot(dn, t1), d2 = dot(dn, t2);
+      const q = 6 * s0;
+      ata[q] += w * e1 * e1; ata[q + 1] += w * e1 * e2; ata[q + 2] += w * (e1 * e1 + e2 * e2);
+      ata[q + 3] += w * e1 * e2; ata[q + 4] += w * e2 * e2;
+      atb[3 * s0] += w * e1 * d1; atb[3 * s0 + 1] += w * (e2 * d1 + e1 * d2); atb[3 * s0 + 2] += w * e2 * d2;
+    }
+    let flat = new Float64Array(9 * m);
+    for (let v = 0; v < m; v++) {
+      const q = 6 * v, ridge = 1e-9 * (ata[q] + ata[q + 2] + ata[q + 4]) + 1e-300;
+      const A = [[ata[q] + ridge, ata[q + 1], 0], [ata[q + 1], ata[q + 2] + ridge, ata[q + 3]], [0, ata[q + 3], ata[q + 4] + ridge]];
+      const x = solve3(A, [atb[3 * v], atb[3 * v + 1], atb[3 * v + 2]]);
+      const [t1, t2] = basis[v];
+      for (let r = 0; r < 3; r++) for (let c = 0; c < 3; c++)
+        flat[9 * v + 3 * r + c] = x[0] * t1[r] * t1[c] + x[1] * (t1[r] * t2[c] + t2[r] * t1[c]) + x[2] * t2[r] * t2[c];
+    }
+    const degree = new Float64Array(m);
+    for (let e = 0; e < lm.ei.length; e++) { degree[lm.ei[e]] += 1; degree[lm.ej[e]] += 1; }
+    for (let round = 0; round < rounds; round++) {
+      const sum = Float64Array.from(flat);
+      for (let e = 0; e < lm.ei.length; e++) {
+        const a = 9 * lm.ei[e], b = 9 * lm.ej[e];
+        for (let k = 0; k < 9; k++) { sum[a + k] += flat[b + k]; sum[b + k] += flat[a + k]; }
+      }
+      for (let v = 0; v < m; v++) {   // averaged, then P T P with P = I - n n^T
+        const n = at(nr, v), T = [], P = [];
+        for (let r = 0; r < 3; r++) for (let c = 0; c < 3; c++) {
+          T.push(sum[9 * v + 3 * r + c] / (1 + degree[v]));
+          P.push((r === c ? 1 : 0) - n[r] * n[c]);
+        }
+        const PT = mul33(P, T), out = mul33(PT, P);
+        for (let k = 0; k < 9; k++) flat[9 * v + k] = out[k];
+      }
+    }
+    return flat;
+  }
+  function mul33(a, b) {
+    const o = new Array(9).fill(0);
+    for (let r = 0; r < 3; r++) for (let c = 0; c < 3; c++) for (let k = 0; k < 3; k++) o[3 * r + c] += a[3 * r + k] * b[3 * k + c];
+    return o;
+  }
+  function solve3(A, b) {   // Gaussian elimination with partial pivoting
+    const M = A.map((row, r) => row.concat([b[r]]));
+    for (let c = 0; c < 3; c++) {
+      let best = c;
+      for (let r = c + 1; r < 3; r++) if (Math.abs(M[r][c]) > Math.abs(M[best][c])) best = r;
+      [M[c], M[best]] = [M[best], M[c]];
+      for (let r = c + 1; r < 3; r++) { const f = M[r][c] / M[c][c]; for (let k = c; k < 4; k++) M[r][k] -= f * M[c][k]; }
+    }
+    const x = [0, 0, 0];
+    for (let r = 2; r >= 0; r--) { let t = M[r][3]; for (let k = r + 1; k < 3; k++) t -= M[r][k] * x[k]; x[r] = t / M[r][r]; }
+    return x;
+  }
+  // Suggestive contours (feature_lines.suggestive_contours): zeros of the radial curvature
+  // where it grows towards the viewer, on faces that face the viewer.
+  function suggestive(lm, actor, perPixel) {
+    if (!lm.tensors) lm.tensors = curvatureTensors(lm, C.curvature_smoothing);
+    const m = lm.vertices, p = lm.positions, nr = lm.normals, T = lm.tensors, idx = lm.index;
+    const kr = new Float64Array(m), w = new Float64Array(3 * m), view = new Float64Array(3 * m);
+    const eye = sub(cam.position, actor.anchor), d = dop();
+    for (let v = 0; v < m; v++) {
+      const q = 3 * v;
+      const vw = cam.orthographic ? [-d[0], -d[1], -d[2]] : [eye[0] - p[q], eye[1] - p[q + 1], eye[2] - p[q + 2]];
+      const n = [nr[q], nr[q + 1], nr[q + 2]], along = dot(vw, n);
+      const t = [vw[0] - along * n[0], vw[1] - along * n[1], vw[2] - along * n[2]], l2 = dot(t, t);
+      let quad = 0;
+      for (let r = 0; r < 3; r++) for (let c = 0; c < 3; c++) quad += t[r] * T[9 * v + 3 * r + c] * t[c];
+      kr[v] = l2 > 0 ? quad / l2 : 0;
+      for (let k = 0; k < 3; k++) { w[q + k] = t[k]; view[q + k] = vw[k]; }
+    }
+    const faces = idx.length / 3, keep = new Uint8Array(faces);
+    for (let f = 0; f < faces; f++) {
+      const c = [idx[3 * f], idx[3 * f + 1], idx[3 * f + 2]];
+      const sign = c.map((v) => kr[v] >= 0);
+      if (sign[0] === sign[1] && sign[1] === sign[2]) continue;
+      const P = c.map((v) => [p[3 * v], p[3 * v + 1], p[3 * v + 2]]);
+      const normal = cross(sub(P[1], P[0]), sub(P[2], P[0])), n2 = dot(normal, normal);
+      let grad = [0, 0, 0];
+      if (n2 > 0) for (let k = 0; k < 3; k++) grad = add(grad, mul(cross(normal, sub(P[(k + 2) % 3], P[(k + 1) % 3])), kr[c[k]] / n2));
+      const mean = (a) => [0, 1, 2].map((k) => (a[3 * c[0] + k] + a[3 * c[1] + k] + a[3 * c[2] + k]) / 3);
+      const wf = mean(w), vf = mean(view), nf = mean(nr), wl = norm(wf);
+      const cosine = dot(nf, vf) / Math.max(norm(nf) * norm(vf), 1e-300);
+      const derivative = dot(grad, wf) / Math.max(wl, 1e-300);
+      keep[f] = cosine > C.suggestive_min_cosine && derivative * lm.scale * lm.scale > 0 && wl > 0 ? 1 : 0;
+    }
+    return zeroSet(lm, kr, keep, actor.data.lines.min_length * perPixel);
   }
   function creases(mesh, angle) {
     const pos = mesh.positions, idx = mesh.index, n = mesh.vertices, faces = idx.length / 3;
@@ -634,6 +749,7 @@
     const kinds = [];
     if (!a.lineMesh) a.lineMesh = lineMesh(a.mesh);
     if (l.silhouette) kinds.push(["silhouette", silhouette(a.lineMesh, a, perPixel)]);
+    if (l.suggestive) kinds.push(["suggestive", suggestive(a.lineMesh, a, perPixel)]);
     if (l.crease_angle !== null) {
       if (!a.creases) a.creases = creases(a.lineMesh, l.crease_angle);
       kinds.push(["crease", a.creases]);
