@@ -458,3 +458,15 @@ def test_silhouettes_creases_and_suggestive_contours_lie_where_render_draws_them
     # one pixel wide, with discs of the line's width at their ends: a little thinner)
     assert (drawn & binary_dilation(native)).sum() >= 0.95 * drawn.sum()
     assert (native & binary_dilation(drawn)).sum() >= 0.90 * native.sum()
+
+
+@pytest.mark.parametrize("options", [
+    ["--ortho"], ["--tone", "ao,curvature,depth"], ["--dots", "round", "--texture-screen-size", "96"],
+    ["--style", "color-stipple", "--opacity", "0.5", "--color", "0.8,0.4,0.3", "--hit", "bisector"]])
+def test_the_options_render_takes_draw_the_same_in_the_page(tmp_path, browser, options):
+    ring = tmp_path / "ring.ply"
+    trimesh.creation.torus(1.0, 0.4, major_sections=32, minor_sections=16).export(ring)
+    page, _, messages = open_figure(browser, render(ring, tmp_path / "ring.html", *options))
+    assert [m for m in messages if m[0] in ("error", "pageerror")] == []
+    native = grey(render(ring, tmp_path / "ring.png", *options).read_bytes())
+    assert agreement(shown(page), native) >= AGREE
