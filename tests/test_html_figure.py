@@ -94,9 +94,19 @@ def open_figure(browser, path):
     page.on("console", lambda m: messages.append((m.type, m.text)))
     page.on("pageerror", lambda e: messages.append(("pageerror", str(e))))
     page.goto(url)
-    page.wait_for_function("window.pystippleFigure && (pystippleFigure.frames >= 1 || "
-                           "pystippleFigure.mode === 'fallback')", timeout=60000)
+    wait_until(page, "window.pystippleFigure !== undefined && (pystippleFigure.frames >= 1 || "
+               "pystippleFigure.mode === 'fallback')", timeout=60.0)
     return page, requests, messages
+
+
+def wait_until(page, expression, timeout=20.0):
+    """Poll ``expression`` (the page's CSP refuses wait_for_function's eval once running)."""
+    import time
+
+    end = time.monotonic() + timeout
+    while not page.evaluate(expression):
+        assert time.monotonic() < end, f"timed out waiting for {expression}"
+        page.wait_for_timeout(50)
 
 
 def shown(page):
@@ -207,8 +217,6 @@ def test_a_drag_turns_the_picture_and_the_dots_stay_on_the_surface(files, browse
         page.mouse.move(x + 3 * k, y + k)
         page.wait_for_timeout(20)
     page.mouse.up()
-    frames = page.evaluate("pystippleFigure.frames")
-    page.wait_for_function(f"pystippleFigure.frames >= {frames}")
     page.evaluate("pystippleFigure.draw()")
     after = shown(page)
     moved_camera = page.evaluate("pystippleFigure.camera()")
@@ -271,7 +279,7 @@ def test_without_webgl_the_rest_picture_shows_with_one_line_saying_why(files, pl
         executable_path=CHROMIUM, args=["--no-sandbox", "--disable-webgl", "--disable-3d-apis"])
     try:
         page, requests, messages = open_figure(browser, files["scene_html"])
-        page.wait_for_function("pystippleFigure.restShown === true", timeout=20000)
+        wait_until(page, "pystippleFigure.restShown === true")
         assert page.evaluate("pystippleFigure.mode") == "fallback"
         note = page.locator("#note")
         assert note.is_visible()
@@ -470,3 +478,22 @@ def test_the_options_render_takes_draw_the_same_in_the_page(tmp_path, browser, o
     assert [m for m in messages if m[0] in ("error", "pageerror")] == []
     native = grey(render(ring, tmp_path / "ring.png", *options).read_bytes())
     assert agreement(shown(page), native) >= AGREE
+
+
+def test_a_lost_context_shows_the_rest_picture_with_one_line(files, browser):
+    page, _, _ = open_figure(browser, files["sphere_html"])
+    page.evaluate("document.getElementById('view').getContext('webgl')"
+                  ".getExtension('WEBGL_lose_context').loseContext()")
+    wait_until(page, "pystippleFigure.restShown === true")
+    assert "context was lost" in page.locator("#note").text_content()
+    assert agreement(shown(page), grey(files["sphere_png"].read_bytes())) >= 0.999
+
+
+def test_the_download_control_saves_the_view_as_png(files, browser):
+    page, _, _ = open_figure(browser, files["scene_html"])
+    page.evaluate("pystippleFigure.turn(20)")
+    with page.expect_download() as caught:
+        page.locator("#download").click()
+    saved = grey(open(caught.value.path(), "rb").read())
+    np.testing.assert_array_equal(saved, shown(page))
+    assert agreement(saved, grey(files["scene_png"].read_bytes())) < 0.97  # the turned view
