@@ -125,15 +125,20 @@ def page_parts(path):
     text = path.read_bytes().decode("latin-1")
     data = json.loads(text.split('id="figure-data">', 1)[1].split("</script>", 1)[0])
     raw = text.split('id="figure-bytes">', 1)[1].split("</script>", 1)[0].encode("latin-1")
+    return data, unescape(raw)
+
+
+def unescape(raw):
+    """Byte text's bytes: "=" and the byte plus 64 for the escaped ones."""
     out, k = bytearray(), 0
-    while k < len(raw):  # "=" and the byte plus 64 for the escaped ones
+    while k < len(raw):
         if raw[k] == 0x3D:
             out.append((raw[k + 1] - 64) & 255)
             k += 2
         else:
             out.append(raw[k])
             k += 1
-    return data, bytes(out)
+    return bytes(out)
 
 
 def embedded(path, name):
@@ -317,15 +322,7 @@ def test_byte_text_keeps_every_byte_and_nothing_the_parser_would_change():
     raw = text.encode("latin-1")
     assert not set(raw) & {0x00, 0x0D, 0x3C}  # NUL, CR, "<" never reach the page
     assert len(raw) == len(data) + sum(data.count(b) for b in (b"\0", b"\r", b"<", b"="))
-    out, k = bytearray(), 0
-    while k < len(raw):
-        if raw[k] == 0x3D:
-            out.append((raw[k + 1] - 64) & 255)
-            k += 2
-        else:
-            out.append(raw[k])
-            k += 1
-    assert bytes(out) == data
+    assert unescape(raw) == data
 
 
 def test_the_position_grid_follows_the_texel_at_rest():

@@ -1,23 +1,20 @@
-"""Compact geometry for the page: quantized positions, coded indices, 8-bit tone.
+"""Compact geometry for the page: quantized positions, coded triangles, 8-bit tone.
 
 In the spirit of meshoptimizer's codecs (MIT licence; no code of it is used):
-- positions relative to the mapper's float64 anchor (the page's uniforms carry
-  the anchor and the cube offsets, worked out in float64 in JavaScript), on a
-  grid of ``POSITION_BITS`` bits per axis over the mesh's box, each vertex coded
-  as the difference from the previous one in draw order (the mapper's order is
-  local), zigzagged and split into byte planes;
-- normals are not sent: the page makes them from the drawn triangles exactly as
-  ``geometry.mesh.vertex_normals`` does (area-weighted, the native normals of
-  every mesh whose normals come from its faces; others are sent as octahedral
-  16-bit pairs);
-- indices: each is coded as how far it lies below the next vertex not used yet
-  (the mapper numbers vertices in order of first use, so a new one codes as 0
-  and the corners shared with recent triangles as small numbers), as LEB128
-  varints;
+- faces in fan order (``fan_order``) and vertices numbered by first use;
+- positions relative to the mapper's float64 anchor, on a grid per axis whose
+  step is a fraction of a texel at rest (``position_bits``), each vertex
+  predicted by the parallelogram across the edge its triangle shares (else the
+  previous vertex), the residuals zigzagged and split into byte planes;
+- triangles as one byte where they share a recent edge (an edge FIFO and a
+  vertex FIFO), else a marker and three varints (``code_triangles``);
+- normals are not sent where the page makes the same from the faces
+  (area-weighted, as ``geometry.mesh.vertex_normals``); else octahedral 16-bit
+  pairs;
 - tone from shape: one byte per vertex over the actor's own range.
 All arrays go into one buffer, deflated (the page inflates it with the
 browser's ``DecompressionStream("deflate-raw")``); ``page`` embeds it as
-byte text.
+byte text.  ``static/figure.js`` decodes it.
 """
 
 from __future__ import annotations
@@ -68,26 +65,6 @@ class Packer:
 def zigzag(values: np.ndarray) -> np.ndarray:
     v = values.astype(np.int64)
     return ((v << 1) ^ (v >> 63)).astype(np.uint64)
-
-
-def varints(values: np.ndarray) -> bytes:
-    """LEB128 of non-negative integers (< 2**35), vectorised."""
-    v = np.asarray(values, dtype=np.uint64)
-    out = []
-    more = np.ones(len(v), dtype=bool)
-    rest = v.copy()
-    groups = []
-    for _ in range(5):
-        byte = (rest & np.uint64(0x7F)).astype(np.uint8)
-        rest = rest >> np.uint64(7)
-        cont = rest > 0
-        groups.append((byte | (cont.astype(np.uint8) << 7), more.copy()))
-        more &= cont
-    # interleave: for each value its bytes in order, only those present
-    present = np.stack([g[1] for g in groups], axis=1)
-    data = np.stack([g[0] for g in groups], axis=1)
-    out = data[present]
-    return out.tobytes()
 
 
 def quantized_positions(local: np.ndarray, bits: int = POSITION_BITS):
@@ -148,8 +125,9 @@ def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray]:
         vertices += 1
         return 15
 
-    def explicit(v: int) -> None:
-        z = (nxt - v) << 1 if nxt >= v else ((v - nxt) << 1) - 1
+    def explicit(v: int, base: int) -> None:
+        """``v`` as a zigzagged LEB128 varint of how far it lies below ``base``."""
+        z = (base - v) << 1 if base >= v else ((v - base) << 1) - 1
         while True:
             byte = z & 0x7F
             z >>= 7
@@ -172,24 +150,16 @@ def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray]:
             code = corner(c)
             out.append((e << 4) | code)
             if code == 15:
-                explicit(c)
+                explicit(c, nxt)
             if was_next:
                 predict[c] = (a, b, opposite)
             new_edges = ((b, c, a), (c, a, b))
         else:
             out.append(NO_EDGE)
-            for v in t:
+            for v in t:  # three explicit varints, against the counter before each corner
                 before = nxt
                 corner(v)
-                explicit(v) if False else None
-                # three explicit varints, against the counter before each corner
-                z = (before - v) << 1 if before >= v else ((v - before) << 1) - 1
-                while True:
-                    byte = z & 0x7F
-                    z >>= 7
-                    out.append(byte | (0x80 if z else 0))
-                    if not z:
-                        break
+                explicit(v, before)
             a, b, c = t
             new_edges = ((a, b, c), (b, c, a), (c, a, b))
         for x, y, o in new_edges:
