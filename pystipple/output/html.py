@@ -22,17 +22,16 @@ def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, h
     Returns
     -------
     dict
-        ``faces``, ``bytes``, ``bytes_per_triangle``, ``geometry_bytes`` and
+        ``faces``, ``bytes``, ``bytes_per_triangle``, ``payload_bytes`` and
         ``gl_renderer`` (the GL that drew the rest picture).
 
     Examples
     --------
-    >>> import pystipple as ps, trimesh
-    >>> from pystipple.geometry.mesh_files import from_trimesh
-    >>> r = ps.Renderer(); r.add_actor(ps.Actor(from_trimesh(trimesh.creation.box())))
-    >>> r.reset_camera()
-    >>> write_figure("box.html", r, 128, 128)["faces"]  # doctest: +SKIP
-    12
+    >>> from pystipple.scene.pipeline import build_renderer
+    >>> renderer = build_renderer("scenes/kidney.toml")  # doctest: +SKIP
+    >>> facts = write_figure("kidney.html", renderer, 512, 512)  # doctest: +SKIP
+    >>> facts["bytes_per_triangle"] < 4  # doctest: +SKIP
+    True
     """
     from ..render.gl.tiled import render_tiled
     from ..render.gl.window import OffscreenWindow
