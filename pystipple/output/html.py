@@ -30,8 +30,8 @@ def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, h
     >>> from pystipple.scene.pipeline import build_renderer
     >>> renderer = build_renderer("scenes/kidney.toml")  # doctest: +SKIP
     >>> facts = write_figure("kidney.html", renderer, 512, 512)  # doctest: +SKIP
-    >>> facts["bytes_per_triangle"] < 4  # doctest: +SKIP
-    True
+    >>> facts["faces"]  # doctest: +SKIP
+    30000
     """
     from ..render.gl.tiled import render_tiled
     from ..render.gl.window import OffscreenWindow
