@@ -341,8 +341,8 @@ def test_the_position_grid_follows_the_texel_at_rest():
 
 def stiff_mesh():
     """A grid far from the origin with the cases a codec trips on: a zero-area triangle,
-    an edge of three faces, a corner used twice in one face's neighbourhood, a vertex
-    no face uses, and tiny triangles."""
+    an edge of three faces, a vertex no face uses, a sliver, and vertices that share a
+    position with others but not their normals (as an STL's)."""
     from pystipple.geometry.mesh import Mesh
 
     n = 12
@@ -355,10 +355,11 @@ def stiff_mesh():
             faces += [[a, a + 1, a + n + 1], [a, a + n + 1, a + n]]
     extra = len(grid)
     points = np.vstack([grid, [[0.5, 0.5, 0.5], [0.25, 0.25, 0.25], [9.0, 9.0, 9.0],
-                               [0.0, 1e-7, 0.0]]])
+                               [0.0, 1e-7, 0.0]], grid[n + 1:n + 3]])
     faces += [[0, 1, extra],            # a third face on edge 0-1: non-manifold
               [2, 2 + 1, 2],            # zero area: a corner repeated
-              [0, extra + 3, 1]]        # a sliver 1e-7 wide
+              [0, extra + 3, 1],        # a sliver 1e-7 wide
+              [extra + 4, extra + 5, 2 * n + 2]]  # corners at the grid's positions, apart
     return Mesh(points + 2.0e5, np.array(faces), name="stiff")
 
 
@@ -374,6 +375,7 @@ def test_the_decoded_geometry_is_the_native_mesh(tmp_path, browser):
     page_text, facts = figure_page(renderer, W, H, np.full((H, W, 3), 255, np.uint8))
     path = tmp_path / "stiff.html"
     path.write_bytes(page_text.encode("latin-1"))
+    assert "splits" in page_parts(path)[0]["actors"][0]["geometry"]  # shared positions coded once
     page, _, messages = open_figure(browser, path)
     assert page.evaluate("pystippleFigure.errors") == []
     got = page.evaluate("pystippleFigure.geometry(0)")

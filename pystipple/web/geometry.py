@@ -91,7 +91,7 @@ VERTICES = 16  # vertex FIFO: a corner coded by a recent vertex (1..14), 15 = ex
 NO_EDGE = 0xFF
 
 
-def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray]:
+def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray, np.ndarray]:
     """Triangles as codes (meshoptimizer's idea of an edge and a vertex FIFO) and the
     parallelogram prediction of each vertex's position.
 
@@ -101,11 +101,13 @@ def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray]:
     turned (winding kept) to start on that edge.  Any other triangle is ``NO_EDGE``
     and three varints.  Returns (codes, (N, 3) int64 [a, b, opposite] per vertex:
     a new vertex across edge a-b from ``opposite`` is predicted at a + b - opposite;
-    -1 rows: the previous vertex).  ``static/figure.js`` decodes the same way."""
+    -1 rows: the previous vertex; (M,) the turn of each face: the page's corners are
+    the face's from that one on).  ``static/figure.js`` decodes the same way."""
     tris = np.asarray(indices, dtype=np.int64).reshape(-1, 3).tolist()
     n = (max(max(t) for t in tris) + 1) if tris else 0
     predict = np.full((n, 3), -1, dtype=np.int64)
     out = bytearray()
+    turns = np.zeros(len(tris), dtype=np.int64)
     edge_at: dict[tuple[int, int], tuple[int, int]] = {}  # (x, y) -> (stamp, opposite)
     vertex_at: dict[int, int] = {}
     edges = vertices = 0
@@ -135,7 +137,7 @@ def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray]:
             if not z:
                 return
 
-    for t in tris:
+    for face, t in enumerate(tris):
         found = None
         for r in range(3):
             a, b = t[r], t[(r + 1) % 3]
@@ -145,6 +147,7 @@ def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray]:
                 break
         if found is not None:
             r, e, opposite = found
+            turns[face] = r
             a, b, c = t[r], t[(r + 1) % 3], t[(r + 2) % 3]
             was_next = c == nxt
             code = corner(c)
@@ -165,7 +168,7 @@ def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray]:
         for x, y, o in new_edges:
             edge_at[(x, y)] = (edges, o)
             edges += 1
-    return bytes(out), predict
+    return bytes(out), predict, turns
 
 
 def predicted_residuals(codes: np.ndarray, predict: np.ndarray) -> np.ndarray:
@@ -271,25 +274,80 @@ def first_use(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndar
     return new[flat].reshape(-1, 3), old
 
 
+MAX_COPIES = 254  # copies of one position the split codes can name (a byte, 0: new)
+
+
+def welded_faces(local: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """(faces on the distinct positions, the first vertex of each position) where some
+    used vertices share a position (an STL: each face its own corners) and no position
+    is shared more than ``MAX_COPIES`` times; else None."""
+    used = np.unique(faces)
+    _, first, inverse, counts = np.unique(np.asarray(local)[used], axis=0, return_index=True,
+                                          return_inverse=True, return_counts=True)
+    if len(first) == len(used) or counts.max() > MAX_COPIES:
+        return None
+    of = np.full(len(local), -1, dtype=np.int64)
+    of[used] = inverse.reshape(-1)
+    return of[faces], used[first]
+
+
+def split_codes(corners: np.ndarray, welded: np.ndarray) -> tuple[bytes, np.ndarray]:
+    """Per corner (page order), which drawn vertex of its position it is: 0 a new one
+    (numbered next), k the k-th made for that position.  Returns (codes, the drawn
+    vertex behind each page vertex)."""
+    made: dict[int, list[int]] = {}
+    out = bytearray()
+    order: list[int] = []
+    for v, w in zip(corners.tolist(), welded.tolist()):
+        copies = made.setdefault(w, [])
+        if v in copies:
+            out.append(copies.index(v) + 1)
+        else:
+            copies.append(v)
+            order.append(v)
+            out.append(0)
+    return bytes(out), np.asarray(order, dtype=np.int64)
+
+
 def pack_mapper(packer: Packer, local: np.ndarray, indices: np.ndarray,
                 normals: np.ndarray | None, tone: np.ndarray | None,
                 texel: float | None = None) -> dict:
     """One mesh into ``packer`` (positions on a grid fine for ``texel``, object units);
-    returns what the page needs to decode it."""
+    returns what the page needs to decode it.
+
+    Vertices that share a position are coded once, with a split code per corner
+    saying which of the position's drawn vertices it is (the page makes each its own
+    normal from its faces, as natively)."""
     # The page draws every face itself, in any order: the one that codes best.
+    local = np.asarray(local)
     faces = np.asarray(indices, dtype=np.int64).reshape(-1, 3)
-    faces, old = first_use(faces[fan_order(faces, len(local))], len(local))
-    local = np.asarray(local)[old]
-    normals = None if normals is None else np.asarray(normals)[old]
-    tone = None if tone is None else np.asarray(tone)[old]
-    codes, low, step = quantized_positions(local, position_bits(local, texel))
-    triangles, predict = code_triangles(faces)
+    weld = welded_faces(local, faces) if len(faces) else None
+    shared, drawn = (faces, None) if weld is None else (weld[0], faces)
+    count = len(local) if weld is None else len(weld[1])
+    order = fan_order(shared, count)
+    coded, old = first_use(shared[order], count)
+    triangles, predict, turns = code_triangles(coded)
+    out: dict = {"faces": int(len(faces))}
+    if weld is None:
+        page_vertex = old
+        points = local[old]
+    else:
+        rows = np.arange(len(coded))[:, None]
+        turn = (turns[:, None] + np.arange(3)[None]) % 3
+        corners = drawn[order][rows, turn].reshape(-1)
+        codes, page_vertex = split_codes(corners, coded[rows, turn].reshape(-1))
+        out["splits"] = packer.add(codes)
+        out["drawn"] = int(len(page_vertex))
+        points = local[weld[1]][old]
+    normals = None if normals is None else np.asarray(normals)[page_vertex]
+    tone = None if tone is None else np.asarray(tone)[page_vertex]
+    codes, low, step = quantized_positions(points, position_bits(points, texel))
     if len(predict) < len(codes):  # vertices no triangle uses: the previous one predicts
         predict = np.vstack([predict, np.full((len(codes) - len(predict), 3), -1)])
-    out: dict = {"vertices": int(len(local)), "faces": int(len(faces)),
-                 "position_low": low.tolist(), "position_step": step.tolist(),
-                 "positions": packer.add(position_bytes(predicted_residuals(codes, predict))),
-                 "triangles": packer.add(triangles)}
+    out.update({"vertices": int(len(points)),
+                "position_low": low.tolist(), "position_step": step.tolist(),
+                "positions": packer.add(position_bytes(predicted_residuals(codes, predict))),
+                "triangles": packer.add(triangles)})
     if normals is not None:
         out["normals"] = packer.add(octahedral(normals).tobytes())
     if tone is not None:

@@ -344,17 +344,35 @@
   function decodeActor(all, g) {
     const part = (s) => all.subarray(s.offset, s.offset + s.length);
     const tri = decodeTriangles(part(g.triangles), g.faces, g.vertices);
-    const grid = decodePositions(part(g.positions), g.vertices, tri.predict, g.position_low, g.position_step);
+    let grid = decodePositions(part(g.positions), g.vertices, tri.predict, g.position_low, g.position_step);
+    let index = tri.index, n = g.vertices;
+    if (g.splits) {   // vertices sharing a position: which drawn vertex each corner is
+      const codes = part(g.splits), made = new Map(), of = [];
+      index = new Uint32Array(tri.index.length);
+      for (let c = 0; c < index.length; c++) {
+        const w = tri.index[c];
+        let copies = made.get(w);
+        if (!copies) { copies = []; made.set(w, copies); }
+        if (codes[c] === 0) { copies.push(of.length); of.push(w); }
+        index[c] = copies[codes[c] === 0 ? copies.length - 1 : codes[c] - 1];
+      }
+      n = of.length;
+      const pos = new Float64Array(3 * n), q = new Float64Array(3 * n);
+      for (let v = 0; v < n; v++) for (let k = 0; k < 3; k++) {
+        pos[3 * v + k] = grid.positions[3 * of[v] + k]; q[3 * v + k] = grid.codes[3 * of[v] + k];
+      }
+      grid = {positions: pos, codes: q};
+    }
     const pos = grid.positions;
-    const normals = g.normals ? octahedralNormals(part(g.normals), g.vertices) : faceNormals(pos, tri.index, g.vertices);
+    const normals = g.normals ? octahedralNormals(part(g.normals), n) : faceNormals(pos, index, n);
     let tone = null;
     if (g.tone) {
       const d = part(g.tone);
-      tone = new Float32Array(g.vertices);
+      tone = new Float32Array(n);
       let q = 0;
-      for (let v = 0; v < g.vertices; v++) { q = (q + d[v]) & 255; tone[v] = g.tone.low + q * g.tone.step; }
+      for (let v = 0; v < n; v++) { q = (q + d[v]) & 255; tone[v] = g.tone.low + q * g.tone.step; }
     }
-    return {index: tri.index, positions: pos, codes: grid.codes, normals: normals, tone: tone, vertices: g.vertices};
+    return {index: index, positions: pos, codes: grid.codes, normals: normals, tone: tone, vertices: n};
   }
 
   // -- silhouettes and creases (geometry/feature_lines.py) --------------------------------
@@ -993,7 +1011,8 @@
     gl = canvas.getContext("webgl", {antialias: false, preserveDrawingBuffer: true, alpha: false, premultipliedAlpha: false});
     if (!gl) return fallback("WebGL is not available here; showing the picture at rest");
     canvas.addEventListener("webglcontextlost", (e) => { e.preventDefault(); fallback("the WebGL context was lost; showing the picture at rest"); });
-    const big = data.actors.some((a) => a.geometry.vertices > 65535);
+    const big = data.actors.some((a) => (a.geometry.drawn || a.geometry.vertices) > 65535 ||
+      (a.detail && a.detail.geometry.some((g) => g && (g.drawn || g.vertices) > 65535)));
     if (big && !gl.getExtension("OES_element_index_uint")) return fallback("WebGL here lacks 32-bit indices; showing the picture at rest");
     try {
       const all = await inflate(section(data.bytes.payload));
