@@ -2,7 +2,6 @@
 objects are frozen, geometry is prepared without a context, extras fail in one line."""
 
 import ast
-import collections
 import dataclasses
 import subprocess
 import sys
@@ -13,11 +12,13 @@ import pytest
 
 from conftest import subprocess_env
 from pystipple.errors import InputError
+from pystipple.files.code_key import CodeGraph
 from pystipple.render.lighting import Light, Material
 from pystipple.render.property import Property
 
 PACKAGE = Path(__file__).resolve().parents[1] / "pystipple"
 GL_PACKAGE = PACKAGE / "render" / "gl"
+_GRAPH = CodeGraph(PACKAGE)
 
 # The layers, bottom to top: a module imports only from its own layer or lower ones.
 # ``render`` is the GL-free render model, ``render.gl`` the drawer; ``scene`` turns
@@ -49,50 +50,11 @@ def module_name(path):
     return ".".join(parts)
 
 
-def _type_checking_only(test):
-    """``if TYPE_CHECKING:`` or ``if typing.TYPE_CHECKING:``."""
-    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
-        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
-
-
-def _run_time_nodes(tree):
-    """The nodes of ``tree`` (breadth first, as ``ast.walk``) less the bodies of ``if
-    TYPE_CHECKING:`` blocks: imports there are for type checkers and never run."""
-    pending = collections.deque([tree])
-    while pending:
-        node = pending.popleft()
-        yield node
-        if isinstance(node, ast.If) and _type_checking_only(node.test):
-            pending.extend(node.orelse)
-        else:
-            pending.extend(ast.iter_child_nodes(node))
-
-
 def imported_modules(path, source=None):
-    """Every pystipple module (or package) an import in ``path`` (or in ``source``, read as
-    if it were ``path``) names, absolute, relative and function-level ones included, those
-    only type checkers see (``if TYPE_CHECKING:``) left out; ``from package import name``
-    names the submodule when ``name`` is one.  Other modules are given as written."""
-    tree = ast.parse(path.read_text() if source is None else source, filename=str(path))
-    own = module_name(path)
-    package = own.split(".") if path.name == "__init__.py" else own.split(".")[:-1]
-    names = []
-    for node in _run_time_nodes(tree):
-        if isinstance(node, ast.Import):
-            names += [alias.name for alias in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package[:len(package) - node.level + 1]
-                target = ".".join(base + ([node.module] if node.module else []))
-            else:
-                target = node.module or ""
-            for alias in node.names:
-                candidate = f"{target}.{alias.name}"
-                as_path = PACKAGE.parent / candidate.replace(".", "/")
-                is_module = as_path.with_suffix(".py").is_file() or (as_path / "__init__.py").is_file()
-                names.append(candidate if target.startswith("pystipple") and is_module
-                             else target)
-    return names
+    """Every module an import in ``path`` (or in ``source``, read as if it were ``path``)
+    names: the walk the cache keys use (``files.code_key``), so the layers and the keys
+    see the same imports."""
+    return _GRAPH.imports_in(path, source)
 
 
 def layer_of(module):

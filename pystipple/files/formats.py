@@ -53,6 +53,13 @@ class FileFormat:
     def folder(self) -> bool:
         return self.detect is not None
 
+    @property
+    def modules(self) -> tuple[str, ...]:
+        """The modules of the function and the content test (for cache keys: what a
+        read reaches through this row, ``files.code_key``)."""
+        return tuple(dict.fromkeys(name.partition(":")[0] for name in (self.function, self.detect)
+                                   if name))
+
     def load(self):
         """The reading or writing function."""
         return _function(self.function)

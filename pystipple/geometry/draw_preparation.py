@@ -9,13 +9,12 @@ it uploads are the same byte for byte.
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
 from ..errors import InputError
+from ..files.code_key import code_version
 from .cluster_culling import CLUSTER_SIZE, Clusters
 from .mesh import face_cross, normal_agreement, outward_faces
 from .vertex_order import locality_order
@@ -91,17 +90,10 @@ class DrawPreparation:
             return None
 
 
-@lru_cache(maxsize=1)
 def code_stamp() -> str:
-    """A hash of the code a preparation depends on: stored ones from other code are made again."""
-    import importlib
-
-    digest = hashlib.sha256()
-    for name in ("pystipple.geometry.draw_preparation", "pystipple.geometry.vertex_order",
-                 "pystipple.geometry.cluster_culling", "pystipple.geometry.mesh"):
-        with open(importlib.import_module(name).__file__, "rb") as fh:
-            digest.update(fh.read())
-    return digest.hexdigest()[:16]
+    """The code a preparation depends on (``files.code_key``): stored ones from other code
+    are made again."""
+    return code_version(__name__)
 
 
 def anchor_of(mesh) -> np.ndarray:

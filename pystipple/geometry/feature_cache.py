@@ -1,19 +1,17 @@
 """On-disk cache of what feature lines precompute per mesh (edges, smoothed normals, contour
-culling groups, curvature tensors), keyed by a hash of the mesh and the code.
+culling groups, curvature tensors), keyed by a hash of the mesh, the parameters and the computing module's code
+(``files.code_key``).
 
 Entries live in ``files.cache``: written atomically, a key covers every
-input (the mesh's arrays, the smoothing parameters, the source of the
-modules that compute them), and an unreadable entry is rebuilt.
+input (the mesh's arrays, the parameters, the code the computing module
+reaches), and an unreadable entry is rebuilt.
 """
 
 import hashlib
-from pathlib import Path
 
 import numpy as np
 
-from ..files.cache import ArrayStore, cache_key, default_cache_dir, file_fingerprint
-
-_MODULES = ("edges.py", "curvature.py", "feature_lines.py", "mesh.py")
+from ..files.cache import ArrayStore, cache_key, default_cache_dir
 
 
 def mesh_fingerprint(mesh):
@@ -23,11 +21,6 @@ def mesh_fingerprint(mesh):
         digest.update(str((a.dtype.str, a.shape)).encode())
         digest.update(a.data)
     return digest.hexdigest()
-
-
-def code_fingerprint():
-    folder = Path(__file__).resolve().parent
-    return [file_fingerprint(folder / name) for name in _MODULES]
 
 
 class FeatureCache:
@@ -46,9 +39,11 @@ class FeatureCache:
     def misses(self):
         return self.arrays.misses
 
-    def key(self, mesh, parameters):
+    def key(self, mesh, parameters, code):
+        """The entry of ``mesh`` for ``parameters``; ``code``: ``code_version`` of the
+        computing module."""
         return cache_key({"mesh": mesh_fingerprint(mesh), "parameters": parameters,
-                          "code": code_fingerprint()})
+                          "code": code})
 
     def load(self, key, part):
         return self.arrays.load(f"{key}-{part}")

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..files.code_key import code_version
 from .curvature import curvature_tensors, normal_curvature
 from .edges import Edges, neighbour_sum
 from .mesh import (coincident_vertices, column_bounds, face_cross, normal_agreement,
@@ -508,7 +509,8 @@ class FeatureGeometry:
         """The feature-cache key, made on first use (kept geometry may never need it)."""
         if self._key_value is None and self._cache is not None:
             self._key_value = self._cache.key(self.mesh, [self.smoothing,
-                                                          self._normal_smoothing])
+                                                          self._normal_smoothing],
+                                              code_version(__name__))
         return self._key_value
 
     def creases(self, angle_degrees):

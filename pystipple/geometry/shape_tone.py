@@ -11,23 +11,15 @@ sphere reads c = 0.33, a fold a tenth of its size saturates.  Outward
 normals make convex positive.
 """
 
-from pathlib import Path
-
 import numpy as np
 
-from ..files.cache import file_fingerprint
+from ..files.code_key import code_version
 from . import occlusion as ao
 from .edges import edge_pairs, neighbour_sum
 from .mesh import coincident_vertices
 
 CURVATURE_LENGTH = 0.1    # share of the bounding diagonal H is measured against
 CURVATURE_SMOOTHING = 8   # neighbour-averaging rounds of H
-
-
-def _code():
-    folder = Path(__file__).resolve().parent
-    return [file_fingerprint(folder / name) for name in ("shape_tone.py", "occlusion.py",
-                                                         "curvature.py", "edges.py", "mesh.py")]
 
 
 def smooth_values(values, pairs, rounds):
@@ -58,11 +50,15 @@ class ShapeTerms:
         self._curvature = curvature
         self.computed = []  # what was computed here (not read from the cache): tests, bench
 
+    def key(self, part, parameters):
+        """The feature-cache entry of term ``part`` made with ``parameters``."""
+        return self._cache.key(self.mesh, {"term": part, "parameters": parameters,
+                                           "closed": self.closed}, code_version(__name__))
+
     def _cached(self, part, parameters, compute):
         key = None
         if self._cache is not None:
-            key = self._cache.key(self.mesh, {"term": part, "parameters": parameters,
-                                              "closed": self.closed, "code": _code()})
+            key = self.key(part, parameters)
             stored = self._cache.load(key, part)
             if stored is not None:
                 return stored["values"]

@@ -14,20 +14,17 @@ is byte for byte the one drawn without.
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
 from ..errors import InputError
+from ..files.code_key import code_version
 from .draw_preparation import DrawPreparation, anchor_of
 from .mesh import Mesh
 
 # Bump when the terms change for the same mesh (stored ones are then made again).
 TERMS_FORMAT = 1
-_MODULES = ("surface_terms", "feature_lines", "edges", "curvature", "shape_tone", "occlusion",
-            "mesh", "draw_preparation")
 
 
 @dataclass(frozen=True)
@@ -120,16 +117,10 @@ class SurfaceTerms:
             return None
 
 
-@lru_cache(maxsize=1)
 def code_stamp() -> str:
-    """A hash of the code the terms depend on: stored ones from other code are made again."""
-    import importlib
-
-    digest = hashlib.sha256()
-    for name in _MODULES:
-        with open(importlib.import_module(f"{__package__}.{name}").__file__, "rb") as fh:
-            digest.update(fh.read())
-    return digest.hexdigest()[:16]
+    """The code the terms depend on (``files.code_key``): stored ones from other code are
+    made again."""
+    return code_version(__name__)
 
 
 def local_mesh(mesh: Mesh, anchor: np.ndarray) -> Mesh:

@@ -36,9 +36,6 @@ Seconds = dict[str, float]
 VolumeLoader = Callable[[str], "Volume"]
 BoxesOf = Callable[[str, str], "LabelBoxes"]
 
-CODE_MODULES = ("pystipple.surfaces.extraction", "pystipple.surfaces.smoothing",
-                "pystipple.surfaces.decimation", "pystipple.geometry.components",
-                "pystipple.volumes.orientation")
 # Below this many voxels in all the regions to march, worker processes cost more than
 # they save (they start in well under a second, but a small scene builds in less).
 PARALLEL_MIN_VOXELS = 4_000_000
@@ -53,41 +50,36 @@ def structure_cache_parts(spec: StructureSpec, scene: Scene,
     ``memo`` (a dict kept over one build) holds each file's fingerprint, so a
     volume shared by many structures is fingerprinted once.
     """
-    from ..volumes.data_sets import _module_file
     from ..files.cache import file_fingerprint
+    from ..files.code_key import code_version
+    from ..files.formats import input_format
+    from ..surfaces import jobs
 
     memo = {} if memo is None else memo
-    if "code" not in memo:
-        memo["code"] = [file_fingerprint(_module_file(m)) for m in CODE_MODULES]
     if spec.mesh is not None:
+        # the code: what the surface is made by, and the reader the file's format names
+        fmt = input_format(spec.mesh, ("mesh",))
+        readers = fmt.modules if fmt is not None else ()
         source = {"mesh": file_fingerprint(spec.mesh), "frame": spec.frame}
+        code = code_version(jobs.__name__, *readers)
     else:
         assert spec.volume is not None  # a structure has a mesh or a volume
         name = ("volume", spec.volume)
         if name not in memo:
             memo[name] = scene.volumes[spec.volume].fingerprint()
-        source = memo[name]
+        source = memo[name]  # holds the code that reads the volume
+        code = code_version(jobs.__name__)
     return {"source": source, "label": spec.label, "threshold": spec.threshold,
             "largest_component": spec.largest_component, "filters": spec.filters,
-            "code": memo["code"]}
+            "code": code}
 
 
 def read_mesh_structure(spec: StructureSpec) -> Mesh:
     """A mesh-file structure's mesh, in the patient frame LPS."""
-    from ..geometry.mesh_files import read_mesh
+    from ..surfaces.jobs import read_mesh_surface
 
     assert spec.mesh is not None  # a mesh-file structure
-    mesh = read_mesh(spec.mesh)
-    if spec.frame != "LPS":
-        from ..geometry.mesh import Mesh
-        from ..volumes.orientation import points_to_frame
-
-        # RAS -> LPS is a half turn about z: winding and outward normals stay valid.
-        mesh = Mesh(points_to_frame(mesh.vertices, spec.frame),
-                    mesh.faces, points_to_frame(mesh.normals, spec.frame),
-                    source=mesh.source)
-    mesh.name = spec.name
-    return mesh
+    return read_mesh_surface(spec.mesh, spec.frame, spec.name)
 
 
 def structure_field(spec: StructureSpec, volume: Volume, where: str,
@@ -405,14 +397,13 @@ def _build_mesh_file(spec: StructureSpec, where: str, key: str | None,
                      cache: SurfaceCache | None, count: Callable[[Seconds], None],
                      wanted: WantedTerms) -> BuiltStructure:
     """A mesh-file structure, through the cache when there is one."""
-    from ..surfaces.jobs import prepared_for_drawing, terms_for_drawing
+    from ..surfaces.jobs import mesh_file_surface
 
     seconds: Seconds = {}
 
     def build() -> tuple[Mesh, DrawPreparation, SurfaceTerms | None]:
-        mesh = build_structure(spec, None, where, seconds=seconds)
-        prepared = prepared_for_drawing(mesh, seconds)
-        return mesh, prepared, terms_for_drawing(mesh, prepared, wanted, seconds)
+        return mesh_file_surface(spec.mesh, spec.frame, spec.name, spec.filters,
+                                 spec.largest_component, where, wanted, seconds)
 
     start = time.perf_counter()
     prepared: DrawPreparation | None

@@ -130,6 +130,35 @@ def filtered_known(mesh, filters, largest, where, seconds):
     return mesh, known
 
 
+def read_mesh_surface(path, frame, name):
+    """A mesh file's surface in the patient frame LPS (``frame``: the file's, ``"LPS"`` or
+    ``"RAS"``), named ``name``."""
+    from ..geometry.mesh_files import read_mesh
+
+    mesh = read_mesh(path)
+    if frame != "LPS":
+        from ..geometry.mesh import Mesh
+        from ..volumes.orientation import points_to_frame
+
+        # RAS -> LPS is a half turn about z: winding and outward normals stay valid.
+        mesh = Mesh(points_to_frame(mesh.vertices, frame), mesh.faces,
+                    points_to_frame(mesh.normals, frame), source=mesh.source)
+    mesh.name = name
+    return mesh
+
+
+def mesh_file_surface(path, frame, name, filters, largest, where, wanted, seconds):
+    """``(mesh, preparation, terms)`` of a mesh-file structure: read (``read_mesh_surface``),
+    filtered, prepared and given the ``wanted`` terms; seconds counted."""
+    start = time.perf_counter()
+    mesh = read_mesh_surface(path, frame, name)
+    seconds["read"] = seconds.get("read", 0.0) + time.perf_counter() - start
+    mesh = filtered(mesh, filters, largest, where, seconds)
+    mesh.name = name
+    prepared = prepared_for_drawing(mesh, seconds)
+    return mesh, prepared, terms_for_drawing(mesh, prepared, wanted, seconds)
+
+
 def prepared_for_drawing(mesh, seconds, known=None):
     from ..geometry.draw_preparation import prepare_for_drawing
 

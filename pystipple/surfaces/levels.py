@@ -39,7 +39,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..extras import require
-from ..files.cache import ArrayStore, cache_key, default_cache_dir, file_fingerprint
+from ..files.cache import ArrayStore, cache_key, default_cache_dir
+from ..files.code_key import code_version
 from ..geometry.mesh import Mesh
 from ..geometry.mesh_distance import FastReference, fast_hausdorff, vertex_face, walk_starts
 from ..geometry.nearest_triangle import NearestTriangles
@@ -329,13 +330,6 @@ def _mesh_fingerprint(mesh: Mesh) -> str:
     return digest.hexdigest()
 
 
-def _code_fingerprint() -> list[str]:
-    here = Path(__file__).resolve()
-    geometry = here.parents[1] / "geometry"
-    return [file_fingerprint(p) for p in (here, geometry / "mesh_distance.py",
-                                          geometry / "nearest_triangle.py")]
-
-
 class LevelCache:
     """Level chains as ``KEY.arrays`` under ``folder`` (default: the cache folder's ``levels/``)."""
 
@@ -352,12 +346,10 @@ class LevelCache:
         return self.arrays.misses
 
     def key(self, mesh: Mesh, ratio: float, min_faces: int) -> str:
-        from importlib.metadata import version
-
         require("fast_simplification", "levels of detail (simplification)")
+        # the code and the simplifier's version (it is imported here): code_key
         return cache_key({"mesh": _mesh_fingerprint(mesh), "ratio": ratio, "min_faces": min_faces,
-                          "code": _code_fingerprint(),
-                          "simplifier": ["fast-simplification", version("fast-simplification")]})
+                          "code": code_version(__name__)})
 
     def get_or_build(self, mesh: Mesh, ratio: float = DEFAULT_RATIO,
                      min_faces: int = DEFAULT_MIN_FACES,

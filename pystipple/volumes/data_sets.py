@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..files.cache import file_fingerprint
+from ..files.code_key import code_version
 from ..files.formats import INPUT_FORMATS, input_format, suffix_of
 
 # The volume formats of the registry: segmentations and intensity images.
@@ -31,12 +32,6 @@ class LabelInfo:
     name: str
     color: tuple | None = None
     role: str | None = None
-
-
-def _module_file(module_name):
-    import importlib
-
-    return Path(importlib.import_module(module_name).__file__)
 
 
 def volume_suffix(path):
@@ -101,23 +96,23 @@ class VolumeSource:
         """What the volume's content depends on, for the surface cache key."""
         from . import readers as vs
 
-        parts = {"spec": self.spec, "spacing": None if self.spacing is None else list(self.spacing)}
+        # the code: what ``load`` reaches, and for a file the reader its format names
+        parts = {"spec": self.spec, "spacing": None if self.spacing is None else list(self.spacing),
+                 "code": code_version(__name__)}
         if self.spec.startswith("liver-ct:"):
             folder = vs.liver_data_dir()
             parts["files"] = [file_fingerprint(folder / "img_117.mrc"),
                               file_fingerprint(folder / "lab_117.mrc")]
-            parts["code"] = [file_fingerprint(_module_file("pystipple.volumes.readers")),
-                             file_fingerprint(_module_file("pystipple.volumes.liver_structures"))]
         elif self.spec == "invesalius:cranium":
             parts["files"] = [file_fingerprint(vs.cranium_path())]
-            parts["code"] = [file_fingerprint(_module_file("pystipple.volumes.readers"))]
-        elif self.spec == "phantom:neck":
-            parts["code"] = [file_fingerprint(_module_file("pystipple.volumes.neck_phantom"))]
-        else:
+        elif self.spec != "phantom:neck":
             files = (sorted(p for p in self.path.iterdir() if p.is_file())
                      if self.path.is_dir() else [self.path])
             parts["files"] = [file_fingerprint(p) for p in files]
-            parts["code"] = [file_fingerprint(_module_file(m)) for m in READER_MODULES]
+            fmt = folder_format(self.path) if self.path.is_dir() else input_format(
+                self.path, ("segmentation", "volume"))
+            if fmt is not None:
+                parts["code"] = code_version(__name__, *fmt.modules)
         return parts
 
     def load(self):
@@ -164,11 +159,6 @@ def resolve_source(spec, base_dir, where, field="source"):
         raise InputError(f"unsupported volume format {spec!r}; use one of {known}, or a folder "
                          "of masks or DICOM slices", where, field)
     return VolumeSource(spec, path=path)
-
-
-READER_MODULES = ("pystipple.volumes.readers", "pystipple.volumes.nrrd_files",
-                  "pystipple.volumes.totalsegmentator", "pystipple.volumes.dicom_series",
-                  "pystipple.volumes.layered_volume")
 
 
 def folder_format(folder):

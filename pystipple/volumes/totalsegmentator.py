@@ -115,11 +115,10 @@ def multilabel_names(path, cache=True):
     import json
 
     from ..files.atomic import atomic_output
-    from ..files.cache import cache_key, default_cache_dir, file_fingerprint
+    from ..files.cache import default_cache_dir
 
     try:
-        key = cache_key({"nifti labels": file_fingerprint(path),
-                         "code": file_fingerprint(__file__)})
+        key = multilabel_key(path)
     except OSError:  # unreadable: the reader says why
         return _read_multilabel_names(path)
     kept = default_cache_dir() / "labels" / f"{key}.json"
@@ -138,6 +137,14 @@ def multilabel_names(path, cache=True):
     except (OSError, InputError):  # a read-only cache: read the header again next time
         pass
     return table
+
+
+def multilabel_key(path):
+    """The cache entry of ``path``'s label names: its content and the reading code."""
+    from ..files.cache import cache_key, file_fingerprint
+    from ..files.code_key import code_version
+
+    return cache_key({"nifti labels": file_fingerprint(path), "code": code_version(__name__)})
 
 
 def _read_multilabel_names(path):
