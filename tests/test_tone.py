@@ -428,3 +428,27 @@ def test_shipped_scenes_shade_by_shape_where_it_helps():
     liver = {s.name: s.property.tone for s in load_scene(SCENES / "liver.toml").structures}
     assert liver["tumour"].ao > 0 and liver["tumour"].curvature > 0
     assert liver["bone"].depth > 0
+
+
+def test_occlusion_reads_the_same_bits_from_look_up_cells_as_from_whole_shifted_grids():
+    from scipy import ndimage
+
+    from pystipple.geometry import occlusion as ao
+
+    rng = np.random.default_rng(3)
+    grid = rng.random((23, 17, 30)) < 0.08
+    grid[0, :, :] = grid[:, -1, :] = True  # occupied borders: shifts off the grid read free
+    cells = np.unique(rng.integers(0, grid.size, 400))
+    dirs = ao.sphere_directions(48)
+    for distances in ([1, 2, 3], [2, 3], [2.0, 3.0, 4.0, 5.0, 29.5]):  # 29.5: beyond an axis
+        assert np.array_equal(ao._seen_from(grid, cells, dirs, distances),
+                              ao._seen_whole(grid, cells, dirs, distances))
+    # the labelling fill is binary_fill_holes' (a hollow ball with a cavity, a torus)
+    torus = trimesh.creation.torus(1.0, 0.4, 48, 24)
+    grid = ao.occupancy(torus.vertices, torus.faces, np.full(3, -1.6), 0.05, (66, 66, 20))
+    assert np.array_equal(ao._filled(grid), ndimage.binary_fill_holes(grid))
+    shells = trimesh.util.concatenate([trimesh.creation.icosphere(3, radius=1.0),
+                                       trimesh.creation.icosphere(3, radius=0.5)])
+    grid = ao.occupancy(shells.vertices, shells.faces, np.full(3, -1.2), 0.05, (49, 49, 49))
+    assert np.array_equal(ao._filled(grid), ndimage.binary_fill_holes(grid))
+    assert not ao._filled(np.zeros((4, 4, 4), bool)).any()

@@ -5,7 +5,9 @@ The fast method marches a voxel occupancy grid in NumPy: per direction of a
 fixed set, one boolean grid says which voxels see surface within the radius
 that way (shifted copies of the occupancy OR-ed together, whole-grid
 operations; further out on max-pooled coarser grids, a widening cone), and
-each vertex reads it one and a half voxels off its surface.  Cost follows
+each vertex reads it one and a half voxels off its surface.  Where the
+vertices' look-up cells are few against the grid (a small structure), only
+those cells are read at each shift instead: the same bits.  Cost follows
 the grid more than the triangle count (300,000 triangles cost about three
 times what 5,000 do), and it needs no GL context (it runs where the mesh is
 prepared, before any window exists).  ``ray_occlusion`` counts exact ray-triangle hits
@@ -20,6 +22,9 @@ DIRECTIONS = 48        # rays per vertex on the grid (half of them face away and
 GRID = 112             # voxels along the mesh's longest side (plus the radius around it)
 TOP_LEVEL = 2          # the coarsest grid a ray reads: voxels 4 fine voxels wide
 RADIUS = 0.2           # occluders count within this share of the bounding-box diagonal
+# A look-up cell's gathered read costs about this many voxels of a whole-grid shifted OR
+# (measured on a 2-core Xeon/EPYC: 22 ns against 0.54 ns): the cheaper of the two is used.
+GATHER_COST = 40
 
 
 def sphere_directions(count):
@@ -80,12 +85,22 @@ def occupancy(vertices, faces, origin, voxel, shape):
 
 def _filled(grid):
     """Closed surfaces: the inside is solid too, so no ray slips through a thin diagonal wall.
-    SciPy's hole filling when installed (faster), else ``filled_numpy`` (the same voxels)."""
+    With SciPy: the free voxels whose face-connected component touches no side of the grid
+    (one labelling pass; the voxels ``ndimage.binary_fill_holes`` gives, at a fifth of its
+    cost on the 112-voxel grids), else ``filled_numpy`` (the same voxels)."""
     try:
         from scipy import ndimage
     except ImportError:
         return filled_numpy(grid)
-    return ndimage.binary_fill_holes(grid)
+    labels, count = ndimage.label(~grid)
+    if count == 0:
+        return grid.copy()
+    outside = np.zeros(count + 1, dtype=bool)
+    for axis in range(3):
+        for end in (0, -1):
+            outside[np.take(labels, end, axis=axis)] = True
+    outside[0] = False  # label 0: the surface's own voxels
+    return ~outside[labels]
 
 
 def filled_numpy(grid, sweeps=64):
@@ -120,6 +135,47 @@ def _spread(reached, walls, axis):
     any_reached = np.bincount(ids, weights=r.reshape(-1), minlength=int(ids.max()) + 1) > 0
     out = any_reached[ids].reshape(r.shape) & ~w
     return np.moveaxis(out, -1, axis)
+
+
+def _seen_from(grid, cells, dirs, distances):
+    """(cells, directions) bool: whether the voxel ``cells`` (flat indices into ``grid``)
+    sees an occupied voxel ``t * d`` away (rounded), for ``t`` of ``distances``; a voxel
+    beyond the grid is free.
+
+    Only the look-up cells are read, not whole shifted grids (which cost the grid's size
+    for every direction and distance, whatever the mesh): the grid is padded by the
+    longest shift with free voxels, so each shift is one offset into its flat array.
+    """
+    shifts = [[tuple(int(v) for v in np.rint(t * d)) for t in distances] for d in dirs]
+    reach = max((max(abs(v) for v in s) for row in shifts for s in row), default=0)
+    padded = np.pad(grid, reach) if reach else grid
+    flat = padded.reshape(-1)
+    strides = np.array([padded.shape[1] * padded.shape[2], padded.shape[2], 1], dtype=np.int64)
+    base = (np.stack(np.unravel_index(cells, grid.shape), axis=1) + reach) @ strides
+    seen = np.zeros((len(cells), len(dirs)), dtype=bool)
+    for k, row in enumerate(shifts):
+        offsets = np.array(sorted({s for s in row if any(s)}), dtype=np.int64).reshape(-1, 3)
+        if not len(offsets):
+            continue
+        seen[:, k] = flat[base[:, None] + (offsets @ strides)[None, :]].any(axis=1)
+    return seen
+
+
+def _seen_whole(grid, cells, dirs, distances):
+    """What ``_seen_from`` gives, through whole shifted grids: cheaper where the look-up
+    cells are many against the grid's voxels (see ``GATHER_COST``)."""
+    seen = np.empty(grid.shape, dtype=bool)
+    per_cell = np.empty((len(cells), len(dirs)), dtype=bool)
+    for k, d in enumerate(dirs):
+        seen[...] = False
+        done = set()
+        for t in distances:
+            shift = tuple(int(v) for v in np.rint(t * d))
+            if shift not in done and any(shift):
+                _shifted_or(seen, grid, shift)
+                done.add(shift)
+        per_cell[:, k] = seen.reshape(-1)[cells]
+    return per_cell
 
 
 def _shifted_or(target, source, shift):
@@ -207,17 +263,10 @@ def grid_occlusion(vertices, faces, normals, radius=None, directions=DIRECTIONS,
         look = np.floor(fine / 2 ** level + 1.5 * n).astype(np.int64)
         look = np.clip(look, 0, np.array(g.shape) - 1)
         cells, which = np.unique(np.ravel_multi_index(look.T, g.shape), return_inverse=True)
-        seen = np.empty(g.shape, dtype=bool)
-        per_cell = np.empty((len(cells), len(dirs)), dtype=bool)
-        for k, d in enumerate(dirs):
-            seen[...] = False
-            done = set()
-            for t in distances:
-                shift = tuple(int(v) for v in np.rint(t * d))
-                if shift not in done and any(shift):
-                    _shifted_or(seen, g, shift)
-                    done.add(shift)
-            per_cell[:, k] = seen.reshape(-1)[cells]
+        if GATHER_COST * len(cells) < g.size:
+            per_cell = _seen_from(g, cells, dirs, distances)
+        else:
+            per_cell = _seen_whole(g, cells, dirs, distances)
         hit |= np.packbits(per_cell, axis=1)[which.reshape(-1)]
     cosine = np.maximum(n @ dirs.T, 0.0).astype(np.float32)
     weight = cosine.sum(axis=1, dtype=np.float64)
