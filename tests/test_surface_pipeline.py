@@ -168,3 +168,31 @@ def test_cache_hit_and_corrupt_entry(tmp_path, sphere_mesh):
     cache.path(key).write_bytes(b"garbage")
     assert cache.load(key) is None  # rebuilt, not a crash
     assert not list((tmp_path / "c").glob("*.part"))
+
+
+def _meshlab_taubin(mesh, lam, mu, iterations):
+    import pymeshlab  # the reference filter (volumes extra)
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(mesh.vertices, mesh.faces.astype(np.int32)))
+    ms.apply_coord_taubin_smoothing(lambda_=lam, mu=mu, stepsmoothnum=iterations)
+    return np.asarray(ms.current_mesh().vertex_matrix(), dtype=np.float64)
+
+
+@pytest.mark.parametrize("shape", ["closed far away", "open", "fin"])
+def test_sparse_taubin_matches_meshlab(sphere_mesh, shape):
+    # The sparse filter must move vertices as MeshLab's did: closed, with a border
+    # (border vertices follow the border only), and with a 3-face edge.
+    from pystipple.geometry.mesh import Mesh
+    v, f = sphere_mesh.vertices, sphere_mesh.faces
+    if shape == "closed far away":
+        v = v + 5000.0
+    elif shape == "open":
+        f = f[v[f].mean(axis=1)[:, 2] > 13.5]
+    else:
+        v = np.vstack([v, v[f[0, 0]] + 3.0])
+        f = np.vstack([f, [[f[0, 0], f[0, 1], len(v) - 1]]])
+    mesh = Mesh(v, f, name="s")
+    ours = smooth(mesh, "taubin", 12, 0.5, -0.53).vertices
+    theirs = _meshlab_taubin(mesh, 0.5, -0.53, 12)
+    assert np.abs(ours - v).max() > 0.05  # it did move
+    assert np.abs(ours - theirs).max() < 1e-5
