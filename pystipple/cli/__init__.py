@@ -12,7 +12,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from ..errors import PystippleError  # noqa: E402
 from ..files import signals  # noqa: E402
 
-COMMANDS = ("render", "texture", "animate", "batch", "scene", "view", "bench")
+COMMANDS = ("render", "texture", "animate", "batch", "scene", "view", "examples", "bench")
 
 
 def build_parser():
@@ -20,6 +20,9 @@ def build_parser():
         prog="pystipple",
         description="Stipple medical surfaces offscreen with multi-cube texture mapping "
                     "(no GPU or display needed).")
+    from .. import __version__
+
+    parser.add_argument("--version", action="version", version=f"pystipple {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     import importlib
 

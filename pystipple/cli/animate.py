@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from . import arguments
-from .input_options import add_input_options, render_options
+from .input_options import add_input_options, input_of, render_options
 
 DESCRIPTION = """\
 Render a rotation (--rotate, degrees about the view-up axis) and/or a zoom (--zoom FROM TO,
@@ -76,11 +76,12 @@ def run(args):
     if not args.yes:  # refuse a sequence far too big before reading its input
         budget.guard(budget.estimate_animation(width, height, args.frames, suffix,
                                                vector=vector), args.output)
-    renderer = build_renderer(args.input, options)
+    source = input_of(args)
+    renderer = build_renderer(source, options)
     arguments.within_budget(args, budget.estimate_animation(
         width, height, args.frames, suffix, vector=vector, **budget.renderer_terms(renderer)),
         args.output)
-    report = animate(renderer, args.input, options, args.output, args.frames, args.rotate,
+    report = animate(renderer, source, options, args.output, args.frames, args.rotate,
                      tuple(args.zoom) if args.zoom else None, args.fps, args.format,
                      args.workers, args.split, options.progress,
                      describe(renderer.title, command_line(args)))

@@ -27,7 +27,10 @@ def input_help():
 
 def add_input_options(p, default_size, positional=True, sequence=False):
     if positional:  # ``batch`` takes many inputs and names its own positional
-        p.add_argument("input", metavar="INPUT", help=input_help())
+        p.add_argument("input", metavar="INPUT", nargs="?", help=input_help())
+        p.add_argument("--example", metavar="NAME",
+                       help="a scene that ships with pystipple instead of INPUT (liver, neck, "
+                            "head, kidney; 'pystipple examples' lists them and their data)")
     p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[default_size],
                    metavar="PX", help=f"image size: one value for a square, or W H "
                                       f"(default {default_size})")
@@ -99,6 +102,24 @@ def add_input_options(p, default_size, positional=True, sequence=False):
     p.add_argument("--ortho", action="store_true", help="orthographic instead of perspective camera")
     p.add_argument("--platform", choices=PLATFORMS,
                    help="GL platform (default: $PYSTIPPLE_GL or osmesa)")
+
+
+def input_of(args):
+    """INPUT, or the path of the shipped scene ``--example`` names (one of the two)."""
+    from ..errors import InputError
+
+    example = getattr(args, "example", None)
+    if example is not None and args.input is not None:
+        raise InputError(f"give INPUT or --example, not both ({args.input!r}, {example!r})",
+                         "--example")
+    if example is not None:
+        from ..scene.examples import example_path
+
+        return str(example_path(example))
+    if args.input is None:
+        raise InputError("give INPUT (a mesh, scene or segmentation) or --example NAME",
+                         "INPUT")
+    return args.input
 
 
 def image_size(values):

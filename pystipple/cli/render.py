@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..files.formats import OUTPUT_FORMATS
 from . import arguments
-from .input_options import add_input_options, image_size, render_options
+from .input_options import add_input_options, input_of, image_size, render_options
 
 STILL = [f for f in OUTPUT_FORMATS if f.kind != "animation"]
 SUFFIXES = ", ".join(s for f in STILL for s in f.suffixes)
@@ -84,7 +84,7 @@ def run(args):
     if not args.yes:  # refuse a render far too big before reading its input
         budget.guard(budget.estimate(layout.width, layout.height, suffix, tile=args.tile),
                      args.output)
-    renderer = build_renderer(args.input, options)
+    renderer = build_renderer(input_of(args), options)
     arguments.within_budget(args, budget.estimate(
         layout.width, layout.height, suffix, tile=args.tile,
         **budget.renderer_terms(renderer, layout.dot_px)), args.output)
