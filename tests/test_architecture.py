@@ -33,6 +33,7 @@ LAYERS = (
     ("render",),
     ("scene",),
     ("render.gl",),
+    ("web",),
     ("output",),
     ("analysis",),
     ("batch",),
