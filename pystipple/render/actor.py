@@ -53,6 +53,8 @@ class Actor:
             self.mapper = StippleMapper(as_mesh(mesh))
         self.mesh = self.mapper.mesh
         self.name = name or self.mesh.name
+        self.caption: str | None = self.name  # its label's text (None: not labelled)
+        self.role = "context"  # or "focus": a scene structure's role
         if property is not None and property_fields:
             raise TypeError("give either a Property or property fields, not both")
         self._levels: CubeLevels | None = None

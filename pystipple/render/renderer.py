@@ -51,6 +51,7 @@ class Renderer:
                  texture: ToneTexture | None = None) -> None:
         self.background = check_color(background, "renderer", "background")
         self.title = ""  # what the picture shows (an output's metadata)
+        self.labels = False  # its pictures name their structures (a scene's labels = true)
         self.camera = Camera()
         self.light = Light()
         self.actors: list[Actor] = []

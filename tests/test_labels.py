@@ -1,0 +1,160 @@
+"""Label placement (GL-free): anchors on visible pixels of their own structure, labels in
+the margins without overlaps or crossing leaders, widening, stacking, hysteresis."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from pystipple.labels.font import LabelFont, font_pixels, parse_font_size
+from pystipple.labels.placement import (LabelRequest, boxes_overlap, choose_anchors,
+                                        crossings, inner_depth, place_labels, segments_cross,
+                                        stack)
+
+
+def discs(size, centres, radius):
+    """An id image of overlapping discs, later ones in front."""
+    h, w = size
+    yy, xx = np.mgrid[:h, :w]
+    ids = np.full(size, -1)
+    for k, (cx, cy) in enumerate(centres):
+        ids[(xx - cx) ** 2 + (yy - cy) ** 2 <= radius ** 2] = k
+    return ids
+
+
+def requests(n, width=40.0, height=12.0):
+    return [LabelRequest(k, f"s{k}", (width, height)) for k in range(n)]
+
+
+def check(layout, ids):
+    labels = layout.labels
+    h, w = ids.shape
+    for label in labels:  # anchor on a visible pixel of its own structure
+        x, y = (int(np.floor(v)) for v in label.anchor_px)
+        x -= layout.offset
+        assert ids[y, x] == label.actor
+        left, top, right, bottom = label.box_px
+        assert 0 <= left and right <= layout.canvas[0] and 0 <= top and bottom <= h
+    for a, b in itertools.combinations(labels, 2):
+        assert not boxes_overlap(a.box_px, b.box_px), (a, b)
+    assert crossings([label.leader for label in labels]) == []
+    drawn = np.flatnonzero(np.any(ids >= 0, axis=0))
+    for label in labels:  # outside the silhouette's box
+        left, _, right, _ = label.box_px
+        assert right <= drawn[0] + layout.offset or left >= drawn[-1] + 1 + layout.offset
+
+
+def test_run_depth_is_deepest_in_the_middle():
+    ids = np.full((9, 15), -1)
+    ids[2:7, 3:12] = 4
+    depth = inner_depth(ids)
+    assert depth[4, 7] == 3 and depth[2, 3] == 1
+    assert depth[ids == 4].max() == depth[4, 7]
+
+
+def test_anchors_are_on_their_own_visible_pixels_and_the_hidden_left_out():
+    ids = discs((120, 160), [(60, 60), (90, 60), (200, 200)], 25)
+    layout = place_labels(ids, requests(3))
+    assert {label.actor for label in layout.labels} == {0, 1}
+    assert layout.left_out == {"s2": "not visible"}
+    check(layout, ids)
+
+
+def test_a_partly_hidden_structure_anchors_on_its_visible_part():
+    ids = discs((100, 100), [(50, 50), (56, 50)], 30)  # 1 hides all of 0 but a crescent
+    anchors = choose_anchors(ids, [0, 1])
+    x, y = anchors[0]
+    assert ids[int(y), int(x)] == 0 and x < 40
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_scenes_have_no_overlaps_or_crossings(seed):
+    rng = np.random.default_rng(seed)
+    centres = rng.uniform([70, 20], [190, 180], size=(14, 2))
+    ids = discs((200, 260), centres, 14)
+    layout = place_labels(ids, requests(14, width=rng.uniform(20, 60)))
+    check(layout, ids)
+    assert len(layout.labels) + len(layout.left_out) == 14
+
+
+def test_a_full_picture_widens_the_canvas_on_both_sides():
+    ids = np.zeros((80, 100), dtype=int)
+    ids[:, 50:] = 1
+    layout = place_labels(ids, requests(2, width=30))
+    assert layout.widened and layout.canvas[0] == 100 + 2 * layout.offset
+    check(layout, ids)
+    narrow = place_labels(ids, requests(2, width=30), widen=False)
+    assert narrow.canvas == (100, 80) and set(narrow.left_out.values()) == {"no room"}
+
+
+def test_too_many_labels_for_the_height_go_over_then_are_left_out():
+    ids = discs((60, 200), [(100, 30)], 20)
+    many = [LabelRequest(0, f"t{k}", (20, 12)) for k in range(1)] + \
+        [LabelRequest(k, f"t{k}", (20, 12)) for k in range(1, 12)]
+    ids2 = ids.copy()
+    for k in range(1, 12):  # small structures in a row across the disc
+        ids2[28:32, 80 + 3 * k:82 + 3 * k] = k
+    layout = place_labels(ids2, many)
+    check(layout, ids2)
+    assert "no room" in layout.left_out.values()
+
+
+def test_a_kept_side_survives_small_moves_and_changes_past_the_band():
+    ids = discs((100, 200), [(90, 50), (140, 50)], 12)
+    first = place_labels(ids, requests(2))
+    assert {a.actor: a.side for a in first.labels} == {0: "left", 1: "right"}
+    # structure 0's anchor just right of the middle: it stays left
+    moved = discs((100, 200), [(118, 50), (150, 30)], 12)
+    again = place_labels(moved, requests(2), sides={0: "left", 1: "right"})
+    assert {a.actor: a.side for a in again.labels}[0] == "left"
+    far = discs((100, 200), [(175, 50), (60, 50)], 12)
+    flipped = place_labels(far, requests(2), sides={0: "left", 1: "right"})
+    assert {a.actor: a.side for a in flipped.labels} == {0: "right", 1: "left"}
+
+
+def test_hints_are_kept_while_valid_and_replaced_when_hidden():
+    ids = discs((100, 100), [(50, 50)], 30)
+    assert choose_anchors(ids, [0], {0: (45.2, 52.7)})[0] == (45.2, 52.7)
+    assert choose_anchors(ids, [0], {0: (95.0, 5.0)})[0] != (95.0, 5.0)  # not its pixel
+    assert choose_anchors(ids, [0], {0: (21.5, 50.5)})[0] != (21.5, 50.5)  # at the rim
+
+
+def test_stacking_keeps_order_bounds_and_spacing():
+    tops = stack([10, 11, 12, 90], 10, 0, 100)
+    assert np.all(np.diff(tops) >= 10 - 1e-9) and tops[0] >= 0 and tops[-1] <= 90
+    assert tops[-1] == 90
+    assert np.allclose(stack([-20, -15], 10, 0, 100), [0, 10])  # clamped at the top
+
+
+def test_segments_cross_counts_proper_crossings_only():
+    assert segments_cross((0, 0), (10, 10), (0, 10), (10, 0))
+    assert not segments_cross((0, 0), (10, 0), (10, 0), (20, 5))  # a shared end
+    assert not segments_cross((0, 0), (1, 1), (2, 2), (3, 3))
+
+
+def test_single_pixel_structures_and_far_coordinates():
+    ids = np.full((50, 50), -1)
+    ids[20:30, 20:30] = 0
+    ids[25, 25] = 1  # one pixel
+    layout = place_labels(ids, requests(2))
+    check(layout, ids)
+    assert {a.actor for a in layout.labels} == {0, 1}
+
+
+def test_numbers_key_sits_right_of_the_right_column():
+    ids = discs((100, 200), [(90, 50), (140, 50)], 12)
+    layout = place_labels(ids, requests(2, width=8), key=[("1  first", (40, 12)),
+                                                         ("2  second", (50, 12))])
+    right = max(a.box_px[2] for a in layout.labels)
+    assert all(k.box_px[0] >= right for k in layout.key)
+    assert max(k.box_px[2] for k in layout.key) <= layout.canvas[0]
+
+
+def test_font_is_the_bundled_one_at_the_size_asked():
+    font = LabelFont(font_pixels(*parse_font_size("9pt"), dpi=300))
+    assert font.pixels == round(9 * 300 / 72) and font.family == "Aileron"
+    w, h = font.size("Liver")
+    assert w > 0 and h >= font.pixels
+    assert font.font_bytes()[:4] == b"\x00\x01\x00\x00"
+    with pytest.raises(ValueError):
+        parse_font_size("huge")
