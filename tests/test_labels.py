@@ -6,8 +6,8 @@ import itertools
 import numpy as np
 import pytest
 
-from pystipple.labels.font import LabelFont, font_pixels, parse_font_size
-from pystipple.labels.placement import (LabelRequest, boxes_overlap, choose_anchors,
+from pystipple.render.labels.font import LabelFont, font_pixels, parse_font_size
+from pystipple.render.labels.placement import (LabelRequest, boxes_overlap, choose_anchors,
                                         crossings, inner_depth, place_labels, segments_cross,
                                         stack)
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import Any
 
-from ..errors import InputError
+from ...errors import InputError
 
 POINTS_PER_INCH = 72.0
 DEFAULT_PX = 12.0    # on screen, without a print size

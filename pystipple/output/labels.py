@@ -4,7 +4,7 @@
 calls to label its pictures; ``plan_labels`` is the same with the whole
 placement (canvas, what was left out, the key) and is what ``render`` and
 ``animate`` use.  The id pass is the renderer's attribute pass
-(``OffscreenWindow.render_attributes``); placement is ``labels.placement``.
+(``OffscreenWindow.render_attributes``); placement is ``render.labels.placement``.
 """
 
 from __future__ import annotations
@@ -17,8 +17,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError
-from .font import LabelFont
-from .placement import Label, LabelLayout, LabelRequest, Point, Spacing, place_labels
+from ..render.labels.font import LabelFont
+from ..render.labels.placement import (Label, LabelLayout, LabelRequest, Point, Spacing,
+                                       place_labels)
 
 if TYPE_CHECKING:
     from ..render.camera import Camera
@@ -120,7 +121,7 @@ def scaled(layout: LabelLayout, factor: float, size: tuple[int, int]) -> LabelLa
     widening rounded up to whole pixels."""
     if factor == 1.0:
         return layout
-    from .placement import KeyLine
+    from ..render.labels.placement import KeyLine
 
     offset = int(np.ceil(layout.offset * factor - 1e-6))
     dx = offset - layout.offset * factor
@@ -153,7 +154,7 @@ def label_layout(renderer: Renderer, camera: Camera | None = None,
     size
         The picture's (width, height) in pixels.
     font_px
-        Text height in pixels (Pillow's bundled font, ``labels.font.LabelFont``).
+        Text height in pixels (Pillow's bundled font, ``render.labels.font.LabelFont``).
     style
         ``names`` (the captions) or ``numbers`` (1, 2, ...; ``plan_labels`` gives the key).
 

@@ -8,8 +8,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .font import LabelFont
-from .placement import KeyLine, Label
+from ..render.labels.font import LabelFont
+from ..render.labels.placement import KeyLine, Label
 
 INK = (20, 20, 20)
 
