@@ -24,6 +24,7 @@ rgb = _argument_type(parsers.parse_rgb, "rgb")
 line_kinds = _argument_type(parsers.parse_line_kinds, "line_kinds")
 tone_terms = _argument_type(parsers.parse_tone, "tone_terms")
 lod = _argument_type(parsers.parse_lod, "lod")
+label_size = _argument_type(parsers.parse_label_size, "label_size")
 
 
 def add_yes(p):

@@ -5,6 +5,8 @@ segmentation; style, colour, texture, cube size and the camera's start are
 the same for all.
 """
 
+import argparse
+
 from ..files.formats import INPUT_FORMATS
 from ..render.platforms import PLATFORMS
 from ..render.styles import DEFAULT_DOT_SHAPE, DEFAULT_HIT, DOT_SHAPES, HITS, STYLES
@@ -99,6 +101,21 @@ def add_input_options(p, default_size, positional=True, sequence=False):
     p.add_argument("--ortho", action="store_true", help="orthographic instead of perspective camera")
     p.add_argument("--platform", choices=PLATFORMS,
                    help="GL platform (default: $PYSTIPPLE_GL or osmesa)")
+    add_label_options(p)
+
+
+def add_label_options(p):
+    """--labels / --no-labels, --label-style and --label-size (render, animate, view)."""
+    g = p.add_argument_group("labels")
+    g.add_argument("--labels", action=argparse.BooleanOptionalAction, default=None,
+                   help="name each visible structure in the margin, with a leader line to a "
+                        "visible point on it (default: the scene's 'labels' key; off for a "
+                        "mesh). The canvas is widened where the margin is too narrow")
+    g.add_argument("--label-style", choices=("names", "numbers"), default="names",
+                   help="names (default), or numbers with a key, as atlases do")
+    g.add_argument("--label-size", metavar="SIZE", type=arguments.label_size,
+                   help="text size: pixels (12, 12px) or points on paper (8pt; with "
+                        "--print-size or --dpi). Default 12 px, or 8 pt at print size")
 
 
 def image_size(values):

@@ -90,16 +90,20 @@ def run(args):
         **budget.renderer_terms(renderer, layout.dot_px)), args.output)
     metadata = describe(renderer.title, command_line(args))
     done = render_to_file(renderer, args.output, layout, args.tile, options.progress, metadata,
-                          args.platform)
+                          args.platform, options.label_style, options.label_size)
+    if "labels" in done and done["labels"]["widened_by"] and not args.json:
+        print(f"the canvas is {done['labels']['widened_by']} px wider for the labels' margins",
+              file=sys.stderr)
     seconds = done.pop("seconds")
+    canvas = done.get("labels", {}).get("canvas", [layout.width, layout.height])
     if args.json:
-        print(json.dumps(render_report(args.output, layout.width, layout.height, renderer,
+        print(json.dumps(render_report(args.output, canvas[0], canvas[1], renderer,
                                        1000.0 * seconds, done.pop("gl_renderer"),
                                        print_size_mm=list(layout.physical_mm)
                                        if layout.physical_mm else None,
                                        dot_pixels=layout.dot_px, **done, metadata=metadata)))
     else:
         extra = f", {done['dots']} dots" if "dots" in done else ""
-        print(f"wrote {args.output} ({layout.width}x{layout.height}{extra}, {seconds:.1f} s)",
+        print(f"wrote {args.output} ({canvas[0]}x{canvas[1]}{extra}, {seconds:.1f} s)",
               file=sys.stderr)
     return 0

@@ -66,6 +66,7 @@ class Stipples:
     physical_size_mm: tuple | None = None  # (width, height) on paper; None: 96 pixels per inch
     lines: list = field(default_factory=list)  # output.line_paths.StructureLines, drawn last
     underlay_origin: tuple = (0, 0)  # (left, top) pixel of the underlay in the image
+    labels: object = None  # output.labels.PictureLabels, drawn over everything; None: none
 
     @property
     def dot_count(self):

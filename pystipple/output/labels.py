@@ -180,3 +180,61 @@ def label_layout(renderer: Renderer, camera: Camera | None = None,
     camera = copy.deepcopy(camera) if camera is not None else None
     return list(plan_labels(renderer, size, LabelFont(font_px), style=style,
                             camera=camera).labels)
+
+
+# -- labels in the outputs ----------------------------------------------------------------
+@dataclass(frozen=True)
+class PictureLabels:
+    """A picture's labels as its writers need them: the placement and the font."""
+
+    layout: LabelLayout
+    font: LabelFont
+
+    @property
+    def offset(self) -> int:
+        return self.layout.offset
+
+    def as_dict(self) -> dict[str, object]:
+        return {**self.layout.as_dict(), "font": self.font.family,
+                "font_px": self.font.pixels}
+
+
+def label_font(size_text: str | None, dpi: float | None) -> LabelFont:
+    """The font at ``--label-size`` (``12``, ``8pt``) for a picture at ``dpi`` (None: on
+    screen)."""
+    from ..render.labels.font import font_pixels, parse_font_size
+
+    size, unit = parse_font_size(size_text) if size_text else (None, "px")
+    return LabelFont(font_pixels(size, unit, dpi))
+
+
+def picture_labels(renderer: Renderer, width: int, height: int, style: str = "names",
+                   size_text: str | None = None,
+                   physical_mm: tuple[float, float] | None = None,
+                   platform: str | None = None) -> PictureLabels | None:
+    """The labels of a still picture (None when the renderer's labels are off), placed once
+    for the whole picture, whatever its tiles."""
+    if not getattr(renderer, "labels", False):
+        return None
+    dpi = width / (physical_mm[0] / 25.4) if physical_mm else None
+    font = label_font(size_text, dpi)
+    return PictureLabels(plan_labels(renderer, (width, height), font, style=style,
+                                     platform=platform), font)
+
+
+def shifted_stipples(stipples, offset: int):
+    """``stipples`` (``output.dots.Stipples``) on a canvas ``offset`` pixels wider each side."""
+    import dataclasses
+
+    if not offset:
+        return stipples
+    structures = [dataclasses.replace(s, x=s.x + offset) for s in stipples.structures]
+    lines = [dataclasses.replace(s, paths=[np.asarray(p, dtype=np.float64) + (offset, 0.0)
+                                           for p in s.paths]) for s in stipples.lines]
+    physical = stipples.physical_size_mm
+    if physical:
+        physical = (physical[0] * (stipples.width + 2 * offset) / stipples.width, physical[1])
+    left, top = stipples.underlay_origin
+    return dataclasses.replace(stipples, width=stipples.width + 2 * offset,
+                               structures=structures, lines=lines, physical_size_mm=physical,
+                               underlay_origin=(left + offset, top))

@@ -10,13 +10,18 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from ..files.formats import FileFormat, output_format
 from ..render.gl.tiled import DEFAULT_TILE, render_tiled, tiled_bands
 from ..render.gl.window import OffscreenWindow
 from .images import check_image_output, write_image
+from .label_drawing import draw_labels, widen_image
+from .labels import PictureLabels, picture_labels, shifted_stipples
 from .print_size import PrintLayout, apply_dot_size
 
 if TYPE_CHECKING:
@@ -35,9 +40,12 @@ def check_render_output(path: str | os.PathLike[str]) -> FileFormat:
 def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: PrintLayout,
                    tile: int = DEFAULT_TILE, progress: bool = False,
                    metadata: dict[str, str] | None = None,
-                   platform: str | None = None) -> dict[str, Any]:
+                   platform: str | None = None, label_style: str = "names",
+                   label_size: str | None = None) -> dict[str, Any]:
     """Draw ``renderer`` at ``layout`` and write ``path``; returns what happened (seconds,
-    the GL renderer's name, and for vector files the dots, underlay and line paths)."""
+    the GL renderer's name, for vector files the dots, underlay and line paths, and with
+    ``renderer.labels`` the labels: placed once for the whole picture, the canvas widened
+    on both sides where a margin is too narrow)."""
     fmt = check_render_output(path)
     out = Path(path)
     if layout.dot_px is not None:
@@ -45,20 +53,35 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
     width, height = layout.width, layout.height
     result: dict[str, Any] = {}
     start = time.perf_counter()
+    labels = picture_labels(renderer, width, height, label_style, label_size,
+                            layout.physical_mm, platform)
+    offset = labels.offset if labels else 0
+    physical = layout.physical_mm
+    if physical and offset:
+        physical = (physical[0] * (width + 2 * offset) / width, physical[1])
     with OffscreenWindow(1, 1, platform=platform) as window:  # tiles bring framebuffers
         if fmt.kind == "image":
-            write_image(out, render_tiled(window, renderer, width, height, tile))
+            image = render_tiled(window, renderer, width, height, tile)
+            if labels:
+                image = draw_labels(widen_image(image, offset, renderer.background),
+                                    labels.layout.labels, labels.font, labels.layout.key)
+            write_image(out, image)
         elif fmt.kind == "streamed image":
             text = dict(metadata or {})
-            if layout.physical_mm:
-                text["Print size"] = f"{layout.physical_mm[0]:.2f}x{layout.physical_mm[1]:.2f}mm"
-            fmt.load()(out, width, height,
-                       tiled_bands(window, renderer, width, height, tile, progress), text)
+            if physical:
+                text["Print size"] = f"{physical[0]:.2f}x{physical[1]:.2f}mm"
+            bands = tiled_bands(window, renderer, width, height, tile, progress)
+            if labels:
+                bands = labelled_bands(bands, labels, renderer.background)
+            fmt.load()(out, width + 2 * offset, height, bands, text)
         else:
             from .vector import render_stipples
 
             stipples = render_stipples(window, renderer, width, height, tile, progress,
                                        metadata, layout.physical_mm)
+            if labels:
+                stipples = shifted_stipples(stipples, offset)
+                stipples.labels = labels
             fmt.load()(out, stipples)
             result = {"dots": stipples.dot_count, "underlay": stipples.underlay is not None,
                       "line_paths": sum(len(s) for s in stipples.lines),
@@ -66,7 +89,19 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
                                              2)}
         seconds = time.perf_counter() - start
         gl_renderer = window.context.renderer_name()
+    if labels:
+        result["labels"] = labels.as_dict()
     return {"seconds": seconds, "gl_renderer": gl_renderer, **result}
+
+
+def labelled_bands(bands: Iterable[np.ndarray], labels: PictureLabels,
+                   background: Sequence[float]) -> Iterator[np.ndarray]:
+    """Bands of rows widened and labelled, each drawn alone (any size in bounded memory)."""
+    top = 0
+    for band in bands:
+        yield draw_labels(widen_image(band, labels.offset, background), labels.layout.labels,
+                          labels.font, labels.layout.key, top=top)
+        top += band.shape[0]
 
 
 def render_report(path: str | os.PathLike[str], width: int, height: int, renderer: Renderer,

@@ -31,7 +31,7 @@ from ..volumes.data_sets import LabelInfo, VolumeSource, resolve_source
 from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, MESH_FRAMES, ROLES, VIEWS,
                     CameraSettings, LightSettings, Scene, StructureSpec, Vec3)
 
-TOP_KEYS = ("title", "background", "camera", "light", "volumes", "structure")
+TOP_KEYS = ("title", "background", "labels", "camera", "light", "volumes", "structure")
 CAMERA_KEYS = ("view", "direction", "view_up", "azimuth", "elevation", "zoom", "view_angle",
                "orthographic", "pan", "fit")
 LIGHT_KEYS = ("direction",)
@@ -39,7 +39,7 @@ VOLUME_KEYS = ("source", "spacing", "labels")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
                   "role", "style", "color", "opacity", "dot_opacity", "visible", "filters",
                   "material", "lines", "tone", "dots", "texture_screen_size", "blend",
-                  "start_cube_size", "lod")
+                  "start_cube_size", "lod", "caption")
 MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
@@ -185,7 +185,8 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
     where = str(scene_path)
     top = _Checker(raw, where, TOP_KEYS)
     scene = Scene(path=scene_path, title=top.text("title", "") or "",
-                  background=top.vector("background", (1.0, 1.0, 1.0), unit_range=True))
+                  background=top.vector("background", (1.0, 1.0, 1.0), unit_range=True),
+                  labels=top.boolean("labels", False))
     scene.camera = _camera(raw.get("camera", {}), where)
     light = _Checker(raw.get("light", {}), where, LIGHT_KEYS, "light.")
     scene.light = LightSettings(light.vector("direction", LightSettings.direction, nonzero=True))
@@ -330,6 +331,8 @@ def _structure(index: int, table: Any, scene: Scene, scene_path: Path) -> Struct
         raise InputError("give exactly one of 'volume' (with label or threshold) or 'mesh'",
                          where, "volume")
     spec = StructureSpec(name=name)
+    spec.caption, table = _caption(table, s, name, where)
+    s = _Checker(table, where, STRUCTURE_KEYS)
     info = None
     if s.has("volume"):
         if s.has("frame"):
@@ -386,6 +389,41 @@ def _structure(index: int, table: Any, scene: Scene, scene_path: Path) -> Struct
     spec.visible = s.boolean("visible", True)
     spec.filters = _filters(table.get("filters", {}), where)
     return spec
+
+
+def _caption(table: dict[str, Any], s: _Checker, name: str, where: str
+             ) -> tuple[str | None, dict[str, Any]]:
+    """The structure's label text (None: not labelled) and its table less a ``label`` that
+    gave the text rather than label ids.  ``caption = "..."`` / ``caption = false`` say it
+    everywhere; where ``label`` selects no label ids (a mesh, a threshold surface)
+    ``label = "..."`` / ``label = false`` say it too."""
+    caption: str | None = name
+    if s.has("caption"):
+        value = table["caption"]
+        if value is False:
+            caption = None
+        elif isinstance(value, str) and value.strip():
+            caption = value
+        elif value is not True:
+            raise InputError(f"expected a text or false, got {_shown(value)}", where, "caption")
+    if "label" not in table:
+        return caption, table
+    value = table["label"]
+    selects_ids = "volume" in table and "threshold" not in table
+    if selects_ids:
+        if value is False:
+            raise InputError("here 'label' selects the volume's label ids; leave the "
+                             "structure unlabelled with caption = false", where, "label")
+        return caption, table
+    if not (value is False or isinstance(value, str)):
+        return caption, table  # label ids where they do not belong: reported later
+    if s.has("caption"):
+        raise InputError("give the label text once: 'caption' or 'label', not both", where,
+                         "label")
+    if value is not False and not value.strip():
+        raise InputError("expected a text or false, got an empty string", where, "label")
+    rest = {k: v for k, v in table.items() if k != "label"}
+    return (None if value is False else value), rest
 
 
 LABEL_RANGE = re.compile(r"^\s*(\d+)\s*-\s*(\d+)\s*$")

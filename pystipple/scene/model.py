@@ -5,6 +5,8 @@ World coordinates are the patient frame (see ``scenes/README.md``).
 
 from __future__ import annotations
 
+import builtins
+
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -68,6 +70,12 @@ class StructureSpec:
     threshold: float | None = None
     largest_component: bool = False
     filters: dict[str, Any] = field(default_factory=lambda: dict(DEFAULT_FILTERS))
+    caption: str | None = ""      # its label's text ("": the name; None: not labelled)
+
+    @builtins.property  # the field "property" above hides the name
+    def label_text(self) -> str | None:
+        """What its label says: the caption, else its name; None when it has no label."""
+        return self.name if self.caption == "" else self.caption
 
 
 @dataclass
@@ -141,6 +149,7 @@ class Scene:
     path: Path
     title: str = ""
     background: Vec3 = (1.0, 1.0, 1.0)
+    labels: bool = False  # its pictures name their structures (labels = true)
     camera: CameraSettings = field(default_factory=CameraSettings)
     light: LightSettings = field(default_factory=LightSettings)
     volumes: dict[str, VolumeSource] = field(default_factory=dict)  # by name

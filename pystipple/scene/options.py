@@ -58,6 +58,9 @@ class RenderOptions:
     ortho: bool = False
     platform: str | None = None
     progress: bool = True
+    labels: bool | None = None  # name the structures (None: the scene's labels key)
+    label_style: str = "names"  # or "numbers", with a key
+    label_size: str | None = None  # "12" / "12px" or "8pt" (needs a print size); None: default
 
     def __post_init__(self) -> None:
         size = tuple(self.size) if isinstance(self.size, (list, tuple)) else (self.size,)
@@ -98,6 +101,19 @@ class RenderOptions:
             from ..render.property import check_lod
 
             object.__setattr__(self, "lod", check_lod(self.lod, SOURCE, "lod"))
+        if self.label_style not in ("names", "numbers"):
+            raise InputError(f"expected names or numbers, got {self.label_style!r}", SOURCE,
+                             "label_style")
+        if self.label_size is not None:
+            from ..render.labels.font import parse_font_size
+
+            try:
+                parse_font_size(self.label_size)
+            except ValueError as exc:
+                raise InputError(str(exc), SOURCE, "label_size") from None
+        if self.labels is not None and not isinstance(self.labels, bool):
+            raise InputError(f"expected true, false or None, got {self.labels!r}", SOURCE,
+                             "labels")
         for name in ("ortho", "progress"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"expected true or false, got {getattr(self, name)!r}", SOURCE,
@@ -163,6 +179,14 @@ def parse_unit(text: str) -> float:
     if not 0.0 <= value <= 1.0:
         raise ValueError(f"expected a value in [0, 1], got {text!r}")
     return value
+
+
+def parse_label_size(text: str) -> str:
+    """``12``, ``12px`` or ``8pt``, checked (``render.labels.font.parse_font_size``)."""
+    from ..render.labels.font import parse_font_size
+
+    size, unit = parse_font_size(text)
+    return f"{size:g}{unit}"
 
 
 def parse_rgb(text: str) -> tuple[float, float, float]:

@@ -136,6 +136,8 @@ def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
     renderer.camera.azimuth(options.azimuth)
     renderer.camera.elevation(options.elevation)
     renderer.camera.zoom(options.zoom)
+    if options.labels is not None:
+        renderer.labels = options.labels
     return renderer
 
 

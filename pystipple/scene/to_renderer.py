@@ -22,11 +22,13 @@ def scene_to_renderer(scene: Scene) -> Renderer:
 
     renderer = Renderer(background=tuple(scene.background))
     renderer.title = scene.title or Path(scene.path).stem
+    renderer.labels = scene.labels
     for s in scene.built:
         if s.visible:
             assert s.mesh is not None  # every visible structure is built
             mapper = StippleMapper(s.mesh, prepared=s.prepared, terms=s.terms)  # kept, if any
-            renderer.add_actor(Actor(mapper, s.property, s.name))
+            actor = renderer.add_actor(Actor(mapper, s.property, s.name))
+            actor.caption, actor.role = s.spec.label_text, s.role
     place_camera(renderer.camera, scene.camera, scene.bounds())
     renderer.light = Light(direction=scene.light.direction)  # Light makes it a tuple
     return renderer
