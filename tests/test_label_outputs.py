@@ -137,3 +137,53 @@ def test_a_hidden_structure_is_left_out_and_the_json_says_so(two_balls, tmp_path
             assert set(labels["left_out"].values()) == {"not visible"}
             hidden_views = view
     assert hidden_views  # one of the two views hid the small ball
+
+
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+def test_svg_labels_are_a_group_of_text_and_leader_lines(two_balls, tmp_path, capsys):
+    import xml.etree.ElementTree as ET
+
+    out = tmp_path / "l.svg"
+    code, stdout, _ = render([scene(two_balls, a='label = "Ball <A> & co"'), "-o", out,
+                              "--size", "160", "120", "--json"], capsys)
+    assert code == 0
+    placed = json.loads(stdout)["labels"]["placed"]
+    root = ET.parse(out).getroot()
+    group = root.find(f".//{SVG}g[@id='labels']")
+    assert group is not None and root[-1] is group  # drawn over everything
+    per_label = group.findall(f"{SVG}g")
+    assert sorted(g.find(f"{SVG}text").text for g in per_label) == ["Ball <A> & co", "second"]
+    for g, label in zip(per_label, placed):
+        line = g.find(f"{SVG}line")
+        ends = [float(line.get(k)) for k in ("x1", "y1", "x2", "y2")]
+        assert np.allclose(ends, np.ravel(label["leader"]), atol=0.01)
+    cairosvg = pytest.importorskip("cairosvg")  # the test extra: opened as a user would
+    png = cairosvg.svg2png(url=str(out))
+    assert Image.open(__import__("io").BytesIO(png)).size == (int(root.get("width")), 120)
+
+
+@pytest.mark.skipif(__import__("shutil").which("pdftotext") is None,
+                    reason="pdftotext missing: apt-get install poppler-utils")
+def test_pdf_labels_are_text_pdftotext_finds(two_balls, tmp_path, capsys):
+    import subprocess
+
+    out = tmp_path / "l.pdf"
+    code, stdout, _ = render([scene(two_balls, a='label = "Ball (A) \\\\ 1"'), "-o", out,
+                              "--size", "160", "120", "--json", "--label-style", "numbers"],
+                             capsys)
+    assert code == 0
+    text = subprocess.run(["pdftotext", "-layout", str(out), "-"], capture_output=True,
+                          text=True, check=True).stdout
+    assert "Ball (A) \\ 1" in text and "second" in text  # the key names them
+    words = text.split()
+    assert "1" in words and "2" in words  # the numbers at the leaders
+    raster = subprocess.run(["pdftoppm", "-png", "-r", "72", str(out)], capture_output=True,
+                            check=True).stdout
+    image = np.asarray(Image.open(__import__("io").BytesIO(raster)).convert("L"))
+    key = json.loads(stdout)["labels"]
+    assert image.shape[1] == key["canvas"][0]  # 72 dpi: one point per pixel
+    for label in key["placed"]:  # the leader's stroke reaches the anchor
+        x, y = (int(v) for v in label["anchor"])
+        assert image[y - 1:y + 2, x - 1:x + 2].min() < 100

@@ -19,6 +19,17 @@ def leader_width(font: LabelFont) -> float:
     return max(1.0, font.pixels / 14.0)
 
 
+def anchor_radius(font: LabelFont) -> float:
+    """The radius of the dot on a leader's anchor, in pixels."""
+    return max(1.5, 1.2 * leader_width(font))
+
+
+def baseline(label_top: float, font: LabelFont) -> float:
+    """The text's baseline for a box whose top is ``label_top`` (the box holds the ascent
+    above it and the descent below)."""
+    return label_top + font.ascent
+
+
 def draw_labels(image: np.ndarray, labels: Sequence[Label], font: LabelFont,
                 key: Sequence[KeyLine] = (), top: int = 0) -> np.ndarray:
     """``image`` ((h, w, 3 or 4) uint8, the canvas's rows from ``top`` on) with the labels
@@ -30,7 +41,7 @@ def draw_labels(image: np.ndarray, labels: Sequence[Label], font: LabelFont,
     overlay = Image.new("RGBA", base.size, (0, 0, 0, 0))
     draw = ImageDraw.Draw(overlay)
     width = leader_width(font)
-    radius = max(1.5, 1.2 * width)
+    radius = anchor_radius(font)
     for label in labels:
         alpha = int(round(255 * min(max(label.opacity, 0.0), 1.0)))
         if alpha == 0:

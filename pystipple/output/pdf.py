@@ -80,13 +80,73 @@ def content_stream(stipples, opacity_names):
             xy = [f"{x:.2f} {y:.2f}" for x, y in np.asarray(points, dtype=np.float64).tolist()]
             out.append(f"{xy[0]} m " + " l ".join(xy[1:]) + (" l s" if closed else " l S"))
         out.append("Q")
+    if stipples.labels:  # over everything
+        out.extend(label_operators(stipples.labels, opacity_names))
     return ("\n".join(out) + "\n").encode("latin-1")
+
+
+def win_ansi(text):
+    """``text`` as the bytes of a WinAnsi-encoded font, in a PDF literal string; what the
+    bundled font cannot show becomes '?'."""
+    data = str(text).encode("cp1252", errors="replace")
+    body = "".join(chr(b) if 32 <= b < 127 and chr(b) not in "\\()" else f"\\{b:03o}"
+                   for b in data)
+    return f"({body})"
+
+
+def label_operators(labels, opacity_names):
+    """The labels' leaders (stroked lines, a round-capped dot on the anchor) and texts (the
+    embedded font /L1, flipped upright in the page's y-down pixel space)."""
+    from .label_drawing import INK, anchor_radius, baseline, leader_width
+
+    font = labels.font
+    r, g, b = (c / 255.0 for c in INK)
+    out = ["% labels", f"q {r:.4g} {g:.4g} {b:.4g} RG {r:.4g} {g:.4g} {b:.4g} rg 1 J"]
+    width, dot = leader_width(font), 2.0 * anchor_radius(font)
+    for label in list(labels.layout.labels) + list(labels.layout.key):
+        opacity = float(getattr(label, "opacity", 1.0))
+        out.append(f"/{opacity_names[opacity]} gs")
+        if hasattr(label, "leader"):
+            (sx, sy), (ax, ay) = label.leader
+            out.append(f"{width:.3g} w {sx:.2f} {sy:.2f} m {ax:.2f} {ay:.2f} l S "
+                       f"{dot:.3g} w {ax:.2f} {ay:.2f} m {ax:.2f} {ay:.2f} l S")
+        out.append(f"BT /L1 {font.pixels} Tf 1 0 0 -1 {label.box_px[0]:.2f} "
+                   f"{baseline(label.box_px[1], font):.2f} Tm {win_ansi(label.text)} Tj ET")
+    out.append("Q")
+    return out
+
+
+FIRST_CHAR, LAST_CHAR = 32, 255
+
+
+def font_objects(font, add):
+    """Add the bundled TrueType font (embedded whole, WinAnsi-encoded) to a PDF; returns
+    the font dictionary's object number."""
+    metrics = font.design_metrics()
+    raw = font.font_bytes()
+    data = zlib.compress(raw, 6)
+    file_number = add(f"<< /Length {len(data)} /Length1 {len(raw)} /Filter /FlateDecode >>\n"
+                      "stream\n".encode("latin-1") + data + b"\nendstream")
+    name = font.family.replace(" ", "") + "-Regular"
+    descriptor = add(f"<< /Type /FontDescriptor /FontName /{name} /Flags 32 "
+                     f"/FontBBox [{' '.join(map(str, metrics['box']))}] /ItalicAngle 0 "
+                     f"/Ascent {metrics['ascent']} /Descent {metrics['descent']} "
+                     f"/CapHeight {metrics['cap_height']} /StemV 80 "
+                     f"/FontFile2 {file_number} 0 R >>")
+    chars = bytes(range(FIRST_CHAR, LAST_CHAR + 1)).decode("cp1252", errors="replace")
+    widths = " ".join(f"{font.advance(c):.0f}" for c in chars)
+    return add(f"<< /Type /Font /Subtype /TrueType /BaseFont /{name} "
+               f"/FirstChar {FIRST_CHAR} /LastChar {LAST_CHAR} /Widths [{widths}] "
+               f"/Encoding /WinAnsiEncoding /FontDescriptor {descriptor} 0 R >>")
 
 
 def pdf_bytes(stipples):
     opacities = sorted(set(np.unique(np.concatenate(
         [np.asarray(s.opacity, dtype=np.float64) for s in stipples.structures + stipples.lines]
-        + [np.ones(1)])).tolist()))
+        + [np.ones(1)]
+        + [np.asarray([a.opacity for a in (stipples.labels.layout.labels
+                                          if stipples.labels else ())], dtype=np.float64)]
+        )).tolist()))
     opacity_names = {a: f"A{i}" for i, a in enumerate(opacities)}
     pw, ph = page_size_points(stipples)
     content = zlib.compress(content_stream(stipples, opacity_names), 6)
@@ -110,10 +170,12 @@ def pdf_bytes(stipples):
                  f"/Interpolate false /Filter /FlateDecode /Length {len(data)} >>\nstream\n"
                  .encode("latin-1") + data + b"\nendstream")
         xobjects = f"/XObject << /Underlay {im} 0 R >>"
+    fonts = f"/Font << /L1 {font_objects(stipples.labels.font, add)} 0 R >>" \
+        if stipples.labels else ""
     stream = add(f"<< /Length {len(content)} /Filter /FlateDecode >>\nstream\n".encode("latin-1")
                  + content + b"\nendstream")
     page = add(f"<< /Type /Page /Parent {pages} 0 R /MediaBox [0 0 {pw:.4f} {ph:.4f}] "
-               f"/Resources << /ExtGState << {states} >> {xobjects} >> /Contents {stream} 0 R >>")
+               f"/Resources << /ExtGState << {states} >> {xobjects} {fonts} >> /Contents {stream} 0 R >>")
     info = add(f"<< /Title {pdf_string(meta.get('Title', ''))} "
                f"/Subject {pdf_string(meta.get('Command', ''))} "
                f"/Creator {pdf_string(meta.get('Command', ''))} "

@@ -95,7 +95,11 @@ def svg_parts(stipples):
                f'image-rendering="optimizeSpeed" style="image-rendering:pixelated" '
                f'xlink:href="data:image/png;base64,{data}"/>\n')
     names = [s.name for s in stipples.structures]
-    idents = element_ids(names + [f"{s.name}-lines" for s in stipples.lines])
+    # the labels' ids first: the group is "labels" whatever the structures are called
+    labels = ["labels", *(f"label-{a.name}" for a in stipples.labels.layout.labels)] \
+        if stipples.labels else []
+    idents = element_ids(labels + names + [f"{s.name}-lines" for s in stipples.lines])
+    label_idents, idents = idents[:len(labels)], idents[len(labels):]
     for ident, dots in zip(idents, stipples.structures):
         yield f'<g id="{ident}" fill="#000">\n'
         for opacity in np.unique(dots.opacity)[::-1]:
@@ -120,7 +124,47 @@ def svg_parts(stipples):
             if level < 1.0:
                 yield "</g>\n"
         yield "</g>\n"
+    if stipples.labels:  # over everything
+        yield label_group(stipples.labels, label_idents)
     yield "</svg>\n"
+
+
+def fitted(box):
+    """A text's length held to its box's width: a reader without the embedded font
+    (cairosvg, Inkscape's import) sets it in another one, which stays inside the box."""
+    return f' textLength="{box[2] - box[0]:.2f}" lengthAdjust="spacingAndGlyphs"'
+
+
+def label_group(labels, idents):
+    """The ``<g id="labels">``: per label a ``<g>`` of its leader ``<line>``, the anchor's
+    ``<circle>`` and its ``<text>``, then the key's ``<text>`` lines; the bundled font
+    embedded, so the text looks the same wherever the file is opened."""
+    from .label_drawing import INK, anchor_radius, baseline, leader_width
+
+    font = labels.font
+    ink = "#" + "".join(f"{c:02x}" for c in INK)
+    data = base64.b64encode(font.font_bytes()).decode("ascii")
+    family = escape(font.family)
+    out = [f'<g id="{idents[0]}" font-family="{family}, sans-serif" '
+           f'font-size="{font.pixels}" fill="{ink}" stroke="{ink}" '
+           f'stroke-width="{leader_width(font):g}" stroke-linecap="round">\n',
+           f"<style>@font-face {{ font-family: {family}; "
+           f"src: url(data:font/ttf;base64,{data}) format('truetype'); }}</style>\n"]
+    radius = anchor_radius(font)
+    for ident, label in zip(idents[1:], labels.layout.labels):
+        (sx, sy), (ax, ay) = label.leader
+        fade = f' opacity="{label.opacity:.3g}"' if label.opacity < 1.0 else ""
+        out.append(f'<g id="{ident}" class="label"{fade}>'
+                   f'<line x1="{sx:.2f}" y1="{sy:.2f}" x2="{ax:.2f}" y2="{ay:.2f}"/>'
+                   f'<circle cx="{ax:.2f}" cy="{ay:.2f}" r="{radius:.2f}" stroke="none"/>'
+                   f'<text x="{label.box_px[0]:.2f}" y="{baseline(label.box_px[1], font):.2f}" '
+                   f'stroke="none"{fitted(label.box_px)}>{escape(label.text)}</text></g>\n')
+    for line in labels.layout.key:
+        out.append(f'<text class="key" x="{line.box_px[0]:.2f}" '
+                   f'y="{baseline(line.box_px[1], font):.2f}" stroke="none" '
+                   f'xml:space="preserve"{fitted(line.box_px)}>{escape(line.text)}</text>\n')
+    out.append("</g>\n")
+    return "".join(out)
 
 
 def path_data(points, closed):

@@ -3,6 +3,7 @@ every machine, at a size in pixels (or in points at a print resolution)."""
 
 from __future__ import annotations
 
+import struct
 from functools import lru_cache
 from typing import Any
 
@@ -70,8 +71,29 @@ class LabelFont:
         return float(self.font.getlength(text)), self.line_height
 
     def advance(self, char: str) -> float:
-        """Advance of one character in thousandths of the em (PDF glyph widths)."""
-        return 1000.0 * float(self.font.getlength(char)) / self.pixels
+        """Advance of one character in thousandths of the em (PDF glyph widths), unhinted:
+        measured at 1000 pixels to the em."""
+        return float(_pillow_font(1000).getlength(char))
 
     def font_bytes(self) -> bytes:
         return bytes(self.font.font_bytes)
+
+    def design_metrics(self) -> dict[str, Any]:
+        """The font file's box, ascent, descent and cap height in thousandths of the em (a
+        PDF font descriptor's numbers), read from its head, hhea and OS/2 tables."""
+        data = self.font_bytes()
+        tables = {}
+        for k in range(struct.unpack(">H", data[4:6])[0]):
+            tag, _, offset, _ = struct.unpack(">4sIII", data[12 + 16 * k:28 + 16 * k])
+            tables[tag] = offset
+        head, hhea, os2 = tables[b"head"], tables[b"hhea"], tables.get(b"OS/2")
+        units = struct.unpack(">H", data[head + 18:head + 20])[0]
+        box = struct.unpack(">4h", data[head + 36:head + 44])
+        ascent, descent = struct.unpack(">2h", data[hhea + 4:hhea + 8])
+        cap = struct.unpack(">h", data[os2 + 88:os2 + 90])[0] if os2 else ascent
+
+        def em(v: float) -> int:
+            return int(round(1000.0 * v / units))
+
+        return {"box": [em(v) for v in box], "ascent": em(ascent), "descent": em(descent),
+                "cap_height": em(cap)}
