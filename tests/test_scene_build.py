@@ -234,7 +234,7 @@ def test_the_command_lines_stop_watchdog_does_not_keep_the_build_on_one_core():
     import subprocess
     import sys
 
-    from tests.conftest import subprocess_env
+    from conftest import subprocess_env
 
     code = """
 import threading
