@@ -11,8 +11,10 @@ source loads as a Volume in the world frame, patient LPS; the readers say
 how each format's frame is converted.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..errors import InputError
 from ..files.cache import file_fingerprint
@@ -21,8 +23,6 @@ from ..files.formats import INPUT_FORMATS, input_format, suffix_of
 
 # The volume formats of the registry: segmentations and intensity images.
 VOLUME_FORMATS = tuple(f for f in INPUT_FORMATS if f.kind in ("segmentation", "volume"))
-BUILTIN_SOURCES = ("liver-ct:image", "liver-ct:labels", "liver-ct:derived",
-                   "invesalius:cranium", "phantom:neck")
 
 
 @dataclass(frozen=True)
@@ -32,6 +32,91 @@ class LabelInfo:
     name: str
     color: tuple | None = None
     role: str | None = None
+
+
+@dataclass(frozen=True)
+class DataSet:
+    """A volume known by name (``liver-ct:labels``): how it loads, the files it is read from
+    (for the surface cache key; raises InputError saying how to install them when they
+    are missing) and the label table it carries."""
+
+    name: str
+    load: Callable[[], Any]
+    files: Callable[[], list[Path]] = lambda: []
+    labels: Callable[[], dict[int, LabelInfo]] = lambda: {}
+
+
+def _liver_files():
+    from .readers import liver_data_dir
+
+    folder = liver_data_dir()
+    return [folder / "img_117.mrc", folder / "lab_117.mrc"]
+
+
+def _liver_ct():
+    from .readers import read_liver_ct
+
+    return read_liver_ct()
+
+
+def _liver_labels():
+    from .readers import read_liver_labels
+
+    return read_liver_labels()
+
+
+def _liver_derived():
+    from .liver_structures import derive_liver_labels
+    from .readers import read_liver_ct, read_liver_labels
+
+    return derive_liver_labels(read_liver_ct(), read_liver_labels())
+
+
+def _liver_label_table():
+    from .readers import LIVER_LABELS
+
+    return {i: LabelInfo(n) for i, n in LIVER_LABELS.items()}
+
+
+def _derived_label_table():
+    from .liver_structures import DERIVED_LABELS
+
+    return {i: LabelInfo(n) for i, n in DERIVED_LABELS.items()}
+
+
+def _cranium_files():
+    from .readers import cranium_path
+
+    return [cranium_path()]
+
+
+def _cranium():
+    from .readers import cranium_path, read_inv3
+
+    return read_inv3(cranium_path())
+
+
+def _neck():
+    from .neck_phantom import neck_phantom
+
+    return neck_phantom()
+
+
+def _neck_label_table():
+    from .neck_phantom import STRUCTURES
+
+    return {s.label: LabelInfo(s.name, s.color, s.role) for s in STRUCTURES}
+
+
+# The data sets a scene's source may name; a new one is a row here.
+DATA_SETS = {d.name: d for d in (
+    DataSet("liver-ct:image", _liver_ct, _liver_files),
+    DataSet("liver-ct:labels", _liver_labels, _liver_files, _liver_label_table),
+    DataSet("liver-ct:derived", _liver_derived, _liver_files, _derived_label_table),
+    DataSet("invesalius:cranium", _cranium, _cranium_files),
+    DataSet("phantom:neck", _neck, labels=_neck_label_table),
+)}
+BUILTIN_SOURCES = tuple(DATA_SETS)
 
 
 def volume_suffix(path):
@@ -50,18 +135,16 @@ class VolumeSource:
     # the table the file records, read once: a scene asks for it once per structure
     _file_table: dict = field(default=None, init=False, repr=False, compare=False)
 
+    @property
+    def data_set(self):
+        """The registry's DataSet this source names (``DATA_SETS``), or None for a file."""
+        return DATA_SETS.get(self.spec) if self.path is None else None
+
     def check(self, where, field="source"):
         """Fail now, naming ``where``, if the data are missing."""
-        from . import readers as vs
-
-        if self.spec.startswith("liver-ct:"):
+        if self.data_set is not None:
             try:
-                vs.liver_data_dir()
-            except InputError as exc:
-                raise InputError(exc.reason, where, field) from None
-        elif self.spec == "invesalius:cranium":
-            try:
-                vs.cranium_path()
+                self.data_set.files()
             except InputError as exc:
                 raise InputError(exc.reason, where, field) from None
         elif self.path is not None:
@@ -76,16 +159,9 @@ class VolumeSource:
                 raise InputError(f"not a regular file: {self.path}", where, field)
 
     def label_table(self):
-        from . import liver_structures
-        from . import neck_phantom
-        from . import readers as volume_source
-
-        if self.spec == "liver-ct:labels":
-            return {i: LabelInfo(n) for i, n in volume_source.LIVER_LABELS.items()}
-        if self.spec == "liver-ct:derived":
-            return {i: LabelInfo(n) for i, n in liver_structures.DERIVED_LABELS.items()}
-        if self.spec == "phantom:neck":
-            return {s.label: LabelInfo(s.name, s.color, s.role) for s in neck_phantom.STRUCTURES}
+        own = self.data_set.labels() if self.data_set is not None else {}
+        if own:  # a data set's table is its own, whatever the scene says
+            return own
         if self.labels or self.path is None:
             return dict(self.labels or {})
         if self._file_table is None:
@@ -94,18 +170,12 @@ class VolumeSource:
 
     def fingerprint(self):
         """What the volume's content depends on, for the surface cache key."""
-        from . import readers as vs
-
         # the code: what ``load`` reaches, and for a file the reader its format names
         parts = {"spec": self.spec, "spacing": None if self.spacing is None else list(self.spacing),
                  "code": code_version(__name__)}
-        if self.spec.startswith("liver-ct:"):
-            folder = vs.liver_data_dir()
-            parts["files"] = [file_fingerprint(folder / "img_117.mrc"),
-                              file_fingerprint(folder / "lab_117.mrc")]
-        elif self.spec == "invesalius:cranium":
-            parts["files"] = [file_fingerprint(vs.cranium_path())]
-        elif self.spec != "phantom:neck":
+        if self.data_set is not None:
+            parts["files"] = [file_fingerprint(p) for p in self.data_set.files()]
+        else:
             files = (sorted(p for p in self.path.iterdir() if p.is_file())
                      if self.path.is_dir() else [self.path])
             parts["files"] = [file_fingerprint(p) for p in files]
@@ -116,22 +186,8 @@ class VolumeSource:
         return parts
 
     def load(self):
-        from . import readers as vs
-
-        if self.spec == "liver-ct:image":
-            return vs.read_liver_ct()
-        if self.spec == "liver-ct:labels":
-            return vs.read_liver_labels()
-        if self.spec == "liver-ct:derived":
-            from .liver_structures import derive_liver_labels
-
-            return derive_liver_labels(vs.read_liver_ct(), vs.read_liver_labels())
-        if self.spec == "invesalius:cranium":
-            return vs.read_inv3(vs.cranium_path())
-        if self.spec == "phantom:neck":
-            from .neck_phantom import neck_phantom
-
-            return neck_phantom()
+        if self.data_set is not None:
+            return self.data_set.load()
         fmt = folder_format(self.path) if self.path.is_dir() else input_format(
             self.path, ("segmentation", "volume"))
         options = {"labels": {i: info.name for i, info in self.label_table().items()},
@@ -145,8 +201,8 @@ def resolve_source(spec, base_dir, where, field="source"):
         raise InputError(f"expected a built-in name or a file path, got {spec!r}", where, field)
     if ":" in spec and not Path(spec).suffix:
         key = spec.lower()
-        if key not in BUILTIN_SOURCES:
-            raise InputError(f"unknown data set {spec!r}; use one of {', '.join(BUILTIN_SOURCES)} "
+        if key not in DATA_SETS:
+            raise InputError(f"unknown data set {spec!r}; use one of {', '.join(DATA_SETS)} "
                              "or a file path", where, field)
         return VolumeSource(key)
     path = Path(spec).expanduser()
