@@ -122,3 +122,26 @@ def test_missing_osmesa_names_the_debian_package():
             "try:\n    OffscreenWindow(8)\nexcept ContextError as exc:\n    print(exc)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=subprocess_env())
     assert "libOSMesa.so was not found" in out.stdout and "apt-get install -y libosmesa6" in out.stdout
+
+
+def test_the_line_worker_is_the_contexts_not_the_gl_resources(sphere):
+    # GL resources hold GL objects only; the CPU thread beside the drawing is a service
+    # of the context, started on the first lined frame and stopped when it closes
+    import threading
+    from concurrent.futures import Executor
+
+    from pystipple.render.lines import Lines
+
+    r = Renderer()
+    r.add_actor(sphere, style="stipple", lines=Lines.from_kinds(("silhouette",)))
+    r.reset_camera()
+    window = OffscreenWindow(32, 32)
+    try:
+        assert not window.line_worker.running
+        window.render(r)
+        assert window.line_worker.running
+        assert not any(isinstance(v, Executor) for v in vars(window.resources).values())
+        assert any(t.name.startswith("pystipple-lines") for t in threading.enumerate())
+    finally:
+        window.close()
+    assert not window.line_worker.running

@@ -179,7 +179,7 @@ from pystipple.render.renderer import Renderer
 from pystipple.render.gl import window as gl_window
 from pystipple.render.gl.window import OffscreenWindow
 r = Renderer()
-gl_window.draw_frame = lambda frame, resources, overlap_lines: GL.glEnable(0x7FFF) or []
+gl_window.draw_frame = lambda frame, resources, overlap_lines, worker=None: GL.glEnable(0x7FFF) or []
 with OffscreenWindow(8) as w:
     try:
         w.render(r)

@@ -109,7 +109,7 @@ def start_line_samples(window: OffscreenWindow, renderer: Renderer, width: int, 
     if not overlap:
         done = line_samples(renderer, width, height, lined)
         return lambda: done
-    return window.resources.line_worker().submit(line_samples, renderer, width, height,
+    return window.line_worker.submit(line_samples, renderer, width, height,
                                                  lined).result
 
 
@@ -158,7 +158,7 @@ def render_stipples(window: OffscreenWindow, renderer: Renderer, width: int, hei
     def paths() -> list[StructureLines]:
         return [entry for entry in (collect(*job) for job in jobs) if len(entry)]
 
-    lines = window.resources.line_worker().submit(paths).result if overlap_lines else paths
+    lines = window.line_worker.submit(paths).result if overlap_lines else paths
     dots = passes.collector.dots(list(dict.fromkeys(names)))  # while the worker joins lines
     return Stipples(width, height, renderer.background, dots, underlay, dict(metadata or {}),
                     physical_size_mm, lines(), origin)

@@ -112,10 +112,12 @@ class Context:
 
     def _made(self) -> None:
         """Finish construction once the context is current: its key and resources."""
+        from ..workers import LineWorker
         from .resources import GLResources
 
         self._key = current_context_key()
         self.resources = GLResources(self)
+        self.line_worker = LineWorker()  # CPU work beside this context's drawing
 
     def close(self) -> None:
         """Free the context's GL resources, then the context itself (idempotent)."""
@@ -125,6 +127,8 @@ class Context:
         # the middle of another's frame): leave the current context as it was.
         with preserve_current_context(unless=getattr(self, "_key", None)):
             self.make_current()
+            if getattr(self, "line_worker", None) is not None:
+                self.line_worker.shutdown()
             if getattr(self, "resources", None) is not None:
                 self.resources.release()
             self._destroy()

@@ -17,6 +17,7 @@ from .lines import draw_line_pass, start_segments
 
 if TYPE_CHECKING:
     from ..lighting import Light
+    from ..workers import LineWorker
     from .resources import GLResources
 
 
@@ -37,20 +38,22 @@ def begin_pass(width: int, height: int, clear_color: Sequence[float]) -> None:
     GL.glMatrixMode(GL.GL_PROJECTION)
 
 
-def draw_frame(frame: Frame, resources: GLResources,
-               overlap_lines: bool = True) -> list[DrawRecord]:
+def draw_frame(frame: Frame, resources: GLResources, overlap_lines: bool = True,
+               worker: LineWorker | None = None) -> list[DrawRecord]:
     """Draw ``frame`` into the bound framebuffer; returns what it drew of each actor.
 
     ``resources`` is the GLResources of the current context (a window's
     ``context.resources``).  ``overlap_lines``: the line segments are worked
-    out on the context's worker thread while the surfaces draw.
+    out on ``worker`` (the context's ``line_worker``) while the surfaces draw;
+    without a worker they are worked out in the line pass.
     """
     from OpenGL import GL
 
     begin_pass(frame.width, frame.height, frame.clear)
     GL.glLoadMatrixd(frame.projection.T)
     line_draws = frame.line_draws()
-    pending = start_segments(resources, line_draws) if overlap_lines and line_draws else None
+    pending = start_segments(worker, line_draws) \
+        if overlap_lines and line_draws and worker is not None else None
     records: list[DrawRecord] = []
     counts: dict[int, dict[str, int]] = {}
     for p in frame.passes:

@@ -21,6 +21,7 @@ from ..frame import LineDraw, LinePass
 from ..lines import joint_dots, view_segments
 
 if TYPE_CHECKING:
+    from ..workers import LineWorker
     from .program import ShaderProgram
     from .resources import GLResources
 
@@ -31,15 +32,14 @@ VERTEX = "lines.vert"
 FRAGMENT = "lines.frag"
 
 
-def start_segments(resources: GLResources, line_draws: Iterable[LineDraw]) -> Pending:
-    """Start working out the segments of ``line_draws`` on the context's line worker;
+def start_segments(worker: LineWorker, line_draws: Iterable[LineDraw]) -> Pending:
+    """Start working out the segments of ``line_draws`` on ``worker`` (the context's);
     returns {index: Future} for ``draw_line_pass``.
 
     llvmpipe's vertex stage keeps one core busy while the surfaces draw, and
     NumPy and the GL calls release the GIL, so a second core, where one is
     free, takes the segments (docs/lines.md, "Cost").
     """
-    worker = resources.line_worker()
     pending: Pending = {}
     for d in line_draws:
         # The mesh's precomputation here, so the worker reads nothing that changes.

@@ -4,9 +4,9 @@ A window's context makes its own; a caller that draws with its own context
 adopts one (``GLResources()`` while that context is current) and calls
 ``release()`` before destroying it.  Programs are compiled once per set of
 ``#define``s, a tone texture is uploaded once per content (its ``uid``), a
-mapper's arrays once per mapper; nothing GL lives in module globals.  The
-context's line worker (a thread that works out line segments while GL
-draws) is made on first use and stopped with the rest.
+mapper's arrays once per mapper; nothing GL lives in module globals.  CPU
+work beside the drawing (the line worker) is the context's, not these
+resources' (``render.workers``).
 """
 
 from __future__ import annotations
@@ -18,8 +18,6 @@ from ..styles import FRAGMENT_SHADER, VERTEX_SHADER
 from .context import current_context_key
 
 if TYPE_CHECKING:
-    from concurrent.futures import ThreadPoolExecutor
-
     from ...texture.tone_texture import ToneTexture
     from ..mapper import StippleMapper
     from .context import Context
@@ -42,17 +40,6 @@ class GLResources:
         self._framebuffers: list[Framebuffer] = []
         self.compiles = 0            # programs compiled so far (tests read it)
         self.released = False
-        self._line_worker: ThreadPoolExecutor | None = None
-
-    def line_worker(self) -> ThreadPoolExecutor:
-        """This context's one worker thread for CPU work that overlaps its drawing."""
-        self._check()
-        if self._line_worker is None:
-            from concurrent.futures import ThreadPoolExecutor
-
-            self._line_worker = ThreadPoolExecutor(max_workers=1,
-                                                   thread_name_prefix="pystipple-lines")
-        return self._line_worker
 
     def _check(self) -> None:
         if self.released:
@@ -136,10 +123,6 @@ class GLResources:
         if self.released:
             return
         from OpenGL import GL
-
-        if self._line_worker is not None:
-            self._line_worker.shutdown(wait=True)
-            self._line_worker = None
 
         for fbo in self._framebuffers:
             fbo.delete()

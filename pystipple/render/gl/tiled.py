@@ -48,7 +48,8 @@ class TileTarget:
         self.window.context.make_current()
         self.framebuffer.bind()
         with gl_call_errors():
-            records = draw_frame(frame, self.window.resources, overlap_lines)
+            records = draw_frame(frame, self.window.resources, overlap_lines,
+                                 self.window.line_worker)
         check_gl_errors("tile")
         return records
 

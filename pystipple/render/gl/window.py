@@ -18,6 +18,7 @@ if TYPE_CHECKING:
     from ..cube_size import CubeState
     from ..frame import DrawRecord
     from ..renderer import Renderer
+    from ..workers import LineWorker
     from .framebuffer import Framebuffer
     from .resources import GLResources
 
@@ -92,6 +93,11 @@ class OffscreenWindow:
     def resources(self) -> GLResources:
         return self.context.resources
 
+    @property
+    def line_worker(self) -> LineWorker:
+        """The context's thread for CPU work beside its drawing (``render.workers``)."""
+        return self.context.line_worker
+
     @overload
     def render(self, renderer: Renderer, read: Literal[True] = True) -> np.ndarray: ...
 
@@ -120,7 +126,8 @@ class OffscreenWindow:
         """Plan and draw one frame of ``renderer`` into the bound framebuffer; returns its
         DrawRecords.  A whole frame (no ``part``) becomes ``renderer.last_frame``."""
         frame = renderer.plan(self.width, self.height, style=style, part=part, states=states)
-        records = draw_frame(frame, self.resources, renderer.overlap_lines)
+        records = draw_frame(frame, self.resources, renderer.overlap_lines,
+                             self.context.line_worker)
         if part is None:
             renderer.last_frame = [r.as_dict() for r in records]
         return records
