@@ -55,29 +55,31 @@ def _type_checking_only(test):
         isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
 
 
-def _run_time_nodes(tree):
+def _run_time_nodes(tree, type_checking=False):
     """The nodes of ``tree`` (breadth first, as ``ast.walk``) less the bodies of ``if
-    TYPE_CHECKING:`` blocks: imports there are for type checkers and never run."""
+    TYPE_CHECKING:`` blocks (imports there are for type checkers and never run), unless
+    ``type_checking``."""
     pending = collections.deque([tree])
     while pending:
         node = pending.popleft()
         yield node
-        if isinstance(node, ast.If) and _type_checking_only(node.test):
+        if isinstance(node, ast.If) and _type_checking_only(node.test) and not type_checking:
             pending.extend(node.orelse)
         else:
             pending.extend(ast.iter_child_nodes(node))
 
 
-def imported_modules(path, source=None):
+def imported_modules(path, source=None, type_checking=False):
     """Every pystipple module (or package) an import in ``path`` (or in ``source``, read as
     if it were ``path``) names, absolute, relative and function-level ones included, those
-    only type checkers see (``if TYPE_CHECKING:``) left out; ``from package import name``
-    names the submodule when ``name`` is one.  Other modules are given as written."""
+    only type checkers see (``if TYPE_CHECKING:``) left out unless ``type_checking``;
+    ``from package import name`` names the submodule when ``name`` is one.  Other modules
+    are given as written."""
     tree = ast.parse(path.read_text() if source is None else source, filename=str(path))
     own = module_name(path)
     package = own.split(".") if path.name == "__init__.py" else own.split(".")[:-1]
     names = []
-    for node in _run_time_nodes(tree):
+    for node in _run_time_nodes(tree, type_checking):
         if isinstance(node, ast.Import):
             names += [alias.name for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
@@ -157,6 +159,112 @@ def test_the_layer_check_skips_imports_only_type_checkers_see():
     plain = imported_modules(probe, "from ..output.images import write_image\n"
                                     "import pystipple.batch.cases\n")
     assert plain == ["pystipple.output.images", "pystipple.batch.cases"]
+
+
+def import_graph(type_checking=True):
+    """pystipple module -> the pystipple modules its imports name: module-level, function-level
+    and (with ``type_checking``) ``if TYPE_CHECKING:`` ones.  A name imported from a package
+    is an edge to the package's ``__init__``; the parent packages Python loads on the way to
+    a submodule are not edges (every module would then sit in a circle with its package)."""
+    paths = python_files()
+    known = {module_name(p) for p in paths}
+    graph = {}
+    for path in paths:
+        own = module_name(path)
+        edges = set()
+        for name in imported_modules(path, type_checking=type_checking):
+            if not (name == "pystipple" or name.startswith("pystipple.")):
+                continue
+            while name not in known and "." in name:  # "pystipple.render.Camera" -> render
+                name = name.rsplit(".", 1)[0]
+            if name in known and name != own:
+                edges.add(name)
+        graph[own] = edges
+    return graph
+
+
+def import_cycles(graph):
+    """One circle of imports per strongly connected group of ``graph`` (Tarjan), each as the
+    path ``[a, b, ..., a]``; [] when the graph has none."""
+    index, low, stack, on_stack, groups = {}, {}, [], set(), []
+
+    def visit(start):
+        # iterative depth-first search: (node, iterator over its successors)
+        work = [(start, iter(sorted(graph.get(start, ()))))]
+        index[start] = low[start] = len(index)
+        stack.append(start)
+        on_stack.add(start)
+        while work:
+            node, successors = work[-1]
+            for nxt in successors:
+                if nxt not in index:
+                    index[nxt] = low[nxt] = len(index)
+                    stack.append(nxt)
+                    on_stack.add(nxt)
+                    work.append((nxt, iter(sorted(graph.get(nxt, ())))))
+                    break
+                if nxt in on_stack:
+                    low[node] = min(low[node], index[nxt])
+            else:
+                work.pop()
+                if work:
+                    low[work[-1][0]] = min(low[work[-1][0]], low[node])
+                if low[node] == index[node]:
+                    group = set()
+                    while True:
+                        member = stack.pop()
+                        on_stack.discard(member)
+                        group.add(member)
+                        if member == node:
+                            break
+                    if len(group) > 1 or node in graph.get(node, ()):
+                        groups.append(group)
+
+    for node in sorted(graph):
+        if node not in index:
+            visit(node)
+    cycles = []
+    for group in groups:
+        first = min(group)
+        # the shortest way back to ``first`` inside its group: a path a reader can follow
+        came_from = {first: None}
+        queue = collections.deque([first])
+        end = None
+        while queue and end is None:
+            node = queue.popleft()
+            for nxt in sorted(graph[node] & group):
+                if nxt == first:
+                    end = node
+                    break
+                if nxt not in came_from:
+                    came_from[nxt] = node
+                    queue.append(nxt)
+        path = [first]
+        while end is not None:
+            path.append(end)
+            end = came_from[end]
+        cycles.append(path[::-1])
+    return sorted(cycles)
+
+
+def test_no_module_imports_itself_through_others():
+    # any circle between modules, inside a layer too: run-time, function-level and imports
+    # for type checkers alike (a type an import circle needs comes from a Protocol instead)
+    cycles = import_cycles(import_graph())
+    assert not cycles, "import circles:\n" + "\n".join(" -> ".join(c) for c in cycles)
+
+
+def test_the_circle_check_finds_a_circle_and_names_its_path():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a", "d"}, "d": set(), "e": {"e"}}
+    assert import_cycles(graph) == [["a", "b", "c", "a"], ["e", "e"]]
+    assert import_cycles({"a": {"b"}, "b": set()}) == []
+    # the real graph has the edges the check relies on: a function-level one ...
+    graph = import_graph()
+    assert "pystipple.files.formats" in graph["pystipple.geometry.mesh_files"]
+    # ... and one only type checkers see (render.gl.resources names StippleMapper's type)
+    assert "pystipple.render.mapper" in graph["pystipple.render.gl.resources"]
+    assert "pystipple.render.mapper" not in import_graph(type_checking=False)[
+        "pystipple.render.gl.resources"]
 
 
 def test_nothing_imports_cli_and_cli_holds_no_rendering():

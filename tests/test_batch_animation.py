@@ -7,7 +7,8 @@ import pytest
 import trimesh
 
 from pystipple.analysis.animation import render_sequence
-from pystipple.batch.frames import chunks, level_schedule, render_animation, sequence_cameras
+from pystipple.batch.animate import render_animation
+from pystipple.batch.frames import chunks, level_schedule, sequence_cameras
 from pystipple.batch.local_pool import LocalPool
 from pystipple.cli import main
 from pystipple.scene.options import RenderOptions

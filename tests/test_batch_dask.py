@@ -11,7 +11,7 @@ import trimesh
 
 from pystipple.scene.options import RenderOptions
 from pystipple.batch.dask_pool import DaskPool, local_cluster
-from pystipple.batch.frames import render_animation
+from pystipple.batch.animate import render_animation
 from pystipple.batch.local_pool import LocalPool
 from pystipple.cli import main
 

@@ -3,7 +3,7 @@
 import pytest
 
 from pystipple.errors import InputError
-from pystipple.volumes.data_sets import LabelInfo
+from pystipple.volumes.labels import LabelInfo
 from pystipple.volumes.label_tables import read_label_table
 
 ITKSNAP = '''################################################

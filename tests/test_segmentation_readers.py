@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from pystipple.errors import InputError
-from pystipple.volumes.data_sets import LabelInfo, file_labels, resolve_source
+from pystipple.volumes.data_sets import file_labels, resolve_source
+from pystipple.volumes.labels import LabelInfo
 
 nrrd = pytest.importorskip("nrrd")  # the volumes extra; installed by .ci/setup
 nibabel = pytest.importorskip("nibabel")

@@ -35,6 +35,7 @@ PUBLIC_API = (
     "render/dot_passes.py",
     "render/frame.py",
     "render/gl/__init__.py",
+    "render/gl/binding.py",
     "render/gl/context.py",
     "render/gl/drawer.py",
     "render/gl/framebuffer.py",

@@ -12,10 +12,13 @@ import os
 import time
 from pathlib import Path
 
-from ..analysis.animation import check_animation_output, render_sequence, write_animation
-from ..errors import InputError
+from ..analysis.animation import (apply_sequence_defaults, check_animation_output, render_sequence,
+                                  write_animation)
+from ..errors import InputError, PystippleError
 from ..scene.options import RenderOptions
-from ..scene.pipeline import structure_settings
+from ..scene.pipeline import build_renderer, structure_settings
+from .frames import chunks, level_schedule
+from .tasks import render_frames
 
 FRAME_FORMATS = ("png", "svg", "pdf")
 SPLITS = ("auto", "on", "off")
@@ -108,7 +111,6 @@ def _window(renderer, width, height, vector, split, platform):
 
 
 def _on_workers(renderer, source, options, frames, rotate, zoom, workers, progress):
-    from .frames import render_animation
     from .local_pool import LocalPool
 
     # the path zooms each frame; workers draw without bars (the client draws the one bar)
@@ -116,3 +118,48 @@ def _on_workers(renderer, source, options, frames, rotate, zoom, workers, progre
     with LocalPool(min(workers, frames)) as pool:
         return render_animation(str(Path(source).resolve()), worker_options, frames, rotate,
                                 zoom, pool, progress=progress, renderer=renderer)
+
+
+def render_animation(input_path, options, count, rotate, zoom, pool, progress=False,
+                     renderer=None):
+    """The frames of one animation rendered on ``pool``, in order, and each frame's levels.
+
+    ``options`` are the workers' RenderOptions; ``renderer`` (default: built
+    here from ``input_path`` and ``options``) replays the cube levels.  The
+    result equals ``analysis.animation.render_sequence`` on one window, pixel
+    for pixel.
+    """
+    height = options.height
+    if renderer is None:
+        renderer = build_renderer(input_path, options)
+    saved = apply_sequence_defaults(renderer, tuple(zoom))  # as render_sequence draws the frames
+    try:
+        schedule = level_schedule(renderer, height, count, rotate, zoom)
+    finally:
+        for actor, prop in zip(renderer.actors, saved):
+            actor.property = prop
+    after = []  # each frame's level per actor (None for a hidden one), as animate --json says
+    for saved in schedule[1:]:
+        it = iter(saved)
+        after.append([next(it)[1] if a.visible else None for a in renderer.actors])
+    path = (count, rotate, tuple(zoom))
+    pieces = chunks(count, 2 * getattr(pool, "workers", 2))  # two runs per worker balance the load
+    tasks = [(input_path, options, path, idx, [schedule[k] for k in idx]) for idx in pieces]
+    images = [None] * count
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=count, desc="frames", unit="frame", leave=False)
+    try:
+        for _, result in pool.run(render_frames, tasks):
+            if result["status"] != "done":
+                raise PystippleError(f"{input_path}: {result['message']}")
+            for k, image in zip(result["frames"], result["images"]):
+                images[k] = image
+            if bar is not None:
+                bar.update(len(result["frames"]))
+    finally:
+        if bar is not None:
+            bar.close()
+    return images, after

@@ -8,7 +8,8 @@ each frame.  A worker restores that state and draws the frame, so frames
 drawn anywhere, in any order, equal a serial render pixel for pixel.
 """
 
-from ..analysis.animation import apply_sequence_defaults, camera_path
+from ..analysis.animation import camera_path
+from ..errors import moved_names
 
 
 def sequence_cameras(renderer, count, rotate=0.0, zoom=(1.0, 1.0)):
@@ -56,50 +57,5 @@ def chunks(count, pieces):
     return [list(range(a, b)) for a, b in zip(bounds, bounds[1:]) if b > a]
 
 
-def render_animation(input_path, options, count, rotate, zoom, pool, progress=False,
-                     renderer=None):
-    """The frames of one animation rendered on ``pool``, in order, and each frame's levels.
-
-    ``options`` are the workers' RenderOptions; ``renderer`` (default: built
-    here from ``input_path`` and ``options``) replays the cube levels.  The
-    result equals ``analysis.animation.render_sequence`` on one window, pixel
-    for pixel.
-    """
-    from ..errors import PystippleError
-    from ..scene.pipeline import build_renderer
-    from .tasks import render_frames
-
-    height = options.height
-    if renderer is None:
-        renderer = build_renderer(input_path, options)
-    saved = apply_sequence_defaults(renderer, tuple(zoom))  # as render_sequence draws the frames
-    try:
-        schedule = level_schedule(renderer, height, count, rotate, zoom)
-    finally:
-        for actor, prop in zip(renderer.actors, saved):
-            actor.property = prop
-    after = []  # each frame's level per actor (None for a hidden one), as animate --json says
-    for saved in schedule[1:]:
-        it = iter(saved)
-        after.append([next(it)[1] if a.visible else None for a in renderer.actors])
-    path = (count, rotate, tuple(zoom))
-    pieces = chunks(count, 2 * getattr(pool, "workers", 2))  # two runs per worker balance the load
-    tasks = [(input_path, options, path, idx, [schedule[k] for k in idx]) for idx in pieces]
-    images = [None] * count
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=count, desc="frames", unit="frame", leave=False)
-    try:
-        for _, result in pool.run(render_frames, tasks):
-            if result["status"] != "done":
-                raise PystippleError(f"{input_path}: {result['message']}")
-            for k, image in zip(result["frames"], result["images"]):
-                images[k] = image
-            if bar is not None:
-                bar.update(len(result["frames"]))
-    finally:
-        if bar is not None:
-            bar.close()
-    return images, after
+# render_animation moved to batch/animate.py (from here it imported tasks, which import frames)
+__getattr__ = moved_names(__name__, {"render_animation": "pystipple.batch.animate"})

@@ -13,7 +13,7 @@ import dataclasses
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -24,7 +24,6 @@ from .projection import to_pixels
 
 if TYPE_CHECKING:
     from ..geometry.feature_lines import FeatureGeometry
-    from .actor import Actor
     from .camera import Camera
 
 KINDS = ("silhouette", "crease", "suggestive")
@@ -209,7 +208,34 @@ def depth_bias(lines: Lines, camera: Camera, anchor: npt.ArrayLike, viewport_hei
             + math.sqrt(2.0 * radius_px * (lines.width + 1.0))) * per_pixel
 
 
-def line_bias(actor: Actor, camera: Camera, height: float, kind: str = "silhouette",
+class _WithLines(Protocol):
+    @property
+    def lines(self) -> Lines | None: ...
+
+
+class _Anchored(Protocol):
+    @property
+    def anchor(self) -> np.ndarray: ...
+
+
+class LinedActor(Protocol):
+    """What ``line_bias`` reads of an actor: a ``render.actor.Actor``, named by its shape
+    because ``actor`` imports this module (through ``property``)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def bounds(self) -> np.ndarray: ...
+
+    @property
+    def mapper(self) -> _Anchored: ...
+
+    @property  # last: below it, "property" would name this member
+    def property(self) -> _WithLines: ...
+
+
+def line_bias(actor: LinedActor, camera: Camera, height: float, kind: str = "silhouette",
               lines: Lines | None = None) -> float:
     """The depth pull of ``actor``'s lines of ``kind`` (``lines``: its Lines, by default
     those of its property).

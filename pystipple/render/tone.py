@@ -20,15 +20,12 @@ import dataclasses
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
 from ..errors import InputError
-
-if TYPE_CHECKING:
-    from .actor import Actor
 
 TERMS = ("ao", "curvature", "depth")
 # What --tone ao,curvature,depth gives each term named without a weight.
@@ -183,7 +180,30 @@ def toned_intensity(intensity: npt.ArrayLike, tone: Tone | None,
     return i
 
 
-def precompute(actors: Iterable[Actor], progress: bool | None = False) -> list[str]:
+class _WithTone(Protocol):
+    @property
+    def tone(self) -> Tone | None: ...
+
+
+class _ShapeTerms(Protocol):
+    def tone_shape(self, tone: Tone) -> np.ndarray: ...
+
+
+class TonedActor(Protocol):
+    """What ``precompute`` reads of an actor: a ``render.actor.Actor``, named by its shape
+    because ``actor`` imports this module (through ``mapper`` and ``property``)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def mapper(self) -> _ShapeTerms: ...
+
+    @property  # last: below it, "property" would name this member
+    def property(self) -> _WithTone: ...
+
+
+def precompute(actors: Iterable[TonedActor], progress: bool | None = False) -> list[str]:
     """Make the shape terms of every actor whose tone needs them, now rather than inside the
     first frame, with a progress bar when ``progress`` (None: on a terminal only); returns
     the names of the actors done."""

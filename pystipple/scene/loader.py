@@ -27,7 +27,8 @@ from ..render.property import Property
 from ..render.styles import DOT_SHAPES, STYLES
 from ..suggestions import did_you_mean, listed
 from ..render.tone import Tone
-from ..volumes.data_sets import LabelInfo, VolumeSource, resolve_source
+from ..volumes.data_sets import VolumeSource, resolve_source
+from ..volumes.labels import LabelInfo
 from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, MESH_FRAMES, ROLES, VIEWS,
                     CameraSettings, LightSettings, Scene, StructureSpec, Vec3)
 

@@ -36,7 +36,7 @@ from .anatomy import FOCUS, SYSTEMS, anatomy, usual_color
 from .model import CameraSettings
 
 if TYPE_CHECKING:
-    from ..volumes.data_sets import LabelInfo
+    from ..volumes.labels import LabelInfo
     from .model import Scene
 
 Color = tuple[float, ...]

@@ -14,23 +14,15 @@ how each format's frame is converted.
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import InputError, moved_names
 from ..files.cache import file_fingerprint
 from ..files.formats import INPUT_FORMATS, input_format, suffix_of
+from .labels import LabelInfo as _LabelInfo
 
 # The volume formats of the registry: segmentations and intensity images.
 VOLUME_FORMATS = tuple(f for f in INPUT_FORMATS if f.kind in ("segmentation", "volume"))
 BUILTIN_SOURCES = ("liver-ct:image", "liver-ct:labels", "liver-ct:derived",
                    "invesalius:cranium", "phantom:neck")
-
-
-@dataclass(frozen=True)
-class LabelInfo:
-    """One row of a label table: id -> name, and optionally colour and role."""
-
-    name: str
-    color: tuple | None = None
-    role: str | None = None
 
 
 def _module_file(module_name):
@@ -86,11 +78,11 @@ class VolumeSource:
         from . import readers as volume_source
 
         if self.spec == "liver-ct:labels":
-            return {i: LabelInfo(n) for i, n in volume_source.LIVER_LABELS.items()}
+            return {i: _LabelInfo(n) for i, n in volume_source.LIVER_LABELS.items()}
         if self.spec == "liver-ct:derived":
-            return {i: LabelInfo(n) for i, n in liver_structures.DERIVED_LABELS.items()}
+            return {i: _LabelInfo(n) for i, n in liver_structures.DERIVED_LABELS.items()}
         if self.spec == "phantom:neck":
-            return {s.label: LabelInfo(s.name, s.color, s.role) for s in neck_phantom.STRUCTURES}
+            return {s.label: _LabelInfo(s.name, s.color, s.role) for s in neck_phantom.STRUCTURES}
         if self.labels or self.path is None:
             return dict(self.labels or {})
         if self._file_table is None:
@@ -235,3 +227,7 @@ def side_table(path):
         if candidate.is_file():
             return candidate
     return None
+
+
+# LabelInfo moved to volumes/labels.py (it sat here, and the label readers imported it back)
+__getattr__ = moved_names(__name__, {"LabelInfo": "pystipple.volumes.labels"})

@@ -22,7 +22,7 @@ import shlex
 from pathlib import Path
 
 from ..errors import InputError
-from .data_sets import LabelInfo
+from .labels import LabelInfo
 
 FORMATS = ("ITK-SNAP label description", "FreeSurfer/Slicer colour table", "'id name' list",
            "CSV")

@@ -11,7 +11,7 @@ import json
 from pathlib import Path
 
 from ..errors import InputError
-from .data_sets import LabelInfo
+from .labels import LabelInfo
 
 
 def find_dataset_json(label_map):

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..extras import require
-from .data_sets import LabelInfo
+from .labels import LabelInfo
 from .volume import Volume
 
 # NRRD space -> sign of each axis in LPS.

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..extras import require
-from .data_sets import LabelInfo
+from .labels import LabelInfo
 
 NIFTI_SUFFIXES = (".nii.gz", ".nii")
 

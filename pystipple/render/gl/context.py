@@ -1,11 +1,8 @@
 """The one place that knows how an offscreen OpenGL context is made.
 
 OSMesa (Mesa's software rasteriser, package ``libosmesa6``) is the default;
-EGL is the option for machines with a GPU.  PyOpenGL binds its platform at
-its first import, so the choice is read once, here, before anything imports
-``OpenGL``; the environment variable ``PYSTIPPLE_GL`` (``osmesa`` or
-``egl``) sets it, and ``PYSTIPPLE_GL_DEBUG=1`` turns on PyOpenGL's check
-after every call (slower; errors then name the call that failed).
+EGL is the option for machines with a GPU; ``binding`` chooses between them
+once per process (``PYSTIPPLE_GL``, ``PYSTIPPLE_GL_DEBUG``).
 Rendering draws into framebuffer objects, so a context only needs a 1x1
 default surface.
 """
@@ -13,86 +10,24 @@ default surface.
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import itertools
 import os
 import sys
 from collections.abc import Hashable, Iterator
 from contextlib import contextmanager
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from ...errors import ContextError
 from ..platforms import PLATFORMS
+from . import binding
+from .binding import current_context_key, gl_platform
+from .resources import GLResources
 
-if TYPE_CHECKING:
-    from .resources import GLResources
+# the platform choice and the current context's key live in ``binding``; these names stay
+__all__ = ["PLATFORMS", "Context", "EGLContext", "OSMesaContext", "create_context",
+           "current_context_key", "foreign_egl_kept", "gl_platform", "preserve_current_context"]
 
-ENV_VAR = "PYSTIPPLE_GL"
-DEBUG_ENV_VAR = "PYSTIPPLE_GL_DEBUG"
-_LIBRARIES = {"osmesa": ("OSMesa", "libosmesa6"), "egl": ("EGL", "libegl1 libegl-mesa0")}
-
-_platform: str | None = None
-debug = False  # set once with the platform
 _ids = itertools.count(1)
-
-
-def gl_platform(requested: str | None = None) -> str:
-    """The platform of this process, fixed at the first call.
-
-    The first call decides, in this order: ``requested``, ``$PYSTIPPLE_GL``,
-    the platform PyOpenGL is already bound to (a program that made its own
-    context), ``$PYOPENGL_PLATFORM``, and OSMesa.  A later, different request
-    raises ContextError: PyOpenGL cannot switch platforms in one process.
-    """
-    global _platform, debug
-    if _platform is None:
-        pyopengl_env = os.environ.get("PYOPENGL_PLATFORM", "").strip().lower()
-        choice = (requested or os.environ.get(ENV_VAR) or _bound_platform()
-                  or (pyopengl_env if pyopengl_env in PLATFORMS else "osmesa")).strip().lower()
-        if choice not in PLATFORMS:
-            raise ContextError(f"{ENV_VAR}={choice!r}: choose one of {', '.join(PLATFORMS)}")
-        debug = os.environ.get(DEBUG_ENV_VAR, "").strip() not in ("", "0")
-        _bind_pyopengl(choice)
-        _platform = choice
-    elif requested and requested.lower() != _platform:
-        raise ContextError(f"this process already renders with {_platform}; "
-                           f"start a new process to use {requested}")
-    return _platform
-
-
-def _bound_platform() -> str | None:
-    """'osmesa' or 'egl' if PyOpenGL has already bound one, else None."""
-    if "OpenGL.platform" not in sys.modules:
-        return None
-    from OpenGL import platform as gl_platform_module
-
-    bound = type(gl_platform_module.PLATFORM).__name__.lower()
-    return next((name for name in PLATFORMS if name in bound), None)
-
-
-def _bind_pyopengl(choice: str) -> None:
-    library, package = _LIBRARIES[choice]
-    if ctypes.util.find_library(library) is None:
-        raise ContextError(f"lib{library}.so was not found: install the Debian package "
-                           f"{package} (apt-get install -y {package})")
-    already = os.environ.get("PYOPENGL_PLATFORM")
-    if "OpenGL.platform" in sys.modules:
-        bound = _bound_platform()
-        if bound != choice:
-            raise ContextError(f"OpenGL was imported before pystipple chose {choice} and is bound "
-                               f"to {bound or 'another platform'}; set PYOPENGL_PLATFORM={choice} "
-                               f"before importing OpenGL")
-        return
-    if already and already != choice:
-        raise ContextError(f"PYOPENGL_PLATFORM={already!r} conflicts with {choice!r}; "
-                           f"set {ENV_VAR} or PYOPENGL_PLATFORM, not both differently")
-    os.environ["PYOPENGL_PLATFORM"] = choice
-    import OpenGL
-
-    # Checking glGetError after every call costs more than many draws; the
-    # window checks once per frame instead, unless debugging.  PyOpenGL's
-    # EGL bindings fail to load with checking off, so EGL keeps it.
-    OpenGL.ERROR_CHECKING = debug or choice == "egl"
 
 
 class Context:
@@ -112,8 +47,6 @@ class Context:
 
     def _made(self) -> None:
         """Finish construction once the context is current: its key and resources."""
-        from .resources import GLResources
-
         self._key = current_context_key()
         self.resources = GLResources(self)
 
@@ -292,23 +225,6 @@ def create_context(platform: str | None = None) -> Context:
         raise ContextError(f"cannot create an {choice} context: {exc}") from exc
 
 
-def current_context_key() -> tuple[str, int]:
-    """A hashable key of whatever context is current, ours or the caller's."""
-    choice = gl_platform()
-    if choice == "osmesa":
-        from OpenGL import osmesa
-
-        handle = osmesa.OSMesaGetCurrentContext()
-    else:
-        from OpenGL import EGL
-
-        handle = EGL.eglGetCurrentContext()
-    address = ctypes.cast(handle, ctypes.c_void_p).value if handle else None
-    if not address:
-        raise ContextError("no OpenGL context is current")
-    return (choice, address)
-
-
 @contextmanager
 def preserve_current_context(unless: Hashable | None = None) -> Iterator[None]:
     """Make whatever context is current on entry (another library's, say VTK's) current again on exit.
@@ -383,7 +299,7 @@ _egl_guards = 0
 
 def _current_foreign_egl() -> tuple[ctypes.CDLL, int, int, int, int] | None:
     """The current EGL binding (library, display, draw, read, context) when ours is OSMesa."""
-    if _platform not in (None, "osmesa"):  # not chosen yet: a window may be choosing it
+    if binding._platform not in (None, "osmesa"):  # not chosen yet: a window may be choosing it
         return None
     egl = _loaded_egl()
     if egl is None or not egl.eglGetCurrentContext():
@@ -394,7 +310,7 @@ def _current_foreign_egl() -> tuple[ctypes.CDLL, int, int, int, int] | None:
 
 def _rebind_egl(saved: tuple[ctypes.CDLL, int, int, int, int] | None) -> None:
     # Unbind first: EGL skips binding what it believes is already current.
-    if saved is not None and _platform == "osmesa":
+    if saved is not None and binding._platform == "osmesa":
         egl, display, draw, read, context = saved
         egl.eglMakeCurrent(display, None, None, None)
         egl.eglMakeCurrent(display, draw, read, context)

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 from ..frame import DrawRecord, Frame, LinePass, SurfaceDraw, SurfacePass
 from .lines import draw_line_pass, start_segments
+from .stipple_program import configured_program
 
 if TYPE_CHECKING:
     from ..lighting import Light
@@ -111,7 +112,7 @@ def draw_surface(draw: SurfaceDraw, resources: GLResources, light: Light | None)
     prop = draw.property
     state = draw.state
     mapper = draw.drawn_mapper
-    program = resources.stipple_program(draw.style, draw.texture, draw.defines)
+    program = configured_program(resources, draw.style, draw.texture, draw.defines)
     GL.glMatrixMode(GL.GL_MODELVIEW)
     GL.glLoadMatrixd(draw.modelview.T)
     program.bind()

@@ -11,32 +11,39 @@ draws) is made on first use and stopped with the rest.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Hashable, Iterable
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 from ..styles import FRAGMENT_SHADER, VERTEX_SHADER
-from .context import current_context_key
+from .binding import current_context_key
 
 if TYPE_CHECKING:
     from concurrent.futures import ThreadPoolExecutor
 
     from ...texture.tone_texture import ToneTexture
     from ..mapper import StippleMapper
-    from .context import Context
     from .framebuffer import Framebuffer
     from .mapper import MeshBuffers
     from .program import ShaderProgram
-    from .stipple_program import StippleProgram
+
+T = TypeVar("T")
+
+
+class KeyedContext(Protocol):
+    """What resources need of their context (``context.Context``, which makes them)."""
+
+    @property
+    def key(self) -> tuple[str, int]: ...
 
 
 class GLResources:
-    def __init__(self, context: Context | None = None) -> None:
+    def __init__(self, context: KeyedContext | None = None) -> None:
         self.context = context
         self.key = context.key if context is not None else current_context_key()
         # (vertex, fragment, defines) -> ShaderProgram
         self._programs: dict[tuple[str, str, tuple[str, ...]], ShaderProgram] = {}
-        # (style, defines, texture uid) -> StippleProgram
-        self._stipple_programs: dict[tuple[str, tuple[str, ...], int], StippleProgram] = {}
+        # key -> an object made of the above (a configured StippleProgram), made once
+        self._shared: dict[Hashable, Any] = {}
         self._textures: dict[int, int] = {}  # ToneTexture uid -> texture name
         self._meshes: dict[int, MeshBuffers] = {}  # StippleMapper uid -> MeshBuffers
         self._framebuffers: list[Framebuffer] = []
@@ -74,16 +81,16 @@ class GLResources:
             self.compiles += 1
         return found
 
-    def stipple_program(self, style: str, texture: ToneTexture,
-                        defines: Iterable[str]) -> StippleProgram:
-        """A configured StippleProgram for ``style``, ``texture`` and shader ``defines``."""
-        from .stipple_program import StippleProgram
+    def shared(self, key: Hashable, make: Callable[[], T]) -> T:
+        """The object ``make()`` made for ``key`` in this context, made on the first call.
 
-        key = (style, tuple(defines), texture.uid)
-        found = self._stipple_programs.get(key)
-        if found is None:
-            found = StippleProgram._made(self, style, texture, tuple(defines))
-            self._stipple_programs[key] = found
+        For objects built from this context's programs and textures (a configured
+        ``StippleProgram``): they hold no GL names of their own, so they are only forgotten
+        on release."""
+        self._check()
+        if key not in self._shared:
+            self._shared[key] = make()
+        found: T = self._shared[key]
         return found
 
     def shader_for(self, style: str, defines: Iterable[str]) -> ShaderProgram:
@@ -150,5 +157,5 @@ class GLResources:
         for program in self._programs.values():
             program.delete()
         self._framebuffers, self._meshes, self._textures = [], {}, {}
-        self._programs, self._stipple_programs = {}, {}
+        self._programs, self._shared = {}, {}
         self.released = True

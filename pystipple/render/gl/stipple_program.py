@@ -220,3 +220,12 @@ class StippleProgram:
                               blend_cube_offset=tuple(cube_offset(shift, other)),
                               blend_weight=float(blend_weight))
         self.program.set_uniforms(**values)
+
+
+def configured_program(resources: GLResources, style: str, texture: ToneTexture,
+                       defines: Sequence[str]) -> StippleProgram:
+    """The StippleProgram for ``style``, ``texture`` and shader ``defines`` in the context of
+    ``resources``, made once per configuration and kept with the resources."""
+    key = ("stipple program", style, tuple(defines), texture.uid)
+    return resources.shared(key, lambda: StippleProgram._made(resources, style, texture,
+                                                              tuple(defines)))
