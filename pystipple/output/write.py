@@ -10,8 +10,11 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from ..files.formats import FileFormat, output_format
 from ..render.gl.tiled import DEFAULT_TILE, render_tiled, tiled_bands
@@ -35,9 +38,11 @@ def check_render_output(path: str | os.PathLike[str]) -> FileFormat:
 def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: PrintLayout,
                    tile: int = DEFAULT_TILE, progress: bool = False,
                    metadata: dict[str, str] | None = None,
-                   platform: str | None = None) -> dict[str, Any]:
+                   platform: str | None = None, keep_image: bool = False) -> dict[str, Any]:
     """Draw ``renderer`` at ``layout`` and write ``path``; returns what happened (seconds,
-    the GL renderer's name, and for vector files the dots, underlay and line paths)."""
+    the GL renderer's name, and for vector files the dots, underlay and line paths).  With
+    ``keep_image`` it also returns the (H, W, 3) picture as ``image`` (for a vector file,
+    the raster of the same view, drawn after the file)."""
     fmt = check_render_output(path)
     out = Path(path)
     if layout.dot_px is not None:
@@ -47,13 +52,17 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
     start = time.perf_counter()
     with OffscreenWindow(1, 1, platform=platform) as window:  # tiles bring framebuffers
         if fmt.kind == "image":
-            write_image(out, render_tiled(window, renderer, width, height, tile))
+            image = render_tiled(window, renderer, width, height, tile)
+            write_image(out, image)
         elif fmt.kind == "streamed image":
             text = dict(metadata or {})
             if layout.physical_mm:
                 text["Print size"] = f"{layout.physical_mm[0]:.2f}x{layout.physical_mm[1]:.2f}mm"
-            fmt.load()(out, width, height,
-                       tiled_bands(window, renderer, width, height, tile, progress), text)
+            bands = tiled_bands(window, renderer, width, height, tile, progress)
+            kept: list[np.ndarray] = []
+            if keep_image:
+                bands = _keeping(bands, kept)
+            fmt.load()(out, width, height, bands, text)
         else:
             from .vector import render_stipples
 
@@ -66,7 +75,28 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
                                              2)}
         seconds = time.perf_counter() - start
         gl_renderer = window.context.renderer_name()
+        if keep_image:
+            if fmt.kind == "streamed image":
+                image = np.concatenate(kept, axis=0)
+            elif fmt.kind != "image":
+                image = render_tiled(window, renderer, width, height, tile)
+            result["image"] = image
     return {"seconds": seconds, "gl_renderer": gl_renderer, **result}
+
+
+def render_image(renderer: Renderer, layout: PrintLayout, tile: int = DEFAULT_TILE,
+                 platform: str | None = None) -> np.ndarray:
+    """The (H, W, 3) uint8 picture ``render_to_file`` writes for ``layout``, kept in memory."""
+    if layout.dot_px is not None:
+        apply_dot_size(renderer, layout.dot_px)
+    with OffscreenWindow(1, 1, platform=platform) as window:
+        return render_tiled(window, renderer, layout.width, layout.height, tile)
+
+
+def _keeping(bands: Iterator[np.ndarray], kept: list[np.ndarray]) -> Iterator[np.ndarray]:
+    for band in bands:
+        kept.append(band.copy())  # the tiler may reuse its band buffer
+        yield band
 
 
 def render_report(path: str | os.PathLike[str], width: int, height: int, renderer: Renderer,

@@ -70,6 +70,9 @@ class StructureSpec:
     filters: dict[str, Any] = field(default_factory=lambda: dict(DEFAULT_FILTERS))
 
 
+Structure = StructureSpec  # the public name (pystipple.Structure)
+
+
 @dataclass
 class BuiltStructure:
     """A structure's surface (None when it is hidden and was not built), the mapper's

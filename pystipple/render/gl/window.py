@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import importlib
+import os
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
+import numpy.typing as npt
 
 from ...errors import GLError, InputError
 from ..frame import actor_index
@@ -172,6 +176,39 @@ class OffscreenWindow:
         actor = actor_index(second[..., 3])
         return {"position": first[..., :3], "intensity": first[..., 3],
                 "normal": second[..., :3], "actor": actor, "mask": actor >= 0}
+
+    def write_png(self, path: str | os.PathLike[str],
+                  image: npt.ArrayLike | None = None) -> Path:
+        """Deprecated: write ``image`` (default: the last frame) as an RGB PNG.
+
+        The window no longer writes files; this keeps programs written against the API
+        before it working for one release, and warns.  Use
+        ``pystipple.write_image(path, window.read_pixels())``.
+
+        Parameters
+        ----------
+        path : str or path
+            A ``.png`` file name (any other is refused rather than mislabelled).
+        image : array of shape (H, W, 3 or 4), uint8, optional
+            The picture, top row first; default the last frame.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``, written atomically.
+        """
+        from ...errors import warn_moved
+
+        warn_moved("OffscreenWindow.write_png(path, image)",
+                   "pystipple.write_image(path, window.read_pixels())")
+        if Path(path).suffix.lower() != ".png":
+            raise InputError("write_png writes PNG: name the file .png or use "
+                             "pystipple.write_image", path)
+        # the shim reaches up to output/ by name: image files are written there, and only
+        # there (a shim for one release, not a way for the window to write files again)
+        images = importlib.import_module("pystipple.output.images")
+        written: Path = images.write_image(path, self.read_pixels() if image is None else image)
+        return written
 
     def close(self) -> None:
         self.context.close()
