@@ -13,11 +13,14 @@ import pytest
 
 from conftest import subprocess_env
 from pystipple.errors import InputError
+from pystipple.files.code_key import CodeGraph
 from pystipple.render.lighting import Light, Material
 from pystipple.render.property import Property
 
 PACKAGE = Path(__file__).resolve().parents[1] / "pystipple"
 GL_PACKAGE = PACKAGE / "render" / "gl"
+_GRAPH = CodeGraph(PACKAGE)
+_TYPED_GRAPH = CodeGraph(PACKAGE, type_checking=True)  # imports for type checkers too
 
 # The layers, bottom to top: a module imports only from its own layer or lower ones.
 # ``render`` is the GL-free render model, ``render.gl`` the drawer; ``scene`` turns
@@ -32,6 +35,7 @@ LAYERS = (
     ("render",),
     ("scene",),
     ("render.gl",),
+    ("web",),
     ("output",),
     ("analysis",),
     ("batch",),
@@ -49,52 +53,11 @@ def module_name(path):
     return ".".join(parts)
 
 
-def _type_checking_only(test):
-    """``if TYPE_CHECKING:`` or ``if typing.TYPE_CHECKING:``."""
-    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
-        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
-
-
-def _run_time_nodes(tree, type_checking=False):
-    """The nodes of ``tree`` (breadth first, as ``ast.walk``) less the bodies of ``if
-    TYPE_CHECKING:`` blocks (imports there are for type checkers and never run), unless
-    ``type_checking``."""
-    pending = collections.deque([tree])
-    while pending:
-        node = pending.popleft()
-        yield node
-        if isinstance(node, ast.If) and _type_checking_only(node.test) and not type_checking:
-            pending.extend(node.orelse)
-        else:
-            pending.extend(ast.iter_child_nodes(node))
-
-
-def imported_modules(path, source=None, type_checking=False):
-    """Every pystipple module (or package) an import in ``path`` (or in ``source``, read as
-    if it were ``path``) names, absolute, relative and function-level ones included, those
-    only type checkers see (``if TYPE_CHECKING:``) left out unless ``type_checking``;
-    ``from package import name`` names the submodule when ``name`` is one.  Other modules
-    are given as written."""
-    tree = ast.parse(path.read_text() if source is None else source, filename=str(path))
-    own = module_name(path)
-    package = own.split(".") if path.name == "__init__.py" else own.split(".")[:-1]
-    names = []
-    for node in _run_time_nodes(tree, type_checking):
-        if isinstance(node, ast.Import):
-            names += [alias.name for alias in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package[:len(package) - node.level + 1]
-                target = ".".join(base + ([node.module] if node.module else []))
-            else:
-                target = node.module or ""
-            for alias in node.names:
-                candidate = f"{target}.{alias.name}"
-                as_path = PACKAGE.parent / candidate.replace(".", "/")
-                is_module = as_path.with_suffix(".py").is_file() or (as_path / "__init__.py").is_file()
-                names.append(candidate if target.startswith("pystipple") and is_module
-                             else target)
-    return names
+def imported_modules(path, source=None):
+    """Every module an import in ``path`` (or in ``source``, read as if it were ``path``)
+    names: the walk the cache keys use (``files.code_key``), so the layers and the keys
+    see the same imports."""
+    return _GRAPH.imports_in(path, source)
 
 
 def layer_of(module):
@@ -165,14 +128,19 @@ def import_graph(type_checking=True):
     """pystipple module -> the pystipple modules its imports name: module-level, function-level
     and (with ``type_checking``) ``if TYPE_CHECKING:`` ones.  A name imported from a package
     is an edge to the package's ``__init__``; the parent packages Python loads on the way to
-    a submodule are not edges (every module would then sit in a circle with its package)."""
+    a submodule are not edges (every module would then sit in a circle with its package).
+    The package front has no edges out: it loads its names by string on first use, and its
+    ``if TYPE_CHECKING:`` block only re-exports them for editors."""
     paths = python_files()
     known = {module_name(p) for p in paths}
     graph = {}
     for path in paths:
         own = module_name(path)
         edges = set()
-        for name in imported_modules(path, type_checking=type_checking):
+        if own == "pystipple":
+            graph[own] = edges
+            continue
+        for name in (_TYPED_GRAPH if type_checking else _GRAPH).imports_in(path):
             if not (name == "pystipple" or name.startswith("pystipple.")):
                 continue
             while name not in known and "." in name:  # "pystipple.render.Camera" -> render
@@ -464,6 +432,8 @@ def test_every_public_name_resolves():
         value = getattr(pystipple, name)
         assert value is not None, name
         module = importlib.import_module(f"pystipple.{pystipple._EXPORTS[name]}")
+        if name == "render":  # the one call, which also reads as the render package
+            value = value.__wrapped__
         assert getattr(module, name) is value, name
     from pystipple.render.mapper import StippleMapper
 

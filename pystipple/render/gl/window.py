@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -204,11 +203,18 @@ class OffscreenWindow:
         if Path(path).suffix.lower() != ".png":
             raise InputError("write_png writes PNG: name the file .png or use "
                              "pystipple.write_image", path)
-        # the shim reaches up to output/ by name: image files are written there, and only
-        # there (a shim for one release, not a way for the window to write files again)
-        images = importlib.import_module("pystipple.output.images")
-        written: Path = images.write_image(path, self.read_pixels() if image is None else image)
-        return written
+        from PIL import Image  # only here: the window writes no file but through this shim
+
+        from ...files.atomic import atomic_output
+
+        pixels = np.asarray(self.read_pixels() if image is None else image)
+        if pixels.dtype != np.uint8 or pixels.ndim != 3 or pixels.shape[2] not in (3, 4):
+            raise ValueError(f"expected an (H, W, 3 or 4) uint8 image, got {pixels.dtype} "
+                             f"{pixels.shape}")
+        out = Path(path)
+        with atomic_output(out) as tmp:
+            Image.fromarray(np.ascontiguousarray(pixels[..., :3])).save(tmp, format="PNG")
+        return out
 
     def close(self) -> None:
         self.context.close()

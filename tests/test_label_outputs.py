@@ -1,0 +1,189 @@
+"""Labels turned on from a scene and the command line, and drawn into the outputs."""
+
+import json
+import textwrap
+
+import numpy as np
+import pytest
+import trimesh
+from PIL import Image
+
+from pystipple.cli import main
+from pystipple.errors import InputError
+from pystipple.scene import load_scene
+
+
+@pytest.fixture(scope="module")
+def two_balls(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("balls")
+    trimesh.creation.icosphere(2, 1.0).export(folder / "a.stl")
+    ball = trimesh.creation.icosphere(2, 0.6)
+    ball.apply_translation((1.8, 0.0, 0.0))
+    ball.export(folder / "b.stl")
+    return folder
+
+
+def scene(folder, top="labels = true", a="", b="", name="s.toml"):
+    path = folder / name
+    path.write_text(textwrap.dedent(f"""
+        {top}
+        [[structure]]
+        name = "first"
+        mesh = "a.stl"
+        style = "shade"
+        {a}
+        [[structure]]
+        name = "second"
+        mesh = "b.stl"
+        style = "shade"
+        role = "focus"
+        {b}
+        """))
+    return path
+
+
+def render(args, capsys):
+    code = main(["render", *map(str, args)])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_scene_keys_turn_labels_on_and_name_or_leave_out_structures(two_balls):
+    s = load_scene(scene(two_balls, a='label = "Ball A"', b="label = false"))
+    assert s.labels is True
+    assert [x.label_text for x in s.structures] == ["Ball A", None]
+    s = load_scene(scene(two_balls, top="", a='caption = "A"'))
+    assert s.labels is False and [x.label_text for x in s.structures] == ["A", "second"]
+
+
+@pytest.mark.parametrize("a,field,message", [
+    ('label = ""', "label", "empty"),
+    ('label = "x"\ncaption = "y"', "label", "once"),
+    ("caption = 3", "caption", "expected a text or false"),
+])
+def test_bad_label_keys_name_the_field(two_balls, a, field, message):
+    with pytest.raises(InputError) as err:
+        load_scene(scene(two_balls, a=a))
+    assert f"structure 'first': {field}: " in str(err.value) and message in str(err.value)
+
+
+def test_label_false_on_a_label_id_selection_points_to_caption(tmp_path):
+    path = tmp_path / "v.toml"
+    path.write_text('[volumes.neck]\nsource = "phantom:neck"\n[[structure]]\nname = "t"\n'
+                    'volume = "neck"\nlabel = false\n')
+    with pytest.raises(InputError, match="caption = false"):
+        load_scene(path)
+
+
+def margin_ink(image, labels):
+    """Dark pixels inside the label boxes (the text was drawn there)."""
+    dark = image[..., :3].min(axis=-1) < 100
+    return [int(dark[int(b[1]):int(np.ceil(b[3])), int(b[0]):int(np.ceil(b[2]))].sum())
+            for b in (p["box"] for p in labels["placed"])]
+
+
+def test_render_png_with_labels_from_the_scene(two_balls, tmp_path, capsys):
+    out = tmp_path / "l.png"
+    code, stdout, _ = render([scene(two_balls, a='label = "Ball A"'), "-o", out, "--size",
+                              "160", "120", "--json"], capsys)
+    assert code == 0
+    report = json.loads(stdout)
+    labels = report["labels"]
+    assert sorted(p["text"] for p in labels["placed"]) == ["Ball A", "second"]
+    image = np.asarray(Image.open(out))
+    assert image.shape[:2] == (120, labels["canvas"][0]) == (report["height"], report["width"])
+    assert all(ink > 5 for ink in margin_ink(image, labels))
+    # --no-labels overrides the scene; the picture is then the size asked
+    code, stdout, _ = render([scene(two_balls), "-o", out, "--size", "160", "120", "--json",
+                              "--no-labels"], capsys)
+    assert "labels" not in json.loads(stdout) and Image.open(out).size == (160, 120)
+
+
+def test_render_a_mesh_with_numbers_and_a_key(two_balls, tmp_path, capsys):
+    out = tmp_path / "n.png"
+    code, stdout, err = render([two_balls / "a.stl", "-o", out, "--size", "64", "--labels",
+                                "--label-style", "numbers"], capsys)
+    assert code == 0 and "wider for the labels" in err
+    image = np.asarray(Image.open(out))
+    assert image.shape[1] > 64  # a full picture: the canvas was widened
+
+
+def test_a_hidden_structure_is_left_out_and_the_json_says_so(two_balls, tmp_path, capsys):
+    # seen from +x, the small ball in front hides nothing; seen along x from -x the big
+    # one hides the small one behind it
+    path = two_balls / "hidden.toml"
+    path.write_text(textwrap.dedent("""
+        labels = true
+        [camera]
+        view = "right"
+        [[structure]]
+        name = "front"
+        mesh = "a.stl"
+        style = "shade"
+        [[structure]]
+        name = "behind"
+        mesh = "b.stl"
+        style = "shade"
+        """))
+    for view in ("right", "left"):
+        path.write_text(path.read_text().replace('"right"', f'"{view}"').replace(
+            '"left"', f'"{view}"'))
+        code, stdout, _ = render([path, "-o", tmp_path / "h.png", "--size", "96", "--json"],
+                                 capsys)
+        labels = json.loads(stdout)["labels"]
+        shown = {p["name"] for p in labels["placed"]}
+        assert shown | set(labels["left_out"]) == {"front", "behind"}
+        if labels["left_out"]:
+            assert set(labels["left_out"].values()) == {"not visible"}
+            hidden_views = view
+    assert hidden_views  # one of the two views hid the small ball
+
+
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+def test_svg_labels_are_a_group_of_text_and_leader_lines(two_balls, tmp_path, capsys):
+    import xml.etree.ElementTree as ET
+
+    out = tmp_path / "l.svg"
+    code, stdout, _ = render([scene(two_balls, a='label = "Ball <A> & co"'), "-o", out,
+                              "--size", "160", "120", "--json"], capsys)
+    assert code == 0
+    placed = json.loads(stdout)["labels"]["placed"]
+    root = ET.parse(out).getroot()
+    group = root.find(f".//{SVG}g[@id='labels']")
+    assert group is not None and root[-1] is group  # drawn over everything
+    per_label = group.findall(f"{SVG}g")
+    assert sorted(g.find(f"{SVG}text").text for g in per_label) == ["Ball <A> & co", "second"]
+    for g, label in zip(per_label, placed):
+        line = g.find(f"{SVG}line")
+        ends = [float(line.get(k)) for k in ("x1", "y1", "x2", "y2")]
+        assert np.allclose(ends, np.ravel(label["leader"]), atol=0.01)
+    cairosvg = pytest.importorskip("cairosvg")  # the test extra: opened as a user would
+    png = cairosvg.svg2png(url=str(out))
+    assert Image.open(__import__("io").BytesIO(png)).size == (int(root.get("width")), 120)
+
+
+@pytest.mark.skipif(__import__("shutil").which("pdftotext") is None,
+                    reason="pdftotext missing: apt-get install poppler-utils")
+def test_pdf_labels_are_text_pdftotext_finds(two_balls, tmp_path, capsys):
+    import subprocess
+
+    out = tmp_path / "l.pdf"
+    code, stdout, _ = render([scene(two_balls, a='label = "Ball (A) \\\\ 1"'), "-o", out,
+                              "--size", "160", "120", "--json", "--label-style", "numbers"],
+                             capsys)
+    assert code == 0
+    text = subprocess.run(["pdftotext", "-layout", str(out), "-"], capture_output=True,
+                          text=True, check=True).stdout
+    assert "Ball (A) \\ 1" in text and "second" in text  # the key names them
+    words = text.split()
+    assert "1" in words and "2" in words  # the numbers at the leaders
+    raster = subprocess.run(["pdftoppm", "-png", "-r", "72", str(out)], capture_output=True,
+                            check=True).stdout
+    image = np.asarray(Image.open(__import__("io").BytesIO(raster)).convert("L"))
+    key = json.loads(stdout)["labels"]
+    assert image.shape[1] == key["canvas"][0]  # 72 dpi: one point per pixel
+    for label in key["placed"]:  # the leader's stroke reaches the anchor
+        x, y = (int(v) for v in label["anchor"])
+        assert image[y - 1:y + 2, x - 1:x + 2].min() < 100
