@@ -146,8 +146,32 @@ def edges_paired(faces: npt.ArrayLike, vertex_count: int) -> bool:
 
 @dataclass(init=False)  # the arguments are array-likes; the fields hold the checked arrays
 class Mesh:
-    """Vertices (N, 3) float64, faces (M, 3) int64, unit normals (N, 3) (made from the faces
-    where none are given)."""
+    """A triangle mesh, validated once: vertices, faces and unit vertex normals.
+
+    Parameters
+    ----------
+    vertices : array-like, shape (V, 3)
+        Positions in world units (mm for medical data, patient LPS), finite; kept as
+        float64.
+    faces : array-like, shape (F, 3)
+        Vertex indices of each triangle; kept as int64.
+    normals : array-like, shape (V, 3), optional
+        Vertex normals; default made from the faces.
+    name : str, optional
+        The structure's name in reports.
+    source : str, optional
+        The file it came from (error messages name it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pystipple as ps
+    >>> vertices = np.array([[0, 0, 0], [10, 0, 0], [0, 10, 0], [0, 0, 10]], dtype=float)
+    >>> faces = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    >>> mesh = ps.Mesh(vertices, faces, name="tetrahedron")
+    >>> mesh.face_count, mesh.bounds.tolist()
+    (4, [[0.0, 0.0, 0.0], [10.0, 10.0, 10.0]])
+    """
 
     vertices: np.ndarray
     faces: np.ndarray

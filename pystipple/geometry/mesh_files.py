@@ -41,9 +41,38 @@ def check_readable(path: str | os.PathLike[str],
 
 
 def read_mesh(path: str | os.PathLike[str]) -> Mesh:
-    """Read a triangle mesh file with the reader ``files.formats`` names for its suffix:
-    binary STL and PLY with NumPy, other STL, PLY, OBJ and OFF through trimesh, VTK or VTP
-    through VTK (the vtk extra)."""
+    """Read a triangle mesh file with the reader ``files.formats`` names for its suffix.
+
+    Binary STL and PLY are read with NumPy, other STL, PLY, OBJ and OFF through trimesh,
+    VTK and VTP through VTK (the vtk extra).
+
+    Parameters
+    ----------
+    path : str or path
+        A ``.stl``, ``.ply``, ``.obj``, ``.off``, ``.vtk`` or ``.vtp`` file; coordinates
+        in world units (mm for medical data).
+
+    Returns
+    -------
+    Mesh
+        Named after the file's stem.
+
+    Raises
+    ------
+    pystipple.errors.InputError
+        A missing, empty or unreadable file, or another suffix (one line naming the file).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import trimesh
+    >>> import pystipple as ps
+    >>> path = Path(tempfile.mkdtemp()) / "ball.stl"
+    >>> _ = trimesh.creation.icosphere(subdivisions=2).export(path)
+    >>> ps.read_mesh(path).face_count
+    320
+    """
     from ..files.formats import input_format
 
     readable = check_readable(path)
@@ -92,8 +121,34 @@ def from_arrays(vertices: npt.ArrayLike, faces: npt.ArrayLike,
 
 
 def as_mesh(obj: Any, name: str = "mesh") -> Mesh:
-    """Accept a Mesh, a trimesh.Trimesh, a VTK or pyvista data set (or VTK algorithm),
-    a (vertices, faces) pair or a file path."""
+    """A ``Mesh`` from whatever holds one.
+
+    Parameters
+    ----------
+    obj : Mesh, trimesh.Trimesh, VTK or pyvista data set, tuple or path
+        A ``Mesh`` (returned as it is), a ``trimesh.Trimesh``, a VTK or pyvista data set
+        (or VTK algorithm; the vtk extra), a ``(vertices, faces)`` or
+        ``(vertices, faces, normals)`` tuple of arrays of shapes (V, 3), (F, 3), (V, 3) in
+        world units, or a mesh file path (``read_mesh``).
+    name : str, optional
+        The mesh's name where ``obj`` has none.
+
+    Returns
+    -------
+    Mesh
+        Validated (finite vertices, faces that index them).
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> import pystipple as ps
+    >>> ps.as_mesh(trimesh.creation.box(extents=(10.0, 20.0, 30.0)), name="box").face_count
+    12
+    >>> tetrahedron = ([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
+    ...                [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    >>> ps.as_mesh(tetrahedron).vertices.dtype.name
+    'float64'
+    """
     from .vtk_mesh import from_vtk, is_vtk_object
 
     if isinstance(obj, Mesh):

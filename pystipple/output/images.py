@@ -70,7 +70,33 @@ def _rgb(image: npt.ArrayLike) -> np.ndarray:
 
 
 def write_image(path: str | os.PathLike[str], image: npt.ArrayLike) -> Path:
-    """Write an RGB(A) uint8 image as RGB in the format the name says, atomically."""
+    """Write an RGB(A) uint8 image as RGB in the format the name says, atomically.
+
+    Parameters
+    ----------
+    path : str or path
+        ``.png``, ``.jpg``/``.jpeg``, ``.tif``/``.tiff``, ``.webp`` (lossless) or ``.bmp``;
+        nothing is left behind when writing fails.
+    image : array-like, shape (H, W, 3) or (H, W, 4), uint8
+        Top row first (what ``OffscreenWindow.render`` and ``pystipple.render`` return);
+        alpha is dropped.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> import pystipple as ps
+    >>> image = np.zeros((16, 24, 4), dtype=np.uint8)
+    >>> written = ps.write_image(Path(tempfile.mkdtemp()) / "black.png", image)
+    >>> written.suffix, written.stat().st_size > 0
+    ('.png', True)
+    """
     from PIL import Image
 
     path = Path(path)

@@ -31,18 +31,41 @@ AUTO_MIN_FACES = 100_000
 
 
 class Actor:
-    """One drawn object.  Pass a mesh (any ``as_mesh`` input) or a ``StippleMapper``
-    to share: actors made from one mapper share its upload.
+    """One drawn object: a mesh, how it looks (its ``Property``) and its cube levels.
 
-    The cube levels follow the frames this actor is drawn in; they start
-    afresh when a new property changes what they are made from.  With a
-    level of detail (``Property.lod``) each frame draws the coarsest
-    simplified level whose error projects to at most that many pixels
-    (``render.lod``), through its own mapper with this actor's anchor, cube
-    levels and tone terms; levels are built once, on first use, and kept on
-    disk (``surfaces.levels``).  With ``levels_in_background`` (the viewer's)
-    the first use starts the build on a thread of its own and frames draw the
-    full mesh until the levels are ready, so no frame waits for it.
+    Actors made from one ``StippleMapper`` share its upload.  The cube levels follow the
+    frames this actor is drawn in; they start afresh when a new property changes what they
+    are made from.  With a level of detail (``Property.lod``) each frame draws the coarsest
+    simplified level whose error projects to at most that many pixels (``render.lod``),
+    through its own mapper with this actor's anchor, cube levels and tone terms; levels are
+    built once, on first use, and kept on disk (``surfaces.levels``).  With
+    ``levels_in_background`` (the viewer's) the first use starts the build on a thread of
+    its own and frames draw the full mesh until the levels are ready, so no frame waits.
+
+    Parameters
+    ----------
+    mesh : Mesh, StippleMapper or mesh-like
+        The surface: a ``Mesh``, a ``StippleMapper`` to share, or anything ``as_mesh``
+        takes (a ``trimesh.Trimesh``, a ``(vertices, faces)`` pair of arrays of shapes
+        (V, 3) float and (F, 3) int, in world units (mm for medical data), a VTK or pyvista
+        data set, a mesh file path).
+    property : Property, optional
+        How it is drawn; default ``Property(**property_fields)``.
+    name : str, optional
+        Its name in reports and vector layers; default the mesh's.
+    **property_fields
+        ``Property`` fields (``style``, ``color``, ``opacity``, ...), instead of
+        ``property``.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> import pystipple as ps
+    >>> ball = trimesh.creation.icosphere(subdivisions=2)
+    >>> actor = ps.Actor(ball, style="shade", color=(0.8, 0.3, 0.3), name="ball")
+    >>> actor.name, actor.property.style, actor.mapper.face_count
+    ('ball', 'shade', 320)
+    >>> actor.property = actor.property.replace(opacity=0.5)  # a new frozen Property
     """
 
     def __init__(self, mesh: Any, property: Property | None = None, name: str | None = None,

@@ -57,7 +57,30 @@ def rotation(axis: npt.ArrayLike, degrees: float) -> np.ndarray:
 
 
 class Camera:
-    """Position, focal point and view-up, perspective or orthographic."""
+    """A camera: position, focal point and view-up, perspective or orthographic.
+
+    Parameters
+    ----------
+    position : array-like of 3 float, optional
+        Where the eye is, in world units (mm for medical data).
+    focal_point : array-like of 3 float, optional
+        The point looked at, in world units.
+    view_up : array-like of 3 float, optional
+        The direction that is up in the picture (made orthogonal to the view direction).
+    view_angle : float, optional
+        The vertical field of view in degrees, in (0, 180); default 30.
+    orthographic : bool, optional
+        Parallel projection instead of perspective.
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> camera = ps.Camera(position=(0.0, 0.0, 100.0), focal_point=(0.0, 0.0, 0.0))
+    >>> camera.distance
+    100.0
+    >>> camera.azimuth(90.0).position.round(6).tolist()  # turned about view-up, in degrees
+    [100.0, 0.0, 0.0]
+    """
 
     def __init__(self, position: npt.ArrayLike = (0.0, 0.0, 1.0),
                  focal_point: npt.ArrayLike = (0.0, 0.0, 0.0),

@@ -48,7 +48,41 @@ def smoothstep(x: float) -> float:
 
 
 class CubeLevels:
-    """Per-actor level state that follows a sequence of frames."""
+    """An actor's cube levels, which follow a sequence of frames (the paper's splitting and
+    merging of cubes while zooming).
+
+    Each frame, ``update(world_per_pixel)`` gives the cube edge that makes one texel cover
+    ``texture_screen_size`` pixels at the object, split or merged by whole octaves with
+    hysteresis, and the blend towards the next level.
+
+    Parameters
+    ----------
+    texture_screen_size : float, optional
+        Pixels one tone texture covers on screen (T_s); default 16.
+    split_ratio : float, optional
+        The ratio of on-screen size to T_s above which cubes split (halve); default 1.5.
+    merge_ratio : float, optional
+        The ratio below which cubes merge (double); default 0.5; ``2 * merge_ratio`` must
+        be below ``split_ratio``.
+    blend_band : float, optional
+        How near a split or merge (as a ratio, in [1, split_ratio)) the next level starts
+        to blend in.
+    fixed_cube_size : float, optional
+        A cube edge in world units that never changes; None: automatic.
+    blend : bool or "octave", optional
+        Blend near a split or merge (True), over the whole octave ("octave"), or not.
+    start_cube_size : float, optional
+        The first frame's edge in world units, instead of T_s mapped back; levels split
+        and merge from it.
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> levels = ps.CubeLevels(texture_screen_size=16.0)
+    >>> state = levels.update(0.25)  # world units per pixel at the object
+    >>> state.cube_size, state.level
+    (4.0, 0)
+    """
 
     def __init__(self, texture_screen_size: float = 16.0, split_ratio: float = 1.5,
                  merge_ratio: float = 0.5, blend_band: float = 1.4,

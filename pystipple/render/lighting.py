@@ -26,8 +26,17 @@ def _finite_number(value: Any, owner: str, name: str, low: float | None = None) 
 class Light:
     """A directional light given in eye space (a headlight by default).
 
-    ``direction`` points from the surface towards the light; it must be a
-    finite, non-zero 3-vector.
+    Parameters
+    ----------
+    direction : tuple of 3 float, optional
+        From the surface towards the light, in eye coordinates (x right, y up, z towards
+        the viewer); finite and non-zero, any length.
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> ps.Light((0.0, 0.0, 1.0)).direction  # straight from the eye
+    (0.0, 0.0, 1.0)
     """
 
     direction: tuple[float, float, float] = (-0.3, 0.4, 1.0)
@@ -52,10 +61,27 @@ class Light:
 class Material:
     """Reflection coefficients of the per-vertex diffuse + specular intensity.
 
-    ``two_sided``: faces turned away from the viewer are lit with their
-    normal flipped (OpenGL's two-sided model), so a side facing away from
-    the light is dark; otherwise both sides are lit like the front
-    (one-sided).
+    Parameters
+    ----------
+    ambient : float, optional
+        Light reflected whatever the normal, in [0, 1].
+    diffuse : float, optional
+        Lambertian reflection, in [0, 1]; default 1.
+    specular : float, optional
+        Phong highlight weight, in [0, 1]; 0 compiles it out.
+    shininess : float, optional
+        Phong exponent, >= 0; default 20.
+    two_sided : bool, optional
+        Faces turned away from the viewer are lit with their normal flipped (OpenGL's
+        two-sided model), so a side facing away from the light is dark; False lights both
+        sides like the front.
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> glossy = ps.Material(diffuse=0.8, specular=0.3, shininess=40.0)
+    >>> glossy.specular, glossy.two_sided
+    (0.3, True)
     """
 
     ambient: float = 0.0

@@ -40,9 +40,34 @@ CHORD_PIXELS = 2.0
 
 @dataclass(frozen=True)
 class Lines:
-    """``silhouette``, ``crease_angle`` (degrees, None: no creases), ``suggestive``,
-    ``width`` in pixels, ``color`` (RGB in [0, 1]), ``min_length`` (pixels) and
-    ``through`` (show through translucent structures in front: focus outlines)."""
+    """Which feature lines a structure gets, and how they look (frozen).
+
+    Parameters
+    ----------
+    silhouette : bool, optional
+        Draw the interpolated contours; default True.
+    crease_angle : float, optional
+        Draw the edges sharper than this dihedral angle, in degrees in (0, 180); None: no
+        creases.
+    suggestive : bool, optional
+        Draw suggestive contours (the continuation of contours into folds).
+    width : float, optional
+        Line width in pixels, in (0, 32]; default 1.5.
+    color : tuple of 3 float, optional
+        RGB in [0, 1]; default black.
+    min_length : float, optional
+        View-dependent pieces shorter than this many pixels are dropped (noise).
+    through : bool, optional
+        Show through translucent structures in front (a focus's outline).
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> ps.Lines(crease_angle=45.0).kinds
+    ('silhouette', 'crease')
+    >>> ps.Lines.from_kinds(["suggestive"], width=2.0).width
+    2.0
+    """
 
     silhouette: bool = True
     crease_angle: float | None = None

@@ -31,16 +31,43 @@ _serial = itertools.count(1)
 
 
 class StippleMapper:
-    """Vertex (position, normal) and index arrays of one mesh, ready for upload.
+    """Vertex (position, normal) and index arrays of one mesh, ready for upload (GL-free).
 
-    Positions are stored relative to ``anchor`` (the bounding-box centre,
-    float64) so that float32 keeps full precision however far the mesh lies
-    from the origin.  Closed meshes are wound outward, so that back-face
-    culling and the back/front passes of transparency are correct, and their
-    normals point the same way (outward); an open mesh is wound so that its
-    front side is the one its normals point to, which two-sided lighting
-    needs to tell the sides apart.  The
-    triangles are in a cache-friendly order (see ``geometry.vertex_order``).
+    Positions are stored relative to ``anchor`` (the bounding-box centre, float64) so that
+    float32 keeps full precision however far the mesh lies from the origin.  Closed meshes
+    are wound outward, so that back-face culling and the back/front passes of transparency
+    are correct, and their normals point the same way (outward); an open mesh is wound so
+    that its front side is the one its normals point to, which two-sided lighting needs to
+    tell the sides apart.  The triangles are in a cache-friendly order (see
+    ``geometry.vertex_order``).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The surface.
+    cache_features : bool, optional
+        Keep feature-line and tone precomputation on disk (``geometry.feature_cache``).
+    anchor : array-like of 3 float, optional
+        The point positions are stored relative to, in world units; None: the
+        bounding-box centre.  A level of detail passes its full mesh's, so that it keeps
+        the full mesh's cube grid (``surfaces.levels``).
+    carried_from : (StippleMapper, array of int), optional
+        A level of detail's full mapper and the source vertex of each vertex: its
+        tone-from-shape terms are the full mesh's, carried to the nearest full-mesh vertex.
+    prepared : DrawPreparation, optional
+        The mesh's preparation when it was kept (the surface cache keeps it; made about
+        the bounding-box centre, so used only without ``anchor``), else made here.
+    terms : SurfaceTerms, optional
+        The lines' and tone's terms when they were kept (likewise made about the centre),
+        else each is made on first use.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> import pystipple as ps
+    >>> mapper = ps.StippleMapper(ps.as_mesh(trimesh.creation.icosphere(subdivisions=2)))
+    >>> mapper.face_count, mapper.vertex_data.shape, mapper.vertex_data.dtype.name
+    (320, (162, 6), 'float32')
     """
 
     def __init__(self, mesh: Mesh, cache_features: bool = True,
@@ -48,16 +75,6 @@ class StippleMapper:
                  carried_from: tuple[StippleMapper, npt.ArrayLike] | None = None, *,
                  prepared: DrawPreparation | None = None,
                  terms: SurfaceTerms | None = None) -> None:
-        """``cache_features``: keep feature-line and tone precomputation on disk
-        (``geometry.feature_cache``).  ``anchor``: the point positions are stored
-        relative to (None: the bounding-box centre); a level of detail passes its full
-        mesh's, so that it keeps the full mesh's cube grid (``surfaces.levels``), and
-        ``carried_from = (full mapper, source vertex of each vertex)``: its tone-from-shape
-        terms are the full mesh's, carried to the nearest full-mesh vertex.  ``prepared``:
-        the mesh's ``DrawPreparation`` when it was kept (the surface cache keeps it; made
-        about the bounding-box centre, so used only without ``anchor``), else it is made
-        here.  ``terms``: the lines' and tone's ``SurfaceTerms`` when they were kept
-        (likewise made about the centre), else each is made on first use."""
         if not isinstance(mesh, Mesh):
             raise TypeError("StippleMapper needs a pystipple.geometry.mesh.Mesh")
         self.mesh = mesh

@@ -40,7 +40,57 @@ def check_lod(value: Any, where: str = "property", field: str = "lod") -> Lod:
 
 @dataclass(frozen=True)
 class Property:
-    """Style, colour and opacities (in [0, 1]), material, texture and cube-size settings."""
+    """How an actor is drawn: style, colour and opacities, material, texture, cube size, lines,
+    tone and level of detail (frozen and validated; ``replace`` makes a variant).
+
+    Parameters
+    ----------
+    style : str, optional
+        ``"stipple"`` (black dots on white paper), ``"color-stipple"`` (black dots on the
+        structure's colour) or ``"shade"`` (plain lit colour).
+    color : tuple of 3 float, optional
+        RGB in [0, 1]; default white.
+    opacity : float, optional
+        Opacity of the surface (its paper), in [0, 1].
+    dot_opacity : float, optional
+        Opacity of its dots, in [0, 1].
+    material : Material, optional
+        Reflection coefficients; default ``Material()``.
+    texture : ToneTexture, optional
+        The tone texture; None: the renderer's.
+    texture_screen_size : float, optional
+        Pixels one texture covers on screen (T_s); None: 1 pixel per texel.
+    cube_size : float, optional
+        A fixed cube edge in world units (mm for medical data); None: automatic.
+    start_cube_size : float, optional
+        The automatic edge's first value in world units, instead of T_s mapped back.
+    blend : bool or "octave", optional
+        Blend cube levels near a split or merge (True), over the whole octave ("octave")
+        or not (False); None: True, "octave" in a zooming sequence.
+    grid_origin : tuple of 3 float, optional
+        Where the cube grid starts, in world units; None: the mesh's anchor.
+    hit : str, optional
+        Where the view ray meets the cube side: ``"wrap"``, ``"clamp"`` or
+        ``"bisector"``.
+    lines : Lines, dict or bool, optional
+        Silhouettes and feature lines; None: no line pass.
+    tone : Tone, dict or bool, optional
+        Tone from shape; None: reflection only.
+    dot_shape : str, optional
+        ``"round"`` or ``"square"`` dots (at 2 pixels per texel and more).
+    lod : float, "auto" or "off", optional
+        Levels of detail: the largest error in pixels a simplified level may show,
+        ``"auto"``, or None / ``"off"`` for every face.
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> glass = ps.Property(style="color-stipple", color=(0.8, 0.5, 0.4), opacity=0.5)
+    >>> glass.translucent
+    True
+    >>> glass.replace(opacity=1.0).translucent, glass.opacity
+    (False, 0.5)
+    """
 
     style: str = "stipple"
     color: tuple[float, float, float] = (1.0, 1.0, 1.0)

@@ -33,15 +33,30 @@ if TYPE_CHECKING:
 
 
 class Renderer:
-    """The scene of one picture or sequence: ``actors``, ``camera``, ``light``, ``background``.
+    """What one picture or sequence shows: ``actors``, ``camera``, ``light``, ``background``.
 
-    ``texture`` is the tone texture of actors whose property has none (the
-    shipped one by default).  Settings: ``auto_clipping`` (fit near and far
-    to the visible bounds each frame), ``cluster_culling`` (skip back-facing
-    clusters of closed opaque meshes), ``front_to_back`` (draw the rest
-    nearest first, so hidden fragments fail the depth test early) and
-    ``overlap_lines`` (work out line segments on the context's worker thread
-    while the surfaces draw).
+    Settings: ``auto_clipping`` (fit near and far to the visible bounds each frame),
+    ``cluster_culling`` (skip back-facing clusters of closed opaque meshes),
+    ``front_to_back`` (draw the rest nearest first, so hidden fragments fail the depth test
+    early) and ``overlap_lines`` (work out line segments on the context's worker thread
+    while the surfaces draw).  GL-free: an ``OffscreenWindow`` draws it.
+
+    Parameters
+    ----------
+    background : sequence of 3 float, optional
+        RGB in [0, 1]; default white (paper).
+    texture : ToneTexture, optional
+        The tone texture of actors whose property has none; default the shipped one.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> import pystipple as ps
+    >>> renderer = ps.Renderer(background=(1.0, 1.0, 1.0))
+    >>> ball = renderer.add_actor(trimesh.creation.icosphere(subdivisions=2), style="shade")
+    >>> camera = renderer.reset_camera()  # the camera fitted to the visible actors
+    >>> renderer.bounds().round(3).tolist()  # (2, 3): low and high corner, world units
+    [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]]
     """
 
     # seconds per stage of a scene's build, for --json (scene.pipeline; absent for a mesh)

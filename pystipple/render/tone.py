@@ -36,7 +36,28 @@ ATTRIBUTE = "tone_shape"
 
 @dataclass(frozen=True)
 class Tone:
-    """Weights in [0, 1] of ambient occlusion ``ao``, ``curvature`` and depth cueing ``depth``."""
+    """Tone from shape: how much ambient occlusion, curvature and depth darken a surface.
+
+    The stippled intensity is the reflected light times ``(1 - ao * o) * (1 + curvature * c)``
+    per vertex, moved towards white by ``depth`` with the distance from the eye.
+
+    Parameters
+    ----------
+    ao : float, optional
+        Weight of ambient occlusion, in [0, 1].
+    curvature : float, optional
+        Weight of signed curvature (concave parts darker, convex caps lighter), in [0, 1].
+    depth : float, optional
+        Weight of depth cueing (far parts lighter), in [0, 1].
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> ps.Tone(ao=0.6, curvature=0.4).terms
+    ('ao', 'curvature')
+    >>> ps.Tone.parse("ao=0.5,depth").depth  # a term without a weight gets its default
+    0.5
+    """
 
     ao: float = 0.0
     curvature: float = 0.0

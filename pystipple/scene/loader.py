@@ -171,7 +171,41 @@ def _range_text(low: float | None, high: float | None, low_open: bool, value: fl
 # -- loading --------------------------------------------------------------------------
 def load_scene(path: str | os.PathLike[str]) -> Scene:
     """Read and validate a scene file; no surface is built, and no data are read beyond the
-    headers that name a file's labels."""
+    headers that name a file's labels.
+
+    Parameters
+    ----------
+    path : str or path
+        A scene file (``.toml``, see ``scenes/README.md``); relative paths in it are read
+        from its folder.
+
+    Returns
+    -------
+    Scene
+        Its structures, volumes, camera and light; ``scene.build.build_scene`` builds the
+        surfaces, ``build_renderer`` or ``pystipple.render`` draw it.
+
+    Raises
+    ------
+    pystipple.errors.InputError
+        A missing file, bad TOML, or a bad field (one line naming the file and the field).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import trimesh
+    >>> import pystipple as ps
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> _ = trimesh.creation.icosphere(subdivisions=2).export(folder / "ball.stl")
+    >>> _ = (folder / "ball.toml").write_text(
+    ...     '[[structure]]\\nname = "ball"\\nmesh = "ball.stl"\\nstyle = "shade"\\n')
+    >>> scene = ps.load_scene(folder / "ball.toml")
+    >>> [(s.name, s.property.style) for s in scene.structures]
+    [('ball', 'shade')]
+    >>> ps.render(scene.path, size=24).shape  # drawn: (height, width, RGB)
+    (24, 24, 3)
+    """
     scene_path = Path(path)
     if not scene_path.exists():
         raise InputError("no such scene file", scene_path)

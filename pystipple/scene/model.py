@@ -56,7 +56,45 @@ class LightSettings:
 
 @dataclass
 class StructureSpec:
-    """One structure of a scene file: where its surface comes from and how it looks."""
+    """One structure of a scene: where its surface comes from and how it looks
+    (``pystipple.Structure``).
+
+    Parameters
+    ----------
+    name : str
+        Unique in its scene.
+    role : str, optional
+        ``"focus"`` or ``"context"``.
+    property : Property, optional
+        How it is drawn.
+    visible : bool, optional
+        Drawn, or only listed (the viewer can show it).
+    volume : str, optional
+        The scene volume its surface is extracted from.
+    mesh : pathlib.Path, optional
+        A mesh file instead of a volume.
+    frame : str, optional
+        What the mesh file's x, y, z mean: ``"LPS"`` or ``"RAS"``.
+    label : list of int or str, optional
+        The label ids to extract (``"<rest>"`` until the loader resolves it).
+    label_partial : bool, optional
+        The ids came from a range, pattern or ``"<rest>"``: absent ones are dropped.
+    threshold : float, optional
+        An iso-value on an intensity volume, in its units (HU for CT), instead of labels.
+    largest_component : bool, optional
+        Keep only the largest connected piece.
+    filters : dict, optional
+        Sampling step, smoothing and decimation settings.
+    caption : str, optional
+        Its label's text; ``""``: its name; None: not labelled.
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> liver = ps.Structure("liver", role="focus", volume="ct", label=[1])
+    >>> liver.name, liver.role, liver.visible
+    ('liver', 'focus', True)
+    """
 
     name: str
     role: str = "context"
@@ -149,6 +187,43 @@ class BuildStages:
 
 @dataclass
 class Scene:
+    """A scene: its structures (where each surface comes from and how it looks), camera,
+    light and background, as a scene file (``.toml``) holds them; ``scene.build`` adds the
+    built surfaces.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The scene file (relative paths in it are read from its folder).
+    title : str, optional
+        What the picture shows (its metadata).
+    background : tuple of 3 float, optional
+        RGB in [0, 1].
+    camera : CameraSettings, optional
+        The named view or direction, turns, zoom, pan and fitted box.
+    light : LightSettings, optional
+        The light's direction in eye space.
+    volumes : dict of str to VolumeSource, optional
+        The volumes the structures are extracted from, by name.
+    structures : list of Structure, optional
+        In drawing order.
+    built : list of BuiltStructure, optional
+        The surfaces, after ``build_scene``.
+    stages : BuildStages, optional
+        Seconds the build spent per stage, after ``build_scene``.
+    labels : bool, optional
+        Its pictures name their structures.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import pystipple as ps
+    >>> scene = ps.Scene(path=Path("organs.toml"), title="organs")
+    >>> scene.structures.append(ps.Structure("ball", mesh=Path("ball.stl")))
+    >>> [s.property.style for s in scene.with_style("shade").structures]
+    ['shade']
+    """
+
     path: Path
     title: str = ""
     background: Vec3 = (1.0, 1.0, 1.0)

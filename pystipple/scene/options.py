@@ -29,11 +29,69 @@ SOURCE = "render options"
 
 @dataclass(frozen=True)
 class RenderOptions:
-    """Everything that says how an input is drawn (see ``pystipple render --help``).
+    """Everything that says how an input is drawn: the command line's render options (see
+    ``pystipple render --help``), as one frozen, validated value.
 
-    ``lines`` are line kinds (``()``: none; None: the input's own), ``tone`` a
-    Tone (False: none; None: the input's own).  ``color`` and ``opacity``
-    apply to a bare mesh only.
+    ``None`` leaves a setting to the input: a scene's own styles, lines and tone, a mesh's
+    defaults.
+
+    Parameters
+    ----------
+    size : int or (int, int), optional
+        Width and height in pixels; default (512, 512).
+    style : str, optional
+        ``"stipple"``, ``"color-stipple"`` or ``"shade"`` for every structure.
+    color : tuple of 3 float, optional
+        RGB in [0, 1] of a bare mesh.
+    opacity : float, optional
+        Opacity in [0, 1] of a bare mesh.
+    texture : str, optional
+        A tone texture image file.
+    texture_screen_size : float, optional
+        Pixels one texture covers on screen.
+    cube_size : float, optional
+        A fixed cube edge in world units.
+    hit : str, optional
+        ``"wrap"``, ``"clamp"`` or ``"bisector"``.
+    dots : str, optional
+        ``"round"`` or ``"square"``.
+    lines : tuple of str, optional
+        Line kinds (``"silhouette"``, ``"crease"``, ``"suggestive"``); ``()``: none.
+    crease_angle : float, optional
+        Degrees.
+    line_width : float, optional
+        Pixels.
+    line_color : tuple of 3 float, optional
+        RGB in [0, 1].
+    tone : Tone or False, optional
+        Tone from shape; False: none, even where a scene has it.
+    lod : float, "auto" or "off", optional
+        Levels of detail (pixels of error).
+    azimuth, elevation : float, optional
+        Turns of the fitted camera, in degrees.
+    zoom : float, optional
+        Magnification after fitting, > 0.
+    ortho : bool, optional
+        Parallel projection.
+    platform : str, optional
+        ``"osmesa"`` or ``"egl"``.
+    progress : bool, optional
+        Progress bars on a terminal.
+    labels : bool, optional
+        Name the structures in the picture; None: the scene's ``labels`` key.
+    label_style : str, optional
+        ``"names"``, or ``"numbers"`` with a key.
+    label_size : str, optional
+        Label text size: ``"12"`` / ``"12px"`` or ``"8pt"`` (needs a print size).
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> options = ps.RenderOptions(size=(320, 240), style="stipple", lines=("silhouette",))
+    >>> options.width, options.height, options.lines
+    (320, 240, ('silhouette',))
+    >>> options.replace(zoom=2.0).zoom
+    2.0
     """
 
     size: tuple[int, int] = (512, 512)

@@ -59,8 +59,33 @@ def load_scene_input(path: str | os.PathLike[str], progress: bool = True,
 
 def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
                    options: RenderOptions | None = None) -> Renderer:
-    """A Renderer for ``source`` (a file path, a Mesh, or a built Scene) with ``options``
-    applied, the camera fitted, turned and zoomed, and tone precomputed."""
+    """A ``Renderer`` for an input with ``options`` applied, the camera fitted, turned and
+    zoomed, and tone precomputed: the one road from an input to a renderer (the command
+    line, batch, the viewer and ``pystipple.render`` take it).
+
+    Parameters
+    ----------
+    source : str, path, Mesh or Scene
+        A mesh file, a scene file or a segmentation (drawn with its starter scene), a
+        ``Mesh`` (one structure), or a built ``Scene``.
+    options : RenderOptions, optional
+        How to draw it; default ``RenderOptions()`` (the input's own settings).
+
+    Returns
+    -------
+    Renderer
+        One actor per drawn structure; draw it with an ``OffscreenWindow`` or
+        ``output.write.render_to_file``.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> import pystipple as ps
+    >>> ball = ps.as_mesh(trimesh.creation.icosphere(subdivisions=2), name="ball")
+    >>> renderer = ps.build_renderer(ball, ps.RenderOptions(style="shade", azimuth=30.0))
+    >>> [(a.name, a.property.style) for a in renderer.actors]
+    [('ball', 'shade')]
+    """
     from ..render.actor import Actor
     from ..render.property import Property
     from ..render.styles import DEFAULT_DOT_SHAPE, DEFAULT_HIT

@@ -48,7 +48,29 @@ def grey_to_level(grey: npt.ArrayLike, tones: int) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class ToneTexture:
-    """A square, power-of-two grey texture with ``tones`` tones (tone 0 is white)."""
+    """A square, power-of-two tone texture: tone 0 is white, each darker tone adds dots.
+
+    Parameters
+    ----------
+    grey : numpy.ndarray, shape (N, N)
+        Each texel's tone as a grey value (uint8): 0 for a texel that is never a dot,
+        else ``255 * (tones - level) / tones`` for the tone level from which it is one;
+        N a power of two >= 2; copied, read-only.
+    tones : int, optional
+        How many tones, in [2, 255]; default 8.
+    name : str, optional
+        Where it came from (error messages name it).
+    restarts : int, optional
+        How many restarts its generator needed (generated textures).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pystipple as ps
+    >>> texture = ps.ToneTexture(np.zeros((4, 4), dtype=np.uint8), tones=2, name="blank")
+    >>> texture.size, texture.tones
+    (4, 2)
+    """
 
     grey: np.ndarray
     tones: int = 8
@@ -249,7 +271,20 @@ DEFAULT_TEXTURE = "tone_16x16.png"
 
 
 def default_texture() -> ToneTexture:
-    """The texture shipped with pystipple (falls back to Bayer if not generated yet)."""
+    """The tone texture shipped with pystipple (a Bayer texture when it has not been made).
+
+    Returns
+    -------
+    ToneTexture
+        16 x 16 texels, 8 tones.
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> texture = ps.default_texture()
+    >>> texture.size, texture.tones
+    (16, 8)
+    """
     ref = resources.files("pystipple.data").joinpath(DEFAULT_TEXTURE)
     if ref.is_file():
         with resources.as_file(ref) as path:

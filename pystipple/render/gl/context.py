@@ -215,7 +215,32 @@ class EGLContext(Context):
 
 
 def create_context(platform: str | None = None) -> Context:
-    """A new offscreen context, made current."""
+    """A new offscreen OpenGL context (GL 2.1+ compatibility, 1x1 surface), made current.
+
+    Parameters
+    ----------
+    platform : str, optional
+        ``"osmesa"`` or ``"egl"``; default ``$PYSTIPPLE_GL``, else the platform PyOpenGL
+        is bound to, else OSMesa.  Fixed for the process at its first context.
+
+    Returns
+    -------
+    Context
+        Use it as a context manager, or ``close()`` it; its ``resources`` hold its GL
+        objects.
+
+    Raises
+    ------
+    pystipple.errors.ContextError
+        No context could be made (the message names the missing Debian package).
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> with ps.create_context() as context:
+    ...     context.platform in ("osmesa", "egl")
+    True
+    """
     choice = gl_platform(platform)
     try:
         return OSMesaContext() if choice == "osmesa" else EGLContext()

@@ -39,14 +39,51 @@ if TYPE_CHECKING:
 
 
 class StippleProgram:
-    """A style plus the features it compiles in, in one context.
+    """A style plus the features it compiles in, in one GL context: for drawing stippled
+    geometry inside your own OpenGL program.
 
-    ``style`` is ``stipple`` (black dots on white paper), ``color-stipple``
-    (black dots on the object's colour and opacity) or ``shade`` (plain
-    lit colour); ``attributes`` writes the mapping's inputs for measurement,
-    ``dot-decision`` the same with each cube level's dot decision (vector output).
-    Features not asked for are compiled out.  ``round_dots`` prints each dark
-    texel as a disc (meant for 2 px per texel and more; see styles.DOT_SHAPES).
+    Features not asked for are compiled out.  Bind it (``with program:``), set the
+    per-object uniforms, draw with legacy GL built-ins (``gl_Vertex``, ``gl_Normal``), and
+    release it before your context goes.
+
+    Parameters
+    ----------
+    style : str, optional
+        ``"stipple"`` (black dots on white paper), ``"color-stipple"`` (black dots on the
+        object's colour and opacity) or ``"shade"`` (plain lit colour); ``"attributes"``
+        and ``"dot-decision"`` write the mapping's inputs for measurement.
+    texture : ToneTexture, optional
+        Default the shipped texture.
+    specular : bool, optional
+        Compile the specular term in.
+    two_sided : bool, optional
+        Two-sided lighting.
+    orthographic : bool, optional
+        For a parallel projection.
+    blend : bool or str, optional
+        Compile level blending in (True or ``"octave"``).
+    hit : str, optional
+        ``"wrap"``, ``"clamp"`` or ``"bisector"``.
+    resources : GLResources, optional
+        The context's resources to share compiled programs with; default new ones for the
+        current context.
+    material : Material, optional
+        Decides ``specular`` and ``two_sided`` itself.
+    tone : Tone, dict or bool, optional
+        Tone from shape terms to compile in.
+    round_dots : bool, optional
+        Print each dark texel as a disc (meant for 2 pixels per texel and more).
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> context = ps.create_context()  # or your own, current
+    >>> program = ps.StippleProgram("stipple")
+    >>> with program:
+    ...     program.set_object_uniforms(cube_size=0.5, light=ps.Light((0.0, 0.0, 1.0)))
+    ...     # your glBegin(GL_TRIANGLES) ... glEnd() here
+    >>> program.release()
+    >>> context.close()
     """
 
     def __init__(self, style: str = "stipple", texture: ToneTexture | None = None,

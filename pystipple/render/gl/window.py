@@ -56,10 +56,32 @@ def gl_call_errors() -> Iterator[None]:
 
 
 class OffscreenWindow:
-    """Renders a Renderer into an RGBA8 + depth framebuffer of ``width`` x ``height``.
+    """An offscreen context and framebuffer: renders a ``Renderer`` to an image array.
 
-    The window makes its own context; everything GL it uses lives in that
-    context's ``resources`` and goes when the window closes.
+    The window makes its own context (OSMesa, or EGL); everything GL it uses lives in that
+    context's ``resources`` and goes when the window closes.  Use it as a context manager.
+
+    Parameters
+    ----------
+    width : int, optional
+        Pixels, in [1, 16384]; default 512.
+    height : int, optional
+        Pixels, in [1, 16384]; default ``width``.
+    platform : str, optional
+        ``"osmesa"`` or ``"egl"``; default ``$PYSTIPPLE_GL``, else OSMesa (fixed per
+        process at the first context).
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> import pystipple as ps
+    >>> renderer = ps.Renderer()
+    >>> actor = renderer.add_actor(ps.Actor(trimesh.creation.icosphere(subdivisions=2)))
+    >>> camera = renderer.reset_camera()
+    >>> with ps.OffscreenWindow(64, 48) as window:
+    ...     image = window.render(renderer)  # RGBA, top row first
+    >>> image.shape, image.dtype.name
+    ((48, 64, 4), 'uint8')
     """
 
     def __init__(self, width: int = 512, height: int | None = None,
