@@ -34,14 +34,15 @@ def _type_checking_only(test: ast.expr) -> bool:
         isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
 
 
-def _run_time_nodes(tree: ast.AST) -> Iterator[ast.AST]:
+def _run_time_nodes(tree: ast.AST, type_checking: bool = False) -> Iterator[ast.AST]:
     """The statements of ``tree`` (breadth first, nested bodies included) less the bodies
-    of ``if TYPE_CHECKING:``; expressions are not entered (an import is a statement)."""
+    of ``if TYPE_CHECKING:`` unless ``type_checking``; expressions are not entered (an
+    import is a statement)."""
     pending: collections.deque[ast.AST] = collections.deque([tree])
     while pending:
         node = pending.popleft()
         yield node
-        if isinstance(node, ast.If) and _type_checking_only(node.test):
+        if isinstance(node, ast.If) and _type_checking_only(node.test) and not type_checking:
             pending.extend(node.orelse)
             continue
         for name in ("body", "orelse", "finalbody", "handlers", "cases"):
@@ -69,11 +70,14 @@ def _importing_calls(tree: ast.AST) -> Iterator[str]:
 
 class CodeGraph:
     """The import graph of the package in ``package_dir`` (a folder named ``pystipple``),
-    read from its sources."""
+    read from its sources; with ``type_checking`` the imports only type checkers see
+    count too (the architecture test's circles; never a cache key's)."""
 
     def __init__(self, package_dir: str | Path,
-                 store: str | Path | Callable[[], Path] | None = None) -> None:
+                 store: str | Path | Callable[[], Path] | None = None,
+                 type_checking: bool = False) -> None:
         self.package_dir = Path(package_dir)
+        self.type_checking = type_checking
         self.root = self.package_dir.name
         # content hash -> names imported; parsing is most of a walk's time, so the answers
         # may be kept in ``store`` (a JSON file, or a function giving it) for the next process
@@ -156,7 +160,8 @@ class CodeGraph:
     def _imports_of(self, path: Path, text: str) -> tuple[str, list[str]]:
         if not self._loaded:
             self._load()
-        digest = hashlib.sha256(f"{self.module_of(path)}\0{text}".encode(
+        module = self.module_of(path) + (" (types)" if self.type_checking else "")
+        digest = hashlib.sha256(f"{module}\0{text}".encode(
             "utf-8", "surrogateescape")).hexdigest()
         if digest not in self._imports:
             self._imports[digest] = self._parse(path, text)
@@ -168,7 +173,7 @@ class CodeGraph:
         own = self.module_of(path)
         package = own.split(".") if path.name == "__init__.py" else own.split(".")[:-1]
         names: list[str] = []
-        for node in _run_time_nodes(tree):
+        for node in _run_time_nodes(tree, self.type_checking):
             if isinstance(node, ast.Import):
                 names += [alias.name for alias in node.names]
             elif isinstance(node, ast.ImportFrom):

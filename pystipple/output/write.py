@@ -47,11 +47,13 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
                    tile: int = DEFAULT_TILE, progress: bool = False,
                    metadata: dict[str, str] | None = None,
                    platform: str | None = None, label_style: str = "names",
-                   label_size: str | None = None) -> dict[str, Any]:
+                   label_size: str | None = None, keep_image: bool = False) -> dict[str, Any]:
     """Draw ``renderer`` at ``layout`` and write ``path``; returns what happened (seconds,
     the GL renderer's name, for vector files the dots, underlay and line paths, and with
     ``renderer.labels`` the labels: placed once for the whole picture, the canvas widened
-    on both sides where a margin is too narrow)."""
+    on both sides where a margin is too narrow).  With ``keep_image`` it also returns the
+    (H, W, 3) picture as ``image``: a raster file's pixels, or for a vector file or a page
+    the raster of the same view, drawn after the file."""
     fmt = check_render_output(path)
     out = Path(path)
     if layout.dot_px is not None:
@@ -61,6 +63,8 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
     start = time.perf_counter()
     if fmt.kind == "page":  # the page draws its own frames; its rest picture is drawn here
         facts = fmt.load()(out, renderer, width, height, platform=platform)
+        if keep_image:
+            facts["image"] = render_image(renderer, layout, tile, platform)
         return {"seconds": time.perf_counter() - start, "gl_renderer": facts.pop("gl_renderer"),
                 **facts}
     labels = picture_labels(renderer, width, height, label_style, label_size,
@@ -83,6 +87,9 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
             bands = tiled_bands(window, renderer, width, height, tile, progress)
             if labels:
                 bands = labelled_bands(bands, labels, renderer.background)
+            kept: list[np.ndarray] = []
+            if keep_image:
+                bands = _keeping(bands, kept)
             fmt.load()(out, width + 2 * offset, height, bands, text)
         else:
             from .vector import render_stipples
@@ -99,9 +106,31 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
                                              2)}
         seconds = time.perf_counter() - start
         gl_renderer = window.context.renderer_name()
+        if keep_image:
+            if fmt.kind == "streamed image":
+                image = np.concatenate(kept, axis=0)
+            elif fmt.kind != "image":
+                image = render_tiled(window, renderer, width, height, tile)
+            result["image"] = image
     if labels:
         result["labels"] = labels.as_dict()
     return {"seconds": seconds, "gl_renderer": gl_renderer, **result}
+
+
+def render_image(renderer: Renderer, layout: PrintLayout, tile: int = DEFAULT_TILE,
+                 platform: str | None = None) -> np.ndarray:
+    """The (H, W, 3) uint8 picture of ``renderer`` at ``layout``, drawn in tiles as
+    ``render_to_file`` draws a raster file, kept in memory (labels are drawn for files)."""
+    if layout.dot_px is not None:
+        apply_dot_size(renderer, layout.dot_px)
+    with OffscreenWindow(1, 1, platform=platform) as window:
+        return render_tiled(window, renderer, layout.width, layout.height, tile)
+
+
+def _keeping(bands: Iterable[np.ndarray], kept: list[np.ndarray]) -> Iterator[np.ndarray]:
+    for band in bands:
+        kept.append(band.copy())  # a band buffer may be reused for the next band
+        yield band
 
 
 def labelled_bands(bands: Iterable[np.ndarray], labels: PictureLabels,

@@ -17,11 +17,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
+from ..errors import InputError, moved_names
 from ..extras import MissingExtra, require
 from ..files.cache import file_fingerprint
 from ..files.code_key import code_version
 from ..files.formats import INPUT_FORMATS, input_format, suffix_of
+from .labels import LabelInfo as _LabelInfo
 
 # The volume formats of the registry: segmentations and intensity images.
 VOLUME_FORMATS = tuple(f for f in INPUT_FORMATS if f.kind in ("segmentation", "volume"))
@@ -85,15 +86,6 @@ def provenance_of(source: str) -> Provenance | None:
 
 
 @dataclass(frozen=True)
-class LabelInfo:
-    """One row of a label table: id -> name, and optionally colour and role."""
-
-    name: str
-    color: tuple | None = None
-    role: str | None = None
-
-
-@dataclass(frozen=True)
 class DataSet:
     """A volume known by name (``liver-ct:labels``): how it loads, the files it is read from
     (for the surface cache key; raises InputError saying how to install them when they
@@ -102,7 +94,7 @@ class DataSet:
     name: str
     load: Callable[[], Any]
     files: Callable[[], list[Path]] = lambda: []
-    labels: Callable[[], dict[int, LabelInfo]] = lambda: {}
+    labels: Callable[[], dict[int, _LabelInfo]] = lambda: {}
     provenance: Provenance | None = None
 
 
@@ -138,13 +130,13 @@ def _liver_derived():
 def _liver_label_table():
     from .readers import LIVER_LABELS
 
-    return {i: LabelInfo(n) for i, n in LIVER_LABELS.items()}
+    return {i: _LabelInfo(n) for i, n in LIVER_LABELS.items()}
 
 
 def _derived_label_table():
     from .liver_structures import DERIVED_LABELS
 
-    return {i: LabelInfo(n) for i, n in DERIVED_LABELS.items()}
+    return {i: _LabelInfo(n) for i, n in DERIVED_LABELS.items()}
 
 
 def _cranium_files():
@@ -168,7 +160,7 @@ def _neck():
 def _neck_label_table():
     from .neck_phantom import STRUCTURES
 
-    return {s.label: LabelInfo(s.name, s.color, s.role) for s in STRUCTURES}
+    return {s.label: _LabelInfo(s.name, s.color, s.role) for s in STRUCTURES}
 
 
 # The data sets a scene's source may name; a new one is a row here.
@@ -344,3 +336,7 @@ def side_table(path):
         if candidate.is_file():
             return candidate
     return None
+
+
+# LabelInfo moved to volumes/labels.py (it sat here, and the label readers imported it back)
+__getattr__ = moved_names(__name__, {"LabelInfo": "pystipple.volumes.labels"})
