@@ -92,7 +92,11 @@ def test_bad_manifest_is_one_line_naming_row_and_field(tmp_path, inputs, text, m
     assert "\n" not in str(caught.value)
 
 
-def test_batch_renders_each_case_as_render_would_and_reports_the_bad_one(tmp_path, inputs, capsys):
+def test_batch_renders_each_case_as_render_would_and_reports_the_bad_one(tmp_path, inputs, capsys,
+                                                                        monkeypatch):
+    from pystipple.files import progress
+
+    monkeypatch.setattr(progress, "DELAY_S", 0.0)  # the bar of these quick cases shows
     out = tmp_path / "out"
     manifest = tmp_path / "m.csv"
     manifest.write_text(f"input,output,view,size\n{inputs / 'capsule.stl'},turned.png,\"60,-30\",48\n")

@@ -36,7 +36,10 @@ def test_help_lists_the_options():
     assert "animate" in top.stdout
 
 
-def test_zoom_gif_splits_cubes(tmp_path, mesh_file, capsys):
+def test_zoom_gif_splits_cubes(tmp_path, mesh_file, capsys, monkeypatch):
+    from pystipple.files import progress
+
+    monkeypatch.setattr(progress, "DELAY_S", 0.0)  # the bar of these few frames shows
     out = tmp_path / "zoom.gif"
     code, stdout, err = animate([mesh_file, "-o", out, "--zoom", "1", "8", "--frames", "7",
                                  "--size", "64", "48", "--texture-screen-size", "32", "--json"],

@@ -146,7 +146,10 @@ def test_unwritable_folder_is_reported(tmp_path, mesh_file, capsys, monkeypatch)
 
 
 @pytest.mark.parametrize("quiet", [False, True])
-def test_no_progress_silences_the_surface_bar_of_a_scene(tmp_path, capsys, quiet):
+def test_no_progress_silences_the_surface_bar_of_a_scene(tmp_path, capsys, quiet, monkeypatch):
+    from pystipple.files import progress
+
+    monkeypatch.setattr(progress, "DELAY_S", 0.0)  # a bar even for this short build
     trimesh.creation.box().export(tmp_path / "a.stl")
     trimesh.creation.icosphere(2).export(tmp_path / "b.stl")
     scene = tmp_path / "s.toml"

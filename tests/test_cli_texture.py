@@ -34,11 +34,17 @@ def test_generate_bayer_json(tmp_path, capsys):
     assert report["metrics"]["ramp"][-1] == 0.5
 
 
-def test_generate_self_similar_with_progress(tmp_path, capsys):
+def test_generate_self_similar_with_progress(tmp_path, capsys, monkeypatch):
+    from pystipple.files import progress
+
+    monkeypatch.setattr(progress, "DELAY_S", 0.0)  # the run is shorter than the usual delay
+    monkeypatch.setattr(progress, "LOG_INTERVAL_S", 0.0)
     out = tmp_path / "s.png"
     assert run(["-o", str(out), "--size", "8", "--seed", "2"]) == 0
     captured = capsys.readouterr()
-    assert "self-similar 8x8" in captured.err  # the progress bar
+    bars = [line for line in captured.err.splitlines() if "self-similar 8x8" in line]
+    assert bars and "\r" not in captured.err  # lines, stderr being no terminal
+    assert all("/7" not in line and "move" not in line for line in bars)  # no step count
     assert "persistence: met" in captured.out
 
 

@@ -167,7 +167,13 @@ filters = { step = 16 }
                                      "cubes found no surface")
 
 
-def test_one_bar_counts_structures_and_says_the_stage(tmp_path, phantom_file, capsys):
+def test_one_bar_counts_structures_and_says_the_stage(tmp_path, phantom_file, capsys,
+                                                     monkeypatch):
+    from pystipple.files import progress
+
+    # every redraw, at once, as lines (stderr is no terminal here)
+    monkeypatch.setattr(progress, "DELAY_S", 0.0)
+    monkeypatch.setattr(progress, "LOG_INTERVAL_S", 0.0)
     path = scene_file(tmp_path, phantom_file)
     build_scene(load_scene(path), use_cache=False, progress=True)
     err = capsys.readouterr().err

@@ -81,9 +81,9 @@ def render_sequence(renderer, window, frames, rotate=0.0, zoom=(1.0, 1.0), progr
     saved = apply_sequence_defaults(renderer, zoom) if defaults else \
         [a.property for a in renderer.actors]
     if progress:
-        from tqdm import tqdm
+        from ..files.progress import progress_bar
 
-        cameras = tqdm(cameras, total=frames, desc="frames", unit="frame", leave=False)
+        cameras = progress_bar(cameras, total=frames, desc="frames", unit="frame")
     try:
         for cam in cameras:
             renderer.camera = cam

@@ -88,9 +88,9 @@ def render_animation(input_path, options, count, rotate, zoom, pool, progress=Fa
     images = [None] * count
     bar = None
     if progress:
-        from tqdm import tqdm
+        from ..files.progress import progress_bar
 
-        bar = tqdm(total=count, desc="frames", unit="frame", leave=False)
+        bar = progress_bar(total=count, desc="frames", unit="frame")
     try:
         for _, result in pool.run(render_frames, tasks):
             if result["status"] != "done":

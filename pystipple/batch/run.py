@@ -44,9 +44,10 @@ def run_batch(cases, out_dir, pool, force=False, progress=True, task=render_case
             todo.append(k)
     bar = None
     if progress:
-        from tqdm import tqdm
+        from ..files.progress import progress_bar
 
-        bar = tqdm(total=len(cases), initial=len(cases) - len(todo), desc="cases", unit="case")
+        bar = progress_bar(total=len(cases), initial=len(cases) - len(todo), desc="cases",
+                           unit="case", leave=True)
     failed = 0
     try:
         tasks = [(cases[k].input, cases[k].options) for k in todo]

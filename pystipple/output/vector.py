@@ -141,10 +141,9 @@ def render_stipples(window: OffscreenWindow, renderer: Renderer, width: int, hei
     target = attribute_target(window, side)
     bar = None
     if progress:
-        from tqdm import tqdm
+        from ..files.progress import progress_bar
 
-        bar = tqdm(total=len(passes.passes) * len(tiles), desc="dot passes", unit="tile",
-                   leave=False)
+        bar = progress_bar(total=len(passes.passes) * len(tiles), desc="dot passes", unit="tile")
     try:
         for t in tiles:
             passes.tile(target, t, states, bar)

@@ -190,10 +190,10 @@ def precompute(actors: Iterable[Actor], progress: bool | None = False) -> list[s
     pending = [a for a in actors if a.property.tone is not None and a.property.tone.uses_shape]
     if not pending:
         return []
-    from tqdm import tqdm
+    from ..files.progress import progress_bar
 
-    bar = tqdm(pending, desc="tone from shape", unit="structure", leave=False,
-               disable=None if progress is None else not progress)
+    bar = progress_bar(pending, desc="tone from shape", unit="structure",
+                       disable=None if progress is None else not progress)
     for actor in bar:
         bar.set_postfix_str(actor.name)
         actor.mapper.tone_shape(actor.property.tone)

@@ -391,14 +391,10 @@ def _volume_of(spec: StructureSpec) -> str:
 
 
 def _bar(total: int) -> tqdm:
-    """The build's progress bar.  Its class starts no monitor thread, so the process stays
-    one thread and the workers can be forked safely."""
-    from tqdm import tqdm
+    """The build's progress bar (it starts no thread, so the workers fork safely)."""
+    from ..files.progress import progress_bar
 
-    class Bar(tqdm):
-        monitor_interval = 0
-
-    return Bar(total=total, desc="building surfaces", unit="structure", leave=False)
+    return progress_bar(total=total, desc="building surfaces", unit="structure")
 
 
 def _build_mesh_file(spec: StructureSpec, where: str, key: str | None,

@@ -281,10 +281,9 @@ def build_levels(mesh: Mesh, ratio: float = DEFAULT_RATIO, min_faces: int = DEFA
         n *= ratio
     bar = None
     if progress:
-        from tqdm import tqdm
+        from ..files.progress import progress_bar
 
-        bar = tqdm(total=len(counts), desc=f"levels of detail ({mesh.name})", unit="level",
-                   leave=False)
+        bar = progress_bar(total=len(counts), desc=f"levels of detail ({mesh.name})", unit="level")
     reference = FastReference(mesh)
     used = np.unique(mesh.faces)  # the vertices on the surface
     vertex_tree = require("scipy.spatial", "levels of detail").cKDTree(mesh.vertices[used])

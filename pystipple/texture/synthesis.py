@@ -242,7 +242,7 @@ def _anneal_stage(stage, rng, iterations, params, bar):
         if stage.move(dots[a], open_[b], lam, core, temp, uniform[k]):
             dots[a], open_[b] = open_[b], dots[a]
         if bar is not None and (k + 1) % update == 0:
-            bar.update(update)
+            bar.update(update / iterations)  # the bar counts tone levels
     # Zero temperature: sweep every move (a sample of them on big
     # textures) until none lowers the energy.
     total = len(dots) * len(open_)
@@ -341,12 +341,11 @@ def self_similar(size=16, tones=8, seed=0, ramp=None, progress=True, iterations=
     streams = np.random.SeedSequence(seed).spawn(restarts + 1)
     bar = None
     if progress:
-        import sys
+        from ..files.progress import progress_bar
 
-        from tqdm import tqdm
-
-        bar = tqdm(total=iterations * (tones - 1), desc=f"self-similar {size}x{size}",
-                   unit="move", file=sys.stderr, leave=False, mininterval=0.25)
+        # counted in tone levels (a move is a 200*size^2-th of one): no 358,400-step count
+        bar = progress_bar(total=tones - 1, desc=f"self-similar {size}x{size}", unit="level",
+                           bar_format="{l_bar}{bar}| [{elapsed}<{remaining}]")
     best = None
     try:
         for run, stream in enumerate(streams):
@@ -388,7 +387,7 @@ def _build(size, tones, counts, rng, iterations, retries, params, bar):
         built.append(tone)
         if not new:
             if bar is not None:
-                bar.update(iterations)
+                bar.update(1)
             continue
         # A stage that misses a goal at its tone is run again from the
         # same start with fresh random moves; the best attempt is kept.

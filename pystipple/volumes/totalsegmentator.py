@@ -59,9 +59,9 @@ def read_mask_folder(folder, name=None, progress=True):
     kept, empty = {}, []
     items = list(zip(labels, files.items()))
     if progress and len(items) > 8:
-        from tqdm import tqdm
+        from ..files.progress import progress_bar
 
-        items = tqdm(items, desc="reading masks", unit="mask", leave=False)
+        items = progress_bar(items, desc="reading masks", unit="mask")
     grid = {}
 
     def masks():

@@ -95,9 +95,9 @@ def tiled_bands(window: OffscreenWindow, renderer: Renderer, width: int, height:
         states = renderer.advance_levels(height, width)  # once, for the whole image
     bar = None
     if progress:
-        from tqdm import tqdm
+        from ...files.progress import progress_bar
 
-        bar = tqdm(total=sum(len(r) for r in rows), desc="tiles", unit="tile", leave=False)
+        bar = progress_bar(total=sum(len(r) for r in rows), desc="tiles", unit="tile")
     try:
         for row in rows:
             band = np.empty((row[0].height, width, 3), dtype=np.uint8)
