@@ -20,6 +20,7 @@ _EXPORTS = {
     "OffscreenWindow": "render.gl.window", "StippleProgram": "render.gl.stipple_program",
     "create_context": "render.gl.context", "write_image": "output.images",
     "RenderOptions": "scene.options", "build_renderer": "scene.pipeline",
+    "example_mesh": "scene.examples",
 }
 
 __all__ = sorted(_EXPORTS)
@@ -38,6 +39,7 @@ if TYPE_CHECKING:  # what type checkers and editors see; at run time names load 
     from .render.mapper import StippleMapper
     from .render.property import Property
     from .render.renderer import Renderer
+    from .scene.examples import example_mesh
     from .scene.options import RenderOptions
     from .scene.pipeline import build_renderer
     from .texture.tone_texture import ToneTexture, default_texture

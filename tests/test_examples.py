@@ -76,3 +76,11 @@ def test_version_is_the_metadata_version(capsys):
     config = configparser.ConfigParser()
     config.read(REPO / "setup.cfg")
     assert config["metadata"]["version"] == "attr: pystipple.__version__"
+
+
+def test_the_example_mesh_ships_and_reads():
+    mesh = pystipple.read_mesh(pystipple.example_mesh("kidney"))
+    assert len(mesh.faces) == 6000
+    assert pystipple.example_mesh().is_relative_to(REPO / "pystipple" / "examples")
+    with pytest.raises(InputError, match="no example mesh 'kidny'.*kidney"):
+        pystipple.example_mesh("kidny")

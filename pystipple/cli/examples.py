@@ -19,7 +19,7 @@ def register(sub):
 
 
 def run(args):
-    from ..scene.examples import DATA_SETS, example_scenes
+    from ..scene.examples import DATA_SETS, example_meshes, example_scenes
 
     print("example scenes (pystipple render --example NAME -o out.png):")
     for scene in example_scenes():
@@ -28,6 +28,9 @@ def run(args):
         print(f"  {scene.name:<22} {kind}{scene.title} [data: {data}]")
         if args.paths:
             print(f"  {'':<22} {scene.path}")
+    print("\nexample meshes (pystipple.example_mesh(NAME) in Python):")
+    for name, path in example_meshes().items():
+        print(f"  {name:<22} {path}")
     print("\ndata sets:")
     for d in DATA_SETS:
         if d.provider == "generated":

@@ -55,4 +55,43 @@ def example_path(name: str) -> Path:
     return scenes[name].path
 
 
-__all__ = ["DATA_SETS", "EXAMPLES_DIR", "ExampleScene", "example_path", "example_scenes"]
+def example_meshes() -> dict[str, Path]:
+    """The mesh files that ship with the package, by name (``kidney``)."""
+    return {p.stem: p for p in sorted((EXAMPLES_DIR / "meshes").glob("*.ply"))}
+
+
+def example_mesh(name: str = "kidney") -> Path:
+    """The path of a mesh file that ships with pystipple, to try the library on.
+
+    Parameters
+    ----------
+    name : str
+        The mesh's name; ``kidney`` (6,000 triangles, millimetres, patient LPS, centred on
+        the origin) is a kidney surface from the liver CT of ``pystipple examples``.
+
+    Returns
+    -------
+    pathlib.Path
+        The PLY file, inside the installed package.
+
+    Raises
+    ------
+    InputError
+        For a name that is not shipped; the message lists those that are.
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> mesh = ps.read_mesh(ps.example_mesh("kidney"))
+    >>> len(mesh.faces)
+    6000
+    """
+    meshes = example_meshes()
+    if name not in meshes:
+        raise InputError(f"no example mesh {name!r}{did_you_mean(name, meshes)}; shipped: "
+                         f"{', '.join(meshes)}", "example_mesh")
+    return meshes[name]
+
+
+__all__ = ["DATA_SETS", "EXAMPLES_DIR", "ExampleScene", "example_mesh", "example_meshes",
+           "example_path", "example_scenes"]
