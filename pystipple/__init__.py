@@ -28,6 +28,7 @@ _EXPORTS = {
     "RenderOptions": "scene.options", "build_renderer": "scene.pipeline",
     "Scene": "scene.model", "Structure": "scene.model", "load_scene": "scene.loader",
     "render": "output.picture",
+    "example_mesh": "scene.examples",
 }
 
 __all__ = sorted(_EXPORTS)
@@ -51,6 +52,7 @@ if TYPE_CHECKING:  # what type checkers and editors see; at run time names load 
     from .render.tone import Tone
     from .scene.loader import load_scene
     from .scene.model import Scene, Structure
+    from .scene.examples import example_mesh
     from .scene.options import RenderOptions
     from .scene.pipeline import build_renderer
     from .texture.tone_texture import ToneTexture, default_texture
