@@ -8,10 +8,11 @@
 "use strict";
 (function () {
   const data = JSON.parse(document.getElementById("figure-data").textContent);
-  const rest = JSON.parse(document.getElementById("figure-rest").textContent);
+  const bytes = unescapeBytes(document.getElementById("figure-bytes").textContent);
+  const section = (s) => bytes.subarray(s.offset, s.offset + s.length);
   const W = data.width, H = data.height, C = data.constants;
   const stats = {frames: 0, mode: "starting", reason: "", errors: [], firstFrameMs: null,
-                 states: [], plain: false, drawn: []};
+                 states: [], plain: false, lines: []};
   window.pystippleFigure = stats;
   window.addEventListener("error", (e) => stats.errors.push(String(e.message)));
   let canvas = document.getElementById("view");
@@ -172,8 +173,32 @@
     for (let k = 0; k < text.length; k++) out[k] = text.charCodeAt(k);
     return out;
   }
-  async function inflate(b64) {
-    const stream = new Blob([bytesOf(b64)]).stream().pipeThrough(new DecompressionStream("deflate-raw"));
+  // Byte text (pystipple/web/page.py): one character a byte, read as windows-1252 (whose
+  // bytes 0x80-0x9F decode to these characters), "=" escaping NUL, CR, "<" and itself.
+  function unescapeBytes(text) {
+    const HIGH = "\u20ac\x81\u201a\u0192\u201e\u2026\u2020\u2021\u02c6\u2030\u0160\u2039\u0152\x8d\u017d\x8f" +
+                 "\x90\u2018\u2019\u201c\u201d\u2022\u2013\u2014\u02dc\u2122\u0161\u203a\u0153\x9d\u017e\u0178";
+    const code = new Map();
+    for (let k = 0; k < 32; k++) code.set(HIGH.charCodeAt(k), 0x80 + k);
+    const out = new Uint8Array(text.length);
+    let n = 0;
+    for (let k = 0; k < text.length; k++) {
+      let c = text.charCodeAt(k);
+      if (c > 255) {
+        c = code.get(c);
+        if (c === undefined) throw new Error("the figure's bytes are damaged (a character outside windows-1252)");
+      }
+      if (c === 0x3D) {
+        let d = text.charCodeAt(++k);
+        if (d > 255) d = code.get(d);
+        c = (d - 64) & 255;
+      }
+      out[n++] = c;
+    }
+    return out.subarray(0, n);
+  }
+  async function inflate(raw) {
+    const stream = new Blob([raw]).stream().pipeThrough(new DecompressionStream("deflate-raw"));
     return new Uint8Array(await new Response(stream).arrayBuffer());
   }
   const EDGES = 16, VERTICES = 16, NO_EDGE = 0xFF;
@@ -229,7 +254,7 @@
         out[3 * v + k] = low[k] + codes[3 * v + k] * step[k];
       }
     }
-    return out;
+    return {positions: out, codes: codes};
   }
   function faceNormals(pos, index, n) {   // geometry.mesh.vertex_normals: area-weighted
     const acc = new Float64Array(n * 3);
@@ -260,7 +285,8 @@
   function decodeActor(all, g) {
     const part = (s) => all.subarray(s.offset, s.offset + s.length);
     const tri = decodeTriangles(part(g.triangles), g.faces, g.vertices);
-    const pos = decodePositions(part(g.positions), g.vertices, tri.predict, g.position_low, g.position_step);
+    const grid = decodePositions(part(g.positions), g.vertices, tri.predict, g.position_low, g.position_step);
+    const pos = grid.positions;
     const normals = g.normals ? octahedralNormals(part(g.normals), g.vertices) : faceNormals(pos, tri.index, g.vertices);
     let tone = null;
     if (g.tone) {
@@ -269,10 +295,65 @@
       let q = 0;
       for (let v = 0; v < g.vertices; v++) { q = (q + d[v]) & 255; tone[v] = g.tone.low + q * g.tone.step; }
     }
-    return {index: tri.index, positions: pos, normals: normals, tone: tone, vertices: g.vertices};
+    return {index: tri.index, positions: pos, codes: grid.codes, normals: normals, tone: tone, vertices: g.vertices};
   }
 
   // -- silhouettes and creases (geometry/feature_lines.py) --------------------------------
+  // The lines' own mesh, as FeatureGeometry makes it: coincident vertices welded (their
+  // normals summed), the normals turned outward and smoothed NORMAL_SMOOTHING times over
+  // the edges.  Coincident vertices have the same grid codes, so welding is exact here.
+  function lineMesh(mesh) {
+    const n = mesh.vertices, codes = mesh.codes, first = new Map(), of = new Int32Array(n);
+    const pos = [], acc = [];
+    for (let v = 0; v < n; v++) {
+      const key = codes[3 * v] + "," + codes[3 * v + 1] + "," + codes[3 * v + 2];
+      let w = first.get(key);
+      if (w === undefined) {
+        w = pos.length / 3; first.set(key, w);
+        pos.push(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
+        acc.push(0, 0, 0);
+      }
+      of[v] = w;
+      for (let k = 0; k < 3; k++) acc[3 * w + k] += mesh.normals[3 * v + k];
+    }
+    const m = pos.length / 3, index = new Uint32Array(mesh.index.length);
+    for (let k = 0; k < index.length; k++) index[k] = of[mesh.index[k]];
+    // undirected edges, each once; boundary or not
+    const seen = new Set(), ei = [], ej = [];
+    let closed = true;
+    const count = new Map();
+    for (let t = 0; t < index.length; t += 3) for (let e = 0; e < 3; e++) {
+      let a = index[t + e], b = index[t + (e + 1) % 3];
+      if (a > b) { const x = a; a = b; b = x; }
+      const key = a * m + b;
+      count.set(key, (count.get(key) || 0) + 1);
+      if (!seen.has(key)) { seen.add(key); ei.push(a); ej.push(b); }
+    }
+    for (const c of count.values()) if (c !== 2) { closed = false; break; }
+    let nrm = Float64Array.from(acc);
+    if (closed) {   // _outward_normals: flip all if they disagree with the (outward) winding
+      let agree = 0;
+      for (let t = 0; t < index.length; t += 3) {
+        const i = 3 * index[t], j = 3 * index[t + 1], k = 3 * index[t + 2];
+        const c = cross([pos[j] - pos[i], pos[j + 1] - pos[i + 1], pos[j + 2] - pos[i + 2]],
+                        [pos[k] - pos[i], pos[k + 1] - pos[i + 1], pos[k + 2] - pos[i + 2]]);
+        for (const q of [i, j, k]) agree += c[0] * nrm[q] + c[1] * nrm[q + 1] + c[2] * nrm[q + 2];
+      }
+      if (agree < 0) nrm = nrm.map((x) => -x);
+    }
+    for (let round = 0; round < C.normal_smoothing; round++) {
+      const sum = Float64Array.from(nrm);
+      for (let e = 0; e < ei.length; e++) {
+        const a = 3 * ei[e], b = 3 * ej[e];
+        for (let k = 0; k < 3; k++) { sum[a + k] += nrm[b + k]; sum[b + k] += nrm[a + k]; }
+      }
+      for (let v = 0; v < m; v++) {
+        const q = 3 * v, l = Math.hypot(sum[q], sum[q + 1], sum[q + 2]);
+        if (l > 0) { nrm[q] = sum[q] / l; nrm[q + 1] = sum[q + 1] / l; nrm[q + 2] = sum[q + 2] / l; }
+      }
+    }
+    return {positions: Float64Array.from(pos), normals: nrm, index: index, vertices: m};
+  }
   function silhouette(mesh, actor, perPixel) {
     const pos = mesh.positions, nrm = mesh.normals, n = mesh.vertices, idx = mesh.index;
     const g = new Float64Array(n);
@@ -493,15 +574,17 @@
   function drawLines(a, frame, program) {
     const l = a.data.lines, perPixel = worldPerPixel(a.anchor, H);
     const kinds = [];
-    if (l.silhouette) kinds.push(["silhouette", silhouette(a.mesh, a, perPixel)]);
+    if (!a.lineMesh) a.lineMesh = lineMesh(a.mesh);
+    if (l.silhouette) kinds.push(["silhouette", silhouette(a.lineMesh, a, perPixel)]);
     if (l.crease_angle !== null) {
-      if (!a.creases) a.creases = creases(a.mesh, l.crease_angle);
+      if (!a.creases) a.creases = creases(a.lineMesh, l.crease_angle);
       kinds.push(["crease", a.creases]);
     }
     const mv = modelview(frame.view, a);
     set(program, {u_modelview: columnMajor(mv), u_projection: frame.projection, line_color: [...l.color, 1],
                   near_plane: cam.near, u_point_size: l.width});
     for (const [kind, segs] of kinds) {
+      stats.lines.push([a.data.name, kind, segs.length / 6]);
       if (!segs.length) continue;
       set(program, {depth_bias: lineBias(a, kind, perPixel)});
       gl.bindBuffer(gl.ARRAY_BUFFER, lineBuffer);
@@ -544,6 +627,7 @@
     const visible = actors.filter((a) => a.visible);
     for (const a of visible) a.state = a.levels.update(worldPerPixel(a.anchor, H));
     stats.states = visible.map((a) => Object.assign({name: a.data.name}, a.state));
+    stats.lines = [];
     gl.viewport(0, 0, W, H);
     gl.clearColor(data.background[0], data.background[1], data.background[2], 1);
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
@@ -568,6 +652,7 @@
     stats.frames += 1;
     if (stats.firstFrameMs === null) { gl.finish(); stats.firstFrameMs = performance.now(); }
     drawLabels(view, frame.projection);
+    window.dispatchEvent(new CustomEvent("pystipple:frame", {detail: stats.state()}));
   }
   let pending = false;
   function redraw() {
@@ -614,7 +699,7 @@
     canvas = fresh;
     const image = new Image();
     image.onload = () => { canvas.getContext("2d").drawImage(image, 0, 0); stats.restShown = true; };
-    image.src = "data:image/png;base64," + rest.png;
+    image.src = URL.createObjectURL(new Blob([section(data.bytes.rest)], {type: "image/png"}));
     status("the picture at rest (no WebGL drawing)");
   }
   function status(text) { document.getElementById("status").textContent = text; }
@@ -702,6 +787,26 @@
   stats.turn = (deg) => { azimuth(deg); drawFrame(); gl.finish(); };
   stats.draw = () => { drawFrame(); gl.finish(); };
   stats.camera = () => JSON.parse(JSON.stringify(cam));
+  // The decoded geometry of structure k (tests hold it to the native mesh).
+  stats.geometry = (k) => ({index: Array.from(actors[k].mesh.index), positions: Array.from(actors[k].mesh.positions),
+                            normals: Array.from(actors[k].mesh.normals), tone: actors[k].mesh.tone ? Array.from(actors[k].mesh.tone) : null});
+  // The view's page reads and sets what a saved scene keeps: the camera and, per
+  // structure, visibility and opacity (pystipple.web's docstring has the contract).
+  stats.state = () => ({camera: stats.camera(),
+                        structures: actors.map((a) => ({name: a.data.name, visible: a.visible, opacity: a.opacity}))});
+  stats.setState = (s) => {
+    if (s && s.camera) for (const key of ["position", "focal_point", "view_up", "view_angle", "parallel_scale"])
+      if (key in s.camera) cam[key] = Array.isArray(s.camera[key]) ? s.camera[key].slice() : Number(s.camera[key]);
+    if (s && Array.isArray(s.structures)) s.structures.forEach((t, k) => {
+      const a = actors[k];
+      if (!a) return;
+      if (typeof t.visible === "boolean") a.visible = t.visible;
+      if (typeof t.opacity === "number") a.opacity = Math.min(Math.max(t.opacity, 0), 1);
+      const row = document.querySelector(`#structures tbody tr[data-index="${k}"]`);
+      if (row) { row.querySelector(".visible").checked = a.visible; row.querySelector(".opacity").value = String(a.opacity); }
+    });
+    redraw();
+  };
 
   async function start() {
     for (const a of data.actors) actors.push({data: a, visible: a.visible, opacity: a.opacity, anchor: a.anchor,
@@ -714,7 +819,9 @@
     const big = data.actors.some((a) => a.geometry.vertices > 65535);
     if (big && !gl.getExtension("OES_element_index_uint")) return fallback("WebGL here lacks 32-bit indices; showing the picture at rest");
     try {
-      const all = await inflate(data.geometry);
+      const all = await inflate(section(data.bytes.payload));
+      const texts = JSON.parse(new TextDecoder().decode(all.subarray(data.shaders.offset, data.shaders.offset + data.shaders.length)));
+      data.programs = texts.programs; data.line_program = texts.line_program;
       actors.forEach((a) => { a.mesh = decodeActor(all, a.data.geometry); upload(a.mesh, a); });
       texture = gl.createTexture();
       gl.bindTexture(gl.TEXTURE_2D, texture);
