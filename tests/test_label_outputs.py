@@ -187,3 +187,32 @@ def test_pdf_labels_are_text_pdftotext_finds(two_balls, tmp_path, capsys):
     for label in key["placed"]:  # the leader's stroke reaches the anchor
         x, y = (int(v) for v in label["anchor"])
         assert image[y - 1:y + 2, x - 1:x + 2].min() < 100
+
+
+def test_tiled_print_size_png_places_labels_once_in_points(two_balls, tmp_path, capsys):
+    path = scene(two_balls)
+    reports, images = [], []
+    for tile in ("2048", "48"):  # one tile, then tiles cut through the label texts
+        out = tmp_path / f"t{tile}.png"
+        code, stdout, _ = render([path, "-o", out, "--print-size", "40x30mm", "--dpi", "150",
+                                  "--tile", tile, "--json", "--label-size", "9pt"], capsys)
+        assert code == 0
+        reports.append(json.loads(stdout)["labels"])
+        images.append(np.asarray(Image.open(out)))
+    assert reports[0] == reports[1]
+    assert reports[0]["font_px"] == round(9 * 150 / 72)
+    # the texts are the same, whatever the tiles (the stipples may differ by a row where
+    # tiles meet, labels or not)
+    ink = np.zeros(images[0].shape[:2], dtype=bool)
+    for label in reports[0]["placed"]:
+        left, top, right, bottom = label["box"]
+        ink[int(top) - 1:int(bottom) + 2, int(left) - 1:int(right) + 2] = True
+    assert np.array_equal(images[0][ink], images[1][ink])
+    assert (images[0][ink].min(axis=-1) < 100).sum() > 50
+    # the default at print size is 8 pt; without one, 12 px
+    _, stdout, _ = render([path, "-o", tmp_path / "d.png", "--print-size", "40x30mm", "--dpi",
+                           "300", "--json"], capsys)
+    assert json.loads(stdout)["labels"]["font_px"] == round(8 * 300 / 72)
+    code, _, err = render([path, "-o", tmp_path / "e.png", "--size", "90", "--label-size",
+                           "8pt"], capsys)
+    assert code == 2 and "points needs a print size" in err

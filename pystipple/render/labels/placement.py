@@ -332,7 +332,10 @@ def place_labels(ids: np.ndarray, requests: Sequence[LabelRequest],
             else:
                 left_out[r.name] = "no room"
                 visible = [v for v in visible if v is not r]
-    for _ in range(3):  # a kept side whose leader crosses the other side's: back to natural
+    # A kept side whose leader crosses the other side's goes back to its natural side.  Two
+    # natural sides' leaders lie either side of the middle and cannot cross, and a side
+    # changes only to its natural one, so this ends within one pass per label.
+    for _ in range(len(visible) + 1):
         placed = _columns(visible, anchors, side_of, slot, low, high, x_low, x_high, spacing)
         by_side = {s: [p for p in placed if p.side == s] for s in SIDES}
         flipped = False
