@@ -1,5 +1,6 @@
 """Labels turned on from a scene and the command line, and drawn into the outputs."""
 
+import itertools
 import json
 import textwrap
 
@@ -216,3 +217,46 @@ def test_tiled_print_size_png_places_labels_once_in_points(two_balls, tmp_path, 
     code, _, err = render([path, "-o", tmp_path / "e.png", "--size", "90", "--label-size",
                            "8pt"], capsys)
     assert code == 2 and "points needs a print size" in err
+
+
+def test_labels_in_a_turn_follow_the_surface_keep_sides_and_fade(two_balls):
+    from pystipple.analysis.animation import camera_path
+    from pystipple.output.labels import draw_id_pass, sequence_labels
+    from pystipple.render.labels.font import LabelFont
+    from pystipple.render.labels.placement import boxes_overlap, crossings
+    from pystipple.scene.pipeline import build_renderer
+
+    renderer = build_renderer(scene(two_balls))
+    size = (120, 90)
+    cameras = list(camera_path(renderer.camera, 24, 345.0))
+    layouts = sequence_labels(renderer, cameras, size, LabelFont(10))
+    assert len({layout.canvas for layout in layouts}) == 1  # one canvas for every frame
+    sides, partial = {}, 0
+    for camera, layout in zip(cameras, layouts):
+        ids = draw_id_pass(renderer, size, camera).ids
+        for label in layout.labels:
+            x, y = int(label.anchor_px[0] - layout.offset), int(label.anchor_px[1])
+            assert ids[y, x] == label.actor  # on a visible pixel of its own structure
+            sides.setdefault(label.name, []).append(label.side)
+            partial += label.opacity < 1.0
+        for a, b in itertools.combinations(layout.labels, 2):
+            assert not boxes_overlap(a.box_px, b.box_px)
+        assert crossings([label.leader for label in layout.labels]) == []
+    assert all(sum(a != b for a, b in zip(s, s[1:])) <= 2 for s in sides.values())
+    hidden = [k for k, layout in enumerate(layouts) if len(layout.labels) < 2]
+    assert hidden and partial >= 2  # the small ball went behind, its label faded
+
+
+def test_animate_draws_labels_on_one_widened_canvas(two_balls, tmp_path, capsys):
+    out = tmp_path / "frames"
+    code = main(["animate", str(scene(two_balls)), "-o", str(out), "--size", "96", "72",
+                 "--frames", "4", "--rotate", "40", "--json", "--no-progress"])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 0 and sorted(report["labels"]["frames"][0]) == ["first", "second"]
+    frames = sorted(out.glob("*.png"))
+    assert len(frames) == 4
+    for f in frames:
+        image = np.asarray(Image.open(f))
+        assert image.shape[:2] == (72, report["width"]) and report["width"] > 96
+        left = image[:, :report["labels"]["widened_by"] // 2]
+        assert (left.min(axis=-1) < 100).sum() > 5  # a label's text in the left margin

@@ -67,6 +67,10 @@ def animate(renderer, source: str | os.PathLike, options: RenderOptions,
                     image = render_stipples(window, renderer, width, height, metadata=metadata)
                 images.append(image)
                 levels.append([None if s is None else s.level for s in record["states"]])
+    labels = None
+    if renderer.labels:
+        images, labels = _labelled(renderer, images, options, frames, turn, path_zoom, vector)
+        width = labels["canvas"][0]
     seconds = time.perf_counter() - start
     if vector:
         from ..output.vector import write_vector_frames
@@ -77,7 +81,35 @@ def animate(renderer, source: str | os.PathLike, options: RenderOptions,
     return {"output": str(out), "frames": len(images), "width": width, "height": height,
             "rotate": turn, "zoom": list(path_zoom), "seconds": round(seconds, 3),
             "levels": levels, "lod_default": "auto" if lod_chosen else None,
-            **structure_settings(renderer)}
+            **({"labels": labels} if labels else {}), **structure_settings(renderer)}
+
+
+def _labelled(renderer, images, options: RenderOptions, frames: int, turn: float,
+              zoom: tuple, vector: bool) -> tuple[list, dict]:
+    """The frames with their labels, tracked over the sequence on one widened canvas, and
+    what ``--json`` says of them."""
+    import dataclasses
+
+    from ..analysis.animation import camera_path
+    from ..output.label_drawing import draw_labels, widen_image
+    from ..output.labels import PictureLabels, label_font, sequence_labels, shifted_stipples
+
+    font = label_font(options.label_size, None)
+    layouts = sequence_labels(renderer, camera_path(renderer.camera, frames, turn, zoom),
+                              options.size, font, options.label_style, options.platform)
+    out = []
+    for image, layout in zip(images, layouts):
+        if vector:
+            out.append(dataclasses.replace(shifted_stipples(image, layout.offset),
+                                           labels=PictureLabels(layout, font)))
+        else:
+            out.append(draw_labels(widen_image(image, layout.offset, renderer.background),
+                                   layout.labels, font, layout.key))
+    seen = {a.name for layout in layouts for a in layout.labels}
+    never = sorted({name for layout in layouts for name in layout.left_out} - seen)
+    return out, {"canvas": list(layouts[0].canvas), "widened_by": 2 * layouts[0].offset,
+                 "font": font.family, "font_px": font.pixels, "never_visible": never,
+                 "frames": [[a.name for a in layout.labels] for layout in layouts]}
 
 
 def _lod_where_it_pays(renderer, options: RenderOptions, frames: int) -> bool:

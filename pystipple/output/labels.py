@@ -11,15 +11,15 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InputError
 from ..render.labels.font import LabelFont
-from ..render.labels.placement import (Label, LabelLayout, LabelRequest, Point, Spacing,
-                                       place_labels)
+from ..render.labels.placement import (KeyLine, Label, LabelLayout, LabelRequest, Point,
+                                       Spacing, place_labels)
 
 if TYPE_CHECKING:
     from ..render.camera import Camera
@@ -45,15 +45,21 @@ def captions(renderer: Renderer) -> list[tuple[int, str, str]]:
             if a.visible and getattr(a, "caption", a.name)]
 
 
+def id_pass_size(size: tuple[int, int]) -> tuple[float, tuple[int, int]]:
+    """The scale and (w, h) an id pass of a ``size`` picture is drawn at: at most
+    ``ID_PASS_SIDE`` pixels on a side."""
+    width, height = (int(v) for v in size)
+    scale = min(1.0, ID_PASS_SIDE / max(width, height))
+    return scale, (max(1, round(width * scale)), max(1, round(height * scale)))
+
+
 def draw_id_pass(renderer: Renderer, size: tuple[int, int],
                  camera: Camera | None = None, platform: str | None = None) -> IdPass:
     """The actor-id pass of ``renderer`` seen by ``camera`` (default its own) at ``size``,
     drawn at most ``ID_PASS_SIDE`` pixels on a side."""
     from ..render.gl.window import OffscreenWindow
 
-    width, height = (int(v) for v in size)
-    scale = min(1.0, ID_PASS_SIDE / max(width, height))
-    w, h = max(1, round(width * scale)), max(1, round(height * scale))
+    scale, (w, h) = id_pass_size(size)
     kept = renderer.camera
     if camera is not None:
         renderer.camera = camera
@@ -62,6 +68,11 @@ def draw_id_pass(renderer: Renderer, size: tuple[int, int],
             passes = window.render_attributes(renderer)
     finally:
         renderer.camera = kept
+    return id_pass(passes, renderer, scale)
+
+
+def id_pass(passes: dict[str, np.ndarray], renderer: Renderer, scale: float = 1.0) -> IdPass:
+    """The ``IdPass`` of an attribute pass (``OffscreenWindow.render_attributes``)."""
     ids = passes["actor"]
     world = np.full(ids.shape + (3,), np.nan)
     for k, actor in enumerate(renderer.actors):
@@ -121,8 +132,6 @@ def scaled(layout: LabelLayout, factor: float, size: tuple[int, int]) -> LabelLa
     widening rounded up to whole pixels."""
     if factor == 1.0:
         return layout
-    from ..render.labels.placement import KeyLine
-
     offset = int(np.ceil(layout.offset * factor - 1e-6))
     dx = offset - layout.offset * factor
 
@@ -238,3 +247,142 @@ def shifted_stipples(stipples, offset: int):
     return dataclasses.replace(stipples, width=stipples.width + 2 * offset,
                                structures=structures, lines=lines, physical_size_mm=physical,
                                underlay_origin=(left + offset, top))
+
+
+# -- labels in motion ---------------------------------------------------------------------
+FADE_FRAMES = 3  # a label fades in over this many frames, and out over as many
+
+
+class LabelTrack:
+    """Labels over a sequence of frames, each placed knowing the one before: an anchor is
+    a point on its surface, followed (projected into the next frame) while it stays
+    visible and well inside its structure; a label keeps its side (``Spacing.hysteresis``)
+    and its column keeps clear of ``columns``, one box for all frames.
+
+    ``add`` places one frame; ``layouts`` gives every frame on one canvas (the widest
+    frame's), each label's opacity ramped over ``fade`` frames where its structure comes
+    into or goes out of view (not at the sequence's ends).
+    """
+
+    def __init__(self, renderer: Renderer, size: tuple[int, int], font: LabelFont,
+                 style: str = "names", columns: tuple[float, float] | None = None,
+                 fade: int = FADE_FRAMES) -> None:
+        self.renderer, self.size, self.font, self.style = renderer, size, font, style
+        self.columns, self.fade = columns, fade
+        self.frames: list[LabelLayout] = []
+        self._world: dict[int, np.ndarray] = {}  # actor -> its anchor's world point
+        self._sides: dict[int, str] = {}
+
+    def add(self, ids: IdPass, camera: Camera) -> LabelLayout:
+        """Place the frame whose id pass is ``ids``, seen by ``camera``."""
+        from ..render.projection import to_pixels
+
+        width, height = self.size
+        hints: dict[int, Point] = {}
+        if self._world:
+            actors = list(self._world)
+            clip = camera.projection_matrix(width / height) @ camera.view_matrix()
+            xy = to_pixels(clip, np.array([self._world[k] for k in actors]), width, height)
+            hints = {k: (float(p[0]), float(p[1])) for k, p in zip(actors, xy)
+                     if np.all(np.isfinite(p[:2]))}
+        layout = plan_labels(self.renderer, self.size, self.font, style=self.style, ids=ids,
+                             hints=hints, sides=self._sides, columns=self.columns)
+        world, sides = {}, {}
+        for label in layout.labels:
+            x, y = label.anchor_px[0] - layout.offset, label.anchor_px[1]
+            kept = hints.get(label.actor)
+            if kept is not None and abs(kept[0] - x) < 1e-6 and abs(kept[1] - y) < 1e-6:
+                world[label.actor] = self._world[label.actor]  # the same point, no drift
+            else:
+                row = min(int(y * ids.scale), ids.world.shape[0] - 1)
+                col = min(int(x * ids.scale), ids.world.shape[1] - 1)
+                world[label.actor] = ids.world[row, col]
+            sides[label.actor] = label.side
+        self._world, self._sides = world, sides
+        self.frames.append(layout)
+        return layout
+
+    def layouts(self) -> list[LabelLayout]:
+        """Every frame's labels on the common canvas, faded in and out."""
+        if not self.frames:
+            return []
+        offset = max(f.offset for f in self.frames)
+        shown = [{a.actor for a in f.labels} for f in self.frames]
+        n = len(self.frames)
+
+        def opacity(k: int, actor: int) -> float:
+            """Ramped over the first and last ``fade`` frames of the run of frames showing
+            ``actor`` that holds ``k``; a run that starts or ends the sequence does not fade
+            there."""
+            start = end = k
+            while start > 0 and actor in shown[start - 1]:
+                start -= 1
+            while end < n - 1 and actor in shown[end + 1]:
+                end += 1
+            ramp = [(k - start + 1) if start > 0 else np.inf,
+                    (end - k + 1) if end < n - 1 else np.inf]
+            return float(min(1.0, min(ramp) / (self.fade + 1)))
+
+        out = []
+        for k, frame in enumerate(self.frames):
+            dx = offset - frame.offset
+            labels = tuple(replace(_moved(a, dx), opacity=opacity(k, a.actor))
+                           for a in frame.labels)
+            out.append(LabelLayout(labels, (self.size[0] + 2 * offset, self.size[1]), offset,
+                                   frame.left_out, ()))
+        keyed = max(range(n), key=lambda k: (self.frames[k].key[0].box_px[0]
+                                             + offset - self.frames[k].offset)
+                    if self.frames[k].key else -np.inf)
+        if self.frames[keyed].key:  # one key, where it clears every frame's right column
+            dx = offset - self.frames[keyed].offset
+            key = tuple(KeyLine(k.text, (k.box_px[0] + dx, k.box_px[1], k.box_px[2] + dx,
+                                         k.box_px[3])) for k in self.frames[keyed].key)
+            out = [replace(f, key=key) for f in out]
+        return out
+
+
+def _moved(label: Label, dx: float) -> Label:
+    (sx, sy), (ax, ay) = label.leader
+    left, top, right, bottom = label.box_px
+    return replace(label, anchor_px=(label.anchor_px[0] + dx, label.anchor_px[1]),
+                   box_px=(left + dx, top, right + dx, bottom),
+                   leader=((sx + dx, sy), (ax + dx, ay)))
+
+
+def sequence_columns(renderer: Renderer, cameras: Sequence[Camera],
+                     size: tuple[int, int]) -> tuple[float, float] | None:
+    """The x range every frame's surfaces can cover (``render.screen_box``), in pixels: the
+    box a sequence's label columns keep clear of."""
+    from ..render.screen_box import covered_box
+
+    kept, low, high = renderer.camera, np.inf, -np.inf
+    try:
+        for camera in cameras:
+            renderer.camera = camera
+            left, _, right, _ = covered_box(renderer, *size)
+            if right > left:
+                low, high = min(low, left), max(high, right)
+    finally:
+        renderer.camera = kept
+    return (float(low), float(high)) if high > low else None
+
+
+def sequence_labels(renderer: Renderer, cameras: Sequence[Camera], size: tuple[int, int],
+                    font: LabelFont, style: str = "names",
+                    platform: str | None = None) -> list[LabelLayout]:
+    """The labels of each frame seen by ``cameras`` at ``size``, tracked from frame to frame
+    (``LabelTrack``); the id passes are drawn here, at most ``ID_PASS_SIDE`` a side."""
+    from ..render.gl.window import OffscreenWindow
+
+    cameras = list(cameras)
+    track = LabelTrack(renderer, size, font, style, sequence_columns(renderer, cameras, size))
+    scale, (w, h) = id_pass_size(size)
+    kept = renderer.camera
+    try:
+        with OffscreenWindow(w, h, platform=platform) as window:
+            for camera in cameras:
+                renderer.camera = camera
+                track.add(id_pass(window.render_attributes(renderer), renderer, scale), camera)
+    finally:
+        renderer.camera = kept
+    return track.layouts()

@@ -173,9 +173,11 @@ def choose_anchors(ids: np.ndarray, actors: Sequence[int],
                    keep: float = Spacing.keep) -> dict[int, Point]:
     """Anchor (pixel centre, x y) of each of ``actors`` that is visible in ``ids``.
 
-    ``hints``: anchors to keep (a tracked point's projection this frame), used
-    when the pixel under it shows its own actor at a depth of at least ``keep``
-    times the deepest one; otherwise the deepest pixel is taken.
+    ``hints``: where each anchor was (a tracked surface point's projection
+    this frame).  A hint is kept where the pixel under it shows its own actor
+    at a depth of at least ``keep`` times the deepest one; otherwise the
+    anchor moves to the nearest pixel at least half as deep as the deepest
+    (a short step, on the same side), and without a hint it is the deepest.
     """
     ids = np.asarray(ids)
     depth = inner_depth(ids)
@@ -188,10 +190,14 @@ def choose_anchors(ids: np.ndarray, actors: Sequence[int],
         hint = (hints or {}).get(actor)
         if hint is not None and np.all(np.isfinite(hint)):
             hx, hy = int(np.floor(hint[0])), int(np.floor(hint[1]))
+            deepest = depth[best[1], best[0]]
             if 0 <= hx < w and 0 <= hy < h and ids[hy, hx] == actor \
-                    and depth[hy, hx] >= keep * depth[best[1], best[0]]:
+                    and depth[hy, hx] >= keep * deepest:
                 out[actor] = (float(hint[0]), float(hint[1]))
                 continue
+            rows, cols = np.nonzero((ids == actor) & (depth >= 0.5 * deepest))
+            k = int(np.argmin((cols + 0.5 - hint[0]) ** 2 + (rows + 0.5 - hint[1]) ** 2))
+            best = (int(cols[k]), int(rows[k]))
         out[actor] = (best[0] + 0.5, best[1] + 0.5)
     return out
 
