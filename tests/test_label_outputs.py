@@ -260,3 +260,26 @@ def test_animate_draws_labels_on_one_widened_canvas(two_balls, tmp_path, capsys)
         assert image.shape[:2] == (72, report["width"]) and report["width"] > 96
         left = image[:, :report["labels"]["widened_by"] // 2]
         assert (left.min(axis=-1) < 100).sum() > 5  # a label's text in the left margin
+
+
+def test_the_viewer_draws_tracked_labels_into_its_frames(two_balls, tmp_path):
+    from pystipple.view.engine import ViewEngine, initial_state
+    from pystipple.view.saving import view_table
+    from pystipple.view.source import open_source
+
+    source = open_source(scene(two_balls, top=""))  # labels off in the scene, on here
+    engine = ViewEngine(source, 240, 96, labels=True)
+    try:
+        engine.executor.submit(engine.open).result()
+        state = initial_state(source)
+        frames = []
+        for k in range(6):  # fades in over the first frames, then holds
+            frames.append(engine.executor.submit(engine.draw, state, False).result()[0])
+        layout_sides = dict(engine.labels._sides)
+        assert set(layout_sides) == {0, 1}
+        ink = [(f.min(axis=-1) < 60).sum() for f in frames]
+        assert ink[0] < ink[-1] and ink[-2] == ink[-1]
+        table = view_table(source, tmp_path / "v.toml", state, engine.renderer)
+        assert table["labels"] is True
+    finally:
+        engine.shutdown()

@@ -158,3 +158,13 @@ def test_font_is_the_bundled_one_at_the_size_asked():
     assert font.font_bytes()[:4] == b"\x00\x01\x00\x00"
     with pytest.raises(ValueError):
         parse_font_size("huge")
+
+
+def test_without_widening_a_label_goes_over_to_the_side_with_room():
+    ids = np.full((80, 200), -1)
+    ids[20:60, 100:190] = 0  # the right margin: 10 px
+    ids[30:40, 170:185] = 1  # a structure at the right
+    layout = place_labels(ids, requests(2, width=30), widen=False)
+    assert layout.canvas == (200, 80) and not layout.left_out
+    assert {a.side for a in layout.labels} == {"left"}
+    check(layout, ids)

@@ -3,7 +3,7 @@
 import argparse
 
 from . import arguments
-from .input_options import image_size
+from .input_options import add_label_options, image_size
 
 DESCRIPTION = """\
 Serve an interactive view of INPUT (a mesh file, a scene file or a segmentation, as
@@ -50,6 +50,7 @@ def register(sub):
 
     p.add_argument("--platform", choices=PLATFORMS,
                    help="GL platform (default: $PYSTIPPLE_GL or osmesa)")
+    add_label_options(p)
     p.set_defaults(run=run)
     return p
 
@@ -68,4 +69,5 @@ def run(args):
     return run_viewer(args.input, width, height, host=args.host, port=args.port, save=args.save,
                       open_browser=not args.no_browser, announce=lambda url: print(url, flush=True),
                       platform=args.platform, progress=not args.no_progress,
-                      lines_moving=not args.fast_drag, lod=args.lod)
+                      lines_moving=not args.fast_drag, lod=args.lod, labels=args.labels,
+                      label_style=args.label_style, label_size=args.label_size)

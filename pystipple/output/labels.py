@@ -261,7 +261,9 @@ class LabelTrack:
 
     ``add`` places one frame; ``layouts`` gives every frame on one canvas (the widest
     frame's), each label's opacity ramped over ``fade`` frames where its structure comes
-    into or goes out of view (not at the sequence's ends).
+    into or goes out of view (not at the sequence's ends).  ``live`` is ``add`` for a
+    sequence whose end is not known (the viewer): frames are not kept, the canvas is not
+    widened (what does not fit is left out), and labels fade in only.
     """
 
     def __init__(self, renderer: Renderer, size: tuple[int, int], font: LabelFont,
@@ -272,9 +274,23 @@ class LabelTrack:
         self.frames: list[LabelLayout] = []
         self._world: dict[int, np.ndarray] = {}  # actor -> its anchor's world point
         self._sides: dict[int, str] = {}
+        self._shown_for: dict[int, int] = {}  # actor -> frames shown in a row (live)
+
+    def live(self, ids: IdPass, camera: Camera) -> LabelLayout:
+        """Place one frame of an open-ended sequence, fading new labels in."""
+        layout = self._place(ids, camera, widen=False)
+        self._shown_for = {a.actor: self._shown_for.get(a.actor, 0) + 1 for a in layout.labels}
+        return replace(layout, labels=tuple(
+            replace(a, opacity=min(1.0, self._shown_for[a.actor] / (self.fade + 1)))
+            for a in layout.labels))
 
     def add(self, ids: IdPass, camera: Camera) -> LabelLayout:
         """Place the frame whose id pass is ``ids``, seen by ``camera``."""
+        layout = self._place(ids, camera)
+        self.frames.append(layout)
+        return layout
+
+    def _place(self, ids: IdPass, camera: Camera, widen: bool = True) -> LabelLayout:
         from ..render.projection import to_pixels
 
         width, height = self.size
@@ -286,7 +302,8 @@ class LabelTrack:
             hints = {k: (float(p[0]), float(p[1])) for k, p in zip(actors, xy)
                      if np.all(np.isfinite(p[:2]))}
         layout = plan_labels(self.renderer, self.size, self.font, style=self.style, ids=ids,
-                             hints=hints, sides=self._sides, columns=self.columns)
+                             hints=hints, sides=self._sides, columns=self.columns,
+                             widen=widen)
         world, sides = {}, {}
         for label in layout.labels:
             x, y = label.anchor_px[0] - layout.offset, label.anchor_px[1]
@@ -299,7 +316,6 @@ class LabelTrack:
                 world[label.actor] = ids.world[row, col]
             sides[label.actor] = label.side
         self._world, self._sides = world, sides
-        self.frames.append(layout)
         return layout
 
     def layouts(self) -> list[LabelLayout]:

@@ -43,7 +43,8 @@ def _log_to_stderr():
 
 def run_viewer(input_path, width=512, height=512, host="127.0.0.1", port=0, save=None,
                open_browser=True, announce=print, platform=None, progress=True,
-               lines_moving=True, lod=None) -> int:
+               lines_moving=True, lod=None, labels=None, label_style="names",
+               label_size=None) -> int:
     """Serve the view of ``input_path`` until SIGINT or SIGTERM; ``announce(url)`` is called
     first thing once the server listens.  Returns the exit status (0)."""
     require("tornado", "pystipple view (the web server)")
@@ -54,7 +55,8 @@ def run_viewer(input_path, width=512, height=512, host="127.0.0.1", port=0, save
     log = _log_to_stderr()
     save_path = resolve_save_path(input_path, save)
     source = open_source(input_path, progress=progress, lod=lod)
-    engine = ViewEngine(source, width, height, platform=platform, lines_moving=lines_moving)
+    engine = ViewEngine(source, width, height, platform=platform, lines_moving=lines_moving,
+                        labels=labels, label_style=label_style, label_size=label_size)
     engine.executor.submit(engine.open).result()
     state = initial_state(source)
     if host not in LOOPBACK:

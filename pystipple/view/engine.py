@@ -84,7 +84,8 @@ def initial_state(source) -> ViewState:
 class ViewEngine:
     """Draws ``source.renderer`` at ``width`` x ``height`` on its own thread."""
 
-    def __init__(self, source, width: int, height: int, platform=None, lines_moving=True):
+    def __init__(self, source, width: int, height: int, platform=None, lines_moving=True,
+                 labels=None, label_style="names", label_size=None):
         self.source = source
         self.lines_moving = lines_moving  # False: moving frames skip the line pass
         self.renderer = source.renderer
@@ -97,6 +98,10 @@ class ViewEngine:
         self.frames = 0
         self.window = None
         self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pystipple-gl")
+        if labels is not None:  # --labels / --no-labels over the scene's key
+            self.renderer.labels = labels
+        self.label_style, self.label_size = label_style, label_size
+        self.labels = None          # output.labels.LabelTrack while labels are on
 
     # -- on the GL thread ------------------------------------------------------------
     def open(self):
@@ -159,7 +164,22 @@ class ViewEngine:
             self.rest = state
         else:
             rgb = self.window.render(self.renderer)[..., :3]
+        if self.renderer.labels:
+            rgb = self.labelled(rgb)
         return rgb, 1000.0 * (time.perf_counter() - start)
+
+    def labelled(self, rgb):
+        """``rgb`` with its labels, tracked from the frame before (drawn into the frame, so
+        any page shows them); the canvas is not widened: what does not fit is left out."""
+        from ..output.label_drawing import draw_labels
+        from ..output.labels import LabelTrack, id_pass, label_font
+
+        if self.labels is None:
+            self.labels = LabelTrack(self.renderer, (self.width, self.height),
+                                     label_font(self.label_size, None), self.label_style)
+        ids = id_pass(self.window.render_attributes(self.renderer), self.renderer)
+        layout = self.labels.live(ids, self.renderer.camera)
+        return draw_labels(rgb, layout.labels, self.labels.font, layout.key)
 
     def frame(self, state: ViewState, still: bool) -> Frame:
         rgb, ms = self.draw(state, still)
@@ -179,9 +199,11 @@ class ViewEngine:
         renderer = Renderer(background=self.renderer.background, texture=self.renderer.texture)
         renderer.light = self.renderer.light
         renderer.camera = state.camera.camera()
+        renderer.labels = self.renderer.labels
         for actor in self.renderer.actors:
             if actor.visible:
-                renderer.add_actor(Actor(actor.mapper, actor.property, actor.name))
+                copy = renderer.add_actor(Actor(actor.mapper, actor.property, actor.name))
+                copy.caption, copy.role = actor.caption, actor.role
         return renderer
 
     def save(self, state: ViewState, path):
@@ -200,7 +222,7 @@ class ViewEngine:
         layout = export_layout(self.width, self.height, print_size, dpi)
         renderer = self.rest_renderer(state)
         metadata = describe(title, f"pystipple view {self.source.path.name}")
-        data = export_view(renderer, fmt, layout, metadata, self.platform)
+        data = export_view(renderer, fmt, layout, metadata, self.platform, self.label_style)
         return data, f"{self.source.path.name.split('.')[0] or 'view'}.{fmt}"
 
     def close(self):

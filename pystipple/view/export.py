@@ -34,7 +34,7 @@ def export_layout(width, height, print_size=None, dpi=None) -> PrintLayout:
     return layout
 
 
-def export_view(renderer, fmt, layout, metadata, platform=None) -> bytes:
+def export_view(renderer, fmt, layout, metadata, platform=None, label_style="names") -> bytes:
     """The file ``pystipple render`` writes for ``renderer`` at ``layout``, as bytes."""
     from ..output.write import render_to_file
 
@@ -42,5 +42,6 @@ def export_view(renderer, fmt, layout, metadata, platform=None) -> bytes:
         raise InputError(f"expected one of {', '.join(FORMATS)}, got {fmt!r}", "export", "format")
     with tempfile.TemporaryDirectory(prefix="pystipple-export-") as folder:
         out = Path(folder) / f"view.{fmt}"
-        render_to_file(renderer, out, layout, metadata=metadata, platform=platform)
+        render_to_file(renderer, out, layout, metadata=metadata, platform=platform,
+                       label_style=label_style)
         return out.read_bytes()

@@ -85,6 +85,8 @@ def view_table(source, save_path, state, renderer) -> dict:
     """The scene file's tables for ``state`` drawn by ``renderer`` (its actors at rest)."""
     table = source.scene_table(save_path)
     table["background"] = list(renderer.background)
+    if getattr(renderer, "labels", False):
+        table["labels"] = True
     table["camera"] = state.camera.table()
     table["light"] = {"direction": list(renderer.light.direction)}
     rows = {s.get("name"): s for s in table.get("structure", []) if isinstance(s, dict)}

@@ -365,8 +365,23 @@ def place_labels(ids: np.ndarray, requests: Sequence[LabelRequest],
     offset = int(np.ceil(max(need_left, need_right, 0.0)))
     if offset and not widen:
         offset = 0
+
+        def fits(p: Label) -> bool:
+            return p.box_px[0] >= 0 and p.box_px[2] <= width_px
+
+        # a label with no room on its side goes over where it fits there, the other side
+        # has a free slot, and no leaders cross
+        for p in [p for p in placed if not fits(p)]:
+            other = "right" if p.side == "left" else "left"
+            if sum(1 for v in side_of.values() if v == other) >= capacity:
+                continue
+            trial = {**side_of, p.actor: other}
+            again = _columns(visible, anchors, trial, slot, low, high, x_low, x_high, spacing)
+            kept = [q for q in again if fits(q)]
+            if any(q.actor == p.actor for q in kept) and not crossings([q.leader for q in kept]):
+                side_of, placed = trial, again
         for p in placed:  # what does not fit is left out
-            if p.box_px[0] < 0 or p.box_px[2] > width_px:
+            if not fits(p):
                 left_out[p.name] = "no room"
         placed = [p for p in placed if p.name not in left_out]
     labels = tuple(_shifted(p, offset) for p in placed)
