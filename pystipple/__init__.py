@@ -20,6 +20,7 @@ _EXPORTS = {
     "OffscreenWindow": "render.gl.window", "StippleProgram": "render.gl.stipple_program",
     "create_context": "render.gl.context", "write_image": "output.images",
     "RenderOptions": "scene.options", "build_renderer": "scene.pipeline",
+    "Label": "output.labels", "label_layout": "output.labels", "label_data": "output.labels",
 }
 
 __all__ = sorted(_EXPORTS)
@@ -28,6 +29,7 @@ if TYPE_CHECKING:  # what type checkers and editors see; at run time names load 
     from .geometry.mesh import Mesh
     from .geometry.mesh_files import as_mesh, read_mesh
     from .output.images import write_image
+    from .output.labels import Label, label_data, label_layout
     from .render.actor import Actor
     from .render.camera import Camera
     from .render.cube_size import CubeLevels

@@ -23,6 +23,7 @@ PUBLIC_API = (
     "geometry/mesh.py",
     "geometry/mesh_files.py",
     "output/images.py",
+    "output/labels.py",
     "output/vector.py",
     "output/write.py",
     "render/__init__.py",

@@ -22,6 +22,7 @@ from ..render.labels.placement import (KeyLine, Label, LabelLayout, LabelRequest
                                        Spacing, place_labels)
 
 if TYPE_CHECKING:
+    from .dots import Stipples
     from ..render.camera import Camera
     from ..render.renderer import Renderer
 
@@ -42,7 +43,7 @@ class IdPass:
 def captions(renderer: Renderer) -> list[tuple[int, str, str]]:
     """(actor index, caption, name) of each visible actor that has a caption."""
     return [(k, a.caption, a.name) for k, a in enumerate(renderer.actors)
-            if a.visible and getattr(a, "caption", a.name)]
+            if a.visible and a.caption]
 
 
 def id_pass_size(size: tuple[int, int]) -> tuple[float, tuple[int, int]]:
@@ -115,7 +116,8 @@ def plan_labels(renderer: Renderer, size: tuple[int, int], font: LabelFont | Non
     requests, key = requests_for(renderer, font, style)
     shrunk = [LabelRequest(r.actor, r.text, (r.size[0] * scale, r.size[1] * scale), r.name)
               for r in requests]
-    key_sizes = [(line, tuple(v * scale for v in font.size(line))) for line in key]
+    key_sizes = [(line, (font.size(line)[0] * scale, font.size(line)[1] * scale))
+                 for line in key]
     spacing = Spacing.for_text(font.line_height * scale)
     layout = place_labels(ids.ids, shrunk, spacing, widen=widen,
                           hints={k: (x * scale, y * scale) for k, (x, y) in (hints or {}).items()},
@@ -191,6 +193,59 @@ def label_layout(renderer: Renderer, camera: Camera | None = None,
                             camera=camera).labels)
 
 
+def label_data(renderer: Renderer, camera: Camera | None = None,
+               size: tuple[int, int] = (512, 512), *, font_px: float = 12.0,
+               style: str = "names", widen: bool = True) -> dict[str, object]:
+    """The whole placement of ``renderer``'s labels as plain, JSON-serialisable data.
+
+    What a page drawing its own picture (an HTML figure, a notebook) needs to
+    draw the labels over it: the same placement ``render`` draws.
+
+    Parameters
+    ----------
+    renderer
+        The actors to label (see ``label_layout``).
+    camera
+        The view (default ``renderer.camera``); not changed.
+    size
+        The picture's (width, height) in pixels.
+    font_px
+        Text height in pixels.
+    style
+        ``names`` or ``numbers`` (then ``key`` holds the key's lines).
+    widen
+        Place for a canvas widened on both sides where a margin is too narrow
+        (``widened_by`` says by how much); without, labels that do not fit are
+        left out.
+
+    Returns
+    -------
+    dict
+        ``canvas`` [w, h], ``widened_by`` (pixels, both sides together), ``placed``
+        (per label: ``name``, ``text``, ``side``, ``anchor`` [x, y], ``box`` [left, top,
+        right, bottom], ``leader`` [[x, y], [x, y]], ``opacity``; pixels of the
+        canvas, y down), ``left_out`` (name -> reason), ``key``, ``font`` and
+        ``font_px``.
+
+    Examples
+    --------
+    >>> import json, trimesh
+    >>> from pystipple.render import Renderer
+    >>> from pystipple.geometry.mesh import Mesh
+    >>> renderer = Renderer()
+    >>> ball = trimesh.creation.icosphere(2)
+    >>> _ = renderer.add_actor(Mesh(ball.vertices, ball.faces, name="ball"))
+    >>> _ = renderer.reset_camera()
+    >>> data = label_data(renderer, size=(96, 96))
+    >>> [label["text"] for label in json.loads(json.dumps(data))["placed"]]
+    ['ball']
+    """
+    font = LabelFont(font_px)
+    camera = copy.deepcopy(camera) if camera is not None else None
+    layout = plan_labels(renderer, size, font, style=style, camera=camera, widen=widen)
+    return PictureLabels(layout, font).as_dict()
+
+
 # -- labels in the outputs ----------------------------------------------------------------
 @dataclass(frozen=True)
 class PictureLabels:
@@ -231,8 +286,8 @@ def picture_labels(renderer: Renderer, width: int, height: int, style: str = "na
                                      platform=platform), font)
 
 
-def shifted_stipples(stipples, offset: int):
-    """``stipples`` (``output.dots.Stipples``) on a canvas ``offset`` pixels wider each side."""
+def shifted_stipples(stipples: Stipples, offset: int) -> Stipples:
+    """``stipples`` on a canvas ``offset`` pixels wider each side."""
     import dataclasses
 
     if not offset:
