@@ -168,3 +168,18 @@ def test_without_widening_a_label_goes_over_to_the_side_with_room():
     assert layout.canvas == (200, 80) and not layout.left_out
     assert {a.side for a in layout.labels} == {"left"}
     check(layout, ids)
+
+
+def test_a_big_picture_is_searched_in_blocks_and_anchors_stay_on_own_pixels():
+    rng = np.random.default_rng(7)
+    centres = rng.uniform([250, 80], [450, 440], size=(12, 2))
+    ids = discs((520, 700), centres, 30)
+    ids[300, 200:500] = 12  # a one-pixel line: on no block centre's row, or on one
+    layout = place_labels(ids, [LabelRequest(k, f"s{k}", (40, 12)) for k in range(13)])
+    check(layout, ids)
+    def anchors(lay):
+        return {a.actor: (a.anchor_px[0] - lay.offset, a.anchor_px[1]) for a in lay.labels
+                if a.actor < 12}
+
+    hinted = place_labels(ids, requests(12), hints=anchors(layout))
+    assert anchors(hinted) == anchors(layout)  # valid hints are kept

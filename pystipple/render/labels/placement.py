@@ -131,20 +131,22 @@ class Spacing:
 
 
 # -- anchors ---------------------------------------------------------------------------
-def _run_depth(ids: np.ndarray, axis: int) -> np.ndarray:
-    """Per pixel, the distance (in pixels, >= 1) to the nearest end of its run of equal ids
-    along ``axis``; the picture's edge ends a run."""
-    a = np.moveaxis(ids, axis, -1)
-    n = a.shape[-1]
-    idx = np.broadcast_to(np.arange(n), a.shape)
-    starts = np.ones(a.shape, dtype=bool)
-    starts[..., 1:] = a[..., 1:] != a[..., :-1]
-    ends = np.ones(a.shape, dtype=bool)
-    ends[..., :-1] = starts[..., 1:]
-    first = np.maximum.accumulate(np.where(starts, idx, 0), axis=-1)
-    last = np.flip(np.minimum.accumulate(np.flip(np.where(ends, idx, n - 1), -1), axis=-1), -1)
-    depth = np.minimum(idx - first, last - idx) + 1
-    return np.moveaxis(depth, -1, axis)
+def _row_run_depth(ids: np.ndarray) -> np.ndarray:
+    """Per pixel, the distance (in pixels, >= 1) to the nearer end of its run of equal ids
+    along its row; the picture's edge ends a run.  Run starts and lengths, repeated over
+    the runs' pixels: a few passes over the image, no loop."""
+    h, w = ids.shape
+    flat = np.ascontiguousarray(ids).ravel()
+    change = np.empty(flat.size, dtype=bool)
+    change[0] = True
+    np.not_equal(flat[1:], flat[:-1], out=change[1:])
+    change[::w] = True
+    starts = np.flatnonzero(change).astype(np.int32)
+    lengths = np.diff(np.r_[starts, np.int32(flat.size)])
+    first = np.repeat(starts, lengths)
+    last = np.repeat(starts + lengths - 1, lengths)
+    index = np.arange(flat.size, dtype=np.int32)
+    return (np.minimum(index - first, last - index) + 1).reshape(h, w)
 
 
 def inner_depth(ids: np.ndarray) -> np.ndarray:
@@ -154,18 +156,10 @@ def inner_depth(ids: np.ndarray) -> np.ndarray:
     ids = np.asarray(ids)
     if ids.ndim != 2:
         raise InputError(f"expected an (H, W) id image, got shape {ids.shape}", "labels", "ids")
-    return np.minimum(_run_depth(ids, 0), _run_depth(ids, 1)).astype(np.int32)
+    return np.minimum(_row_run_depth(ids), _row_run_depth(ids.T).T).astype(np.int32)
 
 
-def deepest_pixel(ids: np.ndarray, depth: np.ndarray, actor: int) -> tuple[int, int] | None:
-    """(x, y) of ``actor``'s visible pixel deepest inside its region (the first in row order
-    among ties), or None when none is visible."""
-    score = np.where(ids == actor, depth, -1)
-    flat = int(np.argmax(score))
-    if score.flat[flat] < 0:
-        return None
-    y, x = divmod(flat, ids.shape[1])
-    return x, y
+ANCHOR_SIDE = 256  # anchors are searched on every k-th pixel of a bigger picture
 
 
 def choose_anchors(ids: np.ndarray, actors: Sequence[int],
@@ -173,32 +167,52 @@ def choose_anchors(ids: np.ndarray, actors: Sequence[int],
                    keep: float = Spacing.keep) -> dict[int, Point]:
     """Anchor (pixel centre, x y) of each of ``actors`` that is visible in ``ids``.
 
-    ``hints``: where each anchor was (a tracked surface point's projection
-    this frame).  A hint is kept where the pixel under it shows its own actor
-    at a depth of at least ``keep`` times the deepest one; otherwise the
-    anchor moves to the nearest pixel at least half as deep as the deepest
-    (a short step, on the same side), and without a hint it is the deepest.
+    Without a hint, the anchor is the actor's visible pixel deepest inside its
+    region (``inner_depth``; the first in row order among ties).  ``hints``:
+    where each anchor was (a tracked surface point's projection this frame).
+    A hint is kept where the pixel under it shows its own actor at a depth of
+    at least ``keep`` times the deepest one; otherwise the anchor moves to the
+    nearest pixel at least half as deep as the deepest (a short step, on the
+    same side).  A picture over ``ANCHOR_SIDE`` pixels is searched on the centre
+    pixel of each k x k block (depths in blocks): an anchor is always one of the
+    picture's own pixels, so it shows its structure.
     """
     ids = np.asarray(ids)
-    depth = inner_depth(ids)
     h, w = ids.shape
+    step = max(1, -(-max(h, w) // ANCHOR_SIDE))
+    first = step // 2
+    coarse = ids[first::step, first::step]
+    depth = inner_depth(coarse)
+    cw = coarse.shape[1]
+    # the drawn pixels grouped by actor (a stable sort keeps each group in row order)
+    drawn = np.flatnonzero(coarse.ravel() >= 0)
+    owner = coarse.ravel()[drawn]
+    order = np.argsort(owner, kind="stable")
+    drawn, owner = drawn[order], owner[order]
+    deep = depth.ravel()[drawn]
     out: dict[int, Point] = {}
     for actor in actors:
-        best = deepest_pixel(ids, depth, actor)
-        if best is None:
+        lo, hi = np.searchsorted(owner, [actor, actor + 1])
+        if lo == hi:
             continue
+        mine, mine_depth = drawn[lo:hi], deep[lo:hi]
+        k = int(np.argmax(mine_depth))
+        deepest = mine_depth[k]
+        y, x = divmod(int(mine[k]), cw)
         hint = (hints or {}).get(actor)
         if hint is not None and np.all(np.isfinite(hint)):
             hx, hy = int(np.floor(hint[0])), int(np.floor(hint[1]))
-            deepest = depth[best[1], best[0]]
+            cx, cy = min(hx // step, cw - 1), min(hy // step, coarse.shape[0] - 1)
             if 0 <= hx < w and 0 <= hy < h and ids[hy, hx] == actor \
-                    and depth[hy, hx] >= keep * deepest:
+                    and coarse[cy, cx] == actor and depth[cy, cx] >= keep * deepest:
                 out[actor] = (float(hint[0]), float(hint[1]))
                 continue
-            rows, cols = np.nonzero((ids == actor) & (depth >= 0.5 * deepest))
-            k = int(np.argmin((cols + 0.5 - hint[0]) ** 2 + (rows + 0.5 - hint[1]) ** 2))
-            best = (int(cols[k]), int(rows[k]))
-        out[actor] = (best[0] + 0.5, best[1] + 0.5)
+            near = mine[mine_depth >= 0.5 * deepest]
+            rows, cols = np.divmod(near, cw)
+            k = int(np.argmin((cols * step + first + 0.5 - hint[0]) ** 2
+                              + (rows * step + first + 0.5 - hint[1]) ** 2))
+            y, x = int(rows[k]), int(cols[k])
+        out[actor] = (x * step + first + 0.5, y * step + first + 0.5)
     return out
 
 
