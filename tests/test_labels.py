@@ -158,3 +158,28 @@ def test_font_is_the_bundled_one_at_the_size_asked():
     assert font.font_bytes()[:4] == b"\x00\x01\x00\x00"
     with pytest.raises(ValueError):
         parse_font_size("huge")
+
+
+def test_without_widening_a_label_goes_over_to_the_side_with_room():
+    ids = np.full((80, 200), -1)
+    ids[20:60, 100:190] = 0  # the right margin: 10 px
+    ids[30:40, 170:185] = 1  # a structure at the right
+    layout = place_labels(ids, requests(2, width=30), widen=False)
+    assert layout.canvas == (200, 80) and not layout.left_out
+    assert {a.side for a in layout.labels} == {"left"}
+    check(layout, ids)
+
+
+def test_a_big_picture_is_searched_in_blocks_and_anchors_stay_on_own_pixels():
+    rng = np.random.default_rng(7)
+    centres = rng.uniform([250, 80], [450, 440], size=(12, 2))
+    ids = discs((520, 700), centres, 30)
+    ids[300, 200:500] = 12  # a one-pixel line: on no block centre's row, or on one
+    layout = place_labels(ids, [LabelRequest(k, f"s{k}", (40, 12)) for k in range(13)])
+    check(layout, ids)
+    def anchors(lay):
+        return {a.actor: (a.anchor_px[0] - lay.offset, a.anchor_px[1]) for a in lay.labels
+                if a.actor < 12}
+
+    hinted = place_labels(ids, requests(12), hints=anchors(layout))
+    assert anchors(hinted) == anchors(layout)  # valid hints are kept

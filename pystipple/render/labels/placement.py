@@ -52,10 +52,31 @@ class LabelRequest:
 class Label:
     """A placed label, in pixels of the (possibly widened) canvas, y down.
 
-    ``anchor_px``: the point on its structure (a pixel centre); ``box_px``: the
-    text's box (left, top, right, bottom); ``leader``: the line from the box to
-    the anchor, as (start, end) points; ``side``: ``left`` or ``right``;
-    ``opacity``: below 1 while the label fades in or out (animations).
+    Parameters
+    ----------
+    text : str
+        What the label says.
+    anchor_px : tuple of 2 float
+        The point on its structure (a pixel centre), x and y in pixels.
+    box_px : tuple of 4 float
+        The text's box: left, top, right, bottom, in pixels.
+    leader : tuple of 2 points
+        The line from the box to the anchor, as (start, end), in pixels.
+    side : str
+        ``"left"`` or ``"right"``: the margin the label sits in.
+    actor : int
+        The index of the labelled actor in its renderer (-1 where unknown).
+    name : str
+        The structure's name, for reports.
+    opacity : float
+        In [0, 1]; below 1 while the label fades in or out (animations).
+
+    Examples
+    --------
+    >>> from pystipple.render.labels.placement import Label
+    >>> label = Label("liver", (200.5, 180.5), (10, 170, 60, 190), ((60, 180), (200.5, 180.5)))
+    >>> label.as_dict()["box"]
+    [10, 170, 60, 190]
     """
 
     text: str
@@ -131,20 +152,22 @@ class Spacing:
 
 
 # -- anchors ---------------------------------------------------------------------------
-def _run_depth(ids: np.ndarray, axis: int) -> np.ndarray:
-    """Per pixel, the distance (in pixels, >= 1) to the nearest end of its run of equal ids
-    along ``axis``; the picture's edge ends a run."""
-    a = np.moveaxis(ids, axis, -1)
-    n = a.shape[-1]
-    idx = np.broadcast_to(np.arange(n), a.shape)
-    starts = np.ones(a.shape, dtype=bool)
-    starts[..., 1:] = a[..., 1:] != a[..., :-1]
-    ends = np.ones(a.shape, dtype=bool)
-    ends[..., :-1] = starts[..., 1:]
-    first = np.maximum.accumulate(np.where(starts, idx, 0), axis=-1)
-    last = np.flip(np.minimum.accumulate(np.flip(np.where(ends, idx, n - 1), -1), axis=-1), -1)
-    depth = np.minimum(idx - first, last - idx) + 1
-    return np.moveaxis(depth, -1, axis)
+def _row_run_depth(ids: np.ndarray) -> np.ndarray:
+    """Per pixel, the distance (in pixels, >= 1) to the nearer end of its run of equal ids
+    along its row; the picture's edge ends a run.  Run starts and lengths, repeated over
+    the runs' pixels: a few passes over the image, no loop."""
+    h, w = ids.shape
+    flat = np.ascontiguousarray(ids).ravel()
+    change = np.empty(flat.size, dtype=bool)
+    change[0] = True
+    np.not_equal(flat[1:], flat[:-1], out=change[1:])
+    change[::w] = True
+    starts = np.flatnonzero(change).astype(np.int32)
+    lengths = np.diff(np.r_[starts, np.int32(flat.size)])
+    first = np.repeat(starts, lengths)
+    last = np.repeat(starts + lengths - 1, lengths)
+    index = np.arange(flat.size, dtype=np.int32)
+    return (np.minimum(index - first, last - index) + 1).reshape(h, w)
 
 
 def inner_depth(ids: np.ndarray) -> np.ndarray:
@@ -154,18 +177,10 @@ def inner_depth(ids: np.ndarray) -> np.ndarray:
     ids = np.asarray(ids)
     if ids.ndim != 2:
         raise InputError(f"expected an (H, W) id image, got shape {ids.shape}", "labels", "ids")
-    return np.minimum(_run_depth(ids, 0), _run_depth(ids, 1)).astype(np.int32)
+    return np.minimum(_row_run_depth(ids), _row_run_depth(ids.T).T).astype(np.int32)
 
 
-def deepest_pixel(ids: np.ndarray, depth: np.ndarray, actor: int) -> tuple[int, int] | None:
-    """(x, y) of ``actor``'s visible pixel deepest inside its region (the first in row order
-    among ties), or None when none is visible."""
-    score = np.where(ids == actor, depth, -1)
-    flat = int(np.argmax(score))
-    if score.flat[flat] < 0:
-        return None
-    y, x = divmod(flat, ids.shape[1])
-    return x, y
+ANCHOR_SIDE = 256  # anchors are searched on every k-th pixel of a bigger picture
 
 
 def choose_anchors(ids: np.ndarray, actors: Sequence[int],
@@ -173,26 +188,52 @@ def choose_anchors(ids: np.ndarray, actors: Sequence[int],
                    keep: float = Spacing.keep) -> dict[int, Point]:
     """Anchor (pixel centre, x y) of each of ``actors`` that is visible in ``ids``.
 
-    ``hints``: anchors to keep (a tracked point's projection this frame), used
-    when the pixel under it shows its own actor at a depth of at least ``keep``
-    times the deepest one; otherwise the deepest pixel is taken.
+    Without a hint, the anchor is the actor's visible pixel deepest inside its
+    region (``inner_depth``; the first in row order among ties).  ``hints``:
+    where each anchor was (a tracked surface point's projection this frame).
+    A hint is kept where the pixel under it shows its own actor at a depth of
+    at least ``keep`` times the deepest one; otherwise the anchor moves to the
+    nearest pixel at least half as deep as the deepest (a short step, on the
+    same side).  A picture over ``ANCHOR_SIDE`` pixels is searched on the centre
+    pixel of each k x k block (depths in blocks): an anchor is always one of the
+    picture's own pixels, so it shows its structure.
     """
     ids = np.asarray(ids)
-    depth = inner_depth(ids)
     h, w = ids.shape
+    step = max(1, -(-max(h, w) // ANCHOR_SIDE))
+    first = step // 2
+    coarse = ids[first::step, first::step]
+    depth = inner_depth(coarse)
+    cw = coarse.shape[1]
+    # the drawn pixels grouped by actor (a stable sort keeps each group in row order)
+    drawn = np.flatnonzero(coarse.ravel() >= 0)
+    owner = coarse.ravel()[drawn]
+    order = np.argsort(owner, kind="stable")
+    drawn, owner = drawn[order], owner[order]
+    deep = depth.ravel()[drawn]
     out: dict[int, Point] = {}
     for actor in actors:
-        best = deepest_pixel(ids, depth, actor)
-        if best is None:
+        lo, hi = np.searchsorted(owner, [actor, actor + 1])
+        if lo == hi:
             continue
+        mine, mine_depth = drawn[lo:hi], deep[lo:hi]
+        k = int(np.argmax(mine_depth))
+        deepest = mine_depth[k]
+        y, x = divmod(int(mine[k]), cw)
         hint = (hints or {}).get(actor)
         if hint is not None and np.all(np.isfinite(hint)):
             hx, hy = int(np.floor(hint[0])), int(np.floor(hint[1]))
+            cx, cy = min(hx // step, cw - 1), min(hy // step, coarse.shape[0] - 1)
             if 0 <= hx < w and 0 <= hy < h and ids[hy, hx] == actor \
-                    and depth[hy, hx] >= keep * depth[best[1], best[0]]:
+                    and coarse[cy, cx] == actor and depth[cy, cx] >= keep * deepest:
                 out[actor] = (float(hint[0]), float(hint[1]))
                 continue
-        out[actor] = (best[0] + 0.5, best[1] + 0.5)
+            near = mine[mine_depth >= 0.5 * deepest]
+            rows, cols = np.divmod(near, cw)
+            k = int(np.argmin((cols * step + first + 0.5 - hint[0]) ** 2
+                              + (rows * step + first + 0.5 - hint[1]) ** 2))
+            y, x = int(rows[k]), int(cols[k])
+        out[actor] = (x * step + first + 0.5, y * step + first + 0.5)
     return out
 
 
@@ -332,7 +373,10 @@ def place_labels(ids: np.ndarray, requests: Sequence[LabelRequest],
             else:
                 left_out[r.name] = "no room"
                 visible = [v for v in visible if v is not r]
-    for _ in range(3):  # a kept side whose leader crosses the other side's: back to natural
+    # A kept side whose leader crosses the other side's goes back to its natural side.  Two
+    # natural sides' leaders lie either side of the middle and cannot cross, and a side
+    # changes only to its natural one, so this ends within one pass per label.
+    for _ in range(len(visible) + 1):
         placed = _columns(visible, anchors, side_of, slot, low, high, x_low, x_high, spacing)
         by_side = {s: [p for p in placed if p.side == s] for s in SIDES}
         flipped = False
@@ -356,8 +400,23 @@ def place_labels(ids: np.ndarray, requests: Sequence[LabelRequest],
     offset = int(np.ceil(max(need_left, need_right, 0.0)))
     if offset and not widen:
         offset = 0
+
+        def fits(p: Label) -> bool:
+            return p.box_px[0] >= 0 and p.box_px[2] <= width_px
+
+        # a label with no room on its side goes over where it fits there, the other side
+        # has a free slot, and no leaders cross
+        for p in [p for p in placed if not fits(p)]:
+            other = "right" if p.side == "left" else "left"
+            if sum(1 for v in side_of.values() if v == other) >= capacity:
+                continue
+            trial = {**side_of, p.actor: other}
+            again = _columns(visible, anchors, trial, slot, low, high, x_low, x_high, spacing)
+            kept = [q for q in again if fits(q)]
+            if any(q.actor == p.actor for q in kept) and not crossings([q.leader for q in kept]):
+                side_of, placed = trial, again
         for p in placed:  # what does not fit is left out
-            if p.box_px[0] < 0 or p.box_px[2] > width_px:
+            if not fits(p):
                 left_out[p.name] = "no room"
         placed = [p for p in placed if p.name not in left_out]
     labels = tuple(_shifted(p, offset) for p in placed)
