@@ -22,6 +22,7 @@ MODULES = {
     "scipy": ("scipy", "volumes"),
     "nrrd": ("pynrrd", "volumes"),
     "pydicom": ("pydicom", "volumes"),
+    "highdicom": ("highdicom", "volumes"),
     "fast_simplification": ("fast-simplification", "volumes"),
     "matplotlib": ("matplotlib", "bench"),
     "pyrender": ("pyrender", "bench"),

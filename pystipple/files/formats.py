@@ -31,8 +31,10 @@ class FileFormat:
     """One format: its ``name``, ``suffixes`` (lower case), ``kind``, ``function``
     (``"module:name"``), the pip ``extra`` it needs (None: the core install), the
     keyword ``options`` its reader takes, ``detect`` (``"module:name"`` of a test of a
-    folder's content, for folder formats) and ``max_side`` (the most pixels an image
-    of the format can have on a side; None: no limit)."""
+    folder's content, for folder formats), ``content`` (``"module:name"`` of a test of a
+    file's content, for formats that share a suffix or whose files may lack one: DICOM)
+    and ``max_side`` (the most pixels an image of the format can have on a side; None: no
+    limit)."""
 
     name: str
     suffixes: tuple
@@ -42,6 +44,7 @@ class FileFormat:
     options: tuple = ()
     detect: str | None = None
     max_side: int | None = None
+    content: str | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in INPUT_KINDS + OUTPUT_KINDS:
@@ -59,6 +62,10 @@ class FileFormat:
 
     def matches_folder(self, path: Path) -> bool:
         return self.detect is not None and bool(_function(self.detect)(path))
+
+    def matches_file(self, path: Path) -> bool:
+        """True unless the format tests content and ``path``'s content fails the test."""
+        return self.content is None or bool(_function(self.content)(path))
 
 
 def _function(name: str):
@@ -89,6 +96,19 @@ INPUT_FORMATS = (
                "volumes", ("spacing", "labels")),
     FileFormat("InVesalius project", (".inv3",), "volume", "pystipple.volumes.readers:read_inv3",
                "volumes"),
+    # DICOM objects are told apart by their Modality, read from the file's first elements;
+    # a file named without .dcm is recognised by its content.
+    FileFormat("DICOM RT structure set", (".dcm",), "segmentation",
+               "pystipple.volumes.rtstruct:read_rtstruct", "volumes",
+               ("spacing", "series", "labels"), content="pystipple.volumes.dicom_study:is_rtstruct"),
+    FileFormat("DICOM segmentation", (".dcm",), "segmentation",
+               "pystipple.volumes.dicom_seg:read_dicom_seg", "volumes", ("labels",),
+               content="pystipple.volumes.dicom_study:is_seg"),
+    # A study folder: a CT series with RT structure sets or segmentations beside it.
+    FileFormat("DICOM study folder", (), "segmentation",
+               "pystipple.volumes.dicom_study:read_study", "volumes",
+               ("spacing", "series", "labels"),
+               detect="pystipple.volumes.dicom_study:study_objects"),
     FileFormat("DICOM series folder", (), "volume",
                "pystipple.volumes.dicom_series:read_dicom_series", "volumes",
                detect="pystipple.volumes.dicom_series:dicom_files"),
@@ -137,7 +157,14 @@ def input_format(path: str | os.PathLike, kinds=INPUT_KINDS) -> FileFormat | Non
     if path.is_dir():
         return next((f for f in formats if f.matches_folder(path)), None)
     suffix = suffix_of(path, formats)
-    return next((f for f in formats if suffix in f.suffixes), None) if suffix else None
+    if suffix:
+        found = next((f for f in formats if suffix in f.suffixes and f.matches_file(path)),
+                     None)
+        if found is not None or not any(f.content for f in formats if suffix in f.suffixes):
+            return found
+    # no suffix, or a DICOM file of none of the kinds: by content
+    return next((f for f in formats if f.content and path.is_file() and f.matches_file(path)),
+                None)
 
 
 def output_format(path: str | os.PathLike, kinds=OUTPUT_KINDS) -> FileFormat:

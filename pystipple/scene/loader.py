@@ -35,7 +35,7 @@ TOP_KEYS = ("title", "background", "camera", "light", "volumes", "structure")
 CAMERA_KEYS = ("view", "direction", "view_up", "azimuth", "elevation", "zoom", "view_angle",
                "orthographic", "pan", "fit")
 LIGHT_KEYS = ("direction",)
-VOLUME_KEYS = ("source", "spacing", "labels")
+VOLUME_KEYS = ("source", "spacing", "labels", "series")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
                   "role", "style", "color", "opacity", "dot_opacity", "visible", "filters",
                   "material", "lines", "tone", "dots", "texture_screen_size", "blend",
@@ -272,6 +272,7 @@ def _volume(name: str, table: Any, scene_path: Path) -> VolumeSource:
     if spacing is not None and not all(s != 0 for s in spacing):
         raise InputError("spacing values must be non-zero", where, "spacing")
     source.spacing = spacing
+    source.series = v.text("series")
     if v.has("labels"):
         source.labels = _label_table(table["labels"], where, scene_path)
     source.check(where)

@@ -159,7 +159,11 @@ def _rows(present: Iterable[int], table: Mapping[int, LabelInfo]) -> list[_Row]:
         info = table.get(label_id)
         name = info.name if info else f"label {label_id}"
         kind = anatomy(name)
+        if info is not None and info.meaning and kind.system == "organ":
+            kind = anatomy(info.meaning)  # "Segment 3" of type "Neoplasm": the focus
         system = kind.system
+        if info is not None and info.system in LOOKS:
+            system = info.system
         if info is not None and info.role == "focus":
             system = "focus"
         elif info is not None and info.role == "context" and system == "focus":

@@ -26,11 +26,16 @@ BUILTIN_SOURCES = ("liver-ct:image", "liver-ct:labels", "liver-ct:derived",
 
 @dataclass(frozen=True)
 class LabelInfo:
-    """One row of a label table: id -> name, and optionally colour and role."""
+    """One row of a label table: id -> name, and optionally colour and role; ``system``
+    (a body system the file states, e.g. a structure set's EXTERNAL is the body) and
+    ``meaning`` (a coded description, e.g. a SEG segment's property type) help a starter
+    scene draw it."""
 
     name: str
     color: tuple | None = None
     role: str | None = None
+    system: str | None = None
+    meaning: str | None = None
 
 
 def _module_file(module_name):
@@ -52,6 +57,7 @@ class VolumeSource:
     path: Path = None
     spacing: tuple = None
     labels: dict = None  # id -> LabelInfo, given by the scene for files
+    series: str = None   # a DICOM study folder's SeriesInstanceUID to read
     # the table the file records, read once: a scene asks for it once per structure
     _file_table: dict = field(default=None, init=False, repr=False, compare=False)
 
@@ -94,7 +100,7 @@ class VolumeSource:
         if self.labels or self.path is None:
             return dict(self.labels or {})
         if self._file_table is None:
-            self._file_table = file_labels(self.path)
+            self._file_table = file_labels(self.path, self.series)
         return dict(self._file_table)
 
     def fingerprint(self):
@@ -102,6 +108,8 @@ class VolumeSource:
         from . import readers as vs
 
         parts = {"spec": self.spec, "spacing": None if self.spacing is None else list(self.spacing)}
+        if self.series is not None:
+            parts["series"] = self.series
         if self.spec.startswith("liver-ct:"):
             folder = vs.liver_data_dir()
             parts["files"] = [file_fingerprint(folder / "img_117.mrc"),
@@ -114,8 +122,12 @@ class VolumeSource:
         elif self.spec == "phantom:neck":
             parts["code"] = [file_fingerprint(_module_file("pystipple.volumes.neck_phantom"))]
         else:
-            files = (sorted(p for p in self.path.iterdir() if p.is_file())
-                     if self.path.is_dir() else [self.path])
+            # an RTSTRUCT or SEG file is filled on the grid of the series beside it
+            beside = self.path.is_file() and (input_format(self.path, ("segmentation",))
+                                              or VOLUME_FORMATS[0]).content is not None
+            folder = self.path if self.path.is_dir() else self.path.parent if beside else None
+            files = (sorted(p for p in folder.iterdir() if p.is_file())
+                     if folder is not None else [self.path])
             parts["files"] = [file_fingerprint(p) for p in files]
             parts["code"] = [file_fingerprint(_module_file(m)) for m in READER_MODULES]
         return parts
@@ -140,7 +152,7 @@ class VolumeSource:
         fmt = folder_format(self.path) if self.path.is_dir() else input_format(
             self.path, ("segmentation", "volume"))
         options = {"labels": {i: info.name for i, info in self.label_table().items()},
-                   "spacing": self.spacing}
+                   "spacing": self.spacing, "series": self.series}
         return fmt.load()(self.path, **{k: options[k] for k in fmt.options})
 
 
@@ -159,7 +171,7 @@ def resolve_source(spec, base_dir, where, field="source"):
         path = Path(base_dir) / path
     if path.is_dir():
         return VolumeSource(spec, path=path)
-    if volume_suffix(path) is None:
+    if volume_suffix(path) is None and input_format(path, ("segmentation", "volume")) is None:
         known = ", ".join(s for f in VOLUME_FORMATS for s in f.suffixes)
         raise InputError(f"unsupported volume format {spec!r}; use one of {known}, or a folder "
                          "of masks or DICOM slices", where, field)
@@ -168,7 +180,9 @@ def resolve_source(spec, base_dir, where, field="source"):
 
 READER_MODULES = ("pystipple.volumes.readers", "pystipple.volumes.nrrd_files",
                   "pystipple.volumes.totalsegmentator", "pystipple.volumes.dicom_series",
-                  "pystipple.volumes.layered_volume")
+                  "pystipple.volumes.layered_volume", "pystipple.volumes.dicom_files",
+                  "pystipple.volumes.dicom_study", "pystipple.volumes.rtstruct",
+                  "pystipple.volumes.dicom_seg", "pystipple.volumes.polygon_fill")
 
 
 def folder_format(folder):
@@ -181,7 +195,7 @@ def folder_format(folder):
     return found
 
 
-def file_labels(path):
+def file_labels(path, series=None):
     """The label table a file or folder records itself (names, colours), or {}.
 
     Read from headers and names only: a mask folder's file names, a
@@ -191,11 +205,21 @@ def file_labels(path):
     """
     path = Path(path)
     if path.is_dir():
-        if folder_format(path).kind == "segmentation":  # a mask folder: names from its files
+        fmt = folder_format(path)
+        if fmt.function.startswith("pystipple.volumes.dicom_study:"):
+            from .dicom_study import study_labels
+
+            return study_labels(path, series)
+        if fmt.kind == "segmentation":  # a mask folder: names from its files
             from .totalsegmentator import folder_labels
 
             return folder_labels(path)
         return {}
+    fmt = input_format(path, ("segmentation", "volume")) if path.is_file() else None
+    if fmt is not None and fmt.content is not None:  # an RTSTRUCT or SEG file
+        from .dicom_study import object_labels
+
+        return object_labels(path)
     suffix = volume_suffix(path)
     if suffix == ".seg.nrrd":
         from .nrrd_files import seg_nrrd_labels

@@ -56,13 +56,26 @@ def stack_masks(masks, max_id):
     Returns ``(layers, segments)``; a mask goes into the first layer it does
     not overlap, with its id as the value, so only the layers stay in memory.
     """
+    shape = {}
+
+    def boxed():
+        for seg_id, mask in masks:
+            shape.setdefault("grid", mask.shape)
+            box = _bounding_box(mask)
+            if box is not None:
+                yield seg_id, box, mask[box]
+
+    return stack_boxed_masks(boxed(), None, max_id, shape)
+
+
+def stack_boxed_masks(masks, shape, max_id, _shape_of=None):
+    """``stack_masks`` for masks given inside their boxes: (id, box slices, bool array of
+    the box's shape) triples on a grid of ``shape``."""
     dtype = np.uint8 if max_id < 256 else np.uint16
     layers, segments = [], {}
-    for seg_id, mask in masks:
-        box = _bounding_box(mask)
-        if box is None:
+    for seg_id, box, inside in masks:
+        if not np.any(inside):
             continue
-        inside = mask[box]   # work in the mask's box: organs are small beside the body
         for index, layer in enumerate(layers):
             part = layer[box]
             if not np.any(part[inside]):
@@ -70,7 +83,7 @@ def stack_masks(masks, max_id):
                 segments[seg_id] = (index, seg_id)
                 break
         else:
-            layer = np.zeros(mask.shape, dtype=dtype)
+            layer = np.zeros(shape if shape is not None else _shape_of["grid"], dtype=dtype)
             layer[box][inside] = seg_id
             layers.append(layer)
             segments[seg_id] = (len(layers) - 1, seg_id)

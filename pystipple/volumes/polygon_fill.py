@@ -1,0 +1,66 @@
+"""Planar polygons filled on a pixel grid: even-odd inside, plus the pixels the edges cross.
+
+Contour-based formats (DICOM RTSTRUCT) store a structure on each slice as
+closed polygons; holes and islands are nested polygons, read by the even-odd
+rule (a pixel inside an odd number of polygons is in the structure).  A
+pixel belongs to the structure when its centre is strictly inside by that
+rule, or when an edge of any polygon passes through its centre: contour
+writers that trace the boundary pixels' centres (rt-utils, OpenCV's
+``findContours``) then read back exactly, as rt-utils reads them.
+"""
+
+import numpy as np
+
+
+def fill_polygons(polygons, shape):
+    """A bool mask of ``shape`` (columns, rows) from polygons in pixel coordinates.
+
+    ``polygons``: (N, 2) arrays of (column, row) positions, pixel centres at
+    integers; each is closed (its last point joins its first).  The mask is
+    indexed ``mask[column, row]``.
+    """
+    cols, rows = shape
+    parity = np.zeros((rows, cols + 1), dtype=np.int32)
+    edges = [np.column_stack([p, np.roll(p, -1, axis=0)]) for p in polygons if len(p) >= 2]
+    mask = np.zeros((cols, rows), dtype=bool)
+    if not edges:
+        return mask
+    e = np.concatenate(edges).astype(np.float64)  # x0, y0, x1, y1
+    x0, y0, x1, y1 = e.T
+    # Crossings of each edge with the rows y = r, half-open in y so that a vertex on a
+    # row counts once: r in [min(y0, y1), max(y0, y1)).
+    low, high = np.minimum(y0, y1), np.maximum(y0, y1)
+    first = np.clip(np.ceil(low), 0, rows).astype(np.int64)
+    last = np.clip(np.ceil(high), 0, rows).astype(np.int64)  # exclusive
+    counts = last - first
+    keep = counts > 0
+    if np.any(keep):
+        edge = np.repeat(np.flatnonzero(keep), counts[keep])
+        r = np.arange(counts[keep].sum()) - np.repeat(np.cumsum(counts[keep]) - counts[keep],
+                                                      counts[keep]) + first[edge]
+        t = (r - y0[edge]) / (y1[edge] - y0[edge])
+        x = x0[edge] + t * (x1[edge] - x0[edge])
+        # a crossing at x flips every pixel centre c > x
+        start = np.clip(np.floor(x) + 1, 0, cols).astype(np.int64)
+        np.add.at(parity, (r, start), 1)
+    inside = (np.cumsum(parity, axis=1)[:, :cols] % 2).astype(bool)
+    mask |= inside.T
+    # the pixel centres the edges pass through (boundary pixels traced centre to centre)
+    steps = np.ceil(np.maximum(np.abs(x1 - x0), np.abs(y1 - y0)) - 1e-6).astype(np.int64) + 1
+    edge = np.repeat(np.arange(len(e)), steps)
+    t = (np.arange(steps.sum()) - np.repeat(np.cumsum(steps) - steps, steps)) / np.maximum(
+        steps[edge] - 1, 1)
+    fx = x0[edge] + t * (x1[edge] - x0[edge])
+    fy = y0[edge] + t * (y1[edge] - y0[edge])
+    px, py = np.rint(fx).astype(np.int64), np.rint(fy).astype(np.int64)
+    on = (np.abs(fx - px) < 1e-6) & (np.abs(fy - py) < 1e-6) & (px >= 0) & (px < cols) & (
+        py >= 0) & (py < rows)
+    mask[px[on], py[on]] = True
+    return mask
+
+
+def polygon_area(points):
+    """The signed area of a closed planar polygon given in 2-D (shoelace)."""
+    p = np.asarray(points, dtype=np.float64)
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))

@@ -1,0 +1,83 @@
+"""DICOM RT structure sets in: rt-utils writes them on a pydicom CT series; pystipple fills
+their closed contours on that series' grid (or on one inferred from the contours), keeps
+overlapping ROIs apart and gives each ROI its name, colour and role."""
+
+import shutil
+
+import numpy as np
+import pytest
+
+from dicom_helpers import mask_of, small_study, write_rtstruct
+
+pytest.importorskip("pydicom")
+pytest.importorskip("rt_utils")
+
+COLORS = {"GTV": [255, 0, 0], "Kidney": [0, 128, 255]}
+TYPES = {"GTV": "GTV", "Body": "EXTERNAL", "Kidney": "ORGAN", "Ring": "AVOIDANCE"}
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("study")
+    hu, masks = small_study(folder)
+    write_rtstruct(folder, folder / "RS.dcm", masks, COLORS, TYPES)
+    return folder, masks
+
+
+def test_contours_fill_back_to_the_masks_rt_utils_wrote(study):
+    from pystipple.volumes.rtstruct import read_rtstruct
+
+    folder, masks = study
+    volume = read_rtstruct(folder / "RS.dcm", progress=False)
+    assert volume.shape == masks["Body"].shape
+    assert np.allclose(volume.origin, (-20, -18, 100))  # slice 0 of the CT
+    for number, name in volume.labels.items():
+        got = mask_of(volume, number)
+        assert np.array_equal(got, masks[name]), name  # traced pixel centres read back exactly
+    # the ring keeps its hole (even-odd nesting) and the GTV stays apart from the body around it
+    ring = mask_of(volume, next(n for n, v in volume.labels.items() if v == "Ring"))
+    assert not ring[16, 16, 3] and ring[16 + 7, 16, 3]
+    gtv = mask_of(volume, next(n for n, v in volume.labels.items() if v == "GTV"))
+    body = mask_of(volume, next(n for n, v in volume.labels.items() if v == "Body"))
+    assert gtv[16, 16, 7] and body[16, 16, 7]
+
+
+def test_names_colours_and_roles_from_the_structure_set(study):
+    from pystipple.volumes.rtstruct import rtstruct_labels
+
+    folder, _ = study
+    table = {info.name: info for info in rtstruct_labels(folder / "RS.dcm").values()}
+    assert set(table) == {"GTV", "Kidney", "Ring", "Body"}
+    assert table["GTV"].color == (1.0, 0.0, 0.0) and table["GTV"].role == "focus"
+    assert table["Kidney"].color == pytest.approx((0.0, 128 / 255, 1.0), abs=1e-3)
+    assert table["Kidney"].role == "context" and table["Body"].system == "body"
+
+
+def test_without_the_series_the_grid_comes_from_the_contours(study, tmp_path):
+    from pystipple.volumes.rtstruct import read_rtstruct
+
+    folder, masks = study
+    shutil.copy(folder / "RS.dcm", tmp_path / "RS.dcm")
+    volume = read_rtstruct(tmp_path / "RS.dcm", progress=False)
+    assert volume.spacing[2] == pytest.approx(2.0)  # the slice positions' step
+    assert volume.spacing[0] == pytest.approx(1.0)  # the contour points' step
+    for number, name in volume.labels.items():
+        mm3 = np.count_nonzero(mask_of(volume, number)) * np.prod(volume.spacing)
+        assert mm3 == pytest.approx(np.count_nonzero(masks[name]) * 2.0, rel=0.02), name
+    finer = read_rtstruct(tmp_path / "RS.dcm", spacing=(0.5,), progress=False)
+    assert finer.spacing[:2] == pytest.approx((0.5, 0.5))
+
+
+def test_render_takes_the_structure_set_file_and_its_folder(study, tmp_path, capsys):
+    from PIL import Image
+
+    from pystipple.cli import main
+
+    folder, _ = study
+    for source, out in ((folder / "RS.dcm", tmp_path / "file.png"), (folder, tmp_path / "dir.png")):
+        assert main(["render", str(source), "-o", str(out), "--size", "64", "--no-progress"]) == 0
+        image = np.asarray(Image.open(out).convert("RGB")).astype(int)
+        red = (image[..., 0] > 150) & (image[..., 1] < 90) & (image[..., 2] < 90)
+        assert np.count_nonzero(red) > 50  # the GTV, shaded in its ROIDisplayColor
+    err = capsys.readouterr().err
+    assert "drawing RTSTRUCT RS.dcm" in err and "CT series" in err
