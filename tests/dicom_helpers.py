@@ -115,6 +115,14 @@ def write_seg(ct_folder, path, masks, colors=None, fractional=False, sparse=True
     return seg
 
 
+def rotation(axis, degrees):
+    """The rotation matrix about ``axis`` by ``degrees``."""
+    a = np.asarray(axis, dtype=np.float64) / np.linalg.norm(axis)
+    t = np.radians(degrees)
+    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(t) * k + (1 - np.cos(t)) * (k @ k)
+
+
 def mask_of(volume, label):
     """The voxels of ``label`` in a Volume or LayeredVolume read from DICOM."""
     if hasattr(volume, "segments") and volume.segments:
@@ -145,3 +153,50 @@ def small_study(folder, order=None, row_dir=(1, 0, 0), col_dir=(0, 1, 0), origin
     write_ct(folder, hu, origin=origin, row_dir=row_dir, col_dir=col_dir, slice_step=2.0,
              order=order)
     return hu, masks
+
+
+def add_roi(path, name, geometric_type, contours, interpreted="MARKER", out=None):
+    """Add an ROI of ``contours`` (lists of (x, y, z) points, mm) of ``geometric_type`` to
+    the structure set at ``path`` (written to ``out``, default in place); returns its
+    number."""
+    import pydicom
+    from pydicom.dataset import Dataset
+    from pydicom.sequence import Sequence
+
+    ds = pydicom.dcmread(str(path))
+    number = max(int(r.ROINumber) for r in ds.StructureSetROISequence) + 1
+    roi = Dataset()
+    roi.ROINumber, roi.ROIName = number, name
+    roi.ReferencedFrameOfReferenceUID = ds.StructureSetROISequence[0].ReferencedFrameOfReferenceUID
+    roi.ROIGenerationAlgorithm = "MANUAL"
+    ds.StructureSetROISequence.append(roi)
+    item = Dataset()
+    item.ReferencedROINumber, item.ROIDisplayColor = number, [255, 255, 0]
+    item.ContourSequence = Sequence()
+    for points in contours:
+        c = Dataset()
+        c.ContourGeometricType = geometric_type
+        c.NumberOfContourPoints = len(points)
+        c.ContourData = [float(v) for p in points for v in p]
+        item.ContourSequence.append(c)
+    ds.ROIContourSequence.append(item)
+    obs = Dataset()
+    obs.ObservationNumber, obs.ReferencedROINumber = number, number
+    obs.RTROIInterpretedType, obs.ROIInterpreter = interpreted, ""
+    ds.RTROIObservationsSequence.append(obs)
+    ds.save_as(str(out or path))
+    return number
+
+
+def edit_contours(path, change, out=None):
+    """Rewrite every ContourData of the structure set at ``path`` through ``change`` (an
+    (N, 3) array of points -> (M, 3) array)."""
+    import pydicom
+
+    ds = pydicom.dcmread(str(path))
+    for item in ds.ROIContourSequence:
+        for c in getattr(item, "ContourSequence", []):
+            points = change(np.asarray(c.ContourData, dtype=float).reshape(-1, 3))
+            c.ContourData = [float(v) for v in points.ravel()]
+            c.NumberOfContourPoints = len(points)
+    ds.save_as(str(out or path))

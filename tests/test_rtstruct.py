@@ -81,3 +81,56 @@ def test_render_takes_the_structure_set_file_and_its_folder(study, tmp_path, cap
         assert np.count_nonzero(red) > 50  # the GTV, shaded in its ROIDisplayColor
     err = capsys.readouterr().err
     assert "drawing RTSTRUCT RS.dcm" in err and "CT series" in err
+
+
+def test_point_and_open_contours_are_skipped_with_a_line_each(study, tmp_path, capsys):
+    from dicom_helpers import add_roi
+    from pystipple.volumes.rtstruct import read_rtstruct
+
+    folder, _ = study
+    path = tmp_path / "study"
+    shutil.copytree(folder, path)
+    add_roi(path / "RS.dcm", "Iso", "POINT", [[(0.0, 0.0, 114.0)]], "ISOCENTER")
+    add_roi(path / "RS.dcm", "Wire", "OPEN_PLANAR", [[(0, 0, 114.0), (5, 0, 114.0), (5, 5, 114.0)]])
+    volume = read_rtstruct(path / "RS.dcm", progress=False)
+    assert sorted(volume.labels.values()) == ["Body", "GTV", "Kidney", "Ring"]
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if "skipped ROI" in ln]
+    assert len(lines) == 2 and "'Iso': POINT" in lines[0] and "'Wire': OPEN_PLANAR" in lines[1]
+
+
+def test_oblique_planes_fill_in_their_own_plane_or_are_refused_on_a_series(study, tmp_path):
+    from dicom_helpers import edit_contours, rotation
+    from pystipple.errors import InputError
+    from pystipple.volumes.rtstruct import read_rtstruct
+
+    folder, masks = study
+    turn, pivot = rotation((1.0, 0.4, 0.0), 30.0), np.array([0.0, 0.0, 114.0])
+    edit_contours(folder / "RS.dcm", lambda p: (p - pivot) @ turn.T + pivot,
+                  out=tmp_path / "RS.dcm")
+    volume = read_rtstruct(tmp_path / "RS.dcm", progress=False)  # no series: its own plane
+    assert np.allclose(volume.direction[:, 2], turn[:, 2], atol=1e-6)
+    for number, name in volume.labels.items():
+        mm3 = np.count_nonzero(mask_of(volume, number)) * np.prod(volume.spacing)
+        assert mm3 == pytest.approx(np.count_nonzero(masks[name]) * 2.0, rel=0.05), name
+    beside = tmp_path / "with-series"
+    shutil.copytree(folder, beside)
+    shutil.copy(tmp_path / "RS.dcm", beside / "RS.dcm")
+    with pytest.raises(InputError, match=r"RS.dcm: ROIContourSequence\[0\]\.ContourSequence\[\d+\]"
+                                         r"\.ContourData: ROI '\w+': the contour does not lie in a "
+                                         r"slice plane"):
+        read_rtstruct(beside / "RS.dcm", progress=False)
+
+
+def test_scene_init_gives_targets_the_focus_and_the_external_the_skin(study, tmp_path):
+    from pystipple.scene.loader import load_scene
+    from pystipple.scene.starter import write_starter_scene
+
+    folder, _ = study
+    write_starter_scene(folder / "RS.dcm", tmp_path / "s.toml")
+    scene = load_scene(tmp_path / "s.toml")
+    roles = {s.name: s.role for s in scene.structures}
+    looks = {s.name: s.property for s in scene.structures}
+    assert roles["GTV"] == "focus" and looks["GTV"].style == "shade"
+    assert tuple(looks["GTV"].color) == (1.0, 0.0, 0.0)
+    assert roles["Body"] == "context" and looks["Body"].opacity < 0.5  # a faint hull
+    assert roles["Kidney"] == "context" and looks["Kidney"].style == "color-stipple"

@@ -296,6 +296,11 @@ def _contour_grid(contours, spacing, path):
     u = helper - np.dot(helper, ref) * ref
     u /= np.linalg.norm(u)
     v = np.cross(ref, u)
+    # turn the in-plane axes onto the contours' own lattice (contours traced on a CT's
+    # pixels run along its rows and columns), so that they fill back as they were traced
+    turn = _lattice_angle([p @ np.column_stack([u, v]) for _, polys in contours
+                           for p, _ in polys])
+    u, v = np.cos(turn) * u + np.sin(turn) * v, -np.sin(turn) * u + np.cos(turn) * v
     frame = np.column_stack([u, v, ref])
     local = [(p @ frame, where) for _, polys in contours for p, where in polys]
     heights = np.array([np.median(q[:, 2]) for q, _ in local])
@@ -333,6 +338,15 @@ def _contour_grid(contours, spacing, path):
         return (points @ frame - origin_local) / spacings
 
     return index_of, shape, geometry
+
+
+def _lattice_angle(polygons):
+    """The angle (radians, within +-45 degrees) of the in-plane direction most edges run
+    along, modulo quarter turns; edges weighted by length."""
+    d = np.concatenate([np.diff(np.vstack([q, q[:1]]), axis=0) for q in polygons])
+    length = np.hypot(d[:, 0], d[:, 1])
+    mean = np.sum(length * np.exp(4j * np.arctan2(d[:, 1], d[:, 0])))
+    return float(np.angle(mean) / 4.0) if abs(mean) > 1e-9 * max(length.sum(), 1e-9) else 0.0
 
 
 def _point_step(local):
