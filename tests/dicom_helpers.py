@@ -18,7 +18,8 @@ def write_ct(folder, hu, origin, row_dir=(1, 0, 0), col_dir=(0, 1, 0), spacing=(
     row_dir, col_dir = np.asarray(row_dir, float), np.asarray(col_dir, float)
     normal = np.cross(row_dir, col_dir)
     count = hu.shape[2]
-    for k in (range(count) if order is None else order):
+    # files and instance numbers in writing order: ``order`` reversed puts the top slice first
+    for n, k in enumerate(range(count) if order is None else order):
         meta = FileMetaDataset()
         meta.MediaStorageSOPClassUID = CTImageStorage
         meta.MediaStorageSOPInstanceUID = generate_uid()
@@ -31,7 +32,7 @@ def write_ct(folder, hu, origin, row_dir=(1, 0, 0), col_dir=(0, 1, 0), spacing=(
         ds.PatientID, ds.PatientName = patient, patient
         ds.StudyDate, ds.StudyTime, ds.AccessionNumber, ds.StudyID = "20260101", "120000", "1", "1"
         ds.ReferringPhysicianName, ds.PatientBirthDate, ds.PatientSex = "", "", "O"
-        ds.SeriesNumber, ds.InstanceNumber = 1, k + 1
+        ds.SeriesNumber, ds.InstanceNumber = 1, n + 1
         ds.Manufacturer = "pystipple tests"
         ds.ImagePositionPatient = [float(v) for v in np.asarray(origin) + k * slice_step * normal]
         ds.ImageOrientationPatient = [float(v) for v in list(row_dir) + list(col_dir)]
@@ -47,7 +48,7 @@ def write_ct(folder, hu, origin, row_dir=(1, 0, 0), col_dir=(0, 1, 0), spacing=(
             from pydicom.encaps import encapsulate
 
             ds.PixelData = encapsulate([b"\xff\xd8not really compressed\xff\xd9"])
-        path = folder / f"CT{k:04d}.dcm"
+        path = folder / f"CT{n:04d}.dcm"
         ds.save_as(str(path), enforce_file_format=preamble)
     return series, frame, study
 

@@ -55,3 +55,40 @@ def test_cielab_to_srgb_matches_skimage():
         assert np.allclose(cielab_to_srgb(dicom), rgb, atol=2e-3), rgb
     assert cielab_to_srgb((65535, 32896, 32896)) == pytest.approx((1, 1, 1), abs=2e-3)  # white
     assert cielab_to_srgb((0, 32896, 32896)) == pytest.approx((0, 0, 0), abs=1e-3)
+
+
+def test_fractional_sparse_and_coded_segments(tmp_path):
+    from pydicom.sr.codedict import codes
+
+    from pystipple.scene.loader import load_scene
+    from pystipple.scene.starter import write_starter_scene
+    from pystipple.volumes.dicom_seg import read_dicom_seg, seg_labels
+
+    _, masks = small_study(tmp_path)
+    gappy = np.zeros_like(masks["GTV"])
+    gappy[10:20, 10:20, 2:5] = True
+    gappy[12:18, 12:18, 9:11] = True  # empty frames between: not stored (sparse)
+    soft = masks["Kidney"] * 0.8 + (masks["GTV"] & ~masks["Kidney"]) * 0.3
+    tumour = (codes.SCT.MorphologicallyAbnormalStructure, codes.SCT.Neoplasm)
+    write_seg(tmp_path, tmp_path / "frac.dcm", {"soft": soft.astype(np.float32),
+                                                 "1": gappy.astype(np.float32)},
+              fractional=True, categories={"1": tumour})
+    volume = read_dicom_seg(tmp_path / "frac.dcm")
+    by_name = {name: mask_of(volume, n) for n, name in volume.labels.items()}
+    assert set(by_name) == {"soft", "Neoplasm"}  # a bare number gives way to the type's meaning
+    assert np.array_equal(by_name["soft"], masks["Kidney"])  # 0.8 in, 0.3 out
+    assert np.array_equal(by_name["Neoplasm"], gappy)
+    table = seg_labels(tmp_path / "frac.dcm")
+    assert [t.role for t in table.values()] == [None, "focus"]
+    write_starter_scene(tmp_path / "frac.dcm", tmp_path / "s.toml")
+    roles = {s.name: s.role for s in load_scene(tmp_path / "s.toml").structures}
+    assert roles == {"Neoplasm": "focus", "soft": "context"}
+
+
+def test_dense_frames_and_a_series_written_in_reverse_order(tmp_path):
+    from pystipple.volumes.dicom_seg import read_dicom_seg
+
+    _, masks = small_study(tmp_path, order=range(13, -1, -1))
+    write_seg(tmp_path, tmp_path / "SEG.dcm", {"GTV": masks["GTV"]}, sparse=False)
+    volume = read_dicom_seg(tmp_path / "SEG.dcm")
+    assert np.array_equal(mask_of(volume, 1), masks["GTV"])
