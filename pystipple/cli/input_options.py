@@ -28,6 +28,7 @@ def input_help():
 def add_input_options(p, default_size, positional=True, sequence=False):
     if positional:  # ``batch`` takes many inputs and names its own positional
         p.add_argument("input", metavar="INPUT", help=input_help())
+    add_reading_options(p)
     p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[default_size],
                    metavar="PX", help=f"image size: one value for a square, or W H "
                                       f"(default {default_size})")
@@ -99,6 +100,19 @@ def add_input_options(p, default_size, positional=True, sequence=False):
     p.add_argument("--ortho", action="store_true", help="orthographic instead of perspective camera")
     p.add_argument("--platform", choices=PLATFORMS,
                    help="GL platform (default: $PYSTIPPLE_GL or osmesa)")
+
+
+def add_reading_options(p):
+    """--spacing and --series: how a segmentation input is read."""
+    p.add_argument("--spacing", "--resolution", nargs="+", type=arguments.positive_float,
+                   metavar="MM", help="voxel size in mm, one value or three, for a label map "
+                   "whose header stores none (MRC); for an RT structure set without its CT "
+                   "series, the in-plane grid spacing (default: the contour points' step, "
+                   "else 1 mm)")
+    p.add_argument("--series", metavar="UID",
+                   help="in a DICOM study folder, the SeriesInstanceUID of the RTSTRUCT or SEG "
+                        "to draw (default: the first RTSTRUCT, else the first SEG; the choice "
+                        "is printed)")
 
 
 def image_size(values):

@@ -5,9 +5,11 @@ import sys
 
 DESCRIPTION = """\
 Write a starter scene file for SEGMENTATION: a TotalSegmentator folder of masks, a 3D
-Slicer .seg.nrrd, a label map (.nii, .nii.gz, .nrrd) with the names its file records
-(TotalSegmentator's multilabel header, an nnU-Net dataset.json beside it) or those of
---labels. Every structure is outlined and toned from its shape; tumours, lesions,
+Slicer .seg.nrrd, a label map (.nii, .nii.gz, .nrrd, .mrc with --spacing) with the names
+its file records (TotalSegmentator's multilabel header, an nnU-Net dataset.json beside it)
+or those of --labels, a DICOM RT structure set or SEG, or a DICOM study folder (a CT
+series with them: ROI names, colours and types; targets are the focus, EXTERNAL the
+skin). Every structure is outlined and toned from its shape; tumours, lesions,
 nodules, cysts and metastases are the focus (shaded in colour), the rest is drawn by body
 system: organs as dots on their colour, arteries red, veins blue, bones a light stipple,
 muscles faint. Past 30 labels, vertebrae, rib cage, other bones, arteries, veins and
@@ -32,7 +34,12 @@ def register(sub):
                               description=DESCRIPTION, epilog=EPILOG,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     init.add_argument("segmentation", metavar="SEGMENTATION",
-                      help="mask folder, .seg.nrrd, or label map (.nii, .nii.gz, .nrrd)")
+                      help="mask folder, .seg.nrrd, label map (.nii, .nii.gz, .nrrd, .mrc "
+                           "with --spacing), DICOM RT structure set or segmentation (.dcm), "
+                           "or a DICOM study folder")
+    from .input_options import add_reading_options
+
+    add_reading_options(init)
     init.add_argument("--ct", metavar="IMAGE",
                       help="intensity image (NIfTI, NRRD, DICOM folder) for a bone threshold "
                            "surface")
@@ -50,6 +57,7 @@ def run(args):
     from ..scene.starter import write_starter_scene
 
     count = write_starter_scene(args.segmentation, args.output, ct=args.ct,
-                                labels=args.labels, force=args.force)
+                                labels=args.labels, force=args.force, spacing=args.spacing,
+                                series=args.series)
     print(f"wrote {args.output} ({count} structures)", file=sys.stderr)
     return 0

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
@@ -58,6 +59,10 @@ class RenderOptions:
     ortho: bool = False
     platform: str | None = None
     progress: bool = True
+    # how a segmentation input is read: its voxel size where the file stores none (mm; one
+    # value or three), and which DICOM series of a study folder to draw (a UID)
+    spacing: tuple[float, ...] | None = None
+    series: str | None = None
 
     def __post_init__(self) -> None:
         size = tuple(self.size) if isinstance(self.size, (list, tuple)) else (self.size,)
@@ -98,6 +103,16 @@ class RenderOptions:
             from ..render.property import check_lod
 
             object.__setattr__(self, "lod", check_lod(self.lod, SOURCE, "lod"))
+        if self.spacing is not None:
+            values = tuple(self.spacing) if isinstance(self.spacing, (list, tuple)) else (
+                self.spacing,)
+            if len(values) not in (1, 3):
+                raise InputError(f"expected one or three spacings (mm), got {len(values)}",
+                                 SOURCE, "spacing")
+            values = tuple(_number(v, "spacing", low_open=0.0) for v in values)
+            object.__setattr__(self, "spacing", values * 3 if len(values) == 1 else values)
+        if self.series is not None and (not isinstance(self.series, str) or not self.series):
+            raise InputError(f"expected a series UID, got {self.series!r}", SOURCE, "series")
         for name in ("ortho", "progress"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"expected true or false, got {getattr(self, name)!r}", SOURCE,
@@ -242,6 +257,14 @@ def parse_lod(text: str) -> float | Literal["off", "auto"]:
                          ) from None
 
 
+def parse_spacing(text: str) -> tuple[float, ...]:
+    """One voxel size or three (mm), separated by commas or spaces."""
+    parts = [t for t in re.split(r"[,\s]+", str(text).strip()) if t]
+    if len(parts) not in (1, 3):
+        raise ValueError(f"expected one spacing or three (mm), got {text!r}")
+    return tuple(parse_positive(t) for t in parts)
+
+
 # How each option is read from text (a manifest's columns; the command line's types).
 PARSERS: dict[str, Callable[[Any], Any]] = {
     "size": parse_size, "style": parse_choice(STYLES), "hit": parse_choice(HITS),
@@ -250,4 +273,5 @@ PARSERS: dict[str, Callable[[Any], Any]] = {
     "lines": parse_line_kinds, "crease_angle": parse_positive, "line_width": parse_positive,
     "line_color": parse_rgb, "tone": parse_tone, "azimuth": parse_float,
     "elevation": parse_float, "zoom": parse_positive, "ortho": parse_bool, "lod": parse_lod,
+    "spacing": parse_spacing, "series": str,
 }

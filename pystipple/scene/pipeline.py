@@ -31,29 +31,40 @@ def input_kind(path: str | os.PathLike[str]) -> str:
     from .starter import is_segmentation
 
     given = Path(path)
-    fmt = input_format(given, RENDERED_KINDS)
+    fmt = input_format(given, RENDERED_KINDS + ("volume",))
+    if fmt is not None and fmt.kind == "volume":
+        return "segmentation"  # a label map in a volume format (MRC), read as scene init does
     if fmt is None:
         if is_segmentation(given):
             return "segmentation"  # a folder: its reader says what is wrong with it
         from ..files.formats import INPUT_FORMATS
 
-        known = ", ".join(s for f in INPUT_FORMATS if f.kind in RENDERED_KINDS
-                          for s in f.suffixes)
+        known = ", ".join(dict.fromkeys(s for f in INPUT_FORMATS if f.kind in RENDERED_KINDS
+                                        for s in f.suffixes))
         raise InputError(f"not a mesh, scene or segmentation ({known}, or a folder of masks)",
                          given)
     return fmt.kind
 
 
 def load_scene_input(path: str | os.PathLike[str], progress: bool = True,
-                     build_hidden: bool = False) -> Scene:
+                     build_hidden: bool = False, spacing: tuple[float, ...] | None = None,
+                     series: str | None = None) -> Scene:
     """The built scene of a scene file or of a segmentation (its starter scene); hidden
-    structures are built only with ``build_hidden`` (a viewer that can show them)."""
+    structures are built only with ``build_hidden`` (a viewer that can show them).
+    ``spacing`` and ``series`` say how a segmentation is read (a scene states them per
+    volume)."""
     from .build import build_scene
     from .loader import load_scene
     from .starter import default_scene
 
     given = Path(path)
-    scene = default_scene(given) if input_kind(given) == "segmentation" else load_scene(given)
+    if input_kind(given) == "segmentation":
+        scene = default_scene(given, spacing=spacing, series=series)
+    else:
+        if spacing is not None or series is not None:
+            raise InputError("--spacing and --series apply to a segmentation; a scene states "
+                             "them per volume", given)
+        scene = load_scene(given)
     return build_scene(scene, progress=progress, build_hidden=build_hidden)
 
 
@@ -77,7 +88,8 @@ def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
             if options.color is not None or options.opacity is not None:
                 raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
                                  "structure", path)
-            scene = load_scene_input(path, progress=options.progress)
+            scene = load_scene_input(path, progress=options.progress,
+                                     spacing=options.spacing, series=options.series)
     if scene is not None:
         from .to_renderer import scene_to_renderer
 

@@ -48,6 +48,8 @@ MAX_STRUCTURES = 30
 SIDE_OR_NUMBER = re.compile(r"^(l|r|left|right|lh|rh|lt|rt|\d+|[ctls]\d+|[ivx]+)$",
                             re.IGNORECASE)
 BONE_HU = 250.0
+SKIN_HU = -300.0         # air below, soft tissue above: the body's outer surface
+SYSTEM_SKIN_COLOR = (0.92, 0.78, 0.68)
 FRAME_MARGIN = 0.05      # of the half-height left free around the segmentation
 SEE_THROUGH = 0.5        # a context organ's opacity when a focus structure lies inside
 FOCUS_COLORS = ((0.95, 0.8, 0.15), (0.9, 0.2, 0.6), (0.2, 0.75, 0.35), (0.95, 0.5, 0.1))
@@ -271,16 +273,21 @@ def _reaches(ct: PathArg, base: Path | None, level: float) -> bool:
 
 
 def starter_scene(segmentation: PathArg, scene_path: PathArg | None, ct: PathArg | None = None,
-                  labels: PathArg | None = None) -> tuple[str, int]:
+                  labels: PathArg | None = None, spacing: Sequence[float] | None = None,
+                  series: str | None = None) -> tuple[str, int]:
     """The text of a starter scene for ``segmentation`` (a file or folder), to be written at
-    ``scene_path``; ``labels``: a label table file to use instead of the file's own.
-    Returns (text, number of structures)."""
+    ``scene_path``; ``labels``: a label table file to use instead of the file's own;
+    ``spacing`` (mm) for a file that stores none; ``series``: the object of a DICOM study
+    folder to draw.  Returns (text, number of structures)."""
     from ..volumes.data_sets import resolve_source
     from .loader import _label_table
 
     base = None if scene_path is None else Path(scene_path).parent
     seg = Path(segmentation)
     source = resolve_source(str(seg.resolve()), base or ".", str(seg))
+    if spacing is not None:
+        source.spacing = tuple(float(s) for s in spacing)
+    source.series = series
     source.check(str(seg))
     if labels is not None:
         source.labels = _label_table(str(Path(labels).resolve()), str(labels), Path("."))
@@ -310,6 +317,10 @@ def starter_scene(segmentation: PathArg, scene_path: PathArg | None, ct: PathArg
         "[volumes.seg]",
         f"source = {_toml(_relative(seg, base))}",
     ]
+    if source.spacing is not None:
+        lines.append(f"spacing = {_vec(source.spacing)}")
+    if series is not None:
+        lines.append(f"series = {_toml(series)}")
     if unnamed:
         lines.append(f"# {len(unnamed)} label value(s) had no name; name them below, or give a "
                      "table file: labels = \"table.txt\" (ITK-SNAP, FreeSurfer, Slicer, CSV, "
@@ -318,6 +329,12 @@ def starter_scene(segmentation: PathArg, scene_path: PathArg | None, ct: PathArg
         lines.append(f"labels = {_toml(_relative(labels, base))}")
     if ct is not None:
         lines += ["", "[volumes.ct]", f"source = {_toml(_relative(ct, base))}"]
+    # a DICOM study's CT gives the skin as context where no ROI is the body (EXTERNAL)
+    study_ct = None if ct is not None or any(r.system == "body" for r in rows) else \
+        _study_ct(seg)
+    if study_ct is not None:
+        lines += ["", "[volumes.ct]", f"source = {_toml(_relative(study_ct[0], base))}",
+                  f"series = {_toml(study_ct[1])}"]
     if unnamed:
         # The file's table lacks labels: the whole table is written here instead.
         lines += ["", "[volumes.seg.labels]"]
@@ -360,11 +377,29 @@ def starter_scene(segmentation: PathArg, scene_path: PathArg | None, ct: PathArg
         lines += ["# -- bone from the CT: the threshold is in the CT's units (Hounsfield)"]
         lines += _structure_lines("bone (CT)", "bone", (0.93, 0.9, 0.8), None, False,
                                   volume="ct", threshold=BONE_HU)
-    return "\n".join(lines) + "\n", len(units) + (ct is not None)
+    if study_ct is not None:
+        lines += ["# -- skin from the study's CT: the threshold is in Hounsfield units"]
+        lines += _structure_lines("skin (CT)", "body", SYSTEM_SKIN_COLOR, None, False,
+                                  volume="ct", threshold=SKIN_HU)
+    return "\n".join(lines) + "\n", len(units) + (ct is not None) + (study_ct is not None)
+
+
+def _study_ct(seg: Path) -> tuple[Path, str] | None:
+    """(folder, UID) of the CT series beside a DICOM RTSTRUCT or SEG, or None."""
+    from ..files.formats import input_format
+
+    fmt = input_format(seg, ("segmentation",))
+    if fmt is None or not fmt.function.startswith("pystipple.volumes.dicom_"):
+        return None
+    from ..volumes.dicom_study import context_series
+
+    return context_series(seg)
 
 
 def write_starter_scene(segmentation: PathArg, output: PathArg, ct: PathArg | None = None,
-                        labels: PathArg | None = None, force: bool = False) -> int:
+                        labels: PathArg | None = None, force: bool = False,
+                        spacing: Sequence[float] | None = None, series: str | None = None
+                        ) -> int:
     """Write the starter scene to ``output`` (a .toml file) atomically; it is checked by
     loading it first.  Returns the number of structures."""
     from ..files.atomic import atomic_output, check_output_path
@@ -375,7 +410,8 @@ def write_starter_scene(segmentation: PathArg, output: PathArg, ct: PathArg | No
         raise InputError("a scene file's name ends in .toml", path)
     if path.exists() and not force:
         raise InputError("exists; pass --force to replace it", path)
-    text, count = starter_scene(segmentation, path, ct=ct, labels=labels)
+    text, count = starter_scene(segmentation, path, ct=ct, labels=labels, spacing=spacing,
+                                series=series)
     with atomic_output(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
         # the scene must load as written (from its own folder: relative paths)
@@ -395,14 +431,16 @@ def is_segmentation(path: PathArg) -> bool:
 
 
 def default_scene(segmentation: PathArg, ct: PathArg | None = None,
-                  labels: PathArg | None = None) -> Scene:
+                  labels: PathArg | None = None, spacing: Sequence[float] | None = None,
+                  series: str | None = None) -> Scene:
     """The starter scene of ``segmentation``, loaded (absolute paths, nothing written
     beside the data); errors name the segmentation."""
     import tempfile
 
     from .loader import load_scene
 
-    text, _ = starter_scene(segmentation, None, ct=ct, labels=labels)
+    text, _ = starter_scene(segmentation, None, ct=ct, labels=labels, spacing=spacing,
+                            series=series)
     with tempfile.TemporaryDirectory(prefix="pystipple-scene-") as folder:
         path = Path(folder) / "scene.toml"
         path.write_text(text, encoding="utf-8")

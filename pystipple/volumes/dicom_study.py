@@ -16,8 +16,13 @@ from .dicom_files import NON_IMAGE_MODALITIES, dicom_files, dicom_kind, read_dat
 DRAWN_MODALITIES = ("RTSTRUCT", "SEG")
 
 
+_NOTED: set = set()  # what a process has said once: a scene reads its volume twice
+
+
 def note(text):
-    print(f"pystipple: note: {text}", file=sys.stderr)
+    if text not in _NOTED:
+        _NOTED.add(text)
+        print(f"pystipple: note: {text}", file=sys.stderr)
 
 
 def is_rtstruct(path):
@@ -85,7 +90,7 @@ def choose(folder, series=None, quiet=False):
     if not quiet:
         skipped = [f"{o.modality} {o.path.name} (series {o.series})" for o in objects
                    if o is not chosen]
-        skipped += [f"CT series {uid} ({count} slices; its grid and skin are used)"
+        skipped += [f"CT series {uid} ({count} slices)"
                     for uid, count in images.items()]
         text = f"{folder}: drawing {chosen.modality} {chosen.path.name} (series {chosen.series})"
         if skipped:
@@ -133,6 +138,13 @@ def object_labels(path):
     return seg_labels(path)
 
 
-def image_series_of(folder):
-    """{UID: slice count} of the image series in a study folder."""
-    return inventory(folder)[1]
+def context_series(path):
+    """(folder, SeriesInstanceUID) of the CT beside an RTSTRUCT or SEG (a study folder, or
+    such a file's folder), to draw its skin; None where there is none, or several."""
+    path = Path(path)
+    folder = path if path.is_dir() else path.parent
+    if not (path.is_dir() and study_objects(path)) and not (
+            path.is_file() and dicom_kind(path) in DRAWN_MODALITIES):
+        return None
+    images = inventory(folder)[1]
+    return (folder, next(iter(images))) if len(images) == 1 else None

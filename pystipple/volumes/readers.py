@@ -110,7 +110,8 @@ def read_mrc(path, spacing=None, direction=None, name=None, labels=None):
                          path, "header")
     if spacing is None:
         if not np.all(stored > 0):
-            raise InputError("the header stores no voxel size; give a spacing in mm", path,
+            raise InputError("the header stores no voxel size; give a spacing in mm (--spacing, or "
+                             "spacing = [x, y, z] in the scene's volume)", path,
                              "spacing")
         spacing = stored
     spacing = np.asarray(spacing, dtype=np.float64).reshape(-1)
