@@ -82,7 +82,7 @@ def test_fractional_sparse_and_coded_segments(tmp_path):
     assert [t.role for t in table.values()] == [None, "focus"]
     write_starter_scene(tmp_path / "frac.dcm", tmp_path / "s.toml")
     roles = {s.name: s.role for s in load_scene(tmp_path / "s.toml").structures}
-    assert roles == {"Neoplasm": "focus", "soft": "context"}
+    assert roles == {"Neoplasm": "focus", "soft": "context", "skin (CT)": "context"}
 
 
 def test_dense_frames_and_a_series_written_in_reverse_order(tmp_path):

@@ -37,6 +37,11 @@ def input_kind(path: str | os.PathLike[str]) -> str:
     if fmt is None:
         if is_segmentation(given):
             return "segmentation"  # a folder: its reader says what is wrong with it
+        from ..volumes.dicom_study import undrawn_file_error
+
+        error = undrawn_file_error(given)  # a DICOM file of another kind, or a broken one
+        if error is not None:
+            raise error
         from ..files.formats import INPUT_FORMATS
 
         known = ", ".join(dict.fromkeys(s for f in INPUT_FORMATS if f.kind in RENDERED_KINDS

@@ -171,7 +171,14 @@ def resolve_source(spec, base_dir, where, field="source"):
         path = Path(base_dir) / path
     if path.is_dir():
         return VolumeSource(spec, path=path)
-    if volume_suffix(path) is None and input_format(path, ("segmentation", "volume")) is None:
+    # a .dcm file is read by content: one that is neither RTSTRUCT nor SEG says why
+    if input_format(path, ("segmentation", "volume")) is None and (
+            volume_suffix(path) is None or path.is_file()):
+        from .dicom_study import undrawn_file_error
+
+        error = undrawn_file_error(path)
+        if error is not None:
+            raise error
         known = ", ".join(s for f in VOLUME_FORMATS for s in f.suffixes)
         raise InputError(f"unsupported volume format {spec!r}; use one of {known}, or a folder "
                          "of masks or DICOM slices", where, field)

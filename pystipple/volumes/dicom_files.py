@@ -53,7 +53,8 @@ def read_dataset(path, stop_before_pixels=False):
     try:
         ds = pydicom.dcmread(str(path), force=True, stop_before_pixels=stop_before_pixels)
     except Exception as exc:  # pydicom raises InvalidDicomError, struct errors and others
-        raise InputError(f"cannot read the DICOM file: {exc}", path, "data") from None
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise InputError(f"cannot read the DICOM file: {first}", path, "data") from None
     if "SOPClassUID" not in ds and "Modality" not in ds:
         raise InputError("not a DICOM file: no 'DICM' preamble and no SOP class in the data",
                          path, "SOPClassUID")
@@ -89,10 +90,14 @@ def check_decodable(ds, path):
 
 
 def decode_error(exc, ds, path):
-    """The InputError for a pixel decoding failure."""
+    """The InputError for a pixel decoding failure (one line: pydicom's message may run
+    over several, one per decoder it tried)."""
     uid = ds.file_meta.TransferSyntaxUID
-    hint = "" if not uid.is_compressed else f" ({_install_hint(uid)})"
-    return InputError(f"cannot decode the pixel data ({_syntax(uid)}): {exc}{hint}", path,
+    first = (str(exc).strip().splitlines() or [type(exc).__name__])[0].rstrip(":")
+    if uid.is_compressed:
+        return InputError(f"cannot decode pixel data compressed as {_syntax(uid)} ({first}): "
+                          f"{_install_hint(uid)}", path, "TransferSyntaxUID")
+    return InputError(f"cannot decode the pixel data ({_syntax(uid)}): {first}", path,
                       "PixelData")
 
 

@@ -41,6 +41,23 @@ def study_objects(folder):
     return [p for p in dicom_files(folder) if dicom_kind(p) in DRAWN_MODALITIES]
 
 
+def undrawn_file_error(path):
+    """Why a file named .dcm (or a DICOM file) is no input: an InputError naming the field,
+    or None for a file that is no DICOM at all and has another suffix."""
+    path = Path(path)
+    kind = dicom_kind(path) if path.is_file() else None
+    if kind is None:
+        if path.suffix.lower() != ".dcm" or not path.is_file():
+            return None
+        read_dataset(path, stop_before_pixels=True)  # raises, naming what is wrong
+        return InputError("not a DICOM object pystipple reads (no Modality)", path, "Modality")
+    if kind not in NON_IMAGE_MODALITIES:
+        return InputError(f"one {kind} slice: give its folder (the series, or the study with "
+                          "its RTSTRUCT or SEG)", path, "Modality")
+    return InputError(f"a {kind} object; pystipple draws RTSTRUCT and SEG objects", path,
+                      "Modality")
+
+
 @dataclass(frozen=True)
 class StudyObject:
     path: Path
