@@ -48,7 +48,7 @@ def cielab_to_srgb(value):
     return tuple(float(round(c, 4)) for c in srgb)
 
 
-def is_seg(ds):
+def _holds_segmentation(ds):
     return str(getattr(ds, "SOPClassUID", "")) == SEG_CLASS or \
         str(getattr(ds, "Modality", "")).upper() == "SEG"
 
@@ -57,7 +57,7 @@ def _header(path):
     from .dicom_files import read_dataset
 
     ds = read_dataset(path, stop_before_pixels=True)
-    if not is_seg(ds):
+    if not _holds_segmentation(ds):
         raise InputError(f"not a DICOM segmentation (Modality {getattr(ds, 'Modality', '?')})",
                          path, "Modality")
     if "SegmentSequence" not in ds or not len(ds.SegmentSequence):

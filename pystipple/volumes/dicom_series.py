@@ -16,6 +16,7 @@ from .dicom_files import (NON_IMAGE_MODALITIES, check_decodable, decode_error, d
                           read_dataset)
 from .volume import Volume
 
+
 def is_image_slice(ds):
     return (str(getattr(ds, "Modality", "")).upper() not in NON_IMAGE_MODALITIES
             and "ImagePositionPatient" in ds and "Rows" in ds)

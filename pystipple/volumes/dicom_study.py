@@ -6,23 +6,16 @@ chooses another object, or names the image series to read as the CT.  One
 note line says what was chosen and what was skipped.
 """
 
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError
 from .dicom_files import NON_IMAGE_MODALITIES, dicom_files, dicom_kind, read_dataset
+from .notes import note
 
 DRAWN_MODALITIES = ("RTSTRUCT", "SEG")
 
 
-_NOTED: set = set()  # what a process has said once: a scene reads its volume twice
-
-
-def note(text):
-    if text not in _NOTED:
-        _NOTED.add(text)
-        print(f"pystipple: note: {text}", file=sys.stderr)
 
 
 def is_rtstruct(path):

@@ -18,7 +18,6 @@ is the body surface, the rest context.  World frame: patient LPS, as DICOM
 states its coordinates.
 """
 
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +25,8 @@ import numpy as np
 from ..errors import InputError
 from ..extras import require
 from .data_sets import LabelInfo
+from .dicom_files import read_dataset
+from .notes import note
 from .polygon_fill import fill_polygons, polygon_area
 
 RTSTRUCT_CLASS = "1.2.840.10008.5.1.4.1.1.481.3"
@@ -37,20 +38,14 @@ PLANE_TOLERANCE = 0.25    # of a slice: how far a contour may lie off its slice
 MIN_AREA_PX = 1e-6        # a contour of smaller area (in pixels) is degenerate
 
 
-def note(text):
-    print(f"pystipple: note: {text}", file=sys.stderr)
-
-
-def is_rtstruct(ds):
+def _holds_structure_set(ds):
     return str(getattr(ds, "SOPClassUID", "")) == RTSTRUCT_CLASS or \
         str(getattr(ds, "Modality", "")).upper() == "RTSTRUCT"
 
 
 def _read(path):
-    from .dicom_series import read_dataset
-
     ds = read_dataset(path)
-    if not is_rtstruct(ds):
+    if not _holds_structure_set(ds):
         raise InputError(f"not an RT Structure Set (Modality {getattr(ds, 'Modality', '?')})",
                          path, "Modality")
     return ds

@@ -7,7 +7,6 @@ a NIfTI header extension (code 0) holding a Caret XML ``LabelTable`` of
 ``<Label Key="id" Red= Green= Blue=>name</Label>`` rows.
 """
 
-import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -16,6 +15,7 @@ import numpy as np
 from ..errors import InputError
 from ..extras import require
 from .data_sets import LabelInfo
+from .notes import note
 
 NIFTI_SUFFIXES = (".nii.gz", ".nii")
 
@@ -41,10 +41,6 @@ def folder_labels(folder):
     if not files:
         raise InputError("no NIfTI masks (.nii.gz, .nii) in the folder", folder, "source")
     return {i: LabelInfo(name) for i, name in enumerate(files, 1)}
-
-
-def note(text):
-    print(f"pystipple: note: {text}", file=sys.stderr)
 
 
 def read_mask_folder(folder, name=None, progress=True):
