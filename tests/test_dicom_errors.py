@@ -65,20 +65,34 @@ def test_seg_whose_referenced_series_is_absent(study, tmp_path, capsys):
     assert np.count_nonzero(mask_of(volume, 1)) == np.count_nonzero(masks["GTV"])
 
 
-@pytest.mark.parametrize("change, message", [
-    (lambda p: p[:2], r"needs 3 points or more, this one has 2"),
-    (lambda p: np.column_stack([p[:, 0], np.full(len(p), p[0, 1]), p[:, 2]]),
-     r"the contour has zero area"),
+@pytest.mark.parametrize("change", [
+    lambda p: p[:2],  # two points
+    lambda p: np.column_stack([p[:, 0], np.full(len(p), p[0, 1]), p[:, 2]]),  # zero area
 ])
-def test_degenerate_contours(study, tmp_path, capsys, change, message):
-    import re
+def test_degenerate_contours(study, tmp_path, capsys, change):
+    """rt-utils itself writes such contours for one- and two-pixel regions: alone they are an
+    error; among others they are drawn as the pixels they pass, with one note."""
+    import pydicom
 
-    folder, _, _ = study
+    from pystipple.volumes.rtstruct import read_rtstruct
+
+    folder, _, masks = study
     case = beside(folder, tmp_path)
     edit_contours(case / "RS.dcm", change)
     line = fails(case / "RS.dcm", tmp_path, capsys)
-    assert re.search(r"RS.dcm: ROIContourSequence\[0\]\.ContourSequence\[0\]\.ContourData: "
-                     r"ROI 'GTV': .*" + message, line), line
+    assert line.endswith("RS.dcm: ROIContourSequence[0].ContourSequence[0].ContourData: every "
+                         "contour has fewer than 3 points or zero area (first: ROI 'GTV')")
+    ds = pydicom.dcmread(str(folder / "RS.dcm"))  # now only the first contour is degenerate
+    first = ds.ROIContourSequence[0].ContourSequence[0]
+    points = change(np.asarray(first.ContourData, dtype=float).reshape(-1, 3))
+    first.ContourData = [float(v) for v in points.ravel()]
+    ds.save_as(str(case / "RS.dcm"))
+    volume = read_rtstruct(case / "RS.dcm", progress=False)
+    gtv = mask_of(volume, next(n for n, v in volume.labels.items() if v == "GTV"))
+    assert 0 < np.count_nonzero(masks["GTV"] & ~gtv) < 0.2 * np.count_nonzero(masks["GTV"])
+    err = capsys.readouterr().err
+    assert "RS.dcm: 1 of " in err and "(first: ROI 'GTV', ROIContourSequence[0].ContourSequence" \
+        "[0].ContourData); drawn as the pixels they pass" in err
 
 
 def test_roi_without_contours(study, tmp_path, capsys):

@@ -4,7 +4,7 @@ tiny and degenerate polygons)."""
 
 import numpy as np
 
-from pystipple.volumes.polygon_fill import fill_polygons, polygon_area
+from pystipple.volumes.polygon_fill import fill_polygons
 
 
 def square(c0, r0, c1, r1):
@@ -41,4 +41,4 @@ def test_vertices_on_rows_far_from_zero_and_degenerate_polygons():
     assert not fill_polygons([square(1e6, 1e6, 1e6 + 5, 1e6 + 5)], (8, 8)).any()
     line = np.array([(1, 1), (5, 1), (1, 1.0000001)])
     assert np.count_nonzero(fill_polygons([line], (8, 8))) == 5
-    assert polygon_area(square(0, 0, 2, 3)) == 6.0 and polygon_area(square(0, 0, 2, 3)[::-1]) == -6.0
+    assert np.count_nonzero(fill_polygons([np.array([(3.0, 4.0)])], (8, 8))) == 1  # one point

@@ -21,7 +21,8 @@ def fill_polygons(polygons, shape):
     """
     cols, rows = shape
     parity = np.zeros((rows, cols + 1), dtype=np.int32)
-    edges = [np.column_stack([p, np.roll(p, -1, axis=0)]) for p in polygons if len(p) >= 2]
+    # a one-point polygon is one edge from the point to itself: the pixel it marks
+    edges = [np.column_stack([p, np.roll(p, -1, axis=0)]) for p in polygons if len(p)]
     mask = np.zeros((cols, rows), dtype=bool)
     if not edges:
         return mask
@@ -58,9 +59,3 @@ def fill_polygons(polygons, shape):
     mask[px[on], py[on]] = True
     return mask
 
-
-def polygon_area(points):
-    """The signed area of a closed planar polygon given in 2-D (shoelace)."""
-    p = np.asarray(points, dtype=np.float64)
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))

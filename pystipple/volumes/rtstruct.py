@@ -27,7 +27,7 @@ from ..extras import require
 from .data_sets import LabelInfo
 from .dicom_files import read_dataset
 from .notes import note
-from .polygon_fill import fill_polygons, polygon_area
+from .polygon_fill import fill_polygons
 
 RTSTRUCT_CLASS = "1.2.840.10008.5.1.4.1.1.481.3"
 TARGET_TYPES = ("GTV", "CTV", "PTV", "TREATED_VOLUME", "IRRAD_VOLUME")
@@ -35,7 +35,6 @@ BODY_TYPES = ("EXTERNAL",)
 SKIPPED_TYPES = ("POINT", "OPEN_PLANAR", "OPEN_NONPLANAR")
 DEFAULT_SPACING_MM = 1.0
 PLANE_TOLERANCE = 0.25    # of a slice: how far a contour may lie off its slice
-MIN_AREA_PX = 1e-6        # a contour of smaller area (in pixels) is degenerate
 
 
 def _holds_structure_set(ds):
@@ -119,9 +118,9 @@ def _points(data, path, where, name):
         raise InputError(f"ROI {name!r}: expected finite x, y, z triples, got "
                          f"{values.size} values", path, f"{where}.ContourData")
     points = values.reshape(-1, 3)
-    if len(points) < 3:
-        raise InputError(f"ROI {name!r}: a closed contour needs 3 points or more, this one "
-                         f"has {len(points)}", path, f"{where}.ContourData")
+    if not len(points):
+        raise InputError(f"ROI {name!r}: the contour has no points", path,
+                         f"{where}.ContourData")
     return points
 
 
@@ -193,6 +192,7 @@ def read_rtstruct(path, spacing=None, series=None, labels=None, name=None, progr
     else:
         grid = _referenced_grid(ds, slices, frames, path)
     contours = [(roi, _planar(roi, path)) for roi in rois]
+    _check_flat(contours, path)
     if grid is not None:
         index_of = _grid_indexer(grid)
         shape, geometry = grid.shape, dict(spacing=grid.spacing, origin=grid.origin,
@@ -251,18 +251,33 @@ def _referenced_grid(ds, slices, frames, path):
 
 
 def _planar(roi, path):
-    """The ROI's closed contours as (points (N, 3), field) pairs, checked."""
+    """The ROI's closed contours as (points (N, 3), field, flat) triples, checked; ``flat``:
+    fewer than 3 points or zero area."""
     out = []
     for kind, data, _refs, where in roi.contours:
         if kind != "CLOSED_PLANAR":
             continue
         points = _points(data, path, where, roi.name)
-        normal = _newell(points)
-        if np.linalg.norm(normal) < 1e-9:
-            raise InputError(f"ROI {roi.name!r}: the contour has zero area", path,
-                             f"{where}.ContourData")
-        out.append((points, where))
+        scale = max(float(np.ptp(points, axis=0).max()), 1e-3)
+        flat = len(points) < 3 or np.linalg.norm(_newell(points)) < 1e-6 * scale ** 2
+        out.append((points, where, flat))
     return out
+
+
+def _check_flat(contours, path):
+    """Contours of fewer than 3 points or zero area are what rt-utils (OpenCV's tracing)
+    writes for one- and two-pixel regions: they are drawn as the pixels they pass, with one
+    note; a structure set with nothing else is an error."""
+    flat = [(roi, where) for roi, polys in contours for _, where, f in polys if f]
+    if not flat:
+        return
+    roi, where = flat[0]
+    total = sum(len(polys) for _, polys in contours)
+    if len(flat) == total:
+        raise InputError(f"every contour has fewer than 3 points or zero area (first: ROI "
+                         f"{roi.name!r})", path, f"{where}.ContourData")
+    note(f"{path}: {len(flat)} of {total} contours have fewer than 3 points or zero area "
+         f"(first: ROI {roi.name!r}, {where}.ContourData); drawn as the pixels they pass")
 
 
 def _newell(points):
@@ -280,7 +295,8 @@ def _grid_indexer(grid):
 
 def _contour_grid(contours, spacing, path):
     """(indexer, shape, geometry) of a grid made from the contours' planes."""
-    normals = [(_newell(p), where) for _, polys in contours for p, where in polys]
+    normals = [(_newell(p), where) for _, polys in contours for p, where, flat in polys
+               if not flat]
     ref = normals[0][0] / np.linalg.norm(normals[0][0])
     for n, where in normals:
         if abs(np.dot(n / np.linalg.norm(n), ref)) < 1 - 1e-3:
@@ -294,10 +310,10 @@ def _contour_grid(contours, spacing, path):
     # turn the in-plane axes onto the contours' own lattice (contours traced on a CT's
     # pixels run along its rows and columns), so that they fill back as they were traced
     turn = _lattice_angle([p @ np.column_stack([u, v]) for _, polys in contours
-                           for p, _ in polys])
+                           for p, _, _ in polys])
     u, v = np.cos(turn) * u + np.sin(turn) * v, -np.sin(turn) * u + np.cos(turn) * v
     frame = np.column_stack([u, v, ref])
-    local = [(p @ frame, where) for _, polys in contours for p, where in polys]
+    local = [(p @ frame, where) for _, polys in contours for p, where, _ in polys]
     heights = np.array([np.median(q[:, 2]) for q, _ in local])
     levels = np.unique(np.round(heights, 3))
     if len(levels) > 1:
@@ -363,7 +379,7 @@ def _point_step(local):
 def _fill_roi(roi, polys, index_of, shape, path):
     """(box, mask inside it) of one ROI: its contours filled slice by slice."""
     by_slice = {}
-    for points, where in polys:
+    for points, where, _ in polys:
         ijk = index_of(points)
         k = np.rint(ijk[:, 2])
         if np.ptp(ijk[:, 2]) > PLANE_TOLERANCE or abs(ijk[0, 2] - k[0]) > PLANE_TOLERANCE:
@@ -374,9 +390,6 @@ def _fill_roi(roi, polys, index_of, shape, path):
         if not 0 <= k < shape[2]:
             raise InputError(f"ROI {roi.name!r}: the contour lies outside the series' slices "
                              f"(slice {k} of {shape[2]})", path, f"{where}.ContourData")
-        if abs(polygon_area(ijk[:, :2])) < MIN_AREA_PX:
-            raise InputError(f"ROI {roi.name!r}: the contour has zero area", path,
-                             f"{where}.ContourData")
         by_slice.setdefault(k, []).append(ijk[:, :2])
     every = np.concatenate([p for ps in by_slice.values() for p in ps])
     lo = np.clip(np.floor(every.min(axis=0)).astype(int) - 1, 0, np.array(shape[:2]) - 1)
