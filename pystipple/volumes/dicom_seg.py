@@ -12,7 +12,9 @@ the RecommendedDisplayCIELabValue converted to sRGB, and segments of the
 focus.
 """
 
+import os
 import re
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +22,7 @@ import numpy as np
 from ..errors import InputError
 from ..extras import require
 from .data_sets import LabelInfo
+from .volume import Volume
 
 SEG_CLASS = "1.2.840.10008.5.1.4.1.1.66.4"
 ABNORMAL_CATEGORY = "49755003"  # SCT: morphologically abnormal structure
@@ -31,8 +34,17 @@ XYZ_TO_LINEAR_SRGB = np.array([[3.2404542, -1.5371385, -0.4985314],
                                [0.0556434, -0.2040259, 1.0572252]])
 
 
-def cielab_to_srgb(value):
-    """A DICOM CIELab triple (three 16-bit integers, PS3.3 C.10.7.1.1) as sRGB in [0, 1]."""
+def cielab_to_srgb(value: Sequence[float]) -> tuple[float, float, float]:
+    """A DICOM CIELab triple (three 16-bit integers, PS3.3 C.10.7.1.1) as sRGB in [0, 1].
+
+    L* is scaled from 0..65535 to 0..100, a* and b* to -128..127; D65 white, clipped to
+    the sRGB gamut.
+
+    Examples
+    --------
+    >>> cielab_to_srgb((65535, 32896, 32896))
+    (1.0, 1.0, 1.0)
+    """
     v = np.asarray([float(x) for x in value], dtype=np.float64)
     if v.shape != (3,) or np.any(v < 0) or np.any(v > 65535):
         raise ValueError(f"expected three integers in 0..65535, got {list(value)}")
@@ -154,11 +166,33 @@ def _on_grid(array, affine, grid):
     return out, grid.index_to_world()
 
 
-def read_dicom_seg(path, labels=None, name=None):
-    """A SEG file's segments as label layers (a Volume or LayeredVolume) in LPS."""
+def read_dicom_seg(path: str | os.PathLike, labels: Mapping[int, str] | None = None,
+                   name: str | None = None) -> Volume:
+    """A SEG file's segments as label layers (a Volume or LayeredVolume) in LPS.
+
+    Parameters
+    ----------
+    path
+        The segmentation; where its folder holds the series it references, the result
+        lies on that series' grid.
+    labels
+        SegmentNumber -> name, overriding the segment labels.
+    name
+        The volume's name (default: the file's stem).
+
+    Returns
+    -------
+    Volume
+        Label ids are SegmentNumbers; overlapping segments lie in separate layers.
+
+    Examples
+    --------
+    >>> volume = read_dicom_seg("study/SEG.dcm")        # doctest: +SKIP
+    >>> volume.labels                                   # doctest: +SKIP
+    {1: 'liver', 2: 'Neoplasm'}
+    """
     from .dicom_files import check_decodable, read_dataset
     from .layered_volume import LayeredVolume, stack_masks
-    from .volume import Volume
 
     hd = require("highdicom", "reading DICOM segmentations")
     path = Path(path)

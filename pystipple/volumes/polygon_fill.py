@@ -9,15 +9,32 @@ writers that trace the boundary pixels' centres (rt-utils, OpenCV's
 ``findContours``) then read back exactly, as rt-utils reads them.
 """
 
+from collections.abc import Sequence
+
 import numpy as np
 
 
-def fill_polygons(polygons, shape):
+def fill_polygons(polygons: Sequence[np.ndarray], shape: tuple[int, int]) -> np.ndarray:
     """A bool mask of ``shape`` (columns, rows) from polygons in pixel coordinates.
 
-    ``polygons``: (N, 2) arrays of (column, row) positions, pixel centres at
-    integers; each is closed (its last point joins its first).  The mask is
-    indexed ``mask[column, row]``.
+    Parameters
+    ----------
+    polygons
+        (N, 2) arrays of (column, row) positions, pixel centres at integers; each is
+        closed (its last point joins its first).  Nested ones make holes and islands.
+    shape
+        (columns, rows) of the grid.
+
+    Returns
+    -------
+    numpy.ndarray
+        Indexed ``mask[column, row]``.
+
+    Examples
+    --------
+    >>> square = np.array([(1, 1), (4, 1), (4, 4), (1, 4)], dtype=float)
+    >>> int(fill_polygons([square], (6, 6)).sum())
+    16
     """
     cols, rows = shape
     parity = np.zeros((rows, cols + 1), dtype=np.int32)

@@ -20,6 +20,9 @@ states its coordinates.
 
 from pathlib import Path
 
+import os
+from collections.abc import Mapping, Sequence
+
 import numpy as np
 
 from ..errors import InputError
@@ -28,6 +31,7 @@ from .data_sets import LabelInfo
 from .dicom_files import read_dataset
 from .notes import note
 from .polygon_fill import fill_polygons
+from .volume import Volume
 
 RTSTRUCT_CLASS = "1.2.840.10008.5.1.4.1.1.481.3"
 TARGET_TYPES = ("GTV", "CTV", "PTV", "TREATED_VOLUME", "IRRAD_VOLUME")
@@ -164,16 +168,39 @@ def rtstruct_labels(path):
             for r in _drawable(_rois(ds, path), path, quiet=True)}
 
 
-def read_rtstruct(path, spacing=None, series=None, labels=None, name=None, progress=True):
+def read_rtstruct(path: str | os.PathLike, spacing: Sequence[float] | None = None,
+                  series: str | None = None, labels: Mapping[int, str] | None = None,
+                  name: str | None = None, progress: bool = True) -> Volume:
     """An RTSTRUCT file's closed contours as label layers (a Volume or LayeredVolume).
 
-    ``series``: the SeriesInstanceUID of the grid to fill on (default: the one the
-    structure set references, when its folder holds it).  ``spacing``: the in-plane
-    voxel size (mm) of the grid made from the contours when no series is there.
+    Parameters
+    ----------
+    path
+        The structure set; its folder may hold the CT series it was drawn on.
+    spacing
+        In-plane voxel size (mm; one value or more, the first two used) of the grid made
+        from the contours when no series is there (default: the contour points' step).
+    series
+        SeriesInstanceUID of the image series to fill on (default: the one the structure
+        set references, else the one in its frame of reference).
+    labels
+        ROINumber -> name, overriding the ROI names.
+    name, progress
+        The volume's name; a progress bar past 8 ROIs.
+
+    Returns
+    -------
+    Volume
+        Label ids are ROINumbers; overlapping ROIs lie in separate layers.
+
+    Examples
+    --------
+    >>> volume = read_rtstruct("study/RS.dcm")          # doctest: +SKIP
+    >>> sorted(volume.labels.values())                  # doctest: +SKIP
+    ['Body', 'GTV', 'Kidney']
     """
     from .dicom_series import SeriesGrid, image_series
     from .layered_volume import LayeredVolume, stack_boxed_masks
-    from .volume import Volume
 
     require("pydicom", "reading DICOM RT structure sets")
     path = Path(path)
