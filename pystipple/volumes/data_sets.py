@@ -187,6 +187,7 @@ class VolumeSource:
     path: Path = None
     spacing: tuple = None
     labels: dict = None  # id -> LabelInfo, given by the scene for files
+    series: str = None   # a DICOM study folder's SeriesInstanceUID to read
     # the table the file records, read once: a scene asks for it once per structure
     _file_table: dict = field(default=None, init=False, repr=False, compare=False)
 
@@ -220,7 +221,7 @@ class VolumeSource:
         if self.labels or self.path is None:
             return dict(self.labels or {})
         if self._file_table is None:
-            self._file_table = file_labels(self.path)
+            self._file_table = file_labels(self.path, self.series)
         return dict(self._file_table)
 
     def fingerprint(self):
@@ -228,11 +229,17 @@ class VolumeSource:
         # the code: what ``load`` reaches, and for a file the reader its format names
         parts = {"spec": self.spec, "spacing": None if self.spacing is None else list(self.spacing),
                  "code": code_version(__name__)}
+        if self.series is not None:
+            parts["series"] = self.series
         if self.data_set is not None:
             parts["files"] = [file_fingerprint(p) for p in self.data_set.files()]
         else:
-            files = (sorted(p for p in self.path.iterdir() if p.is_file())
-                     if self.path.is_dir() else [self.path])
+            # an RTSTRUCT or SEG file is filled on the grid of the series beside it
+            beside = self.path.is_file() and (input_format(self.path, ("segmentation",))
+                                              or VOLUME_FORMATS[0]).content is not None
+            folder = self.path if self.path.is_dir() else self.path.parent if beside else None
+            files = (sorted(p for p in folder.iterdir() if p.is_file())
+                     if folder is not None else [self.path])
             parts["files"] = [file_fingerprint(p) for p in files]
             fmt = folder_format(self.path) if self.path.is_dir() else input_format(
                 self.path, ("segmentation", "volume"))
@@ -246,7 +253,7 @@ class VolumeSource:
         fmt = folder_format(self.path) if self.path.is_dir() else input_format(
             self.path, ("segmentation", "volume"))
         options = {"labels": {i: info.name for i, info in self.label_table().items()},
-                   "spacing": self.spacing}
+                   "spacing": self.spacing, "series": self.series}
         return fmt.load()(self.path, **{k: options[k] for k in fmt.options})
 
 
@@ -265,7 +272,14 @@ def resolve_source(spec, base_dir, where, field="source"):
         path = Path(base_dir) / path
     if path.is_dir():
         return VolumeSource(spec, path=path)
-    if volume_suffix(path) is None:
+    # a .dcm file is read by content: one that is neither RTSTRUCT nor SEG says why
+    if input_format(path, ("segmentation", "volume")) is None and (
+            volume_suffix(path) is None or path.is_file()):
+        from .dicom_study import undrawn_file_error
+
+        error = undrawn_file_error(path)
+        if error is not None:
+            raise error
         known = ", ".join(s for f in VOLUME_FORMATS for s in f.suffixes)
         raise InputError(f"unsupported volume format {spec!r}; use one of {known}, or a folder "
                          "of masks or DICOM slices", where, field)
@@ -282,7 +296,7 @@ def folder_format(folder):
     return found
 
 
-def file_labels(path):
+def file_labels(path, series=None):
     """The label table a file or folder records itself (names, colours), or {}.
 
     Read from headers and names only: a mask folder's file names, a
@@ -292,11 +306,21 @@ def file_labels(path):
     """
     path = Path(path)
     if path.is_dir():
-        if folder_format(path).kind == "segmentation":  # a mask folder: names from its files
+        fmt = folder_format(path)
+        if fmt.function.startswith("pystipple.volumes.dicom_study:"):
+            from .dicom_study import study_labels
+
+            return study_labels(path, series)
+        if fmt.kind == "segmentation":  # a mask folder: names from its files
             from .totalsegmentator import folder_labels
 
             return folder_labels(path)
         return {}
+    fmt = input_format(path, ("segmentation", "volume")) if path.is_file() else None
+    if fmt is not None and fmt.content is not None:  # an RTSTRUCT or SEG file
+        from .dicom_study import object_labels
+
+        return object_labels(path)
     suffix = volume_suffix(path)
     if suffix == ".seg.nrrd":
         from .nrrd_files import seg_nrrd_labels
