@@ -12,10 +12,13 @@ import os
 import time
 from pathlib import Path
 
-from ..analysis.animation import check_animation_output, render_sequence, write_animation
-from ..errors import InputError
+from ..analysis.animation import (apply_sequence_defaults, check_animation_output, render_sequence,
+                                  write_animation)
+from ..errors import InputError, PystippleError
 from ..scene.options import RenderOptions
-from ..scene.pipeline import structure_settings
+from ..scene.pipeline import build_renderer, structure_settings
+from .frames import chunks, level_schedule
+from .tasks import render_frames
 
 FRAME_FORMATS = ("png", "svg", "pdf")
 SPLITS = ("auto", "on", "off")
@@ -67,6 +70,10 @@ def animate(renderer, source: str | os.PathLike, options: RenderOptions,
                     image = render_stipples(window, renderer, width, height, metadata=metadata)
                 images.append(image)
                 levels.append([None if s is None else s.level for s in record["states"]])
+    labels = None
+    if renderer.labels:
+        images, labels = _labelled(renderer, images, options, frames, turn, path_zoom, vector)
+        width = labels["canvas"][0]
     seconds = time.perf_counter() - start
     if vector:
         from ..output.vector import write_vector_frames
@@ -77,7 +84,35 @@ def animate(renderer, source: str | os.PathLike, options: RenderOptions,
     return {"output": str(out), "frames": len(images), "width": width, "height": height,
             "rotate": turn, "zoom": list(path_zoom), "seconds": round(seconds, 3),
             "levels": levels, "lod_default": "auto" if lod_chosen else None,
-            **structure_settings(renderer)}
+            **({"labels": labels} if labels else {}), **structure_settings(renderer)}
+
+
+def _labelled(renderer, images, options: RenderOptions, frames: int, turn: float,
+              zoom: tuple, vector: bool) -> tuple[list, dict]:
+    """The frames with their labels, tracked over the sequence on one widened canvas, and
+    what ``--json`` says of them."""
+    import dataclasses
+
+    from ..analysis.animation import camera_path
+    from ..output.label_drawing import draw_labels, widen_image
+    from ..output.labels import PictureLabels, label_font, sequence_labels, shifted_stipples
+
+    font = label_font(options.label_size, None)
+    layouts = sequence_labels(renderer, camera_path(renderer.camera, frames, turn, zoom),
+                              options.size, font, options.label_style, options.platform)
+    out = []
+    for image, layout in zip(images, layouts):
+        if vector:
+            out.append(dataclasses.replace(shifted_stipples(image, layout.offset),
+                                           labels=PictureLabels(layout, font)))
+        else:
+            out.append(draw_labels(widen_image(image, layout.offset, renderer.background),
+                                   layout.labels, font, layout.key))
+    seen = {a.name for layout in layouts for a in layout.labels}
+    never = sorted({name for layout in layouts for name in layout.left_out} - seen)
+    return out, {"canvas": list(layouts[0].canvas), "widened_by": 2 * layouts[0].offset,
+                 "font": font.family, "font_px": font.pixels, "never_visible": never,
+                 "frames": [[a.name for a in layout.labels] for layout in layouts]}
 
 
 def _lod_where_it_pays(renderer, options: RenderOptions, frames: int) -> bool:
@@ -108,7 +143,6 @@ def _window(renderer, width, height, vector, split, platform):
 
 
 def _on_workers(renderer, source, options, frames, rotate, zoom, workers, progress):
-    from .frames import render_animation
     from .local_pool import LocalPool
 
     # the path zooms each frame; workers draw without bars (the client draws the one bar)
@@ -116,3 +150,48 @@ def _on_workers(renderer, source, options, frames, rotate, zoom, workers, progre
     with LocalPool(min(workers, frames)) as pool:
         return render_animation(str(Path(source).resolve()), worker_options, frames, rotate,
                                 zoom, pool, progress=progress, renderer=renderer)
+
+
+def render_animation(input_path, options, count, rotate, zoom, pool, progress=False,
+                     renderer=None):
+    """The frames of one animation rendered on ``pool``, in order, and each frame's levels.
+
+    ``options`` are the workers' RenderOptions; ``renderer`` (default: built
+    here from ``input_path`` and ``options``) replays the cube levels.  The
+    result equals ``analysis.animation.render_sequence`` on one window, pixel
+    for pixel.
+    """
+    height = options.height
+    if renderer is None:
+        renderer = build_renderer(input_path, options)
+    saved = apply_sequence_defaults(renderer, tuple(zoom))  # as render_sequence draws the frames
+    try:
+        schedule = level_schedule(renderer, height, count, rotate, zoom)
+    finally:
+        for actor, prop in zip(renderer.actors, saved):
+            actor.property = prop
+    after = []  # each frame's level per actor (None for a hidden one), as animate --json says
+    for saved in schedule[1:]:
+        it = iter(saved)
+        after.append([next(it)[1] if a.visible else None for a in renderer.actors])
+    path = (count, rotate, tuple(zoom))
+    pieces = chunks(count, 2 * getattr(pool, "workers", 2))  # two runs per worker balance the load
+    tasks = [(input_path, options, path, idx, [schedule[k] for k in idx]) for idx in pieces]
+    images = [None] * count
+    bar = None
+    if progress:
+        from ..files.progress import progress_bar
+
+        bar = progress_bar(total=count, desc="frames", unit="frame")
+    try:
+        for _, result in pool.run(render_frames, tasks):
+            if result["status"] != "done":
+                raise PystippleError(f"{input_path}: {result['message']}")
+            for k, image in zip(result["frames"], result["images"]):
+                images[k] = image
+            if bar is not None:
+                bar.update(len(result["frames"]))
+    finally:
+        if bar is not None:
+            bar.close()
+    return images, after

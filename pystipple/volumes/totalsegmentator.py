@@ -7,7 +7,6 @@ a NIfTI header extension (code 0) holding a Caret XML ``LabelTable`` of
 ``<Label Key="id" Red= Green= Blue=>name</Label>`` rows.
 """
 
-import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -15,7 +14,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..extras import require
-from .data_sets import LabelInfo
+from .labels import LabelInfo
+from .notes import note
 
 NIFTI_SUFFIXES = (".nii.gz", ".nii")
 
@@ -43,10 +43,6 @@ def folder_labels(folder):
     return {i: LabelInfo(name) for i, name in enumerate(files, 1)}
 
 
-def note(text):
-    print(f"pystipple: note: {text}", file=sys.stderr)
-
-
 def read_mask_folder(folder, name=None, progress=True):
     """The masks of a folder as one segmentation (a LayeredVolume where masks overlap)."""
     from .layered_volume import LayeredVolume, stack_masks
@@ -59,9 +55,9 @@ def read_mask_folder(folder, name=None, progress=True):
     kept, empty = {}, []
     items = list(zip(labels, files.items()))
     if progress and len(items) > 8:
-        from tqdm import tqdm
+        from ..files.progress import progress_bar
 
-        items = tqdm(items, desc="reading masks", unit="mask", leave=False)
+        items = progress_bar(items, desc="reading masks", unit="mask")
     grid = {}
 
     def masks():
@@ -115,11 +111,10 @@ def multilabel_names(path, cache=True):
     import json
 
     from ..files.atomic import atomic_output
-    from ..files.cache import cache_key, default_cache_dir, file_fingerprint
+    from ..files.cache import default_cache_dir
 
     try:
-        key = cache_key({"nifti labels": file_fingerprint(path),
-                         "code": file_fingerprint(__file__)})
+        key = multilabel_key(path)
     except OSError:  # unreadable: the reader says why
         return _read_multilabel_names(path)
     kept = default_cache_dir() / "labels" / f"{key}.json"
@@ -138,6 +133,14 @@ def multilabel_names(path, cache=True):
     except (OSError, InputError):  # a read-only cache: read the header again next time
         pass
     return table
+
+
+def multilabel_key(path):
+    """The cache entry of ``path``'s label names: its content and the reading code."""
+    from ..files.cache import cache_key, file_fingerprint
+    from ..files.code_key import code_version
+
+    return cache_key({"nifti labels": file_fingerprint(path), "code": code_version(__name__)})
 
 
 def _read_multilabel_names(path):
