@@ -496,3 +496,17 @@ def test_the_download_control_saves_the_view_as_png(files, browser):
     saved = grey(open(caught.value.path(), "rb").read())
     np.testing.assert_array_equal(saved, shown(page))
     assert agreement(saved, grey(files["scene_png"].read_bytes())) < 0.97  # the turned view
+
+
+def test_labels_follow_their_structure_as_text(files, browser, tmp_path):
+    out = render(files["scene"], tmp_path / "labelled.html", "--labels")
+    page, _, _ = open_figure(browser, out)
+    spans = page.locator("#labels span")
+    assert "ball" in spans.all_text_contents()
+    before = spans.filter(has_text="ball").bounding_box()
+    page.evaluate("pystippleFigure.turn(40)")
+    after = spans.filter(has_text="ball").bounding_box()
+    assert abs(after["x"] - before["x"]) + abs(after["y"] - before["y"]) > 1  # it moved along
+    page.locator("#structures tbody tr", has_text="ball").locator("input.visible").uncheck()
+    page.evaluate("pystippleFigure.draw()")
+    assert "ball" not in page.locator("#labels span").all_text_contents()

@@ -6,14 +6,38 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from ..files.atomic import atomic_output
 
 if TYPE_CHECKING:
     from ..render.renderer import Renderer
 
 
+def page_labels(renderer: Renderer, width: int, height: int, style: str = "names",
+                platform: str | None = None) -> list[dict[str, Any]]:
+    """The labels the page shows with ``renderer.labels`` on: each structure's text at the
+    world point its still picture's label points to (``plan_labels``), so the page keeps
+    it on that point as the view turns; [] with labels off."""
+    if not getattr(renderer, "labels", False):
+        return []
+    from .labels import draw_id_pass, plan_labels
+
+    ids = draw_id_pass(renderer, (width, height), platform=platform)
+    layout = plan_labels(renderer, (width, height), style=style, widen=False, ids=ids)
+    out = []
+    for label in layout.labels:
+        x, y = (int(v * ids.scale) for v in label.anchor_px)
+        h, w = ids.world.shape[:2]
+        point = ids.world[min(max(y, 0), h - 1), min(max(x, 0), w - 1)]
+        if np.all(np.isfinite(point)):
+            out.append({"text": label.text, "actor": label.actor,
+                        "position": [float(v) for v in point]})
+    return out
+
+
 def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, height: int,
-                 platform: str | None = None) -> dict[str, Any]:
+                 platform: str | None = None, label_style: str = "names") -> dict[str, Any]:
     """Write ``renderer``'s figure page at ``width`` x ``height`` to ``path`` atomically.
 
     The native picture of the camera as it is becomes the page's rest picture (shown
@@ -37,10 +61,11 @@ def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, h
     from ..render.gl.window import OffscreenWindow
     from ..web.page import figure_page
 
+    labels = page_labels(renderer, width, height, label_style, platform)
     with OffscreenWindow(1, 1, platform=platform) as window:
         rest = render_tiled(window, renderer, width, height, min(max(width, height), 2048))
         gl_renderer = window.context.renderer_name()
-    page, facts = figure_page(renderer, width, height, rest)
+    page, facts = figure_page(renderer, width, height, rest, labels)
     with atomic_output(Path(path)) as tmp:
         Path(tmp).write_bytes(page.encode("latin-1"))  # one byte a character (web.page)
     return {**facts, "gl_renderer": gl_renderer}

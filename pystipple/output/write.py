@@ -62,7 +62,8 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
     result: dict[str, Any] = {}
     start = time.perf_counter()
     if fmt.kind == "page":  # the page draws its own frames; its rest picture is drawn here
-        facts = fmt.load()(out, renderer, width, height, platform=platform)
+        facts = fmt.load()(out, renderer, width, height, platform=platform,
+                           label_style=label_style)
         if keep_image:
             facts["image"] = render_image(renderer, layout, tile, platform)
         return {"seconds": time.perf_counter() - start, "gl_renderer": facts.pop("gl_renderer"),

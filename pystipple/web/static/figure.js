@@ -865,7 +865,8 @@
     if (!labels.length) return;
     const pm = projectionMatrix(W / H), m = matmul(pm, view);
     for (const label of labels) {
-      const p = label.position;
+      const p = label.position, a = actors[label.actor];
+      if (a && !a.visible) continue;
       if (!Array.isArray(p) || p.length !== 3) continue;
       const clip = [0, 1, 2, 3].map((r) => m[r * 4] * p[0] + m[r * 4 + 1] * p[1] + m[r * 4 + 2] * p[2] + m[r * 4 + 3]);
       if (clip[3] <= 0) continue;
