@@ -234,16 +234,51 @@ def test_a_drag_turns_the_picture_and_the_dots_stay_on_the_surface(files, browse
     assert agreement(after, native_moved) > agreement(after, native_start) + 0.02
 
 
-def test_the_wheel_zooms_and_the_cubes_split_with_a_blend(files, browser):
+def test_cubes_split_and_merge_with_the_zoom_blended_as_natively(files, browser):
+    from pystipple.scene.options import RenderOptions
+    from pystipple.scene.pipeline import build_renderer
+
     page, _, _ = open_figure(browser, files["sphere_html"])
-    first = page.evaluate("pystippleFigure.states[0]")
+    factors = [1.3] * 6 + [0.7] * 8  # in (the cubes split), then out (they merge)
+    drawn = []
+    for f in factors:
+        page.evaluate(f"pystippleFigure.zoom({f})")
+        drawn.append(page.evaluate("pystippleFigure.states[0]"))
+    renderer = build_renderer(files["sphere"], RenderOptions(size=(W, H), progress=False))
+    renderer.advance_levels(H, W)  # the rest frame, as the page's first
+    native = []
+    for f in factors:
+        renderer.camera.zoom(f)
+        native.append(next(iter(renderer.advance_levels(H, W).values())))
+    levels = [d["level"] for d in drawn]
+    assert max(levels) > levels[0] and levels[-1] < max(levels)  # split, then merged
+    assert any(0 < d["blend_weight"] < 1 for d in drawn)  # blended between levels
+    for d, n in zip(drawn, native):
+        assert d["level"] == n.level
+        assert d["cube_size"] == pytest.approx(n.cube_size, rel=1e-9)
+        assert d["blend_cube_size"] == pytest.approx(n.blend_cube_size, rel=1e-9)
+        assert d["blend_weight"] == pytest.approx(n.blend_weight, abs=1e-9)
+
+
+def test_the_wheel_zooms_and_shift_drag_pans(files, browser):
+    page, _, _ = open_figure(browser, files["sphere_html"])
+    first = page.evaluate("pystippleFigure.camera()")
     page.locator("#view").hover()
-    for _ in range(4):
-        page.mouse.wheel(0, -200)
-        page.evaluate("pystippleFigure.draw()")
-    zoomed = page.evaluate("pystippleFigure.states[0]")
-    assert zoomed["cube_size"] < first["cube_size"]  # the cubes split as the view grew
-    assert 0.0 <= zoomed["blend_weight"] <= 1.0
+    page.mouse.wheel(0, -200)
+    page.evaluate("pystippleFigure.draw()")
+    assert page.evaluate("pystippleFigure.camera().view_angle") < first["view_angle"]
+    box = page.locator("#view").bounding_box()
+    page.keyboard.down("Shift")
+    page.mouse.move(box["x"] + 50, box["y"] + 50)
+    page.mouse.down()
+    page.mouse.move(box["x"] + 70, box["y"] + 60, steps=4)
+    page.mouse.up()
+    page.keyboard.up("Shift")
+    moved = page.evaluate("pystippleFigure.camera()")
+    shift = np.subtract(moved["focal_point"], first["focal_point"])
+    assert np.linalg.norm(shift) > 0  # the focal point moved ...
+    np.testing.assert_allclose(np.subtract(moved["position"], first["position"]), shift,
+                               atol=1e-9)  # ... and the eye with it: a pan, no turn
 
 
 def test_keys_give_the_named_views(files, browser):
@@ -270,13 +305,20 @@ def test_a_name_with_markup_is_shown_as_text_and_runs_nothing(files, browser):
     assert "<img src=x" not in raw and "<script>window.pwned" not in raw
 
 
-def test_the_structure_panel_hides_a_structure(files, browser):
+def test_the_structure_panel_hides_a_structure_and_sets_its_opacity(files, browser):
     page, _, _ = open_figure(browser, files["scene_html"])
     before = shown(page)
     row = page.locator("#structures tbody tr", has_text="ball")
     row.locator("input.visible").uncheck()
     page.evaluate("pystippleFigure.draw()")
-    assert agreement(before, shown(page)) < 0.99
+    hidden = shown(page)
+    assert agreement(before, hidden) < 0.99
+    row.locator("input.visible").check()
+    row.locator("input.opacity").fill("0.3")
+    page.evaluate("pystippleFigure.draw()")
+    faded = shown(page)
+    assert page.evaluate("pystippleFigure.state().structures[1].opacity") == 0.3
+    assert agreement(faded, before) < 0.995 and agreement(faded, hidden) < 0.995
 
 
 def test_without_webgl_the_rest_picture_shows_with_one_line_saying_why(files, playwright):

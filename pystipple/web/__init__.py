@@ -26,7 +26,7 @@ The page's contract (what ``view`` and the notebook build on):
 - ``window.pystippleFigure`` reports and steers: ``mode`` ("webgl" or
   "fallback"), ``reason``, ``frames``, ``errors``, ``states`` (cube levels per
   visible structure), ``lines`` (segments per structure and kind),
-  ``camera()``, ``state()`` / ``setState({camera, structures})`` (per
+  ``camera()``, ``zoom(factor)``, ``state()`` / ``setState({camera, structures})`` (per
   structure ``visible`` and ``opacity``, in the data's actor order), ``turn(deg)``,
   ``draw()``, ``compileAll(programs)``, ``setLabels(list)``, and ``plain`` (true:
   plain shading of the same geometry, the benchmark's baseline).

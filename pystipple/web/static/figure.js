@@ -982,6 +982,7 @@
   // What tests and the benchmark use: turn by degrees, draw now, read the camera.
   stats.turn = (deg) => { azimuth(deg); drawFrame(); gl.finish(); };
   stats.draw = () => { drawFrame(); gl.finish(); };
+  stats.zoom = (factor) => { zoom(factor); drawFrame(); gl.finish(); };
   stats.camera = () => JSON.parse(JSON.stringify(cam));
   // The decoded geometry of structure k (tests hold it to the native mesh).
   stats.geometry = (k) => ({index: Array.from(actors[k].mesh.index), positions: Array.from(actors[k].mesh.positions),
