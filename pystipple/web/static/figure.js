@@ -7,16 +7,23 @@
 // The data is read with JSON.parse and shown with textContent only: nothing in it runs.
 "use strict";
 (function () {
+  const started = Math.round(performance.now());
   const data = JSON.parse(document.getElementById("figure-data").textContent);
   const bytes = unescapeBytes(document.getElementById("figure-bytes").textContent);
   const section = (s) => bytes.subarray(s.offset, s.offset + s.length);
   const W = data.width, H = data.height, C = data.constants;
   const stats = {frames: 0, mode: "starting", reason: "", errors: [], firstFrameMs: null,
-                 states: [], plain: false, lines: []};
+                 states: [], plain: false, lines: [], timings: {}};
   window.pystippleFigure = stats;
   window.addEventListener("error", (e) => stats.errors.push(String(e.message)));
   let canvas = document.getElementById("view");
   sizeCanvas(canvas);
+  // The picture at rest shows at once, over the canvas, until WebGL has drawn its first
+  // frame (starting WebGL and compiling the shaders can take seconds in software GL).
+  const restURL = URL.createObjectURL(new Blob([section(data.bytes.rest)], {type: "image/png"}));
+  const restImage = document.getElementById("rest");
+  restImage.src = restURL;
+  restImage.style.width = W + "px"; restImage.style.height = H + "px";
   document.getElementById("title").textContent = data.title || "";
 
   function sizeCanvas(c) {
@@ -845,7 +852,7 @@
     }
     if (lined) linePass(frame, opaque, trans, true);
     stats.frames += 1;
-    if (stats.firstFrameMs === null) { gl.finish(); stats.firstFrameMs = performance.now(); }
+    if (stats.firstFrameMs === null) { gl.finish(); stats.firstFrameMs = performance.now(); restImage.hidden = true; }
     drawLabels(view, frame.projection);
     window.dispatchEvent(new CustomEvent("pystipple:frame", {detail: stats.state()}));
   }
@@ -895,7 +902,8 @@
     canvas = fresh;
     const image = new Image();
     image.onload = () => { canvas.getContext("2d").drawImage(image, 0, 0); stats.restShown = true; };
-    image.src = URL.createObjectURL(new Blob([section(data.bytes.rest)], {type: "image/png"}));
+    image.src = restURL;
+    restImage.hidden = true;
     status("the picture at rest (no WebGL drawing)");
   }
   function status(text) { document.getElementById("status").textContent = text; }
@@ -1009,6 +1017,8 @@
     for (const a of data.actors) actors.push({data: a, visible: a.visible, opacity: a.opacity, anchor: a.anchor,
                                               levels: new CubeLevels(a.levels)});
     buildPanel();
+    stats.timings.script = started;
+    stats.timings.panel = Math.round(performance.now());
     if (typeof DecompressionStream === "undefined") return fallback("this browser cannot inflate the geometry (no DecompressionStream); showing the picture at rest");
     gl = canvas.getContext("webgl", {antialias: false, preserveDrawingBuffer: true, alpha: false, premultipliedAlpha: false});
     if (!gl) return fallback("WebGL is not available here; showing the picture at rest");
@@ -1017,7 +1027,10 @@
       (a.detail && a.detail.geometry.some((g) => g && (g.drawn || g.vertices) > 65535)));
     if (big && !gl.getExtension("OES_element_index_uint")) return fallback("WebGL here lacks 32-bit indices; showing the picture at rest");
     try {
+      const mark = (name) => { stats.timings[name] = Math.round(performance.now()); };
+      mark("start");
       const all = await inflate(section(data.bytes.payload));
+      mark("inflated");
       const texts = JSON.parse(new TextDecoder().decode(all.subarray(data.shaders.offset, data.shaders.offset + data.shaders.length)));
       data.programs = texts.programs; data.line_program = texts.line_program;
       actors.forEach((a) => {
@@ -1029,6 +1042,7 @@
           a.choice = new LevelChoice(d.errors, d.hysteresis);
         }
       });
+      mark("decoded");
       texture = gl.createTexture();
       gl.bindTexture(gl.TEXTURE_2D, texture);
       gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
@@ -1039,6 +1053,7 @@
       stats.mode = "webgl";
       controls();
       drawFrame();
+      mark("drawn");
       status("drawn in this browser with WebGL");
     } catch (e) { fail(e); }
   }
