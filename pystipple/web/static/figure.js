@@ -390,7 +390,7 @@
     const n = mesh.vertices, codes = mesh.codes, first = new Map(), of = new Int32Array(n);
     const pos = [], acc = [];
     for (let v = 0; v < n; v++) {
-      const key = codes[3 * v] + "," + codes[3 * v + 1] + "," + codes[3 * v + 2];
+      const key = (codes[3 * v] * 65536 + codes[3 * v + 1]) * 65536 + codes[3 * v + 2];   // < 2**48: exact
       let w = first.get(key);
       if (w === undefined) {
         w = pos.length / 3; first.set(key, w);
