@@ -555,3 +555,23 @@ def test_labels_follow_their_structure_as_text(files, browser, tmp_path):
     page.locator("#structures tbody tr", has_text="ball").locator("input.visible").uncheck()
     page.evaluate("pystippleFigure.draw()")
     assert "ball" not in page.locator("#labels span").all_text_contents()
+
+
+def test_nested_translucent_structures_composite_as_natively(tmp_path, browser):
+    for name, radius in (("outer", 1.0), ("middle", 0.6), ("inner", 0.3)):
+        trimesh.creation.icosphere(3, radius=radius).export(tmp_path / f"{name}.ply")
+    (tmp_path / "nested.toml").write_text(
+        '[[structure]]\nname = "outer"\nmesh = "outer.ply"\nstyle = "color-stipple"\n'
+        'color = [0.3, 0.5, 0.8]\nopacity = 0.4\n\n'
+        '[[structure]]\nname = "middle"\nmesh = "middle.ply"\nstyle = "shade"\n'
+        'color = [0.9, 0.6, 0.2]\nopacity = 0.5\n\n'
+        '[[structure]]\nname = "inner"\nmesh = "inner.ply"\nstyle = "stipple"\n')
+    scene = tmp_path / "nested.toml"
+    page, _, _ = open_figure(browser, render(scene, tmp_path / "nested.html"))
+    native = np.asarray(Image.open(render(scene, tmp_path / "nested.png")).convert("RGB"),
+                        dtype=np.int16)
+    data = page.evaluate("document.getElementById('view').toDataURL('image/png')")
+    drawn = np.asarray(Image.open(io.BytesIO(base64.b64decode(data.split(",")[1])))
+                       .convert("RGB"), dtype=np.int16)
+    # colour by colour: the blend order of the three layers shows in the hue
+    assert float((np.abs(drawn - native).max(axis=2) <= 8).mean()) >= AGREE
