@@ -200,7 +200,7 @@ def test_the_figure_loads_offline_with_nothing_requested_and_no_console_errors(
     assert page.evaluate("pystippleFigure.errors") == []
     assert page.locator("#view").evaluate("e => e.tagName") == "CANVAS"
     # the rest picture stood over the canvas until WebGL drew; now it is hidden
-    assert page.evaluate("document.getElementById('rest').naturalWidth") == W
+    assert page.evaluate("pystippleFigure.restDecoded") is True
     assert page.evaluate("document.getElementById('rest').hidden") is True
 
 
@@ -302,7 +302,7 @@ def test_a_name_with_markup_is_shown_as_text_and_runs_nothing(files, browser):
     assert MARKUP in names
     assert page.locator("#title").text_content() == MARKUP
     assert page.title() == MARKUP
-    assert page.evaluate("document.querySelectorAll('img:not(#rest), #panel script, #stage script').length") == 0
+    assert page.evaluate("document.querySelectorAll('img, #panel script, #stage script').length") == 0
     assert page.evaluate("window.pwned") is None
     raw = files["scene_html"].read_bytes().decode("latin-1")
     assert "<img src=x" not in raw and "<script>window.pwned" not in raw

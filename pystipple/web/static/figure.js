@@ -20,10 +20,11 @@
   sizeCanvas(canvas);
   // The picture at rest shows at once, over the canvas, until WebGL has drawn its first
   // frame (starting WebGL and compiling the shaders can take seconds in software GL).
-  const restURL = URL.createObjectURL(new Blob([section(data.bytes.rest)], {type: "image/png"}));
+  // Decoded from the bytes in place: no URL, so no request of any kind.
   const restImage = document.getElementById("rest");
-  restImage.src = restURL;
-  restImage.style.width = W + "px"; restImage.style.height = H + "px";
+  sizeCanvas(restImage);
+  const restBitmap = createImageBitmap(new Blob([section(data.bytes.rest)], {type: "image/png"}));
+  restBitmap.then((b) => { restImage.getContext("2d").drawImage(b, 0, 0); stats.restDecoded = true; });
   document.getElementById("title").textContent = data.title || "";
 
   function sizeCanvas(c) {
@@ -900,9 +901,7 @@
     sizeCanvas(fresh);
     canvas.replaceWith(fresh);
     canvas = fresh;
-    const image = new Image();
-    image.onload = () => { canvas.getContext("2d").drawImage(image, 0, 0); stats.restShown = true; };
-    image.src = restURL;
+    restBitmap.then((b) => { canvas.getContext("2d").drawImage(b, 0, 0); stats.restShown = true; });
     restImage.hidden = true;
     status("the picture at rest (no WebGL drawing)");
   }
