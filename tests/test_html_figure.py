@@ -575,3 +575,17 @@ def test_nested_translucent_structures_composite_as_natively(tmp_path, browser):
                        .convert("RGB"), dtype=np.int16)
     # colour by colour: the blend order of the three layers shows in the hue
     assert float((np.abs(drawn - native).max(axis=2) <= 8).mean()) >= AGREE
+
+
+def test_a_segmentation_renders_to_a_figure_that_agrees(tmp_path, browser):
+    nibabel = pytest.importorskip("nibabel", reason="label maps need pystipple[volumes]")
+    labels = np.zeros((36, 36, 36), np.int16)
+    g = np.indices(labels.shape)
+    labels[((g - 18) ** 2).sum(0) < 11 ** 2] = 1
+    labels[((g - np.array([18, 18, 25])[:, None, None, None]) ** 2).sum(0) < 4 ** 2] = 2
+    seg = tmp_path / "seg.nii.gz"
+    nibabel.save(nibabel.Nifti1Image(labels, np.diag([1.5, 1.5, 2.0, 1.0])), seg)
+    page, _, messages = open_figure(browser, render(seg, tmp_path / "seg.html"))
+    assert page.evaluate("pystippleFigure.mode") == "webgl"
+    assert len(page.evaluate("pystippleFigure.state().structures")) == 2
+    assert agreement(shown(page), grey(render(seg, tmp_path / "seg.png").read_bytes())) >= AGREE
