@@ -589,3 +589,13 @@ def test_a_segmentation_renders_to_a_figure_that_agrees(tmp_path, browser):
     assert page.evaluate("pystippleFigure.mode") == "webgl"
     assert len(page.evaluate("pystippleFigure.state().structures")) == 2
     assert agreement(shown(page), grey(render(seg, tmp_path / "seg.png").read_bytes())) >= AGREE
+
+
+def test_the_budget_estimates_a_figure_by_its_faces():
+    from pystipple.output import budget
+
+    small = budget.estimate(512, 512, ".html", faces=100_000)
+    big = budget.estimate(512, 512, ".html", faces=2_700_000)
+    assert small.seconds < budget.LIMIT_S < big.seconds  # a body phantom asks for --yes
+    assert big.bytes <= budget.PAGE_BYTES + 4 * 2_700_000
+    assert big.seconds > 20 * budget.estimate(512, 512, ".png", faces=2_700_000).seconds

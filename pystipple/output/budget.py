@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError
-from ..files.formats import output_format
+from ..files.formats import OUTPUT_FORMATS, output_format
 
 ONE_IMAGE_MAX = 16384  # render.gl.window.MAX_SIZE; also one in-memory image (0.8 GB RGB)
 PDF_MAX_PAGE_PT = 14400  # PDF 1.7, Annex C: the largest page, 200 inches
@@ -41,6 +41,7 @@ TILE = 2048  # --tile's default
 LIMIT_S = 60.0  # "more than about a minute"
 TILED = "use .png (drawn in tiles, any size)"
 STILL_KINDS = ("streamed image", "image", "vector", "page")
+PAGE_SUFFIXES = tuple(x for f in OUTPUT_FORMATS if f.kind == "page" for x in f.suffixes)
 
 
 @dataclass(frozen=True)
@@ -147,6 +148,12 @@ BYTES_PER_DOT = {".svg": 60.0, ".pdf": 17.0}  # seen 42 and 6 (docs/publication.
 BYTES_PER_PIXEL = {  # (stipple, shaded or coloured)
     ".png": (0.06, 0.15), ".jpg": (0.3, 0.3), ".jpeg": (0.3, 0.3), ".tif": (0.06, 0.15),
     ".tiff": (0.06, 0.15), ".webp": (0.03, 0.1)}
+# The HTML figure: ordering and coding each face in Python (the head skin's 371,532 faces:
+# 34 s with the rest picture; docs/guide/html-figure.md), bytes at most the goal's 4 per
+# face (seen 1.3-3.7) and the page itself (script, style, data, rest picture).
+PAGE_S_PER_FACE = 1.0e-4
+PAGE_BYTES_PER_FACE = 4.0
+PAGE_BYTES = 150_000
 ANIMATE_S_PER_FRAME_PIXEL = 1.9e-7  # draw, read back, hold and encode one frame's pixel
 ANIMATE_S_PER_FRAME_FACE = 7.6e-7
 ANIMATE_BYTES_PER_PIXEL = {".gif": 0.05, ".webp": 0.03, ".png": 0.1, ".mp4": 0.05, "": 0.1}
@@ -195,6 +202,10 @@ def estimate(width: int, height: int, suffix: str, faces: int = 0, style: str = 
         if style != "stipple":  # an embedded raster underlay
             size += pixels * BYTES_PER_PIXEL[".png"][1] * (4 / 3 if suffix == ".svg" else 1)
         return Estimate(width, height, int(size), seconds)
+    if suffix in PAGE_SUFFIXES:  # the page draws in the browser; here its rest picture
+        return Estimate(width, height, int(PAGE_BYTES + faces * PAGE_BYTES_PER_FACE),
+                        pixels * TILED_S_PER_PIXEL + faces * (tiles * S_PER_FACE_DRAW
+                                                              + PAGE_S_PER_FACE))
     if suffix == ".png":
         per_pixel = WINDOW_PNG_S_PER_PIXEL if one_window else TILED_S_PER_PIXEL
     else:
