@@ -599,3 +599,31 @@ def test_the_budget_estimates_a_figure_by_its_faces():
     assert small.seconds < budget.LIMIT_S < big.seconds  # a body phantom asks for --yes
     assert big.bytes <= budget.PAGE_BYTES + 4 * 2_700_000
     assert big.seconds > 20 * budget.estimate(512, 512, ".png", faces=2_700_000).seconds
+
+
+def test_structures_with_their_own_tone_textures(tmp_path, browser):
+    import pystipple as ps
+    from pystipple.geometry.mesh_files import from_trimesh
+    from pystipple.output.html import write_figure
+    from pystipple.render.gl.window import OffscreenWindow
+    from pystipple.texture.tone_texture import bayer_texture
+
+    def scene():
+        renderer = ps.Renderer()
+        left = trimesh.creation.icosphere(3, radius=0.5)
+        left.apply_translation([-0.6, 0, 0])
+        renderer.add_actor(ps.Actor(from_trimesh(left, name="own texture"),
+                                    ps.Property(texture=bayer_texture(8))))
+        renderer.add_actor(ps.Actor(from_trimesh(trimesh.creation.icosphere(3, radius=0.5)
+                                                 .apply_translation([0.6, 0, 0]), name="shared")))
+        renderer.reset_camera()
+        return renderer
+
+    path = tmp_path / "two.html"
+    write_figure(path, scene(), W, H)
+    assert [t["size"] for t in page_parts(path)[0]["textures"]] == [8, 16]  # own, shipped
+    with OffscreenWindow(W, H) as window:
+        native = np.asarray(Image.fromarray(window.render(scene())[..., :3]).convert("L"),
+                            dtype=np.int16)
+    page, _, _ = open_figure(browser, path)
+    assert agreement(shown(page), native) >= AGREE

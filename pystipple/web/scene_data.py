@@ -194,16 +194,15 @@ def figure_data(renderer: Renderer, width: int, height: int,
     >>> data["actors"][0]["geometry"]["faces"], len(payload) > 0
     (12, True)
     """
-    textures = {}
+    textures: list[Any] = []  # each distinct tone texture once; actors name theirs by index
     programs: dict[str, dict[str, str]] = {}
     packer = Packer()
     actors = [actor_data(renderer, a, packer, programs, width, height) for a in renderer.actors]
-    for a in renderer.actors:
+    for data_of, a in zip(actors, renderer.actors):
         t = a.property.texture or renderer.texture
-        textures[t.size] = t
-    if len(textures) > 1 or any(a.property.texture is not None for a in renderer.actors):
-        textures = {renderer.texture.size: renderer.texture}  # one texture: the renderer's
-    texture = next(iter(textures.values()))
+        if not any(t is u for u in textures):
+            textures.append(t)
+        data_of["texture"] = next(k for k, u in enumerate(textures) if u is t)
     # The shader texts repeat each other (variants of two files): deflated with the geometry.
     shader_text = json.dumps({"programs": programs,
                               "line_program": shaders.line_program(renderer.camera.orthographic)},
@@ -214,9 +213,9 @@ def figure_data(renderer: Renderer, width: int, height: int,
         "light": _floats(renderer.light.unit_direction()),
         "views": {name: {"direction": list(d), "view_up": list(u)}
                   for name, (d, u) in VIEWS.items()},
-        "texture": {"size": texture.size,
-                    "grey": base64.b64encode(np.ascontiguousarray(texture.grey).tobytes())
-                    .decode("ascii")},
+        "textures": [{"size": t.size,
+                      "grey": base64.b64encode(np.ascontiguousarray(t.grey).tobytes())
+                      .decode("ascii")} for t in textures],
         "constants": {"min_intensity": MIN_INTENSITY, "tone_tolerance": TONE_TOLERANCE,
                       "round_dot_min_px": ROUND_DOT_MIN_PX,
                       "depth_bias_pixels": DEPTH_BIAS_PIXELS,

@@ -673,7 +673,7 @@
   }
 
   const actors = [];
-  let texture = null;
+  const textures = [];
   function upload(mesh, closed) {
     const big = mesh.vertices > 65535;
     return {closed: closed,
@@ -750,12 +750,12 @@
       Object.assign(values, {cube_size: state.cube_size, cube_offset: cubeOffset(shift, state.cube_size),
                              dot_opacity: a.data.dot_opacity, blend_cube_size: other,
                              blend_cube_offset: cubeOffset(shift, other), blend_weight: state.blend_weight,
-                             texture_size: data.texture.size, min_intensity: C.min_intensity, tone_tolerance: C.tone_tolerance});
+                             texture_size: a.data.texture_size, min_intensity: C.min_intensity, tone_tolerance: C.tone_tolerance});
       if (style === "color-stipple") values.paper_color = [...a.data.color, a.opacity];
       else values.paper_opacity = a.opacity;
       if (program.uniforms.tone_texture) {
         gl.activeTexture(gl.TEXTURE0);
-        gl.bindTexture(gl.TEXTURE_2D, texture);
+        gl.bindTexture(gl.TEXTURE_2D, textures[a.data.texture]);
         gl.uniform1i(program.uniforms.tone_texture, 0);
       }
     }
@@ -1042,12 +1042,15 @@
         }
       });
       mark("decoded");
-      texture = gl.createTexture();
-      gl.bindTexture(gl.TEXTURE_2D, texture);
-      gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
-      gl.texImage2D(gl.TEXTURE_2D, 0, gl.LUMINANCE, data.texture.size, data.texture.size, 0, gl.LUMINANCE, gl.UNSIGNED_BYTE, bytesOf(data.texture.grey));
-      for (const p of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER]) gl.texParameteri(gl.TEXTURE_2D, p, gl.NEAREST);
-      for (const p of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T]) gl.texParameteri(gl.TEXTURE_2D, p, gl.CLAMP_TO_EDGE);
+      for (const t of data.textures) {   // the tone textures, nearest texels, as natively
+        const handle = gl.createTexture();
+        gl.bindTexture(gl.TEXTURE_2D, handle);
+        gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+        gl.texImage2D(gl.TEXTURE_2D, 0, gl.LUMINANCE, t.size, t.size, 0, gl.LUMINANCE, gl.UNSIGNED_BYTE, bytesOf(t.grey));
+        for (const p of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER]) gl.texParameteri(gl.TEXTURE_2D, p, gl.NEAREST);
+        for (const p of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T]) gl.texParameteri(gl.TEXTURE_2D, p, gl.CLAMP_TO_EDGE);
+        textures.push(handle);
+      }
       lineBuffer = gl.createBuffer();
       stats.mode = "webgl";
       controls();
