@@ -105,10 +105,12 @@ def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray, np.ndarray]:
     the face's from that one on).  ``static/figure.js`` decodes the same way."""
     tris = np.asarray(indices, dtype=np.int64).reshape(-1, 3).tolist()
     n = (max(max(t) for t in tris) + 1) if tris else 0
-    predict = np.full((n, 3), -1, dtype=np.int64)
+    predicted: dict[int, tuple[int, int, int]] = {}
     out = bytearray()
-    turns = np.zeros(len(tris), dtype=np.int64)
-    edge_at: dict[tuple[int, int], tuple[int, int]] = {}  # (x, y) -> (stamp, opposite)
+    turns = [0] * len(tris)
+    # (x, y) -> (stamp, opposite) of the recent edges only: older ones can never be named
+    edge_at: dict[tuple[int, int], tuple[int, int]] = {}
+    ring: list[tuple[int, int]] = [(-1, -1)] * EDGES
     vertex_at: dict[int, int] = {}
     edges = vertices = 0
     nxt = 0
@@ -155,7 +157,7 @@ def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray, np.ndarray]:
             if code == 15:
                 explicit(c, nxt)
             if was_next:
-                predict[c] = (a, b, opposite)
+                predicted[c] = (a, b, opposite)
             new_edges = ((b, c, a), (c, a, b))
         else:
             out.append(NO_EDGE)
@@ -166,9 +168,18 @@ def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray, np.ndarray]:
             a, b, c = t
             new_edges = ((a, b, c), (b, c, a), (c, a, b))
         for x, y, o in new_edges:
+            slot = edges % EDGES
+            gone = edge_at.get(ring[slot])
+            if gone is not None and gone[0] == edges - EDGES:  # not pushed again since
+                del edge_at[ring[slot]]
+            ring[slot] = (x, y)
             edge_at[(x, y)] = (edges, o)
             edges += 1
-    return bytes(out), predict, turns
+    predict = np.full((n, 3), -1, dtype=np.int64)
+    if predicted:
+        keys = np.fromiter(predicted.keys(), dtype=np.int64, count=len(predicted))
+        predict[keys] = np.array(list(predicted.values()), dtype=np.int64)
+    return bytes(out), predict, np.asarray(turns, dtype=np.int64)
 
 
 def predicted_residuals(codes: np.ndarray, predict: np.ndarray) -> np.ndarray:
