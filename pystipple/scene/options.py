@@ -84,6 +84,11 @@ class RenderOptions:
         ``"names"``, or ``"numbers"`` with a key.
     label_size : str, optional
         Label text size: ``"12"`` / ``"12px"`` or ``"8pt"`` (needs a print size).
+    spacing : tuple of 1 or 3 float, optional
+        Voxel size in mm for a segmentation whose file stores none (MRC), or the in-plane
+        grid spacing of an RT structure set read without its CT series.
+    series : str, optional
+        In a DICOM study folder, the SeriesInstanceUID of the RTSTRUCT or SEG to draw.
 
     Examples
     --------
