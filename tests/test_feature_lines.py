@@ -369,3 +369,19 @@ def test_crease_joints_are_each_crease_vertex_once():
     assert len(segments) == 12 * 4 and len(joints) == 8 + 12 * 3  # corners + inner edge points
     assert set(map(tuple, joints)) == set(map(tuple, segments.reshape(-1, 3)))
     assert len(fg.crease_joints(100.0)) == 0
+
+
+def test_neighbour_summer_matches_bincount_bit_for_bit():
+    # the sparse products must add each vertex's neighbours in the order bincount does
+    from pystipple.geometry.edges import Edges, neighbour_sum, neighbour_summer
+
+    rng = np.random.default_rng(3)
+    faces = rng.integers(0, 400, size=(1500, 3))
+    faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2])]
+    edges = Edges.of(faces, 410)  # ten vertices on no edge
+    i, j = edges.vertices[:, 0], edges.vertices[:, 1]
+    values = rng.normal(size=(410, 3)) * 10.0 ** rng.integers(-8, 8, size=(410, 1))
+    summed = neighbour_summer(i, j, 410)(values)
+    for k in range(3):
+        assert np.array_equal(summed[:, k], neighbour_sum(values[:, k], i, j, 410))
+    assert np.array_equal(neighbour_summer(i, j, 410)(values[:, 0]), summed[:, 0])

@@ -452,3 +452,12 @@ def test_occlusion_reads_the_same_bits_from_look_up_cells_as_from_whole_shifted_
     grid = ao.occupancy(shells.vertices, shells.faces, np.full(3, -1.2), 0.05, (49, 49, 49))
     assert np.array_equal(ao._filled(grid), ndimage.binary_fill_holes(grid))
     assert not ao._filled(np.zeros((4, 4, 4), bool)).any()
+
+
+def test_distinct_cells_is_unique_with_inverse():
+    from pystipple.geometry.occlusion import _distinct_cells
+
+    flat = np.random.default_rng(5).integers(0, 5000, size=20000) ** 2 // 5000
+    cells, which = _distinct_cells(flat, 5000)
+    want, inverse = np.unique(flat, return_inverse=True)
+    assert np.array_equal(cells, want) and np.array_equal(which, inverse)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .curvature import curvature_tensors, normal_curvature
-from .edges import Edges, neighbour_sum
+from .edges import Edges, neighbour_summer
 from .mesh import (coincident_vertices, column_bounds, face_cross, normal_agreement,
                    outward_faces, row_norms)
 
@@ -411,19 +411,16 @@ def smooth_normals(normals, edges, rounds):
     n = np.asarray(normals, dtype=np.float64)
     if rounds <= 0:
         return n
-    i, j = edges.vertices[:, 0], edges.vertices[:, 1]
-    count = len(n)
-    # a contiguous array per axis (the gathers read less memory); the same sums and
-    # divisions as on the (N, 3) array, value for value
-    cols = [np.ascontiguousarray(n[:, axis]) for axis in range(3)]
+    summed_over = neighbour_summer(edges.vertices[:, 0], edges.vertices[:, 1], len(n))
+    # the same sums and divisions as column by column, value for value
     for _ in range(rounds):
-        summed = [c + neighbour_sum(c, i, j, count) for c in cols]
-        x, y, z = summed
+        summed = n + summed_over(n)
+        x, y, z = summed[:, 0], summed[:, 1], summed[:, 2]
         length = np.sqrt(x * x + y * y + z * z)
         ok = length > 0
         safe = np.where(ok, length, 1.0)
-        cols = [np.where(ok, s / safe, c) for s, c in zip(summed, cols)]
-    return np.stack(cols, axis=1)
+        n = np.where(ok[:, None], summed / safe[:, None], n)
+    return n
 
 
 class FeatureGeometry:

@@ -262,17 +262,38 @@ def grid_occlusion(vertices, faces, normals, radius=None, directions=DIRECTIONS,
     for (level, distances), g in zip(plan, grids):
         look = np.floor(fine / 2 ** level + 1.5 * n).astype(np.int64)
         look = np.clip(look, 0, np.array(g.shape) - 1)
-        cells, which = np.unique(np.ravel_multi_index(look.T, g.shape), return_inverse=True)
+        cells, which = _distinct_cells(np.ravel_multi_index(look.T, g.shape), g.size)
         if GATHER_COST * len(cells) < g.size:
             per_cell = _seen_from(g, cells, dirs, distances)
         else:
             per_cell = _seen_whole(g, cells, dirs, distances)
-        hit |= np.packbits(per_cell, axis=1)[which.reshape(-1)]
-    cosine = np.maximum(n @ dirs.T, 0.0).astype(np.float32)
-    weight = cosine.sum(axis=1, dtype=np.float64)
-    hit = np.unpackbits(hit, axis=1, count=len(dirs)).astype(np.float32)
-    blocked = np.einsum("vd,vd->v", cosine, hit, dtype=np.float64)
-    return np.where(weight > 0, blocked / np.where(weight > 0, weight, 1.0), 0.0)
+        hit |= np.packbits(per_cell, axis=1)[which]
+    return _blocked_share(n, dirs, hit)
+
+
+def _distinct_cells(flat, size):
+    """``np.unique(flat, return_inverse=True)`` of cell indices below ``size``, by a mark per
+    cell of the grid (no sort of the vertices: the grid is small against them)."""
+    marked = np.zeros(size, dtype=bool)
+    marked[flat] = True
+    cells = np.flatnonzero(marked)
+    number = np.zeros(size, dtype=np.int64)
+    number[cells] = np.arange(len(cells))
+    return cells, number[flat]
+
+
+def _blocked_share(n, dirs, hit, chunk=16384):
+    """Per vertex, the cosine-weighted share of the directions whose bit is set in ``hit``;
+    a block of vertices at a time, so the (vertices, directions) terms stay in cache."""
+    out = np.zeros(len(n))
+    for start in range(0, len(n), chunk):
+        part = slice(start, start + chunk)
+        cosine = np.maximum(n[part] @ dirs.T, 0.0).astype(np.float32)
+        weight = cosine.sum(axis=1, dtype=np.float64)
+        bits = np.unpackbits(hit[part], axis=1, count=len(dirs)).astype(np.float32)
+        blocked = np.einsum("vd,vd->v", cosine, bits, dtype=np.float64)
+        out[part] = np.where(weight > 0, blocked / np.where(weight > 0, weight, 1.0), 0.0)
+    return out
 
 
 def ray_occlusion(vertices, faces, normals, radius=None, directions=256, which=None,
