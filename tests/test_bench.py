@@ -223,19 +223,42 @@ def test_time_to_picture_peers_and_report_on_a_tiny_phantom(tmp_path):
              **row}]
     summary = time_to_picture.summarise("tiny", rows)
     assert summary["cold_vs_surface_nets"] == 3.2 and summary["warm_vs_surface_nets"] == 0.8
+    assert summary["stages_vs_surface_nets"] == {"read": 0.2, "extract": 1.2, "prepare": 0.8,
+                                                 "draw": 0.4}
     # the older tree's renders: compared, not counted in this tree's peak
     assert summary["peak_mb"] == 100.0
     assert summary["before"] == {"cold_s": 20.0, "warm_s": 5.0, "cold_speedup": 2.5,
-                                 "warm_speedup": 2.5, "same_picture": True}
-    assert summary["goals_met"] == {"cold_vs_surface_nets": True, "warm_vs_surface_nets": True,
+                                 "warm_speedup": 2.5, "same_picture": True,
+                                 "cold_vs_surface_nets": 8.0,
+                                 "stages_vs_surface_nets": {"draw": 3.2}}
+    assert summary["goals_met"] == {"cold_vs_surface_nets": False, "warm_vs_surface_nets": True,
                                     "peak_mb": True}
     result = {"command": "x", "note": "test", "cases": {"tiny": rows}, "summary": [summary],
               "machine": {"cpu": "cpu", "cores": 2, "load_before": "0", "load_after": "0"}}
     time_to_picture.write_results(tmp_path, result)
     assert json.loads((tmp_path / "time_to_picture.json").read_text())["summary"] == [summary]
     text = (tmp_path / "time_to_picture.md").read_text()
-    assert "| render cold | 8.00 |  |" in text and "cold_vs_surface_nets 3.2 (goal <= 4: met)" in text
+    assert "| render cold | 8.00 |  |" in text and "cold_vs_surface_nets 3.2 (goal <= 2: missed)" in text
+    assert "| extract | 3.00 | 1.20 |" in text
     assert "pixels identical to the cold render's above" in text and "2.5 x" in text
     from PIL import Image
 
     assert Image.open(tmp_path / "time_to_picture.png").size[0] > 500
+
+
+def test_time_to_picture_takes_the_median_of_paired_turns():
+    from bench import time_to_picture
+
+    row = {"peak_pss_mb": 1.0, "peak_rss_mb": 1.0}
+    rows = []
+    # a loaded second turn slows both: the ratio of each turn is what counts
+    for turn, (cold, nets) in enumerate([(6.0, 2.0), (30.0, 10.0), (8.0, 2.0)]):
+        rows += [{"step": "render cold", "wall_s": cold, "run": turn, "cpu_s": cold, **row,
+                  "stages": {"extract": cold / 2, "wall": cold}},
+                 {"step": "surface-nets", "wall_s": nets, "run": turn, "cpu_s": nets, **row}]
+    summary = time_to_picture.summarise("turns", rows)
+    assert summary["cold_vs_surface_nets"] == 3.0
+    assert summary["cold_vs_surface_nets_runs"] == [3.0, 3.0, 4.0]
+    medians = {r["step"]: r for r in time_to_picture.median_rows(rows)}
+    assert medians["render cold"]["wall_s"] == 8.0 and medians["render cold"]["runs"] == 3
+    assert medians["render cold"]["stages"]["extract"] == 4.0
