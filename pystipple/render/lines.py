@@ -13,7 +13,7 @@ import dataclasses
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -24,7 +24,6 @@ from .projection import to_pixels
 
 if TYPE_CHECKING:
     from ..geometry.feature_lines import FeatureGeometry
-    from .actor import Actor
     from .camera import Camera
 
 KINDS = ("silhouette", "crease", "suggestive")
@@ -41,9 +40,34 @@ CHORD_PIXELS = 2.0
 
 @dataclass(frozen=True)
 class Lines:
-    """``silhouette``, ``crease_angle`` (degrees, None: no creases), ``suggestive``,
-    ``width`` in pixels, ``color`` (RGB in [0, 1]), ``min_length`` (pixels) and
-    ``through`` (show through translucent structures in front: focus outlines)."""
+    """Which feature lines a structure gets, and how they look (frozen).
+
+    Parameters
+    ----------
+    silhouette : bool, optional
+        Draw the interpolated contours; default True.
+    crease_angle : float, optional
+        Draw the edges sharper than this dihedral angle, in degrees in (0, 180); None: no
+        creases.
+    suggestive : bool, optional
+        Draw suggestive contours (the continuation of contours into folds).
+    width : float, optional
+        Line width in pixels, in (0, 32]; default 1.5.
+    color : tuple of 3 float, optional
+        RGB in [0, 1]; default black.
+    min_length : float, optional
+        View-dependent pieces shorter than this many pixels are dropped (noise).
+    through : bool, optional
+        Show through translucent structures in front (a focus's outline).
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> ps.Lines(crease_angle=45.0).kinds
+    ('silhouette', 'crease')
+    >>> ps.Lines.from_kinds(["suggestive"], width=2.0).width
+    2.0
+    """
 
     silhouette: bool = True
     crease_angle: float | None = None
@@ -209,7 +233,34 @@ def depth_bias(lines: Lines, camera: Camera, anchor: npt.ArrayLike, viewport_hei
             + math.sqrt(2.0 * radius_px * (lines.width + 1.0))) * per_pixel
 
 
-def line_bias(actor: Actor, camera: Camera, height: float, kind: str = "silhouette",
+class _WithLines(Protocol):
+    @property
+    def lines(self) -> Lines | None: ...
+
+
+class _Anchored(Protocol):
+    @property
+    def anchor(self) -> np.ndarray: ...
+
+
+class LinedActor(Protocol):
+    """What ``line_bias`` reads of an actor: a ``render.actor.Actor``, named by its shape
+    because ``actor`` imports this module (through ``property``)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def bounds(self) -> np.ndarray: ...
+
+    @property
+    def mapper(self) -> _Anchored: ...
+
+    @property  # last: below it, "property" would name this member
+    def property(self) -> _WithLines: ...
+
+
+def line_bias(actor: LinedActor, camera: Camera, height: float, kind: str = "silhouette",
               lines: Lines | None = None) -> float:
     """The depth pull of ``actor``'s lines of ``kind`` (``lines``: its Lines, by default
     those of its property).
