@@ -39,7 +39,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from bench.timing import cpu_model  # noqa: E402
+from bench.timing import cpu_model, write_json  # noqa: E402
 
 STAGES = ("read", "extract", "smooth", "prepare", "terms")
 
@@ -192,9 +192,7 @@ def run_case(case, work, runs, spacing=1.5):
 def write(out_dir, result):
     from pystipple.files.atomic import atomic_output
 
-    out_dir.mkdir(parents=True, exist_ok=True)
-    with atomic_output(out_dir / "cold_build.json") as tmp:
-        tmp.write_text(json.dumps(result, indent=1))
+    write_json(out_dir / "cold_build.json", result)
     lines = ["# The cold build stage by stage (issue 31)", "",
              f"CPU: {result['cpu']}, {result['cores']} cores; {result['note']} (load average "
              f"{result['load']}).  CPU seconds in one process, the build on one worker; "

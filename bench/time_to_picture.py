@@ -41,7 +41,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from bench.timing import cpu_model  # noqa: E402
+from bench.timing import cpu_model, write_json  # noqa: E402
 
 PEERS = ("surface-nets", "flying-edges", "ts-preview")
 # issue 31: cold <= 2 x surface nets, warm <= 1 x (issue 23 asked for 4 x cold)
@@ -307,9 +307,7 @@ def summarise(case, rows):
 def write_results(out_dir, result):
     from pystipple.files.atomic import atomic_output
 
-    out_dir.mkdir(parents=True, exist_ok=True)
-    with atomic_output(out_dir / "time_to_picture.json") as tmp:
-        tmp.write_text(json.dumps(result, indent=1))
+    write_json(out_dir / "time_to_picture.json", result)
     lines = ["# Time to the first picture (issues 23 and 31)", "",
              f"CPU: {result['machine']['cpu']}, {result['machine']['cores']} cores; load "
              f"average {result['machine']['load_before']} before, "

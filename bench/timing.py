@@ -108,3 +108,14 @@ def gl_strings():
 
     return {"gl_renderer": text(GL.GL_RENDERER), "gl_vendor": text(GL.GL_VENDOR),
             "gl_version": text(GL.GL_VERSION)}
+
+
+def write_json(path, result):
+    """``result`` as indented JSON at ``path`` (its folder made), written atomically."""
+    import json
+
+    from pystipple.files.atomic import atomic_output
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_output(path) as tmp:
+        tmp.write_text(json.dumps(result, indent=1))

@@ -262,3 +262,25 @@ def test_time_to_picture_takes_the_median_of_paired_turns():
     medians = {r["step"]: r for r in time_to_picture.median_rows(rows)}
     assert medians["render cold"]["wall_s"] == 8.0 and medians["render cold"]["runs"] == 3
     assert medians["render cold"]["stages"]["extract"] == 4.0
+
+
+def test_cold_build_stages_beside_surface_nets_on_a_tiny_phantom(tmp_path):
+    pytest.importorskip("vtkmodules")
+    from bench import cold_build
+
+    case = cold_build.run_case("phantom", tmp_path, runs=1, spacing=20.0)
+    med = case["median"]
+    assert set(med["stages"]) == set(cold_build.STAGES) and med["stages"]["extract"] > 0
+    # the stages are part of the whole build's CPU time
+    assert sum(med["stages"].values()) <= med["pystipple_cpu_s"] * 1.05
+    assert case["surface_nets_faces"] > 1000 and med["surface_nets_cpu_s"] > 0
+    rows = case["structures"]
+    assert rows and all(r["nets_faces"] > 0 for r in rows)
+    # surface nets' own smoothing keeps it within a couple of voxels of today's surfaces
+    assert 0.0 < min(r["hausdorff_voxels"] for r in rows) and \
+        max(r["hausdorff_voxels"] for r in rows) < 3.0
+    result = {"command": "x", "cpu": "cpu", "cores": 2, "note": "test", "runs": 1,
+              "cases": [case], "load": "0"}
+    cold_build.write(tmp_path / "out", result)
+    text = (tmp_path / "out" / "cold_build.md").read_text()
+    assert "| **whole build** |" in text and "surface nets, all labels, smoothed" in text
