@@ -368,10 +368,10 @@ def test_every_public_name_resolves():
         pystipple.NoSuchName
 
 
-def test_the_readme_layer_table_is_the_layer_order():
+def test_the_design_page_layer_table_is_the_layer_order():
     import re
 
-    text = (PACKAGE.parent / "README.md").read_text()
+    text = (PACKAGE.parent / "docs" / "design" / "index.md").read_text()
     section = text[text.index("| layer | stage | job |"):]
     section_rows = []
     for line in section.splitlines()[2:]:  # after the header and its rule
@@ -386,10 +386,10 @@ def test_the_readme_layer_table_is_the_layer_order():
     assert written == expected
 
 
-def test_the_readme_format_tables_are_the_registries():
+def test_the_command_line_guide_format_tables_are_the_registries():
     from pystipple.files.formats import INPUT_FORMATS, OUTPUT_FORMATS
 
-    text = (PACKAGE.parent / "README.md").read_text()
+    text = (PACKAGE.parent / "docs" / "guide" / "command-line.md").read_text()
 
     def table(header):
         lines = text[text.index(header):].splitlines()[2:]
@@ -409,7 +409,7 @@ def test_the_readme_format_tables_are_the_registries():
         for f in OUTPUT_FORMATS]
 
 
-def test_the_readme_pip_table_lists_each_extras_packages():
+def test_the_getting_started_pip_table_lists_each_extras_packages():
     import configparser
     import re
 
@@ -421,7 +421,7 @@ def test_the_readme_pip_table_lists_each_extras_packages():
                 for line in text.strip().splitlines() if line.strip()}
 
     extras = {name: names(value) for name, value in config["options.extras_require"].items()}
-    readme = (PACKAGE.parent / "README.md").read_text()
+    readme = (PACKAGE.parent / "docs" / "getting-started.md").read_text()
     rows = {}
     for line in readme[readme.index("| part | pip |"):].splitlines()[2:]:
         if not line.startswith("|"):
