@@ -5,6 +5,8 @@ segmentation; style, colour, texture, cube size and the camera's start are
 the same for all.
 """
 
+import argparse
+
 from ..files.formats import INPUT_FORMATS
 from ..render.platforms import PLATFORMS
 from ..render.styles import DEFAULT_DOT_SHAPE, DEFAULT_HIT, DOT_SHAPES, HITS, STYLES
@@ -31,6 +33,7 @@ def add_input_options(p, default_size, positional=True, sequence=False):
         p.add_argument("--example", metavar="NAME",
                        help="a scene that ships with pystipple instead of INPUT (liver, neck, "
                             "head, kidney; 'pystipple examples' lists them and their data)")
+    add_reading_options(p)
     p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[default_size],
                    metavar="PX", help=f"image size: one value for a square, or W H "
                                       f"(default {default_size})")
@@ -102,6 +105,21 @@ def add_input_options(p, default_size, positional=True, sequence=False):
     p.add_argument("--ortho", action="store_true", help="orthographic instead of perspective camera")
     p.add_argument("--platform", choices=PLATFORMS,
                    help="GL platform (default: $PYSTIPPLE_GL or osmesa)")
+    add_label_options(p)
+
+
+def add_label_options(p):
+    """--labels / --no-labels, --label-style and --label-size (render, animate, view)."""
+    g = p.add_argument_group("labels")
+    g.add_argument("--labels", action=argparse.BooleanOptionalAction, default=None,
+                   help="name each visible structure in the margin, with a leader line to a "
+                        "visible point on it (default: the scene's 'labels' key; off for a "
+                        "mesh). The canvas is widened where the margin is too narrow")
+    g.add_argument("--label-style", choices=("names", "numbers"), default="names",
+                   help="names (default), or numbers with a key, as atlases do")
+    g.add_argument("--label-size", metavar="SIZE", type=arguments.label_size,
+                   help="text size: pixels (12, 12px) or points on paper (8pt; with "
+                        "--print-size or --dpi). Default 12 px, or 8 pt at print size")
 
 
 def input_of(args):
@@ -120,6 +138,19 @@ def input_of(args):
         raise InputError("give INPUT (a mesh, scene or segmentation) or --example NAME",
                          "INPUT")
     return args.input
+
+
+def add_reading_options(p):
+    """--spacing and --series: how a segmentation input is read."""
+    p.add_argument("--spacing", "--resolution", nargs="+", type=arguments.positive_float,
+                   metavar="MM", help="voxel size in mm, one value or three, for a label map "
+                   "whose header stores none (MRC); for an RT structure set without its CT "
+                   "series, the in-plane grid spacing (default: the contour points' step, "
+                   "else 1 mm)")
+    p.add_argument("--series", metavar="UID",
+                   help="in a DICOM study folder, the SeriesInstanceUID of the RTSTRUCT or SEG "
+                        "to draw (default: the first RTSTRUCT, else the first SEG; the choice "
+                        "is printed)")
 
 
 def image_size(values):

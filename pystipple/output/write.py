@@ -10,34 +10,50 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from ..files.formats import FileFormat, output_format
 from ..render.gl.tiled import DEFAULT_TILE, render_tiled, tiled_bands
 from ..render.gl.window import OffscreenWindow
 from .images import check_image_output, write_image
+from .label_drawing import draw_labels, widen_image
+from .labels import PictureLabels, picture_labels, shifted_stipples
 from .print_size import PrintLayout, apply_dot_size
 
 if TYPE_CHECKING:
     from ..render.renderer import Renderer
 
-STILL_KINDS = ("streamed image", "image", "vector")
+STILL_KINDS = ("streamed image", "image", "vector", "page")
 
 
 def check_render_output(path: str | os.PathLike[str]) -> FileFormat:
     """The output format of ``path``, checked before any work: a writable place and a
     still-image or vector format this installation can write."""
+    fmt = output_format(path, STILL_KINDS)
+    if fmt.kind == "page":
+        from ..files.atomic import check_output_path
+
+        check_output_path(path)
+        return fmt
     check_image_output(path)
-    return output_format(path, STILL_KINDS)
+    return fmt
 
 
 def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: PrintLayout,
                    tile: int = DEFAULT_TILE, progress: bool = False,
                    metadata: dict[str, str] | None = None,
-                   platform: str | None = None) -> dict[str, Any]:
+                   platform: str | None = None, label_style: str = "names",
+                   label_size: str | None = None, keep_image: bool = False) -> dict[str, Any]:
     """Draw ``renderer`` at ``layout`` and write ``path``; returns what happened (seconds,
-    the GL renderer's name, and for vector files the dots, underlay and line paths)."""
+    the GL renderer's name, for vector files the dots, underlay and line paths, and with
+    ``renderer.labels`` the labels: placed once for the whole picture, the canvas widened
+    on both sides where a margin is too narrow).  With ``keep_image`` it also returns the
+    (H, W, 3) picture as ``image``: a raster file's pixels, or for a vector file or a page
+    the raster of the same view, drawn after the file."""
     fmt = check_render_output(path)
     out = Path(path)
     if layout.dot_px is not None:
@@ -45,20 +61,44 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
     width, height = layout.width, layout.height
     result: dict[str, Any] = {}
     start = time.perf_counter()
+    if fmt.kind == "page":  # the page draws its own frames; its rest picture is drawn here
+        facts = fmt.load()(out, renderer, width, height, platform=platform)
+        if keep_image:
+            facts["image"] = render_image(renderer, layout, tile, platform)
+        return {"seconds": time.perf_counter() - start, "gl_renderer": facts.pop("gl_renderer"),
+                **facts}
+    labels = picture_labels(renderer, width, height, label_style, label_size,
+                            layout.physical_mm, platform)
+    offset = labels.offset if labels else 0
+    physical = layout.physical_mm
+    if physical and offset:
+        physical = (physical[0] * (width + 2 * offset) / width, physical[1])
     with OffscreenWindow(1, 1, platform=platform) as window:  # tiles bring framebuffers
         if fmt.kind == "image":
-            write_image(out, render_tiled(window, renderer, width, height, tile))
+            image = render_tiled(window, renderer, width, height, tile)
+            if labels:
+                image = draw_labels(widen_image(image, offset, renderer.background),
+                                    labels.layout.labels, labels.font, labels.layout.key)
+            write_image(out, image)
         elif fmt.kind == "streamed image":
             text = dict(metadata or {})
-            if layout.physical_mm:
-                text["Print size"] = f"{layout.physical_mm[0]:.2f}x{layout.physical_mm[1]:.2f}mm"
-            fmt.load()(out, width, height,
-                       tiled_bands(window, renderer, width, height, tile, progress), text)
+            if physical:
+                text["Print size"] = f"{physical[0]:.2f}x{physical[1]:.2f}mm"
+            bands = tiled_bands(window, renderer, width, height, tile, progress)
+            if labels:
+                bands = labelled_bands(bands, labels, renderer.background)
+            kept: list[np.ndarray] = []
+            if keep_image:
+                bands = _keeping(bands, kept)
+            fmt.load()(out, width + 2 * offset, height, bands, text)
         else:
             from .vector import render_stipples
 
             stipples = render_stipples(window, renderer, width, height, tile, progress,
                                        metadata, layout.physical_mm)
+            if labels:
+                stipples = shifted_stipples(stipples, offset)
+                stipples.labels = labels
             fmt.load()(out, stipples)
             result = {"dots": stipples.dot_count, "underlay": stipples.underlay is not None,
                       "line_paths": sum(len(s) for s in stipples.lines),
@@ -66,7 +106,41 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
                                              2)}
         seconds = time.perf_counter() - start
         gl_renderer = window.context.renderer_name()
+        if keep_image:
+            if fmt.kind == "streamed image":
+                image = np.concatenate(kept, axis=0)
+            elif fmt.kind != "image":
+                image = render_tiled(window, renderer, width, height, tile)
+            result["image"] = image
+    if labels:
+        result["labels"] = labels.as_dict()
     return {"seconds": seconds, "gl_renderer": gl_renderer, **result}
+
+
+def render_image(renderer: Renderer, layout: PrintLayout, tile: int = DEFAULT_TILE,
+                 platform: str | None = None) -> np.ndarray:
+    """The (H, W, 3) uint8 picture of ``renderer`` at ``layout``, drawn in tiles as
+    ``render_to_file`` draws a raster file, kept in memory (labels are drawn for files)."""
+    if layout.dot_px is not None:
+        apply_dot_size(renderer, layout.dot_px)
+    with OffscreenWindow(1, 1, platform=platform) as window:
+        return render_tiled(window, renderer, layout.width, layout.height, tile)
+
+
+def _keeping(bands: Iterable[np.ndarray], kept: list[np.ndarray]) -> Iterator[np.ndarray]:
+    for band in bands:
+        kept.append(band.copy())  # a band buffer may be reused for the next band
+        yield band
+
+
+def labelled_bands(bands: Iterable[np.ndarray], labels: PictureLabels,
+                   background: Sequence[float]) -> Iterator[np.ndarray]:
+    """Bands of rows widened and labelled, each drawn alone (any size in bounded memory)."""
+    top = 0
+    for band in bands:
+        yield draw_labels(widen_image(band, labels.offset, background), labels.layout.labels,
+                          labels.font, labels.layout.key, top=top)
+        top += band.shape[0]
 
 
 def render_report(path: str | os.PathLike[str], width: int, height: int, renderer: Renderer,

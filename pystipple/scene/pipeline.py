@@ -31,36 +31,77 @@ def input_kind(path: str | os.PathLike[str]) -> str:
     from .starter import is_segmentation
 
     given = Path(path)
-    fmt = input_format(given, RENDERED_KINDS)
+    fmt = input_format(given, RENDERED_KINDS + ("volume",))
+    if fmt is not None and fmt.kind == "volume":
+        return "segmentation"  # a label map in a volume format (MRC), read as scene init does
     if fmt is None:
         if is_segmentation(given):
             return "segmentation"  # a folder: its reader says what is wrong with it
+        from ..volumes.dicom_study import undrawn_file_error
+
+        error = undrawn_file_error(given)  # a DICOM file of another kind, or a broken one
+        if error is not None:
+            raise error
         from ..files.formats import INPUT_FORMATS
 
-        known = ", ".join(s for f in INPUT_FORMATS if f.kind in RENDERED_KINDS
-                          for s in f.suffixes)
+        known = ", ".join(dict.fromkeys(s for f in INPUT_FORMATS if f.kind in RENDERED_KINDS
+                                        for s in f.suffixes))
         raise InputError(f"not a mesh, scene or segmentation ({known}, or a folder of masks)",
                          given)
     return fmt.kind
 
 
 def load_scene_input(path: str | os.PathLike[str], progress: bool = True,
-                     build_hidden: bool = False) -> Scene:
+                     build_hidden: bool = False, spacing: tuple[float, ...] | None = None,
+                     series: str | None = None) -> Scene:
     """The built scene of a scene file or of a segmentation (its starter scene); hidden
-    structures are built only with ``build_hidden`` (a viewer that can show them)."""
+    structures are built only with ``build_hidden`` (a viewer that can show them).
+    ``spacing`` and ``series`` say how a segmentation is read (a scene states them per
+    volume)."""
     from .build import build_scene
     from .loader import load_scene
     from .starter import default_scene
 
     given = Path(path)
-    scene = default_scene(given) if input_kind(given) == "segmentation" else load_scene(given)
+    if input_kind(given) == "segmentation":
+        scene = default_scene(given, spacing=spacing, series=series)
+    else:
+        if spacing is not None or series is not None:
+            raise InputError("--spacing and --series apply to a segmentation; a scene states "
+                             "them per volume", given)
+        scene = load_scene(given)
     return build_scene(scene, progress=progress, build_hidden=build_hidden)
 
 
 def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
                    options: RenderOptions | None = None) -> Renderer:
-    """A Renderer for ``source`` (a file path, a Mesh, or a built Scene) with ``options``
-    applied, the camera fitted, turned and zoomed, and tone precomputed."""
+    """A ``Renderer`` for an input with ``options`` applied, the camera fitted, turned and
+    zoomed, and tone precomputed: the one road from an input to a renderer (the command
+    line, batch, the viewer and ``pystipple.render`` take it).
+
+    Parameters
+    ----------
+    source : str, path, Mesh or Scene
+        A mesh file, a scene file or a segmentation (drawn with its starter scene), a
+        ``Mesh`` (one structure), or a built ``Scene``.
+    options : RenderOptions, optional
+        How to draw it; default ``RenderOptions()`` (the input's own settings).
+
+    Returns
+    -------
+    Renderer
+        One actor per drawn structure; draw it with an ``OffscreenWindow`` or
+        ``output.write.render_to_file``.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> import pystipple as ps
+    >>> ball = ps.as_mesh(trimesh.creation.icosphere(subdivisions=2), name="ball")
+    >>> renderer = ps.build_renderer(ball, ps.RenderOptions(style="shade", azimuth=30.0))
+    >>> [(a.name, a.property.style) for a in renderer.actors]
+    [('ball', 'shade')]
+    """
     from ..render.actor import Actor
     from ..render.property import Property
     from ..render.styles import DEFAULT_DOT_SHAPE, DEFAULT_HIT
@@ -77,7 +118,8 @@ def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
             if options.color is not None or options.opacity is not None:
                 raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
                                  "structure", path)
-            scene = load_scene_input(path, progress=options.progress)
+            scene = load_scene_input(path, progress=options.progress,
+                                     spacing=options.spacing, series=options.series)
     if scene is not None:
         from .to_renderer import scene_to_renderer
 
@@ -136,6 +178,8 @@ def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
     renderer.camera.azimuth(options.azimuth)
     renderer.camera.elevation(options.elevation)
     renderer.camera.zoom(options.zoom)
+    if options.labels is not None:
+        renderer.labels = options.labels
     return renderer
 
 
