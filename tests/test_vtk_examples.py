@@ -1,4 +1,4 @@
-"""The README's VTK and pyvista examples run, as a user would run them."""
+"""The VTK and pyvista examples of the docs (docs/examples) run, as a user would run them."""
 
 import subprocess
 import sys
