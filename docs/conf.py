@@ -46,7 +46,7 @@ html_theme = "alabaster"
 html_title = f"pystipple {release}"
 html_static_path = []
 html_theme_options = {"description": "frame-coherent stippling of medical surfaces, offscreen",
-                      "fixed_sidebar": True}
+                      "fixed_sidebar": True, "page_width": "1240px", "body_max_width": "none"}
 
 
 def _png_scraper(block, block_vars, gallery_conf):
