@@ -1,7 +1,8 @@
 """``pystipple view`` in a real browser: Debian's chromium driven by Playwright.
 
 One server for the module (a two-structure mesh scene, so it starts in
-seconds); the last test stops it with SIGTERM.
+seconds), drawing every frame itself (``--server-render``, the stream a page
+without WebGL gets); the last test stops it with SIGTERM.
 """
 
 import base64
@@ -35,7 +36,8 @@ def server(tmp_path_factory):
     log = open(folder / "stderr.txt", "w")
     proc = subprocess.Popen(
         [sys.executable, "-m", "pystipple", "view", str(scene), "--size", str(W), str(H),
-         "--port", "0", "--no-browser", "--no-progress", "--save", str(folder / "saved.toml")],
+         "--port", "0", "--no-browser", "--no-progress", "--save", str(folder / "saved.toml"),
+         "--server-render"],  # the frame stream (test_view_webgl.py: the page drawing)
         stdout=subprocess.PIPE, stderr=log, text=True, cwd=REPO,
         env=subprocess_env(PYSTIPPLE_CACHE=str(folder / "cache")))
     url = proc.stdout.readline().strip()

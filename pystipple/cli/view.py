@@ -15,7 +15,9 @@ merge with the zoom as in 'animate'. The side panel sets each structure's visibi
 style, opacity, lines and tone, and the dots' screen size. 'save' writes the view as a
 new scene file (--save, or NAME-view.toml beside the input; an existing file is never
 overwritten) that 'pystipple render SAVED --size W H' draws exactly as the view shows it
-at rest; PNG, SVG and PDF exports use render's code. Serves until Ctrl-C or SIGTERM."""
+at rest; PNG, SVG and PDF exports use render's code. The page draws the stipples itself
+with WebGL (the geometry is sent once) where the browser has it, and shows frames drawn
+here otherwise or with --server-render. Serves until Ctrl-C or SIGTERM."""
 
 
 def register(sub):
@@ -40,6 +42,9 @@ def register(sub):
                    help="draw moving frames without feature lines (the default: twice the frame "
                         "rate on the liver scene); still frames, saves and exports keep them; "
                         "--no-fast-drag draws the lines in every frame")
+    p.add_argument("--server-render", action="store_true",
+                   help="draw every frame here and stream it, as without WebGL (default: the "
+                        "browser draws with WebGL where it has it)")
     p.add_argument("--lod", type=arguments.lod, metavar="PX|off|auto",
                    help="levels of detail, as pystipple render --lod (default: auto while "
                         "the view moves, the full mesh when it rests, as render draws it; "
@@ -68,4 +73,5 @@ def run(args):
     return run_viewer(args.input, width, height, host=args.host, port=args.port, save=args.save,
                       open_browser=not args.no_browser, announce=lambda url: print(url, flush=True),
                       platform=args.platform, progress=not args.no_progress,
-                      lines_moving=not args.fast_drag, lod=args.lod)
+                      lines_moving=not args.fast_drag, lod=args.lod,
+                      server_render=args.server_render)

@@ -43,9 +43,11 @@ def _log_to_stderr():
 
 def run_viewer(input_path, width=512, height=512, host="127.0.0.1", port=0, save=None,
                open_browser=True, announce=print, platform=None, progress=True,
-               lines_moving=True, lod=None) -> int:
+               lines_moving=True, lod=None, server_render=False) -> int:
     """Serve the view of ``input_path`` until SIGINT or SIGTERM; ``announce(url)`` is called
-    first thing once the server listens.  Returns the exit status (0)."""
+    first thing once the server listens.  The page draws with WebGL where the browser has
+    it (the geometry is sent once) and shows frames drawn here otherwise, or always with
+    ``server_render``.  Returns the exit status (0)."""
     require("tornado", "pystipple view (the web server)")
     from .engine import ViewEngine, initial_state
     from .server import serve
@@ -57,6 +59,8 @@ def run_viewer(input_path, width=512, height=512, host="127.0.0.1", port=0, save
     engine = ViewEngine(source, width, height, platform=platform, lines_moving=lines_moving)
     engine.executor.submit(engine.open).result()
     state = initial_state(source)
+    browser = None if server_render else engine.executor.submit(engine.browser_data,
+                                                                 state).result()
     if host not in LOOPBACK:
         log.warning("listening on %s, not only this machine: anyone who can reach it and has "
                     "the link sees the data", host)
@@ -74,7 +78,7 @@ def run_viewer(input_path, width=512, height=512, host="127.0.0.1", port=0, save
         for sig in (signal.SIGINT, signal.SIGTERM):
             loop.add_signal_handler(sig, stop.set)
         session = await serve(engine, state, save_path, source.title, host=host, port=port,
-                              ready=ready, stop=stop)
+                              ready=ready, stop=stop, browser=browser)
         log.info("stopped (%d frames drawn, %d malformed messages dropped)", engine.frames,
                  session.malformed)
 

@@ -10,6 +10,10 @@ levels restart from the cube edge they have now (``start_cube_size``),
 which moves no dot, and the frame is drawn as ``pystipple render`` draws a
 PNG (``tiled_bands``).  The saved scene records those start edges, so
 ``pystipple render SAVED`` repeats the still frame pixel for pixel.
+
+A page that draws with WebGL gets the data of ``pystipple.web`` once
+(``browser_data``) and rebases its own levels at rest; it reports the edges
+it shows (``adopt_rest``), so save and export draw its picture at rest.
 """
 
 from __future__ import annotations
@@ -115,13 +119,17 @@ class ViewEngine:
             lines = base.lines or Lines(through=self.source.roles.get(actor.name) == "focus")
         else:
             lines = None
-        tone = (base.tone or Tone.of(True)) if row.tone else None
+        tone = self.tone_when_on(actor) if row.tone else None
         blend = base.blend if base.blend is not None or base.cube_size is not None else ZOOM_BLEND
         # The viewer's own LOD is for moving frames: a still frame is what render draws.
         lod = None if still and getattr(self.source, "moving_lod_only", False) else base.lod
         return base.replace(style=row.style, opacity=row.opacity, lines=lines, tone=tone,
                             texture_screen_size=texture_screen_size, blend=blend,
                             start_cube_size=self.starts.get(actor.name), lod=lod)
+
+    def tone_when_on(self, actor):
+        """The tone the panel's tone box gives ``actor``: its own, or every term's default."""
+        return self.base[actor.name].tone or Tone.of(True)
 
     def apply(self, state: ViewState, still=True):
         """Set camera, visibility and properties from ``state`` (no surface is rebuilt)."""
@@ -144,6 +152,39 @@ class ViewEngine:
                 levels = actor.levels(size)
                 if levels.base_size is not None and levels.fixed_cube_size is None:
                     self.starts[actor.name] = levels.cube_size
+
+    def adopt_rest(self, state: ViewState, cubes: dict):
+        """Take ``state`` at rest with the cube edges a browser's levels restarted from
+        (``cubes``: name -> edge), as ``rebase`` would have set them; nothing is drawn."""
+        self.apply(state)  # a new dot size clears the edges first
+        for actor in self.renderer.actors:
+            edge = cubes.get(actor.name)
+            if edge is not None and actor.visible and actor.property.cube_size is None:
+                self.starts[actor.name] = float(edge)
+        self.apply(state)
+        self.rest = state
+
+    def browser_data(self, state: ViewState):
+        """(the page's data without its geometry, the geometry's deflated bytes) of the
+        renderer as ``state`` sets it at rest: every structure, the hidden ones too."""
+        import base64
+
+        from ..web.scene_data import figure_data
+
+        self.apply(state)
+        tones = {a.name: self.tone_when_on(a) for a in self.renderer.actors}  # the box may
+        data = figure_data(self.renderer, self.width, self.height, tones=tones)  # turn it on
+        return data, base64.b64decode(data.pop("geometry"))
+
+    def browser_settings(self, state: ViewState) -> dict:
+        """Each structure's drawing settings for ``state`` (``web.scene_data``), and the
+        program sources they name: what a page that draws needs after a panel change."""
+        from ..web.scene_data import actor_settings
+
+        self.apply(state)
+        programs = {}
+        actors = [actor_settings(self.renderer, a, programs) for a in self.renderer.actors]
+        return {"actors": actors, "programs": programs}
 
     def draw(self, state: ViewState, still: bool):
         """(RGB image, milliseconds) of ``state``; a still frame rebases and draws as

@@ -7,7 +7,11 @@ drops.  No message names a file.
 Server to page: frames as single binary messages, a 4-byte big-endian
 header length, a JSON header (frame id, MIME type, still or moving, the
 newest input it shows) and the encoded image; and JSON text messages for
-the panel's state and the results of save.
+the panel's state and the results of save.  A page that draws with WebGL
+(``/ws?draw=browser``) gets no frames: it gets the camera of each input
+(``camera``) and each structure's drawing settings (``actors``), and says
+which cube edges it shows once at rest (``rest``), so that save and export
+draw what it shows.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ MAX_MESSAGE_BYTES = 64 * 1024
 MAX_DRAG_PIXELS = 100_000.0
 MAX_WHEEL = 100_000.0
 MAX_SEQ = 2 ** 53  # a JavaScript number's exact integers
+MAX_CUBE = 1e300    # a cube edge the page reports (finite, positive)
 
 
 class ProtocolError(ValueError):
@@ -83,6 +88,19 @@ def _seq(obj):
     return value
 
 
+def _cubes(obj):
+    """``cubes``: structure name -> the cube edge the page's levels have at rest."""
+    value = obj.get("cubes")
+    if not isinstance(value, dict) or len(value) > 10_000:
+        raise ProtocolError("'cubes' must be an object of structure names and cube edges")
+    out = {}
+    for name, size in value.items():
+        if len(name) > 1000:
+            raise ProtocolError("a structure name in 'cubes' is longer than 1000 characters")
+        out[name] = _number({"type": "rest", "size": size}, "size", 1e-300, MAX_CUBE)
+    return out
+
+
 # type -> the fields it carries, each read by a checker
 _FIELDS = {
     "ack": lambda o: {"frame": int(_number(o, "frame", 0, MAX_SEQ))},
@@ -102,11 +120,12 @@ _FIELDS = {
                                 ("tone", _boolean(o, "tone"))) if v is not None}},
     "texture": lambda o: {"size": _number(o, "size", 1.0, 4096.0)},
     "save": lambda o: {},
+    "rest": lambda o: {"version": int(_number(o, "version", 0, MAX_SEQ)), "cubes": _cubes(o)},
 }
 KNOWN_KEYS = {"ack": {"frame"}, "orbit": {"dx", "dy"}, "pan": {"dx", "dy"},
               "wheel": {"delta"}, "view": {"name"}, "end": set(),
               "structure": {"name", "visible", "style", "opacity", "lines", "tone"},
-              "texture": {"size"}, "save": set()}
+              "texture": {"size"}, "save": set(), "rest": {"version", "cubes"}}
 MOVING = ("orbit", "pan", "wheel")  # inputs drawn lossy until they stop
 
 

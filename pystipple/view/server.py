@@ -7,6 +7,11 @@ frames sent and not yet acknowledged (as jupyter_rfb does), and a client
 that is behind gets the newest frame when it acknowledges, so a slow or
 vanished client never queues work.  Scheduling runs on the event loop;
 drawing, saving and exporting are jobs on the engine's GL thread.
+
+A page that draws with WebGL (``/ws?draw=browser``) fetches the geometry
+once (``/geometry``) and gets no frames: each input is answered with the
+camera it leads to (``view``), and a panel change with each structure's
+drawing settings too, so the server's turntable stays the one definition.
 """
 
 from __future__ import annotations
@@ -17,26 +22,21 @@ import json
 import logging
 import secrets
 from dataclasses import replace
-from importlib import resources
 
 from ..errors import PystippleError
+from ..web.page import view_page
 from . import protocol
 from .protocol import ProtocolError
 
 MAX_IN_FLIGHT = 2
 STILL_DELAY_S = 0.15      # no input for this long: the still (lossless) frame
-STATIC = {"view.js": "application/javascript; charset=utf-8",
-          "view.css": "text/css; charset=utf-8"}
 log = logging.getLogger("pystipple.view")
 
 
-def static_text(name: str) -> str:
-    return resources.files("pystipple.view").joinpath("static", name).read_text(encoding="utf-8")
-
-
 class Client:
-    def __init__(self, handler):
+    def __init__(self, handler, draws=False):
         self.handler = handler
+        self.draws = draws       # the page draws with WebGL: views, never frames
         self.in_flight = set()   # ids of frames sent and not yet acknowledged
         self.pending = None      # the newest frame it could not take yet
 
@@ -44,8 +44,9 @@ class Client:
 class Session:
     """The shared view: its state, its clients and the frame schedule (event loop only)."""
 
-    def __init__(self, engine, state, save_path, title):
+    def __init__(self, engine, state, save_path, title, browser=None):
         self.engine = engine
+        self.browser = browser      # (page data, geometry bytes), or None: frames only
         self.state = state
         self.save_path = save_path
         self.title = title
@@ -83,6 +84,10 @@ class Session:
         if m.type == "end":
             self._still_now()
             return
+        if m.type == "rest":
+            if m["version"] == self.version:  # the page rests on the view as it is now
+                self._on_gl(self.engine.adopt_rest, self.state, m["cubes"])
+            return
         state, cam = self.state, self.state.camera
         height = self.engine.height
         if m.type == "orbit":
@@ -102,9 +107,12 @@ class Session:
         if m.type in protocol.MOVING:
             self.want_still = False
             self._restart_still_timer()
+            self.send_view(still=False)
         else:
-            self._still_now()
+            self._still_now(views=m.type == "view")
             self.broadcast_text({"type": "state", **self.state.describe()})
+            if m.type != "view":  # drawing settings changed: new ones, then the still view
+                asyncio.ensure_future(self._send_settings(self.state, self.version))
         self.schedule()
 
     def _restart_still_timer(self):
@@ -112,12 +120,55 @@ class Session:
             self.still_timer.cancel()
         self.still_timer = asyncio.get_running_loop().call_later(STILL_DELAY_S, self._still_now)
 
-    def _still_now(self):
+    def _still_now(self, views=True):
         if self.still_timer is not None:
             self.still_timer.cancel()
             self.still_timer = None
         self.want_still = True
+        if views:
+            self.send_view(still=True)
         self.schedule()
+
+    # -- pages that draw with WebGL ------------------------------------------------
+    def _on_gl(self, fn, *args):
+        """Run ``fn`` on the GL thread, in order with draws, saves and exports."""
+        future = self.engine.executor.submit(fn, *args)
+        future.add_done_callback(
+            lambda f: f.exception() and log.error("%s failed: %s", fn.__name__, f.exception()))
+
+    def view_message(self, still, actors=None) -> str:
+        """The camera of the view now, as the page's data holds a camera."""
+        from ..web.scene_data import camera_data
+
+        message = {"type": "view", "version": self.version, "still": still,
+                   "input": self.state.input_seq,
+                   "camera": camera_data(self.state.camera.camera(),
+                                         self.engine.renderer.auto_clipping)}
+        if actors is not None:
+            message.update(actors)
+        return json.dumps(message)
+
+    def send_view(self, still, actors=None, clients=None):
+        drawing = [c for c in (clients or self.clients) if c.draws]
+        if drawing:
+            text = self.view_message(still, actors)
+            for client in drawing:
+                self._send(client, text)
+
+    async def _send_settings(self, state, version, clients=None):
+        """Each structure's drawing settings for ``state`` (worked out on the GL thread,
+        which owns the actors), then the still view, to the pages that draw."""
+        if not any(c.draws for c in (clients or self.clients)):
+            return
+        loop = asyncio.get_running_loop()
+        try:
+            actors = await loop.run_in_executor(self.engine.executor,
+                                                self.engine.browser_settings, state)
+        except Exception as exc:  # reported; the server goes on
+            log.error("drawing settings failed: %s", exc)
+            return
+        if version == self.version:  # else a newer change sends its own
+            self.send_view(True, actors, clients)
 
     # -- frames --------------------------------------------------------------------
     def schedule(self):
@@ -126,7 +177,8 @@ class Session:
         if self.rendering or self.closing:
             return
         needed = self.drawn[0] != self.version or (self.want_still and not self.drawn[1])
-        if not needed or not any(len(c.in_flight) < MAX_IN_FLIGHT for c in self.clients):
+        if not needed or not any(len(c.in_flight) < MAX_IN_FLIGHT
+                                 for c in self.clients if not c.draws):
             return
         self.rendering = True
         asyncio.ensure_future(self._draw(self.state, self.version, self.want_still))
@@ -149,6 +201,8 @@ class Session:
     def broadcast(self, frame):
         self.newest = frame
         for client in list(self.clients):
+            if client.draws:
+                continue
             if len(client.in_flight) < MAX_IN_FLIGHT:
                 self._send_frame(client, frame)
             else:
@@ -179,8 +233,10 @@ class Session:
         self._send(client, json.dumps({"type": "hello", "title": self.title,
                                        "width": self.engine.width, "height": self.engine.height,
                                        "save": self.save_path.name,
-                                       **self.state.describe()}))
-        if self.newest is not None:
+                                       "draws": client.draws, **self.state.describe()}))
+        if client.draws:
+            asyncio.ensure_future(self._send_settings(self.state, self.version, [client]))
+        elif self.newest is not None:
             self._send_frame(client, self.newest)
         self.schedule()
 
@@ -202,6 +258,8 @@ class Session:
             if self.version == version:
                 self.drawn = (version, True)
             self.broadcast(frame)
+            if any(c.draws for c in self.clients):  # the saved still, as a view too
+                self.send_view(True)
         log.info("saved %s", written)
         self.broadcast_text({"type": "saved", "name": written.name})
 
@@ -232,23 +290,14 @@ def _handlers(session, token):
             self.set_header("X-Content-Type-Options", "nosniff")
             self.set_header("Referrer-Policy", "no-referrer")
 
-    class Page(TokenChecked, tornado.web.RequestHandler):
-        def get(self):
-            html = static_text("index.html")
-            config = {"token": token, "width": session.engine.width,
-                      "height": session.engine.height, "title": session.title}
-            html = html.replace("{{TITLE}}", _html_escape(session.title))
-            html = html.replace("{{CONFIG}}", json.dumps(config).replace("<", "\\u003c"))
-            html = html.replace("{{TOKEN}}", token)
-            self.set_header("Content-Type", "text/html; charset=utf-8")
-            self.write(html)
+    page = view_page(None if session.browser is None else session.browser[0],
+                     {"token": token, "width": session.engine.width,
+                      "height": session.engine.height, "title": session.title})
 
-    class Static(TokenChecked, tornado.web.RequestHandler):
-        def get(self, name):
-            if name not in STATIC:
-                raise tornado.web.HTTPError(404)
-            self.set_header("Content-Type", STATIC[name])
-            self.write(static_text(name))
+    class Page(TokenChecked, tornado.web.RequestHandler):
+        def get(self):  # the figure page of pystipple.web, with the viewer's script
+            self.set_header("Content-Type", "text/html; charset=utf-8")
+            self.write(page)
 
     class Export(TokenChecked, tornado.web.RequestHandler):
         async def get(self, fmt):
@@ -264,9 +313,19 @@ def _handlers(session, token):
             self.set_header("Content-Disposition", f'attachment; filename="{name}"')
             self.write(data)
 
+    class Geometry(TokenChecked, tornado.web.RequestHandler):
+        def get(self):
+            if session.browser is None:  # --server-render: the page draws nothing itself
+                raise tornado.web.HTTPError(404)
+            self.set_header("Content-Type", "application/octet-stream")
+            self.write(session.browser[1])
+
     class Frames(TokenChecked, tornado.websocket.WebSocketHandler):
         def open(self):
-            self.client = Client(self)
+            draws = self.get_query_argument("draw", "server") == "browser"
+            if draws and session.browser is None:
+                draws = False  # --server-render: frames for every page
+            self.client = Client(self, draws=draws)
             session.join(self.client)
 
         def on_message(self, message):
@@ -281,18 +340,12 @@ def _handlers(session, token):
         def get(self, *args):
             raise tornado.web.HTTPError(404)
 
-    return [(r"/", Page), (r"/static/([a-z.]+)", Static), (r"/export/(png|svg|pdf)", Export),
-            (r"/ws", Frames), (r"/(.*)", Missing)]
-
-
-def _html_escape(text):
-    import html
-
-    return html.escape(str(text))
+    return [(r"/", Page), (r"/export/(png|svg|pdf)", Export),
+            (r"/geometry", Geometry), (r"/ws", Frames), (r"/(.*)", Missing)]
 
 
 async def serve(engine, state, save_path, title, host="127.0.0.1", port=0, token=None,
-                ready=None, stop=None):
+                ready=None, stop=None, browser=None):
     """Serve until ``stop`` (an asyncio.Event) is set; ``ready(url)`` is called once listening.
 
     Returns the session (for its counters) after every client is closed.
@@ -302,7 +355,7 @@ async def serve(engine, state, save_path, title, host="127.0.0.1", port=0, token
     import tornado.web
 
     token = token or secrets.token_urlsafe(32)
-    session = Session(engine, state, save_path, title)
+    session = Session(engine, state, save_path, title, browser)
     app = tornado.web.Application(_handlers(session, token), websocket_max_message_size=
                                   protocol.MAX_MESSAGE_BYTES, websocket_ping_interval=10,
                                   xsrf_cookies=False, compress_response=False)

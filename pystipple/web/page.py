@@ -28,6 +28,15 @@ STATIC = "static"
 DECODERS: tuple[tuple[str, str], ...] = ()
 
 
+# The figure file reaches nothing outside itself.  pystipple view's page may also talk to
+# the server that sent it, and allows eval for the browser drivers its tests and benchmark
+# use (Playwright's predicates); neither page evaluates anything of its data.
+FIGURE_POLICY = ("default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; "
+                 "img-src data: blob:; connect-src data:")
+VIEW_POLICY = ("default-src 'none'; script-src 'unsafe-inline' 'unsafe-eval'; "
+               "style-src 'unsafe-inline'; img-src data: blob:; connect-src 'self'")
+
+
 @lru_cache(maxsize=None)
 def asset(name: str) -> str:
     """A file of ``pystipple/web/static`` (package data)."""
@@ -49,14 +58,22 @@ def png_base64(image: np.ndarray) -> str:
     return base64.b64encode(out.getvalue()).decode("ascii")
 
 
-def figure_html(data: dict[str, Any], rest_png: str, live: bool = False) -> str:
-    """The page for ``figure_data`` ``data`` with ``rest_png`` (base64) as its fallback."""
+def figure_html(data: dict[str, Any], rest_png: str, live: dict[str, Any] | None = None
+                ) -> str:
+    """The page for ``figure_data`` ``data`` with ``rest_png`` (base64) as its fallback.
+
+    ``live``: ``pystipple view``'s page instead (see ``view_page``): ``live.js`` joins the
+    script and the page may connect to the server that sent it, nowhere else."""
     script = asset("figure.js")
+    if live is not None:
+        script = asset("live.js") + "\n" + script  # live.js first: figure.js calls it
+        data = {**data, "live": live}
     for name in ("</script", "<!--"):  # the script is ours, but keep the rule checked
         if name in script.lower():
-            raise ValueError(f"figure.js holds {name!r}, which would end its <script>")
+            raise ValueError(f"the page's script holds {name!r}, which would end its <script>")
     page = asset("figure.html")
     parts = {
+        "{{CSP}}": FIGURE_POLICY if live is None else VIEW_POLICY,
         "{{TITLE}}": html.escape(str(data.get("title") or "pystipple figure")),
         "{{STYLE}}": asset("figure.css"),
         "{{DATA}}": json_for_script(data),
@@ -98,3 +115,22 @@ def figure_page(renderer: Renderer, width: int, height: int, rest: np.ndarray,
     size = len(page.encode("utf-8"))
     return page, {"faces": faces, "geometry_bytes": len(data["geometry"]), "bytes": size,
                   "bytes_per_triangle": round(size / max(faces, 1), 3)}
+
+
+def view_page(data: dict[str, Any] | None, live: dict[str, Any]) -> str:
+    """``pystipple view``'s page: the figure page, drawing ``data`` (``figure_data`` less its
+    geometry, which the page fetches once from the server) with WebGL, or, where ``data``
+    is None or WebGL is missing, showing the frames the server streams.
+
+    ``live`` holds the server's session: ``token``, ``width``, ``height`` and ``title``.
+
+    Examples
+    --------
+    >>> page = view_page(None, {"token": "t", "width": 64, "height": 48, "title": "a <b>"})
+    >>> "a &lt;b&gt;" in page and "connect-src 'self'" in page
+    True
+    """
+    if data is None:  # frames only: the page learns its size and title from ``live``
+        data = {"format": 1, "title": live.get("title", ""), "width": int(live["width"]),
+                "height": int(live["height"])}
+    return figure_html(data, "", live=dict(live))

@@ -26,7 +26,9 @@ from .geometry import Packer, pack_mapper
 
 if TYPE_CHECKING:
     from ..render.actor import Actor
+    from ..render.camera import Camera
     from ..render.renderer import Renderer
+    from ..render.tone import Tone
 
 # Normals the page makes from the triangles must match the native ones this closely
 # (cosine); otherwise they are sent.
@@ -37,12 +39,12 @@ def _floats(values: Any) -> list[float]:
     return [float(v) for v in np.asarray(values, dtype=np.float64).reshape(-1)]
 
 
-def camera_data(renderer: Renderer) -> dict[str, Any]:
-    cam = renderer.camera
+def camera_data(cam: Camera, auto_clipping: bool) -> dict[str, Any]:
+    """A Camera as the page holds it (``pystipple view`` sends one per input)."""
     return {"position": _floats(cam.position), "focal_point": _floats(cam.focal_point),
             "view_up": _floats(cam.view_up), "view_angle": cam.view_angle,
             "orthographic": cam.orthographic, "parallel_scale": cam.parallel_scale,
-            "near": cam.near, "far": cam.far, "auto_clipping": renderer.auto_clipping}
+            "near": cam.near, "far": cam.far, "auto_clipping": auto_clipping}
 
 
 def _page_normals(local: np.ndarray, indices: np.ndarray) -> np.ndarray:
@@ -86,17 +88,31 @@ def _programs(renderer: Renderer, actor: Actor, table: dict[str, dict[str, str]]
 
 
 def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
-               programs: dict[str, dict[str, str]]) -> dict[str, Any]:
-    prop = actor.property
+               programs: dict[str, dict[str, str]], tone: Tone | None = None
+               ) -> dict[str, Any]:
+    """``actor_settings`` and the packed geometry, with the tone attribute of ``tone``
+    (default: the actor's own tone, where it uses the shape terms)."""
     mapper = actor.mapper
-    texture = prop.texture or renderer.texture
     local = mapper.mesh.vertices[mapper.vertex_order] - mapper.anchor
     native = np.asarray(mapper.vertex_data[:, 3:], dtype=np.float64)
     made = _page_normals(local, mapper.index_data)
     agree = np.einsum("ij,ij->i", native, made)
     send_normals = len(agree) > 0 and float(agree.min()) < NORMAL_AGREEMENT
-    tone = prop.tone
+    tone = actor.property.tone if tone is None else tone
     shape = mapper.tone_shape(tone) if tone is not None and tone.uses_shape else None
+    return {**actor_settings(renderer, actor, programs),
+            "geometry": pack_mapper(packer, local, mapper.index_data,
+                                    native if send_normals else None, shape)}
+
+
+def actor_settings(renderer: Renderer, actor: Actor, programs: dict[str, dict[str, str]]
+                   ) -> dict[str, Any]:
+    """How the page draws ``actor`` (all but its geometry); the program sources it needs
+    are added to ``programs``.  ``pystipple view`` sends these anew on a panel change."""
+    prop = actor.property
+    mapper = actor.mapper
+    texture = prop.texture or renderer.texture
+    tone = prop.tone
     material = prop.material
     lines = prop.lines
     bounds = mapper.bounds
@@ -113,25 +129,27 @@ def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
                        "fixed": prop.cube_size is not None},
         "texture_size": texture.size,
         "levels": _levels(actor, texture.size),
-        "tone": None if tone is None else {"depth": tone.depth, "shape": shape is not None},
+        "tone": None if tone is None else {"depth": tone.depth, "shape": tone.uses_shape},
         "lines": None if lines is None else {
             "silhouette": lines.silhouette, "crease_angle": lines.crease_angle,
             "width": lines.width, "color": _floats(lines.color), "through": lines.through,
             "min_length": lines.min_length,
             "radius": 0.5 * float(np.linalg.norm(bounds[1] - bounds[0]))},
         "programs": _programs(renderer, actor, programs),
-        "geometry": pack_mapper(packer, local, mapper.index_data,
-                                native if send_normals else None, shape),
     }
 
 
 def figure_data(renderer: Renderer, width: int, height: int,
-                labels: list[dict[str, Any]] | None = None) -> dict[str, Any]:
-    """The page's data for ``renderer`` at ``width`` x ``height`` (its camera as it is now)."""
+                labels: list[dict[str, Any]] | None = None,
+                tones: dict[str, Tone] | None = None) -> dict[str, Any]:
+    """The page's data for ``renderer`` at ``width`` x ``height`` (its camera as it is now);
+    ``tones`` (name -> Tone) sends an actor's tone attribute for that tone rather than its
+    own (``pystipple view``, whose panel turns tone on and off)."""
     textures = {}
     programs: dict[str, dict[str, str]] = {}
     packer = Packer()
-    actors = [actor_data(renderer, a, packer, programs) for a in renderer.actors]
+    actors = [actor_data(renderer, a, packer, programs, (tones or {}).get(a.name))
+              for a in renderer.actors]
     for a in renderer.actors:
         t = a.property.texture or renderer.texture
         textures[t.size] = t
@@ -140,7 +158,7 @@ def figure_data(renderer: Renderer, width: int, height: int,
     texture = next(iter(textures.values()))
     return {
         "format": 1, "title": renderer.title, "width": int(width), "height": int(height),
-        "background": _floats(renderer.background), "camera": camera_data(renderer),
+        "background": _floats(renderer.background), "camera": camera_data(renderer.camera, renderer.auto_clipping),
         "light": _floats(renderer.light.unit_direction()),
         "views": {name: {"direction": list(d), "view_up": list(u)}
                   for name, (d, u) in VIEWS.items()},

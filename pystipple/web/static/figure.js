@@ -17,6 +17,10 @@
   let canvas = document.getElementById("view");
   sizeCanvas(canvas);
   document.getElementById("title").textContent = data.title || "";
+  // pystipple view's page: live.js (loaded first) talks to the server that sent it.
+  // Without data to draw (view --server-render) the page shows the server's frames.
+  const live = data.live ? window.pystippleLive : null;
+  if (live && !data.actors) { live.fallback("drawn by the server (--server-render)", canvas); return; }
 
   function sizeCanvas(c) {
     c.width = W; c.height = H;
@@ -172,8 +176,9 @@
     for (let k = 0; k < text.length; k++) out[k] = text.charCodeAt(k);
     return out;
   }
-  async function inflate(b64) {
-    const stream = new Blob([bytesOf(b64)]).stream().pipeThrough(new DecompressionStream("deflate-raw"));
+  async function inflate(b64) { return inflateBytes(bytesOf(b64)); }
+  async function inflateBytes(bytes) {
+    const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate-raw"));
     return new Uint8Array(await new Response(stream).arrayBuffer());
   }
   const EDGES = 16, VERTICES = 16, NO_EDGE = 0xFF;
@@ -612,6 +617,7 @@
     sizeCanvas(fresh);
     canvas.replaceWith(fresh);
     canvas = fresh;
+    if (live) { status(reason); return live.fallback(reason, canvas); }   // the frame stream
     const image = new Image();
     image.onload = () => { canvas.getContext("2d").drawImage(image, 0, 0); stats.restShown = true; };
     image.src = "data:image/png;base64," + rest.png;
@@ -706,7 +712,7 @@
   async function start() {
     for (const a of data.actors) actors.push({data: a, visible: a.visible, opacity: a.opacity, anchor: a.anchor,
                                               levels: new CubeLevels(a.levels)});
-    buildPanel();
+    if (!live) buildPanel();
     if (typeof DecompressionStream === "undefined") return fallback("this browser cannot inflate the geometry (no DecompressionStream); showing the picture at rest");
     gl = canvas.getContext("webgl", {antialias: false, preserveDrawingBuffer: true, alpha: false, premultipliedAlpha: false});
     if (!gl) return fallback("WebGL is not available here; showing the picture at rest");
@@ -714,7 +720,7 @@
     const big = data.actors.some((a) => a.geometry.vertices > 65535);
     if (big && !gl.getExtension("OES_element_index_uint")) return fallback("WebGL here lacks 32-bit indices; showing the picture at rest");
     try {
-      const all = await inflate(data.geometry);
+      const all = live ? await inflateBytes(await live.geometry()) : await inflate(data.geometry);
       actors.forEach((a) => { a.mesh = decodeActor(all, a.data.geometry); upload(a.mesh, a); });
       texture = gl.createTexture();
       gl.bindTexture(gl.TEXTURE_2D, texture);
@@ -724,11 +730,43 @@
       for (const p of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T]) gl.texParameteri(gl.TEXTURE_2D, p, gl.CLAMP_TO_EDGE);
       lineBuffer = gl.createBuffer();
       stats.mode = "webgl";
-      controls();
+      if (live) live.ready(liveApi); else controls();
       drawFrame();
       status("drawn in this browser with WebGL");
     } catch (e) { fail(e); }
   }
+  // pystipple view (live.js): the camera and drawing settings the server sends, and the
+  // rest, where each structure's levels restart from the edge they have (the server's
+  // rebase, render/cube_size.py start_cube_size), so a saved view renders as shown.
+  const sameLevels = (p, q) => Object.keys(p).every((k) => p[k] === q[k]);
+  const liveApi = {
+    setCamera(c) { Object.assign(cam, c); redraw(); },
+    setActors(list, sources) {
+      Object.assign(data.programs, sources);
+      list.forEach((s, k) => {
+        const a = actors[k];
+        if (!sameLevels(s.levels, a.levelsFrom || a.data.levels)) { a.levels = new CubeLevels(s.levels); a.levelsFrom = s.levels; }
+        if (JSON.stringify(s.lines) !== JSON.stringify(a.data.lines)) a.creases = null;
+        a.data = Object.assign({}, s, {geometry: a.data.geometry});
+        a.visible = s.visible; a.opacity = s.opacity;
+      });
+      redraw();
+    },
+    rest() {
+      const cubes = {};
+      for (const a of actors) {
+        if (!a.visible || a.data.levels.fixed_cube_size !== null || a.levels.base === null) continue;
+        const from = Object.assign({}, a.data.levels, {start_cube_size: a.levels.size});
+        a.levels = new CubeLevels(from);
+        a.levelsFrom = from;
+        cubes[a.data.name] = from.start_cube_size;
+      }
+      drawFrame();
+      gl.finish();
+      return cubes;
+    },
+    canvas: () => canvas,
+  };
   // The shader compile check of tests: every program of a list, compiled and linked.
   stats.compileAll = (list) => list.map((p) => { try { programs.delete(p.name); compile(p.name, p); return null; } catch (e) { return String(e.message); } });
   start();
