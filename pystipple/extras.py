@@ -31,6 +31,7 @@ MODULES = {
     "distributed": ("distributed", "cluster"),
     "tornado": ("tornado", "view"),
     "jupyter_rfb": ("jupyter_rfb", "notebook"),
+    "IPython": ("ipython", "notebook"),  # jupyter_rfb's widgets bring it
 }
 # pymeshlab's wheel links these system libraries (Debian 12 package names).
 PYMESHLAB_DEBIAN = "libgl1 libopengl0 libfontconfig1"

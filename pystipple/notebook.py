@@ -1,4 +1,10 @@
-"""``pystipple.notebook.view(scene_or_mesh)``: the viewer's engine as a Jupyter widget.
+"""``pystipple.notebook``: the self-contained figure (``figure``) and the live widget (``view``).
+
+``figure(x)`` is the page ``pystipple render x -o figure.html`` writes, shown in an
+iframe's ``srcdoc``: the whole page (script, shaders, geometry, rest picture) sits in
+the notebook's output, so a saved notebook turns in the browser without a kernel.
+
+``view(scene_or_mesh)``: the viewer's engine as a Jupyter widget.
 
 The widget is a ``jupyter_rfb.RemoteFrameBuffer`` (the ``notebook`` extra):
 its frame feedback keeps at most two frames in flight, moving frames go as
@@ -39,6 +45,75 @@ def _source(scene_or_mesh):
     renderer = build_renderer(mesh)
     return ViewSource(Path(mesh.name or "mesh"), "mesh", renderer, None,
                       {a.name: "context" for a in renderer.actors})
+
+
+# Room beside and below the picture for the figure's side panel (figure.css).
+PANEL_WIDTH_PX = 470
+MIN_FRAME_HEIGHT_PX = 480
+
+
+def _renderer(x):
+    """The Renderer ``pystipple render`` draws for a path, a Scene, a Renderer or a mesh."""
+    from .geometry.mesh_files import as_mesh
+    from .render.renderer import Renderer
+    from .scene.model import Scene
+    from .view.source import build_renderer
+
+    if isinstance(x, Renderer):
+        return x
+    if isinstance(x, (str, Path)):
+        return build_renderer(x)
+    if isinstance(x, Scene):
+        from .scene import build_scene
+
+        return build_renderer(x if x.built else build_scene(x, progress=False))
+    return build_renderer(as_mesh(x))
+
+
+def figure_iframe(page: str, width: int, height: int) -> str:
+    """``page`` (a whole HTML document) as an ``<iframe srcdoc>``: scripts run inside it,
+    in a sandbox of its own (no access to the notebook), and nothing is fetched."""
+    import html
+
+    return (f'<div class="pystipple-figure"><iframe srcdoc="{html.escape(page, quote=True)}" '
+            f'width="{int(width) + PANEL_WIDTH_PX}" '
+            f'height="{max(int(height) + 40, MIN_FRAME_HEIGHT_PX)}" '
+            f'sandbox="allow-scripts allow-downloads" style="border: 0" '
+            f'title="pystipple figure"></iframe></div>')
+
+
+def figure(x, size=(512, 512), platform=None):
+    """The interactive figure of ``x``, for a notebook to display.
+
+    Parameters
+    ----------
+    x : str, Path, Scene, Renderer or mesh
+        What ``pystipple render`` takes (a mesh, scene or segmentation file), a Scene,
+        a Renderer as it is, or a mesh (pystipple, trimesh, VTK or pyvista).
+    size : int or (int, int)
+        The picture's width and height in pixels.
+    platform : str, optional
+        The GL platform that draws the rest picture (``osmesa`` or ``egl``).
+
+    Returns
+    -------
+    IPython.display.HTML
+        An iframe whose ``srcdoc`` is the whole self-contained page: in a saved notebook
+        viewed without a kernel it still turns (where the viewer runs its outputs'
+        scripts: Jupyter for a trusted notebook, nbviewer, a notebook exported to HTML).
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from pystipple.notebook import figure
+    >>> figure(trimesh.creation.icosphere(), size=256)  # doctest: +SKIP
+    """
+    display = require("IPython", "pystipple.notebook.figure (IPython's display)")
+    from .output.html import figure_text
+
+    width, height = (size, size) if isinstance(size, int) else size
+    page, _ = figure_text(_renderer(x), int(width), int(height), platform)
+    return display.display.HTML(figure_iframe(page, width, height))
 
 
 def view(scene_or_mesh, size=(512, 512), platform=None, fast_drag=True):

@@ -34,6 +34,25 @@ def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, h
     >>> write_figure("box.html", r, 128, 128)["faces"]  # doctest: +SKIP
     12
     """
+    page, facts = figure_text(renderer, width, height, platform)
+    with atomic_output(Path(path)) as tmp:
+        Path(tmp).write_text(page, encoding="utf-8")
+    return facts
+
+
+def figure_text(renderer: Renderer, width: int, height: int, platform: str | None = None
+                ) -> tuple[str, dict[str, Any]]:
+    """(page, facts) of ``write_figure``, in memory (``pystipple.notebook.figure``).
+
+    Examples
+    --------
+    >>> import pystipple as ps, trimesh
+    >>> from pystipple.geometry.mesh_files import from_trimesh
+    >>> r = ps.Renderer(); r.add_actor(ps.Actor(from_trimesh(trimesh.creation.box())))
+    >>> r.reset_camera()
+    >>> figure_text(r, 64, 64)[0].startswith("<!DOCTYPE html>")  # doctest: +SKIP
+    True
+    """
     from ..render.gl.tiled import render_tiled
     from ..render.gl.window import OffscreenWindow
     from ..web.page import figure_page
@@ -42,6 +61,4 @@ def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, h
         rest = render_tiled(window, renderer, width, height, min(max(width, height), 2048))
         gl_renderer = window.context.renderer_name()
     page, facts = figure_page(renderer, width, height, rest)
-    with atomic_output(Path(path)) as tmp:
-        Path(tmp).write_text(page, encoding="utf-8")
-    return {**facts, "gl_renderer": gl_renderer}
+    return page, {**facts, "gl_renderer": gl_renderer}
