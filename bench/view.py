@@ -70,7 +70,7 @@ def measure(scene, size, drag_seconds, drags, frames, out, extra=()):
     from playwright.sync_api import sync_playwright
 
     folder = Path(tempfile.mkdtemp(prefix="pystipple-bench-view-"))
-    proc, url = start_server(scene, size, folder, extra)
+    proc, url = start_server(scene, size, folder, ("--server-render", *extra))  # the stream
     result = {"scene": str(scene), "size": size, "options": list(extra), "cpu": cpu_model(), "cores": os.cpu_count(),
               "load_average_at_start": os.getloadavg()}
     try:

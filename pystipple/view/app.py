@@ -59,8 +59,8 @@ def run_viewer(input_path, width=512, height=512, host="127.0.0.1", port=0, save
     engine = ViewEngine(source, width, height, platform=platform, lines_moving=lines_moving)
     engine.executor.submit(engine.open).result()
     state = initial_state(source)
-    browser = None if server_render else engine.executor.submit(engine.browser_data,
-                                                                 state).result()
+    # The page's data is made on the GL thread while the server starts listening.
+    browser = None if server_render else engine.executor.submit(engine.browser_data, state)
     if host not in LOOPBACK:
         log.warning("listening on %s, not only this machine: anyone who can reach it and has "
                     "the link sees the data", host)

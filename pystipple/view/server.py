@@ -46,7 +46,8 @@ class Session:
 
     def __init__(self, engine, state, save_path, title, browser=None):
         self.engine = engine
-        self.browser = browser      # (page data, geometry bytes), or None: frames only
+        self.browser = browser      # a future of (page data, geometry bytes); None: frames only
+        self.page = None            # the page, made once the browser data is there
         self.state = state
         self.save_path = save_path
         self.title = title
@@ -130,6 +131,27 @@ class Session:
         self.schedule()
 
     # -- pages that draw with WebGL ------------------------------------------------
+    async def browser_data(self):
+        """(page data, geometry bytes) for pages that draw, or None (frames only): with
+        ``--server-render``, or when the data could not be made (then said once)."""
+        if self.browser is None:
+            return None
+        try:
+            return await asyncio.wrap_future(self.browser)
+        except Exception as exc:
+            log.warning("the page cannot draw this view itself (%s); it shows frames drawn "
+                        "here", exc)
+            self.browser = None
+            return None
+
+    async def page_text(self, token):
+        if self.page is None:
+            data = await self.browser_data()
+            self.page = view_page(None if data is None else data[0],
+                                  {"token": token, "width": self.engine.width,
+                                   "height": self.engine.height, "title": self.title})
+        return self.page
+
     def _on_gl(self, fn, *args):
         """Run ``fn`` on the GL thread, in order with draws, saves and exports."""
         future = self.engine.executor.submit(fn, *args)
@@ -290,12 +312,9 @@ def _handlers(session, token):
             self.set_header("X-Content-Type-Options", "nosniff")
             self.set_header("Referrer-Policy", "no-referrer")
 
-    page = view_page(None if session.browser is None else session.browser[0],
-                     {"token": token, "width": session.engine.width,
-                      "height": session.engine.height, "title": session.title})
-
     class Page(TokenChecked, tornado.web.RequestHandler):
-        def get(self):  # the figure page of pystipple.web, with the viewer's script
+        async def get(self):  # the figure page of pystipple.web, with the viewer's script
+            page = await session.page_text(token)
             self.set_header("Content-Type", "text/html; charset=utf-8")
             self.write(page)
 
@@ -314,16 +333,17 @@ def _handlers(session, token):
             self.write(data)
 
     class Geometry(TokenChecked, tornado.web.RequestHandler):
-        def get(self):
-            if session.browser is None:  # --server-render: the page draws nothing itself
+        async def get(self):
+            data = await session.browser_data()
+            if data is None:  # --server-render: the page draws nothing itself
                 raise tornado.web.HTTPError(404)
             self.set_header("Content-Type", "application/octet-stream")
-            self.write(session.browser[1])
+            self.write(data[1])
 
     class Frames(TokenChecked, tornado.websocket.WebSocketHandler):
         def open(self):
             draws = self.get_query_argument("draw", "server") == "browser"
-            if draws and session.browser is None:
+            if draws and (session.browser is None or not session.browser.done()):
                 draws = False  # --server-render: frames for every page
             self.client = Client(self, draws=draws)
             session.join(self.client)
