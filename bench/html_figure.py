@@ -45,6 +45,7 @@ RESULTS = Path(__file__).parent / "results"
 CHROMIUM = "/usr/bin/chromium"
 WEBGL = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 SCENES = ("liver", "neck", "head")
+STUDIES = ("rest", "first-frame", "persistence", "bytes", "fps")
 AGREE_GREY = 8
 GOALS = {"agreement": 0.97, "persistence_points": 2.0, "bytes_per_triangle": 4.0,
          "fps_ratio": 0.9, "first_frame_s": 2.0}
@@ -150,6 +151,17 @@ def first_frame(browser, size, folder, runs=3):
 
 
 # -- persistence over a 1-degree turn -------------------------------------------------
+def torus_renderer(size):
+    """bench.coherence's tilted torus, stippled with 2-pixel texels (no lines, no tone)."""
+    from bench.coherence import meshes, scene
+    from pystipple.texture.tone_texture import default_texture
+
+    texture = default_texture()
+    r = scene(meshes()["torus"], texture, 2 * texture.size, size, zoom=1.0)
+    r.camera.elevation(20.0)
+    return r
+
+
 def persistence_study(browser, size, folder, name="liver"):
     from pystipple.analysis import coherence as C
     from pystipple.output.html import write_figure
@@ -158,7 +170,8 @@ def persistence_study(browser, size, folder, name="liver"):
     from pystipple.scene.pipeline import build_renderer
 
     try:
-        renderer = build_renderer(REPO / "scenes" / f"{name}.toml", RenderOptions())
+        renderer = torus_renderer(size) if name == "torus" else build_renderer(
+            REPO / "scenes" / f"{name}.toml", RenderOptions())
     except Exception as exc:  # the data set is missing
         return {"scene": name, "skipped": str(exc)}
     path = folder / f"{name}_turn.html"
@@ -188,8 +201,13 @@ def persistence_study(browser, size, folder, name="liver"):
 
 
 # -- frames per second ----------------------------------------------------------------
-TURNS_JS = """(n) => { const t0 = performance.now();
-  for (let k = 0; k < n; k++) pystippleFigure.turn(1);
+# Each turn is drawn and read back (one pixel), so the time is the frame's, finished.
+TURNS_JS = """(n) => { const gl = document.getElementById('view').getContext('webgl');
+  const px = new Uint8Array(4), t0 = performance.now();
+  for (let k = 0; k < n; k++) {
+    pystippleFigure.turn(1);
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  }
   return (performance.now() - t0) / n; }"""
 
 
@@ -197,12 +215,17 @@ def page_fps(browser, path, turns, rounds=2):
     """(stippled, plain) frames per second of the figure at ``path``: ``turns`` turns of one
     degree each (drawn and finished), the two pages interleaved ``rounds`` times."""
     page, _ = open_figure(browser, path)
+    if page.evaluate("pystippleFigure.mode") != "webgl":
+        raise RuntimeError(f"{path.name}: {page.evaluate('pystippleFigure.reason')}")
     stipple, plain = [], []
     for _ in range(rounds):
         page.evaluate("pystippleFigure.plain = false")
         stipple.append(1000.0 / page.evaluate(TURNS_JS, turns))
         page.evaluate("pystippleFigure.plain = true")
         plain.append(1000.0 / page.evaluate(TURNS_JS, turns))
+    errors = page.evaluate("pystippleFigure.errors")
+    if errors or page.evaluate("pystippleFigure.mode") != "webgl":
+        raise RuntimeError(f"{path.name}: {errors}")
     page.context.close()
     return statistics.median(stipple), statistics.median(plain)
 
@@ -210,7 +233,7 @@ def page_fps(browser, path, turns, rounds=2):
 def view_fps(playwright, scene, size, seconds, server_render):
     """Frames per second of ``pystipple view`` while dragging: the server's frames
     (``--server-render``) or the WebGL page's own."""
-    from bench.view import drag, start_server
+    from bench.view import drag, start_server  # noqa: F401 (drag: the view bench's)
 
     folder = Path(tempfile.mkdtemp(prefix="pystipple-bench-html-view-"))
     proc, url = start_server(scene, size, folder, ("--server-render",) if server_render else ())
@@ -222,7 +245,7 @@ def view_fps(playwright, scene, size, seconds, server_render):
                                "pystippleView.rests >= 1)", timeout=600000)
         counter = "pystippleView.moving" if server_render else "pystippleFigure.frames"
         before = page.evaluate(counter)
-        start, end = drag(page, seconds)
+        start, end = drag(page, seconds, radius=0.3 * size)
         fps = (page.evaluate(counter) - before) / ((end - start) / 1000.0)
         browser.close()
     finally:
@@ -316,12 +339,15 @@ def plot(results, path):
     ax.set_title("rest picture: browser vs render")
     ax.legend(loc="lower right")
     ax = axes[1]
-    p = results["persistence"]
-    if "native" in p:
-        ax.bar(["native", "browser"], [100 * p["native"], 100 * p["browser"]], color="#888")
-        ax.set_ylim(0, 100)
+    rows = [p for p in results["persistence"] if "native" in p]
+    x = np.arange(len(rows))
+    ax.bar(x - 0.2, [100 * p["native"] for p in rows], 0.4, label="native", color="#555")
+    ax.bar(x + 0.2, [100 * p["browser"] for p in rows], 0.4, label="browser", color="#aaa")
+    ax.set_xticks(x, [p["scene"] for p in rows])
+    ax.set_ylim(0, 100)
     ax.set_ylabel("% dots found after 1° (facing, same tone)")
-    ax.set_title(f"persistence, {p.get('scene', '')} scene")
+    ax.set_title("dot persistence over a 1° turn")
+    ax.legend(loc="lower right")
     ax = axes[2]
     rows = results["fps"]
     labels = ["stippled page", "plain page", "view WebGL", "view stream"]
@@ -360,6 +386,7 @@ def main(argv=None):
     parser.add_argument("--turns", type=int, default=6, help="turns per fps measurement")
     parser.add_argument("--drag-seconds", type=float, default=6.0)
     parser.add_argument("--skip-head-skin", action="store_true")
+    parser.add_argument("--studies", nargs="+", default=list(STUDIES), choices=STUDIES)
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
     from playwright.sync_api import sync_playwright
@@ -374,22 +401,29 @@ def main(argv=None):
                         "(pystipple.volumes.data_sets.BUILTIN_SOURCES)"}
     with sync_playwright() as p:
         browser = launch(p)
-        results["rest"] = rest_study(browser, args.size, folder)
-        results["first_frame"] = first_frame(browser, args.first_frame_size, folder)
-        results["persistence"] = persistence_study(browser, args.size, folder)
-        if args.skip_head_skin:
-            results["bytes"], skin = {"skipped": "--skip-head-skin"}, None
+        run = set(args.studies)
+        if "fps" in run and "rest" not in run:  # the liver figure the fps study turns
+            pystipple("render", REPO / "scenes" / "liver.toml", "-o", folder / "liver.html",
+                      "--size", args.size)
+        results["rest"] = rest_study(browser, args.size, folder) if "rest" in run else []
+        results["first_frame"] = (first_frame(browser, args.first_frame_size, folder)
+                                  if "first-frame" in run else {})
+        results["persistence"] = [persistence_study(browser, args.size, folder, name)
+                                  for name in ("torus", "liver")] if "persistence" in run else []
+        if args.skip_head_skin or "bytes" not in run:
+            results["bytes"], skin = {"skipped": "not measured in this run"}, None
         else:
             results["bytes"], skin = bytes_study(args.size, folder)
         results["fps"] = fps_study(p, browser, args.size, folder, skin, args.turns,
-                                   args.drag_seconds)
+                                   args.drag_seconds) if "fps" in run else []
         browser.close()
     results["load_average_at_end"] = os.getloadavg()
     rest = [r for r in results["rest"] if "agreement" in r]
     met = {f"rest agreement >= 97 % ({r['scene']})": r["agreement"] >= GOALS["agreement"]
            for r in rest}
-    if "points_apart" in results["persistence"]:
-        met["persistence within 2 points"] = results["persistence"]["points_apart"] <= 2.0
+    for row in results["persistence"]:
+        if "points_apart" in row:
+            met[f"persistence within 2 points ({row['scene']})"] = bool(row["points_apart"] <= 2.0)
     if "pystipple_bytes_per_triangle" in results["bytes"]:
         met["<= 4 bytes per triangle (head skin)"] = (
             results["bytes"]["pystipple_bytes_per_triangle"] <= GOALS["bytes_per_triangle"])
@@ -397,7 +431,7 @@ def main(argv=None):
         met[f"stippled >= 0.9 x plain fps ({row['model']})"] = row["ratio"] >= GOALS["fps_ratio"]
     if "median_ms" in results["first_frame"]:
         met["liver first frame <= 2 s"] = results["first_frame"]["median_ms"] <= 2000
-    results["goals_met"] = met
+    results["goals_met"] = {k: bool(v) for k, v in met.items()}
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "html_figure.json").write_text(json.dumps(results, indent=2) + "\n")
     plot(results, args.out / "html_figure.png")

@@ -164,13 +164,28 @@ def test_save_from_the_webgl_page_renders_to_its_rest_picture(server, browser):
     page.close()
 
 
-def test_a_panel_change_redraws_in_the_page(server, browser):
+def test_a_panel_change_redraws_in_the_page_as_render_draws_it(server, browser):
     page = open_page(browser, server["url"])
+    torus = page.locator("#structures tbody tr").first
     before, rests = shown(page), page.evaluate("pystippleView.rests")
-    page.locator("#structures tbody tr").first.locator(".style").select_option("shade")
+    torus.locator(".style").select_option("stipple")
     page.wait_for_function(f"pystippleView.rests > {rests}", timeout=30000)
     after = shown(page)
     assert (after != before).any(axis=2).mean() > 0.02
+    rests = page.evaluate("pystippleView.rests")
+    torus.locator(".tone").check()  # tone from shape: the attribute came with the geometry
+    page.wait_for_function(f"pystippleView.rests > {rests}", timeout=30000)
+    toned = shown(page)
+    assert (toned != after).any(axis=2).mean() > 0.005
+    page.wait_for_timeout(300)
+    saves = page.evaluate("pystippleView.saved.length")
+    page.click("#save")
+    page.wait_for_function(f"pystippleView.saved.length > {saves}", timeout=30000)
+    saved = server["folder"] / page.evaluate("pystippleView.saved.slice(-1)[0]")
+    row = tomllib.loads(saved.read_text())["structure"][0]
+    assert row["style"] == "stipple" and row["tone"]["ao"] > 0
+    picture = render(saved, server["folder"] / "toned.png")
+    assert agreement(toned, picture) >= 0.95, agreement(toned, picture)
     assert page.evaluate("pystippleView.frames") == 0
     page.close()
 
