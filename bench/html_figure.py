@@ -265,11 +265,18 @@ def fps_study(playwright, browser, size, folder, skin_html, turns, seconds):
         stipple, plain = page_fps(browser, html_path, turns)
         row = {"model": name, "size": size, "stippled_fps": stipple, "plain_fps": plain,
                "ratio": stipple / plain}
+        if Path(source).suffix == ".toml":  # the same without lines: the shaders' share
+            bare = folder / f"{Path(source).stem}_no_lines.html"
+            pystipple("render", source, "-o", bare, "--size", size, "--lines", "none")
+            row["stippled_no_lines_fps"], row["plain_no_lines_fps"] = page_fps(browser, bare,
+                                                                               turns)
+            row["ratio_no_lines"] = row["stippled_no_lines_fps"] / row["plain_no_lines_fps"]
         if Path(source).suffix == ".toml" or Path(source).suffix in (".ply", ".stl"):
             row["view_stream_fps"] = view_fps(playwright, source, size, seconds, True)
             row["view_webgl_fps"] = view_fps(playwright, source, size, seconds, False)
         out.append(row)
-        print(f"fps {name}: stippled {stipple:.2f}, plain {plain:.2f} (x{row['ratio']:.2f}), "
+        print(f"fps {name}: stippled {stipple:.2f}, plain {plain:.2f} (x{row['ratio']:.2f}; "
+              f"without lines x{row.get('ratio_no_lines', float('nan')):.2f}), "
               f"view stream {row.get('view_stream_fps', float('nan')):.2f}, view WebGL "
               f"{row.get('view_webgl_fps', float('nan')):.2f}", flush=True)
     return out

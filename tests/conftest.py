@@ -158,3 +158,27 @@ def unit_cube_edges(eye):
     edges = [(i, j) for i in range(8) for j in range(i + 1, 8)
              if np.count_nonzero(corners[i] != corners[j]) == 1]
     return corners, hidden, edges
+
+
+# Debian's chromium with WebGL through SwiftShader, for the pages that draw themselves
+# (the HTML figure, view's page, the notebook's output).
+CHROMIUM = "/usr/bin/chromium"
+WEBGL_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+
+
+@pytest.fixture(scope="module")
+def playwright():
+    from playwright.sync_api import sync_playwright
+
+    import os
+
+    assert os.path.exists(CHROMIUM), "the browser tests need Debian's chromium (.ci/setup)"
+    with sync_playwright() as p:
+        yield p
+
+
+@pytest.fixture(scope="module")
+def webgl_browser(playwright):
+    browser = playwright.chromium.launch(executable_path=CHROMIUM, args=WEBGL_ARGS)
+    yield browser
+    browser.close()

@@ -9,9 +9,7 @@ import base64
 import html
 import io
 import json
-import os
 import re
-import shutil
 import zlib
 
 import numpy as np
@@ -19,8 +17,6 @@ import pytest
 import trimesh
 from PIL import Image
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-WEBGL = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 W, H = 96, 80
 
 
@@ -94,51 +90,46 @@ def test_the_saved_output_holds_the_whole_figure(output):
     assert 0.01 < dark < 0.5  # the stippled rest picture: dots on paper
 
 
-def test_without_a_kernel_the_figure_turns(output):
-    from playwright.sync_api import sync_playwright
-
-    assert os.path.exists(CHROMIUM), "the browser tests need Debian's chromium (.ci/setup)"
+def test_without_a_kernel_the_figure_turns(output, webgl_browser):
     shown = output["folder"] / "output.html"  # the output as a kernel-less viewer shows it
     shown.write_text("<!DOCTYPE html><html><body>" + output["back"]["text/html"] +
                      "</body></html>", encoding="utf-8")
     requests = []
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=WEBGL)
-        try:
-            context = browser.new_context()
-            context.route("**/*", lambda route: (requests.append(route.request.url),
-                                                 route.continue_() if route.request.url ==
-                                                 shown.as_uri() else route.abort()))
-            page = context.new_page()
-            errors = []
-            page.on("console", lambda m: m.type == "error" and errors.append(m.text))
-            page.goto(shown.as_uri())
-            frame = page.frames[1]  # the figure, inside the iframe
-            frame.wait_for_function("window.pystippleFigure && pystippleFigure.frames >= 1",
-                                    timeout=30000)
-            assert frame.evaluate("pystippleFigure.mode") == "webgl"
+    context = webgl_browser.new_context()
+    try:
+        context.route("**/*", lambda route: (requests.append(route.request.url),
+                                             route.continue_() if route.request.url ==
+                                             shown.as_uri() else route.abort()))
+        page = context.new_page()
+        errors = []
+        page.on("console", lambda m: m.type == "error" and errors.append(m.text))
+        page.goto(shown.as_uri())
+        frame = page.frames[1]  # the figure, inside the iframe
+        frame.wait_for_function("window.pystippleFigure && pystippleFigure.frames >= 1",
+                                timeout=30000)
+        assert frame.evaluate("pystippleFigure.mode") == "webgl"
 
-            def picture():
-                url = frame.evaluate("document.getElementById('view').toDataURL('image/png')")
-                png = base64.b64decode(url.split(",")[1])
-                return np.array(Image.open(io.BytesIO(png)).convert("RGB"))
+        def picture():
+            url = frame.evaluate("document.getElementById('view').toDataURL('image/png')")
+            png = base64.b64decode(url.split(",")[1])
+            return np.array(Image.open(io.BytesIO(png)).convert("RGB"))
 
-            before = picture()
-            box = frame.locator("#view").bounding_box()
-            x, y = box["x"] + 30, box["y"] + 30
-            page.mouse.move(x, y)
-            page.mouse.down()
-            for k in range(1, 9):
-                page.mouse.move(x + 5 * k, y + 2 * k)
-                page.wait_for_timeout(15)
-            page.mouse.up()
-            frame.wait_for_function("pystippleFigure.frames >= 2", timeout=30000)
-            page.wait_for_timeout(200)
-            after = picture()
-            dark = before.min(axis=2) < 128
-            assert dark.mean() > 0.01
-            assert (after[dark].min(axis=1) >= 128).mean() > 0.2  # dots moved with the turn
-            assert errors == [] and frame.evaluate("pystippleFigure.errors") == []
-        finally:
-            browser.close()
+        before = picture()
+        box = frame.locator("#view").bounding_box()
+        x, y = box["x"] + 30, box["y"] + 30
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for k in range(1, 9):
+            page.mouse.move(x + 5 * k, y + 2 * k)
+            page.wait_for_timeout(15)
+        page.mouse.up()
+        frame.wait_for_function("pystippleFigure.frames >= 2", timeout=30000)
+        page.wait_for_timeout(200)
+        after = picture()
+        dark = before.min(axis=2) < 128
+        assert dark.mean() > 0.01
+        assert (after[dark].min(axis=1) >= 128).mean() > 0.2  # dots moved with the turn
+        assert errors == [] and frame.evaluate("pystippleFigure.errors") == []
+    finally:
+        context.close()
     assert requests == [shown.as_uri()]  # the notebook's output asked for nothing else

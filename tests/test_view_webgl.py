@@ -6,8 +6,6 @@ missing.  A view saved or exported from the page renders to the picture it shows
 
 import base64
 import io
-import os
-import shutil
 import subprocess
 import sys
 import tomllib
@@ -18,11 +16,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import REPO, subprocess_env
+from conftest import CHROMIUM, REPO, subprocess_env
 from test_view_engine import two_part_scene
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-WEBGL = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 W, H = 160, 128
 AGREE_GREY = 8  # grey levels two pictures may differ by at a pixel
 
@@ -53,19 +49,8 @@ def server(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def playwright():
-    from playwright.sync_api import sync_playwright
-
-    assert os.path.exists(CHROMIUM), "the browser tests need Debian's chromium (.ci/setup)"
-    with sync_playwright() as p:
-        yield p
-
-
-@pytest.fixture(scope="module")
-def browser(playwright):
-    browser = playwright.chromium.launch(executable_path=CHROMIUM, args=WEBGL)
-    yield browser
-    browser.close()
+def browser(webgl_browser):
+    return webgl_browser
 
 
 def open_page(browser, url, requests=None, console=None):

@@ -46,12 +46,9 @@ def figure_text(renderer: Renderer, width: int, height: int, platform: str | Non
 
     Examples
     --------
-    >>> import pystipple as ps, trimesh
-    >>> from pystipple.geometry.mesh_files import from_trimesh
-    >>> r = ps.Renderer(); r.add_actor(ps.Actor(from_trimesh(trimesh.creation.box())))
-    >>> r.reset_camera()
-    >>> figure_text(r, 64, 64)[0].startswith("<!DOCTYPE html>")  # doctest: +SKIP
-    True
+    >>> page, facts = figure_text(renderer, 64, 64)  # doctest: +SKIP
+    >>> page.startswith("<!DOCTYPE html>"), facts["faces"]  # doctest: +SKIP
+    (True, 12)
     """
     from ..render.gl.tiled import render_tiled
     from ..render.gl.window import OffscreenWindow
