@@ -109,6 +109,29 @@ def grey(png):
     return np.asarray(Image.open(io.BytesIO(png)).convert("L"), dtype=np.int16)
 
 
+def page_parts(path):
+    """(data, the bytes of the page's byte text) of a figure file, read as a browser
+    would not need to: straight from the file's bytes."""
+    text = path.read_bytes().decode("latin-1")
+    data = json.loads(text.split('id="figure-data">', 1)[1].split("</script>", 1)[0])
+    raw = text.split('id="figure-bytes">', 1)[1].split("</script>", 1)[0].encode("latin-1")
+    out, k = bytearray(), 0
+    while k < len(raw):  # "=" and the byte plus 64 for the escaped ones
+        if raw[k] == 0x3D:
+            out.append((raw[k + 1] - 64) & 255)
+            k += 2
+        else:
+            out.append(raw[k])
+            k += 1
+    return data, bytes(out)
+
+
+def embedded(path, name):
+    data, raw = page_parts(path)
+    s = data["bytes"][name]
+    return raw[s["offset"]:s["offset"] + s["length"]]
+
+
 def agreement(a, b):
     assert a.shape == b.shape
     return float((np.abs(a - b) <= 8).mean())
@@ -230,7 +253,7 @@ def test_a_name_with_markup_is_shown_as_text_and_runs_nothing(files, browser):
     assert page.title() == MARKUP
     assert page.evaluate("document.querySelectorAll('img, #panel script, #stage script').length") == 0
     assert page.evaluate("window.pwned") is None
-    raw = files["scene_html"].read_text()
+    raw = files["scene_html"].read_bytes().decode("latin-1")
     assert "<img src=x" not in raw and "<script>window.pwned" not in raw
 
 
@@ -253,9 +276,7 @@ def test_without_webgl_the_rest_picture_shows_with_one_line_saying_why(files, pl
         note = page.locator("#note")
         assert note.is_visible()
         assert "WebGL" in note.text_content() and "\n" not in note.text_content().strip()
-        rest = json.loads(page.evaluate(
-            "document.getElementById('figure-rest').textContent"))["png"]
-        np.testing.assert_array_equal(shown(page), grey(base64.b64decode(rest)))
+        np.testing.assert_array_equal(shown(page), grey(embedded(files["scene_html"], "rest")))
         native = grey(files["scene_png"].read_bytes())
         assert agreement(shown(page), native) >= 0.999  # the rest picture is render's own
         assert requests == [files["scene_html"].resolve().as_uri()]
@@ -278,3 +299,134 @@ def test_far_from_the_origin_the_dots_do_not_shimmer(files, browser):
         assert agreement(drawn, native) >= AGREE
     # consecutive frames a twentieth of a degree apart stay nearly the same
     assert min(agreement(a, b) for a, b in zip(pictures, pictures[1:])) > 0.97
+
+
+def test_byte_text_keeps_every_byte_and_nothing_the_parser_would_change():
+    from pystipple.web.page import byte_text
+
+    data = bytes(range(256)) * 3 + b"</script><!--\r\n=="
+    text = byte_text(data)
+    raw = text.encode("latin-1")
+    assert not set(raw) & {0x00, 0x0D, 0x3C}  # NUL, CR, "<" never reach the page
+    assert len(raw) == len(data) + sum(data.count(b) for b in (b"\0", b"\r", b"<", b"="))
+    out, k = bytearray(), 0
+    while k < len(raw):
+        if raw[k] == 0x3D:
+            out.append((raw[k + 1] - 64) & 255)
+            k += 2
+        else:
+            out.append(raw[k])
+            k += 1
+    assert bytes(out) == data
+
+
+def test_the_position_grid_follows_the_texel_at_rest():
+    from pystipple.web.geometry import (MIN_POSITION_BITS, POSITION_BITS, STEP_TEXELS,
+                                        position_bits, quantized_positions)
+
+    box = np.array([[0.0, 0.0, 0.0], [100.0, 50.0, 1.0]])
+    bits = position_bits(box, texel=0.3)
+    assert MIN_POSITION_BITS < bits < POSITION_BITS
+    _, _, step = quantized_positions(box, bits)
+    assert step.max() <= STEP_TEXELS * 0.3  # the grid is finer than asked
+    assert position_bits(box, texel=None) == POSITION_BITS
+    assert position_bits(box, texel=1e-9) == POSITION_BITS  # never more than the codec holds
+    assert position_bits(box, texel=1e6) == MIN_POSITION_BITS
+
+
+def stiff_mesh():
+    """A grid far from the origin with the cases a codec trips on: a zero-area triangle,
+    an edge of three faces, a corner used twice in one face's neighbourhood, a vertex
+    no face uses, and tiny triangles."""
+    from pystipple.geometry.mesh import Mesh
+
+    n = 12
+    s = np.linspace(0.0, 1.0, n)
+    grid = np.array([[x, y, 0.1 * np.sin(3 * x + 2 * y)] for y in s for x in s])
+    faces = []
+    for j in range(n - 1):
+        for i in range(n - 1):
+            a = j * n + i
+            faces += [[a, a + 1, a + n + 1], [a, a + n + 1, a + n]]
+    extra = len(grid)
+    points = np.vstack([grid, [[0.5, 0.5, 0.5], [0.25, 0.25, 0.25], [9.0, 9.0, 9.0],
+                               [0.0, 1e-7, 0.0]]])
+    faces += [[0, 1, extra],            # a third face on edge 0-1: non-manifold
+              [2, 2 + 1, 2],            # zero area: a corner repeated
+              [0, extra + 3, 1]]        # a sliver 1e-7 wide
+    return Mesh(points + 2.0e5, np.array(faces), name="stiff")
+
+
+def test_the_decoded_geometry_is_the_native_mesh(tmp_path, browser):
+    from pystipple.render.actor import Actor
+    from pystipple.render.renderer import Renderer
+    from pystipple.web.page import figure_page
+
+    renderer = Renderer()
+    actor = Actor(stiff_mesh())
+    renderer.add_actor(actor)
+    renderer.reset_camera()
+    page_text, facts = figure_page(renderer, W, H, np.full((H, W, 3), 255, np.uint8))
+    path = tmp_path / "stiff.html"
+    path.write_bytes(page_text.encode("latin-1"))
+    page, _, messages = open_figure(browser, path)
+    assert page.evaluate("pystippleFigure.errors") == []
+    got = page.evaluate("pystippleFigure.geometry(0)")
+    mapper = actor.mapper
+    local = mapper.mesh.vertices[mapper.vertex_order] - mapper.anchor
+    native_faces = np.asarray(mapper.index_data).reshape(-1, 3)
+    pos = np.asarray(got["positions"]).reshape(-1, 3)
+    tris = np.asarray(got["index"]).reshape(-1, 3)
+    assert len(tris) == facts["faces"] == len(native_faces)
+    # every native triangle is drawn once, its corners within the position grid's step
+    unit = 1e-3 * np.ptp(local, axis=0).max()
+
+    def canonical(p, f):  # each face's corners in units, sorted (rotation is free), rows sorted
+        c = np.round(p[f] / unit).astype(np.int64)  # (M, 3, 3)
+        c = np.take_along_axis(c, np.lexsort(c.transpose(2, 0, 1)[::-1])[..., None], axis=1)
+        rows = c.reshape(len(f), 9)
+        return rows[np.lexsort(rows.T[::-1])]
+    assert np.abs(canonical(local, native_faces) - canonical(pos, tris)).max() <= 1
+    # the winding is kept: each face's normal points the native way
+
+    def normals(p, f):
+        c = np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])
+        return c[np.linalg.norm(c, axis=1) > 1e-6]
+    assert np.allclose(np.sort(normals(pos, tris), axis=0),
+                       np.sort(normals(local, native_faces), axis=0), atol=1e-3)
+
+
+def test_the_fan_order_is_a_permutation_and_first_use_keeps_the_faces():
+    from pystipple.web.geometry import fan_order, first_use
+
+    mesh = stiff_mesh()
+    order = fan_order(mesh.faces, len(mesh.vertices))
+    assert sorted(order.tolist()) == list(range(len(mesh.faces)))
+    faces, old = first_use(mesh.faces[order], len(mesh.vertices))
+    assert sorted(old.tolist()) == list(range(len(mesh.vertices)))
+    np.testing.assert_array_equal(old[faces], mesh.faces[order])
+    seen = []  # each new vertex appears first as the next number
+    for v in faces.reshape(-1):
+        if v not in seen:
+            assert v == len(seen)
+            seen.append(v)
+
+
+def test_the_level_of_detail_is_picked_per_frame_by_projected_error(tmp_path, browser, capsys):
+    sphere = tmp_path / "ball.ply"  # a welded mesh: its levels simplify it
+    trimesh.creation.icosphere(5).export(sphere)
+    options = ["--lod", "1", "--zoom", "0.4"]
+    out = render(sphere, tmp_path / "ball.html", *options, "--json")
+    report = json.loads(capsys.readouterr().out)
+    native_level = report["actors"][0]["lod"]["level"]
+    assert native_level > 0  # far away: a coarser level than the full mesh
+    png = render(sphere, tmp_path / "ball.png", *options)
+    page, _, _ = open_figure(browser, out)
+    lod = page.evaluate("pystippleFigure.states[0].lod")
+    assert lod["level"] == native_level and lod["epsilon_px"] == 1
+    assert agreement(shown(page), grey(png.read_bytes())) >= AGREE
+    page.locator("#view").hover()
+    for _ in range(6):  # nearer: finer levels, down to the full mesh
+        page.mouse.wheel(0, -300)
+        page.evaluate("pystippleFigure.draw()")
+    assert page.evaluate("pystippleFigure.states[0].lod.level") < native_level

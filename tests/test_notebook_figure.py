@@ -17,6 +17,8 @@ import pytest
 import trimesh
 from PIL import Image
 
+from test_html_figure import page_parts
+
 W, H = 96, 80
 
 
@@ -46,16 +48,14 @@ def saved_and_read_back(bundle, folder):
     return dict(back.cells[0].outputs[0]["data"]), "nbformat"
 
 
+def part_of(data, section):
+    return data[section["offset"]:section["offset"] + section["length"]]
+
+
 def srcdoc(text):
     found = re.search(r'<iframe srcdoc="([^"]*)"', text)
     assert found, text[:200]
     return html.unescape(found.group(1))
-
-
-def script_json(page, element_id):
-    found = re.search(rf'<script type="application/json" id="{element_id}">(.*?)</script>',
-                      page, re.S)
-    return json.loads(found.group(1))
 
 
 @pytest.fixture(scope="module")
@@ -78,13 +78,16 @@ def test_the_saved_output_holds_the_whole_figure(output):
     assert page.startswith("<!DOCTYPE html>") and page.rstrip().endswith("</html>")
     assert asset("figure.js") in page and asset("figure.css") in page
     assert "http://" not in page and "https://" not in page  # nothing to fetch
-    data = script_json(page, "figure-data")
-    geometry = zlib.decompress(base64.b64decode(data["geometry"]), -15)
-    sections = [s for a in data["actors"] for key, s in a["geometry"].items()
-                if isinstance(s, dict) and "length" in s]
-    assert sum(s["length"] for s in sections) == len(geometry)
+    path = output["folder"] / "srcdoc.html"
+    path.write_bytes(page.encode("latin-1"))  # the page's characters are its bytes
+    data, raw = page_parts(path)
+    payload = zlib.decompress(part_of(raw, data["bytes"]["payload"]), -15)  # geometry and shaders
+    sections = [s for a in data["actors"] for s in a["geometry"].values()
+                if isinstance(s, dict) and "length" in s] + [data["shaders"]]
+    assert max(s["offset"] + s["length"] for s in sections) <= len(payload)
+    assert json.loads(part_of(payload, data["shaders"]))["programs"]
     assert sum(a["geometry"]["faces"] for a in data["actors"]) == output["faces"]
-    rest = Image.open(io.BytesIO(base64.b64decode(script_json(page, "figure-rest")["png"])))
+    rest = Image.open(io.BytesIO(part_of(raw, data["bytes"]["rest"])))
     assert rest.size == (W, H)
     dark = (np.array(rest.convert("L")) < 128).mean()
     assert 0.01 < dark < 0.5  # the stippled rest picture: dots on paper
@@ -92,8 +95,8 @@ def test_the_saved_output_holds_the_whole_figure(output):
 
 def test_without_a_kernel_the_figure_turns(output, webgl_browser):
     shown = output["folder"] / "output.html"  # the output as a kernel-less viewer shows it
-    shown.write_text("<!DOCTYPE html><html><body>" + output["back"]["text/html"] +
-                     "</body></html>", encoding="utf-8")
+    shown.write_text('<!DOCTYPE html><html><head><meta charset="utf-8"></head><body>' +
+                     output["back"]["text/html"] + "</body></html>", encoding="utf-8")
     requests = []
     context = webgl_browser.new_context()
     try:

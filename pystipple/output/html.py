@@ -36,13 +36,14 @@ def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, h
     """
     page, facts = figure_text(renderer, width, height, platform)
     with atomic_output(Path(path)) as tmp:
-        Path(tmp).write_text(page, encoding="utf-8")
+        Path(tmp).write_bytes(page.encode("latin-1"))  # one byte a character (web.page)
     return facts
 
 
 def figure_text(renderer: Renderer, width: int, height: int, platform: str | None = None
                 ) -> tuple[str, dict[str, Any]]:
-    """(page, facts) of ``write_figure``, in memory (``pystipple.notebook.figure``).
+    """(page, facts) of ``write_figure``, in memory (``pystipple.notebook.figure``); the
+    page's characters are all below 256 (``web.page.figure_html``).
 
     Examples
     --------

@@ -165,16 +165,13 @@ class ViewEngine:
         self.rest = state
 
     def browser_data(self, state: ViewState):
-        """(the page's data without its geometry, the geometry's deflated bytes) of the
-        renderer as ``state`` sets it at rest: every structure, the hidden ones too."""
-        import base64
-
+        """(the page's data, its payload: geometry and shaders, deflated) of the renderer
+        as ``state`` sets it at rest: every structure, the hidden ones too."""
         from ..web.scene_data import figure_data
 
         self.apply(state)
         tones = {a.name: self.tone_when_on(a) for a in self.renderer.actors}  # the box may
-        data = figure_data(self.renderer, self.width, self.height, tones=tones)  # turn it on
-        return data, base64.b64decode(data.pop("geometry"))
+        return figure_data(self.renderer, self.width, self.height, tones=tones)  # turn it on
 
     def browser_settings(self, state: ViewState) -> dict:
         """Each structure's drawing settings for ``state`` (``web.scene_data``), and the

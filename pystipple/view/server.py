@@ -315,8 +315,8 @@ def _handlers(session, token):
     class Page(TokenChecked, tornado.web.RequestHandler):
         async def get(self):  # the figure page of pystipple.web, with the viewer's script
             page = await session.page_text(token)
-            self.set_header("Content-Type", "text/html; charset=utf-8")
-            self.write(page)
+            self.set_header("Content-Type", "text/html; charset=windows-1252")
+            self.write(page.encode("latin-1"))  # one byte a character (web.page)
 
     class Export(TokenChecked, tornado.web.RequestHandler):
         async def get(self, fmt):

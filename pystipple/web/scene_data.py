@@ -11,14 +11,18 @@ merge, pass order, silhouettes) in float64 JavaScript.
 from __future__ import annotations
 
 import base64
+import json
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..extras import MissingExtra
 from ..geometry.feature_lines import NORMAL_SMOOTHING
 from ..render.camera import VIEWS
 from ..render.cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
+from ..render.actor import AUTO_FACES_PER_PIXEL, AUTO_LOD, AUTO_MIN_FACES
 from ..render.cube_size import CubeLevels
+from ..render.lod import DEFAULT_HYSTERESIS
 from ..render.lines import DEPTH_BIAS_PIXELS
 from ..render.styles import ROUND_DOT_MIN_PX, shader_defines, uses_texture
 from ..render.tone import ATTRIBUTE as TONE_ATTRIBUTE
@@ -28,8 +32,9 @@ from .geometry import Packer, pack_mapper
 if TYPE_CHECKING:
     from ..render.actor import Actor
     from ..render.camera import Camera
-    from ..render.renderer import Renderer
+    from ..render.mapper import StippleMapper
     from ..render.tone import Tone
+    from ..render.renderer import Renderer
 
 # Normals the page makes from the triangles must match the native ones this closely
 # (cosine); otherwise they are sent.
@@ -88,27 +93,69 @@ def _programs(renderer: Renderer, actor: Actor, table: dict[str, dict[str, str]]
     return out
 
 
-def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
-               programs: dict[str, dict[str, str]], tone: Tone | None = None
-               ) -> dict[str, Any]:
-    """``actor_settings`` and the packed geometry, with the tone attribute of ``tone``
-    (default: the actor's own tone, where it uses the shape terms)."""
-    mapper = actor.mapper
+def _rest_texel(actor: Actor, texture_size: int) -> float | None:
+    """A texel of the actor's finest cube at rest (object units), None if not drawn yet."""
+    state = actor.last_state
+    if state is None:
+        return None
+    size = min(state.cube_size, state.blend_cube_size or state.cube_size)
+    return size / texture_size
+
+
+def _mapper_geometry(mapper: StippleMapper, packer: Packer, tone: Tone | None,
+                     texel: float | None) -> dict[str, Any]:
+    """One mapper's packed geometry: positions relative to its anchor, its faces, its
+    normals where the page would not make the same from the faces, its tone from shape."""
     local = mapper.mesh.vertices[mapper.vertex_order] - mapper.anchor
     native = np.asarray(mapper.vertex_data[:, 3:], dtype=np.float64)
     made = _page_normals(local, mapper.index_data)
     agree = np.einsum("ij,ij->i", native, made)
     send_normals = len(agree) > 0 and float(agree.min()) < NORMAL_AGREEMENT
-    tone = actor.property.tone if tone is None else tone
     shape = mapper.tone_shape(tone) if tone is not None and tone.uses_shape else None
+    out = pack_mapper(packer, local, mapper.index_data, native if send_normals else None,
+                      shape, texel)
+    out["closed"] = bool(mapper.closed)
+    return out
+
+
+def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: Packer,
+            texel: float | None, tone: Tone | None) -> dict[str, Any] | None:
+    """The levels of detail the page picks from per frame (``render.lod``), or None where
+    the native renderer would draw the full mesh only."""
+    lod = actor.property.lod
+    if lod is None or lod == "off":
+        return None
+    if lod == "auto" and actor.mapper.face_count < AUTO_MIN_FACES:
+        return None  # auto never picks a level for it
+    try:
+        chain = actor.level_chain()
+    except MissingExtra:
+        if lod == "auto":  # as natively: auto without the packages draws the full mesh
+            return None
+        raise
+    return {"epsilon": lod, "auto_lod": AUTO_LOD, "auto_faces_per_pixel": AUTO_FACES_PER_PIXEL,
+            "hysteresis": DEFAULT_HYSTERESIS, "errors": _floats(chain.errors),
+            "faces": [int(f) for f in chain.face_counts],
+            "geometry": [None] + [_mapper_geometry(actor.level_mapper(k), packer, tone, texel)
+                                  for k in range(1, len(chain))]}
+
+
+def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
+               programs: dict[str, dict[str, str]], width: int, height: int,
+               tone: Tone | None = None) -> dict[str, Any]:
+    """``actor_settings`` and the packed geometry (levels of detail included), with the
+    tone attribute of ``tone`` (default: the actor's own, where it uses the shape terms)."""
+    texture = actor.property.texture or renderer.texture
+    tone = actor.property.tone if tone is None else tone
+    texel = _rest_texel(actor, texture.size)
     return {**actor_settings(renderer, actor, programs),
-            "geometry": pack_mapper(packer, local, mapper.index_data,
-                                    native if send_normals else None, shape)}
+            "geometry": _mapper_geometry(actor.mapper, packer, tone, texel),
+            "detail": _detail(renderer, actor, width, height, packer, texel, tone)}
 
 
 def actor_settings(renderer: Renderer, actor: Actor, programs: dict[str, dict[str, str]]
                    ) -> dict[str, Any]:
-    """How the page draws ``actor`` (all but its geometry); the program sources it needs
+    """How the page draws ``actor``, all but its geometry; the program sources it needs
     are added to ``programs``.  ``pystipple view`` sends these anew on a panel change."""
     prop = actor.property
     mapper = actor.mapper
@@ -142,23 +189,40 @@ def actor_settings(renderer: Renderer, actor: Actor, programs: dict[str, dict[st
 
 def figure_data(renderer: Renderer, width: int, height: int,
                 labels: list[dict[str, Any]] | None = None,
-                tones: dict[str, Tone] | None = None) -> dict[str, Any]:
-    """The page's data for ``renderer`` at ``width`` x ``height`` (its camera as it is now);
-    ``tones`` (name -> Tone) sends an actor's tone attribute for that tone rather than its
-    own (``pystipple view``, whose panel turns tone on and off)."""
+                tones: dict[str, Tone] | None = None) -> tuple[dict[str, Any], bytes]:
+    """(data, payload): the page's data for ``renderer`` at ``width`` x ``height`` (its
+    camera as it is now), JSON-ready, and the raw-deflated payload it points into
+    (``data["payload"]`` names the sections: each actor's geometry and the programs).
+    ``tones`` (name -> Tone) packs an actor's tone attribute for that tone rather than
+    its own (``pystipple view``, whose panel turns tone on and off).
+
+    Examples
+    --------
+    >>> import pystipple as ps, trimesh
+    >>> from pystipple.geometry.mesh_files import from_trimesh
+    >>> r = ps.Renderer(); r.add_actor(ps.Actor(from_trimesh(trimesh.creation.box())))
+    >>> r.reset_camera()
+    >>> data, payload = figure_data(r, 64, 64)
+    >>> data["actors"][0]["geometry"]["faces"], len(payload) > 0
+    (12, True)
+    """
     textures = {}
     programs: dict[str, dict[str, str]] = {}
     packer = Packer()
-    actors = [actor_data(renderer, a, packer, programs, (tones or {}).get(a.name))
-              for a in renderer.actors]
+    actors = [actor_data(renderer, a, packer, programs, width, height,
+                         (tones or {}).get(a.name)) for a in renderer.actors]
     for a in renderer.actors:
         t = a.property.texture or renderer.texture
         textures[t.size] = t
     if len(textures) > 1 or any(a.property.texture is not None for a in renderer.actors):
         textures = {renderer.texture.size: renderer.texture}  # one texture: the renderer's
     texture = next(iter(textures.values()))
-    return {
-        "format": 1, "title": renderer.title, "width": int(width), "height": int(height),
+    # The shader texts repeat each other (variants of two files): deflated with the geometry.
+    shader_text = json.dumps({"programs": programs,
+                              "line_program": shaders.line_program(renderer.camera.orthographic)},
+                             separators=(",", ":"))
+    data = {
+        "format": 2, "title": renderer.title, "width": int(width), "height": int(height),
         "background": _floats(renderer.background), "camera": camera_data(renderer.camera, renderer.auto_clipping),
         "light": _floats(renderer.light.unit_direction()),
         "views": {name: {"direction": list(d), "view_up": list(u)}
@@ -170,9 +234,8 @@ def figure_data(renderer: Renderer, width: int, height: int,
                       "round_dot_min_px": ROUND_DOT_MIN_PX,
                       "depth_bias_pixels": DEPTH_BIAS_PIXELS,
                       "tone_attribute": TONE_ATTRIBUTE, "normal_smoothing": NORMAL_SMOOTHING},
-        "programs": programs,
-        "line_program": shaders.line_program(renderer.camera.orthographic),
+        "shaders": packer.add(shader_text.encode("ascii")),
         "actors": actors,
-        "geometry": packer.deflated_base64(),
         "labels": list(labels or []),
     }
+    return data, packer.deflated()

@@ -8,7 +8,8 @@
 "use strict";
 (function () {
   const data = JSON.parse(document.getElementById("figure-data").textContent);
-  const rest = JSON.parse(document.getElementById("figure-rest").textContent);
+  const bytes = unescapeBytes(document.getElementById("figure-bytes").textContent);
+  const section = (s) => bytes.subarray(s.offset, s.offset + s.length);
   const W = data.width, H = data.height, C = data.constants;
   const stats = {frames: 0, mode: "starting", reason: "", errors: [], firstFrameMs: null,
                  states: [], plain: false, lines: []};
@@ -170,15 +171,97 @@
   }
   const cubeOffset = (shift, size) => shift.map((a) => a - size * Math.floor(a / size));
 
+  // -- levels of detail per frame (render/lod.py) ---------------------------------------
+  function nearestDistance(eye, b) {
+    let s = 0;
+    for (let k = 0; k < 3; k++) { const d = eye[k] - Math.min(Math.max(eye[k], b[0][k]), b[1][k]); s += d * d; }
+    return Math.sqrt(s);
+  }
+  function projectedError(bounds, error) {
+    if (error <= 0) return 0;
+    if (!isFinite(error)) return Infinity;
+    if (cam.orthographic) return error * H / (2 * cam.parallel_scale);
+    const r = nearestDistance(cam.position, bounds);
+    if (!(r > error)) return Infinity;
+    const t = Math.tan(cam.view_angle * Math.PI / 360);
+    const phi = Math.atan(t * Math.hypot(1, W / H)), alpha = Math.asin(error / r);
+    if (phi + alpha >= 0.5 * Math.PI * (1 - 1e-12)) return Infinity;
+    return H / (2 * t) * (Math.tan(phi + alpha) - Math.tan(phi));
+  }
+  function coarsestWithin(errors, bounds, limit) {
+    let chosen = 0;
+    for (let k = 0; k < errors.length; k++) { if (projectedError(bounds, errors[k]) <= limit) chosen = k; else break; }
+    return chosen;
+  }
+  class LevelChoice {
+    constructor(errors, hysteresis) { this.errors = errors; this.hysteresis = hysteresis; this.current = null; this.epsilon = null; }
+    update(bounds, epsilon) {
+      if (epsilon !== this.epsilon) { this.epsilon = epsilon; this.current = null; }
+      const e = this.errors, c = this.current;
+      let index;
+      if (c !== null && projectedError(bounds, e[c]) <= epsilon)
+        index = Math.max(c, coarsestWithin(e, bounds, epsilon / this.hysteresis));
+      else index = coarsestWithin(e, bounds, epsilon);
+      this.current = index;
+      return {level: index, error_px: projectedError(bounds, e[index])};
+    }
+  }
+  function coveredPixels(bounds) {   // lod.covered_pixels
+    const m = matmul(projectionMatrix(W / H), viewMatrix());
+    let lo = [Infinity, Infinity], hi = [-Infinity, -Infinity];
+    for (const p of corners(bounds)) {
+      const c = [0, 1, 3].map((r) => m[r * 4] * p[0] + m[r * 4 + 1] * p[1] + m[r * 4 + 2] * p[2] + m[r * 4 + 3]);
+      if (c[2] <= 0) return W * H;
+      for (let k = 0; k < 2; k++) { lo[k] = Math.min(lo[k], c[k] / c[2]); hi[k] = Math.max(hi[k], c[k] / c[2]); }
+    }
+    lo = lo.map((x) => Math.min(Math.max(x, -1), 1)); hi = hi.map((x) => Math.min(Math.max(x, -1), 1));
+    return Math.max((hi[0] - lo[0]) * W / 2, 0) * Math.max((hi[1] - lo[1]) * H / 2, 0);
+  }
+  function chooseDetail(a) {   // Actor.choose_detail
+    const d = a.data.detail;
+    a.buffers = a.full; a.lod = null;
+    if (!d || !a.detail) return;
+    let epsilon = d.epsilon;
+    if (epsilon === "auto")
+      epsilon = d.faces[0] >= d.auto_faces_per_pixel * coveredPixels(a.data.bounds) ? d.auto_lod : null;
+    if (epsilon === null) return;
+    const pick = a.choice.update(a.data.bounds, epsilon);
+    a.buffers = a.detail[pick.level];
+    a.lod = {level: pick.level, faces: d.faces[pick.level], error_px: pick.error_px, epsilon_px: epsilon};
+  }
+
   // -- geometry (pystipple/web/geometry.py) -----------------------------------------------
   function bytesOf(b64) {
     const text = atob(b64), out = new Uint8Array(text.length);
     for (let k = 0; k < text.length; k++) out[k] = text.charCodeAt(k);
     return out;
   }
-  async function inflate(b64) { return inflateBytes(bytesOf(b64)); }
-  async function inflateBytes(bytes) {
-    const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate-raw"));
+  // Byte text (pystipple/web/page.py): one character a byte, read as windows-1252 (whose
+  // bytes 0x80-0x9F decode to these characters), "=" escaping NUL, CR, "<" and itself.
+  function unescapeBytes(text) {
+    const HIGH = "\u20ac\x81\u201a\u0192\u201e\u2026\u2020\u2021\u02c6\u2030\u0160\u2039\u0152\x8d\u017d\x8f" +
+                 "\x90\u2018\u2019\u201c\u201d\u2022\u2013\u2014\u02dc\u2122\u0161\u203a\u0153\x9d\u017e\u0178";
+    const code = new Map();
+    for (let k = 0; k < 32; k++) code.set(HIGH.charCodeAt(k), 0x80 + k);
+    const out = new Uint8Array(text.length);
+    let n = 0;
+    for (let k = 0; k < text.length; k++) {
+      let c = text.charCodeAt(k);
+      if (c > 255) {
+        c = code.get(c);
+        if (c === undefined) throw new Error("the figure's bytes are damaged (a character outside windows-1252)");
+      }
+      if (c === 0x3D) {
+        let d = text.charCodeAt(++k);
+        if (d > 255) d = code.get(d);
+        c = (d - 64) & 255;
+      }
+      out[n++] = c;
+    }
+    return out.subarray(0, n);
+  }
+  async function inflate(raw) {
+    const stream = new Blob([raw]).stream().pipeThrough(new DecompressionStream("deflate-raw"));
     return new Uint8Array(await new Response(stream).arrayBuffer());
   }
   const EDGES = 16, VERTICES = 16, NO_EDGE = 0xFF;
@@ -454,9 +537,9 @@
 
   const actors = [];
   let texture = null;
-  function upload(mesh, a) {
+  function upload(mesh, closed) {
     const big = mesh.vertices > 65535;
-    a.buffers = {
+    return {closed: closed,
       position: buffer(gl.ARRAY_BUFFER, Float32Array.from(mesh.positions)),
       normal: buffer(gl.ARRAY_BUFFER, Float32Array.from(mesh.normals)),
       tone: mesh.tone ? buffer(gl.ARRAY_BUFFER, mesh.tone) : null,
@@ -464,8 +547,7 @@
       type: big ? gl.UNSIGNED_INT : gl.UNSIGNED_SHORT, count: mesh.index.length,
     };
   }
-  function bindMesh(program, a) {
-    const b = a.buffers;
+  function bindMesh(program, b) {
     gl.bindBuffer(gl.ARRAY_BUFFER, b.position);
     gl.enableVertexAttribArray(program.position);
     gl.vertexAttribPointer(program.position, 3, gl.FLOAT, false, 0, 0);
@@ -542,7 +624,7 @@
     }
     set(program, values);
     if (faces !== "all") { gl.enable(gl.CULL_FACE); gl.cullFace(faces === "front" ? gl.BACK : gl.FRONT); }
-    bindMesh(program, a);
+    bindMesh(program, a.buffers);
     gl.drawElements(gl.TRIANGLES, a.buffers.count, a.buffers.type, 0);
     unbindMesh(program);
     if (faces !== "all") gl.disable(gl.CULL_FACE);
@@ -590,8 +672,8 @@
       set(program, {depth_bias: 0, near_plane: cam.near, u_projection: frame.projection});
       for (const a of trans) {
         set(program, {u_modelview: columnMajor(modelview(frame.view, a))});
-        bindMesh(program, a);
-        gl.drawElements(gl.TRIANGLES, a.buffers.count, a.buffers.type, 0);
+        bindMesh(program, a.full);   // the full mesh's depth, as the native line pass
+        gl.drawElements(gl.TRIANGLES, a.full.count, a.full.type, 0);
         unbindMesh(program);
       }
       gl.colorMask(true, true, true, true);
@@ -605,8 +687,11 @@
     const view = viewMatrix();
     const frame = {view: view, projection: columnMajor(projectionMatrix(W / H)), bounds: bounds};
     const visible = actors.filter((a) => a.visible);
-    for (const a of visible) a.state = a.levels.update(worldPerPixel(a.anchor, H));
-    stats.states = visible.map((a) => Object.assign({name: a.data.name}, a.state));
+    for (const a of visible) {
+      a.state = a.levels.update(worldPerPixel(a.anchor, H));
+      chooseDetail(a);
+    }
+    stats.states = visible.map((a) => Object.assign({name: a.data.name, lod: a.lod}, a.state));
     stats.lines = [];
     gl.viewport(0, 0, W, H);
     gl.clearColor(data.background[0], data.background[1], data.background[2], 1);
@@ -614,7 +699,7 @@
     gl.enable(gl.DEPTH_TEST); gl.depthFunc(gl.LESS); gl.disable(gl.BLEND); gl.disable(gl.CULL_FACE);
     gl.depthMask(true); gl.frontFace(gl.CCW);
     const opaque = visible.filter((a) => !translucent(a)), trans = visible.filter(translucent);
-    for (const a of opaque) drawSurface(a, frame, a.data.closed ? "front" : "all");
+    for (const a of opaque) drawSurface(a, frame, a.buffers.closed ? "front" : "all");
     const lined = !stats.plain && visible.some((a) => a.data.lines);
     if (lined) linePass(frame, opaque, [], false);
     if (trans.length) {
@@ -680,7 +765,7 @@
     if (live) { status(reason); return live.fallback(reason, canvas); }   // the frame stream
     const image = new Image();
     image.onload = () => { canvas.getContext("2d").drawImage(image, 0, 0); stats.restShown = true; };
-    image.src = "data:image/png;base64," + rest.png;
+    image.src = URL.createObjectURL(new Blob([section(data.bytes.rest)], {type: "image/png"}));
     status("the picture at rest (no WebGL drawing)");
   }
   function status(text) { document.getElementById("status").textContent = text; }
@@ -768,6 +853,9 @@
   stats.turn = (deg) => { azimuth(deg); drawFrame(); gl.finish(); };
   stats.draw = () => { drawFrame(); gl.finish(); };
   stats.camera = () => JSON.parse(JSON.stringify(cam));
+  // The decoded geometry of structure k (tests hold it to the native mesh).
+  stats.geometry = (k) => ({index: Array.from(actors[k].mesh.index), positions: Array.from(actors[k].mesh.positions),
+                            normals: Array.from(actors[k].mesh.normals), tone: actors[k].mesh.tone ? Array.from(actors[k].mesh.tone) : null});
   // The view's page reads and sets what a saved scene keeps: the camera and, per
   // structure, visibility and opacity (pystipple.web's docstring has the contract).
   stats.state = () => ({camera: stats.camera(),
@@ -797,8 +885,18 @@
     const big = data.actors.some((a) => a.geometry.vertices > 65535);
     if (big && !gl.getExtension("OES_element_index_uint")) return fallback("WebGL here lacks 32-bit indices; showing the picture at rest");
     try {
-      const all = live ? await inflateBytes(await live.geometry()) : await inflate(data.geometry);
-      actors.forEach((a) => { a.mesh = decodeActor(all, a.data.geometry); upload(a.mesh, a); });
+      const all = await inflate(live ? await live.geometry() : section(data.bytes.payload));
+      const texts = JSON.parse(new TextDecoder().decode(all.subarray(data.shaders.offset, data.shaders.offset + data.shaders.length)));
+      data.programs = texts.programs; data.line_program = texts.line_program;
+      actors.forEach((a) => {
+        a.mesh = decodeActor(all, a.data.geometry);   // the full mesh: its lines, as natively
+        a.full = a.buffers = upload(a.mesh, a.data.geometry.closed);
+        const d = a.data.detail;
+        if (d) {
+          a.detail = [a.full].concat(d.geometry.slice(1).map((g) => upload(decodeActor(all, g), g.closed)));
+          a.choice = new LevelChoice(d.errors, d.hysteresis);
+        }
+      });
       texture = gl.createTexture();
       gl.bindTexture(gl.TEXTURE_2D, texture);
       gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
@@ -824,7 +922,7 @@
         const a = actors[k];
         if (!sameLevels(s.levels, a.levelsFrom || a.data.levels)) { a.levels = new CubeLevels(s.levels); a.levelsFrom = s.levels; }
         if (JSON.stringify(s.lines) !== JSON.stringify(a.data.lines)) a.creases = null;
-        a.data = Object.assign({}, s, {geometry: a.data.geometry});
+        a.data = Object.assign({}, s, {geometry: a.data.geometry, detail: a.data.detail});
         a.visible = s.visible; a.opacity = s.opacity;
       });
       redraw();
