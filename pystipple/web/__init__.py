@@ -13,6 +13,7 @@ viewer's browser drawing and the notebook share:
   buffer under ``"geometry"``).
 - ``page.figure_html(data, rest_png)`` / ``page.figure_page(renderer, width,
   height, rest)``: the page, ``static/figure.{html,css,js}`` with the data inlined.
+- ``static/input.js``: the pointer, wheel and keys, read once for both pages.
 - ``page.view_page(data, live)``: ``pystipple view``'s page, the same page with
   ``static/live.js`` before ``figure.js``: the geometry fetched once from the
   server, the server's camera and drawing settings per input, or its frame stream

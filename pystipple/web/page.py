@@ -94,9 +94,10 @@ def figure_html(data: dict[str, Any], payload: bytes, rest_png: bytes,
     view``'s page instead (``view_page``): ``live.js`` joins the script, and the page may
     connect to the server that sent it, nowhere else.
     """
-    script = asset("figure.js")
+    # input.js first (both pages read input through it), then live.js (figure.js calls it)
+    scripts = ("input.js", "figure.js") if live is None else ("input.js", "live.js", "figure.js")
+    script = "\n".join(asset(name) for name in scripts)
     if live is not None:
-        script = asset("live.js") + "\n" + script  # live.js first: figure.js calls it
         data = {**data, "live": live}
     for name in ("</script", "<!--"):  # the script is ours, but keep the rule checked
         if name in script.lower():

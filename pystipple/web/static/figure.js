@@ -771,7 +771,7 @@
   function status(text) { document.getElementById("status").textContent = text; }
 
   // -- the panel and the controls (as pystipple view's page) -----------------------------------
-  const VIEW_KEYS = {a: "anterior", p: "posterior", l: "left", r: "right", s: "superior", i: "inferior"};
+  const VIEW_KEYS = pystippleInput.VIEW_KEYS;
   function showView(name) {
     const v = data.views[name];
     const distance = norm(sub(cam.position, cam.focal_point)) || 1;
@@ -810,43 +810,20 @@
     const link = document.getElementById("download");
     link.onclick = () => { link.href = canvas.toDataURL("image/png"); };
   }
-  function controls() {
-    let drag = null;
-    canvas.addEventListener("pointerdown", (e) => {
-      drag = {mode: e.button === 2 || e.shiftKey ? "pan" : "orbit", x: e.clientX, y: e.clientY};
-      canvas.setPointerCapture(e.pointerId);
-      canvas.classList.add("dragging");
-      canvas.focus();
-      e.preventDefault();
-    });
-    canvas.addEventListener("pointermove", (e) => {
-      if (!drag) return;
-      const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
-      if (dx === 0 && dy === 0) return;
-      drag.x = e.clientX; drag.y = e.clientY;
-      if (drag.mode === "orbit") { azimuth(-0.4 * dx); elevation(0.4 * dy); }
-      else {
-        const step = worldPerPixel(cam.focal_point, H), f = dop(), s = unit(cross(f, cam.view_up)), u = cross(s, f);
-        const shift = add(mul(s, -step * dx), mul(u, step * dy));
-        cam.position = add(cam.position, shift); cam.focal_point = add(cam.focal_point, shift);
-      }
-      redraw();
-    });
-    const end = () => { drag = null; canvas.classList.remove("dragging"); };
-    canvas.addEventListener("pointerup", end);
-    canvas.addEventListener("pointercancel", end);
-    canvas.addEventListener("contextmenu", (e) => e.preventDefault());
-    canvas.addEventListener("wheel", (e) => {
-      e.preventDefault();
-      const scale = e.deltaMode === 1 ? 40 : e.deltaMode === 2 ? 800 : 1;
-      zoom(Math.pow(2, Math.min(Math.max(-e.deltaY * scale / 400, -64), 64)));
-      redraw();
-    }, {passive: false});
-    document.addEventListener("keydown", (e) => {
-      const tag = (e.target.tagName || "").toLowerCase();
-      if (tag === "input" || tag === "select" || tag === "textarea" || e.ctrlKey || e.metaKey || e.altKey) return;
-      const name = VIEW_KEYS[e.key.toLowerCase()];
-      if (name) showView(name);
+  function controls() {   // input.js reads the pointer, wheel and keys
+    pystippleInput.listen(canvas, {
+      move(mode, dx, dy) {
+        if (mode === "orbit") { azimuth(-0.4 * dx); elevation(0.4 * dy); }
+        else {
+          const step = worldPerPixel(cam.focal_point, H), f = dop(), s = unit(cross(f, cam.view_up)), u = cross(s, f);
+          const shift = add(mul(s, -step * dx), mul(u, step * dy));
+          cam.position = add(cam.position, shift); cam.focal_point = add(cam.focal_point, shift);
+        }
+        redraw();
+      },
+      end() {},
+      wheel(delta) { zoom(Math.pow(2, Math.min(Math.max(-delta / 400, -64), 64))); redraw(); },
+      view: showView,
     });
   }
   // What tests and the benchmark use: turn by degrees, draw now, read the camera.

@@ -10,7 +10,7 @@
 (function () {
   const config = JSON.parse(document.getElementById("figure-data").textContent).live;
   window.PYSTIPPLE_VIEW = config;
-  const VIEW_KEYS = {a: "anterior", p: "posterior", l: "left", r: "right", s: "superior", i: "inferior"};
+  const VIEW_KEYS = pystippleInput.VIEW_KEYS;
   const STYLES = ["shade", "stipple", "color-stipple"];
 
   // What tests and the benchmark read.
@@ -247,49 +247,21 @@
     }
   }
 
-  // -- pointer, wheel and keys: every input goes to the server --------------------------
-  let drag = null;
+  // -- pointer, wheel and keys (input.js): every input goes to the server --------------
+  let wheelTimer = null;
   function bind(target) {
     canvas = target;
-    target.addEventListener("pointerdown", (e) => {
-      drag = {mode: e.button === 2 || e.shiftKey ? "pan" : "orbit", x: e.clientX, y: e.clientY};
-      target.setPointerCapture(e.pointerId);
-      target.classList.add("dragging");
-      target.focus();
-      e.preventDefault();
+    pystippleInput.listen(target, {
+      move: (mode, dx, dy) => sendInput({type: mode, dx: dx, dy: dy}, true),
+      end: () => send({type: "end"}),
+      wheel(delta) {
+        sendInput({type: "wheel", delta: delta}, true);
+        clearTimeout(wheelTimer);
+        wheelTimer = setTimeout(() => send({type: "end"}), 150);
+      },
+      view: (name) => sendInput({type: "view", name: name}, false),
     });
-    target.addEventListener("pointermove", (e) => {
-      if (!drag) return;
-      const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
-      if (dx === 0 && dy === 0) return;
-      drag.x = e.clientX;
-      drag.y = e.clientY;
-      sendInput({type: drag.mode, dx: dx, dy: dy}, true);
-    });
-    const endDrag = () => {
-      if (!drag) return;
-      drag = null;
-      target.classList.remove("dragging");
-      send({type: "end"});
-    };
-    target.addEventListener("pointerup", endDrag);
-    target.addEventListener("pointercancel", endDrag);
-    target.addEventListener("contextmenu", (e) => e.preventDefault());
-    let wheelTimer = null;
-    target.addEventListener("wheel", (e) => {
-      e.preventDefault();
-      const scale = e.deltaMode === 1 ? 40 : e.deltaMode === 2 ? 800 : 1;
-      sendInput({type: "wheel", delta: e.deltaY * scale}, true);
-      clearTimeout(wheelTimer);
-      wheelTimer = setTimeout(() => send({type: "end"}), 150);
-    }, {passive: false});
   }
-  document.addEventListener("keydown", (e) => {
-    const tag = (e.target.tagName || "").toLowerCase();
-    if (tag === "input" || tag === "select" || tag === "textarea" || e.ctrlKey || e.metaKey || e.altKey) return;
-    const name = VIEW_KEYS[e.key.toLowerCase()];
-    if (name) sendInput({type: "view", name: name}, false);
-  });
 
   // -- what figure.js calls --------------------------------------------------------------
   window.pystippleLive = {
