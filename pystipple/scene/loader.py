@@ -27,19 +27,20 @@ from ..render.property import Property
 from ..render.styles import DOT_SHAPES, STYLES
 from ..suggestions import did_you_mean, listed
 from ..render.tone import Tone
-from ..volumes.data_sets import LabelInfo, VolumeSource, resolve_source
+from ..volumes.data_sets import VolumeSource, resolve_source
+from ..volumes.labels import LabelInfo
 from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, MESH_FRAMES, ROLES, VIEWS,
                     CameraSettings, LightSettings, Scene, StructureSpec, Vec3)
 
-TOP_KEYS = ("title", "background", "camera", "light", "volumes", "structure")
+TOP_KEYS = ("title", "background", "labels", "camera", "light", "volumes", "structure")
 CAMERA_KEYS = ("view", "direction", "view_up", "azimuth", "elevation", "zoom", "view_angle",
                "orthographic", "pan", "fit")
 LIGHT_KEYS = ("direction",)
-VOLUME_KEYS = ("source", "spacing", "labels")
+VOLUME_KEYS = ("source", "spacing", "labels", "series")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
                   "role", "style", "color", "opacity", "dot_opacity", "visible", "filters",
                   "material", "lines", "tone", "dots", "texture_screen_size", "blend",
-                  "start_cube_size", "lod")
+                  "start_cube_size", "lod", "caption")
 MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
@@ -170,7 +171,41 @@ def _range_text(low: float | None, high: float | None, low_open: bool, value: fl
 # -- loading --------------------------------------------------------------------------
 def load_scene(path: str | os.PathLike[str]) -> Scene:
     """Read and validate a scene file; no surface is built, and no data are read beyond the
-    headers that name a file's labels."""
+    headers that name a file's labels.
+
+    Parameters
+    ----------
+    path : str or path
+        A scene file (``.toml``, see ``scenes/README.md``); relative paths in it are read
+        from its folder.
+
+    Returns
+    -------
+    Scene
+        Its structures, volumes, camera and light; ``scene.build.build_scene`` builds the
+        surfaces, ``build_renderer`` or ``pystipple.render`` draw it.
+
+    Raises
+    ------
+    pystipple.errors.InputError
+        A missing file, bad TOML, or a bad field (one line naming the file and the field).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import trimesh
+    >>> import pystipple as ps
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> _ = trimesh.creation.icosphere(subdivisions=2).export(folder / "ball.stl")
+    >>> _ = (folder / "ball.toml").write_text(
+    ...     '[[structure]]\\nname = "ball"\\nmesh = "ball.stl"\\nstyle = "shade"\\n')
+    >>> scene = ps.load_scene(folder / "ball.toml")
+    >>> [(s.name, s.property.style) for s in scene.structures]
+    [('ball', 'shade')]
+    >>> ps.render(scene.path, size=24).shape  # drawn: (height, width, RGB)
+    (24, 24, 3)
+    """
     scene_path = Path(path)
     if not scene_path.exists():
         raise InputError("no such scene file", scene_path)
@@ -185,7 +220,8 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
     where = str(scene_path)
     top = _Checker(raw, where, TOP_KEYS)
     scene = Scene(path=scene_path, title=top.text("title", "") or "",
-                  background=top.vector("background", (1.0, 1.0, 1.0), unit_range=True))
+                  background=top.vector("background", (1.0, 1.0, 1.0), unit_range=True),
+                  labels=top.boolean("labels", False))
     scene.camera = _camera(raw.get("camera", {}), where)
     light = _Checker(raw.get("light", {}), where, LIGHT_KEYS, "light.")
     scene.light = LightSettings(light.vector("direction", LightSettings.direction, nonzero=True))
@@ -272,6 +308,7 @@ def _volume(name: str, table: Any, scene_path: Path) -> VolumeSource:
     if spacing is not None and not all(s != 0 for s in spacing):
         raise InputError("spacing values must be non-zero", where, "spacing")
     source.spacing = spacing
+    source.series = v.text("series")
     if v.has("labels"):
         source.labels = _label_table(table["labels"], where, scene_path)
     source.check(where)
@@ -330,6 +367,8 @@ def _structure(index: int, table: Any, scene: Scene, scene_path: Path) -> Struct
         raise InputError("give exactly one of 'volume' (with label or threshold) or 'mesh'",
                          where, "volume")
     spec = StructureSpec(name=name)
+    spec.caption, table = _caption(table, s, name, where)
+    s = _Checker(table, where, STRUCTURE_KEYS)
     info = None
     if s.has("volume"):
         if s.has("frame"):
@@ -386,6 +425,41 @@ def _structure(index: int, table: Any, scene: Scene, scene_path: Path) -> Struct
     spec.visible = s.boolean("visible", True)
     spec.filters = _filters(table.get("filters", {}), where)
     return spec
+
+
+def _caption(table: dict[str, Any], s: _Checker, name: str, where: str
+             ) -> tuple[str | None, dict[str, Any]]:
+    """The structure's label text (None: not labelled) and its table less a ``label`` that
+    gave the text rather than label ids.  ``caption = "..."`` / ``caption = false`` say it
+    everywhere; where ``label`` selects no label ids (a mesh, a threshold surface)
+    ``label = "..."`` / ``label = false`` say it too."""
+    caption: str | None = name
+    if s.has("caption"):
+        value = table["caption"]
+        if value is False:
+            caption = None
+        elif isinstance(value, str) and value.strip():
+            caption = value
+        elif value is not True:
+            raise InputError(f"expected a text or false, got {_shown(value)}", where, "caption")
+    if "label" not in table:
+        return caption, table
+    value = table["label"]
+    selects_ids = "volume" in table and "threshold" not in table
+    if selects_ids:
+        if value is False:
+            raise InputError("here 'label' selects the volume's label ids; leave the "
+                             "structure unlabelled with caption = false", where, "label")
+        return caption, table
+    if not (value is False or isinstance(value, str)):
+        return caption, table  # label ids where they do not belong: reported later
+    if s.has("caption"):
+        raise InputError("give the label text once: 'caption' or 'label', not both", where,
+                         "label")
+    if value is not False and not value.strip():
+        raise InputError("expected a text or false, got an empty string", where, "label")
+    rest = {k: v for k, v in table.items() if k != "label"}
+    return (None if value is False else value), rest
 
 
 LABEL_RANGE = re.compile(r"^\s*(\d+)\s*-\s*(\d+)\s*$")

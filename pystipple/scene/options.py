@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
@@ -29,11 +30,69 @@ SOURCE = "render options"
 
 @dataclass(frozen=True)
 class RenderOptions:
-    """Everything that says how an input is drawn (see ``pystipple render --help``).
+    """Everything that says how an input is drawn: the command line's render options (see
+    ``pystipple render --help``), as one frozen, validated value.
 
-    ``lines`` are line kinds (``()``: none; None: the input's own), ``tone`` a
-    Tone (False: none; None: the input's own).  ``color`` and ``opacity``
-    apply to a bare mesh only.
+    ``None`` leaves a setting to the input: a scene's own styles, lines and tone, a mesh's
+    defaults.
+
+    Parameters
+    ----------
+    size : int or (int, int), optional
+        Width and height in pixels; default (512, 512).
+    style : str, optional
+        ``"stipple"``, ``"color-stipple"`` or ``"shade"`` for every structure.
+    color : tuple of 3 float, optional
+        RGB in [0, 1] of a bare mesh.
+    opacity : float, optional
+        Opacity in [0, 1] of a bare mesh.
+    texture : str, optional
+        A tone texture image file.
+    texture_screen_size : float, optional
+        Pixels one texture covers on screen.
+    cube_size : float, optional
+        A fixed cube edge in world units.
+    hit : str, optional
+        ``"wrap"``, ``"clamp"`` or ``"bisector"``.
+    dots : str, optional
+        ``"round"`` or ``"square"``.
+    lines : tuple of str, optional
+        Line kinds (``"silhouette"``, ``"crease"``, ``"suggestive"``); ``()``: none.
+    crease_angle : float, optional
+        Degrees.
+    line_width : float, optional
+        Pixels.
+    line_color : tuple of 3 float, optional
+        RGB in [0, 1].
+    tone : Tone or False, optional
+        Tone from shape; False: none, even where a scene has it.
+    lod : float, "auto" or "off", optional
+        Levels of detail (pixels of error).
+    azimuth, elevation : float, optional
+        Turns of the fitted camera, in degrees.
+    zoom : float, optional
+        Magnification after fitting, > 0.
+    ortho : bool, optional
+        Parallel projection.
+    platform : str, optional
+        ``"osmesa"`` or ``"egl"``.
+    progress : bool, optional
+        Progress bars on a terminal.
+    labels : bool, optional
+        Name the structures in the picture; None: the scene's ``labels`` key.
+    label_style : str, optional
+        ``"names"``, or ``"numbers"`` with a key.
+    label_size : str, optional
+        Label text size: ``"12"`` / ``"12px"`` or ``"8pt"`` (needs a print size).
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> options = ps.RenderOptions(size=(320, 240), style="stipple", lines=("silhouette",))
+    >>> options.width, options.height, options.lines
+    (320, 240, ('silhouette',))
+    >>> options.replace(zoom=2.0).zoom
+    2.0
     """
 
     size: tuple[int, int] = (512, 512)
@@ -58,6 +117,13 @@ class RenderOptions:
     ortho: bool = False
     platform: str | None = None
     progress: bool = True
+    labels: bool | None = None  # name the structures (None: the scene's labels key)
+    label_style: str = "names"  # or "numbers", with a key
+    label_size: str | None = None  # "12" / "12px" or "8pt" (needs a print size); None: default
+    # how a segmentation input is read: its voxel size where the file stores none (mm; one
+    # value or three), and which DICOM series of a study folder to draw (a UID)
+    spacing: tuple[float, ...] | None = None
+    series: str | None = None
 
     def __post_init__(self) -> None:
         size = tuple(self.size) if isinstance(self.size, (list, tuple)) else (self.size,)
@@ -98,6 +164,29 @@ class RenderOptions:
             from ..render.property import check_lod
 
             object.__setattr__(self, "lod", check_lod(self.lod, SOURCE, "lod"))
+        if self.label_style not in ("names", "numbers"):
+            raise InputError(f"expected names or numbers, got {self.label_style!r}", SOURCE,
+                             "label_style")
+        if self.label_size is not None:
+            from ..render.labels.font import parse_font_size
+
+            try:
+                parse_font_size(self.label_size)
+            except ValueError as exc:
+                raise InputError(str(exc), SOURCE, "label_size") from None
+        if self.labels is not None and not isinstance(self.labels, bool):
+            raise InputError(f"expected true, false or None, got {self.labels!r}", SOURCE,
+                             "labels")
+        if self.spacing is not None:
+            values = tuple(self.spacing) if isinstance(self.spacing, (list, tuple)) else (
+                self.spacing,)
+            if len(values) not in (1, 3):
+                raise InputError(f"expected one or three spacings (mm), got {len(values)}",
+                                 SOURCE, "spacing")
+            values = tuple(_number(v, "spacing", low_open=0.0) for v in values)
+            object.__setattr__(self, "spacing", values * 3 if len(values) == 1 else values)
+        if self.series is not None and (not isinstance(self.series, str) or not self.series):
+            raise InputError(f"expected a series UID, got {self.series!r}", SOURCE, "series")
         for name in ("ortho", "progress"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"expected true or false, got {getattr(self, name)!r}", SOURCE,
@@ -163,6 +252,14 @@ def parse_unit(text: str) -> float:
     if not 0.0 <= value <= 1.0:
         raise ValueError(f"expected a value in [0, 1], got {text!r}")
     return value
+
+
+def parse_label_size(text: str) -> str:
+    """``12``, ``12px`` or ``8pt``, checked (``render.labels.font.parse_font_size``)."""
+    from ..render.labels.font import parse_font_size
+
+    size, unit = parse_font_size(text)
+    return f"{size:g}{unit}"
 
 
 def parse_rgb(text: str) -> tuple[float, float, float]:
@@ -242,6 +339,14 @@ def parse_lod(text: str) -> float | Literal["off", "auto"]:
                          ) from None
 
 
+def parse_spacing(text: str) -> tuple[float, ...]:
+    """One voxel size or three (mm), separated by commas or spaces."""
+    parts = [t for t in re.split(r"[,\s]+", str(text).strip()) if t]
+    if len(parts) not in (1, 3):
+        raise ValueError(f"expected one spacing or three (mm), got {text!r}")
+    return tuple(parse_positive(t) for t in parts)
+
+
 # How each option is read from text (a manifest's columns; the command line's types).
 PARSERS: dict[str, Callable[[Any], Any]] = {
     "size": parse_size, "style": parse_choice(STYLES), "hit": parse_choice(HITS),
@@ -250,4 +355,5 @@ PARSERS: dict[str, Callable[[Any], Any]] = {
     "lines": parse_line_kinds, "crease_angle": parse_positive, "line_width": parse_positive,
     "line_color": parse_rgb, "tone": parse_tone, "azimuth": parse_float,
     "elevation": parse_float, "zoom": parse_positive, "ortho": parse_bool, "lod": parse_lod,
+    "spacing": parse_spacing, "series": str,
 }
