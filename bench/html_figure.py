@@ -395,10 +395,13 @@ def main(argv=None):
     parser.add_argument("--skip-head-skin", action="store_true")
     parser.add_argument("--studies", nargs="+", default=list(STUDIES), choices=STUDIES)
     parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument("--work", type=Path, help="folder for the figures and meshes made "
+                        "(default: a new temporary one); a later run reuses the head skin")
     args = parser.parse_args(argv)
     from playwright.sync_api import sync_playwright
 
-    folder = Path(tempfile.mkdtemp(prefix="pystipple-bench-html-"))
+    folder = args.work or Path(tempfile.mkdtemp(prefix="pystipple-bench-html-"))
+    folder.mkdir(parents=True, exist_ok=True)
     results = {"cpu": cpu_model(), "cores": os.cpu_count(), "machine": "shared, loaded",
                "load_average_at_start": os.getloadavg(), "size": args.size,
                "browser": subprocess.run([CHROMIUM, "--version"], capture_output=True,
@@ -409,6 +412,10 @@ def main(argv=None):
     with sync_playwright() as p:
         browser = launch(p)
         run = set(args.studies)
+        results["runs"] = {key: {"load_average_at_start": os.getloadavg(),
+                                 "started": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+                           for key in ("rest", "first_frame", "persistence", "bytes", "fps")
+                           if key.replace("_", "-") in run}
         if "fps" in run and "rest" not in run:  # the liver figure the fps study turns
             pystipple("render", REPO / "scenes" / "liver.toml", "-o", folder / "liver.html",
                       "--size", args.size)
@@ -419,12 +426,24 @@ def main(argv=None):
                                   for name in ("torus", "liver")] if "persistence" in run else []
         if args.skip_head_skin or "bytes" not in run:
             results["bytes"], skin = {"skipped": "not measured in this run"}, None
+            if (folder / "head_skin.html").exists() and not args.skip_head_skin:
+                skin = (folder / "head_skin.ply", folder / "head_skin.html")  # an earlier run's
         else:
             results["bytes"], skin = bytes_study(args.size, folder)
         results["fps"] = fps_study(p, browser, args.size, folder, skin, args.turns,
                                    args.drag_seconds) if "fps" in run else []
         browser.close()
     results["load_average_at_end"] = os.getloadavg()
+    path = args.out / "html_figure.json"
+    if path.exists() and set(args.studies) != set(STUDIES):  # a partial run: keep the others
+        kept = json.loads(path.read_text())
+        keys = {"rest": "rest", "first-frame": "first_frame", "persistence": "persistence",
+                "bytes": "bytes", "fps": "fps"}
+        for study, key in keys.items():
+            if study not in args.studies and key in kept:
+                results[key] = kept[key]
+                results.setdefault("runs", {})[key] = kept.get("runs", {}).get(key, kept.get(
+                    "load_average_at_start"))
     rest = [r for r in results["rest"] if "agreement" in r]
     met = {f"rest agreement >= 97 % ({r['scene']})": r["agreement"] >= GOALS["agreement"]
            for r in rest}
@@ -440,7 +459,7 @@ def main(argv=None):
         met["liver first frame <= 2 s"] = results["first_frame"]["median_ms"] <= 2000
     results["goals_met"] = {k: bool(v) for k, v in met.items()}
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "html_figure.json").write_text(json.dumps(results, indent=2) + "\n")
+    path.write_text(json.dumps(results, indent=2) + "\n")
     plot(results, args.out / "html_figure.png")
     print(json.dumps(met, indent=2))
 
