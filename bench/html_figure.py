@@ -306,7 +306,7 @@ def bytes_study(size, folder):
     facts = write_figure(path, renderer, size, size)
     row = {"faces": facts["faces"], "pystipple_bytes": facts["bytes"],
            "pystipple_bytes_per_triangle": facts["bytes_per_triangle"],
-           "geometry_base64_bytes": facts["geometry_bytes"],
+           "payload_bytes": facts["payload_bytes"],
            "write_s": round(time.perf_counter() - t0, 2)}
     try:
         from trimesh.viewer.notebook import scene_to_html
