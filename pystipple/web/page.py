@@ -38,6 +38,15 @@ ESCAPED = (0x00, 0x0D, 0x3C, ESCAPE)  # NUL and CR (the parser changes them), "<
 SHIFT = 64
 
 
+# The figure file reaches nothing outside itself.  pystipple view's page may also talk to
+# the server that sent it, and allows eval for the browser drivers its tests and benchmark
+# use (Playwright's predicates); neither page evaluates anything of its data.
+FIGURE_POLICY = ("default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; "
+                 "img-src data: blob:; connect-src data:")
+VIEW_POLICY = ("default-src 'none'; script-src 'unsafe-inline' 'unsafe-eval'; "
+               "style-src 'unsafe-inline'; img-src data: blob:; connect-src 'self'")
+
+
 @lru_cache(maxsize=None)
 def asset(name: str) -> str:
     """A file of ``pystipple/web/static`` (package data)."""
@@ -76,21 +85,29 @@ def png_bytes(image: np.ndarray) -> bytes:
     return out.getvalue()
 
 
-def figure_html(data: dict[str, Any], payload: bytes, rest_png: bytes) -> str:
+def figure_html(data: dict[str, Any], payload: bytes, rest_png: bytes,
+                live: dict[str, Any] | None = None) -> str:
     """The page for ``figure_data``'s ``(data, payload)`` with ``rest_png`` as its fallback.
 
     The text has only code points below 256: write or send it as latin-1 (the page
-    declares windows-1252, whose bytes these are; ``ENCODING``).
+    declares windows-1252, whose bytes these are; ``ENCODING``).  ``live``: ``pystipple
+    view``'s page instead (``view_page``): ``live.js`` joins the script, and the page may
+    connect to the server that sent it, nowhere else.
     """
-    script = asset("figure.js")
+    # input.js first (both pages read input through it), then live.js (figure.js calls it)
+    scripts = ("input.js", "figure.js") if live is None else ("input.js", "live.js", "figure.js")
+    script = "\n".join(asset(name) for name in scripts)
+    if live is not None:
+        data = {**data, "live": live}
     for name in ("</script", "<!--"):  # the script is ours, but keep the rule checked
         if name in script.lower():
-            raise ValueError(f"figure.js holds {name!r}, which would end its <script>")
+            raise ValueError(f"the page's script holds {name!r}, which would end its <script>")
     data = dict(data, bytes={"payload": {"offset": 0, "length": len(payload)},
                              "rest": {"offset": len(payload), "length": len(rest_png)}})
     page = asset("figure.html")
     title = html.escape(str(data.get("title") or "pystipple figure"))
     parts = {
+        "{{CSP}}": FIGURE_POLICY if live is None else VIEW_POLICY,
         "{{TITLE}}": title.encode("ascii", "xmlcharrefreplace").decode("ascii"),
         "{{STYLE}}": asset("figure.css"),
         "{{DATA}}": json_for_script(data),
@@ -134,3 +151,22 @@ def figure_page(renderer: Renderer, width: int, height: int, rest: np.ndarray,
     size = len(page)  # one byte a character
     return page, {"faces": faces, "payload_bytes": len(payload), "bytes": size,
                   "bytes_per_triangle": round(size / max(faces, 1), 3)}
+
+
+def view_page(data: dict[str, Any] | None, live: dict[str, Any]) -> str:
+    """``pystipple view``'s page: the figure page drawing ``data`` (``figure_data``'s data;
+    its payload the page fetches once from the server) with WebGL, or, where ``data`` is
+    None or WebGL is missing, showing the frames the server streams.  Send it as latin-1.
+
+    ``live`` holds the server's session: ``token``, ``width``, ``height`` and ``title``.
+
+    Examples
+    --------
+    >>> page = view_page(None, {"token": "t", "width": 64, "height": 48, "title": "a <b>"})
+    >>> "a &lt;b&gt;" in page and "connect-src 'self'" in page
+    True
+    """
+    if data is None:  # frames only: the page learns its size and title from ``live``
+        data = {"format": 2, "title": live.get("title", ""), "width": int(live["width"]),
+                "height": int(live["height"])}
+    return figure_html(data, b"", b"", live=dict(live))
