@@ -20,7 +20,6 @@ import numpy as np
 
 def run(mesh, size=512, lod=0.5):
     import pystipple as ps
-    from pystipple.render import actor as actor_module
     from pystipple.render.mapper import StippleMapper
     from pystipple.render.tone import Tone
 
@@ -33,25 +32,21 @@ def run(mesh, size=512, lod=0.5):
         actor = renderer.actors[0]
         actor.property = actor.property.replace(tone=tone)
         if recompute:  # the level's own terms: a mapper that carries nothing
-            original = actor_module.Actor.level_mapper
+            made = {}
 
-            def own(self, index):
+            def own(actor, index):
                 if index == 0:
-                    return self.mapper
-                if index not in self._level_mappers:
-                    self._level_mappers[index] = StippleMapper(
-                        self.level_chain()[index].mesh, anchor=self.mapper.anchor)
-                return self._level_mappers[index]
-            actor_module.Actor.level_mapper = own
-        try:
-            with ps.OffscreenWindow(size, size) as window:
-                start = time.perf_counter()
-                image = window.render(renderer)
-                seconds = time.perf_counter() - start
-                mask = window.render_attributes(renderer)["mask"]
-        finally:
-            if recompute:
-                actor_module.Actor.level_mapper = original
+                    return actor.mapper
+                if index not in made:
+                    made[index] = StippleMapper(renderer.levels.chain(actor)[index].mesh,
+                                                anchor=actor.mapper.anchor)
+                return made[index]
+            renderer.levels.mapper = own  # this renderer's service only
+        with ps.OffscreenWindow(size, size) as window:
+            start = time.perf_counter()
+            image = window.render(renderer)
+            seconds = time.perf_counter() - start
+            mask = window.render_attributes(renderer)["mask"]
         return image, mask, seconds, actor.last_lod
 
     full, full_mask, full_s, _ = shaded("off")

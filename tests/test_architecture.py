@@ -270,6 +270,36 @@ def test_actor_levels_start_afresh_when_the_property_changes_them(sphere):
         actor.property = {"style": "shade"}
 
 
+def test_an_actor_holds_data_and_reads_no_file(sphere, tmp_path):
+    # files are read at the input step; levels of detail, pools and the disk cache are the
+    # renderer's LevelService, so the actor's module reaches none of them
+    import warnings
+
+    from pystipple.render.actor import Actor
+    from pystipple.render.level_service import LevelService
+    from pystipple.render.renderer import Renderer
+
+    imported = set(imported_modules(PACKAGE / "render" / "actor.py"))
+    assert not {m for m in imported if m.split(".")[0] in ("concurrent", "threading", "sys")
+                or m.startswith(("pystipple.surfaces", "pystipple.files"))}, imported
+    assert "as_mesh(" not in (PACKAGE / "render" / "actor.py").read_text()
+    path = tmp_path / "ball.stl"
+    path.write_bytes(b"never read")
+    with pytest.raises(TypeError, match="read_mesh"):
+        Actor(path)
+    actor = Actor(sphere)
+    allowed = (str, bool, type(None), dict, tuple, Property)
+    kinds = {type(v).__name__ for v in vars(actor).values() if not isinstance(v, allowed)}
+    assert kinds == {"StippleMapper", "Mesh"}  # no pool, future, cache or chain
+    renderer = Renderer()
+    assert isinstance(renderer.levels, LevelService)
+    with warnings.catch_warnings(record=True) as caught:  # the old methods: one release
+        warnings.simplefilter("always")
+        assert actor.lod_epsilon(renderer.camera, 64, 64) is None
+    assert "renderer.levels.epsilon" in str(caught[0].message)
+    assert caught[0].category is DeprecationWarning
+
+
 # -- geometry prepared without GL -----------------------------------------------
 def test_mapper_prepares_geometry_without_a_context(torus):
     from pystipple.geometry.mesh import Mesh

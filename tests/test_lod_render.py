@@ -59,14 +59,15 @@ def test_off_and_a_tiny_epsilon_draw_the_full_mesh_exactly(dense):
 
 
 def test_automatic_lod_draws_fewer_faces_within_its_error(dense, monkeypatch):
-    from pystipple.render import actor as actor_module
+    from pystipple.render import level_service
 
-    monkeypatch.setattr(actor_module, "AUTO_MIN_FACES", 10_000)  # this mesh counts as large
+    monkeypatch.setattr(level_service, "AUTO_MIN_FACES", 10_000)  # this mesh counts as large
     off, off_mask, _, _ = _render(dense, lod="off")
     image, mask, actor, renderer = _render(dense, lod="auto")  # 0.5 px
     lod = actor.last_lod
     assert lod["epsilon_px"] == 0.5 and lod["level"] >= 1 and lod["error_px"] <= 0.5
-    assert lod["faces"] == actor.level_chain()[lod["level"]].faces <= dense.face_count // 2
+    assert lod["faces"] == renderer.levels.chain(actor)[lod["level"]].faces \
+        <= dense.face_count // 2
     record = renderer.last_frame[0]
     assert record["lod"]["faces"] == lod["faces"] and record["faces"] == dense.face_count
     assert record["drawn_faces"] <= lod["faces"]
@@ -171,7 +172,7 @@ def test_the_viewer_takes_lod(tmp_path):
     # Without --lod the viewer's moving frames use auto (still frames the full mesh).
     source = open_source(mesh)
     assert source.renderer.actors[0].property.lod == "auto" and source.moving_lod_only
-    assert source.renderer.actors[0].levels_in_background
+    assert source.renderer.levels.background
     source = open_source(mesh, lod=2.0)
     assert source.renderer.actors[0].property.lod == 2.0 and not source.moving_lod_only
     assert open_source(mesh, lod="off").renderer.actors[0].property.lod == "off"
@@ -185,12 +186,12 @@ def test_the_viewers_frames_do_not_wait_for_the_levels(tmp_path, dense, monkeypa
 
     import trimesh
 
-    from pystipple.render import actor as actor_module
+    from pystipple.render import level_service
     from pystipple.surfaces import levels as levels_module
     from pystipple.view.engine import ViewEngine, initial_state
     from pystipple.view.source import open_source
 
-    monkeypatch.setattr(actor_module, "AUTO_MIN_FACES", 10_000)  # this mesh counts as large
+    monkeypatch.setattr(level_service, "AUTO_MIN_FACES", 10_000)  # this mesh counts as large
     started, release = threading.Event(), threading.Event()
     real = levels_module.LevelCache.get_or_build
 
@@ -211,11 +212,12 @@ def test_the_viewers_frames_do_not_wait_for_the_levels(tmp_path, dense, monkeypa
         state = initial_state(source)
         # A moving frame while the build is held: drawn, with the full mesh.
         engine.executor.submit(engine.draw, state, False).result(timeout=120)
-        assert actor.levels_pending and actor.last_lod is None
+        levels = source.renderer.levels
+        assert levels.pending(actor) and actor.last_lod is None
         assert actor.drawn_mapper is actor.mapper
         release.set()
         deadline = time.monotonic() + 120
-        while actor.levels_pending and time.monotonic() < deadline:
+        while levels.pending(actor) and time.monotonic() < deadline:
             time.sleep(0.05)
         engine.executor.submit(engine.draw, state, False).result(timeout=120)
         assert actor.last_lod is not None and actor.last_lod["level"] >= 1
@@ -231,10 +233,10 @@ def test_animate_uses_levels_only_where_the_frames_recover_the_build(tmp_path, d
                                                                       monkeypatch):
     import trimesh
 
-    from pystipple.render import actor as actor_module
+    from pystipple.render import level_service
     from pystipple.render import lod as lod_module
 
-    monkeypatch.setattr(actor_module, "AUTO_MIN_FACES", 10_000)  # this mesh counts as large
+    monkeypatch.setattr(level_service, "AUTO_MIN_FACES", 10_000)  # this mesh counts as large
     path = tmp_path / "bumpy.ply"
     trimesh.Trimesh(dense.vertices, dense.faces).export(path)
 

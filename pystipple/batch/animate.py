@@ -84,7 +84,7 @@ def _lod_where_it_pays(renderer, options: RenderOptions, frames: int) -> bool:
     """Without --lod (and without scene lod keys), levels of detail are ``auto`` where the
     frames likely recover the levels' build (``render.lod.levels_pay``), else off: a
     short animation of a new mesh would spend more on the build than it saves."""
-    from ..render.actor import AUTO_MIN_FACES
+    from ..render.level_service import AUTO_MIN_FACES
     from ..render.lod import levels_pay
 
     if options.lod is not None or any(a.property.lod is not None for a in renderer.actors):

@@ -93,13 +93,22 @@ def from_arrays(vertices: npt.ArrayLike, faces: npt.ArrayLike,
 
 def as_mesh(obj: Any, name: str = "mesh") -> Mesh:
     """Accept a Mesh, a trimesh.Trimesh, a VTK or pyvista data set (or VTK algorithm),
-    a (vertices, faces) pair or a file path."""
+    a (vertices, faces) pair or a file path (read: the input step's)."""
+    if isinstance(obj, (str, os.PathLike)):
+        return read_mesh(obj)
+    return mesh_from_data(obj, name)
+
+
+def mesh_from_data(obj: Any, name: str = "mesh") -> Mesh:
+    """A Mesh of mesh data in memory: a Mesh, a trimesh.Trimesh, a VTK or pyvista data set
+    (or VTK algorithm), a (vertices, faces[, normals]) tuple.  Reads no file."""
     from .vtk_mesh import from_vtk, is_vtk_object
 
     if isinstance(obj, Mesh):
         return obj
     if isinstance(obj, (str, os.PathLike)):
-        return read_mesh(obj)
+        raise TypeError(f"expected mesh data, got a path ({os.fspath(obj)!r}): read it with "
+                        "read_mesh")
     if is_vtk_object(obj):
         return from_vtk(obj, name=name)
     if hasattr(obj, "vertices") and hasattr(obj, "faces"):

@@ -1,56 +1,80 @@
-"""Actor: a mapper (the prepared mesh) with a Property and its own cube levels across frames,
-and the level of detail it draws."""
+"""Actor: a mapper (the prepared mesh) with a Property and its own cube levels across frames.
+
+An actor holds data: what is drawn and how.  It reads no file (the input
+step does, once) and runs no service: which level of detail it draws in a
+frame is the renderer's ``LevelService`` (``render.level_service``).
+"""
 
 from __future__ import annotations
 
 import builtins
-import importlib.util
+import os
+import warnings
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..geometry.mesh_files import as_mesh
+from ..geometry.mesh_files import mesh_from_data
+from . import level_service
 from .cube_size import CubeLevels
 from .mapper import StippleMapper
 from .property import Property
 
 if TYPE_CHECKING:
-    from concurrent.futures import Future
-
     from ..surfaces.levels import LevelChain
     from .camera import Camera
     from .cube_size import CubeState
-    from .lod import LevelChoice
 
-# lod="auto": AUTO_LOD pixels for meshes of AUTO_MIN_FACES faces or more with
-# AUTO_FACES_PER_PIXEL or more faces per covered pixel, when the levels' packages
-# (fast-simplification and scipy, the volumes extra) are installed.
-AUTO_LOD = 0.5
-AUTO_FACES_PER_PIXEL = 2.0
-AUTO_MIN_FACES = 100_000
+# the automatic level of detail's thresholds, where they are used (kept here for old imports)
+AUTO_LOD = level_service.AUTO_LOD
+AUTO_FACES_PER_PIXEL = level_service.AUTO_FACES_PER_PIXEL
+AUTO_MIN_FACES = level_service.AUTO_MIN_FACES
+
+_SHIM_SERVICE: level_service.LevelService | None = None
+
+
+def _deprecated(old: str, new: str) -> level_service.LevelService:
+    """Warn that ``old`` goes in the next release (use ``new``); the service the old
+    Actor methods still reach meanwhile."""
+    global _SHIM_SERVICE
+    warnings.warn(f"Actor.{old} is deprecated and will be removed: use {new}",
+                  DeprecationWarning, stacklevel=3)
+    if _SHIM_SERVICE is None:
+        _SHIM_SERVICE = level_service.LevelService()
+    return _SHIM_SERVICE
 
 
 class Actor:
-    """One drawn object.  Pass a mesh (any ``as_mesh`` input) or a ``StippleMapper``
-    to share: actors made from one mapper share its upload.
+    """One drawn object: a mesh's ``StippleMapper`` and a ``Property``.
+
+    Pass a ``Mesh`` (or mesh data: a trimesh, a VTK or pyvista data set, a
+    ``(vertices, faces)`` pair) or a ``StippleMapper`` to share: actors made
+    from one mapper share its upload.  Files are read before, with
+    ``pystipple.read_mesh``.
 
     The cube levels follow the frames this actor is drawn in; they start
     afresh when a new property changes what they are made from.  With a
-    level of detail (``Property.lod``) each frame draws the coarsest
-    simplified level whose error projects to at most that many pixels
-    (``render.lod``), through its own mapper with this actor's anchor, cube
-    levels and tone terms; levels are built once, on first use, and kept on
-    disk (``surfaces.levels``).  With ``levels_in_background`` (the viewer's)
-    the first use starts the build on a thread of its own and frames draw the
-    full mesh until the levels are ready, so no frame waits for it.
+    level of detail (``Property.lod``) the renderer's ``LevelService`` picks
+    the level each frame draws; ``drawn_mapper`` and ``last_lod`` record it.
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> import trimesh
+    >>> actor = ps.Actor(trimesh.creation.icosphere(1), ps.Property(style="shade"))
+    >>> actor.property.style, actor.mapper.face_count
+    ('shade', 80)
     """
 
     def __init__(self, mesh: Any, property: Property | None = None, name: str | None = None,
                  **property_fields: Any) -> None:
         if isinstance(mesh, StippleMapper):
             self.mapper = mesh
+        elif isinstance(mesh, (str, os.PathLike)):  # the input step reads files, not actors
+            raise TypeError(f"Actor takes a mesh, not a file ({os.fspath(mesh)!r}): read it "
+                            "first, Actor(pystipple.read_mesh(path))")
         else:
-            self.mapper = StippleMapper(as_mesh(mesh))
+            self.mapper = StippleMapper(mesh_from_data(mesh))
         self.mesh = self.mapper.mesh
         self.name = name or self.mesh.name
         if property is not None and property_fields:
@@ -59,111 +83,51 @@ class Actor:
         self._levels_made_from: tuple[Any, ...] | None = None
         self.property = property if property is not None else Property(**property_fields)
         self.visible = True
-        self.last_state: CubeState | None = None  # the CubeState of the last frame drawn
-        self.drawn_mapper = self.mapper  # the mapper of the level the last frame drew
-        # {"level", "faces", "error_px"} of that frame; None: LOD off
-        self.last_lod: dict[str, Any] | None = None
-        # the level build's bar: None on a terminal only, False never
-        self.progress: bool | None = None
-        # build levels on a thread, the full mesh meanwhile (the viewer's)
-        self.levels_in_background = False
-        self._chain: LevelChain | None = None
-        self._building: Future[tuple[LevelChain, bool]] | None = None  # while it runs
-        self._level_mappers: dict[int, StippleMapper] = {}
-        self._choice: LevelChoice | None = None
+        # what the last frame drew (set by the renderer): cube state, level's mapper, level
+        self.last_state: CubeState | None = None
+        self.drawn_mapper = self.mapper
+        self.last_lod: dict[str, Any] | None = None  # {"level", "faces", "error_px"}; None: off
 
-    # -- levels of detail --------------------------------------------------
+    # -- one release of the old level-of-detail methods (now the LevelService's) ------
     def lod_epsilon(self, camera: Camera, width: int, height: int) -> float | None:
-        """The pixel error allowed this frame, or None (LOD off)."""
-        lod = self._property.lod
-        if lod is None or lod == "off":
-            return None
-        if lod != "auto":
-            return lod
-        if self.mapper.face_count < AUTO_MIN_FACES or \
-                any(importlib.util.find_spec(m) is None for m in ("fast_simplification", "scipy")):
-            return None
-        from .lod import covered_pixels
-
-        covered = covered_pixels(camera, self.bounds, width, height)
-        return AUTO_LOD if self.mapper.face_count >= AUTO_FACES_PER_PIXEL * covered else None
+        return _deprecated("lod_epsilon", "renderer.levels.epsilon(actor, ...)").epsilon(
+            self, camera, width, height)
 
     def level_chain(self) -> LevelChain:
-        """The LevelChain of this actor's mesh (built, or read from disk, on first use)."""
-        if self._chain is None:
-            from ..surfaces.levels import LevelCache
-
-            import sys
-
-            bar = sys.stderr.isatty() if self.progress is None else bool(self.progress)
-            self._chain, _ = LevelCache().get_or_build(self.mesh, progress=bar)
-        return self._chain
-
-    def start_levels(self) -> None:
-        """With ``levels_in_background``, start building the levels now where a frame may
-        use them (a pixel count, or ``auto`` on a mesh of ``AUTO_MIN_FACES`` faces or
-        more with the packages installed)."""
-        lod = self._property.lod
-        if not self.levels_in_background or lod is None or lod == "off" or \
-                self._chain is not None or self._building is not None:
-            return
-        if lod == "auto" and (self.mapper.face_count < AUTO_MIN_FACES or any(
-                importlib.util.find_spec(m) is None for m in ("fast_simplification", "scipy"))):
-            return
-        self._chain_or_none()
-
-    @property
-    def levels_pending(self) -> bool:
-        """True while a background build of this actor's levels runs."""
-        return self._building is not None and not self._building.done()
-
-    def _chain_or_none(self) -> LevelChain | None:
-        """The chain if it is at hand; with ``levels_in_background`` None while it is being
-        built (the build started on first call)."""
-        if self._chain is not None or not self.levels_in_background:
-            return self.level_chain()
-        if self._building is None:
-            from concurrent.futures import ThreadPoolExecutor
-
-            from ..surfaces.levels import LevelCache
-
-            pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pystipple-levels")
-            self._building = pool.submit(LevelCache().get_or_build, self.mesh, progress=False)
-            pool.shutdown(wait=False)
-        if not self._building.done():
-            return None
-        self._chain, _ = self._building.result()  # a failed build raises here, once done
-        return self._chain
+        return _deprecated("level_chain()", "renderer.levels.chain(actor)").chain(self)
 
     def level_mapper(self, index: int) -> StippleMapper:
-        """The mapper of level ``index`` (0: the actor's own)."""
-        if index == 0:
-            return self.mapper
-        if index not in self._level_mappers:
-            level = self.level_chain()[index]
-            self._level_mappers[index] = StippleMapper(
-                level.mesh, cache_features=self.mapper.cache_features, anchor=self.mapper.anchor,
-                carried_from=(self.mapper, level.source_vertex))
-        return self._level_mappers[index]
+        return _deprecated("level_mapper()", "renderer.levels.mapper(actor, index)").mapper(
+            self, index)
+
+    def start_levels(self) -> None:
+        _deprecated("start_levels()", "renderer.levels.start(actor)").start(self)
+
+    @builtins.property
+    def levels_pending(self) -> bool:
+        return _deprecated("levels_pending", "renderer.levels.pending(actor)").pending(self)
+
+    @builtins.property
+    def progress(self) -> bool | None:
+        return _deprecated("progress", "Renderer(levels=LevelService(progress=...))").progress
+
+    @progress.setter
+    def progress(self, value: bool | None) -> None:
+        _deprecated("progress", "Renderer(levels=LevelService(progress=...))").progress = value
+
+    @builtins.property
+    def levels_in_background(self) -> bool:
+        return _deprecated("levels_in_background",
+                           "Renderer(levels=LevelService(background=True))").background
+
+    @levels_in_background.setter
+    def levels_in_background(self, value: bool) -> None:
+        _deprecated("levels_in_background",
+                    "Renderer(levels=LevelService(background=True))").background = bool(value)
 
     def choose_detail(self, camera: Camera, width: int, height: int) -> StippleMapper:
-        """Pick this frame's level (``drawn_mapper``, ``last_lod``)."""
-        epsilon = self.lod_epsilon(camera, width, height)
-        if epsilon is None:
-            self.drawn_mapper, self.last_lod = self.mapper, None
-            return self.drawn_mapper
-        from .lod import LevelChoice
-
-        chain = self._chain_or_none()
-        if chain is None:  # being built in the background: the full mesh meanwhile
-            self.drawn_mapper, self.last_lod = self.mapper, None
-            return self.drawn_mapper
-        if self._choice is None or self._choice.epsilon != epsilon:
-            self._choice = LevelChoice(chain.errors, epsilon)
-        pick = self._choice.update(camera, self.bounds, width, height)
-        self.drawn_mapper = self.level_mapper(pick.index)
-        self.last_lod = {"level": pick.index, "faces": chain[pick.index].faces,
-                         "error_px": pick.error_px, "epsilon_px": epsilon}
+        service = _deprecated("choose_detail()", "renderer.levels.choose(actor, ...)")
+        self.drawn_mapper, self.last_lod = service.choose(self, camera, width, height)
         return self.drawn_mapper
 
     @property

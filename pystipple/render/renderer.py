@@ -21,6 +21,7 @@ from .camera import Camera, box_corners
 from .color import check_color
 from .cube_size import CubeState
 from .frame import Frame, LineDraw, LinePass, SurfaceDraw, SurfacePass
+from .level_service import LevelService
 from .lighting import Light
 from .lines import frame_view, line_bias
 from .styles import MEASUREMENT_STYLE, shader_defines
@@ -41,19 +42,23 @@ class Renderer:
     clusters of closed opaque meshes), ``front_to_back`` (draw the rest
     nearest first, so hidden fragments fail the depth test early) and
     ``overlap_lines`` (work out line segments on the context's worker thread
-    while the surfaces draw).
+    while the surfaces draw).  ``levels`` is the service that picks each
+    actor's level of detail per frame (``render.level_service``; whoever runs
+    the renderer may pass its own, one that builds in the background, say).
     """
 
     # seconds per stage of a scene's build, for --json (scene.pipeline; absent for a mesh)
     stages: dict[str, float]
 
     def __init__(self, background: Sequence[float] = (1.0, 1.0, 1.0),
-                 texture: ToneTexture | None = None) -> None:
+                 texture: ToneTexture | None = None,
+                 levels: LevelService | None = None) -> None:
         self.background = check_color(background, "renderer", "background")
         self.title = ""  # what the picture shows (an output's metadata)
         self.camera = Camera()
         self.light = Light()
         self.actors: list[Actor] = []
+        self.levels = levels if levels is not None else LevelService()
         self._texture = texture
         self.auto_clipping = True
         self.cluster_culling = True
@@ -113,7 +118,7 @@ class Renderer:
 
     def advance_levels(self, height: int, width: int | None = None) -> dict[int, CubeState]:
         """Fit the clipping range, advance every visible actor's cube levels by one frame and
-        pick the level of detail it draws (``Actor.choose_detail``; ``width`` defaults to
+        pick the level of detail it draws (``levels.choose``; ``width`` defaults to
         ``height``).
 
         Returns {id(actor): CubeState}.  ``plan`` does this itself unless given
@@ -129,7 +134,8 @@ class Renderer:
                 state = actor.levels(texture.size).update(
                     self.camera.world_per_pixel(actor.center, height))
                 actor.last_state = states[id(actor)] = state
-                actor.choose_detail(self.camera, width or height, height)
+                actor.drawn_mapper, actor.last_lod = self.levels.choose(
+                    actor, self.camera, width or height, height)
         return states
 
     # -- planning ----------------------------------------------------------

@@ -129,8 +129,7 @@ def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
     start = time.perf_counter()
     # a bar on a terminal only, and never when progress is off
     precompute(renderer.actors, progress=None if options.progress else False)
-    for actor in renderer.actors:  # the levels of detail's build, likewise
-        actor.progress = None if options.progress else False
+    renderer.levels.progress = None if options.progress else False  # the levels' build too
     if hasattr(renderer, "stages"):
         renderer.stages["lines_and_tone"] = round(time.perf_counter() - start, 3)
     renderer.camera.azimuth(options.azimuth)

@@ -32,12 +32,15 @@ def _levels_in_background(source: "ViewSource", lod) -> "ViewSource":
     """Levels are built on threads of their own, so no frame waits for them.  Without
     ``--lod`` moving frames draw ``VIEW_LOD`` and still frames the full mesh (as
     ``render`` draws by default), and the large meshes' builds start now."""
+    from ..render.level_service import LevelService
+
     source.moving_lod_only = lod is None
-    for actor in source.renderer.actors:
-        actor.levels_in_background = True
+    renderer = source.renderer
+    renderer.levels = LevelService(background=True, progress=False)
+    for actor in renderer.actors:
         if lod is None and actor.property.lod is None:
             actor.property = actor.property.replace(lod=VIEW_LOD)
-        actor.start_levels()
+        renderer.levels.start(actor)
     return source
 
 
