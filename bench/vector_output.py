@@ -133,7 +133,7 @@ def scene_row(scene, size, folder, repeats=2):
     from pystipple.output.vector import render_stipples
     from pystipple.render.gl.window import OffscreenWindow
 
-    renderer = build_renderer(scene, RenderOptions(progress=False))
+    renderer, _ = build_renderer(scene, RenderOptions(progress=False))
     with OffscreenWindow(1, 1) as window:
         render_stipples(window, renderer, 64, 64)  # warm: programs compiled, meshes uploaded
         png_runs = []

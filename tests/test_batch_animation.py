@@ -28,7 +28,7 @@ def options(**changes):
 
 
 def serial(path, opts, count, rotate, zoom):
-    renderer = build_renderer(path, opts)
+    renderer, _ = build_renderer(path, opts)
     with OffscreenWindow(64, 48) as window:
         return [(image, [s.level for s in record["states"]])
                 for image, record in render_sequence(renderer, window, count, rotate, zoom)]
@@ -51,7 +51,7 @@ def test_parallel_zoom_equals_serial_and_a_naive_split_would_not(capsule):
     for (expected, _), got in zip(reference, images):
         assert np.array_equal(expected, got)
     # Without the replay, a worker starting at frame 5 would size cubes afresh there.
-    renderer = build_renderer(capsule, opts)
+    renderer, _ = build_renderer(capsule, opts)
     assert level_schedule(renderer, 48, count, 30.0, zoom)[5] != [(None, 0)]
     renderer.camera = sequence_cameras(renderer, count, 30.0, zoom)[5]
     with OffscreenWindow(64, 48) as window:

@@ -147,16 +147,16 @@ def test_the_pipeline_defaults_to_off(tmp_path):
 
     mesh = tmp_path / "ball.stl"
     trimesh.creation.icosphere(2).export(mesh)
-    assert build_renderer(mesh, RenderOptions()).actors[0].property.lod is None
-    assert build_renderer(mesh, RenderOptions(lod="auto")).actors[0].property.lod == "auto"
-    assert build_renderer(mesh, RenderOptions(lod="off")).actors[0].property.lod == "off"
-    assert build_renderer(mesh, RenderOptions(lod=3)).actors[0].property.lod == 3.0
+    assert build_renderer(mesh, RenderOptions())[0].actors[0].property.lod is None
+    assert build_renderer(mesh, RenderOptions(lod="auto"))[0].actors[0].property.lod == "auto"
+    assert build_renderer(mesh, RenderOptions(lod="off"))[0].actors[0].property.lod == "off"
+    assert build_renderer(mesh, RenderOptions(lod=3))[0].actors[0].property.lod == 3.0
     scene = tmp_path / "a.toml"
     scene.write_text(f'[[structure]]\nname = "ball"\nmesh = "{mesh}"\nlod = 1.5\n'
                      f'[[structure]]\nname = "other"\nmesh = "{mesh}"\n')
-    lods = [a.property.lod for a in build_renderer(scene, RenderOptions()).actors]
+    lods = [a.property.lod for a in build_renderer(scene, RenderOptions())[0].actors]
     assert lods == [1.5, None]
-    assert [a.property.lod for a in build_renderer(scene, RenderOptions(lod="off")).actors] \
+    assert [a.property.lod for a in build_renderer(scene, RenderOptions(lod="off"))[0].actors] \
         == ["off", "off"]
     with pytest.raises(InputError, match="lod"):
         RenderOptions(lod="fine")

@@ -71,7 +71,7 @@ def render_animation(input_path, options, count, rotate, zoom, pool, progress=Fa
 
     height = options.height
     if renderer is None:
-        renderer = build_renderer(input_path, options)
+        renderer, _ = build_renderer(input_path, options)
     saved = apply_sequence_defaults(renderer, tuple(zoom))  # as render_sequence draws the frames
     try:
         schedule = level_schedule(renderer, height, count, rotate, zoom)

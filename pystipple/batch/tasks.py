@@ -78,7 +78,7 @@ def render_case(input_path, options):
     start = time.perf_counter()
     try:
         width, height = options.size
-        renderer = build_renderer(input_path, options.replace(progress=False))
+        renderer, _ = build_renderer(input_path, options.replace(progress=False))
         with _gl_lock:
             window = window_for(width, height, options.platform)
             image = window.render(renderer)
@@ -130,7 +130,7 @@ def _animation_renderer(input_path, options, zoom):
     key = (input_path, options, tuple(zoom))
     if key not in _renderer_memo:
         _renderer_memo.clear()
-        renderer = build_renderer(input_path, options.replace(progress=False))
+        renderer, _ = build_renderer(input_path, options.replace(progress=False))
         apply_sequence_defaults(renderer, tuple(zoom))  # as render_sequence draws the frames
         _renderer_memo[key] = renderer
     return _renderer_memo[key]

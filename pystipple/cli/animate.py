@@ -76,7 +76,7 @@ def run(args):
     if not args.yes:  # refuse a sequence far too big before reading its input
         budget.guard(budget.estimate_animation(width, height, args.frames, suffix,
                                                vector=vector), args.output)
-    renderer = build_renderer(args.input, options)
+    renderer, _ = build_renderer(args.input, options)
     arguments.within_budget(args, budget.estimate_animation(
         width, height, args.frames, suffix, vector=vector, **budget.renderer_terms(renderer)),
         args.output)

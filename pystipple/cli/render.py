@@ -84,7 +84,7 @@ def run(args):
     if not args.yes:  # refuse a render far too big before reading its input
         budget.guard(budget.estimate(layout.width, layout.height, suffix, tile=args.tile),
                      args.output)
-    renderer = build_renderer(args.input, options)
+    renderer, stages = build_renderer(args.input, options)
     arguments.within_budget(args, budget.estimate(
         layout.width, layout.height, suffix, tile=args.tile,
         **budget.renderer_terms(renderer, layout.dot_px)), args.output)
@@ -97,7 +97,8 @@ def run(args):
                                        1000.0 * seconds, done.pop("gl_renderer"),
                                        print_size_mm=list(layout.physical_mm)
                                        if layout.physical_mm else None,
-                                       dot_pixels=layout.dot_px, **done, metadata=metadata)))
+                                       dot_pixels=layout.dot_px, **done, metadata=metadata,
+                                       stages=stages.as_dict())))
     else:
         extra = f", {done['dots']} dots" if "dots" in done else ""
         print(f"wrote {args.output} ({layout.width}x{layout.height}{extra}, {seconds:.1f} s)",

@@ -70,8 +70,10 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
 
 
 def render_report(path: str | os.PathLike[str], width: int, height: int, renderer: Renderer,
-                  render_ms: float, gl_renderer: str, **extra: Any) -> dict[str, Any]:
-    """What ``--json`` prints for one render, whatever the output format."""
+                  render_ms: float, gl_renderer: str, stages: dict[str, Any] | None = None,
+                  **extra: Any) -> dict[str, Any]:
+    """What ``--json`` prints for one render, whatever the output format; ``stages``: the
+    build's (``BuildStages.as_dict``)."""
     from ..scene.pipeline import structure_settings
 
     frame = renderer.last_frame
@@ -81,6 +83,6 @@ def render_report(path: str | os.PathLike[str], width: int, height: int, rendere
             "cube_size": first.get("cube_size"), "level": first.get("level"),
             "render_ms": round(render_ms, 3), "gl_renderer": gl_renderer, **extra,
             # seconds per stage: the build's (a scene's), then drawing (with writing, for PNG)
-            "stages": {**getattr(renderer, "stages", {}), "draw": round(render_ms / 1000.0, 3)},
+            "stages": {**(stages or {}), "draw": round(render_ms / 1000.0, 3)},
             "actors": frame, **structure_settings(renderer)}
 

@@ -47,9 +47,6 @@ class Renderer:
     the renderer may pass its own, one that builds in the background, say).
     """
 
-    # seconds per stage of a scene's build, for --json (scene.pipeline; absent for a mesh)
-    stages: dict[str, float]
-
     def __init__(self, background: Sequence[float] = (1.0, 1.0, 1.0),
                  texture: ToneTexture | None = None,
                  levels: LevelService | None = None) -> None:

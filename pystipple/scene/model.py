@@ -5,6 +5,7 @@ World coordinates are the patient frame (see ``scenes/README.md``).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -116,9 +117,10 @@ class BuildStages:
     workers: int = 1
     built: int = 0
     from_cache: int = 0
+    lines_and_tone: float = 0.0  # tone per vertex, made when the renderer is (scene.pipeline)
 
     def __post_init__(self) -> None:
-        for name in BUILD_STAGES + ("wall",):
+        for name in BUILD_STAGES + ("wall", "lines_and_tone"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value >= 0.0):
                 raise InputError(f"must be a finite number of seconds >= 0, got {value!r}",
@@ -132,7 +134,8 @@ class BuildStages:
         """The stages as ``--json`` reports them: seconds to the millisecond."""
         out: dict[str, float | int] = {name: round(getattr(self, name), 3)
                                        for name in BUILD_STAGES + ("wall",)}
-        out.update(workers=self.workers, built=self.built, from_cache=self.from_cache)
+        out.update(workers=self.workers, built=self.built, from_cache=self.from_cache,
+                   lines_and_tone=round(self.lines_and_tone, 3))
         return out
 
 
@@ -151,13 +154,16 @@ class Scene:
     def with_style(self, style: str) -> Scene:
         """A copy where every structure is drawn in ``style`` (e.g. all dots: Figure 5a/b)."""
         check_style(style, "--style", None)
+        return self.with_properties(lambda prop: prop.replace(style=style))
 
-        def restyled(spec: StructureSpec) -> StructureSpec:
-            return replace(spec, property=spec.property.replace(style=style))
+    def with_properties(self, change: Callable[[Property], Property]) -> Scene:
+        """A copy where each structure's Property is ``change(property)`` (built ones too)."""
+        def changed(spec: StructureSpec) -> StructureSpec:
+            return replace(spec, property=change(spec.property))
 
-        copy = replace(self, structures=[restyled(s) for s in self.structures])
-        copy.built = [replace(b, spec=restyled(b.spec)) for b in self.built]
-        return copy
+        specs = {id(s): changed(s) for s in self.structures}
+        built = [replace(b, spec=specs.get(id(b.spec)) or changed(b.spec)) for b in self.built]
+        return replace(self, structures=list(specs.values()), built=built)
 
     def bounds(self) -> np.ndarray:
         boxes = [b.mesh.bounds for b in self.built if b.visible and b.mesh is not None]

@@ -11,18 +11,19 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal
 
 from ..errors import InputError
 from ..render.color import check_color
 from ..render.lines import KINDS as LINE_KINDS
+from ..render.lines import Lines
 from ..render.platforms import PLATFORMS
 from ..render.styles import DOT_SHAPES, HITS, STYLES
 from ..render.tone import Tone
 
 if TYPE_CHECKING:
-    from ..render.property import Lod
+    from ..render.property import Lod, Property
 
 SOURCE = "render options"
 
@@ -115,7 +116,219 @@ class RenderOptions:
         return self.size[1]
 
 
+    @property
+    def groups(self) -> OptionGroups:
+        """These options as the typed groups the pipeline applies (``OptionGroups``)."""
+        return OptionGroups(
+            camera=CameraOptions(self.azimuth, self.elevation, self.zoom, self.ortho),
+            texture=TextureOptions(self.texture, self.texture_screen_size, self.cube_size,
+                                   self.hit, self.dots),
+            style=StyleOverrides(self.style, self.color, self.opacity),
+            lines=LineOptions(self.lines, self.crease_angle, self.line_width, self.line_color),
+            tone=ToneOptions(self.tone), lod=LodOptions(self.lod),
+            output=OutputOptions(self.size, self.platform, self.progress))
+
+
 OPTION_NAMES = tuple(f.name for f in dataclasses.fields(RenderOptions))
+
+
+# -- the typed groups: what each option changes ------------------------------------------
+# Each group is checked as RenderOptions checks the same values (one set of checks).
+def _checked(**flat: Any) -> RenderOptions:
+    return RenderOptions(**flat)
+
+
+@dataclass(frozen=True)
+class CameraOptions:
+    """A turn of the camera after the input's own view is placed: degrees about the view
+    up (``azimuth``) and the right axis (``elevation``), a magnification, and a switch to
+    an orthographic projection.
+
+    Examples
+    --------
+    >>> from pystipple.scene.options import CameraOptions
+    >>> CameraOptions(azimuth=30).zoom
+    1.0
+    """
+
+    azimuth: float = 0.0
+    elevation: float = 0.0
+    zoom: float = 1.0
+    ortho: bool = False
+
+    def __post_init__(self) -> None:
+        done = _checked(azimuth=self.azimuth, elevation=self.elevation, zoom=self.zoom,
+                        ortho=self.ortho)
+        for name in ("azimuth", "elevation", "zoom"):
+            object.__setattr__(self, name, getattr(done, name))
+
+    def turn(self, camera: Any) -> None:
+        """Switch ``camera`` to orthographic where asked, then turn and zoom it."""
+        if self.ortho:
+            camera.orthographic = True
+        camera.azimuth(self.azimuth)
+        camera.elevation(self.elevation)
+        camera.zoom(self.zoom)
+
+
+@dataclass(frozen=True)
+class TextureOptions:
+    """The tone texture (an image file; None: the input's, else the shipped one), its
+    on-screen size in pixels, a fixed cube edge in object units, the hit rule and the
+    dot shape; None leaves each structure's own."""
+
+    image: str | None = None
+    screen_size: float | None = None
+    cube_size: float | None = None
+    hit: str | None = None
+    dots: str | None = None
+
+    def __post_init__(self) -> None:
+        done = _checked(texture=self.image, texture_screen_size=self.screen_size,
+                        cube_size=self.cube_size, hit=self.hit, dots=self.dots)
+        object.__setattr__(self, "screen_size", done.texture_screen_size)
+        object.__setattr__(self, "cube_size", done.cube_size)
+
+    def property_changes(self) -> dict[str, Any]:
+        """The Property fields these options set on every structure."""
+        changes: dict[str, Any] = {}
+        if self.hit:
+            changes["hit"] = self.hit
+        if self.screen_size:
+            changes["texture_screen_size"] = self.screen_size
+        if self.cube_size:
+            changes["cube_size"] = self.cube_size
+        if self.dots:
+            changes["dot_shape"] = self.dots
+        return changes
+
+
+@dataclass(frozen=True)
+class StyleOverrides:
+    """The style of every structure, and the colour (RGB in [0, 1]) and opacity of a bare
+    mesh's one structure (a scene sets those per structure)."""
+
+    style: str | None = None
+    color: tuple[float, float, float] | None = None
+    opacity: float | None = None
+
+    def __post_init__(self) -> None:
+        done = _checked(style=self.style, color=self.color, opacity=self.opacity)
+        object.__setattr__(self, "color", done.color)
+        object.__setattr__(self, "opacity", done.opacity)
+
+
+@dataclass(frozen=True)
+class LineOptions:
+    """Line kinds for every structure (``()``: none; None: each structure's own), the
+    crease angle in degrees, the width in pixels and the colour of the lines."""
+
+    kinds: tuple[str, ...] | None = None
+    crease_angle: float | None = None
+    width: float | None = None
+    color: tuple[float, float, float] | None = None
+
+    def __post_init__(self) -> None:
+        done = _checked(lines=self.kinds, crease_angle=self.crease_angle,
+                        line_width=self.width, line_color=self.color)
+        object.__setattr__(self, "kinds", done.lines)
+        object.__setattr__(self, "crease_angle", done.crease_angle)
+        object.__setattr__(self, "width", done.line_width)
+        object.__setattr__(self, "color", done.line_color)
+
+    def apply(self, current: Lines | None) -> Lines | None:
+        """The Lines a structure gets: ``kinds`` replace ``current``; the other options
+        adjust whatever lines it has."""
+        lines = current
+        if self.kinds is not None:
+            lines = Lines.from_kinds(self.kinds, crease_angle=self.crease_angle,
+                                     through=current.through if current is not None else False)
+        elif self.crease_angle is not None and lines is not None:
+            lines = lines.replace(crease_angle=self.crease_angle)
+        if lines is None:
+            if self.kinds is None and (self.crease_angle or self.width or self.color):
+                raise InputError("needs --lines (or a scene with lines)",
+                                 "--crease-angle" if self.crease_angle else
+                                 "--line-width" if self.width else "--line-color")
+            return None
+        changes: dict[str, Any] = {}
+        if self.width is not None:
+            changes["width"] = self.width
+        if self.color is not None:
+            changes["color"] = self.color
+        return lines.replace(**changes) if changes else lines
+
+
+@dataclass(frozen=True)
+class ToneOptions:
+    """Tone for every structure: a Tone, False (none), None (each structure's own)."""
+
+    tone: Tone | Literal[False] | None = None
+
+    def __post_init__(self) -> None:
+        _checked(tone=self.tone)
+
+    def apply(self, current: Tone | None) -> Tone | None:
+        if self.tone is None:
+            return current
+        return self.tone or None
+
+
+@dataclass(frozen=True)
+class LodOptions:
+    """Levels of detail for every structure: an error in pixels, ``off`` or ``auto``;
+    None leaves each structure's own."""
+
+    lod: Lod = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "lod", _checked(lod=self.lod).lod)
+
+
+@dataclass(frozen=True)
+class OutputOptions:
+    """The picture's size in pixels (W, H), the GL platform and the progress bars."""
+
+    size: tuple[int, int] = (512, 512)
+    platform: str | None = None
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "size", _checked(size=self.size, platform=self.platform,
+                                                  progress=self.progress).size)
+
+
+@dataclass(frozen=True)
+class OptionGroups:
+    """RenderOptions in groups, applied to a scene's structure specs before anything is
+    built (``scene.pipeline``).
+
+    Examples
+    --------
+    >>> from pystipple.scene.options import RenderOptions
+    >>> groups = RenderOptions(lines=("silhouette",), azimuth=30).groups
+    >>> groups.lines.kinds, groups.camera.azimuth
+    (('silhouette',), 30.0)
+    """
+
+    camera: CameraOptions = field(default_factory=CameraOptions)
+    texture: TextureOptions = field(default_factory=TextureOptions)
+    style: StyleOverrides = field(default_factory=StyleOverrides)
+    lines: LineOptions = field(default_factory=LineOptions)
+    tone: ToneOptions = field(default_factory=ToneOptions)
+    lod: LodOptions = field(default_factory=LodOptions)
+    output: OutputOptions = field(default_factory=OutputOptions)
+
+    def restyle(self, prop: Property) -> Property:
+        """One structure's Property with the per-structure overrides applied."""
+        changes = self.texture.property_changes()
+        if self.style.style:
+            changes["style"] = self.style.style
+        if self.lod.lod is not None:
+            changes["lod"] = self.lod.lod
+        changes["lines"] = self.lines.apply(prop.lines)
+        changes["tone"] = self.tone.apply(prop.tone)
+        return prop.replace(**changes)
 
 
 def _number(value: Any, name: str, low: float | None = None, high: float | None = None,

@@ -20,8 +20,8 @@ from ..geometry.mesh import Mesh
 from ..render.lines import Lines
 from ..render.renderer import Renderer
 from ..render.tone import Tone
-from .model import Scene
-from .options import RenderOptions
+from .model import BuildStages, Scene
+from .options import OptionGroups, RenderOptions, StyleOverrides
 
 RENDERED_KINDS = ("mesh", "scene", "segmentation")
 
@@ -57,116 +57,142 @@ def load_scene_input(path: str | os.PathLike[str], progress: bool = True,
     return build_scene(scene, progress=progress, build_hidden=build_hidden)
 
 
+class RendererAndStages(tuple):  # type: ignore[type-arg]
+    """``(Renderer, BuildStages)``, what ``build_renderer`` returns.  For one release the
+    pair also answers as its Renderer, with a warning: ``build_renderer`` returned the
+    Renderer alone before."""
+
+    def __getattr__(self, name: str) -> Any:
+        import warnings
+
+        if name.startswith("__"):
+            raise AttributeError(name)
+        warnings.warn("build_renderer returns (renderer, stages) now: unpack it, "
+                      "renderer, stages = build_renderer(...)", DeprecationWarning,
+                      stacklevel=2)
+        return getattr(self[0], name)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        import warnings
+
+        warnings.warn("build_renderer returns (renderer, stages) now: unpack it, "
+                      "renderer, stages = build_renderer(...)", DeprecationWarning,
+                      stacklevel=2)
+        setattr(self[0], name, value)
+
+
 def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
-                   options: RenderOptions | None = None) -> Renderer:
-    """A Renderer for ``source`` (a file path, a Mesh, or a built Scene) with ``options``
-    applied, the camera fitted, turned and zoomed, and tone precomputed."""
-    from ..render.actor import Actor
-    from ..render.property import Property
-    from ..render.styles import DEFAULT_DOT_SHAPE, DEFAULT_HIT
-    from ..texture.tone_texture import ToneTexture
+                   options: RenderOptions | None = None) -> RendererAndStages:
+    """``(Renderer, BuildStages)`` for ``source`` (a file path, a Mesh, or a Scene, built
+    or not) drawn with ``options``: load -> override -> build -> to_renderer.
 
-    options = options or RenderOptions()
-    texture = ToneTexture.load(options.texture) if options.texture else None
-    scene = None
+    The option groups (``RenderOptions.groups``) are applied to the structure
+    specs before anything is built, so the renderer comes out whole: nothing
+    is patched after.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from pystipple.geometry.mesh_files import from_trimesh
+    >>> from pystipple.scene.options import RenderOptions
+    >>> from pystipple.scene.pipeline import build_renderer
+    >>> ball = from_trimesh(trimesh.creation.icosphere(1), name="ball")
+    >>> renderer, stages = build_renderer(ball, RenderOptions(style="shade", progress=False))
+    >>> [(a.name, a.property.style) for a in renderer.actors], stages.built
+    ([('ball', 'shade')], 0)
+    """
+    groups = (options or RenderOptions()).groups
+    scene = override(load_input(source, groups), groups)
+    scene = build(scene, groups)
+    renderer, stages = to_renderer(scene, groups)
+    return RendererAndStages((renderer, stages))
+
+
+def load_input(source: str | os.PathLike[str] | Mesh | Scene, groups: OptionGroups) -> Scene:
+    """Load: the Scene of ``source``, not built.  A mesh (a file or in memory) is a
+    one-structure scene; a segmentation its starter scene; a Scene is taken as it is."""
+    from .loader import load_scene
+    from .starter import default_scene
+
     if isinstance(source, Scene):
-        scene = source
-    elif not isinstance(source, Mesh):
-        path = Path(source)
-        if input_kind(path) != "mesh":
-            if options.color is not None or options.opacity is not None:
-                raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
-                                 "structure", path)
-            scene = load_scene_input(path, progress=options.progress)
-    if scene is not None:
-        from .to_renderer import scene_to_renderer
+        return source
+    if isinstance(source, Mesh):
+        return mesh_scene(source, groups.style)
+    path = Path(source)
+    kind = input_kind(path)
+    if kind == "mesh":
+        return mesh_scene(path, groups.style)
+    if groups.style.color is not None or groups.style.opacity is not None:
+        raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
+                         "structure", path)
+    return default_scene(path) if kind == "segmentation" else load_scene(path)
 
-        if options.style:
-            scene = scene.with_style(options.style)
-        renderer = scene_to_renderer(scene)
-        renderer.stages = scene.stages.as_dict() if scene.stages else {}  # for --json
-        if texture is not None:
-            renderer.texture = texture
-        changes: dict[str, Any] = {name: getattr(options, name)
-                   for name in ("hit", "texture_screen_size", "cube_size")
-                   if getattr(options, name)}
-        if options.dots:
-            changes["dot_shape"] = options.dots
-        if options.lod is not None:
-            changes["lod"] = options.lod
-        for actor in renderer.actors:
-            prop = actor.property.replace(**changes) if changes else actor.property
-            actor.property = prop.replace(lines=line_settings(options, prop.lines),
-                                          tone=tone_settings(options, prop.tone))
-        if options.ortho and not renderer.camera.orthographic:
-            renderer.camera.orthographic = True
-    else:
-        from ..geometry.mesh_files import read_mesh
 
-        if isinstance(source, Mesh):
-            mesh, name = source, source.name
-        else:
-            assert not isinstance(source, Scene)  # a scene is drawn above
-            mesh, name = read_mesh(source), Path(source).stem
-        prop = Property(style=options.style or "stipple",
-                        color=options.color or (1.0, 1.0, 1.0),
-                        opacity=1.0 if options.opacity is None else options.opacity,
-                        texture_screen_size=options.texture_screen_size,
-                        cube_size=options.cube_size, hit=options.hit or DEFAULT_HIT,
-                        dot_shape=options.dots or DEFAULT_DOT_SHAPE, lod=options.lod,
-                        lines=line_settings(options, None), tone=tone_settings(options, None))
-        renderer = Renderer(texture=texture)
-        renderer.title = name
-        renderer.add_actor(Actor(mesh, prop, name=name))
-        renderer.camera.orthographic = options.ortho
-        # a mesh is taken as LPS, as scenes are, and seen from the front like them
-        renderer.camera.look_from()
-        renderer.reset_camera()
+def mesh_scene(mesh: Mesh | str | os.PathLike[str], style: StyleOverrides) -> Scene:
+    """A bare mesh as a one-structure scene: its file (or, in memory, its surface, built
+    already), white stipples unless ``style`` says otherwise, seen from the front as
+    scenes are (the mesh is taken as LPS)."""
+    from ..render.property import Property
+    from .model import BuildStages, BuiltStructure, StructureSpec
+
+    prop = Property(color=style.color or (1.0, 1.0, 1.0),
+                    opacity=1.0 if style.opacity is None else style.opacity)
+    if isinstance(mesh, Mesh):
+        spec = StructureSpec(mesh.name, property=prop)
+        return Scene(Path(mesh.name), title=mesh.name, structures=[spec],
+                     built=[BuiltStructure(spec, mesh)], stages=BuildStages())
+    path = Path(mesh)
+    spec = StructureSpec(path.stem, property=prop, mesh=path)
+    return Scene(path, title=path.stem, structures=[spec])
+
+
+def override(scene: Scene, groups: OptionGroups) -> Scene:
+    """Override: ``scene`` with the per-structure option groups (style, texture, lines,
+    tone, level of detail) applied to every structure spec."""
+    return scene.with_properties(groups.restyle)
+
+
+def build(scene: Scene, groups: OptionGroups) -> Scene:
+    """Build: the surfaces of ``scene`` (``build_scene``; a built scene as it is)."""
+    from .build import build_scene
+
+    if scene.stages is not None:
+        return scene
+    return build_scene(scene, progress=groups.output.progress)
+
+
+def to_renderer(scene: Scene, groups: OptionGroups) -> tuple[Renderer, BuildStages]:
+    """To renderer: the Renderer of a built ``scene`` (``scene_to_renderer``) with the
+    camera turned and the tone precomputed, and the build's stages with the seconds
+    spent on the lines' and tone's terms per vertex."""
     import time
+    from dataclasses import replace
 
+    from ..render.level_service import LevelService
     from ..render.tone import precompute
+    from ..texture.tone_texture import ToneTexture
+    from .to_renderer import scene_to_renderer
 
+    texture = ToneTexture.load(groups.texture.image) if groups.texture.image else None
+    # a bar on a terminal only, and never when progress is off (the levels' build too)
+    progress = None if groups.output.progress else False
+    renderer = scene_to_renderer(scene, texture=texture,
+                                 levels=LevelService(progress=progress),
+                                 camera=groups.camera)
     start = time.perf_counter()
-    # a bar on a terminal only, and never when progress is off
-    precompute(renderer.actors, progress=None if options.progress else False)
-    renderer.levels.progress = None if options.progress else False  # the levels' build too
-    if hasattr(renderer, "stages"):
-        renderer.stages["lines_and_tone"] = round(time.perf_counter() - start, 3)
-    renderer.camera.azimuth(options.azimuth)
-    renderer.camera.elevation(options.elevation)
-    renderer.camera.zoom(options.zoom)
-    return renderer
+    precompute(renderer.actors, progress=progress)
+    assert scene.stages is not None  # built
+    return renderer, replace(scene.stages, lines_and_tone=time.perf_counter() - start)
 
 
 def line_settings(options: RenderOptions, current: Lines | None) -> Lines | None:
-    """The Lines a structure gets: ``lines`` replaces ``current``, the other line options
-    adjust whatever lines it has."""
-    lines = current
-    if options.lines is not None:
-        lines = Lines.from_kinds(options.lines, crease_angle=options.crease_angle,
-                                 through=current.through if current is not None else False)
-    elif options.crease_angle is not None and lines is not None:
-        lines = lines.replace(crease_angle=options.crease_angle)
-    if lines is None:
-        if options.lines is None and (options.crease_angle or options.line_width
-                                      or options.line_color):
-            raise InputError("needs --lines (or a scene with lines)",
-                             "--crease-angle" if options.crease_angle else
-                             "--line-width" if options.line_width else "--line-color")
-        return None
-    changes: dict[str, Any] = {}
-    if options.line_width is not None:
-        changes["width"] = options.line_width
-    if options.line_color is not None:
-        changes["color"] = options.line_color
-    return lines.replace(**changes) if changes else lines
+    """The Lines a structure gets (``LineOptions.apply``)."""
+    return options.groups.lines.apply(current)
 
 
 def tone_settings(options: RenderOptions, current: Tone | None) -> Tone | None:
-    """The Tone a structure gets: ``tone`` replaces ``current``; False removes it."""
-    if options.tone is None:
-        return current
-    return options.tone or None
+    """The Tone a structure gets (``ToneOptions.apply``)."""
+    return options.groups.tone.apply(current)
 
 
 def structure_settings(renderer: Renderer) -> dict[str, dict[str, dict[str, Any] | None]]:

@@ -8,19 +8,26 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
+    from ..render.level_service import LevelService
+    from ..texture.tone_texture import ToneTexture
+    from .options import CameraOptions
     from ..render.camera import Camera
     from ..render.renderer import Renderer
     from .model import CameraSettings, Scene
 
 
-def scene_to_renderer(scene: Scene) -> Renderer:
-    """A ``Renderer`` for ``scene`` (after ``build_scene``); the GL modules load only here."""
+def scene_to_renderer(scene: Scene, texture: ToneTexture | None = None,
+                      levels: LevelService | None = None,
+                      camera: CameraOptions | None = None) -> Renderer:
+    """A ``Renderer`` for ``scene`` (after ``build_scene``): one actor per visible
+    structure, the tone ``texture`` (None: the shipped one), the ``levels`` service, and
+    the scene's camera turned by ``camera`` once placed."""
     from ..render.actor import Actor
     from ..render.lighting import Light
     from ..render.mapper import StippleMapper
     from ..render.renderer import Renderer
 
-    renderer = Renderer(background=tuple(scene.background))
+    renderer = Renderer(background=tuple(scene.background), texture=texture, levels=levels)
     renderer.title = scene.title or Path(scene.path).stem
     for s in scene.built:
         if s.visible:
@@ -29,6 +36,8 @@ def scene_to_renderer(scene: Scene) -> Renderer:
             renderer.add_actor(Actor(mapper, s.property, s.name))
     place_camera(renderer.camera, scene.camera, scene.bounds())
     renderer.light = Light(direction=scene.light.direction)  # Light makes it a tuple
+    if camera is not None:
+        camera.turn(renderer.camera)
     return renderer
 
 

@@ -25,7 +25,7 @@ def build_renderer(source, progress=False, lod=None):
     from ..scene.options import RenderOptions
     from ..scene.pipeline import build_renderer as build
 
-    return build(source, RenderOptions(progress=progress, lod=lod))
+    return build(source, RenderOptions(progress=progress, lod=lod))[0]
 
 
 def _levels_in_background(source: "ViewSource", lod) -> "ViewSource":
