@@ -22,23 +22,17 @@ VIEW_KEYS = {"a": "anterior", "p": "posterior", "l": "left", "r": "right", "s": 
 
 
 def _source(scene_or_mesh):
-    """A ViewSource for a path (mesh, scene, segmentation), a Scene, or a mesh."""
-    from .geometry.mesh_files import as_mesh
+    """A ViewSource for a path (mesh, scene, segmentation), a Scene, or mesh data in
+    memory: the viewer's road (``view.source.view_renderer``)."""
+    from .geometry.mesh_files import mesh_from_data
     from .scene.model import Scene
-    from .view.source import ViewSource, build_renderer, open_source, scene_source
+    from .view.source import mesh_source, open_source, scene_source
 
     if isinstance(scene_or_mesh, (str, Path)):
         return open_source(scene_or_mesh, progress=False)
     if isinstance(scene_or_mesh, Scene):
-        from .scene import build_scene
-
-        scene = scene_or_mesh if scene_or_mesh.built else build_scene(
-            scene_or_mesh, progress=False, build_hidden=True)  # the viewer can show them
-        return scene_source(scene.path, "scene", scene)
-    mesh = as_mesh(scene_or_mesh)
-    renderer = build_renderer(mesh)
-    return ViewSource(Path(mesh.name or "mesh"), "mesh", renderer, None,
-                      {a.name: "context" for a in renderer.actors})
+        return scene_source(scene_or_mesh.path, "scene", scene_or_mesh)
+    return mesh_source(mesh_from_data(scene_or_mesh))
 
 
 def view(scene_or_mesh, size=(512, 512), platform=None, fast_drag=True):

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
 from ..files.formats import input_format
@@ -22,6 +22,9 @@ from ..render.renderer import Renderer
 from ..render.tone import Tone
 from .model import BuildStages, Scene
 from .options import OptionGroups, RenderOptions, StyleOverrides
+
+if TYPE_CHECKING:
+    from ..render.level_service import LevelService
 
 RENDERED_KINDS = ("mesh", "scene", "segmentation")
 
@@ -152,19 +155,24 @@ def override(scene: Scene, groups: OptionGroups) -> Scene:
     return scene.with_properties(groups.restyle)
 
 
-def build(scene: Scene, groups: OptionGroups) -> Scene:
-    """Build: the surfaces of ``scene`` (``build_scene``; a built scene as it is)."""
+def build(scene: Scene, groups: OptionGroups, build_hidden: bool = False) -> Scene:
+    """Build: the surfaces of ``scene`` (``build_scene``; a built scene as it is), those of
+    hidden structures too with ``build_hidden`` (a viewer that can show them)."""
     from .build import build_scene
 
-    if scene.stages is not None:
+    if scene.stages is not None and (not build_hidden or all(b.mesh is not None
+                                                             for b in scene.built)):
         return scene
-    return build_scene(scene, progress=groups.output.progress)
+    return build_scene(scene, progress=groups.output.progress, build_hidden=build_hidden)
 
 
-def to_renderer(scene: Scene, groups: OptionGroups) -> tuple[Renderer, BuildStages]:
+def to_renderer(scene: Scene, groups: OptionGroups, levels: LevelService | None = None,
+                hidden: bool = False) -> tuple[Renderer, BuildStages]:
     """To renderer: the Renderer of a built ``scene`` (``scene_to_renderer``) with the
     camera turned and the tone precomputed, and the build's stages with the seconds
-    spent on the lines' and tone's terms per vertex."""
+    spent on the lines' and tone's terms per vertex.  ``levels``: the renderer's
+    level-of-detail service (default: one that builds when a frame needs it);
+    ``hidden``: hidden structures get actors too, hidden (the viewer's panel)."""
     import time
     from dataclasses import replace
 
@@ -177,8 +185,8 @@ def to_renderer(scene: Scene, groups: OptionGroups) -> tuple[Renderer, BuildStag
     # a bar on a terminal only, and never when progress is off (the levels' build too)
     progress = None if groups.output.progress else False
     renderer = scene_to_renderer(scene, texture=texture,
-                                 levels=LevelService(progress=progress),
-                                 camera=groups.camera)
+                                 levels=levels or LevelService(progress=progress),
+                                 camera=groups.camera, hidden=hidden)
     start = time.perf_counter()
     precompute(renderer.actors, progress=progress)
     assert scene.stages is not None  # built

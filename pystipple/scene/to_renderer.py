@@ -18,10 +18,11 @@ if TYPE_CHECKING:
 
 def scene_to_renderer(scene: Scene, texture: ToneTexture | None = None,
                       levels: LevelService | None = None,
-                      camera: CameraOptions | None = None) -> Renderer:
+                      camera: CameraOptions | None = None, hidden: bool = False) -> Renderer:
     """A ``Renderer`` for ``scene`` (after ``build_scene``): one actor per visible
-    structure, the tone ``texture`` (None: the shipped one), the ``levels`` service, and
-    the scene's camera turned by ``camera`` once placed."""
+    structure (with ``hidden``, per built structure, the hidden ones hidden), the tone
+    ``texture`` (None: the shipped one), the ``levels`` service, and the scene's camera
+    turned by ``camera`` once placed."""
     from ..render.actor import Actor
     from ..render.lighting import Light
     from ..render.mapper import StippleMapper
@@ -30,10 +31,11 @@ def scene_to_renderer(scene: Scene, texture: ToneTexture | None = None,
     renderer = Renderer(background=tuple(scene.background), texture=texture, levels=levels)
     renderer.title = scene.title or Path(scene.path).stem
     for s in scene.built:
-        if s.visible:
+        if s.visible or (hidden and s.mesh is not None):
             assert s.mesh is not None  # every visible structure is built
             mapper = StippleMapper(s.mesh, prepared=s.prepared, terms=s.terms)  # kept, if any
-            renderer.add_actor(Actor(mapper, s.property, s.name))
+            actor = renderer.add_actor(Actor(mapper, s.property, s.name))
+            actor.visible = s.visible
     place_camera(renderer.camera, scene.camera, scene.bounds())
     renderer.light = Light(direction=scene.light.direction)  # Light makes it a tuple
     if camera is not None:

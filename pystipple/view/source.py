@@ -19,29 +19,28 @@ from ..errors import InputError
 VIEW_LOD = "auto"  # the viewer's levels of detail when --lod is not given (moving frames)
 
 
-def build_renderer(source, progress=False, lod=None):
-    """The Renderer ``pystipple render INPUT`` draws, with no other option given but ``lod``
-    (``--lod``), for a path, a Mesh or a built Scene (``scene.pipeline``)."""
-    from ..scene.options import RenderOptions
-    from ..scene.pipeline import build_renderer as build
-
-    return build(source, RenderOptions(progress=progress, lod=lod))[0]
-
-
-def _levels_in_background(source: "ViewSource", lod) -> "ViewSource":
-    """Levels are built on threads of their own, so no frame waits for them.  Without
-    ``--lod`` moving frames draw ``VIEW_LOD`` and still frames the full mesh (as
-    ``render`` draws by default), and the large meshes' builds start now."""
+def view_renderer(source, progress=False, lod=None):
+    """``(scene, renderer)`` the viewer draws for ``source`` (a path, a Mesh or a Scene):
+    ``render``'s road (``scene.pipeline``) with ``--lod`` alone, every structure built
+    (the hidden ones get hidden actors, so the panel can show them), and levels of detail
+    built on a thread of their own, so no frame waits for them.  Without ``--lod`` moving
+    frames draw ``VIEW_LOD`` and still frames the full mesh (as ``render`` draws by
+    default), and the large meshes' builds start now."""
     from ..render.level_service import LevelService
+    from ..scene.options import RenderOptions
+    from ..scene.pipeline import build, load_input, override, to_renderer
 
-    source.moving_lod_only = lod is None
-    renderer = source.renderer
-    renderer.levels = LevelService(background=True, progress=False)
+    groups = RenderOptions(progress=progress, lod=lod).groups
+    scene = override(load_input(source, groups), groups)
+    if lod is None:
+        scene = scene.with_properties(
+            lambda prop: prop if prop.lod is not None else prop.replace(lod=VIEW_LOD))
+    scene = build(scene, groups, build_hidden=True)
+    renderer, _ = to_renderer(scene, groups, LevelService(background=True, progress=False),
+                              hidden=True)
     for actor in renderer.actors:
-        if lod is None and actor.property.lod is None:
-            actor.property = actor.property.replace(lod=VIEW_LOD)
         renderer.levels.start(actor)
-    return source
+    return scene, renderer
 
 
 @dataclass
@@ -82,49 +81,33 @@ class ViewSource:
 
 
 def open_source(input_path, progress=False, lod=None) -> ViewSource:
-    """Build the renderer for ``input_path`` (mesh, scene or segmentation)."""
-    from ..scene.pipeline import input_kind, load_scene_input
+    """The viewer's source for ``input_path`` (mesh, scene or segmentation)."""
+    from ..scene.pipeline import input_kind
 
     path = Path(input_path)
     if not path.exists():
         raise InputError("no such file or folder", path)
     kind = input_kind(path)
+    scene, renderer = view_renderer(path, progress, lod)
     if kind == "mesh":
-        renderer = build_renderer(path, progress=progress, lod=lod)
-        return _levels_in_background(
-            ViewSource(path, kind, renderer, None, {a.name: "context" for a in renderer.actors}),
-            lod)
-    scene = load_scene_input(path, progress=progress, build_hidden=True)
-    return _levels_in_background(scene_source(path, kind, scene, progress, lod), lod)
+        return ViewSource(path, kind, renderer, None, {a.name: "context" for a in renderer.actors},
+                          moving_lod_only=lod is None)
+    return ViewSource(path, kind, renderer, scene, {s.name: s.role for s in scene.structures},
+                      moving_lod_only=lod is None)
 
 
 def scene_source(path, kind, scene, progress=False, lod=None) -> ViewSource:
-    """A ViewSource of a built scene: its renderer plus hidden actors for the structures it
-    hides, in the scene's order (their tone is precomputed too)."""
-    from ..render.actor import Actor
-    from ..render.mapper import StippleMapper
-    from ..render.tone import precompute
+    """A ViewSource of a loaded or built scene (``view_renderer``)."""
+    scene, renderer = view_renderer(scene, progress, lod)
+    return ViewSource(Path(path), kind, renderer, scene, {s.name: s.role for s in scene.structures},
+                      moving_lod_only=lod is None)
 
-    if any(b.mesh is None for b in scene.built):  # hidden ones, not built for a picture
-        from ..scene.build import build_scene
 
-        scene = build_scene(scene, progress=progress, build_hidden=True)
-    renderer = build_renderer(scene, progress=progress, lod=lod)
-    shown = {a.name: a for a in renderer.actors}
-    actors = []
-    for built in scene.built:
-        actor = shown.get(built.name)
-        if actor is None:
-            prop = built.property
-            if lod is not None:  # as the pipeline sets the shown ones
-                prop = prop.replace(lod=lod)
-            actor = Actor(StippleMapper(built.mesh, prepared=built.prepared, terms=built.terms),
-                          prop, built.name)
-            actor.visible = False
-        actors.append(actor)
-    precompute([a for a in actors if a.name not in shown], progress=False)
-    renderer.actors[:] = actors
-    return ViewSource(Path(path), kind, renderer, scene, {s.name: s.role for s in scene.structures})
+def mesh_source(mesh, progress=False, lod=None) -> ViewSource:
+    """A ViewSource of a Mesh in memory (``view_renderer``)."""
+    _, renderer = view_renderer(mesh, progress, lod)
+    return ViewSource(Path(mesh.name or "mesh"), "mesh", renderer, None,
+                      {a.name: "context" for a in renderer.actors}, moving_lod_only=lod is None)
 
 
 def _relative(path, folder) -> str:
