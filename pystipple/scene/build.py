@@ -180,194 +180,261 @@ def check_labels(scene: Scene, specs: Iterable[StructureSpec], volume_loader: Vo
 def build_scene(scene: Scene, cache: SurfaceCache | None = None, progress: bool = True,
                 use_cache: bool = True, workers: int | None = None,
                 build_hidden: bool = False) -> Scene:
-    """Build the surfaces of every visible structure (cached on disk), with their mapper's
-    preparation and the terms their lines and tone need; returns ``scene`` with ``built``
-    (hidden structures get ``mesh = None`` unless ``build_hidden``) and ``stages``.
+    """The built ``scene``: the surfaces of every visible structure (cached on disk), with
+    their mapper's preparation and the terms their lines and tone need, in ``built``
+    (hidden structures get ``mesh = None`` unless ``build_hidden``), and ``stages``.
     A kept surface whose entry lacks terms its look now needs gets them made and kept.
+    ``scene`` itself is left as it was: the Scene returned is a new, whole one.
 
     ``workers``: processes to build on; None chooses: the usable cores when the
     regions to march hold at least ``PARALLEL_MIN_VOXELS`` and this process can
     be forked safely (it runs one thread), else 1.
+
+    The steps, in order (``SceneBuild``): look up the cache, check the labels, read
+    the mesh files, plan the jobs, run them.
     """
-    from ..files.cache import cache_key
     from ..surfaces.cache import SurfaceCache
-    from ..machine import usable_cores
-    from ..surfaces.jobs import JobPool, SurfaceJob, TermsJob, fork_is_safe, run_job
-    from .model import BUILD_STAGES
-
-    wall = time.perf_counter()
-    seconds = dict.fromkeys(BUILD_STAGES, 0.0)
-
-    def count(part: Seconds) -> None:
-        for name, value in part.items():
-            seconds[name] += value
 
     store = (cache if cache is not None else SurfaceCache()) if use_cache else None
-    loaded: dict[str, Volume] = {}
-    boxes: dict[str, LabelBoxes] = {}
-    bar: tqdm | None = None
+    run = SceneBuild(scene, store, build_hidden)
+    try:
+        if progress and len(run.wanted) > 1:
+            run.bar = _bar(len(run.wanted))
+        run.look_up_cache()
+        run.check_labels()
+        run.read_mesh_files()
+        run.plan(workers)
+        run.run_jobs()
+    finally:
+        if run.bar is not None:
+            run.bar.close()
+    return run.scene()
 
-    def stage(text: str) -> None:
-        if bar is not None:
-            bar.set_postfix_str(text, refresh=True)
 
-    def volume_loader(name: str) -> Volume:
-        if name not in loaded:
-            stage(f"reading {name}")
+class SceneBuild:
+    """One build of a scene's surfaces, as named steps over the state they share: the
+    volumes read, their label boxes, the cache keys, each structure's result so far and
+    the seconds per stage."""
+
+    def __init__(self, scene: Scene, store: SurfaceCache | None, build_hidden: bool) -> None:
+        from .model import BUILD_STAGES
+
+        self.wall = time.perf_counter()
+        self.source = scene
+        self.store = store
+        self.seconds: Seconds = dict.fromkeys(BUILD_STAGES, 0.0)
+        self.loaded: dict[str, Volume] = {}
+        self.boxes: dict[str, LabelBoxes] = {}
+        self.bar: tqdm | None = None
+        self.specs = list(scene.structures)
+        self.wanted = [i for i, s in enumerate(self.specs) if s.visible or build_hidden]
+        self.built = [BuiltStructure(s, None) for s in self.specs]
+        self.keys: dict[int, str] = {}
+        self.terms = {i: wanted_terms(self.specs[i]) for i in self.wanted}
+        self.terms_todo: list[int] = []  # kept surfaces whose entries lack terms
+        self.volume_todo: list[int] = []
+        self.order: list[int] = []  # volume structures to build, largest first
+        self.workers = 1
+
+    # -- what the steps share ----------------------------------------------------------
+    def count(self, part: Seconds) -> None:
+        for name, value in part.items():
+            self.seconds[name] += value
+
+    def stage(self, text: str) -> None:
+        if self.bar is not None:
+            self.bar.set_postfix_str(text, refresh=True)
+
+    def where(self, spec: StructureSpec) -> str:
+        return f"{self.source.path}: structure {spec.name!r}"
+
+    def volume(self, name: str) -> Volume:
+        """Volume ``name``, read once."""
+        if name not in self.loaded:
+            self.stage(f"reading {name}")
             start = time.perf_counter()
             try:
-                loaded[name] = scene.volumes[name].load()
+                self.loaded[name] = self.source.volumes[name].load()
             except InputError as exc:
-                raise InputError(str(exc), f"{scene.path}: volume {name!r}", "source") from None
-            seconds["read"] += time.perf_counter() - start
-        return loaded[name]
+                raise InputError(str(exc), f"{self.source.path}: volume {name!r}",
+                                 "source") from None
+            self.seconds["read"] += time.perf_counter() - start
+        return self.loaded[name]
 
-    def boxes_of(name: str, where: str) -> LabelBoxes:
-        if name not in boxes:
-            volume = volume_loader(name)
-            stage(f"finding the labels of {name}")
+    def boxes_of(self, name: str, where: str) -> LabelBoxes:
+        """The label boxes of volume ``name``, found once."""
+        if name not in self.boxes:
+            volume = self.volume(name)
+            self.stage(f"finding the labels of {name}")
             start = time.perf_counter()
             from ..volumes.label_boxes import label_boxes
 
             try:
-                boxes[name] = label_boxes(volume, volume.source or volume.name)
+                self.boxes[name] = label_boxes(volume, volume.source or volume.name)
             except InputError as exc:
                 raise InputError(exc.reason, where, "label") from None
-            seconds["extract"] += time.perf_counter() - start
-        return boxes[name]
+            self.seconds["extract"] += time.perf_counter() - start
+        return self.boxes[name]
 
-    def where_of(spec: StructureSpec) -> str:
-        return f"{scene.path}: structure {spec.name!r}"
+    def cost(self, i: int) -> int:
+        """Voxels structure ``i`` marches (its label's boxes, or its whole volume)."""
+        spec = self.specs[i]
+        if spec.label is None:
+            return int(np.prod(self.volume(_volume_of(spec)).shape))
+        return self.boxes_of(_volume_of(spec), self.where(spec)).voxels(spec.label)
 
-    specs = list(scene.structures)
-    wanted = [i for i, s in enumerate(specs) if s.visible or build_hidden]
-    built = [BuiltStructure(s, None) for s in specs]
-    if progress and len(wanted) > 1:
-        bar = _bar(len(wanted))
-    try:
-        # Cached surfaces first, so a missing label is reported before any is built.
-        keys: dict[int, str] = {}
+    # -- the steps -----------------------------------------------------------------------
+    def look_up_cache(self) -> None:
+        """Kept surfaces first, so a missing label is reported before any is built."""
+        from ..files.cache import cache_key
+
+        if self.store is None:
+            return
         memo: dict[Any, Any] = {}
-        terms = {i: wanted_terms(specs[i]) for i in wanted}
-        terms_todo: list[int] = []  # kept surfaces whose entries lack terms
-        if store is not None:
-            stage("looking up the cache")
-            for i in wanted:
-                start = time.perf_counter()
-                spec = specs[i]
-                keys[i] = cache_key(structure_cache_parts(spec, scene, memo))
-                entry = store.peek_surface(keys[i], name=spec.name, source=where_of(spec))
-                took = time.perf_counter() - start
-                seconds["cache"] += took
-                if entry is not None:
-                    built[i] = BuiltStructure(spec, entry[0], took, True, entry[1], entry[2])
-                    if terms[i].missing_from(entry[2] if entry[1] is not None else None):
-                        terms_todo.append(i)
-                    if bar is not None:
-                        bar.update(1)
-        todo = [i for i in wanted if built[i].mesh is None]
-        volume_todo = [i for i in todo if specs[i].mesh is None]
-        label_specs = [specs[i] for i in volume_todo if specs[i].label is not None]
-        check_labels(scene, label_specs, volume_loader, boxes_of)
-        for i in todo:  # mesh files: read here
-            mesh_file = specs[i].mesh
-            if mesh_file is None:
+        self.stage("looking up the cache")
+        for i in self.wanted:
+            start = time.perf_counter()
+            spec = self.specs[i]
+            self.keys[i] = cache_key(structure_cache_parts(spec, self.source, memo))
+            entry = self.store.peek_surface(self.keys[i], name=spec.name,
+                                            source=self.where(spec))
+            took = time.perf_counter() - start
+            self.seconds["cache"] += took
+            if entry is not None:
+                self.built[i] = BuiltStructure(spec, entry[0], took, True, entry[1], entry[2])
+                if self.terms[i].missing_from(entry[2] if entry[1] is not None else None):
+                    self.terms_todo.append(i)
+                if self.bar is not None:
+                    self.bar.update(1)
+
+    def check_labels(self) -> None:
+        """Every label the structures still to build name is in its volume."""
+        todo = [i for i in self.wanted if self.built[i].mesh is None]
+        self.volume_todo = [i for i in todo if self.specs[i].mesh is None]
+        label_specs = [self.specs[i] for i in self.volume_todo if self.specs[i].label is not None]
+        check_labels(self.source, label_specs, self.volume, self.boxes_of)
+
+    def read_mesh_files(self) -> None:
+        """Mesh-file structures: read here, through the cache."""
+        for i in self.wanted:
+            mesh_file = self.specs[i].mesh
+            if self.built[i].mesh is not None or mesh_file is None:
                 continue
-            stage(f"reading {mesh_file.name}")
-            built[i] = _build_mesh_file(specs[i], where_of(specs[i]), keys.get(i),
-                                        store, count, terms[i])
-            if bar is not None:
-                bar.update(1)
+            self.stage(f"reading {mesh_file.name}")
+            self.built[i] = _build_mesh_file(self.specs[i], self.where(self.specs[i]),
+                                             self.keys.get(i), self.store, self.count,
+                                             self.terms[i])
+            if self.bar is not None:
+                self.bar.update(1)
 
-        def cost(i: int) -> int:  # largest first: the last job to finish is a small one
-            spec = specs[i]
-            if spec.label is None:
-                return int(np.prod(volume_loader(_volume_of(spec)).shape))
-            return boxes_of(_volume_of(spec), where_of(spec)).voxels(spec.label)
+    def plan(self, workers: int | None) -> None:
+        """The jobs' order (largest first: the last job to finish is a small one) and the
+        processes they run on."""
+        from ..machine import usable_cores
+        from ..surfaces.jobs import fork_is_safe
 
-        order = sorted(volume_todo, key=cost, reverse=True)
-        terms_todo.sort(key=lambda i: faces_of(built[i]), reverse=True)
+        built = self.built
+        self.order = sorted(self.volume_todo, key=self.cost, reverse=True)
+        self.terms_todo.sort(key=lambda i: faces_of(built[i]), reverse=True)
+        jobs = len(self.order) + len(self.terms_todo)
         if workers is None:
             workers = 1
-            if len(order) + len(terms_todo) > 1 and usable_cores() > 1 and fork_is_safe() \
-                    and (sum(cost(i) for i in order) >= PARALLEL_MIN_VOXELS
-                         or sum(faces_of(built[i]) for i in terms_todo)
+            if jobs > 1 and usable_cores() > 1 and fork_is_safe() \
+                    and (sum(self.cost(i) for i in self.order) >= PARALLEL_MIN_VOXELS
+                         or sum(faces_of(built[i]) for i in self.terms_todo)
                          >= PARALLEL_MIN_FACES):
                 workers = usable_cores()
-        workers = max(1, min(int(workers), len(order) + len(terms_todo)))
-        pool = JobPool(workers)  # forks now, while this process runs one thread
-        workers = pool.workers
-        # a worker's arrays stay in the cache entry it stored; this process maps them
-        send_back = workers == 1 or store is None
+        self.workers = max(1, min(int(workers), jobs))
 
-        def i_of(n: int) -> int:
-            return terms_todo[n - len(order)] if n >= len(order) else order[n]
+    def run_jobs(self) -> None:
+        """Make the surfaces (and the kept ones' missing terms) on the planned processes."""
+        from ..surfaces.jobs import JobPool
 
-        def make_job(n: int, send_back: bool = send_back) -> SurfaceJob | TermsJob:
-            folder = str(store.folder) if store is not None else None
-            if n >= len(order):
-                b = built[i_of(n)]
-                return TermsJob(b.name, b.mesh, b.prepared, b.terms, terms[i_of(n)],
-                                keys.get(i_of(n)), folder, send_back)
-            spec = specs[order[n]]
-            volume = volume_loader(_volume_of(spec))
-            start = time.perf_counter()
-            surface = structure_field(spec, volume, where_of(spec),
-                                      boxes_of(_volume_of(spec), where_of(spec))
-                                      if spec.label is not None else None)
-            seconds["extract"] += time.perf_counter() - start
-            return SurfaceJob(spec.name, where_of(spec), volume.source or volume.name,
-                              surface, volume.index_to_world(), volume.is_mirrored(),
-                              spec.filters, spec.largest_component, keys.get(order[n]),
-                              folder, terms=terms[order[n]], send_back=send_back)
-
-        def received(n: int, result: JobResult) -> JobResult:
-            """``result`` with its arrays, mapped from the cache when they stayed there."""
-            if not result.in_cache:
-                return result
-            assert store is not None  # only a cached job leaves its arrays there
-            i = i_of(n)
-            start = time.perf_counter()
-            entry = store.read_surface(keys[i], name=specs[i].name, source=where_of(specs[i]))
-            seconds["cache"] += time.perf_counter() - start
-            if entry is None:  # the entry went meanwhile (a cache cleared): made here again
-                again = run_job(make_job(n, send_back=True))
-                count(again.seconds)
-                return again
-            result.mesh, result.prepared, result.terms = entry
-            return result
-
-        if order:
-            stage(f"extracting on {workers} worker{'s' if workers > 1 else ''}")
-        elif terms_todo:
-            stage("making the lines' and tone's terms")
+        pool = JobPool(self.workers)  # forks now, while this process runs one thread
+        self.workers = pool.workers
+        if self.order:
+            self.stage(f"extracting on {self.workers} worker{'s' if self.workers > 1 else ''}")
+        elif self.terms_todo:
+            self.stage("making the lines' and tone's terms")
         with pool:
-            jobs = (make_job(n) for n in range(len(order) + len(terms_todo)))
+            jobs = (self.job(n) for n in range(len(self.order) + len(self.terms_todo)))
             for n, result in pool.run(jobs):
-                count(result.seconds)
-                i = i_of(n)
-                result = received(n, result)
-                if n >= len(order):  # a kept surface's new terms
-                    built[i].terms = result.terms
+                self.count(result.seconds)
+                i = self.index(n)
+                result = self.received(n, result)
+                if n >= len(self.order):  # a kept surface's new terms
+                    self.built[i].terms = result.terms
                     if result.prepared is not None:
-                        built[i].prepared = result.prepared
+                        self.built[i].prepared = result.prepared
                     continue
-                if store is not None:
-                    store.hits += result.from_cache
-                    store.misses += not result.from_cache
-                built[i] = BuiltStructure(specs[i], result.mesh, sum(result.seconds.values()),
-                                          result.from_cache, result.prepared, result.terms)
-                if bar is not None:
-                    bar.update(1)
-                    stage(f"built {specs[i].name}")
-    finally:
-        if bar is not None:
-            bar.close()
-    scene.built = built
-    scene.stages = BuildStages(**seconds, wall=time.perf_counter() - wall, workers=workers,
-                               built=sum(1 for i in wanted if not built[i].from_cache),
-                               from_cache=sum(1 for i in wanted if built[i].from_cache))
-    return scene
+                if self.store is not None:
+                    self.store.hits += result.from_cache
+                    self.store.misses += not result.from_cache
+                self.built[i] = BuiltStructure(self.specs[i], result.mesh,
+                                               sum(result.seconds.values()), result.from_cache,
+                                               result.prepared, result.terms)
+                if self.bar is not None:
+                    self.bar.update(1)
+                    self.stage(f"built {self.specs[i].name}")
+
+    def scene(self) -> Scene:
+        """The built scene, whole: its structures, their results and the stages."""
+        from dataclasses import replace
+
+        wanted, built = self.wanted, self.built
+        stages = BuildStages(**self.seconds, wall=time.perf_counter() - self.wall,
+                             workers=self.workers,
+                             built=sum(1 for i in wanted if not built[i].from_cache),
+                             from_cache=sum(1 for i in wanted if built[i].from_cache))
+        return replace(self.source, built=list(built), stages=stages)
+
+    # -- the jobs ------------------------------------------------------------------------
+    def index(self, n: int) -> int:
+        """The structure of job ``n``: volume structures first, then kept surfaces' terms."""
+        return self.terms_todo[n - len(self.order)] if n >= len(self.order) else self.order[n]
+
+    def job(self, n: int, send_back: bool | None = None) -> SurfaceJob | TermsJob:
+        from ..surfaces.jobs import SurfaceJob, TermsJob
+
+        if send_back is None:
+            # a worker's arrays stay in the cache entry it stored; this process maps them
+            send_back = self.workers == 1 or self.store is None
+        folder = str(self.store.folder) if self.store is not None else None
+        i = self.index(n)
+        if n >= len(self.order):
+            b = self.built[i]
+            return TermsJob(b.name, b.mesh, b.prepared, b.terms, self.terms[i],
+                            self.keys.get(i), folder, send_back)
+        spec = self.specs[i]
+        volume = self.volume(_volume_of(spec))
+        start = time.perf_counter()
+        surface = structure_field(spec, volume, self.where(spec),
+                                  self.boxes_of(_volume_of(spec), self.where(spec))
+                                  if spec.label is not None else None)
+        self.seconds["extract"] += time.perf_counter() - start
+        return SurfaceJob(spec.name, self.where(spec), volume.source or volume.name,
+                          surface, volume.index_to_world(), volume.is_mirrored(),
+                          spec.filters, spec.largest_component, self.keys.get(i),
+                          folder, terms=self.terms[i], send_back=send_back)
+
+    def received(self, n: int, result: JobResult) -> JobResult:
+        """``result`` with its arrays, mapped from the cache when they stayed there."""
+        from ..surfaces.jobs import run_job
+
+        if not result.in_cache:
+            return result
+        assert self.store is not None  # only a cached job leaves its arrays there
+        i = self.index(n)
+        start = time.perf_counter()
+        entry = self.store.read_surface(self.keys[i], name=self.specs[i].name,
+                                        source=self.where(self.specs[i]))
+        self.seconds["cache"] += time.perf_counter() - start
+        if entry is None:  # the entry went meanwhile (a cache cleared): made here again
+            again = run_job(self.job(n, send_back=True))
+            self.count(again.seconds)
+            return again
+        result.mesh, result.prepared, result.terms = entry
+        return result
 
 
 def faces_of(built: BuiltStructure) -> int:
