@@ -184,28 +184,31 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
         raise InputError(f"not valid TOML: {exc}", scene_path) from None
     where = str(scene_path)
     top = _Checker(raw, where, TOP_KEYS)
-    scene = Scene(path=scene_path, title=top.text("title", "") or "",
-                  background=top.vector("background", (1.0, 1.0, 1.0), unit_range=True))
-    scene.camera = _camera(raw.get("camera", {}), where)
+    # every part is read and checked first: the Scene is made whole, at the end
+    title = top.text("title", "") or ""
+    background = top.vector("background", (1.0, 1.0, 1.0), unit_range=True)
+    camera = _camera(raw.get("camera", {}), where)
     light = _Checker(raw.get("light", {}), where, LIGHT_KEYS, "light.")
-    scene.light = LightSettings(light.vector("direction", LightSettings.direction, nonzero=True))
-    volumes = raw.get("volumes", {})
-    _Checker(volumes, where, tuple(volumes) if isinstance(volumes, dict) else (), "volumes.")
-    for name, table in volumes.items():
-        scene.volumes[name] = _volume(name, table, scene_path)
+    light_settings = LightSettings(light.vector("direction", LightSettings.direction,
+                                                nonzero=True))
+    tables = raw.get("volumes", {})
+    _Checker(tables, where, tuple(tables) if isinstance(tables, dict) else (), "volumes.")
+    volumes = {name: _volume(name, table, scene_path) for name, table in tables.items()}
     structures = raw.get("structure", [])
     if not isinstance(structures, list) or not structures:
         raise InputError("the scene needs at least one [[structure]]", where, "structure")
     seen = set()
+    specs = []
     for index, table in enumerate(structures):
-        spec = _structure(index, table, scene, scene_path)
+        spec = _structure(index, table, volumes, scene_path)
         if spec.name in seen:
             raise InputError("two structures have this name", f"{where}: structure {spec.name!r}",
                              "name")
         seen.add(spec.name)
-        scene.structures.append(spec)
-    _resolve_rest(scene)
-    return scene
+        specs.append(spec)
+    _resolve_rest(specs, volumes, scene_path)
+    return Scene(path=scene_path, title=title, background=background, camera=camera,
+                 light=light_settings, volumes=volumes, structures=specs)
 
 
 def camera_settings(table: Mapping[str, Any], where: str = "camera") -> CameraSettings:
@@ -320,7 +323,8 @@ def _label_table(value: Any, where: str, scene_path: Path) -> dict[int, LabelInf
     return out
 
 
-def _structure(index: int, table: Any, scene: Scene, scene_path: Path) -> StructureSpec:
+def _structure(index: int, table: Any, volumes: Mapping[str, VolumeSource],
+               scene_path: Path) -> StructureSpec:
     label_name = table.get("name") if isinstance(table, dict) else None
     where = (f"{scene_path}: structure {label_name!r}" if isinstance(label_name, str)
              else f"{scene_path}: structure #{index + 1}")
@@ -336,9 +340,9 @@ def _structure(index: int, table: Any, scene: Scene, scene_path: Path) -> Struct
             raise InputError("'frame' is for a 'mesh'; a volume's file states its own frame",
                              where, "frame")
         volume = s.text("volume")
-        if volume not in scene.volumes:
-            known = ", ".join(scene.volumes) or "none defined"
-            hint = did_you_mean(volume, scene.volumes)
+        if volume not in volumes:
+            known = ", ".join(volumes) or "none defined"
+            hint = did_you_mean(volume, volumes)
             raise InputError(f"no volume {volume!r} in [volumes]{hint} (defined: {known})", where,
                              "volume")
         spec.volume = volume
@@ -346,7 +350,7 @@ def _structure(index: int, table: Any, scene: Scene, scene_path: Path) -> Struct
             raise InputError("give exactly one of 'label' or 'threshold'", where, "label")
         if s.has("label"):
             spec.label, info, spec.label_partial = _labels(table["label"],
-                                                           scene.volumes[volume], where)
+                                                           volumes[volume], where)
         else:
             spec.threshold = s.number("threshold")
     else:
@@ -470,21 +474,22 @@ def _label_range(text: str, table: Mapping[int, LabelInfo], source: VolumeSource
     return found
 
 
-def _resolve_rest(scene: Scene) -> None:
+def _resolve_rest(specs: list[StructureSpec], volumes: Mapping[str, VolumeSource],
+                  scene_path: Path) -> None:
     """Give each ``"<rest>"`` structure the labels no other structure of its volume selects."""
     seen: dict[str, str] = {}  # volume -> the structure that takes its rest
-    for spec in scene.structures:
+    for spec in specs:
         if spec.label != REST:
             continue
-        where = f"{scene.path}: structure {spec.name!r}"
+        where = f"{scene_path}: structure {spec.name!r}"
         assert spec.volume is not None  # a label is taken from a volume
         if spec.volume in seen:
             raise InputError(f"structure {seen[spec.volume]!r} already takes the rest of volume "
                              f"{spec.volume!r}", where, "label")
         seen[spec.volume] = spec.name
-        used = {i for other in scene.structures if other.volume == spec.volume
+        used = {i for other in specs if other.volume == spec.volume
                 and other.label is not None and other.label != REST for i in other.label}
-        rest = sorted(set(scene.volumes[spec.volume].label_table()) - used)
+        rest = sorted(set(volumes[spec.volume].label_table()) - used)
         if not rest:
             raise InputError(f"other structures already take every label of volume "
                              f"{spec.volume!r}", where, "label")
