@@ -8,7 +8,8 @@ import pytest
 
 from pystipple.errors import InputError
 from pystipple.volumes import data_sets
-from pystipple.volumes.data_sets import DATA_SETS, DataSet, LabelInfo, VolumeSource, resolve_source
+from pystipple.volumes.data_sets import DATA_SETS, DataSet, VolumeSource, resolve_source
+from pystipple.volumes.labels import LabelInfo
 
 
 def test_volume_source_names_no_data_set():

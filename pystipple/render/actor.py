@@ -45,25 +45,39 @@ def _deprecated(old: str, new: str) -> level_service.LevelService:
 
 
 class Actor:
-    """One drawn object: a mesh's ``StippleMapper`` and a ``Property``.
+    """One drawn object: a mesh, how it looks (its ``Property``) and its cube levels.
 
-    Pass a ``Mesh`` (or mesh data: a trimesh, a VTK or pyvista data set, a
-    ``(vertices, faces)`` pair) or a ``StippleMapper`` to share: actors made
-    from one mapper share its upload.  Files are read before, with
-    ``pystipple.read_mesh``.
+    An actor holds data; files are read before (``pystipple.read_mesh``), and
+    the level of detail it draws in a frame is picked by the renderer's
+    ``LevelService`` (``render.level_service``), which records it in
+    ``drawn_mapper`` and ``last_lod``.  Actors made from one ``StippleMapper``
+    share its upload.  The cube levels follow the frames this actor is drawn
+    in; they start afresh when a new property changes what they are made from.
 
-    The cube levels follow the frames this actor is drawn in; they start
-    afresh when a new property changes what they are made from.  With a
-    level of detail (``Property.lod``) the renderer's ``LevelService`` picks
-    the level each frame draws; ``drawn_mapper`` and ``last_lod`` record it.
+    Parameters
+    ----------
+    mesh : Mesh, StippleMapper or mesh data
+        The surface: a ``Mesh``, a ``StippleMapper`` to share, or mesh data in memory
+        (``mesh_from_data``: a ``trimesh.Trimesh``, a ``(vertices, faces)`` pair of arrays
+        of shapes (V, 3) float and (F, 3) int, in world units (mm for medical data), a VTK
+        or pyvista data set).  A file path is a TypeError: read it with ``read_mesh``.
+    property : Property, optional
+        How it is drawn; default ``Property(**property_fields)``.
+    name : str, optional
+        Its name in reports and vector layers; default the mesh's.
+    **property_fields
+        ``Property`` fields (``style``, ``color``, ``opacity``, ...), instead of
+        ``property``.
 
     Examples
     --------
-    >>> import pystipple as ps
     >>> import trimesh
-    >>> actor = ps.Actor(trimesh.creation.icosphere(1), ps.Property(style="shade"))
-    >>> actor.property.style, actor.mapper.face_count
-    ('shade', 80)
+    >>> import pystipple as ps
+    >>> ball = trimesh.creation.icosphere(subdivisions=2)
+    >>> actor = ps.Actor(ball, style="shade", color=(0.8, 0.3, 0.3), name="ball")
+    >>> actor.name, actor.property.style, actor.mapper.face_count
+    ('ball', 'shade', 320)
+    >>> actor.property = actor.property.replace(opacity=0.5)  # a new frozen Property
     """
 
     def __init__(self, mesh: Any, property: Property | None = None, name: str | None = None,
@@ -77,6 +91,8 @@ class Actor:
             self.mapper = StippleMapper(mesh_from_data(mesh))
         self.mesh = self.mapper.mesh
         self.name = name or self.mesh.name
+        self.caption: str | None = self.name  # its label's text (None: not labelled)
+        self.role = "context"  # or "focus": a scene structure's role
         if property is not None and property_fields:
             raise TypeError("give either a Property or property fields, not both")
         self._levels: CubeLevels | None = None

@@ -12,19 +12,33 @@ on disk (``surfaces.levels``); the choice per frame is ``render.lod``'s.
 
 from __future__ import annotations
 
+import builtins
 import importlib.util
 import sys
 import weakref
 from concurrent.futures import Future, ThreadPoolExecutor
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from .lod import LevelChoice, covered_pixels
 from .mapper import StippleMapper
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from ..surfaces.levels import LevelCache, LevelChain
-    from .actor import Actor
     from .camera import Camera
+    from .property import Property
+
+
+class Actor(Protocol):
+    """What the service reads of an actor (``render.actor.Actor``, which imports this
+    module: a Protocol, not an import, keeps the two out of a circle)."""
+
+    mapper: StippleMapper
+    property: Property
+
+    @builtins.property
+    def bounds(self) -> np.ndarray: ...
 
 # lod="auto": AUTO_LOD pixels for meshes of AUTO_MIN_FACES faces or more with
 # AUTO_FACES_PER_PIXEL or more faces per covered pixel, when the levels' packages

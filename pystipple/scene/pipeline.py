@@ -34,33 +34,49 @@ def input_kind(path: str | os.PathLike[str]) -> str:
     from .starter import is_segmentation
 
     given = Path(path)
-    fmt = input_format(given, RENDERED_KINDS)
+    fmt = input_format(given, RENDERED_KINDS + ("volume",))
+    if fmt is not None and fmt.kind == "volume":
+        return "segmentation"  # a label map in a volume format (MRC), read as scene init does
     if fmt is None:
         if is_segmentation(given):
             return "segmentation"  # a folder: its reader says what is wrong with it
+        from ..volumes.dicom_study import undrawn_file_error
+
+        error = undrawn_file_error(given)  # a DICOM file of another kind, or a broken one
+        if error is not None:
+            raise error
         from ..files.formats import INPUT_FORMATS
 
-        known = ", ".join(s for f in INPUT_FORMATS if f.kind in RENDERED_KINDS
-                          for s in f.suffixes)
+        known = ", ".join(dict.fromkeys(s for f in INPUT_FORMATS if f.kind in RENDERED_KINDS
+                                        for s in f.suffixes))
         raise InputError(f"not a mesh, scene or segmentation ({known}, or a folder of masks)",
                          given)
     return fmt.kind
 
 
 def load_scene_input(path: str | os.PathLike[str], progress: bool = True,
-                     build_hidden: bool = False) -> Scene:
+                     build_hidden: bool = False, spacing: tuple[float, ...] | None = None,
+                     series: str | None = None) -> Scene:
     """The built scene of a scene file or of a segmentation (its starter scene); hidden
-    structures are built only with ``build_hidden`` (a viewer that can show them)."""
+    structures are built only with ``build_hidden`` (a viewer that can show them).
+    ``spacing`` and ``series`` say how a segmentation is read (a scene states them per
+    volume)."""
     from .build import build_scene
     from .loader import load_scene
     from .starter import default_scene
 
     given = Path(path)
-    scene = default_scene(given) if input_kind(given) == "segmentation" else load_scene(given)
+    if input_kind(given) == "segmentation":
+        scene = default_scene(given, spacing=spacing, series=series)
+    else:
+        if spacing is not None or series is not None:
+            raise InputError("--spacing and --series apply to a segmentation; a scene states "
+                             "them per volume", given)
+        scene = load_scene(given)
     return build_scene(scene, progress=progress, build_hidden=build_hidden)
 
 
-class RendererAndStages(tuple):  # type: ignore[type-arg]
+class RendererAndStages(tuple):
     """``(Renderer, BuildStages)``, what ``build_renderer`` returns.  For one release the
     pair also answers as its Renderer, with a warning: ``build_renderer`` returned the
     Renderer alone before."""
@@ -86,21 +102,35 @@ class RendererAndStages(tuple):  # type: ignore[type-arg]
 
 def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
                    options: RenderOptions | None = None) -> RendererAndStages:
-    """``(Renderer, BuildStages)`` for ``source`` (a file path, a Mesh, or a Scene, built
-    or not) drawn with ``options``: load -> override -> build -> to_renderer.
+    """``(Renderer, BuildStages)`` for an input drawn with ``options``: load -> override ->
+    build -> to_renderer, the one road from an input to a renderer (the command line,
+    batch, the viewer and ``pystipple.render`` take it).
 
-    The option groups (``RenderOptions.groups``) are applied to the structure
-    specs before anything is built, so the renderer comes out whole: nothing
-    is patched after.
+    The option groups (``RenderOptions.groups``) are applied to the structure specs
+    before anything is built, so the renderer comes out whole: nothing is patched after.
+
+    Parameters
+    ----------
+    source : str, path, Mesh or Scene
+        A mesh file, a scene file or a segmentation (drawn with its starter scene), a
+        ``Mesh`` (one structure), or a ``Scene`` (built or not).
+    options : RenderOptions, optional
+        How to draw it; default ``RenderOptions()`` (the input's own settings).
+
+    Returns
+    -------
+    (Renderer, BuildStages)
+        The renderer, one actor per drawn structure (draw it with an ``OffscreenWindow``
+        or ``output.write.render_to_file``), and the seconds its build spent per stage.
+        For one release the pair also answers as its Renderer, with a warning.
 
     Examples
     --------
     >>> import trimesh
-    >>> from pystipple.geometry.mesh_files import from_trimesh
-    >>> from pystipple.scene.options import RenderOptions
-    >>> from pystipple.scene.pipeline import build_renderer
-    >>> ball = from_trimesh(trimesh.creation.icosphere(1), name="ball")
-    >>> renderer, stages = build_renderer(ball, RenderOptions(style="shade", progress=False))
+    >>> import pystipple as ps
+    >>> ball = ps.as_mesh(trimesh.creation.icosphere(subdivisions=2), name="ball")
+    >>> renderer, stages = ps.build_renderer(ball, ps.RenderOptions(style="shade",
+    ...                                                            azimuth=30.0))
     >>> [(a.name, a.property.style) for a in renderer.actors], stages.built
     ([('ball', 'shade')], 0)
     """
@@ -113,7 +143,8 @@ def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
 
 def load_input(source: str | os.PathLike[str] | Mesh | Scene, groups: OptionGroups) -> Scene:
     """Load: the Scene of ``source``, not built.  A mesh (a file or in memory) is a
-    one-structure scene; a segmentation its starter scene; a Scene is taken as it is."""
+    one-structure scene; a segmentation its starter scene (read with the input group's
+    spacing and series); a Scene is taken as it is."""
     from .loader import load_scene
     from .starter import default_scene
 
@@ -128,7 +159,12 @@ def load_input(source: str | os.PathLike[str] | Mesh | Scene, groups: OptionGrou
     if groups.style.color is not None or groups.style.opacity is not None:
         raise InputError("--color and --opacity apply to a mesh; a scene sets them per "
                          "structure", path)
-    return default_scene(path) if kind == "segmentation" else load_scene(path)
+    if kind == "segmentation":
+        return default_scene(path, spacing=groups.input.spacing, series=groups.input.series)
+    if groups.input.given:
+        raise InputError("--spacing and --series apply to a segmentation; a scene states "
+                         "them per volume", path)
+    return load_scene(path)
 
 
 def mesh_scene(mesh: Mesh | str | os.PathLike[str], style: StyleOverrides) -> Scene:
@@ -151,8 +187,13 @@ def mesh_scene(mesh: Mesh | str | os.PathLike[str], style: StyleOverrides) -> Sc
 
 def override(scene: Scene, groups: OptionGroups) -> Scene:
     """Override: ``scene`` with the per-structure option groups (style, texture, lines,
-    tone, level of detail) applied to every structure spec."""
-    return scene.with_properties(groups.restyle)
+    tone, level of detail) applied to every structure spec, and the labels switch."""
+    from dataclasses import replace
+
+    scene = scene.with_properties(groups.restyle)
+    if groups.output.labels is not None:
+        scene = replace(scene, labels=groups.output.labels)
+    return scene
 
 
 def build(scene: Scene, groups: OptionGroups, build_hidden: bool = False) -> Scene:

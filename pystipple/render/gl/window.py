@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
+import numpy.typing as npt
 
 from ...errors import GLError, InputError
 from ..frame import actor_index
@@ -54,10 +57,32 @@ def gl_call_errors() -> Iterator[None]:
 
 
 class OffscreenWindow:
-    """Renders a Renderer into an RGBA8 + depth framebuffer of ``width`` x ``height``.
+    """An offscreen context and framebuffer: renders a ``Renderer`` to an image array.
 
-    The window makes its own context; everything GL it uses lives in that
-    context's ``resources`` and goes when the window closes.
+    The window makes its own context (OSMesa, or EGL); everything GL it uses lives in that
+    context's ``resources`` and goes when the window closes.  Use it as a context manager.
+
+    Parameters
+    ----------
+    width : int, optional
+        Pixels, in [1, 16384]; default 512.
+    height : int, optional
+        Pixels, in [1, 16384]; default ``width``.
+    platform : str, optional
+        ``"osmesa"`` or ``"egl"``; default ``$PYSTIPPLE_GL``, else OSMesa (fixed per
+        process at the first context).
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> import pystipple as ps
+    >>> renderer = ps.Renderer()
+    >>> actor = renderer.add_actor(ps.Actor(trimesh.creation.icosphere(subdivisions=2)))
+    >>> camera = renderer.reset_camera()
+    >>> with ps.OffscreenWindow(64, 48) as window:
+    ...     image = window.render(renderer)  # RGBA, top row first
+    >>> image.shape, image.dtype.name
+    ((48, 64, 4), 'uint8')
     """
 
     def __init__(self, width: int = 512, height: int | None = None,
@@ -179,6 +204,46 @@ class OffscreenWindow:
         actor = actor_index(second[..., 3])
         return {"position": first[..., :3], "intensity": first[..., 3],
                 "normal": second[..., :3], "actor": actor, "mask": actor >= 0}
+
+    def write_png(self, path: str | os.PathLike[str],
+                  image: npt.ArrayLike | None = None) -> Path:
+        """Deprecated: write ``image`` (default: the last frame) as an RGB PNG.
+
+        The window no longer writes files; this keeps programs written against the API
+        before it working for one release, and warns.  Use
+        ``pystipple.write_image(path, window.read_pixels())``.
+
+        Parameters
+        ----------
+        path : str or path
+            A ``.png`` file name (any other is refused rather than mislabelled).
+        image : array of shape (H, W, 3 or 4), uint8, optional
+            The picture, top row first; default the last frame.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``, written atomically.
+        """
+        from ...errors import warn_moved
+
+        warn_moved("OffscreenWindow.write_png(path, image)",
+                   "pystipple.write_image(path, window.read_pixels())")
+        if Path(path).suffix.lower() != ".png":
+            raise InputError("write_png writes PNG: name the file .png or use "
+                             "pystipple.write_image", path)
+        from PIL import Image  # only here: the window writes no file but through this shim
+
+        from ...files.atomic import atomic_output
+
+        pixels = np.asarray(self.read_pixels() if image is None else image)
+        if pixels.dtype != np.uint8 or pixels.ndim != 3 or pixels.shape[2] not in (3, 4):
+            raise ValueError(f"expected an (H, W, 3 or 4) uint8 image, got {pixels.dtype} "
+                             f"{pixels.shape}")
+        out = Path(path)
+        with atomic_output(out) as tmp:
+            Image.fromarray(np.ascontiguousarray(pixels[..., :3])).save(tmp, format="PNG")
+        return out
 
     def close(self) -> None:
         self.context.close()
