@@ -74,7 +74,7 @@ def case_renderer(name, work):
     else:
         path = SCENES / f"{name}.toml"
         what = f"scenes/{name}.toml"
-    renderer = build_renderer(path, RenderOptions(progress=False))
+    renderer, _ = build_renderer(path, RenderOptions(progress=False))
     renderer.labels = True
     return renderer, what
 

@@ -160,7 +160,7 @@ def native_at(scene, camera_sets):
     from pystipple.scene.options import RenderOptions
     from pystipple.scene.pipeline import build_renderer
 
-    renderer = build_renderer(scene, RenderOptions(size=(W, H), progress=False))
+    renderer, _ = build_renderer(scene, RenderOptions(size=(W, H), progress=False))
     out = []
     with OffscreenWindow(W, H) as window:
         for cam in camera_sets:

@@ -226,7 +226,7 @@ def test_labels_in_a_turn_follow_the_surface_keep_sides_and_fade(two_balls):
     from pystipple.render.labels.placement import boxes_overlap, crossings
     from pystipple.scene.pipeline import build_renderer
 
-    renderer = build_renderer(scene(two_balls))
+    renderer, _ = build_renderer(scene(two_balls))
     size = (120, 90)
     cameras = list(camera_path(renderer.camera, 24, 345.0))
     layouts = sequence_labels(renderer, cameras, size, LabelFont(10))

@@ -53,6 +53,7 @@ PUBLIC_API = (
     "render/gl/window.py",
     "render/lighting.py",
     "render/lines.py",
+    "render/level_service.py",
     "render/lod.py",
     "render/mapper.py",
     "render/platforms.py",

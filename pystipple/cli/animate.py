@@ -77,7 +77,7 @@ def run(args):
         budget.guard(budget.estimate_animation(width, height, args.frames, suffix,
                                                vector=vector), args.output)
     source = input_of(args)
-    renderer = build_renderer(source, options)
+    renderer, _ = build_renderer(source, options)
     arguments.within_budget(args, budget.estimate_animation(
         width, height, args.frames, suffix, vector=vector, **budget.renderer_terms(renderer)),
         args.output)

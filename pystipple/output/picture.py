@@ -104,7 +104,7 @@ def render(input: str | os.PathLike[str] | Mesh | Scene | Any, *,
     settings = RenderOptions(size=(width, height), progress=False, **_options(options))
     if not isinstance(input, (str, os.PathLike, Mesh, Scene)):
         input = as_mesh(input)  # arrays, trimesh, VTK: a Mesh, which the pipeline takes
-    renderer = build_renderer(input, settings)
+    renderer, _ = build_renderer(input, settings)
     if isinstance(camera, Camera):
         renderer.camera = copy.deepcopy(camera)
     elif camera is not None:
