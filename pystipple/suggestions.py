@@ -1,9 +1,12 @@
 """Wording for error messages about names: closest known names, and long lists cut short."""
 
+from __future__ import annotations
+
 import difflib
+from collections.abc import Iterable
 
 
-def did_you_mean(name, known, limit=3):
+def did_you_mean(name: object, known: Iterable[object], limit: int = 3) -> str:
     """`` (did you mean 'a' or 'b'?)`` for the closest of ``known`` to ``name``, else ``""``."""
     known = [str(k) for k in known]
     lowered = {k.lower(): k for k in known}
@@ -15,7 +18,7 @@ def did_you_mean(name, known, limit=3):
     return f" (did you mean {text}?)"
 
 
-def listed(items, noun, limit=10, one=None):
+def listed(items: Iterable[object], noun: str, limit: int = 10, one: str | None = None) -> str:
     """``"3 labels: a, b, c"``; longer lists end ``", ... and 107 more"``.
 
     ``noun`` is plural; ``one`` is its singular (default: ``noun`` less its last letter).

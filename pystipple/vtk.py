@@ -68,7 +68,7 @@ def camera_from_vtk(vtk_camera: Any, aspect: float = 1.0) -> Camera:
     return camera
 
 
-class StippleImageFilter(VTKPythonAlgorithmBase):
+class StippleImageFilter(VTKPythonAlgorithmBase):  # type: ignore[misc]  # VTK has no hints
     """Renders its ``vtkPolyData`` inputs (one structure per port) into an RGBA image.
 
     Settings: ``SetSize(width, height)``, ``SetProperty(port, Property)``,

@@ -1,6 +1,11 @@
-"""The public API has type hints, and mypy finds no error in it (settings: setup.cfg [mypy])."""
+"""mypy checks the whole package and holds render, scene and the public API strictly
+(settings: setup.cfg [mypy]).  The whole-package run is a step of .ci/run (about a minute
+cold on 2 loaded cores, too long for a test); the tests here hold the settings to that
+promise on probes, and the public API's hints to what mypy found."""
 
 import ast
+import configparser
+import fnmatch
 import re
 import subprocess
 import sys
@@ -11,72 +16,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 PACKAGE = REPO / "pystipple"
 
-# The modules mypy checks: the package front (``pystipple.__all__``), ``pystipple.vtk``,
-# ``pystipple.pyvista``, ``render``, ``render.gl`` and ``scene``, the output writers, and
-# the errors and extras every one of them raises through.
-PUBLIC_API = (
-    "__init__.py",
-    "vtk.py",
-    "pyvista.py",
-    "errors.py",
-    "extras.py",
-    "geometry/mesh.py",
-    "geometry/mesh_files.py",
-    "output/images.py",
-    "output/picture.py",
-    "output/vector.py",
-    "output/write.py",
-    "render/__init__.py",
-    "render/actor.py",
-    "render/camera.py",
-    "render/color.py",
-    "render/compositing.py",
-    "render/cube_mapping.py",
-    "render/cube_size.py",
-    "render/dot_passes.py",
-    "render/frame.py",
-    "render/gl/__init__.py",
-    "render/gl/binding.py",
-    "render/gl/context.py",
-    "render/gl/drawer.py",
-    "render/gl/framebuffer.py",
-    "render/gl/lines.py",
-    "render/gl/mapper.py",
-    "render/gl/program.py",
-    "render/gl/resources.py",
-    "render/gl/split_window.py",
-    "render/gl/stipple_program.py",
-    "render/gl/texture.py",
-    "render/gl/tiled.py",
-    "render/gl/vector.py",
-    "render/gl/window.py",
-    "render/lighting.py",
-    "render/lines.py",
-    "render/lod.py",
-    "render/mapper.py",
-    "render/platforms.py",
-    "render/projection.py",
-    "render/property.py",
-    "render/renderer.py",
-    "render/screen_box.py",
-    "render/styles.py",
-    "render/tiles.py",
-    "render/tone.py",
-    "scene/__init__.py",
-    "scene/anatomy.py",
-    "scene/build.py",
-    "scene/examples.py",
-    "scene/loader.py",
-    "scene/model.py",
-    "scene/options.py",
-    "scene/pipeline.py",
-    "scene/starter.py",
-    "scene/to_renderer.py",
-    "scene/writer.py",
-    "texture/tone_texture.py",
-)
-
-UNTYPED_PROBE = """\
+PROBE = """\
 def untyped(value):
     return value
 
@@ -87,50 +27,76 @@ def half_typed(value: int, other) -> int:
 
 def typed(value: int) -> int:
     return value
+
+
+def generic(values: list) -> int:
+    return len(values)
 """
 
 
-def run_mypy(*paths):
-    """mypy with the project's settings on ``paths``: (exit status, output lines)."""
+def run_mypy(root, *modules):
+    """mypy with the project's settings on probe modules written under ``root`` (a scratch
+    folder laid out as the package): (exit status, error lines as "module:line: code")."""
+    paths = []
+    for name in modules:
+        path = root.joinpath(*name.split(".")).with_suffix(".py")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        for parent in path.parents:
+            if parent == root:
+                break
+            (parent / "__init__.py").touch()
+        path.write_text(PROBE)
+        paths.append(path)
     out = subprocess.run([sys.executable, "-m", "mypy", "--config-file", str(REPO / "setup.cfg"),
-                          "--no-error-summary", "--show-error-codes", *map(str, paths)],
-                         capture_output=True, text=True, cwd=REPO)
+                          "--cache-dir", str(root / ".mypy_cache"), "--no-error-summary",
+                          "--show-error-codes", "--explicit-package-bases", *map(str, paths)],
+                         capture_output=True, text=True, cwd=root)
     assert out.returncode in (0, 1), out.stdout + out.stderr  # 2: mypy itself failed
-    return out.returncode, out.stdout.splitlines()
+    errors = []
+    for line in out.stdout.splitlines():
+        found = re.match(r"^(.*?\.py):(\d+): error: .*\[([a-z-]+)\]$", line)
+        if found:
+            module = ".".join(Path(found.group(1)).with_suffix("").parts)
+            errors.append(f"{module}:{found.group(2)}: {found.group(3)}")
+    return out.returncode, errors
 
 
-def test_mypy_finds_no_error_in_the_public_api(tmp_path):
-    # A probe beside the package shows that the settings demand hints on every function.
-    probe = tmp_path / "untyped_probe.py"
-    probe.write_text(UNTYPED_PROBE)
-    status, lines = run_mypy(*(PACKAGE / m for m in PUBLIC_API), probe)
-    errors = [line for line in lines if ": error:" in line]
-    # (by name: mypy's cache may give the folder of an earlier run's identical probe)
-    in_package = [line for line in errors if Path(line.split(":")[0]).name != probe.name]
-    assert in_package == []
+def test_the_settings_are_strict_on_render_scene_and_the_public_api(tmp_path):
+    # the same probe in a strict module and in a checked, not strict one
+    status, errors = run_mypy(tmp_path, "pystipple.render.probe", "pystipple.scene.probe",
+                              "pystipple.output.picture", "pystipple.batch.probe")
     assert status == 1
-    # disallow_untyped_defs, then disallow_incomplete_defs; the typed function passes
-    # (older mypy says "arguments" where newer says "parameters")
-    found = [re.sub(r"^.*?:(\d+): error: ", r"\1: ", line) for line in errors]
-    assert len(found) == 2 and all(line.endswith("[no-untyped-def]") for line in found)
-    assert found[0].startswith("1: Function is missing a type annotation  ")
-    assert re.match(r"5: Function is missing a type annotation for one or more "
-                    r"(parameters|arguments) ", found[1])
+    for strict in ("pystipple.render.probe", "pystipple.scene.probe", "pystipple.output.picture"):
+        # no hints, half the hints (disallow_untyped_defs, disallow_incomplete_defs), a bare
+        # generic (disallow_any_generics); the typed function passes
+        assert [e for e in errors if e.startswith(strict + ":")] == [
+            f"{strict}:1: no-untyped-def", f"{strict}:5: no-untyped-def",
+            f"{strict}:13: type-arg"], errors
+    # elsewhere hints are checked where given, and not demanded
+    assert [e for e in errors if e.startswith("pystipple.batch.")] == []
 
 
-def python_modules(folder):
-    return {p.relative_to(PACKAGE).as_posix() for p in (PACKAGE / folder).glob("*.py")}
+def strict_sections():
+    config = configparser.ConfigParser()
+    config.read(REPO / "setup.cfg")
+    return [name[len("mypy-"):].split(",") for name in config.sections()
+            if name.startswith("mypy-pystipple") and
+            config[name].get("disallow_untyped_defs") == "True"]
 
 
-def test_every_public_module_is_listed():
+def test_the_whole_package_is_checked_and_the_public_modules_strictly():
     import pystipple
 
-    assert len(set(PUBLIC_API)) == len(PUBLIC_API)
-    public = {"__init__.py", "vtk.py", "pyvista.py", "errors.py", "extras.py", "output/write.py",
-              "output/vector.py"}
-    public |= {m.replace(".", "/") + ".py" for m in pystipple._EXPORTS.values()}
-    public |= python_modules("render") | python_modules("render/gl") | python_modules("scene")
-    assert public == set(PUBLIC_API)
+    config = configparser.ConfigParser()
+    config.read(REPO / "setup.cfg")
+    assert config["mypy"]["files"] == "pystipple"
+    assert (REPO / ".ci" / "run").read_text().count("-m mypy --config-file setup.cfg") == 1
+    (patterns,) = strict_sections()
+    public = {"pystipple", "pystipple.vtk", "pystipple.pyvista", "pystipple.render.camera",
+              "pystipple.render.gl.window", "pystipple.scene.pipeline"}
+    public |= {f"pystipple.{m}" for m in pystipple._EXPORTS.values()}
+    loose = [m for m in public if not any(fnmatch.fnmatchcase(m, p) for p in patterns)]
+    assert loose == []
 
 
 def test_type_checkers_see_every_name_of_the_package_front():

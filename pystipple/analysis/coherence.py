@@ -37,7 +37,10 @@ centroids; the bars where the mapping clamps the hit to the cube side and
 the stretched texels near a change of side jitter the most.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -52,7 +55,7 @@ class Frame:
     attributes: dict  # from OffscreenWindow.render_attributes
     camera: object  # the Camera that drew it
     anchors: np.ndarray  # (actors, 3) anchor of each actor's positions
-    states: list = None  # each actor's CubeState for this frame
+    states: list[Any] | None = None  # each actor's CubeState for this frame
 
     @classmethod
     def capture(cls, window, renderer):

@@ -16,7 +16,7 @@ import traceback
 
 _window = None
 _gl_lock = threading.Lock()  # a Dask worker may run tasks in threads: one context, one user
-_renderer_memo = {}  # the last animation's renderer, reused by the next chunk of its frames
+_renderer_memo: dict[tuple[object, ...], object] = {}  # the last animation's renderer, reused by the next chunk of its frames
 
 
 def worker_name():

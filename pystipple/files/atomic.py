@@ -1,5 +1,7 @@
 """Write output files all-or-nothing: to a temporary name, then rename."""
 
+from __future__ import annotations
+
 import os
 import shutil
 import tempfile
@@ -12,7 +14,7 @@ from ..errors import InputError
 # The temporary files and folders being written now.  Signals are process-wide, so this
 # record is too: a stop that cannot wait for the main thread to unwind (files.signals)
 # removes what is left in it.
-_unfinished = set()
+_unfinished: set[str] = set()
 _unfinished_lock = threading.Lock()
 
 
@@ -45,7 +47,7 @@ def remove_unfinished_outputs():
         _end(tmp)
 
 
-def check_output_path(path):
+def check_output_path(path: str | os.PathLike[str]) -> Path:
     """Fail early, naming the path, when an output file cannot be written there."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")

@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import importlib
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ..errors import InputError
 
@@ -60,7 +62,7 @@ class FileFormat:
         return tuple(dict.fromkeys(name.partition(":")[0] for name in (self.function, self.detect)
                                    if name))
 
-    def load(self):
+    def load(self) -> Callable[..., Any]:
         """The reading or writing function."""
         return _function(self.function)
 

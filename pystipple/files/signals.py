@@ -174,7 +174,7 @@ class _Watch:
 def descendants(pid: int | None = None) -> list[int]:
     """Process ids of every descendant of ``pid`` (this process), from /proc."""
     pid = os.getpid() if pid is None else int(pid)
-    parents = {}
+    parents: dict[int, list[int]] = {}
     try:
         entries = os.listdir("/proc")
     except OSError:

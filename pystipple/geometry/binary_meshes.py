@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -87,7 +88,8 @@ def _binary_ply(path: Path) -> tuple[np.ndarray, np.ndarray] | None:
 def _ply_elements(lines: list[str]):
     """[(name, count, [(property, dtype) or ((count dtype, index dtype), None)])] of a binary
     little-endian header, or None for any other format or a header this does not read."""
-    elements, fmt = [], None
+    elements: list[Any] = []
+    fmt = None
     for line in lines:
         words = line.split()
         if not words or words[0] in ("comment", "obj_info"):

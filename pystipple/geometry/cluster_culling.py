@@ -15,7 +15,10 @@ for every normal within the cone's half-angle alpha.  The patch faces away
 when min_offset + |c - e| cos(theta + alpha) > 0.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -34,7 +37,7 @@ class Clusters:
     min_offset: np.ndarray  # (k,) min over triangles of (v_t - c).n_t
     size: int
     faces: int
-    _group_centre: tuple = field(default=None, repr=False, compare=False)
+    _group_centre: tuple[Any, ...] | None = field(default=None, repr=False, compare=False)
 
     @classmethod
     def of(cls, vertices, faces, size=CLUSTER_SIZE):
@@ -64,7 +67,7 @@ class Clusters:
         offset = np.einsum("kti,kti->kt", a[index] - centre[:, None, :], normals).min(axis=1)
         return cls(centre, axis, half, offset, size, count)
 
-    def back_facing(self, eye=None, direction=None):
+    def back_facing(self, eye: Any = None, direction: Any = None) -> np.ndarray:
         """True for clusters that face away from ``eye`` (or along ``direction``, orthographic)."""
         if direction is not None:
             d = np.asarray(direction, dtype=np.float64)
@@ -80,7 +83,7 @@ class Clusters:
         slack = 1e-6 * (distance + np.abs(self.min_offset))
         return (angle < np.pi) & (self.half_angle < 0.5 * np.pi) & (margin > slack)
 
-    def visible_ranges(self, culled):
+    def visible_ranges(self, culled: Any) -> tuple[np.ndarray, np.ndarray] | None:
         """(first triangle, triangle count) of each run of clusters that are drawn."""
         keep = ~np.asarray(culled, dtype=bool)
         if keep.all():
@@ -92,7 +95,8 @@ class Clusters:
         last = np.minimum(stops * self.size, self.faces)
         return first, last - first
 
-    def nearest_first_ranges(self, culled, eye=None, direction=None, group=ORDER_GROUP):
+    def nearest_first_ranges(self, culled: Any, eye: Any = None, direction: Any = None,
+                             group: int = ORDER_GROUP) -> tuple[np.ndarray, np.ndarray]:
         """(first, count) of the kept clusters, nearest to ``eye`` first (or first along
         ``direction``), clusters adjacent in both orders merged.
 

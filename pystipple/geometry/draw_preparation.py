@@ -82,8 +82,9 @@ class DrawPreparation:
             clusters = None
             if "cluster_shape" in arrays:
                 size, faces = (int(v) for v in arrays["cluster_shape"])
-                clusters = Clusters(*(np.asarray(arrays[f"cluster_{k}"], dtype=np.float64)
-                                      for k in _CLUSTER_FIELDS), size, faces)
+                centre, axis, half_angle, min_offset = (
+                    np.asarray(arrays[f"cluster_{k}"], dtype=np.float64) for k in _CLUSTER_FIELDS)
+                clusters = Clusters(centre, axis, half_angle, min_offset, size, faces)
             return cls(bool(closed), bool(flip), np.asarray(arrays["vertex_order"], np.int64),
                        np.asarray(arrays["index_data"]), clusters)
         except (KeyError, ValueError, TypeError, InputError):

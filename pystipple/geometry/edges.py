@@ -1,12 +1,14 @@
 """Edge topology of a triangle mesh: unique edges, the edges of each face, the faces of each
 edge, and sums over each vertex's edge neighbours."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import numpy as np
 
 
-def edge_keys(faces, vertex_count):
+def edge_keys(faces: np.ndarray, vertex_count: int) -> np.ndarray:
     """One integer per face edge, lower corner x ``vertex_count`` + higher: edge 0 (corners
     0-1) of every face, then edge 1 (1-2), then edge 2 (2-0)."""
     f = np.asarray(faces, dtype=np.int64)

@@ -7,7 +7,10 @@ input (the mesh's arrays, the parameters, the code the computing module
 reaches), and an unreadable entry is rebuilt.
 """
 
+from __future__ import annotations
+
 import hashlib
+from typing import Any
 
 import numpy as np
 
@@ -26,7 +29,7 @@ def mesh_fingerprint(mesh):
 class FeatureCache:
     """``KEY-PART.arrays`` entries under ``folder`` (default: the cache folder's ``features/``)."""
 
-    def __init__(self, folder=None):
+    def __init__(self, folder: Any = None) -> None:
         self.arrays = ArrayStore(folder if folder is not None
                                  else default_cache_dir() / "features")
         self.folder = self.arrays.folder

@@ -20,7 +20,10 @@ shared by both faces of that edge, so segments join exactly) and
 ``segments`` (S, 2) of point indices.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -323,7 +326,7 @@ def without_short_pieces(level_set, min_length):
     return LevelSet(level_set.points, level_set.segments[keep], level_set.edge_of_point)
 
 
-def chains(level_set, min_length=0.0, step=0.0):
+def chains(level_set: Any, min_length: float = 0.0, step: float = 0.0) -> Any:
     """The curves of ``level_set`` less the pieces shorter than ``min_length``, each
     redrawn as chords between its own points about ``step`` apart (0: every point).
 
@@ -431,7 +434,8 @@ class FeatureGeometry:
     """What the lines of one mesh need, computed once: edges, outward (smoothed) normals,
     creases, curvature tensors (only when asked for)."""
 
-    def __init__(self, mesh, smoothing=2, normal_smoothing=NORMAL_SMOOTHING, cache=None):
+    def __init__(self, mesh: Any, smoothing: int = 2, normal_smoothing: int = NORMAL_SMOOTHING,
+                 cache: Any = None) -> None:
         given, mesh = mesh, welded(mesh)
         self._start(mesh, smoothing, normal_smoothing, cache)
         self._welded_from = given if mesh is not given else None
@@ -482,7 +486,7 @@ class FeatureGeometry:
         return out
 
     @classmethod
-    def kept(cls, mesh, arrays, cache=None):
+    def kept(cls, mesh: Any, arrays: Any, cache: Any = None) -> FeatureGeometry:
         """The geometry ``arrays()`` gave for ``mesh``, made by the default parameters,
         without welding or hashing the mesh again; ``cache`` keeps what is made later
         (curvature tensors, when they were not kept)."""
@@ -513,7 +517,7 @@ class FeatureGeometry:
                                               code_version(__name__))
         return self._key_value
 
-    def creases(self, angle_degrees):
+    def creases(self, angle_degrees: float) -> Any:
         """(C, 2, 3) crease segments for this angle (remembered per angle)."""
         key = float(angle_degrees)
         if key not in self._creases:
@@ -521,7 +525,7 @@ class FeatureGeometry:
             self._creases[key] = self.vertices[self.edges.vertices[ids]]
         return self._creases[key]
 
-    def crease_joints(self, angle_degrees):
+    def crease_joints(self, angle_degrees: float) -> Any:
         """(J, 3) every vertex on a crease for this angle, once (the line pass's dots)."""
         key = ("joints", float(angle_degrees))
         if key not in self._creases:
@@ -552,7 +556,7 @@ class FeatureGeometry:
     # most of them and costs more than it saves, so after such a frame it rests a while.
     CULLING_REST = 16
 
-    def contours(self, eye=None, direction=None):
+    def contours(self, eye: Any = None, direction: Any = None) -> Any:
         faces = None
         if self._culling_rest > 0:
             self._culling_rest -= 1
@@ -581,7 +585,8 @@ class FeatureGeometry:
         """g of every vertex, as ``contours`` works it out."""
         return contour_values(self.vertices, self.normals, eye, direction, self.offsets)
 
-    def suggestive(self, eye=None, direction=None, min_derivative=0.0):
+    def suggestive(self, eye: Any = None, direction: Any = None,
+                   min_derivative: float = 0.0) -> Any:
         return suggestive_contours(self.vertices, self.faces, self.normals, self.edges,
                                    self.tensors, eye, direction, min_derivative=min_derivative,
                                    scale=self.scale)

@@ -136,7 +136,7 @@ def edges_paired(faces: npt.ArrayLike, vertex_count: int) -> bool:
     next.  One 1-D integer sort (NumPy's vectorised one), not ``np.unique``
     over rows, which sorts structured pairs and costs ten times as much.
     """
-    keys = edge_keys(faces, vertex_count)
+    keys = edge_keys(np.asarray(faces), vertex_count)
     keys.sort()
     if len(keys) % 2:
         return False

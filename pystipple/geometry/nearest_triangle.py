@@ -22,6 +22,7 @@ as one at 0.
 from __future__ import annotations
 
 import itertools
+from typing import Any
 
 import numpy as np
 
@@ -126,8 +127,8 @@ class NearestTriangles:
         self.origin = mesh.center if origin is None else np.asarray(origin, dtype=np.float64)
         v = mesh.vertices - self.origin
         self.corners = [np.ascontiguousarray(v[mesh.faces[:, i]]) for i in range(3)]
-        self._start_tree = None
-        self._neighbours = None
+        self._start_tree: Any = None
+        self._neighbours: np.ndarray | None = None
         self._classes = None
         self.scale = float(np.abs(v).max()) if len(v) else 0.0
 

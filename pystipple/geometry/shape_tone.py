@@ -11,6 +11,9 @@ sphere reads c = 0.33, a fold a tenth of its size saturates.  Outward
 normals make convex positive.
 """
 
+from __future__ import annotations
+
+from typing import Any
 import numpy as np
 
 from ..files.code_key import code_version
@@ -41,14 +44,15 @@ class ShapeTerms:
     ``curvature``: the terms when they were kept (``geometry.surface_terms``).
     """
 
-    def __init__(self, mesh, normals, closed, cache=None, occlusion=None, curvature=None):
+    def __init__(self, mesh: Any, normals: Any, closed: bool, cache: Any = None,
+                 occlusion: Any = None, curvature: Any = None) -> None:
         self.mesh = mesh
         self.normals = np.asarray(normals, dtype=np.float64)
         self.closed = bool(closed)
         self._cache = cache
         self._occlusion = occlusion
         self._curvature = curvature
-        self.computed = []  # what was computed here (not read from the cache): tests, bench
+        self.computed: list[str] = []  # what was computed here (not read from the cache): tests, bench
 
     def key(self, part, parameters):
         """The feature-cache entry of term ``part`` made with ``parameters``."""

@@ -7,6 +7,9 @@ triangles, and other data sets (``vtkUnstructuredGrid``) give their outer
 surface.  Point normals of the data set, where it has them, are kept.
 """
 
+from __future__ import annotations
+
+from typing import Any
 from ..errors import InputError
 from ..extras import require
 from .mesh import Mesh
@@ -14,12 +17,12 @@ from .mesh import Mesh
 FEATURE = "VTK meshes"
 
 
-def is_vtk_object(obj):
+def is_vtk_object(obj: object) -> bool:
     """True for any VTK object (pyvista's data sets included), without importing VTK."""
     return callable(getattr(obj, "IsA", None)) and callable(getattr(obj, "GetClassName", None))
 
 
-def triangle_surface(data, where="mesh"):
+def triangle_surface(data: Any, where: str = "mesh") -> Any:
     """A ``vtkPolyData`` of triangles only for ``data`` (a data set or an algorithm)."""
     core = require("vtkmodules.vtkFiltersCore", FEATURE)
     if data.IsA("vtkAlgorithm"):  # a source or filter: take what it makes
@@ -47,7 +50,7 @@ def triangle_surface(data, where="mesh"):
     return triangles.GetOutput()
 
 
-def from_vtk(data, name="mesh", source=None):
+def from_vtk(data: Any, name: str = "mesh", source: str | None = None) -> Mesh:
     """A Mesh from a VTK or pyvista data set (or a VTK algorithm: its first output)."""
     numpy_support = require("vtkmodules.util.numpy_support", FEATURE)
     where = source or name

@@ -123,7 +123,7 @@ def check_pdf_page(path, width, height, page_mm=None):
 
 def check_case_size(where, width: int, height: int) -> None:
     """Refuse a batch case larger than one window (``where`` names the case)."""
-    if max(width, height) > BATCH_CASE_LIMIT.side:
+    if BATCH_CASE_LIMIT.side is not None and max(width, height) > BATCH_CASE_LIMIT.side:
         raise InputError(BATCH_CASE_LIMIT.message(width, height), where, "size")
 
 

@@ -12,7 +12,11 @@ Round raster dots (``Property.dot_shape``, at 2 px per texel and more) are
 this same circle: a disc of one texel's area about the texel's centre.
 """
 
+from __future__ import annotations
+
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -146,8 +150,9 @@ class DotPixels:
 class DotCollector:
     """Gathers dark pixels tile by tile, keyed by the texel they show; ``dots()`` merges them."""
 
-    def __init__(self):
-        self._keys, self._xy = {}, {}
+    def __init__(self) -> None:
+        self._keys: dict[Any, Any] = {}
+        self._xy: dict[Any, Any] = {}
 
     def add_pixels(self, pixels: DotPixels, shown=None):
         """Add ``pixels``.  ``shown`` (N,) is how much of a dot shows through translucent
@@ -198,7 +203,7 @@ class DotCollector:
         ij = cm.texel_index(uv, grey.shape[0])
         return grey[ij[:, 1], ij[:, 0]].astype(np.float64) / 255.0 >= reach
 
-    def dots(self, names):
+    def dots(self, names: Iterable[str]) -> Any:
         """One StructureDots per name in ``names`` (in that order)."""
         out = {name: StructureDots(name) for name in names}
         for group, keys in self._keys.items():

@@ -42,7 +42,7 @@ class IdPass:
 def captions(renderer: Renderer) -> list[tuple[int, str, str]]:
     """(actor index, caption, name) of each visible actor that has a caption."""
     return [(k, a.caption, a.name) for k, a in enumerate(renderer.actors)
-            if a.visible and getattr(a, "caption", a.name)]
+            if a.visible and a.caption]
 
 
 def draw_id_pass(renderer: Renderer, size: tuple[int, int],
@@ -104,7 +104,7 @@ def plan_labels(renderer: Renderer, size: tuple[int, int], font: LabelFont | Non
     requests, key = requests_for(renderer, font, style)
     shrunk = [LabelRequest(r.actor, r.text, (r.size[0] * scale, r.size[1] * scale), r.name)
               for r in requests]
-    key_sizes = [(line, tuple(v * scale for v in font.size(line))) for line in key]
+    key_sizes = [(line, (font.size(line)[0] * scale, font.size(line)[1] * scale)) for line in key]
     spacing = Spacing.for_text(font.line_height * scale)
     layout = place_labels(ids.ids, shrunk, spacing, widen=widen,
                           hints={k: (x * scale, y * scale) for k, (x, y) in (hints or {}).items()},

@@ -11,7 +11,11 @@ get the paper's transmittance as stroke opacity, since in the vector file
 they lie above the one underlay (as the dots do).
 """
 
+from __future__ import annotations
+
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -46,7 +50,8 @@ class StructureLines:
 class LineSamples:
     """Samples along one structure's chains of one kind; ``test`` marks them per depth tile."""
 
-    def __init__(self, segments, modelview, projection, bias, orthographic, width, height, near):
+    def __init__(self, segments: Any, modelview: np.ndarray, projection: np.ndarray, bias: float,
+                 orthographic: bool, width: int, height: int, near: float) -> None:
         self.width, self.height = int(width), int(height)
         chains = chain(segments)
         self.closed = [loop for _, loop in chains]
@@ -85,7 +90,7 @@ class LineSamples:
         self.row = np.floor(self.xy[:, 1] + 0.5).astype(np.int64)
         self.level = np.zeros(len(self.z), dtype=np.int64)  # 0: hidden, else opacity steps
 
-    def test(self, depth, left=0, top=0, paper=()):
+    def test(self, depth: np.ndarray, left: int = 0, top: int = 0, paper: Any = ()) -> None:
         """Mark the samples that fall in this tile and pass ``z <= depth`` (LEQUAL) visible.
 
         ``depth`` is the tile's window depth (H, W), top row first.
@@ -172,7 +177,7 @@ def thinned(points):
     return points[keep]
 
 
-def collect(name, lines, samples):
+def collect(name: str, lines: Any, samples: Iterable[Any]) -> Any:
     """StructureLines of ``name`` (its ``Lines``) from its LineSamples (one per kind)."""
     out = StructureLines(name, tuple(lines.color), float(lines.width))
     for sampled in samples:

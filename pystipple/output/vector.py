@@ -283,6 +283,7 @@ def _test_lines(lined: Iterable[LineSampling], depth: str, tile_depth: np.ndarra
                 tile: Tile, paper: Sequence[tuple[np.ndarray, float, np.ndarray]]) -> None:
     for _, kind, tinted, samples in lined:
         if kind == depth:
+            assert tile_depth is not None  # a tile with line samples has drawn its depth
             for s in samples:
                 s.test(tile_depth, tile.left, tile.top, paper if tinted else ())
 

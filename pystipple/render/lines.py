@@ -168,7 +168,8 @@ def frame_view(lines: Lines, camera: Camera, anchor: npt.ArrayLike,
     the object length of a pixel at ``anchor``."""
     per_pixel = camera.world_per_pixel(anchor, viewport_height)
     if camera.orthographic:
-        view = dict(direction=np.array(camera.direction_of_projection, dtype=np.float64))
+        view: dict[str, Any] = dict(direction=np.array(camera.direction_of_projection,
+                                                      dtype=np.float64))
     else:
         view = dict(eye=np.asarray(camera.position, float) - np.asarray(anchor, float))
     return view, per_pixel
@@ -186,7 +187,8 @@ def view_segments(features: FeatureGeometry, lines: Lines, view: dict[str, np.nd
     if lines.crease_angle is not None:
         out["crease"] = features.creases(lines.crease_angle)
     if lines.suggestive:
-        out["suggestive"] = chains(features.suggestive(**view), shortest, step).lines()
+        out["suggestive"] = chains(features.suggestive(view.get("eye"), view.get("direction")),
+                                   shortest, step).lines()
     return out
 
 

@@ -387,7 +387,7 @@ def _bar(total: int) -> tqdm:
     one thread and the workers can be forked safely."""
     from tqdm import tqdm
 
-    class Bar(tqdm):
+    class Bar(tqdm):  # type: ignore[misc]  # tqdm has no hints
         monitor_interval = 0
 
     return Bar(total=total, desc="building surfaces", unit="structure", leave=False)
@@ -402,6 +402,7 @@ def _build_mesh_file(spec: StructureSpec, where: str, key: str | None,
     seconds: Seconds = {}
 
     def build() -> tuple[Mesh, DrawPreparation, SurfaceTerms | None]:
+        assert spec.mesh is not None  # a mesh-file structure
         return mesh_file_surface(spec.mesh, spec.frame, spec.name, spec.filters,
                                  spec.largest_component, where, wanted, seconds)
 

@@ -260,7 +260,7 @@ def _structure_lines(name: str, system: str, color: Iterable[float], selection: 
 def _reaches(ct: PathArg, base: Path | None, level: float) -> bool:
     from ..volumes.data_sets import resolve_source
 
-    source = resolve_source(str(Path(ct).resolve()), ".", str(ct))
+    source = resolve_source(str(Path(ct).resolve()), Path("."), str(ct))
     source.check(str(ct))
     data = source.load().data
     return bool(np.nanmax(data) > level) and bool(np.nanmin(data) < level)
@@ -276,7 +276,7 @@ def starter_scene(segmentation: PathArg, scene_path: PathArg | None, ct: PathArg
 
     base = None if scene_path is None else Path(scene_path).parent
     seg = Path(segmentation)
-    source = resolve_source(str(seg.resolve()), base or ".", str(seg))
+    source = resolve_source(str(seg.resolve()), Path(base or "."), str(seg))
     source.check(str(seg))
     if labels is not None:
         source.labels = _label_table(str(Path(labels).resolve()), str(labels), Path("."))

@@ -11,7 +11,10 @@ origin, and the winding is flipped for mirrored geometry so normals always
 point outwards.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -169,8 +172,9 @@ class SurfaceField:
         return int(self.values.size)
 
 
-def surface_field(volume, labels=None, threshold=None, step=1, field=None, allow_missing=False,
-                  boxes=None):
+def surface_field(volume: Any, labels: Any = None, threshold: float | None = None, step: int = 1,
+                  field: str | None = None, allow_missing: bool = False,
+                  boxes: Any = None) -> Any:
     """The region of ``volume`` a structure's marching cubes needs (see ``extract_surface``)."""
     where = volume.source or volume.name
     if (labels is None) == (threshold is None):
@@ -188,7 +192,7 @@ def surface_field(volume, labels=None, threshold=None, step=1, field=None, allow
         values = _box_mask(volume, ids, region)
         level = 0.5
     else:
-        threshold = float(threshold)
+        threshold = float(threshold)  # type: ignore[arg-type]  # one of labels or threshold
         threshold_mask_level(volume, threshold, field or "threshold")
         box, background = _threshold_box(volume, threshold)
         region = padded_box(box, volume.shape, int(step))
@@ -200,7 +204,8 @@ def surface_field(volume, labels=None, threshold=None, step=1, field=None, allow
                         int(step))
 
 
-def march(surface, index_to_world, mirrored, name="surface", where=None, field="label"):
+def march(surface: Any, index_to_world: np.ndarray, mirrored: bool, name: str = "surface",
+          where: str | None = None, field: str = "label") -> Mesh:
     """Marching cubes of a ``SurfaceField``, in world coordinates (``index_to_world``: the
     volume's 4x4 map; ``mirrored``: whether it flips handedness), wound outward."""
     measure = require("skimage.measure", "extracting a surface (marching cubes)")

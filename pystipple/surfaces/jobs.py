@@ -20,7 +20,7 @@ import os
 import time
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -29,6 +29,8 @@ from ..geometry.surface_terms import SurfaceTerms, WantedTerms
 from .extraction import SurfaceField, march
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from ..geometry.draw_preparation import DrawPreparation
     from ..geometry.mesh import Mesh
 
@@ -71,8 +73,8 @@ class TermsJob:
     ``prepared`` of None (kept by older code) is made again first."""
 
     name: str
-    mesh: object
-    prepared: object
+    mesh: Mesh | None
+    prepared: DrawPreparation | None
     have: SurfaceTerms | None
     terms: WantedTerms
     key: str | None = None
@@ -93,7 +95,8 @@ class JobResult:
     in_cache: bool = False
 
 
-def filtered(mesh, filters, largest, where, seconds):
+def filtered(mesh: Mesh, filters: dict[str, Any], largest: bool, where: str,
+             seconds: dict[str, float]) -> Mesh:
     """``mesh`` through the largest component, smoothing and decimation of ``filters``,
     the seconds of each added to ``seconds``."""
     return filtered_known(mesh, filters, largest, where, seconds)[0]
@@ -130,7 +133,7 @@ def filtered_known(mesh, filters, largest, where, seconds):
     return mesh, known
 
 
-def read_mesh_surface(path, frame, name):
+def read_mesh_surface(path: Path, frame: str, name: str) -> Mesh:
     """A mesh file's surface in the patient frame LPS (``frame``: the file's, ``"LPS"`` or
     ``"RAS"``), named ``name``."""
     from ..geometry.mesh_files import read_mesh
@@ -147,7 +150,9 @@ def read_mesh_surface(path, frame, name):
     return mesh
 
 
-def mesh_file_surface(path, frame, name, filters, largest, where, wanted, seconds):
+def mesh_file_surface(path: Path, frame: str, name: str, filters: dict[str, Any],
+                      largest: bool, where: str, wanted: Any, seconds: dict[str, float]
+                      ) -> Any:
     """``(mesh, preparation, terms)`` of a mesh-file structure: read (``read_mesh_surface``),
     filtered, prepared and given the ``wanted`` terms; seconds counted."""
     start = time.perf_counter()
@@ -182,7 +187,7 @@ def run_job(job: SurfaceJob | TermsJob) -> JobResult:
     """Make the job's surface (or read it, if another process stored it meanwhile)."""
     if isinstance(job, TermsJob):
         return run_terms_job(job)
-    seconds = {}
+    seconds: dict[str, float] = {}
 
     def build():
         start = time.perf_counter()
@@ -215,7 +220,8 @@ def run_job(job: SurfaceJob | TermsJob) -> JobResult:
 
 
 def run_terms_job(job: TermsJob) -> JobResult:
-    seconds = {}
+    seconds: dict[str, float] = {}
+    assert job.mesh is not None  # a kept surface: terms are made for a mesh that is there
     prepared = job.prepared
     if prepared is None:  # the kept one was of older code
         prepared = prepared_for_drawing(job.mesh, seconds)

@@ -11,6 +11,9 @@ which the filter can neither blow up (high frequencies amplified) nor grow
 or shrink the surface noticeably; a volume check after the filter catches the rest.
 """
 
+from __future__ import annotations
+
+from typing import Any
 import numpy as np
 
 from ..errors import InputError
@@ -35,7 +38,8 @@ def taubin_gain(lam, mu, iterations):
     return float(np.max(np.abs((1.0 - lam * k) * (1.0 - mu * k))) ** iterations)
 
 
-def check_smoothing(method, iterations, lam=0.5, mu=-0.53, where=None):
+def check_smoothing(method: str, iterations: int, lam: float = 0.5, mu: float = -0.53,
+                    where: str | None = None) -> Any:
     """Reject parameters outside the stable range with a message that gives the range."""
     if method not in METHODS:
         raise InputError(f"unknown smoothing {method!r}; use one of {', '.join(METHODS)}",

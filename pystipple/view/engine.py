@@ -18,6 +18,7 @@ import io
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,6 +27,9 @@ from ..render.lines import Lines
 from ..render.tone import Tone
 from .controls import OrbitCamera
 from .state import StructureView, ViewState
+
+if TYPE_CHECKING:
+    from ..render.gl.window import OffscreenWindow
 
 JPEG_QUALITY = 85
 
@@ -78,7 +82,7 @@ def initial_state(source) -> ViewState:
     rows = [StructureView(a.name, visible=a.visible, style=a.property.style,
                           opacity=a.property.opacity, lines=a.property.lines is not None,
                           tone=a.property.tone is not None) for a in renderer.actors]
-    return ViewState(camera=camera, structures=rows, texture_screen_size=ts)
+    return ViewState(camera=camera, structures=tuple(rows), texture_screen_size=ts)
 
 
 class ViewEngine:
@@ -91,11 +95,11 @@ class ViewEngine:
         self.width, self.height = int(width), int(height)
         self.platform = platform
         self.base = {a.name: a.property for a in self.renderer.actors}
-        self.starts = {}            # name -> cube edge the levels restart from (rebase)
-        self._ts = None
-        self.rest = None            # the state of the newest still frame
+        self.starts: dict[str, float] = {}  # name -> cube edge the levels restart from (rebase)
+        self._ts: float | None = None
+        self.rest: ViewState | None = None  # the state of the newest still frame
         self.frames = 0
-        self.window = None
+        self.window: OffscreenWindow | None = None
         self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pystipple-gl")
 
     # -- on the GL thread ------------------------------------------------------------
@@ -150,6 +154,7 @@ class ViewEngine:
         ``render`` draws a PNG."""
         start = time.perf_counter()
         self.apply(state, still)
+        assert self.window is not None, "draw runs on the engine's GL thread, after start"
         if still:
             from ..render.gl.tiled import render_tiled
 

@@ -12,8 +12,13 @@ import os
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import InputError
+
+if TYPE_CHECKING:
+    from ..render.renderer import Renderer
+    from ..scene.model import Scene
 
 
 VIEW_LOD = "auto"  # the viewer's levels of detail when --lod is not given (moving frames)
@@ -48,8 +53,8 @@ class ViewSource:
 
     path: Path
     kind: str                 # "mesh", "scene" or "segmentation"
-    renderer: object
-    scene: object
+    renderer: Renderer
+    scene: Scene | None
     roles: dict
     moving_lod_only: bool = False  # still frames draw the full mesh (the viewer's default LOD)
 

@@ -11,9 +11,12 @@ source loads as a Volume in the world frame, patient LPS; the readers say
 how each format's frame is converted.
 """
 
+from __future__ import annotations
+
 import importlib.util
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..errors import InputError, moved_names
 from ..extras import MissingExtra, require
@@ -91,13 +94,14 @@ class VolumeSource:
     """A named volume of a scene: a built-in data set or a file, plus reading options."""
 
     spec: str
-    path: Path = None
-    spacing: tuple = None
-    labels: dict = None  # id -> LabelInfo, given by the scene for files
+    path: Path | None = None
+    spacing: tuple[float, ...] | None = None
+    labels: dict[int, _LabelInfo] | None = None  # given by the scene for files
     # the table the file records, read once: a scene asks for it once per structure
-    _file_table: dict = field(default=None, init=False, repr=False, compare=False)
+    _file_table: dict[int, _LabelInfo] | None = field(default=None, init=False, repr=False,
+                                                      compare=False)
 
-    def check(self, where, field="source"):
+    def check(self, where: str, field: str = "source") -> None:
         """Fail now, naming ``where``, if the data are missing."""
         from . import readers as vs
 
@@ -125,7 +129,7 @@ class VolumeSource:
             elif not self.path.is_file():
                 raise InputError(f"not a regular file: {self.path}", where, field)
 
-    def label_table(self):
+    def label_table(self) -> dict[int, _LabelInfo]:
         from . import liver_structures
         from . import neck_phantom
         from . import readers as volume_source
@@ -142,12 +146,12 @@ class VolumeSource:
             self._file_table = file_labels(self.path)
         return dict(self._file_table)
 
-    def fingerprint(self):
+    def fingerprint(self) -> Any:
         """What the volume's content depends on, for the surface cache key."""
         from . import readers as vs
 
         # the code: what ``load`` reaches, and for a file the reader its format names
-        parts = {"spec": self.spec, "spacing": None if self.spacing is None else list(self.spacing),
+        parts: dict[str, Any] = {"spec": self.spec, "spacing": None if self.spacing is None else list(self.spacing),
                  "code": code_version(__name__)}
         if self.spec.startswith("liver-ct:"):
             folder = vs.liver_data_dir()
@@ -156,16 +160,15 @@ class VolumeSource:
         elif self.spec == "invesalius:cranium":
             parts["files"] = [file_fingerprint(vs.cranium_path())]
         elif self.spec != "phantom:neck":
-            files = (sorted(p for p in self.path.iterdir() if p.is_file())
-                     if self.path.is_dir() else [self.path])
+            path = self._file()
+            files = sorted(p for p in path.iterdir() if p.is_file()) if path.is_dir() else [path]
             parts["files"] = [file_fingerprint(p) for p in files]
-            fmt = folder_format(self.path) if self.path.is_dir() else input_format(
-                self.path, ("segmentation", "volume"))
+            fmt = self._format()
             if fmt is not None:
                 parts["code"] = code_version(__name__, *fmt.modules)
         return parts
 
-    def load(self):
+    def load(self) -> Any:
         from . import readers as vs
 
         if self.spec == "liver-ct:image":
@@ -182,14 +185,25 @@ class VolumeSource:
             from .neck_phantom import neck_phantom
 
             return neck_phantom()
-        fmt = folder_format(self.path) if self.path.is_dir() else input_format(
-            self.path, ("segmentation", "volume"))
+        fmt = self._format()
+        if fmt is None:
+            raise InputError("not a volume or segmentation format", self._file())
         options = {"labels": {i: info.name for i, info in self.label_table().items()},
                    "spacing": self.spacing}
-        return fmt.load()(self.path, **{k: options[k] for k in fmt.options})
+        return fmt.load()(self._file(), **{k: options[k] for k in fmt.options})
+
+    def _file(self) -> Path:
+        if self.path is None:
+            raise InputError(f"{self.spec!r} names no file", "volume", "source")
+        return self.path
+
+    def _format(self) -> Any:
+        path = self._file()
+        return folder_format(path) if path.is_dir() else input_format(
+            path, ("segmentation", "volume"))
 
 
-def resolve_source(spec, base_dir, where, field="source"):
+def resolve_source(spec: Any, base_dir: Path, where: str, field: str = "source") -> VolumeSource:
     """A VolumeSource for a scene's ``source`` string (paths relative to the scene file)."""
     if not isinstance(spec, str) or not spec:
         raise InputError(f"expected a built-in name or a file path, got {spec!r}", where, field)

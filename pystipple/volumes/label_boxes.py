@@ -10,6 +10,7 @@ The boxes also say which labels are present, in place of ``np.unique``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -44,7 +45,7 @@ class LabelBoxes:
         found = [self.boxes[i] for i in ids if i in self.boxes]
         if not found:
             return None
-        return tuple((min(b[a][0] for b in found), max(b[a][1] for b in found))
+        return tuple((min(b[a][0] for b in found), max(b[a][1] for b in found))  # type: ignore[return-value]
                      for a in range(3))
 
     def voxels(self, ids) -> int:
@@ -93,15 +94,15 @@ def _array_boxes(data, values=None) -> dict[int, Box]:
                 box = tuple((s.start, s.stop) for s in found)
                 boxes[index] = box[::-1] if flip else box
     # Rare: negative ids, or ids too large for find_objects' table: one pass per id.
-    rest = np.unique(data[(data < 0) | (data > MAX_DIRECT_ID)]) if (low < 0 or
-                                                                    high > MAX_DIRECT_ID) else []
+    rest: Any = np.unique(data[(data < 0) | (data > MAX_DIRECT_ID)]) if (low < 0 or
+                                                                   high > MAX_DIRECT_ID) else []
     for value in rest:
         value = int(value)
         if value == 0 or (values is not None and value not in values):
             continue
         mask = data == value
         boxes[value] = tuple(_extent(mask, axis) for axis in range(3))
-    return boxes
+    return boxes  # type: ignore[return-value]
 
 
 def _extent(mask, axis):
@@ -114,7 +115,7 @@ def label_boxes(volume, where=None) -> LabelBoxes:
     segments)."""
     if hasattr(volume, "layers"):
         boxes = {}
-        by_layer = {}
+        by_layer: dict[Any, Any] = {}
         for seg_id, (layer, value) in volume.segments.items():
             by_layer.setdefault(layer, {})[int(value)] = seg_id
         for layer, values in sorted(by_layer.items()):

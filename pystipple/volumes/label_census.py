@@ -9,7 +9,9 @@ of the volume in its memory order (no full-size temporaries, no sort).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -74,7 +76,7 @@ def _pass(data):
         return total, inner, None
     spans = [np.flatnonzero(along), np.flatnonzero(across.any(axis=1)),
              np.flatnonzero(across.any(axis=0))]
-    box = [None] * 3
+    box: list[Any] = [None] * 3
     for k, axis in enumerate(order):
         box[axis] = (int(spans[k][0]), int(spans[k][-1]) + 1)
     return total, inner, box
@@ -106,7 +108,7 @@ class LabelCensus:
 
     voxels: dict
     interior: dict
-    bounds: np.ndarray = None
+    bounds: np.ndarray | None = None
 
     @property
     def present(self):
@@ -119,7 +121,7 @@ class LabelCensus:
         return inner > 0 and inner >= share * voxels
 
 
-def label_census(volume):
+def label_census(volume: Any) -> Any:
     """The census of a label volume (a ``LayeredVolume`` layer by layer)."""
     layers = getattr(volume, "layers", None)
     if layers is not None:
@@ -158,7 +160,7 @@ def _mask(volume, ids):
     return mask
 
 
-def label_bounds(volume, ids):
+def label_bounds(volume: Any, ids: Iterable[int]) -> np.ndarray | None:
     """World box (2, 3) of the voxels of labels ``ids`` (one pass), or None."""
     view, order = _memory_order(_mask(volume, list(ids)))
     along, across = view.any(axis=(1, 2)), view.any(axis=0)
@@ -166,13 +168,13 @@ def label_bounds(volume, ids):
              np.flatnonzero(across.any(axis=0))]
     if spans[0].size == 0:
         return None
-    box = [None] * 3
+    box: list[Any] = [None] * 3
     for k, axis in enumerate(order):
         box[axis] = (int(spans[k][0]), int(spans[k][-1]) + 1)
     return world_box(volume, box)
 
 
-def labels_in_front(volume, box, direction):
+def labels_in_front(volume: Any, box: Any, direction: Any) -> Any:
     """Label ids of the voxels between the viewer and ``box`` (a world box), the viewer
     looking along ``direction`` (world): sampled every half voxel along five sight lines,
     through the box's centre and halfway out to its sides."""
@@ -192,7 +194,7 @@ def labels_in_front(volume, box, direction):
     layers = getattr(volume, "layers", None)
     owner = ({(layer, value): seg for seg, (layer, value) in volume.segments.items()}
              if layers is not None else None)
-    found = set()
+    found: set[Any] = set()
     for start in starts:
         first = to_index[:3, :3] @ start + to_index[:3, 3]
         ijk = np.rint(first + np.arange(int(2 * shape.max()) + 2)[:, None] * step)
@@ -200,7 +202,8 @@ def labels_in_front(volume, box, direction):
         if layers is not None:
             for layer in range(layers.shape[0]):
                 values = layers[layer][tuple(ijk.T)]
-                found.update(owner.get((layer, int(v))) for v in np.unique(values) if v > 0)
+                found.update(owner.get((layer, int(v))) for v in np.unique(values)  # type: ignore[union-attr]
+                             if v > 0)
         else:
             found.update(int(v) for v in np.unique(np.asarray(volume.data)[tuple(ijk.T)])
                          if v > 0)

@@ -15,8 +15,11 @@ TOML tables (the scene's own format) are read by the scene loader.
 No format fits: one line naming the file and the formats tried.
 """
 
+from __future__ import annotations
+
 import csv
 import io
+import os
 import re
 import shlex
 from pathlib import Path
@@ -32,7 +35,8 @@ NAME_COLUMNS = ("name", "label_name", "labelname", "label name", "structure", "d
                 "anatomy", "region", "label")
 
 
-def read_label_table(path, where=None, field="labels"):
+def read_label_table(path: str | os.PathLike[str], where: str | None = None,
+                     field: str = "labels") -> dict[int, LabelInfo]:
     """``{id: LabelInfo}`` from a label table file of any of the known formats."""
     path = Path(path)
     where = where or str(path)

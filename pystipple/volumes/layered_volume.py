@@ -18,7 +18,7 @@ from .volume import Volume
 class LayeredVolume(Volume):
     """``layers[l, i, j, k]`` holds label values; ``segments`` maps id -> (layer, value)."""
 
-    layers: np.ndarray = None
+    layers: np.ndarray = None  # type: ignore[assignment]  # made in __post_init__
     segments: dict = field(default_factory=dict)
 
     def __post_init__(self):

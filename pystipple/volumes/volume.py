@@ -1,5 +1,7 @@
 """A 3-D image or label volume with its voxel geometry (spacing, origin, direction)."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,9 +23,9 @@ class Volume:
     data: np.ndarray
     spacing: tuple = (1.0, 1.0, 1.0)
     origin: tuple = (0.0, 0.0, 0.0)
-    direction: np.ndarray = None
+    direction: np.ndarray = None  # type: ignore[assignment]  # made in __post_init__
     name: str = "volume"
-    source: str = field(default=None, repr=False)
+    source: str | None = field(default=None, repr=False)
     labels: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -57,14 +59,14 @@ class Volume:
     def shape(self):
         return self.data.shape
 
-    def index_to_world(self):
+    def index_to_world(self) -> np.ndarray:
         """4x4 affine taking (i, j, k, 1) to world millimetres."""
         m = np.eye(4)
-        m[:3, :3] = self.direction * self.spacing[None, :]
+        m[:3, :3] = self.direction * np.asarray(self.spacing)[None, :]
         m[:3, 3] = self.origin
         return m
 
-    def is_mirrored(self):
+    def is_mirrored(self) -> bool:
         """True when index space and world space have opposite handedness."""
         return bool(np.linalg.det(self.index_to_world()[:3, :3]) < 0.0)
 

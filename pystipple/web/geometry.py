@@ -176,7 +176,7 @@ def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray]:
                     if not z:
                         break
             a, b, c = t
-            new_edges = ((a, b, c), (b, c, a), (c, a, b))
+            new_edges = ((a, b, c), (b, c, a), (c, a, b))  # type: ignore[assignment]
         for x, y, o in new_edges:
             edge_at[(x, y)] = (edges, o)
             edges += 1

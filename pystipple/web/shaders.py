@@ -82,7 +82,8 @@ def _active(text: str, defined: set[str]) -> str:
     """The lines of ``text`` the preprocessor keeps with ``defined``, less comments (a
     name in a comment or a branch compiled out is not a use)."""
     text = re.sub(r"//[^\n]*|/\*.*?\*/", "", text, flags=re.S)
-    kept, stack = [], []  # stack: (this branch on, an earlier branch was taken)
+    kept: list[str] = []
+    stack: list[tuple[bool, bool]] = []  # (this branch on, an earlier branch was taken)
     for line in text.splitlines():
         word = line.strip().split(None, 1)
         head, rest = (word[0], word[1] if len(word) > 1 else "") if word else ("", "")

@@ -111,6 +111,7 @@ def _draw_lines(GL: Any, program: ShaderProgram, d: LineDraw, near: float,
         # edges) and where a chain of chords turns (joint_dots).  A line one pixel
         # wide steps diagonally; a dot on every joint keeps it 4-connected.
         if kind == "crease":  # each crease vertex once
+            assert lines.crease_angle is not None  # a crease pass is only planned with one
             dots = d.actor.mapper.features().crease_joints(lines.crease_angle)
         else:
             dots = joint_dots(segs, d.per_pixel, lines.width <= 1.0)
