@@ -46,9 +46,8 @@ def documented_parameters(doc):
 
 
 def signature_parameters(value):
-    target = value.__init__ if inspect.isclass(value) else value
     try:
-        params = inspect.signature(target).parameters
+        params = inspect.signature(value).parameters
     except (TypeError, ValueError):
         return set()
     return {n for n, p in params.items() if n not in ("self", "cls")}

@@ -77,10 +77,12 @@ def add_input_options(p, default_size, positional=True, sequence=False):
                         "scene's lod keys, else off for render and batch (one picture never "
                         "recovers the build); animate uses auto when its frames likely "
                         "recover the build (about 400 frames), else off")
+    from ..render.lines import line_kinds
+
+    kinds = ", ".join(f"{k.name} ({k.doc})" for k in line_kinds())
     p.add_argument("--lines", type=arguments.line_kinds, metavar="KINDS",
-                   help="feature lines for every structure, comma-separated: silhouette, crease, "
-                        "suggestive (suggestive contours), or none (default: none for a mesh, "
-                        "the scene's own lines for a scene)")
+                   help=f"feature lines for every structure, comma-separated: {kinds}, or none "
+                        "(default: none for a mesh, the scene's own lines for a scene)")
     p.add_argument("--crease-angle", type=arguments.positive_float, metavar="DEG",
                    help="dihedral angle above which an edge is a crease (default 60)")
     p.add_argument("--line-width", type=arguments.positive_float, metavar="PX",

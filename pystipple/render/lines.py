@@ -10,8 +10,9 @@ depth testing, so only the visible parts show.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -26,7 +27,6 @@ if TYPE_CHECKING:
     from ..geometry.feature_lines import FeatureGeometry
     from .camera import Camera
 
-KINDS = ("silhouette", "crease", "suggestive")
 DEFAULT_CREASE_ANGLE = 60.0
 MAX_WIDTH = 32.0
 # Pull lines towards the eye by this many pixels (at the structure's centre)
@@ -39,8 +39,129 @@ CHORD_PIXELS = 2.0
 
 
 @dataclass(frozen=True)
+class LineField:
+    """One field of ``Lines``: its name, the kind of value (``"bool"``, ``"number"`` or
+    ``"color"``), its default and, for a number, its range (``low_open``: the low end is
+    excluded; ``high_open`` likewise).  The scene loader, the saver, the HTML figure and
+    ``Lines`` itself read their fields from these."""
+
+    name: str
+    value: str
+    default: Any
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    optional: bool = False  # a number that may be None (off)
+    unit: str = ""  # of a number, for messages
+
+    def check(self, value: Any, source: str = "lines") -> Any:
+        """``value`` validated (and made a float or an RGB tuple), or InputError."""
+        if self.value == "bool":
+            if not isinstance(value, bool):
+                raise InputError(f"expected true or false, got {value!r}", source, self.name)
+            return value
+        if self.value == "color":
+            return check_color(value, source, self.name)
+        if value is None and self.optional:
+            return None
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                not math.isfinite(value) or (self.low is not None and (
+                    value < self.low or (self.low_open and value == self.low))) or \
+                (self.high is not None and (value > self.high or
+                                            (self.high_open and value == self.high))):
+            unit = f" {self.unit}" if self.unit else ""
+            raise InputError(f"must lie in {self.range_text()}{unit}, got {value!r}", source,
+                             self.name)
+        return float(value)
+
+    def range_text(self) -> str:
+        low = "-inf" if self.low is None else f"{self.low:g}"
+        high = "inf" if self.high is None else f"{self.high:g}"
+        return (f"{'(' if self.low_open or self.low is None else '['}{low}, {high}"
+                f"{')' if self.high_open or self.high is None else ']'}")
+
+
+@dataclass(frozen=True)
+class LineKind:
+    """A kind of feature line, registered once (``register_line_kind``).
+
+    ``field`` is the ``Lines`` field that turns it on: a bool, or a number that is None
+    when off (``crease_angle``).  ``segments(features, lines, view, shortest, step)``
+    computes one frame's (S, 2, 3) segments from the mapper's ``FeatureGeometry``, the
+    ``frame_view`` (``eye`` or ``direction``), the shortest piece kept and the chord
+    length (both in object units).  ``named`` is the field's value when the kind is
+    named on the command line or in ``Lines.from_kinds``; ``view_dependent`` lines get
+    the depth pull for the structure's radius; ``tensors``: it needs the curvature
+    tensors among the surface's terms; ``joints(features, lines)``: the dots it draws at
+    its joints (None: those of its chained segments).  Everything that lists line kinds
+    (the command line, scene files, saving, the figure's data, the passes) reads them
+    from here, so a new kind is its computation, this registration and its test.
+    """
+
+    name: str
+    field: LineField
+    segments: Callable[[Any, Lines, dict[str, np.ndarray], float, float], np.ndarray]
+    doc: str
+    named: Any = True
+    view_dependent: bool = True
+    tensors: bool = False
+    joints: Callable[[Any, Lines], np.ndarray] | None = None
+
+    def on(self, value: Any) -> bool:
+        return value is not None and value is not False
+
+
+_KINDS: dict[str, LineKind] = {}
+# what every kind shares: how its lines look
+SETTINGS = (
+    LineField("width", "number", 1.5, 0.0, MAX_WIDTH, low_open=True, unit="pixels"),
+    LineField("color", "color", (0.0, 0.0, 0.0)),
+    LineField("min_length", "number", 12.0, 0.0, unit="pixels"),  # shorter pieces are noise
+    LineField("through", "bool", False),  # shows through translucent structures in front
+)
+
+
+def register_line_kind(kind: LineKind) -> LineKind:
+    """Add ``kind`` to the kinds every list is made from (a second of one name: error)."""
+    taken = {k.field.name for k in _KINDS.values()} | {f.name for f in SETTINGS}
+    if kind.name in _KINDS or kind.field.name in taken:
+        raise ValueError(f"a line kind or field {kind.name!r} / {kind.field.name!r} exists")
+    _KINDS[kind.name] = kind
+    _sign_lines()
+    return kind
+
+
+def unregister_line_kind(name: str) -> None:
+    """Take a kind out again (tests that register one of their own)."""
+    del _KINDS[name]
+    _sign_lines()
+
+
+def line_kinds() -> tuple[LineKind, ...]:
+    """The registered kinds, in the order they were registered (and are drawn)."""
+    return tuple(_KINDS.values())
+
+
+def line_kind(name: str) -> LineKind:
+    return _KINDS[name]
+
+
+def line_kind_names() -> tuple[str, ...]:
+    return tuple(_KINDS)
+
+
+def line_fields() -> tuple[LineField, ...]:
+    """Every field of ``Lines``: each kind's switch, then the shared settings."""
+    return tuple(k.field for k in _KINDS.values()) + SETTINGS
+
+
 class Lines:
     """Which feature lines a structure gets, and how they look (frozen).
+
+    Its fields are those of the registered line kinds (``line_kinds``) and the shared
+    settings; the built-in kinds are silhouettes, creases and suggestive contours.  A kind
+    registered later adds its field (a keyword of its name) to the parameters below.
 
     Parameters
     ----------
@@ -67,38 +188,54 @@ class Lines:
     ('silhouette', 'crease')
     >>> ps.Lines.from_kinds(["suggestive"], width=2.0).width
     2.0
+    >>> ps.Lines(width=3.0).table()["width"]  # what a scene file holds
+    3.0
     """
 
-    silhouette: bool = True
-    crease_angle: float | None = None
-    suggestive: bool = False
-    width: float = 1.5
-    color: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    min_length: float = 12.0  # pixels: shorter view-dependent pieces are noise and dropped
-    through: bool = False  # an opaque structure's lines show through translucent ones in front
+    # the built-in kinds' switches and the settings, for type checkers; set in __init__
+    silhouette: bool
+    crease_angle: float | None
+    suggestive: bool
+    width: float
+    color: tuple[float, float, float]
+    min_length: float
+    through: bool
 
-    def __post_init__(self) -> None:
-        for name in ("silhouette", "suggestive", "through"):
-            if not isinstance(getattr(self, name), bool):
-                raise InputError(f"expected true or false, got {getattr(self, name)!r}",
-                                 "lines", name)
-        if self.crease_angle is not None:
-            a = self.crease_angle
-            if isinstance(a, bool) or not isinstance(a, (int, float)) or not 0.0 < a < 180.0:
-                raise InputError(f"must lie in (0, 180) degrees, got {a!r}", "lines",
-                                 "crease_angle")
-            object.__setattr__(self, "crease_angle", float(a))
-        w = self.width
-        if isinstance(w, bool) or not isinstance(w, (int, float)) or not (
-                math.isfinite(w) and 0.0 < w <= MAX_WIDTH):
-            raise InputError(f"must lie in (0, {MAX_WIDTH:g}] pixels, got {w!r}", "lines", "width")
-        object.__setattr__(self, "width", float(w))
-        m = self.min_length
-        if isinstance(m, bool) or not isinstance(m, (int, float)) or not (
-                math.isfinite(m) and m >= 0.0):
-            raise InputError(f"must be a number of pixels >= 0, got {m!r}", "lines", "min_length")
-        object.__setattr__(self, "min_length", float(m))
-        object.__setattr__(self, "color", check_color(self.color, "lines"))
+    def __init__(self, **values: Any) -> None:
+        fields = {f.name: f for f in line_fields()}
+        unknown = sorted(set(values) - set(fields))
+        if unknown:
+            raise InputError(f"unknown key {unknown[0]!r} (known keys: {', '.join(fields)})",
+                             "lines", unknown[0])
+        for name, field in fields.items():
+            value = field.check(values[name], "lines") if name in values else field.default
+            object.__setattr__(self, name, value)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise dataclasses.FrozenInstanceError(f"cannot assign to field {name!r}")
+
+    def _values(self) -> tuple[tuple[str, Any], ...]:
+        return tuple((f.name, self.value(f.name)) for f in line_fields())
+
+    def value(self, name: str) -> Any:
+        """The value of field ``name`` (a kind registered after this Lines was made: its
+        default)."""
+        if name in self.__dict__:
+            return self.__dict__[name]
+        field = next(f for f in line_fields() if f.name == name)
+        return field.default
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Lines) and self._values() == other._values()
+
+    def __hash__(self) -> int:
+        return hash(self._values())
+
+    def __repr__(self) -> str:
+        return "Lines(" + ", ".join(f"{k}={v!r}" for k, v in self._values()) + ")"
+
+    def __reduce__(self) -> tuple[Any, ...]:  # through a worker's pipe, fields by name
+        return _lines_of, (dict(self._values()),)
 
     @classmethod
     def of(cls, value: Lines | dict[str, Any] | bool | None) -> Lines | None:
@@ -110,10 +247,10 @@ class Lines:
         if isinstance(value, cls):
             return value
         if isinstance(value, dict):
-            unknown = set(value) - {f.name for f in dataclasses.fields(cls)}
+            unknown = sorted(set(value) - {f.name for f in line_fields()})
             if unknown:
-                raise InputError(f"unknown key {sorted(unknown)[0]!r} (known keys: "
-                                 f"{', '.join(f.name for f in dataclasses.fields(cls))})",
+                raise InputError(f"unknown key {unknown[0]!r} (known keys: "
+                                 f"{', '.join(f.name for f in line_fields())})",
                                  "property", "lines")
             return cls(**value)
         raise InputError(f"expected a Lines, a table or true/false, got {value!r}", "property",
@@ -122,30 +259,101 @@ class Lines:
     @classmethod
     def from_kinds(cls, kinds: Iterable[str], crease_angle: float | None = None,
                    **fields: Any) -> Lines | None:
-        """From names such as ``("silhouette", "crease")`` (the command line's --lines)."""
+        """From names such as ``("silhouette", "crease")`` (the command line's --lines);
+        the kinds not named are off."""
         kinds = tuple(kinds)
         for kind in kinds:
-            if kind not in KINDS:
-                raise InputError(f"unknown line kind {kind!r}; use {', '.join(KINDS)} or none",
-                                 "--lines")
+            if kind not in _KINDS:
+                raise InputError(f"unknown line kind {kind!r}; use "
+                                 f"{', '.join(line_kind_names())} or none", "--lines")
         if not kinds:
             return None
-        angle = (crease_angle or DEFAULT_CREASE_ANGLE) if "crease" in kinds else None
-        return cls(silhouette="silhouette" in kinds, crease_angle=angle,
-                   suggestive="suggestive" in kinds, **fields)
+        switches = {k.field.name: (k.named if k.name in kinds else
+                                   (None if k.field.optional else False))
+                    for k in _KINDS.values()}
+        if crease_angle and "crease" in kinds:
+            switches["crease_angle"] = crease_angle
+        return cls(**switches, **fields)
 
     @property
     def kinds(self) -> tuple[str, ...]:
-        return tuple(k for k, on in zip(KINDS, (self.silhouette, self.crease_angle is not None,
-                                                self.suggestive)) if on)
+        """The kinds this Lines turns on, in drawing order."""
+        return tuple(k.name for k in _KINDS.values() if k.on(self.value(k.field.name)))
+
+    @property
+    def needs_tensors(self) -> bool:
+        """Whether a kind it turns on needs the curvature tensors among the terms."""
+        return any(_KINDS[k].tensors for k in self.kinds)
 
     def replace(self, **changes: Any) -> Lines:
-        return dataclasses.replace(self, **changes)
+        return type(self)(**{**dict(self._values()), **changes})
+
+    def as_dict(self) -> dict[str, Any]:
+        """Every field by name (a colour as a list), None for a kind that is off."""
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self._values()}
+
+    def table(self) -> dict[str, Any]:
+        """Its fields as a scene file's ``lines`` table holds them (None left out)."""
+        return {k: v for k, v in self.as_dict().items() if v is not None}
 
     def describe(self) -> dict[str, Any]:
-        return {"kinds": list(self.kinds), "crease_angle": self.crease_angle,
-                "width": self.width, "color": list(self.color), "min_length": self.min_length,
+        numbers = {k.field.name: self.value(k.field.name) for k in _KINDS.values()
+                   if k.field.value == "number"}
+        return {"kinds": list(self.kinds), **numbers, "width": self.width,
+                "color": list(self.color), "min_length": self.min_length,
                 "through": self.through}
+
+
+def _lines_of(values: dict[str, Any]) -> Lines:
+    return Lines(**values)
+
+
+def _sign_lines() -> None:
+    """``Lines``' signature for help and editors: a keyword per field, as registered."""
+    Lines.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+        [inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default)
+         for f in line_fields()])
+
+
+# -- the built-in kinds ---------------------------------------------------------------
+def _silhouettes(features: Any, lines: Lines, view: dict[str, np.ndarray], shortest: float,
+                 step: float) -> np.ndarray:
+    from ..geometry.feature_lines import chains
+
+    segments: np.ndarray = chains(features.contours(**view), shortest, step).lines()
+    return segments
+
+
+def _creases(features: Any, lines: Lines, view: dict[str, np.ndarray], shortest: float,
+             step: float) -> np.ndarray:
+    segments: np.ndarray = features.creases(lines.crease_angle)
+    return segments
+
+
+def _crease_joints(features: Any, lines: Lines) -> np.ndarray:
+    joints: np.ndarray = features.crease_joints(lines.crease_angle)  # each crease vertex once
+    return joints
+
+
+def _suggestive(features: Any, lines: Lines, view: dict[str, np.ndarray], shortest: float,
+                step: float) -> np.ndarray:
+    from ..geometry.feature_lines import chains
+
+    segments: np.ndarray = chains(features.suggestive(view.get("eye"), view.get("direction")),
+                                  shortest, step).lines()
+    return segments
+
+
+register_line_kind(LineKind("silhouette", LineField("silhouette", "bool", True), _silhouettes,
+                            "interpolated contours"))
+register_line_kind(LineKind("crease", LineField("crease_angle", "number", None, 0.0, 180.0,
+                                                low_open=True, high_open=True, optional=True,
+                                                unit="degrees"),
+                            _creases, "edges sharper than --crease-angle",
+                            named=DEFAULT_CREASE_ANGLE, view_dependent=False,
+                            joints=_crease_joints))
+register_line_kind(LineKind("suggestive", LineField("suggestive", "bool", False), _suggestive,
+                            "suggestive contours", tensors=True))
 
 
 def frame_segments(features: FeatureGeometry, lines: Lines, camera: Camera,
@@ -177,19 +385,10 @@ def frame_view(lines: Lines, camera: Camera, anchor: npt.ArrayLike,
 
 def view_segments(features: FeatureGeometry, lines: Lines, view: dict[str, np.ndarray],
                   per_pixel: float) -> dict[str, np.ndarray]:
-    """``frame_segments`` for a ``frame_view``."""
-    from ..geometry.feature_lines import chains
-
+    """``frame_segments`` for a ``frame_view``: each kind the lines turn on, as registered."""
     shortest, step = lines.min_length * per_pixel, CHORD_PIXELS * per_pixel
-    out: dict[str, np.ndarray] = {}
-    if lines.silhouette:
-        out["silhouette"] = chains(features.contours(**view), shortest, step).lines()
-    if lines.crease_angle is not None:
-        out["crease"] = features.creases(lines.crease_angle)
-    if lines.suggestive:
-        out["suggestive"] = chains(features.suggestive(view.get("eye"), view.get("direction")),
-                                   shortest, step).lines()
-    return out
+    return {kind.name: kind.segments(features, lines, view, shortest, step)
+            for kind in line_kinds() if kind.name in lines.kinds}
 
 
 # A chain joint turning by more than this gets a dot, or a wide line shows a notch there.
@@ -272,7 +471,7 @@ def line_bias(actor: LinedActor, camera: Camera, height: float, kind: str = "sil
     structure's radius (half its bounding diagonal).
     """
     radius = 0.0
-    if kind != "crease":
+    if line_kind(kind).view_dependent:
         b = actor.bounds
         radius = 0.5 * float(np.linalg.norm(b[1] - b[0]))
     lines = actor.property.lines if lines is None else lines

@@ -131,7 +131,7 @@ def wanted_terms(spec: StructureSpec) -> WantedTerms:
 
     lines, tone = spec.property.lines, spec.property.tone
     return WantedTerms(lines=lines is not None,
-                       tensors=lines is not None and bool(lines.suggestive),
+                       tensors=lines is not None and lines.needs_tensors,
                        occlusion=tone is not None and tone.ao > 0.0,
                        curvature=tone is not None and tone.curvature > 0.0)
 

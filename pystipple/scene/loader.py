@@ -7,7 +7,6 @@ surfaces.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 import re
@@ -22,7 +21,7 @@ import numpy as np
 from ..errors import InputError
 from ..files.formats import suffixes
 from ..render.lighting import Material
-from ..render.lines import Lines
+from ..render.lines import Lines, line_fields
 from ..render.property import Property
 from ..render.styles import DOT_SHAPES, STYLES
 from ..suggestions import did_you_mean, listed
@@ -44,7 +43,6 @@ STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "larg
 MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
-LINE_KEYS = tuple(f.name for f in dataclasses.fields(Lines))  # every field of Lines
 
 
 # -- validation helpers ---------------------------------------------------------------
@@ -594,23 +592,21 @@ def _material(table: Any, where: str) -> Material:
 
 
 def _lines(value: Any, where: str, through: bool) -> Lines | None:
-    """``lines = true`` (silhouettes) or ``lines = { silhouette = true, crease_angle = 60, ... }``;
+    """``lines = true`` (silhouettes) or ``lines = { silhouette = true, crease_angle = 60, ... }``
+    with the fields of ``Lines`` (its registered kinds' and the shared settings);
     ``through`` is the default of ``lines.through`` (focus structures: true)."""
-    from ..render.lines import MAX_WIDTH
-
     if isinstance(value, bool):
         return Lines(through=through) if value else None
-    c = _Checker(value, where, LINE_KEYS, "lines.")
-    angle = c.number("crease_angle", None, 0.0, 180.0, low_open=True)
-    if angle is not None and angle >= 180.0:
-        raise InputError(f"must lie in (0, 180) degrees, got {angle:g}", where, "lines.crease_angle")
-    d = Lines()
-    return Lines(silhouette=c.boolean("silhouette", d.silhouette), crease_angle=angle,
-                 suggestive=c.boolean("suggestive", d.suggestive),
-                 width=c.number("width", d.width, 0.0, MAX_WIDTH, low_open=True),
-                 color=c.vector("color", d.color, unit_range=True),
-                 min_length=c.number("min_length", d.min_length, 0.0),
-                 through=c.boolean("through", through))
+    fields = line_fields()
+    c = _Checker(value, where, tuple(f.name for f in fields), "lines.")
+    values: dict[str, Any] = {"through": through}
+    for field in fields:
+        if c.has(field.name):
+            try:
+                values[field.name] = field.check(c.table[field.name])
+            except InputError as exc:
+                c._fail(field.name, exc.reason)
+    return Lines(**values)
 
 
 def _tone(value: Any, where: str) -> Tone | None:

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from ..errors import InputError
 from ..render.color import check_color
-from ..render.lines import KINDS as LINE_KINDS
+from ..render.lines import line_kind_names
 from ..render.platforms import PLATFORMS
 from ..render.styles import DOT_SHAPES, HITS, STYLES
 from ..render.tone import Tone
@@ -148,9 +148,10 @@ class RenderOptions:
         object.__setattr__(self, "zoom", _number(self.zoom, "zoom", low_open=0.0))
         if self.lines is not None:
             kinds = tuple(self.lines)
-            bad = [k for k in kinds if k not in LINE_KINDS]
+            bad = [k for k in kinds if k not in line_kind_names()]
             if bad:
-                raise InputError(f"unknown line kind {bad[0]!r}; use {', '.join(LINE_KINDS)}",
+                raise InputError(f"unknown line kind {bad[0]!r}; use "
+                                 f"{', '.join(line_kind_names())}",
                                  SOURCE, "lines")
             object.__setattr__(self, "lines", kinds)
         if self.tone is not None and self.tone is not False and not isinstance(self.tone, Tone):
@@ -260,9 +261,9 @@ def parse_line_kinds(text: str) -> tuple[str, ...]:
     names = tuple(p.strip() for p in str(text).split(",") if p.strip())
     if names == ("none",):
         return ()
-    bad = [n for n in names if n not in LINE_KINDS]
+    bad = [n for n in names if n not in line_kind_names()]
     if bad or not names:
-        raise ValueError(f"expected a comma-separated list of {', '.join(LINE_KINDS)} "
+        raise ValueError(f"expected a comma-separated list of {', '.join(line_kind_names())} "
                          f"(or none), got {text!r}")
     return names
 

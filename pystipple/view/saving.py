@@ -65,14 +65,8 @@ def write_new_file(path, text: str, check=None) -> Path:
 
 
 def lines_table(lines):
-    if lines is None:
-        return False
-    table = {"silhouette": lines.silhouette, "suggestive": lines.suggestive,
-             "width": lines.width, "color": list(lines.color), "min_length": lines.min_length,
-             "through": lines.through}
-    if lines.crease_angle is not None:
-        table["crease_angle"] = lines.crease_angle
-    return table
+    """A structure's ``lines`` as the scene file holds them: every field of ``Lines``."""
+    return False if lines is None else lines.table()
 
 
 def tone_table(tone):

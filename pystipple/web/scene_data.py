@@ -114,10 +114,9 @@ def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
         "texture_size": texture.size,
         "levels": _levels(actor, texture.size),
         "tone": None if tone is None else {"depth": tone.depth, "shape": shape is not None},
+        # every field of Lines (the page draws the kinds it has a twin of)
         "lines": None if lines is None else {
-            "silhouette": lines.silhouette, "crease_angle": lines.crease_angle,
-            "width": lines.width, "color": _floats(lines.color), "through": lines.through,
-            "min_length": lines.min_length,
+            **lines.as_dict(),
             "radius": 0.5 * float(np.linalg.norm(bounds[1] - bounds[0]))},
         "programs": _programs(renderer, actor, programs),
         "geometry": pack_mapper(packer, local, mapper.index_data,

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..frame import LineDraw, LinePass
-from ..lines import joint_dots, view_segments
+from ..lines import joint_dots, line_kind, view_segments
 
 if TYPE_CHECKING:
     from .program import ShaderProgram
@@ -110,9 +110,9 @@ def _draw_lines(GL: Any, program: ShaderProgram, d: LineDraw, near: float,
         # Dots fill the gaps where segments shorter than a pixel light none (crease
         # edges) and where a chain of chords turns (joint_dots).  A line one pixel
         # wide steps diagonally; a dot on every joint keeps it 4-connected.
-        if kind == "crease":  # each crease vertex once
-            assert lines.crease_angle is not None  # a crease pass is only planned with one
-            dots = d.actor.mapper.features().crease_joints(lines.crease_angle)
+        joints = line_kind(kind).joints
+        if joints is not None:  # the kind's own (creases: each crease vertex once)
+            dots = joints(d.actor.mapper.features(), lines)
         else:
             dots = joint_dots(segs, d.per_pixel, lines.width <= 1.0)
         dots = np.ascontiguousarray(dots, dtype=np.float32)
