@@ -28,6 +28,8 @@ _EXPORTS = {
     "RenderOptions": "scene.options", "build_renderer": "scene.pipeline",
     "Scene": "scene.model", "Structure": "scene.model", "load_scene": "scene.loader",
     "render": "output.picture",
+    "example_mesh": "scene.examples",
+    "Label": "render.labels.placement", "label_layout": "output.labels", "label_data": "output.labels",
 }
 
 __all__ = sorted(_EXPORTS)
@@ -36,9 +38,11 @@ if TYPE_CHECKING:  # what type checkers and editors see; at run time names load 
     from .geometry.mesh import Mesh
     from .geometry.mesh_files import as_mesh, read_mesh
     from .output.images import write_image
+    from .output.labels import label_data, label_layout
     from .output.picture import render
     from .render.actor import Actor
     from .render.camera import Camera
+    from .render.labels.placement import Label
     from .render.cube_size import CubeLevels
     from .render.gl.context import create_context
     from .render.gl.stipple_program import StippleProgram
@@ -51,6 +55,7 @@ if TYPE_CHECKING:  # what type checkers and editors see; at run time names load 
     from .render.tone import Tone
     from .scene.loader import load_scene
     from .scene.model import Scene, Structure
+    from .scene.examples import example_mesh
     from .scene.options import RenderOptions
     from .scene.pipeline import build_renderer
     from .texture.tone_texture import ToneTexture, default_texture

@@ -1,5 +1,6 @@
 """Labels turned on from a scene and the command line, and drawn into the outputs."""
 
+import itertools
 import json
 import textwrap
 
@@ -187,3 +188,98 @@ def test_pdf_labels_are_text_pdftotext_finds(two_balls, tmp_path, capsys):
     for label in key["placed"]:  # the leader's stroke reaches the anchor
         x, y = (int(v) for v in label["anchor"])
         assert image[y - 1:y + 2, x - 1:x + 2].min() < 100
+
+
+def test_tiled_print_size_png_places_labels_once_in_points(two_balls, tmp_path, capsys):
+    path = scene(two_balls)
+    reports, images = [], []
+    for tile in ("2048", "48"):  # one tile, then tiles cut through the label texts
+        out = tmp_path / f"t{tile}.png"
+        code, stdout, _ = render([path, "-o", out, "--print-size", "40x30mm", "--dpi", "150",
+                                  "--tile", tile, "--json", "--label-size", "9pt"], capsys)
+        assert code == 0
+        reports.append(json.loads(stdout)["labels"])
+        images.append(np.asarray(Image.open(out)))
+    assert reports[0] == reports[1]
+    assert reports[0]["font_px"] == round(9 * 150 / 72)
+    # the texts are the same, whatever the tiles (the stipples may differ by a row where
+    # tiles meet, labels or not)
+    ink = np.zeros(images[0].shape[:2], dtype=bool)
+    for label in reports[0]["placed"]:
+        left, top, right, bottom = label["box"]
+        ink[int(top) - 1:int(bottom) + 2, int(left) - 1:int(right) + 2] = True
+    assert np.array_equal(images[0][ink], images[1][ink])
+    assert (images[0][ink].min(axis=-1) < 100).sum() > 50
+    # the default at print size is 8 pt; without one, 12 px
+    _, stdout, _ = render([path, "-o", tmp_path / "d.png", "--print-size", "40x30mm", "--dpi",
+                           "300", "--json"], capsys)
+    assert json.loads(stdout)["labels"]["font_px"] == round(8 * 300 / 72)
+    code, _, err = render([path, "-o", tmp_path / "e.png", "--size", "90", "--label-size",
+                           "8pt"], capsys)
+    assert code == 2 and "points needs a print size" in err
+
+
+def test_labels_in_a_turn_follow_the_surface_keep_sides_and_fade(two_balls):
+    from pystipple.analysis.animation import camera_path
+    from pystipple.output.labels import draw_id_pass, sequence_labels
+    from pystipple.render.labels.font import LabelFont
+    from pystipple.render.labels.placement import boxes_overlap, crossings
+    from pystipple.scene.pipeline import build_renderer
+
+    renderer = build_renderer(scene(two_balls))
+    size = (120, 90)
+    cameras = list(camera_path(renderer.camera, 24, 345.0))
+    layouts = sequence_labels(renderer, cameras, size, LabelFont(10))
+    assert len({layout.canvas for layout in layouts}) == 1  # one canvas for every frame
+    sides, partial = {}, 0
+    for camera, layout in zip(cameras, layouts):
+        ids = draw_id_pass(renderer, size, camera).ids
+        for label in layout.labels:
+            x, y = int(label.anchor_px[0] - layout.offset), int(label.anchor_px[1])
+            assert ids[y, x] == label.actor  # on a visible pixel of its own structure
+            sides.setdefault(label.name, []).append(label.side)
+            partial += label.opacity < 1.0
+        for a, b in itertools.combinations(layout.labels, 2):
+            assert not boxes_overlap(a.box_px, b.box_px)
+        assert crossings([label.leader for label in layout.labels]) == []
+    assert all(sum(a != b for a, b in zip(s, s[1:])) <= 2 for s in sides.values())
+    hidden = [k for k, layout in enumerate(layouts) if len(layout.labels) < 2]
+    assert hidden and partial >= 2  # the small ball went behind, its label faded
+
+
+def test_animate_draws_labels_on_one_widened_canvas(two_balls, tmp_path, capsys):
+    out = tmp_path / "frames"
+    code = main(["animate", str(scene(two_balls)), "-o", str(out), "--size", "96", "72",
+                 "--frames", "4", "--rotate", "40", "--json", "--no-progress"])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 0 and sorted(report["labels"]["frames"][0]) == ["first", "second"]
+    frames = sorted(out.glob("*.png"))
+    assert len(frames) == 4
+    for f in frames:
+        image = np.asarray(Image.open(f))
+        assert image.shape[:2] == (72, report["width"]) and report["width"] > 96
+        left = image[:, :report["labels"]["widened_by"] // 2]
+        assert (left.min(axis=-1) < 100).sum() > 5  # a label's text in the left margin
+
+
+def test_the_viewer_draws_tracked_labels_into_its_frames(two_balls, tmp_path):
+    from pystipple.view.engine import ViewEngine, initial_state
+    from pystipple.view.saving import view_table
+    from pystipple.view.source import open_source
+
+    source = open_source(scene(two_balls, top=""))  # labels off in the scene, on here
+    engine = ViewEngine(source, 240, 96, labels=True)
+    try:
+        engine.executor.submit(engine.open).result()
+        state = initial_state(source)
+        frames = []
+        for k in range(6):  # fades in over the first frames, then holds
+            frames.append(engine.executor.submit(engine.draw, state, False).result()[0])
+        layout_sides = dict(engine.labels._sides)
+        assert set(layout_sides) == {0, 1}
+        ink = [(f.min(axis=-1) < 60).sum() for f in frames]
+        assert ink[0] < ink[-1] and ink[-2] == ink[-1]
+        table = view_table(source, tmp_path / "v.toml", state, engine.renderer)
+        assert table["labels"] is True
+    finally:
+        engine.shutdown()

@@ -33,6 +33,7 @@ def add_input_options(p, default_size, positional=True, sequence=False):
         p.add_argument("--example", metavar="NAME",
                        help="a scene that ships with pystipple instead of INPUT (liver, neck, "
                             "head, kidney; 'pystipple examples' lists them and their data)")
+    add_reading_options(p)
     p.add_argument("--size", nargs="+", type=arguments.positive_int, default=[default_size],
                    metavar="PX", help=f"image size: one value for a square, or W H "
                                       f"(default {default_size})")
@@ -139,6 +140,19 @@ def input_of(args):
         raise InputError("give INPUT (a mesh, scene or segmentation) or --example NAME",
                          "INPUT")
     return args.input
+
+
+def add_reading_options(p):
+    """--spacing and --series: how a segmentation input is read."""
+    p.add_argument("--spacing", "--resolution", nargs="+", type=arguments.positive_float,
+                   metavar="MM", help="voxel size in mm, one value or three, for a label map "
+                   "whose header stores none (MRC); for an RT structure set without its CT "
+                   "series, the in-plane grid spacing (default: the contour points' step, "
+                   "else 1 mm)")
+    p.add_argument("--series", metavar="UID",
+                   help="in a DICOM study folder, the SeriesInstanceUID of the RTSTRUCT or SEG "
+                        "to draw (default: the first RTSTRUCT, else the first SEG; the choice "
+                        "is printed)")
 
 
 def image_size(values):

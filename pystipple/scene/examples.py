@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..suggestions import did_you_mean
-from ..volumes.data_sets import DATA_SETS, DataSet, data_set_of
+from ..volumes.data_sets import PROVENANCES, Provenance, provenance_of
 
 EXAMPLES_DIR = Path(__file__).resolve().parent.parent / "examples"
 
@@ -25,7 +25,7 @@ class ExampleScene:
     name: str
     path: Path
     title: str
-    data_sets: tuple[DataSet, ...]
+    data_sets: tuple[Provenance, ...]
     template: bool  # a scene to copy and point at your own files (not rendered as is)
 
 
@@ -38,8 +38,8 @@ def example_scenes() -> tuple[ExampleScene, ...]:
         if "structure" not in doc:  # a label table beside a template, not a scene
             continue
         sources = [v.get("source", "") for v in doc.get("volumes", {}).values()]
-        sets = tuple(dict.fromkeys(d for d in map(data_set_of, sources) if d is not None))
-        builtin = all(data_set_of(s) is not None for s in sources)
+        sets = tuple(dict.fromkeys(d for d in map(provenance_of, sources) if d is not None))
+        builtin = all(provenance_of(s) is not None for s in sources)
         name = path.relative_to(EXAMPLES_DIR).with_suffix("").as_posix()
         found.append(ExampleScene(name, path, doc.get("title", name), sets, not builtin))
     return tuple(sorted(found, key=lambda e: (e.template, e.name)))
@@ -55,4 +55,43 @@ def example_path(name: str) -> Path:
     return scenes[name].path
 
 
-__all__ = ["DATA_SETS", "EXAMPLES_DIR", "ExampleScene", "example_path", "example_scenes"]
+def example_meshes() -> dict[str, Path]:
+    """The mesh files that ship with the package, by name (``kidney``)."""
+    return {p.stem: p for p in sorted((EXAMPLES_DIR / "meshes").glob("*.ply"))}
+
+
+def example_mesh(name: str = "kidney") -> Path:
+    """The path of a mesh file that ships with pystipple, to try the library on.
+
+    Parameters
+    ----------
+    name : str
+        The mesh's name; ``kidney`` (6,000 triangles, millimetres, patient LPS, centred on
+        the origin) is a kidney surface from the liver CT of ``pystipple examples``.
+
+    Returns
+    -------
+    pathlib.Path
+        The PLY file, inside the installed package.
+
+    Raises
+    ------
+    InputError
+        For a name that is not shipped; the message lists those that are.
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> mesh = ps.read_mesh(ps.example_mesh("kidney"))
+    >>> len(mesh.faces)
+    6000
+    """
+    meshes = example_meshes()
+    if name not in meshes:
+        raise InputError(f"no example mesh {name!r}{did_you_mean(name, meshes)}; shipped: "
+                         f"{', '.join(meshes)}", "example_mesh")
+    return meshes[name]
+
+
+__all__ = ["EXAMPLES_DIR", "PROVENANCES", "ExampleScene", "example_mesh", "example_meshes",
+           "example_path", "example_scenes"]

@@ -21,6 +21,11 @@ class LabelInfo:
         Its colour as red, green, blue; None where the table gives none.
     role : str, optional
         ``"focus"`` or ``"context"`` where the source says; None otherwise.
+    system : str, optional
+        A body system the file states (a structure set's EXTERNAL is the body), which helps
+        a starter scene draw it; None otherwise.
+    meaning : str, optional
+        A coded description (a SEG segment's property type); None otherwise.
 
     Examples
     --------
@@ -32,3 +37,5 @@ class LabelInfo:
     name: str
     color: tuple[float, ...] | None = None
     role: str | None = None
+    system: str | None = None
+    meaning: str | None = None

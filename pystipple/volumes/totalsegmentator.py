@@ -7,7 +7,6 @@ a NIfTI header extension (code 0) holding a Caret XML ``LabelTable`` of
 ``<Label Key="id" Red= Green= Blue=>name</Label>`` rows.
 """
 
-import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -16,6 +15,7 @@ import numpy as np
 from ..errors import InputError
 from ..extras import require
 from .labels import LabelInfo
+from .notes import note
 
 NIFTI_SUFFIXES = (".nii.gz", ".nii")
 
@@ -43,10 +43,6 @@ def folder_labels(folder):
     return {i: LabelInfo(name) for i, name in enumerate(files, 1)}
 
 
-def note(text):
-    print(f"pystipple: note: {text}", file=sys.stderr)
-
-
 def read_mask_folder(folder, name=None, progress=True):
     """The masks of a folder as one segmentation (a LayeredVolume where masks overlap)."""
     from .layered_volume import LayeredVolume, stack_masks
@@ -59,9 +55,9 @@ def read_mask_folder(folder, name=None, progress=True):
     kept, empty = {}, []
     items = list(zip(labels, files.items()))
     if progress and len(items) > 8:
-        from tqdm import tqdm
+        from ..files.progress import progress_bar
 
-        items = tqdm(items, desc="reading masks", unit="mask", leave=False)
+        items = progress_bar(items, desc="reading masks", unit="mask")
     grid = {}
 
     def masks():

@@ -20,6 +20,7 @@ from typing import Any
 from ...errors import ContextError
 from ..platforms import PLATFORMS
 from . import binding
+from ..workers import LineWorker
 from .binding import current_context_key, gl_platform
 from .resources import GLResources
 
@@ -49,6 +50,7 @@ class Context:
         """Finish construction once the context is current: its key and resources."""
         self._key = current_context_key()
         self.resources = GLResources(self)
+        self.line_worker = LineWorker()  # CPU work beside this context's drawing
 
     def close(self) -> None:
         """Free the context's GL resources, then the context itself (idempotent)."""
@@ -58,6 +60,8 @@ class Context:
         # the middle of another's frame): leave the current context as it was.
         with preserve_current_context(unless=getattr(self, "_key", None)):
             self.make_current()
+            if getattr(self, "line_worker", None) is not None:
+                self.line_worker.shutdown()
             if getattr(self, "resources", None) is not None:
                 self.resources.release()
             self._destroy()
