@@ -21,6 +21,14 @@ def test_a_moved_name_warns_with_its_new_place(old_module, name, new_module):
         old.NoSuchName
 
 
+def test_the_fixed_list_of_line_kinds_warns_with_the_registry():
+    from pystipple.render import lines
+
+    with pytest.warns(MovedWarning, match=r"use pystipple\.render\.lines\.line_kind_names\(\)"):
+        kinds = lines.KINDS
+    assert kinds == lines.line_kind_names() == ("silhouette", "crease", "suggestive")
+
+
 def test_from_import_of_a_moved_name_warns_too():
     with pytest.warns(MovedWarning, match="data_sets.LabelInfo"):
         from pystipple.volumes.data_sets import LabelInfo

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from ..errors import InputError
+from ..errors import InputError, warn_moved
 from .color import check_color
 from .projection import to_pixels
 
@@ -497,3 +497,11 @@ def project(points: npt.ArrayLike, modelview: np.ndarray, projection: np.ndarray
         eye *= factor[:, None]
     window = to_pixels(projection, eye, width, height)
     return window[:, :2] - 0.5, window[:, 2]
+
+
+def __getattr__(name: str) -> Any:
+    # KINDS was a fixed tuple; the kinds are registered now (one release of the old name)
+    if name == "KINDS":
+        warn_moved("pystipple.render.lines.KINDS", "pystipple.render.lines.line_kind_names()")
+        return line_kind_names()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
