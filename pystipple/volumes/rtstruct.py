@@ -18,6 +18,10 @@ is the body surface, the rest context.  World frame: patient LPS, as DICOM
 states its coordinates.
 """
 
+
+from __future__ import annotations
+
+from typing import Any
 from pathlib import Path
 
 import os
@@ -211,6 +215,7 @@ def read_rtstruct(path: str | os.PathLike, spacing: Sequence[float] | None = Non
         getattr(ds, "ReferencedFrameOfReferenceSequence", []) or []}
     frames.discard("")
     slices = image_series(path.parent)
+    grid: SeriesGrid | None
     if series is not None:
         if series not in slices:
             raise InputError(f"no image series {series!r} beside the structure set", path.parent,
@@ -226,7 +231,7 @@ def read_rtstruct(path: str | os.PathLike, spacing: Sequence[float] | None = Non
                                            direction=grid.direction)
     else:
         index_of, shape, geometry = _contour_grid(contours, spacing, path)
-    items = contours
+    items: Any = contours
     if progress and len(items) > 8:
         from tqdm import tqdm
 
@@ -246,7 +251,8 @@ def read_rtstruct(path: str | os.PathLike, spacing: Sequence[float] | None = Non
     common = dict(name=name or path.stem, source=str(path), labels=kept, **geometry)
     if layers.shape[0] == 1:
         return Volume(layers[0], **common)
-    return LayeredVolume(None, layers=layers, segments=segments, **common)
+    return LayeredVolume(None, layers=layers,  # type: ignore[arg-type]  # no data: layers
+                         segments=segments, **common)
 
 
 def _referenced_grid(ds, slices, frames, path):

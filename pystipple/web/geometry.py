@@ -164,7 +164,7 @@ def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray, np.ndarray]:
                 corner(v)
                 explicit(v, before)
             a, b, c = t
-            new_edges = ((a, b, c), (b, c, a), (c, a, b))
+            new_edges = ((a, b, c), (b, c, a), (c, a, b))  # type: ignore[assignment]
         for x, y, o in new_edges:
             edge_at[(x, y)] = (edges, o)
             edges += 1
