@@ -98,7 +98,8 @@ def keep_largest(renderer, cameras, size, top=TOP):
 def measure_turn(renderer, size, views):
     """Every frame's labels over one turn, and the goals' numbers."""
     from pystipple.analysis.animation import camera_path
-    from pystipple.output.labels import LabelTrack, id_pass, label_font, sequence_columns
+    from pystipple.output.labels import (LabelTrack, id_pass, label_font, plan_labels,
+                                         sequence_columns)
     from pystipple.render.gl.window import OffscreenWindow
     from pystipple.render.labels.placement import boxes_overlap, crossings
     from pystipple.render.projection import to_pixels
@@ -107,7 +108,7 @@ def measure_turn(renderer, size, views):
     font = label_font(None, None)
     track = LabelTrack(renderer, (size, size), font, "names",
                        sequence_columns(renderer, cameras, (size, size)))
-    frames, place_ms, passes = [], [], []
+    place_ms, still_ms, passes = [], [], []
     kept = renderer.camera
     try:
         with OffscreenWindow(size, size) as window:
@@ -118,6 +119,9 @@ def measure_turn(renderer, size, views):
                 start = time.perf_counter()
                 track.add(ids, camera)
                 place_ms.append(1000.0 * (time.perf_counter() - start))
+                start = time.perf_counter()
+                plan_labels(renderer, (size, size), font, ids=ids)
+                still_ms.append(1000.0 * (time.perf_counter() - start))
             # a separate id pass per frame, for the anchor check
             checks = []
             for camera in cameras:
@@ -125,7 +129,10 @@ def measure_turn(renderer, size, views):
                 checks.append(window.render_attributes(renderer)["actor"])
     finally:
         renderer.camera = kept
+    start = time.perf_counter()
     layouts = track.layouts()
+    per_frame_arrange = 1000.0 * (time.perf_counter() - start) / len(cameras)
+    place_ms = [v + per_frame_arrange for v in place_ms]  # anchors, then their share
     overlaps = crossing_counts = 0
     edge = on_own = anchors = 0
     per_frame = []
@@ -194,7 +201,13 @@ def measure_turn(renderer, size, views):
         "side_changes": changes, "max_side_changes": max(changes.values(), default=0),
         "placement_ms": {"median": float(np.median(place_ms)),
                          "p95": float(np.percentile(place_ms, 95)), "max": float(max(place_ms)),
-                         "per_view": [round(v, 2) for v in place_ms]},
+                         "per_view": [round(v, 2) for v in place_ms],
+                         "what": "a frame of the turn: its anchors (add) and its share of "
+                                 "placing the sequence (layouts)"},
+        "still_placement_ms": {"median": float(np.median(still_ms)),
+                               "p95": float(np.percentile(still_ms, 95)),
+                               "max": float(max(still_ms)),
+                               "what": "plan_labels given the id pass (a still picture)"},
         "per_view": per_frame,
     }
 

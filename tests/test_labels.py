@@ -183,3 +183,21 @@ def test_a_big_picture_is_searched_in_blocks_and_anchors_stay_on_own_pixels():
 
     hinted = place_labels(ids, requests(12), hints=anchors(layout))
     assert anchors(hinted) == anchors(layout)  # valid hints are kept
+
+
+def test_steady_sides_change_at_most_once_and_only_where_it_pays():
+    from pystipple.render.labels.placement import steady_sides
+
+    # actor 0 orbits: left, right, left again; actor 1 stays right; actor 2 wobbles
+    # about the middle
+    xs = np.r_[np.linspace(20, 180, 12), np.linspace(180, 20, 12)]
+    frames = [{0: (x, 50.0), 1: (170.0, 40.0), 2: (100 + 3 * (-1) ** k, 60.0)}
+              for k, x in enumerate(xs)]
+    frames[5].pop(0)  # hidden for a frame
+    sides = steady_sides(frames, (0.0, 200.0))
+    for actor in (0, 1, 2):
+        seq = [f[actor] for f in sides if actor in f]
+        assert sum(a != b for a, b in zip(seq, seq[1:])) <= 1
+    assert {f[1] for f in sides} == {"right"}
+    assert len({f[2] for f in sides}) == 1  # a wobble does not pay for a change
+    assert sides[0][0] == "left" and 0 not in sides[5]

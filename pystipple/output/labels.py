@@ -309,77 +309,96 @@ FADE_FRAMES = 3  # a label fades in over this many frames, and out over as many
 
 
 class LabelTrack:
-    """Labels over a sequence of frames, each placed knowing the one before: an anchor is
-    a point on its surface, followed (projected into the next frame) while it stays
-    visible and well inside its structure; a label keeps its side (``Spacing.hysteresis``)
-    and its column keeps clear of ``columns``, one box for all frames.
+    """Labels over a sequence of frames.  An anchor is a point on its surface, followed
+    (projected into the next frame) while it stays visible and well inside its
+    structure, else moved to the nearest deep pixel; the label columns keep clear of
+    ``columns``, one box for all frames.
 
-    ``add`` places one frame; ``layouts`` gives every frame on one canvas (the widest
-    frame's), each label's opacity ramped over ``fade`` frames where its structure comes
-    into or goes out of view (not at the sequence's ends).  ``live`` is ``add`` for a
-    sequence whose end is not known (the viewer): frames are not kept, the canvas is not
-    widened (what does not fit is left out), and labels fade in only.
+    ``add`` finds one frame's anchors; ``layouts`` then places every frame on one
+    canvas (the widest frame's): each label's side changes at most once over the
+    sequence (``steady_sides``), and its opacity ramps over ``fade`` frames where its
+    structure comes into or goes out of view (not at the sequence's ends).  ``live``
+    places a frame of a sequence whose end is not known (the viewer): the side kept
+    with hysteresis, the canvas not widened (what does not fit is left out), labels
+    fading in only.
     """
 
     def __init__(self, renderer: Renderer, size: tuple[int, int], font: LabelFont,
                  style: str = "names", columns: tuple[float, float] | None = None,
                  fade: int = FADE_FRAMES) -> None:
-        self.renderer, self.size, self.font, self.style = renderer, size, font, style
-        self.columns, self.fade = columns, fade
-        self.frames: list[LabelLayout] = []
+        self.size, self.font, self.columns, self.fade = size, font, columns, fade
+        self.requests, key = requests_for(renderer, font, style)
+        self.key = [(line, font.size(line)) for line in key]
+        self.spacing = Spacing.for_text(font.line_height)
+        self.anchors: list[dict[int, Point]] = []  # per frame added, in picture pixels
         self._world: dict[int, np.ndarray] = {}  # actor -> its anchor's world point
         self._sides: dict[int, str] = {}
         self._shown_for: dict[int, int] = {}  # actor -> frames shown in a row (live)
 
-    def live(self, ids: IdPass, camera: Camera) -> LabelLayout:
-        """Place one frame of an open-ended sequence, fading new labels in."""
-        layout = self._place(ids, camera, widen=False)
-        self._shown_for = {a.actor: self._shown_for.get(a.actor, 0) + 1 for a in layout.labels}
-        return replace(layout, labels=tuple(
-            replace(a, opacity=min(1.0, self._shown_for[a.actor] / (self.fade + 1)))
-            for a in layout.labels))
-
-    def add(self, ids: IdPass, camera: Camera) -> LabelLayout:
-        """Place the frame whose id pass is ``ids``, seen by ``camera``."""
-        layout = self._place(ids, camera)
-        self.frames.append(layout)
-        return layout
-
-    def _place(self, ids: IdPass, camera: Camera, widen: bool = True) -> LabelLayout:
+    def _track(self, ids: IdPass, camera: Camera) -> dict[int, Point]:
+        """This frame's anchors (picture pixels), following last frame's surface points."""
+        from ..render.labels.placement import choose_anchors
         from ..render.projection import to_pixels
 
         width, height = self.size
+        scale = ids.scale
         hints: dict[int, Point] = {}
         if self._world:
             actors = list(self._world)
             clip = camera.projection_matrix(width / height) @ camera.view_matrix()
             xy = to_pixels(clip, np.array([self._world[k] for k in actors]), width, height)
-            hints = {k: (float(p[0]), float(p[1])) for k, p in zip(actors, xy)
-                     if np.all(np.isfinite(p[:2]))}
-        layout = plan_labels(self.renderer, self.size, self.font, style=self.style, ids=ids,
-                             hints=hints, sides=self._sides, columns=self.columns,
-                             widen=widen)
-        world, sides = {}, {}
-        for label in layout.labels:
-            x, y = label.anchor_px[0] - layout.offset, label.anchor_px[1]
-            kept = hints.get(label.actor)
-            if kept is not None and abs(kept[0] - x) < 1e-6 and abs(kept[1] - y) < 1e-6:
-                world[label.actor] = self._world[label.actor]  # the same point, no drift
+            hints = {k: (float(p[0]) * scale, float(p[1]) * scale)
+                     for k, p in zip(actors, xy) if np.all(np.isfinite(p[:2]))}
+        found = choose_anchors(ids.ids, [r.actor for r in self.requests], hints,
+                               self.spacing.keep)
+        world = {}
+        for actor, (x, y) in found.items():
+            if hints.get(actor) == (x, y):
+                world[actor] = self._world[actor]  # the same point, no drift
             else:
-                row = min(int(y * ids.scale), ids.world.shape[0] - 1)
-                col = min(int(x * ids.scale), ids.world.shape[1] - 1)
-                world[label.actor] = ids.world[row, col]
-            sides[label.actor] = label.side
-        self._world, self._sides = world, sides
-        return layout
+                world[actor] = ids.world[min(int(y), ids.world.shape[0] - 1),
+                                         min(int(x), ids.world.shape[1] - 1)]
+        self._world = world
+        return {actor: (x / scale, y / scale) for actor, (x, y) in found.items()}
+
+    def add(self, ids: IdPass, camera: Camera) -> None:
+        """Find the anchors of the frame whose id pass is ``ids``, seen by ``camera``."""
+        self.anchors.append(self._track(ids, camera))
+
+    def live(self, ids: IdPass, camera: Camera) -> LabelLayout:
+        """Place one frame of an open-ended sequence, fading new labels in."""
+        from ..render.labels.placement import arrange, silhouette_columns
+
+        anchors = self._track(ids, camera)
+        extent = self.columns
+        if extent is None:
+            found = silhouette_columns(ids.ids)
+            extent = None if found is None else (found[0] / ids.scale, found[1] / ids.scale)
+        layout = arrange(anchors, self.requests, self.size, extent, self.spacing,
+                         widen=False, sides=self._sides, key=self.key)
+        self._sides = {a.actor: a.side for a in layout.labels}
+        self._shown_for = {a.actor: self._shown_for.get(a.actor, 0) + 1 for a in layout.labels}
+        return replace(layout, labels=tuple(
+            replace(a, opacity=min(1.0, self._shown_for[a.actor] / (self.fade + 1)))
+            for a in layout.labels))
 
     def layouts(self) -> list[LabelLayout]:
-        """Every frame's labels on the common canvas, faded in and out."""
-        if not self.frames:
+        """Every added frame's labels on the common canvas, faded in and out."""
+        from ..render.labels.placement import arrange, steady_sides
+
+        if not self.anchors:
             return []
-        offset = max(f.offset for f in self.frames)
-        shown = [{a.actor for a in f.labels} for f in self.frames]
-        n = len(self.frames)
+        extent = self.columns
+        if extent is None:  # one box round every anchor: not the silhouettes', but steady
+            xs = [x for frame in self.anchors for x, _ in frame.values()] or [0.0]
+            extent = (min(xs), max(xs) + 1.0)
+        sides = steady_sides(self.anchors, extent)
+        kept = replace(self.spacing, hysteresis=np.inf)  # the sides chosen for the sequence
+        frames = [arrange(anchors, self.requests, self.size, extent, kept, sides=chosen,
+                          key=self.key) for anchors, chosen in zip(self.anchors, sides)]
+        offset = max(f.offset for f in frames)
+        shown = [{a.actor for a in f.labels} for f in frames]
+        n = len(frames)
 
         def opacity(k: int, actor: int) -> float:
             """Ramped over the first and last ``fade`` frames of the run of frames showing
@@ -395,19 +414,19 @@ class LabelTrack:
             return float(min(1.0, min(ramp) / (self.fade + 1)))
 
         out = []
-        for k, frame in enumerate(self.frames):
+        for k, frame in enumerate(frames):
             dx = offset - frame.offset
             labels = tuple(replace(_moved(a, dx), opacity=opacity(k, a.actor))
                            for a in frame.labels)
             out.append(LabelLayout(labels, (self.size[0] + 2 * offset, self.size[1]), offset,
                                    frame.left_out, ()))
-        keyed = max(range(n), key=lambda k: (self.frames[k].key[0].box_px[0]
-                                             + offset - self.frames[k].offset)
-                    if self.frames[k].key else -np.inf)
-        if self.frames[keyed].key:  # one key, where it clears every frame's right column
-            dx = offset - self.frames[keyed].offset
+        keyed = max(range(n), key=lambda k: (frames[k].key[0].box_px[0]
+                                             + offset - frames[k].offset)
+                    if frames[k].key else -np.inf)
+        if frames[keyed].key:  # one key, where it clears every frame's right column
+            dx = offset - frames[keyed].offset
             key = tuple(KeyLine(k.text, (k.box_px[0] + dx, k.box_px[1], k.box_px[2] + dx,
-                                         k.box_px[3])) for k in self.frames[keyed].key)
+                                         k.box_px[3])) for k in frames[keyed].key)
             out = [replace(f, key=key) for f in out]
         return out
 

@@ -308,19 +308,30 @@ def place_labels(ids: np.ndarray, requests: Sequence[LabelRequest],
         Labels in canvas pixels, the canvas, and what was left out.
     """
     ids = np.asarray(ids)
-    height_px, width_px = ids.shape
     if spacing is None:
         text_h = max((r.size[1] for r in requests), default=12.0)
         spacing = Spacing.for_text(text_h)
-    left_out: dict[str, str] = {}
     anchors = choose_anchors(ids, [r.actor for r in requests], hints, spacing.keep)
+    extent = columns if columns is not None else silhouette_columns(ids)
+    return arrange(anchors, requests, (ids.shape[1], ids.shape[0]), extent, spacing,
+                   widen=widen, sides=sides, key=key)
+
+
+def arrange(anchors: Mapping[int, Point], requests: Sequence[LabelRequest],
+            size: tuple[int, int], extent: tuple[float, float] | None, spacing: Spacing, *,
+            widen: bool = True, sides: Mapping[int, str] | None = None,
+            key: Sequence[tuple[str, tuple[float, float]]] = ()) -> LabelLayout:
+    """The labels of ``requests`` whose anchors are ``anchors`` (actor -> x, y; the others
+    are not visible) in a ``size`` (W, H) picture, in columns clear of the x range
+    ``extent``; ``place_labels`` without the anchor search (see it for the rest)."""
+    width_px, height_px = size
+    left_out: dict[str, str] = {}
     visible = []
     for r in requests:
         if r.actor in anchors:
             visible.append(r)
         else:
             left_out[r.name] = "not visible"
-    extent = columns if columns is not None else silhouette_columns(ids)
     if not visible or extent is None:
         return LabelLayout((), (width_px, height_px), 0, left_out)
     x_low, x_high = extent
@@ -403,6 +414,35 @@ def place_labels(ids: np.ndarray, requests: Sequence[LabelRequest],
                                                     if widths["right"] else spacing.gap),
                            low, high, slot)
     return LabelLayout(labels, (width_px + 2 * offset, height_px), offset, left_out, key_lines)
+
+
+def steady_sides(frames: Sequence[Mapping[int, Point]], extent: tuple[float, float],
+                 change_cost: float | None = None) -> list[dict[int, str]]:
+    """Each actor's side in each of a sequence's ``frames`` (actor -> anchor), changing
+    at most once over the whole sequence: of the two sides kept throughout and every
+    single change, the one with the least total leader length (anchor to column edge,
+    summed over the frames that show the actor), a change costing ``change_cost`` pixels
+    (default: the width of ``extent``) so that it has to pay for itself."""
+    x_low, x_high = extent
+    cost = (x_high - x_low) if change_cost is None else change_cost
+    out: list[dict[int, str]] = [{} for _ in frames]
+    for actor in sorted({a for f in frames for a in f}):
+        shown = [k for k, f in enumerate(frames) if actor in f]
+        x = np.array([frames[k][actor][0] for k in shown])
+        n = len(x)
+        to_left = np.r_[0.0, np.cumsum(x - x_low)]  # leader lengths, summed up to frame i
+        to_right = np.r_[0.0, np.cumsum(x_high - x)]
+        split = np.arange(1, n)  # a change before the i-th shown frame
+        options = [(to_left[n], 0, "left", "left"), (to_right[n], 0, "right", "right")]
+        if n > 1:
+            lr = to_left[split] + to_right[n] - to_right[split] + cost
+            rl = to_right[split] + to_left[n] - to_left[split] + cost
+            i, j = int(np.argmin(lr)), int(np.argmin(rl))
+            options += [(lr[i], split[i], "left", "right"), (rl[j], split[j], "right", "left")]
+        _, at, first, then = min(options, key=lambda o: o[0])
+        for i, k in enumerate(shown):
+            out[k][actor] = first if i < at else then
+    return out
 
 
 def _columns(visible: Sequence[LabelRequest], anchors: Mapping[int, Point],
