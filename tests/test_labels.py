@@ -200,4 +200,4 @@ def test_steady_sides_change_at_most_once_and_only_where_it_pays():
         assert sum(a != b for a, b in zip(seq, seq[1:])) <= 1
     assert {f[1] for f in sides} == {"right"}
     assert len({f[2] for f in sides}) == 1  # a wobble does not pay for a change
-    assert sides[0][0] == "left" and 0 not in sides[5]
+    assert 0 not in sides[5] and all(0 in f for k, f in enumerate(sides) if k != 5)
