@@ -85,8 +85,11 @@ def keep_largest(renderer, cameras, size, top=TOP):
 
     area = np.zeros(len(renderer.actors))
     for camera in cameras[::max(1, len(cameras) // 6)]:
-        ids = draw_id_pass(renderer, size, camera).ids
+        found = draw_id_pass(renderer, size, camera)
+        ids = found.behind if found.behind is not None else found.ids
         counts = np.bincount(ids[ids >= 0].ravel(), minlength=len(area))
+        for k in found.see_through:  # a see-through one shows where it is in front
+            counts[k] = np.count_nonzero(found.ids == k)
         area += counts[:len(area)]
     keep = set(np.argsort(-area)[:top][area[np.argsort(-area)[:top]] > 0].tolist())
     for k, actor in enumerate(renderer.actors):
@@ -98,7 +101,7 @@ def keep_largest(renderer, cameras, size, top=TOP):
 def measure_turn(renderer, size, views):
     """Every frame's labels over one turn, and the goals' numbers."""
     from pystipple.analysis.animation import camera_path
-    from pystipple.output.labels import (LabelTrack, id_pass, label_font, plan_labels,
+    from pystipple.output.labels import (LabelTrack, label_font, plan_labels, read_id_pass,
                                          sequence_columns)
     from pystipple.render.gl.window import OffscreenWindow
     from pystipple.render.labels.placement import boxes_overlap, crossings
@@ -114,7 +117,7 @@ def measure_turn(renderer, size, views):
         with OffscreenWindow(size, size) as window:
             for camera in cameras:
                 renderer.camera = camera
-                ids = id_pass(window.render_attributes(renderer), renderer)
+                ids = read_id_pass(window, renderer)
                 passes.append(ids)
                 start = time.perf_counter()
                 track.add(ids, camera)
@@ -126,7 +129,7 @@ def measure_turn(renderer, size, views):
             checks = []
             for camera in cameras:
                 renderer.camera = camera
-                checks.append(window.render_attributes(renderer)["actor"])
+                checks.append(read_id_pass(window, renderer))
     finally:
         renderer.camera = kept
     start = time.perf_counter()
@@ -142,14 +145,12 @@ def measure_turn(renderer, size, views):
         c = len(crossings([a.leader for a in labels]))
         e = sum(a.box_px[0] < 0 or a.box_px[2] > layout.canvas[0] or a.box_px[1] < 0
                 or a.box_px[3] > layout.canvas[1] for a in labels)
-        cols = np.flatnonzero(np.any(check >= 0, axis=0))
+        cols = np.flatnonzero(np.any(check.ids >= 0, axis=0))
         if len(cols):
             lo, hi = cols[0] + layout.offset, cols[-1] + 1 + layout.offset
             e += sum(a.box_px[0] < hi and a.box_px[2] > lo for a in labels)  # over the picture
-        own = 0
-        for a in labels:
-            x, y = int(np.floor(a.anchor_px[0] - layout.offset)), int(np.floor(a.anchor_px[1]))
-            own += bool(0 <= x < size and 0 <= y < size and check[y, x] == a.actor)
+        own = sum(check.shows(a.actor, (a.anchor_px[0] - layout.offset, a.anchor_px[1]))
+                  for a in labels)
         overlaps, crossing_counts, edge = overlaps + o, crossing_counts + c, edge + e
         on_own, anchors = on_own + own, anchors + len(labels)
         per_frame.append({"labels": len(labels), "overlaps": o, "crossings": c,
@@ -169,7 +170,7 @@ def measure_turn(renderer, size, views):
                 continue
             bx, by = b.anchor_px[0] - layouts[k - 1].offset, b.anchor_px[1]
             ax, ay = a.anchor_px[0] - layouts[k].offset, a.anchor_px[1]
-            world = passes[k - 1].world[min(int(by), size - 1), min(int(bx), size - 1)]
+            world = passes[k - 1].world_at(a.actor, (bx, by))
             if not np.all(np.isfinite(world)):
                 continue
             moved = to_pixels(clip, world[None], size, size)[0, :2]

@@ -33,7 +33,7 @@ def test_label_layout_places_typed_labels_on_their_own_pixels_far_from_the_origi
     assert np.array_equal(camera.view_matrix(), before)  # the camera is not changed
     assert all(isinstance(a, pystipple.Label) for a in labels)
     assert sorted(a.text for a in labels) == ["ball 0", "ball 1", "ball 2"]
-    ids = draw_id_pass(renderer, (160, 120), camera).ids
+    ids = draw_id_pass(renderer, (160, 120), camera)
     for a in labels:
         start, end = a.leader
         assert end == a.anchor_px
@@ -46,8 +46,7 @@ def test_label_layout_places_typed_labels_on_their_own_pixels_far_from_the_origi
     data = pystipple.label_data(renderer, camera, (160, 120), font_px=10)
     shift = data["widened_by"] // 2
     for a in labels:
-        x, y = int(a.anchor_px[0] - shift), int(a.anchor_px[1])
-        assert ids[y, x] == a.actor
+        assert ids.shows(a.actor, (a.anchor_px[0] - shift, a.anchor_px[1]))
 
 
 def test_label_data_is_json_and_the_same_placement():

@@ -233,10 +233,9 @@ def test_labels_in_a_turn_follow_the_surface_keep_sides_and_fade(two_balls):
     assert len({layout.canvas for layout in layouts}) == 1  # one canvas for every frame
     sides, partial = {}, 0
     for camera, layout in zip(cameras, layouts):
-        ids = draw_id_pass(renderer, size, camera).ids
-        for label in layout.labels:
-            x, y = int(label.anchor_px[0] - layout.offset), int(label.anchor_px[1])
-            assert ids[y, x] == label.actor  # on a visible pixel of its own structure
+        ids = draw_id_pass(renderer, size, camera)
+        for label in layout.labels:  # on a visible pixel of its own structure
+            assert ids.shows(label.actor, (label.anchor_px[0] - layout.offset, label.anchor_px[1]))
             sides.setdefault(label.name, []).append(label.side)
             partial += label.opacity < 1.0
         for a, b in itertools.combinations(layout.labels, 2):
@@ -283,3 +282,25 @@ def test_the_viewer_draws_tracked_labels_into_its_frames(two_balls, tmp_path):
         assert table["labels"] is True
     finally:
         engine.shutdown()
+
+
+def test_a_structure_seen_through_a_see_through_one_is_labelled_where_it_shows(tmp_path,
+                                                                               capsys):
+    trimesh.creation.icosphere(3, 1.0).export(tmp_path / "skin.stl")
+    trimesh.creation.icosphere(3, 0.4).export(tmp_path / "inner.stl")  # inside the skin
+    path = tmp_path / "nested.toml"
+    body = ('labels = true\n[[structure]]\nname = "inner"\nmesh = "inner.stl"\n'
+            'style = "shade"\nrole = "focus"\n[[structure]]\nname = "skin"\n'
+            'mesh = "skin.stl"\nstyle = "shade"\nopacity = OPACITY\n')
+    for opacity, shown in (("0.4", {"inner", "skin"}), ("1.0", {"skin"})):
+        path.write_text(body.replace("OPACITY", opacity))
+        code, stdout, _ = render([path, "-o", tmp_path / "n.png", "--size", "120", "--json"],
+                                 capsys)
+        labels = json.loads(stdout)["labels"]
+        assert {p["name"] for p in labels["placed"]} == shown
+        if "inner" in shown:  # its anchor lies within the inner ball's outline
+            (x, y), = [p["anchor"] for p in labels["placed"] if p["name"] == "inner"]
+            cx = labels["canvas"][0] / 2
+            assert abs(x - cx) < 25 and abs(y - 60) < 25
+        else:
+            assert labels["left_out"] == {"inner": "not visible"}

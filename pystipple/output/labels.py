@@ -19,9 +19,10 @@ import numpy as np
 from ..errors import InputError
 from ..render.labels.font import LabelFont
 from ..render.labels.placement import (KeyLine, Label, LabelLayout, LabelRequest, Point,
-                                       Spacing, place_labels)
+                                       Spacing, arrange, choose_anchors, silhouette_columns)
 
 if TYPE_CHECKING:
+    from ..render.gl.window import OffscreenWindow
     from .dots import Stipples
     from ..render.camera import Camera
     from ..render.renderer import Renderer
@@ -32,18 +33,73 @@ ID_PASS_SIDE = 1024  # the id pass of a bigger picture is drawn smaller and scal
 
 @dataclass(frozen=True)
 class IdPass:
-    """What placement needs of one frame: actor index per pixel (-1: none) and the world
-    position each pixel shows (NaN where none), top row first, at ``scale`` of the picture."""
+    """What placement needs of one frame, top row first, at ``scale`` of the picture:
+    ``ids``, the actor index each pixel shows (-1: none), and ``world``, the world
+    position there (NaN where none).  Where actors are see-through (opacity below 1),
+    ``behind`` and ``behind_world`` are the same with those actors hidden: what shows
+    through them, where the other actors are visible too."""
 
     ids: np.ndarray
     world: np.ndarray
     scale: float = 1.0
+    see_through: frozenset[int] = frozenset()
+    behind: np.ndarray | None = None
+    behind_world: np.ndarray | None = None
+
+    def layer(self, actor: int) -> tuple[np.ndarray, np.ndarray]:
+        """(ids, world) in which ``actor`` is visible where it shows."""
+        if actor in self.see_through or self.behind is None or self.behind_world is None:
+            return self.ids, self.world
+        return self.behind, self.behind_world
+
+    def columns(self) -> tuple[float, float] | None:
+        """The x range of every drawn pixel, in picture pixels (None: nothing drawn)."""
+        found = silhouette_columns(self.ids)
+        if found is None:
+            return None
+        return float(np.floor(found[0] / self.scale)), float(np.ceil(found[1] / self.scale))
+
+    def anchors(self, actors: Sequence[int], hints: Mapping[int, Point] | None = None,
+                keep: float = Spacing.keep) -> dict[int, Point]:
+        """``choose_anchors`` in picture pixels (``hints`` too), each actor searched in
+        its ``layer``."""
+        hints = {k: (x * self.scale, y * self.scale) for k, (x, y) in (hints or {}).items()}
+        through = [a for a in actors if a in self.see_through]
+        found = choose_anchors(self.behind if self.behind is not None else self.ids,
+                               [a for a in actors if a not in self.see_through], hints, keep)
+        if through and self.behind is not None:
+            # a see-through structure is named where nothing shows through it, if it can be
+            alone = np.where(self.behind >= 0, -2, self.ids)
+            found.update(choose_anchors(alone, through, hints, keep))
+            found.update(choose_anchors(self.ids, [a for a in through if a not in found],
+                                        hints, keep))
+        return {k: (x / self.scale, y / self.scale) for k, (x, y) in found.items()}
+
+    def world_at(self, actor: int, point: Point) -> np.ndarray:
+        """The world position ``actor`` shows at ``point`` (picture pixels)."""
+        world = self.layer(actor)[1]
+        row = min(int(point[1] * self.scale), world.shape[0] - 1)
+        col = min(int(point[0] * self.scale), world.shape[1] - 1)
+        return world[row, col]
+
+    def shows(self, actor: int, point: Point) -> bool:
+        """Whether ``actor`` is visible at ``point`` (picture pixels)."""
+        ids = self.layer(actor)[0]
+        row, col = int(np.floor(point[1] * self.scale)), int(np.floor(point[0] * self.scale))
+        return bool(0 <= row < ids.shape[0] and 0 <= col < ids.shape[1]
+                    and ids[row, col] == actor)
 
 
 def captions(renderer: Renderer) -> list[tuple[int, str, str]]:
     """(actor index, caption, name) of each visible actor that has a caption."""
     return [(k, a.caption, a.name) for k, a in enumerate(renderer.actors)
             if a.visible and a.caption]
+
+
+def see_through(renderer: Renderer) -> frozenset[int]:
+    """The visible actors drawn below full opacity: what lies behind them shows."""
+    return frozenset(k for k, a in enumerate(renderer.actors)
+                     if a.visible and a.property.opacity < 1.0)
 
 
 def id_pass_size(size: tuple[int, int]) -> tuple[float, tuple[int, int]]:
@@ -66,26 +122,43 @@ def draw_id_pass(renderer: Renderer, size: tuple[int, int],
         renderer.camera = camera
     try:
         with OffscreenWindow(w, h, platform=platform) as window:
-            passes = window.render_attributes(renderer)
+            return read_id_pass(window, renderer, scale)
     finally:
         renderer.camera = kept
-    return id_pass(passes, renderer, scale)
 
 
-def id_pass(passes: dict[str, np.ndarray], renderer: Renderer, scale: float = 1.0) -> IdPass:
-    """The ``IdPass`` of an attribute pass (``OffscreenWindow.render_attributes``)."""
+def read_id_pass(window: OffscreenWindow, renderer: Renderer, scale: float = 1.0) -> IdPass:
+    """The ``IdPass`` of ``renderer`` drawn in ``window`` (attribute passes: one, and one
+    more with the see-through actors hidden where there are any)."""
+    through = see_through(renderer)
+    first = _ids_and_world(window.render_attributes(renderer), renderer)
+    if not through:
+        return IdPass(*first, scale)
+    for k in through:
+        renderer.actors[k].visible = False
+    try:
+        second = _ids_and_world(window.render_attributes(renderer), renderer)
+    finally:
+        for k in through:
+            renderer.actors[k].visible = True
+    return IdPass(*first, scale, through, *second)
+
+
+def _ids_and_world(passes: dict[str, np.ndarray], renderer: Renderer
+                   ) -> tuple[np.ndarray, np.ndarray]:
     ids = passes["actor"]
     world = np.full(ids.shape + (3,), np.nan)
     for k, actor in enumerate(renderer.actors):
         mask = ids == k
         if mask.any():
             world[mask] = passes["position"][mask] + actor.mapper.anchor
-    return IdPass(ids, world, scale)
+    return ids, world
 
 
 def requests_for(renderer: Renderer, font: LabelFont, style: str = "names"
-                 ) -> tuple[list[LabelRequest], list[str]]:
-    """One request per captioned actor, and the key's lines (numbers style)."""
+                 ) -> tuple[list[LabelRequest], list[tuple[str, tuple[float, float]]]]:
+    """One request per captioned actor, and the key's lines with their sizes (numbers
+    style)."""
     if style not in LABEL_STYLES:
         raise InputError(f"expected one of {', '.join(LABEL_STYLES)}, got {style!r}", "labels",
                          "label style")
@@ -94,7 +167,8 @@ def requests_for(renderer: Renderer, font: LabelFont, style: str = "names"
         shown = str(number) if style == "numbers" else text
         requests.append(LabelRequest(k, shown, font.size(shown), name))
         if style == "numbers":
-            key.append(f"{number}  {text}")
+            line = f"{number}  {text}"
+            key.append((line, font.size(line)))
     return requests, key
 
 
@@ -106,48 +180,18 @@ def plan_labels(renderer: Renderer, size: tuple[int, int], font: LabelFont | Non
                 platform: str | None = None) -> LabelLayout:
     """The labels of ``renderer``'s picture at ``size`` (W, H pixels), placed once for the
     whole picture (a tiled or print-size render too): the id pass is drawn (or ``ids``
-    used) and the labels placed in its margins, in pixels of the picture (scaled up
-    when the id pass was drawn smaller).  ``hints``, ``sides`` and ``columns`` are
-    ``place_labels``'s, in picture pixels."""
+    used), the anchors found on it, and the labels placed in the picture's margins, in
+    its pixels.  ``hints``, ``sides`` and ``columns`` are ``place_labels``'s, in picture
+    pixels."""
     font = font or LabelFont()
     if ids is None:
         ids = draw_id_pass(renderer, size, camera, platform)
-    scale = ids.scale
     requests, key = requests_for(renderer, font, style)
-    shrunk = [LabelRequest(r.actor, r.text, (r.size[0] * scale, r.size[1] * scale), r.name)
-              for r in requests]
-    key_sizes = [(line, (font.size(line)[0] * scale, font.size(line)[1] * scale))
-                 for line in key]
-    spacing = Spacing.for_text(font.line_height * scale)
-    layout = place_labels(ids.ids, shrunk, spacing, widen=widen,
-                          hints={k: (x * scale, y * scale) for k, (x, y) in (hints or {}).items()},
-                          sides=sides,
-                          columns=None if columns is None else
-                          (columns[0] * scale, columns[1] * scale),
-                          key=key_sizes)
-    return scaled(layout, 1.0 / scale, (int(size[0]), int(size[1])))
-
-
-def scaled(layout: LabelLayout, factor: float, size: tuple[int, int]) -> LabelLayout:
-    """``layout``, placed on an id pass drawn smaller, in the picture's pixels: every
-    coordinate times ``factor`` (the texts were measured at the smaller size), the
-    widening rounded up to whole pixels."""
-    if factor == 1.0:
-        return layout
-    offset = int(np.ceil(layout.offset * factor - 1e-6))
-    dx = offset - layout.offset * factor
-
-    def point(p: Point) -> Point:
-        return (p[0] * factor + dx, p[1] * factor)
-
-    def box(b: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
-        return (b[0] * factor + dx, b[1] * factor, b[2] * factor + dx, b[3] * factor)
-
-    labels = tuple(Label(a.text, point(a.anchor_px), box(a.box_px),
-                         (point(a.leader[0]), point(a.leader[1])), a.side, a.actor, a.name,
-                         a.opacity) for a in layout.labels)
-    key = tuple(KeyLine(k.text, box(k.box_px)) for k in layout.key)
-    return LabelLayout(labels, (size[0] + 2 * offset, size[1]), offset, layout.left_out, key)
+    spacing = Spacing.for_text(font.line_height)
+    anchors = ids.anchors([r.actor for r in requests], hints, spacing.keep)
+    extent = columns if columns is not None else ids.columns()
+    return arrange(anchors, requests, (int(size[0]), int(size[1])), extent, spacing,
+                   widen=widen, sides=sides, key=key)
 
 
 def label_layout(renderer: Renderer, camera: Camera | None = None,
@@ -327,8 +371,7 @@ class LabelTrack:
                  style: str = "names", columns: tuple[float, float] | None = None,
                  fade: int = FADE_FRAMES) -> None:
         self.size, self.font, self.columns, self.fade = size, font, columns, fade
-        self.requests, key = requests_for(renderer, font, style)
-        self.key = [(line, font.size(line)) for line in key]
+        self.requests, self.key = requests_for(renderer, font, style)
         self.spacing = Spacing.for_text(font.line_height)
         self.anchors: list[dict[int, Point]] = []  # per frame added, in picture pixels
         self._world: dict[int, np.ndarray] = {}  # actor -> its anchor's world point
@@ -337,29 +380,26 @@ class LabelTrack:
 
     def _track(self, ids: IdPass, camera: Camera) -> dict[int, Point]:
         """This frame's anchors (picture pixels), following last frame's surface points."""
-        from ..render.labels.placement import choose_anchors
         from ..render.projection import to_pixels
 
         width, height = self.size
-        scale = ids.scale
         hints: dict[int, Point] = {}
         if self._world:
             actors = list(self._world)
             clip = camera.projection_matrix(width / height) @ camera.view_matrix()
             xy = to_pixels(clip, np.array([self._world[k] for k in actors]), width, height)
-            hints = {k: (float(p[0]) * scale, float(p[1]) * scale)
-                     for k, p in zip(actors, xy) if np.all(np.isfinite(p[:2]))}
-        found = choose_anchors(ids.ids, [r.actor for r in self.requests], hints,
-                               self.spacing.keep)
+            hints = {k: (float(p[0]), float(p[1])) for k, p in zip(actors, xy)
+                     if np.all(np.isfinite(p[:2]))}
+        found = ids.anchors([r.actor for r in self.requests], hints, self.spacing.keep)
         world = {}
-        for actor, (x, y) in found.items():
-            if hints.get(actor) == (x, y):
+        for actor, point in found.items():
+            hint = hints.get(actor)
+            if hint is not None and np.allclose(hint, point, rtol=0.0, atol=1e-6):
                 world[actor] = self._world[actor]  # the same point, no drift
             else:
-                world[actor] = ids.world[min(int(y), ids.world.shape[0] - 1),
-                                         min(int(x), ids.world.shape[1] - 1)]
+                world[actor] = ids.world_at(actor, point)
         self._world = world
-        return {actor: (x / scale, y / scale) for actor, (x, y) in found.items()}
+        return found
 
     def add(self, ids: IdPass, camera: Camera) -> None:
         """Find the anchors of the frame whose id pass is ``ids``, seen by ``camera``."""
@@ -367,13 +407,8 @@ class LabelTrack:
 
     def live(self, ids: IdPass, camera: Camera) -> LabelLayout:
         """Place one frame of an open-ended sequence, fading new labels in."""
-        from ..render.labels.placement import arrange, silhouette_columns
-
         anchors = self._track(ids, camera)
-        extent = self.columns
-        if extent is None:
-            found = silhouette_columns(ids.ids)
-            extent = None if found is None else (found[0] / ids.scale, found[1] / ids.scale)
+        extent = self.columns if self.columns is not None else ids.columns()
         layout = arrange(anchors, self.requests, self.size, extent, self.spacing,
                          widen=False, sides=self._sides, key=self.key)
         self._sides = {a.actor: a.side for a in layout.labels}
@@ -384,7 +419,7 @@ class LabelTrack:
 
     def layouts(self) -> list[LabelLayout]:
         """Every added frame's labels on the common canvas, faded in and out."""
-        from ..render.labels.placement import arrange, steady_sides
+        from ..render.labels.placement import steady_sides
 
         if not self.anchors:
             return []
@@ -472,7 +507,7 @@ def sequence_labels(renderer: Renderer, cameras: Sequence[Camera], size: tuple[i
         with OffscreenWindow(w, h, platform=platform) as window:
             for camera in cameras:
                 renderer.camera = camera
-                track.add(id_pass(window.render_attributes(renderer), renderer, scale), camera)
+                track.add(read_id_pass(window, renderer, scale), camera)
     finally:
         renderer.camera = kept
     return track.layouts()

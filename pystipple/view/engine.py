@@ -172,12 +172,12 @@ class ViewEngine:
         """``rgb`` with its labels, tracked from the frame before (drawn into the frame, so
         any page shows them); the canvas is not widened: what does not fit is left out."""
         from ..output.label_drawing import draw_labels
-        from ..output.labels import LabelTrack, id_pass, label_font
+        from ..output.labels import LabelTrack, label_font, read_id_pass
 
         if self.labels is None:
             self.labels = LabelTrack(self.renderer, (self.width, self.height),
                                      label_font(self.label_size, None), self.label_style)
-        ids = id_pass(self.window.render_attributes(self.renderer), self.renderer)
+        ids = read_id_pass(self.window, self.renderer)
         layout = self.labels.live(ids, self.renderer.camera)
         return draw_labels(rgb, layout.labels, self.labels.font, layout.key)
 
