@@ -304,3 +304,16 @@ def test_a_structure_seen_through_a_see_through_one_is_labelled_where_it_shows(t
             assert abs(x - cx) < 25 and abs(y - 60) < 25
         else:
             assert labels["left_out"] == {"inner": "not visible"}
+
+
+def test_a_batch_case_with_labels_matches_render(two_balls, tmp_path, capsys):
+    from pystipple.batch.tasks import render_case
+    from pystipple.scene.options import RenderOptions
+
+    path = scene(two_balls)
+    done = render_case(str(path), RenderOptions(size=(120, 90), label_style="numbers"))
+    assert done["status"] == "done", done
+    batch = np.asarray(Image.open(__import__("io").BytesIO(done["png"])))
+    render([path, "-o", tmp_path / "r.png", "--size", "120", "90", "--label-style", "numbers"],
+           capsys)
+    assert np.array_equal(batch, np.asarray(Image.open(tmp_path / "r.png")))

@@ -82,6 +82,11 @@ def render_case(input_path, options):
         with _gl_lock:
             window = window_for(width, height, options.platform)
             image = window.render(renderer)
+            if renderer.labels:
+                from ..output.labels import labelled_image
+
+                image = labelled_image(image, renderer, window, options.label_style,
+                                       options.label_size)
             context = {"context": window.context.key, "compiles": window.resources.compiles}
         faces = sum(f["faces"] for f in renderer.last_frame)
         return {"status": "done", "message": f"{width}x{height}, {faces} faces",

@@ -330,6 +330,20 @@ def picture_labels(renderer: Renderer, width: int, height: int, style: str = "na
                                      platform=platform), font)
 
 
+def labelled_image(image: np.ndarray, renderer: Renderer, window: OffscreenWindow,
+                   style: str = "names", size_text: str | None = None) -> np.ndarray:
+    """``image``, just drawn of ``renderer`` in ``window`` at its size, with its labels
+    (the id pass drawn in the same window), on a canvas widened where a margin is short."""
+    from .label_drawing import draw_labels, widen_image
+
+    font = label_font(size_text, None)
+    height, width = image.shape[:2]
+    layout = plan_labels(renderer, (width, height), font, style=style,
+                         ids=read_id_pass(window, renderer))
+    return draw_labels(widen_image(image, layout.offset, renderer.background), layout.labels,
+                       font, layout.key)
+
+
 def shifted_stipples(stipples: Stipples, offset: int) -> Stipples:
     """``stipples`` on a canvas ``offset`` pixels wider each side."""
     import dataclasses
