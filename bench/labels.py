@@ -66,11 +66,17 @@ def case_renderer(name, work):
     from pystipple.scene.pipeline import build_renderer
 
     if name == "phantom":
-        from pystipple.volumes.body_phantom import write_body_phantom
+        from pystipple.volumes.body_phantom import LABELS, write_body_phantom
 
-        path = work / "body.nii.gz"
-        write_body_phantom(path, spacing=6.0)
-        what = "body phantom, 117 labels at 6 mm (TotalSegmentator's names)"
+        seg = work / "body.nii.gz"
+        write_body_phantom(seg, spacing=6.0)
+        # one structure per label (scene init would group them past 30)
+        rows = "".join(f'[[structure]]\nname = "{label}"\nvolume = "body"\nlabel = {k}\n'
+                       f'style = "shade"\n\n' for k, label in LABELS.items())
+        path = work / "body.toml"
+        path.write_text(f'[volumes.body]\nsource = "{seg}"\n\n[camera]\nview = "anterior"\n\n'
+                        + rows)
+        what = "body phantom, 117 labels at 6 mm, one structure each (TotalSegmentator's names)"
     else:
         path = SCENES / f"{name}.toml"
         what = f"scenes/{name}.toml"

@@ -364,6 +364,7 @@ def shifted_stipples(stipples: Stipples, offset: int) -> Stipples:
 
 # -- labels in motion ---------------------------------------------------------------------
 FADE_FRAMES = 3  # a label fades in over this many frames, and out over as many
+SIDE_ROUNDS = 4  # choices of a sequence's sides, each fixing what the frames moved
 
 
 class LabelTrack:
@@ -441,10 +442,22 @@ class LabelTrack:
         if extent is None:  # one box round every anchor: not the silhouettes', but steady
             xs = [x for frame in self.anchors for x, _ in frame.values()] or [0.0]
             extent = (min(xs), max(xs) + 1.0)
-        sides = steady_sides(self.anchors, extent)
         kept = replace(self.spacing, hysteresis=np.inf)  # the sides chosen for the sequence
-        frames = [arrange(anchors, self.requests, self.size, extent, kept, sides=chosen,
-                          key=self.key) for anchors, chosen in zip(self.anchors, sides)]
+        forced: list[dict[int, str]] = [{} for _ in self.anchors]
+        for _ in range(SIDE_ROUNDS):
+            # where a frame had to move a label (its leader crossed, its side was full), the
+            # sequence's sides are chosen again with that side fixed there
+            sides = steady_sides(self.anchors, extent, forced=forced)
+            frames = [arrange(anchors, self.requests, self.size, extent, kept, sides=chosen,
+                              key=self.key) for anchors, chosen in zip(self.anchors, sides)]
+            moved = False
+            for frame, chosen, fixed in zip(frames, sides, forced):
+                for a in frame.labels:
+                    if chosen.get(a.actor) != a.side and a.actor not in fixed:
+                        fixed[a.actor] = a.side
+                        moved = True
+            if not moved:
+                break
         offset = max(f.offset for f in frames)
         shown = [{a.actor for a in f.labels} for f in frames]
         n = len(frames)

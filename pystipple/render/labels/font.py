@@ -57,6 +57,7 @@ class LabelFont:
         self.font = _pillow_font(self.pixels)
         ascent, descent = self.font.getmetrics()
         self.ascent, self.descent = float(ascent), float(descent)
+        self._widths: dict[str, float] = {}  # measured texts: each frame asks again
 
     @property
     def family(self) -> str:
@@ -68,7 +69,9 @@ class LabelFont:
 
     def size(self, text: str) -> tuple[float, float]:
         """(width, height) of ``text``'s box: its advance and the font's line height."""
-        return float(self.font.getlength(text)), self.line_height
+        if text not in self._widths:
+            self._widths[text] = float(self.font.getlength(text))
+        return self._widths[text], self.line_height
 
     def advance(self, char: str) -> float:
         """Advance of one character in thousandths of the em (PDF glyph widths), unhinted:

@@ -191,8 +191,9 @@ def choose_anchors(ids: np.ndarray, actors: Sequence[int],
     drawn, owner = drawn[order], owner[order]
     deep = depth.ravel()[drawn]
     out: dict[int, Point] = {}
-    for actor in actors:
-        lo, hi = np.searchsorted(owner, [actor, actor + 1])
+    wanted = np.asarray(list(actors), dtype=np.int64)
+    bounds = np.searchsorted(owner, np.r_[wanted, wanted + 1]).reshape(2, -1).T
+    for actor, (lo, hi) in zip(wanted.tolist(), bounds.tolist()):
         if lo == hi:
             continue
         mine, mine_depth = drawn[lo:hi], deep[lo:hi]
@@ -366,20 +367,19 @@ def arrange(anchors: Mapping[int, Point], requests: Sequence[LabelRequest],
     # A kept side whose leader crosses the other side's goes back to its natural side.  Two
     # natural sides' leaders lie either side of the middle and cannot cross, and a side
     # changes only to its natural one, so this ends within one pass per label.
+    by_actor = {r.actor: r for r in visible}
     for _ in range(len(visible) + 1):
         placed = _columns(visible, anchors, side_of, slot, low, high, x_low, x_high, spacing)
         by_side = {s: [p for p in placed if p.side == s] for s in SIDES}
-        flipped = False
-        for a in by_side["left"]:
-            for b in by_side["right"]:
-                if segments_cross(*a.leader, *b.leader):
-                    for p in (a, b):
-                        req = next(r for r in visible if r.actor == p.actor)
-                        if side_of[p.actor] != natural(req):
-                            side_of[p.actor] = natural(req)
-                            flipped = True
-        if not flipped:
+        # of a crossing pair, the label whose anchor lies further past the middle goes
+        # back (one at a time: the other may then be free)
+        unnatural = [p for a in by_side["left"] for b in by_side["right"]
+                     if segments_cross(*a.leader, *b.leader)
+                     for p in (a, b) if side_of[p.actor] != natural(by_actor[p.actor])]
+        if not unnatural:
             break
+        worst = max(unnatural, key=lambda p: abs(anchors[p.actor][0] - middle))
+        side_of[worst.actor] = natural(by_actor[worst.actor])
     widths = {s: max((p.box_px[2] - p.box_px[0] for p in placed if p.side == s), default=0.0)
               for s in SIDES}
     key_width = max((size[0] for _, size in key), default=0.0)
@@ -416,32 +416,55 @@ def arrange(anchors: Mapping[int, Point], requests: Sequence[LabelRequest],
     return LabelLayout(labels, (width_px + 2 * offset, height_px), offset, left_out, key_lines)
 
 
+FORCED_CHANGE = 1e9  # a second change costs this: made only where frames force it
+
+
 def steady_sides(frames: Sequence[Mapping[int, Point]], extent: tuple[float, float],
-                 change_cost: float | None = None) -> list[dict[int, str]]:
+                 change_cost: float | None = None,
+                 forced: Sequence[Mapping[int, str]] | None = None) -> list[dict[int, str]]:
     """Each actor's side in each of a sequence's ``frames`` (actor -> anchor), changing
-    at most once over the whole sequence: of the two sides kept throughout and every
-    single change, the one with the least total leader length (anchor to column edge,
-    summed over the frames that show the actor), a change costing ``change_cost`` pixels
-    (default: the width of ``extent``) so that it has to pay for itself."""
+    at most once over the whole sequence where it can: the sides with the least total
+    leader length (anchor to column edge, summed over the frames that show the actor),
+    the first change costing ``change_cost`` pixels (default: the width of ``extent``)
+    so that it has to pay for itself, each further one ``FORCED_CHANGE``.  ``forced``:
+    per frame, sides some actors must take there (a placement found the other side's
+    leader crossing)."""
     x_low, x_high = extent
     cost = (x_high - x_low) if change_cost is None else change_cost
     out: list[dict[int, str]] = [{} for _ in frames]
     for actor in sorted({a for f in frames for a in f}):
         shown = [k for k, f in enumerate(frames) if actor in f]
         x = np.array([frames[k][actor][0] for k in shown])
-        n = len(x)
-        to_left = np.r_[0.0, np.cumsum(x - x_low)]  # leader lengths, summed up to frame i
-        to_right = np.r_[0.0, np.cumsum(x_high - x)]
-        split = np.arange(1, n)  # a change before the i-th shown frame
-        options = [(to_left[n], 0, "left", "left"), (to_right[n], 0, "right", "right")]
-        if n > 1:
-            lr = to_left[split] + to_right[n] - to_right[split] + cost
-            rl = to_right[split] + to_left[n] - to_left[split] + cost
-            i, j = int(np.argmin(lr)), int(np.argmin(rl))
-            options += [(lr[i], split[i], "left", "right"), (rl[j], split[j], "right", "left")]
-        _, at, first, then = min(options, key=lambda o: o[0])
+        length = np.stack([x - x_low, x_high - x], axis=1)  # per frame: left, right
         for i, k in enumerate(shown):
-            out[k][actor] = first if i < at else then
+            must = (forced[k] if forced is not None else {}).get(actor)
+            if must is not None:
+                length[i, SIDES.index(must) ^ 1] = np.inf
+        # Viterbi over (side, changes so far: 0, 1, more)
+        total = np.full((len(shown), 2, 3), np.inf)
+        back = np.zeros((len(shown), 2, 3, 2), dtype=np.int64)
+        total[0, :, 0] = length[0]
+        for i in range(1, len(shown)):
+            for side in range(2):
+                for used in range(3):
+                    stay = total[i - 1, side, used]
+                    if used == 0:
+                        move, step, came = np.inf, 0.0, (0, 0)
+                    else:
+                        came = (side ^ 1, used - 1) if used == 1 else \
+                            min(((side ^ 1, 1), (side ^ 1, 2)), key=lambda c: total[i - 1][c])
+                        step = cost if used == 1 else FORCED_CHANGE
+                        move = total[i - 1][came] + step
+                    if stay <= move:
+                        total[i, side, used] = stay + length[i, side]
+                        back[i, side, used] = (side, used)
+                    else:
+                        total[i, side, used] = move + length[i, side]
+                        back[i, side, used] = came
+        side, used = np.unravel_index(int(np.argmin(total[-1])), (2, 3))
+        for i in range(len(shown) - 1, -1, -1):
+            out[shown[i]][actor] = SIDES[side]
+            side, used = back[i, side, used]
     return out
 
 
