@@ -201,3 +201,17 @@ def test_steady_sides_change_at_most_once_and_only_where_it_pays():
     assert {f[1] for f in sides} == {"right"}
     assert len({f[2] for f in sides}) == 1  # a wobble does not pay for a change
     assert 0 not in sides[5] and all(0 in f for k, f in enumerate(sides) if k != 5)
+
+
+def test_steady_sides_keep_a_forced_side_with_as_few_changes_as_it_allows():
+    from pystipple.render.labels.placement import steady_sides
+
+    frames = [{1: (170.0, 40.0)} for _ in range(24)]
+    forced = [{} for _ in frames]
+    forced[10] = {1: "left"}
+    sides = [f[1] for f in steady_sides(frames, (0.0, 200.0), forced=forced)]
+    assert sides[10] == "left" and sum(a != b for a, b in zip(sides, sides[1:])) == 1
+    forced[2], forced[20] = {1: "right"}, {1: "right"}  # right, left, right: two changes
+    sides = [f[1] for f in steady_sides(frames, (0.0, 200.0), forced=forced)]
+    assert (sides[2], sides[10], sides[20]) == ("right", "left", "right")
+    assert sum(a != b for a, b in zip(sides, sides[1:])) == 2
