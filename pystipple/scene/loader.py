@@ -27,7 +27,8 @@ from ..render.property import Property
 from ..render.styles import DOT_SHAPES, STYLES
 from ..suggestions import did_you_mean, listed
 from ..render.tone import Tone
-from ..volumes.data_sets import LabelInfo, VolumeSource, resolve_source
+from ..volumes.data_sets import VolumeSource, resolve_source
+from ..volumes.labels import LabelInfo
 from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, MESH_FRAMES, ROLES, VIEWS,
                     CameraSettings, LightSettings, Scene, StructureSpec, Vec3)
 
@@ -35,7 +36,7 @@ TOP_KEYS = ("title", "background", "labels", "camera", "light", "volumes", "stru
 CAMERA_KEYS = ("view", "direction", "view_up", "azimuth", "elevation", "zoom", "view_angle",
                "orthographic", "pan", "fit")
 LIGHT_KEYS = ("direction",)
-VOLUME_KEYS = ("source", "spacing", "labels")
+VOLUME_KEYS = ("source", "spacing", "labels", "series")
 STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "largest_component",
                   "role", "style", "color", "opacity", "dot_opacity", "visible", "filters",
                   "material", "lines", "tone", "dots", "texture_screen_size", "blend",
@@ -170,7 +171,41 @@ def _range_text(low: float | None, high: float | None, low_open: bool, value: fl
 # -- loading --------------------------------------------------------------------------
 def load_scene(path: str | os.PathLike[str]) -> Scene:
     """Read and validate a scene file; no surface is built, and no data are read beyond the
-    headers that name a file's labels."""
+    headers that name a file's labels.
+
+    Parameters
+    ----------
+    path : str or path
+        A scene file (``.toml``, see ``scenes/README.md``); relative paths in it are read
+        from its folder.
+
+    Returns
+    -------
+    Scene
+        Its structures, volumes, camera and light; ``scene.build.build_scene`` builds the
+        surfaces, ``build_renderer`` or ``pystipple.render`` draw it.
+
+    Raises
+    ------
+    pystipple.errors.InputError
+        A missing file, bad TOML, or a bad field (one line naming the file and the field).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import trimesh
+    >>> import pystipple as ps
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> _ = trimesh.creation.icosphere(subdivisions=2).export(folder / "ball.stl")
+    >>> _ = (folder / "ball.toml").write_text(
+    ...     '[[structure]]\\nname = "ball"\\nmesh = "ball.stl"\\nstyle = "shade"\\n')
+    >>> scene = ps.load_scene(folder / "ball.toml")
+    >>> [(s.name, s.property.style) for s in scene.structures]
+    [('ball', 'shade')]
+    >>> ps.render(scene.path, size=24).shape  # drawn: (height, width, RGB)
+    (24, 24, 3)
+    """
     scene_path = Path(path)
     if not scene_path.exists():
         raise InputError("no such scene file", scene_path)
@@ -273,6 +308,7 @@ def _volume(name: str, table: Any, scene_path: Path) -> VolumeSource:
     if spacing is not None and not all(s != 0 for s in spacing):
         raise InputError("spacing values must be non-zero", where, "spacing")
     source.spacing = spacing
+    source.series = v.text("series")
     if v.has("labels"):
         source.labels = _label_table(table["labels"], where, scene_path)
     source.check(where)

@@ -48,7 +48,8 @@ class TileTarget:
         self.window.context.make_current()
         self.framebuffer.bind()
         with gl_call_errors():
-            records = draw_frame(frame, self.window.resources, overlap_lines)
+            records = draw_frame(frame, self.window.resources, overlap_lines,
+                                 self.window.line_worker)
         check_gl_errors("tile")
         return records
 
@@ -95,9 +96,9 @@ def tiled_bands(window: OffscreenWindow, renderer: Renderer, width: int, height:
         states = renderer.advance_levels(height, width)  # once, for the whole image
     bar = None
     if progress:
-        from tqdm import tqdm
+        from ...files.progress import progress_bar
 
-        bar = tqdm(total=sum(len(r) for r in rows), desc="tiles", unit="tile", leave=False)
+        bar = progress_bar(total=sum(len(r) for r in rows), desc="tiles", unit="tile")
     try:
         for row in rows:
             band = np.empty((row[0].height, width, 3), dtype=np.uint8)

@@ -52,10 +52,31 @@ class LabelRequest:
 class Label:
     """A placed label, in pixels of the (possibly widened) canvas, y down.
 
-    ``anchor_px``: the point on its structure (a pixel centre); ``box_px``: the
-    text's box (left, top, right, bottom); ``leader``: the line from the box to
-    the anchor, as (start, end) points; ``side``: ``left`` or ``right``;
-    ``opacity``: below 1 while the label fades in or out (animations).
+    Parameters
+    ----------
+    text : str
+        What the label says.
+    anchor_px : tuple of 2 float
+        The point on its structure (a pixel centre), x and y in pixels.
+    box_px : tuple of 4 float
+        The text's box: left, top, right, bottom, in pixels.
+    leader : tuple of 2 points
+        The line from the box to the anchor, as (start, end), in pixels.
+    side : str
+        ``"left"`` or ``"right"``: the margin the label sits in.
+    actor : int
+        The index of the labelled actor in its renderer (-1 where unknown).
+    name : str
+        The structure's name, for reports.
+    opacity : float
+        In [0, 1]; below 1 while the label fades in or out (animations).
+
+    Examples
+    --------
+    >>> from pystipple.render.labels.placement import Label
+    >>> label = Label("liver", (200.5, 180.5), (10, 170, 60, 190), ((60, 180), (200.5, 180.5)))
+    >>> label.as_dict()["box"]
+    [10, 170, 60, 190]
     """
 
     text: str
