@@ -482,10 +482,10 @@ def steady_sides(frames: Sequence[Mapping[int, Point]], extent: tuple[float, flo
                     else:
                         total[i, side, used] = move + length[i, side]
                         back[i, side, used] = came
-        side, used = np.unravel_index(int(np.argmin(total[-1])), (2, 3))
+        at, now = divmod(int(np.argmin(total[-1])), 3)  # (side, changes) of the best end
         for i in range(len(shown) - 1, -1, -1):
-            out[shown[i]][actor] = SIDES[side]
-            side, used = back[i, side, used]
+            out[shown[i]][actor] = SIDES[at]
+            at, now = (int(v) for v in back[i, at, now])
     return out
 
 
