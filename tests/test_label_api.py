@@ -70,3 +70,26 @@ def test_the_examples_run():
 
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
     assert result.attempted >= 2 and result.failed == 0
+
+
+def test_label_data_positions_project_back_onto_the_anchors():
+    from pystipple.render.projection import to_pixels
+
+    renderer = three_balls(offset=(300.0, -200.0, 50.0))
+    data = pystipple.label_data(renderer, size=(200, 150), widen=False)
+    cam = renderer.camera
+    clip = cam.projection_matrix(200 / 150) @ cam.view_matrix()
+    for p in data["placed"]:
+        xy = to_pixels(clip, np.array([p["position"]]), 200, 150)[0, :2]
+        assert np.allclose(xy, p["anchor"], atol=1.0)
+
+
+def test_the_one_call_draws_labels_into_the_picture_it_returns(tmp_path):
+    import trimesh as tm
+
+    ball = tm.creation.icosphere(2, 1.0)
+    plain = pystipple.render(ball, size=(64, 48))
+    labelled = pystipple.render(ball, size=(64, 48), labels=True)
+    assert plain.shape == (48, 64, 3) and labelled.shape[0] == 48 and labelled.shape[1] > 64
+    written = pystipple.render(ball, size=(64, 48), labels=True, output=tmp_path / "b.png")
+    assert np.array_equal(written, labelled)

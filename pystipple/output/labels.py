@@ -267,8 +267,9 @@ def label_data(renderer: Renderer, camera: Camera | None = None,
     dict
         ``canvas`` [w, h], ``widened_by`` (pixels, both sides together), ``placed``
         (per label: ``name``, ``text``, ``side``, ``anchor`` [x, y], ``box`` [left, top,
-        right, bottom], ``leader`` [[x, y], [x, y]], ``opacity``; pixels of the
-        canvas, y down), ``left_out`` (name -> reason), ``key``, ``font`` and
+        right, bottom], ``leader`` [[x, y], [x, y]], ``opacity``, in pixels of the
+        canvas, y down; and ``position``, the anchor's world point [x, y, z], for a page
+        that turns the view and projects it itself), ``left_out`` (name -> reason), ``key``, ``font`` and
         ``font_px``.
 
     Examples
@@ -286,8 +287,15 @@ def label_data(renderer: Renderer, camera: Camera | None = None,
     """
     font = LabelFont(font_px)
     camera = copy.deepcopy(camera) if camera is not None else None
-    layout = plan_labels(renderer, size, font, style=style, camera=camera, widen=widen)
-    return PictureLabels(layout, font).as_dict()
+    ids = draw_id_pass(renderer, size, camera)
+    layout = plan_labels(renderer, size, font, style=style, widen=widen, ids=ids)
+    data = PictureLabels(layout, font).as_dict()
+    placed: list[dict[str, object]] = data["placed"]  # type: ignore[assignment]
+    for entry, label in zip(placed, layout.labels):
+        world = ids.world_at(label.actor, (label.anchor_px[0] - layout.offset,
+                                           label.anchor_px[1]))
+        entry["position"] = [float(v) for v in world]
+    return data
 
 
 # -- labels in the outputs ----------------------------------------------------------------

@@ -120,11 +120,18 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
 def render_image(renderer: Renderer, layout: PrintLayout, tile: int = DEFAULT_TILE,
                  platform: str | None = None) -> np.ndarray:
     """The (H, W, 3) uint8 picture of ``renderer`` at ``layout``, drawn in tiles as
-    ``render_to_file`` draws a raster file, kept in memory (labels are drawn for files)."""
+    ``render_to_file`` draws a raster file, kept in memory, with its labels where
+    ``renderer.labels`` is on."""
     if layout.dot_px is not None:
         apply_dot_size(renderer, layout.dot_px)
+    labels = picture_labels(renderer, layout.width, layout.height,
+                            physical_mm=layout.physical_mm, platform=platform)
     with OffscreenWindow(1, 1, platform=platform) as window:
-        return render_tiled(window, renderer, layout.width, layout.height, tile)
+        image = render_tiled(window, renderer, layout.width, layout.height, tile)
+    if labels:
+        image = draw_labels(widen_image(image, labels.offset, renderer.background),
+                            labels.layout.labels, labels.font, labels.layout.key)
+    return image
 
 
 def _keeping(bands: Iterable[np.ndarray], kept: list[np.ndarray]) -> Iterator[np.ndarray]:
