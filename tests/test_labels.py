@@ -215,3 +215,14 @@ def test_steady_sides_keep_a_forced_side_with_as_few_changes_as_it_allows():
     sides = [f[1] for f in steady_sides(frames, (0.0, 200.0), forced=forced)]
     assert (sides[2], sides[10], sides[20]) == ("right", "left", "right")
     assert sum(a != b for a, b in zip(sides, sides[1:])) == 2
+
+
+def test_without_widening_the_key_moves_to_the_left_margin_or_is_left_out():
+    ids = np.full((100, 300), -1)
+    ids[20:80, 150:290] = 0  # room on the left only
+    key = [("1  first structure", (80, 12))]
+    layout = place_labels(ids, requests(1, width=8), widen=False, key=key)
+    assert layout.key and layout.key[0].box_px[2] <= 150 and layout.canvas == (300, 100)
+    ids[20:80, 40:290] = 0  # no room anywhere
+    layout = place_labels(ids, requests(1, width=8), widen=False, key=key)
+    assert not layout.key and layout.left_out["(key)"] == "no room"

@@ -434,6 +434,12 @@ def arrange(anchors: Mapping[int, Point], requests: Sequence[LabelRequest],
     key_lines = _key_lines(key, x_high + offset + (widths["right"] + 2 * spacing.gap
                                                     if widths["right"] else spacing.gap),
                            low, high, slot)
+    if key_lines and max(k.box_px[2] for k in key_lines) > width_px + 2 * offset:
+        # not widened: the key goes into the left margin, past the left column, or out
+        left_edge = x_low - spacing.gap - (widths["left"] + spacing.gap if widths["left"] else 0)
+        key_lines = _key_lines(key, spacing.pad, low, high, slot)
+        if max(k.box_px[2] for k in key_lines) > left_edge:
+            key_lines, left_out = (), {**left_out, "(key)": "no room"}
     return LabelLayout(labels, (width_px + 2 * offset, height_px), offset, left_out, key_lines)
 
 
