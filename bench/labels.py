@@ -57,6 +57,9 @@ def build_parser(p=None):
     p.add_argument("--views", type=int, default=36, help="views in the turn (36)")
     p.add_argument("--cases", nargs="+", choices=CASES, default=list(CASES))
     p.add_argument("--note", default="", help="recorded in the JSON (say the machine was shared)")
+    p.add_argument("--docs", action="store_true",
+                   help="also write docs/guide/labels_neck.png (448 px) and "
+                        "labels_phantom.png (the phantom's 4th view, 512 px)")
     return p
 
 
@@ -259,6 +262,21 @@ def text_found(renderer, size, work, name):
     return out
 
 
+def figure(renderer, name, cameras):
+    """The guide's labelled pictures (docs/guide/labels.md)."""
+    from pystipple.output.print_size import print_layout
+    from pystipple.output.write import render_to_file
+
+    kept = renderer.camera
+    side = 448 if name == "neck" else 512
+    renderer.camera = cameras[0] if name == "neck" else cameras[3]
+    try:
+        render_to_file(renderer, ROOT / "docs" / "guide" / f"labels_{name}.png",
+                       print_layout((side, side)))
+    finally:
+        renderer.camera = kept
+
+
 def _plain(value):
     """NumPy numbers as Python's, for json."""
     return value.item() if hasattr(value, "item") else str(value)
@@ -335,6 +353,8 @@ def run(args):
                     "build_s": round(built, 2)}
             case.update(measure_turn(renderer, args.size, args.views))
             case["text"] = text_found(renderer, args.size, work, name)
+            if args.docs and name in ("neck", "phantom"):
+                figure(renderer, name, cameras)
             result["cases"][name] = case
             print(f"{name}: {case['overlaps']} overlaps, {case['crossings']} crossings, "
                   f"anchors {case['anchors_on_own_visible_pixel']}/{case['anchors']}, "
