@@ -19,7 +19,8 @@ import numpy as np
 from ..errors import InputError
 from ..render.labels.font import LabelFont
 from ..render.labels.placement import (KeyLine, Label, LabelLayout, LabelRequest, Point,
-                                       Spacing, arrange, choose_anchors, silhouette_columns)
+                                       Spacing, arrange, choose_anchors, shifted,
+                                       silhouette_columns)
 
 if TYPE_CHECKING:
     from ..render.gl.window import OffscreenWindow
@@ -486,7 +487,7 @@ class LabelTrack:
         out = []
         for k, frame in enumerate(frames):
             dx = offset - frame.offset
-            labels = tuple(replace(_moved(a, dx), opacity=opacity(k, a.actor))
+            labels = tuple(replace(shifted(a, dx), opacity=opacity(k, a.actor))
                            for a in frame.labels)
             out.append(LabelLayout(labels, (self.size[0] + 2 * offset, self.size[1]), offset,
                                    frame.left_out, ()))
@@ -499,14 +500,6 @@ class LabelTrack:
                                          k.box_px[3])) for k in frames[keyed].key)
             out = [replace(f, key=key) for f in out]
         return out
-
-
-def _moved(label: Label, dx: float) -> Label:
-    (sx, sy), (ax, ay) = label.leader
-    left, top, right, bottom = label.box_px
-    return replace(label, anchor_px=(label.anchor_px[0] + dx, label.anchor_px[1]),
-                   box_px=(left + dx, top, right + dx, bottom),
-                   leader=((sx + dx, sy), (ax + dx, ay)))
 
 
 def sequence_columns(renderer: Renderer, cameras: Sequence[Camera],

@@ -18,7 +18,7 @@ which no column has room are left out, with the reason.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -430,7 +430,7 @@ def arrange(anchors: Mapping[int, Point], requests: Sequence[LabelRequest],
             if not fits(p):
                 left_out[p.name] = "no room"
         placed = [p for p in placed if p.name not in left_out]
-    labels = tuple(_shifted(p, offset) for p in placed)
+    labels = tuple(shifted(p, offset) for p in placed)
     key_lines = _key_lines(key, x_high + offset + (widths["right"] + 2 * spacing.gap
                                                     if widths["right"] else spacing.gap),
                            low, high, slot)
@@ -533,14 +533,15 @@ def _columns(visible: Sequence[LabelRequest], anchors: Mapping[int, Point],
     return out
 
 
-def _shifted(label: Label, dx: float) -> Label:
+def shifted(label: Label, dx: float) -> Label:
+    """``label`` moved ``dx`` pixels right (on a canvas widened by ``dx`` each side)."""
     if not dx:
         return label
     (sx, sy), (ax, ay) = label.leader
     left, top, right, bottom = label.box_px
-    return Label(label.text, (label.anchor_px[0] + dx, label.anchor_px[1]),
-                 (left + dx, top, right + dx, bottom), ((sx + dx, sy), (ax + dx, ay)),
-                 label.side, label.actor, label.name, label.opacity)
+    return replace(label, anchor_px=(label.anchor_px[0] + dx, label.anchor_px[1]),
+                   box_px=(left + dx, top, right + dx, bottom),
+                   leader=((sx + dx, sy), (ax + dx, ay)))
 
 
 def _key_lines(key: Sequence[tuple[str, tuple[float, float]]], x: float, low: float,
