@@ -31,6 +31,7 @@ import argparse
 import io
 import itertools
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -120,7 +121,7 @@ def measure_turn(renderer, size, views):
     font = label_font(None, None)
     track = LabelTrack(renderer, (size, size), font, "names",
                        sequence_columns(renderer, cameras, (size, size)))
-    place_ms, still_ms, passes = [], [], []
+    place_ms, still_ms, place_cpu, still_cpu, passes = [], [], [], [], []
     kept = renderer.camera
     try:
         with OffscreenWindow(size, size) as window:
@@ -128,12 +129,14 @@ def measure_turn(renderer, size, views):
                 renderer.camera = camera
                 ids = read_id_pass(window, renderer)
                 passes.append(ids)
-                start = time.perf_counter()
+                start, cpu = time.perf_counter(), time.thread_time()
                 track.add(ids, camera)
                 place_ms.append(1000.0 * (time.perf_counter() - start))
-                start = time.perf_counter()
+                place_cpu.append(1000.0 * (time.thread_time() - cpu))
+                start, cpu = time.perf_counter(), time.thread_time()
                 plan_labels(renderer, (size, size), font, ids=ids)
                 still_ms.append(1000.0 * (time.perf_counter() - start))
+                still_cpu.append(1000.0 * (time.thread_time() - cpu))
             # a separate id pass per frame, for the anchor check
             checks = []
             for camera in cameras:
@@ -141,10 +144,12 @@ def measure_turn(renderer, size, views):
                 checks.append(read_id_pass(window, renderer))
     finally:
         renderer.camera = kept
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.thread_time()
     layouts = track.layouts()
     per_frame_arrange = 1000.0 * (time.perf_counter() - start) / len(cameras)
+    per_frame_cpu = 1000.0 * (time.thread_time() - cpu) / len(cameras)
     place_ms = [v + per_frame_arrange for v in place_ms]  # anchors, then their share
+    place_cpu = [v + per_frame_cpu for v in place_cpu]
     overlaps = crossing_counts = 0
     edge = on_own = anchors = 0
     per_frame = []
@@ -214,6 +219,14 @@ def measure_turn(renderer, size, views):
                          "per_view": [round(v, 2) for v in place_ms],
                          "what": "a frame of the turn: its anchors (add) and its share of "
                                  "placing the sequence (layouts)"},
+        "placement_cpu_ms": {"median": float(np.median(place_cpu)),
+                             "p95": float(np.percentile(place_cpu, 95)),
+                             "max": float(max(place_cpu)),
+                             "per_view": [round(v, 2) for v in place_cpu],
+                             "what": "the same, this thread's CPU time (a loaded machine's "
+                                     "wall time counts other people's work)"},
+        "still_placement_cpu_ms": {"median": float(np.median(still_cpu)),
+                                   "p95": float(np.percentile(still_cpu, 95))},
         "still_placement_ms": {"median": float(np.median(still_ms)),
                                "p95": float(np.percentile(still_ms, 95)),
                                "max": float(max(still_ms)),
@@ -291,12 +304,15 @@ def plot(path, result):
     cases = list(result["cases"])
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     ax = axes[0]
-    for name in cases:
-        ax.plot(result["cases"][name]["placement_ms"]["per_view"], marker=".", label=name)
+    for k, name in enumerate(cases):
+        case = result["cases"][name]
+        ax.plot(case["placement_cpu_ms"]["per_view"], marker=".", color=f"C{k}",
+                label=f"{name} ({len(case['labelled'])} labels), CPU")
+        ax.plot(case["placement_ms"]["per_view"], ls=":", color=f"C{k}", lw=0.8)
     ax.axhline(30, color="k", ls="--", lw=0.8, label="goal 30 ms")
-    ax.set_xlabel("view (10 degrees apart)")
-    ax.set_ylabel("placement ms")
-    ax.set_title("placement per frame, 20 labels")
+    ax.set_xlabel(f"view ({360 // result['views']} degrees apart)")
+    ax.set_ylabel("placement ms (dotted: wall clock)")
+    ax.set_title("placement per frame")
     ax.legend(fontsize=8)
     ax = axes[1]
     for name in cases:
@@ -337,7 +353,7 @@ def run(args):
     args.out.mkdir(parents=True, exist_ok=True)
     result = {"command": "python -m bench.labels " + " ".join(sys.argv[1:]),
               "note": args.note, "size": args.size, "views": args.views,
-              "machine": machine(), "cases": {}}
+              "machine": machine(), "load_before": os.getloadavg(), "cases": {}}
     with tempfile.TemporaryDirectory(prefix="pystipple-labels-") as folder:
         work = Path(folder)
         for name in args.cases:
@@ -360,7 +376,9 @@ def run(args):
                   f"anchors {case['anchors_on_own_visible_pixel']}/{case['anchors']}, "
                   f"median step ratio {case['motion']['median_step_ratio']}, "
                   f"max side changes {case['max_side_changes']}, "
-                  f"placement {case['placement_ms']['median']:.1f} ms", file=sys.stderr)
+                  f"placement {case['placement_ms']['median']:.1f} ms "
+                  f"({case['placement_cpu_ms']['median']:.1f} ms CPU)", file=sys.stderr)
+    result["load_after"] = os.getloadavg()
     (args.out / "labels.json").write_text(json.dumps(result, indent=1, default=_plain))
     plot(args.out / "labels.png", result)
     return result

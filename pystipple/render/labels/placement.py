@@ -199,6 +199,8 @@ def choose_anchors(ids: np.ndarray, actors: Sequence[int],
     picture's own pixels, so it shows its structure.
     """
     ids = np.asarray(ids)
+    if not len(actors):
+        return {}
     h, w = ids.shape
     step = max(1, -(-max(h, w) // ANCHOR_SIDE))
     first = step // 2
