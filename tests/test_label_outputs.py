@@ -317,3 +317,24 @@ def test_a_batch_case_with_labels_matches_render(two_balls, tmp_path, capsys):
     render([path, "-o", tmp_path / "r.png", "--size", "120", "90", "--label-style", "numbers"],
            capsys)
     assert np.array_equal(batch, np.asarray(Image.open(tmp_path / "r.png")))
+
+
+def test_live_labels_fade_out_where_they_were_when_they_leave(two_balls):
+    from pystipple.analysis.animation import camera_path
+    from pystipple.output.labels import LabelTrack, draw_id_pass
+    from pystipple.render.labels.font import LabelFont
+    from pystipple.scene.pipeline import build_renderer
+
+    renderer = build_renderer(scene(two_balls))
+    track = LabelTrack(renderer, (160, 120), LabelFont(10))
+    small, shown = [], []
+    for camera in camera_path(renderer.camera, 24, 345.0):
+        ids = draw_id_pass(renderer, (160, 120), camera)
+        layout = track.live(ids, camera)
+        small.append({a.actor: a for a in layout.labels}.get(1))
+        shown.append("second" not in layout.left_out)  # placed (not hidden, not crowded out)
+    k = next(i for i in range(1, len(small)) if small[i - 1] is not None
+             and small[i - 1].opacity == 1.0 and not shown[i])
+    fading = [s.opacity if s is not None else 0.0 for s in small[k:k + 4]]
+    assert 0 < fading[0] < 1 and fading == sorted(fading, reverse=True) and fading[-1] == 0
+    assert small[k].box_px == small[k - 1].box_px  # where it was

@@ -401,6 +401,8 @@ class LabelTrack:
         self._world: dict[int, np.ndarray] = {}  # actor -> its anchor's world point
         self._sides: dict[int, str] = {}
         self._shown_for: dict[int, int] = {}  # actor -> frames shown in a row (live)
+        self._last: list[Label] = []  # the labels of the last live frame
+        self._fading: list[Label] = []  # labels whose structures went out of view (live)
 
     def _track(self, ids: IdPass, camera: Camera) -> dict[int, Point]:
         """This frame's anchors (picture pixels), following last frame's surface points."""
@@ -430,16 +432,29 @@ class LabelTrack:
         self.anchors.append(self._track(ids, camera))
 
     def live(self, ids: IdPass, camera: Camera) -> LabelLayout:
-        """Place one frame of an open-ended sequence, fading new labels in."""
+        """Place one frame of an open-ended sequence: new labels fade in; a label whose
+        structure went out of view fades out where it was, while it is in nobody's way."""
+        from ..render.labels.placement import boxes_overlap, segments_cross
+
         anchors = self._track(ids, camera)
         extent = self.columns if self.columns is not None else ids.columns()
         layout = arrange(anchors, self.requests, self.size, extent, self.spacing,
                          widen=False, sides=self._sides, key=self.key)
         self._sides = {a.actor: a.side for a in layout.labels}
         self._shown_for = {a.actor: self._shown_for.get(a.actor, 0) + 1 for a in layout.labels}
-        return replace(layout, labels=tuple(
-            replace(a, opacity=min(1.0, self._shown_for[a.actor] / (self.fade + 1)))
-            for a in layout.labels))
+        labels = [replace(a, opacity=min(1.0, self._shown_for[a.actor] / (self.fade + 1)))
+                  for a in layout.labels]
+        gone = [a for a in self._last if a.actor not in self._shown_for]
+        fading: list[Label] = []
+        for ghost in self._fading + gone:
+            opacity = ghost.opacity - 1.0 / (self.fade + 1)
+            if ghost.actor in self._shown_for or opacity <= 1e-6:
+                continue
+            if not any(boxes_overlap(ghost.box_px, a.box_px)
+                       or segments_cross(*ghost.leader, *a.leader) for a in labels + fading):
+                fading.append(replace(ghost, opacity=opacity))
+        self._last, self._fading = labels, fading
+        return replace(layout, labels=tuple(labels + fading))
 
     def layouts(self) -> list[LabelLayout]:
         """Every added frame's labels on the common canvas, faded in and out."""
