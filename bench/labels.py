@@ -338,8 +338,10 @@ def plot(path, result):
     ax.set_title("overlaps {} / crossings {} in all views".format(
         sum(result["cases"][n]["overlaps"] for n in cases),
         sum(result["cases"][n]["crossings"] for n in cases)))
-    ax.legend(loc="lower left", fontsize=8)
-    ax2.legend(loc="lower right", fontsize=8)
+    ax.set_ylim(0, 135)
+    ax2.set_ylim(0, max(2.7, 1.35 * max(ratios, default=0)))
+    ax.legend(loc="upper left", fontsize=8)
+    ax2.legend(loc="upper right", fontsize=8)
     fig.suptitle(f"labels over a {result['views']}-view turn at {result['size']} px; "
                  f"{result['machine']['cpu']}, shared machine")
     fig.tight_layout()
