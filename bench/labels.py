@@ -13,7 +13,8 @@ as ``animate`` places them (``output.labels.LabelTrack``).  Per frame:
   over the drawn silhouette's columns;
 - crossings: pairs of leaders that cross;
 - anchors: the share whose pixel in an id pass drawn apart from the placement, at the
-  picture's size, shows the label's own structure;
+  picture's size, shows the label's own structure (in front, or through a see-through
+  structure: a second pass without those; how many are in front is counted too);
 - motion: per label and pair of frames, the anchor's movement in pixels against the
   surface's own movement there (the previous anchor's surface point, projected into
   this frame), and side changes between frames that both show the label;
@@ -151,7 +152,7 @@ def measure_turn(renderer, size, views):
     place_ms = [v + per_frame_arrange for v in place_ms]  # anchors, then their share
     place_cpu = [v + per_frame_cpu for v in place_cpu]
     overlaps = crossing_counts = 0
-    edge = on_own = anchors = 0
+    edge = on_own = anchors = in_front = 0
     per_frame = []
     for layout, check in zip(layouts, checks):
         labels = layout.labels
@@ -165,6 +166,9 @@ def measure_turn(renderer, size, views):
             e += sum(a.box_px[0] < hi and a.box_px[2] > lo for a in labels)  # over the picture
         own = sum(check.shows(a.actor, (a.anchor_px[0] - layout.offset, a.anchor_px[1]))
                   for a in labels)
+        front = sum(check.shows(a.actor, (a.anchor_px[0] - layout.offset, a.anchor_px[1]),
+                                front=True) for a in labels)
+        in_front += front
         overlaps, crossing_counts, edge = overlaps + o, crossing_counts + c, edge + e
         on_own, anchors = on_own + own, anchors + len(labels)
         per_frame.append({"labels": len(labels), "overlaps": o, "crossings": c,
@@ -206,6 +210,9 @@ def measure_turn(renderer, size, views):
         "overlaps": overlaps, "crossings": crossing_counts, "over_edge_or_picture": edge,
         "anchors_on_own_visible_pixel": on_own, "anchors": anchors,
         "anchors_on_own_share": on_own / anchors if anchors else None,
+        "anchors_in_front": in_front,
+        "anchors_in_front_note": "anchors whose pixel shows their structure in front of all "
+                                 "else; the others show it through a see-through structure",
         "motion": {"pairs": len(steps),
                    "median_anchor_step_px": float(np.median(steps)) if steps else None,
                    "median_surface_step_px": float(np.median(surface)) if surface else None,

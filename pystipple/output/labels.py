@@ -35,9 +35,9 @@ ID_PASS_SIDE = 1024  # the id pass of a bigger picture is drawn smaller and scal
 @dataclass(frozen=True)
 class IdPass:
     """What placement needs of one frame, top row first, at ``scale`` of the picture:
-    ``ids``, the actor index each pixel shows (-1: none), and ``world``, the world
-    position there (NaN where none).  Where actors are see-through (opacity below 1),
-    ``behind`` and ``behind_world`` are the same with those actors hidden: what shows
+    ``ids``, the actor index each pixel shows in front (-1: none), and ``world``, the
+    world position there (NaN where none).  Where actors are see-through (opacity below
+    1), ``behind`` and ``behind_world`` are the same with those actors hidden: what shows
     through them, where the other actors are visible too."""
 
     ids: np.ndarray
@@ -46,12 +46,6 @@ class IdPass:
     see_through: frozenset[int] = frozenset()
     behind: np.ndarray | None = None
     behind_world: np.ndarray | None = None
-
-    def layer(self, actor: int) -> tuple[np.ndarray, np.ndarray]:
-        """(ids, world) in which ``actor`` is visible where it shows."""
-        if actor in self.see_through or self.behind is None or self.behind_world is None:
-            return self.ids, self.world
-        return self.behind, self.behind_world
 
     def columns(self) -> tuple[float, float] | None:
         """The x range of every drawn pixel, in picture pixels (None: nothing drawn)."""
@@ -62,33 +56,50 @@ class IdPass:
 
     def anchors(self, actors: Sequence[int], hints: Mapping[int, Point] | None = None,
                 keep: float = Spacing.keep) -> dict[int, Point]:
-        """``choose_anchors`` in picture pixels (``hints`` too), each actor searched in
-        its ``layer``."""
+        """``choose_anchors`` in picture pixels (``hints`` too).  An actor is anchored where
+        it is in front if it is anywhere, else where it shows through see-through ones;
+        a see-through actor where nothing shows through it, if it can be."""
         hints = {k: (x * self.scale, y * self.scale) for k, (x, y) in (hints or {}).items()}
+        opaque = [a for a in actors if a not in self.see_through]
         through = [a for a in actors if a in self.see_through]
-        found = choose_anchors(self.behind if self.behind is not None else self.ids,
-                               [a for a in actors if a not in self.see_through], hints, keep)
-        if through and self.behind is not None:
-            # a see-through structure is named where nothing shows through it, if it can be
+        if self.behind is None:
+            found = choose_anchors(self.ids, actors, hints, keep)
+        else:
+            found = choose_anchors(self.ids, opaque, hints, keep)
+            found.update(choose_anchors(self.behind, [a for a in opaque if a not in found],
+                                        hints, keep))
             alone = np.where(self.behind >= 0, -2, self.ids)
             found.update(choose_anchors(alone, through, hints, keep))
             found.update(choose_anchors(self.ids, [a for a in through if a not in found],
                                         hints, keep))
         return {k: (x / self.scale, y / self.scale) for k, (x, y) in found.items()}
 
+    def _layers(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        return [(self.ids, self.world)] + ([(self.behind, self.behind_world)]
+                                           if self.behind is not None
+                                           and self.behind_world is not None else [])
+
+    def _pixel(self, point: Point) -> tuple[int, int]:
+        return int(np.floor(point[1] * self.scale)), int(np.floor(point[0] * self.scale))
+
     def world_at(self, actor: int, point: Point) -> np.ndarray:
         """The world position ``actor`` shows at ``point`` (picture pixels)."""
-        world = self.layer(actor)[1]
-        row = min(int(point[1] * self.scale), world.shape[0] - 1)
-        col = min(int(point[0] * self.scale), world.shape[1] - 1)
-        return world[row, col]
+        row, col = self._pixel(point)
+        row, col = min(max(row, 0), self.ids.shape[0] - 1), min(max(col, 0),
+                                                               self.ids.shape[1] - 1)
+        for ids, world in self._layers():
+            if ids[row, col] == actor:
+                return world[row, col]
+        return np.full(3, np.nan)
 
-    def shows(self, actor: int, point: Point) -> bool:
-        """Whether ``actor`` is visible at ``point`` (picture pixels)."""
-        ids = self.layer(actor)[0]
-        row, col = int(np.floor(point[1] * self.scale)), int(np.floor(point[0] * self.scale))
-        return bool(0 <= row < ids.shape[0] and 0 <= col < ids.shape[1]
-                    and ids[row, col] == actor)
+    def shows(self, actor: int, point: Point, front: bool = False) -> bool:
+        """Whether ``actor`` is visible at ``point`` (picture pixels): in front, or (unless
+        ``front``) through see-through actors."""
+        row, col = self._pixel(point)
+        if not (0 <= row < self.ids.shape[0] and 0 <= col < self.ids.shape[1]):
+            return False
+        layers = self._layers()[:1] if front else self._layers()
+        return any(ids[row, col] == actor for ids, _ in layers)
 
 
 def captions(renderer: Renderer) -> list[tuple[int, str, str]]:
