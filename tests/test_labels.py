@@ -226,3 +226,19 @@ def test_without_widening_the_key_moves_to_the_left_margin_or_is_left_out():
     ids[20:80, 40:290] = 0  # no room anywhere
     layout = place_labels(ids, requests(1, width=8), widen=False, key=key)
     assert not layout.key and layout.left_out["(key)"] == "no room"
+
+
+def test_nothing_drawn_leaves_every_label_out_and_the_canvas_as_it_is():
+    layout = place_labels(np.full((40, 60), -1), requests(3))
+    assert layout.labels == () and layout.canvas == (60, 40) and layout.offset == 0
+    assert layout.left_out == {f"s{k}": "not visible" for k in range(3)}
+
+
+def test_identical_anchors_and_ties_still_stack_without_crossings():
+    ids = np.full((120, 200), -1)
+    ids[40:80, 80:120] = 0
+    ids[58:62, 98:102] = 1  # the same centre as 0's deepest pixel, nearly
+    ids[59:61, 99:101] = 2
+    layout = place_labels(ids, requests(3, width=20))
+    check(layout, ids)
+    assert len(layout.labels) == 3
