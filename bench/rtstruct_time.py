@@ -58,6 +58,22 @@ def body_outline(labels):
     return np.repeat(inside[:, :, None], labels.shape[2], axis=2)
 
 
+class _Masks:
+    """name -> mask, made one at a time as rt-utils takes them (all at once would hold
+    every ROI's full-size mask: 15 GB at the default size)."""
+
+    def __init__(self, labels, names, body):
+        self.labels, self.names, self.body = labels, names, body
+
+    def __len__(self):
+        return len(self.names) + 1
+
+    def items(self):
+        for value, name in self.names.items():
+            yield name, self.labels == value
+        yield "body", self.body
+
+
 def write_study(folder, spacing, slices, side):
     labels, origin, names = study(spacing, slices, side)
     body = body_outline(labels)
@@ -67,8 +83,7 @@ def write_study(folder, spacing, slices, side):
     t0 = time.perf_counter()
     write_ct(ct, hu, origin, spacing=(spacing, spacing), slice_step=spacing)
     t1 = time.perf_counter()
-    masks = {name: labels == value for value, name in names.items()}
-    masks["body"] = body
+    masks = _Masks(labels, names, body)
     colors = {name: [round(255 * c) for c in COLORS[value]] for value, name in names.items()
               if value in COLORS}  # the twin's table colours: the same picture
     colors["body"] = [204, 204, 204]

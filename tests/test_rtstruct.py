@@ -134,3 +134,33 @@ def test_scene_init_gives_targets_the_focus_and_the_external_the_skin(study, tmp
     assert tuple(looks["GTV"].color) == (1.0, 0.0, 0.0)
     assert roles["Body"] == "context" and looks["Body"].opacity < 0.5  # a faint hull
     assert roles["Kidney"] == "context" and looks["Kidney"].style == "color-stipple"
+
+
+def test_the_contour_image_sequence_picks_the_series_among_those_of_its_frame(study, tmp_path):
+    import pydicom
+
+    from dicom_helpers import write_ct
+    from pystipple.errors import InputError
+    from pystipple.volumes.rtstruct import read_rtstruct
+
+    folder, masks = study
+    case = tmp_path / "two"
+    shutil.copytree(folder, case)
+    ds = pydicom.dcmread(str(case / "RS.dcm"))
+    frame = str(ds.ReferencedFrameOfReferenceSequence[0].FrameOfReferenceUID)
+    for f in ds.ReferencedFrameOfReferenceSequence:  # no series named: only the slices say
+        del f.RTReferencedStudySequence
+    ds.save_as(str(case / "RS.dcm"))
+    write_ct(case / "x", np.zeros((10, 10, 4)), origin=(-20, -18, 100), frame=frame)
+    for p in (case / "x").iterdir():
+        p.rename(case / f"other-{p.name}")
+    volume = read_rtstruct(case / "RS.dcm", progress=False)
+    assert volume.shape == masks["GTV"].shape
+    for item in ds.ROIContourSequence:  # without the contour image sequence: ambiguous
+        for contour in item.ContourSequence:
+            del contour.ContourImageSequence
+    ds.save_as(str(case / "RS.dcm"))
+    with pytest.raises(InputError, match=r"RS.dcm: FrameOfReferenceUID: 2 series share the "
+                                         r"structure set's frame of reference; choose one with "
+                                         r"--series"):
+        read_rtstruct(case / "RS.dcm", progress=False)

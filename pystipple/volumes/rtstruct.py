@@ -3,8 +3,9 @@
 Only CLOSED_PLANAR contours are drawn; ROIs made of POINT or OPEN_PLANAR
 contours (isocentres, markers) are skipped with one line each.  Contours are
 filled on the grid of the CT series they were drawn on, when the folder
-holds it (the ROI's frame of reference and the contour image sequence say
-which); otherwise on a grid made from the contours: their planes (the slice
+holds it (the referenced series, else the one holding the slices the contour
+image sequence names, else the one series in the frame of reference);
+otherwise on a grid made from the contours: their planes (the slice
 positions) and an in-plane spacing from ``spacing`` or the contour points'
 own step.  Holes and islands follow even-odd nesting (``polygon_fill``).
 Contours in planes oblique to the series' slices are refused; without a
@@ -61,8 +62,8 @@ class _Roi:
 
 
 def _rois(ds, path):
-    """Every ROI of the structure set with its contours (list of (type, points, refs,
-    field)); errors name the sequence item at fault."""
+    """Every ROI of the structure set with its contours (list of (type, data, field));
+    errors name the sequence item at fault."""
     if "StructureSetROISequence" not in ds or not len(ds.StructureSetROISequence):
         raise InputError("the structure set lists no ROI", path, "StructureSetROISequence")
     contours = {}
@@ -103,19 +104,30 @@ def _rois(ds, path):
             for c, contour in enumerate(getattr(roi_contour, "ContourSequence", []) or []):
                 where = f"{field}.ContourSequence[{c}]"
                 kind = str(getattr(contour, "ContourGeometricType", "") or "").upper()
-                refs = [str(getattr(r, "ReferencedSOPInstanceUID", ""))
-                        for r in getattr(contour, "ContourImageSequence", []) or []]
-                found.append((kind, getattr(contour, "ContourData", None), refs, where))
+                found.append((kind, _contour_data(contour), where))
         rois.append(_Roi(number, name, color, kinds.get(number, ""),
                          str(getattr(item, "ReferencedFrameOfReferenceUID", "") or ""),
                          found, field))
     return rois
 
 
+def _contour_data(contour):
+    """ContourData as its raw bytes where pydicom has not parsed it yet (NumPy parses the
+    decimal strings about 30 x faster than pydicom's per-value objects), else the values."""
+    if "ContourData" not in contour:
+        return None
+    value = getattr(contour.get_item("ContourData"), "value", None)
+    return value if isinstance(value, (bytes, bytearray)) else contour.ContourData
+
+
 def _points(data, path, where, name):
     try:
-        values = np.asarray([float(v) for v in data], dtype=np.float64)
-    except (TypeError, ValueError):
+        if isinstance(data, (bytes, bytearray)):
+            text = bytes(data).decode("ascii").strip("\x00 ")
+            values = np.array(text.split("\\") if text else [], dtype=np.float64)
+        else:
+            values = np.asarray([float(v) for v in data], dtype=np.float64)
+    except (TypeError, ValueError, UnicodeDecodeError):
         raise InputError(f"ROI {name!r}: the contour data are not numbers", path,
                          f"{where}.ContourData") from None
     if values.size % 3 or not np.all(np.isfinite(values)):
@@ -264,6 +276,14 @@ def _referenced_grid(ds, slices, frames, path):
     for uid in referenced:
         if uid in slices:
             return SeriesGrid(slices[uid], path.parent)
+    # the slices the contours were drawn on (the first contour of each ROI says)
+    drawn_on = {str(getattr(image, "ReferencedSOPInstanceUID", ""))
+                for item in getattr(ds, "ROIContourSequence", []) or []
+                for contour in list(getattr(item, "ContourSequence", []) or [])[:1]
+                for image in getattr(contour, "ContourImageSequence", []) or []}
+    for uid, files in slices.items():
+        if any(str(getattr(header, "SOPInstanceUID", "")) in drawn_on for _, header in files):
+            return SeriesGrid(files, path.parent)
     same_frame = [uid for uid, files in slices.items()
                   if str(getattr(files[0][1], "FrameOfReferenceUID", "")) in frames]
     if len(same_frame) == 1:
@@ -281,7 +301,7 @@ def _planar(roi, path):
     """The ROI's closed contours as (points (N, 3), field, flat) triples, checked; ``flat``:
     fewer than 3 points or zero area."""
     out = []
-    for kind, data, _refs, where in roi.contours:
+    for kind, data, where in roi.contours:
         if kind != "CLOSED_PLANAR":
             continue
         points = _points(data, path, where, roi.name)
