@@ -7,19 +7,21 @@ import shutil
 import numpy as np
 import pytest
 
-from dicom_helpers import mask_of, small_study, write_rtstruct
+from dicom_helpers import grid_points, mask_of, small_study, write_rtstruct
 
 pytest.importorskip("pydicom")
 pytest.importorskip("rt_utils")
 
-COLORS = {"GTV": [255, 0, 0], "Kidney": [0, 128, 255]}
-TYPES = {"GTV": "GTV", "Body": "EXTERNAL", "Kidney": "ORGAN", "Ring": "AVOIDANCE"}
+COLORS = {"GTV": [255, 0, 0], "PTV": [255, 210, 210], "Kidney": [0, 128, 255]}
+TYPES = {"GTV": "GTV", "PTV": "PTV", "Body": "EXTERNAL", "Kidney": "ORGAN", "Ring": "AVOIDANCE"}
 
 
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
     folder = tmp_path_factory.mktemp("study")
     hu, masks = small_study(folder)
+    c, r, k = np.moveaxis(grid_points(masks["GTV"].shape), -1, 0)
+    masks["PTV"] = (c - 16) ** 2 + (r - 16) ** 2 + ((k - 7) * 2) ** 2 < 9 ** 2  # around the GTV
     write_rtstruct(folder, folder / "RS.dcm", masks, COLORS, TYPES)
     return folder, masks
 
@@ -47,7 +49,7 @@ def test_names_colours_and_roles_from_the_structure_set(study):
 
     folder, _ = study
     table = {info.name: info for info in rtstruct_labels(folder / "RS.dcm").values()}
-    assert set(table) == {"GTV", "Kidney", "Ring", "Body"}
+    assert set(table) == {"GTV", "PTV", "Kidney", "Ring", "Body"}
     assert table["GTV"].color == (1.0, 0.0, 0.0) and table["GTV"].role == "focus"
     assert table["Kidney"].color == pytest.approx((0.0, 128 / 255, 1.0), abs=1e-3)
     assert table["Kidney"].role == "context" and table["Body"].system == "body"
@@ -77,8 +79,8 @@ def test_render_takes_the_structure_set_file_and_its_folder(study, tmp_path, cap
     for source, out in ((folder / "RS.dcm", tmp_path / "file.png"), (folder, tmp_path / "dir.png")):
         assert main(["render", str(source), "-o", str(out), "--size", "64", "--no-progress"]) == 0
         image = np.asarray(Image.open(out).convert("RGB")).astype(int)
-        red = (image[..., 0] > 150) & (image[..., 1] < 90) & (image[..., 2] < 90)
-        assert np.count_nonzero(red) > 50  # the GTV, shaded in its ROIDisplayColor
+        red = image[..., 0] - np.maximum(image[..., 1], image[..., 2]) > 60
+        assert np.count_nonzero(red) > 50  # the GTV in its ROIDisplayColor, through the PTV
     err = capsys.readouterr().err
     assert "drawing RTSTRUCT RS.dcm" in err and "CT series" in err
 
@@ -93,7 +95,7 @@ def test_point_and_open_contours_are_skipped_with_a_line_each(study, tmp_path, c
     add_roi(path / "RS.dcm", "Iso", "POINT", [[(0.0, 0.0, 114.0)]], "ISOCENTER")
     add_roi(path / "RS.dcm", "Wire", "OPEN_PLANAR", [[(0, 0, 114.0), (5, 0, 114.0), (5, 5, 114.0)]])
     volume = read_rtstruct(path / "RS.dcm", progress=False)
-    assert sorted(volume.labels.values()) == ["Body", "GTV", "Kidney", "Ring"]
+    assert sorted(volume.labels.values()) == ["Body", "GTV", "Kidney", "PTV", "Ring"]
     lines = [ln for ln in capsys.readouterr().err.splitlines() if "skipped ROI" in ln]
     assert len(lines) == 2 and "'Iso': POINT" in lines[0] and "'Wire': OPEN_PLANAR" in lines[1]
 
@@ -131,7 +133,8 @@ def test_scene_init_gives_targets_the_focus_and_the_external_the_skin(study, tmp
     roles = {s.name: s.role for s in scene.structures}
     looks = {s.name: s.property for s in scene.structures}
     assert roles["GTV"] == "focus" and looks["GTV"].style == "shade"
-    assert tuple(looks["GTV"].color) == (1.0, 0.0, 0.0)
+    assert tuple(looks["GTV"].color) == (1.0, 0.0, 0.0) and looks["GTV"].opacity == 1.0
+    assert roles["PTV"] == "focus" and looks["PTV"].opacity == 0.5  # the GTV shows through
     assert roles["Body"] == "context" and looks["Body"].opacity < 0.5  # a faint hull
     assert roles["Kidney"] == "context" and looks["Kidney"].style == "color-stipple"
 

@@ -351,10 +351,17 @@ def starter_scene(segmentation: PathArg, scene_path: PathArg | None, ct: PathArg
     units = _units(rows, grouped)
     # organs between the viewer and a focus structure are see-through
     hiding, direction = set(), VIEWS[DEFAULT_VIEW][0]
-    for _, members in units:
+    focus_boxes = {}
+    for name, members in units:
         if members[0].system == "focus":
             box = label_bounds(volume, [m.label for m in members])
+            focus_boxes[name] = np.asarray(box)
             hiding |= labels_in_front(volume, box, direction)
+    # a focus around another (a PTV around its CTV and GTV, as planning systems nest
+    # targets) is see-through, so that the inner one shows
+    around = {a for a, outer in focus_boxes.items() for b, inner in focus_boxes.items()
+              if a != b and np.all(outer[0] <= inner[0]) and np.all(inner[1] <= outer[1])
+              and not np.array_equal(outer, inner)}
     used, section = set(), None
     for name, members in units:
         unique, n = name, 2
@@ -365,7 +372,8 @@ def starter_scene(segmentation: PathArg, scene_path: PathArg | None, ct: PathArg
         if system != section:
             lines.append(f"# -- {SECTIONS[system]}")
             section = system
-        see_through = system == "organ" and any(m.label in hiding for m in members)
+        see_through = (system == "organ" and any(m.label in hiding for m in members)) or \
+            name in around
         lines += _structure_lines(unique, system, members[0].color,
                                   _selection(members, all_names), see_through,
                                   smooth=census.thick([m.label for m in members],
