@@ -20,15 +20,12 @@ import dataclasses
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
 from ..errors import InputError
-
-if TYPE_CHECKING:
-    from .actor import Actor
 
 TERMS = ("ao", "curvature", "depth")
 # What --tone ao,curvature,depth gives each term named without a weight.
@@ -39,7 +36,28 @@ ATTRIBUTE = "tone_shape"
 
 @dataclass(frozen=True)
 class Tone:
-    """Weights in [0, 1] of ambient occlusion ``ao``, ``curvature`` and depth cueing ``depth``."""
+    """Tone from shape: how much ambient occlusion, curvature and depth darken a surface.
+
+    The stippled intensity is the reflected light times ``(1 - ao * o) * (1 + curvature * c)``
+    per vertex, moved towards white by ``depth`` with the distance from the eye.
+
+    Parameters
+    ----------
+    ao : float, optional
+        Weight of ambient occlusion, in [0, 1].
+    curvature : float, optional
+        Weight of signed curvature (concave parts darker, convex caps lighter), in [0, 1].
+    depth : float, optional
+        Weight of depth cueing (far parts lighter), in [0, 1].
+
+    Examples
+    --------
+    >>> import pystipple as ps
+    >>> ps.Tone(ao=0.6, curvature=0.4).terms
+    ('ao', 'curvature')
+    >>> ps.Tone.parse("ao=0.5,depth").depth  # a term without a weight gets its default
+    0.5
+    """
 
     ao: float = 0.0
     curvature: float = 0.0
@@ -183,17 +201,40 @@ def toned_intensity(intensity: npt.ArrayLike, tone: Tone | None,
     return i
 
 
-def precompute(actors: Iterable[Actor], progress: bool | None = False) -> list[str]:
+class _WithTone(Protocol):
+    @property
+    def tone(self) -> Tone | None: ...
+
+
+class _ShapeTerms(Protocol):
+    def tone_shape(self, tone: Tone) -> np.ndarray: ...
+
+
+class TonedActor(Protocol):
+    """What ``precompute`` reads of an actor: a ``render.actor.Actor``, named by its shape
+    because ``actor`` imports this module (through ``mapper`` and ``property``)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def mapper(self) -> _ShapeTerms: ...
+
+    @property  # last: below it, "property" would name this member
+    def property(self) -> _WithTone: ...
+
+
+def precompute(actors: Iterable[TonedActor], progress: bool | None = False) -> list[str]:
     """Make the shape terms of every actor whose tone needs them, now rather than inside the
     first frame, with a progress bar when ``progress`` (None: on a terminal only); returns
     the names of the actors done."""
     pending = [a for a in actors if a.property.tone is not None and a.property.tone.uses_shape]
     if not pending:
         return []
-    from tqdm import tqdm
+    from ..files.progress import progress_bar
 
-    bar = tqdm(pending, desc="tone from shape", unit="structure", leave=False,
-               disable=None if progress is None else not progress)
+    bar = progress_bar(pending, desc="tone from shape", unit="structure",
+                       disable=None if progress is None else not progress)
     for actor in bar:
         bar.set_postfix_str(actor.name)
         actor.mapper.tone_shape(actor.property.tone)

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..extras import require
-from .data_sets import LabelInfo
+from .labels import LabelInfo
 from .volume import Volume
 
 SEG_CLASS = "1.2.840.10008.5.1.4.1.1.66.4"

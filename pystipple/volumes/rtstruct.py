@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..extras import require
-from .data_sets import LabelInfo
+from .labels import LabelInfo
 from .dicom_files import read_dataset
 from .notes import note
 from .polygon_fill import fill_polygons
