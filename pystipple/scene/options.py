@@ -84,6 +84,11 @@ class RenderOptions:
         ``"names"``, or ``"numbers"`` with a key.
     label_size : str, optional
         Label text size: ``"12"`` / ``"12px"`` or ``"8pt"`` (needs a print size).
+    spacing : float or tuple of 3 float, optional
+        Voxel size (mm) of a segmentation input whose file stores none (MRC); for a
+        structure set without its CT, the in-plane grid spacing.
+    series : str, optional
+        SeriesInstanceUID of the RTSTRUCT, SEG or CT to draw from a DICOM study folder.
 
     Examples
     --------
