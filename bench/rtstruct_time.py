@@ -32,7 +32,9 @@ from pystipple.volumes.volume import Volume
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from dicom_helpers import write_ct, write_rtstruct  # noqa: E402 (the tests' DICOM writers)
 
-TORSO_MM = 520.0  # the slab's centre height (the phantom spans 0 to 900 mm)
+TORSO_MM = 600.0  # the slab's centre height: 400 mm there hold 95 of the phantom's classes
+NODES = 5         # lymph nodes added in the fat between organs: 100+ ROIs with the body
+NODE_MM = 4.0     # their radius (at least 3 voxels: smoothing keeps their volume)
 
 
 def study(spacing, slices, side):
@@ -45,7 +47,32 @@ def study(spacing, slices, side):
     labels = np.ascontiguousarray(data[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]])
     origin = whole.origin + lo * spacing
     present = [int(v) for v in np.unique(labels) if v]
-    return labels, origin, {v: LABELS[v] for v in present}
+    names = {v: LABELS[v] for v in present}
+    _add_nodes(labels, spacing, names)
+    return labels, origin, names
+
+
+def _add_nodes(labels, spacing, names):
+    """Small balls (lymph nodes) where no class lies, inside the labelled region."""
+    rng = np.random.default_rng(31)
+    radius = max(int(np.ceil(NODE_MM / spacing)), 3)
+    g = np.arange(-radius, radius + 1)
+    ball = (g[:, None, None] ** 2 + g[None, :, None] ** 2 + g[None, None, :] ** 2) <= radius ** 2
+    filled = np.argwhere(labels[::8, ::8, ::8] > 0) * 8  # candidate centres near organs
+    value = max(LABELS) + 2
+    for candidate in rng.permutation(len(filled)):
+        c = filled[candidate] + rng.integers(-12, 13, 3)
+        lo, hi = c - radius, c + radius + 1
+        if np.any(lo < 0) or np.any(hi > labels.shape):
+            continue
+        box = labels[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]]
+        if np.any(box[ball]):
+            continue
+        box[ball] = value
+        names[value] = f"lymph_node_{value - max(LABELS) - 1}"
+        value += 1
+        if len(names) and value - max(LABELS) - 2 == NODES:
+            break
 
 
 def body_outline(labels):
@@ -144,15 +171,16 @@ def main(argv=None):
     try:
         written = write_study(folder, args.spacing, args.slices, args.side)
         print(f"wrote {written}", file=sys.stderr)
-        runs = {"rtstruct": [], "nifti": []}
+        runs, stages = {"rtstruct": [], "nifti": []}, {"rtstruct": [], "nifti": []}
         for _ in range(args.repeats):  # interleaved: the machine's load hits both alike
             for kind, source in (("rtstruct", folder / "dicom" / "RS.dcm"),
                                  ("nifti", folder / "twin.nii.gz")):
                 done = render_cold(source, folder / f"{kind}.png", args.size)
                 runs[kind].append(done["wall_s"])
+                stages[kind].append(done["stages"])
                 print(f"{kind}: {done['wall_s']:.1f} s", file=sys.stderr)
         result = {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-                  "spacing": args.spacing, "study": written, "runs": runs,
+                  "spacing": args.spacing, "study": written, "runs": runs, "stages": stages,
                   "ratio": float(np.median(runs["rtstruct"]) / np.median(runs["nifti"])),
                   "machine": machine(), "note": "taken on a shared, loaded machine"}
         args.out.mkdir(parents=True, exist_ok=True)

@@ -52,7 +52,7 @@ def test_names_colours_and_roles_from_the_structure_set(study):
     assert set(table) == {"GTV", "PTV", "Kidney", "Ring", "Body"}
     assert table["GTV"].color == (1.0, 0.0, 0.0) and table["GTV"].role == "focus"
     assert table["Kidney"].color == pytest.approx((0.0, 128 / 255, 1.0), abs=1e-3)
-    assert table["Kidney"].role == "context" and table["Body"].system == "body"
+    assert table["Kidney"].role is None and table["Body"].system == "body"  # the name decides
 
 
 def test_without_the_series_the_grid_comes_from_the_contours(study, tmp_path):
@@ -167,3 +167,17 @@ def test_the_contour_image_sequence_picks_the_series_among_those_of_its_frame(st
                                          r"structure set's frame of reference; choose one with "
                                          r"--series"):
         read_rtstruct(case / "RS.dcm", progress=False)
+
+
+def test_names_decide_where_the_type_says_nothing(tmp_path):
+    """TotalSegmentator's RTSTRUCTs (rt-utils) leave RTROIInterpretedType empty."""
+    from pystipple.scene.loader import load_scene
+    from pystipple.scene.starter import write_starter_scene
+
+    _, masks = small_study(tmp_path)
+    write_rtstruct(tmp_path, tmp_path / "RS.dcm", {"kidney_cyst_left": masks["Kidney"],
+                                                   "liver": masks["Ring"]},
+                   types={"kidney_cyst_left": "", "liver": "ORGAN"})
+    write_starter_scene(tmp_path / "RS.dcm", tmp_path / "s.toml")
+    roles = {s.name: s.role for s in load_scene(tmp_path / "s.toml").structures}
+    assert roles["kidney_cyst_left"] == "focus" and roles["liver"] == "context"

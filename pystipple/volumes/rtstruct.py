@@ -164,12 +164,13 @@ def _drawable(rois, path, quiet=False):
 
 
 def role_of(kind):
-    """(role, system) of an RT ROI Interpreted Type."""
+    """(role, system) of an RT ROI Interpreted Type; (None, None) leaves both to the name:
+    ORGAN, AVOIDANCE and the empty type rt-utils writes say nothing a name does not."""
     if kind in TARGET_TYPES:
         return "focus", "focus"
     if kind in BODY_TYPES:
         return "context", "body"
-    return "context", None
+    return None, None
 
 
 def rtstruct_labels(path):
@@ -240,9 +241,9 @@ def read_rtstruct(path: str | os.PathLike, spacing: Sequence[float] | None = Non
         index_of, shape, geometry = _contour_grid(contours, spacing, path)
     items = contours
     if progress and len(items) > 8:
-        from tqdm import tqdm
+        from ..files.progress import progress_bar
 
-        items = tqdm(items, desc="filling contours", unit="ROI", leave=False)
+        items = progress_bar(items, desc="filling contours", unit="ROI")
     names = {}
 
     def masks():
