@@ -184,7 +184,16 @@ def api_page():
         kind = "autoclass" if inspect.isclass(obj) else "autofunction"
         lines += [f"## `pystipple.{name}`", "", "```{eval-rst}",
                   f".. {kind}:: pystipple.{name}", "   :no-index-entry:", "```", ""]
+    lines += ["# Plug-in modules", "",
+              "The modules for other programs' pipelines (the `vtk` and `notebook` extras).", ""]
+    for module in PLUGIN_MODULES:
+        lines += [f"## `{module}`", "", "```{eval-rst}", f".. automodule:: {module}",
+                  "   :members:", "```", ""]
     return "\n".join(lines)
+
+
+# documented beside __all__: what a VTK, pyvista or Jupyter user imports
+PLUGIN_MODULES = ("pystipple.vtk", "pystipple.pyvista", "pystipple.notebook")
 
 
 def data_sets_page():
