@@ -51,17 +51,14 @@ def _renderer(x):
     from .geometry.mesh_files import as_mesh
     from .render.renderer import Renderer
     from .scene.model import Scene
-    from .view.source import build_renderer
+    from .scene.options import RenderOptions
+    from .scene.pipeline import build_renderer
 
     if isinstance(x, Renderer):
         return x
-    if isinstance(x, (str, Path)):
-        return build_renderer(x)
-    if isinstance(x, Scene):
-        from .scene import build_scene
-
-        return build_renderer(x if x.built else build_scene(x, progress=False))
-    return build_renderer(as_mesh(x))
+    source = x if isinstance(x, (str, Path, Scene)) else as_mesh(x)
+    renderer, _ = build_renderer(source, RenderOptions(progress=False))
+    return renderer
 
 
 def figure_iframe(page: str, width: int, height: int) -> str:
