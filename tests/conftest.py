@@ -161,7 +161,8 @@ def unit_cube_edges(eye):
 
 
 # Debian's chromium with WebGL through SwiftShader, for the pages that draw themselves
-# (the HTML figure, view's page, the notebook's output).
+# (the HTML figure, view's page, the notebook's output); Chromium 120+ wants the unsafe
+# flag for SwiftShader's WebGL (checked on 156).
 CHROMIUM = "/usr/bin/chromium"
 WEBGL_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 

@@ -9,18 +9,15 @@ import base64
 import io
 import json
 import os
-import shutil
 
 import numpy as np
 import pytest
 import trimesh
 from PIL import Image
 
+from conftest import CHROMIUM
 from pystipple.cli import main
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-# SwiftShader's WebGL: Chromium 120+ wants the unsafe flag for it (checked on 156).
-WEBGL_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 W, H = 160, 128
 FAR = 1.0e5  # the scene sits this far from the origin on each axis
 MARKUP = '<img src=x onerror="window.pwned=1"><script>window.pwned=2</script> & more'
@@ -66,19 +63,8 @@ def files(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def playwright():
-    from playwright.sync_api import sync_playwright
-
-    assert os.path.exists(CHROMIUM), "the browser tests need Debian's chromium (.ci/setup)"
-    with sync_playwright() as p:
-        yield p
-
-
-@pytest.fixture(scope="module")
-def browser(playwright):
-    browser = playwright.chromium.launch(executable_path=CHROMIUM, args=WEBGL_ARGS)
-    yield browser
-    browser.close()
+def browser(webgl_browser):  # conftest: chromium with SwiftShader (and ``playwright``)
+    return webgl_browser
 
 
 def open_figure(browser, path):
