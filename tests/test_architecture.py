@@ -384,6 +384,36 @@ def test_actor_levels_start_afresh_when_the_property_changes_them(sphere):
         actor.property = {"style": "shade"}
 
 
+def test_an_actor_holds_data_and_reads_no_file(sphere, tmp_path):
+    # files are read at the input step; levels of detail, pools and the disk cache are the
+    # renderer's LevelService, so the actor's module reaches none of them
+    import warnings
+
+    from pystipple.render.actor import Actor
+    from pystipple.render.level_service import LevelService
+    from pystipple.render.renderer import Renderer
+
+    imported = set(imported_modules(PACKAGE / "render" / "actor.py"))
+    assert not {m for m in imported if m.split(".")[0] in ("concurrent", "threading", "sys")
+                or m.startswith(("pystipple.surfaces", "pystipple.files"))}, imported
+    assert "as_mesh(" not in (PACKAGE / "render" / "actor.py").read_text()
+    path = tmp_path / "ball.stl"
+    path.write_bytes(b"never read")
+    with pytest.raises(TypeError, match="read_mesh"):
+        Actor(path)
+    actor = Actor(sphere)
+    allowed = (str, bool, type(None), dict, tuple, Property)
+    kinds = {type(v).__name__ for v in vars(actor).values() if not isinstance(v, allowed)}
+    assert kinds == {"StippleMapper", "Mesh"}  # no pool, future, cache or chain
+    renderer = Renderer()
+    assert isinstance(renderer.levels, LevelService)
+    with warnings.catch_warnings(record=True) as caught:  # the old methods: one release
+        warnings.simplefilter("always")
+        assert actor.lod_epsilon(renderer.camera, 64, 64) is None
+    assert "renderer.levels.epsilon" in str(caught[0].message)
+    assert caught[0].category is DeprecationWarning
+
+
 # -- geometry prepared without GL -----------------------------------------------
 def test_mapper_prepares_geometry_without_a_context(torus):
     from pystipple.geometry.mesh import Mesh
@@ -446,10 +476,10 @@ def test_every_public_name_resolves():
         pystipple.NoSuchName
 
 
-def test_the_readme_layer_table_is_the_layer_order():
+def test_the_design_page_layer_table_is_the_layer_order():
     import re
 
-    text = (PACKAGE.parent / "README.md").read_text()
+    text = (PACKAGE.parent / "docs" / "design" / "index.md").read_text()
     section = text[text.index("| layer | stage | job |"):]
     section_rows = []
     for line in section.splitlines()[2:]:  # after the header and its rule
@@ -464,10 +494,10 @@ def test_the_readme_layer_table_is_the_layer_order():
     assert written == expected
 
 
-def test_the_readme_format_tables_are_the_registries():
+def test_the_command_line_guide_format_tables_are_the_registries():
     from pystipple.files.formats import INPUT_FORMATS, OUTPUT_FORMATS
 
-    text = (PACKAGE.parent / "README.md").read_text()
+    text = (PACKAGE.parent / "docs" / "guide" / "command-line.md").read_text()
 
     def table(header):
         lines = text[text.index(header):].splitlines()[2:]
@@ -487,7 +517,7 @@ def test_the_readme_format_tables_are_the_registries():
         for f in OUTPUT_FORMATS]
 
 
-def test_the_readme_pip_table_lists_each_extras_packages():
+def test_the_getting_started_pip_table_lists_each_extras_packages():
     import configparser
     import re
 
@@ -499,7 +529,7 @@ def test_the_readme_pip_table_lists_each_extras_packages():
                 for line in text.strip().splitlines() if line.strip()}
 
     extras = {name: names(value) for name, value in config["options.extras_require"].items()}
-    readme = (PACKAGE.parent / "README.md").read_text()
+    readme = (PACKAGE.parent / "docs" / "getting-started.md").read_text()
     rows = {}
     for line in readme[readme.index("| part | pip |"):].splitlines()[2:]:
         if not line.startswith("|"):

@@ -57,6 +57,23 @@ def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, h
     >>> facts["faces"]  # doctest: +SKIP
     30000
     """
+    page, facts = figure_text(renderer, width, height, platform, label_style)
+    with atomic_output(Path(path)) as tmp:
+        Path(tmp).write_bytes(page.encode("latin-1"))  # one byte a character (web.page)
+    return facts
+
+
+def figure_text(renderer: Renderer, width: int, height: int, platform: str | None = None,
+                label_style: str = "names") -> tuple[str, dict[str, Any]]:
+    """(page, facts) of ``write_figure``, in memory (``pystipple.notebook.figure``); the
+    page's characters are all below 256 (``web.page.figure_html``).
+
+    Examples
+    --------
+    >>> page, facts = figure_text(renderer, 64, 64)  # doctest: +SKIP
+    >>> page.startswith("<!DOCTYPE html>"), facts["faces"]  # doctest: +SKIP
+    (True, 12)
+    """
     from ..render.gl.tiled import render_tiled
     from ..render.gl.window import OffscreenWindow
     from ..web.page import figure_page
@@ -66,6 +83,4 @@ def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, h
         rest = render_tiled(window, renderer, width, height, min(max(width, height), 2048))
         gl_renderer = window.context.renderer_name()
     page, facts = figure_page(renderer, width, height, rest, labels)
-    with atomic_output(Path(path)) as tmp:
-        Path(tmp).write_bytes(page.encode("latin-1"))  # one byte a character (web.page)
-    return {**facts, "gl_renderer": gl_renderer}
+    return page, {**facts, "gl_renderer": gl_renderer}

@@ -7,7 +7,6 @@ surfaces.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 import re
@@ -22,7 +21,7 @@ import numpy as np
 from ..errors import InputError
 from ..files.formats import suffixes
 from ..render.lighting import Material
-from ..render.lines import Lines
+from ..render.lines import Lines, line_fields
 from ..render.property import Property
 from ..render.styles import DOT_SHAPES, STYLES
 from ..suggestions import did_you_mean, listed
@@ -44,7 +43,6 @@ STRUCTURE_KEYS = ("name", "volume", "mesh", "frame", "label", "threshold", "larg
 MATERIAL_KEYS = ("ambient", "diffuse", "specular", "shininess", "two_sided")
 FILTER_KEYS = ("step", "smooth", "smooth_iterations", "taubin_lambda", "taubin_mu", "decimate")
 LABEL_KEYS = ("name", "color", "role")
-LINE_KEYS = tuple(f.name for f in dataclasses.fields(Lines))  # every field of Lines
 
 
 # -- validation helpers ---------------------------------------------------------------
@@ -219,29 +217,32 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
         raise InputError(f"not valid TOML: {exc}", scene_path) from None
     where = str(scene_path)
     top = _Checker(raw, where, TOP_KEYS)
-    scene = Scene(path=scene_path, title=top.text("title", "") or "",
-                  background=top.vector("background", (1.0, 1.0, 1.0), unit_range=True),
-                  labels=top.boolean("labels", False))
-    scene.camera = _camera(raw.get("camera", {}), where)
+    # every part is read and checked first: the Scene is made whole, at the end
+    title = top.text("title", "") or ""
+    background = top.vector("background", (1.0, 1.0, 1.0), unit_range=True)
+    labels = top.boolean("labels", False)
+    camera = _camera(raw.get("camera", {}), where)
     light = _Checker(raw.get("light", {}), where, LIGHT_KEYS, "light.")
-    scene.light = LightSettings(light.vector("direction", LightSettings.direction, nonzero=True))
-    volumes = raw.get("volumes", {})
-    _Checker(volumes, where, tuple(volumes) if isinstance(volumes, dict) else (), "volumes.")
-    for name, table in volumes.items():
-        scene.volumes[name] = _volume(name, table, scene_path)
+    light_settings = LightSettings(light.vector("direction", LightSettings.direction,
+                                                nonzero=True))
+    tables = raw.get("volumes", {})
+    _Checker(tables, where, tuple(tables) if isinstance(tables, dict) else (), "volumes.")
+    volumes = {name: _volume(name, table, scene_path) for name, table in tables.items()}
     structures = raw.get("structure", [])
     if not isinstance(structures, list) or not structures:
         raise InputError("the scene needs at least one [[structure]]", where, "structure")
     seen = set()
+    specs = []
     for index, table in enumerate(structures):
-        spec = _structure(index, table, scene, scene_path)
+        spec = _structure(index, table, volumes, scene_path)
         if spec.name in seen:
             raise InputError("two structures have this name", f"{where}: structure {spec.name!r}",
                              "name")
         seen.add(spec.name)
-        scene.structures.append(spec)
-    _resolve_rest(scene)
-    return scene
+        specs.append(spec)
+    _resolve_rest(specs, volumes, scene_path)
+    return Scene(path=scene_path, title=title, background=background, labels=labels,
+                 camera=camera, light=light_settings, volumes=volumes, structures=specs)
 
 
 def camera_settings(table: Mapping[str, Any], where: str = "camera") -> CameraSettings:
@@ -357,7 +358,8 @@ def _label_table(value: Any, where: str, scene_path: Path) -> dict[int, LabelInf
     return out
 
 
-def _structure(index: int, table: Any, scene: Scene, scene_path: Path) -> StructureSpec:
+def _structure(index: int, table: Any, volumes: Mapping[str, VolumeSource],
+               scene_path: Path) -> StructureSpec:
     label_name = table.get("name") if isinstance(table, dict) else None
     where = (f"{scene_path}: structure {label_name!r}" if isinstance(label_name, str)
              else f"{scene_path}: structure #{index + 1}")
@@ -375,9 +377,10 @@ def _structure(index: int, table: Any, scene: Scene, scene_path: Path) -> Struct
             raise InputError("'frame' is for a 'mesh'; a volume's file states its own frame",
                              where, "frame")
         volume = s.text("volume")
-        if volume not in scene.volumes:
-            known = ", ".join(scene.volumes) or "none defined"
-            hint = did_you_mean(volume, scene.volumes)
+        assert volume is not None  # s.has("volume")
+        if volume not in volumes:
+            known = ", ".join(volumes) or "none defined"
+            hint = did_you_mean(volume, volumes)
             raise InputError(f"no volume {volume!r} in [volumes]{hint} (defined: {known})", where,
                              "volume")
         spec.volume = volume
@@ -385,7 +388,7 @@ def _structure(index: int, table: Any, scene: Scene, scene_path: Path) -> Struct
             raise InputError("give exactly one of 'label' or 'threshold'", where, "label")
         if s.has("label"):
             spec.label, info, spec.label_partial = _labels(table["label"],
-                                                           scene.volumes[volume], where)
+                                                           volumes[volume], where)
         else:
             spec.threshold = s.number("threshold")
     else:
@@ -544,21 +547,22 @@ def _label_range(text: str, table: Mapping[int, LabelInfo], source: VolumeSource
     return found
 
 
-def _resolve_rest(scene: Scene) -> None:
+def _resolve_rest(specs: list[StructureSpec], volumes: Mapping[str, VolumeSource],
+                  scene_path: Path) -> None:
     """Give each ``"<rest>"`` structure the labels no other structure of its volume selects."""
     seen: dict[str, str] = {}  # volume -> the structure that takes its rest
-    for spec in scene.structures:
+    for spec in specs:
         if spec.label != REST:
             continue
-        where = f"{scene.path}: structure {spec.name!r}"
+        where = f"{scene_path}: structure {spec.name!r}"
         assert spec.volume is not None  # a label is taken from a volume
         if spec.volume in seen:
             raise InputError(f"structure {seen[spec.volume]!r} already takes the rest of volume "
                              f"{spec.volume!r}", where, "label")
         seen[spec.volume] = spec.name
-        used = {i for other in scene.structures if other.volume == spec.volume
+        used = {i for other in specs if other.volume == spec.volume
                 and other.label is not None and other.label != REST for i in other.label}
-        rest = sorted(set(scene.volumes[spec.volume].label_table()) - used)
+        rest = sorted(set(volumes[spec.volume].label_table()) - used)
         if not rest:
             raise InputError(f"other structures already take every label of volume "
                              f"{spec.volume!r}", where, "label")
@@ -595,23 +599,21 @@ def _material(table: Any, where: str) -> Material:
 
 
 def _lines(value: Any, where: str, through: bool) -> Lines | None:
-    """``lines = true`` (silhouettes) or ``lines = { silhouette = true, crease_angle = 60, ... }``;
+    """``lines = true`` (silhouettes) or ``lines = { silhouette = true, crease_angle = 60, ... }``
+    with the fields of ``Lines`` (its registered kinds' and the shared settings);
     ``through`` is the default of ``lines.through`` (focus structures: true)."""
-    from ..render.lines import MAX_WIDTH
-
     if isinstance(value, bool):
         return Lines(through=through) if value else None
-    c = _Checker(value, where, LINE_KEYS, "lines.")
-    angle = c.number("crease_angle", None, 0.0, 180.0, low_open=True)
-    if angle is not None and angle >= 180.0:
-        raise InputError(f"must lie in (0, 180) degrees, got {angle:g}", where, "lines.crease_angle")
-    d = Lines()
-    return Lines(silhouette=c.boolean("silhouette", d.silhouette), crease_angle=angle,
-                 suggestive=c.boolean("suggestive", d.suggestive),
-                 width=c.number("width", d.width, 0.0, MAX_WIDTH, low_open=True),
-                 color=c.vector("color", d.color, unit_range=True),
-                 min_length=c.number("min_length", d.min_length, 0.0),
-                 through=c.boolean("through", through))
+    fields = line_fields()
+    c = _Checker(value, where, tuple(f.name for f in fields), "lines.")
+    values: dict[str, Any] = {"through": through}
+    for field in fields:
+        if c.has(field.name):
+            try:
+                values[field.name] = field.check(c.table[field.name])
+            except InputError as exc:
+                c._fail(field.name, exc.reason)
+    return Lines(**values)
 
 
 def _tone(value: Any, where: str) -> Tone | None:

@@ -19,6 +19,11 @@ viewer's browser drawing and the notebook share:
   has only code points below 256: write or serve it as latin-1 bytes; the page
   declares windows-1252 (``Content-Type: text/html; charset=windows-1252``).
   ``output.html.write_figure`` draws the rest picture and writes the file.
+- ``static/input.js``: the pointer, wheel and keys, read once for both pages.
+- ``page.view_page(data, live)``: ``pystipple view``'s page, the same page with
+  ``static/live.js`` before ``figure.js``: the geometry fetched once from the
+  server, the server's camera and drawing settings per input, or its frame stream
+  where WebGL is missing (``data`` None: ``view --server-render``).
 
 The page's contract (what ``view`` and the notebook build on):
 

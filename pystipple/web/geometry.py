@@ -166,7 +166,7 @@ def code_triangles(indices: np.ndarray) -> tuple[bytes, np.ndarray, np.ndarray]:
                 corner(v)
                 explicit(v, before)
             a, b, c = t
-            new_edges = ((a, b, c), (b, c, a), (c, a, b))
+            new_edges = ((a, b, c), (b, c, a), (c, a, b))  # type: ignore[assignment]
         for x, y, o in new_edges:
             slot = edges % EDGES
             gone = edge_at.get(ring[slot])

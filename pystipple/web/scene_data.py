@@ -32,6 +32,7 @@ from .geometry import Packer, pack_mapper
 
 if TYPE_CHECKING:
     from ..render.actor import Actor
+    from ..render.camera import Camera
     from ..render.mapper import StippleMapper
     from ..render.tone import Tone
     from ..render.renderer import Renderer
@@ -45,12 +46,12 @@ def _floats(values: Any) -> list[float]:
     return [float(v) for v in np.asarray(values, dtype=np.float64).reshape(-1)]
 
 
-def camera_data(renderer: Renderer) -> dict[str, Any]:
-    cam = renderer.camera
+def camera_data(cam: Camera, auto_clipping: bool) -> dict[str, Any]:
+    """A Camera as the page holds it (``pystipple view`` sends one per input)."""
     return {"position": _floats(cam.position), "focal_point": _floats(cam.focal_point),
             "view_up": _floats(cam.view_up), "view_angle": cam.view_angle,
             "orthographic": cam.orthographic, "parallel_scale": cam.parallel_scale,
-            "near": cam.near, "far": cam.far, "auto_clipping": renderer.auto_clipping}
+            "near": cam.near, "far": cam.far, "auto_clipping": auto_clipping}
 
 
 def _page_normals(local: np.ndarray, indices: np.ndarray) -> np.ndarray:
@@ -119,7 +120,7 @@ def _mapper_geometry(mapper: StippleMapper, packer: Packer, tone: Tone | None,
 
 
 def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: Packer,
-            texel: float | None) -> dict[str, Any] | None:
+            texel: float | None, tone: Tone | None) -> dict[str, Any] | None:
     """The levels of detail the page picks from per frame (``render.lod``), or None where
     the native renderer would draw the full mesh only."""
     lod = actor.property.lod
@@ -133,7 +134,6 @@ def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: P
         if lod == "auto":  # as natively: auto without the packages draws the full mesh
             return None
         raise
-    tone = actor.property.tone
     return {"epsilon": lod, "auto_lod": AUTO_LOD, "auto_faces_per_pixel": AUTO_FACES_PER_PIXEL,
             "hysteresis": DEFAULT_HYSTERESIS, "errors": _floats(chain.errors),
             "faces": [int(f) for f in chain.face_counts],
@@ -142,7 +142,22 @@ def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: P
 
 
 def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
-               programs: dict[str, dict[str, str]], width: int, height: int) -> dict[str, Any]:
+               programs: dict[str, dict[str, str]], width: int, height: int,
+               tone: Tone | None = None) -> dict[str, Any]:
+    """``actor_settings`` and the packed geometry (levels of detail included), with the
+    tone attribute of ``tone`` (default: the actor's own, where it uses the shape terms)."""
+    texture = actor.property.texture or renderer.texture
+    tone = actor.property.tone if tone is None else tone
+    texel = _rest_texel(actor, texture.size)
+    return {**actor_settings(renderer, actor, programs),
+            "geometry": _mapper_geometry(actor.mapper, packer, tone, texel),
+            "detail": _detail(renderer, actor, width, height, packer, texel, tone)}
+
+
+def actor_settings(renderer: Renderer, actor: Actor, programs: dict[str, dict[str, str]]
+                   ) -> dict[str, Any]:
+    """How the page draws ``actor``, all but its geometry; the program sources it needs
+    are added to ``programs``.  ``pystipple view`` sends these anew on a panel change."""
     prop = actor.property
     mapper = actor.mapper
     texture = prop.texture or renderer.texture
@@ -150,8 +165,6 @@ def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
     material = prop.material
     lines = prop.lines
     bounds = mapper.bounds
-    texel = _rest_texel(actor, texture.size)
-    geometry = _mapper_geometry(mapper, packer, tone, texel)
     return {
         "name": actor.name, "visible": actor.visible, "style": prop.style,
         "color": _floats(prop.color), "opacity": prop.opacity,
@@ -166,23 +179,22 @@ def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
         "texture_size": texture.size,
         "levels": _levels(actor, texture.size),
         "tone": None if tone is None else {"depth": tone.depth, "shape": tone.uses_shape},
+        # every field of Lines (the page draws the kinds it has a twin of)
         "lines": None if lines is None else {
-            "silhouette": lines.silhouette, "crease_angle": lines.crease_angle,
-            "suggestive": lines.suggestive,
-            "width": lines.width, "color": _floats(lines.color), "through": lines.through,
-            "min_length": lines.min_length,
+            **lines.as_dict(),
             "radius": 0.5 * float(np.linalg.norm(bounds[1] - bounds[0]))},
         "programs": _programs(renderer, actor, programs),
-        "geometry": geometry,
-        "detail": _detail(renderer, actor, width, height, packer, texel),
     }
 
 
 def figure_data(renderer: Renderer, width: int, height: int,
-                labels: list[dict[str, Any]] | None = None) -> tuple[dict[str, Any], bytes]:
+                labels: list[dict[str, Any]] | None = None,
+                tones: dict[str, Tone] | None = None) -> tuple[dict[str, Any], bytes]:
     """(data, payload): the page's data for ``renderer`` at ``width`` x ``height`` (its
     camera as it is now), JSON-ready, and the raw-deflated payload it points into
     (``data["payload"]`` names the sections: each actor's geometry and the programs).
+    ``tones`` (name -> Tone) packs an actor's tone attribute for that tone rather than
+    its own (``pystipple view``, whose panel turns tone on and off).
 
     Examples
     --------
@@ -197,7 +209,8 @@ def figure_data(renderer: Renderer, width: int, height: int,
     textures: list[Any] = []  # each distinct tone texture once; actors name theirs by index
     programs: dict[str, dict[str, str]] = {}
     packer = Packer()
-    actors = [actor_data(renderer, a, packer, programs, width, height) for a in renderer.actors]
+    actors = [actor_data(renderer, a, packer, programs, width, height,
+                         (tones or {}).get(a.name)) for a in renderer.actors]
     for data_of, a in zip(actors, renderer.actors):
         t = a.property.texture or renderer.texture
         if not any(t is u for u in textures):
@@ -209,7 +222,7 @@ def figure_data(renderer: Renderer, width: int, height: int,
                              separators=(",", ":"))
     data = {
         "format": 2, "title": renderer.title, "width": int(width), "height": int(height),
-        "background": _floats(renderer.background), "camera": camera_data(renderer),
+        "background": _floats(renderer.background), "camera": camera_data(renderer.camera, renderer.auto_clipping),
         "light": _floats(renderer.light.unit_direction()),
         "views": {name: {"direction": list(d), "view_up": list(u)}
                   for name, (d, u) in VIEWS.items()},

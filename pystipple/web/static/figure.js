@@ -23,9 +23,14 @@
   // Decoded from the bytes in place: no URL, so no request of any kind.
   const restImage = document.getElementById("rest");
   sizeCanvas(restImage);
-  const restBitmap = createImageBitmap(new Blob([section(data.bytes.rest)], {type: "image/png"}));
-  restBitmap.then((b) => { restImage.getContext("2d").drawImage(b, 0, 0); stats.restDecoded = true; });
+  const restBitmap = data.bytes && data.bytes.rest.length   // none in view's page
+    ? createImageBitmap(new Blob([section(data.bytes.rest)], {type: "image/png"})) : null;
+  if (restBitmap) restBitmap.then((b) => { restImage.getContext("2d").drawImage(b, 0, 0); stats.restDecoded = true; });
   document.getElementById("title").textContent = data.title || "";
+  // pystipple view's page: live.js (loaded first) talks to the server that sent it.
+  // Without data to draw (view --server-render) the page shows the server's frames.
+  const live = data.live ? window.pystippleLive : null;
+  if (live && !data.actors) { live.fallback("drawn by the server (--server-render)", canvas); return; }
 
   function sizeCanvas(c) {
     c.width = W; c.height = H;
@@ -901,14 +906,15 @@
     sizeCanvas(fresh);
     canvas.replaceWith(fresh);
     canvas = fresh;
-    restBitmap.then((b) => { canvas.getContext("2d").drawImage(b, 0, 0); stats.restShown = true; });
+    if (live) { status(reason); return live.fallback(reason, canvas); }   // the frame stream
+    if (restBitmap) restBitmap.then((b) => { canvas.getContext("2d").drawImage(b, 0, 0); stats.restShown = true; });
     restImage.hidden = true;
     status("the picture at rest (no WebGL drawing)");
   }
   function status(text) { document.getElementById("status").textContent = text; }
 
   // -- the panel and the controls (as pystipple view's page) -----------------------------------
-  const VIEW_KEYS = {a: "anterior", p: "posterior", l: "left", r: "right", s: "superior", i: "inferior"};
+  const VIEW_KEYS = pystippleInput.VIEW_KEYS;
   function showView(name) {
     const v = data.views[name];
     const distance = norm(sub(cam.position, cam.focal_point)) || 1;
@@ -947,43 +953,20 @@
     const link = document.getElementById("download");
     link.onclick = () => { link.href = canvas.toDataURL("image/png"); };
   }
-  function controls() {
-    let drag = null;
-    canvas.addEventListener("pointerdown", (e) => {
-      drag = {mode: e.button === 2 || e.shiftKey ? "pan" : "orbit", x: e.clientX, y: e.clientY};
-      canvas.setPointerCapture(e.pointerId);
-      canvas.classList.add("dragging");
-      canvas.focus();
-      e.preventDefault();
-    });
-    canvas.addEventListener("pointermove", (e) => {
-      if (!drag) return;
-      const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
-      if (dx === 0 && dy === 0) return;
-      drag.x = e.clientX; drag.y = e.clientY;
-      if (drag.mode === "orbit") { azimuth(-0.4 * dx); elevation(0.4 * dy); }
-      else {
-        const step = worldPerPixel(cam.focal_point, H), f = dop(), s = unit(cross(f, cam.view_up)), u = cross(s, f);
-        const shift = add(mul(s, -step * dx), mul(u, step * dy));
-        cam.position = add(cam.position, shift); cam.focal_point = add(cam.focal_point, shift);
-      }
-      redraw();
-    });
-    const end = () => { drag = null; canvas.classList.remove("dragging"); };
-    canvas.addEventListener("pointerup", end);
-    canvas.addEventListener("pointercancel", end);
-    canvas.addEventListener("contextmenu", (e) => e.preventDefault());
-    canvas.addEventListener("wheel", (e) => {
-      e.preventDefault();
-      const scale = e.deltaMode === 1 ? 40 : e.deltaMode === 2 ? 800 : 1;
-      zoom(Math.pow(2, Math.min(Math.max(-e.deltaY * scale / 400, -64), 64)));
-      redraw();
-    }, {passive: false});
-    document.addEventListener("keydown", (e) => {
-      const tag = (e.target.tagName || "").toLowerCase();
-      if (tag === "input" || tag === "select" || tag === "textarea" || e.ctrlKey || e.metaKey || e.altKey) return;
-      const name = VIEW_KEYS[e.key.toLowerCase()];
-      if (name) showView(name);
+  function controls() {   // input.js reads the pointer, wheel and keys
+    pystippleInput.listen(canvas, {
+      move(mode, dx, dy) {
+        if (mode === "orbit") { azimuth(-0.4 * dx); elevation(0.4 * dy); }
+        else {
+          const step = worldPerPixel(cam.focal_point, H), f = dop(), s = unit(cross(f, cam.view_up)), u = cross(s, f);
+          const shift = add(mul(s, -step * dx), mul(u, step * dy));
+          cam.position = add(cam.position, shift); cam.focal_point = add(cam.focal_point, shift);
+        }
+        redraw();
+      },
+      end() {},
+      wheel(delta) { zoom(Math.pow(2, Math.min(Math.max(-delta / 400, -64), 64))); redraw(); },
+      view: showView,
     });
   }
   // What tests and the benchmark use: turn by degrees, draw now, read the camera.
@@ -1015,7 +998,7 @@
   async function start() {
     for (const a of data.actors) actors.push({data: a, visible: a.visible, opacity: a.opacity, anchor: a.anchor,
                                               levels: new CubeLevels(a.levels)});
-    buildPanel();
+    if (!live) buildPanel();
     stats.timings.script = started;
     stats.timings.panel = Math.round(performance.now());
     if (typeof DecompressionStream === "undefined") return fallback("this browser cannot inflate the geometry (no DecompressionStream); showing the picture at rest");
@@ -1028,7 +1011,7 @@
     try {
       const mark = (name) => { stats.timings[name] = Math.round(performance.now()); };
       mark("start");
-      const all = await inflate(section(data.bytes.payload));
+      const all = await inflate(live ? await live.geometry() : section(data.bytes.payload));
       mark("inflated");
       const texts = JSON.parse(new TextDecoder().decode(all.subarray(data.shaders.offset, data.shaders.offset + data.shaders.length)));
       data.programs = texts.programs; data.line_program = texts.line_program;
@@ -1053,12 +1036,44 @@
       }
       lineBuffer = gl.createBuffer();
       stats.mode = "webgl";
-      controls();
+      if (live) live.ready(liveApi); else controls();
       drawFrame();
       mark("drawn");
       status("drawn in this browser with WebGL");
     } catch (e) { fail(e); }
   }
+  // pystipple view (live.js): the camera and drawing settings the server sends, and the
+  // rest, where each structure's levels restart from the edge they have (the server's
+  // rebase, render/cube_size.py start_cube_size), so a saved view renders as shown.
+  const sameLevels = (p, q) => Object.keys(p).every((k) => p[k] === q[k]);
+  const liveApi = {
+    setCamera(c) { Object.assign(cam, c); redraw(); },
+    setActors(list, sources) {
+      Object.assign(data.programs, sources);
+      list.forEach((s, k) => {
+        const a = actors[k];
+        if (!sameLevels(s.levels, a.levelsFrom || a.data.levels)) { a.levels = new CubeLevels(s.levels); a.levelsFrom = s.levels; }
+        if (JSON.stringify(s.lines) !== JSON.stringify(a.data.lines)) a.creases = null;
+        a.data = Object.assign({}, s, {geometry: a.data.geometry, detail: a.data.detail});
+        a.visible = s.visible; a.opacity = s.opacity;
+      });
+      redraw();
+    },
+    rest() {
+      const cubes = {};
+      for (const a of actors) {
+        if (!a.visible || a.data.levels.fixed_cube_size !== null || a.levels.base === null) continue;
+        const from = Object.assign({}, a.data.levels, {start_cube_size: a.levels.size});
+        a.levels = new CubeLevels(from);
+        a.levelsFrom = from;
+        cubes[a.data.name] = from.start_cube_size;
+      }
+      drawFrame();
+      gl.finish();
+      return cubes;
+    },
+    canvas: () => canvas,
+  };
   // The shader compile check of tests: every program of a list, compiled and linked.
   stats.compileAll = (list) => list.map((p) => { try { programs.delete(p.name); compile(p.name, p); return null; } catch (e) { return String(e.message); } });
   start();
