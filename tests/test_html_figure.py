@@ -276,7 +276,8 @@ def test_keys_give_the_named_views(files, browser):
     page.keyboard.press("a")
     page.evaluate("pystippleFigure.draw()")
     cam = page.evaluate("pystippleFigure.camera()")
-    views = json.loads(page.evaluate("document.getElementById('figure-data').textContent"))["views"]
+    views = json.loads(page.evaluate(
+        "document.getElementById('figure-data').textContent"))["views"]
     direction = np.subtract(cam["focal_point"], cam["position"])
     direction /= np.linalg.norm(direction)
     np.testing.assert_allclose(direction, views["anterior"]["direction"], atol=1e-9)
@@ -288,7 +289,8 @@ def test_a_name_with_markup_is_shown_as_text_and_runs_nothing(files, browser):
     assert MARKUP in names
     assert page.locator("#title").text_content() == MARKUP
     assert page.title() == MARKUP
-    assert page.evaluate("document.querySelectorAll('img, #panel script, #stage script').length") == 0
+    assert page.evaluate(
+        "document.querySelectorAll('img, #panel script, #stage script').length") == 0
     assert page.evaluate("window.pwned") is None
     raw = files["scene_html"].read_bytes().decode("latin-1")
     assert "<img src=x" not in raw and "<script>window.pwned" not in raw
@@ -499,8 +501,10 @@ def test_silhouettes_creases_and_suggestive_contours_lie_where_render_draws_them
 
 
 @pytest.mark.parametrize("options", [
-    ["--ortho"], ["--tone", "ao,curvature,depth"], ["--dots", "round", "--texture-screen-size", "96"],
-    ["--style", "color-stipple", "--opacity", "0.5", "--color", "0.8,0.4,0.3", "--hit", "bisector"]])
+    ["--ortho"], ["--tone", "ao,curvature,depth"],
+    ["--dots", "round", "--texture-screen-size", "96"],
+    ["--style", "color-stipple", "--opacity", "0.5", "--color", "0.8,0.4,0.3",
+     "--hit", "bisector"]])
 def test_the_options_render_takes_draw_the_same_in_the_page(tmp_path, browser, options):
     ring = tmp_path / "ring.ply"
     trimesh.creation.torus(1.0, 0.4, major_sections=32, minor_sections=16).export(ring)

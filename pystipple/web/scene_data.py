@@ -129,7 +129,7 @@ def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: P
     if lod == "auto" and actor.mapper.face_count < AUTO_MIN_FACES:
         return None  # auto never picks a level for it
     try:
-        chain = actor.level_chain()
+        chain = renderer.levels.chain(actor)
     except MissingExtra:
         if lod == "auto":  # as natively: auto without the packages draws the full mesh
             return None
@@ -137,8 +137,8 @@ def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: P
     return {"epsilon": lod, "auto_lod": AUTO_LOD, "auto_faces_per_pixel": AUTO_FACES_PER_PIXEL,
             "hysteresis": DEFAULT_HYSTERESIS, "errors": _floats(chain.errors),
             "faces": [int(f) for f in chain.face_counts],
-            "geometry": [None] + [_mapper_geometry(actor.level_mapper(k), packer, tone, texel)
-                                  for k in range(1, len(chain))]}
+            "geometry": [None] + [_mapper_geometry(renderer.levels.mapper(actor, k), packer,
+                                                   tone, texel) for k in range(1, len(chain))]}
 
 
 def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
@@ -222,7 +222,8 @@ def figure_data(renderer: Renderer, width: int, height: int,
                              separators=(",", ":"))
     data = {
         "format": 2, "title": renderer.title, "width": int(width), "height": int(height),
-        "background": _floats(renderer.background), "camera": camera_data(renderer.camera, renderer.auto_clipping),
+        "background": _floats(renderer.background),
+        "camera": camera_data(renderer.camera, renderer.auto_clipping),
         "light": _floats(renderer.light.unit_direction()),
         "views": {name: {"direction": list(d), "view_up": list(u)}
                   for name, (d, u) in VIEWS.items()},
