@@ -257,9 +257,20 @@ def fan_order(faces: np.ndarray, vertex_count: int) -> np.ndarray:
                 emit(t)
                 fan.discard(t)
                 k = corners[t].index(v)
-                t = next((u for u in (across[t][k], across[t][(k + 2) % 3]) if u in fan),
-                         min(fan) if fan else -1)
-        v = next((u for t in reversed(out[-3:]) for u in corners[t] if live[u] > 0), -1)
+                u = across[t][k]  # across the fan's two edges at v, else any face left
+                if u not in fan:
+                    u = across[t][(k + 2) % 3]
+                    if u not in fan:
+                        u = min(fan) if fan else -1
+                t = u
+        v = -1
+        for t in out[-1:-4:-1]:  # a corner of the last faces with faces left
+            for u in corners[t]:
+                if live[u] > 0:
+                    v = u
+                    break
+            if v >= 0:
+                break
         while v < 0 and waiting:
             u = waiting.pop()
             if live[u] > 0:
