@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -17,23 +17,18 @@ if TYPE_CHECKING:
 def page_labels(renderer: Renderer, width: int, height: int, style: str = "names",
                 platform: str | None = None) -> list[dict[str, Any]]:
     """The labels the page shows with ``renderer.labels`` on: each structure's text at the
-    world point its still picture's label points to (``plan_labels``), so the page keeps
-    it on that point as the view turns; [] with labels off."""
+    world point its still picture's label points to (``label_data``), so the page keeps
+    it on that point as the view turns; [] with labels off.  (``platform``: the id pass
+    uses the default one.)"""
     if not getattr(renderer, "labels", False):
         return []
-    from .labels import draw_id_pass, plan_labels
+    from .labels import label_data
 
-    ids = draw_id_pass(renderer, (width, height), platform=platform)
-    layout = plan_labels(renderer, (width, height), style=style, widen=False, ids=ids)
-    out = []
-    for label in layout.labels:
-        x, y = (int(v * ids.scale) for v in label.anchor_px)
-        h, w = ids.world.shape[:2]
-        point = ids.world[min(max(y, 0), h - 1), min(max(x, 0), w - 1)]
-        if np.all(np.isfinite(point)):
-            out.append({"text": label.text, "actor": label.actor,
-                        "position": [float(v) for v in point]})
-    return out
+    data = label_data(renderer, size=(width, height), style=style, widen=False)
+    placed = cast("list[dict[str, Any]]", data["placed"])
+    index = {a.name: k for k, a in enumerate(renderer.actors)}
+    return [{"text": p["text"], "actor": index.get(p["name"], -1), "position": p["position"]}
+            for p in placed if np.all(np.isfinite(p["position"]))]
 
 
 def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, height: int,

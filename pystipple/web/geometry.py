@@ -344,7 +344,7 @@ def pack_mapper(packer: Packer, local: np.ndarray, indices: np.ndarray,
     local = np.asarray(local)
     faces = np.asarray(indices, dtype=np.int64).reshape(-1, 3)
     weld = welded_faces(local, faces) if len(faces) else None
-    shared, drawn = (faces, None) if weld is None else (weld[0], faces)
+    shared = faces if weld is None else weld[0]
     count = len(local) if weld is None else len(weld[1])
     order = fan_order(shared, count)
     coded, old = first_use(shared[order], count)
@@ -356,7 +356,7 @@ def pack_mapper(packer: Packer, local: np.ndarray, indices: np.ndarray,
     else:
         rows = np.arange(len(coded))[:, None]
         turn = (turns[:, None] + np.arange(3)[None]) % 3
-        corners = drawn[order][rows, turn].reshape(-1)
+        corners = faces[order][rows, turn].reshape(-1)  # the drawn vertices, page order
         codes, page_vertex = split_codes(corners, coded[rows, turn].reshape(-1))
         out["splits"] = packer.add(codes)
         out["drawn"] = int(len(page_vertex))
