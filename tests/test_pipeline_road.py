@@ -108,3 +108,13 @@ def test_the_old_single_renderer_answer_warns_with_the_replacement(ball):
     assert "renderer, stages = build_renderer" in str(caught[0].message)
     renderer, stages = result
     assert np.all(np.isfinite(renderer.camera.position))
+
+
+@pytest.mark.parametrize("content, reason", [(None, "no such file"), (b"", "file is empty")])
+def test_a_bad_mesh_file_is_one_line_at_the_load_step(tmp_path, content, reason):
+    path = tmp_path / "ball.stl"
+    if content is not None:
+        path.write_bytes(content)
+    with pytest.raises(InputError) as caught:
+        pipeline.load_input(path, OptionGroups())
+    assert str(caught.value) == f"{path}: {reason}"

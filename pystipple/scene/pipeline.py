@@ -171,6 +171,7 @@ def mesh_scene(mesh: Mesh | str | os.PathLike[str], style: StyleOverrides) -> Sc
     """A bare mesh as a one-structure scene: its file (or, in memory, its surface, built
     already), white stipples unless ``style`` says otherwise, seen from the front as
     scenes are (the mesh is taken as LPS)."""
+    from ..geometry.mesh_files import check_readable
     from ..render.property import Property
     from .model import BuildStages, BuiltStructure, StructureSpec
 
@@ -180,7 +181,7 @@ def mesh_scene(mesh: Mesh | str | os.PathLike[str], style: StyleOverrides) -> Sc
         spec = StructureSpec(mesh.name, property=prop)
         return Scene(Path(mesh.name), title=mesh.name, structures=[spec],
                      built=[BuiltStructure(spec, mesh)], stages=BuildStages())
-    path = Path(mesh)
+    path = check_readable(mesh)  # one line naming the file, before any key or read
     spec = StructureSpec(path.stem, property=prop, mesh=path)
     return Scene(path, title=path.stem, structures=[spec])
 
