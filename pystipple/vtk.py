@@ -292,15 +292,22 @@ class StippleImageFilter(VTKPythonAlgorithmBase):
 
     def _actor(self, port: int, data: Any) -> Actor:
         from .geometry.vtk_mesh import from_vtk
-        from .render.actor import Actor
+        from .scene.options import OptionGroups, OutputOptions
+        from .scene.pipeline import build, mesh_scene, to_renderer
 
         if data is None:
             raise InputError("no input is connected", "StippleImageFilter", f"input port {port}")
         made_from = (data.GetAddressAsString("vtkPolyData"), data.GetMTime())
         cached = self._actors.get(port)
         if cached is None or cached[0] != made_from:
+            # the pipeline's road from in-memory data: a one-structure scene, the port's
+            # Property as its look, its actor (kept while the data stay, for the cube levels)
             mesh = from_vtk(data, name=f"input {port}", source=f"StippleImageFilter input {port}")
-            cached = (made_from, Actor(mesh, self.GetProperty(port)))
+            prop = self.GetProperty(port)
+            groups = OptionGroups(output=OutputOptions(progress=False))
+            scene = mesh_scene(mesh, groups.style).with_properties(lambda _: prop)
+            made, _ = to_renderer(build(scene, groups), groups)
+            cached = (made_from, made.actors[0])
             self._actors[port] = cached
         actor = cached[1]
         actor.property = self.GetProperty(port)
