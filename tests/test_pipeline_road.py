@@ -118,3 +118,35 @@ def test_a_bad_mesh_file_is_one_line_at_the_load_step(tmp_path, content, reason)
     with pytest.raises(InputError) as caught:
         pipeline.load_input(path, OptionGroups())
     assert str(caught.value) == f"{path}: {reason}"
+
+
+def test_every_front_end_takes_the_road(ball, tmp_path, monkeypatch):
+    # the command line, a batch case, the viewer, the notebook and the VTK plugin all make
+    # their renderers by the pipeline's to_renderer step (after load, override and build)
+    from pystipple.batch.tasks import render_case
+    from pystipple.cli import main
+    from pystipple.notebook import _source
+    from pystipple.view.source import open_source
+
+    made = []
+    real = pipeline.to_renderer
+
+    def counted(scene, groups, *args, **kwargs):
+        made.append([s.name for s in scene.structures])
+        return real(scene, groups, *args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "to_renderer", counted)
+    assert main(["render", str(ball), "-o", str(tmp_path / "a.png"), "--size", "24",
+                 "--no-progress"]) == 0
+    assert render_case(str(ball), RenderOptions(size=(24, 24)))["status"] == "done"
+    open_source(ball)
+    _source(trimesh.creation.icosphere(1))
+    assert made == [["ball"], ["ball"], ["ball"], ["mesh"]]
+    pytest.importorskip("vtk")
+    import pyvista
+
+    from pystipple.vtk import StippleImageFilter
+
+    stipple = StippleImageFilter(24, 24)
+    assert stipple.render([pyvista.Sphere().triangulate()]).shape == (24, 24, 4)
+    assert made[-1] == ["input 0"]
