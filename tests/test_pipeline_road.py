@@ -150,3 +150,16 @@ def test_every_front_end_takes_the_road(ball, tmp_path, monkeypatch):
     stipple = StippleImageFilter(24, 24)
     assert stipple.render([pyvista.Sphere().triangulate()]).shape == (24, 24, 4)
     assert made[-1] == ["input 0"]
+
+
+def test_the_groups_themselves_are_options(ball):
+    from pystipple.scene.options import ToneOptions
+    from pystipple.render.tone import Tone
+
+    groups = OptionGroups(lines=LineOptions(kinds=("silhouette",), width=3.0),
+                          tone=ToneOptions(Tone(ao=0.5)), camera=CameraOptions(azimuth=30))
+    grouped, _ = pipeline.build_renderer(ball, groups)
+    flat, _ = pipeline.build_renderer(ball, RenderOptions(lines=("silhouette",), line_width=3.0,
+                                                          tone=Tone(ao=0.5), azimuth=30))
+    assert grouped.actors[0].property == flat.actors[0].property
+    assert np.array_equal(grouped.camera.position, flat.camera.position)

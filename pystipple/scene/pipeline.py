@@ -101,7 +101,7 @@ class RendererAndStages(tuple):
 
 
 def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
-                   options: RenderOptions | None = None) -> RendererAndStages:
+                   options: RenderOptions | OptionGroups | None = None) -> RendererAndStages:
     """``(Renderer, BuildStages)`` for an input drawn with ``options``: load -> override ->
     build -> to_renderer, the one road from an input to a renderer (the command line,
     batch, the viewer and ``pystipple.render`` take it).
@@ -114,8 +114,9 @@ def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
     source : str, path, Mesh or Scene
         A mesh file, a scene file or a segmentation (drawn with its starter scene), a
         ``Mesh`` (one structure), or a ``Scene`` (built or not).
-    options : RenderOptions, optional
-        How to draw it; default ``RenderOptions()`` (the input's own settings).
+    options : RenderOptions or OptionGroups, optional
+        How to draw it: the command line's flat record or its typed groups; default
+        ``RenderOptions()`` (the input's own settings).
 
     Returns
     -------
@@ -134,7 +135,7 @@ def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
     >>> [(a.name, a.property.style) for a in renderer.actors], stages.built
     ([('ball', 'shade')], 0)
     """
-    groups = (options or RenderOptions()).groups
+    groups = options if isinstance(options, OptionGroups) else (options or RenderOptions()).groups
     scene = override(load_input(source, groups), groups)
     scene = build(scene, groups)
     renderer, stages = to_renderer(scene, groups)
