@@ -8,6 +8,8 @@ spread over worker processes with their cube levels replayed first
 
 from __future__ import annotations
 
+from typing import Any
+
 import os
 import time
 from pathlib import Path
@@ -100,7 +102,7 @@ def _labelled(renderer, images, options: RenderOptions, frames: int, turn: float
     font = label_font(options.label_size, None)
     layouts = sequence_labels(renderer, camera_path(renderer.camera, frames, turn, zoom),
                               options.size, font, options.label_style, options.platform)
-    out = []
+    out: list[Any] = []
     for image, layout in zip(images, layouts):
         if vector:
             out.append(dataclasses.replace(shifted_stipples(image, layout.offset),

@@ -131,7 +131,7 @@ def wanted_terms(spec: StructureSpec) -> WantedTerms:
 
     lines, tone = spec.property.lines, spec.property.tone
     return WantedTerms(lines=lines is not None,
-                       tensors=lines is not None and bool(lines.suggestive),
+                       tensors=lines is not None and lines.needs_tensors,
                        occlusion=tone is not None and tone.ao > 0.0,
                        curvature=tone is not None and tone.curvature > 0.0)
 
@@ -465,6 +465,7 @@ def _build_mesh_file(spec: StructureSpec, where: str, key: str | None,
     seconds: Seconds = {}
 
     def build() -> tuple[Mesh, DrawPreparation, SurfaceTerms | None]:
+        assert spec.mesh is not None  # a mesh-file structure
         return mesh_file_surface(spec.mesh, spec.frame, spec.name, spec.filters,
                                  spec.largest_component, where, wanted, seconds)
 

@@ -17,8 +17,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from ..errors import InputError
 from ..render.color import check_color
-from ..render.lines import KINDS as LINE_KINDS
-from ..render.lines import Lines
+from ..render.lines import Lines, line_kind_names
 from ..render.platforms import PLATFORMS
 from ..render.styles import DOT_SHAPES, HITS, STYLES
 from ..render.tone import Tone
@@ -86,10 +85,11 @@ class RenderOptions:
         ``"names"``, or ``"numbers"`` with a key.
     label_size : str, optional
         Label text size: ``"12"`` / ``"12px"`` or ``"8pt"`` (needs a print size).
-    spacing : tuple of 3 float, optional
-        A segmentation's voxel spacing in mm (one value: the same on each axis).
+    spacing : tuple of 1 or 3 float, optional
+        Voxel size in mm for a segmentation whose file stores none (MRC), or the in-plane
+        grid spacing of an RT structure set read without its CT series.
     series : str, optional
-        Which DICOM series of a study folder to draw (its UID).
+        In a DICOM study folder, the SeriesInstanceUID of the RTSTRUCT or SEG to draw.
 
     Examples
     --------
@@ -159,9 +159,10 @@ class RenderOptions:
         object.__setattr__(self, "zoom", _number(self.zoom, "zoom", low_open=0.0))
         if self.lines is not None:
             kinds = tuple(self.lines)
-            bad = [k for k in kinds if k not in LINE_KINDS]
+            bad = [k for k in kinds if k not in line_kind_names()]
             if bad:
-                raise InputError(f"unknown line kind {bad[0]!r}; use {', '.join(LINE_KINDS)}",
+                raise InputError(f"unknown line kind {bad[0]!r}; use "
+                                 f"{', '.join(line_kind_names())}",
                                  SOURCE, "lines")
             object.__setattr__(self, "lines", kinds)
         if self.tone is not None and self.tone is not False and not isinstance(self.tone, Tone):
@@ -515,9 +516,9 @@ def parse_line_kinds(text: str) -> tuple[str, ...]:
     names = tuple(p.strip() for p in str(text).split(",") if p.strip())
     if names == ("none",):
         return ()
-    bad = [n for n in names if n not in LINE_KINDS]
+    bad = [n for n in names if n not in line_kind_names()]
     if bad or not names:
-        raise ValueError(f"expected a comma-separated list of {', '.join(LINE_KINDS)} "
+        raise ValueError(f"expected a comma-separated list of {', '.join(line_kind_names())} "
                          f"(or none), got {text!r}")
     return names
 

@@ -57,7 +57,8 @@ def cielab_to_srgb(value: Sequence[float]) -> tuple[float, float, float]:
     xyz = t * np.asarray(D65_WHITE) / 100.0
     linear = np.clip(XYZ_TO_LINEAR_SRGB @ xyz, 0.0, 1.0)
     srgb = np.where(linear > 0.0031308, 1.055 * linear ** (1 / 2.4) - 0.055, 12.92 * linear)
-    return tuple(float(round(c, 4)) for c in srgb)
+    red, green, blue = (float(round(c, 4)) for c in srgb)
+    return red, green, blue
 
 
 def _holds_segmentation(ds):
@@ -238,4 +239,5 @@ def read_dicom_seg(path: str | os.PathLike, labels: Mapping[int, str] | None = N
                   name=name or path.stem, source=str(path), labels=kept)
     if layers.shape[0] == 1:
         return Volume(layers[0], **common)
-    return LayeredVolume(None, layers=layers, segments=segments, **common)
+    return LayeredVolume(None, layers=layers,  # type: ignore[arg-type]  # no data: layers
+                         segments=segments, **common)
