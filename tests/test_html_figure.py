@@ -230,7 +230,7 @@ def test_cubes_split_and_merge_with_the_zoom_blended_as_natively(files, browser)
     for f in factors:
         page.evaluate(f"pystippleFigure.zoom({f})")
         drawn.append(page.evaluate("pystippleFigure.states[0]"))
-    renderer = build_renderer(files["sphere"], RenderOptions(size=(W, H), progress=False))
+    renderer, _ = build_renderer(files["sphere"], RenderOptions(size=(W, H), progress=False))
     renderer.advance_levels(H, W)  # the rest frame, as the page's first
     native = []
     for f in factors:

@@ -21,7 +21,7 @@ from ..geometry.feature_lines import (CURVATURE_SMOOTHING, NORMAL_SMOOTHING,
                                        SUGGESTIVE_MIN_COSINE)
 from ..render.camera import VIEWS
 from ..render.cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
-from ..render.actor import AUTO_FACES_PER_PIXEL, AUTO_LOD, AUTO_MIN_FACES
+from ..render.level_service import AUTO_FACES_PER_PIXEL, AUTO_LOD, AUTO_MIN_FACES
 from ..render.cube_size import CubeLevels
 from ..render.lod import DEFAULT_HYSTERESIS
 from ..render.lines import DEPTH_BIAS_PIXELS
@@ -129,7 +129,7 @@ def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: P
     if lod == "auto" and actor.mapper.face_count < AUTO_MIN_FACES:
         return None  # auto never picks a level for it
     try:
-        chain = actor.level_chain()
+        chain = renderer.levels.chain(actor)
     except MissingExtra:
         if lod == "auto":  # as natively: auto without the packages draws the full mesh
             return None
@@ -137,7 +137,8 @@ def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: P
     return {"epsilon": lod, "auto_lod": AUTO_LOD, "auto_faces_per_pixel": AUTO_FACES_PER_PIXEL,
             "hysteresis": DEFAULT_HYSTERESIS, "errors": _floats(chain.errors),
             "faces": [int(f) for f in chain.face_counts],
-            "geometry": [None] + [_mapper_geometry(actor.level_mapper(k), packer, tone, texel)
+            "geometry": [None] + [_mapper_geometry(renderer.levels.mapper(actor, k), packer, tone,
+                                                   texel)
                                   for k in range(1, len(chain))]}
 
 
