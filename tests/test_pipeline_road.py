@@ -108,3 +108,58 @@ def test_the_old_single_renderer_answer_warns_with_the_replacement(ball):
     assert "renderer, stages = build_renderer" in str(caught[0].message)
     renderer, stages = result
     assert np.all(np.isfinite(renderer.camera.position))
+
+
+@pytest.mark.parametrize("content, reason", [(None, "no such file"), (b"", "file is empty")])
+def test_a_bad_mesh_file_is_one_line_at_the_load_step(tmp_path, content, reason):
+    path = tmp_path / "ball.stl"
+    if content is not None:
+        path.write_bytes(content)
+    with pytest.raises(InputError) as caught:
+        pipeline.load_input(path, OptionGroups())
+    assert str(caught.value) == f"{path}: {reason}"
+
+
+def test_every_front_end_takes_the_road(ball, tmp_path, monkeypatch):
+    # the command line, a batch case, the viewer, the notebook and the VTK plugin all make
+    # their renderers by the pipeline's to_renderer step (after load, override and build)
+    from pystipple.batch.tasks import render_case
+    from pystipple.cli import main
+    from pystipple.notebook import _source
+    from pystipple.view.source import open_source
+
+    made = []
+    real = pipeline.to_renderer
+
+    def counted(scene, groups, *args, **kwargs):
+        made.append([s.name for s in scene.structures])
+        return real(scene, groups, *args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "to_renderer", counted)
+    assert main(["render", str(ball), "-o", str(tmp_path / "a.png"), "--size", "24",
+                 "--no-progress"]) == 0
+    assert render_case(str(ball), RenderOptions(size=(24, 24)))["status"] == "done"
+    open_source(ball)
+    _source(trimesh.creation.icosphere(1))
+    assert made == [["ball"], ["ball"], ["ball"], ["mesh"]]
+    pytest.importorskip("vtk")
+    import pyvista
+
+    from pystipple.vtk import StippleImageFilter
+
+    stipple = StippleImageFilter(24, 24)
+    assert stipple.render([pyvista.Sphere().triangulate()]).shape == (24, 24, 4)
+    assert made[-1] == ["input 0"]
+
+
+def test_the_groups_themselves_are_options(ball):
+    from pystipple.scene.options import ToneOptions
+    from pystipple.render.tone import Tone
+
+    groups = OptionGroups(lines=LineOptions(kinds=("silhouette",), width=3.0),
+                          tone=ToneOptions(Tone(ao=0.5)), camera=CameraOptions(azimuth=30))
+    grouped, _ = pipeline.build_renderer(ball, groups)
+    flat, _ = pipeline.build_renderer(ball, RenderOptions(lines=("silhouette",), line_width=3.0,
+                                                          tone=Tone(ao=0.5), azimuth=30))
+    assert grouped.actors[0].property == flat.actors[0].property
+    assert np.array_equal(grouped.camera.position, flat.camera.position)
