@@ -163,7 +163,7 @@ def make_case(case, work, spacing=1.5):
     return seg, scene, name
 
 
-def run_case(case, work, runs, spacing=1.5):
+def run_case(case, work, runs, spacing=1.5, distances=True):
     from pystipple.volumes.data_sets import resolve_source
 
     seg, scene_path, name = make_case(case, work, spacing)
@@ -183,7 +183,7 @@ def run_case(case, work, runs, spacing=1.5):
     median["build_vs_surface_nets_cpu"] = round(statistics.median(ratios), 2)
     median["stages_vs_surface_nets_cpu"] = {
         k: round(v / median["surface_nets_cpu_s"], 2) for k, v in median["stages"].items()}
-    structures = per_structure_nets(scene, volume)
+    structures = per_structure_nets(scene, volume) if distances else []
     return {"case": name, "faces": turns[0]["pystipple"]["faces"],
             "surface_nets_faces": turns[0]["surface_nets"]["faces"], "turns": turns,
             "median": median, "structures": structures}
@@ -235,6 +235,8 @@ def main(argv=None):
     p.add_argument("--runs", type=int, default=3, help="turns per case (medians)")
     p.add_argument("--note", default="preliminary: measured on a loaded machine")
     p.add_argument("--phantom-spacing", type=float, default=1.5, help="mm (smaller: slower)")
+    p.add_argument("--no-distances", action="store_true",
+                   help="skip surface nets per structure (an older tree's stages only)")
     args = p.parse_args(argv)
     result = {"command": " ".join(["python -m bench.cold_build"] + (argv or sys.argv[1:])),
               "cpu": cpu_model(), "cores": os.cpu_count(), "note": args.note,
@@ -245,7 +247,8 @@ def main(argv=None):
                 p.error(f"--cases: unknown {case!r}; use phantom or atlas")
             work = Path(folder) / case
             work.mkdir()
-            result["cases"].append(run_case(case, work, args.runs, args.phantom_spacing))
+            result["cases"].append(run_case(case, work, args.runs, args.phantom_spacing,
+                                            not args.no_distances))
     result["load"] = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     write(args.out, result)
     print(json.dumps([{"case": c["case"], **c["median"]} for c in result["cases"]], indent=1))
