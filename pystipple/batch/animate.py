@@ -8,6 +8,8 @@ spread over worker processes with their cube levels replayed first
 
 from __future__ import annotations
 
+from typing import Any
+
 import os
 import time
 from pathlib import Path
@@ -100,7 +102,7 @@ def _labelled(renderer, images, options: RenderOptions, frames: int, turn: float
     font = label_font(options.label_size, None)
     layouts = sequence_labels(renderer, camera_path(renderer.camera, frames, turn, zoom),
                               options.size, font, options.label_style, options.platform)
-    out = []
+    out: list[Any] = []
     for image, layout in zip(images, layouts):
         if vector:
             out.append(dataclasses.replace(shifted_stipples(image, layout.offset),
@@ -119,7 +121,7 @@ def _lod_where_it_pays(renderer, options: RenderOptions, frames: int) -> bool:
     """Without --lod (and without scene lod keys), levels of detail are ``auto`` where the
     frames likely recover the levels' build (``render.lod.levels_pay``), else off: a
     short animation of a new mesh would spend more on the build than it saves."""
-    from ..render.actor import AUTO_MIN_FACES
+    from ..render.level_service import AUTO_MIN_FACES
     from ..render.lod import levels_pay
 
     if options.lod is not None or any(a.property.lod is not None for a in renderer.actors):
@@ -163,7 +165,7 @@ def render_animation(input_path, options, count, rotate, zoom, pool, progress=Fa
     """
     height = options.height
     if renderer is None:
-        renderer = build_renderer(input_path, options)
+        renderer, _ = build_renderer(input_path, options)
     saved = apply_sequence_defaults(renderer, tuple(zoom))  # as render_sequence draws the frames
     try:
         schedule = level_schedule(renderer, height, count, rotate, zoom)

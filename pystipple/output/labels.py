@@ -19,9 +19,11 @@ import numpy as np
 from ..errors import InputError
 from ..render.labels.font import LabelFont
 from ..render.labels.placement import (KeyLine, Label, LabelLayout, LabelRequest, Point,
-                                       Spacing, place_labels)
+                                       Spacing, arrange, choose_anchors, shifted,
+                                       silhouette_columns)
 
 if TYPE_CHECKING:
+    from ..render.gl.window import OffscreenWindow
     from .dots import Stipples
     from ..render.camera import Camera
     from ..render.renderer import Renderer
@@ -32,18 +34,84 @@ ID_PASS_SIDE = 1024  # the id pass of a bigger picture is drawn smaller and scal
 
 @dataclass(frozen=True)
 class IdPass:
-    """What placement needs of one frame: actor index per pixel (-1: none) and the world
-    position each pixel shows (NaN where none), top row first, at ``scale`` of the picture."""
+    """What placement needs of one frame, top row first, at ``scale`` of the picture:
+    ``ids``, the actor index each pixel shows in front (-1: none), and ``world``, the
+    world position there (NaN where none).  Where actors are see-through (opacity below
+    1), ``behind`` and ``behind_world`` are the same with those actors hidden: what shows
+    through them, where the other actors are visible too."""
 
     ids: np.ndarray
     world: np.ndarray
     scale: float = 1.0
+    see_through: frozenset[int] = frozenset()
+    behind: np.ndarray | None = None
+    behind_world: np.ndarray | None = None
+
+    def columns(self) -> tuple[float, float] | None:
+        """The x range of every drawn pixel, in picture pixels (None: nothing drawn)."""
+        found = silhouette_columns(self.ids)
+        if found is None:
+            return None
+        return float(np.floor(found[0] / self.scale)), float(np.ceil(found[1] / self.scale))
+
+    def anchors(self, actors: Sequence[int], hints: Mapping[int, Point] | None = None,
+                keep: float = Spacing.keep) -> dict[int, Point]:
+        """``choose_anchors`` in picture pixels (``hints`` too).  An actor is anchored where
+        it is in front if it is anywhere, else where it shows through see-through ones;
+        a see-through actor where nothing shows through it, if it can be."""
+        hints = {k: (x * self.scale, y * self.scale) for k, (x, y) in (hints or {}).items()}
+        opaque = [a for a in actors if a not in self.see_through]
+        through = [a for a in actors if a in self.see_through]
+        if self.behind is None:
+            found = choose_anchors(self.ids, actors, hints, keep)
+        else:
+            found = choose_anchors(self.ids, opaque, hints, keep)
+            found.update(choose_anchors(self.behind, [a for a in opaque if a not in found],
+                                        hints, keep))
+            alone = np.where(self.behind >= 0, -2, self.ids)
+            found.update(choose_anchors(alone, through, hints, keep))
+            found.update(choose_anchors(self.ids, [a for a in through if a not in found],
+                                        hints, keep))
+        return {k: (x / self.scale, y / self.scale) for k, (x, y) in found.items()}
+
+    def _layers(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        return [(self.ids, self.world)] + ([(self.behind, self.behind_world)]
+                                           if self.behind is not None
+                                           and self.behind_world is not None else [])
+
+    def _pixel(self, point: Point) -> tuple[int, int]:
+        return int(np.floor(point[1] * self.scale)), int(np.floor(point[0] * self.scale))
+
+    def world_at(self, actor: int, point: Point) -> np.ndarray:
+        """The world position ``actor`` shows at ``point`` (picture pixels)."""
+        row, col = self._pixel(point)
+        row, col = min(max(row, 0), self.ids.shape[0] - 1), min(max(col, 0),
+                                                               self.ids.shape[1] - 1)
+        for ids, world in self._layers():
+            if ids[row, col] == actor:
+                return world[row, col]
+        return np.full(3, np.nan)
+
+    def shows(self, actor: int, point: Point, front: bool = False) -> bool:
+        """Whether ``actor`` is visible at ``point`` (picture pixels): in front, or (unless
+        ``front``) through see-through actors."""
+        row, col = self._pixel(point)
+        if not (0 <= row < self.ids.shape[0] and 0 <= col < self.ids.shape[1]):
+            return False
+        layers = self._layers()[:1] if front else self._layers()
+        return any(ids[row, col] == actor for ids, _ in layers)
 
 
 def captions(renderer: Renderer) -> list[tuple[int, str, str]]:
     """(actor index, caption, name) of each visible actor that has a caption."""
     return [(k, a.caption, a.name) for k, a in enumerate(renderer.actors)
             if a.visible and a.caption]
+
+
+def see_through(renderer: Renderer) -> frozenset[int]:
+    """The visible actors drawn below full opacity: what lies behind them shows."""
+    return frozenset(k for k, a in enumerate(renderer.actors)
+                     if a.visible and a.property.opacity < 1.0)
 
 
 def id_pass_size(size: tuple[int, int]) -> tuple[float, tuple[int, int]]:
@@ -66,26 +134,43 @@ def draw_id_pass(renderer: Renderer, size: tuple[int, int],
         renderer.camera = camera
     try:
         with OffscreenWindow(w, h, platform=platform) as window:
-            passes = window.render_attributes(renderer)
+            return read_id_pass(window, renderer, scale)
     finally:
         renderer.camera = kept
-    return id_pass(passes, renderer, scale)
 
 
-def id_pass(passes: dict[str, np.ndarray], renderer: Renderer, scale: float = 1.0) -> IdPass:
-    """The ``IdPass`` of an attribute pass (``OffscreenWindow.render_attributes``)."""
+def read_id_pass(window: OffscreenWindow, renderer: Renderer, scale: float = 1.0) -> IdPass:
+    """The ``IdPass`` of ``renderer`` drawn in ``window`` (attribute passes: one, and one
+    more with the see-through actors hidden where there are any)."""
+    through = see_through(renderer)
+    first = _ids_and_world(window.render_attributes(renderer), renderer)
+    if not through:
+        return IdPass(*first, scale)
+    for k in through:
+        renderer.actors[k].visible = False
+    try:
+        second = _ids_and_world(window.render_attributes(renderer), renderer)
+    finally:
+        for k in through:
+            renderer.actors[k].visible = True
+    return IdPass(*first, scale, through, *second)
+
+
+def _ids_and_world(passes: dict[str, np.ndarray], renderer: Renderer
+                   ) -> tuple[np.ndarray, np.ndarray]:
     ids = passes["actor"]
     world = np.full(ids.shape + (3,), np.nan)
     for k, actor in enumerate(renderer.actors):
         mask = ids == k
         if mask.any():
             world[mask] = passes["position"][mask] + actor.mapper.anchor
-    return IdPass(ids, world, scale)
+    return ids, world
 
 
 def requests_for(renderer: Renderer, font: LabelFont, style: str = "names"
-                 ) -> tuple[list[LabelRequest], list[str]]:
-    """One request per captioned actor, and the key's lines (numbers style)."""
+                 ) -> tuple[list[LabelRequest], list[tuple[str, tuple[float, float]]]]:
+    """One request per captioned actor, and the key's lines with their sizes (numbers
+    style)."""
     if style not in LABEL_STYLES:
         raise InputError(f"expected one of {', '.join(LABEL_STYLES)}, got {style!r}", "labels",
                          "label style")
@@ -94,7 +179,8 @@ def requests_for(renderer: Renderer, font: LabelFont, style: str = "names"
         shown = str(number) if style == "numbers" else text
         requests.append(LabelRequest(k, shown, font.size(shown), name))
         if style == "numbers":
-            key.append(f"{number}  {text}")
+            line = f"{number}  {text}"
+            key.append((line, font.size(line)))
     return requests, key
 
 
@@ -106,48 +192,18 @@ def plan_labels(renderer: Renderer, size: tuple[int, int], font: LabelFont | Non
                 platform: str | None = None) -> LabelLayout:
     """The labels of ``renderer``'s picture at ``size`` (W, H pixels), placed once for the
     whole picture (a tiled or print-size render too): the id pass is drawn (or ``ids``
-    used) and the labels placed in its margins, in pixels of the picture (scaled up
-    when the id pass was drawn smaller).  ``hints``, ``sides`` and ``columns`` are
-    ``place_labels``'s, in picture pixels."""
+    used), the anchors found on it, and the labels placed in the picture's margins, in
+    its pixels.  ``hints``, ``sides`` and ``columns`` are ``place_labels``'s, in picture
+    pixels."""
     font = font or LabelFont()
     if ids is None:
         ids = draw_id_pass(renderer, size, camera, platform)
-    scale = ids.scale
     requests, key = requests_for(renderer, font, style)
-    shrunk = [LabelRequest(r.actor, r.text, (r.size[0] * scale, r.size[1] * scale), r.name)
-              for r in requests]
-    key_sizes = [(line, (font.size(line)[0] * scale, font.size(line)[1] * scale))
-                 for line in key]
-    spacing = Spacing.for_text(font.line_height * scale)
-    layout = place_labels(ids.ids, shrunk, spacing, widen=widen,
-                          hints={k: (x * scale, y * scale) for k, (x, y) in (hints or {}).items()},
-                          sides=sides,
-                          columns=None if columns is None else
-                          (columns[0] * scale, columns[1] * scale),
-                          key=key_sizes)
-    return scaled(layout, 1.0 / scale, (int(size[0]), int(size[1])))
-
-
-def scaled(layout: LabelLayout, factor: float, size: tuple[int, int]) -> LabelLayout:
-    """``layout``, placed on an id pass drawn smaller, in the picture's pixels: every
-    coordinate times ``factor`` (the texts were measured at the smaller size), the
-    widening rounded up to whole pixels."""
-    if factor == 1.0:
-        return layout
-    offset = int(np.ceil(layout.offset * factor - 1e-6))
-    dx = offset - layout.offset * factor
-
-    def point(p: Point) -> Point:
-        return (p[0] * factor + dx, p[1] * factor)
-
-    def box(b: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
-        return (b[0] * factor + dx, b[1] * factor, b[2] * factor + dx, b[3] * factor)
-
-    labels = tuple(Label(a.text, point(a.anchor_px), box(a.box_px),
-                         (point(a.leader[0]), point(a.leader[1])), a.side, a.actor, a.name,
-                         a.opacity) for a in layout.labels)
-    key = tuple(KeyLine(k.text, box(k.box_px)) for k in layout.key)
-    return LabelLayout(labels, (size[0] + 2 * offset, size[1]), offset, layout.left_out, key)
+    spacing = Spacing.for_text(font.line_height)
+    anchors = ids.anchors([r.actor for r in requests], hints, spacing.keep)
+    extent = columns if columns is not None else ids.columns()
+    return arrange(anchors, requests, (int(size[0]), int(size[1])), extent, spacing,
+                   widen=widen, sides=sides, key=key)
 
 
 def label_layout(renderer: Renderer, camera: Camera | None = None,
@@ -223,8 +279,9 @@ def label_data(renderer: Renderer, camera: Camera | None = None,
     dict
         ``canvas`` [w, h], ``widened_by`` (pixels, both sides together), ``placed``
         (per label: ``name``, ``text``, ``side``, ``anchor`` [x, y], ``box`` [left, top,
-        right, bottom], ``leader`` [[x, y], [x, y]], ``opacity``; pixels of the
-        canvas, y down), ``left_out`` (name -> reason), ``key``, ``font`` and
+        right, bottom], ``leader`` [[x, y], [x, y]], ``opacity``, in pixels of the
+        canvas, y down; and ``position``, the anchor's world point [x, y, z], for a page
+        that turns the view and projects it itself), ``left_out`` (name -> reason), ``key``, ``font`` and
         ``font_px``.
 
     Examples
@@ -242,8 +299,15 @@ def label_data(renderer: Renderer, camera: Camera | None = None,
     """
     font = LabelFont(font_px)
     camera = copy.deepcopy(camera) if camera is not None else None
-    layout = plan_labels(renderer, size, font, style=style, camera=camera, widen=widen)
-    return PictureLabels(layout, font).as_dict()
+    ids = draw_id_pass(renderer, size, camera)
+    layout = plan_labels(renderer, size, font, style=style, widen=widen, ids=ids)
+    data = PictureLabels(layout, font).as_dict()
+    placed: list[dict[str, object]] = data["placed"]  # type: ignore[assignment]
+    for entry, label in zip(placed, layout.labels):
+        world = ids.world_at(label.actor, (label.anchor_px[0] - layout.offset,
+                                           label.anchor_px[1]))
+        entry["position"] = [float(v) for v in world]
+    return data
 
 
 # -- labels in the outputs ----------------------------------------------------------------
@@ -286,6 +350,20 @@ def picture_labels(renderer: Renderer, width: int, height: int, style: str = "na
                                      platform=platform), font)
 
 
+def labelled_image(image: np.ndarray, renderer: Renderer, window: OffscreenWindow,
+                   style: str = "names", size_text: str | None = None) -> np.ndarray:
+    """``image``, just drawn of ``renderer`` in ``window`` at its size, with its labels
+    (the id pass drawn in the same window), on a canvas widened where a margin is short."""
+    from .label_drawing import draw_labels, widen_image
+
+    font = label_font(size_text, None)
+    height, width = image.shape[:2]
+    layout = plan_labels(renderer, (width, height), font, style=style,
+                         ids=read_id_pass(window, renderer))
+    return draw_labels(widen_image(image, layout.offset, renderer.background), layout.labels,
+                       font, layout.key)
+
+
 def shifted_stipples(stipples: Stipples, offset: int) -> Stipples:
     """``stipples`` on a canvas ``offset`` pixels wider each side."""
     import dataclasses
@@ -306,46 +384,39 @@ def shifted_stipples(stipples: Stipples, offset: int) -> Stipples:
 
 # -- labels in motion ---------------------------------------------------------------------
 FADE_FRAMES = 3  # a label fades in over this many frames, and out over as many
+SIDE_ROUNDS = 4  # choices of a sequence's sides, each fixing what the frames moved
 
 
 class LabelTrack:
-    """Labels over a sequence of frames, each placed knowing the one before: an anchor is
-    a point on its surface, followed (projected into the next frame) while it stays
-    visible and well inside its structure; a label keeps its side (``Spacing.hysteresis``)
-    and its column keeps clear of ``columns``, one box for all frames.
+    """Labels over a sequence of frames.  An anchor is a point on its surface, followed
+    (projected into the next frame) while it stays visible and well inside its
+    structure, else moved to the nearest deep pixel; the label columns keep clear of
+    ``columns``, one box for all frames.
 
-    ``add`` places one frame; ``layouts`` gives every frame on one canvas (the widest
-    frame's), each label's opacity ramped over ``fade`` frames where its structure comes
-    into or goes out of view (not at the sequence's ends).  ``live`` is ``add`` for a
-    sequence whose end is not known (the viewer): frames are not kept, the canvas is not
-    widened (what does not fit is left out), and labels fade in only.
+    ``add`` finds one frame's anchors; ``layouts`` then places every frame on one
+    canvas (the widest frame's): each label's side changes at most once over the
+    sequence (``steady_sides``), and its opacity ramps over ``fade`` frames where its
+    structure comes into or goes out of view (not at the sequence's ends).  ``live``
+    places a frame of a sequence whose end is not known (the viewer): the side kept
+    with hysteresis, the canvas not widened (what does not fit is left out), labels
+    fading in only.
     """
 
     def __init__(self, renderer: Renderer, size: tuple[int, int], font: LabelFont,
                  style: str = "names", columns: tuple[float, float] | None = None,
                  fade: int = FADE_FRAMES) -> None:
-        self.renderer, self.size, self.font, self.style = renderer, size, font, style
-        self.columns, self.fade = columns, fade
-        self.frames: list[LabelLayout] = []
+        self.size, self.font, self.columns, self.fade = size, font, columns, fade
+        self.requests, self.key = requests_for(renderer, font, style)
+        self.spacing = Spacing.for_text(font.line_height)
+        self.anchors: list[dict[int, Point]] = []  # per frame added, in picture pixels
         self._world: dict[int, np.ndarray] = {}  # actor -> its anchor's world point
         self._sides: dict[int, str] = {}
         self._shown_for: dict[int, int] = {}  # actor -> frames shown in a row (live)
+        self._last: list[Label] = []  # the labels of the last live frame
+        self._fading: list[Label] = []  # labels whose structures went out of view (live)
 
-    def live(self, ids: IdPass, camera: Camera) -> LabelLayout:
-        """Place one frame of an open-ended sequence, fading new labels in."""
-        layout = self._place(ids, camera, widen=False)
-        self._shown_for = {a.actor: self._shown_for.get(a.actor, 0) + 1 for a in layout.labels}
-        return replace(layout, labels=tuple(
-            replace(a, opacity=min(1.0, self._shown_for[a.actor] / (self.fade + 1)))
-            for a in layout.labels))
-
-    def add(self, ids: IdPass, camera: Camera) -> LabelLayout:
-        """Place the frame whose id pass is ``ids``, seen by ``camera``."""
-        layout = self._place(ids, camera)
-        self.frames.append(layout)
-        return layout
-
-    def _place(self, ids: IdPass, camera: Camera, widen: bool = True) -> LabelLayout:
+    def _track(self, ids: IdPass, camera: Camera) -> dict[int, Point]:
+        """This frame's anchors (picture pixels), following last frame's surface points."""
         from ..render.projection import to_pixels
 
         width, height = self.size
@@ -356,30 +427,75 @@ class LabelTrack:
             xy = to_pixels(clip, np.array([self._world[k] for k in actors]), width, height)
             hints = {k: (float(p[0]), float(p[1])) for k, p in zip(actors, xy)
                      if np.all(np.isfinite(p[:2]))}
-        layout = plan_labels(self.renderer, self.size, self.font, style=self.style, ids=ids,
-                             hints=hints, sides=self._sides, columns=self.columns,
-                             widen=widen)
-        world, sides = {}, {}
-        for label in layout.labels:
-            x, y = label.anchor_px[0] - layout.offset, label.anchor_px[1]
-            kept = hints.get(label.actor)
-            if kept is not None and abs(kept[0] - x) < 1e-6 and abs(kept[1] - y) < 1e-6:
-                world[label.actor] = self._world[label.actor]  # the same point, no drift
+        found = ids.anchors([r.actor for r in self.requests], hints, self.spacing.keep)
+        world = {}
+        for actor, point in found.items():
+            hint = hints.get(actor)
+            if hint is not None and np.allclose(hint, point, rtol=0.0, atol=1e-6):
+                world[actor] = self._world[actor]  # the same point, no drift
             else:
-                row = min(int(y * ids.scale), ids.world.shape[0] - 1)
-                col = min(int(x * ids.scale), ids.world.shape[1] - 1)
-                world[label.actor] = ids.world[row, col]
-            sides[label.actor] = label.side
-        self._world, self._sides = world, sides
-        return layout
+                world[actor] = ids.world_at(actor, point)
+        self._world = world
+        return found
+
+    def add(self, ids: IdPass, camera: Camera) -> None:
+        """Find the anchors of the frame whose id pass is ``ids``, seen by ``camera``."""
+        self.anchors.append(self._track(ids, camera))
+
+    def live(self, ids: IdPass, camera: Camera) -> LabelLayout:
+        """Place one frame of an open-ended sequence: new labels fade in; a label whose
+        structure went out of view fades out where it was, while it is in nobody's way."""
+        from ..render.labels.placement import boxes_overlap, segments_cross
+
+        anchors = self._track(ids, camera)
+        extent = self.columns if self.columns is not None else ids.columns()
+        layout = arrange(anchors, self.requests, self.size, extent, self.spacing,
+                         widen=False, sides=self._sides, key=self.key)
+        self._sides = {a.actor: a.side for a in layout.labels}
+        self._shown_for = {a.actor: self._shown_for.get(a.actor, 0) + 1 for a in layout.labels}
+        labels = [replace(a, opacity=min(1.0, self._shown_for[a.actor] / (self.fade + 1)))
+                  for a in layout.labels]
+        gone = [a for a in self._last if a.actor not in self._shown_for]
+        fading: list[Label] = []
+        for ghost in self._fading + gone:
+            opacity = ghost.opacity - 1.0 / (self.fade + 1)
+            if ghost.actor in self._shown_for or opacity <= 1e-6:
+                continue
+            if not any(boxes_overlap(ghost.box_px, a.box_px)
+                       or segments_cross(*ghost.leader, *a.leader) for a in labels + fading):
+                fading.append(replace(ghost, opacity=opacity))
+        self._last, self._fading = labels, fading
+        return replace(layout, labels=tuple(labels + fading))
 
     def layouts(self) -> list[LabelLayout]:
-        """Every frame's labels on the common canvas, faded in and out."""
-        if not self.frames:
+        """Every added frame's labels on the common canvas, faded in and out."""
+        from ..render.labels.placement import steady_sides
+
+        if not self.anchors:
             return []
-        offset = max(f.offset for f in self.frames)
-        shown = [{a.actor for a in f.labels} for f in self.frames]
-        n = len(self.frames)
+        extent = self.columns
+        if extent is None:  # one box round every anchor: not the silhouettes', but steady
+            xs = [x for frame in self.anchors for x, _ in frame.values()] or [0.0]
+            extent = (min(xs), max(xs) + 1.0)
+        kept = replace(self.spacing, hysteresis=np.inf)  # the sides chosen for the sequence
+        forced: list[dict[int, str]] = [{} for _ in self.anchors]
+        for _ in range(SIDE_ROUNDS):
+            # where a frame had to move a label (its leader crossed, its side was full), the
+            # sequence's sides are chosen again with that side fixed there
+            sides = steady_sides(self.anchors, extent, forced=forced)
+            frames = [arrange(anchors, self.requests, self.size, extent, kept, sides=chosen,
+                              key=self.key) for anchors, chosen in zip(self.anchors, sides)]
+            moved = False
+            for frame, chosen, fixed in zip(frames, sides, forced):
+                for a in frame.labels:
+                    if chosen.get(a.actor) != a.side and a.actor not in fixed:
+                        fixed[a.actor] = a.side
+                        moved = True
+            if not moved:
+                break
+        offset = max(f.offset for f in frames)
+        shown = [{a.actor for a in f.labels} for f in frames]
+        n = len(frames)
 
         def opacity(k: int, actor: int) -> float:
             """Ramped over the first and last ``fade`` frames of the run of frames showing
@@ -395,29 +511,21 @@ class LabelTrack:
             return float(min(1.0, min(ramp) / (self.fade + 1)))
 
         out = []
-        for k, frame in enumerate(self.frames):
+        for k, frame in enumerate(frames):
             dx = offset - frame.offset
-            labels = tuple(replace(_moved(a, dx), opacity=opacity(k, a.actor))
+            labels = tuple(replace(shifted(a, dx), opacity=opacity(k, a.actor))
                            for a in frame.labels)
             out.append(LabelLayout(labels, (self.size[0] + 2 * offset, self.size[1]), offset,
                                    frame.left_out, ()))
-        keyed = max(range(n), key=lambda k: (self.frames[k].key[0].box_px[0]
-                                             + offset - self.frames[k].offset)
-                    if self.frames[k].key else -np.inf)
-        if self.frames[keyed].key:  # one key, where it clears every frame's right column
-            dx = offset - self.frames[keyed].offset
+        keyed = max(range(n), key=lambda k: (frames[k].key[0].box_px[0]
+                                             + offset - frames[k].offset)
+                    if frames[k].key else -np.inf)
+        if frames[keyed].key:  # one key, where it clears every frame's right column
+            dx = offset - frames[keyed].offset
             key = tuple(KeyLine(k.text, (k.box_px[0] + dx, k.box_px[1], k.box_px[2] + dx,
-                                         k.box_px[3])) for k in self.frames[keyed].key)
+                                         k.box_px[3])) for k in frames[keyed].key)
             out = [replace(f, key=key) for f in out]
         return out
-
-
-def _moved(label: Label, dx: float) -> Label:
-    (sx, sy), (ax, ay) = label.leader
-    left, top, right, bottom = label.box_px
-    return replace(label, anchor_px=(label.anchor_px[0] + dx, label.anchor_px[1]),
-                   box_px=(left + dx, top, right + dx, bottom),
-                   leader=((sx + dx, sy), (ax + dx, ay)))
 
 
 def sequence_columns(renderer: Renderer, cameras: Sequence[Camera],
@@ -453,7 +561,7 @@ def sequence_labels(renderer: Renderer, cameras: Sequence[Camera], size: tuple[i
         with OffscreenWindow(w, h, platform=platform) as window:
             for camera in cameras:
                 renderer.camera = camera
-                track.add(id_pass(window.render_attributes(renderer), renderer, scale), camera)
+                track.add(read_id_pass(window, renderer, scale), camera)
     finally:
         renderer.camera = kept
     return track.layouts()

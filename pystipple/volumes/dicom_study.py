@@ -6,6 +6,9 @@ chooses another object, or names the image series to read as the CT.  One
 note line says what was chosen and what was skipped.
 """
 
+from __future__ import annotations
+
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,7 +37,7 @@ def study_objects(folder):
     return [p for p in dicom_files(folder) if dicom_kind(p) in DRAWN_MODALITIES]
 
 
-def undrawn_file_error(path):
+def undrawn_file_error(path: str | os.PathLike[str]) -> InputError | None:
     """Why a file named .dcm (or a DICOM file) is no input: an InputError naming the field,
     or None for a file that is no DICOM at all and has another suffix."""
     path = Path(path)
@@ -148,7 +151,7 @@ def object_labels(path):
     return seg_labels(path)
 
 
-def context_series(path):
+def context_series(path: str | os.PathLike[str]) -> tuple[Path, str] | None:
     """(folder, SeriesInstanceUID) of the CT beside an RTSTRUCT or SEG (a study folder, or
     such a file's folder), to draw its skin; None where there is none, or several."""
     path = Path(path)
