@@ -3,6 +3,8 @@ edge, and sums over each vertex's edge neighbours."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,7 +35,8 @@ def neighbour_sum(values, i, j, count):
             + np.bincount(j, weights=values[i], minlength=count))
 
 
-def neighbour_summer(i, j, count):
+def neighbour_summer(i: np.ndarray, j: np.ndarray,
+                     count: int) -> Callable[[np.ndarray], np.ndarray]:
     """A function of (N,) or (N, K) values giving ``neighbour_sum`` of each column, bit for
     bit, for edges ``i``-``j`` sorted by (i, j) (``Edges.vertices``): with SciPy, two sparse
     products made once (rows ``i`` then rows ``j``, each row's terms in edge order, the
@@ -44,7 +47,7 @@ def neighbour_summer(i, j, count):
     try:
         from scipy import sparse
     except ImportError:  # the same sums through bincount
-        def summed(values):
+        def summed(values: np.ndarray) -> np.ndarray:
             if values.ndim == 1:
                 return neighbour_sum(values, i, j, count)
             return np.stack([neighbour_sum(values[:, k], i, j, count)
@@ -52,7 +55,7 @@ def neighbour_summer(i, j, count):
         return summed
     ones = np.ones(len(i))
 
-    def rows(r, c):
+    def rows(r: np.ndarray, c: np.ndarray) -> Any:
         order = np.argsort(r, kind="stable")  # keeps edge order within a row
         start = np.zeros(count + 1, dtype=np.int64)
         np.cumsum(np.bincount(r, minlength=count), out=start[1:])

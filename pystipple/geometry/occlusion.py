@@ -271,7 +271,7 @@ def grid_occlusion(vertices, faces, normals, radius=None, directions=DIRECTIONS,
     return _blocked_share(n, dirs, hit)
 
 
-def _distinct_cells(flat, size):
+def _distinct_cells(flat: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
     """``np.unique(flat, return_inverse=True)`` of cell indices below ``size``, by a mark per
     cell of the grid (no sort of the vertices: the grid is small against them)."""
     marked = np.zeros(size, dtype=bool)
@@ -282,7 +282,8 @@ def _distinct_cells(flat, size):
     return cells, number[flat]
 
 
-def _blocked_share(n, dirs, hit, chunk=16384):
+def _blocked_share(n: np.ndarray, dirs: np.ndarray, hit: np.ndarray,
+                   chunk: int = 16384) -> np.ndarray:
     """Per vertex, the cosine-weighted share of the directions whose bit is set in ``hit``;
     a block of vertices at a time, so the (vertices, directions) terms stay in cache."""
     out = np.zeros(len(n))

@@ -117,7 +117,7 @@ def smooth_known(mesh, method="taubin", iterations=10, lam=0.5, mu=-0.53, where=
     return out, known
 
 
-def umbrella_operator(faces, vertex_count):
+def umbrella_operator(faces: np.ndarray, vertex_count: int) -> tuple[Any, np.ndarray, bool]:
     """``(average, moved, paired)``: the sparse (N, N) matrix whose product with the vertices
     is MeshLab's umbrella average (``vcg::tri::Smooth``'s Laplacian info), which vertices it
     moves (those on some edge), and whether every edge has exactly two faces
@@ -164,7 +164,8 @@ def umbrella_operator(faces, vertex_count):
     return average, moved, paired
 
 
-def taubin(vertices, average, moved, lam, mu, iterations):
+def taubin(vertices: np.ndarray, average: Any, moved: np.ndarray, lam: float, mu: float,
+           iterations: int) -> np.ndarray:
     """Taubin's lambda|mu smoothing with ``average`` (``umbrella_operator``): each iteration
     p += lam (A p - p), then p += mu (A p - p), every vertex from the same positions."""
     p = np.array(vertices, dtype=np.float64)
