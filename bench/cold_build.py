@@ -109,9 +109,9 @@ def one_pass(volume):
     return out
 
 
-def per_structure_nets(scene, volume):
+def per_structure_nets(scene, volume, spacing=0.5):
     """Surface nets on each built structure's mask box: CPU seconds, and the Hausdorff
-    distance of its surface to today's."""
+    distance of its surface to today's (samples ``spacing`` voxels apart)."""
     from vtkmodules.util.numpy_support import vtk_to_numpy
 
     from pystipple.geometry.mesh import Mesh
@@ -134,7 +134,7 @@ def per_structure_nets(scene, volume):
         faces = vtk_to_numpy(polys.GetPolys().GetConnectivityArray()).reshape(-1, 3)
         index = points + (np.asarray(field.start, dtype=np.float64) - 1.0)
         theirs = Mesh(index @ m[:3, :3].T + m[:3, 3], faces)
-        distance = sampled_hausdorff(theirs, built.mesh, spacing=0.5 * voxel)
+        distance = sampled_hausdorff(theirs, built.mesh, spacing=spacing * voxel)
         rows.append({"structure": built.spec.name, "faces": built.mesh.face_count,
                      "nets_faces": theirs.face_count, "nets_cpu_s": round(cpu, 4),
                      "hausdorff_mm": round(distance.distance, 3),
@@ -163,7 +163,7 @@ def make_case(case, work, spacing=1.5):
     return seg, scene, name
 
 
-def run_case(case, work, runs, spacing=1.5, distances=True):
+def run_case(case, work, runs, spacing=1.5, distances=0.5):
     from pystipple.volumes.data_sets import resolve_source
 
     seg, scene_path, name = make_case(case, work, spacing)
@@ -183,7 +183,7 @@ def run_case(case, work, runs, spacing=1.5, distances=True):
     median["build_vs_surface_nets_cpu"] = round(statistics.median(ratios), 2)
     median["stages_vs_surface_nets_cpu"] = {
         k: round(v / median["surface_nets_cpu_s"], 2) for k, v in median["stages"].items()}
-    structures = per_structure_nets(scene, volume) if distances else []
+    structures = per_structure_nets(scene, volume, distances) if distances else []
     return {"case": name, "faces": turns[0]["pystipple"]["faces"],
             "surface_nets_faces": turns[0]["surface_nets"]["faces"], "turns": turns,
             "median": median, "structures": structures}
@@ -214,7 +214,8 @@ def write(out_dir, result):
         if s:
             h = [r["hausdorff_voxels"] for r in s]
             lines += ["Surface nets on each structure's own box, against today's surfaces "
-                      f"(sampled Hausdorff, samples half a voxel apart): median {statistics.median(h):.2f} voxels, largest "
+                      f"(sampled Hausdorff, samples {result['distance_spacing']:g} voxels "
+                      f"apart): median {statistics.median(h):.2f} voxels, largest "
                       f"{max(h):.2f}; their CPU seconds together "
                       f"{sum(r['nets_cpu_s'] for r in s):.2f} against extract + smooth "
                       f"{med['stages']['extract'] + med['stages']['smooth']:.2f}.", "",
@@ -235,12 +236,13 @@ def main(argv=None):
     p.add_argument("--runs", type=int, default=3, help="turns per case (medians)")
     p.add_argument("--note", default="preliminary: measured on a loaded machine")
     p.add_argument("--phantom-spacing", type=float, default=1.5, help="mm (smaller: slower)")
-    p.add_argument("--no-distances", action="store_true",
-                   help="skip surface nets per structure (an older tree's stages only)")
+    p.add_argument("--distance-spacing", type=float, default=0.5,
+                   help="voxels between the distance samples; 0: no surface nets per "
+                        "structure (an older tree's stages only)")
     args = p.parse_args(argv)
     result = {"command": " ".join(["python -m bench.cold_build"] + (argv or sys.argv[1:])),
               "cpu": cpu_model(), "cores": os.cpu_count(), "note": args.note,
-              "runs": args.runs, "cases": []}
+              "runs": args.runs, "distance_spacing": args.distance_spacing, "cases": []}
     with tempfile.TemporaryDirectory(prefix="pystipple-cold-") as folder:
         for case in [c for c in args.cases.split(",") if c]:
             if case not in ("phantom", "atlas"):
@@ -248,7 +250,7 @@ def main(argv=None):
             work = Path(folder) / case
             work.mkdir()
             result["cases"].append(run_case(case, work, args.runs, args.phantom_spacing,
-                                            not args.no_distances))
+                                            args.distance_spacing))
     result["load"] = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     write(args.out, result)
     print(json.dumps([{"case": c["case"], **c["median"]} for c in result["cases"]], indent=1))

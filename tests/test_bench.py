@@ -280,6 +280,7 @@ def test_cold_build_stages_beside_surface_nets_on_a_tiny_phantom(tmp_path):
     assert 0.0 < min(r["hausdorff_voxels"] for r in rows) and \
         max(r["hausdorff_voxels"] for r in rows) < 3.0
     result = {"command": "x", "cpu": "cpu", "cores": 2, "note": "test", "runs": 1,
+              "distance_spacing": 0.5,
               "cases": [case], "load": "0"}
     cold_build.write(tmp_path / "out", result)
     text = (tmp_path / "out" / "cold_build.md").read_text()
