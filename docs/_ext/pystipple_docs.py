@@ -184,10 +184,10 @@ def api_page():
         kind = "autoclass" if inspect.isclass(obj) else "autofunction"
         lines += [f"## `pystipple.{name}`", "", "```{eval-rst}",
                   f".. {kind}:: pystipple.{name}", "   :no-index-entry:", "```", ""]
-    lines += ["# Plug-in modules", "",
+    lines += ["## Plug-in modules", "",
               "The modules for other programs' pipelines (the `vtk` and `notebook` extras).", ""]
     for module in PLUGIN_MODULES:
-        lines += [f"## `{module}`", "", "```{eval-rst}", f".. automodule:: {module}",
+        lines += [f"### `{module}`", "", "```{eval-rst}", f".. automodule:: {module}",
                   "   :members:", "```", ""]
     return "\n".join(lines)
 
