@@ -32,9 +32,6 @@ exclude_patterns = ["_build", "examples", "gallery/*.py", "gallery/README.rst", 
 nitpicky = False
 myst_heading_anchors = 3
 myst_enable_extensions = ["colon_fence"]
-# heading levels that skip (pages written for GitHub first) and the gallery's functions in
-# the configuration are style, not broken links; every other warning fails the build
-suppress_warnings = ["myst.header", "config.cache"]
 
 autodoc_default_options = {"members": True, "undoc-members": False}
 autodoc_member_order = "bysource"
@@ -49,40 +46,17 @@ html_theme_options = {"description": "frame-coherent stippling of medical surfac
                       "fixed_sidebar": True, "page_width": "1240px", "body_max_width": "none"}
 
 
-def _png_scraper(block, block_vars, gallery_conf):
-    """A gallery example's pictures: the PNG files it wrote into its folder, moved out of
-    the source tree into the gallery's image names, in the order written."""
-    from sphinx_gallery.scrapers import figure_rst
-
-    folder = Path(block_vars["src_file"]).parent
-    written = sorted(folder.glob("*.png"), key=lambda p: p.stat().st_mtime_ns)
-    paths = []
-    for png, target in zip(written, block_vars["image_path_iterator"]):
-        os.replace(png, target)
-        paths.append(target)
-    return figure_rst(paths, gallery_conf["src_dir"])
-
-
-def _clean_gallery(gallery_conf, fname, when):
-    """After each example: the files it wrote beside itself (data, tables) go; the
-    pictures were moved out already."""
-    if when == "after":
-        for path in (DOCS / "gallery").iterdir():
-            if path.is_file() and path.suffix != ".py" and path.name != "README.rst":
-                path.unlink()
-
-
 sphinx_gallery_conf = {
     "examples_dirs": "gallery",
     "gallery_dirs": "auto_gallery",
     "filename_pattern": r"/plot_",
-    "image_scrapers": (_png_scraper,),
+    "image_scrapers": ("pystipple_docs",),  # the PNG files each example writes
     "abort_on_example_error": True,
     "download_all_examples": False,
     "write_computation_times": False,
     "show_memory": False,
     "plot_gallery": "True",
     "within_subsection_order": "FileNameSortKey",
-    "reset_modules": (_clean_gallery,),
+    "reset_modules": ("pystipple_docs.clean_gallery",),
     "reset_modules_order": "after",
 }

@@ -231,6 +231,37 @@ def write_pages(folder=GENERATED):
     return paths
 
 
+# -- the gallery -------------------------------------------------------------------------
+def png_scraper(block, block_vars, gallery_conf):
+    """A gallery example's pictures: the PNG files it wrote into its folder, moved out of
+    the source tree into the gallery's image names, in the order written."""
+    import os
+
+    from sphinx_gallery.scrapers import figure_rst
+
+    folder = Path(block_vars["src_file"]).parent
+    written = sorted(folder.glob("*.png"), key=lambda p: p.stat().st_mtime_ns)
+    paths = []
+    for png, target in zip(written, block_vars["image_path_iterator"]):
+        os.replace(png, target)
+        paths.append(target)
+    return figure_rst(paths, gallery_conf["src_dir"])
+
+
+def _get_sg_image_scraper():
+    """sphinx-gallery's hook: ``image_scrapers = ("pystipple_docs",)`` finds the scraper."""
+    return png_scraper
+
+
+def clean_gallery(gallery_conf, fname, when):
+    """After each example: the files it wrote beside itself (data, tables) go; the
+    pictures were moved out already."""
+    if when == "after":
+        for path in (DOCS / "gallery").iterdir():
+            if path.is_file() and path.suffix != ".py" and path.name != "README.rst":
+                path.unlink()
+
+
 def setup(app):
     app.connect("builder-inited", lambda app: write_pages())
     return {"parallel_read_safe": True, "parallel_write_safe": True}
