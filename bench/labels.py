@@ -13,7 +13,8 @@ as ``animate`` places them (``output.labels.LabelTrack``).  Per frame:
   over the drawn silhouette's columns;
 - crossings: pairs of leaders that cross;
 - anchors: the share whose pixel in an id pass drawn apart from the placement, at the
-  picture's size, shows the label's own structure;
+  picture's size, shows the label's own structure (in front, or through a see-through
+  structure: a second pass without those; how many are in front is counted too);
 - motion: per label and pair of frames, the anchor's movement in pixels against the
   surface's own movement there (the previous anchor's surface point, projected into
   this frame), and side changes between frames that both show the label;
@@ -31,6 +32,7 @@ import argparse
 import io
 import itertools
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -57,6 +59,9 @@ def build_parser(p=None):
     p.add_argument("--views", type=int, default=36, help="views in the turn (36)")
     p.add_argument("--cases", nargs="+", choices=CASES, default=list(CASES))
     p.add_argument("--note", default="", help="recorded in the JSON (say the machine was shared)")
+    p.add_argument("--docs", action="store_true",
+                   help="also write docs/guide/labels_neck.png (448 px) and "
+                        "labels_phantom.png (the phantom's 4th view, 512 px)")
     return p
 
 
@@ -66,15 +71,21 @@ def case_renderer(name, work):
     from pystipple.scene.pipeline import build_renderer
 
     if name == "phantom":
-        from pystipple.volumes.body_phantom import write_body_phantom
+        from pystipple.volumes.body_phantom import LABELS, write_body_phantom
 
-        path = work / "body.nii.gz"
-        write_body_phantom(path, spacing=6.0)
-        what = "body phantom, 117 labels at 6 mm (TotalSegmentator's names)"
+        seg = work / "body.nii.gz"
+        write_body_phantom(seg, spacing=6.0)
+        # one structure per label (scene init would group them past 30)
+        rows = "".join(f'[[structure]]\nname = "{label}"\nvolume = "body"\nlabel = {k}\n'
+                       f'style = "shade"\n\n' for k, label in LABELS.items())
+        path = work / "body.toml"
+        path.write_text(f'[volumes.body]\nsource = "{seg}"\n\n[camera]\nview = "anterior"\n\n'
+                        + rows)
+        what = "body phantom, 117 labels at 6 mm, one structure each (TotalSegmentator's names)"
     else:
         path = SCENES / f"{name}.toml"
         what = f"scenes/{name}.toml"
-    renderer = build_renderer(path, RenderOptions(progress=False))
+    renderer, _ = build_renderer(path, RenderOptions(progress=False))
     renderer.labels = True
     return renderer, what
 
@@ -85,8 +96,11 @@ def keep_largest(renderer, cameras, size, top=TOP):
 
     area = np.zeros(len(renderer.actors))
     for camera in cameras[::max(1, len(cameras) // 6)]:
-        ids = draw_id_pass(renderer, size, camera).ids
+        found = draw_id_pass(renderer, size, camera)
+        ids = found.behind if found.behind is not None else found.ids
         counts = np.bincount(ids[ids >= 0].ravel(), minlength=len(area))
+        for k in found.see_through:  # a see-through one shows where it is in front
+            counts[k] = np.count_nonzero(found.ids == k)
         area += counts[:len(area)]
     keep = set(np.argsort(-area)[:top][area[np.argsort(-area)[:top]] > 0].tolist())
     for k, actor in enumerate(renderer.actors):
@@ -98,7 +112,8 @@ def keep_largest(renderer, cameras, size, top=TOP):
 def measure_turn(renderer, size, views):
     """Every frame's labels over one turn, and the goals' numbers."""
     from pystipple.analysis.animation import camera_path
-    from pystipple.output.labels import LabelTrack, id_pass, label_font, sequence_columns
+    from pystipple.output.labels import (LabelTrack, label_font, plan_labels, read_id_pass,
+                                         sequence_columns)
     from pystipple.render.gl.window import OffscreenWindow
     from pystipple.render.labels.placement import boxes_overlap, crossings
     from pystipple.render.projection import to_pixels
@@ -107,27 +122,37 @@ def measure_turn(renderer, size, views):
     font = label_font(None, None)
     track = LabelTrack(renderer, (size, size), font, "names",
                        sequence_columns(renderer, cameras, (size, size)))
-    frames, place_ms, passes = [], [], []
+    place_ms, still_ms, place_cpu, still_cpu, passes = [], [], [], [], []
     kept = renderer.camera
     try:
         with OffscreenWindow(size, size) as window:
             for camera in cameras:
                 renderer.camera = camera
-                ids = id_pass(window.render_attributes(renderer), renderer)
+                ids = read_id_pass(window, renderer)
                 passes.append(ids)
-                start = time.perf_counter()
+                start, cpu = time.perf_counter(), time.thread_time()
                 track.add(ids, camera)
                 place_ms.append(1000.0 * (time.perf_counter() - start))
+                place_cpu.append(1000.0 * (time.thread_time() - cpu))
+                start, cpu = time.perf_counter(), time.thread_time()
+                plan_labels(renderer, (size, size), font, ids=ids)
+                still_ms.append(1000.0 * (time.perf_counter() - start))
+                still_cpu.append(1000.0 * (time.thread_time() - cpu))
             # a separate id pass per frame, for the anchor check
             checks = []
             for camera in cameras:
                 renderer.camera = camera
-                checks.append(window.render_attributes(renderer)["actor"])
+                checks.append(read_id_pass(window, renderer))
     finally:
         renderer.camera = kept
+    start, cpu = time.perf_counter(), time.thread_time()
     layouts = track.layouts()
+    per_frame_arrange = 1000.0 * (time.perf_counter() - start) / len(cameras)
+    per_frame_cpu = 1000.0 * (time.thread_time() - cpu) / len(cameras)
+    place_ms = [v + per_frame_arrange for v in place_ms]  # anchors, then their share
+    place_cpu = [v + per_frame_cpu for v in place_cpu]
     overlaps = crossing_counts = 0
-    edge = on_own = anchors = 0
+    edge = on_own = anchors = in_front = 0
     per_frame = []
     for layout, check in zip(layouts, checks):
         labels = layout.labels
@@ -135,14 +160,15 @@ def measure_turn(renderer, size, views):
         c = len(crossings([a.leader for a in labels]))
         e = sum(a.box_px[0] < 0 or a.box_px[2] > layout.canvas[0] or a.box_px[1] < 0
                 or a.box_px[3] > layout.canvas[1] for a in labels)
-        cols = np.flatnonzero(np.any(check >= 0, axis=0))
+        cols = np.flatnonzero(np.any(check.ids >= 0, axis=0))
         if len(cols):
             lo, hi = cols[0] + layout.offset, cols[-1] + 1 + layout.offset
             e += sum(a.box_px[0] < hi and a.box_px[2] > lo for a in labels)  # over the picture
-        own = 0
-        for a in labels:
-            x, y = int(np.floor(a.anchor_px[0] - layout.offset)), int(np.floor(a.anchor_px[1]))
-            own += bool(0 <= x < size and 0 <= y < size and check[y, x] == a.actor)
+        own = sum(check.shows(a.actor, (a.anchor_px[0] - layout.offset, a.anchor_px[1]))
+                  for a in labels)
+        front = sum(check.shows(a.actor, (a.anchor_px[0] - layout.offset, a.anchor_px[1]),
+                                front=True) for a in labels)
+        in_front += front
         overlaps, crossing_counts, edge = overlaps + o, crossing_counts + c, edge + e
         on_own, anchors = on_own + own, anchors + len(labels)
         per_frame.append({"labels": len(labels), "overlaps": o, "crossings": c,
@@ -162,7 +188,7 @@ def measure_turn(renderer, size, views):
                 continue
             bx, by = b.anchor_px[0] - layouts[k - 1].offset, b.anchor_px[1]
             ax, ay = a.anchor_px[0] - layouts[k].offset, a.anchor_px[1]
-            world = passes[k - 1].world[min(int(by), size - 1), min(int(bx), size - 1)]
+            world = passes[k - 1].world_at(a.actor, (bx, by))
             if not np.all(np.isfinite(world)):
                 continue
             moved = to_pixels(clip, world[None], size, size)[0, :2]
@@ -184,6 +210,9 @@ def measure_turn(renderer, size, views):
         "overlaps": overlaps, "crossings": crossing_counts, "over_edge_or_picture": edge,
         "anchors_on_own_visible_pixel": on_own, "anchors": anchors,
         "anchors_on_own_share": on_own / anchors if anchors else None,
+        "anchors_in_front": in_front,
+        "anchors_in_front_note": "anchors whose pixel shows their structure in front of all "
+                                 "else; the others show it through a see-through structure",
         "motion": {"pairs": len(steps),
                    "median_anchor_step_px": float(np.median(steps)) if steps else None,
                    "median_surface_step_px": float(np.median(surface)) if surface else None,
@@ -194,7 +223,21 @@ def measure_turn(renderer, size, views):
         "side_changes": changes, "max_side_changes": max(changes.values(), default=0),
         "placement_ms": {"median": float(np.median(place_ms)),
                          "p95": float(np.percentile(place_ms, 95)), "max": float(max(place_ms)),
-                         "per_view": [round(v, 2) for v in place_ms]},
+                         "per_view": [round(v, 2) for v in place_ms],
+                         "what": "a frame of the turn: its anchors (add) and its share of "
+                                 "placing the sequence (layouts)"},
+        "placement_cpu_ms": {"median": float(np.median(place_cpu)),
+                             "p95": float(np.percentile(place_cpu, 95)),
+                             "max": float(max(place_cpu)),
+                             "per_view": [round(v, 2) for v in place_cpu],
+                             "what": "the same, this thread's CPU time (a loaded machine's "
+                                     "wall time counts other people's work)"},
+        "still_placement_cpu_ms": {"median": float(np.median(still_cpu)),
+                                   "p95": float(np.percentile(still_cpu, 95))},
+        "still_placement_ms": {"median": float(np.median(still_ms)),
+                               "p95": float(np.percentile(still_ms, 95)),
+                               "max": float(max(still_ms)),
+                               "what": "plan_labels given the id pass (a still picture)"},
         "per_view": per_frame,
     }
 
@@ -239,6 +282,21 @@ def text_found(renderer, size, work, name):
     return out
 
 
+def figure(renderer, name, cameras):
+    """The guide's labelled pictures (docs/guide/labels.md)."""
+    from pystipple.output.print_size import print_layout
+    from pystipple.output.write import render_to_file
+
+    kept = renderer.camera
+    side = 448 if name == "neck" else 512
+    renderer.camera = cameras[0] if name == "neck" else cameras[3]
+    try:
+        render_to_file(renderer, ROOT / "docs" / "guide" / f"labels_{name}.png",
+                       print_layout((side, side)))
+    finally:
+        renderer.camera = kept
+
+
 def _plain(value):
     """NumPy numbers as Python's, for json."""
     return value.item() if hasattr(value, "item") else str(value)
@@ -253,12 +311,15 @@ def plot(path, result):
     cases = list(result["cases"])
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     ax = axes[0]
-    for name in cases:
-        ax.plot(result["cases"][name]["placement_ms"]["per_view"], marker=".", label=name)
+    for k, name in enumerate(cases):
+        case = result["cases"][name]
+        ax.plot(case["placement_cpu_ms"]["per_view"], marker=".", color=f"C{k}",
+                label=f"{name} ({len(case['labelled'])} labels), CPU")
+        ax.plot(case["placement_ms"]["per_view"], ls=":", color=f"C{k}", lw=0.8)
     ax.axhline(30, color="k", ls="--", lw=0.8, label="goal 30 ms")
-    ax.set_xlabel("view (10 degrees apart)")
-    ax.set_ylabel("placement ms")
-    ax.set_title("placement per frame, 20 labels")
+    ax.set_xlabel(f"view ({360 // result['views']} degrees apart)")
+    ax.set_ylabel("placement ms (dotted: wall clock)")
+    ax.set_title("placement per frame")
     ax.legend(fontsize=8)
     ax = axes[1]
     for name in cases:
@@ -284,8 +345,10 @@ def plot(path, result):
     ax.set_title("overlaps {} / crossings {} in all views".format(
         sum(result["cases"][n]["overlaps"] for n in cases),
         sum(result["cases"][n]["crossings"] for n in cases)))
-    ax.legend(loc="lower left", fontsize=8)
-    ax2.legend(loc="lower right", fontsize=8)
+    ax.set_ylim(0, 135)
+    ax2.set_ylim(0, max(2.7, 1.35 * max(ratios, default=0)))
+    ax.legend(loc="upper left", fontsize=8)
+    ax2.legend(loc="upper right", fontsize=8)
     fig.suptitle(f"labels over a {result['views']}-view turn at {result['size']} px; "
                  f"{result['machine']['cpu']}, shared machine")
     fig.tight_layout()
@@ -299,7 +362,7 @@ def run(args):
     args.out.mkdir(parents=True, exist_ok=True)
     result = {"command": "python -m bench.labels " + " ".join(sys.argv[1:]),
               "note": args.note, "size": args.size, "views": args.views,
-              "machine": machine(), "cases": {}}
+              "machine": machine(), "load_before": os.getloadavg(), "cases": {}}
     with tempfile.TemporaryDirectory(prefix="pystipple-labels-") as folder:
         work = Path(folder)
         for name in args.cases:
@@ -315,12 +378,16 @@ def run(args):
                     "build_s": round(built, 2)}
             case.update(measure_turn(renderer, args.size, args.views))
             case["text"] = text_found(renderer, args.size, work, name)
+            if args.docs and name in ("neck", "phantom"):
+                figure(renderer, name, cameras)
             result["cases"][name] = case
             print(f"{name}: {case['overlaps']} overlaps, {case['crossings']} crossings, "
                   f"anchors {case['anchors_on_own_visible_pixel']}/{case['anchors']}, "
                   f"median step ratio {case['motion']['median_step_ratio']}, "
                   f"max side changes {case['max_side_changes']}, "
-                  f"placement {case['placement_ms']['median']:.1f} ms", file=sys.stderr)
+                  f"placement {case['placement_ms']['median']:.1f} ms "
+                  f"({case['placement_cpu_ms']['median']:.1f} ms CPU)", file=sys.stderr)
+    result["load_after"] = os.getloadavg()
     (args.out / "labels.json").write_text(json.dumps(result, indent=1, default=_plain))
     plot(args.out / "labels.png", result)
     return result

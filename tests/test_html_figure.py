@@ -9,18 +9,15 @@ import base64
 import io
 import json
 import os
-import shutil
 
 import numpy as np
 import pytest
 import trimesh
 from PIL import Image
 
+from conftest import CHROMIUM
 from pystipple.cli import main
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-# SwiftShader's WebGL: Chromium 120+ wants the unsafe flag for it (checked on 156).
-WEBGL_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 W, H = 160, 128
 FAR = 1.0e5  # the scene sits this far from the origin on each axis
 MARKUP = '<img src=x onerror="window.pwned=1"><script>window.pwned=2</script> & more'
@@ -66,19 +63,8 @@ def files(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def playwright():
-    from playwright.sync_api import sync_playwright
-
-    assert os.path.exists(CHROMIUM), "the browser tests need Debian's chromium (.ci/setup)"
-    with sync_playwright() as p:
-        yield p
-
-
-@pytest.fixture(scope="module")
-def browser(playwright):
-    browser = playwright.chromium.launch(executable_path=CHROMIUM, args=WEBGL_ARGS)
-    yield browser
-    browser.close()
+def browser(webgl_browser):  # conftest: chromium with SwiftShader (and ``playwright``)
+    return webgl_browser
 
 
 def open_figure(browser, path):
@@ -94,9 +80,19 @@ def open_figure(browser, path):
     page.on("console", lambda m: messages.append((m.type, m.text)))
     page.on("pageerror", lambda e: messages.append(("pageerror", str(e))))
     page.goto(url)
-    page.wait_for_function("window.pystippleFigure && (pystippleFigure.frames >= 1 || "
-                           "pystippleFigure.mode === 'fallback')", timeout=60000)
+    wait_until(page, "window.pystippleFigure !== undefined && (pystippleFigure.frames >= 1 || "
+               "pystippleFigure.mode === 'fallback')", timeout=60.0)
     return page, requests, messages
+
+
+def wait_until(page, expression, timeout=20.0):
+    """Poll ``expression`` (the page's CSP refuses wait_for_function's eval once running)."""
+    import time
+
+    end = time.monotonic() + timeout
+    while not page.evaluate(expression):
+        assert time.monotonic() < end, f"timed out waiting for {expression}"
+        page.wait_for_timeout(50)
 
 
 def shown(page):
@@ -115,15 +111,20 @@ def page_parts(path):
     text = path.read_bytes().decode("latin-1")
     data = json.loads(text.split('id="figure-data">', 1)[1].split("</script>", 1)[0])
     raw = text.split('id="figure-bytes">', 1)[1].split("</script>", 1)[0].encode("latin-1")
+    return data, unescape(raw)
+
+
+def unescape(raw):
+    """Byte text's bytes: "=" and the byte plus 64 for the escaped ones."""
     out, k = bytearray(), 0
-    while k < len(raw):  # "=" and the byte plus 64 for the escaped ones
+    while k < len(raw):
         if raw[k] == 0x3D:
             out.append((raw[k + 1] - 64) & 255)
             k += 2
         else:
             out.append(raw[k])
             k += 1
-    return data, bytes(out)
+    return bytes(out)
 
 
 def embedded(path, name):
@@ -145,7 +146,7 @@ def native_at(scene, camera_sets):
     from pystipple.scene.options import RenderOptions
     from pystipple.scene.pipeline import build_renderer
 
-    renderer = build_renderer(scene, RenderOptions(size=(W, H), progress=False))
+    renderer, _ = build_renderer(scene, RenderOptions(size=(W, H), progress=False))
     out = []
     with OffscreenWindow(W, H) as window:
         for cam in camera_sets:
@@ -207,8 +208,6 @@ def test_a_drag_turns_the_picture_and_the_dots_stay_on_the_surface(files, browse
         page.mouse.move(x + 3 * k, y + k)
         page.wait_for_timeout(20)
     page.mouse.up()
-    frames = page.evaluate("pystippleFigure.frames")
-    page.wait_for_function(f"pystippleFigure.frames >= {frames}")
     page.evaluate("pystippleFigure.draw()")
     after = shown(page)
     moved_camera = page.evaluate("pystippleFigure.camera()")
@@ -221,16 +220,51 @@ def test_a_drag_turns_the_picture_and_the_dots_stay_on_the_surface(files, browse
     assert agreement(after, native_moved) > agreement(after, native_start) + 0.02
 
 
-def test_the_wheel_zooms_and_the_cubes_split_with_a_blend(files, browser):
+def test_cubes_split_and_merge_with_the_zoom_blended_as_natively(files, browser):
+    from pystipple.scene.options import RenderOptions
+    from pystipple.scene.pipeline import build_renderer
+
     page, _, _ = open_figure(browser, files["sphere_html"])
-    first = page.evaluate("pystippleFigure.states[0]")
+    factors = [1.3] * 6 + [0.7] * 8  # in (the cubes split), then out (they merge)
+    drawn = []
+    for f in factors:
+        page.evaluate(f"pystippleFigure.zoom({f})")
+        drawn.append(page.evaluate("pystippleFigure.states[0]"))
+    renderer = build_renderer(files["sphere"], RenderOptions(size=(W, H), progress=False))
+    renderer.advance_levels(H, W)  # the rest frame, as the page's first
+    native = []
+    for f in factors:
+        renderer.camera.zoom(f)
+        native.append(next(iter(renderer.advance_levels(H, W).values())))
+    levels = [d["level"] for d in drawn]
+    assert max(levels) > levels[0] and levels[-1] < max(levels)  # split, then merged
+    assert any(0 < d["blend_weight"] < 1 for d in drawn)  # blended between levels
+    for d, n in zip(drawn, native):
+        assert d["level"] == n.level
+        assert d["cube_size"] == pytest.approx(n.cube_size, rel=1e-9)
+        assert d["blend_cube_size"] == pytest.approx(n.blend_cube_size, rel=1e-9)
+        assert d["blend_weight"] == pytest.approx(n.blend_weight, abs=1e-9)
+
+
+def test_the_wheel_zooms_and_shift_drag_pans(files, browser):
+    page, _, _ = open_figure(browser, files["sphere_html"])
+    first = page.evaluate("pystippleFigure.camera()")
     page.locator("#view").hover()
-    for _ in range(4):
-        page.mouse.wheel(0, -200)
-        page.evaluate("pystippleFigure.draw()")
-    zoomed = page.evaluate("pystippleFigure.states[0]")
-    assert zoomed["cube_size"] < first["cube_size"]  # the cubes split as the view grew
-    assert 0.0 <= zoomed["blend_weight"] <= 1.0
+    page.mouse.wheel(0, -200)
+    page.evaluate("pystippleFigure.draw()")
+    assert page.evaluate("pystippleFigure.camera().view_angle") < first["view_angle"]
+    box = page.locator("#view").bounding_box()
+    page.keyboard.down("Shift")
+    page.mouse.move(box["x"] + 50, box["y"] + 50)
+    page.mouse.down()
+    page.mouse.move(box["x"] + 70, box["y"] + 60, steps=4)
+    page.mouse.up()
+    page.keyboard.up("Shift")
+    moved = page.evaluate("pystippleFigure.camera()")
+    shift = np.subtract(moved["focal_point"], first["focal_point"])
+    assert np.linalg.norm(shift) > 0  # the focal point moved ...
+    np.testing.assert_allclose(np.subtract(moved["position"], first["position"]), shift,
+                               atol=1e-9)  # ... and the eye with it: a pan, no turn
 
 
 def test_keys_give_the_named_views(files, browser):
@@ -257,13 +291,20 @@ def test_a_name_with_markup_is_shown_as_text_and_runs_nothing(files, browser):
     assert "<img src=x" not in raw and "<script>window.pwned" not in raw
 
 
-def test_the_structure_panel_hides_a_structure(files, browser):
+def test_the_structure_panel_hides_a_structure_and_sets_its_opacity(files, browser):
     page, _, _ = open_figure(browser, files["scene_html"])
     before = shown(page)
     row = page.locator("#structures tbody tr", has_text="ball")
     row.locator("input.visible").uncheck()
     page.evaluate("pystippleFigure.draw()")
-    assert agreement(before, shown(page)) < 0.99
+    hidden = shown(page)
+    assert agreement(before, hidden) < 0.99
+    row.locator("input.visible").check()
+    row.locator("input.opacity").fill("0.3")
+    page.evaluate("pystippleFigure.draw()")
+    faded = shown(page)
+    assert page.evaluate("pystippleFigure.state().structures[1].opacity") == 0.3
+    assert agreement(faded, before) < 0.995 and agreement(faded, hidden) < 0.995
 
 
 def test_without_webgl_the_rest_picture_shows_with_one_line_saying_why(files, playwright):
@@ -271,7 +312,7 @@ def test_without_webgl_the_rest_picture_shows_with_one_line_saying_why(files, pl
         executable_path=CHROMIUM, args=["--no-sandbox", "--disable-webgl", "--disable-3d-apis"])
     try:
         page, requests, messages = open_figure(browser, files["scene_html"])
-        page.wait_for_function("pystippleFigure.restShown === true", timeout=20000)
+        wait_until(page, "pystippleFigure.restShown === true")
         assert page.evaluate("pystippleFigure.mode") == "fallback"
         note = page.locator("#note")
         assert note.is_visible()
@@ -309,15 +350,7 @@ def test_byte_text_keeps_every_byte_and_nothing_the_parser_would_change():
     raw = text.encode("latin-1")
     assert not set(raw) & {0x00, 0x0D, 0x3C}  # NUL, CR, "<" never reach the page
     assert len(raw) == len(data) + sum(data.count(b) for b in (b"\0", b"\r", b"<", b"="))
-    out, k = bytearray(), 0
-    while k < len(raw):
-        if raw[k] == 0x3D:
-            out.append((raw[k + 1] - 64) & 255)
-            k += 2
-        else:
-            out.append(raw[k])
-            k += 1
-    assert bytes(out) == data
+    assert unescape(raw) == data
 
 
 def test_the_position_grid_follows_the_texel_at_rest():
@@ -336,8 +369,8 @@ def test_the_position_grid_follows_the_texel_at_rest():
 
 def stiff_mesh():
     """A grid far from the origin with the cases a codec trips on: a zero-area triangle,
-    an edge of three faces, a corner used twice in one face's neighbourhood, a vertex
-    no face uses, and tiny triangles."""
+    an edge of three faces, a vertex no face uses, a sliver, and vertices that share a
+    position with others but not their normals (as an STL's)."""
     from pystipple.geometry.mesh import Mesh
 
     n = 12
@@ -350,10 +383,11 @@ def stiff_mesh():
             faces += [[a, a + 1, a + n + 1], [a, a + n + 1, a + n]]
     extra = len(grid)
     points = np.vstack([grid, [[0.5, 0.5, 0.5], [0.25, 0.25, 0.25], [9.0, 9.0, 9.0],
-                               [0.0, 1e-7, 0.0]]])
+                               [0.0, 1e-7, 0.0]], grid[n + 1:n + 3]])
     faces += [[0, 1, extra],            # a third face on edge 0-1: non-manifold
               [2, 2 + 1, 2],            # zero area: a corner repeated
-              [0, extra + 3, 1]]        # a sliver 1e-7 wide
+              [0, extra + 3, 1],        # a sliver 1e-7 wide
+              [extra + 4, extra + 5, 2 * n + 2]]  # corners at the grid's positions, apart
     return Mesh(points + 2.0e5, np.array(faces), name="stiff")
 
 
@@ -369,6 +403,7 @@ def test_the_decoded_geometry_is_the_native_mesh(tmp_path, browser):
     page_text, facts = figure_page(renderer, W, H, np.full((H, W, 3), 255, np.uint8))
     path = tmp_path / "stiff.html"
     path.write_bytes(page_text.encode("latin-1"))
+    assert "splits" in page_parts(path)[0]["actors"][0]["geometry"]  # shared positions coded once
     page, _, messages = open_figure(browser, path)
     assert page.evaluate("pystippleFigure.errors") == []
     got = page.evaluate("pystippleFigure.geometry(0)")
@@ -410,3 +445,96 @@ def test_the_fan_order_is_a_permutation_and_first_use_keeps_the_faces():
         if v not in seen:
             assert v == len(seen)
             seen.append(v)
+
+
+def test_the_level_of_detail_is_picked_per_frame_by_projected_error(tmp_path, browser, capsys):
+    sphere = tmp_path / "ball.ply"  # a welded mesh: its levels simplify it
+    trimesh.creation.icosphere(5).export(sphere)
+    options = ["--lod", "1", "--zoom", "0.4"]
+    out = render(sphere, tmp_path / "ball.html", *options, "--json")
+    report = json.loads(capsys.readouterr().out)
+    native_level = report["actors"][0]["lod"]["level"]
+    assert native_level > 0  # far away: a coarser level than the full mesh
+    png = render(sphere, tmp_path / "ball.png", *options)
+    page, _, _ = open_figure(browser, out)
+    lod = page.evaluate("pystippleFigure.states[0].lod")
+    assert lod["level"] == native_level and lod["epsilon_px"] == 1
+    assert agreement(shown(page), grey(png.read_bytes())) >= AGREE
+    page.locator("#view").hover()
+    for _ in range(6):  # nearer: finer levels, down to the full mesh
+        page.mouse.wheel(0, -300)
+        page.evaluate("pystippleFigure.draw()")
+    assert page.evaluate("pystippleFigure.states[0].lod.level") < native_level
+
+
+def red_pixels(rgb):
+    x = np.asarray(rgb, dtype=np.int16)
+    return (x[..., 0] > 150) & (x[..., 1] < 80) & (x[..., 2] < 80)
+
+
+def test_silhouettes_creases_and_suggestive_contours_lie_where_render_draws_them(
+        tmp_path, browser):
+    from scipy.ndimage import binary_dilation
+
+    ring = tmp_path / "ring.ply"
+    trimesh.creation.torus(1.0, 0.45, major_sections=24, minor_sections=10).export(ring)
+    options = ["--style", "shade", "--lines", "silhouette,crease,suggestive",
+               "--crease-angle", "30", "--line-color", "1,0,0", "--elevation", "35"]
+    html_path = render(ring, tmp_path / "ring.html", *options)
+    png = render(ring, tmp_path / "ring.png", *options)
+    page, _, _ = open_figure(browser, html_path)
+    kinds = {kind: n for _, kind, n in page.evaluate("pystippleFigure.lines")}
+    assert set(kinds) == {"silhouette", "crease", "suggestive"} and min(kinds.values()) > 0
+    data = page.evaluate("document.getElementById('view').toDataURL('image/png')")
+    drawn = red_pixels(Image.open(io.BytesIO(base64.b64decode(data.split(",")[1]))).convert("RGB"))
+    native = red_pixels(Image.open(png).convert("RGB"))
+    assert native.sum() > 200 and drawn.sum() > 0.5 * native.sum()
+    # each picture's line pixels lie within a pixel of the other's (WebGL's lines are
+    # one pixel wide, with discs of the line's width at their ends: a little thinner)
+    assert (drawn & binary_dilation(native)).sum() >= 0.95 * drawn.sum()
+    assert (native & binary_dilation(drawn)).sum() >= 0.90 * native.sum()
+
+
+@pytest.mark.parametrize("options", [
+    ["--ortho"], ["--tone", "ao,curvature,depth"], ["--dots", "round", "--texture-screen-size", "96"],
+    ["--style", "color-stipple", "--opacity", "0.5", "--color", "0.8,0.4,0.3", "--hit", "bisector"]])
+def test_the_options_render_takes_draw_the_same_in_the_page(tmp_path, browser, options):
+    ring = tmp_path / "ring.ply"
+    trimesh.creation.torus(1.0, 0.4, major_sections=32, minor_sections=16).export(ring)
+    page, _, messages = open_figure(browser, render(ring, tmp_path / "ring.html", *options))
+    assert [m for m in messages if m[0] in ("error", "pageerror")] == []
+    native = grey(render(ring, tmp_path / "ring.png", *options).read_bytes())
+    assert agreement(shown(page), native) >= AGREE
+
+
+def test_a_lost_context_shows_the_rest_picture_with_one_line(files, browser):
+    page, _, _ = open_figure(browser, files["sphere_html"])
+    page.evaluate("document.getElementById('view').getContext('webgl')"
+                  ".getExtension('WEBGL_lose_context').loseContext()")
+    wait_until(page, "pystippleFigure.restShown === true")
+    assert "context was lost" in page.locator("#note").text_content()
+    assert agreement(shown(page), grey(files["sphere_png"].read_bytes())) >= 0.999
+
+
+def test_the_download_control_saves_the_view_as_png(files, browser):
+    page, _, _ = open_figure(browser, files["scene_html"])
+    page.evaluate("pystippleFigure.turn(20)")
+    with page.expect_download() as caught:
+        page.locator("#download").click()
+    saved = grey(open(caught.value.path(), "rb").read())
+    np.testing.assert_array_equal(saved, shown(page))
+    assert agreement(saved, grey(files["scene_png"].read_bytes())) < 0.97  # the turned view
+
+
+def test_labels_follow_their_structure_as_text(files, browser, tmp_path):
+    out = render(files["scene"], tmp_path / "labelled.html", "--labels")
+    page, _, _ = open_figure(browser, out)
+    spans = page.locator("#labels span")
+    assert "ball" in spans.all_text_contents()
+    before = spans.filter(has_text="ball").bounding_box()
+    page.evaluate("pystippleFigure.turn(40)")
+    after = spans.filter(has_text="ball").bounding_box()
+    assert abs(after["x"] - before["x"]) + abs(after["y"] - before["y"]) > 1  # it moved along
+    page.locator("#structures tbody tr", has_text="ball").locator("input.visible").uncheck()
+    page.evaluate("pystippleFigure.draw()")
+    assert "ball" not in page.locator("#labels span").all_text_contents()

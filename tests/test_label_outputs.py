@@ -226,17 +226,16 @@ def test_labels_in_a_turn_follow_the_surface_keep_sides_and_fade(two_balls):
     from pystipple.render.labels.placement import boxes_overlap, crossings
     from pystipple.scene.pipeline import build_renderer
 
-    renderer = build_renderer(scene(two_balls))
+    renderer, _ = build_renderer(scene(two_balls))
     size = (120, 90)
     cameras = list(camera_path(renderer.camera, 24, 345.0))
     layouts = sequence_labels(renderer, cameras, size, LabelFont(10))
     assert len({layout.canvas for layout in layouts}) == 1  # one canvas for every frame
     sides, partial = {}, 0
     for camera, layout in zip(cameras, layouts):
-        ids = draw_id_pass(renderer, size, camera).ids
-        for label in layout.labels:
-            x, y = int(label.anchor_px[0] - layout.offset), int(label.anchor_px[1])
-            assert ids[y, x] == label.actor  # on a visible pixel of its own structure
+        ids = draw_id_pass(renderer, size, camera)
+        for label in layout.labels:  # on a visible pixel of its own structure
+            assert ids.shows(label.actor, (label.anchor_px[0] - layout.offset, label.anchor_px[1]))
             sides.setdefault(label.name, []).append(label.side)
             partial += label.opacity < 1.0
         for a, b in itertools.combinations(layout.labels, 2):
@@ -283,3 +282,59 @@ def test_the_viewer_draws_tracked_labels_into_its_frames(two_balls, tmp_path):
         assert table["labels"] is True
     finally:
         engine.shutdown()
+
+
+def test_a_structure_seen_through_a_see_through_one_is_labelled_where_it_shows(tmp_path,
+                                                                               capsys):
+    trimesh.creation.icosphere(3, 1.0).export(tmp_path / "skin.stl")
+    trimesh.creation.icosphere(3, 0.4).export(tmp_path / "inner.stl")  # inside the skin
+    path = tmp_path / "nested.toml"
+    body = ('labels = true\n[[structure]]\nname = "inner"\nmesh = "inner.stl"\n'
+            'style = "shade"\nrole = "focus"\n[[structure]]\nname = "skin"\n'
+            'mesh = "skin.stl"\nstyle = "shade"\nopacity = OPACITY\n')
+    for opacity, shown in (("0.4", {"inner", "skin"}), ("1.0", {"skin"})):
+        path.write_text(body.replace("OPACITY", opacity))
+        code, stdout, _ = render([path, "-o", tmp_path / "n.png", "--size", "120", "--json"],
+                                 capsys)
+        labels = json.loads(stdout)["labels"]
+        assert {p["name"] for p in labels["placed"]} == shown
+        if "inner" in shown:  # its anchor lies within the inner ball's outline
+            (x, y), = [p["anchor"] for p in labels["placed"] if p["name"] == "inner"]
+            cx = labels["canvas"][0] / 2
+            assert abs(x - cx) < 25 and abs(y - 60) < 25
+        else:
+            assert labels["left_out"] == {"inner": "not visible"}
+
+
+def test_a_batch_case_with_labels_matches_render(two_balls, tmp_path, capsys):
+    from pystipple.batch.tasks import render_case
+    from pystipple.scene.options import RenderOptions
+
+    path = scene(two_balls)
+    done = render_case(str(path), RenderOptions(size=(120, 90), label_style="numbers"))
+    assert done["status"] == "done", done
+    batch = np.asarray(Image.open(__import__("io").BytesIO(done["png"])))
+    render([path, "-o", tmp_path / "r.png", "--size", "120", "90", "--label-style", "numbers"],
+           capsys)
+    assert np.array_equal(batch, np.asarray(Image.open(tmp_path / "r.png")))
+
+
+def test_live_labels_fade_out_where_they_were_when_they_leave(two_balls):
+    from pystipple.analysis.animation import camera_path
+    from pystipple.output.labels import LabelTrack, draw_id_pass
+    from pystipple.render.labels.font import LabelFont
+    from pystipple.scene.pipeline import build_renderer
+
+    renderer = build_renderer(scene(two_balls))
+    track = LabelTrack(renderer, (160, 120), LabelFont(10))
+    small, shown = [], []
+    for camera in camera_path(renderer.camera, 24, 345.0):
+        ids = draw_id_pass(renderer, (160, 120), camera)
+        layout = track.live(ids, camera)
+        small.append({a.actor: a for a in layout.labels}.get(1))
+        shown.append("second" not in layout.left_out)  # placed (not hidden, not crowded out)
+    k = next(i for i in range(1, len(small)) if small[i - 1] is not None
+             and small[i - 1].opacity == 1.0 and not shown[i])
+    fading = [s.opacity if s is not None else 0.0 for s in small[k:k + 4]]
+    assert 0 < fading[0] < 1 and fading == sorted(fading, reverse=True) and fading[-1] == 0
+    assert small[k].box_px == small[k - 1].box_px  # where it was

@@ -18,7 +18,7 @@ which no column has room are left out, with the reason.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -199,6 +199,8 @@ def choose_anchors(ids: np.ndarray, actors: Sequence[int],
     picture's own pixels, so it shows its structure.
     """
     ids = np.asarray(ids)
+    if not len(actors):
+        return {}
     h, w = ids.shape
     step = max(1, -(-max(h, w) // ANCHOR_SIDE))
     first = step // 2
@@ -212,8 +214,9 @@ def choose_anchors(ids: np.ndarray, actors: Sequence[int],
     drawn, owner = drawn[order], owner[order]
     deep = depth.ravel()[drawn]
     out: dict[int, Point] = {}
-    for actor in actors:
-        lo, hi = np.searchsorted(owner, [actor, actor + 1])
+    wanted = np.asarray(list(actors), dtype=np.int64)
+    bounds = np.searchsorted(owner, np.r_[wanted, wanted + 1]).reshape(2, -1).T
+    for actor, (lo, hi) in zip(wanted.tolist(), bounds.tolist()):
         if lo == hi:
             continue
         mine, mine_depth = drawn[lo:hi], deep[lo:hi]
@@ -329,19 +332,30 @@ def place_labels(ids: np.ndarray, requests: Sequence[LabelRequest],
         Labels in canvas pixels, the canvas, and what was left out.
     """
     ids = np.asarray(ids)
-    height_px, width_px = ids.shape
     if spacing is None:
         text_h = max((r.size[1] for r in requests), default=12.0)
         spacing = Spacing.for_text(text_h)
-    left_out: dict[str, str] = {}
     anchors = choose_anchors(ids, [r.actor for r in requests], hints, spacing.keep)
+    extent = columns if columns is not None else silhouette_columns(ids)
+    return arrange(anchors, requests, (ids.shape[1], ids.shape[0]), extent, spacing,
+                   widen=widen, sides=sides, key=key)
+
+
+def arrange(anchors: Mapping[int, Point], requests: Sequence[LabelRequest],
+            size: tuple[int, int], extent: tuple[float, float] | None, spacing: Spacing, *,
+            widen: bool = True, sides: Mapping[int, str] | None = None,
+            key: Sequence[tuple[str, tuple[float, float]]] = ()) -> LabelLayout:
+    """The labels of ``requests`` whose anchors are ``anchors`` (actor -> x, y; the others
+    are not visible) in a ``size`` (W, H) picture, in columns clear of the x range
+    ``extent``; ``place_labels`` without the anchor search (see it for the rest)."""
+    width_px, height_px = size
+    left_out: dict[str, str] = {}
     visible = []
     for r in requests:
         if r.actor in anchors:
             visible.append(r)
         else:
             left_out[r.name] = "not visible"
-    extent = columns if columns is not None else silhouette_columns(ids)
     if not visible or extent is None:
         return LabelLayout((), (width_px, height_px), 0, left_out)
     x_low, x_high = extent
@@ -376,20 +390,19 @@ def place_labels(ids: np.ndarray, requests: Sequence[LabelRequest],
     # A kept side whose leader crosses the other side's goes back to its natural side.  Two
     # natural sides' leaders lie either side of the middle and cannot cross, and a side
     # changes only to its natural one, so this ends within one pass per label.
+    by_actor = {r.actor: r for r in visible}
     for _ in range(len(visible) + 1):
         placed = _columns(visible, anchors, side_of, slot, low, high, x_low, x_high, spacing)
         by_side = {s: [p for p in placed if p.side == s] for s in SIDES}
-        flipped = False
-        for a in by_side["left"]:
-            for b in by_side["right"]:
-                if segments_cross(*a.leader, *b.leader):
-                    for p in (a, b):
-                        req = next(r for r in visible if r.actor == p.actor)
-                        if side_of[p.actor] != natural(req):
-                            side_of[p.actor] = natural(req)
-                            flipped = True
-        if not flipped:
+        # of a crossing pair, the label whose anchor lies further past the middle goes
+        # back (one at a time: the other may then be free)
+        unnatural = [p for a in by_side["left"] for b in by_side["right"]
+                     if segments_cross(*a.leader, *b.leader)
+                     for p in (a, b) if side_of[p.actor] != natural(by_actor[p.actor])]
+        if not unnatural:
             break
+        worst = max(unnatural, key=lambda p: abs(anchors[p.actor][0] - middle))
+        side_of[worst.actor] = natural(by_actor[worst.actor])
     widths = {s: max((p.box_px[2] - p.box_px[0] for p in placed if p.side == s), default=0.0)
               for s in SIDES}
     key_width = max((size[0] for _, size in key), default=0.0)
@@ -419,11 +432,69 @@ def place_labels(ids: np.ndarray, requests: Sequence[LabelRequest],
             if not fits(p):
                 left_out[p.name] = "no room"
         placed = [p for p in placed if p.name not in left_out]
-    labels = tuple(_shifted(p, offset) for p in placed)
+    labels = tuple(shifted(p, offset) for p in placed)
     key_lines = _key_lines(key, x_high + offset + (widths["right"] + 2 * spacing.gap
                                                     if widths["right"] else spacing.gap),
                            low, high, slot)
+    if key_lines and max(k.box_px[2] for k in key_lines) > width_px + 2 * offset:
+        # not widened: the key goes into the left margin, past the left column, or out
+        left_edge = x_low - spacing.gap - (widths["left"] + spacing.gap if widths["left"] else 0)
+        key_lines = _key_lines(key, spacing.pad, low, high, slot)
+        if max(k.box_px[2] for k in key_lines) > left_edge:
+            key_lines, left_out = (), {**left_out, "(key)": "no room"}
     return LabelLayout(labels, (width_px + 2 * offset, height_px), offset, left_out, key_lines)
+
+
+FORCED_CHANGE = 1e9  # a second change costs this: made only where frames force it
+
+
+def steady_sides(frames: Sequence[Mapping[int, Point]], extent: tuple[float, float],
+                 change_cost: float | None = None,
+                 forced: Sequence[Mapping[int, str]] | None = None) -> list[dict[int, str]]:
+    """Each actor's side in each of a sequence's ``frames`` (actor -> anchor), changing
+    at most once over the whole sequence where it can: the sides with the least total
+    leader length (anchor to column edge, summed over the frames that show the actor),
+    the first change costing ``change_cost`` pixels (default: the width of ``extent``)
+    so that it has to pay for itself, each further one ``FORCED_CHANGE``.  ``forced``:
+    per frame, sides some actors must take there (a placement found the other side's
+    leader crossing)."""
+    x_low, x_high = extent
+    cost = (x_high - x_low) if change_cost is None else change_cost
+    out: list[dict[int, str]] = [{} for _ in frames]
+    for actor in sorted({a for f in frames for a in f}):
+        shown = [k for k, f in enumerate(frames) if actor in f]
+        x = np.array([frames[k][actor][0] for k in shown])
+        length = np.stack([x - x_low, x_high - x], axis=1)  # per frame: left, right
+        for i, k in enumerate(shown):
+            must = (forced[k] if forced is not None else {}).get(actor)
+            if must is not None:
+                length[i, SIDES.index(must) ^ 1] = np.inf
+        # Viterbi over (side, changes so far: 0, 1, more)
+        total = np.full((len(shown), 2, 3), np.inf)
+        back = np.zeros((len(shown), 2, 3, 2), dtype=np.int64)
+        total[0, :, 0] = length[0]
+        for i in range(1, len(shown)):
+            for side in range(2):
+                for used in range(3):
+                    stay = total[i - 1, side, used]
+                    if used == 0:
+                        move, step, came = np.inf, 0.0, (0, 0)
+                    else:
+                        came = (side ^ 1, used - 1) if used == 1 else \
+                            min(((side ^ 1, 1), (side ^ 1, 2)), key=lambda c: total[i - 1][c])
+                        step = cost if used == 1 else FORCED_CHANGE
+                        move = total[i - 1][came] + step
+                    if stay <= move:
+                        total[i, side, used] = stay + length[i, side]
+                        back[i, side, used] = (side, used)
+                    else:
+                        total[i, side, used] = move + length[i, side]
+                        back[i, side, used] = came
+        at, now = divmod(int(np.argmin(total[-1])), 3)  # (side, changes) of the best end
+        for i in range(len(shown) - 1, -1, -1):
+            out[shown[i]][actor] = SIDES[at]
+            at, now = (int(v) for v in back[i, at, now])
+    return out
 
 
 def _columns(visible: Sequence[LabelRequest], anchors: Mapping[int, Point],
@@ -464,14 +535,15 @@ def _columns(visible: Sequence[LabelRequest], anchors: Mapping[int, Point],
     return out
 
 
-def _shifted(label: Label, dx: float) -> Label:
+def shifted(label: Label, dx: float) -> Label:
+    """``label`` moved ``dx`` pixels right (on a canvas widened by ``dx`` each side)."""
     if not dx:
         return label
     (sx, sy), (ax, ay) = label.leader
     left, top, right, bottom = label.box_px
-    return Label(label.text, (label.anchor_px[0] + dx, label.anchor_px[1]),
-                 (left + dx, top, right + dx, bottom), ((sx + dx, sy), (ax + dx, ay)),
-                 label.side, label.actor, label.name, label.opacity)
+    return replace(label, anchor_px=(label.anchor_px[0] + dx, label.anchor_px[1]),
+                   box_px=(left + dx, top, right + dx, bottom),
+                   leader=((sx + dx, sy), (ax + dx, ay)))
 
 
 def _key_lines(key: Sequence[tuple[str, tuple[float, float]]], x: float, low: float,
