@@ -47,11 +47,12 @@ def test_every_command_and_option_is_in_the_cli_reference(generated):
 
 
 def test_every_scene_key_is_in_the_scene_reference(generated):
+    from pystipple.render.lines import line_fields
     from pystipple.render.tone import Tone
     from pystipple.scene import loader
 
     keys = {k for name, v in vars(loader).items() if name.endswith("_KEYS") for k in v}
-    keys |= {f.name for f in dataclasses.fields(Tone)}
+    keys |= {f.name for f in dataclasses.fields(Tone)} | {f.name for f in line_fields()}
     assert {"title", "camera", "structure", "crease_angle", "smooth_iterations", "ao"} <= keys
     for key in keys:
         assert f"| `{key}` |" in generated, key
@@ -84,7 +85,7 @@ def python_blocks(page):
 def test_the_library_examples_of_the_docs_run(tmp_path, page, block, picture):
     code = python_blocks(page)[block]
     assert "example_mesh" in code  # a mesh that ships, not one the reader lacks
-    code = code.replace("512, 512", "96, 96").replace("400, 400", "96, 96")  # quick
+    code = code.replace("512, 512", "96, 96").replace("size=400", "size=96")  # quick
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
                          text=True, env=subprocess_env(), timeout=120)
     assert out.returncode == 0, out.stderr[-2000:]

@@ -42,14 +42,17 @@ def options(parser):
 
 def scene_tables():
     """(table, keys, defaults) for every table of a scene file, from the loader's key lists
-    (every ``*_KEYS`` tuple) and the tone's fields; defaults from the model's values."""
+    (every ``*_KEYS`` tuple), the line fields and the tone's fields; defaults from the
+    model's values."""
     from pystipple.render.lighting import Material
-    from pystipple.render.lines import Lines
+    from pystipple.render.lines import line_fields
     from pystipple.render.property import Property
     from pystipple.render.tone import Tone
     from pystipple.scene import loader, model
 
     def defaults_of(cls):
+        if not dataclasses.is_dataclass(cls):
+            return {}
         return {f.name: f.default for f in dataclasses.fields(cls)
                 if f.default is not dataclasses.MISSING}
 
@@ -63,13 +66,15 @@ def scene_tables():
                   "color": model.DEFAULT_COLOR, "dots": Property.dot_shape,
                   "style": Raw(" or ".join(f'"{s}" ({r})' for r, s in model.DEFAULT_STYLE.items()))}),
               "MATERIAL_KEYS": ("material = { ... } (in a structure)", defaults_of(Material)),
-              "FILTER_KEYS": ("filters = { ... } (in a structure)", model.DEFAULT_FILTERS),
-              "LINE_KEYS": ("lines = { ... } (in a structure)", defaults_of(Lines))}
+              "FILTER_KEYS": ("filters = { ... } (in a structure)", model.DEFAULT_FILTERS)}
     tables = []
     for name, value in vars(loader).items():
         if name.endswith("_KEYS") and isinstance(value, tuple):
             title, defaults = titles.get(name, (name.removesuffix("_KEYS").lower(), {}))
             tables.append((title, value, defaults))
+    lines = line_fields()  # the registered line kinds' fields and the shared settings
+    tables.append(("lines = { ... } (in a structure)", tuple(f.name for f in lines),
+                   {f.name: f.default for f in lines}))
     tone = [f.name for f in dataclasses.fields(Tone)]
     tables.append(("tone = { ... } (in a structure)", tuple(tone), defaults_of(Tone)))
     return tables

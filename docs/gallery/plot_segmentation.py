@@ -25,6 +25,4 @@ nibabel.save(nibabel.Nifti1Image(labels, affine), "labels.nii.gz")
 (open("labels.txt", "w")  # a label table beside the file names the labels
  .write("1 liver\n2 portal vein\n3 tumour\n"))
 
-renderer = ps.build_renderer("labels.nii.gz", ps.RenderOptions(progress=False))
-with ps.OffscreenWindow(320, 320) as window:
-    ps.write_image("segmentation.png", window.render(renderer))
+ps.render("labels.nii.gz", size=320, output="segmentation.png")
