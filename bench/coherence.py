@@ -1,7 +1,7 @@
 """Measure the paper's visual claims: dots stick to the surface, keep size and density.
 
 Writes bench/results/coherence.json and bench/results/coherence_*.png; with
---docs also the README figures under docs/ (rotation and zoom GIFs, a
+--docs also the figures of the docs pages under docs/ (rotation and zoom GIFs, a
 stippled scene, copies of the plots).
 
     python bench/coherence.py [--size 384] [--texture tone.png] [--docs] [--quick]
@@ -305,8 +305,8 @@ def main(argv=None):
                    help="window size in pixels (default 512, the paper's viewport)")
     p.add_argument("--texture", help="tone texture PNG (default: the shipped one)")
     p.add_argument("--quick", action="store_true", help="fewer frames, for a smoke run")
-    p.add_argument("--docs", action="store_true", help="also write the README figures to docs/")
-    p.add_argument("--docs-only", action="store_true", help="only write the README figures")
+    p.add_argument("--docs", action="store_true", help="also write the docs pages' figures to docs/")
+    p.add_argument("--docs-only", action="store_true", help="only write the docs pages' figures")
     args = p.parse_args(argv)
     texture = ToneTexture.load(args.texture) if args.texture else default_texture()
     args.texels = (1, 1.5, 2, 3)  # texel edge in pixels at the first frame

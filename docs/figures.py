@@ -1,4 +1,4 @@
-"""Render the README's scene figures into docs/.  Run from the repository root:
+"""Render the docs pages' scene figures into docs/.  Run from the repository root:
 
     python docs/figures.py
 """
