@@ -146,6 +146,7 @@ def first_frame(browser, size, folder, runs=3):
         page, _ = open_figure(browser, path)
         times.append(page.evaluate("pystippleFigure.firstFrameMs"))
         page.context.close()
+    print(f"first frame liver at {size} px: {times} ms", flush=True)
     return {"size": size, "first_frame_ms": times, "median_ms": statistics.median(times),
             "bytes": path.stat().st_size}
 
@@ -240,7 +241,7 @@ def view_fps(playwright, scene, size, seconds, server_render):
     try:
         browser = launch(playwright)
         page = browser.new_page()
-        page.goto(url)
+        page.goto(url, timeout=600000)  # the page waits for its data (the payload's coding)
         page.wait_for_function("window.pystippleView && (pystippleView.stills >= 1 || "
                                "pystippleView.rests >= 1)", timeout=600000)
         counter = "pystippleView.moving" if server_render else "pystippleFigure.frames"
@@ -248,9 +249,16 @@ def view_fps(playwright, scene, size, seconds, server_render):
         start, end = drag(page, seconds, radius=0.3 * size)
         fps = (page.evaluate(counter) - before) / ((end - start) / 1000.0)
         browser.close()
+    except Exception as exc:  # reported in the results; the other measurements go on
+        print(f"view fps of {Path(scene).name} failed: {exc}", file=sys.stderr)
+        fps = None
     finally:
         proc.terminate()
-        proc.wait(timeout=60)
+        try:
+            proc.wait(timeout=180)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
     return fps
 
 
@@ -275,10 +283,7 @@ def fps_study(playwright, browser, size, folder, skin_html, turns, seconds):
             row["view_stream_fps"] = view_fps(playwright, source, size, seconds, True)
             row["view_webgl_fps"] = view_fps(playwright, source, size, seconds, False)
         out.append(row)
-        print(f"fps {name}: stippled {stipple:.2f}, plain {plain:.2f} (x{row['ratio']:.2f}; "
-              f"without lines x{row.get('ratio_no_lines', float('nan')):.2f}), "
-              f"view stream {row.get('view_stream_fps', float('nan')):.2f}, view WebGL "
-              f"{row.get('view_webgl_fps', float('nan')):.2f}", flush=True)
+        print(f"fps {name}: {row}", flush=True)
     return out
 
 
