@@ -376,16 +376,17 @@ def plot(results, path):
     b = results["bytes"]
     bars = {}
     if "pystipple_bytes_per_triangle" in b:
-        bars["pystipple figure\n(head skin)"] = b["pystipple_bytes_per_triangle"]
+        bars["pystipple\nfigure"] = b["pystipple_bytes_per_triangle"]
     if "trimesh_scene_to_html_bytes_per_triangle" in b:
-        bars["trimesh\nscene_to_html"] = b["trimesh_scene_to_html_bytes_per_triangle"]
+        bars["trimesh\nto_html"] = b["trimesh_scene_to_html_bytes_per_triangle"]
     if "pyvista_export_html_bytes_per_triangle" in b:
         bars["pyvista\nexport_html"] = b["pyvista_export_html_bytes_per_triangle"]
-    bars["glTF+meshopt\n(anchor)"] = ANCHORS["glTF + meshopt (issue 33)"]
+    bars["glTF+\nmeshopt*"] = ANCHORS["glTF + meshopt (issue 33)"]
     ax.bar(list(bars), list(bars.values()), color="#888")
     ax.axhline(GOALS["bytes_per_triangle"], color="r", ls="--", label="goal 4")
     ax.set_ylabel("file bytes per triangle")
-    ax.set_title("file size")
+    ax.set_title("file size, head skin (371,532 faces)\n* the issue's anchor, not measured",
+                 fontsize=10)
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=90)
