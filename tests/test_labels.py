@@ -183,3 +183,62 @@ def test_a_big_picture_is_searched_in_blocks_and_anchors_stay_on_own_pixels():
 
     hinted = place_labels(ids, requests(12), hints=anchors(layout))
     assert anchors(hinted) == anchors(layout)  # valid hints are kept
+
+
+def test_steady_sides_change_at_most_once_and_only_where_it_pays():
+    from pystipple.render.labels.placement import steady_sides
+
+    # actor 0 orbits: left, right, left again; actor 1 stays right; actor 2 wobbles
+    # about the middle
+    xs = np.r_[np.linspace(20, 180, 12), np.linspace(180, 20, 12)]
+    frames = [{0: (x, 50.0), 1: (170.0, 40.0), 2: (100 + 3 * (-1) ** k, 60.0)}
+              for k, x in enumerate(xs)]
+    frames[5].pop(0)  # hidden for a frame
+    sides = steady_sides(frames, (0.0, 200.0))
+    for actor in (0, 1, 2):
+        seq = [f[actor] for f in sides if actor in f]
+        assert sum(a != b for a, b in zip(seq, seq[1:])) <= 1
+    assert {f[1] for f in sides} == {"right"}
+    assert len({f[2] for f in sides}) == 1  # a wobble does not pay for a change
+    assert 0 not in sides[5] and all(0 in f for k, f in enumerate(sides) if k != 5)
+
+
+def test_steady_sides_keep_a_forced_side_with_as_few_changes_as_it_allows():
+    from pystipple.render.labels.placement import steady_sides
+
+    frames = [{1: (170.0, 40.0)} for _ in range(24)]
+    forced = [{} for _ in frames]
+    forced[10] = {1: "left"}
+    sides = [f[1] for f in steady_sides(frames, (0.0, 200.0), forced=forced)]
+    assert sides[10] == "left" and sum(a != b for a, b in zip(sides, sides[1:])) == 1
+    forced[2], forced[20] = {1: "right"}, {1: "right"}  # right, left, right: two changes
+    sides = [f[1] for f in steady_sides(frames, (0.0, 200.0), forced=forced)]
+    assert (sides[2], sides[10], sides[20]) == ("right", "left", "right")
+    assert sum(a != b for a, b in zip(sides, sides[1:])) == 2
+
+
+def test_without_widening_the_key_moves_to_the_left_margin_or_is_left_out():
+    ids = np.full((100, 300), -1)
+    ids[20:80, 150:290] = 0  # room on the left only
+    key = [("1  first structure", (80, 12))]
+    layout = place_labels(ids, requests(1, width=8), widen=False, key=key)
+    assert layout.key and layout.key[0].box_px[2] <= 150 and layout.canvas == (300, 100)
+    ids[20:80, 40:290] = 0  # no room anywhere
+    layout = place_labels(ids, requests(1, width=8), widen=False, key=key)
+    assert not layout.key and layout.left_out["(key)"] == "no room"
+
+
+def test_nothing_drawn_leaves_every_label_out_and_the_canvas_as_it_is():
+    layout = place_labels(np.full((40, 60), -1), requests(3))
+    assert layout.labels == () and layout.canvas == (60, 40) and layout.offset == 0
+    assert layout.left_out == {f"s{k}": "not visible" for k in range(3)}
+
+
+def test_identical_anchors_and_ties_still_stack_without_crossings():
+    ids = np.full((120, 200), -1)
+    ids[40:80, 80:120] = 0
+    ids[58:62, 98:102] = 1  # the same centre as 0's deepest pixel, nearly
+    ids[59:61, 99:101] = 2
+    layout = place_labels(ids, requests(3, width=20))
+    check(layout, ids)
+    assert len(layout.labels) == 3

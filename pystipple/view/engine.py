@@ -22,6 +22,7 @@ import io
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -30,6 +31,9 @@ from ..render.lines import Lines
 from ..render.tone import Tone
 from .controls import OrbitCamera
 from .state import StructureView, ViewState
+
+if TYPE_CHECKING:
+    from ..render.gl.window import OffscreenWindow
 
 JPEG_QUALITY = 85
 
@@ -82,7 +86,7 @@ def initial_state(source) -> ViewState:
     rows = [StructureView(a.name, visible=a.visible, style=a.property.style,
                           opacity=a.property.opacity, lines=a.property.lines is not None,
                           tone=a.property.tone is not None) for a in renderer.actors]
-    return ViewState(camera=camera, structures=rows, texture_screen_size=ts)
+    return ViewState(camera=camera, structures=tuple(rows), texture_screen_size=ts)
 
 
 class ViewEngine:
@@ -96,11 +100,11 @@ class ViewEngine:
         self.width, self.height = int(width), int(height)
         self.platform = platform
         self.base = {a.name: a.property for a in self.renderer.actors}
-        self.starts = {}            # name -> cube edge the levels restart from (rebase)
-        self._ts = None
-        self.rest = None            # the state of the newest still frame
+        self.starts: dict[str, float] = {}  # name -> cube edge the levels restart from (rebase)
+        self._ts: float | None = None
+        self.rest: ViewState | None = None  # the state of the newest still frame
         self.frames = 0
-        self.window = None
+        self.window: OffscreenWindow | None = None
         self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pystipple-gl")
         if labels is not None:  # --labels / --no-labels over the scene's key
             self.renderer.labels = labels
@@ -193,6 +197,7 @@ class ViewEngine:
         ``render`` draws a PNG."""
         start = time.perf_counter()
         self.apply(state, still)
+        assert self.window is not None, "draw runs on the engine's GL thread, after start"
         if still:
             from ..render.gl.tiled import render_tiled
 
@@ -210,12 +215,12 @@ class ViewEngine:
         """``rgb`` with its labels, tracked from the frame before (drawn into the frame, so
         any page shows them); the canvas is not widened: what does not fit is left out."""
         from ..output.label_drawing import draw_labels
-        from ..output.labels import LabelTrack, id_pass, label_font
+        from ..output.labels import LabelTrack, label_font, read_id_pass
 
         if self.labels is None:
             self.labels = LabelTrack(self.renderer, (self.width, self.height),
                                      label_font(self.label_size, None), self.label_style)
-        ids = id_pass(self.window.render_attributes(self.renderer), self.renderer)
+        ids = read_id_pass(self.window, self.renderer)
         layout = self.labels.live(ids, self.renderer.camera)
         return draw_labels(rgb, layout.labels, self.labels.font, layout.key)
 

@@ -869,7 +869,8 @@
     if (!labels.length) return;
     const pm = projectionMatrix(W / H), m = matmul(pm, view);
     for (const label of labels) {
-      const p = label.position;
+      const p = label.position, a = actors[label.actor];
+      if (a && !a.visible) continue;
       if (!Array.isArray(p) || p.length !== 3) continue;
       const clip = [0, 1, 2, 3].map((r) => m[r * 4] * p[0] + m[r * 4 + 1] * p[1] + m[r * 4 + 2] * p[2] + m[r * 4 + 3]);
       if (clip[3] <= 0) continue;
@@ -963,6 +964,7 @@
   // What tests and the benchmark use: turn by degrees, draw now, read the camera.
   stats.turn = (deg) => { azimuth(deg); drawFrame(); gl.finish(); };
   stats.draw = () => { drawFrame(); gl.finish(); };
+  stats.zoom = (factor) => { zoom(factor); drawFrame(); gl.finish(); };
   stats.camera = () => JSON.parse(JSON.stringify(cam));
   // The decoded geometry of structure k (tests hold it to the native mesh).
   stats.geometry = (k) => ({index: Array.from(actors[k].mesh.index), positions: Array.from(actors[k].mesh.positions),
