@@ -172,7 +172,7 @@ def persistence_study(browser, size, folder, name="liver"):
 
     try:
         renderer = torus_renderer(size) if name == "torus" else build_renderer(
-            REPO / "scenes" / f"{name}.toml", RenderOptions())
+            REPO / "scenes" / f"{name}.toml", RenderOptions())[0]
     except Exception as exc:  # the data set is missing
         return {"scene": name, "skipped": str(exc)}
     path = folder / f"{name}_turn.html"
