@@ -201,3 +201,21 @@ def test_without_webgl_the_page_shows_the_frame_stream(server, playwright):
         page.close()
     finally:
         browser.close()
+
+
+def test_with_labels_the_page_shows_the_frames_drawn_with_them(tmp_path, browser):
+    scene = two_part_scene(tmp_path)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pystipple", "view", str(scene), "--size", str(W), str(H),
+         "--no-browser", "--no-progress", "--labels"], stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, cwd=REPO,
+        env=subprocess_env(PYSTIPPLE_CACHE=str(tmp_path / "cache")))
+    try:
+        page = open_page(browser, proc.stdout.readline().strip())
+        assert page.evaluate("pystippleView.mode") == "stream"  # labels are placed here
+        assert page.evaluate("pystippleView.lastHeader.mime") == "image/png"
+        page.close()
+    finally:
+        proc.terminate()
+        assert proc.wait(timeout=30) == 0
+    assert "labels are drawn here" in proc.stderr.read()
