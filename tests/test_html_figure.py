@@ -185,6 +185,9 @@ def test_the_figure_loads_offline_with_nothing_requested_and_no_console_errors(
     assert [m for m in messages if m[0] in ("error", "pageerror", "warning")] == []
     assert page.evaluate("pystippleFigure.errors") == []
     assert page.locator("#view").evaluate("e => e.tagName") == "CANVAS"
+    # the rest picture stood over the canvas until WebGL drew; now it is hidden
+    assert page.evaluate("pystippleFigure.restDecoded") is True
+    assert page.evaluate("document.getElementById('rest').hidden") is True
 
 
 @pytest.mark.parametrize("which", ["sphere", "scene"])
@@ -538,3 +541,75 @@ def test_labels_follow_their_structure_as_text(files, browser, tmp_path):
     page.locator("#structures tbody tr", has_text="ball").locator("input.visible").uncheck()
     page.evaluate("pystippleFigure.draw()")
     assert "ball" not in page.locator("#labels span").all_text_contents()
+
+
+def test_nested_translucent_structures_composite_as_natively(tmp_path, browser):
+    for name, radius in (("outer", 1.0), ("middle", 0.6), ("inner", 0.3)):
+        trimesh.creation.icosphere(3, radius=radius).export(tmp_path / f"{name}.ply")
+    (tmp_path / "nested.toml").write_text(
+        '[[structure]]\nname = "outer"\nmesh = "outer.ply"\nstyle = "color-stipple"\n'
+        'color = [0.3, 0.5, 0.8]\nopacity = 0.4\n\n'
+        '[[structure]]\nname = "middle"\nmesh = "middle.ply"\nstyle = "shade"\n'
+        'color = [0.9, 0.6, 0.2]\nopacity = 0.5\n\n'
+        '[[structure]]\nname = "inner"\nmesh = "inner.ply"\nstyle = "stipple"\n')
+    scene = tmp_path / "nested.toml"
+    page, _, _ = open_figure(browser, render(scene, tmp_path / "nested.html"))
+    native = np.asarray(Image.open(render(scene, tmp_path / "nested.png")).convert("RGB"),
+                        dtype=np.int16)
+    data = page.evaluate("document.getElementById('view').toDataURL('image/png')")
+    drawn = np.asarray(Image.open(io.BytesIO(base64.b64decode(data.split(",")[1])))
+                       .convert("RGB"), dtype=np.int16)
+    # colour by colour: the blend order of the three layers shows in the hue
+    assert float((np.abs(drawn - native).max(axis=2) <= 8).mean()) >= AGREE
+
+
+def test_a_segmentation_renders_to_a_figure_that_agrees(tmp_path, browser):
+    nibabel = pytest.importorskip("nibabel", reason="label maps need pystipple[volumes]")
+    labels = np.zeros((36, 36, 36), np.int16)
+    g = np.indices(labels.shape)
+    labels[((g - 18) ** 2).sum(0) < 11 ** 2] = 1
+    labels[((g - np.array([18, 18, 25])[:, None, None, None]) ** 2).sum(0) < 4 ** 2] = 2
+    seg = tmp_path / "seg.nii.gz"
+    nibabel.save(nibabel.Nifti1Image(labels, np.diag([1.5, 1.5, 2.0, 1.0])), seg)
+    page, _, messages = open_figure(browser, render(seg, tmp_path / "seg.html"))
+    assert page.evaluate("pystippleFigure.mode") == "webgl"
+    assert len(page.evaluate("pystippleFigure.state().structures")) == 2
+    assert agreement(shown(page), grey(render(seg, tmp_path / "seg.png").read_bytes())) >= AGREE
+
+
+def test_the_budget_estimates_a_figure_by_its_faces():
+    from pystipple.output import budget
+
+    small = budget.estimate(512, 512, ".html", faces=100_000)
+    big = budget.estimate(512, 512, ".html", faces=2_700_000)
+    assert small.seconds < budget.LIMIT_S < big.seconds  # a body phantom asks for --yes
+    assert big.bytes <= budget.PAGE_BYTES + 4 * 2_700_000
+    assert big.seconds > 20 * budget.estimate(512, 512, ".png", faces=2_700_000).seconds
+
+
+def test_structures_with_their_own_tone_textures(tmp_path, browser):
+    import pystipple as ps
+    from pystipple.geometry.mesh_files import from_trimesh
+    from pystipple.output.html import write_figure
+    from pystipple.render.gl.window import OffscreenWindow
+    from pystipple.texture.tone_texture import bayer_texture
+
+    def scene():
+        renderer = ps.Renderer()
+        left = trimesh.creation.icosphere(3, radius=0.5)
+        left.apply_translation([-0.6, 0, 0])
+        renderer.add_actor(ps.Actor(from_trimesh(left, name="own texture"),
+                                    ps.Property(texture=bayer_texture(8))))
+        renderer.add_actor(ps.Actor(from_trimesh(trimesh.creation.icosphere(3, radius=0.5)
+                                                 .apply_translation([0.6, 0, 0]), name="shared")))
+        renderer.reset_camera()
+        return renderer
+
+    path = tmp_path / "two.html"
+    write_figure(path, scene(), W, H)
+    assert [t["size"] for t in page_parts(path)[0]["textures"]] == [8, 16]  # own, shipped
+    with OffscreenWindow(W, H) as window:
+        native = np.asarray(Image.fromarray(window.render(scene())[..., :3]).convert("L"),
+                            dtype=np.int16)
+    page, _, _ = open_figure(browser, path)
+    assert agreement(shown(page), native) >= AGREE

@@ -7,16 +7,25 @@
 // The data is read with JSON.parse and shown with textContent only: nothing in it runs.
 "use strict";
 (function () {
+  const started = Math.round(performance.now());
   const data = JSON.parse(document.getElementById("figure-data").textContent);
   const bytes = unescapeBytes(document.getElementById("figure-bytes").textContent);
   const section = (s) => bytes.subarray(s.offset, s.offset + s.length);
   const W = data.width, H = data.height, C = data.constants;
   const stats = {frames: 0, mode: "starting", reason: "", errors: [], firstFrameMs: null,
-                 states: [], plain: false, lines: []};
+                 states: [], plain: false, lines: [], timings: {}};
   window.pystippleFigure = stats;
   window.addEventListener("error", (e) => stats.errors.push(String(e.message)));
   let canvas = document.getElementById("view");
   sizeCanvas(canvas);
+  // The picture at rest shows at once, over the canvas, until WebGL has drawn its first
+  // frame (starting WebGL and compiling the shaders can take seconds in software GL).
+  // Decoded from the bytes in place: no URL, so no request of any kind.
+  const restImage = document.getElementById("rest");
+  sizeCanvas(restImage);
+  const restBitmap = data.bytes && data.bytes.rest.length   // none in view's page
+    ? createImageBitmap(new Blob([section(data.bytes.rest)], {type: "image/png"})) : null;
+  if (restBitmap) restBitmap.then((b) => { restImage.getContext("2d").drawImage(b, 0, 0); stats.restDecoded = true; });
   document.getElementById("title").textContent = data.title || "";
   // pystipple view's page: live.js (loaded first) talks to the server that sent it.
   // Without data to draw (view --server-render) the page shows the server's frames.
@@ -387,7 +396,7 @@
     const n = mesh.vertices, codes = mesh.codes, first = new Map(), of = new Int32Array(n);
     const pos = [], acc = [];
     for (let v = 0; v < n; v++) {
-      const key = codes[3 * v] + "," + codes[3 * v + 1] + "," + codes[3 * v + 2];
+      const key = (codes[3 * v] * 65536 + codes[3 * v + 1]) * 65536 + codes[3 * v + 2];   // < 2**48: exact
       let w = first.get(key);
       if (w === undefined) {
         w = pos.length / 3; first.set(key, w);
@@ -669,7 +678,7 @@
   }
 
   const actors = [];
-  let texture = null;
+  const textures = [];
   function upload(mesh, closed) {
     const big = mesh.vertices > 65535;
     return {closed: closed,
@@ -746,12 +755,12 @@
       Object.assign(values, {cube_size: state.cube_size, cube_offset: cubeOffset(shift, state.cube_size),
                              dot_opacity: a.data.dot_opacity, blend_cube_size: other,
                              blend_cube_offset: cubeOffset(shift, other), blend_weight: state.blend_weight,
-                             texture_size: data.texture.size, min_intensity: C.min_intensity, tone_tolerance: C.tone_tolerance});
+                             texture_size: a.data.texture_size, min_intensity: C.min_intensity, tone_tolerance: C.tone_tolerance});
       if (style === "color-stipple") values.paper_color = [...a.data.color, a.opacity];
       else values.paper_opacity = a.opacity;
       if (program.uniforms.tone_texture) {
         gl.activeTexture(gl.TEXTURE0);
-        gl.bindTexture(gl.TEXTURE_2D, texture);
+        gl.bindTexture(gl.TEXTURE_2D, textures[a.data.texture]);
         gl.uniform1i(program.uniforms.tone_texture, 0);
       }
     }
@@ -849,7 +858,7 @@
     }
     if (lined) linePass(frame, opaque, trans, true);
     stats.frames += 1;
-    if (stats.firstFrameMs === null) { gl.finish(); stats.firstFrameMs = performance.now(); }
+    if (stats.firstFrameMs === null) { gl.finish(); stats.firstFrameMs = performance.now(); restImage.hidden = true; }
     drawLabels(view, frame.projection);
     window.dispatchEvent(new CustomEvent("pystipple:frame", {detail: stats.state()}));
   }
@@ -898,9 +907,8 @@
     canvas.replaceWith(fresh);
     canvas = fresh;
     if (live) { status(reason); return live.fallback(reason, canvas); }   // the frame stream
-    const image = new Image();
-    image.onload = () => { canvas.getContext("2d").drawImage(image, 0, 0); stats.restShown = true; };
-    image.src = URL.createObjectURL(new Blob([section(data.bytes.rest)], {type: "image/png"}));
+    if (restBitmap) restBitmap.then((b) => { canvas.getContext("2d").drawImage(b, 0, 0); stats.restShown = true; });
+    restImage.hidden = true;
     status("the picture at rest (no WebGL drawing)");
   }
   function status(text) { document.getElementById("status").textContent = text; }
@@ -991,6 +999,8 @@
     for (const a of data.actors) actors.push({data: a, visible: a.visible, opacity: a.opacity, anchor: a.anchor,
                                               levels: new CubeLevels(a.levels)});
     if (!live) buildPanel();
+    stats.timings.script = started;
+    stats.timings.panel = Math.round(performance.now());
     if (typeof DecompressionStream === "undefined") return fallback("this browser cannot inflate the geometry (no DecompressionStream); showing the picture at rest");
     gl = canvas.getContext("webgl", {antialias: false, preserveDrawingBuffer: true, alpha: false, premultipliedAlpha: false});
     if (!gl) return fallback("WebGL is not available here; showing the picture at rest");
@@ -999,7 +1009,10 @@
       (a.detail && a.detail.geometry.some((g) => g && (g.drawn || g.vertices) > 65535)));
     if (big && !gl.getExtension("OES_element_index_uint")) return fallback("WebGL here lacks 32-bit indices; showing the picture at rest");
     try {
+      const mark = (name) => { stats.timings[name] = Math.round(performance.now()); };
+      mark("start");
       const all = await inflate(live ? await live.geometry() : section(data.bytes.payload));
+      mark("inflated");
       const texts = JSON.parse(new TextDecoder().decode(all.subarray(data.shaders.offset, data.shaders.offset + data.shaders.length)));
       data.programs = texts.programs; data.line_program = texts.line_program;
       actors.forEach((a) => {
@@ -1011,16 +1024,21 @@
           a.choice = new LevelChoice(d.errors, d.hysteresis);
         }
       });
-      texture = gl.createTexture();
-      gl.bindTexture(gl.TEXTURE_2D, texture);
-      gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
-      gl.texImage2D(gl.TEXTURE_2D, 0, gl.LUMINANCE, data.texture.size, data.texture.size, 0, gl.LUMINANCE, gl.UNSIGNED_BYTE, bytesOf(data.texture.grey));
-      for (const p of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER]) gl.texParameteri(gl.TEXTURE_2D, p, gl.NEAREST);
-      for (const p of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T]) gl.texParameteri(gl.TEXTURE_2D, p, gl.CLAMP_TO_EDGE);
+      mark("decoded");
+      for (const t of data.textures) {   // the tone textures, nearest texels, as natively
+        const handle = gl.createTexture();
+        gl.bindTexture(gl.TEXTURE_2D, handle);
+        gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+        gl.texImage2D(gl.TEXTURE_2D, 0, gl.LUMINANCE, t.size, t.size, 0, gl.LUMINANCE, gl.UNSIGNED_BYTE, bytesOf(t.grey));
+        for (const p of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER]) gl.texParameteri(gl.TEXTURE_2D, p, gl.NEAREST);
+        for (const p of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T]) gl.texParameteri(gl.TEXTURE_2D, p, gl.CLAMP_TO_EDGE);
+        textures.push(handle);
+      }
       lineBuffer = gl.createBuffer();
       stats.mode = "webgl";
       if (live) live.ready(liveApi); else controls();
       drawFrame();
+      mark("drawn");
       status("drawn in this browser with WebGL");
     } catch (e) { fail(e); }
   }
