@@ -1054,7 +1054,7 @@
         const a = actors[k];
         if (!sameLevels(s.levels, a.levelsFrom || a.data.levels)) { a.levels = new CubeLevels(s.levels); a.levelsFrom = s.levels; }
         if (JSON.stringify(s.lines) !== JSON.stringify(a.data.lines)) a.creases = null;
-        a.data = Object.assign({}, s, {geometry: a.data.geometry, detail: a.data.detail});
+        a.data = Object.assign({}, s, {geometry: a.data.geometry, detail: a.data.detail, texture: a.data.texture});
         a.visible = s.visible; a.opacity = s.opacity;
       });
       redraw();
