@@ -73,7 +73,8 @@ def figure_iframe(page: str, width: int, height: int) -> str:
             f'title="pystipple figure"></iframe></div>')
 
 
-def figure(x, size=(512, 512), platform=None):
+def figure(x: object, size: int | tuple[int, int] = (512, 512),
+           platform: str | None = None) -> object:
     """The interactive figure of ``x``, for a notebook to display.
 
     Parameters

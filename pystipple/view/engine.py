@@ -188,7 +188,7 @@ class ViewEngine:
         from ..web.scene_data import actor_settings
 
         self.apply(state)
-        programs = {}
+        programs: dict[str, dict[str, str]] = {}
         actors = [actor_settings(self.renderer, a, programs) for a in self.renderer.actors]
         return {"actors": actors, "programs": programs}
 
