@@ -282,19 +282,20 @@ def text_found(renderer, size, work, name):
     return out
 
 
-def figure(renderer, name, cameras):
-    """The guide's labelled pictures (docs/guide/labels.md)."""
+def figure(name, work, labelled, cameras):
+    """The guide's labelled pictures (docs/guide/labels.md), from a fresh renderer (one
+    that drew the turn has other cube levels)."""
     from pystipple.output.print_size import print_layout
     from pystipple.output.write import render_to_file
 
-    kept = renderer.camera
+    renderer = case_renderer(name, work)[0]
+    for actor in renderer.actors:
+        if actor.name not in labelled:
+            actor.caption = None
     side = 448 if name == "neck" else 512
     renderer.camera = cameras[0] if name == "neck" else cameras[3]
-    try:
-        render_to_file(renderer, ROOT / "docs" / "guide" / f"labels_{name}.png",
-                       print_layout((side, side)))
-    finally:
-        renderer.camera = kept
+    render_to_file(renderer, ROOT / "docs" / "guide" / f"labels_{name}.png",
+                   print_layout((side, side)))
 
 
 def _plain(value):
@@ -379,7 +380,7 @@ def run(args):
             case.update(measure_turn(renderer, args.size, args.views))
             case["text"] = text_found(renderer, args.size, work, name)
             if args.docs and name in ("neck", "phantom"):
-                figure(renderer, name, cameras)
+                figure(name, work, labelled, cameras)
             result["cases"][name] = case
             print(f"{name}: {case['overlaps']} overlaps, {case['crossings']} crossings, "
                   f"anchors {case['anchors_on_own_visible_pixel']}/{case['anchors']}, "
