@@ -204,7 +204,7 @@ def measure_turn(renderer, size, views):
     counts = [len(f.labels) for f in layouts]
     return {
         "views": views, "size": [layouts[0].canvas[0], size], "picture": [size, size],
-        "widened_by": 2 * layouts[0].offset,
+        "widened_by": layouts[0].offset + layouts[0].right,
         "labels_per_view": {"min": min(counts), "median": float(np.median(counts)),
                             "max": max(counts)},
         "overlaps": overlaps, "crossings": crossing_counts, "over_edge_or_picture": edge,

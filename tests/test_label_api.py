@@ -44,7 +44,7 @@ def test_label_layout_places_typed_labels_on_their_own_pixels_far_from_the_origi
     assert crossings([a.leader for a in labels]) == []
     # the anchors, less the canvas's widening, lie on their own structure's pixels
     data = pystipple.label_data(renderer, camera, (160, 120), font_px=10)
-    shift = data["widened_by"] // 2
+    shift = data["widened_left"]
     for a in labels:
         assert ids.shows(a.actor, (a.anchor_px[0] - shift, a.anchor_px[1]))
 

@@ -257,7 +257,7 @@ def test_animate_draws_labels_on_one_widened_canvas(two_balls, tmp_path, capsys)
     for f in frames:
         image = np.asarray(Image.open(f))
         assert image.shape[:2] == (72, report["width"]) and report["width"] > 96
-        left = image[:, :report["labels"]["widened_by"] // 2]
+        left = image[:, :report["labels"]["widened_left"]]
         assert (left.min(axis=-1) < 100).sum() > 5  # a label's text in the left margin
 
 

@@ -81,7 +81,7 @@ def test_a_full_picture_widens_the_canvas_on_both_sides():
     ids = np.zeros((80, 100), dtype=int)
     ids[:, 50:] = 1
     layout = place_labels(ids, requests(2, width=30))
-    assert layout.widened and layout.canvas[0] == 100 + 2 * layout.offset
+    assert layout.widened and layout.canvas[0] == 100 + layout.offset + layout.right
     check(layout, ids)
     narrow = place_labels(ids, requests(2, width=30), widen=False)
     assert narrow.canvas == (100, 80) and set(narrow.left_out.values()) == {"no room"}

@@ -103,14 +103,17 @@ def _labelled(renderer, images, options: RenderOptions, frames: int, turn: float
     out = []
     for image, layout in zip(images, layouts):
         if vector:
-            out.append(dataclasses.replace(shifted_stipples(image, layout.offset),
+            out.append(dataclasses.replace(shifted_stipples(image, layout.offset, layout.right),
                                            labels=PictureLabels(layout, font)))
         else:
-            out.append(draw_labels(widen_image(image, layout.offset, renderer.background),
+            out.append(draw_labels(widen_image(image, layout.offset, layout.right,
+                                               renderer.background),
                                    layout.labels, font, layout.key))
     seen = {a.name for layout in layouts for a in layout.labels}
     never = sorted({name for layout in layouts for name in layout.left_out} - seen)
-    return out, {"canvas": list(layouts[0].canvas), "widened_by": 2 * layouts[0].offset,
+    return out, {"canvas": list(layouts[0].canvas),
+                 "widened_by": layouts[0].offset + layouts[0].right,
+                 "widened_left": layouts[0].offset,
                  "font": font.family, "font_px": font.pixels, "never_visible": never,
                  "frames": [[a.name for a in layout.labels] for layout in layouts]}
 

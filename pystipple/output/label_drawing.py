@@ -61,11 +61,16 @@ def draw_labels(image: np.ndarray, labels: Sequence[Label], font: LabelFont,
     return out
 
 
-def widen_image(image: np.ndarray, offset: int, background: Sequence[float]) -> np.ndarray:
-    """``image`` with ``offset`` columns of the background added on each side."""
-    if not offset:
+def widen_image(image: np.ndarray, left: int, right: int,
+                background: Sequence[float]) -> np.ndarray:
+    """``image`` with ``left`` and ``right`` columns of the background added."""
+    if not (left or right):
         return image
     h, w, c = image.shape
-    fill = np.empty((h, offset, c), dtype=np.uint8)
-    fill[...] = [int(round(255 * v)) for v in background] + [255] * (c - 3)
-    return np.concatenate([fill, image, fill], axis=1)
+    colour = [int(round(255 * v)) for v in background] + [255] * (c - 3)
+    sides = []
+    for count in (left, right):
+        fill = np.empty((h, count, c), dtype=np.uint8)
+        fill[...] = colour
+        sides.append(fill)
+    return np.concatenate([sides[0], image, sides[1]], axis=1)

@@ -228,9 +228,10 @@ def label_layout(renderer: Renderer, camera: Camera | None = None,
     Returns
     -------
     list of Label
-        Anchors, text boxes and leaders in pixels of the picture, y down.  Where a
-        margin is too narrow the labels are placed for a canvas widened on both
-        sides; ``plan_labels`` says by how much (``LabelLayout.offset``).
+        Anchors, text boxes and leaders in pixels of the canvas, y down: the
+        picture, widened where a margin is too narrow; ``plan_labels`` and
+        ``label_data`` say by how much (``LabelLayout.offset`` on the left,
+        ``LabelLayout.right``).
 
     Examples
     --------
@@ -270,14 +271,15 @@ def label_data(renderer: Renderer, camera: Camera | None = None,
     style
         ``names`` or ``numbers`` (then ``key`` holds the key's lines).
     widen
-        Place for a canvas widened on both sides where a margin is too narrow
+        Place for a canvas widened where a margin is too narrow
         (``widened_by`` says by how much); without, labels that do not fit are
         left out.
 
     Returns
     -------
     dict
-        ``canvas`` [w, h], ``widened_by`` (pixels, both sides together), ``placed``
+        ``canvas`` [w, h], ``widened_by`` (pixels, both sides together),
+        ``widened_left`` and ``widened_right``, ``placed``
         (per label: ``name``, ``text``, ``side``, ``anchor`` [x, y], ``box`` [left, top,
         right, bottom], ``leader`` [[x, y], [x, y]], ``opacity``, in pixels of the
         canvas, y down; and ``position``, the anchor's world point [x, y, z], for a page
@@ -322,6 +324,10 @@ class PictureLabels:
     def offset(self) -> int:
         return self.layout.offset
 
+    @property
+    def right(self) -> int:
+        return self.layout.right
+
     def as_dict(self) -> dict[str, object]:
         return {**self.layout.as_dict(), "font": self.font.family,
                 "font_px": self.font.pixels}
@@ -360,24 +366,26 @@ def labelled_image(image: np.ndarray, renderer: Renderer, window: OffscreenWindo
     height, width = image.shape[:2]
     layout = plan_labels(renderer, (width, height), font, style=style,
                          ids=read_id_pass(window, renderer))
-    return draw_labels(widen_image(image, layout.offset, renderer.background), layout.labels,
-                       font, layout.key)
+    return draw_labels(widen_image(image, layout.offset, layout.right, renderer.background),
+                       layout.labels, font, layout.key)
 
 
-def shifted_stipples(stipples: Stipples, offset: int) -> Stipples:
-    """``stipples`` on a canvas ``offset`` pixels wider each side."""
+def shifted_stipples(stipples: Stipples, offset: int, right: int = 0) -> Stipples:
+    """``stipples`` on a canvas ``offset`` pixels wider on the left, ``right`` on the
+    right."""
     import dataclasses
 
-    if not offset:
+    if not (offset or right):
         return stipples
     structures = [dataclasses.replace(s, x=s.x + offset) for s in stipples.structures]
     lines = [dataclasses.replace(s, paths=[np.asarray(p, dtype=np.float64) + (offset, 0.0)
                                            for p in s.paths]) for s in stipples.lines]
     physical = stipples.physical_size_mm
     if physical:
-        physical = (physical[0] * (stipples.width + 2 * offset) / stipples.width, physical[1])
+        physical = (physical[0] * (stipples.width + offset + right) / stipples.width,
+                    physical[1])
     left, top = stipples.underlay_origin
-    return dataclasses.replace(stipples, width=stipples.width + 2 * offset,
+    return dataclasses.replace(stipples, width=stipples.width + offset + right,
                                structures=structures, lines=lines, physical_size_mm=physical,
                                underlay_origin=(left + offset, top))
 
@@ -493,7 +501,7 @@ class LabelTrack:
                         moved = True
             if not moved:
                 break
-        offset = max(f.offset for f in frames)
+        offset, right = max(f.offset for f in frames), max(f.right for f in frames)
         shown = [{a.actor for a in f.labels} for f in frames]
         n = len(frames)
 
@@ -515,8 +523,8 @@ class LabelTrack:
             dx = offset - frame.offset
             labels = tuple(replace(shifted(a, dx), opacity=opacity(k, a.actor))
                            for a in frame.labels)
-            out.append(LabelLayout(labels, (self.size[0] + 2 * offset, self.size[1]), offset,
-                                   frame.left_out, ()))
+            out.append(LabelLayout(labels, (self.size[0] + offset + right, self.size[1]),
+                                   offset, frame.left_out, (), right))
         keyed = max(range(n), key=lambda k: (frames[k].key[0].box_px[0]
                                              + offset - frames[k].offset)
                     if frames[k].key else -np.inf)

@@ -51,7 +51,7 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
     """Draw ``renderer`` at ``layout`` and write ``path``; returns what happened (seconds,
     the GL renderer's name, for vector files the dots, underlay and line paths, and with
     ``renderer.labels`` the labels: placed once for the whole picture, the canvas widened
-    on both sides where a margin is too narrow).  With ``keep_image`` it also returns the
+    on the side where a margin is too narrow).  With ``keep_image`` it also returns the
     (H, W, 3) picture as ``image``: a raster file's pixels, or for a vector file or a page
     the raster of the same view, drawn after the file."""
     fmt = check_render_output(path)
@@ -69,15 +69,15 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
                 **facts}
     labels = picture_labels(renderer, width, height, label_style, label_size,
                             layout.physical_mm, platform)
-    offset = labels.offset if labels else 0
+    offset, right = (labels.offset, labels.right) if labels else (0, 0)
     physical = layout.physical_mm
-    if physical and offset:
-        physical = (physical[0] * (width + 2 * offset) / width, physical[1])
+    if physical and (offset or right):
+        physical = (physical[0] * (width + offset + right) / width, physical[1])
     with OffscreenWindow(1, 1, platform=platform) as window:  # tiles bring framebuffers
         if fmt.kind == "image":
             image = render_tiled(window, renderer, width, height, tile)
             if labels:
-                image = draw_labels(widen_image(image, offset, renderer.background),
+                image = draw_labels(widen_image(image, offset, right, renderer.background),
                                     labels.layout.labels, labels.font, labels.layout.key)
             write_image(out, image)
         elif fmt.kind == "streamed image":
@@ -90,14 +90,14 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
             kept: list[np.ndarray] = []
             if keep_image:
                 bands = _keeping(bands, kept)
-            fmt.load()(out, width + 2 * offset, height, bands, text)
+            fmt.load()(out, width + offset + right, height, bands, text)
         else:
             from .vector import render_stipples
 
             stipples = render_stipples(window, renderer, width, height, tile, progress,
                                        metadata, layout.physical_mm)
             if labels:
-                stipples = shifted_stipples(stipples, offset)
+                stipples = shifted_stipples(stipples, offset, right)
                 stipples.labels = labels
             fmt.load()(out, stipples)
             result = {"dots": stipples.dot_count, "underlay": stipples.underlay is not None,
@@ -129,7 +129,8 @@ def render_image(renderer: Renderer, layout: PrintLayout, tile: int = DEFAULT_TI
     with OffscreenWindow(1, 1, platform=platform) as window:
         image = render_tiled(window, renderer, layout.width, layout.height, tile)
     if labels:
-        image = draw_labels(widen_image(image, labels.offset, renderer.background),
+        image = draw_labels(widen_image(image, labels.offset, labels.right,
+                                        renderer.background),
                             labels.layout.labels, labels.font, labels.layout.key)
     return image
 
@@ -145,8 +146,8 @@ def labelled_bands(bands: Iterable[np.ndarray], labels: PictureLabels,
     """Bands of rows widened and labelled, each drawn alone (any size in bounded memory)."""
     top = 0
     for band in bands:
-        yield draw_labels(widen_image(band, labels.offset, background), labels.layout.labels,
-                          labels.font, labels.layout.key, top=top)
+        yield draw_labels(widen_image(band, labels.offset, labels.right, background),
+                          labels.layout.labels, labels.font, labels.layout.key, top=top)
         top += band.shape[0]
 
 

@@ -11,7 +11,7 @@ the labels of a side are stacked in anchor-y order by a 1-D stacking that
 moves each as little as it can, and leaders that still cross are untangled
 by swapping their slots (equal-height slots: each swap shortens the total
 leader length, so it ends).  Where a margin is too narrow the canvas is
-widened on both sides (the camera keeps the picture centred); labels for
+widened on that side (the picture keeps its pixels); labels for
 which no column has room are left out, with the reason.
 """
 
@@ -108,8 +108,9 @@ class KeyLine:
 class LabelLayout:
     """A whole placement: the labels, the canvas they were placed for, and what was left out.
 
-    ``offset``: how far right the picture moved in the canvas (half the
-    widening); ``left_out``: structure name -> reason (not visible, no room).
+    ``offset``: the columns added on the left (how far right the picture
+    moved in the canvas), ``right``: those added on the right; ``left_out``:
+    structure name -> reason (not visible, no room).
     """
 
     labels: tuple[Label, ...]
@@ -117,14 +118,16 @@ class LabelLayout:
     offset: int = 0
     left_out: Mapping[str, str] = field(default_factory=dict)
     key: tuple[KeyLine, ...] = ()
+    right: int = 0
 
     @property
     def widened(self) -> bool:
-        return self.offset > 0
+        return self.offset > 0 or self.right > 0
 
     def as_dict(self) -> dict[str, object]:
         """What ``--json`` reports of the labels."""
-        return {"canvas": list(self.canvas), "widened_by": 2 * self.offset,
+        return {"canvas": list(self.canvas), "widened_by": self.offset + self.right,
+                "widened_left": self.offset, "widened_right": self.right,
                 "placed": [label.as_dict() for label in self.labels],
                 "left_out": dict(self.left_out),
                 "key": [line.text for line in self.key]}
@@ -313,7 +316,7 @@ def place_labels(ids: np.ndarray, requests: Sequence[LabelRequest],
     spacing
         Gaps and hysteresis (``Spacing.for_text`` of the text height by default).
     widen
-        Widen the canvas on both sides where a margin is too narrow; without,
+        Widen the canvas on the side where a margin is too narrow; without,
         labels that do not fit are left out.
     hints
         Anchors to keep where still valid (actor -> x, y; see ``choose_anchors``).
@@ -410,9 +413,12 @@ def arrange(anchors: Mapping[int, Point], requests: Sequence[LabelRequest],
     right_room = widths["right"] + (spacing.gap if widths["right"] else 0.0) \
         + (key_width + spacing.gap if key else 0.0)
     need_right = x_high + right_room + spacing.pad - width_px if right_room else 0.0
-    offset = int(np.ceil(max(need_left, need_right, 0.0)))
-    if offset and not widen:
-        offset = 0
+    # each side widened as far as it needs: a long key or long names on one side do not
+    # widen the other
+    offset = int(np.ceil(max(need_left, 0.0)))
+    right = int(np.ceil(max(need_right, 0.0)))
+    if (offset or right) and not widen:
+        offset = right = 0
 
         def fits(p: Label) -> bool:
             return p.box_px[0] >= 0 and p.box_px[2] <= width_px
@@ -436,13 +442,14 @@ def arrange(anchors: Mapping[int, Point], requests: Sequence[LabelRequest],
     key_lines = _key_lines(key, x_high + offset + (widths["right"] + 2 * spacing.gap
                                                     if widths["right"] else spacing.gap),
                            low, high, slot)
-    if key_lines and max(k.box_px[2] for k in key_lines) > width_px + 2 * offset:
+    if key_lines and max(k.box_px[2] for k in key_lines) > width_px + offset + right:
         # not widened: the key goes into the left margin, past the left column, or out
         left_edge = x_low - spacing.gap - (widths["left"] + spacing.gap if widths["left"] else 0)
         key_lines = _key_lines(key, spacing.pad, low, high, slot)
         if max(k.box_px[2] for k in key_lines) > left_edge:
             key_lines, left_out = (), {**left_out, "(key)": "no room"}
-    return LabelLayout(labels, (width_px + 2 * offset, height_px), offset, left_out, key_lines)
+    return LabelLayout(labels, (width_px + offset + right, height_px), offset, left_out,
+                       key_lines, right)
 
 
 FORCED_CHANGE = 1e9  # a second change costs this: made only where frames force it
@@ -536,7 +543,7 @@ def _columns(visible: Sequence[LabelRequest], anchors: Mapping[int, Point],
 
 
 def shifted(label: Label, dx: float) -> Label:
-    """``label`` moved ``dx`` pixels right (on a canvas widened by ``dx`` each side)."""
+    """``label`` moved ``dx`` pixels right (on a canvas widened by ``dx`` on the left)."""
     if not dx:
         return label
     (sx, sy), (ax, ay) = label.leader
