@@ -149,12 +149,30 @@ def as_mesh(obj: Any, name: str = "mesh") -> Mesh:
     >>> ps.as_mesh(tetrahedron).vertices.dtype.name
     'float64'
     """
+    if isinstance(obj, (str, os.PathLike)):
+        return read_mesh(obj)
+    return mesh_from_data(obj, name)
+
+
+def mesh_from_data(obj: Any, name: str = "mesh") -> Mesh:
+    """A Mesh of mesh data in memory (``as_mesh`` without the file path): a Mesh, a
+    trimesh.Trimesh, a VTK or pyvista data set (or VTK algorithm), a (vertices, faces[,
+    normals]) tuple.  Reads no file: a path is a TypeError naming ``read_mesh``.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from pystipple.geometry.mesh_files import mesh_from_data
+    >>> mesh_from_data(trimesh.creation.box(), name="box").face_count
+    12
+    """
     from .vtk_mesh import from_vtk, is_vtk_object
 
     if isinstance(obj, Mesh):
         return obj
     if isinstance(obj, (str, os.PathLike)):
-        return read_mesh(obj)
+        raise TypeError(f"expected mesh data, got a path ({os.fspath(obj)!r}): read it with "
+                        "read_mesh")
     if is_vtk_object(obj):
         return from_vtk(obj, name=name)
     if hasattr(obj, "vertices") and hasattr(obj, "faces"):

@@ -6,14 +6,38 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from ..files.atomic import atomic_output
 
 if TYPE_CHECKING:
     from ..render.renderer import Renderer
 
 
+def page_labels(renderer: Renderer, width: int, height: int, style: str = "names",
+                platform: str | None = None) -> list[dict[str, Any]]:
+    """The labels the page shows with ``renderer.labels`` on: each structure's text at the
+    world point its still picture's label points to (``plan_labels``), so the page keeps
+    it on that point as the view turns; [] with labels off."""
+    if not getattr(renderer, "labels", False):
+        return []
+    from .labels import draw_id_pass, plan_labels
+
+    ids = draw_id_pass(renderer, (width, height), platform=platform)
+    layout = plan_labels(renderer, (width, height), style=style, widen=False, ids=ids)
+    out = []
+    for label in layout.labels:
+        x, y = (int(v * ids.scale) for v in label.anchor_px)
+        h, w = ids.world.shape[:2]
+        point = ids.world[min(max(y, 0), h - 1), min(max(x, 0), w - 1)]
+        if np.all(np.isfinite(point)):
+            out.append({"text": label.text, "actor": label.actor,
+                        "position": [float(v) for v in point]})
+    return out
+
+
 def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, height: int,
-                 platform: str | None = None) -> dict[str, Any]:
+                 platform: str | None = None, label_style: str = "names") -> dict[str, Any]:
     """Write ``renderer``'s figure page at ``width`` x ``height`` to ``path`` atomically.
 
     The native picture of the camera as it is becomes the page's rest picture (shown
@@ -22,26 +46,41 @@ def write_figure(path: str | os.PathLike[str], renderer: Renderer, width: int, h
     Returns
     -------
     dict
-        ``faces``, ``bytes``, ``bytes_per_triangle``, ``geometry_bytes`` and
+        ``faces``, ``bytes``, ``bytes_per_triangle``, ``payload_bytes`` and
         ``gl_renderer`` (the GL that drew the rest picture).
 
     Examples
     --------
-    >>> import pystipple as ps, trimesh
-    >>> from pystipple.geometry.mesh_files import from_trimesh
-    >>> r = ps.Renderer(); r.add_actor(ps.Actor(from_trimesh(trimesh.creation.box())))
-    >>> r.reset_camera()
-    >>> write_figure("box.html", r, 128, 128)["faces"]  # doctest: +SKIP
-    12
+    >>> from pystipple.scene.pipeline import build_renderer
+    >>> renderer = build_renderer("scenes/kidney.toml")  # doctest: +SKIP
+    >>> facts = write_figure("kidney.html", renderer, 512, 512)  # doctest: +SKIP
+    >>> facts["faces"]  # doctest: +SKIP
+    30000
+    """
+    page, facts = figure_text(renderer, width, height, platform, label_style)
+    with atomic_output(Path(path)) as tmp:
+        Path(tmp).write_bytes(page.encode("latin-1"))  # one byte a character (web.page)
+    return facts
+
+
+def figure_text(renderer: Renderer, width: int, height: int, platform: str | None = None,
+                label_style: str = "names") -> tuple[str, dict[str, Any]]:
+    """(page, facts) of ``write_figure``, in memory (``pystipple.notebook.figure``); the
+    page's characters are all below 256 (``web.page.figure_html``).
+
+    Examples
+    --------
+    >>> page, facts = figure_text(renderer, 64, 64)  # doctest: +SKIP
+    >>> page.startswith("<!DOCTYPE html>"), facts["faces"]  # doctest: +SKIP
+    (True, 12)
     """
     from ..render.gl.tiled import render_tiled
     from ..render.gl.window import OffscreenWindow
     from ..web.page import figure_page
 
+    labels = page_labels(renderer, width, height, label_style, platform)
     with OffscreenWindow(1, 1, platform=platform) as window:
         rest = render_tiled(window, renderer, width, height, min(max(width, height), 2048))
         gl_renderer = window.context.renderer_name()
-    page, facts = figure_page(renderer, width, height, rest)
-    with atomic_output(Path(path)) as tmp:
-        Path(tmp).write_bytes(page.encode("latin-1"))  # one byte a character (web.page)
-    return {**facts, "gl_renderer": gl_renderer}
+    page, facts = figure_page(renderer, width, height, rest, labels)
+    return page, {**facts, "gl_renderer": gl_renderer}

@@ -11,6 +11,8 @@ source loads as a Volume in the world frame, patient LPS; the readers say
 how each format's frame is converted.
 """
 
+
+from __future__ import annotations
 import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -184,19 +186,20 @@ class VolumeSource:
     """A named volume of a scene: a built-in data set or a file, plus reading options."""
 
     spec: str
-    path: Path = None
-    spacing: tuple = None
-    labels: dict = None  # id -> LabelInfo, given by the scene for files
-    series: str = None   # a DICOM study folder's SeriesInstanceUID to read
+    path: Path | None = None
+    spacing: tuple[float, ...] | None = None
+    labels: dict[int, _LabelInfo] | None = None  # given by the scene for files
+    series: str | None = None   # a DICOM study folder's SeriesInstanceUID to read
     # the table the file records, read once: a scene asks for it once per structure
-    _file_table: dict = field(default=None, init=False, repr=False, compare=False)
+    _file_table: dict[int, _LabelInfo] | None = field(default=None, init=False, repr=False,
+                                                      compare=False)
 
     @property
-    def data_set(self):
+    def data_set(self) -> DataSet | None:
         """The registry's DataSet this source names (``DATA_SETS``), or None for a file."""
         return DATA_SETS.get(self.spec) if self.path is None else None
 
-    def check(self, where, field="source"):
+    def check(self, where: str, field: str = "source") -> None:
         """Fail now, naming ``where``, if the data are missing."""
         if self.data_set is not None:
             try:
@@ -214,7 +217,7 @@ class VolumeSource:
             elif not self.path.is_file():
                 raise InputError(f"not a regular file: {self.path}", where, field)
 
-    def label_table(self):
+    def label_table(self) -> dict[int, _LabelInfo]:
         own = self.data_set.labels() if self.data_set is not None else {}
         if own:  # a data set's table is its own, whatever the scene says
             return own
@@ -224,10 +227,10 @@ class VolumeSource:
             self._file_table = file_labels(self.path, self.series)
         return dict(self._file_table)
 
-    def fingerprint(self):
+    def fingerprint(self) -> dict[str, Any]:
         """What the volume's content depends on, for the surface cache key."""
         # the code: what ``load`` reaches, and for a file the reader its format names
-        parts = {"spec": self.spec, "spacing": None if self.spacing is None else list(self.spacing),
+        parts: dict[str, Any] = {"spec": self.spec, "spacing": None if self.spacing is None else list(self.spacing),
                  "code": code_version(__name__)}
         if self.series is not None:
             parts["series"] = self.series
@@ -235,29 +238,40 @@ class VolumeSource:
             parts["files"] = [file_fingerprint(p) for p in self.data_set.files()]
         else:
             # an RTSTRUCT or SEG file is filled on the grid of the series beside it
-            beside = self.path.is_file() and (input_format(self.path, ("segmentation",))
-                                              or VOLUME_FORMATS[0]).content is not None
-            folder = self.path if self.path.is_dir() else self.path.parent if beside else None
+            path = self._file()
+            beside = path.is_file() and (input_format(path, ("segmentation",))
+                                         or VOLUME_FORMATS[0]).content is not None
+            folder = path if path.is_dir() else path.parent if beside else None
             files = (sorted(p for p in folder.iterdir() if p.is_file())
-                     if folder is not None else [self.path])
+                     if folder is not None else [path])
             parts["files"] = [file_fingerprint(p) for p in files]
-            fmt = folder_format(self.path) if self.path.is_dir() else input_format(
-                self.path, ("segmentation", "volume"))
+            fmt = self._format()
             if fmt is not None:
                 parts["code"] = code_version(__name__, *fmt.modules)
         return parts
 
-    def load(self):
+    def load(self) -> Any:
         if self.data_set is not None:
             return self.data_set.load()
-        fmt = folder_format(self.path) if self.path.is_dir() else input_format(
-            self.path, ("segmentation", "volume"))
+        fmt = self._format()
+        if fmt is None:
+            raise InputError("not a volume or segmentation format", self._file())
         options = {"labels": {i: info.name for i, info in self.label_table().items()},
                    "spacing": self.spacing, "series": self.series}
-        return fmt.load()(self.path, **{k: options[k] for k in fmt.options})
+        return fmt.load()(self._file(), **{k: options[k] for k in fmt.options})
+
+    def _file(self) -> Path:
+        if self.path is None:
+            raise InputError(f"{self.spec!r} names no file", "volume", "source")
+        return self.path
+
+    def _format(self) -> Any:
+        path = self._file()
+        return folder_format(path) if path.is_dir() else input_format(
+            path, ("segmentation", "volume"))
 
 
-def resolve_source(spec, base_dir, where, field="source"):
+def resolve_source(spec: Any, base_dir: Path, where: str, field: str = "source") -> VolumeSource:
     """A VolumeSource for a scene's ``source`` string (paths relative to the scene file)."""
     if not isinstance(spec, str) or not spec:
         raise InputError(f"expected a built-in name or a file path, got {spec!r}", where, field)
