@@ -325,7 +325,7 @@ def test_live_labels_fade_out_where_they_were_when_they_leave(two_balls):
     from pystipple.render.labels.font import LabelFont
     from pystipple.scene.pipeline import build_renderer
 
-    renderer = build_renderer(scene(two_balls))
+    renderer, _ = build_renderer(scene(two_balls))
     track = LabelTrack(renderer, (160, 120), LabelFont(10))
     small, shown = [], []
     for camera in camera_path(renderer.camera, 24, 345.0):

@@ -27,9 +27,8 @@ def page_labels(renderer: Renderer, width: int, height: int, style: str = "names
     layout = plan_labels(renderer, (width, height), style=style, widen=False, ids=ids)
     out = []
     for label in layout.labels:
-        x, y = (int(v * ids.scale) for v in label.anchor_px)
-        h, w = ids.world.shape[:2]
-        point = ids.world[min(max(y, 0), h - 1), min(max(x, 0), w - 1)]
+        # the point of its own structure (behind a see-through one it is not the front's)
+        point = ids.world_at(label.actor, label.anchor_px)
         if np.all(np.isfinite(point)):
             out.append({"text": label.text, "actor": label.actor,
                         "position": [float(v) for v in point]})
