@@ -338,3 +338,21 @@ def test_live_labels_fade_out_where_they_were_when_they_leave(two_balls):
     fading = [s.opacity if s is not None else 0.0 for s in small[k:k + 4]]
     assert 0 < fading[0] < 1 and fading == sorted(fading, reverse=True) and fading[-1] == 0
     assert small[k].box_px == small[k - 1].box_px  # where it was
+
+
+def test_the_viewers_browser_page_gets_the_labels_as_data(two_balls):
+    from pystipple.view.engine import ViewEngine, initial_state
+    from pystipple.view.source import open_source
+
+    source = open_source(scene(two_balls, top=""))
+    engine = ViewEngine(source, 240, 96, labels=True)
+    try:
+        engine.executor.submit(engine.open).result()
+        data, _ = engine.executor.submit(engine.browser_data, initial_state(source)).result()
+        assert sorted(label["text"] for label in data["labels"]) == ["first", "second"]
+        assert all(len(label["position"]) == 3 for label in data["labels"])
+        engine.renderer.labels = False
+        data, _ = engine.executor.submit(engine.browser_data, initial_state(source)).result()
+        assert data["labels"] == []
+    finally:
+        engine.shutdown()
