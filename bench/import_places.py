@@ -4,7 +4,7 @@
 
 An import inside a function is kept for an extra (a dependency the core does not install),
 for start-up time (``import pystipple`` and a mesh render load nothing heavy), or to break
-a circle; each says why in a comment on its line or the line above.  This counts them: all
+a circle; each says why in a comment on its line or above the run of imports it opens.  This counts them: all
 imports, those inside functions, and of those the ones with a reason beside them.  Imports
 under ``if TYPE_CHECKING:`` never run and are not counted.
 """
@@ -28,7 +28,7 @@ def _type_checking(node: ast.AST) -> bool:
 
 def imports_of(path: Path) -> list[dict[str, object]]:
     """Each import statement of ``path``: its line, whether it sits inside a function, its
-    module and whether a comment on its line or the line above says why."""
+    module and whether a comment on its line or above its run of imports says why."""
     text = path.read_text(encoding="utf-8")
     lines = text.splitlines()
     found: list[dict[str, object]] = []
@@ -44,9 +44,13 @@ def imports_of(path: Path) -> list[dict[str, object]]:
                     module = "." * child.level + module
                 if module == "__future__":
                     continue
-                here = lines[child.lineno - 1]
-                above = lines[child.lineno - 2].strip() if child.lineno > 1 else ""
-                reason = "#" in here or above.startswith("#")
+                # a comment on its line, or above the run of imports it opens
+                k = child.lineno - 1
+                reason = "#" in lines[k]
+                while not reason and k > 0 and lines[k - 1].lstrip().startswith(
+                        ("#", "import ", "from ")):
+                    k -= 1
+                    reason = lines[k].lstrip().startswith("#")
                 found.append({"line": child.lineno, "in_function": in_function,
                               "module": module, "reason": reason})
             walk(child, in_function or isinstance(

@@ -23,6 +23,14 @@ class C:
     def g(self):
         from .other import helper  # start-up: other loads the GL stack
         return helper
+
+    def h(self):
+        # OpenGL only once the platform is chosen: both lines
+        from OpenGL import GL
+        from OpenGL.GL import shaders
+        import json
+
+        return GL, shaders, json
 '''
 
 
@@ -31,9 +39,11 @@ def test_the_census_counts_places_and_reasons(tmp_path):
     package.mkdir()
     (package / "probe.py").write_text(PROBE)
     counts = census(package)
-    # json, typing at the top; os, scipy, .other inside functions; TYPE_CHECKING and
-    # __future__ not counted
-    assert (counts["imports"], counts["in_functions"]) == (5, 3)
-    assert counts["share_in_functions"] == 0.6
-    assert counts["in_functions_with_a_reason"] == 2
-    assert {r["module"] for r in counts["rows"] if r["in_function"]} == {"os", "scipy", ".other"}
+    # json, typing at the top; os, scipy, .other, OpenGL twice and json inside functions;
+    # TYPE_CHECKING and __future__ not counted
+    assert (counts["imports"], counts["in_functions"]) == (8, 6)
+    assert counts["share_in_functions"] == 0.75
+    # scipy's comment above, .other's on its line, the comment over the run of three
+    assert counts["in_functions_with_a_reason"] == 5
+    assert {r["module"] for r in counts["rows"] if r["in_function"]} == {
+        "os", "scipy", ".other", "OpenGL", "OpenGL.GL", "json"}
