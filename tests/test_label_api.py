@@ -33,7 +33,7 @@ def test_label_layout_places_typed_labels_on_their_own_pixels_far_from_the_origi
     assert np.array_equal(camera.view_matrix(), before)  # the camera is not changed
     assert all(isinstance(a, pystipple.Label) for a in labels)
     assert sorted(a.text for a in labels) == ["ball 0", "ball 1", "ball 2"]
-    ids = draw_id_pass(renderer, (160, 120), camera).ids
+    ids = draw_id_pass(renderer, (160, 120), camera)
     for a in labels:
         start, end = a.leader
         assert end == a.anchor_px
@@ -46,8 +46,7 @@ def test_label_layout_places_typed_labels_on_their_own_pixels_far_from_the_origi
     data = pystipple.label_data(renderer, camera, (160, 120), font_px=10)
     shift = data["widened_by"] // 2
     for a in labels:
-        x, y = int(a.anchor_px[0] - shift), int(a.anchor_px[1])
-        assert ids[y, x] == a.actor
+        assert ids.shows(a.actor, (a.anchor_px[0] - shift, a.anchor_px[1]))
 
 
 def test_label_data_is_json_and_the_same_placement():
@@ -71,3 +70,26 @@ def test_the_examples_run():
 
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
     assert result.attempted >= 2 and result.failed == 0
+
+
+def test_label_data_positions_project_back_onto_the_anchors():
+    from pystipple.render.projection import to_pixels
+
+    renderer = three_balls(offset=(300.0, -200.0, 50.0))
+    data = pystipple.label_data(renderer, size=(200, 150), widen=False)
+    cam = renderer.camera
+    clip = cam.projection_matrix(200 / 150) @ cam.view_matrix()
+    for p in data["placed"]:
+        xy = to_pixels(clip, np.array([p["position"]]), 200, 150)[0, :2]
+        assert np.allclose(xy, p["anchor"], atol=1.0)
+
+
+def test_the_one_call_draws_labels_into_the_picture_it_returns(tmp_path):
+    import trimesh as tm
+
+    ball = tm.creation.icosphere(2, 1.0)
+    plain = pystipple.render(ball, size=(64, 48))
+    labelled = pystipple.render(ball, size=(64, 48), labels=True)
+    assert plain.shape == (48, 64, 3) and labelled.shape[0] == 48 and labelled.shape[1] > 64
+    written = pystipple.render(ball, size=(64, 48), labels=True, output=tmp_path / "b.png")
+    assert np.array_equal(written, labelled)

@@ -78,10 +78,15 @@ def render_case(input_path, options):
     start = time.perf_counter()
     try:
         width, height = options.size
-        renderer = build_renderer(input_path, options.replace(progress=False))
+        renderer, _ = build_renderer(input_path, options.replace(progress=False))
         with _gl_lock:
             window = window_for(width, height, options.platform)
             image = window.render(renderer)
+            if renderer.labels:
+                from ..output.labels import labelled_image
+
+                image = labelled_image(image, renderer, window, options.label_style,
+                                       options.label_size)
             context = {"context": window.context.key, "compiles": window.resources.compiles}
         faces = sum(f["faces"] for f in renderer.last_frame)
         return {"status": "done", "message": f"{width}x{height}, {faces} faces",
@@ -130,7 +135,7 @@ def _animation_renderer(input_path, options, zoom):
     key = (input_path, options, tuple(zoom))
     if key not in _renderer_memo:
         _renderer_memo.clear()
-        renderer = build_renderer(input_path, options.replace(progress=False))
+        renderer, _ = build_renderer(input_path, options.replace(progress=False))
         apply_sequence_defaults(renderer, tuple(zoom))  # as render_sequence draws the frames
         _renderer_memo[key] = renderer
     return _renderer_memo[key]

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..files.code_key import code_version
 from .curvature import curvature_tensors, normal_curvature
-from .edges import Edges, neighbour_sum
+from .edges import Edges, neighbour_summer
 from .mesh import (coincident_vertices, column_bounds, face_cross, normal_agreement,
                    outward_faces, row_norms)
 
@@ -252,8 +252,11 @@ def suggestive_values(vertices, normals, tensors, eye=None, direction=None):
     return normal_curvature(tensors, w), w, view
 
 
+SUGGESTIVE_MIN_COSINE = 0.1  # faces turned further from the viewer get no suggestive lines
+
+
 def suggestive_contours(vertices, faces, normals, edges, tensors, eye=None, direction=None,
-                        min_derivative=0.0, min_cosine=0.1, scale=1.0):
+                        min_derivative=0.0, min_cosine=SUGGESTIVE_MIN_COSINE, scale=1.0):
     """The suggestive contours seen from ``eye`` (or along ``direction``).
 
     Kept where the face is front-facing by at least ``min_cosine`` (n . view)
@@ -408,6 +411,7 @@ def chains(level_set: Any, min_length: float = 0.0, step: float = 0.0) -> Any:
 # radius 14 voxels the raw contour breaks into ~40 loops per view, after 6
 # rounds into exactly one (bench/lines.py measures it).
 NORMAL_SMOOTHING = 8
+CURVATURE_SMOOTHING = 2  # rounds of averaging the curvature tensors
 
 
 def smooth_normals(normals, edges, rounds):
@@ -415,26 +419,23 @@ def smooth_normals(normals, edges, rounds):
     n = np.asarray(normals, dtype=np.float64)
     if rounds <= 0:
         return n
-    i, j = edges.vertices[:, 0], edges.vertices[:, 1]
-    count = len(n)
-    # a contiguous array per axis (the gathers read less memory); the same sums and
-    # divisions as on the (N, 3) array, value for value
-    cols = [np.ascontiguousarray(n[:, axis]) for axis in range(3)]
+    summed_over = neighbour_summer(edges.vertices[:, 0], edges.vertices[:, 1], len(n))
+    # the same sums and divisions as column by column, value for value
     for _ in range(rounds):
-        summed = [c + neighbour_sum(c, i, j, count) for c in cols]
-        x, y, z = summed
+        summed = n + summed_over(n)
+        x, y, z = summed[:, 0], summed[:, 1], summed[:, 2]
         length = np.sqrt(x * x + y * y + z * z)
         ok = length > 0
         safe = np.where(ok, length, 1.0)
-        cols = [np.where(ok, s / safe, c) for s, c in zip(summed, cols)]
-    return np.stack(cols, axis=1)
+        n = np.where(ok[:, None], summed / safe[:, None], n)
+    return n
 
 
 class FeatureGeometry:
     """What the lines of one mesh need, computed once: edges, outward (smoothed) normals,
     creases, curvature tensors (only when asked for)."""
 
-    def __init__(self, mesh: Any, smoothing: int = 2, normal_smoothing: int = NORMAL_SMOOTHING,
+    def __init__(self, mesh: Any, smoothing: int = CURVATURE_SMOOTHING, normal_smoothing: int = NORMAL_SMOOTHING,
                  cache: Any = None) -> None:
         given, mesh = mesh, welded(mesh)
         self._start(mesh, smoothing, normal_smoothing, cache)

@@ -62,7 +62,8 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
     result: dict[str, Any] = {}
     start = time.perf_counter()
     if fmt.kind == "page":  # the page draws its own frames; its rest picture is drawn here
-        facts = fmt.load()(out, renderer, width, height, platform=platform)
+        facts = fmt.load()(out, renderer, width, height, platform=platform,
+                           label_style=label_style)
         if keep_image:
             facts["image"] = render_image(renderer, layout, tile, platform)
         return {"seconds": time.perf_counter() - start, "gl_renderer": facts.pop("gl_renderer"),
@@ -120,11 +121,18 @@ def render_to_file(renderer: Renderer, path: str | os.PathLike[str], layout: Pri
 def render_image(renderer: Renderer, layout: PrintLayout, tile: int = DEFAULT_TILE,
                  platform: str | None = None) -> np.ndarray:
     """The (H, W, 3) uint8 picture of ``renderer`` at ``layout``, drawn in tiles as
-    ``render_to_file`` draws a raster file, kept in memory (labels are drawn for files)."""
+    ``render_to_file`` draws a raster file, kept in memory, with its labels where
+    ``renderer.labels`` is on."""
     if layout.dot_px is not None:
         apply_dot_size(renderer, layout.dot_px)
+    labels = picture_labels(renderer, layout.width, layout.height,
+                            physical_mm=layout.physical_mm, platform=platform)
     with OffscreenWindow(1, 1, platform=platform) as window:
-        return render_tiled(window, renderer, layout.width, layout.height, tile)
+        image = render_tiled(window, renderer, layout.width, layout.height, tile)
+    if labels:
+        image = draw_labels(widen_image(image, labels.offset, renderer.background),
+                            labels.layout.labels, labels.font, labels.layout.key)
+    return image
 
 
 def _keeping(bands: Iterable[np.ndarray], kept: list[np.ndarray]) -> Iterator[np.ndarray]:
@@ -144,8 +152,10 @@ def labelled_bands(bands: Iterable[np.ndarray], labels: PictureLabels,
 
 
 def render_report(path: str | os.PathLike[str], width: int, height: int, renderer: Renderer,
-                  render_ms: float, gl_renderer: str, **extra: Any) -> dict[str, Any]:
-    """What ``--json`` prints for one render, whatever the output format."""
+                  render_ms: float, gl_renderer: str, stages: dict[str, Any] | None = None,
+                  **extra: Any) -> dict[str, Any]:
+    """What ``--json`` prints for one render, whatever the output format; ``stages``: the
+    build's (``BuildStages.as_dict``)."""
     from ..scene.pipeline import structure_settings
 
     frame = renderer.last_frame
@@ -155,6 +165,6 @@ def render_report(path: str | os.PathLike[str], width: int, height: int, rendere
             "cube_size": first.get("cube_size"), "level": first.get("level"),
             "render_ms": round(render_ms, 3), "gl_renderer": gl_renderer, **extra,
             # seconds per stage: the build's (a scene's), then drawing (with writing, for PNG)
-            "stages": {**getattr(renderer, "stages", {}), "draw": round(render_ms / 1000.0, 3)},
+            "stages": {**(stages or {}), "draw": round(render_ms / 1000.0, 3)},
             "actors": frame, **structure_settings(renderer)}
 

@@ -13,6 +13,11 @@ viewer's browser drawing and the notebook share:
   buffer under ``"geometry"``).
 - ``page.figure_html(data, rest_png)`` / ``page.figure_page(renderer, width,
   height, rest)``: the page, ``static/figure.{html,css,js}`` with the data inlined.
+- ``static/input.js``: the pointer, wheel and keys, read once for both pages.
+- ``page.view_page(data, live)``: ``pystipple view``'s page, the same page with
+  ``static/live.js`` before ``figure.js``: the geometry fetched once from the
+  server, the server's camera and drawing settings per input, or its frame stream
+  where WebGL is missing (``data`` None: ``view --server-render``).
 
 The page's contract (what ``view`` and the notebook build on):
 
@@ -26,7 +31,7 @@ The page's contract (what ``view`` and the notebook build on):
 - ``window.pystippleFigure`` reports and steers: ``mode`` ("webgl" or
   "fallback"), ``reason``, ``frames``, ``errors``, ``states`` (cube levels per
   visible structure), ``lines`` (segments per structure and kind),
-  ``camera()``, ``state()`` / ``setState({camera, structures})`` (per
+  ``camera()``, ``zoom(factor)``, ``state()`` / ``setState({camera, structures})`` (per
   structure ``visible`` and ``opacity``, in the data's actor order), ``turn(deg)``,
   ``draw()``, ``compileAll(programs)``, ``setLabels(list)``, and ``plain`` (true:
   plain shading of the same geometry, the benchmark's baseline).

@@ -16,10 +16,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..geometry.feature_lines import NORMAL_SMOOTHING
+from ..extras import MissingExtra
+from ..geometry.feature_lines import (CURVATURE_SMOOTHING, NORMAL_SMOOTHING,
+                                       SUGGESTIVE_MIN_COSINE)
 from ..render.camera import VIEWS
 from ..render.cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
+from ..render.actor import AUTO_FACES_PER_PIXEL, AUTO_LOD, AUTO_MIN_FACES
 from ..render.cube_size import CubeLevels
+from ..render.lod import DEFAULT_HYSTERESIS
 from ..render.lines import DEPTH_BIAS_PIXELS
 from ..render.styles import ROUND_DOT_MIN_PX, shader_defines, uses_texture
 from ..render.tone import ATTRIBUTE as TONE_ATTRIBUTE
@@ -28,6 +32,9 @@ from .geometry import Packer, pack_mapper
 
 if TYPE_CHECKING:
     from ..render.actor import Actor
+    from ..render.camera import Camera
+    from ..render.mapper import StippleMapper
+    from ..render.tone import Tone
     from ..render.renderer import Renderer
 
 # Normals the page makes from the triangles must match the native ones this closely
@@ -39,12 +46,12 @@ def _floats(values: Any) -> list[float]:
     return [float(v) for v in np.asarray(values, dtype=np.float64).reshape(-1)]
 
 
-def camera_data(renderer: Renderer) -> dict[str, Any]:
-    cam = renderer.camera
+def camera_data(cam: Camera, auto_clipping: bool) -> dict[str, Any]:
+    """A Camera as the page holds it (``pystipple view`` sends one per input)."""
     return {"position": _floats(cam.position), "focal_point": _floats(cam.focal_point),
             "view_up": _floats(cam.view_up), "view_angle": cam.view_angle,
             "orthographic": cam.orthographic, "parallel_scale": cam.parallel_scale,
-            "near": cam.near, "far": cam.far, "auto_clipping": renderer.auto_clipping}
+            "near": cam.near, "far": cam.far, "auto_clipping": auto_clipping}
 
 
 def _page_normals(local: np.ndarray, indices: np.ndarray) -> np.ndarray:
@@ -96,18 +103,65 @@ def _rest_texel(actor: Actor, texture_size: int) -> float | None:
     return size / texture_size
 
 
-def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
-               programs: dict[str, dict[str, str]]) -> dict[str, Any]:
-    prop = actor.property
-    mapper = actor.mapper
-    texture = prop.texture or renderer.texture
+def _mapper_geometry(mapper: StippleMapper, packer: Packer, tone: Tone | None,
+                     texel: float | None) -> dict[str, Any]:
+    """One mapper's packed geometry: positions relative to its anchor, its faces, its
+    normals where the page would not make the same from the faces, its tone from shape."""
     local = mapper.mesh.vertices[mapper.vertex_order] - mapper.anchor
     native = np.asarray(mapper.vertex_data[:, 3:], dtype=np.float64)
     made = _page_normals(local, mapper.index_data)
     agree = np.einsum("ij,ij->i", native, made)
     send_normals = len(agree) > 0 and float(agree.min()) < NORMAL_AGREEMENT
-    tone = prop.tone
     shape = mapper.tone_shape(tone) if tone is not None and tone.uses_shape else None
+    out = pack_mapper(packer, local, mapper.index_data, native if send_normals else None,
+                      shape, texel)
+    out["closed"] = bool(mapper.closed)
+    return out
+
+
+def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: Packer,
+            texel: float | None, tone: Tone | None) -> dict[str, Any] | None:
+    """The levels of detail the page picks from per frame (``render.lod``), or None where
+    the native renderer would draw the full mesh only."""
+    lod = actor.property.lod
+    if lod is None or lod == "off":
+        return None
+    if lod == "auto" and actor.mapper.face_count < AUTO_MIN_FACES:
+        return None  # auto never picks a level for it
+    try:
+        chain = actor.level_chain()
+    except MissingExtra:
+        if lod == "auto":  # as natively: auto without the packages draws the full mesh
+            return None
+        raise
+    return {"epsilon": lod, "auto_lod": AUTO_LOD, "auto_faces_per_pixel": AUTO_FACES_PER_PIXEL,
+            "hysteresis": DEFAULT_HYSTERESIS, "errors": _floats(chain.errors),
+            "faces": [int(f) for f in chain.face_counts],
+            "geometry": [None] + [_mapper_geometry(actor.level_mapper(k), packer, tone, texel)
+                                  for k in range(1, len(chain))]}
+
+
+def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
+               programs: dict[str, dict[str, str]], width: int, height: int,
+               tone: Tone | None = None) -> dict[str, Any]:
+    """``actor_settings`` and the packed geometry (levels of detail included), with the
+    tone attribute of ``tone`` (default: the actor's own, where it uses the shape terms)."""
+    texture = actor.property.texture or renderer.texture
+    tone = actor.property.tone if tone is None else tone
+    texel = _rest_texel(actor, texture.size)
+    return {**actor_settings(renderer, actor, programs),
+            "geometry": _mapper_geometry(actor.mapper, packer, tone, texel),
+            "detail": _detail(renderer, actor, width, height, packer, texel, tone)}
+
+
+def actor_settings(renderer: Renderer, actor: Actor, programs: dict[str, dict[str, str]]
+                   ) -> dict[str, Any]:
+    """How the page draws ``actor``, all but its geometry; the program sources it needs
+    are added to ``programs``.  ``pystipple view`` sends these anew on a panel change."""
+    prop = actor.property
+    mapper = actor.mapper
+    texture = prop.texture or renderer.texture
+    tone = prop.tone
     material = prop.material
     lines = prop.lines
     bounds = mapper.bounds
@@ -124,23 +178,23 @@ def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
                        "fixed": prop.cube_size is not None},
         "texture_size": texture.size,
         "levels": _levels(actor, texture.size),
-        "tone": None if tone is None else {"depth": tone.depth, "shape": shape is not None},
+        "tone": None if tone is None else {"depth": tone.depth, "shape": tone.uses_shape},
         # every field of Lines (the page draws the kinds it has a twin of)
         "lines": None if lines is None else {
             **lines.as_dict(),
             "radius": 0.5 * float(np.linalg.norm(bounds[1] - bounds[0]))},
         "programs": _programs(renderer, actor, programs),
-        "geometry": pack_mapper(packer, local, mapper.index_data,
-                                native if send_normals else None, shape,
-                                _rest_texel(actor, texture.size)),
     }
 
 
 def figure_data(renderer: Renderer, width: int, height: int,
-                labels: list[dict[str, Any]] | None = None) -> tuple[dict[str, Any], bytes]:
+                labels: list[dict[str, Any]] | None = None,
+                tones: dict[str, Tone] | None = None) -> tuple[dict[str, Any], bytes]:
     """(data, payload): the page's data for ``renderer`` at ``width`` x ``height`` (its
     camera as it is now), JSON-ready, and the raw-deflated payload it points into
     (``data["payload"]`` names the sections: each actor's geometry and the programs).
+    ``tones`` (name -> Tone) packs an actor's tone attribute for that tone rather than
+    its own (``pystipple view``, whose panel turns tone on and off).
 
     Examples
     --------
@@ -155,7 +209,8 @@ def figure_data(renderer: Renderer, width: int, height: int,
     textures = {}
     programs: dict[str, dict[str, str]] = {}
     packer = Packer()
-    actors = [actor_data(renderer, a, packer, programs) for a in renderer.actors]
+    actors = [actor_data(renderer, a, packer, programs, width, height,
+                         (tones or {}).get(a.name)) for a in renderer.actors]
     for a in renderer.actors:
         t = a.property.texture or renderer.texture
         textures[t.size] = t
@@ -168,7 +223,7 @@ def figure_data(renderer: Renderer, width: int, height: int,
                              separators=(",", ":"))
     data = {
         "format": 2, "title": renderer.title, "width": int(width), "height": int(height),
-        "background": _floats(renderer.background), "camera": camera_data(renderer),
+        "background": _floats(renderer.background), "camera": camera_data(renderer.camera, renderer.auto_clipping),
         "light": _floats(renderer.light.unit_direction()),
         "views": {name: {"direction": list(d), "view_up": list(u)}
                   for name, (d, u) in VIEWS.items()},
@@ -178,7 +233,9 @@ def figure_data(renderer: Renderer, width: int, height: int,
         "constants": {"min_intensity": MIN_INTENSITY, "tone_tolerance": TONE_TOLERANCE,
                       "round_dot_min_px": ROUND_DOT_MIN_PX,
                       "depth_bias_pixels": DEPTH_BIAS_PIXELS,
-                      "tone_attribute": TONE_ATTRIBUTE, "normal_smoothing": NORMAL_SMOOTHING},
+                      "tone_attribute": TONE_ATTRIBUTE, "normal_smoothing": NORMAL_SMOOTHING,
+                      "curvature_smoothing": CURVATURE_SMOOTHING,
+                      "suggestive_min_cosine": SUGGESTIVE_MIN_COSINE},
         "shaders": packer.add(shader_text.encode("ascii")),
         "actors": actors,
         "labels": list(labels or []),
