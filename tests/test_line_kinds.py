@@ -79,7 +79,7 @@ def test_the_command_line_and_the_figure_know_the_toy_kind(toy_kind, box_file, t
     from pystipple.scene.pipeline import build_renderer
     from pystipple.web.scene_data import figure_data
 
-    renderer = build_renderer(str(box_file), RenderOptions(lines=(TOY,), progress=False))
+    renderer, _ = build_renderer(str(box_file), RenderOptions(lines=(TOY,), progress=False))
     data, _ = figure_data(renderer, 48, 48)  # the page's data and its packed geometry
     assert json.dumps(data).count(f'"{TOY}": true') == 1
 

@@ -76,7 +76,7 @@ def load_scene_input(path: str | os.PathLike[str], progress: bool = True,
     return build_scene(scene, progress=progress, build_hidden=build_hidden)
 
 
-class RendererAndStages(tuple):
+class RendererAndStages(tuple[Any, ...]):
     """``(Renderer, BuildStages)``, what ``build_renderer`` returns.  For one release the
     pair also answers as its Renderer, with a warning: ``build_renderer`` returned the
     Renderer alone before."""

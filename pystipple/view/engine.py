@@ -22,7 +22,7 @@ import io
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -188,7 +188,7 @@ class ViewEngine:
         from ..web.scene_data import actor_settings
 
         self.apply(state)
-        programs = {}
+        programs: dict[Any, Any] = {}
         actors = [actor_settings(self.renderer, a, programs) for a in self.renderer.actors]
         return {"actors": actors, "programs": programs}
 
