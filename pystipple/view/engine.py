@@ -22,7 +22,7 @@ import io
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -180,14 +180,7 @@ class ViewEngine:
 
         self.apply(state)
         tones = {a.name: self.tone_when_on(a) for a in self.renderer.actors}  # the box may
-        labels = None
-        if self.renderer.labels:  # the page keeps each text on its structure's point
-            from ..output.html import page_labels
-
-            labels = page_labels(self.renderer, self.width, self.height, self.label_style,
-                                 self.platform)
-        return figure_data(self.renderer, self.width, self.height, labels=labels,
-                           tones=tones)  # turn it on
+        return figure_data(self.renderer, self.width, self.height, tones=tones)  # turn it on
 
     def browser_settings(self, state: ViewState) -> dict:
         """Each structure's drawing settings for ``state`` (``web.scene_data``), and the
@@ -195,7 +188,7 @@ class ViewEngine:
         from ..web.scene_data import actor_settings
 
         self.apply(state)
-        programs: dict[str, dict[str, str]] = {}
+        programs: dict[Any, Any] = {}
         actors = [actor_settings(self.renderer, a, programs) for a in self.renderer.actors]
         return {"actors": actors, "programs": programs}
 
