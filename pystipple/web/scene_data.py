@@ -21,7 +21,7 @@ from ..geometry.feature_lines import (CURVATURE_SMOOTHING, NORMAL_SMOOTHING,
                                        SUGGESTIVE_MIN_COSINE)
 from ..render.camera import VIEWS
 from ..render.cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
-from ..render.level_service import AUTO_FACES_PER_PIXEL, AUTO_LOD, AUTO_MIN_FACES
+from ..render.actor import AUTO_FACES_PER_PIXEL, AUTO_LOD, AUTO_MIN_FACES
 from ..render.cube_size import CubeLevels
 from ..render.lod import DEFAULT_HYSTERESIS
 from ..render.lines import DEPTH_BIAS_PIXELS
@@ -137,9 +137,8 @@ def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: P
     return {"epsilon": lod, "auto_lod": AUTO_LOD, "auto_faces_per_pixel": AUTO_FACES_PER_PIXEL,
             "hysteresis": DEFAULT_HYSTERESIS, "errors": _floats(chain.errors),
             "faces": [int(f) for f in chain.face_counts],
-            "geometry": [None] + [_mapper_geometry(renderer.levels.mapper(actor, k), packer, tone,
-                                                   texel)
-                                  for k in range(1, len(chain))]}
+            "geometry": [None] + [_mapper_geometry(renderer.levels.mapper(actor, k), packer,
+                                                   tone, texel) for k in range(1, len(chain))]}
 
 
 def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
@@ -223,7 +222,8 @@ def figure_data(renderer: Renderer, width: int, height: int,
                              separators=(",", ":"))
     data = {
         "format": 2, "title": renderer.title, "width": int(width), "height": int(height),
-        "background": _floats(renderer.background), "camera": camera_data(renderer.camera, renderer.auto_clipping),
+        "background": _floats(renderer.background),
+        "camera": camera_data(renderer.camera, renderer.auto_clipping),
         "light": _floats(renderer.light.unit_direction()),
         "views": {name: {"direction": list(d), "view_up": list(u)}
                   for name, (d, u) in VIEWS.items()},
