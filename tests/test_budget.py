@@ -219,4 +219,5 @@ def test_yes_starts_it_and_sigterm_stops_it_cleanly(ball, tmp_path):
     lines = err.strip().splitlines()
     assert "100000 x 100000 pixels" in lines[0] and lines[0].endswith("starting it (--yes)")
     assert lines[-1] == "pystipple render: stopped by SIGTERM"
-    assert list(tmp_path.iterdir()) == []
+    # the mesh's terms may be cached (the test's private cache folder); no output is left
+    assert [p for p in tmp_path.iterdir() if p.name != "cache"] == []
