@@ -354,7 +354,6 @@ def pack_mapper(packer: Packer, local: np.ndarray, indices: np.ndarray,
         page_vertex = old
         points = local[old]
     else:
-        assert drawn is not None  # welded: the drawn faces are kept beside the shared ones
         rows = np.arange(len(coded))[:, None]
         turn = (turns[:, None] + np.arange(3)[None]) % 3
         corners = faces[order][rows, turn].reshape(-1)  # the drawn vertices, page order
