@@ -93,36 +93,42 @@ class _Masks:
         self.labels, self.names, self.body = labels, names, body
 
     def __len__(self):
-        return len(self.names) + 1
+        return len(self.names) + bool(self.body.any())
 
     def items(self):
         for value, name in self.names.items():
             yield name, self.labels == value
-        yield "body", self.body
+        if self.body.any():
+            yield "body", self.body
 
 
-def write_study(folder, spacing, slices, side):
+def write_study(folder, spacing, slices, side, with_body=True):
     labels, origin, names = study(spacing, slices, side)
     body = body_outline(labels)
-    body_id = max(LABELS) + 1
+    if not with_body:  # a label map's body cannot overlap the organs: a cavity-riddled shell
+        body[:] = False
     hu = np.where(labels > 0, 40.0, np.where(body, 0.0, -1000.0)).astype(np.float32)
+    body_id = max(LABELS) + 1 if with_body else None
     ct = folder / "dicom"
     t0 = time.perf_counter()
     write_ct(ct, hu, origin, spacing=(spacing, spacing), slice_step=spacing)
     t1 = time.perf_counter()
     masks = _Masks(labels, names, body)
-    colors = {name: [round(255 * c) for c in COLORS[value]] for value, name in names.items()
-              if value in COLORS}  # the twin's table colours: the same picture
+    # the twin's table colours (its grey where the table has none): the same picture
+    colors = {name: [round(255 * c) for c in COLORS.get(value, (0.8, 0.8, 0.8))]
+              for value, name in names.items()}
     colors["body"] = [204, 204, 204]
     write_rtstruct(ct, ct / "RS.dcm", masks, colors, types={"body": "EXTERNAL"})
     t2 = time.perf_counter()
     twin = labels.astype(np.uint8)
-    twin[body & (labels == 0)] = body_id  # the body in the twin too: the same structures
-    table = {**names, body_id: "body"}
+    table = dict(names)
+    if with_body:  # the body in the twin too: the same structures
+        twin[body & (labels == 0)] = body_id
+        table[body_id] = "body"
     write_nifti(Volume(twin, spacing=(spacing,) * 3, origin=origin, name="twin"),
                 folder / "twin.nii.gz", extensions=[(0, label_table_xml(table))])
-    return {"shape": list(labels.shape), "rois": len(masks), "write_ct_s": t1 - t0,
-            "write_rtstruct_s": t2 - t1, "rtstruct_mb": (ct / "RS.dcm").stat().st_size / 1e6}
+    return {"shape": list(labels.shape), "rois": len(masks), "body": bool(with_body),
+            "write_ct_s": t1 - t0, "write_rtstruct_s": t2 - t1, "rtstruct_mb": (ct / "RS.dcm").stat().st_size / 1e6}
 
 
 def render_cold(source, out, size):
@@ -165,11 +171,19 @@ def main(argv=None):
     p.add_argument("--size", type=int, default=512, help="picture side (default 512)")
     p.add_argument("--repeats", type=int, default=2, help="cold renders of each (default 2)")
     p.add_argument("--keep", type=Path, help="keep the written study in this folder")
+    p.add_argument("--reuse", action="store_true",
+                   help="with --keep: render the study written there by an earlier run")
+    p.add_argument("--no-body", action="store_true",
+                   help="no EXTERNAL: the twin's body label (the body less the organs, as a "
+                        "label map must store it) is no structure to build then")
     args = p.parse_args(argv)
     folder = args.keep or Path(tempfile.mkdtemp(prefix="rtstruct-bench-"))
     folder.mkdir(parents=True, exist_ok=True)
     try:
-        written = write_study(folder, args.spacing, args.slices, args.side)
+        if args.reuse and args.keep is not None and (folder / "twin.nii.gz").is_file():
+            written = {"reused": str(folder), "rois": None}
+        else:
+            written = write_study(folder, args.spacing, args.slices, args.side, not args.no_body)
         print(f"wrote {written}", file=sys.stderr)
         runs, stages = {"rtstruct": [], "nifti": []}, {"rtstruct": [], "nifti": []}
         for _ in range(args.repeats):  # interleaved: the machine's load hits both alike

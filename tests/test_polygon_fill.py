@@ -30,6 +30,9 @@ def test_a_traced_boundary_reads_back_exactly_whatever_its_winding():
     points = contours[0][:, 0, :].astype(float)   # (column, row) of boundary pixel centres
     for polygon in (points, points[::-1]):
         assert np.array_equal(fill_polygons([polygon], (40, 40)).T, disc)
+    # positions rounded as a float32 writer rounds them far from the origin still read back
+    jitter = np.random.default_rng(1).uniform(-2e-4, 2e-4, points.shape)
+    assert np.array_equal(fill_polygons([points + jitter], (40, 40)).T, disc)
 
 
 def test_vertices_on_rows_far_from_zero_and_degenerate_polygons():

@@ -14,6 +14,9 @@ from collections.abc import Sequence
 import numpy as np
 
 
+ON_CENTRE = 1e-3  # pixels: how near an edge passes a pixel centre to take the pixel
+
+
 def fill_polygons(polygons: Sequence[np.ndarray], shape: tuple[int, int]) -> np.ndarray:
     """A bool mask of ``shape`` (columns, rows) from polygons in pixel coordinates.
 
@@ -64,15 +67,17 @@ def fill_polygons(polygons: Sequence[np.ndarray], shape: tuple[int, int]) -> np.
     inside = (np.cumsum(parity, axis=1)[:, :cols] % 2).astype(bool)
     mask |= inside.T
     # the pixel centres the edges pass through (boundary pixels traced centre to centre)
-    steps = np.ceil(np.maximum(np.abs(x1 - x0), np.abs(y1 - y0)) - 1e-6).astype(np.int64) + 1
+    steps = np.ceil(np.maximum(np.abs(x1 - x0), np.abs(y1 - y0)) - ON_CENTRE).astype(np.int64) + 1
     edge = np.repeat(np.arange(len(e)), steps)
     t = (np.arange(steps.sum()) - np.repeat(np.cumsum(steps) - steps, steps)) / np.maximum(
         steps[edge] - 1, 1)
     fx = x0[edge] + t * (x1[edge] - x0[edge])
     fy = y0[edge] + t * (y1[edge] - y0[edge])
     px, py = np.rint(fx).astype(np.int64), np.rint(fy).astype(np.int64)
-    on = (np.abs(fx - px) < 1e-6) & (np.abs(fy - py) < 1e-6) & (px >= 0) & (px < cols) & (
-        py >= 0) & (py < rows)
+    # within ON_CENTRE of a centre: writers round positions (rt-utils in float32, which
+    # at 200 mm from the origin is 1e-5 mm off)
+    on = (np.abs(fx - px) < ON_CENTRE) & (np.abs(fy - py) < ON_CENTRE) & (px >= 0) & (
+        px < cols) & (py >= 0) & (py < rows)
     mask[px[on], py[on]] = True
     return mask
 
