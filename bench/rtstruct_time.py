@@ -151,7 +151,8 @@ def render_cold(source, out, size):
 def markdown(result):
     r = result
     lines = [f"# RTSTRUCT vs NIfTI twin, file to picture, cold ({r['date']})", "",
-             f"{r['study']['rois']} ROIs on {r['study']['shape']} voxels at {r['spacing']} mm; "
+             f"{r['study'].get('rois')} ROIs on {r['study'].get('shape')} voxels at "
+             f"{r['spacing']} mm; "
              f"{r['machine'].get('cpu', '')}; a shared, loaded machine.", "",
              "| input | runs (s) | median (s) |", "|---|---|---|"]
     for kind in ("rtstruct", "nifti"):
