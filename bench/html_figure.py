@@ -45,7 +45,7 @@ RESULTS = Path(__file__).parent / "results"
 CHROMIUM = "/usr/bin/chromium"
 WEBGL = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 SCENES = ("liver", "neck", "head")
-STUDIES = ("rest", "first-frame", "persistence", "bytes", "fps")
+STUDIES = ("rest", "first-frame", "persistence", "bytes", "fps", "atlas")
 AGREE_GREY = 8
 GOALS = {"agreement": 0.97, "persistence_points": 2.0, "bytes_per_triangle": 4.0,
          "fps_ratio": 0.9, "first_frame_s": 2.0}
@@ -335,6 +335,24 @@ def bytes_study(size, folder):
     return row, (skin, path)
 
 
+def atlas_study(browser, size, folder, turns):
+    """The generated 116-label brain atlas (``bench.segmentation_cases``) as ``render``
+    draws a segmentation: its figure's bytes per triangle, and the stippled and plain
+    pages' frame rates."""
+    from bench.segmentation_cases import write_brain_atlas
+
+    atlas, _ = write_brain_atlas(folder / "atlas.nii.gz")
+    facts, seconds = pystipple("render", atlas, "-o", folder / "atlas.html", "--size", size)
+    stipple, plain = page_fps(browser, folder / "atlas.html", turns)
+    row = {"input": "116-label atlas (bench.segmentation_cases.write_brain_atlas)",
+           "size": size, "faces": facts["faces"], "bytes": facts["bytes"],
+           "bytes_per_triangle": facts["bytes_per_triangle"], "render_html_s": round(seconds, 1),
+           "structures": len(facts.get("actors", [])), "stippled_fps": stipple,
+           "plain_fps": plain, "ratio": stipple / plain}
+    print(f"atlas: {row}", flush=True)
+    return row
+
+
 def plot(results, path):
     import matplotlib
 
@@ -361,7 +379,8 @@ def plot(results, path):
     ax.set_title("dot persistence over a 1° turn")
     ax.legend(loc="lower right")
     ax = axes[2]
-    rows = results["fps"]
+    atlas = results.get("atlas", {})
+    rows = results["fps"] + ([{"model": "116-label atlas", **atlas}] if "ratio" in atlas else [])
     labels = ["stippled page", "plain page", "view WebGL", "view stream"]
     keys = ["stippled_fps", "plain_fps", "view_webgl_fps", "view_stream_fps"]
     width = 0.8 / max(len(rows), 1)
@@ -412,15 +431,14 @@ def main(argv=None):
                "load_average_at_start": os.getloadavg(), "size": args.size,
                "browser": subprocess.run([CHROMIUM, "--version"], capture_output=True,
                                          text=True).stdout.strip(),
-               "browser_flags": WEBGL, "goals": GOALS, "anchors": ANCHORS,
-               "atlas": "skipped: no 116-label atlas among the packaged data sets "
-                        "(pystipple.volumes.data_sets.BUILTIN_SOURCES)"}
+               "browser_flags": WEBGL, "goals": GOALS, "anchors": ANCHORS}
     with sync_playwright() as p:
         browser = launch(p)
         run = set(args.studies)
         results["runs"] = {key: {"load_average_at_start": os.getloadavg(),
                                  "started": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
-                           for key in ("rest", "first_frame", "persistence", "bytes", "fps")
+                           for key in ("rest", "first_frame", "persistence", "bytes", "fps",
+                                       "atlas")
                            if key.replace("_", "-") in run}
         if "fps" in run and "rest" not in run:  # the liver figure the fps study turns
             pystipple("render", REPO / "scenes" / "liver.toml", "-o", folder / "liver.html",
@@ -438,13 +456,15 @@ def main(argv=None):
             results["bytes"], skin = bytes_study(args.size, folder)
         results["fps"] = fps_study(p, browser, args.size, folder, skin, args.turns,
                                    args.drag_seconds) if "fps" in run else []
+        results["atlas"] = atlas_study(browser, args.size, folder, args.turns) \
+            if "atlas" in run else {}
         browser.close()
     results["load_average_at_end"] = os.getloadavg()
     path = args.out / "html_figure.json"
     if path.exists() and set(args.studies) != set(STUDIES):  # a partial run: keep the others
         kept = json.loads(path.read_text())
         keys = {"rest": "rest", "first-frame": "first_frame", "persistence": "persistence",
-                "bytes": "bytes", "fps": "fps"}
+                "bytes": "bytes", "fps": "fps", "atlas": "atlas"}
         for study, key in keys.items():
             if study not in args.studies and key in kept:
                 results[key] = kept[key]
@@ -461,6 +481,9 @@ def main(argv=None):
             results["bytes"]["pystipple_bytes_per_triangle"] <= GOALS["bytes_per_triangle"])
     for row in results["fps"]:
         met[f"stippled >= 0.9 x plain fps ({row['model']})"] = row["ratio"] >= GOALS["fps_ratio"]
+    if "ratio" in results.get("atlas", {}):
+        met["<= 4 bytes per triangle (atlas)"] = results["atlas"]["bytes_per_triangle"] <= 4.0
+        met["stippled >= 0.9 x plain fps (atlas)"] = results["atlas"]["ratio"] >= 0.9
     if "median_ms" in results["first_frame"]:
         met["liver first frame <= 2 s"] = results["first_frame"]["median_ms"] <= 2000
     results["goals_met"] = {k: bool(v) for k, v in met.items()}
