@@ -36,10 +36,12 @@ def animate(renderer, source: str | os.PathLike, options: RenderOptions,
             output: str | os.PathLike, frames: int = 36, rotate: float | None = None,
             zoom: tuple | None = None, fps: float = 15.0, frame_format: str = "png",
             workers: int = 1, split: str = "auto", progress: bool = True,
-            metadata: dict | None = None) -> dict:
+            metadata: dict | None = None, lod_chosen: bool = False) -> dict:
     """Render ``frames`` frames of ``renderer`` (built from ``source`` with ``options``;
     workers rebuild it from them) turning by ``rotate`` degrees and zooming from
-    ``zoom[0]`` to ``zoom[1]``, and write ``output``.  Returns the ``--json`` report."""
+    ``zoom[0]`` to ``zoom[1]``, and write ``output``.  Returns the ``--json`` report.
+    ``lod_chosen``: the renderer's levels of detail are ``auto`` because the frames pay
+    for them (``lod_where_it_pays``, a step before the renderer is made)."""
     width, height = options.size
     out = check_animation_output(output)  # before any work: no partial output
     if frame_format not in FRAME_FORMATS:
@@ -54,7 +56,6 @@ def animate(renderer, source: str | os.PathLike, options: RenderOptions,
                          f"name, not a {out.suffix} file", out)
     path_zoom = tuple(zoom) if zoom else (1.0, 1.0)
     turn = default_rotation(frames, zoom) if rotate is None else rotate
-    lod_chosen = _lod_where_it_pays(renderer, options, frames)
     if lod_chosen and workers > 1:
         options = options.replace(lod="auto")  # workers rebuild the renderer from options
     start = time.perf_counter()
@@ -117,21 +118,22 @@ def _labelled(renderer, images, options: RenderOptions, frames: int, turn: float
                  "frames": [[a.name for a in layout.labels] for layout in layouts]}
 
 
-def _lod_where_it_pays(renderer, options: RenderOptions, frames: int) -> bool:
-    """Without --lod (and without scene lod keys), levels of detail are ``auto`` where the
-    frames likely recover the levels' build (``render.lod.levels_pay``), else off: a
-    short animation of a new mesh would spend more on the build than it saves."""
+def lod_where_it_pays(scene, options: RenderOptions, frames: int):
+    """``(scene, chosen)``: a built ``scene`` whose structures draw levels of detail at
+    ``auto`` where the frames likely recover the levels' build (``render.lod.levels_pay``),
+    when neither --lod nor a scene lod key says otherwise; else ``scene`` as it is (a
+    short animation of a new mesh would spend more on the build than it saves).  A step
+    between the build and the renderer (it needs the surfaces' face counts)."""
     from ..render.level_service import AUTO_MIN_FACES
     from ..render.lod import levels_pay
 
-    if options.lod is not None or any(a.property.lod is not None for a in renderer.actors):
-        return False
-    big = [a for a in renderer.actors if a.mapper.face_count >= AUTO_MIN_FACES]
-    if not big or not any(levels_pay(a.mapper.face_count, frames) for a in big):
-        return False
-    for actor in renderer.actors:
-        actor.property = actor.property.replace(lod="auto")
-    return True
+    drawn = [b for b in scene.built if b.visible and b.mesh is not None]
+    if options.lod is not None or any(b.property.lod is not None for b in drawn):
+        return scene, False
+    big = [b.mesh.face_count for b in drawn if b.mesh.face_count >= AUTO_MIN_FACES]
+    if not big or not any(levels_pay(faces, frames) for faces in big):
+        return scene, False
+    return scene.with_properties(lambda prop: prop.replace(lod="auto")), True
 
 
 def _window(renderer, width, height, vector, split, platform):

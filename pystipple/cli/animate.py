@@ -53,9 +53,9 @@ def register(sub):
 
 
 def run(args):
-    from ..batch.animate import animate
+    from ..batch.animate import animate, lod_where_it_pays
     from ..output.metadata import describe
-    from ..scene.pipeline import build_renderer
+    from ..scene.pipeline import build, load_input, override, to_renderer
     from .render import command_line
 
     if args.workers > 1 and args.format != "png":
@@ -77,14 +77,17 @@ def run(args):
         budget.guard(budget.estimate_animation(width, height, args.frames, suffix,
                                                vector=vector), args.output)
     source = input_of(args)
-    renderer, _ = build_renderer(source, options)
+    groups = options.groups  # the pipeline's steps, with the levels' choice before the renderer
+    scene = build(override(load_input(source, groups), groups), groups)
+    scene, lod_chosen = lod_where_it_pays(scene, options, args.frames)
+    renderer, _ = to_renderer(scene, groups)
     arguments.within_budget(args, budget.estimate_animation(
         width, height, args.frames, suffix, vector=vector, **budget.renderer_terms(renderer)),
         args.output)
     report = animate(renderer, source, options, args.output, args.frames, args.rotate,
                      tuple(args.zoom) if args.zoom else None, args.fps, args.format,
                      args.workers, args.split, options.progress,
-                     describe(renderer.title, command_line(args)))
+                     describe(renderer.title, command_line(args)), lod_chosen)
     if args.json:
         print(json.dumps(report))
     else:
