@@ -42,14 +42,17 @@ def options(parser):
 
 def scene_tables():
     """(table, keys, defaults) for every table of a scene file, from the loader's key lists
-    (every ``*_KEYS`` tuple) and the tone's fields; defaults from the model's values."""
+    (every ``*_KEYS`` tuple), the line fields and the tone's fields; defaults from the
+    model's values."""
     from pystipple.render.lighting import Material
-    from pystipple.render.lines import Lines
+    from pystipple.render.lines import line_fields
     from pystipple.render.property import Property
     from pystipple.render.tone import Tone
     from pystipple.scene import loader, model
 
     def defaults_of(cls):
+        if not dataclasses.is_dataclass(cls):
+            return {}
         return {f.name: f.default for f in dataclasses.fields(cls)
                 if f.default is not dataclasses.MISSING}
 
@@ -63,13 +66,15 @@ def scene_tables():
                   "color": model.DEFAULT_COLOR, "dots": Property.dot_shape,
                   "style": Raw(" or ".join(f'"{s}" ({r})' for r, s in model.DEFAULT_STYLE.items()))}),
               "MATERIAL_KEYS": ("material = { ... } (in a structure)", defaults_of(Material)),
-              "FILTER_KEYS": ("filters = { ... } (in a structure)", model.DEFAULT_FILTERS),
-              "LINE_KEYS": ("lines = { ... } (in a structure)", defaults_of(Lines))}
+              "FILTER_KEYS": ("filters = { ... } (in a structure)", model.DEFAULT_FILTERS)}
     tables = []
     for name, value in vars(loader).items():
         if name.endswith("_KEYS") and isinstance(value, tuple):
             title, defaults = titles.get(name, (name.removesuffix("_KEYS").lower(), {}))
             tables.append((title, value, defaults))
+    lines = line_fields()  # the registered line kinds' fields and the shared settings
+    tables.append(("lines = { ... } (in a structure)", tuple(f.name for f in lines),
+                   {f.name: f.default for f in lines}))
     tone = [f.name for f in dataclasses.fields(Tone)]
     tables.append(("tone = { ... } (in a structure)", tuple(tone), defaults_of(Tone)))
     return tables
@@ -184,10 +189,10 @@ def api_page():
         kind = "autoclass" if inspect.isclass(obj) else "autofunction"
         lines += [f"## `pystipple.{name}`", "", "```{eval-rst}",
                   f".. {kind}:: pystipple.{name}", "   :no-index-entry:", "```", ""]
-    lines += ["# Plug-in modules", "",
+    lines += ["## Plug-in modules", "",
               "The modules for other programs' pipelines (the `vtk` and `notebook` extras).", ""]
     for module in PLUGIN_MODULES:
-        lines += [f"## `{module}`", "", "```{eval-rst}", f".. automodule:: {module}",
+        lines += [f"### `{module}`", "", "```{eval-rst}", f".. automodule:: {module}",
                   "   :members:", "```", ""]
     return "\n".join(lines)
 
@@ -229,6 +234,37 @@ def write_pages(folder=GENERATED):
             path.write_text(text)
         paths.append(path)
     return paths
+
+
+# -- the gallery -------------------------------------------------------------------------
+def png_scraper(block, block_vars, gallery_conf):
+    """A gallery example's pictures: the PNG files it wrote into its folder, moved out of
+    the source tree into the gallery's image names, in the order written."""
+    import os
+
+    from sphinx_gallery.scrapers import figure_rst
+
+    folder = Path(block_vars["src_file"]).parent
+    written = sorted(folder.glob("*.png"), key=lambda p: p.stat().st_mtime_ns)
+    paths = []
+    for png, target in zip(written, block_vars["image_path_iterator"]):
+        os.replace(png, target)
+        paths.append(target)
+    return figure_rst(paths, gallery_conf["src_dir"])
+
+
+def _get_sg_image_scraper():
+    """sphinx-gallery's hook: ``image_scrapers = ("pystipple_docs",)`` finds the scraper."""
+    return png_scraper
+
+
+def clean_gallery(gallery_conf, fname, when):
+    """After each example: the files it wrote beside itself (data, tables) go; the
+    pictures were moved out already."""
+    if when == "after":
+        for path in (DOCS / "gallery").iterdir():
+            if path.is_file() and path.suffix != ".py" and path.name != "README.rst":
+                path.unlink()
 
 
 def setup(app):
