@@ -21,7 +21,7 @@ from ..geometry.feature_lines import (CURVATURE_SMOOTHING, NORMAL_SMOOTHING,
                                        SUGGESTIVE_MIN_COSINE)
 from ..render.camera import VIEWS
 from ..render.cube_mapping import MIN_INTENSITY, TONE_TOLERANCE
-from ..render.actor import AUTO_FACES_PER_PIXEL, AUTO_LOD, AUTO_MIN_FACES
+from ..render.level_service import AUTO_FACES_PER_PIXEL, AUTO_LOD, AUTO_MIN_FACES
 from ..render.cube_size import CubeLevels
 from ..render.lod import DEFAULT_HYSTERESIS
 from ..render.lines import DEPTH_BIAS_PIXELS
