@@ -76,7 +76,7 @@ def load_scene_input(path: str | os.PathLike[str], progress: bool = True,
     return build_scene(scene, progress=progress, build_hidden=build_hidden)
 
 
-class RendererAndStages(tuple):
+class RendererAndStages(tuple[Renderer, BuildStages]):
     """``(Renderer, BuildStages)``, what ``build_renderer`` returns.  For one release the
     pair also answers as its Renderer, with a warning: ``build_renderer`` returned the
     Renderer alone before."""
@@ -101,7 +101,7 @@ class RendererAndStages(tuple):
 
 
 def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
-                   options: RenderOptions | None = None) -> RendererAndStages:
+                   options: RenderOptions | OptionGroups | None = None) -> RendererAndStages:
     """``(Renderer, BuildStages)`` for an input drawn with ``options``: load -> override ->
     build -> to_renderer, the one road from an input to a renderer (the command line,
     batch, the viewer and ``pystipple.render`` take it).
@@ -114,8 +114,9 @@ def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
     source : str, path, Mesh or Scene
         A mesh file, a scene file or a segmentation (drawn with its starter scene), a
         ``Mesh`` (one structure), or a ``Scene`` (built or not).
-    options : RenderOptions, optional
-        How to draw it; default ``RenderOptions()`` (the input's own settings).
+    options : RenderOptions or OptionGroups, optional
+        How to draw it: the command line's flat record or its typed groups; default
+        ``RenderOptions()`` (the input's own settings).
 
     Returns
     -------
@@ -134,7 +135,7 @@ def build_renderer(source: str | os.PathLike[str] | Mesh | Scene,
     >>> [(a.name, a.property.style) for a in renderer.actors], stages.built
     ([('ball', 'shade')], 0)
     """
-    groups = (options or RenderOptions()).groups
+    groups = options if isinstance(options, OptionGroups) else (options or RenderOptions()).groups
     scene = override(load_input(source, groups), groups)
     scene = build(scene, groups)
     renderer, stages = to_renderer(scene, groups)
@@ -171,6 +172,7 @@ def mesh_scene(mesh: Mesh | str | os.PathLike[str], style: StyleOverrides) -> Sc
     """A bare mesh as a one-structure scene: its file (or, in memory, its surface, built
     already), white stipples unless ``style`` says otherwise, seen from the front as
     scenes are (the mesh is taken as LPS)."""
+    from ..geometry.mesh_files import check_readable
     from ..render.property import Property
     from .model import BuildStages, BuiltStructure, StructureSpec
 
@@ -180,7 +182,7 @@ def mesh_scene(mesh: Mesh | str | os.PathLike[str], style: StyleOverrides) -> Sc
         spec = StructureSpec(mesh.name, property=prop)
         return Scene(Path(mesh.name), title=mesh.name, structures=[spec],
                      built=[BuiltStructure(spec, mesh)], stages=BuildStages())
-    path = Path(mesh)
+    path = check_readable(mesh)  # one line naming the file, before any key or read
     spec = StructureSpec(path.stem, property=prop, mesh=path)
     return Scene(path, title=path.stem, structures=[spec])
 

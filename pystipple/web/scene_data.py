@@ -129,7 +129,7 @@ def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: P
     if lod == "auto" and actor.mapper.face_count < AUTO_MIN_FACES:
         return None  # auto never picks a level for it
     try:
-        chain = actor.level_chain()
+        chain = renderer.levels.chain(actor)
     except MissingExtra:
         if lod == "auto":  # as natively: auto without the packages draws the full mesh
             return None
@@ -137,8 +137,8 @@ def _detail(renderer: Renderer, actor: Actor, width: int, height: int, packer: P
     return {"epsilon": lod, "auto_lod": AUTO_LOD, "auto_faces_per_pixel": AUTO_FACES_PER_PIXEL,
             "hysteresis": DEFAULT_HYSTERESIS, "errors": _floats(chain.errors),
             "faces": [int(f) for f in chain.face_counts],
-            "geometry": [None] + [_mapper_geometry(actor.level_mapper(k), packer, tone, texel)
-                                  for k in range(1, len(chain))]}
+            "geometry": [None] + [_mapper_geometry(renderer.levels.mapper(actor, k), packer,
+                                                   tone, texel) for k in range(1, len(chain))]}
 
 
 def actor_data(renderer: Renderer, actor: Actor, packer: Packer,
@@ -206,30 +206,30 @@ def figure_data(renderer: Renderer, width: int, height: int,
     >>> data["actors"][0]["geometry"]["faces"], len(payload) > 0
     (12, True)
     """
-    textures = {}
+    textures: list[Any] = []  # each distinct tone texture once; actors name theirs by index
     programs: dict[str, dict[str, str]] = {}
     packer = Packer()
     actors = [actor_data(renderer, a, packer, programs, width, height,
                          (tones or {}).get(a.name)) for a in renderer.actors]
-    for a in renderer.actors:
+    for data_of, a in zip(actors, renderer.actors):
         t = a.property.texture or renderer.texture
-        textures[t.size] = t
-    if len(textures) > 1 or any(a.property.texture is not None for a in renderer.actors):
-        textures = {renderer.texture.size: renderer.texture}  # one texture: the renderer's
-    texture = next(iter(textures.values()))
+        if not any(t is u for u in textures):
+            textures.append(t)
+        data_of["texture"] = next(k for k, u in enumerate(textures) if u is t)
     # The shader texts repeat each other (variants of two files): deflated with the geometry.
     shader_text = json.dumps({"programs": programs,
                               "line_program": shaders.line_program(renderer.camera.orthographic)},
                              separators=(",", ":"))
     data = {
         "format": 2, "title": renderer.title, "width": int(width), "height": int(height),
-        "background": _floats(renderer.background), "camera": camera_data(renderer.camera, renderer.auto_clipping),
+        "background": _floats(renderer.background),
+        "camera": camera_data(renderer.camera, renderer.auto_clipping),
         "light": _floats(renderer.light.unit_direction()),
         "views": {name: {"direction": list(d), "view_up": list(u)}
                   for name, (d, u) in VIEWS.items()},
-        "texture": {"size": texture.size,
-                    "grey": base64.b64encode(np.ascontiguousarray(texture.grey).tobytes())
-                    .decode("ascii")},
+        "textures": [{"size": t.size,
+                      "grey": base64.b64encode(np.ascontiguousarray(t.grey).tobytes())
+                      .decode("ascii")} for t in textures],
         "constants": {"min_intensity": MIN_INTENSITY, "tone_tolerance": TONE_TOLERANCE,
                       "round_dot_min_px": ROUND_DOT_MIN_PX,
                       "depth_bias_pixels": DEPTH_BIAS_PIXELS,
