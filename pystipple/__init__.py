@@ -10,6 +10,7 @@ neither imports OpenGL nor picks a GL platform.
 from __future__ import annotations
 
 import importlib
+import inspect
 import sys
 import types
 from typing import TYPE_CHECKING, Any
@@ -101,8 +102,6 @@ class _RenderCall:
 
     @property
     def __signature__(self) -> Any:
-        import inspect
-
         return inspect.signature(_one_call())
 
     @property

@@ -17,6 +17,9 @@ when the kernel (and so the live widget) is gone.
 from __future__ import annotations
 
 import asyncio
+import base64
+import html
+import io
 from dataclasses import replace
 from pathlib import Path
 
@@ -64,8 +67,6 @@ def _renderer(x):
 def figure_iframe(page: str, width: int, height: int) -> str:
     """``page`` (a whole HTML document) as an ``<iframe srcdoc>``: scripts run inside it,
     in a sandbox of its own (no access to the notebook), and nothing is fetched."""
-    import html
-
     return (f'<div class="pystipple-figure"><iframe srcdoc="{html.escape(page, quote=True)}" '
             f'width="{int(width) + PANEL_WIDTH_PX}" '
             f'height="{max(int(height) + 40, MIN_FRAME_HEIGHT_PX)}" '
@@ -126,10 +127,7 @@ def view(scene_or_mesh, size=(512, 512), platform=None, fast_drag=True):
 
 def snapshot_html(rgb) -> str:
     """An <img> holding ``rgb`` as a lossless PNG (what a notebook shows without its kernel)."""
-    import base64
-    import io
-
-    from PIL import Image
+    from PIL import Image  # start-up: PIL only when used
 
     buffer = io.BytesIO()
     Image.fromarray(rgb).save(buffer, "PNG")

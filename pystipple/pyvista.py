@@ -12,8 +12,10 @@ here is pyvista itself (imports are absolute).
 
 from __future__ import annotations
 
+import io
 import os
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -44,9 +46,7 @@ class StippleImage(np.ndarray):
         return result[()] if return_scalar else result
 
     def png_bytes(self) -> bytes:
-        import io
-
-        from PIL import Image
+        from PIL import Image  # start-up: PIL only when used
 
         pixels = np.ascontiguousarray(np.asarray(self))
         buffer = io.BytesIO()
@@ -61,8 +61,6 @@ class StippleImage(np.ndarray):
 
     def save(self, path: str | os.PathLike[str]) -> str | os.PathLike[str]:
         """Write the image as PNG (the name must end in .png), atomically."""
-        from pathlib import Path
-
         from .files.atomic import atomic_output
 
         if Path(path).suffix.lower() != ".png":

@@ -130,7 +130,7 @@ def write_animation(path, images, fps=15):
 
         output_format(path, ("animation",)).load()(path, images, fps=fps)
     else:
-        from PIL import Image
+        from PIL import Image  # start-up: PIL only when used
 
         with atomic_folder(path) as staging:
             for k, im in enumerate(images):

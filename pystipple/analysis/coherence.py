@@ -39,14 +39,15 @@ the stretched texels near a change of side jitter the most.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from ..extras import require
 from ..render.cube_mapping import TONE_TOLERANCE, clamp_intensity
 from ..render.projection import to_pixels
-from ..extras import require
 
 
 @dataclass
@@ -59,8 +60,6 @@ class Frame:
 
     @classmethod
     def capture(cls, window, renderer):
-        import copy
-
         image = window.render(renderer)
         states = [a.last_state for a in renderer.actors]
         attributes = window.render_attributes(renderer)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import dataclasses
 import os
 import time
 from pathlib import Path
@@ -93,8 +94,6 @@ def _labelled(renderer, images, options: RenderOptions, frames: int, turn: float
               zoom: tuple, vector: bool) -> tuple[list, dict]:
     """The frames with their labels, tracked over the sequence on one widened canvas, and
     what ``--json`` says of them."""
-    import dataclasses
-
     from ..analysis.animation import camera_path
     from ..output.label_drawing import draw_labels, widen_image
     from ..output.labels import PictureLabels, label_font, sequence_labels, shifted_stipples

@@ -6,6 +6,7 @@ Relative inputs in a manifest are relative to the manifest's folder.
 """
 
 import csv
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -57,7 +58,7 @@ def parse_options(row, where):
 
 def check_input(path, where=None):
     """The absolute path of a case's input: a mesh, scene or segmentation that exists."""
-    from ..scene.pipeline import input_kind
+    from ..scene.pipeline import input_kind  # start-up: on the path of every command
 
     path = Path(path)
     field_name = None if where is None else "input"
@@ -133,8 +134,6 @@ def _csv_rows(path):
 
 
 def _toml_rows(path):
-    import tomllib
-
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:

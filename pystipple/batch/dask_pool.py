@@ -14,6 +14,8 @@ has no dashboard.  A task whose worker dies is rescheduled by the
 scheduler (``distributed.scheduler.allowed-failures``, default 3).
 """
 
+from pathlib import Path
+
 from ..extras import require
 
 PROTOCOLS = ("tcp", "tls")
@@ -47,7 +49,7 @@ def check_address(address, config=None):
                          f"8786 unless told otherwise)", address, "--scheduler")
     if protocol.lower() == "tls":
         if config is None:
-            import dask
+            import dask  # the cluster extra
 
             config = dask.config
         missing = [k for k in TLS_SETTINGS if not config.get(k, None)]
@@ -56,8 +58,6 @@ def check_address(address, config=None):
                              f"certificate) and {TLS_SETTINGS[1]} (this client's certificate; "
                              f"{TLS_KEY} for its key unless the certificate file holds it), "
                              f"{_TLS_HOW}; not set: {', '.join(missing)}", address, "--scheduler")
-        from pathlib import Path
-
         for key in TLS_SETTINGS + (TLS_KEY,):
             value = config.get(key, None)
             if value and not Path(value).is_file():

@@ -21,6 +21,7 @@ import multiprocessing
 import os
 import signal
 from collections import deque
+from multiprocessing import forkserver
 from multiprocessing.connection import wait
 
 from ..machine import usable_cores
@@ -41,8 +42,6 @@ def start_fork_server():
     if default_start_method() != "forkserver":
         return
     multiprocessing.get_context("forkserver").set_forkserver_preload([PRELOAD])
-    from multiprocessing import forkserver
-
     forkserver.ensure_running()
 
 

@@ -7,11 +7,12 @@ picks up where an interrupted batch stopped.  Outputs and the summary
 
 import csv
 import json
+import os
 import time
 from pathlib import Path
 
-from ..files.atomic import atomic_output
 from ..errors import InputError
+from ..files.atomic import atomic_output
 from .tasks import render_case
 
 SUMMARY_FIELDS = ("input", "output", "status", "message", "seconds", "worker")
@@ -103,8 +104,6 @@ def make_pool(workers=None, scheduler=None):
         from .dask_pool import DaskPool
 
         return DaskPool(scheduler)
-    import os
-
     from ..machine import usable_cores
     from .local_pool import LocalPool
 

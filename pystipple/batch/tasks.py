@@ -42,8 +42,8 @@ def window_for(width, height, platform=None):
 
 def png_bytes(image):
     """The PNG that ``output.images.write_image`` writes for ``image``, as bytes."""
-    import numpy as np
-    from PIL import Image
+    import numpy as np  # start-up: numpy only when used
+    from PIL import Image  # start-up: PIL only when used
 
     buffer = io.BytesIO()
     Image.fromarray(np.ascontiguousarray(image[..., :3])).save(buffer, format="PNG")

@@ -1,6 +1,7 @@
 """The ``pystipple`` command: one module per sub-command, each with ``register``."""
 
 import argparse
+import importlib
 import os
 import sys
 
@@ -20,12 +21,10 @@ def build_parser():
         prog="pystipple",
         description="Stipple medical surfaces offscreen with multi-cube texture mapping "
                     "(no GPU or display needed).")
-    from .. import __version__
+    from .. import __version__  # start-up: the command line loads this only for its command
 
     parser.add_argument("--version", action="version", version=f"pystipple {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    import importlib
-
     for name in COMMANDS:
         importlib.import_module(f"{__name__}.{name}").register(sub)
     return parser
@@ -35,6 +34,7 @@ def main(argv=None):
     words = list(sys.argv[1:] if argv is None else argv)
     if words[:1] == ["batch"] and not {w.split("=")[0] for w in words} & {
             "--scheduler", "-h", "--help"}:
+        # start-up: the command line loads this only for its command
         from ..batch.local_pool import start_fork_server
 
         start_fork_server()  # local workers to come: their imports overlap this start-up

@@ -53,6 +53,7 @@ def register(sub):
 
 
 def run(args):
+    # start-up: the command line loads this only for its command
     from ..batch.animate import animate
     from ..output.metadata import describe
     from ..scene.pipeline import build_renderer
@@ -62,10 +63,11 @@ def run(args):
         print("pystipple animate: vector frames are drawn in this process (--workers "
               "splits raster frames only)", file=sys.stderr)
     options = render_options(args, zoom=1.0)  # the sequence applies its zoom per frame
+    # start-up: the command line loads this only for its command
     from ..analysis.animation import check_animation_output
 
     check_animation_output(args.output)  # before any work: no partial output
-    from ..output import budget
+    from ..output import budget  # start-up: the command line loads this only for its command
 
     width, height = options.size
     budget.check_size(args.output, width, height, ("animation",))

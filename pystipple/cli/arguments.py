@@ -2,6 +2,7 @@
 (``scene.options``), their errors shown as argparse's."""
 
 import argparse
+import sys
 
 from ..scene import options as parsers
 
@@ -36,9 +37,7 @@ def add_yes(p):
 
 def within_budget(args, estimate, out):
     """Refuse (InputError) or, with --yes, announce a render over budget (output.budget)."""
-    import sys
-
-    from ..output.budget import guard
+    from ..output.budget import guard  # start-up: the command line loads this only for its command
 
     note = guard(estimate, out, yes=args.yes)
     if note:

@@ -52,6 +52,7 @@ def register(sub):
 
 
 def run(args):
+    # start-up: the command line loads this only for its command
     from ..batch.cases import cases_from_inputs, check_unique_outputs, read_manifest
     from ..batch.run import check_budget, make_pool, run_batch
     from ..errors import InputError

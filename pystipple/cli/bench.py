@@ -49,7 +49,7 @@ def register(sub):
 
 
 def run(args):
-    from ..errors import InputError
+    from ..errors import InputError  # start-up: the command line loads this only for its command
 
     if not args.bench_available:
         raise InputError("the benchmarks ship with the source tree: run from a checkout of "

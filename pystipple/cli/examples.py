@@ -19,6 +19,7 @@ def register(sub):
 
 
 def run(args):
+    # start-up: the command line loads this only for its command
     from ..scene.examples import PROVENANCES, example_meshes, example_scenes
 
     print("example scenes (pystipple render --example NAME -o out.png):")

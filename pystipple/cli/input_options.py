@@ -47,6 +47,7 @@ def add_input_options(p, default_size, positional=True, sequence=False):
     p.add_argument("--texture", metavar="IMAGE",
                    help="tone texture: a square grey image (8- or 16-bit; PNG, TIFF, ...), "
                         "default: the shipped one")
+    # start-up: the command line loads this only for its command
     from ..analysis.animation import SEQUENCE_TEXEL_PX
 
     default_ts = (f"{SEQUENCE_TEXEL_PX:g} px per texel, so that dots stay put from frame to "
@@ -78,6 +79,7 @@ def add_input_options(p, default_size, positional=True, sequence=False):
                         "scene's lod keys, else off for render and batch (one picture never "
                         "recovers the build); animate uses auto when its frames likely "
                         "recover the build (about 400 frames), else off")
+    # start-up: the command line loads this only for its command
     from ..render.lines import line_kinds
 
     kinds = ", ".join(f"{k.name} ({k.doc})" for k in line_kinds())
@@ -90,6 +92,7 @@ def add_input_options(p, default_size, positional=True, sequence=False):
                    help="line width in pixels (default 1.5)")
     p.add_argument("--line-color", type=arguments.rgb, metavar="R,G,B",
                    help="line colour, three values in [0, 1] (default black)")
+    # start-up: the command line loads this only for its command
     from ..render.tone import DEFAULT_WEIGHTS
 
     defaults = ", ".join(f"{k} {v:g}" for k, v in DEFAULT_WEIGHTS.items())
@@ -126,13 +129,14 @@ def add_label_options(p):
 
 def input_of(args):
     """INPUT, or the path of the shipped scene ``--example`` names (one of the two)."""
-    from ..errors import InputError
+    from ..errors import InputError  # start-up: the command line loads this only for its command
 
     example = getattr(args, "example", None)
     if example is not None and args.input is not None:
         raise InputError(f"give INPUT or --example, not both ({args.input!r}, {example!r})",
                          "--example")
     if example is not None:
+        # start-up: the command line loads this only for its command
         from ..scene.examples import example_path
 
         return str(example_path(example))
@@ -156,7 +160,7 @@ def add_reading_options(p):
 
 
 def image_size(values):
-    from ..errors import InputError
+    from ..errors import InputError  # start-up: the command line loads this only for its command
 
     if len(values) in (1, 2):
         return values[0], values[-1]
@@ -165,6 +169,7 @@ def image_size(values):
 
 def render_options(args, **changes):
     """The RenderOptions the parsed ``args`` say (``changes`` override them)."""
+    # start-up: the command line loads this only for its command
     from ..scene.options import OPTION_NAMES, RenderOptions
 
     values = {name: getattr(args, name) for name in OPTION_NAMES if hasattr(args, name)}

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..files.formats import OUTPUT_FORMATS
 from . import arguments
-from .input_options import add_input_options, input_of, image_size, render_options
+from .input_options import add_input_options, image_size, input_of, render_options
 
 STILL = [f for f in OUTPUT_FORMATS if f.kind != "animation"]
 SUFFIXES = ", ".join(s for f in STILL for s in f.suffixes)
@@ -68,6 +68,7 @@ def command_line(args):
 
 
 def run(args):
+    # start-up: the command line loads this only for its command
     from ..output import budget
     from ..output.metadata import describe
     from ..output.print_size import print_layout

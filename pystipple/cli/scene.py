@@ -37,6 +37,7 @@ def register(sub):
                       help="mask folder, .seg.nrrd, label map (.nii, .nii.gz, .nrrd, .mrc "
                            "with --spacing), DICOM RT structure set or segmentation (.dcm), "
                            "or a DICOM study folder")
+    # start-up: the command line loads this only for its command
     from .input_options import add_reading_options
 
     add_reading_options(init)
@@ -54,6 +55,7 @@ def register(sub):
 
 
 def run(args):
+    # start-up: the command line loads this only for its command
     from ..scene.starter import write_starter_scene
 
     count = write_starter_scene(args.segmentation, args.output, ct=args.ct,

@@ -28,6 +28,7 @@ examples:
 
 
 def register(subparsers):
+    # start-up: the command line loads this only for its command
     from ..texture.synthesis import DEFAULT_METHOD, METHODS, SIZES
 
     parser = subparsers.add_parser(
@@ -58,6 +59,7 @@ def register(subparsers):
 
 
 def run(args):
+    # start-up: the command line loads this only for its command
     from ..texture import metrics as tone_metrics
     from ..files.atomic import check_output_path
     from ..texture.synthesis import SIZES, generate
@@ -118,6 +120,7 @@ def summary(report):
 
 
 def tone_metrics_format(metrics):
+    # start-up: the command line loads this only for its command
     from ..texture.metrics import format_goals
 
     return format_goals(metrics)

@@ -51,6 +51,7 @@ def register(sub):
                         "levels are built in the background and frames draw the full mesh "
                         "until they are ready)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    # start-up: the command line loads this only for its command
     from ..render.platforms import PLATFORMS
 
     p.add_argument("--platform", choices=PLATFORMS,
@@ -68,7 +69,7 @@ def port_number(text):
 
 
 def run(args):
-    from ..view.app import run_viewer
+    from ..view.app import run_viewer  # start-up: the command line loads this only for its command
 
     width, height = image_size(args.size)
     return run_viewer(args.input, width, height, host=args.host, port=args.port, save=args.save,

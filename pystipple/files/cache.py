@@ -10,8 +10,10 @@ that goes with its holder, even one killed mid-write.
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
+import mmap
 import os
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -112,8 +114,6 @@ def read_arrays(path: str | os.PathLike) -> dict[str, np.ndarray]:
     arrays may be written to without touching the file (entries are replaced by rename,
     never rewritten in place, so the mapping stays whole).  Raises ValueError on a file
     of another kind or cut short."""
-    import mmap
-
     with open(path, "rb") as fh:
         size = os.fstat(fh.fileno()).st_size
         if size < len(_MAGIC) + 8:
@@ -179,8 +179,6 @@ class ArrayStore:
     @contextmanager
     def locked(self, name: str) -> Iterator[None]:
         """Hold ``NAME.lock`` exclusively (fcntl.flock; released by the OS if the holder dies)."""
-        import fcntl
-
         self.folder.mkdir(parents=True, exist_ok=True)
         with open(self.folder / f"{name}.lock", "a+b") as fh:
             fcntl.flock(fh, fcntl.LOCK_EX)

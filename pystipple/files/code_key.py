@@ -22,6 +22,7 @@ import json
 import sys
 from collections.abc import Callable, Iterator
 from functools import lru_cache
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 # Calls that import the module their first (literal) argument names.
@@ -113,7 +114,7 @@ class CodeGraph:
         kept = self._imports if len(self._imports) < 4000 else \
             {k: v for k, v in self._imports.items() if k in used}
         try:
-            from .atomic import atomic_output
+            from .atomic import atomic_output  # start-up: on the path of every command
 
             store.parent.mkdir(parents=True, exist_ok=True)
             with atomic_output(store) as tmp:
@@ -263,9 +264,7 @@ def library_version(top_level: str) -> str | None:
     """``"dist==version"`` of the distribution that installs module ``top_level``, or None
     when none is installed.  The distribution is the module's own name, else the one
     ``extras.MODULES`` names, else found by scanning what is installed (a second)."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    from ..extras import MODULES
+    from ..extras import MODULES  # start-up: on the path of every command
 
     candidates = [top_level] + ([MODULES[top_level][0]] if top_level in MODULES else [])
     for dist in candidates:
@@ -283,7 +282,7 @@ def library_version(top_level: str) -> str | None:
 
 
 def _imports_store() -> Path:
-    from .cache import default_cache_dir
+    from .cache import default_cache_dir  # start-up: on the path of every command
 
     return default_cache_dir() / "code-imports.json"
 

@@ -37,7 +37,7 @@ class _Lines:
 
 @functools.cache
 def _bar_class() -> type[tqdm]:
-    from tqdm import tqdm
+    from tqdm import tqdm  # start-up: tqdm only when used
 
     class Bar(tqdm):
         # no monitor thread: the process stays one thread, so workers fork safely

@@ -4,8 +4,8 @@ edge, and sums over each vertex's edge neighbours."""
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -45,7 +45,7 @@ def neighbour_summer(i: np.ndarray, j: np.ndarray,
     i = np.asarray(i, dtype=np.int64)
     j = np.asarray(j, dtype=np.int64)
     try:
-        from scipy import sparse
+        from scipy import sparse  # the volumes extra
     except ImportError:  # the same sums through bincount
         def summed(values: np.ndarray) -> np.ndarray:
             if values.ndim == 1:

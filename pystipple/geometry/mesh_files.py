@@ -21,7 +21,7 @@ def check_readable(path: str | os.PathLike[str],
                    formats: Sequence[FileFormat] | None = None) -> Path:
     """``path`` as a Path if it names a readable, non-empty mesh file (``formats``: the
     ``files.formats`` rows allowed; default every mesh format)."""
-    from ..files.formats import INPUT_FORMATS, suffix_of
+    from ..files.formats import INPUT_FORMATS, suffix_of  # start-up: on the path of every command
 
     path = Path(path)
     formats = formats or [f for f in INPUT_FORMATS if f.kind == "mesh"]
@@ -73,7 +73,7 @@ def read_mesh(path: str | os.PathLike[str]) -> Mesh:
     >>> ps.read_mesh(path).face_count
     320
     """
-    from ..files.formats import input_format
+    from ..files.formats import input_format  # start-up: on the path of every command
 
     readable = check_readable(path)
     fmt = input_format(readable, ("mesh",))
@@ -84,7 +84,7 @@ def read_mesh(path: str | os.PathLike[str]) -> Mesh:
 def read_stl_or_ply(path: str | os.PathLike[str]) -> Mesh:
     """An STL or PLY file as a Mesh named after the file: binary ones with NumPy
     (``binary_meshes``, the arrays trimesh gives, without its import), others by trimesh."""
-    from .binary_meshes import read_binary_mesh
+    from .binary_meshes import read_binary_mesh  # start-up: on the path of every command
 
     arrays = read_binary_mesh(path)
     if arrays is None:
@@ -166,7 +166,7 @@ def mesh_from_data(obj: Any, name: str = "mesh") -> Mesh:
     >>> mesh_from_data(trimesh.creation.box(), name="box").face_count
     12
     """
-    from .vtk_mesh import from_vtk, is_vtk_object
+    from .vtk_mesh import from_vtk, is_vtk_object  # start-up: on the path of every command
 
     if isinstance(obj, Mesh):
         return obj

@@ -89,7 +89,7 @@ def _filled(grid):
     (one labelling pass; the voxels ``ndimage.binary_fill_holes`` gives, at a fifth of its
     cost on the 112-voxel grids), else ``filled_numpy`` (the same voxels)."""
     try:
-        from scipy import ndimage
+        from scipy import ndimage  # the volumes extra
     except ImportError:
         return filled_numpy(grid)
     labels, count = ndimage.label(~grid)

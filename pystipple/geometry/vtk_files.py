@@ -10,6 +10,7 @@ LPS, as Slicer (4.11 and later) does.
 
 import re
 from collections import namedtuple
+from pathlib import Path
 
 import numpy as np
 
@@ -109,8 +110,6 @@ def ras_to_lps(mesh):
 
 def read_vtk(path, name=None):
     """A Mesh (in LPS) from a ``.vtk`` or ``.vtp`` file: its triangles, or its surface."""
-    from pathlib import Path
-
     data, space = read_vtk_dataset(path)
     if data.GetNumberOfPoints() == 0:
         raise InputError("the file holds no points", path, "vertices")

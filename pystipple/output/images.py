@@ -39,7 +39,7 @@ def pillow_format(path: str | os.PathLike[str],
                   kinds: tuple[str, ...] = STILL_KINDS) -> tuple[str, dict[str, Any]]:
     """(Pillow format, save options) of the format ``path``'s extension names among
     ``kinds``; a one-line error if none can be written, or this Pillow cannot."""
-    from PIL import Image, features
+    from PIL import Image, features  # start-up: PIL only when used
 
     fmt = output_format(path, kinds)
     if fmt.name not in PILLOW:
@@ -97,7 +97,7 @@ def write_image(path: str | os.PathLike[str], image: npt.ArrayLike) -> Path:
     >>> written.suffix, written.stat().st_size > 0
     ('.png', True)
     """
-    from PIL import Image
+    from PIL import Image  # start-up: PIL only when used
 
     path = Path(path)
     name, options = pillow_format(path)
@@ -113,7 +113,7 @@ def write_animated_image(path: str | os.PathLike[str], images: Iterable[npt.Arra
     Pillow stores identical consecutive frames once, with their durations
     added, so the timing holds even where the frame count shrinks.
     """
-    from PIL import Image
+    from PIL import Image  # start-up: PIL only when used
 
     path = Path(path)
     name, options = pillow_format(path, ("animation",))

@@ -34,7 +34,7 @@ def draw_labels(image: np.ndarray, labels: Sequence[Label], font: LabelFont,
                 key: Sequence[KeyLine] = (), top: int = 0) -> np.ndarray:
     """``image`` ((h, w, 3 or 4) uint8, the canvas's rows from ``top`` on) with the labels
     drawn over it; a new array."""
-    from PIL import Image, ImageDraw
+    from PIL import Image, ImageDraw  # start-up: PIL only when used
 
     array = np.ascontiguousarray(image[..., :3], dtype=np.uint8)
     base = Image.fromarray(array).convert("RGBA")

@@ -10,6 +10,7 @@ placement (canvas, what was left out, the key) and is what ``render`` and
 from __future__ import annotations
 
 import copy
+import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
@@ -373,8 +374,6 @@ def labelled_image(image: np.ndarray, renderer: Renderer, window: OffscreenWindo
 def shifted_stipples(stipples: Stipples, offset: int, right: int = 0) -> Stipples:
     """``stipples`` on a canvas ``offset`` pixels wider on the left, ``right`` on the
     right."""
-    import dataclasses
-
     if not (offset or right):
         return stipples
     structures = [dataclasses.replace(s, x=s.x + offset) for s in stipples.structures]

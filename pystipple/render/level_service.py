@@ -91,7 +91,7 @@ class LevelService:
     @property
     def cache(self) -> LevelCache:
         if self._cache is None:
-            from ..surfaces.levels import LevelCache
+            from ..surfaces.levels import LevelCache  # start-up: on the path of every command
 
             self._cache = LevelCache()
         return self._cache

@@ -318,7 +318,7 @@ def _sign_lines() -> None:
 # -- the built-in kinds ---------------------------------------------------------------
 def _silhouettes(features: Any, lines: Lines, view: dict[str, np.ndarray], shortest: float,
                  step: float) -> np.ndarray:
-    from ..geometry.feature_lines import chains
+    from ..geometry.feature_lines import chains  # start-up: on the path of every command
 
     segments: np.ndarray = chains(features.contours(**view), shortest, step).lines()
     return segments
@@ -337,7 +337,7 @@ def _crease_joints(features: Any, lines: Lines) -> np.ndarray:
 
 def _suggestive(features: Any, lines: Lines, view: dict[str, np.ndarray], shortest: float,
                 step: float) -> np.ndarray:
-    from ..geometry.feature_lines import chains
+    from ..geometry.feature_lines import chains  # start-up: on the path of every command
 
     segments: np.ndarray = chains(features.suggestive(view.get("eye"), view.get("direction")),
                                   shortest, step).lines()

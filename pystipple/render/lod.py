@@ -31,8 +31,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from typing import TYPE_CHECKING, Any
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -93,6 +93,7 @@ def projected_error(camera: Camera, bounds: np.ndarray, error: float, width: int
 def covered_pixels(camera: Camera, bounds: np.ndarray, width: int, height: int) -> float:
     """Pixels of the viewport the box ``bounds`` can cover (its projected corners' box;
     the whole viewport when a corner lies behind the eye)."""
+    # circle: it loads pystipple.render, whose __init__ imports this one
     from .camera import box_corners
 
     corners = np.c_[box_corners(bounds), np.ones(8)]

@@ -118,6 +118,7 @@ class StippleMapper:
 
     def _local_mesh(self) -> Mesh:
         if self._local is None:
+            # start-up: on the path of every command
             from ..geometry.surface_terms import local_mesh
 
             self._local = local_mesh(self.mesh, self.anchor)
@@ -127,6 +128,7 @@ class StippleMapper:
         """The mesh's FeatureGeometry (anchor-relative, float64): the kept one, else made on
         first use."""
         if self._features is None:
+            # start-up: on the path of every command
             from ..geometry.feature_cache import FeatureCache
             from ..geometry.feature_lines import FeatureGeometry
 
@@ -143,6 +145,7 @@ class StippleMapper:
         if self._shape_terms is None and self._carried_from is not None:
             self._shape_terms = _CarriedTerms(*self._carried_from)
         if self._shape_terms is None:
+            # start-up: on the path of every command
             from ..geometry.feature_cache import FeatureCache
             from ..geometry.shape_tone import ShapeTerms
 
@@ -156,6 +159,7 @@ class StippleMapper:
     def tone_shape(self, tone: Tone) -> np.ndarray:
         """The ``tone_shape`` attribute (``render.tone.shape_factor``) per vertex in draw
         order, float32, read-only; made once per pair of ao and curvature weights."""
+        # circle: it loads pystipple.render, whose __init__ imports this one
         from .tone import shape_factor
 
         key = tone.shape_key

@@ -33,6 +33,7 @@ def check_lod(value: Any, where: str = "property", field: str = "lod") -> Lod:
         return value
     if value == "off" or value is False:
         return "off"
+    # circle: it loads pystipple.render, whose __init__ imports this one
     from .lod import check_epsilon
 
     return check_epsilon(value, where, field)

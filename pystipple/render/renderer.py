@@ -88,6 +88,7 @@ class Renderer:
     @property
     def texture(self) -> ToneTexture:
         if self._texture is None:
+            # start-up: on the path of every command
             from ..texture.tone_texture import default_texture
 
             self._texture = default_texture()

@@ -78,6 +78,7 @@ def shader_defines(style: str, specular: bool = False, two_sided: bool = True,
                    tone: Tone | None = None, round_dots: bool = False) -> tuple[str, ...]:
     """The sorted ``#define`` names one program of ``style`` needs (GL-free, testable);
     ``tone`` (a ``render.tone.Tone`` or None) adds its own (``tone.shader_defines``)."""
+    # circle: it loads pystipple.render, whose __init__ imports this one
     from .tone import shader_defines as tone_defines
 
     check_style(style, measurement=True)

@@ -162,6 +162,7 @@ def shape_factor(occlusion: npt.ArrayLike, curvature: npt.ArrayLike, tone: Tone)
 
 def depth_range(bounds: npt.ArrayLike, view: npt.ArrayLike) -> tuple[float, float]:
     """(nearest, farthest) eye-space distance along the view axis of ``bounds``' corners."""
+    # circle: it loads pystipple.render, whose __init__ imports this one
     from .camera import box_corners
 
     v = np.asarray(view, dtype=np.float64)
@@ -231,7 +232,7 @@ def precompute(actors: Iterable[TonedActor], progress: bool | None = False) -> l
     pending = [a for a in actors if a.property.tone is not None and a.property.tone.uses_shape]
     if not pending:
         return []
-    from ..files.progress import progress_bar
+    from ..files.progress import progress_bar  # start-up: on the path of every command
 
     bar = progress_bar(pending, desc="tone from shape", unit="structure",
                        disable=None if progress is None else not progress)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterable, Iterator
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -50,6 +51,7 @@ def structure_cache_parts(spec: StructureSpec, scene: Scene,
     ``memo`` (a dict kept over one build) holds each file's fingerprint, so a
     volume shared by many structures is fingerprinted once.
     """
+    # start-up: on the path of every command
     from ..files.cache import file_fingerprint
     from ..files.code_key import code_version
     from ..files.formats import input_format
@@ -76,7 +78,7 @@ def structure_cache_parts(spec: StructureSpec, scene: Scene,
 
 def read_mesh_structure(spec: StructureSpec) -> Mesh:
     """A mesh-file structure's mesh, in the patient frame LPS."""
-    from ..surfaces.jobs import read_mesh_surface
+    from ..surfaces.jobs import read_mesh_surface  # start-up: on the path of every command
 
     assert spec.mesh is not None  # a mesh-file structure
     return read_mesh_surface(spec.mesh, spec.frame, spec.name)
@@ -85,7 +87,7 @@ def read_mesh_structure(spec: StructureSpec) -> Mesh:
 def structure_field(spec: StructureSpec, volume: Volume, where: str,
                     boxes: LabelBoxes | None = None) -> Any:
     """The region of ``volume`` a structure's marching cubes needs; errors name ``where``."""
-    from ..surfaces.extraction import surface_field
+    from ..surfaces.extraction import surface_field  # start-up: on the path of every command
 
     try:
         return surface_field(volume, labels=spec.label, threshold=spec.threshold,
@@ -100,7 +102,7 @@ def structure_field(spec: StructureSpec, volume: Volume, where: str,
 def build_structure(spec: StructureSpec, volume_loader: VolumeLoader | None, where: str,
                     boxes: LabelBoxes | None = None, seconds: Seconds | None = None) -> Mesh:
     """Extract and filter one structure's surface (no cache)."""
-    from ..surfaces.jobs import filtered
+    from ..surfaces.jobs import filtered  # start-up: on the path of every command
 
     seconds = {} if seconds is None else seconds
     start = time.perf_counter()
@@ -108,7 +110,7 @@ def build_structure(spec: StructureSpec, volume_loader: VolumeLoader | None, whe
         mesh = read_mesh_structure(spec)
         seconds["read"] = seconds.get("read", 0.0) + time.perf_counter() - start
     else:
-        from ..surfaces.extraction import march
+        from ..surfaces.extraction import march  # start-up: on the path of every command
 
         assert volume_loader is not None and spec.volume is not None  # a volume's structure
         volume = volume_loader(spec.volume)
@@ -127,7 +129,7 @@ def build_structure(spec: StructureSpec, volume_loader: VolumeLoader | None, whe
 
 def wanted_terms(spec: StructureSpec) -> WantedTerms:
     """The terms a structure's lines and tone need, made with its surface on the workers."""
-    from ..geometry.surface_terms import WantedTerms
+    from ..geometry.surface_terms import WantedTerms  # start-up: on the path of every command
 
     lines, tone = spec.property.lines, spec.property.tone
     return WantedTerms(lines=lines is not None,
@@ -138,7 +140,7 @@ def wanted_terms(spec: StructureSpec) -> WantedTerms:
 
 def present_labels(volume: Volume, where: str) -> set[int]:
     """The non-zero label ids that occur in ``volume`` (an integer label volume or layers)."""
-    from ..volumes.label_boxes import label_boxes
+    from ..volumes.label_boxes import label_boxes  # start-up: on the path of every command
 
     return set(label_boxes(volume, where).present())
 
@@ -193,7 +195,7 @@ def build_scene(scene: Scene, cache: SurfaceCache | None = None, progress: bool 
     The steps, in order (``SceneBuild``): look up the cache, check the labels, read
     the mesh files, plan the jobs, run them.
     """
-    from ..surfaces.cache import SurfaceCache
+    from ..surfaces.cache import SurfaceCache  # start-up: on the path of every command
 
     store = (cache if cache is not None else SurfaceCache()) if use_cache else None
     run = SceneBuild(scene, store, build_hidden)
@@ -217,6 +219,7 @@ class SceneBuild:
     the seconds per stage."""
 
     def __init__(self, scene: Scene, store: SurfaceCache | None, build_hidden: bool) -> None:
+        # circle: it loads pystipple.scene, whose __init__ imports this one
         from .model import BUILD_STAGES
 
         self.wall = time.perf_counter()
@@ -267,7 +270,7 @@ class SceneBuild:
             volume = self.volume(name)
             self.stage(f"finding the labels of {name}")
             start = time.perf_counter()
-            from ..volumes.label_boxes import label_boxes
+            from ..volumes.label_boxes import label_boxes  # start-up: on the path of every command
 
             try:
                 self.boxes[name] = label_boxes(volume, volume.source or volume.name)
@@ -286,7 +289,7 @@ class SceneBuild:
     # -- the steps -----------------------------------------------------------------------
     def look_up_cache(self) -> None:
         """Kept surfaces first, so a missing label is reported before any is built."""
-        from ..files.cache import cache_key
+        from ..files.cache import cache_key  # start-up: on the path of every command
 
         if self.store is None:
             return
@@ -330,6 +333,7 @@ class SceneBuild:
     def plan(self, workers: int | None) -> None:
         """The jobs' order (largest first: the last job to finish is a small one) and the
         processes they run on."""
+        # start-up: on the path of every command
         from ..machine import usable_cores
         from ..surfaces.jobs import fork_is_safe
 
@@ -348,7 +352,7 @@ class SceneBuild:
 
     def run_jobs(self) -> None:
         """Make the surfaces (and the kept ones' missing terms) on the planned processes."""
-        from ..surfaces.jobs import JobPool
+        from ..surfaces.jobs import JobPool  # start-up: on the path of every command
 
         pool = JobPool(self.workers)  # forks now, while this process runs one thread
         self.workers = pool.workers
@@ -379,8 +383,6 @@ class SceneBuild:
 
     def scene(self) -> Scene:
         """The built scene, whole: its structures, their results and the stages."""
-        from dataclasses import replace
-
         wanted, built = self.wanted, self.built
         stages = BuildStages(**self.seconds, wall=time.perf_counter() - self.wall,
                              workers=self.workers,
@@ -394,7 +396,7 @@ class SceneBuild:
         return self.terms_todo[n - len(self.order)] if n >= len(self.order) else self.order[n]
 
     def job(self, n: int, send_back: bool | None = None) -> SurfaceJob | TermsJob:
-        from ..surfaces.jobs import SurfaceJob, TermsJob
+        from ..surfaces.jobs import SurfaceJob, TermsJob  # start-up: on the path of every command
 
         if send_back is None:
             # a worker's arrays stay in the cache entry it stored; this process maps them
@@ -419,7 +421,7 @@ class SceneBuild:
 
     def received(self, n: int, result: JobResult) -> JobResult:
         """``result`` with its arrays, mapped from the cache when they stayed there."""
-        from ..surfaces.jobs import run_job
+        from ..surfaces.jobs import run_job  # start-up: on the path of every command
 
         if not result.in_cache:
             return result
@@ -451,7 +453,7 @@ def _volume_of(spec: StructureSpec) -> str:
 
 def _bar(total: int) -> tqdm:
     """The build's progress bar (it starts no thread, so the workers fork safely)."""
-    from ..files.progress import progress_bar
+    from ..files.progress import progress_bar  # start-up: on the path of every command
 
     return progress_bar(total=total, desc="building surfaces", unit="structure")
 
@@ -460,7 +462,7 @@ def _build_mesh_file(spec: StructureSpec, where: str, key: str | None,
                      cache: SurfaceCache | None, count: Callable[[Seconds], None],
                      wanted: WantedTerms) -> BuiltStructure:
     """A mesh-file structure, through the cache when there is one."""
-    from ..surfaces.jobs import mesh_file_surface
+    from ..surfaces.jobs import mesh_file_surface  # start-up: on the path of every command
 
     seconds: Seconds = {}
 

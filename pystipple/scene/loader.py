@@ -24,8 +24,8 @@ from ..render.lighting import Material
 from ..render.lines import Lines, line_fields
 from ..render.property import Property
 from ..render.styles import DOT_SHAPES, STYLES
-from ..suggestions import did_you_mean, listed
 from ..render.tone import Tone
+from ..suggestions import did_you_mean, listed
 from ..volumes.data_sets import VolumeSource, resolve_source
 from ..volumes.labels import LabelInfo
 from .model import (DEFAULT_COLOR, DEFAULT_FILTERS, DEFAULT_STYLE, MESH_FRAMES, ROLES, VIEWS,
@@ -327,6 +327,7 @@ def _label_table(value: Any, where: str, scene_path: Path) -> dict[int, LabelInf
         if not table_path.is_file():
             raise InputError(f"no such label table file: {table_path}", where, field_name)
         if table_path.suffix.lower() != ".toml":  # ITK-SNAP, FreeSurfer, Slicer, CSV, "id name"
+            # start-up: on the path of every command
             from ..volumes.label_tables import read_label_table
 
             return read_label_table(table_path, where, field_name)
@@ -579,7 +580,7 @@ def _blend(value: Any, where: str) -> bool | str | None:
 def _lod(value: Any, where: str) -> float | Literal["auto", "off"] | None:
     """A structure's ``lod``: a positive number of pixels, "off" or "auto" (absent: None,
     which the pipeline draws as "auto")."""
-    from ..render.property import check_lod
+    from ..render.property import check_lod  # start-up: on the path of every command
 
     if isinstance(value, str) and value not in ("off", "auto"):
         raise InputError(f"expected a positive number of pixels, 'off' or 'auto', got "
@@ -619,7 +620,7 @@ def _lines(value: Any, where: str, through: bool) -> Lines | None:
 def _tone(value: Any, where: str) -> Tone | None:
     """``tone = { ao = 0.5, curvature = 0.3, depth = 0.4 }`` (weights in [0, 1], absent: 0),
     ``tone = true`` (every term at its default weight) or ``false``."""
-    from ..render.tone import TERMS
+    from ..render.tone import TERMS  # start-up: on the path of every command
 
     if isinstance(value, bool):
         return Tone.of(value)
@@ -628,6 +629,7 @@ def _tone(value: Any, where: str) -> Tone | None:
 
 
 def _filters(table: Any, where: str) -> dict[str, Any]:
+    # start-up: on the path of every command
     from ..surfaces.smoothing import METHODS, check_smoothing
 
     f = _Checker(table, where, FILTER_KEYS, "filters.")

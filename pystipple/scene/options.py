@@ -168,13 +168,14 @@ class RenderOptions:
         if self.tone is not None and self.tone is not False and not isinstance(self.tone, Tone):
             raise InputError(f"expected a Tone, False or None, got {self.tone!r}", SOURCE, "tone")
         if self.lod is not None:
-            from ..render.property import check_lod
+            from ..render.property import check_lod  # start-up: on the path of every command
 
             object.__setattr__(self, "lod", check_lod(self.lod, SOURCE, "lod"))
         if self.label_style not in ("names", "numbers"):
             raise InputError(f"expected names or numbers, got {self.label_style!r}", SOURCE,
                              "label_style")
         if self.label_size is not None:
+            # start-up: on the path of every command
             from ..render.labels.font import parse_font_size
 
             try:
@@ -497,7 +498,7 @@ def parse_unit(text: str) -> float:
 
 def parse_label_size(text: str) -> str:
     """``12``, ``12px`` or ``8pt``, checked (``render.labels.font.parse_font_size``)."""
-    from ..render.labels.font import parse_font_size
+    from ..render.labels.font import parse_font_size  # start-up: on the path of every command
 
     size, unit = parse_font_size(text)
     return f"{size:g}{unit}"

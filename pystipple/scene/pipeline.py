@@ -11,6 +11,9 @@ texture, cube size) and turn the camera.
 from __future__ import annotations
 
 import os
+import time
+import warnings
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -31,6 +34,7 @@ RENDERED_KINDS = ("mesh", "scene", "segmentation")
 
 def input_kind(path: str | os.PathLike[str]) -> str:
     """``mesh``, ``scene`` or ``segmentation``: what ``path`` is, or a one-line error."""
+    # circle: it loads pystipple.scene, whose __init__ imports this one
     from .starter import is_segmentation
 
     given = Path(path)
@@ -40,12 +44,13 @@ def input_kind(path: str | os.PathLike[str]) -> str:
     if fmt is None:
         if is_segmentation(given):
             return "segmentation"  # a folder: its reader says what is wrong with it
+        # start-up: on the path of every command
         from ..volumes.dicom_study import undrawn_file_error
 
         error = undrawn_file_error(given)  # a DICOM file of another kind, or a broken one
         if error is not None:
             raise error
-        from ..files.formats import INPUT_FORMATS
+        from ..files.formats import INPUT_FORMATS  # start-up: on the path of every command
 
         known = ", ".join(dict.fromkeys(s for f in INPUT_FORMATS if f.kind in RENDERED_KINDS
                                         for s in f.suffixes))
@@ -61,6 +66,7 @@ def load_scene_input(path: str | os.PathLike[str], progress: bool = True,
     structures are built only with ``build_hidden`` (a viewer that can show them).
     ``spacing`` and ``series`` say how a segmentation is read (a scene states them per
     volume)."""
+    # circle: it loads pystipple.scene, whose __init__ imports this one
     from .build import build_scene
     from .loader import load_scene
     from .starter import default_scene
@@ -82,8 +88,6 @@ class RendererAndStages(tuple[Renderer, BuildStages]):
     Renderer alone before."""
 
     def __getattr__(self, name: str) -> Any:
-        import warnings
-
         if name.startswith("__"):
             raise AttributeError(name)
         warnings.warn("build_renderer returns (renderer, stages) now: unpack it, "
@@ -92,8 +96,6 @@ class RendererAndStages(tuple[Renderer, BuildStages]):
         return getattr(self[0], name)
 
     def __setattr__(self, name: str, value: Any) -> None:
-        import warnings
-
         warnings.warn("build_renderer returns (renderer, stages) now: unpack it, "
                       "renderer, stages = build_renderer(...)", DeprecationWarning,
                       stacklevel=2)
@@ -146,6 +148,7 @@ def load_input(source: str | os.PathLike[str] | Mesh | Scene, groups: OptionGrou
     """Load: the Scene of ``source``, not built.  A mesh (a file or in memory) is a
     one-structure scene; a segmentation its starter scene (read with the input group's
     spacing and series); a Scene is taken as it is."""
+    # circle: it loads pystipple.scene, whose __init__ imports this one
     from .loader import load_scene
     from .starter import default_scene
 
@@ -172,8 +175,10 @@ def mesh_scene(mesh: Mesh | str | os.PathLike[str], style: StyleOverrides) -> Sc
     """A bare mesh as a one-structure scene: its file (or, in memory, its surface, built
     already), white stipples unless ``style`` says otherwise, seen from the front as
     scenes are (the mesh is taken as LPS)."""
+    # start-up: on the path of every command
     from ..geometry.mesh_files import check_readable
     from ..render.property import Property
+    # circle: it loads pystipple.scene, whose __init__ imports this one
     from .model import BuildStages, BuiltStructure, StructureSpec
 
     prop = Property(color=style.color or (1.0, 1.0, 1.0),
@@ -190,8 +195,6 @@ def mesh_scene(mesh: Mesh | str | os.PathLike[str], style: StyleOverrides) -> Sc
 def override(scene: Scene, groups: OptionGroups) -> Scene:
     """Override: ``scene`` with the per-structure option groups (style, texture, lines,
     tone, level of detail) applied to every structure spec, and the labels switch."""
-    from dataclasses import replace
-
     scene = scene.with_properties(groups.restyle)
     if groups.output.labels is not None:
         scene = replace(scene, labels=groups.output.labels)
@@ -201,6 +204,7 @@ def override(scene: Scene, groups: OptionGroups) -> Scene:
 def build(scene: Scene, groups: OptionGroups, build_hidden: bool = False) -> Scene:
     """Build: the surfaces of ``scene`` (``build_scene``; a built scene as it is), those of
     hidden structures too with ``build_hidden`` (a viewer that can show them)."""
+    # circle: it loads pystipple.scene, whose __init__ imports this one
     from .build import build_scene
 
     if scene.stages is not None and (not build_hidden or all(b.mesh is not None
@@ -216,12 +220,11 @@ def to_renderer(scene: Scene, groups: OptionGroups, levels: LevelService | None 
     spent on the lines' and tone's terms per vertex.  ``levels``: the renderer's
     level-of-detail service (default: one that builds when a frame needs it);
     ``hidden``: hidden structures get actors too, hidden (the viewer's panel)."""
-    import time
-    from dataclasses import replace
-
+    # start-up: on the path of every command
     from ..render.level_service import LevelService
     from ..render.tone import precompute
     from ..texture.tone_texture import ToneTexture
+    # circle: it loads pystipple.scene, whose __init__ imports this one
     from .to_renderer import scene_to_renderer
 
     texture = ToneTexture.load(groups.texture.image) if groups.texture.image else None

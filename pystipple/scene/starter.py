@@ -19,6 +19,7 @@ import colorsys
 import math
 import os
 import re
+import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fnmatch import fnmatchcase
@@ -29,11 +30,11 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import InputError
-from .writer import toml_string
-from ..volumes.label_census import label_bounds, label_census, labels_in_front
 from ..render.camera import DEFAULT_VIEW, VIEWS, Camera
+from ..volumes.label_census import label_bounds, label_census, labels_in_front
 from .anatomy import FOCUS, SYSTEMS, anatomy, usual_color
 from .model import CameraSettings
+from .writer import toml_string
 
 if TYPE_CHECKING:
     from ..volumes.labels import LabelInfo
@@ -443,8 +444,6 @@ def default_scene(segmentation: PathArg, ct: PathArg | None = None,
                   series: str | None = None) -> Scene:
     """The starter scene of ``segmentation``, loaded (absolute paths, nothing written
     beside the data); errors name the segmentation."""
-    import tempfile
-
     from .loader import load_scene
 
     text, _ = starter_scene(segmentation, None, ct=ct, labels=labels, spacing=spacing,

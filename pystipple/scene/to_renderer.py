@@ -23,6 +23,7 @@ def scene_to_renderer(scene: Scene, texture: ToneTexture | None = None,
     structure (with ``hidden``, per built structure, the hidden ones hidden), the tone
     ``texture`` (None: the shipped one), the ``levels`` service, and the scene's camera
     turned by ``camera`` once placed."""
+    # start-up: on the path of every command
     from ..render.actor import Actor
     from ..render.lighting import Light
     from ..render.mapper import StippleMapper

@@ -16,18 +16,21 @@ Seconds are counted per stage in the process that spends them.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+import threading
 import time
 from collections.abc import Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InputError
+from ..errors import InputError
 from ..geometry.surface_terms import SurfaceTerms, WantedTerms
 from .extraction import SurfaceField, march
-
 if TYPE_CHECKING:
     from pathlib import Path
 
@@ -255,8 +258,6 @@ def fork_is_safe() -> bool:
     marked ``fork_safe`` (the command line's stop watchdog, idle in ``select``): forking it
     copies no lock that another thread holds.  A GL context's rasteriser threads, or
     OpenBLAS's pool, make it False."""
-    import threading
-
     try:
         tasks = {int(t) for t in os.listdir("/proc/self/task")}
     except (OSError, ValueError):
@@ -274,14 +275,10 @@ class JobPool:
     """
 
     def __init__(self, workers: int = 1):
-        import multiprocessing
-
         # a daemonic process (a batch worker) may not have children: it builds here
         self.workers = 1 if multiprocessing.current_process().daemon else max(1, int(workers))
         self._pool = None
         if self.workers > 1:
-            from concurrent.futures import ProcessPoolExecutor
-
             self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_worker_setup,
                                              mp_context=multiprocessing.get_context("fork"))
             self._pool.submit(int).result()  # forks the workers now
@@ -305,8 +302,6 @@ class JobPool:
             for index, job in numbered:
                 yield index, run_job(job)
             return
-        from concurrent.futures import FIRST_COMPLETED, wait
-
         pending = {}
 
         def submit():

@@ -13,12 +13,12 @@ or shrink the surface noticeably; a volume check after the filter catches the re
 
 from __future__ import annotations
 
-from typing import Any
 import numpy as np
+from typing import Any
 
 from ..errors import InputError
-from ..geometry.mesh import Mesh
 from ..extras import require
+from ..geometry.mesh import Mesh
 
 METHODS = ("taubin", "hc")
 MAX_ITERATIONS = {"taubin": 200, "hc": 5}
@@ -128,7 +128,7 @@ def umbrella_operator(faces: np.ndarray, vertex_count: int) -> tuple[Any, np.nda
     edge (one face) averages itself and its border neighbours only, so open borders
     keep their line.
     """
-    from scipy import sparse
+    from scipy import sparse  # the volumes extra
 
     from ..geometry.edges import edge_keys
 

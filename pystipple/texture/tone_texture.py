@@ -19,8 +19,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from ..files.atomic import atomic_output
 from ..errors import InputError
+from ..files.atomic import atomic_output
 
 if TYPE_CHECKING:
     from PIL.Image import Image
@@ -123,7 +123,7 @@ class ToneTexture:
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write a grey PNG with the tone count (lossless; any other name is refused)."""
-        from PIL import Image, PngImagePlugin
+        from PIL import Image, PngImagePlugin  # start-up: PIL only when used
 
         check_texture_output(path)
         info = PngImagePlugin.PngInfo()
@@ -135,7 +135,7 @@ class ToneTexture:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str], tones: int | None = None) -> ToneTexture:
-        from PIL import Image, UnidentifiedImageError
+        from PIL import Image, UnidentifiedImageError  # start-up: PIL only when used
 
         path = Path(path)
         if not path.is_file():

@@ -7,6 +7,7 @@ import logging
 import signal
 import sys
 import threading
+import webbrowser
 from pathlib import Path
 
 from ..errors import InputError
@@ -73,8 +74,6 @@ def run_viewer(input_path, width=512, height=512, host="127.0.0.1", port=0, save
     def ready(url):
         announce(url)
         if open_browser:
-            import webbrowser
-
             threading.Thread(target=webbrowser.open, args=(url,), daemon=True).start()
 
     async def main():

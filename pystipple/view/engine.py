@@ -57,7 +57,7 @@ class Frame:
 
 def encode(rgb, still: bool):
     """(MIME type, bytes): PNG (lossless) for a still frame, JPEG while moving."""
-    from PIL import Image
+    from PIL import Image  # start-up: PIL only when used
 
     buffer = io.BytesIO()
     image = Image.fromarray(np.ascontiguousarray(rgb))

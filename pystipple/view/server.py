@@ -235,7 +235,7 @@ class Session:
         self._send(client, protocol.pack_frame(frame.header(), frame.data), binary=True)
 
     def _send(self, client, message, binary=False):
-        from tornado.websocket import WebSocketClosedError
+        from tornado.websocket import WebSocketClosedError  # the view extra
 
         try:
             future = client.handler.write_message(message, binary=binary)
@@ -293,6 +293,7 @@ class Session:
 
 # -- tornado handlers -------------------------------------------------------------------
 def _handlers(session, token):
+    # the view extra
     import tornado.web
     import tornado.websocket
 
@@ -370,6 +371,7 @@ async def serve(engine, state, save_path, title, host="127.0.0.1", port=0, token
 
     Returns the session (for its counters) after every client is closed.
     """
+    # the view extra
     import tornado.httpserver
     import tornado.netutil
     import tornado.web

@@ -20,8 +20,10 @@ as TotalSegmentator's multilabel output does.
 
 from __future__ import annotations
 
+import argparse
 from dataclasses import dataclass
 from typing import Callable
+from xml.sax.saxutils import escape
 
 import numpy as np
 
@@ -444,8 +446,6 @@ def body_phantom(spacing: float = SPACING_MM, seed: int = 0) -> Volume:
 
 def label_table_xml(labels=None, colors=None) -> bytes:
     """The Caret XML ``LabelTable`` a TotalSegmentator multilabel NIfTI carries (code 0)."""
-    from xml.sax.saxutils import escape
-
     labels = LABELS if labels is None else labels
     colors = COLORS if colors is None else colors
     rows = ['<Label Key="0" Red="0" Green="0" Blue="0" Alpha="0"><![CDATA[???]]></Label>']
@@ -468,8 +468,6 @@ def write_body_phantom(path, spacing: float = SPACING_MM, seed: int = 0):
 
 
 def main(argv=None):
-    import argparse
-
     p = argparse.ArgumentParser(prog="python -m pystipple.volumes.body_phantom",
                                 description="Write the procedural whole-body label map "
                                             "(TotalSegmentator's 117 classes) as NIfTI.")

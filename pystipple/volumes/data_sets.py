@@ -48,7 +48,7 @@ class Provenance:
 
     def installed(self) -> bool:
         """Whether the data are there (generated data always are)."""
-        from . import readers
+        from . import readers  # start-up: on the path of every command
 
         try:
             if self.provider == "pip":
@@ -101,7 +101,7 @@ class DataSet:
 
 
 def _liver_files():
-    from .readers import liver_data_dir
+    from .readers import liver_data_dir  # start-up: on the path of every command
 
     # the reader first: a core install learns the extra before the data
     if importlib.util.find_spec("mrcfile") is None:
@@ -111,18 +111,19 @@ def _liver_files():
 
 
 def _liver_ct():
-    from .readers import read_liver_ct
+    from .readers import read_liver_ct  # start-up: on the path of every command
 
     return read_liver_ct()
 
 
 def _liver_labels():
-    from .readers import read_liver_labels
+    from .readers import read_liver_labels  # start-up: on the path of every command
 
     return read_liver_labels()
 
 
 def _liver_derived():
+    # start-up: on the path of every command
     from .liver_structures import derive_liver_labels
     from .readers import read_liver_ct, read_liver_labels
 
@@ -130,37 +131,37 @@ def _liver_derived():
 
 
 def _liver_label_table():
-    from .readers import LIVER_LABELS
+    from .readers import LIVER_LABELS  # start-up: on the path of every command
 
     return {i: _LabelInfo(n) for i, n in LIVER_LABELS.items()}
 
 
 def _derived_label_table():
-    from .liver_structures import DERIVED_LABELS
+    from .liver_structures import DERIVED_LABELS  # start-up: on the path of every command
 
     return {i: _LabelInfo(n) for i, n in DERIVED_LABELS.items()}
 
 
 def _cranium_files():
-    from .readers import cranium_path
+    from .readers import cranium_path  # start-up: on the path of every command
 
     return [cranium_path()]
 
 
 def _cranium():
-    from .readers import cranium_path, read_inv3
+    from .readers import cranium_path, read_inv3  # start-up: on the path of every command
 
     return read_inv3(cranium_path())
 
 
 def _neck():
-    from .neck_phantom import neck_phantom
+    from .neck_phantom import neck_phantom  # start-up: on the path of every command
 
     return neck_phantom()
 
 
 def _neck_label_table():
-    from .neck_phantom import STRUCTURES
+    from .neck_phantom import STRUCTURES  # start-up: on the path of every command
 
     return {s.label: _LabelInfo(s.name, s.color, s.role) for s in STRUCTURES}
 
@@ -289,7 +290,7 @@ def resolve_source(spec: Any, base_dir: Path, where: str, field: str = "source")
     # a .dcm file is read by content: one that is neither RTSTRUCT nor SEG says why
     if input_format(path, ("segmentation", "volume")) is None and (
             volume_suffix(path) is None or path.is_file()):
-        from .dicom_study import undrawn_file_error
+        from .dicom_study import undrawn_file_error  # start-up: on the path of every command
 
         error = undrawn_file_error(path)
         if error is not None:
@@ -322,36 +323,37 @@ def file_labels(path, series=None):
     if path.is_dir():
         fmt = folder_format(path)
         if fmt.function.startswith("pystipple.volumes.dicom_study:"):
-            from .dicom_study import study_labels
+            from .dicom_study import study_labels  # start-up: on the path of every command
 
             return study_labels(path, series)
         if fmt.kind == "segmentation":  # a mask folder: names from its files
-            from .totalsegmentator import folder_labels
+            from .totalsegmentator import folder_labels  # start-up: on the path of every command
 
             return folder_labels(path)
         return {}
     fmt = input_format(path, ("segmentation", "volume")) if path.is_file() else None
     if fmt is not None and fmt.content is not None:  # an RTSTRUCT or SEG file
-        from .dicom_study import object_labels
+        from .dicom_study import object_labels  # start-up: on the path of every command
 
         return object_labels(path)
     suffix = volume_suffix(path)
     if suffix == ".seg.nrrd":
-        from .nrrd_files import seg_nrrd_labels
+        from .nrrd_files import seg_nrrd_labels  # start-up: on the path of every command
 
         return seg_nrrd_labels(path)
     if suffix in (".nii", ".nii.gz") and path.is_file():
-        from .totalsegmentator import multilabel_names
+        from .totalsegmentator import multilabel_names  # start-up: on the path of every command
 
         table = multilabel_names(path)
         if table:
             return table
     beside = side_table(path)
     if beside is not None:
-        from .label_tables import read_label_table
+        from .label_tables import read_label_table  # start-up: on the path of every command
 
         return read_label_table(beside)
     if suffix in (".nii", ".nii.gz"):
+        # start-up: on the path of every command
         from .nnunet import dataset_labels, find_dataset_json
 
         found = find_dataset_json(path)

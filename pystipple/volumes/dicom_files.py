@@ -62,7 +62,7 @@ def read_dataset(path, stop_before_pixels=False):
     if meta is None or "TransferSyntaxUID" not in meta:
         # written without file meta: the encoding pydicom found is the transfer syntax
         from pydicom.dataset import FileMetaDataset
-        from pydicom.uid import ExplicitVRLittleEndian, ImplicitVRLittleEndian
+        from pydicom.uid import ExplicitVRLittleEndian, ImplicitVRLittleEndian  # the volumes extra
 
         if meta is None:
             ds.file_meta = meta = FileMetaDataset()
@@ -77,7 +77,7 @@ def read_dataset(path, stop_before_pixels=False):
 def check_decodable(ds, path):
     """An InputError naming the transfer syntax and the pip package when no installed
     decoder reads ``ds``'s pixel data."""
-    from pydicom.pixels import get_decoder
+    from pydicom.pixels import get_decoder  # the volumes extra
 
     uid = ds.file_meta.TransferSyntaxUID
     try:
@@ -132,7 +132,7 @@ def _kind(path, _mtime, size):
     if head[128:132] != b"DICM" and not _starts_like_a_data_set(head):
         return None
     require("pydicom", "reading DICOM files")
-    from pydicom.filereader import read_partial
+    from pydicom.filereader import read_partial  # the volumes extra
 
     try:
         with open(path, "rb") as fh:

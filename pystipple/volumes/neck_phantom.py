@@ -13,6 +13,7 @@ lower end of the volume), and the grid has CT-like anisotropic spacing, so
 the binary labels show the stair artefacts of a real segmentation.
 """
 
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -214,8 +215,6 @@ def main(argv=None):
     The phantom is built in LPS; ``write_nifti`` stores its affine as RAS+,
     so ITK-SNAP, 3D Slicer and nibabel show the same patient sides.
     """
-    import sys
-
     from .readers import write_nifti
 
     args = sys.argv[1:] if argv is None else argv

@@ -7,6 +7,7 @@ a NIfTI header extension (code 0) holding a Caret XML ``LabelTable`` of
 ``<Label Key="id" Red= Green= Blue=>name</Label>`` rows.
 """
 
+import json
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -108,8 +109,6 @@ def multilabel_names(path, cache=True):
     """
     if not cache:
         return _read_multilabel_names(path)
-    import json
-
     from ..files.atomic import atomic_output
     from ..files.cache import default_cache_dir
 

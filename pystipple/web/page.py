@@ -75,7 +75,7 @@ def byte_text(data: bytes) -> str:
 def png_bytes(image: np.ndarray) -> bytes:
     """The rest picture as PNG: with 256 colours at most (median cut, no dither; a
     stippled picture has few, and the palette halves the file), else as it is."""
-    from PIL import Image
+    from PIL import Image  # start-up: PIL only when used
 
     picture = Image.fromarray(np.ascontiguousarray(image[..., :3]))
     if picture.getcolors(256) is None:

@@ -54,6 +54,7 @@ def _bound_platform() -> str | None:
     """'osmesa' or 'egl' if PyOpenGL has already bound one, else None."""
     if "OpenGL.platform" not in sys.modules:
         return None
+    # OpenGL only after render.gl.binding chose the platform
     from OpenGL import platform as gl_platform_module
 
     bound = type(gl_platform_module.PLATFORM).__name__.lower()
@@ -77,7 +78,7 @@ def _bind_pyopengl(choice: str) -> None:
         raise ContextError(f"PYOPENGL_PLATFORM={already!r} conflicts with {choice!r}; "
                            f"set {ENV_VAR} or PYOPENGL_PLATFORM, not both differently")
     os.environ["PYOPENGL_PLATFORM"] = choice
-    import OpenGL
+    import OpenGL  # OpenGL only after render.gl.binding chose the platform
 
     # Checking glGetError after every call costs more than many draws; the
     # window checks once per frame instead, unless debugging.  PyOpenGL's
@@ -89,11 +90,11 @@ def current_context_key() -> tuple[str, int]:
     """A hashable key of whatever context is current, ours or the caller's."""
     choice = gl_platform()
     if choice == "osmesa":
-        from OpenGL import osmesa
+        from OpenGL import osmesa  # OpenGL only after render.gl.binding chose the platform
 
         handle = osmesa.OSMesaGetCurrentContext()
     else:
-        from OpenGL import EGL
+        from OpenGL import EGL  # OpenGL only after render.gl.binding chose the platform
 
         handle = EGL.eglGetCurrentContext()
     address = ctypes.cast(handle, ctypes.c_void_p).value if handle else None

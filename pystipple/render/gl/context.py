@@ -19,8 +19,8 @@ from typing import Any
 
 from ...errors import ContextError
 from ..platforms import PLATFORMS
-from . import binding
 from ..workers import LineWorker
+from . import binding
 from .binding import current_context_key, gl_platform
 from .resources import GLResources
 
@@ -69,7 +69,7 @@ class Context:
 
     def renderer_name(self) -> str:
         """The driver's GL_RENDERER string (e.g. "llvmpipe (LLVM 15.0.6, 256 bits)")."""
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         self.make_current()
         name = GL.glGetString(GL.GL_RENDERER)
@@ -103,6 +103,7 @@ class OSMesaContext(Context):
 
     def __init__(self) -> None:
         super().__init__()
+        # OpenGL only after render.gl.binding chose the platform
         from OpenGL import GL, arrays, osmesa
 
         attrs = arrays.GLintArray.asArray([
@@ -146,7 +147,7 @@ class EGLContext(Context):
 
     def __init__(self) -> None:
         super().__init__()
-        from OpenGL import EGL
+        from OpenGL import EGL  # OpenGL only after render.gl.binding chose the platform
 
         self._egl = EGL
         display = EGLContext._shared_display(EGL)
@@ -190,6 +191,7 @@ class EGLContext(Context):
     def _device_display(EGL: Any) -> tuple[Any, str | None]:
         """The first EGL device (a GPU), or (None, why) where there is none."""
         try:
+            # OpenGL only after render.gl.binding chose the platform
             from OpenGL.EGL.EXT.device_base import eglQueryDevicesEXT
             from OpenGL.EGL.EXT.platform_base import eglGetPlatformDisplayEXT
             from OpenGL.EGL.EXT.platform_device import EGL_PLATFORM_DEVICE_EXT
@@ -268,7 +270,7 @@ def preserve_current_context(unless: Hashable | None = None) -> Iterator[None]:
     """
     choice = gl_platform()
     if choice == "osmesa":
-        from OpenGL import osmesa
+        from OpenGL import osmesa  # OpenGL only after render.gl.binding chose the platform
 
         handle = osmesa.OSMesaGetCurrentContext()
         address = ctypes.cast(handle, ctypes.c_void_p).value if handle else None
@@ -287,7 +289,7 @@ def preserve_current_context(unless: Hashable | None = None) -> Iterator[None]:
                 if saved is not None and (ours is None or _living_osmesa.get(address) == ours):
                     osmesa.OSMesaMakeCurrent(*saved)
     else:
-        from OpenGL import EGL
+        from OpenGL import EGL  # OpenGL only after render.gl.binding chose the platform
 
         bound = (EGL.eglGetCurrentDisplay(), EGL.eglGetCurrentSurface(EGL.EGL_DRAW),
                  EGL.eglGetCurrentSurface(EGL.EGL_READ), EGL.eglGetCurrentContext())

@@ -25,7 +25,7 @@ if TYPE_CHECKING:
 def begin_pass(width: int, height: int, clear_color: Sequence[float]) -> None:
     """Viewport, cleared colour and depth, and the fixed state every pass starts from;
     the projection matrix is left current for the caller to load."""
-    from OpenGL import GL
+    from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
     GL.glViewport(0, 0, width, height)
     GL.glClearColor(*clear_color)
@@ -48,7 +48,7 @@ def draw_frame(frame: Frame, resources: GLResources, overlap_lines: bool = True,
     out on ``worker`` (the context's ``line_worker``) while the surfaces draw;
     without a worker they are worked out in the line pass.
     """
-    from OpenGL import GL
+    from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
     begin_pass(frame.width, frame.height, frame.clear)
     GL.glLoadMatrixd(frame.projection.T)
@@ -72,7 +72,7 @@ def draw_frame(frame: Frame, resources: GLResources, overlap_lines: bool = True,
 def draw_surface_pass(surface_pass: SurfacePass, resources: GLResources,
                       light: Light | None) -> list[DrawRecord]:
     """Draw a pass's surfaces; returns the records of the draws that report."""
-    from OpenGL import GL
+    from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
     if surface_pass.blend:
         GL.glEnable(GL.GL_BLEND)
@@ -110,7 +110,7 @@ def draw_surface_pass(surface_pass: SurfacePass, resources: GLResources,
 
 def draw_surface(draw: SurfaceDraw, resources: GLResources, light: Light | None) -> int:
     """One actor's triangles with its program and uniforms; returns the faces sent."""
-    from OpenGL import GL
+    from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
     prop = draw.property
     state = draw.state

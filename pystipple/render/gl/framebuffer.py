@@ -14,7 +14,7 @@ _FORMATS = {"rgba8": ("GL_RGBA8", np.uint8, "GL_UNSIGNED_BYTE"),
 
 class Framebuffer:
     def __init__(self, width: int, height: int, colors: Iterable[str] = ("rgba8",)) -> None:
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         self.width, self.height, self.colors = int(width), int(height), tuple(colors)
         self.name = int(GL.glGenFramebuffers(1))
@@ -32,7 +32,7 @@ class Framebuffer:
                          [GL.GL_COLOR_ATTACHMENT0 + i for i in range(len(self.colors))])
 
     def _attach(self, internal_format: int, attachment: int) -> None:
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         rb = int(GL.glGenRenderbuffers(1))
         GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
@@ -41,13 +41,13 @@ class Framebuffer:
         self._renderbuffers.append(rb)
 
     def bind(self) -> None:
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.name)
 
     def read_color(self, index: int = 0, out: np.ndarray | None = None) -> np.ndarray:
         """Colour attachment ``index`` as an (H, W, 4) array, bottom row first (GL order)."""
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         _, dtype, gl_type = _FORMATS[self.colors[index]]
         if out is None:
@@ -60,7 +60,7 @@ class Framebuffer:
 
     def read_depth(self) -> np.ndarray:
         """Window-space depth in [0, 1], (H, W) float32, bottom row first."""
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         depth = np.empty((self.height, self.width), dtype=np.float32)
         GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.name)
@@ -68,7 +68,7 @@ class Framebuffer:
         return depth
 
     def delete(self) -> None:
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         if self.name:
             GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)

@@ -54,7 +54,7 @@ def draw_line_pass(line_pass: LinePass, resources: GLResources,
 
     ``pending`` is what ``start_segments`` returned for this frame (None:
     the segments are worked out here)."""
-    from OpenGL import GL
+    from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
     if not line_pass.lines and not line_pass.lines_after:
         return {}

@@ -22,6 +22,7 @@ class MeshBuffers:
     """Vertex and index buffers of one mapper in the current context."""
 
     def __init__(self, mapper: StippleMapper) -> None:
+        # OpenGL only after render.gl.binding chose the platform
         from OpenGL import GL
         from OpenGL.error import GLError as PyOpenGLError
 
@@ -48,7 +49,7 @@ class MeshBuffers:
 
     def tone_buffer(self, key: Hashable, values: np.ndarray) -> int:
         """A buffer of one float per vertex (``StippleMapper.tone_shape``), uploaded once."""
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         if key not in self._tone_buffers:
             name = int(GL.glGenBuffers(1))
@@ -66,7 +67,7 @@ class MeshBuffers:
         or None for every triangle.  ``attribute``: (location, buffer) of one
         float per vertex (``tone_buffer``) fed to the program alongside.
         """
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         if attribute is not None:
             location, buffer = attribute
@@ -80,7 +81,7 @@ class MeshBuffers:
                 GL.glDisableVertexAttribArray(attribute[0])
 
     def _draw(self, ranges: tuple[np.ndarray, np.ndarray] | None) -> int:
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         vbo, ibo = self.names
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, vbo)
@@ -108,7 +109,7 @@ class MeshBuffers:
         return drawn
 
     def delete(self) -> None:
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         if self.names:
             GL.glDeleteBuffers(2, list(self.names))

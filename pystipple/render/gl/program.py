@@ -106,7 +106,7 @@ class ShaderProgram:
 
     def __init__(self, vertex: str, fragment: str,
                  defines: Mapping[str, Any] | None = None) -> None:
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         self._GL = GL
         self.files = (vertex, fragment)

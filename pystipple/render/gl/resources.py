@@ -129,7 +129,7 @@ class GLResources:
         """Delete every object (the context must be current); idempotent."""
         if self.released:
             return
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         for fbo in self._framebuffers:
             fbo.delete()

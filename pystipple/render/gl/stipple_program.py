@@ -30,8 +30,7 @@ from ...texture.tone_texture import ToneTexture, default_texture
 from ..cube_mapping import MIN_INTENSITY, TONE_TOLERANCE, cube_offset
 from ..lighting import Light, Material
 from ..styles import DEFAULT_HIT, DOT_DECISION_STYLE, check_style, samples_texture, shader_defines
-from ..tone import ATTRIBUTE as TONE_ATTRIBUTE
-from ..tone import Tone, depth_scale
+from ..tone import ATTRIBUTE as TONE_ATTRIBUTE, Tone, depth_scale
 
 if TYPE_CHECKING:
     from .program import ShaderProgram
@@ -140,7 +139,7 @@ class StippleProgram:
         """Location of the ``tone_shape`` attribute, or -1 when tone from shape is compiled out."""
         if "TONE_SHAPE" not in self.defines:
             return -1
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         return int(GL.glGetAttribLocation(self.program.handle, TONE_ATTRIBUTE))
 
@@ -148,12 +147,12 @@ class StippleProgram:
         """An unfed ``tone_shape`` reads 1, not GL's default 0 (which would be black)."""
         location = self.tone_location()
         if location >= 0:
-            from OpenGL import GL
+            from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
             GL.glVertexAttrib1f(location, 1.0)
 
     def _set_texture_uniforms(self) -> None:
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         texture_unit = self._texture_unit
         if self._texture_name is not None:
@@ -180,7 +179,7 @@ class StippleProgram:
             self._neutral_tone()
 
     def unbind(self) -> None:
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         GL.glUseProgram(0)
 

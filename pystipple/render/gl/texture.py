@@ -12,7 +12,7 @@ if TYPE_CHECKING:
 
 def upload_tone_texture(tone_texture: ToneTexture) -> int:
     """A new texture name holding ``tone_texture.grey`` (the caller owns it)."""
-    from OpenGL import GL
+    from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
     name = int(GL.glGenTextures(1))
     GL.glBindTexture(GL.GL_TEXTURE_2D, name)

@@ -56,7 +56,7 @@ class TileTarget:
     def read(self, tile: Tile, index: int = 0, flip: bool = True) -> np.ndarray:
         """The tile's pixels of colour attachment ``index``, top row first (``flip=False``:
         GL's order, bottom row first, contiguous)."""
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         floating = self.colors[index] == "rgba32f"
         out = np.empty((tile.height, tile.width, 4), dtype=np.float32 if floating else np.uint8)
@@ -69,7 +69,7 @@ class TileTarget:
 
     def read_depth(self, tile: Tile) -> np.ndarray:
         """The tile's window depth in [0, 1], (H, W) float32, top row first."""
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         out = np.empty((tile.height, tile.width), dtype=np.float32)
         GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.framebuffer.name)

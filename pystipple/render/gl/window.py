@@ -30,7 +30,7 @@ MAX_SIZE = 16384
 
 def check_gl_errors(where: str) -> None:
     """Raise GLError if OpenGL recorded an error since the last check."""
-    from OpenGL import GL
+    from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
     codes = []
     for _ in range(16):
@@ -47,6 +47,7 @@ def check_gl_errors(where: str) -> None:
 @contextmanager
 def gl_call_errors() -> Iterator[None]:
     """Turn PyOpenGL's per-call errors (debug mode) into GLError naming the call."""
+    # OpenGL only after render.gl.binding chose the platform
     from OpenGL.error import GLError as PyOpenGLError
 
     try:
@@ -131,7 +132,7 @@ class OffscreenWindow:
 
     def render(self, renderer: Renderer, read: bool = True) -> np.ndarray | None:
         """Draw a frame; return it as an (H, W, 4) uint8 array, top row first."""
-        from OpenGL import GL
+        from OpenGL import GL  # OpenGL only after render.gl.binding chose the platform
 
         with gl_context.foreign_egl_kept():  # VTK's EGL window may share this process
             self.context.make_current()

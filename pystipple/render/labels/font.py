@@ -43,7 +43,7 @@ def font_pixels(size: float | None, unit: str = "px", dpi: float | None = None) 
 
 @lru_cache(maxsize=16)
 def _pillow_font(pixels: int) -> Any:
-    from PIL import ImageFont
+    from PIL import ImageFont  # start-up: PIL only when used
 
     return ImageFont.load_default(pixels)
 
