@@ -180,7 +180,14 @@ class ViewEngine:
 
         self.apply(state)
         tones = {a.name: self.tone_when_on(a) for a in self.renderer.actors}  # the box may
-        return figure_data(self.renderer, self.width, self.height, tones=tones)  # turn it on
+        labels = None
+        if self.renderer.labels:  # the page keeps each text on its structure's point
+            from ..output.html import page_labels
+
+            labels = page_labels(self.renderer, self.width, self.height, self.label_style,
+                                 self.platform)
+        return figure_data(self.renderer, self.width, self.height, labels=labels,
+                           tones=tones)  # turn it on
 
     def browser_settings(self, state: ViewState) -> dict:
         """Each structure's drawing settings for ``state`` (``web.scene_data``), and the
