@@ -203,19 +203,26 @@ def test_without_webgl_the_page_shows_the_frame_stream(server, playwright):
         browser.close()
 
 
-def test_with_labels_the_page_shows_the_frames_drawn_with_them(tmp_path, browser):
+def test_with_labels_the_page_keeps_them_on_their_structure_as_it_turns(tmp_path, browser):
+    # as the HTML figure: each label's text stays on its structure's point; 480 x 320 leaves
+    # the margin a label needs (at the small size of the other tests it is left out)
     scene = two_part_scene(tmp_path)
     proc = subprocess.Popen(
-        [sys.executable, "-m", "pystipple", "view", str(scene), "--size", str(W), str(H),
+        [sys.executable, "-m", "pystipple", "view", str(scene), "--size", "480", "320",
          "--no-browser", "--no-progress", "--labels"], stdout=subprocess.PIPE,
         stderr=subprocess.PIPE, text=True, cwd=REPO,
         env=subprocess_env(PYSTIPPLE_CACHE=str(tmp_path / "cache")))
     try:
         page = open_page(browser, proc.stdout.readline().strip())
-        assert page.evaluate("pystippleView.mode") == "stream"  # labels are placed here
-        assert page.evaluate("pystippleView.lastHeader.mime") == "image/png"
+        assert page.evaluate("pystippleView.mode") == "webgl"
+        spans = page.locator("#labels span")
+        assert spans.all_text_contents() == ["torus"]
+        before, rests = spans.first.bounding_box(), page.evaluate("pystippleView.rests")
+        drag(page)
+        page.wait_for_function(f"pystippleView.rests > {rests}", timeout=30000)
+        after = spans.first.bounding_box()
+        assert abs(after["x"] - before["x"]) + abs(after["y"] - before["y"]) > 1  # it moved along
         page.close()
     finally:
         proc.terminate()
         assert proc.wait(timeout=30) == 0
-    assert "labels are drawn here" in proc.stderr.read()

@@ -62,9 +62,6 @@ def run_viewer(input_path, width=512, height=512, host="127.0.0.1", port=0, save
                         labels=labels, label_style=label_style, label_size=label_size)
     engine.executor.submit(engine.open).result()
     state = initial_state(source)
-    if engine.renderer.labels and not server_render:  # placed and drawn into frames here
-        log.info("labels are drawn here: the page shows the frames this server draws")
-        server_render = True
     # The page's data is made on the GL thread while the server starts listening.
     browser = None if server_render else engine.executor.submit(engine.browser_data, state)
     if host not in LOOPBACK:
